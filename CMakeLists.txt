@@ -1,0 +1,81 @@
+cmake_minimum_required(VERSION 3.20)
+project(gcmap VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(GCMAP_BUILD_TESTS "Build the test suite" ON)
+option(GCMAP_BUILD_BENCH "Build the benchmarks" OFF)
+option(GCMAP_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(GCMAP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(GCMAP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(ZLIB REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(Threads REQUIRED)
+
+# gifticlib ships no CMake or pkg-config files in Debian.
+find_path(GIFTI_INCLUDE_DIR gifti_io.h PATH_SUFFIXES gifti REQUIRED)
+find_library(GIFTI_LIBRARY giftiio REQUIRED)
+find_path(NIFTI_INCLUDE_DIR nifti1_io.h PATH_SUFFIXES nifti REQUIRED)
+find_library(NIFTI_LIBRARY niftiio REQUIRED)
+
+set(GCMAP_SOURCES
+  src/mesh/mesh.cpp
+  src/mesh/topology.cpp
+  src/mesh/labels.cpp
+  src/mesh/validate.cpp
+  src/io/bytes.cpp
+  src/io/freesurfer.cpp
+  src/io/gifti.cpp
+  src/io/obj.cpp
+  src/io/ply.cpp
+  src/io/off.cpp
+  src/io/vtk.cpp
+  src/io/csv.cpp
+  src/io/io.cpp
+  src/prepare/labeled_surface.cpp
+  src/prepare/cut_to_disk.cpp
+  src/prepare/clean_regions.cpp
+  src/prepare/face_labels.cpp
+  src/prepare/prepare.cpp
+  src/graph/graph_chains.cpp
+  src/graph/split_chords.cpp
+  src/synth/synth_cortex.cpp
+  src/render/render_surface.cpp
+)
+add_library(gcmap ${GCMAP_SOURCES})
+add_library(gcmap::gcmap ALIAS gcmap)
+target_include_directories(gcmap PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  PRIVATE ${GIFTI_INCLUDE_DIR} ${NIFTI_INCLUDE_DIR})
+target_link_libraries(gcmap PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE ${GIFTI_LIBRARY} ${NIFTI_LIBRARY} ZLIB::ZLIB PkgConfig::CAIRO Threads::Threads)
+target_compile_options(gcmap PRIVATE -Wall -Wextra)
+
+add_executable(gcmap_cli apps/gcmap/main.cpp)
+set_target_properties(gcmap_cli PROPERTIES OUTPUT_NAME gcmap)
+target_link_libraries(gcmap_cli PRIVATE gcmap::gcmap CLI11::CLI11)
+
+if(GCMAP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GCMAP_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(GCMAP_BUILD_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -1,0 +1,15 @@
+#pragma once
+// Graph-conformal refinement (METHOD §1.5): no interior mesh edge may join two vertices of the same graph chain.
+#include <vector>
+
+#include "gcmap/prepare/labeled_surface.hpp"
+
+namespace gcmap {
+
+/// Splits every interior, non-graph edge whose two ends lie on a common graph chain (including the chain's end
+/// nodes) at its midpoint, so no triangle can collapse when the chains are straightened. Inserted vertices are
+/// interior to one region and record their two origin vertices. Returns the number of edges split.
+/// Precondition: labels clean (see clean_regions).
+int split_graph_chords(LabeledSurface& s);
+
+}  // namespace gcmap

@@ -1,0 +1,44 @@
+#pragma once
+// Mesh validation and repair (METHOD §1.1): every finding is either repaired and reported, or an error.
+#include <string>
+#include <vector>
+
+#include "gcmap/mesh/mesh.hpp"
+
+namespace gcmap {
+
+/// One thing validation found. `repaired` tells whether the mesh was changed because of it.
+struct Finding {
+  std::string kind;  ///< short key, e.g. "duplicate_faces"
+  long count = 0;
+  bool repaired = false;
+  std::string message;
+};
+
+struct ValidateOptions {
+  bool keep_largest_component = true;   ///< otherwise several components are an error
+  bool split_nonmanifold_vertices = true;  ///< otherwise a bow-tie vertex is an error
+};
+
+struct ValidationReport {
+  std::vector<Finding> findings;
+  /// For each vertex of the repaired mesh, the index of the input vertex it came from.
+  std::vector<int> vertex_map;
+  /// For each face of the repaired mesh, the index of the input face it came from.
+  std::vector<int> face_map;
+  int input_vertices = 0, input_faces = 0;
+};
+
+/// Checks and repairs `mesh` in place so that a `Topology` can be built from it.
+///
+/// Errors (InvalidInputError / TopologyError naming the element): no faces, an index out of range, a NaN or infinite
+/// coordinate, an edge shared by more than two faces, a non-orientable component. Repairs (reported): faces with a
+/// repeated vertex, duplicate faces, inconsistent orientation, components other than the largest, unreferenced
+/// vertices (compacted), bow-tie vertices (split into one copy per fan). Zero-area faces are reported, not removed.
+/// Guarantee: afterwards `Topology(mesh)` does not throw and has exactly one component.
+ValidationReport validate_and_repair(Mesh& mesh, const ValidateOptions& options = {});
+
+/// Checks that no coordinate is NaN/Inf and all indices are in range; throws InvalidInputError naming the element.
+void check_mesh_values(const Mesh& mesh);
+
+}  // namespace gcmap

@@ -1,0 +1,30 @@
+#pragma once
+// Shaded 3D preview of a labelled surface (software z-buffer, written as PNG through cairo).
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "gcmap/mesh/labels.hpp"
+#include "gcmap/mesh/mesh.hpp"
+
+namespace gcmap {
+
+struct RenderOptions {
+  int width = 1200, height = 560;  ///< whole picture; views are laid out side by side
+  /// View directions (from the camera towards the surface). Default: lateral (+x) and medial (−x) views of a left
+  /// hemisphere, superior up.
+  std::vector<Eigen::Vector3d> views{Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(-1, 0, 0)};
+  std::vector<std::string> view_titles{"lateral", "medial"};
+  Eigen::Vector3d up{0, 0, 1};
+  std::string title;
+  bool draw_boundaries = true;  ///< darken pixels where the visible label changes
+};
+
+/// Renders `mesh` with per-vertex RGB colours (#V×3, 0..255) and writes a PNG atomically. Throws IoError.
+void render_surface_png(const std::string& path, const Mesh& mesh, const Eigen::Matrix<unsigned char, Eigen::Dynamic, 3>& colors,
+                        const RenderOptions& options = {});
+
+/// Per-vertex colours from labels and their table (unlabelled: grey).
+Eigen::Matrix<unsigned char, Eigen::Dynamic, 3> label_colors(const Labels& labels);
+
+}  // namespace gcmap

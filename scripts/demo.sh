@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# The main job on built-in synthetic data: generate a hemisphere with a parcellation, prepare it (cut the medial
+# wall, clean the regions) and draw it. Outputs go to demo-output/.
+set -euo pipefail
+gcmap=${1:-build/gcmap}
+out=demo-output
+mkdir -p "$out"
+"$gcmap" synth -o "$out/synth" --vertices 150000 --regions 34 --subjects 2 --flips 2 --render "$out/base.png"
+"$gcmap" prepare "$out/synth/base/surf/lh.white" --labels "$out/synth/base/label/lh.aparc.annot" -o "$out/base.disk.ply"
+"$gcmap" info "$out/base.disk.ply" --labels "$out/base.disk.annot" | head -4
+"$gcmap" render "$out/base.disk.ply" --labels "$out/base.disk.annot" -o "$out/base.disk.png" \
+  --title "prepared disk (medial wall removed)"
+echo
+echo "demo outputs in $out/:"
+echo "  synth/                 base hemisphere and 2 subjects (FreeSurfer surf/ and label/, truth.csv)"
+echo "  base.png               3D preview of the synthetic hemisphere in atlas colours"
+echo "  base.disk.ply/.annot   the prepared disk surface and its labels; base.disk.json is the report"
+echo "  base.disk.png          3D preview of the prepared disk"

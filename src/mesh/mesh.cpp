@@ -1,0 +1,49 @@
+#include "gcmap/mesh/mesh.hpp"
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+namespace gcmap {
+
+Eigen::VectorXd face_areas(const Mesh& mesh) {
+  Eigen::VectorXd a(mesh.num_faces());
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    const Eigen::Vector3d p0 = mesh.V.row(mesh.F(f, 0)), p1 = mesh.V.row(mesh.F(f, 1)), p2 = mesh.V.row(mesh.F(f, 2));
+    a[f] = 0.5 * (p1 - p0).cross(p2 - p0).norm();
+  }
+  return a;
+}
+
+Eigen::MatrixX3d face_normals(const Mesh& mesh) {
+  Eigen::MatrixX3d n(mesh.num_faces(), 3);
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    const Eigen::Vector3d p0 = mesh.V.row(mesh.F(f, 0)), p1 = mesh.V.row(mesh.F(f, 1)), p2 = mesh.V.row(mesh.F(f, 2));
+    Eigen::Vector3d c = (p1 - p0).cross(p2 - p0);
+    const double len = c.norm();
+    n.row(f) = len > 0 ? Eigen::Vector3d(c / len) : Eigen::Vector3d::Zero();
+  }
+  return n;
+}
+
+Eigen::MatrixX3d vertex_normals(const Mesh& mesh) {
+  Eigen::MatrixX3d n = Eigen::MatrixX3d::Zero(mesh.num_vertices(), 3);
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    const Eigen::Vector3d p0 = mesh.V.row(mesh.F(f, 0)), p1 = mesh.V.row(mesh.F(f, 1)), p2 = mesh.V.row(mesh.F(f, 2));
+    const Eigen::Vector3d c = (p1 - p0).cross(p2 - p0);  // length = 2·area: area weighting
+    for (int k = 0; k < 3; ++k) n.row(mesh.F(f, k)) += c;
+  }
+  for (int v = 0; v < n.rows(); ++v) {
+    const double len = n.row(v).norm();
+    if (len > 0) n.row(v) /= len;
+  }
+  return n;
+}
+
+double corner_angle(const Mesh& mesh, int f, int k) {
+  const Eigen::Vector3d p = mesh.V.row(mesh.F(f, k));
+  const Eigen::Vector3d a = Eigen::Vector3d(mesh.V.row(mesh.F(f, (k + 1) % 3))) - p;
+  const Eigen::Vector3d b = Eigen::Vector3d(mesh.V.row(mesh.F(f, (k + 2) % 3))) - p;
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+}  // namespace gcmap

@@ -1,0 +1,148 @@
+#include "gcmap/mesh/topology.hpp"
+
+#include <numeric>
+#include <string>
+
+#include "gcmap/errors.hpp"
+
+namespace gcmap {
+
+Topology::Topology(const Mesh& mesh) : Topology(mesh.F, mesh.num_vertices()) {}
+
+Topology::Topology(const Eigen::MatrixX3i& F, int num_vertices) : F_(F), num_vertices_(num_vertices) { build(); }
+
+int Topology::euler_characteristic() const { return referenced_ - num_edges() + num_faces(); }
+
+void Topology::build() {
+  const int nf = static_cast<int>(F_.rows());
+  const int nh = 3 * nf;
+  const int nv = num_vertices_;
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k)
+      if (F_(f, k) < 0 || F_(f, k) >= nv)
+        throw InvalidInputError("face " + std::to_string(f) + " has vertex index " + std::to_string(F_(f, k)) +
+                                " out of range [0, " + std::to_string(nv) + ")");
+
+  // Outgoing half-edges per vertex (CSR): twins are found by scanning the head's short list.
+  std::vector<int> out_offset(nv + 1, 0), out(nh);
+  for (int h = 0; h < nh; ++h) ++out_offset[tail(h) + 1];
+  std::partial_sum(out_offset.begin(), out_offset.end(), out_offset.begin());
+  {
+    std::vector<int> fill(out_offset.begin(), out_offset.end() - 1);
+    for (int h = 0; h < nh; ++h) out[fill[tail(h)]++] = h;
+  }
+  twin_.assign(nh, -1);
+  edge_of_.assign(nh, -1);
+  edge_halfedge_.clear();
+  edge_halfedge_.reserve(nh / 2 + nf);
+  auto edge_name = [](int a, int b) { return "(" + std::to_string(a) + ", " + std::to_string(b) + ")"; };
+  for (int h = 0; h < nh; ++h) {
+    const int u = tail(h), v = head(h);
+    int same = 0, opposite = 0, found = -1;
+    for (int i = out_offset[u]; i < out_offset[u + 1]; ++i) same += head(out[i]) == v;
+    for (int i = out_offset[v]; i < out_offset[v + 1]; ++i)
+      if (head(out[i]) == u) {
+        ++opposite;
+        found = out[i];
+      }
+    if (same + opposite > 2)
+      throw TopologyError("non-manifold edge " + edge_name(u, v) + ": shared by " + std::to_string(same + opposite) +
+                          " faces");
+    if (same > 1)
+      throw TopologyError("inconsistent face orientation at edge " + edge_name(u, v) + " (faces " +
+                          std::to_string(h / 3) + " and another traverse it in the same direction)");
+    twin_[h] = found;
+    if (found < 0 || found > h) {
+      edge_of_[h] = static_cast<int>(edge_halfedge_.size());
+      edge_halfedge_.push_back(h);
+    } else {
+      edge_of_[h] = edge_of_[found];
+    }
+  }
+
+  // Cyclic one-rings.
+  boundary_vertex_.assign(nv, 0);
+  ring_offset_.assign(nv + 1, 0);
+  ring_.clear();
+  ring_he_.clear();
+  ring_.reserve(nh + nv);
+  ring_he_.reserve(nh + nv);
+  referenced_ = 0;
+  for (int v = 0; v < nv; ++v) {
+    const int begin = out_offset[v], end = out_offset[v + 1];
+    if (begin < end) ++referenced_;
+    int start = -1, boundary_out = 0;
+    for (int i = begin; i < end; ++i)
+      if (twin_[out[i]] < 0) {
+        start = out[i];
+        ++boundary_out;
+      }
+    if (boundary_out > 1)
+      throw TopologyError("non-manifold vertex " + std::to_string(v) + ": " + std::to_string(boundary_out) +
+                          " separate fans of faces meet there");
+    if (begin < end && start < 0) start = out[begin];
+    int visited = 0;
+    if (start >= 0) {
+      int h = start;
+      while (true) {
+        ring_.push_back(head(h));
+        ring_he_.push_back(h);
+        ++visited;
+        const int t = twin_[prev(h)];
+        if (t < 0) {
+          boundary_vertex_[v] = 1;
+          ring_.push_back(tail(prev(h)));
+          ring_he_.push_back(-1);
+          break;
+        }
+        if (t == start) break;
+        h = t;
+        if (visited > end - begin) break;
+      }
+    }
+    if (visited != end - begin)
+      throw TopologyError("non-manifold vertex " + std::to_string(v) + ": its faces form more than one fan");
+    ring_offset_[v + 1] = static_cast<int>(ring_.size());
+  }
+
+  // Boundary loops.
+  loops_.clear();
+  std::vector<char> seen(nh, 0);
+  std::vector<int> boundary_out_of(nv, -1);
+  for (int h = 0; h < nh; ++h)
+    if (twin_[h] < 0) boundary_out_of[tail(h)] = h;
+  for (int h0 = 0; h0 < nh; ++h0) {
+    if (twin_[h0] >= 0 || seen[h0]) continue;
+    std::vector<int> loop;
+    int h = h0;
+    while (!seen[h]) {
+      seen[h] = 1;
+      loop.push_back(tail(h));
+      h = boundary_out_of[head(h)];
+    }
+    loops_.push_back(std::move(loop));
+  }
+
+  // Face components by union-find over interior edges.
+  std::vector<int> parent(nf);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (int h = 0; h < nh; ++h)
+    if (twin_[h] >= 0) {
+      const int a = find(h / 3), b = find(twin_[h] / 3);
+      if (a != b) parent[a] = b;
+    }
+  face_component_.assign(nf, -1);
+  std::vector<int> root_id(nf, -1);
+  num_components_ = 0;
+  for (int f = 0; f < nf; ++f) {
+    const int r = find(f);
+    if (root_id[r] < 0) root_id[r] = num_components_++;
+    face_component_[f] = root_id[r];
+  }
+}
+
+}  // namespace gcmap

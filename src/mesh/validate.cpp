@@ -1,0 +1,291 @@
+#include "gcmap/mesh/validate.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numeric>
+#include <string>
+
+#include "gcmap/errors.hpp"
+
+namespace gcmap {
+namespace {
+
+// Faces incident to each vertex, CSR.
+struct VertexFaces {
+  std::vector<int> offset, faces;
+  VertexFaces(const Eigen::MatrixX3i& F, int nv) : offset(nv + 1, 0), faces(3 * F.rows()) {
+    for (int f = 0; f < F.rows(); ++f)
+      for (int k = 0; k < 3; ++k) ++offset[F(f, k) + 1];
+    std::partial_sum(offset.begin(), offset.end(), offset.begin());
+    std::vector<int> fill(offset.begin(), offset.end() - 1);
+    for (int f = 0; f < F.rows(); ++f)
+      for (int k = 0; k < 3; ++k) faces[fill[F(f, k)]++] = f;
+  }
+};
+
+int corner_of(const Eigen::MatrixX3i& F, int f, int v) {
+  for (int k = 0; k < 3; ++k)
+    if (F(f, k) == v) return k;
+  return -1;
+}
+
+void keep_faces(Mesh& mesh, std::vector<int>& face_map, const std::vector<char>& keep) {
+  const int n = static_cast<int>(std::count(keep.begin(), keep.end(), 1));
+  Eigen::MatrixX3i F(n, 3);
+  std::vector<int> map(n);
+  int j = 0;
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    if (keep[f]) {
+      F.row(j) = mesh.F.row(f);
+      map[j++] = face_map[f];
+    }
+  mesh.F = std::move(F);
+  face_map = std::move(map);
+}
+
+}  // namespace
+
+void check_mesh_values(const Mesh& mesh) {
+  const int nv = mesh.num_vertices();
+  for (int v = 0; v < nv; ++v)
+    for (int c = 0; c < 3; ++c)
+      if (!std::isfinite(mesh.V(v, c)))
+        throw InvalidInputError("vertex " + std::to_string(v) + " has a non-finite coordinate (" +
+                                std::to_string(mesh.V(v, c)) + ")");
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k)
+      if (mesh.F(f, k) < 0 || mesh.F(f, k) >= nv)
+        throw InvalidInputError("face " + std::to_string(f) + " has vertex index " + std::to_string(mesh.F(f, k)) +
+                                " out of range [0, " + std::to_string(nv) + ")");
+}
+
+ValidationReport validate_and_repair(Mesh& mesh, const ValidateOptions& options) {
+  ValidationReport rep;
+  rep.input_vertices = mesh.num_vertices();
+  rep.input_faces = mesh.num_faces();
+  if (mesh.num_faces() == 0) throw InvalidInputError("mesh has no faces");
+  if (mesh.num_vertices() < 3) throw InvalidInputError("mesh has fewer than 3 vertices");
+  check_mesh_values(mesh);
+  rep.face_map.resize(mesh.num_faces());
+  std::iota(rep.face_map.begin(), rep.face_map.end(), 0);
+  auto report = [&](std::string kind, long count, bool repaired, std::string msg) {
+    rep.findings.push_back({std::move(kind), count, repaired, std::move(msg)});
+  };
+
+  // Faces with a repeated vertex.
+  {
+    std::vector<char> keep(mesh.num_faces(), 1);
+    long bad = 0;
+    for (int f = 0; f < mesh.num_faces(); ++f)
+      if (mesh.F(f, 0) == mesh.F(f, 1) || mesh.F(f, 1) == mesh.F(f, 2) || mesh.F(f, 0) == mesh.F(f, 2)) {
+        keep[f] = 0;
+        ++bad;
+      }
+    if (bad) {
+      keep_faces(mesh, rep.face_map, keep);
+      report("degenerate_faces", bad, true, std::to_string(bad) + " faces with a repeated vertex removed");
+    }
+  }
+  if (mesh.num_faces() == 0) throw InvalidInputError("mesh has no non-degenerate faces");
+
+  // Duplicate faces (same vertex set, either orientation).
+  {
+    const int nf = mesh.num_faces();
+    std::vector<std::pair<std::array<int, 3>, int>> keys(nf);
+    for (int f = 0; f < nf; ++f) {
+      std::array<int, 3> k{mesh.F(f, 0), mesh.F(f, 1), mesh.F(f, 2)};
+      std::sort(k.begin(), k.end());
+      keys[f] = {k, f};
+    }
+    std::sort(keys.begin(), keys.end());
+    std::vector<char> keep(nf, 1);
+    long dup = 0;
+    for (int i = 1; i < nf; ++i)
+      if (keys[i].first == keys[i - 1].first) {
+        keep[keys[i].second] = 0;
+        ++dup;
+      }
+    if (dup) {
+      keep_faces(mesh, rep.face_map, keep);
+      report("duplicate_faces", dup, true, std::to_string(dup) + " duplicate faces removed");
+    }
+  }
+
+  const int nv = mesh.num_vertices();
+  // Edge manifoldness and orientation, by breadth-first propagation over edge-adjacent faces.
+  {
+    const int nf = mesh.num_faces();
+    VertexFaces vf(mesh.F, nv);
+    std::vector<int> orient(nf, 0);  // 0 unvisited, +1 keep, -1 flip
+    std::vector<int> comp(nf, -1);
+    std::vector<int> queue;
+    long flipped_faces = 0;
+    int ncomp = 0;
+    std::vector<int> comp_size;
+    for (int seed = 0; seed < nf; ++seed) {
+      if (orient[seed]) continue;
+      orient[seed] = 1;
+      comp[seed] = ncomp;
+      queue.assign(1, seed);
+      int size = 0;
+      long comp_flips = 0;
+      for (size_t qi = 0; qi < queue.size(); ++qi) {
+        const int f = queue[qi];
+        ++size;
+        for (int k = 0; k < 3; ++k) {
+          int u = mesh.F(f, k), v = mesh.F(f, (k + 1) % 3);
+          if (orient[f] < 0) std::swap(u, v);  // direction of this edge in the (re)oriented face
+          int count = 1;
+          for (int i = vf.offset[u]; i < vf.offset[u + 1]; ++i) {
+            const int g = vf.faces[i];
+            if (g == f || corner_of(mesh.F, g, v) < 0) continue;
+            if (++count > 2)
+              throw TopologyError("non-manifold edge (" + std::to_string(u) + ", " +
+                                  std::to_string(v) + "): shared by more than two faces (e.g. faces " +
+                                  std::to_string(rep.face_map[f]) + " and " + std::to_string(rep.face_map[g]) + ")");
+            // g traverses u->v in its stored orientation?
+            const int cu = corner_of(mesh.F, g, u);
+            const bool same_dir = mesh.F(g, (cu + 1) % 3) == v;
+            const int want = same_dir ? -1 : 1;
+            if (!orient[g]) {
+              orient[g] = want;
+              comp[g] = ncomp;
+              if (want < 0) ++comp_flips;
+              queue.push_back(g);
+            } else if (orient[g] != want) {
+              throw TopologyError("non-orientable surface: faces " + std::to_string(rep.face_map[f]) + " and " +
+                                  std::to_string(rep.face_map[g]) + " cannot be oriented consistently");
+            }
+          }
+        }
+      }
+      // Flip the minority so the input orientation is kept where it was consistent.
+      if (2 * comp_flips > size) {
+        for (int f : queue) orient[f] = -orient[f];
+        comp_flips = size - comp_flips;
+      }
+      flipped_faces += comp_flips;
+      comp_size.push_back(size);
+      ++ncomp;
+    }
+    if (flipped_faces) {
+      for (int f = 0; f < nf; ++f)
+        if (orient[f] < 0) std::swap(mesh.F(f, 1), mesh.F(f, 2));
+      report("inconsistent_orientation", flipped_faces, true,
+             std::to_string(flipped_faces) + " faces re-oriented to match their neighbours");
+    }
+    if (ncomp > 1) {
+      if (!options.keep_largest_component)
+        throw TopologyError("mesh has " + std::to_string(ncomp) + " connected components");
+      const int best = static_cast<int>(std::max_element(comp_size.begin(), comp_size.end()) - comp_size.begin());
+      std::vector<char> keep(nf);
+      for (int f = 0; f < nf; ++f) keep[f] = comp[f] == best;
+      const long removed = nf - comp_size[best];
+      keep_faces(mesh, rep.face_map, keep);
+      report("components", ncomp, true,
+             std::to_string(ncomp) + " connected components: kept the largest (" + std::to_string(comp_size[best]) +
+                 " faces), removed " + std::to_string(removed) + " faces");
+    }
+  }
+
+  // Unreferenced vertices: compact.
+  {
+    std::vector<int> newid(nv, -1);
+    int n = 0;
+    for (int f = 0; f < mesh.num_faces(); ++f)
+      for (int k = 0; k < 3; ++k) newid[mesh.F(f, k)] = 0;
+    rep.vertex_map.clear();
+    for (int v = 0; v < nv; ++v)
+      if (newid[v] == 0) {
+        newid[v] = n++;
+        rep.vertex_map.push_back(v);
+      }
+    if (n != nv) {
+      Eigen::MatrixX3d V(n, 3);
+      for (int i = 0; i < n; ++i) V.row(i) = mesh.V.row(rep.vertex_map[i]);
+      mesh.V = std::move(V);
+      for (int f = 0; f < mesh.num_faces(); ++f)
+        for (int k = 0; k < 3; ++k) mesh.F(f, k) = newid[mesh.F(f, k)];
+      report("unreferenced_vertices", nv - n, true, std::to_string(nv - n) + " unreferenced vertices removed");
+    }
+  }
+
+  // Bow-tie vertices: one copy per fan.
+  {
+    const int n = mesh.num_vertices();
+    const int nf = mesh.num_faces();
+    const int nh = 3 * nf;
+    auto tail = [&](int h) { return mesh.F(h / 3, h % 3); };
+    auto head = [&](int h) { return mesh.F(h / 3, (h % 3 + 1) % 3); };
+    auto prev = [](int h) { return h - h % 3 + (h % 3 + 2) % 3; };
+    std::vector<int> off(n + 1, 0), out(nh);
+    for (int h = 0; h < nh; ++h) ++off[tail(h) + 1];
+    std::partial_sum(off.begin(), off.end(), off.begin());
+    {
+      std::vector<int> fill(off.begin(), off.end() - 1);
+      for (int h = 0; h < nh; ++h) out[fill[tail(h)]++] = h;
+    }
+    std::vector<int> twin(nh, -1);
+    for (int h = 0; h < nh; ++h) {
+      const int u = tail(h), v = head(h);
+      for (int i = off[v]; i < off[v + 1]; ++i)
+        if (head(out[i]) == u) twin[h] = out[i];
+    }
+    std::vector<int> fan_of(nh, -1);  // per outgoing half-edge: fan index at its tail
+    long split = 0;
+    std::vector<std::pair<int, int>> new_vertices;  // (original vertex, first half-edge of fan)
+    for (int v = 0; v < n; ++v) {
+      int fans = 0;
+      // Start fans at boundary half-edges first so every fan is walked from its start.
+      std::vector<int> starts;
+      for (int i = off[v]; i < off[v + 1]; ++i)
+        if (twin[out[i]] < 0) starts.push_back(out[i]);
+      for (int i = off[v]; i < off[v + 1]; ++i) starts.push_back(out[i]);
+      for (int s : starts) {
+        if (fan_of[s] >= 0) continue;
+        int h = s;
+        while (h >= 0 && fan_of[h] < 0) {
+          fan_of[h] = fans;
+          h = twin[prev(h)];
+        }
+        if (fans > 0) new_vertices.push_back({v, s});
+        ++fans;
+      }
+      if (fans > 1) split += fans - 1;
+    }
+    if (split) {
+      if (!options.split_nonmanifold_vertices)
+        throw TopologyError("non-manifold vertex " + std::to_string(rep.vertex_map[new_vertices[0].first]) +
+                            ": several fans of faces meet there");
+      Eigen::MatrixX3d V(n + static_cast<int>(new_vertices.size()), 3);
+      V.topRows(n) = mesh.V;
+      int next_id = n;
+      for (auto [v, s] : new_vertices) {
+        V.row(next_id) = mesh.V.row(v);
+        rep.vertex_map.push_back(rep.vertex_map[v]);
+        const int fan = fan_of[s];
+        for (int i = off[v]; i < off[v + 1]; ++i)
+          if (fan_of[out[i]] == fan) mesh.F(out[i] / 3, out[i] % 3) = next_id;
+        ++next_id;
+      }
+      mesh.V = std::move(V);
+      report("nonmanifold_vertices", split, true,
+             std::to_string(split) + " extra fans at bow-tie vertices split into separate vertices");
+    }
+  }
+
+  // Zero-area faces: reported; removing them would open holes.
+  {
+    long zero = 0;
+    const Eigen::VectorXd a = face_areas(mesh);
+    double total = a.sum();
+    for (int f = 0; f < a.size(); ++f)
+      if (a[f] <= 1e-14 * total) ++zero;
+    if (zero) report("zero_area_faces", zero, false, std::to_string(zero) + " faces have (near) zero area");
+  }
+  return rep;
+}
+
+}  // namespace gcmap

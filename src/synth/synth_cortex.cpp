@@ -1,0 +1,368 @@
+#include "gcmap/synth/synth_cortex.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <random>
+#include <array>
+#include <functional>
+#include <map>
+#include <set>
+
+#include "gcmap/errors.hpp"
+#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/io.hpp"
+
+namespace gcmap {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Sum of plane waves restricted to the sphere: a smooth, deterministic random field.
+struct WaveField {
+  std::vector<Eigen::Vector3d> k;
+  std::vector<double> phase, amp;
+  double operator()(const Eigen::Vector3d& p) const {
+    double s = 0;
+    for (size_t i = 0; i < k.size(); ++i) s += amp[i] * std::cos(k[i].dot(p) + phase[i]);
+    return s;
+  }
+  Eigen::Vector3d vector(const Eigen::Vector3d& p) const;
+};
+
+Eigen::Vector3d random_unit(std::mt19937_64& rng) {
+  std::normal_distribution<double> n;
+  Eigen::Vector3d v(n(rng), n(rng), n(rng));
+  return v.normalized();
+}
+
+WaveField make_field(std::mt19937_64& rng, int waves, double freq, double amplitude) {
+  WaveField f;
+  std::uniform_real_distribution<double> u(0, 2 * kPi), s(0.7, 1.3);
+  for (int i = 0; i < waves; ++i) {
+    f.k.push_back(random_unit(rng) * freq * s(rng));
+    f.phase.push_back(u(rng));
+    f.amp.push_back(amplitude / std::sqrt(waves));
+  }
+  return f;
+}
+
+// Three scalar fields make a smooth vector field.
+struct VectorField {
+  WaveField x, y, z;
+  Eigen::Vector3d operator()(const Eigen::Vector3d& p) const { return {x(p), y(p), z(p)}; }
+};
+VectorField make_vector_field(std::mt19937_64& rng, int waves, double freq, double amplitude) {
+  return {make_field(rng, waves, freq, amplitude), make_field(rng, waves, freq, amplitude),
+          make_field(rng, waves, freq, amplitude)};
+}
+
+// Cube-sphere mesh with k segments per cube edge: 6k²+2 vertices, 12k² triangles, outward orientation.
+void cube_sphere(int k, Eigen::MatrixX3d& P, Eigen::MatrixX3i& F) {
+  const int n = k + 1;
+  // Face f: fixed axis ax at value (0 or k); free axes u, w.
+  const int axis[6] = {0, 0, 1, 1, 2, 2};
+  const int value[6] = {0, k, 0, k, 0, k};
+  std::vector<int> table(6 * n * n, -1);
+  auto owner = [&](const int c[3]) {
+    for (int f = 0; f < 6; ++f)
+      if (c[axis[f]] == value[f]) return f;
+    return -1;
+  };
+  auto local = [&](int f, const int c[3], int& a, int& b) {
+    const int u = (axis[f] + 1) % 3, w = (axis[f] + 2) % 3;
+    a = c[u], b = c[w];
+  };
+  const long nv = 6L * k * k + 2;
+  P.resize(nv, 3);
+  int next = 0;
+  for (int f = 0; f < 6; ++f) {
+    const int u = (axis[f] + 1) % 3, w = (axis[f] + 2) % 3;
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b) {
+        int c[3];
+        c[axis[f]] = value[f], c[u] = a, c[w] = b;
+        const int of = owner(c);
+        int id;
+        if (of == f) {
+          id = next++;
+          Eigen::Vector3d q;
+          for (int d = 0; d < 3; ++d) q[d] = std::tan((2.0 * c[d] / k - 1.0) * kPi / 4);
+          P.row(id) = q.normalized();
+        } else {
+          int la, lb;
+          local(of, c, la, lb);
+          id = table[(of * n + la) * n + lb];
+        }
+        table[(f * n + a) * n + b] = id;
+      }
+  }
+  F.resize(12L * k * k, 3);
+  long t = 0;
+  for (int f = 0; f < 6; ++f)
+    for (int a = 0; a < k; ++a)
+      for (int b = 0; b < k; ++b) {
+        const int v00 = table[(f * n + a) * n + b], v10 = table[(f * n + a + 1) * n + b];
+        const int v01 = table[(f * n + a) * n + b + 1], v11 = table[(f * n + a + 1) * n + b + 1];
+        // Shorter diagonal.
+        const bool d1 = (P.row(v00) - P.row(v11)).squaredNorm() <= (P.row(v10) - P.row(v01)).squaredNorm();
+        const int tri[2][3] = {{v00, v10, d1 ? v11 : v01}, {d1 ? v00 : v10, v11, v01}};
+        for (const auto& tr : tri) {
+          const Eigen::Vector3d p0 = P.row(tr[0]), p1 = P.row(tr[1]), p2 = P.row(tr[2]);
+          const bool out = (p1 - p0).cross(p2 - p0).dot(p0 + p1 + p2) > 0;
+          F.row(t++) << tr[0], out ? tr[1] : tr[2], out ? tr[2] : tr[1];
+        }
+      }
+}
+
+int cube_k_for(int vertices) {
+  if (vertices < 8 || vertices > 20000000)
+    throw InvalidInputError("vertex count " + std::to_string(vertices) + " outside the supported range 8 .. 20,000,000");
+  return std::max(1, static_cast<int>(std::lround(std::sqrt((vertices - 2) / 6.0))));
+}
+
+struct Model {
+  WaveField fold;
+  double depth;
+  std::vector<Eigen::Vector3d> seeds;  // parcel seeds on the unit sphere (id = index + 1)
+  double cap_cos;
+};
+
+Model base_model(const SynthOptions& o) {
+  if (o.regions < 2 || o.regions > 2000) throw InvalidInputError("region count must be in 2 .. 2000");
+  std::mt19937_64 rng(o.seed * 0x9E3779B97F4A7C15ull + 17);
+  Model m;
+  m.fold = make_field(rng, 28, o.fold_frequency, 1.0);
+  m.depth = o.fold_depth;
+  m.cap_cos = std::cos(o.medial_wall_angle * kPi / 180);
+  // Fibonacci lattice on the zone outside the medial cap (axis +x), slightly jittered.
+  const double golden = kPi * (3.0 - std::sqrt(5.0));
+  std::normal_distribution<double> jit(0.0, 0.25 / std::sqrt(o.regions));
+  const double top = m.cap_cos - 0.08;
+  for (int i = 0; i < o.regions; ++i) {
+    const double h = -1.0 + (i + 0.5) / o.regions * (1.0 + top);
+    const double r = std::sqrt(std::max(0.0, 1 - h * h)), phi = i * golden;
+    Eigen::Vector3d p(h, r * std::cos(phi), r * std::sin(phi));
+    p += Eigen::Vector3d(jit(rng), jit(rng), jit(rng));
+    m.seeds.push_back(p.normalized());
+  }
+  return m;
+}
+
+// The 3D surface point of spherical parameter q.
+Eigen::Vector3d shape(const Model& m, const WaveField* extra, const Eigen::Vector3d& q) {
+  double f = m.fold(q) + (extra ? (*extra)(q) : 0.0);
+  // Sulci are narrow grooves along the zero set of a random field (winding curves like real sulci); gyri are the
+  // broad crowns between them.
+  const double r = 1.0 + m.depth * (0.4 * std::tanh(f) - std::exp(-(f * f) / 0.08));
+  Eigen::Vector3d p = r * q;
+  // Hemisphere proportions (mm): narrow medio-laterally, long antero-posteriorly.
+  p = Eigen::Vector3d(32 * p.x(), 68 * p.y(), 52 * p.z());
+  // Flatten the medial side with a smooth, strictly increasing clamp (keeps the surface embedded).
+  const double c = 18.0, s = 3.0;
+  p.x() = c - s * std::log1p(std::exp((c - p.x()) / s)) - 28.0;
+  return p;
+}
+
+int label_at(const Model& m, const std::vector<Eigen::Vector3d>& seeds, const Eigen::Vector3d& q) {
+  if (q.x() > m.cap_cos) return 0;
+  int best = 0;
+  double bd = -2;
+  for (size_t i = 0; i < seeds.size(); ++i) {
+    const double d = seeds[i].dot(q);
+    if (d > bd) bd = d, best = static_cast<int>(i);
+  }
+  return best + 1;
+}
+
+LabelTable make_table(int regions) {
+  LabelTable t;
+  t.entries.push_back({0, "unknown", 25, 5, 25, 255});
+  std::set<int> used{25 + (5 << 8) + (25 << 16)};
+  for (int i = 1; i <= regions; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "region_%02d", i);
+    LabelEntry e = make_label_entry(i, name);
+    while (!used.insert(e.r + (e.g << 8) + (e.b << 16)).second) e.b = static_cast<std::uint8_t>(e.b + 1);
+    t.entries.push_back(e);
+  }
+  return t;
+}
+
+SynthSurface build_surface(const Model& m, const WaveField* extra, const std::vector<Eigen::Vector3d>& seeds,
+                           int vertices, int regions, const std::function<Eigen::Vector3d(const Eigen::Vector3d&)>& warp,
+                           const std::function<Eigen::Vector3d(const Eigen::Vector3d&)>& deform,
+                           Eigen::MatrixX3d* warped_out) {
+  SynthSurface s;
+  cube_sphere(cube_k_for(vertices), s.sphere, s.mesh.F);
+  const int nv = static_cast<int>(s.sphere.rows());
+  s.mesh.V.resize(nv, 3);
+  s.labels.ids.resize(nv);
+  if (warped_out) warped_out->resize(nv, 3);
+  for (int v = 0; v < nv; ++v) {
+    const Eigen::Vector3d p = s.sphere.row(v);
+    const Eigen::Vector3d q = warp ? warp(p) : p;
+    if (warped_out) warped_out->row(v) = q;
+    const Eigen::Vector3d x = shape(m, extra, q);
+    s.mesh.V.row(v) = deform ? deform(x) : x;
+    s.labels.ids[v] = label_at(m, seeds, q);
+  }
+  s.labels.table = make_table(regions);
+  return s;
+}
+
+}  // namespace
+
+SynthSurface synth_hemisphere(const SynthOptions& o) {
+  const Model m = base_model(o);
+  return build_surface(m, nullptr, m.seeds, o.vertices, o.regions, nullptr, nullptr, nullptr);
+}
+
+std::vector<std::pair<int, int>> region_adjacency(const Mesh& mesh, const Eigen::VectorXi& vl) {
+  std::set<std::pair<int, int>> s;
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = vl[mesh.F(f, k)], b = vl[mesh.F(f, (k + 1) % 3)];
+      if (a != b) s.insert({std::min(a, b), std::max(a, b)});
+    }
+  return {s.begin(), s.end()};
+}
+
+SynthSubject synth_subject(const SynthOptions& base, const SubjectOptions& o) {
+  const Model m = base_model(base);
+  std::mt19937_64 rng(o.seed * 0xD1B54A32D192ED03ull + 5);
+  // Smooth tangential warp; amplitude·frequency < 1 keeps it one-to-one.
+  const VectorField wf = make_vector_field(rng, 6, 2.0, o.warp);
+  auto warp = [&](const Eigen::Vector3d& p) -> Eigen::Vector3d {
+    Eigen::Vector3d d = wf(p);
+    d -= d.dot(p) * p;
+    return (p + d).normalized();
+  };
+  const WaveField extra = make_field(rng, 20, base.fold_frequency, o.fold_variation);
+  // Global 3D deformation: per-axis scaling and a gentle bend.
+  std::uniform_real_distribution<double> sc(0.9, 1.1), bend(-0.004, 0.004);
+  const Eigen::Vector3d scale(sc(rng), sc(rng), sc(rng));
+  const double by = bend(rng);
+  auto deform = [&](const Eigen::Vector3d& x) -> Eigen::Vector3d {
+    Eigen::Vector3d y = x.cwiseProduct(scale);
+    y.z() += by * y.y() * y.y();
+    return y;
+  };
+  // Seeds: jitter, then planted flips.
+  std::vector<Eigen::Vector3d> seeds = m.seeds;
+  std::normal_distribution<double> jit(0.0, o.seed_jitter);
+  if (o.seed_jitter > 0)
+    for (auto& s : seeds) s = (s + Eigen::Vector3d(jit(rng), jit(rng), jit(rng))).normalized();
+  const SynthSurface base_surface = synth_hemisphere(base);
+  if (o.flips > 0) {
+    // Candidate flips from the base parcellation's triple points: edge A|B with opposite regions C, D.
+    std::map<std::pair<int, int>, std::vector<int>> opposite;
+    {
+      std::set<std::array<int, 3>> triples;
+      const Mesh& bm = base_surface.mesh;
+      const auto& bl = base_surface.labels.ids;
+      for (int f = 0; f < bm.num_faces(); ++f) {
+        std::array<int, 3> t{bl[bm.F(f, 0)], bl[bm.F(f, 1)], bl[bm.F(f, 2)]};
+        std::sort(t.begin(), t.end());
+        if (t[0] != t[1] && t[1] != t[2] && t[0] > 0) triples.insert(t);
+      }
+      for (const auto& t : triples)
+        for (int i = 0; i < 3; ++i) {
+          const int a = t[i], b = t[(i + 1) % 3], c = t[(i + 2) % 3];
+          opposite[{std::min(a, b), std::max(a, b)}].push_back(c);
+        }
+    }
+    std::vector<std::array<int, 4>> cands;
+    for (const auto& [ab, cs] : opposite)
+      if (cs.size() == 2 && cs[0] != cs[1]) cands.push_back({ab.first, ab.second, cs[0], cs[1]});
+    std::shuffle(cands.begin(), cands.end(), rng);
+    std::set<int> used;
+    int planted = 0;
+    for (const auto& c : cands) {
+      if (planted >= o.flips) break;
+      if (used.count(c[0]) || used.count(c[1]) || used.count(c[2]) || used.count(c[3])) continue;
+      for (int r : c) used.insert(r);
+      // Pull C and D towards the middle of A|B so that C|D becomes the shared edge.
+      const Eigen::Vector3d mid = (seeds[c[0] - 1] + seeds[c[1] - 1]).normalized();
+      for (int r : {c[2], c[3]}) seeds[r - 1] = (0.5 * seeds[r - 1] + 0.5 * mid).normalized();
+      for (int r : {c[0], c[1]}) seeds[r - 1] = (1.15 * seeds[r - 1] - 0.15 * mid).normalized();
+      ++planted;
+    }
+  }
+  SynthSubject out;
+  out.flips_requested = o.flips;
+  out.surface = build_surface(m, &extra, seeds, o.vertices > 0 ? o.vertices : base.vertices, base.regions, warp,
+                              deform, &out.truth_sphere);
+  const int nv = out.surface.mesh.num_vertices();
+  out.truth_points.resize(nv, 3);
+  for (int v = 0; v < nv; ++v) out.truth_points.row(v) = shape(m, nullptr, out.truth_sphere.row(v));
+  // Registered sphere: the truth plus a smooth angular error.
+  const VectorField ef = make_vector_field(rng, 6, 3.0, o.sphere_reg_error);
+  out.sphere_reg.resize(nv, 3);
+  for (int v = 0; v < nv; ++v) {
+    const Eigen::Vector3d q = out.truth_sphere.row(v);
+    Eigen::Vector3d d = ef(q);
+    d -= d.dot(q) * q;
+    out.sphere_reg.row(v) = 100.0 * (q + d).normalized();
+  }
+  // Measured flips: adjacencies present in one parcellation only.
+  const auto a = region_adjacency(base_surface.mesh, base_surface.labels.ids);
+  const auto b = region_adjacency(out.surface.mesh, out.surface.labels.ids);
+  std::vector<std::pair<int, int>> diff;
+  std::set_symmetric_difference(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(diff));
+  out.flips_measured = static_cast<int>(diff.size() / 2);
+  return out;
+}
+
+Eigen::VectorXd synth_thickness(const SynthOptions& base, const SynthSubject& subject, int group,
+                                const CohortOptions& cohort, std::uint64_t seed) {
+  const Model m = base_model(base);
+  std::mt19937_64 rng(seed * 0x94D049BB133111EBull + 3);
+  const WaveField smooth = make_field(rng, 12, 3.0, 0.35);
+  std::normal_distribution<double> noise(0.0, cohort.noise);
+  const std::set<int> effect(cohort.effect_regions.begin(), cohort.effect_regions.end());
+  const int nv = static_cast<int>(subject.truth_sphere.rows());
+  Eigen::VectorXd t(nv);
+  for (int v = 0; v < nv; ++v) {
+    const Eigen::Vector3d q = subject.truth_sphere.row(v);
+    const int l = label_at(m, m.seeds, q);
+    double x = 2.5 + smooth(q) + noise(rng);
+    if (group == 1 && effect.count(l)) x -= cohort.effect;
+    t[v] = l == 0 ? 0.0 : std::max(0.5, x);
+  }
+  return t;
+}
+
+std::vector<std::string> write_synth_subject(const std::string& dir, const SynthSurface& s, const SynthSubject* subject) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(fs::path(dir) / "surf", ec);
+  fs::create_directories(fs::path(dir) / "label", ec);
+  if (ec) throw IoError(dir + ": cannot create folder: " + ec.message());
+  std::vector<std::string> written;
+  const std::string surf = (fs::path(dir) / "surf").string(), label = (fs::path(dir) / "label").string();
+  io::write_surface(surf + "/lh.white", s.mesh);
+  written.push_back(surf + "/lh.white");
+  Mesh sphere{100.0 * s.sphere, s.mesh.F};
+  io::write_surface(surf + "/lh.sphere", sphere);
+  written.push_back(surf + "/lh.sphere");
+  Mesh reg{subject ? subject->sphere_reg : Eigen::MatrixX3d(100.0 * s.sphere), s.mesh.F};
+  io::write_surface(surf + "/lh.sphere.reg", reg);
+  written.push_back(surf + "/lh.sphere.reg");
+  io::write_labels(label + "/lh.aparc.annot", s.labels);
+  written.push_back(label + "/lh.aparc.annot");
+  if (subject) {
+    std::string csv = "base_sphere_x,base_sphere_y,base_sphere_z,base_x,base_y,base_z\n";
+    csv.reserve(csv.size() + 120 * subject->truth_sphere.rows());
+    for (int v = 0; v < subject->truth_sphere.rows(); ++v) {
+      for (int k = 0; k < 3; ++k) csv += io::format_double(subject->truth_sphere(v, k)) + ',';
+      for (int k = 0; k < 3; ++k) csv += io::format_double(subject->truth_points(v, k)) + (k < 2 ? "," : "\n");
+    }
+    io::write_file_atomic(dir + "/truth.csv", csv);
+    written.push_back(dir + "/truth.csv");
+  }
+  return written;
+}
+
+}  // namespace gcmap

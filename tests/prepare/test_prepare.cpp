@@ -1,0 +1,198 @@
+// Preparation of labelled surfaces: on every shipped parcellation and on generated brains the result is a manifold
+// disk, every label is one piece with one fan per vertex, and no chord joins two vertices of one graph chain.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include "gcmap/errors.hpp"
+#include "gcmap/graph/graph_chains.hpp"
+#include "gcmap/graph/split_chords.hpp"
+#include "gcmap/io/io.hpp"
+#include "gcmap/mesh/topology.hpp"
+#include "gcmap/prepare/face_labels.hpp"
+#include "gcmap/prepare/prepare.hpp"
+#include "gcmap/synth/synth_cortex.hpp"
+#include "test_support.hpp"
+
+using namespace gcmap;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Checks every guarantee of prepare_labeled_surface; returns a description of the first violation.
+std::string check_prepared(const PreparedSurface& p, int input_vertices) {
+  const LabeledSurface& s = p.surface;
+  const Topology t(s.mesh);
+  if (!t.is_disk())
+    return "not a disk: chi=" + std::to_string(t.euler_characteristic()) + " loops=" + std::to_string(t.boundary_loops().size());
+  const auto frag = fragmented_labels(s.mesh, s.face_labels);
+  if (!frag.empty()) return "label " + std::to_string(frag[0]) + " in several pieces";
+  for (int v = 0; v < s.mesh.num_vertices(); ++v) {
+    auto [hb, he] = t.ring_halfedges(v);
+    std::vector<int> ring;
+    for (const int* h = hb; h != he; ++h)
+      if (*h >= 0) ring.push_back(s.face_labels[Topology::face_of(*h)]);
+    const int n = static_cast<int>(ring.size());
+    int changes = 0;
+    std::set<int> distinct(ring.begin(), ring.end());
+    for (int i = 0; i + 1 < n; ++i) changes += ring[i] != ring[i + 1];
+    if (!t.is_boundary_vertex(v)) changes += ring[n - 1] != ring[0];
+    const int runs = t.is_boundary_vertex(v) ? changes + 1 : std::max(changes, 1);
+    if (runs != static_cast<int>(distinct.size())) return "vertex " + std::to_string(v) + " has a label in two fans";
+  }
+  LabeledSurface copy = s;
+  if (const int more = split_graph_chords(copy); more != 0) return std::to_string(more) + " chords remain";
+  for (int v = 0; v < s.mesh.num_vertices(); ++v)
+    if (s.origin(v, 0) < 0 || s.origin(v, 0) >= input_vertices || s.origin(v, 1) < 0 || s.origin(v, 1) >= input_vertices)
+      return "origin of vertex " + std::to_string(v) + " out of range";
+  if (static_cast<int>(s.face_origin.size()) != s.mesh.num_faces()) return "face origin size";
+  return "";
+}
+
+double relabelled_fraction(const PrepareReport& r) {
+  for (const auto& f : r.findings)
+    if (f.kind == "relabelled") {
+      const auto open = f.message.find('('), pct = f.message.find('%');
+      return std::stod(f.message.substr(open + 1, pct - open - 1)) / 100.0;
+    }
+  return -1;
+}
+
+}  // namespace
+
+TEST(Prepare, FaceLabelRule) {
+  Mesh m;
+  m.V.resize(3, 3);
+  m.V << 0, 0, 0, 4, 0, 0, 0, 1, 0;  // largest angle at vertex 0 (right angle)
+  m.F.resize(1, 3);
+  m.F << 0, 1, 2;
+  Eigen::VectorXi vl(3);
+  vl << 5, 6, 6;
+  EXPECT_EQ(face_labels_from_vertices(m, vl)[0], 6);
+  vl << 5, 6, 7;
+  EXPECT_EQ(face_labels_from_vertices(m, vl)[0], 5);
+  vl << 5, 6;
+  EXPECT_THROW(face_labels_from_vertices(m, vl.head(2)), InvalidInputError);
+}
+
+TEST(Prepare, EveryShippedParcellation) {
+  GCMAP_DATA_OR_SKIP(root);
+  struct Case {
+    std::string surf, labels, cut;
+  };
+  std::vector<Case> cases;
+  for (const auto& e : fs::directory_iterator(root + "/fsaverage5/label"))
+    if (e.path().extension() == ".annot")
+      cases.push_back({root + "/fsaverage5/surf/lh.white", e.path().string(),
+                       // vosdewael-100 names its medial wall "1" (id 0): the user must say so.
+                       e.path().filename().string().find("vosdewael") != std::string::npos ? "0" : ""});
+  for (const auto& e : fs::directory_iterator(root + "/fsLR-32k/parcellations"))
+    if (e.path().string().ends_with(".label.gii"))
+      cases.push_back({root + "/fsLR-32k/surfaces/fsLR-32k.L.surf.gii", e.path().string(), ""});
+  ASSERT_EQ(cases.size(), 14u);
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.labels);
+    const auto s = io::read_surface(c.surf);
+    const Labels l = io::read_labels(c.labels, s.mesh.num_vertices());
+    PrepareOptions o;
+    if (!c.cut.empty()) o.cut = {c.cut};
+    const PreparedSurface p = prepare_labeled_surface(s.mesh, l, o);
+    EXPECT_EQ(check_prepared(p, s.mesh.num_vertices()), "");
+    // Used labels minus the cut ones survive as regions.
+    std::set<int> used(l.ids.data(), l.ids.data() + l.ids.size());
+    int expected = 0;
+    for (int id : used) expected += !p.report.cut_labels.count(id);
+    EXPECT_GE(p.report.regions, expected - 2);
+    EXPECT_LE(p.report.regions, expected);
+    const double rel = relabelled_fraction(p.report);
+    EXPECT_GE(rel, 0.0);
+    EXPECT_LT(rel, 0.05);  // measured at most 3.1% (fsaverage5 Glasser)
+  }
+}
+
+TEST(Prepare, DesikanKillianyKeepsItsRegions) {
+  GCMAP_DATA_OR_SKIP(root);
+  const auto s = io::read_surface(root + "/fsaverage5/surf/lh.white");
+  const Labels l = io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot", 10242);
+  const PreparedSurface p = prepare_labeled_surface(s.mesh, l);
+  EXPECT_EQ(p.report.regions, 34);
+  EXPECT_TRUE(p.report.cut_labels.count(l.table.find("unknown")->id));
+  EXPECT_TRUE(p.report.cut_labels.count(l.table.find("corpuscallosum")->id));
+  const nlohmann::json j = p.report.to_json(l.table);
+  EXPECT_EQ(j["regions"], 34);
+  EXPECT_EQ(j["input"]["vertices"], 10242);
+}
+
+TEST(Prepare, GeneratedBrains) {
+  for (int n : {1000, 12000, 60000}) {
+    SynthOptions o;
+    o.vertices = n;
+    o.regions = n < 5000 ? 12 : 34;
+    const SynthSurface s = synth_hemisphere(o);
+    const PreparedSurface p = prepare_labeled_surface(s.mesh, s.labels);
+    EXPECT_EQ(check_prepared(p, s.mesh.num_vertices()), "") << n;
+    EXPECT_EQ(p.report.regions, o.regions) << n;
+  }
+}
+
+TEST(Prepare, ClosedSurfaceWithoutCutLabelIsAnError) {
+  SynthOptions o;
+  o.vertices = 2000;
+  SynthSurface s = synth_hemisphere(o);
+  s.labels.ids = (s.labels.ids.array() == 0).select(1, s.labels.ids);  // no medial wall
+  try {
+    prepare_labeled_surface(s.mesh, s.labels);
+    FAIL();
+  } catch (const TopologyError& e) {
+    EXPECT_NE(std::string(e.what()).find("--cut"), std::string::npos) << e.what();
+  }
+  PrepareOptions bad;
+  bad.cut = {"no_such_label"};
+  EXPECT_THROW(prepare_labeled_surface(s.mesh, s.labels, bad), InvalidInputError);
+  Labels short_labels = s.labels;
+  short_labels.ids.conservativeResize(10);
+  EXPECT_THROW(prepare_labeled_surface(s.mesh, short_labels), InvalidInputError);
+}
+
+TEST(Prepare, DiskInputIsUsedAsIs) {
+  SynthOptions o;
+  o.vertices = 4000;
+  const SynthSurface s = synth_hemisphere(o);
+  const PreparedSurface first = prepare_labeled_surface(s.mesh, s.labels);
+  Labels l{vertex_labels_from_faces(first.surface.mesh, first.surface.face_labels), s.labels.table};
+  const PreparedSurface again = prepare_labeled_surface(first.surface.mesh, l);
+  EXPECT_EQ(check_prepared(again, first.surface.mesh.num_vertices()), "");
+  EXPECT_EQ(again.report.findings[0].kind, "cut");
+  EXPECT_EQ(again.report.findings[0].count, 0);
+  EXPECT_EQ(again.report.regions, first.report.regions);
+}
+
+TEST(Prepare, IslandsAreRelabelledAndReported) {
+  SynthOptions o;
+  o.vertices = 6000;
+  o.regions = 10;
+  SynthSurface s = synth_hemisphere(o);
+  // Plant a one-ring island of region 3 deep inside another region.
+  const Topology t(s.mesh);
+  int planted = -1;
+  for (int v = 0; v < s.mesh.num_vertices() && planted < 0; ++v) {
+    if (s.labels.ids[v] != 5) continue;
+    auto [b, e] = t.ring(v);
+    bool inner = true;
+    for (const int* p = b; p != e; ++p) {
+      auto [b2, e2] = t.ring(*p);
+      for (const int* q = b2; q != e2; ++q) inner &= s.labels.ids[*q] == 5;
+    }
+    if (inner) planted = v;
+  }
+  ASSERT_GE(planted, 0);
+  s.labels.ids[planted] = 3;
+  for (const int* q = t.ring(planted).first; q != t.ring(planted).second; ++q) s.labels.ids[*q] = 3;
+  const PreparedSurface p = prepare_labeled_surface(s.mesh, s.labels);
+  EXPECT_EQ(check_prepared(p, s.mesh.num_vertices()), "");
+  bool reported = false;
+  for (const auto& f : p.report.findings) reported |= f.kind == "islands" && f.count >= 1;
+  EXPECT_TRUE(reported);
+}

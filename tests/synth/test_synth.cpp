@@ -1,0 +1,117 @@
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <set>
+
+#include "gcmap/errors.hpp"
+#include "gcmap/io/io.hpp"
+#include "gcmap/mesh/topology.hpp"
+#include "gcmap/mesh/validate.hpp"
+#include "gcmap/synth/synth_cortex.hpp"
+#include "test_support.hpp"
+
+using namespace gcmap;
+
+TEST(Synth, DeterministicFromSeed) {
+  SynthOptions o;
+  o.vertices = 5000;
+  const SynthSurface a = synth_hemisphere(o), b = synth_hemisphere(o);
+  EXPECT_TRUE(a.mesh.V == b.mesh.V);
+  EXPECT_TRUE(a.labels.ids == b.labels.ids);
+  o.seed = 2;
+  const SynthSurface c = synth_hemisphere(o);
+  EXPECT_FALSE(a.mesh.V == c.mesh.V);
+}
+
+TEST(Synth, ResolutionsAndTopology) {
+  for (int n : {1000, 10000, 100000}) {
+    SynthOptions o;
+    o.vertices = n;
+    const SynthSurface s = synth_hemisphere(o);
+    EXPECT_NEAR(s.mesh.num_vertices(), n, 0.1 * n);
+    Mesh m = s.mesh;
+    EXPECT_TRUE(validate_and_repair(m).findings.empty()) << n;
+    EXPECT_EQ(Topology(m).euler_characteristic(), 2);
+    // Outward orientation: positive enclosed volume.
+    double vol = 0;
+    for (int f = 0; f < m.num_faces(); ++f)
+      vol += Eigen::Vector3d(m.V.row(m.F(f, 0))).dot(Eigen::Vector3d(m.V.row(m.F(f, 1))).cross(Eigen::Vector3d(m.V.row(m.F(f, 2)))));
+    EXPECT_GT(vol, 0);
+    std::set<int> used(s.labels.ids.data(), s.labels.ids.data() + s.labels.ids.size());
+    EXPECT_EQ(static_cast<int>(used.size()), o.regions + 1);
+    EXPECT_TRUE(used.count(0));  // medial wall
+  }
+  SynthOptions bad;
+  bad.vertices = 3;
+  EXPECT_THROW(synth_hemisphere(bad), InvalidInputError);
+}
+
+TEST(Synth, SubjectGroundTruth) {
+  SynthOptions base;
+  base.vertices = 8000;
+  SubjectOptions so;
+  so.vertices = 6000;
+  const SynthSubject s = synth_subject(base, so);
+  ASSERT_EQ(s.truth_sphere.rows(), s.surface.mesh.num_vertices());
+  EXPECT_NEAR((s.truth_sphere.rowwise().norm().array() - 1).abs().maxCoeff(), 0, 1e-12);
+  EXPECT_NEAR(s.sphere_reg.rowwise().norm().mean(), 100.0, 1e-9);
+  // The warp moves points, but smoothly and not too far.
+  const double moved = (s.truth_sphere - s.surface.sphere).rowwise().norm().maxCoeff();
+  EXPECT_GT(moved, 0.01);
+  EXPECT_LT(moved, 0.5);
+  // Without seed perturbation the parcellation is the base's pulled back: the same region adjacency up to
+  // sampling at a different resolution near four-region corners.
+  EXPECT_LE(s.flips_measured, 1);
+  // The subject's 3D shape differs from the base.
+  const SynthSurface b = synth_hemisphere(base);
+  EXPECT_GT((s.truth_points - s.surface.mesh.V).rowwise().norm().mean(), 0.5);
+  (void)b;
+}
+
+TEST(Synth, PlantedFlipsChangeTheGraph) {
+  SynthOptions base;
+  base.vertices = 20000;
+  for (int flips : {1, 3}) {
+    SubjectOptions so;
+    so.flips = flips;
+    const SynthSubject s = synth_subject(base, so);
+    EXPECT_EQ(s.flips_requested, flips);
+    EXPECT_GE(s.flips_measured, flips) << "requested " << flips;
+    EXPECT_LE(s.flips_measured, 3 * flips) << "requested " << flips;
+  }
+}
+
+TEST(Synth, CohortEffectIsPlanted) {
+  SynthOptions base;
+  base.vertices = 6000;
+  CohortOptions co;
+  co.effect = 0.5;
+  const SynthSubject s = synth_subject(base, co.subject);
+  const Eigen::VectorXd control = synth_thickness(base, s, 0, co, 7), patient = synth_thickness(base, s, 1, co, 7);
+  double diff_effect = 0, diff_other = 0;
+  int ne = 0, no = 0;
+  const std::set<int> eff(co.effect_regions.begin(), co.effect_regions.end());
+  for (int v = 0; v < control.size(); ++v) {
+    const int l = s.surface.labels.ids[v];
+    if (l == 0) continue;
+    if (eff.count(l)) diff_effect += control[v] - patient[v], ++ne;
+    else diff_other += control[v] - patient[v], ++no;
+  }
+  ASSERT_GT(ne, 0);
+  EXPECT_NEAR(diff_effect / ne, 0.5, 0.1);
+  EXPECT_NEAR(diff_other / no, 0.0, 0.05);
+}
+
+TEST(Synth, WritesFreeSurferSubject) {
+  test::TempDir d;
+  SynthOptions base;
+  base.vertices = 3000;
+  const SynthSubject s = synth_subject(base, {});
+  const auto files = write_synth_subject(d.path, s.surface, &s);
+  EXPECT_EQ(files.size(), 5u);
+  const auto white = io::read_surface(d / "surf/lh.white");
+  EXPECT_EQ(white.mesh.num_vertices(), s.surface.mesh.num_vertices());
+  const Labels l = io::read_labels(d / "label/lh.aparc.annot", white.mesh.num_vertices());
+  EXPECT_TRUE(l.ids == s.surface.labels.ids);
+  EXPECT_EQ(l.table.find(0)->name, "unknown");
+}

@@ -1,0 +1,82 @@
+#include "test_support.hpp"
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace gcmap::test {
+
+std::string data_hint() {
+  const char* env = std::getenv("GCMAP_DATA");
+  return env && *env ? env : GCMAP_DEFAULT_DATA;
+}
+
+std::optional<std::string> data_root() {
+  const std::string p = data_hint();
+  std::error_code ec;
+  if (fs::is_directory(p + "/fsaverage5", ec)) return p;
+  return std::nullopt;
+}
+
+bool data_required() {
+  const char* env = std::getenv("GCMAP_REQUIRE_DATA");
+  return env && std::string(env) == "1";
+}
+
+TempDir::TempDir() {
+  std::random_device rd;
+  for (int i = 0; i < 100; ++i) {
+    const fs::path p = fs::temp_directory_path() / ("gcmap-test-" + std::to_string(rd()));
+    std::error_code ec;
+    if (fs::create_directory(p, ec)) {
+      path = p.string();
+      return;
+    }
+  }
+  throw std::runtime_error("cannot create a temporary folder");
+}
+
+TempDir::~TempDir() {
+  std::error_code ec;
+  fs::remove_all(path, ec);
+}
+
+std::vector<std::string> TempDir::entries() const {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(path)) out.push_back(e.path().filename().string());
+  return out;
+}
+
+CliResult run_cli(const std::string& args) {
+  const std::string cmd = std::string("\"") + GCMAP_CLI + "\" " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return {-1, "popen failed"};
+  std::string out;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+}  // namespace gcmap::test

@@ -1,0 +1,47 @@
+#pragma once
+// Shared test helpers: the real-data folder, temporary folders and running the CLI.
+#include <gtest/gtest.h>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace gcmap::test {
+
+/// ../shared/data (or $GCMAP_DATA) when present.
+std::optional<std::string> data_root();
+bool data_required();
+std::string data_hint();
+
+/// A fresh folder under the system temp dir, removed at destruction.
+struct TempDir {
+  TempDir();
+  ~TempDir();
+  std::string path;
+  std::string operator/(const std::string& name) const { return path + "/" + name; }
+  /// Names of the entries in the folder (to check that no temporary or partial file was left).
+  std::vector<std::string> entries() const;
+};
+
+struct CliResult {
+  int exit_code;
+  std::string output;  ///< stdout and stderr together
+};
+CliResult run_cli(const std::string& args);
+
+std::string read_text(const std::string& path);
+void write_text(const std::string& path, const std::string& text);
+
+}  // namespace gcmap::test
+
+/// Declares std::string VAR holding the data root; skips (or fails with GCMAP_REQUIRE_DATA=1) when absent.
+#define GCMAP_DATA_OR_SKIP(VAR)                                                                    \
+  std::string VAR;                                                                                 \
+  if (auto root_ = ::gcmap::test::data_root()) {                                                   \
+    VAR = *root_;                                                                                  \
+  } else if (::gcmap::test::data_required()) {                                                     \
+    FAIL() << "GCMAP_REQUIRE_DATA=1 but the real data is missing at " << ::gcmap::test::data_hint(); \
+  } else {                                                                                         \
+    GTEST_SKIP() << "real data not found at " << ::gcmap::test::data_hint()                        \
+                 << " (set GCMAP_DATA to run this test)";                                          \
+  }
