@@ -14,6 +14,11 @@ option(GCMAP_BUILD_BENCH "Build the benchmarks" OFF)
 option(GCMAP_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(GCMAP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
+if(GCMAP_BUILD_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_compile_definitions(GCMAP_FUZZING)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(GCMAP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -30,6 +35,8 @@ find_package(Threads REQUIRED)
 # gifticlib ships no CMake or pkg-config files in Debian.
 find_path(GIFTI_INCLUDE_DIR gifti_io.h PATH_SUFFIXES gifti REQUIRED)
 find_library(GIFTI_LIBRARY giftiio REQUIRED)
+find_path(EXPAT_INCLUDE_DIR expat.h REQUIRED)
+find_library(EXPAT_LIBRARY expat REQUIRED)
 find_path(NIFTI_INCLUDE_DIR nifti1_io.h PATH_SUFFIXES nifti REQUIRED)
 find_library(NIFTI_LIBRARY niftiio REQUIRED)
 
@@ -62,7 +69,7 @@ add_library(gcmap::gcmap ALIAS gcmap)
 target_include_directories(gcmap PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${GIFTI_INCLUDE_DIR} ${NIFTI_INCLUDE_DIR})
 target_link_libraries(gcmap PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE ${GIFTI_LIBRARY} ${NIFTI_LIBRARY} ZLIB::ZLIB PkgConfig::CAIRO Threads::Threads)
+  PRIVATE ${GIFTI_LIBRARY} ${NIFTI_LIBRARY} ${EXPAT_LIBRARY} ZLIB::ZLIB PkgConfig::CAIRO Threads::Threads)
 target_compile_options(gcmap PRIVATE -Wall -Wextra)
 
 add_executable(gcmap_cli apps/gcmap/main.cpp)

@@ -24,7 +24,7 @@ test-sanitize: deps
 	@cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j $(JOBS)
 
 bench: deps
-	@GCMAP_WITH_CGAL=1 ./scripts/install-deps.sh
+	@GCMAP_WITH_BENCH=1 ./scripts/install-deps.sh
 	@cmake -S . -B build-bench -DCMAKE_BUILD_TYPE=Release -DGCMAP_BUILD_BENCH=ON -DGCMAP_BUILD_TESTS=OFF >/dev/null
 	@cmake --build build-bench -j $(JOBS)
 	@./scripts/bench.sh build-bench

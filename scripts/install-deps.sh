@@ -4,12 +4,13 @@ set -euo pipefail
 packages=(
   cmake g++ make pkg-config
   libeigen3-dev libsuitesparse-dev libcli11-dev nlohmann-json3-dev
-  libgiftiio-dev zlib1g-dev libcairo2-dev
+  libgiftiio-dev libexpat1-dev zlib1g-dev libcairo2-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-nibabel
   clang libclang-rt-14-dev
 )
-if [ "${GCMAP_WITH_CGAL:-0}" = 1 ]; then packages+=(libcgal-dev libgmp-dev libmpfr-dev); fi
+# Benchmarks compare with CGAL and time whole commands with GNU time.
+if [ "${GCMAP_WITH_BENCH:-0}" = 1 ]; then packages+=(libcgal-dev libgmp-dev libmpfr-dev time); fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")

@@ -14,6 +14,11 @@ extern "C" {
 #include <memory>
 #include <mutex>
 
+#include <expat.h>
+
+#include <map>
+#include <vector>
+
 #include "gcmap/errors.hpp"
 #include "gcmap/io/bytes.hpp"
 
@@ -101,6 +106,58 @@ GiftiPtr new_image(int numDA, int intent, int dtype, int rows, int cols) {
   return g;
 }
 
+// gifticlib parses in a streaming fashion and crashes on some malformed documents before expat reports the error
+// (found by fuzzing). So the document is first checked here: well-formed XML whose elements nest as the GIfTI DTD
+// says. Only then is it handed to gifticlib.
+struct XmlCheck {
+  std::vector<std::string> stack;
+  std::string error;
+  static const std::map<std::string, std::vector<std::string>>& parents() {
+    static const std::map<std::string, std::vector<std::string>> p = {
+        {"GIFTI", {""}},
+        {"MetaData", {"GIFTI", "DataArray"}},
+        {"MD", {"MetaData"}},
+        {"Name", {"MD"}},
+        {"Value", {"MD"}},
+        {"LabelTable", {"GIFTI"}},
+        {"Label", {"LabelTable"}},
+        {"DataArray", {"GIFTI"}},
+        {"CoordinateSystemTransformMatrix", {"DataArray"}},
+        {"DataSpace", {"CoordinateSystemTransformMatrix"}},
+        {"TransformedSpace", {"CoordinateSystemTransformMatrix"}},
+        {"MatrixData", {"CoordinateSystemTransformMatrix"}},
+        {"Data", {"DataArray"}},
+    };
+    return p;
+  }
+  static void XMLCALL start(void* ud, const XML_Char* name, const XML_Char**) {
+    auto* c = static_cast<XmlCheck*>(ud);
+    const std::string parent = c->stack.empty() ? "" : c->stack.back();
+    auto it = parents().find(name);
+    if (c->error.empty()) {
+      if (it == parents().end()) c->error = std::string("unknown element <") + name + ">";
+      else if (std::find(it->second.begin(), it->second.end(), parent) == it->second.end())
+        c->error = std::string("element <") + name + "> inside <" + parent + ">";
+    }
+    c->stack.emplace_back(name);
+  }
+  static void XMLCALL end(void* ud, const XML_Char*) { static_cast<XmlCheck*>(ud)->stack.pop_back(); }
+};
+
+void check_gifti_xml(const std::string& bytes, const std::string& path) {
+  XML_Parser p = XML_ParserCreate(nullptr);
+  if (!p) throw IoError(path + ": cannot create an XML parser");
+  XmlCheck check;
+  XML_SetUserData(p, &check);
+  XML_SetElementHandler(p, &XmlCheck::start, &XmlCheck::end);
+  const bool ok = XML_Parse(p, bytes.data(), static_cast<int>(bytes.size()), 1) == XML_STATUS_OK;
+  const std::string xml_error = ok ? "" : XML_ErrorString(XML_GetErrorCode(p));
+  const long line = ok ? 0 : static_cast<long>(XML_GetCurrentLineNumber(p));
+  XML_ParserFree(p);
+  if (!ok) throw IoError(path + ": not a readable GIfTI file: malformed XML at line " + std::to_string(line) + " (" + xml_error + ")");
+  if (!check.error.empty()) throw IoError(path + ": not a readable GIfTI file: " + check.error);
+}
+
 }  // namespace
 
 GiftiContents read_gifti(const std::string& path) {
@@ -108,10 +165,13 @@ GiftiContents read_gifti(const std::string& path) {
   if (!std::filesystem::is_regular_file(path, ec)) throw IoError(path + ": no such file");
   std::string source = path;
   std::string inflated_tmp;
+  const std::string bytes = read_file_bytes(path);
+  if (bytes.size() > 0x7fffffff) throw IoError(path + ": GIfTI files over 2 GiB are not supported");
+  check_gifti_xml(bytes, path);
   if (ends_with(path, ".gz")) {
     // gifticlib reads from a path: inflate to a temporary file first.
     inflated_tmp = (std::filesystem::temp_directory_path() / std::filesystem::path(temp_path_for(path)).filename()).string();
-    write_file_atomic(inflated_tmp, read_file_bytes(path));
+    write_file_atomic(inflated_tmp, bytes);
     source = inflated_tmp;
   }
   GiftiPtr g;
@@ -120,7 +180,11 @@ GiftiContents read_gifti(const std::string& path) {
     gifti_set_verb(0);
     // gifticlib's XML parser prints to stderr even at verbosity 0: silence it so the caller's error is the one line.
     std::fflush(stderr);
+#ifdef GCMAP_FUZZING
+    const int saved = -1;  // keep sanitizer reports visible
+#else
     const int saved = dup(2);
+#endif
     const int devnull = open("/dev/null", O_WRONLY);
     if (saved >= 0 && devnull >= 0) dup2(devnull, 2);
     g.reset(gifti_read_image(source.c_str(), 1));

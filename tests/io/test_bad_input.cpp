@@ -66,6 +66,14 @@ TEST(BadInput, TruncatedFiles) {
   EXPECT_ERROR_MENTIONS(io::read_surface(d / "t.ply"), "t.ply", "truncated");
   test::write_text(d / "t.gii", "<?xml version=\"1.0\"?><GIFTI><DataArray");
   EXPECT_ERROR_MENTIONS(io::read_surface(d / "t.gii"), "t.gii", "GIfTI");
+  // Regression (found by fuzzing): a Data element cut into the next DataArray crashed gifticlib's streaming parser.
+  io::write_surface(d / "ok.surf.gii", tri_mesh());
+  std::string gii = test::read_text(d / "ok.surf.gii");
+  const size_t cut_at = gii.find("</Data>");
+  ASSERT_NE(cut_at, std::string::npos);
+  gii = gii.substr(0, cut_at - 4) + gii.substr(gii.find("<DataArray", cut_at) + 2);
+  test::write_text(d / "spliced.gii", gii);
+  EXPECT_ERROR_MENTIONS(io::read_surface(d / "spliced.gii"), "spliced.gii", "malformed XML");
   test::write_text(d / "t.obj.gz", std::string("\x1f\x8b\x08\x00garbage", 12));
   EXPECT_ERROR_MENTIONS(io::read_surface(d / "t.obj.gz"), "t.obj.gz", "gzip");
 }

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Benchmarks: Google Benchmark figures plus timed CLI runs with peak memory (GNU time).
+set -euo pipefail
+build=${1:-build-bench}
+"$build/bench/gcmap_bench" --benchmark_counters_tabular=true
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+timed() {
+  local what=$1; shift
+  /usr/bin/time -f "%e %M" -o "$tmp/time" "$@" >/dev/null
+  read -r secs kb < "$tmp/time"
+  printf '%-52s %8.2f s %8.1f MB peak\n' "$what" "$secs" "$(awk "BEGIN{print $kb/1024}")"
+}
+echo
+timed "gcmap synth --vertices 1000000 (CLI, incl. writing)" "$build/gcmap" synth -o "$tmp/s1m" --vertices 1000000
+timed "gcmap synth --vertices 150000" "$build/gcmap" synth -o "$tmp/s150k" --vertices 150000
+timed "gcmap prepare 150k hemisphere (CLI, incl. I/O)" "$build/gcmap" prepare "$tmp/s150k/base/surf/lh.white" \
+  --labels "$tmp/s150k/base/label/lh.aparc.annot" -o "$tmp/p.ply"

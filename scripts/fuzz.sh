@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Runs every libFuzzer target for RUNS executions from a seed corpus of valid files made by gcmap itself.
+set -euo pipefail
+build=${1:-build-fuzz}
+runs=${2:-1000000}
+seeds=$build/fuzz-seeds
+rm -rf "$seeds" && mkdir -p "$seeds"/{freesurfer_surface,freesurfer_curv,freesurfer_annot,freesurfer_label,obj,ply,off,csv,gifti,prepare}
+g=$build/gcmap
+$g synth -o "$seeds/s" --vertices 30 --regions 3 >/dev/null
+w=$seeds/s/base/surf/lh.white a=$seeds/s/base/label/lh.aparc.annot
+cp "$w" "$seeds/freesurfer_surface/"
+cp "$a" "$seeds/freesurfer_annot/"
+$g convert "$w" "$seeds/obj/m.obj" >/dev/null && cp "$seeds/obj/m.obj" "$seeds/prepare/"
+$g convert "$w" "$seeds/ply/b.ply" --labels "$a" >/dev/null
+$g convert "$w" "$seeds/ply/a.ply" --labels "$a" --ascii >/dev/null
+$g convert "$w" "$seeds/off/m.off" >/dev/null
+$g convert "$w" "$seeds/gifti/m.surf.gii" >/dev/null
+$g convert "$a" "$seeds/gifti/l.label.gii" >/dev/null
+$g convert "$a" "$seeds/csv/l.csv" >/dev/null
+printf '\xff\xff\xff\x00\x00\x00\x03\x00\x00\x00\x01\x00\x00\x00\x01\x3f\x80\x00\x00\x40\x00\x00\x00\x40\x40\x00\x00' > "$seeds/freesurfer_curv/lh.curv"
+printf '#!ascii label\n2\n1 0.5 1.5 2.5 0.0\n7 1 2 3 1\n' > "$seeds/freesurfer_label/lh.x.label"
+status=0
+for t in freesurfer_surface freesurfer_curv freesurfer_annot freesurfer_label obj ply off csv gifti prepare; do
+  corpus=$build/fuzz-corpus/$t
+  mkdir -p "$corpus"
+  start=$(date +%s)
+  if "$build/fuzz/fuzz_$t" -runs="$runs" -max_len=4096 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+      "$corpus" "$seeds/$t" > "$build/fuzz-$t.log" 2>&1; then
+    execs=$(grep -m1 'stat::number_of_executed_units' "$build/fuzz-$t.log" | awk '{print $2}')
+    echo "fuzz_$t: $execs executions, no crash ($(( $(date +%s) - start )) s)"
+  else
+    echo "fuzz_$t: FAILED, see $build/fuzz-$t.log"
+    status=1
+  fi
+done
+exit $status
