@@ -31,6 +31,11 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
+# SuiteSparse's UMFPACK (through Eigen's UmfPackSupport) for the non-symmetric mean-value systems.
+find_path(UMFPACK_INCLUDE_DIR umfpack.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(UMFPACK_LIBRARY umfpack REQUIRED)
+find_library(AMD_LIBRARY amd REQUIRED)
+find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
 
 # gifticlib ships no CMake or pkg-config files in Debian.
 find_path(GIFTI_INCLUDE_DIR gifti_io.h PATH_SUFFIXES gifti REQUIRED)
@@ -60,16 +65,27 @@ set(GCMAP_SOURCES
   src/prepare/face_labels.cpp
   src/prepare/prepare.cpp
   src/graph/graph_chains.cpp
+  src/graph/atlas_graph.cpp
+  src/graph/constraint_graph.cpp
   src/graph/split_chords.cpp
+  src/map/weights.cpp
+  src/map/region_solve.cpp
+  src/map/disk_map.cpp
+  src/map/uniform_map.cpp
+  src/map/intrinsic_map.cpp
+  src/map/map_checks.cpp
+  src/map/map_surface.cpp
   src/synth/synth_cortex.cpp
   src/render/render_surface.cpp
+  src/render/render_map.cpp
 )
 add_library(gcmap ${GCMAP_SOURCES})
 add_library(gcmap::gcmap ALIAS gcmap)
 target_include_directories(gcmap PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  PRIVATE ${GIFTI_INCLUDE_DIR} ${NIFTI_INCLUDE_DIR})
+  PRIVATE ${GIFTI_INCLUDE_DIR} ${NIFTI_INCLUDE_DIR} ${UMFPACK_INCLUDE_DIR})
 target_link_libraries(gcmap PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE ${GIFTI_LIBRARY} ${NIFTI_LIBRARY} ${EXPAT_LIBRARY} ZLIB::ZLIB PkgConfig::CAIRO Threads::Threads)
+  PRIVATE ${GIFTI_LIBRARY} ${NIFTI_LIBRARY} ${EXPAT_LIBRARY}
+          ${UMFPACK_LIBRARY} ${AMD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY} ZLIB::ZLIB PkgConfig::CAIRO Threads::Threads)
 target_compile_options(gcmap PRIVATE -Wall -Wextra)
 
 add_executable(gcmap_cli apps/gcmap/main.cpp)

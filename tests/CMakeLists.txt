@@ -9,6 +9,7 @@ add_executable(gcmap_tests
   io/test_bad_input.cpp
   prepare/test_prepare.cpp
   synth/test_synth.cpp
+  map/test_maps.cpp
   cli/test_cli.cpp
 )
 target_link_libraries(gcmap_tests PRIVATE gcmap::gcmap GTest::gtest GTest::gtest_main)

@@ -10,13 +10,17 @@
 #include <set>
 
 #include "gcmap/errors.hpp"
+#include "gcmap/graph/atlas_graph.hpp"
+#include "gcmap/graph/constraint_graph.hpp"
 #include "gcmap/io/bytes.hpp"
 #include "gcmap/io/gifti.hpp"
 #include "gcmap/io/io.hpp"
 #include "gcmap/mesh/topology.hpp"
+#include "gcmap/map/map_surface.hpp"
 #include "gcmap/mesh/validate.hpp"
 #include "gcmap/prepare/face_labels.hpp"
 #include "gcmap/prepare/prepare.hpp"
+#include "gcmap/render/render_map.hpp"
 #include "gcmap/render/render_surface.hpp"
 #include "gcmap/synth/synth_cortex.hpp"
 
@@ -207,6 +211,208 @@ int cmd_prepare(const std::string& surf, const std::string& labels_path, std::ve
   return 0;
 }
 
+// ---- graph and map ----------------------------------------------------------------------------------------------
+struct Loaded {
+  io::SurfaceFile input;
+  Labels labels;
+  PreparedSurface prepared;
+};
+
+Loaded load_and_prepare(const std::string& surf, const std::string& labels_path, const std::vector<std::string>& cut) {
+  Loaded l;
+  l.input = io::read_surface(surf);
+  l.labels = io::read_labels(labels_path, l.input.mesh.num_vertices());
+  PrepareOptions opt;
+  opt.cut = cut;
+  l.prepared = prepare_labeled_surface(l.input.mesh, l.labels, opt);
+  return l;
+}
+
+json stats_json(const ConnectivityStats& s) {
+  return {{"regions", s.regions}, {"nodes", s.nodes}, {"boundary_nodes", s.boundary_nodes}, {"edges", s.edges},
+          {"three_connected", s.three_connected()}, {"bad_regions", s.bad_regions()},
+          {"two_node_regions", s.two_node_regions}, {"one_node_regions", s.one_node_regions},
+          {"no_node_regions", s.no_node_regions}, {"regions_with_holes", s.regions_with_holes}};
+}
+
+void print_stats(const std::string& what, const ConnectivityStats& s) {
+  std::cout << what << ": " << s.regions << " regions, " << s.nodes << " nodes (" << s.boundary_nodes
+            << " on the boundary), " << s.edges << " edges; "
+            << (s.three_connected() ? "3-connected (good)" : "not 3-connected (bad)") << "\n";
+  if (!s.three_connected())
+    std::cout << "  bad regions: " << s.two_node_regions << " with 2 nodes, " << s.one_node_regions << " with 1 node, "
+              << s.no_node_regions << " with none, " << s.regions_with_holes << " enclosing others\n";
+}
+
+int cmd_graph(const std::string& surf, const std::string& labels_path, const std::vector<std::string>& cut,
+              const std::string& out, bool as_json) {
+  guard_outputs({surf, labels_path}, {out});
+  const Loaded l = load_and_prepare(surf, labels_path, cut);
+  const LabeledSurface& s = l.prepared.surface;
+  const Topology t(s.mesh);
+  const AtlasGraph g = extract_atlas_graph(s.mesh, t, s.face_labels);
+  json j = graph_to_json(g, s.mesh, s.table);
+  json merges = json::array();
+  ConstraintGraph cg;
+  std::string constraint_error;
+  try {
+    cg = build_constraint_graph(s.mesh, t, s.face_labels, s.table);
+    for (const auto& m : cg.merges)
+      merges.push_back({{"region", s.table.name_of(m.label)}, {"mapped_inside", s.table.name_of(m.into)}, {"why", m.why}});
+    j["constraint_graph"] = {{"statistics", stats_json(connectivity_stats(cg.graph))}, {"released", merges}};
+  } catch (const TopologyError& e) {
+    constraint_error = e.what();
+    j["constraint_graph"] = {{"error", constraint_error}};
+  }
+  if (!out.empty()) write_json(out, j);
+  if (as_json) {
+    std::cout << j.dump(2) << "\n";
+  } else {
+    print_stats("atlas graph", connectivity_stats(g));
+    for (const auto& r : g.regions)
+      if (r.kind != RegionKind::Good)
+        std::cout << "    " << s.table.name_of(r.label) << ": " << region_kind_name(r.kind) << "\n";
+    if (constraint_error.empty()) {
+      print_stats("constraint graph", connectivity_stats(cg.graph));
+      for (const auto& m : cg.merges)
+        std::cout << "  released: " << s.table.name_of(m.label) << " (" << m.why << ")\n";
+    } else {
+      std::cout << "constraint graph: " << constraint_error << "\n";
+    }
+    if (!out.empty()) std::cout << "wrote " << out << "\n";
+  }
+  if (!constraint_error.empty()) throw TopologyError(constraint_error);
+  return 0;
+}
+
+json checks_json(const PlanarMap& m) {
+  const MapChecks& c = m.checks;
+  return {{"method", map_method_name(m.method)},
+          {"flipped_faces", c.flipped},
+          {"degenerate_faces", c.degenerate},
+          {"max_edge_deviation", c.max_edge_deviation},
+          {"crooked_edges", c.crooked_edges},
+          {"nonconvex_regions", c.nonconvex_regions},
+          {"mean_angle_distortion_rad", c.mean_angle_distortion},
+          {"mean_log_area_distortion", c.mean_log_area_distortion},
+          {"dirichlet_energy", c.dirichlet_energy},
+          {"node_fallbacks", m.node_fallbacks},
+          {"virtual_boundary_nodes", m.virtual_boundary_nodes},
+          {"graph_unknowns", m.graph_unknowns},
+          {"interior_unknowns", m.interior_unknowns},
+          {"regions_solved", m.regions_solved},
+          {"seconds", {{"graph", m.seconds_graph}, {"assembly", m.seconds_assembly}, {"solve", m.seconds_solve}}}};
+}
+
+MapMethod parse_method(const std::string& s) {
+  if (s == "uniform") return MapMethod::Uniform;
+  if (s == "intrinsic") return MapMethod::Intrinsic;
+  if (s == "disk") return MapMethod::Disk;
+  return MapMethod::Harmonic;
+}
+
+int cmd_map(const std::string& surf, const std::string& labels_path, const std::vector<std::string>& cut,
+            const std::string& method_name, const std::string& out, const std::string& figure, bool as_json) {
+  const std::string stem = strip_ext(out);
+  const std::vector<std::string> outs = {out, stem + ".json", stem + ".graph.json", stem + ".png", stem + ".svg",
+                                         stem + ".input_uv.csv", stem + ".annot", figure};
+  guard_outputs({surf, labels_path}, outs);
+  const MapMethod method = parse_method(method_name);
+  const Loaded l = load_and_prepare(surf, labels_path, cut);
+  const SurfaceMap sm = map_labeled_surface(l.prepared.surface, method);
+  const LabeledSurface& s = sm.surface;
+  const Topology t(s.mesh);
+  // Baseline for the report: the unconstrained mean-value disk map of the same mesh.
+  const PlanarMap base = method == MapMethod::Disk ? sm.map : disk_map(s.mesh, t, MapMethod::Disk);
+  // Planar mesh (prepared vertex order; OBJ also gets the map as texture coordinates).
+  io::SurfaceFile pf;
+  pf.mesh.V = Eigen::MatrixX3d::Zero(s.mesh.num_vertices(), 3);
+  pf.mesh.V.leftCols(2) = sm.map.uv;
+  pf.mesh.F = s.mesh.F;
+  pf.uv = sm.map.uv;
+  io::write_surface(out, pf);
+  const Labels vl{vertex_labels_from_faces(s.mesh, s.face_labels), s.table};
+  io::write_labels(stem + ".annot", vl);
+  // Per input vertex: its planar position (NaN where the vertex was cut away).
+  {
+    const int nin = l.input.mesh.num_vertices();
+    io::CsvTable uvcsv{{"u", "v"}, {std::vector<double>(nin, std::nan("")), std::vector<double>(nin, std::nan(""))}};
+    for (int v = 0; v < s.mesh.num_vertices(); ++v)
+      if (s.origin_weight[v] == 1.0) {
+        uvcsv.columns[0][s.origin(v, 0)] = sm.map.uv(v, 0);
+        uvcsv.columns[1][s.origin(v, 0)] = sm.map.uv(v, 1);
+      }
+    io::write_file_atomic(stem + ".input_uv.csv", io::serialize_csv(uvcsv));
+  }
+  const bool constrained = method == MapMethod::Uniform || method == MapMethod::Intrinsic;
+  json g = graph_to_json(sm.graph.graph, s.mesh, s.table);
+  for (auto& n : g["nodes"]) {
+    const int v = n["vertex"];
+    n["uv"] = {sm.map.uv(v, 0), sm.map.uv(v, 1)};
+  }
+  write_json(stem + ".graph.json", g);
+  json rep;
+  rep["input"] = surf;
+  rep["labels"] = labels_path;
+  rep["prepare"] = l.prepared.report.to_json(s.table);
+  rep["graph"] = {{"atlas", stats_json(sm.graph.original)}, {"constraint", stats_json(connectivity_stats(sm.graph.graph))}};
+  json rel = json::array();
+  for (const auto& m : sm.graph.merges)
+    rel.push_back({{"region", s.table.name_of(m.label)}, {"mapped_inside", s.table.name_of(m.into)}, {"why", m.why}});
+  rep["graph"]["released"] = rel;
+  rep["extra_chords_split"] = sm.extra_chords_split;
+  rep["map"] = checks_json(sm.map);
+  rep["disk_map_baseline"] = checks_json(base);
+  rep["seconds_map_total"] = sm.seconds_total;
+  rep["ok"] = sm.map.checks.ok(constrained);
+  write_json(stem + ".json", rep);
+  MapPanel panel{&s.mesh, &sm.map.uv, &s.face_labels, &s.table, constrained ? &sm.graph.graph : nullptr,
+                 std::string(map_method_name(method)) + " map"};
+  FigureOptions fo;
+  fo.title = fs::path(surf).filename().string() + " — " + map_method_name(method) + " map";
+  render_map_figure(stem + ".png", {panel}, fo);
+  render_map_figure(stem + ".svg", {panel}, fo);
+  if (!figure.empty()) {
+    // Fig. 3.1 / 4.1: 3D surface, disk map, uniform map, intrinsic map.
+    const SurfaceMap uni = method == MapMethod::Uniform ? sm : map_labeled_surface(l.prepared.surface, MapMethod::Uniform);
+    const SurfaceMap intr = method == MapMethod::Intrinsic ? sm : map_labeled_surface(l.prepared.surface, MapMethod::Intrinsic);
+    const Topology tu(uni.surface.mesh), ti(intr.surface.mesh);
+    const PlanarMap disk = disk_map(uni.surface.mesh, tu, MapMethod::Disk);
+    std::vector<MapPanel> panels = {
+        {&uni.surface.mesh, &disk.uv, &uni.surface.face_labels, &s.table, nullptr, "disk map (unconstrained)"},
+        {&uni.surface.mesh, &uni.map.uv, &uni.surface.face_labels, &s.table, &uni.graph.graph, "uniform map"},
+        {&intr.surface.mesh, &intr.map.uv, &intr.surface.face_labels, &s.table, &intr.graph.graph, "intrinsic map"}};
+    FigureOptions ff;
+    ff.title = fs::path(surf).filename().string() + ": surface, disk, uniform and intrinsic maps";
+    ff.surface3d = &l.input.mesh;
+    ff.labels3d = &l.labels;
+    render_map_figure(figure, panels, ff);
+  }
+  if (as_json) std::cout << rep.dump(2) << "\n";
+  else {
+    const MapChecks& c = sm.map.checks;
+    std::cout << map_method_name(method) << " map of " << surf << ": " << s.mesh.num_vertices() << " vertices, "
+              << s.mesh.num_faces() << " faces, " << connectivity_stats(sm.graph.graph).regions << " regions, "
+              << connectivity_stats(sm.graph.graph).nodes << " nodes\n"
+              << "  flipped " << c.flipped << ", degenerate " << c.degenerate;
+    if (constrained)
+      std::cout << ", crooked edges " << c.crooked_edges << " (max deviation " << c.max_edge_deviation
+                << "), non-convex regions " << c.nonconvex_regions << ", node fallbacks " << sm.map.node_fallbacks;
+    std::cout << "\n  angle distortion " << c.mean_angle_distortion << " rad (disk map " << base.checks.mean_angle_distortion
+              << "), log-area distortion " << c.mean_log_area_distortion << " (disk map "
+              << base.checks.mean_log_area_distortion << ")\n  mapped in " << sm.seconds_total << " s\n";
+    std::cout << "wrote " << out << ", " << stem << ".{json,graph.json,png,svg,input_uv.csv,annot}"
+              << (figure.empty() ? "" : ", " + figure) << "\n";
+  }
+  if (!sm.map.checks.ok(constrained)) {
+    std::cerr << "gcmap: error: the " << map_method_name(method) << " map fails its checks (" << sm.map.checks.flipped
+              << " flipped, " << sm.map.checks.degenerate << " degenerate faces, " << sm.map.checks.crooked_edges
+              << " crooked edges, " << sm.map.checks.nonconvex_regions << " non-convex regions)\n";
+    return 1;
+  }
+  return 0;
+}
+
 // ---- synth ------------------------------------------------------------------------------------------------------
 int cmd_synth(const std::string& out, SynthOptions base, int subjects, SubjectOptions so, int cohort, double effect,
               const std::string& render) {
@@ -387,6 +593,26 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"lh", "rh", "none"}));
   rend->footer("Example: gcmap render lh.pial --labels lh.aparc.annot -o lh.png");
 
+  auto* graph = app.add_subcommand("graph", "Atlas graph of a labelled surface and its 3-connectivity test");
+  graph->add_option("SURF", file, "surface")->required();
+  graph->add_option("--labels", labels, "per-vertex labels")->required();
+  graph->add_option("--cut", cut, "medial-wall labels (as for prepare)")->delimiter(',');
+  graph->add_option("-o,--output", out, "graph JSON (nodes, edges, regions, statistics)");
+  graph->add_flag("--json", as_json, "print the JSON");
+  graph->footer("Example: gcmap graph lh.white --labels lh.aparc.annot -o lh.graph.json");
+
+  std::string method = "intrinsic", figure;
+  auto* mapc = app.add_subcommand("map", "Map a labelled surface onto the unit disk with its graph straightened");
+  mapc->add_option("SURF", file, "surface")->required();
+  mapc->add_option("--labels", labels, "per-vertex labels")->required();
+  mapc->add_option("--cut", cut, "medial-wall labels (as for prepare)")->delimiter(',');
+  mapc->add_option("--method", method, "uniform | intrinsic | disk | harmonic")
+      ->check(CLI::IsMember({"uniform", "intrinsic", "disk", "harmonic"}));
+  mapc->add_option("-o,--output", out, "planar mesh (any surface format; OBJ also carries texture coordinates)")->required();
+  mapc->add_option("--figure", figure, "also write the side-by-side figure (3D, disk, uniform, intrinsic): .png/.svg/.pdf");
+  mapc->add_flag("--json", as_json, "print the report as JSON");
+  mapc->footer("Example: gcmap map lh.white --labels lh.aparc.annot --method intrinsic -o lh.map.obj --figure lh.fig.png");
+
   auto* dump = app.add_subcommand("dump", "Print a file's arrays as JSON (for scripts and tests)");
   dump->add_option("FILE", file, "surface, label or per-vertex data file")->required();
   dump->add_option("-o,--output", out, "JSON file (default: standard output)");
@@ -405,6 +631,8 @@ int main(int argc, char** argv) {
     if (*synth) return cmd_synth(out, so, subjects, subj, cohort, effect, render);
     if (*rend) return cmd_render(file, labels, out, title, hemi);
     if (*dump) return cmd_dump(file, out);
+    if (*graph) return cmd_graph(file, labels, cut, out, as_json);
+    if (*mapc) return cmd_map(file, labels, cut, method, out, figure, as_json);
   } catch (const gcmap::Error& e) {
     std::cerr << "gcmap: error: " << e.what() << "\n";
     return 1;

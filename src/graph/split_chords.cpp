@@ -26,17 +26,22 @@ bool share_chain(const GraphChains& g, int a, int b) {
 }  // namespace
 
 int split_graph_chords(LabeledSurface& s) {
+  Eigen::VectorXi labels = s.face_labels;
+  return split_graph_chords(s, labels);
+}
+
+int split_graph_chords(LabeledSurface& s, Eigen::VectorXi& gl) {
   int total = 0;
   while (true) {
     const Topology t(s.mesh);
-    const GraphChains g = extract_graph_chains(s.mesh, t, s.face_labels);
+    const GraphChains g = extract_graph_chains(s.mesh, t, gl);
     std::vector<char> busy(s.mesh.num_faces(), 0);
     std::vector<int> chosen;
     for (int e = 0; e < t.num_edges(); ++e) {
       const int h = t.edge_halfedge(e), tw = t.twin(h);
       if (tw < 0) continue;
       const int f1 = Topology::face_of(h), f2 = Topology::face_of(tw);
-      if (s.face_labels[f1] != s.face_labels[f2]) continue;
+      if (gl[f1] != gl[f2]) continue;
       const int a = t.tail(h), b = t.head(h);
       if (!g.on_graph[a] || !g.on_graph[b] || !share_chain(g, a, b)) continue;
       if (busy[f1] || busy[f2]) {
@@ -55,6 +60,7 @@ int split_graph_chords(LabeledSurface& s) {
     s.origin.conservativeResize(nv + nsplit, 2);
     s.origin_weight.conservativeResize(nv + nsplit);
     s.face_labels.conservativeResize(nf + 2 * nsplit);
+    gl.conservativeResize(nf + 2 * nsplit);
     s.face_origin.resize(nf + 2 * nsplit);
     int m = nv, nf_next = nf;
     for (int h : chosen) {
@@ -69,10 +75,12 @@ int split_graph_chords(LabeledSurface& s) {
       s.mesh.F(f1, (k1 + 1) % 3) = m;  // (a, m, c)
       s.mesh.F.row(nf_next) << m, b, c;
       s.face_labels[nf_next] = s.face_labels[f1];
+      gl[nf_next] = gl[f1];
       s.face_origin[nf_next++] = s.face_origin[f1];
       s.mesh.F(f2, (k2 + 1) % 3) = m;  // (b, m, d)
       s.mesh.F.row(nf_next) << m, a, d;
       s.face_labels[nf_next] = s.face_labels[f2];
+      gl[nf_next] = gl[f2];
       s.face_origin[nf_next++] = s.face_origin[f2];
       ++m;
     }

@@ -27,15 +27,15 @@ Eigen::Matrix<unsigned char, Eigen::Dynamic, 3> label_colors(const Labels& label
   return c;
 }
 
-void render_surface_png(const std::string& path, const Mesh& mesh, const Eigen::Matrix<unsigned char, Eigen::Dynamic, 3>& colors,
-                        const RenderOptions& o) {
+cairo_surface_t* render_surface_image(const Mesh& mesh, const Eigen::Matrix<unsigned char, Eigen::Dynamic, 3>& colors,
+                                      const RenderOptions& o) {
   if (colors.rows() != mesh.num_vertices())
     throw InvalidInputError("render: " + std::to_string(colors.rows()) + " colours for " +
                             std::to_string(mesh.num_vertices()) + " vertices");
   const int W = o.width, H = o.height;
   if (W < 16 || H < 16 || W > 8000 || H > 8000) throw InvalidInputError("render: picture size out of range");
   cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, W, H);
-  if (cairo_surface_status(surf) != CAIRO_STATUS_SUCCESS) throw IoError(path + ": cannot allocate the picture");
+  if (cairo_surface_status(surf) != CAIRO_STATUS_SUCCESS) throw IoError("cannot allocate the picture");
   unsigned char* data = cairo_image_surface_get_data(surf);
   const int stride = cairo_image_surface_get_stride(surf);
   for (int y = 0; y < H; ++y)
@@ -131,6 +131,12 @@ void render_surface_png(const std::string& path, const Mesh& mesh, const Eigen::
     cairo_show_text(cr, o.view_titles[iv].c_str());
   }
   cairo_destroy(cr);
+  return surf;
+}
+
+void render_surface_png(const std::string& path, const Mesh& mesh, const Eigen::Matrix<unsigned char, Eigen::Dynamic, 3>& colors,
+                        const RenderOptions& o) {
+  cairo_surface_t* surf = render_surface_image(mesh, colors, o);
   const std::string tmp = io::temp_path_for(path);
   const cairo_status_t st = cairo_surface_write_to_png(surf, tmp.c_str());
   cairo_surface_destroy(surf);

@@ -12,4 +12,7 @@ namespace gcmap {
 /// Precondition: labels clean (see clean_regions).
 int split_graph_chords(LabeledSurface& s);
 
+/// The same with the graph given by `graph_labels` (#F, e.g. merged constraint regions), which is updated alongside.
+int split_graph_chords(LabeledSurface& s, Eigen::VectorXi& graph_labels);
+
 }  // namespace gcmap

@@ -7,6 +7,8 @@
 #include "gcmap/mesh/labels.hpp"
 #include "gcmap/mesh/mesh.hpp"
 
+typedef struct _cairo_surface cairo_surface_t;  // as cairo.h declares it
+
 namespace gcmap {
 
 struct RenderOptions {
@@ -23,6 +25,10 @@ struct RenderOptions {
 /// Renders `mesh` with per-vertex RGB colours (#V×3, 0..255) and writes a PNG atomically. Throws IoError.
 void render_surface_png(const std::string& path, const Mesh& mesh, const Eigen::Matrix<unsigned char, Eigen::Dynamic, 3>& colors,
                         const RenderOptions& options = {});
+
+/// The same picture as a cairo image surface (owned by the caller), for composite figures.
+cairo_surface_t* render_surface_image(const Mesh& mesh, const Eigen::Matrix<unsigned char, Eigen::Dynamic, 3>& colors,
+                                      const RenderOptions& options = {});
 
 /// Per-vertex colours from labels and their table (unlabelled: grey).
 Eigen::Matrix<unsigned char, Eigen::Dynamic, 3> label_colors(const Labels& labels);

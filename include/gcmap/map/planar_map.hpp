@@ -1,0 +1,60 @@
+#pragma once
+// Planar maps of a labelled disk (METHOD §3): the unconstrained disk and harmonic maps, the uniform convex map of
+// Chapter 3 (Tutte embedding + constrained harmonic map) and the intrinsic graph-constrained map (§4.4.2).
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "gcmap/graph/constraint_graph.hpp"
+#include "gcmap/mesh/mesh.hpp"
+#include "gcmap/mesh/topology.hpp"
+
+namespace gcmap {
+
+enum class MapMethod { Disk, Harmonic, Uniform, Intrinsic };
+const char* map_method_name(MapMethod m);
+
+/// Quality of a planar map (METHOD §3.4).
+struct MapChecks {
+  int flipped = 0, degenerate = 0;   ///< faces with negative / zero signed area (relative to their size)
+  double max_edge_deviation = 0;     ///< max distance of a constraint-edge vertex from its segment, / domain diameter
+  int crooked_edges = 0;             ///< constraint edges above 1e-9
+  int nonconvex_regions = 0;         ///< constraint regions whose boundary turns clockwise somewhere
+  double mean_angle_distortion = 0;  ///< mean |θ2D − θ3D| over corners, radians
+  double mean_log_area_distortion = 0;  ///< mean |log(a2D / a3D)| with both normalised to total area 1
+  double dirichlet_energy = 0;       ///< cotangent Dirichlet energy of the map, 3D area normalised to 1
+  bool bijective() const { return flipped == 0 && degenerate == 0; }
+  bool ok(bool constrained) const {
+    return bijective() && (!constrained || (crooked_edges == 0 && nonconvex_regions == 0));
+  }
+};
+
+struct PlanarMap {
+  MapMethod method = MapMethod::Intrinsic;
+  Eigen::MatrixX2d uv;         ///< #V×2 planar positions
+  MapChecks checks;
+  int node_fallbacks = 0;      ///< intrinsic: nodes where mean-value weights were replaced by positive ones
+  int virtual_boundary_nodes = 0;  ///< uniform: boundary nodes added to make the outer polygon proper
+  double seconds_graph = 0, seconds_assembly = 0, seconds_solve = 0;
+  int graph_unknowns = 0, interior_unknowns = 0, regions_solved = 0;
+};
+
+struct MapOptions {
+  int threads = 0;  ///< regions solved in parallel; 0: hardware concurrency
+};
+
+/// Unconstrained map to the unit disk: boundary on the circle by arc length, interior by mean-value (Disk) or
+/// cotangent (Harmonic) weights. Precondition: a disk (TopologyError otherwise). Cotangent weights can be negative,
+/// so a Harmonic map may fold: check `checks`.
+PlanarMap disk_map(const Mesh& mesh, const Topology& topo, MapMethod weights = MapMethod::Disk, const MapOptions& = {});
+
+/// Uniform convex map (Algorithm 1): Tutte embedding of the constraint graph, then every region a Dirichlet problem.
+PlanarMap uniform_map(const Mesh& mesh, const Topology& topo, const ConstraintGraph& graph, const MapOptions& = {});
+
+/// Intrinsic graph-constrained map (Algorithm 2): graph vertices solved first as a closed subsystem, then each region.
+PlanarMap intrinsic_map(const Mesh& mesh, const Topology& topo, const ConstraintGraph& graph, const MapOptions& = {});
+
+/// The checks of METHOD §3.4 for any planar map; constraint checks only when `graph` is given.
+MapChecks check_map(const Mesh& mesh, const Topology& topo, const Eigen::MatrixX2d& uv, const ConstraintGraph* graph);
+
+}  // namespace gcmap

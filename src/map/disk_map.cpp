@@ -1,0 +1,39 @@
+// Unconstrained maps to the unit disk (baselines).
+#include <chrono>
+
+#include "gcmap/map/planar_map.hpp"
+#include "region_solve.hpp"
+
+namespace gcmap {
+
+const char* map_method_name(MapMethod m) {
+  switch (m) {
+    case MapMethod::Disk: return "disk";
+    case MapMethod::Harmonic: return "harmonic";
+    case MapMethod::Uniform: return "uniform";
+    case MapMethod::Intrinsic: return "intrinsic";
+  }
+  return "?";
+}
+
+PlanarMap disk_map(const Mesh& mesh, const Topology& t, MapMethod weights, const MapOptions& options) {
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  PlanarMap m;
+  m.method = weights == MapMethod::Harmonic ? MapMethod::Harmonic : MapMethod::Disk;
+  m.uv = Eigen::MatrixX2d::Zero(mesh.num_vertices(), 2);
+  detail::boundary_on_circle(mesh, t, m.uv);
+  std::vector<char> fixed(mesh.num_vertices(), 0);
+  for (int v : t.boundary_loops()[0]) fixed[v] = 1;
+  const std::vector<int> group(mesh.num_vertices(), 0);
+  m.regions_solved = detail::solve_free_vertices(
+      mesh, t, fixed, group, 1,
+      weights == MapMethod::Harmonic ? detail::InteriorWeights::Cotangent : detail::InteriorWeights::MeanValue,
+      options.threads, m.uv);
+  m.interior_unknowns = mesh.num_vertices() - static_cast<int>(t.boundary_loops()[0].size());
+  m.seconds_solve = std::chrono::duration<double>(clock::now() - t0).count();
+  m.checks = check_map(mesh, t, m.uv, nullptr);
+  return m;
+}
+
+}  // namespace gcmap

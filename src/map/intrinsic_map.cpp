@@ -1,0 +1,110 @@
+// The intrinsic graph-constrained map (METHOD §3.3, dissertation §4.4.2, Algorithm 2).
+#include <Eigen/Sparse>
+#include <chrono>
+#include <map>
+
+#include "gcmap/errors.hpp"
+#include "gcmap/map/planar_map.hpp"
+#include "gcmap/map/weights.hpp"
+#include "region_solve.hpp"
+
+namespace gcmap {
+
+namespace detail {
+// Region index of every free (non-graph) vertex, for the per-region solves.
+std::vector<int> free_vertex_groups(const Topology& t, const ConstraintGraph& cg, int& num_groups) {
+  std::map<int, int> index;
+  for (const auto& r : cg.graph.regions) index.emplace(r.label, static_cast<int>(index.size()));
+  num_groups = static_cast<int>(index.size());
+  std::vector<int> group(t.num_vertices(), 0);
+  for (int v = 0; v < t.num_vertices(); ++v) {
+    auto [hb, he] = t.ring_halfedges(v);
+    if (hb != he && *hb >= 0) group[v] = index[cg.face_regions[Topology::face_of(*hb)]];
+  }
+  return group;
+}
+}  // namespace detail
+
+PlanarMap intrinsic_map(const Mesh& mesh, const Topology& t, const ConstraintGraph& cg, const MapOptions& options) {
+  using clock = std::chrono::steady_clock;
+  auto t0 = clock::now();
+  const int nv = mesh.num_vertices();
+  const GraphChains& ch = cg.graph.chains;
+  PlanarMap m;
+  m.method = MapMethod::Intrinsic;
+  m.uv = Eigen::MatrixX2d::Zero(nv, 2);
+  detail::boundary_on_circle(mesh, t, m.uv);
+  // Unknowns of the graph subsystem: graph vertices off the boundary.
+  std::vector<int> gidx(nv, -1);
+  std::vector<int> gverts;
+  for (int v = 0; v < nv; ++v)
+    if (ch.on_graph[v] && !t.is_boundary_vertex(v)) {
+      gidx[v] = static_cast<int>(gverts.size());
+      gverts.push_back(v);
+    }
+  // Chain neighbours of every chain-interior vertex.
+  std::vector<int> prev(nv, -1), next(nv, -1);
+  for (const auto& c : ch.chains) {
+    const bool loop = c.front() == c.back();
+    const int n = static_cast<int>(c.size());
+    for (int i = 1; i + 1 < n; ++i) prev[c[i]] = c[i - 1], next[c[i]] = c[i + 1];
+    if (loop && !ch.is_node[c.front()]) prev[c.front()] = c[n - 2], next[c.front()] = c[1];
+  }
+  const int ng = static_cast<int>(gverts.size());
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(6 * ng);
+  Eigen::MatrixX2d B = Eigen::MatrixX2d::Zero(ng, 2);
+  std::vector<int> nbrs;
+  std::vector<double> w(64);
+  auto add = [&](int i, int u, double wt) {
+    if (gidx[u] >= 0) trip.emplace_back(i, gidx[u], -wt);
+    else B.row(i) += wt * m.uv.row(u);  // boundary vertex, already placed
+  };
+  for (int i = 0; i < ng; ++i) {
+    const int v = gverts[i];
+    trip.emplace_back(i, i, 1.0);
+    if (!ch.is_node[v]) {
+      const int a = prev[v], b = next[v];
+      if (a < 0 || b < 0) throw TopologyError("graph vertex " + std::to_string(v) + " lies on no chain");
+      const double da = (mesh.V.row(a) - mesh.V.row(v)).norm(), db = (mesh.V.row(b) - mesh.V.row(v)).norm();
+      const double s = da + db;
+      add(i, a, s > 0 ? db / s : 0.5);
+      add(i, b, s > 0 ? da / s : 0.5);
+      continue;
+    }
+    // Node: mean-value weights over its graph neighbours, in ring order.
+    nbrs.clear();
+    auto [rb, re] = t.ring(v);
+    auto [hb, he] = t.ring_halfedges(v);
+    for (int j = 0; j < re - rb; ++j)
+      if (hb[j] >= 0 && detail::is_graph_halfedge(t, cg.face_regions, hb[j])) nbrs.push_back(rb[j]);
+    const int k = static_cast<int>(nbrs.size());
+    if (k < 2) throw TopologyError("node at vertex " + std::to_string(v) + " has fewer than two graph neighbours");
+    if (k > static_cast<int>(w.size())) w.resize(k);
+    if (!mean_value_weights(mesh, v, nbrs.data(), k, true, w.data())) {
+      inverse_distance_weights(mesh, v, nbrs.data(), k, w.data());
+      ++m.node_fallbacks;
+    }
+    for (int j = 0; j < k; ++j) add(i, nbrs[j], w[j]);
+  }
+  Eigen::SparseMatrix<double> A(ng, ng);
+  A.setFromTriplets(trip.begin(), trip.end());
+  m.seconds_assembly = std::chrono::duration<double>(clock::now() - t0).count();
+  t0 = clock::now();
+  const Eigen::MatrixX2d X = detail::solve_sparse(A, B, "graph");
+  for (int i = 0; i < ng; ++i) m.uv.row(gverts[i]) = X.row(i);
+  m.graph_unknowns = ng;
+  // Regions: independent Dirichlet problems.
+  std::vector<char> fixed(nv, 0);
+  for (int v = 0; v < nv; ++v) fixed[v] = ch.on_graph[v] || t.is_boundary_vertex(v);
+  int ngroups = 0;
+  const std::vector<int> group = detail::free_vertex_groups(t, cg, ngroups);
+  m.regions_solved = detail::solve_free_vertices(mesh, t, fixed, group, ngroups, detail::InteriorWeights::MeanValue,
+                                                 options.threads, m.uv);
+  m.interior_unknowns = nv - static_cast<int>(std::count(fixed.begin(), fixed.end(), 1));
+  m.seconds_solve = std::chrono::duration<double>(clock::now() - t0).count();
+  m.checks = check_map(mesh, t, m.uv, &cg);
+  return m;
+}
+
+}  // namespace gcmap

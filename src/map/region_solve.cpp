@@ -1,0 +1,134 @@
+#include "region_solve.hpp"
+
+#include <Eigen/Geometry>
+#include <Eigen/UmfPackSupport>
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <mutex>
+#include <numeric>
+#include <thread>
+
+#include "gcmap/errors.hpp"
+#include "gcmap/map/weights.hpp"
+
+namespace gcmap::detail {
+
+Eigen::MatrixX2d solve_sparse(const Eigen::SparseMatrix<double>& A, const Eigen::MatrixX2d& B, const char* what) {
+  if (A.rows() == 0) return Eigen::MatrixX2d(0, 2);
+  Eigen::UmfPackLU<Eigen::SparseMatrix<double>> lu;
+  lu.compute(A);
+  if (lu.info() != Eigen::Success)
+    throw SolverError(std::string("UMFPACK could not factor the ") + what + " system (" + std::to_string(A.rows()) +
+                      " unknowns): singular matrix");
+  Eigen::MatrixX2d X = lu.solve(B);
+  if (lu.info() != Eigen::Success || !X.allFinite())
+    throw SolverError(std::string("UMFPACK could not solve the ") + what + " system");
+  return X;
+}
+
+void boundary_on_circle(const Mesh& mesh, const Topology& t, Eigen::MatrixX2d& uv) {
+  if (!t.is_disk())
+    throw TopologyError("a planar map needs a disk: the surface has " + std::to_string(t.boundary_loops().size()) +
+                        " boundary loop(s) and Euler characteristic " + std::to_string(t.euler_characteristic()) +
+                        " (run 'gcmap prepare' first)");
+  const auto& loop = t.boundary_loops()[0];
+  const int n = static_cast<int>(loop.size());
+  std::vector<double> s(n + 1, 0.0);
+  for (int i = 0; i < n; ++i) s[i + 1] = s[i] + (mesh.V.row(loop[(i + 1) % n]) - mesh.V.row(loop[i])).norm();
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * s[i] / s[n];
+    uv.row(loop[i]) << std::cos(a), std::sin(a);
+  }
+}
+
+namespace {
+
+double cot_at(const Mesh& m, int a, int b, int c) {  // cotangent of the angle at a in triangle (a, b, c)
+  const Eigen::Vector3d u = Eigen::Vector3d(m.V.row(b)) - Eigen::Vector3d(m.V.row(a));
+  const Eigen::Vector3d v = Eigen::Vector3d(m.V.row(c)) - Eigen::Vector3d(m.V.row(a));
+  const double s = u.cross(v).norm();
+  return s > 0 ? u.dot(v) / s : 0.0;
+}
+
+}  // namespace
+
+int solve_free_vertices(const Mesh& mesh, const Topology& t, const std::vector<char>& fixed, const std::vector<int>& group,
+                        int num_groups, InteriorWeights weights, int threads, Eigen::MatrixX2d& uv) {
+  const int nv = mesh.num_vertices();
+  std::vector<std::vector<int>> members(num_groups);
+  std::vector<int> local(nv, -1);
+  for (int v = 0; v < nv; ++v)
+    if (!fixed[v] && t.ring_size(v) > 0) {
+      local[v] = static_cast<int>(members[group[v]].size());
+      members[group[v]].push_back(v);
+    }
+  std::vector<int> order(num_groups);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return members[a].size() > members[b].size(); });
+  std::atomic<int> next{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto work = [&]() {
+    std::vector<double> w(64);
+    std::vector<Eigen::Triplet<double>> trip;
+    while (true) {
+      const int k = next.fetch_add(1);
+      if (k >= num_groups) return;
+      const std::vector<int>& mem = members[order[k]];
+      if (mem.empty()) continue;
+      try {
+        const int n = static_cast<int>(mem.size());
+        trip.clear();
+        trip.reserve(8 * n);
+        Eigen::MatrixX2d B = Eigen::MatrixX2d::Zero(n, 2);
+        for (int i = 0; i < n; ++i) {
+          const int v = mem[i];
+          auto [rb, re] = t.ring(v);
+          const int deg = static_cast<int>(re - rb);
+          if (deg > static_cast<int>(w.size())) w.resize(deg);
+          bool ok = false;
+          if (weights == InteriorWeights::MeanValue) {
+            ok = mean_value_weights(mesh, v, rb, deg, true, w.data());
+            if (!ok) inverse_distance_weights(mesh, v, rb, deg, w.data());
+          } else {
+            double sum = 0;
+            for (int j = 0; j < deg; ++j) {
+              const int prev = rb[(j + deg - 1) % deg], cur = rb[j], nxt = rb[(j + 1) % deg];
+              w[j] = 0.5 * (cot_at(mesh, prev, v, cur) + cot_at(mesh, nxt, cur, v));
+              sum += w[j];
+            }
+            for (int j = 0; j < deg; ++j) w[j] /= sum;
+          }
+          trip.emplace_back(i, i, 1.0);
+          for (int j = 0; j < deg; ++j) {
+            const int u = rb[j];
+            if (fixed[u]) B.row(i) += w[j] * uv.row(u);
+            else trip.emplace_back(i, local[u], -w[j]);
+          }
+        }
+        Eigen::SparseMatrix<double> A(n, n);
+        A.setFromTriplets(trip.begin(), trip.end());
+        const Eigen::MatrixX2d X = solve_sparse(A, B, "region");
+        for (int i = 0; i < n; ++i) uv.row(mem[i]) = X.row(i);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+        next = num_groups;
+      }
+    }
+  };
+  const int nthreads = std::max(1, std::min(threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency()),
+                                            num_groups));
+  std::vector<std::thread> pool;
+  for (int i = 1; i < nthreads; ++i) pool.emplace_back(work);
+  work();
+  for (auto& th : pool) th.join();
+  if (error) std::rethrow_exception(error);
+  int solved = 0;
+  for (const auto& m : members) solved += !m.empty();
+  return solved;
+}
+
+}  // namespace gcmap::detail

@@ -1,0 +1,192 @@
+// Planar maps: on every shipped parcellation and on generated brains, uniform and intrinsic maps are bijective with
+// straight edges and convex regions; property tests for reproduction and invariance.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <filesystem>
+
+#include "gcmap/errors.hpp"
+#include "gcmap/graph/atlas_graph.hpp"
+#include "gcmap/io/io.hpp"
+#include "gcmap/map/map_surface.hpp"
+#include "gcmap/prepare/prepare.hpp"
+#include "gcmap/synth/synth_cortex.hpp"
+#include "test_support.hpp"
+
+using namespace gcmap;
+namespace fs = std::filesystem;
+
+namespace {
+
+void expect_good_map(const SurfaceMap& m, const std::string& what) {
+  const MapChecks& c = m.map.checks;
+  EXPECT_EQ(c.flipped, 0) << what;
+  EXPECT_EQ(c.degenerate, 0) << what;
+  EXPECT_EQ(c.crooked_edges, 0) << what << " max deviation " << c.max_edge_deviation;
+  EXPECT_LT(c.max_edge_deviation, 1e-9) << what;
+  EXPECT_EQ(c.nonconvex_regions, 0) << what;
+  // Boundary on the domain: the unit circle (intrinsic) or inside it (uniform polygon, corners on the circle).
+  const Topology t(m.surface.mesh);
+  for (int v : t.boundary_loops()[0]) {
+    const double r = m.map.uv.row(v).norm();
+    if (m.map.method == MapMethod::Intrinsic) EXPECT_NEAR(r, 1.0, 1e-12) << what;
+    else EXPECT_LE(r, 1.0 + 1e-12) << what;
+  }
+}
+
+// Planar grid disk with a few regions (vertical stripes plus a centre square).
+LabeledSurface planar_labelled_grid(int n) {
+  Mesh m;
+  m.V.resize((n + 1) * (n + 1), 3);
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j) m.V.row(i * (n + 1) + j) << double(j) / n, double(i) / n, 0;
+  m.F.resize(2 * n * n, 3);
+  Eigen::VectorXi vl(m.V.rows());
+  for (int v = 0; v < m.V.rows(); ++v) {
+    const double x = m.V(v, 0), y = m.V(v, 1);
+    vl[v] = x < 0.34 ? 1 : (x < 0.67 ? (y < 0.5 ? 2 : 3) : 4);
+  }
+  int t = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const int a = i * (n + 1) + j, b = a + 1, c = a + n + 1, d = c + 1;
+      m.F.row(t++) << a, b, d;
+      m.F.row(t++) << a, d, c;
+    }
+  Labels l;
+  l.ids = vl;
+  l.table.entries = {make_label_entry(1, "a"), make_label_entry(2, "b"), make_label_entry(3, "c"), make_label_entry(4, "d")};
+  return prepare_labeled_surface(m, l).surface;
+}
+
+}  // namespace
+
+TEST(Maps, EveryShippedParcellationBothMethods) {
+  GCMAP_DATA_OR_SKIP(root);
+  std::vector<std::pair<std::string, std::string>> cases;
+  for (const auto& e : fs::directory_iterator(root + "/fsaverage5/label"))
+    if (e.path().extension() == ".annot") cases.push_back({root + "/fsaverage5/surf/lh.white", e.path().string()});
+  for (const auto& e : fs::directory_iterator(root + "/fsLR-32k/parcellations"))
+    if (e.path().string().ends_with(".label.gii"))
+      cases.push_back({root + "/fsLR-32k/surfaces/fsLR-32k.L.surf.gii", e.path().string()});
+  ASSERT_EQ(cases.size(), 14u);
+  for (const auto& [surf, lab] : cases) {
+    const auto s = io::read_surface(surf);
+    const Labels l = io::read_labels(lab, s.mesh.num_vertices());
+    PrepareOptions o;
+    if (lab.find("vosdewael") != std::string::npos) o.cut = {"0"};
+    const PreparedSurface p = prepare_labeled_surface(s.mesh, l, o);
+    for (MapMethod m : {MapMethod::Uniform, MapMethod::Intrinsic}) {
+      const SurfaceMap sm = map_labeled_surface(p.surface, m);
+      expect_good_map(sm, lab + " " + map_method_name(m));
+    }
+  }
+}
+
+TEST(Maps, DesikanKillianyGraphFigures) {
+  GCMAP_DATA_OR_SKIP(root);
+  const auto s = io::read_surface(root + "/fsaverage5/surf/lh.white");
+  const PreparedSurface p = prepare_labeled_surface(s.mesh, io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot"));
+  const Topology t(p.surface.mesh);
+  const ConnectivityStats st = connectivity_stats(extract_atlas_graph(p.surface.mesh, t, p.surface.face_labels));
+  EXPECT_EQ(st.regions, 34);
+  EXPECT_GE(st.nodes, 60);
+  EXPECT_LE(st.nodes, 80);
+  // Destrieux: S_orbital-H_Shaped is a two-edged region; it must be handled.
+  const PreparedSurface d = prepare_labeled_surface(s.mesh, io::read_labels(root + "/fsaverage5/label/lh.aparc-a2009s_mics.annot"));
+  const Topology td(d.surface.mesh);
+  const AtlasGraph gd = extract_atlas_graph(d.surface.mesh, td, d.surface.face_labels);
+  const int h = gd.region_index(d.surface.table.find("S_orbital-H_Shaped")->id);
+  ASSERT_GE(h, 0);
+  EXPECT_EQ(gd.regions[h].kind, RegionKind::TwoNodes);
+  const ConstraintGraph cg = build_constraint_graph(d.surface.mesh, td, d.surface.face_labels, d.surface.table);
+  EXPECT_TRUE(connectivity_stats(cg.graph).three_connected());
+  bool released = false;
+  for (const auto& m : cg.merges) released |= m.label == gd.regions[h].label;
+  EXPECT_TRUE(released);
+}
+
+TEST(Maps, GeneratedBrainsAcrossResolutions) {
+  for (int n : {1000, 20000, 150000}) {
+    SynthOptions o;
+    o.vertices = n;
+    o.regions = n < 5000 ? 12 : 34;
+    const SynthSurface s = synth_hemisphere(o);
+    const PreparedSurface p = prepare_labeled_surface(s.mesh, s.labels);
+    for (MapMethod m : {MapMethod::Uniform, MapMethod::Intrinsic})
+      expect_good_map(map_labeled_surface(p.surface, m), std::to_string(n) + " " + map_method_name(m));
+  }
+}
+
+TEST(Maps, DiskMapBaselineIsBijective) {
+  SynthOptions o;
+  o.vertices = 20000;
+  const SynthSurface s = synth_hemisphere(o);
+  const PreparedSurface p = prepare_labeled_surface(s.mesh, s.labels);
+  const SurfaceMap d = map_labeled_surface(p.surface, MapMethod::Disk);
+  EXPECT_TRUE(d.map.checks.bijective());
+  // Constraints cost distortion: the intrinsic map distorts angles more than the free disk map.
+  const SurfaceMap i = map_labeled_surface(p.surface, MapMethod::Intrinsic);
+  EXPECT_GT(i.map.checks.mean_angle_distortion, d.map.checks.mean_angle_distortion);
+}
+
+TEST(Maps, PlanarConvexInputIsReproducedByTheDiskMapOnItsBoundary) {
+  // A planar mesh whose boundary is fixed at its own positions is reproduced by mean-value weights (linear
+  // precision). The disk-map machinery places the boundary on the circle, so test through a circular planar disk.
+  SynthOptions o;
+  o.vertices = 3000;
+  const SynthSurface s = synth_hemisphere(o);
+  const PreparedSurface p = prepare_labeled_surface(s.mesh, s.labels);
+  const SurfaceMap first = map_labeled_surface(p.surface, MapMethod::Disk);
+  LabeledSurface planar = first.surface;
+  planar.mesh.V.setZero();
+  planar.mesh.V.leftCols(2) = first.map.uv;
+  // Boundary vertices lie on the unit circle spaced by arc length of the original; their planar arc lengths are
+  // chord lengths, so re-mapping moves them slightly: compare only the interior up to that boundary effect.
+  const SurfaceMap again = map_labeled_surface(planar, MapMethod::Disk);
+  const double err = (again.map.uv - first.map.uv).rowwise().norm().maxCoeff();
+  EXPECT_LT(err, 5e-3);
+}
+
+TEST(Maps, InvariantUnderRigidMotionAndScaling) {
+  SynthOptions o;
+  o.vertices = 8000;
+  const SynthSurface s = synth_hemisphere(o);
+  const PreparedSurface p = prepare_labeled_surface(s.mesh, s.labels);
+  LabeledSurface moved = p.surface;
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  moved.mesh.V = ((2.5 * moved.mesh.V * R.transpose()).rowwise() + Eigen::RowVector3d(10, -4, 7)).eval();
+  for (MapMethod m : {MapMethod::Uniform, MapMethod::Intrinsic, MapMethod::Disk}) {
+    const SurfaceMap a = map_labeled_surface(p.surface, m), b = map_labeled_surface(moved, m);
+    ASSERT_EQ(a.map.uv.rows(), b.map.uv.rows());
+    EXPECT_LT((a.map.uv - b.map.uv).cwiseAbs().maxCoeff(), 1e-9) << map_method_name(m);
+  }
+}
+
+TEST(Maps, SmallPlanarGridWithFourRegions) {
+  const LabeledSurface s = planar_labelled_grid(12);
+  for (MapMethod m : {MapMethod::Uniform, MapMethod::Intrinsic}) expect_good_map(map_labeled_surface(s, m), map_method_name(m));
+}
+
+TEST(Maps, OneRegionOrNoGraphIsAClearError) {
+  LabeledSurface s = planar_labelled_grid(8);
+  s.face_labels.setConstant(2);
+  try {
+    map_labeled_surface(s, MapMethod::Intrinsic);
+    FAIL();
+  } catch (const TopologyError& e) {
+    EXPECT_NE(std::string(e.what()).find("single region"), std::string::npos) << e.what();
+  }
+  // Two regions split by a line from boundary to boundary: two-edged regions, nothing left after release.
+  LabeledSurface two = planar_labelled_grid(8);
+  for (int f = 0; f < two.mesh.num_faces(); ++f) {
+    const double x = (two.mesh.V(two.mesh.F(f, 0), 0) + two.mesh.V(two.mesh.F(f, 1), 0) + two.mesh.V(two.mesh.F(f, 2), 0)) / 3;
+    two.face_labels[f] = x < 0.5 ? 1 : 4;
+  }
+  try {
+    map_labeled_surface(two, MapMethod::Intrinsic);
+    FAIL();
+  } catch (const TopologyError& e) {
+    EXPECT_NE(std::string(e.what()).find("graph"), std::string::npos) << e.what();
+  }
+}
