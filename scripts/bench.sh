@@ -3,6 +3,7 @@
 set -euo pipefail
 build=${1:-build-bench}
 "$build/bench/gcmap_bench" --benchmark_counters_tabular=true
+"$build/bench/gcmap_bench_map" --benchmark_counters_tabular=true
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 timed() {

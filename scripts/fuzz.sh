@@ -20,6 +20,7 @@ $g convert "$a" "$seeds/csv/l.csv" >/dev/null
 printf '\xff\xff\xff\x00\x00\x00\x03\x00\x00\x00\x01\x00\x00\x00\x01\x3f\x80\x00\x00\x40\x00\x00\x00\x40\x40\x00\x00' > "$seeds/freesurfer_curv/lh.curv"
 printf '#!ascii label\n2\n1 0.5 1.5 2.5 0.0\n7 1 2 3 1\n' > "$seeds/freesurfer_label/lh.x.label"
 status=0
+export LSAN_OPTIONS="suppressions=$(cd "$(dirname "$0")/.." && pwd)/fuzz/lsan.supp"
 for t in freesurfer_surface freesurfer_curv freesurfer_annot freesurfer_label obj ply off csv gifti prepare; do
   corpus=$build/fuzz-corpus/$t
   mkdir -p "$corpus"

@@ -319,11 +319,13 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
   guard_outputs({surf, labels_path}, outs);
   const MapMethod method = parse_method(method_name);
   const Loaded l = load_and_prepare(surf, labels_path, cut);
-  const SurfaceMap sm = map_labeled_surface(l.prepared.surface, method);
+  SurfaceMap sm = map_labeled_surface(l.prepared.surface, method);
   const LabeledSurface& s = sm.surface;
   const Topology t(s.mesh);
+  measure_distortion(s.mesh, sm.map.uv, sm.map.checks);
   // Baseline for the report: the unconstrained mean-value disk map of the same mesh.
-  const PlanarMap base = method == MapMethod::Disk ? sm.map : disk_map(s.mesh, t, MapMethod::Disk);
+  PlanarMap base = method == MapMethod::Disk ? sm.map : disk_map(s.mesh, t, MapMethod::Disk);
+  measure_distortion(s.mesh, base.uv, base.checks);
   // Planar mesh (prepared vertex order; OBJ also gets the map as texture coordinates).
   io::SurfaceFile pf;
   pf.mesh.V = Eigen::MatrixX3d::Zero(s.mesh.num_vertices(), 3);

@@ -1,5 +1,7 @@
 #include "gcmap/graph/split_chords.hpp"
 
+#include <optional>
+
 #include "gcmap/graph/graph_chains.hpp"
 #include "gcmap/mesh/topology.hpp"
 
@@ -30,10 +32,16 @@ int split_graph_chords(LabeledSurface& s) {
   return split_graph_chords(s, labels);
 }
 
-int split_graph_chords(LabeledSurface& s, Eigen::VectorXi& gl) {
+int split_graph_chords(LabeledSurface& s, Eigen::VectorXi& gl, const Topology* topo) {
   int total = 0;
+  std::optional<Topology> own;
   while (true) {
-    const Topology t(s.mesh);
+    if (topo && total == 0) {
+      own.reset();
+    } else {
+      own.emplace(s.mesh);
+    }
+    const Topology& t = own ? *own : *topo;
     const GraphChains g = extract_graph_chains(s.mesh, t, gl);
     std::vector<char> busy(s.mesh.num_faces(), 0);
     std::vector<int> chosen;

@@ -121,7 +121,7 @@ Labels parse_freesurfer_annot(std::string_view bytes, const std::string& name) {
       e.name = read_string("label name");
       const std::int32_t r = c.be_i32("red"), g = c.be_i32("green"), b = c.be_i32("blue"), t = c.be_i32("transparency");
       auto clamp = [](std::int32_t x) { return static_cast<std::uint8_t>(std::min(255, std::max(0, x))); };
-      e.r = clamp(r), e.g = clamp(g), e.b = clamp(b), e.a = clamp(255 - t);
+      e.r = clamp(r), e.g = clamp(g), e.b = clamp(b), e.a = clamp(t < 0 ? 255 : (t > 255 ? 0 : 255 - t));
       return e;
     };
     if (n > 0) {  // old format: n entries, ids 0..n-1

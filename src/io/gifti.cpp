@@ -16,7 +16,9 @@ extern "C" {
 
 #include <expat.h>
 
+#include <cstdlib>
 #include <map>
+#include <string_view>
 #include <vector>
 
 #include "gcmap/errors.hpp"
@@ -112,6 +114,10 @@ GiftiPtr new_image(int numDA, int intent, int dtype, int rows, int cols) {
 struct XmlCheck {
   std::vector<std::string> stack;
   std::string error;
+  // The LabelTable, read here rather than from gifticlib, whose colour array can be shorter than its label count
+  // on malformed files (found by fuzzing).
+  std::vector<LabelEntry> labels;
+  bool in_label = false;
   static const std::map<std::string, std::vector<std::string>>& parents() {
     static const std::map<std::string, std::vector<std::string>> p = {
         {"GIFTI", {""}},
@@ -130,8 +136,25 @@ struct XmlCheck {
     };
     return p;
   }
-  static void XMLCALL start(void* ud, const XML_Char* name, const XML_Char**) {
+  static void XMLCALL start(void* ud, const XML_Char* name, const XML_Char** atts) {
     auto* c = static_cast<XmlCheck*>(ud);
+    if (std::string_view(name) == "Label") {
+      LabelEntry e;
+      auto c8 = [](const char* v) {
+        const double x = std::atof(v);
+        return static_cast<std::uint8_t>(std::lround(std::min(1.0, std::max(0.0, std::isfinite(x) ? x : 0.0)) * 255));
+      };
+      for (int i = 0; atts[i] && atts[i + 1]; i += 2) {
+        const std::string_view a = atts[i];
+        if (a == "Key" || a == "Index") e.id = std::atoi(atts[i + 1]);
+        else if (a == "Red") e.r = c8(atts[i + 1]);
+        else if (a == "Green") e.g = c8(atts[i + 1]);
+        else if (a == "Blue") e.b = c8(atts[i + 1]);
+        else if (a == "Alpha") e.a = c8(atts[i + 1]);
+      }
+      c->labels.push_back(e);
+      c->in_label = true;
+    }
     const std::string parent = c->stack.empty() ? "" : c->stack.back();
     auto it = parents().find(name);
     if (c->error.empty()) {
@@ -141,21 +164,35 @@ struct XmlCheck {
     }
     c->stack.emplace_back(name);
   }
-  static void XMLCALL end(void* ud, const XML_Char*) { static_cast<XmlCheck*>(ud)->stack.pop_back(); }
+  static void XMLCALL end(void* ud, const XML_Char*) {
+    auto* c = static_cast<XmlCheck*>(ud);
+    c->stack.pop_back();
+    c->in_label = false;
+  }
+  static void XMLCALL text(void* ud, const XML_Char* s, int len) {
+    auto* c = static_cast<XmlCheck*>(ud);
+    if (c->in_label && !c->labels.empty()) c->labels.back().name.append(s, len);
+  }
 };
 
-void check_gifti_xml(const std::string& bytes, const std::string& path) {
+std::vector<LabelEntry> check_gifti_xml(const std::string& bytes, const std::string& path) {
   XML_Parser p = XML_ParserCreate(nullptr);
   if (!p) throw IoError(path + ": cannot create an XML parser");
   XmlCheck check;
   XML_SetUserData(p, &check);
   XML_SetElementHandler(p, &XmlCheck::start, &XmlCheck::end);
+  XML_SetCharacterDataHandler(p, &XmlCheck::text);
   const bool ok = XML_Parse(p, bytes.data(), static_cast<int>(bytes.size()), 1) == XML_STATUS_OK;
   const std::string xml_error = ok ? "" : XML_ErrorString(XML_GetErrorCode(p));
   const long line = ok ? 0 : static_cast<long>(XML_GetCurrentLineNumber(p));
   XML_ParserFree(p);
   if (!ok) throw IoError(path + ": not a readable GIfTI file: malformed XML at line " + std::to_string(line) + " (" + xml_error + ")");
   if (!check.error.empty()) throw IoError(path + ": not a readable GIfTI file: " + check.error);
+  for (auto& e : check.labels) {  // trim surrounding white space of names
+    const size_t b = e.name.find_first_not_of(" \t\r\n"), t = e.name.find_last_not_of(" \t\r\n");
+    e.name = b == std::string::npos ? std::string() : e.name.substr(b, t - b + 1);
+  }
+  return std::move(check.labels);
 }
 
 }  // namespace
@@ -167,7 +204,7 @@ GiftiContents read_gifti(const std::string& path) {
   std::string inflated_tmp;
   const std::string bytes = read_file_bytes(path);
   if (bytes.size() > 0x7fffffff) throw IoError(path + ": GIfTI files over 2 GiB are not supported");
-  check_gifti_xml(bytes, path);
+  const std::vector<LabelEntry> label_table = check_gifti_xml(bytes, path);
   if (ends_with(path, ".gz")) {
     // gifticlib reads from a path: inflate to a temporary file first.
     inflated_tmp = (std::filesystem::temp_directory_path() / std::filesystem::path(temp_path_for(path)).filename()).string();
@@ -196,7 +233,6 @@ GiftiContents read_gifti(const std::string& path) {
   if (!inflated_tmp.empty()) std::filesystem::remove(inflated_tmp, ec);
   if (!g) throw IoError(path + ": not a readable GIfTI file (malformed XML, bad encoding or truncated data)");
   GiftiContents out;
-  const giiLabelTable& lt = g->labeltable;
   for (int i = 0; i < g->numDA; ++i) {
     const giiDataArray* da = g->darray[i];
     if (!da) continue;
@@ -226,20 +262,11 @@ GiftiContents read_gifti(const std::string& path) {
         const double x = a.at(r, 0);
         integral = x == std::floor(x) && std::fabs(x) < 2147483647.0;
       }
-      if ((da->intent == kIntentLabel || lt.length > 0) && integral && !out.labels) {
+      if ((da->intent == kIntentLabel || !label_table.empty()) && integral && !out.labels) {
         Labels l;
         l.ids.resize(a.rows);
         for (long long r = 0; r < a.rows; ++r) l.ids[r] = static_cast<int>(a.at(r, 0));
-        for (int k = 0; k < lt.length; ++k) {
-          LabelEntry e;
-          e.id = lt.key[k];
-          e.name = lt.label && lt.label[k] ? lt.label[k] : "";
-          if (lt.rgba) {
-            auto c8 = [](float x) { return static_cast<std::uint8_t>(std::lround(std::min(1.f, std::max(0.f, x)) * 255)); };
-            e.r = c8(lt.rgba[4 * k]), e.g = c8(lt.rgba[4 * k + 1]), e.b = c8(lt.rgba[4 * k + 2]), e.a = c8(lt.rgba[4 * k + 3]);
-          }
-          l.table.entries.push_back(e);
-        }
+        l.table.entries = label_table;
         out.labels = std::move(l);
       } else {
         Eigen::VectorXd v(a.rows);

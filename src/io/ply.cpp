@@ -244,7 +244,7 @@ SurfaceFile parse_ply(std::string_view bytes, const std::string& name) {
             const double idx = rd.read(pr.type);
             if (static_cast<int>(i) != il) continue;
             if (!got_vertices || idx < 0 || idx >= out.mesh.V.rows() || idx != std::floor(idx))
-              rd.fail("face " + std::to_string(f) + " has vertex index " + std::to_string(static_cast<long long>(idx)) +
+              rd.fail("face " + std::to_string(f) + " has vertex index " + format_double(idx) +
                       " out of range [0, " + std::to_string(out.mesh.V.rows()) + ")");
             poly.push_back(static_cast<int>(idx));
           }

@@ -32,7 +32,7 @@ PlanarMap disk_map(const Mesh& mesh, const Topology& t, MapMethod weights, const
       options.threads, m.uv);
   m.interior_unknowns = mesh.num_vertices() - static_cast<int>(t.boundary_loops()[0].size());
   m.seconds_solve = std::chrono::duration<double>(clock::now() - t0).count();
-  m.checks = check_map(mesh, t, m.uv, nullptr);
+  m.checks = check_map(mesh, m.uv, nullptr);
   return m;
 }
 

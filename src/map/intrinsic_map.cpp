@@ -103,7 +103,7 @@ PlanarMap intrinsic_map(const Mesh& mesh, const Topology& t, const ConstraintGra
                                                  options.threads, m.uv);
   m.interior_unknowns = nv - static_cast<int>(std::count(fixed.begin(), fixed.end(), 1));
   m.seconds_solve = std::chrono::duration<double>(clock::now() - t0).count();
-  m.checks = check_map(mesh, t, m.uv, &cg);
+  m.checks = check_map(mesh, m.uv, &cg);
   return m;
 }
 

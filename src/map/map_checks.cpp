@@ -7,16 +7,20 @@
 
 namespace gcmap {
 
-MapChecks check_map(const Mesh& mesh, const Topology& t, const Eigen::MatrixX2d& uv, const ConstraintGraph* cg) {
-  (void)t;
-  MapChecks c;
+namespace {
+double signed_area(const Mesh& mesh, const Eigen::MatrixX2d& uv, int f) {
+  const Eigen::Vector2d p0 = uv.row(mesh.F(f, 0)), p1 = uv.row(mesh.F(f, 1)), p2 = uv.row(mesh.F(f, 2));
+  const Eigen::Vector2d e1 = p1 - p0, e2 = p2 - p0;
+  return 0.5 * (e1.x() * e2.y() - e1.y() * e2.x());
+}
+}  // namespace
+
+void measure_distortion(const Mesh& mesh, const Eigen::MatrixX2d& uv, MapChecks& c) {
   const int nf = mesh.num_faces();
   double area2 = 0, area3 = 0;
   Eigen::VectorXd a2(nf), a3(nf);
   for (int f = 0; f < nf; ++f) {
-    const Eigen::Vector2d p0 = uv.row(mesh.F(f, 0)), p1 = uv.row(mesh.F(f, 1)), p2 = uv.row(mesh.F(f, 2));
-    const Eigen::Vector2d e1 = p1 - p0, e2 = p2 - p0;
-    a2[f] = 0.5 * (e1.x() * e2.y() - e1.y() * e2.x());
+    a2[f] = signed_area(mesh, uv, f);
     const Eigen::Vector3d q0 = mesh.V.row(mesh.F(f, 0)), q1 = mesh.V.row(mesh.F(f, 1)), q2 = mesh.V.row(mesh.F(f, 2));
     a3[f] = 0.5 * (q1 - q0).cross(q2 - q0).norm();
     area2 += std::fabs(a2[f]);
@@ -25,16 +29,6 @@ MapChecks check_map(const Mesh& mesh, const Topology& t, const Eigen::MatrixX2d&
   double angle_err = 0, log_area = 0, energy = 0;
   int log_count = 0;
   for (int f = 0; f < nf; ++f) {
-    {
-      // Degenerate relative to the triangle's own size (a strongly compressed region has tiny, valid triangles).
-      const Eigen::Vector2d p0 = uv.row(mesh.F(f, 0)), p1 = uv.row(mesh.F(f, 1)), p2 = uv.row(mesh.F(f, 2));
-      const double l2 = std::max({(p1 - p0).squaredNorm(), (p2 - p1).squaredNorm(), (p0 - p2).squaredNorm()});
-      const double tol = 1e-12 * l2;
-      if (!(2 * a2[f] > tol)) {
-        if (2 * a2[f] < -tol) ++c.flipped;
-        else ++c.degenerate;
-      }
-    }
     for (int k = 0; k < 3; ++k) {
       const int i = mesh.F(f, k), j = mesh.F(f, (k + 1) % 3), l = mesh.F(f, (k + 2) % 3);
       const Eigen::Vector2d u1 = uv.row(j) - uv.row(i), u2 = uv.row(l) - uv.row(i);
@@ -54,6 +48,21 @@ MapChecks check_map(const Mesh& mesh, const Topology& t, const Eigen::MatrixX2d&
   c.mean_angle_distortion = angle_err / (3.0 * nf);
   c.mean_log_area_distortion = log_count ? log_area / log_count : 0;
   c.dirichlet_energy = energy;
+}
+
+MapChecks check_map(const Mesh& mesh, const Eigen::MatrixX2d& uv, const ConstraintGraph* cg) {
+  MapChecks c;
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    // Degenerate relative to the triangle's own size (a strongly compressed region has tiny, valid triangles).
+    const double a = signed_area(mesh, uv, f);
+    const Eigen::Vector2d p0 = uv.row(mesh.F(f, 0)), p1 = uv.row(mesh.F(f, 1)), p2 = uv.row(mesh.F(f, 2));
+    const double l2 = std::max({(p1 - p0).squaredNorm(), (p2 - p1).squaredNorm(), (p0 - p2).squaredNorm()});
+    const double tol = 1e-12 * l2;
+    if (!(2 * a > tol)) {
+      if (2 * a < -tol) ++c.flipped;
+      else ++c.degenerate;
+    }
+  }
   if (!cg) return c;
   // Straight edges: distance of every chain vertex from the segment between the chain's nodes.
   const double diameter = 2.0 * uv.rowwise().norm().maxCoeff();

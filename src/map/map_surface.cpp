@@ -13,7 +13,7 @@ SurfaceMap map_labeled_surface(LabeledSurface surface, MapMethod method, const M
   out.graph = build_constraint_graph(surface.mesh, topo, surface.face_labels, surface.table);
   // Released edges can merge chains into longer straight edges: split their chords too.
   Eigen::VectorXi regions = out.graph.face_regions;
-  out.extra_chords_split = split_graph_chords(surface, regions);
+  out.extra_chords_split = split_graph_chords(surface, regions, &topo);
   if (out.extra_chords_split > 0) {
     topo = Topology(surface.mesh);
     out.graph = build_constraint_graph(surface.mesh, topo, surface.face_labels, surface.table);

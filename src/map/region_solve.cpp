@@ -18,6 +18,9 @@ namespace gcmap::detail {
 Eigen::MatrixX2d solve_sparse(const Eigen::SparseMatrix<double>& A, const Eigen::MatrixX2d& B, const char* what) {
   if (A.rows() == 0) return Eigen::MatrixX2d(0, 2);
   Eigen::UmfPackLU<Eigen::SparseMatrix<double>> lu;
+  // Mean-value systems have a symmetric pattern and a strong diagonal: UMFPACK's symmetric strategy (AMD on A + Aᵀ,
+  // diagonal pivots preferred) factors them faster than the default unsymmetric one.
+  lu.umfpackControl()(UMFPACK_STRATEGY) = UMFPACK_STRATEGY_SYMMETRIC;
   lu.compute(A);
   if (lu.info() != Eigen::Success)
     throw SolverError(std::string("UMFPACK could not factor the ") + what + " system (" + std::to_string(A.rows()) +

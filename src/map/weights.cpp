@@ -21,9 +21,10 @@ bool mean_value_weights(const Mesh& mesh, int v0, const int* nbrs, int k, bool c
   for (int i = 0; i < nang; ++i) {
     const Eigen::Vector3d& a = dir[i];
     const Eigen::Vector3d& b = dir[(i + 1) % k];
-    const double ang = std::atan2(a.cross(b).norm(), a.dot(b));
-    if (ang > M_PI - 1e-6) return false;
-    half_tan[i] = std::tan(0.5 * ang);
+    // tan(θ/2) = sin θ / (1 + cos θ) for unit vectors: no trigonometric calls in the hot loop.
+    const double c = a.dot(b);
+    if (1.0 + c < 5e-13) return false;  // θ within about 1e-6 of π
+    half_tan[i] = a.cross(b).norm() / (1.0 + c);
   }
   double sum = 0;
   for (int i = 0; i < k; ++i) {

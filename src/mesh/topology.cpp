@@ -9,27 +9,34 @@ namespace gcmap {
 
 Topology::Topology(const Mesh& mesh) : Topology(mesh.F, mesh.num_vertices()) {}
 
-Topology::Topology(const Eigen::MatrixX3i& F, int num_vertices) : F_(F), num_vertices_(num_vertices) { build(); }
+Topology::Topology(const Eigen::MatrixX3i& F, int num_vertices) : fv_(3 * F.rows()), num_vertices_(num_vertices) {
+  for (int f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) fv_[3 * f + k] = F(f, k);
+  build();
+}
 
 int Topology::euler_characteristic() const { return referenced_ - num_edges() + num_faces(); }
 
 void Topology::build() {
-  const int nf = static_cast<int>(F_.rows());
-  const int nh = 3 * nf;
+  const int nh = static_cast<int>(fv_.size());
+  const int nf = nh / 3;
   const int nv = num_vertices_;
-  for (int f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k)
-      if (F_(f, k) < 0 || F_(f, k) >= nv)
-        throw InvalidInputError("face " + std::to_string(f) + " has vertex index " + std::to_string(F_(f, k)) +
-                                " out of range [0, " + std::to_string(nv) + ")");
+  for (int h = 0; h < nh; ++h)
+    if (fv_[h] < 0 || fv_[h] >= nv)
+      throw InvalidInputError("face " + std::to_string(h / 3) + " has vertex index " + std::to_string(fv_[h]) +
+                              " out of range [0, " + std::to_string(nv) + ")");
 
   // Outgoing half-edges per vertex (CSR): twins are found by scanning the head's short list.
-  std::vector<int> out_offset(nv + 1, 0), out(nh);
+  std::vector<int> out_offset(nv + 1, 0), out(nh), out_head(nh);
   for (int h = 0; h < nh; ++h) ++out_offset[tail(h) + 1];
   std::partial_sum(out_offset.begin(), out_offset.end(), out_offset.begin());
   {
     std::vector<int> fill(out_offset.begin(), out_offset.end() - 1);
-    for (int h = 0; h < nh; ++h) out[fill[tail(h)]++] = h;
+    for (int h = 0; h < nh; ++h) {
+      const int i = fill[tail(h)]++;
+      out[i] = h;
+      out_head[i] = head(h);
+    }
   }
   twin_.assign(nh, -1);
   edge_of_.assign(nh, -1);
@@ -39,9 +46,9 @@ void Topology::build() {
   for (int h = 0; h < nh; ++h) {
     const int u = tail(h), v = head(h);
     int same = 0, opposite = 0, found = -1;
-    for (int i = out_offset[u]; i < out_offset[u + 1]; ++i) same += head(out[i]) == v;
+    for (int i = out_offset[u]; i < out_offset[u + 1]; ++i) same += out_head[i] == v;
     for (int i = out_offset[v]; i < out_offset[v + 1]; ++i)
-      if (head(out[i]) == u) {
+      if (out_head[i] == u) {
         ++opposite;
         found = out[i];
       }

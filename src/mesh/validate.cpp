@@ -25,9 +25,9 @@ struct VertexFaces {
   }
 };
 
-int corner_of(const Eigen::MatrixX3i& F, int f, int v) {
+int corner_of(const std::vector<int>& fv, int f, int v) {
   for (int k = 0; k < 3; ++k)
-    if (F(f, k) == v) return k;
+    if (fv[3 * f + k] == v) return k;
   return -1;
 }
 
@@ -118,6 +118,9 @@ ValidationReport validate_and_repair(Mesh& mesh, const ValidateOptions& options)
   {
     const int nf = mesh.num_faces();
     VertexFaces vf(mesh.F, nv);
+    std::vector<int> fv(3 * nf);  // row-major copy: the walk below is dominated by these reads
+    for (int f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) fv[3 * f + k] = mesh.F(f, k);
     std::vector<int> orient(nf, 0);  // 0 unvisited, +1 keep, -1 flip
     std::vector<int> comp(nf, -1);
     std::vector<int> queue;
@@ -135,19 +138,19 @@ ValidationReport validate_and_repair(Mesh& mesh, const ValidateOptions& options)
         const int f = queue[qi];
         ++size;
         for (int k = 0; k < 3; ++k) {
-          int u = mesh.F(f, k), v = mesh.F(f, (k + 1) % 3);
+          int u = fv[3 * f + k], v = fv[3 * f + (k + 1) % 3];
           if (orient[f] < 0) std::swap(u, v);  // direction of this edge in the (re)oriented face
           int count = 1;
           for (int i = vf.offset[u]; i < vf.offset[u + 1]; ++i) {
             const int g = vf.faces[i];
-            if (g == f || corner_of(mesh.F, g, v) < 0) continue;
+            if (g == f || corner_of(fv, g, v) < 0) continue;
             if (++count > 2)
               throw TopologyError("non-manifold edge (" + std::to_string(u) + ", " +
                                   std::to_string(v) + "): shared by more than two faces (e.g. faces " +
                                   std::to_string(rep.face_map[f]) + " and " + std::to_string(rep.face_map[g]) + ")");
             // g traverses u->v in its stored orientation?
-            const int cu = corner_of(mesh.F, g, u);
-            const bool same_dir = mesh.F(g, (cu + 1) % 3) == v;
+            const int cu = corner_of(fv, g, u);
+            const bool same_dir = fv[3 * g + (cu + 1) % 3] == v;
             const int want = same_dir ? -1 : 1;
             if (!orient[g]) {
               orient[g] = want;

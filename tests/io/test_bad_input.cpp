@@ -126,6 +126,11 @@ TEST(BadInput, IndicesOutOfRange) {
                                 "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
                                 "0 0 0\n1 0 0\n0 1 0\n3 0 1 -1\n");
   EXPECT_ERROR_MENTIONS(io::read_surface(d / "m.ply"), "m.ply", "face 0");
+  // Regression (found by fuzzing): a huge float index must not overflow while the error is formatted.
+  test::write_text(d / "big.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                                  "property float z\nelement face 1\nproperty list uchar float vertex_indices\nend_header\n"
+                                  "0 0 0\n1 0 0\n0 1 0\n3 0 1 3e26\n");
+  EXPECT_ERROR_MENTIONS(io::read_surface(d / "big.ply"), "big.ply", "3e+26");
   Mesh m = tri_mesh();
   m.F(3, 2) = 4;
   test::write_text(d / "lh.idx", io::serialize_freesurfer_surface(m));

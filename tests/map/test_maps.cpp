@@ -123,11 +123,14 @@ TEST(Maps, DiskMapBaselineIsBijective) {
   o.vertices = 20000;
   const SynthSurface s = synth_hemisphere(o);
   const PreparedSurface p = prepare_labeled_surface(s.mesh, s.labels);
-  const SurfaceMap d = map_labeled_surface(p.surface, MapMethod::Disk);
+  SurfaceMap d = map_labeled_surface(p.surface, MapMethod::Disk);
   EXPECT_TRUE(d.map.checks.bijective());
   // Constraints cost distortion: the intrinsic map distorts angles more than the free disk map.
-  const SurfaceMap i = map_labeled_surface(p.surface, MapMethod::Intrinsic);
+  SurfaceMap i = map_labeled_surface(p.surface, MapMethod::Intrinsic);
+  measure_distortion(d.surface.mesh, d.map.uv, d.map.checks);
+  measure_distortion(i.surface.mesh, i.map.uv, i.map.checks);
   EXPECT_GT(i.map.checks.mean_angle_distortion, d.map.checks.mean_angle_distortion);
+  EXPECT_GT(d.map.checks.mean_angle_distortion, 0.0);
 }
 
 TEST(Maps, PlanarConvexInputIsReproducedByTheDiskMapOnItsBoundary) {

@@ -2,6 +2,8 @@
 // Graph-conformal refinement (METHOD §1.5): no interior mesh edge may join two vertices of the same graph chain.
 #include <vector>
 
+#include "gcmap/mesh/topology.hpp"
+
 #include "gcmap/prepare/labeled_surface.hpp"
 
 namespace gcmap {
@@ -13,6 +15,7 @@ namespace gcmap {
 int split_graph_chords(LabeledSurface& s);
 
 /// The same with the graph given by `graph_labels` (#F, e.g. merged constraint regions), which is updated alongside.
-int split_graph_chords(LabeledSurface& s, Eigen::VectorXi& graph_labels);
+/// `topo`, when given, is the topology of s.mesh as it is now (saves rebuilding it when nothing needs splitting).
+int split_graph_chords(LabeledSurface& s, Eigen::VectorXi& graph_labels, const Topology* topo = nullptr);
 
 }  // namespace gcmap

@@ -54,7 +54,11 @@ PlanarMap uniform_map(const Mesh& mesh, const Topology& topo, const ConstraintGr
 /// Intrinsic graph-constrained map (Algorithm 2): graph vertices solved first as a closed subsystem, then each region.
 PlanarMap intrinsic_map(const Mesh& mesh, const Topology& topo, const ConstraintGraph& graph, const MapOptions& = {});
 
-/// The checks of METHOD §3.4 for any planar map; constraint checks only when `graph` is given.
-MapChecks check_map(const Mesh& mesh, const Topology& topo, const Eigen::MatrixX2d& uv, const ConstraintGraph* graph);
+/// The checks of METHOD §3.4 for any planar map (flips, degenerate faces; with `graph`: straight edges and convex
+/// regions). Every map function runs them; the distortion fields stay zero (see measure_distortion).
+MapChecks check_map(const Mesh& mesh, const Eigen::MatrixX2d& uv, const ConstraintGraph* graph);
+
+/// Fills the distortion figures of `checks` (angle, area, Dirichlet energy) for the map uv of mesh.
+void measure_distortion(const Mesh& mesh, const Eigen::MatrixX2d& uv, MapChecks& checks);
 
 }  // namespace gcmap

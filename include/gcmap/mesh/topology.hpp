@@ -24,8 +24,8 @@ class Topology {
   static int face_of(int h) { return h / 3; }
   static int next(int h) { return h - h % 3 + (h % 3 + 1) % 3; }
   static int prev(int h) { return h - h % 3 + (h % 3 + 2) % 3; }
-  int tail(int h) const { return F_(h / 3, h % 3); }
-  int head(int h) const { return F_(h / 3, (h % 3 + 1) % 3); }
+  int tail(int h) const { return fv_[h]; }
+  int head(int h) const { return fv_[next(h)]; }
   /// Opposite half-edge, or -1 on the boundary.
   int twin(int h) const { return twin_[h]; }
   /// Undirected edge index of half-edge h.
@@ -61,7 +61,7 @@ class Topology {
  private:
   void build();
 
-  Eigen::MatrixX3i F_;
+  std::vector<int> fv_;  // face vertices, row-major: fv_[3f + k] = F(f, k) (contiguous for cache-friendly walks)
   int num_vertices_ = 0;
   int referenced_ = 0;
   std::vector<int> twin_, edge_of_, edge_halfedge_;
