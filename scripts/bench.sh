@@ -17,3 +17,17 @@ timed "gcmap synth --vertices 1000000 (CLI, incl. writing)" "$build/gcmap" synth
 timed "gcmap synth --vertices 150000" "$build/gcmap" synth -o "$tmp/s150k" --vertices 150000
 timed "gcmap prepare 150k hemisphere (CLI, incl. I/O)" "$build/gcmap" prepare "$tmp/s150k/base/surf/lh.white" \
   --labels "$tmp/s150k/base/label/lh.aparc.annot" -o "$tmp/p.ply"
+echo
+echo "scaling of 'gcmap map --method intrinsic' (CLI: read, prepare, map, checks, write, pictures):"
+for n in 10000 100000 1000000; do
+  "$build/gcmap" synth -o "$tmp/m$n" --vertices $n >/dev/null
+  timed "map, $n vertices" "$build/gcmap" map "$tmp/m$n/base/surf/lh.white" --labels "$tmp/m$n/base/label/lh.aparc.annot" \
+    --method intrinsic -o "$tmp/m$n.ply"
+  python3 - "$tmp/m$n.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+m = r["map"]
+print(f"    map stage {r['seconds_map_total']:.3f} s (graph {m['seconds']['graph']:.3f}, assembly {m['seconds']['assembly']:.3f}, "
+      f"solve {m['seconds']['solve']:.3f}); flipped {m['flipped_faces']}, crooked {m['crooked_edges']}, non-convex {m['nonconvex_regions']}")
+PY
+done

@@ -8,6 +8,9 @@ mkdir -p "$out"
 "$gcmap" synth -o "$out/synth" --vertices 150000 --regions 34 --subjects 2 --flips 2 --render "$out/base.png"
 "$gcmap" prepare "$out/synth/base/surf/lh.white" --labels "$out/synth/base/label/lh.aparc.annot" -o "$out/base.disk.ply"
 "$gcmap" info "$out/base.disk.ply" --labels "$out/base.disk.annot" | head -4
+"$gcmap" graph "$out/synth/base/surf/lh.white" --labels "$out/synth/base/label/lh.aparc.annot" -o "$out/base.graph.json"
+"$gcmap" map "$out/synth/base/surf/lh.white" --labels "$out/synth/base/label/lh.aparc.annot" --method intrinsic \
+  -o "$out/base.map.obj" --figure "$out/base.maps.png"
 "$gcmap" render "$out/base.disk.ply" --labels "$out/base.disk.annot" -o "$out/base.disk.png" \
   --title "prepared disk (medial wall removed)"
 echo
@@ -16,3 +19,7 @@ echo "  synth/                 base hemisphere and 2 subjects (FreeSurfer surf/ 
 echo "  base.png               3D preview of the synthetic hemisphere in atlas colours"
 echo "  base.disk.ply/.annot   the prepared disk surface and its labels; base.disk.json is the report"
 echo "  base.disk.png          3D preview of the prepared disk"
+echo "  base.graph.json        the atlas graph: nodes, edges, regions, 3-connectivity statistics"
+echo "  base.map.obj           intrinsic graph-constrained map (planar mesh with texture coordinates)"
+echo "  base.map.png/.svg      the map in atlas colours with the straight-line graph; base.map.json is the report"
+echo "  base.maps.png          side by side: 3D surface, disk map, uniform map, intrinsic map"

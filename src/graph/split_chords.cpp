@@ -45,6 +45,7 @@ int split_graph_chords(LabeledSurface& s, Eigen::VectorXi& gl, const Topology* t
     const GraphChains g = extract_graph_chains(s.mesh, t, gl);
     std::vector<char> busy(s.mesh.num_faces(), 0);
     std::vector<int> chosen;
+    bool blocked = false;
     for (int e = 0; e < t.num_edges(); ++e) {
       const int h = t.edge_halfedge(e), tw = t.twin(h);
       if (tw < 0) continue;
@@ -53,15 +54,14 @@ int split_graph_chords(LabeledSurface& s, Eigen::VectorXi& gl, const Topology* t
       const int a = t.tail(h), b = t.head(h);
       if (!g.on_graph[a] || !g.on_graph[b] || !share_chain(g, a, b)) continue;
       if (busy[f1] || busy[f2]) {
-        chosen.push_back(-1);  // another round is needed
+        blocked = true;  // shares a face with a chosen chord: another round is needed
         continue;
       }
       busy[f1] = busy[f2] = 1;
       chosen.push_back(h);
     }
     if (chosen.empty()) break;
-    int nsplit = 0;
-    for (int h : chosen) nsplit += h >= 0;
+    const int nsplit = static_cast<int>(chosen.size());
     const int nv = s.mesh.num_vertices(), nf = s.mesh.num_faces();
     s.mesh.V.conservativeResize(nv + nsplit, 3);
     s.mesh.F.conservativeResize(nf + 2 * nsplit, 3);
@@ -72,7 +72,6 @@ int split_graph_chords(LabeledSurface& s, Eigen::VectorXi& gl, const Topology* t
     s.face_origin.resize(nf + 2 * nsplit);
     int m = nv, nf_next = nf;
     for (int h : chosen) {
-      if (h < 0) continue;
       const int tw = t.twin(h);
       const int a = t.tail(h), b = t.head(h);
       s.mesh.V.row(m) = 0.5 * (s.mesh.V.row(a) + s.mesh.V.row(b));
@@ -93,6 +92,8 @@ int split_graph_chords(LabeledSurface& s, Eigen::VectorXi& gl, const Topology* t
       ++m;
     }
     total += nsplit;
+    // Inserted vertices are off the graph, so splitting creates no new chords: done unless some were blocked.
+    if (!blocked) break;
   }
   return total;
 }

@@ -44,6 +44,7 @@ void Topology::build() {
   edge_halfedge_.reserve(nh / 2 + nf);
   auto edge_name = [](int a, int b) { return "(" + std::to_string(a) + ", " + std::to_string(b) + ")"; };
   for (int h = 0; h < nh; ++h) {
+    if (twin_[h] >= 0) continue;  // set from its partner
     const int u = tail(h), v = head(h);
     int same = 0, opposite = 0, found = -1;
     for (int i = out_offset[u]; i < out_offset[u + 1]; ++i) same += out_head[i] == v;
@@ -58,15 +59,15 @@ void Topology::build() {
     if (same > 1)
       throw TopologyError("inconsistent face orientation at edge " + edge_name(u, v) + " (faces " +
                           std::to_string(h / 3) + " and another traverse it in the same direction)");
-    twin_[h] = found;
-    if (found < 0 || found > h) {
-      edge_of_[h] = static_cast<int>(edge_halfedge_.size());
-      edge_halfedge_.push_back(h);
-    } else {
-      edge_of_[h] = edge_of_[found];
+    const int e = static_cast<int>(edge_halfedge_.size());
+    edge_halfedge_.push_back(h);
+    edge_of_[h] = e;
+    if (found >= 0) {
+      twin_[h] = found;
+      twin_[found] = h;
+      edge_of_[found] = e;
     }
   }
-
   // Cyclic one-rings.
   boundary_vertex_.assign(nv, 0);
   ring_offset_.assign(nv + 1, 0);

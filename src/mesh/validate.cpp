@@ -4,32 +4,15 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
 #include <string>
 
 #include "gcmap/errors.hpp"
+#include "gcmap/mesh/topology.hpp"
 
 namespace gcmap {
 namespace {
-
-// Faces incident to each vertex, CSR.
-struct VertexFaces {
-  std::vector<int> offset, faces;
-  VertexFaces(const Eigen::MatrixX3i& F, int nv) : offset(nv + 1, 0), faces(3 * F.rows()) {
-    for (int f = 0; f < F.rows(); ++f)
-      for (int k = 0; k < 3; ++k) ++offset[F(f, k) + 1];
-    std::partial_sum(offset.begin(), offset.end(), offset.begin());
-    std::vector<int> fill(offset.begin(), offset.end() - 1);
-    for (int f = 0; f < F.rows(); ++f)
-      for (int k = 0; k < 3; ++k) faces[fill[F(f, k)]++] = f;
-  }
-};
-
-int corner_of(const std::vector<int>& fv, int f, int v) {
-  for (int k = 0; k < 3; ++k)
-    if (fv[3 * f + k] == v) return k;
-  return -1;
-}
 
 void keep_faces(Mesh& mesh, std::vector<int>& face_map, const std::vector<char>& keep) {
   const int n = static_cast<int>(std::count(keep.begin(), keep.end(), 1));
@@ -43,6 +26,17 @@ void keep_faces(Mesh& mesh, std::vector<int>& face_map, const std::vector<char>&
     }
   mesh.F = std::move(F);
   face_map = std::move(map);
+}
+
+// Zero-area faces are reported, not removed: removing them would open holes.
+template <typename Report>
+void report_zero_area(const Mesh& mesh, Report& report) {
+  long zero = 0;
+  const Eigen::VectorXd a = face_areas(mesh);
+  const double total = a.sum();
+  for (int f = 0; f < a.size(); ++f)
+    if (a[f] <= 1e-14 * total) ++zero;
+  if (zero) report("zero_area_faces", zero, false, std::to_string(zero) + " faces have (near) zero area");
 }
 
 }  // namespace
@@ -90,37 +84,110 @@ ValidationReport validate_and_repair(Mesh& mesh, const ValidateOptions& options)
   }
   if (mesh.num_faces() == 0) throw InvalidInputError("mesh has no non-degenerate faces");
 
-  // Duplicate faces (same vertex set, either orientation).
+  // Duplicate faces (same vertex set, either orientation): sort packed 64-bit keys (21 bits per index) when they fit.
   {
     const int nf = mesh.num_faces();
-    std::vector<std::pair<std::array<int, 3>, int>> keys(nf);
-    for (int f = 0; f < nf; ++f) {
-      std::array<int, 3> k{mesh.F(f, 0), mesh.F(f, 1), mesh.F(f, 2)};
-      std::sort(k.begin(), k.end());
-      keys[f] = {k, f};
-    }
-    std::sort(keys.begin(), keys.end());
     std::vector<char> keep(nf, 1);
     long dup = 0;
-    for (int i = 1; i < nf; ++i)
-      if (keys[i].first == keys[i - 1].first) {
-        keep[keys[i].second] = 0;
-        ++dup;
+    if (mesh.num_vertices() < (1 << 21)) {
+      std::vector<std::uint64_t> keys(nf);
+      for (int f = 0; f < nf; ++f) {
+        std::array<std::uint64_t, 3> k{std::uint64_t(mesh.F(f, 0)), std::uint64_t(mesh.F(f, 1)), std::uint64_t(mesh.F(f, 2))};
+        std::sort(k.begin(), k.end());
+        keys[f] = (k[0] << 42 | k[1] << 21 | k[2]) << 1;  // low bits free: pair with the face below
       }
+      std::vector<std::pair<std::uint64_t, int>> order(nf);
+      for (int f = 0; f < nf; ++f) order[f] = {keys[f], f};
+      std::sort(order.begin(), order.end());
+      for (int i = 1; i < nf; ++i)
+        if (order[i].first == order[i - 1].first) keep[order[i].second] = 0, ++dup;
+    } else {
+      std::vector<std::pair<std::array<int, 3>, int>> keys(nf);
+      for (int f = 0; f < nf; ++f) {
+        std::array<int, 3> k{mesh.F(f, 0), mesh.F(f, 1), mesh.F(f, 2)};
+        std::sort(k.begin(), k.end());
+        keys[f] = {k, f};
+      }
+      std::sort(keys.begin(), keys.end());
+      for (int i = 1; i < nf; ++i)
+        if (keys[i].first == keys[i - 1].first) keep[keys[i].second] = 0, ++dup;
+    }
     if (dup) {
       keep_faces(mesh, rep.face_map, keep);
       report("duplicate_faces", dup, true, std::to_string(dup) + " duplicate faces removed");
     }
   }
 
+  // Unreferenced vertices: compacted (first here, so that a cut surface can take the fast path below, and again
+  // after components are removed). vertex_map composes across both.
+  rep.vertex_map.resize(mesh.num_vertices());
+  std::iota(rep.vertex_map.begin(), rep.vertex_map.end(), 0);
+  long unreferenced = 0;
+  auto compact = [&]() {
+    const int n0 = mesh.num_vertices();
+    std::vector<int> newid(n0, -1);
+    for (int f = 0; f < mesh.num_faces(); ++f)
+      for (int k = 0; k < 3; ++k) newid[mesh.F(f, k)] = 0;
+    std::vector<int> map;
+    map.reserve(n0);
+    int n = 0;
+    for (int v = 0; v < n0; ++v)
+      if (newid[v] == 0) {
+        newid[v] = n++;
+        map.push_back(rep.vertex_map[v]);
+      }
+    if (n == n0) return;
+    Eigen::MatrixX3d V(n, 3);
+    int i = 0;
+    for (int v = 0; v < n0; ++v)
+      if (newid[v] >= 0) V.row(i++) = mesh.V.row(v);
+    mesh.V = std::move(V);
+    for (int f = 0; f < mesh.num_faces(); ++f)
+      for (int k = 0; k < 3; ++k) mesh.F(f, k) = newid[mesh.F(f, k)];
+    rep.vertex_map = std::move(map);
+    unreferenced += n0 - n;
+  };
+  auto report_unreferenced = [&]() {
+    if (unreferenced)
+      report("unreferenced_vertices", unreferenced, true, std::to_string(unreferenced) + " unreferenced vertices removed");
+  };
+  compact();
+
+  // Fast path: most meshes are already clean; if the connectivity builds with one component and every vertex used,
+  // only the geometric check remains.
+  try {
+    auto t = std::make_shared<const Topology>(mesh);
+    if (t->num_components() == 1 && t->num_referenced_vertices() == mesh.num_vertices()) {
+        report_unreferenced();
+      report_zero_area(mesh, report);
+      rep.topology = std::move(t);
+      return rep;
+    }
+  } catch (const TopologyError&) {
+    // repaired or reported by the full path below
+  }
+
   const int nv = mesh.num_vertices();
   // Edge manifoldness and orientation, by breadth-first propagation over edge-adjacent faces.
   {
     const int nf = mesh.num_faces();
-    VertexFaces vf(mesh.F, nv);
-    std::vector<int> fv(3 * nf);  // row-major copy: the walk below is dominated by these reads
+    const int nh = 3 * nf;
+    std::vector<int> fv(nh);  // row-major copy: the walk below is dominated by these reads
     for (int f = 0; f < nf; ++f)
       for (int k = 0; k < 3; ++k) fv[3 * f + k] = mesh.F(f, k);
+    auto head_of = [&](int h) { return fv[h - h % 3 + (h % 3 + 1) % 3]; };
+    // Outgoing half-edges per vertex with their heads, CSR.
+    std::vector<int> off(nv + 1, 0), out(nh), out_head(nh);
+    for (int h = 0; h < nh; ++h) ++off[fv[h] + 1];
+    std::partial_sum(off.begin(), off.end(), off.begin());
+    {
+      std::vector<int> fill(off.begin(), off.end() - 1);
+      for (int h = 0; h < nh; ++h) {
+        const int i = fill[fv[h]]++;
+        out[i] = h;
+        out_head[i] = head_of(h);
+      }
+    }
     std::vector<int> orient(nf, 0);  // 0 unvisited, +1 keep, -1 flip
     std::vector<int> comp(nf, -1);
     std::vector<int> queue;
@@ -138,28 +205,30 @@ ValidationReport validate_and_repair(Mesh& mesh, const ValidateOptions& options)
         const int f = queue[qi];
         ++size;
         for (int k = 0; k < 3; ++k) {
-          int u = fv[3 * f + k], v = fv[3 * f + (k + 1) % 3];
-          if (orient[f] < 0) std::swap(u, v);  // direction of this edge in the (re)oriented face
-          int count = 1;
-          for (int i = vf.offset[u]; i < vf.offset[u + 1]; ++i) {
-            const int g = vf.faces[i];
-            if (g == f || corner_of(fv, g, v) < 0) continue;
-            if (++count > 2)
-              throw TopologyError("non-manifold edge (" + std::to_string(u) + ", " +
-                                  std::to_string(v) + "): shared by more than two faces (e.g. faces " +
-                                  std::to_string(rep.face_map[f]) + " and " + std::to_string(rep.face_map[g]) + ")");
-            // g traverses u->v in its stored orientation?
-            const int cu = corner_of(fv, g, u);
-            const bool same_dir = fv[3 * g + (cu + 1) % 3] == v;
-            const int want = same_dir ? -1 : 1;
-            if (!orient[g]) {
-              orient[g] = want;
-              comp[g] = ncomp;
-              if (want < 0) ++comp_flips;
-              queue.push_back(g);
-            } else if (orient[g] != want) {
-              throw TopologyError("non-orientable surface: faces " + std::to_string(rep.face_map[f]) + " and " +
-                                  std::to_string(rep.face_map[g]) + " cannot be oriented consistently");
+          const int u = fv[3 * f + k], v = fv[3 * f + (k + 1) % 3];  // as stored
+          int count = 0;
+          // Faces with u->v (same stored direction) and v->u (opposite).
+          for (int pass = 0; pass < 2; ++pass) {
+            const int from = pass == 0 ? u : v, to = pass == 0 ? v : u;
+            for (int i = off[from]; i < off[from + 1]; ++i) {
+              if (out_head[i] != to) continue;
+              const int g = out[i] / 3;
+              if (++count > 2)
+                throw TopologyError("non-manifold edge (" + std::to_string(u) + ", " + std::to_string(v) +
+                                    "): shared by more than two faces (e.g. faces " + std::to_string(rep.face_map[f]) +
+                                    " and " + std::to_string(rep.face_map[g]) + ")");
+              if (g == f) continue;
+              // Same stored direction: g must be flipped relative to f.
+              const int want = pass == 0 ? -orient[f] : orient[f];
+              if (!orient[g]) {
+                orient[g] = want;
+                comp[g] = ncomp;
+                if (want < 0) ++comp_flips;
+                queue.push_back(g);
+              } else if (orient[g] != want) {
+                throw TopologyError("non-orientable surface: faces " + std::to_string(rep.face_map[f]) + " and " +
+                                    std::to_string(rep.face_map[g]) + " cannot be oriented consistently");
+              }
             }
           }
         }
@@ -193,27 +262,8 @@ ValidationReport validate_and_repair(Mesh& mesh, const ValidateOptions& options)
     }
   }
 
-  // Unreferenced vertices: compact.
-  {
-    std::vector<int> newid(nv, -1);
-    int n = 0;
-    for (int f = 0; f < mesh.num_faces(); ++f)
-      for (int k = 0; k < 3; ++k) newid[mesh.F(f, k)] = 0;
-    rep.vertex_map.clear();
-    for (int v = 0; v < nv; ++v)
-      if (newid[v] == 0) {
-        newid[v] = n++;
-        rep.vertex_map.push_back(v);
-      }
-    if (n != nv) {
-      Eigen::MatrixX3d V(n, 3);
-      for (int i = 0; i < n; ++i) V.row(i) = mesh.V.row(rep.vertex_map[i]);
-      mesh.V = std::move(V);
-      for (int f = 0; f < mesh.num_faces(); ++f)
-        for (int k = 0; k < 3; ++k) mesh.F(f, k) = newid[mesh.F(f, k)];
-      report("unreferenced_vertices", nv - n, true, std::to_string(nv - n) + " unreferenced vertices removed");
-    }
-  }
+  compact();
+  report_unreferenced();
 
   // Bow-tie vertices: one copy per fan.
   {
@@ -279,15 +329,8 @@ ValidationReport validate_and_repair(Mesh& mesh, const ValidateOptions& options)
     }
   }
 
-  // Zero-area faces: reported; removing them would open holes.
-  {
-    long zero = 0;
-    const Eigen::VectorXd a = face_areas(mesh);
-    double total = a.sum();
-    for (int f = 0; f < a.size(); ++f)
-      if (a[f] <= 1e-14 * total) ++zero;
-    if (zero) report("zero_area_faces", zero, false, std::to_string(zero) + " faces have (near) zero area");
-  }
+  report_zero_area(mesh, report);
+  rep.topology = std::make_shared<const Topology>(mesh);
   return rep;
 }
 

@@ -59,8 +59,8 @@ std::vector<int> fragmented_labels(const Mesh& mesh, const Eigen::VectorXi& fl) 
   return out;
 }
 
-std::vector<Finding> clean_regions(LabeledSurface& s, const std::set<int>& cut_labels, const CleanOptions& options) {
-  const Topology t(s.mesh);
+std::vector<Finding> clean_regions(LabeledSurface& s, const Topology& t, const std::set<int>& cut_labels,
+                                   const CleanOptions& options) {
   const Eigen::VectorXd area = face_areas(s.mesh);
   const double total_area = area.sum();
   auto& fl = s.face_labels;

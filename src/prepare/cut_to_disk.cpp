@@ -7,9 +7,11 @@
 
 namespace gcmap {
 
-std::vector<Finding> cut_to_disk(LabeledSurface& s, const std::set<int>& cut_labels) {
+std::vector<Finding> cut_to_disk(LabeledSurface& s, const std::set<int>& cut_labels,
+                                 std::shared_ptr<const Topology>& topo) {
   std::vector<Finding> findings;
-  const Topology t(s.mesh);
+  if (!topo) topo = std::make_shared<const Topology>(s.mesh);
+  const Topology& t = *topo;
   const auto disk_error = [](const Topology& tp, const std::string& what) {
     return TopologyError(what + ": " + std::to_string(tp.num_components()) + " component(s), Euler characteristic " +
                          std::to_string(tp.euler_characteristic()) + ", " + std::to_string(tp.boundary_loops().size()) +
@@ -82,8 +84,8 @@ std::vector<Finding> cut_to_disk(LabeledSurface& s, const std::set<int>& cut_lab
   }
   s.mesh = std::move(cut);
   s.remap(vr.vertex_map, face_map);
-  const Topology after(s.mesh);
-  if (!after.is_disk()) throw disk_error(after, "cutting the medial wall did not give a disk");
+  topo = vr.topology;
+  if (!topo->is_disk()) throw disk_error(*topo, "cutting the medial wall did not give a disk");
   const double kept_area = face_areas(s.mesh).sum();
   findings.push_back({"cut_area", static_cast<long>(nf - s.mesh.num_faces()), true,
                       "in total " + std::to_string(nf - s.mesh.num_faces()) + " faces (" +

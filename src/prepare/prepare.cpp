@@ -7,6 +7,7 @@
 #include "gcmap/errors.hpp"
 #include "gcmap/graph/split_chords.hpp"
 #include "gcmap/mesh/topology.hpp"
+#include "gcmap/mesh/topology.hpp"
 #include "gcmap/prepare/cut_to_disk.hpp"
 #include "gcmap/prepare/face_labels.hpp"
 
@@ -64,10 +65,13 @@ PreparedSurface prepare_labeled_surface(const Mesh& input, const Labels& labels,
   s.face_labels = face_labels_from_vertices(s.mesh, vl);
   s.face_origin = rep.validation.face_map;
   rep.cut_labels = resolve_cut_labels(s.table, options);
-  for (auto& f : cut_to_disk(s, rep.cut_labels)) rep.findings.push_back(std::move(f));
-  for (auto& f : clean_regions(s, rep.cut_labels, options.clean)) rep.findings.push_back(std::move(f));
+  std::shared_ptr<const Topology> topo_ptr = rep.validation.topology;
+  for (auto& f : cut_to_disk(s, rep.cut_labels, topo_ptr)) rep.findings.push_back(std::move(f));
+  const Topology& topo = *topo_ptr;
+  for (auto& f : clean_regions(s, topo, rep.cut_labels, options.clean)) rep.findings.push_back(std::move(f));
   if (options.split_chords) {
-    rep.chords_split = split_graph_chords(s);
+    Eigen::VectorXi graph_labels = s.face_labels;
+    rep.chords_split = split_graph_chords(s, graph_labels, &topo);
     rep.findings.push_back({"chords", rep.chords_split, rep.chords_split > 0,
                             std::to_string(rep.chords_split) + " edges joining two vertices of one graph chain split"});
   }

@@ -18,7 +18,7 @@ int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), 
 TEST(Cli, HelpListsCommandsWithExamples) {
   const auto r = run_cli("--help");
   EXPECT_EQ(r.exit_code, 0);
-  for (const char* c : {"info", "convert", "prepare", "synth", "render", "dump"}) {
+  for (const char* c : {"info", "convert", "prepare", "synth", "render", "dump", "graph", "map"}) {
     EXPECT_NE(r.output.find(c), std::string::npos) << c;
     const auto h = run_cli(std::string(c) + " --help");
     EXPECT_EQ(h.exit_code, 0) << c;
@@ -95,4 +95,39 @@ TEST(Cli, ConvertEmbedsLabels) {
   const auto c = run_cli("convert " + root + "/fsaverage5/label/lh.aparc_mics.annot " + (d / "dk.label.gii"));
   ASSERT_EQ(c.exit_code, 0) << c.output;
   EXPECT_TRUE(gcmap::io::read_labels(d / "dk.label.gii").ids == gcmap::io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot").ids);
+}
+
+TEST(Cli, GraphAndMapCommands) {
+  TempDir d;
+  ASSERT_EQ(run_cli("synth -o " + (d / "s") + " --vertices 6000 --regions 20").exit_code, 0);
+  const std::string surf = d / "s/base/surf/lh.white", lab = d / "s/base/label/lh.aparc.annot";
+  auto r = run_cli("graph " + surf + " --labels " + lab + " -o " + (d / "g.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("20 regions"), std::string::npos) << r.output;
+  const auto g = nlohmann::json::parse(gcmap::test::read_text(d / "g.json"));
+  EXPECT_EQ(g["statistics"]["regions"], 20);
+  EXPECT_GT(g["statistics"]["nodes"].get<int>(), 20);
+  for (const char* method : {"uniform", "intrinsic", "disk"}) {
+    const std::string out = d / (std::string(method) + ".obj");
+    r = run_cli("map " + surf + " --labels " + lab + " --method " + method + " -o " + out +
+                (std::string(method) == "intrinsic" ? " --figure " + (d / "fig.svg") : ""));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const auto s = gcmap::io::read_surface(out);
+    EXPECT_EQ(s.uv.rows(), s.mesh.num_vertices());
+    EXPECT_EQ(s.mesh.V.col(2).cwiseAbs().maxCoeff(), 0.0);
+    const auto rep = nlohmann::json::parse(gcmap::test::read_text(d / (std::string(method) + ".json")));
+    EXPECT_EQ(rep["ok"], true);
+    EXPECT_EQ(rep["map"]["flipped_faces"], 0);
+    for (const char* ext : {".png", ".svg", ".graph.json", ".input_uv.csv", ".annot"})
+      EXPECT_TRUE(fs::exists(d / (std::string(method) + ext))) << method << ext;
+  }
+  EXPECT_NE(gcmap::test::read_text(d / "fig.svg").find("<svg"), std::string::npos);
+  // A label file with one region cannot give a graph: a clear error, exit 1.
+  const auto n = gcmap::io::read_surface(surf).mesh.num_vertices();
+  std::string one = "label\n";
+  for (int i = 0; i < n; ++i) one += (i < 50 ? "0\n" : "1\n");
+  gcmap::test::write_text(d / "one.csv", one);
+  r = run_cli("map " + surf + " --labels " + (d / "one.csv") + " --cut 0 -o " + (d / "one.obj"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_EQ(lines(r.output), 1) << r.output;
 }

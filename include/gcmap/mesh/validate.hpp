@@ -1,9 +1,11 @@
 #pragma once
 // Mesh validation and repair (METHOD §1.1): every finding is either repaired and reported, or an error.
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "gcmap/mesh/mesh.hpp"
+#include "gcmap/mesh/topology.hpp"
 
 namespace gcmap {
 
@@ -27,6 +29,8 @@ struct ValidationReport {
   /// For each face of the repaired mesh, the index of the input face it came from.
   std::vector<int> face_map;
   int input_vertices = 0, input_faces = 0;
+  /// Connectivity of the repaired mesh (built anyway by the checks; reuse it instead of building it again).
+  std::shared_ptr<const Topology> topology;
 };
 
 /// Checks and repairs `mesh` in place so that a `Topology` can be built from it.

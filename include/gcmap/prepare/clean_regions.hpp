@@ -3,6 +3,7 @@
 #include <set>
 #include <vector>
 
+#include "gcmap/mesh/topology.hpp"
 #include "gcmap/prepare/labeled_surface.hpp"
 
 namespace gcmap {
@@ -17,7 +18,9 @@ struct CleanOptions {
 /// vertex. Smaller pieces go to the neighbouring label with the longest shared boundary; faces with a label in
 /// `cut_labels` (medial-wall islands) are all relabelled. Precondition: s.mesh is a manifold (Topology builds).
 /// Throws TopologyError naming the labels if it does not converge.
-std::vector<Finding> clean_regions(LabeledSurface& s, const std::set<int>& cut_labels, const CleanOptions& options = {});
+/// `topo` is the topology of s.mesh (relabelling never changes it).
+std::vector<Finding> clean_regions(LabeledSurface& s, const Topology& topo, const std::set<int>& cut_labels,
+                                   const CleanOptions& options = {});
 
 /// Labels that occupy more than one edge-connected piece (empty when clean).
 std::vector<int> fragmented_labels(const Mesh& mesh, const Eigen::VectorXi& face_labels);
