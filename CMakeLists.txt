@@ -16,7 +16,6 @@ option(GCMAP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitize
 
 if(GCMAP_BUILD_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_compile_definitions(GCMAP_FUZZING)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(GCMAP_SANITIZE)

@@ -4,9 +4,6 @@ extern "C" {
 #include <gifti_io.h>
 }
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -15,6 +12,10 @@ extern "C" {
 #include <mutex>
 
 #include <expat.h>
+#include <zlib.h>
+
+#include <array>
+#include <bit>
 
 #include <cstdlib>
 #include <map>
@@ -28,8 +29,7 @@ namespace gcmap::io {
 namespace {
 
 constexpr int kIntentLabel = 1002, kIntentShape = 2005, kIntentPointset = 1008, kIntentTriangle = 1009;
-constexpr int kFloat32 = 16, kFloat64 = 64, kInt32 = 8, kUint8 = 2, kInt16 = 4, kInt8 = 256, kUint16 = 512,
-              kUint32 = 768;
+constexpr int kFloat32 = 16, kInt32 = 8;  // NIFTI_TYPE_* codes for gifticlib (writing)
 
 struct GiftiDeleter {
   void operator()(gifti_image* g) const { gifti_free_image(g); }
@@ -40,45 +40,6 @@ using GiftiPtr = std::unique_ptr<gifti_image, GiftiDeleter>;
 std::mutex& gifti_mutex() {
   static std::mutex m;
   return m;
-}
-
-double value_at(const giiDataArray* da, long long i) {
-  const void* p = da->data;
-  switch (da->datatype) {
-    case kFloat32: return static_cast<const float*>(p)[i];
-    case kFloat64: return static_cast<const double*>(p)[i];
-    case kInt32: return static_cast<const std::int32_t*>(p)[i];
-    case kUint8: return static_cast<const std::uint8_t*>(p)[i];
-    case kInt16: return static_cast<const std::int16_t*>(p)[i];
-    case kInt8: return static_cast<const std::int8_t*>(p)[i];
-    case kUint16: return static_cast<const std::uint16_t*>(p)[i];
-    case kUint32: return static_cast<const std::uint32_t*>(p)[i];
-    default: return std::nan("");
-  }
-}
-
-// rows × cols of an array; element (r, c) honouring the index order.
-struct ArrayView {
-  const giiDataArray* da;
-  long long rows, cols;
-  double at(long long r, long long c) const {
-    const bool col_major = da->ind_ord == GIFTI_IND_ORD_COL_MAJOR;
-    return value_at(da, col_major ? c * rows + r : r * cols + c);
-  }
-};
-
-ArrayView view_of(const giiDataArray* da, const std::string& path, int index) {
-  if (!da->data) throw IoError(path + ": data array " + std::to_string(index) + " has no data");
-  if (da->num_dim < 1 || da->num_dim > 2)
-    throw IoError(path + ": data array " + std::to_string(index) + " has " + std::to_string(da->num_dim) +
-                  " dimensions; expected 1 or 2");
-  const long long rows = da->dims[0], cols = da->num_dim == 2 ? da->dims[1] : 1;
-  if (rows < 0 || cols < 0 || rows * cols != da->nvals)
-    throw IoError(path + ": data array " + std::to_string(index) + " dimensions do not match its value count");
-  if (std::isnan(value_at(da, 0)) && da->nvals > 0 && da->datatype != kFloat32 && da->datatype != kFloat64)
-    throw IoError(path + ": data array " + std::to_string(index) + " has unsupported data type " +
-                  std::to_string(da->datatype));
-  return {da, rows, cols};
 }
 
 void finish_write(gifti_image* gim, const std::string& path) {
@@ -118,6 +79,13 @@ struct XmlCheck {
   // on malformed files (found by fuzzing).
   std::vector<LabelEntry> labels;
   bool in_label = false;
+  // DataArrays: attributes and the raw text of their Data element.
+  struct Array {
+    std::map<std::string, std::string> attrs;
+    std::string data;
+  };
+  std::vector<Array> arrays;
+  bool in_data = false;
   static const std::map<std::string, std::vector<std::string>>& parents() {
     static const std::map<std::string, std::vector<std::string>> p = {
         {"GIFTI", {""}},
@@ -154,6 +122,12 @@ struct XmlCheck {
       }
       c->labels.push_back(e);
       c->in_label = true;
+    } else if (std::string_view(name) == "DataArray") {
+      Array a;
+      for (int i = 0; atts[i] && atts[i + 1]; i += 2) a.attrs[atts[i]] = atts[i + 1];
+      c->arrays.push_back(std::move(a));
+    } else if (std::string_view(name) == "Data") {
+      c->in_data = !c->arrays.empty();
     }
     const std::string parent = c->stack.empty() ? "" : c->stack.back();
     auto it = parents().find(name);
@@ -168,14 +142,16 @@ struct XmlCheck {
     auto* c = static_cast<XmlCheck*>(ud);
     c->stack.pop_back();
     c->in_label = false;
+    c->in_data = false;
   }
   static void XMLCALL text(void* ud, const XML_Char* s, int len) {
     auto* c = static_cast<XmlCheck*>(ud);
     if (c->in_label && !c->labels.empty()) c->labels.back().name.append(s, len);
+    if (c->in_data) c->arrays.back().data.append(s, len);
   }
 };
 
-std::vector<LabelEntry> check_gifti_xml(const std::string& bytes, const std::string& path) {
+XmlCheck parse_gifti_xml(const std::string& bytes, const std::string& path) {
   XML_Parser p = XML_ParserCreate(nullptr);
   if (!p) throw IoError(path + ": cannot create an XML parser");
   XmlCheck check;
@@ -192,59 +168,170 @@ std::vector<LabelEntry> check_gifti_xml(const std::string& bytes, const std::str
     const size_t b = e.name.find_first_not_of(" \t\r\n"), t = e.name.find_last_not_of(" \t\r\n");
     e.name = b == std::string::npos ? std::string() : e.name.substr(b, t - b + 1);
   }
-  return std::move(check.labels);
+  return check;
+}
+
+std::string base64_decode(std::string_view in, const std::string& where) {
+  static const auto table = [] {
+    std::array<int, 256> t{};
+    t.fill(-1);
+    const char* a = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    for (int i = 0; i < 64; ++i) t[static_cast<unsigned char>(a[i])] = i;
+    return t;
+  }();
+  std::string out;
+  out.reserve(in.size() * 3 / 4);
+  unsigned buf = 0;
+  int bits = 0;
+  for (char ch : in) {
+    if (ch == '=' ) break;
+    if (ch == ' ' || ch == '\n' || ch == '\r' || ch == '\t') continue;
+    const int v = table[static_cast<unsigned char>(ch)];
+    if (v < 0) throw IoError(where + ": invalid base64 character");
+    buf = (buf << 6) | static_cast<unsigned>(v);
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out += static_cast<char>((buf >> bits) & 0xff);
+    }
+  }
+  return out;
+}
+
+std::string inflate_exact(const std::string& in, size_t expected, const std::string& where) {
+  std::string out(expected, '\0');
+  z_stream zs{};
+  if (inflateInit2(&zs, 15 + 32) != Z_OK) throw IoError(where + ": zlib initialisation failed");
+  zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(in.data()));
+  zs.avail_in = static_cast<uInt>(in.size());
+  zs.next_out = reinterpret_cast<Bytef*>(out.data());
+  zs.avail_out = static_cast<uInt>(out.size());
+  const int rc = inflate(&zs, Z_FINISH);
+  const size_t got = zs.total_out;
+  inflateEnd(&zs);
+  if (rc != Z_STREAM_END || got != expected)
+    throw IoError(where + ": compressed data is corrupt or does not hold the " + std::to_string(expected) +
+                  " bytes its dimensions promise");
+  return out;
+}
+
+// One DataArray decoded to doubles, with its shape and index order.
+struct DecodedArray {
+  int intent = 0;
+  long long rows = 0, cols = 1;
+  bool col_major = false, integral_type = false;
+  std::vector<double> v;
+  double at(long long r, long long c) const { return v[col_major ? c * rows + r : r * cols + c]; }
+};
+
+DecodedArray decode_array(const XmlCheck::Array& a, const std::string& path, int index) {
+  const std::string where = path + ": data array " + std::to_string(index);
+  auto attr = [&](const char* k) {
+    auto it = a.attrs.find(k);
+    return it == a.attrs.end() ? std::string() : it->second;
+  };
+  DecodedArray d;
+  const std::string intent = attr("Intent");
+  d.intent = intent == "NIFTI_INTENT_POINTSET" ? kIntentPointset
+             : intent == "NIFTI_INTENT_TRIANGLE" ? kIntentTriangle
+             : intent == "NIFTI_INTENT_LABEL"    ? kIntentLabel
+             : intent == "NIFTI_INTENT_SHAPE"    ? kIntentShape
+                                                 : 0;
+  const std::string type = attr("DataType");
+  int size = 0;
+  if (type == "NIFTI_TYPE_FLOAT32") size = 4;
+  else if (type == "NIFTI_TYPE_FLOAT64") size = 8;
+  else if (type == "NIFTI_TYPE_INT32" || type == "NIFTI_TYPE_UINT32") size = 4, d.integral_type = true;
+  else if (type == "NIFTI_TYPE_INT16" || type == "NIFTI_TYPE_UINT16") size = 2, d.integral_type = true;
+  else if (type == "NIFTI_TYPE_UINT8" || type == "NIFTI_TYPE_INT8") size = 1, d.integral_type = true;
+  else if (type == "NIFTI_TYPE_INT64") size = 8, d.integral_type = true;
+  else throw IoError(where + ": unsupported DataType '" + type.substr(0, 40) + "'");
+  const int ndim = std::atoi(attr("Dimensionality").c_str());
+  if (ndim < 1 || ndim > 2) throw IoError(where + ": Dimensionality " + attr("Dimensionality").substr(0, 20) + " (expected 1 or 2)");
+  auto dim = [&](const char* k) {
+    const std::string t = attr(k);
+    char* end = nullptr;
+    const long long x = std::strtoll(t.c_str(), &end, 10);
+    if (t.empty() || *end || x < 0 || x > (1LL << 31)) throw IoError(where + ": invalid " + k + " '" + t.substr(0, 20) + "'");
+    return x;
+  };
+  d.rows = dim("Dim0");
+  d.cols = ndim == 2 ? dim("Dim1") : 1;
+  const long long n = d.rows * d.cols;
+  d.col_major = attr("ArrayIndexingOrder") == "ColumnMajorOrder";
+  const std::string enc = attr("Encoding");
+  std::string raw;
+  if (enc == "ASCII") {
+    d.v.reserve(static_cast<size_t>(std::min<long long>(n, static_cast<long long>(a.data.size()))));
+    const char* p = a.data.c_str();
+    while (true) {
+      while (*p == ' ' || *p == '\n' || *p == '\r' || *p == '\t') ++p;
+      if (!*p) break;
+      char* end = nullptr;
+      const double x = std::strtod(p, &end);
+      if (end == p) throw IoError(where + ": non-numeric ASCII data");
+      d.v.push_back(x);
+      p = end;
+    }
+    if (static_cast<long long>(d.v.size()) != n)
+      throw IoError(where + ": holds " + std::to_string(d.v.size()) + " values, dimensions say " + std::to_string(n));
+    return d;
+  }
+  if (enc == "Base64Binary") raw = base64_decode(a.data, where);
+  else if (enc == "GZipBase64Binary") {
+    // The decoded size is known from the dimensions: refuse before allocating more than the data can hold
+    // (zlib cannot expand beyond about 1032:1).
+    const std::string z = base64_decode(a.data, where);
+    if (static_cast<unsigned long long>(n) * size > 1100ULL * z.size() + 1024)
+      throw IoError(where + ": dimensions promise more data than the compressed stream can hold");
+    raw = inflate_exact(z, static_cast<size_t>(n) * size, where);
+  } else if (enc == "ExternalFileBinary") {
+    throw IoError(where + ": external data files are not supported");
+  } else {
+    throw IoError(where + ": unknown Encoding '" + enc.substr(0, 40) + "'");
+  }
+  if (raw.size() != static_cast<size_t>(n) * size)
+    throw IoError(where + ": holds " + std::to_string(raw.size()) + " bytes, dimensions say " + std::to_string(n * size));
+  const bool swap = (attr("Endian") == "BigEndian") == (std::endian::native == std::endian::little);
+  d.v.resize(static_cast<size_t>(n));
+  for (long long i = 0; i < n; ++i) {
+    unsigned char b[8];
+    std::memcpy(b, raw.data() + i * size, size);
+    if (swap) std::reverse(b, b + size);
+    double x = 0;
+    if (type == "NIFTI_TYPE_FLOAT32") { float f; std::memcpy(&f, b, 4); x = f; }
+    else if (type == "NIFTI_TYPE_FLOAT64") std::memcpy(&x, b, 8);
+    else if (type == "NIFTI_TYPE_INT32") { std::int32_t t; std::memcpy(&t, b, 4); x = t; }
+    else if (type == "NIFTI_TYPE_UINT32") { std::uint32_t t; std::memcpy(&t, b, 4); x = t; }
+    else if (type == "NIFTI_TYPE_INT16") { std::int16_t t; std::memcpy(&t, b, 2); x = t; }
+    else if (type == "NIFTI_TYPE_UINT16") { std::uint16_t t; std::memcpy(&t, b, 2); x = t; }
+    else if (type == "NIFTI_TYPE_INT8") { std::int8_t t; std::memcpy(&t, b, 1); x = t; }
+    else if (type == "NIFTI_TYPE_UINT8") x = b[0];
+    else { std::int64_t t; std::memcpy(&t, b, 8); x = static_cast<double>(t); }
+    d.v[i] = x;
+  }
+  return d;
 }
 
 }  // namespace
 
 GiftiContents read_gifti(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw IoError(path + ": no such file");
-  std::string source = path;
-  std::string inflated_tmp;
+  // Read with expat and zlib directly: gifticlib's streaming parser crashes on some malformed files (three distinct
+  // crashes found by fuzzing), so it is used for writing only.
   const std::string bytes = read_file_bytes(path);
   if (bytes.size() > 0x7fffffff) throw IoError(path + ": GIfTI files over 2 GiB are not supported");
-  const std::vector<LabelEntry> label_table = check_gifti_xml(bytes, path);
-  if (ends_with(path, ".gz")) {
-    // gifticlib reads from a path: inflate to a temporary file first.
-    inflated_tmp = (std::filesystem::temp_directory_path() / std::filesystem::path(temp_path_for(path)).filename()).string();
-    write_file_atomic(inflated_tmp, bytes);
-    source = inflated_tmp;
-  }
-  GiftiPtr g;
-  {
-    std::lock_guard<std::mutex> lock(gifti_mutex());
-    gifti_set_verb(0);
-    // gifticlib's XML parser prints to stderr even at verbosity 0: silence it so the caller's error is the one line.
-    std::fflush(stderr);
-#ifdef GCMAP_FUZZING
-    const int saved = -1;  // keep sanitizer reports visible
-#else
-    const int saved = dup(2);
-#endif
-    const int devnull = open("/dev/null", O_WRONLY);
-    if (saved >= 0 && devnull >= 0) dup2(devnull, 2);
-    g.reset(gifti_read_image(source.c_str(), 1));
-    std::fflush(stderr);
-    if (saved >= 0 && devnull >= 0) dup2(saved, 2);
-    if (saved >= 0) close(saved);
-    if (devnull >= 0) close(devnull);
-  }
-  if (!inflated_tmp.empty()) std::filesystem::remove(inflated_tmp, ec);
-  if (!g) throw IoError(path + ": not a readable GIfTI file (malformed XML, bad encoding or truncated data)");
+  const XmlCheck doc = parse_gifti_xml(bytes, path);
   GiftiContents out;
-  for (int i = 0; i < g->numDA; ++i) {
-    const giiDataArray* da = g->darray[i];
-    if (!da) continue;
-    const ArrayView a = view_of(da, path, i);
-    if (da->intent == kIntentPointset) {
+  for (int i = 0; i < static_cast<int>(doc.arrays.size()); ++i) {
+    const DecodedArray a = decode_array(doc.arrays[i], path, i);
+    if (a.intent == kIntentPointset) {
       if (a.cols != 3) throw IoError(path + ": POINTSET array has " + std::to_string(a.cols) + " columns, expected 3");
       Mesh m = out.mesh.value_or(Mesh{});
       m.V.resize(a.rows, 3);
       for (long long r = 0; r < a.rows; ++r)
         for (int c = 0; c < 3; ++c) m.V(r, c) = a.at(r, c);
       out.mesh = std::move(m);
-    } else if (da->intent == kIntentTriangle) {
+    } else if (a.intent == kIntentTriangle) {
       if (a.cols != 3) throw IoError(path + ": TRIANGLE array has " + std::to_string(a.cols) + " columns, expected 3");
       Mesh m = out.mesh.value_or(Mesh{});
       m.F.resize(a.rows, 3);
@@ -262,21 +349,26 @@ GiftiContents read_gifti(const std::string& path) {
         const double x = a.at(r, 0);
         integral = x == std::floor(x) && std::fabs(x) < 2147483647.0;
       }
-      if ((da->intent == kIntentLabel || !label_table.empty()) && integral && !out.labels) {
+      if ((a.intent == kIntentLabel || !doc.labels.empty()) && integral && !out.labels) {
         Labels l;
         l.ids.resize(a.rows);
         for (long long r = 0; r < a.rows; ++r) l.ids[r] = static_cast<int>(a.at(r, 0));
-        l.table.entries = label_table;
+        l.table.entries = doc.labels;
         out.labels = std::move(l);
       } else {
-        Eigen::VectorXd v(a.rows);
-        for (long long r = 0; r < a.rows; ++r) v[r] = a.at(r, 0);
-        out.arrays.push_back(std::move(v));
+        out.arrays.push_back(Eigen::Map<const Eigen::VectorXd>(a.v.data(), a.rows));
       }
     }
   }
-  if (out.mesh && (out.mesh->V.rows() == 0 || out.mesh->F.rows() == 0))
-    throw IoError(path + ": GIfTI surface needs both a POINTSET and a TRIANGLE array");
+  if (out.mesh) {
+    if (out.mesh->V.rows() == 0 || out.mesh->F.rows() == 0)
+      throw IoError(path + ": GIfTI surface needs both a POINTSET and a TRIANGLE array");
+    for (int f = 0; f < out.mesh->F.rows(); ++f)
+      for (int k = 0; k < 3; ++k)
+        if (out.mesh->F(f, k) >= out.mesh->V.rows())
+          throw IoError(path + ": triangle " + std::to_string(f) + " has vertex index " + std::to_string(out.mesh->F(f, k)) +
+                        " out of range [0, " + std::to_string(out.mesh->V.rows()) + ")");
+  }
   return out;
 }
 

@@ -74,6 +74,23 @@ TEST(BadInput, TruncatedFiles) {
   gii = gii.substr(0, cut_at - 4) + gii.substr(gii.find("<DataArray", cut_at) + 2);
   test::write_text(d / "spliced.gii", gii);
   EXPECT_ERROR_MENTIONS(io::read_surface(d / "spliced.gii"), "spliced.gii", "malformed XML");
+  // Regression (found by fuzzing): text after a label's CDATA crashed gifticlib; compressed data shorter than its
+  // dimensions must be refused before use.
+  Labels gl;
+  gl.ids = Eigen::VectorXi::Zero(4);
+  gl.table.entries = {{0, "unknown", 1, 2, 3, 255}};
+  io::write_labels(d / "l.label.gii", gl);
+  std::string lg = test::read_text(d / "l.label.gii");
+  const size_t cdata_end = lg.find("]]></Label>");
+  ASSERT_NE(cdata_end, std::string::npos);
+  lg.insert(cdata_end + 3, "MD");
+  test::write_text(d / "mixed.label.gii", lg);
+  const Labels mixed = io::read_labels(d / "mixed.label.gii");
+  EXPECT_EQ(mixed.table.entries[0].name, "unknownMD");
+  std::string shortdata = test::read_text(d / "l.label.gii");
+  shortdata.replace(shortdata.find("Dim0=\"4\""), 8, "Dim0=\"40\"");
+  test::write_text(d / "short.label.gii", shortdata);
+  EXPECT_ERROR_MENTIONS(io::read_labels(d / "short.label.gii"), "short.label.gii", "dimensions");
   test::write_text(d / "t.obj.gz", std::string("\x1f\x8b\x08\x00garbage", 12));
   EXPECT_ERROR_MENTIONS(io::read_surface(d / "t.obj.gz"), "t.obj.gz", "gzip");
 }

@@ -1,5 +1,6 @@
 #pragma once
-// GIfTI through gifticlib: surfaces (.surf.gii), labels (.label.gii) and per-vertex data (.shape.gii, .func.gii).
+// GIfTI: surfaces (.surf.gii), labels (.label.gii) and per-vertex data (.shape.gii, .func.gii). Written through
+// gifticlib; read with expat and zlib, because gifticlib's parser crashes on some malformed files (found by fuzzing).
 #include <optional>
 #include <string>
 #include <vector>
@@ -17,7 +18,9 @@ struct GiftiContents {
   std::vector<Eigen::VectorXd> arrays;  ///< other one-column arrays, in file order
 };
 
-/// Reads any GIfTI file (all encodings, including GZipBase64Binary). Throws IoError naming the file.
+/// Reads any GIfTI file (encodings ASCII, Base64Binary, GZipBase64Binary; either endianness and index order; all
+/// NIFTI integer and float types). The document must nest as the GIfTI DTD says. Throws IoError naming the file and
+/// the data array.
 GiftiContents read_gifti(const std::string& path);
 
 /// Writes a surface (POINTSET float32 + TRIANGLE int32), GZipBase64Binary, atomically.
