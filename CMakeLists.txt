@@ -74,6 +74,7 @@ set(GCMAP_SOURCES
   src/map/intrinsic_map.cpp
   src/map/map_checks.cpp
   src/map/map_surface.cpp
+  src/register/compare_graphs.cpp
   src/synth/synth_cortex.cpp
   src/render/render_surface.cpp
   src/render/render_map.cpp

@@ -10,6 +10,7 @@ add_executable(gcmap_tests
   prepare/test_prepare.cpp
   synth/test_synth.cpp
   map/test_maps.cpp
+  register/test_compare.cpp
   cli/test_cli.cpp
 )
 target_link_libraries(gcmap_tests PRIVATE gcmap::gcmap GTest::gtest GTest::gtest_main)

@@ -20,6 +20,7 @@
 #include "gcmap/mesh/validate.hpp"
 #include "gcmap/prepare/face_labels.hpp"
 #include "gcmap/prepare/prepare.hpp"
+#include "gcmap/register/compare_graphs.hpp"
 #include "gcmap/render/render_map.hpp"
 #include "gcmap/render/render_surface.hpp"
 #include "gcmap/synth/synth_cortex.hpp"
@@ -415,6 +416,40 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
   return 0;
 }
 
+int cmd_compare(const std::string& sa, const std::string& la, const std::string& sb, const std::string& lb,
+                const std::vector<std::string>& cut, const std::string& out, bool as_json) {
+  guard_outputs({sa, la, sb, lb}, {out});
+  const Loaded a = load_and_prepare(sa, la, cut), b = load_and_prepare(sb, lb, cut);
+  const LabeledSurface &pa = a.prepared.surface, &pb = b.prepared.surface;
+  const Topology ta(pa.mesh), tb(pb.mesh);
+  const AtlasGraph ga = extract_atlas_graph(pa.mesh, ta, pa.face_labels), gb = extract_atlas_graph(pb.mesh, tb, pb.face_labels);
+  const GraphComparison c = compare_graphs(ga, pa.table, gb, pb.table);
+  json j = comparison_to_json(c, ga, gb, pa.table, pb.table);
+  j["a"] = {{"surface", sa}, {"labels", la}};
+  j["b"] = {{"surface", sb}, {"labels", lb}};
+  if (!out.empty()) write_json(out, j);
+  if (as_json) {
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  auto pct = [](int m, size_t n) { return n ? 100.0 * m / n : 100.0; };
+  std::cout << (c.consistent() ? "consistent" : "not consistent") << ": " << c.shared_labels.size() << " shared regions";
+  if (!c.only_a.empty() || !c.only_b.empty())
+    std::cout << " (" << c.only_a.size() << " only in A, " << c.only_b.size() << " only in B)";
+  std::cout << "\n  nodes: A " << ga.nodes.size() << ", B " << gb.nodes.size() << ", matched " << c.matched_nodes() << " ("
+            << pct(c.matched_nodes(), ga.nodes.size()) << "% of A)\n  edges: A " << ga.edges.size() << ", B "
+            << gb.edges.size() << ", matched " << c.matched_edges() << " (" << pct(c.matched_edges(), ga.edges.size())
+            << "% of A)\n  two-edged regions: A " << c.two_edged_a << ", B " << c.two_edged_b << "\n";
+  for (const auto& e : j["edges"]["unmatched_a"])
+    std::cout << "  unmatched in A: " << e["regions"][0].get<std::string>() << " | " << e["regions"][1].get<std::string>()
+              << " (" << e["length"].get<double>() << ")\n";
+  for (const auto& e : j["edges"]["unmatched_b"])
+    std::cout << "  unmatched in B: " << e["regions"][0].get<std::string>() << " | " << e["regions"][1].get<std::string>()
+              << " (" << e["length"].get<double>() << ")\n";
+  if (!out.empty()) std::cout << "wrote " << out << "\n";
+  return 0;
+}
+
 // ---- synth ------------------------------------------------------------------------------------------------------
 int cmd_synth(const std::string& out, SynthOptions base, int subjects, SubjectOptions so, int cohort, double effect,
               const std::string& render) {
@@ -615,6 +650,17 @@ int main(int argc, char** argv) {
   mapc->add_flag("--json", as_json, "print the report as JSON");
   mapc->footer("Example: gcmap map lh.white --labels lh.aparc.annot --method intrinsic -o lh.map.obj --figure lh.fig.png");
 
+  std::string surf_b, labels_b;
+  auto* compare = app.add_subcommand("compare", "Graph consistency of two labelled surfaces (node and edge matching)");
+  compare->add_option("A", file, "first surface")->required();
+  compare->add_option("B", surf_b, "second surface")->required();
+  compare->add_option("--labels-a", labels, "labels of A")->required();
+  compare->add_option("--labels-b", labels_b, "labels of B")->required();
+  compare->add_option("--cut", cut, "medial-wall labels (as for prepare)")->delimiter(',');
+  compare->add_option("-o,--output", out, "JSON report");
+  compare->add_flag("--json", as_json, "print the JSON");
+  compare->footer("Example: gcmap compare lh.white fsLR-32k.L.surf.gii --labels-a lh.aparc.annot --labels-b aparc.label.gii");
+
   auto* dump = app.add_subcommand("dump", "Print a file's arrays as JSON (for scripts and tests)");
   dump->add_option("FILE", file, "surface, label or per-vertex data file")->required();
   dump->add_option("-o,--output", out, "JSON file (default: standard output)");
@@ -634,6 +680,7 @@ int main(int argc, char** argv) {
     if (*rend) return cmd_render(file, labels, out, title, hemi);
     if (*dump) return cmd_dump(file, out);
     if (*graph) return cmd_graph(file, labels, cut, out, as_json);
+    if (*compare) return cmd_compare(file, labels, surf_b, labels_b, cut, out, as_json);
     if (*mapc) return cmd_map(file, labels, cut, method, out, figure, as_json);
   } catch (const gcmap::Error& e) {
     std::cerr << "gcmap: error: " << e.what() << "\n";

@@ -285,8 +285,8 @@ SynthSubject synth_subject(const SynthOptions& base, const SubjectOptions& o) {
       for (int r : c) used.insert(r);
       // Pull C and D towards the middle of A|B so that C|D becomes the shared edge.
       const Eigen::Vector3d mid = (seeds[c[0] - 1] + seeds[c[1] - 1]).normalized();
-      for (int r : {c[2], c[3]}) seeds[r - 1] = (0.5 * seeds[r - 1] + 0.5 * mid).normalized();
-      for (int r : {c[0], c[1]}) seeds[r - 1] = (1.15 * seeds[r - 1] - 0.15 * mid).normalized();
+      for (int r : {c[2], c[3]}) seeds[r - 1] = (0.62 * seeds[r - 1] + 0.38 * mid).normalized();
+      for (int r : {c[0], c[1]}) seeds[r - 1] = (1.1 * seeds[r - 1] - 0.1 * mid).normalized();
       ++planted;
     }
   }
