@@ -75,6 +75,8 @@ set(GCMAP_SOURCES
   src/map/map_checks.cpp
   src/map/map_surface.cpp
   src/register/compare_graphs.cpp
+  src/register/register_surfaces.cpp
+  src/eval/dice.cpp
   src/synth/synth_cortex.cpp
   src/render/render_surface.cpp
   src/render/render_map.cpp

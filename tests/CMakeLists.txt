@@ -11,6 +11,7 @@ add_executable(gcmap_tests
   synth/test_synth.cpp
   map/test_maps.cpp
   register/test_compare.cpp
+  register/test_register.cpp
   cli/test_cli.cpp
 )
 target_link_libraries(gcmap_tests PRIVATE gcmap::gcmap GTest::gtest GTest::gtest_main)

@@ -20,7 +20,9 @@
 #include "gcmap/mesh/validate.hpp"
 #include "gcmap/prepare/face_labels.hpp"
 #include "gcmap/prepare/prepare.hpp"
+#include "gcmap/eval/dice.hpp"
 #include "gcmap/register/compare_graphs.hpp"
+#include "gcmap/register/register_surfaces.hpp"
 #include "gcmap/render/render_map.hpp"
 #include "gcmap/render/render_surface.hpp"
 #include "gcmap/synth/synth_cortex.hpp"
@@ -450,6 +452,146 @@ int cmd_compare(const std::string& sa, const std::string& la, const std::string&
   return 0;
 }
 
+json dice_json(const DiceResult& d, const LabelTable& t) {
+  json per = json::object();
+  for (const auto& [l, v] : d.per_region) per[t.name_of(l)] = v;
+  return {{"overall", d.overall}, {"mean", d.mean}, {"per_region", per}};
+}
+
+// Writes the correspondence in input indexing: per source input vertex, three target input vertices and weights.
+void write_correspondence(const std::string& path, const Registration& r, int source_input_vertices) {
+  io::CsvTable t{{"target_v0", "target_v1", "target_v2", "w0", "w1", "w2"}, std::vector<std::vector<double>>(6)};
+  for (auto& c : t.columns) c.assign(source_input_vertices, std::nan(""));
+  const LabeledSurface &s = r.source.surface, &tg = r.target.surface;
+  for (int v = 0; v < s.mesh.num_vertices(); ++v) {
+    if (s.origin_weight[v] != 1.0) continue;
+    const int in = s.origin(v, 0);
+    const int f = r.correspondence.face[v];
+    for (int k = 0; k < 3; ++k) {
+      t.columns[k][in] = tg.input_vertex(tg.mesh.F(f, k));
+      t.columns[3 + k][in] = r.correspondence.bary(v, k);
+    }
+  }
+  io::write_file_atomic(path, io::serialize_csv(t));
+}
+
+int cmd_register(const std::string& src, const std::string& ls, const std::string& tgt, const std::string& lt,
+                 const std::vector<std::string>& cut, const std::string& method, const std::string& score_src,
+                 const std::string& score_tgt, const std::string& out, bool as_json) {
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw IoError(out + ": cannot create folder: " + ec.message());
+  guard_outputs({src, ls, tgt, lt, score_src, score_tgt},
+                {out + "/correspondence.csv", out + "/deformed.ply", out + "/transferred.annot", out + "/report.json",
+                 out + "/registration.png"});
+  const Loaded a = load_and_prepare(src, ls, cut), b = load_and_prepare(tgt, lt, cut);
+  RegistrationOptions o;
+  o.method = method == "uniform" ? RegistrationMethod::Uniform : method == "disk" ? RegistrationMethod::Disk
+                                                                                  : RegistrationMethod::Intrinsic;
+  const Registration r = register_surfaces(a.prepared.surface, b.prepared.surface, o);
+  const LabeledSurface& s = r.source.surface;
+  write_correspondence(out + "/correspondence.csv", r, a.input.mesh.num_vertices());
+  io::write_surface(out + "/deformed.ply", Mesh{r.deformed, s.mesh.F});
+  // Target labels on the source's input vertices (cut-away vertices unlabelled).
+  {
+    const Eigen::VectorXi tvl = vertex_labels_from_faces(r.target.surface.mesh, r.target.surface.face_labels);
+    const Eigen::VectorXi vl = transfer_labels(r, tvl);
+    Labels tl{Eigen::VectorXi::Constant(a.input.mesh.num_vertices(), kUnlabeled), r.target.surface.table};
+    for (int v = 0; v < s.mesh.num_vertices(); ++v)
+      if (s.origin_weight[v] == 1.0) tl.ids[s.origin(v, 0)] = vl[v];
+    io::write_labels(out + "/transferred.annot", tl);
+  }
+  const DiceResult d = dice_per_region(s.mesh, s.face_labels, pulled_back_face_labels(r));
+  json rep = {{"source", src}, {"target", tgt}, {"method", registration_method_name(o.method)}, {"seconds", r.seconds},
+              {"h_flipped_faces", r.h_checks.flipped}, {"h_degenerate_faces", r.h_checks.degenerate},
+              {"located_by_nearest", r.located_by_nearest}, {"dice", dice_json(d, s.table)},
+              {"released_regions", r.target.graph.merges.size()}};
+  if (!score_src.empty() && !score_tgt.empty()) {
+    // Held-out Dice: a parcellation that was not a constraint, carried through the same correspondence.
+    const Labels hs = io::read_labels(score_src, a.input.mesh.num_vertices());
+    const Labels ht = io::read_labels(score_tgt, b.input.mesh.num_vertices());
+    Eigen::VectorXi src_ids(s.mesh.num_vertices()), moved(s.mesh.num_vertices());
+    const LabeledSurface& tg = r.target.surface;
+    for (int v = 0; v < s.mesh.num_vertices(); ++v) {
+      src_ids[v] = hs.ids[s.input_vertex(v)];
+      int k;
+      r.correspondence.bary.row(v).maxCoeff(&k);
+      const int tl = ht.ids[tg.input_vertex(tg.mesh.F(r.correspondence.face[v], k))];
+      const LabelEntry* e = hs.table.find(ht.table.name_of(tl));
+      moved[v] = e ? e->id : kUnlabeled;
+    }
+    const DiceResult hd = dice_per_region(s.mesh, face_labels_from_vertices(s.mesh, src_ids), face_labels_from_vertices(s.mesh, moved));
+    rep["held_out_dice"] = dice_json(hd, hs.table);
+    rep["held_out_dice"]["labels"] = {score_src, score_tgt};
+  }
+  write_json(out + "/report.json", rep);
+  // Picture: the source carried into the target domain next to the target's own map.
+  {
+    MapPanel ps{&s.mesh, &r.h, &s.face_labels, &s.table, nullptr, "source in the target domain (h)"};
+    MapPanel pt{&r.target.surface.mesh, &r.target.map.uv, &r.target.surface.face_labels, &r.target.surface.table,
+                &r.target.graph.graph, "target map"};
+    FigureOptions fo;
+    fo.title = fs::path(src).filename().string() + " -> " + fs::path(tgt).filename().string() + " (" +
+               registration_method_name(o.method) + ")";
+    render_map_figure(out + "/registration.png", {ps, pt}, fo);
+  }
+  if (as_json) std::cout << rep.dump(2) << "\n";
+  else {
+    std::cout << registration_method_name(o.method) << " registration of " << src << " onto " << tgt << " in " << r.seconds
+              << " s\n  flipped faces of h: " << r.h_checks.flipped << "; Dice on the constraint labels: overall "
+              << d.overall << ", mean " << d.mean << "\n";
+    if (rep.contains("held_out_dice"))
+      std::cout << "  held-out Dice: overall " << rep["held_out_dice"]["overall"].get<double>() << ", mean "
+                << rep["held_out_dice"]["mean"].get<double>() << "\n";
+    std::cout << "wrote " << out << "/{correspondence.csv,deformed.ply,transferred.annot,report.json,registration.png}\n";
+  }
+  if (r.h_checks.flipped > 0 && o.method != RegistrationMethod::Disk) {
+    std::cerr << "gcmap: error: the registration folds " << r.h_checks.flipped << " source faces\n";
+    return 1;
+  }
+  return 0;
+}
+
+int cmd_transfer(const std::string& corr, const std::string& data, const std::string& out, bool labels_mode) {
+  guard_outputs({corr, data}, {out});
+  const io::CsvTable c = io::parse_csv(io::read_file_bytes(corr), corr);
+  if (c.columns.size() != 6) throw IoError(corr + ": expected 6 columns (target_v0..2, w0..2)");
+  const size_t n = c.columns[0].size();
+  auto kind = kind_of(data);
+  if (labels_mode || kind == Kind::Labels) {
+    const Labels l = io::read_labels(data);
+    Labels o{Eigen::VectorXi::Constant(static_cast<int>(n), kUnlabeled), l.table};
+    for (size_t v = 0; v < n; ++v) {
+      if (std::isnan(c.columns[0][v])) continue;
+      int k = 0;
+      for (int j = 1; j < 3; ++j)
+        if (c.columns[3 + j][v] > c.columns[3 + k][v]) k = j;
+      const long t = static_cast<long>(c.columns[k][v]);
+      if (t < 0 || t >= l.ids.size()) throw IoError(corr + ": row " + std::to_string(v + 1) + " names target vertex " +
+                                                     std::to_string(t) + ", but " + data + " has " + std::to_string(l.ids.size()));
+      o.ids[static_cast<int>(v)] = l.ids[t];
+    }
+    io::write_labels(out, o);
+  } else {
+    const Eigen::VectorXd x = io::read_values(data);
+    Eigen::VectorXd o = Eigen::VectorXd::Constant(static_cast<int>(n), std::nan(""));
+    for (size_t v = 0; v < n; ++v) {
+      if (std::isnan(c.columns[0][v])) continue;
+      double s = 0;
+      for (int k = 0; k < 3; ++k) {
+        const long t = static_cast<long>(c.columns[k][v]);
+        if (t < 0 || t >= x.size()) throw IoError(corr + ": row " + std::to_string(v + 1) + " names target vertex " +
+                                                   std::to_string(t) + ", but " + data + " has " + std::to_string(x.size()));
+        s += c.columns[3 + k][v] * x[t];
+      }
+      o[static_cast<int>(v)] = s;
+    }
+    io::write_values(out, o);
+  }
+  std::cout << "wrote " << out << "\n";
+  return 0;
+}
+
 // ---- synth ------------------------------------------------------------------------------------------------------
 int cmd_synth(const std::string& out, SynthOptions base, int subjects, SubjectOptions so, int cohort, double effect,
               const std::string& render) {
@@ -661,6 +803,30 @@ int main(int argc, char** argv) {
   compare->add_flag("--json", as_json, "print the JSON");
   compare->footer("Example: gcmap compare lh.white fsLR-32k.L.surf.gii --labels-a lh.aparc.annot --labels-b aparc.label.gii");
 
+  std::string score_src, score_tgt, reg_method = "intrinsic";
+  auto* reg = app.add_subcommand("register", "Register a source surface onto a target through their atlas graphs");
+  reg->add_option("SRC", file, "source surface")->required();
+  reg->add_option("TGT", surf_b, "target surface")->required();
+  reg->add_option("--labels-src", labels, "constraint labels of the source")->required();
+  reg->add_option("--labels-tgt", labels_b, "constraint labels of the target")->required();
+  reg->add_option("--method", reg_method, "intrinsic | uniform | disk")->check(CLI::IsMember({"intrinsic", "uniform", "disk"}));
+  reg->add_option("--score-src", score_src, "held-out parcellation of the source (scored, not a constraint)");
+  reg->add_option("--score-tgt", score_tgt, "held-out parcellation of the target");
+  reg->add_option("--cut", cut, "medial-wall labels (as for prepare)")->delimiter(',');
+  reg->add_option("-o,--output", out, "output folder")->required();
+  reg->add_flag("--json", as_json, "print the report as JSON");
+  reg->footer("Example: gcmap register lh.white fsLR-32k.L.surf.gii --labels-src lh.aparc.annot "
+              "--labels-tgt aparc.label.gii -o reg");
+
+  std::string corr;
+  bool as_labels = false;
+  auto* transfer = app.add_subcommand("transfer", "Move per-vertex target data to the source through a correspondence");
+  transfer->add_option("CORRESPONDENCE", corr, "correspondence.csv written by 'gcmap register'")->required();
+  transfer->add_option("DATA", surf_b, "per-vertex data of the target (labels or values, any supported format)")->required();
+  transfer->add_option("-o,--output", out, "output file (per source vertex)")->required();
+  transfer->add_flag("--labels", as_labels, "treat DATA as labels (nearest vertex) even if stored as values");
+  transfer->footer("Example: gcmap transfer reg/correspondence.csv fsLR.thickness.shape.gii -o lh.thickness.csv");
+
   auto* dump = app.add_subcommand("dump", "Print a file's arrays as JSON (for scripts and tests)");
   dump->add_option("FILE", file, "surface, label or per-vertex data file")->required();
   dump->add_option("-o,--output", out, "JSON file (default: standard output)");
@@ -681,6 +847,8 @@ int main(int argc, char** argv) {
     if (*dump) return cmd_dump(file, out);
     if (*graph) return cmd_graph(file, labels, cut, out, as_json);
     if (*compare) return cmd_compare(file, labels, surf_b, labels_b, cut, out, as_json);
+    if (*reg) return cmd_register(file, labels, surf_b, labels_b, cut, reg_method, score_src, score_tgt, out, as_json);
+    if (*transfer) return cmd_transfer(corr, surf_b, out, as_labels);
     if (*mapc) return cmd_map(file, labels, cut, method, out, figure, as_json);
   } catch (const gcmap::Error& e) {
     std::cerr << "gcmap: error: " << e.what() << "\n";

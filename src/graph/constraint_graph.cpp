@@ -11,9 +11,25 @@ namespace gcmap {
 
 ConstraintGraph build_constraint_graph(const Mesh& mesh, const Topology& t, const Eigen::VectorXi& face_labels,
                                        const LabelTable& table) {
+  return build_constraint_graph(mesh, t, face_labels, table, {});
+}
+
+ConstraintGraph build_constraint_graph(const Mesh& mesh, const Topology& t, const Eigen::VectorXi& face_labels,
+                                       const LabelTable& table,
+                                       const std::vector<std::pair<std::string, std::string>>& forced) {
   ConstraintGraph cg;
   cg.face_regions = face_labels;
   Eigen::VectorXi& fl = cg.face_regions;
+  if (!forced.empty()) {
+    cg.original = connectivity_stats(extract_atlas_graph(mesh, t, fl));
+    for (const auto& [from, to] : forced) {
+      const LabelEntry *a = table.find(from), *b = table.find(to);
+      if (!a || !b) continue;
+      for (int f = 0; f < fl.size(); ++f)
+        if (fl[f] == a->id) fl[f] = b->id;
+      cg.merges.push_back({a->id, b->id, "released as in the other surface"});
+    }
+  }
   {
     std::set<int> used(fl.data(), fl.data() + fl.size());
     if (used.size() < 2)
@@ -23,7 +39,7 @@ ConstraintGraph build_constraint_graph(const Mesh& mesh, const Topology& t, cons
   for (int round = 0; round < 1000; ++round) {
     cg.graph = extract_atlas_graph(mesh, t, fl);
     const AtlasGraph& g = cg.graph;
-    if (round == 0) cg.original = connectivity_stats(g);
+    if (round == 0 && forced.empty()) cg.original = connectivity_stats(g);
     if (g.regions.size() < 2) break;
     // Decide this round's merges; a label takes part in at most one.
     std::map<int, int> into;

@@ -6,27 +6,36 @@
 
 namespace gcmap {
 
-SurfaceMap map_labeled_surface(LabeledSurface surface, MapMethod method, const MapOptions& options) {
-  const auto t0 = std::chrono::steady_clock::now();
-  SurfaceMap out;
+ConstrainedSurface constrain_surface(LabeledSurface surface,
+                                     const std::vector<std::pair<std::string, std::string>>& merges) {
   Topology topo(surface.mesh);
-  out.graph = build_constraint_graph(surface.mesh, topo, surface.face_labels, surface.table);
+  ConstraintGraph graph = build_constraint_graph(surface.mesh, topo, surface.face_labels, surface.table, merges);
   // Released edges can merge chains into longer straight edges: split their chords too.
-  Eigen::VectorXi regions = out.graph.face_regions;
-  out.extra_chords_split = split_graph_chords(surface, regions, &topo);
-  if (out.extra_chords_split > 0) {
+  Eigen::VectorXi regions = graph.face_regions;
+  const int extra = split_graph_chords(surface, regions, &topo);
+  if (extra > 0) {
     topo = Topology(surface.mesh);
-    out.graph = build_constraint_graph(surface.mesh, topo, surface.face_labels, surface.table);
+    graph = build_constraint_graph(surface.mesh, topo, surface.face_labels, surface.table, merges);
   }
+  return {std::move(surface), std::move(topo), std::move(graph), extra};
+}
+
+SurfaceMap map_labeled_surface(LabeledSurface surface, MapMethod method, const MapOptions& options,
+                               const std::vector<std::pair<std::string, std::string>>& merges) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ConstrainedSurface c = constrain_surface(std::move(surface), merges);
+  SurfaceMap out;
+  out.graph = std::move(c.graph);
+  out.extra_chords_split = c.extra_chords_split;
   const double graph_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   switch (method) {
     case MapMethod::Disk:
-    case MapMethod::Harmonic: out.map = disk_map(surface.mesh, topo, method, options); break;
-    case MapMethod::Uniform: out.map = uniform_map(surface.mesh, topo, out.graph, options); break;
-    case MapMethod::Intrinsic: out.map = intrinsic_map(surface.mesh, topo, out.graph, options); break;
+    case MapMethod::Harmonic: out.map = disk_map(c.surface.mesh, c.topology, method, options); break;
+    case MapMethod::Uniform: out.map = uniform_map(c.surface.mesh, c.topology, out.graph, options); break;
+    case MapMethod::Intrinsic: out.map = intrinsic_map(c.surface.mesh, c.topology, out.graph, options); break;
   }
   out.map.seconds_graph = graph_seconds;
-  out.surface = std::move(surface);
+  out.surface = std::move(c.surface);
   out.seconds_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }

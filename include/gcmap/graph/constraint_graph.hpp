@@ -29,4 +29,10 @@ struct ConstraintGraph {
 ConstraintGraph build_constraint_graph(const Mesh& mesh, const Topology& topo, const Eigen::VectorXi& face_labels,
                                        const LabelTable& table);
 
+/// The same, but first applying `merges` given by label name (region, into) — how a second surface is made to release
+/// exactly what the first one released. Names missing from `table` are skipped.
+ConstraintGraph build_constraint_graph(const Mesh& mesh, const Topology& topo, const Eigen::VectorXi& face_labels,
+                                       const LabelTable& table,
+                                       const std::vector<std::pair<std::string, std::string>>& merges);
+
 }  // namespace gcmap

@@ -1,0 +1,54 @@
+#pragma once
+// Registration of two labelled surfaces through their atlas graphs (METHOD §6, dissertation §4.4.3, Algorithm 3):
+// f = φ2⁻¹ ∘ h ∘ φ1 with φ1, φ2 intrinsic maps and h the constrained map of the source into the target's
+// straight-line graph.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "gcmap/map/map_surface.hpp"
+#include "gcmap/register/compare_graphs.hpp"
+
+namespace gcmap {
+
+enum class RegistrationMethod { Intrinsic, Uniform, Disk };
+const char* registration_method_name(RegistrationMethod m);
+
+struct RegistrationOptions {
+  RegistrationMethod method = RegistrationMethod::Intrinsic;
+  MapOptions map;
+};
+
+/// Where each source vertex lands on the target: a face of the (prepared) target mesh and barycentric coordinates.
+struct Correspondence {
+  Eigen::VectorXi face;
+  Eigen::MatrixX3d bary;
+};
+
+struct Registration {
+  SurfaceMap source, target;     ///< φ1 (source) and φ2 (target) with their constraint graphs
+  GraphComparison constraints;   ///< matching of the two constraint graphs (consistent)
+  Eigen::MatrixX2d h;            ///< source vertices placed in the target's planar domain
+  MapChecks h_checks;            ///< flips of h over the source mesh
+  Correspondence correspondence; ///< per source vertex (source.surface indexing)
+  Eigen::MatrixX3d deformed;     ///< source vertices moved onto the target surface (M1')
+  int located_by_nearest = 0;    ///< points that fell (by rounding) outside every target triangle
+  double seconds = 0;
+};
+
+/// Registers prepared `source` onto prepared `target`. Their label tables are matched by name. Throws
+/// InvalidInputError when the tables share no region, TopologyError naming the unmatched edges when the two graphs
+/// are not consistent (refine them first), and SolverError if a system cannot be solved.
+Registration register_surfaces(const LabeledSurface& source, const LabeledSurface& target,
+                               const RegistrationOptions& options = {});
+
+/// Target per-vertex labels pulled back to the source vertices (label ids of the target table, nearest corner).
+Eigen::VectorXi transfer_labels(const Registration& r, const Eigen::VectorXi& target_vertex_labels);
+/// The target's own labels pulled back to the source faces, expressed in the source's label ids (matched by name;
+/// target labels unknown to the source become kUnlabeled). Compare with source.surface.face_labels for Dice.
+Eigen::VectorXi pulled_back_face_labels(const Registration& r);
+
+/// Any per-vertex target data (#V_target × k) interpolated to the source vertices.
+Eigen::MatrixXd transfer_values(const Registration& r, const Eigen::MatrixXd& target_values);
+
+}  // namespace gcmap

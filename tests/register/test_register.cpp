@@ -1,0 +1,97 @@
+// Registration through consistent atlas graphs: bijective, accurate on known pairs, honest on the real pair.
+#include <gtest/gtest.h>
+
+#include "gcmap/errors.hpp"
+#include "gcmap/eval/dice.hpp"
+#include "gcmap/io/io.hpp"
+#include "gcmap/prepare/prepare.hpp"
+#include "gcmap/register/register_surfaces.hpp"
+#include "gcmap/synth/synth_cortex.hpp"
+#include "test_support.hpp"
+
+using namespace gcmap;
+
+namespace {
+void expect_valid_correspondence(const Registration& r) {
+  const int nt = r.target.surface.mesh.num_faces();
+  ASSERT_EQ(r.correspondence.face.size(), r.source.surface.mesh.num_vertices());
+  for (int v = 0; v < r.correspondence.face.size(); ++v) {
+    ASSERT_GE(r.correspondence.face[v], 0);
+    ASSERT_LT(r.correspondence.face[v], nt);
+    EXPECT_GE(r.correspondence.bary.row(v).minCoeff(), 0.0);
+    EXPECT_NEAR(r.correspondence.bary.row(v).sum(), 1.0, 1e-12);
+  }
+  // Transferring the target's coordinates gives the deformed source.
+  const Eigen::MatrixXd moved = transfer_values(r, r.target.surface.mesh.V);
+  EXPECT_LT((moved - r.deformed).cwiseAbs().maxCoeff(), 1e-9);
+}
+}  // namespace
+
+TEST(Register, SelfRegistrationIsTheIdentity) {
+  SynthOptions o;
+  o.vertices = 12000;
+  o.regions = 20;
+  const SynthSurface s = synth_hemisphere(o);
+  const PreparedSurface p = prepare_labeled_surface(s.mesh, s.labels);
+  const Registration r = register_surfaces(p.surface, p.surface);
+  EXPECT_EQ(r.h_checks.flipped, 0);
+  expect_valid_correspondence(r);
+  EXPECT_LT((r.deformed - r.source.surface.mesh.V).rowwise().norm().maxCoeff(), 1e-6);
+  const DiceResult d = dice_per_region(r.source.surface.mesh, r.source.surface.face_labels, pulled_back_face_labels(r));
+  EXPECT_GT(d.overall, 0.999);
+}
+
+TEST(Register, RealPairFsaverage5OntoFsLR) {
+  GCMAP_DATA_OR_SKIP(root);
+  const auto a = io::read_surface(root + "/fsaverage5/surf/lh.white");
+  const auto b = io::read_surface(root + "/fsLR-32k/surfaces/fsLR-32k.L.surf.gii");
+  const PreparedSurface pa = prepare_labeled_surface(a.mesh, io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot"));
+  const PreparedSurface pb =
+      prepare_labeled_surface(b.mesh, io::read_labels(root + "/fsLR-32k/parcellations/aparc-aseg_conte69_lh.label.gii"));
+  RegistrationOptions o;
+  const Registration r = register_surfaces(pa.surface, pb.surface, o);
+  EXPECT_EQ(r.h_checks.flipped, 0);
+  EXPECT_EQ(r.h_checks.degenerate, 0);
+  EXPECT_EQ(r.h_checks.crooked_edges, 0);
+  expect_valid_correspondence(r);
+  const DiceResult d = dice_per_region(r.source.surface.mesh, r.source.surface.face_labels, pulled_back_face_labels(r));
+  EXPECT_GT(d.overall, 0.93);  // measured 0.961
+  // The unconstrained disk baseline does far worse on the same pair.
+  o.method = RegistrationMethod::Disk;
+  const Registration disk = register_surfaces(pa.surface, pb.surface, o);
+  const DiceResult dd = dice_per_region(disk.source.surface.mesh, disk.source.surface.face_labels, pulled_back_face_labels(disk));
+  EXPECT_LT(dd.overall, d.overall - 0.2);
+}
+
+TEST(Register, InconsistentGraphsAreAClearError) {
+  SynthOptions base;
+  base.vertices = 15000;
+  const SynthSurface b = synth_hemisphere(base);
+  SubjectOptions so;
+  so.flips = 3;
+  const SynthSubject s = synth_subject(base, so);
+  const PreparedSurface pb = prepare_labeled_surface(b.mesh, b.labels);
+  const PreparedSurface ps = prepare_labeled_surface(s.surface.mesh, s.surface.labels);
+  try {
+    register_surfaces(ps.surface, pb.surface);
+    FAIL() << "expected an inconsistency error";
+  } catch (const TopologyError& e) {
+    EXPECT_NE(std::string(e.what()).find("not consistent"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("region_"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Register, DiceCountsAreaWeightedOverlap) {
+  Mesh m;
+  m.V.resize(4, 3);
+  m.V << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0;
+  m.F.resize(2, 3);
+  m.F << 0, 1, 2, 0, 2, 3;
+  Eigen::VectorXi a(2), b(2);
+  a << 1, 2;
+  b << 1, 1;
+  const DiceResult d = dice_per_region(m, a, b);
+  EXPECT_NEAR(d.per_region.at(1), 2 * 0.5 / (0.5 + 1.0), 1e-12);
+  EXPECT_NEAR(d.per_region.at(2), 0.0, 1e-12);
+  EXPECT_NEAR(d.overall, 2 * 0.5 / 2.0, 1e-12);
+}
