@@ -76,6 +76,7 @@ set(GCMAP_SOURCES
   src/map/map_surface.cpp
   src/register/compare_graphs.cpp
   src/register/register_surfaces.cpp
+  src/register/refine_graphs.cpp
   src/eval/dice.cpp
   src/synth/synth_cortex.cpp
   src/render/render_surface.cpp

@@ -22,6 +22,7 @@
 #include "gcmap/prepare/prepare.hpp"
 #include "gcmap/eval/dice.hpp"
 #include "gcmap/register/compare_graphs.hpp"
+#include "gcmap/register/refine_graphs.hpp"
 #include "gcmap/register/register_surfaces.hpp"
 #include "gcmap/render/render_map.hpp"
 #include "gcmap/render/render_surface.hpp"
@@ -484,7 +485,22 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   guard_outputs({src, ls, tgt, lt, score_src, score_tgt},
                 {out + "/correspondence.csv", out + "/deformed.ply", out + "/transferred.annot", out + "/report.json",
                  out + "/registration.png"});
-  const Loaded a = load_and_prepare(src, ls, cut), b = load_and_prepare(tgt, lt, cut);
+  Loaded a = load_and_prepare(src, ls, cut), b = load_and_prepare(tgt, lt, cut);
+  json refine_json;
+  {
+    // Refine the pair when their graphs differ (flips, boundary contacts): contraction by relabelling.
+    const Topology ta(a.prepared.surface.mesh), tb(b.prepared.surface.mesh);
+    const bool consistent =
+        compare_graphs(extract_atlas_graph(a.prepared.surface.mesh, ta, a.prepared.surface.face_labels), a.prepared.surface.table,
+                       extract_atlas_graph(b.prepared.surface.mesh, tb, b.prepared.surface.face_labels), b.prepared.surface.table)
+            .consistent();
+    if (!consistent && method != "disk") {
+      const RefineReport rr = refine_pair(a.prepared.surface, b.prepared.surface);
+      refine_json = {{"rounds", rr.rounds}, {"contracted_source", rr.contracted_a}, {"contracted_target", rr.contracted_b},
+                     {"relabeled_area_source", rr.relabeled_area_a}, {"relabeled_area_target", rr.relabeled_area_b},
+                     {"consistent", rr.consistent}, {"actions", rr.actions}};
+    }
+  }
   RegistrationOptions o;
   o.method = method == "uniform" ? RegistrationMethod::Uniform : method == "disk" ? RegistrationMethod::Disk
                                                                                   : RegistrationMethod::Intrinsic;
@@ -506,6 +522,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
               {"h_flipped_faces", r.h_checks.flipped}, {"h_degenerate_faces", r.h_checks.degenerate},
               {"located_by_nearest", r.located_by_nearest}, {"dice", dice_json(d, s.table)},
               {"released_regions", r.target.graph.merges.size()}};
+  if (!refine_json.is_null()) rep["refinement"] = refine_json;
   if (!score_src.empty() && !score_tgt.empty()) {
     // Held-out Dice: a parcellation that was not a constraint, carried through the same correspondence.
     const Labels hs = io::read_labels(score_src, a.input.mesh.num_vertices());

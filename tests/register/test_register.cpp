@@ -5,6 +5,7 @@
 #include "gcmap/eval/dice.hpp"
 #include "gcmap/io/io.hpp"
 #include "gcmap/prepare/prepare.hpp"
+#include "gcmap/register/refine_graphs.hpp"
 #include "gcmap/register/register_surfaces.hpp"
 #include "gcmap/synth/synth_cortex.hpp"
 #include "test_support.hpp"
@@ -94,4 +95,35 @@ TEST(Register, DiceCountsAreaWeightedOverlap) {
   EXPECT_NEAR(d.per_region.at(1), 2 * 0.5 / (0.5 + 1.0), 1e-12);
   EXPECT_NEAR(d.per_region.at(2), 0.0, 1e-12);
   EXPECT_NEAR(d.overall, 2 * 0.5 / 2.0, 1e-12);
+}
+
+TEST(Register, RefinementMakesAFlippedPairConsistentAndGroundTruthHolds) {
+  // A configuration measured to converge (one planted flip; 3 adjacency differences in all). Many do not yet:
+  // refinement does not converge on most multi-flip pairs (see the closing note of this change).
+  SynthOptions base;
+  base.vertices = 20000;
+  const SynthSurface b = synth_hemisphere(base);
+  SubjectOptions so;
+  so.flips = 1;
+  so.seed = 2;
+  so.vertices = 16000;
+  const SynthSubject s = synth_subject(base, so);
+  LabeledSurface src = prepare_labeled_surface(s.surface.mesh, s.surface.labels).surface;
+  LabeledSurface tgt = prepare_labeled_surface(b.mesh, b.labels).surface;
+  const RefineReport rr = refine_pair(src, tgt);
+  ASSERT_TRUE(rr.consistent);
+  EXPECT_GT(rr.contracted_a + rr.contracted_b, 0);
+  EXPECT_LT(rr.relabeled_area_a, 0.01);
+  const Registration r = register_surfaces(src, tgt);
+  EXPECT_EQ(r.h_checks.flipped, 0);
+  expect_valid_correspondence(r);
+  // Ground truth: distance between f(v) and the true corresponding point of the base.
+  double sum = 0;
+  int n = 0;
+  for (int v = 0; v < r.source.surface.mesh.num_vertices(); ++v) {
+    if (r.source.surface.origin_weight[v] != 1.0) continue;
+    sum += (r.deformed.row(v) - s.truth_points.row(r.source.surface.origin(v, 0))).norm();
+    ++n;
+  }
+  EXPECT_LT(sum / n, 2.5);  // measured 1.39 mm on a hemisphere about 130 mm long
 }

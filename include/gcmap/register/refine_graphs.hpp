@@ -1,0 +1,33 @@
+#pragma once
+// Graph refinement of a pair (METHOD §5, dissertation §4.4.1): edges whose region pair exists in one graph only
+// are contracted by relabelling a one-triangle-wide strip along them, until the two graphs are consistent.
+#include <string>
+#include <vector>
+
+#include "gcmap/prepare/labeled_surface.hpp"
+#include "gcmap/register/compare_graphs.hpp"
+
+namespace gcmap {
+
+struct RefineOptions {
+  int max_rounds = 12;
+};
+
+struct RefineReport {
+  int rounds = 0;
+  int contracted_a = 0, contracted_b = 0;  ///< edges contracted in each surface
+  double relabeled_area_a = 0, relabeled_area_b = 0;  ///< fraction of each surface's area relabelled
+  std::vector<std::string> actions;        ///< one line per contraction
+  bool consistent = false;
+  /// Faces whose label was changed: where the "virtual" curves run (for relaxation and reporting).
+  std::vector<char> virtual_faces_a, virtual_faces_b;
+};
+
+/// Refines two prepared surfaces in place (labels by name). Regions never disappear: a contraction that would
+/// remove one is skipped. Cases handled: an interior flip (contracted to a four-region node at the edge's middle),
+/// an edge with one end on the disk boundary (contracted onto the boundary node), a region's stretch of disk
+/// boundary that the other surface lacks (given to the regions at its two ends). On return the report says whether
+/// the graphs are consistent; the surfaces stay prepared (clean regions, chords split).
+RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptions& options = {});
+
+}  // namespace gcmap
