@@ -1,6 +1,7 @@
 // The intrinsic graph-constrained map (METHOD §3.3, dissertation §4.4.2, Algorithm 2).
 #include <Eigen/Sparse>
 #include <chrono>
+#include <tuple>
 #include <map>
 
 #include "gcmap/errors.hpp"
@@ -10,20 +11,6 @@
 
 namespace gcmap {
 
-namespace detail {
-// Region index of every free (non-graph) vertex, for the per-region solves.
-std::vector<int> free_vertex_groups(const Topology& t, const ConstraintGraph& cg, int& num_groups) {
-  std::map<int, int> index;
-  for (const auto& r : cg.graph.regions) index.emplace(r.label, static_cast<int>(index.size()));
-  num_groups = static_cast<int>(index.size());
-  std::vector<int> group(t.num_vertices(), 0);
-  for (int v = 0; v < t.num_vertices(); ++v) {
-    auto [hb, he] = t.ring_halfedges(v);
-    if (hb != he && *hb >= 0) group[v] = index[cg.face_regions[Topology::face_of(*hb)]];
-  }
-  return group;
-}
-}  // namespace detail
 
 PlanarMap intrinsic_map(const Mesh& mesh, const Topology& t, const ConstraintGraph& cg, const MapOptions& options) {
   using clock = std::chrono::steady_clock;
@@ -97,11 +84,8 @@ PlanarMap intrinsic_map(const Mesh& mesh, const Topology& t, const ConstraintGra
   // Regions: independent Dirichlet problems.
   std::vector<char> fixed(nv, 0);
   for (int v = 0; v < nv; ++v) fixed[v] = ch.on_graph[v] || t.is_boundary_vertex(v);
-  int ngroups = 0;
-  const std::vector<int> group = detail::free_vertex_groups(t, cg, ngroups);
-  m.regions_solved = detail::solve_free_vertices(mesh, t, fixed, group, ngroups, detail::InteriorWeights::MeanValue,
-                                                 options.threads, m.uv);
-  m.interior_unknowns = nv - static_cast<int>(std::count(fixed.begin(), fixed.end(), 1));
+  std::tie(m.regions_solved, m.interior_unknowns) =
+      detail::solve_constraint_regions(mesh, t, cg, fixed, options.threads, m.uv);
   m.seconds_solve = std::chrono::duration<double>(clock::now() - t0).count();
   m.checks = check_map(mesh, m.uv, &cg);
   return m;

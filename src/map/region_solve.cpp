@@ -7,6 +7,7 @@
 #include <cmath>
 #include <exception>
 #include <mutex>
+#include <map>
 #include <numeric>
 #include <thread>
 
@@ -132,6 +133,27 @@ int solve_free_vertices(const Mesh& mesh, const Topology& t, const std::vector<c
   int solved = 0;
   for (const auto& m : members) solved += !m.empty();
   return solved;
+}
+
+// Region index of every free (non-graph) vertex, for the per-region solves.
+std::vector<int> free_vertex_groups(const Topology& t, const ConstraintGraph& cg, int& num_groups) {
+  std::map<int, int> index;
+  for (const auto& r : cg.graph.regions) index.emplace(r.label, static_cast<int>(index.size()));
+  num_groups = static_cast<int>(index.size());
+  std::vector<int> group(t.num_vertices(), 0);
+  for (int v = 0; v < t.num_vertices(); ++v) {
+    auto [hb, he] = t.ring_halfedges(v);
+    if (hb != he && *hb >= 0) group[v] = index[cg.face_regions[Topology::face_of(*hb)]];
+  }
+  return group;
+}
+
+std::pair<int, int> solve_constraint_regions(const Mesh& mesh, const Topology& t, const ConstraintGraph& cg,
+                                             const std::vector<char>& fixed, int threads, Eigen::MatrixX2d& uv) {
+  int ngroups = 0;
+  const std::vector<int> group = free_vertex_groups(t, cg, ngroups);
+  const int solved = solve_free_vertices(mesh, t, fixed, group, ngroups, InteriorWeights::MeanValue, threads, uv);
+  return {solved, mesh.num_vertices() - static_cast<int>(std::count(fixed.begin(), fixed.end(), 1))};
 }
 
 }  // namespace gcmap::detail

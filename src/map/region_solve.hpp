@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "gcmap/mesh/mesh.hpp"
+#include "gcmap/graph/constraint_graph.hpp"
 #include "gcmap/mesh/topology.hpp"
 
 namespace gcmap::detail {
@@ -20,6 +21,14 @@ Eigen::MatrixX2d solve_sparse(const Eigen::SparseMatrix<double>& A, const Eigen:
 int solve_free_vertices(const Mesh& mesh, const Topology& topo, const std::vector<char>& fixed,
                         const std::vector<int>& group, int num_groups, InteriorWeights weights, int threads,
                         Eigen::MatrixX2d& uv);
+
+/// Region index of every free (non-graph) vertex, for the per-region solves.
+std::vector<int> free_vertex_groups(const Topology& t, const ConstraintGraph& cg, int& num_groups);
+
+/// Once every graph and boundary vertex of `uv` is placed (and flagged in `fixed`), solves each constraint region
+/// as its own Dirichlet problem with mean-value weights. Returns (regions solved, interior unknowns).
+std::pair<int, int> solve_constraint_regions(const Mesh& mesh, const Topology& topo, const ConstraintGraph& cg,
+                                             const std::vector<char>& fixed, int threads, Eigen::MatrixX2d& uv);
 
 /// The boundary loop placed on the unit circle by 3D arc length, counter-clockwise. Throws TopologyError unless disk.
 void boundary_on_circle(const Mesh& mesh, const Topology& topo, Eigen::MatrixX2d& uv);

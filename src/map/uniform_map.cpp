@@ -1,6 +1,7 @@
 // The uniform convex map of Chapter 3 (Algorithm 1): Tutte embedding of the graph, then constrained harmonic map.
 #include <Eigen/Sparse>
 #include <chrono>
+#include <tuple>
 #include <cmath>
 
 #include "gcmap/errors.hpp"
@@ -8,9 +9,6 @@
 #include "region_solve.hpp"
 
 namespace gcmap {
-namespace detail {
-std::vector<int> free_vertex_groups(const Topology& t, const ConstraintGraph& cg, int& num_groups);
-}
 
 PlanarMap uniform_map(const Mesh& mesh, const Topology& t, const ConstraintGraph& cg, const MapOptions& options) {
   using clock = std::chrono::steady_clock;
@@ -108,11 +106,8 @@ PlanarMap uniform_map(const Mesh& mesh, const Topology& t, const ConstraintGraph
   t0 = clock::now();
   std::vector<char> fixed(nv, 0);
   for (int v = 0; v < nv; ++v) fixed[v] = g.chains.on_graph[v] || t.is_boundary_vertex(v);
-  int ngroups = 0;
-  const std::vector<int> group = detail::free_vertex_groups(t, cg, ngroups);
-  m.regions_solved = detail::solve_free_vertices(mesh, t, fixed, group, ngroups, detail::InteriorWeights::MeanValue,
-                                                 options.threads, m.uv);
-  m.interior_unknowns = nv - static_cast<int>(std::count(fixed.begin(), fixed.end(), 1));
+  std::tie(m.regions_solved, m.interior_unknowns) =
+      detail::solve_constraint_regions(mesh, t, cg, fixed, options.threads, m.uv);
   m.seconds_solve = std::chrono::duration<double>(clock::now() - t0).count();
   m.checks = check_map(mesh, m.uv, &cg);
   return m;

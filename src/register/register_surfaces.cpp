@@ -19,9 +19,6 @@ const char* registration_method_name(RegistrationMethod m) {
   return "?";
 }
 
-namespace detail {
-std::vector<int> free_vertex_groups(const Topology& t, const ConstraintGraph& cg, int& num_groups);
-}
 
 namespace {
 
@@ -208,9 +205,7 @@ Registration register_surfaces(const LabeledSurface& source, const LabeledSurfac
         fixed[e.vertices[k]] = 1;
       }
     }
-    int ngroups = 0;
-    const std::vector<int> group = detail::free_vertex_groups(ts, cgs, ngroups);
-    detail::solve_free_vertices(ms, ts, fixed, group, ngroups, detail::InteriorWeights::MeanValue, o.map.threads, r.h);
+    detail::solve_constraint_regions(ms, ts, cgs, fixed, o.map.threads, r.h);
   }
   r.h_checks = check_map(ms, r.h, o.method == RegistrationMethod::Disk ? nullptr : &cgs);
   // φ2⁻¹: locate every h(v) in the target's planar triangulation.
