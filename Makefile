@@ -32,6 +32,7 @@ bench: deps
 # Each parser gets FUZZ_RUNS executions (default one million).
 FUZZ_RUNS ?= 1000000
 fuzz: deps
+	@GCMAP_WITH_FUZZ=1 ./scripts/install-deps.sh
 	@CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGCMAP_BUILD_FUZZ=ON -DGCMAP_BUILD_TESTS=OFF >/dev/null
 	@cmake --build build-fuzz -j $(JOBS)
 	@./scripts/fuzz.sh build-fuzz $(FUZZ_RUNS)

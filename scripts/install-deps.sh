@@ -7,8 +7,9 @@ packages=(
   libgiftiio-dev libexpat1-dev zlib1g-dev libcairo2-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-nibabel
-  clang libclang-rt-14-dev
 )
+# libFuzzer targets need Debian's clang and its sanitizer runtimes.
+if [ "${GCMAP_WITH_FUZZ:-0}" = 1 ]; then packages+=(clang libclang-rt-14-dev); fi
 # Benchmarks compare with CGAL and time whole commands with GNU time.
 if [ "${GCMAP_WITH_BENCH:-0}" = 1 ]; then packages+=(libcgal-dev libgmp-dev libmpfr-dev time); fi
 missing=()
