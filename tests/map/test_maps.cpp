@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <filesystem>
 
 #include "gcmap/errors.hpp"
@@ -133,22 +134,63 @@ TEST(Maps, DiskMapBaselineIsBijective) {
   EXPECT_GT(d.map.checks.mean_angle_distortion, 0.0);
 }
 
-TEST(Maps, PlanarConvexInputIsReproducedByTheDiskMapOnItsBoundary) {
-  // A planar mesh whose boundary is fixed at its own positions is reproduced by mean-value weights (linear
-  // precision). The disk-map machinery places the boundary on the circle, so test through a circular planar disk.
+TEST(Maps, PlanarConvexInputIsReproduced) {
+  // A planar polar disk: boundary vertices evenly spaced on the unit circle (arc-length placement puts them back),
+  // four sector regions whose edges are straight radial lines, a centre node. Mean-value weights have linear
+  // precision, so the intrinsic and the disk maps must reproduce the input, up to a rotation of the circle.
+  const int rings = 8, around = 32;
+  LabeledSurface s;
+  Mesh& m = s.mesh;
+  m.V.resize(1 + rings * around, 3);
+  m.V.row(0).setZero();
+  for (int r = 1; r <= rings; ++r)
+    for (int k = 0; k < around; ++k) {
+      const double rad = std::pow(double(r) / rings, 0.8), ang = 2 * M_PI * k / around;
+      m.V.row(1 + (r - 1) * around + k) << rad * std::cos(ang), rad * std::sin(ang), 0;
+    }
+  std::vector<Eigen::RowVector3i> faces;
+  std::vector<int> sector;
+  for (int k = 0; k < around; ++k) faces.push_back({0, 1 + k, 1 + (k + 1) % around}), sector.push_back(k / 8);
+  for (int r = 1; r < rings; ++r)
+    for (int k = 0; k < around; ++k) {
+      const int a = 1 + (r - 1) * around + k, b = 1 + (r - 1) * around + (k + 1) % around;
+      const int c = 1 + r * around + k, d = 1 + r * around + (k + 1) % around;
+      faces.push_back({a, c, d});
+      faces.push_back({a, d, b});
+      sector.push_back(k / 8);
+      sector.push_back(k / 8);
+    }
+  m.F.resize(static_cast<int>(faces.size()), 3);
+  s.face_labels.resize(m.F.rows());
+  for (size_t f = 0; f < faces.size(); ++f) m.F.row(f) = faces[f], s.face_labels[f] = 1 + sector[f];
+  s.table.entries = {make_label_entry(1, "a"), make_label_entry(2, "b"), make_label_entry(3, "c"), make_label_entry(4, "d")};
+  s.origin.resize(m.num_vertices(), 2);
+  for (int v = 0; v < m.num_vertices(); ++v) s.origin.row(v) << v, v;
+  s.origin_weight = Eigen::VectorXd::Ones(m.num_vertices());
+  s.face_origin.resize(m.num_faces());
+  for (int f = 0; f < m.num_faces(); ++f) s.face_origin[f] = f;
+  for (MapMethod method : {MapMethod::Disk, MapMethod::Intrinsic}) {
+    const SurfaceMap sm = map_labeled_surface(s, method);
+    ASSERT_EQ(sm.surface.mesh.num_vertices(), m.num_vertices()) << "no chord should need splitting";
+    const int v0 = Topology(m).boundary_loops()[0][0];
+    const double rot = std::atan2(m.V(v0, 1), m.V(v0, 0)) - std::atan2(sm.map.uv(v0, 1), sm.map.uv(v0, 0));
+    double worst = 0;
+    for (int v = 0; v < m.num_vertices(); ++v) {
+      const Eigen::Vector2d q(std::cos(rot) * sm.map.uv(v, 0) - std::sin(rot) * sm.map.uv(v, 1),
+                              std::sin(rot) * sm.map.uv(v, 0) + std::cos(rot) * sm.map.uv(v, 1));
+      worst = std::max(worst, (q - Eigen::Vector2d(m.V(v, 0), m.V(v, 1))).norm());
+    }
+    EXPECT_LT(worst, 1e-9) << map_method_name(method);
+  }
+}
+
+TEST(Maps, MillionVertexBrain) {
   SynthOptions o;
-  o.vertices = 3000;
+  o.vertices = 1000000;
   const SynthSurface s = synth_hemisphere(o);
   const PreparedSurface p = prepare_labeled_surface(s.mesh, s.labels);
-  const SurfaceMap first = map_labeled_surface(p.surface, MapMethod::Disk);
-  LabeledSurface planar = first.surface;
-  planar.mesh.V.setZero();
-  planar.mesh.V.leftCols(2) = first.map.uv;
-  // Boundary vertices lie on the unit circle spaced by arc length of the original; their planar arc lengths are
-  // chord lengths, so re-mapping moves them slightly: compare only the interior up to that boundary effect.
-  const SurfaceMap again = map_labeled_surface(planar, MapMethod::Disk);
-  const double err = (again.map.uv - first.map.uv).rowwise().norm().maxCoeff();
-  EXPECT_LT(err, 5e-3);
+  for (MapMethod m : {MapMethod::Uniform, MapMethod::Intrinsic})
+    expect_good_map(map_labeled_surface(p.surface, m), std::string("1M ") + map_method_name(m));
 }
 
 TEST(Maps, InvariantUnderRigidMotionAndScaling) {
