@@ -316,7 +316,8 @@ MapMethod parse_method(const std::string& s) {
 }
 
 int cmd_map(const std::string& surf, const std::string& labels_path, const std::vector<std::string>& cut,
-            const std::string& method_name, const std::string& out, const std::string& figure, bool as_json) {
+            const std::string& method_name, const std::string& out, const std::string& figure, bool compare_disk,
+            bool as_json) {
   const std::string stem = strip_ext(out);
   const std::vector<std::string> outs = {out, stem + ".json", stem + ".graph.json", stem + ".png", stem + ".svg",
                                          stem + ".input_uv.csv", stem + ".annot", figure};
@@ -327,9 +328,14 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
   const LabeledSurface& s = sm.surface;
   const Topology t(s.mesh);
   measure_distortion(s.mesh, sm.map.uv, sm.map.checks);
-  // Baseline for the report: the unconstrained mean-value disk map of the same mesh.
-  PlanarMap base = method == MapMethod::Disk ? sm.map : disk_map(s.mesh, t, MapMethod::Disk);
-  measure_distortion(s.mesh, base.uv, base.checks);
+  // Baseline for the report (on request: one system over the whole mesh, far slower than the region solves):
+  // the unconstrained mean-value disk map of the same mesh.
+  const bool with_base = compare_disk || method == MapMethod::Disk;
+  PlanarMap base;
+  if (with_base) {
+    base = method == MapMethod::Disk ? sm.map : disk_map(s.mesh, t, MapMethod::Disk);
+    measure_distortion(s.mesh, base.uv, base.checks);
+  }
   // Planar mesh (prepared vertex order; OBJ also gets the map as texture coordinates).
   io::SurfaceFile pf;
   pf.mesh.V = Eigen::MatrixX3d::Zero(s.mesh.num_vertices(), 3);
@@ -368,7 +374,7 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
   rep["graph"]["released"] = rel;
   rep["extra_chords_split"] = sm.extra_chords_split;
   rep["map"] = checks_json(sm.map);
-  rep["disk_map_baseline"] = checks_json(base);
+  if (with_base) rep["disk_map_baseline"] = checks_json(base);
   rep["seconds_map_total"] = sm.seconds_total;
   rep["ok"] = sm.map.checks.ok(constrained);
   write_json(stem + ".json", rep);
@@ -404,9 +410,12 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
     if (constrained)
       std::cout << ", crooked edges " << c.crooked_edges << " (max deviation " << c.max_edge_deviation
                 << "), non-convex regions " << c.nonconvex_regions << ", node fallbacks " << sm.map.node_fallbacks;
-    std::cout << "\n  angle distortion " << c.mean_angle_distortion << " rad (disk map " << base.checks.mean_angle_distortion
-              << "), log-area distortion " << c.mean_log_area_distortion << " (disk map "
-              << base.checks.mean_log_area_distortion << ")\n  mapped in " << sm.seconds_total << " s\n";
+    std::cout << "\n  angle distortion " << c.mean_angle_distortion << " rad, log-area distortion "
+              << c.mean_log_area_distortion;
+    if (with_base)
+      std::cout << " (unconstrained disk map: " << base.checks.mean_angle_distortion << " rad, "
+                << base.checks.mean_log_area_distortion << ")";
+    std::cout << "\n  mapped in " << sm.seconds_total << " s\n";
     std::cout << "wrote " << out << ", " << stem << ".{json,graph.json,png,svg,input_uv.csv,annot}"
               << (figure.empty() ? "" : ", " + figure) << "\n";
   }
@@ -806,6 +815,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"uniform", "intrinsic", "disk", "harmonic"}));
   mapc->add_option("-o,--output", out, "planar mesh (any surface format; OBJ also carries texture coordinates)")->required();
   mapc->add_option("--figure", figure, "also write the side-by-side figure (3D, disk, uniform, intrinsic): .png/.svg/.pdf");
+  bool compare_disk = false;
+  mapc->add_flag("--compare-disk", compare_disk, "also compute the unconstrained disk map and report its distortion");
   mapc->add_flag("--json", as_json, "print the report as JSON");
   mapc->footer("Example: gcmap map lh.white --labels lh.aparc.annot --method intrinsic -o lh.map.obj --figure lh.fig.png");
 
@@ -866,7 +877,7 @@ int main(int argc, char** argv) {
     if (*compare) return cmd_compare(file, labels, surf_b, labels_b, cut, out, as_json);
     if (*reg) return cmd_register(file, labels, surf_b, labels_b, cut, reg_method, score_src, score_tgt, out, as_json);
     if (*transfer) return cmd_transfer(corr, surf_b, out, as_labels);
-    if (*mapc) return cmd_map(file, labels, cut, method, out, figure, as_json);
+    if (*mapc) return cmd_map(file, labels, cut, method, out, figure, compare_disk, as_json);
   } catch (const gcmap::Error& e) {
     std::cerr << "gcmap: error: " << e.what() << "\n";
     return 1;

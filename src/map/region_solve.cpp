@@ -22,6 +22,9 @@ Eigen::MatrixX2d solve_sparse(const Eigen::SparseMatrix<double>& A, const Eigen:
   // Mean-value systems have a symmetric pattern and a strong diagonal: UMFPACK's symmetric strategy (AMD on A + Aᵀ,
   // diagonal pivots preferred) factors them faster than the default unsymmetric one.
   lu.umfpackControl()(UMFPACK_STRATEGY) = UMFPACK_STRATEGY_SYMMETRIC;
+  // They are also well conditioned (weakly diagonally dominant M-matrices): iterative refinement, which costs
+  // extra solves and residuals, is not needed; the map checks verify every result.
+  lu.umfpackControl()(UMFPACK_IRSTEP) = 0;
   lu.compute(A);
   if (lu.info() != Eigen::Success)
     throw SolverError(std::string("UMFPACK could not factor the ") + what + " system (" + std::to_string(A.rows()) +
