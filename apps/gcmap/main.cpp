@@ -620,16 +620,18 @@ int cmd_transfer(const std::string& corr, const std::string& data, const std::st
 
 // ---- synth ------------------------------------------------------------------------------------------------------
 int cmd_synth(const std::string& out, SynthOptions base, int subjects, SubjectOptions so, int cohort, double effect,
-              const std::string& render) {
+              const std::string& render, const std::string& format_name) {
+  const SynthFormat format = format_name == "gifti" ? SynthFormat::Gifti : format_name == "ply" ? SynthFormat::Ply
+                                                                                                  : SynthFormat::FreeSurfer;
   const auto t0 = std::chrono::steady_clock::now();
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) throw IoError(out + ": cannot create folder: " + ec.message());
   const SynthSurface b = synth_hemisphere(base);
   const std::string base_dir = out + "/base";
-  auto written = write_synth_subject(base_dir, b, nullptr);
+  const auto written = write_synth_subject(base_dir, b, nullptr, format);
   json manifest;
-  manifest["base"] = {{"dir", base_dir}, {"vertices", b.mesh.num_vertices()}, {"faces", b.mesh.num_faces()},
+  manifest["base"] = {{"dir", base_dir}, {"surface", written[0]}, {"labels", written[1]}, {"vertices", b.mesh.num_vertices()}, {"faces", b.mesh.num_faces()},
                       {"regions", base.regions}, {"seed", base.seed}};
   const int n = cohort > 0 ? cohort : subjects;
   CohortOptions co;
@@ -644,16 +646,19 @@ int cmd_synth(const std::string& out, SynthOptions base, int subjects, SubjectOp
     char name[32];
     std::snprintf(name, sizeof name, "sub-%03d", i + 1);
     const std::string dir = out + "/" + name;
-    write_synth_subject(dir, s.surface, &s);
+    const auto files = write_synth_subject(dir, s.surface, &s, format);
     json e = {{"name", name}, {"dir", dir}, {"vertices", s.surface.mesh.num_vertices()},
               {"flips_requested", s.flips_requested}, {"flips_measured", s.flips_measured}};
     if (cohort > 0) {
       const int group = i < n / 2 ? 0 : 1;
       const Eigen::VectorXd th = synth_thickness(base, s, group, co, o.seed);
-      io::write_values(dir + "/surf/lh.thickness", th);
+      const std::string thickness = dir + (format == SynthFormat::Gifti ? "/surf/lh.thickness.shape.gii"
+                                           : format == SynthFormat::Ply ? "/surf/lh.thickness.csv"
+                                                                        : "/surf/lh.thickness");
+      io::write_values(thickness, th, "thickness");
       e["group"] = group;
-      cohort_csv += std::string(name) + "," + std::to_string(group) + "," + dir + "/surf/lh.white," + dir +
-                    "/label/lh.aparc.annot," + dir + "/surf/lh.thickness," + std::to_string(s.flips_measured) + "\n";
+      cohort_csv += std::string(name) + "," + std::to_string(group) + "," + files[0] + "," + files[1] + "," + thickness + "," +
+                    std::to_string(s.flips_measured) + "\n";
     }
     subj.push_back(e);
   }
@@ -787,6 +792,9 @@ int main(int argc, char** argv) {
   synth->add_option("--cohort", cohort, "write a cohort of N subjects in two groups with lh.thickness");
   synth->add_option("--effect", effect, "thickness effect (mm) in the patient group");
   synth->add_option("--render", render, "also write a PNG preview of the base");
+  std::string synth_format = "freesurfer";
+  synth->add_option("--format", synth_format, "freesurfer (lh.white + lh.aparc.annot), gifti (.surf.gii + .label.gii) or ply")
+      ->check(CLI::IsMember({"freesurfer", "gifti", "ply"}));
   synth->footer("Example: gcmap synth -o synth --vertices 150000 --subjects 2 --flips 3");
 
   auto* rend = app.add_subcommand("render", "3D preview picture of a labelled surface (PNG)");
@@ -870,7 +878,7 @@ int main(int argc, char** argv) {
     if (*info) return cmd_info(file, labels, as_json);
     if (*convert) return cmd_convert(conv_in, out, labels, ascii);
     if (*prepare) return cmd_prepare(file, labels, cut, out, labels_out, report_out, min_region_faces, no_split, as_json);
-    if (*synth) return cmd_synth(out, so, subjects, subj, cohort, effect, render);
+    if (*synth) return cmd_synth(out, so, subjects, subj, cohort, effect, render, synth_format);
     if (*rend) return cmd_render(file, labels, out, title, hemi);
     if (*dump) return cmd_dump(file, out);
     if (*graph) return cmd_graph(file, labels, cut, out, as_json);

@@ -334,7 +334,8 @@ Eigen::VectorXd synth_thickness(const SynthOptions& base, const SynthSubject& su
   return t;
 }
 
-std::vector<std::string> write_synth_subject(const std::string& dir, const SynthSurface& s, const SynthSubject* subject) {
+std::vector<std::string> write_synth_subject(const std::string& dir, const SynthSurface& s, const SynthSubject* subject,
+                                             SynthFormat format) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(fs::path(dir) / "surf", ec);
@@ -342,16 +343,27 @@ std::vector<std::string> write_synth_subject(const std::string& dir, const Synth
   if (ec) throw IoError(dir + ": cannot create folder: " + ec.message());
   std::vector<std::string> written;
   const std::string surf = (fs::path(dir) / "surf").string(), label = (fs::path(dir) / "label").string();
-  io::write_surface(surf + "/lh.white", s.mesh);
-  written.push_back(surf + "/lh.white");
-  Mesh sphere{100.0 * s.sphere, s.mesh.F};
-  io::write_surface(surf + "/lh.sphere", sphere);
-  written.push_back(surf + "/lh.sphere");
-  Mesh reg{subject ? subject->sphere_reg : Eigen::MatrixX3d(100.0 * s.sphere), s.mesh.F};
-  io::write_surface(surf + "/lh.sphere.reg", reg);
-  written.push_back(surf + "/lh.sphere.reg");
-  io::write_labels(label + "/lh.aparc.annot", s.labels);
-  written.push_back(label + "/lh.aparc.annot");
+  const char* ext = format == SynthFormat::Gifti ? ".surf.gii" : format == SynthFormat::Ply ? ".ply" : "";
+  io::SurfaceFile white{s.mesh, {}, {}, {}};
+  if (format == SynthFormat::Ply) {
+    white.labels = s.labels.ids;
+    white.colors.resize(s.mesh.num_vertices(), 4);
+    for (int v = 0; v < s.mesh.num_vertices(); ++v) {
+      const LabelEntry* e = s.labels.table.find(s.labels.ids[v]);
+      white.colors.row(v) << (e ? e->r : 160), (e ? e->g : 160), (e ? e->b : 160), 255;
+    }
+  }
+  io::write_surface(surf + "/lh.white" + ext, white);
+  written.push_back(surf + "/lh.white" + ext);
+  const std::string labels_path =
+      label + (format == SynthFormat::Gifti ? "/lh.aparc.label.gii" : format == SynthFormat::Ply ? "/lh.aparc.csv" : "/lh.aparc.annot");
+  io::write_labels(labels_path, s.labels);
+  written.push_back(labels_path);
+  io::write_surface(surf + "/lh.sphere" + ext, Mesh{100.0 * s.sphere, s.mesh.F});
+  written.push_back(surf + "/lh.sphere" + ext);
+  io::write_surface(surf + "/lh.sphere.reg" + ext,
+                    Mesh{subject ? subject->sphere_reg : Eigen::MatrixX3d(100.0 * s.sphere), s.mesh.F});
+  written.push_back(surf + "/lh.sphere.reg" + ext);
   if (subject) {
     std::string csv = "base_sphere_x,base_sphere_y,base_sphere_z,base_x,base_y,base_z\n";
     csv.reserve(csv.size() + 120 * subject->truth_sphere.rows());

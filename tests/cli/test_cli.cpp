@@ -131,3 +131,20 @@ TEST(Cli, GraphAndMapCommands) {
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_EQ(lines(r.output), 1) << r.output;
 }
+
+TEST(Cli, SynthWritesGiftiAndPly) {
+  TempDir d;
+  auto r = run_cli("synth -o " + (d / "g") + " --vertices 3000 --regions 10 --cohort 2 --format gifti");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run_cli("prepare " + (d / "g/base/surf/lh.white.surf.gii") + " --labels " + (d / "g/base/label/lh.aparc.label.gii") +
+              " -o " + (d / "g.ply"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(gcmap::io::read_values(d / "g/sub-002/surf/lh.thickness.shape.gii").size(),
+            gcmap::io::read_surface(d / "g/sub-002/surf/lh.white.surf.gii").mesh.num_vertices());
+  r = run_cli("synth -o " + (d / "p") + " --vertices 3000 --regions 10 --format ply");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // PLY carries labels but no names: the medial wall is named by id.
+  r = run_cli("prepare " + (d / "p/base/surf/lh.white.ply") + " --labels " + (d / "p/base/surf/lh.white.ply") + " --cut 0 -o " +
+              (d / "p.obj"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+}

@@ -67,9 +67,15 @@ struct CohortOptions {
 Eigen::VectorXd synth_thickness(const SynthOptions& base, const SynthSubject& subject, int group,
                                 const CohortOptions& cohort, std::uint64_t seed);
 
-/// Writes a FreeSurfer-style subject folder: surf/lh.white, surf/lh.sphere, surf/lh.sphere.reg, label/lh.aparc.annot,
-/// and for subjects truth.csv (base sphere point and base surface point per vertex). Returns written paths.
+/// Output layout of generated subjects.
+enum class SynthFormat { FreeSurfer, Gifti, Ply };
+
+/// Writes a subject folder: surf/ with the white surface, the sphere and the registered sphere, label/ with the
+/// parcellation, and for subjects truth.csv (base sphere point and base surface point per vertex). FreeSurfer:
+/// lh.white, lh.sphere, lh.sphere.reg, lh.aparc.annot; GIfTI: the same names with .surf.gii / .label.gii; PLY:
+/// lh.white.ply with the labels as a vertex property and in colour, spheres as PLY, labels also as CSV.
+/// Returns the written paths (the surface and the labels first).
 std::vector<std::string> write_synth_subject(const std::string& dir, const SynthSurface& surface,
-                                             const SynthSubject* subject);
+                                             const SynthSubject* subject, SynthFormat format = SynthFormat::FreeSurfer);
 
 }  // namespace gcmap
