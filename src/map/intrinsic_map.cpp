@@ -82,10 +82,7 @@ PlanarMap intrinsic_map(const Mesh& mesh, const Topology& t, const ConstraintGra
   for (int i = 0; i < ng; ++i) m.uv.row(gverts[i]) = X.row(i);
   m.graph_unknowns = ng;
   // Regions: independent Dirichlet problems.
-  std::vector<char> fixed(nv, 0);
-  for (int v = 0; v < nv; ++v) fixed[v] = ch.on_graph[v] || t.is_boundary_vertex(v);
-  std::tie(m.regions_solved, m.interior_unknowns) =
-      detail::solve_constraint_regions(mesh, t, cg, fixed, options.threads, m.uv);
+  std::tie(m.regions_solved, m.interior_unknowns) = detail::solve_constraint_regions(mesh, t, cg, options.threads, m.uv);
   m.seconds_solve = std::chrono::duration<double>(clock::now() - t0).count();
   m.checks = check_map(mesh, m.uv, &cg);
   return m;

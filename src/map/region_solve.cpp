@@ -152,7 +152,9 @@ std::vector<int> free_vertex_groups(const Topology& t, const ConstraintGraph& cg
 }
 
 std::pair<int, int> solve_constraint_regions(const Mesh& mesh, const Topology& t, const ConstraintGraph& cg,
-                                             const std::vector<char>& fixed, int threads, Eigen::MatrixX2d& uv) {
+                                             int threads, Eigen::MatrixX2d& uv) {
+  std::vector<char> fixed(mesh.num_vertices(), 0);
+  for (int v = 0; v < mesh.num_vertices(); ++v) fixed[v] = cg.graph.chains.on_graph[v] || t.is_boundary_vertex(v);
   int ngroups = 0;
   const std::vector<int> group = free_vertex_groups(t, cg, ngroups);
   const int solved = solve_free_vertices(mesh, t, fixed, group, ngroups, InteriorWeights::MeanValue, threads, uv);

@@ -25,10 +25,10 @@ int solve_free_vertices(const Mesh& mesh, const Topology& topo, const std::vecto
 /// Region index of every free (non-graph) vertex, for the per-region solves.
 std::vector<int> free_vertex_groups(const Topology& t, const ConstraintGraph& cg, int& num_groups);
 
-/// Once every graph and boundary vertex of `uv` is placed (and flagged in `fixed`), solves each constraint region
-/// as its own Dirichlet problem with mean-value weights. Returns (regions solved, interior unknowns).
+/// Once every graph vertex of `uv` (boundary included) is placed, solves each constraint region as its own
+/// Dirichlet problem with mean-value weights. Returns (regions solved, interior unknowns).
 std::pair<int, int> solve_constraint_regions(const Mesh& mesh, const Topology& topo, const ConstraintGraph& cg,
-                                             const std::vector<char>& fixed, int threads, Eigen::MatrixX2d& uv);
+                                             int threads, Eigen::MatrixX2d& uv);
 
 /// The boundary loop placed on the unit circle by 3D arc length, counter-clockwise. Throws TopologyError unless disk.
 void boundary_on_circle(const Mesh& mesh, const Topology& topo, Eigen::MatrixX2d& uv);

@@ -239,8 +239,8 @@ RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptio
   rep.virtual_faces_a.resize(a.mesh.num_faces(), 0);
   rep.virtual_faces_b.resize(b.mesh.num_faces(), 0);
   double sa = 0, sb = 0;
-  for (size_t f = 0; f < area_a.size(); ++f) sa += rep.virtual_faces_a[f] ? area_a[f] : 0;
-  for (size_t f = 0; f < area_b.size(); ++f) sb += rep.virtual_faces_b[f] ? area_b[f] : 0;
+  for (int f = 0; f < area_a.size(); ++f) sa += rep.virtual_faces_a[f] ? area_a[f] : 0;
+  for (int f = 0; f < area_b.size(); ++f) sb += rep.virtual_faces_b[f] ? area_b[f] : 0;
   rep.relabeled_area_a = sa / area_a.sum();
   rep.relabeled_area_b = sb / area_b.sum();
   if (!rep.consistent) {

@@ -151,12 +151,10 @@ Registration register_surfaces(const LabeledSurface& source, const LabeledSurfac
                           std::to_string(r.constraints.edge_match_a.size() - r.constraints.matched_edges()) +
                           " source edges without a partner, e.g. " + unmatched_list(r.constraints, cgs.graph, src.surface.table) +
                           "); refine them first");
-    std::vector<char> fixed(nv, 0);
     // Nodes at the target's node positions.
     for (size_t n = 0; n < cgs.graph.nodes.size(); ++n) {
       const int v = cgs.graph.nodes[n].vertex;
       r.h.row(v) = uvt.row(cgt.graph.nodes[r.constraints.node_match_a[n]].vertex);
-      fixed[v] = 1;
     }
     // Boundary: between consecutive boundary nodes, onto the target's boundary polyline, matching the fraction of 3D
     // arc length on both sides (so a surface registered onto itself lands exactly on its own vertices).
@@ -190,7 +188,6 @@ Registration register_surfaces(const LabeledSurface& source, const LabeledSurfac
         const double seg = st[j + 1] - st[j], f = seg > 0 ? (target_len - st[j]) / seg : 0.0;
         const int v = loop_s[(a + i) % ns];
         r.h.row(v) = (1 - f) * uvt.row(loop_t[(ta + j) % ntl]) + f * uvt.row(loop_t[(ta + j + 1) % ntl]);
-        fixed[v] = 1;
       }
     }
     // Interior edges: straight segments between their (target) nodes, by source arc length.
@@ -202,10 +199,9 @@ Registration register_surfaces(const LabeledSurface& source, const LabeledSurfac
         acc += (ms.V.row(e.vertices[k]) - ms.V.row(e.vertices[k - 1])).norm();
         const double f = e.length > 0 ? acc / e.length : double(k) / (e.vertices.size() - 1);
         r.h.row(e.vertices[k]) = (1 - f) * pa + f * pb;
-        fixed[e.vertices[k]] = 1;
       }
     }
-    detail::solve_constraint_regions(ms, ts, cgs, fixed, o.map.threads, r.h);
+    detail::solve_constraint_regions(ms, ts, cgs, o.map.threads, r.h);
   }
   r.h_checks = check_map(ms, r.h, o.method == RegistrationMethod::Disk ? nullptr : &cgs);
   // φ2⁻¹: locate every h(v) in the target's planar triangulation.
