@@ -77,6 +77,7 @@ set(GCMAP_SOURCES
   src/register/compare_graphs.cpp
   src/register/register_surfaces.cpp
   src/register/refine_graphs.cpp
+  src/register/sphere_correspondence.cpp
   src/eval/dice.cpp
   src/synth/synth_cortex.cpp
   src/render/render_surface.cpp

@@ -24,6 +24,7 @@
 #include "gcmap/register/compare_graphs.hpp"
 #include "gcmap/register/refine_graphs.hpp"
 #include "gcmap/register/register_surfaces.hpp"
+#include "gcmap/register/sphere_correspondence.hpp"
 #include "gcmap/render/render_map.hpp"
 #include "gcmap/render/render_surface.hpp"
 #include "gcmap/synth/synth_cortex.hpp"
@@ -485,13 +486,21 @@ void write_correspondence(const std::string& path, const Registration& r, int so
   io::write_file_atomic(path, io::serialize_csv(t));
 }
 
+struct RegisterExtras {
+  std::string score_src, score_tgt;    // held-out parcellations
+  std::string sphere_src, sphere_tgt;  // ?h.sphere.reg of both: FreeSurfer's correspondence as a baseline
+  std::string truth;                   // truth.csv of a generated subject registered onto its base
+};
+
 int cmd_register(const std::string& src, const std::string& ls, const std::string& tgt, const std::string& lt,
-                 const std::vector<std::string>& cut, const std::string& method, const std::string& score_src,
-                 const std::string& score_tgt, const std::string& out, bool as_json) {
+                 const std::vector<std::string>& cut, const std::string& method, const RegisterExtras& x,
+                 const std::string& out, bool as_json) {
+  const std::string& score_src = x.score_src;
+  const std::string& score_tgt = x.score_tgt;
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) throw IoError(out + ": cannot create folder: " + ec.message());
-  guard_outputs({src, ls, tgt, lt, score_src, score_tgt},
+  guard_outputs({src, ls, tgt, lt, score_src, score_tgt, x.sphere_src, x.sphere_tgt, x.truth},
                 {out + "/correspondence.csv", out + "/deformed.ply", out + "/transferred.annot", out + "/report.json",
                  out + "/registration.png"});
   Loaded a = load_and_prepare(src, ls, cut), b = load_and_prepare(tgt, lt, cut);
@@ -550,6 +559,67 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
     rep["held_out_dice"] = dice_json(hd, hs.table);
     rep["held_out_dice"]["labels"] = {score_src, score_tgt};
   }
+  // Baselines and ground truth, all scored on the same source faces.
+  Eigen::MatrixX3d truth;  // per source input vertex: the true corresponding point on the target
+  if (!x.truth.empty()) {
+    const io::CsvTable t = io::parse_csv(io::read_file_bytes(x.truth), x.truth);
+    if (t.columns.size() != 6 || static_cast<int>(t.columns[0].size()) != a.input.mesh.num_vertices())
+      throw IoError(x.truth + ": expected 6 columns and one row per source vertex");
+    truth.resize(a.input.mesh.num_vertices(), 3);
+    for (int i = 0; i < truth.rows(); ++i) truth.row(i) << t.columns[3][i], t.columns[4][i], t.columns[5][i];
+  }
+  // Mean and maximum distance from the truth of the source's original vertices placed at `where(v, i)`.
+  auto truth_error = [&](auto where) {
+    double sum = 0, worst = 0;
+    int n = 0;
+    for (int v = 0; v < s.mesh.num_vertices(); ++v) {
+      if (s.origin_weight[v] != 1.0) continue;
+      const int i = s.origin(v, 0);
+      const double d = (where(v, i) - truth.row(i)).norm();
+      sum += d, worst = std::max(worst, d), ++n;
+    }
+    return json{{"mean", sum / std::max(n, 1)}, {"max", worst}, {"vertices", n}};
+  };
+  // Dice of a correspondence given as "target input vertex per source vertex" against source labels `src_ids`.
+  auto dice_of = [&](const std::vector<int>& target_vertex, const Labels& target_labels, const Eigen::VectorXi& src_vertex_ids,
+                     const LabelTable& src_table) {
+    Eigen::VectorXi moved(s.mesh.num_vertices());
+    for (int v = 0; v < s.mesh.num_vertices(); ++v) {
+      const LabelEntry* e = src_table.find(target_labels.table.name_of(target_labels.ids[target_vertex[v]]));
+      moved[v] = e ? e->id : kUnlabeled;
+    }
+    return dice_per_region(s.mesh, face_labels_from_vertices(s.mesh, src_vertex_ids), face_labels_from_vertices(s.mesh, moved));
+  };
+  Eigen::VectorXi src_constraint_ids(s.mesh.num_vertices());
+  for (int v = 0; v < s.mesh.num_vertices(); ++v) src_constraint_ids[v] = a.labels.ids[s.input_vertex(v)];
+  if (!x.sphere_src.empty() && !x.sphere_tgt.empty()) {
+    const Mesh ss = io::read_surface(x.sphere_src).mesh, st = io::read_surface(x.sphere_tgt).mesh;
+    if (ss.num_vertices() != a.input.mesh.num_vertices() || st.num_vertices() != b.input.mesh.num_vertices())
+      throw InvalidInputError(x.sphere_src + " / " + x.sphere_tgt + ": the spheres must have the vertices of the surfaces");
+    const Correspondence sc = sphere_correspondence(ss, st);
+    std::vector<int> tv(s.mesh.num_vertices());
+    for (int v = 0; v < s.mesh.num_vertices(); ++v) {
+      const int i = s.input_vertex(v);
+      int k;
+      sc.bary.row(i).maxCoeff(&k);
+      tv[v] = b.input.mesh.F(sc.face[i], k);
+    }
+    json base = {{"dice", dice_json(dice_of(tv, b.labels, src_constraint_ids, a.labels.table), a.labels.table)}};
+    if (!score_src.empty() && !score_tgt.empty()) {
+      const Labels hs = io::read_labels(score_src, a.input.mesh.num_vertices());
+      Eigen::VectorXi ids(s.mesh.num_vertices());
+      for (int v = 0; v < s.mesh.num_vertices(); ++v) ids[v] = hs.ids[s.input_vertex(v)];
+      base["held_out_dice"] = dice_json(dice_of(tv, io::read_labels(score_tgt, b.input.mesh.num_vertices()), ids, hs.table), hs.table);
+    }
+    if (truth.rows())
+      base["truth_error"] = truth_error([&](int, int i) {
+        Eigen::RowVector3d p = Eigen::RowVector3d::Zero();
+        for (int k = 0; k < 3; ++k) p += sc.bary(i, k) * b.input.mesh.V.row(b.input.mesh.F(sc.face[i], k));
+        return p;
+      });
+    rep["sphere_reg_baseline"] = base;
+  }
+  if (truth.rows()) rep["truth_error"] = truth_error([&](int v, int) { return Eigen::RowVector3d(r.deformed.row(v)); });
   write_json(out + "/report.json", rep);
   // Picture: the source carried into the target domain next to the target's own map.
   {
@@ -569,6 +639,16 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
     if (rep.contains("held_out_dice"))
       std::cout << "  held-out Dice: overall " << rep["held_out_dice"]["overall"].get<double>() << ", mean "
                 << rep["held_out_dice"]["mean"].get<double>() << "\n";
+    if (rep.contains("truth_error"))
+      std::cout << "  distance to the true correspondence: mean " << rep["truth_error"]["mean"].get<double>() << ", max "
+                << rep["truth_error"]["max"].get<double>() << "\n";
+    if (rep.contains("sphere_reg_baseline")) {
+      const json& sb = rep["sphere_reg_baseline"];
+      std::cout << "  sphere.reg baseline: Dice " << sb["dice"]["overall"].get<double>();
+      if (sb.contains("held_out_dice")) std::cout << ", held-out " << sb["held_out_dice"]["overall"].get<double>();
+      if (sb.contains("truth_error")) std::cout << ", truth error mean " << sb["truth_error"]["mean"].get<double>();
+      std::cout << "\n";
+    }
     std::cout << "wrote " << out << "/{correspondence.csv,deformed.ply,transferred.annot,report.json,registration.png}\n";
   }
   if (r.h_checks.flipped > 0 && o.method != RegistrationMethod::Disk) {
@@ -848,6 +928,10 @@ int main(int argc, char** argv) {
   reg->add_option("--method", reg_method, "intrinsic | uniform | disk")->check(CLI::IsMember({"intrinsic", "uniform", "disk"}));
   reg->add_option("--score-src", score_src, "held-out parcellation of the source (scored, not a constraint)");
   reg->add_option("--score-tgt", score_tgt, "held-out parcellation of the target");
+  RegisterExtras rx;
+  reg->add_option("--sphere-src", rx.sphere_src, "?h.sphere.reg of the source: FreeSurfer's correspondence as a baseline");
+  reg->add_option("--sphere-tgt", rx.sphere_tgt, "?h.sphere.reg of the target");
+  reg->add_option("--truth", rx.truth, "truth.csv of a generated subject registered onto its base: distance errors");
   reg->add_option("--cut", cut, "medial-wall labels (as for prepare)")->delimiter(',');
   reg->add_option("-o,--output", out, "output folder")->required();
   reg->add_flag("--json", as_json, "print the report as JSON");
@@ -883,7 +967,11 @@ int main(int argc, char** argv) {
     if (*dump) return cmd_dump(file, out);
     if (*graph) return cmd_graph(file, labels, cut, out, as_json);
     if (*compare) return cmd_compare(file, labels, surf_b, labels_b, cut, out, as_json);
-    if (*reg) return cmd_register(file, labels, surf_b, labels_b, cut, reg_method, score_src, score_tgt, out, as_json);
+    if (*reg) {
+      rx.score_src = score_src;
+      rx.score_tgt = score_tgt;
+      return cmd_register(file, labels, surf_b, labels_b, cut, reg_method, rx, out, as_json);
+    }
     if (*transfer) return cmd_transfer(corr, surf_b, out, as_labels);
     if (*mapc) return cmd_map(file, labels, cut, method, out, figure, compare_disk, as_json);
   } catch (const gcmap::Error& e) {

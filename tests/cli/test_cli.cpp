@@ -148,3 +148,33 @@ TEST(Cli, SynthWritesGiftiAndPly) {
               (d / "p.obj"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
 }
+
+TEST(Cli, RegisterWithBaselinesAndGroundTruth) {
+  TempDir d;
+  // Seed 2 gives a pair whose graphs are consistent after refinement (measured).
+  ASSERT_EQ(run_cli("synth -o " + (d / "s") + " --vertices 20000 --seed 2 --subjects 1 --subject-vertices 16000 "
+                    "--sphere-reg-error 0.03").exit_code, 0);
+  const std::string sub = d / "s/sub-001", base = d / "s/base";
+  auto r = run_cli("register " + sub + "/surf/lh.white " + base + "/surf/lh.white --labels-src " + sub +
+                   "/label/lh.aparc.annot --labels-tgt " + base + "/label/lh.aparc.annot --sphere-src " + sub +
+                   "/surf/lh.sphere.reg --sphere-tgt " + base + "/surf/lh.sphere.reg --truth " + sub + "/truth.csv -o " +
+                   (d / "reg"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto rep = nlohmann::json::parse(gcmap::test::read_text(d / "reg/report.json"));
+  EXPECT_EQ(rep["h_flipped_faces"], 0);
+  EXPECT_GT(rep["dice"]["overall"].get<double>(), 0.95);  // measured 0.979
+  EXPECT_LT(rep["truth_error"]["mean"].get<double>(), 2.0);  // measured 1.04 mm
+  // The perturbed spherical registration is the worse of the two on this pair.
+  EXPECT_LT(rep["sphere_reg_baseline"]["dice"]["overall"].get<double>(), rep["dice"]["overall"].get<double>());
+  EXPECT_GT(rep["sphere_reg_baseline"]["truth_error"]["mean"].get<double>(), rep["truth_error"]["mean"].get<double>());
+  for (const char* f : {"reg/correspondence.csv", "reg/deformed.ply", "reg/transferred.annot", "reg/registration.png"})
+    EXPECT_TRUE(fs::exists(d / f)) << f;
+  // transfer: the target's labels through the saved correspondence equal the transferred labels written by register.
+  r = run_cli("transfer " + (d / "reg/correspondence.csv") + " " + base + "/label/lh.aparc.annot -o " + (d / "t.annot"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto t1 = gcmap::io::read_labels(d / "t.annot"), t2 = gcmap::io::read_labels(d / "reg/transferred.annot");
+  ASSERT_EQ(t1.ids.size(), t2.ids.size());
+  int differ = 0;
+  for (int i = 0; i < t1.ids.size(); ++i) differ += t1.ids[i] != t2.ids[i];
+  EXPECT_LT(differ, t1.ids.size() / 100);  // input-vertex rounding only (split vertices, pinches)
+}
