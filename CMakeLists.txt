@@ -79,6 +79,7 @@ set(GCMAP_SOURCES
   src/register/refine_graphs.cpp
   src/register/sphere_correspondence.cpp
   src/eval/dice.cpp
+  src/eval/curvature.cpp
   src/synth/synth_cortex.cpp
   src/render/render_surface.cpp
   src/render/render_map.cpp

@@ -20,6 +20,7 @@
 #include "gcmap/mesh/validate.hpp"
 #include "gcmap/prepare/face_labels.hpp"
 #include "gcmap/prepare/prepare.hpp"
+#include "gcmap/eval/curvature.hpp"
 #include "gcmap/eval/dice.hpp"
 #include "gcmap/register/compare_graphs.hpp"
 #include "gcmap/register/refine_graphs.hpp"
@@ -620,6 +621,12 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
     rep["sphere_reg_baseline"] = base;
   }
   if (truth.rows()) rep["truth_error"] = truth_error([&](int v, int) { return Eigen::RowVector3d(r.deformed.row(v)); });
+  {
+    // §6.5.3: squared difference of Gaussian curvature between each source vertex and its image on the target.
+    const Eigen::VectorXd gs = gaussian_curvature(s.mesh, Topology(s.mesh));
+    const Eigen::VectorXd gt = gaussian_curvature(r.target.surface.mesh, Topology(r.target.surface.mesh));
+    rep["curvature_accuracy"] = curvature_accuracy(gs, transfer_values(r, gt).col(0));
+  }
   write_json(out + "/report.json", rep);
   // Picture: the source carried into the target domain next to the target's own map.
   {

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "gcmap/errors.hpp"
+#include "gcmap/eval/curvature.hpp"
 #include "gcmap/eval/dice.hpp"
 #include "gcmap/io/io.hpp"
 #include "gcmap/prepare/prepare.hpp"
@@ -126,4 +127,19 @@ TEST(Register, RefinementMakesAFlippedPairConsistentAndGroundTruthHolds) {
     ++n;
   }
   EXPECT_LT(sum / n, 2.5);  // measured 1.39 mm on a hemisphere about 130 mm long
+}
+
+TEST(Register, GaussianCurvatureSatisfiesGaussBonnet) {
+  SynthOptions o;
+  o.vertices = 5000;
+  const SynthSurface s = synth_hemisphere(o);
+  const Topology t(s.mesh);
+  const Eigen::VectorXd g = gaussian_curvature(s.mesh, t);
+  Eigen::VectorXd area = Eigen::VectorXd::Zero(s.mesh.num_vertices());
+  const Eigen::VectorXd fa = face_areas(s.mesh);
+  for (int f = 0; f < s.mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) area[s.mesh.F(f, k)] += fa[f] / 3;
+  EXPECT_NEAR(g.dot(area), 4 * M_PI, 1e-9);  // closed genus 0: total curvature 2πχ = 4π
+  EXPECT_DOUBLE_EQ(curvature_accuracy(g, g), 0.0);
+  EXPECT_GT(curvature_accuracy(g, Eigen::VectorXd(1.5 * g)), 0.0);
 }
