@@ -3,6 +3,8 @@
 #include <benchmark/benchmark.h>
 
 #include "gcmap/map/map_surface.hpp"
+#include "gcmap/register/refine_graphs.hpp"
+#include "gcmap/register/register_surfaces.hpp"
 #include "gcmap/prepare/prepare.hpp"
 #include "gcmap/synth/synth_cortex.hpp"
 
@@ -63,6 +65,32 @@ void BM_DiskMap(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_DiskMap)->Arg(150000)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// End to end registration of a generated subject onto its base (no planted flips; base seed 2, whose pairs are
+// consistent after refinement): prepare both, compare graphs (refine if needed), both maps, h, composition.
+void BM_RegisterPair(benchmark::State& st) {
+  SynthOptions base;
+  base.vertices = static_cast<int>(st.range(0));
+  base.seed = 2;
+  const SynthSurface b = synth_hemisphere(base);
+  SubjectOptions so;
+  so.seed = 1002;
+  const SynthSubject s = synth_subject(base, so);
+  for (auto _ : st) {
+    LabeledSurface src = prepare_labeled_surface(s.surface.mesh, s.surface.labels).surface;
+    LabeledSurface tgt = prepare_labeled_surface(b.mesh, b.labels).surface;
+    const Topology ts(src.mesh), tt(tgt.mesh);
+    if (!compare_graphs(extract_atlas_graph(src.mesh, ts, src.face_labels), src.table,
+                        extract_atlas_graph(tgt.mesh, tt, tgt.face_labels), tgt.table)
+             .consistent())
+      refine_pair(src, tgt);
+    const Registration r = register_surfaces(src, tgt);
+    if (r.h_checks.flipped) st.SkipWithError("registration folded");
+    benchmark::DoNotOptimize(r.deformed.data());
+  }
+  st.counters["vertices"] = b.mesh.num_vertices();
+}
+BENCHMARK(BM_RegisterPair)->Arg(16000)->Arg(140000)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 #ifdef GCMAP_BENCH_CGAL
 using Kernel = CGAL::Simple_cartesian<double>;
