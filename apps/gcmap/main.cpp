@@ -496,6 +496,7 @@ struct RegisterExtras {
 int cmd_register(const std::string& src, const std::string& ls, const std::string& tgt, const std::string& lt,
                  const std::vector<std::string>& cut, const std::string& method, const RegisterExtras& x,
                  const std::string& out, bool as_json) {
+  Eigen::MatrixX3d unrelaxed_deformed;  // the registration before relaxation, when relaxation ran
   const std::string& score_src = x.score_src;
   const std::string& score_tgt = x.score_tgt;
   std::error_code ec;
@@ -506,6 +507,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
                  out + "/registration.png"});
   Loaded a = load_and_prepare(src, ls, cut), b = load_and_prepare(tgt, lt, cut);
   json refine_json;
+  std::vector<char> virtual_vertices;  // source vertices touched by refinement: where relaxation applies
   {
     // Refine the pair when their graphs differ (flips, boundary contacts): contraction by relabelling.
     const Topology ta(a.prepared.surface.mesh), tb(b.prepared.surface.mesh);
@@ -515,6 +517,11 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
             .consistent();
     if (!consistent && method != "disk") {
       const RefineReport rr = refine_pair(a.prepared.surface, b.prepared.surface);
+      const Mesh& sm = a.prepared.surface.mesh;
+      virtual_vertices.assign(sm.num_vertices(), 0);
+      for (int f = 0; f < sm.num_faces() && f < static_cast<int>(rr.virtual_faces_a.size()); ++f)
+        if (rr.virtual_faces_a[f])
+          for (int k = 0; k < 3; ++k) virtual_vertices[sm.F(f, k)] = 1;
       refine_json = {{"rounds", rr.rounds}, {"contracted_source", rr.contracted_a}, {"contracted_target", rr.contracted_b},
                      {"relabeled_area_source", rr.relabeled_area_a}, {"relabeled_area_target", rr.relabeled_area_b},
                      {"consistent", rr.consistent}, {"actions", rr.actions}};
@@ -523,7 +530,18 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   RegistrationOptions o;
   o.method = method == "uniform" ? RegistrationMethod::Uniform : method == "disk" ? RegistrationMethod::Disk
                                                                                   : RegistrationMethod::Intrinsic;
-  const Registration r = register_surfaces(a.prepared.surface, b.prepared.surface, o);
+  Registration r = register_surfaces(a.prepared.surface, b.prepared.surface, o);
+  json unrelaxed;
+  if (!virtual_vertices.empty() && o.method != RegistrationMethod::Disk) {
+    // Report the registration without relaxation too, then relax the virtual curves (§4.4.4) for the outputs.
+    unrelaxed["dice"] = dice_json(dice_per_region(r.source.surface.mesh, r.source.surface.face_labels, pulled_back_face_labels(r)),
+                                  r.source.surface.table);
+    RegistrationOptions relaxed = o;
+    relaxed.virtual_vertices = virtual_vertices;
+    Registration rr = register_surfaces(a.prepared.surface, b.prepared.surface, relaxed);
+    std::swap(r, rr);
+    unrelaxed_deformed = std::move(rr.deformed);
+  }
   const LabeledSurface& s = r.source.surface;
   write_correspondence(out + "/correspondence.csv", r, a.input.mesh.num_vertices());
   io::write_surface(out + "/deformed.ply", Mesh{r.deformed, s.mesh.F});
@@ -621,6 +639,13 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
     rep["sphere_reg_baseline"] = base;
   }
   if (truth.rows()) rep["truth_error"] = truth_error([&](int v, int) { return Eigen::RowVector3d(r.deformed.row(v)); });
+  if (!unrelaxed.is_null()) {
+    if (truth.rows())
+      unrelaxed["truth_error"] = truth_error([&](int v, int) { return Eigen::RowVector3d(unrelaxed_deformed.row(v)); });
+    rep["without_relaxation"] = unrelaxed;
+    rep["relaxation"] = {{"relaxed_vertices", r.relaxed_vertices}, {"iterations", r.relax_iterations},
+                         {"rejected_moves", r.relax_rejected}, {"range_rings", o.relax_range}};
+  }
   {
     // §6.5.3: squared difference of Gaussian curvature between each source vertex and its image on the target.
     const Eigen::VectorXd gs = gaussian_curvature(s.mesh, Topology(s.mesh));

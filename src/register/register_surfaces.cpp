@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "gcmap/errors.hpp"
+#include "gcmap/map/weights.hpp"
 #include "gcmap/prepare/face_labels.hpp"
 #include "../map/region_solve.hpp"
 
@@ -202,6 +203,73 @@ Registration register_surfaces(const LabeledSurface& source, const LabeledSurfac
       }
     }
     detail::solve_constraint_regions(ms, ts, cgs, o.map.threads, r.h);
+  }
+  // Relaxation η (§4.4.4): vertices of virtual curves move by η ← η − λΔη (mean-value Laplacian), λ = 0 on nodes,
+  // the boundary and curves present in both graphs, ramping up over `relax_range` rings from a curve's ends; a move
+  // that would flip an incident triangle is rejected.
+  if (!o.virtual_vertices.empty() && o.method != RegistrationMethod::Disk) {
+    const GraphChains& ch = cgs.graph.chains;
+    std::vector<double> lambda(nv, 0.0);
+    for (const auto& e : cgs.graph.edges) {
+      if (e.on_boundary() || e.from < 0) continue;
+      const int len = static_cast<int>(e.vertices.size()) - 1;
+      for (int k = 1; k < len; ++k) {
+        const int v = e.vertices[k];
+        if (v >= static_cast<int>(o.virtual_vertices.size()) || !o.virtual_vertices[v]) continue;
+        const int d = std::min(k, len - k);
+        lambda[v] = std::min(1.0, double(d) / std::max(1, o.relax_range));
+      }
+    }
+    // Interior vertices near the virtual curves follow them (λ = 1 there; farther away nothing changes).
+    std::vector<int> ring_dist(nv, -1), queue;
+    for (int v = 0; v < nv; ++v)
+      if (lambda[v] > 0) ring_dist[v] = 0, queue.push_back(v);
+    for (size_t q = 0; q < queue.size(); ++q) {
+      const int v = queue[q];
+      if (ring_dist[v] >= 8) continue;
+      auto [rb, re] = ts.ring(v);
+      for (const int* p = rb; p != re; ++p)
+        if (ring_dist[*p] < 0 && !ch.on_graph[*p]) {
+          ring_dist[*p] = ring_dist[v] + 1;
+          lambda[*p] = 1.0;
+          queue.push_back(*p);
+        }
+    }
+    std::vector<int> movable;
+    for (int v = 0; v < nv; ++v)
+      if (lambda[v] > 0) movable.push_back(v);
+    r.relaxed_vertices = static_cast<int>(movable.size());
+    auto signed2 = [&](const Eigen::MatrixX2d& uv, int f) {
+      const Eigen::Vector2d a = uv.row(ms.F(f, 0)), b = uv.row(ms.F(f, 1)), c = uv.row(ms.F(f, 2));
+      return (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
+    };
+    std::vector<double> w(64);
+    for (int it = 0; it < o.relax_iterations && !movable.empty(); ++it) {
+      double largest = 0;
+      for (int v : movable) {
+        auto [rb, re] = ts.ring(v);
+        const int deg = static_cast<int>(re - rb);
+        if (deg > static_cast<int>(w.size())) w.resize(deg);
+        if (!mean_value_weights(ms, v, rb, deg, true, w.data())) inverse_distance_weights(ms, v, rb, deg, w.data());
+        Eigen::RowVector2d avg = Eigen::RowVector2d::Zero();
+        for (int j = 0; j < deg; ++j) avg += w[j] * r.h.row(rb[j]);
+        const Eigen::RowVector2d old = r.h.row(v);
+        const Eigen::RowVector2d step = lambda[v] * (avg - old);
+        r.h.row(v) = old + step;
+        bool ok = true;
+        auto [hb, he] = ts.ring_halfedges(v);
+        for (const int* h = hb; h != he && ok; ++h)
+          if (*h >= 0) ok = signed2(r.h, Topology::face_of(*h)) > 0;
+        if (!ok) {
+          r.h.row(v) = old;
+          ++r.relax_rejected;
+        } else {
+          largest = std::max(largest, step.norm());
+        }
+      }
+      r.relax_iterations = it + 1;
+      if (largest < o.relax_tolerance) break;
+    }
   }
   r.h_checks = check_map(ms, r.h, o.method == RegistrationMethod::Disk ? nullptr : &cgs);
   // φ2⁻¹: locate every h(v) in the target's planar triangulation.
