@@ -530,6 +530,11 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   RegistrationOptions o;
   o.method = method == "uniform" ? RegistrationMethod::Uniform : method == "disk" ? RegistrationMethod::Disk
                                                                                   : RegistrationMethod::Intrinsic;
+  if (!refine_json.is_null() && !refine_json["consistent"].get<bool>())
+    throw TopologyError("the atlas graphs of " + src + " and " + tgt + " are still not consistent after " +
+                        std::to_string(refine_json["rounds"].get<int>()) + " rounds of refinement (" +
+                        std::to_string(refine_json["contracted_source"].get<int>() + refine_json["contracted_target"].get<int>()) +
+                        " contractions); compare them with 'gcmap compare' to see the differing edges");
   Registration r = register_surfaces(a.prepared.surface, b.prepared.surface, o);
   json unrelaxed;
   if (!virtual_vertices.empty() && o.method != RegistrationMethod::Disk) {
