@@ -43,14 +43,11 @@ GraphChains extract_graph_chains(const Mesh& mesh, const Topology& t, const Eige
   auto graph_out = [&](int v, std::vector<int>& out) {
     out.clear();
     auto [hb, he] = t.ring_halfedges(v);
-    const int* rb = t.ring(v).first;
     for (const int* p = hb; p != he; ++p) {
       int h = *p;
       if (h < 0) {
         // Last boundary neighbour: the edge to it belongs to the previous face; use that face's incoming half-edge.
         const int hin = Topology::prev(*(p - 1));  // runs from the last neighbour to v
-        const int w = rb[p - hb];
-        (void)w;
         out.push_back(-1 - hin);  // encoded: reversed
         continue;
       }

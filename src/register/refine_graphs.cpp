@@ -55,13 +55,12 @@ void split_edge(LabeledSurface& s, const Topology& t, int h) {
   for (int he : {h, tw}) {
     if (he < 0) continue;
     const int f = he / 3, k = he % 3;
-    const int u = s.mesh.F(f, k), w = s.mesh.F(f, (k + 1) % 3), c = s.mesh.F(f, (k + 2) % 3);
+    const int w = s.mesh.F(f, (k + 1) % 3), c = s.mesh.F(f, (k + 2) % 3);
     s.mesh.F(f, (k + 1) % 3) = nv;  // (u, m, c)
     s.mesh.F.row(next) << nv, w, c;
     s.face_labels[next] = s.face_labels[f];
     s.face_origin[next] = s.face_origin[f];
     ++next;
-    (void)u;
   }
 }
 
@@ -173,7 +172,7 @@ int contract_unmatched(LabeledSurface& s, const Topology& t, const AtlasGraph& g
       // Refine the mesh first; the next round plans this contraction again.
       std::sort(splits.begin(), splits.end());
       splits.erase(std::unique(splits.begin(), splits.end()), splits.end());
-      for (int h : {splits[0]}) split_edge(s, t, h);
+      split_edge(s, t, splits[0]);
       virtual_faces.resize(s.mesh.num_faces(), 0);
       actions.push_back(std::string(side) + ": split an edge beside " + pair_of(g, s.table, e).first + "|" +
                         pair_of(g, s.table, e).second + " to make room for its contraction");
