@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <optional>
+
+#include "gcmap/mesh/mesh.hpp"
 #include <string>
 #include <vector>
 
@@ -22,6 +24,9 @@ struct TempDir {
   /// Names of the entries in the folder (to check that no temporary or partial file was left).
   std::vector<std::string> entries() const;
 };
+
+/// The unit square as an n×n grid of quads split into counter-clockwise triangles (vertex (j, i) at index i(n+1)+j).
+Mesh planar_grid(int n);
 
 struct CliResult {
   int exit_code;

@@ -57,11 +57,6 @@ std::string strip_ext(const std::string& p) {
   return s;
 }
 
-json findings_json(const std::vector<Finding>& fs) {
-  json a = json::array();
-  for (const auto& f : fs) a.push_back({{"kind", f.kind}, {"count", f.count}, {"repaired", f.repaired}, {"message", f.message}});
-  return a;
-}
 
 // ---- info -------------------------------------------------------------------------------------------------------
 int cmd_info(const std::string& file, const std::string& labels_path, bool as_json) {
@@ -75,7 +70,7 @@ int cmd_info(const std::string& file, const std::string& labels_path, bool as_js
   j["faces"] = m.num_faces();
   Mesh repaired = m;
   ValidationReport vr = validate_and_repair(repaired);
-  j["validation"] = findings_json(vr.findings);
+  j["validation"] = findings_to_json(vr.findings);
   const Topology t(repaired);
   j["topology"] = {{"components", t.num_components()},
                    {"euler_characteristic", t.euler_characteristic()},
@@ -234,12 +229,6 @@ Loaded load_and_prepare(const std::string& surf, const std::string& labels_path,
   return l;
 }
 
-json stats_json(const ConnectivityStats& s) {
-  return {{"regions", s.regions}, {"nodes", s.nodes}, {"boundary_nodes", s.boundary_nodes}, {"edges", s.edges},
-          {"three_connected", s.three_connected()}, {"bad_regions", s.bad_regions()},
-          {"two_node_regions", s.two_node_regions}, {"one_node_regions", s.one_node_regions},
-          {"no_node_regions", s.no_node_regions}, {"regions_with_holes", s.regions_with_holes}};
-}
 
 void print_stats(const std::string& what, const ConnectivityStats& s) {
   std::cout << what << ": " << s.regions << " regions, " << s.nodes << " nodes (" << s.boundary_nodes
@@ -265,7 +254,7 @@ int cmd_graph(const std::string& surf, const std::string& labels_path, const std
     cg = build_constraint_graph(s.mesh, t, s.face_labels, s.table);
     for (const auto& m : cg.merges)
       merges.push_back({{"region", s.table.name_of(m.label)}, {"mapped_inside", s.table.name_of(m.into)}, {"why", m.why}});
-    j["constraint_graph"] = {{"statistics", stats_json(connectivity_stats(cg.graph))}, {"released", merges}};
+    j["constraint_graph"] = {{"statistics", stats_to_json(connectivity_stats(cg.graph))}, {"released", merges}};
   } catch (const TopologyError& e) {
     constraint_error = e.what();
     j["constraint_graph"] = {{"error", constraint_error}};
@@ -328,14 +317,13 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
   const Loaded l = load_and_prepare(surf, labels_path, cut);
   SurfaceMap sm = map_labeled_surface(l.prepared.surface, method);
   const LabeledSurface& s = sm.surface;
-  const Topology t(s.mesh);
   measure_distortion(s.mesh, sm.map.uv, sm.map.checks);
   // Baseline for the report (on request: one system over the whole mesh, far slower than the region solves):
   // the unconstrained mean-value disk map of the same mesh.
   const bool with_base = compare_disk || method == MapMethod::Disk;
   PlanarMap base;
   if (with_base) {
-    base = method == MapMethod::Disk ? sm.map : disk_map(s.mesh, t, MapMethod::Disk);
+    base = method == MapMethod::Disk ? sm.map : disk_map(s.mesh, Topology(s.mesh), MapMethod::Disk);
     measure_distortion(s.mesh, base.uv, base.checks);
   }
   // Planar mesh (prepared vertex order; OBJ also gets the map as texture coordinates).
@@ -369,7 +357,7 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
   rep["input"] = surf;
   rep["labels"] = labels_path;
   rep["prepare"] = l.prepared.report.to_json(s.table);
-  rep["graph"] = {{"atlas", stats_json(sm.graph.original)}, {"constraint", stats_json(connectivity_stats(sm.graph.graph))}};
+  rep["graph"] = {{"atlas", stats_to_json(sm.graph.original)}, {"constraint", stats_to_json(connectivity_stats(sm.graph.graph))}};
   json rel = json::array();
   for (const auto& m : sm.graph.merges)
     rel.push_back({{"region", s.table.name_of(m.label)}, {"mapped_inside", s.table.name_of(m.into)}, {"why", m.why}});

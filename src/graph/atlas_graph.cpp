@@ -221,13 +221,15 @@ nlohmann::json graph_to_json(const AtlasGraph& g, const Mesh& mesh, const LabelT
     regions.push_back({{"label", r.label}, {"name", name(r.label)}, {"nodes", r.nodes}, {"edges", r.edges},
                        {"faces", r.faces}, {"area", r.area}, {"kind", region_kind_name(r.kind)},
                        {"boundary_cycles", r.cycles.size()}});
-  const ConnectivityStats s = connectivity_stats(g);
-  json stats = {{"regions", s.regions}, {"nodes", s.nodes}, {"boundary_nodes", s.boundary_nodes}, {"edges", s.edges},
-                {"three_connected", s.three_connected()}, {"nodes_below_3_regions", s.nodes_below_3_regions},
-                {"bad_regions", s.bad_regions()}, {"two_node_regions", s.two_node_regions},
-                {"one_node_regions", s.one_node_regions}, {"no_node_regions", s.no_node_regions},
-                {"regions_with_holes", s.regions_with_holes}};
-  return {{"statistics", stats}, {"nodes", nodes}, {"edges", edges}, {"regions", regions}};
+  return {{"statistics", stats_to_json(connectivity_stats(g))}, {"nodes", nodes}, {"edges", edges}, {"regions", regions}};
+}
+
+nlohmann::json stats_to_json(const ConnectivityStats& s) {
+  return {{"regions", s.regions}, {"nodes", s.nodes}, {"boundary_nodes", s.boundary_nodes}, {"edges", s.edges},
+          {"three_connected", s.three_connected()}, {"nodes_below_3_regions", s.nodes_below_3_regions},
+          {"bad_regions", s.bad_regions()}, {"two_node_regions", s.two_node_regions},
+          {"one_node_regions", s.one_node_regions}, {"no_node_regions", s.no_node_regions},
+          {"regions_with_holes", s.regions_with_holes}};
 }
 
 }  // namespace gcmap

@@ -80,16 +80,17 @@ PreparedSurface prepare_labeled_surface(const Mesh& input, const Labels& labels,
   return out;
 }
 
+nlohmann::json findings_to_json(const std::vector<Finding>& fs) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& f : fs) a.push_back({{"kind", f.kind}, {"count", f.count}, {"repaired", f.repaired}, {"message", f.message}});
+  return a;
+}
+
 nlohmann::json PrepareReport::to_json(const LabelTable& table) const {
   nlohmann::json j;
-  auto findings_json = [](const std::vector<Finding>& fs) {
-    nlohmann::json a = nlohmann::json::array();
-    for (const auto& f : fs) a.push_back({{"kind", f.kind}, {"count", f.count}, {"repaired", f.repaired}, {"message", f.message}});
-    return a;
-  };
   j["input"] = {{"vertices", validation.input_vertices}, {"faces", validation.input_faces}};
-  j["validation"] = findings_json(validation.findings);
-  j["preparation"] = findings_json(findings);
+  j["validation"] = findings_to_json(validation.findings);
+  j["preparation"] = findings_to_json(findings);
   nlohmann::json cut = nlohmann::json::array();
   for (int id : cut_labels) cut.push_back({{"id", id}, {"name", table.name_of(id)}});
   j["cut_labels"] = cut;

@@ -37,23 +37,12 @@ void expect_good_map(const SurfaceMap& m, const std::string& what) {
 
 // Planar grid disk with a few regions (vertical stripes plus a centre square).
 LabeledSurface planar_labelled_grid(int n) {
-  Mesh m;
-  m.V.resize((n + 1) * (n + 1), 3);
-  for (int i = 0; i <= n; ++i)
-    for (int j = 0; j <= n; ++j) m.V.row(i * (n + 1) + j) << double(j) / n, double(i) / n, 0;
-  m.F.resize(2 * n * n, 3);
+  const Mesh m = test::planar_grid(n);
   Eigen::VectorXi vl(m.V.rows());
   for (int v = 0; v < m.V.rows(); ++v) {
     const double x = m.V(v, 0), y = m.V(v, 1);
     vl[v] = x < 0.34 ? 1 : (x < 0.67 ? (y < 0.5 ? 2 : 3) : 4);
   }
-  int t = 0;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) {
-      const int a = i * (n + 1) + j, b = a + 1, c = a + n + 1, d = c + 1;
-      m.F.row(t++) << a, b, d;
-      m.F.row(t++) << a, d, c;
-    }
   Labels l;
   l.ids = vl;
   l.table.entries = {make_label_entry(1, "a"), make_label_entry(2, "b"), make_label_entry(3, "c"), make_label_entry(4, "d")};

@@ -5,6 +5,7 @@
 #include "gcmap/errors.hpp"
 #include "gcmap/mesh/topology.hpp"
 #include "gcmap/synth/synth_cortex.hpp"
+#include "test_support.hpp"
 
 using namespace gcmap;
 
@@ -16,23 +17,6 @@ Mesh tetrahedron() {
   m.V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
   m.F.resize(4, 3);
   m.F << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
-  return m;
-}
-
-// n×n grid of quads in the plane, split into triangles, counter-clockwise.
-Mesh grid(int n) {
-  Mesh m;
-  m.V.resize((n + 1) * (n + 1), 3);
-  for (int i = 0; i <= n; ++i)
-    for (int j = 0; j <= n; ++j) m.V.row(i * (n + 1) + j) << j, i, 0;
-  m.F.resize(2 * n * n, 3);
-  int t = 0;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) {
-      const int a = i * (n + 1) + j, b = a + 1, c = a + n + 1, d = c + 1;
-      m.F.row(t++) << a, b, d;
-      m.F.row(t++) << a, d, c;
-    }
   return m;
 }
 
@@ -53,7 +37,7 @@ TEST(Topology, ClosedTetrahedron) {
 }
 
 TEST(Topology, GridIsDiskWithCounterClockwiseRings) {
-  const Mesh m = grid(5);
+  const Mesh m = test::planar_grid(5);
   const Topology t(m);
   EXPECT_TRUE(t.is_disk());
   ASSERT_EQ(t.boundary_loops().size(), 1u);
@@ -84,7 +68,7 @@ TEST(Topology, RejectsNonManifoldEdge) {
 }
 
 TEST(Topology, RejectsInconsistentOrientation) {
-  Mesh m = grid(2);
+  Mesh m = test::planar_grid(2);
   std::swap(m.F(0, 1), m.F(0, 2));
   try {
     Topology t(m);

@@ -72,6 +72,9 @@ struct ConnectivityStats {
 };
 ConnectivityStats connectivity_stats(const AtlasGraph& g);
 
+/// The statistics as JSON (the form used in every report).
+nlohmann::json stats_to_json(const ConnectivityStats& s);
+
 /// JSON description (nodes with positions and keys, edges, regions with names and kinds, statistics).
 nlohmann::json graph_to_json(const AtlasGraph& g, const Mesh& mesh, const LabelTable& table);
 

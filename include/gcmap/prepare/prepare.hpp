@@ -41,6 +41,9 @@ struct PreparedSurface {
 /// and no interior edge joins two vertices of one graph chain. Throws InvalidInputError (label count), TopologyError.
 PreparedSurface prepare_labeled_surface(const Mesh& input, const Labels& labels, const PrepareOptions& options = {});
 
+/// Findings as a JSON array (kind, count, repaired, message).
+nlohmann::json findings_to_json(const std::vector<Finding>& findings);
+
 /// Resolves cut names/ids against a label table.
 std::set<int> resolve_cut_labels(const LabelTable& table, const PrepareOptions& options);
 
