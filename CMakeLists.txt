@@ -63,6 +63,7 @@ set(GCMAP_SOURCES
   src/prepare/clean_regions.cpp
   src/prepare/face_labels.cpp
   src/prepare/prepare.cpp
+  src/prepare/split_edges.cpp
   src/graph/graph_chains.cpp
   src/graph/atlas_graph.cpp
   src/graph/constraint_graph.cpp

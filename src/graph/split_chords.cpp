@@ -4,6 +4,7 @@
 
 #include "gcmap/graph/graph_chains.hpp"
 #include "gcmap/mesh/topology.hpp"
+#include "gcmap/prepare/split_edges.hpp"
 
 namespace gcmap {
 namespace {
@@ -33,69 +34,24 @@ int split_graph_chords(LabeledSurface& s) {
 }
 
 int split_graph_chords(LabeledSurface& s, Eigen::VectorXi& gl, const Topology* topo) {
-  int total = 0;
   std::optional<Topology> own;
-  while (true) {
-    if (topo && total == 0) {
-      own.reset();
-    } else {
-      own.emplace(s.mesh);
-    }
-    const Topology& t = own ? *own : *topo;
-    const GraphChains g = extract_graph_chains(s.mesh, t, gl);
-    std::vector<char> busy(s.mesh.num_faces(), 0);
-    std::vector<int> chosen;
-    bool blocked = false;
-    for (int e = 0; e < t.num_edges(); ++e) {
-      const int h = t.edge_halfedge(e), tw = t.twin(h);
-      if (tw < 0) continue;
-      const int f1 = Topology::face_of(h), f2 = Topology::face_of(tw);
-      if (gl[f1] != gl[f2]) continue;
-      const int a = t.tail(h), b = t.head(h);
-      if (!g.on_graph[a] || !g.on_graph[b] || !share_chain(g, a, b)) continue;
-      if (busy[f1] || busy[f2]) {
-        blocked = true;  // shares a face with a chosen chord: another round is needed
-        continue;
-      }
-      busy[f1] = busy[f2] = 1;
-      chosen.push_back(h);
-    }
-    if (chosen.empty()) break;
-    const int nsplit = static_cast<int>(chosen.size());
-    const int nv = s.mesh.num_vertices(), nf = s.mesh.num_faces();
-    s.mesh.V.conservativeResize(nv + nsplit, 3);
-    s.mesh.F.conservativeResize(nf + 2 * nsplit, 3);
-    s.origin.conservativeResize(nv + nsplit, 2);
-    s.origin_weight.conservativeResize(nv + nsplit);
-    s.face_labels.conservativeResize(nf + 2 * nsplit);
-    gl.conservativeResize(nf + 2 * nsplit);
-    s.face_origin.resize(nf + 2 * nsplit);
-    int m = nv, nf_next = nf;
-    for (int h : chosen) {
-      const int tw = t.twin(h);
-      const int a = t.tail(h), b = t.head(h);
-      s.mesh.V.row(m) = 0.5 * (s.mesh.V.row(a) + s.mesh.V.row(b));
-      s.origin.row(m) << s.input_vertex(a), s.input_vertex(b);
-      s.origin_weight[m] = 0.5;
-      const int f1 = h / 3, k1 = h % 3, f2 = tw / 3, k2 = tw % 3;
-      const int c = s.mesh.F(f1, (k1 + 2) % 3), d = s.mesh.F(f2, (k2 + 2) % 3);
-      s.mesh.F(f1, (k1 + 1) % 3) = m;  // (a, m, c)
-      s.mesh.F.row(nf_next) << m, b, c;
-      s.face_labels[nf_next] = s.face_labels[f1];
-      gl[nf_next] = gl[f1];
-      s.face_origin[nf_next++] = s.face_origin[f1];
-      s.mesh.F(f2, (k2 + 1) % 3) = m;  // (b, m, d)
-      s.mesh.F.row(nf_next) << m, a, d;
-      s.face_labels[nf_next] = s.face_labels[f2];
-      gl[nf_next] = gl[f2];
-      s.face_origin[nf_next++] = s.face_origin[f2];
-      ++m;
-    }
-    total += nsplit;
-    // Inserted vertices are off the graph, so splitting creates no new chords: done unless some were blocked.
-    if (!blocked) break;
+  if (!topo) own.emplace(s.mesh);
+  const Topology& t = own ? *own : *topo;
+  const GraphChains g = extract_graph_chains(s.mesh, t, gl);
+  std::vector<std::array<int, 2>> chords;
+  for (int e = 0; e < t.num_edges(); ++e) {
+    const int h = t.edge_halfedge(e), tw = t.twin(h);
+    if (tw < 0 || gl[Topology::face_of(h)] != gl[Topology::face_of(tw)]) continue;
+    const int a = t.tail(h), b = t.head(h);
+    if (g.on_graph[a] && g.on_graph[b] && share_chain(g, a, b)) chords.push_back({a, b});
   }
-  return total;
+  if (chords.empty()) return 0;
+  // Inserted vertices are off the graph and every new edge touches one, so one pass removes every chord.
+  const int nf = s.mesh.num_faces();
+  const EdgeSplit split = split_edges(s, chords);
+  gl.conservativeResize(s.mesh.num_faces());
+  for (size_t i = 0; i < split.face_parent.size(); ++i) gl[nf + static_cast<int>(i)] = gl[split.face_parent[i]];
+  return static_cast<int>(chords.size());
 }
 
 }  // namespace gcmap

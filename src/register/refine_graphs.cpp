@@ -3,16 +3,19 @@
 #include <algorithm>
 #include <map>
 #include <set>
+#include <unordered_map>
 
 #include "gcmap/graph/atlas_graph.hpp"
 #include "gcmap/graph/split_chords.hpp"
 #include "gcmap/mesh/topology.hpp"
 #include "gcmap/prepare/clean_regions.hpp"
+#include "gcmap/prepare/split_edges.hpp"
 
 namespace gcmap {
 namespace {
 
 using Pair = std::pair<std::string, std::string>;
+using PairCounts = std::map<Pair, int>;
 
 std::string nm(const LabelTable& t, int l) { return l == kOutsideRegion ? std::string("<outside>") : t.name_of(l); }
 
@@ -22,190 +25,191 @@ Pair pair_of(const AtlasGraph& g, const LabelTable& t, int e) {
   return {a, b};
 }
 
-std::set<Pair> adjacency(const AtlasGraph& g, const LabelTable& t) {
-  std::set<Pair> s;
-  for (int e = 0; e < static_cast<int>(g.edges.size()); ++e) s.insert(pair_of(g, t, e));
+PairCounts pair_counts(const AtlasGraph& g, const LabelTable& t) {
+  PairCounts c;
+  for (int e = 0; e < static_cast<int>(g.edges.size()); ++e) ++c[pair_of(g, t, e)];
+  return c;
+}
+
+int count_of(const PairCounts& c, const Pair& p) {
+  auto it = c.find(p);
+  return it == c.end() ? 0 : it->second;
+}
+
+// Labels of the face sectors around v in counter-clockwise order; the boundary gap counts as kOutsideRegion.
+std::vector<int> sectors(const Topology& t, const Eigen::VectorXi& fl, int v) {
+  std::vector<int> s;
+  auto [hb, he] = t.ring_halfedges(v);
+  for (const int* h = hb; h != he; ++h) {
+    const int l = *h < 0 ? kOutsideRegion : fl[Topology::face_of(*h)];
+    if (s.empty() || s.back() != l) s.push_back(l);
+  }
+  while (s.size() > 1 && s.front() == s.back()) s.pop_back();
   return s;
 }
 
-// The label at node n other than the edge's two sides (and other than the outside), or kUnlabeled if not unique.
-int third_label(const AtlasGraph& g, int n, int l, int r) {
-  int found = kUnlabeled, count = 0;
-  for (int x : g.nodes[n].key)
-    if (x != l && x != r && x != kOutsideRegion) found = x, ++count;
-  return count == 1 ? found : kUnlabeled;
-}
-
-// Splits the interior edge of half-edge h at its midpoint (both faces split in two, labels kept).
-void split_edge(LabeledSurface& s, const Topology& t, int h) {
-  const int tw = t.twin(h);
-  const int a = t.tail(h), b = t.head(h);
-  const int nv = s.mesh.num_vertices(), nf = s.mesh.num_faces();
-  const int extra = tw >= 0 ? 2 : 1;
-  s.mesh.V.conservativeResize(nv + 1, 3);
-  s.mesh.F.conservativeResize(nf + extra, 3);
-  s.origin.conservativeResize(nv + 1, 2);
-  s.origin_weight.conservativeResize(nv + 1);
-  s.face_labels.conservativeResize(nf + extra);
-  s.face_origin.resize(nf + extra);
-  s.mesh.V.row(nv) = 0.5 * (s.mesh.V.row(a) + s.mesh.V.row(b));
-  s.origin.row(nv) << s.input_vertex(a), s.input_vertex(b);
-  s.origin_weight[nv] = 0.5;
-  int next = nf;
-  for (int he : {h, tw}) {
-    if (he < 0) continue;
-    const int f = he / 3, k = he % 3;
-    const int w = s.mesh.F(f, (k + 1) % 3), c = s.mesh.F(f, (k + 2) % 3);
-    s.mesh.F(f, (k + 1) % 3) = nv;  // (u, m, c)
-    s.mesh.F.row(next) << nv, w, c;
-    s.face_labels[next] = s.face_labels[f];
-    s.face_origin[next] = s.face_origin[f];
-    ++next;
+// At a node where the sectors of l and r are neighbours: the sector beyond l and the one beyond r (away from each
+// other). {kUnlabeled, kUnlabeled} when the node has fewer than three sectors or l or r occurs twice.
+std::pair<int, int> beyond(const std::vector<int>& s, int l, int r) {
+  const int n = static_cast<int>(s.size());
+  if (n < 3 || std::count(s.begin(), s.end(), l) != 1 || std::count(s.begin(), s.end(), r) != 1)
+    return {kUnlabeled, kUnlabeled};
+  for (int i = 0; i < n; ++i) {
+    if (s[i] == l && s[(i + 1) % n] == r) return {s[(i + n - 1) % n], s[(i + 2) % n]};
+    if (s[i] == r && s[(i + 1) % n] == l) return {s[(i + 2) % n], s[(i + n - 1) % n]};
   }
+  return {kUnlabeled, kUnlabeled};
 }
 
-struct Relabel {
-  std::vector<std::pair<int, int>> faces;  // (face, new label)
-};
+bool is_region(int l) { return l != kUnlabeled && l != kOutsideRegion; }
 
-// Faces of label l or r incident to vertex v get `to`.
-void take_fan(const Topology& t, const Eigen::VectorXi& fl, int v, int l, int r, int to, Relabel& out) {
-  auto [hb, he] = t.ring_halfedges(v);
-  for (const int* h = hb; h != he; ++h)
-    if (*h >= 0) {
-      const int f = Topology::face_of(*h);
-      if (fl[f] == l || fl[f] == r) out.faces.push_back({f, to});
-    }
+// Faces incident to vertex v (one scan of F).
+std::vector<int> faces_at(const Mesh& m, int v) {
+  std::vector<int> out;
+  for (int f = 0; f < m.num_faces(); ++f)
+    if (m.F(f, 0) == v || m.F(f, 1) == v || m.F(f, 2) == v) out.push_back(f);
+  return out;
 }
 
-// Plans the contraction of edge e of surface s; returns false when no rule applies.
-bool plan_contraction(const LabeledSurface& s, const Topology& t, const AtlasGraph& g, int e, Relabel& plan,
-                      std::string& what, std::vector<int>& splits) {
+// Contracts edge e of s (graph g on topology t; its pair counts `counts`) by relabelling a strip of faces along it
+// (dissertation §4.4.1, Case 1). First every mesh edge at the chain's vertices is halved, so the strip — the faces
+// at the refined chain — is half a triangle wide and reaches no other region. Then the strip before the chosen
+// middle vertex goes to the regions beyond the edge's sides at its first node, and the strip after it to those at
+// its last node; the sides keep the middle vertex's central faces, so all regions meet there in one node. An edge
+// with one end on the disk boundary is contracted onto that end (the boundary node stays). A region's stretch of
+// boundary is contracted to the middle of that stretch. The result is verified (regions clean, the region
+// adjacencies those of before minus this edge) and undone if it fails. Returns whether it was applied.
+bool contract_edge(LabeledSurface& s, std::vector<char>& virtual_faces, const Topology& t, const AtlasGraph& g,
+                   const PairCounts& counts, int e, std::string& what) {
   const GraphEdge& ed = g.edges[e];
-  const auto& v = ed.vertices;
+  if (ed.from < 0 || ed.from == ed.to) return false;
+  std::vector<int> v = ed.vertices;
   const int n = static_cast<int>(v.size()) - 1;
-  if (ed.from < 0 || n < 1) return false;
+  if (n < 1) return false;
   const bool b0 = g.nodes[ed.from].boundary, b1 = g.nodes[ed.to].boundary;
-  const int L = ed.left, R = ed.right;
-  auto fan_size = [&](int vert, int label) {
-    int c = 0;
-    auto [hb, he] = t.ring_halfedges(vert);
-    for (const int* h = hb; h != he; ++h) c += *h >= 0 && s.face_labels[Topology::face_of(*h)] == label;
-    return c;
-  };
-  // Contract to a middle vertex m: C takes the strip from the first node to m, D the rest. m must keep a face of
-  // each side that touches neither chain neighbour, or C and D would meet along an edge instead of at m.
-  auto contract_middle = [&](int l, int r, int c, int d) {
-    int k = -1;
-    for (int dd = 0; dd <= n && k < 0; ++dd)
-      for (int cand : {n / 2 - dd, n / 2 + dd})
-        if (k < 0 && cand >= 1 && cand <= n - 1 && fan_size(v[cand], l) >= 3 && (r == kOutsideRegion || fan_size(v[cand], r) >= 3))
-          k = cand;
-    if (k < 0) {
-      if (n < 2) return false;
-      // Widen the fans at the middle vertex: split, on each side with only two faces there, the edge opposite the
-      // middle vertex in the face before it; the caller applies the splits and plans again.
-      const int m = v[n / 2];
-      auto [hb, he] = t.ring_halfedges(m);
-      for (const int* hp = hb; hp != he; ++hp) {
-        if (*hp < 0) continue;
-        const int f = Topology::face_of(*hp);
-        const int lab = s.face_labels[f];
-        if ((lab == l || lab == r) && fan_size(m, lab) < 3 && t.head(*hp) == v[n / 2 - 1]) {
-          const int opposite = Topology::next(*hp);  // v[k-1] -> third vertex: not incident to m
-          if (t.twin(opposite) >= 0) splits.push_back(opposite);
-        }
-        // the face on the other side of the chain: its half-edge out of m ends at v[k-1] on that side too
-        if ((lab == l || lab == r) && fan_size(m, lab) < 3 && t.tail(Topology::prev(*hp)) == v[n / 2 - 1]) {
-          const int opposite = Topology::next(*hp);
-          if (t.twin(opposite) >= 0) splits.push_back(opposite);
-        }
-      }
-      return false;
-    }
-    for (int i = 0; i < k; ++i) take_fan(t, s.face_labels, v[i], l, r, c, plan);
-    for (int i = k + 1; i <= n; ++i) take_fan(t, s.face_labels, v[i], l, r, d, plan);
-    return true;
-  };
+  int side[2] = {ed.left, ed.right};
+  int before[2], after[2];  // new label of each side's strip before / after the middle vertex
+  bool onto_end = false;
+  auto valid = [](std::pair<int, int> p) { return is_region(p.first) && is_region(p.second); };
   if (ed.on_boundary()) {
-    // A stretch of disk boundary owned by region X: contracted to one boundary vertex shared with the regions at
-    // its two ends.
-    const int X = L == kOutsideRegion ? R : L;
-    const int Y = third_label(g, ed.from, X, kOutsideRegion), Z = third_label(g, ed.to, X, kOutsideRegion);
-    if (Y == kUnlabeled || Z == kUnlabeled || !contract_middle(X, kOutsideRegion, Y, Z)) return false;
-    what = "boundary of " + s.table.name_of(X) + " contracted to a node with " + s.table.name_of(Y) + " and " + s.table.name_of(Z);
-    return true;
+    const int x = is_region(ed.left) ? ed.left : ed.right;
+    side[0] = x, side[1] = kOutsideRegion;
+    const int y = beyond(sectors(t, s.face_labels, v[0]), x, kOutsideRegion).first;
+    const int z = beyond(sectors(t, s.face_labels, v[n]), x, kOutsideRegion).first;
+    if (!is_region(y) || !is_region(z) || y == z) return false;
+    before[0] = y, after[0] = z;
+    what = "boundary of " + nm(s.table, x) + " contracted to a node with " + nm(s.table, y) + " and " + nm(s.table, z);
+  } else if (b0 && b1) {
+    return false;  // an interior edge from boundary to boundary would need the boundary path itself moved
+  } else if (b0 || b1) {
+    if (b0) std::reverse(v.begin(), v.end());  // the boundary node last
+    const auto xs = beyond(sectors(t, s.face_labels, v[0]), side[0], side[1]);
+    if (!valid(xs)) return false;
+    before[0] = xs.first, before[1] = xs.second;
+    onto_end = true;
+    what = nm(s.table, side[0]) + "|" + nm(s.table, side[1]) + " contracted onto the boundary (" +
+           nm(s.table, xs.first) + (xs.first == xs.second ? "" : ", " + nm(s.table, xs.second)) + " reach it)";
+  } else {
+    const auto x0 = beyond(sectors(t, s.face_labels, v[0]), side[0], side[1]);
+    const auto xn = beyond(sectors(t, s.face_labels, v[n]), side[0], side[1]);
+    if (!valid(x0) || !valid(xn)) return false;
+    before[0] = x0.first, before[1] = x0.second, after[0] = xn.first, after[1] = xn.second;
+    what = nm(s.table, side[0]) + "|" + nm(s.table, side[1]) + " contracted to a node with " + nm(s.table, x0.first) +
+           " and " + nm(s.table, xn.first);
   }
-  if (b0 && b1) return false;  // an interior edge from boundary to boundary: not handled
-  if (b0 || b1) {
-    // Contract onto the boundary node: the region at the interior end reaches the boundary.
-    const int ni = b0 ? ed.to : ed.from;
-    const int C = third_label(g, ni, L, R);
-    const int nb_vertex = b0 ? v[0] : v[n];
-    if (C == kUnlabeled || fan_size(nb_vertex, L) < 2 || fan_size(nb_vertex, R) < 2) return false;
-    for (int i = 0; i < n; ++i) take_fan(t, s.face_labels, b0 ? v[n - i] : v[i], L, R, C, plan);
-    what = s.table.name_of(L) + "|" + s.table.name_of(R) + " contracted onto the boundary (" + s.table.name_of(C) + " reaches it)";
-    return true;
+
+  LabeledSurface saved = s;
+  std::vector<char> saved_virtual = virtual_faces;
+  auto undo = [&] {
+    s = std::move(saved);
+    virtual_faces = std::move(saved_virtual);
+    return false;
+  };
+  auto extend_virtual = [&](int nf_before, const EdgeSplit& sp) {
+    virtual_faces.resize(s.mesh.num_faces(), 0);
+    for (size_t i = 0; i < sp.face_parent.size(); ++i) virtual_faces[nf_before + i] = virtual_faces[sp.face_parent[i]];
+  };
+  // 1. Halve every edge at the chain (chain edges first: their midpoints interleave the refined chain).
+  std::vector<std::array<int, 2>> cut;
+  for (int i = 0; i < n; ++i) cut.push_back({v[i], v[i + 1]});
+  for (int x : v) {
+    auto [rb, re] = t.ring(x);
+    for (const int* w = rb; w != re; ++w) cut.push_back({x, *w});
   }
-  const int C = third_label(g, ed.from, L, R), D = third_label(g, ed.to, L, R);
-  if (C == kUnlabeled || D == kUnlabeled || C == D) return false;
-  if (!contract_middle(L, R, C, D)) return false;
-  what = s.table.name_of(L) + "|" + s.table.name_of(R) + " contracted to a node with " + s.table.name_of(C) + " and " +
-         s.table.name_of(D);
+  int nf = s.mesh.num_faces();
+  const EdgeSplit sp = split_edges(s, cut);
+  extend_virtual(nf, sp);
+  std::vector<int> chain;
+  for (int i = 0; i <= n; ++i) {
+    chain.push_back(v[i]);
+    if (i < n) chain.push_back(sp.midpoint[i]);
+  }
+  const int last = 2 * n;
+  const int k = onto_end ? last : 2 * ((n - 1) / 2) + 1;  // the middle vertex: a chain midpoint (three faces a side)
+  if (onto_end) {
+    // Each side must keep a face at the boundary node: split the far edge of a side's only face there.
+    for (int sd = 0; sd < 2; ++sd) {
+      std::vector<int> fan;
+      for (int f : faces_at(s.mesh, chain[last]))
+        if (s.face_labels[f] == side[sd]) fan.push_back(f);
+      if (fan.size() != 1) continue;
+      int c = 0;
+      while (s.mesh.F(fan[0], c) != chain[last]) ++c;
+      nf = s.mesh.num_faces();
+      extend_virtual(nf, split_edges(s, {{s.mesh.F(fan[0], (c + 1) % 3), s.mesh.F(fan[0], (c + 2) % 3)}}));
+    }
+  }
+  // 2. Relabel the strip.
+  std::unordered_map<int, int> position;
+  for (int j = 0; j <= last; ++j) position[chain[j]] = j;
+  std::vector<int> changed;
+  for (int f = 0; f < s.mesh.num_faces(); ++f) {
+    const int l = s.face_labels[f];
+    const int sd = l == side[0] ? 0 : l == side[1] ? 1 : -1;
+    if (sd < 0) continue;
+    int lo = last + 1, hi = -1;
+    for (int c = 0; c < 3; ++c) {
+      auto it = position.find(s.mesh.F(f, c));
+      if (it != position.end()) lo = std::min(lo, it->second), hi = std::max(hi, it->second);
+    }
+    if (hi < 0) continue;
+    if (lo < k && hi > k) return undo();  // a face spanning the middle vertex: both strips would meet in it
+    const int to = lo < k ? before[sd] : hi > k ? after[sd] : l;
+    if (to == l) continue;
+    s.face_labels[f] = to;
+    virtual_faces[f] = 1;
+    changed.push_back(f);
+  }
+  // 3. Verify: clean regions, no pinched vertex, and the adjacencies of before minus this edge.
+  if (!fragmented_labels(s.mesh, s.face_labels).empty()) return undo();
+  const Topology t2(s.mesh);
+  for (int f : changed)
+    for (int c = 0; c < 3; ++c) {
+      const std::vector<int> sec = sectors(t2, s.face_labels, s.mesh.F(f, c));
+      std::set<int> distinct(sec.begin(), sec.end());
+      if (distinct.size() != sec.size()) return undo();
+    }
+  PairCounts expected = counts;
+  if (--expected[pair_of(g, s.table, e)] == 0) expected.erase(pair_of(g, s.table, e));
+  if (pair_counts(extract_atlas_graph(s.mesh, t2, s.face_labels), s.table) != expected) return undo();
   return true;
 }
 
-// Applies the contractions of every edge of `g` whose region pair the other graph lacks. Returns how many applied.
-int contract_unmatched(LabeledSurface& s, const Topology& t, const AtlasGraph& g, const std::set<Pair>& other,
-                       std::vector<char>& virtual_faces, std::vector<std::string>& actions, const char* side) {
-  std::map<int, long> count;
-  for (int f = 0; f < s.face_labels.size(); ++f) ++count[s.face_labels[f]];
-  std::set<int> busy;  // labels touched this round
-  int done = 0;
+// Unmatched edges of one graph whose region pair it has more often than the other graph: pairs the other lacks
+// entirely first, then shorter edges first.
+std::vector<int> candidates(const AtlasGraph& g, const LabelTable& t, const std::vector<int>& edge_match,
+                            const PairCounts& own, const PairCounts& other) {
+  std::vector<int> out;
   for (int e = 0; e < static_cast<int>(g.edges.size()); ++e) {
-    if (other.count(pair_of(g, s.table, e))) continue;
-    Relabel plan;
-    std::string what;
-    std::vector<int> splits;
-    const bool planned = plan_contraction(s, t, g, e, plan, what, splits);
-    if (!planned && !splits.empty()) {
-      // Refine the mesh first; the next round plans this contraction again.
-      std::sort(splits.begin(), splits.end());
-      splits.erase(std::unique(splits.begin(), splits.end()), splits.end());
-      split_edge(s, t, splits[0]);
-      virtual_faces.resize(s.mesh.num_faces(), 0);
-      actions.push_back(std::string(side) + ": split an edge beside " + pair_of(g, s.table, e).first + "|" +
-                        pair_of(g, s.table, e).second + " to make room for its contraction");
-      return done + 1;  // the topology changed: stop this round
-    }
-    if (!planned || plan.faces.empty()) {
-      actions.push_back(std::string(side) + ": cannot refine edge " + pair_of(g, s.table, e).first + "|" +
-                        pair_of(g, s.table, e).second);
-      continue;
-    }
-    std::set<int> touched;
-    std::map<int, long> loss;
-    for (auto [f, to] : plan.faces) {
-      touched.insert(s.face_labels[f]);
-      touched.insert(to);
-      if (s.face_labels[f] != to) ++loss[s.face_labels[f]];
-    }
-    bool ok = true;
-    for (int l : touched) ok &= !busy.count(l);
-    for (auto [l, lost] : loss) ok &= count[l] - lost > 0;  // regions never disappear
-    if (!ok) continue;
-    for (auto [f, to] : plan.faces) {
-      if (s.face_labels[f] == to) continue;
-      --count[s.face_labels[f]];
-      ++count[to];
-      s.face_labels[f] = to;
-      virtual_faces[f] = 1;
-    }
-    busy.insert(touched.begin(), touched.end());
-    actions.push_back(std::string(side) + ": " + what);
-    ++done;
+    const Pair p = pair_of(g, t, e);
+    if (edge_match[e] < 0 && count_of(own, p) > count_of(other, p)) out.push_back(e);
   }
-  return done;
+  std::stable_sort(out.begin(), out.end(), [&](int x, int y) {
+    const bool ax = count_of(other, pair_of(g, t, x)) == 0, ay = count_of(other, pair_of(g, t, y)) == 0;
+    if (ax != ay) return ax;
+    return g.edges[x].length < g.edges[y].length;
+  });
+  return out;
 }
 
 }  // namespace
@@ -214,29 +218,48 @@ RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptio
   RefineReport rep;
   rep.virtual_faces_a.assign(a.mesh.num_faces(), 0);
   rep.virtual_faces_b.assign(b.mesh.num_faces(), 0);
-  const Eigen::VectorXd area_a = face_areas(a.mesh), area_b = face_areas(b.mesh);
+  std::set<std::string> failed;  // edges (by side and key) that could not be contracted
   for (rep.rounds = 0; rep.rounds < options.max_rounds; ++rep.rounds) {
     const Topology ta(a.mesh), tb(b.mesh);
     const AtlasGraph ga = extract_atlas_graph(a.mesh, ta, a.face_labels), gb = extract_atlas_graph(b.mesh, tb, b.face_labels);
-    if (compare_graphs(ga, a.table, gb, b.table).consistent()) {
+    const GraphComparison cmp = compare_graphs(ga, a.table, gb, b.table);
+    if (cmp.consistent()) {
       rep.consistent = true;
       break;
     }
-    const std::set<Pair> pa = adjacency(ga, a.table), pb = adjacency(gb, b.table);
-    const int da = contract_unmatched(a, ta, ga, pb, rep.virtual_faces_a, rep.actions, "A");
-    const int db = contract_unmatched(b, tb, gb, pa, rep.virtual_faces_b, rep.actions, "B");
-    rep.contracted_a += da;
-    rep.contracted_b += db;
-    if (da + db == 0) break;  // nothing more this procedure can do
-    // Contractions may have split edges: clean up on the current connectivity.
-    clean_regions(a, Topology(a.mesh), {});
-    clean_regions(b, Topology(b.mesh), {});
+    const PairCounts ca = pair_counts(ga, a.table), cb = pair_counts(gb, b.table);
+    int done = 0;
+    // One contraction in each surface per round: a contraction only removes adjacencies, so the other surface's
+    // candidates stay valid.
+    auto one = [&](LabeledSurface& s, std::vector<char>& vf, const Topology& t, const AtlasGraph& g,
+                   const std::vector<int>& match, const PairCounts& own, const PairCounts& other, const char* name,
+                   int& counter) {
+      for (int e : candidates(g, s.table, match, own, other)) {
+        const std::string key = std::string(name) + g.edge_key(e);
+        if (failed.count(key)) continue;
+        std::string what;
+        if (contract_edge(s, vf, t, g, own, e, what)) {
+          rep.actions.push_back(std::string(name) + ": " + what);
+          ++counter, ++done;
+          return;
+        }
+        failed.insert(key);
+        const Pair p = pair_of(g, s.table, e);
+        rep.actions.push_back(std::string(name) + ": cannot contract " + p.first + "|" + p.second);
+      }
+    };
+    one(a, rep.virtual_faces_a, ta, ga, cmp.edge_match_a, ca, cb, "A", rep.contracted_a);
+    one(b, rep.virtual_faces_b, tb, gb, cmp.edge_match_b, cb, ca, "B", rep.contracted_b);
+    if (done == 0) break;  // nothing more this procedure can do
   }
   // Contractions change chains: keep the no-chord guarantee.
+  const int nfa = a.mesh.num_faces(), nfb = b.mesh.num_faces();
   split_graph_chords(a);
   split_graph_chords(b);
   rep.virtual_faces_a.resize(a.mesh.num_faces(), 0);
   rep.virtual_faces_b.resize(b.mesh.num_faces(), 0);
+  (void)nfa, (void)nfb;
+  const Eigen::VectorXd area_a = face_areas(a.mesh), area_b = face_areas(b.mesh);
   double sa = 0, sb = 0;
   for (int f = 0; f < area_a.size(); ++f) sa += rep.virtual_faces_a[f] ? area_a[f] : 0;
   for (int f = 0; f < area_b.size(); ++f) sb += rep.virtual_faces_b[f] ? area_b[f] : 0;

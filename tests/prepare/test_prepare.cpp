@@ -2,6 +2,7 @@
 // disk, every label is one piece with one fan per vertex, and no chord joins two vertices of one graph chain.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -13,6 +14,7 @@
 #include "gcmap/mesh/topology.hpp"
 #include "gcmap/prepare/face_labels.hpp"
 #include "gcmap/prepare/prepare.hpp"
+#include "gcmap/prepare/split_edges.hpp"
 #include "gcmap/synth/synth_cortex.hpp"
 #include "test_support.hpp"
 
@@ -195,4 +197,49 @@ TEST(Prepare, IslandsAreRelabelledAndReported) {
   bool reported = false;
   for (const auto& f : p.report.findings) reported |= f.kind == "islands" && f.count >= 1;
   EXPECT_TRUE(reported);
+}
+
+TEST(Prepare, SplitEdgesKeepsAreaOrientationAndManifold) {
+  // Split a mixed set on a grid: faces with one, two and three split edges all occur.
+  LabeledSurface s;
+  s.mesh = test::planar_grid(6);
+  s.face_labels = Eigen::VectorXi::Zero(s.mesh.num_faces());
+  for (int f = 0; f < s.mesh.num_faces(); ++f) s.face_labels[f] = f % 3;
+  s.origin.resize(s.mesh.num_vertices(), 2);
+  for (int v = 0; v < s.mesh.num_vertices(); ++v) s.origin.row(v) << v, v;
+  s.origin_weight = Eigen::VectorXd::Ones(s.mesh.num_vertices());
+  s.face_origin.resize(s.mesh.num_faces());
+  for (int f = 0; f < s.mesh.num_faces(); ++f) s.face_origin[f] = f;
+  const LabeledSurface before = s;
+  const Topology t0(s.mesh);
+  std::vector<std::array<int, 2>> edges;
+  for (int w : std::vector<int>(t0.ring(24).first, t0.ring(24).second)) edges.push_back({24, w});  // all of one vertex
+  edges.push_back({0, 1});                                                                        // a boundary edge
+  edges.push_back({1, 0});                                                                        // a duplicate
+  const int nv = s.mesh.num_vertices(), nf = s.mesh.num_faces();
+  const EdgeSplit sp = split_edges(s, edges);
+  EXPECT_EQ(s.mesh.num_vertices(), nv + static_cast<int>(t0.ring_size(24)) + 1);
+  EXPECT_EQ(sp.midpoint[edges.size() - 1], sp.midpoint[edges.size() - 2]);
+  EXPECT_EQ(s.mesh.num_faces(), nf + static_cast<int>(sp.face_parent.size()));
+  const Topology t(s.mesh);
+  EXPECT_TRUE(t.is_disk());
+  EXPECT_EQ(t.ring_size(24), t0.ring_size(24));  // an old vertex keeps its valence
+  // Every piece is counter-clockwise, lies in its parent, and the pieces of a face tile it.
+  const Eigen::VectorXd a0 = face_areas(before.mesh), a1 = face_areas(s.mesh);
+  std::vector<double> covered(nf, 0);
+  for (int f = 0; f < s.mesh.num_faces(); ++f) {
+    const int parent = f < nf ? f : sp.face_parent[f - nf];
+    const Eigen::RowVector3d p = s.mesh.V.row(s.mesh.F(f, 0)), q = s.mesh.V.row(s.mesh.F(f, 1)), r = s.mesh.V.row(s.mesh.F(f, 2));
+    EXPECT_GT((q - p).cross(r - p).z(), 0) << "face " << f;
+    EXPECT_EQ(s.face_labels[f], before.face_labels[parent]);
+    EXPECT_EQ(s.face_origin[f], parent);
+    covered[parent] += a1[f];
+  }
+  for (int f = 0; f < nf; ++f) EXPECT_NEAR(covered[f], a0[f], 1e-14);
+  for (int v = nv; v < s.mesh.num_vertices(); ++v) EXPECT_EQ(s.origin_weight[v], 0.5);
+  // A pair that is not an edge is rejected before anything changes.
+  const LabeledSurface copy = s;
+  EXPECT_THROW(split_edges(s, {{0, 40}}), InvalidInputError);
+  EXPECT_EQ(s.mesh.num_faces(), copy.mesh.num_faces());
+  EXPECT_EQ(s.mesh.num_vertices(), copy.mesh.num_vertices());
 }

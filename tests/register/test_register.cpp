@@ -1,10 +1,13 @@
 // Registration through consistent atlas graphs: bijective, accurate on known pairs, honest on the real pair.
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include "gcmap/errors.hpp"
 #include "gcmap/eval/curvature.hpp"
 #include "gcmap/eval/dice.hpp"
 #include "gcmap/io/io.hpp"
+#include "gcmap/prepare/clean_regions.hpp"
 #include "gcmap/prepare/prepare.hpp"
 #include "gcmap/register/refine_graphs.hpp"
 #include "gcmap/register/register_surfaces.hpp"
@@ -99,8 +102,7 @@ TEST(Register, DiceCountsAreaWeightedOverlap) {
 }
 
 TEST(Register, RefinementMakesAFlippedPairConsistentAndGroundTruthHolds) {
-  // A configuration measured to converge (one planted flip; 3 adjacency differences in all). Many do not yet:
-  // refinement does not converge on most multi-flip pairs (see the closing note of this change).
+  // One planted flip (3 adjacency differences in all), then registration through the refined graphs.
   SynthOptions base;
   base.vertices = 20000;
   const SynthSurface b = synth_hemisphere(base);
@@ -141,6 +143,48 @@ TEST(Register, RefinementMakesAFlippedPairConsistentAndGroundTruthHolds) {
   for (int v = 0; v < r.h.rows(); ++v) moved += (relaxed.h.row(v) - r.h.row(v)).norm() > 1e-12;
   EXPECT_GT(moved, 0);
   EXPECT_LE(moved, relaxed.relaxed_vertices);
+}
+
+TEST(Register, RefinementConvergesOnMultiFlipPairs) {
+  // A family of generated pairs with planted flips: every pair becomes consistent, both surfaces stay clean disks,
+  // no region disappears and little area is relabelled.
+  SynthOptions base;
+  base.vertices = 10000;
+  const SynthSurface b = synth_hemisphere(base);
+  const LabeledSurface tgt0 = prepare_labeled_surface(b.mesh, b.labels).surface;
+  for (unsigned seed : {2u, 3u, 4u})
+    for (int flips : {2, 4}) {
+      SCOPED_TRACE("seed " + std::to_string(seed) + ", flips " + std::to_string(flips));
+      SubjectOptions so;
+      so.flips = flips;
+      so.seed = seed;
+      so.vertices = 8000;
+      const SynthSubject sub = synth_subject(base, so);
+      LabeledSurface src = prepare_labeled_surface(sub.surface.mesh, sub.surface.labels).surface, tgt = tgt0;
+      auto regions = [](const LabeledSurface& s) {
+        std::set<int> r(s.face_labels.data(), s.face_labels.data() + s.face_labels.size());
+        return r;
+      };
+      const std::set<int> rs = regions(src), rt = regions(tgt);
+      const RefineReport rr = refine_pair(src, tgt);
+      ASSERT_TRUE(rr.consistent);
+      EXPECT_GT(rr.contracted_a + rr.contracted_b, 0);
+      EXPECT_EQ(regions(src), rs);
+      EXPECT_EQ(regions(tgt), rt);
+      EXPECT_LT(rr.relabeled_area_a, 0.01);
+      EXPECT_LT(rr.relabeled_area_b, 0.01);
+      for (const LabeledSurface* s : {&src, &tgt}) {
+        const Topology t(s->mesh);
+        EXPECT_TRUE(t.is_disk());
+        EXPECT_TRUE(fragmented_labels(s->mesh, s->face_labels).empty());
+      }
+      const Topology ts(src.mesh), tt(tgt.mesh);
+      const GraphComparison c = compare_graphs(extract_atlas_graph(src.mesh, ts, src.face_labels), src.table,
+                                               extract_atlas_graph(tgt.mesh, tt, tgt.face_labels), tgt.table);
+      EXPECT_TRUE(c.consistent());
+      const Registration r = register_surfaces(src, tgt);
+      EXPECT_EQ(r.h_checks.flipped, 0);
+    }
 }
 
 TEST(Register, GaussianCurvatureSatisfiesGaussBonnet) {

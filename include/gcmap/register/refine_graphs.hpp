@@ -10,7 +10,7 @@
 namespace gcmap {
 
 struct RefineOptions {
-  int max_rounds = 12;
+  int max_rounds = 200;  ///< rounds of at most one contraction per surface
 };
 
 struct RefineReport {
