@@ -66,8 +66,8 @@ void BM_DiskMap(benchmark::State& st) {
 }
 BENCHMARK(BM_DiskMap)->Arg(150000)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
-// End to end registration of a generated subject onto its base (no planted flips; base seed 2, whose pairs are
-// consistent after refinement): prepare both, compare graphs (refine if needed), both maps, h, composition.
+// End to end registration of a generated subject with planted graph flips onto its base (excluding file reading):
+// prepare both, compare graphs, refine, both maps, h, relaxation of the virtual curves, composition.
 void BM_RegisterPair(benchmark::State& st) {
   SynthOptions base;
   base.vertices = static_cast<int>(st.range(0));
@@ -75,20 +75,28 @@ void BM_RegisterPair(benchmark::State& st) {
   const SynthSurface b = synth_hemisphere(base);
   SubjectOptions so;
   so.seed = 1002;
+  so.flips = 3;
   const SynthSubject s = synth_subject(base, so);
+  int contractions = 0;
   for (auto _ : st) {
     LabeledSurface src = prepare_labeled_surface(s.surface.mesh, s.surface.labels).surface;
     LabeledSurface tgt = prepare_labeled_surface(b.mesh, b.labels).surface;
     const Topology ts(src.mesh), tt(tgt.mesh);
+    RegistrationOptions o;
     if (!compare_graphs(extract_atlas_graph(src.mesh, ts, src.face_labels), src.table,
                         extract_atlas_graph(tgt.mesh, tt, tgt.face_labels), tgt.table)
-             .consistent())
-      refine_pair(src, tgt);
-    const Registration r = register_surfaces(src, tgt);
+             .consistent()) {
+      const RefineReport rr = refine_pair(src, tgt);
+      if (!rr.consistent) st.SkipWithError("refinement did not converge");
+      contractions = rr.contracted_a + rr.contracted_b;
+      o.virtual_vertices = virtual_vertices(src.mesh, rr.virtual_faces_a);
+    }
+    const Registration r = register_surfaces(src, tgt, o);
     if (r.h_checks.flipped) st.SkipWithError("registration folded");
     benchmark::DoNotOptimize(r.deformed.data());
   }
   st.counters["vertices"] = b.mesh.num_vertices();
+  st.counters["contractions"] = contractions;
 }
 BENCHMARK(BM_RegisterPair)->Arg(16000)->Arg(140000)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 

@@ -505,11 +505,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
             .consistent();
     if (!consistent && method != "disk") {
       const RefineReport rr = refine_pair(a.prepared.surface, b.prepared.surface);
-      const Mesh& sm = a.prepared.surface.mesh;
-      virtual_vertices.assign(sm.num_vertices(), 0);
-      for (int f = 0; f < sm.num_faces() && f < static_cast<int>(rr.virtual_faces_a.size()); ++f)
-        if (rr.virtual_faces_a[f])
-          for (int k = 0; k < 3; ++k) virtual_vertices[sm.F(f, k)] = 1;
+      virtual_vertices = gcmap::virtual_vertices(a.prepared.surface.mesh, rr.virtual_faces_a);
       refine_json = {{"rounds", rr.rounds}, {"contracted_source", rr.contracted_a}, {"contracted_target", rr.contracted_b},
                      {"relabeled_area_source", rr.relabeled_area_a}, {"relabeled_area_target", rr.relabeled_area_b},
                      {"consistent", rr.consistent}, {"actions", rr.actions}};

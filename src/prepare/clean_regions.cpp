@@ -50,7 +50,10 @@ std::vector<Piece> label_pieces(const Topology& t, const Eigen::VectorXi& fl, co
 }  // namespace
 
 std::vector<int> fragmented_labels(const Mesh& mesh, const Eigen::VectorXi& fl) {
-  const Topology t(mesh);
+  return fragmented_labels(mesh, Topology(mesh), fl);
+}
+
+std::vector<int> fragmented_labels(const Mesh& mesh, const Topology& t, const Eigen::VectorXi& fl) {
   std::map<int, int> count;
   for (const auto& p : label_pieces(t, fl, face_areas(mesh))) ++count[p.label];
   std::vector<int> out;

@@ -26,11 +26,15 @@ EdgeSplit split_edges(LabeledSurface& s, const std::vector<std::array<int, 2>>& 
     out.midpoint.push_back(it->second);
   }
   const int added = next_vertex - nv;
+  // Only faces with two corners at split-edge ends can hold a split edge: a cheap filter before hashing.
+  std::vector<char> end(nv, 0);
+  for (const auto& [a, b] : inserted) end[a] = end[b] = 1;
+  auto candidate = [&](int f) { return end[s.mesh.F(f, 0)] + end[s.mesh.F(f, 1)] + end[s.mesh.F(f, 2)] >= 2; };
   {
     // Every pair must be an edge: checked before anything changes.
     std::vector<char> found(added, 0);
     for (int f = 0; f < nf; ++f)
-      for (int k = 0; k < 3; ++k) {
+      for (int k = 0; k < 3 && candidate(f); ++k) {
         auto it = mid.find(key(s.mesh.F(f, k), s.mesh.F(f, (k + 1) % 3)));
         if (it != mid.end()) found[it->second - nv] = 1;
       }
@@ -58,6 +62,7 @@ EdgeSplit split_edges(LabeledSurface& s, const std::vector<std::array<int, 2>>& 
   };
   auto dist2 = [&](int p, int q) { return (s.mesh.V.row(p) - s.mesh.V.row(q)).squaredNorm(); };
   for (int f = 0; f < nf; ++f) {
+    if (!candidate(f)) continue;
     int c[3], m[3], count = 0;  // m[k]: midpoint of edge c[k] -> c[k+1], or -1
     for (int k = 0; k < 3; ++k) c[k] = s.mesh.F(f, k);
     for (int k = 0; k < 3; ++k) {

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <map>
+#include <optional>
 #include <set>
-#include <unordered_map>
 
 #include "gcmap/graph/atlas_graph.hpp"
 #include "gcmap/graph/split_chords.hpp"
@@ -71,53 +71,66 @@ std::vector<int> faces_at(const Mesh& m, int v) {
   return out;
 }
 
-// Contracts edge e of s (graph g on topology t; its pair counts `counts`) by relabelling a strip of faces along it
-// (dissertation §4.4.1, Case 1). First every mesh edge at the chain's vertices is halved, so the strip — the faces
-// at the refined chain — is half a triangle wide and reaches no other region. Then the strip before the chosen
-// middle vertex goes to the regions beyond the edge's sides at its first node, and the strip after it to those at
-// its last node; the sides keep the middle vertex's central faces, so all regions meet there in one node. An edge
-// with one end on the disk boundary is contracted onto that end (the boundary node stays). A region's stretch of
-// boundary is contracted to the middle of that stretch. The result is verified (regions clean, the region
-// adjacencies those of before minus this edge) and undone if it fails. Returns whether it was applied.
-bool contract_edge(LabeledSurface& s, std::vector<char>& virtual_faces, const Topology& t, const AtlasGraph& g,
-                   const PairCounts& counts, int e, std::string& what) {
-  const GraphEdge& ed = g.edges[e];
-  if (ed.from < 0 || ed.from == ed.to) return false;
-  std::vector<int> v = ed.vertices;
-  const int n = static_cast<int>(v.size()) - 1;
-  if (n < 1) return false;
-  const bool b0 = g.nodes[ed.from].boundary, b1 = g.nodes[ed.to].boundary;
-  int side[2] = {ed.left, ed.right};
-  int before[2], after[2];  // new label of each side's strip before / after the middle vertex
+// How one edge is contracted (dissertation §4.4.1, Case 1): the strip of faces along its chain `v` on each side
+// goes, before the middle vertex, to the region beyond that side at the first node and, after it, to the region
+// beyond it at the last node; the sides keep the middle vertex's central faces, so all regions meet there in one
+// node. An edge with one end on the disk boundary is contracted onto that end (the boundary node stays); a region's
+// stretch of boundary is contracted to the middle of that stretch.
+struct Contraction {
+  int edge = -1;
+  std::vector<int> v;   // chain, first node to last (the boundary node last when onto_end)
+  int side[2] = {0, 0};  // labels either side (the second kOutsideRegion for a stretch of boundary)
+  int before[2] = {0, 0}, after[2] = {0, 0};  // new label of each side's strip before / after the middle vertex
   bool onto_end = false;
+  std::string what;
+};
+
+bool plan_contraction(const LabeledSurface& s, const Topology& t, const AtlasGraph& g, int e, Contraction& c) {
+  const GraphEdge& ed = g.edges[e];
+  if (ed.from < 0 || ed.from == ed.to || ed.vertices.size() < 2) return false;
+  c.edge = e;
+  c.v = ed.vertices;
+  const int n = static_cast<int>(c.v.size()) - 1;
+  const bool b0 = g.nodes[ed.from].boundary, b1 = g.nodes[ed.to].boundary;
+  c.side[0] = ed.left, c.side[1] = ed.right;
   auto valid = [](std::pair<int, int> p) { return is_region(p.first) && is_region(p.second); };
   if (ed.on_boundary()) {
     const int x = is_region(ed.left) ? ed.left : ed.right;
-    side[0] = x, side[1] = kOutsideRegion;
-    const int y = beyond(sectors(t, s.face_labels, v[0]), x, kOutsideRegion).first;
-    const int z = beyond(sectors(t, s.face_labels, v[n]), x, kOutsideRegion).first;
+    c.side[0] = x, c.side[1] = kOutsideRegion;
+    const int y = beyond(sectors(t, s.face_labels, c.v[0]), x, kOutsideRegion).first;
+    const int z = beyond(sectors(t, s.face_labels, c.v[n]), x, kOutsideRegion).first;
     if (!is_region(y) || !is_region(z) || y == z) return false;
-    before[0] = y, after[0] = z;
-    what = "boundary of " + nm(s.table, x) + " contracted to a node with " + nm(s.table, y) + " and " + nm(s.table, z);
+    c.before[0] = y, c.after[0] = z;
+    c.what = "boundary of " + nm(s.table, x) + " contracted to a node with " + nm(s.table, y) + " and " + nm(s.table, z);
   } else if (b0 && b1) {
     return false;  // an interior edge from boundary to boundary would need the boundary path itself moved
   } else if (b0 || b1) {
-    if (b0) std::reverse(v.begin(), v.end());  // the boundary node last
-    const auto xs = beyond(sectors(t, s.face_labels, v[0]), side[0], side[1]);
+    if (b0) std::reverse(c.v.begin(), c.v.end());
+    const auto xs = beyond(sectors(t, s.face_labels, c.v[0]), c.side[0], c.side[1]);
     if (!valid(xs)) return false;
-    before[0] = xs.first, before[1] = xs.second;
-    onto_end = true;
-    what = nm(s.table, side[0]) + "|" + nm(s.table, side[1]) + " contracted onto the boundary (" +
-           nm(s.table, xs.first) + (xs.first == xs.second ? "" : ", " + nm(s.table, xs.second)) + " reach it)";
+    c.before[0] = xs.first, c.before[1] = xs.second;
+    c.onto_end = true;
+    c.what = nm(s.table, c.side[0]) + "|" + nm(s.table, c.side[1]) + " contracted onto the boundary (" +
+             nm(s.table, xs.first) + (xs.first == xs.second ? "" : ", " + nm(s.table, xs.second)) + " reach it)";
   } else {
-    const auto x0 = beyond(sectors(t, s.face_labels, v[0]), side[0], side[1]);
-    const auto xn = beyond(sectors(t, s.face_labels, v[n]), side[0], side[1]);
+    const auto x0 = beyond(sectors(t, s.face_labels, c.v[0]), c.side[0], c.side[1]);
+    const auto xn = beyond(sectors(t, s.face_labels, c.v[n]), c.side[0], c.side[1]);
     if (!valid(x0) || !valid(xn)) return false;
-    before[0] = x0.first, before[1] = x0.second, after[0] = xn.first, after[1] = xn.second;
-    what = nm(s.table, side[0]) + "|" + nm(s.table, side[1]) + " contracted to a node with " + nm(s.table, x0.first) +
-           " and " + nm(s.table, xn.first);
+    c.before[0] = x0.first, c.before[1] = x0.second, c.after[0] = xn.first, c.after[1] = xn.second;
+    c.what = nm(s.table, c.side[0]) + "|" + nm(s.table, c.side[1]) + " contracted to a node with " +
+             nm(s.table, x0.first) + " and " + nm(s.table, xn.first);
   }
+  return true;
+}
 
+// Applies contractions whose chains have disjoint closed one-rings, all at once. First every mesh edge at a chain's
+// vertices is halved, so each strip — the faces at the refined chain — is half a triangle wide and reaches no other
+// region, and the middle vertex (a chain midpoint) has three faces a side. The result is verified (regions clean, no
+// pinched vertex, the region adjacencies those of before minus the contracted edges) and undone if it fails.
+// Returns whether it was applied; if so, the new topology and graph are moved into result_topology / result_graph.
+bool apply_contractions(LabeledSurface& s, std::vector<char>& virtual_faces, const Topology& t, const AtlasGraph& g,
+                        const PairCounts& counts, const std::vector<Contraction>& cs,
+                        std::optional<Topology>& result_topology, AtlasGraph& result_graph) {
   LabeledSurface saved = s;
   std::vector<char> saved_virtual = virtual_faces;
   auto undo = [&] {
@@ -129,69 +142,92 @@ bool contract_edge(LabeledSurface& s, std::vector<char>& virtual_faces, const To
     virtual_faces.resize(s.mesh.num_faces(), 0);
     for (size_t i = 0; i < sp.face_parent.size(); ++i) virtual_faces[nf_before + i] = virtual_faces[sp.face_parent[i]];
   };
-  // 1. Halve every edge at the chain (chain edges first: their midpoints interleave the refined chain).
+  // 1. Halve every edge at the chains (chain edges first: their midpoints interleave the refined chains).
   std::vector<std::array<int, 2>> cut;
-  for (int i = 0; i < n; ++i) cut.push_back({v[i], v[i + 1]});
-  for (int x : v) {
-    auto [rb, re] = t.ring(x);
-    for (const int* w = rb; w != re; ++w) cut.push_back({x, *w});
-  }
+  for (const Contraction& c : cs)
+    for (size_t i = 0; i + 1 < c.v.size(); ++i) cut.push_back({c.v[i], c.v[i + 1]});
+  for (const Contraction& c : cs)
+    for (int x : c.v) {
+      auto [rb, re] = t.ring(x);
+      for (const int* w = rb; w != re; ++w) cut.push_back({x, *w});
+    }
   int nf = s.mesh.num_faces();
   const EdgeSplit sp = split_edges(s, cut);
   extend_virtual(nf, sp);
-  std::vector<int> chain;
-  for (int i = 0; i <= n; ++i) {
-    chain.push_back(v[i]);
-    if (i < n) chain.push_back(sp.midpoint[i]);
+  std::vector<std::vector<int>> chains;
+  std::vector<int> middle;
+  size_t next_mid = 0;
+  for (const Contraction& c : cs) {
+    const int n = static_cast<int>(c.v.size()) - 1;
+    std::vector<int> chain;
+    for (int i = 0; i <= n; ++i) {
+      chain.push_back(c.v[i]);
+      if (i < n) chain.push_back(sp.midpoint[next_mid++]);
+    }
+    chains.push_back(std::move(chain));
+    middle.push_back(c.onto_end ? 2 * n : 2 * ((n - 1) / 2) + 1);  // a chain midpoint: three faces a side
   }
-  const int last = 2 * n;
-  const int k = onto_end ? last : 2 * ((n - 1) / 2) + 1;  // the middle vertex: a chain midpoint (three faces a side)
-  if (onto_end) {
+  for (size_t i = 0; i < cs.size(); ++i) {
+    if (!cs[i].onto_end) continue;
     // Each side must keep a face at the boundary node: split the far edge of a side's only face there.
+    const int end = chains[i].back();
     for (int sd = 0; sd < 2; ++sd) {
       std::vector<int> fan;
-      for (int f : faces_at(s.mesh, chain[last]))
-        if (s.face_labels[f] == side[sd]) fan.push_back(f);
+      for (int f = 0; f < s.mesh.num_faces(); ++f)
+        if (s.face_labels[f] == cs[i].side[sd] && (s.mesh.F(f, 0) == end || s.mesh.F(f, 1) == end || s.mesh.F(f, 2) == end))
+          fan.push_back(f);
       if (fan.size() != 1) continue;
-      int c = 0;
-      while (s.mesh.F(fan[0], c) != chain[last]) ++c;
+      int k = 0;
+      while (s.mesh.F(fan[0], k) != end) ++k;
       nf = s.mesh.num_faces();
-      extend_virtual(nf, split_edges(s, {{s.mesh.F(fan[0], (c + 1) % 3), s.mesh.F(fan[0], (c + 2) % 3)}}));
+      extend_virtual(nf, split_edges(s, {{s.mesh.F(fan[0], (k + 1) % 3), s.mesh.F(fan[0], (k + 2) % 3)}}));
     }
   }
-  // 2. Relabel the strip.
-  std::unordered_map<int, int> position;
-  for (int j = 0; j <= last; ++j) position[chain[j]] = j;
+  // 2. Relabel the strips.
+  std::vector<int> position(s.mesh.num_vertices(), -1), owner(s.mesh.num_vertices(), -1);
+  for (size_t i = 0; i < chains.size(); ++i)
+    for (size_t j = 0; j < chains[i].size(); ++j) position[chains[i][j]] = static_cast<int>(j), owner[chains[i][j]] = static_cast<int>(i);
   std::vector<int> changed;
   for (int f = 0; f < s.mesh.num_faces(); ++f) {
-    const int l = s.face_labels[f];
-    const int sd = l == side[0] ? 0 : l == side[1] ? 1 : -1;
-    if (sd < 0) continue;
-    int lo = last + 1, hi = -1;
-    for (int c = 0; c < 3; ++c) {
-      auto it = position.find(s.mesh.F(f, c));
-      if (it != position.end()) lo = std::min(lo, it->second), hi = std::max(hi, it->second);
+    int who = -1, lo = 1 << 30, hi = -1;
+    for (int k = 0; k < 3; ++k) {
+      const int x = s.mesh.F(f, k);
+      if (owner[x] < 0) continue;
+      if (who >= 0 && owner[x] != who) return undo();  // two strips in one face
+      who = owner[x];
+      lo = std::min(lo, position[x]), hi = std::max(hi, position[x]);
     }
-    if (hi < 0) continue;
+    if (who < 0) continue;
+    const Contraction& c = cs[who];
+    const int l = s.face_labels[f];
+    const int sd = l == c.side[0] ? 0 : l == c.side[1] ? 1 : -1;
+    if (sd < 0) continue;
+    const int k = middle[who];
     if (lo < k && hi > k) return undo();  // a face spanning the middle vertex: both strips would meet in it
-    const int to = lo < k ? before[sd] : hi > k ? after[sd] : l;
+    const int to = lo < k ? c.before[sd] : hi > k ? c.after[sd] : l;
     if (to == l) continue;
     s.face_labels[f] = to;
     virtual_faces[f] = 1;
     changed.push_back(f);
   }
-  // 3. Verify: clean regions, no pinched vertex, and the adjacencies of before minus this edge.
-  if (!fragmented_labels(s.mesh, s.face_labels).empty()) return undo();
-  const Topology t2(s.mesh);
+  // 3. Verify.
+  Topology t2(s.mesh);
+  if (!fragmented_labels(s.mesh, t2, s.face_labels).empty()) return undo();
   for (int f : changed)
-    for (int c = 0; c < 3; ++c) {
-      const std::vector<int> sec = sectors(t2, s.face_labels, s.mesh.F(f, c));
+    for (int k = 0; k < 3; ++k) {
+      const std::vector<int> sec = sectors(t2, s.face_labels, s.mesh.F(f, k));
       std::set<int> distinct(sec.begin(), sec.end());
       if (distinct.size() != sec.size()) return undo();
     }
   PairCounts expected = counts;
-  if (--expected[pair_of(g, s.table, e)] == 0) expected.erase(pair_of(g, s.table, e));
-  if (pair_counts(extract_atlas_graph(s.mesh, t2, s.face_labels), s.table) != expected) return undo();
+  for (const Contraction& c : cs) {
+    const Pair p = pair_of(g, s.table, c.edge);
+    if (--expected[p] == 0) expected.erase(p);
+  }
+  AtlasGraph g2 = extract_atlas_graph(s.mesh, t2, s.face_labels);
+  if (pair_counts(g2, s.table) != expected) return undo();
+  result_topology = std::move(t2);
+  result_graph = std::move(g2);
   return true;
 }
 
@@ -219,9 +255,9 @@ RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptio
   rep.virtual_faces_a.assign(a.mesh.num_faces(), 0);
   rep.virtual_faces_b.assign(b.mesh.num_faces(), 0);
   std::set<std::string> failed;  // edges (by side and key) that could not be contracted
+  std::optional<Topology> ta(std::in_place, a.mesh), tb(std::in_place, b.mesh);
+  AtlasGraph ga = extract_atlas_graph(a.mesh, *ta, a.face_labels), gb = extract_atlas_graph(b.mesh, *tb, b.face_labels);
   for (rep.rounds = 0; rep.rounds < options.max_rounds; ++rep.rounds) {
-    const Topology ta(a.mesh), tb(b.mesh);
-    const AtlasGraph ga = extract_atlas_graph(a.mesh, ta, a.face_labels), gb = extract_atlas_graph(b.mesh, tb, b.face_labels);
     const GraphComparison cmp = compare_graphs(ga, a.table, gb, b.table);
     if (cmp.consistent()) {
       rep.consistent = true;
@@ -229,22 +265,56 @@ RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptio
     }
     const PairCounts ca = pair_counts(ga, a.table), cb = pair_counts(gb, b.table);
     int done = 0;
-    // One contraction in each surface per round: a contraction only removes adjacencies, so the other surface's
-    // candidates stay valid.
-    auto one = [&](LabeledSurface& s, std::vector<char>& vf, const Topology& t, const AtlasGraph& g,
+    // Contractions in each surface per round: a contraction only removes adjacencies, so the other surface's
+    // candidates stay valid. A successful contraction hands back the new topology and graph.
+    auto one = [&](LabeledSurface& s, std::vector<char>& vf, std::optional<Topology>& t, AtlasGraph& g,
                    const std::vector<int>& match, const PairCounts& own, const PairCounts& other, const char* name,
                    int& counter) {
+      // All plannable candidates whose neighbourhoods are disjoint, at once; if that fails, one at a time.
+      std::vector<Contraction> batch, rest;
+      std::vector<char> taken(s.mesh.num_vertices(), 0);
       for (int e : candidates(g, s.table, match, own, other)) {
         const std::string key = std::string(name) + g.edge_key(e);
+        Contraction c;
         if (failed.count(key)) continue;
-        std::string what;
-        if (contract_edge(s, vf, t, g, own, e, what)) {
-          rep.actions.push_back(std::string(name) + ": " + what);
-          ++counter, ++done;
-          return;
+        if (!plan_contraction(s, *t, g, e, c)) {
+          failed.insert(key);
+          const Pair p = pair_of(g, s.table, e);
+          rep.actions.push_back(std::string(name) + ": cannot contract " + p.first + "|" + p.second);
+          continue;
         }
-        failed.insert(key);
-        const Pair p = pair_of(g, s.table, e);
+        std::vector<int> near;
+        for (int x : c.v) {
+          near.push_back(x);
+          auto [rb, re] = t->ring(x);
+          near.insert(near.end(), rb, re);
+        }
+        bool free = true;
+        for (int x : near) free &= !taken[x];
+        if (!free) {
+          rest.push_back(std::move(c));
+          continue;
+        }
+        for (int x : near) taken[x] = 1;
+        batch.push_back(std::move(c));
+      }
+      auto apply = [&](const std::vector<Contraction>& cs) {
+        std::optional<Topology> nt;
+        AtlasGraph ng;
+        if (!apply_contractions(s, vf, *t, g, own, cs, nt, ng)) return false;
+        for (const Contraction& c : cs) rep.actions.push_back(std::string(name) + ": " + c.what);
+        counter += static_cast<int>(cs.size());
+        done += static_cast<int>(cs.size());
+        t = std::move(nt);
+        g = std::move(ng);
+        return true;
+      };
+      if (batch.size() > 1 && apply(batch)) return;
+      batch.insert(batch.end(), std::make_move_iterator(rest.begin()), std::make_move_iterator(rest.end()));
+      for (const Contraction& c : batch) {
+        if (apply({c})) return;
+        failed.insert(std::string(name) + g.edge_key(c.edge));
+        const Pair p = pair_of(g, s.table, c.edge);
         rep.actions.push_back(std::string(name) + ": cannot contract " + p.first + "|" + p.second);
       }
     };
@@ -253,25 +323,27 @@ RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptio
     if (done == 0) break;  // nothing more this procedure can do
   }
   // Contractions change chains: keep the no-chord guarantee.
-  const int nfa = a.mesh.num_faces(), nfb = b.mesh.num_faces();
-  split_graph_chords(a);
-  split_graph_chords(b);
+  for (auto [s, t] : {std::pair{&a, &ta}, std::pair{&b, &tb}}) {
+    Eigen::VectorXi labels = s->face_labels;
+    split_graph_chords(*s, labels, &**t);
+  }
   rep.virtual_faces_a.resize(a.mesh.num_faces(), 0);
   rep.virtual_faces_b.resize(b.mesh.num_faces(), 0);
-  (void)nfa, (void)nfb;
   const Eigen::VectorXd area_a = face_areas(a.mesh), area_b = face_areas(b.mesh);
   double sa = 0, sb = 0;
   for (int f = 0; f < area_a.size(); ++f) sa += rep.virtual_faces_a[f] ? area_a[f] : 0;
   for (int f = 0; f < area_b.size(); ++f) sb += rep.virtual_faces_b[f] ? area_b[f] : 0;
   rep.relabeled_area_a = sa / area_a.sum();
   rep.relabeled_area_b = sb / area_b.sum();
-  if (!rep.consistent) {
-    const Topology ta(a.mesh), tb(b.mesh);
-    rep.consistent = compare_graphs(extract_atlas_graph(a.mesh, ta, a.face_labels), a.table,
-                                    extract_atlas_graph(b.mesh, tb, b.face_labels), b.table)
-                         .consistent();
-  }
   return rep;
+}
+
+std::vector<char> virtual_vertices(const Mesh& mesh, const std::vector<char>& virtual_faces) {
+  std::vector<char> out(mesh.num_vertices(), 0);
+  for (int f = 0; f < mesh.num_faces() && f < static_cast<int>(virtual_faces.size()); ++f)
+    if (virtual_faces[f])
+      for (int k = 0; k < 3; ++k) out[mesh.F(f, k)] = 1;
+  return out;
 }
 
 }  // namespace gcmap

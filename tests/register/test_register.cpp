@@ -131,10 +131,7 @@ TEST(Register, RefinementMakesAFlippedPairConsistentAndGroundTruthHolds) {
   EXPECT_LT(sum / n, 2.5);  // measured 1.39 mm on a hemisphere about 130 mm long
   // Relaxation η of the virtual curves: stays one-to-one and moves only vertices near them.
   RegistrationOptions o;
-  o.virtual_vertices.assign(src.mesh.num_vertices(), 0);
-  for (int f = 0; f < src.mesh.num_faces() && f < static_cast<int>(rr.virtual_faces_a.size()); ++f)
-    if (rr.virtual_faces_a[f])
-      for (int k = 0; k < 3; ++k) o.virtual_vertices[src.mesh.F(f, k)] = 1;
+  o.virtual_vertices = virtual_vertices(src.mesh, rr.virtual_faces_a);
   const Registration relaxed = register_surfaces(src, tgt, o);
   EXPECT_GT(relaxed.relaxed_vertices, 0);
   EXPECT_EQ(relaxed.h_checks.flipped, 0);

@@ -24,5 +24,7 @@ std::vector<Finding> clean_regions(LabeledSurface& s, const Topology& topo, cons
 
 /// Labels that occupy more than one edge-connected piece (empty when clean).
 std::vector<int> fragmented_labels(const Mesh& mesh, const Eigen::VectorXi& face_labels);
+/// The same on the mesh's topology `topo`, when the caller has it.
+std::vector<int> fragmented_labels(const Mesh& mesh, const Topology& topo, const Eigen::VectorXi& face_labels);
 
 }  // namespace gcmap

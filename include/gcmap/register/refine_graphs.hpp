@@ -30,4 +30,8 @@ struct RefineReport {
 /// the graphs are consistent; the surfaces stay prepared (clean regions, chords split).
 RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptions& options = {});
 
+/// Vertices (#V flags) of the faces flagged in `virtual_faces` (#F, e.g. RefineReport::virtual_faces_a): where the
+/// virtual curves run, i.e. what relaxation (RegistrationOptions::virtual_vertices) may move.
+std::vector<char> virtual_vertices(const Mesh& mesh, const std::vector<char>& virtual_faces);
+
 }  // namespace gcmap
