@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: deps build demo test test-sanitize bench fuzz clean format
+.PHONY: deps build demo test test-sanitize bench evaluate fuzz clean format
 
 deps:
 	@./scripts/install-deps.sh
@@ -28,6 +28,10 @@ bench: deps
 	@cmake -S . -B build-bench -DCMAKE_BUILD_TYPE=Release -DGCMAP_BUILD_BENCH=ON -DGCMAP_BUILD_TESTS=OFF >/dev/null
 	@cmake --build build-bench -j $(JOBS)
 	@./scripts/bench.sh build-bench
+
+# Registration tables of docs/register.md (real pair and generated pairs by number of flips).
+evaluate: build
+	@./scripts/evaluate.sh $(BUILD)
 
 # Each parser gets FUZZ_RUNS executions (default one million).
 FUZZ_RUNS ?= 1000000

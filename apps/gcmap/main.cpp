@@ -2,6 +2,9 @@
 // usage errors exit with 2.
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cstdio>
+#include <functional>
+#include <optional>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -479,12 +482,12 @@ struct RegisterExtras {
   std::string score_src, score_tgt;    // held-out parcellations
   std::string sphere_src, sphere_tgt;  // ?h.sphere.reg of both: FreeSurfer's correspondence as a baseline
   std::string truth;                   // truth.csv of a generated subject registered onto its base
+  bool baselines = false;              // also register with the other methods and compare
 };
 
 int cmd_register(const std::string& src, const std::string& ls, const std::string& tgt, const std::string& lt,
                  const std::vector<std::string>& cut, const std::string& method, const RegisterExtras& x,
                  const std::string& out, bool as_json) {
-  Eigen::MatrixX3d unrelaxed_deformed;  // the registration before relaxation, when relaxation ran
   const std::string& score_src = x.score_src;
   const std::string& score_tgt = x.score_tgt;
   std::error_code ec;
@@ -520,16 +523,13 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
                         std::to_string(refine_json["contracted_source"].get<int>() + refine_json["contracted_target"].get<int>()) +
                         " contractions); compare them with 'gcmap compare' to see the differing edges");
   Registration r = register_surfaces(a.prepared.surface, b.prepared.surface, o);
-  json unrelaxed;
+  std::optional<Registration> unrelaxed;
   if (!virtual_vertices.empty() && o.method != RegistrationMethod::Disk) {
-    // Report the registration without relaxation too, then relax the virtual curves (§4.4.4) for the outputs.
-    unrelaxed["dice"] = dice_json(dice_per_region(r.source.surface.mesh, r.source.surface.face_labels, pulled_back_face_labels(r)),
-                                  r.source.surface.table);
+    // Keep the registration without relaxation for the report, then relax the virtual curves (§4.4.4).
     RegistrationOptions relaxed = o;
     relaxed.virtual_vertices = virtual_vertices;
-    Registration rr = register_surfaces(a.prepared.surface, b.prepared.surface, relaxed);
-    std::swap(r, rr);
-    unrelaxed_deformed = std::move(rr.deformed);
+    unrelaxed = register_surfaces(a.prepared.surface, b.prepared.surface, relaxed);
+    std::swap(r, *unrelaxed);
   }
   const LabeledSurface& s = r.source.surface;
   write_correspondence(out + "/correspondence.csv", r, a.input.mesh.num_vertices());
@@ -543,31 +543,14 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
       if (s.origin_weight[v] == 1.0) tl.ids[s.origin(v, 0)] = vl[v];
     io::write_labels(out + "/transferred.annot", tl);
   }
-  const DiceResult d = dice_per_region(s.mesh, s.face_labels, pulled_back_face_labels(r));
-  json rep = {{"source", src}, {"target", tgt}, {"method", registration_method_name(o.method)}, {"seconds", r.seconds},
-              {"h_flipped_faces", r.h_checks.flipped}, {"h_degenerate_faces", r.h_checks.degenerate},
-              {"located_by_nearest", r.located_by_nearest}, {"dice", dice_json(d, s.table)},
-              {"released_regions", r.target.graph.merges.size()}};
-  if (!refine_json.is_null()) rep["refinement"] = refine_json;
+  // Every correspondence below is scored the same way, on the same source faces: Dice on the original constraint
+  // labels, held-out Dice, and the distance to the truth. A correspondence is given as "target input vertex per
+  // source vertex" (for Dice) and "3D point per source vertex" (for the truth).
+  std::optional<Labels> held_src, held_tgt;
   if (!score_src.empty() && !score_tgt.empty()) {
-    // Held-out Dice: a parcellation that was not a constraint, carried through the same correspondence.
-    const Labels hs = io::read_labels(score_src, a.input.mesh.num_vertices());
-    const Labels ht = io::read_labels(score_tgt, b.input.mesh.num_vertices());
-    Eigen::VectorXi src_ids(s.mesh.num_vertices()), moved(s.mesh.num_vertices());
-    const LabeledSurface& tg = r.target.surface;
-    for (int v = 0; v < s.mesh.num_vertices(); ++v) {
-      src_ids[v] = hs.ids[s.input_vertex(v)];
-      int k;
-      r.correspondence.bary.row(v).maxCoeff(&k);
-      const int tl = ht.ids[tg.input_vertex(tg.mesh.F(r.correspondence.face[v], k))];
-      const LabelEntry* e = hs.table.find(ht.table.name_of(tl));
-      moved[v] = e ? e->id : kUnlabeled;
-    }
-    const DiceResult hd = dice_per_region(s.mesh, face_labels_from_vertices(s.mesh, src_ids), face_labels_from_vertices(s.mesh, moved));
-    rep["held_out_dice"] = dice_json(hd, hs.table);
-    rep["held_out_dice"]["labels"] = {score_src, score_tgt};
+    held_src = io::read_labels(score_src, a.input.mesh.num_vertices());
+    held_tgt = io::read_labels(score_tgt, b.input.mesh.num_vertices());
   }
-  // Baselines and ground truth, all scored on the same source faces.
   Eigen::MatrixX3d truth;  // per source input vertex: the true corresponding point on the target
   if (!x.truth.empty()) {
     const io::CsvTable t = io::parse_csv(io::read_file_bytes(x.truth), x.truth);
@@ -576,30 +559,80 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
     truth.resize(a.input.mesh.num_vertices(), 3);
     for (int i = 0; i < truth.rows(); ++i) truth.row(i) << t.columns[3][i], t.columns[4][i], t.columns[5][i];
   }
-  // Mean and maximum distance from the truth of the source's original vertices placed at `where(v, i)`.
-  auto truth_error = [&](auto where) {
-    double sum = 0, worst = 0;
-    int n = 0;
+  auto dice_of = [&](const std::vector<int>& target_vertex, const Labels& target_labels, const Labels& source_labels) {
+    Eigen::VectorXi src_ids(s.mesh.num_vertices()), moved(s.mesh.num_vertices());
     for (int v = 0; v < s.mesh.num_vertices(); ++v) {
-      if (s.origin_weight[v] != 1.0) continue;
-      const int i = s.origin(v, 0);
-      const double d = (where(v, i) - truth.row(i)).norm();
-      sum += d, worst = std::max(worst, d), ++n;
-    }
-    return json{{"mean", sum / std::max(n, 1)}, {"max", worst}, {"vertices", n}};
-  };
-  // Dice of a correspondence given as "target input vertex per source vertex" against source labels `src_ids`.
-  auto dice_of = [&](const std::vector<int>& target_vertex, const Labels& target_labels, const Eigen::VectorXi& src_vertex_ids,
-                     const LabelTable& src_table) {
-    Eigen::VectorXi moved(s.mesh.num_vertices());
-    for (int v = 0; v < s.mesh.num_vertices(); ++v) {
-      const LabelEntry* e = src_table.find(target_labels.table.name_of(target_labels.ids[target_vertex[v]]));
+      src_ids[v] = source_labels.ids[s.input_vertex(v)];
+      const LabelEntry* e = source_labels.table.find(target_labels.table.name_of(target_labels.ids[target_vertex[v]]));
       moved[v] = e ? e->id : kUnlabeled;
     }
-    return dice_per_region(s.mesh, face_labels_from_vertices(s.mesh, src_vertex_ids), face_labels_from_vertices(s.mesh, moved));
+    const DiceResult d = dice_per_region(s.mesh, face_labels_from_vertices(s.mesh, src_ids), face_labels_from_vertices(s.mesh, moved));
+    return dice_json(d, source_labels.table);
   };
-  Eigen::VectorXi src_constraint_ids(s.mesh.num_vertices());
-  for (int v = 0; v < s.mesh.num_vertices(); ++v) src_constraint_ids[v] = a.labels.ids[s.input_vertex(v)];
+  auto score = [&](const std::vector<int>& target_vertex, const std::function<Eigen::RowVector3d(int v, int i)>& where) {
+    json j = {{"dice", dice_of(target_vertex, b.labels, a.labels)}};
+    if (held_src) {
+      j["held_out_dice"] = dice_of(target_vertex, *held_tgt, *held_src);
+      j["held_out_dice"]["labels"] = {score_src, score_tgt};
+    }
+    if (truth.rows()) {
+      // Mean and maximum distance from the truth of the source's original vertices.
+      double sum = 0, worst = 0;
+      int n = 0;
+      for (int v = 0; v < s.mesh.num_vertices(); ++v) {
+        if (s.origin_weight[v] != 1.0) continue;
+        const int i = s.origin(v, 0);
+        const double d = (where(v, i) - truth.row(i)).norm();
+        sum += d, worst = std::max(worst, d), ++n;
+      }
+      j["truth_error"] = {{"mean", sum / std::max(n, 1)}, {"max", worst}, {"vertices", n}};
+    }
+    return j;
+  };
+  auto score_registration = [&](const Registration& reg) {
+    std::vector<int> tv(s.mesh.num_vertices());
+    const LabeledSurface& tg = reg.target.surface;
+    for (int v = 0; v < s.mesh.num_vertices(); ++v) {
+      int k;
+      reg.correspondence.bary.row(v).maxCoeff(&k);
+      tv[v] = tg.input_vertex(tg.mesh.F(reg.correspondence.face[v], k));
+    }
+    json j = score(tv, [&](int v, int) { return Eigen::RowVector3d(reg.deformed.row(v)); });
+    j["h_flipped_faces"] = reg.h_checks.flipped;
+    return j;
+  };
+  json rep = {{"source", src}, {"target", tgt}, {"method", registration_method_name(o.method)}, {"seconds", r.seconds},
+              {"h_flipped_faces", r.h_checks.flipped}, {"h_degenerate_faces", r.h_checks.degenerate},
+              {"located_by_nearest", r.located_by_nearest}, {"released_regions", r.target.graph.merges.size()}};
+  // Dice on the labels as refined (the constraint graph), then the original-label scores.
+  rep["dice_refined_labels"] = dice_json(dice_per_region(s.mesh, s.face_labels, pulled_back_face_labels(r)), s.table);
+  rep.update(score_registration(r));
+  if (!refine_json.is_null()) rep["refinement"] = refine_json;
+  json comparison = json::array();
+  auto row = [&](const std::string& name, const json& j) {
+    json e = {{"method", name}, {"dice", j["dice"]["overall"]}};
+    if (j.contains("held_out_dice")) e["held_out_dice"] = j["held_out_dice"]["overall"];
+    if (j.contains("truth_error")) e["truth_error_mean"] = j["truth_error"]["mean"], e["truth_error_max"] = j["truth_error"]["max"];
+    if (j.contains("h_flipped_faces")) e["flipped_faces"] = j["h_flipped_faces"];
+    comparison.push_back(e);
+  };
+  if (x.baselines) {
+    // The other registration methods on the same refined pair (METHOD §7 baselines).
+    for (RegistrationMethod m : {RegistrationMethod::Disk, RegistrationMethod::Uniform, RegistrationMethod::Intrinsic}) {
+      if (m == o.method) continue;
+      RegistrationOptions bo = o;
+      bo.method = m;
+      bo.virtual_vertices.clear();
+      row(registration_method_name(m), score_registration(register_surfaces(a.prepared.surface, b.prepared.surface, bo)));
+    }
+  }
+  if (unrelaxed) {
+    rep["without_relaxation"] = score_registration(*unrelaxed);
+    rep["relaxation"] = {{"relaxed_vertices", r.relaxed_vertices}, {"iterations", r.relax_iterations},
+                         {"rejected_moves", r.relax_rejected}, {"range_rings", o.relax_range}};
+    row(std::string(registration_method_name(o.method)) + " (no relaxation)", rep["without_relaxation"]);
+  }
+  row(std::string(registration_method_name(o.method)) + (unrelaxed ? " + relaxation" : ""), rep);
   if (!x.sphere_src.empty() && !x.sphere_tgt.empty()) {
     const Mesh ss = io::read_surface(x.sphere_src).mesh, st = io::read_surface(x.sphere_tgt).mesh;
     if (ss.num_vertices() != a.input.mesh.num_vertices() || st.num_vertices() != b.input.mesh.num_vertices())
@@ -612,29 +645,14 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
       sc.bary.row(i).maxCoeff(&k);
       tv[v] = b.input.mesh.F(sc.face[i], k);
     }
-    json base = {{"dice", dice_json(dice_of(tv, b.labels, src_constraint_ids, a.labels.table), a.labels.table)}};
-    if (!score_src.empty() && !score_tgt.empty()) {
-      const Labels hs = io::read_labels(score_src, a.input.mesh.num_vertices());
-      Eigen::VectorXi ids(s.mesh.num_vertices());
-      for (int v = 0; v < s.mesh.num_vertices(); ++v) ids[v] = hs.ids[s.input_vertex(v)];
-      base["held_out_dice"] = dice_json(dice_of(tv, io::read_labels(score_tgt, b.input.mesh.num_vertices()), ids, hs.table), hs.table);
-    }
-    if (truth.rows())
-      base["truth_error"] = truth_error([&](int, int i) {
-        Eigen::RowVector3d p = Eigen::RowVector3d::Zero();
-        for (int k = 0; k < 3; ++k) p += sc.bary(i, k) * b.input.mesh.V.row(b.input.mesh.F(sc.face[i], k));
-        return p;
-      });
-    rep["sphere_reg_baseline"] = base;
+    rep["sphere_reg_baseline"] = score(tv, [&](int, int i) {
+      Eigen::RowVector3d p = Eigen::RowVector3d::Zero();
+      for (int k = 0; k < 3; ++k) p += sc.bary(i, k) * b.input.mesh.V.row(b.input.mesh.F(sc.face[i], k));
+      return p;
+    });
+    row("sphere.reg", rep["sphere_reg_baseline"]);
   }
-  if (truth.rows()) rep["truth_error"] = truth_error([&](int v, int) { return Eigen::RowVector3d(r.deformed.row(v)); });
-  if (!unrelaxed.is_null()) {
-    if (truth.rows())
-      unrelaxed["truth_error"] = truth_error([&](int v, int) { return Eigen::RowVector3d(unrelaxed_deformed.row(v)); });
-    rep["without_relaxation"] = unrelaxed;
-    rep["relaxation"] = {{"relaxed_vertices", r.relaxed_vertices}, {"iterations", r.relax_iterations},
-                         {"rejected_moves", r.relax_rejected}, {"range_rings", o.relax_range}};
-  }
+  rep["comparison"] = comparison;
   {
     // §6.5.3: squared difference of Gaussian curvature between each source vertex and its image on the target.
     const Eigen::VectorXd gs = gaussian_curvature(s.mesh, Topology(s.mesh));
@@ -655,20 +673,22 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   if (as_json) std::cout << rep.dump(2) << "\n";
   else {
     std::cout << registration_method_name(o.method) << " registration of " << src << " onto " << tgt << " in " << r.seconds
-              << " s\n  flipped faces of h: " << r.h_checks.flipped << "; Dice on the constraint labels: overall "
-              << d.overall << ", mean " << d.mean << "\n";
-    if (rep.contains("held_out_dice"))
-      std::cout << "  held-out Dice: overall " << rep["held_out_dice"]["overall"].get<double>() << ", mean "
-                << rep["held_out_dice"]["mean"].get<double>() << "\n";
-    if (rep.contains("truth_error"))
-      std::cout << "  distance to the true correspondence: mean " << rep["truth_error"]["mean"].get<double>() << ", max "
-                << rep["truth_error"]["max"].get<double>() << "\n";
-    if (rep.contains("sphere_reg_baseline")) {
-      const json& sb = rep["sphere_reg_baseline"];
-      std::cout << "  sphere.reg baseline: Dice " << sb["dice"]["overall"].get<double>();
-      if (sb.contains("held_out_dice")) std::cout << ", held-out " << sb["held_out_dice"]["overall"].get<double>();
-      if (sb.contains("truth_error")) std::cout << ", truth error mean " << sb["truth_error"]["mean"].get<double>();
-      std::cout << "\n";
+              << " s; flipped faces of h: " << r.h_checks.flipped << "\n";
+    if (rep.contains("refinement"))
+      std::cout << "  refinement: " << rep["refinement"]["contracted_source"] << " + " << rep["refinement"]["contracted_target"]
+                << " contractions, relabelled area " << rep["refinement"]["relabeled_area_source"].get<double>() * 100
+                << "% / " << rep["refinement"]["relabeled_area_target"].get<double>() * 100 << "%\n";
+    std::printf("  %-28s %8s %9s %11s %10s\n", "method", "Dice", "held-out", "truth mean", "truth max");
+    for (const json& e : comparison) {
+      auto num = [&](const char* k, int width, int digits) {
+        char buf[32];
+        if (e.contains(k)) std::snprintf(buf, sizeof buf, "%*.*f", width, digits, e[k].get<double>());
+        else std::snprintf(buf, sizeof buf, "%*s", width, "-");
+        return std::string(buf);
+      };
+      std::printf("  %-28s %s %s %s %s\n", e["method"].get<std::string>().c_str(), num("dice", 8, 4).c_str(),
+                  num("held_out_dice", 9, 4).c_str(), num("truth_error_mean", 11, 3).c_str(),
+                  num("truth_error_max", 10, 3).c_str());
     }
     std::cout << "wrote " << out << "/{correspondence.csv,deformed.ply,transferred.annot,report.json,registration.png}\n";
   }
@@ -953,6 +973,7 @@ int main(int argc, char** argv) {
   reg->add_option("--sphere-src", rx.sphere_src, "?h.sphere.reg of the source: FreeSurfer's correspondence as a baseline");
   reg->add_option("--sphere-tgt", rx.sphere_tgt, "?h.sphere.reg of the target");
   reg->add_option("--truth", rx.truth, "truth.csv of a generated subject registered onto its base: distance errors");
+  reg->add_flag("--baselines", rx.baselines, "also register with the other methods (disk, uniform, intrinsic) and compare");
   reg->add_option("--cut", cut, "medial-wall labels (as for prepare)")->delimiter(',');
   reg->add_option("-o,--output", out, "output folder")->required();
   reg->add_flag("--json", as_json, "print the report as JSON");
