@@ -5,6 +5,7 @@
 #include <optional>
 #include <set>
 
+#include "gcmap/errors.hpp"
 #include "gcmap/graph/atlas_graph.hpp"
 #include "gcmap/graph/split_chords.hpp"
 #include "gcmap/mesh/topology.hpp"
@@ -335,6 +336,47 @@ RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptio
   for (int f = 0; f < area_b.size(); ++f) sb += rep.virtual_faces_b[f] ? area_b[f] : 0;
   rep.relabeled_area_a = sa / area_a.sum();
   rep.relabeled_area_b = sb / area_b.sum();
+  return rep;
+}
+
+SetRefineReport refine_set(std::vector<LabeledSurface>& surfaces, const RefineOptions& options, int max_passes) {
+  if (surfaces.empty()) throw InvalidInputError("refine_set: no surfaces");
+  const size_t n = surfaces.size();
+  SetRefineReport rep;
+  rep.contracted.assign(n, 0);
+  rep.relabeled_area.assign(n, 0.0);
+  rep.virtual_faces.resize(n);
+  for (size_t i = 0; i < n; ++i) rep.virtual_faces[i].assign(surfaces[i].mesh.num_faces(), 0);
+  auto merge = [](std::vector<char>& into, const std::vector<char>& add) {
+    into.resize(std::max(into.size(), add.size()), 0);
+    for (size_t f = 0; f < add.size(); ++f) into[f] |= add[f];
+  };
+  for (rep.passes = 1; rep.passes <= max_passes; ++rep.passes) {
+    bool changed = false, all = true;
+    for (size_t i = 1; i < n; ++i) {
+      const RefineReport rr = refine_pair(surfaces[0], surfaces[i], options);
+      all &= rr.consistent;
+      changed |= rr.contracted_a + rr.contracted_b > 0;
+      rep.contracted[0] += rr.contracted_a;
+      rep.contracted[i] += rr.contracted_b;
+      merge(rep.virtual_faces[0], rr.virtual_faces_a);
+      merge(rep.virtual_faces[i], rr.virtual_faces_b);
+      for (const std::string& a : rr.actions)
+        rep.actions.push_back("surface " + std::to_string(a[0] == 'A' ? 0 : i) + a.substr(1));
+    }
+    if (!changed) {
+      rep.consistent = all;
+      break;
+    }
+  }
+  rep.passes = std::min(rep.passes, max_passes);
+  for (size_t i = 0; i < n; ++i) {
+    rep.virtual_faces[i].resize(surfaces[i].mesh.num_faces(), 0);
+    const Eigen::VectorXd area = face_areas(surfaces[i].mesh);
+    double sum = 0;
+    for (int f = 0; f < area.size(); ++f) sum += rep.virtual_faces[i][f] ? area[f] : 0;
+    rep.relabeled_area[i] = sum / area.sum();
+  }
   return rep;
 }
 

@@ -184,6 +184,41 @@ TEST(Register, RefinementConvergesOnMultiFlipPairs) {
     }
 }
 
+TEST(Register, ManySurfacesRefineToOneCommonGraph) {
+  // Experiment II: a base and three subjects with different planted flips share one graph afterwards, so every two
+  // of them are consistent (not only each with the reference).
+  SynthOptions base;
+  base.vertices = 8000;
+  const SynthSurface b = synth_hemisphere(base);
+  std::vector<LabeledSurface> set{prepare_labeled_surface(b.mesh, b.labels).surface};
+  for (unsigned seed : {2u, 3u, 4u}) {
+    SubjectOptions so;
+    so.flips = 2;
+    so.seed = seed;
+    so.vertices = 7000;
+    const SynthSubject sub = synth_subject(base, so);
+    set.push_back(prepare_labeled_surface(sub.surface.mesh, sub.surface.labels).surface);
+  }
+  const SetRefineReport rep = refine_set(set);
+  ASSERT_TRUE(rep.consistent);
+  int total = 0;
+  for (size_t i = 0; i < set.size(); ++i) {
+    total += rep.contracted[i];
+    EXPECT_LT(rep.relabeled_area[i], 0.02);
+    EXPECT_EQ(rep.virtual_faces[i].size(), static_cast<size_t>(set[i].mesh.num_faces()));
+  }
+  EXPECT_GT(total, 0);
+  std::vector<Topology> topo;
+  std::vector<AtlasGraph> graphs;
+  for (const auto& s : set) {
+    topo.emplace_back(s.mesh);
+    graphs.push_back(extract_atlas_graph(s.mesh, topo.back(), s.face_labels));
+  }
+  for (size_t i = 0; i < set.size(); ++i)
+    for (size_t j = i + 1; j < set.size(); ++j)
+      EXPECT_TRUE(compare_graphs(graphs[i], set[i].table, graphs[j], set[j].table).consistent()) << i << " vs " << j;
+}
+
 TEST(Register, GaussianCurvatureSatisfiesGaussBonnet) {
   SynthOptions o;
   o.vertices = 5000;

@@ -30,6 +30,21 @@ struct RefineReport {
 /// the graphs are consistent; the surfaces stay prepared (clean regions, chords split).
 RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptions& options = {});
 
+struct SetRefineReport {
+  int passes = 0;
+  bool consistent = false;  ///< every surface consistent with the first (so with each other)
+  std::vector<int> contracted;  ///< per surface: its edges contracted over all passes
+  std::vector<double> relabeled_area;  ///< per surface: fraction of its area relabelled
+  std::vector<std::vector<char>> virtual_faces;  ///< per surface (#F): faces relabelled over all passes
+  std::vector<std::string> actions;  ///< "surface i: ..." lines
+};
+
+/// Many-surface mode (Experiment II): refines a whole set to one common graph, so any two can be registered through
+/// it. Each surface is refined against the first (the reference); a contraction in the reference may undo the
+/// consistency of a surface refined earlier, so passes repeat until one changes nothing (at most `max_passes`).
+/// Contractions only ever remove adjacencies, so the passes converge. Precondition: at least one surface.
+SetRefineReport refine_set(std::vector<LabeledSurface>& surfaces, const RefineOptions& options = {}, int max_passes = 8);
+
 /// Vertices (#V flags) of the faces flagged in `virtual_faces` (#F, e.g. RefineReport::virtual_faces_a): where the
 /// virtual curves run, i.e. what relaxation (RegistrationOptions::virtual_vertices) may move.
 std::vector<char> virtual_vertices(const Mesh& mesh, const std::vector<char>& virtual_faces);
