@@ -461,18 +461,32 @@ json dice_json(const DiceResult& d, const LabelTable& t) {
   return {{"overall", d.overall}, {"mean", d.mean}, {"per_region", per}};
 }
 
-// Writes the correspondence in input indexing: per source input vertex, three target input vertices and weights.
-void write_correspondence(const std::string& path, const Registration& r, int source_input_vertices) {
+// Writes the correspondence in input indexing: per source input vertex, the three corners of a target input face
+// and barycentric weights. Prepared target faces lie inside their input face (face_origin), and so do the points in
+// them, so the weights are exact there too (not snapped to the nearest original vertex).
+void write_correspondence(const std::string& path, const Registration& r, int source_input_vertices,
+                          const Mesh& target_input) {
   io::CsvTable t{{"target_v0", "target_v1", "target_v2", "w0", "w1", "w2"}, std::vector<std::vector<double>>(6)};
   for (auto& c : t.columns) c.assign(source_input_vertices, std::nan(""));
   const LabeledSurface &s = r.source.surface, &tg = r.target.surface;
   for (int v = 0; v < s.mesh.num_vertices(); ++v) {
     if (s.origin_weight[v] != 1.0) continue;
     const int in = s.origin(v, 0);
-    const int f = r.correspondence.face[v];
+    const int f = r.correspondence.face[v], fo = tg.face_origin[f];
+    const Eigen::Vector3d p = r.deformed.row(v).transpose();
+    const Eigen::Vector3d A = target_input.V.row(target_input.F(fo, 0)), B = target_input.V.row(target_input.F(fo, 1)),
+                          C = target_input.V.row(target_input.F(fo, 2));
+    const Eigen::Vector3d e0 = B - A, e1 = C - A, d = p - A;
+    const double d00 = e0.dot(e0), d01 = e0.dot(e1), d11 = e1.dot(e1), det = d00 * d11 - d01 * d01;
+    Eigen::Vector3d w(1, 0, 0);
+    if (det > 0) {
+      const double wb = (d11 * e0.dot(d) - d01 * e1.dot(d)) / det, wc = (d00 * e1.dot(d) - d01 * e0.dot(d)) / det;
+      w = Eigen::Vector3d(1 - wb - wc, wb, wc).cwiseMax(0.0);
+      w /= w.sum();
+    }
     for (int k = 0; k < 3; ++k) {
-      t.columns[k][in] = tg.input_vertex(tg.mesh.F(f, k));
-      t.columns[3 + k][in] = r.correspondence.bary(v, k);
+      t.columns[k][in] = target_input.F(fo, k);
+      t.columns[3 + k][in] = w[k];
     }
   }
   io::write_file_atomic(path, io::serialize_csv(t));
@@ -532,7 +546,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
     std::swap(r, *unrelaxed);
   }
   const LabeledSurface& s = r.source.surface;
-  write_correspondence(out + "/correspondence.csv", r, a.input.mesh.num_vertices());
+  write_correspondence(out + "/correspondence.csv", r, a.input.mesh.num_vertices(), b.input.mesh);
   io::write_surface(out + "/deformed.ply", Mesh{r.deformed, s.mesh.F});
   // Target labels on the source's input vertices (cut-away vertices unlabelled).
   {

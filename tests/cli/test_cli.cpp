@@ -1,9 +1,16 @@
 // The command line as a user meets it: help, exit codes, one-line errors, no partial or overwritten files.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <filesystem>
+#include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 
+#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/formats.hpp"
 #include "gcmap/io/io.hpp"
 #include "test_support.hpp"
 
@@ -157,7 +164,7 @@ TEST(Cli, RegisterWithBaselinesAndGroundTruth) {
   const std::string sub = d / "s/sub-001", base = d / "s/base";
   auto r = run_cli("register " + sub + "/surf/lh.white " + base + "/surf/lh.white --labels-src " + sub +
                    "/label/lh.aparc.annot --labels-tgt " + base + "/label/lh.aparc.annot --sphere-src " + sub +
-                   "/surf/lh.sphere.reg --sphere-tgt " + base + "/surf/lh.sphere.reg --truth " + sub + "/truth.csv -o " +
+                   "/surf/lh.sphere.reg --sphere-tgt " + base + "/surf/lh.sphere.reg --truth " + sub + "/truth.csv --baselines -o " +
                    (d / "reg"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto rep = nlohmann::json::parse(gcmap::test::read_text(d / "reg/report.json"));
@@ -167,8 +174,37 @@ TEST(Cli, RegisterWithBaselinesAndGroundTruth) {
   // The perturbed spherical registration is the worse of the two on this pair.
   EXPECT_LT(rep["sphere_reg_baseline"]["dice"]["overall"].get<double>(), rep["dice"]["overall"].get<double>());
   EXPECT_GT(rep["sphere_reg_baseline"]["truth_error"]["mean"].get<double>(), rep["truth_error"]["mean"].get<double>());
+  // --baselines: every method scored the same way; the unconstrained disk map is far worse on the labels.
+  std::map<std::string, nlohmann::json> rows;
+  for (const auto& e : rep["comparison"]) rows[e["method"].get<std::string>()] = e;
+  for (const char* m : {"disk", "uniform", "sphere.reg"}) ASSERT_TRUE(rows.count(m)) << m;
+  EXPECT_LT(rows["disk"]["dice"].get<double>(), rep["dice"]["overall"].get<double>() - 0.1);
+  EXPECT_GT(rows["uniform"]["dice"].get<double>(), 0.9);
+  EXPECT_TRUE(rows["disk"].contains("truth_error_mean"));
   for (const char* f : {"reg/correspondence.csv", "reg/deformed.ply", "reg/transferred.annot", "reg/registration.png"})
     EXPECT_TRUE(fs::exists(d / f)) << f;
+  // The correspondence names a face of the target input mesh and convex weights for every kept source vertex.
+  {
+    const auto target = gcmap::io::read_surface(base + "/surf/lh.white").mesh;
+    std::set<std::array<int, 3>> faces;
+    for (int f = 0; f < target.num_faces(); ++f) {
+      std::array<int, 3> k{target.F(f, 0), target.F(f, 1), target.F(f, 2)};
+      std::sort(k.begin(), k.end());
+      faces.insert(k);
+    }
+    const auto c = gcmap::io::parse_csv(gcmap::io::read_file_bytes(d / "reg/correspondence.csv"), "correspondence");
+    int rows_kept = 0;
+    for (size_t i = 0; i < c.columns[0].size(); ++i) {
+      if (std::isnan(c.columns[0][i])) continue;
+      ++rows_kept;
+      std::array<int, 3> k{int(c.columns[0][i]), int(c.columns[1][i]), int(c.columns[2][i])};
+      std::sort(k.begin(), k.end());
+      ASSERT_TRUE(faces.count(k)) << "row " << i;
+      EXPECT_NEAR(c.columns[3][i] + c.columns[4][i] + c.columns[5][i], 1.0, 1e-12);
+      for (int k = 3; k < 6; ++k) EXPECT_GE(c.columns[k][i], 0.0);
+    }
+    EXPECT_GT(rows_kept, 10000);
+  }
   // transfer: the target's labels through the saved correspondence equal the transferred labels written by register.
   r = run_cli("transfer " + (d / "reg/correspondence.csv") + " " + base + "/label/lh.aparc.annot -o " + (d / "t.annot"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
