@@ -492,6 +492,14 @@ void write_correspondence(const std::string& path, const Registration& r, int so
   io::write_file_atomic(path, io::serialize_csv(t));
 }
 
+// Up to n entries of a JSON string array, joined, with the count of the rest.
+std::string list_some(const json& a, size_t n) {
+  std::string out;
+  for (size_t i = 0; i < a.size() && i < n; ++i) out += (i ? ", " : "") + a[i].get<std::string>();
+  if (a.size() > n) out += " and " + std::to_string(a.size() - n) + " more";
+  return out;
+}
+
 struct RegisterExtras {
   std::string score_src, score_tgt;    // held-out parcellations
   std::string sphere_src, sphere_tgt;  // ?h.sphere.reg of both: FreeSurfer's correspondence as a baseline
@@ -514,28 +522,27 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   json refine_json;
   std::vector<char> virtual_vertices;  // source vertices touched by refinement: where relaxation applies
   {
-    // Refine the pair when their graphs differ (flips, boundary contacts): contraction by relabelling.
+    // Refine the pair when their graphs differ (flips, boundary contacts) or have two-edged regions (Case 2).
     const Topology ta(a.prepared.surface.mesh), tb(b.prepared.surface.mesh);
-    const bool consistent =
+    const GraphComparison c =
         compare_graphs(extract_atlas_graph(a.prepared.surface.mesh, ta, a.prepared.surface.face_labels), a.prepared.surface.table,
-                       extract_atlas_graph(b.prepared.surface.mesh, tb, b.prepared.surface.face_labels), b.prepared.surface.table)
-            .consistent();
-    if (!consistent && method != "disk") {
+                       extract_atlas_graph(b.prepared.surface.mesh, tb, b.prepared.surface.face_labels), b.prepared.surface.table);
+    if ((!c.consistent() || c.two_edged_a + c.two_edged_b > 0) && method != "disk") {
       const RefineReport rr = refine_pair(a.prepared.surface, b.prepared.surface);
       virtual_vertices = gcmap::virtual_vertices(a.prepared.surface.mesh, rr.virtual_faces_a);
       refine_json = {{"rounds", rr.rounds}, {"contracted_source", rr.contracted_a}, {"contracted_target", rr.contracted_b},
                      {"relabeled_area_source", rr.relabeled_area_a}, {"relabeled_area_target", rr.relabeled_area_b},
-                     {"consistent", rr.consistent}, {"actions", rr.actions}};
+                     {"split_two_edged_regions", rr.split_regions}, {"two_edged_left", rr.two_edged_left},
+                     {"consistent", rr.consistent}, {"actions", rr.actions}, {"unmatched", rr.unmatched}};
     }
   }
   RegistrationOptions o;
   o.method = method == "uniform" ? RegistrationMethod::Uniform : method == "disk" ? RegistrationMethod::Disk
                                                                                   : RegistrationMethod::Intrinsic;
   if (!refine_json.is_null() && !refine_json["consistent"].get<bool>())
-    throw TopologyError("the atlas graphs of " + src + " and " + tgt + " are still not consistent after " +
-                        std::to_string(refine_json["rounds"].get<int>()) + " rounds of refinement (" +
+    throw TopologyError("the atlas graphs of " + src + " (A) and " + tgt + " (B) cannot be made consistent (" +
                         std::to_string(refine_json["contracted_source"].get<int>() + refine_json["contracted_target"].get<int>()) +
-                        " contractions); compare them with 'gcmap compare' to see the differing edges");
+                        " contractions tried): " + list_some(refine_json["unmatched"], 6) + " (see 'gcmap compare')");
   Registration r = register_surfaces(a.prepared.surface, b.prepared.surface, o);
   std::optional<Registration> unrelaxed;
   if (!virtual_vertices.empty() && o.method != RegistrationMethod::Disk) {

@@ -64,14 +64,6 @@ std::pair<int, int> beyond(const std::vector<int>& s, int l, int r) {
 
 bool is_region(int l) { return l != kUnlabeled && l != kOutsideRegion; }
 
-// Faces incident to vertex v (one scan of F).
-std::vector<int> faces_at(const Mesh& m, int v) {
-  std::vector<int> out;
-  for (int f = 0; f < m.num_faces(); ++f)
-    if (m.F(f, 0) == v || m.F(f, 1) == v || m.F(f, 2) == v) out.push_back(f);
-  return out;
-}
-
 // How one edge is contracted (dissertation §4.4.1, Case 1): the strip of faces along its chain `v` on each side
 // goes, before the middle vertex, to the region beyond that side at the first node and, after it, to the region
 // beyond it at the last node; the sides keep the middle vertex's central faces, so all regions meet there in one
@@ -83,6 +75,9 @@ struct Contraction {
   int side[2] = {0, 0};  // labels either side (the second kOutsideRegion for a stretch of boundary)
   int before[2] = {0, 0}, after[2] = {0, 0};  // new label of each side's strip before / after the middle vertex
   bool onto_end = false;
+  bool one_sided = false;  // only side[0]'s strip changes (a two-edged region's split)
+  int middle_edge = -1;    // chain edge whose midpoint is the middle vertex (-1: as the case decides)
+  std::vector<std::pair<Pair, int>> delta;  // expected change of the region-pair counts
   std::string what;
 };
 
@@ -90,6 +85,7 @@ bool plan_contraction(const LabeledSurface& s, const Topology& t, const AtlasGra
   const GraphEdge& ed = g.edges[e];
   if (ed.from < 0 || ed.from == ed.to || ed.vertices.size() < 2) return false;
   c.edge = e;
+  c.delta = {{pair_of(g, s.table, e), -1}};
   c.v = ed.vertices;
   const int n = static_cast<int>(c.v.size()) - 1;
   const bool b0 = g.nodes[ed.from].boundary, b1 = g.nodes[ed.to].boundary;
@@ -98,8 +94,21 @@ bool plan_contraction(const LabeledSurface& s, const Topology& t, const AtlasGra
   if (ed.on_boundary()) {
     const int x = is_region(ed.left) ? ed.left : ed.right;
     c.side[0] = x, c.side[1] = kOutsideRegion;
-    const int y = beyond(sectors(t, s.face_labels, c.v[0]), x, kOutsideRegion).first;
-    const int z = beyond(sectors(t, s.face_labels, c.v[n]), x, kOutsideRegion).first;
+    // Where both ends are three-region nodes, the stretch shrinks to its middle. Where one end has more regions, the
+    // region beyond that end's neighbour of x does not touch the boundary: the stretch goes, whole, to the region
+    // at the other end, and x keeps only the busy end vertex.
+    const std::vector<int> s0 = sectors(t, s.face_labels, c.v[0]), sn = sectors(t, s.face_labels, c.v[n]);
+    if (s0.size() > 3 && sn.size() > 3) return false;
+    if (s0.size() > 3) std::reverse(c.v.begin(), c.v.end());
+    const int y = beyond(s0.size() > 3 ? sn : s0, x, kOutsideRegion).first;
+    if (s0.size() > 3 || sn.size() > 3) {
+      if (!is_region(y)) return false;
+      c.before[0] = y;
+      c.onto_end = true;
+      c.what = "boundary of " + nm(s.table, x) + " given to " + nm(s.table, y) + " up to its node with more regions";
+      return true;
+    }
+    const int z = beyond(sn, x, kOutsideRegion).first;
     if (!is_region(y) || !is_region(z) || y == z) return false;
     c.before[0] = y, c.after[0] = z;
     c.what = "boundary of " + nm(s.table, x) + " contracted to a node with " + nm(s.table, y) + " and " + nm(s.table, z);
@@ -114,8 +123,22 @@ bool plan_contraction(const LabeledSurface& s, const Topology& t, const AtlasGra
     c.what = nm(s.table, c.side[0]) + "|" + nm(s.table, c.side[1]) + " contracted onto the boundary (" +
              nm(s.table, xs.first) + (xs.first == xs.second ? "" : ", " + nm(s.table, xs.second)) + " reach it)";
   } else {
-    const auto x0 = beyond(sectors(t, s.face_labels, c.v[0]), c.side[0], c.side[1]);
-    const auto xn = beyond(sectors(t, s.face_labels, c.v[n]), c.side[0], c.side[1]);
+    const std::vector<int> s0 = sectors(t, s.face_labels, c.v[0]), sn = sectors(t, s.face_labels, c.v[n]);
+    if (s0.size() > 3 || sn.size() > 3) {
+      // An end where more regions meet: contract onto it, so they all stay together (merging the two nodes). The
+      // strip goes to the regions beyond the sides at the other end, which must have at most four.
+      if (std::min(s0.size(), sn.size()) > 4) return false;
+      if (s0.size() > sn.size()) std::reverse(c.v.begin(), c.v.end());
+      const auto xs = beyond(s0.size() > sn.size() ? sn : s0, c.side[0], c.side[1]);
+      if (!valid(xs)) return false;
+      c.before[0] = xs.first, c.before[1] = xs.second;
+      c.onto_end = true;
+      c.what = nm(s.table, c.side[0]) + "|" + nm(s.table, c.side[1]) + " contracted onto its node with more regions (" +
+               nm(s.table, xs.first) + (xs.first == xs.second ? "" : ", " + nm(s.table, xs.second)) + " reach it)";
+      return true;
+    }
+    const auto x0 = beyond(s0, c.side[0], c.side[1]);
+    const auto xn = beyond(sn, c.side[0], c.side[1]);
     if (!valid(x0) || !valid(xn)) return false;
     c.before[0] = x0.first, c.before[1] = x0.second, c.after[0] = xn.first, c.after[1] = xn.second;
     c.what = nm(s.table, c.side[0]) + "|" + nm(s.table, c.side[1]) + " contracted to a node with " +
@@ -127,10 +150,11 @@ bool plan_contraction(const LabeledSurface& s, const Topology& t, const AtlasGra
 // Applies contractions whose chains have disjoint closed one-rings, all at once. First every mesh edge at a chain's
 // vertices is halved, so each strip — the faces at the refined chain — is half a triangle wide and reaches no other
 // region, and the middle vertex (a chain midpoint) has three faces a side. The result is verified (regions clean, no
-// pinched vertex, the region adjacencies those of before minus the contracted edges) and undone if it fails.
+// pinched vertex, the region adjacencies those of before minus the contracted edges, no node where more than
+// max_node_regions regions meet) and undone if it fails.
 // Returns whether it was applied; if so, the new topology and graph are moved into result_topology / result_graph.
-bool apply_contractions(LabeledSurface& s, std::vector<char>& virtual_faces, const Topology& t, const AtlasGraph& g,
-                        const PairCounts& counts, const std::vector<Contraction>& cs,
+bool apply_contractions(LabeledSurface& s, std::vector<char>& virtual_faces, const Topology& t, const PairCounts& counts,
+                        const std::vector<Contraction>& cs, int max_node_regions,
                         std::optional<Topology>& result_topology, AtlasGraph& result_graph) {
   LabeledSurface saved = s;
   std::vector<char> saved_virtual = virtual_faces;
@@ -166,7 +190,8 @@ bool apply_contractions(LabeledSurface& s, std::vector<char>& virtual_faces, con
       if (i < n) chain.push_back(sp.midpoint[next_mid++]);
     }
     chains.push_back(std::move(chain));
-    middle.push_back(c.onto_end ? 2 * n : 2 * ((n - 1) / 2) + 1);  // a chain midpoint: three faces a side
+    // A chain midpoint: three faces a side.
+    middle.push_back(c.middle_edge >= 0 ? 2 * c.middle_edge + 1 : c.onto_end ? 2 * n : 2 * ((n - 1) / 2) + 1);
   }
   for (size_t i = 0; i < cs.size(); ++i) {
     if (!cs[i].onto_end) continue;
@@ -201,7 +226,7 @@ bool apply_contractions(LabeledSurface& s, std::vector<char>& virtual_faces, con
     if (who < 0) continue;
     const Contraction& c = cs[who];
     const int l = s.face_labels[f];
-    const int sd = l == c.side[0] ? 0 : l == c.side[1] ? 1 : -1;
+    const int sd = l == c.side[0] ? 0 : !c.one_sided && l == c.side[1] ? 1 : -1;
     if (sd < 0) continue;
     const int k = middle[who];
     if (lo < k && hi > k) return undo();  // a face spanning the middle vertex: both strips would meet in it
@@ -221,15 +246,79 @@ bool apply_contractions(LabeledSurface& s, std::vector<char>& virtual_faces, con
       if (distinct.size() != sec.size()) return undo();
     }
   PairCounts expected = counts;
-  for (const Contraction& c : cs) {
-    const Pair p = pair_of(g, s.table, c.edge);
-    if (--expected[p] == 0) expected.erase(p);
-  }
+  for (const Contraction& c : cs)
+    for (const auto& [p, d] : c.delta)
+      if ((expected[p] += d) == 0) expected.erase(p);
   AtlasGraph g2 = extract_atlas_graph(s.mesh, t2, s.face_labels);
   if (pair_counts(g2, s.table) != expected) return undo();
+  for (const GraphNode& node : g2.nodes)
+    if (static_cast<int>(node.key.size()) > max_node_regions) return undo();  // a degenerate constraint
   result_topology = std::move(t2);
   result_graph = std::move(g2);
   return true;
+}
+
+// Splits of the two-edged region `f` (dissertation §4.4.1, Case 2), keyed by the names of S and Z: at one of f's
+// two nodes (f, S, O) the S|O edge e1 leaves towards a node where Z lies beyond S; Z takes S's strip along e1 and
+// along the first half of the f|S edge. Then f touches O, Z and S: three nodes. Sorted by the length relabelled.
+struct Split {
+  std::string key;  // "S>Z": the same split in both surfaces
+  Contraction c;
+  double length = 0;
+};
+
+std::vector<Split> plan_splits(const LabeledSurface& s, const Topology& t, const AtlasGraph& g, int f) {
+  std::vector<Split> out;
+  auto joins = [](const GraphEdge& e, int a, int b) { return (e.left == a && e.right == b) || (e.left == b && e.right == a); };
+  for (int n : g.regions[g.region_index(f)].nodes) {
+    const GraphNode& node = g.nodes[n];
+    if (node.boundary || node.key.size() != 3) continue;
+    std::vector<int> others;
+    for (int k : node.key)
+      if (k != f) others.push_back(k);
+    if (others.size() != 2) continue;
+    for (int si = 0; si < 2; ++si) {
+      const int S = others[si], O = others[1 - si];
+      int e1 = -1, ef = -1;
+      for (int e : node.edges) {
+        if (joins(g.edges[e], S, O)) e1 = e;
+        if (joins(g.edges[e], S, f)) ef = e;
+      }
+      if (e1 < 0 || ef < 0) continue;
+      const GraphEdge &E1 = g.edges[e1], &EF = g.edges[ef];
+      if (E1.from < 0 || E1.from == E1.to || EF.from == EF.to) continue;
+      const int far = E1.from == n ? E1.to : E1.from;
+      if (g.nodes[far].boundary) continue;
+      const int Z = beyond(sectors(t, s.face_labels, g.nodes[far].vertex), S, O).first;
+      if (!is_region(Z) || Z == f) continue;
+      Split sp;
+      Contraction& c = sp.c;
+      c.v = E1.vertices;
+      if (E1.from == n) std::reverse(c.v.begin(), c.v.end());  // far node -> n
+      std::vector<int> b = EF.vertices;
+      if (EF.to == n) std::reverse(b.begin(), b.end());  // n -> f's other node
+      const int half = (static_cast<int>(b.size()) - 2) / 2;
+      for (int i = 1; i <= half + 1; ++i) c.v.push_back(b[i]);
+      c.edge = e1;
+      c.side[0] = S, c.side[1] = kUnlabeled;
+      c.one_sided = true;
+      c.before[0] = Z, c.after[0] = S;
+      c.middle_edge = static_cast<int>(c.v.size()) - 2;
+      auto pr = [&](int x, int y) {
+        Pair p{nm(s.table, x), nm(s.table, y)};
+        if (p.second < p.first) std::swap(p.first, p.second);
+        return p;
+      };
+      c.delta = {{pr(S, O), -1}, {pr(f, Z), +1}};
+      c.what = "two-edged " + nm(s.table, f) + " split: " + nm(s.table, Z) + " reaches it along " + nm(s.table, S) + "|" +
+               nm(s.table, O);
+      sp.key = nm(s.table, S) + ">" + nm(s.table, Z);
+      sp.length = E1.length + EF.length / 2;
+      out.push_back(std::move(sp));
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const Split& x, const Split& y) { return x.length < y.length; });
+  return out;
 }
 
 // Unmatched edges of one graph whose region pair it has more often than the other graph: pairs the other lacks
@@ -249,6 +338,34 @@ std::vector<int> candidates(const AtlasGraph& g, const LabelTable& t, const std:
   return out;
 }
 
+// A node's regions by name, sorted (comparable across surfaces).
+std::vector<std::string> named_key(const std::vector<int>& key, const LabelTable& t) {
+  std::vector<std::string> k;
+  for (int l : key) k.push_back(nm(t, l));
+  std::sort(k.begin(), k.end());
+  k.erase(std::unique(k.begin(), k.end()), k.end());
+  return k;
+}
+
+// When the region pairs agree but nodes still differ: unmatched edges whose two end nodes, merged, give a node the
+// other graph has and this one lacks (contracting the edge creates exactly that node). Shorter edges first.
+std::vector<int> merging_candidates(const AtlasGraph& g, const LabelTable& t, const std::vector<int>& edge_match,
+                                    const AtlasGraph& other, const LabelTable& to, const std::vector<int>& other_node_match) {
+  std::set<std::vector<std::string>> wanted;
+  for (int n = 0; n < static_cast<int>(other.nodes.size()); ++n)
+    if (other_node_match[n] < 0) wanted.insert(named_key(other.nodes[n].key, to));
+  std::vector<int> out;
+  for (int e = 0; e < static_cast<int>(g.edges.size()); ++e) {
+    const GraphEdge& ed = g.edges[e];
+    if (edge_match[e] >= 0 || ed.from < 0 || ed.from == ed.to) continue;
+    std::vector<int> merged = g.nodes[ed.from].key;
+    merged.insert(merged.end(), g.nodes[ed.to].key.begin(), g.nodes[ed.to].key.end());
+    if (wanted.count(named_key(merged, t))) out.push_back(e);
+  }
+  std::stable_sort(out.begin(), out.end(), [&](int x, int y) { return g.edges[x].length < g.edges[y].length; });
+  return out;
+}
+
 }  // namespace
 
 RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptions& options) {
@@ -258,6 +375,15 @@ RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptio
   std::set<std::string> failed;  // edges (by side and key) that could not be contracted
   std::optional<Topology> ta(std::in_place, a.mesh), tb(std::in_place, b.mesh);
   AtlasGraph ga = extract_atlas_graph(a.mesh, *ta, a.face_labels), gb = extract_atlas_graph(b.mesh, *tb, b.face_labels);
+  {
+    // Refinement never creates or removes a region: different region sets can never become consistent.
+    const GraphComparison cmp = compare_graphs(ga, a.table, gb, b.table);
+    if (!cmp.only_a.empty() || !cmp.only_b.empty()) {
+      for (const std::string& n : cmp.only_a) rep.unmatched.push_back("region only in A: " + n);
+      for (const std::string& n : cmp.only_b) rep.unmatched.push_back("region only in B: " + n);
+      return rep;
+    }
+  }
   for (rep.rounds = 0; rep.rounds < options.max_rounds; ++rep.rounds) {
     const GraphComparison cmp = compare_graphs(ga, a.table, gb, b.table);
     if (cmp.consistent()) {
@@ -269,12 +395,11 @@ RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptio
     // Contractions in each surface per round: a contraction only removes adjacencies, so the other surface's
     // candidates stay valid. A successful contraction hands back the new topology and graph.
     auto one = [&](LabeledSurface& s, std::vector<char>& vf, std::optional<Topology>& t, AtlasGraph& g,
-                   const std::vector<int>& match, const PairCounts& own, const PairCounts& other, const char* name,
-                   int& counter) {
+                   const std::vector<int>& cands, const PairCounts& own, const char* name, int& counter) {
       // All plannable candidates whose neighbourhoods are disjoint, at once; if that fails, one at a time.
       std::vector<Contraction> batch, rest;
       std::vector<char> taken(s.mesh.num_vertices(), 0);
-      for (int e : candidates(g, s.table, match, own, other)) {
+      for (int e : cands) {
         const std::string key = std::string(name) + g.edge_key(e);
         Contraction c;
         if (failed.count(key)) continue;
@@ -302,7 +427,7 @@ RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptio
       auto apply = [&](const std::vector<Contraction>& cs) {
         std::optional<Topology> nt;
         AtlasGraph ng;
-        if (!apply_contractions(s, vf, *t, g, own, cs, nt, ng)) return false;
+        if (!apply_contractions(s, vf, *t, own, cs, options.max_node_regions, nt, ng)) return false;
         for (const Contraction& c : cs) rep.actions.push_back(std::string(name) + ": " + c.what);
         counter += static_cast<int>(cs.size());
         done += static_cast<int>(cs.size());
@@ -319,9 +444,68 @@ RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptio
         rep.actions.push_back(std::string(name) + ": cannot contract " + p.first + "|" + p.second);
       }
     };
-    one(a, rep.virtual_faces_a, ta, ga, cmp.edge_match_a, ca, cb, "A", rep.contracted_a);
-    one(b, rep.virtual_faces_b, tb, gb, cmp.edge_match_b, cb, ca, "B", rep.contracted_b);
+    one(a, rep.virtual_faces_a, ta, ga, candidates(ga, a.table, cmp.edge_match_a, ca, cb), ca, "A", rep.contracted_a);
+    one(b, rep.virtual_faces_b, tb, gb, candidates(gb, b.table, cmp.edge_match_b, cb, ca), cb, "B", rep.contracted_b);
+    if (done == 0) {
+      // The pairs agree: merge nodes towards the ones only the other graph has (graphs unchanged since cmp).
+      one(a, rep.virtual_faces_a, ta, ga, merging_candidates(ga, a.table, cmp.edge_match_a, gb, b.table, cmp.node_match_b),
+          ca, "A", rep.contracted_a);
+      if (done == 0)
+        one(b, rep.virtual_faces_b, tb, gb, merging_candidates(gb, b.table, cmp.edge_match_b, ga, a.table, cmp.node_match_a),
+            cb, "B", rep.contracted_b);
+    }
     if (done == 0) break;  // nothing more this procedure can do
+  }
+  if (!rep.consistent) {
+    const GraphComparison cmp = compare_graphs(ga, a.table, gb, b.table);
+    for (int e = 0; e < static_cast<int>(ga.edges.size()); ++e)
+      if (cmp.edge_match_a[e] < 0) rep.unmatched.push_back("A: " + pair_of(ga, a.table, e).first + "|" + pair_of(ga, a.table, e).second);
+    for (int e = 0; e < static_cast<int>(gb.edges.size()); ++e)
+      if (cmp.edge_match_b[e] < 0) rep.unmatched.push_back("B: " + pair_of(gb, b.table, e).first + "|" + pair_of(gb, b.table, e).second);
+  }
+  if (rep.consistent && options.split_two_edged) {
+    // Case 2 on the now consistent pair: the same split of each two-edged region in both surfaces.
+    std::set<std::string> given_up;
+    for (int guard = 0; guard < 64; ++guard) {
+      int f = kUnlabeled;
+      for (const GraphRegion& r : ga.regions)
+        if (r.kind == RegionKind::TwoNodes && !given_up.count(a.table.name_of(r.label))) {
+          f = r.label;
+          break;
+        }
+      if (f == kUnlabeled) break;
+      const std::string name = a.table.name_of(f);
+      const LabelEntry* fb = b.table.find(name);
+      bool split = false;
+      if (fb && gb.region_index(fb->id) >= 0 && gb.regions[gb.region_index(fb->id)].kind == RegionKind::TwoNodes) {
+        const std::vector<Split> sa = plan_splits(a, *ta, ga, f), sb = plan_splits(b, *tb, gb, fb->id);
+        for (const Split& x : sa) {
+          auto y = std::find_if(sb.begin(), sb.end(), [&](const Split& z) { return z.key == x.key; });
+          if (y == sb.end()) continue;
+          const LabeledSurface keep_a = a;
+          const std::vector<char> keep_va = rep.virtual_faces_a;
+          std::optional<Topology> nta, ntb;
+          AtlasGraph nga, ngb;
+          if (!apply_contractions(a, rep.virtual_faces_a, *ta, pair_counts(ga, a.table), {x.c}, options.max_node_regions, nta, nga)) continue;
+          if (apply_contractions(b, rep.virtual_faces_b, *tb, pair_counts(gb, b.table), {y->c}, options.max_node_regions, ntb, ngb) &&
+              compare_graphs(nga, a.table, ngb, b.table).consistent() &&
+              nga.regions[nga.region_index(f)].kind != RegionKind::TwoNodes) {
+            ta = std::move(nta), tb = std::move(ntb);
+            ga = std::move(nga), gb = std::move(ngb);
+            rep.actions.push_back("A, B: " + x.c.what);
+            ++rep.split_regions;
+            split = true;
+            break;
+          }
+          a = keep_a;  // B refused (it undid itself): undo A as well
+          rep.virtual_faces_a = keep_va;
+        }
+      }
+      if (!split) {
+        given_up.insert(name);
+        rep.two_edged_left.push_back(name);
+      }
+    }
   }
   // Contractions change chains: keep the no-chord guarantee.
   for (auto [s, t] : {std::pair{&a, &ta}, std::pair{&b, &tb}}) {

@@ -66,6 +66,24 @@ TEST(Register, RealPairFsaverage5OntoFsLR) {
   const Registration disk = register_surfaces(pa.surface, pb.surface, o);
   const DiceResult dd = dice_per_region(disk.source.surface.mesh, disk.source.surface.face_labels, pulled_back_face_labels(disk));
   EXPECT_LT(dd.overall, d.overall - 0.2);
+  // Case 2: both Desikan-Killiany graphs have the two-edged transversetemporal (between superiortemporal and insula).
+  // Refinement splits it the same way in both, so nothing is released and the registration stays one-to-one.
+  LabeledSurface sa = pa.surface, sb = pb.surface;
+  const RefineReport rr = refine_pair(sa, sb);
+  EXPECT_TRUE(rr.consistent);
+  EXPECT_EQ(rr.contracted_a + rr.contracted_b, 0);
+  EXPECT_EQ(rr.split_regions, 1);
+  EXPECT_TRUE(rr.two_edged_left.empty());
+  EXPECT_LT(rr.relabeled_area_a, 0.002);
+  const Topology ta(sa.mesh), tb(sb.mesh);
+  const GraphComparison c = compare_graphs(extract_atlas_graph(sa.mesh, ta, sa.face_labels), sa.table,
+                                           extract_atlas_graph(sb.mesh, tb, sb.face_labels), sb.table);
+  EXPECT_TRUE(c.consistent());
+  EXPECT_EQ(c.two_edged_a + c.two_edged_b, 0);
+  const Registration split = register_surfaces(sa, sb);
+  EXPECT_TRUE(split.target.graph.merges.empty());
+  EXPECT_EQ(split.h_checks.flipped, 0);
+  expect_valid_correspondence(split);
 }
 
 TEST(Register, InconsistentGraphsAreAClearError) {

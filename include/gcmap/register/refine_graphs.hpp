@@ -1,6 +1,7 @@
 #pragma once
-// Graph refinement of a pair (METHOD §5, dissertation §4.4.1): edges whose region pair exists in one graph only
-// are contracted by relabelling a one-triangle-wide strip along them, until the two graphs are consistent.
+// Graph refinement (METHOD §5, dissertation §4.4.1): edges whose region pair one graph has more often than the
+// other are contracted by relabelling a thin strip of faces along them until the two graphs are consistent (Case 1),
+// then two-edged regions are split the same way in both (Case 2).
 #include <string>
 #include <vector>
 
@@ -10,24 +11,36 @@
 namespace gcmap {
 
 struct RefineOptions {
-  int max_rounds = 200;  ///< rounds of at most one contraction per surface
+  int max_rounds = 200;  ///< rounds of contractions
+  /// Case 2: give each two-edged region a third node by the same split in both surfaces (otherwise such regions
+  /// are released by the constraint graph, see constraint_graph.hpp).
+  bool split_two_edged = true;
+  /// A contraction that would make more regions than this meet at one node is refused: the convex map would squeeze
+  /// them into slivers around one point.
+  int max_node_regions = 8;
 };
 
 struct RefineReport {
   int rounds = 0;
   int contracted_a = 0, contracted_b = 0;  ///< edges contracted in each surface
   double relabeled_area_a = 0, relabeled_area_b = 0;  ///< fraction of each surface's area relabelled
+  int split_regions = 0;                   ///< two-edged regions split (Case 2)
+  std::vector<std::string> two_edged_left; ///< two-edged regions no split could be found for (released when mapped)
   std::vector<std::string> actions;        ///< one line per contraction
   bool consistent = false;
+  std::vector<std::string> unmatched;      ///< when not consistent: the edges left unmatched ("A: X|Y")
   /// Faces whose label was changed: where the "virtual" curves run (for relaxation and reporting).
   std::vector<char> virtual_faces_a, virtual_faces_b;
 };
 
-/// Refines two prepared surfaces in place (labels by name). Regions never disappear: a contraction that would
-/// remove one is skipped. Cases handled: an interior flip (contracted to a four-region node at the edge's middle),
-/// an edge with one end on the disk boundary (contracted onto the boundary node), a region's stretch of disk
-/// boundary that the other surface lacks (given to the regions at its two ends). On return the report says whether
-/// the graphs are consistent; the surfaces stay prepared (clean regions, chords split).
+/// Refines two prepared surfaces in place (labels by name). Cases handled: an interior flip (contracted to one node
+/// at the edge's middle, where all its regions meet), an edge with one end on the disk boundary (contracted onto the
+/// boundary node), a region's stretch of disk boundary that the other surface lacks (given to the regions at its
+/// two ends); then Case 2. Not handled (reported as "cannot contract"): an interior edge from boundary to boundary,
+/// an edge ending in a node where its regions meet twice. The mesh is refined locally (edges at the chain halved, so
+/// the strip is half a triangle wide and reaches no other region); every step is verified — regions stay one clean
+/// piece, none disappears, the region adjacencies change exactly as intended — and undone otherwise. On return the
+/// report says whether the graphs are consistent; the surfaces stay prepared (clean regions, chords split).
 RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptions& options = {});
 
 struct SetRefineReport {
