@@ -78,6 +78,7 @@ struct Contraction {
   bool one_sided = false;  // only side[0]'s strip changes (a two-edged region's split)
   int middle_edge = -1;    // chain edge whose midpoint is the middle vertex (-1: as the case decides)
   std::vector<std::pair<Pair, int>> delta;  // expected change of the region-pair counts
+  bool check_pairs = true;  // false: the caller checks the result (a split may also join Z and O)
   std::string what;
 };
 
@@ -250,7 +251,17 @@ bool apply_contractions(LabeledSurface& s, std::vector<char>& virtual_faces, con
     for (const auto& [p, d] : c.delta)
       if ((expected[p] += d) == 0) expected.erase(p);
   AtlasGraph g2 = extract_atlas_graph(s.mesh, t2, s.face_labels);
-  if (pair_counts(g2, s.table) != expected) return undo();
+  const bool check = std::all_of(cs.begin(), cs.end(), [](const Contraction& c) { return c.check_pairs; });
+  if (check && pair_counts(g2, s.table) != expected) return undo();
+  if (!check) {
+    // No region may disappear.
+    auto names = [](const PairCounts& c) {
+      std::set<std::string> out;
+      for (const auto& [p, n] : c) out.insert(p.first), out.insert(p.second);
+      return out;
+    };
+    if (names(pair_counts(g2, s.table)) != names(counts)) return undo();
+  }
   for (const GraphNode& node : g2.nodes)
     if (static_cast<int>(node.key.size()) > max_node_regions) return undo();  // a degenerate constraint
   result_topology = std::move(t2);
@@ -258,11 +269,12 @@ bool apply_contractions(LabeledSurface& s, std::vector<char>& virtual_faces, con
   return true;
 }
 
-// Splits of the two-edged region `f` (dissertation §4.4.1, Case 2), keyed by the names of S and Z: at one of f's
-// two nodes (f, S, O) the S|O edge e1 leaves towards a node where Z lies beyond S; Z takes S's strip along e1 and
-// along the first half of the f|S edge. Then f touches O, Z and S: three nodes. Sorted by the length relabelled.
+// Splits of the two-edged region `f` (dissertation §4.4.1, Case 2), keyed so that both surfaces make the same one:
+// at one of f's nodes, S is f's neighbour on one side and O the region beyond S (the outside when S meets the
+// boundary there); the S|O edge e1 leads to a node where Z lies beyond S. Z takes S's strip along e1 and along the
+// first half of the f|S edge, so f meets O (or what lies beyond), Z and S at three nodes. Shortest first.
 struct Split {
-  std::string key;  // "S>Z": the same split in both surfaces
+  std::string key;  // node, S and Z by name: the same split in both surfaces
   Contraction c;
   double length = 0;
 };
@@ -272,13 +284,14 @@ std::vector<Split> plan_splits(const LabeledSurface& s, const Topology& t, const
   auto joins = [](const GraphEdge& e, int a, int b) { return (e.left == a && e.right == b) || (e.left == b && e.right == a); };
   for (int n : g.regions[g.region_index(f)].nodes) {
     const GraphNode& node = g.nodes[n];
-    if (node.boundary || node.key.size() != 3) continue;
-    std::vector<int> others;
-    for (int k : node.key)
-      if (k != f) others.push_back(k);
-    if (others.size() != 2) continue;
-    for (int si = 0; si < 2; ++si) {
-      const int S = others[si], O = others[1 - si];
+    const std::vector<int> sec = sectors(t, s.face_labels, node.vertex);
+    const int k = static_cast<int>(sec.size());
+    const int at = static_cast<int>(std::find(sec.begin(), sec.end(), f) - sec.begin());
+    if (k < 3 || at == k) continue;
+    for (int dir : {1, -1}) {
+      // S: f's neighbour at this node on one side; O: the region beyond S (the outside if S meets the boundary).
+      const int S = sec[(at + dir + k) % k], O = sec[(at + 2 * dir + 2 * k) % k];
+      if (!is_region(S) || O == f) continue;
       int e1 = -1, ef = -1;
       for (int e : node.edges) {
         if (joins(g.edges[e], S, O)) e1 = e;
@@ -288,7 +301,6 @@ std::vector<Split> plan_splits(const LabeledSurface& s, const Topology& t, const
       const GraphEdge &E1 = g.edges[e1], &EF = g.edges[ef];
       if (E1.from < 0 || E1.from == E1.to || EF.from == EF.to) continue;
       const int far = E1.from == n ? E1.to : E1.from;
-      if (g.nodes[far].boundary) continue;
       const int Z = beyond(sectors(t, s.face_labels, g.nodes[far].vertex), S, O).first;
       if (!is_region(Z) || Z == f) continue;
       Split sp;
@@ -304,15 +316,14 @@ std::vector<Split> plan_splits(const LabeledSurface& s, const Topology& t, const
       c.one_sided = true;
       c.before[0] = Z, c.after[0] = S;
       c.middle_edge = static_cast<int>(c.v.size()) - 2;
-      auto pr = [&](int x, int y) {
-        Pair p{nm(s.table, x), nm(s.table, y)};
-        if (p.second < p.first) std::swap(p.first, p.second);
-        return p;
-      };
-      c.delta = {{pr(S, O), -1}, {pr(f, Z), +1}};
+      c.check_pairs = false;  // S|O loses an edge, f|Z gains one, Z|O may gain one: checked by comparing both
       c.what = "two-edged " + nm(s.table, f) + " split: " + nm(s.table, Z) + " reaches it along " + nm(s.table, S) + "|" +
                nm(s.table, O);
-      sp.key = nm(s.table, S) + ">" + nm(s.table, Z);
+      std::vector<std::string> at_node;  // which node, by its regions' names (the same in both surfaces)
+      for (int l : node.key) at_node.push_back(nm(s.table, l));
+      std::sort(at_node.begin(), at_node.end());
+      for (const std::string& x : at_node) sp.key += x + ",";
+      sp.key += ":" + nm(s.table, S) + ">" + nm(s.table, Z);
       sp.length = E1.length + EF.length / 2;
       out.push_back(std::move(sp));
     }

@@ -1,7 +1,9 @@
 // Registration through consistent atlas graphs: bijective, accurate on known pairs, honest on the real pair.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <set>
+#include <tuple>
 
 #include "gcmap/errors.hpp"
 #include "gcmap/eval/curvature.hpp"
@@ -84,6 +86,57 @@ TEST(Register, RealPairFsaverage5OntoFsLR) {
   EXPECT_TRUE(split.target.graph.merges.empty());
   EXPECT_EQ(split.h_checks.flipped, 0);
   expect_valid_correspondence(split);
+}
+
+TEST(Register, RealParcellationPairsRefineToConsistentGraphs) {
+  // fsaverage5 -> fs_LR 32k with finer atlases whose graphs differ between the two meshes (Destrieux: flips, a busy
+  // boundary node, three two-edged regions; von Economo: nodes where five and six regions meet). Refinement must make
+  // them consistent, relabelling little, and the registration must stay one-to-one.
+  GCMAP_DATA_OR_SKIP(root);
+  const auto a = io::read_surface(root + "/fsaverage5/surf/lh.white");
+  const auto b = io::read_surface(root + "/fsLR-32k/surfaces/fsLR-32k.L.surf.gii");
+  // The fs_LR Destrieux label.gii names one label; its values are 1000 + the Destrieux colour-table index, which the
+  // fsaverage5 annotation carries.
+  const Labels dx5 = io::read_labels(root + "/fsaverage5/label/lh.aparc-a2009s_mics.annot");
+  Labels dxlr{Eigen::VectorXi::Constant(b.mesh.num_vertices(), kUnlabeled), dx5.table};
+  {
+    std::ifstream in(root + "/fsLR-32k/parcellations/aparc-a2009s_conte69_lh.csv");
+    int value = 0;
+    for (int v = 0; v < b.mesh.num_vertices() && in >> value; ++v) dxlr.ids[v] = value >= 1000 ? value - 1000 : kUnlabeled;
+  }
+  const std::vector<std::tuple<std::string, Labels, Labels>> pairs = {
+      {"destrieux", dx5, dxlr},
+      {"economo", io::read_labels(root + "/fsaverage5/label/lh.economo_mics.annot"),
+       io::read_labels(root + "/fsLR-32k/parcellations/economo_conte69_lh.label.gii")}};
+  for (const auto& [name, la, lb] : pairs) {
+    SCOPED_TRACE(name);
+    LabeledSurface sa = prepare_labeled_surface(a.mesh, la).surface, sb = prepare_labeled_surface(b.mesh, lb).surface;
+    const RefineReport rr = refine_pair(sa, sb);
+    ASSERT_TRUE(rr.consistent) << (rr.unmatched.empty() ? "" : rr.unmatched[0]);
+    EXPECT_GT(rr.contracted_a + rr.contracted_b, 0);
+    EXPECT_LT(rr.relabeled_area_a, 0.01);
+    EXPECT_LT(rr.relabeled_area_b, 0.01);
+    EXPECT_TRUE(rr.two_edged_left.empty());
+    const Registration r = register_surfaces(sa, sb);
+    EXPECT_EQ(r.h_checks.flipped, 0);
+    // Nothing is released for having two edges (von Economo's FDdelta, enclosed by FD, is mapped inside it).
+    for (const RegionMerge& m : r.target.graph.merges) EXPECT_EQ(m.why.find("two-edged"), std::string::npos) << m.why;
+    expect_valid_correspondence(r);
+  }
+}
+
+TEST(Register, DifferentRegionSetsCannotBeRefined) {
+  SynthOptions o;
+  o.vertices = 6000;
+  const SynthSurface s = synth_hemisphere(o);
+  LabeledSurface a = prepare_labeled_surface(s.mesh, s.labels).surface, b = a;
+  // Rename one region of b: the two surfaces no longer have the same regions.
+  b.table.entries[3].name = "renamed";
+  const RefineReport rr = refine_pair(a, b);
+  EXPECT_FALSE(rr.consistent);
+  EXPECT_EQ(rr.contracted_a + rr.contracted_b, 0);
+  ASSERT_EQ(rr.unmatched.size(), 2u);
+  EXPECT_EQ(rr.unmatched[1], "region only in B: renamed");
 }
 
 TEST(Register, InconsistentGraphsAreAClearError) {
