@@ -77,8 +77,8 @@ for p in sorted(glob.glob(os.path.join(sys.argv[1], "s*-f*.json"))):
     rows[meas].append((r, ref, by))
 fail = len(glob.glob(os.path.join(sys.argv[1], "s*-f*.json"))) - sum(len(v) for v in rows.values())
 print("| flips (measured) | pairs | contractions | relabelled area | Dice | truth mean / max (mm): intrinsic + η | "
-      "intrinsic | uniform | disk | sphere.reg |")
-print("|---|---|---|---|---|---|---|---|---|---|")
+      "intrinsic | uniform | disk | sphere.reg | on virtual curves: intrinsic / + η |")
+print("|---|---|---|---|---|---|---|---|---|---|---|")
 def mean(xs): return sum(xs) / len(xs)
 for k in sorted(rows):
     rs = rows[k]
@@ -90,7 +90,11 @@ for k in sorted(rows):
         if not got: return "-"
         return f"{mean([g['truth_error_mean'] for g in got]):.2f} / {max(g['truth_error_max'] for g in got):.1f}"
     main = [r["truth_error"] for r, _, _ in rs]
+    near = [(b["intrinsic"]["truth_error_virtual_mean"], b["intrinsic r"]["truth_error_virtual_mean"])
+            for _, _, b in rs if "intrinsic r" in b and "truth_error_virtual_mean" in b.get("intrinsic", {})]
+    near_cell = f"{mean([a for a, _ in near]):.2f} / {mean([b for _, b in near]):.2f}" if near else "-"
     print(f"| {k} | {len(rs)} | {con:.1f} | {area:.2f}% | {dice:.3f} | {mean([m['mean'] for m in main]):.2f} / "
-          f"{max(m['max'] for m in main):.1f} | {cell('intrinsic')} | {cell('uniform')} | {cell('disk')} | {cell('sphere.reg')} |")
+          f"{max(m['max'] for m in main):.1f} | {cell('intrinsic')} | {cell('uniform')} | {cell('disk')} | "
+          f"{cell('sphere.reg')} | {near_cell} |")
 print(f"\npairs that failed: {fail}")
 PY

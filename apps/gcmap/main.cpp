@@ -597,16 +597,21 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
       j["held_out_dice"]["labels"] = {score_src, score_tgt};
     }
     if (truth.rows()) {
-      // Mean and maximum distance from the truth of the source's original vertices.
-      double sum = 0, worst = 0;
-      int n = 0;
-      for (int v = 0; v < s.mesh.num_vertices(); ++v) {
-        if (s.origin_weight[v] != 1.0) continue;
-        const int i = s.origin(v, 0);
-        const double d = (where(v, i) - truth.row(i)).norm();
-        sum += d, worst = std::max(worst, d), ++n;
+      // Mean and maximum distance from the truth of the source's original vertices: all, and those on the virtual
+      // curves (where refinement relabelled and relaxation acts).
+      for (const bool near : {false, true}) {
+        if (near && virtual_vertices.empty()) continue;
+        double sum = 0, worst = 0;
+        int n = 0;
+        for (int v = 0; v < s.mesh.num_vertices(); ++v) {
+          if (s.origin_weight[v] != 1.0 || (near && (v >= static_cast<int>(virtual_vertices.size()) || !virtual_vertices[v])))
+            continue;
+          const int i = s.origin(v, 0);
+          const double d = (where(v, i) - truth.row(i)).norm();
+          sum += d, worst = std::max(worst, d), ++n;
+        }
+        j[near ? "truth_error_virtual" : "truth_error"] = {{"mean", sum / std::max(n, 1)}, {"max", worst}, {"vertices", n}};
       }
-      j["truth_error"] = {{"mean", sum / std::max(n, 1)}, {"max", worst}, {"vertices", n}};
     }
     return j;
   };
@@ -634,6 +639,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
     json e = {{"method", name}, {"dice", j["dice"]["overall"]}};
     if (j.contains("held_out_dice")) e["held_out_dice"] = j["held_out_dice"]["overall"];
     if (j.contains("truth_error")) e["truth_error_mean"] = j["truth_error"]["mean"], e["truth_error_max"] = j["truth_error"]["max"];
+    if (j.contains("truth_error_virtual")) e["truth_error_virtual_mean"] = j["truth_error_virtual"]["mean"];
     if (j.contains("h_flipped_faces")) e["flipped_faces"] = j["h_flipped_faces"];
     comparison.push_back(e);
   };
@@ -649,8 +655,9 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   }
   if (unrelaxed) {
     rep["without_relaxation"] = score_registration(*unrelaxed);
-    rep["relaxation"] = {{"relaxed_vertices", r.relaxed_vertices}, {"iterations", r.relax_iterations},
-                         {"rejected_moves", r.relax_rejected}, {"range_rings", o.relax_range}};
+    rep["relaxation"] = {{"relaxed_vertices", r.relaxed_vertices}, {"solves", r.relax_iterations},
+                         {"folds_held_back", r.relax_rejected},
+                         {"range_rings", o.relax_range}, {"extent_rings", o.relax_extent}};
     row(std::string(registration_method_name(o.method)) + " (no relaxation)", rep["without_relaxation"]);
   }
   row(std::string(registration_method_name(o.method)) + (unrelaxed ? " + relaxation" : ""), rep);

@@ -204,9 +204,11 @@ Registration register_surfaces(const LabeledSurface& source, const LabeledSurfac
     }
     detail::solve_constraint_regions(ms, ts, cgs, o.map.threads, r.h);
   }
-  // Relaxation η (§4.4.4): vertices of virtual curves move by η ← η − λΔη (mean-value Laplacian), λ = 0 on nodes,
-  // the boundary and curves present in both graphs, ramping up over `relax_range` rings from a curve's ends; a move
-  // that would flip an incident triangle is rejected.
+  // Relaxation η (§4.4.4). Iterating η ← η − λΔη (mean-value Laplacian) converges, wherever λ > 0, to the harmonic
+  // positions with everything else held: λ = 0 on nodes, the boundary and curves present in both graphs, λ = 1 on
+  // virtual curves and the region interiors around them, ramping as d/r over `relax_range` rings from a virtual
+  // curve's ends. So the fixed point η* is solved for directly and each vertex moves the fraction λ of the way to
+  // it; vertices of triangles that would fold are held back (below).
   if (!o.virtual_vertices.empty() && o.method != RegistrationMethod::Disk) {
     const GraphChains& ch = cgs.graph.chains;
     std::vector<double> lambda(nv, 0.0);
@@ -216,17 +218,17 @@ Registration register_surfaces(const LabeledSurface& source, const LabeledSurfac
       for (int k = 1; k < len; ++k) {
         const int v = e.vertices[k];
         if (v >= static_cast<int>(o.virtual_vertices.size()) || !o.virtual_vertices[v]) continue;
-        const int d = std::min(k, len - k);
-        lambda[v] = std::min(1.0, double(d) / std::max(1, o.relax_range));
+        lambda[v] = std::min(1.0, double(std::min(k, len - k)) / std::max(1, o.relax_range));
       }
     }
-    // Interior vertices near the virtual curves follow them (λ = 1 there; farther away nothing changes).
+    // Interior vertices near the virtual curves (and the vertices of relabelled faces) follow them.
     std::vector<int> ring_dist(nv, -1), queue;
     for (int v = 0; v < nv; ++v)
-      if (lambda[v] > 0) ring_dist[v] = 0, queue.push_back(v);
+      if (lambda[v] > 0 || (v < static_cast<int>(o.virtual_vertices.size()) && o.virtual_vertices[v] && !ch.on_graph[v]))
+        ring_dist[v] = 0, queue.push_back(v), lambda[v] = lambda[v] > 0 ? lambda[v] : 1.0;
     for (size_t q = 0; q < queue.size(); ++q) {
       const int v = queue[q];
-      if (ring_dist[v] >= 8) continue;
+      if (ring_dist[v] >= o.relax_extent) continue;
       auto [rb, re] = ts.ring(v);
       for (const int* p = rb; p != re; ++p)
         if (ring_dist[*p] < 0 && !ch.on_graph[*p]) {
@@ -235,40 +237,49 @@ Registration register_surfaces(const LabeledSurface& source, const LabeledSurfac
           queue.push_back(*p);
         }
     }
+    std::vector<char> fixed(nv, 1);
+    std::vector<int> group(nv, -1);
     std::vector<int> movable;
     for (int v = 0; v < nv; ++v)
-      if (lambda[v] > 0) movable.push_back(v);
+      if (lambda[v] > 0) fixed[v] = 0, group[v] = 0, movable.push_back(v);
     r.relaxed_vertices = static_cast<int>(movable.size());
-    auto signed2 = [&](const Eigen::MatrixX2d& uv, int f) {
-      const Eigen::Vector2d a = uv.row(ms.F(f, 0)), b = uv.row(ms.F(f, 1)), c = uv.row(ms.F(f, 2));
-      return (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
-    };
-    std::vector<double> w(64);
-    for (int it = 0; it < o.relax_iterations && !movable.empty(); ++it) {
-      double largest = 0;
-      for (int v : movable) {
-        auto [rb, re] = ts.ring(v);
-        const int deg = static_cast<int>(re - rb);
-        if (deg > static_cast<int>(w.size())) w.resize(deg);
-        if (!mean_value_weights(ms, v, rb, deg, true, w.data())) inverse_distance_weights(ms, v, rb, deg, w.data());
-        Eigen::RowVector2d avg = Eigen::RowVector2d::Zero();
-        for (int j = 0; j < deg; ++j) avg += w[j] * r.h.row(rb[j]);
-        const Eigen::RowVector2d old = r.h.row(v);
-        const Eigen::RowVector2d step = lambda[v] * (avg - old);
-        r.h.row(v) = old + step;
-        bool ok = true;
-        auto [hb, he] = ts.ring_halfedges(v);
-        for (const int* h = hb; h != he && ok; ++h)
-          if (*h >= 0) ok = signed2(r.h, Topology::face_of(*h)) > 0;
-        if (!ok) {
-          r.h.row(v) = old;
-          ++r.relax_rejected;
-        } else {
-          largest = std::max(largest, step.norm());
+    if (!movable.empty()) {
+      std::vector<int> faces;  // faces touching a movable vertex: the only ones that can fold
+      {
+        std::vector<char> seen(ms.num_faces(), 0);
+        for (int v : movable) {
+          auto [hb, he] = ts.ring_halfedges(v);
+          for (const int* h = hb; h != he; ++h)
+            if (*h >= 0 && !seen[Topology::face_of(*h)]) seen[Topology::face_of(*h)] = 1, faces.push_back(Topology::face_of(*h));
         }
       }
-      r.relax_iterations = it + 1;
-      if (largest < o.relax_tolerance) break;
+      auto area2 = [&](const Eigen::MatrixX2d& uv, int f) {
+        const Eigen::Vector2d a = uv.row(ms.F(f, 0)), b = uv.row(ms.F(f, 1)), c = uv.row(ms.F(f, 2));
+        return (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
+      };
+      // Where a move would fold a triangle, its vertices are held where h put them and η* is solved again: the
+      // rest relaxes around them. Ends when nothing folds (at worst with everything held: η = h).
+      Eigen::MatrixX2d trial = r.h;
+      for (int round = 0; round < 32; ++round) {
+        ++r.relax_iterations;
+        Eigen::MatrixX2d target = r.h;
+        detail::solve_free_vertices(ms, ts, fixed, group, 1, detail::InteriorWeights::MeanValue, 1, target);
+        for (int v : movable)
+          trial.row(v) = fixed[v] ? Eigen::RowVector2d(r.h.row(v)) : Eigen::RowVector2d(r.h.row(v) + lambda[v] * (target.row(v) - r.h.row(v)));
+        int folded = 0;
+        for (int f : faces)
+          if (area2(trial, f) <= 0) {
+            ++folded;
+            for (int k = 0; k < 3; ++k) fixed[ms.F(f, k)] = 1;
+          }
+        if (folded == 0) break;
+        r.relax_rejected += folded;
+        if (round == 31) trial = r.h;
+      }
+      for (int v : movable) {
+        if (fixed[v]) --r.relaxed_vertices;
+        r.h.row(v) = trial.row(v);
+      }
     }
   }
   r.h_checks = check_map(ms, r.h, o.method == RegistrationMethod::Disk ? nullptr : &cgs);

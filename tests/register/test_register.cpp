@@ -9,6 +9,7 @@
 #include "gcmap/eval/curvature.hpp"
 #include "gcmap/eval/dice.hpp"
 #include "gcmap/io/io.hpp"
+#include "gcmap/map/weights.hpp"
 #include "gcmap/prepare/clean_regions.hpp"
 #include "gcmap/prepare/prepare.hpp"
 #include "gcmap/register/refine_graphs.hpp"
@@ -211,6 +212,24 @@ TEST(Register, RefinementMakesAFlippedPairConsistentAndGroundTruthHolds) {
   for (int v = 0; v < r.h.rows(); ++v) moved += (relaxed.h.row(v) - r.h.row(v)).norm() > 1e-12;
   EXPECT_GT(moved, 0);
   EXPECT_LE(moved, relaxed.relaxed_vertices);
+  // Relaxation lowers the harmonic energy it minimizes: the mean-value residual at the vertices it freed.
+  auto residual = [&](const Eigen::MatrixX2d& uv) {
+    const Topology t(src.mesh);
+    double total = 0;
+    std::vector<double> w(64);
+    for (int v = 0; v < uv.rows(); ++v) {
+      if (!o.virtual_vertices[v] || t.is_boundary_vertex(v)) continue;
+      auto [rb, re] = t.ring(v);
+      const int deg = static_cast<int>(re - rb);
+      w.resize(std::max<size_t>(w.size(), deg));
+      if (!mean_value_weights(src.mesh, v, rb, deg, true, w.data())) continue;
+      Eigen::RowVector2d avg = Eigen::RowVector2d::Zero();
+      for (int j = 0; j < deg; ++j) avg += w[j] * uv.row(rb[j]);
+      total += (avg - uv.row(v)).squaredNorm();
+    }
+    return total;
+  };
+  EXPECT_LT(residual(relaxed.h), residual(r.h));
 }
 
 TEST(Register, RefinementConvergesOnMultiFlipPairs) {

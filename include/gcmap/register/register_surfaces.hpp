@@ -20,9 +20,8 @@ struct RegistrationOptions {
   /// Relaxation η (dissertation §4.4.4): source vertices (source indexing) that lie on virtual curves, i.e. were
   /// touched by refinement. Empty: no relaxation.
   std::vector<char> virtual_vertices;
-  int relax_range = 2;         ///< rings over which λ ramps up from the ends of a virtual curve (1..3)
-  int relax_iterations = 100;  ///< at most
-  double relax_tolerance = 1e-7;  ///< stop when the largest move falls below this (domain units)
+  int relax_range = 2;   ///< rings over which λ ramps up from the ends of a virtual curve (1..3)
+  int relax_extent = 8;  ///< rings of region interior around the virtual curves that relax with them
 };
 
 /// Where each source vertex lands on the target: a face of the (prepared) target mesh and barycentric coordinates.
@@ -39,7 +38,8 @@ struct Registration {
   Correspondence correspondence; ///< per source vertex (source.surface indexing)
   Eigen::MatrixX3d deformed;     ///< source vertices moved onto the target surface (M1')
   int located_by_nearest = 0;    ///< points that fell (by rounding) outside every target triangle
-  int relaxed_vertices = 0, relax_iterations = 0, relax_rejected = 0;  ///< relaxation η diagnostics
+  /// Relaxation η diagnostics: vertices relaxed, solves, and triangles whose fold held their vertices back.
+  int relaxed_vertices = 0, relax_iterations = 0, relax_rejected = 0;
   double seconds = 0;
 };
 
