@@ -47,6 +47,24 @@ for ra, rs in zip(a["comparison"], s["comparison"]):
 print(f"\nregistration {a['seconds']:.2f} s; curvature accuracy {a['curvature_accuracy']:.3g}")
 PY
   echo
+  echo "## Real pair constrained by Destrieux (graphs differ: refined), Desikan-Killiany held out"
+  echo
+  "$g" register "$fs5/surf/lh.white" "$lr/surfaces/fsLR-32k.L.surf.gii" --labels-src "$fs5/label/lh.aparc-a2009s_mics.annot" \
+    --labels-tgt "$tmp/lr.a2009s.annot" --score-src "$fs5/label/lh.aparc_mics.annot" \
+    --score-tgt "$lr/parcellations/aparc-aseg_conte69_lh.label.gii" --baselines -o "$tmp/real-dx" --json > "$tmp/real-dx.json"
+  "$py" - "$tmp/real-dx.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+f = r["refinement"]
+print("| method | Dice Destrieux (constraint) | held-out Dice DK | flipped faces |")
+print("|---|---|---|---|")
+for c in r["comparison"]:
+    print(f"| {c['method']} | {c['dice']:.3f} | {c.get('held_out_dice', float('nan')):.3f} | {c.get('flipped_faces', '-')} |")
+print(f"\nrefinement: {f['contracted_source']} + {f['contracted_target']} contractions, "
+      f"{f['split_two_edged_regions']} two-edged regions split, relabelled area "
+      f"{100 * f['relabeled_area_source']:.2f}% / {100 * f['relabeled_area_target']:.2f}%")
+PY
+  echo
 fi
 
 echo "## Generated pairs: $vertices-vertex subject onto its base, by number of graph flips"
