@@ -2,6 +2,8 @@
 // parameterizer on the same disk mesh in the same run when CGAL is available.
 #include <benchmark/benchmark.h>
 
+#include <future>
+
 #include "gcmap/map/map_surface.hpp"
 #include "gcmap/register/refine_graphs.hpp"
 #include "gcmap/register/register_surfaces.hpp"
@@ -79,8 +81,10 @@ void BM_RegisterPair(benchmark::State& st) {
   const SynthSubject s = synth_subject(base, so);
   int contractions = 0;
   for (auto _ : st) {
+    // As gcmap register does: both surfaces prepared at the same time.
+    auto pending = std::async(std::launch::async, [&] { return prepare_labeled_surface(b.mesh, b.labels).surface; });
     LabeledSurface src = prepare_labeled_surface(s.surface.mesh, s.surface.labels).surface;
-    LabeledSurface tgt = prepare_labeled_surface(b.mesh, b.labels).surface;
+    LabeledSurface tgt = pending.get();
     const Topology ts(src.mesh), tt(tgt.mesh);
     RegistrationOptions o;
     if (!compare_graphs(extract_atlas_graph(src.mesh, ts, src.face_labels), src.table,

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <functional>
+#include <future>
 #include <optional>
 #include <filesystem>
 #include <fstream>
@@ -518,7 +519,9 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   guard_outputs({src, ls, tgt, lt, score_src, score_tgt, x.sphere_src, x.sphere_tgt, x.truth},
                 {out + "/correspondence.csv", out + "/deformed.ply", out + "/transferred.annot", out + "/report.json",
                  out + "/registration.png"});
-  Loaded a = load_and_prepare(src, ls, cut), b = load_and_prepare(tgt, lt, cut);
+  // The two surfaces are read and prepared at the same time (two cores).
+  auto pending = std::async(std::launch::async, [&] { return load_and_prepare(tgt, lt, cut); });
+  Loaded a = load_and_prepare(src, ls, cut), b = pending.get();
   json refine_json;
   std::vector<char> virtual_vertices;  // source vertices touched by refinement: where relaxation applies
   {

@@ -270,7 +270,14 @@ Registration register_surfaces(const LabeledSurface& source, const LabeledSurfac
         for (int f : faces)
           if (area2(trial, f) <= 0) {
             ++folded;
-            for (int k = 0; k < 3; ++k) fixed[ms.F(f, k)] = 1;
+            for (int k = 0; k < 3; ++k) {
+              const int v = ms.F(f, k);
+              fixed[v] = 1;
+              if (round < 3) continue;
+              // After a few rounds, hold the one-rings as well, so that cascades of folds end quickly.
+              auto [rb, re] = ts.ring(v);
+              for (const int* p = rb; p != re; ++p) fixed[*p] = 1;
+            }
           }
         if (folded == 0) break;
         r.relax_rejected += folded;
