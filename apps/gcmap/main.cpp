@@ -518,7 +518,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   if (ec) throw IoError(out + ": cannot create folder: " + ec.message());
   guard_outputs({src, ls, tgt, lt, score_src, score_tgt, x.sphere_src, x.sphere_tgt, x.truth},
                 {out + "/correspondence.csv", out + "/deformed.ply", out + "/transferred.annot", out + "/report.json",
-                 out + "/registration.png"});
+                 out + "/registration.png", out + "/carried.png"});
   // The two surfaces are read and prepared at the same time (two cores).
   auto pending = std::async(std::launch::async, [&] { return load_and_prepare(tgt, lt, cut); });
   Loaded a = load_and_prepare(src, ls, cut), b = pending.get();
@@ -701,6 +701,26 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
                registration_method_name(o.method) + ")";
     render_map_figure(out + "/registration.png", {ps, pt}, fo);
   }
+  {
+    // Fig. 4.9: the source's atlas, with a checkerboard laid over it in the target domain (h), drawn on the source,
+    // carried onto the target (the deformed source), and the target's own atlas.
+    const Labels sl{vertex_labels_from_faces(s.mesh, s.face_labels), s.table};
+    Eigen::Matrix<unsigned char, Eigen::Dynamic, 3> checker = label_colors(sl);
+    for (int v = 0; v < checker.rows(); ++v) {
+      const int cell = static_cast<int>(std::floor((r.h(v, 0) + 1) * 8)) + static_cast<int>(std::floor((r.h(v, 1) + 1) * 8));
+      if (cell % 2) checker.row(v) = (checker.row(v).cast<double>() * 0.55).cast<unsigned char>();
+    }
+    const Mesh deformed{r.deformed, s.mesh.F};
+    const Labels tl{vertex_labels_from_faces(r.target.surface.mesh, r.target.surface.face_labels), r.target.surface.table};
+    const Eigen::Matrix<unsigned char, Eigen::Dynamic, 3> target_colors = label_colors(tl);
+    RenderOptions ro;
+    ro.width = 1500;
+    ro.height = 480;
+    ro.views.resize(1);
+    ro.title = fs::path(src).filename().string() + " carried onto " + fs::path(tgt).filename().string();
+    render_surfaces_png(out + "/carried.png", {{&s.mesh, &checker, "source"}, {&deformed, &checker, "source on the target"},
+                                               {&r.target.surface.mesh, &target_colors, "target"}}, ro);
+  }
   if (as_json) std::cout << rep.dump(2) << "\n";
   else {
     std::cout << registration_method_name(o.method) << " registration of " << src << " onto " << tgt << " in " << r.seconds
@@ -721,7 +741,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
                   num("held_out_dice", 9, 4).c_str(), num("truth_error_mean", 11, 3).c_str(),
                   num("truth_error_max", 10, 3).c_str());
     }
-    std::cout << "wrote " << out << "/{correspondence.csv,deformed.ply,transferred.annot,report.json,registration.png}\n";
+    std::cout << "wrote " << out << "/{correspondence.csv,deformed.ply,transferred.annot,report.json,registration.png,carried.png}\n";
   }
   if (r.h_checks.flipped > 0 && o.method != RegistrationMethod::Disk) {
     std::cerr << "gcmap: error: the registration folds " << r.h_checks.flipped << " source faces\n";

@@ -134,9 +134,9 @@ cairo_surface_t* render_surface_image(const Mesh& mesh, const Eigen::Matrix<unsi
   return surf;
 }
 
-void render_surface_png(const std::string& path, const Mesh& mesh, const Eigen::Matrix<unsigned char, Eigen::Dynamic, 3>& colors,
-                        const RenderOptions& o) {
-  cairo_surface_t* surf = render_surface_image(mesh, colors, o);
+namespace {
+// Writes and releases `surf` (temp file, then rename).
+void write_png_atomic(const std::string& path, cairo_surface_t* surf) {
   const std::string tmp = io::temp_path_for(path);
   const cairo_status_t st = cairo_surface_write_to_png(surf, tmp.c_str());
   cairo_surface_destroy(surf);
@@ -146,6 +146,39 @@ void render_surface_png(const std::string& path, const Mesh& mesh, const Eigen::
     throw IoError(path + ": cannot write PNG: " + cairo_status_to_string(st));
   }
   io::commit_temp(tmp, path);
+}
+}  // namespace
+
+void render_surface_png(const std::string& path, const Mesh& mesh, const Eigen::Matrix<unsigned char, Eigen::Dynamic, 3>& colors,
+                        const RenderOptions& o) {
+  write_png_atomic(path, render_surface_image(mesh, colors, o));
+}
+
+void render_surfaces_png(const std::string& path, const std::vector<SurfacePanel>& panels, const RenderOptions& o) {
+  if (panels.empty()) throw InvalidInputError(path + ": no surfaces to draw");
+  const int n = static_cast<int>(panels.size());
+  cairo_surface_t* all = cairo_image_surface_create(CAIRO_FORMAT_RGB24, o.width, o.height + 34);
+  cairo_t* cr = cairo_create(all);
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  RenderOptions each = o;
+  each.width = o.width / n;
+  each.title.clear();
+  for (int i = 0; i < n; ++i) {
+    each.view_titles.assign(o.views.size(), "");
+    if (!each.view_titles.empty()) each.view_titles[0] = panels[i].caption;
+    cairo_surface_t* one = render_surface_image(*panels[i].mesh, *panels[i].colors, each);
+    cairo_set_source_surface(cr, one, i * each.width, 34);
+    cairo_paint(cr);
+    cairo_surface_destroy(one);
+  }
+  cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);
+  cairo_set_font_size(cr, 20);
+  cairo_move_to(cr, 14, 26);
+  cairo_show_text(cr, o.title.c_str());
+  cairo_destroy(cr);
+  write_png_atomic(path, all);
 }
 
 }  // namespace gcmap

@@ -181,7 +181,8 @@ TEST(Cli, RegisterWithBaselinesAndGroundTruth) {
   EXPECT_LT(rows["disk"]["dice"].get<double>(), rep["dice"]["overall"].get<double>() - 0.1);
   EXPECT_GT(rows["uniform"]["dice"].get<double>(), 0.9);
   EXPECT_TRUE(rows["disk"].contains("truth_error_mean"));
-  for (const char* f : {"reg/correspondence.csv", "reg/deformed.ply", "reg/transferred.annot", "reg/registration.png"})
+  for (const char* f : {"reg/correspondence.csv", "reg/deformed.ply", "reg/transferred.annot", "reg/registration.png",
+                        "reg/carried.png"})
     EXPECT_TRUE(fs::exists(d / f)) << f;
   // The correspondence names a face of the target input mesh and convex weights for every kept source vertex.
   {

@@ -30,6 +30,17 @@ void render_surface_png(const std::string& path, const Mesh& mesh, const Eigen::
 cairo_surface_t* render_surface_image(const Mesh& mesh, const Eigen::Matrix<unsigned char, Eigen::Dynamic, 3>& colors,
                                       const RenderOptions& options = {});
 
+/// One surface of a multi-surface picture: a mesh, its per-vertex colours (#V×3) and a caption.
+struct SurfacePanel {
+  const Mesh* mesh = nullptr;
+  const Eigen::Matrix<unsigned char, Eigen::Dynamic, 3>* colors = nullptr;
+  std::string caption;
+};
+
+/// Several surfaces side by side (each with options.views, in options.width / #panels), written as PNG atomically.
+/// For registrations: the source, the source carried onto the target, the target. Throws IoError.
+void render_surfaces_png(const std::string& path, const std::vector<SurfacePanel>& panels, const RenderOptions& options);
+
 /// Per-vertex colours from labels and their table (unlabelled: grey).
 Eigen::Matrix<unsigned char, Eigen::Dynamic, 3> label_colors(const Labels& labels);
 
