@@ -456,6 +456,52 @@ int cmd_compare(const std::string& sa, const std::string& la, const std::string&
   return 0;
 }
 
+// gcmap refine: two or more labelled surfaces refined to one common graph (pairwise / Experiment II), each written
+// as its prepared, refined mesh with per-vertex labels (PLY) plus one report.
+int cmd_refine(const std::vector<std::string>& items, const std::vector<std::string>& cut, const std::string& out,
+               bool as_json) {
+  if (items.size() < 4 || items.size() % 2)
+    throw InvalidInputError("refine: give surfaces and their labels in pairs, at least two surfaces (SURF LABELS SURF LABELS ...)");
+  const size_t n = items.size() / 2;
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw IoError(out + ": cannot create folder: " + ec.message());
+  std::vector<std::string> outputs{out + "/report.json"};
+  for (size_t i = 0; i < n; ++i) {
+    outputs.push_back(out + "/refined-" + std::to_string(i) + ".ply");
+    outputs.push_back(out + "/refined-" + std::to_string(i) + ".face_labels.csv");
+  }
+  guard_outputs(items, outputs);
+  std::vector<LabeledSurface> set;
+  for (size_t i = 0; i < n; ++i) set.push_back(load_and_prepare(items[2 * i], items[2 * i + 1], cut).prepared.surface);
+  const SetRefineReport rep = refine_set(set);
+  json j = {{"consistent", rep.consistent}, {"passes", rep.passes}, {"actions", rep.actions}, {"surfaces", json::array()}};
+  for (size_t i = 0; i < n; ++i) {
+    const LabeledSurface& s = set[i];
+    const Topology t(s.mesh);
+    const AtlasGraph g = extract_atlas_graph(s.mesh, t, s.face_labels);
+    j["surfaces"].push_back({{"surface", items[2 * i]}, {"labels", items[2 * i + 1]}, {"contracted", rep.contracted[i]},
+                             {"relabeled_area", rep.relabeled_area[i]}, {"graph", stats_to_json(connectivity_stats(g))},
+                             {"output", outputs[1 + 2 * i]}, {"face_labels", outputs[2 + 2 * i]}});
+    // The refined labels are per face (strips half a triangle wide): exact in the CSV; the PLY's per-vertex labels
+    // are for viewing.
+    io::SurfaceFile f{s.mesh, {}, {}, vertex_labels_from_faces(s.mesh, s.face_labels)};
+    io::write_surface(outputs[1 + 2 * i], f);
+    io::write_values(outputs[2 + 2 * i], s.face_labels.cast<double>(), "face_label");
+  }
+  write_json(out + "/report.json", j);
+  if (as_json) std::cout << j.dump(2) << "\n";
+  else {
+    std::cout << (rep.consistent ? "one common graph" : "NOT consistent") << " for " << n << " surfaces after " << rep.passes
+              << " pass(es)\n";
+    for (size_t i = 0; i < n; ++i)
+      std::cout << "  " << items[2 * i] << ": " << rep.contracted[i] << " contractions, relabelled area "
+                << rep.relabeled_area[i] * 100 << "%, " << j["surfaces"][i]["graph"]["nodes"] << " nodes\n";
+    std::cout << "wrote " << out << "/{report.json,refined-*.ply,refined-*.face_labels.csv}\n";
+  }
+  return rep.consistent ? 0 : 1;
+}
+
 json dice_json(const DiceResult& d, const LabelTable& t) {
   json per = json::object();
   for (const auto& [l, v] : d.per_region) per[t.name_of(l)] = v;
@@ -1011,6 +1057,14 @@ int main(int argc, char** argv) {
   compare->add_flag("--json", as_json, "print the JSON");
   compare->footer("Example: gcmap compare lh.white fsLR-32k.L.surf.gii --labels-a lh.aparc.annot --labels-b aparc.label.gii");
 
+  std::vector<std::string> refine_items;
+  auto* refine = app.add_subcommand("refine", "Refine two or more labelled surfaces to one common atlas graph");
+  refine->add_option("ITEMS", refine_items, "SURF LABELS SURF LABELS [...]: each surface followed by its labels")->required();
+  refine->add_option("--cut", cut, "medial-wall labels (as for prepare)")->delimiter(',');
+  refine->add_option("-o,--output", out, "output folder")->required();
+  refine->add_flag("--json", as_json, "print the report as JSON");
+  refine->footer("Example: gcmap refine base/lh.white base/lh.aparc.annot sub1/lh.white sub1/lh.aparc.annot -o common");
+
   std::string score_src, score_tgt, reg_method = "intrinsic";
   auto* reg = app.add_subcommand("register", "Register a source surface onto a target through their atlas graphs");
   reg->add_option("SRC", file, "source surface")->required();
@@ -1060,6 +1114,7 @@ int main(int argc, char** argv) {
     if (*dump) return cmd_dump(file, out);
     if (*graph) return cmd_graph(file, labels, cut, out, as_json);
     if (*compare) return cmd_compare(file, labels, surf_b, labels_b, cut, out, as_json);
+    if (*refine) return cmd_refine(refine_items, cut, out, as_json);
     if (*reg) {
       rx.score_src = score_src;
       rx.score_tgt = score_tgt;

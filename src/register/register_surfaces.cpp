@@ -55,7 +55,9 @@ class TriangleLocator {
   }
 
   /// Face containing p and its barycentric coordinates; `exact` false when the nearest face had to be taken.
-  int locate(const Eigen::Vector2d& p, Eigen::Vector3d& bary, bool& exact) const {
+  /// `off`: how far outside (the most negative barycentric coordinate of the nearest face; 0 when inside).
+  int locate(const Eigen::Vector2d& p, Eigen::Vector3d& bary, bool& exact, double& off) const {
+    off = 0;
     const int cx = cell_x(p.x()), cy = cell_y(p.y());
     int best = -1;
     double best_min = -1e300;
@@ -76,6 +78,7 @@ class TriangleLocator {
           }
     exact = false;
     if (best < 0) return -1;
+    off = -best_min;
     bary = best_b.cwiseMax(0.0);
     bary /= bary.sum() > 0 ? bary.sum() : 1.0;
     return best;
@@ -299,8 +302,15 @@ Registration register_surfaces(const LabeledSurface& source, const LabeledSurfac
   for (int v = 0; v < nv; ++v) {
     Eigen::Vector3d b;
     bool exact = true;
-    const int f = loc.locate(r.h.row(v).transpose(), b, exact);
-    if (f < 0) throw SolverError("source vertex " + std::to_string(v) + " maps outside the target domain");
+    double off = 0;
+    const int f = loc.locate(r.h.row(v).transpose(), b, exact, off);
+    // Only the disk baseline puts points on the circle, a little outside the target's boundary polygon; elsewhere a
+    // point outside the target triangulation means a wrong map, never to be rounded into a correspondence.
+    if (f < 0 || (off > 1e-6 && o.method != RegistrationMethod::Disk))
+      throw SolverError("source vertex " + std::to_string(v) + " (input vertex " +
+                        std::to_string(src.surface.input_vertex(v)) + ") maps to (" + std::to_string(r.h(v, 0)) + ", " +
+                        std::to_string(r.h(v, 1)) + "), outside the target domain" +
+                        (f < 0 ? std::string() : " (barycentric " + std::to_string(-off) + " in target face " + std::to_string(f) + ")"));
     if (!exact) ++r.located_by_nearest;
     r.correspondence.face[v] = f;
     r.correspondence.bary.row(v) = b.transpose();

@@ -215,3 +215,28 @@ TEST(Cli, RegisterWithBaselinesAndGroundTruth) {
   for (int i = 0; i < t1.ids.size(); ++i) differ += t1.ids[i] != t2.ids[i];
   EXPECT_LT(differ, t1.ids.size() / 100);  // input-vertex rounding only (split vertices, pinches)
 }
+
+TEST(Cli, RefineASetToOneCommonGraph) {
+  TempDir d;
+  ASSERT_EQ(run_cli("synth -o " + (d / "s") + " --vertices 8000 --subjects 2 --flips 2").exit_code, 0);
+  std::string items;
+  for (const char* who : {"base", "sub-001", "sub-002"})
+    items += " " + (d / "s/") + who + "/surf/lh.white " + (d / "s/") + who + "/label/lh.aparc.annot";
+  auto r = run_cli("refine" + items + " -o " + (d / "common"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto rep = nlohmann::json::parse(gcmap::test::read_text(d / "common/report.json"));
+  EXPECT_TRUE(rep["consistent"].get<bool>());
+  ASSERT_EQ(rep["surfaces"].size(), 3u);
+  int contracted = 0;
+  for (const auto& s : rep["surfaces"]) {
+    contracted += s["contracted"].get<int>();
+    EXPECT_EQ(s["graph"]["nodes"], rep["surfaces"][0]["graph"]["nodes"]);  // one common graph
+    EXPECT_TRUE(fs::exists(s["output"].get<std::string>()));
+    EXPECT_TRUE(fs::exists(s["face_labels"].get<std::string>()));
+  }
+  EXPECT_GT(contracted, 0);
+  // Surfaces and labels come in pairs.
+  r = run_cli("refine " + (d / "s/base/surf/lh.white") + " -o " + (d / "bad"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("in pairs"), std::string::npos) << r.output;
+}
