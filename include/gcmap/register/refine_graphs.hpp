@@ -33,14 +33,17 @@ struct RefineReport {
   std::vector<char> virtual_faces_a, virtual_faces_b;
 };
 
-/// Refines two prepared surfaces in place (labels by name). Cases handled: an interior flip (contracted to one node
-/// at the edge's middle, where all its regions meet), an edge with one end on the disk boundary (contracted onto the
-/// boundary node), a region's stretch of disk boundary that the other surface lacks (given to the regions at its
-/// two ends); then Case 2. Not handled (reported as "cannot contract"): an interior edge from boundary to boundary,
-/// an edge ending in a node where its regions meet twice. The mesh is refined locally (edges at the chain halved, so
-/// the strip is half a triangle wide and reaches no other region); every step is verified — regions stay one clean
-/// piece, none disappears, the region adjacencies change exactly as intended — and undone otherwise. On return the
-/// report says whether the graphs are consistent; the surfaces stay prepared (clean regions, chords split).
+/// Refines two prepared surfaces in place (labels by name). Case 1 contracts unmatched edges: an interior flip to one
+/// node at the edge's middle where all its regions meet; onto the end node when that end is on the boundary or has
+/// more regions; a region's stretch of disk boundary to its middle (or whole to the region at its other end when one
+/// end is busy); then, when the region pairs agree but nodes differ, edges whose merged end nodes give a node only the
+/// other graph has. Case 2 splits two-edged regions alike in both. Not handled (reported as "cannot contract"): an
+/// interior edge from boundary to boundary, an edge at a node where a region meets twice. Region sets that differ
+/// are reported at once (unmatched lists them). The mesh is refined locally (edges at the chain halved, so the strip
+/// is half a triangle wide and reaches no other region); every step is verified — regions stay one clean piece, none
+/// disappears, the region adjacencies change exactly as intended, no node exceeds max_node_regions — and undone
+/// otherwise. On return the report says whether the graphs are consistent; the surfaces stay prepared (clean
+/// regions, chords split).
 RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptions& options = {});
 
 struct SetRefineReport {
