@@ -592,15 +592,11 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
     throw TopologyError("the atlas graphs of " + src + " (A) and " + tgt + " (B) cannot be made consistent (" +
                         std::to_string(refine_json["contracted_source"].get<int>() + refine_json["contracted_target"].get<int>()) +
                         " contractions tried): " + list_some(refine_json["unmatched"], 6) + " (see 'gcmap compare')");
-  Registration r = register_surfaces(a.prepared.surface, b.prepared.surface, o);
-  std::optional<Registration> unrelaxed;
-  if (!virtual_vertices.empty() && o.method != RegistrationMethod::Disk) {
-    // Keep the registration without relaxation for the report, then relax the virtual curves (§4.4.4).
-    RegistrationOptions relaxed = o;
-    relaxed.virtual_vertices = virtual_vertices;
-    unrelaxed = register_surfaces(a.prepared.surface, b.prepared.surface, relaxed);
-    std::swap(r, *unrelaxed);
-  }
+  // Relaxation of the virtual curves (§4.4.4) where refinement relabelled; the result without it comes along.
+  RegistrationOptions relaxed = o;
+  relaxed.virtual_vertices = virtual_vertices;
+  const Registration r = register_surfaces(a.prepared.surface, b.prepared.surface, relaxed);
+  const std::optional<RegistrationStage>& unrelaxed = r.unrelaxed;
   const LabeledSurface& s = r.source.surface;
   write_correspondence(out + "/correspondence.csv", r, a.input.mesh.num_vertices(), b.input.mesh);
   io::write_surface(out + "/deformed.ply", Mesh{r.deformed, s.mesh.F});
@@ -664,16 +660,17 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
     }
     return j;
   };
-  auto score_registration = [&](const Registration& reg) {
+  // A registration's correspondence (onto its own prepared target `tg`) scored as above.
+  auto score_registration = [&](const LabeledSurface& tg, const Correspondence& c, const Eigen::MatrixX3d& deformed,
+                                int flipped) {
     std::vector<int> tv(s.mesh.num_vertices());
-    const LabeledSurface& tg = reg.target.surface;
     for (int v = 0; v < s.mesh.num_vertices(); ++v) {
       int k;
-      reg.correspondence.bary.row(v).maxCoeff(&k);
-      tv[v] = tg.input_vertex(tg.mesh.F(reg.correspondence.face[v], k));
+      c.bary.row(v).maxCoeff(&k);
+      tv[v] = tg.input_vertex(tg.mesh.F(c.face[v], k));
     }
-    json j = score(tv, [&](int v, int) { return Eigen::RowVector3d(reg.deformed.row(v)); });
-    j["h_flipped_faces"] = reg.h_checks.flipped;
+    json j = score(tv, [&](int v, int) { return Eigen::RowVector3d(deformed.row(v)); });
+    j["h_flipped_faces"] = flipped;
     return j;
   };
   json rep = {{"source", src}, {"target", tgt}, {"method", registration_method_name(o.method)}, {"seconds", r.seconds},
@@ -681,7 +678,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
               {"located_by_nearest", r.located_by_nearest}, {"released_regions", r.target.graph.merges.size()}};
   // Dice on the labels as refined (the constraint graph), then the original-label scores.
   rep["dice_refined_labels"] = dice_json(dice_per_region(s.mesh, s.face_labels, pulled_back_face_labels(r)), s.table);
-  rep.update(score_registration(r));
+  rep.update(score_registration(r.target.surface, r.correspondence, r.deformed, r.h_checks.flipped));
   if (!refine_json.is_null()) rep["refinement"] = refine_json;
   json comparison = json::array();
   auto row = [&](const std::string& name, const json& j) {
@@ -699,11 +696,13 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
       RegistrationOptions bo = o;
       bo.method = m;
       bo.virtual_vertices.clear();
-      row(registration_method_name(m), score_registration(register_surfaces(a.prepared.surface, b.prepared.surface, bo)));
+      const Registration br = register_surfaces(a.prepared.surface, b.prepared.surface, bo);
+      row(registration_method_name(m), score_registration(br.target.surface, br.correspondence, br.deformed, br.h_checks.flipped));
     }
   }
   if (unrelaxed) {
-    rep["without_relaxation"] = score_registration(*unrelaxed);
+    rep["without_relaxation"] =
+        score_registration(r.target.surface, unrelaxed->correspondence, unrelaxed->deformed, unrelaxed->h_checks.flipped);
     rep["relaxation"] = {{"relaxed_vertices", r.relaxed_vertices}, {"solves", r.relax_iterations},
                          {"folds_held_back", r.relax_rejected},
                          {"range_rings", o.relax_range}, {"extent_rings", o.relax_extent}};

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include "gcmap/errors.hpp"
 #include "gcmap/map/weights.hpp"
@@ -212,7 +213,9 @@ Registration register_surfaces(const LabeledSurface& source, const LabeledSurfac
   // virtual curves and the region interiors around them, ramping as d/r over `relax_range` rings from a virtual
   // curve's ends. So the fixed point η* is solved for directly and each vertex moves the fraction λ of the way to
   // it; vertices of triangles that would fold are held back (below).
+  std::optional<Eigen::MatrixX2d> unrelaxed_h;
   if (!o.virtual_vertices.empty() && o.method != RegistrationMethod::Disk) {
+    unrelaxed_h = r.h;
     const GraphChains& ch = cgs.graph.chains;
     std::vector<double> lambda(nv, 0.0);
     for (const auto& e : cgs.graph.edges) {
@@ -284,7 +287,7 @@ Registration register_surfaces(const LabeledSurface& source, const LabeledSurfac
           }
         if (folded == 0) break;
         r.relax_rejected += folded;
-        if (round == 31) trial = r.h;
+        if (round == 31) std::fill(fixed.begin(), fixed.end(), 1), trial = r.h;  // give up: η = h
       }
       for (int v : movable) {
         if (fixed[v]) --r.relaxed_vertices;
@@ -292,30 +295,44 @@ Registration register_surfaces(const LabeledSurface& source, const LabeledSurfac
       }
     }
   }
-  r.h_checks = check_map(ms, r.h, o.method == RegistrationMethod::Disk ? nullptr : &cgs);
   // φ2⁻¹: locate every h(v) in the target's planar triangulation.
   const Mesh& mt = r.target.surface.mesh;
   const TriangleLocator loc(mt.F, uvt);
-  r.correspondence.face.resize(nv);
-  r.correspondence.bary.resize(nv, 3);
-  r.deformed.resize(nv, 3);
-  for (int v = 0; v < nv; ++v) {
-    Eigen::Vector3d b;
-    bool exact = true;
-    double off = 0;
-    const int f = loc.locate(r.h.row(v).transpose(), b, exact, off);
-    // Only the disk baseline puts points on the circle, a little outside the target's boundary polygon; elsewhere a
-    // point outside the target triangulation means a wrong map, never to be rounded into a correspondence.
-    if (f < 0 || (off > 1e-6 && o.method != RegistrationMethod::Disk))
-      throw SolverError("source vertex " + std::to_string(v) + " (input vertex " +
-                        std::to_string(src.surface.input_vertex(v)) + ") maps to (" + std::to_string(r.h(v, 0)) + ", " +
-                        std::to_string(r.h(v, 1)) + "), outside the target domain" +
-                        (f < 0 ? std::string() : " (barycentric " + std::to_string(-off) + " in target face " + std::to_string(f) + ")"));
-    if (!exact) ++r.located_by_nearest;
-    r.correspondence.face[v] = f;
-    r.correspondence.bary.row(v) = b.transpose();
-    r.deformed.row(v) = b[0] * mt.V.row(mt.F(f, 0)) + b[1] * mt.V.row(mt.F(f, 1)) + b[2] * mt.V.row(mt.F(f, 2));
+  auto compose = [&](const Eigen::MatrixX2d& h, RegistrationStage& out) {
+    out.h_checks = check_map(ms, h, o.method == RegistrationMethod::Disk ? nullptr : &cgs);
+    out.correspondence.face.resize(nv);
+    out.correspondence.bary.resize(nv, 3);
+    out.deformed.resize(nv, 3);
+    out.located_by_nearest = 0;
+    for (int v = 0; v < nv; ++v) {
+      Eigen::Vector3d b;
+      bool exact = true;
+      double off = 0;
+      const int f = loc.locate(h.row(v).transpose(), b, exact, off);
+      // Only the disk baseline puts points on the circle, a little outside the target's boundary polygon; elsewhere
+      // a point outside the target triangulation means a wrong map, never to be rounded into a correspondence.
+      if (f < 0 || (off > 1e-6 && o.method != RegistrationMethod::Disk))
+        throw SolverError("source vertex " + std::to_string(v) + " (input vertex " +
+                          std::to_string(src.surface.input_vertex(v)) + ") maps to (" + std::to_string(h(v, 0)) + ", " +
+                          std::to_string(h(v, 1)) + "), outside the target domain" +
+                          (f < 0 ? std::string() : " (barycentric " + std::to_string(-off) + " in target face " + std::to_string(f) + ")"));
+      if (!exact) ++out.located_by_nearest;
+      out.correspondence.face[v] = f;
+      out.correspondence.bary.row(v) = b.transpose();
+      out.deformed.row(v) = b[0] * mt.V.row(mt.F(f, 0)) + b[1] * mt.V.row(mt.F(f, 1)) + b[2] * mt.V.row(mt.F(f, 2));
+    }
+  };
+  if (unrelaxed_h) {
+    r.unrelaxed.emplace();
+    r.unrelaxed->h = std::move(*unrelaxed_h);
+    compose(r.unrelaxed->h, *r.unrelaxed);
   }
+  RegistrationStage final_stage;
+  compose(r.h, final_stage);
+  r.h_checks = final_stage.h_checks;
+  r.correspondence = std::move(final_stage.correspondence);
+  r.deformed = std::move(final_stage.deformed);
+  r.located_by_nearest = final_stage.located_by_nearest;
   r.source.surface = std::move(src.surface);
   r.source.graph = cgs;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

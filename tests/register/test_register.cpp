@@ -212,6 +212,11 @@ TEST(Register, RefinementMakesAFlippedPairConsistentAndGroundTruthHolds) {
   for (int v = 0; v < r.h.rows(); ++v) moved += (relaxed.h.row(v) - r.h.row(v)).norm() > 1e-12;
   EXPECT_GT(moved, 0);
   EXPECT_LE(moved, relaxed.relaxed_vertices);
+  // The stage before relaxation, kept for comparison, is the plain registration.
+  ASSERT_TRUE(relaxed.unrelaxed.has_value());
+  EXPECT_LT((relaxed.unrelaxed->h - r.h).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((relaxed.unrelaxed->deformed - r.deformed).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_FALSE(r.unrelaxed.has_value());
   // Relaxation lowers the harmonic energy it minimizes: the mean-value residual at the vertices it freed.
   auto residual = [&](const Eigen::MatrixX2d& uv) {
     const Topology t(src.mesh);

@@ -3,6 +3,7 @@
 // f = φ2⁻¹ ∘ h ∘ φ1 with φ1, φ2 intrinsic maps and h the constrained map of the source into the target's
 // straight-line graph.
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,15 @@ struct Correspondence {
   Eigen::MatrixX3d bary;
 };
 
+/// h composed with φ2⁻¹: where the source lands, with the checks of h.
+struct RegistrationStage {
+  Eigen::MatrixX2d h;
+  MapChecks h_checks;
+  Correspondence correspondence;
+  Eigen::MatrixX3d deformed;
+  int located_by_nearest = 0;
+};
+
 struct Registration {
   SurfaceMap source, target;     ///< φ1 (source) and φ2 (target) with their constraint graphs
   GraphComparison constraints;   ///< matching of the two constraint graphs (consistent)
@@ -40,6 +50,8 @@ struct Registration {
   int located_by_nearest = 0;    ///< points that fell (by rounding) outside every target triangle
   /// Relaxation η diagnostics: vertices relaxed, solves, and triangles whose fold held their vertices back.
   int relaxed_vertices = 0, relax_iterations = 0, relax_rejected = 0;
+  /// When relaxation ran: the same registration without it (for comparison), computed on the way.
+  std::optional<RegistrationStage> unrelaxed;
   double seconds = 0;
 };
 
