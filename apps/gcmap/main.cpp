@@ -475,7 +475,8 @@ int cmd_refine(const std::vector<std::string>& items, const std::vector<std::str
   std::vector<LabeledSurface> set;
   for (size_t i = 0; i < n; ++i) set.push_back(load_and_prepare(items[2 * i], items[2 * i + 1], cut).prepared.surface);
   const SetRefineReport rep = refine_set(set);
-  json j = {{"consistent", rep.consistent}, {"passes", rep.passes}, {"actions", rep.actions}, {"surfaces", json::array()}};
+  json j = {{"consistent", rep.consistent}, {"passes", rep.passes}, {"split_two_edged_regions", rep.split_regions},
+            {"two_edged_left", rep.two_edged_left}, {"actions", rep.actions}, {"surfaces", json::array()}};
   for (size_t i = 0; i < n; ++i) {
     const LabeledSurface& s = set[i];
     const Topology t(s.mesh);

@@ -377,6 +377,81 @@ std::vector<int> merging_candidates(const AtlasGraph& g, const LabelTable& t, co
   return out;
 }
 
+// One surface under refinement: its topology and graph kept current.
+struct SurfaceState {
+  LabeledSurface* s;
+  std::vector<char>* virtual_faces;
+  std::optional<Topology> t;
+  AtlasGraph g;
+};
+
+// Case 2 over surfaces whose graphs are consistent: each two-edged region of the first is split the same way (same
+// key) in all of them, or in none. Returns the number split; names left unsplit go to `left`.
+int split_two_edged(std::vector<SurfaceState>& st, int max_node_regions, const std::string& who,
+                    std::vector<std::string>& actions, std::vector<std::string>& left) {
+  int split_count = 0;
+  std::set<std::string> given_up;
+  for (int guard = 0; guard < 256; ++guard) {
+    const LabeledSurface& ref = *st[0].s;
+    std::string name;
+    for (const GraphRegion& r : st[0].g.regions)
+      if (r.kind == RegionKind::TwoNodes && !given_up.count(ref.table.name_of(r.label))) {
+        name = ref.table.name_of(r.label);
+        break;
+      }
+    if (name.empty()) break;
+    // The region's label and its splits in every surface (it is two-edged in all: the graphs are consistent).
+    std::vector<int> label(st.size(), kUnlabeled);
+    std::vector<std::vector<Split>> plans(st.size());
+    bool everywhere = true;
+    for (size_t i = 0; i < st.size() && everywhere; ++i) {
+      const LabelEntry* e = st[i].s->table.find(name);
+      const int ri = e ? st[i].g.region_index(e->id) : -1;
+      everywhere = ri >= 0 && st[i].g.regions[ri].kind == RegionKind::TwoNodes;
+      if (everywhere) label[i] = e->id, plans[i] = plan_splits(*st[i].s, *st[i].t, st[i].g, e->id);
+    }
+    bool split = false;
+    for (size_t k = 0; everywhere && k < plans[0].size() && !split; ++k) {
+      const std::string& key = plans[0][k].key;
+      std::vector<const Contraction*> chosen;
+      for (const auto& p : plans) {
+        auto it = std::find_if(p.begin(), p.end(), [&](const Split& z) { return z.key == key; });
+        if (it == p.end()) break;
+        chosen.push_back(&it->c);
+      }
+      if (chosen.size() != st.size()) continue;
+      std::vector<LabeledSurface> keep;
+      std::vector<std::vector<char>> keep_virtual;
+      std::vector<std::optional<Topology>> nt(st.size());
+      std::vector<AtlasGraph> ng(st.size());
+      bool ok = true;
+      size_t done = 0;
+      for (; done < st.size() && ok; ++done) {
+        keep.push_back(*st[done].s);
+        keep_virtual.push_back(*st[done].virtual_faces);
+        ok = apply_contractions(*st[done].s, *st[done].virtual_faces, *st[done].t, pair_counts(st[done].g, st[done].s->table),
+                                {*chosen[done]}, max_node_regions, nt[done], ng[done]);
+        if (ok) ok = ng[done].regions[ng[done].region_index(label[done])].kind != RegionKind::TwoNodes;
+        if (ok && done > 0) ok = compare_graphs(ng[0], st[0].s->table, ng[done], st[done].s->table).consistent();
+      }
+      if (!ok) {
+        // Undo every surface already changed (a refused contraction undid itself; restoring it again is harmless).
+        for (size_t i = 0; i < done; ++i) *st[i].s = std::move(keep[i]), *st[i].virtual_faces = std::move(keep_virtual[i]);
+        continue;
+      }
+      for (size_t i = 0; i < st.size(); ++i) st[i].t = std::move(nt[i]), st[i].g = std::move(ng[i]);
+      actions.push_back(who + chosen[0]->what);
+      ++split_count;
+      split = true;
+    }
+    if (!split) {
+      given_up.insert(name);
+      left.push_back(name);
+    }
+  }
+  return split_count;
+}
+
 }  // namespace
 
 RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptions& options) {
@@ -475,48 +550,10 @@ RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptio
       if (cmp.edge_match_b[e] < 0) rep.unmatched.push_back("B: " + pair_of(gb, b.table, e).first + "|" + pair_of(gb, b.table, e).second);
   }
   if (rep.consistent && options.split_two_edged) {
-    // Case 2 on the now consistent pair: the same split of each two-edged region in both surfaces.
-    std::set<std::string> given_up;
-    for (int guard = 0; guard < 64; ++guard) {
-      int f = kUnlabeled;
-      for (const GraphRegion& r : ga.regions)
-        if (r.kind == RegionKind::TwoNodes && !given_up.count(a.table.name_of(r.label))) {
-          f = r.label;
-          break;
-        }
-      if (f == kUnlabeled) break;
-      const std::string name = a.table.name_of(f);
-      const LabelEntry* fb = b.table.find(name);
-      bool split = false;
-      if (fb && gb.region_index(fb->id) >= 0 && gb.regions[gb.region_index(fb->id)].kind == RegionKind::TwoNodes) {
-        const std::vector<Split> sa = plan_splits(a, *ta, ga, f), sb = plan_splits(b, *tb, gb, fb->id);
-        for (const Split& x : sa) {
-          auto y = std::find_if(sb.begin(), sb.end(), [&](const Split& z) { return z.key == x.key; });
-          if (y == sb.end()) continue;
-          const LabeledSurface keep_a = a;
-          const std::vector<char> keep_va = rep.virtual_faces_a;
-          std::optional<Topology> nta, ntb;
-          AtlasGraph nga, ngb;
-          if (!apply_contractions(a, rep.virtual_faces_a, *ta, pair_counts(ga, a.table), {x.c}, options.max_node_regions, nta, nga)) continue;
-          if (apply_contractions(b, rep.virtual_faces_b, *tb, pair_counts(gb, b.table), {y->c}, options.max_node_regions, ntb, ngb) &&
-              compare_graphs(nga, a.table, ngb, b.table).consistent() &&
-              nga.regions[nga.region_index(f)].kind != RegionKind::TwoNodes) {
-            ta = std::move(nta), tb = std::move(ntb);
-            ga = std::move(nga), gb = std::move(ngb);
-            rep.actions.push_back("A, B: " + x.c.what);
-            ++rep.split_regions;
-            split = true;
-            break;
-          }
-          a = keep_a;  // B refused (it undid itself): undo A as well
-          rep.virtual_faces_a = keep_va;
-        }
-      }
-      if (!split) {
-        given_up.insert(name);
-        rep.two_edged_left.push_back(name);
-      }
-    }
+    std::vector<SurfaceState> st{{&a, &rep.virtual_faces_a, std::move(ta), std::move(ga)},
+                                 {&b, &rep.virtual_faces_b, std::move(tb), std::move(gb)}};
+    rep.split_regions = split_two_edged(st, options.max_node_regions, "A, B: ", rep.actions, rep.two_edged_left);
+    ta = std::move(st[0].t), tb = std::move(st[1].t);
   }
   // Contractions change chains: keep the no-chord guarantee.
   for (auto [s, t] : {std::pair{&a, &ta}, std::pair{&b, &tb}}) {
@@ -546,10 +583,13 @@ SetRefineReport refine_set(std::vector<LabeledSurface>& surfaces, const RefineOp
     into.resize(std::max(into.size(), add.size()), 0);
     for (size_t f = 0; f < add.size(); ++f) into[f] |= add[f];
   };
+  // Case 1 pair by pair against the reference; Case 2 once, over the whole set, so every surface splits alike.
+  RefineOptions pairwise = options;
+  pairwise.split_two_edged = false;
   for (rep.passes = 1; rep.passes <= max_passes; ++rep.passes) {
     bool changed = false, all = true;
     for (size_t i = 1; i < n; ++i) {
-      const RefineReport rr = refine_pair(surfaces[0], surfaces[i], options);
+      const RefineReport rr = refine_pair(surfaces[0], surfaces[i], pairwise);
       all &= rr.consistent;
       changed |= rr.contracted_a + rr.contracted_b > 0;
       rep.contracted[0] += rr.contracted_a;
@@ -565,8 +605,23 @@ SetRefineReport refine_set(std::vector<LabeledSurface>& surfaces, const RefineOp
     }
   }
   rep.passes = std::min(rep.passes, max_passes);
+  for (size_t i = 0; i < n; ++i) rep.virtual_faces[i].resize(surfaces[i].mesh.num_faces(), 0);
+  if (rep.consistent && options.split_two_edged) {
+    std::vector<SurfaceState> st;
+    for (size_t i = 0; i < n; ++i) {
+      SurfaceState x{&surfaces[i], &rep.virtual_faces[i], std::nullopt, {}};
+      x.t.emplace(surfaces[i].mesh);
+      x.g = extract_atlas_graph(surfaces[i].mesh, *x.t, surfaces[i].face_labels);
+      st.push_back(std::move(x));
+    }
+    rep.split_regions = split_two_edged(st, options.max_node_regions, "all surfaces: ", rep.actions, rep.two_edged_left);
+    for (size_t i = 0; i < n; ++i) {
+      Eigen::VectorXi labels = surfaces[i].face_labels;
+      split_graph_chords(surfaces[i], labels, &*st[i].t);
+      rep.virtual_faces[i].resize(surfaces[i].mesh.num_faces(), 0);
+    }
+  }
   for (size_t i = 0; i < n; ++i) {
-    rep.virtual_faces[i].resize(surfaces[i].mesh.num_faces(), 0);
     const Eigen::VectorXd area = face_areas(surfaces[i].mesh);
     double sum = 0;
     for (int f = 0; f < area.size(); ++f) sum += rep.virtual_faces[i][f] ? area[f] : 0;

@@ -126,6 +126,33 @@ TEST(Register, RealParcellationPairsRefineToConsistentGraphs) {
   }
 }
 
+TEST(Register, ManySurfacesSplitTwoEdgedRegionsAlike) {
+  // fsaverage5, fs_LR 32k and a second copy of fsaverage5, all Desikan-Killiany, have the
+  // two-edged transversetemporal: the set splits it the same way in every surface, so all stay consistent.
+  GCMAP_DATA_OR_SKIP(root);
+  const auto a = io::read_surface(root + "/fsaverage5/surf/lh.white");
+  const auto b = io::read_surface(root + "/fsLR-32k/surfaces/fsLR-32k.L.surf.gii");
+  const LabeledSurface sa = prepare_labeled_surface(a.mesh, io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot")).surface;
+  const LabeledSurface sb =
+      prepare_labeled_surface(b.mesh, io::read_labels(root + "/fsLR-32k/parcellations/aparc-aseg_conte69_lh.label.gii")).surface;
+  std::vector<LabeledSurface> set{sa, sb, sa};
+  const SetRefineReport rep = refine_set(set);
+  ASSERT_TRUE(rep.consistent);
+  EXPECT_EQ(rep.split_regions, 1);
+  EXPECT_TRUE(rep.two_edged_left.empty());
+  std::vector<Topology> topo;
+  std::vector<AtlasGraph> graphs;
+  for (const auto& s : set) {
+    topo.emplace_back(s.mesh);
+    graphs.push_back(extract_atlas_graph(s.mesh, topo.back(), s.face_labels));
+  }
+  for (size_t i = 0; i < set.size(); ++i) {
+    const GraphComparison c = compare_graphs(graphs[0], set[0].table, graphs[i], set[i].table);
+    EXPECT_TRUE(c.consistent()) << i;
+    EXPECT_EQ(c.two_edged_b, 0) << i;
+  }
+}
+
 TEST(Register, DifferentRegionSetsCannotBeRefined) {
   SynthOptions o;
   o.vertices = 6000;

@@ -52,6 +52,8 @@ struct SetRefineReport {
   std::vector<int> contracted;  ///< per surface: its edges contracted over all passes
   std::vector<double> relabeled_area;  ///< per surface: fraction of its area relabelled
   std::vector<std::vector<char>> virtual_faces;  ///< per surface (#F): faces relabelled over all passes
+  int split_regions = 0;  ///< two-edged regions split alike in every surface (Case 2, after the passes)
+  std::vector<std::string> two_edged_left;  ///< two-edged regions no common split was found for
   std::vector<std::string> actions;  ///< "surface i: ..." lines
 };
 
