@@ -596,6 +596,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   // Relaxation of the virtual curves (§4.4.4) where refinement relabelled; the result without it comes along.
   RegistrationOptions relaxed = o;
   relaxed.virtual_vertices = virtual_vertices;
+  relaxed.keep_unrelaxed = true;
   const Registration r = register_surfaces(a.prepared.surface, b.prepared.surface, relaxed);
   const std::optional<RegistrationStage>& unrelaxed = r.unrelaxed;
   const LabeledSurface& s = r.source.surface;

@@ -215,7 +215,7 @@ Registration register_surfaces(const LabeledSurface& source, const LabeledSurfac
   // it; vertices of triangles that would fold are held back (below).
   std::optional<Eigen::MatrixX2d> unrelaxed_h;
   if (!o.virtual_vertices.empty() && o.method != RegistrationMethod::Disk) {
-    unrelaxed_h = r.h;
+    if (o.keep_unrelaxed) unrelaxed_h = r.h;
     const GraphChains& ch = cgs.graph.chains;
     std::vector<double> lambda(nv, 0.0);
     for (const auto& e : cgs.graph.edges) {

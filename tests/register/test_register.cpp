@@ -231,6 +231,7 @@ TEST(Register, RefinementMakesAFlippedPairConsistentAndGroundTruthHolds) {
   // Relaxation η of the virtual curves: stays one-to-one and moves only vertices near them.
   RegistrationOptions o;
   o.virtual_vertices = virtual_vertices(src.mesh, rr.virtual_faces_a);
+  o.keep_unrelaxed = true;
   const Registration relaxed = register_surfaces(src, tgt, o);
   EXPECT_GT(relaxed.relaxed_vertices, 0);
   EXPECT_EQ(relaxed.h_checks.flipped, 0);

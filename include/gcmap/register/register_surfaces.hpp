@@ -23,6 +23,7 @@ struct RegistrationOptions {
   std::vector<char> virtual_vertices;
   int relax_range = 2;   ///< rings over which λ ramps up from the ends of a virtual curve (1..3)
   int relax_extent = 8;  ///< rings of region interior around the virtual curves that relax with them
+  bool keep_unrelaxed = false;  ///< also compose h before relaxation (Registration::unrelaxed), for comparison
 };
 
 /// Where each source vertex lands on the target: a face of the (prepared) target mesh and barycentric coordinates.
@@ -50,7 +51,7 @@ struct Registration {
   int located_by_nearest = 0;    ///< points that fell (by rounding) outside every target triangle
   /// Relaxation η diagnostics: vertices relaxed, solves, and triangles whose fold held their vertices back.
   int relaxed_vertices = 0, relax_iterations = 0, relax_rejected = 0;
-  /// When relaxation ran: the same registration without it (for comparison), computed on the way.
+  /// When relaxation ran and options.keep_unrelaxed: the same registration without it, composed on the way.
   std::optional<RegistrationStage> unrelaxed;
   double seconds = 0;
 };
