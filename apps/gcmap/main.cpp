@@ -553,6 +553,7 @@ struct RegisterExtras {
   std::string sphere_src, sphere_tgt;  // ?h.sphere.reg of both: FreeSurfer's correspondence as a baseline
   std::string truth;                   // truth.csv of a generated subject registered onto its base
   bool baselines = false;              // also register with the other methods and compare
+  int relax_range = 2;                 // rings over which relaxation ramps up (1..3); 0: no relaxation
 };
 
 int cmd_register(const std::string& src, const std::string& ls, const std::string& tgt, const std::string& lt,
@@ -595,7 +596,8 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
                         " contractions tried): " + list_some(refine_json["unmatched"], 6) + " (see 'gcmap compare')");
   // Relaxation of the virtual curves (§4.4.4) where refinement relabelled; the result without it comes along.
   RegistrationOptions relaxed = o;
-  relaxed.virtual_vertices = virtual_vertices;
+  if (x.relax_range > 0) relaxed.virtual_vertices = virtual_vertices;
+  relaxed.relax_range = std::max(1, x.relax_range);
   relaxed.keep_unrelaxed = true;
   const Registration r = register_surfaces(a.prepared.surface, b.prepared.surface, relaxed);
   const std::optional<RegistrationStage>& unrelaxed = r.unrelaxed;
@@ -707,7 +709,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
         score_registration(r.target.surface, unrelaxed->correspondence, unrelaxed->deformed, unrelaxed->h_checks.flipped);
     rep["relaxation"] = {{"relaxed_vertices", r.relaxed_vertices}, {"solves", r.relax_iterations},
                          {"folds_held_back", r.relax_rejected},
-                         {"range_rings", o.relax_range}, {"extent_rings", o.relax_extent}};
+                         {"range_rings", relaxed.relax_range}, {"extent_rings", relaxed.relax_extent}};
     row(std::string(registration_method_name(o.method)) + " (no relaxation)", rep["without_relaxation"]);
   }
   row(std::string(registration_method_name(o.method)) + (unrelaxed ? " + relaxation" : ""), rep);
@@ -1080,6 +1082,8 @@ int main(int argc, char** argv) {
   reg->add_option("--sphere-tgt", rx.sphere_tgt, "?h.sphere.reg of the target");
   reg->add_option("--truth", rx.truth, "truth.csv of a generated subject registered onto its base: distance errors");
   reg->add_flag("--baselines", rx.baselines, "also register with the other methods (disk, uniform, intrinsic) and compare");
+  reg->add_option("--relax-range", rx.relax_range, "rings over which relaxation of virtual curves ramps up (1-3; 0: off)")
+      ->check(CLI::Range(0, 3));
   reg->add_option("--cut", cut, "medial-wall labels (as for prepare)")->delimiter(',');
   reg->add_option("-o,--output", out, "output folder")->required();
   reg->add_flag("--json", as_json, "print the report as JSON");
