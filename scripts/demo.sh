@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # The main job on built-in synthetic data: generate a hemisphere with a parcellation, prepare it (cut the medial
-# wall, clean the regions) and draw it. Outputs go to demo-output/.
+# wall, clean the regions), map it, draw it, and register a subject (with planted graph flips) onto it.
+# Outputs go to demo-output/.
 set -euo pipefail
 gcmap=${1:-build/gcmap}
 out=demo-output
 mkdir -p "$out"
-"$gcmap" synth -o "$out/synth" --vertices 150000 --regions 34 --subjects 2 --flips 2 --render "$out/base.png"
+"$gcmap" synth -o "$out/synth" --vertices 150000 --regions 34 --subjects 2 --flips 2 --sphere-reg-error 0.03 \
+  --render "$out/base.png"
 "$gcmap" prepare "$out/synth/base/surf/lh.white" --labels "$out/synth/base/label/lh.aparc.annot" -o "$out/base.disk.ply"
 "$gcmap" info "$out/base.disk.ply" --labels "$out/base.disk.annot" | head -4
 "$gcmap" graph "$out/synth/base/surf/lh.white" --labels "$out/synth/base/label/lh.aparc.annot" -o "$out/base.graph.json"
@@ -13,6 +15,10 @@ mkdir -p "$out"
   -o "$out/base.map.obj" --figure "$out/base.maps.png"
 "$gcmap" render "$out/base.disk.ply" --labels "$out/base.disk.annot" -o "$out/base.disk.png" \
   --title "prepared disk (medial wall removed)"
+sub="$out/synth/sub-001" base="$out/synth/base"
+"$gcmap" register "$sub/surf/lh.white" "$base/surf/lh.white" --labels-src "$sub/label/lh.aparc.annot" \
+  --labels-tgt "$base/label/lh.aparc.annot" --truth "$sub/truth.csv" --sphere-src "$sub/surf/lh.sphere.reg" \
+  --sphere-tgt "$base/surf/lh.sphere.reg" --baselines -o "$out/reg"
 echo
 echo "demo outputs in $out/:"
 echo "  synth/                 base hemisphere and 2 subjects (FreeSurfer surf/ and label/, truth.csv)"
@@ -23,3 +29,6 @@ echo "  base.graph.json        the atlas graph: nodes, edges, regions, 3-connect
 echo "  base.map.obj           intrinsic graph-constrained map (planar mesh with texture coordinates)"
 echo "  base.map.png/.svg      the map in atlas colours with the straight-line graph; base.map.json is the report"
 echo "  base.maps.png          side by side: 3D surface, disk map, uniform map, intrinsic map"
+echo "  reg/                   sub-001 registered onto the base: correspondence.csv, deformed.ply, transferred.annot,"
+echo "                         report.json (refinement, Dice, distance to the truth, every baseline), registration.png,"
+echo "                         carried.png (the subject's atlas and a checkerboard carried onto the base)"
