@@ -75,6 +75,7 @@ for s in $seeds; do
     "$g" synth -o "$d" --vertices "$vertices" --subjects 1 --flips "$f" --seed "$s" --sphere-reg-error 0.03 >/dev/null
     "$g" register "$d/sub-001/surf/lh.white" "$d/base/surf/lh.white" --labels-src "$d/sub-001/label/lh.aparc.annot" \
       --labels-tgt "$d/base/label/lh.aparc.annot" --truth "$d/sub-001/truth.csv" \
+      --score-src "$d/sub-001/label/lh.heldout.annot" --score-tgt "$d/base/label/lh.heldout.annot" \
       --sphere-src "$d/sub-001/surf/lh.sphere.reg" --sphere-tgt "$d/base/surf/lh.sphere.reg" --baselines \
       -o "$d/reg" --json > "$d.json" 2> "$d.err" || echo "seed $s flips $f: $(cat "$d.err")" >&2
   done
@@ -94,9 +95,9 @@ for p in sorted(glob.glob(os.path.join(sys.argv[1], "s*-f*.json"))):
           for c in r["comparison"]}
     rows[meas].append((r, ref, by))
 fail = len(glob.glob(os.path.join(sys.argv[1], "s*-f*.json"))) - sum(len(v) for v in rows.values())
-print("| flips (measured) | pairs | contractions | relabelled area | Dice | truth mean / max (mm): intrinsic + η | "
-      "intrinsic | uniform | disk | sphere.reg | on virtual curves: intrinsic / + η |")
-print("|---|---|---|---|---|---|---|---|---|---|---|")
+print("| flips (measured) | pairs | contractions | relabelled area | Dice | held-out Dice: intrinsic + η / sphere.reg | "
+      "truth mean / max (mm): intrinsic + η | intrinsic | uniform | disk | sphere.reg | on virtual curves: intrinsic / + η |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|")
 def mean(xs): return sum(xs) / len(xs)
 for k in sorted(rows):
     rs = rows[k]
@@ -111,7 +112,10 @@ for k in sorted(rows):
     near = [(b["intrinsic"]["truth_error_virtual_mean"], b["intrinsic r"]["truth_error_virtual_mean"])
             for _, _, b in rs if "intrinsic r" in b and "truth_error_virtual_mean" in b.get("intrinsic", {})]
     near_cell = f"{mean([a for a, _ in near]):.2f} / {mean([b for _, b in near]):.2f}" if near else "-"
-    print(f"| {k} | {len(rs)} | {con:.1f} | {area:.2f}% | {dice:.3f} | {mean([m['mean'] for m in main]):.2f} / "
+    held = mean([r["held_out_dice"]["overall"] for r, _, _ in rs])
+    held_s = mean([b["sphere.reg"]["held_out_dice"] for _, _, b in rs])
+    print(f"| {k} | {len(rs)} | {con:.1f} | {area:.2f}% | {dice:.3f} | {held:.3f} / {held_s:.3f} | "
+          f"{mean([m['mean'] for m in main]):.2f} / "
           f"{max(m['max'] for m in main):.1f} | {cell('intrinsic')} | {cell('uniform')} | {cell('disk')} | "
           f"{cell('sphere.reg')} | {near_cell} |")
 print(f"\npairs that failed: {fail}")

@@ -126,8 +126,24 @@ struct Model {
   WaveField fold;
   double depth;
   std::vector<Eigen::Vector3d> seeds;  // parcel seeds on the unit sphere (id = index + 1)
+  std::vector<Eigen::Vector3d> held_seeds;  // seeds of the held-out parcellation (never flipped)
   double cap_cos;
 };
+
+// Fibonacci lattice of n seeds on the zone outside the medial cap (axis +x), slightly jittered; `turn` rotates it.
+std::vector<Eigen::Vector3d> lattice_seeds(int n, double top, double turn, std::mt19937_64& rng) {
+  const double golden = kPi * (3.0 - std::sqrt(5.0));
+  std::normal_distribution<double> jit(0.0, 0.25 / std::sqrt(n));
+  std::vector<Eigen::Vector3d> out;
+  for (int i = 0; i < n; ++i) {
+    const double h = -1.0 + (i + 0.5) / n * (1.0 + top);
+    const double r = std::sqrt(std::max(0.0, 1 - h * h)), phi = i * golden + turn;
+    Eigen::Vector3d p(h, r * std::cos(phi), r * std::sin(phi));
+    p += Eigen::Vector3d(jit(rng), jit(rng), jit(rng));
+    out.push_back(p.normalized());
+  }
+  return out;
+}
 
 Model base_model(const SynthOptions& o) {
   if (o.regions < 2 || o.regions > 2000) throw InvalidInputError("region count must be in 2 .. 2000");
@@ -136,17 +152,11 @@ Model base_model(const SynthOptions& o) {
   m.fold = make_field(rng, 28, o.fold_frequency, 1.0);
   m.depth = o.fold_depth;
   m.cap_cos = std::cos(o.medial_wall_angle * kPi / 180);
-  // Fibonacci lattice on the zone outside the medial cap (axis +x), slightly jittered.
-  const double golden = kPi * (3.0 - std::sqrt(5.0));
-  std::normal_distribution<double> jit(0.0, 0.25 / std::sqrt(o.regions));
   const double top = m.cap_cos - 0.08;
-  for (int i = 0; i < o.regions; ++i) {
-    const double h = -1.0 + (i + 0.5) / o.regions * (1.0 + top);
-    const double r = std::sqrt(std::max(0.0, 1 - h * h)), phi = i * golden;
-    Eigen::Vector3d p(h, r * std::cos(phi), r * std::sin(phi));
-    p += Eigen::Vector3d(jit(rng), jit(rng), jit(rng));
-    m.seeds.push_back(p.normalized());
-  }
+  m.seeds = lattice_seeds(o.regions, top, 0.0, rng);
+  // The held-out parcellation: twice as many cells from its own random stream, so the main outputs do not change.
+  std::mt19937_64 held_rng(o.seed * 0xD1B54A32D192ED03ull + 29);
+  m.held_seeds = lattice_seeds(2 * o.regions, top, 1.0, held_rng);
   return m;
 }
 
@@ -176,13 +186,13 @@ int label_at(const Model& m, const std::vector<Eigen::Vector3d>& seeds, const Ei
   return best + 1;
 }
 
-LabelTable make_table(int regions) {
+LabelTable make_table(int regions, const char* pattern = "region_%02d") {
   LabelTable t;
   t.entries.push_back({0, "unknown", 25, 5, 25, 255});
   std::set<int> used{25 + (5 << 8) + (25 << 16)};
   for (int i = 1; i <= regions; ++i) {
     char name[32];
-    std::snprintf(name, sizeof name, "region_%02d", i);
+    std::snprintf(name, sizeof name, pattern, i);
     LabelEntry e = make_label_entry(i, name);
     while (!used.insert(e.r + (e.g << 8) + (e.b << 16)).second) e.b = static_cast<std::uint8_t>(e.b + 1);
     t.entries.push_back(e);
@@ -199,6 +209,7 @@ SynthSurface build_surface(const Model& m, const WaveField* extra, const std::ve
   const int nv = static_cast<int>(s.sphere.rows());
   s.mesh.V.resize(nv, 3);
   s.labels.ids.resize(nv);
+  s.held_out.ids.resize(nv);
   if (warped_out) warped_out->resize(nv, 3);
   for (int v = 0; v < nv; ++v) {
     const Eigen::Vector3d p = s.sphere.row(v);
@@ -207,8 +218,10 @@ SynthSurface build_surface(const Model& m, const WaveField* extra, const std::ve
     const Eigen::Vector3d x = shape(m, extra, q);
     s.mesh.V.row(v) = deform ? deform(x) : x;
     s.labels.ids[v] = label_at(m, seeds, q);
+    s.held_out.ids[v] = label_at(m, m.held_seeds, q);  // at the true base parameter: follows the truth, not the flips
   }
   s.labels.table = make_table(regions);
+  s.held_out.table = make_table(static_cast<int>(m.held_seeds.size()), "parcel_%03d");
   return s;
 }
 
@@ -359,6 +372,11 @@ std::vector<std::string> write_synth_subject(const std::string& dir, const Synth
       label + (format == SynthFormat::Gifti ? "/lh.aparc.label.gii" : format == SynthFormat::Ply ? "/lh.aparc.csv" : "/lh.aparc.annot");
   io::write_labels(labels_path, s.labels);
   written.push_back(labels_path);
+  const std::string held_path = label + (format == SynthFormat::Gifti ? "/lh.heldout.label.gii"
+                                         : format == SynthFormat::Ply ? "/lh.heldout.csv"
+                                                                      : "/lh.heldout.annot");
+  io::write_labels(held_path, s.held_out);
+  written.push_back(held_path);
   io::write_surface(surf + "/lh.sphere" + ext, Mesh{100.0 * s.sphere, s.mesh.F});
   written.push_back(surf + "/lh.sphere" + ext);
   io::write_surface(surf + "/lh.sphere.reg" + ext,

@@ -108,10 +108,29 @@ TEST(Synth, WritesFreeSurferSubject) {
   base.vertices = 3000;
   const SynthSubject s = synth_subject(base, {});
   const auto files = write_synth_subject(d.path, s.surface, &s);
-  EXPECT_EQ(files.size(), 5u);
+  EXPECT_EQ(files.size(), 6u);
   const auto white = io::read_surface(d / "surf/lh.white");
   EXPECT_EQ(white.mesh.num_vertices(), s.surface.mesh.num_vertices());
   const Labels l = io::read_labels(d / "label/lh.aparc.annot", white.mesh.num_vertices());
   EXPECT_TRUE(l.ids == s.surface.labels.ids);
   EXPECT_EQ(l.table.find(0)->name, "unknown");
+}
+
+TEST(Synth, HeldOutParcellationFollowsTheTruthNotTheFlips) {
+  SynthOptions base;
+  base.vertices = 6000;
+  const SynthSurface b = synth_hemisphere(base);
+  std::set<int> used(b.held_out.ids.data(), b.held_out.ids.data() + b.held_out.ids.size());
+  EXPECT_EQ(static_cast<int>(used.size()), 2 * base.regions + 1);  // finer than the constraint parcellation
+  SubjectOptions plain, flipped;
+  flipped.flips = 3;
+  const SynthSubject s0 = synth_subject(base, plain), s3 = synth_subject(base, flipped);
+  // Planted flips change the constraint labels, never the held-out ones.
+  EXPECT_FALSE(s0.surface.labels.ids == s3.surface.labels.ids);
+  EXPECT_TRUE(s0.surface.held_out.ids == s3.surface.held_out.ids);
+  // The medial wall is the same label 0 in both parcellations.
+  for (int v = 0; v < b.labels.ids.size(); ++v) EXPECT_EQ(b.labels.ids[v] == 0, b.held_out.ids[v] == 0);
+  test::TempDir d;
+  write_synth_subject(d.path, s3.surface, &s3);
+  EXPECT_TRUE(io::read_labels(d / "label/lh.heldout.annot").ids == s3.surface.held_out.ids);
 }

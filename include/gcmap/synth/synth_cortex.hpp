@@ -21,10 +21,13 @@ struct SynthOptions {
 };
 
 /// A generated surface. sphere: #V×3 unit vectors, the surface's own spherical parameter (like ?h.sphere).
+/// held_out: a second, finer parcellation (2 × regions cells, "parcel_NNN") for scoring registrations on labels that
+/// were not constraints; in a subject it is laid out at the true base parameter, so planted flips never touch it.
 struct SynthSurface {
   Mesh mesh;
   Labels labels;
   Eigen::MatrixX3d sphere;
+  Labels held_out;
 };
 
 /// The base hemisphere (left hemisphere convention: lateral side towards −x, medial wall at +x, millimetres).
@@ -71,7 +74,7 @@ Eigen::VectorXd synth_thickness(const SynthOptions& base, const SynthSubject& su
 enum class SynthFormat { FreeSurfer, Gifti, Ply };
 
 /// Writes a subject folder: surf/ with the white surface, the sphere and the registered sphere, label/ with the
-/// parcellation, and for subjects truth.csv (base sphere point and base surface point per vertex). FreeSurfer:
+/// parcellation and the held-out one (lh.heldout.*), and for subjects truth.csv (base sphere point and base surface point per vertex). FreeSurfer:
 /// lh.white, lh.sphere, lh.sphere.reg, lh.aparc.annot; GIfTI: the same names with .surf.gii / .label.gii; PLY:
 /// lh.white.ply with the labels as a vertex property and in colour, spheres as PLY, labels also as CSV.
 /// Returns the written paths (the surface and the labels first).
