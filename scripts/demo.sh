@@ -18,7 +18,8 @@ mkdir -p "$out"
 sub="$out/synth/sub-001" base="$out/synth/base"
 "$gcmap" register "$sub/surf/lh.white" "$base/surf/lh.white" --labels-src "$sub/label/lh.aparc.annot" \
   --labels-tgt "$base/label/lh.aparc.annot" --truth "$sub/truth.csv" --sphere-src "$sub/surf/lh.sphere.reg" \
-  --sphere-tgt "$base/surf/lh.sphere.reg" --baselines -o "$out/reg"
+  --sphere-tgt "$base/surf/lh.sphere.reg" --score-src "$sub/label/lh.heldout.annot" \
+  --score-tgt "$base/label/lh.heldout.annot" --baselines -o "$out/reg"
 echo
 echo "demo outputs in $out/:"
 echo "  synth/                 base hemisphere and 2 subjects (FreeSurfer surf/ and label/, truth.csv)"
@@ -30,5 +31,6 @@ echo "  base.map.obj           intrinsic graph-constrained map (planar mesh with
 echo "  base.map.png/.svg      the map in atlas colours with the straight-line graph; base.map.json is the report"
 echo "  base.maps.png          side by side: 3D surface, disk map, uniform map, intrinsic map"
 echo "  reg/                   sub-001 registered onto the base: correspondence.csv, deformed.ply, transferred.annot,"
-echo "                         report.json (refinement, Dice, distance to the truth, every baseline), registration.png,"
+echo "                         report.json (refinement, Dice, held-out Dice, distance to the truth, every baseline),"
+echo "                         registration.png,"
 echo "                         carried.png (the subject's atlas and a checkerboard carried onto the base)"
