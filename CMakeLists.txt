@@ -84,6 +84,7 @@ set(GCMAP_SOURCES
   src/synth/synth_cortex.cpp
   src/render/render_surface.cpp
   src/render/render_map.cpp
+  src/render/cairo_output.cpp
 )
 add_library(gcmap ${GCMAP_SOURCES})
 add_library(gcmap::gcmap ALIAS gcmap)

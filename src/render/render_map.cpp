@@ -13,6 +13,7 @@
 #include "gcmap/io/bytes.hpp"
 #include "gcmap/mesh/topology.hpp"
 #include "gcmap/render/render_surface.hpp"
+#include "cairo_output.hpp"
 
 namespace gcmap {
 namespace {
@@ -144,17 +145,7 @@ void render_map_figure(const std::string& path, const std::vector<MapPanel>& pan
   }
   for (const auto& p : panels) draw_panel(cr, p, (k++) * S, top, S);
   cairo_destroy(cr);
-  cairo_status_t st = CAIRO_STATUS_SUCCESS;
-  if (png) st = cairo_surface_write_to_png(surf, tmp.c_str());
-  cairo_surface_finish(surf);
-  if (st == CAIRO_STATUS_SUCCESS) st = cairo_surface_status(surf);
-  cairo_surface_destroy(surf);
-  if (st != CAIRO_STATUS_SUCCESS) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw IoError(path + ": cannot write the picture: " + cairo_status_to_string(st));
-  }
-  io::commit_temp(tmp, path);
+  detail::commit_cairo_surface(surf, tmp, path, png);
 }
 
 }  // namespace gcmap

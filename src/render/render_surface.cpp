@@ -12,6 +12,7 @@
 
 #include "gcmap/errors.hpp"
 #include "gcmap/io/bytes.hpp"
+#include "cairo_output.hpp"
 
 namespace gcmap {
 
@@ -135,17 +136,8 @@ cairo_surface_t* render_surface_image(const Mesh& mesh, const Eigen::Matrix<unsi
 }
 
 namespace {
-// Writes and releases `surf` (temp file, then rename).
 void write_png_atomic(const std::string& path, cairo_surface_t* surf) {
-  const std::string tmp = io::temp_path_for(path);
-  const cairo_status_t st = cairo_surface_write_to_png(surf, tmp.c_str());
-  cairo_surface_destroy(surf);
-  if (st != CAIRO_STATUS_SUCCESS) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw IoError(path + ": cannot write PNG: " + cairo_status_to_string(st));
-  }
-  io::commit_temp(tmp, path);
+  detail::commit_cairo_surface(surf, io::temp_path_for(path), path, true);
 }
 }  // namespace
 

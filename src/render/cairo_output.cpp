@@ -1,0 +1,24 @@
+#include "cairo_output.hpp"
+
+#include <filesystem>
+
+#include "gcmap/errors.hpp"
+#include "gcmap/io/bytes.hpp"
+
+namespace gcmap::detail {
+
+void commit_cairo_surface(cairo_surface_t* surf, const std::string& tmp, const std::string& path, bool png) {
+  cairo_status_t st = CAIRO_STATUS_SUCCESS;
+  if (png) st = cairo_surface_write_to_png(surf, tmp.c_str());
+  cairo_surface_finish(surf);
+  if (st == CAIRO_STATUS_SUCCESS) st = cairo_surface_status(surf);
+  cairo_surface_destroy(surf);
+  if (st != CAIRO_STATUS_SUCCESS) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw IoError(path + ": cannot write the picture: " + cairo_status_to_string(st));
+  }
+  io::commit_temp(tmp, path);
+}
+
+}  // namespace gcmap::detail
