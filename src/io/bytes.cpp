@@ -90,7 +90,9 @@ std::string temp_path_for(const std::string& path) {
   char suffix[32];
   std::snprintf(suffix, sizeof suffix, ".%016llx.tmp", static_cast<unsigned long long>(rng()));
   // Keep the real extension last so libraries that look at it still see it.
-  return (p.parent_path() / ("." + p.filename().string() + suffix + p.extension().string())).string();
+  std::string name = ".";  // built by appending: GCC 12 warns (-Wrestrict, falsely) on "." + std::string&&
+  name.append(p.filename().string()).append(suffix).append(p.extension().string());
+  return (p.parent_path() / name).string();
 }
 
 void commit_temp(const std::string& tmp, const std::string& path) {
