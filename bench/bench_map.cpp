@@ -85,11 +85,8 @@ void BM_RegisterPair(benchmark::State& st) {
     auto pending = std::async(std::launch::async, [&] { return prepare_labeled_surface(b.mesh, b.labels).surface; });
     LabeledSurface src = prepare_labeled_surface(s.surface.mesh, s.surface.labels).surface;
     LabeledSurface tgt = pending.get();
-    const Topology ts(src.mesh), tt(tgt.mesh);
     RegistrationOptions o;
-    if (!compare_graphs(extract_atlas_graph(src.mesh, ts, src.face_labels), src.table,
-                        extract_atlas_graph(tgt.mesh, tt, tgt.face_labels), tgt.table)
-             .consistent()) {
+    if (!compare_surfaces(src, tgt).consistent()) {
       const RefineReport rr = refine_pair(src, tgt);
       if (!rr.consistent) st.SkipWithError("refinement did not converge");
       contractions = rr.contracted_a + rr.contracted_b;

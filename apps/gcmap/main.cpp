@@ -574,10 +574,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   std::vector<char> virtual_vertices;  // source vertices touched by refinement: where relaxation applies
   {
     // Refine the pair when their graphs differ (flips, boundary contacts) or have two-edged regions (Case 2).
-    const Topology ta(a.prepared.surface.mesh), tb(b.prepared.surface.mesh);
-    const GraphComparison c =
-        compare_graphs(extract_atlas_graph(a.prepared.surface.mesh, ta, a.prepared.surface.face_labels), a.prepared.surface.table,
-                       extract_atlas_graph(b.prepared.surface.mesh, tb, b.prepared.surface.face_labels), b.prepared.surface.table);
+    const GraphComparison c = compare_surfaces(a.prepared.surface, b.prepared.surface);
     if ((!c.consistent() || c.two_edged_a + c.two_edged_b > 0) && method != "disk") {
       const RefineReport rr = refine_pair(a.prepared.surface, b.prepared.surface);
       virtual_vertices = gcmap::virtual_vertices(a.prepared.surface.mesh, rr.virtual_faces_a);

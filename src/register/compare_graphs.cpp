@@ -171,4 +171,10 @@ nlohmann::json comparison_to_json(const GraphComparison& c, const AtlasGraph& a,
           {"two_edged_regions", {{"a", c.two_edged_a}, {"b", c.two_edged_b}}}};
 }
 
+GraphComparison compare_surfaces(const LabeledSurface& a, const LabeledSurface& b) {
+  const Topology ta(a.mesh), tb(b.mesh);
+  return compare_graphs(extract_atlas_graph(a.mesh, ta, a.face_labels), a.table,
+                        extract_atlas_graph(b.mesh, tb, b.face_labels), b.table);
+}
+
 }  // namespace gcmap

@@ -78,9 +78,7 @@ TEST(Register, RealPairFsaverage5OntoFsLR) {
   EXPECT_EQ(rr.split_regions, 1);
   EXPECT_TRUE(rr.two_edged_left.empty());
   EXPECT_LT(rr.relabeled_area_a, 0.002);
-  const Topology ta(sa.mesh), tb(sb.mesh);
-  const GraphComparison c = compare_graphs(extract_atlas_graph(sa.mesh, ta, sa.face_labels), sa.table,
-                                           extract_atlas_graph(sb.mesh, tb, sb.face_labels), sb.table);
+  const GraphComparison c = compare_surfaces(sa, sb);
   EXPECT_TRUE(c.consistent());
   EXPECT_EQ(c.two_edged_a + c.two_edged_b, 0);
   const Registration split = register_surfaces(sa, sb);
@@ -140,14 +138,8 @@ TEST(Register, ManySurfacesSplitTwoEdgedRegionsAlike) {
   ASSERT_TRUE(rep.consistent);
   EXPECT_EQ(rep.split_regions, 1);
   EXPECT_TRUE(rep.two_edged_left.empty());
-  std::vector<Topology> topo;
-  std::vector<AtlasGraph> graphs;
-  for (const auto& s : set) {
-    topo.emplace_back(s.mesh);
-    graphs.push_back(extract_atlas_graph(s.mesh, topo.back(), s.face_labels));
-  }
   for (size_t i = 0; i < set.size(); ++i) {
-    const GraphComparison c = compare_graphs(graphs[0], set[0].table, graphs[i], set[i].table);
+    const GraphComparison c = compare_surfaces(set[0], set[i]);
     EXPECT_TRUE(c.consistent()) << i;
     EXPECT_EQ(c.two_edged_b, 0) << i;
   }
@@ -298,10 +290,7 @@ TEST(Register, RefinementConvergesOnMultiFlipPairs) {
         EXPECT_TRUE(t.is_disk());
         EXPECT_TRUE(fragmented_labels(s->mesh, s->face_labels).empty());
       }
-      const Topology ts(src.mesh), tt(tgt.mesh);
-      const GraphComparison c = compare_graphs(extract_atlas_graph(src.mesh, ts, src.face_labels), src.table,
-                                               extract_atlas_graph(tgt.mesh, tt, tgt.face_labels), tgt.table);
-      EXPECT_TRUE(c.consistent());
+      EXPECT_TRUE(compare_surfaces(src, tgt).consistent());
       const Registration r = register_surfaces(src, tgt);
       EXPECT_EQ(r.h_checks.flipped, 0);
     }
@@ -331,15 +320,9 @@ TEST(Register, ManySurfacesRefineToOneCommonGraph) {
     EXPECT_EQ(rep.virtual_faces[i].size(), static_cast<size_t>(set[i].mesh.num_faces()));
   }
   EXPECT_GT(total, 0);
-  std::vector<Topology> topo;
-  std::vector<AtlasGraph> graphs;
-  for (const auto& s : set) {
-    topo.emplace_back(s.mesh);
-    graphs.push_back(extract_atlas_graph(s.mesh, topo.back(), s.face_labels));
-  }
   for (size_t i = 0; i < set.size(); ++i)
     for (size_t j = i + 1; j < set.size(); ++j)
-      EXPECT_TRUE(compare_graphs(graphs[i], set[i].table, graphs[j], set[j].table).consistent()) << i << " vs " << j;
+      EXPECT_TRUE(compare_surfaces(set[i], set[j]).consistent()) << i << " vs " << j;
 }
 
 TEST(Register, GaussianCurvatureSatisfiesGaussBonnet) {

@@ -7,6 +7,7 @@
 
 #include "gcmap/graph/atlas_graph.hpp"
 #include "gcmap/mesh/labels.hpp"
+#include "gcmap/prepare/labeled_surface.hpp"
 
 namespace gcmap {
 
@@ -30,6 +31,9 @@ struct GraphComparison {
 /// parcellations that number the same regions differently compare correctly. Throws InvalidInputError when the two
 /// label tables share no region name.
 GraphComparison compare_graphs(const AtlasGraph& a, const LabelTable& ta, const AtlasGraph& b, const LabelTable& tb);
+
+/// The same for two prepared surfaces: builds both topologies and atlas graphs, then compares them.
+GraphComparison compare_surfaces(const LabeledSurface& a, const LabeledSurface& b);
 
 nlohmann::json comparison_to_json(const GraphComparison& c, const AtlasGraph& a, const AtlasGraph& b,
                                   const LabelTable& ta, const LabelTable& tb);
