@@ -36,13 +36,8 @@ find_library(UMFPACK_LIBRARY umfpack REQUIRED)
 find_library(AMD_LIBRARY amd REQUIRED)
 find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
 
-# gifticlib ships no CMake or pkg-config files in Debian.
-find_path(GIFTI_INCLUDE_DIR gifti_io.h PATH_SUFFIXES gifti REQUIRED)
-find_library(GIFTI_LIBRARY giftiio REQUIRED)
 find_path(EXPAT_INCLUDE_DIR expat.h REQUIRED)
 find_library(EXPAT_LIBRARY expat REQUIRED)
-find_path(NIFTI_INCLUDE_DIR nifti1_io.h PATH_SUFFIXES nifti REQUIRED)
-find_library(NIFTI_LIBRARY niftiio REQUIRED)
 
 set(GCMAP_SOURCES
   src/mesh/mesh.cpp
@@ -89,9 +84,9 @@ set(GCMAP_SOURCES
 add_library(gcmap ${GCMAP_SOURCES})
 add_library(gcmap::gcmap ALIAS gcmap)
 target_include_directories(gcmap PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  PRIVATE ${GIFTI_INCLUDE_DIR} ${NIFTI_INCLUDE_DIR} ${UMFPACK_INCLUDE_DIR})
+  PRIVATE ${UMFPACK_INCLUDE_DIR})
 target_link_libraries(gcmap PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE ${GIFTI_LIBRARY} ${NIFTI_LIBRARY} ${EXPAT_LIBRARY}
+  PRIVATE ${EXPAT_LIBRARY}
           ${UMFPACK_LIBRARY} ${AMD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY} ZLIB::ZLIB PkgConfig::CAIRO Threads::Threads)
 target_compile_options(gcmap PRIVATE -Wall -Wextra)
 

@@ -4,7 +4,7 @@ set -euo pipefail
 packages=(
   cmake g++ make pkg-config
   libeigen3-dev libsuitesparse-dev libcli11-dev nlohmann-json3-dev
-  libgiftiio-dev libexpat1-dev zlib1g-dev libcairo2-dev
+  libexpat1-dev zlib1g-dev libcairo2-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-nibabel
 )

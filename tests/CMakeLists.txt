@@ -7,6 +7,7 @@ add_executable(gcmap_tests
   io/test_formats.cpp
   io/test_real_data.cpp
   io/test_bad_input.cpp
+  io/test_faults.cpp
   prepare/test_prepare.cpp
   synth/test_synth.cpp
   map/test_maps.cpp

@@ -1,6 +1,11 @@
 #include "test_support.hpp"
 
+#include <sys/resource.h>
 #include <sys/wait.h>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <csignal>
 
 #include <array>
 #include <cstdio>
@@ -65,6 +70,75 @@ CliResult run_cli(const std::string& args) {
   while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
   const int status = pclose(p);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+namespace {
+void limit_file_size(long long fsize_limit) {
+  std::signal(SIGXFSZ, SIG_IGN);
+  if (fsize_limit >= 0) {
+    struct rlimit rl{static_cast<rlim_t>(fsize_limit), static_cast<rlim_t>(fsize_limit)};
+    setrlimit(RLIMIT_FSIZE, &rl);
+  }
+}
+}  // namespace
+
+CliResult run_cli_limited(const std::string& args, long long fsize_limit) {
+  int fds[2];
+  if (pipe(fds) != 0) return {-1, "pipe failed"};
+  const std::string cmd = std::string("exec \"") + GCMAP_CLI + "\" " + args;
+  const pid_t pid = fork();
+  if (pid == 0) {
+    limit_file_size(fsize_limit);
+    dup2(fds[1], 1);
+    dup2(fds[1], 2);
+    close(fds[0]);
+    close(fds[1]);
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  close(fds[1]);
+  std::string out;
+  char buf[4096];
+  ssize_t n;
+  while ((n = read(fds[0], buf, sizeof buf)) > 0) out.append(buf, static_cast<size_t>(n));
+  close(fds[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+int start_cli(const std::string& args) {
+  const std::string cmd = std::string("exec \"") + GCMAP_CLI + "\" " + args + " >/dev/null 2>&1";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
+int wait_child(int pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return status;
+}
+
+int in_child_with_fsize_limit(long long fsize_limit, const std::function<int()>& fn) {
+  std::fflush(nullptr);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    limit_file_size(fsize_limit);
+    int rc = 99;
+    try {
+      rc = fn();
+    } catch (...) {
+    }
+    std::fflush(nullptr);
+    _exit(rc);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 Mesh planar_grid(int n) {

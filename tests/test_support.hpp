@@ -2,6 +2,7 @@
 // Shared test helpers: the real-data folder, temporary folders and running the CLI.
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <optional>
 
 #include "gcmap/mesh/mesh.hpp"
@@ -33,6 +34,18 @@ struct CliResult {
   std::string output;  ///< stdout and stderr together
 };
 CliResult run_cli(const std::string& args);
+
+/// Runs the CLI in a forked child (through /bin/sh, so `args` may quote) with a file-size limit (RLIMIT_FSIZE, bytes;
+/// < 0: none) and SIGXFSZ ignored, so that writes past the limit fail with EFBIG as on a full disk.
+CliResult run_cli_limited(const std::string& args, long long fsize_limit);
+/// Starts the CLI in the background (stdout and stderr to /dev/null); returns its PID.
+int start_cli(const std::string& args);
+/// Waits for a child started by start_cli; returns the raw wait status.
+int wait_child(int pid);
+
+/// Runs `fn` in a forked child under a file-size limit with SIGXFSZ ignored; the child's exit code is fn's return
+/// value (an uncaught exception exits with 99).
+int in_child_with_fsize_limit(long long fsize_limit, const std::function<int()>& fn);
 
 std::string read_text(const std::string& path);
 void write_text(const std::string& path, const std::string& text);

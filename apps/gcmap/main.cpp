@@ -955,6 +955,7 @@ int cmd_dump(const std::string& file, const std::string& out) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  gcmap::io::clean_temporaries_on_signals();  // hidden temporaries are removed on SIGINT/SIGTERM/SIGHUP/SIGXFSZ
   CLI::App app{"gcmap: graph-constrained surface mapping (read, prepare, synthesise, convert, render)"};
   app.require_subcommand(1);
   app.footer("Run 'gcmap COMMAND --help' for the options and an example of each command.");

@@ -1,15 +1,9 @@
 #include "gcmap/io/gifti.hpp"
 
-extern "C" {
-#include <gifti_io.h>
-}
-
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <memory>
-#include <mutex>
 
 #include <expat.h>
 #include <zlib.h>
@@ -29,44 +23,73 @@ namespace gcmap::io {
 namespace {
 
 constexpr int kIntentLabel = 1002, kIntentShape = 2005, kIntentPointset = 1008, kIntentTriangle = 1009;
-constexpr int kFloat32 = 16, kInt32 = 8;  // NIFTI_TYPE_* codes for gifticlib (writing)
 
-struct GiftiDeleter {
-  void operator()(gifti_image* g) const { gifti_free_image(g); }
-};
-using GiftiPtr = std::unique_ptr<gifti_image, GiftiDeleter>;
+// ---- writing: the document is built in memory and written through write_file_atomic, so a full disk or a file-size
+// limit is an IoError and never a truncated file under the final name.
 
-// gifticlib keeps global state (verbosity, XML buffers); serialise access.
-std::mutex& gifti_mutex() {
-  static std::mutex m;
-  return m;
+std::string base64_encode(std::string_view in) {
+  static const char* a = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((in.size() + 2) / 3 * 4);
+  size_t i = 0;
+  for (; i + 2 < in.size(); i += 3) {
+    const unsigned v = (unsigned(static_cast<unsigned char>(in[i])) << 16) |
+                       (unsigned(static_cast<unsigned char>(in[i + 1])) << 8) | static_cast<unsigned char>(in[i + 2]);
+    out += a[v >> 18], out += a[(v >> 12) & 63], out += a[(v >> 6) & 63], out += a[v & 63];
+  }
+  if (i < in.size()) {
+    unsigned v = unsigned(static_cast<unsigned char>(in[i])) << 16;
+    if (i + 1 < in.size()) v |= unsigned(static_cast<unsigned char>(in[i + 1])) << 8;
+    out += a[v >> 18], out += a[(v >> 12) & 63];
+    out += i + 1 < in.size() ? a[(v >> 6) & 63] : '=';
+    out += '=';
+  }
+  return out;
 }
 
-void finish_write(gifti_image* gim, const std::string& path) {
-  const std::string tmp = temp_path_for(path);
-  int rc;
-  {
-    std::lock_guard<std::mutex> lock(gifti_mutex());
-    gifti_set_verb(0);
-    rc = gifti_write_image(gim, tmp.c_str(), 1);
+std::string xml_escape(std::string_view s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '&') out += "&amp;";
+    else if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c == '"') out += "&quot;";
+    else out += c;
   }
-  if (rc != 0) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw IoError(path + ": gifticlib could not write the file");
-  }
-  commit_temp(tmp, path);
+  return out;
 }
 
-GiftiPtr new_image(int numDA, int intent, int dtype, int rows, int cols) {
-  int dims[2] = {rows, cols};
-  GiftiPtr g(gifti_create_image(numDA, intent, dtype, cols > 1 ? 2 : 1, dims, 1));
-  if (!g) throw IoError("gifticlib could not allocate an image");
-  for (int i = 0; i < numDA; ++i) {
-    g->darray[i]->encoding = GIFTI_ENCODING_B64GZ;
-    g->darray[i]->ind_ord = GIFTI_IND_ORD_ROW_MAJOR;
-  }
-  return g;
+// One DataArray of little-endian 4-byte items (float32 or int32), zlib-compressed and base64-encoded.
+template <class T>
+std::string data_array(const char* intent, const char* type, const std::vector<T>& items, long long rows, int cols,
+                       const std::string& path) {
+  static_assert(sizeof(T) == 4);
+  static_assert(std::endian::native == std::endian::little, "the writer assumes a little-endian machine");
+  const auto* raw = reinterpret_cast<const Bytef*>(items.data());
+  const uLong raw_size = static_cast<uLong>(items.size() * 4);
+  uLongf z_size = compressBound(raw_size);
+  std::string z(z_size, '\0');
+  if (compress2(reinterpret_cast<Bytef*>(z.data()), &z_size, raw, raw_size, 6) != Z_OK)
+    throw IoError(path + ": cannot compress a data array (out of memory)");
+  z.resize(z_size);
+  std::string out = std::string("  <DataArray Intent=\"") + intent + "\" DataType=\"" + type +
+                    "\" ArrayIndexingOrder=\"RowMajorOrder\" Dimensionality=\"" + (cols > 1 ? "2" : "1") +
+                    "\" Dim0=\"" + std::to_string(rows) + "\"" + (cols > 1 ? " Dim1=\"" + std::to_string(cols) + "\"" : "") +
+                    " Encoding=\"GZipBase64Binary\" Endian=\"LittleEndian\" ExternalFileName=\"\" ExternalFileOffset=\"\">\n";
+  out += "   <MetaData/>\n";
+  if (std::string_view(intent) == "NIFTI_INTENT_POINTSET")
+    out += "   <CoordinateSystemTransformMatrix>\n    <DataSpace><![CDATA[NIFTI_XFORM_UNKNOWN]]></DataSpace>\n"
+           "    <TransformedSpace><![CDATA[NIFTI_XFORM_UNKNOWN]]></TransformedSpace>\n"
+           "    <MatrixData>1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1</MatrixData>\n   </CoordinateSystemTransformMatrix>\n";
+  out += "   <Data>" + base64_encode(z) + "</Data>\n  </DataArray>\n";
+  return out;
+}
+
+std::string document(int arrays, const std::string& label_table, const std::string& body) {
+  return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+         "<!DOCTYPE GIFTI SYSTEM \"http://www.nitrc.org/frs/download.php/115/gifti.dtd\">\n"
+         "<GIFTI Version=\"1.0\" NumberOfDataArrays=\"" + std::to_string(arrays) + "\">\n <MetaData/>\n" +
+         (label_table.empty() ? std::string(" <LabelTable/>\n") : label_table) + body + "</GIFTI>\n";
 }
 
 // gifticlib parses in a streaming fashion and crashes on some malformed documents before expat reports the error
@@ -257,7 +280,11 @@ DecodedArray decode_array(const XmlCheck::Array& a, const std::string& path, int
   };
   d.rows = dim("Dim0");
   d.cols = ndim == 2 ? dim("Dim1") : 1;
+  // Each dimension is at most 2^31, so the product cannot overflow; it must fit the int indices of a mesh.
   const long long n = d.rows * d.cols;
+  if (n > 0x7fffffffLL || d.rows > 0x7fffffffLL)
+    throw IoError(where + ": dimensions " + std::to_string(d.rows) + " × " + std::to_string(d.cols) +
+                  " exceed 2^31 − 1 values");
   d.col_major = attr("ArrayIndexingOrder") == "ColumnMajorOrder";
   const std::string enc = attr("Encoding");
   std::string raw;
@@ -373,51 +400,38 @@ GiftiContents read_gifti(const std::string& path) {
 }
 
 void write_gifti_surface(const std::string& path, const Mesh& mesh) {
-  GiftiPtr g = new_image(2, kIntentPointset, kFloat32, mesh.num_vertices(), 3);
-  giiDataArray* tri = g->darray[1];
-  tri->intent = kIntentTriangle;
-  tri->datatype = kInt32;
-  tri->nbyper = 4;
-  tri->dims[0] = mesh.num_faces();
-  tri->nvals = 3LL * mesh.num_faces();
-  std::free(tri->data);
-  tri->data = std::calloc(tri->nvals, 4);
-  if (!tri->data) throw IoError(path + ": out of memory");
-  auto* p = static_cast<float*>(g->darray[0]->data);
-  for (int v = 0; v < mesh.num_vertices(); ++v)
-    for (int k = 0; k < 3; ++k) p[3 * v + k] = static_cast<float>(mesh.V(v, k));
-  auto* t = static_cast<std::int32_t*>(tri->data);
+  std::vector<float> v(3 * static_cast<size_t>(mesh.num_vertices()));
+  for (int i = 0; i < mesh.num_vertices(); ++i)
+    for (int k = 0; k < 3; ++k) v[3 * i + k] = static_cast<float>(mesh.V(i, k));
+  std::vector<std::int32_t> t(3 * static_cast<size_t>(mesh.num_faces()));
   for (int f = 0; f < mesh.num_faces(); ++f)
     for (int k = 0; k < 3; ++k) t[3 * f + k] = mesh.F(f, k);
-  finish_write(g.get(), path);
+  write_file_atomic(path, document(2, "",
+                                   data_array("NIFTI_INTENT_POINTSET", "NIFTI_TYPE_FLOAT32", v, mesh.num_vertices(), 3, path) +
+                                       data_array("NIFTI_INTENT_TRIANGLE", "NIFTI_TYPE_INT32", t, mesh.num_faces(), 3, path)));
 }
 
 void write_gifti_labels(const std::string& path, const Labels& labels) {
-  GiftiPtr g = new_image(1, kIntentLabel, kInt32, static_cast<int>(labels.ids.size()), 1);
-  auto* p = static_cast<std::int32_t*>(g->darray[0]->data);
-  for (int i = 0; i < labels.ids.size(); ++i) p[i] = labels.ids[i];
-  giiLabelTable& lt = g->labeltable;
-  const int n = static_cast<int>(labels.table.entries.size());
-  lt.length = n;
-  lt.key = static_cast<int*>(std::calloc(std::max(n, 1), sizeof(int)));
-  lt.label = static_cast<char**>(std::calloc(std::max(n, 1), sizeof(char*)));
-  lt.rgba = static_cast<float*>(std::calloc(4 * std::max(n, 1), sizeof(float)));
-  if (!lt.key || !lt.label || !lt.rgba) throw IoError(path + ": out of memory");
-  for (int k = 0; k < n; ++k) {
-    const auto& e = labels.table.entries[k];
-    lt.key[k] = e.id;
-    lt.label[k] = gifti_strdup(e.name.c_str());
-    lt.rgba[4 * k] = e.r / 255.f, lt.rgba[4 * k + 1] = e.g / 255.f, lt.rgba[4 * k + 2] = e.b / 255.f;
-    lt.rgba[4 * k + 3] = e.a / 255.f;
+  std::vector<std::int32_t> ids(labels.ids.data(), labels.ids.data() + labels.ids.size());
+  std::string table = " <LabelTable>\n";
+  char rgba[128];
+  for (const auto& e : labels.table.entries) {
+    std::snprintf(rgba, sizeof rgba, "\" Red=\"%.6g\" Green=\"%.6g\" Blue=\"%.6g\" Alpha=\"%.6g\">", e.r / 255.0,
+                  e.g / 255.0, e.b / 255.0, e.a / 255.0);
+    const bool cdata = e.name.find("]]>") == std::string::npos;
+    table += "  <Label Key=\"" + std::to_string(e.id) + rgba + (cdata ? "<![CDATA[" + e.name + "]]>" : xml_escape(e.name)) +
+             "</Label>\n";
   }
-  finish_write(g.get(), path);
+  table += " </LabelTable>\n";
+  write_file_atomic(path, document(1, table, data_array("NIFTI_INTENT_LABEL", "NIFTI_TYPE_INT32", ids,
+                                                        static_cast<long long>(ids.size()), 1, path)));
 }
 
 void write_gifti_values(const std::string& path, const Eigen::VectorXd& values) {
-  GiftiPtr g = new_image(1, kIntentShape, kFloat32, static_cast<int>(values.size()), 1);
-  auto* p = static_cast<float*>(g->darray[0]->data);
-  for (int i = 0; i < values.size(); ++i) p[i] = static_cast<float>(values[i]);
-  finish_write(g.get(), path);
+  std::vector<float> v(values.size());
+  for (int i = 0; i < values.size(); ++i) v[i] = static_cast<float>(values[i]);
+  write_file_atomic(path, document(1, "", data_array("NIFTI_INTENT_SHAPE", "NIFTI_TYPE_FLOAT32", v,
+                                                     static_cast<long long>(v.size()), 1, path)));
 }
 
 }  // namespace gcmap::io

@@ -14,8 +14,7 @@ void commit_cairo_surface(cairo_surface_t* surf, const std::string& tmp, const s
   if (st == CAIRO_STATUS_SUCCESS) st = cairo_surface_status(surf);
   cairo_surface_destroy(surf);
   if (st != CAIRO_STATUS_SUCCESS) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
+    io::discard_temp(tmp);
     throw IoError(path + ": cannot write the picture: " + cairo_status_to_string(st));
   }
   io::commit_temp(tmp, path);

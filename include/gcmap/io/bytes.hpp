@@ -10,17 +10,43 @@
 
 namespace gcmap::io {
 
-/// Whole file contents; gzip-compressed files (by magic, not name) are inflated. Throws IoError.
+/// Whole file contents; gzip-compressed files (by magic, not name) are inflated, at most 4 GiB, and refused as soon
+/// as the first inflated block does not start like a supported format. Only regular files are read: a FIFO, a
+/// device (/dev/zero) or a socket is an IoError before anything is read. Throws IoError.
 std::string read_file_bytes(const std::string& path);
+/// Changes the 4 GiB decompression limit (tests).
+void set_inflate_limit_for_testing(size_t bytes);
 
 /// Writes `bytes` to `path` atomically: a temporary file in the same folder, then rename. Gzip-compresses when the
-/// path ends in ".gz". Throws IoError; never leaves a partial file behind.
+/// path ends in ".gz". Throws IoError naming the file and the system's reason (disk full, file-size limit, ...);
+/// never leaves a partial file behind. See resolve_output for special paths.
 void write_file_atomic(const std::string& path, std::string_view bytes);
 
-/// Temporary path next to `path` for writers that must go through a library call taking a file name.
+/// Where an output named `path` is written. A path that does not exist, or a regular file, is itself; a symbolic
+/// link to a regular file (or a dangling one) is written through (the file it names is replaced, the link stays). A
+/// folder, a FIFO, a device (/dev/stdout, /dev/null) or a socket is refused with an IoError: outputs are regular
+/// files written atomically.
+std::string resolve_output(const std::string& path);
+
+/// Temporary path next to `path` (".NAME.gcmap-PID-RANDOM.tmp.EXT") for writers that must go through a library call
+/// taking a file name. It is recorded so that clean_temporaries_on_signals can remove it; commit_temp or
+/// discard_temp releases it.
 std::string temp_path_for(const std::string& path);
-/// Renames `tmp` to `path`, removing `tmp` and throwing IoError on failure.
+/// Renames `tmp` to `path` (through resolve_output), removing `tmp` and throwing IoError with the system's reason
+/// on failure.
 void commit_temp(const std::string& tmp, const std::string& path);
+/// Removes a temporary file or staging folder (if it exists) and forgets it.
+void discard_temp(const std::string& tmp);
+/// Hidden staging folder next to `folder` (".NAME.gcmap-PID-RANDOM.tmp"), recorded like a temporary file; the caller
+/// creates it. The signal handler removes the files directly inside it, then the folder.
+std::string staging_folder_for(const std::string& folder);
+
+/// Installs handlers for SIGINT, SIGTERM, SIGHUP and SIGXFSZ (those not ignored) that remove every live temporary
+/// of this process, then re-raise the signal (so the exit status still tells the signal).
+void clean_temporaries_on_signals();
+/// Removes the temporaries and staging folders of gcmap's naming in `folder` whose process no longer runs. Returns
+/// how many were removed. Called once per folder by temp_path_for and staging_folder_for.
+int remove_stale_temporaries(const std::string& folder);
 
 /// Lower-case file name without a trailing ".gz".
 std::string base_name_lower(const std::string& path);

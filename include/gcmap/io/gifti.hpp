@@ -1,6 +1,7 @@
 #pragma once
-// GIfTI: surfaces (.surf.gii), labels (.label.gii) and per-vertex data (.shape.gii, .func.gii). Written through
-// gifticlib; read with expat and zlib, because gifticlib's parser crashes on some malformed files (found by fuzzing).
+// GIfTI: surfaces (.surf.gii), labels (.label.gii) and per-vertex data (.shape.gii, .func.gii). Read with expat
+// and zlib (gifticlib's parser crashes on some malformed files, found by fuzzing); written by our own serializer
+// through write_file_atomic, so every write error is an IoError (gifticlib ignores them).
 #include <optional>
 #include <string>
 #include <vector>
