@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <random>
 #include <array>
@@ -146,6 +147,7 @@ std::vector<Eigen::Vector3d> lattice_seeds(int n, double top, double turn, std::
 }
 
 Model base_model(const SynthOptions& o) {
+  check_synth_options(o);
   if (o.regions < 2 || o.regions > 2000) throw InvalidInputError("region count must be in 2 .. 2000");
   std::mt19937_64 rng(o.seed * 0x9E3779B97F4A7C15ull + 17);
   Model m;
@@ -227,6 +229,46 @@ SynthSurface build_surface(const Model& m, const WaveField* extra, const std::ve
 
 }  // namespace
 
+namespace {
+void check_real(const char* flag, double x, double lo, double hi, bool open_lo = false) {
+  if (!std::isfinite(x) || x < lo || x > hi || (open_lo && x == lo)) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "synth: %s %g is out of range (expected a finite number in %c%g, %g])", flag, x,
+                  open_lo ? '(' : '[', lo, hi);
+    throw InvalidInputError(buf);
+  }
+}
+void check_count(const char* flag, long long x, long long lo, long long hi) {
+  if (x < lo || x > hi)
+    throw InvalidInputError(std::string("synth: ") + flag + " " + std::to_string(x) + " is out of range (expected " +
+                            std::to_string(lo) + " to " + std::to_string(hi) + ")");
+}
+}  // namespace
+
+void check_synth_options(const SynthOptions& o) {
+  check_count("--vertices", o.vertices, 8, 20000000);
+  check_count("--regions", o.regions, 2, 2000);
+  check_real("--fold-depth", o.fold_depth, 0, 0.5);
+  check_real("fold_frequency", o.fold_frequency, 0, 100, true);
+  check_real("medial_wall_angle", o.medial_wall_angle, 0, 90, true);
+}
+
+void check_subject_options(const SubjectOptions& o) {
+  if (o.vertices != -1) check_count("--subject-vertices", o.vertices, 8, 20000000);
+  check_real("--warp", o.warp, 0, 0.5);
+  check_count("--flips", o.flips, 0, 1000);
+  check_real("--seed-jitter", o.seed_jitter, 0, M_PI);
+  check_real("fold_variation", o.fold_variation, 0, 2);
+  check_real("--sphere-reg-error", o.sphere_reg_error, 0, M_PI);
+}
+
+void check_cohort_options(const CohortOptions& o) {
+  check_count("--cohort", o.subjects, 0, 100000);
+  check_real("--effect", o.effect, -10, 10);
+  check_real("noise", o.noise, 0, 10);
+  check_subject_options(o.subject);
+}
+
 SynthSurface synth_hemisphere(const SynthOptions& o) {
   const Model m = base_model(o);
   return build_surface(m, nullptr, m.seeds, o.vertices, o.regions, nullptr, nullptr, nullptr);
@@ -243,6 +285,7 @@ std::vector<std::pair<int, int>> region_adjacency(const Mesh& mesh, const Eigen:
 }
 
 SynthSubject synth_subject(const SynthOptions& base, const SubjectOptions& o) {
+  check_subject_options(o);
   const Model m = base_model(base);
   std::mt19937_64 rng(o.seed * 0xD1B54A32D192ED03ull + 5);
   // Smooth tangential warp; amplitude·frequency < 1 keeps it one-to-one.
@@ -330,6 +373,7 @@ SynthSubject synth_subject(const SynthOptions& base, const SubjectOptions& o) {
 
 Eigen::VectorXd synth_thickness(const SynthOptions& base, const SynthSubject& subject, int group,
                                 const CohortOptions& cohort, std::uint64_t seed) {
+  check_cohort_options(cohort);
   const Model m = base_model(base);
   std::mt19937_64 rng(seed * 0x94D049BB133111EBull + 3);
   const WaveField smooth = make_field(rng, 12, 3.0, 0.35);

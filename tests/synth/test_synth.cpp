@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <filesystem>
+#include <limits>
 #include <set>
 
 #include "gcmap/errors.hpp"
@@ -133,4 +135,41 @@ TEST(Synth, HeldOutParcellationFollowsTheTruthNotTheFlips) {
   test::TempDir d;
   write_synth_subject(d.path, s3.surface, &s3);
   EXPECT_TRUE(io::read_labels(d / "label/lh.heldout.annot").ids == s3.surface.held_out.ids);
+}
+
+// Issue 15, item 10: options that would make the generator write NaN/Inf coordinates (or nothing) are refused, naming
+// the option; the command line refuses them too, writing nothing.
+TEST(Synth, OptionsAreValidated) {
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  auto message = [](auto fn) -> std::string {
+    try {
+      fn();
+    } catch (const InvalidInputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  SynthOptions b;
+  b.vertices = 2000;
+  for (double bad : {nan, inf, 1e308, -0.1}) {
+    SynthOptions o = b;
+    o.fold_depth = bad;
+    EXPECT_NE(message([&] { synth_hemisphere(o); }).find("--fold-depth"), std::string::npos) << bad;
+    SubjectOptions so;
+    so.warp = bad;
+    EXPECT_NE(message([&] { synth_subject(b, so); }).find("--warp"), std::string::npos) << bad;
+    CohortOptions co;
+    co.effect = bad == -0.1 ? 11 : bad;
+    EXPECT_NE(message([&] { check_cohort_options(co); }).find("--effect"), std::string::npos) << bad;
+  }
+  SubjectOptions so;
+  so.flips = -1;
+  EXPECT_NE(message([&] { check_subject_options(so); }).find("--flips -1"), std::string::npos);
+  gcmap::test::TempDir d;
+  for (const char* opt : {"--warp nan", "--fold-depth 1e308", "--subjects -1", "--effect nan --cohort 2",
+                          "--cohort -3", "--warp inf", "--sphere-reg-error -1"}) {
+    const auto r = gcmap::test::run_cli("synth -o " + (d / "s") + " --vertices 2000 --regions 8 " + opt);
+    EXPECT_NE(r.exit_code, 0) << opt << ": " << r.output;
+    EXPECT_FALSE(std::filesystem::exists(d / "s")) << opt;
+  }
 }

@@ -70,6 +70,14 @@ struct CohortOptions {
 Eigen::VectorXd synth_thickness(const SynthOptions& base, const SynthSubject& subject, int group,
                                 const CohortOptions& cohort, std::uint64_t seed);
 
+/// Check every option before any work (synth_hemisphere, synth_subject and synth_thickness call them): counts in
+/// range, every real finite and in a range where the generator stays valid (fold_depth and warp in [0, 0.5], angles
+/// in [0, π], medial_wall_angle in (0, 90), fold_frequency in (0, 100], effect in [-10, 10] mm, noise in [0, 10]
+/// mm). Throws InvalidInputError naming the option (as its command-line flag) and the value.
+void check_synth_options(const SynthOptions& options);
+void check_subject_options(const SubjectOptions& options);
+void check_cohort_options(const CohortOptions& options);
+
 /// Output layout of generated subjects.
 enum class SynthFormat { FreeSurfer, Gifti, Ply };
 
