@@ -49,6 +49,7 @@ set(GCMAP_SOURCES
   src/mesh/topology.cpp
   src/mesh/labels.cpp
   src/mesh/validate.cpp
+  src/mesh/correspondence.cpp
   src/io/bytes.cpp
   src/io/freesurfer.cpp
   src/io/gifti.cpp
@@ -57,6 +58,7 @@ set(GCMAP_SOURCES
   src/io/off.cpp
   src/io/vtk.cpp
   src/io/csv.cpp
+  src/io/correspondence.cpp
   src/io/io.cpp
   src/prepare/labeled_surface.cpp
   src/prepare/cut_to_disk.cpp
@@ -95,9 +97,25 @@ target_link_libraries(gcmap PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
           ${UMFPACK_LIBRARY} ${AMD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY} ZLIB::ZLIB PkgConfig::CAIRO Threads::Threads)
 target_compile_options(gcmap PRIVATE -Wall -Wextra)
 
-add_executable(gcmap_cli apps/gcmap/main.cpp)
+add_executable(gcmap_cli
+  apps/gcmap/main.cpp
+  apps/gcmap/common.cpp
+  apps/gcmap/cmd_info.cpp
+  apps/gcmap/cmd_convert.cpp
+  apps/gcmap/cmd_prepare.cpp
+  apps/gcmap/cmd_synth.cpp
+  apps/gcmap/cmd_render.cpp
+  apps/gcmap/cmd_graph.cpp
+  apps/gcmap/cmd_map.cpp
+  apps/gcmap/cmd_compare.cpp
+  apps/gcmap/cmd_refine.cpp
+  apps/gcmap/cmd_register.cpp
+  apps/gcmap/cmd_transfer.cpp
+  apps/gcmap/cmd_dump.cpp
+)
 set_target_properties(gcmap_cli PROPERTIES OUTPUT_NAME gcmap)
 target_link_libraries(gcmap_cli PRIVATE gcmap::gcmap CLI11::CLI11)
+target_compile_options(gcmap_cli PRIVATE -Wall -Wextra)
 
 if(GCMAP_BUILD_TESTS)
   enable_testing()

@@ -4,6 +4,7 @@ add_executable(gcmap_tests
   test_support.cpp
   mesh/test_topology.cpp
   mesh/test_validate.cpp
+  mesh/test_correspondence.cpp
   io/test_formats.cpp
   io/test_real_data.cpp
   io/test_bad_input.cpp

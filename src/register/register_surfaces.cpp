@@ -371,4 +371,35 @@ Eigen::MatrixXd transfer_values(const Registration& r, const Eigen::MatrixXd& va
   return out;
 }
 
+SurfaceCorrespondence input_correspondence(const Registration& r, const Correspondence& c,
+                                           const Eigen::MatrixX3d& deformed, int source_input_vertices,
+                                           const Mesh& target_input) {
+  const LabeledSurface &s = r.source.surface, &tg = r.target.surface;
+  SurfaceCorrespondence out =
+      SurfaceCorrespondence::unmapped(source_input_vertices, target_input.num_vertices(), target_input.num_faces());
+  for (int v = 0; v < s.mesh.num_vertices(); ++v) {
+    if (s.origin_weight[v] != 1.0) continue;
+    const int in = s.origin(v, 0);
+    if (in < 0 || in >= source_input_vertices)
+      throw InvalidInputError("input_correspondence: source vertex " + std::to_string(v) + " has input index " +
+                              std::to_string(in) + " outside the " + std::to_string(source_input_vertices) + " input vertices");
+    const int fo = tg.face_origin[c.face[v]];
+    const Eigen::Vector3d p = deformed.row(v).transpose();
+    const Eigen::Vector3d A = target_input.V.row(target_input.F(fo, 0)), B = target_input.V.row(target_input.F(fo, 1)),
+                          C = target_input.V.row(target_input.F(fo, 2));
+    const Eigen::Vector3d e0 = B - A, e1 = C - A, d = p - A;
+    const double d00 = e0.dot(e0), d01 = e0.dot(e1), d11 = e1.dot(e1), det = d00 * d11 - d01 * d01;
+    Eigen::Vector3d w(1, 0, 0);
+    if (det > 0) {
+      const double wb = (d11 * e0.dot(d) - d01 * e1.dot(d)) / det, wc = (d00 * e1.dot(d) - d01 * e0.dot(d)) / det;
+      w = Eigen::Vector3d(1 - wb - wc, wb, wc).cwiseMax(0.0);
+      w /= w.sum();
+    }
+    out.target_face[in] = fo;
+    out.corners.row(in) = target_input.F.row(fo);
+    out.weights.row(in) = w.transpose();
+  }
+  return out;
+}
+
 }  // namespace gcmap

@@ -70,4 +70,14 @@ Correspondence sphere_correspondence(const Mesh& src, const Mesh& tgt) {
   return c;
 }
 
+SurfaceCorrespondence sphere_surface_correspondence(const Mesh& source_sphere, const Mesh& target_sphere) {
+  const Correspondence c = sphere_correspondence(source_sphere, target_sphere);
+  SurfaceCorrespondence out = SurfaceCorrespondence::unmapped(source_sphere.num_vertices(), target_sphere.num_vertices(),
+                                                              target_sphere.num_faces());
+  out.target_face = c.face;
+  for (int v = 0; v < c.face.size(); ++v) out.corners.row(v) = target_sphere.F.row(c.face[v]);
+  out.weights = c.bary;
+  return out;
+}
+
 }  // namespace gcmap

@@ -12,6 +12,7 @@
 #include "gcmap/io/bytes.hpp"
 #include "gcmap/io/formats.hpp"
 #include "gcmap/io/io.hpp"
+#include "gcmap/io/correspondence.hpp"
 #include "test_support.hpp"
 
 using gcmap::test::run_cli;
@@ -181,7 +182,7 @@ TEST(Cli, RegisterWithBaselinesAndGroundTruth) {
   EXPECT_LT(rows["disk"]["dice"].get<double>(), rep["dice"]["overall"].get<double>() - 0.1);
   EXPECT_GT(rows["uniform"]["dice"].get<double>(), 0.9);
   EXPECT_TRUE(rows["disk"].contains("truth_error_mean"));
-  for (const char* f : {"reg/correspondence.csv", "reg/deformed.ply", "reg/transferred.annot", "reg/registration.png",
+  for (const char* f : {"reg/correspondence.gcmcorr", "reg/correspondence.csv", "reg/deformed.ply", "reg/transferred.annot", "reg/registration.png",
                         "reg/carried.png"})
     EXPECT_TRUE(fs::exists(d / f)) << f;
   // The correspondence names a face of the target input mesh and convex weights for every kept source vertex.
@@ -206,14 +207,42 @@ TEST(Cli, RegisterWithBaselinesAndGroundTruth) {
     }
     EXPECT_GT(rows_kept, 10000);
   }
-  // transfer: the target's labels through the saved correspondence equal the transferred labels written by register.
-  r = run_cli("transfer " + (d / "reg/correspondence.csv") + " " + base + "/label/lh.aparc.annot -o " + (d / "t.annot"));
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  const auto t1 = gcmap::io::read_labels(d / "t.annot"), t2 = gcmap::io::read_labels(d / "reg/transferred.annot");
-  ASSERT_EQ(t1.ids.size(), t2.ids.size());
-  int differ = 0;
-  for (int i = 0; i < t1.ids.size(); ++i) differ += t1.ids[i] != t2.ids[i];
-  EXPECT_LT(differ, t1.ids.size() / 100);  // input-vertex rounding only (split vertices, pinches)
+  // transfer: the target's original labels through the saved correspondence (binary and CSV export) are exactly the
+  // transferred labels written by register (both use the target's input labels, not the refined ones).
+  const auto t2 = gcmap::io::read_labels(d / "reg/transferred.annot");
+  for (const char* corr : {"reg/correspondence.gcmcorr", "reg/correspondence.csv"}) {
+    r = run_cli("transfer " + (d / corr) + " " + base + "/label/lh.aparc.annot -o " + (d / "t.annot"));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const auto t1 = gcmap::io::read_labels(d / "t.annot");
+    ASSERT_EQ(t1.ids.size(), t2.ids.size());
+    int differ = 0;
+    for (int i = 0; i < t1.ids.size(); ++i) differ += t1.ids[i] != t2.ids[i];
+    EXPECT_EQ(differ, 0) << corr;
+    fs::remove(d / "t.annot");
+  }
+  // Values through the correspondence: the target's x coordinate carried over is the deformed source's x.
+  {
+    const auto target = gcmap::io::read_surface(base + "/surf/lh.white").mesh;
+    gcmap::io::write_values(d / "tx.csv", target.V.col(0));
+    r = run_cli("transfer " + (d / "reg/correspondence.gcmcorr") + " " + (d / "tx.csv") + " -o " + (d / "sx.csv"));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const Eigen::VectorXd sx = gcmap::io::read_values(d / "sx.csv");
+    const auto c = gcmap::io::read_correspondence(d / "reg/correspondence.gcmcorr");
+    ASSERT_EQ(sx.size(), c.source_vertices);
+    int mapped = 0;
+    for (int v = 0; v < sx.size(); ++v) {
+      if (!c.is_mapped(v)) {
+        EXPECT_TRUE(std::isnan(sx[v])) << v;
+        continue;
+      }
+      ++mapped;
+      double x = 0;
+      for (int k = 0; k < 3; ++k) x += c.weights(v, k) * target.V(c.corners(v, k), 0);
+      ASSERT_NEAR(sx[v], x, 1e-9) << v;
+    }
+    EXPECT_EQ(mapped, c.mapped_count());
+    EXPECT_GT(mapped, 10000);
+  }
 }
 
 TEST(Cli, RefineASetToOneCommonGraph) {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "gcmap/map/map_surface.hpp"
+#include "gcmap/mesh/correspondence.hpp"
 #include "gcmap/register/compare_graphs.hpp"
 
 namespace gcmap {
@@ -70,5 +71,18 @@ Eigen::VectorXi pulled_back_face_labels(const Registration& r);
 
 /// Any per-vertex target data (#V_target × k) interpolated to the source vertices.
 Eigen::MatrixXd transfer_values(const Registration& r, const Eigen::MatrixXd& target_values);
+
+/// The registration as a correspondence between the two *input* surfaces: per source input vertex that survived
+/// preparation (original vertices), the target input face its image lies in and the barycentric weights of that point
+/// in the input face (exact: prepared target faces lie inside their input face). Input vertices cut away before
+/// mapping are unmapped. `c` is the prepared-indexing correspondence (r.correspondence or a stage's), `deformed` the
+/// matching source positions on the target.
+SurfaceCorrespondence input_correspondence(const Registration& r, const Correspondence& c,
+                                           const Eigen::MatrixX3d& deformed, int source_input_vertices,
+                                           const Mesh& target_input);
+inline SurfaceCorrespondence input_correspondence(const Registration& r, int source_input_vertices,
+                                                  const Mesh& target_input) {
+  return input_correspondence(r, r.correspondence, r.deformed, source_input_vertices, target_input);
+}
 
 }  // namespace gcmap

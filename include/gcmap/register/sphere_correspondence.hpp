@@ -13,4 +13,8 @@ namespace gcmap {
 /// no target face (the target sphere does not cover the sphere).
 Correspondence sphere_correspondence(const Mesh& source_sphere, const Mesh& target_sphere);
 
+/// The same as a SurfaceCorrespondence between the surfaces the spheres belong to (same vertices and faces as their
+/// white/pial surfaces, so input indexing).
+SurfaceCorrespondence sphere_surface_correspondence(const Mesh& source_sphere, const Mesh& target_sphere);
+
 }  // namespace gcmap

@@ -1,0 +1,187 @@
+// gcmap map
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <future>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+
+#include "common.hpp"
+#include "gcmap/errors.hpp"
+#include "gcmap/io/bytes.hpp"
+#include "gcmap/map/map_surface.hpp"
+#include "gcmap/prepare/face_labels.hpp"
+#include "gcmap/mesh/topology.hpp"
+#include "gcmap/render/render_map.hpp"
+#include "gcmap/render/render_surface.hpp"
+
+namespace fs = std::filesystem;
+
+namespace gcmap::cli {
+namespace {
+
+json checks_json(const PlanarMap& m) {
+  const MapChecks& c = m.checks;
+  return {{"method", map_method_name(m.method)},
+          {"flipped_faces", c.flipped},
+          {"degenerate_faces", c.degenerate},
+          {"max_edge_deviation", c.max_edge_deviation},
+          {"crooked_edges", c.crooked_edges},
+          {"nonconvex_regions", c.nonconvex_regions},
+          {"mean_angle_distortion_rad", c.mean_angle_distortion},
+          {"mean_log_area_distortion", c.mean_log_area_distortion},
+          {"dirichlet_energy", c.dirichlet_energy},
+          {"node_fallbacks", m.node_fallbacks},
+          {"virtual_boundary_nodes", m.virtual_boundary_nodes},
+          {"graph_unknowns", m.graph_unknowns},
+          {"interior_unknowns", m.interior_unknowns},
+          {"regions_solved", m.regions_solved},
+          {"seconds", {{"graph", m.seconds_graph}, {"assembly", m.seconds_assembly}, {"solve", m.seconds_solve}}}};
+}
+
+MapMethod parse_method(const std::string& s) {
+  if (s == "uniform") return MapMethod::Uniform;
+  if (s == "intrinsic") return MapMethod::Intrinsic;
+  if (s == "disk") return MapMethod::Disk;
+  return MapMethod::Harmonic;
+}
+
+int cmd_map(const std::string& surf, const std::string& labels_path, const std::vector<std::string>& cut,
+            const std::string& method_name, const std::string& out, const std::string& figure, bool compare_disk,
+            bool as_json) {
+  const std::string stem = strip_ext(out);
+  const std::vector<std::string> outs = {out, stem + ".json", stem + ".graph.json", stem + ".png", stem + ".svg",
+                                         stem + ".input_uv.csv", stem + ".annot", figure};
+  guard_outputs({surf, labels_path}, outs);
+  const MapMethod method = parse_method(method_name);
+  const Loaded l = load_and_prepare(surf, labels_path, cut);
+  SurfaceMap sm = map_labeled_surface(l.prepared.surface, method);
+  const LabeledSurface& s = sm.surface;
+  measure_distortion(s.mesh, sm.map.uv, sm.map.checks);
+  // Baseline for the report (on request: one system over the whole mesh, far slower than the region solves):
+  // the unconstrained mean-value disk map of the same mesh.
+  const bool with_base = compare_disk || method == MapMethod::Disk;
+  PlanarMap base;
+  if (with_base) {
+    base = method == MapMethod::Disk ? sm.map : disk_map(s.mesh, Topology(s.mesh), MapMethod::Disk);
+    measure_distortion(s.mesh, base.uv, base.checks);
+  }
+  // Planar mesh (prepared vertex order; OBJ also gets the map as texture coordinates).
+  io::SurfaceFile pf;
+  pf.mesh.V = Eigen::MatrixX3d::Zero(s.mesh.num_vertices(), 3);
+  pf.mesh.V.leftCols(2) = sm.map.uv;
+  pf.mesh.F = s.mesh.F;
+  pf.uv = sm.map.uv;
+  io::write_surface(out, pf);
+  const Labels vl{vertex_labels_from_faces(s.mesh, s.face_labels), s.table};
+  io::write_labels(stem + ".annot", vl);
+  // Per input vertex: its planar position (NaN where the vertex was cut away).
+  {
+    const int nin = l.input.mesh.num_vertices();
+    io::CsvTable uvcsv{{"u", "v"}, {std::vector<double>(nin, std::nan("")), std::vector<double>(nin, std::nan(""))}};
+    for (int v = 0; v < s.mesh.num_vertices(); ++v)
+      if (s.origin_weight[v] == 1.0) {
+        uvcsv.columns[0][s.origin(v, 0)] = sm.map.uv(v, 0);
+        uvcsv.columns[1][s.origin(v, 0)] = sm.map.uv(v, 1);
+      }
+    io::write_file_atomic(stem + ".input_uv.csv", io::serialize_csv(uvcsv));
+  }
+  const bool constrained = method == MapMethod::Uniform || method == MapMethod::Intrinsic;
+  json g = graph_to_json(sm.graph.graph, s.mesh, s.table);
+  for (auto& n : g["nodes"]) {
+    const int v = n["vertex"];
+    n["uv"] = {sm.map.uv(v, 0), sm.map.uv(v, 1)};
+  }
+  write_json(stem + ".graph.json", g);
+  json rep;
+  rep["input"] = surf;
+  rep["labels"] = labels_path;
+  rep["prepare"] = l.prepared.report.to_json(s.table);
+  rep["graph"] = {{"atlas", stats_to_json(sm.graph.original)}, {"constraint", stats_to_json(connectivity_stats(sm.graph.graph))}};
+  json rel = json::array();
+  for (const auto& m : sm.graph.merges)
+    rel.push_back({{"region", s.table.name_of(m.label)}, {"mapped_inside", s.table.name_of(m.into)}, {"why", m.why}});
+  rep["graph"]["released"] = rel;
+  rep["extra_chords_split"] = sm.extra_chords_split;
+  rep["map"] = checks_json(sm.map);
+  if (with_base) rep["disk_map_baseline"] = checks_json(base);
+  rep["seconds_map_total"] = sm.seconds_total;
+  rep["ok"] = sm.map.checks.ok(constrained);
+  write_json(stem + ".json", rep);
+  MapPanel panel{&s.mesh, &sm.map.uv, &s.face_labels, &s.table, constrained ? &sm.graph.graph : nullptr,
+                 std::string(map_method_name(method)) + " map"};
+  FigureOptions fo;
+  fo.title = fs::path(surf).filename().string() + " — " + map_method_name(method) + " map";
+  render_map_figure(stem + ".png", {panel}, fo);
+  render_map_figure(stem + ".svg", {panel}, fo);
+  if (!figure.empty()) {
+    // Fig. 3.1 / 4.1: 3D surface, disk map, uniform map, intrinsic map.
+    const SurfaceMap uni = method == MapMethod::Uniform ? sm : map_labeled_surface(l.prepared.surface, MapMethod::Uniform);
+    const SurfaceMap intr = method == MapMethod::Intrinsic ? sm : map_labeled_surface(l.prepared.surface, MapMethod::Intrinsic);
+    const Topology tu(uni.surface.mesh), ti(intr.surface.mesh);
+    const PlanarMap disk = disk_map(uni.surface.mesh, tu, MapMethod::Disk);
+    std::vector<MapPanel> panels = {
+        {&uni.surface.mesh, &disk.uv, &uni.surface.face_labels, &s.table, nullptr, "disk map (unconstrained)"},
+        {&uni.surface.mesh, &uni.map.uv, &uni.surface.face_labels, &s.table, &uni.graph.graph, "uniform map"},
+        {&intr.surface.mesh, &intr.map.uv, &intr.surface.face_labels, &s.table, &intr.graph.graph, "intrinsic map"}};
+    FigureOptions ff;
+    ff.title = fs::path(surf).filename().string() + ": surface, disk, uniform and intrinsic maps";
+    ff.surface3d = &l.input.mesh;
+    ff.labels3d = &l.labels;
+    render_map_figure(figure, panels, ff);
+  }
+  if (as_json) std::cout << rep.dump(2) << "\n";
+  else {
+    const MapChecks& c = sm.map.checks;
+    std::cout << map_method_name(method) << " map of " << surf << ": " << s.mesh.num_vertices() << " vertices, "
+              << s.mesh.num_faces() << " faces, " << connectivity_stats(sm.graph.graph).regions << " regions, "
+              << connectivity_stats(sm.graph.graph).nodes << " nodes\n"
+              << "  flipped " << c.flipped << ", degenerate " << c.degenerate;
+    if (constrained)
+      std::cout << ", crooked edges " << c.crooked_edges << " (max deviation " << c.max_edge_deviation
+                << "), non-convex regions " << c.nonconvex_regions << ", node fallbacks " << sm.map.node_fallbacks;
+    std::cout << "\n  angle distortion " << c.mean_angle_distortion << " rad, log-area distortion "
+              << c.mean_log_area_distortion;
+    if (with_base)
+      std::cout << " (unconstrained disk map: " << base.checks.mean_angle_distortion << " rad, "
+                << base.checks.mean_log_area_distortion << ")";
+    std::cout << "\n  mapped in " << sm.seconds_total << " s\n";
+    std::cout << "wrote " << out << ", " << stem << ".{json,graph.json,png,svg,input_uv.csv,annot}"
+              << (figure.empty() ? "" : ", " + figure) << "\n";
+  }
+  if (!sm.map.checks.ok(constrained)) {
+    std::cerr << "gcmap: error: the " << map_method_name(method) << " map fails its checks (" << sm.map.checks.flipped
+              << " flipped, " << sm.map.checks.degenerate << " degenerate faces, " << sm.map.checks.crooked_edges
+              << " crooked edges, " << sm.map.checks.nonconvex_regions << " non-convex regions)\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+Command add_map_command(CLI::App& app) {
+  struct Opts { std::string file, labels, out, figure, method = "intrinsic"; std::vector<std::string> cut;
+                bool compare_disk = false, as_json = false; };
+  auto o = std::make_shared<Opts>();
+  auto* c = app.add_subcommand("map", "Map a labelled surface onto the unit disk with its graph straightened");
+  c->add_option("SURF", o->file, "surface")->required();
+  c->add_option("--labels", o->labels, "per-vertex labels")->required();
+  c->add_option("--cut", o->cut, "medial-wall labels (as for prepare)")->delimiter(',');
+  c->add_option("--method", o->method, "uniform | intrinsic | disk | harmonic")
+      ->check(CLI::IsMember({"uniform", "intrinsic", "disk", "harmonic"}));
+  c->add_option("-o,--output", o->out, "planar mesh (any surface format; OBJ also carries texture coordinates)")->required();
+  c->add_option("--figure", o->figure, "also write the side-by-side figure (3D, disk, uniform, intrinsic): .png/.svg/.pdf");
+  c->add_flag("--compare-disk", o->compare_disk, "also compute the unconstrained disk map and report its distortion");
+  c->add_flag("--json", o->as_json, "print the report as JSON");
+  c->footer("Example: gcmap map lh.white --labels lh.aparc.annot --method intrinsic -o lh.map.obj --figure lh.fig.png");
+  return {c, [o] { return cmd_map(o->file, o->labels, o->cut, o->method, o->out, o->figure, o->compare_disk, o->as_json); }};
+}
+
+}  // namespace gcmap::cli

@@ -1,0 +1,86 @@
+// gcmap refine
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <future>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+
+#include "common.hpp"
+#include "gcmap/errors.hpp"
+#include "gcmap/io/bytes.hpp"
+#include "gcmap/register/compare_graphs.hpp"
+#include "gcmap/register/refine_graphs.hpp"
+#include "gcmap/prepare/face_labels.hpp"
+
+namespace fs = std::filesystem;
+
+namespace gcmap::cli {
+namespace {
+
+int cmd_refine(const std::vector<std::string>& items, const std::vector<std::string>& cut, const std::string& out,
+               bool as_json) {
+  if (items.size() < 4 || items.size() % 2)
+    throw InvalidInputError("refine: give surfaces and their labels in pairs, at least two surfaces (SURF LABELS SURF LABELS ...)");
+  const size_t n = items.size() / 2;
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw IoError(out + ": cannot create folder: " + ec.message());
+  std::vector<std::string> outputs{out + "/report.json"};
+  for (size_t i = 0; i < n; ++i) {
+    outputs.push_back(out + "/refined-" + std::to_string(i) + ".ply");
+    outputs.push_back(out + "/refined-" + std::to_string(i) + ".face_labels.csv");
+  }
+  guard_outputs(items, outputs);
+  std::vector<LabeledSurface> set;
+  for (size_t i = 0; i < n; ++i) set.push_back(load_and_prepare(items[2 * i], items[2 * i + 1], cut).prepared.surface);
+  const SetRefineReport rep = refine_set(set);
+  json j = {{"consistent", rep.consistent}, {"passes", rep.passes}, {"split_two_edged_regions", rep.split_regions},
+            {"two_edged_left", rep.two_edged_left}, {"actions", rep.actions}, {"surfaces", json::array()}};
+  for (size_t i = 0; i < n; ++i) {
+    const LabeledSurface& s = set[i];
+    const Topology t(s.mesh);
+    const AtlasGraph g = extract_atlas_graph(s.mesh, t, s.face_labels);
+    j["surfaces"].push_back({{"surface", items[2 * i]}, {"labels", items[2 * i + 1]}, {"contracted", rep.contracted[i]},
+                             {"relabeled_area", rep.relabeled_area[i]}, {"graph", stats_to_json(connectivity_stats(g))},
+                             {"output", outputs[1 + 2 * i]}, {"face_labels", outputs[2 + 2 * i]}});
+    // The refined labels are per face (strips half a triangle wide): exact in the CSV; the PLY's per-vertex labels
+    // are for viewing.
+    io::SurfaceFile f{s.mesh, {}, {}, vertex_labels_from_faces(s.mesh, s.face_labels)};
+    io::write_surface(outputs[1 + 2 * i], f);
+    io::write_values(outputs[2 + 2 * i], s.face_labels.cast<double>(), "face_label");
+  }
+  write_json(out + "/report.json", j);
+  if (as_json) std::cout << j.dump(2) << "\n";
+  else {
+    std::cout << (rep.consistent ? "one common graph" : "NOT consistent") << " for " << n << " surfaces after " << rep.passes
+              << " pass(es)\n";
+    for (size_t i = 0; i < n; ++i)
+      std::cout << "  " << items[2 * i] << ": " << rep.contracted[i] << " contractions, relabelled area "
+                << rep.relabeled_area[i] * 100 << "%, " << j["surfaces"][i]["graph"]["nodes"] << " nodes\n";
+    std::cout << "wrote " << out << "/{report.json,refined-*.ply,refined-*.face_labels.csv}\n";
+  }
+  return rep.consistent ? 0 : 1;
+}
+
+}  // namespace
+
+Command add_refine_command(CLI::App& app) {
+  struct Opts { std::vector<std::string> items, cut; std::string out; bool as_json = false; };
+  auto o = std::make_shared<Opts>();
+  auto* c = app.add_subcommand("refine", "Refine two or more labelled surfaces to one common atlas graph");
+  c->add_option("ITEMS", o->items, "SURF LABELS SURF LABELS [...]: each surface followed by its labels")->required();
+  c->add_option("--cut", o->cut, "medial-wall labels (as for prepare)")->delimiter(',');
+  c->add_option("-o,--output", o->out, "output folder")->required();
+  c->add_flag("--json", o->as_json, "print the report as JSON");
+  c->footer("Example: gcmap refine base/lh.white base/lh.aparc.annot sub1/lh.white sub1/lh.aparc.annot -o common");
+  return {c, [o] { return cmd_refine(o->items, o->cut, o->out, o->as_json); }};
+}
+
+}  // namespace gcmap::cli

@@ -1,0 +1,117 @@
+// gcmap synth
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <future>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+
+#include "common.hpp"
+#include "gcmap/errors.hpp"
+#include "gcmap/io/bytes.hpp"
+#include "gcmap/synth/synth_cortex.hpp"
+#include "gcmap/render/render_surface.hpp"
+
+namespace fs = std::filesystem;
+
+namespace gcmap::cli {
+namespace {
+
+int cmd_synth(const std::string& out, SynthOptions base, int subjects, SubjectOptions so, int cohort, double effect,
+              const std::string& render, const std::string& format_name) {
+  const SynthFormat format = format_name == "gifti" ? SynthFormat::Gifti : format_name == "ply" ? SynthFormat::Ply
+                                                                                                  : SynthFormat::FreeSurfer;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw IoError(out + ": cannot create folder: " + ec.message());
+  const SynthSurface b = synth_hemisphere(base);
+  const std::string base_dir = out + "/base";
+  const auto written = write_synth_subject(base_dir, b, nullptr, format);
+  json manifest;
+  manifest["base"] = {{"dir", base_dir}, {"surface", written[0]}, {"labels", written[1]}, {"vertices", b.mesh.num_vertices()}, {"faces", b.mesh.num_faces()},
+                      {"regions", base.regions}, {"seed", base.seed}};
+  const int n = cohort > 0 ? cohort : subjects;
+  CohortOptions co;
+  co.subjects = n;
+  co.effect = effect;
+  std::string cohort_csv = "subject,group,surface,labels,thickness,flips_measured\n";
+  json subj = json::array();
+  for (int i = 0; i < n; ++i) {
+    SubjectOptions o = so;
+    o.seed = so.seed + 1000 * static_cast<std::uint64_t>(i + 1);
+    const SynthSubject s = synth_subject(base, o);
+    char name[32];
+    std::snprintf(name, sizeof name, "sub-%03d", i + 1);
+    const std::string dir = out + "/" + name;
+    const auto files = write_synth_subject(dir, s.surface, &s, format);
+    json e = {{"name", name}, {"dir", dir}, {"vertices", s.surface.mesh.num_vertices()},
+              {"flips_requested", s.flips_requested}, {"flips_measured", s.flips_measured}};
+    if (cohort > 0) {
+      const int group = i < n / 2 ? 0 : 1;
+      const Eigen::VectorXd th = synth_thickness(base, s, group, co, o.seed);
+      const std::string thickness = dir + (format == SynthFormat::Gifti ? "/surf/lh.thickness.shape.gii"
+                                           : format == SynthFormat::Ply ? "/surf/lh.thickness.csv"
+                                                                        : "/surf/lh.thickness");
+      io::write_values(thickness, th, "thickness");
+      e["group"] = group;
+      cohort_csv += std::string(name) + "," + std::to_string(group) + "," + files[0] + "," + files[1] + "," + thickness + "," +
+                    std::to_string(s.flips_measured) + "\n";
+    }
+    subj.push_back(e);
+  }
+  manifest["subjects"] = subj;
+  if (cohort > 0) {
+    io::write_file_atomic(out + "/cohort.csv", cohort_csv);
+    json eff = json::array();
+    for (int r : co.effect_regions) eff.push_back({{"id", r}, {"name", b.labels.table.name_of(r)}});
+    manifest["cohort"] = {{"groups", {{"0", "control"}, {"1", "patient"}}}, {"effect_mm", effect}, {"effect_regions", eff}};
+  }
+  if (!render.empty()) {
+    RenderOptions ro;
+    ro.title = "gcmap synthetic hemisphere: " + std::to_string(b.mesh.num_vertices()) + " vertices, " +
+               std::to_string(base.regions) + " regions";
+    render_surface_png(render, b.mesh, label_colors(b.labels), ro);
+  }
+  manifest["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  write_json(out + "/synth.json", manifest);
+  std::cout << "wrote base hemisphere (" << b.mesh.num_vertices() << " vertices) to " << base_dir;
+  if (n) std::cout << " and " << n << " subjects";
+  std::cout << " in " << out << " (" << manifest["seconds"].get<double>() << " s)\n";
+  return 0;
+}
+
+}  // namespace
+
+Command add_synth_command(CLI::App& app) {
+  struct Opts { std::string out, render, format = "freesurfer"; SynthOptions so; SubjectOptions subj;
+                int subjects = 0, cohort = 0; double effect = 0.4; };
+  auto o = std::make_shared<Opts>();
+  auto* c = app.add_subcommand("synth", "Generate synthetic hemispheres, subjects with ground truth, and cohorts");
+  c->add_option("-o,--output", o->out, "output folder")->required();
+  c->add_option("--vertices", o->so.vertices, "vertices of the base (1k .. 1M+)")->check(CLI::Range(8, 20000000));
+  c->add_option("--regions", o->so.regions, "number of parcels")->check(CLI::Range(2, 2000));
+  c->add_option("--seed", o->so.seed, "random seed of the base");
+  c->add_option("--fold-depth", o->so.fold_depth, "folding depth relative to the radius");
+  c->add_option("--subjects", o->subjects, "number of subjects made from the base");
+  c->add_option("--subject-vertices", o->subj.vertices, "vertices of each subject (default: as the base)");
+  c->add_option("--warp", o->subj.warp, "amplitude of the smooth warp");
+  c->add_option("--flips", o->subj.flips, "requested atlas-graph flips per subject");
+  c->add_option("--seed-jitter", o->subj.seed_jitter, "random jitter of the parcel seeds (radians)");
+  c->add_option("--sphere-reg-error", o->subj.sphere_reg_error, "error of the written lh.sphere.reg (radians)");
+  c->add_option("--cohort", o->cohort, "write a cohort of N subjects in two groups with lh.thickness");
+  c->add_option("--effect", o->effect, "thickness effect (mm) in the patient group");
+  c->add_option("--render", o->render, "also write a PNG preview of the base");
+  c->add_option("--format", o->format, "freesurfer (lh.white + lh.aparc.annot), gifti (.surf.gii + .label.gii) or ply")
+      ->check(CLI::IsMember({"freesurfer", "gifti", "ply"}));
+  c->footer("Example: gcmap synth -o synth --vertices 150000 --subjects 2 --flips 3");
+  return {c, [o] { return cmd_synth(o->out, o->so, o->subjects, o->subj, o->cohort, o->effect, o->render, o->format); }};
+}
+
+}  // namespace gcmap::cli

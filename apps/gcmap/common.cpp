@@ -1,0 +1,83 @@
+#include "common.hpp"
+
+#include <filesystem>
+#include <iostream>
+
+#include "gcmap/errors.hpp"
+#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/gifti.hpp"
+
+namespace fs = std::filesystem;
+
+namespace gcmap::cli {
+
+void guard_outputs(const std::vector<std::string>& inputs, const std::vector<std::string>& outputs) {
+  for (const auto& out : outputs) {
+    if (out.empty()) continue;
+    std::error_code ec;
+    for (const auto& in : inputs)
+      if (!in.empty() && fs::exists(out, ec) && fs::equivalent(in, out, ec))
+        throw InvalidInputError(out + ": output would overwrite the input " + in);
+  }
+}
+
+void write_json(const std::string& path, const json& j) { io::write_file_atomic(path, j.dump(2) + "\n"); }
+
+std::string strip_ext(const std::string& p) {
+  std::string s = p;
+  if (io::ends_with(s, ".gz")) s.resize(s.size() - 3);
+  for (const char* e : {".surf.gii", ".gii", ".obj", ".ply", ".off", ".vtk"})
+    if (io::ends_with(s, e)) return s.substr(0, s.size() - std::string(e).size());
+  return s;
+}
+
+Kind kind_of(const std::string& path) {
+  switch (io::detect_format(path)) {
+    case io::Format::FreeSurferSurface: case io::Format::Obj: case io::Format::Ply: case io::Format::Off:
+      return Kind::Surface;
+    case io::Format::FreeSurferAnnot: return Kind::Labels;
+    case io::Format::FreeSurferCurv: return Kind::Values;
+    case io::Format::Gifti: {
+      const io::GiftiContents g = io::read_gifti(path);
+      if (g.mesh) return Kind::Surface;
+      if (g.labels) return Kind::Labels;
+      return Kind::Values;
+    }
+    case io::Format::Csv: return Kind::Values;
+    default: throw IoError(path + ": cannot convert this kind of file");
+  }
+}
+
+Loaded load_and_prepare(const std::string& surf, const std::string& labels_path, const std::vector<std::string>& cut) {
+  Loaded l;
+  l.input = io::read_surface(surf);
+  l.labels = io::read_labels(labels_path, l.input.mesh.num_vertices());
+  PrepareOptions opt;
+  opt.cut = cut;
+  l.prepared = prepare_labeled_surface(l.input.mesh, l.labels, opt);
+  return l;
+}
+
+void print_stats(const std::string& what, const ConnectivityStats& s) {
+  std::cout << what << ": " << s.regions << " regions, " << s.nodes << " nodes (" << s.boundary_nodes
+            << " on the boundary), " << s.edges << " edges; "
+            << (s.three_connected() ? "3-connected (good)" : "not 3-connected (bad)") << "\n";
+  if (!s.three_connected())
+    std::cout << "  bad regions: " << s.two_node_regions << " with 2 nodes, " << s.one_node_regions << " with 1 node, "
+              << s.no_node_regions << " with none, " << s.regions_with_holes << " enclosing others\n";
+}
+
+json dice_json(const DiceResult& d, const LabelTable& t) {
+  json per = json::object();
+  for (const auto& [l, v] : d.per_region) per[t.name_of(l)] = v;
+  return {{"overall", d.overall}, {"mean", d.mean}, {"per_region", per}};
+}
+
+std::string list_some(const json& a, size_t n) {
+  std::string out;
+  for (size_t i = 0; i < a.size() && i < n; ++i) out += (i ? ", " : "") + a[i].get<std::string>();
+  if (a.size() > n) out += " and " + std::to_string(a.size() - n) + " more";
+  return out;
+}
+
+}  // namespace gcmap::cli

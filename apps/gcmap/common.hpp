@@ -1,0 +1,62 @@
+#pragma once
+// The part every gcmap command shares: output guards, JSON, loading and preparing a labelled surface, and the
+// Command type each cmd_*.cpp file returns to main.cpp.
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "gcmap/eval/dice.hpp"
+#include "gcmap/graph/atlas_graph.hpp"
+#include "gcmap/io/io.hpp"
+#include "gcmap/mesh/labels.hpp"
+#include "gcmap/prepare/prepare.hpp"
+
+namespace gcmap::cli {
+
+using nlohmann::json;
+
+/// A subcommand: its CLI11 node and what runs when it was chosen (returns the exit code).
+struct Command {
+  CLI::App* app = nullptr;
+  std::function<int()> run;
+};
+
+/// Refuses to write over any of the inputs.
+void guard_outputs(const std::vector<std::string>& inputs, const std::vector<std::string>& outputs);
+void write_json(const std::string& path, const json& j);
+/// A path without its surface-format extension (and .gz).
+std::string strip_ext(const std::string& p);
+
+/// What a data file holds, for commands that take any of the three.
+enum class Kind { Surface, Labels, Values };
+Kind kind_of(const std::string& path);
+
+/// A surface read with its labels and prepared (METHOD §1).
+struct Loaded {
+  io::SurfaceFile input;
+  Labels labels;
+  PreparedSurface prepared;
+};
+Loaded load_and_prepare(const std::string& surf, const std::string& labels_path, const std::vector<std::string>& cut);
+
+void print_stats(const std::string& what, const ConnectivityStats& s);
+json dice_json(const DiceResult& d, const LabelTable& t);
+/// Up to n entries of a JSON string array, joined, with the count of the rest.
+std::string list_some(const json& a, size_t n);
+
+Command add_info_command(CLI::App& app);
+Command add_convert_command(CLI::App& app);
+Command add_prepare_command(CLI::App& app);
+Command add_synth_command(CLI::App& app);
+Command add_render_command(CLI::App& app);
+Command add_graph_command(CLI::App& app);
+Command add_map_command(CLI::App& app);
+Command add_compare_command(CLI::App& app);
+Command add_refine_command(CLI::App& app);
+Command add_register_command(CLI::App& app);
+Command add_transfer_command(CLI::App& app);
+Command add_dump_command(CLI::App& app);
+
+}  // namespace gcmap::cli
