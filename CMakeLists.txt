@@ -76,12 +76,14 @@ set(GCMAP_SOURCES
   src/map/map_checks.cpp
   src/map/map_surface.cpp
   src/register/compare_graphs.cpp
+  src/register/match_labels.cpp
   src/register/register_surfaces.cpp
   src/register/refine_graphs.cpp
   src/register/sphere_correspondence.cpp
   src/eval/dice.cpp
   src/eval/curvature.cpp
   src/synth/synth_cortex.cpp
+  src/synth/synth_differences.cpp
   src/render/render_surface.cpp
   src/render/render_map.cpp
   src/render/cairo_output.cpp

@@ -1,6 +1,8 @@
 #include "gcmap/register/refine_graphs.hpp"
 
 #include <algorithm>
+#include <chrono>
+#include <functional>
 #include <map>
 #include <optional>
 #include <set>
@@ -452,28 +454,276 @@ int split_two_edged(std::vector<SurfaceState>& st, int max_node_regions, const s
   return split_count;
 }
 
+
+// ---- Merge fallback (issue 16) -------------------------------------------------------------------------------------
+
+// Region adjacency of a graph by name (the outside left out), with the shared boundary length of each pair.
+struct NamedAdjacency {
+  std::map<std::string, std::map<std::string, double>> next;
+  std::set<std::string> regions;
+};
+
+NamedAdjacency named_adjacency(const AtlasGraph& g, const LabelTable& t) {
+  NamedAdjacency a;
+  for (const GraphRegion& r : g.regions)
+    if (is_region(r.label)) a.regions.insert(t.name_of(r.label));
+  for (const GraphEdge& e : g.edges) {
+    if (!is_region(e.left) || !is_region(e.right) || e.left == e.right) continue;
+    const std::string l = t.name_of(e.left), r = t.name_of(e.right);
+    a.next[l][r] += e.length;
+    a.next[r][l] += e.length;
+  }
+  return a;
+}
+
+// Components of `group` (the members present in `adj`) under adjacency.
+std::vector<std::set<std::string>> components(const std::set<std::string>& group, const NamedAdjacency& adj) {
+  std::vector<std::set<std::string>> out;
+  std::set<std::string> seen;
+  for (const std::string& start : group) {
+    if (!adj.regions.count(start) || seen.count(start)) continue;
+    std::set<std::string> comp{start};
+    std::vector<std::string> stack{start};
+    seen.insert(start);
+    while (!stack.empty()) {
+      const std::string x = stack.back();
+      stack.pop_back();
+      const auto it = adj.next.find(x);
+      if (it == adj.next.end()) continue;
+      for (const auto& [y, len] : it->second)
+        if (group.count(y) && !seen.count(y)) seen.insert(y), comp.insert(y), stack.push_back(y);
+    }
+    out.push_back(std::move(comp));
+  }
+  return out;
+}
+
+// Widens `group` until it is one connected piece on both surfaces: first by regions touching two of its pieces, else
+// by the neighbour of the smallest piece with the longest shared boundary. False if that does not converge.
+bool make_connected(std::set<std::string>& group, const NamedAdjacency& a, const NamedAdjacency& b) {
+  for (int guard = 0; guard < 64; ++guard) {
+    bool all = true;
+    for (const NamedAdjacency* adj : {&a, &b}) {
+      const std::vector<std::set<std::string>> comps = components(group, *adj);
+      if (comps.size() <= 1) continue;
+      all = false;
+      std::map<std::string, int> touching;
+      for (const auto& c : comps) {
+        std::set<std::string> nb;
+        for (const std::string& x : c)
+          if (auto it = adj->next.find(x); it != adj->next.end())
+            for (const auto& [y, len] : it->second)
+              if (!group.count(y)) nb.insert(y);
+        for (const std::string& y : nb) ++touching[y];
+      }
+      bool added = false;
+      for (const auto& [y, n] : touching)
+        if (n >= 2) group.insert(y), added = true;
+      if (!added) {
+        const auto smallest = std::min_element(comps.begin(), comps.end(), [](const auto& x, const auto& y) { return x.size() < y.size(); });
+        std::string best;
+        double best_len = -1;
+        for (const std::string& x : *smallest)
+          if (auto it = adj->next.find(x); it != adj->next.end())
+            for (const auto& [y, len] : it->second)
+              if (!group.count(y) && len > best_len) best = y, best_len = len;
+        if (best.empty()) return false;
+        group.insert(best);
+      }
+      break;
+    }
+    if (all) return true;
+  }
+  return false;
+}
+
+// The fallback's state over both surfaces: the original members of every merged label.
+struct Merger {
+  std::map<std::string, std::vector<std::string>> members;  // merged label name -> original names
+  std::map<std::string, std::vector<std::string>> why;
+
+  std::vector<std::string> originals(const std::string& name) const {
+    const auto it = members.find(name);
+    return it == members.end() ? std::vector<std::string>{name} : it->second;
+  }
+
+  // Relabels every group (current label names) as one new label on both surfaces.
+  void apply(const std::vector<std::set<std::string>>& groups, const std::vector<std::vector<std::string>>& reasons,
+             std::vector<LabeledSurface*> surfaces, std::vector<std::optional<Topology>*> topologies,
+             std::vector<AtlasGraph*> graphs, std::vector<std::vector<char>*> virtual_faces) {
+    for (size_t gi = 0; gi < groups.size(); ++gi) {
+      std::vector<std::string> orig, reason;
+      for (const std::string& n : groups[gi]) {
+        for (const std::string& o : originals(n)) orig.push_back(o);
+        if (auto it = why.find(n); it != why.end()) reason.insert(reason.end(), it->second.begin(), it->second.end());
+        members.erase(n), why.erase(n);
+      }
+      std::sort(orig.begin(), orig.end());
+      reason.insert(reason.end(), reasons[gi].begin(), reasons[gi].end());
+      std::string name;
+      for (const std::string& o : orig) name += (name.empty() ? "" : "+") + o;
+      members[name] = orig;
+      why[name] = reason;
+      for (size_t i = 0; i < surfaces.size(); ++i) {
+        LabeledSurface& s = *surfaces[i];
+        std::set<int> ids;
+        int next = 0;
+        for (const LabelEntry& e : s.table.entries) {
+          if (groups[gi].count(e.name)) ids.insert(e.id);
+          next = std::max(next, e.id + 1);
+        }
+        LabelEntry entry = make_label_entry(next, name);
+        if (!ids.empty())
+          if (const LabelEntry* first = s.table.find(*ids.begin())) entry.r = first->r, entry.g = first->g, entry.b = first->b;
+        s.table.entries.push_back(entry);
+        for (int f = 0; f < s.face_labels.size(); ++f)
+          if (ids.count(s.face_labels[f])) s.face_labels[f] = next;
+      }
+    }
+    for (size_t i = 0; i < surfaces.size(); ++i) {
+      LabeledSurface& s = *surfaces[i];
+      // A union of regions can touch itself at a vertex: clean it like preparation does (such faces count as virtual).
+      const Eigen::VectorXi before = s.face_labels;
+      clean_regions(s, **topologies[i], {});
+      for (int f = 0; f < s.face_labels.size(); ++f)
+        if (s.face_labels[f] != before[f]) (*virtual_faces[i])[f] = 1;
+      *graphs[i] = extract_atlas_graph(s.mesh, **topologies[i], s.face_labels);
+    }
+  }
+};
+
+// The regions of each remaining conflict of `cmp`, each widened to one connected piece on both surfaces, and the
+// conflicts that gave them. Regions present on one surface only go with their longest-boundary neighbour.
+void conflict_groups(const GraphComparison& cmp, const AtlasGraph& ga, const LabelTable& ta, const AtlasGraph& gb,
+                     const LabelTable& tb, std::vector<std::set<std::string>>& groups,
+                     std::vector<std::vector<std::string>>& reasons) {
+  const NamedAdjacency adj_a = named_adjacency(ga, ta), adj_b = named_adjacency(gb, tb);
+  std::vector<std::pair<std::set<std::string>, std::string>> items;
+  auto missing = [&](const std::string& n, const NamedAdjacency& adj, const char* side) {
+    std::string best;
+    double best_len = -1;
+    if (auto it = adj.next.find(n); it != adj.next.end())
+      for (const auto& [y, len] : it->second)
+        if (len > best_len) best = y, best_len = len;
+    if (!best.empty()) items.push_back({{n, best}, "region only in " + std::string(side) + ": " + n});
+  };
+  for (const std::string& n : cmp.only_a) missing(n, adj_a, "A");
+  for (const std::string& n : cmp.only_b) missing(n, adj_b, "B");
+  auto edges = [&](const AtlasGraph& g, const LabelTable& t, const std::vector<int>& match, const NamedAdjacency& other,
+                   const char* side) {
+    for (int e = 0; e < static_cast<int>(g.edges.size()); ++e) {
+      if (match[e] >= 0) continue;
+      const GraphEdge& ed = g.edges[e];
+      std::set<std::string> group;
+      for (int l : {ed.left, ed.right})
+        if (is_region(l)) group.insert(t.name_of(l));
+      const Pair p = pair_of(g, t, e);
+      const bool both = group.size() == 2 && other.next.count(p.first) && other.next.at(p.first).count(p.second);
+      if (!both)  // the pair is not adjacent on the other surface: take in the regions at the edge's ends
+        for (int n : {ed.from, ed.to})
+          if (n >= 0)
+            for (int l : g.nodes[n].key)
+              if (is_region(l)) group.insert(t.name_of(l));
+      if (group.size() < 2) continue;
+      items.push_back({group, std::string(side) + ": " + p.first + "|" + p.second});
+    }
+  };
+  edges(ga, ta, cmp.edge_match_a, adj_b, "A");
+  edges(gb, tb, cmp.edge_match_b, adj_a, "B");
+  if (items.empty()) {
+    // Edges all matched but nodes not: the regions at the unmatched nodes.
+    for (int n = 0; n < static_cast<int>(ga.nodes.size()); ++n)
+      if (cmp.node_match_a[n] < 0) {
+        std::set<std::string> group;
+        for (int l : ga.nodes[n].key)
+          if (is_region(l)) group.insert(ta.name_of(l));
+        if (group.size() >= 2) items.push_back({group, "A: node " + ga.node_key(n)});
+      }
+  }
+  for (auto& [g, why] : items) make_connected(g, adj_a, adj_b);
+  // Overlapping groups become one.
+  std::vector<int> parent(items.size());
+  for (size_t i = 0; i < items.size(); ++i) parent[i] = static_cast<int>(i);
+  std::function<int(int)> root = [&](int i) { return parent[i] == i ? i : parent[i] = root(parent[i]); };
+  std::map<std::string, int> owner;
+  for (size_t i = 0; i < items.size(); ++i)
+    for (const std::string& n : items[i].first) {
+      auto [it, fresh] = owner.emplace(n, static_cast<int>(i));
+      if (!fresh) parent[root(static_cast<int>(i))] = root(it->second);
+    }
+  std::map<int, size_t> slot;
+  for (size_t i = 0; i < items.size(); ++i) {
+    const int r = root(static_cast<int>(i));
+    if (!slot.count(r)) slot[r] = groups.size(), groups.emplace_back(), reasons.emplace_back();
+    groups[slot[r]].insert(items[i].first.begin(), items[i].first.end());
+    reasons[slot[r]].push_back(items[i].second);
+  }
+}
 }  // namespace
 
 RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   RefineReport rep;
   rep.virtual_faces_a.assign(a.mesh.num_faces(), 0);
   rep.virtual_faces_b.assign(b.mesh.num_faces(), 0);
   std::set<std::string> failed;  // edges (by side and key) that could not be contracted
   std::optional<Topology> ta(std::in_place, a.mesh), tb(std::in_place, b.mesh);
   AtlasGraph ga = extract_atlas_graph(a.mesh, *ta, a.face_labels), gb = extract_atlas_graph(b.mesh, *tb, b.face_labels);
+  const int faces_a0 = a.mesh.num_faces(), faces_b0 = b.mesh.num_faces();
+  Merger merger;
+  auto report = [&](const char* phase, int round, const GraphComparison& cmp) {
+    if (!options.progress) return;
+    RefineProgress p;
+    p.phase = phase, p.round = round, p.attempts = rep.attempts, p.max_attempts = options.max_attempts;
+    p.unmatched_edges = static_cast<int>(cmp.edge_match_a.size() + cmp.edge_match_b.size()) - 2 * cmp.matched_edges();
+    p.merged_groups = static_cast<int>(merger.members.size());
+    p.seconds = elapsed();
+    options.progress(p);
+  };
+  auto merge_round = [&](const GraphComparison& cmp) {
+    std::vector<std::set<std::string>> groups;
+    std::vector<std::vector<std::string>> reasons;
+    conflict_groups(cmp, ga, a.table, gb, b.table, groups, reasons);
+    if (groups.empty()) return false;
+    merger.apply(groups, reasons, {&a, &b}, {&ta, &tb}, {&ga, &gb}, {&rep.virtual_faces_a, &rep.virtual_faces_b});
+    for (size_t i = 0; i < groups.size(); ++i) {
+      std::string names;
+      for (const std::string& n : groups[i]) names += (names.empty() ? "" : ", ") + n;
+      rep.actions.push_back("A, B: merged into one constraint region: " + names);
+    }
+    ++rep.merge_rounds;
+    return true;
+  };
   {
-    // Refinement never creates or removes a region: different region sets can never become consistent.
+    // Local refinement never creates or removes a region: regions on one surface only need the fallback.
     const GraphComparison cmp = compare_graphs(ga, a.table, gb, b.table);
     if (!cmp.only_a.empty() || !cmp.only_b.empty()) {
-      for (const std::string& n : cmp.only_a) rep.unmatched.push_back("region only in A: " + n);
-      for (const std::string& n : cmp.only_b) rep.unmatched.push_back("region only in B: " + n);
-      return rep;
+      const bool merged = options.merge_fallback && cmp.matched_nodes() + static_cast<int>(cmp.shared_labels.size()) > 0 &&
+                          merge_round(cmp);
+      const GraphComparison now = merged ? compare_graphs(ga, a.table, gb, b.table) : cmp;
+      if (!now.only_a.empty() || !now.only_b.empty()) {
+        for (const std::string& n : now.only_a) rep.unmatched.push_back("region only in A: " + n);
+        for (const std::string& n : now.only_b) rep.unmatched.push_back("region only in B: " + n);
+        rep.seconds = elapsed();
+        return rep;
+      }
     }
   }
-  for (rep.rounds = 0; rep.rounds < options.max_rounds; ++rep.rounds) {
+  bool stop = false;  // a bound was reached
+  for (rep.rounds = 0; rep.rounds < options.max_rounds && !stop; ++rep.rounds) {
     const GraphComparison cmp = compare_graphs(ga, a.table, gb, b.table);
+    report("contract", rep.rounds, cmp);
     if (cmp.consistent()) {
       rep.consistent = true;
+      break;
+    }
+    if (elapsed() > options.time_limit) {
+      rep.limit = "time";
+      break;
+    }
+    if (a.mesh.num_faces() > options.max_mesh_growth * faces_a0 || b.mesh.num_faces() > options.max_mesh_growth * faces_b0) {
+      rep.limit = "growth";
       break;
     }
     const PairCounts ca = pair_counts(ga, a.table), cb = pair_counts(gb, b.table);
@@ -511,6 +761,12 @@ RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptio
         batch.push_back(std::move(c));
       }
       auto apply = [&](const std::vector<Contraction>& cs) {
+        if (rep.attempts >= options.max_attempts) {
+          rep.limit = "attempts";
+          stop = true;
+          return false;
+        }
+        ++rep.attempts;
         std::optional<Topology> nt;
         AtlasGraph ng;
         if (!apply_contractions(s, vf, *t, own, cs, options.max_node_regions, nt, ng)) return false;
@@ -525,6 +781,7 @@ RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptio
       batch.insert(batch.end(), std::make_move_iterator(rest.begin()), std::make_move_iterator(rest.end()));
       for (const Contraction& c : batch) {
         if (apply({c})) return;
+        if (stop) return;
         failed.insert(std::string(name) + g.edge_key(c.edge));
         const Pair p = pair_of(g, s.table, c.edge);
         rep.actions.push_back(std::string(name) + ": cannot contract " + p.first + "|" + p.second);
@@ -542,6 +799,24 @@ RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptio
     }
     if (done == 0) break;  // nothing more this procedure can do
   }
+  if (!rep.consistent && options.merge_fallback && rep.limit != "time") {
+    // Fallback: merge the regions of the remaining conflicts on both surfaces, round by round.
+    for (int round = 0; round < options.max_merge_rounds; ++round) {
+      const GraphComparison cmp = compare_graphs(ga, a.table, gb, b.table);
+      report("merge", round, cmp);
+      if (cmp.consistent()) {
+        rep.consistent = true;
+        break;
+      }
+      if (elapsed() > options.time_limit) {
+        rep.limit = "time";
+        break;
+      }
+      if (!merge_round(cmp)) break;
+    }
+    if (!rep.consistent && compare_graphs(ga, a.table, gb, b.table).consistent()) rep.consistent = true;
+  }
+  for (const auto& [name, members] : merger.members) rep.merged.push_back({name, members, merger.why[name]});
   if (!rep.consistent) {
     const GraphComparison cmp = compare_graphs(ga, a.table, gb, b.table);
     for (int e = 0; e < static_cast<int>(ga.edges.size()); ++e)
@@ -568,6 +843,7 @@ RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptio
   for (int f = 0; f < area_b.size(); ++f) sb += rep.virtual_faces_b[f] ? area_b[f] : 0;
   rep.relabeled_area_a = sa / area_a.sum();
   rep.relabeled_area_b = sb / area_b.sum();
+  rep.seconds = elapsed();
   return rep;
 }
 
@@ -586,6 +862,7 @@ SetRefineReport refine_set(std::vector<LabeledSurface>& surfaces, const RefineOp
   // Case 1 pair by pair against the reference; Case 2 once, over the whole set, so every surface splits alike.
   RefineOptions pairwise = options;
   pairwise.split_two_edged = false;
+  pairwise.merge_fallback = false;  // merged labels of one pair would be regions unknown to the other surfaces
   for (rep.passes = 1; rep.passes <= max_passes; ++rep.passes) {
     bool changed = false, all = true;
     for (size_t i = 1; i < n; ++i) {

@@ -152,7 +152,9 @@ TEST(Register, DifferentRegionSetsCannotBeRefined) {
   LabeledSurface a = prepare_labeled_surface(s.mesh, s.labels).surface, b = a;
   // Rename one region of b: the two surfaces no longer have the same regions.
   b.table.entries[3].name = "renamed";
-  const RefineReport rr = refine_pair(a, b);
+  RefineOptions local;
+  local.merge_fallback = false;  // (the fallback would merge the two unmatched regions: test_refine_fallback.cpp)
+  const RefineReport rr = refine_pair(a, b, local);
   EXPECT_FALSE(rr.consistent);
   EXPECT_EQ(rr.contracted_a + rr.contracted_b, 0);
   ASSERT_EQ(rr.unmatched.size(), 2u);

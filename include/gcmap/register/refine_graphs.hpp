@@ -2,6 +2,7 @@
 // Graph refinement (METHOD §5, dissertation §4.4.1): edges whose region pair one graph has more often than the
 // other are contracted by relabelling a thin strip of faces along them until the two graphs are consistent (Case 1),
 // then two-edged regions are split the same way in both (Case 2).
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -9,6 +10,22 @@
 #include "gcmap/register/compare_graphs.hpp"
 
 namespace gcmap {
+
+/// Where a refinement is: `attempts` of at most `max_attempts` contraction attempts, the unmatched edges left.
+struct RefineProgress {
+  const char* phase = "contract";  ///< "contract" or "merge"
+  int round = 0, attempts = 0, max_attempts = 0, unmatched_edges = 0, merged_groups = 0;
+  double seconds = 0;
+};
+
+/// Regions mapped as one constraint region on both surfaces by the merge fallback. `name` is the label the merged
+/// region carries in both refined surfaces (members joined by '+'); `members` are the original region names, which
+/// scoring keeps apart; `why` the conflicts that forced it.
+struct MergedRegion {
+  std::string name;
+  std::vector<std::string> members;
+  std::vector<std::string> why;
+};
 
 struct RefineOptions {
   int max_rounds = 200;  ///< rounds of contractions
@@ -18,6 +35,19 @@ struct RefineOptions {
   /// A contraction that would make more regions than this meet at one node is refused: the convex map would squeeze
   /// them into slivers around one point.
   int max_node_regions = 8;
+  /// Bounded work (issue 17): at most this many contraction attempts (each verified and undone on failure)...
+  int max_attempts = 400;
+  /// ... and no more local contractions once either surface has grown (edge halving) beyond this factor of faces.
+  double max_mesh_growth = 2.0;
+  /// Wall-clock bound on the whole refinement, seconds; when it is reached the fallback is skipped and the report
+  /// says so (consistent stays false).
+  double time_limit = 60.0;
+  /// Fallback when the local contractions leave the graphs inconsistent (issue 16): the regions of each remaining
+  /// conflict are merged into one constraint region on both surfaces, smallest groups first, until consistent.
+  bool merge_fallback = true;
+  int max_merge_rounds = 40;
+  /// Called after every round of contractions and every merge round (e.g. for a progress line).
+  std::function<void(const RefineProgress&)> progress;
 };
 
 struct RefineReport {
@@ -29,6 +59,12 @@ struct RefineReport {
   std::vector<std::string> actions;        ///< one line per contraction
   bool consistent = false;
   std::vector<std::string> unmatched;      ///< when not consistent: the edges left unmatched ("A: X|Y")
+  int attempts = 0;                        ///< contraction attempts made (successful or undone)
+  /// Why the local contractions stopped early: "" (they ran out of candidates), "attempts", "growth" or "time".
+  std::string limit;
+  std::vector<MergedRegion> merged;        ///< what the fallback relaxed (empty: none needed or disabled)
+  int merge_rounds = 0;
+  double seconds = 0;
   /// Faces whose label was changed: where the "virtual" curves run (for relaxation and reporting).
   std::vector<char> virtual_faces_a, virtual_faces_b;
 };
@@ -42,8 +78,13 @@ struct RefineReport {
 /// are reported at once (unmatched lists them). The mesh is refined locally (edges at the chain halved, so the strip
 /// is half a triangle wide and reaches no other region); every step is verified — regions stay one clean piece, none
 /// disappears, the region adjacencies change exactly as intended, no node exceeds max_node_regions — and undone
-/// otherwise. On return the report says whether the graphs are consistent; the surfaces stay prepared (clean
-/// regions, chords split).
+/// otherwise. Work is bounded by options.max_attempts, max_mesh_growth and time_limit (only the surfaces and the
+/// current step's copy are held). If the graphs are still inconsistent (or region sets differ) and merge_fallback is
+/// on, the regions of each remaining conflict (an unmatched edge's two regions, widened to the regions at its nodes
+/// when they must be, so the group is one connected piece on both surfaces; a region present on one surface only
+/// with its neighbour of longest shared boundary) are relabelled as one merged region on both surfaces, round by
+/// round, until consistent. On return the report says whether the graphs are consistent; the surfaces stay prepared
+/// (clean regions, chords split). Throws InvalidInputError when the two label tables share no region name.
 RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptions& options = {});
 
 struct SetRefineReport {
