@@ -596,7 +596,7 @@ struct Merger {
 // conflicts that gave them. Regions present on one surface only go with their longest-boundary neighbour.
 void conflict_groups(const GraphComparison& cmp, const AtlasGraph& ga, const LabelTable& ta, const AtlasGraph& gb,
                      const LabelTable& tb, std::vector<std::set<std::string>>& groups,
-                     std::vector<std::vector<std::string>>& reasons) {
+                     std::vector<std::vector<std::string>>& reasons, bool unite) {
   const NamedAdjacency adj_a = named_adjacency(ga, ta), adj_b = named_adjacency(gb, tb);
   std::vector<std::pair<std::set<std::string>, std::string>> items;
   auto missing = [&](const std::string& n, const NamedAdjacency& adj, const char* side) {
@@ -641,6 +641,10 @@ void conflict_groups(const GraphComparison& cmp, const AtlasGraph& ga, const Lab
       }
   }
   for (auto& [g, why] : items) make_connected(g, adj_a, adj_b);
+  if (!unite) {
+    for (auto& [g, why] : items) groups.push_back(g), reasons.push_back({why});
+    return;
+  }
   // Overlapping groups become one.
   std::vector<int> parent(items.size());
   for (size_t i = 0; i < items.size(); ++i) parent[i] = static_cast<int>(i);
@@ -681,11 +685,22 @@ RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptio
     p.seconds = elapsed();
     options.progress(p);
   };
-  auto merge_round = [&](const GraphComparison& cmp) {
+  auto merge_round = [&](const GraphComparison& cmp, bool smallest_only) {
     std::vector<std::set<std::string>> groups;
     std::vector<std::vector<std::string>> reasons;
-    conflict_groups(cmp, ga, a.table, gb, b.table, groups, reasons);
+    conflict_groups(cmp, ga, a.table, gb, b.table, groups, reasons, !smallest_only);
     if (groups.empty()) return false;
+    if (smallest_only) {
+      // The group giving up fewest original regions.
+      size_t best = 0, best_n = SIZE_MAX;
+      for (size_t i = 0; i < groups.size(); ++i) {
+        size_t n = 0;
+        for (const std::string& x : groups[i]) n += merger.originals(x).size();
+        if (n < best_n) best = i, best_n = n;
+      }
+      groups = {groups[best]};
+      reasons = {reasons[best]};
+    }
     merger.apply(groups, reasons, {&a, &b}, {&ta, &tb}, {&ga, &gb}, {&rep.virtual_faces_a, &rep.virtual_faces_b});
     for (size_t i = 0; i < groups.size(); ++i) {
       std::string names;
@@ -699,8 +714,7 @@ RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptio
     // Local refinement never creates or removes a region: regions on one surface only need the fallback.
     const GraphComparison cmp = compare_graphs(ga, a.table, gb, b.table);
     if (!cmp.only_a.empty() || !cmp.only_b.empty()) {
-      const bool merged = options.merge_fallback && cmp.matched_nodes() + static_cast<int>(cmp.shared_labels.size()) > 0 &&
-                          merge_round(cmp);
+      const bool merged = options.merge_fallback && merge_round(cmp, false);
       const GraphComparison now = merged ? compare_graphs(ga, a.table, gb, b.table) : cmp;
       if (!now.only_a.empty() || !now.only_b.empty()) {
         for (const std::string& n : now.only_a) rep.unmatched.push_back("region only in A: " + n);
@@ -711,7 +725,9 @@ RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptio
     }
   }
   bool stop = false;  // a bound was reached
-  for (rep.rounds = 0; rep.rounds < options.max_rounds && !stop; ++rep.rounds) {
+  // Local contractions (Case 1) until consistent, out of candidates, or a bound.
+  auto contract = [&] {
+  for (int round = 0; round < options.max_rounds && !stop; ++round, ++rep.rounds) {
     const GraphComparison cmp = compare_graphs(ga, a.table, gb, b.table);
     report("contract", rep.rounds, cmp);
     if (cmp.consistent()) {
@@ -720,10 +736,12 @@ RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptio
     }
     if (elapsed() > options.time_limit) {
       rep.limit = "time";
+      stop = true;
       break;
     }
     if (a.mesh.num_faces() > options.max_mesh_growth * faces_a0 || b.mesh.num_faces() > options.max_mesh_growth * faces_b0) {
       rep.limit = "growth";
+      stop = true;
       break;
     }
     const PairCounts ca = pair_counts(ga, a.table), cb = pair_counts(gb, b.table);
@@ -799,8 +817,11 @@ RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptio
     }
     if (done == 0) break;  // nothing more this procedure can do
   }
+  };
+  contract();
   if (!rep.consistent && options.merge_fallback && rep.limit != "time") {
-    // Fallback: merge the regions of the remaining conflicts on both surfaces, round by round.
+    // Fallback: merge the regions of the smallest remaining conflict on both surfaces, then let the local
+    // contractions (while their bounds allow) resolve what the merge made local; repeat.
     for (int round = 0; round < options.max_merge_rounds; ++round) {
       const GraphComparison cmp = compare_graphs(ga, a.table, gb, b.table);
       report("merge", round, cmp);
@@ -812,7 +833,9 @@ RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptio
         rep.limit = "time";
         break;
       }
-      if (!merge_round(cmp)) break;
+      if (!merge_round(cmp, options.merge_one_at_a_time)) break;
+      if (!stop) contract();
+      if (rep.consistent) break;
     }
     if (!rep.consistent && compare_graphs(ga, a.table, gb, b.table).consistent()) rep.consistent = true;
   }

@@ -45,7 +45,10 @@ struct RefineOptions {
   /// Fallback when the local contractions leave the graphs inconsistent (issue 16): the regions of each remaining
   /// conflict are merged into one constraint region on both surfaces, smallest groups first, until consistent.
   bool merge_fallback = true;
-  int max_merge_rounds = 40;
+  int max_merge_rounds = 60;
+  /// Merge only the conflict giving up fewest regions per round, then retry the local contractions (false: every
+  /// conflict of a round at once, fewer rounds).
+  bool merge_one_at_a_time = true;
   /// Called after every round of contractions and every merge round (e.g. for a progress line).
   std::function<void(const RefineProgress&)> progress;
 };
