@@ -45,6 +45,8 @@ set(GCMAP_SOURCES
   src/mesh/labels.cpp
   src/mesh/validate.cpp
   src/mesh/correspondence.cpp
+  src/mesh/point_locator.cpp
+  src/mesh/label_space.cpp
   src/io/bytes.cpp
   src/io/freesurfer.cpp
   src/io/gifti.cpp
@@ -55,12 +57,12 @@ set(GCMAP_SOURCES
   src/io/csv.cpp
   src/io/correspondence.cpp
   src/io/io.cpp
-  src/prepare/labeled_surface.cpp
+  src/mesh/labeled_surface.cpp
   src/prepare/cut_to_disk.cpp
   src/prepare/clean_regions.cpp
   src/prepare/face_labels.cpp
   src/prepare/prepare.cpp
-  src/prepare/split_edges.cpp
+  src/mesh/split_edges.cpp
   src/graph/graph_chains.cpp
   src/graph/atlas_graph.cpp
   src/graph/constraint_graph.cpp

@@ -5,6 +5,7 @@ add_executable(gcmap_tests
   mesh/test_topology.cpp
   mesh/test_validate.cpp
   mesh/test_correspondence.cpp
+  mesh/test_labeled_surface.cpp
   io/test_formats.cpp
   io/test_real_data.cpp
   io/test_bad_input.cpp
@@ -15,6 +16,7 @@ add_executable(gcmap_tests
   register/test_compare.cpp
   register/test_register.cpp
   register/test_refine_fallback.cpp
+  render/test_render_bytes.cpp
   cli/test_cli.cpp
 )
 target_link_libraries(gcmap_tests PRIVATE gcmap::gcmap GTest::gtest GTest::gtest_main)

@@ -45,13 +45,6 @@ json checks_json(const PlanarMap& m) {
           {"seconds", {{"graph", m.seconds_graph}, {"assembly", m.seconds_assembly}, {"solve", m.seconds_solve}}}};
 }
 
-MapMethod parse_method(const std::string& s) {
-  if (s == "uniform") return MapMethod::Uniform;
-  if (s == "intrinsic") return MapMethod::Intrinsic;
-  if (s == "disk") return MapMethod::Disk;
-  return MapMethod::Harmonic;
-}
-
 int cmd_map(const std::string& surf, const std::string& labels_path, const std::vector<std::string>& cut,
             const std::string& method_name, const std::string& out, const std::string& figure, bool compare_disk,
             bool as_json) {
@@ -59,7 +52,7 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
   const std::vector<std::string> outs = {out, stem + ".json", stem + ".graph.json", stem + ".png", stem + ".svg",
                                          stem + ".input_uv.csv", stem + ".annot", figure};
   guard_outputs({surf, labels_path}, outs);
-  const MapMethod method = parse_method(method_name);
+  const MapMethod method = parse_map_method(method_name);
   const Loaded l = load_and_prepare(surf, labels_path, cut);
   SurfaceMap sm = map_labeled_surface(l.prepared.surface, method);
   const LabeledSurface& s = sm.surface;
@@ -83,13 +76,10 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
   io::write_labels(stem + ".annot", vl);
   // Per input vertex: its planar position (NaN where the vertex was cut away).
   {
-    const int nin = l.input.mesh.num_vertices();
-    io::CsvTable uvcsv{{"u", "v"}, {std::vector<double>(nin, std::nan("")), std::vector<double>(nin, std::nan(""))}};
-    for (int v = 0; v < s.mesh.num_vertices(); ++v)
-      if (s.origin_weight[v] == 1.0) {
-        uvcsv.columns[0][s.origin(v, 0)] = sm.map.uv(v, 0);
-        uvcsv.columns[1][s.origin(v, 0)] = sm.map.uv(v, 1);
-      }
+    const VertexField uv_in = s.to_space({IndexSpace::Prepared, sm.map.uv}, IndexSpace::Input);
+    io::CsvTable uvcsv{{"u", "v"}, {{}, {}}};
+    for (int i = 0; i < uv_in.values.rows(); ++i)
+      uvcsv.columns[0].push_back(uv_in.values(i, 0)), uvcsv.columns[1].push_back(uv_in.values(i, 1));
     io::write_file_atomic(stem + ".input_uv.csv", io::serialize_csv(uvcsv));
   }
   const bool constrained = method == MapMethod::Uniform || method == MapMethod::Intrinsic;

@@ -46,12 +46,15 @@ int cmd_prepare(const std::string& surf, const std::string& labels_path, std::ve
   of.mesh = ls.mesh;
   io::write_surface(out, of);
   io::write_labels(labels_out, vl);
-  io::CsvTable map{{"input_vertex_a", "input_vertex_b", "weight_a"}, {{}, {}, {}}};
-  for (int v = 0; v < ls.mesh.num_vertices(); ++v) {
-    map.columns[0].push_back(ls.origin(v, 0));
-    map.columns[1].push_back(ls.origin(v, 1));
-    map.columns[2].push_back(ls.origin_weight[v]);
-  }
+  // The exact provenance (prolongation), one row per non-zero weight: prepared vertex v sits at the weighted sum
+  // of its input vertices.
+  io::CsvTable map{{"prepared_vertex", "input_vertex", "weight"}, {{}, {}, {}}};
+  for (int v = 0; v < ls.mesh.num_vertices(); ++v)
+    for (Prolongation::InnerIterator it(ls.prolongation, v); it; ++it) {
+      map.columns[0].push_back(v);
+      map.columns[1].push_back(static_cast<double>(it.col()));
+      map.columns[2].push_back(it.value());
+    }
   io::write_file_atomic(map_out, io::serialize_csv(map));
   json j = p.report.to_json(ls.table);
   const Topology t(ls.mesh);

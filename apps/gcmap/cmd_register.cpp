@@ -68,8 +68,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
     }
   }
   RegistrationOptions o;
-  o.method = method == "uniform" ? RegistrationMethod::Uniform : method == "disk" ? RegistrationMethod::Disk
-                                                                                  : RegistrationMethod::Intrinsic;
+  o.method = parse_registration_method(method);
   if (!refine_json.is_null() && !refine_json["consistent"].get<bool>())
     throw TopologyError("the atlas graphs of " + src + " (A) and " + tgt + " (B) cannot be made consistent (" +
                         std::to_string(refine_json["contracted_source"].get<int>() + refine_json["contracted_target"].get<int>()) +
@@ -129,9 +128,8 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
         double sum = 0, worst = 0;
         int n = 0;
         for (int v = 0; v < s.mesh.num_vertices(); ++v) {
-          if (s.origin_weight[v] != 1.0 || (near && (v >= static_cast<int>(virtual_vertices.size()) || !virtual_vertices[v])))
-            continue;
-          const int i = s.origin(v, 0);
+          const int i = s.original_vertex(v);
+          if (i < 0 || (near && (v >= static_cast<int>(virtual_vertices.size()) || !virtual_vertices[v]))) continue;
           const double d = (where(v, i) - truth.row(i)).norm();
           sum += d, worst = std::max(worst, d), ++n;
         }

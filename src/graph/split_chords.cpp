@@ -4,7 +4,7 @@
 
 #include "gcmap/graph/graph_chains.hpp"
 #include "gcmap/mesh/topology.hpp"
-#include "gcmap/prepare/split_edges.hpp"
+#include "gcmap/mesh/split_edges.hpp"
 
 namespace gcmap {
 namespace {

@@ -1,6 +1,7 @@
 // Unconstrained maps to the unit disk (baselines).
 #include <chrono>
 
+#include "gcmap/errors.hpp"
 #include "gcmap/map/planar_map.hpp"
 #include "region_solve.hpp"
 
@@ -14,6 +15,12 @@ const char* map_method_name(MapMethod m) {
     case MapMethod::Intrinsic: return "intrinsic";
   }
   return "?";
+}
+
+MapMethod parse_map_method(const std::string& name) {
+  for (MapMethod m : {MapMethod::Disk, MapMethod::Harmonic, MapMethod::Uniform, MapMethod::Intrinsic})
+    if (name == map_method_name(m)) return m;
+  throw InvalidInputError("unknown map method '" + name + "' (disk, harmonic, uniform or intrinsic)");
 }
 
 PlanarMap disk_map(const Mesh& mesh, const Topology& t, MapMethod weights, const MapOptions& options) {

@@ -189,12 +189,14 @@ std::vector<Finding> clean_regions(LabeledSurface& s, const Topology& t, const s
     out.push_back({"small_regions", merged_small, true, std::to_string(merged_small) + " regions below the minimum size merged"});
   if (fan_fixes)
     out.push_back({"fans", fan_fixes, true, std::to_string(fan_fixes) + " vertices where a label touched in several fans (" +
-                                               std::to_string(fan_faces) + " faces relabelled)"});
+                                               std::to_string(fan_faces) + " faces relabelled)",
+                   {{"faces", double(fan_faces)}}});
   double changed_area = 0;
   for (int f : changed) changed_area += area[f];
   out.push_back({"relabelled", static_cast<long>(changed.size()), !changed.empty(),
                  std::to_string(changed.size()) + " faces relabelled in " + std::to_string(iter) + " rounds (" +
-                     pct(total_area > 0 ? changed_area / total_area : 0) + " of the area)"});
+                     pct(total_area > 0 ? changed_area / total_area : 0) + " of the area)",
+                 {{"area_fraction", total_area > 0 ? changed_area / total_area : 0}, {"rounds", double(iter)}}});
   return out;
 }
 

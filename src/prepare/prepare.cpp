@@ -7,7 +7,6 @@
 #include "gcmap/errors.hpp"
 #include "gcmap/graph/split_chords.hpp"
 #include "gcmap/mesh/topology.hpp"
-#include "gcmap/mesh/topology.hpp"
 #include "gcmap/prepare/cut_to_disk.hpp"
 #include "gcmap/prepare/face_labels.hpp"
 
@@ -55,13 +54,14 @@ PreparedSurface prepare_labeled_surface(const Mesh& input, const Labels& labels,
   s.table = labels.table;
   rep.validation = validate_and_repair(s.mesh);
   Eigen::VectorXi vl(s.mesh.num_vertices());
-  s.origin.resize(s.mesh.num_vertices(), 2);
-  s.origin_weight = Eigen::VectorXd::Ones(s.mesh.num_vertices());
+  s.prolongation.resize(s.mesh.num_vertices(), input.num_vertices());
+  s.prolongation.reserve(Eigen::VectorXi::Ones(s.mesh.num_vertices()));
   for (int v = 0; v < s.mesh.num_vertices(); ++v) {
     const int in = rep.validation.vertex_map[v];
     vl[v] = labels.ids[in];
-    s.origin.row(v) << in, in;
+    s.prolongation.insert(v, in) = 1.0;
   }
+  s.prolongation.makeCompressed();
   s.face_labels = face_labels_from_vertices(s.mesh, vl);
   s.face_origin = rep.validation.face_map;
   rep.cut_labels = resolve_cut_labels(s.table, options);
@@ -82,7 +82,14 @@ PreparedSurface prepare_labeled_surface(const Mesh& input, const Labels& labels,
 
 nlohmann::json findings_to_json(const std::vector<Finding>& fs) {
   nlohmann::json a = nlohmann::json::array();
-  for (const auto& f : fs) a.push_back({{"kind", f.kind}, {"count", f.count}, {"repaired", f.repaired}, {"message", f.message}});
+  for (const auto& f : fs) {
+    a.push_back({{"kind", f.kind}, {"count", f.count}, {"repaired", f.repaired}, {"message", f.message}});
+    if (!f.values.empty()) {
+      nlohmann::json v = nlohmann::json::object();
+      for (const auto& [k, x] : f.values) v[k] = x;
+      a.back()["values"] = v;
+    }
+  }
   return a;
 }
 

@@ -7,8 +7,9 @@
 
 #include "gcmap/errors.hpp"
 #include "gcmap/map/weights.hpp"
+#include "gcmap/mesh/label_space.hpp"
 #include "gcmap/prepare/face_labels.hpp"
-#include "../map/region_solve.hpp"
+#include "gcmap/map/region_solve.hpp"
 
 namespace gcmap {
 
@@ -21,87 +22,13 @@ const char* registration_method_name(RegistrationMethod m) {
   return "?";
 }
 
+RegistrationMethod parse_registration_method(const std::string& name) {
+  for (RegistrationMethod m : {RegistrationMethod::Intrinsic, RegistrationMethod::Uniform, RegistrationMethod::Disk})
+    if (name == registration_method_name(m)) return m;
+  throw InvalidInputError("unknown registration method '" + name + "' (intrinsic, uniform or disk)");
+}
 
 namespace {
-
-// Uniform grid over the target's planar triangles for point location.
-class TriangleLocator {
- public:
-  TriangleLocator(const Eigen::MatrixX3i& F, const Eigen::MatrixX2d& uv) : F_(F), uv_(uv) {
-    lo_ = uv.colwise().minCoeff().transpose();
-    hi_ = uv.colwise().maxCoeff().transpose();
-    n_ = std::max(1, static_cast<int>(std::sqrt(F.rows() / 2.0)));
-    cell_ = ((hi_ - lo_) / n_).cwiseMax(1e-300);
-    std::vector<int> count(n_ * n_ + 1, 0);
-    auto span = [&](int f, int& x0, int& x1, int& y0, int& y1) {
-      Eigen::Vector2d a = uv.row(F(f, 0)), b = a;
-      for (int k = 1; k < 3; ++k) a = a.cwiseMin(uv.row(F(f, k)).transpose()), b = b.cwiseMax(uv.row(F(f, k)).transpose());
-      x0 = cell_x(a.x()), x1 = cell_x(b.x()), y0 = cell_y(a.y()), y1 = cell_y(b.y());
-    };
-    for (int f = 0; f < F.rows(); ++f) {
-      int x0, x1, y0, y1;
-      span(f, x0, x1, y0, y1);
-      for (int y = y0; y <= y1; ++y)
-        for (int x = x0; x <= x1; ++x) ++count[y * n_ + x + 1];
-    }
-    for (size_t i = 1; i < count.size(); ++i) count[i] += count[i - 1];
-    offset_ = count;
-    items_.resize(count.back());
-    for (int f = 0; f < F.rows(); ++f) {
-      int x0, x1, y0, y1;
-      span(f, x0, x1, y0, y1);
-      for (int y = y0; y <= y1; ++y)
-        for (int x = x0; x <= x1; ++x) items_[count[y * n_ + x]++] = f;
-    }
-  }
-
-  /// Face containing p and its barycentric coordinates; `exact` false when the nearest face had to be taken.
-  /// `off`: how far outside (the most negative barycentric coordinate of the nearest face; 0 when inside).
-  int locate(const Eigen::Vector2d& p, Eigen::Vector3d& bary, bool& exact, double& off) const {
-    off = 0;
-    const int cx = cell_x(p.x()), cy = cell_y(p.y());
-    int best = -1;
-    double best_min = -1e300;
-    Eigen::Vector3d best_b;
-    for (int ring = 0; ring <= 2 && (best < 0 || best_min < -1e-12); ++ring)
-      for (int y = std::max(0, cy - ring); y <= std::min(n_ - 1, cy + ring); ++y)
-        for (int x = std::max(0, cx - ring); x <= std::min(n_ - 1, cx + ring); ++x)
-          for (int i = offset_[y * n_ + x]; i < offset_[y * n_ + x + 1]; ++i) {
-            const int f = items_[i];
-            const Eigen::Vector3d b = barycentric(f, p);
-            const double m = b.minCoeff();
-            if (m > best_min) best_min = m, best = f, best_b = b;
-            if (m >= -1e-12) {
-              bary = b.cwiseMax(0.0) / b.cwiseMax(0.0).sum();
-              exact = true;
-              return f;
-            }
-          }
-    exact = false;
-    if (best < 0) return -1;
-    off = -best_min;
-    bary = best_b.cwiseMax(0.0);
-    bary /= bary.sum() > 0 ? bary.sum() : 1.0;
-    return best;
-  }
-
- private:
-  int cell_x(double x) const { return std::clamp(static_cast<int>((x - lo_.x()) / cell_.x()), 0, n_ - 1); }
-  int cell_y(double y) const { return std::clamp(static_cast<int>((y - lo_.y()) / cell_.y()), 0, n_ - 1); }
-  Eigen::Vector3d barycentric(int f, const Eigen::Vector2d& p) const {
-    const Eigen::Vector2d a = uv_.row(F_(f, 0)), b = uv_.row(F_(f, 1)), c = uv_.row(F_(f, 2));
-    const double d = (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
-    if (d == 0) return Eigen::Vector3d(-1, -1, -1);
-    const double w1 = ((p - a).x() * (c - a).y() - (p - a).y() * (c - a).x()) / d;
-    const double w2 = ((b - a).x() * (p - a).y() - (b - a).y() * (p - a).x()) / d;
-    return {1 - w1 - w2, w1, w2};
-  }
-  const Eigen::MatrixX3i& F_;
-  const Eigen::MatrixX2d& uv_;
-  Eigen::Vector2d lo_, hi_, cell_;
-  int n_ = 1;
-  std::vector<int> offset_, items_;
-};
 
 std::string unmatched_list(const GraphComparison& c, const AtlasGraph& a, const LabelTable& ta) {
   std::string s;
@@ -117,15 +44,34 @@ std::string unmatched_list(const GraphComparison& c, const AtlasGraph& a, const 
 
 }  // namespace
 
+RegistrationTarget::RegistrationTarget(const LabeledSurface& target, RegistrationMethod method, const MapOptions& map)
+    : method_(method) {
+  const MapMethod mm = method == RegistrationMethod::Intrinsic ? MapMethod::Intrinsic
+                       : method == RegistrationMethod::Uniform ? MapMethod::Uniform
+                                                               : MapMethod::Disk;
+  map_ = map_labeled_surface(target, mm, map);
+  topology_ = std::make_shared<const Topology>(map_.surface.mesh);
+  locator_ = PointLocator(map_.surface.mesh.F, map_.map.uv);
+  for (const auto& m : map_.graph.merges)
+    merges_.push_back({map_.surface.table.name_of(m.label), map_.surface.table.name_of(m.into)});
+}
+
 Registration register_surfaces(const LabeledSurface& source, const LabeledSurface& target, const RegistrationOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
+  const RegistrationTarget tgt(target, o.method, o.map);
+  Registration r = tgt.register_source(source, o);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+Registration RegistrationTarget::register_source(const LabeledSurface& source, const RegistrationOptions& o) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (o.method != method_)
+    throw InvalidInputError(std::string("register_source: the options ask for the ") + registration_method_name(o.method) +
+                            " method, but the target was built for " + registration_method_name(method_));
   Registration r;
-  const MapMethod mm = o.method == RegistrationMethod::Intrinsic ? MapMethod::Intrinsic
-                       : o.method == RegistrationMethod::Uniform ? MapMethod::Uniform
-                                                                 : MapMethod::Disk;
-  r.target = map_labeled_surface(target, mm, o.map);
-  std::vector<std::pair<std::string, std::string>> merges;
-  for (const auto& m : r.target.graph.merges) merges.push_back({target.table.name_of(m.label), target.table.name_of(m.into)});
+  r.target = map_;
+  const std::vector<std::pair<std::string, std::string>>& merges = merges_;
   ConstrainedSurface src = constrain_surface(source, merges);
   const Mesh& ms = src.surface.mesh;
   const Topology& ts = src.topology;
@@ -135,7 +81,7 @@ Registration register_surfaces(const LabeledSurface& source, const LabeledSurfac
   r.constraints = compare_graphs(cgs.graph, src.surface.table, cgt.graph, r.target.surface.table);
   const int nv = ms.num_vertices();
   r.h = Eigen::MatrixX2d::Zero(nv, 2);
-  const Topology tt(r.target.surface.mesh);
+  const Topology& tt = *topology_;
   if (o.method == RegistrationMethod::Disk) {
     // Boundary-only baseline: the source's own disk map, rotated so its boundary nodes best meet the target's.
     const PlanarMap d = disk_map(ms, ts, MapMethod::Disk, o.map);
@@ -297,7 +243,7 @@ Registration register_surfaces(const LabeledSurface& source, const LabeledSurfac
   }
   // φ2⁻¹: locate every h(v) in the target's planar triangulation.
   const Mesh& mt = r.target.surface.mesh;
-  const TriangleLocator loc(mt.F, uvt);
+  const PointLocator& loc = locator_;
   auto compose = [&](const Eigen::MatrixX2d& h, RegistrationStage& out) {
     out.h_checks = check_map(ms, h, o.method == RegistrationMethod::Disk ? nullptr : &cgs);
     out.correspondence.face.resize(nv);
@@ -305,10 +251,11 @@ Registration register_surfaces(const LabeledSurface& source, const LabeledSurfac
     out.deformed.resize(nv, 3);
     out.located_by_nearest = 0;
     for (int v = 0; v < nv; ++v) {
-      Eigen::Vector3d b;
-      bool exact = true;
-      double off = 0;
-      const int f = loc.locate(h.row(v).transpose(), b, exact, off);
+      const PointLocation pl = loc.locate(h.row(v).transpose());
+      const Eigen::Vector3d& b = pl.bary;
+      const bool exact = pl.exact;
+      const double off = pl.outside;
+      const int f = pl.face;
       // Only the disk baseline puts points on the circle, a little outside the target's boundary polygon; elsewhere
       // a point outside the target triangulation means a wrong map, never to be rounded into a correspondence.
       if (f < 0 || (off > 1e-6 && o.method != RegistrationMethod::Disk))
@@ -352,12 +299,8 @@ Eigen::VectorXi transfer_labels(const Registration& r, const Eigen::VectorXi& ta
 
 Eigen::VectorXi pulled_back_face_labels(const Registration& r) {
   const Eigen::VectorXi tvl = vertex_labels_from_faces(r.target.surface.mesh, r.target.surface.face_labels);
-  Eigen::VectorXi vl = transfer_labels(r, tvl);
-  for (int v = 0; v < vl.size(); ++v) {
-    const LabelEntry* e = r.source.surface.table.find(r.target.surface.table.name_of(vl[v]));
-    vl[v] = e ? e->id : kUnlabeled;
-  }
-  return face_labels_from_vertices(r.source.surface.mesh, vl);
+  const LabelSpace space({&r.target.surface.table, &r.source.surface.table});
+  return face_labels_from_vertices(r.source.surface.mesh, space.translate(0, 1, transfer_labels(r, tvl)));
 }
 
 Eigen::MatrixXd transfer_values(const Registration& r, const Eigen::MatrixXd& values) {
@@ -378,9 +321,9 @@ SurfaceCorrespondence input_correspondence(const Registration& r, const Correspo
   SurfaceCorrespondence out =
       SurfaceCorrespondence::unmapped(source_input_vertices, target_input.num_vertices(), target_input.num_faces());
   for (int v = 0; v < s.mesh.num_vertices(); ++v) {
-    if (s.origin_weight[v] != 1.0) continue;
-    const int in = s.origin(v, 0);
-    if (in < 0 || in >= source_input_vertices)
+    const int in = s.original_vertex(v);
+    if (in < 0) continue;  // inserted by an edge split: not an input vertex
+    if (in >= source_input_vertices)
       throw InvalidInputError("input_correspondence: source vertex " + std::to_string(v) + " has input index " +
                               std::to_string(in) + " outside the " + std::to_string(source_input_vertices) + " input vertices");
     const int fo = tg.face_origin[c.face[v]];

@@ -20,4 +20,16 @@ void commit_cairo_surface(cairo_surface_t* surf, const std::string& tmp, const s
   io::commit_temp(tmp, path);
 }
 
+std::string png_bytes(cairo_surface_t* surf, const std::string& what) {
+  std::string out;
+  auto append = [](void* closure, const unsigned char* data, unsigned int length) {
+    static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+    return CAIRO_STATUS_SUCCESS;
+  };
+  cairo_status_t st = cairo_surface_write_to_png_stream(surf, append, &out);
+  cairo_surface_destroy(surf);
+  if (st != CAIRO_STATUS_SUCCESS) throw IoError(what + ": cannot encode the picture: " + cairo_status_to_string(st));
+  return out;
+}
+
 }  // namespace gcmap::detail

@@ -97,15 +97,25 @@ void draw_panel(cairo_t* cr, const MapPanel& p, double x0, double y0, double siz
 
 }  // namespace
 
-void render_map_figure(const std::string& path, const std::vector<MapPanel>& panels, const FigureOptions& o) {
+namespace {
+void check_panels(const std::vector<MapPanel>& panels) {
   for (const auto& p : panels)
     if (!p.mesh || !p.uv || !p.face_labels || !p.table || p.uv->rows() != p.mesh->num_vertices() ||
         p.face_labels->size() != p.mesh->num_faces())
       throw InvalidInputError("render: a map panel is incomplete or its sizes do not match its mesh");
+}
+Eigen::Vector2d figure_size(const std::vector<MapPanel>& panels, const FigureOptions& o) {
   const int n = static_cast<int>(panels.size()) + (o.surface3d ? 1 : 0);
-  const double S = o.panel_size;
   const double top = o.title.empty() ? 0 : 36;
-  const double W = n * S, H = S + top + 20;
+  return {n * o.panel_size, o.panel_size + top + 20};
+}
+void draw_figure(cairo_surface_t* surf, const std::vector<MapPanel>& panels, const FigureOptions& o);
+}  // namespace
+
+void render_map_figure(const std::string& path, const std::vector<MapPanel>& panels, const FigureOptions& o) {
+  check_panels(panels);
+  const Eigen::Vector2d size = figure_size(panels, o);
+  const double W = size.x(), H = size.y();
   const std::string name = io::base_name_lower(path);
   const std::string tmp = io::temp_path_for(path);
   cairo_surface_t* surf = nullptr;
@@ -118,6 +128,26 @@ void render_map_figure(const std::string& path, const std::vector<MapPanel>& pan
     cairo_surface_destroy(surf);
     throw IoError(path + ": cannot create the picture");
   }
+  draw_figure(surf, panels, o);
+  detail::commit_cairo_surface(surf, tmp, path, png);
+}
+
+std::string render_map_figure_png(const std::vector<MapPanel>& panels, const FigureOptions& o) {
+  check_panels(panels);
+  const Eigen::Vector2d size = figure_size(panels, o);
+  cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, static_cast<int>(size.x()), static_cast<int>(size.y()));
+  if (cairo_surface_status(surf) != CAIRO_STATUS_SUCCESS) {
+    cairo_surface_destroy(surf);
+    throw IoError("render_map_figure_png: cannot create the picture");
+  }
+  draw_figure(surf, panels, o);
+  return detail::png_bytes(surf, "render_map_figure_png");
+}
+
+namespace {
+void draw_figure(cairo_surface_t* surf, const std::vector<MapPanel>& panels, const FigureOptions& o) {
+  const double S = o.panel_size;
+  const double top = o.title.empty() ? 0 : 36;
   cairo_t* cr = cairo_create(surf);
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_paint(cr);
@@ -145,7 +175,7 @@ void render_map_figure(const std::string& path, const std::vector<MapPanel>& pan
   }
   for (const auto& p : panels) draw_panel(cr, p, (k++) * S, top, S);
   cairo_destroy(cr);
-  detail::commit_cairo_surface(surf, tmp, path, png);
 }
+}  // namespace
 
 }  // namespace gcmap

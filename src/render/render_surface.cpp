@@ -146,8 +146,14 @@ void render_surface_png(const std::string& path, const Mesh& mesh, const Eigen::
   write_png_atomic(path, render_surface_image(mesh, colors, o));
 }
 
-void render_surfaces_png(const std::string& path, const std::vector<SurfacePanel>& panels, const RenderOptions& o) {
-  if (panels.empty()) throw InvalidInputError(path + ": no surfaces to draw");
+std::string render_surface_png_bytes(const Mesh& mesh, const Eigen::Matrix<unsigned char, Eigen::Dynamic, 3>& colors,
+                                     const RenderOptions& o) {
+  return detail::png_bytes(render_surface_image(mesh, colors, o), "render_surface_png_bytes");
+}
+
+namespace {
+cairo_surface_t* surfaces_image(const std::string& what, const std::vector<SurfacePanel>& panels, const RenderOptions& o) {
+  if (panels.empty()) throw InvalidInputError(what + ": no surfaces to draw");
   const int n = static_cast<int>(panels.size());
   cairo_surface_t* all = cairo_image_surface_create(CAIRO_FORMAT_RGB24, o.width, o.height + 34);
   cairo_t* cr = cairo_create(all);
@@ -170,7 +176,16 @@ void render_surfaces_png(const std::string& path, const std::vector<SurfacePanel
   cairo_move_to(cr, 14, 26);
   cairo_show_text(cr, o.title.c_str());
   cairo_destroy(cr);
-  write_png_atomic(path, all);
+  return all;
+}
+}  // namespace
+
+void render_surfaces_png(const std::string& path, const std::vector<SurfacePanel>& panels, const RenderOptions& o) {
+  write_png_atomic(path, surfaces_image(path, panels, o));
+}
+
+std::string render_surfaces_png_bytes(const std::vector<SurfacePanel>& panels, const RenderOptions& o) {
+  return detail::png_bytes(surfaces_image("render_surfaces_png_bytes", panels, o), "render_surfaces_png_bytes");
 }
 
 }  // namespace gcmap

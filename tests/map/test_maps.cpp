@@ -153,11 +153,7 @@ TEST(Maps, PlanarConvexInputIsReproduced) {
   s.face_labels.resize(m.F.rows());
   for (size_t f = 0; f < faces.size(); ++f) m.F.row(f) = faces[f], s.face_labels[f] = 1 + sector[f];
   s.table.entries = {make_label_entry(1, "a"), make_label_entry(2, "b"), make_label_entry(3, "c"), make_label_entry(4, "d")};
-  s.origin.resize(m.num_vertices(), 2);
-  for (int v = 0; v < m.num_vertices(); ++v) s.origin.row(v) << v, v;
-  s.origin_weight = Eigen::VectorXd::Ones(m.num_vertices());
-  s.face_origin.resize(m.num_faces());
-  for (int f = 0; f < m.num_faces(); ++f) s.face_origin[f] = f;
+  s.set_identity_origin();
   for (MapMethod method : {MapMethod::Disk, MapMethod::Intrinsic}) {
     const SurfaceMap sm = map_labeled_surface(s, method);
     ASSERT_EQ(sm.surface.mesh.num_vertices(), m.num_vertices()) << "no chord should need splitting";

@@ -14,7 +14,7 @@
 #include "gcmap/mesh/topology.hpp"
 #include "gcmap/prepare/face_labels.hpp"
 #include "gcmap/prepare/prepare.hpp"
-#include "gcmap/prepare/split_edges.hpp"
+#include "gcmap/mesh/split_edges.hpp"
 #include "gcmap/synth/synth_cortex.hpp"
 #include "test_support.hpp"
 
@@ -46,9 +46,15 @@ std::string check_prepared(const PreparedSurface& p, int input_vertices) {
   }
   LabeledSurface copy = s;
   if (const int more = split_graph_chords(copy); more != 0) return std::to_string(more) + " chords remain";
-  for (int v = 0; v < s.mesh.num_vertices(); ++v)
-    if (s.origin(v, 0) < 0 || s.origin(v, 0) >= input_vertices || s.origin(v, 1) < 0 || s.origin(v, 1) >= input_vertices)
-      return "origin of vertex " + std::to_string(v) + " out of range";
+  if (s.prolongation.rows() != s.mesh.num_vertices() || s.prolongation.cols() != input_vertices) return "prolongation shape";
+  for (int v = 0; v < s.mesh.num_vertices(); ++v) {
+    double sum = 0;
+    for (Prolongation::InnerIterator it(s.prolongation, v); it; ++it) {
+      if (it.value() <= 0) return "non-positive weight in row " + std::to_string(v);
+      sum += it.value();
+    }
+    if (sum != 1.0) return "prolongation row " + std::to_string(v) + " sums to " + std::to_string(sum);
+  }
   if (static_cast<int>(s.face_origin.size()) != s.mesh.num_faces()) return "face origin size";
   return "";
 }
@@ -205,11 +211,7 @@ TEST(Prepare, SplitEdgesKeepsAreaOrientationAndManifold) {
   s.mesh = test::planar_grid(6);
   s.face_labels = Eigen::VectorXi::Zero(s.mesh.num_faces());
   for (int f = 0; f < s.mesh.num_faces(); ++f) s.face_labels[f] = f % 3;
-  s.origin.resize(s.mesh.num_vertices(), 2);
-  for (int v = 0; v < s.mesh.num_vertices(); ++v) s.origin.row(v) << v, v;
-  s.origin_weight = Eigen::VectorXd::Ones(s.mesh.num_vertices());
-  s.face_origin.resize(s.mesh.num_faces());
-  for (int f = 0; f < s.mesh.num_faces(); ++f) s.face_origin[f] = f;
+  s.set_identity_origin();
   const LabeledSurface before = s;
   const Topology t0(s.mesh);
   std::vector<std::array<int, 2>> edges;
@@ -236,7 +238,13 @@ TEST(Prepare, SplitEdgesKeepsAreaOrientationAndManifold) {
     covered[parent] += a1[f];
   }
   for (int f = 0; f < nf; ++f) EXPECT_NEAR(covered[f], a0[f], 1e-14);
-  for (int v = nv; v < s.mesh.num_vertices(); ++v) EXPECT_EQ(s.origin_weight[v], 0.5);
+  for (int v = 0; v < nv; ++v) EXPECT_EQ(s.original_vertex(v), v);
+  for (int v = nv; v < s.mesh.num_vertices(); ++v) {
+    EXPECT_EQ(s.original_vertex(v), -1);
+    EXPECT_EQ(s.prolongation.row(v).nonZeros(), 2);
+  }
+  // Exact provenance: every vertex is the prolongation of the input positions (midpoints of midpoints included).
+  EXPECT_LE((s.prolong(before.mesh.V) - s.mesh.V).cwiseAbs().maxCoeff(), 1e-12);
   // A pair that is not an edge is rejected before anything changes.
   const LabeledSurface copy = s;
   EXPECT_THROW(split_edges(s, {{0, 40}}), InvalidInputError);

@@ -217,8 +217,9 @@ TEST(Register, RefinementMakesAFlippedPairConsistentAndGroundTruthHolds) {
   double sum = 0;
   int n = 0;
   for (int v = 0; v < r.source.surface.mesh.num_vertices(); ++v) {
-    if (r.source.surface.origin_weight[v] != 1.0) continue;
-    sum += (r.deformed.row(v) - s.truth_points.row(r.source.surface.origin(v, 0))).norm();
+    const int i = r.source.surface.original_vertex(v);
+    if (i < 0) continue;
+    sum += (r.deformed.row(v) - s.truth_points.row(i)).norm();
     ++n;
   }
   EXPECT_LT(sum / n, 2.5);  // measured 1.39 mm on a hemisphere about 130 mm long
@@ -257,6 +258,24 @@ TEST(Register, RefinementMakesAFlippedPairConsistentAndGroundTruthHolds) {
     return total;
   };
   EXPECT_LT(residual(relaxed.h), residual(r.h));
+  // Provenance stays exact through preparation's and refinement's splits: every prepared vertex is the prolongation
+  // of the input positions (rows summing to 1), and the refined surface did gain split vertices.
+  int split = 0;
+  for (int v = 0; v < src.mesh.num_vertices(); ++v) {
+    split += src.original_vertex(v) < 0;
+    EXPECT_NEAR(Eigen::RowVectorXd(src.prolongation.row(v)).sum(), 1.0, 1e-15) << "row " << v;
+  }
+  EXPECT_GT(split, 0);
+  EXPECT_LT((src.prolong(s.surface.mesh.V) - src.mesh.V).cwiseAbs().maxCoeff(), 1e-9);
+  // One RegistrationTarget serves several sources with the results of register_surfaces.
+  const RegistrationTarget target(tgt);
+  const Registration again = target.register_source(src), again_relaxed = target.register_source(src, o);
+  EXPECT_EQ((again.h - r.h).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((again_relaxed.h - relaxed.h).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(again.correspondence.face, r.correspondence.face);
+  RegistrationOptions uniform;
+  uniform.method = RegistrationMethod::Uniform;
+  EXPECT_THROW(target.register_source(src, uniform), InvalidInputError);
 }
 
 TEST(Register, RefinementConvergesOnMultiFlipPairs) {

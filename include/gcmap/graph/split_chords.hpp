@@ -4,7 +4,7 @@
 
 #include "gcmap/mesh/topology.hpp"
 
-#include "gcmap/prepare/labeled_surface.hpp"
+#include "gcmap/mesh/labeled_surface.hpp"
 
 namespace gcmap {
 

@@ -2,7 +2,7 @@
 // One call from a prepared labelled disk to a checked planar map.
 #include "gcmap/graph/constraint_graph.hpp"
 #include "gcmap/map/planar_map.hpp"
-#include "gcmap/prepare/labeled_surface.hpp"
+#include "gcmap/mesh/labeled_surface.hpp"
 
 namespace gcmap {
 

@@ -13,6 +13,8 @@ namespace gcmap {
 
 enum class MapMethod { Disk, Harmonic, Uniform, Intrinsic };
 const char* map_method_name(MapMethod m);
+/// "disk", "harmonic", "uniform" or "intrinsic"; anything else throws InvalidInputError naming the string.
+MapMethod parse_map_method(const std::string& name);
 
 /// Quality of a planar map (METHOD §3.4).
 struct MapChecks {

@@ -4,18 +4,11 @@
 #include <string>
 #include <vector>
 
+#include "gcmap/mesh/finding.hpp"
 #include "gcmap/mesh/mesh.hpp"
 #include "gcmap/mesh/topology.hpp"
 
 namespace gcmap {
-
-/// One thing validation found. `repaired` tells whether the mesh was changed because of it.
-struct Finding {
-  std::string kind;  ///< short key, e.g. "duplicate_faces"
-  long count = 0;
-  bool repaired = false;
-  std::string message;
-};
 
 struct ValidateOptions {
   bool keep_largest_component = true;   ///< otherwise several components are an error

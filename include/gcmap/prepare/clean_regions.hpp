@@ -4,7 +4,8 @@
 #include <vector>
 
 #include "gcmap/mesh/topology.hpp"
-#include "gcmap/prepare/labeled_surface.hpp"
+#include "gcmap/mesh/finding.hpp"
+#include "gcmap/mesh/labeled_surface.hpp"
 
 namespace gcmap {
 

@@ -5,7 +5,9 @@
 #include <vector>
 
 #include "gcmap/mesh/topology.hpp"
-#include "gcmap/prepare/labeled_surface.hpp"
+#include "gcmap/mesh/finding.hpp"
+#include "gcmap/mesh/labeled_surface.hpp"
+#include "gcmap/mesh/validate.hpp"
 
 namespace gcmap {
 

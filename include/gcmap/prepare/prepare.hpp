@@ -8,7 +8,8 @@
 
 #include "gcmap/mesh/labels.hpp"
 #include "gcmap/prepare/clean_regions.hpp"
-#include "gcmap/prepare/labeled_surface.hpp"
+#include "gcmap/mesh/labeled_surface.hpp"
+#include "gcmap/mesh/validate.hpp"
 
 namespace gcmap {
 
@@ -41,7 +42,7 @@ struct PreparedSurface {
 /// and no interior edge joins two vertices of one graph chain. Throws InvalidInputError (label count), TopologyError.
 PreparedSurface prepare_labeled_surface(const Mesh& input, const Labels& labels, const PrepareOptions& options = {});
 
-/// Findings as a JSON array (kind, count, repaired, message).
+/// Findings as a JSON array (kind, count, repaired, message, and "values": {name: number} when it has any).
 nlohmann::json findings_to_json(const std::vector<Finding>& findings);
 
 /// Resolves cut names/ids against a label table.

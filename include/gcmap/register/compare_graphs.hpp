@@ -7,7 +7,7 @@
 
 #include "gcmap/graph/atlas_graph.hpp"
 #include "gcmap/mesh/labels.hpp"
-#include "gcmap/prepare/labeled_surface.hpp"
+#include "gcmap/mesh/labeled_surface.hpp"
 
 namespace gcmap {
 

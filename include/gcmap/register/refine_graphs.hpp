@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "gcmap/prepare/labeled_surface.hpp"
+#include "gcmap/mesh/labeled_surface.hpp"
 #include "gcmap/register/compare_graphs.hpp"
 
 namespace gcmap {

@@ -3,18 +3,23 @@
 // f = φ2⁻¹ ∘ h ∘ φ1 with φ1, φ2 intrinsic maps and h the constrained map of the source into the target's
 // straight-line graph.
 #include <Eigen/Core>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "gcmap/map/map_surface.hpp"
 #include "gcmap/mesh/correspondence.hpp"
+#include "gcmap/mesh/point_locator.hpp"
+#include "gcmap/mesh/topology.hpp"
 #include "gcmap/register/compare_graphs.hpp"
 
 namespace gcmap {
 
 enum class RegistrationMethod { Intrinsic, Uniform, Disk };
 const char* registration_method_name(RegistrationMethod m);
+/// "intrinsic", "uniform" or "disk"; anything else throws InvalidInputError naming the string and the choices.
+RegistrationMethod parse_registration_method(const std::string& name);
 
 struct RegistrationOptions {
   RegistrationMethod method = RegistrationMethod::Intrinsic;
@@ -57,7 +62,32 @@ struct Registration {
   double seconds = 0;
 };
 
-/// Registers prepared `source` onto prepared `target`. Their label tables are matched by name. Throws
+/// The target side of a registration, built once and used for any number of sources (a cohort registers N subjects
+/// onto one template): φ2 (the target's map with its constraint graph, for `method`), the topology of its surface,
+/// a point locator over its planar triangulation, and the region merges its graph needed (by name, applied to every
+/// source). Immutable after construction, so register_source may run from several threads at once.
+class RegistrationTarget {
+ public:
+  /// Maps prepared `target` with the map of `method`. Throws as map_labeled_surface.
+  RegistrationTarget(const LabeledSurface& target, RegistrationMethod method = RegistrationMethod::Intrinsic,
+                     const MapOptions& map = {});
+  RegistrationMethod method() const { return method_; }
+  const SurfaceMap& map() const { return map_; }
+  const Topology& topology() const { return *topology_; }
+  const PointLocator& locator() const { return locator_; }
+  /// Registers prepared `source` onto this target; options.method must be method() (InvalidInputError otherwise),
+  /// options.map applies to the source. Throws as register_surfaces. Registration::seconds excludes the target.
+  Registration register_source(const LabeledSurface& source, const RegistrationOptions& options = {}) const;
+
+ private:
+  RegistrationMethod method_;
+  SurfaceMap map_;
+  std::shared_ptr<const Topology> topology_;
+  PointLocator locator_;
+  std::vector<std::pair<std::string, std::string>> merges_;
+};
+
+/// Registers prepared `source` onto prepared `target` (one RegistrationTarget, used once). Their label tables are matched by name. Throws
 /// InvalidInputError when the tables share no region, TopologyError naming the unmatched edges when the two graphs
 /// are not consistent (refine them first), and SolverError if a system cannot be solved.
 Registration register_surfaces(const LabeledSurface& source, const LabeledSurface& target,

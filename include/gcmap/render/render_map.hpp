@@ -32,5 +32,7 @@ struct FigureOptions {
 
 /// Writes the panels side by side as PNG, SVG or PDF (by extension), atomically. Throws IoError.
 void render_map_figure(const std::string& path, const std::vector<MapPanel>& panels, const FigureOptions& options = {});
+/// The same figure as PNG bytes (for HTML pages and Python), nothing written. Throws InvalidInputError, IoError.
+std::string render_map_figure_png(const std::vector<MapPanel>& panels, const FigureOptions& options = {});
 
 }  // namespace gcmap

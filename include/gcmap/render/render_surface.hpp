@@ -26,6 +26,10 @@ struct RenderOptions {
 void render_surface_png(const std::string& path, const Mesh& mesh, const Eigen::Matrix<unsigned char, Eigen::Dynamic, 3>& colors,
                         const RenderOptions& options = {});
 
+/// The same picture as PNG bytes (for HTML pages and Python), nothing written. Throws IoError.
+std::string render_surface_png_bytes(const Mesh& mesh, const Eigen::Matrix<unsigned char, Eigen::Dynamic, 3>& colors,
+                                     const RenderOptions& options = {});
+
 /// The same picture as a cairo image surface (owned by the caller), for composite figures.
 cairo_surface_t* render_surface_image(const Mesh& mesh, const Eigen::Matrix<unsigned char, Eigen::Dynamic, 3>& colors,
                                       const RenderOptions& options = {});
@@ -40,6 +44,8 @@ struct SurfacePanel {
 /// Several surfaces side by side (each with options.views, in options.width / #panels), written as PNG atomically.
 /// For registrations: the source, the source carried onto the target, the target. Throws IoError.
 void render_surfaces_png(const std::string& path, const std::vector<SurfacePanel>& panels, const RenderOptions& options);
+/// The same picture as PNG bytes, nothing written. Throws InvalidInputError (no panel), IoError.
+std::string render_surfaces_png_bytes(const std::vector<SurfacePanel>& panels, const RenderOptions& options);
 
 /// Per-vertex colours from labels and their table (unlabelled: grey).
 Eigen::Matrix<unsigned char, Eigen::Dynamic, 3> label_colors(const Labels& labels);

@@ -1,4 +1,4 @@
-#include "gcmap/prepare/split_edges.hpp"
+#include "gcmap/mesh/split_edges.hpp"
 
 #include <unordered_map>
 
@@ -9,6 +9,9 @@ namespace gcmap {
 EdgeSplit split_edges(LabeledSurface& s, const std::vector<std::array<int, 2>>& edges) {
   EdgeSplit out;
   const int nv = s.mesh.num_vertices(), nf = s.mesh.num_faces();
+  if (s.prolongation.rows() != nv)
+    throw InvalidInputError("split_edges: the provenance has " + std::to_string(s.prolongation.rows()) + " rows for " +
+                            std::to_string(nv) + " vertices (set_identity_origin for a surface that is its own input)");
   auto key = [nv](int a, int b) { return a < b ? static_cast<long long>(a) * nv + b : static_cast<long long>(b) * nv + a; };
   std::unordered_map<long long, int> mid;
   mid.reserve(edges.size() * 2);
@@ -44,13 +47,26 @@ EdgeSplit split_edges(LabeledSurface& s, const std::vector<std::array<int, 2>>& 
                                 std::to_string(inserted[i][1]) + "} is not an edge of the mesh");
   }
   s.mesh.V.conservativeResize(next_vertex, 3);
-  s.origin.conservativeResize(next_vertex, 2);
-  s.origin_weight.conservativeResize(next_vertex);
   for (int i = 0; i < added; ++i) {
     const auto [a, b] = inserted[i];
     s.mesh.V.row(nv + i) = 0.5 * (s.mesh.V.row(a) + s.mesh.V.row(b));
-    s.origin.row(nv + i) << s.input_vertex(a), s.input_vertex(b);
-    s.origin_weight[nv + i] = 0.5;
+  }
+  if (added > 0) {
+    // Provenance: the new row is the mean of its ends' rows (exact: halving and adding dyadic weights).
+    s.prolongation.makeCompressed();  // the row sizes below are read from the outer index
+    Prolongation p(next_vertex, s.prolongation.cols());
+    Eigen::VectorXi per_row(next_vertex);
+    const auto* outer = s.prolongation.outerIndexPtr();
+    for (int v = 0; v < nv; ++v) per_row[v] = static_cast<int>(outer[v + 1] - outer[v]);
+    for (int i = 0; i < added; ++i) per_row[nv + i] = per_row[inserted[i][0]] + per_row[inserted[i][1]];
+    p.reserve(per_row);
+    for (int v = 0; v < nv; ++v)
+      for (Prolongation::InnerIterator it(s.prolongation, v); it; ++it) p.insert(v, it.col()) = it.value();
+    for (int i = 0; i < added; ++i)
+      for (int end : inserted[i])
+        for (Prolongation::InnerIterator it(s.prolongation, end); it; ++it) p.coeffRef(nv + i, it.col()) += 0.5 * it.value();
+    p.makeCompressed();
+    s.prolongation = std::move(p);
   }
   std::vector<std::array<int, 3>> pieces;
   auto emit = [&](int f, bool first, int x, int y, int z) {
