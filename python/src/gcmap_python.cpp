@@ -1,0 +1,352 @@
+// pybind11 module gcmap._gcmap: the library's read/write, prepare, graph, map and register calls over numpy arrays.
+// Outputs are returned without copies (Eigen results moved into the arrays: column-major, i.e. Fortran-ordered);
+// inputs are converted once. The GIL is released during the long calls; gcmap's typed errors become the Python
+// exceptions defined below, with the same one-line message.
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <Python.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "gcmap/errors.hpp"
+#include "gcmap/graph/atlas_graph.hpp"
+#include "gcmap/io/correspondence.hpp"
+#include "gcmap/io/io.hpp"
+#include "gcmap/map/map_surface.hpp"
+#include "gcmap/mesh/correspondence.hpp"
+#include "gcmap/mesh/topology.hpp"
+#include "gcmap/prepare/face_labels.hpp"
+#include "gcmap/prepare/prepare.hpp"
+#include "gcmap/register/compare_graphs.hpp"
+#include "gcmap/register/refine_graphs.hpp"
+#include "gcmap/register/register_surfaces.hpp"
+
+namespace py = pybind11;
+using namespace gcmap;
+using nlohmann::json;
+
+namespace {
+
+// JSON → Python objects through the json module (reports are small).
+py::object to_python(const json& j) { return py::module_::import("json").attr("loads")(j.dump()); }
+
+Mesh make_mesh(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F) {
+  if (V.rows() == 0) throw InvalidInputError("vertices: empty array (expected n×3 float)");
+  Mesh m{V, F};
+  for (int f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k)
+      if (F(f, k) < 0 || F(f, k) >= V.rows())
+        throw InvalidInputError("faces: row " + std::to_string(f) + " names vertex " + std::to_string(F(f, k)) +
+                                ", but there are " + std::to_string(V.rows()) + " vertices");
+  return m;
+}
+
+LabelTable make_table(const std::vector<std::tuple<int, std::string, std::vector<int>>>& rows) {
+  LabelTable t;
+  for (const auto& [id, name, rgba] : rows) {
+    LabelEntry e = make_label_entry(id, name);
+    if (!rgba.empty()) {
+      if (rgba.size() != 3 && rgba.size() != 4)
+        throw InvalidInputError("label table: colour of '" + name + "' needs 3 or 4 components");
+      e.r = static_cast<std::uint8_t>(rgba[0]), e.g = static_cast<std::uint8_t>(rgba[1]),
+      e.b = static_cast<std::uint8_t>(rgba[2]);
+      e.a = rgba.size() == 4 ? static_cast<std::uint8_t>(rgba[3]) : 255;
+    }
+    t.entries.push_back(e);
+  }
+  return t;
+}
+
+std::vector<std::tuple<int, std::string, std::vector<int>>> table_rows(const LabelTable& t) {
+  std::vector<std::tuple<int, std::string, std::vector<int>>> out;
+  for (const auto& e : t.entries) out.emplace_back(e.id, e.name, std::vector<int>{e.r, e.g, e.b, e.a});
+  return out;
+}
+
+Labels make_labels(const Eigen::VectorXi& ids, const std::vector<std::tuple<int, std::string, std::vector<int>>>& table) {
+  Labels l{ids, make_table(table)};
+  complete_label_table(l);
+  return l;
+}
+
+// A labelled surface prepared for mapping, with the input it came from.
+struct Prepared {
+  Mesh input;
+  Labels labels;
+  PreparedSurface prepared;
+};
+
+Prepared prepare(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const Labels& labels,
+                 const std::vector<std::string>& cut) {
+  Prepared p{make_mesh(V, F), labels, {}};
+  if (labels.ids.size() != V.rows())
+    throw InvalidInputError("labels: " + std::to_string(labels.ids.size()) + " entries for " +
+                            std::to_string(V.rows()) + " vertices");
+  PrepareOptions o;
+  o.cut = cut;
+  p.prepared = prepare_labeled_surface(p.input, p.labels, o);
+  return p;
+}
+
+MapMethod parse_map_method(const std::string& s) {
+  if (s == "uniform") return MapMethod::Uniform;
+  if (s == "intrinsic") return MapMethod::Intrinsic;
+  if (s == "disk") return MapMethod::Disk;
+  if (s == "harmonic") return MapMethod::Harmonic;
+  throw InvalidInputError("method: '" + s + "' is not one of uniform, intrinsic, disk, harmonic");
+}
+
+json checks_json(const MapChecks& c) {
+  return {{"flipped_faces", c.flipped},
+          {"degenerate_faces", c.degenerate},
+          {"max_edge_deviation", c.max_edge_deviation},
+          {"crooked_edges", c.crooked_edges},
+          {"nonconvex_regions", c.nonconvex_regions},
+          {"mean_angle_distortion_rad", c.mean_angle_distortion},
+          {"mean_log_area_distortion", c.mean_log_area_distortion},
+          {"dirichlet_energy", c.dirichlet_energy}};
+}
+
+struct MapResult {
+  Eigen::MatrixX3d vertices;  // prepared surface (may have more vertices than the input)
+  Eigen::MatrixX3i faces;
+  Eigen::VectorXi face_labels;
+  Eigen::MatrixX2d uv;        // per prepared vertex
+  Eigen::MatrixX2d input_uv;  // per input vertex, NaN where cut away
+  json report;
+};
+
+MapResult map_surface(const Prepared& p, const std::string& method_name) {
+  const MapMethod method = parse_map_method(method_name);
+  SurfaceMap sm = map_labeled_surface(p.prepared.surface, method);
+  const LabeledSurface& s = sm.surface;
+  measure_distortion(s.mesh, sm.map.uv, sm.map.checks);
+  MapResult r;
+  r.vertices = s.mesh.V;
+  r.faces = s.mesh.F;
+  r.face_labels = s.face_labels;
+  r.uv = sm.map.uv;
+  r.input_uv = Eigen::MatrixX2d::Constant(p.input.num_vertices(), 2, std::nan(""));
+  for (int v = 0; v < s.mesh.num_vertices(); ++v)
+    if (s.origin_weight[v] == 1.0) r.input_uv.row(s.origin(v, 0)) = sm.map.uv.row(v);
+  r.report = {{"method", map_method_name(method)},
+              {"checks", checks_json(sm.map.checks)},
+              {"node_fallbacks", sm.map.node_fallbacks},
+              {"graph", stats_to_json(connectivity_stats(sm.graph.graph))},
+              {"released_regions", sm.graph.merges.size()},
+              {"prepare", p.prepared.report.to_json(s.table)},
+              {"seconds", sm.seconds_total}};
+  return r;
+}
+
+struct RegisterResult {
+  SurfaceCorrespondence correspondence;
+  Eigen::MatrixX3d deformed;  // prepared source vertices on the target surface
+  Eigen::MatrixX3i source_faces;
+  json report;
+};
+
+RegisterResult register_pair(const Prepared& src, const Prepared& tgt, const std::string& method_name, int relax_range) {
+  LabeledSurface a = src.prepared.surface, b = tgt.prepared.surface;
+  RegistrationOptions o;
+  if (method_name == "intrinsic") o.method = RegistrationMethod::Intrinsic;
+  else if (method_name == "uniform") o.method = RegistrationMethod::Uniform;
+  else if (method_name == "disk") o.method = RegistrationMethod::Disk;
+  else throw InvalidInputError("method: '" + method_name + "' is not one of intrinsic, uniform, disk");
+  if (relax_range < 0 || relax_range > 3) throw InvalidInputError("relax_range: must be 0..3");
+  json refine = nullptr;
+  const GraphComparison c = compare_surfaces(a, b);
+  if ((!c.consistent() || c.two_edged_a + c.two_edged_b > 0) && o.method != RegistrationMethod::Disk) {
+    const RefineReport rr = refine_pair(a, b);
+    if (!rr.consistent) {
+      std::string which;
+      for (size_t i = 0; i < rr.unmatched.size() && i < 6; ++i) which += (i ? ", " : "") + rr.unmatched[i];
+      throw TopologyError("the atlas graphs cannot be made consistent: " + which);
+    }
+    if (relax_range > 0) o.virtual_vertices = virtual_vertices(a.mesh, rr.virtual_faces_a);
+    refine = {{"contracted_source", rr.contracted_a}, {"contracted_target", rr.contracted_b},
+              {"split_two_edged_regions", rr.split_regions}, {"attempts", rr.attempts}, {"seconds", rr.seconds}};
+  }
+  o.relax_range = std::max(1, relax_range);
+  const Registration r = register_surfaces(a, b, o);
+  RegisterResult out;
+  out.correspondence = input_correspondence(r, src.input.num_vertices(), tgt.input);
+  out.deformed = r.deformed;
+  out.source_faces = r.source.surface.mesh.F;
+  out.report = {{"method", registration_method_name(o.method)},
+                {"seconds", r.seconds},
+                {"h_flipped_faces", r.h_checks.flipped},
+                {"h_degenerate_faces", r.h_checks.degenerate},
+                {"relaxed_vertices", r.relaxed_vertices},
+                {"refinement", refine}};
+  return out;
+}
+
+// Python exception classes mirroring gcmap/errors.hpp; the bases make them catchable as the builtin kinds too.
+PyObject *g_error, *g_invalid, *g_topology, *g_solver, *g_io;
+
+PyObject* new_exception(py::module_& m, const char* name, PyObject* base, PyObject* builtin) {
+  py::tuple bases = builtin ? py::make_tuple(py::handle(base), py::handle(builtin)) : py::make_tuple(py::handle(base));
+  const std::string full = std::string("gcmap.") + name;
+  PyObject* e = PyErr_NewException(full.c_str(), bases.ptr(), nullptr);
+  if (!e) throw py::error_already_set();
+  m.attr(name) = py::handle(e);
+  return e;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_gcmap, m) {
+  m.doc() = "gcmap: graph-constrained surface mapping (C++ library bindings)";
+  g_error = new_exception(m, "Error", PyExc_Exception, nullptr);
+  g_invalid = new_exception(m, "InvalidInputError", g_error, PyExc_ValueError);
+  g_topology = new_exception(m, "TopologyError", g_error, PyExc_ValueError);
+  g_solver = new_exception(m, "SolverError", g_error, PyExc_RuntimeError);
+  g_io = new_exception(m, "IoError", g_error, PyExc_OSError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const InvalidInputError& e) {
+      PyErr_SetString(g_invalid, e.what());
+    } catch (const TopologyError& e) {
+      PyErr_SetString(g_topology, e.what());
+    } catch (const SolverError& e) {
+      PyErr_SetString(g_solver, e.what());
+    } catch (const IoError& e) {
+      PyErr_SetString(g_io, e.what());
+    } catch (const Error& e) {
+      PyErr_SetString(g_error, e.what());
+    }
+  });
+
+  using Table = std::vector<std::tuple<int, std::string, std::vector<int>>>;
+  py::class_<Labels>(m, "Labels", "Per-vertex label ids (int32, #V) with their table of (id, name, [r, g, b, a]).")
+      .def(py::init(&make_labels), py::arg("ids"), py::arg("table") = Table{},
+           "ids: int32 (#V,), -1 for unlabelled; table: list of (id, name, [r, g, b, a]); ids missing from the "
+           "table get generated names and colours.")
+      .def_readonly("ids", &Labels::ids)
+      .def_property_readonly("table", [](const Labels& l) { return table_rows(l.table); })
+      .def("name_of", [](const Labels& l, int id) { return l.table.name_of(id); })
+      .def("__len__", [](const Labels& l) { return l.ids.size(); });
+
+  py::class_<io::SurfaceFile>(m, "Surface", "A surface file's contents: vertices (#V×3 float64), faces (#F×3 int32).")
+      .def_property_readonly("vertices", [](const io::SurfaceFile& s) { return s.mesh.V; })
+      .def_property_readonly("faces", [](const io::SurfaceFile& s) { return s.mesh.F; })
+      .def_readonly("uv", &io::SurfaceFile::uv)
+      .def_readonly("labels", &io::SurfaceFile::labels);
+
+  m.def("read_surface", &io::read_surface, py::arg("path"),
+        "Reads FreeSurfer, GIfTI .surf.gii, OBJ, PLY or OFF (format by magic bytes, then extension; .gz transparent).");
+  m.def(
+      "write_surface",
+      [](const std::string& path, const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F) {
+        io::write_surface(path, make_mesh(V, F));
+      },
+      py::arg("path"), py::arg("vertices"), py::arg("faces"), "Writes a surface atomically (format by extension).");
+  m.def("read_labels", &io::read_labels, py::arg("path"), py::arg("expected_vertices") = -1,
+        "Reads .annot, .label.gii, PLY labels or CSV; a count other than expected_vertices (when ≥ 0) is an error.");
+  m.def("write_labels", &io::write_labels, py::arg("path"), py::arg("labels"));
+  m.def("read_values", &io::read_values, py::arg("path"), py::arg("expected_vertices") = -1,
+        "Reads one value per vertex (FreeSurfer curv, .shape.gii/.func.gii, CSV) as float64 (#V,).");
+  m.def(
+      "write_values",
+      [](const std::string& path, const Eigen::VectorXd& x, const std::string& name) { io::write_values(path, x, name); },
+      py::arg("path"), py::arg("values"), py::arg("column_name") = "value");
+
+  py::class_<Prepared>(m, "PreparedSurface", "A labelled surface cut to a disk with clean regions (METHOD §1).")
+      .def_property_readonly("vertices", [](const Prepared& p) { return p.prepared.surface.mesh.V; })
+      .def_property_readonly("faces", [](const Prepared& p) { return p.prepared.surface.mesh.F; })
+      .def_property_readonly("face_labels", [](const Prepared& p) { return p.prepared.surface.face_labels; })
+      .def_property_readonly("input_vertex",
+                             [](const Prepared& p) {
+                               const LabeledSurface& s = p.prepared.surface;
+                               Eigen::VectorXi iv(s.mesh.num_vertices());
+                               for (int v = 0; v < iv.size(); ++v) iv[v] = s.origin_weight[v] == 1.0 ? s.origin(v, 0) : -1;
+                               return iv;
+                             },
+                             "per prepared vertex: its input vertex, or -1 for vertices inserted by splits")
+      .def_property_readonly("report", [](const Prepared& p) {
+        return to_python(p.prepared.report.to_json(p.prepared.surface.table));
+      });
+  m.def(
+      "prepare",
+      [](const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const Labels& labels, const std::vector<std::string>& cut) {
+        py::gil_scoped_release release;
+        return prepare(V, F, labels, cut);
+      },
+      py::arg("vertices"), py::arg("faces"), py::arg("labels"), py::arg("cut") = std::vector<std::string>{},
+      "Validates, cuts the medial wall (labels in `cut`, by name or id; default the usual medial-wall names) and "
+      "cleans the regions. vertices: #V×3 float64; faces: #F×3 int; labels: gcmap.Labels with #V ids.");
+  m.def(
+      "atlas_graph",
+      [](const Prepared& p) {
+        const LabeledSurface& s = p.prepared.surface;
+        json g;
+        {
+          py::gil_scoped_release release;
+          const Topology topo(s.mesh);
+          g = graph_to_json(extract_atlas_graph(s.mesh, topo, s.face_labels), s.mesh, s.table);
+        }
+        return to_python(g);
+      },
+      py::arg("prepared"), "The atlas graph (nodes, edges, regions, statistics as in Table 3.1) as a dict.");
+
+  py::class_<MapResult>(m, "PlanarMap", "A checked planar map of a prepared surface.")
+      .def_readonly("vertices", &MapResult::vertices, "prepared surface vertices (#V'×3)")
+      .def_readonly("faces", &MapResult::faces, "prepared surface faces (#F'×3)")
+      .def_readonly("face_labels", &MapResult::face_labels)
+      .def_readonly("uv", &MapResult::uv, "planar positions per prepared vertex (#V'×2)")
+      .def_readonly("input_uv", &MapResult::input_uv, "planar positions per input vertex (#V×2), NaN where cut")
+      .def_property_readonly("report", [](const MapResult& r) { return to_python(r.report); });
+  m.def(
+      "map_surface",
+      [](const Prepared& p, const std::string& method) {
+        py::gil_scoped_release release;
+        return map_surface(p, method);
+      },
+      py::arg("prepared"), py::arg("method") = "intrinsic",
+      "Maps a prepared surface onto the unit disk: method 'intrinsic' (default), 'uniform', 'disk' or 'harmonic'.");
+
+  py::class_<SurfaceCorrespondence>(
+      m, "Correspondence",
+      "Per source input vertex: a target input face (corners, #S×3 int32) and barycentric weights (#S×3 float64); "
+      "rows with corners -1 are unmapped.")
+      .def_readonly("source_vertices", &SurfaceCorrespondence::source_vertices)
+      .def_readonly("target_vertices", &SurfaceCorrespondence::target_vertices)
+      .def_readonly("target_face", &SurfaceCorrespondence::target_face)
+      .def_readonly("corners", &SurfaceCorrespondence::corners)
+      .def_readonly("weights", &SurfaceCorrespondence::weights)
+      .def_property_readonly("mapped", [](const SurfaceCorrespondence& c) {
+        Eigen::Matrix<bool, Eigen::Dynamic, 1> m(c.corners.rows());
+        for (int v = 0; v < m.size(); ++v) m[v] = c.is_mapped(v);
+        return m;
+      })
+      .def("transfer_values", [](const SurfaceCorrespondence& c, const Eigen::MatrixXd& x) { return transfer_values(c, x); },
+           py::arg("values"), "Target values (#T×k) to the source vertices (#S×k) by the weights; NaN where unmapped.")
+      .def("transfer_labels",
+           [](const SurfaceCorrespondence& c, const Eigen::VectorXi& l, int unmapped) { return transfer_labels(c, l, unmapped); },
+           py::arg("labels"), py::arg("unmapped") = -1, "Target label ids (#T) to the source by the dominant corner.")
+      .def("save", [](const SurfaceCorrespondence& c, const std::string& path) { io::write_correspondence(path, c); },
+           py::arg("path"), "Writes the binary .gcmcorr format (or the CSV export when path ends in .csv).");
+  m.def("read_correspondence", &io::read_correspondence, py::arg("path"), py::arg("csv_target_vertices") = -1,
+        "Reads (and validates) a correspondence written by gcmap register or Correspondence.save.");
+
+  py::class_<RegisterResult>(m, "Registration", "A registration of a source onto a target surface.")
+      .def_readonly("correspondence", &RegisterResult::correspondence)
+      .def_readonly("deformed", &RegisterResult::deformed, "prepared source vertices placed on the target (#V'×3)")
+      .def_readonly("source_faces", &RegisterResult::source_faces)
+      .def_property_readonly("report", [](const RegisterResult& r) { return to_python(r.report); });
+  m.def(
+      "register_prepared",
+      [](const Prepared& s, const Prepared& t, const std::string& method, int relax_range) {
+        py::gil_scoped_release release;
+        return register_pair(s, t, method, relax_range);
+      },
+      py::arg("source"), py::arg("target"), py::arg("method") = "intrinsic", py::arg("relax_range") = 2,
+      "Registers two prepared surfaces through their atlas graphs (refined when they differ), as 'gcmap register'.");
+}

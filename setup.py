@@ -1,0 +1,40 @@
+"""pip install --no-build-isolation .  — builds the gcmap._gcmap extension with CMake (the normal build).
+
+Offline and with Debian's python3-setuptools and pybind11-dev only. Set GCMAP_CMAKE_BUILD_DIR to an existing
+configured build tree to reuse it (the tests do); otherwise the build goes to build-python/ in the checkout.
+"""
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from setuptools import Extension, setup
+from setuptools.command.build_ext import build_ext
+
+ROOT = Path(__file__).resolve().parent
+
+
+class CMakeBuild(build_ext):
+    def build_extension(self, ext):
+        build = Path(os.environ.get("GCMAP_CMAKE_BUILD_DIR", ROOT / "build-python"))
+        if not (build / "CMakeCache.txt").exists():
+            subprocess.check_call(["cmake", "-S", str(ROOT), "-B", str(build), "-DCMAKE_BUILD_TYPE=Release",
+                                   "-DGCMAP_BUILD_TESTS=OFF", f"-DGCMAP_PYTHON={sys.executable}"])
+        subprocess.check_call(["cmake", "--build", str(build), "--target", "_gcmap", "-j", str(os.cpu_count() or 2)])
+        built = next((build / "python" / "gcmap").glob("_gcmap*.so"))
+        dest = Path(self.get_ext_fullpath(ext.name))
+        dest.parent.mkdir(parents=True, exist_ok=True)
+        self.copy_file(str(built), str(dest))
+
+
+setup(
+    name="gcmap",
+    version="0.1.0",
+    description="Graph-constrained surface mapping: atlas graphs, constrained planar maps, registration",
+    packages=["gcmap"],
+    package_dir={"gcmap": "python/gcmap"},
+    ext_modules=[Extension("gcmap._gcmap", sources=[])],
+    cmdclass={"build_ext": CMakeBuild},
+    python_requires=">=3.9",
+    install_requires=["numpy"],
+)

@@ -1,0 +1,162 @@
+"""The Python bindings against the CLI on the same inputs (same numbers) and round trips with nibabel.
+
+Real data from ../shared/data (or $GCMAP_DATA): skipped when absent, a failure when GCMAP_REQUIRE_DATA=1.
+"""
+import json
+import os
+import subprocess
+import threading
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import gcmap
+
+nib = pytest.importorskip("nibabel")
+
+
+def data_root():
+    for d in (os.environ.get("GCMAP_DATA"), os.environ.get("GCMAP_DEFAULT_DATA")):
+        if d and Path(d, "fsaverage5").is_dir():
+            return Path(d)
+    if os.environ.get("GCMAP_REQUIRE_DATA") == "1":
+        pytest.fail("GCMAP_REQUIRE_DATA=1 but the real data is missing")
+    pytest.skip("real data not found (set GCMAP_DATA)")
+
+
+@pytest.fixture(scope="module")
+def fs5():
+    d = data_root() / "fsaverage5"
+    v, f = nib.freesurfer.read_geometry(str(d / "surf/lh.white"))
+    ids, ctab, names = nib.freesurfer.read_annot(str(d / "label/lh.aparc_mics.annot"))
+    return d, v, f, gcmap.labels_from_nibabel_annot(ids, ctab, names)
+
+
+def cli(*args):
+    r = subprocess.run([os.environ["GCMAP_CLI"], *map(str, args)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    return r
+
+
+def test_surface_and_labels_agree_with_nibabel(fs5, tmp_path):
+    d, v, f, labels = fs5
+    s = gcmap.read_surface(str(d / "surf/lh.white"))
+    assert s.vertices.shape == v.shape and s.vertices.dtype == np.float64
+    assert s.faces.dtype == np.int32
+    np.testing.assert_array_equal(s.vertices, v)
+    np.testing.assert_array_equal(s.faces, f)
+    ours = gcmap.read_labels(str(d / "label/lh.aparc_mics.annot"))
+    np.testing.assert_array_equal(ours.ids, labels.ids)
+    assert [n for _, n, _ in ours.table] == [n for _, n, _ in labels.table]
+    # Written by gcmap, read by nibabel.
+    gcmap.write_surface(str(tmp_path / "lh.copy"), v, f)
+    v2, f2 = nib.freesurfer.read_geometry(str(tmp_path / "lh.copy"))
+    np.testing.assert_allclose(v2, v, rtol=0, atol=1e-4)  # FreeSurfer stores float32
+    np.testing.assert_array_equal(f2, f)
+    gcmap.write_labels(str(tmp_path / "lh.copy.annot"), labels)
+    ids2, _, names2 = nib.freesurfer.read_annot(str(tmp_path / "lh.copy.annot"))
+    names2 = [n.decode() for n in names2]
+    assert [names2[i] if i >= 0 else None for i in ids2[:500]] == [labels.name_of(i) if i >= 0 else None for i in labels.ids[:500]]
+    # Values: thickness through GIfTI.
+    t = v[:, 0] * 0.5 + 1
+    gcmap.write_values(str(tmp_path / "t.shape.gii"), t.astype(float))
+    g = nib.load(str(tmp_path / "t.shape.gii"))
+    np.testing.assert_allclose(g.darrays[0].data, t, rtol=0, atol=1e-5)
+
+
+def test_gifti_labels_from_nibabel(fs5):
+    f = data_root() / "fsLR-32k/parcellations/aparc-aseg_conte69_lh.label.gii"
+    labels = gcmap.labels_from_gifti(nib.load(str(f)))
+    ours = gcmap.read_labels(str(f))
+    np.testing.assert_array_equal(labels.ids, ours.ids)
+    named = {i: n for i, n, _ in ours.table}
+    assert all(labels.name_of(i) == named[i] for i in np.unique(ours.ids) if i in named)
+
+
+def test_map_equals_the_cli(fs5, tmp_path):
+    d, v, f, labels = fs5
+    p = gcmap.prepare(v, f, labels)
+    rep = p.report
+    assert rep["regions"] > 30
+    g = gcmap.atlas_graph(p)
+    assert g["statistics"]["regions"] == rep["regions"]
+    m = gcmap.map_surface(p, "intrinsic")
+    assert m.report["checks"]["flipped_faces"] == 0
+    assert m.report["checks"]["nonconvex_regions"] == 0
+    assert m.uv.shape == (m.vertices.shape[0], 2)  # the map may split chords: at least the prepared vertices
+    assert m.vertices.shape[0] >= p.vertices.shape[0]
+    assert m.input_uv.shape == (v.shape[0], 2)
+    cli("map", d / "surf/lh.white", "--labels", d / "label/lh.aparc_mics.annot", "--method", "intrinsic",
+        "-o", tmp_path / "m.obj")
+    ref = np.genfromtxt(tmp_path / "m.input_uv.csv", delimiter=",", skip_header=1)
+    np.testing.assert_array_equal(np.isnan(ref), np.isnan(m.input_uv))
+    ok = ~np.isnan(ref[:, 0])
+    np.testing.assert_allclose(m.input_uv[ok], ref[ok], rtol=0, atol=1e-12)
+    with pytest.raises(gcmap.InvalidInputError):
+        gcmap.map_surface(p, "conformal")
+
+
+def test_register_equals_the_cli(fs5, tmp_path):
+    d, v, f, labels = fs5
+    lr = data_root() / "fsLR-32k"
+    surf = lr / "surfaces/fsLR-32k.L.surf.gii"
+    annot = lr / "parcellations/aparc-aseg_conte69_lh.label.gii"
+    tv, tf = nib.load(str(surf)).agg_data(("pointset", "triangle"))
+    tl = gcmap.labels_from_gifti(nib.load(str(annot)))
+    reg = gcmap.register(v, f, labels, tv.astype(float), tf, tl)
+    assert reg.report["h_flipped_faces"] == 0
+    c = reg.correspondence
+    assert c.source_vertices == v.shape[0] and c.target_vertices == tv.shape[0]
+    cli("register", d / "surf/lh.white", surf, "--labels-src", d / "label/lh.aparc_mics.annot", "--labels-tgt", annot,
+        "-o", tmp_path / "reg")
+    ref = gcmap.read_correspondence(str(tmp_path / "reg/correspondence.gcmcorr"))
+    np.testing.assert_array_equal(c.corners, ref.corners)
+    np.testing.assert_allclose(c.weights, ref.weights, rtol=0, atol=1e-12)
+    # transfer: labels by the dominant corner equal the CLI's transferred.annot; values are the weighted sum.
+    moved = c.transfer_labels(tl.ids)
+    cli_moved = gcmap.read_labels(str(tmp_path / "reg/transferred.annot"))
+    np.testing.assert_array_equal(moved, cli_moved.ids)
+    x = c.transfer_values(tv.astype(float))
+    ok = c.mapped
+    expect = np.einsum("ik,ikj->ij", c.weights[ok], tv.astype(float)[c.corners[ok]])
+    np.testing.assert_allclose(x[ok], expect, rtol=0, atol=1e-9)
+    assert np.isnan(x[~ok]).all()
+    c.save(str(tmp_path / "c.gcmcorr"))
+    np.testing.assert_array_equal(gcmap.read_correspondence(str(tmp_path / "c.gcmcorr")).corners, c.corners)
+
+
+def test_errors_are_typed_python_exceptions(tmp_path):
+    with pytest.raises(gcmap.IoError) as e:
+        gcmap.read_surface(str(tmp_path / "missing.white"))
+    assert isinstance(e.value, OSError) and isinstance(e.value, gcmap.Error)
+    assert "missing.white" in str(e.value) and "\n" not in str(e.value)
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], float)
+    with pytest.raises(ValueError):  # InvalidInputError subclasses ValueError
+        gcmap.prepare(v, np.array([[0, 1, 3]]), gcmap.Labels(np.zeros(3, np.int32)))
+    with pytest.raises(gcmap.InvalidInputError):
+        gcmap.prepare(v, np.array([[0, 1, 2]]), gcmap.Labels(np.zeros(2, np.int32)))
+    (tmp_path / "bad.gcmcorr").write_bytes(b"GCMCORR\0" + b"\1" * 20)
+    with pytest.raises(gcmap.IoError):
+        gcmap.read_correspondence(str(tmp_path / "bad.gcmcorr"))
+
+
+def test_long_calls_release_the_gil(fs5):
+    d, v, f, labels = fs5
+    p = gcmap.prepare(v, f, labels)
+    ticks = []
+    stop = threading.Event()
+
+    def count():
+        while not stop.is_set():
+            ticks.append(1)
+            stop.wait(0.001)
+
+    t = threading.Thread(target=count)
+    t.start()
+    before = len(ticks)
+    gcmap.map_surface(p, "intrinsic")
+    during = len(ticks) - before
+    stop.set()
+    t.join()
+    assert during > 5  # the other thread ran while the map was computed
