@@ -235,8 +235,10 @@ PYBIND11_MODULE(_gcmap, m) {
       .def("__len__", [](const Labels& l) { return l.ids.size(); });
 
   py::class_<io::SurfaceFile>(m, "Surface", "A surface file's contents: vertices (#V×3 float64), faces (#F×3 int32).")
-      .def_property_readonly("vertices", [](const io::SurfaceFile& s) { return s.mesh.V; })
-      .def_property_readonly("faces", [](const io::SurfaceFile& s) { return s.mesh.F; })
+      .def_property_readonly(
+          "vertices", [](const io::SurfaceFile& s) -> const Eigen::MatrixX3d& { return s.mesh.V; }, py::return_value_policy::reference_internal)
+      .def_property_readonly(
+          "faces", [](const io::SurfaceFile& s) -> const Eigen::MatrixX3i& { return s.mesh.F; }, py::return_value_policy::reference_internal)
       .def_readonly("uv", &io::SurfaceFile::uv)
       .def_readonly("labels", &io::SurfaceFile::labels);
 
@@ -259,9 +261,15 @@ PYBIND11_MODULE(_gcmap, m) {
       py::arg("path"), py::arg("values"), py::arg("column_name") = "value");
 
   py::class_<Prepared>(m, "PreparedSurface", "A labelled surface cut to a disk with clean regions (METHOD §1).")
-      .def_property_readonly("vertices", [](const Prepared& p) { return p.prepared.surface.mesh.V; })
-      .def_property_readonly("faces", [](const Prepared& p) { return p.prepared.surface.mesh.F; })
-      .def_property_readonly("face_labels", [](const Prepared& p) { return p.prepared.surface.face_labels; })
+      .def_property_readonly(
+          "vertices", [](const Prepared& p) -> const Eigen::MatrixX3d& { return p.prepared.surface.mesh.V; },
+          py::return_value_policy::reference_internal)
+      .def_property_readonly(
+          "faces", [](const Prepared& p) -> const Eigen::MatrixX3i& { return p.prepared.surface.mesh.F; },
+          py::return_value_policy::reference_internal)
+      .def_property_readonly(
+          "face_labels", [](const Prepared& p) -> const Eigen::VectorXi& { return p.prepared.surface.face_labels; },
+          py::return_value_policy::reference_internal)
       .def_property_readonly("input_vertex",
                              [](const Prepared& p) {
                                const LabeledSurface& s = p.prepared.surface;
