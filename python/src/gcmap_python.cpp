@@ -131,9 +131,7 @@ MapResult map_surface(const Prepared& p, const std::string& method_name) {
   r.faces = s.mesh.F;
   r.face_labels = s.face_labels;
   r.uv = sm.map.uv;
-  r.input_uv = Eigen::MatrixX2d::Constant(p.input.num_vertices(), 2, std::nan(""));
-  for (int v = 0; v < s.mesh.num_vertices(); ++v)
-    if (s.origin_weight[v] == 1.0) r.input_uv.row(s.origin(v, 0)) = sm.map.uv.row(v);
+  r.input_uv = s.to_space({IndexSpace::Prepared, sm.map.uv}, IndexSpace::Input).values;
   r.report = {{"method", map_method_name(method)},
               {"checks", checks_json(sm.map.checks)},
               {"node_fallbacks", sm.map.node_fallbacks},
@@ -274,7 +272,7 @@ PYBIND11_MODULE(_gcmap, m) {
                              [](const Prepared& p) {
                                const LabeledSurface& s = p.prepared.surface;
                                Eigen::VectorXi iv(s.mesh.num_vertices());
-                               for (int v = 0; v < iv.size(); ++v) iv[v] = s.origin_weight[v] == 1.0 ? s.origin(v, 0) : -1;
+                               for (int v = 0; v < iv.size(); ++v) iv[v] = s.original_vertex(v);
                                return iv;
                              },
                              "per prepared vertex: its input vertex, or -1 for vertices inserted by splits")
