@@ -55,6 +55,7 @@ set(GCMAP_SOURCES
   src/io/csv.cpp
   src/io/correspondence.cpp
   src/io/io.cpp
+  src/io/output_set.cpp
   src/prepare/labeled_surface.cpp
   src/prepare/cut_to_disk.cpp
   src/prepare/clean_regions.cpp

@@ -34,7 +34,8 @@ int cmd_info(const std::string& file, const std::string& labels_path, bool as_js
   j["vertices"] = m.num_vertices();
   j["faces"] = m.num_faces();
   Mesh repaired = m;
-  ValidationReport vr = validate_and_repair(repaired);
+  ValidationReport vr;
+  naming_file(file, [&] { vr = validate_and_repair(repaired); });
   j["validation"] = findings_to_json(vr.findings);
   const Topology t(repaired);
   j["topology"] = {{"components", t.num_components()},

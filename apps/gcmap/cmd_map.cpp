@@ -13,6 +13,7 @@
 #include <set>
 
 #include "common.hpp"
+#include "gcmap/io/output_set.hpp"
 #include "gcmap/errors.hpp"
 #include "gcmap/io/bytes.hpp"
 #include "gcmap/map/map_surface.hpp"
@@ -60,6 +61,14 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
                                          stem + ".input_uv.csv", stem + ".annot", figure};
   guard_outputs({surf, labels_path}, outs);
   const MapMethod method = parse_method(method_name);
+  if (!figure.empty() && !io::ends_with(io::base_name_lower(figure), ".png") && !io::ends_with(io::base_name_lower(figure), ".svg") &&
+      !io::ends_with(io::base_name_lower(figure), ".pdf"))
+    throw IoError(figure + ": pictures are written as .png, .svg or .pdf");
+  // Every output is staged and appears at the end, together (io::OutputSet).
+  io::OutputSet set;
+  std::map<std::string, std::string> at;
+  for (const auto& p : outs)
+    if (!p.empty()) at[p] = set.file(p);
   const Loaded l = load_and_prepare(surf, labels_path, cut);
   SurfaceMap sm = map_labeled_surface(l.prepared.surface, method);
   const LabeledSurface& s = sm.surface;
@@ -78,9 +87,9 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
   pf.mesh.V.leftCols(2) = sm.map.uv;
   pf.mesh.F = s.mesh.F;
   pf.uv = sm.map.uv;
-  io::write_surface(out, pf);
+  io::write_surface(at[out], pf);
   const Labels vl{vertex_labels_from_faces(s.mesh, s.face_labels), s.table};
-  io::write_labels(stem + ".annot", vl);
+  io::write_labels(at[stem + ".annot"], vl);
   // Per input vertex: its planar position (NaN where the vertex was cut away).
   {
     const int nin = l.input.mesh.num_vertices();
@@ -90,7 +99,7 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
         uvcsv.columns[0][s.origin(v, 0)] = sm.map.uv(v, 0);
         uvcsv.columns[1][s.origin(v, 0)] = sm.map.uv(v, 1);
       }
-    io::write_file_atomic(stem + ".input_uv.csv", io::serialize_csv(uvcsv));
+    io::write_file_atomic(at[stem + ".input_uv.csv"], io::serialize_csv(uvcsv));
   }
   const bool constrained = method == MapMethod::Uniform || method == MapMethod::Intrinsic;
   json g = graph_to_json(sm.graph.graph, s.mesh, s.table);
@@ -98,7 +107,7 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
     const int v = n["vertex"];
     n["uv"] = {sm.map.uv(v, 0), sm.map.uv(v, 1)};
   }
-  write_json(stem + ".graph.json", g);
+  write_json(at[stem + ".graph.json"], g);
   json rep;
   rep["input"] = surf;
   rep["labels"] = labels_path;
@@ -113,13 +122,13 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
   if (with_base) rep["disk_map_baseline"] = checks_json(base);
   rep["seconds_map_total"] = sm.seconds_total;
   rep["ok"] = sm.map.checks.ok(constrained);
-  write_json(stem + ".json", rep);
+  write_json(at[stem + ".json"], rep);
   MapPanel panel{&s.mesh, &sm.map.uv, &s.face_labels, &s.table, constrained ? &sm.graph.graph : nullptr,
                  std::string(map_method_name(method)) + " map"};
   FigureOptions fo;
   fo.title = fs::path(surf).filename().string() + " — " + map_method_name(method) + " map";
-  render_map_figure(stem + ".png", {panel}, fo);
-  render_map_figure(stem + ".svg", {panel}, fo);
+  render_map_figure(at[stem + ".png"], {panel}, fo);
+  render_map_figure(at[stem + ".svg"], {panel}, fo);
   if (!figure.empty()) {
     // Fig. 3.1 / 4.1: 3D surface, disk map, uniform map, intrinsic map.
     const SurfaceMap uni = method == MapMethod::Uniform ? sm : map_labeled_surface(l.prepared.surface, MapMethod::Uniform);
@@ -134,8 +143,9 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
     ff.title = fs::path(surf).filename().string() + ": surface, disk, uniform and intrinsic maps";
     ff.surface3d = &l.input.mesh;
     ff.labels3d = &l.labels;
-    render_map_figure(figure, panels, ff);
+    render_map_figure(at[figure], panels, ff);
   }
+  set.commit();
   if (as_json) std::cout << rep.dump(2) << "\n";
   else {
     const MapChecks& c = sm.map.checks;

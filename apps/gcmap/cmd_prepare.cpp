@@ -13,6 +13,7 @@
 #include <set>
 
 #include "common.hpp"
+#include "gcmap/io/output_set.hpp"
 #include "gcmap/errors.hpp"
 #include "gcmap/io/bytes.hpp"
 #include "gcmap/prepare/face_labels.hpp"
@@ -31,6 +32,10 @@ int cmd_prepare(const std::string& surf, const std::string& labels_path, std::ve
   if (report_out.empty()) report_out = strip_ext(out) + ".json";
   const std::string map_out = strip_ext(out) + ".vertex_map.csv";
   guard_outputs({surf, labels_path}, {out, labels_out, report_out, map_out});
+  // The four outputs are staged and appear together at the end (io::OutputSet).
+  io::OutputSet set;
+  const std::string out_s = set.file(out), labels_s = set.file(labels_out), report_s = set.file(report_out),
+                    map_s = set.file(map_out);
   const auto t0 = std::chrono::steady_clock::now();
   const io::SurfaceFile s = io::read_surface(surf);
   const Labels labels = io::read_labels(labels_path, s.mesh.num_vertices());
@@ -38,28 +43,30 @@ int cmd_prepare(const std::string& surf, const std::string& labels_path, std::ve
   opt.cut = std::move(cut);
   opt.clean.min_region_faces = min_region_faces;
   opt.split_chords = !no_split;
-  const PreparedSurface p = prepare_labeled_surface(s.mesh, labels, opt);
+  PreparedSurface p;
+  naming_file(surf, [&] { p = prepare_labeled_surface(s.mesh, labels, opt); });
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const LabeledSurface& ls = p.surface;
   Labels vl{vertex_labels_from_faces(ls.mesh, ls.face_labels), ls.table};
   io::SurfaceFile of;
   of.mesh = ls.mesh;
-  io::write_surface(out, of);
-  io::write_labels(labels_out, vl);
+  io::write_surface(out_s, of);
+  io::write_labels(labels_s, vl);
   io::CsvTable map{{"input_vertex_a", "input_vertex_b", "weight_a"}, {{}, {}, {}}};
   for (int v = 0; v < ls.mesh.num_vertices(); ++v) {
     map.columns[0].push_back(ls.origin(v, 0));
     map.columns[1].push_back(ls.origin(v, 1));
     map.columns[2].push_back(ls.origin_weight[v]);
   }
-  io::write_file_atomic(map_out, io::serialize_csv(map));
+  io::write_file_atomic(map_s, io::serialize_csv(map));
   json j = p.report.to_json(ls.table);
   const Topology t(ls.mesh);
   j["output"] = {{"surface", out}, {"labels", labels_out}, {"vertex_map", map_out}, {"vertices", ls.mesh.num_vertices()},
                  {"faces", ls.mesh.num_faces()}, {"euler_characteristic", t.euler_characteristic()},
                  {"boundary_loops", t.boundary_loops().size()}};
   j["seconds"] = secs;
-  write_json(report_out, j);
+  write_json(report_s, j);
+  set.commit();
   if (as_json) {
     std::cout << j.dump(2) << "\n";
     return 0;

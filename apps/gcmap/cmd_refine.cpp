@@ -13,6 +13,7 @@
 #include <set>
 
 #include "common.hpp"
+#include "gcmap/io/output_set.hpp"
 #include "gcmap/errors.hpp"
 #include "gcmap/io/bytes.hpp"
 #include "gcmap/register/compare_graphs.hpp"
@@ -29,9 +30,8 @@ int cmd_refine(const std::vector<std::string>& items, const std::vector<std::str
   if (items.size() < 4 || items.size() % 2)
     throw InvalidInputError("refine: give surfaces and their labels in pairs, at least two surfaces (SURF LABELS SURF LABELS ...)");
   const size_t n = items.size() / 2;
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (ec) throw IoError(out + ": cannot create folder: " + ec.message());
+  io::OutputSet staged;  // the outputs appear together at the end
+  const std::string dir = staged.folder(out);
   std::vector<std::string> outputs{out + "/report.json"};
   for (size_t i = 0; i < n; ++i) {
     outputs.push_back(out + "/refined-" + std::to_string(i) + ".ply");
@@ -53,10 +53,11 @@ int cmd_refine(const std::vector<std::string>& items, const std::vector<std::str
     // The refined labels are per face (strips half a triangle wide): exact in the CSV; the PLY's per-vertex labels
     // are for viewing.
     io::SurfaceFile f{s.mesh, {}, {}, vertex_labels_from_faces(s.mesh, s.face_labels)};
-    io::write_surface(outputs[1 + 2 * i], f);
-    io::write_values(outputs[2 + 2 * i], s.face_labels.cast<double>(), "face_label");
+    io::write_surface(dir + "/refined-" + std::to_string(i) + ".ply", f);
+    io::write_values(dir + "/refined-" + std::to_string(i) + ".face_labels.csv", s.face_labels.cast<double>(), "face_label");
   }
-  write_json(out + "/report.json", j);
+  write_json(dir + "/report.json", j);
+  staged.commit();
   if (as_json) std::cout << j.dump(2) << "\n";
   else {
     std::cout << (rep.consistent ? "one common graph" : "NOT consistent") << " for " << n << " surfaces after " << rep.passes

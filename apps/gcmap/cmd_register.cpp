@@ -13,6 +13,7 @@
 #include <set>
 
 #include "common.hpp"
+#include "gcmap/io/output_set.hpp"
 #include "gcmap/errors.hpp"
 #include "gcmap/io/bytes.hpp"
 #include "gcmap/eval/curvature.hpp"
@@ -44,9 +45,9 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
                  const std::string& out, bool as_json) {
   const std::string& score_src = x.score_src;
   const std::string& score_tgt = x.score_tgt;
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (ec) throw IoError(out + ": cannot create folder: " + ec.message());
+  // Every output is staged and appears at the end, together; a run that fails leaves nothing (io::OutputSet).
+  io::OutputSet outputs;
+  const std::string dir = outputs.folder(out);
   guard_outputs({src, ls, tgt, lt, score_src, score_tgt, x.sphere_src, x.sphere_tgt, x.truth},
                 {out + "/correspondence.gcmcorr", out + "/correspondence.csv", out + "/deformed.ply", out + "/transferred.annot", out + "/report.json",
                  out + "/registration.png", out + "/carried.png"});
@@ -55,12 +56,14 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   Loaded a = load_and_prepare(src, ls, cut), b = pending.get();
   json refine_json;
   std::vector<char> virtual_vertices;  // source vertices touched by refinement: where relaxation applies
+  std::vector<char> target_virtual_vertices;  // the same on the target (its map relaxes alike)
   {
     // Refine the pair when their graphs differ (flips, boundary contacts) or have two-edged regions (Case 2).
     const GraphComparison c = compare_surfaces(a.prepared.surface, b.prepared.surface);
     if ((!c.consistent() || c.two_edged_a + c.two_edged_b > 0) && method != "disk") {
       const RefineReport rr = refine_pair(a.prepared.surface, b.prepared.surface);
       virtual_vertices = gcmap::virtual_vertices(a.prepared.surface.mesh, rr.virtual_faces_a);
+      target_virtual_vertices = gcmap::virtual_vertices(b.prepared.surface.mesh, rr.virtual_faces_b);
       refine_json = {{"rounds", rr.rounds}, {"contracted_source", rr.contracted_a}, {"contracted_target", rr.contracted_b},
                      {"relabeled_area_source", rr.relabeled_area_a}, {"relabeled_area_target", rr.relabeled_area_b},
                      {"split_two_edged_regions", rr.split_regions}, {"two_edged_left", rr.two_edged_left},
@@ -76,7 +79,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
                         " contractions tried): " + list_some(refine_json["unmatched"], 6) + " (see 'gcmap compare')");
   // Relaxation of the virtual curves (§4.4.4) where refinement relabelled; the result without it comes along.
   RegistrationOptions relaxed = o;
-  if (x.relax_range > 0) relaxed.virtual_vertices = virtual_vertices;
+  if (x.relax_range > 0) relaxed.virtual_vertices = virtual_vertices, relaxed.target_virtual_vertices = target_virtual_vertices;
   relaxed.relax_range = std::max(1, x.relax_range);
   relaxed.keep_unrelaxed = true;
   const Registration r = register_surfaces(a.prepared.surface, b.prepared.surface, relaxed);
@@ -85,10 +88,10 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   // The correspondence between the input surfaces (binary, validated on reading) with its CSV export, and the
   // target's original labels carried through it (exactly what 'gcmap transfer correspondence.gcmcorr LT' gives).
   const SurfaceCorrespondence corr = input_correspondence(r, a.input.mesh.num_vertices(), b.input.mesh);
-  io::write_correspondence(out + "/correspondence.gcmcorr", corr);
-  io::write_correspondence(out + "/correspondence.csv", corr);
-  io::write_surface(out + "/deformed.ply", Mesh{r.deformed, s.mesh.F});
-  io::write_labels(out + "/transferred.annot", Labels{transfer_labels(corr, b.labels.ids, kUnlabeled), b.labels.table});
+  io::write_correspondence(dir + "/correspondence.gcmcorr", corr);
+  io::write_correspondence(dir + "/correspondence.csv", corr);
+  io::write_surface(dir + "/deformed.ply", Mesh{r.deformed, s.mesh.F});
+  io::write_labels(dir + "/transferred.annot", Labels{transfer_labels(corr, b.labels.ids, kUnlabeled), b.labels.table});
   // Every correspondence below is scored the same way, on the same source faces: Dice on the original constraint
   // labels, held-out Dice, and the distance to the truth. A correspondence is given as "target input vertex per
   // source vertex" (for Dice) and "3D point per source vertex" (for the truth).
@@ -176,6 +179,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
       RegistrationOptions bo = o;
       bo.method = m;
       bo.virtual_vertices.clear();
+      bo.target_virtual_vertices.clear();
       const Registration br = register_surfaces(a.prepared.surface, b.prepared.surface, bo);
       row(registration_method_name(m), score_registration(br.target.surface, br.correspondence, br.deformed, br.h_checks.flipped));
     }
@@ -215,7 +219,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
     const Eigen::VectorXd gt = gaussian_curvature(r.target.surface.mesh, Topology(r.target.surface.mesh));
     rep["curvature_accuracy"] = curvature_accuracy(gs, transfer_values(r, gt).col(0));
   }
-  write_json(out + "/report.json", rep);
+  write_json(dir + "/report.json", rep);
   // Picture: the source carried into the target domain next to the target's own map.
   {
     MapPanel ps{&s.mesh, &r.h, &s.face_labels, &s.table, nullptr, "source in the target domain (h)"};
@@ -224,7 +228,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
     FigureOptions fo;
     fo.title = fs::path(src).filename().string() + " -> " + fs::path(tgt).filename().string() + " (" +
                registration_method_name(o.method) + ")";
-    render_map_figure(out + "/registration.png", {ps, pt}, fo);
+    render_map_figure(dir + "/registration.png", {ps, pt}, fo);
   }
   {
     // Fig. 4.9: the source's atlas, with a checkerboard laid over it in the target domain (h), drawn on the source,
@@ -243,9 +247,10 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
     ro.height = 480;
     ro.views.resize(1);
     ro.title = fs::path(src).filename().string() + " carried onto " + fs::path(tgt).filename().string();
-    render_surfaces_png(out + "/carried.png", {{&s.mesh, &checker, "source"}, {&deformed, &checker, "source on the target"},
+    render_surfaces_png(dir + "/carried.png", {{&s.mesh, &checker, "source"}, {&deformed, &checker, "source on the target"},
                                                {&r.target.surface.mesh, &target_colors, "target"}}, ro);
   }
+  outputs.commit();
   if (as_json) std::cout << rep.dump(2) << "\n";
   else {
     std::cout << registration_method_name(o.method) << " registration of " << src << " onto " << tgt << " in " << r.seconds

@@ -13,6 +13,7 @@
 #include <set>
 
 #include "common.hpp"
+#include "gcmap/io/output_set.hpp"
 #include "gcmap/errors.hpp"
 #include "gcmap/io/bytes.hpp"
 #include "gcmap/synth/synth_cortex.hpp"
@@ -28,14 +29,29 @@ int cmd_synth(const std::string& out, SynthOptions base, int subjects, SubjectOp
   const SynthFormat format = format_name == "gifti" ? SynthFormat::Gifti : format_name == "ply" ? SynthFormat::Ply
                                                                                                   : SynthFormat::FreeSurfer;
   const auto t0 = std::chrono::steady_clock::now();
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (ec) throw IoError(out + ": cannot create folder: " + ec.message());
+  // Every option is checked before anything is written.
+  if (subjects < 0) throw InvalidInputError("synth: --subjects " + std::to_string(subjects) + " is negative");
+  check_synth_options(base);
+  check_subject_options(so);
+  {
+    CohortOptions co;
+    co.subjects = cohort;
+    co.effect = effect;
+    co.subject = so;
+    check_cohort_options(co);
+  }
+  if (!render.empty() && !io::ends_with(io::base_name_lower(render), ".png"))
+    throw IoError(render + ": the preview is written as .png");
+  // Everything is staged and appears at the end, together (io::OutputSet): a failed or stopped run leaves nothing.
+  io::OutputSet staged;
+  const std::string dir = staged.folder(out);
+  const std::string render_staged = render.empty() ? std::string() : staged.file(render);
+  auto final_path = [&](const std::string& p) { return p.rfind(dir, 0) == 0 ? out + p.substr(dir.size()) : p; };
   const SynthSurface b = synth_hemisphere(base);
   const std::string base_dir = out + "/base";
-  const auto written = write_synth_subject(base_dir, b, nullptr, format);
+  const auto written = write_synth_subject(dir + "/base", b, nullptr, format);
   json manifest;
-  manifest["base"] = {{"dir", base_dir}, {"surface", written[0]}, {"labels", written[1]}, {"vertices", b.mesh.num_vertices()}, {"faces", b.mesh.num_faces()},
+  manifest["base"] = {{"dir", base_dir}, {"surface", final_path(written[0])}, {"labels", final_path(written[1])}, {"vertices", b.mesh.num_vertices()}, {"faces", b.mesh.num_faces()},
                       {"regions", base.regions}, {"seed", base.seed}};
   const int n = cohort > 0 ? cohort : subjects;
   CohortOptions co;
@@ -49,26 +65,26 @@ int cmd_synth(const std::string& out, SynthOptions base, int subjects, SubjectOp
     const SynthSubject s = synth_subject(base, o);
     char name[32];
     std::snprintf(name, sizeof name, "sub-%03d", i + 1);
-    const std::string dir = out + "/" + name;
-    const auto files = write_synth_subject(dir, s.surface, &s, format);
-    json e = {{"name", name}, {"dir", dir}, {"vertices", s.surface.mesh.num_vertices()},
+    const std::string sub_dir = out + "/" + name;
+    const auto files = write_synth_subject(dir + "/" + name, s.surface, &s, format);
+    json e = {{"name", name}, {"dir", sub_dir}, {"vertices", s.surface.mesh.num_vertices()},
               {"flips_requested", s.flips_requested}, {"flips_measured", s.flips_measured}};
     if (cohort > 0) {
       const int group = i < n / 2 ? 0 : 1;
       const Eigen::VectorXd th = synth_thickness(base, s, group, co, o.seed);
-      const std::string thickness = dir + (format == SynthFormat::Gifti ? "/surf/lh.thickness.shape.gii"
+      const std::string thickness = sub_dir + (format == SynthFormat::Gifti ? "/surf/lh.thickness.shape.gii"
                                            : format == SynthFormat::Ply ? "/surf/lh.thickness.csv"
                                                                         : "/surf/lh.thickness");
-      io::write_values(thickness, th, "thickness");
+      io::write_values(dir + thickness.substr(out.size()), th, "thickness");
       e["group"] = group;
-      cohort_csv += std::string(name) + "," + std::to_string(group) + "," + files[0] + "," + files[1] + "," + thickness + "," +
+      cohort_csv += std::string(name) + "," + std::to_string(group) + "," + final_path(files[0]) + "," + final_path(files[1]) + "," + thickness + "," +
                     std::to_string(s.flips_measured) + "\n";
     }
     subj.push_back(e);
   }
   manifest["subjects"] = subj;
   if (cohort > 0) {
-    io::write_file_atomic(out + "/cohort.csv", cohort_csv);
+    io::write_file_atomic(dir + "/cohort.csv", cohort_csv);
     json eff = json::array();
     for (int r : co.effect_regions) eff.push_back({{"id", r}, {"name", b.labels.table.name_of(r)}});
     manifest["cohort"] = {{"groups", {{"0", "control"}, {"1", "patient"}}}, {"effect_mm", effect}, {"effect_regions", eff}};
@@ -77,10 +93,11 @@ int cmd_synth(const std::string& out, SynthOptions base, int subjects, SubjectOp
     RenderOptions ro;
     ro.title = "gcmap synthetic hemisphere: " + std::to_string(b.mesh.num_vertices()) + " vertices, " +
                std::to_string(base.regions) + " regions";
-    render_surface_png(render, b.mesh, label_colors(b.labels), ro);
+    render_surface_png(render_staged, b.mesh, label_colors(b.labels), ro);
   }
   manifest["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  write_json(out + "/synth.json", manifest);
+  write_json(dir + "/synth.json", manifest);
+  staged.commit();
   std::cout << "wrote base hemisphere (" << b.mesh.num_vertices() << " vertices) to " << base_dir;
   if (n) std::cout << " and " << n << " subjects";
   std::cout << " in " << out << " (" << manifest["seconds"].get<double>() << " s)\n";

@@ -31,6 +31,20 @@ std::string strip_ext(const std::string& p) {
   return s;
 }
 
+void naming_file(const std::string& file, const std::function<void()>& fn) {
+  auto named = [&](const char* what) {
+    const std::string m = what;
+    return m.rfind(file, 0) == 0 ? m : file + ": " + m;
+  };
+  try {
+    fn();
+  } catch (const TopologyError& e) {
+    throw TopologyError(named(e.what()));
+  } catch (const InvalidInputError& e) {
+    throw InvalidInputError(named(e.what()));
+  }
+}
+
 Kind kind_of(const std::string& path) {
   switch (io::detect_format(path)) {
     case io::Format::FreeSurferSurface: case io::Format::Obj: case io::Format::Ply: case io::Format::Off:
@@ -54,7 +68,10 @@ Loaded load_and_prepare(const std::string& surf, const std::string& labels_path,
   l.labels = io::read_labels(labels_path, l.input.mesh.num_vertices());
   PrepareOptions opt;
   opt.cut = cut;
-  l.prepared = prepare_labeled_surface(l.input.mesh, l.labels, opt);
+  naming_file(surf, [&] { l.prepared = prepare_labeled_surface(l.input.mesh, l.labels, opt); });
+  // Components dropped by validation are said on the terminal too, not only in a report.
+  for (const auto& f : l.prepared.report.validation.findings)
+    if (f.kind == "components") std::cerr << "gcmap: note: " << surf << ": " << f.message << "\n";
   return l;
 }
 

@@ -29,6 +29,10 @@ void write_json(const std::string& path, const json& j);
 /// A path without its surface-format extension (and .gz).
 std::string strip_ext(const std::string& p);
 
+/// Runs `fn`; an InvalidInputError or TopologyError from it (validation, preparation: "non-manifold edge ...") is
+/// rethrown as the same type with "FILE: " in front, so that every message names the file.
+void naming_file(const std::string& file, const std::function<void()>& fn);
+
 /// What a data file holds, for commands that take any of the three.
 enum class Kind { Surface, Labels, Values };
 Kind kind_of(const std::string& path);

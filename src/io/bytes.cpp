@@ -220,11 +220,12 @@ void release_slot(const std::string& p) {
     }
 }
 
-// Async-signal-safe removal of a flat folder: its entries, then the folder.
-void unlink_folder_signal_safe(const char* dir) {
-  const int fd = ::open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+// Async-signal-safe removal of a folder tree (no allocation: open/getdents64/unlinkat), at most 16 levels deep.
+void unlink_tree_signal_safe(int parent_fd, const char* name, int depth) {
+  if (::unlinkat(parent_fd, name, 0) == 0 || depth > 16) return;
+  const int fd = ::openat(parent_fd, name, O_RDONLY | O_DIRECTORY | O_CLOEXEC | O_NOFOLLOW);
   if (fd >= 0) {
-    alignas(8) char buf[4096];
+    alignas(8) char buf[2048];
     while (true) {
       const long n = ::syscall(SYS_getdents64, fd, buf, sizeof buf);
       if (n <= 0) break;
@@ -237,20 +238,21 @@ void unlink_folder_signal_safe(const char* dir) {
           char name[1];
         };
         const auto* d = reinterpret_cast<const Dirent64*>(buf + off);
-        const char* name = buf + off + offsetof(Dirent64, name);
-        if (!(name[0] == '.' && (name[1] == 0 || (name[1] == '.' && name[2] == 0)))) ::unlinkat(fd, name, 0);
+        const char* entry = buf + off + offsetof(Dirent64, name);
+        if (!(entry[0] == '.' && (entry[1] == 0 || (entry[1] == '.' && entry[2] == 0))))
+          unlink_tree_signal_safe(fd, entry, depth + 1);
         off += d->reclen;
       }
     }
     ::close(fd);
   }
-  ::rmdir(dir);
+  ::unlinkat(parent_fd, name, AT_REMOVEDIR);
 }
 
 extern "C" void gcmap_cleanup_on_signal(int sig) {
   for (auto& s : g_slots)
     if (s.state.load() == 2) {
-      if (s.folder) unlink_folder_signal_safe(s.path);
+      if (s.folder) unlink_tree_signal_safe(AT_FDCWD, s.path, 0);
       else ::unlink(s.path);
     }
   ::signal(sig, SIG_DFL);
@@ -356,6 +358,13 @@ std::string staging_folder_for(const std::string& folder) {
   std::string name = ".";
   name.append(p.filename().string()).append(own_tag());
   const std::string tmp = (p.parent_path() / name).string();
+  claim_slot(tmp, true);
+  return tmp;
+}
+
+std::string staging_folder_in(const std::string& folder) {
+  remove_stale_once(fs::path(folder));
+  const std::string tmp = (fs::path(folder) / own_tag()).string();
   claim_slot(tmp, true);
   return tmp;
 }

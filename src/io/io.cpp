@@ -96,6 +96,12 @@ SurfaceFile read_surface(const std::string& path) {
   }
   if (s.mesh.num_vertices() == 0) throw IoError(path + ": surface has no vertices");
   if (s.mesh.num_faces() == 0) throw IoError(path + ": surface has no faces");
+  // NaN or infinite coordinates are refused on reading: no command can use them (a picture of them is empty).
+  for (int v = 0; v < s.mesh.num_vertices(); ++v)
+    for (int k = 0; k < 3; ++k)
+      if (!std::isfinite(s.mesh.V(v, k)))
+        throw IoError(path + ": vertex " + std::to_string(v) + " has a non-finite coordinate (" +
+                      format_double(s.mesh.V(v, k)) + ")");
   return s;
 }
 
@@ -120,7 +126,15 @@ void write_surface(const std::string& path, const SurfaceFile& s, const SurfaceW
 Labels read_labels(const std::string& path, int expected) {
   const std::string bytes = read_file_bytes(path);
   Labels l;
-  switch (detect_bytes(path, bytes)) {
+  Format f = detect_bytes(path, bytes);
+  // An annot has no magic; one whose vertex count is negative starts with FF FF FF like a curv file. Named .annot,
+  // it is read as an annot, so that the error is about the annot.
+  if (f == Format::FreeSurferCurv && ends_with(base_name_lower(path), ".annot")) f = Format::FreeSurferAnnot;
+  if (f == Format::FreeSurferLabel)
+    throw IoError(path + ": is a FreeSurfer .label file (the vertex list of one region), not one label per vertex: "
+                         "give the parcellation it belongs to (e.g. label/lh.aparc.annot), a .label.gii, or a CSV with "
+                         "one label id per vertex");
+  switch (f) {
     case Format::FreeSurferAnnot: l = parse_freesurfer_annot(bytes, path); break;
     case Format::Gifti: {
       GiftiContents g = read_gifti(path);

@@ -256,9 +256,15 @@ ValidationReport validate_and_repair(Mesh& mesh, const ValidateOptions& options)
       for (int f = 0; f < nf; ++f) keep[f] = comp[f] == best;
       const long removed = nf - comp_size[best];
       keep_faces(mesh, rep.face_map, keep);
+      long second = 0;
+      for (int c = 0; c < ncomp; ++c)
+        if (c != best) second = std::max<long>(second, comp_size[c]);
       report("components", ncomp, true,
              std::to_string(ncomp) + " connected components: kept the largest (" + std::to_string(comp_size[best]) +
-                 " faces), removed " + std::to_string(removed) + " faces");
+                 " faces), removed " + std::to_string(removed) + " faces" +
+                 (2 * second >= comp_size[best] ? " (warning: the largest removed one has " + std::to_string(second) +
+                                                      " faces, as large or nearly: check that the right one was kept)"
+                                                : std::string()));
     }
   }
 

@@ -77,6 +77,16 @@ PreparedSurface prepare_labeled_surface(const Mesh& input, const Labels& labels,
   }
   std::set<int> used(s.face_labels.data(), s.face_labels.data() + s.face_labels.size());
   rep.regions = static_cast<int>(used.size());
+  // Clean-up that merged every region into one leaves no graph to map: an error, not a one-region disk.
+  if (rep.regions < 2) {
+    std::set<int> input_regions;
+    for (int i = 0; i < labels.ids.size(); ++i)
+      if (!rep.cut_labels.count(labels.ids[i])) input_regions.insert(labels.ids[i]);
+    if (input_regions.size() >= 2)
+      throw InvalidInputError("the clean-up merged all " + std::to_string(input_regions.size()) +
+                              " regions into one (min_region_faces " + std::to_string(options.clean.min_region_faces) +
+                              ", --min-region-faces): lower it");
+  }
   return out;
 }
 

@@ -27,6 +27,7 @@ namespace {
 // Uniform grid over the target's planar triangles for point location.
 class TriangleLocator {
  public:
+  const Eigen::MatrixX2d& uv() const { return uv_; }
   TriangleLocator(const Eigen::MatrixX3i& F, const Eigen::MatrixX2d& uv) : F_(F), uv_(uv) {
     lo_ = uv.colwise().minCoeff().transpose();
     hi_ = uv.colwise().maxCoeff().transpose();
@@ -114,6 +115,95 @@ std::string unmatched_list(const GraphComparison& c, const AtlasGraph& a, const 
     }
   return s;
 }
+
+struct RelaxStats {
+  int relaxed_vertices = 0, relax_iterations = 0, relax_rejected = 0;
+};
+
+// Relaxation of one planar map `h` of mesh `m` (§4.4.4): the vertices of virtual curves `virt` (and the region
+// interior around them) move the fraction λ of the way to the harmonic positions with everything else held.
+void relax_map(const Mesh& m, const Topology& tp, const AtlasGraph& graph, const std::vector<char>& virt,
+               const RegistrationOptions& o, Eigen::MatrixX2d& h, RelaxStats& st) {
+  const int nv = m.num_vertices();
+    const GraphChains& ch = graph.chains;
+    std::vector<double> lambda(nv, 0.0);
+    for (const auto& e : graph.edges) {
+      if (e.on_boundary() || e.from < 0) continue;
+      const int len = static_cast<int>(e.vertices.size()) - 1;
+      for (int k = 1; k < len; ++k) {
+        const int v = e.vertices[k];
+        if (v >= static_cast<int>(virt.size()) || !virt[v]) continue;
+        lambda[v] = std::min(1.0, double(std::min(k, len - k)) / std::max(1, o.relax_range));
+      }
+    }
+    // Interior vertices near the virtual curves (and the vertices of relabelled faces) follow them.
+    std::vector<int> ring_dist(nv, -1), queue;
+    for (int v = 0; v < nv; ++v)
+      if (lambda[v] > 0 || (v < static_cast<int>(virt.size()) && virt[v] && !ch.on_graph[v]))
+        ring_dist[v] = 0, queue.push_back(v), lambda[v] = lambda[v] > 0 ? lambda[v] : 1.0;
+    for (size_t q = 0; q < queue.size(); ++q) {
+      const int v = queue[q];
+      if (ring_dist[v] >= o.relax_extent) continue;
+      auto [rb, re] = tp.ring(v);
+      for (const int* p = rb; p != re; ++p)
+        if (ring_dist[*p] < 0 && !ch.on_graph[*p]) {
+          ring_dist[*p] = ring_dist[v] + 1;
+          lambda[*p] = 1.0;
+          queue.push_back(*p);
+        }
+    }
+    std::vector<char> fixed(nv, 1);
+    std::vector<int> group(nv, -1);
+    std::vector<int> movable;
+    for (int v = 0; v < nv; ++v)
+      if (lambda[v] > 0) fixed[v] = 0, group[v] = 0, movable.push_back(v);
+    st.relaxed_vertices = static_cast<int>(movable.size());
+    if (!movable.empty()) {
+      std::vector<int> faces;  // faces touching a movable vertex: the only ones that can fold
+      {
+        std::vector<char> seen(m.num_faces(), 0);
+        for (int v : movable) {
+          auto [hb, he] = tp.ring_halfedges(v);
+          for (const int* h = hb; h != he; ++h)
+            if (*h >= 0 && !seen[Topology::face_of(*h)]) seen[Topology::face_of(*h)] = 1, faces.push_back(Topology::face_of(*h));
+        }
+      }
+      auto area2 = [&](const Eigen::MatrixX2d& uv, int f) {
+        const Eigen::Vector2d a = uv.row(m.F(f, 0)), b = uv.row(m.F(f, 1)), c = uv.row(m.F(f, 2));
+        return (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
+      };
+      // Where a move would fold a triangle, its vertices are held where h put them and η* is solved again: the
+      // rest relaxes around them. Ends when nothing folds (at worst with everything held: η = h).
+      Eigen::MatrixX2d trial = h;
+      for (int round = 0; round < 32; ++round) {
+        ++st.relax_iterations;
+        Eigen::MatrixX2d target = h;
+        detail::solve_free_vertices(m, tp, fixed, group, 1, detail::InteriorWeights::MeanValue, 1, target);
+        for (int v : movable)
+          trial.row(v) = fixed[v] ? Eigen::RowVector2d(h.row(v)) : Eigen::RowVector2d(h.row(v) + lambda[v] * (target.row(v) - h.row(v)));
+        int folded = 0;
+        for (int f : faces)
+          if (area2(trial, f) <= 0) {
+            ++folded;
+            for (int k = 0; k < 3; ++k) {
+              const int v = m.F(f, k);
+              fixed[v] = 1;
+              if (round < 3) continue;
+              // After a few rounds, hold the one-rings as well, so that cascades of folds end quickly.
+              auto [rb, re] = tp.ring(v);
+              for (const int* p = rb; p != re; ++p) fixed[*p] = 1;
+            }
+          }
+        if (folded == 0) break;
+        st.relax_rejected += folded;
+        if (round == 31) std::fill(fixed.begin(), fixed.end(), 1), trial = h;  // give up: η = h
+      }
+      for (int v : movable) {
+        if (fixed[v]) --st.relaxed_vertices;
+        h.row(v) = trial.row(v);
+      }
+    }
+  }
 
 }  // namespace
 
@@ -213,92 +303,30 @@ Registration register_surfaces(const LabeledSurface& source, const LabeledSurfac
   // virtual curves and the region interiors around them, ramping as d/r over `relax_range` rings from a virtual
   // curve's ends. So the fixed point η* is solved for directly and each vertex moves the fraction λ of the way to
   // it; vertices of triangles that would fold are held back (below).
+  // The target's virtual curves relax the same way in its own map φ2 (with the target's mesh and graph): both maps
+  // are freed from the artificial straightness alike. So a surface registered onto itself (the same refinement in
+  // both) is relaxed identically on both sides and the registration stays exactly the identity.
   std::optional<Eigen::MatrixX2d> unrelaxed_h;
-  if (!o.virtual_vertices.empty() && o.method != RegistrationMethod::Disk) {
+  const bool relax = o.method != RegistrationMethod::Disk && (!o.virtual_vertices.empty() || !o.target_virtual_vertices.empty());
+  std::optional<Eigen::MatrixX2d> uvt_relaxed;
+  if (relax) {
     if (o.keep_unrelaxed) unrelaxed_h = r.h;
-    const GraphChains& ch = cgs.graph.chains;
-    std::vector<double> lambda(nv, 0.0);
-    for (const auto& e : cgs.graph.edges) {
-      if (e.on_boundary() || e.from < 0) continue;
-      const int len = static_cast<int>(e.vertices.size()) - 1;
-      for (int k = 1; k < len; ++k) {
-        const int v = e.vertices[k];
-        if (v >= static_cast<int>(o.virtual_vertices.size()) || !o.virtual_vertices[v]) continue;
-        lambda[v] = std::min(1.0, double(std::min(k, len - k)) / std::max(1, o.relax_range));
-      }
-    }
-    // Interior vertices near the virtual curves (and the vertices of relabelled faces) follow them.
-    std::vector<int> ring_dist(nv, -1), queue;
-    for (int v = 0; v < nv; ++v)
-      if (lambda[v] > 0 || (v < static_cast<int>(o.virtual_vertices.size()) && o.virtual_vertices[v] && !ch.on_graph[v]))
-        ring_dist[v] = 0, queue.push_back(v), lambda[v] = lambda[v] > 0 ? lambda[v] : 1.0;
-    for (size_t q = 0; q < queue.size(); ++q) {
-      const int v = queue[q];
-      if (ring_dist[v] >= o.relax_extent) continue;
-      auto [rb, re] = ts.ring(v);
-      for (const int* p = rb; p != re; ++p)
-        if (ring_dist[*p] < 0 && !ch.on_graph[*p]) {
-          ring_dist[*p] = ring_dist[v] + 1;
-          lambda[*p] = 1.0;
-          queue.push_back(*p);
-        }
-    }
-    std::vector<char> fixed(nv, 1);
-    std::vector<int> group(nv, -1);
-    std::vector<int> movable;
-    for (int v = 0; v < nv; ++v)
-      if (lambda[v] > 0) fixed[v] = 0, group[v] = 0, movable.push_back(v);
-    r.relaxed_vertices = static_cast<int>(movable.size());
-    if (!movable.empty()) {
-      std::vector<int> faces;  // faces touching a movable vertex: the only ones that can fold
-      {
-        std::vector<char> seen(ms.num_faces(), 0);
-        for (int v : movable) {
-          auto [hb, he] = ts.ring_halfedges(v);
-          for (const int* h = hb; h != he; ++h)
-            if (*h >= 0 && !seen[Topology::face_of(*h)]) seen[Topology::face_of(*h)] = 1, faces.push_back(Topology::face_of(*h));
-        }
-      }
-      auto area2 = [&](const Eigen::MatrixX2d& uv, int f) {
-        const Eigen::Vector2d a = uv.row(ms.F(f, 0)), b = uv.row(ms.F(f, 1)), c = uv.row(ms.F(f, 2));
-        return (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
-      };
-      // Where a move would fold a triangle, its vertices are held where h put them and η* is solved again: the
-      // rest relaxes around them. Ends when nothing folds (at worst with everything held: η = h).
-      Eigen::MatrixX2d trial = r.h;
-      for (int round = 0; round < 32; ++round) {
-        ++r.relax_iterations;
-        Eigen::MatrixX2d target = r.h;
-        detail::solve_free_vertices(ms, ts, fixed, group, 1, detail::InteriorWeights::MeanValue, 1, target);
-        for (int v : movable)
-          trial.row(v) = fixed[v] ? Eigen::RowVector2d(r.h.row(v)) : Eigen::RowVector2d(r.h.row(v) + lambda[v] * (target.row(v) - r.h.row(v)));
-        int folded = 0;
-        for (int f : faces)
-          if (area2(trial, f) <= 0) {
-            ++folded;
-            for (int k = 0; k < 3; ++k) {
-              const int v = ms.F(f, k);
-              fixed[v] = 1;
-              if (round < 3) continue;
-              // After a few rounds, hold the one-rings as well, so that cascades of folds end quickly.
-              auto [rb, re] = ts.ring(v);
-              for (const int* p = rb; p != re; ++p) fixed[*p] = 1;
-            }
-          }
-        if (folded == 0) break;
-        r.relax_rejected += folded;
-        if (round == 31) std::fill(fixed.begin(), fixed.end(), 1), trial = r.h;  // give up: η = h
-      }
-      for (int v : movable) {
-        if (fixed[v]) --r.relaxed_vertices;
-        r.h.row(v) = trial.row(v);
-      }
+    RelaxStats st;
+    if (!o.virtual_vertices.empty()) relax_map(ms, ts, cgs.graph, o.virtual_vertices, o, r.h, st);
+    r.relaxed_vertices = st.relaxed_vertices, r.relax_iterations = st.relax_iterations, r.relax_rejected = st.relax_rejected;
+    if (!o.target_virtual_vertices.empty()) {
+      uvt_relaxed = uvt;
+      RelaxStats tst;
+      relax_map(r.target.surface.mesh, tt, cgt.graph, o.target_virtual_vertices, o, *uvt_relaxed, tst);
+      r.target_relaxed_vertices = tst.relaxed_vertices;
     }
   }
   // φ2⁻¹: locate every h(v) in the target's planar triangulation.
   const Mesh& mt = r.target.surface.mesh;
-  const TriangleLocator loc(mt.F, uvt);
-  auto compose = [&](const Eigen::MatrixX2d& h, RegistrationStage& out) {
+  const TriangleLocator loc_unrelaxed(mt.F, uvt);
+  std::optional<TriangleLocator> loc_relaxed;
+  if (uvt_relaxed) loc_relaxed.emplace(mt.F, *uvt_relaxed);
+  auto compose = [&](const Eigen::MatrixX2d& h, const TriangleLocator& loc, RegistrationStage& out) {
     out.h_checks = check_map(ms, h, o.method == RegistrationMethod::Disk ? nullptr : &cgs);
     out.correspondence.face.resize(nv);
     out.correspondence.bary.resize(nv, 3);
@@ -311,12 +339,30 @@ Registration register_surfaces(const LabeledSurface& source, const LabeledSurfac
       const int f = loc.locate(h.row(v).transpose(), b, exact, off);
       // Only the disk baseline puts points on the circle, a little outside the target's boundary polygon; elsewhere
       // a point outside the target triangulation means a wrong map, never to be rounded into a correspondence.
-      if (f < 0 || (off > 1e-6 && o.method != RegistrationMethod::Disk))
+      if (f < 0 || (off > 1e-6 && o.method != RegistrationMethod::Disk)) {
+        // The usual cause: zero-area faces, whose mean-value weights are undefined, so the maps fold around them.
+        auto zero_area = [](const Mesh& m) {
+          const Eigen::VectorXd a = face_areas(m);
+          return static_cast<long>((a.array() <= 1e-14 * std::max(1e-300, a.maxCoeff())).count());
+        };
+        const long zs = zero_area(ms), zt = zero_area(mt);
         throw SolverError("source vertex " + std::to_string(v) + " (input vertex " +
                           std::to_string(src.surface.input_vertex(v)) + ") maps to (" + std::to_string(h(v, 0)) + ", " +
                           std::to_string(h(v, 1)) + "), outside the target domain" +
-                          (f < 0 ? std::string() : " (barycentric " + std::to_string(-off) + " in target face " + std::to_string(f) + ")"));
+                          (f < 0 ? std::string() : " (barycentric " + std::to_string(-off) + " in target face " + std::to_string(f) + ")") +
+                          (zs + zt > 0 ? "; cause: the source has " + std::to_string(zs) + " and the target " + std::to_string(zt) +
+                                             " zero-area faces, on which the maps are undefined (gcmap info lists them; "
+                                             "remove or repair them)"
+                                       : std::string()));
+      }
       if (!exact) ++out.located_by_nearest;
+      // A point exactly on a target vertex gets that vertex's weight 1 exactly (no rounding in the barycentric
+      // coordinates): a surface registered onto itself is then exactly the identity.
+      for (int k = 0; k < 3; ++k)
+        if (h(v, 0) == loc.uv()(mt.F(f, k), 0) && h(v, 1) == loc.uv()(mt.F(f, k), 1)) {
+          b = Eigen::Vector3d::Unit(k);
+          break;
+        }
       out.correspondence.face[v] = f;
       out.correspondence.bary.row(v) = b.transpose();
       out.deformed.row(v) = b[0] * mt.V.row(mt.F(f, 0)) + b[1] * mt.V.row(mt.F(f, 1)) + b[2] * mt.V.row(mt.F(f, 2));
@@ -325,10 +371,11 @@ Registration register_surfaces(const LabeledSurface& source, const LabeledSurfac
   if (unrelaxed_h) {
     r.unrelaxed.emplace();
     r.unrelaxed->h = std::move(*unrelaxed_h);
-    compose(r.unrelaxed->h, *r.unrelaxed);
+    compose(r.unrelaxed->h, loc_unrelaxed, *r.unrelaxed);
   }
   RegistrationStage final_stage;
-  compose(r.h, final_stage);
+  compose(r.h, loc_relaxed ? *loc_relaxed : loc_unrelaxed, final_stage);
+  if (uvt_relaxed) r.target.map.uv = *uvt_relaxed;  // φ2 as relaxed
   r.h_checks = final_stage.h_checks;
   r.correspondence = std::move(final_stage.correspondence);
   r.deformed = std::move(final_stage.deformed);

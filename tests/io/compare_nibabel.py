@@ -75,6 +75,25 @@ def main():
             checked += 1
             if not np.array_equal(np.array(d["ids"]), ref) or any(ours.get(k) != n for k, n in table.items()):
                 failures.append(s)
+        # What gcmap writes as GIfTI reads back in nibabel as the source it came from (our own serializer).
+        white, annot = f"{data}/fsaverage5/surf/lh.white", f"{data}/fsaverage5/label/lh.aparc_mics.annot"
+        out_s, out_l = os.path.join(tmp, "w.surf.gii"), os.path.join(tmp, "w.label.gii")
+        subprocess.run([a.gcmap, "convert", white, out_s], check=True, stdout=subprocess.DEVNULL)
+        subprocess.run([a.gcmap, "convert", annot, out_l], check=True, stdout=subprocess.DEVNULL)
+        v, f = nib.freesurfer.read_geometry(white)
+        g = nib.load(out_s)
+        checked += 1
+        if not (np.array_equal(g.agg_data("NIFTI_INTENT_POINTSET"), v.astype(np.float32)) and
+                np.array_equal(g.agg_data("NIFTI_INTENT_TRIANGLE"), f)):
+            failures.append(out_s + " (written by gcmap)")
+        labels, ctab, names = nib.freesurfer.read_annot(annot)
+        gl = nib.load(out_l)
+        table = gl.labeltable.get_labels_as_dict()
+        ref_names = [names[i].decode() if i >= 0 else "" for i in labels]
+        our_names = [table.get(int(k), "") for k in gl.darrays[0].data]
+        checked += 1
+        if ref_names != our_names:
+            failures.append(out_l + " (written by gcmap)")
     for f in failures:
         print("disagreement with nibabel:", f)
     print(f"{checked - len(failures)} passed, {len(failures)} failed")

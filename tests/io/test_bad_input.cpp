@@ -1,6 +1,8 @@
 // A corpus of malformed files: each must give one clear IoError/InvalidInputError/TopologyError naming the file.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "gcmap/errors.hpp"
 #include "gcmap/io/bytes.hpp"
 #include "gcmap/io/io.hpp"
@@ -157,7 +159,10 @@ TEST(BadInput, IndicesOutOfRange) {
 TEST(BadInput, NaNCoordinatesAreRejectedByValidation) {
   TempDir d;
   test::write_text(d / "m.obj", "v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n");
-  Mesh m = io::read_surface(d / "m.obj").mesh;
+  // Refused on reading, naming the file (issue 15, item 11: the message named no file).
+  EXPECT_ERROR_MENTIONS(io::read_surface(d / "m.obj"), "m.obj: vertex 1", "non-finite");
+  Mesh m = tri_mesh();
+  m.V(1, 1) = std::numeric_limits<double>::quiet_NaN();
   const std::string msg = error_of([&] { validate_and_repair(m); });
   EXPECT_NE(msg.find("vertex 1"), std::string::npos) << msg;
   EXPECT_NE(msg.find("non-finite"), std::string::npos) << msg;

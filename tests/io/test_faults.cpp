@@ -13,6 +13,8 @@
 #include <random>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "gcmap/errors.hpp"
 #include "gcmap/io/bytes.hpp"
 #include "gcmap/io/formats.hpp"
@@ -311,4 +313,145 @@ TEST(Faults, TemporariesAreCleanedOnSignalsAndByTheNextRun) {
   auto names = d.entries();
   std::sort(names.begin(), names.end());
   EXPECT_EQ(names, (std::vector<std::string>{".notes.tmp", "out.obj", "ready"}));
+}
+
+// ---- the command line: messages (item 11), smaller items (13) and runs as a set (item 4) ----------------------------
+
+namespace {
+// A small synthetic base and one subject (FreeSurfer layout) under d/s.
+void small_pair(const TempDir& d, int vertices = 3000) {
+  const auto r = test::run_cli("synth -o " + (d / "s") + " --vertices " + std::to_string(vertices) +
+                               " --regions 10 --subjects 1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+}
+std::vector<std::string> hidden_entries(const std::string& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.path().filename().string().find(".gcmap-") != std::string::npos) out.push_back(e.path().string());
+  return out;
+}
+}  // namespace
+
+TEST(Faults, MessagesNameTheFileAndTheCause) {
+  TempDir d;
+  // Non-manifold edge: named with the file (prepare, map) and one line.
+  test::write_text(d / "nm.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv 0 0 -1\nf 1 2 3\nf 1 2 4\nf 1 2 5\n");
+  test::write_text(d / "l5.csv", "1\n1\n1\n2\n2\n");
+  for (const char* cmd : {"prepare", "map"}) {
+    const auto r = test::run_cli(std::string(cmd) + " " + (d / "nm.obj") + " --labels " + (d / "l5.csv") + " -o " +
+                                 (d / "o.ply") + (std::string(cmd) == "map" ? " --method uniform" : ""));
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_NE(r.output.find("nm.obj: non-manifold edge"), std::string::npos) << r.output;
+    EXPECT_EQ(lines(r.output), 1) << r.output;
+  }
+  auto r = test::run_cli("info " + (d / "nm.obj"));
+  EXPECT_NE(r.output.find("nm.obj: non-manifold edge"), std::string::npos) << r.output;
+  // Non-finite coordinates: refused on reading, named; render too (item 13: it drew an empty picture).
+  test::write_text(d / "nan.obj", "v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n");
+  r = test::run_cli("render " + (d / "nan.obj") + " -o " + (d / "x.png"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("nan.obj: vertex 1 has a non-finite coordinate"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "x.png"));
+  // An annot with a negative vertex count is reported as an annot, not as "a FreeSurfer curv file".
+  test::write_text(d / "neg.annot", std::string("\xff\xff\xff\xf0\0\0\0\0", 8));
+  const std::string msg = error_of([&] { (void)io::read_labels(d / "neg.annot"); });
+  EXPECT_NE(msg.find("negative vertex count"), std::string::npos) << msg;
+  EXPECT_EQ(msg.find("curv"), std::string::npos) << msg;
+  // A FreeSurfer .label given as --labels says what to give instead.
+  test::write_text(d / "lh.V1.label", "#!ascii label\n1\n0 0.0 0.0 0.0 0.0\n");
+  const std::string lab = error_of([&] { (void)io::read_labels(d / "lh.V1.label"); });
+  EXPECT_NE(lab.find("lh.V1.label: is a FreeSurfer .label file"), std::string::npos) << lab;
+  EXPECT_NE(lab.find(".annot"), std::string::npos) << lab;
+}
+
+TEST(Faults, SmallerItems) {
+  TempDir d;
+  small_pair(d);
+  const std::string white = d / "s/base/surf/lh.white", annot = d / "s/base/label/lh.aparc.annot";
+  // --min-region-faces that merges everything is an error, not a one-region disk.
+  auto r = test::run_cli("prepare " + white + " --labels " + annot + " --min-region-faces 100000000 -o " + (d / "p.ply"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("--min-region-faces"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "p.ply"));
+  // Two equally large components: the dropped one is said on the terminal.
+  const Mesh m = io::read_surface(white).mesh;
+  Mesh two;
+  two.V.resize(2 * m.num_vertices(), 3);
+  two.V << m.V, (m.V.rowwise() + Eigen::RowVector3d(500, 0, 0));
+  two.F.resize(2 * m.num_faces(), 3);
+  two.F << m.F, (m.F.array() + m.num_vertices()).matrix();
+  io::write_surface(d / "two.ply", two);
+  const Labels l = io::read_labels(annot, m.num_vertices());
+  Labels l2 = l;
+  l2.ids.resize(2 * m.num_vertices());
+  l2.ids << l.ids, l.ids;
+  io::write_labels(d / "two.annot", l2);
+  r = test::run_cli("map " + (d / "two.ply") + " --labels " + (d / "two.annot") + " --method uniform -o " + (d / "m.ply"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("note: " + (d / "two.ply") + ": 2 connected components"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("as large or nearly"), std::string::npos) << r.output;
+}
+
+// Item 4: a run's outputs appear together or not at all.
+TEST(Faults, FailedRunsLeaveNothing) {
+  TempDir d;
+  small_pair(d);
+  const std::string base = d / "s/base", sub = d / "s/sub-001";
+  // A register that fails on a bad --truth (read after the registration) leaves no folder and no file.
+  auto r = test::run_cli("register " + sub + "/surf/lh.white " + base + "/surf/lh.white --labels-src " + sub +
+                         "/label/lh.aparc.annot --labels-tgt " + base + "/label/lh.aparc.annot --truth " + (d / "none.csv") +
+                         " -o " + (d / "reg"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_FALSE(fs::exists(d / "reg")) << "a failed register left its output folder";
+  // map --figure with a format that cannot be written: refused before any work, nothing written.
+  r = test::run_cli("map " + base + "/surf/lh.white --labels " + base + "/label/lh.aparc.annot -o " + (d / "m.ply") +
+                    " --figure " + (d / "f.bmp"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("f.bmp"), std::string::npos) << r.output;
+  for (const char* f : {"m.ply", "m.json", "m.png", "m.annot"}) EXPECT_FALSE(fs::exists(d / f)) << f;
+  EXPECT_TRUE(hidden_entries(d.path).empty());
+}
+
+TEST(Faults, TwoRunsIntoOneFolderDoNotMix) {
+  TempDir d;
+  const auto a = test::run_cli("synth -o " + (d / "a") + " --vertices 2000 --regions 8");
+  const auto b = test::run_cli("synth -o " + (d / "b") + " --vertices 6000 --regions 8");
+  ASSERT_EQ(a.exit_code + b.exit_code, 0) << a.output << b.output;
+  for (int attempt = 0; attempt < 4; ++attempt) {
+    const std::string out = d / ("out" + std::to_string(attempt));
+    fs::create_directory(out);
+    const int p1 = test::start_cli("prepare " + (d / "a/base/surf/lh.white") + " --labels " + (d / "a/base/label/lh.aparc.annot") +
+                                   " -o " + out + "/disk.ply");
+    std::this_thread::sleep_for(std::chrono::milliseconds(10 * attempt));
+    const int p2 = test::start_cli("prepare " + (d / "b/base/surf/lh.white") + " --labels " + (d / "b/base/label/lh.aparc.annot") +
+                                   " -o " + out + "/disk.ply");
+    const int s1 = test::wait_child(p1), s2 = test::wait_child(p2);
+    ASSERT_TRUE(WIFEXITED(s1) && WEXITSTATUS(s1) == 0 && WIFEXITED(s2) && WEXITSTATUS(s2) == 0);
+    // Whichever run came last, the four files are its own: they agree on the vertex count.
+    const int nv = io::read_surface(out + "/disk.ply").mesh.num_vertices();
+    EXPECT_EQ(io::read_labels(out + "/disk.annot").ids.size(), nv) << attempt;
+    const auto report = nlohmann::json::parse(test::read_text(out + "/disk.json"));
+    EXPECT_EQ(report["output"]["vertices"].get<int>(), nv) << attempt;
+    EXPECT_EQ(io::parse_csv(test::read_text(out + "/disk.vertex_map.csv"), "map").columns[0].size(), static_cast<size_t>(nv));
+    EXPECT_TRUE(hidden_entries(out).empty());
+  }
+}
+
+TEST(Faults, AStoppedReRunKeepsTheOlderSet) {
+  TempDir d;
+  auto r = test::run_cli("synth -o " + (d / "s") + " --vertices 2000 --regions 8");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string before = test::read_text(d / "s/synth.json");
+  const std::string white = test::read_text(d / "s/base/surf/lh.white");
+  for (int sig : {SIGTERM, SIGINT}) {
+    const int pid = test::start_cli("synth -o " + (d / "s") + " --vertices 400000 --regions 8 --subjects 2");
+    std::this_thread::sleep_for(std::chrono::milliseconds(400));
+    kill(pid, sig);
+    const int status = test::wait_child(pid);
+    EXPECT_TRUE(WIFSIGNALED(status)) << "the run finished before the signal; the test proves nothing";
+    EXPECT_EQ(test::read_text(d / "s/synth.json"), before);
+    EXPECT_EQ(test::read_text(d / "s/base/surf/lh.white"), white);
+    EXPECT_FALSE(fs::exists(d / "s/sub-001"));
+    EXPECT_TRUE(hidden_entries(d.path).empty()) << hidden_entries(d.path)[0];
+  }
 }

@@ -11,6 +11,7 @@
 #include "gcmap/graph/graph_chains.hpp"
 #include "gcmap/graph/split_chords.hpp"
 #include "gcmap/io/io.hpp"
+#include "gcmap/map/map_surface.hpp"
 #include "gcmap/mesh/topology.hpp"
 #include "gcmap/prepare/face_labels.hpp"
 #include "gcmap/prepare/prepare.hpp"
@@ -242,4 +243,99 @@ TEST(Prepare, SplitEdgesKeepsAreaOrientationAndManifold) {
   EXPECT_THROW(split_edges(s, {{0, 40}}), InvalidInputError);
   EXPECT_EQ(s.mesh.num_faces(), copy.mesh.num_faces());
   EXPECT_EQ(s.mesh.num_vertices(), copy.mesh.num_vertices());
+}
+
+// Issue 15, item 2: fsaverage5 lh.white with one face removed, inside the medial wall or inside precentral. Before
+// the fix prepare said "already a disk; nothing cut" and relabelled the whole medial wall into cortex. Now the hole is
+// closed (and reported) and the preparation is that of the intact surface; a map of it succeeds.
+TEST(Prepare, OneTriangleHoleIsClosedAndTheMedialWallCut) {
+  GCMAP_DATA_OR_SKIP(root);
+  const auto surf = io::read_surface(root + "/fsaverage5/surf/lh.white");
+  const Labels labels = io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot", surf.mesh.num_vertices());
+  const PreparedSurface intact = prepare_labeled_surface(surf.mesh, labels);
+  const std::set<int> cut = resolve_cut_labels(labels.table, PrepareOptions{});
+  int precentral = -1;
+  for (const auto& e : labels.table.entries)
+    if (e.name == "precentral") precentral = e.id;
+  ASSERT_GE(precentral, 0);
+  auto face_inside = [&](auto pred) {
+    for (int f = surf.mesh.num_faces() / 2; f < surf.mesh.num_faces(); ++f) {
+      bool all = true;
+      for (int k = 0; k < 3; ++k) {
+        all = all && pred(labels.ids[surf.mesh.F(f, k)]);
+      }
+      if (all) return f;
+    }
+    return -1;
+  };
+  const int in_wall = face_inside([&](int l) { return cut.count(l) > 0; });
+  const int in_precentral = face_inside([&](int l) { return l == precentral; });
+  ASSERT_GE(in_wall, 0);
+  ASSERT_GE(in_precentral, 0);
+  for (int removed : {in_wall, in_precentral}) {
+    Mesh holed = surf.mesh;
+    holed.F.row(removed) = holed.F.row(holed.num_faces() - 1);
+    holed.F.conservativeResize(holed.num_faces() - 1, 3);
+    const PreparedSurface p = prepare_labeled_surface(holed, labels);
+    bool reported = false, cut_wall = false;
+    for (const auto& f : p.report.findings) {
+      reported = reported || (f.kind == "holes_closed" && f.count == 1);
+      cut_wall = cut_wall || (f.kind == "cut" && f.count > 0);
+    }
+    EXPECT_TRUE(reported) << removed;
+    EXPECT_TRUE(cut_wall) << removed;
+    EXPECT_EQ(p.surface.mesh.num_vertices(), intact.surface.mesh.num_vertices()) << removed;
+    EXPECT_EQ(p.surface.mesh.num_faces(), intact.surface.mesh.num_faces()) << removed;
+    EXPECT_EQ(p.report.regions, intact.report.regions) << removed;
+    EXPECT_NEAR(face_areas(p.surface.mesh).sum(), face_areas(intact.surface.mesh).sum(), 1e-6 * face_areas(surf.mesh).sum());
+    EXPECT_NO_THROW((void)map_labeled_surface(p.surface, MapMethod::Intrinsic)) << removed;
+  }
+}
+
+// A disk whose medial wall does not reach its boundary (a large hole elsewhere) is an error naming the hole, never a
+// silent relabelling of the wall.
+TEST(Prepare, LargeHoleAwayFromTheWallIsAnError) {
+  GCMAP_DATA_OR_SKIP(root);
+  const auto surf = io::read_surface(root + "/fsaverage5/surf/lh.white");
+  const Labels labels = io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot", surf.mesh.num_vertices());
+  int precentral = -1;
+  for (const auto& e : labels.table.entries)
+    if (e.name == "precentral") precentral = e.id;
+  // Remove every face touching the 2-ring of a precentral vertex far from other regions: a hole of about 30 edges.
+  const Topology t(surf.mesh);
+  std::set<int> star;
+  for (int v = 0; v < surf.mesh.num_vertices() && star.empty(); ++v) {
+    if (labels.ids[v] != precentral) continue;
+    std::set<int> s2{v}, s3;
+    for (int r = 0; r < 3; ++r) {
+      s3 = s2;
+      for (int u : s2) {
+        auto [rb, re] = t.ring(u);
+        s3.insert(rb, re);
+      }
+      if (r == 1) star = s3;
+      s2 = s3;
+    }
+    bool inside = true;
+    for (int u : s3) inside = inside && labels.ids[u] == precentral;
+    if (!inside) star.clear();
+  }
+  ASSERT_FALSE(star.empty());
+  Mesh holed = surf.mesh;
+  std::vector<int> keep;
+  for (int f = 0; f < surf.mesh.num_faces(); ++f) {
+    bool touches = false;
+    for (int k = 0; k < 3; ++k) touches = touches || star.count(surf.mesh.F(f, k));
+    if (!touches) keep.push_back(f);
+  }
+  holed.F.resize(static_cast<int>(keep.size()), 3);
+  for (size_t i = 0; i < keep.size(); ++i) holed.F.row(i) = surf.mesh.F.row(keep[i]);
+  try {
+    (void)prepare_labeled_surface(holed, labels);
+    ADD_FAILURE() << "no error";
+  } catch (const TopologyError& e) {
+    EXPECT_NE(std::string(e.what()).find("hole"), std::string::npos) << e.what();
+  } catch (const Error& e) {
+    ADD_FAILURE() << "other error: " << e.what();
+  }
 }

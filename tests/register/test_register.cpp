@@ -339,3 +339,38 @@ TEST(Register, GaussianCurvatureSatisfiesGaussBonnet) {
   EXPECT_DOUBLE_EQ(curvature_accuracy(g, g), 0.0);
   EXPECT_GT(curvature_accuracy(g, Eigen::VectorXd(1.5 * g)), 0.0);
 }
+
+// Issue 15, item 3: fsaverage5 registered onto itself with Desikan-Killiany, as `gcmap register` does it (refinement
+// of the pair, relaxation of the virtual curves), is exactly the identity, with and without relaxation. Before the
+// fix the relaxation moved 138 vertices by up to 5 mm.
+TEST(Register, RealSelfRegistrationIsExactlyTheIdentityWithRelaxation) {
+  GCMAP_DATA_OR_SKIP(root);
+  const auto surf = io::read_surface(root + "/fsaverage5/surf/lh.white");
+  const Labels labels = io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot", surf.mesh.num_vertices());
+  PreparedSurface a = prepare_labeled_surface(surf.mesh, labels), b = prepare_labeled_surface(surf.mesh, labels);
+  const GraphComparison c = compare_surfaces(a.surface, b.surface);
+  RegistrationOptions o;
+  if (!c.consistent() || c.two_edged_a + c.two_edged_b > 0) {
+    const RefineReport rr = refine_pair(a.surface, b.surface);
+    ASSERT_TRUE(rr.consistent);
+    o.virtual_vertices = virtual_vertices(a.surface.mesh, rr.virtual_faces_a);
+    o.target_virtual_vertices = virtual_vertices(b.surface.mesh, rr.virtual_faces_b);
+  }
+  const bool has_virtual = std::count(o.virtual_vertices.begin(), o.virtual_vertices.end(), 1) > 0;
+  EXPECT_TRUE(has_virtual) << "DK on fsaverage5 needs refinement; without it this test does not test relaxation";
+  o.keep_unrelaxed = true;
+  const Registration r = register_surfaces(a.surface, b.surface, o);
+  ASSERT_EQ(r.source.surface.mesh.num_vertices(), r.target.surface.mesh.num_vertices());
+  const Eigen::MatrixX3d& V = r.target.surface.mesh.V;
+  ASSERT_TRUE(r.unrelaxed.has_value());
+  EXPECT_EQ((r.unrelaxed->deformed - V).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_GT(r.relaxed_vertices, 0);
+  int moved = 0;
+  double worst = 0;
+  for (int v = 0; v < V.rows(); ++v) {
+    const double d = (r.deformed.row(v) - V.row(v)).norm();
+    moved += d > 0;
+    worst = std::max(worst, d);
+  }
+  EXPECT_EQ(moved, 0) << "up to " << worst << " mm";
+}

@@ -38,8 +38,10 @@ void commit_temp(const std::string& tmp, const std::string& path);
 /// Removes a temporary file or staging folder (if it exists) and forgets it.
 void discard_temp(const std::string& tmp);
 /// Hidden staging folder next to `folder` (".NAME.gcmap-PID-RANDOM.tmp"), recorded like a temporary file; the caller
-/// creates it. The signal handler removes the files directly inside it, then the folder.
+/// creates it. The signal handler removes it with everything in it.
 std::string staging_folder_for(const std::string& folder);
+/// Hidden staging folder inside `folder` (".gcmap-PID-RANDOM.tmp"), recorded the same way; the caller creates it.
+std::string staging_folder_in(const std::string& folder);
 
 /// Installs handlers for SIGINT, SIGTERM, SIGHUP and SIGXFSZ (those not ignored) that remove every live temporary
 /// of this process, then re-raise the signal (so the exit status still tells the signal).

@@ -22,6 +22,9 @@ struct RegistrationOptions {
   /// Relaxation η (dissertation §4.4.4): source vertices (source indexing) that lie on virtual curves, i.e. were
   /// touched by refinement. Empty: no relaxation.
   std::vector<char> virtual_vertices;
+  /// The same for the target (target indexing): its virtual curves relax in its own map φ2 alike, so that both sides
+  /// are treated the same and a surface registered onto itself (same refinement on both) gives exactly the identity.
+  std::vector<char> target_virtual_vertices;
   int relax_range = 2;   ///< rings over which λ ramps up from the ends of a virtual curve (1..3)
   int relax_extent = 8;  ///< rings of region interior around the virtual curves that relax with them
   bool keep_unrelaxed = false;  ///< also compose h before relaxation (Registration::unrelaxed), for comparison
@@ -52,6 +55,7 @@ struct Registration {
   int located_by_nearest = 0;    ///< points that fell (by rounding) outside every target triangle
   /// Relaxation η diagnostics: vertices relaxed, solves, and triangles whose fold held their vertices back.
   int relaxed_vertices = 0, relax_iterations = 0, relax_rejected = 0;
+  int target_relaxed_vertices = 0;  ///< target vertices moved by the relaxation of φ2
   /// When relaxation ran and options.keep_unrelaxed: the same registration without it, composed on the way.
   std::optional<RegistrationStage> unrelaxed;
   double seconds = 0;

@@ -1,0 +1,46 @@
+#pragma once
+// A run's outputs, appearing together or not at all. Every output is first written into a hidden staging folder
+// (".gcmap-PID-RANDOM.tmp") inside the nearest existing folder above its destination; commit() then renames every
+// staged file into place while holding an exclusive lock (flock) on that folder, with SIGINT, SIGTERM and SIGHUP held
+// back. So:
+//  - a run that fails or is stopped before commit() leaves nothing (not even an empty output folder);
+//  - two runs into one folder do not mix: each moves its whole set under the lock, the later set replaces the
+//    earlier one file by file;
+//  - a re-run over an older result either replaces every file of the set or none.
+// Files of an older set that the new run does not write stay where they are. A run killed with SIGKILL leaves its
+// staging folder, which the next run into that folder removes (io::remove_stale_temporaries).
+#include <map>
+#include <string>
+#include <vector>
+
+namespace gcmap::io {
+
+class OutputSet {
+ public:
+  OutputSet() = default;
+  OutputSet(const OutputSet&) = delete;
+  OutputSet& operator=(const OutputSet&) = delete;
+  /// Removes the staging folders unless commit() ran.
+  ~OutputSet();
+
+  /// Where to write the output whose final path is `final_path`, now. Checks the destination first (a folder, a
+  /// FIFO or a device is an IoError, see resolve_output); call it for every output before any work.
+  std::string file(const std::string& final_path);
+  /// The same for an output folder the run writes a tree into: returns the folder to write into now.
+  std::string folder(const std::string& final_folder);
+  /// Moves every staged file into place (see above). Throws IoError; on failure the staged files that were not yet
+  /// moved are removed.
+  void commit();
+
+ private:
+  struct Stage {
+    std::string root;     ///< the existing folder the outputs go under
+    std::string staging;  ///< the hidden staging folder inside it
+  };
+  Stage& stage_for(const std::string& existing_folder);
+  std::string staged_path(const std::string& final_path, bool is_folder);
+  std::vector<Stage> stages_;
+  bool committed_ = false;
+};
+
+}  // namespace gcmap::io
