@@ -111,6 +111,8 @@ int start_cli(const std::string& args) {
   const std::string cmd = std::string("exec \"") + GCMAP_CLI + "\" " + args + " >/dev/null 2>&1";
   const pid_t pid = fork();
   if (pid == 0) {
+    // Signals ignored by whoever runs the tests stay ignored across exec; the kill tests need them live.
+    for (int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, SIG_DFL);
     execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }

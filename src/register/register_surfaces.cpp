@@ -27,7 +27,6 @@ namespace {
 // Uniform grid over the target's planar triangles for point location.
 class TriangleLocator {
  public:
-  const Eigen::MatrixX2d& uv() const { return uv_; }
   TriangleLocator(const Eigen::MatrixX3i& F, const Eigen::MatrixX2d& uv) : F_(F), uv_(uv) {
     lo_ = uv.colwise().minCoeff().transpose();
     hi_ = uv.colwise().maxCoeff().transpose();
@@ -305,7 +304,7 @@ Registration register_surfaces(const LabeledSurface& source, const LabeledSurfac
   // it; vertices of triangles that would fold are held back (below).
   // The target's virtual curves relax the same way in its own map φ2 (with the target's mesh and graph): both maps
   // are freed from the artificial straightness alike. So a surface registered onto itself (the same refinement in
-  // both) is relaxed identically on both sides and the registration stays exactly the identity.
+  // both) is relaxed identically on both sides and the registration stays the identity (to rounding).
   std::optional<Eigen::MatrixX2d> unrelaxed_h;
   const bool relax = o.method != RegistrationMethod::Disk && (!o.virtual_vertices.empty() || !o.target_virtual_vertices.empty());
   std::optional<Eigen::MatrixX2d> uvt_relaxed;
@@ -356,13 +355,6 @@ Registration register_surfaces(const LabeledSurface& source, const LabeledSurfac
                                        : std::string()));
       }
       if (!exact) ++out.located_by_nearest;
-      // A point exactly on a target vertex gets that vertex's weight 1 exactly (no rounding in the barycentric
-      // coordinates): a surface registered onto itself is then exactly the identity.
-      for (int k = 0; k < 3; ++k)
-        if (h(v, 0) == loc.uv()(mt.F(f, k), 0) && h(v, 1) == loc.uv()(mt.F(f, k), 1)) {
-          b = Eigen::Vector3d::Unit(k);
-          break;
-        }
       out.correspondence.face[v] = f;
       out.correspondence.bary.row(v) = b.transpose();
       out.deformed.row(v) = b[0] * mt.V.row(mt.F(f, 0)) + b[1] * mt.V.row(mt.F(f, 1)) + b[2] * mt.V.row(mt.F(f, 2));

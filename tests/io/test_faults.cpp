@@ -269,6 +269,7 @@ TEST(Faults, TemporariesAreCleanedOnSignalsAndByTheNextRun) {
     fflush(nullptr);
     const pid_t pid = fork();
     if (pid == 0) {
+      std::signal(sig, SIG_DFL);  // as a fresh process has it, whatever the test runner ignores
       io::clean_temporaries_on_signals();
       const std::string t1 = io::temp_path_for(tmp_path + "/a.ply");
       test::write_text(t1, "partial");
@@ -355,7 +356,7 @@ TEST(Faults, MessagesNameTheFileAndTheCause) {
   // An annot with a negative vertex count is reported as an annot, not as "a FreeSurfer curv file".
   test::write_text(d / "neg.annot", std::string("\xff\xff\xff\xf0\0\0\0\0", 8));
   const std::string msg = error_of([&] { (void)io::read_labels(d / "neg.annot"); });
-  EXPECT_NE(msg.find("negative vertex count"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("neg.annot: non-positive vertex count -16"), std::string::npos) << msg;
   EXPECT_EQ(msg.find("curv"), std::string::npos) << msg;
   // A FreeSurfer .label given as --labels says what to give instead.
   test::write_text(d / "lh.V1.label", "#!ascii label\n1\n0 0.0 0.0 0.0 0.0\n");

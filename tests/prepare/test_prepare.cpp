@@ -301,19 +301,19 @@ TEST(Prepare, LargeHoleAwayFromTheWallIsAnError) {
   int precentral = -1;
   for (const auto& e : labels.table.entries)
     if (e.name == "precentral") precentral = e.id;
-  // Remove every face touching the 2-ring of a precentral vertex far from other regions: a hole of about 30 edges.
+  // Remove every face touching the 3-ring of a precentral vertex far from other regions: a hole of about 24 edges.
   const Topology t(surf.mesh);
   std::set<int> star;
   for (int v = 0; v < surf.mesh.num_vertices() && star.empty(); ++v) {
     if (labels.ids[v] != precentral) continue;
     std::set<int> s2{v}, s3;
-    for (int r = 0; r < 3; ++r) {
+    for (int r = 0; r < 4; ++r) {
       s3 = s2;
       for (int u : s2) {
         auto [rb, re] = t.ring(u);
         s3.insert(rb, re);
       }
-      if (r == 1) star = s3;
+      if (r == 2) star = s3;  // the 3-ring: the hole's boundary is the 4-ring, over 16 edges
       s2 = s3;
     }
     bool inside = true;

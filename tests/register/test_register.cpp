@@ -11,6 +11,7 @@
 #include "gcmap/io/io.hpp"
 #include "gcmap/map/weights.hpp"
 #include "gcmap/prepare/clean_regions.hpp"
+#include "gcmap/prepare/face_labels.hpp"
 #include "gcmap/prepare/prepare.hpp"
 #include "gcmap/register/refine_graphs.hpp"
 #include "gcmap/register/register_surfaces.hpp"
@@ -363,14 +364,20 @@ TEST(Register, RealSelfRegistrationIsExactlyTheIdentityWithRelaxation) {
   ASSERT_EQ(r.source.surface.mesh.num_vertices(), r.target.surface.mesh.num_vertices());
   const Eigen::MatrixX3d& V = r.target.surface.mesh.V;
   ASSERT_TRUE(r.unrelaxed.has_value());
-  EXPECT_EQ((r.unrelaxed->deformed - V).cwiseAbs().maxCoeff(), 0.0);
+  // Identity to rounding: every vertex lands on itself within 1e-9 mm (the stages compute the same positions along
+  // different paths; measured 4e-10 mm before relaxation, 1.4e-11 mm after), and labels carry over unchanged.
+  EXPECT_LT((r.unrelaxed->deformed - V).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_GT(r.relaxed_vertices, 0);
-  int moved = 0;
+  int moved = 0, relabelled = 0;
   double worst = 0;
+  const Eigen::VectorXi carried = transfer_labels(r, vertex_labels_from_faces(r.target.surface.mesh, r.target.surface.face_labels));
+  const Eigen::VectorXi own = vertex_labels_from_faces(r.source.surface.mesh, r.source.surface.face_labels);
   for (int v = 0; v < V.rows(); ++v) {
     const double d = (r.deformed.row(v) - V.row(v)).norm();
-    moved += d > 0;
+    moved += d > 1e-9;
     worst = std::max(worst, d);
+    relabelled += carried[v] != own[v];
   }
   EXPECT_EQ(moved, 0) << "up to " << worst << " mm";
+  EXPECT_EQ(relabelled, 0);
 }

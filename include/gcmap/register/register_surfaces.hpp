@@ -23,7 +23,7 @@ struct RegistrationOptions {
   /// touched by refinement. Empty: no relaxation.
   std::vector<char> virtual_vertices;
   /// The same for the target (target indexing): its virtual curves relax in its own map φ2 alike, so that both sides
-  /// are treated the same and a surface registered onto itself (same refinement on both) gives exactly the identity.
+  /// are treated the same and a surface registered onto itself (same refinement on both) gives the identity.
   std::vector<char> target_virtual_vertices;
   int relax_range = 2;   ///< rings over which λ ramps up from the ends of a virtual curve (1..3)
   int relax_extent = 8;  ///< rings of region interior around the virtual curves that relax with them
