@@ -13,6 +13,7 @@ add_executable(gcmap_tests
   register/test_compare.cpp
   register/test_register.cpp
   register/test_refine_fallback.cpp
+  register/test_refine_stress.cpp
   cli/test_cli.cpp
 )
 target_link_libraries(gcmap_tests PRIVATE gcmap::gcmap GTest::gtest GTest::gtest_main)

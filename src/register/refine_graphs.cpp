@@ -596,7 +596,7 @@ struct Merger {
 // conflicts that gave them. Regions present on one surface only go with their longest-boundary neighbour.
 void conflict_groups(const GraphComparison& cmp, const AtlasGraph& ga, const LabelTable& ta, const AtlasGraph& gb,
                      const LabelTable& tb, std::vector<std::set<std::string>>& groups,
-                     std::vector<std::vector<std::string>>& reasons, bool unite) {
+                     std::vector<std::vector<std::string>>& reasons, bool unite, bool only_missing) {
   const NamedAdjacency adj_a = named_adjacency(ga, ta), adj_b = named_adjacency(gb, tb);
   std::vector<std::pair<std::set<std::string>, std::string>> items;
   auto missing = [&](const std::string& n, const NamedAdjacency& adj, const char* side) {
@@ -609,6 +609,7 @@ void conflict_groups(const GraphComparison& cmp, const AtlasGraph& ga, const Lab
   };
   for (const std::string& n : cmp.only_a) missing(n, adj_a, "A");
   for (const std::string& n : cmp.only_b) missing(n, adj_b, "B");
+  if (only_missing) items.erase(std::remove_if(items.begin(), items.end(), [](const auto& x) { return x.first.size() < 2; }), items.end());
   auto edges = [&](const AtlasGraph& g, const LabelTable& t, const std::vector<int>& match, const NamedAdjacency& other,
                    const char* side) {
     for (int e = 0; e < static_cast<int>(g.edges.size()); ++e) {
@@ -628,9 +629,11 @@ void conflict_groups(const GraphComparison& cmp, const AtlasGraph& ga, const Lab
       items.push_back({group, std::string(side) + ": " + p.first + "|" + p.second});
     }
   };
-  edges(ga, ta, cmp.edge_match_a, adj_b, "A");
-  edges(gb, tb, cmp.edge_match_b, adj_a, "B");
-  if (items.empty()) {
+  if (!only_missing) {
+    edges(ga, ta, cmp.edge_match_a, adj_b, "A");
+    edges(gb, tb, cmp.edge_match_b, adj_a, "B");
+  }
+  if (items.empty() && !only_missing) {
     // Edges all matched but nodes not: the regions at the unmatched nodes.
     for (int n = 0; n < static_cast<int>(ga.nodes.size()); ++n)
       if (cmp.node_match_a[n] < 0) {
@@ -685,10 +688,10 @@ RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptio
     p.seconds = elapsed();
     options.progress(p);
   };
-  auto merge_round = [&](const GraphComparison& cmp, bool smallest_only) {
+  auto merge_round = [&](const GraphComparison& cmp, bool smallest_only, bool only_missing = false) {
     std::vector<std::set<std::string>> groups;
     std::vector<std::vector<std::string>> reasons;
-    conflict_groups(cmp, ga, a.table, gb, b.table, groups, reasons, !smallest_only);
+    conflict_groups(cmp, ga, a.table, gb, b.table, groups, reasons, !smallest_only, only_missing);
     if (groups.empty()) return false;
     if (smallest_only) {
       // The group giving up fewest original regions.
@@ -714,7 +717,7 @@ RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptio
     // Local refinement never creates or removes a region: regions on one surface only need the fallback.
     const GraphComparison cmp = compare_graphs(ga, a.table, gb, b.table);
     if (!cmp.only_a.empty() || !cmp.only_b.empty()) {
-      const bool merged = options.merge_fallback && merge_round(cmp, false);
+      const bool merged = options.merge_fallback && merge_round(cmp, false, true);
       const GraphComparison now = merged ? compare_graphs(ga, a.table, gb, b.table) : cmp;
       if (!now.only_a.empty() || !now.only_b.empty()) {
         for (const std::string& n : now.only_a) rep.unmatched.push_back("region only in A: " + n);
