@@ -4,9 +4,11 @@ add_executable(gcmap_tests
   test_support.cpp
   mesh/test_topology.cpp
   mesh/test_validate.cpp
+  mesh/test_correspondence.cpp
   io/test_formats.cpp
   io/test_real_data.cpp
   io/test_bad_input.cpp
+  io/test_faults.cpp
   prepare/test_prepare.cpp
   synth/test_synth.cpp
   map/test_maps.cpp
