@@ -17,6 +17,7 @@ add_executable(gcmap_tests
   register/test_refine_fallback.cpp
   register/test_refine_stress.cpp
   cli/test_cli.cpp
+  cli/test_cli_refine.cpp
 )
 target_link_libraries(gcmap_tests PRIVATE gcmap::gcmap GTest::gtest GTest::gtest_main)
 target_include_directories(gcmap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -11,6 +11,7 @@
 #include <memory>
 #include <optional>
 #include <set>
+#include <unistd.h>
 
 #include "common.hpp"
 #include "gcmap/errors.hpp"
@@ -20,6 +21,7 @@
 #include "gcmap/mesh/topology.hpp"
 #include "gcmap/prepare/face_labels.hpp"
 #include "gcmap/register/compare_graphs.hpp"
+#include "gcmap/register/match_labels.hpp"
 #include "gcmap/register/refine_graphs.hpp"
 #include "gcmap/register/register_surfaces.hpp"
 #include "gcmap/register/sphere_correspondence.hpp"
@@ -37,7 +39,33 @@ struct RegisterExtras {
   std::string truth;                   // truth.csv of a generated subject registered onto its base
   bool baselines = false;              // also register with the other methods and compare
   int relax_range = 2;                 // rings over which relaxation ramps up (1..3); 0: no relaxation
+  std::string label_map;               // CSV source name -> target name
+  std::string match = "name";          // name (exact, then normalised) | exact | key
+  int max_attempts = RefineOptions{}.max_attempts;
+  double refine_time = RefineOptions{}.time_limit;
+  bool local_only = false;             // no merge fallback
 };
+
+// Matches the target's label names to the source's (issue 16) and renames the target table accordingly. The labels
+// of the cut (medial wall) are left out of the report.
+LabelMatch match_target_labels(const Labels& src, Labels& tgt, const RegisterExtras& x, const std::vector<std::string>& cut) {
+  LabelMatchOptions mo;
+  if (!x.label_map.empty()) mo.map = read_label_map(x.label_map);
+  mo.mode = x.match == "key" ? LabelMatchMode::Key : LabelMatchMode::Name;
+  mo.normalize = x.match != "exact";
+  mo.ignore = cut.empty() ? PrepareOptions::default_cut_names() : cut;
+  LabelMatch m = match_labels(src, tgt, mo);
+  apply_label_match(m, tgt.table);
+  return m;
+}
+
+json label_match_json(const LabelMatch& m) {
+  json renamed = json::array();
+  for (const LabelPair& p : m.pairs)
+    if (p.source_name != p.target_name) renamed.push_back({{"source", p.source_name}, {"target", p.target_name}, {"rule", p.how}});
+  return {{"matched", m.pairs.size()}, {"renamed", renamed}, {"only_source", m.only_source}, {"only_target", m.only_target},
+          {"ambiguous", m.ambiguous}};
+}
 
 int cmd_register(const std::string& src, const std::string& ls, const std::string& tgt, const std::string& lt,
                  const std::vector<std::string>& cut, const std::string& method, const RegisterExtras& x,
@@ -50,20 +78,53 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   guard_outputs({src, ls, tgt, lt, score_src, score_tgt, x.sphere_src, x.sphere_tgt, x.truth},
                 {out + "/correspondence.gcmcorr", out + "/correspondence.csv", out + "/deformed.ply", out + "/transferred.annot", out + "/report.json",
                  out + "/registration.png", out + "/carried.png"});
-  // The two surfaces are read and prepared at the same time (two cores).
-  auto pending = std::async(std::launch::async, [&] { return load_and_prepare(tgt, lt, cut); });
-  Loaded a = load_and_prepare(src, ls, cut), b = pending.get();
+  // Both are read, the target's label names matched to the source's, then both prepared at once (two cores).
+  Loaded a, b;
+  a.input = io::read_surface(src);
+  a.labels = io::read_labels(ls, a.input.mesh.num_vertices());
+  b.input = io::read_surface(tgt);
+  b.labels = io::read_labels(lt, b.input.mesh.num_vertices());
+  const LabelMatch match = match_target_labels(a.labels, b.labels, x, cut);
+  if (match.pairs.empty())
+    throw InvalidInputError(ls + " and " + lt + ": no region matches (by " +
+                            (x.match == "key" ? std::string("label key") : std::string("name or normalised name")) +
+                            (x.label_map.empty() ? "" : " or the label map") + "); give --label-map or --match-labels key");
+  if (!as_json && (match.renamed() > 0 || !match.only_source.empty() || !match.only_target.empty()))
+    std::cout << label_match_table(match);
+  {
+    PrepareOptions po;
+    po.cut = cut;
+    auto pending = std::async(std::launch::async, [&] { return prepare_labeled_surface(b.input.mesh, b.labels, po); });
+    a.prepared = prepare_labeled_surface(a.input.mesh, a.labels, po);
+    b.prepared = pending.get();
+  }
   json refine_json;
   std::vector<char> virtual_vertices;  // source vertices touched by refinement: where relaxation applies
   {
     // Refine the pair when their graphs differ (flips, boundary contacts) or have two-edged regions (Case 2).
     const GraphComparison c = compare_surfaces(a.prepared.surface, b.prepared.surface);
     if ((!c.consistent() || c.two_edged_a + c.two_edged_b > 0) && method != "disk") {
-      const RefineReport rr = refine_pair(a.prepared.surface, b.prepared.surface);
+      RefineOptions ro;
+      ro.max_attempts = x.max_attempts;
+      ro.time_limit = x.refine_time;
+      ro.merge_fallback = !x.local_only;
+      const bool tty = isatty(2);
+      if (tty)  // a progress line on a terminal only
+        ro.progress = [](const RefineProgress& p) {
+          std::fprintf(stderr, "\rrefine: %s round %d, attempt %d of at most %d, %d unmatched edges, %d merged regions, %.1f s   ",
+                       p.phase, p.round + 1, p.attempts, p.max_attempts, p.unmatched_edges, p.merged_groups, p.seconds);
+        };
+      const RefineReport rr = refine_pair(a.prepared.surface, b.prepared.surface, ro);
+      if (tty) std::fprintf(stderr, "\n");
       virtual_vertices = gcmap::virtual_vertices(a.prepared.surface.mesh, rr.virtual_faces_a);
+      json merged = json::array();
+      for (const MergedRegion& m : rr.merged) merged.push_back({{"name", m.name}, {"members", m.members}, {"conflicts", m.why}});
       refine_json = {{"rounds", rr.rounds}, {"contracted_source", rr.contracted_a}, {"contracted_target", rr.contracted_b},
                      {"relabeled_area_source", rr.relabeled_area_a}, {"relabeled_area_target", rr.relabeled_area_b},
                      {"split_two_edged_regions", rr.split_regions}, {"two_edged_left", rr.two_edged_left},
+                     {"attempts", rr.attempts}, {"max_attempts", ro.max_attempts}, {"limit", rr.limit},
+                     {"time_limit", ro.time_limit}, {"seconds", rr.seconds}, {"merge_rounds", rr.merge_rounds},
+                     {"merged_regions", merged},
                      {"consistent", rr.consistent}, {"actions", rr.actions}, {"unmatched", rr.unmatched}};
     }
   }
@@ -71,9 +132,15 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   o.method = method == "uniform" ? RegistrationMethod::Uniform : method == "disk" ? RegistrationMethod::Disk
                                                                                   : RegistrationMethod::Intrinsic;
   if (!refine_json.is_null() && !refine_json["consistent"].get<bool>())
-    throw TopologyError("the atlas graphs of " + src + " (A) and " + tgt + " (B) cannot be made consistent (" +
-                        std::to_string(refine_json["contracted_source"].get<int>() + refine_json["contracted_target"].get<int>()) +
-                        " contractions tried): " + list_some(refine_json["unmatched"], 6) + " (see 'gcmap compare')");
+    throw TopologyError(
+        "the atlas graphs of " + src + " (A) and " + tgt + " (B) cannot be made consistent (" +
+        std::to_string(refine_json["attempts"].get<int>()) + " contraction attempts of at most " +
+        std::to_string(refine_json["max_attempts"].get<int>()) + ", " +
+        std::to_string(refine_json["contracted_source"].get<int>() + refine_json["contracted_target"].get<int>()) +
+        " contractions, " + std::to_string(refine_json["merge_rounds"].get<int>()) + " merge rounds" +
+        (refine_json["limit"].get<std::string>().empty() ? std::string()
+                                                         : ", stopped by the " + refine_json["limit"].get<std::string>() + " bound") +
+        "): " + list_some(refine_json["unmatched"], 6) + " (see 'gcmap compare')");
   // Relaxation of the virtual curves (§4.4.4) where refinement relabelled; the result without it comes along.
   RegistrationOptions relaxed = o;
   if (x.relax_range > 0) relaxed.virtual_vertices = virtual_vertices;
@@ -96,6 +163,8 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   if (!score_src.empty() && !score_tgt.empty()) {
     held_src = io::read_labels(score_src, a.input.mesh.num_vertices());
     held_tgt = io::read_labels(score_tgt, b.input.mesh.num_vertices());
+    RegisterExtras names_only;  // held-out names matched by name and normalised name (no map, no keys)
+    match_target_labels(*held_src, *held_tgt, names_only, cut);
   }
   Eigen::MatrixX3d truth;  // per source input vertex: the true corresponding point on the target
   if (!x.truth.empty()) {
@@ -160,6 +229,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   rep["dice_refined_labels"] = dice_json(dice_per_region(s.mesh, s.face_labels, pulled_back_face_labels(r)), s.table);
   rep.update(score_registration(r.target.surface, r.correspondence, r.deformed, r.h_checks.flipped));
   if (!refine_json.is_null()) rep["refinement"] = refine_json;
+  rep["label_matching"] = label_match_json(match);
   json comparison = json::array();
   auto row = [&](const std::string& name, const json& j) {
     json e = {{"method", name}, {"dice", j["dice"]["overall"]}};
@@ -253,7 +323,14 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
     if (rep.contains("refinement"))
       std::cout << "  refinement: " << rep["refinement"]["contracted_source"] << " + " << rep["refinement"]["contracted_target"]
                 << " contractions, relabelled area " << rep["refinement"]["relabeled_area_source"].get<double>() * 100
-                << "% / " << rep["refinement"]["relabeled_area_target"].get<double>() * 100 << "%\n";
+                << "% / " << rep["refinement"]["relabeled_area_target"].get<double>() * 100 << "%, "
+                << rep["refinement"]["attempts"] << " attempts of at most " << rep["refinement"]["max_attempts"] << "\n";
+    if (rep.contains("refinement") && !rep["refinement"]["merged_regions"].empty()) {
+      // What the fallback gave up: regions mapped as one constraint region (scored apart, see the Dice per region).
+      std::cout << "  relaxed (merged into one constraint region on both surfaces):\n";
+      for (const json& m : rep["refinement"]["merged_regions"])
+        std::cout << "    " << m["name"].get<std::string>() << "  (" << list_some(m["conflicts"], 3) << ")\n";
+    }
     std::printf("  %-28s %8s %9s %11s %10s\n", "method", "Dice", "held-out", "truth mean", "truth max");
     for (const json& e : comparison) {
       auto num = [&](const char* k, int width, int digits) {
@@ -295,6 +372,12 @@ Command add_register_command(CLI::App& app) {
   c->add_flag("--baselines", o->x.baselines, "also register with the other methods (disk, uniform, intrinsic) and compare");
   c->add_option("--relax-range", o->x.relax_range, "rings over which relaxation of virtual curves ramps up (1-3; 0: off)")
       ->check(CLI::Range(0, 3));
+  c->add_option("--label-map", o->x.label_map, "CSV of source name,target name pairs (before any other matching)");
+  c->add_option("--match-labels", o->x.match, "name (exact, then normalised: L_/lh./_ROI/case), exact, or key (label ids)")
+      ->check(CLI::IsMember({"name", "exact", "key"}));
+  c->add_option("--max-attempts", o->x.max_attempts, "cap on refinement contraction attempts")->check(CLI::Range(0, 1000000));
+  c->add_option("--refine-time", o->x.refine_time, "time bound of the refinement (seconds)")->check(CLI::Range(0.0, 1e6));
+  c->add_flag("--local-only", o->x.local_only, "local contractions only: no merging of conflicting regions");
   c->add_option("--cut", o->cut, "medial-wall labels (as for prepare)")->delimiter(',');
   c->add_option("-o,--output", o->out, "output folder")->required();
   c->add_flag("--json", o->as_json, "print the report as JSON");

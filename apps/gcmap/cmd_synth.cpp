@@ -16,6 +16,7 @@
 #include "gcmap/errors.hpp"
 #include "gcmap/io/bytes.hpp"
 #include "gcmap/synth/synth_cortex.hpp"
+#include "gcmap/synth/synth_differences.hpp"
 #include "gcmap/render/render_surface.hpp"
 
 namespace fs = std::filesystem;
@@ -24,7 +25,7 @@ namespace gcmap::cli {
 namespace {
 
 int cmd_synth(const std::string& out, SynthOptions base, int subjects, SubjectOptions so, int cohort, double effect,
-              const std::string& render, const std::string& format_name) {
+              const std::string& render, const std::string& format_name, const DifferenceOptions& diff = {}) {
   const SynthFormat format = format_name == "gifti" ? SynthFormat::Gifti : format_name == "ply" ? SynthFormat::Ply
                                                                                                   : SynthFormat::FreeSurfer;
   const auto t0 = std::chrono::steady_clock::now();
@@ -46,13 +47,25 @@ int cmd_synth(const std::string& out, SynthOptions base, int subjects, SubjectOp
   for (int i = 0; i < n; ++i) {
     SubjectOptions o = so;
     o.seed = so.seed + 1000 * static_cast<std::uint64_t>(i + 1);
-    const SynthSubject s = synth_subject(base, o);
+    SynthSubject s = synth_subject(base, o);
+    // Non-local differences (long contacts, splits, missing regions) planted into the subject's parcellation.
+    json planted = json::array();
+    if (diff.long_contacts + diff.splits + diff.missing > 0) {
+      DifferenceOptions d = diff;
+      d.seed = o.seed;
+      for (const PlantedDifference& p : plant_differences(s.surface.mesh, s.surface.sphere, s.surface.labels, d))
+        planted.push_back({{"kind", p.kind}, {"regions", p.regions}});
+    }
     char name[32];
     std::snprintf(name, sizeof name, "sub-%03d", i + 1);
     const std::string dir = out + "/" + name;
     const auto files = write_synth_subject(dir, s.surface, &s, format);
     json e = {{"name", name}, {"dir", dir}, {"vertices", s.surface.mesh.num_vertices()},
               {"flips_requested", s.flips_requested}, {"flips_measured", s.flips_measured}};
+    if (!planted.empty()) {
+      e["differences"] = planted;
+      write_json(dir + "/differences.json", planted);
+    }
     if (cohort > 0) {
       const int group = i < n / 2 ? 0 : 1;
       const Eigen::VectorXd th = synth_thickness(base, s, group, co, o.seed);
@@ -91,7 +104,7 @@ int cmd_synth(const std::string& out, SynthOptions base, int subjects, SubjectOp
 
 Command add_synth_command(CLI::App& app) {
   struct Opts { std::string out, render, format = "freesurfer"; SynthOptions so; SubjectOptions subj;
-                int subjects = 0, cohort = 0; double effect = 0.4; };
+                int subjects = 0, cohort = 0; double effect = 0.4; DifferenceOptions diff; };
   auto o = std::make_shared<Opts>();
   auto* c = app.add_subcommand("synth", "Generate synthetic hemispheres, subjects with ground truth, and cohorts");
   c->add_option("-o,--output", o->out, "output folder")->required();
@@ -103,6 +116,11 @@ Command add_synth_command(CLI::App& app) {
   c->add_option("--subject-vertices", o->subj.vertices, "vertices of each subject (default: as the base)");
   c->add_option("--warp", o->subj.warp, "amplitude of the smooth warp");
   c->add_option("--flips", o->subj.flips, "requested atlas-graph flips per subject");
+  c->add_option("--long-contacts", o->diff.long_contacts, "per subject: regions laid along another pair's whole boundary")
+      ->check(CLI::Range(0, 1000));
+  c->add_option("--splits", o->diff.splits, "per subject: regions cut in two labels (NAME_b)")->check(CLI::Range(0, 1000));
+  c->add_option("--missing", o->diff.missing, "per subject: regions absent (grown over by their neighbours)")
+      ->check(CLI::Range(0, 1000));
   c->add_option("--seed-jitter", o->subj.seed_jitter, "random jitter of the parcel seeds (radians)");
   c->add_option("--sphere-reg-error", o->subj.sphere_reg_error, "error of the written lh.sphere.reg (radians)");
   c->add_option("--cohort", o->cohort, "write a cohort of N subjects in two groups with lh.thickness");
@@ -111,7 +129,7 @@ Command add_synth_command(CLI::App& app) {
   c->add_option("--format", o->format, "freesurfer (lh.white + lh.aparc.annot), gifti (.surf.gii + .label.gii) or ply")
       ->check(CLI::IsMember({"freesurfer", "gifti", "ply"}));
   c->footer("Example: gcmap synth -o synth --vertices 150000 --subjects 2 --flips 3");
-  return {c, [o] { return cmd_synth(o->out, o->so, o->subjects, o->subj, o->cohort, o->effect, o->render, o->format); }};
+  return {c, [o] { return cmd_synth(o->out, o->so, o->subjects, o->subj, o->cohort, o->effect, o->render, o->format, o->diff); }};
 }
 
 }  // namespace gcmap::cli

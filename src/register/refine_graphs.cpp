@@ -715,10 +715,13 @@ RefineReport refine_pair(LabeledSurface& a, LabeledSurface& b, const RefineOptio
   };
   {
     // Local refinement never creates or removes a region: regions on one surface only need the fallback.
-    const GraphComparison cmp = compare_graphs(ga, a.table, gb, b.table);
-    if (!cmp.only_a.empty() || !cmp.only_b.empty()) {
-      const bool merged = options.merge_fallback && merge_round(cmp, false, true);
-      const GraphComparison now = merged ? compare_graphs(ga, a.table, gb, b.table) : cmp;
+    GraphComparison now = compare_graphs(ga, a.table, gb, b.table);
+    // (A region whose partner is also on one side only needs a second round.)
+    for (int k = 0; k < 8 && options.merge_fallback && (!now.only_a.empty() || !now.only_b.empty()); ++k) {
+      if (!merge_round(now, false, true)) break;
+      now = compare_graphs(ga, a.table, gb, b.table);
+    }
+    {
       if (!now.only_a.empty() || !now.only_b.empty()) {
         for (const std::string& n : now.only_a) rep.unmatched.push_back("region only in A: " + n);
         for (const std::string& n : now.only_b) rep.unmatched.push_back("region only in B: " + n);

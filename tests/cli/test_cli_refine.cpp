@@ -1,0 +1,90 @@
+// gcmap register on pairs only the fallback and label matching can register (issues 16, 17): generated non-local
+// differences, renamed labels with a label map, the refusal that remains, and the real Glasser pair.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "gcmap/io/io.hpp"
+#include "test_support.hpp"
+
+using gcmap::test::run_cli;
+using gcmap::test::TempDir;
+using nlohmann::json;
+
+namespace {
+json report(const TempDir& d, const std::string& out) { return json::parse(gcmap::test::read_text(d / (out + "/report.json"))); }
+}  // namespace
+
+TEST(CliRefine, SynthNonLocalDifferencesRegisterWithWhatWasRelaxed) {
+  TempDir d;
+  auto r = run_cli("synth -o " + d.path + " --vertices 5000 --regions 40 --subjects 1 --long-contacts 1 --splits 1 --missing 1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json planted = json::parse(gcmap::test::read_text(d / "sub-001/differences.json"));
+  ASSERT_EQ(planted.size(), 3u);
+  r = run_cli("register " + d / "sub-001/surf/lh.white" + " " + d / "base/surf/lh.white" + " --labels-src " +
+              d / "sub-001/label/lh.aparc.annot" + " --labels-tgt " + d / "base/label/lh.aparc.annot" + " -o " + d / "reg");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("relaxed (merged into one constraint region"), std::string::npos) << r.output;
+  const json j = report(d, "reg");
+  EXPECT_EQ(j["h_flipped_faces"], 0);
+  ASSERT_TRUE(j.contains("refinement"));
+  EXPECT_TRUE(j["refinement"]["consistent"].get<bool>());
+  EXPECT_FALSE(j["refinement"]["merged_regions"].empty());
+  EXPECT_LE(j["refinement"]["attempts"].get<int>(), j["refinement"]["max_attempts"].get<int>());
+  // Dice on every original label of the source, merged or not: the split region's two labels are scored apart.
+  for (const json& p : planted)
+    if (p["kind"] == "split")
+      for (const json& n : p["regions"]) EXPECT_TRUE(j["dice"]["per_region"].contains(n.get<std::string>())) << n;
+  // The local-only refinement refuses the same pair, saying what it tried and the bound.
+  r = run_cli("register " + d / "sub-001/surf/lh.white" + " " + d / "base/surf/lh.white" + " --labels-src " +
+              d / "sub-001/label/lh.aparc.annot" + " --labels-tgt " + d / "base/label/lh.aparc.annot" +
+              " --local-only -o " + d / "reg2");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("cannot be made consistent"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("region only in"), std::string::npos) << r.output;
+}
+
+TEST(CliRefine, LabelMapMatchesRenamedRegionsAndNoSharedNameIsRefused) {
+  TempDir d;
+  auto r = run_cli("synth -o " + d.path + " --vertices 3000 --regions 20");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // The base's labels renamed: no name in common with the original.
+  gcmap::Labels l = gcmap::io::read_labels(d / "base/label/lh.aparc.annot");
+  std::string map = "source,target\n";
+  for (auto& e : l.table.entries) {
+    map += e.name + ",other-" + e.name + "\n";
+    e.name = "other-" + e.name;
+  }
+  gcmap::io::write_labels(d / "renamed.annot", l);
+  gcmap::test::write_text(d / "map.csv", map);
+  const std::string pair = d / "base/surf/lh.white" + " " + d / "base/surf/lh.white" + " --labels-src " +
+                           d / "base/label/lh.aparc.annot" + " --labels-tgt " + d / "renamed.annot";
+  r = run_cli("register " + pair + " -o " + d / "refused");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("no region matches"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--label-map"), std::string::npos) << r.output;
+  r = run_cli("register " + pair + " --label-map " + d / "map.csv" + " -o " + d / "mapped");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("(map)"), std::string::npos) << r.output;  // the table of what was matched
+  const json j = report(d, "mapped");
+  EXPECT_GE(j["label_matching"]["renamed"].size(), 20u);
+  EXPECT_GT(j["dice"]["overall"].get<double>(), 0.99);  // the surface onto itself
+}
+
+TEST(CliRefine, RealGlasserFsaverage5OntoFsLRRegistersWithoutFlips) {
+  GCMAP_DATA_OR_SKIP(root);
+  TempDir d;
+  const auto r = run_cli("register " + root + "/fsaverage5/surf/lh.white " + root + "/fsLR-32k/surfaces/fsLR-32k.L.surf.gii" +
+                         " --labels-src " + root + "/fsaverage5/label/lh.glasser-360_mics.annot --labels-tgt " + root +
+                         "/fsLR-32k/parcellations/glasser-360_conte69_lh.label.gii --json -o " + d / "reg");
+  ASSERT_EQ(r.exit_code, 0) << r.output.substr(0, 2000);
+  const json j = report(d, "reg");
+  EXPECT_EQ(j["h_flipped_faces"], 0);
+  EXPECT_EQ(j["label_matching"]["matched"], 180);
+  EXPECT_TRUE(j["label_matching"]["only_source"].empty());
+  // What was relaxed stays a small part of the 180 regions.
+  int merged = 0;
+  for (const json& m : j["refinement"]["merged_regions"]) merged += static_cast<int>(m["members"].size());
+  EXPECT_LT(merged, 30);
+  EXPECT_EQ(j["dice"]["per_region"].size(), 181u);  // every original label (180 regions + the medial wall)
+}
