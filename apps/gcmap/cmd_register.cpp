@@ -10,6 +10,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <array>
 #include <set>
 #include <unistd.h>
 
@@ -56,6 +57,16 @@ LabelMatch match_target_labels(const Labels& src, Labels& tgt, const RegisterExt
   mo.ignore = cut.empty() ? PrepareOptions::default_cut_names() : cut;
   LabelMatch m = match_labels(src, tgt, mo);
   apply_label_match(m, tgt.table);
+  // A table whose matched labels all have one colour (fs_LR's Glasser GIfTI: all black) takes the source's colours,
+  // so the pictures can be read.
+  std::set<std::array<int, 3>> colours;
+  for (const LabelPair& p : m.pairs)
+    if (const LabelEntry* e = tgt.table.find(p.target_id)) colours.insert({e->r, e->g, e->b});
+  if (colours.size() == 1 && m.pairs.size() > 1)
+    for (const LabelPair& p : m.pairs)
+      for (LabelEntry& e : tgt.table.entries)
+        if (e.id == p.target_id)
+          if (const LabelEntry* se = src.table.find(p.source_id)) e.r = se->r, e.g = se->g, e.b = se->b, e.a = se->a;
   return m;
 }
 

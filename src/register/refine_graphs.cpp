@@ -600,11 +600,16 @@ void conflict_groups(const GraphComparison& cmp, const AtlasGraph& ga, const Lab
   const NamedAdjacency adj_a = named_adjacency(ga, ta), adj_b = named_adjacency(gb, tb);
   std::vector<std::pair<std::set<std::string>, std::string>> items;
   auto missing = [&](const std::string& n, const NamedAdjacency& adj, const char* side) {
+    // The neighbour of longest shared boundary, among those the other surface has too when there are any.
+    const NamedAdjacency& other = &adj == &adj_a ? adj_b : adj_a;
     std::string best;
     double best_len = -1;
+    bool best_shared = false;
     if (auto it = adj.next.find(n); it != adj.next.end())
-      for (const auto& [y, len] : it->second)
-        if (len > best_len) best = y, best_len = len;
+      for (const auto& [y, len] : it->second) {
+        const bool shared = other.regions.count(y) > 0;
+        if ((shared && !best_shared) || (shared == best_shared && len > best_len)) best = y, best_len = len, best_shared = shared;
+      }
     if (!best.empty()) items.push_back({{n, best}, "region only in " + std::string(side) + ": " + n});
   };
   for (const std::string& n : cmp.only_a) missing(n, adj_a, "A");
