@@ -271,13 +271,13 @@ TEST(Cli, RefineASetToOneCommonGraph) {
 }
 
 TEST(Cli, RegisterRefusesParcellationsWithDifferentRegions) {
-  // The two shipped Schaefer-100 files name seven regions differently: no refinement can make them consistent, and
-  // the error says which regions.
+  // The two shipped Schaefer-100 files name seven regions differently: no local refinement can make them consistent,
+  // and the error says which regions (the merge fallback, on by default, registers them: test_cli_refine.cpp).
   GCMAP_DATA_OR_SKIP(root);
   TempDir d;
   const auto r = run_cli("register " + root + "/fsaverage5/surf/lh.white " + root + "/fsLR-32k/surfaces/fsLR-32k.L.surf.gii" +
                          " --labels-src " + root + "/fsaverage5/label/lh.schaefer-100_mics.annot --labels-tgt " + root +
-                         "/fsLR-32k/parcellations/schaefer-100_conte69_lh.label.gii -o " + (d / "reg"));
+                         "/fsLR-32k/parcellations/schaefer-100_conte69_lh.label.gii --local-only -o " + (d / "reg"));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("cannot be made consistent"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("region only in A: 7Networks_LH_"), std::string::npos) << r.output;
