@@ -305,7 +305,20 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
     FigureOptions fo;
     fo.title = fs::path(src).filename().string() + " -> " + fs::path(tgt).filename().string() + " (" +
                registration_method_name(o.method) + ")";
-    render_map_figure(out + "/registration.png", {ps, pt}, fo);
+    // What the merge fallback relaxed: merged constraint regions in their colours, every other region pale.
+    LabelTable relaxed_table = r.target.surface.table;
+    std::vector<MapPanel> panels{ps, pt};
+    if (!refine_json.is_null() && !refine_json["merged_regions"].empty()) {
+      std::set<std::string> merged_names;
+      for (const json& m : refine_json["merged_regions"]) merged_names.insert(m["name"].get<std::string>());
+      for (LabelEntry& e : relaxed_table.entries)
+        if (!merged_names.count(e.name))
+          e.r = static_cast<std::uint8_t>(215 + e.r / 10), e.g = static_cast<std::uint8_t>(215 + e.g / 10),
+          e.b = static_cast<std::uint8_t>(215 + e.b / 10);
+      panels.push_back({&r.target.surface.mesh, &r.target.map.uv, &r.target.surface.face_labels, &relaxed_table,
+                        &r.target.graph.graph, "relaxed: merged constraint regions in colour"});
+    }
+    render_map_figure(out + "/registration.png", panels, fo);
   }
   {
     // Fig. 4.9: the source's atlas, with a checkerboard laid over it in the target domain (h), drawn on the source,

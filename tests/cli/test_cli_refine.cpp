@@ -25,6 +25,7 @@ TEST(CliRefine, SynthNonLocalDifferencesRegisterWithWhatWasRelaxed) {
               d / "sub-001/label/lh.aparc.annot" + " --labels-tgt " + d / "base/label/lh.aparc.annot" + " -o " + d / "reg");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("relaxed (merged into one constraint region"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("refine: contract"), std::string::npos) << "a progress line without a terminal";
   const json j = report(d, "reg");
   EXPECT_EQ(j["h_flipped_faces"], 0);
   ASSERT_TRUE(j.contains("refinement"));
