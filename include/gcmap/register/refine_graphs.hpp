@@ -78,7 +78,7 @@ struct RefineReport {
 /// end is busy); then, when the region pairs agree but nodes differ, edges whose merged end nodes give a node only the
 /// other graph has. Case 2 splits two-edged regions alike in both. Not handled (reported as "cannot contract"): an
 /// interior edge from boundary to boundary, an edge at a node where a region meets twice. Region sets that differ
-/// are reported at once (unmatched lists them). The mesh is refined locally (edges at the chain halved, so the strip
+/// go to the merge fallback first (without it they are reported at once: unmatched lists them). The mesh is refined locally (edges at the chain halved, so the strip
 /// is half a triangle wide and reaches no other region); every step is verified — regions stay one clean piece, none
 /// disappears, the region adjacencies change exactly as intended, no node exceeds max_node_regions — and undone
 /// otherwise. Work is bounded by options.max_attempts, max_mesh_growth and time_limit (only the surfaces and the
