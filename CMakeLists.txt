@@ -12,6 +12,7 @@ endif()
 option(GCMAP_BUILD_TESTS "Build the test suite" ON)
 option(GCMAP_BUILD_BENCH "Build the benchmarks" OFF)
 option(GCMAP_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(GCMAP_BUILD_MORPH "Build the image registration and morphing library gcmap_morph (CGAL, OpenCV, dlib)" ON)
 option(GCMAP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 if(GCMAP_BUILD_FUZZ)
@@ -30,6 +31,7 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
+find_package(GIF REQUIRED)
 # SuiteSparse's UMFPACK (through Eigen's UmfPackSupport) for the non-symmetric mean-value systems.
 find_path(UMFPACK_INCLUDE_DIR umfpack.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(UMFPACK_LIBRARY umfpack REQUIRED)
@@ -85,6 +87,7 @@ set(GCMAP_SOURCES
   src/render/render_surface.cpp
   src/render/render_map.cpp
   src/render/cairo_output.cpp
+  src/render/animation.cpp
 )
 add_library(gcmap ${GCMAP_SOURCES})
 add_library(gcmap::gcmap ALIAS gcmap)
@@ -92,8 +95,36 @@ target_include_directories(gcmap PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE
   PRIVATE ${GIFTI_INCLUDE_DIR} ${NIFTI_INCLUDE_DIR} ${UMFPACK_INCLUDE_DIR})
 target_link_libraries(gcmap PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE ${GIFTI_LIBRARY} ${NIFTI_LIBRARY} ${EXPAT_LIBRARY}
-          ${UMFPACK_LIBRARY} ${AMD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY} ZLIB::ZLIB PkgConfig::CAIRO Threads::Threads)
+          ${UMFPACK_LIBRARY} ${AMD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY} ZLIB::ZLIB PkgConfig::CAIRO GIF::GIF Threads::Threads)
 target_compile_options(gcmap PRIVATE -Wall -Wextra)
+
+# Image registration and morphing (include/gcmap/morph, src/morph): its own library, so that the core does not depend
+# on CGAL (the constrained Delaunay mesher), OpenCV (image files) or dlib (face landmarks).
+if(GCMAP_BUILD_MORPH)
+  find_package(CGAL REQUIRED)
+  find_package(dlib REQUIRED)
+  find_path(OPENCV_INCLUDE_DIR opencv2/imgcodecs.hpp PATH_SUFFIXES opencv4 REQUIRED)
+  find_library(OPENCV_CORE_LIBRARY opencv_core REQUIRED)
+  find_library(OPENCV_IMGCODECS_LIBRARY opencv_imgcodecs REQUIRED)
+  find_library(OPENCV_IMGPROC_LIBRARY opencv_imgproc REQUIRED)
+  add_library(gcmap_morph
+    src/morph/feature_graph.cpp
+    src/morph/triangulate_image.cpp
+    src/morph/locate.cpp
+    src/morph/register_images.cpp
+    src/morph/warp.cpp
+    src/morph/morph_images.cpp
+    src/morph/image_io.cpp
+    src/morph/face_landmarks.cpp
+    src/morph/known_warp.cpp
+  )
+  add_library(gcmap::morph ALIAS gcmap_morph)
+  target_link_libraries(gcmap_morph PUBLIC gcmap::gcmap PRIVATE CGAL::CGAL dlib::dlib
+    ${OPENCV_IMGCODECS_LIBRARY} ${OPENCV_IMGPROC_LIBRARY} ${OPENCV_CORE_LIBRARY})
+  target_include_directories(gcmap_morph SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
+  target_compile_options(gcmap_morph PRIVATE -Wall -Wextra)
+  target_compile_definitions(gcmap_morph PRIVATE GCMAP_DLIB_MODEL="/usr/share/dlib/shape_predictor_68_face_landmarks.dat")
+endif()
 
 add_executable(gcmap_cli apps/gcmap/main.cpp)
 set_target_properties(gcmap_cli PROPERTIES OUTPUT_NAME gcmap)

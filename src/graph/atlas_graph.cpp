@@ -41,9 +41,10 @@ std::string AtlasGraph::edge_key(int e) const {
   return lab(a) + "|" + lab(b) + ":" + k0 + "-" + k1;
 }
 
-AtlasGraph extract_atlas_graph(const Mesh& mesh, const Topology& t, const Eigen::VectorXi& fl) {
+AtlasGraph extract_atlas_graph(const Mesh& mesh, const Topology& t, const Eigen::VectorXi& fl,
+                               const std::vector<char>* pinned) {
   AtlasGraph g;
-  g.chains = extract_graph_chains(mesh, t, fl);
+  g.chains = extract_graph_chains(mesh, t, fl, pinned);
   const GraphChains& c = g.chains;
   const int nv = mesh.num_vertices();
   g.node_of_vertex.assign(nv, -1);

@@ -16,7 +16,8 @@ std::pair<int, int> sides(const Topology& t, const Eigen::VectorXi& fl, int h) {
 
 }  // namespace
 
-GraphChains extract_graph_chains(const Mesh& mesh, const Topology& t, const Eigen::VectorXi& fl) {
+GraphChains extract_graph_chains(const Mesh& mesh, const Topology& t, const Eigen::VectorXi& fl,
+                                 const std::vector<char>* pinned) {
   const int nv = mesh.num_vertices();
   GraphChains g;
   g.on_graph.assign(nv, 0);
@@ -38,6 +39,7 @@ GraphChains extract_graph_chains(const Mesh& mesh, const Topology& t, const Eige
     const bool boundary = t.is_boundary_vertex(v);
     g.on_graph[v] = boundary || distinct >= 2;
     g.is_node[v] = boundary ? distinct >= 2 : distinct >= 3;
+    if (pinned && v < static_cast<int>(pinned->size()) && (*pinned)[v] && g.on_graph[v]) g.is_node[v] = 1;
   }
   // Graph half-edges out of each vertex (one per undirected graph edge and direction).
   auto graph_out = [&](int v, std::vector<int>& out) {

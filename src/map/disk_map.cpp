@@ -22,7 +22,7 @@ PlanarMap disk_map(const Mesh& mesh, const Topology& t, MapMethod weights, const
   PlanarMap m;
   m.method = weights == MapMethod::Harmonic ? MapMethod::Harmonic : MapMethod::Disk;
   m.uv = Eigen::MatrixX2d::Zero(mesh.num_vertices(), 2);
-  detail::boundary_on_circle(mesh, t, m.uv);
+  m.corners = place_boundary(mesh, t, options, m.uv);
   std::vector<char> fixed(mesh.num_vertices(), 0);
   for (int v : t.boundary_loops()[0]) fixed[v] = 1;
   const std::vector<int> group(mesh.num_vertices(), 0);

@@ -20,7 +20,7 @@ PlanarMap intrinsic_map(const Mesh& mesh, const Topology& t, const ConstraintGra
   PlanarMap m;
   m.method = MapMethod::Intrinsic;
   m.uv = Eigen::MatrixX2d::Zero(nv, 2);
-  detail::boundary_on_circle(mesh, t, m.uv);
+  m.corners = place_boundary(mesh, t, options, m.uv);
   // Unknowns of the graph subsystem: graph vertices off the boundary.
   std::vector<int> gidx(nv, -1);
   std::vector<int> gverts;
@@ -84,7 +84,7 @@ PlanarMap intrinsic_map(const Mesh& mesh, const Topology& t, const ConstraintGra
   // Regions: independent Dirichlet problems.
   std::tie(m.regions_solved, m.interior_unknowns) = detail::solve_constraint_regions(mesh, t, cg, options.threads, m.uv);
   m.seconds_solve = std::chrono::duration<double>(clock::now() - t0).count();
-  m.checks = check_map(mesh, m.uv, &cg);
+  m.checks = check_map(mesh, m.uv, &cg, options.domain == MapDomain::Rectangle);
   return m;
 }
 

@@ -50,7 +50,7 @@ void measure_distortion(const Mesh& mesh, const Eigen::MatrixX2d& uv, MapChecks&
   c.dirichlet_energy = energy;
 }
 
-MapChecks check_map(const Mesh& mesh, const Eigen::MatrixX2d& uv, const ConstraintGraph* cg) {
+MapChecks check_map(const Mesh& mesh, const Eigen::MatrixX2d& uv, const ConstraintGraph* cg, bool straight_boundary) {
   MapChecks c;
   for (int f = 0; f < mesh.num_faces(); ++f) {
     // Degenerate relative to the triangle's own size (a strongly compressed region has tiny, valid triangles).
@@ -67,7 +67,7 @@ MapChecks check_map(const Mesh& mesh, const Eigen::MatrixX2d& uv, const Constrai
   // Straight edges: distance of every chain vertex from the segment between the chain's nodes.
   const double diameter = 2.0 * uv.rowwise().norm().maxCoeff();
   for (const auto& e : cg->graph.edges) {
-    if (e.on_boundary() || e.from < 0 || e.from == e.to) continue;
+    if ((e.on_boundary() && !straight_boundary) || e.from < 0 || e.from == e.to) continue;
     const Eigen::Vector2d a = uv.row(e.vertices.front()), b = uv.row(e.vertices.back());
     const Eigen::Vector2d d = b - a;
     const double len = d.norm();

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "gcmap/errors.hpp"
+#include "gcmap/map/planar_map.hpp"
 #include "gcmap/map/weights.hpp"
 
 namespace gcmap::detail {
@@ -49,6 +50,87 @@ void boundary_on_circle(const Mesh& mesh, const Topology& t, Eigen::MatrixX2d& u
     uv.row(loop[i]) << std::cos(a), std::sin(a);
   }
 }
+
+}  // namespace gcmap::detail
+
+namespace gcmap {
+
+std::array<int, 4> place_boundary(const Mesh& mesh, const Topology& t, const MapOptions& o, Eigen::MatrixX2d& uv) {
+  std::array<int, 4> corners{-1, -1, -1, -1};
+  if (o.domain == MapDomain::Circle) {
+    detail::boundary_on_circle(mesh, t, uv);
+    return corners;
+  }
+  if (!t.is_disk())
+    throw TopologyError("a planar map needs a disk: the surface has " + std::to_string(t.boundary_loops().size()) +
+                        " boundary loop(s) and Euler characteristic " + std::to_string(t.euler_characteristic()));
+  const auto& loop = t.boundary_loops()[0];
+  const int n = static_cast<int>(loop.size());
+  if (n < 4) throw TopologyError("a rectangle domain needs at least 4 boundary vertices, the mesh has " + std::to_string(n));
+  std::vector<int> pos(mesh.num_vertices(), -1);
+  for (int i = 0; i < n; ++i) pos[loop[i]] = i;
+  std::array<int, 4> at{};  // loop positions of the corners
+  if (o.corners[0] < 0 && o.corners[1] < 0 && o.corners[2] < 0 && o.corners[3] < 0) {
+    // The four sharpest turns of the boundary polyline.
+    std::vector<std::pair<double, int>> turn(n);
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d a = mesh.V.row(loop[(i + n - 1) % n]), b = mesh.V.row(loop[i]), c = mesh.V.row(loop[(i + 1) % n]);
+      const Eigen::Vector3d u = b - a, w = c - b;
+      turn[i] = {std::atan2(u.cross(w).norm(), u.dot(w)), i};
+    }
+    std::partial_sort(turn.begin(), turn.begin() + 4, turn.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+    for (int k = 0; k < 4; ++k) at[k] = turn[k].second;
+    std::sort(at.begin(), at.end());
+    int first = 0;
+    for (int k = 1; k < 4; ++k)
+      if (mesh.V(loop[at[k]], 0) + mesh.V(loop[at[k]], 1) < mesh.V(loop[at[first]], 0) + mesh.V(loop[at[first]], 1)) first = k;
+    std::rotate(at.begin(), at.begin() + first, at.end());
+  } else {
+    for (int k = 0; k < 4; ++k) {
+      const int v = o.corners[k];
+      if (v < 0 || v >= mesh.num_vertices() || pos[v] < 0)
+        throw InvalidInputError("rectangle corner " + std::to_string(k) + " (vertex " + std::to_string(v) +
+                                ") is not a boundary vertex");
+      at[k] = pos[v];
+    }
+    // Counter-clockwise order: the loop positions increase (cyclically) from corner 0.
+    for (int k = 1; k < 4; ++k)
+      if ((at[k] - at[0] + n) % n <= (at[k - 1] - at[0] + n) % n)
+        throw InvalidInputError("rectangle corners must be four distinct boundary vertices in boundary order");
+  }
+  for (int k = 0; k < 4; ++k) corners[k] = loop[at[k]];
+  // Arc length of each side.
+  std::array<std::vector<double>, 4> s;
+  for (int k = 0; k < 4; ++k) {
+    const int len = (at[(k + 1) % 4] - at[k] + n) % n;
+    s[k].assign(len + 1, 0.0);
+    for (int i = 0; i < len; ++i)
+      s[k][i + 1] = s[k][i] + (mesh.V.row(loop[(at[k] + i + 1) % n]) - mesh.V.row(loop[(at[k] + i) % n])).norm();
+  }
+  double aspect = o.aspect;
+  if (!(aspect > 0)) {
+    const double h = s[1].back() + s[3].back();
+    aspect = h > 0 ? (s[0].back() + s[2].back()) / h : 1.0;
+  }
+  const Eigen::RowVector2d c[4] = {{0, 0}, {aspect, 0}, {aspect, 1}, {0, 1}};
+  for (int k = 0; k < 4; ++k) {
+    const int len = static_cast<int>(s[k].size()) - 1;
+    for (int i = 0; i < len; ++i) {
+      const double f = s[k][len] > 0 ? s[k][i] / s[k][len] : double(i) / len;
+      uv.row(loop[(at[k] + i) % n]) = (1 - f) * c[k] + f * c[(k + 1) % 4];
+    }
+  }
+  return corners;
+}
+
+void solve_region_interiors(const Mesh& mesh, const Topology& t, const ConstraintGraph& cg, const MapOptions& o,
+                            Eigen::MatrixX2d& uv) {
+  detail::solve_constraint_regions(mesh, t, cg, o.threads, uv);
+}
+
+}  // namespace gcmap
+
+namespace gcmap::detail {
 
 namespace {
 

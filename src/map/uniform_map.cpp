@@ -14,6 +14,7 @@ PlanarMap uniform_map(const Mesh& mesh, const Topology& t, const ConstraintGraph
   using clock = std::chrono::steady_clock;
   auto t0 = clock::now();
   if (!t.is_disk()) throw TopologyError("the uniform map needs a disk (run 'gcmap prepare' first)");
+  if (options.domain != MapDomain::Circle) throw InvalidInputError("the uniform map is defined on the circle domain only");
   const int nv = mesh.num_vertices();
   const AtlasGraph& g = cg.graph;
   PlanarMap m;

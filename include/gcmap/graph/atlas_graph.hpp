@@ -56,7 +56,9 @@ struct AtlasGraph {
 };
 
 /// Extracts the graph. Preconditions as for extract_graph_chains (a cleaned labelled disk).
-AtlasGraph extract_atlas_graph(const Mesh& mesh, const Topology& topo, const Eigen::VectorXi& face_labels);
+/// `pinned`: vertices that are nodes whatever their labels (see extract_graph_chains).
+AtlasGraph extract_atlas_graph(const Mesh& mesh, const Topology& topo, const Eigen::VectorXi& face_labels,
+                               const std::vector<char>* pinned = nullptr);
 
 /// Table 3.1 figures: 3-connected ("good") when every node has ≥ 3 neighbouring regions and every region has
 /// ≥ 3 nodes on its boundary (and no holes).

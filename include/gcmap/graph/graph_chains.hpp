@@ -28,6 +28,9 @@ struct GraphChains {
 /// Builds the chains. Precondition: `topo` is the topology of `mesh`; face_labels has #F entries and every label
 /// forms one contiguous fan around each vertex (run `clean_regions` first), so non-node graph vertices have exactly
 /// two incident boundary edges. Throws TopologyError otherwise, naming the vertex.
-GraphChains extract_graph_chains(const Mesh& mesh, const Topology& topo, const Eigen::VectorXi& face_labels);
+/// `pinned` (#V, optional): graph vertices that are nodes whatever their labels (the corners of a rectangle domain,
+/// landmarks where only two regions meet); pinned vertices off the graph are ignored.
+GraphChains extract_graph_chains(const Mesh& mesh, const Topology& topo, const Eigen::VectorXi& face_labels,
+                                 const std::vector<char>* pinned = nullptr);
 
 }  // namespace gcmap

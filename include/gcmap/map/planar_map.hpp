@@ -2,6 +2,7 @@
 // Planar maps of a labelled disk (METHOD §3): the unconstrained disk and harmonic maps, the uniform convex map of
 // Chapter 3 (Tutte embedding + constrained harmonic map) and the intrinsic graph-constrained map (§4.4.2).
 #include <Eigen/Core>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -35,28 +36,57 @@ struct PlanarMap {
   MapChecks checks;
   int node_fallbacks = 0;      ///< intrinsic: nodes where mean-value weights were replaced by positive ones
   int virtual_boundary_nodes = 0;  ///< uniform: boundary nodes added to make the outer polygon proper
+  std::array<int, 4> corners{-1, -1, -1, -1};  ///< rectangle domain: the corner vertices used
   double seconds_graph = 0, seconds_assembly = 0, seconds_solve = 0;
   int graph_unknowns = 0, interior_unknowns = 0, regions_solved = 0;
 };
 
+/// The planar domain a map's boundary goes to.
+/// Circle: the unit circle, by arc length. Rectangle (images, dissertation §6.4.1): [0, aspect] × [0, 1] with four
+/// boundary vertices as its corners, each side straight, the vertices between two corners spaced by arc length.
+enum class MapDomain { Circle, Rectangle };
+
 struct MapOptions {
   int threads = 0;  ///< regions solved in parallel; 0: hardware concurrency
+  MapDomain domain = MapDomain::Circle;
+  /// Rectangle: the corner vertices in boundary order (counter-clockwise); corners[0] goes to (0, 0), corners[1] to
+  /// (aspect, 0), ... All -1: the four boundary vertices where the boundary turns most sharply, starting from the one
+  /// nearest the mesh's lowest x + y. For an image mesh those are its four corners; a corner should be a graph node
+  /// (the sides must not cross a region boundary in their middle), else the regions at that corner are not convex.
+  std::array<int, 4> corners{-1, -1, -1, -1};
+  double aspect = 0;  ///< Rectangle: width / height; 0: mean length of sides 0 and 2 over mean length of sides 1 and 3
 };
 
-/// Unconstrained map to the unit disk: boundary on the circle by arc length, interior by mean-value (Disk) or
+/// Unconstrained map to the unit disk (or the rectangle of options.domain): boundary on the circle by arc length, interior by mean-value (Disk) or
 /// cotangent (Harmonic) weights. Precondition: a disk (TopologyError otherwise). Cotangent weights can be negative,
 /// so a Harmonic map may fold: check `checks`.
 PlanarMap disk_map(const Mesh& mesh, const Topology& topo, MapMethod weights = MapMethod::Disk, const MapOptions& = {});
 
 /// Uniform convex map (Algorithm 1): Tutte embedding of the constraint graph, then every region a Dirichlet problem.
+/// Circle domain only (InvalidInputError for a rectangle).
 PlanarMap uniform_map(const Mesh& mesh, const Topology& topo, const ConstraintGraph& graph, const MapOptions& = {});
 
 /// Intrinsic graph-constrained map (Algorithm 2): graph vertices solved first as a closed subsystem, then each region.
+/// On a rectangle domain the boundary graph edges are checked for straightness too.
 PlanarMap intrinsic_map(const Mesh& mesh, const Topology& topo, const ConstraintGraph& graph, const MapOptions& = {});
 
 /// The checks of METHOD §3.4 for any planar map (flips, degenerate faces; with `graph`: straight edges and convex
 /// regions). Every map function runs them; the distortion fields stay zero (see measure_distortion).
-MapChecks check_map(const Mesh& mesh, const Eigen::MatrixX2d& uv, const ConstraintGraph* graph);
+/// `straight_boundary`: also check the graph edges on the boundary (rectangle domains, where each lies on a side).
+MapChecks check_map(const Mesh& mesh, const Eigen::MatrixX2d& uv, const ConstraintGraph* graph,
+                    bool straight_boundary = false);
+
+/// Places the boundary loop of a disk on options.domain (circle or rectangle, see MapOptions) in uv (#V×2, other rows
+/// untouched) and returns the corner vertices used (rectangle; all -1 for a circle). Throws TopologyError unless the
+/// mesh is a disk, InvalidInputError when given corners are not four distinct boundary vertices in boundary order.
+std::array<int, 4> place_boundary(const Mesh& mesh, const Topology& topo, const MapOptions& options,
+                                  Eigen::MatrixX2d& uv);
+
+/// Given every graph vertex and boundary vertex of uv, places the interior of every constraint region by mean-value
+/// weights (one Dirichlet problem per region, in parallel). One-to-one when each region's boundary is a convex
+/// polygon in uv. How a map into another surface's domain (registration, image morphing) fills its regions.
+void solve_region_interiors(const Mesh& mesh, const Topology& topo, const ConstraintGraph& graph,
+                            const MapOptions& options, Eigen::MatrixX2d& uv);
 
 /// Fills the distortion figures of `checks` (angle, area, Dirichlet energy) for the map uv of mesh.
 void measure_distortion(const Mesh& mesh, const Eigen::MatrixX2d& uv, MapChecks& checks);

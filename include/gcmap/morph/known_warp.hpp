@@ -1,0 +1,26 @@
+#pragma once
+// A smooth warp with an exact inverse, for ground truth: a swirl about the image centre, each point turned by
+// θ(r) = strength · exp(−r² / (2σ²)) (r its distance from the centre). A diffeomorphism for any strength (it turns
+// every circle about the centre into itself), so an image warped by it has a known correspondence everywhere.
+#include <Eigen/Core>
+
+#include "gcmap/render/rgb_image.hpp"
+
+namespace gcmap::morph {
+
+struct SwirlWarp {
+  Eigen::Vector2d centre{0, 0};
+  double strength = 1.0;  ///< peak turn in radians (at the centre)
+  double sigma = 100;     ///< pixels
+
+  /// The swirl of an image of the given size: centred, σ = a quarter of the smaller side.
+  static SwirlWarp for_image(int width, int height, double strength);
+  Eigen::Vector2d apply(const Eigen::Vector2d& p) const;
+  Eigen::Vector2d inverse(const Eigen::Vector2d& q) const;
+  Eigen::MatrixX2d apply(const Eigen::MatrixX2d& points) const;
+};
+
+/// The image carried by the warp: out(q) = image(w⁻¹(q)), bilinear, same size.
+RgbImage warp_image(const RgbImage& image, const SwirlWarp& w);
+
+}  // namespace gcmap::morph

@@ -1,0 +1,137 @@
+// The image rectangle triangulated with the feature graph as constraints. CGAL's 2D constrained Delaunay mesher
+// (Delaunay_mesher_2 with a size and angle criterion) keeps every constraint as a chain of mesh edges (it only splits
+// them at inserted points) and bounds the smallest angle, which the mean-value maps and the bilinear warps both like.
+#include "gcmap/morph/triangulate_image.hpp"
+
+#include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Delaunay_mesh_face_base_2.h>
+#include <CGAL/Delaunay_mesh_size_criteria_2.h>
+#include <CGAL/Delaunay_mesh_vertex_base_2.h>
+#include <CGAL/Delaunay_mesher_2.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+
+#include <algorithm>
+#include <map>
+#include <set>
+#include <unordered_map>
+
+#include "gcmap/errors.hpp"
+
+namespace gcmap::morph {
+namespace {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Vb = CGAL::Delaunay_mesh_vertex_base_2<K>;
+using Fb = CGAL::Delaunay_mesh_face_base_2<K>;
+using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
+using Cdt = CGAL::Constrained_Delaunay_triangulation_2<K, Tds, CGAL::No_constraint_intersection_requiring_constructions_tag>;
+using Criteria = CGAL::Delaunay_mesh_size_criteria_2<Cdt>;
+
+}  // namespace
+
+ImageMesh triangulate_image(const FeatureGraph& g, const ImageMeshOptions& o) {
+  const int w = g.width, h = g.height;
+  if (w < 2 || h < 2) throw InvalidInputError("an image mesh needs an image of at least 2×2 pixels");
+  const int np = static_cast<int>(g.points.rows());
+  for (int i = 0; i < np; ++i)
+    if (!(g.points(i, 0) >= 0 && g.points(i, 0) <= w - 1 && g.points(i, 1) >= 0 && g.points(i, 1) <= h - 1))
+      throw InvalidInputError("graph point " + std::to_string(i) + " lies outside the image");
+  Cdt cdt;
+  std::vector<Cdt::Vertex_handle> vh(np);
+  for (int i = 0; i < np; ++i) vh[i] = cdt.insert(Cdt::Point(g.points(i, 0), g.points(i, 1)));
+  if (cdt.number_of_vertices() != static_cast<size_t>(np)) throw InvalidInputError("two graph points coincide");
+  for (const auto& e : g.edges) {
+    if (e[0] < 0 || e[1] < 0 || e[0] >= np || e[1] >= np || e[0] == e[1])
+      throw InvalidInputError("graph edge (" + std::to_string(e[0]) + ", " + std::to_string(e[1]) + ") is not valid");
+    try {
+      cdt.insert_constraint(vh[e[0]], vh[e[1]]);
+    } catch (const Cdt::Intersection_of_constraints_exception&) {
+      throw InvalidInputError("graph edge (" + std::to_string(e[0]) + ", " + std::to_string(e[1]) +
+                              ") crosses another graph edge");
+    }
+  }
+  const double max_edge = o.max_edge > 0 ? o.max_edge : (w + h) / 80.0;
+  try {
+    CGAL::refine_Delaunay_mesh_2(cdt, Criteria(o.angle_bound, max_edge));
+  } catch (const Cdt::Intersection_of_constraints_exception&) {
+    throw InvalidInputError("graph edges cross (found while refining the mesh)");
+  }
+  ImageMesh m;
+  m.width = w, m.height = h;
+  std::unordered_map<Cdt::Vertex_handle, int> index;
+  const int nv = static_cast<int>(cdt.number_of_vertices());
+  m.mesh.V.resize(nv, 3);
+  m.vertex_point.assign(nv, -1);
+  m.pinned.assign(nv, 0);
+  int k = 0;
+  for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v, ++k) {
+    index[v] = k;
+    m.mesh.V.row(k) << v->point().x(), v->point().y(), 0.0;
+  }
+  m.point_vertex.resize(np);
+  for (int i = 0; i < np; ++i) {
+    m.point_vertex[i] = index.at(vh[i]);
+    m.vertex_point[m.point_vertex[i]] = i;
+    m.pinned[m.point_vertex[i]] = 1;
+  }
+  for (int c = 0; c < 4; ++c) m.corners[c] = m.point_vertex[g.corners[c]];
+  // Faces, and regions as the connected sets of faces across unconstrained edges.
+  std::unordered_map<Cdt::Face_handle, int> findex;
+  std::vector<Cdt::Face_handle> faces;
+  for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
+    findex[f] = static_cast<int>(faces.size());
+    faces.push_back(f);
+  }
+  const int nf = static_cast<int>(faces.size());
+  m.mesh.F.resize(nf, 3);
+  for (int f = 0; f < nf; ++f)
+    for (int j = 0; j < 3; ++j) m.mesh.F(f, j) = index.at(faces[f]->vertex(j));
+  std::vector<int> comp(nf, -1);
+  int ncomp = 0;
+  for (int f0 = 0; f0 < nf; ++f0) {
+    if (comp[f0] >= 0) continue;
+    std::vector<int> stack{f0};
+    comp[f0] = ncomp;
+    while (!stack.empty()) {
+      const int f = stack.back();
+      stack.pop_back();
+      for (int j = 0; j < 3; ++j) {
+        if (faces[f]->is_constrained(j)) continue;
+        const auto nb = faces[f]->neighbor(j);
+        if (cdt.is_infinite(nb)) continue;
+        const int fn = findex.at(nb);
+        if (comp[fn] < 0) comp[fn] = ncomp, stack.push_back(fn);
+      }
+    }
+    ++ncomp;
+  }
+  // Region keys: the graph points on each region's boundary (constrained edges' ends and the image border).
+  std::vector<std::set<int>> keys(ncomp);
+  for (int f = 0; f < nf; ++f)
+    for (int j = 0; j < 3; ++j) {
+      const bool graph_edge = faces[f]->is_constrained(j) || cdt.is_infinite(faces[f]->neighbor(j));
+      if (!graph_edge) continue;
+      for (int s : {Cdt::cw(j), Cdt::ccw(j)}) {
+        const int p = m.vertex_point[index.at(faces[f]->vertex(s))];
+        if (p >= 0) keys[comp[f]].insert(p);
+      }
+    }
+  std::vector<int> order(ncomp);
+  for (int i = 0; i < ncomp; ++i) order[i] = i;
+  std::vector<std::vector<int>> kv(ncomp);
+  for (int i = 0; i < ncomp; ++i) kv[i].assign(keys[i].begin(), keys[i].end());
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return kv[a] < kv[b]; });
+  std::vector<int> rank(ncomp);
+  for (int i = 0; i < ncomp; ++i) rank[order[i]] = i;
+  for (int i = 0; i + 1 < ncomp; ++i)
+    if (kv[order[i]] == kv[order[i + 1]])
+      throw InvalidInputError("two graph regions are bounded by the same graph points (a graph edge with the same region on both sides)");
+  m.regions = ncomp;
+  m.region_keys.resize(ncomp);
+  for (int i = 0; i < ncomp; ++i) m.region_keys[rank[i]] = kv[i];
+  m.face_regions.resize(nf);
+  for (int f = 0; f < nf; ++f) m.face_regions[f] = rank[comp[f]];
+  return m;
+}
+
+}  // namespace gcmap::morph
