@@ -7,7 +7,11 @@ packages=(
   libgiftiio-dev libexpat1-dev zlib1g-dev libcairo2-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-nibabel
+  libgif-dev
 )
+# Image registration and morphing (gcmap_morph; configure with -DGCMAP_BUILD_MORPH=OFF to do without): CGAL's 2D
+# mesher, OpenCV's image codecs, dlib's face detector and its 68-point model.
+packages+=(libcgal-dev libgmp-dev libmpfr-dev libopencv-imgcodecs-dev libopencv-imgproc-dev libdlib-dev libdlib-data)
 # libFuzzer targets need Debian's clang and its sanitizer runtimes.
 if [ "${GCMAP_WITH_FUZZ:-0}" = 1 ]; then packages+=(clang libclang-rt-14-dev); fi
 # Benchmarks compare with CGAL and time whole commands with GNU time.

@@ -110,6 +110,7 @@ Landmarks read_landmarks(const std::string& path) {
   std::istringstream in(text);
   std::string line;
   int lineno = 0;
+  bool header_seen = false;
   while (std::getline(in, line)) {
     ++lineno;
     if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -126,7 +127,10 @@ Landmarks read_landmarks(const std::string& path) {
     const double x = std::strtod(a.c_str(), &end_a), y = std::strtod(b.c_str(), &end_b);
     const bool ok = end_a != a.c_str() && end_b != b.c_str() && std::isfinite(x) && std::isfinite(y);
     if (!ok) {
-      if (pts.empty() && lineno == 1) continue;  // header
+      if (pts.empty() && !header_seen) {  // one header line before the data
+        header_seen = true;
+        continue;
+      }
       throw IoError(path + ":" + std::to_string(lineno) + ": expected 'x,y', got '" + line + "'");
     }
     pts.push_back({x, y});
