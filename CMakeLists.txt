@@ -38,19 +38,15 @@ find_library(UMFPACK_LIBRARY umfpack REQUIRED)
 find_library(AMD_LIBRARY amd REQUIRED)
 find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
 
-# gifticlib ships no CMake or pkg-config files in Debian.
-find_path(GIFTI_INCLUDE_DIR gifti_io.h PATH_SUFFIXES gifti REQUIRED)
-find_library(GIFTI_LIBRARY giftiio REQUIRED)
 find_path(EXPAT_INCLUDE_DIR expat.h REQUIRED)
 find_library(EXPAT_LIBRARY expat REQUIRED)
-find_path(NIFTI_INCLUDE_DIR nifti1_io.h PATH_SUFFIXES nifti REQUIRED)
-find_library(NIFTI_LIBRARY niftiio REQUIRED)
 
 set(GCMAP_SOURCES
   src/mesh/mesh.cpp
   src/mesh/topology.cpp
   src/mesh/labels.cpp
   src/mesh/validate.cpp
+  src/mesh/correspondence.cpp
   src/io/bytes.cpp
   src/io/freesurfer.cpp
   src/io/gifti.cpp
@@ -59,6 +55,7 @@ set(GCMAP_SOURCES
   src/io/off.cpp
   src/io/vtk.cpp
   src/io/csv.cpp
+  src/io/correspondence.cpp
   src/io/io.cpp
   src/prepare/labeled_surface.cpp
   src/prepare/cut_to_disk.cpp
@@ -78,12 +75,14 @@ set(GCMAP_SOURCES
   src/map/map_checks.cpp
   src/map/map_surface.cpp
   src/register/compare_graphs.cpp
+  src/register/match_labels.cpp
   src/register/register_surfaces.cpp
   src/register/refine_graphs.cpp
   src/register/sphere_correspondence.cpp
   src/eval/dice.cpp
   src/eval/curvature.cpp
   src/synth/synth_cortex.cpp
+  src/synth/synth_differences.cpp
   src/render/render_surface.cpp
   src/render/render_map.cpp
   src/render/cairo_output.cpp
@@ -92,9 +91,9 @@ set(GCMAP_SOURCES
 add_library(gcmap ${GCMAP_SOURCES})
 add_library(gcmap::gcmap ALIAS gcmap)
 target_include_directories(gcmap PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  PRIVATE ${GIFTI_INCLUDE_DIR} ${NIFTI_INCLUDE_DIR} ${UMFPACK_INCLUDE_DIR})
+  PRIVATE ${UMFPACK_INCLUDE_DIR})
 target_link_libraries(gcmap PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE ${GIFTI_LIBRARY} ${NIFTI_LIBRARY} ${EXPAT_LIBRARY}
+  PRIVATE ${EXPAT_LIBRARY}
           ${UMFPACK_LIBRARY} ${AMD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY} ZLIB::ZLIB PkgConfig::CAIRO GIF::GIF Threads::Threads)
 target_compile_options(gcmap PRIVATE -Wall -Wextra)
 
@@ -126,9 +125,30 @@ if(GCMAP_BUILD_MORPH)
   target_compile_definitions(gcmap_morph PRIVATE GCMAP_DLIB_MODEL="/usr/share/dlib/shape_predictor_68_face_landmarks.dat")
 endif()
 
-add_executable(gcmap_cli apps/gcmap/main.cpp)
+add_executable(gcmap_cli
+  apps/gcmap/main.cpp
+  apps/gcmap/common.cpp
+  apps/gcmap/cmd_info.cpp
+  apps/gcmap/cmd_convert.cpp
+  apps/gcmap/cmd_prepare.cpp
+  apps/gcmap/cmd_synth.cpp
+  apps/gcmap/cmd_render.cpp
+  apps/gcmap/cmd_graph.cpp
+  apps/gcmap/cmd_map.cpp
+  apps/gcmap/cmd_compare.cpp
+  apps/gcmap/cmd_refine.cpp
+  apps/gcmap/cmd_register.cpp
+  apps/gcmap/cmd_transfer.cpp
+  apps/gcmap/cmd_dump.cpp
+)
+target_sources(gcmap_cli PRIVATE apps/gcmap/cmd_morph_image.cpp)
+if(TARGET gcmap_morph)
+  target_link_libraries(gcmap_cli PRIVATE gcmap::morph)
+  target_compile_definitions(gcmap_cli PRIVATE GCMAP_WITH_MORPH=1)
+endif()
 set_target_properties(gcmap_cli PROPERTIES OUTPUT_NAME gcmap)
 target_link_libraries(gcmap_cli PRIVATE gcmap::gcmap CLI11::CLI11)
+target_compile_options(gcmap_cli PRIVATE -Wall -Wextra)
 
 if(GCMAP_BUILD_TESTS)
   enable_testing()

@@ -4,14 +4,17 @@ add_executable(gcmap_tests
   test_support.cpp
   mesh/test_topology.cpp
   mesh/test_validate.cpp
+  mesh/test_correspondence.cpp
   io/test_formats.cpp
   io/test_real_data.cpp
   io/test_bad_input.cpp
+  io/test_faults.cpp
   prepare/test_prepare.cpp
   synth/test_synth.cpp
   map/test_maps.cpp
   register/test_compare.cpp
   register/test_register.cpp
+  register/test_refine_fallback.cpp
   cli/test_cli.cpp
 )
 target_link_libraries(gcmap_tests PRIVATE gcmap::gcmap GTest::gtest GTest::gtest_main)
