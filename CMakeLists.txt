@@ -118,7 +118,7 @@ if(GCMAP_BUILD_MORPH)
     src/morph/known_warp.cpp
   )
   add_library(gcmap::morph ALIAS gcmap_morph)
-  target_link_libraries(gcmap_morph PUBLIC gcmap::gcmap PRIVATE CGAL::CGAL dlib::dlib
+  target_link_libraries(gcmap_morph PUBLIC gcmap::gcmap PRIVATE CGAL::CGAL dlib::dlib PkgConfig::CAIRO
     ${OPENCV_IMGCODECS_LIBRARY} ${OPENCV_IMGPROC_LIBRARY} ${OPENCV_CORE_LIBRARY})
   target_include_directories(gcmap_morph SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
   target_compile_options(gcmap_morph PRIVATE -Wall -Wextra)

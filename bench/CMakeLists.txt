@@ -14,3 +14,11 @@ if(CGAL_FOUND)
 else()
   message(STATUS "benchmarks: CGAL not found, the comparison with CGAL is skipped")
 endif()
+
+# Image registration and morphing (Table 6.1) and the measurements of docs/morph-image.md.
+if(TARGET gcmap_morph)
+  add_executable(gcmap_bench_morph bench_morph.cpp)
+  target_link_libraries(gcmap_bench_morph PRIVATE gcmap::morph benchmark::benchmark)
+  add_executable(gcmap_morph_report morph_report.cpp)
+  target_link_libraries(gcmap_morph_report PRIVATE gcmap::morph)
+endif()

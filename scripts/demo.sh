@@ -35,3 +35,16 @@ echo "                         transferred.annot,"
 echo "                         report.json (refinement, Dice, held-out Dice, distance to the truth, every baseline),"
 echo "                         registration.png,"
 echo "                         carried.png (the subject's atlas and a checkerboard carried onto the base)"
+# Image morph (needs the shared photographs; the landmarks are shipped in tests/data/morph).
+src=$(cd "$(dirname "$0")/.." && pwd)
+data=${GCMAP_DATA:-$src/../shared/data}
+if [ -f "$data/images/astronaut.png" ]; then
+  echo
+  "$gcmap" morph-image "$data/images/astronaut.png" "$data/images/chelsea.png" \
+    --landmarks-a "$src/tests/data/morph/astronaut.csv" --landmarks-b "$src/tests/data/morph/chelsea.csv" \
+    --frames 20 -o "$out/morph"
+  echo "  morph/                 astronaut → cat: frame_000.png … frame_019.png, contact_sheet.png, morph.gif,"
+  echo "                         map_a.png / map_b.png (each image on the rectangle with its graph), report.json"
+else
+  echo "(image morph skipped: $data/images not found; set GCMAP_DATA)"
+fi

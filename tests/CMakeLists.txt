@@ -33,10 +33,11 @@ set_tests_properties(nibabel_agreement PROPERTIES SKIP_RETURN_CODE 77)
 # Image registration and morphing: its own test program, linked with gcmap_morph (CGAL, OpenCV, dlib).
 if(TARGET gcmap_morph)
   add_executable(gcmap_morph_tests test_support.cpp morph/test_morph.cpp)
-  target_link_libraries(gcmap_morph_tests PRIVATE gcmap::morph GTest::gtest GTest::gtest_main)
+  target_link_libraries(gcmap_morph_tests PRIVATE gcmap::morph GIF::GIF GTest::gtest GTest::gtest_main)
   target_include_directories(gcmap_morph_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(gcmap_morph_tests PRIVATE
     GCMAP_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+    GCMAP_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
     GCMAP_CLI="$<TARGET_FILE:gcmap_cli>")
   add_dependencies(gcmap_morph_tests gcmap_cli)
   gtest_discover_tests(gcmap_morph_tests DISCOVERY_TIMEOUT 60 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")

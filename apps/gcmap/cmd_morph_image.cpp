@@ -7,6 +7,7 @@
 
 #include "common.hpp"
 #include "gcmap/errors.hpp"
+#include "gcmap/io/bytes.hpp"
 
 #if GCMAP_WITH_MORPH
 #include "gcmap/morph/face_landmarks.hpp"
@@ -58,8 +59,15 @@ int cmd_morph_image(const MorphImageOpts& o) {
   if (o.frames < 2 || o.frames > 1000) throw InvalidInputError("--frames must be between 2 and 1000");
   if (o.border_points < 0 || o.border_points > 100) throw InvalidInputError("--border-points must be between 0 and 100");
   if (!(o.max_edge >= 0)) throw InvalidInputError("--max-edge must be ≥ 0");
-  const RgbImage ia = morph::read_image(o.a), ib = morph::read_image(o.b);
   morph::Landmarks la, lb;
+  if (by_landmarks) {  // before the images: the cheaper checks first
+    la = morph::read_landmarks(o.landmarks_a);
+    lb = morph::read_landmarks(o.landmarks_b);
+    if (la.points.rows() != lb.points.rows())
+      throw InvalidInputError(o.landmarks_a + " has " + std::to_string(la.points.rows()) + " landmarks, " +
+                              o.landmarks_b + " has " + std::to_string(lb.points.rows()));
+  }
+  const RgbImage ia = morph::read_image(o.a), ib = morph::read_image(o.b);
   json report;
   report["a"] = {{"file", o.a}, {"width", ia.width}, {"height", ia.height}};
   report["b"] = {{"file", o.b}, {"width", ib.width}, {"height", ib.height}};
@@ -71,12 +79,6 @@ int cmd_morph_image(const MorphImageOpts& o) {
     report["a"]["faces_found"] = da.faces_found, report["b"]["faces_found"] = db.faces_found;
     report["a"]["face_box"] = da.box, report["b"]["face_box"] = db.box;
     gopt.required_edges = morph::ibug68_curves();
-  } else {
-    la = morph::read_landmarks(o.landmarks_a);
-    lb = morph::read_landmarks(o.landmarks_b);
-    if (la.points.rows() != lb.points.rows())
-      throw InvalidInputError(o.landmarks_a + " has " + std::to_string(la.points.rows()) + " landmarks, " +
-                              o.landmarks_b + " has " + std::to_string(lb.points.rows()));
   }
   const morph::FeatureGraphPair g = morph::pair_landmark_graph(la, ia.width, ia.height, lb, ib.width, ib.height, gopt);
   morph::ImageMeshOptions mopt;

@@ -1,18 +1,69 @@
 // Image files through OpenCV's imgcodecs.
 #include "gcmap/morph/image_io.hpp"
 
+#include <cairo.h>
+
+#include <cmath>
 #include <filesystem>
 #include <opencv2/core.hpp>
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "gcmap/errors.hpp"
+#include <algorithm>
+#include <cstdio>
 
 namespace gcmap::morph {
+namespace {
+
+bool is_png(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return false;
+  unsigned char sig[8] = {};
+  const size_t n = std::fread(sig, 1, 8, f);
+  std::fclose(f);
+  static const unsigned char png[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  return n == 8 && std::equal(sig, sig + 8, png);
+}
+
+// PNG through cairo: its libpng handlers stay quiet (OpenCV's print libpng warnings, e.g. about colour profiles).
+RgbImage read_png_cairo(const std::string& path) {
+  cairo_surface_t* s = cairo_image_surface_create_from_png(path.c_str());
+  if (cairo_surface_status(s) != CAIRO_STATUS_SUCCESS) {
+    const std::string why = cairo_status_to_string(cairo_surface_status(s));
+    cairo_surface_destroy(s);
+    throw IoError(path + ": not a PNG image that can be read (" + why + ")");
+  }
+  const int w = cairo_image_surface_get_width(s), h = cairo_image_surface_get_height(s);
+  const cairo_format_t fmt = cairo_image_surface_get_format(s);
+  if (w < 2 || h < 2 || (fmt != CAIRO_FORMAT_ARGB32 && fmt != CAIRO_FORMAT_RGB24)) {
+    cairo_surface_destroy(s);
+    throw IoError(path + ": the image is smaller than 2×2 pixels or has an unsupported pixel format");
+  }
+  cairo_surface_flush(s);
+  const unsigned char* data = cairo_image_surface_get_data(s);
+  const int stride = cairo_image_surface_get_stride(s);
+  RgbImage im(w, h);
+  for (int y = 0; y < h; ++y) {
+    const auto* row = reinterpret_cast<const std::uint32_t*>(data + static_cast<size_t>(y) * stride);
+    for (int x = 0; x < w; ++x) {
+      const std::uint32_t px = row[x];
+      const int alpha = fmt == CAIRO_FORMAT_ARGB32 ? int(px >> 24) : 255;
+      std::uint8_t* o = im.at(x, y);
+      // Premultiplied colour over white.
+      for (int k = 0; k < 3; ++k) o[k] = static_cast<std::uint8_t>(std::min(255, int((px >> (16 - 8 * k)) & 0xff) + 255 - alpha));
+    }
+  }
+  cairo_surface_destroy(s);
+  return im;
+}
+
+}  // namespace
 
 RgbImage read_image(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw IoError(path + ": no such image file");
+  if (is_png(path)) return read_png_cairo(path);
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
   cv::Mat m;
   try {

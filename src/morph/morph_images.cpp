@@ -108,6 +108,15 @@ RgbImage draw_image_map(const ImageMap& m, const RgbImage& image, int height) {
   return out;
 }
 
+RgbImage draw_graph_over(const RgbImage& frame, const ImageMap& m, const Eigen::MatrixX2d& at) {
+  RgbImage out = frame;
+  for (const auto& e : m.graph.graph.edges)
+    for (size_t k = 1; k < e.vertices.size(); ++k)
+      draw_segment(out, at.row(e.vertices[k - 1]), at.row(e.vertices[k]), {40, 200, 255}, 1.0, 2.0);
+  for (const auto& n : m.graph.graph.nodes) draw_disc(out, at(n.vertex, 0), at(n.vertex, 1), 2.5, {255, 220, 0}, 1.0);
+  return out;
+}
+
 RgbImage draw_mesh_over(const RgbImage& frame, const Eigen::MatrixX3i& F, const Eigen::MatrixX2d& at) {
   RgbImage out = frame;
   std::vector<int> folded;

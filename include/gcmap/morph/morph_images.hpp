@@ -32,6 +32,8 @@ RgbImage classic_frame(const ClassicMorph& m, const RgbImage& a, const RgbImage&
 /// φ of an image drawn on its rectangle (scaled to `height` pixels high): the image carried into the domain, the mesh
 /// edges faint, the graph edges and nodes on top.
 RgbImage draw_image_map(const ImageMap& m, const RgbImage& image, int height = 400);
+/// `frame` with the graph edges of m drawn at vertex positions `at` (#V×2, e.g. an in-between mesh), nodes as dots.
+RgbImage draw_graph_over(const RgbImage& frame, const ImageMap& m, const Eigen::MatrixX2d& at);
 /// Picture of a warp: `frame` with the edges of (F, at) drawn, folded triangles outlined in red.
 RgbImage draw_mesh_over(const RgbImage& frame, const Eigen::MatrixX3i& F, const Eigen::MatrixX2d& at);
 
