@@ -80,6 +80,10 @@ set(GCMAP_SOURCES
   src/eval/dice.cpp
   src/eval/curvature.cpp
   src/synth/synth_cortex.cpp
+  src/synth/synth_cohort.cpp
+  src/cohort/attributes.cpp
+  src/cohort/study.cpp
+  src/io/text_table.cpp
   src/synth/synth_differences.cpp
   src/render/render_surface.cpp
   src/render/render_map.cpp
@@ -93,6 +97,15 @@ target_link_libraries(gcmap PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE ${EXPAT_LIBRARY}
           ${UMFPACK_LIBRARY} ${AMD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY} ZLIB::ZLIB PkgConfig::CAIRO Threads::Threads)
 target_compile_options(gcmap PRIVATE -Wall -Wextra)
+
+# The cohort store (HDF5) is linked only by the cohort stage.
+find_package(HDF5 REQUIRED COMPONENTS C)
+add_library(gcmap_cohort src/cohort/cohort_store.cpp src/cohort/register_cohort.cpp)
+add_library(gcmap::cohort ALIAS gcmap_cohort)
+target_link_libraries(gcmap_cohort PUBLIC gcmap::gcmap PRIVATE ${HDF5_C_LIBRARIES} Threads::Threads)
+target_include_directories(gcmap_cohort PRIVATE ${HDF5_C_INCLUDE_DIRS})
+target_compile_definitions(gcmap_cohort PRIVATE ${HDF5_C_DEFINITIONS})
+target_compile_options(gcmap_cohort PRIVATE -Wall -Wextra)
 
 add_executable(gcmap_cli
   apps/gcmap/main.cpp
@@ -109,9 +122,12 @@ add_executable(gcmap_cli
   apps/gcmap/cmd_register.cpp
   apps/gcmap/cmd_transfer.cpp
   apps/gcmap/cmd_dump.cpp
+  apps/gcmap/cmd_synth_cohort.cpp
+  apps/gcmap/cmd_cohort.cpp
 )
 set_target_properties(gcmap_cli PROPERTIES OUTPUT_NAME gcmap)
-target_link_libraries(gcmap_cli PRIVATE gcmap::gcmap CLI11::CLI11)
+target_link_libraries(gcmap_cli PRIVATE gcmap::gcmap gcmap::cohort CLI11::CLI11)
+target_compile_definitions(gcmap_cli PRIVATE GCMAP_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 target_compile_options(gcmap_cli PRIVATE -Wall -Wextra)
 
 if(GCMAP_BUILD_TESTS)

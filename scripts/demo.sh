@@ -20,6 +20,9 @@ sub="$out/synth/sub-001" base="$out/synth/base"
   --labels-tgt "$base/label/lh.aparc.annot" --truth "$sub/truth.csv" --sphere-src "$sub/surf/lh.sphere.reg" \
   --sphere-tgt "$base/surf/lh.sphere.reg" --score-src "$sub/label/lh.heldout.annot" \
   --score-tgt "$base/label/lh.heldout.annot" --baselines -o "$out/reg"
+# A small cohort: 20 subjects × 10k vertices, the template registered onto each, attributes in one HDF5 store.
+"$gcmap" synth -o "$out/cohort-study" --vertices 10000 --cohort 20 --effect-scale 4
+"$gcmap" cohort register "$out/cohort-study" -o "$out/cohort" -j 2
 echo
 echo "demo outputs in $out/:"
 echo "  synth/                 base hemisphere and 2 subjects (FreeSurfer surf/ and label/, truth.csv)"
@@ -35,3 +38,6 @@ echo "                         transferred.annot,"
 echo "                         report.json (refinement, Dice, held-out Dice, distance to the truth, every baseline),"
 echo "                         registration.png,"
 echo "                         carried.png (the subject's atlas and a checkerboard carried onto the base)"
+echo "  cohort-study/          20 synthetic subjects (pial, thickness, curv, sulc, area; participants.tsv; truth/)"
+echo "  cohort/cohort.h5       subjects × template vertices × attributes (h5py: f['data'], f['attributes/names'])"
+echo "  cohort/subjects/<id>/  per-subject .shape.gii on the template mesh and correspondence.gcmcorr"

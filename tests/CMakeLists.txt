@@ -29,3 +29,15 @@ add_test(NAME nibabel_agreement
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/io/compare_nibabel.py --gcmap $<TARGET_FILE:gcmap_cli>
           --data ${PROJECT_SOURCE_DIR}/../shared/data)
 set_tests_properties(nibabel_agreement PROPERTIES SKIP_RETURN_CODE 77)
+
+# Cohorts (issue 9): attribute formulas, and the CLI end to end with the store read by h5py and the Snakemake run.
+add_executable(gcmap_cohort_tests test_support.cpp cohort/test_attributes.cpp)
+target_link_libraries(gcmap_cohort_tests PRIVATE gcmap::gcmap GTest::gtest GTest::gtest_main)
+target_include_directories(gcmap_cohort_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(gcmap_cohort_tests PRIVATE
+  GCMAP_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data" GCMAP_CLI="$<TARGET_FILE:gcmap_cli>")
+gtest_discover_tests(gcmap_cohort_tests DISCOVERY_TIMEOUT 60 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+add_test(NAME cohort_cli
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cohort/test_cohort_cli.py --gcmap $<TARGET_FILE:gcmap_cli>
+          --snakefile ${PROJECT_SOURCE_DIR}/workflow/Snakefile)
+set_tests_properties(cohort_cli PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

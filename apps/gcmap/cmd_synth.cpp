@@ -16,6 +16,7 @@
 #include "gcmap/errors.hpp"
 #include "gcmap/io/bytes.hpp"
 #include "gcmap/synth/synth_cortex.hpp"
+#include "gcmap/synth/synth_cohort.hpp"
 #include "gcmap/render/render_surface.hpp"
 
 namespace fs = std::filesystem;
@@ -23,8 +24,14 @@ namespace fs = std::filesystem;
 namespace gcmap::cli {
 namespace {
 
+int cmd_synth_cohort(const std::string& out, const SynthOptions& base, const SubjectOptions& so, int cohort, double effect,
+                     SynthCohortOptions co, const std::string& effects, const std::string& format_name);
+
 int cmd_synth(const std::string& out, SynthOptions base, int subjects, SubjectOptions so, int cohort, double effect,
-              const std::string& render, const std::string& format_name) {
+              const std::string& render, const std::string& format_name, const SynthCohortOptions& cohort_options,
+              const std::string& effects) {
+  if (cohort > 0 && format_name == "freesurfer")
+    return cmd_synth_cohort(out, base, so, cohort, effect, cohort_options, effects, format_name);
   const SynthFormat format = format_name == "gifti" ? SynthFormat::Gifti : format_name == "ply" ? SynthFormat::Ply
                                                                                                   : SynthFormat::FreeSurfer;
   const auto t0 = std::chrono::steady_clock::now();
@@ -91,7 +98,7 @@ int cmd_synth(const std::string& out, SynthOptions base, int subjects, SubjectOp
 
 Command add_synth_command(CLI::App& app) {
   struct Opts { std::string out, render, format = "freesurfer"; SynthOptions so; SubjectOptions subj;
-                int subjects = 0, cohort = 0; double effect = 0.4; };
+                int subjects = 0, cohort = 0; double effect = 0.4; SynthCohortOptions co; std::string effects; };
   auto o = std::make_shared<Opts>();
   auto* c = app.add_subcommand("synth", "Generate synthetic hemispheres, subjects with ground truth, and cohorts");
   c->add_option("-o,--output", o->out, "output folder")->required();
@@ -107,11 +114,16 @@ Command add_synth_command(CLI::App& app) {
   c->add_option("--sphere-reg-error", o->subj.sphere_reg_error, "error of the written lh.sphere.reg (radians)");
   c->add_option("--cohort", o->cohort, "write a cohort of N subjects in two groups with lh.thickness");
   c->add_option("--effect", o->effect, "thickness effect (mm) in the patient group");
+  c->add_option("--effects", o->effects, "Cohen's d table per DK region for --cohort (default: ENIGMA epilepsy thickness)");
+  c->add_option("--effect-scale", o->co.effect_scale, "multiply every Cohen's d of --effects");
+  c->add_option("--min-d", o->co.min_abs_d, "plant only regions with |d| at least this");
+  c->add_option("--patients", o->co.patient_fraction, "fraction of patients in --cohort");
+  c->add_option("--thickness-sd", o->co.thickness_sd, "between-subject SD of thickness (mm); the unit of d");
   c->add_option("--render", o->render, "also write a PNG preview of the base");
   c->add_option("--format", o->format, "freesurfer (lh.white + lh.aparc.annot), gifti (.surf.gii + .label.gii) or ply")
       ->check(CLI::IsMember({"freesurfer", "gifti", "ply"}));
   c->footer("Example: gcmap synth -o synth --vertices 150000 --subjects 2 --flips 3");
-  return {c, [o] { return cmd_synth(o->out, o->so, o->subjects, o->subj, o->cohort, o->effect, o->render, o->format); }};
+  return {c, [o] { return cmd_synth(o->out, o->so, o->subjects, o->subj, o->cohort, o->effect, o->render, o->format, o->co, o->effects); }};
 }
 
 }  // namespace gcmap::cli

@@ -58,5 +58,6 @@ Command add_refine_command(CLI::App& app);
 Command add_register_command(CLI::App& app);
 Command add_transfer_command(CLI::App& app);
 Command add_dump_command(CLI::App& app);
+Command add_cohort_command(CLI::App& app);
 
 }  // namespace gcmap::cli

@@ -1,0 +1,67 @@
+// gcmap synth --cohort N: a synthetic cohort study (src/synth/synth_cohort.cpp).
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+
+#include "common.hpp"
+#include "gcmap/errors.hpp"
+#include "gcmap/synth/synth_cohort.hpp"
+
+namespace fs = std::filesystem;
+
+namespace gcmap::cli {
+
+/// The ENIGMA case-control thickness table in $GCMAP_DATA or the shared data next to the source tree ("" if absent).
+std::string default_effect_table() {
+  std::vector<std::string> roots;
+  if (const char* d = std::getenv("GCMAP_DATA")) roots.push_back(d);
+#ifdef GCMAP_DEFAULT_DATA
+  roots.push_back(GCMAP_DEFAULT_DATA);
+#endif
+  for (const auto& r : roots) {
+    const std::string p = r + "/enigma_toolbox/summary_statistics/allepi_case-controls_CortThick.csv";
+    std::error_code ec;
+    if (fs::is_regular_file(p, ec)) return p;
+  }
+  return "";
+}
+
+int cmd_synth_cohort(const std::string& out, const SynthOptions& base, const SubjectOptions& so, int cohort,
+                     double effect, SynthCohortOptions co, const std::string& effects, const std::string&) {
+  const auto t0 = std::chrono::steady_clock::now();
+  {
+    CohortOptions legacy;  // the older options are still checked (and --effect scales the fallback table)
+    legacy.subjects = cohort;
+    legacy.effect = effect;
+    legacy.subject = so;
+    check_cohort_options(legacy);
+  }
+  co.subjects = cohort;
+  co.subject = so;
+  std::string table = effects.empty() ? default_effect_table() : effects;
+  if (!table.empty()) {
+    co.effects = read_effect_table(table, "L_");
+  } else {
+    // No table available: three regions thinner by --effect mm (d = effect / thickness_sd).
+    table = "(built in: --effect mm in superiortemporal, precuneus, precentral)";
+    for (const char* r : {"superiortemporal", "precuneus", "precentral"}) co.effects.push_back({r, -effect / co.thickness_sd});
+  }
+  const auto ids = write_synth_cohort(out, base, co);
+  int planted = 0;
+  for (const auto& e : co.effects) planted += std::abs(e.d) >= co.min_abs_d;
+  json manifest = {{"base", {{"dir", out + "/base"}, {"vertices", base.vertices}, {"regions", base.regions}, {"seed", base.seed}}},
+                   {"template", "base"},
+                   {"subjects", ids},
+                   {"cohort", {{"effects_table", table}, {"effect_scale", co.effect_scale}, {"min_abs_d", co.min_abs_d},
+                               {"thickness_sd_mm", co.thickness_sd}, {"patient_fraction", co.patient_fraction},
+                               {"age_slope_mm_per_year", co.age_slope}, {"regions_planted", planted},
+                               {"warp", so.warp}, {"flips", so.flips}}}};
+  manifest["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  write_json(out + "/synth.json", manifest);
+  std::cout << "wrote a cohort of " << ids.size() << " subjects (" << planted << " regions with a planted effect, from "
+            << table << ") and the template base/ to " << out << " (" << manifest["seconds"].get<double>() << " s)\n";
+  return 0;
+}
+
+}  // namespace gcmap::cli

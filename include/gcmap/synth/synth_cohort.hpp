@@ -1,0 +1,48 @@
+#pragma once
+// Synthetic cohorts (issue 9): subjects with their own anatomy grown from one base hemisphere, a pial surface,
+// FreeSurfer-style per-vertex files (thickness, curv, sulc, area) with spatial smoothness and between-subject
+// variance, and patients carrying a planted thickness effect in named Desikan–Killiany regions sized by a Cohen's d
+// table. The truth (regions, planted vertices, correspondence) is written next to the subjects.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "gcmap/synth/synth_cortex.hpp"
+
+namespace gcmap {
+
+/// The 34 Desikan–Killiany cortical regions in aparc order (bankssts .. insula).
+const std::vector<std::string>& desikan_killiany_names();
+
+struct EffectSize {
+  std::string region;  ///< DK name without hemisphere prefix
+  double d = 0;        ///< Cohen's d, patients − controls
+};
+
+/// Reads a Cohen's d table of the ENIGMA shape: a "Structure" column (names like L_bankssts / R_..., or plain) and a
+/// "d_icv" (or "d", "cohen_d") column. Only rows of the hemisphere prefix (e.g. "L_"; plain names always) are kept.
+/// Throws IoError naming the file and the missing column or bad cell.
+std::vector<EffectSize> read_effect_table(const std::string& path, const std::string& hemi_prefix = "L_");
+
+struct SynthCohortOptions {
+  int subjects = 20;
+  double patient_fraction = 0.5;  ///< the last round(N·fraction) subjects are patients
+  std::vector<EffectSize> effects;  ///< Cohen's d per region; regions not listed carry none
+  double min_abs_d = 0.2;         ///< regions with |d| below this are not planted (truth: planted 0)
+  double effect_scale = 1.0;      ///< multiplies every d (small cohorts need larger effects to be seen)
+  double thickness_sd = 0.3;      ///< between-subject SD of thickness (mm) at a vertex; d is in these units
+  double noise = 0.05;            ///< per-vertex measurement noise (mm)
+  double age_slope = -0.005;      ///< thickness change per year of age (mm), around age 60
+  SubjectOptions subject;         ///< warp, flips, jitter of every subject (its seed is varied per subject)
+  std::uint64_t seed = 7;         ///< seed of the fields, ages and sexes
+};
+
+/// Writes a cohort study folder `dir` (FreeSurfer layout): base/ (the template, population-mean fields),
+/// sub-NNN/{surf/lh.{white,pial,sphere,sphere.reg,thickness,curv,sulc,area},label/lh.{aparc,heldout}.annot,truth.csv},
+/// participants.tsv (participant_id, group, age, sex), cohort.csv (the older summary), truth/effects.csv (region,
+/// cohen_d, planted, effect_mm) and truth/sub-NNN.planted.csv (0/1 per subject vertex). Region names are the DK names
+/// when the base has 34 regions. Returns the participant ids. Throws InvalidInputError on bad options.
+std::vector<std::string> write_synth_cohort(const std::string& dir, const SynthOptions& base,
+                                            const SynthCohortOptions& options);
+
+}  // namespace gcmap

@@ -1,0 +1,377 @@
+#include "gcmap/cohort/register_cohort.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <mutex>
+#include <thread>
+
+#include "gcmap/cohort/attributes.hpp"
+#include "gcmap/errors.hpp"
+#include "gcmap/eval/dice.hpp"
+#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/correspondence.hpp"
+#include "gcmap/io/formats.hpp"
+#include "gcmap/prepare/face_labels.hpp"
+#include "gcmap/register/compare_graphs.hpp"
+#include "gcmap/register/refine_graphs.hpp"
+#include "gcmap/register/register_surfaces.hpp"
+#include "gcmap/register/sphere_correspondence.hpp"
+#include "gcmap/render/render_surface.hpp"
+
+namespace fs = std::filesystem;
+
+namespace gcmap {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+struct Fnv {
+  std::uint64_t h = 1469598103934665603ull;
+  void add(std::string_view s) {
+    for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+    h = (h ^ 0xff) * 1099511628211ull;  // field separator
+  }
+  std::string hex() const {
+    char b[17];
+    std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
+    return b;
+  }
+};
+
+const std::string& need(const StudySubject& s, const char* key) {
+  auto it = s.files.find(key);
+  if (it == s.files.end()) throw IoError(std::string("no ") + key + " file in " + s.dir);
+  return it->second;
+}
+
+std::string options_string(const CohortRegisterOptions& o) {
+  std::string s = std::string("gcmap-cohort-1|") + cohort_method_name(o.method) + "|relax=" + std::to_string(o.relax_range) +
+                  "|gifti=" + (o.gifti ? "1" : "0") + "|cut=";
+  for (const auto& c : o.cut) s += c + ",";
+  for (const auto& a : cohort_attribute_names()) s += "|" + a;
+  return s;
+}
+
+// Viridis-like colour ramp through five anchors, t in [0, 1]; NaN grey.
+Eigen::Matrix<unsigned char, Eigen::Dynamic, 3> ramp(const Eigen::VectorXd& x, double lo, double hi) {
+  static const double a[5][3] = {{68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}};
+  Eigen::Matrix<unsigned char, Eigen::Dynamic, 3> c(x.size(), 3);
+  for (int v = 0; v < x.size(); ++v) {
+    if (!std::isfinite(x[v])) { c.row(v) << 150, 150, 150; continue; }
+    const double t = std::clamp((x[v] - lo) / std::max(hi - lo, 1e-12), 0.0, 1.0) * 4;
+    const int i = std::min(3, static_cast<int>(t));
+    for (int k = 0; k < 3; ++k) c(v, k) = static_cast<unsigned char>(std::lround(a[i][k] + (t - i) * (a[i + 1][k] - a[i][k])));
+  }
+  return c;
+}
+
+// 2nd and 98th percentiles of the finite values.
+std::pair<double, double> robust_range(const Eigen::VectorXd& x) {
+  std::vector<double> v;
+  for (int i = 0; i < x.size(); ++i)
+    if (std::isfinite(x[i])) v.push_back(x[i]);
+  if (v.empty()) return {0, 1};
+  std::sort(v.begin(), v.end());
+  return {v[v.size() * 2 / 100], v[std::min(v.size() - 1, v.size() * 98 / 100)]};
+}
+
+}  // namespace
+
+const char* cohort_method_name(CohortMethod m) {
+  switch (m) {
+    case CohortMethod::Intrinsic: return "intrinsic";
+    case CohortMethod::Sphere: return "sphere";
+    case CohortMethod::Disk: return "disk";
+  }
+  return "?";
+}
+
+CohortMethod parse_cohort_method(const std::string& n) {
+  if (n == "intrinsic") return CohortMethod::Intrinsic;
+  if (n == "sphere") return CohortMethod::Sphere;
+  if (n == "disk") return CohortMethod::Disk;
+  throw InvalidInputError("unknown cohort method '" + n + "' (intrinsic, sphere or disk)");
+}
+
+std::string subject_result_path(const std::string& out, const std::string& id) { return out + "/subjects/" + id + "/result.h5"; }
+
+CohortTemplate load_template(const StudySubject& s, const CohortRegisterOptions& o) {
+  CohortTemplate t;
+  t.subject = s;
+  try {
+    t.input = io::read_surface(need(s, "white"));
+    t.labels = io::read_labels(need(s, "labels"), t.input.mesh.num_vertices());
+    PrepareOptions po;
+    po.cut = o.cut;
+    if (o.method != CohortMethod::Sphere) t.prepared = prepare_labeled_surface(t.input.mesh, t.labels, po);
+    if (o.method == CohortMethod::Sphere) need(s, "sphere.reg");
+    Fnv h;
+    for (const auto& [k, p] : s.files) {
+      if (k == "truth") continue;
+      std::error_code ec;
+      if (!fs::is_regular_file(p, ec)) continue;
+      h.add(k), h.add(io::read_file_bytes(p));
+    }
+    t.hash = h.hex();
+  } catch (const std::exception& e) {
+    throw IoError("template " + s.id + ": " + e.what());
+  }
+  return t;
+}
+
+std::string subject_hash(const CohortTemplate& t, const StudySubject& s, const CohortRegisterOptions& o) {
+  Fnv h;
+  h.add(options_string(o));
+  h.add(t.hash);
+  h.add(s.id);
+  for (const auto& [k, p] : s.files) {
+    std::error_code ec;
+    h.add(k);
+    if (fs::is_regular_file(p, ec)) h.add(io::read_file_bytes(p));
+    else h.add("(missing)");
+  }
+  return h.hex();
+}
+
+SubjectResult register_subject(const CohortTemplate& t, const StudySubject& s, const CohortRegisterOptions& o,
+                               const std::string& out) {
+  const auto t0 = std::chrono::steady_clock::now();
+  SubjectResult res;
+  res.id = s.id;
+  try {
+    res.hash = subject_hash(t, s, o);
+    const io::SurfaceFile white = io::read_surface(need(s, "white"));
+    const int nv = white.mesh.num_vertices(), ntv = t.input.mesh.num_vertices();
+    const Labels labels = io::read_labels(need(s, "labels"), nv);
+    SurfaceCorrespondence corr;
+    double flipped = kNaN, steps = kNaN;
+    if (o.method == CohortMethod::Sphere) {
+      const Mesh ts = io::read_surface(need(t.subject, "sphere.reg")).mesh, ss = io::read_surface(need(s, "sphere.reg")).mesh;
+      if (ts.num_vertices() != ntv) throw InvalidInputError(need(t.subject, "sphere.reg") + ": not the template's vertices");
+      if (ss.num_vertices() != nv) throw InvalidInputError(need(s, "sphere.reg") + ": not the white surface's vertices");
+      corr = sphere_surface_correspondence(ts, ss);
+    } else {
+      PrepareOptions po;
+      po.cut = o.cut;
+      PreparedSurface sp = prepare_labeled_surface(white.mesh, labels, po);
+      LabeledSurface a = t.prepared.surface;  // refinement edits both surfaces: a copy per subject
+      std::vector<char> virt;
+      steps = 0;
+      const GraphComparison c = compare_surfaces(a, sp.surface);
+      if ((!c.consistent() || c.two_edged_a + c.two_edged_b > 0) && o.method != CohortMethod::Disk) {
+        const RefineReport rr = refine_pair(a, sp.surface);
+        if (!rr.consistent)
+          throw TopologyError("the atlas graphs of the template and " + need(s, "labels") + " cannot be made consistent");
+        virt = virtual_vertices(a.mesh, rr.virtual_faces_a);
+        steps = rr.contracted_a + rr.contracted_b + rr.split_regions;
+      }
+      RegistrationOptions ro;
+      ro.method = o.method == CohortMethod::Disk ? RegistrationMethod::Disk : RegistrationMethod::Intrinsic;
+      if (o.relax_range > 0 && o.method != CohortMethod::Disk) ro.virtual_vertices = virt;
+      ro.relax_range = std::max(1, o.relax_range);
+      const Registration r = register_surfaces(a, sp.surface, ro);
+      flipped = r.h_checks.flipped;
+      corr = input_correspondence(r, ntv, white.mesh);
+    }
+    // Attributes on the subject, carried onto the template.
+    SubjectShape shape;
+    shape.white = white.mesh;
+    for (const char* k : {"smoothwm", "pial"}) {
+      auto it = s.files.find(k);
+      if (it == s.files.end()) continue;
+      Mesh m = io::read_surface(it->second).mesh;
+      if (m.num_vertices() != nv) throw InvalidInputError(it->second + ": " + std::to_string(m.num_vertices()) +
+                                                          " vertices, the white surface has " + std::to_string(nv));
+      (std::string(k) == "pial" ? shape.pial : shape.smoothwm) = std::move(m);
+    }
+    for (const char* k : {"thickness", "area", "area.pial", "area.mid", "curv", "sulc", "volume"}) {
+      auto it = s.files.find(k);
+      if (it != s.files.end()) shape.files[k] = io::read_values(it->second, nv);
+    }
+    const Eigen::MatrixXd attrs = subject_attributes(shape);
+    const Eigen::MatrixXd carried = transfer_values(corr, attrs);
+    // Region: the subject's labels in the template's ids (by name), by the dominant corner.
+    Eigen::VectorXi ids(nv);
+    for (int v = 0; v < nv; ++v) {
+      const LabelEntry* e = labels.table.find(labels.ids[v]);
+      const LabelEntry* te = e ? t.labels.table.find(e->name) : nullptr;
+      ids[v] = te ? te->id : kUnlabeled;
+    }
+    const Eigen::VectorXi region = transfer_labels(corr, ids, kUnlabeled);
+    const int A = static_cast<int>(cohort_attribute_names().size());
+    res.data.resize(ntv, A);
+    res.data.leftCols(A - 1) = carried.cast<float>();
+    for (int v = 0; v < ntv; ++v)
+      res.data(v, A - 1) = corr.is_mapped(v) ? static_cast<float>(region[v]) : std::numeric_limits<float>::quiet_NaN();
+    // Dice of the template's labels and the carried ones, leaving out the medial wall.
+    std::vector<int> ignore{kUnlabeled};
+    for (int l : t.prepared.report.cut_labels) ignore.push_back(l);
+    if (o.method == CohortMethod::Sphere)
+      for (const auto& e : t.labels.table.entries)
+        for (const auto& n : PrepareOptions::default_cut_names())
+          if (e.name == n) ignore.push_back(e.id);
+    const DiceResult d = dice_per_region(t.input.mesh, face_labels_from_vertices(t.input.mesh, t.labels.ids),
+                                         face_labels_from_vertices(t.input.mesh, region), ignore);
+    // Distance to the truth (synthetic subjects of a `synth --cohort` base template): the true image of template
+    // vertex v is where the subject's true base parameter equals v's sphere position.
+    double truth_error = kNaN;
+    auto truth = s.files.find("truth");
+    if (truth != s.files.end() && t.subject.id == "base" && t.subject.files.count("sphere")) {
+      const io::CsvTable tt = io::parse_csv(io::read_file_bytes(truth->second), truth->second);
+      if (tt.columns.size() != 6 || static_cast<int>(tt.columns[0].size()) != nv)
+        throw IoError(truth->second + ": expected 6 columns and one row per subject vertex");
+      Mesh ts{Eigen::MatrixX3d(nv, 3), white.mesh.F};
+      for (int v = 0; v < nv; ++v) ts.V.row(v) << tt.columns[0][v], tt.columns[1][v], tt.columns[2][v];
+      const Correspondence tc = sphere_correspondence(io::read_surface(need(t.subject, "sphere")).mesh, ts);
+      double sum = 0;
+      int n = 0;
+      for (int v = 0; v < ntv; ++v) {
+        if (!corr.is_mapped(v)) continue;
+        Eigen::RowVector3d ours = Eigen::RowVector3d::Zero(), truep = Eigen::RowVector3d::Zero();
+        for (int k = 0; k < 3; ++k) {
+          ours += corr.weights(v, k) * white.mesh.V.row(corr.corners(v, k));
+          truep += tc.bary(v, k) * white.mesh.V.row(white.mesh.F(tc.face[v], k));
+        }
+        sum += (ours - truep).norm(), ++n;
+      }
+      truth_error = n ? sum / n : kNaN;
+    }
+    const std::string dir = out + "/subjects/" + s.id;
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) throw IoError(dir + ": cannot create folder: " + ec.message());
+    io::write_correspondence(dir + "/correspondence.gcmcorr", corr);
+    if (o.gifti)
+      for (int a = 0; a < A; ++a)
+        io::write_values(dir + "/" + cohort_attribute_names()[a] + ".shape.gii", res.data.col(a).cast<double>(),
+                         cohort_attribute_names()[a]);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    res.diagnostics = {flipped, d.overall, steps, seconds, truth_error};
+    write_subject_result(subject_result_path(out, s.id), res);
+  } catch (const std::exception& e) {
+    throw Error(s.id + ": " + e.what());
+  }
+  return res;
+}
+
+int gather_cohort(const Study& study, const CohortTemplate& t, const CohortRegisterOptions& o, const std::string& out,
+                  bool check_hash) {
+  CohortStoreHeader h;
+  h.template_name = t.subject.id;
+  h.template_mesh = t.input.mesh;
+  h.template_labels = t.labels;
+  h.attributes = cohort_attribute_names();
+  for (const auto& s : study.subjects) {
+    h.subject_ids.push_back(s.id), h.groups.push_back(s.group);
+    for (const auto& c : study.covariate_names) {
+      auto it = s.covariates.find(c);
+      h.covariates[c].push_back(it == s.covariates.end() ? kNaN : it->second);
+    }
+  }
+  CohortStoreWriter w(out + "/cohort.h5", h);
+  int filled = 0;
+  // Per template vertex: the cohort's mean and SD of thickness (Welford; memory independent of the subject count).
+  const int V = t.input.mesh.num_vertices(), tcol = 0;
+  Eigen::VectorXd mean = Eigen::VectorXd::Zero(V), m2 = Eigen::VectorXd::Zero(V);
+  Eigen::VectorXi count = Eigen::VectorXi::Zero(V);
+  for (size_t i = 0; i < study.subjects.size(); ++i) {
+    const StudySubject& s = study.subjects[i];
+    const std::string p = subject_result_path(out, s.id);
+    std::error_code ec;
+    if (!fs::is_regular_file(p, ec)) continue;
+    if (check_hash && subject_result_hash(p) != subject_hash(t, s, o)) continue;
+    SubjectResult r = read_subject_result(p);
+    if (r.id != s.id) throw IoError(p + ": holds subject '" + r.id + "', expected '" + s.id + "'");
+    w.write_subject(static_cast<int>(i), r);
+    ++filled;
+    for (int v = 0; v < V; ++v) {
+      const double x = r.data(v, tcol);
+      if (!std::isfinite(x)) continue;
+      const double d = x - mean[v];
+      mean[v] += d / ++count[v];
+      m2[v] += d * (x - mean[v]);
+    }
+  }
+  w.commit();
+  Eigen::VectorXd sd(V);
+  for (int v = 0; v < V; ++v) {
+    if (count[v] == 0) mean[v] = std::numeric_limits<double>::quiet_NaN();
+    sd[v] = count[v] > 1 ? std::sqrt(m2[v] / (count[v] - 1)) : std::numeric_limits<double>::quiet_NaN();
+  }
+  io::write_values(out + "/mean_thickness.shape.gii", mean, "mean thickness");
+  io::write_values(out + "/sd_thickness.shape.gii", sd, "between-subject SD of thickness");
+  if (filled > 1) {
+    const auto [mlo, mhi] = robust_range(mean);
+    const auto [slo, shi] = robust_range(sd);
+    const auto cm = ramp(mean, mlo, mhi), cs = ramp(sd, slo, shi);
+    char a[96], b[96];
+    std::snprintf(a, sizeof a, "mean thickness, %.2f (purple) .. %.2f mm (yellow)", mlo, mhi);
+    std::snprintf(b, sizeof b, "between-subject SD, %.2f .. %.2f mm", slo, shi);
+    RenderOptions ro;
+    ro.width = 1600;
+    ro.height = 520;
+    ro.draw_boundaries = false;
+    ro.title = "cohort of " + std::to_string(filled) + " subjects on the template " + t.subject.id;
+    render_surfaces_png(out + "/cohort_thickness.png", {{&t.input.mesh, &cm, a}, {&t.input.mesh, &cs, b}}, ro);
+  }
+  return filled;
+}
+
+CohortRunReport register_cohort(const Study& study, const CohortRegisterOptions& o, const std::string& out, int threads,
+                                const std::function<void(int, int, const std::string&)>& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::error_code ec;
+  fs::create_directories(out + "/subjects", ec);
+  if (ec) throw IoError(out + ": cannot create folder: " + ec.message());
+  const CohortTemplate t = load_template(study.template_subject, o);
+  CohortRunReport rep;
+  rep.subjects = static_cast<int>(study.subjects.size());
+  std::vector<char> ok(study.subjects.size(), 0);
+  std::atomic<size_t> next{0};
+  std::mutex m;
+  int finished = 0;
+  auto work = [&] {
+    for (size_t i; (i = next++) < study.subjects.size();) {
+      const StudySubject& s = study.subjects[i];
+      std::string failure;
+      bool skipped = false;
+      try {
+        const std::string p = subject_result_path(out, s.id);
+        if (subject_result_hash(p) == subject_hash(t, s, o)) skipped = true;
+        else register_subject(t, s, o, out);
+      } catch (const std::exception& e) {
+        failure = e.what();
+        std::string msg = failure;
+        if (!msg.compare(0, s.id.size() + 2, s.id + ": ")) msg = msg.substr(s.id.size() + 2);
+        failure = msg;
+        // No half-written subject: a stale result of older inputs goes.
+        std::error_code rc;
+        fs::remove(subject_result_path(out, s.id), rc);
+      }
+      std::lock_guard<std::mutex> lock(m);
+      ++finished;
+      if (!failure.empty()) ++rep.failed, rep.failures.push_back({s.id, failure});
+      else if (skipped) ++rep.skipped;
+      else ++rep.done;
+      ok[i] = failure.empty();
+      if (progress) progress(finished, rep.subjects, failure.empty() ? "" : s.id + ": " + failure);
+    }
+  };
+  const int n = std::max(1, std::min<int>(threads, static_cast<int>(study.subjects.size())));
+  std::vector<std::thread> pool;
+  for (int k = 1; k < n; ++k) pool.emplace_back(work);
+  work();
+  for (auto& th : pool) th.join();
+  std::sort(rep.failures.begin(), rep.failures.end());
+  gather_cohort(study, t, o, out, false);
+  rep.store = out + "/cohort.h5";
+  rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return rep;
+}
+
+}  // namespace gcmap
