@@ -14,3 +14,7 @@ if(CGAL_FOUND)
 else()
   message(STATUS "benchmarks: CGAL not found, the comparison with CGAL is skipped")
 endif()
+
+# Cohort store throughput (HDF5 through gcmap_cohort).
+add_executable(gcmap_bench_cohort_store bench_cohort_store.cpp)
+target_link_libraries(gcmap_bench_cohort_store PRIVATE gcmap::cohort)

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "gcmap/cohort/attributes.hpp"
+#include "gcmap/errors.hpp"
 #include "gcmap/io/io.hpp"
 #include "test_support.hpp"
 
