@@ -24,8 +24,11 @@ namespace fs = std::filesystem;
 namespace gcmap::cli {
 namespace {
 
+}  // namespace
+// In cmd_synth_cohort.cpp.
 int cmd_synth_cohort(const std::string& out, const SynthOptions& base, const SubjectOptions& so, int cohort, double effect,
                      SynthCohortOptions co, const std::string& effects, const std::string& format_name);
+namespace {
 
 int cmd_synth(const std::string& out, SynthOptions base, int subjects, SubjectOptions so, int cohort, double effect,
               const std::string& render, const std::string& format_name, const SynthCohortOptions& cohort_options,

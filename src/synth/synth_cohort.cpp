@@ -74,7 +74,9 @@ Eigen::VectorXd sulcal_depth(const Mesh& m) {
   const Eigen::MatrixX3d n = vertex_normals(Mesh{X, m.F});
   Eigen::VectorXd d(nv);
   for (int v = 0; v < nv; ++v) d[v] = (X.row(v) - m.V.row(v)).dot(n.row(v));
-  return d;
+  // Smoothing shrinks the surface: depth is relative to the area-weighted mean, as FreeSurfer's is roughly centred.
+  const Eigen::VectorXd a = vertex_areas(m);
+  return (d.array() - d.dot(a) / a.sum()).matrix();
 }
 
 struct FieldModel {
