@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <limits>
 #include <mutex>
+#include <set>
 #include <thread>
 
 #include "gcmap/cohort/attributes.hpp"
@@ -193,8 +194,29 @@ SubjectResult register_subject(const CohortTemplate& t, const StudySubject& s, c
       auto it = s.files.find(k);
       if (it != s.files.end()) shape.files[k] = io::read_values(it->second, nv);
     }
-    const Eigen::MatrixXd attrs = subject_attributes(shape);
-    const Eigen::MatrixXd carried = transfer_values(corr, attrs);
+    Eigen::MatrixXd attrs = subject_attributes(shape);
+    // The subject's medial wall carries no cortical measure (FreeSurfer writes 0 there): NaN, and each template
+    // vertex interpolates over the corners that have a value (weights renormalised), so that the rim of the template's
+    // cortex is not pulled towards 0.
+    {
+      PrepareOptions po;
+      po.cut = o.cut;
+      const std::set<int> cut = resolve_cut_labels(labels.table, po);
+      for (int v = 0; v < nv; ++v)
+        if (cut.count(labels.ids[v])) attrs.row(v).setConstant(kNaN);
+    }
+    Eigen::MatrixXd carried = Eigen::MatrixXd::Constant(ntv, attrs.cols(), kNaN);
+    for (int v = 0; v < ntv; ++v) {
+      if (!corr.is_mapped(v)) continue;
+      for (int a = 0; a < attrs.cols(); ++a) {
+        double sum = 0, w = 0;
+        for (int k = 0; k < 3; ++k) {
+          const double x = attrs(corr.corners(v, k), a);
+          if (std::isfinite(x)) sum += corr.weights(v, k) * x, w += corr.weights(v, k);
+        }
+        if (w > 1e-9) carried(v, a) = sum / w;
+      }
+    }
     // Region: the subject's labels in the template's ids (by name), by the dominant corner.
     Eigen::VectorXi ids(nv);
     for (int v = 0; v < nv; ++v) {

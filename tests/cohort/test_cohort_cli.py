@@ -35,7 +35,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--gcmap", required=True)
     ap.add_argument("--snakefile")
-    ap.add_argument("--subjects", type=int, default=4)
+    ap.add_argument("--subjects", type=int, default=3)
     ap.add_argument("--vertices", type=int, default=2000)
     a = ap.parse_args()
     gcmap = a.gcmap
