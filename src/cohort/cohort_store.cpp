@@ -185,6 +185,8 @@ CohortStoreWriter::CohortStoreWriter(const std::string& path, const CohortStoreH
     if (m.S && m.V && m.A) c.check(H5Pset_chunk(plist, 3, chunk), "set the chunk shape", 0);
     const float fill = std::numeric_limits<float>::quiet_NaN();
     c.check(H5Pset_fill_value(plist, H5T_NATIVE_FLOAT, &fill), "set the fill value", 0);
+    // Rows are written whole (one chunk each): never write the fill first. Unwritten chunks still read as NaN.
+    c.check(H5Pset_fill_time(plist, H5D_FILL_TIME_NEVER), "set the fill time", 0);
     m.data = Id(c.check(H5Dcreate2(m.file, "data", H5T_IEEE_F32LE, space, H5P_DEFAULT, plist, H5P_DEFAULT), "create /data"));
   }
 }

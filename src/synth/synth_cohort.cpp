@@ -167,7 +167,7 @@ std::vector<std::string> write_synth_cohort(const std::string& dir, const SynthO
 
   // Writes the per-vertex files of one surface; labels_at: the base region at each vertex's true parameter.
   auto write_fields = [&](const std::string& sdir, const Mesh& white, const Eigen::MatrixX3d& truth_sphere,
-                          const Eigen::VectorXi& base_region, int index) {
+                          const Eigen::VectorXi& base_region, const Eigen::VectorXi& own_label, int index) {
     std::mt19937_64 srng(o.seed * 0xD1B54A32D192ED03ull + 977 * static_cast<std::uint64_t>(index + 1));
     const Field own(srng, 14, 3.0);
     std::normal_distribution<double> unit(0, 1), noise(0, o.noise);
@@ -178,7 +178,8 @@ std::vector<std::string> write_synth_cohort(const std::string& dir, const SynthO
     Eigen::VectorXd th(nv), planted = Eigen::VectorXd::Zero(nv);
     for (int v = 0; v < nv; ++v) {
       const Eigen::Vector3d q = truth_sphere.row(v);
-      if (base_region[v] <= 0) { th[v] = 0; continue; }
+      // Zero on the subject's own medial wall (as FreeSurfer writes it), the effect by the true base region.
+      if (own_label[v] <= 0) { th[v] = 0; continue; }
       double t = 2.5 + 0.45 * population(q) + age_term;
       if (index >= 0) t += offset + 0.8 * o.thickness_sd * own(q) + noise(srng);
       if (patient) {
@@ -203,7 +204,7 @@ std::vector<std::string> write_synth_cohort(const std::string& dir, const SynthO
   {
     Eigen::VectorXi region = b.labels.ids;
     write_synth_subject(dir + "/base", b, nullptr, SynthFormat::FreeSurfer);
-    write_fields(dir + "/base", b.mesh, b.sphere, region, -1);
+    write_fields(dir + "/base", b.mesh, b.sphere, region, b.labels.ids, -1);
   }
   std::vector<std::string> ids(n);
   std::vector<std::string> rows(n);
@@ -230,7 +231,7 @@ std::vector<std::string> write_synth_cohort(const std::string& dir, const SynthO
           c.bary.row(v).maxCoeff(&k);
           region[v] = b.labels.ids[b.mesh.F(c.face[v], k)];
         }
-        const Eigen::VectorXd planted = write_fields(sdir, s.surface.mesh, s.truth_sphere, region, i);
+        const Eigen::VectorXd planted = write_fields(sdir, s.surface.mesh, s.truth_sphere, region, s.surface.labels.ids, i);
         io::write_values(dir + "/truth/" + name + ".planted.csv", planted, "planted");
         rows[i] = std::string(name) + "," + (i >= n - patients ? "1" : "0") + "," + files[0] + "," + files[1] + "," +
                   sdir + "/surf/lh.thickness," + std::to_string(s.flips_measured) + "\n";
