@@ -113,6 +113,7 @@ struct CohortStoreWriter::Impl {
   Id file, data, status, hash;
   std::vector<Id> diag;
   hsize_t S = 0, V = 0, A = 0;
+  std::vector<char> written;  // rows written so far; commit fills the others with NaN
   bool committed = false;
 };
 
@@ -127,6 +128,7 @@ CohortStoreWriter::CohortStoreWriter(const std::string& path, const CohortStoreH
   m.S = h.subject_ids.size();
   m.V = static_cast<hsize_t>(h.template_mesh.num_vertices());
   m.A = h.attributes.size();
+  m.written.assign(m.S, 0);
   if (h.groups.size() != m.S) throw InvalidInputError(path + ": one group per subject expected");
   if (h.template_labels.ids.size() != static_cast<long>(m.V)) throw InvalidInputError(path + ": one template label per vertex expected");
   m.file = Id(c.check(H5Fcreate(m.tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "create the file"));
@@ -185,7 +187,7 @@ CohortStoreWriter::CohortStoreWriter(const std::string& path, const CohortStoreH
     if (m.S && m.V && m.A) c.check(H5Pset_chunk(plist, 3, chunk), "set the chunk shape", 0);
     const float fill = std::numeric_limits<float>::quiet_NaN();
     c.check(H5Pset_fill_value(plist, H5T_NATIVE_FLOAT, &fill), "set the fill value", 0);
-    // Rows are written whole (one chunk each): never write the fill first. Unwritten chunks still read as NaN.
+    // Rows are written whole (one chunk each): never write the fill first; commit() writes NaN rows for the rest.
     c.check(H5Pset_fill_time(plist, H5D_FILL_TIME_NEVER), "set the fill time", 0);
     m.data = Id(c.check(H5Dcreate2(m.file, "data", H5T_IEEE_F32LE, space, H5P_DEFAULT, plist, H5P_DEFAULT), "create /data"));
   }
@@ -215,6 +217,7 @@ void CohortStoreWriter::write_subject(int row, const SubjectResult& r) {
     (void)rank;
     return space;
   };
+  m.written[row] = 1;
   {
     const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> d = r.data;
     const hsize_t count[3] = {1, m.V, m.A};
@@ -244,6 +247,20 @@ void CohortStoreWriter::write_subject(int row, const SubjectResult& r) {
 void CohortStoreWriter::commit() {
   std::lock_guard<std::mutex> lock(h5_lock());
   Impl& m = *impl_;
+  {
+    // Rows never written (failed or missing subjects) are NaN explicitly (the fill value is not written, see above).
+    const Ctx& c = m.ctx;
+    std::vector<float> nan;
+    for (hsize_t row = 0; row < m.S; ++row) {
+      if (m.written[row]) continue;
+      if (nan.empty()) nan.assign(m.V * m.A, std::numeric_limits<float>::quiet_NaN());
+      const hsize_t count[3] = {1, m.V, m.A}, start[3] = {row, 0, 0};
+      Id fs(c.check(H5Dget_space(m.data), "get a dataspace"));
+      c.check(H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, nullptr, count, nullptr), "select a row", 0);
+      Id ms(c.check(H5Screate_simple(3, count, nullptr), "create a dataspace"));
+      c.check(H5Dwrite(m.data, H5T_NATIVE_FLOAT, ms, fs, H5P_DEFAULT, nan.data()), "write /data", 0);
+    }
+  }
   m.data = Id(), m.status = Id(), m.hash = Id(), m.diag.clear();
   const herr_t e = H5Fclose(m.file.id);
   m.file.id = -1;
