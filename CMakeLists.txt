@@ -83,6 +83,10 @@ set(GCMAP_SOURCES
   src/eval/dice.cpp
   src/eval/curvature.cpp
   src/synth/synth_cortex.cpp
+  src/synth/synth_cohort.cpp
+  src/cohort/attributes.cpp
+  src/cohort/study.cpp
+  src/io/text_table.cpp
   src/synth/synth_differences.cpp
   src/render/render_surface.cpp
   src/render/render_map.cpp
@@ -125,6 +129,14 @@ if(GCMAP_BUILD_MORPH)
   target_compile_options(gcmap_morph PRIVATE -Wall -Wextra)
   target_compile_definitions(gcmap_morph PRIVATE GCMAP_DLIB_MODEL="/usr/share/dlib/shape_predictor_68_face_landmarks.dat")
 endif()
+# The cohort store (HDF5) is linked only by the cohort stage.
+find_package(HDF5 REQUIRED COMPONENTS C)
+add_library(gcmap_cohort src/cohort/cohort_store.cpp src/cohort/register_cohort.cpp)
+add_library(gcmap::cohort ALIAS gcmap_cohort)
+target_link_libraries(gcmap_cohort PUBLIC gcmap::gcmap PRIVATE ${HDF5_C_LIBRARIES} Threads::Threads)
+target_include_directories(gcmap_cohort PRIVATE ${HDF5_C_INCLUDE_DIRS})
+target_compile_definitions(gcmap_cohort PRIVATE ${HDF5_C_DEFINITIONS})
+target_compile_options(gcmap_cohort PRIVATE -Wall -Wextra)
 
 add_executable(gcmap_cli
   apps/gcmap/main.cpp
@@ -141,6 +153,8 @@ add_executable(gcmap_cli
   apps/gcmap/cmd_register.cpp
   apps/gcmap/cmd_transfer.cpp
   apps/gcmap/cmd_dump.cpp
+  apps/gcmap/cmd_synth_cohort.cpp
+  apps/gcmap/cmd_cohort.cpp
 )
 target_sources(gcmap_cli PRIVATE apps/gcmap/cmd_morph_image.cpp)
 if(TARGET gcmap_morph)
@@ -148,7 +162,8 @@ if(TARGET gcmap_morph)
   target_compile_definitions(gcmap_cli PRIVATE GCMAP_WITH_MORPH=1)
 endif()
 set_target_properties(gcmap_cli PROPERTIES OUTPUT_NAME gcmap)
-target_link_libraries(gcmap_cli PRIVATE gcmap::gcmap CLI11::CLI11)
+target_link_libraries(gcmap_cli PRIVATE gcmap::gcmap gcmap::cohort CLI11::CLI11)
+target_compile_definitions(gcmap_cli PRIVATE GCMAP_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 target_compile_options(gcmap_cli PRIVATE -Wall -Wextra)
 
 if(GCMAP_BUILD_TESTS)

@@ -22,3 +22,6 @@ if(TARGET gcmap_morph)
   add_executable(gcmap_morph_report morph_report.cpp)
   target_link_libraries(gcmap_morph_report PRIVATE gcmap::morph)
 endif()
+# Cohort store throughput (HDF5 through gcmap_cohort).
+add_executable(gcmap_bench_cohort_store bench_cohort_store.cpp)
+target_link_libraries(gcmap_bench_cohort_store PRIVATE gcmap::cohort)

@@ -9,6 +9,7 @@ packages=(
   python3-numpy python3-nibabel
   pybind11-dev python3-pybind11 python3-pytest python3-setuptools python3-wheel python3-venv python3-pip
   libgif-dev
+  libhdf5-dev python3-h5py snakemake
 )
 # Image registration and morphing (gcmap_morph; configure with -DGCMAP_BUILD_MORPH=OFF to do without): CGAL's 2D
 # mesher, OpenCV's image codecs, dlib's face detector and its 68-point model.

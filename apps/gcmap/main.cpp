@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
       add_render_command(app),  add_graph_command(app),   add_map_command(app),      add_compare_command(app),
       add_refine_command(app),  add_register_command(app), add_transfer_command(app), add_dump_command(app),
       add_morph_image_command(app),
+      add_cohort_command(app),
   };
   try {
     app.parse(argc, argv);
