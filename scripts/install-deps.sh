@@ -8,7 +8,12 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-nibabel
   pybind11-dev python3-pybind11 python3-pytest python3-setuptools python3-wheel python3-venv python3-pip
+  libgif-dev
+  libhdf5-dev python3-h5py snakemake
 )
+# Image registration and morphing (gcmap_morph; configure with -DGCMAP_BUILD_MORPH=OFF to do without): CGAL's 2D
+# mesher, OpenCV's image codecs, dlib's face detector and its 68-point model.
+packages+=(libcgal-dev libgmp-dev libmpfr-dev libopencv-imgcodecs-dev libopencv-imgproc-dev libdlib-dev libdlib-data)
 # libFuzzer targets need Debian's clang and its sanitizer runtimes.
 if [ "${GCMAP_WITH_FUZZ:-0}" = 1 ]; then packages+=(clang libclang-rt-14-dev); fi
 # Benchmarks compare with CGAL and time whole commands with GNU time.
