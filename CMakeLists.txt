@@ -13,6 +13,12 @@ option(GCMAP_BUILD_TESTS "Build the test suite" ON)
 option(GCMAP_BUILD_BENCH "Build the benchmarks" OFF)
 option(GCMAP_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(GCMAP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# The one place the Python interpreter is named: Debian's, which sees python3-numpy and python3-nibabel (the python3
+# on PATH may be another one). Tests and scripts take it from here or from the GCMAP_PYTHON environment variable.
+set(GCMAP_PYTHON /usr/bin/python3 CACHE FILEPATH "Python interpreter with numpy and nibabel, for tests and scripts")
+
+# Every target, ours and the tests', benchmarks' and fuzzers'.
+add_compile_options(-Wall -Wextra)
 
 if(GCMAP_BUILD_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -23,12 +29,12 @@ if(GCMAP_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+include(GNUInstallDirs)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 find_package(nlohmann_json 3 REQUIRED)
-find_package(CLI11 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 # SuiteSparse's UMFPACK (through Eigen's UmfPackSupport) for the non-symmetric mean-value systems.
 find_path(UMFPACK_INCLUDE_DIR umfpack.h PATH_SUFFIXES suitesparse REQUIRED)
@@ -87,13 +93,17 @@ set(GCMAP_SOURCES
 )
 add_library(gcmap ${GCMAP_SOURCES})
 add_library(gcmap::gcmap ALIAS gcmap)
+# Position-independent, so the static library can go into a shared one (Python bindings, plugins).
+set_target_properties(gcmap PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(gcmap PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${UMFPACK_INCLUDE_DIR})
 target_link_libraries(gcmap PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE ${EXPAT_LIBRARY}
           ${UMFPACK_LIBRARY} ${AMD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY} ZLIB::ZLIB PkgConfig::CAIRO Threads::Threads)
-target_compile_options(gcmap PRIVATE -Wall -Wextra)
 
+# CLI11 only for the command-line tool.
+find_package(CLI11 CONFIG REQUIRED)
 add_executable(gcmap_cli
   apps/gcmap/main.cpp
   apps/gcmap/common.cpp
@@ -112,7 +122,21 @@ add_executable(gcmap_cli
 )
 set_target_properties(gcmap_cli PROPERTIES OUTPUT_NAME gcmap)
 target_link_libraries(gcmap_cli PRIVATE gcmap::gcmap CLI11::CLI11)
-target_compile_options(gcmap_cli PRIVATE -Wall -Wextra)
+
+# Install: headers, the library with its exported target (find_package(gcmap) -> gcmap::gcmap), the CLI.
+include(CMakePackageConfigHelpers)
+install(DIRECTORY include/gcmap DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS gcmap EXPORT gcmapTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS gcmap_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+set(GCMAP_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/gcmap)
+install(EXPORT gcmapTargets NAMESPACE gcmap:: DESTINATION ${GCMAP_CMAKE_DIR})
+get_target_property(GCMAP_LIBRARY_TYPE gcmap TYPE)
+configure_package_config_file(cmake/gcmapConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/gcmapConfig.cmake
+                              INSTALL_DESTINATION ${GCMAP_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/gcmapConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gcmapConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/gcmapConfigVersion.cmake
+        DESTINATION ${GCMAP_CMAKE_DIR})
 
 if(GCMAP_BUILD_TESTS)
   enable_testing()

@@ -2,6 +2,7 @@
 # Benchmarks: Google Benchmark figures plus timed CLI runs with peak memory (GNU time).
 set -euo pipefail
 build=${1:-build-bench}
+py=${GCMAP_PYTHON:-$(sed -n "s/^GCMAP_PYTHON:[A-Z]*=//p" "$build/CMakeCache.txt")}  # CMake GCMAP_PYTHON
 "$build/bench/gcmap_bench" --benchmark_counters_tabular=true
 "$build/bench/gcmap_bench_map" --benchmark_counters_tabular=true
 tmp=$(mktemp -d)
@@ -23,7 +24,7 @@ for n in 10000 100000 1000000; do
   "$build/gcmap" synth -o "$tmp/m$n" --vertices $n >/dev/null
   timed "map, $n vertices" "$build/gcmap" map "$tmp/m$n/base/surf/lh.white" --labels "$tmp/m$n/base/label/lh.aparc.annot" \
     --method intrinsic -o "$tmp/m$n.ply"
-  python3 - "$tmp/m$n.json" <<'PY'
+  "$py" - "$tmp/m$n.json" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1]))
 m = r["map"]

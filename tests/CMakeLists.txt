@@ -1,3 +1,4 @@
+# GoogleTest only here, for the test executable.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 add_executable(gcmap_tests
@@ -26,6 +27,12 @@ add_dependencies(gcmap_tests gcmap_cli)
 gtest_discover_tests(gcmap_tests DISCOVERY_TIMEOUT 60 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
 add_test(NAME nibabel_agreement
-  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/io/compare_nibabel.py --gcmap $<TARGET_FILE:gcmap_cli>
+  COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/io/compare_nibabel.py --gcmap $<TARGET_FILE:gcmap_cli>
           --data ${PROJECT_SOURCE_DIR}/../shared/data)
 set_tests_properties(nibabel_agreement PROPERTIES SKIP_RETURN_CODE 77)
+
+# find_package(gcmap) from an install: cmake --install into a scratch prefix, then a consumer project built against it.
+add_test(NAME install_consumer
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install
+          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install-check -DCXX=${CMAKE_CXX_COMPILER}
+          "-DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}" -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)

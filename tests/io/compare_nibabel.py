@@ -1,7 +1,8 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Compares gcmap's reads of every FreeSurfer and GIfTI file in the shared data with Debian's nibabel, array by array.
 
-Exit codes: 0 agreement, 1 disagreement, 77 skipped (no data, unless GCMAP_REQUIRE_DATA=1)."""
+Exit codes: 0 agreement, 1 disagreement, 77 skipped (no data, unless GCMAP_REQUIRE_DATA=1).
+Run it with the interpreter in CMake's GCMAP_PYTHON (Debian's, which has numpy and nibabel), as ctest does."""
 import argparse, glob, json, os, subprocess, sys, tempfile
 
 import numpy as np
