@@ -34,6 +34,7 @@ namespace {
 struct RegisterExtras {
   std::string score_src, score_tgt;    // held-out parcellations
   std::string sphere_src, sphere_tgt;  // ?h.sphere.reg of both: FreeSurfer's correspondence as a baseline
+  std::string sphere_label = "sphere.reg";  // its row in the comparison (a generated one: what it is, e.g. truth + noise)
   std::string truth;                   // truth.csv of a generated subject registered onto its base
   bool baselines = false;              // also register with the other methods and compare
   int relax_range = 2;                 // rings over which relaxation ramps up (1..3); 0: no relaxation
@@ -206,7 +207,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
       for (int k = 0; k < 3; ++k) p += sc.bary(i, k) * b.input.mesh.V.row(b.input.mesh.F(sc.face[i], k));
       return p;
     });
-    row("sphere.reg", rep["sphere_reg_baseline"]);
+    row(x.sphere_label, rep["sphere_reg_baseline"]);
   }
   rep["comparison"] = comparison;
   {
@@ -254,7 +255,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
       std::cout << "  refinement: " << rep["refinement"]["contracted_source"] << " + " << rep["refinement"]["contracted_target"]
                 << " contractions, relabelled area " << rep["refinement"]["relabeled_area_source"].get<double>() * 100
                 << "% / " << rep["refinement"]["relabeled_area_target"].get<double>() * 100 << "%\n";
-    std::printf("  %-28s %8s %9s %11s %10s\n", "method", "Dice", "held-out", "truth mean", "truth max");
+    std::printf("  %-36s %8s %9s %11s %10s\n", "method", "Dice", "held-out", "truth mean", "truth max");
     for (const json& e : comparison) {
       auto num = [&](const char* k, int width, int digits) {
         char buf[32];
@@ -262,7 +263,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
         else std::snprintf(buf, sizeof buf, "%*s", width, "-");
         return std::string(buf);
       };
-      std::printf("  %-28s %s %s %s %s\n", e["method"].get<std::string>().c_str(), num("dice", 8, 4).c_str(),
+      std::printf("  %-36s %s %s %s %s\n", e["method"].get<std::string>().c_str(), num("dice", 8, 4).c_str(),
                   num("held_out_dice", 9, 4).c_str(), num("truth_error_mean", 11, 3).c_str(),
                   num("truth_error_max", 10, 3).c_str());
     }
@@ -291,6 +292,9 @@ Command add_register_command(CLI::App& app) {
   c->add_option("--score-tgt", o->x.score_tgt, "held-out parcellation of the target");
   c->add_option("--sphere-src", o->x.sphere_src, "?h.sphere.reg of the source: FreeSurfer's correspondence as a baseline");
   c->add_option("--sphere-tgt", o->x.sphere_tgt, "?h.sphere.reg of the target");
+  c->add_option("--sphere-label", o->x.sphere_label,
+                "name of the sphere.reg row in the comparison (default sphere.reg; for a generated pair e.g. "
+                "'truth + 0.03 rad noise', what gcmap synth --sphere-reg-error 0.03 wrote)");
   c->add_option("--truth", o->x.truth, "truth.csv of a generated subject registered onto its base: distance errors");
   c->add_flag("--baselines", o->x.baselines, "also register with the other methods (disk, uniform, intrinsic) and compare");
   c->add_option("--relax-range", o->x.relax_range, "rings over which relaxation of virtual curves ramps up (1-3; 0: off)")

@@ -192,9 +192,11 @@ std::vector<Finding> clean_regions(LabeledSurface& s, const Topology& t, const s
                                                std::to_string(fan_faces) + " faces relabelled)"});
   double changed_area = 0;
   for (int f : changed) changed_area += area[f];
+  const double share = total_area > 0 ? changed_area / total_area : 0;
   out.push_back({"relabelled", static_cast<long>(changed.size()), !changed.empty(),
                  std::to_string(changed.size()) + " faces relabelled in " + std::to_string(iter) + " rounds (" +
-                     pct(total_area > 0 ? changed_area / total_area : 0) + " of the area)"});
+                     pct(share) + " of the area)",
+                 share});
   return out;
 }
 

@@ -140,6 +140,44 @@ TEST(Cli, GraphAndMapCommands) {
   EXPECT_EQ(lines(r.output), 1) << r.output;
 }
 
+TEST(Cli, MapMethodsDiffer) {
+  // harmonic (cotangent weights) and disk (mean-value weights) are both unconstrained disk maps with the same boundary:
+  // they must agree on the boundary and differ inside; an unknown method is a usage error.
+  TempDir d;
+  ASSERT_EQ(run_cli("synth -o " + (d / "s") + " --vertices 3000 --regions 10").exit_code, 0);
+  const std::string in = d / "s/base/surf/lh.white", lab = d / "s/base/label/lh.aparc.annot";
+  for (const char* m : {"disk", "harmonic"})
+    ASSERT_EQ(run_cli("map " + in + " --labels " + lab + " --method " + m + " -o " + (d / m) + ".obj").exit_code, 0) << m;
+  const auto a = gcmap::io::read_surface(d / "disk.obj"), b = gcmap::io::read_surface(d / "harmonic.obj");
+  ASSERT_EQ(a.uv.rows(), b.uv.rows());
+  EXPECT_GT((a.uv - b.uv).rowwise().norm().maxCoeff(), 1e-3);
+  const auto rep = nlohmann::json::parse(gcmap::test::read_text(d / "harmonic.json"));
+  EXPECT_EQ(rep["map"]["method"], "harmonic");
+  EXPECT_EQ(run_cli("map " + in + " --labels " + lab + " --method cotangent -o " + (d / "x.obj")).exit_code, 2);
+}
+
+TEST(Cli, CompareCommand) {
+  TempDir d;
+  ASSERT_EQ(run_cli("synth -o " + (d / "s") + " --vertices 8000 --subjects 1 --flips 2").exit_code, 0);
+  const std::string b = d / "s/base", s = d / "s/sub-001";
+  // A surface against itself: consistent, every node matched.
+  auto r = run_cli("compare " + b + "/surf/lh.white " + b + "/surf/lh.white --labels-a " + b + "/label/lh.aparc.annot --labels-b " +
+                   b + "/label/lh.aparc.annot -o " + (d / "same.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.rfind("consistent: 34 shared regions", 0), 0u) << r.output;
+  auto j = nlohmann::json::parse(gcmap::test::read_text(d / "same.json"));
+  EXPECT_EQ(j["consistent"], true);
+  // The subject with two planted flips: not consistent, and the JSON names the unmatched edges.
+  r = run_cli("compare " + s + "/surf/lh.white " + b + "/surf/lh.white --labels-a " + s + "/label/lh.aparc.annot --labels-b " +
+              b + "/label/lh.aparc.annot --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j["consistent"], false);
+  EXPECT_GE(j["edges"]["unmatched_a"].size(), 2u);
+  const int flips = nlohmann::json::parse(gcmap::test::read_text(d / "s/synth.json"))["subjects"][0]["flips_measured"];
+  EXPECT_GE(flips, 2);
+}
+
 TEST(Cli, SynthWritesGiftiAndPly) {
   TempDir d;
   auto r = run_cli("synth -o " + (d / "g") + " --vertices 3000 --regions 10 --cohort 2 --format gifti");
@@ -161,24 +199,26 @@ TEST(Cli, RegisterWithBaselinesAndGroundTruth) {
   TempDir d;
   // Seed 2 gives a pair whose graphs are consistent after refinement (measured).
   ASSERT_EQ(run_cli("synth -o " + (d / "s") + " --vertices 20000 --seed 2 --subjects 1 --subject-vertices 16000 "
-                    "--sphere-reg-error 0.03").exit_code, 0);
+                    "--sphere-reg-error 0").exit_code, 0);
   const std::string sub = d / "s/sub-001", base = d / "s/base";
   auto r = run_cli("register " + sub + "/surf/lh.white " + base + "/surf/lh.white --labels-src " + sub +
                    "/label/lh.aparc.annot --labels-tgt " + base + "/label/lh.aparc.annot --sphere-src " + sub +
-                   "/surf/lh.sphere.reg --sphere-tgt " + base + "/surf/lh.sphere.reg --truth " + sub + "/truth.csv --baselines -o " +
+                   "/surf/lh.sphere.reg --sphere-tgt " + base + "/surf/lh.sphere.reg --sphere-label 'truth + 0 rad noise' --truth " + sub + "/truth.csv --baselines -o " +
                    (d / "reg"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto rep = nlohmann::json::parse(gcmap::test::read_text(d / "reg/report.json"));
   EXPECT_EQ(rep["h_flipped_faces"], 0);
-  EXPECT_GT(rep["dice"]["overall"].get<double>(), 0.95);  // measured 0.979
-  EXPECT_LT(rep["truth_error"]["mean"].get<double>(), 2.0);  // measured 1.04 mm
-  // The perturbed spherical registration is the worse of the two on this pair.
-  EXPECT_LT(rep["sphere_reg_baseline"]["dice"]["overall"].get<double>(), rep["dice"]["overall"].get<double>());
-  EXPECT_GT(rep["sphere_reg_baseline"]["truth_error"]["mean"].get<double>(), rep["truth_error"]["mean"].get<double>());
+  EXPECT_GT(rep["dice"]["overall"].get<double>(), 0.95);  // regression bound: this code measured 0.979
+  EXPECT_LT(rep["truth_error"]["mean"].get<double>(), 2.0);  // regression bound: this code measured 1.04 mm
+  // The generated sphere.reg is the truth plus the chosen angular error, here none: how it compares with ours depends
+  // only on that choice (docs/register.md), so no ordering is asserted. With no error it must reproduce the truth up
+  // to interpolation on the base mesh (reference: truth.csv), and label Dice is then near 1.
+  EXPECT_LT(rep["sphere_reg_baseline"]["truth_error"]["mean"].get<double>(), 0.05);
+  EXPECT_GT(rep["sphere_reg_baseline"]["dice"]["overall"].get<double>(), 0.99);
   // --baselines: every method scored the same way; the unconstrained disk map is far worse on the labels.
   std::map<std::string, nlohmann::json> rows;
   for (const auto& e : rep["comparison"]) rows[e["method"].get<std::string>()] = e;
-  for (const char* m : {"disk", "uniform", "sphere.reg"}) ASSERT_TRUE(rows.count(m)) << m;
+  for (const char* m : {"disk", "uniform", "truth + 0 rad noise"}) ASSERT_TRUE(rows.count(m)) << m;
   EXPECT_LT(rows["disk"]["dice"].get<double>(), rep["dice"]["overall"].get<double>() - 0.1);
   EXPECT_GT(rows["uniform"]["dice"].get<double>(), 0.9);
   EXPECT_TRUE(rows["disk"].contains("truth_error_mean"));

@@ -183,12 +183,30 @@ TEST(Formats, ObjPolygonsAndRelativeIndices) {
 }
 
 TEST(Formats, AtomicWriteLeavesNothingOnFailure) {
+  // The write fails after its temporary exists and has received data: a child process under a 200-byte file-size
+  // limit (EFBIG, as on a full disk) replaces an existing output. The old file must stay as it was and no temporary
+  // may be left next to it.
   TempDir d;
-  EXPECT_THROW(io::write_surface(d / "missing-folder/lh.white", sample_mesh()), IoError);
   io::write_surface(d / "ok.ply", sample_mesh());
+  const std::string before = test::read_text(d / "ok.ply");
+  Mesh big = test::planar_grid(20);  // ~440 vertices: far more than 200 bytes in any format
+  const int rc = test::in_child_with_fsize_limit(200, [&] {
+    try {
+      io::write_surface(d / "ok.ply", big);
+    } catch (const IoError& e) {
+      // "File too large": the failure came from writing the temporary, not from opening it.
+      return std::string(e.what()).find("File too large") != std::string::npos ? 0 : 2;
+    }
+    return 1;
+  });
+  EXPECT_EQ(rc, 0) << "1: no error, 2: not a write error";
   const auto entries = d.entries();
-  ASSERT_EQ(entries.size(), 1u);  // no temporary left behind
+  ASSERT_EQ(entries.size(), 1u) << "temporary left behind: " << (entries.size() > 1 ? entries[1] : entries[0]);
   EXPECT_EQ(entries[0], "ok.ply");
+  EXPECT_EQ(test::read_text(d / "ok.ply"), before);
+  // A target folder that does not exist is an IoError too, before any temporary.
+  EXPECT_THROW(io::write_surface(d / "missing-folder/lh.white", sample_mesh()), IoError);
+  EXPECT_EQ(d.entries().size(), 1u);
 }
 
 TEST(Formats, OutputFormatFromName) {

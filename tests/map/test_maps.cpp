@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 
 #include "gcmap/errors.hpp"
 #include "gcmap/graph/atlas_graph.hpp"
@@ -19,7 +21,87 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// Checks a constrained map without check_map (the checker under test), from the mesh, the planar positions and the
+// constraint regions only. Returns a description of the first violation, or "".
+//  - orientation: every face has positive signed area, and the face areas add up to the area enclosed by the boundary
+//    loop (so the faces cover the domain once: no overlap);
+//  - straightness and convexity, from the angle a region occupies at each vertex (the sum of the corner angles of its
+//    faces there): at most π + tol at every vertex of its boundary (a simple polygon with no reflex corner is convex),
+//    exactly π at a vertex inside a graph edge (two regions, not on the boundary: the edge goes straight through),
+//    and 2π around every vertex inside a region; with `straight_boundary` (uniform: a polygon) the boundary bends
+//    only at graph nodes and at the virtual boundary nodes the map reports.
+std::string independent_map_violation(const SurfaceMap& m, bool straight_boundary, double tol = 1e-6) {
+  const Mesh& mesh = m.surface.mesh;
+  const Eigen::MatrixX2d& uv = m.map.uv;
+  const Eigen::VectorXi& region = m.graph.face_regions;
+  const int nv = mesh.num_vertices(), nf = mesh.num_faces();
+  if (uv.rows() != nv || region.size() != nf) return "sizes";
+  auto p = [&](int v) { return Eigen::Vector2d(uv(v, 0), uv(v, 1)); };
+  double area_sum = 0;
+  // Per vertex: (region, angle) pairs; boundary vertices from the edge count.
+  std::vector<std::vector<std::pair<int, double>>> angles(nv);
+  std::map<std::pair<int, int>, int> edge_use;
+  for (int f = 0; f < nf; ++f) {
+    const int a = mesh.F(f, 0), b = mesh.F(f, 1), c = mesh.F(f, 2);
+    const Eigen::Vector2d e1 = p(b) - p(a), e2 = p(c) - p(a);
+    const double signed_area = 0.5 * (e1.x() * e2.y() - e1.y() * e2.x());
+    if (!(signed_area > 0)) return "face " + std::to_string(f) + " has signed area " + std::to_string(signed_area);
+    area_sum += signed_area;
+    for (int k = 0; k < 3; ++k) {
+      const int v = mesh.F(f, k), v1 = mesh.F(f, (k + 1) % 3), v2 = mesh.F(f, (k + 2) % 3);
+      const Eigen::Vector2d x = p(v1) - p(v), y = p(v2) - p(v);
+      const double ang = std::atan2(x.x() * y.y() - x.y() * y.x(), x.dot(y));
+      auto& list = angles[v];
+      auto it = std::find_if(list.begin(), list.end(), [&](const auto& q) { return q.first == region[f]; });
+      if (it == list.end()) list.push_back({region[f], ang});
+      else it->second += ang;
+      ++edge_use[{std::min(v, v1), std::max(v, v1)}];
+    }
+  }
+  std::vector<char> on_boundary(nv, 0);
+  std::map<int, int> next;  // boundary loop, in face orientation
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = mesh.F(f, k), b = mesh.F(f, (k + 1) % 3);
+      if (edge_use[{std::min(a, b), std::max(a, b)}] == 1) on_boundary[a] = on_boundary[b] = 1, next[a] = b;
+    }
+  if (next.empty()) return "no boundary";
+  double enclosed = 0;
+  int start = next.begin()->first, v = start, steps = 0;
+  do {
+    const int w = next.at(v);
+    enclosed += 0.5 * (uv(v, 0) * uv(w, 1) - uv(w, 0) * uv(v, 1));
+    v = w;
+  } while (v != start && ++steps <= nv);
+  if (steps != static_cast<int>(next.size()) - 1) return "boundary is not one loop";
+  if (std::abs(area_sum - enclosed) > 1e-9 * enclosed)
+    return "faces cover " + std::to_string(area_sum) + " but the boundary encloses " + std::to_string(enclosed);
+  int corners = 0;  // polygon corners inside one region's boundary edge (uniform: virtual boundary nodes)
+  for (int u = 0; u < nv; ++u) {
+    const auto& list = angles[u];
+    const bool bnd = on_boundary[u];
+    for (const auto& [r, ang] : list) {
+      const bool alone = list.size() == 1;
+      if (!bnd && alone && std::abs(ang - 2 * M_PI) > tol)
+        return "vertex " + std::to_string(u) + " inside region " + std::to_string(r) + ": angles sum to " + std::to_string(ang);
+      if ((bnd || !alone) && ang > M_PI + tol)
+        return "region " + std::to_string(r) + " has a reflex corner (" + std::to_string(ang) + " rad) at vertex " +
+               std::to_string(u);
+      if (bnd && alone && straight_boundary && ang < M_PI - tol) ++corners;
+      if (!bnd && list.size() == 2 && std::abs(ang - M_PI) > tol)
+        return "edge bends at vertex " + std::to_string(u) + " (region " + std::to_string(r) + ": " + std::to_string(ang) +
+               " rad, not π)";
+    }
+  }
+  if (straight_boundary && corners > m.map.virtual_boundary_nodes)
+    return std::to_string(corners) + " boundary edges bend, but only " + std::to_string(m.map.virtual_boundary_nodes) +
+           " virtual boundary nodes were added";
+  return "";
+}
+
 void expect_good_map(const SurfaceMap& m, const std::string& what) {
+  // Our own check first, then the checker's verdict.
+  EXPECT_EQ(independent_map_violation(m, m.map.method == MapMethod::Uniform), "") << what;
   const MapChecks& c = m.map.checks;
   EXPECT_EQ(c.flipped, 0) << what;
   EXPECT_EQ(c.degenerate, 0) << what;
@@ -80,8 +162,11 @@ TEST(Maps, DesikanKillianyGraphFigures) {
   const Topology t(p.surface.mesh);
   const ConnectivityStats st = connectivity_stats(extract_atlas_graph(p.surface.mesh, t, p.surface.face_labels));
   EXPECT_EQ(st.regions, 34);
+  // Regression bound, not a reference: this code measured 66 nodes (and 99 edges). The reference is Euler's formula
+  // for the planar graph with the outside as one more face: nodes − edges + (regions + 1) = 2.
   EXPECT_GE(st.nodes, 60);
   EXPECT_LE(st.nodes, 80);
+  EXPECT_EQ(st.nodes - st.edges + st.regions + 1, 2) << st.nodes << " nodes, " << st.edges << " edges";
   // Destrieux: S_orbital-H_Shaped is a two-edged region; it must be handled.
   const PreparedSurface d = prepare_labeled_surface(s.mesh, io::read_labels(root + "/fsaverage5/label/lh.aparc-a2009s_mics.annot"));
   const Topology td(d.surface.mesh);
@@ -200,6 +285,22 @@ TEST(Maps, InvariantUnderRigidMotionAndScaling) {
 TEST(Maps, SmallPlanarGridWithFourRegions) {
   const LabeledSurface s = planar_labelled_grid(12);
   for (MapMethod m : {MapMethod::Uniform, MapMethod::Intrinsic}) expect_good_map(map_labeled_surface(s, m), map_method_name(m));
+}
+
+TEST(Maps, HandCountedGraphOfTheFourRegionGrid) {
+  // Independent reference for the graph stage: the grid's regions (left stripe 1, middle 2 below / 3 above, right
+  // stripe 4) counted by hand. Nodes: where 1, 2, 3 meet and where 2, 3, 4 meet, and the four points where the stripe
+  // borders reach the outer boundary: 6. Edges: 1|2, 1|3, 2|3, 2|4, 3|4 inside and one boundary edge per region: 9.
+  const LabeledSurface s = planar_labelled_grid(12);
+  const Topology t(s.mesh);
+  const AtlasGraph g = extract_atlas_graph(s.mesh, t, s.face_labels);
+  EXPECT_EQ(g.nodes.size(), 6u);
+  EXPECT_EQ(g.edges.size(), 9u);
+  EXPECT_EQ(g.regions.size(), 4u);
+  int boundary_edges = 0;
+  for (const GraphEdge& e : g.edges) boundary_edges += e.on_boundary();
+  EXPECT_EQ(boundary_edges, 4);
+  for (const GraphRegion& r : g.regions) EXPECT_EQ(r.kind, RegionKind::Good) << r.label;
 }
 
 TEST(Maps, OneRegionOrNoGraphIsAClearError) {

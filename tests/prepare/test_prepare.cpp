@@ -55,11 +55,19 @@ std::string check_prepared(const PreparedSurface& p, int input_vertices) {
 
 double relabelled_fraction(const PrepareReport& r) {
   for (const auto& f : r.findings)
-    if (f.kind == "relabelled") {
-      const auto open = f.message.find('('), pct = f.message.find('%');
-      return std::stod(f.message.substr(open + 1, pct - open - 1)) / 100.0;
-    }
+    if (f.kind == "relabelled") return f.area_share;
   return -1;
+}
+
+// The same share computed here from the result: the area of prepared faces whose label differs from the one the
+// input face they lie in got from its vertex labels, over the prepared area.
+double changed_area_share(const Mesh& input, const Labels& labels, const PreparedSurface& p) {
+  const Eigen::VectorXi initial = face_labels_from_vertices(input, labels.ids);
+  const Eigen::VectorXd area = face_areas(p.surface.mesh);
+  double changed = 0;
+  for (int f = 0; f < p.surface.mesh.num_faces(); ++f)
+    if (p.surface.face_labels[f] != initial[p.surface.face_origin[f]]) changed += area[f];
+  return changed / area.sum();
 }
 
 }  // namespace
@@ -106,11 +114,10 @@ TEST(Prepare, EveryShippedParcellation) {
     std::set<int> used(l.ids.data(), l.ids.data() + l.ids.size());
     int expected = 0;
     for (int id : used) expected += !p.report.cut_labels.count(id);
-    EXPECT_GE(p.report.regions, expected - 2);
-    EXPECT_LE(p.report.regions, expected);
+    EXPECT_EQ(p.report.regions, expected);
     const double rel = relabelled_fraction(p.report);
-    EXPECT_GE(rel, 0.0);
-    EXPECT_LT(rel, 0.05);  // measured at most 3.1% (fsaverage5 Glasser)
+    EXPECT_NEAR(rel, changed_area_share(s.mesh, l, p), 1e-9);
+    EXPECT_LT(rel, 0.05);  // regression bound: this code measured at most 3.1% (fsaverage5 Glasser)
   }
 }
 

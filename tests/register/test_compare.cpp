@@ -44,7 +44,10 @@ TEST(Compare, WarpWithoutFlipsKeepsTheGraphAndFlipsBreakIt) {
   const SynthSubject same = synth_subject(base, so);
   const Graphed gs = graphed(same.surface.mesh, same.surface.labels);
   const GraphComparison c0 = compare_graphs(gb.g, gb.p.surface.table, gs.g, gs.p.surface.table);
-  if (same.flips_measured == 0) EXPECT_TRUE(c0.consistent());
+  // The generator's own count of adjacency differences (synth) and the graph matching (compare) are separate code:
+  // on this pair both must say "no change".
+  EXPECT_EQ(same.flips_measured, 0);
+  EXPECT_TRUE(c0.consistent());
   so.flips = 2;
   const SynthSubject flipped = synth_subject(base, so);
   const Graphed gf = graphed(flipped.surface.mesh, flipped.surface.labels);
@@ -67,7 +70,7 @@ TEST(Compare, RealPairFsaverage5AndFsLR) {
   const GraphComparison c = compare_graphs(ga.g, ga.p.surface.table, gb.g, gb.p.surface.table);
   EXPECT_EQ(c.shared_labels.size(), 34u);
   // The label ids differ (annot structure ids vs GIfTI keys) but the names agree, and so does the whole graph
-  // (measured: 66 nodes and 99 edges on both).
+  // (this code measured 66 nodes and 99 edges on both; not asserted here).
   EXPECT_TRUE(c.consistent());
   EXPECT_EQ(c.matched_nodes(), static_cast<int>(ga.g.nodes.size()));
 }

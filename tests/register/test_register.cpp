@@ -63,7 +63,7 @@ TEST(Register, RealPairFsaverage5OntoFsLR) {
   EXPECT_EQ(r.h_checks.crooked_edges, 0);
   expect_valid_correspondence(r);
   const DiceResult d = dice_per_region(r.source.surface.mesh, r.source.surface.face_labels, pulled_back_face_labels(r));
-  EXPECT_GT(d.overall, 0.93);  // measured 0.961
+  EXPECT_GT(d.overall, 0.93);  // regression bound: this code measured 0.961 (the reference is SelfRegistrationIsTheIdentity)
   // The unconstrained disk baseline does far worse on the same pair.
   o.method = RegistrationMethod::Disk;
   const Registration disk = register_surfaces(pa.surface, pb.surface, o);
@@ -221,7 +221,9 @@ TEST(Register, RefinementMakesAFlippedPairConsistentAndGroundTruthHolds) {
     sum += (r.deformed.row(v) - s.truth_points.row(r.source.surface.origin(v, 0))).norm();
     ++n;
   }
-  EXPECT_LT(sum / n, 2.5);  // measured 1.39 mm on a hemisphere about 130 mm long
+  // Regression bound: this code measured 1.39 mm on a hemisphere about 130 mm long. The reference is the generator's
+  // true correspondence itself (truth_points), which no part of the registration sees.
+  EXPECT_LT(sum / n, 2.5);
   // Relaxation η of the virtual curves: stays one-to-one and moves only vertices near them.
   RegistrationOptions o;
   o.virtual_vertices = virtual_vertices(src.mesh, rr.virtual_faces_a);
@@ -339,5 +341,33 @@ TEST(Register, GaussianCurvatureSatisfiesGaussBonnet) {
     for (int k = 0; k < 3; ++k) area[s.mesh.F(f, k)] += fa[f] / 3;
   EXPECT_NEAR(g.dot(area), 4 * M_PI, 1e-9);  // closed genus 0: total curvature 2πχ = 4π
   EXPECT_DOUBLE_EQ(curvature_accuracy(g, g), 0.0);
-  EXPECT_GT(curvature_accuracy(g, Eigen::VectorXd(1.5 * g)), 0.0);
+}
+
+TEST(Register, CurvatureAgainstHandComputedAndAnalyticValues) {
+  // Hand-checked: the octahedron with vertices ±e_i. Four equilateral faces of side √2 meet at each vertex: angle
+  // defect 2π − 4·π/3 = 2π/3, a third of the four faces' area 4·(√3/2)/3, so K = (2π/3) / (2√3/3) = π/√3 everywhere.
+  Mesh oct;
+  oct.V.resize(6, 3);
+  oct.V << 1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1;
+  oct.F.resize(8, 3);
+  oct.F << 0, 2, 4, 2, 1, 4, 1, 3, 4, 3, 0, 4, 2, 0, 5, 1, 2, 5, 3, 1, 5, 0, 3, 5;
+  const Eigen::VectorXd k = gaussian_curvature(oct, Topology(oct));
+  for (int v = 0; v < 6; ++v) EXPECT_NEAR(k[v], M_PI / std::sqrt(3.0), 1e-12) << v;
+  // d = mean of (g1 − g2)²: against 1.5·K, (0.5·π/√3)² = π²/12.
+  EXPECT_NEAR(curvature_accuracy(k, Eigen::VectorXd(1.5 * k)), M_PI * M_PI / 12, 1e-12);
+  // A boundary vertex (g == 0) is left out: one vertex off, the mean over the other five is unchanged.
+  Eigen::VectorXd k0 = 1.5 * k;
+  k0[3] = 0;
+  EXPECT_NEAR(curvature_accuracy(k, k0), M_PI * M_PI / 12, 1e-12);
+  // Analytic: a fine sphere of radius R has K = 1/R² (here within 2% at every vertex), so the accuracy between the
+  // spheres of radius 1 and 2 (the same vertex on both) is close to (1 − 1/4)² = 0.5625.
+  SynthOptions o;
+  o.vertices = 5000;
+  const SynthSurface s = synth_hemisphere(o);
+  const Mesh unit{s.sphere, s.mesh.F};
+  const Mesh twice{2.0 * s.sphere, s.mesh.F};
+  const Eigen::VectorXd g1 = gaussian_curvature(unit, Topology(unit)), g2 = gaussian_curvature(twice, Topology(twice));
+  EXPECT_LT((g1.array() - 1.0).abs().maxCoeff(), 0.02);
+  EXPECT_LT((g2.array() - 0.25).abs().maxCoeff(), 0.02 * 0.25);
+  EXPECT_NEAR(curvature_accuracy(g1, g2), 0.5625, 0.02);
 }

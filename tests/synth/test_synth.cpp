@@ -64,10 +64,18 @@ TEST(Synth, SubjectGroundTruth) {
   // Without seed perturbation the parcellation is the base's pulled back: the same region adjacency up to
   // sampling at a different resolution near four-region corners.
   EXPECT_LE(s.flips_measured, 1);
-  // The subject's 3D shape differs from the base.
+  // The true corresponding points lie on the base surface (within an edge of one of its vertices), while the
+  // subject's own 3D shape differs from them.
   const SynthSurface b = synth_hemisphere(base);
+  double longest_edge = 0;
+  for (int f = 0; f < b.mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k)
+      longest_edge = std::max(longest_edge, (b.mesh.V.row(b.mesh.F(f, k)) - b.mesh.V.row(b.mesh.F(f, (k + 1) % 3))).norm());
+  for (int v = 0; v < s.truth_points.rows(); v += 37) {
+    const double nearest = (b.mesh.V.rowwise() - s.truth_points.row(v)).rowwise().norm().minCoeff();
+    ASSERT_LE(nearest, longest_edge) << "truth point of subject vertex " << v << " is off the base surface";
+  }
   EXPECT_GT((s.truth_points - s.surface.mesh.V).rowwise().norm().mean(), 0.5);
-  (void)b;
 }
 
 TEST(Synth, PlantedFlipsChangeTheGraph) {

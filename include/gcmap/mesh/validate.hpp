@@ -15,6 +15,7 @@ struct Finding {
   long count = 0;
   bool repaired = false;
   std::string message;
+  double area_share = 0;  ///< share of the surface area the finding concerns, where it measures one ("relabelled")
 };
 
 struct ValidateOptions {
