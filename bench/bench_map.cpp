@@ -106,7 +106,10 @@ using Kernel = CGAL::Simple_cartesian<double>;
 using CgalMesh = CGAL::Surface_mesh<Kernel::Point_3>;
 namespace SMP = CGAL::Surface_mesh_parameterization;
 
-void BM_CgalMeanValueUmfpack(benchmark::State& st) {
+// CGAL's whole-mesh mean-value system, factored once per coordinate (CGAL calls linear_solver for u, then for v).
+// same_settings: UMFPACK with the controls of our solves (symmetric strategy, no iterative refinement), for the
+// like-for-like comparison with BM_DiskMap (our one system, factored once, two right-hand sides).
+void cgal_mean_value(benchmark::State& st, bool same_settings) {
   const PreparedSurface& p = prepared(static_cast<int>(st.range(0)));
   CgalMesh sm;
   std::vector<CgalMesh::Vertex_index> vid;
@@ -118,15 +121,23 @@ void BM_CgalMeanValueUmfpack(benchmark::State& st) {
   using Parameterizer = SMP::Mean_value_coordinates_parameterizer_3<CgalMesh, Border, Solver>;
   const auto bhd = CGAL::Polygon_mesh_processing::longest_border(sm).first;
   for (auto _ : st) {
+    Solver solver;
+    if (same_settings) {
+      solver.solver().umfpackControl()(UMFPACK_STRATEGY) = UMFPACK_STRATEGY_SYMMETRIC;
+      solver.solver().umfpackControl()(UMFPACK_IRSTEP) = 0;
+    }
     auto uv = sm.add_property_map<CgalMesh::Vertex_index, Kernel::Point_2>("v:uv").first;
-    const auto status = SMP::parameterize(sm, Parameterizer(), bhd, uv);
+    const auto status = SMP::parameterize(sm, Parameterizer(Border(), solver), bhd, uv);
     if (status != SMP::OK) st.SkipWithError("CGAL parameterization failed");
     benchmark::DoNotOptimize(&uv);
     sm.remove_property_map(uv);
   }
   st.counters["vertices"] = m.num_vertices();
 }
+void BM_CgalMeanValueUmfpack(benchmark::State& st) { cgal_mean_value(st, false); }
 BENCHMARK(BM_CgalMeanValueUmfpack)->Arg(150000)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+void BM_CgalMeanValueUmfpackOurSettings(benchmark::State& st) { cgal_mean_value(st, true); }
+BENCHMARK(BM_CgalMeanValueUmfpackOurSettings)->Arg(150000)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 #endif
 
 }  // namespace
