@@ -33,13 +33,15 @@ bench: deps
 evaluate: build
 	@./scripts/evaluate.sh $(BUILD)
 
-# Each parser gets FUZZ_RUNS executions (default one million).
+# Each parser gets FUZZ_RUNS executions (default one million) from small seeds, inputs capped at 4 KB.
 FUZZ_RUNS ?= 1000000
+# Executions per parser from the real-size seeds (phase 2 of scripts/fuzz.sh).
+FUZZ_REAL_RUNS ?= 10000
 fuzz: deps
 	@GCMAP_WITH_FUZZ=1 ./scripts/install-deps.sh
 	@CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGCMAP_BUILD_FUZZ=ON -DGCMAP_BUILD_TESTS=OFF >/dev/null
 	@cmake --build build-fuzz -j $(JOBS)
-	@./scripts/fuzz.sh build-fuzz $(FUZZ_RUNS)
+	@./scripts/fuzz.sh build-fuzz $(FUZZ_RUNS) $(FUZZ_REAL_RUNS)
 
 format:
 	@clang-format -i $$(git ls-files '*.hpp' '*.cpp')

@@ -6,6 +6,7 @@ set -euo pipefail
 gcmap=${1:-build/gcmap}
 out=demo-output
 mkdir -p "$out"
+# lh.sphere.reg of the subjects: the true correspondence plus 0.03 rad of angular noise, a stand-in baseline.
 "$gcmap" synth -o "$out/synth" --vertices 150000 --regions 34 --subjects 2 --flips 2 --sphere-reg-error 0.03 \
   --render "$out/base.png"
 "$gcmap" prepare "$out/synth/base/surf/lh.white" --labels "$out/synth/base/label/lh.aparc.annot" -o "$out/base.disk.ply"
@@ -18,7 +19,7 @@ mkdir -p "$out"
 sub="$out/synth/sub-001" base="$out/synth/base"
 "$gcmap" register "$sub/surf/lh.white" "$base/surf/lh.white" --labels-src "$sub/label/lh.aparc.annot" \
   --labels-tgt "$base/label/lh.aparc.annot" --truth "$sub/truth.csv" --sphere-src "$sub/surf/lh.sphere.reg" \
-  --sphere-tgt "$base/surf/lh.sphere.reg" --score-src "$sub/label/lh.heldout.annot" \
+  --sphere-tgt "$base/surf/lh.sphere.reg" --sphere-label "sphere.reg: truth + 0.03 rad noise" --score-src "$sub/label/lh.heldout.annot" \
   --score-tgt "$base/label/lh.heldout.annot" --baselines -o "$out/reg"
 echo
 echo "demo outputs in $out/:"

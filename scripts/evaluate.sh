@@ -11,7 +11,8 @@ seeds=${2:-"2 3 4 5 6 7 8 9"}
 flips=${3:-"0 1 2 4 6"}
 vertices=${4:-16000}
 g="$build/gcmap"
-py=/usr/bin/python3  # Debian's interpreter, which sees python3-nibabel
+# Python with numpy and nibabel: $GCMAP_PYTHON, else the one the build was configured with (CMake GCMAP_PYTHON).
+py=${GCMAP_PYTHON:-$(sed -n "s/^GCMAP_PYTHON:[A-Z]*=//p" "$build/CMakeCache.txt")}
 data=${GCMAP_DATA:-$(dirname "$0")/../../shared/data}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -76,7 +77,8 @@ for s in $seeds; do
     "$g" register "$d/sub-001/surf/lh.white" "$d/base/surf/lh.white" --labels-src "$d/sub-001/label/lh.aparc.annot" \
       --labels-tgt "$d/base/label/lh.aparc.annot" --truth "$d/sub-001/truth.csv" \
       --score-src "$d/sub-001/label/lh.heldout.annot" --score-tgt "$d/base/label/lh.heldout.annot" \
-      --sphere-src "$d/sub-001/surf/lh.sphere.reg" --sphere-tgt "$d/base/surf/lh.sphere.reg" --baselines \
+      --sphere-src "$d/sub-001/surf/lh.sphere.reg" --sphere-tgt "$d/base/surf/lh.sphere.reg" \
+      --sphere-label "sphere.reg: truth + 0.03 rad noise" --baselines \
       -o "$d/reg" --json > "$d.json" 2> "$d.err" || echo "seed $s flips $f: $(cat "$d.err")" >&2
   done
 done
@@ -91,12 +93,12 @@ for p in sorted(glob.glob(os.path.join(sys.argv[1], "s*-f*.json"))):
         continue
     meas = json.load(open(base + "/synth.json"))["subjects"][0]["flips_measured"]
     ref = r.get("refinement", {})
-    by = {c["method"].split(" ")[0] + (" r" if "relaxation" in c["method"] and "no" not in c["method"] else ""): c
+    by = {c["method"].split(" ")[0].rstrip(":") + (" r" if "relaxation" in c["method"] and "no" not in c["method"] else ""): c
           for c in r["comparison"]}
     rows[meas].append((r, ref, by))
 fail = len(glob.glob(os.path.join(sys.argv[1], "s*-f*.json"))) - sum(len(v) for v in rows.values())
-print("| flips (measured) | pairs | contractions | relabelled area | Dice | held-out Dice: intrinsic + η / sphere.reg | "
-      "truth mean / max (mm): intrinsic + η | intrinsic | uniform | disk | sphere.reg | on virtual curves: intrinsic / + η |")
+print("| flips (measured) | pairs | contractions | relabelled area | Dice | held-out Dice: intrinsic + η / truth + 0.03 rad noise | "
+      "truth mean / max (mm): intrinsic + η | intrinsic | uniform | disk | truth + 0.03 rad noise | on virtual curves: intrinsic / + η |")
 print("|---|---|---|---|---|---|---|---|---|---|---|---|")
 def mean(xs): return sum(xs) / len(xs)
 for k in sorted(rows):

@@ -1,8 +1,15 @@
 #!/usr/bin/env bash
-# Runs every libFuzzer target for RUNS executions from a seed corpus of valid files made by gcmap itself.
+# Runs every libFuzzer target, in two phases, from seed corpora of valid files made by gcmap itself:
+#  1. RUNS executions from small seeds (a 30-vertex mesh), inputs capped at 4 KB (-max_len=4096): many mutations of
+#     every header and record kind;
+#  2. REAL_RUNS executions (default RUNS/100) from seeds of real size (a 10242-vertex hemisphere, the size of
+#     fsaverage5: surfaces of 0.3-1.3 MB), inputs up to 2 MB, so counts, offsets and buffers of real files are mutated
+#     too. The prepare and ASCII-label targets take small inputs only and are not in phase 2.
+# Usage: scripts/fuzz.sh [BUILD_DIR] [RUNS] [REAL_RUNS]
 set -euo pipefail
 build=${1:-build-fuzz}
 runs=${2:-1000000}
+real_runs=${3:-$((runs / 100))}
 seeds=$build/fuzz-seeds
 rm -rf "$seeds" && mkdir -p "$seeds"/{freesurfer_surface,freesurfer_curv,freesurfer_annot,freesurfer_label,obj,ply,off,csv,gifti,prepare}
 g=$build/gcmap
@@ -19,6 +26,22 @@ $g convert "$a" "$seeds/gifti/l.label.gii" >/dev/null
 $g convert "$a" "$seeds/csv/l.csv" >/dev/null
 printf '\xff\xff\xff\x00\x00\x00\x03\x00\x00\x00\x01\x00\x00\x00\x01\x3f\x80\x00\x00\x40\x00\x00\x00\x40\x40\x00\x00' > "$seeds/freesurfer_curv/lh.curv"
 printf '#!ascii label\n2\n1 0.5 1.5 2.5 0.0\n7 1 2 3 1\n' > "$seeds/freesurfer_label/lh.x.label"
+# Seeds of real size.
+real=$build/fuzz-seeds-real
+rm -rf "$real" && mkdir -p "$real"/{freesurfer_surface,freesurfer_curv,freesurfer_annot,obj,ply,off,csv,gifti}
+$g synth -o "$real/s" --vertices 10242 --cohort 1 >/dev/null
+w=$real/s/base/surf/lh.white a=$real/s/base/label/lh.aparc.annot
+cp "$w" "$real/freesurfer_surface/"
+cp "$a" "$real/freesurfer_annot/"
+cp "$real/s/sub-001/surf/lh.thickness" "$real/freesurfer_curv/"
+$g convert "$w" "$real/obj/m.obj" >/dev/null
+$g convert "$w" "$real/ply/b.ply" --labels "$a" >/dev/null
+$g convert "$w" "$real/ply/a.ply" --labels "$a" --ascii >/dev/null
+$g convert "$w" "$real/off/m.off" >/dev/null
+$g convert "$w" "$real/gifti/m.surf.gii" >/dev/null
+$g convert "$a" "$real/gifti/l.label.gii" >/dev/null
+$g convert "$a" "$real/csv/l.csv" >/dev/null
+rm -rf "$real/s"
 status=0
 export LSAN_OPTIONS="suppressions=$(cd "$(dirname "$0")/.." && pwd)/fuzz/lsan.supp"
 for t in freesurfer_surface freesurfer_curv freesurfer_annot freesurfer_label obj ply off csv gifti prepare; do
@@ -31,6 +54,19 @@ for t in freesurfer_surface freesurfer_curv freesurfer_annot freesurfer_label ob
     echo "fuzz_$t: $execs executions, no crash ($(( $(date +%s) - start )) s)"
   else
     echo "fuzz_$t: FAILED, see $build/fuzz-$t.log"
+    status=1
+  fi
+done
+for t in freesurfer_surface freesurfer_curv freesurfer_annot obj ply off csv gifti; do
+  corpus=$build/fuzz-corpus-real/$t
+  mkdir -p "$corpus"
+  start=$(date +%s)
+  if "$build/fuzz/fuzz_$t" -runs="$real_runs" -max_len=2097152 -timeout=60 -rss_limit_mb=4096 -print_final_stats=1 \
+      "$corpus" "$real/$t" > "$build/fuzz-real-$t.log" 2>&1; then
+    execs=$(grep -m1 'stat::number_of_executed_units' "$build/fuzz-real-$t.log" | awk '{print $2}')
+    echo "fuzz_$t (real-size seeds): $execs executions, no crash ($(( $(date +%s) - start )) s)"
+  else
+    echo "fuzz_$t (real-size seeds): FAILED, see $build/fuzz-real-$t.log"
     status=1
   fi
 done
