@@ -3,7 +3,7 @@
 #  1. RUNS executions from small seeds (a 30-vertex mesh), inputs capped at 4 KB (-max_len=4096): many mutations of
 #     every header and record kind;
 #  2. REAL_RUNS executions (default RUNS/100) from seeds of real size (a 10242-vertex hemisphere, the size of
-#     fsaverage5: surfaces of 0.3-1.3 MB), inputs up to 2 MB, so counts, offsets and buffers of real files are mutated
+#     fsaverage5: files of 8 KB to 1.1 MB), inputs up to 2 MB, so counts, offsets and buffers of real files are mutated
 #     too. The prepare and ASCII-label targets take small inputs only and are not in phase 2.
 # Usage: scripts/fuzz.sh [BUILD_DIR] [RUNS] [REAL_RUNS]
 set -euo pipefail
