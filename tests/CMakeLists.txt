@@ -1,3 +1,4 @@
+# GoogleTest only here, for the test executable.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 add_executable(gcmap_tests
@@ -30,7 +31,7 @@ add_dependencies(gcmap_tests gcmap_cli)
 gtest_discover_tests(gcmap_tests DISCOVERY_TIMEOUT 60 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
 add_test(NAME nibabel_agreement
-  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/io/compare_nibabel.py --gcmap $<TARGET_FILE:gcmap_cli>
+  COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/io/compare_nibabel.py --gcmap $<TARGET_FILE:gcmap_cli>
           --data ${PROJECT_SOURCE_DIR}/../shared/data)
 set_tests_properties(nibabel_agreement PROPERTIES SKIP_RETURN_CODE 77)
 
@@ -57,3 +58,8 @@ add_test(NAME cohort_cli
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cohort/test_cohort_cli.py --gcmap $<TARGET_FILE:gcmap_cli>
           --snakefile ${PROJECT_SOURCE_DIR}/workflow/Snakefile)
 set_tests_properties(cohort_cli PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# find_package(gcmap) from an install: cmake --install into a scratch prefix, then a consumer project built against it.
+add_test(NAME install_consumer
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install
+          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install-check -DCXX=${CMAKE_CXX_COMPILER}
+          "-DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}" -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
