@@ -84,6 +84,7 @@ set(GCMAP_SOURCES
   src/render/render_surface.cpp
   src/render/render_map.cpp
   src/render/cairo_output.cpp
+  src/render/html_page.cpp
 )
 add_library(gcmap ${GCMAP_SOURCES})
 add_library(gcmap::gcmap ALIAS gcmap)
@@ -93,6 +94,10 @@ target_link_libraries(gcmap PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE ${EXPAT_LIBRARY}
           ${UMFPACK_LIBRARY} ${AMD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY} ZLIB::ZLIB PkgConfig::CAIRO Threads::Threads)
 target_compile_options(gcmap PRIVATE -Wall -Wextra)
+# Where html_page finds the Niivue bundle: the checkout's web/node_modules (npm ci), or the installed copy.
+target_compile_definitions(gcmap PRIVATE
+  GCMAP_NIIVUE_SOURCE_BUNDLE="${PROJECT_SOURCE_DIR}/web/node_modules/@niivue/niivue/dist/niivue.umd.js"
+  GCMAP_NIIVUE_INSTALLED_BUNDLE="${CMAKE_INSTALL_PREFIX}/share/gcmap/niivue.umd.js")
 
 add_executable(gcmap_cli
   apps/gcmap/main.cpp
@@ -114,6 +119,10 @@ set_target_properties(gcmap_cli PROPERTIES OUTPUT_NAME gcmap)
 target_link_libraries(gcmap_cli PRIVATE gcmap::gcmap CLI11::CLI11)
 target_compile_options(gcmap_cli PRIVATE -Wall -Wextra)
 
+# Python interpreter with Debian's numpy/nibabel, for the module, its tests and the helper scripts.
+if(NOT DEFINED GCMAP_PYTHON)
+  set(GCMAP_PYTHON /usr/bin/python3 CACHE FILEPATH "Python interpreter for the module, its tests and the helper scripts")
+endif()
 if(GCMAP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
@@ -127,9 +136,6 @@ endif()
 
 # Python module gcmap._gcmap (pybind11 from Debian's pybind11-dev); built when pybind11 is found.
 option(GCMAP_BUILD_PYTHON "Build the Python module (needs pybind11)" ON)
-if(NOT DEFINED GCMAP_PYTHON)
-  set(GCMAP_PYTHON /usr/bin/python3 CACHE FILEPATH "Python interpreter for the module, its tests and the helper scripts")
-endif()
 if(GCMAP_BUILD_PYTHON)
   set(Python_EXECUTABLE ${GCMAP_PYTHON})
   set(PYBIND11_FINDPYTHON ON)

@@ -7,19 +7,32 @@ packages=(
   libexpat1-dev zlib1g-dev libcairo2-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-nibabel
+  chromium python3-pil
   pybind11-dev python3-pybind11 python3-pytest python3-setuptools python3-wheel python3-venv python3-pip
 )
 # libFuzzer targets need Debian's clang and its sanitizer runtimes.
 if [ "${GCMAP_WITH_FUZZ:-0}" = 1 ]; then packages+=(clang libclang-rt-14-dev); fi
 # Benchmarks compare with CGAL and time whole commands with GNU time.
 if [ "${GCMAP_WITH_BENCH:-0}" = 1 ]; then packages+=(libcgal-dev libgmp-dev libmpfr-dev time); fi
+# Node and npm (for the Niivue bundle) from Debian only when the machine has none of its own.
+command -v npm >/dev/null || packages+=(nodejs npm)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
 done
-[ ${#missing[@]} -eq 0 ] && exit 0
-sudo=""
-[ "$(id -u)" -eq 0 ] || sudo="sudo"
-echo "installing: ${missing[*]}"
-$sudo apt-get update -qq
-DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}"
+if [ ${#missing[@]} -gt 0 ]; then
+  sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  echo "installing: ${missing[*]}"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}"
+fi
+# The Niivue viewer inlined into HTML pages, from the npm registry at the version the committed lock file pins.
+web="$(cd "$(dirname "$0")/.." && pwd)/web"
+if [ ! -f "$web/node_modules/@niivue/niivue/dist/niivue.umd.js" ]; then
+  if command -v npm >/dev/null; then
+    (cd "$web" && npm ci --no-audit --no-fund --loglevel=error)
+  else
+    echo "npm not found: HTML pages will be written without their 3D view"
+  fi
+fi

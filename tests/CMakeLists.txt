@@ -29,3 +29,9 @@ add_test(NAME nibabel_agreement
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/io/compare_nibabel.py --gcmap $<TARGET_FILE:gcmap_cli>
           --data ${PROJECT_SOURCE_DIR}/../shared/data)
 set_tests_properties(nibabel_agreement PROPERTIES SKIP_RETURN_CODE 77)
+
+# The HTML page in a real browser (headless Chromium from Debian): console, canvas pixels, region names.
+add_test(NAME html_page_in_chromium
+  COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/render/test_html_page.py --gcmap $<TARGET_FILE:gcmap_cli>
+          --keep ${CMAKE_BINARY_DIR}/screenshots)
+set_tests_properties(html_page_in_chromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)

@@ -18,6 +18,7 @@
 #include "gcmap/map/map_surface.hpp"
 #include "gcmap/prepare/face_labels.hpp"
 #include "gcmap/mesh/topology.hpp"
+#include "gcmap/render/html_page.hpp"
 #include "gcmap/render/render_map.hpp"
 #include "gcmap/render/render_surface.hpp"
 
@@ -54,10 +55,11 @@ MapMethod parse_method(const std::string& s) {
 
 int cmd_map(const std::string& surf, const std::string& labels_path, const std::vector<std::string>& cut,
             const std::string& method_name, const std::string& out, const std::string& figure, bool compare_disk,
-            bool as_json) {
+            bool as_json, bool html) {
   const std::string stem = strip_ext(out);
   const std::vector<std::string> outs = {out, stem + ".json", stem + ".graph.json", stem + ".png", stem + ".svg",
-                                         stem + ".input_uv.csv", stem + ".annot", figure};
+                                         stem + ".input_uv.csv", stem + ".annot", figure,
+                                         html ? stem + ".html" : ""};
   guard_outputs({surf, labels_path}, outs);
   const MapMethod method = parse_method(method_name);
   const Loaded l = load_and_prepare(surf, labels_path, cut);
@@ -136,6 +138,27 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
     ff.labels3d = &l.labels;
     render_map_figure(figure, panels, ff);
   }
+  if (html) {
+    // The 3D surface with its atlas and the per-vertex area distortion, the map with region names on hover, the report.
+    const Eigen::VectorXd fa = face_areas(s.mesh);
+    Mesh flat{Eigen::MatrixX3d::Zero(s.mesh.num_vertices(), 3), s.mesh.F};
+    flat.V.leftCols(2) = sm.map.uv;
+    const Eigen::VectorXd pa = face_areas(flat);
+    Eigen::VectorXd logratio = Eigen::VectorXd::Zero(s.mesh.num_vertices()), count = logratio;
+    for (int f = 0; f < s.mesh.num_faces(); ++f) {
+      const double r = std::log((pa[f] / pa.sum()) / (fa[f] / fa.sum()));
+      for (int k = 0; k < 3; ++k) logratio[s.mesh.F(f, k)] += r, count[s.mesh.F(f, k)] += 1;
+    }
+    logratio = logratio.cwiseQuotient(count.cwiseMax(1.0));
+    HtmlPage page;
+    page.title = fs::path(surf).filename().string() + " — " + map_method_name(method) + " map";
+    page.surfaces.push_back({"surface", &s.mesh, {{"atlas", &vl}}, {{"log area ratio (planar / 3D)", logratio}}});
+    page.maps.push_back({std::string(map_method_name(method)) + " map", &sm.map.uv, &sm.graph.graph, &s.table});
+    page.tables.push_back({"Map checks", rep["map"]});
+    page.tables.push_back({"Graph", rep["graph"]});
+    page.tables.push_back({"Preparation", rep["prepare"]});
+    write_html_page(stem + ".html", page);
+  }
   if (as_json) std::cout << rep.dump(2) << "\n";
   else {
     const MapChecks& c = sm.map.checks;
@@ -153,7 +176,7 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
                 << base.checks.mean_log_area_distortion << ")";
     std::cout << "\n  mapped in " << sm.seconds_total << " s\n";
     std::cout << "wrote " << out << ", " << stem << ".{json,graph.json,png,svg,input_uv.csv,annot}"
-              << (figure.empty() ? "" : ", " + figure) << "\n";
+              << (figure.empty() ? "" : ", " + figure) << (html ? ", " + stem + ".html" : "") << "\n";
   }
   if (!sm.map.checks.ok(constrained)) {
     std::cerr << "gcmap: error: the " << map_method_name(method) << " map fails its checks (" << sm.map.checks.flipped
@@ -168,7 +191,7 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
 
 Command add_map_command(CLI::App& app) {
   struct Opts { std::string file, labels, out, figure, method = "intrinsic"; std::vector<std::string> cut;
-                bool compare_disk = false, as_json = false; };
+                bool compare_disk = false, as_json = false, html = false; };
   auto o = std::make_shared<Opts>();
   auto* c = app.add_subcommand("map", "Map a labelled surface onto the unit disk with its graph straightened");
   c->add_option("SURF", o->file, "surface")->required();
@@ -180,8 +203,9 @@ Command add_map_command(CLI::App& app) {
   c->add_option("--figure", o->figure, "also write the side-by-side figure (3D, disk, uniform, intrinsic): .png/.svg/.pdf");
   c->add_flag("--compare-disk", o->compare_disk, "also compute the unconstrained disk map and report its distortion");
   c->add_flag("--json", o->as_json, "print the report as JSON");
+  c->add_flag("--html", o->html, "also write OUT.html: 3D view (Niivue), the map with region names, the report");
   c->footer("Example: gcmap map lh.white --labels lh.aparc.annot --method intrinsic -o lh.map.obj --figure lh.fig.png");
-  return {c, [o] { return cmd_map(o->file, o->labels, o->cut, o->method, o->out, o->figure, o->compare_disk, o->as_json); }};
+  return {c, [o] { return cmd_map(o->file, o->labels, o->cut, o->method, o->out, o->figure, o->compare_disk, o->as_json, o->html); }};
 }
 
 }  // namespace gcmap::cli

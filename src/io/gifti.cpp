@@ -27,37 +27,6 @@ constexpr int kIntentLabel = 1002, kIntentShape = 2005, kIntentPointset = 1008, 
 // ---- writing: the document is built in memory and written through write_file_atomic, so a full disk or a file-size
 // limit is an IoError and never a truncated file under the final name.
 
-std::string base64_encode(std::string_view in) {
-  static const char* a = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((in.size() + 2) / 3 * 4);
-  size_t i = 0;
-  for (; i + 2 < in.size(); i += 3) {
-    const unsigned v = (unsigned(static_cast<unsigned char>(in[i])) << 16) |
-                       (unsigned(static_cast<unsigned char>(in[i + 1])) << 8) | static_cast<unsigned char>(in[i + 2]);
-    out += a[v >> 18], out += a[(v >> 12) & 63], out += a[(v >> 6) & 63], out += a[v & 63];
-  }
-  if (i < in.size()) {
-    unsigned v = unsigned(static_cast<unsigned char>(in[i])) << 16;
-    if (i + 1 < in.size()) v |= unsigned(static_cast<unsigned char>(in[i + 1])) << 8;
-    out += a[v >> 18], out += a[(v >> 12) & 63];
-    out += i + 1 < in.size() ? a[(v >> 6) & 63] : '=';
-    out += '=';
-  }
-  return out;
-}
-
-std::string xml_escape(std::string_view s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '&') out += "&amp;";
-    else if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '"') out += "&quot;";
-    else out += c;
-  }
-  return out;
-}
 
 // One DataArray of little-endian 4-byte items (float32 or int32), zlib-compressed and base64-encoded.
 template <class T>

@@ -115,6 +115,11 @@ inline void put_be_f32(std::string& out, float f) {
   put_be_i32(out, static_cast<std::int32_t>(u));
 }
 
+/// Standard base64 (RFC 4648, with padding), for GIfTI data arrays and data: URLs in HTML pages.
+std::string base64_encode(std::string_view bytes);
+/// Text with & < > " escaped, for XML and HTML.
+std::string xml_escape(std::string_view text);
+
 /// Shortest decimal text that reads back to exactly `v`.
 std::string format_double(double v);
 
