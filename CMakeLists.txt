@@ -100,6 +100,7 @@ set(GCMAP_SOURCES
   src/render/render_map.cpp
   src/render/cairo_output.cpp
   src/render/animation.cpp
+  src/render/html_page.cpp
 )
 add_library(gcmap ${GCMAP_SOURCES})
 add_library(gcmap::gcmap ALIAS gcmap)
@@ -112,6 +113,10 @@ target_link_libraries(gcmap PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE ${EXPAT_LIBRARY}
           ${UMFPACK_LIBRARY} ${AMD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY} ZLIB::ZLIB PkgConfig::CAIRO GIF::GIF Threads::Threads)
 target_compile_options(gcmap PRIVATE -Wall -Wextra)
+# Where html_page finds the Niivue bundle: the checkout's web/node_modules (npm ci), or the installed copy.
+target_compile_definitions(gcmap PRIVATE
+  GCMAP_NIIVUE_SOURCE_BUNDLE="${PROJECT_SOURCE_DIR}/web/node_modules/@niivue/niivue/dist/niivue.umd.js"
+  GCMAP_NIIVUE_INSTALLED_BUNDLE="${CMAKE_INSTALL_PREFIX}/share/gcmap/niivue.umd.js")
 
 # Image registration and morphing (include/gcmap/morph, src/morph): its own library, so that the core does not depend
 # on CGAL (the constrained Delaunay mesher), OpenCV (image files) or dlib (face landmarks).
@@ -193,6 +198,10 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/gcmapConfigVersion.
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gcmapConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/gcmapConfigVersion.cmake
         DESTINATION ${GCMAP_CMAKE_DIR})
 
+# Python interpreter with Debian's numpy/nibabel, for the module, its tests and the helper scripts.
+if(NOT DEFINED GCMAP_PYTHON)
+  set(GCMAP_PYTHON /usr/bin/python3 CACHE FILEPATH "Python interpreter for the module, its tests and the helper scripts")
+endif()
 if(GCMAP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
@@ -206,9 +215,6 @@ endif()
 
 # Python module gcmap._gcmap (pybind11 from Debian's pybind11-dev); built when pybind11 is found.
 option(GCMAP_BUILD_PYTHON "Build the Python module (needs pybind11)" ON)
-if(NOT DEFINED GCMAP_PYTHON)
-  set(GCMAP_PYTHON /usr/bin/python3 CACHE FILEPATH "Python interpreter for the module, its tests and the helper scripts")
-endif()
 if(GCMAP_BUILD_PYTHON)
   set(Python_EXECUTABLE ${GCMAP_PYTHON})
   set(PYBIND11_FINDPYTHON ON)

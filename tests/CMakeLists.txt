@@ -55,7 +55,7 @@ target_compile_definitions(gcmap_cohort_tests PRIVATE
   GCMAP_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data" GCMAP_CLI="$<TARGET_FILE:gcmap_cli>")
 gtest_discover_tests(gcmap_cohort_tests DISCOVERY_TIMEOUT 60 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 add_test(NAME cohort_cli
-  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cohort/test_cohort_cli.py --gcmap $<TARGET_FILE:gcmap_cli>
+  COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cohort/test_cohort_cli.py --gcmap $<TARGET_FILE:gcmap_cli>
           --snakefile ${PROJECT_SOURCE_DIR}/workflow/Snakefile)
 set_tests_properties(cohort_cli PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 # find_package(gcmap) from an install: cmake --install into a scratch prefix, then a consumer project built against it.
@@ -63,3 +63,8 @@ add_test(NAME install_consumer
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install
           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install-check -DCXX=${CMAKE_CXX_COMPILER}
           "-DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}" -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
+# The HTML page in a real browser (headless Chromium from Debian): console, canvas pixels, region names.
+add_test(NAME html_page_in_chromium
+  COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/render/test_html_page.py --gcmap $<TARGET_FILE:gcmap_cli>
+          --keep ${CMAKE_BINARY_DIR}/screenshots)
+set_tests_properties(html_page_in_chromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
