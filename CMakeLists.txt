@@ -198,10 +198,6 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/gcmapConfigVersion.
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gcmapConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/gcmapConfigVersion.cmake
         DESTINATION ${GCMAP_CMAKE_DIR})
 
-# Python interpreter with Debian's numpy/nibabel, for the module, its tests and the helper scripts.
-if(NOT DEFINED GCMAP_PYTHON)
-  set(GCMAP_PYTHON /usr/bin/python3 CACHE FILEPATH "Python interpreter for the module, its tests and the helper scripts")
-endif()
 if(GCMAP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
