@@ -13,7 +13,7 @@ mkdir -p "$out"
 "$gcmap" info "$out/base.disk.ply" --labels "$out/base.disk.annot" | head -4
 "$gcmap" graph "$out/synth/base/surf/lh.white" --labels "$out/synth/base/label/lh.aparc.annot" -o "$out/base.graph.json"
 "$gcmap" map "$out/synth/base/surf/lh.white" --labels "$out/synth/base/label/lh.aparc.annot" --method intrinsic \
-  -o "$out/base.map.obj" --figure "$out/base.maps.png"
+  -o "$out/base.map.obj" --figure "$out/base.maps.png" --html
 "$gcmap" render "$out/base.disk.ply" --labels "$out/base.disk.annot" -o "$out/base.disk.png" \
   --title "prepared disk (medial wall removed)"
 sub="$out/synth/sub-001" base="$out/synth/base"
@@ -34,6 +34,7 @@ echo "  base.graph.json        the atlas graph: nodes, edges, regions, 3-connect
 echo "  base.map.obj           intrinsic graph-constrained map (planar mesh with texture coordinates)"
 echo "  base.map.png/.svg      the map in atlas colours with the straight-line graph; base.map.json is the report"
 echo "  base.maps.png          side by side: 3D surface, disk map, uniform map, intrinsic map"
+echo "  base.map.html          one page to open in a browser: 3D view (atlas, area distortion), the map, the report"
 echo "  reg/                   sub-001 registered onto the base: correspondence.gcmcorr (+ .csv), deformed.ply,"
 echo "                         transferred.annot,"
 echo "                         report.json (refinement, Dice, held-out Dice, distance to the truth, every baseline),"
