@@ -97,6 +97,28 @@ target_link_libraries(gcmap PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
           ${UMFPACK_LIBRARY} ${AMD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY} ZLIB::ZLIB PkgConfig::CAIRO Threads::Threads)
 target_compile_options(gcmap PRIVATE -Wall -Wextra)
 
+# Cohort learning (features, classifiers, validation, selection, group maps; issue 10): its own library, the only one
+# that links OpenCV's ml module (KNN, SVM from libsvm's solver, random forests in one well-kept Debian package) and
+# HDF5 (the cohort store). Debian's libopencv-ml-dev ships no CMake config, so the libraries are found by name.
+find_path(OPENCV_INCLUDE_DIR opencv2/ml.hpp PATH_SUFFIXES opencv4 REQUIRED)
+find_library(OPENCV_ML_LIBRARY opencv_ml REQUIRED)
+find_library(OPENCV_CORE_LIBRARY opencv_core REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+add_library(gcmap_learn
+  src/cohort/learn/classify.cpp
+  src/cohort/learn/validate.cpp
+  src/cohort/learn/select.cpp
+  src/cohort/learn/group_stats.cpp
+  src/cohort/learn/features.cpp
+  src/cohort/learn/learn_store_reader.cpp
+  src/cohort/learn/plots.cpp
+)
+add_library(gcmap::learn ALIAS gcmap_learn)
+target_include_directories(gcmap_learn SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR} ${HDF5_INCLUDE_DIRS})
+target_link_libraries(gcmap_learn PUBLIC gcmap::gcmap
+  PRIVATE ${OPENCV_ML_LIBRARY} ${OPENCV_CORE_LIBRARY} ${HDF5_C_LIBRARIES} PkgConfig::CAIRO Threads::Threads)
+target_compile_options(gcmap_learn PRIVATE -Wall -Wextra)
+
 add_executable(gcmap_cli
   apps/gcmap/main.cpp
   apps/gcmap/common.cpp
@@ -112,9 +134,10 @@ add_executable(gcmap_cli
   apps/gcmap/cmd_register.cpp
   apps/gcmap/cmd_transfer.cpp
   apps/gcmap/cmd_dump.cpp
+  apps/gcmap/cmd_cohort_learn.cpp
 )
 set_target_properties(gcmap_cli PROPERTIES OUTPUT_NAME gcmap)
-target_link_libraries(gcmap_cli PRIVATE gcmap::gcmap CLI11::CLI11)
+target_link_libraries(gcmap_cli PRIVATE gcmap::gcmap gcmap::learn CLI11::CLI11)
 target_compile_options(gcmap_cli PRIVATE -Wall -Wextra)
 
 if(GCMAP_BUILD_TESTS)

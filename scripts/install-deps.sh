@@ -7,6 +7,7 @@ packages=(
   libgiftiio-dev libexpat1-dev zlib1g-dev libcairo2-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-nibabel
+  libopencv-ml-dev libhdf5-dev python3-sklearn
 )
 # libFuzzer targets need Debian's clang and its sanitizer runtimes.
 if [ "${GCMAP_WITH_FUZZ:-0}" = 1 ]; then packages+=(clang libclang-rt-14-dev); fi

@@ -14,8 +14,9 @@ add_executable(gcmap_tests
   register/test_compare.cpp
   register/test_register.cpp
   cli/test_cli.cpp
+  cohort/test_learn.cpp
 )
-target_link_libraries(gcmap_tests PRIVATE gcmap::gcmap GTest::gtest GTest::gtest_main)
+target_link_libraries(gcmap_tests PRIVATE gcmap::gcmap gcmap::learn GTest::gtest GTest::gtest_main)
 target_include_directories(gcmap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(gcmap_tests PRIVATE
   GCMAP_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data"

@@ -1,0 +1,408 @@
+// gcmap cohort classify / stats / plant: learning from the cohort store or a subject table (issue 10). This file only
+// adds subcommands under a given `cohort` node, so that the cohort stage's own file can own that node.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <random>
+#include <sstream>
+
+#include "common.hpp"
+#include "gcmap/cohort/learn/classify.hpp"
+#include "gcmap/cohort/learn/features.hpp"
+#include "gcmap/cohort/learn/group_stats.hpp"
+#include "gcmap/cohort/learn/learn_store_reader.hpp"
+#include "gcmap/cohort/learn/plots.hpp"
+#include "gcmap/cohort/learn/select.hpp"
+#include "gcmap/cohort/learn/validate.hpp"
+#include "gcmap/errors.hpp"
+#include "gcmap/io/bytes.hpp"
+
+namespace fs = std::filesystem;
+
+namespace gcmap::cli {
+
+std::vector<Command> add_cohort_learn_commands(CLI::App* parent);
+
+namespace {
+
+using namespace gcmap::learn;
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+void make_dir(const std::string& out) {
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw IoError(out + ": cannot create folder: " + ec.message());
+}
+
+json metrics_json(const Metrics& m) {
+  return {{"n", m.n}, {"accuracy", m.accuracy}, {"balanced_accuracy", m.balanced_accuracy}, {"sensitivity", m.sensitivity},
+          {"specificity", m.specificity}, {"auc", m.auc}, {"auc_ci95", {m.auc_lo, m.auc_hi}}};
+}
+
+std::string f4(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4f", v);
+  return b;
+}
+
+struct ClassifyArgs {
+  std::string store, table, covariates, group_column = "Dx", features = "type2", attributes = "all", out;
+  std::string classifiers = "knn,svm-rbf,rf", folds = "10", select = "none", protocol = "both";
+  int smooth = 0, repeats = 1, permutations = 0, max_features = 20, curve = 0, threads = 2, knn_k = 5;
+  bool grid = false, json_out = false;
+  std::uint64_t seed = 1;
+};
+
+int run_classify(const ClassifyArgs& a) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (a.store.empty() == a.table.empty()) throw InvalidInputError("cohort classify: give a STORE or --table CSV (one of them)");
+  FeatureSet fs_;
+  Eigen::VectorXi y;
+  std::string source;
+  if (!a.table.empty()) {
+    const SubjectTable t = read_subject_table(a.table, a.covariates, a.group_column);
+    fs_ = t.features;
+    y = t.y;
+    source = a.table;
+  } else {
+    const CohortView c = read_cohort_store_for_learning(a.store);
+    const Usable u = usable_subjects(c);
+    const auto attrs = split(a.attributes);
+    if (a.features == "type1") fs_ = type1_features(c, u.rows, attrs, a.smooth);
+    else if (a.features == "type2") fs_ = type2_features(c, u.rows, attrs);
+    else if (a.features == "means") fs_ = regional_means(c, u.rows, attrs);
+    else throw InvalidInputError("cohort classify: --features is type1, type2 or means, not '" + a.features + "'");
+    y = u.y;
+    source = a.store;
+  }
+  if (!a.out.empty()) {
+    guard_outputs({a.store, a.table, a.covariates}, {a.out + "/classify.csv", a.out + "/classify.json"});
+    make_dir(a.out);
+  }
+  std::vector<int> folds;
+  for (const auto& f : split(a.folds)) folds.push_back(std::stoi(f));
+  std::vector<Method> methods;
+  for (const auto& m : split(a.classifiers)) methods.push_back(parse_method(m));
+  std::vector<Selector> selectors;
+  for (const auto& s : split(a.select)) selectors.push_back(parse_selector(s));
+  if (a.protocol != "nested" && a.protocol != "all-subjects" && a.protocol != "both")
+    throw InvalidInputError("cohort classify: --protocol is nested, all-subjects or both");
+  json rows = json::array();
+  std::string csv = "features,classifier,selection,protocol,folds,repeats,n,accuracy,balanced_accuracy,sensitivity,specificity,auc,auc_lo,auc_hi,mean_selected,chosen,p_balanced_accuracy,p_auc\n";
+  std::vector<Series> roc_series, curve_series;
+  std::map<std::string, int> selected_names;
+  const std::string feature_kind = a.table.empty() ? a.features : "table";
+  for (Selector sel : selectors)
+    for (const std::string& prot : std::vector<std::string>{"nested", "all-subjects"}) {
+      if (a.protocol != "both" && a.protocol != prot) continue;
+      if (sel == Selector::None && prot == "all-subjects") continue;  // nothing to leak without selection
+      for (Method m : methods)
+        for (int k : folds) {
+          ClassifierSpec spec;
+          spec.method = m;
+          spec.k = a.knn_k;
+          CvOptions o;
+          o.folds = k;
+          o.repeats = a.repeats;
+          o.seed = a.seed;
+          o.selection.method = sel;
+          o.selection.max_features = a.max_features;
+          o.nested_selection = prot == "nested";
+          o.threads = a.threads;
+          o.curve_max = a.curve;
+          if (a.grid) o.grid = default_grid(m);
+          const CvResult r = cross_validate(fs_.X, y, spec, o);
+          double mean_sel = 0;
+          for (const auto& f : r.folds) mean_sel += static_cast<double>(f.features.size()) / static_cast<double>(r.folds.size());
+          std::map<std::string, int> chosen;
+          for (const auto& f : r.folds) ++chosen[describe(f.chosen)];
+          std::string chosen_top;
+          int best = 0;
+          for (auto& [d, cnt] : chosen)
+            if (cnt > best) best = cnt, chosen_top = d;
+          json row = {{"features", feature_kind}, {"classifier", method_name(m)}, {"selection", selector_name(sel)}, {"protocol", prot},
+                      {"folds", k}, {"repeats", a.repeats}, {"pooled", metrics_json(r.pooled)}, {"mean_selected", mean_sel},
+                      {"chosen", chosen_top}, {"mean_over_repeats", metrics_json(r.mean)}, {"sd_over_repeats", metrics_json(r.sd)}};
+          if (a.curve > 0) row["curve_balanced_accuracy"] = r.curve;
+          double pb = std::nan(""), pa = std::nan("");
+          if (a.permutations > 0) {
+            CvOptions po = o;
+            po.repeats = 1;
+            po.curve_max = 0;
+            const PermutationResult p = permutation_test(fs_.X, y, spec, po, a.permutations, a.seed + 17);
+            pb = p.p_balanced_accuracy;
+            pa = p.p_auc;
+            row["permutation"] = {{"rounds", p.rounds}, {"p_balanced_accuracy", pb}, {"p_auc", pa},
+                                  {"observed_balanced_accuracy", p.balanced_accuracy}, {"observed_auc", p.auc}};
+          }
+          if (sel != Selector::None && prot == "nested") {
+            json top = json::array();
+            std::vector<std::pair<int, int>> cnt;
+            for (Eigen::Index j = 0; j < r.selected_count.size(); ++j)
+              if (r.selected_count(j) > 0) cnt.emplace_back(-r.selected_count(j), static_cast<int>(j));
+            std::sort(cnt.begin(), cnt.end());
+            for (size_t i = 0; i < cnt.size() && i < 30; ++i) top.push_back({{"feature", fs_.names[static_cast<size_t>(cnt[i].second)]}, {"folds_selected", -cnt[i].first}});
+            row["selected_most_often"] = top;
+          }
+          rows.push_back(row);
+          const Metrics& pm = r.pooled;
+          csv += feature_kind + "," + method_name(m) + "," + selector_name(sel) + "," + prot + "," + std::to_string(k) + "," +
+                 std::to_string(a.repeats) + "," + std::to_string(pm.n) + "," + f4(pm.accuracy) + "," + f4(pm.balanced_accuracy) + "," +
+                 f4(pm.sensitivity) + "," + f4(pm.specificity) + "," + f4(pm.auc) + "," + f4(pm.auc_lo) + "," + f4(pm.auc_hi) + "," +
+                 f4(mean_sel) + ",\"" + chosen_top + "\"," + (std::isnan(pb) ? "" : f4(pb)) + "," + (std::isnan(pa) ? "" : f4(pa)) + "\n";
+          if (k == folds.back()) {
+            char label[160];
+            std::snprintf(label, sizeof label, "%s %s/%s AUC %.3f [%.2f, %.2f]", method_name(m), selector_name(sel),
+                          prot == "nested" ? "nested" : "all", pm.auc, pm.auc_lo, pm.auc_hi);
+            roc_series.push_back({label, r.roc.fpr, r.roc.tpr});
+            if (a.curve > 0) {
+              Series s{std::string(method_name(m)) + " " + selector_name(sel) + " " + prot, {}, r.curve};
+              for (int i = 1; i <= static_cast<int>(r.curve.size()); ++i) s.x.push_back(i);
+              curve_series.push_back(s);
+            }
+          }
+          if (!a.json_out)
+            std::printf("%-7s %-10s %-8s %-12s %2d-fold: acc %.3f  bacc %.3f  sens %.3f  spec %.3f  AUC %.3f [%.3f, %.3f]  features %.1f%s\n",
+                        feature_kind.c_str(), method_name(m), selector_name(sel), prot.c_str(), k, pm.accuracy, pm.balanced_accuracy,
+                        pm.sensitivity, pm.specificity, pm.auc, pm.auc_lo, pm.auc_hi, mean_sel,
+                        std::isnan(pb) ? "" : ("  p(bacc) " + f4(pb) + "  p(AUC) " + f4(pa)).c_str());
+        }
+    }
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  json doc = {{"source", source}, {"subjects", fs_.X.rows()}, {"features", fs_.X.cols()}, {"patients", y.sum()},
+              {"results", rows}, {"seconds", secs}};
+  if (!a.out.empty()) {
+    io::write_file_atomic(a.out + "/classify.csv", csv);
+    write_json(a.out + "/classify.json", doc);
+    ChartOptions co;
+    co.title = "ROC (" + std::to_string(folds.back()) + "-fold, out-of-fold scores)";
+    co.xlabel = "false positive rate";
+    co.ylabel = "true positive rate";
+    co.diagonal = true;
+    plot_lines(a.out + "/roc.png", roc_series, co);
+    plot_lines(a.out + "/roc.svg", roc_series, co);
+    if (!curve_series.empty()) {
+      ChartOptions cc;
+      cc.title = "balanced accuracy vs number of selected features";
+      cc.xlabel = "number of features";
+      cc.ylabel = "balanced accuracy";
+      cc.x0 = 1;
+      cc.x1 = std::max(2, a.curve);
+      plot_lines(a.out + "/accuracy_vs_features.png", curve_series, cc);
+    }
+  }
+  if (a.json_out) std::cout << doc.dump(2) << "\n";
+  else std::printf("%ld subjects (%d patients), %ld features, %.1f s\n", static_cast<long>(fs_.X.rows()), y.sum(), static_cast<long>(fs_.X.cols()), secs);
+  return 0;
+}
+
+struct StatsArgs {
+  std::string store, attribute = "thickness", covariates, out;
+  int permutations = 1000, smooth = 0, threads = 2;
+  bool no_tfce = false, json_out = false;
+  std::uint64_t seed = 1;
+};
+
+int run_stats(const StatsArgs& a) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!a.out.empty()) {
+    guard_outputs({a.store}, {a.out + "/stats.csv", a.out + "/stats.json"});
+    make_dir(a.out);
+  }
+  const CohortView c = read_cohort_store_for_learning(a.store);
+  const Usable u = usable_subjects(c);
+  const int at = c.attribute(a.attribute);
+  Eigen::MatrixXd Y(static_cast<Eigen::Index>(u.rows.size()), c.vertices());
+  for (size_t i = 0; i < u.rows.size(); ++i) Y.row(static_cast<Eigen::Index>(i)) = c.data[static_cast<size_t>(at)].row(u.rows[i]).cast<double>();
+  const auto edges = mesh_edges(c.template_faces, c.vertices());
+  if (a.smooth > 0) Y = smooth_on_mesh(Y.transpose(), edges, a.smooth).transpose();
+  std::vector<std::string> cov_names = split(a.covariates);
+  Eigen::MatrixXd C(Y.rows(), static_cast<Eigen::Index>(cov_names.size()));
+  for (size_t k = 0; k < cov_names.size(); ++k) {
+    const auto it = std::find(c.covariate_names.begin(), c.covariate_names.end(), cov_names[k]);
+    if (it == c.covariate_names.end()) throw InvalidInputError(a.store + ": no covariate '" + cov_names[k] + "'");
+    const auto col = static_cast<Eigen::Index>(it - c.covariate_names.begin());
+    for (size_t i = 0; i < u.rows.size(); ++i) {
+      C(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) = c.covariates(u.rows[i], col);
+      if (!std::isfinite(C(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k))))
+        throw InvalidInputError(a.store + ": covariate " + cov_names[k] + " is missing for subject " + c.ids[static_cast<size_t>(u.rows[i])]);
+    }
+  }
+  GroupMapOptions o;
+  o.permutations = a.permutations;
+  o.seed = a.seed;
+  o.tfce = !a.no_tfce;
+  o.threads = a.threads;
+  const GroupMaps m = group_maps(Y, u.y, C, edges, o);
+  auto count = [](const Eigen::VectorXd& p) {
+    int n = 0;
+    for (Eigen::Index i = 0; i < p.size(); ++i) n += std::isfinite(p(i)) && p(i) <= 0.05;
+    return n;
+  };
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // Per region: mean d and significant vertices.
+  json regions = json::array();
+  std::map<int, std::vector<int>> by;
+  for (Eigen::Index v = 0; v < c.template_labels.size(); ++v)
+    if (c.template_labels(v) >= 0) by[c.template_labels(v)].push_back(static_cast<int>(v));
+  for (auto& [id, vs] : by) {
+    std::string name = "label" + std::to_string(id);
+    for (size_t k = 0; k < c.label_ids.size() && k < c.label_names.size(); ++k)
+      if (c.label_ids[k] == id) name = c.label_names[k];
+    double sd = 0;
+    int n = 0, sig_t = 0, sig_tfce = 0;
+    for (int v : vs)
+      if (std::isfinite(m.d(v))) {
+        sd += m.d(v), ++n;
+        sig_t += m.p_max_t(v) <= 0.05;
+        if (m.p_tfce.size()) sig_tfce += m.p_tfce(v) <= 0.05;
+      }
+    regions.push_back({{"region", name}, {"vertices", vs.size()}, {"mean_d", n ? sd / n : std::nan("")}, {"significant_max_t", sig_t},
+                       {"significant_tfce", sig_tfce}});
+  }
+  json doc = {{"store", a.store}, {"attribute", a.attribute}, {"subjects", Y.rows()}, {"patients", u.y.sum()}, {"covariates", cov_names},
+              {"permutations", a.permutations}, {"dof", m.dof}, {"vertices", Y.cols()},
+              {"significant", {{"uncorrected", count(m.p)}, {"fdr", count(m.q_fdr)}, {"max_t", count(m.p_max_t)}, {"tfce", m.p_tfce.size() ? count(m.p_tfce) : 0}}},
+              {"max_abs_t", m.t.cwiseAbs().maxCoeff()}, {"regions", regions}, {"seconds", secs}};
+  if (!a.out.empty()) {
+    std::string csv = "vertex,d,t,p,q_fdr,p_max_t,tfce,p_tfce\n";
+    for (Eigen::Index v = 0; v < Y.cols(); ++v) {
+      csv += std::to_string(v) + "," + io::format_double(m.d(v)) + "," + io::format_double(m.t(v)) + "," + io::format_double(m.p(v)) + "," +
+             io::format_double(m.q_fdr(v)) + "," + io::format_double(m.p_max_t(v)) + "," +
+             (m.tfce.size() ? io::format_double(m.tfce(v)) + "," + io::format_double(m.p_tfce(v)) : std::string(",")) + "\n";
+    }
+    io::write_file_atomic(a.out + "/stats.csv", csv);
+    write_json(a.out + "/stats.json", doc);
+    Mesh mesh;
+    mesh.V = c.template_vertices;
+    mesh.F = c.template_faces;
+    RenderOptions ro;
+    ro.title = "Cohen's d (" + a.attribute + ", patients - controls)";
+    render_vertex_map(a.out + "/map_d.png", mesh, m.d, 0, "d", ro);
+    ro.title = "group t (" + a.attribute + ")" + (cov_names.empty() ? "" : ", covariates " + a.covariates);
+    render_vertex_map(a.out + "/map_t.png", mesh, m.t, 0, "t", ro);
+    if (m.p_tfce.size()) {
+      Eigen::VectorXd s(Y.cols());
+      for (Eigen::Index v = 0; v < Y.cols(); ++v)
+        s(v) = std::isfinite(m.p_tfce(v)) ? (m.t(v) >= 0 ? 1 : -1) * -std::log10(m.p_tfce(v)) : std::nan("");
+      ro.title = "TFCE family-wise -log10 p, signed (" + std::to_string(a.permutations) + " permutations; 1.3 = p 0.05)";
+      render_vertex_map(a.out + "/map_tfce.png", mesh, s, std::max(1.5, -std::log10(1.0 / (1 + a.permutations))), "-log10 p", ro);
+    }
+  }
+  if (a.json_out) std::cout << doc.dump(2) << "\n";
+  else
+    std::printf("%ld subjects, %ld vertices: significant vertices at 0.05: uncorrected %d, FDR %d, max-T %d, TFCE %d (%d permutations, %.1f s)\n",
+                static_cast<long>(Y.rows()), static_cast<long>(Y.cols()), count(m.p), count(m.q_fdr), count(m.p_max_t),
+                m.p_tfce.size() ? count(m.p_tfce) : 0, a.permutations, secs);
+  return 0;
+}
+
+struct PlantArgs {
+  std::string out;
+  int subjects = 100, features = 595, planted = 20;
+  double effect = 0.8;
+  std::uint64_t seed = 1;
+};
+
+// A subject table with planted effects (features 0..planted−1 shifted by `effect` standard deviations in patients,
+// correlated in blocks of 5 as regional features are) and its truth.
+int run_plant(const PlantArgs& a) {
+  if (a.subjects < 4 || a.features < 1 || a.planted < 0 || a.planted > a.features)
+    throw InvalidInputError("cohort plant: needs >= 4 subjects, >= 1 feature and 0 <= planted <= features");
+  std::mt19937_64 rng(a.seed);
+  std::normal_distribution<double> N(0, 1);
+  std::string csv = "id,Dx";
+  for (int j = 0; j < a.features; ++j) csv += ",f" + std::to_string(j);
+  csv += "\n";
+  for (int i = 0; i < a.subjects; ++i) {
+    const int g = i % 2;
+    char id[32];
+    std::snprintf(id, sizeof id, "sub-%03d", i + 1);
+    csv += std::string(id) + "," + std::to_string(g);
+    double block = 0;
+    for (int j = 0; j < a.features; ++j) {
+      if (j % 5 == 0) block = N(rng);
+      const double x = 0.6 * block + 0.8 * N(rng) + (j < a.planted && g ? a.effect : 0.0);
+      csv += "," + io::format_double(x);
+    }
+    csv += "\n";
+  }
+  io::write_file_atomic(a.out, csv);
+  std::string truth = "feature,planted,cohen_d\n";
+  for (int j = 0; j < a.features; ++j) truth += "f" + std::to_string(j) + "," + (j < a.planted ? "1," + io::format_double(a.effect) : "0,0") + "\n";
+  io::write_file_atomic(a.out + ".truth.csv", truth);
+  std::printf("%s: %d subjects, %d features, %d planted at d = %g\n", a.out.c_str(), a.subjects, a.features, a.planted, a.effect);
+  return 0;
+}
+
+}  // namespace
+
+std::vector<Command> add_cohort_learn_commands(CLI::App* parent) {
+  std::vector<Command> cmds;
+  {
+    auto a = std::make_shared<ClassifyArgs>();
+    CLI::App* c = parent->add_subcommand("classify", "tell patients from controls: features, classifiers, nested cross-validation");
+    c->add_option("store", a->store, "cohort store (cohort.h5)");
+    c->add_option("--table", a->table, "instead of a store: a CSV with one row per subject (id first)");
+    c->add_option("--covariates", a->covariates, "CSV joined on the id holding the group column (and covariates)");
+    c->add_option("--group-column", a->group_column, "column of the group, 0 control / 1 patient")->default_val("Dx");
+    c->add_option("--features", a->features, "store features: type1, type2 or means")->default_val("type2");
+    c->add_option("--attributes", a->attributes, "attributes, comma-separated, or all")->default_val("all");
+    c->add_option("--smooth", a->smooth, "type 1: rounds of one-ring smoothing on the template")->default_val(0);
+    c->add_option("--classifiers", a->classifiers, "knn, svm-linear, svm-rbf, svm-poly, rf (comma-separated)")->default_val("knn,svm-rbf,rf");
+    c->add_option("--folds", a->folds, "fold counts, comma-separated (e.g. 5,7,9,10)")->default_val("10");
+    c->add_option("--repeats", a->repeats, "fold assignments repeated over seeds")->default_val(1);
+    c->add_option("--select", a->select, "none, forward, cfs, vsurf (comma-separated)")->default_val("none");
+    c->add_option("--max-features", a->max_features, "selection cap (forward: steps)")->default_val(20);
+    c->add_option("--protocol", a->protocol, "nested, all-subjects (the dissertation's, leaky) or both")->default_val("both");
+    c->add_option("--knn-k", a->knn_k, "KNN neighbours without --grid")->default_val(5);
+    c->add_flag("--grid", a->grid, "grid search of the hyper-parameters inside each training fold");
+    c->add_option("--permutations", a->permutations, "label-permutation rounds for a p-value (0: none)")->default_val(0);
+    c->add_option("--curve", a->curve, "accuracy for the first 1..N selected features")->default_val(0);
+    c->add_option("--threads", a->threads, "threads over folds")->default_val(2);
+    c->add_option("--seed", a->seed, "seed of the folds")->default_val(1);
+    c->add_option("--out", a->out, "folder for classify.csv/json, roc.png/svg, accuracy_vs_features.png");
+    c->add_flag("--json", a->json_out, "print the JSON on stdout");
+    c->footer("Example: gcmap cohort classify --table metr2_CortThick.csv --covariates cov.csv --folds 5 --permutations 1000 --out res");
+    cmds.push_back({c, [a] { return run_classify(*a); }});
+  }
+  {
+    auto a = std::make_shared<StatsArgs>();
+    CLI::App* c = parent->add_subcommand("stats", "vertex-wise group maps: Cohen's d, GLM t, FDR, max-T and TFCE (Freedman-Lane)");
+    c->add_option("store", a->store, "cohort store (cohort.h5)")->required();
+    c->add_option("--attribute", a->attribute, "attribute mapped")->default_val("thickness");
+    c->add_option("--covariates", a->covariates, "covariates of the store in the model, comma-separated");
+    c->add_option("--permutations", a->permutations, "permutations for max-T and TFCE")->default_val(1000);
+    c->add_option("--smooth", a->smooth, "rounds of one-ring smoothing first")->default_val(0);
+    c->add_flag("--no-tfce", a->no_tfce, "max-T only");
+    c->add_option("--threads", a->threads, "threads over permutations")->default_val(2);
+    c->add_option("--seed", a->seed, "seed of the permutations")->default_val(1);
+    c->add_option("--out", a->out, "folder for stats.csv/json and map_d.png, map_t.png, map_tfce.png");
+    c->add_flag("--json", a->json_out, "print the JSON on stdout");
+    cmds.push_back({c, [a] { return run_stats(*a); }});
+  }
+  {
+    auto a = std::make_shared<PlantArgs>();
+    CLI::App* c = parent->add_subcommand("plant", "a subject table with planted effects and its truth (for measurements)");
+    c->add_option("out", a->out, "CSV written (and OUT.truth.csv)")->required();
+    c->add_option("--subjects", a->subjects, "subjects, half patients")->default_val(100);
+    c->add_option("--features", a->features, "features")->default_val(595);
+    c->add_option("--planted", a->planted, "features with an effect (the first ones)")->default_val(20);
+    c->add_option("--effect", a->effect, "Cohen's d of the planted features")->default_val(0.8);
+    c->add_option("--seed", a->seed, "seed")->default_val(1);
+    cmds.push_back({c, [a] { return run_plant(*a); }});
+  }
+  return cmds;
+}
+
+}  // namespace gcmap::cli

@@ -1,0 +1,66 @@
+#pragma once
+// Vertex-wise group maps on the template (dissertation Chapter 5; METHOD §8): Cohen's d, the group t of a linear model
+// with covariates, Benjamini-Hochberg FDR, and permutation family-wise correction by max-T and by threshold-free
+// cluster enhancement (TFCE) on the template mesh, with Freedman-Lane permutation under the covariates.
+#include <Eigen/Core>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+namespace gcmap::learn {
+
+/// Undirected edges (i < j, each once) of the triangles F (#F×3).
+std::vector<std::pair<int, int>> mesh_edges(const Eigen::MatrixX3i& F, int vertex_count);
+
+/// Per column of Y (S×V): (mean of group 1 − mean of group 0) / pooled standard deviation; NaN where a column holds a
+/// non-finite value or has no spread. group: S labels in {0, 1}, both present.
+Eigen::VectorXd cohen_d(const Eigen::MatrixXd& Y, const Eigen::VectorXi& group);
+
+struct GlmResult {
+  Eigen::VectorXd t, p;  ///< per column: t of the group coefficient, two-sided p (Student t, `dof` degrees)
+  Eigen::VectorXd beta;  ///< the group coefficient (group 1 − group 0, adjusted for the covariates)
+  int dof = 0;
+};
+/// Y_v = b0 + b_g·group + C·b_c + e per column v. covariates: S×C (C may be 0), finite. Columns of Y holding a
+/// non-finite value get NaN. Throws InvalidInputError (shapes, a rank-deficient design).
+GlmResult glm_group_t(const Eigen::MatrixXd& Y, const Eigen::VectorXi& group, const Eigen::MatrixXd& covariates);
+
+/// Benjamini-Hochberg adjusted p-values (q); NaN entries stay NaN and do not count.
+Eigen::VectorXd fdr_bh(const Eigen::VectorXd& p);
+
+/// Two-sided p of Student's t with `dof` degrees of freedom.
+double student_t_two_sided_p(double t, double dof);
+
+struct TfceOptions {
+  double H = 2.0, E = 1.0;  ///< height and extent exponents (2 and 1: the usual surface setting)
+  int steps = 50;           ///< thresholds from max|t|/steps up to max|t|
+};
+/// TFCE of a per-vertex map over the graph `edges` (values ≤ 0 and > 0 enhanced separately, the sign kept; NaN
+/// vertices left out and given NaN). `area` (optional, V): the extent is the summed area instead of the vertex count.
+Eigen::VectorXd tfce(const Eigen::VectorXd& values, const std::vector<std::pair<int, int>>& edges, const TfceOptions& o = {},
+                     const Eigen::VectorXd& area = {});
+
+struct GroupMapOptions {
+  int permutations = 1000;
+  std::uint64_t seed = 1;
+  bool tfce = true;
+  TfceOptions tfce_options;
+  int threads = 1;
+};
+
+struct GroupMaps {
+  Eigen::VectorXd d, t, p, q_fdr;  ///< Cohen's d, GLM t, uncorrected p, FDR q
+  Eigen::VectorXd p_max_t;         ///< family-wise p by the permutation distribution of max |t|
+  Eigen::VectorXd tfce, p_tfce;    ///< TFCE of t and its family-wise p (max |TFCE|); empty when options.tfce is false
+  std::vector<double> null_max_t, null_max_tfce;
+  int permutations = 0, dof = 0;
+};
+/// All maps at once. Y: S×V (columns with a non-finite value are left out and get NaN), group: S labels in {0, 1},
+/// covariates: S×C. Freedman-Lane: the residuals of the covariates-only model are permuted, and the full model is
+/// refitted (here as the equivalent refit of those residuals on the row-permuted design). p-values count the
+/// unpermuted statistic once: (1 + #{null ≥ observed}) / (1 + permutations). Throws InvalidInputError.
+GroupMaps group_maps(const Eigen::MatrixXd& Y, const Eigen::VectorXi& group, const Eigen::MatrixXd& covariates,
+                     const std::vector<std::pair<int, int>>& edges, const GroupMapOptions& options = {},
+                     const Eigen::VectorXd& area = {});
+
+}  // namespace gcmap::learn

@@ -1,0 +1,347 @@
+// Cohort learning: folds, metrics, classifiers, nested validation, selection leakage, group maps and their
+// family-wise error on null cohorts, the store reader, features.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "gcmap/cohort/learn/classify.hpp"
+#include "gcmap/cohort/learn/features.hpp"
+#include "gcmap/cohort/learn/group_stats.hpp"
+#include "gcmap/cohort/learn/learn_store_reader.hpp"
+#include "gcmap/cohort/learn/plots.hpp"
+#include "gcmap/cohort/learn/select.hpp"
+#include "gcmap/cohort/learn/validate.hpp"
+#include "gcmap/errors.hpp"
+#include "gcmap/io/bytes.hpp"
+#include "test_support.hpp"
+
+using namespace gcmap;
+using namespace gcmap::learn;
+
+namespace {
+
+// n subjects (half patients), p features of which the first `informative` are shifted by d in patients.
+void planted(int n, int p, int informative, double d, std::uint64_t seed, Eigen::MatrixXd& X, Eigen::VectorXi& y) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> N(0, 1);
+  X.resize(n, p);
+  y.resize(n);
+  for (int i = 0; i < n; ++i) {
+    y(i) = i % 2;
+    for (int j = 0; j < p; ++j) X(i, j) = N(rng) + (j < informative && y(i) ? d : 0.0);
+  }
+}
+
+}  // namespace
+
+TEST(LearnValidate, StratifiedFoldsBalanceEachClass) {
+  Eigen::VectorXi y(23);
+  for (int i = 0; i < 23; ++i) y(i) = i < 13 ? 0 : 1;
+  const auto f = stratified_folds(y, 5, 3);
+  for (int k = 0; k < 5; ++k) {
+    int c[2] = {0, 0};
+    for (int i = 0; i < 23; ++i)
+      if (f[static_cast<size_t>(i)] == k) ++c[y(i)];
+    EXPECT_GE(c[0], 2);
+    EXPECT_LE(c[0], 3);
+    EXPECT_GE(c[1], 2);
+    EXPECT_LE(c[1], 2);
+  }
+  EXPECT_THROW(stratified_folds(y, 11, 1), InvalidInputError);
+}
+
+TEST(LearnValidate, MetricsAndAuc) {
+  Eigen::VectorXi y(6), p(6);
+  y << 0, 0, 0, 1, 1, 1;
+  p << 0, 0, 1, 1, 1, 0;
+  Eigen::VectorXd s(6);
+  s << 0.1, 0.2, 0.3, 0.4, 0.5, 0.6;
+  Metrics m = evaluate(y, p, s);
+  EXPECT_NEAR(m.sensitivity, 2.0 / 3, 1e-12);
+  EXPECT_NEAR(m.specificity, 2.0 / 3, 1e-12);
+  EXPECT_NEAR(m.auc, 1.0, 1e-12);
+  m = evaluate(y, p, -s);
+  EXPECT_NEAR(m.auc, 0.0, 1e-12);
+  s << 0.1, 0.5, 0.3, 0.4, 0.2, 0.6;  // pos {0.4, 0.2, 0.6} vs neg {0.1, 0.5, 0.3}: 6 of 9 pairs
+  m = evaluate(y, p, s);
+  EXPECT_NEAR(m.auc, 6.0 / 9, 1e-12);
+  EXPECT_LT(m.auc_lo, m.auc);
+  EXPECT_GT(m.auc_hi, m.auc);
+  const RocCurve r = roc_curve(y, s);
+  EXPECT_EQ(r.fpr.front(), 0.0);
+  EXPECT_EQ(r.tpr.back(), 1.0);
+}
+
+TEST(LearnClassify, EveryMethodLearnsAPlantedEffectAndNotNoise) {
+  Eigen::MatrixXd X, Xn;
+  Eigen::VectorXi y, yn;
+  planted(60, 20, 4, 1.2, 5, X, y);
+  planted(60, 20, 0, 0.0, 6, Xn, yn);
+  for (Method m : {Method::Knn, Method::SvmLinear, Method::SvmRbf, Method::SvmPoly, Method::RandomForest}) {
+    ClassifierSpec s;
+    s.method = m;
+    s.trees = 100;
+    s.degree = 2;
+    CvOptions o;
+    o.folds = 5;
+    const CvResult r = cross_validate(X, y, s, o);
+    EXPECT_GT(r.pooled.balanced_accuracy, 0.7) << method_name(m);
+    EXPECT_GT(r.pooled.auc, 0.75) << method_name(m);
+    const CvResult rn = cross_validate(Xn, yn, s, o);
+    EXPECT_LT(std::abs(rn.pooled.balanced_accuracy - 0.5), 0.2) << method_name(m);
+  }
+  ClassifierSpec rf;
+  rf.method = Method::RandomForest;
+  rf.trees = 100;
+  TrainedClassifier t(X, y, rf, 1);
+  EXPECT_GT(t.oob_error(), 0.0);  // computed by OpenCV, not the 0 it returns when absent
+  EXPECT_LT(t.oob_error(), 0.4);
+  EXPECT_EQ(t.importance().size(), 20);
+}
+
+TEST(LearnValidate, GridSearchRepeatsAndPermutationTest) {
+  Eigen::MatrixXd X;
+  Eigen::VectorXi y;
+  planted(40, 10, 3, 1.5, 11, X, y);
+  ClassifierSpec s;
+  CvOptions o;
+  o.folds = 5;
+  o.repeats = 3;
+  o.grid = default_grid(Method::Knn);
+  const CvResult r = cross_validate(X, y, s, o);
+  EXPECT_EQ(r.per_repeat.size(), 3u);
+  EXPECT_EQ(r.folds.size(), 15u);
+  EXPECT_GT(r.mean.balanced_accuracy, 0.7);
+  o.repeats = 1;
+  o.grid.clear();
+  const PermutationResult p = permutation_test(X, y, s, o, 99, 3);
+  EXPECT_LE(p.p_balanced_accuracy, 0.02);
+  Eigen::MatrixXd Xn;
+  Eigen::VectorXi yn;
+  planted(40, 10, 0, 0.0, 12, Xn, yn);
+  const PermutationResult pn = permutation_test(Xn, yn, s, o, 99, 3);
+  EXPECT_GT(pn.p_balanced_accuracy, 0.05);
+}
+
+TEST(LearnSelect, NestedSelectionIsHonestAndTheAllSubjectsProtocolLeaks) {
+  Eigen::MatrixXd X;
+  Eigen::VectorXi y;
+  planted(40, 150, 0, 0.0, 21, X, y);  // pure noise: any accuracy above chance is leakage
+  ClassifierSpec s;
+  s.k = 3;
+  CvOptions o;
+  o.folds = 5;
+  o.selection.method = Selector::Forward;
+  o.selection.max_features = 8;
+  o.selection.knn_k = 3;
+  const CvResult nested = cross_validate(X, y, s, o);
+  o.nested_selection = false;
+  const CvResult leaky = cross_validate(X, y, s, o);
+  EXPECT_LT(std::abs(nested.pooled.balanced_accuracy - 0.5), 0.2);
+  EXPECT_GT(leaky.pooled.balanced_accuracy, nested.pooled.balanced_accuracy + 0.2);
+}
+
+TEST(LearnSelect, SelectorsFindThePlantedFeatures) {
+  Eigen::MatrixXd X;
+  Eigen::VectorXi y;
+  planted(80, 60, 3, 1.5, 31, X, y);
+  SelectionOptions o;
+  o.max_features = 10;
+  for (Selector m : {Selector::Forward, Selector::Cfs, Selector::Vsurf}) {
+    o.method = m;
+    const SelectionResult r = select_features(X, y, o, 2);
+    ASSERT_FALSE(r.features.empty()) << selector_name(m);
+    int hits = 0;
+    for (int f : r.features) hits += f < 3;
+    EXPECT_GE(hits, 2) << selector_name(m);
+    EXPECT_GE(2.0 * hits, static_cast<double>(r.features.size())) << selector_name(m) << ": precision below 1/2";
+  }
+}
+
+TEST(LearnGroupStats, GlmEqualsTwoSampleTAndFdr) {
+  Eigen::MatrixXd X;
+  Eigen::VectorXi y;
+  planted(30, 5, 2, 1.0, 41, X, y);
+  const GlmResult g = glm_group_t(X, y, Eigen::MatrixXd(30, 0));
+  const Eigen::VectorXd d = cohen_d(X, y);
+  // Pooled two-sample t = d / sqrt(1/n0 + 1/n1).
+  for (int v = 0; v < 5; ++v) EXPECT_NEAR(g.t(v), d(v) / std::sqrt(2.0 / 15), 1e-9);
+  EXPECT_EQ(g.dof, 28);
+  EXPECT_NEAR(student_t_two_sided_p(2.048407, 28), 0.05, 1e-4);
+  Eigen::VectorXd p(4);
+  p << 0.01, 0.04, 0.03, 0.5;
+  const Eigen::VectorXd q = fdr_bh(p);
+  EXPECT_NEAR(q(0), 0.04, 1e-12);
+  EXPECT_NEAR(q(1), 0.04 * 4 / 3, 1e-12);
+  EXPECT_NEAR(q(2), 0.04 * 4 / 3, 1e-12);
+  EXPECT_NEAR(q(3), 0.5, 1e-12);
+  // A covariate that carries the whole difference removes it.
+  Eigen::MatrixXd C = y.cast<double>() + 0.01 * Eigen::VectorXd::LinSpaced(30, -1, 1);
+  Eigen::MatrixXd Y = 3.0 * C + 0.1 * X.col(4);
+  const GlmResult gc = glm_group_t(Y, y, C);
+  EXPECT_LT(std::abs(gc.t(0)), std::abs(glm_group_t(Y, y, Eigen::MatrixXd(30, 0)).t(0)));
+}
+
+TEST(LearnGroupStats, TfceOfAChainMatchesTheSum) {
+  // Path of 5 vertices: values 0, 2, 2, 0, -1.
+  std::vector<std::pair<int, int>> e{{0, 1}, {1, 2}, {2, 3}, {3, 4}};
+  Eigen::VectorXd v(5);
+  v << 0, 2, 2, 0, -1;
+  TfceOptions o;
+  o.steps = 4;
+  const Eigen::VectorXd t = tfce(v, e, o);
+  // Positive part: dh = 0.5, heights 0.5..2, extent 2 at every height: Σ 2·h²·0.5.
+  double expect = 0;
+  for (int k = 1; k <= 4; ++k) expect += 2.0 * std::pow(0.5 * k, 2) * 0.5;
+  EXPECT_NEAR(t(1), expect, 1e-12);
+  EXPECT_NEAR(t(2), expect, 1e-12);
+  EXPECT_EQ(t(0), 0.0);
+  double neg = 0;
+  for (int k = 1; k <= 4; ++k) neg += std::pow(0.25 * k, 2) * 0.25;
+  EXPECT_NEAR(t(4), -neg, 1e-12);
+}
+
+TEST(LearnGroupStats, NullCohortsKeepTheFamilyWiseRateAndPlantedRegionsComeOut) {
+  // 100 null cohorts of 20 subjects on a 10×10 grid (121 vertices), spatially smooth noise, an age covariate;
+  // 99 Freedman-Lane permutations each (smallest p = 0.01). Under the null, a cohort is a family-wise false positive
+  // when any vertex has p ≤ 0.05; the exact permutation test gives rate ≤ 5% in expectation, and 100 cohorts then
+  // give ≤ 10 false positives with probability 0.989 (binomial), the bound asserted.
+  const Mesh grid = test::planar_grid(10);
+  const auto edges = mesh_edges(grid.F, grid.num_vertices());
+  const int S = 20, V = grid.num_vertices();
+  std::mt19937_64 rng(99);
+  std::normal_distribution<double> N(0, 1);
+  int fp_maxt = 0, fp_tfce = 0;
+  GroupMapOptions o;
+  o.permutations = 99;
+  o.tfce_options.steps = 20;
+  for (int c = 0; c < 100; ++c) {
+    Eigen::MatrixXd noise(V, S);
+    for (int i = 0; i < V; ++i)
+      for (int s = 0; s < S; ++s) noise(i, s) = N(rng);
+    Eigen::MatrixXd Y = smooth_on_mesh(noise, edges, 2).transpose();
+    Eigen::VectorXi g(S);
+    Eigen::MatrixXd age(S, 1);
+    for (int s = 0; s < S; ++s) {
+      g(s) = s % 2;
+      age(s, 0) = 50 + 10 * N(rng);
+      Y.row(s).array() += 0.05 * (age(s, 0) - 50);  // a covariate effect, not a group effect
+    }
+    o.seed = 1000 + static_cast<std::uint64_t>(c);
+    const GroupMaps m = group_maps(Y, g, age, edges, o);
+    fp_maxt += m.p_max_t.minCoeff() <= 0.05;
+    fp_tfce += m.p_tfce.minCoeff() <= 0.05;
+  }
+  RecordProperty("null_fwer_maxt_percent", fp_maxt);
+  RecordProperty("null_fwer_tfce_percent", fp_tfce);
+  std::printf("null cohorts: family-wise false positives max-T %d/100, TFCE %d/100\n", fp_maxt, fp_tfce);
+  EXPECT_LE(fp_maxt, 10);
+  EXPECT_LE(fp_tfce, 10);
+  EXPECT_GE(fp_maxt + fp_tfce, 1);  // not absurdly conservative (probability of 0 in 200 draws at 5%: 3.5e-5)
+  // Planted: d = 1.5 over the grid's lower-left quarter.
+  Eigen::MatrixXd noise(V, S);
+  for (int i = 0; i < V; ++i)
+    for (int s = 0; s < S; ++s) noise(i, s) = N(rng);
+  Eigen::MatrixXd Y = smooth_on_mesh(noise, edges, 2).transpose();
+  Eigen::VectorXi g(S);
+  std::vector<char> in(static_cast<size_t>(V), 0);
+  for (int v = 0; v < V; ++v) in[static_cast<size_t>(v)] = grid.V(v, 0) < 0.45 && grid.V(v, 1) < 0.45;
+  const double sd = Y.col(0).array().square().mean() > 0 ? std::sqrt((Y.array().square()).mean()) : 1.0;
+  for (int s = 0; s < S; ++s) {
+    g(s) = s % 2;
+    for (int v = 0; v < V; ++v)
+      if (in[static_cast<size_t>(v)] && g(s)) Y(s, v) += 2.0 * sd;
+  }
+  const GroupMaps m = group_maps(Y, g, Eigen::MatrixXd(S, 0), edges, o);
+  int hit = 0, inside = 0, false_pos = 0;
+  for (int v = 0; v < V; ++v) {
+    inside += in[static_cast<size_t>(v)];
+    if (m.p_tfce(v) <= 0.05) (in[static_cast<size_t>(v)] ? hit : false_pos) += 1;
+  }
+  EXPECT_GE(hit, inside * 3 / 4);
+  EXPECT_LE(false_pos, V / 10);
+  EXPECT_GT(m.d.minCoeff(), -5);
+}
+
+TEST(LearnStore, RoundTripFeaturesAndBadInput) {
+  test::TempDir dir;
+  const Mesh grid = test::planar_grid(3);
+  CohortView c;
+  c.template_vertices = grid.V;
+  c.template_faces = grid.F;
+  c.template_labels = Eigen::VectorXi::Zero(grid.num_vertices());
+  for (int v = 8; v < grid.num_vertices(); ++v) c.template_labels(v) = 1;
+  c.label_ids = {0, 1};
+  c.label_names = {"alpha", "beta"};
+  c.template_name = "tmpl";
+  c.attributes = {"thickness", "region"};
+  c.ids = {"tmpl", "s1", "s2"};
+  c.groups = {"", "control", "patient"};
+  c.status = Eigen::VectorXi::Ones(3);
+  c.covariate_names = {"age"};
+  c.covariates = Eigen::MatrixXd(3, 1);
+  c.covariates << 60, 70, 80;
+  const int V = grid.num_vertices();
+  c.data.assign(2, Eigen::MatrixXf(3, V));
+  for (int s = 0; s < 3; ++s)
+    for (int v = 0; v < V; ++v) {
+      c.data[0](s, v) = static_cast<float>(2.0 + s * 0.5);
+      c.data[1](s, v) = static_cast<float>(c.template_labels(v));
+    }
+  c.data[1](2, 0) = 1.0f;  // subject s2 carries a wrong label at vertex 0
+  c.data[0](1, 5) = std::nanf("");
+  write_cohort_store_for_learning(dir / "cohort.h5", c);
+  const CohortView r = read_cohort_store_for_learning(dir / "cohort.h5");
+  EXPECT_EQ(r.ids, c.ids);
+  EXPECT_EQ(r.groups, c.groups);
+  EXPECT_EQ(r.template_name, "tmpl");
+  EXPECT_EQ(r.label_names, c.label_names);
+  EXPECT_EQ(r.covariate_names, c.covariate_names);
+  EXPECT_EQ(r.covariates(2, 0), 80);
+  EXPECT_TRUE(r.template_faces == c.template_faces);
+  EXPECT_TRUE(std::isnan(r.data[0](1, 5)));
+  EXPECT_EQ(r.data[0](2, 3), 3.0f);
+  const Usable u = usable_subjects(r);
+  ASSERT_EQ(u.rows, (std::vector<int>{1, 2}));
+  EXPECT_EQ(u.y(1), 1);
+  // Type 2 against the template row: thickness Σ (2 − 3)² over region alpha's 8 vertices for s2; region: 1 mismatch.
+  const FeatureSet t2 = type2_features(r, u.rows, {"thickness", "region"});
+  ASSERT_EQ(t2.names.size(), 4u);
+  EXPECT_EQ(t2.names[0], "alpha:thickness");
+  EXPECT_NEAR(t2.X(1, 0), 8.0, 1e-6);
+  EXPECT_NEAR(t2.X(0, 0), 7 * 0.25, 1e-6);  // s1: one NaN vertex left out
+  EXPECT_EQ(t2.X(1, 1), 1.0);
+  EXPECT_EQ(t2.X(0, 1), 0.0);
+  const FeatureSet t1 = type1_features(r, u.rows, {"thickness"});
+  EXPECT_EQ(t1.X.cols(), V - 1);  // vertex 5 is NaN in s1
+  const FeatureSet rm = regional_means(r, u.rows, {"all"});
+  EXPECT_EQ(rm.X.cols(), 2);
+  EXPECT_NEAR(rm.X(1, 1), 3.0, 1e-6);
+  io::write_file_atomic(dir / "bad.h5", "not hdf5");
+  EXPECT_THROW(read_cohort_store_for_learning(dir / "bad.h5"), IoError);
+  EXPECT_THROW(read_cohort_store_for_learning(dir / "missing.h5"), IoError);
+}
+
+TEST(LearnFeatures, EnigmaTableReads) {
+  const auto root = test::data_root();
+  if (!root) {
+    if (test::data_required()) FAIL() << test::data_hint();
+    GTEST_SKIP() << test::data_hint();
+  }
+  const std::string x = *root + "/enigma_toolbox/xdata/";
+  const SubjectTable t = read_subject_table(x + "metr2_CortThick.csv", x + "cov.csv", "Dx");
+  EXPECT_EQ(t.features.X.rows(), 20);
+  EXPECT_EQ(t.features.X.cols(), 68);
+  EXPECT_EQ(t.y.sum(), 10);
+  EXPECT_EQ(t.covariate_names.size(), 7u);
+  test::TempDir dir;
+  io::write_file_atomic(dir / "f.csv", "id,a,b\ns1,1,2\ns2,3,x\n");
+  io::write_file_atomic(dir / "c.csv", "id,Dx\ns1,0\ns2,1\n");
+  try {
+    read_subject_table(dir / "f.csv", dir / "c.csv");
+    FAIL();
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("subject s2, column b"), std::string::npos) << e.what();
+  }
+}
