@@ -14,3 +14,6 @@ if(CGAL_FOUND)
 else()
   message(STATUS "benchmarks: CGAL not found, the comparison with CGAL is skipped")
 endif()
+
+add_executable(gcmap_bench_learn bench_learn.cpp)
+target_link_libraries(gcmap_bench_learn PRIVATE gcmap::learn benchmark::benchmark)

@@ -28,3 +28,7 @@ add_test(NAME nibabel_agreement
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/io/compare_nibabel.py --gcmap $<TARGET_FILE:gcmap_cli>
           --data ${PROJECT_SOURCE_DIR}/../shared/data)
 set_tests_properties(nibabel_agreement PROPERTIES SKIP_RETURN_CODE 77)
+
+add_test(NAME sklearn_agreement
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cohort/compare_sklearn.py --gcmap $<TARGET_FILE:gcmap_cli>)
+set_tests_properties(sklearn_agreement PROPERTIES SKIP_RETURN_CODE 77)

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iostream>
 #include <random>
+#include <map>
 #include <sstream>
 
 #include "common.hpp"
@@ -57,7 +58,7 @@ std::string f4(double v) {
 
 struct ClassifyArgs {
   std::string store, table, covariates, group_column = "Dx", features = "type2", attributes = "all", out;
-  std::string classifiers = "knn,svm-rbf,rf", folds = "10", select = "none", protocol = "both";
+  std::string classifiers = "knn,svm-rbf,rf", folds = "10", select = "none", protocol = "both", predictions;
   int smooth = 0, repeats = 1, permutations = 0, max_features = 20, curve = 0, threads = 2, knn_k = 5;
   bool grid = false, json_out = false;
   std::uint64_t seed = 1;
@@ -100,7 +101,7 @@ int run_classify(const ClassifyArgs& a) {
   json rows = json::array();
   std::string csv = "features,classifier,selection,protocol,folds,repeats,n,accuracy,balanced_accuracy,sensitivity,specificity,auc,auc_lo,auc_hi,mean_selected,chosen,p_balanced_accuracy,p_auc\n";
   std::vector<Series> roc_series, curve_series;
-  std::map<std::string, int> selected_names;
+  std::string pred_csv = "classifier,selection,protocol,folds,id,fold,group,predicted,score\n";
   const std::string feature_kind = a.table.empty() ? a.features : "table";
   for (Selector sel : selectors)
     for (const std::string& prot : std::vector<std::string>{"nested", "all-subjects"}) {
@@ -122,6 +123,13 @@ int run_classify(const ClassifyArgs& a) {
           o.curve_max = a.curve;
           if (a.grid) o.grid = default_grid(m);
           const CvResult r = cross_validate(fs_.X, y, spec, o);
+          if (!a.predictions.empty()) {
+            const std::vector<int> fold = stratified_folds(y, k, a.seed);  // repeat 0's assignment
+            for (Eigen::Index i = 0; i < y.size(); ++i)
+              pred_csv += std::string(method_name(m)) + "," + selector_name(sel) + "," + prot + "," + std::to_string(k) + "," +
+                          fs_.ids[static_cast<size_t>(i)] + "," + std::to_string(fold[static_cast<size_t>(i)]) + "," + std::to_string(y(i)) + "," +
+                          std::to_string(r.predicted(i, 0)) + "," + io::format_double(r.scores(i, 0)) + "\n";
+          }
           double mean_sel = 0;
           for (const auto& f : r.folds) mean_sel += static_cast<double>(f.features.size()) / static_cast<double>(r.folds.size());
           std::map<std::string, int> chosen;
@@ -201,6 +209,7 @@ int run_classify(const ClassifyArgs& a) {
       plot_lines(a.out + "/accuracy_vs_features.png", curve_series, cc);
     }
   }
+  if (!a.predictions.empty()) io::write_file_atomic(a.predictions, pred_csv);
   if (a.json_out) std::cout << doc.dump(2) << "\n";
   else std::printf("%ld subjects (%d patients), %ld features, %.1f s\n", static_cast<long>(fs_.X.rows()), y.sum(), static_cast<long>(fs_.X.cols()), secs);
   return 0;
@@ -322,7 +331,7 @@ int run_plant(const PlantArgs& a) {
   std::mt19937_64 rng(a.seed);
   std::normal_distribution<double> N(0, 1);
   std::string csv = "id,Dx";
-  for (int j = 0; j < a.features; ++j) csv += ",f" + std::to_string(j);
+  for (int j = 0; j < a.features; ++j) csv.append(",f").append(std::to_string(j));
   csv += "\n";
   for (int i = 0; i < a.subjects; ++i) {
     const int g = i % 2;
@@ -339,9 +348,105 @@ int run_plant(const PlantArgs& a) {
   }
   io::write_file_atomic(a.out, csv);
   std::string truth = "feature,planted,cohen_d\n";
-  for (int j = 0; j < a.features; ++j) truth += "f" + std::to_string(j) + "," + (j < a.planted ? "1," + io::format_double(a.effect) : "0,0") + "\n";
+  for (int j = 0; j < a.features; ++j)
+    truth.append("f").append(std::to_string(j)).append(j < a.planted ? ",1," + io::format_double(a.effect) : ",0,0").append("\n");
   io::write_file_atomic(a.out + ".truth.csv", truth);
   std::printf("%s: %d subjects, %d features, %d planted at d = %g\n", a.out.c_str(), a.subjects, a.features, a.planted, a.effect);
+  return 0;
+}
+
+struct PlantStoreArgs {
+  std::string out, surface, labels, effects;
+  int subjects = 100;
+  double scale = 1.0, noise_sd = 0.25;
+  std::uint64_t seed = 1;
+};
+
+// A cohort store on a real template (e.g. fsaverage5 with its per-vertex Desikan-Killiany indices) whose patients'
+// thickness is shifted per region by the ENIGMA case-control Cohen's d (× scale) in units of the vertex noise,
+// with an age effect; the medial wall (index 0) is NaN as in a cut template.
+int run_plant_store(const PlantStoreArgs& a) {
+  static const char* kDk[] = {"unknown", "bankssts", "caudalanteriorcingulate", "caudalmiddlefrontal", "corpuscallosum", "cuneus",
+                              "entorhinal", "fusiform", "inferiorparietal", "inferiortemporal", "isthmuscingulate", "lateraloccipital",
+                              "lateralorbitofrontal", "lingual", "medialorbitofrontal", "middletemporal", "parahippocampal", "paracentral",
+                              "parsopercularis", "parsorbitalis", "parstriangularis", "pericalcarine", "postcentral", "posteriorcingulate",
+                              "precentral", "precuneus", "rostralanteriorcingulate", "rostralmiddlefrontal", "superiorfrontal",
+                              "superiorparietal", "superiortemporal", "supramarginal", "frontalpole", "temporalpole", "transversetemporal",
+                              "insula"};
+  if (a.subjects < 4) throw InvalidInputError("cohort plant-store: needs >= 4 subjects");
+  const io::SurfaceFile sf = io::read_surface(a.surface);
+  const int V = sf.mesh.num_vertices();
+  CohortView c;
+  c.template_vertices = sf.mesh.V;
+  c.template_faces = sf.mesh.F;
+  c.template_labels.resize(V);
+  {
+    std::istringstream in(io::read_file_bytes(a.labels));
+    std::string line;
+    for (int v = 0; v < V; ++v) {
+      if (!std::getline(in, line)) throw IoError(a.labels + ": fewer than " + std::to_string(V) + " lines");
+      const int l = std::stoi(line);
+      if (l < 0 || l > 35) throw IoError(a.labels + ": line " + std::to_string(v + 1) + ": index " + line + " outside 0..35");
+      c.template_labels(v) = l;
+    }
+  }
+  for (int i = 0; i <= 35; ++i) c.label_ids.push_back(i), c.label_names.push_back(kDk[i]);
+  std::map<std::string, double> d_of;
+  {
+    std::istringstream in(io::read_file_bytes(a.effects));
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      std::vector<std::string> cells = split(line);
+      if (cells.size() < 3 || cells[1].rfind("L_", 0) != 0) continue;
+      d_of[cells[1].substr(2)] = std::stod(cells[2]);
+    }
+  }
+  Eigen::VectorXd dv = Eigen::VectorXd::Zero(V);
+  for (int v = 0; v < V; ++v) {
+    const auto it = d_of.find(kDk[c.template_labels(v)]);
+    if (it != d_of.end()) dv(v) = it->second * a.scale;
+  }
+  const auto edges = mesh_edges(c.template_faces, V);
+  std::mt19937_64 rng(a.seed);
+  std::normal_distribution<double> N(0, 1);
+  const int S = a.subjects;
+  Eigen::MatrixXd noise(V, S);
+  for (int v = 0; v < V; ++v)
+    for (int s = 0; s < S; ++s) noise(v, s) = N(rng);
+  noise = smooth_on_mesh(noise, edges, 3);
+  noise /= std::sqrt(noise.array().square().mean());
+  c.attributes = {"thickness", "region"};
+  c.data.assign(2, Eigen::MatrixXf(S, V));
+  c.covariate_names = {"age", "sex"};
+  c.covariates.resize(S, 2);
+  for (int s = 0; s < S; ++s) {
+    char id[32];
+    std::snprintf(id, sizeof id, "sub-%03d", s + 1);
+    c.ids.push_back(id);
+    const int g = s % 2;
+    c.groups.push_back(g ? "patient" : "control");
+    c.covariates(s, 0) = 50 + 10 * N(rng);
+    c.covariates(s, 1) = s % 3 == 0;
+    for (int v = 0; v < V; ++v) {
+      const bool wall = c.template_labels(v) == 0;
+      c.data[0](s, v) = wall ? std::nanf("")
+                             : static_cast<float>(2.5 + a.noise_sd * (noise(v, s) + (g ? dv(v) : 0.0)) - 0.005 * (c.covariates(s, 0) - 50));
+      c.data[1](s, v) = wall ? std::nanf("") : static_cast<float>(c.template_labels(v));
+    }
+  }
+  c.status = Eigen::VectorXi::Ones(S);
+  c.template_name = "fsaverage5";
+  write_cohort_store_for_learning(a.out, c);
+  std::string truth = "region,cohen_d,planted\n";
+  for (int i = 1; i <= 35; ++i) {
+    const auto it = d_of.find(kDk[i]);
+    const double d = it == d_of.end() ? 0.0 : it->second * a.scale;
+    truth.append(kDk[i]).append(",").append(io::format_double(d)).append(std::abs(d) >= 0.2 ? ",1\n" : ",0\n");
+  }
+  io::write_file_atomic(a.out + ".truth.csv", truth);
+  std::printf("%s: %d subjects on %d vertices, ENIGMA d x %g (planted |d| >= 0.2 marked in %s.truth.csv)\n", a.out.c_str(), S, V,
+              a.scale, a.out.c_str());
   return 0;
 }
 
@@ -373,6 +478,7 @@ std::vector<Command> add_cohort_learn_commands(CLI::App* parent) {
     c->add_option("--seed", a->seed, "seed of the folds")->default_val(1);
     c->add_option("--out", a->out, "folder for classify.csv/json, roc.png/svg, accuracy_vs_features.png");
     c->add_flag("--json", a->json_out, "print the JSON on stdout");
+    c->add_option("--predictions", a->predictions, "CSV of every out-of-fold prediction of the first repeat, with its fold");
     c->footer("Example: gcmap cohort classify --table metr2_CortThick.csv --covariates cov.csv --folds 5 --permutations 1000 --out res");
     cmds.push_back({c, [a] { return run_classify(*a); }});
   }
@@ -401,6 +507,19 @@ std::vector<Command> add_cohort_learn_commands(CLI::App* parent) {
     c->add_option("--effect", a->effect, "Cohen's d of the planted features")->default_val(0.8);
     c->add_option("--seed", a->seed, "seed")->default_val(1);
     cmds.push_back({c, [a] { return run_plant(*a); }});
+  }
+  {
+    auto a = std::make_shared<PlantStoreArgs>();
+    CLI::App* c = parent->add_subcommand("plant-store", "a cohort store on a real template with ENIGMA effect sizes planted per region");
+    c->add_option("out", a->out, "cohort.h5 written (and OUT.truth.csv)")->required();
+    c->add_option("--surface", a->surface, "template surface (e.g. enigma_toolbox/surfaces/fsa5_lh.gii)")->required();
+    c->add_option("--labels", a->labels, "per-vertex Desikan-Killiany index 0..35, one a line (aparc_fsa5.csv)")->required();
+    c->add_option("--effects", a->effects, "ENIGMA case-control table (Structure, d_icv): L_ rows are used")->required();
+    c->add_option("--subjects", a->subjects, "subjects, half patients")->default_val(100);
+    c->add_option("--scale", a->scale, "multiplies every d (1, 0.5, 0.25)")->default_val(1.0);
+    c->add_option("--noise", a->noise_sd, "vertex noise sd (mm)")->default_val(0.25);
+    c->add_option("--seed", a->seed, "seed")->default_val(1);
+    cmds.push_back({c, [a] { return run_plant_store(*a); }});
   }
   return cmds;
 }

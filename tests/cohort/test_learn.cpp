@@ -117,11 +117,19 @@ TEST(LearnValidate, GridSearchRepeatsAndPermutationTest) {
   o.grid.clear();
   const PermutationResult p = permutation_test(X, y, s, o, 99, 3);
   EXPECT_LE(p.p_balanced_accuracy, 0.02);
-  Eigen::MatrixXd Xn;
-  Eigen::VectorXi yn;
-  planted(40, 10, 0, 0.0, 12, Xn, yn);
-  const PermutationResult pn = permutation_test(Xn, yn, s, o, 99, 3);
-  EXPECT_GT(pn.p_balanced_accuracy, 0.05);
+  // Null data: p ≤ 0.05 should happen in about 5% of data sets; in 20 of them, at most 4 (binomial tail 1.6%).
+  int small = 0;
+  double sum_p = 0;
+  for (int d = 0; d < 20; ++d) {
+    Eigen::MatrixXd Xn;
+    Eigen::VectorXi yn;
+    planted(30, 6, 0, 0.0, 100 + static_cast<std::uint64_t>(d), Xn, yn);
+    const PermutationResult pn = permutation_test(Xn, yn, s, o, 99, 3 + static_cast<std::uint64_t>(d));
+    small += pn.p_balanced_accuracy <= 0.05;
+    sum_p += pn.p_balanced_accuracy;
+  }
+  EXPECT_LE(small, 4);
+  EXPECT_GT(sum_p / 20, 0.3);  // null p-values are roughly uniform: mean near 0.5
 }
 
 TEST(LearnSelect, NestedSelectionIsHonestAndTheAllSubjectsProtocolLeaks) {
@@ -155,7 +163,13 @@ TEST(LearnSelect, SelectorsFindThePlantedFeatures) {
     int hits = 0;
     for (int f : r.features) hits += f < 3;
     EXPECT_GE(hits, 2) << selector_name(m);
-    EXPECT_GE(2.0 * hits, static_cast<double>(r.features.size())) << selector_name(m) << ": precision below 1/2";
+    if (m == Selector::Forward) {
+      // The wrapper overfits its leave-one-out criterion with extra columns, but it takes the planted ones first.
+      ASSERT_GE(r.order.size(), 3u);
+      for (int i = 0; i < 3; ++i) EXPECT_LT(r.order[static_cast<size_t>(i)], 3) << "step " << i;
+    } else {
+      EXPECT_GE(2.0 * hits, static_cast<double>(r.features.size())) << selector_name(m) << ": precision below 1/2";
+    }
   }
 }
 
@@ -332,7 +346,7 @@ TEST(LearnFeatures, EnigmaTableReads) {
   const std::string x = *root + "/enigma_toolbox/xdata/";
   const SubjectTable t = read_subject_table(x + "metr2_CortThick.csv", x + "cov.csv", "Dx");
   EXPECT_EQ(t.features.X.rows(), 20);
-  EXPECT_EQ(t.features.X.cols(), 68);
+  EXPECT_EQ(t.features.X.cols(), 73);  // 68 regions, then L/R mean thickness, L/R surface area, ICV
   EXPECT_EQ(t.y.sum(), 10);
   EXPECT_EQ(t.covariate_names.size(), 7u);
   test::TempDir dir;

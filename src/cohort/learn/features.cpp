@@ -278,7 +278,7 @@ SubjectTable read_subject_table(const std::string& features_csv, const std::stri
       if (it == seen.end()) continue;
       y[it->second] = parse_group(row[gcol], covariates_csv, row[0]);
       for (size_t j = 1; j < row.size(); ++j)
-        if (j != gcol) cov[it->second].push_back(number(row[j], covariates_csv, row[0], cv.header[j]));
+        if (j != gcol) cov[it->second].push_back(row[j].empty() ? std::nan("") : number(row[j], covariates_csv, row[0], cv.header[j]));
     }
     for (size_t i = 0; i < feat.rows.size(); ++i)
       if (y[i] < 0) throw IoError(covariates_csv + ": no row for subject " + feat.rows[i][0] + " of " + features_csv);

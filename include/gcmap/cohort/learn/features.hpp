@@ -44,8 +44,9 @@ FeatureSet regional_means(const CohortView& c, const std::vector<int>& rows, con
 
 /// A subject table (CSV, first column the id, a header row, then one numeric row per subject) and optionally a
 /// covariate table joined on the id (its `group_column` gives the label: 0 control, 1 patient; other columns are the
-/// covariates). Without `covariates_csv`, the features table must hold `group_column` itself. Rows with a
-/// missing or unparsable value are refused, naming file, row and column.
+/// covariates; an empty covariate cell is NaN, as patient-only variables are for controls). Without
+/// `covariates_csv`, the features table must hold `group_column` itself. A missing or unparsable feature or group
+/// value is refused, naming file, subject and column.
 struct SubjectTable {
   FeatureSet features;
   Eigen::VectorXi y;
