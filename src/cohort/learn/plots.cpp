@@ -105,10 +105,10 @@ void plot_lines(const std::string& path, const std::vector<Series>& series, cons
     cairo_stroke(cr);
     // Legend, lower right.
     const double ly = T + ph - 16 - 20.0 * static_cast<double>(series.size() - 1 - s);
-    cairo_rectangle(cr, L + pw - 250, ly - 9, 18, 4);
+    cairo_rectangle(cr, L + pw - 345, ly - 9, 18, 4);
     cairo_fill(cr);
     cairo_set_source_rgb(cr, 0, 0, 0);
-    cairo_move_to(cr, L + pw - 226, ly - 3);
+    cairo_move_to(cr, L + pw - 321, ly - 3);
     cairo_show_text(cr, series[s].label.c_str());
   }
   cairo_set_font_size(cr, 15);
