@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <random>
 
 #include "gcmap/cohort/learn/classify.hpp"
@@ -358,4 +359,53 @@ TEST(LearnFeatures, EnigmaTableReads) {
   } catch (const IoError& e) {
     EXPECT_NE(std::string(e.what()).find("subject s2, column b"), std::string::npos) << e.what();
   }
+}
+
+TEST(LearnCli, ClassifyAndStatsWriteTablesAndPictures) {
+  test::TempDir dir;
+  // A store on a 6×6 grid: 16 subjects, thickness lowered in patients on the left half (region 1).
+  const Mesh grid = test::planar_grid(6);
+  const int V = grid.num_vertices(), S = 16;
+  CohortView c;
+  c.template_vertices = grid.V;
+  c.template_faces = grid.F;
+  c.template_labels.resize(V);
+  for (int v = 0; v < V; ++v) c.template_labels(v) = grid.V(v, 0) < 0.5 ? 1 : 2;
+  c.label_ids = {1, 2};
+  c.label_names = {"left", "right"};
+  c.attributes = {"thickness", "region"};
+  c.covariate_names = {"age"};
+  c.covariates.resize(S, 1);
+  c.data.assign(2, Eigen::MatrixXf(S, V));
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> N(0, 1);
+  for (int s = 0; s < S; ++s) {
+    c.ids.push_back("s" + std::to_string(s));
+    c.groups.push_back(s % 2 ? "patient" : "control");
+    c.covariates(s, 0) = 40 + s;
+    for (int v = 0; v < V; ++v) {
+      c.data[0](s, v) = static_cast<float>(2.5 + 0.2 * N(rng) - (s % 2 && c.template_labels(v) == 1 ? 0.4 : 0.0));
+      c.data[1](s, v) = static_cast<float>(c.template_labels(v));
+    }
+  }
+  c.status = Eigen::VectorXi::Ones(S);
+  write_cohort_store_for_learning(dir / "cohort.h5", c);
+  auto r = test::run_cli("cohort stats " + (dir / "cohort.h5") + " --covariates age --permutations 50 --out " + (dir / "st"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* f : {"stats.csv", "stats.json", "map_d.png", "map_t.png", "map_tfce.png"})
+    EXPECT_TRUE(std::filesystem::exists(dir / (std::string("st/") + f))) << f;
+  EXPECT_NE(r.output.find("TFCE"), std::string::npos);
+  r = test::run_cli("cohort classify " + (dir / "cohort.h5") + " --features means --classifiers knn,svm-linear --folds 4 --knn-k 3 "
+                    "--select none,cfs --permutations 20 --json --out " + (dir / "cl"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("\"auc\""), std::string::npos);
+  EXPECT_NE(r.output.find("all-subjects"), std::string::npos);
+  for (const char* f : {"classify.csv", "classify.json", "roc.png", "roc.svg"})
+    EXPECT_TRUE(std::filesystem::exists(dir / (std::string("cl/") + f))) << f;
+  r = test::run_cli("cohort stats " + (dir / "missing.h5"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("missing.h5"), std::string::npos) << r.output;
+  r = test::run_cli("cohort classify " + (dir / "cohort.h5") + " --features means --classifiers tree");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("unknown classifier 'tree'"), std::string::npos) << r.output;
 }
