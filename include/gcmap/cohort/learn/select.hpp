@@ -44,9 +44,9 @@ SelectionResult cfs_selection(const Eigen::MatrixXd& X, const Eigen::VectorXi& y
 
 /// VSURF-like (Genuer et al. 2010): `forests` random forests give each column's importance mean and spread; the
 /// columns ranked by mean importance are kept while their mean exceeds the threshold (the median spread of the lower
-/// half of the ranking, the noise level); interpretation step: among the nested models of the first 1..m kept columns,
-/// the smallest whose OOB error is within one spread of the minimum; prediction step: columns added in order only when
-/// they lower the OOB error by more than the mean step of the interpretation curve.
+/// half of the ranking, the noise level); interpretation step: among the nested models of the first 1..m kept columns
+/// (OOB error averaged over two forests each), the smallest whose OOB error is within the curve's mean step of the
+/// minimum; prediction step: columns added in order only when they lower the OOB error by more than that mean step.
 SelectionResult vsurf_selection(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, const SelectionOptions& options,
                                 std::uint64_t seed = 1);
 
