@@ -12,7 +12,14 @@ endif()
 option(GCMAP_BUILD_TESTS "Build the test suite" ON)
 option(GCMAP_BUILD_BENCH "Build the benchmarks" OFF)
 option(GCMAP_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(GCMAP_BUILD_MORPH "Build the image registration and morphing library gcmap_morph (CGAL, OpenCV, dlib)" ON)
 option(GCMAP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# The one place the Python interpreter is named: Debian's, which sees python3-numpy and python3-nibabel (the python3
+# on PATH may be another one). Tests and scripts take it from here or from the GCMAP_PYTHON environment variable.
+set(GCMAP_PYTHON /usr/bin/python3 CACHE FILEPATH "Python interpreter with numpy and nibabel, for tests and scripts")
+
+# Every target, ours and the tests', benchmarks' and fuzzers'.
+add_compile_options(-Wall -Wextra)
 
 if(GCMAP_BUILD_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -23,26 +30,22 @@ if(GCMAP_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+include(GNUInstallDirs)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 find_package(nlohmann_json 3 REQUIRED)
-find_package(CLI11 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
+find_package(GIF REQUIRED)
 # SuiteSparse's UMFPACK (through Eigen's UmfPackSupport) for the non-symmetric mean-value systems.
 find_path(UMFPACK_INCLUDE_DIR umfpack.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(UMFPACK_LIBRARY umfpack REQUIRED)
 find_library(AMD_LIBRARY amd REQUIRED)
 find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
 
-# gifticlib ships no CMake or pkg-config files in Debian.
-find_path(GIFTI_INCLUDE_DIR gifti_io.h PATH_SUFFIXES gifti REQUIRED)
-find_library(GIFTI_LIBRARY giftiio REQUIRED)
 find_path(EXPAT_INCLUDE_DIR expat.h REQUIRED)
 find_library(EXPAT_LIBRARY expat REQUIRED)
-find_path(NIFTI_INCLUDE_DIR nifti1_io.h PATH_SUFFIXES nifti REQUIRED)
-find_library(NIFTI_LIBRARY niftiio REQUIRED)
 
 set(GCMAP_SOURCES
   src/mesh/mesh.cpp
@@ -50,6 +53,8 @@ set(GCMAP_SOURCES
   src/mesh/labels.cpp
   src/mesh/validate.cpp
   src/mesh/correspondence.cpp
+  src/mesh/point_locator.cpp
+  src/mesh/label_space.cpp
   src/io/bytes.cpp
   src/io/freesurfer.cpp
   src/io/gifti.cpp
@@ -60,12 +65,13 @@ set(GCMAP_SOURCES
   src/io/csv.cpp
   src/io/correspondence.cpp
   src/io/io.cpp
-  src/prepare/labeled_surface.cpp
+  src/io/output_set.cpp
+  src/mesh/labeled_surface.cpp
   src/prepare/cut_to_disk.cpp
   src/prepare/clean_regions.cpp
   src/prepare/face_labels.cpp
   src/prepare/prepare.cpp
-  src/prepare/split_edges.cpp
+  src/mesh/split_edges.cpp
   src/graph/graph_chains.cpp
   src/graph/atlas_graph.cpp
   src/graph/constraint_graph.cpp
@@ -78,25 +84,78 @@ set(GCMAP_SOURCES
   src/map/map_checks.cpp
   src/map/map_surface.cpp
   src/register/compare_graphs.cpp
+  src/register/match_labels.cpp
   src/register/register_surfaces.cpp
   src/register/refine_graphs.cpp
   src/register/sphere_correspondence.cpp
   src/eval/dice.cpp
   src/eval/curvature.cpp
   src/synth/synth_cortex.cpp
+  src/synth/synth_cohort.cpp
+  src/cohort/attributes.cpp
+  src/cohort/study.cpp
+  src/io/text_table.cpp
+  src/synth/synth_differences.cpp
   src/render/render_surface.cpp
   src/render/render_map.cpp
   src/render/cairo_output.cpp
+  src/render/animation.cpp
+  src/render/html_page.cpp
 )
 add_library(gcmap ${GCMAP_SOURCES})
 add_library(gcmap::gcmap ALIAS gcmap)
+# Position-independent, so the static library can go into a shared one (Python bindings, plugins).
+set_target_properties(gcmap PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(gcmap PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  PRIVATE ${GIFTI_INCLUDE_DIR} ${NIFTI_INCLUDE_DIR} ${UMFPACK_INCLUDE_DIR})
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${UMFPACK_INCLUDE_DIR})
 target_link_libraries(gcmap PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE ${GIFTI_LIBRARY} ${NIFTI_LIBRARY} ${EXPAT_LIBRARY}
-          ${UMFPACK_LIBRARY} ${AMD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY} ZLIB::ZLIB PkgConfig::CAIRO Threads::Threads)
+  PRIVATE ${EXPAT_LIBRARY}
+          ${UMFPACK_LIBRARY} ${AMD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY} ZLIB::ZLIB PkgConfig::CAIRO GIF::GIF Threads::Threads)
 target_compile_options(gcmap PRIVATE -Wall -Wextra)
+# Where html_page finds the Niivue bundle: the checkout's web/node_modules (npm ci), or the installed copy.
+target_compile_definitions(gcmap PRIVATE
+  GCMAP_NIIVUE_SOURCE_BUNDLE="${PROJECT_SOURCE_DIR}/web/node_modules/@niivue/niivue/dist/niivue.umd.js"
+  GCMAP_NIIVUE_INSTALLED_BUNDLE="${CMAKE_INSTALL_PREFIX}/share/gcmap/niivue.umd.js")
 
+# Image registration and morphing (include/gcmap/morph, src/morph): its own library, so that the core does not depend
+# on CGAL (the constrained Delaunay mesher), OpenCV (image files) or dlib (face landmarks).
+if(GCMAP_BUILD_MORPH)
+  find_package(CGAL REQUIRED)
+  find_package(dlib REQUIRED)
+  find_path(OPENCV_INCLUDE_DIR opencv2/imgcodecs.hpp PATH_SUFFIXES opencv4 REQUIRED)
+  find_library(OPENCV_CORE_LIBRARY opencv_core REQUIRED)
+  find_library(OPENCV_IMGCODECS_LIBRARY opencv_imgcodecs REQUIRED)
+  find_library(OPENCV_IMGPROC_LIBRARY opencv_imgproc REQUIRED)
+  add_library(gcmap_morph
+    src/morph/feature_graph.cpp
+    src/morph/triangulate_image.cpp
+    src/morph/locate.cpp
+    src/morph/register_images.cpp
+    src/morph/warp.cpp
+    src/morph/morph_images.cpp
+    src/morph/image_io.cpp
+    src/morph/face_landmarks.cpp
+    src/morph/known_warp.cpp
+  )
+  add_library(gcmap::morph ALIAS gcmap_morph)
+  target_link_libraries(gcmap_morph PUBLIC gcmap::gcmap PRIVATE CGAL::CGAL dlib::dlib PkgConfig::CAIRO
+    ${OPENCV_IMGCODECS_LIBRARY} ${OPENCV_IMGPROC_LIBRARY} ${OPENCV_CORE_LIBRARY})
+  target_include_directories(gcmap_morph SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
+  target_compile_options(gcmap_morph PRIVATE -Wall -Wextra)
+  target_compile_definitions(gcmap_morph PRIVATE GCMAP_DLIB_MODEL="/usr/share/dlib/shape_predictor_68_face_landmarks.dat")
+endif()
+# The cohort store (HDF5) is linked only by the cohort stage.
+find_package(HDF5 REQUIRED COMPONENTS C)
+add_library(gcmap_cohort src/cohort/cohort_store.cpp src/cohort/register_cohort.cpp)
+add_library(gcmap::cohort ALIAS gcmap_cohort)
+target_link_libraries(gcmap_cohort PUBLIC gcmap::gcmap PRIVATE ${HDF5_C_LIBRARIES} Threads::Threads)
+target_include_directories(gcmap_cohort PRIVATE ${HDF5_C_INCLUDE_DIRS})
+target_compile_definitions(gcmap_cohort PRIVATE ${HDF5_C_DEFINITIONS})
+target_compile_options(gcmap_cohort PRIVATE -Wall -Wextra)
+
+# CLI11 only for the command-line tool.
+find_package(CLI11 CONFIG REQUIRED)
 # Cohort learning (features, classifiers, validation, selection, group maps; issue 10): its own library, the only one
 # that links OpenCV's ml module (KNN, SVM from libsvm's solver, random forests in one well-kept Debian package) and
 # HDF5 (the cohort store). Debian's libopencv-ml-dev ships no CMake config, so the libraries are found by name.
@@ -134,11 +193,34 @@ add_executable(gcmap_cli
   apps/gcmap/cmd_register.cpp
   apps/gcmap/cmd_transfer.cpp
   apps/gcmap/cmd_dump.cpp
+  apps/gcmap/cmd_synth_cohort.cpp
+  apps/gcmap/cmd_cohort.cpp
   apps/gcmap/cmd_cohort_learn.cpp
 )
+target_sources(gcmap_cli PRIVATE apps/gcmap/cmd_morph_image.cpp)
+if(TARGET gcmap_morph)
+  target_link_libraries(gcmap_cli PRIVATE gcmap::morph)
+  target_compile_definitions(gcmap_cli PRIVATE GCMAP_WITH_MORPH=1)
+endif()
 set_target_properties(gcmap_cli PROPERTIES OUTPUT_NAME gcmap)
+target_link_libraries(gcmap_cli PRIVATE gcmap::gcmap gcmap::cohort CLI11::CLI11)
+target_compile_definitions(gcmap_cli PRIVATE GCMAP_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 target_link_libraries(gcmap_cli PRIVATE gcmap::gcmap gcmap::learn CLI11::CLI11)
 target_compile_options(gcmap_cli PRIVATE -Wall -Wextra)
+# Install: headers, the library with its exported target (find_package(gcmap) -> gcmap::gcmap), the CLI.
+include(CMakePackageConfigHelpers)
+install(DIRECTORY include/gcmap DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS gcmap EXPORT gcmapTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS gcmap_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+set(GCMAP_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/gcmap)
+install(EXPORT gcmapTargets NAMESPACE gcmap:: DESTINATION ${GCMAP_CMAKE_DIR})
+get_target_property(GCMAP_LIBRARY_TYPE gcmap TYPE)
+configure_package_config_file(cmake/gcmapConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/gcmapConfig.cmake
+                              INSTALL_DESTINATION ${GCMAP_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/gcmapConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gcmapConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/gcmapConfigVersion.cmake
+        DESTINATION ${GCMAP_CMAKE_DIR})
 
 if(GCMAP_BUILD_TESTS)
   enable_testing()
@@ -149,4 +231,18 @@ if(GCMAP_BUILD_BENCH)
 endif()
 if(GCMAP_BUILD_FUZZ)
   add_subdirectory(fuzz)
+endif()
+
+# Python module gcmap._gcmap (pybind11 from Debian's pybind11-dev); built when pybind11 is found.
+option(GCMAP_BUILD_PYTHON "Build the Python module (needs pybind11)" ON)
+if(GCMAP_BUILD_PYTHON)
+  set(Python_EXECUTABLE ${GCMAP_PYTHON})
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 CONFIG QUIET)
+  if(pybind11_FOUND)
+    set_target_properties(gcmap PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    add_subdirectory(python)
+  else()
+    message(STATUS "pybind11 not found: the Python module is not built")
+  endif()
 endif()

@@ -1,3 +1,4 @@
+# GoogleTest only here, for the test executable.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 add_executable(gcmap_tests
@@ -5,15 +6,21 @@ add_executable(gcmap_tests
   mesh/test_topology.cpp
   mesh/test_validate.cpp
   mesh/test_correspondence.cpp
+  mesh/test_labeled_surface.cpp
   io/test_formats.cpp
   io/test_real_data.cpp
   io/test_bad_input.cpp
+  io/test_faults.cpp
   prepare/test_prepare.cpp
   synth/test_synth.cpp
   map/test_maps.cpp
   register/test_compare.cpp
   register/test_register.cpp
+  register/test_refine_fallback.cpp
+  render/test_render_bytes.cpp
+  register/test_refine_stress.cpp
   cli/test_cli.cpp
+  cli/test_cli_refine.cpp
   cohort/test_learn.cpp
 )
 target_link_libraries(gcmap_tests PRIVATE gcmap::gcmap gcmap::learn GTest::gtest GTest::gtest_main)
@@ -25,10 +32,43 @@ add_dependencies(gcmap_tests gcmap_cli)
 gtest_discover_tests(gcmap_tests DISCOVERY_TIMEOUT 60 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
 add_test(NAME nibabel_agreement
-  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/io/compare_nibabel.py --gcmap $<TARGET_FILE:gcmap_cli>
+  COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/io/compare_nibabel.py --gcmap $<TARGET_FILE:gcmap_cli>
           --data ${PROJECT_SOURCE_DIR}/../shared/data)
 set_tests_properties(nibabel_agreement PROPERTIES SKIP_RETURN_CODE 77)
 
+# Image registration and morphing: its own test program, linked with gcmap_morph (CGAL, OpenCV, dlib).
+if(TARGET gcmap_morph)
+  add_executable(gcmap_morph_tests test_support.cpp morph/test_morph.cpp)
+  target_link_libraries(gcmap_morph_tests PRIVATE gcmap::morph GIF::GIF GTest::gtest GTest::gtest_main)
+  target_include_directories(gcmap_morph_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(gcmap_morph_tests PRIVATE
+    GCMAP_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+    GCMAP_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    GCMAP_CLI="$<TARGET_FILE:gcmap_cli>")
+  add_dependencies(gcmap_morph_tests gcmap_cli)
+  gtest_discover_tests(gcmap_morph_tests DISCOVERY_TIMEOUT 60 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+endif()
+# Cohorts (issue 9): attribute formulas, and the CLI end to end with the store read by h5py and the Snakemake run.
+add_executable(gcmap_cohort_tests test_support.cpp cohort/test_attributes.cpp)
+target_link_libraries(gcmap_cohort_tests PRIVATE gcmap::gcmap GTest::gtest GTest::gtest_main)
+target_include_directories(gcmap_cohort_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(gcmap_cohort_tests PRIVATE
+  GCMAP_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data" GCMAP_CLI="$<TARGET_FILE:gcmap_cli>")
+gtest_discover_tests(gcmap_cohort_tests DISCOVERY_TIMEOUT 60 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+add_test(NAME cohort_cli
+  COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cohort/test_cohort_cli.py --gcmap $<TARGET_FILE:gcmap_cli>
+          --snakefile ${PROJECT_SOURCE_DIR}/workflow/Snakefile)
+set_tests_properties(cohort_cli PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# find_package(gcmap) from an install: cmake --install into a scratch prefix, then a consumer project built against it.
+add_test(NAME install_consumer
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install
+          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install-check -DCXX=${CMAKE_CXX_COMPILER}
+          "-DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}" -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
+# The HTML page in a real browser (headless Chromium from Debian): console, canvas pixels, region names.
+add_test(NAME html_page_in_chromium
+  COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/render/test_html_page.py --gcmap $<TARGET_FILE:gcmap_cli>
+          --keep ${CMAKE_BINARY_DIR}/screenshots)
+set_tests_properties(html_page_in_chromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 add_test(NAME sklearn_agreement
-  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cohort/compare_sklearn.py --gcmap $<TARGET_FILE:gcmap_cli>)
+  COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cohort/compare_sklearn.py --gcmap $<TARGET_FILE:gcmap_cli>)
 set_tests_properties(sklearn_agreement PROPERTIES SKIP_RETURN_CODE 77)

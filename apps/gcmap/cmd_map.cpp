@@ -13,11 +13,13 @@
 #include <set>
 
 #include "common.hpp"
+#include "gcmap/io/output_set.hpp"
 #include "gcmap/errors.hpp"
 #include "gcmap/io/bytes.hpp"
 #include "gcmap/map/map_surface.hpp"
 #include "gcmap/prepare/face_labels.hpp"
 #include "gcmap/mesh/topology.hpp"
+#include "gcmap/render/html_page.hpp"
 #include "gcmap/render/render_map.hpp"
 #include "gcmap/render/render_surface.hpp"
 
@@ -45,21 +47,23 @@ json checks_json(const PlanarMap& m) {
           {"seconds", {{"graph", m.seconds_graph}, {"assembly", m.seconds_assembly}, {"solve", m.seconds_solve}}}};
 }
 
-MapMethod parse_method(const std::string& s) {
-  if (s == "uniform") return MapMethod::Uniform;
-  if (s == "intrinsic") return MapMethod::Intrinsic;
-  if (s == "disk") return MapMethod::Disk;
-  return MapMethod::Harmonic;
-}
-
 int cmd_map(const std::string& surf, const std::string& labels_path, const std::vector<std::string>& cut,
             const std::string& method_name, const std::string& out, const std::string& figure, bool compare_disk,
-            bool as_json) {
+            bool as_json, bool html) {
   const std::string stem = strip_ext(out);
   const std::vector<std::string> outs = {out, stem + ".json", stem + ".graph.json", stem + ".png", stem + ".svg",
-                                         stem + ".input_uv.csv", stem + ".annot", figure};
+                                         stem + ".input_uv.csv", stem + ".annot", figure,
+                                         html ? stem + ".html" : ""};
   guard_outputs({surf, labels_path}, outs);
-  const MapMethod method = parse_method(method_name);
+  const MapMethod method = parse_map_method(method_name);
+  if (!figure.empty() && !io::ends_with(io::base_name_lower(figure), ".png") && !io::ends_with(io::base_name_lower(figure), ".svg") &&
+      !io::ends_with(io::base_name_lower(figure), ".pdf"))
+    throw IoError(figure + ": pictures are written as .png, .svg or .pdf");
+  // Every output is staged and appears at the end, together (io::OutputSet).
+  io::OutputSet set;
+  std::map<std::string, std::string> at;
+  for (const auto& p : outs)
+    if (!p.empty()) at[p] = set.file(p);
   const Loaded l = load_and_prepare(surf, labels_path, cut);
   SurfaceMap sm = map_labeled_surface(l.prepared.surface, method);
   const LabeledSurface& s = sm.surface;
@@ -78,19 +82,16 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
   pf.mesh.V.leftCols(2) = sm.map.uv;
   pf.mesh.F = s.mesh.F;
   pf.uv = sm.map.uv;
-  io::write_surface(out, pf);
+  io::write_surface(at[out], pf);
   const Labels vl{vertex_labels_from_faces(s.mesh, s.face_labels), s.table};
-  io::write_labels(stem + ".annot", vl);
+  io::write_labels(at[stem + ".annot"], vl);
   // Per input vertex: its planar position (NaN where the vertex was cut away).
   {
-    const int nin = l.input.mesh.num_vertices();
-    io::CsvTable uvcsv{{"u", "v"}, {std::vector<double>(nin, std::nan("")), std::vector<double>(nin, std::nan(""))}};
-    for (int v = 0; v < s.mesh.num_vertices(); ++v)
-      if (s.origin_weight[v] == 1.0) {
-        uvcsv.columns[0][s.origin(v, 0)] = sm.map.uv(v, 0);
-        uvcsv.columns[1][s.origin(v, 0)] = sm.map.uv(v, 1);
-      }
-    io::write_file_atomic(stem + ".input_uv.csv", io::serialize_csv(uvcsv));
+    const VertexField uv_in = s.to_space({IndexSpace::Prepared, sm.map.uv}, IndexSpace::Input);
+    io::CsvTable uvcsv{{"u", "v"}, {{}, {}}};
+    for (int i = 0; i < uv_in.values.rows(); ++i)
+      uvcsv.columns[0].push_back(uv_in.values(i, 0)), uvcsv.columns[1].push_back(uv_in.values(i, 1));
+    io::write_file_atomic(at[stem + ".input_uv.csv"], io::serialize_csv(uvcsv));
   }
   const bool constrained = method == MapMethod::Uniform || method == MapMethod::Intrinsic;
   json g = graph_to_json(sm.graph.graph, s.mesh, s.table);
@@ -98,7 +99,7 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
     const int v = n["vertex"];
     n["uv"] = {sm.map.uv(v, 0), sm.map.uv(v, 1)};
   }
-  write_json(stem + ".graph.json", g);
+  write_json(at[stem + ".graph.json"], g);
   json rep;
   rep["input"] = surf;
   rep["labels"] = labels_path;
@@ -113,13 +114,13 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
   if (with_base) rep["disk_map_baseline"] = checks_json(base);
   rep["seconds_map_total"] = sm.seconds_total;
   rep["ok"] = sm.map.checks.ok(constrained);
-  write_json(stem + ".json", rep);
+  write_json(at[stem + ".json"], rep);
   MapPanel panel{&s.mesh, &sm.map.uv, &s.face_labels, &s.table, constrained ? &sm.graph.graph : nullptr,
                  std::string(map_method_name(method)) + " map"};
   FigureOptions fo;
   fo.title = fs::path(surf).filename().string() + " — " + map_method_name(method) + " map";
-  render_map_figure(stem + ".png", {panel}, fo);
-  render_map_figure(stem + ".svg", {panel}, fo);
+  render_map_figure(at[stem + ".png"], {panel}, fo);
+  render_map_figure(at[stem + ".svg"], {panel}, fo);
   if (!figure.empty()) {
     // Fig. 3.1 / 4.1: 3D surface, disk map, uniform map, intrinsic map.
     const SurfaceMap uni = method == MapMethod::Uniform ? sm : map_labeled_surface(l.prepared.surface, MapMethod::Uniform);
@@ -134,8 +135,30 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
     ff.title = fs::path(surf).filename().string() + ": surface, disk, uniform and intrinsic maps";
     ff.surface3d = &l.input.mesh;
     ff.labels3d = &l.labels;
-    render_map_figure(figure, panels, ff);
+    render_map_figure(at[figure], panels, ff);
   }
+  if (html) {
+    // The 3D surface with its atlas and the per-vertex area distortion, the map with region names on hover, the report.
+    const Eigen::VectorXd fa = face_areas(s.mesh);
+    Mesh flat{Eigen::MatrixX3d::Zero(s.mesh.num_vertices(), 3), s.mesh.F};
+    flat.V.leftCols(2) = sm.map.uv;
+    const Eigen::VectorXd pa = face_areas(flat);
+    Eigen::VectorXd logratio = Eigen::VectorXd::Zero(s.mesh.num_vertices()), count = logratio;
+    for (int f = 0; f < s.mesh.num_faces(); ++f) {
+      const double r = std::log((pa[f] / pa.sum()) / (fa[f] / fa.sum()));
+      for (int k = 0; k < 3; ++k) logratio[s.mesh.F(f, k)] += r, count[s.mesh.F(f, k)] += 1;
+    }
+    logratio = logratio.cwiseQuotient(count.cwiseMax(1.0));
+    HtmlPage page;
+    page.title = fs::path(surf).filename().string() + " — " + map_method_name(method) + " map";
+    page.surfaces.push_back({"surface", &s.mesh, {{"atlas", &vl}}, {{"log area ratio (planar / 3D)", logratio}}});
+    page.maps.push_back({std::string(map_method_name(method)) + " map", &sm.map.uv, &sm.graph.graph, &s.table});
+    page.tables.push_back({"Map checks", rep["map"]});
+    page.tables.push_back({"Graph", rep["graph"]});
+    page.tables.push_back({"Preparation", rep["prepare"]});
+    write_html_page(at[stem + ".html"], page);
+  }
+  set.commit();
   if (as_json) std::cout << rep.dump(2) << "\n";
   else {
     const MapChecks& c = sm.map.checks;
@@ -153,7 +176,7 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
                 << base.checks.mean_log_area_distortion << ")";
     std::cout << "\n  mapped in " << sm.seconds_total << " s\n";
     std::cout << "wrote " << out << ", " << stem << ".{json,graph.json,png,svg,input_uv.csv,annot}"
-              << (figure.empty() ? "" : ", " + figure) << "\n";
+              << (figure.empty() ? "" : ", " + figure) << (html ? ", " + stem + ".html" : "") << "\n";
   }
   if (!sm.map.checks.ok(constrained)) {
     std::cerr << "gcmap: error: the " << map_method_name(method) << " map fails its checks (" << sm.map.checks.flipped
@@ -168,7 +191,7 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
 
 Command add_map_command(CLI::App& app) {
   struct Opts { std::string file, labels, out, figure, method = "intrinsic"; std::vector<std::string> cut;
-                bool compare_disk = false, as_json = false; };
+                bool compare_disk = false, as_json = false, html = false; };
   auto o = std::make_shared<Opts>();
   auto* c = app.add_subcommand("map", "Map a labelled surface onto the unit disk with its graph straightened");
   c->add_option("SURF", o->file, "surface")->required();
@@ -180,8 +203,9 @@ Command add_map_command(CLI::App& app) {
   c->add_option("--figure", o->figure, "also write the side-by-side figure (3D, disk, uniform, intrinsic): .png/.svg/.pdf");
   c->add_flag("--compare-disk", o->compare_disk, "also compute the unconstrained disk map and report its distortion");
   c->add_flag("--json", o->as_json, "print the report as JSON");
+  c->add_flag("--html", o->html, "also write OUT.html: 3D view (Niivue), the map with region names, the report");
   c->footer("Example: gcmap map lh.white --labels lh.aparc.annot --method intrinsic -o lh.map.obj --figure lh.fig.png");
-  return {c, [o] { return cmd_map(o->file, o->labels, o->cut, o->method, o->out, o->figure, o->compare_disk, o->as_json); }};
+  return {c, [o] { return cmd_map(o->file, o->labels, o->cut, o->method, o->out, o->figure, o->compare_disk, o->as_json, o->html); }};
 }
 
 }  // namespace gcmap::cli

@@ -6,6 +6,7 @@
 
 #include "common.hpp"
 #include "gcmap/errors.hpp"
+#include "gcmap/io/bytes.hpp"
 
 namespace gcmap::cli {
 /// classify, stats and plant under the given `cohort` node (cmd_cohort_learn.cpp).
@@ -14,6 +15,7 @@ std::vector<Command> add_cohort_learn_commands(CLI::App* parent);
 
 int main(int argc, char** argv) {
   using namespace gcmap::cli;
+  gcmap::io::clean_temporaries_on_signals();  // hidden temporaries are removed on SIGINT/SIGTERM/SIGHUP/SIGXFSZ
   CLI::App app{"gcmap: graph-constrained surface mapping (read, prepare, synthesise, convert, render)"};
   app.require_subcommand(1);
   app.footer("Run 'gcmap COMMAND --help' for the options and an example of each command.");
@@ -21,12 +23,13 @@ int main(int argc, char** argv) {
       add_info_command(app),    add_convert_command(app), add_prepare_command(app),  add_synth_command(app),
       add_render_command(app),  add_graph_command(app),   add_map_command(app),      add_compare_command(app),
       add_refine_command(app),  add_register_command(app), add_transfer_command(app), add_dump_command(app),
+      add_morph_image_command(app),
+      add_cohort_command(app),
   };
-  // Cohort learning (issue 10). Until the cohort stage's `cohort` command exists, its node is made here; once it does,
-  // call add_cohort_learn_commands on that node in cmd_cohort.cpp and drop these lines.
-  CLI::App* cohort = app.add_subcommand("cohort", "cohort studies: classify, vertex-wise group maps");
-  cohort->require_subcommand(1);
-  for (Command& c : add_cohort_learn_commands(cohort)) commands.push_back(c);
+  // Cohort learning (classify, stats, plant: cmd_cohort_learn.cpp) under the same `cohort` node as `cohort register`;
+  // listed first, so their own nodes are tried before the cohort command's dispatch.
+  const std::vector<Command> learn = add_cohort_learn_commands(app.get_subcommand("cohort"));
+  commands.insert(commands.begin(), learn.begin(), learn.end());
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,6 +1,7 @@
 // Unconstrained maps to the unit disk (baselines).
 #include <chrono>
 
+#include "gcmap/errors.hpp"
 #include "gcmap/map/planar_map.hpp"
 #include "region_solve.hpp"
 
@@ -16,13 +17,19 @@ const char* map_method_name(MapMethod m) {
   return "?";
 }
 
+MapMethod parse_map_method(const std::string& name) {
+  for (MapMethod m : {MapMethod::Disk, MapMethod::Harmonic, MapMethod::Uniform, MapMethod::Intrinsic})
+    if (name == map_method_name(m)) return m;
+  throw InvalidInputError("unknown map method '" + name + "' (disk, harmonic, uniform or intrinsic)");
+}
+
 PlanarMap disk_map(const Mesh& mesh, const Topology& t, MapMethod weights, const MapOptions& options) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   PlanarMap m;
   m.method = weights == MapMethod::Harmonic ? MapMethod::Harmonic : MapMethod::Disk;
   m.uv = Eigen::MatrixX2d::Zero(mesh.num_vertices(), 2);
-  detail::boundary_on_circle(mesh, t, m.uv);
+  m.corners = place_boundary(mesh, t, options, m.uv);
   std::vector<char> fixed(mesh.num_vertices(), 0);
   for (int v : t.boundary_loops()[0]) fixed[v] = 1;
   const std::vector<int> group(mesh.num_vertices(), 0);

@@ -7,7 +7,6 @@
 #include "gcmap/errors.hpp"
 #include "gcmap/graph/split_chords.hpp"
 #include "gcmap/mesh/topology.hpp"
-#include "gcmap/mesh/topology.hpp"
 #include "gcmap/prepare/cut_to_disk.hpp"
 #include "gcmap/prepare/face_labels.hpp"
 
@@ -55,13 +54,14 @@ PreparedSurface prepare_labeled_surface(const Mesh& input, const Labels& labels,
   s.table = labels.table;
   rep.validation = validate_and_repair(s.mesh);
   Eigen::VectorXi vl(s.mesh.num_vertices());
-  s.origin.resize(s.mesh.num_vertices(), 2);
-  s.origin_weight = Eigen::VectorXd::Ones(s.mesh.num_vertices());
+  s.prolongation.resize(s.mesh.num_vertices(), input.num_vertices());
+  s.prolongation.reserve(Eigen::VectorXi::Ones(s.mesh.num_vertices()));
   for (int v = 0; v < s.mesh.num_vertices(); ++v) {
     const int in = rep.validation.vertex_map[v];
     vl[v] = labels.ids[in];
-    s.origin.row(v) << in, in;
+    s.prolongation.insert(v, in) = 1.0;
   }
+  s.prolongation.makeCompressed();
   s.face_labels = face_labels_from_vertices(s.mesh, vl);
   s.face_origin = rep.validation.face_map;
   rep.cut_labels = resolve_cut_labels(s.table, options);
@@ -77,12 +77,29 @@ PreparedSurface prepare_labeled_surface(const Mesh& input, const Labels& labels,
   }
   std::set<int> used(s.face_labels.data(), s.face_labels.data() + s.face_labels.size());
   rep.regions = static_cast<int>(used.size());
+  // Clean-up that merged every region into one leaves no graph to map: an error, not a one-region disk.
+  if (rep.regions < 2) {
+    std::set<int> input_regions;
+    for (int i = 0; i < labels.ids.size(); ++i)
+      if (!rep.cut_labels.count(labels.ids[i])) input_regions.insert(labels.ids[i]);
+    if (input_regions.size() >= 2)
+      throw InvalidInputError("the clean-up merged all " + std::to_string(input_regions.size()) +
+                              " regions into one (min_region_faces " + std::to_string(options.clean.min_region_faces) +
+                              ", --min-region-faces): lower it");
+  }
   return out;
 }
 
 nlohmann::json findings_to_json(const std::vector<Finding>& fs) {
   nlohmann::json a = nlohmann::json::array();
-  for (const auto& f : fs) a.push_back({{"kind", f.kind}, {"count", f.count}, {"repaired", f.repaired}, {"message", f.message}});
+  for (const auto& f : fs) {
+    a.push_back({{"kind", f.kind}, {"count", f.count}, {"repaired", f.repaired}, {"message", f.message}});
+    if (!f.values.empty()) {
+      nlohmann::json v = nlohmann::json::object();
+      for (const auto& [k, x] : f.values) v[k] = x;
+      a.back()["values"] = v;
+    }
+  }
   return a;
 }
 

@@ -11,10 +11,11 @@
 #include "gcmap/graph/graph_chains.hpp"
 #include "gcmap/graph/split_chords.hpp"
 #include "gcmap/io/io.hpp"
+#include "gcmap/map/map_surface.hpp"
 #include "gcmap/mesh/topology.hpp"
 #include "gcmap/prepare/face_labels.hpp"
 #include "gcmap/prepare/prepare.hpp"
-#include "gcmap/prepare/split_edges.hpp"
+#include "gcmap/mesh/split_edges.hpp"
 #include "gcmap/synth/synth_cortex.hpp"
 #include "test_support.hpp"
 
@@ -46,20 +47,34 @@ std::string check_prepared(const PreparedSurface& p, int input_vertices) {
   }
   LabeledSurface copy = s;
   if (const int more = split_graph_chords(copy); more != 0) return std::to_string(more) + " chords remain";
-  for (int v = 0; v < s.mesh.num_vertices(); ++v)
-    if (s.origin(v, 0) < 0 || s.origin(v, 0) >= input_vertices || s.origin(v, 1) < 0 || s.origin(v, 1) >= input_vertices)
-      return "origin of vertex " + std::to_string(v) + " out of range";
+  if (s.prolongation.rows() != s.mesh.num_vertices() || s.prolongation.cols() != input_vertices) return "prolongation shape";
+  for (int v = 0; v < s.mesh.num_vertices(); ++v) {
+    double sum = 0;
+    for (Prolongation::InnerIterator it(s.prolongation, v); it; ++it) {
+      if (it.value() <= 0) return "non-positive weight in row " + std::to_string(v);
+      sum += it.value();
+    }
+    if (sum != 1.0) return "prolongation row " + std::to_string(v) + " sums to " + std::to_string(sum);
+  }
   if (static_cast<int>(s.face_origin.size()) != s.mesh.num_faces()) return "face origin size";
   return "";
 }
 
 double relabelled_fraction(const PrepareReport& r) {
   for (const auto& f : r.findings)
-    if (f.kind == "relabelled") {
-      const auto open = f.message.find('('), pct = f.message.find('%');
-      return std::stod(f.message.substr(open + 1, pct - open - 1)) / 100.0;
-    }
+    if (f.kind == "relabelled") return f.value("area_fraction");
   return -1;
+}
+
+// The same share computed here from the result: the area of prepared faces whose label differs from the one the
+// input face they lie in got from its vertex labels, over the prepared area.
+double changed_area_share(const Mesh& input, const Labels& labels, const PreparedSurface& p) {
+  const Eigen::VectorXi initial = face_labels_from_vertices(input, labels.ids);
+  const Eigen::VectorXd area = face_areas(p.surface.mesh);
+  double changed = 0;
+  for (int f = 0; f < p.surface.mesh.num_faces(); ++f)
+    if (p.surface.face_labels[f] != initial[p.surface.face_origin[f]]) changed += area[f];
+  return changed / area.sum();
 }
 
 }  // namespace
@@ -106,11 +121,14 @@ TEST(Prepare, EveryShippedParcellation) {
     std::set<int> used(l.ids.data(), l.ids.data() + l.ids.size());
     int expected = 0;
     for (int id : used) expected += !p.report.cut_labels.count(id);
-    EXPECT_GE(p.report.regions, expected - 2);
-    EXPECT_LE(p.report.regions, expected);
+    EXPECT_EQ(p.report.regions, expected);
     const double rel = relabelled_fraction(p.report);
-    EXPECT_GE(rel, 0.0);
-    EXPECT_LT(rel, 0.05);  // measured at most 3.1% (fsaverage5 Glasser)
+    // Faces the clean-up touched and then gave their first label back count in the share but not in the
+    // recomputed one: the share is at least the recomputed one and within 1% of it (measured at most 0.2% above).
+    const double recomputed = changed_area_share(s.mesh, l, p);
+    EXPECT_GE(rel, recomputed - 1e-12);
+    EXPECT_LE(rel, 1.01 * recomputed + 1e-9);
+    EXPECT_LT(rel, 0.05);  // regression bound: this code measured at most 3.1% (fsaverage5 Glasser)
   }
 }
 
@@ -205,11 +223,7 @@ TEST(Prepare, SplitEdgesKeepsAreaOrientationAndManifold) {
   s.mesh = test::planar_grid(6);
   s.face_labels = Eigen::VectorXi::Zero(s.mesh.num_faces());
   for (int f = 0; f < s.mesh.num_faces(); ++f) s.face_labels[f] = f % 3;
-  s.origin.resize(s.mesh.num_vertices(), 2);
-  for (int v = 0; v < s.mesh.num_vertices(); ++v) s.origin.row(v) << v, v;
-  s.origin_weight = Eigen::VectorXd::Ones(s.mesh.num_vertices());
-  s.face_origin.resize(s.mesh.num_faces());
-  for (int f = 0; f < s.mesh.num_faces(); ++f) s.face_origin[f] = f;
+  s.set_identity_origin();
   const LabeledSurface before = s;
   const Topology t0(s.mesh);
   std::vector<std::array<int, 2>> edges;
@@ -236,10 +250,111 @@ TEST(Prepare, SplitEdgesKeepsAreaOrientationAndManifold) {
     covered[parent] += a1[f];
   }
   for (int f = 0; f < nf; ++f) EXPECT_NEAR(covered[f], a0[f], 1e-14);
-  for (int v = nv; v < s.mesh.num_vertices(); ++v) EXPECT_EQ(s.origin_weight[v], 0.5);
+  for (int v = 0; v < nv; ++v) EXPECT_EQ(s.original_vertex(v), v);
+  for (int v = nv; v < s.mesh.num_vertices(); ++v) {
+    EXPECT_EQ(s.original_vertex(v), -1);
+    EXPECT_EQ(s.prolongation.row(v).nonZeros(), 2);
+  }
+  // Exact provenance: every vertex is the prolongation of the input positions (midpoints of midpoints included).
+  EXPECT_LE((s.prolong(before.mesh.V) - s.mesh.V).cwiseAbs().maxCoeff(), 1e-12);
   // A pair that is not an edge is rejected before anything changes.
   const LabeledSurface copy = s;
   EXPECT_THROW(split_edges(s, {{0, 40}}), InvalidInputError);
   EXPECT_EQ(s.mesh.num_faces(), copy.mesh.num_faces());
   EXPECT_EQ(s.mesh.num_vertices(), copy.mesh.num_vertices());
+}
+
+// Issue 15, item 2: fsaverage5 lh.white with one face removed, inside the medial wall or inside precentral. Before
+// the fix prepare said "already a disk; nothing cut" and relabelled the whole medial wall into cortex. Now the hole is
+// closed (and reported) and the preparation is that of the intact surface; a map of it succeeds.
+TEST(Prepare, OneTriangleHoleIsClosedAndTheMedialWallCut) {
+  GCMAP_DATA_OR_SKIP(root);
+  const auto surf = io::read_surface(root + "/fsaverage5/surf/lh.white");
+  const Labels labels = io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot", surf.mesh.num_vertices());
+  const PreparedSurface intact = prepare_labeled_surface(surf.mesh, labels);
+  const std::set<int> cut = resolve_cut_labels(labels.table, PrepareOptions{});
+  int precentral = -1;
+  for (const auto& e : labels.table.entries)
+    if (e.name == "precentral") precentral = e.id;
+  ASSERT_GE(precentral, 0);
+  auto face_inside = [&](auto pred) {
+    for (int f = surf.mesh.num_faces() / 2; f < surf.mesh.num_faces(); ++f) {
+      bool all = true;
+      for (int k = 0; k < 3; ++k) {
+        all = all && pred(labels.ids[surf.mesh.F(f, k)]);
+      }
+      if (all) return f;
+    }
+    return -1;
+  };
+  const int in_wall = face_inside([&](int l) { return cut.count(l) > 0; });
+  const int in_precentral = face_inside([&](int l) { return l == precentral; });
+  ASSERT_GE(in_wall, 0);
+  ASSERT_GE(in_precentral, 0);
+  for (int removed : {in_wall, in_precentral}) {
+    Mesh holed = surf.mesh;
+    holed.F.row(removed) = holed.F.row(holed.num_faces() - 1);
+    holed.F.conservativeResize(holed.num_faces() - 1, 3);
+    const PreparedSurface p = prepare_labeled_surface(holed, labels);
+    bool reported = false, cut_wall = false;
+    for (const auto& f : p.report.findings) {
+      reported = reported || (f.kind == "holes_closed" && f.count == 1);
+      cut_wall = cut_wall || (f.kind == "cut" && f.count > 0);
+    }
+    EXPECT_TRUE(reported) << removed;
+    EXPECT_TRUE(cut_wall) << removed;
+    EXPECT_EQ(p.surface.mesh.num_vertices(), intact.surface.mesh.num_vertices()) << removed;
+    EXPECT_EQ(p.surface.mesh.num_faces(), intact.surface.mesh.num_faces()) << removed;
+    EXPECT_EQ(p.report.regions, intact.report.regions) << removed;
+    EXPECT_NEAR(face_areas(p.surface.mesh).sum(), face_areas(intact.surface.mesh).sum(), 1e-6 * face_areas(surf.mesh).sum());
+    EXPECT_NO_THROW((void)map_labeled_surface(p.surface, MapMethod::Intrinsic)) << removed;
+  }
+}
+
+// A disk whose medial wall does not reach its boundary (a large hole elsewhere) is an error naming the hole, never a
+// silent relabelling of the wall.
+TEST(Prepare, LargeHoleAwayFromTheWallIsAnError) {
+  GCMAP_DATA_OR_SKIP(root);
+  const auto surf = io::read_surface(root + "/fsaverage5/surf/lh.white");
+  const Labels labels = io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot", surf.mesh.num_vertices());
+  int precentral = -1;
+  for (const auto& e : labels.table.entries)
+    if (e.name == "precentral") precentral = e.id;
+  // Remove every face touching the 3-ring of a precentral vertex far from other regions: a hole of about 24 edges.
+  const Topology t(surf.mesh);
+  std::set<int> star;
+  for (int v = 0; v < surf.mesh.num_vertices() && star.empty(); ++v) {
+    if (labels.ids[v] != precentral) continue;
+    std::set<int> s2{v}, s3;
+    for (int r = 0; r < 4; ++r) {
+      s3 = s2;
+      for (int u : s2) {
+        auto [rb, re] = t.ring(u);
+        s3.insert(rb, re);
+      }
+      if (r == 2) star = s3;  // the 3-ring: the hole's boundary is the 4-ring, over 16 edges
+      s2 = s3;
+    }
+    bool inside = true;
+    for (int u : s3) inside = inside && labels.ids[u] == precentral;
+    if (!inside) star.clear();
+  }
+  ASSERT_FALSE(star.empty());
+  Mesh holed = surf.mesh;
+  std::vector<int> keep;
+  for (int f = 0; f < surf.mesh.num_faces(); ++f) {
+    bool touches = false;
+    for (int k = 0; k < 3; ++k) touches = touches || star.count(surf.mesh.F(f, k));
+    if (!touches) keep.push_back(f);
+  }
+  holed.F.resize(static_cast<int>(keep.size()), 3);
+  for (size_t i = 0; i < keep.size(); ++i) holed.F.row(i) = surf.mesh.F.row(keep[i]);
+  try {
+    (void)prepare_labeled_surface(holed, labels);
+    ADD_FAILURE() << "no error";
+  } catch (const TopologyError& e) {
+    EXPECT_NE(std::string(e.what()).find("hole"), std::string::npos) << e.what();
+  } catch (const Error& e) {
+    ADD_FAILURE() << "other error: " << e.what();
+  }
 }

@@ -11,6 +11,7 @@
 #include "gcmap/io/io.hpp"
 #include "gcmap/map/weights.hpp"
 #include "gcmap/prepare/clean_regions.hpp"
+#include "gcmap/prepare/face_labels.hpp"
 #include "gcmap/prepare/prepare.hpp"
 #include "gcmap/register/refine_graphs.hpp"
 #include "gcmap/register/register_surfaces.hpp"
@@ -63,7 +64,7 @@ TEST(Register, RealPairFsaverage5OntoFsLR) {
   EXPECT_EQ(r.h_checks.crooked_edges, 0);
   expect_valid_correspondence(r);
   const DiceResult d = dice_per_region(r.source.surface.mesh, r.source.surface.face_labels, pulled_back_face_labels(r));
-  EXPECT_GT(d.overall, 0.93);  // measured 0.961
+  EXPECT_GT(d.overall, 0.93);  // regression bound: this code measured 0.961 (the reference is SelfRegistrationIsTheIdentity)
   // The unconstrained disk baseline does far worse on the same pair.
   o.method = RegistrationMethod::Disk;
   const Registration disk = register_surfaces(pa.surface, pb.surface, o);
@@ -152,7 +153,9 @@ TEST(Register, DifferentRegionSetsCannotBeRefined) {
   LabeledSurface a = prepare_labeled_surface(s.mesh, s.labels).surface, b = a;
   // Rename one region of b: the two surfaces no longer have the same regions.
   b.table.entries[3].name = "renamed";
-  const RefineReport rr = refine_pair(a, b);
+  RefineOptions local;
+  local.merge_fallback = false;  // (the fallback would merge the two unmatched regions: test_refine_fallback.cpp)
+  const RefineReport rr = refine_pair(a, b, local);
   EXPECT_FALSE(rr.consistent);
   EXPECT_EQ(rr.contracted_a + rr.contracted_b, 0);
   ASSERT_EQ(rr.unmatched.size(), 2u);
@@ -215,11 +218,14 @@ TEST(Register, RefinementMakesAFlippedPairConsistentAndGroundTruthHolds) {
   double sum = 0;
   int n = 0;
   for (int v = 0; v < r.source.surface.mesh.num_vertices(); ++v) {
-    if (r.source.surface.origin_weight[v] != 1.0) continue;
-    sum += (r.deformed.row(v) - s.truth_points.row(r.source.surface.origin(v, 0))).norm();
+    const int i = r.source.surface.original_vertex(v);
+    if (i < 0) continue;
+    sum += (r.deformed.row(v) - s.truth_points.row(i)).norm();
     ++n;
   }
-  EXPECT_LT(sum / n, 2.5);  // measured 1.39 mm on a hemisphere about 130 mm long
+  // Regression bound: this code measured 1.39 mm on a hemisphere about 130 mm long. The reference is the generator's
+  // true correspondence itself (truth_points), which no part of the registration sees.
+  EXPECT_LT(sum / n, 2.5);
   // Relaxation η of the virtual curves: stays one-to-one and moves only vertices near them.
   RegistrationOptions o;
   o.virtual_vertices = virtual_vertices(src.mesh, rr.virtual_faces_a);
@@ -255,6 +261,24 @@ TEST(Register, RefinementMakesAFlippedPairConsistentAndGroundTruthHolds) {
     return total;
   };
   EXPECT_LT(residual(relaxed.h), residual(r.h));
+  // Provenance stays exact through preparation's and refinement's splits: every prepared vertex is the prolongation
+  // of the input positions (rows summing to 1), and the refined surface did gain split vertices.
+  int split = 0;
+  for (int v = 0; v < src.mesh.num_vertices(); ++v) {
+    split += src.original_vertex(v) < 0;
+    EXPECT_NEAR(Eigen::RowVectorXd(src.prolongation.row(v)).sum(), 1.0, 1e-15) << "row " << v;
+  }
+  EXPECT_GT(split, 0);
+  EXPECT_LT((src.prolong(s.surface.mesh.V) - src.mesh.V).cwiseAbs().maxCoeff(), 1e-9);
+  // One RegistrationTarget serves several sources with the results of register_surfaces.
+  const RegistrationTarget target(tgt);
+  const Registration again = target.register_source(src), again_relaxed = target.register_source(src, o);
+  EXPECT_EQ((again.h - r.h).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((again_relaxed.h - relaxed.h).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(again.correspondence.face, r.correspondence.face);
+  RegistrationOptions uniform;
+  uniform.method = RegistrationMethod::Uniform;
+  EXPECT_THROW(target.register_source(src, uniform), InvalidInputError);
 }
 
 TEST(Register, RefinementConvergesOnMultiFlipPairs) {
@@ -337,5 +361,75 @@ TEST(Register, GaussianCurvatureSatisfiesGaussBonnet) {
     for (int k = 0; k < 3; ++k) area[s.mesh.F(f, k)] += fa[f] / 3;
   EXPECT_NEAR(g.dot(area), 4 * M_PI, 1e-9);  // closed genus 0: total curvature 2πχ = 4π
   EXPECT_DOUBLE_EQ(curvature_accuracy(g, g), 0.0);
-  EXPECT_GT(curvature_accuracy(g, Eigen::VectorXd(1.5 * g)), 0.0);
+}
+
+TEST(Register, CurvatureAgainstHandComputedAndAnalyticValues) {
+  // Hand-checked: the octahedron with vertices ±e_i. Four equilateral faces of side √2 meet at each vertex: angle
+  // defect 2π − 4·π/3 = 2π/3, a third of the four faces' area 4·(√3/2)/3, so K = (2π/3) / (2√3/3) = π/√3 everywhere.
+  Mesh oct;
+  oct.V.resize(6, 3);
+  oct.V << 1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1;
+  oct.F.resize(8, 3);
+  oct.F << 0, 2, 4, 2, 1, 4, 1, 3, 4, 3, 0, 4, 2, 0, 5, 1, 2, 5, 3, 1, 5, 0, 3, 5;
+  const Eigen::VectorXd k = gaussian_curvature(oct, Topology(oct));
+  for (int v = 0; v < 6; ++v) EXPECT_NEAR(k[v], M_PI / std::sqrt(3.0), 1e-12) << v;
+  // d = mean of (g1 − g2)²: against 1.5·K, (0.5·π/√3)² = π²/12.
+  EXPECT_NEAR(curvature_accuracy(k, Eigen::VectorXd(1.5 * k)), M_PI * M_PI / 12, 1e-12);
+  // A boundary vertex (g == 0) is left out: one vertex off, the mean over the other five is unchanged.
+  Eigen::VectorXd k0 = 1.5 * k;
+  k0[3] = 0;
+  EXPECT_NEAR(curvature_accuracy(k, k0), M_PI * M_PI / 12, 1e-12);
+  // Analytic: a fine sphere of radius R has K = 1/R² (the cube-sphere's eight valence-3 corners are 50% off, the
+  // other vertices close), so the accuracy between the spheres of radius 1 and 2 (the same vertex on both) is close
+  // to (1 − 1/4)² = 0.5625.
+  SynthOptions o;
+  o.vertices = 5000;
+  const SynthSurface s = synth_hemisphere(o);
+  const Mesh unit{s.sphere, s.mesh.F};
+  const Mesh twice{2.0 * s.sphere, s.mesh.F};
+  const Eigen::VectorXd g1 = gaussian_curvature(unit, Topology(unit)), g2 = gaussian_curvature(twice, Topology(twice));
+  EXPECT_NEAR(g1.mean(), 1.0, 0.02);
+  EXPECT_NEAR(g2.mean(), 0.25, 0.005);
+  EXPECT_NEAR(curvature_accuracy(g1, g2), 0.5625, 0.02);
+}
+
+// Issue 15, item 3: fsaverage5 registered onto itself with Desikan-Killiany, as `gcmap register` does it (refinement
+// of the pair, relaxation of the virtual curves), is exactly the identity, with and without relaxation. Before the
+// fix the relaxation moved 138 vertices by up to 5 mm.
+TEST(Register, RealSelfRegistrationIsExactlyTheIdentityWithRelaxation) {
+  GCMAP_DATA_OR_SKIP(root);
+  const auto surf = io::read_surface(root + "/fsaverage5/surf/lh.white");
+  const Labels labels = io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot", surf.mesh.num_vertices());
+  PreparedSurface a = prepare_labeled_surface(surf.mesh, labels), b = prepare_labeled_surface(surf.mesh, labels);
+  const GraphComparison c = compare_surfaces(a.surface, b.surface);
+  RegistrationOptions o;
+  if (!c.consistent() || c.two_edged_a + c.two_edged_b > 0) {
+    const RefineReport rr = refine_pair(a.surface, b.surface);
+    ASSERT_TRUE(rr.consistent);
+    o.virtual_vertices = virtual_vertices(a.surface.mesh, rr.virtual_faces_a);
+    o.target_virtual_vertices = virtual_vertices(b.surface.mesh, rr.virtual_faces_b);
+  }
+  const bool has_virtual = std::count(o.virtual_vertices.begin(), o.virtual_vertices.end(), 1) > 0;
+  EXPECT_TRUE(has_virtual) << "DK on fsaverage5 needs refinement; without it this test does not test relaxation";
+  o.keep_unrelaxed = true;
+  const Registration r = register_surfaces(a.surface, b.surface, o);
+  ASSERT_EQ(r.source.surface.mesh.num_vertices(), r.target.surface.mesh.num_vertices());
+  const Eigen::MatrixX3d& V = r.target.surface.mesh.V;
+  ASSERT_TRUE(r.unrelaxed.has_value());
+  // Identity to rounding: every vertex lands on itself within 1e-9 mm (the stages compute the same positions along
+  // different paths; measured 4e-10 mm before relaxation, 1.4e-11 mm after), and labels carry over unchanged.
+  EXPECT_LT((r.unrelaxed->deformed - V).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_GT(r.relaxed_vertices, 0);
+  int moved = 0, relabelled = 0;
+  double worst = 0;
+  const Eigen::VectorXi carried = transfer_labels(r, vertex_labels_from_faces(r.target.surface.mesh, r.target.surface.face_labels));
+  const Eigen::VectorXi own = vertex_labels_from_faces(r.source.surface.mesh, r.source.surface.face_labels);
+  for (int v = 0; v < V.rows(); ++v) {
+    const double d = (r.deformed.row(v) - V.row(v)).norm();
+    moved += d > 1e-9;
+    worst = std::max(worst, d);
+    relabelled += carried[v] != own[v];
+  }
+  EXPECT_EQ(moved, 0) << "up to " << worst << " mm";
+  EXPECT_EQ(relabelled, 0);
 }

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <filesystem>
+#include <limits>
 #include <set>
 
 #include "gcmap/errors.hpp"
@@ -62,10 +64,18 @@ TEST(Synth, SubjectGroundTruth) {
   // Without seed perturbation the parcellation is the base's pulled back: the same region adjacency up to
   // sampling at a different resolution near four-region corners.
   EXPECT_LE(s.flips_measured, 1);
-  // The subject's 3D shape differs from the base.
+  // The true corresponding points lie on the base surface (within an edge of one of its vertices), while the
+  // subject's own 3D shape differs from them.
   const SynthSurface b = synth_hemisphere(base);
+  double longest_edge = 0;
+  for (int f = 0; f < b.mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k)
+      longest_edge = std::max(longest_edge, (b.mesh.V.row(b.mesh.F(f, k)) - b.mesh.V.row(b.mesh.F(f, (k + 1) % 3))).norm());
+  for (int v = 0; v < s.truth_points.rows(); v += 37) {
+    const double nearest = (b.mesh.V.rowwise() - s.truth_points.row(v)).rowwise().norm().minCoeff();
+    ASSERT_LE(nearest, longest_edge) << "truth point of subject vertex " << v << " is off the base surface";
+  }
   EXPECT_GT((s.truth_points - s.surface.mesh.V).rowwise().norm().mean(), 0.5);
-  (void)b;
 }
 
 TEST(Synth, PlantedFlipsChangeTheGraph) {
@@ -133,4 +143,41 @@ TEST(Synth, HeldOutParcellationFollowsTheTruthNotTheFlips) {
   test::TempDir d;
   write_synth_subject(d.path, s3.surface, &s3);
   EXPECT_TRUE(io::read_labels(d / "label/lh.heldout.annot").ids == s3.surface.held_out.ids);
+}
+
+// Issue 15, item 10: options that would make the generator write NaN/Inf coordinates (or nothing) are refused, naming
+// the option; the command line refuses them too, writing nothing.
+TEST(Synth, OptionsAreValidated) {
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  auto message = [](auto fn) -> std::string {
+    try {
+      fn();
+    } catch (const InvalidInputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  SynthOptions b;
+  b.vertices = 2000;
+  for (double bad : {nan, inf, 1e308, -0.1}) {
+    SynthOptions o = b;
+    o.fold_depth = bad;
+    EXPECT_NE(message([&] { synth_hemisphere(o); }).find("--fold-depth"), std::string::npos) << bad;
+    SubjectOptions so;
+    so.warp = bad;
+    EXPECT_NE(message([&] { synth_subject(b, so); }).find("--warp"), std::string::npos) << bad;
+    CohortOptions co;
+    co.effect = bad == -0.1 ? 11 : bad;
+    EXPECT_NE(message([&] { check_cohort_options(co); }).find("--effect"), std::string::npos) << bad;
+  }
+  SubjectOptions so;
+  so.flips = -1;
+  EXPECT_NE(message([&] { check_subject_options(so); }).find("--flips -1"), std::string::npos);
+  gcmap::test::TempDir d;
+  for (const char* opt : {"--warp nan", "--fold-depth 1e308", "--subjects -1", "--effect nan --cohort 2",
+                          "--cohort -3", "--warp inf", "--sphere-reg-error -1"}) {
+    const auto r = gcmap::test::run_cli("synth -o " + (d / "s") + " --vertices 2000 --regions 8 " + opt);
+    EXPECT_NE(r.exit_code, 0) << opt << ": " << r.output;
+    EXPECT_FALSE(std::filesystem::exists(d / "s")) << opt;
+  }
 }

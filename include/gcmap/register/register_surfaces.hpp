@@ -3,18 +3,23 @@
 // f = φ2⁻¹ ∘ h ∘ φ1 with φ1, φ2 intrinsic maps and h the constrained map of the source into the target's
 // straight-line graph.
 #include <Eigen/Core>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "gcmap/map/map_surface.hpp"
 #include "gcmap/mesh/correspondence.hpp"
+#include "gcmap/mesh/point_locator.hpp"
+#include "gcmap/mesh/topology.hpp"
 #include "gcmap/register/compare_graphs.hpp"
 
 namespace gcmap {
 
 enum class RegistrationMethod { Intrinsic, Uniform, Disk };
 const char* registration_method_name(RegistrationMethod m);
+/// "intrinsic", "uniform" or "disk"; anything else throws InvalidInputError naming the string and the choices.
+RegistrationMethod parse_registration_method(const std::string& name);
 
 struct RegistrationOptions {
   RegistrationMethod method = RegistrationMethod::Intrinsic;
@@ -22,6 +27,9 @@ struct RegistrationOptions {
   /// Relaxation η (dissertation §4.4.4): source vertices (source indexing) that lie on virtual curves, i.e. were
   /// touched by refinement. Empty: no relaxation.
   std::vector<char> virtual_vertices;
+  /// The same for the target (target indexing): its virtual curves relax in its own map φ2 alike, so that both sides
+  /// are treated the same and a surface registered onto itself (same refinement on both) gives the identity.
+  std::vector<char> target_virtual_vertices;
   int relax_range = 2;   ///< rings over which λ ramps up from the ends of a virtual curve (1..3)
   int relax_extent = 8;  ///< rings of region interior around the virtual curves that relax with them
   bool keep_unrelaxed = false;  ///< also compose h before relaxation (Registration::unrelaxed), for comparison
@@ -52,12 +60,38 @@ struct Registration {
   int located_by_nearest = 0;    ///< points that fell (by rounding) outside every target triangle
   /// Relaxation η diagnostics: vertices relaxed, solves, and triangles whose fold held their vertices back.
   int relaxed_vertices = 0, relax_iterations = 0, relax_rejected = 0;
+  int target_relaxed_vertices = 0;  ///< target vertices moved by the relaxation of φ2
   /// When relaxation ran and options.keep_unrelaxed: the same registration without it, composed on the way.
   std::optional<RegistrationStage> unrelaxed;
   double seconds = 0;
 };
 
-/// Registers prepared `source` onto prepared `target`. Their label tables are matched by name. Throws
+/// The target side of a registration, built once and used for any number of sources (a cohort registers N subjects
+/// onto one template): φ2 (the target's map with its constraint graph, for `method`), the topology of its surface,
+/// a point locator over its planar triangulation, and the region merges its graph needed (by name, applied to every
+/// source). Immutable after construction, so register_source may run from several threads at once.
+class RegistrationTarget {
+ public:
+  /// Maps prepared `target` with the map of `method`. Throws as map_labeled_surface.
+  RegistrationTarget(const LabeledSurface& target, RegistrationMethod method = RegistrationMethod::Intrinsic,
+                     const MapOptions& map = {});
+  RegistrationMethod method() const { return method_; }
+  const SurfaceMap& map() const { return map_; }
+  const Topology& topology() const { return *topology_; }
+  const PointLocator& locator() const { return locator_; }
+  /// Registers prepared `source` onto this target; options.method must be method() (InvalidInputError otherwise),
+  /// options.map applies to the source. Throws as register_surfaces. Registration::seconds excludes the target.
+  Registration register_source(const LabeledSurface& source, const RegistrationOptions& options = {}) const;
+
+ private:
+  RegistrationMethod method_;
+  SurfaceMap map_;
+  std::shared_ptr<const Topology> topology_;
+  PointLocator locator_;
+  std::vector<std::pair<std::string, std::string>> merges_;
+};
+
+/// Registers prepared `source` onto prepared `target` (one RegistrationTarget, used once). Their label tables are matched by name. Throws
 /// InvalidInputError when the tables share no region, TopologyError naming the unmatched edges when the two graphs
 /// are not consistent (refine them first), and SolverError if a system cannot be solved.
 Registration register_surfaces(const LabeledSurface& source, const LabeledSurface& target,
