@@ -25,3 +25,5 @@ endif()
 # Cohort store throughput (HDF5 through gcmap_cohort).
 add_executable(gcmap_bench_cohort_store bench_cohort_store.cpp)
 target_link_libraries(gcmap_bench_cohort_store PRIVATE gcmap::cohort)
+add_executable(gcmap_bench_learn bench_learn.cpp)
+target_link_libraries(gcmap_bench_learn PRIVATE gcmap::learn benchmark::benchmark)

@@ -11,6 +11,7 @@ packages=(
   pybind11-dev python3-pybind11 python3-pytest python3-setuptools python3-wheel python3-venv python3-pip
   libgif-dev
   libhdf5-dev python3-h5py snakemake
+  libopencv-ml-dev python3-sklearn
 )
 # Image registration and morphing (gcmap_morph; configure with -DGCMAP_BUILD_MORPH=OFF to do without): CGAL's 2D
 # mesher, OpenCV's image codecs, dlib's face detector and its 68-point model.

@@ -21,8 +21,9 @@ add_executable(gcmap_tests
   register/test_refine_stress.cpp
   cli/test_cli.cpp
   cli/test_cli_refine.cpp
+  cohort/test_learn.cpp
 )
-target_link_libraries(gcmap_tests PRIVATE gcmap::gcmap GTest::gtest GTest::gtest_main)
+target_link_libraries(gcmap_tests PRIVATE gcmap::gcmap gcmap::learn GTest::gtest GTest::gtest_main)
 target_include_directories(gcmap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(gcmap_tests PRIVATE
   GCMAP_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
@@ -68,3 +69,6 @@ add_test(NAME html_page_in_chromium
   COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/render/test_html_page.py --gcmap $<TARGET_FILE:gcmap_cli>
           --keep ${CMAKE_BINARY_DIR}/screenshots)
 set_tests_properties(html_page_in_chromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+add_test(NAME sklearn_agreement
+  COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cohort/compare_sklearn.py --gcmap $<TARGET_FILE:gcmap_cli>)
+set_tests_properties(sklearn_agreement PROPERTIES SKIP_RETURN_CODE 77)

@@ -8,19 +8,28 @@
 #include "gcmap/errors.hpp"
 #include "gcmap/io/bytes.hpp"
 
+namespace gcmap::cli {
+/// classify, stats and plant under the given `cohort` node (cmd_cohort_learn.cpp).
+std::vector<Command> add_cohort_learn_commands(CLI::App* parent);
+}  // namespace gcmap::cli
+
 int main(int argc, char** argv) {
   using namespace gcmap::cli;
   gcmap::io::clean_temporaries_on_signals();  // hidden temporaries are removed on SIGINT/SIGTERM/SIGHUP/SIGXFSZ
   CLI::App app{"gcmap: graph-constrained surface mapping (read, prepare, synthesise, convert, render)"};
   app.require_subcommand(1);
   app.footer("Run 'gcmap COMMAND --help' for the options and an example of each command.");
-  const std::vector<Command> commands = {
+  std::vector<Command> commands = {
       add_info_command(app),    add_convert_command(app), add_prepare_command(app),  add_synth_command(app),
       add_render_command(app),  add_graph_command(app),   add_map_command(app),      add_compare_command(app),
       add_refine_command(app),  add_register_command(app), add_transfer_command(app), add_dump_command(app),
       add_morph_image_command(app),
       add_cohort_command(app),
   };
+  // Cohort learning (classify, stats, plant: cmd_cohort_learn.cpp) under the same `cohort` node as `cohort register`;
+  // listed first, so their own nodes are tried before the cohort command's dispatch.
+  const std::vector<Command> learn = add_cohort_learn_commands(app.get_subcommand("cohort"));
+  commands.insert(commands.begin(), learn.begin(), learn.end());
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
