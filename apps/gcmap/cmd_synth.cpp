@@ -90,7 +90,7 @@ int cmd_synth(const std::string& out, SynthOptions base, int subjects, SubjectOp
               {"flips_requested", s.flips_requested}, {"flips_measured", s.flips_measured}};
     if (!planted.empty()) {
       e["differences"] = planted;
-      write_json(dir + "/differences.json", planted);
+      write_json(dir + "/" + name + "/differences.json", planted);
     }
     if (cohort > 0) {
       const int group = i < n / 2 ? 0 : 1;

@@ -76,6 +76,7 @@ def register(source_vertices, source_faces, source_labels, target_vertices, targ
     Returns a gcmap.Registration whose ``correspondence`` carries target data to the source's input vertices:
     ``reg.correspondence.transfer_labels(target_ids)`` or ``.transfer_values(target_values)``.
     """
-    src = prepare(source_vertices, source_faces, source_labels, list(cut))
-    tgt = prepare(target_vertices, target_faces, target_labels, list(cut))
-    return register_prepared(src, tgt, method, relax_range)
+    from ._gcmap import register_arrays
+
+    return register_arrays(source_vertices, source_faces, source_labels, target_vertices, target_faces,
+                           target_labels, list(cut), method, relax_range)

@@ -23,6 +23,7 @@
 #include "gcmap/prepare/face_labels.hpp"
 #include "gcmap/prepare/prepare.hpp"
 #include "gcmap/register/compare_graphs.hpp"
+#include "gcmap/register/match_labels.hpp"
 #include "gcmap/register/refine_graphs.hpp"
 #include "gcmap/register/register_surfaces.hpp"
 
@@ -166,7 +167,10 @@ RegisterResult register_pair(const Prepared& src, const Prepared& tgt, const std
       for (size_t i = 0; i < rr.unmatched.size() && i < 6; ++i) which += (i ? ", " : "") + rr.unmatched[i];
       throw TopologyError("the atlas graphs cannot be made consistent: " + which);
     }
-    if (relax_range > 0) o.virtual_vertices = virtual_vertices(a.mesh, rr.virtual_faces_a);
+    if (relax_range > 0) {  // both maps relax their virtual curves alike, as in 'gcmap register'
+      o.virtual_vertices = virtual_vertices(a.mesh, rr.virtual_faces_a);
+      o.target_virtual_vertices = virtual_vertices(b.mesh, rr.virtual_faces_b);
+    }
     refine = {{"contracted_source", rr.contracted_a}, {"contracted_target", rr.contracted_b},
               {"split_two_edged_regions", rr.split_regions}, {"attempts", rr.attempts}, {"seconds", rr.seconds}};
   }
@@ -183,6 +187,19 @@ RegisterResult register_pair(const Prepared& src, const Prepared& tgt, const std
                 {"relaxed_vertices", r.relaxed_vertices},
                 {"refinement", refine}};
   return out;
+}
+
+// 'gcmap register' from arrays: the target's label names matched to the source's (exact, then normalised: L_/lh./
+// _ROI/case), both prepared, then registered.
+RegisterResult register_arrays(const Eigen::MatrixX3d& sv, const Eigen::MatrixX3i& sf, const Labels& sl,
+                               const Eigen::MatrixX3d& tv, const Eigen::MatrixX3i& tf, Labels tl,
+                               const std::vector<std::string>& cut, const std::string& method, int relax_range) {
+  LabelMatchOptions mo;
+  mo.ignore = cut.empty() ? PrepareOptions::default_cut_names() : cut;
+  const LabelMatch m = match_labels(sl, tl, mo);
+  if (m.pairs.empty()) throw InvalidInputError("labels: no region of the target matches a source region by name");
+  apply_label_match(m, tl.table);
+  return register_pair(prepare(sv, sf, sl, cut), prepare(tv, tf, tl, cut), method, relax_range);
 }
 
 // Python exception classes mirroring gcmap/errors.hpp; the bases make them catchable as the builtin kinds too.
@@ -354,5 +371,17 @@ PYBIND11_MODULE(_gcmap, m) {
         return register_pair(s, t, method, relax_range);
       },
       py::arg("source"), py::arg("target"), py::arg("method") = "intrinsic", py::arg("relax_range") = 2,
-      "Registers two prepared surfaces through their atlas graphs (refined when they differ), as 'gcmap register'.");
+      "Registers two prepared surfaces through their atlas graphs (refined when they differ); label names as given.");
+  m.def(
+      "register_arrays",
+      [](const Eigen::MatrixX3d& sv, const Eigen::MatrixX3i& sf, const Labels& sl, const Eigen::MatrixX3d& tv,
+         const Eigen::MatrixX3i& tf, const Labels& tl, const std::vector<std::string>& cut, const std::string& method,
+         int relax_range) {
+        py::gil_scoped_release release;
+        return register_arrays(sv, sf, sl, tv, tf, tl, cut, method, relax_range);
+      },
+      py::arg("source_vertices"), py::arg("source_faces"), py::arg("source_labels"), py::arg("target_vertices"),
+      py::arg("target_faces"), py::arg("target_labels"), py::arg("cut") = std::vector<std::string>{},
+      py::arg("method") = "intrinsic", py::arg("relax_range") = 2,
+      "As 'gcmap register': target label names matched to the source's, both prepared, refined, registered.");
 }

@@ -109,7 +109,7 @@ const char* kStyle = R"(<style>
 body{font-family:system-ui,sans-serif;margin:16px;color:#222}
 h1{font-size:20px} h2{font-size:17px;margin-top:24px} h3{font-size:14px}
 #view{display:flex;gap:12px;align-items:flex-start;flex-wrap:wrap}
-#gl{width:720px;height:480px;border:1px solid #ccc;background:#fff}
+#glwrap{width:720px;height:480px;flex:none;border:1px solid #ccc} #gl{width:100%;height:100%}
 #controls button{margin:2px}
 .maps{display:flex;gap:16px;flex-wrap:wrap}
 .maps figure{margin:0} svg.map{width:420px;height:420px;border:1px solid #ddd}
@@ -154,7 +154,7 @@ std::string html_page(const HtmlPage& page, const std::string& bundle_path) {
     if (!why_no_3d.empty()) {
       s += "<div id=\"nov\">No 3D view: " + io::xml_escape(why_no_3d) + ".</div>\n";
     } else {
-      s += "<div id=\"view\"><canvas id=\"gl\"></canvas><div id=\"controls\"></div></div>\n";
+      s += "<div id=\"view\"><div id=\"glwrap\"><canvas id=\"gl\"></canvas></div><div id=\"controls\"></div></div>\n";
     }
     s += "</section>\n";
   }
@@ -197,7 +197,9 @@ std::string html_page(const HtmlPage& page, const std::string& bundle_path) {
                           {"colormap", "warm"}, {"cal_min", lo}, {"cal_max", hi}, {"opacity", 0.0}});
         menu.push_back({{"mesh", i}, {"layer", layers.size() - 1}, {"label", hs.name + ": " + name}});
       }
-      meshes.push_back({{"url", data_url(io::serialize_freesurfer_surface(*hs.mesh))},
+      // Niivue's FreeSurfer reader reads a tag word after the faces (real files carry tags there), so the bytes get
+      // an empty one: three zero words, which it takes as "no known extension".
+      meshes.push_back({{"url", data_url(io::serialize_freesurfer_surface(*hs.mesh) + std::string(12, '\0'))},
                         {"name", "lh.s" + std::to_string(i) + ".white"}, {"layers", layers},
                         {"visible", i == 0}});
       menu.push_back({{"mesh", i}, {"layer", -1}, {"label", "show " + hs.name}});

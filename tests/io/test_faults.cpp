@@ -2,6 +2,8 @@
 // huge GIfTI dimensions, kills mid-run. Write failures use RLIMIT_FSIZE in a forked child (SIGXFSZ ignored: the write
 // fails with EFBIG, as on a full disk); kills use a child process and a signal. No tmpfs.
 #include <gtest/gtest.h>
+
+#include <algorithm>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -433,7 +435,9 @@ TEST(Faults, TwoRunsIntoOneFolderDoNotMix) {
     EXPECT_EQ(io::read_labels(out + "/disk.annot").ids.size(), nv) << attempt;
     const auto report = nlohmann::json::parse(test::read_text(out + "/disk.json"));
     EXPECT_EQ(report["output"]["vertices"].get<int>(), nv) << attempt;
-    EXPECT_EQ(io::parse_csv(test::read_text(out + "/disk.vertex_map.csv"), "map").columns[0].size(), static_cast<size_t>(nv));
+    // vertex_map.csv: one row per non-zero weight of the prolongation, every prepared vertex listed.
+    const auto rows = io::parse_csv(test::read_text(out + "/disk.vertex_map.csv"), "map").columns[0];
+    EXPECT_EQ(rows.empty() ? 0 : static_cast<int>(*std::max_element(rows.begin(), rows.end())) + 1, nv) << attempt;
     EXPECT_TRUE(hidden_entries(out).empty());
   }
 }
