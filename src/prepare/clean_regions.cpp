@@ -196,8 +196,8 @@ std::vector<Finding> clean_regions(LabeledSurface& s, const Topology& t, const s
   const double share = total_area > 0 ? changed_area / total_area : 0;
   out.push_back({"relabelled", static_cast<long>(changed.size()), !changed.empty(),
                  std::to_string(changed.size()) + " faces relabelled in " + std::to_string(iter) + " rounds (" +
-                     pct(total_area > 0 ? changed_area / total_area : 0) + " of the area)",
-                 {{"area_fraction", total_area > 0 ? changed_area / total_area : 0}, {"rounds", double(iter)}}});
+                     pct(share) + " of the area)",
+                 {{"area_fraction", share}, {"rounds", double(iter)}}});
   return out;
 }
 
