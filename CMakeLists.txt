@@ -130,7 +130,6 @@ if(GCMAP_BUILD_MORPH)
   add_library(gcmap_morph
     src/morph/feature_graph.cpp
     src/morph/triangulate_image.cpp
-    src/morph/locate.cpp
     src/morph/register_images.cpp
     src/morph/warp.cpp
     src/morph/morph_images.cpp

@@ -29,22 +29,15 @@ namespace gcmap::cli {
 namespace {
 
 json checks_json(const PlanarMap& m) {
-  const MapChecks& c = m.checks;
-  return {{"method", map_method_name(m.method)},
-          {"flipped_faces", c.flipped},
-          {"degenerate_faces", c.degenerate},
-          {"max_edge_deviation", c.max_edge_deviation},
-          {"crooked_edges", c.crooked_edges},
-          {"nonconvex_regions", c.nonconvex_regions},
-          {"mean_angle_distortion_rad", c.mean_angle_distortion},
-          {"mean_log_area_distortion", c.mean_log_area_distortion},
-          {"dirichlet_energy", c.dirichlet_energy},
-          {"node_fallbacks", m.node_fallbacks},
-          {"virtual_boundary_nodes", m.virtual_boundary_nodes},
-          {"graph_unknowns", m.graph_unknowns},
-          {"interior_unknowns", m.interior_unknowns},
-          {"regions_solved", m.regions_solved},
-          {"seconds", {{"graph", m.seconds_graph}, {"assembly", m.seconds_assembly}, {"solve", m.seconds_solve}}}};
+  json j = map_checks_to_json(m.checks);
+  j["method"] = map_method_name(m.method);
+  j["node_fallbacks"] = m.node_fallbacks;
+  j["virtual_boundary_nodes"] = m.virtual_boundary_nodes;
+  j["graph_unknowns"] = m.graph_unknowns;
+  j["interior_unknowns"] = m.interior_unknowns;
+  j["regions_solved"] = m.regions_solved;
+  j["seconds"] = {{"graph", m.seconds_graph}, {"assembly", m.seconds_assembly}, {"solve", m.seconds_solve}};
+  return j;
 }
 
 int cmd_map(const std::string& surf, const std::string& labels_path, const std::vector<std::string>& cut,

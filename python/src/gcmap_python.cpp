@@ -102,17 +102,6 @@ MapMethod parse_map_method(const std::string& s) {
   throw InvalidInputError("method: '" + s + "' is not one of uniform, intrinsic, disk, harmonic");
 }
 
-json checks_json(const MapChecks& c) {
-  return {{"flipped_faces", c.flipped},
-          {"degenerate_faces", c.degenerate},
-          {"max_edge_deviation", c.max_edge_deviation},
-          {"crooked_edges", c.crooked_edges},
-          {"nonconvex_regions", c.nonconvex_regions},
-          {"mean_angle_distortion_rad", c.mean_angle_distortion},
-          {"mean_log_area_distortion", c.mean_log_area_distortion},
-          {"dirichlet_energy", c.dirichlet_energy}};
-}
-
 struct MapResult {
   Eigen::MatrixX3d vertices;  // prepared surface (may have more vertices than the input)
   Eigen::MatrixX3i faces;
@@ -134,7 +123,7 @@ MapResult map_surface(const Prepared& p, const std::string& method_name) {
   r.uv = sm.map.uv;
   r.input_uv = s.to_space({IndexSpace::Prepared, sm.map.uv}, IndexSpace::Input).values;
   r.report = {{"method", map_method_name(method)},
-              {"checks", checks_json(sm.map.checks)},
+              {"checks", map_checks_to_json(sm.map.checks)},
               {"node_fallbacks", sm.map.node_fallbacks},
               {"graph", stats_to_json(connectivity_stats(sm.graph.graph))},
               {"released_regions", sm.graph.merges.size()},

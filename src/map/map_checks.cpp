@@ -99,4 +99,15 @@ MapChecks check_map(const Mesh& mesh, const Eigen::MatrixX2d& uv, const Constrai
   return c;
 }
 
+nlohmann::json map_checks_to_json(const MapChecks& c) {
+  return {{"flipped_faces", c.flipped},
+          {"degenerate_faces", c.degenerate},
+          {"max_edge_deviation", c.max_edge_deviation},
+          {"crooked_edges", c.crooked_edges},
+          {"nonconvex_regions", c.nonconvex_regions},
+          {"mean_angle_distortion_rad", c.mean_angle_distortion},
+          {"mean_log_area_distortion", c.mean_log_area_distortion},
+          {"dirichlet_energy", c.dirichlet_energy}};
+}
+
 }  // namespace gcmap

@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "gcmap/errors.hpp"
-#include "locate.hpp"
+#include "gcmap/mesh/point_locator.hpp"
 
 namespace gcmap::morph {
 
@@ -75,16 +75,15 @@ ImageRegistration register_images(ImageMesh a, ImageMesh b, const MapOptions& op
   solve_region_interiors(ma, r.a.topology, r.a.graph, options, r.h);
   r.h_checks = check_map(ma, r.h, &r.a.graph, true);
   // φ_B⁻¹.
-  const detail::PlanarLocator loc(ib.mesh.F, r.b.map.uv);
+  const PointLocator loc(ib.mesh.F, r.b.map.uv);
   r.warped.resize(ma.num_vertices(), 2);
   for (int v = 0; v < ma.num_vertices(); ++v) {
-    Eigen::Vector3d bc;
-    bool exact = true;
-    double off = 0;
-    const int f = loc.locate(r.h.row(v).transpose(), bc, exact, off);
-    if (f < 0 || off > 1e-6)
+    const PointLocation pl = loc.locate(r.h.row(v).transpose());
+    const int f = pl.face;
+    const Eigen::Vector3d& bc = pl.bary;
+    if (f < 0 || pl.outside > 1e-6)
       throw SolverError("vertex " + std::to_string(v) + " of A maps outside B's rectangle");
-    r.located_by_nearest += !exact;
+    r.located_by_nearest += !pl.exact;
     r.warped.row(v) = Eigen::RowVector2d::Zero();
     for (int k = 0; k < 3; ++k) r.warped.row(v) += bc[k] * ib.mesh.V.row(ib.mesh.F(f, k)).head<2>();
   }
@@ -101,14 +100,13 @@ ImageRegistration register_images(ImageMesh a, ImageMesh b, const MapOptions& op
 Eigen::MatrixX2d carry_points(const ImageRegistration& r, const Eigen::MatrixX2d& pts) {
   const Mesh& ma = r.a.image.mesh;
   const Eigen::MatrixX2d va = ma.V.leftCols<2>();
-  const detail::PlanarLocator loc(ma.F, va);
+  const PointLocator loc(ma.F, va);
   Eigen::MatrixX2d out(pts.rows(), 2);
   for (int i = 0; i < pts.rows(); ++i) {
-    Eigen::Vector3d bc;
-    bool exact = true;
-    double off = 0;
-    const int f = loc.locate(pts.row(i).transpose(), bc, exact, off);
-    if (f < 0 || off > 1e-6) throw InvalidInputError("point " + std::to_string(i) + " lies outside image A");
+    const PointLocation pl = loc.locate(pts.row(i).transpose());
+    const int f = pl.face;
+    const Eigen::Vector3d& bc = pl.bary;
+    if (f < 0 || pl.outside > 1e-6) throw InvalidInputError("point " + std::to_string(i) + " lies outside image A");
     out.row(i) = Eigen::RowVector2d::Zero();
     for (int k = 0; k < 3; ++k) out.row(i) += bc[k] * r.warped.row(ma.F(f, k));
   }

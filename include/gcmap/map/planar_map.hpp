@@ -2,6 +2,7 @@
 // Planar maps of a labelled disk (METHOD §3): the unconstrained disk and harmonic maps, the uniform convex map of
 // Chapter 3 (Tutte embedding + constrained harmonic map) and the intrinsic graph-constrained map (§4.4.2).
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 #include <array>
 #include <string>
 #include <vector>
@@ -89,6 +90,10 @@ std::array<int, 4> place_boundary(const Mesh& mesh, const Topology& topo, const 
 /// polygon in uv. How a map into another surface's domain (registration, image morphing) fills its regions.
 void solve_region_interiors(const Mesh& mesh, const Topology& topo, const ConstraintGraph& graph,
                             const MapOptions& options, Eigen::MatrixX2d& uv);
+
+/// The checks as JSON, the key names every report uses (flipped_faces, degenerate_faces, max_edge_deviation,
+/// crooked_edges, nonconvex_regions, mean_angle_distortion_rad, mean_log_area_distortion, dirichlet_energy).
+nlohmann::json map_checks_to_json(const MapChecks& checks);
 
 /// Fills the distortion figures of `checks` (angle, area, Dirichlet energy) for the map uv of mesh.
 void measure_distortion(const Mesh& mesh, const Eigen::MatrixX2d& uv, MapChecks& checks);
