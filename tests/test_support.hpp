@@ -5,6 +5,7 @@
 #include <functional>
 #include <optional>
 
+#include "gcmap/errors.hpp"
 #include "gcmap/mesh/mesh.hpp"
 #include <string>
 #include <vector>
@@ -48,6 +49,17 @@ int wait_child(int pid);
 int in_child_with_fsize_limit(long long fsize_limit, const std::function<int()>& fn);
 
 std::string read_text(const std::string& path);
+
+/// The message of the gcmap::Error that fn() throws, or "" when it throws none.
+template <typename Fn>
+std::string error_of(Fn fn) {
+  try {
+    fn();
+  } catch (const gcmap::Error& e) {
+    return e.what();
+  }
+  return "";
+}
 void write_text(const std::string& path, const std::string& text);
 
 }  // namespace gcmap::test

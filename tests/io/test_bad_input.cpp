@@ -23,15 +23,7 @@ Mesh tri_mesh() {
   return m;
 }
 
-template <typename Fn>
-std::string error_of(Fn fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using gcmap::test::error_of;
 
 #define EXPECT_ERROR_MENTIONS(call, file, word)                                      \
   do {                                                                               \
