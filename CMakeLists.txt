@@ -101,6 +101,7 @@ set(GCMAP_SOURCES
   src/render/cairo_output.cpp
   src/render/animation.cpp
   src/render/html_page.cpp
+  src/render/register_page.cpp
 )
 add_library(gcmap ${GCMAP_SOURCES})
 add_library(gcmap::gcmap ALIAS gcmap)
@@ -136,6 +137,7 @@ if(GCMAP_BUILD_MORPH)
     src/morph/image_io.cpp
     src/morph/face_landmarks.cpp
     src/morph/known_warp.cpp
+    src/morph/morph_page.cpp
   )
   add_library(gcmap::morph ALIAS gcmap_morph)
   target_link_libraries(gcmap_morph PUBLIC gcmap::gcmap PRIVATE CGAL::CGAL dlib::dlib PkgConfig::CAIRO
@@ -146,7 +148,7 @@ if(GCMAP_BUILD_MORPH)
 endif()
 # The cohort store (HDF5) is linked only by the cohort stage.
 find_package(HDF5 REQUIRED COMPONENTS C)
-add_library(gcmap_cohort src/cohort/cohort_store.cpp src/cohort/register_cohort.cpp)
+add_library(gcmap_cohort src/cohort/cohort_store.cpp src/cohort/register_cohort.cpp src/cohort/cohort_page.cpp)
 add_library(gcmap::cohort ALIAS gcmap_cohort)
 target_link_libraries(gcmap_cohort PUBLIC gcmap::gcmap PRIVATE ${HDF5_C_LIBRARIES} Threads::Threads)
 target_include_directories(gcmap_cohort PRIVATE ${HDF5_C_INCLUDE_DIRS})

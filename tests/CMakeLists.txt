@@ -69,6 +69,11 @@ add_test(NAME html_page_in_chromium
   COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/render/test_html_page.py --gcmap $<TARGET_FILE:gcmap_cli>
           --keep ${CMAKE_BINARY_DIR}/screenshots)
 set_tests_properties(html_page_in_chromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+# The pages of register, morph-image and cohort register in the same browser: console, canvas, regions, the slider.
+add_test(NAME html_result_pages_in_chromium
+  COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/render/test_result_pages.py --gcmap $<TARGET_FILE:gcmap_cli>
+          --keep ${CMAKE_BINARY_DIR}/screenshots)
+set_tests_properties(html_result_pages_in_chromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 add_test(NAME sklearn_agreement
   COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cohort/compare_sklearn.py --gcmap $<TARGET_FILE:gcmap_cli>)
 set_tests_properties(sklearn_agreement PROPERTIES SKIP_RETURN_CODE 77)

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "common.hpp"
+#include "gcmap/cohort/cohort_page.hpp"
 #include "gcmap/cohort/register_cohort.hpp"
 #include "gcmap/errors.hpp"
 
@@ -20,7 +21,7 @@ struct CohortOpts {
   std::string study, out, template_id, hemi = "lh", labels = "aparc", method = "intrinsic", subjects_dir, subject;
   std::vector<std::string> subject_list, cut;
   int threads = 1, relax_range = 2;
-  bool as_json = false, no_gifti = false;
+  bool as_json = false, no_gifti = false, html = false;
 };
 
 Study open_study(const CohortOpts& o, CohortRegisterOptions& ro) {
@@ -60,6 +61,7 @@ int cmd_register_cohort(const CohortOpts& o) {
     std::fflush(stderr);
   };
   const CohortRunReport r = register_cohort(study, ro, o.out, o.threads, progress);
+  if (o.html) write_cohort_page(o.out + "/cohort.html", study, o.out, o.method);
   if (o.as_json) {
     std::cout << report_json(r, o).dump(2) << "\n";
   } else {
@@ -132,6 +134,7 @@ Command add_cohort_command(CLI::App& app) {
   common_options(reg, *o);
   reg->add_option("-j,--jobs", o->threads, "subjects registered at the same time")->check(CLI::Range(1, 256));
   reg->add_flag("--json", o->as_json, "print the summary as JSON");
+  reg->add_flag("--html", o->html, "also write OUT/cohort.html: the template with mean attributes (Niivue), per-subject diagnostics");
   reg->footer("Example: gcmap synth -o study --cohort 20 && gcmap cohort register study -o study-out -j 2");
   auto* one = c->add_subcommand("register-one", "One subject: OUT/subjects/<id>/ (a cluster job; see workflow/Snakefile)");
   common_options(one, *o);

@@ -14,6 +14,7 @@
 #include "gcmap/morph/feature_graph.hpp"
 #include "gcmap/morph/image_io.hpp"
 #include "gcmap/morph/morph_images.hpp"
+#include "gcmap/morph/morph_page.hpp"
 #include "gcmap/morph/register_images.hpp"
 #include "gcmap/morph/triangulate_image.hpp"
 #include "gcmap/render/animation.hpp"
@@ -26,7 +27,7 @@ namespace {
 
 struct MorphImageOpts {
   std::string a, b, landmarks_a, landmarks_b, out;
-  bool detect_faces = false, quiet = false;
+  bool detect_faces = false, quiet = false, html = false;
   int frames = 20, border_points = 3, gif_delay = 8;
   double max_edge = 0;
 };
@@ -129,7 +130,7 @@ int cmd_morph_image(const MorphImageOpts& o) {
   };
   for (int i = 0; i < o.frames; ++i) outputs.push_back(frame_name(i));
   for (const char* n : {"/contact_sheet.png", "/morph.gif", "/map_a.png", "/map_b.png", "/report.json",
-                        "/landmarks_a.csv", "/landmarks_b.csv"})
+                        "/landmarks_a.csv", "/landmarks_b.csv", "/report.html"})
     outputs.push_back(o.out + n);
   guard_outputs({o.a, o.b, o.landmarks_a, o.landmarks_b}, outputs);
   std::error_code ec;
@@ -146,6 +147,9 @@ int cmd_morph_image(const MorphImageOpts& o) {
   }
   report["seconds"]["total"] = std::chrono::duration<double>(clock::now() - t0).count();
   write_json(o.out + "/report.json", report);
+  if (o.html)
+    write_morph_image_page(o.out + "/report.html", fs::path(o.a).filename().string() + " → " + fs::path(o.b).filename().string(),
+                           r, frames, map_a, map_b, morph::region_table(r), report);
   if (!o.quiet)
     std::cout << "morph-image: " << la.points.rows() << " landmarks, " << r.a.image.regions << " regions ("
               << g.dropped_edges << " crossing edges dropped), meshes " << r.a.image.mesh.num_vertices() << " / "
@@ -179,6 +183,7 @@ Command add_morph_image_command(CLI::App& app) {
   c->add_option("--border-points", o->border_points, "extra graph nodes on each image side (default 3)");
   c->add_option("--max-edge", o->max_edge, "longest mesh edge in pixels (default (width + height) / 80)");
   c->add_option("--gif-delay", o->gif_delay, "GIF time per frame in 1/100 s (default 8)");
+  c->add_flag("--html", o->html, "also write DIR/report.html: the frames with a slider over t, both maps, the report");
   c->add_flag("-q,--quiet", o->quiet, "no summary line");
   c->footer("Example: gcmap morph-image astronaut.png chelsea.png --landmarks-a astronaut.csv --landmarks-b chelsea.csv -o morph");
   return {c, [o] { return cmd_morph_image(*o); }};

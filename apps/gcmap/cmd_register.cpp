@@ -27,6 +27,7 @@
 #include "gcmap/register/refine_graphs.hpp"
 #include "gcmap/register/register_surfaces.hpp"
 #include "gcmap/register/sphere_correspondence.hpp"
+#include "gcmap/render/register_page.hpp"
 #include "gcmap/render/render_map.hpp"
 #include "gcmap/render/render_surface.hpp"
 
@@ -47,6 +48,7 @@ struct RegisterExtras {
   int max_attempts = RefineOptions{}.max_attempts;
   double refine_time = RefineOptions{}.time_limit;
   bool local_only = false;             // no merge fallback
+  bool html = false;                   // also write report.html (render/register_page.hpp)
 };
 
 // Matches the target's label names to the source's (issue 16) and renames the target table accordingly. The labels
@@ -343,6 +345,9 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
     render_surfaces_png(dir + "/carried.png", {{&s.mesh, &checker, "source"}, {&deformed, &checker, "source on the target"},
                                                {&r.target.surface.mesh, &target_colors, "target"}}, ro);
   }
+  if (x.html)
+    write_register_page(dir + "/report.html", fs::path(src).filename().string() + " → " + fs::path(tgt).filename().string(),
+                        r, a.input.mesh, a.labels, b.input.mesh, b.labels, rep);
   outputs.commit();
   if (as_json) std::cout << rep.dump(2) << "\n";
   else {
@@ -412,6 +417,7 @@ Command add_register_command(CLI::App& app) {
   c->add_option("--cut", o->cut, "medial-wall labels (as for prepare)")->delimiter(',');
   c->add_option("-o,--output", o->out, "output folder")->required();
   c->add_flag("--json", o->as_json, "print the report as JSON");
+  c->add_flag("--html", o->x.html, "also write OUT/report.html: both surfaces (Niivue), labels carried back, the maps, the report");
   c->footer("Example: gcmap register lh.white fsLR-32k.L.surf.gii --labels-src lh.aparc.annot "
             "--labels-tgt aparc.label.gii -o reg");
   return {c, [o] { return cmd_register(o->src, o->ls, o->tgt, o->lt, o->cut, o->method, o->x, o->out, o->as_json); }};

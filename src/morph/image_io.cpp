@@ -95,4 +95,22 @@ RgbImage read_image(const std::string& path) {
   return im;
 }
 
+std::string encode_jpeg(const RgbImage& image, int quality) {
+  cv::Mat m(image.height, image.width, CV_8UC3);
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x) {
+      const std::uint8_t* p = image.at(x, y);
+      std::uint8_t* o = m.ptr<std::uint8_t>(y) + 3 * x;
+      o[0] = p[2], o[1] = p[1], o[2] = p[0];
+    }
+  std::vector<std::uint8_t> buf;
+  try {
+    if (!cv::imencode(".jpg", m, buf, {cv::IMWRITE_JPEG_QUALITY, std::clamp(quality, 1, 100)}))
+      throw IoError("JPEG encoding failed");
+  } catch (const cv::Exception& e) {
+    throw IoError("JPEG encoding failed (" + e.msg + ")");
+  }
+  return std::string(buf.begin(), buf.end());
+}
+
 }  // namespace gcmap::morph

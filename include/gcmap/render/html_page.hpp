@@ -1,8 +1,10 @@
 #pragma once
 // One self-contained HTML page per result: an interactive 3D view (Niivue, inlined) of surfaces in atlas colours with
 // overlays, the planar maps as SVG with region names on hover, and the report's tables. The page opens offline from
-// disk: the viewer's bundle is inlined and the meshes are embedded as base64 data URLs (FreeSurfer binary surfaces,
-// annotations and curv overlays: float32/int32, 36 bytes per vertex of a closed mesh before base64).
+// disk: the viewer's bundle is inlined and the meshes are embedded as base64 (FreeSurfer binary surfaces, annotations
+// and curv overlays: float32 positions, int32 faces; 36 bytes per vertex of a closed mesh before compression). Every
+// binary part is gzip-compressed and stored once (two surfaces with the same faces share them); the page inflates
+// them with the browser's DecompressionStream into blob URLs for Niivue.
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -31,12 +33,34 @@ struct HtmlMap {
   const Eigen::MatrixX2d* uv = nullptr;
   const AtlasGraph* graph = nullptr;
   const LabelTable* table = nullptr;
+  bool y_down = false;  ///< uv's second axis points down (an image's rectangle): drawn as the image, not flipped
+};
+
+/// A sequence of pictures shown one at a time with a slider (a morph's frames over t). `images`: encoded PNG or JPEG
+/// bytes (`mime`), `captions` one per image (e.g. "t = 0.25"). Opening the page as `PAGE.html#frame=K` shows frame K
+/// (the slider's own handler runs), which is how the browser test moves the slider.
+struct HtmlFrames {
+  std::string title;
+  std::vector<std::string> images;
+  std::vector<std::string> captions;
+  std::string mime = "image/png";
+};
+
+/// A still picture (encoded bytes of `mime`) with a caption.
+struct HtmlImage {
+  std::string title;
+  std::string bytes;
+  std::string mime = "image/png";
 };
 
 struct HtmlPage {
   std::string title;
   std::vector<HtmlSurface> surfaces;
   std::vector<HtmlMap> maps;
+  std::vector<HtmlFrames> frames;
+  std::vector<HtmlImage> images;
+  /// Paragraphs of plain text under the title (what the page shows, how it was made).
+  std::vector<std::string> notes;
   /// Report sections: a heading and a JSON object (scalars as rows; arrays of objects as tables; the rest as JSON).
   std::vector<std::pair<std::string, nlohmann::json>> tables;
 };
