@@ -138,6 +138,7 @@ if(GCMAP_BUILD_MORPH)
     src/morph/face_landmarks.cpp
     src/morph/known_warp.cpp
     src/morph/morph_page.cpp
+    src/morph/label_graph.cpp
   )
   add_library(gcmap::morph ALIAS gcmap_morph)
   target_link_libraries(gcmap_morph PUBLIC gcmap::gcmap PRIVATE CGAL::CGAL dlib::dlib PkgConfig::CAIRO

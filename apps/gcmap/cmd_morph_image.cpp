@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
+#include <tuple>
 
 #include "common.hpp"
 #include "gcmap/errors.hpp"
@@ -13,6 +15,7 @@
 #include "gcmap/morph/face_landmarks.hpp"
 #include "gcmap/morph/feature_graph.hpp"
 #include "gcmap/morph/image_io.hpp"
+#include "gcmap/morph/label_graph.hpp"
 #include "gcmap/morph/morph_images.hpp"
 #include "gcmap/morph/morph_page.hpp"
 #include "gcmap/morph/register_images.hpp"
@@ -26,10 +29,10 @@ namespace gcmap::cli {
 namespace {
 
 struct MorphImageOpts {
-  std::string a, b, landmarks_a, landmarks_b, out;
+  std::string a, b, landmarks_a, landmarks_b, labels_a, labels_b, out;
   bool detect_faces = false, quiet = false, html = false;
-  int frames = 20, border_points = 3, gif_delay = 8;
-  double max_edge = 0;
+  int frames = 20, border_points = 3, gif_delay = 8, edge_points = 3, island_sectors = 6;
+  double max_edge = 0, boundary_tolerance = 1.5;
 };
 
 #if GCMAP_WITH_MORPH
@@ -53,10 +56,14 @@ int cmd_morph_image(const MorphImageOpts& o) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   const bool by_landmarks = !o.landmarks_a.empty() || !o.landmarks_b.empty();
-  if (by_landmarks == o.detect_faces)
-    throw InvalidInputError("give either --landmarks-a and --landmarks-b, or --detect-faces");
+  const bool by_labels = !o.labels_a.empty() || !o.labels_b.empty();
+  if (int(by_landmarks) + int(o.detect_faces) + int(by_labels) != 1)
+    throw InvalidInputError("give one of: --landmarks-a and --landmarks-b, --detect-faces, or --labels-a and --labels-b");
   if (by_landmarks && (o.landmarks_a.empty() || o.landmarks_b.empty()))
     throw InvalidInputError("--landmarks-a and --landmarks-b go together");
+  if (by_labels && (o.labels_a.empty() || o.labels_b.empty()))
+    throw InvalidInputError("--labels-a and --labels-b go together");
+  if (o.edge_points < 0 || o.edge_points > 100) throw InvalidInputError("--edge-points must be between 0 and 100");
   if (o.frames < 2 || o.frames > 1000) throw InvalidInputError("--frames must be between 2 and 1000");
   if (o.border_points < 0 || o.border_points > 100) throw InvalidInputError("--border-points must be between 0 and 100");
   if (!(o.max_edge >= 0)) throw InvalidInputError("--max-edge must be ≥ 0");
@@ -68,7 +75,17 @@ int cmd_morph_image(const MorphImageOpts& o) {
       throw InvalidInputError(o.landmarks_a + " has " + std::to_string(la.points.rows()) + " landmarks, " +
                               o.landmarks_b + " has " + std::to_string(lb.points.rows()));
   }
+  morph::LabelImage sa, sb;
+  if (by_labels) {  // the label images first, and their pair checks (size, label set) inside label_graph_pair
+    sa = morph::read_label_image(o.labels_a);
+    sb = morph::read_label_image(o.labels_b);
+  }
   const RgbImage ia = morph::read_image(o.a), ib = morph::read_image(o.b);
+  if (by_labels)
+    for (const auto& [l, im, ln, in] : {std::tuple{&sa, &ia, o.labels_a, o.a}, std::tuple{&sb, &ib, o.labels_b, o.b}})
+      if (l->width != im->width || l->height != im->height)
+        throw InvalidInputError(ln + " is " + std::to_string(l->width) + "×" + std::to_string(l->height) + ", its image " +
+                                in + " " + std::to_string(im->width) + "×" + std::to_string(im->height));
   json report;
   report["a"] = {{"file", o.a}, {"width", ia.width}, {"height", ia.height}};
   report["b"] = {{"file", o.b}, {"width", ib.width}, {"height", ib.height}};
@@ -81,12 +98,39 @@ int cmd_morph_image(const MorphImageOpts& o) {
     report["a"]["face_box"] = da.box, report["b"]["face_box"] = db.box;
     gopt.required_edges = morph::ibug68_curves();
   }
-  const morph::FeatureGraphPair g = morph::pair_landmark_graph(la, ia.width, ia.height, lb, ib.width, ib.height, gopt);
   morph::ImageMeshOptions mopt;
   mopt.max_edge = o.max_edge;
+  morph::FeatureGraphPair g;  // landmarks: the pair's graphs; label images: their nodes (the piecewise-affine baseline)
+  morph::ImageMesh mesh_a, mesh_b;
+  std::optional<LabelTable> label_names;
+  int graph_edges = 0;
   const auto t1 = clock::now();
-  const morph::ImageRegistration r = morph::register_images(morph::triangulate_image(g.a, mopt),
-                                                            morph::triangulate_image(g.b, mopt));
+  if (by_labels) {
+    morph::LabelGraphOptions lo;
+    lo.edge_points = o.edge_points;
+    lo.tolerance = o.boundary_tolerance;
+    lo.island_sectors = o.island_sectors;
+    morph::LabelGraphPair lp = morph::label_graph_pair(std::move(sa), std::move(sb), o.labels_a, o.labels_b, mopt, lo);
+    auto cleanup = [](const morph::LabelCleanup& c) {
+      return json{{"pieces_merged", c.pieces_merged}, {"pixels_changed", c.pixels_changed},
+                  {"diagonal_contacts", c.diagonal_contacts}, {"islands_split", c.islands_split}};
+    };
+    json names = json::array();
+    for (const LabelEntry& e : lp.table.entries) names.push_back(e.name);
+    report["labels"] = {{"a", o.labels_a}, {"b", o.labels_b}, {"labels", names}, {"junctions", lp.junctions},
+                        {"edge_points_per_edge", o.edge_points}, {"simplification_tolerance", lp.tolerance},
+                        {"cleanup_a", cleanup(lp.cleanup_a)}, {"cleanup_b", cleanup(lp.cleanup_b)}};
+    graph_edges = lp.edges;
+    mesh_a = std::move(lp.a), mesh_b = std::move(lp.b);
+    g.a = std::move(lp.nodes_a), g.b = std::move(lp.nodes_b);
+    label_names = std::move(lp.table);
+  } else {
+    g = morph::pair_landmark_graph(la, ia.width, ia.height, lb, ib.width, ib.height, gopt);
+    graph_edges = static_cast<int>(g.a.edges.size());
+    mesh_a = morph::triangulate_image(g.a, mopt);
+    mesh_b = morph::triangulate_image(g.b, mopt);
+  }
+  const morph::ImageRegistration r = morph::register_images(std::move(mesh_a), std::move(mesh_b));
   const auto t2 = clock::now();
   if (!r.h_checks.ok(true) || r.warped_flips > 0)
     throw SolverError("the registration is not one-to-one (" + std::to_string(r.h_checks.flipped) + " flipped, " +
@@ -107,8 +151,8 @@ int cmd_morph_image(const MorphImageOpts& o) {
   gif.delay_cs = o.gif_delay;
   gif.bounce = true;
   const std::vector<std::uint8_t> gif_bytes = encode_gif(frames, gif);
-  report["landmarks"] = la.points.rows();
-  report["graph"] = {{"points", g.a.points.rows()}, {"edges", g.a.edges.size()}, {"dropped_crossing_edges", g.dropped_edges},
+  if (!by_labels) report["landmarks"] = la.points.rows();
+  report["graph"] = {{"points", g.a.points.rows()}, {"edges", graph_edges}, {"dropped_crossing_edges", g.dropped_edges},
                      {"regions", r.a.image.regions}, {"nodes", r.a.graph.graph.nodes.size()}};
   report["mesh"] = {{"a_vertices", r.a.image.mesh.num_vertices()}, {"a_faces", r.a.image.mesh.num_faces()},
                     {"b_vertices", r.b.image.mesh.num_vertices()}, {"b_faces", r.b.image.mesh.num_faces()}};
@@ -132,7 +176,7 @@ int cmd_morph_image(const MorphImageOpts& o) {
   for (const char* n : {"/contact_sheet.png", "/morph.gif", "/map_a.png", "/map_b.png", "/report.json",
                         "/landmarks_a.csv", "/landmarks_b.csv", "/report.html"})
     outputs.push_back(o.out + n);
-  guard_outputs({o.a, o.b, o.landmarks_a, o.landmarks_b}, outputs);
+  guard_outputs({o.a, o.b, o.landmarks_a, o.landmarks_b, o.labels_a, o.labels_b}, outputs);
   std::error_code ec;
   fs::create_directories(o.out, ec);
   if (ec) throw IoError(o.out + ": cannot create the output folder (" + ec.message() + ")");
@@ -149,9 +193,12 @@ int cmd_morph_image(const MorphImageOpts& o) {
   write_json(o.out + "/report.json", report);
   if (o.html)
     write_morph_image_page(o.out + "/report.html", fs::path(o.a).filename().string() + " → " + fs::path(o.b).filename().string(),
-                           r, frames, map_a, map_b, morph::region_table(r), report);
+                           r, frames, map_a, map_b, morph::region_table(r, label_names ? &*label_names : nullptr), report);
   if (!o.quiet)
-    std::cout << "morph-image: " << la.points.rows() << " landmarks, " << r.a.image.regions << " regions ("
+    std::cout << "morph-image: "
+              << (by_labels ? std::to_string(r.a.image.regions) + " labels, " + std::to_string(g.a.points.rows()) + " graph nodes"
+                            : std::to_string(la.points.rows()) + " landmarks")
+              << ", " << r.a.image.regions << " regions ("
               << g.dropped_edges << " crossing edges dropped), meshes " << r.a.image.mesh.num_vertices() << " / "
               << r.b.image.mesh.num_vertices() << " vertices; registration " << r.h_checks.flipped << " flips, "
               << folds << " folds over t in [0,1] (piecewise-affine: " << classic.folded << "); " << o.frames
@@ -178,6 +225,13 @@ Command add_morph_image_command(CLI::App& app) {
   c->add_option("--landmarks-a", o->landmarks_a, "landmarks of A (CSV x,y per line, or JSON [[x, y], ...])");
   c->add_option("--landmarks-b", o->landmarks_b, "landmarks of B, same count and order");
   c->add_flag("--detect-faces", o->detect_faces, "find the 68 iBUG face landmarks in both with dlib");
+  c->add_option("--labels-a", o->labels_a, "label image of A (PNG, one flat colour per label): graph from its boundaries");
+  c->add_option("--labels-b", o->labels_b, "label image of B, the same label set and size");
+  c->add_option("--edge-points", o->edge_points, "with label images: extra nodes on each boundary edge (default 3)");
+  c->add_option("--island-sectors", o->island_sectors,
+                "with label images: sectors of the label around an enclosed label (3-64, default 6)");
+  c->add_option("--boundary-tolerance", o->boundary_tolerance,
+                "with label images: simplification of the pixel boundaries in pixels (Douglas-Peucker; default 1.5)");
   c->add_option("-o,--output", o->out, "output folder")->required();
   c->add_option("--frames", o->frames, "frames including both ends (default 20)");
   c->add_option("--border-points", o->border_points, "extra graph nodes on each image side (default 3)");
