@@ -85,11 +85,13 @@ set(GCMAP_SOURCES
   src/map/map_surface.cpp
   src/register/compare_graphs.cpp
   src/register/match_labels.cpp
+  src/register/register_pair.cpp
   src/register/register_surfaces.cpp
   src/register/refine_graphs.cpp
   src/register/sphere_correspondence.cpp
   src/eval/dice.cpp
   src/eval/curvature.cpp
+  src/eval/score_registration.cpp
   src/synth/synth_cortex.cpp
   src/synth/synth_cohort.cpp
   src/cohort/attributes.cpp
@@ -98,6 +100,7 @@ set(GCMAP_SOURCES
   src/synth/synth_differences.cpp
   src/render/render_surface.cpp
   src/render/render_map.cpp
+  src/render/render_registration.cpp
   src/render/cairo_output.cpp
   src/render/animation.cpp
   src/render/html_page.cpp

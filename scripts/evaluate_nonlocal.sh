@@ -56,7 +56,7 @@ for i in range(n):
         ref = r.get("refinement", {})
         merged = sum(len(m["members"]) for m in ref.get("merged_regions", []))
         sph = r.get("sphere_reg_baseline", {})
-        rows[k][mode].append(dict(flips=r["h_flipped_faces"], truth=r["truth_error"]["mean"], dice=r["dice"]["overall"],
+        rows[k][mode].append(dict(flips=r["flipped_faces"], truth=r["truth_error"]["mean"], dice=r["dice"]["overall"],
                                   held=r["held_out_dice"]["overall"], merged=merged, attempts=ref.get("attempts", 0),
                                   sphere=sph.get("truth_error", {}).get("mean", float("nan")),
                                   sphere_held=sph.get("held_out_dice", {}).get("overall", float("nan")),

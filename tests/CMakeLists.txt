@@ -16,6 +16,7 @@ add_executable(gcmap_tests
   map/test_maps.cpp
   register/test_compare.cpp
   register/test_register.cpp
+  register/test_register_pair.cpp
   register/test_refine_fallback.cpp
   render/test_render_bytes.cpp
   register/test_refine_stress.cpp

@@ -8,6 +8,7 @@
 #include "common.hpp"
 #include "gcmap/errors.hpp"
 #include "gcmap/io/bytes.hpp"
+#include "gcmap/map/planar_map.hpp"
 
 #if GCMAP_WITH_MORPH
 #include "gcmap/morph/face_landmarks.hpp"
@@ -32,11 +33,6 @@ struct MorphImageOpts {
 };
 
 #if GCMAP_WITH_MORPH
-
-json checks_json(const MapChecks& c) {
-  return {{"flipped", c.flipped}, {"degenerate", c.degenerate}, {"crooked_edges", c.crooked_edges},
-          {"max_edge_deviation", c.max_edge_deviation}, {"nonconvex_regions", c.nonconvex_regions}};
-}
 
 void write_landmarks_csv(const std::string& path, const morph::Landmarks& l) {
   std::string s = "x,y\n";
@@ -111,9 +107,9 @@ int cmd_morph_image(const MorphImageOpts& o) {
                      {"regions", r.a.image.regions}, {"nodes", r.a.graph.graph.nodes.size()}};
   report["mesh"] = {{"a_vertices", r.a.image.mesh.num_vertices()}, {"a_faces", r.a.image.mesh.num_faces()},
                     {"b_vertices", r.b.image.mesh.num_vertices()}, {"b_faces", r.b.image.mesh.num_faces()}};
-  report["map_a"] = checks_json(r.a.map.checks);
-  report["map_b"] = checks_json(r.b.map.checks);
-  report["h"] = checks_json(r.h_checks);
+  report["map_a"] = map_checks_to_json(r.a.map.checks);
+  report["map_b"] = map_checks_to_json(r.b.map.checks);
+  report["h"] = map_checks_to_json(r.h_checks);
   report["composed_folded_triangles"] = r.warped_flips;
   report["inbetween_folds_any_t"] = folds;
   report["classic_piecewise_affine"] = {{"triangles", classic.triangles.rows()}, {"folded_any_t", classic.folded}};

@@ -1,17 +1,9 @@
 // gcmap register
-#include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <functional>
-#include <future>
 #include <iostream>
-#include <map>
 #include <memory>
 #include <optional>
-#include <array>
-#include <set>
 #include <unistd.h>
 
 #include "common.hpp"
@@ -21,14 +13,10 @@
 #include "gcmap/eval/curvature.hpp"
 #include "gcmap/io/correspondence.hpp"
 #include "gcmap/mesh/topology.hpp"
-#include "gcmap/prepare/face_labels.hpp"
-#include "gcmap/register/compare_graphs.hpp"
-#include "gcmap/register/match_labels.hpp"
-#include "gcmap/register/refine_graphs.hpp"
-#include "gcmap/register/register_surfaces.hpp"
+#include "gcmap/eval/score_registration.hpp"
+#include "gcmap/register/register_pair.hpp"
 #include "gcmap/register/sphere_correspondence.hpp"
-#include "gcmap/render/render_map.hpp"
-#include "gcmap/render/render_surface.hpp"
+#include "gcmap/render/render_registration.hpp"
 
 namespace fs = std::filesystem;
 
@@ -49,247 +37,175 @@ struct RegisterExtras {
   bool local_only = false;             // no merge fallback
 };
 
-// Matches the target's label names to the source's (issue 16) and renames the target table accordingly. The labels
-// of the cut (medial wall) are left out of the report.
-LabelMatch match_target_labels(const Labels& src, Labels& tgt, const RegisterExtras& x, const std::vector<std::string>& cut) {
-  LabelMatchOptions mo;
-  if (!x.label_map.empty()) mo.map = read_label_map(x.label_map);
-  mo.mode = x.match == "key" ? LabelMatchMode::Key : LabelMatchMode::Name;
-  mo.normalize = x.match != "exact";
-  mo.ignore = cut.empty() ? PrepareOptions::default_cut_names() : cut;
-  LabelMatch m = match_labels(src, tgt, mo);
-  apply_label_match(m, tgt.table);
-  // A table whose matched labels all have one colour (fs_LR's Glasser GIfTI: all black) takes the source's colours,
-  // so the pictures can be read.
-  std::set<std::array<int, 3>> colours;
-  for (const LabelPair& p : m.pairs)
-    if (const LabelEntry* e = tgt.table.find(p.target_id)) colours.insert({e->r, e->g, e->b});
-  if (colours.size() == 1 && m.pairs.size() > 1)
-    for (const LabelPair& p : m.pairs)
-      for (LabelEntry& e : tgt.table.entries)
-        if (e.id == p.target_id)
-          if (const LabelEntry* se = src.table.find(p.source_id)) e.r = se->r, e.g = se->g, e.b = se->b, e.a = se->a;
-  return m;
+// Per source input vertex the true corresponding point on the target (truth.csv of a generated pair: 6 columns).
+Eigen::MatrixX3d read_truth(const std::string& path, int source_vertices) {
+  const io::CsvTable t = io::parse_csv(io::read_file_bytes(path), path);
+  if (t.columns.size() != 6 || static_cast<int>(t.columns[0].size()) != source_vertices)
+    throw IoError(path + ": expected 6 columns and one row per source vertex (" + std::to_string(source_vertices) + ")");
+  Eigen::MatrixX3d truth(source_vertices, 3);
+  for (int i = 0; i < source_vertices; ++i) truth.row(i) << t.columns[3][i], t.columns[4][i], t.columns[5][i];
+  return truth;
 }
 
-json label_match_json(const LabelMatch& m) {
-  json renamed = json::array();
-  for (const LabelPair& p : m.pairs)
-    if (p.source_name != p.target_name) renamed.push_back({{"source", p.source_name}, {"target", p.target_name}, {"rule", p.how}});
-  return {{"matched", m.pairs.size()}, {"renamed", renamed}, {"only_source", m.only_source}, {"only_target", m.only_target},
-          {"ambiguous", m.ambiguous}};
+void print_summary(const json& rep, const json& comparison, const std::string& out) {
+  std::cout << rep["method"].get<std::string>() << " registration of " << rep["source"].get<std::string>() << " onto "
+            << rep["target"].get<std::string>() << " in " << rep["seconds"].get<double>()
+            << " s; flipped faces of h: " << rep["flipped_faces"] << "\n";
+  if (rep.contains("refinement")) {
+    const json& rf = rep["refinement"];
+    std::cout << "  refinement: " << rf["contracted_source"] << " + " << rf["contracted_target"]
+              << " contractions, relabelled area " << rf["relabeled_area_source"].get<double>() * 100 << "% / "
+              << rf["relabeled_area_target"].get<double>() * 100 << "%, " << rf["attempts"] << " attempts of at most "
+              << rf["max_attempts"] << "\n";
+    if (!rf["merged_regions"].empty()) {
+      // What the fallback gave up: regions mapped as one constraint region (scored apart, see the Dice per region).
+      std::cout << "  relaxed (merged into one constraint region on both surfaces):\n";
+      for (const json& m : rf["merged_regions"])
+        std::cout << "    " << m["name"].get<std::string>() << "  (" << list_some(m["conflicts"], 3) << ")\n";
+    }
+  }
+  std::printf("  %-36s %8s %9s %11s %10s\n", "method", "Dice", "held-out", "truth mean", "truth max");
+  for (const json& e : comparison) {
+    auto num = [&](const char* k, int width, int digits) {
+      char buf[32];
+      if (e.contains(k)) std::snprintf(buf, sizeof buf, "%*.*f", width, digits, e[k].get<double>());
+      else std::snprintf(buf, sizeof buf, "%*s", width, "-");
+      return std::string(buf);
+    };
+    std::printf("  %-36s %s %s %s %s\n", e["method"].get<std::string>().c_str(), num("dice", 8, 4).c_str(),
+                num("held_out_dice", 9, 4).c_str(), num("truth_error_mean", 11, 3).c_str(),
+                num("truth_error_max", 10, 3).c_str());
+  }
+  std::cout << "wrote " << out << "/{correspondence.gcmcorr,correspondence.csv,deformed.ply,transferred.annot,report.json,registration.png,carried.png}\n";
 }
 
 int cmd_register(const std::string& src, const std::string& ls, const std::string& tgt, const std::string& lt,
                  const std::vector<std::string>& cut, const std::string& method, const RegisterExtras& x,
                  const std::string& out, bool as_json) {
-  const std::string& score_src = x.score_src;
-  const std::string& score_tgt = x.score_tgt;
   // Every output is staged and appears at the end, together; a run that fails leaves nothing (io::OutputSet).
   io::OutputSet outputs;
   const std::string dir = outputs.folder(out);
-  guard_outputs({src, ls, tgt, lt, score_src, score_tgt, x.sphere_src, x.sphere_tgt, x.truth},
+  guard_outputs({src, ls, tgt, lt, x.score_src, x.score_tgt, x.sphere_src, x.sphere_tgt, x.truth},
                 {out + "/correspondence.gcmcorr", out + "/correspondence.csv", out + "/deformed.ply", out + "/transferred.annot", out + "/report.json",
                  out + "/registration.png", out + "/carried.png"});
-  // Both are read, the target's label names matched to the source's, then both prepared at once (two cores).
-  Loaded a, b;
-  a.input = io::read_surface(src);
-  a.labels = io::read_labels(ls, a.input.mesh.num_vertices());
-  b.input = io::read_surface(tgt);
-  b.labels = io::read_labels(lt, b.input.mesh.num_vertices());
-  const LabelMatch match = match_target_labels(a.labels, b.labels, x, cut);
-  if (match.pairs.empty())
-    throw InvalidInputError(ls + " and " + lt + ": no region matches (by " +
-                            (x.match == "key" ? std::string("label key") : std::string("name or normalised name")) +
-                            (x.label_map.empty() ? "" : " or the label map") + "); give --label-map or --match-labels key");
+  // Every input is read and checked before the (long) registration.
+  const io::SurfaceFile a = io::read_surface(src), b = io::read_surface(tgt);
+  const int na = a.mesh.num_vertices(), nb = b.mesh.num_vertices();
+  const Labels la = io::read_labels(ls, na);
+  std::optional<Labels> held_src, held_tgt;
+  if (!x.score_src.empty() && !x.score_tgt.empty()) {
+    held_src = io::read_labels(x.score_src, na);
+    held_tgt = io::read_labels(x.score_tgt, nb);
+    LabelMatchOptions mo;  // held-out names matched by name and normalised name (no map, no keys)
+    mo.ignore = cut.empty() ? PrepareOptions::default_cut_names() : cut;
+    apply_label_match(match_labels(*held_src, *held_tgt, mo), held_tgt->table);
+  }
+  Eigen::MatrixX3d truth;
+  if (!x.truth.empty()) truth = read_truth(x.truth, na);
+  std::optional<Mesh> sphere_src, sphere_tgt;
+  if (!x.sphere_src.empty() && !x.sphere_tgt.empty()) {
+    sphere_src = io::read_surface(x.sphere_src).mesh, sphere_tgt = io::read_surface(x.sphere_tgt).mesh;
+    if (sphere_src->num_vertices() != na || sphere_tgt->num_vertices() != nb)
+      throw InvalidInputError(x.sphere_src + " / " + x.sphere_tgt + ": the spheres must have the vertices of the surfaces");
+  }
+
+  InputPairOptions po;
+  po.prepare.cut = cut;
+  if (!x.label_map.empty()) po.labels.map = read_label_map(x.label_map);
+  po.labels.mode = x.match == "key" ? LabelMatchMode::Key : LabelMatchMode::Name;
+  po.labels.normalize = x.match != "exact";
+  po.pair.method = parse_registration_method(method);
+  po.pair.refine.max_attempts = x.max_attempts;
+  po.pair.refine.time_limit = x.refine_time;
+  po.pair.refine.merge_fallback = !x.local_only;
+  const bool tty = isatty(2);
+  if (tty)  // a progress line on a terminal only
+    po.pair.refine.progress = [](const RefineProgress& p) {
+      std::fprintf(stderr, "\rrefine: %s round %d, attempt %d of at most %d, %d unmatched edges, %d merged regions, %.1f s   ",
+                   p.phase, p.round + 1, p.attempts, p.max_attempts, p.unmatched_edges, p.merged_groups, p.seconds);
+    };
+  po.pair.relax_range = x.relax_range;
+  po.pair.keep_unrelaxed = true;
+  po.pair.source_name = src, po.pair.target_name = tgt;
+  po.source_labels_name = ls, po.target_labels_name = lt;
+  po.no_match_hint = "give --label-map or --match-labels key";
+  const InputPairRegistration p = register_inputs(a.mesh, la, b.mesh, io::read_labels(lt, nb), po);
+  if (tty && p.refinement) std::fprintf(stderr, "\n");
+  const LabelMatch& match = p.label_match;
   if (!as_json && (match.renamed() > 0 || !match.only_source.empty() || !match.only_target.empty()))
     std::cout << label_match_table(match);
-  {
-    PrepareOptions po;
-    po.cut = cut;
-    auto pending = std::async(std::launch::async, [&] { return prepare_labeled_surface(b.input.mesh, b.labels, po); });
-    a.prepared = prepare_labeled_surface(a.input.mesh, a.labels, po);
-    b.prepared = pending.get();
-  }
-  json refine_json;
-  std::vector<char> virtual_vertices;  // source vertices touched by refinement: where relaxation applies
-  std::vector<char> target_virtual_vertices;  // the same on the target (its map relaxes alike)
-  {
-    // Refine the pair when their graphs differ (flips, boundary contacts) or have two-edged regions (Case 2).
-    const GraphComparison c = compare_surfaces(a.prepared.surface, b.prepared.surface);
-    if ((!c.consistent() || c.two_edged_a + c.two_edged_b > 0) && method != "disk") {
-      RefineOptions ro;
-      ro.max_attempts = x.max_attempts;
-      ro.time_limit = x.refine_time;
-      ro.merge_fallback = !x.local_only;
-      const bool tty = isatty(2);
-      if (tty)  // a progress line on a terminal only
-        ro.progress = [](const RefineProgress& p) {
-          std::fprintf(stderr, "\rrefine: %s round %d, attempt %d of at most %d, %d unmatched edges, %d merged regions, %.1f s   ",
-                       p.phase, p.round + 1, p.attempts, p.max_attempts, p.unmatched_edges, p.merged_groups, p.seconds);
-        };
-      const RefineReport rr = refine_pair(a.prepared.surface, b.prepared.surface, ro);
-      if (tty) std::fprintf(stderr, "\n");
-      virtual_vertices = gcmap::virtual_vertices(a.prepared.surface.mesh, rr.virtual_faces_a);
-      target_virtual_vertices = gcmap::virtual_vertices(b.prepared.surface.mesh, rr.virtual_faces_b);
-      json merged = json::array();
-      for (const MergedRegion& m : rr.merged) merged.push_back({{"name", m.name}, {"members", m.members}, {"conflicts", m.why}});
-      refine_json = {{"rounds", rr.rounds}, {"contracted_source", rr.contracted_a}, {"contracted_target", rr.contracted_b},
-                     {"relabeled_area_source", rr.relabeled_area_a}, {"relabeled_area_target", rr.relabeled_area_b},
-                     {"split_two_edged_regions", rr.split_regions}, {"two_edged_left", rr.two_edged_left},
-                     {"attempts", rr.attempts}, {"max_attempts", ro.max_attempts}, {"limit", rr.limit},
-                     {"time_limit", ro.time_limit}, {"seconds", rr.seconds}, {"merge_rounds", rr.merge_rounds},
-                     {"merged_regions", merged},
-                     {"consistent", rr.consistent}, {"actions", rr.actions}, {"unmatched", rr.unmatched}};
-    }
-  }
-  RegistrationOptions o;
-  o.method = parse_registration_method(method);
-  if (!refine_json.is_null() && !refine_json["consistent"].get<bool>())
-    throw TopologyError(
-        "the atlas graphs of " + src + " (A) and " + tgt + " (B) cannot be made consistent (" +
-        std::to_string(refine_json["attempts"].get<int>()) + " contraction attempts of at most " +
-        std::to_string(refine_json["max_attempts"].get<int>()) + ", " +
-        std::to_string(refine_json["contracted_source"].get<int>() + refine_json["contracted_target"].get<int>()) +
-        " contractions, " + std::to_string(refine_json["merge_rounds"].get<int>()) + " merge rounds" +
-        (refine_json["limit"].get<std::string>().empty() ? std::string()
-                                                         : ", stopped by the " + refine_json["limit"].get<std::string>() + " bound") +
-        "): " + list_some(refine_json["unmatched"], 6) + " (see 'gcmap compare')");
-  // Relaxation of the virtual curves (§4.4.4) where refinement relabelled; the result without it comes along.
-  RegistrationOptions relaxed = o;
-  if (x.relax_range > 0) relaxed.virtual_vertices = virtual_vertices, relaxed.target_virtual_vertices = target_virtual_vertices;
-  relaxed.relax_range = std::max(1, x.relax_range);
-  relaxed.keep_unrelaxed = true;
-  const Registration r = register_surfaces(a.prepared.surface, b.prepared.surface, relaxed);
-  const std::optional<RegistrationStage>& unrelaxed = r.unrelaxed;
+  const Registration& r = p.registration;
   const LabeledSurface& s = r.source.surface;
+
   // The correspondence between the input surfaces (binary, validated on reading) with its CSV export, and the
   // target's original labels carried through it (exactly what 'gcmap transfer correspondence.gcmcorr LT' gives).
-  const SurfaceCorrespondence corr = input_correspondence(r, a.input.mesh.num_vertices(), b.input.mesh);
+  const SurfaceCorrespondence corr = input_correspondence(r, na, b.mesh);
   io::write_correspondence(dir + "/correspondence.gcmcorr", corr);
   io::write_correspondence(dir + "/correspondence.csv", corr);
   io::write_surface(dir + "/deformed.ply", Mesh{r.deformed, s.mesh.F});
-  io::write_labels(dir + "/transferred.annot", Labels{transfer_labels(corr, b.labels.ids, kUnlabeled), b.labels.table});
-  // Every correspondence below is scored the same way, on the same source faces: Dice on the original constraint
-  // labels, held-out Dice, and the distance to the truth. A correspondence is given as "target input vertex per
-  // source vertex" (for Dice) and "3D point per source vertex" (for the truth).
-  std::optional<Labels> held_src, held_tgt;
-  if (!score_src.empty() && !score_tgt.empty()) {
-    held_src = io::read_labels(score_src, a.input.mesh.num_vertices());
-    held_tgt = io::read_labels(score_tgt, b.input.mesh.num_vertices());
-    RegisterExtras names_only;  // held-out names matched by name and normalised name (no map, no keys)
-    match_target_labels(*held_src, *held_tgt, names_only, cut);
-  }
-  Eigen::MatrixX3d truth;  // per source input vertex: the true corresponding point on the target
-  if (!x.truth.empty()) {
-    const io::CsvTable t = io::parse_csv(io::read_file_bytes(x.truth), x.truth);
-    if (t.columns.size() != 6 || static_cast<int>(t.columns[0].size()) != a.input.mesh.num_vertices())
-      throw IoError(x.truth + ": expected 6 columns and one row per source vertex");
-    truth.resize(a.input.mesh.num_vertices(), 3);
-    for (int i = 0; i < truth.rows(); ++i) truth.row(i) << t.columns[3][i], t.columns[4][i], t.columns[5][i];
-  }
-  auto dice_of = [&](const std::vector<int>& target_vertex, const Labels& target_labels, const Labels& source_labels) {
-    Eigen::VectorXi src_ids(s.mesh.num_vertices()), moved(s.mesh.num_vertices());
-    for (int v = 0; v < s.mesh.num_vertices(); ++v) {
-      src_ids[v] = source_labels.ids[s.input_vertex(v)];
-      const LabelEntry* e = source_labels.table.find(target_labels.table.name_of(target_labels.ids[target_vertex[v]]));
-      moved[v] = e ? e->id : kUnlabeled;
-    }
-    const DiceResult d = dice_per_region(s.mesh, face_labels_from_vertices(s.mesh, src_ids), face_labels_from_vertices(s.mesh, moved));
-    return dice_json(d, source_labels.table);
-  };
-  auto score = [&](const std::vector<int>& target_vertex, const std::function<Eigen::RowVector3d(int v, int i)>& where) {
-    json j = {{"dice", dice_of(target_vertex, b.labels, a.labels)}};
-    if (held_src) {
-      j["held_out_dice"] = dice_of(target_vertex, *held_tgt, *held_src);
-      j["held_out_dice"]["labels"] = {score_src, score_tgt};
-    }
-    if (truth.rows()) {
-      // Mean and maximum distance from the truth of the source's original vertices: all, and those on the virtual
-      // curves (where refinement relabelled and relaxation acts).
-      for (const bool near : {false, true}) {
-        if (near && virtual_vertices.empty()) continue;
-        double sum = 0, worst = 0;
-        int n = 0;
-        for (int v = 0; v < s.mesh.num_vertices(); ++v) {
-          const int i = s.original_vertex(v);
-          if (i < 0 || (near && (v >= static_cast<int>(virtual_vertices.size()) || !virtual_vertices[v]))) continue;
-          const double d = (where(v, i) - truth.row(i)).norm();
-          sum += d, worst = std::max(worst, d), ++n;
-        }
-        j[near ? "truth_error_virtual" : "truth_error"] = {{"mean", sum / std::max(n, 1)}, {"max", worst}, {"vertices", n}};
-      }
-    }
+  io::write_labels(dir + "/transferred.annot", Labels{transfer_labels(corr, p.target_labels.ids, kUnlabeled), p.target_labels.table});
+
+  // Every correspondence is scored the same way, on the same source faces (eval/score_registration.hpp).
+  ScoreReference ref;
+  ref.source = &s;
+  ref.source_labels = &la;
+  ref.target_labels = &p.target_labels;
+  if (held_src) ref.held_source = &*held_src, ref.held_target = &*held_tgt;
+  if (truth.rows()) ref.truth = &truth;
+  ref.virtual_vertices = &p.virtual_source;
+  const LabelTable* held_table = held_src ? &held_src->table : nullptr;
+  auto score_stage = [&](const LabeledSurface& tg, const Correspondence& c, const Eigen::MatrixX3d& deformed, int flipped) {
+    CorrespondenceScore sc = score_correspondence(ref, nearest_target_input_vertices(tg, c), deformed);
+    sc.flipped_faces = flipped;
+    json j = score_to_json(sc, la.table, held_table);
+    if (j.contains("held_out_dice")) j["held_out_dice"]["labels"] = {x.score_src, x.score_tgt};
     return j;
   };
-  // A registration's correspondence (onto its own prepared target `tg`) scored as above.
-  auto score_registration = [&](const LabeledSurface& tg, const Correspondence& c, const Eigen::MatrixX3d& deformed,
-                                int flipped) {
-    std::vector<int> tv(s.mesh.num_vertices());
-    for (int v = 0; v < s.mesh.num_vertices(); ++v) {
-      int k;
-      c.bary.row(v).maxCoeff(&k);
-      tv[v] = tg.input_vertex(tg.mesh.F(c.face[v], k));
-    }
-    json j = score(tv, [&](int v, int) { return Eigen::RowVector3d(deformed.row(v)); });
-    j["h_flipped_faces"] = flipped;
-    return j;
-  };
-  json rep = {{"source", src}, {"target", tgt}, {"method", registration_method_name(o.method)}, {"seconds", r.seconds},
-              {"h_flipped_faces", r.h_checks.flipped}, {"h_degenerate_faces", r.h_checks.degenerate},
-              {"located_by_nearest", r.located_by_nearest}, {"released_regions", r.target.graph.merges.size()}};
+  json rep = {{"source", src}, {"target", tgt}, {"method", registration_method_name(po.pair.method)}, {"seconds", r.seconds},
+              {"degenerate_faces", r.h_checks.degenerate}, {"located_by_nearest", r.located_by_nearest},
+              {"released_regions", r.target.graph.merges.size()}};
   // Dice on the labels as refined (the constraint graph), then the original-label scores.
-  rep["dice_refined_labels"] = dice_json(dice_per_region(s.mesh, s.face_labels, pulled_back_face_labels(r)), s.table);
-  rep.update(score_registration(r.target.surface, r.correspondence, r.deformed, r.h_checks.flipped));
-  if (!refine_json.is_null()) rep["refinement"] = refine_json;
-  rep["label_matching"] = label_match_json(match);
+  rep["dice_refined_labels"] = dice_to_json(dice_per_region(s.mesh, s.face_labels, pulled_back_face_labels(r)), s.table);
+  rep.update(score_stage(r.target.surface, r.correspondence, r.deformed, r.h_checks.flipped));
+  if (p.refinement) rep["refinement"] = refine_report_to_json(*p.refinement, po.pair.refine);
+  rep["label_matching"] = label_match_to_json(match);
   json comparison = json::array();
   auto row = [&](const std::string& name, const json& j) {
     json e = {{"method", name}, {"dice", j["dice"]["overall"]}};
     if (j.contains("held_out_dice")) e["held_out_dice"] = j["held_out_dice"]["overall"];
     if (j.contains("truth_error")) e["truth_error_mean"] = j["truth_error"]["mean"], e["truth_error_max"] = j["truth_error"]["max"];
     if (j.contains("truth_error_virtual")) e["truth_error_virtual_mean"] = j["truth_error_virtual"]["mean"];
-    if (j.contains("h_flipped_faces")) e["flipped_faces"] = j["h_flipped_faces"];
+    if (j.contains("flipped_faces")) e["flipped_faces"] = j["flipped_faces"];
     comparison.push_back(e);
   };
+  const std::string name = registration_method_name(po.pair.method);
   if (x.baselines) {
-    // The other registration methods on the same refined pair (METHOD §7 baselines).
+    // The other registration methods on the same refined pair (METHOD §7 baselines), without relaxation.
     for (RegistrationMethod m : {RegistrationMethod::Disk, RegistrationMethod::Uniform, RegistrationMethod::Intrinsic}) {
-      if (m == o.method) continue;
-      RegistrationOptions bo = o;
+      if (m == po.pair.method) continue;
+      RegistrationOptions bo = p.options;
       bo.method = m;
       bo.virtual_vertices.clear();
       bo.target_virtual_vertices.clear();
-      const Registration br = register_surfaces(a.prepared.surface, b.prepared.surface, bo);
-      row(registration_method_name(m), score_registration(br.target.surface, br.correspondence, br.deformed, br.h_checks.flipped));
+      bo.keep_unrelaxed = false;
+      const Registration br = register_surfaces(p.source.surface, p.target.surface, bo);
+      row(registration_method_name(m), score_stage(br.target.surface, br.correspondence, br.deformed, br.h_checks.flipped));
     }
   }
-  if (unrelaxed) {
-    rep["without_relaxation"] =
-        score_registration(r.target.surface, unrelaxed->correspondence, unrelaxed->deformed, unrelaxed->h_checks.flipped);
+  if (r.unrelaxed) {
+    rep["without_relaxation"] = score_stage(r.target.surface, r.unrelaxed->correspondence, r.unrelaxed->deformed,
+                                            r.unrelaxed->h_checks.flipped);
     rep["relaxation"] = {{"relaxed_vertices", r.relaxed_vertices}, {"solves", r.relax_iterations},
-                         {"folds_held_back", r.relax_rejected},
-                         {"range_rings", relaxed.relax_range}, {"extent_rings", relaxed.relax_extent}};
-    row(std::string(registration_method_name(o.method)) + " (no relaxation)", rep["without_relaxation"]);
+                         {"folds_held_back", r.relax_rejected}, {"range_rings", p.options.relax_range},
+                         {"extent_rings", p.options.relax_extent}};
+    row(name + " (no relaxation)", rep["without_relaxation"]);
   }
-  row(std::string(registration_method_name(o.method)) + (unrelaxed ? " + relaxation" : ""), rep);
-  if (!x.sphere_src.empty() && !x.sphere_tgt.empty()) {
-    const Mesh ss = io::read_surface(x.sphere_src).mesh, st = io::read_surface(x.sphere_tgt).mesh;
-    if (ss.num_vertices() != a.input.mesh.num_vertices() || st.num_vertices() != b.input.mesh.num_vertices())
-      throw InvalidInputError(x.sphere_src + " / " + x.sphere_tgt + ": the spheres must have the vertices of the surfaces");
-    const Correspondence sc = sphere_correspondence(ss, st);
-    std::vector<int> tv(s.mesh.num_vertices());
-    for (int v = 0; v < s.mesh.num_vertices(); ++v) {
-      const int i = s.input_vertex(v);
-      int k;
-      sc.bary.row(i).maxCoeff(&k);
-      tv[v] = b.input.mesh.F(sc.face[i], k);
-    }
-    rep["sphere_reg_baseline"] = score(tv, [&](int, int i) {
-      Eigen::RowVector3d p = Eigen::RowVector3d::Zero();
-      for (int k = 0; k < 3; ++k) p += sc.bary(i, k) * b.input.mesh.V.row(b.input.mesh.F(sc.face[i], k));
-      return p;
-    });
+  row(name + (r.unrelaxed ? " + relaxation" : ""), rep);
+  if (sphere_src) {
+    std::vector<int> tv;
+    Eigen::MatrixX3d where;
+    sample_input_correspondence(s, sphere_surface_correspondence(*sphere_src, *sphere_tgt), b.mesh, tv, where);
+    rep["sphere_reg_baseline"] = score_to_json(score_correspondence(ref, tv, where), la.table, held_table);
     row(x.sphere_label, rep["sphere_reg_baseline"]);
   }
   rep["comparison"] = comparison;
@@ -300,80 +216,17 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
     rep["curvature_accuracy"] = curvature_accuracy(gs, transfer_values(r, gt).col(0));
   }
   write_json(dir + "/report.json", rep);
-  // Picture: the source carried into the target domain next to the target's own map.
-  {
-    MapPanel ps{&s.mesh, &r.h, &s.face_labels, &s.table, nullptr, "source in the target domain (h)"};
-    MapPanel pt{&r.target.surface.mesh, &r.target.map.uv, &r.target.surface.face_labels, &r.target.surface.table,
-                &r.target.graph.graph, "target map"};
-    FigureOptions fo;
-    fo.title = fs::path(src).filename().string() + " -> " + fs::path(tgt).filename().string() + " (" +
-               registration_method_name(o.method) + ")";
-    // What the merge fallback relaxed: merged constraint regions in their colours, every other region pale.
-    LabelTable relaxed_table = r.target.surface.table;
-    std::vector<MapPanel> panels{ps, pt};
-    if (!refine_json.is_null() && !refine_json["merged_regions"].empty()) {
-      std::set<std::string> merged_names;
-      for (const json& m : refine_json["merged_regions"]) merged_names.insert(m["name"].get<std::string>());
-      for (LabelEntry& e : relaxed_table.entries)
-        if (!merged_names.count(e.name))
-          e.r = static_cast<std::uint8_t>(215 + e.r / 10), e.g = static_cast<std::uint8_t>(215 + e.g / 10),
-          e.b = static_cast<std::uint8_t>(215 + e.b / 10);
-      panels.push_back({&r.target.surface.mesh, &r.target.map.uv, &r.target.surface.face_labels, &relaxed_table,
-                        &r.target.graph.graph, "relaxed: merged constraint regions in colour"});
-    }
-    render_map_figure(dir + "/registration.png", panels, fo);
-  }
-  {
-    // Fig. 4.9: the source's atlas, with a checkerboard laid over it in the target domain (h), drawn on the source,
-    // carried onto the target (the deformed source), and the target's own atlas.
-    const Labels sl{vertex_labels_from_faces(s.mesh, s.face_labels), s.table};
-    Eigen::Matrix<unsigned char, Eigen::Dynamic, 3> checker = label_colors(sl);
-    for (int v = 0; v < checker.rows(); ++v) {
-      const int cell = static_cast<int>(std::floor((r.h(v, 0) + 1) * 8)) + static_cast<int>(std::floor((r.h(v, 1) + 1) * 8));
-      if (cell % 2) checker.row(v) = (checker.row(v).cast<double>() * 0.55).cast<unsigned char>();
-    }
-    const Mesh deformed{r.deformed, s.mesh.F};
-    const Labels tl{vertex_labels_from_faces(r.target.surface.mesh, r.target.surface.face_labels), r.target.surface.table};
-    const Eigen::Matrix<unsigned char, Eigen::Dynamic, 3> target_colors = label_colors(tl);
-    RenderOptions ro;
-    ro.width = 1500;
-    ro.height = 480;
-    ro.views.resize(1);
-    ro.title = fs::path(src).filename().string() + " carried onto " + fs::path(tgt).filename().string();
-    render_surfaces_png(dir + "/carried.png", {{&s.mesh, &checker, "source"}, {&deformed, &checker, "source on the target"},
-                                               {&r.target.surface.mesh, &target_colors, "target"}}, ro);
-  }
+  const std::string title = fs::path(src).filename().string() + " -> " + fs::path(tgt).filename().string();
+  std::vector<std::string> merged;
+  if (p.refinement)
+    for (const MergedRegion& m : p.refinement->merged) merged.push_back(m.name);
+  io::write_file_atomic(dir + "/registration.png", registration_figure_png(r, merged, title + " (" + name + ")"));
+  io::write_file_atomic(dir + "/carried.png", carried_figure_png(r, fs::path(src).filename().string() + " carried onto " +
+                                                                       fs::path(tgt).filename().string()));
   outputs.commit();
   if (as_json) std::cout << rep.dump(2) << "\n";
-  else {
-    std::cout << registration_method_name(o.method) << " registration of " << src << " onto " << tgt << " in " << r.seconds
-              << " s; flipped faces of h: " << r.h_checks.flipped << "\n";
-    if (rep.contains("refinement"))
-      std::cout << "  refinement: " << rep["refinement"]["contracted_source"] << " + " << rep["refinement"]["contracted_target"]
-                << " contractions, relabelled area " << rep["refinement"]["relabeled_area_source"].get<double>() * 100
-                << "% / " << rep["refinement"]["relabeled_area_target"].get<double>() * 100 << "%, "
-                << rep["refinement"]["attempts"] << " attempts of at most " << rep["refinement"]["max_attempts"] << "\n";
-    if (rep.contains("refinement") && !rep["refinement"]["merged_regions"].empty()) {
-      // What the fallback gave up: regions mapped as one constraint region (scored apart, see the Dice per region).
-      std::cout << "  relaxed (merged into one constraint region on both surfaces):\n";
-      for (const json& m : rep["refinement"]["merged_regions"])
-        std::cout << "    " << m["name"].get<std::string>() << "  (" << list_some(m["conflicts"], 3) << ")\n";
-    }
-    std::printf("  %-36s %8s %9s %11s %10s\n", "method", "Dice", "held-out", "truth mean", "truth max");
-    for (const json& e : comparison) {
-      auto num = [&](const char* k, int width, int digits) {
-        char buf[32];
-        if (e.contains(k)) std::snprintf(buf, sizeof buf, "%*.*f", width, digits, e[k].get<double>());
-        else std::snprintf(buf, sizeof buf, "%*s", width, "-");
-        return std::string(buf);
-      };
-      std::printf("  %-36s %s %s %s %s\n", e["method"].get<std::string>().c_str(), num("dice", 8, 4).c_str(),
-                  num("held_out_dice", 9, 4).c_str(), num("truth_error_mean", 11, 3).c_str(),
-                  num("truth_error_max", 10, 3).c_str());
-    }
-    std::cout << "wrote " << out << "/{correspondence.gcmcorr,correspondence.csv,deformed.ply,transferred.annot,report.json,registration.png,carried.png}\n";
-  }
-  if (r.h_checks.flipped > 0 && o.method != RegistrationMethod::Disk) {
+  else print_summary(rep, comparison, out);
+  if (r.h_checks.flipped > 0 && po.pair.method != RegistrationMethod::Disk) {
     std::cerr << "gcmap: error: the registration folds " << r.h_checks.flipped << " source faces\n";
     return 1;
   }

@@ -84,12 +84,6 @@ void print_stats(const std::string& what, const ConnectivityStats& s) {
               << s.no_node_regions << " with none, " << s.regions_with_holes << " enclosing others\n";
 }
 
-json dice_json(const DiceResult& d, const LabelTable& t) {
-  json per = json::object();
-  for (const auto& [l, v] : d.per_region) per[t.name_of(l)] = v;
-  return {{"overall", d.overall}, {"mean", d.mean}, {"per_region", per}};
-}
-
 std::string list_some(const json& a, size_t n) {
   std::string out;
   for (size_t i = 0; i < a.size() && i < n; ++i) out += (i ? ", " : "") + a[i].get<std::string>();

@@ -46,7 +46,6 @@ struct Loaded {
 Loaded load_and_prepare(const std::string& surf, const std::string& labels_path, const std::vector<std::string>& cut);
 
 void print_stats(const std::string& what, const ConnectivityStats& s);
-json dice_json(const DiceResult& d, const LabelTable& t);
 /// Up to n entries of a JSON string array, joined, with the count of the rest.
 std::string list_some(const json& a, size_t n);
 

@@ -24,7 +24,7 @@ tgt_labels = gcmap.labels_from_gifti(nib.load(f"{data}/fsLR-32k/parcellations/ap
 
 # Registration (refinement, intrinsic maps, h, relaxation) and transfer of the target's labels.
 reg = gcmap.register(v, f, src_labels, tv.astype(float), tf, tgt_labels)
-print({k: reg.report[k] for k in ("method", "seconds", "h_flipped_faces")})
+print({k: reg.report[k] for k in ("method", "seconds", "flipped_faces")})
 moved = reg.correspondence.transfer_labels(tgt_labels.ids)
 
 # The source's own intrinsic map as the canvas.

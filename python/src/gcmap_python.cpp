@@ -25,6 +25,7 @@
 #include "gcmap/register/compare_graphs.hpp"
 #include "gcmap/register/match_labels.hpp"
 #include "gcmap/register/refine_graphs.hpp"
+#include "gcmap/register/register_pair.hpp"
 #include "gcmap/register/register_surfaces.hpp"
 
 namespace py = pybind11;
@@ -94,14 +95,6 @@ Prepared prepare(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const Lab
   return p;
 }
 
-MapMethod parse_map_method(const std::string& s) {
-  if (s == "uniform") return MapMethod::Uniform;
-  if (s == "intrinsic") return MapMethod::Intrinsic;
-  if (s == "disk") return MapMethod::Disk;
-  if (s == "harmonic") return MapMethod::Harmonic;
-  throw InvalidInputError("method: '" + s + "' is not one of uniform, intrinsic, disk, harmonic");
-}
-
 struct MapResult {
   Eigen::MatrixX3d vertices;  // prepared surface (may have more vertices than the input)
   Eigen::MatrixX3i faces;
@@ -139,56 +132,51 @@ struct RegisterResult {
   json report;
 };
 
-RegisterResult register_pair(const Prepared& src, const Prepared& tgt, const std::string& method_name, int relax_range) {
-  LabeledSurface a = src.prepared.surface, b = tgt.prepared.surface;
-  RegistrationOptions o;
-  if (method_name == "intrinsic") o.method = RegistrationMethod::Intrinsic;
-  else if (method_name == "uniform") o.method = RegistrationMethod::Uniform;
-  else if (method_name == "disk") o.method = RegistrationMethod::Disk;
-  else throw InvalidInputError("method: '" + method_name + "' is not one of intrinsic, uniform, disk");
-  if (relax_range < 0 || relax_range > 3) throw InvalidInputError("relax_range: must be 0..3");
-  json refine = nullptr;
-  const GraphComparison c = compare_surfaces(a, b);
-  if ((!c.consistent() || c.two_edged_a + c.two_edged_b > 0) && o.method != RegistrationMethod::Disk) {
-    const RefineReport rr = refine_pair(a, b);
-    if (!rr.consistent) {
-      std::string which;
-      for (size_t i = 0; i < rr.unmatched.size() && i < 6; ++i) which += (i ? ", " : "") + rr.unmatched[i];
-      throw TopologyError("the atlas graphs cannot be made consistent: " + which);
-    }
-    if (relax_range > 0) {  // both maps relax their virtual curves alike, as in 'gcmap register'
-      o.virtual_vertices = virtual_vertices(a.mesh, rr.virtual_faces_a);
-      o.target_virtual_vertices = virtual_vertices(b.mesh, rr.virtual_faces_b);
-    }
-    refine = {{"contracted_source", rr.contracted_a}, {"contracted_target", rr.contracted_b},
-              {"split_two_edged_regions", rr.split_regions}, {"attempts", rr.attempts}, {"seconds", rr.seconds}};
-  }
-  o.relax_range = std::max(1, relax_range);
-  const Registration r = register_surfaces(a, b, o);
+RegisterResult result_of(const PairRegistration& p, const PairOptions& o, int source_input_vertices,
+                         const Mesh& target_input) {
+  const Registration& r = p.registration;
   RegisterResult out;
-  out.correspondence = input_correspondence(r, src.input.num_vertices(), tgt.input);
+  out.correspondence = input_correspondence(r, source_input_vertices, target_input);
   out.deformed = r.deformed;
   out.source_faces = r.source.surface.mesh.F;
   out.report = {{"method", registration_method_name(o.method)},
                 {"seconds", r.seconds},
-                {"h_flipped_faces", r.h_checks.flipped},
-                {"h_degenerate_faces", r.h_checks.degenerate},
+                {"flipped_faces", r.h_checks.flipped},
+                {"degenerate_faces", r.h_checks.degenerate},
                 {"relaxed_vertices", r.relaxed_vertices},
-                {"refinement", refine}};
+                {"refinement", p.refinement ? refine_report_to_json(*p.refinement, o.refine) : json(nullptr)}};
   return out;
 }
 
-// 'gcmap register' from arrays: the target's label names matched to the source's (exact, then normalised: L_/lh./
-// _ROI/case), both prepared, then registered.
+PairOptions pair_options(const std::string& method, int relax_range) {
+  if (relax_range < 0 || relax_range > 3) throw InvalidInputError("relax_range: must be 0..3");
+  PairOptions o;
+  o.method = parse_registration_method(method);
+  o.relax_range = relax_range;
+  return o;
+}
+
+// What 'gcmap register' runs (register_pair): refinement when the graphs differ, then registration with both maps
+// relaxing their virtual curves.
+RegisterResult register_prepared(const Prepared& src, const Prepared& tgt, const std::string& method, int relax_range) {
+  const PairOptions o = pair_options(method, relax_range);
+  return result_of(register_pair(src.prepared, tgt.prepared, o), o, src.input.num_vertices(), tgt.input);
+}
+
+// 'gcmap register' from arrays (register_inputs): the target's label names matched to the source's (exact, then
+// normalised: L_/lh./_ROI/case), both prepared, then registered.
 RegisterResult register_arrays(const Eigen::MatrixX3d& sv, const Eigen::MatrixX3i& sf, const Labels& sl,
-                               const Eigen::MatrixX3d& tv, const Eigen::MatrixX3i& tf, Labels tl,
+                               const Eigen::MatrixX3d& tv, const Eigen::MatrixX3i& tf, const Labels& tl,
                                const std::vector<std::string>& cut, const std::string& method, int relax_range) {
-  LabelMatchOptions mo;
-  mo.ignore = cut.empty() ? PrepareOptions::default_cut_names() : cut;
-  const LabelMatch m = match_labels(sl, tl, mo);
-  if (m.pairs.empty()) throw InvalidInputError("labels: no region of the target matches a source region by name");
-  apply_label_match(m, tl.table);
-  return register_pair(prepare(sv, sf, sl, cut), prepare(tv, tf, tl, cut), method, relax_range);
+  for (const auto& [labels, rows, what] : {std::tuple{&sl, sv.rows(), "source_labels"}, std::tuple{&tl, tv.rows(), "target_labels"}})
+    if (labels->ids.size() != rows)
+      throw InvalidInputError(std::string(what) + ": " + std::to_string(labels->ids.size()) + " entries for " +
+                              std::to_string(rows) + " vertices");
+  InputPairOptions po;
+  po.pair = pair_options(method, relax_range);
+  po.prepare.cut = cut;
+  const Mesh a = make_mesh(sv, sf), b = make_mesh(tv, tf);
+  return result_of(register_inputs(a, sl, b, tl, po), po.pair, a.num_vertices(), b);
 }
 
 // Python exception classes mirroring gcmap/errors.hpp; the bases make them catchable as the builtin kinds too.
@@ -357,7 +345,7 @@ PYBIND11_MODULE(_gcmap, m) {
       "register_prepared",
       [](const Prepared& s, const Prepared& t, const std::string& method, int relax_range) {
         py::gil_scoped_release release;
-        return register_pair(s, t, method, relax_range);
+        return register_prepared(s, t, method, relax_range);
       },
       py::arg("source"), py::arg("target"), py::arg("method") = "intrinsic", py::arg("relax_range") = 2,
       "Registers two prepared surfaces through their atlas graphs (refined when they differ); label names as given.");

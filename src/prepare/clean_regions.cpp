@@ -194,7 +194,7 @@ std::vector<Finding> clean_regions(LabeledSurface& s, const Topology& t, const s
   double changed_area = 0;
   for (int f : changed) changed_area += area[f];
   const double share = total_area > 0 ? changed_area / total_area : 0;
-  out.push_back({"relabelled", static_cast<long>(changed.size()), !changed.empty(),
+  out.push_back({"relabeled", static_cast<long>(changed.size()), !changed.empty(),
                  std::to_string(changed.size()) + " faces relabelled in " + std::to_string(iter) + " rounds (" +
                      pct(share) + " of the area)",
                  {{"area_fraction", share}, {"rounds", double(iter)}}});

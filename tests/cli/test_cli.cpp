@@ -207,7 +207,7 @@ TEST(Cli, RegisterWithBaselinesAndGroundTruth) {
                    (d / "reg"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto rep = nlohmann::json::parse(gcmap::test::read_text(d / "reg/report.json"));
-  EXPECT_EQ(rep["h_flipped_faces"], 0);
+  EXPECT_EQ(rep["flipped_faces"], 0);
   EXPECT_GT(rep["dice"]["overall"].get<double>(), 0.95);  // regression bound: this code measured 0.979
   EXPECT_LT(rep["truth_error"]["mean"].get<double>(), 2.0);  // regression bound: this code measured 1.04 mm
   // The generated sphere.reg is the truth plus the chosen angular error, here none: how it compares with ours depends

@@ -27,15 +27,16 @@ TEST(CliRefine, SynthNonLocalDifferencesRegisterWithWhatWasRelaxed) {
   EXPECT_NE(r.output.find("relaxed (merged into one constraint region"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("refine: contract"), std::string::npos) << "a progress line without a terminal";
   const json j = report(d, "reg");
-  EXPECT_EQ(j["h_flipped_faces"], 0);
+  EXPECT_EQ(j["flipped_faces"], 0);
   ASSERT_TRUE(j.contains("refinement"));
   EXPECT_TRUE(j["refinement"]["consistent"].get<bool>());
   EXPECT_FALSE(j["refinement"]["merged_regions"].empty());
   EXPECT_LE(j["refinement"]["attempts"].get<int>(), j["refinement"]["max_attempts"].get<int>());
   // Dice on every original label of the source, merged or not: the split region's two labels are scored apart.
-  for (const json& p : planted)
-    if (p["kind"] == "split")
-      for (const json& n : p["regions"]) EXPECT_TRUE(j["dice"]["per_region"].contains(n.get<std::string>())) << n;
+  for (const json& p : planted) {
+    if (p["kind"] != "split") continue;
+    for (const json& n : p["regions"]) EXPECT_TRUE(j["dice"]["per_region"].contains(n.get<std::string>())) << n;
+  }
   // The local-only refinement refuses the same pair, saying what it tried and the bound.
   r = run_cli("register " + d / "sub-001/surf/lh.white" + " " + d / "base/surf/lh.white" + " --labels-src " +
               d / "sub-001/label/lh.aparc.annot" + " --labels-tgt " + d / "base/label/lh.aparc.annot" +
@@ -80,7 +81,7 @@ TEST(CliRefine, RealGlasserFsaverage5OntoFsLRRegistersWithoutFlips) {
                          "/fsLR-32k/parcellations/glasser-360_conte69_lh.label.gii --json -o " + d / "reg");
   ASSERT_EQ(r.exit_code, 0) << r.output.substr(0, 2000);
   const json j = report(d, "reg");
-  EXPECT_EQ(j["h_flipped_faces"], 0);
+  EXPECT_EQ(j["flipped_faces"], 0);
   EXPECT_EQ(j["label_matching"]["matched"], 180);
   EXPECT_TRUE(j["label_matching"]["only_source"].empty());
   // What was relaxed stays a small part of the 180 regions.

@@ -62,7 +62,7 @@ std::string check_prepared(const PreparedSurface& p, int input_vertices) {
 
 double relabelled_fraction(const PrepareReport& r) {
   for (const auto& f : r.findings)
-    if (f.kind == "relabelled") return f.value("area_fraction");
+    if (f.kind == "relabeled") return f.value("area_fraction");
   return -1;
 }
 

@@ -105,7 +105,7 @@ def test_register_equals_the_cli(fs5, tmp_path):
     tv, tf = nib.load(str(surf)).agg_data(("pointset", "triangle"))
     tl = gcmap.labels_from_gifti(nib.load(str(annot)))
     reg = gcmap.register(v, f, labels, tv.astype(float), tf, tl)
-    assert reg.report["h_flipped_faces"] == 0
+    assert reg.report["flipped_faces"] == 0
     c = reg.correspondence
     assert c.source_vertices == v.shape[0] and c.target_vertices == tv.shape[0]
     cli("register", d / "surf/lh.white", surf, "--labels-src", d / "label/lh.aparc_mics.annot", "--labels-tgt", annot,

@@ -1,0 +1,71 @@
+#pragma once
+// The whole registration of one pair, as `gcmap register`, the Python binding and the cohort run it: the target's
+// label names matched to the source's, both surfaces prepared, their graphs refined to consistency when they differ,
+// then registered with relaxation of the virtual curves (METHOD §5–6).
+#include <nlohmann/json_fwd.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "gcmap/mesh/labels.hpp"
+#include "gcmap/prepare/prepare.hpp"
+#include "gcmap/register/match_labels.hpp"
+#include "gcmap/register/refine_graphs.hpp"
+#include "gcmap/register/register_surfaces.hpp"
+
+namespace gcmap {
+
+struct PairOptions {
+  RegistrationMethod method = RegistrationMethod::Intrinsic;
+  MapOptions map;
+  /// Refinement when the two graphs differ or have two-edged regions (never for the disk map, which has no graph
+  /// constraint). Its progress callback, if any, is called as refine_pair calls it.
+  RefineOptions refine;
+  int relax_range = 2;          ///< rings over which relaxation ramps up (1..3); 0: no relaxation
+  bool keep_unrelaxed = false;  ///< also compose the registration without relaxation (Registration::unrelaxed)
+  /// Names of the two surfaces in error messages (file names in the CLI).
+  std::string source_name = "the source", target_name = "the target";
+};
+
+struct PairRegistration {
+  /// Both surfaces as registered: prepared, then refined in place when refinement ran (their prepare reports kept).
+  PreparedSurface source, target;
+  std::optional<RefineReport> refinement;  ///< set when refinement ran
+  /// Vertices on the virtual curves (touched by refinement) of each surface, in its prepared indexing; empty when
+  /// refinement did not run. Relaxation acts there, and the truth error is also reported there.
+  std::vector<char> virtual_source, virtual_target;
+  RegistrationOptions options;  ///< what register_surfaces ran with (baselines reuse it with another method)
+  Registration registration;
+};
+
+/// Refines prepared `source` and `target` if needed and registers them. Throws TopologyError when refinement cannot
+/// make the graphs consistent (naming the unmatched edges, the attempts and the bound that stopped it), and whatever
+/// refine_pair and register_surfaces throw.
+PairRegistration register_pair(PreparedSurface source, PreparedSurface target, const PairOptions& options = {});
+
+struct InputPairOptions {
+  PairOptions pair;
+  PrepareOptions prepare;    ///< applied to both surfaces
+  LabelMatchOptions labels;  ///< matching of the target's label names to the source's; ignore defaults to the cut
+  /// The error when no region matches names both label sets and ends with the hint (the CLI names its options).
+  std::string source_labels_name = "the source labels", target_labels_name = "the target labels";
+  std::string no_match_hint = "give a label map or match by label key";
+};
+
+struct InputPairRegistration : PairRegistration {
+  LabelMatch label_match;  ///< how the target's labels were renamed
+  Labels target_labels;    ///< the target's input labels, its table renamed after label_match (for scoring, transfer)
+};
+
+/// The pipeline from input meshes and per-vertex labels (input indexing): label matching (the target's table renamed
+/// after it), preparation of both surfaces (two threads), then register_pair. Throws InvalidInputError when no region
+/// matches, and what prepare_labeled_surface and register_pair throw.
+InputPairRegistration register_inputs(const Mesh& source, const Labels& source_labels, const Mesh& target,
+                                      Labels target_labels, const InputPairOptions& options = {});
+
+/// JSON of a refinement report (keys as in `gcmap register`'s report.json "refinement"); `options` gives the bounds.
+nlohmann::json refine_report_to_json(const RefineReport& r, const RefineOptions& options);
+/// JSON of a label match: matched count, renamed pairs with their rule, names left on either side, ambiguous names.
+nlohmann::json label_match_to_json(const LabelMatch& m);
+
+}  // namespace gcmap

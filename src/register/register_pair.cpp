@@ -1,0 +1,108 @@
+#include "gcmap/register/register_pair.hpp"
+
+#include <array>
+#include <future>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "gcmap/errors.hpp"
+#include "gcmap/register/compare_graphs.hpp"
+
+namespace gcmap {
+namespace {
+
+std::string list_some(const std::vector<std::string>& a, size_t n) {
+  std::string out;
+  for (size_t i = 0; i < a.size() && i < n; ++i) out += (i ? ", " : "") + a[i];
+  if (a.size() > n) out += " and " + std::to_string(a.size() - n) + " more";
+  return out;
+}
+
+// A target table whose matched labels all have one colour (fs_LR's Glasser GIfTI: all black) takes the source's
+// colours, so that pictures of the target can be read.
+void borrow_colours_if_uniform(const LabelMatch& m, const LabelTable& source, LabelTable& target) {
+  std::set<std::array<int, 3>> colours;
+  for (const LabelPair& p : m.pairs)
+    if (const LabelEntry* e = target.find(p.target_id)) colours.insert({e->r, e->g, e->b});
+  if (colours.size() != 1 || m.pairs.size() < 2) return;
+  for (const LabelPair& p : m.pairs)
+    for (LabelEntry& e : target.entries)
+      if (e.id == p.target_id)
+        if (const LabelEntry* se = source.find(p.source_id)) e.r = se->r, e.g = se->g, e.b = se->b, e.a = se->a;
+}
+
+}  // namespace
+
+PairRegistration register_pair(PreparedSurface source, PreparedSurface target, const PairOptions& options) {
+  PairRegistration out;
+  out.source = std::move(source);
+  out.target = std::move(target);
+  LabeledSurface& a = out.source.surface;
+  LabeledSurface& b = out.target.surface;
+  const GraphComparison c = compare_surfaces(a, b);
+  if ((!c.consistent() || c.two_edged_a + c.two_edged_b > 0) && options.method != RegistrationMethod::Disk) {
+    RefineReport rr = refine_pair(a, b, options.refine);
+    if (!rr.consistent)
+      throw TopologyError("the atlas graphs of " + options.source_name + " (A) and " + options.target_name +
+                          " (B) cannot be made consistent (" + std::to_string(rr.attempts) +
+                          " contraction attempts of at most " + std::to_string(options.refine.max_attempts) + ", " +
+                          std::to_string(rr.contracted_a + rr.contracted_b) + " contractions, " +
+                          std::to_string(rr.merge_rounds) + " merge rounds" +
+                          (rr.limit.empty() ? std::string() : ", stopped by the " + rr.limit + " bound") +
+                          "): " + list_some(rr.unmatched, 6) + " (see 'gcmap compare')");
+    out.virtual_source = virtual_vertices(a.mesh, rr.virtual_faces_a);
+    out.virtual_target = virtual_vertices(b.mesh, rr.virtual_faces_b);
+    out.refinement = std::move(rr);
+  }
+  RegistrationOptions& o = out.options;
+  o.method = options.method;
+  o.map = options.map;
+  if (options.relax_range > 0) o.virtual_vertices = out.virtual_source, o.target_virtual_vertices = out.virtual_target;
+  o.relax_range = std::max(1, options.relax_range);
+  o.keep_unrelaxed = options.keep_unrelaxed;
+  out.registration = register_surfaces(a, b, o);
+  return out;
+}
+
+InputPairRegistration register_inputs(const Mesh& source, const Labels& source_labels, const Mesh& target,
+                                      Labels target_labels, const InputPairOptions& options) {
+  LabelMatchOptions mo = options.labels;
+  if (mo.ignore.empty()) mo.ignore = options.prepare.cut.empty() ? PrepareOptions::default_cut_names() : options.prepare.cut;
+  LabelMatch match = match_labels(source_labels, target_labels, mo);
+  if (match.pairs.empty())
+    throw InvalidInputError(options.source_labels_name + " and " + options.target_labels_name + ": no region matches (by " +
+                            (mo.mode == LabelMatchMode::Key ? std::string("label key") : std::string("name or normalised name")) +
+                            (mo.map.empty() ? "" : " or the label map") + "); " + options.no_match_hint);
+  apply_label_match(match, target_labels.table);
+  borrow_colours_if_uniform(match, source_labels.table, target_labels.table);
+  // Both prepared at once (two cores).
+  auto pending = std::async(std::launch::async, [&] { return prepare_labeled_surface(target, target_labels, options.prepare); });
+  PreparedSurface a = prepare_labeled_surface(source, source_labels, options.prepare);
+  PreparedSurface b = pending.get();
+  InputPairRegistration out;
+  static_cast<PairRegistration&>(out) = register_pair(std::move(a), std::move(b), options.pair);
+  out.label_match = std::move(match);
+  out.target_labels = std::move(target_labels);
+  return out;
+}
+
+nlohmann::json refine_report_to_json(const RefineReport& rr, const RefineOptions& ro) {
+  nlohmann::json merged = nlohmann::json::array();
+  for (const MergedRegion& m : rr.merged) merged.push_back({{"name", m.name}, {"members", m.members}, {"conflicts", m.why}});
+  return {{"rounds", rr.rounds}, {"contracted_source", rr.contracted_a}, {"contracted_target", rr.contracted_b},
+          {"relabeled_area_source", rr.relabeled_area_a}, {"relabeled_area_target", rr.relabeled_area_b},
+          {"split_two_edged_regions", rr.split_regions}, {"two_edged_left", rr.two_edged_left},
+          {"attempts", rr.attempts}, {"max_attempts", ro.max_attempts}, {"limit", rr.limit},
+          {"time_limit", ro.time_limit}, {"seconds", rr.seconds}, {"merge_rounds", rr.merge_rounds},
+          {"merged_regions", merged}, {"consistent", rr.consistent}, {"actions", rr.actions}, {"unmatched", rr.unmatched}};
+}
+
+nlohmann::json label_match_to_json(const LabelMatch& m) {
+  nlohmann::json renamed = nlohmann::json::array();
+  for (const LabelPair& p : m.pairs)
+    if (p.source_name != p.target_name) renamed.push_back({{"source", p.source_name}, {"target", p.target_name}, {"rule", p.how}});
+  return {{"matched", m.pairs.size()}, {"renamed", renamed}, {"only_source", m.only_source}, {"only_target", m.only_target},
+          {"ambiguous", m.ambiguous}};
+}
+
+}  // namespace gcmap

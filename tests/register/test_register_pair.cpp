@@ -1,0 +1,135 @@
+// The one-call pipeline (register_inputs / register_pair) and the typed scores of eval/score_registration.hpp.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <nlohmann/json.hpp>
+
+#include "gcmap/errors.hpp"
+#include "gcmap/eval/score_registration.hpp"
+#include "gcmap/register/register_pair.hpp"
+#include "gcmap/synth/synth_cortex.hpp"
+
+using namespace gcmap;
+
+namespace {
+
+struct Pair {
+  SynthSurface base;
+  SynthSubject subject;
+};
+
+const Pair& flipped_pair() {
+  static const Pair p = [] {
+    SynthOptions b;
+    b.vertices = 8000;
+    SubjectOptions so;
+    so.flips = 1;
+    so.seed = 2;
+    so.vertices = 7000;
+    return Pair{synth_hemisphere(b), synth_subject(b, so)};
+  }();
+  return p;
+}
+
+}  // namespace
+
+TEST(RegisterPair, IsThePipelineWrittenOutStepByStep) {
+  // register_inputs must be exactly: prepare both, refine, register with both maps relaxing their virtual curves.
+  const Pair& p = flipped_pair();
+  const InputPairRegistration one = register_inputs(p.subject.surface.mesh, p.subject.surface.labels, p.base.mesh, p.base.labels);
+  ASSERT_TRUE(one.refinement.has_value());
+  EXPECT_GT(one.refinement->contracted_a + one.refinement->contracted_b, 0);
+  EXPECT_EQ(one.label_match.renamed(), 0);
+
+  LabeledSurface a = prepare_labeled_surface(p.subject.surface.mesh, p.subject.surface.labels).surface;
+  LabeledSurface b = prepare_labeled_surface(p.base.mesh, p.base.labels).surface;
+  const RefineReport rr = refine_pair(a, b);
+  ASSERT_TRUE(rr.consistent);
+  RegistrationOptions o;
+  o.virtual_vertices = virtual_vertices(a.mesh, rr.virtual_faces_a);
+  o.target_virtual_vertices = virtual_vertices(b.mesh, rr.virtual_faces_b);
+  const Registration by_hand = register_surfaces(a, b, o);
+  ASSERT_EQ(one.registration.deformed.rows(), by_hand.deformed.rows());
+  EXPECT_EQ((one.registration.deformed - by_hand.deformed).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(one.registration.h_checks.flipped, 0);
+  EXPECT_GT(one.registration.relaxed_vertices, 0);
+  EXPECT_GT(one.registration.target_relaxed_vertices, 0);
+
+  // Without relaxation nothing relaxes; the disk map never refines.
+  InputPairOptions still;
+  still.pair.relax_range = 0;
+  EXPECT_EQ(register_inputs(p.subject.surface.mesh, p.subject.surface.labels, p.base.mesh, p.base.labels, still)
+                .registration.relaxed_vertices, 0);
+  InputPairOptions disk;
+  disk.pair.method = RegistrationMethod::Disk;
+  EXPECT_FALSE(register_inputs(p.subject.surface.mesh, p.subject.surface.labels, p.base.mesh, p.base.labels, disk)
+                   .refinement.has_value());
+}
+
+TEST(RegisterPair, NoSharedRegionNamesBothLabelSets) {
+  const Pair& p = flipped_pair();
+  Labels renamed = p.base.labels;
+  const std::vector<std::string> wall = PrepareOptions::default_cut_names();
+  for (LabelEntry& e : renamed.table.entries)
+    if (std::find(wall.begin(), wall.end(), e.name) == wall.end()) e.name = "other_" + e.name;  // the wall is still cut
+  InputPairOptions o;
+  o.source_labels_name = "subject.annot";
+  o.target_labels_name = "base.annot";
+  try {
+    register_inputs(p.subject.surface.mesh, p.subject.surface.labels, p.base.mesh, renamed, o);
+    FAIL() << "expected InvalidInputError";
+  } catch (const InvalidInputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("subject.annot and base.annot: no region matches"), std::string::npos) << m;
+  }
+  // By key the ids still match.
+  o.labels.mode = LabelMatchMode::Key;
+  EXPECT_NO_THROW(register_inputs(p.subject.surface.mesh, p.subject.surface.labels, p.base.mesh, renamed, o));
+}
+
+TEST(ScoreRegistration, HandComputedTruthAndDice) {
+  // A source registered onto itself by the identity: every vertex lands on its own input vertex. Dice is 1 for every
+  // region; a truth displaced by a fixed vector d gives mean = max = |d| over the original vertices.
+  const Pair& p = flipped_pair();
+  const PreparedSurface s = prepare_labeled_surface(p.base.mesh, p.base.labels);
+  const LabeledSurface& ls = s.surface;
+  const int n = ls.mesh.num_vertices();
+  std::vector<int> self(n);
+  for (int v = 0; v < n; ++v) self[v] = ls.input_vertex(v);
+  Eigen::MatrixX3d truth = p.base.mesh.V;
+  truth.rowwise() += Eigen::RowVector3d(3, 4, 0);  // |d| = 5
+  ScoreReference ref;
+  ref.source = &ls;
+  ref.source_labels = &p.base.labels;
+  ref.target_labels = &p.base.labels;
+  ref.truth = &truth;
+  const CorrespondenceScore sc = score_correspondence(ref, self, ls.mesh.V);
+  EXPECT_NEAR(sc.dice.overall, 1.0, 1e-12);
+  for (const auto& [id, d] : sc.dice.per_region) EXPECT_NEAR(d, 1.0, 1e-12) << id;
+  ASSERT_TRUE(sc.truth.has_value());
+  EXPECT_NEAR(sc.truth->mean, 5.0, 1e-9);
+  EXPECT_NEAR(sc.truth->max, 5.0, 1e-9);
+  int originals = 0;
+  for (int v = 0; v < n; ++v) originals += ls.original_vertex(v) >= 0;
+  EXPECT_EQ(sc.truth->vertices, originals);
+  EXPECT_FALSE(sc.truth_virtual.has_value());
+  EXPECT_FALSE(sc.held_out.has_value());
+
+  // Every vertex sent to one target vertex: only that vertex's region can overlap at all.
+  const std::vector<int> one(n, self[0]);
+  const CorrespondenceScore collapsed = score_correspondence(ref, one, ls.mesh.V);
+  const int kept = p.base.labels.ids[self[0]];
+  for (const auto& [id, d] : collapsed.dice.per_region) {
+    if (id != kept) EXPECT_EQ(d, 0.0) << id;
+  }
+  EXPECT_LT(collapsed.dice.overall, 0.5);
+
+  // The JSON writer's keys.
+  const nlohmann::json j = score_to_json(sc, p.base.labels.table);
+  EXPECT_TRUE(j.contains("dice") && j["dice"].contains("per_region"));
+  EXPECT_EQ(j["truth_error"]["vertices"], originals);
+  EXPECT_FALSE(j.contains("flipped_faces"));
+
+  // Sizes that disagree are refused.
+  EXPECT_THROW(score_correspondence(ref, std::vector<int>(n - 1, 0), ls.mesh.V), InvalidInputError);
+}
