@@ -26,7 +26,7 @@ namespace gcmap::cli {
 namespace {
 
 int cmd_refine(const std::vector<std::string>& items, const std::vector<std::string>& cut, const std::string& out,
-               bool as_json) {
+               bool as_json, bool local_only) {
   if (items.size() < 4 || items.size() % 2)
     throw InvalidInputError("refine: give surfaces and their labels in pairs, at least two surfaces (SURF LABELS SURF LABELS ...)");
   const size_t n = items.size() / 2;
@@ -40,9 +40,14 @@ int cmd_refine(const std::vector<std::string>& items, const std::vector<std::str
   guard_outputs(items, outputs);
   std::vector<LabeledSurface> set;
   for (size_t i = 0; i < n; ++i) set.push_back(load_and_prepare(items[2 * i], items[2 * i + 1], cut).prepared.surface);
-  const SetRefineReport rep = refine_set(set);
+  RefineOptions ro;
+  ro.merge_fallback = !local_only;
+  const SetRefineReport rep = refine_set(set, ro);
+  json merged = json::array();
+  for (const MergedRegion& m : rep.merged) merged.push_back({{"name", m.name}, {"members", m.members}, {"conflicts", m.why}});
   json j = {{"consistent", rep.consistent}, {"passes", rep.passes}, {"split_two_edged_regions", rep.split_regions},
-            {"two_edged_left", rep.two_edged_left}, {"actions", rep.actions}, {"surfaces", json::array()}};
+            {"two_edged_left", rep.two_edged_left}, {"merge_rounds", rep.merge_rounds}, {"merged_regions", merged},
+            {"actions", rep.actions}, {"surfaces", json::array()}};
   for (size_t i = 0; i < n; ++i) {
     const LabeledSurface& s = set[i];
     const Topology t(s.mesh);
@@ -65,6 +70,10 @@ int cmd_refine(const std::vector<std::string>& items, const std::vector<std::str
     for (size_t i = 0; i < n; ++i)
       std::cout << "  " << items[2 * i] << ": " << rep.contracted[i] << " contractions, relabelled area "
                 << rep.relabeled_area[i] * 100 << "%, " << j["surfaces"][i]["graph"]["nodes"] << " nodes\n";
+    if (!rep.merged.empty()) {
+      std::cout << "  relaxed (merged into one constraint region on every surface):\n";
+      for (const json& m : merged) std::cout << "    " << m["name"].get<std::string>() << "  (" << list_some(m["conflicts"], 3) << ")\n";
+    }
     std::cout << "wrote " << out << "/{report.json,refined-*.ply,refined-*.face_labels.csv}\n";
   }
   return rep.consistent ? 0 : 1;
@@ -73,15 +82,16 @@ int cmd_refine(const std::vector<std::string>& items, const std::vector<std::str
 }  // namespace
 
 Command add_refine_command(CLI::App& app) {
-  struct Opts { std::vector<std::string> items, cut; std::string out; bool as_json = false; };
+  struct Opts { std::vector<std::string> items, cut; std::string out; bool as_json = false, local_only = false; };
   auto o = std::make_shared<Opts>();
   auto* c = app.add_subcommand("refine", "Refine two or more labelled surfaces to one common atlas graph");
   c->add_option("ITEMS", o->items, "SURF LABELS SURF LABELS [...]: each surface followed by its labels")->required();
   c->add_option("--cut", o->cut, "medial-wall labels (as for prepare)")->delimiter(',');
   c->add_option("-o,--output", o->out, "output folder")->required();
   c->add_flag("--json", o->as_json, "print the report as JSON");
+  c->add_flag("--local-only", o->local_only, "local contractions only: no merging of conflicting regions");
   c->footer("Example: gcmap refine base/lh.white base/lh.aparc.annot sub1/lh.white sub1/lh.aparc.annot -o common");
-  return {c, [o] { return cmd_refine(o->items, o->cut, o->out, o->as_json); }};
+  return {c, [o] { return cmd_refine(o->items, o->cut, o->out, o->as_json, o->local_only); }};
 }
 
 }  // namespace gcmap::cli

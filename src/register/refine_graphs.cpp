@@ -897,25 +897,75 @@ SetRefineReport refine_set(std::vector<LabeledSurface>& surfaces, const RefineOp
   RefineOptions pairwise = options;
   pairwise.split_two_edged = false;
   pairwise.merge_fallback = false;  // merged labels of one pair would be regions unknown to the other surfaces
-  for (rep.passes = 1; rep.passes <= max_passes; ++rep.passes) {
-    bool changed = false, all = true;
-    for (size_t i = 1; i < n; ++i) {
-      const RefineReport rr = refine_pair(surfaces[0], surfaces[i], pairwise);
-      all &= rr.consistent;
-      changed |= rr.contracted_a + rr.contracted_b > 0;
-      rep.contracted[0] += rr.contracted_a;
-      rep.contracted[i] += rr.contracted_b;
-      merge(rep.virtual_faces[0], rr.virtual_faces_a);
-      merge(rep.virtual_faces[i], rr.virtual_faces_b);
-      for (const std::string& a : rr.actions)
-        rep.actions.push_back("surface " + std::to_string(a[0] == 'A' ? 0 : i) + a.substr(1));
+  // Local passes until one changes nothing (at most max_passes); true when every surface matches the reference.
+  auto local_passes = [&] {
+    bool all = false;
+    for (int pass = 1; pass <= max_passes; ++pass) {
+      ++rep.passes;
+      bool changed = false;
+      all = true;
+      for (size_t i = 1; i < n; ++i) {
+        const RefineReport rr = refine_pair(surfaces[0], surfaces[i], pairwise);
+        all &= rr.consistent;
+        changed |= rr.contracted_a + rr.contracted_b > 0;
+        rep.contracted[0] += rr.contracted_a;
+        rep.contracted[i] += rr.contracted_b;
+        merge(rep.virtual_faces[0], rr.virtual_faces_a);
+        merge(rep.virtual_faces[i], rr.virtual_faces_b);
+        for (const std::string& a : rr.actions)
+          rep.actions.push_back("surface " + std::to_string(a[0] == 'A' ? 0 : i) + a.substr(1));
+      }
+      if (!changed) return all;
     }
-    if (!changed) {
-      rep.consistent = all;
+    return false;
+  };
+  rep.consistent = local_passes();
+  // The merge fallback over the whole set (issue 16): a conflict between the reference and the first surface that
+  // still differs is merged into one constraint region on every surface, so the set keeps one label set; then the
+  // local passes again. Merged regions keep their original labels for scoring (SetRefineReport::merged).
+  Merger merger;
+  for (int round = 0; !rep.consistent && options.merge_fallback && round < options.max_merge_rounds; ++round) {
+    std::vector<std::optional<Topology>> tops(n);
+    std::vector<AtlasGraph> graphs(n);
+    for (size_t i = 0; i < n; ++i) {
+      tops[i].emplace(surfaces[i].mesh);
+      graphs[i] = extract_atlas_graph(surfaces[i].mesh, *tops[i], surfaces[i].face_labels);
+      rep.virtual_faces[i].resize(surfaces[i].mesh.num_faces(), 0);
+    }
+    size_t k = 0;
+    GraphComparison cmp;
+    for (size_t i = 1; i < n && k == 0; ++i) {
+      cmp = compare_graphs(graphs[0], surfaces[0].table, graphs[i], surfaces[i].table);
+      if (!cmp.consistent()) k = i;
+    }
+    if (k == 0) {
+      rep.consistent = true;
       break;
     }
+    std::vector<std::set<std::string>> groups;
+    std::vector<std::vector<std::string>> reasons;
+    conflict_groups(cmp, graphs[0], surfaces[0].table, graphs[k], surfaces[k].table, groups, reasons, false, false);
+    if (groups.empty()) break;
+    size_t best = 0, best_n = SIZE_MAX;  // the conflict giving up fewest original regions
+    for (size_t g = 0; g < groups.size(); ++g) {
+      size_t m = 0;
+      for (const std::string& x : groups[g]) m += merger.originals(x).size();
+      if (m < best_n) best = g, best_n = m;
+    }
+    for (std::string& r : reasons[best]) r = "surfaces 0/" + std::to_string(k) + " " + r;
+    std::vector<LabeledSurface*> ps;
+    std::vector<std::optional<Topology>*> pt;
+    std::vector<AtlasGraph*> pg;
+    std::vector<std::vector<char>*> pv;
+    for (size_t i = 0; i < n; ++i) ps.push_back(&surfaces[i]), pt.push_back(&tops[i]), pg.push_back(&graphs[i]), pv.push_back(&rep.virtual_faces[i]);
+    merger.apply({groups[best]}, {reasons[best]}, ps, pt, pg, pv);
+    std::string names;
+    for (const std::string& x : groups[best]) names += (names.empty() ? "" : ", ") + x;
+    rep.actions.push_back("all surfaces: merged into one constraint region: " + names);
+    ++rep.merge_rounds;
+    rep.consistent = local_passes();
   }
-  rep.passes = std::min(rep.passes, max_passes);
+  for (const auto& [name, members] : merger.members) rep.merged.push_back({name, members, merger.why[name]});
   for (size_t i = 0; i < n; ++i) rep.virtual_faces[i].resize(surfaces[i].mesh.num_faces(), 0);
   if (rep.consistent && options.split_two_edged) {
     std::vector<SurfaceState> st;

@@ -93,3 +93,40 @@ TEST(CliRefine, RealGlasserFsaverage5OntoFsLRRegistersWithoutFlips) {
   for (const json& m : j["refinement"]["merged_regions"])
     for (const json& n : m["members"]) EXPECT_TRUE(j["dice"]["per_region"].contains(n.get<std::string>())) << n;
 }
+
+TEST(CliRefine, SetWithNonLocalDifferencesReachesOneGraphByMergingOnEverySurface) {
+  // Three surfaces, each subject with a long contact, a split and a missing region: the local passes alone cannot
+  // make one graph (--local-only refuses); the set fallback merges each conflict on every surface alike.
+  TempDir d;
+  auto r = run_cli("synth -o " + d.path + " --vertices 5000 --regions 40 --subjects 2 --long-contacts 1 --splits 1 --missing 1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::string items;
+  for (const char* s : {"base", "sub-001", "sub-002"})
+    items += " " + d / (std::string(s) + "/surf/lh.white") + " " + d / (std::string(s) + "/label/lh.aparc.annot");
+  r = run_cli("refine" + items + " --local-only -o " + d / "local");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("NOT consistent"), std::string::npos) << r.output;
+  r = run_cli("refine" + items + " --json -o " + d / "set");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json j = report(d, "set");
+  EXPECT_TRUE(j["consistent"].get<bool>());
+  EXPECT_GT(j["merge_rounds"].get<int>(), 0);
+  ASSERT_FALSE(j["merged_regions"].empty());
+  // Each subject's missing region is merged away on every surface: no merged group keeps it apart.
+  for (const char* s : {"sub-001", "sub-002"}) {
+    const json planted = json::parse(gcmap::test::read_text(d / (std::string(s) + "/differences.json")));
+    for (const json& p : planted) {
+      if (p["kind"] != "missing") continue;
+      const std::string gone = p["regions"][0];
+      bool merged = false;
+      for (const json& m : j["merged_regions"])
+        for (const json& x : m["members"]) merged |= x.get<std::string>() == gone;
+      EXPECT_TRUE(merged) << gone << " of " << s;
+    }
+  }
+  // One common graph: the same node and edge counts on every refined surface.
+  for (size_t i = 1; i < j["surfaces"].size(); ++i) {
+    EXPECT_EQ(j["surfaces"][i]["graph"]["nodes"], j["surfaces"][0]["graph"]["nodes"]);
+    EXPECT_EQ(j["surfaces"][i]["graph"]["edges"], j["surfaces"][0]["graph"]["edges"]);
+  }
+}

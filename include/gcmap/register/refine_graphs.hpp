@@ -99,12 +99,17 @@ struct SetRefineReport {
   int split_regions = 0;  ///< two-edged regions split alike in every surface (Case 2, after the passes)
   std::vector<std::string> two_edged_left;  ///< two-edged regions no common split was found for
   std::vector<std::string> actions;  ///< "surface i: ..." lines
+  std::vector<MergedRegion> merged;  ///< what the merge fallback relaxed on every surface (empty: none needed or disabled)
+  int merge_rounds = 0;
 };
 
 /// Many-surface mode (Experiment II): refines a whole set to one common graph, so any two can be registered through
 /// it. Each surface is refined against the first (the reference); a contraction in the reference may undo the
 /// consistency of a surface refined earlier, so passes repeat until one changes nothing (at most `max_passes`).
-/// Contractions only ever remove adjacencies, so the passes converge. Precondition: at least one surface.
+/// Contractions only ever remove adjacencies, so the passes converge. When they leave a surface inconsistent and
+/// options.merge_fallback is on, the conflict (with the reference) giving up fewest regions is merged into one
+/// constraint region on every surface, then the passes run again, round by round (at most max_merge_rounds).
+/// `passes` counts every local pass. Precondition: at least one surface.
 SetRefineReport refine_set(std::vector<LabeledSurface>& surfaces, const RefineOptions& options = {}, int max_passes = 8);
 
 /// Vertices (#V flags) of the faces flagged in `virtual_faces` (#F, e.g. RefineReport::virtual_faces_a): where the
