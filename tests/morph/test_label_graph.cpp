@@ -135,8 +135,12 @@ TEST(LabelGraphCli, MorphsALabelPairAndRefusesBadPairsWritingNothing) {
   write_png(dir / "lgreen.png", green);
   const std::string base = "morph-image " + (dir / "a.png") + " ";
   const auto ok = test::run_cli(base + (dir / "b.png") + " --labels-a " + (dir / "la.png") + " --labels-b " +
-                                (dir / "lb.png") + " -o " + (dir / "out") + " --frames 3 -q");
+                                (dir / "lb.png") + " -o " + (dir / "out") + " --frames 3 -q --html");
   ASSERT_EQ(ok.exit_code, 0) << ok.output;
+  // The page names the maps' regions by their labels (the disc, the block, the sectors of the background).
+  const std::string page = test::read_text(dir / "out/report.html");
+  for (const char* name : {"data-name=\"#ffff00\"", "data-name=\"#ff0000\"", "data-name=\"#0000ff|sector 0 of #ffff00\""})
+    EXPECT_NE(page.find(name), std::string::npos) << name;
   const std::string rep = test::read_text(dir / "out/report.json");
   EXPECT_NE(rep.find("\"islands_split\": 1"), std::string::npos);
   EXPECT_NE(rep.find("\"inbetween_folds_any_t\": 0"), std::string::npos);
