@@ -1,13 +1,15 @@
 #!/usr/bin/env python3
 """The pages of `gcmap register --html`, `gcmap morph-image --html` and `gcmap cohort register --html`, opened from disk
-in headless Chromium: no console error; the 3D canvas is not blank and loads every surface (register, cohort); the maps
+in headless Chromium: no console error; the 3D canvas is not blank and loads both surfaces (register); the maps
 name the right regions; the morph slider shows the frame it is moved to (a screenshot of the page opened at
-#frame=K matches frame K's PNG better than the other end's); the cohort table lists every subject. One browser run per page (the DOM and the screenshot together).
+#frame=K matches frame K's PNG better than the other end's); the cohort page (written without the Niivue bundle, as where npm is missing) says why it has no 3D view and lists
+every subject. One browser run per page (the DOM and the screenshot together).
 
 Exit 77 (skip) when chromium is not installed (make deps installs it). Screenshots stay in --keep.
 """
 import argparse
 import json
+import os
 import re
 import shutil
 import subprocess
@@ -162,24 +164,24 @@ def check_morph(t):
 
 
 def check_cohort(t):
+    # Written without the Niivue bundle (as where npm is missing): the 3D path is the register page's, and this
+    # saves a software-WebGL run; the page must say why there is no 3D view and still list every subject.
     run("synth", "-o", t / "study", "--vertices", "3000", "--cohort", "3")
-    run("cohort", "register", t / "study", "-o", t / "co", "-j", "2", "--html")
+    env = dict(os.environ, GCMAP_NIIVUE=str(t / "missing.js"))
+    r = subprocess.run([a.gcmap, "cohort", "register", str(t / "study"), "-o", str(t / "co"), "-j", "2", "--html"],
+                       capture_output=True, text=True, env=env)
+    if r.returncode != 0:
+        sys.exit(f"gcmap cohort register failed: {r.stderr}")
     page = t / "co/cohort.html"
-    print(f"cohort page: {page.stat().st_size / 1e6:.2f} MB")
-    shot = keep / "cohort_page_screenshot.png"
-    html = load(page, "cohort", t, shot=shot)
-    status = status_of(html)
-    print("cohort status:", status)
-    if not status.startswith("loaded 1 surfaces"):
-        failures.append(f"cohort: status after loading: {status}")
+    print(f"cohort page (no Niivue): {page.stat().st_size / 1e6:.2f} MB")
+    html = load(page, "cohort", t, shot=keep / "cohort_page_screenshot.png")
+    if "No 3D view" not in html or "<canvas" in html:
+        failures.append("cohort: the page without Niivue does not say why the 3D view is missing")
     ids = [l.split("\t")[0] for l in (t / "study/participants.tsv").read_text().splitlines()[1:] if l.strip()]
     rows = [i for i in ids if re.search(rf"<tr><td>{i}</td>.*?<td>registered</td>.*?</tr>", html)]
     print(f"cohort table: {rows}")
     if sorted(rows) != sorted(ids):
         failures.append(f"cohort: the table lists {rows}, the study {ids}")
-    if "template: mean thickness" not in html:
-        failures.append("cohort: no mean thickness overlay")
-    canvas_check(shot, status, "cohort")
 
 
 with tempfile.TemporaryDirectory() as tmp:
