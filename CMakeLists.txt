@@ -55,6 +55,7 @@ set(GCMAP_SOURCES
   src/mesh/correspondence.cpp
   src/mesh/point_locator.cpp
   src/mesh/label_space.cpp
+  src/mesh/insert_points.cpp
   src/io/bytes.cpp
   src/io/freesurfer.cpp
   src/io/gifti.cpp
@@ -63,6 +64,7 @@ set(GCMAP_SOURCES
   src/io/off.cpp
   src/io/vtk.cpp
   src/io/csv.cpp
+  src/io/landmarks.cpp
   src/io/correspondence.cpp
   src/io/io.cpp
   src/io/output_set.cpp
@@ -71,6 +73,7 @@ set(GCMAP_SOURCES
   src/prepare/clean_regions.cpp
   src/prepare/face_labels.cpp
   src/prepare/prepare.cpp
+  src/prepare/prepare_scan.cpp
   src/mesh/split_edges.cpp
   src/graph/graph_chains.cpp
   src/graph/atlas_graph.cpp

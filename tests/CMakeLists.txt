@@ -12,6 +12,7 @@ add_executable(gcmap_tests
   io/test_bad_input.cpp
   io/test_faults.cpp
   prepare/test_prepare.cpp
+  prepare/test_prepare_scan.cpp
   synth/test_synth.cpp
   map/test_maps.cpp
   register/test_compare.cpp
