@@ -139,6 +139,8 @@ if(GCMAP_BUILD_MORPH)
     src/morph/image_io.cpp
     src/morph/face_landmarks.cpp
     src/morph/known_warp.cpp
+    src/morph/surface_graph.cpp
+    src/morph/morph_surfaces.cpp
   )
   add_library(gcmap::morph ALIAS gcmap_morph)
   target_link_libraries(gcmap_morph PUBLIC gcmap::gcmap PRIVATE CGAL::CGAL dlib::dlib PkgConfig::CAIRO

@@ -1,0 +1,57 @@
+#pragma once
+// Graph-constrained registration and morphing of two disk-like surfaces with landmarks (faces; dissertation §6.4.2,
+// §6.5.2, Algorithm 5; METHOD §8): scan preparation, landmark insertion, feature graphs built alike on both, the
+// intrinsic registration f = φ2⁻¹ ∘ h ∘ φ1 through them, and frames V_t = (1 − t)·V1 + t·V1′ with blended colour.
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "gcmap/mesh/correspondence.hpp"
+#include "gcmap/mesh/insert_points.hpp"
+#include "gcmap/morph/surface_graph.hpp"
+#include "gcmap/prepare/prepare_scan.hpp"
+#include "gcmap/register/register_surfaces.hpp"
+
+namespace gcmap::morph {
+
+/// A scan made a disk with its landmarks inserted as vertices.
+struct PreparedFace {
+  PreparedScan scan;          ///< scan.surface carries the inserted landmark vertices
+  PointInsertion landmarks;   ///< per landmark its vertex and projection distance
+};
+/// Throws as prepare_scan and insert_points, with `what` (the file) in front of the message.
+PreparedFace prepare_face(const Mesh& mesh, const Eigen::MatrixX3d& landmarks, const std::string& what,
+                          const InsertOptions& insert = {}, const ScanOptions& scan = {});
+
+struct FaceRegistration {
+  PreparedFace source, target;
+  SurfaceGraphPair graphs;
+  Registration registration;  ///< source.surface / target.surface: the graph surfaces as registered
+  double seconds_prepare = 0, seconds_graph = 0, seconds_register = 0;
+};
+
+/// The whole registration (method: intrinsic by default; uniform and disk for the baselines, through the same
+/// graphs). Throws InvalidInputError / TopologyError with one line naming the surface, landmark or edge.
+FaceRegistration register_faces(PreparedFace source, PreparedFace target, const SurfaceGraphDesign& design,
+                                RegistrationMethod method = RegistrationMethod::Intrinsic);
+
+/// V_t = (1 − t)·V1 + t·V1′ on the registered source mesh (#V × 3, registration.source.surface indexing).
+Eigen::MatrixX3d morph_positions(const Registration& r, double t);
+
+/// Per-vertex RGB (0..255, #V × 3) of the registered source surface from its input colours (#input × 3), through
+/// the exact prolongation.
+Eigen::MatrixXd prepared_colors(const LabeledSurface& s, const Eigen::MatrixXd& input_colors);
+/// Per-vertex colours of an input surface from a texture image: (u, v) per input vertex, v up (OBJ convention),
+/// bilinear. `rgb`: width × height × 3 bytes, row-major, top row first.
+Eigen::MatrixXd texture_colors(const Eigen::MatrixX2d& uv, const unsigned char* rgb, int width, int height);
+
+/// The registration as a correspondence between the input surfaces: source input vertices kept as they were (not
+/// cut or filled) are mapped onto the target input face their image lies in; images on a target fill face (an eye
+/// or mouth hole) or on a face made by the graph insertion inside it stay unmapped (`on_fill` counts them).
+SurfaceCorrespondence face_input_correspondence(const FaceRegistration& r, int target_input_vertices,
+                                                const Mesh& target_input, int* on_fill = nullptr);
+
+/// Report of a registration (graph, maps, h, timings) as JSON.
+nlohmann::json face_registration_json(const FaceRegistration& r);
+
+}  // namespace gcmap::morph

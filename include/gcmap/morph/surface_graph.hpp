@@ -1,0 +1,81 @@
+#pragma once
+// Feature graphs on surfaces that are topological disks (faces; dissertation §6.4, §6.5.2, METHOD §8): nodes are
+// landmark vertices plus nodes on the outer boundary, edges are straight segments of each surface's disk map lifted
+// back onto the surface and inserted as vertex chains, regions become face labels. Built alike on two surfaces, so
+// the two labelled surfaces have isomorphic, 3-connected graphs and register without refinement.
+#include <Eigen/Core>
+#include <array>
+#include <string>
+#include <vector>
+
+#include "gcmap/graph/atlas_graph.hpp"
+#include "gcmap/mesh/labeled_surface.hpp"
+#include "gcmap/register/compare_graphs.hpp"
+
+namespace gcmap::morph {
+
+/// Which graph to build. Node ids: a landmark index (0..landmarks−1) or landmarks + k for boundary node k.
+/// Boundary node k lies where the ray from the centre of the landmark nodes at angle 2πk/boundary_nodes, counted
+/// counter-clockwise from the direction of landmark `reference`, leaves the surface's disk map.
+struct SurfaceGraphDesign {
+  std::string name = "automatic";
+  int landmarks = 0;
+  std::vector<int> nodes;                   ///< landmark indices used as nodes (ascending); the others are ignored
+  int boundary_nodes = 8;
+  int reference = 0;                        ///< a landmark in `nodes`
+  std::vector<std::array<int, 2>> edges;    ///< required edges (node ids); boundary-to-boundary edges not allowed
+  /// Completed by a constrained Delaunay triangulation of all nodes (in the mean of the two surfaces' disk maps),
+  /// dropping completion edges that cross in either surface. False: `edges` are the whole graph.
+  bool complete = true;
+  std::vector<std::string> groups;          ///< per landmark a group name, for region names (may be empty)
+};
+
+/// Automatic graph for any landmark set: all landmarks, `boundary_nodes` boundary nodes, Delaunay completion.
+SurfaceGraphDesign automatic_design(int landmarks, int boundary_nodes = 8);
+/// The built-in iBUG-68 design after the facial muscle groups: the contours of eyes, brows, nose, lips and the jaw
+/// line, the connections between them (brows–eyes–nose bridge, nose–mouth corners, lips, chin), spokes from the jaw
+/// and brows to 12 boundary nodes, completed by Delaunay; regions named after the group of most of their landmarks
+/// (jaw, right_brow, left_brow, nose, right_eye, left_eye, mouth; outer where a boundary node is on them).
+SurfaceGraphDesign ibug68_design();
+/// A graph file: JSON {"nodes": [landmark indices] (default all), "boundary_nodes": K (default 8), "reference": i,
+/// "edges": [[a, b], [a, "b3"], ...] (landmark indices, "bK" for boundary node K), "complete": false (default: the
+/// edges are the graph), "groups": {"name": [landmark indices]}}. Throws IoError naming the file and element.
+SurfaceGraphDesign read_graph_design(const std::string& path, int landmarks);
+
+/// One surface with the graph inserted.
+struct EmbeddedGraph {
+  LabeledSurface surface;           ///< region labels and names; fill faces keep face_origin −1
+  Eigen::MatrixX2d disk_uv;         ///< its unconstrained disk map, rotated so `reference` points up: one row per
+                                    ///< vertex before the graph-conformal chord splits (appended vertices have none)
+  std::vector<int> node_vertex;     ///< per node id its vertex (−1 for landmarks not in the design)
+  std::vector<std::vector<int>> chains;  ///< per graph edge (SurfaceGraphPair::edges) its vertex chain
+  int crossing_vertices = 0;        ///< vertices inserted where edges cross mesh edges
+  ConnectivityStats stats;          ///< of the atlas graph of the labels (Table 3.1 form)
+};
+
+struct SurfaceGraphPair {
+  EmbeddedGraph a, b;
+  std::vector<std::array<int, 2>> edges;  ///< final graph edges (node ids), boundary arcs included
+  std::vector<std::string> region_names;  ///< per label id
+  int dropped_edges = 0;                  ///< completion edges removed because they crossed in one surface
+  GraphComparison comparison;             ///< of a and b (consistent by construction; checked)
+  bool three_connected = false;           ///< graph-theoretic check of the graph plus an outside node
+};
+
+/// Builds the graph of `design` on both surfaces. `a`, `b`: prepared disks (prepare_scan) with the landmarks inserted
+/// as vertices (`vertex_a`, `vertex_b`: per landmark its vertex; both the design's `landmarks` long).
+/// Throws InvalidInputError with one line naming the landmarks or edge: different landmark counts, fewer than 3
+/// nodes, a node on the boundary, two nodes coinciding in a disk map, required edges that cross (or pass through a
+/// node) in one surface, a node left with fewer than 3 edges, regions that differ between the surfaces; TopologyError
+/// when an inserted chain is broken (a bug, named by its edge).
+SurfaceGraphPair build_surface_graphs(LabeledSurface a, const std::vector<int>& vertex_a, LabeledSurface b,
+                                      const std::vector<int>& vertex_b, const SurfaceGraphDesign& design);
+
+/// Whether a plane graph (nodes 0..n−1, edges) with an extra node joined to `outer` nodes is 3-connected (no
+/// separating pair of nodes; checked by removing every pair).
+bool is_three_connected(int n, const std::vector<std::array<int, 2>>& edges, const std::vector<int>& outer);
+
+/// Name of node id `id` for messages: "landmark 12" or "boundary node 3".
+std::string node_name(const SurfaceGraphDesign& d, int id);
+
+}  // namespace gcmap::morph

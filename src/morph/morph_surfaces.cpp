@@ -1,0 +1,148 @@
+#include "gcmap/morph/morph_surfaces.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "gcmap/errors.hpp"
+#include "gcmap/prepare/prepare.hpp"
+
+namespace gcmap::morph {
+namespace {
+
+template <typename E>
+E with_prefix(const std::string& what, const E& e) {
+  return E(what + ": " + e.what());
+}
+
+}  // namespace
+
+PreparedFace prepare_face(const Mesh& mesh, const Eigen::MatrixX3d& landmarks, const std::string& what,
+                          const InsertOptions& insert, const ScanOptions& scan) {
+  PreparedFace p;
+  try {
+    p.scan = prepare_scan(mesh, scan);
+    p.landmarks = insert_points(p.scan.surface, landmarks, insert);
+  } catch (const InvalidInputError& e) {
+    throw with_prefix(what, e);
+  } catch (const TopologyError& e) {
+    throw with_prefix(what, e);
+  }
+  return p;
+}
+
+FaceRegistration register_faces(PreparedFace source, PreparedFace target, const SurfaceGraphDesign& design,
+                                RegistrationMethod method) {
+  using clock = std::chrono::steady_clock;
+  FaceRegistration r;
+  const auto t0 = clock::now();
+  if (source.landmarks.vertex.size() != target.landmarks.vertex.size())
+    throw InvalidInputError("the source has " + std::to_string(source.landmarks.vertex.size()) +
+                            " landmarks and the target " + std::to_string(target.landmarks.vertex.size()) +
+                            "; they must correspond one to one");
+  r.graphs = build_surface_graphs(source.scan.surface, source.landmarks.vertex, target.scan.surface,
+                                  target.landmarks.vertex, design);
+  const auto t1 = clock::now();
+  RegistrationOptions ro;
+  ro.method = method;
+  r.registration = register_surfaces(r.graphs.a.surface, r.graphs.b.surface, ro);
+  const auto t2 = clock::now();
+  r.source = std::move(source);
+  r.target = std::move(target);
+  r.seconds_graph = std::chrono::duration<double>(t1 - t0).count();
+  r.seconds_register = std::chrono::duration<double>(t2 - t1).count();
+  return r;
+}
+
+Eigen::MatrixX3d morph_positions(const Registration& r, double t) {
+  return (1 - t) * r.source.surface.mesh.V + t * r.deformed;
+}
+
+Eigen::MatrixXd prepared_colors(const LabeledSurface& s, const Eigen::MatrixXd& input_colors) {
+  return s.prolong(input_colors);
+}
+
+Eigen::MatrixXd texture_colors(const Eigen::MatrixX2d& uv, const unsigned char* rgb, int width, int height) {
+  Eigen::MatrixXd c(uv.rows(), 3);
+  for (int v = 0; v < uv.rows(); ++v) {
+    const double x = std::clamp(uv(v, 0), 0.0, 1.0) * (width - 1), y = (1 - std::clamp(uv(v, 1), 0.0, 1.0)) * (height - 1);
+    const int x0 = std::min(static_cast<int>(x), width - 2 < 0 ? 0 : width - 2), y0 = std::min(static_cast<int>(y), height - 2 < 0 ? 0 : height - 2);
+    const int x1 = std::min(x0 + 1, width - 1), y1 = std::min(y0 + 1, height - 1);
+    const double fx = x - x0, fy = y - y0;
+    for (int k = 0; k < 3; ++k) {
+      const auto p = [&](int xx, int yy) { return static_cast<double>(rgb[(static_cast<size_t>(yy) * width + xx) * 3 + k]); };
+      c(v, k) = (1 - fy) * ((1 - fx) * p(x0, y0) + fx * p(x1, y0)) + fy * ((1 - fx) * p(x0, y1) + fx * p(x1, y1));
+    }
+  }
+  return c;
+}
+
+SurfaceCorrespondence face_input_correspondence(const FaceRegistration& fr, int source_input_vertices,
+                                                const Mesh& target_input, int* on_fill) {
+  const Registration& r = fr.registration;
+  const LabeledSurface &s = r.source.surface, &tg = r.target.surface;
+  SurfaceCorrespondence out =
+      SurfaceCorrespondence::unmapped(source_input_vertices, target_input.num_vertices(), target_input.num_faces());
+  int fill = 0;
+  for (int v = 0; v < s.mesh.num_vertices(); ++v) {
+    const int in = s.original_vertex(v);
+    if (in < 0 || in >= source_input_vertices) continue;
+    const int fo = tg.face_origin[r.correspondence.face[v]];
+    if (fo < 0) {
+      ++fill;
+      continue;
+    }
+    const Eigen::Vector3d p = r.deformed.row(v).transpose();
+    const Eigen::Vector3d A = target_input.V.row(target_input.F(fo, 0)), B = target_input.V.row(target_input.F(fo, 1)),
+                          C = target_input.V.row(target_input.F(fo, 2));
+    const Eigen::Vector3d e0 = B - A, e1 = C - A, d = p - A;
+    const double d00 = e0.dot(e0), d01 = e0.dot(e1), d11 = e1.dot(e1), det = d00 * d11 - d01 * d01;
+    Eigen::Vector3d w(1, 0, 0);
+    if (det > 0) {
+      const double wb = (d11 * e0.dot(d) - d01 * e1.dot(d)) / det, wc = (d00 * e1.dot(d) - d01 * e0.dot(d)) / det;
+      w = Eigen::Vector3d(1 - wb - wc, wb, wc).cwiseMax(0.0);
+      w /= w.sum();
+    }
+    out.target_face[in] = fo;
+    out.corners.row(in) = target_input.F.row(fo);
+    out.weights.row(in) = w.transpose();
+  }
+  if (on_fill) *on_fill = fill;
+  return out;
+}
+
+nlohmann::json face_registration_json(const FaceRegistration& r) {
+  nlohmann::json j;
+  const auto side = [&](const PreparedFace& p, const EmbeddedGraph& g, const SurfaceMap& m) {
+    nlohmann::json s = p.scan.to_json();
+    s["landmarks"] = {{"count", p.landmarks.vertex.size()},
+                      {"faces_split", p.landmarks.faces_split},
+                      {"edges_split", p.landmarks.edges_split},
+                      {"on_vertices", p.landmarks.on_vertices},
+                      {"projection_distance_max", p.landmarks.max_distance},
+                      {"projection_distance_mean", p.landmarks.mean_distance},
+                      {"projection_distance", p.landmarks.distance}};
+    s["graph"] = {{"vertices_inserted", g.crossing_vertices}, {"statistics", stats_to_json(g.stats)}};
+    s["map"] = map_checks_to_json(m.map.checks);
+    s["map"]["node_fallbacks"] = m.map.node_fallbacks;
+    s["registered_surface"] = {{"vertices", m.surface.mesh.num_vertices()}, {"faces", m.surface.mesh.num_faces()}};
+    return s;
+  };
+  const Registration& g = r.registration;
+  j["source"] = side(r.source, r.graphs.a, g.source);
+  j["target"] = side(r.target, r.graphs.b, g.target);
+  j["graph"] = {{"edges", r.graphs.edges.size()},
+                {"regions", r.graphs.region_names.size()},
+                {"dropped_crossing_edges", r.graphs.dropped_edges},
+                {"three_connected", r.graphs.three_connected},
+                {"isomorphic", r.graphs.comparison.consistent()},
+                {"matched_nodes", r.graphs.comparison.matched_nodes()},
+                {"matched_edges", r.graphs.comparison.matched_edges()},
+                {"region_names", r.graphs.region_names}};
+  j["h"] = map_checks_to_json(g.h_checks);
+  j["located_by_nearest"] = g.located_by_nearest;
+  j["seconds"] = {{"graph", r.seconds_graph}, {"registration", r.seconds_register}};
+  return j;
+}
+
+}  // namespace gcmap::morph

@@ -1,0 +1,822 @@
+// Feature graphs on disk surfaces: straight segments of the disk map lifted back and inserted as vertex chains.
+#include "gcmap/morph/surface_graph.hpp"
+
+#include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_vertex_base_with_info_2.h>
+
+#include <Eigen/LU>
+#include <Eigen/SparseCore>
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "gcmap/errors.hpp"
+#include "gcmap/graph/split_chords.hpp"
+#include "gcmap/io/bytes.hpp"
+#include "gcmap/map/planar_map.hpp"
+#include "gcmap/mesh/topology.hpp"
+#include "gcmap/morph/feature_graph.hpp"
+
+namespace gcmap::morph {
+namespace {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Vb = CGAL::Triangulation_vertex_base_with_info_2<int, K>;
+using Cdt = CGAL::Constrained_Delaunay_triangulation_2<
+    K, CGAL::Triangulation_data_structure_2<Vb, CGAL::Constrained_triangulation_face_base_2<K>>, CGAL::Exact_predicates_tag>;
+
+double orient(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
+  return (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
+}
+
+// Proper crossing of segments pq and rs (interiors meet), or one passing through an end of the other.
+bool segments_meet(const Eigen::Vector2d& p, const Eigen::Vector2d& q, const Eigen::Vector2d& r, const Eigen::Vector2d& s) {
+  const double scale = std::max({(q - p).norm(), (s - r).norm(), 1e-300});
+  const double eps = 1e-12 * scale * scale;
+  const double o1 = orient(p, q, r), o2 = orient(p, q, s), o3 = orient(r, s, p), o4 = orient(r, s, q);
+  if (((o1 > eps && o2 < -eps) || (o1 < -eps && o2 > eps)) && ((o3 > eps && o4 < -eps) || (o3 < -eps && o4 > eps)))
+    return true;
+  const auto on = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& x, double o) {
+    if (std::abs(o) > eps) return false;
+    const double t = (x - a).dot(b - a) / (b - a).squaredNorm();
+    return t > 1e-9 && t < 1 - 1e-9;
+  };
+  return on(p, q, r, o1) || on(p, q, s, o2) || on(r, s, p, o3) || on(r, s, q, o4);
+}
+
+// Vertices appended as affine combinations of existing ones (3D position, uv and prolongation row alike).
+struct VertexAppender {
+  LabeledSurface& s;
+  std::vector<Eigen::Vector2d>& uv;
+  const int n0;
+  std::vector<std::map<int, double>> rows;
+  std::vector<Eigen::RowVector3d> pos;
+
+  VertexAppender(LabeledSurface& surf, std::vector<Eigen::Vector2d>& u)
+      : s(surf), uv(u), n0(surf.mesh.num_vertices()) {}
+  std::map<int, double> row(int v) const {
+    if (v >= n0) return rows[v - n0];
+    std::map<int, double> r;
+    for (Prolongation::InnerIterator it(s.prolongation, v); it; ++it) r[static_cast<int>(it.col())] = it.value();
+    return r;
+  }
+  Eigen::RowVector3d position(int v) const { return v >= n0 ? pos[v - n0] : Eigen::RowVector3d(s.mesh.V.row(v)); }
+  int lerp(int u, int w, double t) {
+    std::map<int, double> r;
+    for (auto [c, x] : row(u)) r[c] += (1 - t) * x;
+    for (auto [c, x] : row(w)) r[c] += t * x;
+    const Eigen::RowVector3d p = (1 - t) * position(u) + t * position(w);
+    const Eigen::Vector2d q = (1 - t) * uv[u] + t * uv[w];
+    rows.push_back(std::move(r));
+    pos.push_back(p);
+    uv.push_back(q);
+    return n0 + static_cast<int>(rows.size()) - 1;
+  }
+  void finish() {
+    if (rows.empty()) return;
+    const int nv = n0 + static_cast<int>(rows.size());
+    s.mesh.V.conservativeResize(nv, 3);
+    for (size_t i = 0; i < pos.size(); ++i) s.mesh.V.row(n0 + static_cast<int>(i)) = pos[i];
+    std::vector<Eigen::Triplet<double>> t;
+    for (int v = 0; v < n0; ++v)
+      for (Prolongation::InnerIterator it(s.prolongation, v); it; ++it) t.emplace_back(v, it.col(), it.value());
+    for (size_t i = 0; i < rows.size(); ++i)
+      for (auto [c, w] : rows[i]) t.emplace_back(n0 + static_cast<int>(i), c, w);
+    Prolongation p(nv, s.prolongation.cols());
+    p.setFromTriplets(t.begin(), t.end());
+    p.makeCompressed();
+    s.prolongation = std::move(p);
+  }
+};
+
+// Triangulates a polygon (vertex cycle, counter-clockwise in uv with sign `sign`) that is convex up to collinear
+// points, by clipping ears at strict corners. Appends triangles to `out`.
+void triangulate_polygon(std::vector<int> poly, const std::vector<Eigen::Vector2d>& uv, double sign,
+                         std::vector<std::array<int, 3>>& out) {
+  while (poly.size() > 3) {
+    const int n = static_cast<int>(poly.size());
+    int best = -1;
+    double best_score = -1;
+    for (int i = 0; i < n; ++i) {
+      const int a = poly[(i + n - 1) % n], b = poly[i], c = poly[(i + 1) % n];
+      const double area = sign * orient(uv[a], uv[b], uv[c]);
+      const double scale = (uv[a] - uv[b]).squaredNorm() + (uv[c] - uv[b]).squaredNorm() + (uv[a] - uv[c]).squaredNorm();
+      if (area <= 1e-14 * scale) continue;
+      bool empty = true;
+      for (int j = 0; j < n && empty; ++j) {
+        const int x = poly[j];
+        if (x == a || x == b || x == c) continue;
+        const double o1 = sign * orient(uv[a], uv[b], uv[x]), o2 = sign * orient(uv[b], uv[c], uv[x]),
+                     o3 = sign * orient(uv[c], uv[a], uv[x]);
+        if (o1 >= -1e-15 * scale && o2 >= -1e-15 * scale && o3 >= -1e-15 * scale) empty = false;
+      }
+      if (!empty) continue;
+      const double score = area / scale;  // prefer fat ears
+      if (score > best_score) best_score = score, best = i;
+    }
+    if (best < 0) {  // only collinear corners left (numerically): fan from the first vertex
+      for (int i = 1; i + 1 < n; ++i) out.push_back({poly[0], poly[i], poly[i + 1]});
+      return;
+    }
+    out.push_back({poly[(best + n - 1) % n], poly[best], poly[(best + 1) % n]});
+    poly.erase(poly.begin() + best);
+  }
+  out.push_back({poly[0], poly[1], poly[2]});
+}
+
+struct Segment {
+  int a, b;  // vertices
+  int edge;  // graph edge index
+};
+
+// Inserts the straight uv segments into the mesh (see the header). Returns per segment its chain.
+std::vector<std::vector<int>> cut_segments(LabeledSurface& s, std::vector<Eigen::Vector2d>& uv,
+                                           const std::vector<Segment>& segs, const std::vector<std::string>& seg_names,
+                                           int& inserted) {
+  const int nv0 = s.mesh.num_vertices(), nf0 = s.mesh.num_faces();
+  const Mesh& m = s.mesh;
+  Eigen::MatrixX2d lo(nf0, 2), hi(nf0, 2);
+  for (int f = 0; f < nf0; ++f) {
+    lo.row(f) = uv[m.F(f, 0)].cwiseMin(uv[m.F(f, 1)]).cwiseMin(uv[m.F(f, 2)]).transpose();
+    hi.row(f) = uv[m.F(f, 0)].cwiseMax(uv[m.F(f, 1)]).cwiseMax(uv[m.F(f, 2)]).transpose();
+  }
+  VertexAppender app(s, uv);
+  // Points of each segment: (t, vertex). Edge points per mesh edge: (λ from the smaller vertex, vertex).
+  std::vector<std::vector<std::pair<double, int>>> seg_points(segs.size());
+  std::map<std::pair<int, int>, std::vector<std::pair<double, int>>> edge_points;
+  std::vector<int> vertex_on(nv0, -1);  // segment passing through an existing vertex
+  std::vector<std::set<int>> faces_of_seg(segs.size());
+  for (size_t si = 0; si < segs.size(); ++si) {
+    const Eigen::Vector2d pa = uv[segs[si].a], pb = uv[segs[si].b];
+    const Eigen::Vector2d slo = pa.cwiseMin(pb), shi = pa.cwiseMax(pb);
+    const double len2 = (pb - pa).squaredNorm();
+    const double eps = 1e-10 * std::sqrt(len2);
+    std::set<std::pair<int, int>> seen;
+    std::set<int> seen_v;
+    for (int f = 0; f < nf0; ++f) {
+      if (lo(f, 0) > shi.x() || hi(f, 0) < slo.x() || lo(f, 1) > shi.y() || hi(f, 1) < slo.y()) continue;
+      for (int k = 0; k < 3; ++k) {
+        const int v = m.F(f, k);
+        if (v == segs[si].a || v == segs[si].b || seen_v.count(v)) continue;
+        seen_v.insert(v);
+        const double d = orient(pa, pb, uv[v]) / std::sqrt(len2);
+        const double t = (uv[v] - pa).dot(pb - pa) / len2;
+        if (std::abs(d) <= eps && t > 0 && t < 1) {
+          if (vertex_on[v] >= 0)
+            throw InvalidInputError("graph edges " + seg_names[vertex_on[v]] + " and " + seg_names[si] +
+                                    " pass through one surface vertex");
+          vertex_on[v] = static_cast<int>(si);
+          seg_points[si].push_back({t, v});
+        }
+      }
+      for (int k = 0; k < 3; ++k) {
+        int u = m.F(f, k), w = m.F(f, (k + 1) % 3);
+        if (u > w) std::swap(u, w);
+        if (!seen.insert({u, w}).second) continue;
+        if (u == segs[si].a || u == segs[si].b || w == segs[si].a || w == segs[si].b) continue;
+        const double ou = orient(pa, pb, uv[u]) / std::sqrt(len2), ow = orient(pa, pb, uv[w]) / std::sqrt(len2);
+        if (std::abs(ou) <= eps || std::abs(ow) <= eps) continue;  // through a vertex: recorded above
+        if ((ou > 0) == (ow > 0)) continue;
+        const double o3 = orient(uv[u], uv[w], pa), o4 = orient(uv[u], uv[w], pb);
+        if ((o3 > 0) == (o4 > 0) || o3 == 0 || o4 == 0) continue;
+        const double lambda = ou / (ou - ow);
+        const int x = app.lerp(u, w, lambda);
+        const double t = (uv[x] - pa).dot(pb - pa) / len2;
+        seg_points[si].push_back({t, x});
+        edge_points[{u, w}].push_back({lambda, x});
+      }
+    }
+  }
+  inserted = static_cast<int>(app.rows.size());
+  std::vector<std::vector<int>> chains(segs.size());
+  std::map<int, std::set<int>> segs_of_vertex;  // vertex -> segments it is a point of (ends included)
+  for (size_t si = 0; si < segs.size(); ++si) {
+    auto& p = seg_points[si];
+    std::sort(p.begin(), p.end());
+    chains[si].push_back(segs[si].a);
+    for (auto [t, v] : p) chains[si].push_back(v);
+    chains[si].push_back(segs[si].b);
+    for (int v : chains[si]) segs_of_vertex[v].insert(static_cast<int>(si));
+  }
+  for (auto& [e, pts] : edge_points) std::sort(pts.begin(), pts.end());
+  // Re-triangulate every face with points on its sides or chords through it.
+  std::vector<std::array<int, 3>> new_faces;
+  std::vector<int> new_parent;
+  for (int f = 0; f < nf0; ++f) {
+    std::vector<int> poly;
+    bool touched = false;
+    for (int k = 0; k < 3; ++k) {
+      const int u = m.F(f, k), w = m.F(f, (k + 1) % 3);
+      poly.push_back(u);
+      auto it = edge_points.find({std::min(u, w), std::max(u, w)});
+      if (it == edge_points.end()) continue;
+      touched = true;
+      if (u < w)
+        for (auto [l, x] : it->second) poly.push_back(x);
+      else
+        for (auto r = it->second.rbegin(); r != it->second.rend(); ++r) poly.push_back(r->second);
+    }
+    // Chords: per segment, its points among the polygon's vertices.
+    std::map<int, std::vector<int>> by_seg;
+    for (int v : poly)
+      if (auto it = segs_of_vertex.find(v); it != segs_of_vertex.end())
+        for (int si : it->second) by_seg[si].push_back(v);
+    std::vector<std::array<int, 2>> chords;
+    const int n = static_cast<int>(poly.size());
+    for (auto& [si, pts] : by_seg) {
+      if (pts.size() < 2) continue;
+      if (pts.size() > 2)
+        throw TopologyError("graph edge " + seg_names[si] + " meets mesh face " + std::to_string(f) + " in " +
+                            std::to_string(pts.size()) + " points (numerically degenerate)");
+      const int i = static_cast<int>(std::find(poly.begin(), poly.end(), pts[0]) - poly.begin());
+      const int j = static_cast<int>(std::find(poly.begin(), poly.end(), pts[1]) - poly.begin());
+      if ((i + 1) % n == j || (j + 1) % n == i) continue;  // along a side: already an edge
+      chords.push_back({pts[0], pts[1]});
+    }
+    if (!touched && chords.empty()) continue;
+    const double sign = orient(uv[m.F(f, 0)], uv[m.F(f, 1)], uv[m.F(f, 2)]) >= 0 ? 1.0 : -1.0;
+    std::vector<std::vector<int>> polys{poly};
+    for (auto [x, y] : chords) {
+      for (size_t q = 0; q < polys.size(); ++q) {
+        auto& P = polys[q];
+        auto ix = std::find(P.begin(), P.end(), x), iy = std::find(P.begin(), P.end(), y);
+        if (ix == P.end() || iy == P.end()) continue;
+        int i = static_cast<int>(ix - P.begin()), j = static_cast<int>(iy - P.begin());
+        if (i > j) std::swap(i, j);
+        std::vector<int> A(P.begin() + i, P.begin() + j + 1), B(P.begin() + j, P.end());
+        B.insert(B.end(), P.begin(), P.begin() + i + 1);
+        polys[q] = std::move(A);
+        polys.push_back(std::move(B));
+        break;
+      }
+    }
+    std::vector<std::array<int, 3>> tris;
+    for (auto& P : polys) triangulate_polygon(P, uv, sign, tris);
+    for (size_t i = 0; i < tris.size(); ++i) {
+      new_faces.push_back(tris[i]);
+      new_parent.push_back(i == 0 ? f : -1 - f);
+    }
+  }
+  app.finish();
+  // Apply: the first piece keeps the face index, the others are appended.
+  std::vector<std::array<int, 3>> appended;
+  std::vector<int> appended_parent;
+  for (size_t i = 0; i < new_faces.size(); ++i) {
+    if (new_parent[i] >= 0) {
+      s.mesh.F.row(new_parent[i]) << new_faces[i][0], new_faces[i][1], new_faces[i][2];
+    } else {
+      appended.push_back(new_faces[i]);
+      appended_parent.push_back(-1 - new_parent[i]);
+    }
+  }
+  const int nf = nf0 + static_cast<int>(appended.size());
+  s.mesh.F.conservativeResize(nf, 3);
+  s.face_labels.conservativeResize(nf);
+  s.face_origin.resize(nf);
+  for (size_t i = 0; i < appended.size(); ++i) {
+    const int f = nf0 + static_cast<int>(i);
+    s.mesh.F.row(f) << appended[i][0], appended[i][1], appended[i][2];
+    s.face_labels[f] = s.face_labels[appended_parent[i]];
+    s.face_origin[f] = s.face_origin[appended_parent[i]];
+  }
+  return chains;
+}
+
+struct Embedding {
+  std::vector<Eigen::Vector2d> uv;  // rotated disk map, per vertex
+  std::vector<int> node_vertex;     // per node id
+  std::vector<int> boundary_loop;   // after boundary nodes are inserted
+};
+
+// Disk map, rotation, boundary nodes inserted into s. `what` names the surface.
+Embedding embed_nodes(LabeledSurface& s, const std::vector<int>& landmark_vertex, const SurfaceGraphDesign& d,
+                      const std::string& what) {
+  Embedding e;
+  const Topology t0(s.mesh);
+  const PlanarMap pm = disk_map(s.mesh, t0);
+  if (!pm.checks.bijective())
+    throw TopologyError(what + ": its disk map folds (" + std::to_string(pm.checks.flipped) + " flipped faces)");
+  const int L = d.landmarks;
+  e.node_vertex.assign(L + d.boundary_nodes, -1);
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  for (int i : d.nodes) {
+    const int v = landmark_vertex[i];
+    if (t0.is_boundary_vertex(v))
+      throw InvalidInputError(what + ": landmark " + std::to_string(i) +
+                              " lies on the surface's boundary; graph nodes on the boundary are placed by the graph");
+    e.node_vertex[i] = v;
+    c += pm.uv.row(v).transpose();
+  }
+  c /= static_cast<double>(d.nodes.size());
+  const Eigen::Vector2d dir = pm.uv.row(landmark_vertex[d.reference]).transpose() - c;
+  if (dir.norm() < 1e-12) throw InvalidInputError(what + ": the reference landmark is at the centre of the landmarks");
+  const double rot = M_PI / 2 - std::atan2(dir.y(), dir.x());
+  const Eigen::Matrix2d R = (Eigen::Matrix2d() << std::cos(rot), -std::sin(rot), std::sin(rot), std::cos(rot)).finished();
+  e.uv.resize(s.mesh.num_vertices());
+  for (int v = 0; v < s.mesh.num_vertices(); ++v) e.uv[v] = R * pm.uv.row(v).transpose();
+  c = R * c;
+  // Boundary nodes: where each ray from c leaves the boundary polygon.
+  std::vector<int> loop = t0.boundary_loops()[0];
+  VertexAppender app(s, e.uv);
+  struct Hit {
+    int k, i;
+    double lambda;
+  };
+  std::vector<Hit> hits;
+  for (int k = 0; k < d.boundary_nodes; ++k) {
+    const double th = M_PI / 2 + 2 * M_PI * k / d.boundary_nodes;
+    const Eigen::Vector2d r(std::cos(th), std::sin(th));
+    double best = INFINITY;
+    Hit h{k, -1, 0};
+    for (size_t i = 0; i < loop.size(); ++i) {
+      const Eigen::Vector2d p = e.uv[loop[i]], q = e.uv[loop[(i + 1) % loop.size()]];
+      // c + s r = p + λ (q − p)
+      Eigen::Matrix2d A;
+      A.col(0) = r;
+      A.col(1) = p - q;
+      if (std::abs(A.determinant()) < 1e-300) continue;
+      const Eigen::Vector2d x = A.inverse() * (p - c);
+      if (x[0] > 0 && x[1] >= 0 && x[1] <= 1 && x[0] < best) best = x[0], h.i = static_cast<int>(i), h.lambda = x[1];
+    }
+    if (h.i < 0) throw TopologyError(what + ": boundary node " + std::to_string(k) + " found no boundary");
+    hits.push_back(h);
+  }
+  // Insert on boundary edges (several nodes on one edge: in order along it).
+  std::map<int, std::vector<std::pair<double, int>>> on_edge;
+  for (const auto& h : hits) on_edge[h.i].push_back({h.lambda, h.k});
+  const Mesh& m = s.mesh;
+  std::vector<int> new_loop;
+  std::vector<std::array<int, 4>> face_splits;  // face, corner index of the edge start, new vertex, (unused)
+  std::vector<std::pair<int, std::vector<int>>> edge_new;  // loop index -> new vertices in order
+  for (size_t i = 0; i < loop.size(); ++i) {
+    new_loop.push_back(loop[i]);
+    auto it = on_edge.find(static_cast<int>(i));
+    if (it == on_edge.end()) continue;
+    auto pts = it->second;
+    std::sort(pts.begin(), pts.end());
+    const int u = loop[i], w = loop[(i + 1) % loop.size()];
+    std::vector<int> made;
+    for (auto [l, k] : pts) {
+      int v;
+      const double len = (e.uv[w] - e.uv[u]).norm();
+      if (l * len < 1e-9) v = u;
+      else if ((1 - l) * len < 1e-9) v = w;
+      else v = app.lerp(u, w, l), made.push_back(v), new_loop.push_back(v);
+      for (int kk = 0; kk < d.boundary_nodes; ++kk)
+        if (e.node_vertex[L + kk] == v) throw InvalidInputError(what + ": boundary nodes " + std::to_string(kk) + " and " + std::to_string(k) + " coincide");
+      e.node_vertex[L + k] = v;
+    }
+    if (!made.empty()) edge_new.push_back({static_cast<int>(i), made});
+  }
+  app.finish();
+  // Split the one face of each boundary edge into a fan over the new vertices.
+  for (auto& [i, made] : edge_new) {
+    const int u = loop[i], w = loop[(i + 1) % loop.size()];
+    int face = -1, k0 = -1;
+    for (int f = 0; f < m.num_faces() && face < 0; ++f)
+      for (int k = 0; k < 3; ++k)
+        if ((m.F(f, k) == u && m.F(f, (k + 1) % 3) == w) || (m.F(f, k) == w && m.F(f, (k + 1) % 3) == u)) face = f, k0 = k;
+    const int p = s.mesh.F(face, k0), q = s.mesh.F(face, (k0 + 1) % 3), o = s.mesh.F(face, (k0 + 2) % 3);
+    std::vector<int> chain{p};
+    if (p == u) chain.insert(chain.end(), made.begin(), made.end());
+    else chain.insert(chain.end(), made.rbegin(), made.rend());
+    chain.push_back(q);
+    const int nf = s.mesh.num_faces(), extra = static_cast<int>(chain.size()) - 2;
+    s.mesh.F.row(face) << chain[0], chain[1], o;
+    s.mesh.F.conservativeResize(nf + extra, 3);
+    s.face_labels.conservativeResize(nf + extra);
+    for (int j = 0; j < extra; ++j) {
+      s.mesh.F.row(nf + j) << chain[j + 1], chain[j + 2], o;
+      s.face_labels[nf + j] = s.face_labels[face];
+      s.face_origin.push_back(s.face_origin[face]);
+    }
+  }
+  e.boundary_loop = new_loop;
+  // Distinct node positions.
+  std::vector<int> ids;
+  for (int i : d.nodes) ids.push_back(i);
+  for (int k = 0; k < d.boundary_nodes; ++k) ids.push_back(L + k);
+  for (size_t i = 0; i < ids.size(); ++i)
+    for (size_t j = i + 1; j < ids.size(); ++j)
+      if ((e.uv[e.node_vertex[ids[i]]] - e.uv[e.node_vertex[ids[j]]]).norm() < 1e-9)
+        throw InvalidInputError(what + ": " + node_name(d, ids[i]) + " and " + node_name(d, ids[j]) +
+                                " coincide in the disk map");
+  return e;
+}
+
+}  // namespace
+
+std::string node_name(const SurfaceGraphDesign& d, int id) {
+  return id < d.landmarks ? "landmark " + std::to_string(id) : "boundary node " + std::to_string(id - d.landmarks);
+}
+
+SurfaceGraphDesign automatic_design(int landmarks, int boundary_nodes) {
+  SurfaceGraphDesign d;
+  d.landmarks = landmarks;
+  for (int i = 0; i < landmarks; ++i) d.nodes.push_back(i);
+  d.boundary_nodes = boundary_nodes;
+  return d;
+}
+
+SurfaceGraphDesign ibug68_design() {
+  SurfaceGraphDesign d = automatic_design(68, 12);
+  d.name = "ibug68";
+  d.reference = 27;  // top of the nose bridge: "up"
+  d.edges = ibug68_curves();
+  const std::vector<std::array<int, 2>> links = {
+      {21, 22}, {21, 27}, {22, 27}, {39, 27}, {42, 27},  // brows and inner eye corners to the bridge
+      {17, 36}, {21, 39}, {22, 42}, {26, 45},            // brows to eye corners
+      {0, 36},  {16, 45},                                // jaw ends to the outer eye corners
+      {30, 33}, {31, 48}, {35, 54},                      // nose tip and base to the mouth corners
+      {48, 60}, {54, 64}, {51, 62}, {57, 66},            // outer to inner lip
+      {57, 8},  {48, 4},  {54, 12}};                     // chin and the mouth corners to the jaw
+  d.edges.insert(d.edges.end(), links.begin(), links.end());
+  // Spokes to the 12 boundary nodes are left to the Delaunay completion: which landmark a boundary node is best
+  // joined to depends on how far the scan reaches beyond the face.
+  d.groups.resize(68);
+  for (int i = 0; i < 68; ++i)
+    d.groups[i] = i < 17 ? "jaw" : i < 22 ? "right_brow" : i < 27 ? "left_brow" : i < 36 ? "nose"
+                : i < 42 ? "right_eye" : i < 48 ? "left_eye" : "mouth";
+  return d;
+}
+
+SurfaceGraphDesign read_graph_design(const std::string& path, int landmarks) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(io::read_file_bytes(path));
+  } catch (const nlohmann::json::exception& e) {
+    throw IoError(path + ": not valid JSON (" + std::string(e.what()) + ")");
+  }
+  if (!j.is_object()) throw IoError(path + ": a graph file is a JSON object");
+  SurfaceGraphDesign d = automatic_design(landmarks, j.value("boundary_nodes", 8));
+  d.name = path;
+  d.complete = j.value("complete", false);
+  if (d.boundary_nodes < 3 || d.boundary_nodes > 1000) throw IoError(path + ": boundary_nodes must be 3..1000");
+  const auto landmark = [&](const nlohmann::json& x, const std::string& where) {
+    if (!x.is_number_integer() || x.get<long long>() < 0 || x.get<long long>() >= landmarks)
+      throw IoError(path + ": " + where + ": " + x.dump() + " is no landmark index (0.." + std::to_string(landmarks - 1) + ")");
+    return x.get<int>();
+  };
+  if (j.contains("nodes")) {
+    d.nodes.clear();
+    if (!j["nodes"].is_array()) throw IoError(path + ": \"nodes\" must be an array");
+    for (size_t i = 0; i < j["nodes"].size(); ++i) d.nodes.push_back(landmark(j["nodes"][i], "nodes[" + std::to_string(i) + "]"));
+    std::sort(d.nodes.begin(), d.nodes.end());
+    d.nodes.erase(std::unique(d.nodes.begin(), d.nodes.end()), d.nodes.end());
+  }
+  d.reference = j.contains("reference") ? landmark(j["reference"], "reference") : (d.nodes.empty() ? 0 : d.nodes[0]);
+  if (!std::binary_search(d.nodes.begin(), d.nodes.end(), d.reference))
+    throw IoError(path + ": the reference landmark " + std::to_string(d.reference) + " is not a node");
+  if (!j.contains("edges") || !j["edges"].is_array()) throw IoError(path + ": no \"edges\" array");
+  for (size_t i = 0; i < j["edges"].size(); ++i) {
+    const auto& e = j["edges"][i];
+    const std::string where = "edges[" + std::to_string(i) + "]";
+    if (!e.is_array() || e.size() != 2) throw IoError(path + ": " + where + " is not a pair");
+    std::array<int, 2> ab{};
+    for (int k = 0; k < 2; ++k) {
+      if (e[k].is_string()) {
+        const std::string sname = e[k].get<std::string>();
+        int b = -1;
+        if (sname.size() > 1 && sname[0] == 'b') b = std::atoi(sname.c_str() + 1);
+        if (b < 0 || b >= d.boundary_nodes || sname != "b" + std::to_string(b))
+          throw IoError(path + ": " + where + ": '" + sname + "' is no boundary node (b0..b" + std::to_string(d.boundary_nodes - 1) + ")");
+        ab[k] = landmarks + b;
+      } else {
+        ab[k] = landmark(e[k], where);
+        if (!std::binary_search(d.nodes.begin(), d.nodes.end(), ab[k]))
+          throw IoError(path + ": " + where + ": landmark " + std::to_string(ab[k]) + " is not in \"nodes\"");
+      }
+    }
+    if (ab[0] == ab[1]) throw IoError(path + ": " + where + " joins a node to itself");
+    if (ab[0] >= landmarks && ab[1] >= landmarks)
+      throw IoError(path + ": " + where + " joins two boundary nodes (the boundary arcs are in every graph)");
+    d.edges.push_back(ab);
+  }
+  if (j.contains("groups") && j["groups"].is_object()) {
+    d.groups.assign(landmarks, "");
+    for (auto it = j["groups"].begin(); it != j["groups"].end(); ++it)
+      for (const auto& x : it.value()) d.groups[landmark(x, "groups." + it.key())] = it.key();
+  }
+  return d;
+}
+
+bool is_three_connected(int n, const std::vector<std::array<int, 2>>& edges, const std::vector<int>& outer) {
+  // Nodes 0..n−1 plus the outside node n.
+  std::vector<std::vector<int>> adj(n + 1);
+  for (auto [a, b] : edges) adj[a].push_back(b), adj[b].push_back(a);
+  for (int v : outer) adj[n].push_back(v), adj[v].push_back(n);
+  const int N = n + 1;
+  if (N < 4) return false;
+  std::vector<int> mark(N);
+  for (int x = 0; x < N; ++x)
+    for (int y = x + 1; y < N; ++y) {
+      std::fill(mark.begin(), mark.end(), 0);
+      mark[x] = mark[y] = 1;
+      int start = 0;
+      while (start == x || start == y) ++start;
+      std::vector<int> stack{start};
+      mark[start] = 1;
+      int seen = 1;
+      while (!stack.empty()) {
+        const int v = stack.back();
+        stack.pop_back();
+        for (int w : adj[v])
+          if (!mark[w]) mark[w] = 1, ++seen, stack.push_back(w);
+      }
+      if (seen != N - 2) return false;
+    }
+  return true;
+}
+
+SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>& vertex_a, LabeledSurface sb,
+                                      const std::vector<int>& vertex_b, const SurfaceGraphDesign& d) {
+  const int L = d.landmarks, B = d.boundary_nodes;
+  if (static_cast<int>(vertex_a.size()) != L || static_cast<int>(vertex_b.size()) != L)
+    throw InvalidInputError("the two surfaces have " + std::to_string(vertex_a.size()) + " and " +
+                            std::to_string(vertex_b.size()) + " landmarks; the graph needs " + std::to_string(L) +
+                            " on each");
+  if (d.nodes.size() < 3)
+    throw InvalidInputError("too few landmarks for a feature graph: " + std::to_string(d.nodes.size()) + " (at least 3)");
+  if (B < 3) throw InvalidInputError("a feature graph needs at least 3 boundary nodes");
+  SurfaceGraphPair out;
+  Embedding ea = embed_nodes(sa, vertex_a, d, "source"), eb = embed_nodes(sb, vertex_b, d, "target");
+  std::vector<int> ids(d.nodes);
+  for (int k = 0; k < B; ++k) ids.push_back(L + k);
+  const auto pos = [&](const Embedding& e, int id) { return e.uv[e.node_vertex[id]]; };
+  const auto ename = [&](const std::array<int, 2>& e) { return node_name(d, e[0]) + " – " + node_name(d, e[1]); };
+  const auto share = [](const std::array<int, 2>& p, const std::array<int, 2>& q) {
+    return p[0] == q[0] || p[0] == q[1] || p[1] == q[0] || p[1] == q[1];
+  };
+  const auto meets = [&](const std::array<int, 2>& p, const std::array<int, 2>& q, const Embedding& e) {
+    if (share(p, q)) {
+      // Edges from one node: overlapping when collinear and pointing the same way.
+      const int c = (p[0] == q[0] || p[0] == q[1]) ? p[0] : p[1];
+      const int x = p[0] == c ? p[1] : p[0], y = q[0] == c ? q[1] : q[0];
+      if (x == y) return true;
+      const Eigen::Vector2d u = pos(e, x) - pos(e, c), w = pos(e, y) - pos(e, c);
+      return std::abs(orient(Eigen::Vector2d::Zero(), u, w)) <= 1e-12 * u.norm() * w.norm() && u.dot(w) > 0;
+    }
+    return segments_meet(pos(e, p[0]), pos(e, p[1]), pos(e, q[0]), pos(e, q[1]));
+  };
+  // Required edges must be plane in both surfaces; nodes not on them.
+  std::vector<std::array<int, 2>> req;
+  for (auto e : d.edges) {
+    if (e[0] > e[1]) std::swap(e[0], e[1]);
+    if (std::find(req.begin(), req.end(), e) == req.end()) req.push_back(e);
+  }
+  for (size_t i = 0; i < req.size(); ++i) {
+    for (const Embedding* e : {&ea, &eb}) {
+      for (size_t j = i + 1; j < req.size(); ++j)
+        if (meets(req[i], req[j], *e))
+          throw InvalidInputError("graph edges " + ename(req[i]) + " and " + ename(req[j]) + " cross in the " +
+                                  (e == &ea ? "source" : "target") + "'s disk map");
+      for (int id : ids)
+        if (id != req[i][0] && id != req[i][1]) {
+          const Eigen::Vector2d p = pos(*e, req[i][0]), q = pos(*e, req[i][1]), x = pos(*e, id);
+          const double t = (x - p).dot(q - p) / (q - p).squaredNorm();
+          if (std::abs(orient(p, q, x)) <= 1e-12 * (q - p).squaredNorm() && t > 0 && t < 1)
+            throw InvalidInputError("graph edge " + ename(req[i]) + " passes through " + node_name(d, id) + " in the " +
+                                    (e == &ea ? "source" : "target") + "'s disk map");
+        }
+    }
+  }
+  std::vector<std::array<int, 2>> edges = req;
+  std::vector<char> required(edges.size(), 1);
+  if (d.complete) {
+    Cdt cdt;
+    std::map<int, Cdt::Vertex_handle> vh;
+    for (int id : ids) {
+      const Eigen::Vector2d m = 0.5 * (pos(ea, id) + pos(eb, id));
+      vh[id] = cdt.insert(Cdt::Point(m.x(), m.y()));
+      vh[id]->info() = id;
+    }
+    if (cdt.number_of_vertices() != ids.size()) throw InvalidInputError("two graph nodes coincide in the mean disk map");
+    for (int k = 0; k < B; ++k) cdt.insert_constraint(vh[L + k], vh[L + (k + 1) % B]);
+    for (auto e : req) {
+      bool ok = true;  // a required edge crossing a boundary chord in the mean drawing is left out of the constraints
+      for (int k = 0; k < B; ++k) {
+        const std::array<int, 2> c{L + k, L + (k + 1) % B};
+        if (!share(e, c) && segments_meet(0.5 * (pos(ea, e[0]) + pos(eb, e[0])), 0.5 * (pos(ea, e[1]) + pos(eb, e[1])),
+                                          0.5 * (pos(ea, c[0]) + pos(eb, c[0])), 0.5 * (pos(ea, c[1]) + pos(eb, c[1]))))
+          ok = false;
+      }
+      if (ok) cdt.insert_constraint(vh[e[0]], vh[e[1]]);
+    }
+    for (auto it = cdt.finite_edges_begin(); it != cdt.finite_edges_end(); ++it) {
+      int i = it->first->vertex(Cdt::cw(it->second))->info(), j = it->first->vertex(Cdt::ccw(it->second))->info();
+      if (i < 0 || j < 0) throw InvalidInputError("required graph edges cross in the mean disk map");
+      if (i >= L && j >= L) continue;  // boundary arcs are added below; chords between boundary nodes are not edges
+      if (i > j) std::swap(i, j);
+      const std::array<int, 2> e{i, j};
+      if (std::find(edges.begin(), edges.end(), e) != edges.end()) continue;
+      edges.push_back(e);
+      required.push_back(0);
+    }
+    // Drop completion edges that meet another edge in either surface, most meetings first.
+    std::vector<char> alive(edges.size(), 1);
+    while (true) {
+      std::vector<int> count(edges.size(), 0);
+      int total = 0;
+      for (size_t e = 0; e < edges.size(); ++e) {
+        if (!alive[e]) continue;
+        for (size_t f = e + 1; f < edges.size(); ++f) {
+          if (!alive[f] || (required[e] && required[f])) continue;
+          if (meets(edges[e], edges[f], ea) || meets(edges[e], edges[f], eb)) ++count[e], ++count[f], ++total;
+        }
+      }
+      if (total == 0) break;
+      int worst = -1;
+      for (size_t e = 0; e < edges.size(); ++e) {
+        if (!alive[e] || required[e] || count[e] == 0) continue;
+        if (worst < 0 || count[e] > count[worst]) worst = static_cast<int>(e);
+      }
+      if (worst < 0) break;
+      alive[worst] = 0;
+      ++out.dropped_edges;
+    }
+    std::vector<std::array<int, 2>> kept;
+    for (size_t e = 0; e < edges.size(); ++e)
+      if (alive[e]) kept.push_back(edges[e]);
+    edges = kept;
+  }
+  // Every landmark node needs 3 edges, every boundary node one besides its two arcs.
+  std::map<int, int> degree;
+  for (auto [a, b] : edges) ++degree[a], ++degree[b];
+  for (int id : ids) {
+    const int need = id < L ? 3 : 1;
+    if (degree[id] < need)
+      throw InvalidInputError("the feature graph leaves " + node_name(d, id) + " with " + std::to_string(degree[id]) +
+                              " edge(s) (at least " + std::to_string(need) + (id < L ? "" : " besides the boundary") +
+                              " needed): add edges at it, or let the graph be completed");
+  }
+  // Planarity of the final graph in both surfaces (for a given graph without completion this is the check).
+  for (size_t i = 0; i < edges.size(); ++i)
+    for (size_t j = i + 1; j < edges.size(); ++j)
+      for (const Embedding* e : {&ea, &eb})
+        if (meets(edges[i], edges[j], *e))
+          throw InvalidInputError("graph edges " + ename(edges[i]) + " and " + ename(edges[j]) + " cross in the " +
+                                  (e == &ea ? "source" : "target") + "'s disk map");
+  const size_t inner_edges = edges.size();
+  for (int k = 0; k < B; ++k) edges.push_back({L + k, L + (k + 1) % B});
+  out.edges = edges;
+  // Three-connectivity of the graph with an outside node joined to the boundary nodes (node ids compacted).
+  {
+    std::map<int, int> compact;
+    for (int id : ids) compact[id] = static_cast<int>(compact.size());
+    std::vector<std::array<int, 2>> ce;
+    for (auto [a, b] : edges) ce.push_back({compact[a], compact[b]});
+    std::vector<int> outer;
+    for (int k = 0; k < B; ++k) outer.push_back(compact[L + k]);
+    out.three_connected = is_three_connected(static_cast<int>(ids.size()), ce, outer);
+  }
+  // Insert the chains and label the regions on each surface.
+  std::vector<std::string> seg_names;
+  for (size_t i = 0; i < inner_edges; ++i) seg_names.push_back(ename(edges[i]));
+  std::vector<std::vector<int>> keys_a, keys_b;
+  for (int side = 0; side < 2; ++side) {
+    LabeledSurface& s = side == 0 ? sa : sb;
+    Embedding& e = side == 0 ? ea : eb;
+    EmbeddedGraph& g = side == 0 ? out.a : out.b;
+    std::vector<Segment> segs;
+    for (size_t i = 0; i < inner_edges; ++i)
+      segs.push_back({e.node_vertex[edges[i][0]], e.node_vertex[edges[i][1]], static_cast<int>(i)});
+    g.chains = cut_segments(s, e.uv, segs, seg_names, g.crossing_vertices);
+    // Boundary arcs: along the loop from b_k to b_{k+1}.
+    const Topology t(s.mesh);
+    if (!t.is_disk()) throw TopologyError("inserting the graph edges broke the disk (a bug)");
+    const std::vector<int>& loop = t.boundary_loops()[0];
+    std::map<int, int> at;
+    for (size_t i = 0; i < loop.size(); ++i) at[loop[i]] = static_cast<int>(i);
+    for (int k = 0; k < B; ++k) {
+      const int from = e.node_vertex[L + k], to = e.node_vertex[L + (k + 1) % B];
+      std::vector<int> best;
+      for (int dir : {1, -1}) {
+        std::vector<int> c{from};
+        int i = at.at(from);
+        bool ok = true;
+        while (true) {
+          i = (i + dir + static_cast<int>(loop.size())) % static_cast<int>(loop.size());
+          c.push_back(loop[i]);
+          if (loop[i] == to) break;
+          for (int kk = 0; kk < B; ++kk)
+            if (loop[i] == e.node_vertex[L + kk]) ok = false;
+          if (!ok) break;
+        }
+        if (ok && (best.empty() || c.size() < best.size())) best = c;
+      }
+      if (best.empty()) throw TopologyError("boundary arc " + std::to_string(k) + " not found (a bug)");
+      g.chains.push_back(best);
+    }
+    // Check the chains: consecutive vertices are mesh edges; interiors disjoint and free of nodes.
+    std::set<std::pair<int, int>> mesh_edges;
+    for (int f = 0; f < s.mesh.num_faces(); ++f)
+      for (int k = 0; k < 3; ++k) {
+        const int u = s.mesh.F(f, k), w = s.mesh.F(f, (k + 1) % 3);
+        mesh_edges.insert({std::min(u, w), std::max(u, w)});
+      }
+    std::set<int> node_vertices(e.node_vertex.begin(), e.node_vertex.end());
+    std::map<int, int> owner;
+    std::set<std::pair<int, int>> graph_edges;
+    for (size_t c = 0; c < g.chains.size(); ++c) {
+      const auto& ch = g.chains[c];
+      const std::string nm = ename(edges[c]);
+      for (size_t i = 0; i + 1 < ch.size(); ++i) {
+        const std::pair<int, int> me{std::min(ch[i], ch[i + 1]), std::max(ch[i], ch[i + 1])};
+        if (!mesh_edges.count(me)) throw TopologyError("graph edge " + nm + " is not a chain of mesh edges (a bug)");
+        graph_edges.insert(me);
+      }
+      for (size_t i = 1; i + 1 < ch.size(); ++i) {
+        if (node_vertices.count(ch[i]))
+          throw InvalidInputError("graph edge " + nm + " touches another node on the " + (side ? "target" : "source"));
+        if (auto it = owner.find(ch[i]); it != owner.end())
+          throw InvalidInputError("graph edges " + ename(edges[it->second]) + " and " + nm + " touch on the " +
+                                  (side ? "target" : "source") + " surface");
+        owner[ch[i]] = static_cast<int>(c);
+      }
+    }
+    // Regions: faces connected across non-graph edges; key: the nodes on the region.
+    std::vector<int> region(s.mesh.num_faces(), -1);
+    std::vector<std::vector<int>> keys;
+    for (int f0 = 0; f0 < s.mesh.num_faces(); ++f0) {
+      if (region[f0] >= 0) continue;
+      const int id = static_cast<int>(keys.size());
+      std::set<int> key;
+      std::vector<int> q{f0};
+      region[f0] = id;
+      for (size_t qi = 0; qi < q.size(); ++qi) {
+        const int f = q[qi];
+        for (int k = 0; k < 3; ++k) {
+          const int v = s.mesh.F(f, k);
+          if (node_vertices.count(v))
+            for (size_t n = 0; n < e.node_vertex.size(); ++n)
+              if (e.node_vertex[n] == v) key.insert(static_cast<int>(n));
+          const int h = t.twin(3 * f + k);
+          if (h < 0) continue;
+          const int u = s.mesh.F(f, k), w = s.mesh.F(f, (k + 1) % 3);
+          if (graph_edges.count({std::min(u, w), std::max(u, w)})) continue;
+          const int g2 = Topology::face_of(h);
+          if (region[g2] < 0) region[g2] = id, q.push_back(g2);
+        }
+      }
+      keys.emplace_back(key.begin(), key.end());
+    }
+    for (int f = 0; f < s.mesh.num_faces(); ++f) s.face_labels[f] = region[f];
+    (side == 0 ? keys_a : keys_b) = keys;
+    g.disk_uv.resize(static_cast<int>(e.uv.size()), 2);
+    for (size_t v = 0; v < e.uv.size(); ++v) g.disk_uv.row(static_cast<int>(v)) = e.uv[v].transpose();
+    g.node_vertex = e.node_vertex;
+  }
+  // Same regions on both surfaces, numbered in key order and named.
+  std::vector<std::vector<int>> sorted_a = keys_a, sorted_b = keys_b;
+  std::sort(sorted_a.begin(), sorted_a.end());
+  std::sort(sorted_b.begin(), sorted_b.end());
+  if (sorted_a != sorted_b)
+    throw InvalidInputError("the feature graph has " + std::to_string(keys_a.size()) + " regions on the source and " +
+                            std::to_string(keys_b.size()) + " on the target, or regions with different nodes");
+  for (size_t i = 0; i + 1 < sorted_a.size(); ++i)
+    if (sorted_a[i] == sorted_a[i + 1])
+      throw InvalidInputError("two regions of the feature graph have the same nodes; add edges to tell them apart");
+  LabelTable table;
+  for (size_t r = 0; r < sorted_a.size(); ++r) {
+    std::map<std::string, int> votes;
+    bool outer = false;
+    for (int n : sorted_a[r]) {
+      if (n >= L) outer = true;
+      else if (!d.groups.empty() && !d.groups[n].empty()) ++votes[d.groups[n]];
+    }
+    std::string g = "region";
+    int best = 0;
+    for (auto& [k, c] : votes)
+      if (c > best) best = c, g = k;
+    if (outer) g = "outer";
+    const std::string nm = g + "_" + std::to_string(r);
+    out.region_names.push_back(nm);
+    table.entries.push_back(make_label_entry(static_cast<int>(r), nm));
+  }
+  for (int side = 0; side < 2; ++side) {
+    LabeledSurface& s = side == 0 ? sa : sb;
+    const auto& keys = side == 0 ? keys_a : keys_b;
+    std::vector<int> relabel(keys.size());
+    for (size_t k = 0; k < keys.size(); ++k)
+      relabel[k] = static_cast<int>(std::lower_bound(sorted_a.begin(), sorted_a.end(), keys[k]) - sorted_a.begin());
+    for (int f = 0; f < s.mesh.num_faces(); ++f) s.face_labels[f] = relabel[s.face_labels[f]];
+    s.table = table;
+    split_graph_chords(s);
+    EmbeddedGraph& g = side == 0 ? out.a : out.b;
+    g.surface = std::move(s);
+  }
+  for (EmbeddedGraph* g : {&out.a, &out.b}) {
+    const Topology t(g->surface.mesh);
+    g->stats = connectivity_stats(extract_atlas_graph(g->surface.mesh, t, g->surface.face_labels));
+  }
+  out.comparison = compare_surfaces(out.a.surface, out.b.surface);
+  if (!out.comparison.consistent())
+    throw InvalidInputError("the feature graphs of the two surfaces are not isomorphic (" +
+                            std::to_string(out.comparison.matched_edges()) + " edges matched)");
+  return out;
+}
+
+}  // namespace gcmap::morph
