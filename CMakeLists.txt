@@ -201,7 +201,7 @@ add_executable(gcmap_cli
   apps/gcmap/cmd_cohort.cpp
   apps/gcmap/cmd_cohort_learn.cpp
 )
-target_sources(gcmap_cli PRIVATE apps/gcmap/cmd_morph_image.cpp)
+target_sources(gcmap_cli PRIVATE apps/gcmap/cmd_morph_image.cpp apps/gcmap/cmd_morph.cpp)
 if(TARGET gcmap_morph)
   target_link_libraries(gcmap_cli PRIVATE gcmap::morph)
   target_compile_definitions(gcmap_cli PRIVATE GCMAP_WITH_MORPH=1)

@@ -63,6 +63,7 @@ Command add_register_command(CLI::App& app);
 Command add_transfer_command(CLI::App& app);
 Command add_dump_command(CLI::App& app);
 Command add_morph_image_command(CLI::App& app);
+Command add_morph_command(CLI::App& app);
 Command add_cohort_command(CLI::App& app);
 
 }  // namespace gcmap::cli

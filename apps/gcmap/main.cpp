@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
       add_info_command(app),    add_convert_command(app), add_prepare_command(app),  add_synth_command(app),
       add_render_command(app),  add_graph_command(app),   add_map_command(app),      add_compare_command(app),
       add_refine_command(app),  add_register_command(app), add_transfer_command(app), add_dump_command(app),
-      add_morph_image_command(app),
+      add_morph_image_command(app), add_morph_command(app),
       add_cohort_command(app),
   };
   // Cohort learning (classify, stats, plant: cmd_cohort_learn.cpp) under the same `cohort` node as `cohort register`;

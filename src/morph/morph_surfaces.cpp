@@ -5,7 +5,13 @@
 #include <cmath>
 
 #include "gcmap/errors.hpp"
+#include <cairo.h>
+
+#include <Eigen/LU>
+#include <Eigen/SVD>
+
 #include "gcmap/prepare/prepare.hpp"
+#include "gcmap/render/render_surface.hpp"
 
 namespace gcmap::morph {
 namespace {
@@ -32,7 +38,7 @@ PreparedFace prepare_face(const Mesh& mesh, const Eigen::MatrixX3d& landmarks, c
 }
 
 FaceRegistration register_faces(PreparedFace source, PreparedFace target, const SurfaceGraphDesign& design,
-                                RegistrationMethod method) {
+                                RegistrationMethod method, bool source_map) {
   using clock = std::chrono::steady_clock;
   FaceRegistration r;
   const auto t0 = clock::now();
@@ -47,6 +53,11 @@ FaceRegistration register_faces(PreparedFace source, PreparedFace target, const 
   ro.method = method;
   r.registration = register_surfaces(r.graphs.a.surface, r.graphs.b.surface, ro);
   const auto t2 = clock::now();
+  if (source_map)
+    r.source_map = map_labeled_surface(r.registration.source.surface,
+                                       method == RegistrationMethod::Uniform ? MapMethod::Uniform
+                                       : method == RegistrationMethod::Disk  ? MapMethod::Disk
+                                                                             : MapMethod::Intrinsic);
   r.source = std::move(source);
   r.target = std::move(target);
   r.seconds_graph = std::chrono::duration<double>(t1 - t0).count();
@@ -111,6 +122,57 @@ SurfaceCorrespondence face_input_correspondence(const FaceRegistration& fr, int 
   return out;
 }
 
+Eigen::MatrixX3d Similarity::apply(const Eigen::MatrixX3d& p) const {
+  return ((scale * (p * R.transpose())).rowwise() + t.transpose());
+}
+
+Similarity fit_similarity(const Eigen::MatrixX3d& from, const Eigen::MatrixX3d& to) {
+  if (from.rows() != to.rows() || from.rows() < 3)
+    throw InvalidInputError("a similarity needs two sets of at least 3 corresponding points (got " +
+                            std::to_string(from.rows()) + " and " + std::to_string(to.rows()) + ")");
+  const Eigen::RowVector3d mf = from.colwise().mean(), mt = to.colwise().mean();
+  const Eigen::MatrixX3d a = from.rowwise() - mf, b = to.rowwise() - mt;
+  const double va = a.squaredNorm();
+  const Eigen::Matrix3d cov = b.transpose() * a;
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  if (va <= 0 || svd.singularValues()[1] <= 1e-12 * svd.singularValues()[0])
+    throw InvalidInputError("the landmarks are (nearly) collinear: no similarity fits them");
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) D(2, 2) = -1;
+  Similarity s;
+  s.R = svd.matrixU() * D * svd.matrixV().transpose();
+  s.scale = (svd.singularValues().asDiagonal() * D).trace() / va;
+  s.t = mt.transpose() - s.scale * s.R * mf.transpose();
+  return s;
+}
+
+RgbImage render_colored(const Mesh& mesh, const Eigen::MatrixXd& colors, const Eigen::Vector3d& view,
+                        const Eigen::Vector3d& up, int width, int height) {
+  Eigen::Matrix<unsigned char, Eigen::Dynamic, 3> c(colors.rows(), 3);
+  for (int v = 0; v < colors.rows(); ++v)
+    for (int k = 0; k < 3; ++k) c(v, k) = static_cast<unsigned char>(std::lround(std::clamp(colors(v, k), 0.0, 255.0)));
+  RenderOptions o;
+  o.width = width, o.height = height;
+  o.views = {view};
+  o.view_titles = {""};
+  o.up = up;
+  o.draw_boundaries = false;
+  cairo_surface_t* surf = render_surface_image(mesh, c, o);
+  cairo_surface_flush(surf);
+  const int w = cairo_image_surface_get_width(surf), h = cairo_image_surface_get_height(surf);
+  const int stride = cairo_image_surface_get_stride(surf);
+  const unsigned char* data = cairo_image_surface_get_data(surf);
+  RgbImage img(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const std::uint32_t px = *reinterpret_cast<const std::uint32_t*>(data + y * stride + 4 * x);
+      std::uint8_t* q = img.at(x, y);
+      q[0] = (px >> 16) & 255, q[1] = (px >> 8) & 255, q[2] = px & 255;
+    }
+  cairo_surface_destroy(surf);
+  return img;
+}
+
 nlohmann::json face_registration_json(const FaceRegistration& r) {
   nlohmann::json j;
   const auto side = [&](const PreparedFace& p, const EmbeddedGraph& g, const SurfaceMap& m) {
@@ -129,7 +191,7 @@ nlohmann::json face_registration_json(const FaceRegistration& r) {
     return s;
   };
   const Registration& g = r.registration;
-  j["source"] = side(r.source, r.graphs.a, g.source);
+  j["source"] = side(r.source, r.graphs.a, r.source_map);
   j["target"] = side(r.target, r.graphs.b, g.target);
   j["graph"] = {{"edges", r.graphs.edges.size()},
                 {"regions", r.graphs.region_names.size()},

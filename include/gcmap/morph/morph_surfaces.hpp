@@ -11,6 +11,7 @@
 #include "gcmap/morph/surface_graph.hpp"
 #include "gcmap/prepare/prepare_scan.hpp"
 #include "gcmap/register/register_surfaces.hpp"
+#include "gcmap/render/rgb_image.hpp"
 
 namespace gcmap::morph {
 
@@ -26,14 +27,16 @@ PreparedFace prepare_face(const Mesh& mesh, const Eigen::MatrixX3d& landmarks, c
 struct FaceRegistration {
   PreparedFace source, target;
   SurfaceGraphPair graphs;
-  Registration registration;  ///< source.surface / target.surface: the graph surfaces as registered
+  Registration registration;  ///< source.surface / target.surface: the graph surfaces as registered; its
+                              ///< source.map is not computed by registration (h needs only φ2), see source_map
+  SurfaceMap source_map;      ///< φ1, the source's own map with its graph (for pictures and checks), when asked for
   double seconds_prepare = 0, seconds_graph = 0, seconds_register = 0;
 };
 
 /// The whole registration (method: intrinsic by default; uniform and disk for the baselines, through the same
 /// graphs). Throws InvalidInputError / TopologyError with one line naming the surface, landmark or edge.
 FaceRegistration register_faces(PreparedFace source, PreparedFace target, const SurfaceGraphDesign& design,
-                                RegistrationMethod method = RegistrationMethod::Intrinsic);
+                                RegistrationMethod method = RegistrationMethod::Intrinsic, bool source_map = true);
 
 /// V_t = (1 − t)·V1 + t·V1′ on the registered source mesh (#V × 3, registration.source.surface indexing).
 Eigen::MatrixX3d morph_positions(const Registration& r, double t);
@@ -50,6 +53,23 @@ Eigen::MatrixXd texture_colors(const Eigen::MatrixX2d& uv, const unsigned char* 
 /// or mouth hole) or on a face made by the graph insertion inside it stay unmapped (`on_fill` counts them).
 SurfaceCorrespondence face_input_correspondence(const FaceRegistration& r, int target_input_vertices,
                                                 const Mesh& target_input, int* on_fill = nullptr);
+
+/// A similarity x ↦ scale·R·x + t (R a rotation).
+struct Similarity {
+  double scale = 1;
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  Eigen::MatrixX3d apply(const Eigen::MatrixX3d& points) const;
+};
+/// The least-squares similarity taking points `from` onto `to` (#P × 3 each, P ≥ 3, not collinear): how the target
+/// is brought into the source's frame before morphing (a face scan in mm and a template in other units).
+/// Throws InvalidInputError for different counts or a degenerate set.
+Similarity fit_similarity(const Eigen::MatrixX3d& from, const Eigen::MatrixX3d& to);
+
+/// A shaded picture of a surface with per-vertex RGB (#V × 3, 0..255), seen along `view` (from the camera towards
+/// the surface) with `up` up, as an RgbImage (for frames, contact sheets and GIFs).
+RgbImage render_colored(const Mesh& mesh, const Eigen::MatrixXd& colors, const Eigen::Vector3d& view,
+                        const Eigen::Vector3d& up, int width = 360, int height = 400);
 
 /// Report of a registration (graph, maps, h, timings) as JSON.
 nlohmann::json face_registration_json(const FaceRegistration& r);

@@ -1,0 +1,267 @@
+// gcmap morph: graph-constrained registration and morphing of two disk-like surfaces with landmarks (faces;
+// dissertation §6.4.2, §6.5.2, Algorithm 5).
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "common.hpp"
+#include "gcmap/errors.hpp"
+#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/correspondence.hpp"
+#include "gcmap/io/landmarks.hpp"
+#include "gcmap/io/output_set.hpp"
+#include "gcmap/map/map_surface.hpp"
+#include "gcmap/render/render_map.hpp"
+
+#if GCMAP_WITH_MORPH
+#include "gcmap/morph/image_io.hpp"
+#include "gcmap/morph/morph_surfaces.hpp"
+#include "gcmap/render/animation.hpp"
+#endif
+
+namespace fs = std::filesystem;
+
+namespace gcmap::cli {
+namespace {
+
+struct MorphOpts {
+  std::string src, tgt, landmarks_src, landmarks_tgt, graph, out, texture_src, texture_tgt, method = "intrinsic";
+  int frames = 20, gif_delay = 8, size = 400;
+  double max_distance = 0;
+  bool no_align = false, quiet = false;
+};
+
+#if GCMAP_WITH_MORPH
+
+// The texture of a surface with texture coordinates: the given file, else the OBJ's material (map_Kd), else an image
+// with the surface's name. Empty when none is found.
+std::string find_texture(const std::string& surface, const std::string& given) {
+  if (!given.empty()) return given;
+  const std::string stem = strip_ext(surface);
+  std::error_code ec;
+  for (const std::string& mtl : {surface + ".mtl", stem + ".mtl"}) {
+    if (!fs::is_regular_file(mtl, ec)) continue;
+    const std::string text = io::read_file_bytes(mtl);
+    const size_t k = text.find("map_Kd");
+    if (k == std::string::npos) continue;
+    size_t b = text.find_first_not_of(" \t", k + 6), e = text.find_first_of("\r\n", b);
+    const std::string name = text.substr(b, e == std::string::npos ? std::string::npos : e - b);
+    const fs::path p = fs::path(surface).parent_path() / name;
+    if (fs::is_regular_file(p, ec)) return p.string();
+  }
+  for (const char* ext : {".jpg", ".png", ".jpeg"})
+    if (fs::is_regular_file(stem + ext, ec)) return stem + ext;
+  return "";
+}
+
+// Per-vertex colours of an input surface: its own colours, else its texture, else light grey. `how` says which.
+Eigen::MatrixXd input_colors(const io::SurfaceFile& s, const std::string& surface, const std::string& texture_opt,
+                             std::string& how) {
+  const int n = s.mesh.num_vertices();
+  if (s.colors.rows() == n && n > 0) {
+    how = "vertex colours";
+    return s.colors.leftCols<3>().cast<double>();
+  }
+  if (s.uv.rows() == n && n > 0) {
+    const std::string tex = find_texture(surface, texture_opt);
+    if (!tex.empty()) {
+      const RgbImage img = morph::read_image(tex);
+      how = "texture " + tex;
+      return morph::texture_colors(s.uv, img.pixels.data(), img.width, img.height);
+    }
+  }
+  if (!texture_opt.empty()) throw InvalidInputError(surface + ": a texture was given but the surface has no texture coordinates");
+  how = "none (grey)";
+  return Eigen::MatrixXd::Constant(n, 3, 200.0);
+}
+
+int cmd_morph(const MorphOpts& o) {
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  if (o.frames < 2 || o.frames > 1000) throw InvalidInputError("--frames must be between 2 and 1000");
+  if (o.size < 64 || o.size > 4000) throw InvalidInputError("--size must be between 64 and 4000");
+  if (!(o.max_distance >= 0)) throw InvalidInputError("--max-distance must be ≥ 0");
+  const RegistrationMethod method = parse_registration_method(o.method);
+  // The cheap checks first: landmarks, their counts, the graph.
+  const io::Landmarks3d ls = io::read_landmarks_3d(o.landmarks_src), lt = io::read_landmarks_3d(o.landmarks_tgt);
+  if (ls.points.rows() != lt.points.rows())
+    throw InvalidInputError(o.landmarks_src + " has " + std::to_string(ls.points.rows()) + " landmarks, " +
+                            o.landmarks_tgt + " has " + std::to_string(lt.points.rows()) + "; they must correspond");
+  const int L = static_cast<int>(ls.points.rows());
+  if (L < 3) throw InvalidInputError(o.landmarks_src + ": " + std::to_string(L) + " landmarks; a feature graph needs at least 3");
+  morph::SurfaceGraphDesign design;
+  if (o.graph == "ibug68" || (o.graph.empty() && L == 68)) {
+    if (L != 68) throw InvalidInputError("--graph ibug68 needs 68 landmarks, the files have " + std::to_string(L));
+    design = morph::ibug68_design();
+  } else if (o.graph.empty() || o.graph == "auto") {
+    design = morph::automatic_design(L);
+  } else {
+    design = morph::read_graph_design(o.graph, L);
+  }
+  // Every output, checked before any work; written at the end, together.
+  const int digits = std::max(3, static_cast<int>(std::to_string(o.frames - 1).size()));
+  auto frame_name = [&](int i) {
+    std::string n = std::to_string(i);
+    return o.out + "/frames/frame_" + std::string(digits - n.size(), '0') + n + ".ply";
+  };
+  std::vector<std::string> outputs;
+  for (int i = 0; i < o.frames; ++i) outputs.push_back(frame_name(i));
+  for (const char* n : {"/report.json", "/correspondence.gcorr", "/deformed.ply", "/contact_sheet.png", "/morph.gif",
+                        "/map_source.png", "/map_target.png"})
+    outputs.push_back(o.out + n);
+  guard_outputs({o.src, o.tgt, o.landmarks_src, o.landmarks_tgt, o.graph, o.texture_src, o.texture_tgt}, outputs);
+  io::OutputSet set;
+  std::map<std::string, std::string> at;
+  for (const auto& p : outputs) at[p] = set.file(p);
+
+  io::SurfaceFile src = io::read_surface(o.src), tgt = io::read_surface(o.tgt);
+  json report;
+  std::string how_src, how_tgt;
+  const Eigen::MatrixXd col_src = input_colors(src, o.src, o.texture_src, how_src);
+  const Eigen::MatrixXd col_tgt = input_colors(tgt, o.tgt, o.texture_tgt, how_tgt);
+  // The target in the source's frame (landmark similarity), so that the frames move shape, not units.
+  morph::Similarity sim;
+  Eigen::MatrixX3d lt_points = lt.points;
+  if (!o.no_align) {
+    sim = morph::fit_similarity(lt.points, ls.points);
+    tgt.mesh.V = sim.apply(tgt.mesh.V);
+    lt_points = sim.apply(lt.points);
+  }
+  InsertOptions ins;
+  ins.max_distance = o.max_distance;
+  const auto t1 = clock::now();
+  morph::PreparedFace ps = morph::prepare_face(src.mesh, ls.points, o.src, ins);
+  morph::PreparedFace pt = morph::prepare_face(tgt.mesh, lt_points, o.tgt, ins);
+  const auto t2 = clock::now();
+  morph::FaceRegistration fr = morph::register_faces(std::move(ps), std::move(pt), design, method);
+  fr.seconds_prepare = std::chrono::duration<double>(t2 - t1).count();
+  const Registration& r = fr.registration;
+  if (!r.h_checks.bijective())
+    throw SolverError("the registration is not one-to-one (" + std::to_string(r.h_checks.flipped) + " flipped faces)");
+  // Frames on the source's connectivity, fill faces left out; colours blended.
+  const auto t3 = clock::now();
+  const UnfilledMesh u = drop_filled(r.source.surface);
+  const Eigen::MatrixXd c0 = morph::prepared_colors(r.source.surface, col_src);
+  const Eigen::MatrixXd c1 = transfer_values(r, morph::prepared_colors(r.target.surface, col_tgt));
+  const int nu = u.mesh.num_vertices();
+  Eigen::MatrixX3d n = vertex_normals(u.mesh);
+  Eigen::Vector3d view = -n.colwise().sum().transpose().normalized();
+  Eigen::Vector3d up(0, 1, 0);
+  if (L == 68) up = (ls.points.row(27) - ls.points.row(8)).transpose();
+  up = (up - up.dot(view) * view).normalized();
+  std::vector<RgbImage> pictures;
+  std::vector<io::SurfaceFile> frame_files;
+  json frame_info = json::array();
+  for (int i = 0; i < o.frames; ++i) {
+    const double t = static_cast<double>(i) / (o.frames - 1);
+    const Eigen::MatrixX3d P = morph::morph_positions(r, t);
+    io::SurfaceFile f;
+    f.mesh.F = u.mesh.F;
+    f.mesh.V.resize(nu, 3);
+    Eigen::MatrixXd c(nu, 3);
+    for (int v = 0; v < nu; ++v) {
+      f.mesh.V.row(v) = P.row(u.vertex_of[v]);
+      c.row(v) = (1 - t) * c0.row(u.vertex_of[v]) + t * c1.row(u.vertex_of[v]);
+    }
+    f.colors.resize(nu, 4);
+    for (int v = 0; v < nu; ++v) {
+      for (int k = 0; k < 3; ++k) f.colors(v, k) = static_cast<std::uint8_t>(std::lround(std::clamp(c(v, k), 0.0, 255.0)));
+      f.colors(v, 3) = 255;
+    }
+    pictures.push_back(morph::render_colored(f.mesh, c, view, up, o.size * 9 / 10, o.size));
+    frame_info.push_back({{"t", t}, {"file", "frames/" + fs::path(frame_name(i)).filename().string()}});
+    frame_files.push_back(std::move(f));
+  }
+  const auto t4 = clock::now();
+  // Planar maps of both surfaces with their straight-line graphs.
+  const auto panel = [](const SurfaceMap& m, const Eigen::MatrixX2d& uv, const std::string& title) {
+    return MapPanel{&m.surface.mesh, &uv, &m.surface.face_labels, &m.surface.table, &m.graph.graph, title};
+  };
+  FigureOptions fo;
+  fo.panel_size = 480;
+  const SurfaceMap& sm = fr.source_map;
+  const std::string png_src = render_map_figure_png(
+      {panel(sm, sm.map.uv, "source " + fs::path(o.src).filename().string() + ": " + map_method_name(sm.map.method)),
+       panel(r.source, r.h, "source in the target's domain (h)")}, fo);
+  const std::string png_tgt = render_map_figure_png(
+      {panel(r.target, r.target.map.uv, "target " + fs::path(o.tgt).filename().string() + ": " + map_method_name(r.target.map.method))}, fo);
+  int on_fill = 0;
+  const SurfaceCorrespondence corr = morph::face_input_correspondence(fr, src.mesh.num_vertices(), tgt.mesh, &on_fill);
+  report = morph::face_registration_json(fr);
+  report["source"]["file"] = o.src, report["target"]["file"] = o.tgt;
+  report["source"]["colours"] = how_src, report["target"]["colours"] = how_tgt;
+  report["graph"]["design"] = design.name;
+  report["landmarks"] = {{"count", L}, {"source_file", o.landmarks_src}, {"target_file", o.landmarks_tgt},
+                         {"source_reordered_to_ibug68", ls.reordered}, {"target_reordered_to_ibug68", lt.reordered}};
+  report["alignment"] = {{"applied", !o.no_align}, {"scale", sim.scale},
+                         {"rotation", {sim.R.row(0), sim.R.row(1), sim.R.row(2)}}, {"translation", sim.t}};
+  report["registration_method"] = registration_method_name(method);
+  report["correspondence"] = {{"mapped_source_vertices", corr.mapped_count()}, {"source_vertices", corr.source_vertices},
+                              {"on_target_fill", on_fill}};
+  report["frames"] = frame_info;
+  report["output_mesh"] = {{"vertices", nu}, {"faces", u.mesh.num_faces()}};
+  report["seconds"]["prepare"] = fr.seconds_prepare;
+  report["seconds"]["frames_and_pictures"] = std::chrono::duration<double>(t4 - t3).count();
+  // Write.
+  for (int i = 0; i < o.frames; ++i) {
+    fs::create_directories(fs::path(at[frame_name(i)]).parent_path());
+    io::write_surface(at[frame_name(i)], frame_files[i]);
+  }
+  io::write_surface(at[o.out + "/deformed.ply"], frame_files.back());
+  io::write_correspondence(at[o.out + "/correspondence.gcorr"], corr);
+  write_png(at[o.out + "/contact_sheet.png"], contact_sheet(pictures, 5, 180));
+  GifOptions gif;
+  gif.delay_cs = o.gif_delay;
+  gif.bounce = true;
+  const std::vector<std::uint8_t> gif_bytes = encode_gif(pictures, gif);
+  io::write_file_atomic(at[o.out + "/morph.gif"], std::string_view(reinterpret_cast<const char*>(gif_bytes.data()), gif_bytes.size()));
+  io::write_file_atomic(at[o.out + "/map_source.png"], png_src);
+  io::write_file_atomic(at[o.out + "/map_target.png"], png_tgt);
+  report["seconds"]["total"] = std::chrono::duration<double>(clock::now() - t0).count();
+  write_json(at[o.out + "/report.json"], report);
+  set.commit();
+  if (!o.quiet)
+    std::cout << "morph: " << L << " landmarks, graph " << fr.graphs.edges.size() << " edges / "
+              << fr.graphs.region_names.size() << " regions (3-connected: " << (fr.graphs.three_connected ? "yes" : "no")
+              << ", isomorphic: " << (fr.graphs.comparison.consistent() ? "yes" : "no") << "), h " << r.h_checks.flipped
+              << " flips; " << o.frames << " frames of " << nu << " vertices in " << o.out << " (registration "
+              << fr.seconds_register << " s, graph " << fr.seconds_graph << " s)\n";
+  return 0;
+}
+
+#else
+
+int cmd_morph(const MorphOpts&) {
+  throw InvalidInputError("this gcmap was built without morphing (configure with -DGCMAP_BUILD_MORPH=ON)");
+}
+
+#endif
+
+}  // namespace
+
+Command add_morph_command(CLI::App& app) {
+  auto o = std::make_shared<MorphOpts>();
+  auto* c = app.add_subcommand("morph", "Register two disk-like surfaces (faces) through a landmark graph and morph them");
+  c->add_option("SRC", o->src, "source surface (OBJ with texture, PLY with colours, ...): frame 0")->required();
+  c->add_option("TGT", o->tgt, "target surface: the last frame")->required();
+  c->add_option("--landmarks-src", o->landmarks_src, "source landmarks (.ljson, .csv x,y,z per row, MeshLab .pp)")->required();
+  c->add_option("--landmarks-tgt", o->landmarks_tgt, "target landmarks, same count and order")->required();
+  c->add_option("--graph", o->graph, "feature graph: a JSON file, 'ibug68' (default for 68 landmarks) or 'auto'");
+  c->add_option("-o,--output", o->out, "output folder")->required();
+  c->add_option("--frames", o->frames, "frames including both ends (default 20)");
+  c->add_option("--method", o->method, "registration: intrinsic (default), uniform or disk");
+  c->add_option("--texture-src", o->texture_src, "texture image of SRC (default: its .mtl map_Kd or SRC.jpg/.png)");
+  c->add_option("--texture-tgt", o->texture_tgt, "texture image of TGT");
+  c->add_option("--max-distance", o->max_distance, "largest landmark distance from its surface (default 5% of its size)");
+  c->add_option("--size", o->size, "picture height in pixels (default 400)");
+  c->add_option("--gif-delay", o->gif_delay, "GIF time per frame in 1/100 s (default 8)");
+  c->add_flag("--no-align", o->no_align, "keep the target in its own frame (default: moved onto the source by the "
+                                          "landmark similarity)");
+  c->add_flag("-q,--quiet", o->quiet, "no summary line");
+  c->footer("Example: gcmap morph james.obj template.ply --landmarks-src james.ljson --landmarks-tgt template.ljson -o morph");
+  return {c, [o] { return cmd_morph(*o); }};
+}
+
+}  // namespace gcmap::cli

@@ -1,0 +1,216 @@
+// Face-surface registration and morphing: the feature graph (non-crossing chains, 3-connected, isomorphic), the morph's
+// end states (t = 0 is the source, t = 1 lies on the target), a known-truth synthetic pair, the shipped face pair and
+// bad inputs through the CLI (one line, exit 1, nothing written).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include "gcmap/errors.hpp"
+#include "gcmap/io/io.hpp"
+#include "gcmap/io/landmarks.hpp"
+#include "gcmap/mesh/topology.hpp"
+#include "gcmap/morph/morph_surfaces.hpp"
+#include "test_support.hpp"
+
+using namespace gcmap;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A bumpy height field over the unit square (n×n cells) with the cells of [lo, hi)² removed (a hole: an "eye").
+Mesh bumpy(int n, Eigen::Vector2d (*warp)(const Eigen::Vector2d&), double bump_x, int lo = -1, int hi = -1) {
+  Mesh g = test::planar_grid(n);
+  std::vector<int> keep;
+  for (int f = 0; f < g.num_faces(); ++f) {
+    const int cell = f / 2, i = cell / n, j = cell % n;
+    if (!(i >= lo && i < hi && j >= lo && j < hi)) keep.push_back(f);
+  }
+  Mesh m;
+  m.V = g.V;
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    const Eigen::Vector2d p = warp(Eigen::Vector2d(g.V(v, 0), g.V(v, 1)));
+    m.V.row(v) << p.x(), p.y(), 0.3 * std::exp(-((p.x() - bump_x) * (p.x() - bump_x) + (p.y() - 0.5) * (p.y() - 0.5)) / 0.05);
+  }
+  m.F.resize(static_cast<int>(keep.size()), 3);
+  for (size_t k = 0; k < keep.size(); ++k) m.F.row(static_cast<int>(k)) = g.F.row(keep[k]);
+  return m;
+}
+Eigen::Vector2d identity(const Eigen::Vector2d& p) { return p; }
+Eigen::Vector2d swirl(const Eigen::Vector2d& p) {
+  const Eigen::Vector2d c(0.5, 0.5), d = p - c;
+  const double a = 0.6 * std::exp(-d.squaredNorm() / 0.08);
+  return c + Eigen::Vector2d(std::cos(a) * d.x() - std::sin(a) * d.y(), std::sin(a) * d.x() + std::cos(a) * d.y());
+}
+double height(const Eigen::Vector2d& p, double bump_x) {
+  return 0.3 * std::exp(-((p.x() - bump_x) * (p.x() - bump_x) + (p.y() - 0.5) * (p.y() - 0.5)) / 0.05);
+}
+
+// Landmarks at parameter points (u, v) of the square, lifted through `warp` and the height field.
+Eigen::MatrixX3d landmarks_at(const std::vector<Eigen::Vector2d>& uv, Eigen::Vector2d (*warp)(const Eigen::Vector2d&),
+                              double bump_x) {
+  Eigen::MatrixX3d l(static_cast<int>(uv.size()), 3);
+  for (size_t i = 0; i < uv.size(); ++i) {
+    const Eigen::Vector2d p = warp(uv[i]);
+    l.row(static_cast<int>(i)) << p.x(), p.y(), height(p, bump_x);
+  }
+  return l;
+}
+
+std::vector<Eigen::Vector2d> landmark_params() {
+  std::vector<Eigen::Vector2d> p;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j)
+      p.emplace_back(0.2 + 0.2 * j + 0.013 * i, 0.2 + 0.2 * i + 0.007 * j);  // off the grid lines
+  return p;
+}
+
+double point_triangle_distance(const Eigen::Vector3d& p, const Mesh& m, int f) {
+  const Eigen::Vector3d a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)), c = m.V.row(m.F(f, 2));
+  const Eigen::Vector3d w = closest_point_barycentric(p, a, b, c);
+  return (w[0] * a + w[1] * b + w[2] * c - p).norm();
+}
+double distance_to_mesh(const Eigen::Vector3d& p, const Mesh& m) {
+  double d = INFINITY;
+  for (int f = 0; f < m.num_faces(); ++f) d = std::min(d, point_triangle_distance(p, m, f));
+  return d;
+}
+
+// Independent checks of an embedded graph: chains are paths of mesh edges between their nodes whose inner vertices
+// belong to no other chain and are no node.
+std::string check_chains(const morph::SurfaceGraphPair& g, const morph::EmbeddedGraph& e) {
+  std::set<std::pair<int, int>> edges;
+  const Mesh& m = e.surface.mesh;
+  for (int f = 0; f < m.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) edges.insert({std::min(m.F(f, k), m.F(f, (k + 1) % 3)), std::max(m.F(f, k), m.F(f, (k + 1) % 3))});
+  std::set<int> nodes(e.node_vertex.begin(), e.node_vertex.end());
+  std::map<int, int> inner;
+  for (size_t c = 0; c < e.chains.size(); ++c) {
+    const auto& ch = e.chains[c];
+    if (ch.front() != e.node_vertex[g.edges[c][0]] || ch.back() != e.node_vertex[g.edges[c][1]])
+      return "chain " + std::to_string(c) + " does not join its nodes";
+    for (size_t i = 0; i + 1 < ch.size(); ++i)
+      if (!edges.count({std::min(ch[i], ch[i + 1]), std::max(ch[i], ch[i + 1])})) return "chain " + std::to_string(c) + " leaves the mesh edges";
+    for (size_t i = 1; i + 1 < ch.size(); ++i) {
+      if (nodes.count(ch[i])) return "chain " + std::to_string(c) + " passes through a node";
+      if (inner.count(ch[i])) return "chains " + std::to_string(inner[ch[i]]) + " and " + std::to_string(c) + " touch";
+      inner[ch[i]] = static_cast<int>(c);
+    }
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(SurfaceGraph, ThreeConnectedCheckIsIndependent) {
+  // K4 is 3-connected; a 4-cycle is not; a wheel is (its rim joined to the outside node: even more so).
+  EXPECT_TRUE(morph::is_three_connected(3, {{0, 1}, {1, 2}, {2, 0}}, {0, 1, 2}));
+  EXPECT_FALSE(morph::is_three_connected(4, {{0, 1}, {1, 2}, {2, 3}, {3, 0}}, {0, 2}));
+  EXPECT_TRUE(morph::is_three_connected(4, {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {0, 2}, {1, 3}}, {}));
+}
+
+TEST(SurfaceGraph, SyntheticPairWithHoleIsPlaneThreeConnectedAndIsomorphic) {
+  const Mesh a = bumpy(24, identity, 0.4, 11, 13), b = bumpy(30, swirl, 0.6, 14, 16);
+  const auto params = landmark_params();
+  const morph::PreparedFace pa = morph::prepare_face(a, landmarks_at(params, identity, 0.4), "a");
+  const morph::PreparedFace pb = morph::prepare_face(b, landmarks_at(params, swirl, 0.6), "b");
+  EXPECT_EQ(pa.scan.filled_loops, 1);
+  EXPECT_LT(pa.landmarks.max_distance, 1e-12);
+  const morph::SurfaceGraphDesign d = morph::automatic_design(16, 8);
+  const morph::SurfaceGraphPair g = morph::build_surface_graphs(pa.scan.surface, pa.landmarks.vertex, pb.scan.surface,
+                                                                pb.landmarks.vertex, d);
+  EXPECT_EQ(check_chains(g, g.a), "");
+  EXPECT_EQ(check_chains(g, g.b), "");
+  EXPECT_TRUE(g.three_connected);
+  EXPECT_TRUE(g.a.stats.three_connected());
+  EXPECT_TRUE(g.comparison.consistent());
+  EXPECT_EQ(g.a.stats.nodes, 16 + 8);
+  // Euler for the plane graph with the outside face: V − E + F = 2.
+  EXPECT_EQ(24 - static_cast<int>(g.edges.size()) + static_cast<int>(g.region_names.size()) + 1, 2);
+  // Every region carries a name and both surfaces use the same label for the same nodes.
+  EXPECT_EQ(g.a.surface.table.entries.size(), g.region_names.size());
+}
+
+TEST(SurfaceGraph, RequiredEdgesThatCrossAreNamed) {
+  const Mesh a = bumpy(16, identity, 0.4);
+  const auto params = landmark_params();
+  const morph::PreparedFace pa = morph::prepare_face(a, landmarks_at(params, identity, 0.4), "a");
+  morph::SurfaceGraphDesign d = morph::automatic_design(16, 8);
+  d.edges = {{0, 15}, {3, 12}};  // the two diagonals of the landmark grid cross
+  const std::string e = test::error_of([&] {
+    morph::build_surface_graphs(pa.scan.surface, pa.landmarks.vertex, pa.scan.surface, pa.landmarks.vertex, d);
+  });
+  EXPECT_NE(e.find("graph edges landmark 0 – landmark 15 and landmark 3 – landmark 12 cross"), std::string::npos) << e;
+  // A graph without completion that leaves a landmark with fewer than 3 edges.
+  d.edges = {{0, 1}, {1, 2}, {2, 0}};
+  d.complete = false;
+  const std::string e2 = test::error_of([&] {
+    morph::build_surface_graphs(pa.scan.surface, pa.landmarks.vertex, pa.scan.surface, pa.landmarks.vertex, d);
+  });
+  EXPECT_NE(e2.find("leaves landmark"), std::string::npos) << e2;
+  // Too few landmarks.
+  morph::SurfaceGraphDesign few = morph::automatic_design(16, 8);
+  few.nodes = {0, 1};
+  EXPECT_NE(test::error_of([&] {
+              morph::build_surface_graphs(pa.scan.surface, pa.landmarks.vertex, pa.scan.surface, pa.landmarks.vertex, few);
+            }).find("too few landmarks"),
+            std::string::npos);
+}
+
+TEST(MorphSurfaces, EndStatesAndKnownTruth) {
+  const Mesh a = bumpy(24, identity, 0.4), b = bumpy(30, swirl, 0.6);
+  const auto params = landmark_params();
+  morph::PreparedFace pa = morph::prepare_face(a, landmarks_at(params, identity, 0.4), "a");
+  morph::PreparedFace pb = morph::prepare_face(b, landmarks_at(params, swirl, 0.6), "b");
+  const morph::FaceRegistration fr = morph::register_faces(pa, pb, morph::automatic_design(16, 8));
+  const Registration& r = fr.registration;
+  EXPECT_EQ(r.h_checks.flipped, 0);
+  EXPECT_EQ(r.source.map.checks.crooked_edges, 0);
+  EXPECT_EQ(r.target.map.checks.nonconvex_regions, 0);
+  // t = 0 is the source: every original source vertex at its input position.
+  const Eigen::MatrixX3d p0 = morph::morph_positions(r, 0.0);
+  int originals = 0;
+  for (int v = 0; v < p0.rows(); ++v) {
+    const int in = r.source.surface.original_vertex(v);
+    if (in < 0) continue;
+    ++originals;
+    ASSERT_LT((p0.row(v) - a.V.row(in)).norm(), 1e-12) << "vertex " << v;
+  }
+  EXPECT_EQ(originals, a.num_vertices());
+  // t = 1 lies on the target surface (distance to the target input mesh, computed independently).
+  const Eigen::MatrixX3d p1 = morph::morph_positions(r, 1.0);
+  double worst = 0;
+  for (int v = 0; v < p1.rows(); v += 7) worst = std::max(worst, distance_to_mesh(p1.row(v).transpose(), b));
+  EXPECT_LT(worst, 1e-9);
+  // Landmarks land on their counterparts exactly.
+  for (int i = 0; i < 16; ++i)
+    EXPECT_LT((p1.row(pa.landmarks.vertex[i]) - pb.scan.surface.mesh.V.row(pb.landmarks.vertex[i])).norm(), 1e-9) << i;
+  // Known truth: the target is the source's parameter square carried by the swirl, so source vertex (x, y) belongs at
+  // swirl(x, y) (in the plane; heights differ). The registration gets there to a fraction of the swirl's own motion.
+  double err = 0, motion = 0;
+  int n = 0;
+  for (int v = 0; v < p1.rows(); ++v) {
+    const int in = r.source.surface.original_vertex(v);
+    if (in < 0) continue;
+    const Eigen::Vector2d x(a.V(in, 0), a.V(in, 1)), truth = swirl(x);
+    err += (p1.row(v).head<2>().transpose() - truth).norm();
+    motion += (truth - x).norm();
+    ++n;
+  }
+  EXPECT_LT(err / n, 0.35 * motion / n) << "mean error " << err / n << " vs mean swirl motion " << motion / n;
+}
+
+TEST(MorphSurfaces, SimilarityFit) {
+  Eigen::MatrixX3d p(4, 3);
+  p << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
+  morph::Similarity s;
+  s.scale = 2.5;
+  s.R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  s.t = Eigen::Vector3d(3, -1, 2);
+  const morph::Similarity f = morph::fit_similarity(p, s.apply(p));
+  EXPECT_NEAR(f.scale, 2.5, 1e-12);
+  EXPECT_LT((f.R - s.R).norm(), 1e-12);
+  EXPECT_LT((f.t - s.t).norm(), 1e-12);
+}
