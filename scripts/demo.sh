@@ -56,3 +56,15 @@ if [ -f "$data/images/astronaut.png" ]; then
 else
   echo "(image morph skipped: $data/images not found; set GCMAP_DATA)"
 fi
+# Face morph (the shared menpo3d scan and template with their 68 landmarks).
+if [ -f "$data/faces_menpo3d/james.obj" ]; then
+  echo
+  f="$data/faces_menpo3d"
+  "$gcmap" morph "$f/james.obj" "$f/template.ply" --landmarks-src "$f/james.ljson" --landmarks-tgt "$f/template.ljson" \
+    --frames 20 -o "$out/face-morph"
+  echo "  face-morph/            james → template: frames/frame_000.ply … frame_019.ply (blended colour),"
+  echo "                         contact_sheet.png, morph.gif, map_source.png (φ1 and h), map_target.png (φ2),"
+  echo "                         deformed.ply, correspondence.gcmcorr, report.json"
+else
+  echo "(face morph skipped: $data/faces_menpo3d not found; set GCMAP_DATA)"
+fi

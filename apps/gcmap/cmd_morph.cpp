@@ -108,7 +108,7 @@ int cmd_morph(const MorphOpts& o) {
   };
   std::vector<std::string> outputs;
   for (int i = 0; i < o.frames; ++i) outputs.push_back(frame_name(i));
-  for (const char* n : {"/report.json", "/correspondence.gcorr", "/deformed.ply", "/contact_sheet.png", "/morph.gif",
+  for (const char* n : {"/report.json", "/correspondence.gcmcorr", "/deformed.ply", "/contact_sheet.png", "/morph.gif",
                         "/map_source.png", "/map_target.png"})
     outputs.push_back(o.out + n);
   guard_outputs({o.src, o.tgt, o.landmarks_src, o.landmarks_tgt, o.graph, o.texture_src, o.texture_tgt}, outputs);
@@ -210,7 +210,7 @@ int cmd_morph(const MorphOpts& o) {
     io::write_surface(at[frame_name(i)], frame_files[i]);
   }
   io::write_surface(at[o.out + "/deformed.ply"], frame_files.back());
-  io::write_correspondence(at[o.out + "/correspondence.gcorr"], corr);
+  io::write_correspondence(at[o.out + "/correspondence.gcmcorr"], corr);
   write_png(at[o.out + "/contact_sheet.png"], contact_sheet(pictures, 5, 180));
   GifOptions gif;
   gif.delay_cs = o.gif_delay;

@@ -247,7 +247,7 @@ TEST(MorphCli, SyntheticPairAndBadInputs) {
   const std::string pair = d / "a.ply" + " " + d / "b.ply" + " --landmarks-src " + d / "a.csv" + " --landmarks-tgt ";
   const auto r = test::run_cli("morph " + pair + d / "b.csv" + " -o " + d / "out --frames 4 -q");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  for (const char* f : {"report.json", "correspondence.gcorr", "deformed.ply", "contact_sheet.png", "morph.gif",
+  for (const char* f : {"report.json", "correspondence.gcmcorr", "deformed.ply", "contact_sheet.png", "morph.gif",
                         "map_source.png", "map_target.png", "frames/frame_000.ply", "frames/frame_003.ply"})
     EXPECT_TRUE(fs::is_regular_file(d / "out/" + f)) << f;
   const auto j = nlohmann::json::parse(test::read_text(d / "out/report.json"));
