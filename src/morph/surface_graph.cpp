@@ -326,8 +326,7 @@ Embedding embed_nodes(LabeledSurface& s, const std::vector<int>& landmark_vertex
     double lambda;
   };
   std::vector<Hit> hits;
-  for (int k = 0; k < d.boundary_nodes; ++k) {
-    const double th = M_PI / 2 + 2 * M_PI * k / d.boundary_nodes;
+  const auto ray_hit = [&](int k, double th) {
     const Eigen::Vector2d r(std::cos(th), std::sin(th));
     double best = INFINITY;
     Hit h{k, -1, 0};
@@ -342,7 +341,32 @@ Embedding embed_nodes(LabeledSurface& s, const std::vector<int>& landmark_vertex
       if (x[0] > 0 && x[1] >= 0 && x[1] <= 1 && x[0] < best) best = x[0], h.i = static_cast<int>(i), h.lambda = x[1];
     }
     if (h.i < 0) throw TopologyError(what + ": boundary node " + std::to_string(k) + " found no boundary");
-    hits.push_back(h);
+    return h;
+  };
+  if (d.boundary_placement == BoundaryPlacement::Rays) {
+    for (int k = 0; k < d.boundary_nodes; ++k) hits.push_back(ray_hit(k, M_PI / 2 + 2 * M_PI * k / d.boundary_nodes));
+  } else {
+    // Node 0 where the reference ray leaves the disk, the others at equal fractions of the rim's 3D length from it,
+    // counter-clockwise in the map.
+    const Hit h0 = ray_hit(0, M_PI / 2);
+    const int nl = static_cast<int>(loop.size());
+    std::vector<double> cum(nl + 1, 0.0);
+    double area = 0;
+    for (int i = 0; i < nl; ++i) {
+      cum[i + 1] = cum[i] + (s.mesh.V.row(loop[(i + 1) % nl]) - s.mesh.V.row(loop[i])).norm();
+      const Eigen::Vector2d p = e.uv[loop[i]], q = e.uv[loop[(i + 1) % nl]];
+      area += p.x() * q.y() - q.x() * p.y();
+    }
+    const double total = cum[nl], dir = area > 0 ? 1.0 : -1.0;
+    const double s0 = cum[h0.i] + h0.lambda * (cum[h0.i + 1] - cum[h0.i]);
+    hits.push_back(h0);
+    for (int k = 1; k < d.boundary_nodes; ++k) {
+      double sk = std::fmod(s0 + dir * total * k / d.boundary_nodes, total);
+      if (sk < 0) sk += total;
+      const int i = std::clamp(static_cast<int>(std::upper_bound(cum.begin(), cum.end(), sk) - cum.begin()) - 1, 0, nl - 1);
+      const double len = cum[i + 1] - cum[i];
+      hits.push_back({k, i, len > 0 ? std::clamp((sk - cum[i]) / len, 0.0, 1.0) : 0.0});
+    }
   }
   // Insert on boundary edges (several nodes on one edge: in order along it).
   std::map<int, std::vector<std::pair<double, int>>> on_edge;

@@ -14,14 +14,19 @@
 
 namespace gcmap::morph {
 
+/// Where the boundary nodes go. Boundary node 0 lies where the ray from the centre of the landmark nodes through
+/// landmark `reference` leaves the surface's disk map. ArcLength: node k at the fraction k/boundary_nodes of the rim's
+/// 3D length from node 0, counter-clockwise (default: a rim that changes smoothly keeps its correspondence). Rays:
+/// node k where the ray at angle 2πk/boundary_nodes from the reference direction leaves the disk map.
+enum class BoundaryPlacement { ArcLength, Rays };
+
 /// Which graph to build. Node ids: a landmark index (0..landmarks−1) or landmarks + k for boundary node k.
-/// Boundary node k lies where the ray from the centre of the landmark nodes at angle 2πk/boundary_nodes, counted
-/// counter-clockwise from the direction of landmark `reference`, leaves the surface's disk map.
 struct SurfaceGraphDesign {
   std::string name = "automatic";
   int landmarks = 0;
   std::vector<int> nodes;                   ///< landmark indices used as nodes (ascending); the others are ignored
   int boundary_nodes = 8;
+  BoundaryPlacement boundary_placement = BoundaryPlacement::ArcLength;
   int reference = 0;                        ///< a landmark in `nodes`
   std::vector<std::array<int, 2>> edges;    ///< required edges (node ids); boundary-to-boundary edges not allowed
   /// Completed by a constrained Delaunay triangulation of all nodes (in the mean of the two surfaces' disk maps),
