@@ -108,11 +108,20 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 
 }  // namespace
 
+// Boundary placement of every design (argv[2]: "rays", the default, or "arc_length").
+BoundaryPlacement placement = BoundaryPlacement::Rays;
+SurfaceGraphDesign placed(SurfaceGraphDesign d) {
+  d.boundary_placement = placement;
+  return d;
+}
+
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::cerr << "usage: gcmap_face_report DATA_FOLDER\n";
+    std::cerr << "usage: gcmap_face_report DATA_FOLDER [rays|arc_length]\n";
     return 2;
   }
+  if (argc > 2 && std::string(argv[2]) == "arc_length") placement = BoundaryPlacement::ArcLength;
+  std::printf("(boundary nodes placed by %s)\n\n", placement == BoundaryPlacement::Rays ? "rays" : "arc length");
   const std::string d = argv[1];
   const std::string f = d + "/faces_menpo3d/";
   std::vector<Pair> pairs;
@@ -136,7 +145,7 @@ int main(int argc, char** argv) {
     int i = 0;
     for (RegistrationMethod m : {RegistrationMethod::Intrinsic, RegistrationMethod::Uniform, RegistrationMethod::Disk}) {
       const FaceRegistration fr = register_faces(prepare_face(p.src, p.ls, "source"), prepare_face(p.tgt, p.lt, "target"),
-                                                 ibug68_design(), m, false);
+                                                 placed(ibug68_design()), m, false);
       dv[i++] = curvature_d(fr, p.src, p.tgt);
     }
     std::printf("| %s | %.4g | %.4g | %.4g |\n", p.name.c_str(), dv[0], dv[1], dv[2]);
@@ -158,7 +167,7 @@ int main(int argc, char** argv) {
     for (RegistrationMethod m : {RegistrationMethod::Intrinsic, RegistrationMethod::Disk}) {
       PreparedFace ps = prepare_face(p.src, p.ls, "source"), pt = prepare_face(p.tgt, p.lt, "target");
       const std::vector<int> jaw(ps.landmarks.vertex.begin(), ps.landmarks.vertex.begin() + 17);
-      const FaceRegistration fr = register_faces(ps, pt, des, m, false);
+      const FaceRegistration fr = register_faces(ps, pt, placed(des), m, false);
       for (int k = 0; k < 17; ++k) {
         const double e = (fr.registration.deformed.row(jaw[k]) - p.lt.row(k)).norm();
         mean[i] += e / 17, mx[i] = std::max(mx[i], e);
@@ -198,7 +207,7 @@ int main(int argc, char** argv) {
       des.reference = des.nodes[0];
       for (RegistrationMethod m : {RegistrationMethod::Intrinsic, RegistrationMethod::Disk}) {
         const auto t0 = std::chrono::steady_clock::now();
-        const FaceRegistration fr = register_faces(ps, pt, des, m, false);
+        const FaceRegistration fr = register_faces(ps, pt, placed(des), m, false);
         const double secs = seconds_since(t0);
         const Registration& r = fr.registration;
         double mean = 0, mx = 0;

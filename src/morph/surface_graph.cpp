@@ -478,6 +478,12 @@ SurfaceGraphDesign read_graph_design(const std::string& path, int landmarks) {
   SurfaceGraphDesign d = automatic_design(landmarks, j.value("boundary_nodes", 8));
   d.name = path;
   d.complete = j.value("complete", false);
+  if (j.contains("boundary_placement")) {
+    const auto& b = j["boundary_placement"];
+    if (b == "rays") d.boundary_placement = BoundaryPlacement::Rays;
+    else if (b == "arc_length") d.boundary_placement = BoundaryPlacement::ArcLength;
+    else throw IoError(path + ": boundary_placement " + b.dump() + " is neither \"rays\" nor \"arc_length\"");
+  }
   if (d.boundary_nodes < 3 || d.boundary_nodes > 1000) throw IoError(path + ": boundary_nodes must be 3..1000");
   const auto landmark = [&](const nlohmann::json& x, const std::string& where) {
     if (!x.is_number_integer() || x.get<long long>() < 0 || x.get<long long>() >= landmarks)

@@ -15,9 +15,9 @@
 namespace gcmap::morph {
 
 /// Where the boundary nodes go. Boundary node 0 lies where the ray from the centre of the landmark nodes through
-/// landmark `reference` leaves the surface's disk map. ArcLength: node k at the fraction k/boundary_nodes of the rim's
-/// 3D length from node 0, counter-clockwise (default: a rim that changes smoothly keeps its correspondence). Rays:
-/// node k where the ray at angle 2πk/boundary_nodes from the reference direction leaves the disk map.
+/// landmark `reference` leaves the surface's disk map. Rays (default): node k where the ray at angle
+/// 2πk/boundary_nodes from the reference direction leaves the disk map. ArcLength: node k at the fraction
+/// k/boundary_nodes of the rim's 3D length from node 0, counter-clockwise. docs/morph.md measures both.
 enum class BoundaryPlacement { ArcLength, Rays };
 
 /// Which graph to build. Node ids: a landmark index (0..landmarks−1) or landmarks + k for boundary node k.
@@ -26,7 +26,7 @@ struct SurfaceGraphDesign {
   int landmarks = 0;
   std::vector<int> nodes;                   ///< landmark indices used as nodes (ascending); the others are ignored
   int boundary_nodes = 8;
-  BoundaryPlacement boundary_placement = BoundaryPlacement::ArcLength;
+  BoundaryPlacement boundary_placement = BoundaryPlacement::Rays;
   int reference = 0;                        ///< a landmark in `nodes`
   std::vector<std::array<int, 2>> edges;    ///< required edges (node ids); boundary-to-boundary edges not allowed
   /// Completed by a constrained Delaunay triangulation of all nodes (in the mean of the two surfaces' disk maps),
@@ -44,7 +44,7 @@ SurfaceGraphDesign automatic_design(int landmarks, int boundary_nodes = 8);
 SurfaceGraphDesign ibug68_design();
 /// A graph file: JSON {"nodes": [landmark indices] (default all), "boundary_nodes": K (default 8), "reference": i,
 /// "edges": [[a, b], [a, "b3"], ...] (landmark indices, "bK" for boundary node K), "complete": false (default: the
-/// edges are the graph), "groups": {"name": [landmark indices]}}. Throws IoError naming the file and element.
+/// edges are the graph), "groups": {"name": [landmark indices]}, "boundary_placement": "rays" | "arc_length"}. Throws IoError naming the file and element.
 SurfaceGraphDesign read_graph_design(const std::string& path, int landmarks);
 
 /// One surface with the graph inserted.
