@@ -316,3 +316,42 @@ TEST(MorphCli, JamesOntoTheTemplate) {
   const auto last = io::read_surface(d / "m/frames/frame_002.ply"), def = io::read_surface(d / "m/deformed.ply");
   EXPECT_EQ((last.mesh.V - def.mesh.V).cwiseAbs().maxCoeff(), 0.0);
 }
+
+TEST(SurfaceGraph, GraphFile) {
+  test::TempDir d;
+  const Mesh a = bumpy(20, identity, 0.4), b = bumpy(22, swirl, 0.6);
+  const auto params = landmark_params();
+  const morph::PreparedFace pa = morph::prepare_face(a, landmarks_at(params, identity, 0.4), "a");
+  const morph::PreparedFace pb = morph::prepare_face(b, landmarks_at(params, swirl, 0.6), "b");
+  // Landmarks 5, 6, 9, 10 (the inner square) left out; a required edge to boundary node 2; completed by Delaunay.
+  test::write_text(d / "g.json", R"({"nodes": [0, 1, 2, 3, 4, 7, 8, 11, 12, 13, 14, 15], "boundary_nodes": 6,
+    "reference": 1, "edges": [[0, 1], [1, 2], [3, "b2"]], "complete": true,
+    "groups": {"low": [0, 1, 2, 3], "high": [12, 13, 14, 15]}})");
+  const morph::SurfaceGraphDesign des = morph::read_graph_design(d / "g.json", 16);
+  EXPECT_EQ(des.nodes.size(), 12u);
+  EXPECT_EQ(des.edges[2][1], 16 + 2);
+  const morph::SurfaceGraphPair g =
+      morph::build_surface_graphs(pa.scan.surface, pa.landmarks.vertex, pb.scan.surface, pb.landmarks.vertex, des);
+  EXPECT_TRUE(g.comparison.consistent());
+  EXPECT_TRUE(g.three_connected);
+  EXPECT_EQ(g.a.stats.nodes, 12 + 6);
+  EXPECT_EQ(g.a.node_vertex[5], -1);  // left out
+  bool required_kept = std::find(g.edges.begin(), g.edges.end(), std::array<int, 2>{3, 18}) != g.edges.end();
+  EXPECT_TRUE(required_kept);
+  bool named = false;
+  for (const auto& n : g.region_names) named = named || n.rfind("low_", 0) == 0 || n.rfind("outer_", 0) == 0;
+  EXPECT_TRUE(named);
+  // Bad files name the element.
+  test::write_text(d / "bad1.json", R"({"edges": [[0, 1], [2, 99]]})");
+  EXPECT_NE(test::error_of([&] { morph::read_graph_design(d / "bad1.json", 16); }).find("edges[1]: 99 is no landmark"),
+            std::string::npos);
+  test::write_text(d / "bad2.json", R"({"edges": [["b0", "b1"]]})");
+  EXPECT_NE(test::error_of([&] { morph::read_graph_design(d / "bad2.json", 16); }).find("joins two boundary nodes"),
+            std::string::npos);
+  test::write_text(d / "bad3.json", R"({"nodes": [0, 1, 2], "edges": [[0, 5]]})");
+  EXPECT_NE(test::error_of([&] { morph::read_graph_design(d / "bad3.json", 16); }).find("landmark 5 is not in \"nodes\""),
+            std::string::npos);
+  test::write_text(d / "bad4.json", R"({"edges": [[0, "b9"]]})");
+  EXPECT_NE(test::error_of([&] { morph::read_graph_design(d / "bad4.json", 16); }).find("'b9' is no boundary node"),
+            std::string::npos);
+}
