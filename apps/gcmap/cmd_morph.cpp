@@ -1,5 +1,7 @@
 // gcmap morph: graph-constrained registration and morphing of two disk-like surfaces with landmarks (faces;
 // dissertation §6.4.2, §6.5.2, Algorithm 5).
+#include <Eigen/Eigenvalues>
+
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -146,8 +148,13 @@ int cmd_morph(const MorphOpts& o) {
   const Eigen::MatrixXd c0 = morph::prepared_colors(r.source.surface, col_src);
   const Eigen::MatrixXd c1 = transfer_values(r, morph::prepared_colors(r.target.surface, col_tgt));
   const int nu = u.mesh.num_vertices();
-  Eigen::MatrixX3d n = vertex_normals(u.mesh);
-  Eigen::Vector3d view = -n.colwise().sum().transpose().normalized();
+  // Seen from the front: against the normal of the landmarks' best plane, turned to agree with the surface normals.
+  const Eigen::Vector3d mean_normal = vertex_normals(u.mesh).colwise().sum().transpose();
+  const Eigen::MatrixX3d centred = ls.points.rowwise() - ls.points.colwise().mean();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> pca(centred.transpose() * centred);
+  Eigen::Vector3d plane_normal = pca.eigenvectors().col(0);
+  if (plane_normal.dot(mean_normal) < 0) plane_normal = -plane_normal;
+  Eigen::Vector3d view = -plane_normal.normalized();
   Eigen::Vector3d up(0, 1, 0);
   if (L == 68) up = (ls.points.row(27) - ls.points.row(8)).transpose();
   up = (up - up.dot(view) * view).normalized();
