@@ -97,7 +97,7 @@ std::vector<Finding> cut_to_disk(LabeledSurface& s, const std::set<int>& cut_lab
                          " boundary loop(s); a disk needs 1, 1 and 1");
   };
   const bool already_disk = !t.boundary_loops().empty();
-  if (already_disk && !t.is_disk()) throw disk_error(t, "the surface has a boundary but is not a disk");
+  if (already_disk && !t.is_disk()) throw disk_error(t, "the surface has a boundary but is not a disk (a scan whose inner loops are holes is made a disk by prepare_scan, which fills them: docs/morph.md)");
   const size_t hole_edges = already_disk ? t.boundary_loops()[0].size() : 0;
   const int hole_vertex = already_disk ? s.input_vertex(t.boundary_loops()[0][0]) : -1;
   if (!already_disk && t.euler_characteristic() != 2) throw disk_error(t, "the closed surface is not a sphere (genus 0)");
