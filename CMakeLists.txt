@@ -55,6 +55,7 @@ set(GCMAP_SOURCES
   src/mesh/correspondence.cpp
   src/mesh/point_locator.cpp
   src/mesh/label_space.cpp
+  src/mesh/insert_points.cpp
   src/io/bytes.cpp
   src/io/freesurfer.cpp
   src/io/gifti.cpp
@@ -63,6 +64,7 @@ set(GCMAP_SOURCES
   src/io/off.cpp
   src/io/vtk.cpp
   src/io/csv.cpp
+  src/io/landmarks.cpp
   src/io/correspondence.cpp
   src/io/io.cpp
   src/io/output_set.cpp
@@ -71,6 +73,7 @@ set(GCMAP_SOURCES
   src/prepare/clean_regions.cpp
   src/prepare/face_labels.cpp
   src/prepare/prepare.cpp
+  src/prepare/prepare_scan.cpp
   src/mesh/split_edges.cpp
   src/graph/graph_chains.cpp
   src/graph/atlas_graph.cpp
@@ -142,6 +145,8 @@ if(GCMAP_BUILD_MORPH)
     src/morph/known_warp.cpp
     src/morph/morph_page.cpp
     src/morph/label_graph.cpp
+    src/morph/surface_graph.cpp
+    src/morph/morph_surfaces.cpp
   )
   add_library(gcmap::morph ALIAS gcmap_morph)
   target_link_libraries(gcmap_morph PUBLIC gcmap::gcmap PRIVATE CGAL::CGAL dlib::dlib PkgConfig::CAIRO
@@ -202,7 +207,7 @@ add_executable(gcmap_cli
   apps/gcmap/cmd_cohort.cpp
   apps/gcmap/cmd_cohort_learn.cpp
 )
-target_sources(gcmap_cli PRIVATE apps/gcmap/cmd_morph_image.cpp)
+target_sources(gcmap_cli PRIVATE apps/gcmap/cmd_morph_image.cpp apps/gcmap/cmd_morph.cpp)
 if(TARGET gcmap_morph)
   target_link_libraries(gcmap_cli PRIVATE gcmap::morph)
   target_compile_definitions(gcmap_cli PRIVATE GCMAP_WITH_MORPH=1)

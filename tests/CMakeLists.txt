@@ -12,6 +12,7 @@ add_executable(gcmap_tests
   io/test_bad_input.cpp
   io/test_faults.cpp
   prepare/test_prepare.cpp
+  prepare/test_prepare_scan.cpp
   synth/test_synth.cpp
   map/test_maps.cpp
   register/test_compare.cpp
@@ -39,7 +40,7 @@ set_tests_properties(nibabel_agreement PROPERTIES SKIP_RETURN_CODE 77)
 
 # Image registration and morphing: its own test program, linked with gcmap_morph (CGAL, OpenCV, dlib).
 if(TARGET gcmap_morph)
-  add_executable(gcmap_morph_tests test_support.cpp morph/test_morph.cpp morph/test_label_graph.cpp)
+  add_executable(gcmap_morph_tests test_support.cpp morph/test_morph.cpp morph/test_label_graph.cpp morph/test_morph_surfaces.cpp)
   target_link_libraries(gcmap_morph_tests PRIVATE gcmap::morph GIF::GIF GTest::gtest GTest::gtest_main)
   target_include_directories(gcmap_morph_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(gcmap_morph_tests PRIVATE
