@@ -81,6 +81,7 @@ set(GCMAP_SOURCES
   src/map/disk_map.cpp
   src/map/uniform_map.cpp
   src/map/intrinsic_map.cpp
+  src/map/area_map.cpp
   src/map/map_checks.cpp
   src/map/map_surface.cpp
   src/register/compare_graphs.cpp

@@ -36,6 +36,10 @@ json checks_json(const PlanarMap& m) {
   j["graph_unknowns"] = m.graph_unknowns;
   j["interior_unknowns"] = m.interior_unknowns;
   j["regions_solved"] = m.regions_solved;
+  if (m.method == MapMethod::Area) {
+    j["area_layout_rounds"] = m.area_layout_rounds;
+    j["area_layout_error"] = m.area_layout_error;
+  }
   j["seconds"] = {{"graph", m.seconds_graph}, {"assembly", m.seconds_assembly}, {"solve", m.seconds_solve}};
   return j;
 }
@@ -86,7 +90,7 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
       uvcsv.columns[0].push_back(uv_in.values(i, 0)), uvcsv.columns[1].push_back(uv_in.values(i, 1));
     io::write_file_atomic(at[stem + ".input_uv.csv"], io::serialize_csv(uvcsv));
   }
-  const bool constrained = method == MapMethod::Uniform || method == MapMethod::Intrinsic;
+  const bool constrained = method == MapMethod::Uniform || method == MapMethod::Intrinsic || method == MapMethod::Area;
   json g = graph_to_json(sm.graph.graph, s.mesh, s.table);
   for (auto& n : g["nodes"]) {
     const int v = n["vertex"];
@@ -158,7 +162,8 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
     std::cout << map_method_name(method) << " map of " << surf << ": " << s.mesh.num_vertices() << " vertices, "
               << s.mesh.num_faces() << " faces, " << connectivity_stats(sm.graph.graph).regions << " regions, "
               << connectivity_stats(sm.graph.graph).nodes << " nodes\n"
-              << "  flipped " << c.flipped << ", degenerate " << c.degenerate;
+              << "  flipped " << c.flipped << ", degenerate " << c.degenerate << " (below the area floor "
+              << c.below_area_floor << "; smallest / median face " << c.min_face_area_ratio << ")";
     if (constrained)
       std::cout << ", crooked edges " << c.crooked_edges << " (max deviation " << c.max_edge_deviation
                 << "), non-convex regions " << c.nonconvex_regions << ", node fallbacks " << sm.map.node_fallbacks;
@@ -190,8 +195,8 @@ Command add_map_command(CLI::App& app) {
   c->add_option("SURF", o->file, "surface")->required();
   c->add_option("--labels", o->labels, "per-vertex labels")->required();
   c->add_option("--cut", o->cut, "medial-wall labels (as for prepare)")->delimiter(',');
-  c->add_option("--method", o->method, "uniform | intrinsic | disk | harmonic")
-      ->check(CLI::IsMember({"uniform", "intrinsic", "disk", "harmonic"}));
+  c->add_option("--method", o->method, "uniform | intrinsic | area | disk | harmonic")
+      ->check(CLI::IsMember({"uniform", "intrinsic", "area", "disk", "harmonic"}));
   c->add_option("-o,--output", o->out, "planar mesh (any surface format; OBJ also carries texture coordinates)")->required();
   c->add_option("--figure", o->figure, "also write the side-by-side figure (3D, disk, uniform, intrinsic): .png/.svg/.pdf");
   c->add_flag("--compare-disk", o->compare_disk, "also compute the unconstrained disk map and report its distortion");

@@ -13,14 +13,15 @@ const char* map_method_name(MapMethod m) {
     case MapMethod::Harmonic: return "harmonic";
     case MapMethod::Uniform: return "uniform";
     case MapMethod::Intrinsic: return "intrinsic";
+    case MapMethod::Area: return "area";
   }
   return "?";
 }
 
 MapMethod parse_map_method(const std::string& name) {
-  for (MapMethod m : {MapMethod::Disk, MapMethod::Harmonic, MapMethod::Uniform, MapMethod::Intrinsic})
+  for (MapMethod m : {MapMethod::Disk, MapMethod::Harmonic, MapMethod::Uniform, MapMethod::Intrinsic, MapMethod::Area})
     if (name == map_method_name(m)) return m;
-  throw InvalidInputError("unknown map method '" + name + "' (disk, harmonic, uniform or intrinsic)");
+  throw InvalidInputError("unknown map method '" + name + "' (disk, harmonic, uniform, intrinsic or area)");
 }
 
 PlanarMap disk_map(const Mesh& mesh, const Topology& t, MapMethod weights, const MapOptions& options) {

@@ -2,6 +2,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "gcmap/map/planar_map.hpp"
 
@@ -52,15 +53,31 @@ void measure_distortion(const Mesh& mesh, const Eigen::MatrixX2d& uv, MapChecks&
 
 MapChecks check_map(const Mesh& mesh, const Eigen::MatrixX2d& uv, const ConstraintGraph* cg, bool straight_boundary) {
   MapChecks c;
-  for (int f = 0; f < mesh.num_faces(); ++f) {
-    // Degenerate relative to the triangle's own size (a strongly compressed region has tiny, valid triangles).
-    const double a = signed_area(mesh, uv, f);
+  const int nf = mesh.num_faces();
+  // Area floors: relative to the median face and to the domain (the sum of the face areas).
+  Eigen::VectorXd areas(nf);
+  for (int f = 0; f < nf; ++f) areas[f] = signed_area(mesh, uv, f);
+  double floor = 0;
+  if (nf > 0) {
+    std::vector<double> sorted(areas.data(), areas.data() + nf);
+    std::nth_element(sorted.begin(), sorted.begin() + nf / 2, sorted.end());
+    const double median = sorted[nf / 2];
+    floor = std::max(kFaceAreaFloorOfMedian * median, kFaceAreaFloorOfDomain * areas.cwiseAbs().sum());
+    c.min_face_area_ratio = median > 0 ? std::max(0.0, areas.minCoeff()) / median : 0.0;
+  }
+  for (int f = 0; f < nf; ++f) {
+    // Degenerate relative to the triangle's own size (a strongly compressed region has tiny, valid triangles), or
+    // below the area floors.
+    const double a = areas[f];
     const Eigen::Vector2d p0 = uv.row(mesh.F(f, 0)), p1 = uv.row(mesh.F(f, 1)), p2 = uv.row(mesh.F(f, 2));
     const double l2 = std::max({(p1 - p0).squaredNorm(), (p2 - p1).squaredNorm(), (p0 - p2).squaredNorm()});
     const double tol = 1e-12 * l2;
     if (!(2 * a > tol)) {
       if (2 * a < -tol) ++c.flipped;
       else ++c.degenerate;
+    } else if (a < floor) {
+      ++c.degenerate;
+      ++c.below_area_floor;
     }
   }
   if (!cg) return c;
@@ -102,6 +119,8 @@ MapChecks check_map(const Mesh& mesh, const Eigen::MatrixX2d& uv, const Constrai
 nlohmann::json map_checks_to_json(const MapChecks& c) {
   return {{"flipped_faces", c.flipped},
           {"degenerate_faces", c.degenerate},
+          {"faces_below_area_floor", c.below_area_floor},
+          {"min_face_area_over_median", c.min_face_area_ratio},
           {"max_edge_deviation", c.max_edge_deviation},
           {"crooked_edges", c.crooked_edges},
           {"nonconvex_regions", c.nonconvex_regions},

@@ -33,6 +33,7 @@ SurfaceMap map_labeled_surface(LabeledSurface surface, MapMethod method, const M
     case MapMethod::Harmonic: out.map = disk_map(c.surface.mesh, c.topology, method, options); break;
     case MapMethod::Uniform: out.map = uniform_map(c.surface.mesh, c.topology, out.graph, options); break;
     case MapMethod::Intrinsic: out.map = intrinsic_map(c.surface.mesh, c.topology, out.graph, options); break;
+    case MapMethod::Area: out.map = area_map(c.surface.mesh, c.topology, out.graph, options); break;
   }
   out.map.seconds_graph = graph_seconds;
   out.surface = std::move(c.surface);

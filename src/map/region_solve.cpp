@@ -126,6 +126,7 @@ std::array<int, 4> place_boundary(const Mesh& mesh, const Topology& t, const Map
 void solve_region_interiors(const Mesh& mesh, const Topology& t, const ConstraintGraph& cg, const MapOptions& o,
                             Eigen::MatrixX2d& uv) {
   detail::solve_constraint_regions(mesh, t, cg, o.threads, uv);
+  if (o.region_area_iterations > 0) detail::reweight_region_areas(mesh, t, cg, o.region_area_iterations, o.threads, uv);
 }
 
 }  // namespace gcmap
@@ -144,7 +145,8 @@ double cot_at(const Mesh& m, int a, int b, int c) {  // cotangent of the angle a
 }  // namespace
 
 int solve_free_vertices(const Mesh& mesh, const Topology& t, const std::vector<char>& fixed, const std::vector<int>& group,
-                        int num_groups, InteriorWeights weights, int threads, Eigen::MatrixX2d& uv) {
+                        int num_groups, InteriorWeights weights, int threads, Eigen::MatrixX2d& uv,
+                        const Eigen::VectorXd* face_scale) {
   const int nv = mesh.num_vertices();
   std::vector<std::vector<int>> members(num_groups);
   std::vector<int> local(nv, -1);
@@ -186,6 +188,18 @@ int solve_free_vertices(const Mesh& mesh, const Topology& t, const std::vector<c
             for (int j = 0; j < deg; ++j) {
               const int prev = rb[(j + deg - 1) % deg], cur = rb[j], nxt = rb[(j + 1) % deg];
               w[j] = 0.5 * (cot_at(mesh, prev, v, cur) + cot_at(mesh, nxt, cur, v));
+              sum += w[j];
+            }
+            for (int j = 0; j < deg; ++j) w[j] /= sum;
+          }
+          if (face_scale) {  // positive multipliers from the two faces at each edge, renormalised
+            const int* hb = t.ring_halfedges(v).first;
+            double sum = 0;
+            for (int j = 0; j < deg; ++j) {
+              const int h0 = hb[j], h1 = hb[(j + deg - 1) % deg];
+              const double a = h0 >= 0 ? (*face_scale)[Topology::face_of(h0)] : 1.0;
+              const double b = h1 >= 0 ? (*face_scale)[Topology::face_of(h1)] : 1.0;
+              w[j] *= 0.5 * (a + b);
               sum += w[j];
             }
             for (int j = 0; j < deg; ++j) w[j] /= sum;
@@ -234,12 +248,13 @@ std::vector<int> free_vertex_groups(const Topology& t, const ConstraintGraph& cg
 }
 
 std::pair<int, int> solve_constraint_regions(const Mesh& mesh, const Topology& t, const ConstraintGraph& cg,
-                                             int threads, Eigen::MatrixX2d& uv) {
+                                             int threads, Eigen::MatrixX2d& uv, const Eigen::VectorXd* face_scale) {
   std::vector<char> fixed(mesh.num_vertices(), 0);
   for (int v = 0; v < mesh.num_vertices(); ++v) fixed[v] = cg.graph.chains.on_graph[v] || t.is_boundary_vertex(v);
   int ngroups = 0;
   const std::vector<int> group = free_vertex_groups(t, cg, ngroups);
-  const int solved = solve_free_vertices(mesh, t, fixed, group, ngroups, InteriorWeights::MeanValue, threads, uv);
+  const int solved = solve_free_vertices(mesh, t, fixed, group, ngroups, InteriorWeights::MeanValue, threads, uv,
+                                         face_scale);
   return {solved, mesh.num_vertices() - static_cast<int>(std::count(fixed.begin(), fixed.end(), 1))};
 }
 

@@ -104,7 +104,10 @@ void expect_good_map(const SurfaceMap& m, const std::string& what) {
   EXPECT_EQ(independent_map_violation(m, m.map.method == MapMethod::Uniform), "") << what;
   const MapChecks& c = m.map.checks;
   EXPECT_EQ(c.flipped, 0) << what;
-  EXPECT_EQ(c.degenerate, 0) << what;
+  // Zero-area faces never; faces of positive area below the area floor (kFaceAreaFloorOfMedian) only where the
+  // uniform and intrinsic maps crowd (fs_LR Destrieux and von Economo): the area map has none.
+  EXPECT_EQ(c.degenerate - c.below_area_floor, 0) << what;
+  if (m.map.method == MapMethod::Area) EXPECT_EQ(c.below_area_floor, 0) << what << " smallest/median " << c.min_face_area_ratio;
   EXPECT_EQ(c.crooked_edges, 0) << what << " max deviation " << c.max_edge_deviation;
   EXPECT_LT(c.max_edge_deviation, 1e-9) << what;
   EXPECT_EQ(c.nonconvex_regions, 0) << what;
@@ -148,7 +151,7 @@ TEST(Maps, EveryShippedParcellationBothMethods) {
     PrepareOptions o;
     if (lab.find("vosdewael") != std::string::npos) o.cut = {"0"};
     const PreparedSurface p = prepare_labeled_surface(s.mesh, l, o);
-    for (MapMethod m : {MapMethod::Uniform, MapMethod::Intrinsic}) {
+    for (MapMethod m : {MapMethod::Uniform, MapMethod::Intrinsic, MapMethod::Area}) {
       const SurfaceMap sm = map_labeled_surface(p.surface, m);
       expect_good_map(sm, lab + " " + map_method_name(m));
     }
@@ -188,7 +191,7 @@ TEST(Maps, GeneratedBrainsAcrossResolutions) {
     o.regions = n < 5000 ? 12 : 34;
     const SynthSurface s = synth_hemisphere(o);
     const PreparedSurface p = prepare_labeled_surface(s.mesh, s.labels);
-    for (MapMethod m : {MapMethod::Uniform, MapMethod::Intrinsic})
+    for (MapMethod m : {MapMethod::Uniform, MapMethod::Intrinsic, MapMethod::Area})
       expect_good_map(map_labeled_surface(p.surface, m), std::to_string(n) + " " + map_method_name(m));
   }
 }
@@ -271,7 +274,7 @@ TEST(Maps, InvariantUnderRigidMotionAndScaling) {
   LabeledSurface moved = p.surface;
   const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   moved.mesh.V = ((2.5 * moved.mesh.V * R.transpose()).rowwise() + Eigen::RowVector3d(10, -4, 7)).eval();
-  for (MapMethod m : {MapMethod::Uniform, MapMethod::Intrinsic, MapMethod::Disk}) {
+  for (MapMethod m : {MapMethod::Uniform, MapMethod::Intrinsic, MapMethod::Disk, MapMethod::Area}) {
     const SurfaceMap a = map_labeled_surface(p.surface, m), b = map_labeled_surface(moved, m);
     ASSERT_EQ(a.map.uv.rows(), b.map.uv.rows());
     EXPECT_LT((a.map.uv - b.map.uv).cwiseAbs().maxCoeff(), 1e-9) << map_method_name(m);
@@ -280,7 +283,8 @@ TEST(Maps, InvariantUnderRigidMotionAndScaling) {
 
 TEST(Maps, SmallPlanarGridWithFourRegions) {
   const LabeledSurface s = planar_labelled_grid(12);
-  for (MapMethod m : {MapMethod::Uniform, MapMethod::Intrinsic}) expect_good_map(map_labeled_surface(s, m), map_method_name(m));
+  for (MapMethod m : {MapMethod::Uniform, MapMethod::Intrinsic, MapMethod::Area})
+    expect_good_map(map_labeled_surface(s, m), map_method_name(m));
 }
 
 TEST(Maps, HandCountedGraphOfTheFourRegionGrid) {
@@ -320,4 +324,115 @@ TEST(Maps, OneRegionOrNoGraphIsAClearError) {
   } catch (const TopologyError& e) {
     EXPECT_NE(std::string(e.what()).find("graph"), std::string::npos) << e.what();
   }
+}
+
+TEST(Maps, CrowdedFacesBelowTheAreaFloorCountAsDegenerate) {
+  // A planar grid "mapped" by x -> x^p: every face keeps its orientation, but towards x = 0 the faces shrink as
+  // h^p. With p = 2 the smallest face is ~1/20 of the median (fine); with p = 12 it is far below 1e-8 of it.
+  const Mesh g = test::planar_grid(20);
+  auto warped = [&](double power) {
+    Eigen::MatrixX2d uv(g.num_vertices(), 2);
+    for (int v = 0; v < g.num_vertices(); ++v) uv.row(v) << std::pow(g.V(v, 0), power), g.V(v, 1);
+    return uv;
+  };
+  // Independent count: areas from the triangle's coordinates, the floor from the sorted areas.
+  auto count_below = [&](const Eigen::MatrixX2d& uv, double& ratio) {
+    std::vector<double> a(g.num_faces());
+    for (int f = 0; f < g.num_faces(); ++f) {
+      const Eigen::Vector2d p = uv.row(g.F(f, 0)), q = uv.row(g.F(f, 1)), r = uv.row(g.F(f, 2));
+      a[f] = 0.5 * ((q - p).x() * (r - p).y() - (q - p).y() * (r - p).x());
+    }
+    std::vector<double> sorted = a;
+    std::sort(sorted.begin(), sorted.end());
+    const double median = sorted[sorted.size() / 2];
+    ratio = sorted.front() / median;
+    double total = 0;
+    for (double x : a) total += std::abs(x);
+    int n = 0;
+    for (double x : a) n += x > 0 && x < std::max(1e-8 * median, 1e-14 * total);
+    return n;
+  };
+  double ratio = 0;
+  const MapChecks mild = check_map(g, warped(2), nullptr);
+  EXPECT_EQ(count_below(warped(2), ratio), 0);
+  EXPECT_EQ(mild.flipped, 0);
+  EXPECT_EQ(mild.degenerate, 0);
+  EXPECT_EQ(mild.below_area_floor, 0);
+  EXPECT_NEAR(mild.min_face_area_ratio, ratio, 1e-12 * ratio);
+  const Eigen::MatrixX2d crowded = warped(12);
+  const int expected = count_below(crowded, ratio);
+  ASSERT_GT(expected, 0);
+  const MapChecks c = check_map(g, crowded, nullptr);
+  EXPECT_EQ(c.flipped, 0);
+  // Every face below the floor is degenerate; the thinnest of them already by their own shape (height below 1e-12 of
+  // their longest edge), the others only by the floor.
+  EXPECT_EQ(c.degenerate, expected);
+  EXPECT_GT(c.below_area_floor, 0);
+  EXPECT_LE(c.below_area_floor, expected);
+  EXPECT_FALSE(c.bijective());
+  EXPECT_LT(c.min_face_area_ratio, 1e-8);
+  const nlohmann::json j = map_checks_to_json(c);
+  EXPECT_EQ(j.at("faces_below_area_floor").get<int>(), c.below_area_floor);
+  EXPECT_EQ(j.at("degenerate_faces").get<int>(), c.degenerate);
+  EXPECT_LT(j.at("min_face_area_over_median").get<double>(), 1e-8);
+}
+
+namespace {
+// Mean |log(planar share / surface share)| over the constraint regions, weighted by surface area, from the faces.
+double region_area_error(const SurfaceMap& m) {
+  std::map<int, std::pair<double, double>> area;  // label -> (planar, 3D)
+  double t2 = 0, t3 = 0;
+  const Mesh& mesh = m.surface.mesh;
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    const Eigen::Vector2d p = m.map.uv.row(mesh.F(f, 0)), q = m.map.uv.row(mesh.F(f, 1)), r = m.map.uv.row(mesh.F(f, 2));
+    const double a2 = 0.5 * ((q - p).x() * (r - p).y() - (q - p).y() * (r - p).x());
+    const Eigen::Vector3d x = mesh.V.row(mesh.F(f, 0)), y = mesh.V.row(mesh.F(f, 1)), z = mesh.V.row(mesh.F(f, 2));
+    const double a3 = 0.5 * (y - x).cross(z - x).norm();
+    auto& e = area[m.graph.face_regions[f]];
+    e.first += a2, e.second += a3, t2 += a2, t3 += a3;
+  }
+  double err = 0;
+  for (const auto& [label, a] : area) err += a.second / t3 * std::abs(std::log((a.first / t2) / (a.second / t3)));
+  return err;
+}
+}  // namespace
+
+TEST(Maps, AreaMapKeepsAreasOnRealParcellations) {
+  // The area map against the intrinsic map on fsaverage5: every check of a constrained map, no face below the area
+  // floor, and less area distortion, per face and per region (measured by this test from the faces).
+  GCMAP_DATA_OR_SKIP(root);
+  const auto s = io::read_surface(root + "/fsaverage5/surf/lh.white");
+  for (const char* atlas : {"lh.aparc-a2009s_mics.annot", "lh.glasser-360_mics.annot"}) {
+    const PreparedSurface p = prepare_labeled_surface(s.mesh, io::read_labels(root + "/fsaverage5/label/" + atlas));
+    SurfaceMap a = map_labeled_surface(p.surface, MapMethod::Area);
+    SurfaceMap i = map_labeled_surface(p.surface, MapMethod::Intrinsic);
+    expect_good_map(a, atlas);
+    EXPECT_EQ(a.map.checks.below_area_floor, 0) << atlas;
+    EXPECT_GT(a.map.checks.min_face_area_ratio, 1e-8) << atlas;
+    measure_distortion(a.surface.mesh, a.map.uv, a.map.checks);
+    measure_distortion(i.surface.mesh, i.map.uv, i.map.checks);
+    EXPECT_LT(a.map.checks.mean_log_area_distortion, 0.8 * i.map.checks.mean_log_area_distortion) << atlas;
+    EXPECT_LT(region_area_error(a), 0.5 * region_area_error(i)) << atlas;
+  }
+}
+
+TEST(Maps, AreaMapOnARectangleKeepsItsCorners) {
+  // Rectangle domain with the four boundary nodes of the grid as its corners: corners where the intrinsic map puts
+  // them, every side straight, the regions convex, less area distortion.
+  const LabeledSurface s = planar_labelled_grid(16);
+  const ConstrainedSurface c = constrain_surface(s);
+  MapOptions o;
+  o.domain = MapDomain::Rectangle;
+  int k = 0;
+  for (int v : c.topology.boundary_loops()[0])
+    if (c.graph.graph.node_of_vertex[v] >= 0 && k < 4) o.corners[k++] = v;
+  ASSERT_EQ(k, 4);
+  SurfaceMap a = map_labeled_surface(s, MapMethod::Area, o);
+  SurfaceMap i = map_labeled_surface(s, MapMethod::Intrinsic, o);
+  EXPECT_TRUE(i.map.checks.ok(true));
+  EXPECT_TRUE(a.map.checks.ok(true)) << a.map.checks.crooked_edges << " crooked, " << a.map.checks.nonconvex_regions;
+  EXPECT_EQ(a.map.corners, i.map.corners);
+  for (int j = 0; j < 4; ++j) EXPECT_LT((a.map.uv.row(a.map.corners[j]) - i.map.uv.row(i.map.corners[j])).norm(), 1e-12);
+  EXPECT_EQ(independent_map_violation(a, false), "");
+  EXPECT_LT(region_area_error(a), region_area_error(i));
 }

@@ -13,14 +13,24 @@
 
 namespace gcmap {
 
-enum class MapMethod { Disk, Harmonic, Uniform, Intrinsic };
+enum class MapMethod { Disk, Harmonic, Uniform, Intrinsic, Area };
 const char* map_method_name(MapMethod m);
-/// "disk", "harmonic", "uniform" or "intrinsic"; anything else throws InvalidInputError naming the string.
+/// "disk", "harmonic", "uniform", "intrinsic" or "area"; anything else throws InvalidInputError naming the string.
 MapMethod parse_map_method(const std::string& name);
+
+/// Area floors of check_map: a face of positive area counts as degenerate when its planar area is below
+/// kFaceAreaFloorOfMedian × the median planar face area, or below kFaceAreaFloorOfDomain × the domain's area (the sum
+/// of all face areas). At 1e-14 of a unit domain a triangle's height is ~1e-12 or less at edge lengths ~1e-2, within
+/// a few thousand ulps of its coordinates: barycentric coordinates of points in it keep almost no correct digits.
+inline constexpr double kFaceAreaFloorOfMedian = 1e-8;
+inline constexpr double kFaceAreaFloorOfDomain = 1e-14;
 
 /// Quality of a planar map (METHOD §3.4).
 struct MapChecks {
-  int flipped = 0, degenerate = 0;   ///< faces with negative / zero signed area (relative to their size)
+  int flipped = 0, degenerate = 0;   ///< faces with negative / zero signed area (relative to their size), degenerate
+                                     ///< including those below the area floors (kFaceAreaFloorOfMedian/OfDomain)
+  int below_area_floor = 0;          ///< faces of positive area below an area floor (counted in `degenerate` too)
+  double min_face_area_ratio = 0;    ///< smallest planar face area / median planar face area (0 if any is ≤ 0)
   double max_edge_deviation = 0;     ///< max distance of a constraint-edge vertex from its segment, / domain diameter
   int crooked_edges = 0;             ///< constraint edges above 1e-9
   int nonconvex_regions = 0;         ///< constraint regions whose boundary turns clockwise somewhere
@@ -42,6 +52,8 @@ struct PlanarMap {
   std::array<int, 4> corners{-1, -1, -1, -1};  ///< rectangle domain: the corner vertices used
   double seconds_graph = 0, seconds_assembly = 0, seconds_solve = 0;
   int graph_unknowns = 0, interior_unknowns = 0, regions_solved = 0;
+  int area_layout_rounds = 0;     ///< area: graph layouts solved
+  double area_layout_error = 0;   ///< area: Σ_r share_r |log(planar share_r / surface share_r)| of the layout kept
 };
 
 /// The planar domain a map's boundary goes to.
@@ -58,7 +70,13 @@ struct MapOptions {
   /// (the sides must not cross a region boundary in their middle), else the regions at that corner are not convex.
   std::array<int, 4> corners{-1, -1, -1, -1};
   double aspect = 0;  ///< Rectangle: width / height; 0: mean length of sides 0 and 2 over mean length of sides 1 and 3
+  /// Area map: at most this many reweighting rounds of the graph layout (each one sparse solve of the graph vertices).
+  int area_layout_iterations = 200;
+  /// Rounds of area reweighting inside every region after the mean-value solve (each one more solve of every region);
+  /// -1: the method's default (area map: kAreaRegionIterations; every other map and solve_region_interiors: 0).
+  int region_area_iterations = -1;
 };
+inline constexpr int kAreaRegionIterations = 1;
 
 /// Unconstrained map to the unit disk (or the rectangle of options.domain): boundary on the circle by arc length, interior by mean-value (Disk) or
 /// cotangent (Harmonic) weights. Precondition: a disk (TopologyError otherwise). Cotangent weights can be negative,
@@ -73,6 +91,13 @@ PlanarMap uniform_map(const Mesh& mesh, const Topology& topo, const ConstraintGr
 /// On a rectangle domain the boundary graph edges are checked for straightness too.
 PlanarMap intrinsic_map(const Mesh& mesh, const Topology& topo, const ConstraintGraph& graph, const MapOptions& = {});
 
+/// Area-preserving graph-constrained map (docs/area.md): the intrinsic map's graph system with positive weights
+/// reweighted, round after round, until every region's planar share of the domain is close to its share of the
+/// surface area (boundary nodes move along the domain boundary likewise), then every region by mean-value weights
+/// reweighted `region_area_iterations` times towards equal area. All weights stay positive, so as for the intrinsic
+/// map every region is convex, every graph edge straight and the map one-to-one. Circle or rectangle domain.
+PlanarMap area_map(const Mesh& mesh, const Topology& topo, const ConstraintGraph& graph, const MapOptions& = {});
+
 /// The checks of METHOD §3.4 for any planar map (flips, degenerate faces; with `graph`: straight edges and convex
 /// regions). Every map function runs them; the distortion fields stay zero (see measure_distortion).
 /// `straight_boundary`: also check the graph edges on the boundary (rectangle domains, where each lies on a side).
@@ -86,12 +111,14 @@ std::array<int, 4> place_boundary(const Mesh& mesh, const Topology& topo, const 
                                   Eigen::MatrixX2d& uv);
 
 /// Given every graph vertex and boundary vertex of uv, places the interior of every constraint region by mean-value
-/// weights (one Dirichlet problem per region, in parallel). One-to-one when each region's boundary is a convex
-/// polygon in uv. How a map into another surface's domain (registration, image morphing) fills its regions.
+/// weights (one Dirichlet problem per region, in parallel), then options.region_area_iterations rounds of area
+/// reweighting (-1: none). One-to-one when each region's boundary is a convex polygon in uv. How a map into another
+/// surface's domain (registration, image morphing) fills its regions.
 void solve_region_interiors(const Mesh& mesh, const Topology& topo, const ConstraintGraph& graph,
                             const MapOptions& options, Eigen::MatrixX2d& uv);
 
-/// The checks as JSON, the key names every report uses (flipped_faces, degenerate_faces, max_edge_deviation,
+/// The checks as JSON, the key names every report uses (flipped_faces, degenerate_faces, faces_below_area_floor,
+/// min_face_area_over_median, max_edge_deviation,
 /// crooked_edges, nonconvex_regions, mean_angle_distortion_rad, mean_log_area_distortion, dirichlet_energy).
 nlohmann::json map_checks_to_json(const MapChecks& checks);
 

@@ -19,18 +19,22 @@ Eigen::MatrixX2d solve_sparse(const Eigen::SparseMatrix<double>& A, const Eigen:
 /// Places every vertex with fixed[v] == 0 as the weighted average of its one-ring, given the positions of fixed
 /// vertices in uv. Free vertices in different groups (group[v] in [0, num_groups)) never neighbour each other, so
 /// each group is an independent Dirichlet problem; groups are solved in parallel on `threads` threads.
-/// Returns the number of groups solved.
+/// `face_scale` (per face, positive; nullptr: none): the weight of each ring neighbour is multiplied by the mean
+/// scale of the two faces at that edge, then renormalised; positive weights stay positive, so a region with a convex
+/// boundary is still mapped one-to-one. Returns the number of groups solved.
 int solve_free_vertices(const Mesh& mesh, const Topology& topo, const std::vector<char>& fixed,
                         const std::vector<int>& group, int num_groups, InteriorWeights weights, int threads,
-                        Eigen::MatrixX2d& uv);
+                        Eigen::MatrixX2d& uv, const Eigen::VectorXd* face_scale = nullptr);
 
 /// Region index of every free (non-graph) vertex, for the per-region solves.
 std::vector<int> free_vertex_groups(const Topology& t, const ConstraintGraph& cg, int& num_groups);
 
 /// Once every graph vertex of `uv` (boundary included) is placed, solves each constraint region as its own
-/// Dirichlet problem with mean-value weights. Returns (regions solved, interior unknowns).
+/// Dirichlet problem with mean-value weights (times `face_scale` as in solve_free_vertices). Returns (regions solved,
+/// interior unknowns).
 std::pair<int, int> solve_constraint_regions(const Mesh& mesh, const Topology& topo, const ConstraintGraph& cg,
-                                             int threads, Eigen::MatrixX2d& uv);
+                                             int threads, Eigen::MatrixX2d& uv,
+                                             const Eigen::VectorXd* face_scale = nullptr);
 
 /// The boundary loop placed on the unit circle by 3D arc length, counter-clockwise. Throws TopologyError unless disk.
 void boundary_on_circle(const Mesh& mesh, const Topology& topo, Eigen::MatrixX2d& uv);
