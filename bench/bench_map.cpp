@@ -49,6 +49,21 @@ void BM_IntrinsicMap(benchmark::State& st) {
 }
 BENCHMARK(BM_IntrinsicMap)->Arg(150000)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
+// The area map (docs/area.md) on the same surface: issue 14 asks for at most 2× the intrinsic map's time.
+void BM_AreaMap(benchmark::State& st) {
+  const PreparedSurface& p = prepared(static_cast<int>(st.range(0)));
+  int rounds = 0;
+  for (auto _ : st) {
+    const SurfaceMap m = map_labeled_surface(p.surface, MapMethod::Area);
+    if (!m.map.checks.ok(true)) st.SkipWithError("map failed its checks");
+    rounds = m.map.area_layout_rounds;
+    benchmark::DoNotOptimize(m.map.uv.data());
+  }
+  st.counters["vertices"] = p.surface.mesh.num_vertices();
+  st.counters["layout_rounds"] = rounds;
+}
+BENCHMARK(BM_AreaMap)->Arg(150000)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
 void BM_UniformMap(benchmark::State& st) {
   const PreparedSurface& p = prepared(static_cast<int>(st.range(0)));
   for (auto _ : st) {

@@ -254,7 +254,8 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   };
   if (x.baselines) {
     // The other registration methods on the same refined pair (METHOD §7 baselines).
-    for (RegistrationMethod m : {RegistrationMethod::Disk, RegistrationMethod::Uniform, RegistrationMethod::Intrinsic}) {
+    for (RegistrationMethod m : {RegistrationMethod::Disk, RegistrationMethod::Uniform, RegistrationMethod::Intrinsic,
+                                 RegistrationMethod::Area}) {
       if (m == o.method) continue;
       RegistrationOptions bo = o;
       bo.method = m;
@@ -391,7 +392,8 @@ Command add_register_command(CLI::App& app) {
   c->add_option("TGT", o->tgt, "target surface")->required();
   c->add_option("--labels-src", o->ls, "constraint labels of the source")->required();
   c->add_option("--labels-tgt", o->lt, "constraint labels of the target")->required();
-  c->add_option("--method", o->method, "intrinsic | uniform | disk")->check(CLI::IsMember({"intrinsic", "uniform", "disk"}));
+  c->add_option("--method", o->method, "intrinsic | uniform | disk | area")
+      ->check(CLI::IsMember({"intrinsic", "uniform", "disk", "area"}));
   c->add_option("--score-src", o->x.score_src, "held-out parcellation of the source (scored, not a constraint)");
   c->add_option("--score-tgt", o->x.score_tgt, "held-out parcellation of the target");
   c->add_option("--sphere-src", o->x.sphere_src, "?h.sphere.reg of the source: FreeSurfer's correspondence as a baseline");
@@ -400,7 +402,7 @@ Command add_register_command(CLI::App& app) {
                 "name of the sphere.reg row in the comparison (default sphere.reg; for a generated pair e.g. "
                 "'truth + 0.03 rad noise', what gcmap synth --sphere-reg-error 0.03 wrote)");
   c->add_option("--truth", o->x.truth, "truth.csv of a generated subject registered onto its base: distance errors");
-  c->add_flag("--baselines", o->x.baselines, "also register with the other methods (disk, uniform, intrinsic) and compare");
+  c->add_flag("--baselines", o->x.baselines, "also register with the other methods (disk, uniform, intrinsic, area) and compare");
   c->add_option("--relax-range", o->x.relax_range, "rings over which relaxation of virtual curves ramps up (1-3; 0: off)")
       ->check(CLI::Range(0, 3));
   c->add_option("--label-map", o->x.label_map, "CSV of source name,target name pairs (before any other matching)");

@@ -18,14 +18,16 @@ const char* registration_method_name(RegistrationMethod m) {
     case RegistrationMethod::Intrinsic: return "intrinsic";
     case RegistrationMethod::Uniform: return "uniform";
     case RegistrationMethod::Disk: return "disk";
+    case RegistrationMethod::Area: return "area";
   }
   return "?";
 }
 
 RegistrationMethod parse_registration_method(const std::string& name) {
-  for (RegistrationMethod m : {RegistrationMethod::Intrinsic, RegistrationMethod::Uniform, RegistrationMethod::Disk})
+  for (RegistrationMethod m : {RegistrationMethod::Intrinsic, RegistrationMethod::Uniform, RegistrationMethod::Disk,
+                                RegistrationMethod::Area})
     if (name == registration_method_name(m)) return m;
-  throw InvalidInputError("unknown registration method '" + name + "' (intrinsic, uniform or disk)");
+  throw InvalidInputError("unknown registration method '" + name + "' (intrinsic, uniform, disk or area)");
 }
 
 namespace {
@@ -137,6 +139,7 @@ RegistrationTarget::RegistrationTarget(const LabeledSurface& target, Registratio
     : method_(method) {
   const MapMethod mm = method == RegistrationMethod::Intrinsic ? MapMethod::Intrinsic
                        : method == RegistrationMethod::Uniform ? MapMethod::Uniform
+                       : method == RegistrationMethod::Area    ? MapMethod::Area
                                                                : MapMethod::Disk;
   map_ = map_labeled_surface(target, mm, map);
   topology_ = std::make_shared<const Topology>(map_.surface.mesh);
@@ -241,7 +244,11 @@ Registration RegistrationTarget::register_source(const LabeledSurface& source, c
         r.h.row(e.vertices[k]) = (1 - f) * pa + f * pb;
       }
     }
-    detail::solve_constraint_regions(ms, ts, cgs, o.map.threads, r.h);
+    // Regions as the target's map fills its own: mean-value weights, for the area method reweighted alike.
+    MapOptions interior = o.map;
+    if (interior.region_area_iterations < 0)
+      interior.region_area_iterations = o.method == RegistrationMethod::Area ? kAreaRegionIterations : 0;
+    solve_region_interiors(ms, ts, cgs, interior, r.h);
   }
   // Relaxation η (§4.4.4). Iterating η ← η − λΔη (mean-value Laplacian) converges, wherever λ > 0, to the harmonic
   // positions with everything else held: λ = 0 on nodes, the boundary and curves present in both graphs, λ = 1 on

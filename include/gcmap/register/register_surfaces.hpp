@@ -16,9 +16,10 @@
 
 namespace gcmap {
 
-enum class RegistrationMethod { Intrinsic, Uniform, Disk };
+enum class RegistrationMethod { Intrinsic, Uniform, Disk, Area };
 const char* registration_method_name(RegistrationMethod m);
-/// "intrinsic", "uniform" or "disk"; anything else throws InvalidInputError naming the string and the choices.
+/// "intrinsic", "uniform", "disk" or "area" (both maps by area_map, the source's regions reweighted alike); anything
+/// else throws InvalidInputError naming the string and the choices.
 RegistrationMethod parse_registration_method(const std::string& name);
 
 struct RegistrationOptions {
