@@ -99,7 +99,8 @@ MapMethod parse_map_method(const std::string& s) {
   if (s == "intrinsic") return MapMethod::Intrinsic;
   if (s == "disk") return MapMethod::Disk;
   if (s == "harmonic") return MapMethod::Harmonic;
-  throw InvalidInputError("method: '" + s + "' is not one of uniform, intrinsic, disk, harmonic");
+  if (s == "area") return MapMethod::Area;
+  throw InvalidInputError("method: '" + s + "' is not one of uniform, intrinsic, area, disk, harmonic");
 }
 
 struct MapResult {
@@ -145,7 +146,8 @@ RegisterResult register_pair(const Prepared& src, const Prepared& tgt, const std
   if (method_name == "intrinsic") o.method = RegistrationMethod::Intrinsic;
   else if (method_name == "uniform") o.method = RegistrationMethod::Uniform;
   else if (method_name == "disk") o.method = RegistrationMethod::Disk;
-  else throw InvalidInputError("method: '" + method_name + "' is not one of intrinsic, uniform, disk");
+  else if (method_name == "area") o.method = RegistrationMethod::Area;
+  else throw InvalidInputError("method: '" + method_name + "' is not one of intrinsic, uniform, area, disk");
   if (relax_range < 0 || relax_range > 3) throw InvalidInputError("relax_range: must be 0..3");
   json refine = nullptr;
   const GraphComparison c = compare_surfaces(a, b);

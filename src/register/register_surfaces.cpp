@@ -141,7 +141,11 @@ RegistrationTarget::RegistrationTarget(const LabeledSurface& target, Registratio
                        : method == RegistrationMethod::Uniform ? MapMethod::Uniform
                        : method == RegistrationMethod::Area    ? MapMethod::Area
                                                                : MapMethod::Disk;
-  map_ = map_labeled_surface(target, mm, map);
+  // The area method registers through the area layout with mean-value region interiors: the in-region area rounds
+  // cost held-out Dice (fsaverage5 -> fs_LR, Destrieux: 0.886 with one round, 0.896 without; docs/area.md).
+  MapOptions mo = map;
+  mo.region_area_iterations = std::max(0, mo.region_area_iterations);
+  map_ = map_labeled_surface(target, mm, mo);
   topology_ = std::make_shared<const Topology>(map_.surface.mesh);
   locator_ = PointLocator(map_.surface.mesh.F, map_.map.uv);
   for (const auto& m : map_.graph.merges)
@@ -244,10 +248,10 @@ Registration RegistrationTarget::register_source(const LabeledSurface& source, c
         r.h.row(e.vertices[k]) = (1 - f) * pa + f * pb;
       }
     }
-    // Regions as the target's map fills its own: mean-value weights, for the area method reweighted alike.
+    // Regions as the target's map fills its own (RegistrationTarget: mean-value weights unless the options ask for
+    // in-region area rounds).
     MapOptions interior = o.map;
-    if (interior.region_area_iterations < 0)
-      interior.region_area_iterations = o.method == RegistrationMethod::Area ? kAreaRegionIterations : 0;
+    interior.region_area_iterations = std::max(0, interior.region_area_iterations);
     solve_region_interiors(ms, ts, cgs, interior, r.h);
   }
   // Relaxation η (§4.4.4). Iterating η ← η − λΔη (mean-value Laplacian) converges, wherever λ > 0, to the harmonic

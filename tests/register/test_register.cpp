@@ -88,6 +88,42 @@ TEST(Register, RealPairFsaverage5OntoFsLR) {
   expect_valid_correspondence(split);
 }
 
+TEST(Register, AreaMethodIsTheIdentityOnItselfAndMatchesIntrinsicOnTheRealPair) {
+  // Self-registration through the area layout: the source lands on its own vertices.
+  SynthOptions so;
+  so.vertices = 12000;
+  so.regions = 20;
+  const SynthSurface s = synth_hemisphere(so);
+  const PreparedSurface p = prepare_labeled_surface(s.mesh, s.labels);
+  RegistrationOptions area;
+  area.method = RegistrationMethod::Area;
+  const Registration self = register_surfaces(p.surface, p.surface, area);
+  EXPECT_EQ(self.h_checks.flipped, 0);
+  EXPECT_EQ(self.h_checks.degenerate, 0);
+  expect_valid_correspondence(self);
+  EXPECT_LT((self.deformed - self.source.surface.mesh.V).rowwise().norm().maxCoeff(), 1e-6);
+  // fsaverage5 -> fs_LR (DK): bijective, straight, and Dice within 0.01 of the intrinsic method's.
+  GCMAP_DATA_OR_SKIP(root);
+  const auto a = io::read_surface(root + "/fsaverage5/surf/lh.white");
+  const auto b = io::read_surface(root + "/fsLR-32k/surfaces/fsLR-32k.L.surf.gii");
+  const PreparedSurface pa = prepare_labeled_surface(a.mesh, io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot"));
+  const PreparedSurface pb =
+      prepare_labeled_surface(b.mesh, io::read_labels(root + "/fsLR-32k/parcellations/aparc-aseg_conte69_lh.label.gii"));
+  const Registration ra = register_surfaces(pa.surface, pb.surface, area);
+  const Registration ri = register_surfaces(pa.surface, pb.surface, RegistrationOptions{});
+  EXPECT_EQ(ra.target.map.method, MapMethod::Area);
+  EXPECT_EQ(ra.h_checks.flipped, 0);
+  EXPECT_EQ(ra.h_checks.degenerate, 0);
+  EXPECT_EQ(ra.h_checks.crooked_edges, 0);
+  EXPECT_EQ(ra.h_checks.nonconvex_regions, 0);
+  expect_valid_correspondence(ra);
+  auto dice = [](const Registration& r) {
+    return dice_per_region(r.source.surface.mesh, r.source.surface.face_labels, pulled_back_face_labels(r)).overall;
+  };
+  EXPECT_NEAR(dice(ra), dice(ri), 0.01);
+  EXPECT_EQ(parse_registration_method("area"), RegistrationMethod::Area);
+}
+
 TEST(Register, RealParcellationPairsRefineToConsistentGraphs) {
   // fsaverage5 -> fs_LR 32k with finer atlases whose graphs differ between the two meshes (Destrieux: flips, a busy
   // boundary node, three two-edged regions; von Economo: nodes where five and six regions meet). Refinement must make

@@ -18,8 +18,9 @@ namespace gcmap {
 
 enum class RegistrationMethod { Intrinsic, Uniform, Disk, Area };
 const char* registration_method_name(RegistrationMethod m);
-/// "intrinsic", "uniform", "disk" or "area" (both maps by area_map, the source's regions reweighted alike); anything
-/// else throws InvalidInputError naming the string and the choices.
+/// "intrinsic", "uniform", "disk" or "area" (the target mapped by area_map: the area layout of the graph, region
+/// interiors by mean-value weights unless MapOptions::region_area_iterations > 0, the source's alike); anything else
+/// throws InvalidInputError naming the string and the choices.
 RegistrationMethod parse_registration_method(const std::string& name);
 
 struct RegistrationOptions {
