@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Area distortion of the maps (docs/area.md), printed as a Markdown table: every shipped fsaverage5 parcellation and
-# generated brains of 1k to 1M vertices; for each, the area map, the intrinsic map and the unconstrained mean-value
+# Area distortion of the maps (docs/area.md), printed as a Markdown table: every shipped fsaverage5 and fs_LR
+# parcellation and generated brains of 1k to 1M vertices; for each, the area map, the intrinsic map and the unconstrained mean-value
 # disk map of the same prepared surface (gcmap map --compare-disk): mean |log(planar share / surface share)| per face,
 # smallest / median planar face, faces below the area floor, flipped faces, map time.
 # Usage: scripts/area_table.sh [BUILD_DIR] [VERTICES...]
@@ -28,6 +28,13 @@ if [ -d "$data/fsaverage5" ]; then
     n=$(basename "$a" .annot)
     case $n in *vosdewael*) cut=0 ;; *) cut= ;; esac
     run "fsaverage5 ${n#lh.}" "$data/fsaverage5/surf/lh.white" "$a" "$cut"
+  done
+fi
+if [ -d "$data/fsLR-32k" ]; then
+  for a in "$data"/fsLR-32k/parcellations/*.label.gii; do
+    n=$(basename "$a" .label.gii)
+    case $n in *vosdewael*) cut=0 ;; *) cut= ;; esac
+    run "fs_LR ${n%_conte69_lh}" "$data/fsLR-32k/surfaces/fsLR-32k.L.surf.gii" "$a" "$cut"
   done
 fi
 for v in $sizes; do
