@@ -18,14 +18,16 @@ const char* registration_method_name(RegistrationMethod m) {
     case RegistrationMethod::Intrinsic: return "intrinsic";
     case RegistrationMethod::Uniform: return "uniform";
     case RegistrationMethod::Disk: return "disk";
+    case RegistrationMethod::Area: return "area";
   }
   return "?";
 }
 
 RegistrationMethod parse_registration_method(const std::string& name) {
-  for (RegistrationMethod m : {RegistrationMethod::Intrinsic, RegistrationMethod::Uniform, RegistrationMethod::Disk})
+  for (RegistrationMethod m : {RegistrationMethod::Intrinsic, RegistrationMethod::Uniform, RegistrationMethod::Disk,
+                                RegistrationMethod::Area})
     if (name == registration_method_name(m)) return m;
-  throw InvalidInputError("unknown registration method '" + name + "' (intrinsic, uniform or disk)");
+  throw InvalidInputError("unknown registration method '" + name + "' (intrinsic, uniform, disk or area)");
 }
 
 namespace {
@@ -137,8 +139,13 @@ RegistrationTarget::RegistrationTarget(const LabeledSurface& target, Registratio
     : method_(method) {
   const MapMethod mm = method == RegistrationMethod::Intrinsic ? MapMethod::Intrinsic
                        : method == RegistrationMethod::Uniform ? MapMethod::Uniform
+                       : method == RegistrationMethod::Area    ? MapMethod::Area
                                                                : MapMethod::Disk;
-  map_ = map_labeled_surface(target, mm, map);
+  // The area method registers through the area layout with mean-value region interiors: the in-region area rounds
+  // cost held-out Dice (fsaverage5 -> fs_LR, Destrieux: 0.886 with one round, 0.896 without; docs/area.md).
+  MapOptions mo = map;
+  mo.region_area_iterations = std::max(0, mo.region_area_iterations);
+  map_ = map_labeled_surface(target, mm, mo);
   topology_ = std::make_shared<const Topology>(map_.surface.mesh);
   locator_ = PointLocator(map_.surface.mesh.F, map_.map.uv);
   for (const auto& m : map_.graph.merges)
@@ -241,7 +248,11 @@ Registration RegistrationTarget::register_source(const LabeledSurface& source, c
         r.h.row(e.vertices[k]) = (1 - f) * pa + f * pb;
       }
     }
-    detail::solve_constraint_regions(ms, ts, cgs, o.map.threads, r.h);
+    // Regions as the target's map fills its own (RegistrationTarget: mean-value weights unless the options ask for
+    // in-region area rounds).
+    MapOptions interior = o.map;
+    interior.region_area_iterations = std::max(0, interior.region_area_iterations);
+    solve_region_interiors(ms, ts, cgs, interior, r.h);
   }
   // Relaxation η (§4.4.4). Iterating η ← η − λΔη (mean-value Laplacian) converges, wherever λ > 0, to the harmonic
   // positions with everything else held: λ = 0 on nodes, the boundary and curves present in both graphs, λ = 1 on
