@@ -107,7 +107,9 @@ void expect_good_map(const SurfaceMap& m, const std::string& what) {
   // Zero-area faces never; faces of positive area below the area floor (kFaceAreaFloorOfMedian) only where the
   // uniform and intrinsic maps crowd (fs_LR Destrieux and von Economo): the area map has none.
   EXPECT_EQ(c.degenerate - c.below_area_floor, 0) << what;
-  if (m.map.method == MapMethod::Area) EXPECT_EQ(c.below_area_floor, 0) << what << " smallest/median " << c.min_face_area_ratio;
+  if (m.map.method == MapMethod::Area) {
+    EXPECT_EQ(c.below_area_floor, 0) << what << " smallest/median " << c.min_face_area_ratio;
+  }
   EXPECT_EQ(c.crooked_edges, 0) << what << " max deviation " << c.max_edge_deviation;
   EXPECT_LT(c.max_edge_deviation, 1e-9) << what;
   EXPECT_EQ(c.nonconvex_regions, 0) << what;

@@ -137,8 +137,11 @@ TEST(RefineFallback, GeneratorPlantsWhatItSays) {
   EXPECT_EQ(kinds.count("missing"), 1u);
   // The missing region is gone from the source, the split one has a second label there.
   for (const auto& x : p.planted) {
-    if (x.kind == "missing") EXPECT_EQ(p.src.table.find(x.regions[0]) != nullptr &&
-                                           (p.src.face_labels.array() == p.src.table.find(x.regions[0])->id).any(), false);
+    if (x.kind == "missing") {
+      EXPECT_EQ(p.src.table.find(x.regions[0]) != nullptr &&
+                    (p.src.face_labels.array() == p.src.table.find(x.regions[0])->id).any(),
+                false);
+    }
     if (x.kind == "split") {
       ASSERT_NE(p.src.table.find(x.regions[1]), nullptr);
       EXPECT_TRUE((p.src.face_labels.array() == p.src.table.find(x.regions[1])->id).any());
@@ -173,9 +176,10 @@ TEST(RefineFallback, NonLocalDifferencesEndConsistentAndMergeOnlyPlantedRegions)
       merged.insert(n);
       EXPECT_TRUE(p.allowed.count(n)) << n << " merged in " << m.name;
     }
-  for (const auto& x : p.planted)
-    if (x.kind != "long_contact")
-      for (const std::string& n : x.regions) EXPECT_TRUE(merged.count(n)) << x.kind << " " << n;
+  for (const auto& x : p.planted) {
+    if (x.kind == "long_contact") continue;
+    for (const std::string& n : x.regions) EXPECT_TRUE(merged.count(n)) << x.kind << " " << n;
+  }
   EXPECT_LT(merged.size(), 20u);  // far from giving up the whole graph (40 regions)
   EXPECT_TRUE(compare_surfaces(p.src, p.tgt).consistent());
   // And it registers without a fold.

@@ -120,7 +120,9 @@ TEST(ScoreRegistration, HandComputedTruthAndDice) {
   const CorrespondenceScore collapsed = score_correspondence(ref, one, ls.mesh.V);
   const int kept = p.base.labels.ids[self[0]];
   for (const auto& [id, d] : collapsed.dice.per_region) {
-    if (id != kept) EXPECT_EQ(d, 0.0) << id;
+    if (id != kept) {
+      EXPECT_EQ(d, 0.0) << id;
+    }
   }
   EXPECT_LT(collapsed.dice.overall, 0.5);
 
