@@ -21,65 +21,76 @@ void check_faces(const Mesh& m) {
                                 " outside 0.." + std::to_string(nv - 1));
 }
 
-// Vertex neighbours (one ring) in compressed rows, without duplicates.
+// Vertex neighbours (one ring) in compressed rows, sorted, without duplicates.
 void one_rings(const Mesh& m, std::vector<int>& start, std::vector<int>& nbr) {
   const int nv = m.num_vertices();
-  std::vector<std::vector<int>> adj(nv);
+  std::vector<int> count(nv + 1, 0);
   for (int f = 0; f < m.num_faces(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int a = m.F(f, k), b = m.F(f, (k + 1) % 3);
-      adj[a].push_back(b), adj[b].push_back(a);
-    }
+    for (int k = 0; k < 3; ++k) ++count[m.F(f, k) + 1], ++count[m.F(f, (k + 1) % 3) + 1];
+  for (int v = 0; v < nv; ++v) count[v + 1] += count[v];
+  std::vector<int> all(count[nv]);
+  {
+    std::vector<int> fill(count.begin(), count.end() - 1);
+    for (int f = 0; f < m.num_faces(); ++f)
+      for (int k = 0; k < 3; ++k) {
+        const int a = m.F(f, k), b = m.F(f, (k + 1) % 3);
+        all[fill[a]++] = b, all[fill[b]++] = a;
+      }
+  }
   start.assign(nv + 1, 0);
   nbr.clear();
+  nbr.reserve(all.size() / 2 + nv);
   for (int v = 0; v < nv; ++v) {
-    auto& a = adj[v];
-    std::sort(a.begin(), a.end());
-    a.erase(std::unique(a.begin(), a.end()), a.end());
-    nbr.insert(nbr.end(), a.begin(), a.end());
+    const auto b = all.begin() + count[v], e = all.begin() + count[v + 1];
+    std::sort(b, e);
+    nbr.insert(nbr.end(), b, std::unique(b, e));
     start[v + 1] = static_cast<int>(nbr.size());
   }
 }
 
-}  // namespace
-
-Eigen::VectorXd vertex_areas(const Mesh& mesh) {
-  check_faces(mesh);
-  const Eigen::VectorXd fa = face_areas(mesh);
-  Eigen::VectorXd a = Eigen::VectorXd::Zero(mesh.num_vertices());
-  for (int f = 0; f < mesh.num_faces(); ++f)
-    for (int k = 0; k < 3; ++k) a[mesh.F(f, k)] += fa[f] / 3.0;
-  return a;
-}
-
-PrincipalCurvatures principal_curvatures(const Mesh& mesh) {
-  check_faces(mesh);
-  const int nv = mesh.num_vertices();
+// Per vertex, its neighbours within two rings (one ring first, each in ascending order of discovery), compressed.
+struct TwoRings {
+  std::vector<int> start, items;
+};
+TwoRings two_rings(const Mesh& m) {
+  const int nv = m.num_vertices();
   std::vector<int> start, nbr;
-  one_rings(mesh, start, nbr);
-  const Eigen::MatrixX3d normals = vertex_normals(mesh);
-  PrincipalCurvatures out{Eigen::VectorXd::Constant(nv, kNaN), Eigen::VectorXd::Constant(nv, kNaN)};
-  std::vector<int> ring, mark(nv, -1);
+  one_rings(m, start, nbr);
+  TwoRings r;
+  r.start.assign(nv + 1, 0);
+  r.items.reserve(static_cast<size_t>(nv) * 20);
+  std::vector<int> mark(nv, -1);
   for (int v = 0; v < nv; ++v) {
-    // Two rings around v.
-    ring.clear();
+    const size_t begin = r.items.size();
     mark[v] = v;
     for (int i = start[v]; i < start[v + 1]; ++i)
-      if (mark[nbr[i]] != v) mark[nbr[i]] = v, ring.push_back(nbr[i]);
-    const size_t first = ring.size();
-    for (size_t j = 0; j < first; ++j)
-      for (int i = start[ring[j]]; i < start[ring[j] + 1]; ++i)
-        if (mark[nbr[i]] != v) mark[nbr[i]] = v, ring.push_back(nbr[i]);
+      if (mark[nbr[i]] != v) mark[nbr[i]] = v, r.items.push_back(nbr[i]);
+    const size_t first = r.items.size();
+    for (size_t j = begin; j < first; ++j)
+      for (int i = start[r.items[j]]; i < start[r.items[j] + 1]; ++i)
+        if (mark[nbr[i]] != v) mark[nbr[i]] = v, r.items.push_back(nbr[i]);
+    r.start[v + 1] = static_cast<int>(r.items.size());
+  }
+  return r;
+}
+
+PrincipalCurvatures principal_curvatures(const Mesh& mesh, const TwoRings& rings) {
+  const int nv = mesh.num_vertices();
+  const Eigen::MatrixX3d normals = vertex_normals(mesh);
+  PrincipalCurvatures out{Eigen::VectorXd::Constant(nv, kNaN), Eigen::VectorXd::Constant(nv, kNaN)};
+  for (int v = 0; v < nv; ++v) {
+    const int* ring = rings.items.data() + rings.start[v];
+    const int ring_size = rings.start[v + 1] - rings.start[v];
     const Eigen::Vector3d n = normals.row(v);
-    if (ring.size() < 5 || !(n.squaredNorm() > 0.5)) continue;
+    if (ring_size < 5 || !(n.squaredNorm() > 0.5)) continue;
     // Tangent frame (t1, t2, n).
     const Eigen::Vector3d helper = std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
     const Eigen::Vector3d t1 = n.cross(helper).normalized(), t2 = n.cross(t1);
     const Eigen::Vector3d p = mesh.V.row(v);
     Eigen::Matrix<double, 5, 5> ata = Eigen::Matrix<double, 5, 5>::Zero();
     Eigen::Matrix<double, 5, 1> atb = Eigen::Matrix<double, 5, 1>::Zero();
-    for (int u : ring) {
-      const Eigen::Vector3d d = Eigen::Vector3d(mesh.V.row(u)) - p;
+    for (int j = 0; j < ring_size; ++j) {
+      const Eigen::Vector3d d = Eigen::Vector3d(mesh.V.row(ring[j])) - p;
       const double x = d.dot(t1), y = d.dot(t2), z = d.dot(n);
       Eigen::Matrix<double, 5, 1> row;
       row << x * x, x * y, y * y, x, y;
@@ -100,6 +111,22 @@ PrincipalCurvatures principal_curvatures(const Mesh& mesh) {
     out.k2[v] = H - disc;
   }
   return out;
+}
+
+}  // namespace
+
+Eigen::VectorXd vertex_areas(const Mesh& mesh) {
+  check_faces(mesh);
+  const Eigen::VectorXd fa = face_areas(mesh);
+  Eigen::VectorXd a = Eigen::VectorXd::Zero(mesh.num_vertices());
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) a[mesh.F(f, k)] += fa[f] / 3.0;
+  return a;
+}
+
+PrincipalCurvatures principal_curvatures(const Mesh& mesh) {
+  check_faces(mesh);
+  return principal_curvatures(mesh, two_rings(mesh));
 }
 
 Eigen::VectorXd cotangent_mean_curvature(const Mesh& mesh) {
@@ -200,13 +227,19 @@ Eigen::MatrixXd subject_attributes(const SubjectShape& s) {
   if (file("sulc")) out.col(col("sulc")) = *file("sulc");
   if (file("volume")) out.col(col("volume")) = *file("volume");
   else if (s.pial) out.col(col("volume")) = vertex_volumes(s.white, *s.pial);
-  const PrincipalCurvatures kw = principal_curvatures(s.white);
+  // The two-ring neighbourhoods are built once for the surfaces that share white's faces (FreeSurfer's do).
+  check_faces(s.white);
+  const TwoRings rings = two_rings(s.white);
+  auto curvatures = [&](const Mesh& m) {
+    return m.F == s.white.F ? principal_curvatures(m, rings) : principal_curvatures(m);
+  };
+  const PrincipalCurvatures kw = curvatures(s.white);
   out.col(col("gaussian_curvature_white")) = (kw.k1.array() * kw.k2.array()).matrix();
   if (s.pial) {
-    const PrincipalCurvatures kp = principal_curvatures(*s.pial);
+    const PrincipalCurvatures kp = curvatures(*s.pial);
     out.col(col("gaussian_curvature_pial")) = (kp.k1.array() * kp.k2.array()).matrix();
   }
-  const PrincipalCurvatures k = s.smoothwm ? principal_curvatures(*s.smoothwm) : kw;
+  const PrincipalCurvatures k = s.smoothwm ? curvatures(*s.smoothwm) : kw;
   const CurvatureMeasures cm = curvature_measures(k);
   out.col(col("k1")) = k.k1;
   out.col(col("k2")) = k.k2;

@@ -18,6 +18,7 @@
 #include "gcmap/io/correspondence.hpp"
 #include "gcmap/io/formats.hpp"
 #include "gcmap/prepare/face_labels.hpp"
+#include "gcmap/mesh/topology.hpp"
 #include "gcmap/register/compare_graphs.hpp"
 #include "gcmap/register/refine_graphs.hpp"
 #include "gcmap/register/register_surfaces.hpp"
@@ -109,7 +110,16 @@ CohortTemplate load_template(const StudySubject& s, const CohortRegisterOptions&
     t.labels = io::read_labels(need(s, "labels"), t.input.mesh.num_vertices());
     PrepareOptions po;
     po.cut = o.cut;
-    if (o.method != CohortMethod::Sphere) t.prepared = prepare_labeled_surface(t.input.mesh, t.labels, po);
+    if (o.method != CohortMethod::Sphere) {
+      t.prepared = prepare_labeled_surface(t.input.mesh, t.labels, po);
+      t.graph = extract_atlas_graph(t.prepared.surface.mesh, Topology(t.prepared.surface.mesh), t.prepared.surface.face_labels);
+    }
+    if (auto it = s.files.find("sphere"); it != s.files.end()) {
+      t.sphere = io::read_surface(it->second).mesh;
+      if (t.sphere->num_vertices() != t.input.mesh.num_vertices())
+        throw InvalidInputError(it->second + ": " + std::to_string(t.sphere->num_vertices()) + " vertices, the white surface has " +
+                                std::to_string(t.input.mesh.num_vertices()));
+    }
     if (o.method == CohortMethod::Sphere) need(s, "sphere.reg");
     Fnv h;
     for (const auto& [k, p] : s.files) {
@@ -140,12 +150,12 @@ std::string subject_hash(const CohortTemplate& t, const StudySubject& s, const C
 }
 
 SubjectResult register_subject(const CohortTemplate& t, const StudySubject& s, const CohortRegisterOptions& o,
-                               const std::string& out) {
+                               const std::string& out, const std::string& known_hash) {
   const auto t0 = std::chrono::steady_clock::now();
   SubjectResult res;
   res.id = s.id;
   try {
-    res.hash = subject_hash(t, s, o);
+    res.hash = known_hash.empty() ? subject_hash(t, s, o) : known_hash;
     const io::SurfaceFile white = io::read_surface(need(s, "white"));
     const int nv = white.mesh.num_vertices(), ntv = t.input.mesh.num_vertices();
     const Labels labels = io::read_labels(need(s, "labels"), nv);
@@ -163,7 +173,10 @@ SubjectResult register_subject(const CohortTemplate& t, const StudySubject& s, c
       LabeledSurface a = t.prepared.surface;  // refinement edits both surfaces: a copy per subject
       std::vector<char> virt;
       steps = 0;
-      const GraphComparison c = compare_surfaces(a, sp.surface);
+      // The template's graph is extracted once (load_template); compare_surfaces would extract it again.
+      const GraphComparison c = compare_graphs(
+          *t.graph, a.table, extract_atlas_graph(sp.surface.mesh, Topology(sp.surface.mesh), sp.surface.face_labels),
+          sp.surface.table);
       if ((!c.consistent() || c.two_edged_a + c.two_edged_b > 0) && o.method != CohortMethod::Disk) {
         const RefineReport rr = refine_pair(a, sp.surface);
         if (!rr.consistent)
@@ -243,13 +256,13 @@ SubjectResult register_subject(const CohortTemplate& t, const StudySubject& s, c
     // vertex v is where the subject's true base parameter equals v's sphere position.
     double truth_error = kNaN;
     auto truth = s.files.find("truth");
-    if (truth != s.files.end() && t.subject.id == "base" && t.subject.files.count("sphere")) {
+    if (truth != s.files.end() && t.subject.id == "base" && t.sphere) {
       const io::CsvTable tt = io::parse_csv(io::read_file_bytes(truth->second), truth->second);
       if (tt.columns.size() != 6 || static_cast<int>(tt.columns[0].size()) != nv)
         throw IoError(truth->second + ": expected 6 columns and one row per subject vertex");
       Mesh ts{Eigen::MatrixX3d(nv, 3), white.mesh.F};
       for (int v = 0; v < nv; ++v) ts.V.row(v) << tt.columns[0][v], tt.columns[1][v], tt.columns[2][v];
-      const Correspondence tc = sphere_correspondence(io::read_surface(need(t.subject, "sphere")).mesh, ts);
+      const Correspondence tc = sphere_correspondence(*t.sphere, ts);
       double sum = 0;
       int n = 0;
       for (int v = 0; v < ntv; ++v) {
@@ -364,8 +377,9 @@ CohortRunReport register_cohort(const Study& study, const CohortRegisterOptions&
       bool skipped = false;
       try {
         const std::string p = subject_result_path(out, s.id);
-        if (subject_result_hash(p) == subject_hash(t, s, o)) skipped = true;
-        else register_subject(t, s, o, out);
+        const std::string h = subject_hash(t, s, o);
+        if (subject_result_hash(p) == h) skipped = true;
+        else register_subject(t, s, o, out, h);
       } catch (const std::exception& e) {
         failure = e.what();
         std::string msg = failure;

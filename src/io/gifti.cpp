@@ -29,17 +29,31 @@ constexpr int kIntentLabel = 1002, kIntentShape = 2005, kIntentPointset = 1008, 
 
 
 // One DataArray of little-endian 4-byte items (float32 or int32), zlib-compressed and base64-encoded.
+// `huffman_only`: entropy coding without string matching (Z_HUFFMAN_ONLY), for per-vertex measurements, whose
+// float bytes hold almost no repeated strings: about 2.5× faster than level 6 for files about 5% larger.
 template <class T>
 std::string data_array(const char* intent, const char* type, const std::vector<T>& items, long long rows, int cols,
-                       const std::string& path) {
+                       const std::string& path, bool huffman_only = false) {
   static_assert(sizeof(T) == 4);
   static_assert(std::endian::native == std::endian::little, "the writer assumes a little-endian machine");
   const auto* raw = reinterpret_cast<const Bytef*>(items.data());
   const uLong raw_size = static_cast<uLong>(items.size() * 4);
   uLongf z_size = compressBound(raw_size);
   std::string z(z_size, '\0');
-  if (compress2(reinterpret_cast<Bytef*>(z.data()), &z_size, raw, raw_size, 6) != Z_OK)
+  if (huffman_only) {
+    z_stream zs{};
+    bool ok = deflateInit2(&zs, 1, Z_DEFLATED, 15, 8, Z_HUFFMAN_ONLY) == Z_OK;
+    if (ok) {
+      zs.next_in = const_cast<Bytef*>(raw), zs.avail_in = static_cast<uInt>(raw_size);
+      zs.next_out = reinterpret_cast<Bytef*>(z.data()), zs.avail_out = static_cast<uInt>(z_size);
+      ok = deflate(&zs, Z_FINISH) == Z_STREAM_END;
+      z_size = zs.total_out;
+      deflateEnd(&zs);
+    }
+    if (!ok) throw IoError(path + ": cannot compress a data array (out of memory)");
+  } else if (compress2(reinterpret_cast<Bytef*>(z.data()), &z_size, raw, raw_size, 6) != Z_OK) {
     throw IoError(path + ": cannot compress a data array (out of memory)");
+  }
   z.resize(z_size);
   std::string out = std::string("  <DataArray Intent=\"") + intent + "\" DataType=\"" + type +
                     "\" ArrayIndexingOrder=\"RowMajorOrder\" Dimensionality=\"" + (cols > 1 ? "2" : "1") +
@@ -400,7 +414,7 @@ void write_gifti_values(const std::string& path, const Eigen::VectorXd& values) 
   std::vector<float> v(values.size());
   for (int i = 0; i < values.size(); ++i) v[i] = static_cast<float>(values[i]);
   write_file_atomic(path, document(1, "", data_array("NIFTI_INTENT_SHAPE", "NIFTI_TYPE_FLOAT32", v,
-                                                     static_cast<long long>(v.size()), 1, path)));
+                                                     static_cast<long long>(v.size()), 1, path, true)));
 }
 
 }  // namespace gcmap::io

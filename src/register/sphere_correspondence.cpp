@@ -40,6 +40,21 @@ Correspondence sphere_correspondence(const Mesh& src, const Mesh& tgt) {
         for (int y = box[f][2]; y <= box[f][3]; ++y)
           for (int z = box[f][4]; z <= box[f][5]; ++z) items[fill[(x * n + y) * n + z]++] = f;
   }
+  // Per face, the cross products of its corner directions: the candidate test is then three dot products (Cramer's
+  // rule, w_i ∝ q·(u_j × u_k)); the chosen face's coordinates are solved as before (LU), so the result does not
+  // depend on the shortcut except for ties on an edge, where either face is right.
+  std::vector<std::array<Eigen::Vector3d, 3>> cross(nf);
+  std::vector<double> det(nf);
+  for (int f = 0; f < nf; ++f) {
+    const Eigen::Vector3d u0 = U.row(tgt.F(f, 0)), u1 = U.row(tgt.F(f, 1)), u2 = U.row(tgt.F(f, 2));
+    cross[f] = {u1.cross(u2), u2.cross(u0), u0.cross(u1)};
+    det[f] = u0.dot(cross[f][0]);
+  }
+  auto solve = [&](int f, const Eigen::Vector3d& q) {
+    Eigen::Matrix3d M;
+    M << U.row(tgt.F(f, 0)).transpose(), U.row(tgt.F(f, 1)).transpose(), U.row(tgt.F(f, 2)).transpose();
+    return Eigen::Vector3d(M.partialPivLu().solve(q));
+  };
   Correspondence c;
   c.face.resize(src.num_vertices());
   c.bary.resize(src.num_vertices(), 3);
@@ -50,19 +65,27 @@ Correspondence sphere_correspondence(const Mesh& src, const Mesh& tgt) {
     const int cx = cell(q.x()), cy = cell(q.y()), cz = cell(q.z());
     int best = -1;
     double best_min = -1e300;
-    Eigen::Vector3d best_b;
     for (int i = offset[(cx * n + cy) * n + cz]; i < offset[(cx * n + cy) * n + cz + 1]; ++i) {
       const int f = items[i];
-      Eigen::Matrix3d M;
-      M << U.row(tgt.F(f, 0)).transpose(), U.row(tgt.F(f, 1)).transpose(), U.row(tgt.F(f, 2)).transpose();
       // q = M·w with w ≥ 0 means the ray through q crosses the face; w/Σw are barycentric coordinates.
-      Eigen::Vector3d w = M.partialPivLu().solve(q);
+      if (!(det[f] != 0)) continue;
+      Eigen::Vector3d w(q.dot(cross[f][0]) / det[f], q.dot(cross[f][1]) / det[f], q.dot(cross[f][2]) / det[f]);
       if (!(w.sum() > 0)) continue;
       w /= w.sum();
-      if (w.minCoeff() > best_min) best_min = w.minCoeff(), best = f, best_b = w;
+      if (w.minCoeff() > best_min) best_min = w.minCoeff(), best = f;
       if (best_min >= 0) break;
     }
+    if (best < 0) {  // degenerate corner directions only: the plain solve over the cell's faces
+      for (int i = offset[(cx * n + cy) * n + cz]; i < offset[(cx * n + cy) * n + cz + 1]; ++i) {
+        Eigen::Vector3d w = solve(items[i], q);
+        if (!(w.sum() > 0)) continue;
+        w /= w.sum();
+        if (w.minCoeff() > best_min) best_min = w.minCoeff(), best = items[i];
+      }
+    }
     if (best < 0) throw InvalidInputError("source sphere vertex " + std::to_string(v) + " meets no target face");
+    Eigen::Vector3d best_b = solve(best, q);
+    best_b /= best_b.sum();
     best_b = best_b.cwiseMax(0.0);
     c.face[v] = best;
     c.bary.row(v) = (best_b / best_b.sum()).transpose();

@@ -1,6 +1,7 @@
 // Write-then-read round trips of every format, exact.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "gcmap/errors.hpp"
@@ -109,6 +110,26 @@ TEST(Formats, GiftiRoundTrip) {
   ASSERT_EQ(r.table.entries.size(), 3u);
   EXPECT_EQ(r.table.entries[1].name, "precentral");
   EXPECT_EQ(r.table.entries[2].g, 192);
+}
+
+TEST(Formats, Base64AndHuffmanCodedShapeValues) {
+  // RFC 4648 test vectors: every padding case.
+  EXPECT_EQ(io::base64_encode(""), "");
+  EXPECT_EQ(io::base64_encode("f"), "Zg==");
+  EXPECT_EQ(io::base64_encode("fo"), "Zm8=");
+  EXPECT_EQ(io::base64_encode("foo"), "Zm9v");
+  EXPECT_EQ(io::base64_encode("foobar"), "Zm9vYmFy");
+  EXPECT_EQ(io::base64_encode("fooba"), "Zm9vYmE=");
+  // Per-vertex values (written Huffman-only) read back exactly, for sizes of every residue mod 3 bytes.
+  TempDir d;
+  for (int n : {1, 2, 3, 1000, 1001}) {
+    Eigen::VectorXd v(n);
+    for (int i = 0; i < n; ++i) v[i] = std::sin(0.37 * i) * 3.5 + (i % 7 == 0 ? 1e-3 : 0.0);
+    io::write_values(d / "v.shape.gii", v, "x");
+    const Eigen::VectorXd r = io::read_values(d / "v.shape.gii", n);
+    ASSERT_EQ(r.size(), n);
+    for (int i = 0; i < n; ++i) EXPECT_EQ(r[i], static_cast<double>(static_cast<float>(v[i])));
+  }
 }
 
 TEST(Formats, ObjRoundTripWithTextureAndColour) {

@@ -3,11 +3,13 @@
 // relaxation, as `gcmap register`), or through FreeSurfer's sphere.reg, or the unconstrained disk map; each
 // subject's attributes carried onto the template vertices; one result per subject, then the HDF5 store.
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "gcmap/cohort/cohort_store.hpp"
 #include "gcmap/cohort/study.hpp"
+#include "gcmap/graph/atlas_graph.hpp"
 #include "gcmap/io/io.hpp"
 #include "gcmap/prepare/prepare.hpp"
 
@@ -31,6 +33,8 @@ struct CohortTemplate {
   io::SurfaceFile input;
   Labels labels;
   PreparedSurface prepared;
+  std::optional<AtlasGraph> graph;  ///< atlas graph of `prepared` (not for the sphere method)
+  std::optional<Mesh> sphere;       ///< its ?h.sphere when present (the truth of synthetic cohorts)
   std::string hash;  ///< of its files
 };
 /// Throws IoError / InvalidInputError / TopologyError naming the template and the file.
@@ -43,9 +47,10 @@ std::string subject_hash(const CohortTemplate& t, const StudySubject& s, const C
 /// Registers the template onto subject `s` and carries its attributes (cohort_attribute_names()) onto the template
 /// vertices: #V_template × A, NaN where the template vertex has no image. Writes OUT/subjects/<id>/ with
 /// correspondence.gcmcorr, the .shape.gii files and, last (atomically), result.h5. Throws a gcmap::Error whose
-/// message starts with the subject id and names the file at fault.
+/// message starts with the subject id and names the file at fault. `hash`: subject_hash(t, s, o) when the caller has
+/// it already (empty: computed here).
 SubjectResult register_subject(const CohortTemplate& t, const StudySubject& s, const CohortRegisterOptions& o,
-                               const std::string& out);
+                               const std::string& out, const std::string& hash = {});
 
 std::string subject_result_path(const std::string& out, const std::string& id);
 
