@@ -2,6 +2,9 @@
 // stderr and exit code 1; usage errors exit with 2.
 #include <iostream>
 #include <new>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 #include <vector>
 
 #include "common.hpp"
@@ -15,6 +18,13 @@ std::vector<Command> add_cohort_learn_commands(CLI::App* parent);
 
 int main(int argc, char** argv) {
   using namespace gcmap::cli;
+#if defined(__GLIBC__)
+  // Work arrays of large meshes (a 140k-vertex topology is a dozen arrays of 0.5-3 MB) are reused from the heap
+  // instead of being mapped and unmapped per call: the page faults of fresh mappings were a third of a cohort
+  // subject's time on a virtual machine (docs/cohort.md). Freed memory is kept up to 1 GiB.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+#endif
   gcmap::io::clean_temporaries_on_signals();  // hidden temporaries are removed on SIGINT/SIGTERM/SIGHUP/SIGXFSZ
   CLI::App app{"gcmap: graph-constrained surface mapping (read, prepare, synthesise, convert, render)"};
   app.require_subcommand(1);

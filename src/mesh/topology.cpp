@@ -131,25 +131,24 @@ void Topology::build() {
     loops_.push_back(std::move(loop));
   }
 
-  // Face components by union-find over interior edges.
-  std::vector<int> parent(nf);
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&](int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  for (int h = 0; h < nh; ++h)
-    if (twin_[h] >= 0) {
-      const int a = find(h / 3), b = find(twin_[h] / 3);
-      if (a != b) parent[a] = b;
-    }
+  // Face components: a flood over interior edges from each face not yet reached, in face order (so components are
+  // numbered by their first face).
   face_component_.assign(nf, -1);
-  std::vector<int> root_id(nf, -1);
   num_components_ = 0;
-  for (int f = 0; f < nf; ++f) {
-    const int r = find(f);
-    if (root_id[r] < 0) root_id[r] = num_components_++;
-    face_component_[f] = root_id[r];
+  std::vector<int> stack;
+  for (int f0 = 0; f0 < nf; ++f0) {
+    if (face_component_[f0] >= 0) continue;
+    const int c = num_components_++;
+    face_component_[f0] = c;
+    stack.assign(1, f0);
+    while (!stack.empty()) {
+      const int f = stack.back();
+      stack.pop_back();
+      for (int k = 0; k < 3; ++k) {
+        const int t = twin_[3 * f + k];
+        if (t >= 0 && face_component_[t / 3] < 0) face_component_[t / 3] = c, stack.push_back(t / 3);
+      }
+    }
   }
 }
 
