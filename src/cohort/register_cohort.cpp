@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <future>
 #include <limits>
 #include <mutex>
 #include <set>
@@ -159,6 +160,57 @@ SubjectResult register_subject(const CohortTemplate& t, const StudySubject& s, c
     const io::SurfaceFile white = io::read_surface(need(s, "white"));
     const int nv = white.mesh.num_vertices(), ntv = t.input.mesh.num_vertices();
     const Labels labels = io::read_labels(need(s, "labels"), nv);
+    // What does not depend on the registration (the subject's attributes and, for a synthetic subject, where its
+    // true correspondence puts the template's vertices) runs alongside it when the subject has a second thread.
+    struct SideWork {
+      Eigen::MatrixXd attrs;
+      std::optional<Correspondence> truth;
+    };
+    auto side_work = [&]() {
+      SideWork w;
+      // Attributes on the subject, carried onto the template.
+      SubjectShape shape;
+      shape.white = white.mesh;
+      for (const char* k : {"smoothwm", "pial"}) {
+        auto it = s.files.find(k);
+        if (it == s.files.end()) continue;
+        Mesh m = io::read_surface(it->second).mesh;
+        if (m.num_vertices() != nv) throw InvalidInputError(it->second + ": " + std::to_string(m.num_vertices()) +
+                                                            " vertices, the white surface has " + std::to_string(nv));
+        (std::string(k) == "pial" ? shape.pial : shape.smoothwm) = std::move(m);
+      }
+      for (const char* k : {"thickness", "area", "area.pial", "area.mid", "curv", "sulc", "volume"}) {
+        auto it = s.files.find(k);
+        if (it != s.files.end()) shape.files[k] = io::read_values(it->second, nv);
+      }
+      w.attrs = subject_attributes(shape);
+      // The subject's medial wall carries no cortical measure (FreeSurfer writes 0 there): NaN, and each template
+      // vertex interpolates over the corners that have a value (weights renormalised), so that the rim of the template's
+      // cortex is not pulled towards 0.
+      {
+        PrepareOptions po;
+        po.cut = o.cut;
+        const std::set<int> cut = resolve_cut_labels(labels.table, po);
+        for (int v = 0; v < nv; ++v)
+          if (cut.count(labels.ids[v])) w.attrs.row(v).setConstant(kNaN);
+      }
+      // Distance to the truth (synthetic subjects of a `synth --cohort` base template): the true image of template
+      // vertex v is where the subject's true base parameter equals v's sphere position.
+      auto truth = s.files.find("truth");
+      if (truth != s.files.end() && t.subject.id == "base" && t.sphere) {
+        const io::CsvTable tt = io::parse_csv(io::read_file_bytes(truth->second), truth->second);
+        if (tt.columns.size() != 6 || static_cast<int>(tt.columns[0].size()) != nv)
+          throw IoError(truth->second + ": expected 6 columns and one row per subject vertex");
+        Mesh ts{Eigen::MatrixX3d(nv, 3), white.mesh.F};
+        for (int v = 0; v < nv; ++v) ts.V.row(v) << tt.columns[0][v], tt.columns[1][v], tt.columns[2][v];
+        w.truth = sphere_correspondence(*t.sphere, ts);
+      }
+      return w;
+    };
+    const int threads = o.threads_per_subject > 0 ? o.threads_per_subject
+                                                  : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    std::future<SideWork> side_future;
+    if (threads > 1) side_future = std::async(std::launch::async, side_work);
     SurfaceCorrespondence corr;
     double flipped = kNaN, steps = kNaN;
     if (o.method == CohortMethod::Sphere) {
@@ -188,36 +240,13 @@ SubjectResult register_subject(const CohortTemplate& t, const StudySubject& s, c
       ro.method = o.method == CohortMethod::Disk ? RegistrationMethod::Disk : RegistrationMethod::Intrinsic;
       if (o.relax_range > 0 && o.method != CohortMethod::Disk) ro.virtual_vertices = virt;
       ro.relax_range = std::max(1, o.relax_range);
+      ro.map.threads = threads;
       const Registration r = register_surfaces(a, sp.surface, ro);
       flipped = r.h_checks.flipped;
       corr = input_correspondence(r, ntv, white.mesh);
     }
-    // Attributes on the subject, carried onto the template.
-    SubjectShape shape;
-    shape.white = white.mesh;
-    for (const char* k : {"smoothwm", "pial"}) {
-      auto it = s.files.find(k);
-      if (it == s.files.end()) continue;
-      Mesh m = io::read_surface(it->second).mesh;
-      if (m.num_vertices() != nv) throw InvalidInputError(it->second + ": " + std::to_string(m.num_vertices()) +
-                                                          " vertices, the white surface has " + std::to_string(nv));
-      (std::string(k) == "pial" ? shape.pial : shape.smoothwm) = std::move(m);
-    }
-    for (const char* k : {"thickness", "area", "area.pial", "area.mid", "curv", "sulc", "volume"}) {
-      auto it = s.files.find(k);
-      if (it != s.files.end()) shape.files[k] = io::read_values(it->second, nv);
-    }
-    Eigen::MatrixXd attrs = subject_attributes(shape);
-    // The subject's medial wall carries no cortical measure (FreeSurfer writes 0 there): NaN, and each template
-    // vertex interpolates over the corners that have a value (weights renormalised), so that the rim of the template's
-    // cortex is not pulled towards 0.
-    {
-      PrepareOptions po;
-      po.cut = o.cut;
-      const std::set<int> cut = resolve_cut_labels(labels.table, po);
-      for (int v = 0; v < nv; ++v)
-        if (cut.count(labels.ids[v])) attrs.row(v).setConstant(kNaN);
-    }
+    const SideWork side = side_future.valid() ? side_future.get() : side_work();
+    const Eigen::MatrixXd& attrs = side.attrs;
     Eigen::MatrixXd carried = Eigen::MatrixXd::Constant(ntv, attrs.cols(), kNaN);
     for (int v = 0; v < ntv; ++v) {
       if (!corr.is_mapped(v)) continue;
@@ -252,17 +281,9 @@ SubjectResult register_subject(const CohortTemplate& t, const StudySubject& s, c
           if (e.name == n) ignore.push_back(e.id);
     const DiceResult d = dice_per_region(t.input.mesh, face_labels_from_vertices(t.input.mesh, t.labels.ids),
                                          face_labels_from_vertices(t.input.mesh, region), ignore);
-    // Distance to the truth (synthetic subjects of a `synth --cohort` base template): the true image of template
-    // vertex v is where the subject's true base parameter equals v's sphere position.
     double truth_error = kNaN;
-    auto truth = s.files.find("truth");
-    if (truth != s.files.end() && t.subject.id == "base" && t.sphere) {
-      const io::CsvTable tt = io::parse_csv(io::read_file_bytes(truth->second), truth->second);
-      if (tt.columns.size() != 6 || static_cast<int>(tt.columns[0].size()) != nv)
-        throw IoError(truth->second + ": expected 6 columns and one row per subject vertex");
-      Mesh ts{Eigen::MatrixX3d(nv, 3), white.mesh.F};
-      for (int v = 0; v < nv; ++v) ts.V.row(v) << tt.columns[0][v], tt.columns[1][v], tt.columns[2][v];
-      const Correspondence tc = sphere_correspondence(*t.sphere, ts);
+    if (side.truth) {
+      const Correspondence& tc = *side.truth;
       double sum = 0;
       int n = 0;
       for (int v = 0; v < ntv; ++v) {
@@ -357,13 +378,18 @@ int gather_cohort(const Study& study, const CohortTemplate& t, const CohortRegis
   return filled;
 }
 
-CohortRunReport register_cohort(const Study& study, const CohortRegisterOptions& o, const std::string& out, int threads,
+CohortRunReport register_cohort(const Study& study, const CohortRegisterOptions& o0, const std::string& out, int threads,
                                 const std::function<void(int, int, const std::string&)>& progress) {
+  // The machine's threads are shared among the subjects registered at once.
+  const int n = std::max(1, std::min<int>(threads, static_cast<int>(study.subjects.size())));
+  CohortRegisterOptions o = o0;
+  if (o.threads_per_subject <= 0)
+    o.threads_per_subject = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / n);
   const auto t0 = std::chrono::steady_clock::now();
   std::error_code ec;
   fs::create_directories(out + "/subjects", ec);
   if (ec) throw IoError(out + ": cannot create folder: " + ec.message());
-  const CohortTemplate t = load_template(study.template_subject, o);
+  const CohortTemplate t = load_template(study.template_subject, o0);
   CohortRunReport rep;
   rep.subjects = static_cast<int>(study.subjects.size());
   std::vector<char> ok(study.subjects.size(), 0);
@@ -398,7 +424,6 @@ CohortRunReport register_cohort(const Study& study, const CohortRegisterOptions&
       if (progress) progress(finished, rep.subjects, failure.empty() ? "" : s.id + ": " + failure);
     }
   };
-  const int n = std::max(1, std::min<int>(threads, static_cast<int>(study.subjects.size())));
   std::vector<std::thread> pool;
   for (int k = 1; k < n; ++k) pool.emplace_back(work);
   work();

@@ -25,6 +25,10 @@ struct CohortRegisterOptions {
   std::vector<std::string> cut;  ///< medial-wall labels (prepare's defaults when empty)
   int relax_range = 2;           ///< relaxation of virtual curves (0: off)
   bool gifti = true;             ///< also write OUT/subjects/<id>/<attribute>.shape.gii
+  /// Threads one subject may use: its attributes are computed alongside its registration and the regions of the
+  /// maps solved in parallel. 0: all hardware threads (register_subject), or the hardware threads divided among the
+  /// subjects registered at once (register_cohort). Results do not depend on it (not part of the hash).
+  int threads_per_subject = 0;
 };
 
 /// The template, read and prepared once (shared read-only by the workers).
