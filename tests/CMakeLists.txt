@@ -60,7 +60,8 @@ target_link_libraries(gcmap_cohort_register_tests PRIVATE gcmap::cohort GTest::g
 target_include_directories(gcmap_cohort_register_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(gcmap_cohort_register_tests PRIVATE
   GCMAP_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data" GCMAP_CLI="$<TARGET_FILE:gcmap_cli>")
-gtest_discover_tests(gcmap_cohort_register_tests DISCOVERY_TIMEOUT 60)
+add_dependencies(gcmap_cohort_register_tests gcmap_cli)
+gtest_discover_tests(gcmap_cohort_register_tests DISCOVERY_TIMEOUT 60 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 add_test(NAME cohort_cli
   COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cohort/test_cohort_cli.py --gcmap $<TARGET_FILE:gcmap_cli>
           --snakefile ${PROJECT_SOURCE_DIR}/workflow/Snakefile)

@@ -35,6 +35,8 @@ namespace {
 int cmd_synth(const std::string& out, SynthOptions base, int subjects, SubjectOptions so, int cohort, double effect,
               const std::string& render, const std::string& format_name, const SynthCohortOptions& cohort_options,
               const std::string& effects, const DifferenceOptions& diff) {
+  if (!cohort_options.base_surface.empty() && !(cohort > 0 && format_name == "freesurfer"))
+    throw InvalidInputError("synth: --base needs --cohort N (and the FreeSurfer format)");
   if (cohort > 0 && format_name == "freesurfer")
     return cmd_synth_cohort(out, base, so, cohort, effect, cohort_options, effects, format_name);
   const SynthFormat format = format_name == "gifti" ? SynthFormat::Gifti : format_name == "ply" ? SynthFormat::Ply
@@ -154,6 +156,9 @@ Command add_synth_command(CLI::App& app) {
   c->add_option("--cohort", o->cohort, "write a cohort of N subjects in two groups with lh.thickness");
   c->add_option("--effect", o->effect, "thickness effect (mm) in the patient group");
   c->add_option("--effects", o->effects, "Cohen's d table per DK region for --cohort (default: ENIGMA epilepsy thickness)");
+  c->add_option("--base", o->co.base_surface, "with --cohort: grow the subjects from this surface (e.g. fsaverage5 lh.white)");
+  c->add_option("--base-labels", o->co.base_labels, "the parcellation of --base (annot, .label.gii or CSV)");
+  c->add_option("--base-sphere", o->co.base_sphere, "the spherical parameter of --base (default: its lh.sphere)");
   c->add_option("--effect-scale", o->co.effect_scale, "multiply every Cohen's d of --effects");
   c->add_option("--min-d", o->co.min_abs_d, "plant only regions with |d| at least this");
   c->add_option("--patients", o->co.patient_fraction, "fraction of patients in --cohort");

@@ -58,6 +58,9 @@ int cmd_synth_cohort(const std::string& out, const SynthOptions& base, const Sub
                                {"age_slope_mm_per_year", co.age_slope}, {"regions_planted", planted},
                                {"warp", so.warp}, {"flips", so.flips}}}};
   manifest["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!co.base_surface.empty())
+    manifest["base"] = {{"dir", out + "/base"}, {"surface", co.base_surface}, {"labels", co.base_labels},
+                        {"sphere", co.base_sphere.empty() ? std::string("(next to the surface)") : co.base_sphere}};
   write_json(out + "/synth.json", manifest);
   std::cout << "wrote a cohort of " << ids.size() << " subjects (" << planted << " regions with a planted effect, from "
             << table << ") and the template base/ to " << out << " (" << manifest["seconds"].get<double>() << " s)\n";

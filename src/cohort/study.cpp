@@ -31,7 +31,7 @@ void find_subject_files(StudySubject& s, const StudyOptions& o) {
   const std::string surf = s.dir + "/surf/" + o.hemi + ".";
   for (const char* k : {"white", "smoothwm", "pial", "sphere", "sphere.reg"}) {
     if (s.files.count(k)) continue;
-    for (const std::string& p : {surf + k, surf + k + ".surf.gii"})
+    for (const std::string& p : {surf + k, surf + k + ".surf.gii", surf + k + ".ply"})
       if (is_file(p)) { s.files[k] = p; break; }
   }
   for (const char* k : {"thickness", "area", "area.pial", "area.mid", "curv", "sulc", "volume"}) {
@@ -41,7 +41,10 @@ void find_subject_files(StudySubject& s, const StudyOptions& o) {
   }
   if (!s.files.count("labels")) {
     const std::string l = s.dir + "/label/" + o.hemi + "." + o.labels;
-    s.files["labels"] = is_file(l + ".label.gii") && !is_file(l + ".annot") ? l + ".label.gii" : l + ".annot";
+    s.files["labels"] = l + ".annot";  // also the name in the error when none exists
+    if (!is_file(l + ".annot"))
+      for (const char* ext : {".label.gii", ".csv"})  // GIfTI, or one label per vertex (what synth --format ply writes)
+        if (is_file(l + ext)) { s.files["labels"] = l + ext; break; }
   }
   if (!s.files.count("white")) s.files["white"] = surf + "white";  // missing: fails with this name when processed
   if (!s.files.count("truth") && is_file(s.dir + "/truth.csv")) s.files["truth"] = s.dir + "/truth.csv";

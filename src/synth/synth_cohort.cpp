@@ -4,10 +4,12 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <map>
 #include <mutex>
 #include <random>
+#include <set>
 #include <thread>
 
 #include "gcmap/cohort/attributes.hpp"
@@ -15,6 +17,7 @@
 #include "gcmap/io/bytes.hpp"
 #include "gcmap/io/io.hpp"
 #include "gcmap/io/text_table.hpp"
+#include "gcmap/prepare/prepare.hpp"
 #include "gcmap/register/sphere_correspondence.hpp"
 
 namespace fs = std::filesystem;
@@ -142,14 +145,38 @@ std::vector<std::string> write_synth_cohort(const std::string& dir, const SynthO
   fs::create_directories(fs::path(dir) / "truth", ec);
   if (ec) throw IoError(dir + ": cannot create folder: " + ec.message());
 
-  SynthSurface b = synth_hemisphere(base);
-  rename_dk(b.labels.table);
+  const bool given = !o.base_surface.empty();
+  SynthSurface b;
+  if (given) {
+    b.mesh = io::read_surface(o.base_surface).mesh;
+    if (o.base_labels.empty()) throw InvalidInputError("synth: --base needs --base-labels (its parcellation)");
+    b.labels = io::read_labels(o.base_labels, b.mesh.num_vertices());
+    std::string sphere = o.base_sphere;
+    if (sphere.empty()) {
+      const std::string name = fs::path(o.base_surface).filename().string();
+      const size_t at = name.find("white");
+      if (at == std::string::npos)
+        throw InvalidInputError("synth: " + o.base_surface + ": name --base-sphere (the surface's name has no 'white' to replace)");
+      sphere = (fs::path(o.base_surface).parent_path() / (name.substr(0, at) + "sphere" + name.substr(at + 5))).string();
+    }
+    const Mesh sm = io::read_surface(sphere).mesh;
+    if (sm.num_vertices() != b.mesh.num_vertices())
+      throw InvalidInputError("synth: " + sphere + ": " + std::to_string(sm.num_vertices()) + " vertices, the base " +
+                              std::to_string(b.mesh.num_vertices()));
+    b.sphere = sm.V.rowwise().normalized();
+  } else {
+    b = synth_hemisphere(base);
+    rename_dk(b.labels.table);
+  }
+  // The medial wall (FreeSurfer's and the generator's names, or unlabelled vertices): no thickness, no effect.
+  const std::set<int> wall = resolve_cut_labels(b.labels.table, PrepareOptions{});
+  auto on_wall = [&](int id) { return id < 0 || wall.count(id) > 0; };
   // Effects per region id of the base.
   std::map<int, double> effect_mm;  // planted regions only
   std::string effects_csv = "region,cohen_d,planted,effect_mm\n";
   for (const auto& e : o.effects) {
     const LabelEntry* le = b.labels.table.find(e.region);
-    const bool planted = le && le->id != 0 && std::abs(e.d) >= o.min_abs_d;
+    const bool planted = le && (given ? !on_wall(le->id) : le->id != 0) && std::abs(e.d) >= o.min_abs_d;
     const double mm = planted ? e.d * o.effect_scale * o.thickness_sd : 0.0;
     if (planted) effect_mm[le->id] = mm;
     effects_csv += e.region + "," + csv_number(e.d) + "," + (planted ? "1" : "0") + "," + csv_number(mm) + "\n";
@@ -179,7 +206,7 @@ std::vector<std::string> write_synth_cohort(const std::string& dir, const SynthO
     for (int v = 0; v < nv; ++v) {
       const Eigen::Vector3d q = truth_sphere.row(v);
       // Zero on the subject's own medial wall (as FreeSurfer writes it), the effect by the true base region.
-      if (own_label[v] <= 0) { th[v] = 0; continue; }
+      if (given ? on_wall(own_label[v]) : own_label[v] <= 0) { th[v] = 0; continue; }
       double t = 2.5 + 0.45 * population(q) + age_term;
       if (index >= 0) t += offset + 0.8 * o.thickness_sd * own(q) + noise(srng);
       if (patient) {
@@ -210,14 +237,14 @@ std::vector<std::string> write_synth_cohort(const std::string& dir, const SynthO
   std::vector<std::string> rows(n);
   std::atomic<int> next{0};
   std::mutex error_mutex;
-  std::string error;
+  std::exception_ptr error;
   auto work = [&] {
     for (int i; (i = next++) < n;) {
       try {
         SubjectOptions so = o.subject;
         so.seed = o.subject.seed + 1000 * static_cast<std::uint64_t>(i + 1);
-        SynthSubject s = synth_subject(base, so);
-        rename_dk(s.surface.labels.table);
+        SynthSubject s = given ? synth_subject_from(b, so) : synth_subject(base, so);
+        if (!given) rename_dk(s.surface.labels.table);
         char name[32];
         std::snprintf(name, sizeof name, "sub-%03d", i + 1);
         ids[i] = name;
@@ -235,9 +262,9 @@ std::vector<std::string> write_synth_cohort(const std::string& dir, const SynthO
         io::write_values(dir + "/truth/" + name + ".planted.csv", planted, "planted");
         rows[i] = std::string(name) + "," + (i >= n - patients ? "1" : "0") + "," + files[0] + "," + files[1] + "," +
                   sdir + "/surf/lh.thickness," + std::to_string(s.flips_measured) + "\n";
-      } catch (const std::exception& e) {
+      } catch (...) {
         std::lock_guard<std::mutex> lock(error_mutex);
-        if (error.empty()) error = e.what();
+        if (!error) error = std::current_exception();  // rethrown with its type (InvalidInputError, IoError, ...)
       }
     }
   };
@@ -246,7 +273,7 @@ std::vector<std::string> write_synth_cohort(const std::string& dir, const SynthO
   for (int t = 1; t < threads; ++t) pool.emplace_back(work);
   work();
   for (auto& t : pool) t.join();
-  if (!error.empty()) throw IoError(error);
+  if (error) std::rethrow_exception(error);
   io::TextTable participants{{"participant_id", "group", "age", "sex"}, {}};
   std::string cohort_csv = "subject,group,surface,labels,thickness,flips_measured\n";
   for (int i = 0; i < n; ++i) {

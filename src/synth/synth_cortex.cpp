@@ -14,6 +14,7 @@
 #include "gcmap/errors.hpp"
 #include "gcmap/io/bytes.hpp"
 #include "gcmap/io/io.hpp"
+#include "gcmap/register/sphere_correspondence.hpp"
 
 namespace gcmap {
 namespace {
@@ -371,6 +372,75 @@ SynthSubject synth_subject(const SynthOptions& base, const SubjectOptions& o) {
   return out;
 }
 
+SynthSubject synth_subject_from(const SynthSurface& base, const SubjectOptions& o) {
+  check_subject_options(o);
+  const int nv = base.mesh.num_vertices();
+  if (o.flips > 0 || o.seed_jitter > 0)
+    throw InvalidInputError("synth: --flips and --seed-jitter need the generated base (a given --base is warped, not re-parcellated)");
+  if (o.vertices > 0 && o.vertices != nv)
+    throw InvalidInputError("synth: --subject-vertices needs the generated base (subjects of a given --base have its mesh)");
+  if (base.sphere.rows() != nv)
+    throw InvalidInputError("synth: the base sphere has " + std::to_string(base.sphere.rows()) + " vertices, the base surface " +
+                            std::to_string(nv));
+  if (base.labels.ids.size() != nv)
+    throw InvalidInputError("synth: the base labels have " + std::to_string(base.labels.ids.size()) + " vertices, the surface " +
+                            std::to_string(nv));
+  std::mt19937_64 rng(o.seed * 0xD1B54A32D192ED03ull + 5);
+  const VectorField wf = make_vector_field(rng, 6, 2.0, o.warp);
+  const WaveField extra = make_field(rng, 20, 9.0, o.fold_variation);
+  std::uniform_real_distribution<double> sc(0.9, 1.1), bend(-0.004, 0.004);
+  const Eigen::Vector3d scale(sc(rng), sc(rng), sc(rng));
+  const double by = bend(rng);
+  const Eigen::RowVector3d centre = base.mesh.V.colwise().mean();
+  SynthSubject out;
+  out.truth_sphere.resize(nv, 3);
+  for (int v = 0; v < nv; ++v) {
+    const Eigen::Vector3d p = base.sphere.row(v);
+    Eigen::Vector3d d = wf(p);
+    d -= d.dot(p) * p;
+    out.truth_sphere.row(v) = (p + d).normalized().transpose();
+  }
+  const Correspondence c = sphere_correspondence(Mesh{out.truth_sphere, base.mesh.F}, Mesh{base.sphere, base.mesh.F});
+  const Eigen::MatrixX3d normals = vertex_normals(base.mesh);
+  const bool held = base.held_out.ids.size() == nv;
+  out.surface.mesh = Mesh{Eigen::MatrixX3d(nv, 3), base.mesh.F};
+  out.surface.sphere = base.sphere;
+  out.surface.labels.table = base.labels.table;
+  out.surface.labels.ids.resize(nv);
+  if (held) out.surface.held_out.table = base.held_out.table, out.surface.held_out.ids.resize(nv);
+  out.truth_points.resize(nv, 3);
+  for (int v = 0; v < nv; ++v) {
+    const int f = c.face[v];
+    Eigen::Vector3d x = Eigen::Vector3d::Zero(), n = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k)
+      x += c.bary(v, k) * base.mesh.V.row(base.mesh.F(f, k)).transpose(),
+          n += c.bary(v, k) * normals.row(base.mesh.F(f, k)).transpose();
+    out.truth_points.row(v) = x.transpose();
+    if (n.norm() > 0) x += 4.0 * extra(out.truth_sphere.row(v).transpose()) * n.normalized();
+    Eigen::Vector3d y = (x - centre.transpose()).cwiseProduct(scale);
+    y.z() += by * y.y() * y.y();
+    out.surface.mesh.V.row(v) = centre + y.transpose();
+    int k;
+    c.bary.row(v).maxCoeff(&k);
+    out.surface.labels.ids[v] = base.labels.ids[base.mesh.F(f, k)];
+    if (held) out.surface.held_out.ids[v] = base.held_out.ids[base.mesh.F(f, k)];
+  }
+  const VectorField ef = make_vector_field(rng, 6, 3.0, o.sphere_reg_error);
+  out.sphere_reg.resize(nv, 3);
+  for (int v = 0; v < nv; ++v) {
+    const Eigen::Vector3d q = out.truth_sphere.row(v);
+    Eigen::Vector3d d = ef(q);
+    d -= d.dot(q) * q;
+    out.sphere_reg.row(v) = 100.0 * (q + d).normalized();
+  }
+  const auto a = region_adjacency(base.mesh, base.labels.ids);
+  const auto b = region_adjacency(out.surface.mesh, out.surface.labels.ids);
+  std::vector<std::pair<int, int>> diff;
+  std::set_symmetric_difference(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(diff));
+  out.flips_measured = static_cast<int>(diff.size() / 2);
+  return out;
+}
+
 Eigen::VectorXd synth_thickness(const SynthOptions& base, const SynthSubject& subject, int group,
                                 const CohortOptions& cohort, std::uint64_t seed) {
   check_cohort_options(cohort);
@@ -419,8 +489,10 @@ std::vector<std::string> write_synth_subject(const std::string& dir, const Synth
   const std::string held_path = label + (format == SynthFormat::Gifti ? "/lh.heldout.label.gii"
                                          : format == SynthFormat::Ply ? "/lh.heldout.csv"
                                                                       : "/lh.heldout.annot");
-  io::write_labels(held_path, s.held_out);
-  written.push_back(held_path);
+  if (s.held_out.ids.size() == s.mesh.num_vertices()) {  // a given base may have no second parcellation
+    io::write_labels(held_path, s.held_out);
+    written.push_back(held_path);
+  }
   io::write_surface(surf + "/lh.sphere" + ext, Mesh{100.0 * s.sphere, s.mesh.F});
   written.push_back(surf + "/lh.sphere" + ext);
   io::write_surface(surf + "/lh.sphere.reg" + ext,

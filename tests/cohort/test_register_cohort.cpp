@@ -4,10 +4,13 @@
 #include <cmath>
 
 #include "gcmap/cohort/register_cohort.hpp"
+#include "gcmap/errors.hpp"
+#include "gcmap/io/io.hpp"
 #include "gcmap/synth/synth_cohort.hpp"
 #include "test_support.hpp"
 
 using namespace gcmap;
+using gcmap::test::CliResult;
 using gcmap::test::TempDir;
 
 TEST(CohortRegister, SubjectRowIsTheSameWithOneOrTwoThreads) {
@@ -44,4 +47,66 @@ TEST(CohortRegister, SubjectRowIsTheSameWithOneOrTwoThreads) {
     EXPECT_GT(one.diagnostics[1], 0.85) << s.id;  // Dice
     EXPECT_TRUE(std::isfinite(one.diagnostics[4])) << s.id;
   }
+}
+
+// `synth --base`: subjects grown from a real surface (fsaverage5 with its DK parcellation), registered back.
+TEST(CohortRegister, SubjectsGrownFromFsaverage5RegisterNearTheirTruth) {
+  GCMAP_DATA_OR_SKIP(root);
+  TempDir d;
+  SynthCohortOptions co;
+  co.subjects = 2;
+  co.patient_fraction = 0.5;
+  co.effects = {{"precentral", -1.0}, {"superiortemporal", 0.1}};
+  co.effect_scale = 4;
+  co.base_surface = root + "/fsaverage5/surf/lh.white";
+  co.base_labels = root + "/fsaverage5/label/lh.aparc_mics.annot";
+  write_synth_cohort(d / "study", SynthOptions{}, co);
+  const Study study = load_study(d / "study");
+  ASSERT_EQ(study.subjects.size(), 2u);
+  CohortRegisterOptions o;
+  const CohortTemplate t = load_template(study.template_subject, o);
+  ASSERT_EQ(t.input.mesh.num_vertices(), 10242);
+  const Labels base = io::read_labels(co.base_labels, 10242);
+  EXPECT_TRUE(t.labels.ids == base.ids);  // the template is fsaverage5 itself
+  for (const StudySubject& s : study.subjects) {
+    const SubjectResult r = register_subject(t, s, o, d / "out");
+    EXPECT_GT(r.diagnostics[1], 0.9) << s.id;  // Dice of the DK labels carried back
+    EXPECT_LT(r.diagnostics[4], 3.0) << s.id;  // mean distance to the true image, mm (fsaverage5 edges are 3 mm)
+  }
+  // The planted region is thinner in the patient (sub-002) than in the control, on the same template vertices.
+  const SubjectResult c = read_subject_result(subject_result_path(d / "out", "sub-001"));
+  const SubjectResult p = read_subject_result(subject_result_path(d / "out", "sub-002"));
+  const LabelEntry* pre = t.labels.table.find("precentral");
+  ASSERT_NE(pre, nullptr);
+  double dc = 0, dp = 0;
+  int n = 0;
+  for (int v = 0; v < 10242; ++v)
+    if (t.labels.ids[v] == pre->id && std::isfinite(c.data(v, 0)) && std::isfinite(p.data(v, 0)))
+      dc += c.data(v, 0), dp += p.data(v, 0), ++n;
+  ASSERT_GT(n, 100);
+  // planted: d = -1 × 4 × 0.3 mm = -1.2 mm; the subjects' own offsets have an SD of 0.18 mm each
+  EXPECT_LT(dp / n, dc / n - 0.6) << dp / n << " vs " << dc / n;
+  // Options the given base cannot honour are refused.
+  co.subject.flips = 1;
+  EXPECT_THROW(write_synth_cohort(d / "bad", SynthOptions{}, co), InvalidInputError);
+}
+
+// Subject folders in FreeSurfer, GIfTI and PLY (+ CSV labels) layouts give the same registrations.
+TEST(CohortRegister, GiftiAndPlySubjectFoldersAreFound) {
+  TempDir d;
+  std::vector<std::vector<double>> diagnostics;
+  for (const std::string fmt : {"freesurfer", "gifti", "ply"}) {
+    const std::string study = d / fmt, out = d / (fmt + "-out");
+    ASSERT_EQ(gcmap::test::run_cli("synth -o " + study + " --vertices 3000 --subjects 1 --format " + fmt).exit_code, 0);
+    // PLY and CSV carry no label names: the medial wall is named by its id.
+    const CliResult r = gcmap::test::run_cli("cohort register " + study + " --subjects sub-001 --template base -o " + out +
+                                             " --no-gifti" + (fmt == "ply" ? " --cut 0" : ""));
+    ASSERT_EQ(r.exit_code, 0) << fmt << ": " << r.output;
+    diagnostics.push_back(read_subject_result(subject_result_path(out, "sub-001")).diagnostics);
+  }
+  for (int k : {0, 1, 2, 4}) {
+    EXPECT_EQ(diagnostics[1][k], diagnostics[0][k]) << "gifti, diagnostic " << k;
+    EXPECT_NEAR(diagnostics[2][k], diagnostics[0][k], 1e-4) << "ply (its own float rounding), diagnostic " << k;
+  }
+  EXPECT_GT(diagnostics[0][1], 0.85);
 }

@@ -35,13 +35,17 @@ struct SynthCohortOptions {
   double age_slope = -0.005;      ///< thickness change per year of age (mm), around age 60
   SubjectOptions subject;         ///< warp, flips, jitter of every subject (its seed is varied per subject)
   std::uint64_t seed = 7;         ///< seed of the fields, ages and sexes
+  /// A given base instead of the generated hemisphere (`gcmap synth --base`, e.g. fsaverage5): its white surface,
+  /// its parcellation (annot, GIfTI label or CSV) and its spherical parameter (default: HEMI.sphere next to the
+  /// surface, the surface's name with "white" replaced by "sphere"). Subjects are grown by synth_subject_from.
+  std::string base_surface, base_labels, base_sphere;
 };
 
 /// Writes a cohort study folder `dir` (FreeSurfer layout): base/ (the template, population-mean fields),
 /// sub-NNN/{surf/lh.{white,pial,sphere,sphere.reg,thickness,curv,sulc,area},label/lh.{aparc,heldout}.annot,truth.csv},
 /// participants.tsv (participant_id, group, age, sex), cohort.csv (the older summary), truth/effects.csv (region,
 /// cohen_d, planted, effect_mm) and truth/sub-NNN.planted.csv (0/1 per subject vertex). Region names are the DK names
-/// when the base has 34 regions. Returns the participant ids. Throws InvalidInputError on bad options.
+/// when the base has 34 regions (a given base keeps its own names). Returns the participant ids. Throws InvalidInputError on bad options.
 std::vector<std::string> write_synth_cohort(const std::string& dir, const SynthOptions& base,
                                             const SynthCohortOptions& options);
 

@@ -55,6 +55,14 @@ struct SynthSubject {
 
 SynthSubject synth_subject(const SynthOptions& base, const SubjectOptions& options);
 
+/// A subject grown from a given base surface (e.g. fsaverage5, with its parcellation and its spherical parameter
+/// `base.sphere`, unit vectors): the same mesh connectivity; each vertex v truly corresponds to the base point at
+/// warp(sphere_v) (a smooth tangential warp of amplitude options.warp), sits there with extra folding along the normal
+/// (±fold_variation · 4 mm) and a global 3D deformation, and carries the base's label found there (dominant corner).
+/// Its own sphere is the base's. Planted flips, seed jitter and another resolution need the generated base: those
+/// options throw InvalidInputError, as do a sphere or labels that do not match the base mesh.
+SynthSubject synth_subject_from(const SynthSurface& base, const SubjectOptions& options);
+
 /// Region adjacencies (label pairs sharing a mesh edge, smaller id first), for flip counting.
 std::vector<std::pair<int, int>> region_adjacency(const Mesh& mesh, const Eigen::VectorXi& vertex_labels);
 
