@@ -7,6 +7,7 @@
 #include <iostream>
 #include <random>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "common.hpp"
@@ -19,6 +20,10 @@
 #include "gcmap/cohort/learn/validate.hpp"
 #include "gcmap/errors.hpp"
 #include "gcmap/io/bytes.hpp"
+#include "gcmap/io/text_table.hpp"
+#include "gcmap/map/map_surface.hpp"
+#include "gcmap/prepare/prepare.hpp"
+#include "gcmap/render/render_map.hpp"
 
 namespace fs = std::filesystem;
 
@@ -216,7 +221,7 @@ int run_classify(const ClassifyArgs& a) {
 }
 
 struct StatsArgs {
-  std::string store, attribute = "thickness", covariates, out;
+  std::string store, attribute = "thickness", covariates, out, truth;
   int permutations = 1000, smooth = 0, threads = 2;
   bool no_tfce = false, json_out = false;
   std::uint64_t seed = 1;
@@ -283,6 +288,36 @@ int run_stats(const StatsArgs& a) {
               {"permutations", a.permutations}, {"dof", m.dof}, {"vertices", Y.cols()},
               {"significant", {{"uncorrected", count(m.p)}, {"fdr", count(m.q_fdr)}, {"max_t", count(m.p_max_t)}, {"tfce", m.p_tfce.size() ? count(m.p_tfce) : 0}}},
               {"max_abs_t", m.t.cwiseAbs().maxCoeff()}, {"regions", regions}, {"seconds", secs}};
+  // Planted regions (a synthetic study's truth/effects.csv: region, ..., planted 0/1): precision and recall of the
+  // TFCE-significant vertices and of the regions found (most of their vertices significant).
+  const Eigen::VectorXd& psig = m.p_tfce.size() ? m.p_tfce : m.p_max_t;
+  std::set<std::string> planted;
+  if (!a.truth.empty()) {
+    const io::TextTable t = io::read_text_table(a.truth);
+    const auto col = [&](const char* n) {
+      const auto it = std::find(t.header.begin(), t.header.end(), n);
+      if (it == t.header.end()) throw InvalidInputError(a.truth + ": no column '" + n + "' (expected region, planted)");
+      return static_cast<size_t>(it - t.header.begin());
+    };
+    const size_t rc = col("region"), pc = col("planted");
+    for (const auto& row : t.rows)
+      if (row.size() > std::max(rc, pc) && row[pc] == "1") planted.insert(row[rc]);
+    int sig = 0, sig_in = 0, in = 0, found = 0, found_in = 0;
+    std::map<int, std::string> name_of;
+    for (size_t k = 0; k < c.label_ids.size() && k < c.label_names.size(); ++k) name_of[c.label_ids[k]] = c.label_names[k];
+    for (auto& [id, vs] : by) {
+      const bool p = planted.count(name_of[id]) > 0;
+      int s_ = 0;
+      for (int v : vs) s_ += std::isfinite(psig(v)) && psig(v) <= 0.05;
+      sig += s_, sig_in += p ? s_ : 0, in += p ? static_cast<int>(vs.size()) : 0;
+      if (2 * s_ > static_cast<int>(vs.size())) ++found, found_in += p;
+    }
+    auto ratio = [](int x, int y) { return y ? static_cast<double>(x) / y : std::nan(""); };
+    doc["recovery"] = {{"truth", a.truth}, {"map", m.p_tfce.size() ? "tfce" : "max_t"}, {"planted_regions", planted.size()},
+                       {"regions_found", found}, {"region_precision", ratio(found_in, found)},
+                       {"region_recall", ratio(found_in, static_cast<int>(planted.size()))},
+                       {"vertex_precision", ratio(sig_in, sig)}, {"vertex_recall", ratio(sig_in, in)}};
+  }
   if (!a.out.empty()) {
     std::string csv = "vertex,d,t,p,q_fdr,p_max_t,tfce,p_tfce\n";
     for (Eigen::Index v = 0; v < Y.cols(); ++v) {
@@ -306,6 +341,61 @@ int run_stats(const StatsArgs& a) {
         s(v) = std::isfinite(m.p_tfce(v)) ? (m.t(v) >= 0 ? 1 : -1) * -std::log10(m.p_tfce(v)) : std::nan("");
       ro.title = "TFCE family-wise -log10 p, signed (" + std::to_string(a.permutations) + " permutations; 1.3 = p 0.05)";
       render_vertex_map(a.out + "/map_tfce.png", mesh, s, std::max(1.5, -std::log10(1.0 / (1 + a.permutations))), "-log10 p", ro);
+    }
+  }
+  // The family-wise significant vertices on the template and on its planar (intrinsic) map, with the planted regions
+  // when the truth is given: found (red), missed (pink), outside them (blue).
+  if (!a.out.empty()) {
+    Mesh mesh{c.template_vertices, c.template_faces};
+    Labels tl;
+    tl.ids = c.template_labels;
+    for (size_t k = 0; k < c.label_ids.size() && k < c.label_names.size(); ++k) tl.table.entries.push_back({c.label_ids[k], c.label_names[k]});
+    std::map<int, bool> is_planted;
+    for (const auto& e : tl.table.entries) is_planted[e.id] = planted.count(e.name) > 0;
+    Labels cls;
+    cls.ids.resize(mesh.num_vertices());
+    if (planted.empty())
+      cls.table.entries = {{0, "not significant", 225, 225, 225}, {1, "significant, t > 0", 200, 30, 30}, {2, "significant, t < 0", 40, 80, 200}};
+    else
+      cls.table.entries = {{0, "not significant", 225, 225, 225}, {1, "significant, planted", 200, 30, 30},
+                           {2, "significant, not planted", 40, 80, 200}, {3, "planted, not found", 245, 175, 175}};
+    for (int v = 0; v < mesh.num_vertices(); ++v) {
+      const bool s_ = std::isfinite(psig(v)) && psig(v) <= 0.05;
+      if (planted.empty()) cls.ids[v] = s_ ? (m.t(v) > 0 ? 1 : 2) : 0;
+      else {
+        const bool p = c.template_labels(v) >= 0 && is_planted[c.template_labels(v)];
+        cls.ids[v] = s_ ? (p ? 1 : 2) : (p ? 3 : 0);
+      }
+    }
+    try {
+      const PreparedSurface ps = prepare_labeled_surface(mesh, tl);
+      const SurfaceMap sm = map_labeled_surface(ps.surface, MapMethod::Intrinsic);
+      Eigen::VectorXi fl(sm.surface.mesh.num_faces());
+      for (int f = 0; f < fl.size(); ++f) {  // the class of the input face it lies in (its highest corner class)
+        const int fo = sm.surface.face_origin[static_cast<size_t>(f)];
+        int best = 0;
+        for (int k = 0; k < 3; ++k) {
+          const int x = cls.ids[mesh.F(fo, k)];
+          if ((x == 1 || x == 2) || (x == 3 && best == 0)) best = (best == 1 || best == 2) ? best : x;
+        }
+        fl[f] = best;
+      }
+      MapPanel panel;
+      panel.mesh = &sm.surface.mesh;
+      panel.uv = &sm.map.uv;
+      panel.face_labels = &fl;
+      panel.table = &cls.table;
+      panel.graph = &sm.graph.graph;
+      panel.title = planted.empty() ? "planar map; red: t > 0, blue: t < 0; lines: atlas graph"
+                                    : "planar map; red: planted, blue: not planted, pink: missed";
+      FigureOptions fo;
+      fo.surface3d = &mesh;
+      fo.labels3d = &cls;
+      fo.title = std::string(m.p_tfce.size() ? "TFCE" : "max-T") + "-significant vertices (p <= 0.05, " +
+                 std::to_string(a.permutations) + " permutations) on " + c.template_name;
+      render_map_figure(a.out + "/map_significant.png", {panel}, fo);
+    } catch (const TopologyError& e) {
+      std::cerr << "gcmap: warning: no planar map of the template (" << e.what() << ")\n";
     }
   }
   if (a.json_out) std::cout << doc.dump(2) << "\n";
@@ -493,7 +583,8 @@ std::vector<Command> add_cohort_learn_commands(CLI::App* parent) {
     c->add_flag("--no-tfce", a->no_tfce, "max-T only");
     c->add_option("--threads", a->threads, "threads over permutations")->default_val(2);
     c->add_option("--seed", a->seed, "seed of the permutations")->default_val(1);
-    c->add_option("--out", a->out, "folder for stats.csv/json and map_d.png, map_t.png, map_tfce.png");
+    c->add_option("--out", a->out, "folder for stats.csv/json and map_d.png, map_t.png, map_tfce.png, map_significant.png");
+    c->add_option("--truth", a->truth, "planted regions (a synth study's truth/effects.csv): precision/recall in the JSON");
     c->add_flag("--json", a->json_out, "print the JSON on stdout");
     cmds.push_back({c, [a] { return run_stats(*a); }});
   }
