@@ -55,6 +55,7 @@ set(GCMAP_SOURCES
   src/mesh/correspondence.cpp
   src/mesh/point_locator.cpp
   src/mesh/label_space.cpp
+  src/mesh/insert_points.cpp
   src/io/bytes.cpp
   src/io/freesurfer.cpp
   src/io/gifti.cpp
@@ -63,6 +64,7 @@ set(GCMAP_SOURCES
   src/io/off.cpp
   src/io/vtk.cpp
   src/io/csv.cpp
+  src/io/landmarks.cpp
   src/io/correspondence.cpp
   src/io/io.cpp
   src/io/output_set.cpp
@@ -71,6 +73,7 @@ set(GCMAP_SOURCES
   src/prepare/clean_regions.cpp
   src/prepare/face_labels.cpp
   src/prepare/prepare.cpp
+  src/prepare/prepare_scan.cpp
   src/mesh/split_edges.cpp
   src/graph/graph_chains.cpp
   src/graph/atlas_graph.cpp
@@ -85,11 +88,13 @@ set(GCMAP_SOURCES
   src/map/map_surface.cpp
   src/register/compare_graphs.cpp
   src/register/match_labels.cpp
+  src/register/register_pair.cpp
   src/register/register_surfaces.cpp
   src/register/refine_graphs.cpp
   src/register/sphere_correspondence.cpp
   src/eval/dice.cpp
   src/eval/curvature.cpp
+  src/eval/score_registration.cpp
   src/synth/synth_cortex.cpp
   src/synth/synth_cohort.cpp
   src/cohort/attributes.cpp
@@ -98,9 +103,11 @@ set(GCMAP_SOURCES
   src/synth/synth_differences.cpp
   src/render/render_surface.cpp
   src/render/render_map.cpp
+  src/render/render_registration.cpp
   src/render/cairo_output.cpp
   src/render/animation.cpp
   src/render/html_page.cpp
+  src/render/register_page.cpp
 )
 add_library(gcmap ${GCMAP_SOURCES})
 add_library(gcmap::gcmap ALIAS gcmap)
@@ -136,6 +143,10 @@ if(GCMAP_BUILD_MORPH)
     src/morph/image_io.cpp
     src/morph/face_landmarks.cpp
     src/morph/known_warp.cpp
+    src/morph/morph_page.cpp
+    src/morph/label_graph.cpp
+    src/morph/surface_graph.cpp
+    src/morph/morph_surfaces.cpp
   )
   add_library(gcmap::morph ALIAS gcmap_morph)
   target_link_libraries(gcmap_morph PUBLIC gcmap::gcmap PRIVATE CGAL::CGAL dlib::dlib PkgConfig::CAIRO
@@ -146,7 +157,7 @@ if(GCMAP_BUILD_MORPH)
 endif()
 # The cohort store (HDF5) is linked only by the cohort stage.
 find_package(HDF5 REQUIRED COMPONENTS C)
-add_library(gcmap_cohort src/cohort/cohort_store.cpp src/cohort/register_cohort.cpp)
+add_library(gcmap_cohort src/cohort/cohort_store.cpp src/cohort/register_cohort.cpp src/cohort/cohort_page.cpp)
 add_library(gcmap::cohort ALIAS gcmap_cohort)
 target_link_libraries(gcmap_cohort PUBLIC gcmap::gcmap PRIVATE ${HDF5_C_LIBRARIES} Threads::Threads)
 target_include_directories(gcmap_cohort PRIVATE ${HDF5_C_INCLUDE_DIRS})
@@ -196,7 +207,7 @@ add_executable(gcmap_cli
   apps/gcmap/cmd_cohort.cpp
   apps/gcmap/cmd_cohort_learn.cpp
 )
-target_sources(gcmap_cli PRIVATE apps/gcmap/cmd_morph_image.cpp)
+target_sources(gcmap_cli PRIVATE apps/gcmap/cmd_morph_image.cpp apps/gcmap/cmd_morph.cpp)
 if(TARGET gcmap_morph)
   target_link_libraries(gcmap_cli PRIVATE gcmap::morph)
   target_compile_definitions(gcmap_cli PRIVATE GCMAP_WITH_MORPH=1)

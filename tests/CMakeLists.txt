@@ -12,10 +12,12 @@ add_executable(gcmap_tests
   io/test_bad_input.cpp
   io/test_faults.cpp
   prepare/test_prepare.cpp
+  prepare/test_prepare_scan.cpp
   synth/test_synth.cpp
   map/test_maps.cpp
   register/test_compare.cpp
   register/test_register.cpp
+  register/test_register_pair.cpp
   register/test_refine_fallback.cpp
   render/test_render_bytes.cpp
   register/test_refine_stress.cpp
@@ -38,7 +40,7 @@ set_tests_properties(nibabel_agreement PROPERTIES SKIP_RETURN_CODE 77)
 
 # Image registration and morphing: its own test program, linked with gcmap_morph (CGAL, OpenCV, dlib).
 if(TARGET gcmap_morph)
-  add_executable(gcmap_morph_tests test_support.cpp morph/test_morph.cpp)
+  add_executable(gcmap_morph_tests test_support.cpp morph/test_morph.cpp morph/test_label_graph.cpp morph/test_morph_surfaces.cpp)
   target_link_libraries(gcmap_morph_tests PRIVATE gcmap::morph GIF::GIF GTest::gtest GTest::gtest_main)
   target_include_directories(gcmap_morph_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(gcmap_morph_tests PRIVATE
@@ -76,6 +78,11 @@ add_test(NAME html_page_in_chromium
   COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/render/test_html_page.py --gcmap $<TARGET_FILE:gcmap_cli>
           --keep ${CMAKE_BINARY_DIR}/screenshots)
 set_tests_properties(html_page_in_chromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+# The pages of register, morph-image and cohort register in the same browser: console, canvas, regions, the slider.
+add_test(NAME html_result_pages_in_chromium
+  COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/render/test_result_pages.py --gcmap $<TARGET_FILE:gcmap_cli>
+          --keep ${CMAKE_BINARY_DIR}/screenshots)
+set_tests_properties(html_result_pages_in_chromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 add_test(NAME sklearn_agreement
   COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cohort/compare_sklearn.py --gcmap $<TARGET_FILE:gcmap_cli>)
 set_tests_properties(sklearn_agreement PROPERTIES SKIP_RETURN_CODE 77)

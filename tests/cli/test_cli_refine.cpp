@@ -27,15 +27,16 @@ TEST(CliRefine, SynthNonLocalDifferencesRegisterWithWhatWasRelaxed) {
   EXPECT_NE(r.output.find("relaxed (merged into one constraint region"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("refine: contract"), std::string::npos) << "a progress line without a terminal";
   const json j = report(d, "reg");
-  EXPECT_EQ(j["h_flipped_faces"], 0);
+  EXPECT_EQ(j["flipped_faces"], 0);
   ASSERT_TRUE(j.contains("refinement"));
   EXPECT_TRUE(j["refinement"]["consistent"].get<bool>());
   EXPECT_FALSE(j["refinement"]["merged_regions"].empty());
   EXPECT_LE(j["refinement"]["attempts"].get<int>(), j["refinement"]["max_attempts"].get<int>());
   // Dice on every original label of the source, merged or not: the split region's two labels are scored apart.
-  for (const json& p : planted)
-    if (p["kind"] == "split")
-      for (const json& n : p["regions"]) EXPECT_TRUE(j["dice"]["per_region"].contains(n.get<std::string>())) << n;
+  for (const json& p : planted) {
+    if (p["kind"] != "split") continue;
+    for (const json& n : p["regions"]) EXPECT_TRUE(j["dice"]["per_region"].contains(n.get<std::string>())) << n;
+  }
   // The local-only refinement refuses the same pair, saying what it tried and the bound.
   r = run_cli("register " + d / "sub-001/surf/lh.white" + " " + d / "base/surf/lh.white" + " --labels-src " +
               d / "sub-001/label/lh.aparc.annot" + " --labels-tgt " + d / "base/label/lh.aparc.annot" +
@@ -80,7 +81,7 @@ TEST(CliRefine, RealGlasserFsaverage5OntoFsLRRegistersWithoutFlips) {
                          "/fsLR-32k/parcellations/glasser-360_conte69_lh.label.gii --json -o " + d / "reg");
   ASSERT_EQ(r.exit_code, 0) << r.output.substr(0, 2000);
   const json j = report(d, "reg");
-  EXPECT_EQ(j["h_flipped_faces"], 0);
+  EXPECT_EQ(j["flipped_faces"], 0);
   EXPECT_EQ(j["label_matching"]["matched"], 180);
   EXPECT_TRUE(j["label_matching"]["only_source"].empty());
   // What was relaxed stays a small part of the 180 regions.
@@ -91,4 +92,41 @@ TEST(CliRefine, RealGlasserFsaverage5OntoFsLRRegistersWithoutFlips) {
   EXPECT_GE(j["dice"]["per_region"].size(), 180u);
   for (const json& m : j["refinement"]["merged_regions"])
     for (const json& n : m["members"]) EXPECT_TRUE(j["dice"]["per_region"].contains(n.get<std::string>())) << n;
+}
+
+TEST(CliRefine, SetWithNonLocalDifferencesReachesOneGraphByMergingOnEverySurface) {
+  // Three surfaces, each subject with a long contact, a split and a missing region: the local passes alone cannot
+  // make one graph (--local-only refuses); the set fallback merges each conflict on every surface alike.
+  TempDir d;
+  auto r = run_cli("synth -o " + d.path + " --vertices 5000 --regions 40 --subjects 2 --long-contacts 1 --splits 1 --missing 1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::string items;
+  for (const char* s : {"base", "sub-001", "sub-002"})
+    items += " " + d / (std::string(s) + "/surf/lh.white") + " " + d / (std::string(s) + "/label/lh.aparc.annot");
+  r = run_cli("refine" + items + " --local-only -o " + d / "local");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("NOT consistent"), std::string::npos) << r.output;
+  r = run_cli("refine" + items + " --json -o " + d / "set");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json j = report(d, "set");
+  EXPECT_TRUE(j["consistent"].get<bool>());
+  EXPECT_GT(j["merge_rounds"].get<int>(), 0);
+  ASSERT_FALSE(j["merged_regions"].empty());
+  // Each subject's missing region is merged away on every surface: no merged group keeps it apart.
+  for (const char* s : {"sub-001", "sub-002"}) {
+    const json planted = json::parse(gcmap::test::read_text(d / (std::string(s) + "/differences.json")));
+    for (const json& p : planted) {
+      if (p["kind"] != "missing") continue;
+      const std::string gone = p["regions"][0];
+      bool merged = false;
+      for (const json& m : j["merged_regions"])
+        for (const json& x : m["members"]) merged |= x.get<std::string>() == gone;
+      EXPECT_TRUE(merged) << gone << " of " << s;
+    }
+  }
+  // One common graph: the same node and edge counts on every refined surface.
+  for (size_t i = 1; i < j["surfaces"].size(); ++i) {
+    EXPECT_EQ(j["surfaces"][i]["graph"]["nodes"], j["surfaces"][0]["graph"]["nodes"]);
+    EXPECT_EQ(j["surfaces"][i]["graph"]["edges"], j["surfaces"][0]["graph"]["edges"]);
+  }
 }
