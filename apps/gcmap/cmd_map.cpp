@@ -179,7 +179,12 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
   if (!sm.map.checks.ok(constrained)) {
     std::cerr << "gcmap: error: the " << map_method_name(method) << " map fails its checks (" << sm.map.checks.flipped
               << " flipped, " << sm.map.checks.degenerate << " degenerate faces, " << sm.map.checks.crooked_edges
-              << " crooked edges, " << sm.map.checks.nonconvex_regions << " non-convex regions)\n";
+              << " crooked edges, " << sm.map.checks.nonconvex_regions << " non-convex regions"
+              << (sm.map.checks.below_area_floor > 0 && method != MapMethod::Area
+                      ? ", of which " + std::to_string(sm.map.checks.below_area_floor) +
+                            " below the area floor: crowded, not folded; --method area spreads them"
+                      : std::string())
+              << ")\n";
     return 1;
   }
   return 0;
