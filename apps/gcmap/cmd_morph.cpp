@@ -21,6 +21,8 @@
 #include "gcmap/morph/image_io.hpp"
 #include "gcmap/morph/morph_surfaces.hpp"
 #include "gcmap/render/animation.hpp"
+#include "gcmap/render/html_page.hpp"
+#include "gcmap/prepare/face_labels.hpp"
 #endif
 
 namespace fs = std::filesystem;
@@ -32,7 +34,7 @@ struct MorphOpts {
   std::string src, tgt, landmarks_src, landmarks_tgt, graph, out, texture_src, texture_tgt, method = "intrinsic";
   int frames = 20, gif_delay = 8, size = 400;
   double max_distance = 0;
-  bool no_align = false, quiet = false;
+  bool no_align = false, quiet = false, html = false;
 };
 
 #if GCMAP_WITH_MORPH
@@ -113,6 +115,7 @@ int cmd_morph(const MorphOpts& o) {
   for (const char* n : {"/report.json", "/correspondence.gcmcorr", "/deformed.ply", "/contact_sheet.png", "/morph.gif",
                         "/map_source.png", "/map_target.png"})
     outputs.push_back(o.out + n);
+  if (o.html) outputs.push_back(o.out + "/report.html");
   guard_outputs({o.src, o.tgt, o.landmarks_src, o.landmarks_tgt, o.graph, o.texture_src, o.texture_tgt}, outputs);
   io::OutputSet set;
   std::map<std::string, std::string> at;
@@ -228,6 +231,34 @@ int cmd_morph(const MorphOpts& o) {
   io::write_file_atomic(at[o.out + "/map_target.png"], png_tgt);
   report["seconds"]["total"] = std::chrono::duration<double>(clock::now() - t0).count();
   write_json(at[o.out + "/report.json"], report);
+  if (o.html) {
+    // One page: the first and last frame in 3D with the graph's regions, the rendered frames with a slider over t,
+    // both planar maps with region names on hover, and the report.
+    const Labels regions_all{vertex_labels_from_faces(r.source.surface.mesh, r.source.surface.face_labels), r.source.surface.table};
+    Labels regions{Eigen::VectorXi(nu), r.source.surface.table};
+    for (int v = 0; v < nu; ++v) regions.ids[v] = regions_all.ids[u.vertex_of[v]];
+    HtmlPage page;
+    page.title = "gcmap morph: " + fs::path(o.src).filename().string() + " → " + fs::path(o.tgt).filename().string();
+    page.notes.push_back(std::to_string(L) + " landmarks, graph " + design.name + " of " +
+                         std::to_string(fr.graphs.region_names.size()) + " regions on both surfaces; h has " +
+                         std::to_string(r.h_checks.flipped) + " flipped faces. Frame 0 is the source, the last frame lies on the target.");
+    page.surfaces.push_back({"source (t = 0)", &frame_files.front().mesh, {{"graph regions", &regions}}, {}});
+    page.surfaces.push_back({"morphed (t = 1, on the target)", &frame_files.back().mesh, {{"graph regions", &regions}}, {}});
+    HtmlFrames hf;
+    hf.title = "frames over t";
+    for (int i = 0; i < o.frames; ++i) {
+      const std::vector<std::uint8_t> png = encode_png(pictures[i]);
+      hf.images.emplace_back(png.begin(), png.end());
+      char cap[32];
+      std::snprintf(cap, sizeof cap, "t = %.3f", static_cast<double>(i) / (o.frames - 1));
+      hf.captions.push_back(cap);
+    }
+    page.frames.push_back(std::move(hf));
+    page.maps.push_back({"source map (" + std::string(map_method_name(sm.map.method)) + ")", &sm.map.uv, &sm.graph.graph, &sm.surface.table});
+    page.maps.push_back({"target map", &r.target.map.uv, &r.target.graph.graph, &r.target.surface.table});
+    page.tables.push_back({"report", report});
+    write_html_page(at[o.out + "/report.html"], page);
+  }
   set.commit();
   if (!o.quiet)
     std::cout << "morph: " << L << " landmarks, graph " << fr.graphs.edges.size() << " edges / "
@@ -267,6 +298,7 @@ Command add_morph_command(CLI::App& app) {
   c->add_flag("--no-align", o->no_align, "keep the target in its own frame (default: moved onto the source by the "
                                           "landmark similarity)");
   c->add_flag("-q,--quiet", o->quiet, "no summary line");
+  c->add_flag("--html", o->html, "also write DIR/report.html: both surfaces in 3D, the frames with a slider over t, both maps");
   c->footer("Example: gcmap morph james.obj template.ply --landmarks-src james.ljson --landmarks-tgt template.ljson -o morph");
   return {c, [o] { return cmd_morph(*o); }};
 }

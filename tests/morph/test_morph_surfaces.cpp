@@ -299,7 +299,7 @@ TEST(MorphCli, JamesOntoTheTemplate) {
   test::TempDir d;
   const std::string f = root + "/faces_menpo3d/";
   const auto r = test::run_cli("morph " + f + "james.obj " + f + "template.ply --landmarks-src " + f +
-                               "james.ljson --landmarks-tgt " + f + "template.ljson -o " + d / "m --frames 3 -q");
+                               "james.ljson --landmarks-tgt " + f + "template.ljson -o " + d / "m --frames 3 -q --html");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto j = nlohmann::json::parse(test::read_text(d / "m/report.json"));
   EXPECT_TRUE(j["graph"]["three_connected"].get<bool>());
@@ -315,6 +315,13 @@ TEST(MorphCli, JamesOntoTheTemplate) {
   // The last frame lies on the (aligned) target: its vertices are the deformed source.
   const auto last = io::read_surface(d / "m/frames/frame_002.ply"), def = io::read_surface(d / "m/deformed.ply");
   EXPECT_EQ((last.mesh.V - def.mesh.V).cwiseAbs().maxCoeff(), 0.0);
+  // The page: the slider over the 3 frames, both maps with the graph's region names, the report (a browser test
+  // of the same page type is html_result_pages_in_chromium).
+  const std::string page = test::read_text(d / "m/report.html");
+  EXPECT_NE(page.find("frames over t"), std::string::npos);
+  EXPECT_NE(page.find("t = 0.500"), std::string::npos);
+  EXPECT_NE(page.find("target map"), std::string::npos);
+  for (const auto& name : j["graph"]["region_names"]) EXPECT_NE(page.find(name.get<std::string>()), std::string::npos) << name;
 }
 
 TEST(SurfaceGraph, GraphFile) {
