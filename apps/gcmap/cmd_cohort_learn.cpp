@@ -7,6 +7,7 @@
 #include <iostream>
 #include <random>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -69,19 +70,92 @@ struct ClassifyArgs {
   std::uint64_t seed = 1;
 };
 
+// Per-vertex classes `cls` (#V of the template, its table's colours) drawn on the template in 3D and on its planar
+// (intrinsic) map with the atlas graph; a face takes the class of its most telling corner (classes 1 and 2 first,
+// then 3). A template that cannot be mapped gets a warning, not an error (the numbers are written already).
+void draw_on_template(const std::string& path, const CohortView& c, const Labels& cls, const std::string& panel_title,
+                      const std::string& title) {
+  Mesh mesh{c.template_vertices, c.template_faces};
+  Labels tl;
+  tl.ids = c.template_labels;
+  for (size_t k = 0; k < c.label_ids.size() && k < c.label_names.size(); ++k) tl.table.entries.push_back({c.label_ids[k], c.label_names[k]});
+  try {
+    const PreparedSurface ps = prepare_labeled_surface(mesh, tl);
+    const SurfaceMap sm = map_labeled_surface(ps.surface, MapMethod::Intrinsic);
+    Eigen::VectorXi fl(sm.surface.mesh.num_faces());
+    for (int f = 0; f < fl.size(); ++f) {
+      const int fo = sm.surface.face_origin[static_cast<size_t>(f)];
+      int best = 0;
+      for (int k = 0; k < 3; ++k) {
+        const int x = cls.ids[mesh.F(fo, k)];
+        if ((x == 1 || x == 2) || (x == 3 && best == 0)) best = (best == 1 || best == 2) ? best : x;
+      }
+      fl[f] = best;
+    }
+    MapPanel panel;
+    panel.mesh = &sm.surface.mesh;
+    panel.uv = &sm.map.uv;
+    panel.face_labels = &fl;
+    panel.table = &cls.table;
+    panel.graph = &sm.graph.graph;
+    panel.title = panel_title;
+    FigureOptions fo;
+    fo.surface3d = &mesh;
+    fo.labels3d = &cls;
+    fo.title = title;
+    render_map_figure(path, {panel}, fo);
+  } catch (const TopologyError& e) {
+    std::cerr << "gcmap: warning: no planar map of the template (" << e.what() << ")\n";
+  }
+}
+
+// The regions (type 2 and regional means: "region:attribute") or vertices (type 1: "attribute@vertex") a nested
+// selection chose, by the share of outer folds that chose any of their features: class 2 in at least half the
+// folds, class 1 in fewer, 0 never.
+Labels selection_classes(const CohortView& c, const FeatureSet& fs, const Eigen::VectorXi& selected_count, int folds) {
+  std::map<std::string, int> by_region;
+  std::map<int, int> by_vertex;
+  for (Eigen::Index j = 0; j < selected_count.size(); ++j) {
+    if (selected_count(j) <= 0) continue;
+    const std::string& n = fs.names[static_cast<size_t>(j)];
+    if (const auto at = n.rfind('@'); at != std::string::npos) {
+      int& x = by_vertex[std::stoi(n.substr(at + 1))];
+      x = std::max(x, static_cast<int>(selected_count(j)));
+    } else if (const auto colon = n.rfind(':'); colon != std::string::npos) {
+      int& x = by_region[n.substr(0, colon)];
+      x = std::max(x, static_cast<int>(selected_count(j)));
+    }
+  }
+  Labels cls;
+  cls.table.entries = {{0, "not selected", 225, 225, 225}, {1, "selected in fewer than half of the folds", 240, 160, 60},
+                       {2, "selected in at least half of the folds", 200, 30, 30}};
+  cls.ids = Eigen::VectorXi::Zero(c.vertices());
+  auto cls_of = [&](int count) { return count <= 0 ? 0 : (2 * count >= folds ? 2 : 1); };
+  std::map<int, int> region_class;
+  for (size_t k = 0; k < c.label_ids.size() && k < c.label_names.size(); ++k)
+    if (auto it = by_region.find(c.label_names[k]); it != by_region.end()) region_class[c.label_ids[k]] = cls_of(it->second);
+  for (int v = 0; v < c.vertices(); ++v)
+    if (auto it = region_class.find(c.template_labels(v)); it != region_class.end()) cls.ids(v) = it->second;
+  for (const auto& [v, count] : by_vertex)
+    if (v >= 0 && v < c.vertices()) cls.ids(v) = std::max(cls.ids(v), cls_of(count));
+  return cls;
+}
+
 int run_classify(const ClassifyArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   if (a.store.empty() == a.table.empty()) throw InvalidInputError("cohort classify: give a STORE or --table CSV (one of them)");
   FeatureSet fs_;
   Eigen::VectorXi y;
   std::string source;
+  std::optional<CohortView> view;  // a store's template, for the pictures of the selected regions
   if (!a.table.empty()) {
     const SubjectTable t = read_subject_table(a.table, a.covariates, a.group_column);
     fs_ = t.features;
     y = t.y;
     source = a.table;
   } else {
-    const CohortView c = read_cohort_store_for_learning(a.store);
+    view = read_cohort_store_for_learning(a.store);
+    const CohortView& c = *view;
     const Usable u = usable_subjects(c);
     const auto attrs = split(a.attributes);
     if (a.features == "type1") fs_ = type1_features(c, u.rows, attrs, a.smooth);
@@ -166,6 +240,15 @@ int run_classify(const ClassifyArgs& a) {
             std::sort(cnt.begin(), cnt.end());
             for (size_t i = 0; i < cnt.size() && i < 30; ++i) top.push_back({{"feature", fs_.names[static_cast<size_t>(cnt[i].second)]}, {"folds_selected", -cnt[i].first}});
             row["selected_most_often"] = top;
+            // The first classifier's nested selection drawn on the template, once per selection method and fold count.
+            const std::string pic = a.out + "/selected_" + selector_name(sel) + "_" + std::to_string(k) + "fold.png";
+            if (view && !a.out.empty() && m == methods.front()) {
+              draw_on_template(pic, *view, selection_classes(*view, fs_, r.selected_count, k),
+                               "planar map; red: chosen in at least half of the folds, orange: fewer",
+                               std::string("regions chosen by nested ") + selector_name(sel) + " selection (" +
+                                   std::to_string(k) + " outer folds, " + method_name(m) + ") on " + view->template_name);
+              if (std::filesystem::exists(pic)) row["selected_picture"] = pic;
+            }
           }
           rows.push_back(row);
           const Metrics& pm = r.pooled;
@@ -367,36 +450,11 @@ int run_stats(const StatsArgs& a) {
         cls.ids[v] = s_ ? (p ? 1 : 2) : (p ? 3 : 0);
       }
     }
-    try {
-      const PreparedSurface ps = prepare_labeled_surface(mesh, tl);
-      const SurfaceMap sm = map_labeled_surface(ps.surface, MapMethod::Intrinsic);
-      Eigen::VectorXi fl(sm.surface.mesh.num_faces());
-      for (int f = 0; f < fl.size(); ++f) {  // the class of the input face it lies in (its highest corner class)
-        const int fo = sm.surface.face_origin[static_cast<size_t>(f)];
-        int best = 0;
-        for (int k = 0; k < 3; ++k) {
-          const int x = cls.ids[mesh.F(fo, k)];
-          if ((x == 1 || x == 2) || (x == 3 && best == 0)) best = (best == 1 || best == 2) ? best : x;
-        }
-        fl[f] = best;
-      }
-      MapPanel panel;
-      panel.mesh = &sm.surface.mesh;
-      panel.uv = &sm.map.uv;
-      panel.face_labels = &fl;
-      panel.table = &cls.table;
-      panel.graph = &sm.graph.graph;
-      panel.title = planted.empty() ? "planar map; red: t > 0, blue: t < 0; lines: atlas graph"
-                                    : "planar map; red: planted, blue: not planted, pink: missed";
-      FigureOptions fo;
-      fo.surface3d = &mesh;
-      fo.labels3d = &cls;
-      fo.title = std::string(m.p_tfce.size() ? "TFCE" : "max-T") + "-significant vertices (p <= 0.05, " +
-                 std::to_string(a.permutations) + " permutations) on " + c.template_name;
-      render_map_figure(a.out + "/map_significant.png", {panel}, fo);
-    } catch (const TopologyError& e) {
-      std::cerr << "gcmap: warning: no planar map of the template (" << e.what() << ")\n";
-    }
+    draw_on_template(a.out + "/map_significant.png", c, cls,
+                     planted.empty() ? "planar map; red: t > 0, blue: t < 0; lines: atlas graph"
+                                     : "planar map; red: planted, blue: not planted, pink: missed",
+                     std::string(m.p_tfce.size() ? "TFCE" : "max-T") + "-significant vertices (p <= 0.05, " +
+                         std::to_string(a.permutations) + " permutations) on " + c.template_name);
   }
   if (a.json_out) std::cout << doc.dump(2) << "\n";
   else

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <random>
 
+#include <nlohmann/json.hpp>
+
 #include "gcmap/cohort/learn/classify.hpp"
 #include "gcmap/cohort/learn/features.hpp"
 #include "gcmap/cohort/learn/group_stats.hpp"
@@ -402,6 +404,23 @@ TEST(LearnCli, ClassifyAndStatsWriteTablesAndPictures) {
   EXPECT_NE(r.output.find("all-subjects"), std::string::npos);
   for (const char* f : {"classify.csv", "classify.json", "roc.png", "roc.svg"})
     EXPECT_TRUE(std::filesystem::exists(dir / (std::string("cl/") + f))) << f;
+  // The nested CFS selection finds the planted region in every outer fold; where the template can be mapped the
+  // selected regions are drawn on it (this two-region grid cannot: not 3-connected, so no picture is promised).
+  {
+    const auto doc = nlohmann::json::parse(test::read_text(dir / "cl/classify.json"));
+    bool seen = false;
+    for (const auto& row : doc["results"]) {
+      if (row["selection"] != "cfs" || row["protocol"] != "nested" || row["classifier"] != "knn") continue;
+      seen = true;
+      ASSERT_FALSE(row["selected_most_often"].empty());
+      EXPECT_EQ(row["selected_most_often"][0]["feature"].get<std::string>().rfind("left:", 0), 0u) << row["selected_most_often"];
+      EXPECT_EQ(row["selected_most_often"][0]["folds_selected"], 4);
+      if (row.contains("selected_picture")) {
+        EXPECT_TRUE(std::filesystem::exists(row["selected_picture"].get<std::string>()));
+      }
+    }
+    EXPECT_TRUE(seen);
+  }
   r = test::run_cli("cohort stats " + (dir / "missing.h5"));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("missing.h5"), std::string::npos) << r.output;
