@@ -150,6 +150,7 @@ if(GCMAP_BUILD_MORPH)
     src/morph/morph_surfaces.cpp
   )
   add_library(gcmap::morph ALIAS gcmap_morph)
+  set_target_properties(gcmap_morph PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module too
   target_link_libraries(gcmap_morph PUBLIC gcmap::gcmap PRIVATE CGAL::CGAL dlib::dlib PkgConfig::CAIRO
     ${OPENCV_IMGCODECS_LIBRARY} ${OPENCV_IMGPROC_LIBRARY} ${OPENCV_CORE_LIBRARY})
   target_include_directories(gcmap_morph SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})

@@ -2,6 +2,10 @@
 # importable with PYTHONPATH=<build>/python (the tests do that; setup.py copies the same files into a wheel).
 pybind11_add_module(_gcmap src/gcmap_python.cpp)
 target_link_libraries(_gcmap PRIVATE gcmap::gcmap)
+if(TARGET gcmap_morph)  # the surface morph of faces (CGAL, OpenCV, dlib stay private to gcmap::morph)
+  target_link_libraries(_gcmap PRIVATE gcmap::morph)
+  target_compile_definitions(_gcmap PRIVATE GCMAP_PY_MORPH=1)
+endif()
 target_compile_options(_gcmap PRIVATE -Wall -Wextra)
 set_target_properties(_gcmap PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/gcmap)
 configure_file(gcmap/__init__.py ${CMAKE_BINARY_DIR}/python/gcmap/__init__.py COPYONLY)

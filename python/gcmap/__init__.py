@@ -27,6 +27,7 @@ from ._gcmap import (  # noqa: F401  (the public API)
     prepare,
     read_correspondence,
     read_labels,
+    read_landmarks,
     read_surface,
     read_values,
     register_prepared,
@@ -34,13 +35,17 @@ from ._gcmap import (  # noqa: F401  (the public API)
     write_surface,
     write_values,
 )
+from ._gcmap import has_morph  # noqa: E402
+
+if has_morph:
+    from ._gcmap import FaceMorph, morph_faces  # noqa: F401
 
 __all__ = [
     "Correspondence", "Error", "InvalidInputError", "IoError", "Labels", "PlanarMap", "PreparedSurface",
     "Registration", "SolverError", "Surface", "TopologyError", "atlas_graph", "labels_from_nibabel_annot",
-    "labels_from_gifti", "map_surface", "prepare", "read_correspondence", "read_labels", "read_surface",
+    "labels_from_gifti", "map_surface", "prepare", "read_correspondence", "read_labels", "read_landmarks", "read_surface",
     "read_values", "register", "register_prepared", "write_labels", "write_surface", "write_values",
-]
+] + (["FaceMorph", "morph_faces"] if has_morph else [])
 
 
 def labels_from_nibabel_annot(ids, ctab, names):

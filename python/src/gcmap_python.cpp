@@ -26,6 +26,10 @@
 #include "gcmap/register/match_labels.hpp"
 #include "gcmap/register/refine_graphs.hpp"
 #include "gcmap/register/register_pair.hpp"
+#include "gcmap/io/landmarks.hpp"
+#if GCMAP_PY_MORPH
+#include "gcmap/morph/morph_surfaces.hpp"
+#endif
 #include "gcmap/register/register_surfaces.hpp"
 
 namespace py = pybind11;
@@ -178,6 +182,54 @@ RegisterResult register_arrays(const Eigen::MatrixX3d& sv, const Eigen::MatrixX3
   const Mesh a = make_mesh(sv, sf), b = make_mesh(tv, tf);
   return result_of(register_inputs(a, sl, b, tl, po), po.pair, a.num_vertices(), b);
 }
+
+#if GCMAP_PY_MORPH
+// 'gcmap morph' from arrays: the target moved onto the source by the landmark similarity (unless align is false), both
+// scans made disks with their landmarks inserted, the landmark graph built on both, registered; frames are the
+// source's vertices (fill patches left out) moved along t, the last one on the target.
+struct FaceMorphResult {
+  SurfaceCorrespondence correspondence;  // source input vertex -> target input face and barycentric weights
+  Eigen::MatrixX3i faces;                // of every frame
+  std::vector<Eigen::MatrixX3d> frames;
+  json report;
+};
+
+FaceMorphResult morph_faces(const Eigen::MatrixX3d& sv, const Eigen::MatrixX3i& sf, const Eigen::MatrixX3d& sl,
+                            const Eigen::MatrixX3d& tv, const Eigen::MatrixX3i& tf, const Eigen::MatrixX3d& tl,
+                            const std::string& graph, int frames, bool align) {
+  if (sl.rows() != tl.rows())
+    throw InvalidInputError("landmarks: " + std::to_string(sl.rows()) + " on the source, " + std::to_string(tl.rows()) + " on the target");
+  if (frames < 2 || frames > 1000) throw InvalidInputError("frames: must be between 2 and 1000");
+  const int L = static_cast<int>(sl.rows());
+  const morph::SurfaceGraphDesign design = graph == "ibug68" ? morph::ibug68_design()
+                                           : graph == "auto"   ? morph::automatic_design(L)
+                                                               : morph::read_graph_design(graph, L);
+  const Mesh a = make_mesh(sv, sf);
+  Mesh b = make_mesh(tv, tf);
+  Eigen::MatrixX3d tl_at = tl;
+  if (align) {
+    const morph::Similarity sim = morph::fit_similarity(tl, sl);
+    b.V = sim.apply(b.V);
+    tl_at = sim.apply(tl);
+  }
+  morph::FaceRegistration fr = morph::register_faces(morph::prepare_face(a, sl, "source"), morph::prepare_face(b, tl_at, "target"), design);
+  const Registration& r = fr.registration;
+  if (!r.h_checks.bijective())
+    throw SolverError("the registration is not one-to-one (" + std::to_string(r.h_checks.flipped) + " flipped faces)");
+  const UnfilledMesh u = drop_filled(r.source.surface);
+  FaceMorphResult out;
+  out.faces = u.mesh.F;
+  for (int i = 0; i < frames; ++i) {
+    const Eigen::MatrixX3d P = morph::morph_positions(r, static_cast<double>(i) / (frames - 1));
+    Eigen::MatrixX3d f(u.mesh.num_vertices(), 3);
+    for (int v = 0; v < f.rows(); ++v) f.row(v) = P.row(u.vertex_of[static_cast<size_t>(v)]);
+    out.frames.push_back(std::move(f));
+  }
+  out.correspondence = morph::face_input_correspondence(fr, a.num_vertices(), b);  // weights are read in the aligned target
+  out.report = morph::face_registration_json(fr);
+  return out;
+}
+#endif
 
 // Python exception classes mirroring gcmap/errors.hpp; the bases make them catchable as the builtin kinds too.
 PyObject *g_error, *g_invalid, *g_topology, *g_solver, *g_io;
@@ -361,4 +413,29 @@ PYBIND11_MODULE(_gcmap, m) {
       py::arg("target_faces"), py::arg("target_labels"), py::arg("cut") = std::vector<std::string>{},
       py::arg("method") = "intrinsic", py::arg("relax_range") = 2,
       "As 'gcmap register': target label names matched to the source's, both prepared, refined, registered.");
+  m.def(
+      "read_landmarks",
+      [](const std::string& path) { return io::read_landmarks_3d(path).points; }, py::arg("path"),
+      "Landmarks (#L×3) from menpo LJSON (iBUG-68 groups put in the standard order), CSV x,y,z or MeshLab .pp.");
+#if GCMAP_PY_MORPH
+  py::class_<FaceMorphResult>(m, "FaceMorph", "A landmark-graph registration of two disk-like surfaces and its morph.")
+      .def_readonly("correspondence", &FaceMorphResult::correspondence)
+      .def_readonly("faces", &FaceMorphResult::faces, "faces of every frame (the source's, fill patches left out)")
+      .def_readonly("frames", &FaceMorphResult::frames, "vertex positions per frame (#V×3 each): t = 0 the source, t = 1 on the target")
+      .def_property_readonly("report", [](const FaceMorphResult& r) { return to_python(r.report); });
+  m.def(
+      "morph_faces",
+      [](const Eigen::MatrixX3d& sv, const Eigen::MatrixX3i& sf, const Eigen::MatrixX3d& sl, const Eigen::MatrixX3d& tv,
+         const Eigen::MatrixX3i& tf, const Eigen::MatrixX3d& tl, const std::string& graph, int frames, bool align) {
+        py::gil_scoped_release release;
+        return morph_faces(sv, sf, sl, tv, tf, tl, graph, frames, align);
+      },
+      py::arg("source_vertices"), py::arg("source_faces"), py::arg("source_landmarks"), py::arg("target_vertices"),
+      py::arg("target_faces"), py::arg("target_landmarks"), py::arg("graph") = "ibug68", py::arg("frames") = 20,
+      py::arg("align") = true,
+      "As 'gcmap morph' without colours and pictures: graph 'ibug68', 'auto' or a JSON graph file.");
+  m.attr("has_morph") = true;
+#else
+  m.attr("has_morph") = false;
+#endif
 }

@@ -160,3 +160,28 @@ def test_long_calls_release_the_gil(fs5):
     stop.set()
     t.join()
     assert during > 5  # the other thread ran while the map was computed
+
+
+@pytest.mark.skipif(not getattr(gcmap, "has_morph", False), reason="built without the morph stage")
+def test_morph_faces_equals_the_cli(tmp_path):
+    d = data_root() / "faces_menpo3d"
+    s, t = gcmap.read_surface(str(d / "james.obj")), gcmap.read_surface(str(d / "template.ply"))
+    ls, lt = gcmap.read_landmarks(str(d / "james.ljson")), gcmap.read_landmarks(str(d / "template.ljson"))
+    assert ls.shape == (68, 3) and lt.shape == (68, 3)
+    m = gcmap.morph_faces(s.vertices, s.faces, ls, t.vertices, t.faces, lt, frames=3)
+    assert m.report["h"]["flipped_faces"] == 0 and m.report["graph"]["isomorphic"]
+    assert len(m.frames) == 3 and all(f.shape == m.frames[0].shape for f in m.frames)
+    cli("morph", d / "james.obj", d / "template.ply", "--landmarks-src", d / "james.ljson", "--landmarks-tgt",
+        d / "template.ljson", "--frames", "3", "-q", "-o", tmp_path / "m")
+    ref = gcmap.read_correspondence(str(tmp_path / "m/correspondence.gcmcorr"))
+    np.testing.assert_array_equal(m.correspondence.corners, ref.corners)
+    np.testing.assert_allclose(m.correspondence.weights, ref.weights, rtol=0, atol=1e-9)  # solves in parallel: last bits
+    def rows_sorted(a):
+        return a[np.lexsort(np.round(a, 3).T)]
+
+    for i in (0, 2):  # the CLI's frame meshes hold the same points (read back in another vertex order)
+        f = gcmap.read_surface(str(tmp_path / f"m/frames/frame_00{i}.ply"))
+        assert f.faces.shape == m.faces.shape
+        np.testing.assert_allclose(rows_sorted(f.vertices), rows_sorted(m.frames[i]), rtol=0, atol=1e-6)
+    with pytest.raises(gcmap.InvalidInputError):
+        gcmap.morph_faces(s.vertices, s.faces, ls[:60], t.vertices, t.faces, lt)
