@@ -46,4 +46,17 @@ double corner_angle(const Mesh& mesh, int f, int k) {
   return std::atan2(a.cross(b).norm(), a.dot(b));
 }
 
+Eigen::Vector3d clamped_barycentric(const Mesh& mesh, int f, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d A = mesh.V.row(mesh.F(f, 0)), B = mesh.V.row(mesh.F(f, 1)), C = mesh.V.row(mesh.F(f, 2));
+  const Eigen::Vector3d e0 = B - A, e1 = C - A, d = p - A;
+  const double d00 = e0.dot(e0), d01 = e0.dot(e1), d11 = e1.dot(e1), det = d00 * d11 - d01 * d01;
+  Eigen::Vector3d w(1, 0, 0);
+  if (det > 0) {
+    const double wb = (d11 * e0.dot(d) - d01 * e1.dot(d)) / det, wc = (d00 * e1.dot(d) - d01 * e0.dot(d)) / det;
+    w = Eigen::Vector3d(1 - wb - wc, wb, wc).cwiseMax(0.0);
+    w /= w.sum();
+  }
+  return w;
+}
+
 }  // namespace gcmap

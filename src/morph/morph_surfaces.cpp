@@ -103,17 +103,7 @@ SurfaceCorrespondence face_input_correspondence(const FaceRegistration& fr, int 
       ++fill;
       continue;
     }
-    const Eigen::Vector3d p = r.deformed.row(v).transpose();
-    const Eigen::Vector3d A = target_input.V.row(target_input.F(fo, 0)), B = target_input.V.row(target_input.F(fo, 1)),
-                          C = target_input.V.row(target_input.F(fo, 2));
-    const Eigen::Vector3d e0 = B - A, e1 = C - A, d = p - A;
-    const double d00 = e0.dot(e0), d01 = e0.dot(e1), d11 = e1.dot(e1), det = d00 * d11 - d01 * d01;
-    Eigen::Vector3d w(1, 0, 0);
-    if (det > 0) {
-      const double wb = (d11 * e0.dot(d) - d01 * e1.dot(d)) / det, wc = (d00 * e1.dot(d) - d01 * e0.dot(d)) / det;
-      w = Eigen::Vector3d(1 - wb - wc, wb, wc).cwiseMax(0.0);
-      w /= w.sum();
-    }
+    const Eigen::Vector3d w = clamped_barycentric(target_input, fo, r.deformed.row(v).transpose());
     out.target_face[in] = fo;
     out.corners.row(in) = target_input.F.row(fo);
     out.weights.row(in) = w.transpose();

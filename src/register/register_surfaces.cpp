@@ -377,17 +377,7 @@ SurfaceCorrespondence input_correspondence(const Registration& r, const Correspo
       throw InvalidInputError("input_correspondence: source vertex " + std::to_string(v) + " has input index " +
                               std::to_string(in) + " outside the " + std::to_string(source_input_vertices) + " input vertices");
     const int fo = tg.face_origin[c.face[v]];
-    const Eigen::Vector3d p = deformed.row(v).transpose();
-    const Eigen::Vector3d A = target_input.V.row(target_input.F(fo, 0)), B = target_input.V.row(target_input.F(fo, 1)),
-                          C = target_input.V.row(target_input.F(fo, 2));
-    const Eigen::Vector3d e0 = B - A, e1 = C - A, d = p - A;
-    const double d00 = e0.dot(e0), d01 = e0.dot(e1), d11 = e1.dot(e1), det = d00 * d11 - d01 * d01;
-    Eigen::Vector3d w(1, 0, 0);
-    if (det > 0) {
-      const double wb = (d11 * e0.dot(d) - d01 * e1.dot(d)) / det, wc = (d00 * e1.dot(d) - d01 * e0.dot(d)) / det;
-      w = Eigen::Vector3d(1 - wb - wc, wb, wc).cwiseMax(0.0);
-      w /= w.sum();
-    }
+    const Eigen::Vector3d w = clamped_barycentric(target_input, fo, deformed.row(v).transpose());
     out.target_face[in] = fo;
     out.corners.row(in) = target_input.F.row(fo);
     out.weights.row(in) = w.transpose();

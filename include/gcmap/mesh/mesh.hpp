@@ -28,4 +28,8 @@ Eigen::MatrixX3d vertex_normals(const Mesh& mesh);
 /// Interior angle of face f at its corner k (0..2), in radians.
 double corner_angle(const Mesh& mesh, int f, int k);
 
+/// Barycentric weights (of face f's corners in order) of p projected into the face's plane, clamped to the triangle
+/// and renormalised: finite, ≥ 0, summing to 1. A degenerate face gives (1, 0, 0).
+Eigen::Vector3d clamped_barycentric(const Mesh& mesh, int f, const Eigen::Vector3d& p);
+
 }  // namespace gcmap
