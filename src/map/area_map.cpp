@@ -116,11 +116,7 @@ NodeSystem node_system(const Mesh& mesh, const Topology& t, const ConstraintGrap
   std::vector<double> w;
   for (size_t i = 0; i < ns.nodes.size(); ++i) {
     const int v = g.nodes[ns.nodes[i]].vertex;
-    nbrs.clear();
-    auto [rb, re] = t.ring(v);
-    auto [hb, he] = t.ring_halfedges(v);
-    for (int j = 0; j < re - rb; ++j)
-      if (hb[j] >= 0 && detail::is_graph_halfedge(t, cg.face_regions, hb[j])) nbrs.push_back(rb[j]);
+    detail::graph_neighbours(t, cg.face_regions, v, nbrs);
     const int k = static_cast<int>(nbrs.size());
     if (k < 2) throw TopologyError("node at vertex " + std::to_string(v) + " has fewer than two graph neighbours");
     w.resize(k);

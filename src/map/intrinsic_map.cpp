@@ -60,11 +60,7 @@ PlanarMap intrinsic_map(const Mesh& mesh, const Topology& t, const ConstraintGra
       continue;
     }
     // Node: mean-value weights over its graph neighbours, in ring order.
-    nbrs.clear();
-    auto [rb, re] = t.ring(v);
-    auto [hb, he] = t.ring_halfedges(v);
-    for (int j = 0; j < re - rb; ++j)
-      if (hb[j] >= 0 && detail::is_graph_halfedge(t, cg.face_regions, hb[j])) nbrs.push_back(rb[j]);
+    detail::graph_neighbours(t, cg.face_regions, v, nbrs);
     const int k = static_cast<int>(nbrs.size());
     if (k < 2) throw TopologyError("node at vertex " + std::to_string(v) + " has fewer than two graph neighbours");
     if (k > static_cast<int>(w.size())) w.resize(k);

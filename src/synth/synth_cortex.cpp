@@ -285,6 +285,27 @@ std::vector<std::pair<int, int>> region_adjacency(const Mesh& mesh, const Eigen:
   return {s.begin(), s.end()};
 }
 
+namespace {
+// The end of every generated subject: its registered sphere (the truth plus a smooth angular error of `error` rad)
+// and the flips measured against its base (adjacencies present in one parcellation only).
+void finish_subject(SynthSubject& out, const SynthSurface& base, double error, std::mt19937_64& rng) {
+  const VectorField ef = make_vector_field(rng, 6, 3.0, error);
+  const int nv = out.surface.mesh.num_vertices();
+  out.sphere_reg.resize(nv, 3);
+  for (int v = 0; v < nv; ++v) {
+    const Eigen::Vector3d q = out.truth_sphere.row(v);
+    Eigen::Vector3d d = ef(q);
+    d -= d.dot(q) * q;
+    out.sphere_reg.row(v) = 100.0 * (q + d).normalized();
+  }
+  const auto a = region_adjacency(base.mesh, base.labels.ids);
+  const auto b = region_adjacency(out.surface.mesh, out.surface.labels.ids);
+  std::vector<std::pair<int, int>> diff;
+  std::set_symmetric_difference(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(diff));
+  out.flips_measured = static_cast<int>(diff.size() / 2);
+}
+}  // namespace
+
 SynthSubject synth_subject(const SynthOptions& base, const SubjectOptions& o) {
   check_subject_options(o);
   const Model m = base_model(base);
@@ -354,21 +375,7 @@ SynthSubject synth_subject(const SynthOptions& base, const SubjectOptions& o) {
   const int nv = out.surface.mesh.num_vertices();
   out.truth_points.resize(nv, 3);
   for (int v = 0; v < nv; ++v) out.truth_points.row(v) = shape(m, nullptr, out.truth_sphere.row(v));
-  // Registered sphere: the truth plus a smooth angular error.
-  const VectorField ef = make_vector_field(rng, 6, 3.0, o.sphere_reg_error);
-  out.sphere_reg.resize(nv, 3);
-  for (int v = 0; v < nv; ++v) {
-    const Eigen::Vector3d q = out.truth_sphere.row(v);
-    Eigen::Vector3d d = ef(q);
-    d -= d.dot(q) * q;
-    out.sphere_reg.row(v) = 100.0 * (q + d).normalized();
-  }
-  // Measured flips: adjacencies present in one parcellation only.
-  const auto a = region_adjacency(base_surface.mesh, base_surface.labels.ids);
-  const auto b = region_adjacency(out.surface.mesh, out.surface.labels.ids);
-  std::vector<std::pair<int, int>> diff;
-  std::set_symmetric_difference(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(diff));
-  out.flips_measured = static_cast<int>(diff.size() / 2);
+  finish_subject(out, base_surface, o.sphere_reg_error, rng);
   return out;
 }
 
@@ -425,19 +432,7 @@ SynthSubject synth_subject_from(const SynthSurface& base, const SubjectOptions& 
     out.surface.labels.ids[v] = base.labels.ids[base.mesh.F(f, k)];
     if (held) out.surface.held_out.ids[v] = base.held_out.ids[base.mesh.F(f, k)];
   }
-  const VectorField ef = make_vector_field(rng, 6, 3.0, o.sphere_reg_error);
-  out.sphere_reg.resize(nv, 3);
-  for (int v = 0; v < nv; ++v) {
-    const Eigen::Vector3d q = out.truth_sphere.row(v);
-    Eigen::Vector3d d = ef(q);
-    d -= d.dot(q) * q;
-    out.sphere_reg.row(v) = 100.0 * (q + d).normalized();
-  }
-  const auto a = region_adjacency(base.mesh, base.labels.ids);
-  const auto b = region_adjacency(out.surface.mesh, out.surface.labels.ids);
-  std::vector<std::pair<int, int>> diff;
-  std::set_symmetric_difference(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(diff));
-  out.flips_measured = static_cast<int>(diff.size() / 2);
+  finish_subject(out, base, o.sphere_reg_error, rng);
   return out;
 }
 

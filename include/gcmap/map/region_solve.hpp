@@ -44,5 +44,14 @@ inline bool is_graph_halfedge(const Topology& t, const Eigen::VectorXi& regions,
   const int tw = t.twin(h);
   return tw < 0 || regions[Topology::face_of(tw)] != regions[Topology::face_of(h)];
 }
+/// The graph neighbours of vertex v (vertices joined to it by a graph edge), in ring order, into `out` (cleared).
+inline void graph_neighbours(const Topology& t, const Eigen::VectorXi& regions, int v, std::vector<int>& out) {
+  out.clear();
+  auto [rb, re] = t.ring(v);
+  auto [hb, he] = t.ring_halfedges(v);
+  (void)he;
+  for (int j = 0; j < re - rb; ++j)
+    if (hb[j] >= 0 && is_graph_halfedge(t, regions, hb[j])) out.push_back(rb[j]);
+}
 
 }  // namespace gcmap::detail
