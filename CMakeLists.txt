@@ -88,6 +88,7 @@ set(GCMAP_SOURCES
   src/map/map_checks.cpp
   src/map/map_surface.cpp
   src/register/compare_graphs.cpp
+  src/register/label_parts.cpp
   src/register/match_labels.cpp
   src/register/register_pair.cpp
   src/register/register_surfaces.cpp

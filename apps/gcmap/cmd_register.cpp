@@ -36,6 +36,7 @@ struct RegisterExtras {
   int max_attempts = RefineOptions{}.max_attempts;
   double refine_time = RefineOptions{}.time_limit;
   bool local_only = false;             // no merge fallback
+  bool whole_labels = false;           // no part-by-part constraints for labels split on both surfaces
   bool html = false;                   // also write report.html (render/register_page.hpp)
 };
 
@@ -120,6 +121,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   po.pair.refine.max_attempts = x.max_attempts;
   po.pair.refine.time_limit = x.refine_time;
   po.pair.refine.merge_fallback = !x.local_only;
+  po.split_parts = !x.whole_labels;
   const bool tty = isatty(2);
   if (tty)  // a progress line on a terminal only
     po.pair.refine.progress = [](const RefineProgress& p) {
@@ -136,6 +138,10 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   const LabelMatch& match = p.label_match;
   if (!as_json && (match.renamed() > 0 || !match.only_source.empty() || !match.only_target.empty()))
     std::cout << label_match_table(match);
+  if (!as_json)
+    for (const LabelPartSplit& sp : p.split_parts)
+      std::cout << "constrained part by part (in " << sp.parts << " parts on both surfaces, matched by their neighbours): "
+                << sp.name << "\n";
   const Registration& r = p.registration;
   const LabeledSurface& s = r.source.surface;
 
@@ -171,6 +177,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   rep.update(score_stage(r.target.surface, r.correspondence, r.deformed, r.h_checks.flipped));
   if (p.refinement) rep["refinement"] = refine_report_to_json(*p.refinement, po.pair.refine);
   rep["label_matching"] = label_match_to_json(match);
+  rep["label_parts"] = label_parts_to_json(p.split_parts);
   json comparison = json::array();
   auto row = [&](const std::string& name, const json& j) {
     json e = {{"method", name}, {"dice", j["dice"]["overall"]}};
@@ -269,6 +276,8 @@ Command add_register_command(CLI::App& app) {
   c->add_option("--max-attempts", o->x.max_attempts, "cap on refinement contraction attempts")->check(CLI::Range(0, 1000000));
   c->add_option("--refine-time", o->x.refine_time, "time bound of the refinement (seconds)")->check(CLI::Range(0.0, 1e6));
   c->add_flag("--local-only", o->x.local_only, "local contractions only: no merging of conflicting regions");
+  c->add_flag("--whole-labels", o->x.whole_labels,
+              "keep one constraint region per label even when both surfaces show it in the same number of parts");
   c->add_option("--cut", o->cut, "medial-wall labels (as for prepare)")->delimiter(',');
   c->add_option("-o,--output", o->out, "output folder")->required();
   c->add_flag("--json", o->as_json, "print the report as JSON");

@@ -75,12 +75,22 @@ InputPairRegistration register_inputs(const Mesh& source, const Labels& source_l
                             (mo.map.empty() ? "" : " or the label map") + "); " + options.no_match_hint);
   apply_label_match(match, target_labels.table);
   borrow_colours_if_uniform(match, source_labels.table, target_labels.table);
+  LabelParts parts;
+  if (options.split_parts) {
+    LabelPartOptions lo = options.parts;
+    if (lo.ignore.empty()) lo.ignore = mo.ignore;
+    parts = split_shared_label_parts(source, source_labels, target, target_labels, lo);
+  }
+  const Labels& constraint_source = options.split_parts ? parts.source : source_labels;
+  const Labels& constraint_target = options.split_parts ? parts.target : target_labels;
   // Both prepared at once (two cores).
-  auto pending = std::async(std::launch::async, [&] { return prepare_labeled_surface(target, target_labels, options.prepare); });
-  PreparedSurface a = prepare_labeled_surface(source, source_labels, options.prepare);
+  auto pending =
+      std::async(std::launch::async, [&] { return prepare_labeled_surface(target, constraint_target, options.prepare); });
+  PreparedSurface a = prepare_labeled_surface(source, constraint_source, options.prepare);
   PreparedSurface b = pending.get();
   InputPairRegistration out;
   static_cast<PairRegistration&>(out) = register_pair(std::move(a), std::move(b), options.pair);
+  out.split_parts = std::move(parts.split);
   out.label_match = std::move(match);
   out.target_labels = std::move(target_labels);
   return out;
@@ -95,6 +105,12 @@ nlohmann::json refine_report_to_json(const RefineReport& rr, const RefineOptions
           {"attempts", rr.attempts}, {"max_attempts", ro.max_attempts}, {"limit", rr.limit},
           {"time_limit", ro.time_limit}, {"seconds", rr.seconds}, {"merge_rounds", rr.merge_rounds},
           {"merged_regions", merged}, {"consistent", rr.consistent}, {"actions", rr.actions}, {"unmatched", rr.unmatched}};
+}
+
+nlohmann::json label_parts_to_json(const std::vector<LabelPartSplit>& split) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const LabelPartSplit& s : split) a.push_back({{"label", s.name}, {"parts", s.parts}, {"similarity", s.similarity}});
+  return a;
 }
 
 nlohmann::json label_match_to_json(const LabelMatch& m) {

@@ -84,10 +84,13 @@ TEST(CliRefine, RealGlasserFsaverage5OntoFsLRRegistersWithoutFlips) {
   EXPECT_EQ(j["flipped_faces"], 0);
   EXPECT_EQ(j["label_matching"]["matched"], 180);
   EXPECT_TRUE(j["label_matching"]["only_source"].empty());
-  // What was relaxed stays a small part of the 180 regions.
-  int merged = 0;
-  for (const json& m : j["refinement"]["merged_regions"]) merged += static_cast<int>(m["members"].size());
-  EXPECT_LT(merged, 30);
+  // V2 lies in a dorsal and a ventral half on both meshes (V1 between them at the pole): constrained part by part,
+  // after which every conflict is local and nothing is merged (with V2 whole: 4 merges of 10 regions).
+  ASSERT_EQ(j["label_parts"].size(), 1u) << j["label_parts"];
+  EXPECT_EQ(j["label_parts"][0]["label"], "V2");
+  EXPECT_EQ(j["label_parts"][0]["parts"], 2);
+  EXPECT_TRUE(j["refinement"]["merged_regions"].empty()) << j["refinement"]["merged_regions"];
+  EXPECT_FALSE(j["dice"]["per_region"].contains("V2 (part 2)"));  // scored on the labels as given
   // Every original label is scored (180 regions, the medial wall, the unlabelled), the merged ones among them.
   EXPECT_GE(j["dice"]["per_region"].size(), 180u);
   for (const json& m : j["refinement"]["merged_regions"])

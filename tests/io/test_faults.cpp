@@ -140,15 +140,15 @@ TEST(Faults, GiftiWriterRoundTripsLabelsValuesAndSurfaces) {
 // after its first block.
 TEST(Faults, GzipGuardStopsAtTheLimitAndChecksTheStart) {
   TempDir d;
-  // 64 MiB of zeros: refused after the first block, not inflated.
+  // 64 MiB of zeros: refused after the first block, not inflated. With a 1 MiB limit, a reader that inflated first
+  // would report the limit; the format check on the start comes before it (no timing: that is for benchmarks).
+  io::set_inflate_limit_for_testing(size_t(1) << 20);
   test::write_text(d / "bomb.white.gz", gzip_bytes(std::string(64 << 20, '\0')));
-  const auto t0 = std::chrono::steady_clock::now();
   const std::string msg = error_of([&] { (void)io::read_surface(d / "bomb.white.gz"); });
   EXPECT_NE(msg.find("does not start like any supported format"), std::string::npos) << msg;
   EXPECT_NE(msg.find("bomb.white.gz"), std::string::npos) << msg;
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 0.1);
+  EXPECT_EQ(msg.find("exceeds the limit"), std::string::npos) << msg;
   // A plausible start (a text file) that inflates past the limit: stopped at the limit.
-  io::set_inflate_limit_for_testing(size_t(1) << 20);
   test::write_text(d / "big.obj.gz", gzip_bytes(std::string(3 << 20, 'v')));
   const std::string big = error_of([&] { (void)io::read_surface(d / "big.obj.gz"); });
   EXPECT_NE(big.find("exceeds the limit of 1 MiB"), std::string::npos) << big;

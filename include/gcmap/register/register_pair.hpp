@@ -9,6 +9,7 @@
 
 #include "gcmap/mesh/labels.hpp"
 #include "gcmap/prepare/prepare.hpp"
+#include "gcmap/register/label_parts.hpp"
 #include "gcmap/register/match_labels.hpp"
 #include "gcmap/register/refine_graphs.hpp"
 #include "gcmap/register/register_surfaces.hpp"
@@ -47,6 +48,10 @@ struct InputPairOptions {
   PairOptions pair;
   PrepareOptions prepare;    ///< applied to both surfaces
   LabelMatchOptions labels;  ///< matching of the target's label names to the source's; ignore defaults to the cut
+  /// Labels in the same number of large parts on both surfaces are constrained part by part (label_parts.hpp);
+  /// parts.ignore defaults to labels.ignore.
+  bool split_parts = true;
+  LabelPartOptions parts;
   /// The error when no region matches names both label sets and ends with the hint (the CLI names its options).
   std::string source_labels_name = "the source labels", target_labels_name = "the target labels";
   std::string no_match_hint = "give a label map or match by label key";
@@ -55,16 +60,19 @@ struct InputPairOptions {
 struct InputPairRegistration : PairRegistration {
   LabelMatch label_match;  ///< how the target's labels were renamed
   Labels target_labels;    ///< the target's input labels, its table renamed after label_match (for scoring, transfer)
+  std::vector<LabelPartSplit> split_parts;  ///< labels constrained part by part (scored as one label)
 };
 
 /// The pipeline from input meshes and per-vertex labels (input indexing): label matching (the target's table renamed
-/// after it), preparation of both surfaces (two threads), then register_pair. Throws InvalidInputError when no region
+/// after it), labels split into matched parts (split_shared_label_parts), preparation of both surfaces (two threads), then register_pair. Throws InvalidInputError when no region
 /// matches, and what prepare_labeled_surface and register_pair throw.
 InputPairRegistration register_inputs(const Mesh& source, const Labels& source_labels, const Mesh& target,
                                       Labels target_labels, const InputPairOptions& options = {});
 
 /// JSON of a refinement report (keys as in `gcmap register`'s report.json "refinement"); `options` gives the bounds.
 nlohmann::json refine_report_to_json(const RefineReport& r, const RefineOptions& options);
+/// JSON of the labels constrained part by part: [{label, parts, similarity}].
+nlohmann::json label_parts_to_json(const std::vector<LabelPartSplit>& split);
 /// JSON of a label match: matched count, renamed pairs with their rule, names left on either side, ambiguous names.
 nlohmann::json label_match_to_json(const LabelMatch& m);
 

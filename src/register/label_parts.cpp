@@ -1,0 +1,139 @@
+#include "gcmap/register/label_parts.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numeric>
+
+namespace gcmap {
+namespace {
+
+int find_root(std::vector<int>& parent, int x) {
+  while (parent[x] != x) x = parent[x] = parent[parent[x]];
+  return x;
+}
+
+struct Part {
+  std::vector<int> vertices;
+  std::map<std::string, double> around;  ///< neighbouring label name -> edges to it
+};
+
+// Large vertex-connected pieces of every used label, by label name (largest first), each with its neighbourhood.
+std::map<std::string, std::vector<Part>> label_parts(const Mesh& m, const Labels& l, const LabelPartOptions& o) {
+  const int n = m.num_vertices();
+  std::vector<int> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  const auto& ids = l.ids;
+  for (int f = 0; f < m.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int u = m.F(f, k), v = m.F(f, (k + 1) % 3);
+      if (ids[u] == ids[v]) parent[find_root(parent, u)] = find_root(parent, v);
+    }
+  std::map<int, std::vector<int>> pieces;  // root -> vertices
+  std::map<int, int> label_count;
+  for (int v = 0; v < n; ++v) {
+    if (ids[v] == kUnlabeled) continue;
+    pieces[find_root(parent, v)].push_back(v);
+    ++label_count[ids[v]];
+  }
+  std::map<int, std::vector<int>> roots_of_label;
+  for (const auto& [root, vs] : pieces) {
+    const int id = ids[vs.front()];
+    const double need = std::max<double>(o.min_vertices, o.min_share * label_count[id]);
+    if (vs.size() >= need) roots_of_label[id].push_back(root);
+  }
+  std::map<std::string, std::vector<Part>> out;
+  std::map<int, int> part_of_root;
+  for (auto& [id, roots] : roots_of_label) {
+    if (roots.size() < 2) continue;
+    const std::string name = l.table.name_of(id);
+    if (std::find(o.ignore.begin(), o.ignore.end(), name) != o.ignore.end()) continue;
+    std::sort(roots.begin(), roots.end(), [&](int a, int b) { return pieces[a].size() > pieces[b].size(); });
+    auto& parts = out[name];
+    for (int r : roots) {
+      part_of_root[r] = static_cast<int>(parts.size());
+      parts.push_back({pieces[r], {}});
+    }
+  }
+  // Neighbourhoods: edges from a part's vertex to a vertex of another label.
+  for (int f = 0; f < m.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int u = m.F(f, k), v = m.F(f, (k + 1) % 3);
+      if (ids[u] == ids[v]) continue;
+      for (auto [x, y] : {std::pair{u, v}, std::pair{v, u}}) {
+        if (ids[x] == kUnlabeled) continue;
+        auto it = part_of_root.find(find_root(parent, x));
+        if (it == part_of_root.end()) continue;
+        out[l.table.name_of(ids[x])][it->second].around[l.table.name_of(ids[y])] += 1;
+      }
+    }
+  return out;
+}
+
+double cosine(const std::map<std::string, double>& a, const std::map<std::string, double>& b) {
+  double ab = 0, aa = 0, bb = 0;
+  for (const auto& [k, x] : a) {
+    aa += x * x;
+    auto it = b.find(k);
+    if (it != b.end()) ab += x * it->second;
+  }
+  for (const auto& [k, y] : b) bb += y * y;
+  return aa > 0 && bb > 0 ? ab / std::sqrt(aa * bb) : 0.0;
+}
+
+int next_free_id(const LabelTable& t) {
+  int id = 0;
+  for (const auto& e : t.entries) id = std::max(id, e.id + 1);
+  return id;
+}
+
+void relabel_part(Labels& l, const Part& p, const std::string& name, int id, const LabelEntry& like) {
+  LabelEntry e = like;
+  e.id = id;
+  e.name = name;
+  e.r = static_cast<std::uint8_t>(like.r * 0.7), e.g = static_cast<std::uint8_t>(like.g * 0.7),
+  e.b = static_cast<std::uint8_t>(like.b * 0.7);
+  l.table.entries.push_back(e);
+  for (int v : p.vertices) l.ids[v] = id;
+}
+
+}  // namespace
+
+LabelParts split_shared_label_parts(const Mesh& source, const Labels& source_labels, const Mesh& target,
+                                    const Labels& target_labels, const LabelPartOptions& o) {
+  LabelParts out{source_labels, target_labels, {}};
+  const auto pa = label_parts(source, source_labels, o);
+  const auto pb = label_parts(target, target_labels, o);
+  for (const auto& [name, a] : pa) {
+    auto it = pb.find(name);
+    if (it == pb.end() || it->second.size() != a.size() || static_cast<int>(a.size()) > o.max_parts) continue;
+    const auto& b = it->second;
+    const LabelEntry* ea = source_labels.table.find(name);
+    const LabelEntry* eb = target_labels.table.find(name);
+    if (!ea || !eb) continue;
+    // Every assignment of b's parts to a's; the one with the largest summed similarity.
+    std::vector<int> perm(b.size()), best;
+    std::iota(perm.begin(), perm.end(), 0);
+    double best_sum = -1, best_min = 0;
+    do {
+      double sum = 0, mn = 1;
+      for (size_t i = 0; i < a.size(); ++i) {
+        const double s = cosine(a[i].around, b[perm[i]].around);
+        sum += s, mn = std::min(mn, s);
+      }
+      if (sum > best_sum) best_sum = sum, best_min = mn, best = perm;
+    } while (std::next_permutation(perm.begin(), perm.end()));
+    if (best_min < o.min_similarity) continue;
+    // a's largest part keeps the label on both surfaces; the others become "NAME (part k)".
+    int id_a = next_free_id(out.source.table), id_b = next_free_id(out.target.table);
+    for (size_t i = 1; i < a.size(); ++i) {
+      const std::string part = name + " (part " + std::to_string(i + 1) + ")";
+      relabel_part(out.source, a[i], part, id_a++, *ea);
+      relabel_part(out.target, b[best[i]], part, id_b++, *eb);
+    }
+    out.split.push_back({name, static_cast<int>(a.size()), best_min});
+  }
+  return out;
+}
+
+}  // namespace gcmap
