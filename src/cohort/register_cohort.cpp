@@ -22,6 +22,7 @@
 #include "gcmap/mesh/topology.hpp"
 #include "gcmap/register/compare_graphs.hpp"
 #include "gcmap/register/refine_graphs.hpp"
+#include "gcmap/register/register_pair.hpp"
 #include "gcmap/register/register_surfaces.hpp"
 #include "gcmap/register/sphere_correspondence.hpp"
 #include "gcmap/render/render_surface.hpp"
@@ -53,7 +54,7 @@ const std::string& need(const StudySubject& s, const char* key) {
 }
 
 std::string options_string(const CohortRegisterOptions& o) {
-  std::string s = std::string("gcmap-cohort-1|") + cohort_method_name(o.method) + "|relax=" + std::to_string(o.relax_range) +
+  std::string s = std::string("gcmap-cohort-2|") + cohort_method_name(o.method) + "|relax=" + std::to_string(o.relax_range) +
                   "|gifti=" + (o.gifti ? "1" : "0") + "|cut=";
   for (const auto& c : o.cut) s += c + ",";
   for (const auto& a : cohort_attribute_names()) s += "|" + a;
@@ -221,27 +222,17 @@ SubjectResult register_subject(const CohortTemplate& t, const StudySubject& s, c
     } else {
       PrepareOptions po;
       po.cut = o.cut;
-      PreparedSurface sp = prepare_labeled_surface(white.mesh, labels, po);
-      LabeledSurface a = t.prepared.surface;  // refinement edits both surfaces: a copy per subject
-      std::vector<char> virt;
-      steps = 0;
-      // The template's graph is extracted once (load_template); compare_surfaces would extract it again.
-      const GraphComparison c = compare_graphs(
-          *t.graph, a.table, extract_atlas_graph(sp.surface.mesh, Topology(sp.surface.mesh), sp.surface.face_labels),
-          sp.surface.table);
-      if ((!c.consistent() || c.two_edged_a + c.two_edged_b > 0) && o.method != CohortMethod::Disk) {
-        const RefineReport rr = refine_pair(a, sp.surface);
-        if (!rr.consistent)
-          throw TopologyError("the atlas graphs of the template and " + need(s, "labels") + " cannot be made consistent");
-        virt = virtual_vertices(a.mesh, rr.virtual_faces_a);
-        steps = rr.contracted_a + rr.contracted_b + rr.split_regions;
-      }
-      RegistrationOptions ro;
-      ro.method = o.method == CohortMethod::Disk ? RegistrationMethod::Disk : RegistrationMethod::Intrinsic;
-      if (o.relax_range > 0 && o.method != CohortMethod::Disk) ro.virtual_vertices = virt;
-      ro.relax_range = std::max(1, o.relax_range);
-      ro.map.threads = threads;
-      const Registration r = register_surfaces(a, sp.surface, ro);
+      // The pipeline of 'gcmap register' (register_pair: refinement when needed, both sides relaxed), from the
+      // template prepared once; its graph too is extracted once (load_template).
+      PairOptions pair;
+      pair.method = o.method == CohortMethod::Disk ? RegistrationMethod::Disk : RegistrationMethod::Intrinsic;
+      pair.relax_range = o.method == CohortMethod::Disk ? 0 : o.relax_range;
+      pair.map.threads = threads;
+      pair.source_graph = &*t.graph;
+      pair.source_name = "the template", pair.target_name = need(s, "labels");
+      const PairRegistration pr = register_pair(t.prepared, prepare_labeled_surface(white.mesh, labels, po), pair);
+      const Registration& r = pr.registration;
+      steps = pr.refinement ? pr.refinement->contracted_a + pr.refinement->contracted_b + pr.refinement->split_regions : 0;
       flipped = r.h_checks.flipped;
       corr = input_correspondence(r, ntv, white.mesh);
     }

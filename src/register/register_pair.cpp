@@ -6,6 +6,7 @@
 #include <set>
 
 #include "gcmap/errors.hpp"
+#include "gcmap/mesh/topology.hpp"
 #include "gcmap/register/compare_graphs.hpp"
 
 namespace gcmap {
@@ -39,7 +40,10 @@ PairRegistration register_pair(PreparedSurface source, PreparedSurface target, c
   out.target = std::move(target);
   LabeledSurface& a = out.source.surface;
   LabeledSurface& b = out.target.surface;
-  const GraphComparison c = compare_surfaces(a, b);
+  const GraphComparison c =
+      options.source_graph
+          ? compare_graphs(*options.source_graph, a.table, extract_atlas_graph(b.mesh, Topology(b.mesh), b.face_labels), b.table)
+          : compare_surfaces(a, b);
   if ((!c.consistent() || c.two_edged_a + c.two_edged_b > 0) && options.method != RegistrationMethod::Disk) {
     RefineReport rr = refine_pair(a, b, options.refine);
     if (!rr.consistent)

@@ -5,6 +5,7 @@
 
 #include "gcmap/cohort/register_cohort.hpp"
 #include "gcmap/errors.hpp"
+#include "gcmap/io/correspondence.hpp"
 #include "gcmap/io/io.hpp"
 #include "gcmap/synth/synth_cohort.hpp"
 #include "test_support.hpp"
@@ -109,4 +110,35 @@ TEST(CohortRegister, GiftiAndPlySubjectFoldersAreFound) {
     EXPECT_NEAR(diagnostics[2][k], diagnostics[0][k], 1e-4) << "ply (its own float rounding), diagnostic " << k;
   }
   EXPECT_GT(diagnostics[0][1], 0.85);
+}
+
+// A cohort subject is registered by the pipeline of 'gcmap register' (register_pair), from the template prepared
+// once: its correspondence is the one 'gcmap register TEMPLATE SUBJECT' writes, exactly (refinement and the
+// relaxation of both sides included).
+TEST(CohortRegister, SubjectCorrespondenceIsTheOneGcmapRegisterWrites) {
+  TempDir d;
+  SynthOptions base;
+  base.vertices = 8000;
+  SynthCohortOptions co;
+  co.subjects = 1;
+  co.subject.flips = 2;
+  write_synth_cohort(d / "study", base, co);
+  const Study study = load_study(d / "study");
+  ASSERT_EQ(study.subjects.size(), 1u);
+  CohortRegisterOptions o;
+  o.gifti = false;
+  const CohortTemplate t = load_template(study.template_subject, o);
+  const StudySubject& s = study.subjects[0];
+  const SubjectResult r = register_subject(t, s, o, d / "out");
+  EXPECT_GT(r.diagnostics[2], 0) << "refinement ran";
+  const auto& tf = study.template_subject.files;
+  const CliResult cli = gcmap::test::run_cli("register " + tf.at("white") + " " + s.files.at("white") + " --labels-src " +
+                                             tf.at("labels") + " --labels-tgt " + s.files.at("labels") + " -o " + d / "pair");
+  ASSERT_EQ(cli.exit_code, 0) << cli.output;
+  const SurfaceCorrespondence a = io::read_correspondence(d / ("out/subjects/" + s.id + "/correspondence.gcmcorr"));
+  const SurfaceCorrespondence b = io::read_correspondence(d / "pair/correspondence.gcmcorr");
+  ASSERT_EQ(a.source_vertices, b.source_vertices);
+  ASSERT_EQ(a.target_vertices, b.target_vertices);
+  EXPECT_TRUE(a.corners == b.corners);
+  EXPECT_TRUE(a.weights == b.weights);
 }

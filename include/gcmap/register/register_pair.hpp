@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "gcmap/graph/atlas_graph.hpp"
 #include "gcmap/mesh/labels.hpp"
 #include "gcmap/prepare/prepare.hpp"
 #include "gcmap/register/label_parts.hpp"
@@ -26,6 +27,9 @@ struct PairOptions {
   bool keep_unrelaxed = false;  ///< also compose the registration without relaxation (Registration::unrelaxed)
   /// Names of the two surfaces in error messages (file names in the CLI).
   std::string source_name = "the source", target_name = "the target";
+  /// The source's atlas graph when the caller has it already (a cohort's template, extracted once); it must be the
+  /// graph of the prepared source passed to register_pair. Null: extracted here.
+  const AtlasGraph* source_graph = nullptr;
 };
 
 struct PairRegistration {
