@@ -148,6 +148,7 @@ if(GCMAP_BUILD_MORPH)
     src/morph/label_graph.cpp
     src/morph/surface_graph.cpp
     src/morph/morph_surfaces.cpp
+    src/morph/register_image_pair.cpp
   )
   add_library(gcmap::morph ALIAS gcmap_morph)
   set_target_properties(gcmap_morph PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module too
@@ -161,6 +162,7 @@ endif()
 find_package(HDF5 REQUIRED COMPONENTS C)
 add_library(gcmap_cohort src/cohort/cohort_store.cpp src/cohort/register_cohort.cpp src/cohort/cohort_page.cpp)
 add_library(gcmap::cohort ALIAS gcmap_cohort)
+set_target_properties(gcmap_cohort PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module too
 target_link_libraries(gcmap_cohort PUBLIC gcmap::gcmap PRIVATE ${HDF5_C_LIBRARIES} Threads::Threads)
 target_include_directories(gcmap_cohort PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(gcmap_cohort PRIVATE ${HDF5_C_DEFINITIONS})
@@ -185,6 +187,7 @@ add_library(gcmap_learn
   src/cohort/learn/plots.cpp
 )
 add_library(gcmap::learn ALIAS gcmap_learn)
+set_target_properties(gcmap_learn PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module too
 target_include_directories(gcmap_learn SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(gcmap_learn PUBLIC gcmap::gcmap
   PRIVATE ${OPENCV_ML_LIBRARY} ${OPENCV_CORE_LIBRARY} ${HDF5_C_LIBRARIES} PkgConfig::CAIRO Threads::Threads)

@@ -13,14 +13,9 @@
 #include "gcmap/map/planar_map.hpp"
 
 #if GCMAP_WITH_MORPH
-#include "gcmap/morph/face_landmarks.hpp"
-#include "gcmap/morph/feature_graph.hpp"
 #include "gcmap/morph/image_io.hpp"
-#include "gcmap/morph/label_graph.hpp"
-#include "gcmap/morph/morph_images.hpp"
 #include "gcmap/morph/morph_page.hpp"
-#include "gcmap/morph/register_images.hpp"
-#include "gcmap/morph/triangulate_image.hpp"
+#include "gcmap/morph/register_image_pair.hpp"
 #include "gcmap/render/animation.hpp"
 #endif
 
@@ -59,108 +54,50 @@ int cmd_morph_image(const MorphImageOpts& o) {
     throw InvalidInputError("--landmarks-a and --landmarks-b go together");
   if (by_labels && (o.labels_a.empty() || o.labels_b.empty()))
     throw InvalidInputError("--labels-a and --labels-b go together");
-  if (o.edge_points < 0 || o.edge_points > 100) throw InvalidInputError("--edge-points must be between 0 and 100");
   if (o.frames < 2 || o.frames > 1000) throw InvalidInputError("--frames must be between 2 and 1000");
-  if (o.border_points < 0 || o.border_points > 100) throw InvalidInputError("--border-points must be between 0 and 100");
-  if (!(o.max_edge >= 0)) throw InvalidInputError("--max-edge must be ≥ 0");
-  morph::Landmarks la, lb;
-  if (by_landmarks) {  // before the images: the cheaper checks first
-    la = morph::read_landmarks(o.landmarks_a);
-    lb = morph::read_landmarks(o.landmarks_b);
-    if (la.points.rows() != lb.points.rows())
-      throw InvalidInputError(o.landmarks_a + " has " + std::to_string(la.points.rows()) + " landmarks, " +
-                              o.landmarks_b + " has " + std::to_string(lb.points.rows()));
-  }
-  morph::LabelImage sa, sb;
-  if (by_labels) {  // the label images first, and their pair checks (size, label set) inside label_graph_pair
-    sa = morph::read_label_image(o.labels_a);
-    sb = morph::read_label_image(o.labels_b);
+  morph::ImagePairFeatures features;
+  features.name_a = o.a, features.name_b = o.b;
+  if (by_landmarks) {  // the files before the images: the cheaper checks first
+    features.kind = morph::ImagePairFeatures::Kind::Landmarks;
+    features.landmarks_a = morph::read_landmarks(o.landmarks_a);
+    features.landmarks_b = morph::read_landmarks(o.landmarks_b);
+    features.landmarks_name_a = o.landmarks_a, features.landmarks_name_b = o.landmarks_b;
+  } else if (by_labels) {  // the label images first, and their pair checks (size, label set) inside label_graph_pair
+    features.kind = morph::ImagePairFeatures::Kind::Labels;
+    features.labels_a = morph::read_label_image(o.labels_a);
+    features.labels_b = morph::read_label_image(o.labels_b);
+    features.labels_name_a = o.labels_a, features.labels_name_b = o.labels_b;
+  } else {
+    features.kind = morph::ImagePairFeatures::Kind::DetectFaces;
   }
   const RgbImage ia = morph::read_image(o.a), ib = morph::read_image(o.b);
-  if (by_labels)
-    for (const auto& [l, im, ln, in] : {std::tuple{&sa, &ia, o.labels_a, o.a}, std::tuple{&sb, &ib, o.labels_b, o.b}})
-      if (l->width != im->width || l->height != im->height)
-        throw InvalidInputError(ln + " is " + std::to_string(l->width) + "×" + std::to_string(l->height) + ", its image " +
-                                in + " " + std::to_string(im->width) + "×" + std::to_string(im->height));
-  json report;
-  report["a"] = {{"file", o.a}, {"width", ia.width}, {"height", ia.height}};
-  report["b"] = {{"file", o.b}, {"width", ib.width}, {"height", ib.height}};
-  morph::PairGraphOptions gopt;
-  gopt.border_points_per_side = o.border_points;
-  if (o.detect_faces) {
-    const morph::FaceDetection da = morph::detect_face_landmarks(ia, o.a), db = morph::detect_face_landmarks(ib, o.b);
-    la = da.landmarks, lb = db.landmarks;
-    report["a"]["faces_found"] = da.faces_found, report["b"]["faces_found"] = db.faces_found;
-    report["a"]["face_box"] = da.box, report["b"]["face_box"] = db.box;
-    gopt.required_edges = morph::ibug68_curves();
-  }
-  morph::ImageMeshOptions mopt;
-  mopt.max_edge = o.max_edge;
-  morph::FeatureGraphPair g;  // landmarks: the pair's graphs; label images: their nodes (the piecewise-affine baseline)
-  morph::ImageMesh mesh_a, mesh_b;
-  std::optional<LabelTable> label_names;
-  int graph_edges = 0;
-  const auto t1 = clock::now();
-  if (by_labels) {
-    morph::LabelGraphOptions lo;
-    lo.edge_points = o.edge_points;
-    lo.tolerance = o.boundary_tolerance;
-    lo.island_sectors = o.island_sectors;
-    morph::LabelGraphPair lp = morph::label_graph_pair(std::move(sa), std::move(sb), o.labels_a, o.labels_b, mopt, lo);
-    auto cleanup = [](const morph::LabelCleanup& c) {
-      return json{{"pieces_merged", c.pieces_merged}, {"pixels_changed", c.pixels_changed},
-                  {"diagonal_contacts", c.diagonal_contacts}, {"islands_split", c.islands_split}};
-    };
-    json names = json::array();
-    for (const LabelEntry& e : lp.table.entries) names.push_back(e.name);
-    report["labels"] = {{"a", o.labels_a}, {"b", o.labels_b}, {"labels", names}, {"junctions", lp.junctions},
-                        {"edge_points_per_edge", o.edge_points}, {"simplification_tolerance", lp.tolerance},
-                        {"cleanup_a", cleanup(lp.cleanup_a)}, {"cleanup_b", cleanup(lp.cleanup_b)}};
-    graph_edges = lp.edges;
-    mesh_a = std::move(lp.a), mesh_b = std::move(lp.b);
-    g.a = std::move(lp.nodes_a), g.b = std::move(lp.nodes_b);
-    label_names = std::move(lp.table);
-  } else {
-    g = morph::pair_landmark_graph(la, ia.width, ia.height, lb, ib.width, ib.height, gopt);
-    graph_edges = static_cast<int>(g.a.edges.size());
-    mesh_a = morph::triangulate_image(g.a, mopt);
-    mesh_b = morph::triangulate_image(g.b, mopt);
-  }
-  const morph::ImageRegistration r = morph::register_images(std::move(mesh_a), std::move(mesh_b));
-  const auto t2 = clock::now();
-  if (!r.h_checks.ok(true) || r.warped_flips > 0)
-    throw SolverError("the registration is not one-to-one (" + std::to_string(r.h_checks.flipped) + " flipped, " +
-                      std::to_string(r.warped_flips) + " folded after composition)");
+  morph::ImagePairOptions po;
+  po.border_points = o.border_points, po.max_edge = o.max_edge, po.edge_points = o.edge_points;
+  po.island_sectors = o.island_sectors, po.boundary_tolerance = o.boundary_tolerance;
+  const morph::ImagePairRegistration pair = morph::register_image_pair(ia, ib, std::move(features), po);
+  const morph::ImageRegistration& r = pair.registration;
+  const morph::FeatureGraphPair& g = pair.graphs;
+  const morph::Landmarks &la = pair.landmarks_a, &lb = pair.landmarks_b;
+  const std::optional<LabelTable>& label_names = pair.label_names;
+  json report = pair.report;
+  report["a"]["file"] = o.a, report["b"]["file"] = o.b;
   std::vector<RgbImage> frames;
   json frame_stats = json::array();
+  const auto t_frames = clock::now();
   for (int i = 0; i < o.frames; ++i) {
-    morph::WarpStats st;
-    frames.push_back(morph::morph_frame(r, ia, ib, double(i) / (o.frames - 1), &st));
-    frame_stats.push_back({{"t", double(i) / (o.frames - 1)}, {"folded", st.folded}, {"uncovered_pixels", st.uncovered}});
+    frames.push_back(morph::image_pair_frame(pair, ia, ib, double(i) / (o.frames - 1), &frame_stats.emplace_back()));
   }
   const auto t3 = clock::now();
-  const int folds = morph::folds_between(r.a.image.mesh.F, r.a.image.mesh.V.leftCols<2>(), morph::inbetween_positions(r, 1.0));
-  const morph::ClassicMorph classic = morph::classic_morph(g.a, g.b);
+  const int folds = pair.folds;
+  const morph::ClassicMorph& classic = pair.classic;
   const RgbImage map_a = morph::draw_image_map(r.a, ia), map_b = morph::draw_image_map(r.b, ib);
   const RgbImage sheet = contact_sheet(frames, 5, 200);
   GifOptions gif;
   gif.delay_cs = o.gif_delay;
   gif.bounce = true;
   const std::vector<std::uint8_t> gif_bytes = encode_gif(frames, gif);
-  if (!by_labels) report["landmarks"] = la.points.rows();
-  report["graph"] = {{"points", g.a.points.rows()}, {"edges", graph_edges}, {"dropped_crossing_edges", g.dropped_edges},
-                     {"regions", r.a.image.regions}, {"nodes", r.a.graph.graph.nodes.size()}};
-  report["mesh"] = {{"a_vertices", r.a.image.mesh.num_vertices()}, {"a_faces", r.a.image.mesh.num_faces()},
-                    {"b_vertices", r.b.image.mesh.num_vertices()}, {"b_faces", r.b.image.mesh.num_faces()}};
-  report["map_a"] = map_checks_to_json(r.a.map.checks);
-  report["map_b"] = map_checks_to_json(r.b.map.checks);
-  report["h"] = map_checks_to_json(r.h_checks);
-  report["composed_folded_triangles"] = r.warped_flips;
-  report["inbetween_folds_any_t"] = folds;
-  report["classic_piecewise_affine"] = {{"triangles", classic.triangles.rows()}, {"folded_any_t", classic.folded}};
   report["frames"] = frame_stats;
-  report["seconds"] = {{"registration", std::chrono::duration<double>(t2 - t1).count()},
-                       {"frames", std::chrono::duration<double>(t3 - t2).count()}};
+  report["seconds"]["frames"] = std::chrono::duration<double>(t3 - t_frames).count();
   // Everything is computed: now write.
   std::vector<std::string> outputs;
   const int digits = std::max(3, static_cast<int>(std::to_string(o.frames - 1).size()));

@@ -1,0 +1,114 @@
+// The image pair registration of `gcmap morph-image`: features → matched graphs and meshes → register_images, checked.
+#include "gcmap/morph/register_image_pair.hpp"
+
+#include <chrono>
+#include <tuple>
+
+#include "gcmap/errors.hpp"
+#include "gcmap/map/planar_map.hpp"
+#include "gcmap/morph/face_landmarks.hpp"
+#include "gcmap/morph/triangulate_image.hpp"
+
+namespace gcmap::morph {
+
+namespace {
+
+std::string size_text(int w, int h) { return std::to_string(w) + "×" + std::to_string(h); }
+
+nlohmann::json cleanup_json(const LabelCleanup& c) {
+  return {{"pieces_merged", c.pieces_merged}, {"pixels_changed", c.pixels_changed},
+          {"diagonal_contacts", c.diagonal_contacts}, {"islands_split", c.islands_split}};
+}
+
+}  // namespace
+
+ImagePairRegistration register_image_pair(const RgbImage& a, const RgbImage& b, ImagePairFeatures f,
+                                          const ImagePairOptions& o) {
+  using clock = std::chrono::steady_clock;
+  using Kind = ImagePairFeatures::Kind;
+  if (o.edge_points < 0 || o.edge_points > 100) throw InvalidInputError("edge points must be between 0 and 100");
+  if (o.border_points < 0 || o.border_points > 100) throw InvalidInputError("border points must be between 0 and 100");
+  if (!(o.max_edge >= 0)) throw InvalidInputError("the longest mesh edge must be ≥ 0");
+  if (a.empty() || b.empty()) throw InvalidInputError(std::string(a.empty() ? f.name_a : f.name_b) + ": empty image");
+  if (f.kind == Kind::Landmarks && f.landmarks_a.points.rows() != f.landmarks_b.points.rows())
+    throw InvalidInputError(f.landmarks_name_a + " has " + std::to_string(f.landmarks_a.points.rows()) + " landmarks, " +
+                            f.landmarks_name_b + " has " + std::to_string(f.landmarks_b.points.rows()));
+  if (f.kind == Kind::Labels)
+    for (const auto& [l, im, ln, in] : {std::tuple{&f.labels_a, &a, f.labels_name_a, f.name_a},
+                                        std::tuple{&f.labels_b, &b, f.labels_name_b, f.name_b}})
+      if (l->width != im->width || l->height != im->height)
+        throw InvalidInputError(ln + " is " + size_text(l->width, l->height) + ", its image " + in + " " +
+                                size_text(im->width, im->height));
+  ImagePairRegistration out;
+  nlohmann::json& report = out.report;
+  report["a"] = {{"width", a.width}, {"height", a.height}};
+  report["b"] = {{"width", b.width}, {"height", b.height}};
+  PairGraphOptions gopt;
+  gopt.border_points_per_side = o.border_points;
+  if (f.kind == Kind::DetectFaces) {
+    const FaceDetection da = detect_face_landmarks(a, f.name_a), db = detect_face_landmarks(b, f.name_b);
+    f.landmarks_a = da.landmarks, f.landmarks_b = db.landmarks;
+    report["a"]["faces_found"] = da.faces_found, report["b"]["faces_found"] = db.faces_found;
+    report["a"]["face_box"] = da.box, report["b"]["face_box"] = db.box;
+    gopt.required_edges = ibug68_curves();
+  }
+  ImageMeshOptions mopt;
+  mopt.max_edge = o.max_edge;
+  ImageMesh mesh_a, mesh_b;
+  int graph_edges = 0;
+  const auto t1 = clock::now();
+  if (f.kind == Kind::Labels) {
+    LabelGraphOptions lo;
+    lo.edge_points = o.edge_points;
+    lo.tolerance = o.boundary_tolerance;
+    lo.island_sectors = o.island_sectors;
+    LabelGraphPair lp = label_graph_pair(std::move(f.labels_a), std::move(f.labels_b), f.labels_name_a, f.labels_name_b, mopt, lo);
+    nlohmann::json names = nlohmann::json::array();
+    for (const LabelEntry& e : lp.table.entries) names.push_back(e.name);
+    report["labels"] = {{"a", f.labels_name_a}, {"b", f.labels_name_b}, {"labels", names}, {"junctions", lp.junctions},
+                        {"edge_points_per_edge", o.edge_points}, {"simplification_tolerance", lp.tolerance},
+                        {"cleanup_a", cleanup_json(lp.cleanup_a)}, {"cleanup_b", cleanup_json(lp.cleanup_b)}};
+    graph_edges = lp.edges;
+    mesh_a = std::move(lp.a), mesh_b = std::move(lp.b);
+    out.graphs.a = std::move(lp.nodes_a), out.graphs.b = std::move(lp.nodes_b);
+    out.label_names = std::move(lp.table);
+  } else {
+    out.graphs = pair_landmark_graph(f.landmarks_a, a.width, a.height, f.landmarks_b, b.width, b.height, gopt);
+    graph_edges = static_cast<int>(out.graphs.a.edges.size());
+    mesh_a = triangulate_image(out.graphs.a, mopt);
+    mesh_b = triangulate_image(out.graphs.b, mopt);
+    out.landmarks_a = std::move(f.landmarks_a), out.landmarks_b = std::move(f.landmarks_b);
+  }
+  out.registration = register_images(std::move(mesh_a), std::move(mesh_b));
+  const auto t2 = clock::now();
+  const ImageRegistration& r = out.registration;
+  if (!r.h_checks.ok(true) || r.warped_flips > 0)
+    throw SolverError("the registration is not one-to-one (" + std::to_string(r.h_checks.flipped) + " flipped, " +
+                      std::to_string(r.warped_flips) + " folded after composition)");
+  out.folds = folds_between(r.a.image.mesh.F, r.a.image.mesh.V.leftCols<2>(), inbetween_positions(r, 1.0));
+  out.classic = classic_morph(out.graphs.a, out.graphs.b);
+  if (f.kind != Kind::Labels) report["landmarks"] = out.landmarks_a.points.rows();
+  report["graph"] = {{"points", out.graphs.a.points.rows()}, {"edges", graph_edges},
+                     {"dropped_crossing_edges", out.graphs.dropped_edges}, {"regions", r.a.image.regions},
+                     {"nodes", r.a.graph.graph.nodes.size()}};
+  report["mesh"] = {{"a_vertices", r.a.image.mesh.num_vertices()}, {"a_faces", r.a.image.mesh.num_faces()},
+                    {"b_vertices", r.b.image.mesh.num_vertices()}, {"b_faces", r.b.image.mesh.num_faces()}};
+  report["map_a"] = map_checks_to_json(r.a.map.checks);
+  report["map_b"] = map_checks_to_json(r.b.map.checks);
+  report["h"] = map_checks_to_json(r.h_checks);
+  report["composed_folded_triangles"] = r.warped_flips;
+  report["inbetween_folds_any_t"] = out.folds;
+  report["classic_piecewise_affine"] = {{"triangles", out.classic.triangles.rows()}, {"folded_any_t", out.classic.folded}};
+  report["seconds"] = {{"registration", std::chrono::duration<double>(t2 - t1).count()}};
+  return out;
+}
+
+RgbImage image_pair_frame(const ImagePairRegistration& r, const RgbImage& a, const RgbImage& b, double t,
+                          nlohmann::json* frame_report) {
+  WarpStats st;
+  RgbImage frame = morph_frame(r.registration, a, b, t, &st);
+  if (frame_report) *frame_report = {{"t", t}, {"folded", st.folded}, {"uncovered_pixels", st.uncovered}};
+  return frame;
+}
+
+}  // namespace gcmap::morph
