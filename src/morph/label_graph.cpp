@@ -98,8 +98,7 @@ int fix_diagonals(LabelImage& im, LabelCleanup& c) {
 
 }  // namespace
 
-LabelImage read_label_image(const std::string& path) {
-  const RgbImage rgb = read_image(path);
+LabelImage label_image_from_rgb(const RgbImage& rgb, const std::string& name) {
   LabelImage im;
   im.width = rgb.width, im.height = rgb.height;
   std::map<std::array<std::uint8_t, 3>, int> index;
@@ -108,7 +107,7 @@ LabelImage read_label_image(const std::string& path) {
       const std::uint8_t* p = rgb.at(x, y);
       index.try_emplace({p[0], p[1], p[2]}, 0);
       if (index.size() > 256)
-        throw InvalidInputError(path + ": more than 256 colours: not a label image (one flat colour per label; JPEG "
+        throw InvalidInputError(name + ": more than 256 colours: not a label image (one flat colour per label; JPEG "
                                 "compression blurs them, use PNG)");
     }
   for (auto& [c, i] : index) i = static_cast<int>(im.colours.size()), im.colours.push_back(c), im.names.push_back(colour_name(c));
@@ -118,6 +117,29 @@ LabelImage read_label_image(const std::string& path) {
       const std::uint8_t* p = rgb.at(x, y);
       im.labels[static_cast<size_t>(y) * rgb.width + x] = index.at({p[0], p[1], p[2]});
     }
+  return im;
+}
+
+LabelImage read_label_image(const std::string& path) { return label_image_from_rgb(read_image(path), path); }
+
+LabelImage label_image_from_ids(int width, int height, const std::vector<int>& ids, const std::string& name) {
+  if (width <= 0 || height <= 0 || ids.size() != static_cast<size_t>(width) * height)
+    throw InvalidInputError(name + ": " + std::to_string(ids.size()) + " label ids for a " + std::to_string(width) + "×" +
+                            std::to_string(height) + " image");
+  std::map<int, int> index;
+  for (int id : ids) {
+    index.try_emplace(id, 0);
+    if (index.size() > 256) throw InvalidInputError(name + ": more than 256 distinct labels");
+  }
+  LabelImage im;
+  im.width = width, im.height = height;
+  for (auto& [id, i] : index) {
+    i = static_cast<int>(im.colours.size());
+    const LabelEntry e = make_label_entry(id, std::to_string(id));
+    im.colours.push_back({e.r, e.g, e.b}), im.names.push_back(e.name);
+  }
+  im.labels.resize(ids.size());
+  for (size_t p = 0; p < ids.size(); ++p) im.labels[p] = index.at(ids[p]);
   return im;
 }
 

@@ -11,6 +11,7 @@
 #include "gcmap/mesh/labels.hpp"
 #include "gcmap/morph/feature_graph.hpp"
 #include "gcmap/morph/triangulate_image.hpp"
+#include "gcmap/render/rgb_image.hpp"
 
 namespace gcmap::morph {
 
@@ -18,7 +19,7 @@ namespace gcmap::morph {
 struct LabelImage {
   int width = 0, height = 0;
   std::vector<int> labels;
-  std::vector<std::array<std::uint8_t, 3>> colours;  ///< per label, sorted by (r, g, b)
+  std::vector<std::array<std::uint8_t, 3>> colours;  ///< per label (sorted by (r, g, b) when read from colours)
   std::vector<std::string> names;                    ///< per label: "#rrggbb", or a derived label's name
   int at(int x, int y) const { return labels[static_cast<size_t>(y) * width + x]; }
 };
@@ -26,6 +27,12 @@ struct LabelImage {
 /// Reads a label image: every distinct RGB colour of the file is a label (at most 256). Throws IoError (unreadable)
 /// and InvalidInputError (more than 256 colours: not a label image), naming the file.
 LabelImage read_label_image(const std::string& path);
+/// The same from pixels in memory (`name` in messages): what read_label_image makes of the file's colours.
+LabelImage label_image_from_rgb(const RgbImage& rgb, const std::string& name);
+/// A label image from one integer id per pixel (row-major, width × height; at most 256 distinct ids): labels
+/// numbered in increasing id order, named by the id in decimal, coloured as make_label_entry does. Throws
+/// InvalidInputError naming `name` for a size mismatch or too many ids.
+LabelImage label_image_from_ids(int width, int height, const std::vector<int>& ids, const std::string& name);
 
 struct LabelCleanup {
   int pieces_merged = 0;     ///< 4-connected pieces of a label other than its largest, given to a neighbour label
