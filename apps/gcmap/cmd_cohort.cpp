@@ -38,13 +38,6 @@ Study open_study(const CohortOpts& o, CohortRegisterOptions& ro) {
   return load_study(o.study, so);
 }
 
-json report_json(const CohortRunReport& r, const CohortOpts& o) {
-  json f = json::array();
-  for (const auto& [id, why] : r.failures) f.push_back({{"subject", id}, {"error", why}});
-  return {{"store", r.store}, {"method", o.method}, {"subjects", r.subjects}, {"done", r.done}, {"skipped", r.skipped},
-          {"failed", r.failed}, {"failures", f}, {"seconds", r.seconds}};
-}
-
 int cmd_register_cohort(const CohortOpts& o) {
   CohortRegisterOptions ro;
   const Study study = open_study(o, ro);
@@ -63,7 +56,7 @@ int cmd_register_cohort(const CohortOpts& o) {
   const CohortRunReport r = register_cohort(study, ro, o.out, o.threads, progress);
   if (o.html) write_cohort_page(o.out + "/cohort.html", study, o.out, o.method);
   if (o.as_json) {
-    std::cout << report_json(r, o).dump(2) << "\n";
+    std::cout << cohort_run_report_json(r, ro.method).dump(2) << "\n";
   } else {
     std::cout << "cohort of " << r.subjects << " subjects (template " << study.template_subject.id << ", " << o.method
               << "): " << r.done << " registered, " << r.skipped << " already done, " << r.failed << " failed, in "

@@ -378,6 +378,13 @@ int gather_cohort(const Study& study, const CohortTemplate& t, const CohortRegis
   return filled;
 }
 
+nlohmann::json cohort_run_report_json(const CohortRunReport& r, CohortMethod method) {
+  nlohmann::json f = nlohmann::json::array();
+  for (const auto& [id, why] : r.failures) f.push_back({{"subject", id}, {"error", why}});
+  return {{"store", r.store}, {"method", cohort_method_name(method)}, {"subjects", r.subjects}, {"done", r.done},
+          {"skipped", r.skipped}, {"failed", r.failed}, {"failures", f}, {"seconds", r.seconds}};
+}
+
 CohortRunReport register_cohort(const Study& study, const CohortRegisterOptions& o0, const std::string& out, int threads,
                                 const std::function<void(int, int, const std::string&)>& progress) {
   // The machine's threads are shared among the subjects registered at once.

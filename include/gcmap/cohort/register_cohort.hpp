@@ -3,6 +3,7 @@
 // relaxation, as `gcmap register`), or through FreeSurfer's sphere.reg, or the unconstrained disk map; each
 // subject's attributes carried onto the template vertices; one result per subject, then the HDF5 store.
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -64,6 +65,10 @@ struct CohortRunReport {
   double seconds = 0;
   std::string store;
 };
+
+/// The run report as `gcmap cohort register --json` prints it: store, method, subjects, done, skipped, failed,
+/// failures [{subject, error}], seconds.
+nlohmann::json cohort_run_report_json(const CohortRunReport& r, CohortMethod method);
 
 /// Every subject (threads workers; skipping those whose result.h5 carries the same hash), then gather_cohort.
 /// `progress(done_or_failed, total)` is called after each subject (from the calling thread's lock; may be empty).

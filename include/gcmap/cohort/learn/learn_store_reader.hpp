@@ -20,6 +20,8 @@ struct CohortView {
   std::vector<std::string> covariate_names;
   Eigen::MatrixXd covariates;            ///< S×C, NaN when missing
   Eigen::VectorXi status;                ///< S, 1 done
+  std::vector<std::string> diagnostic_names;  ///< /diagnostics/<name> in name order (empty when the store has none)
+  Eigen::MatrixXd diagnostics;           ///< S×D (NaN when not measured)
   std::vector<Eigen::MatrixXf> data;     ///< A matrices S×V (NaN where a template vertex has no image)
 
   int subjects() const { return static_cast<int>(ids.size()); }
