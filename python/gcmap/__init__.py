@@ -35,17 +35,20 @@ from ._gcmap import (  # noqa: F401  (the public API)
     write_surface,
     write_values,
 )
-from ._gcmap import has_morph  # noqa: E402
+from ._gcmap import has_cohort, has_morph  # noqa: E402
 
 if has_morph:
-    from ._gcmap import FaceMorph, morph_faces  # noqa: F401
+    from ._gcmap import FaceMorph, ImageMorph, morph_faces, morph_images  # noqa: F401
+if has_cohort:
+    from ._gcmap import group_maps, read_cohort, register_cohort  # noqa: F401
 
 __all__ = [
     "Correspondence", "Error", "InvalidInputError", "IoError", "Labels", "PlanarMap", "PreparedSurface",
     "Registration", "SolverError", "Surface", "TopologyError", "atlas_graph", "labels_from_nibabel_annot",
     "labels_from_gifti", "map_surface", "prepare", "read_correspondence", "read_labels", "read_landmarks", "read_surface",
     "read_values", "register", "register_prepared", "write_labels", "write_surface", "write_values",
-] + (["FaceMorph", "morph_faces"] if has_morph else [])
+] + (["FaceMorph", "ImageMorph", "morph_faces", "morph_images"] if has_morph else []) + (
+    ["group_maps", "read_cohort", "register_cohort"] if has_cohort else [])
 
 
 def labels_from_nibabel_annot(ids, ctab, names):

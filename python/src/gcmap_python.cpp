@@ -3,12 +3,15 @@
 // inputs are converted once. The GIL is released during the long calls; gcmap's typed errors become the Python
 // exceptions defined below, with the same one-line message.
 #include <pybind11/eigen.h>
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
 #include <Python.h>
 
 #include <cmath>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -28,7 +31,14 @@
 #include "gcmap/register/register_pair.hpp"
 #include "gcmap/io/landmarks.hpp"
 #if GCMAP_PY_MORPH
+#include "gcmap/morph/image_io.hpp"
 #include "gcmap/morph/morph_surfaces.hpp"
+#include "gcmap/morph/register_image_pair.hpp"
+#endif
+#if GCMAP_PY_COHORT
+#include "gcmap/cohort/learn/group_stats.hpp"
+#include "gcmap/cohort/learn/learn_store_reader.hpp"
+#include "gcmap/cohort/register_cohort.hpp"
 #endif
 #include "gcmap/register/register_surfaces.hpp"
 
@@ -182,6 +192,77 @@ RegisterResult register_arrays(const Eigen::MatrixX3d& sv, const Eigen::MatrixX3
   const Mesh a = make_mesh(sv, sf), b = make_mesh(tv, tf);
   return result_of(register_inputs(a, sl, b, tl, po), po.pair, a.num_vertices(), b);
 }
+
+
+// A path from str or os.PathLike, or nothing when x is neither.
+std::optional<std::string> path_of(py::handle x) {
+  if (py::isinstance<py::str>(x) || py::hasattr(x, "__fspath__"))
+    return py::str(py::module_::import("os").attr("fspath")(x)).cast<std::string>();
+  return std::nullopt;
+}
+
+#if GCMAP_PY_MORPH
+// numpy uint8 (h, w, 3) → RgbImage (one copy into the library's row-major layout).
+RgbImage rgb_from_array(py::handle x, const std::string& what) {
+  py::array a = py::array::ensure(x);
+  if (!a || a.ndim() != 3 || a.shape(2) != 3 || !a.dtype().is(py::dtype::of<std::uint8_t>()))
+    throw InvalidInputError(what + ": expected a uint8 array of shape (height, width, 3) or a path");
+  auto c = py::array_t<std::uint8_t, py::array::c_style>::ensure(a);
+  RgbImage im(static_cast<int>(a.shape(1)), static_cast<int>(a.shape(0)));
+  std::copy(c.data(), c.data() + im.pixels.size(), im.pixels.begin());
+  return im;
+}
+
+// RgbImage → numpy uint8 (h, w, 3) owning the moved pixels (no copy).
+py::array rgb_to_array(RgbImage&& im) {
+  auto* v = new std::vector<std::uint8_t>(std::move(im.pixels));
+  py::capsule owner(v, [](void* p) { delete static_cast<std::vector<std::uint8_t>*>(p); });
+  return py::array_t<std::uint8_t>({static_cast<py::ssize_t>(im.height), static_cast<py::ssize_t>(im.width), py::ssize_t{3}},
+                                   v->data(), owner);
+}
+
+RgbImage image_arg(py::handle x, const std::string& what, std::string& name) {
+  if (auto p = path_of(x)) return name = *p, morph::read_image(*p);
+  name = what;
+  return rgb_from_array(x, what);
+}
+
+morph::Landmarks landmarks_arg(py::handle x, const std::string& what, std::string& name) {
+  if (auto p = path_of(x)) return name = *p, morph::read_landmarks(*p);
+  name = what;
+  Eigen::MatrixXd m;
+  try {
+    m = x.cast<Eigen::MatrixXd>();
+  } catch (const py::cast_error&) {
+    throw InvalidInputError(what + ": expected a (k, 2) float array of x, y pixels or a path");
+  }
+  if (m.cols() != 2) throw InvalidInputError(what + ": expected a (k, 2) float array, got " + std::to_string(m.cols()) + " columns");
+  return morph::Landmarks{m};
+}
+
+morph::LabelImage labels_arg(py::handle x, const std::string& what, std::string& name) {
+  if (auto p = path_of(x)) return name = *p, morph::read_label_image(*p);
+  name = what;
+  py::array a = py::array::ensure(x);
+  if (a && a.ndim() == 3) return morph::label_image_from_rgb(rgb_from_array(a, what), what);
+  if (!a || a.ndim() != 2 || (a.dtype().kind() != 'i' && a.dtype().kind() != 'u'))
+    throw InvalidInputError(what + ": expected an integer array (height, width), a uint8 (height, width, 3) colour image or a path");
+  auto c = py::array_t<int, py::array::c_style | py::array::forcecast>::ensure(a);
+  return morph::label_image_from_ids(static_cast<int>(a.shape(1)), static_cast<int>(a.shape(0)),
+                                     std::vector<int>(c.data(), c.data() + c.size()), what);
+}
+
+// 'gcmap morph-image' without the pictures: the registration kept, frames rendered on demand.
+struct ImageMorphResult {
+  morph::ImagePairRegistration pair;
+  RgbImage a, b;
+  json report;
+};
+
+void check_t(double t) {
+  if (!(t >= 0 && t <= 1)) throw InvalidInputError("t must be between 0 and 1");
+}
+#endif
 
 #if GCMAP_PY_MORPH
 // 'gcmap morph' from arrays: the target moved onto the source by the landmark similarity (unless align is false), both
@@ -434,8 +515,232 @@ PYBIND11_MODULE(_gcmap, m) {
       py::arg("target_faces"), py::arg("target_landmarks"), py::arg("graph") = "ibug68", py::arg("frames") = 20,
       py::arg("align") = true,
       "As 'gcmap morph' without colours and pictures: graph 'ibug68', 'auto' or a JSON graph file.");
+
+  py::class_<ImageMorphResult>(m, "ImageMorph", "Two images registered through their feature graphs, frames on demand.")
+      .def_property_readonly("report", [](const ImageMorphResult& r) { return to_python(r.report); },
+                             "the registration diagnostics as gcmap morph-image's report.json (no frames, no total time)")
+      .def_property_readonly("width", [](const ImageMorphResult& r) { return r.a.width; })
+      .def_property_readonly("height", [](const ImageMorphResult& r) { return r.a.height; })
+      .def_property_readonly("faces", [](const ImageMorphResult& r) -> const Eigen::MatrixX3i& {
+        return r.pair.registration.a.image.mesh.F; }, py::return_value_policy::reference_internal, "A's mesh (#F×3)")
+      .def_property_readonly("vertices", [](const ImageMorphResult& r) -> Eigen::MatrixX2d {
+        return r.pair.registration.a.image.mesh.V.leftCols<2>(); }, "A's mesh vertices in A's pixels (#V×2)")
+      .def_property_readonly("warped", [](const ImageMorphResult& r) -> const Eigen::MatrixX2d& {
+        return r.pair.registration.warped; }, py::return_value_policy::reference_internal,
+        "A's mesh vertices carried into B's pixels (#V×2)")
+      .def_property_readonly("landmarks_a", [](const ImageMorphResult& r) -> const Eigen::MatrixX2d& {
+        return r.pair.landmarks_a.points; }, py::return_value_policy::reference_internal, "landmarks used (#L×2; detected ones for faces)")
+      .def_property_readonly("landmarks_b", [](const ImageMorphResult& r) -> const Eigen::MatrixX2d& {
+        return r.pair.landmarks_b.points; }, py::return_value_policy::reference_internal)
+      .def("frame",
+           [](const ImageMorphResult& r, double t) {
+             check_t(t);
+             RgbImage f;
+             {
+               py::gil_scoped_release release;
+               f = morph::image_pair_frame(r.pair, r.a, r.b, t);
+             }
+             return rgb_to_array(std::move(f));
+           },
+           py::arg("t"), "The frame at t in [0, 1], uint8 (height, width, 3) at A's size: t = 0 is A, t = 1 is B.")
+      .def("frames",
+           [](const ImageMorphResult& r, int count) {
+             if (count < 2 || count > 1000) throw InvalidInputError("frames: count must be between 2 and 1000");
+             std::vector<RgbImage> fs;
+             {
+               py::gil_scoped_release release;
+               for (int i = 0; i < count; ++i) fs.push_back(morph::image_pair_frame(r.pair, r.a, r.b, double(i) / (count - 1)));
+             }
+             py::list out;
+             for (auto& f : fs) out.append(rgb_to_array(std::move(f)));
+             return out;
+           },
+           py::arg("count"), "`count` frames at t = i / (count - 1), as gcmap morph-image --frames writes them.")
+      .def("carry_points",
+           [](const ImageMorphResult& r, const Eigen::MatrixXd& p) -> Eigen::MatrixX2d {
+             if (p.cols() != 2) throw InvalidInputError("points: expected a (k, 2) array of x, y pixels in A");
+             py::gil_scoped_release release;
+             return morph::carry_points(r.pair.registration, p);
+           },
+           py::arg("points_a"), "Points of A (pixels, (k, 2)) carried into B's pixels through the registration.");
+  m.def(
+      "morph_images",
+      [](py::object a, py::object b, py::object landmarks_a, py::object landmarks_b, py::object labels_a,
+         py::object labels_b, bool detect_faces, int border_points, double max_edge, int edge_points, int island_sectors,
+         double boundary_tolerance) {
+        const bool by_landmarks = !landmarks_a.is_none() || !landmarks_b.is_none();
+        const bool by_labels = !labels_a.is_none() || !labels_b.is_none();
+        if (int(by_landmarks) + int(detect_faces) + int(by_labels) != 1)
+          throw InvalidInputError("give one of: landmarks_a and landmarks_b, detect_faces, or labels_a and labels_b");
+        if (by_landmarks && (landmarks_a.is_none() || landmarks_b.is_none()))
+          throw InvalidInputError("landmarks_a and landmarks_b go together");
+        if (by_labels && (labels_a.is_none() || labels_b.is_none()))
+          throw InvalidInputError("labels_a and labels_b go together");
+        using Kind = morph::ImagePairFeatures::Kind;
+        morph::ImagePairFeatures f;
+        if (by_landmarks) {  // the files before the images, as the CLI
+          f.kind = Kind::Landmarks;
+          f.landmarks_a = landmarks_arg(landmarks_a, "landmarks_a", f.landmarks_name_a);
+          f.landmarks_b = landmarks_arg(landmarks_b, "landmarks_b", f.landmarks_name_b);
+        } else if (by_labels) {
+          f.kind = Kind::Labels;
+          f.labels_a = labels_arg(labels_a, "labels_a", f.labels_name_a);
+          f.labels_b = labels_arg(labels_b, "labels_b", f.labels_name_b);
+        } else {
+          f.kind = Kind::DetectFaces;
+        }
+        auto r = std::make_unique<ImageMorphResult>();
+        r->a = image_arg(a, "a", f.name_a);
+        r->b = image_arg(b, "b", f.name_b);
+        morph::ImagePairOptions o;
+        o.border_points = border_points, o.max_edge = max_edge, o.edge_points = edge_points;
+        o.island_sectors = island_sectors, o.boundary_tolerance = boundary_tolerance;
+        const std::string name_a = f.name_a, name_b = f.name_b;
+        {
+          py::gil_scoped_release release;
+          r->pair = morph::register_image_pair(r->a, r->b, std::move(f), o);
+        }
+        r->report = r->pair.report;
+        r->report["a"]["file"] = name_a, r->report["b"]["file"] = name_b;
+        return r;
+      },
+      py::arg("a"), py::arg("b"), py::kw_only(), py::arg("landmarks_a") = py::none(), py::arg("landmarks_b") = py::none(),
+      py::arg("labels_a") = py::none(), py::arg("labels_b") = py::none(), py::arg("detect_faces") = false,
+      py::arg("border_points") = 3, py::arg("max_edge") = 0.0, py::arg("edge_points") = 3, py::arg("island_sectors") = 6,
+      py::arg("boundary_tolerance") = 1.5,
+      "As 'gcmap morph-image' without writing files. a, b: uint8 (h, w, 3) arrays or image paths. Features, one kind: "
+      "landmarks_a/_b ((k, 2) pixels or CSV/JSON files), detect_faces (dlib iBUG-68), or labels_a/_b (label images: "
+      "int (h, w) ids, uint8 (h, w, 3) flat colours, or PNG paths). Returns a gcmap.ImageMorph.");
   m.attr("has_morph") = true;
 #else
   m.attr("has_morph") = false;
+#endif
+#if GCMAP_PY_COHORT
+  m.def(
+      "register_cohort",
+      [](py::object study_arg, py::object out_arg, const std::string& method, int jobs, int threads,
+         const std::string& template_id, const std::string& hemi, const std::string& labels,
+         const std::string& subjects_dir, const std::vector<std::string>& subjects, const std::vector<std::string>& cut,
+         int relax_range, bool gifti, py::object progress) {
+        const auto study_path = path_of(study_arg), out = path_of(out_arg);
+        if (!study_path) throw InvalidInputError("study: expected a path (participants table, synth folder or SUBJECTS_DIR)");
+        if (!out) throw InvalidInputError("out_dir: expected a path");
+        if (jobs < 1 || jobs > 256) throw InvalidInputError("jobs: must be between 1 and 256");
+        if (threads < 0) throw InvalidInputError("threads: must be ≥ 0");
+        if (relax_range < 0 || relax_range > 3) throw InvalidInputError("relax_range: must be 0..3");
+        StudyOptions so;
+        so.template_id = template_id, so.hemi = hemi, so.labels = labels, so.subjects_dir = subjects_dir;
+        so.subject_list = subjects;
+        CohortRegisterOptions ro;
+        ro.method = parse_cohort_method(method);
+        ro.cut = cut, ro.relax_range = relax_range, ro.gifti = gifti, ro.threads_per_subject = threads;
+        // The callback runs on the library's worker threads: it takes the GIL; what it raises is raised after the run
+        // (the registrations are not interrupted).
+        std::exception_ptr callback_error;
+        std::function<void(int, int, const std::string&)> cb;
+        if (!progress.is_none())
+          cb = [&](int done, int total, const std::string& failure) {
+            py::gil_scoped_acquire acquire;
+            if (callback_error) return;
+            try {
+              progress(done, total, failure.empty() ? py::object(py::none()) : py::object(py::str(failure)));
+            } catch (...) {
+              callback_error = std::current_exception();
+            }
+          };
+        CohortRunReport r;
+        {
+          py::gil_scoped_release release;
+          const Study study = load_study(*study_path, so);
+          r = register_cohort(study, ro, *out, jobs, cb);
+        }
+        if (callback_error) std::rethrow_exception(callback_error);
+        return to_python(cohort_run_report_json(r, ro.method));
+      },
+      py::arg("study"), py::arg("out_dir"), py::kw_only(), py::arg("method") = "intrinsic", py::arg("jobs") = 1,
+      py::arg("threads") = 0, py::arg("template") = "", py::arg("hemi") = "lh", py::arg("labels") = "aparc",
+      py::arg("subjects_dir") = "", py::arg("subjects") = std::vector<std::string>{},
+      py::arg("cut") = std::vector<std::string>{}, py::arg("relax_range") = 2, py::arg("gifti") = true,
+      py::arg("progress") = py::none(),
+      "As 'gcmap cohort register': the template registered onto every subject (jobs at once, threads each; 0: the "
+      "hardware threads shared), resumable, then OUT/cohort.h5. Returns the run report (store, method, subjects, done, "
+      "skipped, failed, failures [{subject, error}], seconds). progress(done, total, failure_or_None) is called after "
+      "each subject.");
+  m.def(
+      "read_cohort",
+      [](py::object path_arg) {
+        const auto path = path_of(path_arg);
+        if (!path) throw InvalidInputError("store: expected a path to cohort.h5");
+        // The GIL stays held: the HDF5 library is not thread-safe, and this reader takes no lock of its own.
+        learn::CohortView c = learn::read_cohort_store_for_learning(*path);
+        py::dict t, data, cov, diag;
+        t["name"] = c.template_name;
+        t["vertices"] = py::cast(std::move(c.template_vertices));
+        t["faces"] = py::cast(std::move(c.template_faces));
+        t["labels"] = py::cast(std::move(c.template_labels));
+        t["label_ids"] = c.label_ids;
+        t["label_names"] = c.label_names;
+        for (size_t a = 0; a < c.attributes.size(); ++a) data[py::str(c.attributes[a])] = py::cast(std::move(c.data[a]));
+        for (size_t k = 0; k < c.covariate_names.size(); ++k)
+          cov[py::str(c.covariate_names[k])] = py::cast(Eigen::VectorXd(c.covariates.col(static_cast<Eigen::Index>(k))));
+        for (size_t k = 0; k < c.diagnostic_names.size(); ++k)
+          diag[py::str(c.diagnostic_names[k])] = py::cast(Eigen::VectorXd(c.diagnostics.col(static_cast<Eigen::Index>(k))));
+        py::dict out;
+        out["template"] = t;
+        out["attributes"] = c.attributes;
+        out["subjects"] = c.ids;
+        out["groups"] = c.groups;
+        out["status"] = py::cast(std::move(c.status));
+        out["covariates"] = cov;
+        out["diagnostics"] = diag;
+        out["data"] = data;
+        return out;
+      },
+      py::arg("store"),
+      "Reads a cohort store (cohort.h5) as a dict: template {name, vertices (V, 3), faces (F, 3), labels (V,), "
+      "label_ids, label_names}, attributes, subjects, groups, status (S,), covariates {name: (S,)}, diagnostics "
+      "{name: (S,)}, data {attribute: float32 (S, V), NaN where a template vertex has no image}.");
+  m.def(
+      "group_maps",
+      [](const Eigen::MatrixXd& Y, const Eigen::VectorXi& group, std::optional<Eigen::MatrixXd> covariates,
+         std::optional<Eigen::MatrixX3i> faces, int permutations, std::uint64_t seed, int threads) {
+        const Eigen::MatrixXd C = covariates ? *covariates : Eigen::MatrixXd(Y.rows(), 0);
+        learn::GroupMapOptions o;
+        o.permutations = permutations, o.seed = seed, o.threads = threads;
+        o.tfce = faces.has_value();
+        if (threads < 1) throw InvalidInputError("group maps: threads must be ≥ 1");
+        learn::GroupMaps g;
+        {
+          py::gil_scoped_release release;
+          std::vector<std::pair<int, int>> edges;
+          if (faces) {
+            for (Eigen::Index f = 0; f < faces->rows(); ++f)
+              for (int k = 0; k < 3; ++k)
+                if ((*faces)(f, k) < 0 || (*faces)(f, k) >= Y.cols())
+                  throw InvalidInputError("faces: row " + std::to_string(f) + " names vertex " + std::to_string((*faces)(f, k)) +
+                                          ", but Y has " + std::to_string(Y.cols()) + " columns");
+            edges = learn::mesh_edges(*faces, static_cast<int>(Y.cols()));
+          }
+          g = learn::group_maps(Y, group, C, edges, o);
+        }
+        py::dict out;
+        out["d"] = py::cast(std::move(g.d));
+        out["t"] = py::cast(std::move(g.t));
+        out["p"] = py::cast(std::move(g.p));
+        out["q_fdr"] = py::cast(std::move(g.q_fdr));
+        out["p_max_t"] = py::cast(std::move(g.p_max_t));
+        if (o.tfce) out["tfce"] = py::cast(std::move(g.tfce)), out["p_tfce"] = py::cast(std::move(g.p_tfce));
+        out["dof"] = g.dof;
+        out["permutations"] = g.permutations;
+        return out;
+      },
+      py::arg("Y"), py::arg("group"), py::arg("covariates") = py::none(), py::kw_only(), py::arg("faces") = py::none(),
+      py::arg("permutations") = 1000, py::arg("seed") = 1, py::arg("threads") = 1,
+      "Vertex-wise group maps as 'gcmap cohort stats': Y (S, V), group (S,) in {0, 1}, covariates (S, C) or None. "
+      "Returns d (Cohen's d), t and p (the group coefficient of the linear model with the covariates), q_fdr, "
+      "p_max_t (permutation family-wise), and with faces (F, 3) of the template also tfce and p_tfce; dof.");
+  m.attr("has_cohort") = true;
+#else
+  m.attr("has_cohort") = false;
 #endif
 }
