@@ -9,6 +9,7 @@ packages=(
   python3-numpy python3-nibabel
   chromium python3-pil
   pybind11-dev python3-pybind11 python3-pytest python3-setuptools python3-wheel python3-venv python3-pip
+  python3-scipy  # the Python tests check gcmap.group_maps against scipy.stats.ttest_ind
   libgif-dev
   libhdf5-dev python3-h5py snakemake
   libopencv-ml-dev python3-sklearn
