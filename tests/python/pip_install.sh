@@ -24,5 +24,12 @@ except gcmap.IoError as e:
     assert isinstance(e, OSError) and "missing.ply" in str(e)
 else:
     raise SystemExit("no error for a missing file")
-print("installed gcmap imports and works:", gcmap.__file__)
+# The stages the build has are there too (morph_images with the morph stage, the cohort calls with HDF5).
+assert not gcmap.has_morph or callable(gcmap.morph_images)
+assert not gcmap.has_cohort or callable(gcmap.read_cohort) and callable(gcmap.register_cohort)
+try:
+    gcmap.has_cohort and gcmap.read_cohort("missing.h5")
+except gcmap.IoError as e:
+    assert "missing.h5" in str(e)
+print("installed gcmap imports and works:", gcmap.__file__, "has_morph", gcmap.has_morph, "has_cohort", gcmap.has_cohort)
 PY
