@@ -84,9 +84,8 @@ int cmd_morph_image(const MorphImageOpts& o) {
   std::vector<RgbImage> frames;
   json frame_stats = json::array();
   const auto t_frames = clock::now();
-  for (int i = 0; i < o.frames; ++i) {
+  for (int i = 0; i < o.frames; ++i)
     frames.push_back(morph::image_pair_frame(pair, ia, ib, double(i) / (o.frames - 1), &frame_stats.emplace_back()));
-  }
   const auto t3 = clock::now();
   const int folds = pair.folds;
   const morph::ClassicMorph& classic = pair.classic;

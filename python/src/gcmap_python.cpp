@@ -222,13 +222,19 @@ py::array rgb_to_array(RgbImage&& im) {
 }
 
 RgbImage image_arg(py::handle x, const std::string& what, std::string& name) {
-  if (auto p = path_of(x)) return name = *p, morph::read_image(*p);
+  if (auto p = path_of(x)) {
+    name = *p;
+    return morph::read_image(*p);
+  }
   name = what;
   return rgb_from_array(x, what);
 }
 
 morph::Landmarks landmarks_arg(py::handle x, const std::string& what, std::string& name) {
-  if (auto p = path_of(x)) return name = *p, morph::read_landmarks(*p);
+  if (auto p = path_of(x)) {
+    name = *p;
+    return morph::read_landmarks(*p);
+  }
   name = what;
   Eigen::MatrixXd m;
   try {
@@ -241,7 +247,10 @@ morph::Landmarks landmarks_arg(py::handle x, const std::string& what, std::strin
 }
 
 morph::LabelImage labels_arg(py::handle x, const std::string& what, std::string& name) {
-  if (auto p = path_of(x)) return name = *p, morph::read_label_image(*p);
+  if (auto p = path_of(x)) {
+    name = *p;
+    return morph::read_label_image(*p);
+  }
   name = what;
   py::array a = py::array::ensure(x);
   if (a && a.ndim() == 3) return morph::label_image_from_rgb(rgb_from_array(a, what), what);
@@ -601,7 +610,8 @@ PYBIND11_MODULE(_gcmap, m) {
           r->pair = morph::register_image_pair(r->a, r->b, std::move(f), o);
         }
         r->report = r->pair.report;
-        r->report["a"]["file"] = name_a, r->report["b"]["file"] = name_b;
+        if (path_of(a)) r->report["a"]["file"] = name_a;  // as the CLI's report, for images given by path
+        if (path_of(b)) r->report["b"]["file"] = name_b;
         return r;
       },
       py::arg("a"), py::arg("b"), py::kw_only(), py::arg("landmarks_a") = py::none(), py::arg("landmarks_b") = py::none(),

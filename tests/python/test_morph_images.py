@@ -83,6 +83,7 @@ def test_landmark_morph_equals_the_cli(pair, tmp_path):
     # The same from arrays (images and landmarks in memory).
     m2 = gcmap.morph_images(png(t / "a.png"), png(t / "b.png"), landmarks_a=la, landmarks_b=lb)
     same_report(m2.report, ref, skip=("a", "b"))
+    assert "file" not in m2.report["a"] and m2.report["a"]["width"] == ref["a"]["width"]
     np.testing.assert_array_equal(m2.frame(0.25), png(tmp_path / "m/frame_001.png"))
 
 
