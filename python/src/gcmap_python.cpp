@@ -195,7 +195,7 @@ RegisterResult register_arrays(const Eigen::MatrixX3d& sv, const Eigen::MatrixX3
 
 
 // A path from str or os.PathLike, or nothing when x is neither.
-std::optional<std::string> path_of(py::handle x) {
+[[maybe_unused]] std::optional<std::string> path_of(py::handle x) {
   if (py::isinstance<py::str>(x) || py::hasattr(x, "__fspath__"))
     return py::str(py::module_::import("os").attr("fspath")(x)).cast<std::string>();
   return std::nullopt;
