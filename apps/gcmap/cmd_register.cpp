@@ -142,6 +142,11 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
     for (const LabelPartSplit& sp : p.split_parts)
       std::cout << "constrained part by part (in " << sp.parts << " parts on both surfaces, matched by their neighbours): "
                 << sp.name << "\n";
+  if (!as_json)
+    for (const LabelPartChoice& c : p.kept_parts)
+      std::cout << c.name << " in " << c.parts << " parts on the " << c.side
+                << " only: kept the part like the other surface's region (similarity " << c.similarity
+                << "; the largest part: " << c.largest_similarity << ")\n";
   const Registration& r = p.registration;
   const LabeledSurface& s = r.source.surface;
 
@@ -161,6 +166,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   if (held_src) ref.held_source = &*held_src, ref.held_target = &*held_tgt;
   if (truth.rows()) ref.truth = &truth;
   ref.virtual_vertices = &p.virtual_source;
+  if (!cut.empty()) ref.ignore_names = cut;
   const LabelTable* held_table = held_src ? &held_src->table : nullptr;
   auto score_stage = [&](const LabeledSurface& tg, const Correspondence& c, const Eigen::MatrixX3d& deformed, int flipped) {
     CorrespondenceScore sc = score_correspondence(ref, nearest_target_input_vertices(tg, c), deformed);
@@ -177,7 +183,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   rep.update(score_stage(r.target.surface, r.correspondence, r.deformed, r.h_checks.flipped));
   if (p.refinement) rep["refinement"] = refine_report_to_json(*p.refinement, po.pair.refine);
   rep["label_matching"] = label_match_to_json(match);
-  rep["label_parts"] = label_parts_to_json(p.split_parts);
+  rep["label_parts"] = label_parts_to_json(p.split_parts, p.kept_parts);
   json comparison = json::array();
   auto row = [&](const std::string& name, const json& j) {
     json e = {{"method", name}, {"dice", j["dice"]["overall"]}};

@@ -13,7 +13,7 @@ namespace {
 // Dice on the source faces between the source's labels and the target's labels carried back through target_vertex
 // (target label names looked up in the source table).
 DiceResult dice_through(const LabeledSurface& s, const std::vector<int>& target_vertex, const Labels& source_labels,
-                        const Labels& target_labels) {
+                        const Labels& target_labels, const std::vector<std::string>& ignore_names) {
   const int n = s.mesh.num_vertices();
   Eigen::VectorXi src_ids(n), moved(n);
   for (int v = 0; v < n; ++v) {
@@ -22,7 +22,19 @@ DiceResult dice_through(const LabeledSurface& s, const std::vector<int>& target_
     const LabelEntry* e = t < 0 ? nullptr : source_labels.table.find(target_labels.table.name_of(target_labels.ids[t]));
     moved[v] = e ? e->id : kUnlabeled;
   }
-  return dice_per_region(s.mesh, face_labels_from_vertices(s.mesh, src_ids), face_labels_from_vertices(s.mesh, moved));
+  Eigen::VectorXi fa = face_labels_from_vertices(s.mesh, src_ids), fb = face_labels_from_vertices(s.mesh, moved);
+  // Not regions: left out where the source has them, a miss where the target's label carried back is one.
+  auto not_region = [&](int id) {
+    if (id == kUnlabeled) return true;
+    const LabelEntry* e = source_labels.table.find(id);
+    return e && std::find(ignore_names.begin(), ignore_names.end(), e->name) != ignore_names.end();
+  };
+  constexpr int kNotScored = std::numeric_limits<int>::min();
+  for (int f = 0; f < fa.size(); ++f) {
+    if (not_region(fa[f])) fa[f] = fb[f] = kNotScored;
+    else if (not_region(fb[f])) fb[f] = kNotScored;
+  }
+  return dice_per_region(s.mesh, fa, fb, {kNotScored});
 }
 
 }  // namespace
@@ -42,8 +54,9 @@ CorrespondenceScore score_correspondence(const ScoreReference& ref, const std::v
       throw InvalidInputError("score_correspondence: source vertex " + std::to_string(v) + " lands on target vertex " +
                               std::to_string(target_vertex[v]) + " of " + std::to_string(nt));
   CorrespondenceScore out;
-  out.dice = dice_through(s, target_vertex, *ref.source_labels, *ref.target_labels);
-  if (ref.held_source && ref.held_target) out.held_out = dice_through(s, target_vertex, *ref.held_source, *ref.held_target);
+  out.dice = dice_through(s, target_vertex, *ref.source_labels, *ref.target_labels, ref.ignore_names);
+  if (ref.held_source && ref.held_target)
+    out.held_out = dice_through(s, target_vertex, *ref.held_source, *ref.held_target, ref.ignore_names);
   if (ref.truth) {
     const Eigen::MatrixX3d& truth = *ref.truth;
     const std::vector<char>* near = ref.virtual_vertices;

@@ -18,7 +18,8 @@ struct Part {
   std::map<std::string, double> around;  ///< neighbouring label name -> edges to it
 };
 
-// Large vertex-connected pieces of every used label, by label name (largest first), each with its neighbourhood.
+// Large vertex-connected pieces of every used label (one or more), by label name (largest first), each with its
+// neighbourhood.
 std::map<std::string, std::vector<Part>> label_parts(const Mesh& m, const Labels& l, const LabelPartOptions& o) {
   const int n = m.num_vertices();
   std::vector<int> parent(n);
@@ -45,7 +46,6 @@ std::map<std::string, std::vector<Part>> label_parts(const Mesh& m, const Labels
   std::map<std::string, std::vector<Part>> out;
   std::map<int, int> part_of_root;
   for (auto& [id, roots] : roots_of_label) {
-    if (roots.size() < 2) continue;
     const std::string name = l.table.name_of(id);
     if (std::find(o.ignore.begin(), o.ignore.end(), name) != o.ignore.end()) continue;
     std::sort(roots.begin(), roots.end(), [&](int a, int b) { return pieces[a].size() > pieces[b].size(); });
@@ -97,6 +97,37 @@ void relabel_part(Labels& l, const Part& p, const std::string& name, int id, con
   for (int v : p.vertices) l.ids[v] = id;
 }
 
+// The part of `parts` (one surface) most like `whole` (the other surface's one part), when that is not the largest;
+// -1 when the largest is the best or no part resembles `whole`.
+int better_part_than_largest(const std::vector<Part>& parts, const Part& whole, double min_similarity, double* best_sim,
+                             double* largest_sim) {
+  int best = 0;
+  std::vector<double> sim;
+  for (const Part& p : parts) sim.push_back(cosine(p.around, whole.around));
+  for (size_t i = 1; i < parts.size(); ++i)
+    if (sim[i] > sim[best]) best = static_cast<int>(i);
+  *best_sim = sim[best], *largest_sim = sim[0];
+  return best > 0 && sim[best] >= min_similarity ? best : -1;
+}
+
+// Gives every large part but `keep` to the neighbouring label it has most edges with (never an ignored one while a
+// region borders it), as preparation gives away the pieces it does not keep.
+void give_away_parts(Labels& l, const std::vector<Part>& parts, int keep, const LabelPartOptions& o) {
+  for (int i = 0; i < static_cast<int>(parts.size()); ++i) {
+    if (i == keep) continue;
+    const LabelEntry* to = nullptr;
+    double most = -1;
+    for (const auto& [name, count] : parts[i].around) {
+      const bool ignored = std::find(o.ignore.begin(), o.ignore.end(), name) != o.ignore.end();
+      const double score = ignored ? count * 1e-9 : count;
+      const LabelEntry* e = l.table.find(name);
+      if (e && score > most) most = score, to = e;
+    }
+    if (!to) continue;
+    for (int v : parts[i].vertices) l.ids[v] = to->id;
+  }
+}
+
 }  // namespace
 
 LabelParts split_shared_label_parts(const Mesh& source, const Labels& source_labels, const Mesh& target,
@@ -106,8 +137,23 @@ LabelParts split_shared_label_parts(const Mesh& source, const Labels& source_lab
   const auto pb = label_parts(target, target_labels, o);
   for (const auto& [name, a] : pa) {
     auto it = pb.find(name);
-    if (it == pb.end() || it->second.size() != a.size() || static_cast<int>(a.size()) > o.max_parts) continue;
+    if (it == pb.end() || static_cast<int>(std::max(a.size(), it->second.size())) > o.max_parts) continue;
     const auto& b = it->second;
+    if (a.size() != b.size()) {
+      // In parts on one surface only: keep there the part most like the other surface's region.
+      if (a.size() > 1 && b.size() > 1) continue;
+      const bool source_split = a.size() > 1;
+      LabelPartChoice c{name, source_split ? "source" : "target", static_cast<int>(std::max(a.size(), b.size()))};
+      const auto& parts = source_split ? a : b;
+      const Part& whole = source_split ? b[0] : a[0];
+      Labels& labels = source_split ? out.source : out.target;
+      const int keep = better_part_than_largest(parts, whole, o.min_similarity, &c.similarity, &c.largest_similarity);
+      if (keep < 0) continue;
+      give_away_parts(labels, parts, keep, o);
+      out.kept.push_back(c);
+      continue;
+    }
+    if (a.size() < 2) continue;
     const LabelEntry* ea = source_labels.table.find(name);
     const LabelEntry* eb = target_labels.table.find(name);
     if (!ea || !eb) continue;

@@ -95,6 +95,7 @@ InputPairRegistration register_inputs(const Mesh& source, const Labels& source_l
   InputPairRegistration out;
   static_cast<PairRegistration&>(out) = register_pair(std::move(a), std::move(b), options.pair);
   out.split_parts = std::move(parts.split);
+  out.kept_parts = std::move(parts.kept);
   out.label_match = std::move(match);
   out.target_labels = std::move(target_labels);
   return out;
@@ -111,10 +112,13 @@ nlohmann::json refine_report_to_json(const RefineReport& rr, const RefineOptions
           {"merged_regions", merged}, {"consistent", rr.consistent}, {"actions", rr.actions}, {"unmatched", rr.unmatched}};
 }
 
-nlohmann::json label_parts_to_json(const std::vector<LabelPartSplit>& split) {
-  nlohmann::json a = nlohmann::json::array();
+nlohmann::json label_parts_to_json(const std::vector<LabelPartSplit>& split, const std::vector<LabelPartChoice>& kept) {
+  nlohmann::json a = nlohmann::json::array(), k = nlohmann::json::array();
   for (const LabelPartSplit& s : split) a.push_back({{"label", s.name}, {"parts", s.parts}, {"similarity", s.similarity}});
-  return a;
+  for (const LabelPartChoice& c : kept)
+    k.push_back({{"label", c.name}, {"side", c.side}, {"parts", c.parts}, {"similarity", c.similarity},
+                 {"largest_similarity", c.largest_similarity}});
+  return {{"split", a}, {"kept", k}};
 }
 
 nlohmann::json label_match_to_json(const LabelMatch& m) {

@@ -86,9 +86,19 @@ TEST(CliRefine, RealGlasserFsaverage5OntoFsLRRegistersWithoutFlips) {
   EXPECT_TRUE(j["label_matching"]["only_source"].empty());
   // V2 lies in a dorsal and a ventral half on both meshes (V1 between them at the pole): constrained part by part,
   // after which every conflict is local and nothing is merged (with V2 whole: 4 merges of 10 regions).
-  ASSERT_EQ(j["label_parts"].size(), 1u) << j["label_parts"];
-  EXPECT_EQ(j["label_parts"][0]["label"], "V2");
-  EXPECT_EQ(j["label_parts"][0]["parts"], 2);
+  const json& split = j["label_parts"]["split"];
+  ASSERT_EQ(split.size(), 1u) << split;
+  EXPECT_EQ(split[0]["label"], "V2");
+  EXPECT_EQ(split[0]["parts"], 2);
+  // fsaverage5's 3a and DVT lie in two pieces each (46 + 36 and 19 + 19 vertices), fs_LR's in one: the piece kept
+  // is the one with fs_LR's neighbours (DVT's beside POS1 and V2; 3a's beside 43 and OP4), not the larger.
+  const json& kept = j["label_parts"]["kept"];
+  ASSERT_EQ(kept.size(), 2u) << kept;
+  for (const json& k : kept) {
+    EXPECT_TRUE(k["label"] == "3a" || k["label"] == "DVT") << k;
+    EXPECT_EQ(k["side"], "source");
+    EXPECT_GT(k["similarity"].get<double>(), k["largest_similarity"].get<double>());
+  }
   EXPECT_TRUE(j["refinement"]["merged_regions"].empty()) << j["refinement"]["merged_regions"];
   EXPECT_FALSE(j["dice"]["per_region"].contains("V2 (part 2)"));  // scored on the labels as given
   // Every original label is scored (180 regions, the medial wall, the unlabelled), the merged ones among them.

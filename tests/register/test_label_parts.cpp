@@ -78,3 +78,26 @@ TEST(LabelParts, ALabelInOnePartOnEitherSurfaceIsLeftAlone) {
   o.ignore = {"X"};
   EXPECT_TRUE(split_shared_label_parts(m, a, m, a, o).split.empty());
 }
+
+TEST(LabelParts, OnOneSurfaceOnlyThePartLikeTheOtherSurfacesRegionIsKept) {
+  const int n = 20;
+  const Mesh m = test::planar_grid(n);
+  const Labels a = two_blobs(m, n, 6, 3);  // source: X in two parts, the larger inside "left"
+  const Labels b = two_blobs(m, n, 0, 4);  // target: X in one part, inside "right"
+  const LabelParts p = split_shared_label_parts(m, a, m, b);
+  EXPECT_TRUE(p.split.empty());
+  ASSERT_EQ(p.kept.size(), 1u);
+  EXPECT_EQ(p.kept[0].name, "X");
+  EXPECT_EQ(p.kept[0].side, "source");
+  EXPECT_GT(p.kept[0].similarity, p.kept[0].largest_similarity);
+  const int left = 10 * (n + 1) + 3, right = 10 * (n + 1) + (n - 3);
+  EXPECT_EQ(p.source.table.name_of(p.source.ids[right]), "X");    // the part like the target's X stays
+  EXPECT_EQ(p.source.table.name_of(p.source.ids[left]), "left");  // the larger goes to its neighbour
+  EXPECT_EQ(p.target.ids, b.ids);
+  // When the larger part is also the one like the other surface's region, nothing is done here (preparation keeps
+  // the larger piece anyway).
+  const Labels b_left = two_blobs(m, n, 4, 0);
+  const LabelParts q = split_shared_label_parts(m, a, m, b_left);
+  EXPECT_TRUE(q.kept.empty());
+  EXPECT_EQ(q.source.ids, a.ids);
+}

@@ -5,11 +5,13 @@
 #include <Eigen/Core>
 #include <nlohmann/json_fwd.hpp>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "gcmap/eval/dice.hpp"
 #include "gcmap/mesh/labeled_surface.hpp"
 #include "gcmap/mesh/labels.hpp"
+#include "gcmap/prepare/prepare.hpp"
 #include "gcmap/register/register_surfaces.hpp"
 
 namespace gcmap {
@@ -38,6 +40,10 @@ struct ScoreReference {
   const Labels* held_target = nullptr;          ///< ... and of the target (both or neither)
   const Eigen::MatrixX3d* truth = nullptr;      ///< optional: per source *input* vertex, its true image
   const std::vector<char>* virtual_vertices = nullptr;  ///< optional: source vertices on virtual curves
+  /// Labels that are not regions (the medial wall), by name in either table, and unlabelled vertices: a source face
+  /// with one of them is not scored, and a face carried onto one counts as a miss. A parcellation's medial wall
+  /// differs from the constraint atlas's (the cut), so scoring it would count atlas differences, not the map.
+  std::vector<std::string> ignore_names = PrepareOptions::default_cut_names();
 };
 
 /// Scores a correspondence given per prepared source vertex as the target input vertex it lands nearest to

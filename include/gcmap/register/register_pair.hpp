@@ -65,6 +65,7 @@ struct InputPairRegistration : PairRegistration {
   LabelMatch label_match;  ///< how the target's labels were renamed
   Labels target_labels;    ///< the target's input labels, its table renamed after label_match (for scoring, transfer)
   std::vector<LabelPartSplit> split_parts;  ///< labels constrained part by part (scored as one label)
+  std::vector<LabelPartChoice> kept_parts;  ///< labels in parts on one side: which part was kept
 };
 
 /// The pipeline from input meshes and per-vertex labels (input indexing): label matching (the target's table renamed
@@ -75,8 +76,9 @@ InputPairRegistration register_inputs(const Mesh& source, const Labels& source_l
 
 /// JSON of a refinement report (keys as in `gcmap register`'s report.json "refinement"); `options` gives the bounds.
 nlohmann::json refine_report_to_json(const RefineReport& r, const RefineOptions& options);
-/// JSON of the labels constrained part by part: [{label, parts, similarity}].
-nlohmann::json label_parts_to_json(const std::vector<LabelPartSplit>& split);
+/// JSON of the label parts: {split: [{label, parts, similarity}], kept: [{label, side, parts, similarity,
+/// largest_similarity}]}.
+nlohmann::json label_parts_to_json(const std::vector<LabelPartSplit>& split, const std::vector<LabelPartChoice>& kept);
 /// JSON of a label match: matched count, renamed pairs with their rule, names left on either side, ambiguous names.
 nlohmann::json label_match_to_json(const LabelMatch& m);
 
