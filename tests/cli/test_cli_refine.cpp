@@ -76,11 +76,18 @@ TEST(CliRefine, LabelMapMatchesRenamedRegionsAndNoSharedNameIsRefused) {
 TEST(CliRefine, RealGlasserFsaverage5OntoFsLRRegistersWithoutFlips) {
   GCMAP_DATA_OR_SKIP(root);
   TempDir d;
-  const auto r = run_cli("register " + root + "/fsaverage5/surf/lh.white " + root + "/fsLR-32k/surfaces/fsLR-32k.L.surf.gii" +
-                         " --labels-src " + root + "/fsaverage5/label/lh.glasser-360_mics.annot --labels-tgt " + root +
-                         "/fsLR-32k/parcellations/glasser-360_conte69_lh.label.gii --json -o " + d / "reg");
+  const std::string pair = "register " + root + "/fsaverage5/surf/lh.white " + root + "/fsLR-32k/surfaces/fsLR-32k.L.surf.gii";
+  const std::string dk = root + "/fsaverage5/label/lh.aparc_mics.annot", dk_lr = root + "/fsLR-32k/parcellations/aparc-aseg_conte69_lh.label.gii";
+  const auto r = run_cli(pair + " --labels-src " + root + "/fsaverage5/label/lh.glasser-360_mics.annot --labels-tgt " + root +
+                         "/fsLR-32k/parcellations/glasser-360_conte69_lh.label.gii --score-src " + dk + " --score-tgt " +
+                         dk_lr + " --json -o " + d / "reg");
   ASSERT_EQ(r.exit_code, 0) << r.output.substr(0, 2000);
   const json j = report(d, "reg");
+  // Issue 16's figure: held-out DK Dice at least the DK-constrained registration's DK Dice minus 0.02.
+  const auto r_dk = run_cli(pair + " --labels-src " + dk + " --labels-tgt " + dk_lr + " --json -o " + d / "dk");
+  ASSERT_EQ(r_dk.exit_code, 0) << r_dk.output.substr(0, 2000);
+  const double dk_dice = report(d, "dk")["dice"]["overall"], held = j["held_out_dice"]["overall"];
+  EXPECT_GE(held, dk_dice - 0.02) << "DK-constrained " << dk_dice;
   EXPECT_EQ(j["flipped_faces"], 0);
   EXPECT_EQ(j["label_matching"]["matched"], 180);
   EXPECT_TRUE(j["label_matching"]["only_source"].empty());

@@ -135,3 +135,44 @@ TEST(ScoreRegistration, HandComputedTruthAndDice) {
   // Sizes that disagree are refused.
   EXPECT_THROW(score_correspondence(ref, std::vector<int>(n - 1, 0), ls.mesh.V), InvalidInputError);
 }
+
+TEST(ScoreRegistration, MedialWallLabelsAreNotScoredAndLandingOnThemIsAMiss) {
+  // Held-out labels with one region renamed "unknown" (a medial-wall name): the identity scores 1 on the other
+  // regions and "unknown" is not among them; where the target's labels carried back are "unknown" but the source's
+  // are a region, that region loses overlap. Without the rule (ignore_names empty) "unknown" is scored as a region.
+  const Pair& p = flipped_pair();
+  const PreparedSurface s = prepare_labeled_surface(p.base.mesh, p.base.labels);
+  const LabeledSurface& ls = s.surface;
+  const int n = ls.mesh.num_vertices();
+  std::vector<int> self(n);
+  for (int v = 0; v < n; ++v) self[v] = ls.input_vertex(v);
+  Labels held = p.base.labels;
+  const int wall = held.ids[self[0]];
+  for (auto& e : held.table.entries)
+    if (e.id == wall) e.name = "unknown";
+  ScoreReference ref;
+  ref.source = &ls;
+  ref.source_labels = &p.base.labels;
+  ref.target_labels = &p.base.labels;
+  ref.held_source = &held;
+  ref.held_target = &held;
+  const CorrespondenceScore sc = score_correspondence(ref, self, ls.mesh.V);
+  ASSERT_TRUE(sc.held_out.has_value());
+  EXPECT_FALSE(sc.held_out->per_region.count(wall));
+  EXPECT_GT(sc.held_out->per_region.size(), 3u);
+  EXPECT_NEAR(sc.held_out->overall, 1.0, 1e-12);
+  // The target side relabelled: region `other` carried onto "unknown" everywhere.
+  Labels held_target = held;
+  const int other = held.ids[self[n / 2]];
+  ASSERT_NE(other, wall);
+  for (int i = 0; i < held_target.ids.size(); ++i)
+    if (held_target.ids[i] == other) held_target.ids[i] = wall;
+  ref.held_target = &held_target;
+  const CorrespondenceScore missed = score_correspondence(ref, self, ls.mesh.V);
+  EXPECT_EQ(missed.held_out->per_region.at(other), 0.0);
+  EXPECT_LT(missed.held_out->overall, 1.0);
+  EXPECT_FALSE(missed.held_out->per_region.count(wall));
+  ref.held_target = &held;
+  ref.ignore_names.clear();
+  EXPECT_TRUE(score_correspondence(ref, self, ls.mesh.V).held_out->per_region.count(wall));
+}
