@@ -1,26 +1,15 @@
 """gcmap.register_cohort / read_cohort / group_maps: a small generated cohort registered from Python gives the CLI's
 store (read with gcmap.read_cohort and, independently, with h5py); group maps against scipy; typed errors."""
-import os
 import shutil
-import subprocess
 import threading
 
 import numpy as np
 import pytest
 
 import gcmap
+from conftest import cli, run_cli
 
 pytestmark = pytest.mark.skipif(not gcmap.has_cohort, reason="built without the cohort stage")
-
-
-def run_cli(*args):
-    return subprocess.run([os.environ["GCMAP_CLI"], *map(str, args)], capture_output=True, text=True)
-
-
-def cli(*args):
-    r = run_cli(*args)
-    assert r.returncode == 0, r.stderr
-    return r
 
 
 @pytest.fixture(scope="module")

@@ -2,16 +2,14 @@
 
 Real data from ../shared/data (or $GCMAP_DATA): skipped when absent, a failure when GCMAP_REQUIRE_DATA=1.
 """
-import json
 import os
-import subprocess
-import threading
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import gcmap
+from conftest import GilProbe, cli
 
 nib = pytest.importorskip("nibabel")
 
@@ -31,12 +29,6 @@ def fs5():
     v, f = nib.freesurfer.read_geometry(str(d / "surf/lh.white"))
     ids, ctab, names = nib.freesurfer.read_annot(str(d / "label/lh.aparc_mics.annot"))
     return d, v, f, gcmap.labels_from_nibabel_annot(ids, ctab, names)
-
-
-def cli(*args):
-    r = subprocess.run([os.environ["GCMAP_CLI"], *map(str, args)], capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
-    return r
 
 
 def test_surface_and_labels_agree_with_nibabel(fs5, tmp_path):
@@ -144,22 +136,9 @@ def test_errors_are_typed_python_exceptions(tmp_path):
 def test_long_calls_release_the_gil(fs5):
     d, v, f, labels = fs5
     p = gcmap.prepare(v, f, labels)
-    ticks = []
-    stop = threading.Event()
-
-    def count():
-        while not stop.is_set():
-            ticks.append(1)
-            stop.wait(0.001)
-
-    t = threading.Thread(target=count)
-    t.start()
-    before = len(ticks)
-    gcmap.map_surface(p, "intrinsic")
-    during = len(ticks) - before
-    stop.set()
-    t.join()
-    assert during > 5  # the other thread ran while the map was computed
+    with GilProbe() as probe:
+        gcmap.map_surface(p, "intrinsic")
+    assert probe.during > 5  # the other thread ran while the map was computed
 
 
 @pytest.mark.skipif(not getattr(gcmap, "has_morph", False), reason="built without the morph stage")

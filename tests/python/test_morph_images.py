@@ -1,30 +1,18 @@
 """gcmap.morph_images against `gcmap morph-image` on the same generated images (no data needed): the same report
 numbers and the same frames, pixel for pixel; arrays and paths alike; typed errors with the CLI's message."""
 import json
-import os
-import subprocess
-import threading
 
 import numpy as np
 import pytest
 
 import gcmap
+from conftest import GilProbe, cli, run_cli
 
 Image = pytest.importorskip("PIL.Image")
 pytestmark = pytest.mark.skipif(not gcmap.has_morph, reason="built without the morph stage")
 
 # Reported per run, not results: left out of the comparisons.
 VOLATILE = {"seconds", "frames"}
-
-
-def run_cli(*args):
-    return subprocess.run([os.environ["GCMAP_CLI"], *map(str, args)], capture_output=True, text=True)
-
-
-def cli(*args):
-    r = run_cli(*args)
-    assert r.returncode == 0, r.stderr
-    return r
 
 
 def png(path):
@@ -147,20 +135,7 @@ def test_bad_inputs_raise_the_cli_message(pair, tmp_path):
 
 def test_registration_and_frames_release_the_gil(pair):
     t = pair
-    ticks = []
-    stop = threading.Event()
-
-    def count():
-        while not stop.is_set():
-            ticks.append(1)
-            stop.wait(0.001)
-
-    th = threading.Thread(target=count)
-    th.start()
-    before = len(ticks)
-    m = gcmap.morph_images(t / "a.png", t / "b.png", landmarks_a=t / "la.csv", landmarks_b=t / "lb.csv", max_edge=1.5)
-    m.frames(10)
-    during = len(ticks) - before
-    stop.set()
-    th.join()
-    assert during > 5  # the other thread ran while the images were registered and the frames rendered
+    with GilProbe() as probe:
+        m = gcmap.morph_images(t / "a.png", t / "b.png", landmarks_a=t / "la.csv", landmarks_b=t / "lb.csv", max_edge=1.5)
+        m.frames(10)
+    assert probe.during > 5  # the other thread ran while the images were registered and the frames rendered

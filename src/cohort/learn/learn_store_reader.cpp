@@ -167,36 +167,25 @@ CohortView read_cohort_store_for_learning(const std::string& path) {
   } else {
     c.status = Eigen::VectorXi::Ones(static_cast<Eigen::Index>(S));
   }
-  if (r.exists("/subjects/covariates")) {
-    Handle g(H5Gopen2(file, "/subjects/covariates", H5P_DEFAULT), H5Gclose);
+  // A group of one double dataset per column (its name), S rows each: covariates, diagnostics.
+  auto read_columns = [&](const std::string& group, std::vector<std::string>& names, Eigen::MatrixXd& m) {
+    if (!r.exists(group)) return;
+    Handle g(H5Gopen2(file, group.c_str(), H5P_DEFAULT), H5Gclose);
     H5G_info_t info;
     H5Gget_info(g, &info);
     for (hsize_t i = 0; i < info.nlinks; ++i) {
       char name[256] = {0};
       H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, i, name, sizeof(name) - 1, H5P_DEFAULT);
-      c.covariate_names.emplace_back(name);
+      names.emplace_back(name);
     }
-    c.covariates.resize(static_cast<Eigen::Index>(S), static_cast<Eigen::Index>(c.covariate_names.size()));
-    for (size_t k = 0; k < c.covariate_names.size(); ++k) {
-      const auto v = r.numeric<double>("/subjects/covariates/" + c.covariate_names[k], H5T_NATIVE_DOUBLE, {S});
-      for (hsize_t i = 0; i < S; ++i) c.covariates(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) = v[i];
+    m.resize(static_cast<Eigen::Index>(S), static_cast<Eigen::Index>(names.size()));
+    for (size_t k = 0; k < names.size(); ++k) {
+      const auto v = r.numeric<double>(group + "/" + names[k], H5T_NATIVE_DOUBLE, {S});
+      for (hsize_t i = 0; i < S; ++i) m(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) = v[i];
     }
-  }
-  if (r.exists("/diagnostics")) {  // per subject, one dataset per diagnostic (cohort_diagnostic_names())
-    Handle g(H5Gopen2(file, "/diagnostics", H5P_DEFAULT), H5Gclose);
-    H5G_info_t info;
-    H5Gget_info(g, &info);
-    for (hsize_t i = 0; i < info.nlinks; ++i) {
-      char name[256] = {0};
-      H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, i, name, sizeof(name) - 1, H5P_DEFAULT);
-      c.diagnostic_names.emplace_back(name);
-    }
-    c.diagnostics.resize(static_cast<Eigen::Index>(S), static_cast<Eigen::Index>(c.diagnostic_names.size()));
-    for (size_t k = 0; k < c.diagnostic_names.size(); ++k) {
-      const auto v = r.numeric<double>("/diagnostics/" + c.diagnostic_names[k], H5T_NATIVE_DOUBLE, {S});
-      for (hsize_t i = 0; i < S; ++i) c.diagnostics(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) = v[i];
-    }
-  }
+  };
+  read_columns("/subjects/covariates", c.covariate_names, c.covariates);
+  read_columns("/diagnostics", c.diagnostic_names, c.diagnostics);  // cohort_diagnostic_names()
   if (r.exists("/template") ) {
     Handle g(H5Gopen2(file, "/template", H5P_DEFAULT), H5Gclose);
     if (H5Aexists(g, "name") > 0) {
