@@ -87,6 +87,13 @@ TEST(RegisterPair, NoSharedRegionNamesBothLabelSets) {
   EXPECT_NO_THROW(register_inputs(p.subject.surface.mesh, p.subject.surface.labels, p.base.mesh, renamed, o));
 }
 
+// The source registered onto itself by the identity: every prepared vertex lands on its own input vertex.
+static std::vector<int> identity_landing(const LabeledSurface& ls) {
+  std::vector<int> self(ls.mesh.num_vertices());
+  for (int v = 0; v < ls.mesh.num_vertices(); ++v) self[v] = ls.input_vertex(v);
+  return self;
+}
+
 TEST(ScoreRegistration, HandComputedTruthAndDice) {
   // A source registered onto itself by the identity: every vertex lands on its own input vertex. Dice is 1 for every
   // region; a truth displaced by a fixed vector d gives mean = max = |d| over the original vertices.
@@ -94,8 +101,7 @@ TEST(ScoreRegistration, HandComputedTruthAndDice) {
   const PreparedSurface s = prepare_labeled_surface(p.base.mesh, p.base.labels);
   const LabeledSurface& ls = s.surface;
   const int n = ls.mesh.num_vertices();
-  std::vector<int> self(n);
-  for (int v = 0; v < n; ++v) self[v] = ls.input_vertex(v);
+  const std::vector<int> self = identity_landing(ls);
   Eigen::MatrixX3d truth = p.base.mesh.V;
   truth.rowwise() += Eigen::RowVector3d(3, 4, 0);  // |d| = 5
   ScoreReference ref;
@@ -144,8 +150,7 @@ TEST(ScoreRegistration, MedialWallLabelsAreNotScoredAndLandingOnThemIsAMiss) {
   const PreparedSurface s = prepare_labeled_surface(p.base.mesh, p.base.labels);
   const LabeledSurface& ls = s.surface;
   const int n = ls.mesh.num_vertices();
-  std::vector<int> self(n);
-  for (int v = 0; v < n; ++v) self[v] = ls.input_vertex(v);
+  const std::vector<int> self = identity_landing(ls);
   Labels held = p.base.labels;
   const int wall = held.ids[self[0]];
   for (auto& e : held.table.entries)
