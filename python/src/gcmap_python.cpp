@@ -190,7 +190,11 @@ RegisterResult register_arrays(const Eigen::MatrixX3d& sv, const Eigen::MatrixX3
   po.pair = pair_options(method, relax_range);
   po.prepare.cut = cut;
   const Mesh a = make_mesh(sv, sf), b = make_mesh(tv, tf);
-  return result_of(register_inputs(a, sl, b, tl, po), po.pair, a.num_vertices(), b);
+  const InputPairRegistration p = register_inputs(a, sl, b, tl, po);
+  RegisterResult out = result_of(p, po.pair, a.num_vertices(), b);
+  out.report["label_matching"] = label_match_to_json(p.label_match);
+  out.report["label_parts"] = label_parts_to_json(p.split_parts, p.kept_parts);
+  return out;
 }
 
 

@@ -2,6 +2,7 @@
 
 Real data from ../shared/data (or $GCMAP_DATA): skipped when absent, a failure when GCMAP_REQUIRE_DATA=1.
 """
+import json
 import os
 from pathlib import Path
 
@@ -116,6 +117,25 @@ def test_register_equals_the_cli(fs5, tmp_path):
     assert np.isnan(x[~ok]).all()
     c.save(str(tmp_path / "c.gcmcorr"))
     np.testing.assert_array_equal(gcmap.read_correspondence(str(tmp_path / "c.gcmcorr")).corners, c.corners)
+
+
+def test_register_with_glasser_constrains_v2_in_parts_as_the_cli(tmp_path):
+    # The binding runs register_inputs like the CLI: Glasser's V2, in two pieces on both meshes, is constrained piece by
+    # piece, and the report says so in the CLI's words; the correspondence is the CLI's.
+    root = data_root()
+    s, t = gcmap.read_surface(str(root / "fsaverage5/surf/lh.white")), gcmap.read_surface(str(root / "fsLR-32k/surfaces/fsLR-32k.L.surf.gii"))
+    ls = gcmap.read_labels(str(root / "fsaverage5/label/lh.glasser-360_mics.annot"))
+    lt = gcmap.read_labels(str(root / "fsLR-32k/parcellations/glasser-360_conte69_lh.label.gii"))
+    reg = gcmap.register(s.vertices, s.faces, ls, t.vertices, t.faces, lt)
+    assert [p["label"] for p in reg.report["label_parts"]["split"]] == ["V2"]
+    assert reg.report["label_matching"]["matched"] == 180 and reg.report["flipped_faces"] == 0
+    cli("register", root / "fsaverage5/surf/lh.white", root / "fsLR-32k/surfaces/fsLR-32k.L.surf.gii", "--labels-src",
+        root / "fsaverage5/label/lh.glasser-360_mics.annot", "--labels-tgt",
+        root / "fsLR-32k/parcellations/glasser-360_conte69_lh.label.gii", "-o", tmp_path / "reg")
+    report = json.loads((tmp_path / "reg/report.json").read_text())
+    assert reg.report["label_parts"] == report["label_parts"]
+    ref = gcmap.read_correspondence(str(tmp_path / "reg/correspondence.gcmcorr"))
+    np.testing.assert_array_equal(reg.correspondence.corners, ref.corners)
 
 
 def test_errors_are_typed_python_exceptions(tmp_path):
