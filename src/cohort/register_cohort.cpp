@@ -22,6 +22,7 @@
 #include "gcmap/mesh/topology.hpp"
 #include "gcmap/register/compare_graphs.hpp"
 #include "gcmap/register/refine_graphs.hpp"
+#include "gcmap/register/label_parts.hpp"
 #include "gcmap/register/register_pair.hpp"
 #include "gcmap/register/register_surfaces.hpp"
 #include "gcmap/register/sphere_correspondence.hpp"
@@ -223,14 +224,27 @@ SubjectResult register_subject(const CohortTemplate& t, const StudySubject& s, c
       PrepareOptions po;
       po.cut = o.cut;
       // The pipeline of 'gcmap register' (register_pair: refinement when needed, both sides relaxed), from the
-      // template prepared once; its graph too is extracted once (load_template).
+      // template prepared once; its graph too is extracted once (load_template). Labels in parts are found for
+      // this pair as 'gcmap register' finds them; the template is prepared again only when its own labels change.
+      LabelParts parts;
+      bool template_changed = false, subject_changed = false;
+      if (o.method != CohortMethod::Disk) {
+        LabelPartOptions lo;
+        lo.ignore = o.cut.empty() ? PrepareOptions::default_cut_names() : o.cut;
+        parts = split_shared_label_parts(t.input.mesh, t.labels, white.mesh, labels, lo);
+        template_changed = !parts.split.empty();
+        subject_changed = !parts.split.empty();
+        for (const LabelPartChoice& c : parts.kept) (c.side == "source" ? template_changed : subject_changed) = true;
+      }
       PairOptions pair;
       pair.method = o.method == CohortMethod::Disk ? RegistrationMethod::Disk : RegistrationMethod::Intrinsic;
       pair.relax_range = o.method == CohortMethod::Disk ? 0 : o.relax_range;
       pair.map.threads = threads;
-      pair.source_graph = &*t.graph;
+      pair.source_graph = template_changed ? nullptr : &*t.graph;
       pair.source_name = "the template", pair.target_name = need(s, "labels");
-      const PairRegistration pr = register_pair(t.prepared, prepare_labeled_surface(white.mesh, labels, po), pair);
+      const PairRegistration pr =
+          register_pair(template_changed ? prepare_labeled_surface(t.input.mesh, parts.source, po) : t.prepared,
+                        prepare_labeled_surface(white.mesh, subject_changed ? parts.target : labels, po), pair);
       const Registration& r = pr.registration;
       steps = pr.refinement ? pr.refinement->contracted_a + pr.refinement->contracted_b + pr.refinement->split_regions : 0;
       flipped = r.h_checks.flipped;

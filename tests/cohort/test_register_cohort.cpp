@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 
 #include "gcmap/cohort/register_cohort.hpp"
 #include "gcmap/errors.hpp"
@@ -139,6 +140,35 @@ TEST(CohortRegister, SubjectCorrespondenceIsTheOneGcmapRegisterWrites) {
   const SurfaceCorrespondence b = io::read_correspondence(d / "pair/correspondence.gcmcorr");
   ASSERT_EQ(a.source_vertices, b.source_vertices);
   ASSERT_EQ(a.target_vertices, b.target_vertices);
+  EXPECT_TRUE(a.corners == b.corners);
+  EXPECT_TRUE(a.weights == b.weights);
+}
+
+// The same with subjects grown from fsaverage5 and its Glasser-360 labels, where V2, V3, 3a and DVT lie in two parts on
+// both surfaces: the cohort finds the parts per pair as 'gcmap register' does (the template prepared again for it).
+TEST(CohortRegister, LabelsInPartsAreConstrainedAsGcmapRegisterDoes) {
+  GCMAP_DATA_OR_SKIP(root);
+  TempDir d;
+  const CliResult synth = gcmap::test::run_cli("synth -o " + d / "study" + " --cohort 1 --base " + root +
+                                               "/fsaverage5/surf/lh.white --base-labels " + root +
+                                               "/fsaverage5/label/lh.glasser-360_mics.annot");
+  ASSERT_EQ(synth.exit_code, 0) << synth.output;
+  const Study study = load_study(d / "study");
+  ASSERT_EQ(study.subjects.size(), 1u);
+  CohortRegisterOptions o;
+  o.gifti = false;
+  const CohortTemplate t = load_template(study.template_subject, o);
+  const StudySubject& s = study.subjects[0];
+  (void)register_subject(t, s, o, d / "out");
+  const auto& tf = study.template_subject.files;
+  const CliResult cli = gcmap::test::run_cli("register " + tf.at("white") + " " + s.files.at("white") + " --labels-src " +
+                                             tf.at("labels") + " --labels-tgt " + s.files.at("labels") + " --json -o " +
+                                             d / "pair");
+  ASSERT_EQ(cli.exit_code, 0) << cli.output.substr(0, 2000);
+  const auto report = nlohmann::json::parse(gcmap::test::read_text(d / "pair/report.json"));
+  ASSERT_FALSE(report["label_parts"]["split"].empty()) << "the pair has labels in parts";
+  const SurfaceCorrespondence a = io::read_correspondence(d / ("out/subjects/" + s.id + "/correspondence.gcmcorr"));
+  const SurfaceCorrespondence b = io::read_correspondence(d / "pair/correspondence.gcmcorr");
   EXPECT_TRUE(a.corners == b.corners);
   EXPECT_TRUE(a.weights == b.weights);
 }
