@@ -30,43 +30,47 @@ std::map<std::string, std::vector<Part>> label_parts(const Mesh& m, const Labels
       const int u = m.F(f, k), v = m.F(f, (k + 1) % 3);
       if (ids[u] == ids[v]) parent[find_root(parent, u)] = find_root(parent, v);
     }
-  std::map<int, std::vector<int>> pieces;  // root -> vertices
+  // Piece sizes first (one pass, no per-piece containers), then the vertices of the large pieces only.
+  std::vector<int> root(n), size(n, 0);
   std::map<int, int> label_count;
   for (int v = 0; v < n; ++v) {
+    root[v] = find_root(parent, v);
     if (ids[v] == kUnlabeled) continue;
-    pieces[find_root(parent, v)].push_back(v);
+    ++size[root[v]];
     ++label_count[ids[v]];
   }
   std::map<int, std::vector<int>> roots_of_label;
-  for (const auto& [root, vs] : pieces) {
-    const int id = ids[vs.front()];
-    const double need = std::max<double>(o.min_vertices, o.min_share * label_count[id]);
-    if (vs.size() >= need) roots_of_label[id].push_back(root);
+  for (int r = 0; r < n; ++r) {
+    if (root[r] != r || ids[r] == kUnlabeled) continue;
+    const double need = std::max<double>(o.min_vertices, o.min_share * label_count[ids[r]]);
+    if (size[r] >= need) roots_of_label[ids[r]].push_back(r);
   }
   std::map<std::string, std::vector<Part>> out;
-  std::map<int, int> part_of_root;
+  std::vector<Part*> part_of_root(n, nullptr);
   for (auto& [id, roots] : roots_of_label) {
     const std::string name = l.table.name_of(id);
     if (std::find(o.ignore.begin(), o.ignore.end(), name) != o.ignore.end()) continue;
-    std::sort(roots.begin(), roots.end(), [&](int a, int b) { return pieces[a].size() > pieces[b].size(); });
-    auto& parts = out[name];
-    for (int r : roots) {
-      part_of_root[r] = static_cast<int>(parts.size());
-      parts.push_back({pieces[r], {}});
-    }
+    std::sort(roots.begin(), roots.end(), [&](int a, int b) { return size[a] > size[b] || (size[a] == size[b] && a < b); });
+    out[name].resize(roots.size());
   }
-  // Neighbourhoods: edges from a part's vertex to a vertex of another label.
+  for (auto& [id, roots] : roots_of_label) {
+    auto it = out.find(l.table.name_of(id));
+    if (it == out.end()) continue;
+    for (size_t k = 0; k < roots.size(); ++k) part_of_root[roots[k]] = &it->second[k];
+  }
+  for (int v = 0; v < n; ++v)
+    if (Part* p = part_of_root[root[v]]; p && ids[v] != kUnlabeled) p->vertices.push_back(v);
+  // Neighbourhoods: edges from a part's vertex to a vertex of another label, counted by id, named at the end.
+  std::map<Part*, std::map<int, double>> around;
   for (int f = 0; f < m.num_faces(); ++f)
     for (int k = 0; k < 3; ++k) {
       const int u = m.F(f, k), v = m.F(f, (k + 1) % 3);
       if (ids[u] == ids[v]) continue;
-      for (auto [x, y] : {std::pair{u, v}, std::pair{v, u}}) {
-        if (ids[x] == kUnlabeled) continue;
-        auto it = part_of_root.find(find_root(parent, x));
-        if (it == part_of_root.end()) continue;
-        out[l.table.name_of(ids[x])][it->second].around[l.table.name_of(ids[y])] += 1;
-      }
+      for (auto [x, y] : {std::pair{u, v}, std::pair{v, u}})
+        if (Part* p = part_of_root[root[x]]; p && ids[x] != kUnlabeled) around[p][ids[y]] += 1;
     }
+  for (auto& [p, by_id] : around)
+    for (auto [id, count] : by_id) p->around[l.table.name_of(id)] += count;
   return out;
 }
 
@@ -97,17 +101,16 @@ void relabel_part(Labels& l, const Part& p, const std::string& name, int id, con
   for (int v : p.vertices) l.ids[v] = id;
 }
 
-// The part of `parts` (one surface) most like `whole` (the other surface's one part), when that is not the largest;
-// -1 when the largest is the best or no part resembles `whole`.
-int better_part_than_largest(const std::vector<Part>& parts, const Part& whole, double min_similarity, double* best_sim,
-                             double* largest_sim) {
+// The part of `parts` (one surface) most like `whole` (the other surface's one part), or -1 when none resembles it.
+int part_most_like(const std::vector<Part>& parts, const Part& whole, double min_similarity, double* best_sim,
+                   double* largest_sim) {
   int best = 0;
   std::vector<double> sim;
   for (const Part& p : parts) sim.push_back(cosine(p.around, whole.around));
   for (size_t i = 1; i < parts.size(); ++i)
     if (sim[i] > sim[best]) best = static_cast<int>(i);
   *best_sim = sim[best], *largest_sim = sim[0];
-  return best > 0 && sim[best] >= min_similarity ? best : -1;
+  return sim[best] >= min_similarity ? best : -1;
 }
 
 // Gives every large part but `keep` to the neighbouring label it has most edges with (never an ignored one while a
@@ -147,7 +150,9 @@ LabelParts split_shared_label_parts(const Mesh& source, const Labels& source_lab
       const auto& parts = source_split ? a : b;
       const Part& whole = source_split ? b[0] : a[0];
       Labels& labels = source_split ? out.source : out.target;
-      const int keep = better_part_than_largest(parts, whole, o.min_similarity, &c.similarity, &c.largest_similarity);
+      // Always decided here (also when it is the largest): preparation's own choice goes by face area, and two
+      // pieces can be alike in size (fsaverage5's DVT: 19 + 19 vertices).
+      const int keep = part_most_like(parts, whole, o.min_similarity, &c.similarity, &c.largest_similarity);
       if (keep < 0) continue;
       give_away_parts(labels, parts, keep, o);
       out.kept.push_back(c);

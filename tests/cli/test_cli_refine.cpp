@@ -97,14 +97,17 @@ TEST(CliRefine, RealGlasserFsaverage5OntoFsLRRegistersWithoutFlips) {
   ASSERT_EQ(split.size(), 1u) << split;
   EXPECT_EQ(split[0]["label"], "V2");
   EXPECT_EQ(split[0]["parts"], 2);
-  // fsaverage5's 3a and DVT lie in two pieces each (46 + 36 and 19 + 19 vertices), fs_LR's in one: the piece kept
-  // is the one with fs_LR's neighbours (DVT's beside POS1 and V2; 3a's beside 43 and OP4), not the larger.
+  // fsaverage5's 3a, DVT and V3 lie in two pieces each (46 + 36, 19 + 19, 72 + 28 vertices), fs_LR's in one: the
+  // piece kept is the one with fs_LR's neighbours — for 3a and DVT not the larger (DVT's beside POS1 and V2, 3a's
+  // beside 43 and OP4).
   const json& kept = j["label_parts"]["kept"];
-  ASSERT_EQ(kept.size(), 2u) << kept;
+  ASSERT_EQ(kept.size(), 3u) << kept;
   for (const json& k : kept) {
-    EXPECT_TRUE(k["label"] == "3a" || k["label"] == "DVT") << k;
     EXPECT_EQ(k["side"], "source");
-    EXPECT_GT(k["similarity"].get<double>(), k["largest_similarity"].get<double>());
+    if (k["label"] == "3a" || k["label"] == "DVT")
+      EXPECT_GT(k["similarity"].get<double>(), k["largest_similarity"].get<double>()) << k;
+    else
+      EXPECT_EQ(k["label"], "V3");
   }
   EXPECT_TRUE(j["refinement"]["merged_regions"].empty()) << j["refinement"]["merged_regions"];
   EXPECT_FALSE(j["dice"]["per_region"].contains("V2 (part 2)"));  // scored on the labels as given

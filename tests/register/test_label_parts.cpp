@@ -58,15 +58,16 @@ TEST(LabelParts, PartsAreMatchedByNeighboursNotBySize) {
   EXPECT_EQ(b.ids[left], 1);
 }
 
-TEST(LabelParts, ALabelInOnePartOnEitherSurfaceIsLeftAlone) {
+TEST(LabelParts, ALabelInOnePartOnBothSurfacesIsLeftAlone) {
   const int n = 20;
   const Mesh m = test::planar_grid(n);
   const Labels a = two_blobs(m, n, 6, 3);
-  Labels b = two_blobs(m, n, 6, 0);  // no right blob on the target
-  const LabelParts p = split_shared_label_parts(m, a, m, b);
+  const Labels one = two_blobs(m, n, 6, 0), other = two_blobs(m, n, 5, 0);  // X in one part (left) on both
+  const LabelParts p = split_shared_label_parts(m, one, m, other);
   EXPECT_TRUE(p.split.empty());
-  EXPECT_EQ(p.source.ids, a.ids);
-  EXPECT_EQ(p.target.ids, b.ids);
+  EXPECT_TRUE(p.kept.empty());
+  EXPECT_EQ(p.source.ids, one.ids);
+  EXPECT_EQ(p.target.ids, other.ids);
   // A small second piece (below min_share) is not a part either.
   LabelPartOptions o;
   o.min_share = 0.4;
@@ -94,10 +95,12 @@ TEST(LabelParts, OnOneSurfaceOnlyThePartLikeTheOtherSurfacesRegionIsKept) {
   EXPECT_EQ(p.source.table.name_of(p.source.ids[right]), "X");    // the part like the target's X stays
   EXPECT_EQ(p.source.table.name_of(p.source.ids[left]), "left");  // the larger goes to its neighbour
   EXPECT_EQ(p.target.ids, b.ids);
-  // When the larger part is also the one like the other surface's region, nothing is done here (preparation keeps
-  // the larger piece anyway).
+  // When the larger part is the one like the other surface's region, it is kept and the smaller goes (decided here,
+  // not left to preparation, whose choice goes by face area).
   const Labels b_left = two_blobs(m, n, 4, 0);
   const LabelParts q = split_shared_label_parts(m, a, m, b_left);
-  EXPECT_TRUE(q.kept.empty());
-  EXPECT_EQ(q.source.ids, a.ids);
+  ASSERT_EQ(q.kept.size(), 1u);
+  EXPECT_EQ(q.kept[0].similarity, q.kept[0].largest_similarity);
+  EXPECT_EQ(q.source.table.name_of(q.source.ids[left]), "X");
+  EXPECT_EQ(q.source.table.name_of(q.source.ids[right]), "right");
 }

@@ -31,8 +31,8 @@ struct LabelPartSplit {
   double similarity = 0;  ///< the smallest neighbourhood similarity of a matched pair
 };
 
-/// A label in parts on one surface only, where a part other than the largest is the one like the other surface's
-/// region: that part is kept (preparation would keep the largest) and the others go to their main neighbour.
+/// A label in parts on one surface only: the part most like the other surface's region is kept and the others go to
+/// their main neighbour (preparation would keep the largest by area).
 struct LabelPartChoice {
   std::string name;
   std::string side;  ///< "source" or "target": the surface with the parts
@@ -51,7 +51,7 @@ struct LabelParts {
 /// of parts on both surfaces (vertex-connected pieces of at least min_share of the label, at most max_parts), matches
 /// the parts of the two surfaces by the labels around them (every assignment tried) and gives parts 2..k new labels
 /// "NAME (part k)" on both. A label in parts on one surface and in one on the other keeps, on the first, the part
-/// most like the other's region when that is not its largest (LabelPartChoice). The original labels are not
+/// most like the other's region (LabelPartChoice). The original labels are not
 /// changed; score against them. Preconditions: label ids have
 /// one entry per vertex; F indexes V.
 LabelParts split_shared_label_parts(const Mesh& source, const Labels& source_labels, const Mesh& target,
