@@ -113,6 +113,35 @@ TEST(CohortRegister, GiftiAndPlySubjectFoldersAreFound) {
   EXPECT_GT(diagnostics[0][1], 0.85);
 }
 
+namespace {
+
+// Registers the study's one subject as the cohort does and as 'gcmap register TEMPLATE SUBJECT' does, and expects the
+// same correspondence, exactly. Returns the subject's result and the CLI's report.
+std::pair<SubjectResult, nlohmann::json> expect_cohort_subject_equals_register(const std::string& study_dir,
+                                                                                const std::string& work) {
+  const Study study = load_study(study_dir);
+  EXPECT_EQ(study.subjects.size(), 1u);
+  CohortRegisterOptions o;
+  o.gifti = false;
+  const CohortTemplate t = load_template(study.template_subject, o);
+  const StudySubject& s = study.subjects.at(0);
+  SubjectResult r = register_subject(t, s, o, work + "/out");
+  const auto& tf = study.template_subject.files;
+  const CliResult cli = gcmap::test::run_cli("register " + tf.at("white") + " " + s.files.at("white") + " --labels-src " +
+                                             tf.at("labels") + " --labels-tgt " + s.files.at("labels") + " --json -o " +
+                                             work + "/pair");
+  EXPECT_EQ(cli.exit_code, 0) << cli.output.substr(0, 2000);
+  const SurfaceCorrespondence a = io::read_correspondence(work + "/out/subjects/" + s.id + "/correspondence.gcmcorr");
+  const SurfaceCorrespondence b = io::read_correspondence(work + "/pair/correspondence.gcmcorr");
+  EXPECT_EQ(a.source_vertices, b.source_vertices);
+  EXPECT_EQ(a.target_vertices, b.target_vertices);
+  EXPECT_TRUE(a.corners == b.corners);
+  EXPECT_TRUE(a.weights == b.weights);
+  return {std::move(r), nlohmann::json::parse(gcmap::test::read_text(work + "/pair/report.json"))};
+}
+
+}  // namespace
+
 // A cohort subject is registered by the pipeline of 'gcmap register' (register_pair), from the template prepared
 // once: its correspondence is the one 'gcmap register TEMPLATE SUBJECT' writes, exactly (refinement and the
 // relaxation of both sides included).
@@ -124,24 +153,8 @@ TEST(CohortRegister, SubjectCorrespondenceIsTheOneGcmapRegisterWrites) {
   co.subjects = 1;
   co.subject.flips = 2;
   write_synth_cohort(d / "study", base, co);
-  const Study study = load_study(d / "study");
-  ASSERT_EQ(study.subjects.size(), 1u);
-  CohortRegisterOptions o;
-  o.gifti = false;
-  const CohortTemplate t = load_template(study.template_subject, o);
-  const StudySubject& s = study.subjects[0];
-  const SubjectResult r = register_subject(t, s, o, d / "out");
+  const auto [r, report] = expect_cohort_subject_equals_register(d / "study", d.path);
   EXPECT_GT(r.diagnostics[2], 0) << "refinement ran";
-  const auto& tf = study.template_subject.files;
-  const CliResult cli = gcmap::test::run_cli("register " + tf.at("white") + " " + s.files.at("white") + " --labels-src " +
-                                             tf.at("labels") + " --labels-tgt " + s.files.at("labels") + " -o " + d / "pair");
-  ASSERT_EQ(cli.exit_code, 0) << cli.output;
-  const SurfaceCorrespondence a = io::read_correspondence(d / ("out/subjects/" + s.id + "/correspondence.gcmcorr"));
-  const SurfaceCorrespondence b = io::read_correspondence(d / "pair/correspondence.gcmcorr");
-  ASSERT_EQ(a.source_vertices, b.source_vertices);
-  ASSERT_EQ(a.target_vertices, b.target_vertices);
-  EXPECT_TRUE(a.corners == b.corners);
-  EXPECT_TRUE(a.weights == b.weights);
 }
 
 // The same with subjects grown from fsaverage5 and its Glasser-360 labels, where V2, V3, 3a and DVT lie in two parts on
@@ -153,22 +166,6 @@ TEST(CohortRegister, LabelsInPartsAreConstrainedAsGcmapRegisterDoes) {
                                                "/fsaverage5/surf/lh.white --base-labels " + root +
                                                "/fsaverage5/label/lh.glasser-360_mics.annot");
   ASSERT_EQ(synth.exit_code, 0) << synth.output;
-  const Study study = load_study(d / "study");
-  ASSERT_EQ(study.subjects.size(), 1u);
-  CohortRegisterOptions o;
-  o.gifti = false;
-  const CohortTemplate t = load_template(study.template_subject, o);
-  const StudySubject& s = study.subjects[0];
-  (void)register_subject(t, s, o, d / "out");
-  const auto& tf = study.template_subject.files;
-  const CliResult cli = gcmap::test::run_cli("register " + tf.at("white") + " " + s.files.at("white") + " --labels-src " +
-                                             tf.at("labels") + " --labels-tgt " + s.files.at("labels") + " --json -o " +
-                                             d / "pair");
-  ASSERT_EQ(cli.exit_code, 0) << cli.output.substr(0, 2000);
-  const auto report = nlohmann::json::parse(gcmap::test::read_text(d / "pair/report.json"));
-  ASSERT_FALSE(report["label_parts"]["split"].empty()) << "the pair has labels in parts";
-  const SurfaceCorrespondence a = io::read_correspondence(d / ("out/subjects/" + s.id + "/correspondence.gcmcorr"));
-  const SurfaceCorrespondence b = io::read_correspondence(d / "pair/correspondence.gcmcorr");
-  EXPECT_TRUE(a.corners == b.corners);
-  EXPECT_TRUE(a.weights == b.weights);
+  const auto [r, report] = expect_cohort_subject_equals_register(d / "study", d.path);
+  EXPECT_FALSE(report["label_parts"]["split"].empty()) << "the pair has labels in parts";
 }
