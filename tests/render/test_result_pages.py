@@ -11,7 +11,6 @@ import argparse
 import json
 import os
 import re
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -19,28 +18,18 @@ from pathlib import Path
 
 from PIL import Image, ImageDraw
 
+from browser_checks import blank_canvas, browse, chromium_or_skip, console_errors
+
 ap = argparse.ArgumentParser()
 ap.add_argument("--gcmap", required=True)
 ap.add_argument("--keep", required=True, help="folder for the screenshots")
 ap.add_argument("--only", default="register,morph,cohort")
 a = ap.parse_args()
-chromium = shutil.which("chromium")
-if not chromium:
-    print("chromium not installed: skipped")
-    sys.exit(77)
+chromium = chromium_or_skip()
 keep = Path(a.keep)
 keep.mkdir(parents=True, exist_ok=True)
 
-FLAGS = ["--headless", "--no-sandbox", "--use-gl=angle", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
-         "--no-first-run", "--disable-background-networking", "--disable-component-update", "--disable-sync",
-         "--disable-quic", "--window-size=1000,1400", "--virtual-time-budget=20000", "--enable-logging=stderr",
-         "--v=0"]
 failures = []
-
-
-def browse(url, *extra, profile):
-    return subprocess.run([chromium, *FLAGS, f"--user-data-dir={profile}", *extra, url],
-                          capture_output=True, text=True, timeout=240)
 
 
 def run(*args):
@@ -53,8 +42,8 @@ def run(*args):
 def load(page, what, tmp, fragment="", shot=None):
     """The page after its scripts ran (and a screenshot in the same run); console errors are failures."""
     extra = [f"--screenshot={shot}"] if shot else []
-    d = browse(f"file://{page}{fragment}", "--dump-dom", *extra, profile=tmp / f"p-{what}{fragment[1:]}")
-    errors = [l for l in d.stderr.splitlines() if "CONSOLE" in l and re.search(r"error|uncaught|exception", l, re.I)]
+    d = browse(chromium, f"file://{page}{fragment}", "--dump-dom", *extra, profile=tmp / f"p-{what}{fragment[1:]}")
+    errors = console_errors(d.stderr)
     if errors:
         failures.append(f"{what}: console errors: " + " | ".join(errors[:5]))
     return d.stdout
@@ -66,18 +55,9 @@ def status_of(html):
 
 
 def canvas_check(shot, status, what):
-    rect = re.search(r"canvas (\d+),(\d+),(\d+),(\d+)", status)
-    if not shot.exists() or not rect:
-        failures.append(f"{what}: no screenshot or no canvas position")
-        return
-    x, y, w, h = map(int, rect.groups())
-    img = Image.open(shot).convert("RGB").crop((x + 2, y + 2, x + w - 2, y + h - 2))
-    px = list(img.getdata())
-    drawn = sum(1 for p in px if min(p) < 235) / len(px)
-    colours = len(set((r // 16, g // 16, b // 16) for r, g, b in px))
-    print(f"{what}: canvas {w}x{h}: {drawn:.1%} drawn, {colours} colour bins; screenshot {shot}")
-    if drawn < 0.05 or colours < 12:
-        failures.append(f"{what}: the 3D canvas looks blank ({drawn:.1%} drawn, {colours} colour bins)")
+    failure = blank_canvas(shot, status, what)
+    if failure:
+        failures.append(failure)
 
 
 def check_register(t):
