@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <limits>
+#include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 
 #include "gcmap/errors.hpp"
@@ -14,21 +16,28 @@ namespace {
 // (target label names looked up in the source table).
 DiceResult dice_through(const LabeledSurface& s, const std::vector<int>& target_vertex, const Labels& source_labels,
                         const Labels& target_labels, const std::vector<std::string>& ignore_names) {
+  // A target label's source id (the source entry of the same name), looked up once per target id; the source ids
+  // that are no region, once per table entry.
+  std::map<int, int> source_id_of;
+  auto source_id = [&](int target_id) {
+    auto [it, fresh] = source_id_of.try_emplace(target_id, kUnlabeled);
+    if (fresh)
+      if (const LabelEntry* e = source_labels.table.find(target_labels.table.name_of(target_id))) it->second = e->id;
+    return it->second;
+  };
+  std::set<int> not_regions{kUnlabeled};
+  for (const LabelEntry& e : source_labels.table.entries)
+    if (std::find(ignore_names.begin(), ignore_names.end(), e.name) != ignore_names.end()) not_regions.insert(e.id);
   const int n = s.mesh.num_vertices();
   Eigen::VectorXi src_ids(n), moved(n);
   for (int v = 0; v < n; ++v) {
     src_ids[v] = source_labels.ids[s.input_vertex(v)];
     const int t = target_vertex[v];
-    const LabelEntry* e = t < 0 ? nullptr : source_labels.table.find(target_labels.table.name_of(target_labels.ids[t]));
-    moved[v] = e ? e->id : kUnlabeled;
+    moved[v] = t < 0 ? kUnlabeled : source_id(target_labels.ids[t]);
   }
   Eigen::VectorXi fa = face_labels_from_vertices(s.mesh, src_ids), fb = face_labels_from_vertices(s.mesh, moved);
   // Not regions: left out where the source has them, a miss where the target's label carried back is one.
-  auto not_region = [&](int id) {
-    if (id == kUnlabeled) return true;
-    const LabelEntry* e = source_labels.table.find(id);
-    return e && std::find(ignore_names.begin(), ignore_names.end(), e->name) != ignore_names.end();
-  };
+  auto not_region = [&](int id) { return not_regions.count(id) > 0; };
   constexpr int kNotScored = std::numeric_limits<int>::min();
   for (int f = 0; f < fa.size(); ++f) {
     if (not_region(fa[f])) fa[f] = fb[f] = kNotScored;
