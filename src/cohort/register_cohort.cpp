@@ -227,15 +227,12 @@ SubjectResult register_subject(const CohortTemplate& t, const StudySubject& s, c
       // template prepared once; its graph too is extracted once (load_template). Labels in parts are found for
       // this pair as 'gcmap register' finds them; the template is prepared again only when its own labels change.
       LabelParts parts;
-      bool template_changed = false, subject_changed = false;
       if (o.method != CohortMethod::Disk) {
         LabelPartOptions lo;
         lo.ignore = o.cut.empty() ? PrepareOptions::default_cut_names() : o.cut;
         parts = split_shared_label_parts(t.input.mesh, t.labels, white.mesh, labels, lo);
-        template_changed = !parts.split.empty();
-        subject_changed = !parts.split.empty();
-        for (const LabelPartChoice& c : parts.kept) (c.side == "source" ? template_changed : subject_changed) = true;
       }
+      const bool template_changed = parts.source_changed(), subject_changed = parts.target_changed();
       PairOptions pair;
       pair.method = o.method == CohortMethod::Disk ? RegistrationMethod::Disk : RegistrationMethod::Intrinsic;
       pair.relax_range = o.method == CohortMethod::Disk ? 0 : o.relax_range;

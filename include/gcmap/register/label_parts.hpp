@@ -45,6 +45,16 @@ struct LabelParts {
   Labels source, target;  ///< copies of the inputs with parts 2.. relabelled to new entries of the same name
   std::vector<LabelPartSplit> split;
   std::vector<LabelPartChoice> kept;
+  /// Whether `source` / `target` differ from the labels given.
+  bool source_changed() const { return !split.empty() || changed_side("source"); }
+  bool target_changed() const { return !split.empty() || changed_side("target"); }
+
+ private:
+  bool changed_side(const char* side) const {
+    for (const LabelPartChoice& c : kept)
+      if (c.side == side) return true;
+    return false;
+  }
 };
 
 /// Finds labels (by name: the target table already renamed by apply_label_match) that lie in the same number k >= 2
