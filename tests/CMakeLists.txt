@@ -69,6 +69,12 @@ add_test(NAME cohort_cli
   COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cohort/test_cohort_cli.py --gcmap $<TARGET_FILE:gcmap_cli>
           --snakefile ${PROJECT_SOURCE_DIR}/workflow/Snakefile)
 set_tests_properties(cohort_cli PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# workflow/Snakefile through sbatch on a one-node SLURM cluster (munged, slurmctld, slurmd on the loopback) that the
+# test starts and stops itself; needs root and slurm-wlm/munge (skips without, fails with GCMAP_REQUIRE_CLUSTER=1).
+# Its own budget (220 s) ends it, and stops the cluster, before the TIMEOUT does; a detached reaper covers a kill.
+add_test(NAME slurm_workflow
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cluster/test_slurm_workflow.sh --gcmap $<TARGET_FILE:gcmap_cli>)
+set_tests_properties(slurm_workflow PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 # find_package(gcmap) from an install: cmake --install into a scratch prefix, then a consumer project built against it.
 add_test(NAME install_consumer
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install
