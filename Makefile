@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: deps build demo test test-sanitize bench evaluate fuzz clean format
+.PHONY: deps build demo test test-cluster test-sanitize bench evaluate fuzz clean format
 
 deps:
 	@./scripts/install-deps.sh
@@ -17,6 +17,10 @@ demo: build
 
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+# Only the SLURM workflow test (also part of `make test`): a one-node cluster started and stopped by the test; root.
+test-cluster: build
+	@cd $(BUILD) && ctest --output-on-failure -R '^slurm_workflow$$'
 
 test-sanitize: deps
 	@cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGCMAP_SANITIZE=ON >/dev/null

@@ -13,7 +13,7 @@ packages=(
   libgif-dev
   libhdf5-dev python3-h5py snakemake
   libopencv-ml-dev python3-sklearn
-  slurm-wlm munge  # ctest slurm_workflow: workflow/Snakefile through sbatch on a one-node SLURM started by the test
+  slurm-wlm munge procps  # ctest slurm_workflow: workflow/Snakefile through sbatch on a one-node SLURM started by the test
 )
 # Image registration and morphing (gcmap_morph; configure with -DGCMAP_BUILD_MORPH=OFF to do without): CGAL's 2D
 # mesher, OpenCV's image codecs, dlib's face detector and its 68-point model.

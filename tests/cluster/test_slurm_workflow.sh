@@ -39,8 +39,8 @@ skip() {
   exit 77
 }
 [ "$(id -u)" -eq 0 ] || skip "not root (slurmd must run the jobs as their user; run as root, as CI does)"
-for p in munged munge unmunge slurmctld slurmd sbatch squeue scontrol scancel sinfo snakemake setsid timeout; do
-  command -v "$p" >/dev/null || skip "$p not found (scripts/install-deps.sh installs slurm-wlm, munge and snakemake)"
+for p in munged munge unmunge slurmctld slurmd sbatch squeue scontrol scancel sinfo snakemake setsid timeout pgrep find; do
+  command -v "$p" >/dev/null || skip "$p not found (scripts/install-deps.sh installs slurm-wlm, munge, procps and snakemake)"
 done
 /usr/bin/python3 -c 'import h5py, numpy' 2>/dev/null || skip "/usr/bin/python3 has no h5py"
 
