@@ -44,9 +44,10 @@ _slurm_marked_pids() {
     p=${p%%/*}
     case " $* $seen " in *" $p "*) continue ;; esac
     seen="$seen$p "
-    _slurm_is_ours "$p" && continue
-    [ -d "/proc/$p" ] && echo "$p"
+    if _slurm_is_ours "$p"; then continue; fi
+    if [ -d "/proc/$p" ]; then echo "$p"; fi
   done
+  return 0  # (callers run under set -e: a process gone during the scan is no error)
 }
 
 # Kills (TERM, then KILL after a grace period) every marked process of DIR but the listed ones.
@@ -198,13 +199,14 @@ slurm_leftovers() {
   [ -n "${SLURM_DIR:-}" ] || return 0
   local p cmd seen=" "
   for p in ${SLURM_D_PID:-} ${SLURM_CTLD_PID:-} ${SLURM_MUNGED_PID:-}; do
-    kill -0 "$p" 2>/dev/null && echo "$p (a daemon of this cluster)"
+    if kill -0 "$p" 2>/dev/null; then echo "$p (a daemon of this cluster)"; fi
   done
-  for p in $(_slurm_marked_pids "$SLURM_DIR") $(pgrep -f -- "$SLURM_DIR"); do
+  for p in $(_slurm_marked_pids "$SLURM_DIR") $(pgrep -f -- "$SLURM_DIR" || true); do
     case "$seen" in *" $p "*) continue ;; esac
     seen="$seen$p "
-    _slurm_is_ours "$p" && continue
+    if _slurm_is_ours "$p"; then continue; fi
     cmd=$({ tr '\0' ' ' <"/proc/$p/cmdline"; } 2>/dev/null) || continue
     echo "$p $cmd"
   done
+  return 0
 }

@@ -2,6 +2,7 @@
 # ctest slurm_workflow: workflow/Snakefile run through sbatch on a real one-node SLURM cluster started here.
 #
 #   test_slurm_workflow.sh --gcmap BUILD/gcmap [--subjects 8] [--vertices 3000] [--budget 220] [--keep DIR]
+#                          [--restart-times 1]   (0: no retry, so the test must fail: a check of the check)
 #
 # 1. a generated study (gcmap synth --cohort), registered in one process (gcmap cohort register -j 2);
 # 2. munged, slurmctld and slurmd on the loopback (tests/cluster/local_slurm.sh: own key, ports, state in a temp
@@ -17,7 +18,7 @@ set -euo pipefail
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 repo=$(cd "$here/../.." && pwd)
-gcmap="" subjects=8 vertices=3000 budget=220 keep=""
+gcmap="" subjects=8 vertices=3000 budget=220 keep="" restarts=1
 while [ $# -gt 0 ]; do
   case "$1" in
     --gcmap) gcmap=$(realpath "$2"); shift 2 ;;
@@ -25,6 +26,7 @@ while [ $# -gt 0 ]; do
     --vertices) vertices=$2; shift 2 ;;
     --budget) budget=$2; shift 2 ;;
     --keep) keep=$2; shift 2 ;;
+    --restart-times) restarts=$2; shift 2 ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -107,7 +109,7 @@ t2=$SECONDS
 set +e
 (cd "$T/run" &&
   CI=true timeout -k 10 "$(left)" snakemake -s "$repo/workflow/Snakefile" --profile "$repo/workflow/profiles/slurm" \
-    --jobs "$subjects" --restart-times 1 --latency-wait 10 --config study="$T/study" out="$T/smk" \
+    --jobs "$subjects" --restart-times "$restarts" --latency-wait 10 --config study="$T/study" out="$T/smk" \
     gcmap="$here/fail_once_gcmap.sh" extra="--no-gifti" >"$T/run/snakemake.log" 2>&1)
 smk=$?
 set -e
