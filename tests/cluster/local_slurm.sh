@@ -6,8 +6,9 @@
 #   slurm_stop             # cancels every job, stops the daemons, kills what they left and the reaper (by id)
 #   slurm_leftovers        # prints the processes of this cluster still alive (nothing after slurm_stop)
 #
-# Every process of the cluster (the daemons, slurmstepd, the jobs) carries GCMAP_SLURM_TEST=DIR in its environment,
-# so what slurmd double-forks away from its parent (slurmstepd and its job) is still found by id in /proc.
+# The daemons and the jobs carry GCMAP_SLURM_TEST=DIR in their environment, and slurmstepd (which slurmd
+# double-forks away from itself and which clears its environment) keeps slurmd's log under DIR open, so every
+# process of the cluster is found by id in /proc, whoever its parent is now.
 # slurm_reaper PID DIR TOP is started detached by slurm_start: when PID (the test) dies without cleaning up, e.g.
 # killed by ctest's TIMEOUT, the reaper kills what is left and removes DIR and TOP.
 
