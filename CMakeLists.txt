@@ -223,15 +223,35 @@ target_link_libraries(gcmap_cli PRIVATE gcmap::gcmap gcmap::cohort CLI11::CLI11)
 target_compile_definitions(gcmap_cli PRIVATE GCMAP_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 target_link_libraries(gcmap_cli PRIVATE gcmap::gcmap gcmap::learn CLI11::CLI11)
 target_compile_options(gcmap_cli PRIVATE -Wall -Wextra)
-# Install: headers, the library with its exported target (find_package(gcmap) -> gcmap::gcmap), the CLI.
+# Install: headers, the libraries with their exported targets, the CLI. find_package(gcmap) gives gcmap::gcmap;
+# find_package(gcmap COMPONENTS morph cohort learn) adds gcmap::morph, gcmap::cohort and gcmap::learn, each from its
+# own export file (gcmap<Component>Targets.cmake) loaded only when asked for, so that a consumer of the core needs
+# none of CGAL, dlib, OpenCV or HDF5. The config file finds each component's dependencies (cmake/gcmapConfig.cmake.in).
 include(CMakePackageConfigHelpers)
-install(DIRECTORY include/gcmap DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(GCMAP_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/gcmap)
+if(TARGET gcmap_morph)
+  install(DIRECTORY include/gcmap DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+else()
+  install(DIRECTORY include/gcmap DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN morph EXCLUDE)
+endif()
 install(TARGETS gcmap EXPORT gcmapTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS gcmap_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-set(GCMAP_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/gcmap)
 install(EXPORT gcmapTargets NAMESPACE gcmap:: DESTINATION ${GCMAP_CMAKE_DIR})
 get_target_property(GCMAP_LIBRARY_TYPE gcmap TYPE)
+# The components: target gcmap_<c>, exported as gcmap::<c>; GCMAP_COMPONENTS (the ones built) goes into the config.
+set(GCMAP_COMPONENTS)
+foreach(component morph cohort learn)
+  if(NOT TARGET gcmap_${component})
+    continue()
+  endif()
+  list(APPEND GCMAP_COMPONENTS ${component})
+  set_target_properties(gcmap_${component} PROPERTIES EXPORT_NAME ${component})
+  install(TARGETS gcmap_${component} EXPORT gcmap_${component}Targets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT gcmap_${component}Targets NAMESPACE gcmap:: DESTINATION ${GCMAP_CMAKE_DIR})
+  get_target_property(GCMAP_${component}_LIBRARY_TYPE gcmap_${component} TYPE)
+endforeach()
+install(TARGETS gcmap_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 configure_package_config_file(cmake/gcmapConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/gcmapConfig.cmake
                               INSTALL_DESTINATION ${GCMAP_CMAKE_DIR})
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/gcmapConfigVersion.cmake COMPATIBILITY SameMinorVersion)

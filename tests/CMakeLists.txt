@@ -76,9 +76,11 @@ add_test(NAME slurm_workflow
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cluster/test_slurm_workflow.sh --gcmap $<TARGET_FILE:gcmap_cli>)
 set_tests_properties(slurm_workflow PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 # find_package(gcmap) from an install: cmake --install into a scratch prefix, then a consumer project built against it.
+# The components built (top-level GCMAP_COMPONENTS), comma-separated so that add_test keeps them one argument.
+string(REPLACE ";" "," gcmap_components "${GCMAP_COMPONENTS}")
 add_test(NAME install_consumer
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install
-          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install-check -DCXX=${CMAKE_CXX_COMPILER}
+          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install-check -DCOMPONENTS=${gcmap_components} -DCXX=${CMAKE_CXX_COMPILER}
           "-DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}" -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
 # The HTML page in a real browser (headless Chromium from Debian): console, canvas pixels, region names.
 add_test(NAME html_page_in_chromium

@@ -1,12 +1,16 @@
 # ctest install_consumer: installs the already built tree into a fresh prefix with `cmake --install`, then configures,
-# builds and runs a consumer project that finds it with find_package(gcmap), and runs the installed CLI.
-# Arguments (-D): BUILD_DIR, SOURCE_DIR (this folder), WORK (scratch folder, emptied first); CXX and LAUNCHER
-# (optional: the compiler and launcher of the main build, so ccache can serve the consumer too).
+# builds and runs a consumer project that finds it with find_package(gcmap), one consumer per component
+# (component/: find_package(gcmap COMPONENTS c), one real call of gcmap::c, results asserted), checks that an unknown
+# component fails find_package, and runs the installed CLI.
+# Arguments (-D): BUILD_DIR, SOURCE_DIR (this folder), WORK (scratch folder, emptied first); COMPONENTS (the components
+# the build made, comma-separated: "morph,cohort,learn"); CXX and LAUNCHER (optional: the compiler and launcher of the main build,
+# so ccache can serve the consumers too).
 foreach(v BUILD_DIR SOURCE_DIR WORK)
   if(NOT DEFINED ${v})
     message(FATAL_ERROR "check_install.cmake needs -D${v}=...")
   endif()
 endforeach()
+string(REPLACE "," ";" COMPONENTS "${COMPONENTS}")
 file(REMOVE_RECURSE "${WORK}")
 set(prefix "${WORK}/prefix")
 function(run what)
@@ -17,7 +21,14 @@ function(run what)
   set(last_output "${out}" PARENT_SCOPE)
 endfunction()
 run("cmake --install" ${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${prefix}")
-foreach(f include/gcmap/map/map_surface.hpp bin/gcmap)
+set(headers_morph include/gcmap/morph/triangulate_image.hpp)
+set(headers_cohort include/gcmap/cohort/cohort_store.hpp)
+set(headers_learn include/gcmap/cohort/learn/classify.hpp)
+set(expected include/gcmap/map/map_surface.hpp bin/gcmap)
+foreach(c IN LISTS COMPONENTS)
+  list(APPEND expected ${headers_${c}})
+endforeach()
+foreach(f IN LISTS expected)
   if(NOT EXISTS "${prefix}/${f}")
     message(FATAL_ERROR "not installed: ${f}")
   endif()
@@ -26,12 +37,32 @@ file(GLOB config "${prefix}/lib*/cmake/gcmap/gcmapConfig.cmake")
 if(NOT config)
   message(FATAL_ERROR "no gcmapConfig.cmake under ${prefix}/lib*/cmake/gcmap")
 endif()
+get_filename_component(config_dir "${config}" DIRECTORY)
+foreach(c IN LISTS COMPONENTS)
+  if(NOT EXISTS "${config_dir}/gcmap_${c}Targets.cmake")
+    message(FATAL_ERROR "component ${c} built but its export file gcmap_${c}Targets.cmake is not installed")
+  endif()
+endforeach()
 # Only the install prefix: the build tree must not be found instead.
-run("configure the consumer" ${CMAKE_COMMAND} -S "${SOURCE_DIR}/consumer" -B "${WORK}/consumer" -DCMAKE_BUILD_TYPE=Release
-    "-DCMAKE_PREFIX_PATH=${prefix}" -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF "-DCMAKE_CXX_COMPILER=${CXX}"
-    "-DCMAKE_CXX_COMPILER_LAUNCHER=${LAUNCHER}")
+set(consumer_options -DCMAKE_BUILD_TYPE=Release "-DCMAKE_PREFIX_PATH=${prefix}" -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF
+    "-DCMAKE_CXX_COMPILER=${CXX}" "-DCMAKE_CXX_COMPILER_LAUNCHER=${LAUNCHER}")
+run("configure the consumer" ${CMAKE_COMMAND} -S "${SOURCE_DIR}/consumer" -B "${WORK}/consumer" ${consumer_options})
 run("build the consumer" ${CMAKE_COMMAND} --build "${WORK}/consumer")
 run("run the consumer" "${WORK}/consumer/consumer")
 message(STATUS "consumer: ${last_output}")
+foreach(c IN LISTS COMPONENTS)
+  set(dir "${WORK}/consumer_${c}")
+  run("configure the ${c} consumer" ${CMAKE_COMMAND} -S "${SOURCE_DIR}/component" -B "${dir}" -DCOMPONENT=${c}
+      ${consumer_options})
+  run("build the ${c} consumer" ${CMAKE_COMMAND} --build "${dir}")
+  run("run the ${c} consumer" "${dir}/consumer_${c}" "${dir}")
+  message(STATUS "${c} consumer: ${last_output}")
+endforeach()
+# A component that does not exist must fail find_package(... REQUIRED COMPONENTS), naming it (CMake wraps the text).
+execute_process(COMMAND ${CMAKE_COMMAND} -S "${SOURCE_DIR}/component" -B "${WORK}/consumer_nosuch" -DCOMPONENT=nosuch
+                ${consumer_options} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(rc EQUAL 0 OR NOT "${out}${err}" MATCHES "component[ \n]+\"nosuch\"[ \n]+is[ \n]+not[ \n]+installed")
+  message(FATAL_ERROR "find_package(gcmap COMPONENTS nosuch) did not fail as it should (${rc}):\n${out}\n${err}")
+endif()
 run("installed gcmap --help" "${prefix}/bin/gcmap" --help)
 file(REMOVE_RECURSE "${WORK}")
