@@ -25,7 +25,7 @@ namespace gcmap::cli {
 namespace {
 
 struct MorphImageOpts {
-  std::string a, b, landmarks_a, landmarks_b, labels_a, labels_b, out;
+  std::string a, b, landmarks_a, landmarks_b, labels_a, labels_b, out, fit = "pad";
   bool detect_faces = false, quiet = false, html = false;
   int frames = 20, border_points = 3, gif_delay = 8, edge_points = 3, island_sectors = 6;
   double max_edge = 0, boundary_tolerance = 1.5;
@@ -74,6 +74,9 @@ int cmd_morph_image(const MorphImageOpts& o) {
   morph::ImagePairOptions po;
   po.border_points = o.border_points, po.max_edge = o.max_edge, po.edge_points = o.edge_points;
   po.island_sectors = o.island_sectors, po.boundary_tolerance = o.boundary_tolerance;
+  po.fit = o.fit == "crop"      ? morph::AspectFit::Crop
+           : o.fit == "stretch" ? morph::AspectFit::Stretch
+                                : morph::AspectFit::Pad;
   const morph::ImagePairRegistration pair = morph::register_image_pair(ia, ib, std::move(features), po);
   const morph::ImageRegistration& r = pair.registration;
   const morph::FeatureGraphPair& g = pair.graphs;
@@ -89,7 +92,8 @@ int cmd_morph_image(const MorphImageOpts& o) {
   const auto t3 = clock::now();
   const int folds = pair.folds;
   const morph::ClassicMorph& classic = pair.classic;
-  const RgbImage map_a = morph::draw_image_map(r.a, ia), map_b = morph::draw_image_map(r.b, ib);
+  const RgbImage map_a = morph::draw_image_map(r.a, ia),
+                 map_b = morph::draw_image_map(r.b, pair.b_image.empty() ? ib : pair.b_image);
   const RgbImage sheet = contact_sheet(frames, 5, 200);
   GifOptions gif;
   gif.delay_cs = o.gif_delay;
@@ -166,6 +170,10 @@ Command add_morph_image_command(CLI::App& app) {
                 "with label images: simplification of the pixel boundaries in pixels (Douglas-Peucker; default 1.5)");
   c->add_option("-o,--output", o->out, "output folder")->required();
   c->add_option("--frames", o->frames, "frames including both ends (default 20)");
+  c->add_option(
+       "--fit", o->fit,
+       "images of different aspect ratios: pad B with black bars to A's (default), crop it, or stretch it")
+      ->check(CLI::IsMember({"pad", "crop", "stretch"}));
   c->add_option("--border-points", o->border_points, "extra graph nodes on each image side (default 3)");
   c->add_option("--max-edge", o->max_edge, "longest mesh edge in pixels (default (width + height) / 80)");
   c->add_option("--gif-delay", o->gif_delay, "GIF time per frame in 1/100 s (default 8)");

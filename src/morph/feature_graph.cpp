@@ -43,7 +43,28 @@ Landmarks landmarks_from_json(const nlohmann::json& j, const std::string& path) 
     l.points(static_cast<Eigen::Index>(i), 0) = p[0].get<double>();
     l.points(static_cast<Eigen::Index>(i), 1) = p[1].get<double>();
   }
+  if (j.is_object() && j.contains("names")) {
+    const auto& nm = j["names"];
+    if (!nm.is_array() || nm.size() != pts->size())
+      throw IoError(path + ": \"names\" must be an array with one name per point (" +
+                    std::to_string(pts->size()) + ")");
+    for (size_t i = 0; i < nm.size(); ++i) {
+      if (!nm[i].is_string()) throw IoError(path + ": name " + std::to_string(i) + " is not a string");
+      l.names.push_back(nm[i].get<std::string>());
+    }
+  }
+  l.file = path;
   return l;
+}
+
+// Signed area ×2 of a closed polygon (counter-clockwise in (x, y) positive).
+double signed_area2(const Eigen::MatrixX2d& p, const std::vector<int>& cycle) {
+  double a = 0;
+  for (size_t k = 0; k < cycle.size(); ++k) {
+    const int i = cycle[k], j = cycle[(k + 1) % cycle.size()];
+    a += p(i, 0) * p(j, 1) - p(j, 0) * p(i, 1);
+  }
+  return a;
 }
 
 // Whether segments pq and rs cross (share no endpoint; touching or overlapping counts as crossing).
@@ -70,9 +91,9 @@ FeatureGraph frame_points(const Landmarks& l, int w, int h, int per_side, const 
   for (int i = 0; i < n; ++i) {
     const double x = l.points(i, 0), y = l.points(i, 1);
     if (!std::isfinite(x) || !std::isfinite(y) || x < 0.5 || y < 0.5 || x > w - 1.5 || y > h - 1.5)
-      throw InvalidInputError(std::string("landmark ") + std::to_string(i) + " of image " + which + " at (" +
-                              std::to_string(x) + ", " + std::to_string(y) + ") is not inside the " + std::to_string(w) +
-                              "×" + std::to_string(h) + " image (at least 0.5 px from its border)");
+      throw InvalidInputError(l.describe(i) + " of image " + which + " at (" + std::to_string(x) + ", " +
+                              std::to_string(y) + ") is not inside the " + std::to_string(w) + "×" +
+                              std::to_string(h) + " image (at least 0.5 px from its border)");
     g.points.row(i) << x, y;
   }
   const Eigen::RowVector2d c[4] = {{0, 0}, {w - 1.0, 0}, {w - 1.0, h - 1.0}, {0, h - 1.0}};
@@ -107,25 +128,53 @@ Landmarks read_landmarks(const std::string& path) {
     return landmarks_from_json(j, path);
   }
   std::vector<std::array<double, 2>> pts;
+  std::vector<std::string> names;
+  std::vector<int> lines;
   std::istringstream in(text);
   std::string line;
   int lineno = 0;
   bool header_seen = false;
+  auto number = [](const std::string& c, double& v) {
+    char* end = nullptr;
+    v = std::strtod(c.c_str(), &end);
+    if (end == c.c_str() || !std::isfinite(v)) return false;
+    while (*end == ' ' || *end == '\t') ++end;
+    return *end == '\0';
+  };
+  auto trim = [](std::string c) {
+    const auto b = c.find_first_not_of(" \t\""), e = c.find_last_not_of(" \t\"");
+    return b == std::string::npos ? std::string() : c.substr(b, e - b + 1);
+  };
   while (std::getline(in, line)) {
     ++lineno;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     const auto s = line.find_first_not_of(" \t");
     if (s == std::string::npos || line[s] == '#') continue;
-    std::replace(line.begin(), line.end(), ';', ',');
-    std::replace(line.begin(), line.end(), '\t', ',');
-    std::istringstream cols(line);
-    std::string a, b;
-    std::getline(cols, a, ',');
-    std::getline(cols, b, ',');
-    char* end_a = nullptr;
-    char* end_b = nullptr;
-    const double x = std::strtod(a.c_str(), &end_a), y = std::strtod(b.c_str(), &end_b);
-    const bool ok = end_a != a.c_str() && end_b != b.c_str() && std::isfinite(x) && std::isfinite(y);
+    std::string row = line;
+    std::replace(row.begin(), row.end(), ';', ',');
+    std::replace(row.begin(), row.end(), '\t', ',');
+    std::vector<std::string> cols;
+    for (size_t from = 0;;) {
+      const size_t c = row.find(',', from);
+      cols.push_back(row.substr(from, c == std::string::npos ? std::string::npos : c - from));
+      if (c == std::string::npos) break;
+      from = c + 1;
+    }
+    double x = 0, y = 0;
+    std::string name;
+    bool ok = false;
+    if (cols.size() >= 2 && number(cols[0], x) && number(cols[1], y)) {  // x,y[,name with commas]
+      ok = true;
+      if (cols.size() >= 3) {
+        const size_t second = row.find(',', row.find(',') + 1);
+        double z = 0;
+        if (!number(cols[2], z)) name = trim(line.substr(second + 1));
+      }
+    } else if (cols.size() >= 3 && !cols[0].empty() && number(cols[1], x) &&
+               number(cols[2], y)) {  // name,x,y
+      ok = true;
+      name = trim(cols[0]);
+    }
     if (!ok) {
       if (pts.empty() && !header_seen) {  // one header line before the data
         header_seen = true;
@@ -134,12 +183,28 @@ Landmarks read_landmarks(const std::string& path) {
       throw IoError(path + ":" + std::to_string(lineno) + ": expected 'x,y', got '" + line + "'");
     }
     pts.push_back({x, y});
+    names.push_back(name);
+    lines.push_back(lineno);
   }
   Landmarks l;
   l.points.resize(static_cast<Eigen::Index>(pts.size()), 2);
   for (size_t i = 0; i < pts.size(); ++i) l.points.row(static_cast<Eigen::Index>(i)) << pts[i][0], pts[i][1];
   if (pts.empty()) throw IoError(path + ": no landmarks");
+  if (std::any_of(names.begin(), names.end(), [](const std::string& n) { return !n.empty(); }))
+    l.names = names;
+  l.lines = lines;
+  l.file = path;
   return l;
+}
+
+std::string Landmarks::describe(int i) const {
+  std::string s = "landmark " + std::to_string(i);
+  if (i >= 0 && static_cast<size_t>(i) < names.size() && !names[i].empty()) s += " '" + names[i] + "'";
+  if (i >= 0 && static_cast<size_t>(i) < lines.size())
+    s += " (line " + std::to_string(lines[i]) + (file.empty() ? "" : " of " + file) + ")";
+  else if (!file.empty())
+    s += " (of " + file + ")";
+  return s;
 }
 
 FeatureGraphPair pair_landmark_graph(const Landmarks& la, int wa, int ha, const Landmarks& lb, int wb, int hb,
@@ -157,13 +222,13 @@ FeatureGraphPair pair_landmark_graph(const Landmarks& la, int wa, int ha, const 
     for (int i = 0; i < n; ++i)
       for (int j = i + 1; j < n; ++j)
         if ((g->points.row(i) - g->points.row(j)).norm() < 0.5)
-          throw InvalidInputError("landmarks " + std::to_string(i) + " and " + std::to_string(j) + " of image " +
-                                  (g == &out.a ? "A" : "B") + " are closer than 0.5 px");
-  // Mean of the two normalised drawings: where the common triangulation is made.
+          throw InvalidInputError((g == &out.a ? la : lb).describe(i) + " and " + std::to_string(j) +
+                                  " of image " + (g == &out.a ? "A" : "B") + " are closer than 0.5 px");
+  // Mean of the two drawings, B's scaled to A's size: where the common triangulation is made.
   Eigen::MatrixX2d mean(np, 2);
   for (int i = 0; i < np; ++i)
-    mean.row(i) << 0.5 * (out.a.points(i, 0) / (wa - 1) + out.b.points(i, 0) / (wb - 1)),
-        0.5 * (out.a.points(i, 1) / (ha - 1) + out.b.points(i, 1) / (hb - 1));
+    mean.row(i) << 0.5 * (out.a.points(i, 0) + out.b.points(i, 0) * (wa - 1) / (wb - 1)),
+        0.5 * (out.a.points(i, 1) + out.b.points(i, 1) * (ha - 1) / (hb - 1));
   using Cdt = CGAL::Constrained_Delaunay_triangulation_2<
       K, CGAL::Triangulation_data_structure_2<Vb, CGAL::Constrained_triangulation_face_base_2<K>>, CGAL::Exact_predicates_tag>;
   Cdt cdt;
@@ -187,46 +252,117 @@ FeatureGraphPair pair_landmark_graph(const Landmarks& la, int wa, int ha, const 
     }
     if (ok) kept_required.push_back(e), cdt.insert_constraint(vh[e[0]], vh[e[1]]);
   }
-  std::set<std::array<int, 2>> border(out.a.edges.begin(), out.a.edges.end());
-  for (auto e : out.a.edges) border.insert({e[1], e[0]});
-  std::vector<std::array<int, 2>> edges;
-  for (auto it = cdt.finite_edges_begin(); it != cdt.finite_edges_end(); ++it) {
-    const int i = it->first->vertex(Cdt::cw(it->second))->info(), j = it->first->vertex(Cdt::ccw(it->second))->info();
-    if (i < 0 || j < 0) throw InvalidInputError("two graph points coincide in the mean drawing");
-    if (border.count({i, j})) continue;
-    edges.push_back({std::min(i, j), std::max(i, j)});
+  std::set<std::array<int, 2>> border, required;
+  for (auto e : out.a.edges) border.insert({std::min(e[0], e[1]), std::max(e[0], e[1])});
+  for (auto e : kept_required) required.insert({std::min(e[0], e[1]), std::max(e[0], e[1])});
+  // Regions: the triangles (counter-clockwise in the mean), then merged where a region is not a simple
+  // counter-clockwise polygon in both drawings.
+  std::vector<std::vector<int>> regions;
+  for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
+    std::vector<int> c;
+    for (int k = 0; k < 3; ++k) c.push_back(f->vertex(k)->info());
+    if (std::any_of(c.begin(), c.end(), [](int i) { return i < 0; }))
+      throw InvalidInputError("two graph points coincide in the mean drawing");
+    regions.push_back(std::move(c));
   }
-  // Remove edges that cross in either drawing, the one with most crossings (then the longest) first.
-  std::vector<char> alive(edges.size(), 1);
-  while (true) {
-    std::vector<int> count(edges.size(), 0);
-    int total = 0;
-    for (size_t e = 0; e < edges.size(); ++e) {
-      if (!alive[e]) continue;
-      for (size_t f = e + 1; f < edges.size(); ++f) {
-        if (!alive[f]) continue;
-        const auto &p = edges[e], &q = edges[f];
-        if (p[0] == q[0] || p[0] == q[1] || p[1] == q[0] || p[1] == q[1]) continue;
-        bool c = false;
-        for (const FeatureGraph* g : {&out.a, &out.b})
-          c |= cross(g->points.row(p[0]), g->points.row(p[1]), g->points.row(q[0]), g->points.row(q[1]));
-        if (c) ++count[e], ++count[f], ++total;
+  auto good_in = [&](const std::vector<int>& c, const FeatureGraph& g) {
+    const double scale = double(g.width) * g.height;
+    if (signed_area2(g.points, c) <= 1e-9 * scale) return false;
+    if (c.size() == 3) return true;
+    const size_t m = c.size();
+    for (size_t e = 0; e < m; ++e)
+      for (size_t f = e + 2; f < m; ++f) {
+        if (e == 0 && f == m - 1) continue;  // adjacent through the closing vertex
+        if (cross(g.points.row(c[e]), g.points.row(c[(e + 1) % m]), g.points.row(c[f]),
+                  g.points.row(c[(f + 1) % m])))
+          return false;
       }
+    return true;
+  };
+  auto good = [&](const std::vector<int>& c) { return good_in(c, out.a) && good_in(c, out.b); };
+  for (const auto& c : regions) out.flipped_triangles += !good(c);
+  // Merges region P with its neighbour across P's edge (u, v): P from v round to u, then Q from u round to v.
+  auto merged = [](const std::vector<int>& p, size_t k, const std::vector<int>& q) {
+    const int u = p[k];
+    std::vector<int> c;
+    for (size_t i = 0; i < p.size(); ++i) c.push_back(p[(k + 1 + i) % p.size()]);  // v … u
+    const size_t qu = std::find(q.begin(), q.end(), u) - q.begin();
+    for (size_t i = 1; i + 1 < q.size(); ++i) c.push_back(q[(qu + i) % q.size()]);  // after u, before v
+    return c;
+  };
+  std::vector<char> alive(regions.size(), 1);
+  while (true) {
+    int bad = -1;
+    for (size_t r = 0; r < regions.size() && bad < 0; ++r)
+      if (alive[r] && !good(regions[r])) bad = static_cast<int>(r);
+    if (bad < 0) break;
+    const std::vector<int>& p = regions[bad];
+    // Candidates: p's edges that are not on the border, with the region on their other side.
+    struct Candidate {
+      size_t k;
+      int other;
+      std::vector<int> cycle;
+      bool good, required;
+      double length;
+    };
+    std::vector<Candidate> cand;
+    for (size_t k = 0; k < p.size(); ++k) {
+      const int u = p[k], v = p[(k + 1) % p.size()];
+      if (border.count({std::min(u, v), std::max(u, v)})) continue;
+      int other = -1;
+      for (size_t r = 0; r < regions.size() && other < 0; ++r) {
+        if (!alive[r] || static_cast<int>(r) == bad) continue;
+        const auto& q = regions[r];
+        for (size_t i = 0; i < q.size(); ++i)
+          if (q[i] == v && q[(i + 1) % q.size()] == u) other = static_cast<int>(r);
+      }
+      if (other < 0) continue;
+      std::vector<int> c = merged(p, k, regions[other]);
+      std::vector<int> sorted = c;
+      std::sort(sorted.begin(), sorted.end());
+      if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end())
+        continue;  // would leave a slit or a hole
+      const bool req = required.count({std::min(u, v), std::max(u, v)}) > 0;
+      cand.push_back({k, other, std::move(c), false, req, (mean.row(u) - mean.row(v)).norm()});
+      cand.back().good = good(cand.back().cycle);
     }
-    if (total == 0) break;
-    size_t worst = 0;
-    double worst_len = -1;
-    for (size_t e = 0; e < edges.size(); ++e) {
-      if (!alive[e] || count[e] == 0) continue;
-      const double len = (mean.row(edges[e][0]) - mean.row(edges[e][1])).norm();
-      if (count[e] > count[worst] || (count[e] == count[worst] && len > worst_len) || count[worst] == 0)
-        worst = e, worst_len = len;
+    if (cand.empty()) {
+      // Name the landmarks of the region, and the image where it turns.
+      std::string which = !good_in(p, out.a) ? "A" : "B";
+      std::string names;
+      int shown = 0;
+      for (int i : p)
+        if (i < n) names += (shown++ ? ", " : "") + la.describe(i);
+      if (names.empty()) names = "only border points";
+      throw InvalidInputError(
+          "the landmarks " + names + " turn the other way round in image " + which +
+          " than in the other image (their triangle is flipped) and no neighbouring region can take them in: "
+          "check "
+          "that both files list the same points in the same order; if they do, leave one of these landmarks "
+          "out of "
+          "both files (or move it so it lies on the same side of the others in both images)");
     }
-    alive[worst] = 0;
+    std::stable_sort(cand.begin(), cand.end(), [](const Candidate& x, const Candidate& y) {
+      if (x.good != y.good) return x.good;
+      if (x.required != y.required) return !x.required;
+      return x.length > y.length;
+    });
+    Candidate& c = cand.front();
+    regions[bad] = std::move(c.cycle);
+    alive[c.other] = 0;
     ++out.dropped_edges;
   }
-  for (size_t e = 0; e < edges.size(); ++e)
-    if (alive[e]) out.a.edges.push_back(edges[e]), out.b.edges.push_back(edges[e]);
+  std::set<std::array<int, 2>> edges;
+  for (size_t r = 0; r < regions.size(); ++r) {
+    if (!alive[r]) continue;
+    const auto& c = regions[r];
+    for (size_t k = 0; k < c.size(); ++k) {
+      const std::array<int, 2> e{std::min(c[k], c[(k + 1) % c.size()]),
+                                 std::max(c[k], c[(k + 1) % c.size()])};
+      if (!border.count(e)) edges.insert(e);
+    }
+  }
+  for (const auto& e : edges) out.a.edges.push_back(e), out.b.edges.push_back(e);
   return out;
 }
 

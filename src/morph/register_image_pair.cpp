@@ -1,7 +1,9 @@
 // The image pair registration of `gcmap morph-image`: features → matched graphs and meshes → register_images, checked.
 #include "gcmap/morph/register_image_pair.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <tuple>
 
 #include "gcmap/errors.hpp"
@@ -18,6 +20,41 @@ std::string size_text(int w, int h) { return std::to_string(w) + "×" + std::to_
 nlohmann::json cleanup_json(const LabelCleanup& c) {
   return {{"pieces_merged", c.pieces_merged}, {"pixels_changed", c.pixels_changed},
           {"diagonal_contacts", c.diagonal_contacts}, {"islands_split", c.islands_split}};
+}
+
+// B padded (black bars) or cropped centrally to A's aspect ratio, its landmarks moved alike. Returns an empty
+// image when nothing was to be done.
+RgbImage fit_aspect(const RgbImage& a, const RgbImage& b, AspectFit fit, Landmarks& lb,
+                    nlohmann::json& report) {
+  const double ra = double(a.width) / a.height, rb = double(b.width) / b.height;
+  if (fit == AspectFit::Stretch || std::abs(ra / rb - 1) < 1e-3) return {};
+  const bool pad = fit == AspectFit::Pad;
+  int w = b.width, h = b.height;
+  if ((rb < ra) == pad)
+    w = std::max(2, static_cast<int>(std::lround(b.height * ra)));
+  else
+    h = std::max(2, static_cast<int>(std::lround(b.width / ra)));
+  // Offset of B's pixel (0, 0) in the new image (pad) or of the new image's (0, 0) in B (crop).
+  const int ox = std::abs(w - b.width) / 2, oy = std::abs(h - b.height) / 2;
+  RgbImage out(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const int bx = pad ? x - ox : x + ox, by = pad ? y - oy : y + oy;
+      if (bx < 0 || by < 0 || bx >= b.width || by >= b.height) continue;
+      std::copy_n(b.at(bx, by), 3, out.at(x, y));
+    }
+  const double s = pad ? 1 : -1;
+  for (int i = 0; i < lb.points.rows(); ++i) {
+    lb.points(i, 0) += s * ox, lb.points(i, 1) += s * oy;
+    const double x = lb.points(i, 0), y = lb.points(i, 1);
+    if (!pad && (x < 0.5 || y < 0.5 || x > w - 1.5 || y > h - 1.5))
+      throw InvalidInputError(lb.describe(i) + " lies outside image B cut down to A's aspect ratio (" +
+                              size_text(w, h) + " from (" + std::to_string(ox) + ", " + std::to_string(oy) +
+                              ")): use --fit pad (the default) or --fit stretch");
+  }
+  report["b"]["fit"] = {
+      {"mode", pad ? "pad" : "crop"}, {"width", w}, {"height", h}, {"offset_x", ox}, {"offset_y", oy}};
+  return out;
 }
 
 }  // namespace
@@ -52,6 +89,8 @@ ImagePairRegistration register_image_pair(const RgbImage& a, const RgbImage& b, 
     report["a"]["face_box"] = da.box, report["b"]["face_box"] = db.box;
     gopt.required_edges = ibug68_curves();
   }
+  if (f.kind != Kind::Labels) out.b_image = fit_aspect(a, b, o.fit, f.landmarks_b, report);
+  const RgbImage& bb = out.b_image.empty() ? b : out.b_image;
   ImageMeshOptions mopt;
   mopt.max_edge = o.max_edge;
   ImageMesh mesh_a, mesh_b;
@@ -73,13 +112,27 @@ ImagePairRegistration register_image_pair(const RgbImage& a, const RgbImage& b, 
     out.graphs.a = std::move(lp.nodes_a), out.graphs.b = std::move(lp.nodes_b);
     out.label_names = std::move(lp.table);
   } else {
-    out.graphs = pair_landmark_graph(f.landmarks_a, a.width, a.height, f.landmarks_b, b.width, b.height, gopt);
+    if (f.landmarks_a.file.empty()) f.landmarks_a.file = f.landmarks_name_a;
+    if (f.landmarks_b.file.empty()) f.landmarks_b.file = f.landmarks_name_b;
+    out.graphs =
+        pair_landmark_graph(f.landmarks_a, a.width, a.height, f.landmarks_b, bb.width, bb.height, gopt);
     graph_edges = static_cast<int>(out.graphs.a.edges.size());
     mesh_a = triangulate_image(out.graphs.a, mopt);
     mesh_b = triangulate_image(out.graphs.b, mopt);
     out.landmarks_a = std::move(f.landmarks_a), out.landmarks_b = std::move(f.landmarks_b);
   }
   out.registration = register_images(std::move(mesh_a), std::move(mesh_b));
+  // f is sampled at A's vertices: where a merged region has a reflex corner in one image and not in the
+  // other, one triangle of A at that corner can span more than half a turn in B and fold. Such pairs are
+  // re-meshed with a fan of vertices round every landmark, splitting each corner.
+  bool fanned = false;
+  if (f.kind != Kind::Labels && out.registration.warped_flips > 0 && out.graphs.flipped_triangles > 0) {
+    mopt.landmark_fan = 12;
+    out.registration =
+        register_images(triangulate_image(out.graphs.a, mopt), triangulate_image(out.graphs.b, mopt));
+    fanned = true;
+  }
+  report["landmark_fans"] = fanned;
   const auto t2 = clock::now();
   const ImageRegistration& r = out.registration;
   if (!r.h_checks.ok(true) || r.warped_flips > 0)
@@ -88,8 +141,11 @@ ImagePairRegistration register_image_pair(const RgbImage& a, const RgbImage& b, 
   out.folds = folds_between(r.a.image.mesh.F, r.a.image.mesh.V.leftCols<2>(), inbetween_positions(r, 1.0));
   out.classic = classic_morph(out.graphs.a, out.graphs.b);
   if (f.kind != Kind::Labels) report["landmarks"] = out.landmarks_a.points.rows();
-  report["graph"] = {{"points", out.graphs.a.points.rows()}, {"edges", graph_edges},
-                     {"dropped_crossing_edges", out.graphs.dropped_edges}, {"regions", r.a.image.regions},
+  report["graph"] = {{"points", out.graphs.a.points.rows()},
+                     {"edges", graph_edges},
+                     {"dropped_crossing_edges", out.graphs.dropped_edges},
+                     {"flipped_triangles", out.graphs.flipped_triangles},
+                     {"regions", r.a.image.regions},
                      {"nodes", r.a.graph.graph.nodes.size()}};
   report["mesh"] = {{"a_vertices", r.a.image.mesh.num_vertices()}, {"a_faces", r.a.image.mesh.num_faces()},
                     {"b_vertices", r.b.image.mesh.num_vertices()}, {"b_faces", r.b.image.mesh.num_faces()}};
@@ -106,7 +162,7 @@ ImagePairRegistration register_image_pair(const RgbImage& a, const RgbImage& b, 
 RgbImage image_pair_frame(const ImagePairRegistration& r, const RgbImage& a, const RgbImage& b, double t,
                           nlohmann::json* frame_report) {
   WarpStats st;
-  RgbImage frame = morph_frame(r.registration, a, b, t, &st);
+  RgbImage frame = morph_frame(r.registration, a, r.b_image.empty() ? b : r.b_image, t, &st);
   if (frame_report) *frame_report = {{"t", t}, {"folded", st.folded}, {"uncovered_pixels", st.uncovered}};
   return frame;
 }

@@ -11,6 +11,7 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <set>
 #include <unordered_map>
@@ -48,6 +49,17 @@ ImageMesh triangulate_image(const FeatureGraph& g, const ImageMeshOptions& o) {
     } catch (const Cdt::Intersection_of_constraints_exception&) {
       throw InvalidInputError("graph edge (" + std::to_string(e[0]) + ", " + std::to_string(e[1]) +
                               ") crosses another graph edge");
+    }
+  }
+  for (int i = 0; i < g.landmarks && o.landmark_fan > 0; ++i) {
+    double nearest = 1e300;
+    for (int j = 0; j < np; ++j)
+      if (j != i) nearest = std::min(nearest, (g.points.row(i) - g.points.row(j)).norm());
+    const double r = 0.25 * nearest;
+    for (int k = 0; k < o.landmark_fan; ++k) {
+      const double a = 2 * M_PI * (k + 0.5) / o.landmark_fan;
+      const double x = g.points(i, 0) + r * std::cos(a), y = g.points(i, 1) + r * std::sin(a);
+      if (x > 0 && y > 0 && x < w - 1 && y < h - 1) cdt.insert(Cdt::Point(x, y));
     }
   }
   const double max_edge = o.max_edge > 0 ? o.max_edge : (w + h) / 80.0;

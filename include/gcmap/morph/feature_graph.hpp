@@ -11,11 +11,19 @@ namespace gcmap::morph {
 /// Points in pixel coordinates (x right, y down; pixel centres at integers).
 struct Landmarks {
   Eigen::MatrixX2d points;  ///< #L×2
+  std::vector<std::string>
+      names;               ///< empty, or #L names from the file (empty strings where a point has none)
+  std::vector<int> lines;  ///< empty, or per point its line in the file (CSV; 1-based)
+  std::string file;        ///< the file read, for messages (empty when made in code)
+  /// "landmark 4 'nose tip' (line 7 of a.csv)": the point as the user knows it (0-based index as in the
+  /// report).
+  std::string describe(int i) const;
 };
 
-/// Reads landmarks: CSV with one `x,y` pair per line (a header line and `#` comments allowed, extra columns ignored),
-/// or JSON: `[[x, y], ...]`, `{"points": [[x, y], ...]}` or menpo's `{"landmarks": {"points": [...]}}`.
-/// Throws IoError naming the file and line / element.
+/// Reads landmarks: CSV with one `x,y` pair per line (a header line and `#` comments allowed; a third column
+/// is the point's name, commas included, and `name,x,y` is read too), or JSON: `[[x, y], ...]`, `{"points":
+/// [[x, y], ...]}` (with an optional `"names": [...]`) or menpo's `{"landmarks": {"points": [...]}}`. Throws
+/// IoError naming the file and line / element.
 Landmarks read_landmarks(const std::string& path);
 
 /// A straight-line plane graph over `points`.
@@ -33,15 +41,21 @@ struct PairGraphOptions {
   std::vector<std::array<int, 2>> required_edges;
 };
 
-/// The graphs of a landmark pair: a constrained Delaunay triangulation of the mean of the two landmark sets (each
-/// normalised to its image), required edges first, with every edge that crosses another in either image removed
-/// (most crossings first), so that both straight-line drawings are plane and combinatorially equal.
+/// The graphs of a landmark pair: ONE triangulation, the constrained Delaunay triangulation of the mean of
+/// the two landmark sets (each normalised to its image) with the border points and the required edges, used
+/// as the connectivity of both images. A triangle whose corners turn the other way (or collapse) in one image
+/// is merged with a neighbour across one of its edges (the merge that leaves a region simple and
+/// counter-clockwise in both images first, then edges that are not required, then the longest), until every
+/// region is a simple counter-clockwise polygon in both drawings. By the degree argument both straight-line
+/// drawings are then plane with the same regions.
 struct FeatureGraphPair {
   FeatureGraph a, b;
-  int dropped_edges = 0;  ///< Delaunay edges removed because they crossed another edge in one of the images
+  int dropped_edges = 0;      ///< triangulation edges removed to merge regions that flip in one of the images
+  int flipped_triangles = 0;  ///< triangles of the common triangulation that turn the other way in A or in B
 };
-/// Throws InvalidInputError (naming the landmark) for different counts, fewer than 1 landmark, points outside the
-/// image or within 0.5 px of its border, or two landmarks closer than 0.5 px.
+/// Throws InvalidInputError (naming the landmark, its name and line in its file) for different counts, fewer
+/// than 1 landmark, points outside the image or within 0.5 px of its border, two landmarks closer than 0.5
+/// px, and for a flipped triangle that no merge can hold (naming its landmarks and what to do).
 FeatureGraphPair pair_landmark_graph(const Landmarks& la, int width_a, int height_a, const Landmarks& lb, int width_b,
                                      int height_b, const PairGraphOptions& options = {});
 

@@ -26,7 +26,13 @@ struct ImagePairFeatures {
   std::string name_a = "A", name_b = "B";  ///< the images
 };
 
+/// How image B is brought to A's aspect ratio when the two differ (landmarks and detected faces; label images
+/// are always stretched, as their label set must stay whole): framed with black bars, cut down centrally, or
+/// stretched.
+enum class AspectFit { Pad, Crop, Stretch };
+
 struct ImagePairOptions {
+  AspectFit fit = AspectFit::Pad;   ///< B to A's aspect ratio (frames are at A's size)
   int border_points = 3;            ///< extra graph nodes on each image side (landmarks, faces; 0..100)
   double max_edge = 0;              ///< longest mesh edge in pixels; 0: (width + height) / 80
   int edge_points = 3;              ///< label images: extra nodes on each boundary edge (0..100)
@@ -41,20 +47,25 @@ struct ImagePairRegistration {
   std::optional<LabelTable> label_names;  ///< label images: label k's name and colour
   int folds = 0;                        ///< triangles of A's mesh folded somewhere along t ∈ [0, 1]
   ClassicMorph classic;                 ///< the piecewise-affine baseline over the same graph points
-  /// The report of `gcmap morph-image` without file names, frames and total time: a, b (width, height; faces_found
-  /// and face_box when detected), labels, landmarks, graph, mesh, map_a, map_b, h, composed_folded_triangles,
-  /// inbetween_folds_any_t, classic_piecewise_affine, seconds.registration.
+  /// B as registered when it was padded or cropped to A's aspect (empty: B as given); the frames use it.
+  RgbImage b_image;
+  /// The report of `gcmap morph-image` without file names, frames and total time: a, b (width, height;
+  /// faces_found and face_box when detected; b.fit {mode, width, height, offset_x, offset_y}), labels,
+  /// landmarks, graph, mesh, map_a, map_b, h, composed_folded_triangles, inbetween_folds_any_t,
+  /// classic_piecewise_affine, seconds.registration.
   nlohmann::json report;
 };
 
-/// Registers image `a` onto `b` through the features. Throws InvalidInputError for options out of range, landmark
-/// counts that differ (naming both), label images of another size than their image (naming both), and whatever
-/// pair_landmark_graph, label_graph_pair, detect_face_landmarks and register_images throw; SolverError when the
-/// registration is not one-to-one (flipped in h, or folded after composition).
+/// Registers image `a` onto `b` through the features. Throws InvalidInputError for options out of range,
+/// landmark counts that differ (naming both), label images of another size than their image (naming both),
+/// and whatever pair_landmark_graph, label_graph_pair, detect_face_landmarks and register_images throw, a
+/// landmark that a crop leaves outside B (naming it); SolverError when the registration is not one-to-one
+/// (flipped in h, or folded after composition).
 ImagePairRegistration register_image_pair(const RgbImage& a, const RgbImage& b, ImagePairFeatures features,
                                           const ImagePairOptions& options = {});
 
-/// The frame at t with the CLI's per-frame report entry {t, folded, uncovered_pixels} (morph_frame).
+/// The frame at t with the CLI's per-frame report entry {t, folded, uncovered_pixels} (morph_frame); `b` is
+/// the image as given (r.b_image is used in its place when B was padded or cropped).
 RgbImage image_pair_frame(const ImagePairRegistration& r, const RgbImage& a, const RgbImage& b, double t,
                           nlohmann::json* frame_report = nullptr);
 

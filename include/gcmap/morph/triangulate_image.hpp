@@ -13,6 +13,9 @@ namespace gcmap::morph {
 struct ImageMeshOptions {
   double max_edge = 0;          ///< longest triangle edge in pixels; 0: (width + height) / 80
   double angle_bound = 0.125;   ///< CGAL's B = 1 / (4 sin² θ_min): 0.125 is θ_min ≈ 20.7°
+  /// Extra mesh vertices on a small circle round each landmark (radius a quarter of the distance to its
+  /// nearest graph point), so that no mesh triangle spans a wide corner of a region there; 0: none.
+  int landmark_fan = 0;
 };
 
 struct ImageMesh {
