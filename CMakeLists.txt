@@ -151,6 +151,7 @@ if(GCMAP_BUILD_MORPH)
     src/morph/morph_surfaces.cpp
     src/morph/register_image_pair.cpp
     src/morph/self_intersections.cpp
+    src/morph/arap_interpolation.cpp
   )
   add_library(gcmap::morph ALIAS gcmap_morph)
   set_target_properties(gcmap_morph PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module too

@@ -1,12 +1,12 @@
 // gcmap morph: graph-constrained registration and morphing of two disk-like surfaces with landmarks (faces;
 // dissertation §6.4.2, §6.5.2, Algorithm 5).
 #include <Eigen/Eigenvalues>
-
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "common.hpp"
 #include "gcmap/errors.hpp"
@@ -18,11 +18,13 @@
 #include "gcmap/render/render_map.hpp"
 
 #if GCMAP_WITH_MORPH
+#include "gcmap/morph/arap_interpolation.hpp"
 #include "gcmap/morph/image_io.hpp"
 #include "gcmap/morph/morph_surfaces.hpp"
+#include "gcmap/morph/self_intersections.hpp"
+#include "gcmap/prepare/face_labels.hpp"
 #include "gcmap/render/animation.hpp"
 #include "gcmap/render/html_page.hpp"
-#include "gcmap/prepare/face_labels.hpp"
 #endif
 
 namespace fs = std::filesystem;
@@ -32,6 +34,7 @@ namespace {
 
 struct MorphOpts {
   std::string src, tgt, landmarks_src, landmarks_tgt, graph, out, texture_src, texture_tgt, method = "intrinsic";
+  std::string interpolation = "linear";
   int frames = 20, gif_delay = 8, size = 400;
   double max_distance = 0;
   bool no_align = false, quiet = false, html = false;
@@ -164,9 +167,11 @@ int cmd_morph(const MorphOpts& o) {
   std::vector<RgbImage> pictures;
   std::vector<io::SurfaceFile> frame_files;
   json frame_info = json::array();
+  std::optional<morph::ArapInterpolator> arap;
+  if (o.interpolation == "arap") arap.emplace(r.source.surface.mesh.V, r.deformed, r.source.surface.mesh.F);
   for (int i = 0; i < o.frames; ++i) {
     const double t = static_cast<double>(i) / (o.frames - 1);
-    const Eigen::MatrixX3d P = morph::morph_positions(r, t);
+    const Eigen::MatrixX3d P = arap ? arap->positions(t) : morph::morph_positions(r, t);
     io::SurfaceFile f;
     f.mesh.F = u.mesh.F;
     f.mesh.V.resize(nu, 3);
@@ -181,7 +186,10 @@ int cmd_morph(const MorphOpts& o) {
       f.colors(v, 3) = 255;
     }
     pictures.push_back(morph::render_colored(f.mesh, c, view, up, o.size * 9 / 10, o.size));
-    frame_info.push_back({{"t", t}, {"file", "frames/" + fs::path(frame_name(i)).filename().string()}});
+    frame_info.push_back(
+        {{"t", t},
+         {"file", "frames/" + fs::path(frame_name(i)).filename().string()},
+         {"self_intersections", morph::count_self_intersections(f.mesh.V, f.mesh.F).crossings}});
     frame_files.push_back(std::move(f));
   }
   const auto t4 = clock::now();
@@ -211,6 +219,15 @@ int cmd_morph(const MorphOpts& o) {
   report["correspondence"] = {{"mapped_source_vertices", corr.mapped_count()}, {"source_vertices", corr.source_vertices},
                               {"on_target_fill", on_fill}};
   report["frames"] = frame_info;
+  report["interpolation"] = {{"method", o.interpolation}};
+  if (arap) {
+    const morph::ArapInterpolationStats& st = arap->stats();
+    report["interpolation"].update({{"degenerate_faces", st.degenerate_faces},
+                                    {"unwrapped_faces", st.unwrapped_faces},
+                                    {"linear_faces", st.linear_faces},
+                                    {"global_angle_deg", st.global_angle * 180 / M_PI},
+                                    {"max_relative_angle_deg", st.max_relative_angle * 180 / M_PI}});
+  }
   report["output_mesh"] = {{"vertices", nu}, {"faces", u.mesh.num_faces()}};
   report["seconds"]["prepare"] = fr.seconds_prepare;
   report["seconds"]["frames_and_pictures"] = std::chrono::duration<double>(t4 - t3).count();
@@ -290,6 +307,11 @@ Command add_morph_command(CLI::App& app) {
   c->add_option("-o,--output", o->out, "output folder")->required();
   c->add_option("--frames", o->frames, "frames including both ends (default 20)");
   c->add_option("--method", o->method, "registration: intrinsic (default), uniform or disk");
+  c->add_option(
+       "--interpolation", o->interpolation,
+       "frames: linear (default) or arap (as-rigid-as-possible: rotations and stretches interpolated; "
+       "see docs/morph.md for when it helps)")
+      ->check(CLI::IsMember({"linear", "arap"}));
   c->add_option("--texture-src", o->texture_src, "texture image of SRC (default: its .mtl map_Kd or SRC.jpg/.png)");
   c->add_option("--texture-tgt", o->texture_tgt, "texture image of TGT");
   c->add_option("--max-distance", o->max_distance, "largest landmark distance from its surface (default 5% of its size)");
