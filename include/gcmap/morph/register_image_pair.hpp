@@ -47,7 +47,8 @@ struct ImagePairRegistration {
   std::optional<LabelTable> label_names;  ///< label images: label k's name and colour
   int folds = 0;                        ///< triangles of A's mesh folded somewhere along t ∈ [0, 1]
   ClassicMorph classic;                 ///< the piecewise-affine baseline over the same graph points
-  /// B as registered when it was padded or cropped to A's aspect (empty: B as given); the frames use it.
+  /// B as registered when it was padded or cropped to A's aspect (empty: B as given); the frames use it, and B's pixel
+  /// coordinates in `registration` (warped, carry_points) and `landmarks_b` are this image's (report b.fit: offset).
   RgbImage b_image;
   /// The report of `gcmap morph-image` without file names, frames and total time: a, b (width, height;
   /// faces_found and face_box when detected; b.fit {mode, width, height, offset_x, offset_y}), labels,
