@@ -24,6 +24,9 @@ sub="$out/synth/sub-001" base="$out/synth/base"
 # A small cohort: 20 subjects × 10k vertices, the template registered onto each, attributes in one HDF5 store.
 "$gcmap" synth -o "$out/cohort-study" --vertices 10000 --cohort 20 --effect-scale 4
 "$gcmap" cohort register "$out/cohort-study" -o "$out/cohort" -j 2
+# Its classification with the defaults: signed Type 2 thickness against the training controls, nested 10-fold CV,
+# the corrected t interval and a 100-round permutation p (docs/cohort-learn.md).
+"$gcmap" cohort classify "$out/cohort/cohort.h5" -o "$out/classify"
 echo
 echo "demo outputs in $out/:"
 echo "  synth/                 base hemisphere and 2 subjects (FreeSurfer surf/ and label/, truth.csv)"
@@ -43,6 +46,7 @@ echo "                         carried.png (the subject's atlas and a checkerboa
 echo "  cohort-study/          20 synthetic subjects (pial, thickness, curv, sulc, area; participants.tsv; truth/)"
 echo "  cohort/cohort.h5       subjects × template vertices × attributes (h5py: f['data'], f['attributes/names'])"
 echo "  cohort/subjects/<id>/  per-subject .shape.gii on the template mesh and correspondence.gcmcorr"
+echo "  classify/              classify.csv/.json (AUC, fold AUC and its interval, permutation p), roc.png/.svg"
 # Image morph (needs the shared photographs; the landmarks are shipped in tests/data/morph).
 src=$(cd "$(dirname "$0")/.." && pwd)
 data=${GCMAP_DATA:-$src/../shared/data}

@@ -69,6 +69,11 @@ add_test(NAME cohort_cli
   COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cohort/test_cohort_cli.py --gcmap $<TARGET_FILE:gcmap_cli>
           --snakefile ${PROJECT_SOURCE_DIR}/workflow/Snakefile)
 set_tests_properties(cohort_cli PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# classify / plant / plant-store / synth --cohort as a user meets them: -o, outputs never replacing inputs, nothing
+# left after an error, a kill or a write limit, options named in refusals, group spellings, synthetic nulls and seeds.
+add_test(NAME classify_cli
+  COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cohort/test_classify_cli.py --gcmap $<TARGET_FILE:gcmap_cli>)
+set_tests_properties(classify_cli PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 # find_package(gcmap) from an install: cmake --install into a scratch prefix, then a consumer project built against it.
 add_test(NAME install_consumer
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install

@@ -28,17 +28,20 @@ namespace {
 
 }  // namespace
 // In cmd_synth_cohort.cpp.
-int cmd_synth_cohort(const std::string& out, const SynthOptions& base, const SubjectOptions& so, int cohort, double effect,
-                     SynthCohortOptions co, const std::string& effects, const std::string& format_name);
+int cmd_synth_cohort(const std::string& out, const SynthOptions& base, const SubjectOptions& so, int cohort,
+                     double effect, SynthCohortOptions co, const std::string& effects,
+                     const std::string& format_name, bool effect_given);
 namespace {
 
-int cmd_synth(const std::string& out, SynthOptions base, int subjects, SubjectOptions so, int cohort, double effect,
-              const std::string& render, const std::string& format_name, const SynthCohortOptions& cohort_options,
-              const std::string& effects, const DifferenceOptions& diff) {
+int cmd_synth(const std::string& out, SynthOptions base, int subjects, SubjectOptions so, int cohort,
+              double effect, const std::string& render, const std::string& format_name,
+              const SynthCohortOptions& cohort_options, const std::string& effects,
+              const DifferenceOptions& diff, bool effect_given) {
   if (!cohort_options.base_surface.empty() && !(cohort > 0 && format_name == "freesurfer"))
     throw InvalidInputError("synth: --base needs --cohort N (and the FreeSurfer format)");
   if (cohort > 0 && format_name == "freesurfer")
-    return cmd_synth_cohort(out, base, so, cohort, effect, cohort_options, effects, format_name);
+    return cmd_synth_cohort(out, base, so, cohort, effect, cohort_options, effects, format_name,
+                            effect_given);
   const SynthFormat format = format_name == "gifti" ? SynthFormat::Gifti : format_name == "ply" ? SynthFormat::Ply
                                                                                                   : SynthFormat::FreeSurfer;
   const auto t0 = std::chrono::steady_clock::now();
@@ -167,9 +170,9 @@ Command add_synth_command(CLI::App& app) {
   c->add_option("--format", o->format, "freesurfer (lh.white + lh.aparc.annot), gifti (.surf.gii + .label.gii) or ply")
       ->check(CLI::IsMember({"freesurfer", "gifti", "ply"}));
   c->footer("Example: gcmap synth -o synth --vertices 150000 --subjects 2 --flips 3");
-  return {c, [o] {
-            return cmd_synth(o->out, o->so, o->subjects, o->subj, o->cohort, o->effect, o->render, o->format, o->co,
-                             o->effects, o->diff);
+  return {c, [o, c] {
+            return cmd_synth(o->out, o->so, o->subjects, o->subj, o->cohort, o->effect, o->render, o->format,
+                             o->co, o->effects, o->diff, c->count("--effect") > 0);
           }};
 }
 

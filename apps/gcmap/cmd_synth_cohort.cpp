@@ -6,6 +6,7 @@
 
 #include "common.hpp"
 #include "gcmap/errors.hpp"
+#include "gcmap/io/text_table.hpp"
 #include "gcmap/synth/synth_cohort.hpp"
 
 namespace fs = std::filesystem;
@@ -28,7 +29,8 @@ std::string default_effect_table() {
 }
 
 int cmd_synth_cohort(const std::string& out, const SynthOptions& base, const SubjectOptions& so, int cohort,
-                     double effect, SynthCohortOptions co, const std::string& effects, const std::string&) {
+                     double effect, SynthCohortOptions co, const std::string& effects, const std::string&,
+                     bool effect_given) {
   const auto t0 = std::chrono::steady_clock::now();
   {
     CohortOptions legacy;  // the older options are still checked (and --effect scales the fallback table)
@@ -39,8 +41,19 @@ int cmd_synth_cohort(const std::string& out, const SynthOptions& base, const Sub
   }
   co.subjects = cohort;
   co.subject = so;
+  // --seed reseeds everything random: the base, the fields, ages and sexes (co.seed) and every subject's
+  // warp. The offsets keep the default seed's cohort as it was (base seed 1: fields 7, subjects 2).
+  co.seed = base.seed + 6;
+  co.subject.seed = so.seed + 7919 * (base.seed - 1);
   std::string table = effects.empty() ? default_effect_table() : effects;
   if (!table.empty()) {
+    if (effect_given && effect != 0)
+      throw InvalidInputError("synth: --effect " + std::to_string(effect) +
+                              " (mm in three built-in regions) does not apply with the effect table " +
+                              table +
+                              ": scale its Cohen's d with --effect-scale (0: a null cohort), or give "
+                              "--effect 0 for a null cohort");
+    if (effect_given) co.effect_scale = 0;  // --effect 0: a null cohort
     co.effects = read_effect_table(table, "L_");
   } else {
     // No table available: three regions thinner by --effect mm (d = effect / thickness_sd).
@@ -48,8 +61,12 @@ int cmd_synth_cohort(const std::string& out, const SynthOptions& base, const Sub
     for (const char* r : {"superiortemporal", "precuneus", "precentral"}) co.effects.push_back({r, -effect / co.thickness_sd});
   }
   const auto ids = write_synth_cohort(out, base, co);
-  int planted = 0;
-  for (const auto& e : co.effects) planted += std::abs(e.d) >= co.min_abs_d;
+  int planted = 0;  // as the truth says (a region of the table the base lacks is not planted)
+  {
+    const io::TextTable truth = io::read_text_table(out + "/truth/effects.csv");
+    const int col = truth.column("planted");
+    for (const auto& row : truth.rows) planted += col >= 0 && row[static_cast<size_t>(col)] == "1";
+  }
   json manifest = {{"base", {{"dir", out + "/base"}, {"vertices", base.vertices}, {"regions", base.regions}, {"seed", base.seed}}},
                    {"template", "base"},
                    {"subjects", ids},

@@ -126,6 +126,10 @@ std::vector<EffectSize> read_effect_table(const std::string& path, const std::st
   return out;
 }
 
+bool synth_effect_planted(const EffectSize& e, const SynthCohortOptions& o) {
+  return std::abs(e.d) >= o.min_abs_d && e.d * o.effect_scale != 0;
+}
+
 std::vector<std::string> write_synth_cohort(const std::string& dir, const SynthOptions& base,
                                             const SynthCohortOptions& o) {
   check_synth_options(base);
@@ -176,7 +180,7 @@ std::vector<std::string> write_synth_cohort(const std::string& dir, const SynthO
   std::string effects_csv = "region,cohen_d,planted,effect_mm\n";
   for (const auto& e : o.effects) {
     const LabelEntry* le = b.labels.table.find(e.region);
-    const bool planted = le && (given ? !on_wall(le->id) : le->id != 0) && std::abs(e.d) >= o.min_abs_d;
+    const bool planted = le && (given ? !on_wall(le->id) : le->id != 0) && synth_effect_planted(e, o);
     const double mm = planted ? e.d * o.effect_scale * o.thickness_sd : 0.0;
     if (planted) effect_mm[le->id] = mm;
     effects_csv += e.region + "," + csv_number(e.d) + "," + (planted ? "1" : "0") + "," + csv_number(mm) + "\n";

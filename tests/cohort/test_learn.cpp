@@ -3,10 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
-#include <random>
-
 #include <nlohmann/json.hpp>
+#include <random>
 
 #include "gcmap/cohort/learn/classify.hpp"
 #include "gcmap/cohort/learn/features.hpp"
@@ -69,8 +69,7 @@ TEST(LearnValidate, MetricsAndAuc) {
   s << 0.1, 0.5, 0.3, 0.4, 0.2, 0.6;  // pos {0.4, 0.2, 0.6} vs neg {0.1, 0.5, 0.3}: 6 of 9 pairs
   m = evaluate(y, p, s);
   EXPECT_NEAR(m.auc, 6.0 / 9, 1e-12);
-  EXPECT_LT(m.auc_lo, m.auc);
-  EXPECT_GT(m.auc_hi, m.auc);
+  EXPECT_TRUE(std::isnan(m.auc_lo));  // one set of scores gives no interval valid for cross-validation
   const RocCurve r = roc_curve(y, s);
   EXPECT_EQ(r.fpr.front(), 0.0);
   EXPECT_EQ(r.tpr.back(), 1.0);
@@ -427,4 +426,197 @@ TEST(LearnCli, ClassifyAndStatsWriteTablesAndPictures) {
   r = test::run_cli("cohort classify " + (dir / "cohort.h5") + " --features means --classifiers tree");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("unknown classifier 'tree'"), std::string::npos) << r.output;
+}
+
+// ---- issue 23: Type 2 against a healthy reference, intervals valid for CV, reproducibility; issue 24: group
+// names.
+
+namespace {
+
+// An in-memory cohort on a strip of `regions` regions × 10 vertices: control thickness 2.5 + subject offset +
+// noise; patients thinner by `thin` mm in region 0. Half patients; the groups spelled `control` / `patient`
+// unless given.
+CohortView strip_cohort(int n, double thin, std::uint64_t seed, int regions = 3,
+                        const std::string& control = "control", const std::string& patient = "patient") {
+  CohortView c;
+  const int V = 10 * regions;
+  c.template_vertices = Eigen::MatrixXd::Zero(V, 3);
+  for (int v = 0; v < V; ++v) c.template_vertices(v, 0) = v;
+  c.template_faces.resize(0, 3);
+  c.template_labels.resize(V);
+  for (int v = 0; v < V; ++v) c.template_labels(v) = 1 + v / 10;
+  for (int r = 1; r <= regions; ++r)
+    c.label_ids.push_back(r), c.label_names.push_back("r" + std::to_string(r));
+  c.template_name = "tmpl";  // not a subject: A0 comes from the controls
+  c.attributes = {"thickness"};
+  c.data.assign(1, Eigen::MatrixXf(n, V));
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> N(0, 1);
+  for (int s = 0; s < n; ++s) {
+    const bool p = s % 2 == 1;
+    c.ids.push_back("s" + std::to_string(s));
+    c.groups.push_back(p ? patient : control);
+    const double offset = 0.3 * N(rng);
+    for (int v = 0; v < V; ++v)
+      c.data[0](s, v) = static_cast<float>(2.5 + offset + 0.05 * N(rng) - (p && v < 10 ? thin : 0.0));
+  }
+  c.status = Eigen::VectorXi::Ones(n);
+  return c;
+}
+
+}  // namespace
+
+TEST(LearnFeatures, Type2ReferenceIsTheTrainingControlsAndTheSignedVariantKeepsTheSign) {
+  const CohortView c = strip_cohort(60, 0.4, 3);
+  const Usable u = usable_subjects(c);
+  ASSERT_EQ(u.rows.size(), 60u);
+  EXPECT_FALSE(has_template_row(c));
+  // Explicit reference rows: A0 is their mean, nothing else.
+  Type2Options o;
+  o.kind = Type2Kind::Signed;
+  o.reference_rows = {0};
+  const FeatureSet one = type2_features(c, {0, 1}, {"thickness"}, o);
+  EXPECT_NEAR(one.X(0, 0), 0.0, 1e-5);  // subject 0 against itself
+  double d01 = 0;
+  for (int v = 0; v < 10; ++v) d01 += c.data[0](1, v) - c.data[0](0, v);
+  EXPECT_NEAR(one.X(1, 0), d01, 1e-4);
+  // Cross-validated with A0 = the training controls' mean per fold: the signed distance finds the thinning;
+  // the squared distance from the mean of all subjects (the old default) loses its sign and stays near
+  // chance.
+  auto fold_features = [&](Type2Kind kind) {
+    return [&c, &u, kind](const std::vector<int>& train, const Eigen::VectorXi& ytr) {
+      Type2Options t;
+      t.kind = kind;
+      for (size_t i = 0; i < train.size(); ++i)
+        if (ytr(static_cast<Eigen::Index>(i)) == 0)
+          t.reference_rows.push_back(u.rows[static_cast<size_t>(train[i])]);
+      return type2_features(c, u.rows, {"thickness"}, t).X;
+    };
+  };
+  ClassifierSpec knn;
+  knn.k = 7;
+  CvOptions cv;
+  cv.folds = 5;
+  cv.repeats = 2;
+  Type2Options all;
+  all.kind = Type2Kind::Signed;
+  cv.fold_features = fold_features(Type2Kind::Signed);
+  const CvResult s = cross_validate(type2_features(c, u.rows, {"thickness"}, all).X, u.y, knn, cv);
+  EXPECT_GT(s.pooled.auc, 0.9);
+  Type2Options grand;
+  grand.reference_rows = u.rows;  // every subject, patients included
+  cv.fold_features = nullptr;
+  const CvResult g = cross_validate(type2_features(c, u.rows, {"thickness"}, grand).X, u.y, knn, cv);
+  EXPECT_LT(g.pooled.auc, 0.75);
+  EXPECT_GT(s.pooled.auc, g.pooled.auc + 0.2);
+  // The fold features see only the training rows' labels: a callback that peeks at a test row fails the test.
+  cv.fold_features = [&](const std::vector<int>& train, const Eigen::VectorXi& ytr) {
+    EXPECT_EQ(static_cast<Eigen::Index>(train.size()), ytr.size());
+    EXPECT_LT(train.size(), u.rows.size());
+    return fold_features(Type2Kind::Signed)(train, ytr);
+  };
+  cross_validate(type2_features(c, u.rows, {"thickness"}, all).X, u.y, knn, cv);
+}
+
+TEST(LearnFeatures, GroupSpellingsAreReadOrRefusedNamingTheOption) {
+  EXPECT_EQ(group_class("Patient"), 1);
+  EXPECT_EQ(group_class("AD"), 1);
+  EXPECT_EQ(group_class("case"), 1);
+  EXPECT_EQ(group_class("1"), 1);
+  EXPECT_EQ(group_class("HC"), 0);
+  EXPECT_EQ(group_class("CN"), 0);
+  EXPECT_EQ(group_class("Control"), 0);
+  EXPECT_EQ(group_class("0"), 0);
+  EXPECT_EQ(group_class("EP"), -2);
+  EXPECT_EQ(usable_subjects(strip_cohort(10, 0, 1, 1, "Control", "Patient")).rows.size(), 10u);
+  const CohortView ep = strip_cohort(10, 0, 1, 1, "HC", "EP");
+  try {
+    usable_subjects(ep);
+    FAIL() << "EP accepted";
+  } catch (const InvalidInputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("'EP' (5 subjects)"), std::string::npos) << m;
+    EXPECT_NE(m.find("--groups"), std::string::npos) << m;
+  }
+  const Usable u = usable_subjects(ep, GroupNames::parse("control=HC,patient=EP"));
+  EXPECT_EQ(u.rows.size(), 10u);
+  EXPECT_EQ(u.y.sum(), 5);
+  EXPECT_THROW(usable_subjects(ep, GroupNames::parse("patient=EP,drop=HC")),
+               InvalidInputError);  // no control left
+  EXPECT_THROW(GroupNames::parse("healthy:HC"), InvalidInputError);
+}
+
+TEST(LearnValidate, StudentTQuantileMatchesScipy) {
+  // scipy.stats.t.ppf(0.975, df) for df = 1, 9, 29.
+  EXPECT_NEAR(student_t_quantile(0.95, 1), 12.706204736432095, 1e-6);
+  EXPECT_NEAR(student_t_quantile(0.95, 9), 2.2621571627409915, 1e-8);
+  EXPECT_NEAR(student_t_quantile(0.95, 29), 2.045229642132703, 1e-8);
+  // The corrected interval is wider than the naive one by sqrt(1 + J·n_test/n_train).
+  const std::vector<double> v = {0.6, 0.7, 0.8, 0.5, 0.9, 0.65, 0.75, 0.7, 0.6, 0.8};
+  const auto naive = corrected_t_interval(v, 0.0), corr = corrected_t_interval(v, 1.0 / 9);
+  EXPECT_NEAR((corr.second - corr.first) / (naive.second - naive.first), std::sqrt(1 + 10.0 / 9), 1e-9);
+}
+
+TEST(LearnValidate, CorrectedIntervalCoversChanceOnNullCohorts) {
+  // 200 null cohorts (40 subjects, 5 noise features), KNN, 3 x 5-fold CV: the 95% corrected resampled t
+  // interval of the AUC should hold 0.5 in about 95% of them (the DeLong interval on pooled out-of-fold
+  // scores held it in far fewer).
+  int covered = 0, naive_covered = 0;
+  const int cohorts = 200;
+  for (int d = 0; d < cohorts; ++d) {
+    Eigen::MatrixXd X;
+    Eigen::VectorXi y;
+    planted(40, 5, 0, 0.0, 5000 + static_cast<std::uint64_t>(d), X, y);
+    ClassifierSpec s;
+    s.k = 5;
+    CvOptions o;
+    o.folds = 5;
+    o.repeats = 3;
+    o.seed = 11 + static_cast<std::uint64_t>(d);
+    const CvResult r = cross_validate(X, y, s, o);
+    ASSERT_TRUE(std::isfinite(r.pooled.auc_lo) && std::isfinite(r.pooled.auc_hi));
+    covered += r.pooled.auc_lo <= 0.5 && 0.5 <= r.pooled.auc_hi;
+    // The uncorrected resampled t (variance s²/J, as if the 15 folds were independent) for contrast.
+    std::vector<double> aucs;
+    for (const FoldRecord& f : r.folds) aucs.push_back(f.auc);
+    const auto naive = corrected_t_interval(aucs, 0.0);
+    naive_covered += naive.first <= 0.5 && 0.5 <= naive.second;
+  }
+  const double coverage = covered / static_cast<double>(cohorts),
+               naive = naive_covered / static_cast<double>(cohorts);
+  std::printf(
+      "null cohorts: the 95%% corrected t interval holds AUC 0.5 in %.3f of %d, the uncorrected one in "
+      "%.3f\n",
+      coverage, cohorts, naive);
+  EXPECT_GE(coverage, 0.9) << coverage;
+  EXPECT_LE(coverage, 0.995) << coverage;
+  EXPECT_LT(naive, coverage - 0.05) << naive;
+}
+
+TEST(LearnValidate, ResultsDoNotDependOnThreadsOrOnWhatRanBefore) {
+  Eigen::MatrixXd X;
+  Eigen::VectorXi y;
+  planted(40, 12, 3, 0.8, 77, X, y);
+  ClassifierSpec rf;
+  rf.method = Method::RandomForest;
+  rf.trees = 50;
+  CvOptions o;
+  o.folds = 5;
+  o.threads = 1;
+  const CvResult a = cross_validate(X, y, rf, o);
+  const CvResult b = cross_validate(X, y, rf, o);  // the same thread again: OpenCV's thread RNG has moved on
+  o.threads = 3;
+  const CvResult c = cross_validate(X, y, rf, o);
+  EXPECT_TRUE(a.scores == b.scores);
+  EXPECT_TRUE(a.scores == c.scores);
+  EXPECT_EQ(a.pooled.auc, c.pooled.auc);
+  // The permutation test's observed values are the reported ones, with repeats too.
+  o.repeats = 2;
+  const CvResult r = cross_validate(X, y, rf, o);
+  const PermutationResult p = permutation_test(X, y, rf, o, 3, 5, &r);
+  EXPECT_EQ(p.auc, r.pooled.auc);
+  EXPECT_EQ(p.balanced_accuracy, r.pooled.balanced_accuracy);
+  const PermutationResult q = permutation_test(X, y, rf, o, 3, 5);
+  EXPECT_EQ(q.auc, r.pooled.auc);
+  EXPECT_EQ(q.null_auc, p.null_auc);
 }

@@ -41,6 +41,10 @@ struct SynthCohortOptions {
   std::string base_surface, base_labels, base_sphere;
 };
 
+/// Whether an effect is planted (its region still has to exist in the base): |d| ≥ min_abs_d and d ·
+/// effect_scale ≠ 0, so that --effect-scale 0 makes a null cohort with no region flagged.
+bool synth_effect_planted(const EffectSize& e, const SynthCohortOptions& o);
+
 /// Writes a cohort study folder `dir` (FreeSurfer layout): base/ (the template, population-mean fields),
 /// sub-NNN/{surf/lh.{white,pial,sphere,sphere.reg,thickness,curv,sulc,area},label/lh.{aparc,heldout}.annot,truth.csv},
 /// participants.tsv (participant_id, group, age, sex), cohort.csv (the older summary), truth/effects.csv (region,

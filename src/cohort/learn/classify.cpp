@@ -155,8 +155,10 @@ TrainedClassifier::TrainedClassifier(const Eigen::MatrixXd& X, const Eigen::Vect
     }
     case Method::RandomForest: {
       if (spec.trees < 1 || spec.max_depth < 1) throw InvalidInputError("rf: trees and max_depth must be >= 1");
-      // OpenCV seeds its forests with a fixed constant; the seed shuffles the row order, which changes the bootstrap
-      // samples and so gives independent forests for different seeds.
+      // OpenCV draws the bootstrap samples and split variables from cv::theRNG(), the calling thread's
+      // generator, whose state depends on whatever ran in that thread before (so the forests of a fold
+      // depended on which worker thread took it). It is reset from the seed here; the seed also shuffles the
+      // row order, as before.
       std::vector<int> order(static_cast<size_t>(X.rows()));
       std::iota(order.begin(), order.end(), 0);
       std::mt19937_64 rng(seed);
@@ -175,6 +177,7 @@ TrainedClassifier::TrainedClassifier(const Eigen::MatrixXd& X, const Eigen::Vect
       m.rf->setUseSurrogates(false);
       m.rf->setCalculateVarImportance(true);
       m.rf->setTermCriteria(cv::TermCriteria(cv::TermCriteria::MAX_ITER, spec.trees, 0));
+      cv::theRNG() = cv::RNG(seed * 0x9E3779B97F4A7C15ull + 0x5851F42D4C957F2Dull);
       if (!m.rf->train(to_mat(Xo, false), cv::ml::ROW_SAMPLE, resp)) throw SolverError("rf: OpenCV training failed");
       break;
     }

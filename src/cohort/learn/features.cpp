@@ -13,16 +13,73 @@
 
 namespace gcmap::learn {
 
-Usable usable_subjects(const CohortView& c) {
+namespace {
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+  return s;
+}
+
+}  // namespace
+
+GroupNames GroupNames::parse(const std::string& text) {
+  GroupNames g;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (item.empty()) continue;
+    const auto eq = item.find('=');
+    const std::string cls = eq == std::string::npos ? "" : lower(item.substr(0, eq)),
+                      value = eq == std::string::npos ? "" : item.substr(eq + 1);
+    const int c = cls == "control" ? 0 : cls == "patient" ? 1 : cls == "drop" ? -1 : -2;
+    if (c == -2 || value.empty())
+      throw InvalidInputError("--groups: '" + item + "' is not control=VALUE, patient=VALUE or drop=VALUE");
+    g.names[lower(value)] = c;
+  }
+  return g;
+}
+
+int group_class(const std::string& value, const GroupNames& names) {
+  const std::string l = lower(value);
+  if (const auto it = names.names.find(l); it != names.names.end()) return it->second;
+  for (const char* c : {"control", "controls", "hc", "cn", "nc", "healthy", "ctrl", "0"})
+    if (l == c) return 0;
+  for (const char* p : {"patient", "patients", "case", "cases", "ad", "pt", "1"})
+    if (l == p) return 1;
+  return -2;
+}
+
+Usable usable_subjects(const CohortView& c, const GroupNames& names) {
   Usable u;
   std::vector<int> y;
+  std::map<std::string, int> unknown;
+  int count[2] = {0, 0};
   for (int s = 0; s < c.subjects(); ++s) {
     if (c.status.size() && c.status(s) != 1) continue;
+    if (!c.template_name.empty() && c.ids[static_cast<size_t>(s)] == c.template_name)
+      continue;  // the reference
     const std::string& g = c.groups[static_cast<size_t>(s)];
-    if (g != "control" && g != "patient") continue;
+    const int k = group_class(g, names);
+    if (k == -2) ++unknown[g];
+    if (k < 0) continue;
     u.rows.push_back(s);
-    y.push_back(g == "patient" ? 1 : 0);
+    y.push_back(k);
+    ++count[k];
   }
+  if (!unknown.empty()) {
+    std::string list, example;
+    for (const auto& [g, n] : unknown)
+      list += (list.empty() ? "'" : ", '") + g + "' (" + std::to_string(n) + " subjects)";
+    throw InvalidInputError(
+        "the group values " + list +
+        " name neither a control nor a patient; map them with --groups, e.g. --groups control=" +
+        unknown.begin()->first + ",patient=VALUE (drop=VALUE leaves a group out)");
+  }
+  if (count[0] == 0 || count[1] == 0)
+    throw InvalidInputError(
+        "the cohort has " + std::to_string(count[0]) + " controls and " + std::to_string(count[1]) +
+        " patients (done subjects): both groups are needed; map the group values with --groups");
   u.y = Eigen::Map<const Eigen::VectorXi>(y.data(), static_cast<Eigen::Index>(y.size()));
   return u;
 }
@@ -123,14 +180,30 @@ FeatureSet type1_features(const CohortView& c, const std::vector<int>& rows, con
   return f;
 }
 
-FeatureSet type2_features(const CohortView& c, const std::vector<int>& rows, const std::vector<std::string>& names) {
+bool has_template_row(const CohortView& c) {
+  for (int s = 0; s < c.subjects(); ++s)
+    if (!c.template_name.empty() && c.ids[static_cast<size_t>(s)] == c.template_name) return true;
+  return false;
+}
+
+FeatureSet type2_features(const CohortView& c, const std::vector<int>& rows,
+                          const std::vector<std::string>& names, const Type2Options& o) {
   check_rows(c, rows);
+  check_rows(c, o.reference_rows);
   const std::vector<int> attrs = attribute_indices(c, names, false);
   const std::vector<Region> regs = regions(c);
   const int V = c.vertices();
   int tmpl = -1;
   for (int s = 0; s < c.subjects(); ++s)
     if (!c.template_name.empty() && c.ids[static_cast<size_t>(s)] == c.template_name) tmpl = s;
+  std::vector<int> ref_rows = o.reference_rows;
+  if (tmpl < 0 && ref_rows.empty()) {
+    const Usable u = usable_subjects(c);
+    for (size_t i = 0; i < u.rows.size(); ++i)
+      if (u.y(static_cast<Eigen::Index>(i)) == 0) ref_rows.push_back(u.rows[i]);
+  }
+  if (tmpl < 0 && ref_rows.empty())
+    throw InvalidInputError("type 2 features: no reference (no template row and no control)");
   FeatureSet f;
   f.X.resize(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(regs.size() * attrs.size()));
   Eigen::Index col = 0;
@@ -147,8 +220,8 @@ FeatureSet type2_features(const CohortView& c, const std::vector<int>& rows, con
           } else {
             double s = 0;
             int n = 0;
-            for (int k = 0; k < c.subjects(); ++k)
-              if ((!c.status.size() || c.status(k) == 1) && std::isfinite(D(k, v))) s += D(k, v), ++n;
+            for (int k : ref_rows)
+              if (std::isfinite(D(k, v))) s += D(k, v), ++n;
             ref(v) = n ? s / n : std::nan("");
           }
         }
@@ -161,7 +234,7 @@ FeatureSet type2_features(const CohortView& c, const std::vector<int>& rows, con
           if (an == "region") {
             d += static_cast<int>(std::lround(x)) != c.template_labels(v) ? 1.0 : 0.0;
           } else if (std::isfinite(ref(v))) {
-            d += (ref(v) - x) * (ref(v) - x);
+            d += o.kind == Type2Kind::Squared ? (ref(v) - x) * (ref(v) - x) : x - ref(v);
           }
         }
         f.X(static_cast<Eigen::Index>(i), col) = d;
@@ -249,21 +322,27 @@ double number(const std::string& s, const std::string& path, const std::string& 
 
 }  // namespace
 
-SubjectTable read_subject_table(const std::string& features_csv, const std::string& covariates_csv, const std::string& group_column) {
+SubjectTable read_subject_table(const std::string& features_csv, const std::string& covariates_csv,
+                                const std::string& group_column, const GroupNames& groups) {
   const Csv feat = read_csv_strings(features_csv);
   SubjectTable t;
   std::map<std::string, size_t> seen;
   for (size_t i = 0; i < feat.rows.size(); ++i)
     if (!seen.emplace(feat.rows[i][0], i).second) throw IoError(features_csv + ": subject " + feat.rows[i][0] + " appears twice");
-  std::vector<int> y(feat.rows.size(), -1);
+  constexpr int kMissing = -9;
+  std::vector<int> y(feat.rows.size(), kMissing);
   std::vector<std::vector<double>> cov(feat.rows.size());
   size_t gcol_feat = 0;
   for (size_t j = 1; j < feat.header.size(); ++j)
     if (feat.header[j] == group_column) gcol_feat = j;
   auto parse_group = [&](const std::string& s, const std::string& path, const std::string& id) {
-    const double g = number(s, path, id, group_column);
-    if (g != 0 && g != 1) throw IoError(path + ": subject " + id + ": " + group_column + " is " + s + ", expected 0 or 1");
-    return static_cast<int>(g);
+    const int g = group_class(s, groups);
+    if (g == -2)
+      throw IoError(path + ": subject " + id + ": " + group_column + " is '" + s +
+                    "', neither a control (0, control, HC, CN) nor a patient (1, patient, case, AD); map it "
+                    "with --groups "
+                    "control=VALUE,patient=VALUE (drop=VALUE leaves it out)");
+    return g;
   };
   if (!covariates_csv.empty()) {
     const Csv cv = read_csv_strings(covariates_csv);
@@ -281,26 +360,40 @@ SubjectTable read_subject_table(const std::string& features_csv, const std::stri
         if (j != gcol) cov[it->second].push_back(row[j].empty() ? std::nan("") : number(row[j], covariates_csv, row[0], cv.header[j]));
     }
     for (size_t i = 0; i < feat.rows.size(); ++i)
-      if (y[i] < 0) throw IoError(covariates_csv + ": no row for subject " + feat.rows[i][0] + " of " + features_csv);
+      if (y[i] == kMissing)
+        throw IoError(covariates_csv + ": no row for subject " + feat.rows[i][0] + " of " + features_csv);
   } else {
     if (!gcol_feat) throw IoError(features_csv + ": no column '" + group_column + "' and no covariate table");
     for (size_t i = 0; i < feat.rows.size(); ++i) y[i] = parse_group(feat.rows[i][gcol_feat], features_csv, feat.rows[i][0]);
   }
-  std::vector<size_t> fcols;
+  std::vector<size_t> fcols, kept;  // kept: the rows not left out with drop=
   for (size_t j = 1; j < feat.header.size(); ++j)
     if (j != gcol_feat) fcols.push_back(j);
-  t.features.X.resize(static_cast<Eigen::Index>(feat.rows.size()), static_cast<Eigen::Index>(fcols.size()));
+  for (size_t i = 0; i < feat.rows.size(); ++i)
+    if (y[i] >= 0) kept.push_back(i);
+  int count[2] = {0, 0};
+  for (size_t i : kept) ++count[y[i]];
+  if (count[0] == 0 || count[1] == 0)
+    throw IoError((covariates_csv.empty() ? features_csv : covariates_csv) + ": column " + group_column +
+                  " holds " + std::to_string(count[0]) + " controls and " + std::to_string(count[1]) +
+                  " patients: both are needed");
+  t.features.X.resize(static_cast<Eigen::Index>(kept.size()), static_cast<Eigen::Index>(fcols.size()));
   for (size_t j : fcols) t.features.names.push_back(feat.header[j]);
-  for (size_t i = 0; i < feat.rows.size(); ++i) {
+  std::vector<int> yk;
+  for (size_t r = 0; r < kept.size(); ++r) {
+    const size_t i = kept[r];
     t.features.ids.push_back(feat.rows[i][0]);
+    yk.push_back(y[i]);
     for (size_t k = 0; k < fcols.size(); ++k)
-      t.features.X(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) =
+      t.features.X(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(k)) =
           number(feat.rows[i][fcols[k]], features_csv, feat.rows[i][0], feat.header[fcols[k]]);
   }
-  t.y = Eigen::Map<const Eigen::VectorXi>(y.data(), static_cast<Eigen::Index>(y.size()));
-  t.covariates.resize(static_cast<Eigen::Index>(feat.rows.size()), static_cast<Eigen::Index>(t.covariate_names.size()));
-  for (size_t i = 0; i < cov.size(); ++i)
-    for (size_t k = 0; k < t.covariate_names.size(); ++k) t.covariates(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) = cov[i][k];
+  t.y = Eigen::Map<const Eigen::VectorXi>(yk.data(), static_cast<Eigen::Index>(yk.size()));
+  t.covariates.resize(static_cast<Eigen::Index>(kept.size()),
+                      static_cast<Eigen::Index>(t.covariate_names.size()));
+  for (size_t r = 0; r < kept.size(); ++r)
+    for (size_t k = 0; k < t.covariate_names.size(); ++k)
+      t.covariates(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(k)) = cov[kept[r]][k];
   return t;
 }
 

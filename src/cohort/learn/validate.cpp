@@ -6,6 +6,7 @@
 #include <numeric>
 #include <random>
 #include <thread>
+#include <tuple>
 
 #include "gcmap/errors.hpp"
 
@@ -34,31 +35,57 @@ std::vector<int> stratified_folds(const Eigen::VectorXi& y, int k, std::uint64_t
 
 namespace {
 
-// DeLong's structural components: AUC and its variance.
-void delong(const Eigen::VectorXi& y, const Eigen::VectorXd& s, double& auc, double& var) {
+// AUC as the Mann-Whitney statistic (ties count one half).
+double auc_of(const Eigen::VectorXi& y, const Eigen::VectorXd& s) {
   std::vector<double> pos, neg;
   for (Eigen::Index i = 0; i < y.size(); ++i) (y(i) == 1 ? pos : neg).push_back(s(i));
-  const size_t m = pos.size(), n = neg.size();
-  if (m == 0 || n == 0) {
-    auc = 0.5;
-    var = 0;
-    return;
+  if (pos.empty() || neg.empty()) return std::nan("");
+  std::sort(neg.begin(), neg.end());
+  double sum = 0;
+  for (double p : pos) {
+    const auto lo = std::lower_bound(neg.begin(), neg.end(), p),
+               hi = std::upper_bound(neg.begin(), neg.end(), p);
+    sum += static_cast<double>(lo - neg.begin()) + 0.5 * static_cast<double>(hi - lo);
   }
-  std::vector<double> v10(m, 0), v01(n, 0);
-  for (size_t i = 0; i < m; ++i)
-    for (size_t j = 0; j < n; ++j) {
-      const double psi = pos[i] > neg[j] ? 1.0 : pos[i] == neg[j] ? 0.5 : 0.0;
-      v10[i] += psi / static_cast<double>(n);
-      v01[j] += psi / static_cast<double>(m);
-    }
-  auc = std::accumulate(v10.begin(), v10.end(), 0.0) / static_cast<double>(m);
-  auto variance = [&](const std::vector<double>& v) {
-    if (v.size() < 2) return 0.0;
-    double a = 0;
-    for (double x : v) a += (x - auc) * (x - auc);
-    return a / static_cast<double>(v.size() - 1);
-  };
-  var = variance(v10) / static_cast<double>(m) + variance(v01) / static_cast<double>(n);
+  return sum / (static_cast<double>(pos.size()) * static_cast<double>(neg.size()));
+}
+
+// Regularised incomplete beta I_x(a, b) by its continued fraction (modified Lentz).
+double incomplete_beta(double a, double b, double x) {
+  if (x <= 0) return 0;
+  if (x >= 1) return 1;
+  if (x > (a + 1) / (a + b + 2)) return 1 - incomplete_beta(b, a, 1 - x);
+  const double front =
+      std::exp(std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) + a * std::log(x) + b * std::log1p(-x)) /
+      a;
+  const double tiny = 1e-300;
+  double f = 1, c = 1, d = 0;
+  for (int i = 0; i <= 400; ++i) {
+    const int m = i / 2;
+    double num;
+    if (i == 0)
+      num = 1;
+    else if (i % 2 == 0)
+      num = (m * (b - m) * x) / ((a + 2 * m - 1) * (a + 2 * m));
+    else
+      num = -((a + m) * (a + b + m) * x) / ((a + 2 * m) * (a + 2 * m + 1));
+    d = 1 + num * d;
+    d = std::abs(d) < tiny ? tiny : d;
+    d = 1 / d;
+    c = 1 + num / c;
+    c = std::abs(c) < tiny ? tiny : c;
+    const double cd = c * d;
+    f *= cd;
+    if (std::abs(1 - cd) < 1e-14) break;
+  }
+  return front * (f - 1);
+}
+
+// P(T <= t) for Student's t with df degrees of freedom.
+double student_t_cdf(double t, double df) {
+  const double x = df / (df + t * t);
+  const double tail = 0.5 * incomplete_beta(df / 2, 0.5, x);
+  return t >= 0 ? 1 - tail : tail;
 }
 
 }  // namespace
@@ -82,12 +109,39 @@ Metrics evaluate(const Eigen::VectorXi& y, const Eigen::VectorXi& pred, const Ei
   m.sensitivity = p ? tp / static_cast<double>(p) : 0;
   m.specificity = nneg ? tn / static_cast<double>(nneg) : 0;
   m.balanced_accuracy = 0.5 * (m.sensitivity + m.specificity);
-  double var = 0;
-  delong(y, scores, m.auc, var);
-  const double h = 1.959963984540054 * std::sqrt(std::max(0.0, var));
-  m.auc_lo = std::max(0.0, m.auc - h);
-  m.auc_hi = std::min(1.0, m.auc + h);
+  m.auc = auc_of(y, scores);
+  if (std::isnan(m.auc)) m.auc = 0.5;
   return m;
+}
+
+double student_t_quantile(double level, int df) {
+  if (df < 1 || !(level > 0 && level < 1))
+    throw InvalidInputError("t quantile: needs df >= 1 and a level in (0, 1)");
+  const double target = 0.5 + level / 2;
+  double lo = 0, hi = 1;
+  while (student_t_cdf(hi, df) < target) hi *= 2;
+  for (int i = 0; i < 200 && hi - lo > 1e-12; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (student_t_cdf(mid, df) < target ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+std::pair<double, double> corrected_t_interval(const std::vector<double>& values, double test_over_train,
+                                               double level, double lo, double hi) {
+  std::vector<double> v;
+  for (double x : values)
+    if (std::isfinite(x)) v.push_back(x);
+  const double nan = std::nan("");
+  if (v.size() < 2) return {nan, nan};
+  const double J = static_cast<double>(v.size());
+  double mean = 0, ss = 0;
+  for (double x : v) mean += x / J;
+  for (double x : v) ss += (x - mean) * (x - mean);
+  const double var = ss / (J - 1);
+  const double h =
+      student_t_quantile(level, static_cast<int>(v.size()) - 1) * std::sqrt((1 / J + test_over_train) * var);
+  return {std::max(lo, mean - h), std::min(hi, mean + h)};
 }
 
 RocCurve roc_curve(const Eigen::VectorXi& y, const Eigen::VectorXd& s) {
@@ -166,7 +220,6 @@ Eigen::VectorXi take(const Eigen::VectorXi& y, const std::vector<int>& rows) {
 
 ClassifierSpec resolve(ClassifierSpec s, Eigen::Index p) {
   if (s.gamma < 0) s.gamma = -s.gamma / static_cast<double>(p);
-  if (s.method == Method::Knn) s.k = std::max(1, s.k);
   return s;
 }
 
@@ -204,6 +257,29 @@ ClassifierSpec grid_search(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, c
     }
   }
   return chosen;
+}
+
+// The corrected resampled t intervals of the test-fold AUC and balanced accuracy, into m; the means into
+// *auc, *bacc.
+void fold_intervals(const std::vector<FoldRecord>& folds, Metrics& m, double* auc, double* bacc) {
+  std::vector<double> a, b;
+  double ratio = 0;
+  for (const FoldRecord& f : folds) {
+    a.push_back(f.auc);
+    b.push_back(f.balanced_accuracy);
+    ratio += static_cast<double>(f.n_test) / std::max(1, f.n_train) / static_cast<double>(folds.size());
+  }
+  std::tie(m.auc_lo, m.auc_hi) = corrected_t_interval(a, ratio);
+  std::tie(m.balanced_accuracy_lo, m.balanced_accuracy_hi) = corrected_t_interval(b, ratio);
+  auto mean = [](const std::vector<double>& v) {
+    double s = 0;
+    int k = 0;
+    for (double x : v)
+      if (std::isfinite(x)) s += x, ++k;
+    return k ? s / k : std::nan("");
+  };
+  if (auc) *auc = mean(a);
+  if (bacc) *bacc = mean(b);
 }
 
 struct FoldOutput {
@@ -247,18 +323,37 @@ CvResult cross_validate(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, cons
       for (Eigen::Index i = 0; i < n; ++i) (fold[static_cast<size_t>(i)] == f ? out.test : tr).push_back(static_cast<int>(i));
       std::vector<int> all_cols(static_cast<size_t>(X.cols()));
       std::iota(all_cols.begin(), all_cols.end(), 0);
-      const Eigen::MatrixXd Xtr_all = rows_cols(X, tr, all_cols);
       const Eigen::VectorXi ytr = take(y, tr);
+      Eigen::MatrixXd Xfold;
+      if (o.nested_selection && o.fold_features) {
+        Xfold = o.fold_features(tr, ytr);
+        if (Xfold.rows() != n || Xfold.cols() != X.cols() || !Xfold.allFinite())
+          throw InvalidInputError("cross-validation: the features of fold " + std::to_string(f) + " are " +
+                                  std::to_string(Xfold.rows()) + "x" + std::to_string(Xfold.cols()) +
+                                  (Xfold.allFinite() ? "" : " with a non-finite value") + ", expected " +
+                                  std::to_string(n) + "x" + std::to_string(X.cols()));
+      }
+      const Eigen::MatrixXd& XF = Xfold.size() ? Xfold : X;
+      const Eigen::MatrixXd Xtr_all = rows_cols(XF, tr, all_cols);
       const SelectionResult sel =
           o.nested_selection ? select_features(Xtr_all, ytr, o.selection, seed * 131ULL + static_cast<std::uint64_t>(f)) : global;
       out.record.repeat = rep;
       out.record.fold = f;
       out.record.features = sel.features;
-      const Eigen::MatrixXd Xtr = rows_cols(X, tr, sel.features), Xte = rows_cols(X, out.test, sel.features);
+      const Eigen::MatrixXd Xtr = rows_cols(XF, tr, sel.features),
+                            Xte = rows_cols(XF, out.test, sel.features);
       out.record.chosen = o.grid.empty() ? resolve(spec, Xtr.cols())
                                          : grid_search(Xtr, ytr, o.grid, o.inner_folds, seed * 977ULL + static_cast<std::uint64_t>(f));
       TrainedClassifier m(Xtr, ytr, out.record.chosen, seed + static_cast<std::uint64_t>(f));
       out.prediction = m.predict(Xte);
+      out.record.n_train = static_cast<int>(tr.size());
+      out.record.n_test = static_cast<int>(out.test.size());
+      {
+        const Eigen::VectorXi yte = take(y, out.test);
+        const Metrics fm = evaluate(yte, out.prediction.labels, out.prediction.scores);
+        out.record.auc = auc_of(yte, out.prediction.scores);
+        out.record.balanced_accuracy = fm.balanced_accuracy;
+      }
       const std::vector<int>& ord = o.selection.method == Selector::None ? sel.features : sel.order;
       for (int c = 1; c <= curve_max; ++c) {
         if (c > static_cast<int>(ord.size())) {
@@ -266,8 +361,9 @@ CvResult cross_validate(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, cons
           continue;
         }
         const std::vector<int> cols(ord.begin(), ord.begin() + c);
-        TrainedClassifier mc(rows_cols(X, tr, cols), ytr, resolve(out.record.chosen, c), seed + static_cast<std::uint64_t>(f));
-        out.curve_pred.push_back(mc.predict(rows_cols(X, out.test, cols)).labels);
+        TrainedClassifier mc(rows_cols(XF, tr, cols), ytr, resolve(out.record.chosen, c),
+                             seed + static_cast<std::uint64_t>(f));
+        out.curve_pred.push_back(mc.predict(rows_cols(XF, out.test, cols)).labels);
       }
     };
     const int threads = std::max(1, std::min(o.threads, o.folds));
@@ -314,7 +410,9 @@ CvResult cross_validate(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, cons
       for (int j : out.record.features) ++res.selected_count(j);
       res.folds.push_back(out.record);
     }
-    res.per_repeat.push_back(evaluate(y, res.predicted.col(rep), res.scores.col(rep)));
+    Metrics pr = evaluate(y, res.predicted.col(rep), res.scores.col(rep));
+    fold_intervals(std::vector<FoldRecord>(res.folds.end() - o.folds, res.folds.end()), pr, nullptr, nullptr);
+    res.per_repeat.push_back(pr);
   }
   // Pooled over repeats.
   Eigen::VectorXi yy(n * o.repeats), pp(n * o.repeats);
@@ -325,16 +423,17 @@ CvResult cross_validate(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, cons
     ss.segment(r * n, n) = res.scores.col(r);
   }
   res.pooled = evaluate(yy, pp, ss);
+  fold_intervals(res.folds, res.pooled, &res.fold_auc_mean, &res.fold_balanced_accuracy_mean);
   res.roc = roc_curve(yy, ss);
   for (int c = 0; c < curve_max; ++c)
     res.curve.push_back(curve_valid[static_cast<size_t>(c)] ? evaluate(yy, curve_pred.col(c), curve_pred.col(c).cast<double>()).balanced_accuracy
                                                             : std::nan(""));
   auto field = [](Metrics& m, int i) -> double& {
-    double* f[] = {&m.accuracy, &m.balanced_accuracy, &m.sensitivity, &m.specificity, &m.auc, &m.auc_lo, &m.auc_hi};
+    double* f[] = {&m.accuracy, &m.balanced_accuracy, &m.sensitivity, &m.specificity, &m.auc};
     return *f[i];
   };
   res.mean.n = res.sd.n = static_cast<int>(n);
-  for (int i = 0; i < 7; ++i) {
+  for (int i = 0; i < 5; ++i) {
     double s = 0, s2 = 0;
     for (Metrics& m : res.per_repeat) s += field(m, i);
     const double mu = s / o.repeats;
@@ -345,21 +444,24 @@ CvResult cross_validate(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, cons
   return res;
 }
 
-PermutationResult permutation_test(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, const ClassifierSpec& spec,
-                                   const CvOptions& o, int rounds, std::uint64_t seed) {
+PermutationResult permutation_test(const Eigen::MatrixXd& X, const Eigen::VectorXi& y,
+                                   const ClassifierSpec& spec, const CvOptions& o, int rounds,
+                                   std::uint64_t seed, const CvResult* observed) {
   if (rounds < 1) throw InvalidInputError("permutation test: rounds must be >= 1");
   PermutationResult r;
   r.rounds = rounds;
-  const CvResult obs = cross_validate(X, y, spec, o);
+  CvOptions inner = o;
+  inner.curve_max = 0;
+  CvResult own;
+  if (!observed) own = cross_validate(X, y, spec, inner);
+  const CvResult& obs = observed ? *observed : own;
   r.balanced_accuracy = obs.pooled.balanced_accuracy;
   r.auc = obs.pooled.auc;
   std::mt19937_64 rng(seed);
   Eigen::VectorXi yp = y;
   int ge_b = 0, ge_a = 0;
-  CvOptions inner = o;
   for (int t = 0; t < rounds; ++t) {
     std::shuffle(yp.data(), yp.data() + yp.size(), rng);
-    inner.seed = o.seed + 1000003ULL * static_cast<std::uint64_t>(t + 1);
     const CvResult cv = cross_validate(X, yp, spec, inner);
     r.null_balanced_accuracy.push_back(cv.pooled.balanced_accuracy);
     r.null_auc.push_back(cv.pooled.auc);
