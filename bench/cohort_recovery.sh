@@ -17,7 +17,7 @@ for scale in ${SCALES:-1 0.5 0.25}; do
     r="$out/r$scale-$m"
     echo "== scale $scale, $m"; uptime
     [ -f "$r/cohort.h5" ] || T "$gcmap" cohort register "$s" -o "$r" -j 2 --method "$m" --no-gifti > /dev/null
-    [ -f "$r/classify/classify.json" ] || T "$gcmap" cohort classify "$r/cohort.h5" --features type2 --classifiers knn,svm-linear,rf \
+    [ -f "$r/classify/classify.json" ] || T "$gcmap" cohort classify "$r/cohort.h5" --features type2 --attributes all --permutations 0 --classifiers knn,svm-linear,rf \
         --folds 10 --select none,cfs,forward --protocol nested --out "$r/classify" > /dev/null
     [ -f "$r/stats/stats.json" ] || T "$gcmap" cohort stats "$r/cohort.h5" --attribute thickness --covariates age,sex \
         --permutations 1000 --out "$r/stats" > /dev/null

@@ -428,8 +428,9 @@ int run_classify(const ClassifyArgs& a) {
                  opt(pa) + ",\"" + (inside.empty() ? "standardisation only" : inside) + "\"\n";
           if (k == folds.back()) {
             char lab[200];
-            std::snprintf(lab, sizeof lab, "%s %s/%s AUC %.3f (folds %.2f [%.2f, %.2f])", method_name(m),
-                          selector_name(sel), label.c_str(), pm.auc, r.fold_auc_mean, pm.auc_lo, pm.auc_hi);
+            std::snprintf(lab, sizeof lab, "%s%s%s %s AUC %.3f (folds %.2f [%.2f, %.2f])", method_name(m),
+                          sel == Selector::None ? "" : " ", sel == Selector::None ? "" : selector_name(sel), label.c_str(),
+                          pm.auc, r.fold_auc_mean, pm.auc_lo, pm.auc_hi);
             roc_series.push_back({lab, r.roc.fpr, r.roc.tpr});
             if (a.curve > 0) {
               Series s{std::string(method_name(m)) + " " + selector_name(sel) + " " + label, {}, r.curve};
@@ -474,7 +475,7 @@ int run_classify(const ClassifyArgs& a) {
     write_json(staged.at(out + "/classify.json"), doc);
     ChartOptions co;
     co.title = "ROC (" + std::to_string(folds.back()) +
-               "-fold, out-of-fold scores; 95% corrected t interval of the AUC)";
+               "-fold, out-of-fold scores; folds: mean fold AUC, 95% corrected t)";
     co.xlabel = "false positive rate";
     co.ylabel = "true positive rate";
     co.diagonal = true;
