@@ -91,6 +91,15 @@ void plot_lines(const std::string& path, const std::vector<Series>& series, cons
     cairo_stroke(cr);
     cairo_set_dash(cr, nullptr, 0, 0);
   }
+  // The legend's width: its widest label (in the current font), so that no label runs past the plot's right
+  // edge.
+  double legend_w = 0;
+  for (const auto& se : series) {
+    cairo_text_extents_t ext;
+    cairo_text_extents(cr, se.label.c_str(), &ext);
+    legend_w = std::max(legend_w, ext.x_advance);
+  }
+  const double legend_x = std::max(L + 8.0, L + pw - legend_w - 34);
   for (size_t s = 0; s < series.size(); ++s) {
     const double* c = kPalette[s % 6];
     cairo_set_source_rgb(cr, c[0], c[1], c[2]);
@@ -105,10 +114,10 @@ void plot_lines(const std::string& path, const std::vector<Series>& series, cons
     cairo_stroke(cr);
     // Legend, lower right.
     const double ly = T + ph - 16 - 20.0 * static_cast<double>(series.size() - 1 - s);
-    cairo_rectangle(cr, L + pw - 345, ly - 9, 18, 4);
+    cairo_rectangle(cr, legend_x, ly - 9, 18, 4);
     cairo_fill(cr);
     cairo_set_source_rgb(cr, 0, 0, 0);
-    cairo_move_to(cr, L + pw - 321, ly - 3);
+    cairo_move_to(cr, legend_x + 24, ly - 3);
     cairo_show_text(cr, series[s].label.c_str());
   }
   cairo_set_font_size(cr, 15);
