@@ -77,6 +77,11 @@ set_tests_properties(cohort_cli PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 add_test(NAME slurm_workflow
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cluster/test_slurm_workflow.sh --gcmap $<TARGET_FILE:gcmap_cli>)
 set_tests_properties(slurm_workflow PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# classify / plant / plant-store / synth --cohort as a user meets them: -o, outputs never replacing inputs, nothing
+# left after an error, a kill or a write limit, options named in refusals, group spellings, synthetic nulls and seeds.
+add_test(NAME classify_cli
+  COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cohort/test_classify_cli.py --gcmap $<TARGET_FILE:gcmap_cli>)
+set_tests_properties(classify_cli PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 # find_package(gcmap) from an install: cmake --install into a scratch prefix, then a consumer project built against it.
 # The components built (top-level GCMAP_COMPONENTS), comma-separated so that add_test keeps them one argument.
 string(REPLACE ";" "," gcmap_components "${GCMAP_COMPONENTS}")
