@@ -90,6 +90,7 @@ set(GCMAP_SOURCES
   src/register/compare_graphs.cpp
   src/register/label_parts.cpp
   src/register/match_labels.cpp
+  src/register/align_features.cpp
   src/register/register_pair.cpp
   src/register/register_surfaces.cpp
   src/register/refine_graphs.cpp
@@ -97,6 +98,7 @@ set(GCMAP_SOURCES
   src/eval/dice.cpp
   src/eval/curvature.cpp
   src/eval/score_registration.cpp
+  src/eval/reference_distance.cpp
   src/synth/synth_cortex.cpp
   src/synth/synth_cohort.cpp
   src/cohort/attributes.cpp

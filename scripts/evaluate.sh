@@ -122,3 +122,52 @@ for k in sorted(rows):
           f"{cell('sphere.reg')} | {near_cell} |")
 print(f"\npairs that failed: {fail}")
 PY
+
+# In-region alignment of folding features (issue 25): the same registrations without and with --align sulc,curv.
+echo
+echo "## In-region alignment (--align sulc,curv): generated pairs, seeds 2-5, planted flips 0 and 4"
+echo
+for s in 2 3 4 5; do
+  for f in 0 4; do
+    d=$tmp/al-s$s-f$f
+    "$g" synth -o "$d" --vertices "$vertices" --subjects 1 --flips "$f" --seed "$s" >/dev/null
+    for al in none sulc,curv; do
+      "$g" register "$d/sub-001/surf/lh.white" "$d/base/surf/lh.white" --labels-src "$d/sub-001/label/lh.aparc.annot" \
+        --labels-tgt "$d/base/label/lh.aparc.annot" --truth "$d/sub-001/truth.csv" \
+        --score-src "$d/sub-001/label/lh.heldout.annot" --score-tgt "$d/base/label/lh.heldout.annot" \
+        --align "$al" -o "$d/reg-$al" --json > "$d-$al.json" 2> "$d.err" || echo "seed $s flips $f: $(cat "$d.err")" >&2
+    done
+  done
+done
+"$py" - "$tmp" <<'PY'
+import glob, json, os, sys
+print("| pair | truth mean (mm): without / with alignment | held-out Dice: without / with | flips | alignment s / registration s |")
+print("|---|---|---|---|---|")
+for p in sorted(glob.glob(os.path.join(sys.argv[1], "al-s*-f*-none.json"))):
+    a = json.load(open(p)); b = json.load(open(p.replace("-none.json", "-sulc,curv.json")))
+    name = os.path.basename(p)[3:-10]
+    print(f"| {name} | {a['truth_error']['mean']:.3f} / {b['truth_error']['mean']:.3f} | "
+          f"{a['held_out_dice']['overall']:.4f} / {b['held_out_dice']['overall']:.4f} | {b['flipped_faces']} | "
+          f"{b['alignment']['seconds']:.2f} / {a['seconds']:.2f} |")
+PY
+if [ -d "$data/fsaverage5" ] && [ -d "$data/fsLR-32k" ]; then
+  echo
+  echo "## In-region alignment on the real pair fsaverage5 -> fs_LR 32k (held-out Dice: without / with --align sulc,curv)"
+  echo
+  echo "| constraint | held out | without | with | flips | alignment s |"
+  echo "|---|---|---|---|---|---|"
+  for row in "DK:$fs5/label/lh.aparc_mics.annot:$lr/parcellations/aparc-aseg_conte69_lh.label.gii:Destrieux:$fs5/label/lh.aparc-a2009s_mics.annot:$tmp/lr.a2009s.annot" \
+             "DK:$fs5/label/lh.aparc_mics.annot:$lr/parcellations/aparc-aseg_conte69_lh.label.gii:Schaefer-100:$fs5/label/lh.schaefer-100_mics.annot:$lr/parcellations/schaefer-100_conte69_lh.label.gii" \
+             "Destrieux:$fs5/label/lh.aparc-a2009s_mics.annot:$tmp/lr.a2009s.annot:DK:$fs5/label/lh.aparc_mics.annot:$lr/parcellations/aparc-aseg_conte69_lh.label.gii" \
+             "Glasser-360:$fs5/label/lh.glasser-360_mics.annot:$lr/parcellations/glasser-360_conte69_lh.label.gii:DK:$fs5/label/lh.aparc_mics.annot:$lr/parcellations/aparc-aseg_conte69_lh.label.gii"; do
+    IFS=: read -r cn cs ct hn hs ht <<< "$row"
+    "$g" register "$fs5/surf/lh.white" "$lr/surfaces/fsLR-32k.L.surf.gii" --labels-src "$cs" --labels-tgt "$ct" \
+      --score-src "$hs" --score-tgt "$ht" --align sulc,curv -o "$tmp/al-real-$cn-$hn" --json > "$tmp/al-real.json"
+    "$py" - "$tmp/al-real.json" "$cn" "$hn" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+print(f"| {sys.argv[2]} | {sys.argv[3]} | {r['without_alignment']['held_out_dice']['overall']:.3f} | "
+      f"{r['held_out_dice']['overall']:.3f} | {r['flipped_faces']} | {r['alignment']['seconds']:.2f} |")
+PY
+  done
+fi

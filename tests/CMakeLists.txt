@@ -18,6 +18,7 @@ add_executable(gcmap_tests
   register/test_compare.cpp
   register/test_register.cpp
   register/test_register_pair.cpp
+  register/test_align_features.cpp
   register/test_label_parts.cpp
   register/test_refine_fallback.cpp
   render/test_render_bytes.cpp

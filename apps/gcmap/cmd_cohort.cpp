@@ -21,6 +21,7 @@ struct CohortOpts {
   std::string study, out, template_id, hemi = "lh", labels = "aparc", method = "intrinsic", subjects_dir, subject;
   std::vector<std::string> subject_list, cut;
   int threads = 1, relax_range = 2;
+  std::string align = "none";
   bool as_json = false, no_gifti = false, html = false;
 };
 
@@ -34,6 +35,7 @@ Study open_study(const CohortOpts& o, CohortRegisterOptions& ro) {
   ro.method = parse_cohort_method(o.method);
   ro.cut = o.cut;
   ro.relax_range = o.relax_range;
+  ro.align = parse_feature_kinds(o.align);
   ro.gifti = !o.no_gifti;
   return load_study(o.study, so);
 }
@@ -114,6 +116,7 @@ void common_options(CLI::App* c, CohortOpts& o) {
   c->add_option("--subjects", o.subject_list, "subjects of a SUBJECTS_DIR (default: every folder with surf/)")->delimiter(',');
   c->add_option("--cut", o.cut, "medial-wall labels (as for prepare)")->delimiter(',');
   c->add_option("--relax-range", o.relax_range, "relaxation of virtual curves (0: off)")->check(CLI::Range(0, 3));
+  c->add_option("--align", o.align, "in-region alignment of folding features: sulc, curv, sulc,curv or none (as register)");
   c->add_flag("--no-gifti", o.no_gifti, "do not write the per-subject .shape.gii files");
 }
 

@@ -11,6 +11,7 @@
 #include "gcmap/errors.hpp"
 #include "gcmap/io/bytes.hpp"
 #include "gcmap/eval/curvature.hpp"
+#include "gcmap/eval/reference_distance.hpp"
 #include "gcmap/io/correspondence.hpp"
 #include "gcmap/mesh/topology.hpp"
 #include "gcmap/eval/score_registration.hpp"
@@ -38,6 +39,10 @@ struct RegisterExtras {
   bool local_only = false;             // no merge fallback
   bool whole_labels = false;           // no part-by-part constraints for labels split on both surfaces
   bool html = false;                   // also write report.html (render/register_page.hpp)
+  std::string align = "none";          // in-region alignment features: sulc,curv | none
+  std::vector<std::string> features_src, features_tgt;  // the user's own maps to align on (curv/shape files)
+  double align_smoothing = AlignOptions{}.smoothing;      // the alignment's regularisation weight
+  std::string reference_src, reference_tgt;  // spheres of a reference registration: distance of ours to it
 };
 
 // Per source input vertex the true corresponding point on the target (truth.csv of a generated pair: 6 columns).
@@ -79,6 +84,23 @@ void print_summary(const json& rep, const json& comparison, const std::string& o
                 num("held_out_dice", 9, 4).c_str(), num("truth_error_mean", 11, 3).c_str(),
                 num("truth_error_max", 10, 3).c_str());
   }
+  if (rep.contains("alignment")) {
+    const json& al = rep["alignment"];
+    std::printf("  alignment: %d vertices moved (mean %.4g, max %.4g of the planar domain), feature mismatch %.3f -> %.3f, "
+                "%d steps (%d cut by the fold-free bound), %d flips, %.2f s\n",
+                al["moved_vertices"].get<int>(), al["mean_displacement"].get<double>(), al["max_displacement"].get<double>(),
+                al["mismatch_before"].get<double>(), al["mismatch_after"].get<double>(), al["steps"].get<int>(),
+                al["cut_steps"].get<int>(), al["flipped"].get<int>(), al["seconds"].get<double>());
+  }
+  auto distance_line = [&](const char* key, const char* what) {
+    if (!rep.contains(key)) return;
+    const json& d = rep[key];
+    std::printf("  distance to the reference%s: mean %.2f, median %.2f, 90%% %.2f, max %.2f (target units, %d vertices)\n", what,
+                d["mean"].get<double>(), d["median"].get<double>(), d["p90"].get<double>(), d["max"].get<double>(),
+                d["vertices"].get<int>());
+  };
+  distance_line("reference_distance", "");
+  distance_line("reference_distance_without_alignment", " without alignment");
   std::cout << "wrote " << out << "/{correspondence.gcmcorr,correspondence.csv,deformed.ply,transferred.annot,report.json,registration.png,carried.png}\n";
 }
 
@@ -88,7 +110,11 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   // Every output is staged and appears at the end, together; a run that fails leaves nothing (io::OutputSet).
   io::OutputSet outputs;
   const std::string dir = outputs.folder(out);
-  guard_outputs({src, ls, tgt, lt, x.score_src, x.score_tgt, x.sphere_src, x.sphere_tgt, x.truth},
+  std::vector<std::string> inputs = {src, ls, tgt, lt, x.score_src, x.score_tgt, x.sphere_src, x.sphere_tgt, x.truth,
+                                     x.reference_src, x.reference_tgt};
+  inputs.insert(inputs.end(), x.features_src.begin(), x.features_src.end());
+  inputs.insert(inputs.end(), x.features_tgt.begin(), x.features_tgt.end());
+  guard_outputs(inputs,
                 {out + "/correspondence.gcmcorr", out + "/correspondence.csv", out + "/deformed.ply", out + "/transferred.annot", out + "/report.json",
                  out + "/registration.png", out + "/carried.png"});
   // Every input is read and checked before the (long) registration.
@@ -111,8 +137,27 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
     if (sphere_src->num_vertices() != na || sphere_tgt->num_vertices() != nb)
       throw InvalidInputError(x.sphere_src + " / " + x.sphere_tgt + ": the spheres must have the vertices of the surfaces");
   }
+  std::optional<Mesh> reference_src, reference_tgt;
+  if (!x.reference_src.empty() || !x.reference_tgt.empty()) {
+    if (x.reference_src.empty() || x.reference_tgt.empty())
+      throw InvalidInputError("--reference-src and --reference-tgt go together");
+    reference_src = io::read_surface(x.reference_src).mesh, reference_tgt = io::read_surface(x.reference_tgt).mesh;
+    if (reference_src->num_vertices() != na || reference_tgt->num_vertices() != nb)
+      throw InvalidInputError(x.reference_src + " / " + x.reference_tgt + ": the spheres must have the vertices of the surfaces");
+  }
+  if (x.features_src.size() != x.features_tgt.size())
+    throw InvalidInputError("--features-src gives " + std::to_string(x.features_src.size()) + " maps and --features-tgt " +
+                            std::to_string(x.features_tgt.size()) + ": give them in pairs");
 
   InputPairOptions po;
+  po.pair.align = parse_feature_kinds(x.align);
+  po.pair.align_options.smoothing = x.align_smoothing;
+  po.pair.source_features.resize(na, x.features_src.size());
+  po.pair.target_features.resize(nb, x.features_tgt.size());
+  for (size_t i = 0; i < x.features_src.size(); ++i) {
+    po.pair.source_features.col(i) = io::read_values(x.features_src[i], na);
+    po.pair.target_features.col(i) = io::read_values(x.features_tgt[i], nb);
+  }
   po.prepare.cut = cut;
   if (!x.label_map.empty()) po.labels.map = read_label_map(x.label_map);
   po.labels.mode = x.match == "key" ? LabelMatchMode::Key : LabelMatchMode::Name;
@@ -216,7 +261,34 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
                          {"extent_rings", p.options.relax_extent}};
     row(name + " (no relaxation)", rep["without_relaxation"]);
   }
-  row(name + (r.unrelaxed ? " + relaxation" : ""), rep);
+  if (p.unaligned) {
+    rep["without_alignment"] = score_stage(r.target.surface, p.unaligned->correspondence, p.unaligned->deformed,
+                                           p.unaligned->h_checks.flipped);
+    const FeatureAlignment& al = *p.alignment;
+    json feats = json::array();
+    for (FeatureKind k : po.pair.align) feats.push_back(feature_kind_name(k));
+    for (const std::string& f : x.features_src) feats.push_back(f);
+    rep["alignment"] = {{"features", feats}, {"moved_vertices", al.moved_vertices}, {"steps", al.steps},
+                        {"cut_steps", al.cut_steps}, {"flipped", al.flipped}, {"mismatch_before", al.mismatch_before},
+                        {"mismatch_after", al.mismatch_after}, {"mean_displacement", al.mean_displacement},
+                        {"max_displacement", al.max_displacement}, {"smoothing", po.pair.align_options.smoothing},
+                        {"seconds", al.seconds}};
+    row(name + (r.unrelaxed ? " + relaxation" : ""), rep["without_alignment"]);
+    row(name + (r.unrelaxed ? " + relaxation" : "") + " + alignment", rep);
+  } else {
+    row(name + (r.unrelaxed ? " + relaxation" : ""), rep);
+  }
+  if (reference_src) {
+    std::vector<int> tv;
+    Eigen::MatrixX3d where;
+    sample_input_correspondence(s, sphere_surface_correspondence(*reference_src, *reference_tgt), b.mesh, tv, where);
+    rep["reference_distance"] = reference_distance_to_json(reference_distance(s, r.deformed, where));
+    if (p.unaligned)
+      rep["reference_distance_without_alignment"] =
+          reference_distance_to_json(reference_distance(s, p.unaligned->deformed, where));
+    rep["reference"] = score_to_json(score_correspondence(ref, tv, where), la.table, held_table);
+    row("reference", rep["reference"]);
+  }
   if (sphere_src) {
     std::vector<int> tv;
     Eigen::MatrixX3d where;
@@ -272,6 +344,19 @@ Command add_register_command(CLI::App& app) {
   c->add_option("--sphere-label", o->x.sphere_label,
                 "name of the sphere.reg row in the comparison (default sphere.reg; for a generated pair e.g. "
                 "'truth + 0.03 rad noise', what gcmap synth --sphere-reg-error 0.03 wrote)");
+  c->add_option("--align", o->x.align,
+                "in-region alignment of folding features after the relaxation: sulc, curv, sulc,curv or none "
+                "(computed on both surfaces; see docs/register.md)");
+  c->add_option("--align-smoothing", o->x.align_smoothing,
+                "regularisation weight of the alignment (membrane prior lambda, in squared edge lengths)")
+      ->check(CLI::Range(0.0, 1e6));
+  c->add_option("--features-src", o->x.features_src,
+                "the source's own maps to align on (curv/shape/CSV files, comma-separated), with --features-tgt")
+      ->delimiter(',');
+  c->add_option("--features-tgt", o->x.features_tgt, "the target's maps, in the order of --features-src")->delimiter(',');
+  c->add_option("--reference-src", o->x.reference_src,
+                "sphere of the source in a reference registration (e.g. the HCP's deformed sphere): distance of ours to it");
+  c->add_option("--reference-tgt", o->x.reference_tgt, "sphere of the target in that registration");
   c->add_option("--truth", o->x.truth, "truth.csv of a generated subject registered onto its base: distance errors");
   c->add_flag("--baselines", o->x.baselines, "also register with the other methods (disk, uniform, intrinsic, area) and compare");
   c->add_option("--relax-range", o->x.relax_range, "rings over which relaxation of virtual curves ramps up (1-3; 0: off)")

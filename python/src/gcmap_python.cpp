@@ -159,21 +159,27 @@ RegisterResult result_of(const PairRegistration& p, const PairOptions& o, int so
                 {"degenerate_faces", r.h_checks.degenerate},
                 {"relaxed_vertices", r.relaxed_vertices},
                 {"refinement", p.refinement ? refine_report_to_json(*p.refinement, o.refine) : json(nullptr)}};
+  if (p.alignment)
+    out.report["alignment"] = {{"moved_vertices", p.alignment->moved_vertices}, {"steps", p.alignment->steps},
+                               {"flipped", p.alignment->flipped}, {"mismatch_before", p.alignment->mismatch_before},
+                               {"mismatch_after", p.alignment->mismatch_after}, {"seconds", p.alignment->seconds}};
   return out;
 }
 
-PairOptions pair_options(const std::string& method, int relax_range) {
+PairOptions pair_options(const std::string& method, int relax_range, const std::string& align) {
   if (relax_range < 0 || relax_range > 3) throw InvalidInputError("relax_range: must be 0..3");
   PairOptions o;
   o.method = parse_registration_method(method);
   o.relax_range = relax_range;
+  o.align = parse_feature_kinds(align);
   return o;
 }
 
 // What 'gcmap register' runs (register_pair): refinement when the graphs differ, then registration with both maps
 // relaxing their virtual curves.
-RegisterResult register_prepared(const Prepared& src, const Prepared& tgt, const std::string& method, int relax_range) {
-  const PairOptions o = pair_options(method, relax_range);
+RegisterResult register_prepared(const Prepared& src, const Prepared& tgt, const std::string& method, int relax_range,
+                                 const std::string& align) {
+  const PairOptions o = pair_options(method, relax_range, align);
   return result_of(register_pair(src.prepared, tgt.prepared, o), o, src.input.num_vertices(), tgt.input);
 }
 
@@ -181,13 +187,14 @@ RegisterResult register_prepared(const Prepared& src, const Prepared& tgt, const
 // normalised: L_/lh./_ROI/case), both prepared, then registered.
 RegisterResult register_arrays(const Eigen::MatrixX3d& sv, const Eigen::MatrixX3i& sf, const Labels& sl,
                                const Eigen::MatrixX3d& tv, const Eigen::MatrixX3i& tf, const Labels& tl,
-                               const std::vector<std::string>& cut, const std::string& method, int relax_range) {
+                               const std::vector<std::string>& cut, const std::string& method, int relax_range,
+                               const std::string& align) {
   for (const auto& [labels, rows, what] : {std::tuple{&sl, sv.rows(), "source_labels"}, std::tuple{&tl, tv.rows(), "target_labels"}})
     if (labels->ids.size() != rows)
       throw InvalidInputError(std::string(what) + ": " + std::to_string(labels->ids.size()) + " entries for " +
                               std::to_string(rows) + " vertices");
   InputPairOptions po;
-  po.pair = pair_options(method, relax_range);
+  po.pair = pair_options(method, relax_range, align);
   po.prepare.cut = cut;
   const Mesh a = make_mesh(sv, sf), b = make_mesh(tv, tf);
   const InputPairRegistration p = register_inputs(a, sl, b, tl, po);
@@ -489,23 +496,24 @@ PYBIND11_MODULE(_gcmap, m) {
       .def_property_readonly("report", [](const RegisterResult& r) { return to_python(r.report); });
   m.def(
       "register_prepared",
-      [](const Prepared& s, const Prepared& t, const std::string& method, int relax_range) {
+      [](const Prepared& s, const Prepared& t, const std::string& method, int relax_range, const std::string& align) {
         py::gil_scoped_release release;
-        return register_prepared(s, t, method, relax_range);
+        return register_prepared(s, t, method, relax_range, align);
       },
       py::arg("source"), py::arg("target"), py::arg("method") = "intrinsic", py::arg("relax_range") = 2,
+      py::arg("align") = "none",
       "Registers two prepared surfaces through their atlas graphs (refined when they differ); label names as given.");
   m.def(
       "register_arrays",
       [](const Eigen::MatrixX3d& sv, const Eigen::MatrixX3i& sf, const Labels& sl, const Eigen::MatrixX3d& tv,
          const Eigen::MatrixX3i& tf, const Labels& tl, const std::vector<std::string>& cut, const std::string& method,
-         int relax_range) {
+         int relax_range, const std::string& align) {
         py::gil_scoped_release release;
-        return register_arrays(sv, sf, sl, tv, tf, tl, cut, method, relax_range);
+        return register_arrays(sv, sf, sl, tv, tf, tl, cut, method, relax_range, align);
       },
       py::arg("source_vertices"), py::arg("source_faces"), py::arg("source_labels"), py::arg("target_vertices"),
       py::arg("target_faces"), py::arg("target_labels"), py::arg("cut") = std::vector<std::string>{},
-      py::arg("method") = "intrinsic", py::arg("relax_range") = 2,
+      py::arg("method") = "intrinsic", py::arg("relax_range") = 2, py::arg("align") = "none",
       "As 'gcmap register': target label names matched to the source's, both prepared, refined, registered.");
   m.def(
       "read_landmarks",
@@ -635,7 +643,7 @@ PYBIND11_MODULE(_gcmap, m) {
       [](py::object study_arg, py::object out_arg, const std::string& method, int jobs, int threads,
          const std::string& template_id, const std::string& hemi, const std::string& labels,
          const std::string& subjects_dir, const std::vector<std::string>& subjects, const std::vector<std::string>& cut,
-         int relax_range, bool gifti, py::object progress) {
+         int relax_range, bool gifti, py::object progress, const std::string& align) {
         const auto study_path = path_of(study_arg), out = path_of(out_arg);
         if (!study_path) throw InvalidInputError("study: expected a path (participants table, synth folder or SUBJECTS_DIR)");
         if (!out) throw InvalidInputError("out_dir: expected a path");
@@ -648,6 +656,7 @@ PYBIND11_MODULE(_gcmap, m) {
         CohortRegisterOptions ro;
         ro.method = parse_cohort_method(method);
         ro.cut = cut, ro.relax_range = relax_range, ro.gifti = gifti, ro.threads_per_subject = threads;
+        ro.align = parse_feature_kinds(align);
         // The callback runs on the library's worker threads: it takes the GIL; what it raises is raised after the run
         // (the registrations are not interrupted).
         std::exception_ptr callback_error;
@@ -675,7 +684,7 @@ PYBIND11_MODULE(_gcmap, m) {
       py::arg("threads") = 0, py::arg("template") = "", py::arg("hemi") = "lh", py::arg("labels") = "aparc",
       py::arg("subjects_dir") = "", py::arg("subjects") = std::vector<std::string>{},
       py::arg("cut") = std::vector<std::string>{}, py::arg("relax_range") = 2, py::arg("gifti") = true,
-      py::arg("progress") = py::none(),
+      py::arg("progress") = py::none(), py::arg("align") = "none",
       "As 'gcmap cohort register': the template registered onto every subject (jobs at once, threads each; 0: the "
       "hardware threads shared), resumable, then OUT/cohort.h5. Returns the run report (store, method, subjects, done, "
       "skipped, failed, failures [{subject, error}], seconds). progress(done, total, failure_or_None) is called after "

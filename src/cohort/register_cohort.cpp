@@ -58,6 +58,10 @@ std::string options_string(const CohortRegisterOptions& o) {
   std::string s = std::string("gcmap-cohort-2|") + cohort_method_name(o.method) + "|relax=" + std::to_string(o.relax_range) +
                   "|gifti=" + (o.gifti ? "1" : "0") + "|cut=";
   for (const auto& c : o.cut) s += c + ",";
+  if (!o.align.empty()) {  // absent when off, so that earlier stores keep their hash
+    s += "|align=";
+    for (FeatureKind k : o.align) s += std::string(feature_kind_name(k)) + ",";
+  }
   for (const auto& a : cohort_attribute_names()) s += "|" + a;
   return s;
 }
@@ -236,6 +240,7 @@ SubjectResult register_subject(const CohortTemplate& t, const StudySubject& s, c
       PairOptions pair;
       pair.method = o.method == CohortMethod::Disk ? RegistrationMethod::Disk : RegistrationMethod::Intrinsic;
       pair.relax_range = o.method == CohortMethod::Disk ? 0 : o.relax_range;
+      pair.align = o.align;
       pair.map.threads = threads;
       pair.source_graph = template_changed ? nullptr : &*t.graph;
       pair.source_name = "the template", pair.target_name = need(s, "labels");

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "gcmap/errors.hpp"
+#include "gcmap/map/planar_map.hpp"
 #include "gcmap/mesh/topology.hpp"
 #include "gcmap/register/compare_graphs.hpp"
 
@@ -33,6 +34,61 @@ void borrow_colours_if_uniform(const LabelMatch& m, const LabelTable& source, La
 }
 
 }  // namespace
+
+void align_registration(const PairOptions& po, Registration& r, std::optional<RegistrationStage>& unaligned,
+                        std::optional<FeatureAlignment>& alignment) {
+  const LabeledSurface& s = r.source.surface;
+  const LabeledSurface& t = r.target.surface;
+  const Topology ts(s.mesh), tt(t.mesh);
+  const bool user = po.source_features.cols() > 0 || po.target_features.cols() > 0;
+  if (user && (po.source_features.cols() != po.target_features.cols()))
+    throw InvalidInputError("alignment features: " + std::to_string(po.source_features.cols()) + " maps for " +
+                            po.source_name + " but " + std::to_string(po.target_features.cols()) + " for " + po.target_name);
+  const int k = static_cast<int>(po.align.size() + po.source_features.cols());
+  Eigen::MatrixXd fs(s.mesh.num_vertices(), k), ft(t.mesh.num_vertices(), k);
+  if (!po.align.empty()) {
+    fs.leftCols(po.align.size()) = surface_features(s.mesh, ts, po.align);
+    ft.leftCols(po.align.size()) = surface_features(t.mesh, tt, po.align);
+  }
+  if (user) {
+    auto carry = [](const LabeledSurface& surf, const Eigen::MatrixXd& x, const std::string& name) {
+      if (x.rows() != surf.input_vertices())
+        throw InvalidInputError("alignment features of " + name + ": " + std::to_string(x.rows()) + " rows for " +
+                                std::to_string(surf.input_vertices()) + " vertices");
+      return surf.prolong(x);
+    };
+    fs.rightCols(po.source_features.cols()) = carry(s, po.source_features, po.source_name);
+    ft.rightCols(po.target_features.cols()) = carry(t, po.target_features, po.target_name);
+  }
+  std::vector<char> fixed(s.mesh.num_vertices(), 0);
+  const std::vector<char>& on_graph = r.source.graph.graph.chains.on_graph;
+  for (int v = 0; v < s.mesh.num_vertices(); ++v)
+    fixed[v] = (v < static_cast<int>(on_graph.size()) && on_graph[v]) || ts.is_boundary_vertex(v) || ts.ring_size(v) == 0;
+  FeatureAlignment a = align_features(s.mesh, ts, fixed, r.h, fs, t.mesh, tt, r.target.map.uv, ft, po.align_options);
+  RegistrationStage before;
+  before.h = r.h, before.h_checks = r.h_checks, before.correspondence = r.correspondence, before.deformed = r.deformed;
+  before.located_by_nearest = r.located_by_nearest;
+  unaligned = std::move(before);
+  // φ2⁻¹ again: the aligned positions located in the target's planar map (as register_surfaces composes).
+  const PointLocator loc(t.mesh.F, r.target.map.uv);
+  const int nv = s.mesh.num_vertices();
+  r.h = a.h;
+  r.h_checks = check_map(s.mesh, r.h, &r.source.graph);
+  r.located_by_nearest = 0;
+  for (int v = 0; v < nv; ++v) {
+    const PointLocation pl = loc.locate(r.h.row(v).transpose());
+    if (pl.face < 0 || pl.outside > 1e-6)
+      throw SolverError("alignment: source vertex " + std::to_string(v) + " of " + po.source_name +
+                        " left the target domain (a bug: aligned maps keep the boundary)");
+    if (!pl.exact) ++r.located_by_nearest;
+    r.correspondence.face[v] = pl.face;
+    r.correspondence.bary.row(v) = pl.bary.transpose();
+    r.deformed.row(v) = pl.bary[0] * t.mesh.V.row(t.mesh.F(pl.face, 0)) + pl.bary[1] * t.mesh.V.row(t.mesh.F(pl.face, 1)) +
+                        pl.bary[2] * t.mesh.V.row(t.mesh.F(pl.face, 2));
+  }
+  r.seconds += a.seconds;
+  alignment = std::move(a);
+}
 
 PairRegistration register_pair(PreparedSurface source, PreparedSurface target, const PairOptions& options) {
   PairRegistration out;
@@ -65,6 +121,8 @@ PairRegistration register_pair(PreparedSurface source, PreparedSurface target, c
   o.relax_range = std::max(1, options.relax_range);
   o.keep_unrelaxed = options.keep_unrelaxed;
   out.registration = register_surfaces(a, b, o);
+  if (options.method != RegistrationMethod::Disk && (!options.align.empty() || options.source_features.cols() > 0))
+    align_registration(options, out.registration, out.unaligned, out.alignment);
   return out;
 }
 

@@ -12,6 +12,7 @@
 #include "gcmap/cohort/study.hpp"
 #include "gcmap/graph/atlas_graph.hpp"
 #include "gcmap/io/io.hpp"
+#include "gcmap/register/align_features.hpp"
 #include "gcmap/prepare/prepare.hpp"
 
 namespace gcmap {
@@ -25,6 +26,8 @@ struct CohortRegisterOptions {
   CohortMethod method = CohortMethod::Intrinsic;
   std::vector<std::string> cut;  ///< medial-wall labels (prepare's defaults when empty)
   int relax_range = 2;           ///< relaxation of virtual curves (0: off)
+  /// In-region alignment of folding features after the relaxation (PairOptions::align; none when empty).
+  std::vector<FeatureKind> align;
   bool gifti = true;             ///< also write OUT/subjects/<id>/<attribute>.shape.gii
   /// Threads one subject may use: its attributes are computed alongside its registration and the regions of the
   /// maps solved in parallel. 0: all hardware threads (register_subject), or the hardware threads divided among the

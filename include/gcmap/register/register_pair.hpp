@@ -10,6 +10,7 @@
 #include "gcmap/graph/atlas_graph.hpp"
 #include "gcmap/mesh/labels.hpp"
 #include "gcmap/prepare/prepare.hpp"
+#include "gcmap/register/align_features.hpp"
 #include "gcmap/register/label_parts.hpp"
 #include "gcmap/register/match_labels.hpp"
 #include "gcmap/register/refine_graphs.hpp"
@@ -25,6 +26,14 @@ struct PairOptions {
   RefineOptions refine;
   int relax_range = 2;          ///< rings over which relaxation ramps up (1..3); 0: no relaxation
   bool keep_unrelaxed = false;  ///< also compose the registration without relaxation (Registration::unrelaxed)
+  /// In-region alignment of folding features after h and the relaxation (align_features.hpp): the features computed
+  /// on both prepared surfaces, in this order, followed by the columns of source_features / target_features. No
+  /// feature at all: no alignment. Never for the disk method.
+  std::vector<FeatureKind> align;
+  /// The user's own per-vertex maps (e.g. ?h.sulc, myelin), one column per map, rows in the *input* indexing of
+  /// each surface (carried to the prepared vertices by their prolongation). Both or neither; same column count.
+  Eigen::MatrixXd source_features, target_features;
+  AlignOptions align_options;
   /// Names of the two surfaces in error messages (file names in the CLI).
   std::string source_name = "the source", target_name = "the target";
   /// The source's atlas graph when the caller has it already (a cohort's template, extracted once); it must be the
@@ -40,13 +49,27 @@ struct PairRegistration {
   /// refinement did not run. Relaxation acts there, and the truth error is also reported there.
   std::vector<char> virtual_source, virtual_target;
   RegistrationOptions options;  ///< what register_surfaces ran with (baselines reuse it with another method)
+  /// When the alignment ran, registration holds the aligned result (its h, checks, correspondence, deformed) and
+  /// unaligned the same registration just before it (after relaxation); alignment has its diagnostics.
   Registration registration;
+  std::optional<RegistrationStage> unaligned;
+  std::optional<FeatureAlignment> alignment;
 };
 
 /// Refines prepared `source` and `target` if needed and registers them. Throws TopologyError when refinement cannot
 /// make the graphs consistent (naming the unmatched edges, the attempts and the bound that stopped it), and whatever
 /// refine_pair and register_surfaces throw.
 PairRegistration register_pair(PreparedSurface source, PreparedSurface target, const PairOptions& options = {});
+
+/// The in-region alignment stage (align_features.hpp) on a finished registration `r`, as register_pair runs it when
+/// options.align or options.source_features is set: the features computed on both registered surfaces (and the
+/// user's maps, input indexing, carried by each surface's prolongation), the source's planar positions aligned in the
+/// target's (relaxed) planar map with every graph and boundary vertex held, then φ2⁻¹ composed again into r (h,
+/// h_checks, correspondence, deformed). `unaligned` receives r as it was, `alignment` the diagnostics. Any caller with
+/// a Registration can use it — e.g. a face registration (morph) with options.align = {FeatureKind::Curv}. Throws
+/// InvalidInputError on mismatched feature maps, SolverError if an aligned point leaves the target domain.
+void align_registration(const PairOptions& options, Registration& r, std::optional<RegistrationStage>& unaligned,
+                        std::optional<FeatureAlignment>& alignment);
 
 struct InputPairOptions {
   PairOptions pair;
