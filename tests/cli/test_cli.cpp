@@ -195,6 +195,42 @@ TEST(Cli, SynthWritesGiftiAndPly) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
 }
 
+TEST(Cli, RegisterAlignAndReferenceDistance) {
+  // --align adds the in-region alignment (a row before and after it, no flip); --reference-src/--reference-tgt with
+  // an error-free generated sphere.reg is the truth itself, so our distance to the reference must equal our distance
+  // to the truth up to interpolation on the base mesh (0.05 mm measured for the sphere.reg baseline above).
+  TempDir d;
+  ASSERT_EQ(run_cli("synth -o " + (d / "s") + " --vertices 8000 --seed 2 --subjects 1 --sphere-reg-error 0").exit_code, 0);
+  const std::string sub = d / "s/sub-001", base = d / "s/base";
+  auto r = run_cli("register " + sub + "/surf/lh.white " + base + "/surf/lh.white --labels-src " + sub +
+                   "/label/lh.aparc.annot --labels-tgt " + base + "/label/lh.aparc.annot --reference-src " + sub +
+                   "/surf/lh.sphere.reg --reference-tgt " + base + "/surf/lh.sphere.reg --truth " + sub +
+                   "/truth.csv --align sulc,curv -o " + (d / "reg"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto rep = nlohmann::json::parse(gcmap::test::read_text(d / "reg/report.json"));
+  EXPECT_EQ(rep["flipped_faces"], 0);
+  EXPECT_EQ(rep["alignment"]["flipped"], 0);
+  EXPECT_GT(rep["alignment"]["moved_vertices"].get<int>(), 0);
+  EXPECT_LT(rep["alignment"]["mismatch_after"].get<double>(), rep["alignment"]["mismatch_before"].get<double>());
+  ASSERT_TRUE(rep.contains("without_alignment"));
+  const auto& rd = rep["reference_distance"];
+  EXPECT_NEAR(rd["mean"].get<double>(), rep["truth_error"]["mean"].get<double>(), 0.2);
+  EXPECT_LE(rd["median"].get<double>(), rd["p90"].get<double>());
+  EXPECT_LE(rd["p90"].get<double>(), rd["max"].get<double>());
+  EXPECT_GT(rd["vertices"].get<int>(), 1000);
+  EXPECT_NEAR(rep["reference_distance_without_alignment"]["mean"].get<double>(),
+              rep["without_alignment"]["truth_error"]["mean"].get<double>(), 0.2);
+  std::set<std::string> rows;
+  for (const auto& e : rep["comparison"]) rows.insert(e["method"].get<std::string>());
+  // "intrinsic" (this pair needs no refinement, so nothing relaxes), the same + alignment, and the reference.
+  for (const char* m : {"intrinsic", "intrinsic + alignment", "reference"}) EXPECT_TRUE(rows.count(m)) << m;
+  // An unknown feature and unpaired feature maps are refused before any work.
+  r = run_cli("register " + sub + "/surf/lh.white " + base + "/surf/lh.white --labels-src " + sub +
+              "/label/lh.aparc.annot --labels-tgt " + base + "/label/lh.aparc.annot --align depth -o " + (d / "bad"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("unknown alignment feature 'depth'"), std::string::npos) << r.output;
+}
+
 TEST(Cli, RegisterWithBaselinesAndGroundTruth) {
   TempDir d;
   // Seed 2 gives a pair whose graphs are consistent after refinement (measured).

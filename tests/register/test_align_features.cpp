@@ -6,6 +6,7 @@
 #include <random>
 
 #include "gcmap/errors.hpp"
+#include "gcmap/eval/reference_distance.hpp"
 #include "gcmap/register/align_features.hpp"
 #include "gcmap/register/register_pair.hpp"
 #include "gcmap/synth/synth_cortex.hpp"
@@ -199,4 +200,22 @@ TEST(AlignFeatures, InRegisterPairKeepsGraphAndBoundaryAndFolds) {
   EXPECT_GT(fixed, 0);
   EXPECT_GT(moved, r.h.rows() / 4);
   EXPECT_LT(p.alignment->mismatch_after, p.alignment->mismatch_before);
+}
+
+TEST(ReferenceDistance, MeanMedianAndPercentileOfKnownOffsets) {
+  // Eleven vertices 0, 1, ..., 10 mm from their reference: mean 5, median 5, 90th percentile 9, max 10.
+  LabeledSurface s;
+  s.mesh = planar_grid(1);  // 4 vertices
+  s.mesh.V.conservativeResize(11, 3);
+  s.mesh.V.bottomRows(7).setZero();
+  s.set_identity_origin();
+  Eigen::MatrixX3d ref = Eigen::MatrixX3d::Zero(11, 3), ours = ref;
+  for (int v = 0; v < 11; ++v) ours(v, 0) = v;
+  const ReferenceDistance d = reference_distance(s, ours, ref);
+  EXPECT_EQ(d.vertices, 11);
+  EXPECT_DOUBLE_EQ(d.mean, 5.0);
+  EXPECT_DOUBLE_EQ(d.median, 5.0);
+  EXPECT_DOUBLE_EQ(d.p90, 9.0);
+  EXPECT_DOUBLE_EQ(d.max, 10.0);
+  EXPECT_THROW(reference_distance(s, ours.topRows(3), ref), InvalidInputError);
 }
