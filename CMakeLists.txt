@@ -212,6 +212,8 @@ add_executable(gcmap_cli
   apps/gcmap/cmd_synth_cohort.cpp
   apps/gcmap/cmd_cohort.cpp
   apps/gcmap/cmd_cohort_learn.cpp
+  apps/gcmap/cmd_cohort_stats.cpp
+  apps/gcmap/cohort_pictures.cpp
 )
 target_sources(gcmap_cli PRIVATE apps/gcmap/cmd_morph_image.cpp apps/gcmap/cmd_morph.cpp)
 if(TARGET gcmap_morph)

@@ -12,8 +12,10 @@
 #include "gcmap/io/bytes.hpp"
 
 namespace gcmap::cli {
-/// classify, stats and plant under the given `cohort` node (cmd_cohort_learn.cpp).
+/// classify and plant under the given `cohort` node (cmd_cohort_learn.cpp).
 std::vector<Command> add_cohort_learn_commands(CLI::App* parent);
+/// stats under the given `cohort` node (cmd_cohort_stats.cpp).
+std::vector<Command> add_cohort_stats_commands(CLI::App* parent);
 }  // namespace gcmap::cli
 
 int main(int argc, char** argv) {
@@ -36,9 +38,11 @@ int main(int argc, char** argv) {
       add_morph_image_command(app), add_morph_command(app),
       add_cohort_command(app),
   };
-  // Cohort learning (classify, stats, plant: cmd_cohort_learn.cpp) under the same `cohort` node as `cohort register`;
-  // listed first, so their own nodes are tried before the cohort command's dispatch.
-  const std::vector<Command> learn = add_cohort_learn_commands(app.get_subcommand("cohort"));
+  // Cohort learning (classify, plant: cmd_cohort_learn.cpp; stats: cmd_cohort_stats.cpp) under the same `cohort`
+  // node as `cohort register`; listed first, so their own nodes are tried before the cohort command's dispatch.
+  std::vector<Command> learn = add_cohort_learn_commands(app.get_subcommand("cohort"));
+  const std::vector<Command> stats = add_cohort_stats_commands(app.get_subcommand("cohort"));
+  learn.insert(learn.end(), stats.begin(), stats.end());
   commands.insert(commands.begin(), learn.begin(), learn.end());
   try {
     app.parse(argc, argv);
