@@ -186,6 +186,9 @@ add_library(gcmap_learn
   src/cohort/learn/features.cpp
   src/cohort/learn/learn_store_reader.cpp
   src/cohort/learn/plots.cpp
+  src/cohort/stats/glm.cpp
+  src/cohort/stats/smooth_fwhm.cpp
+  src/cohort/stats/cohort_glm.cpp
 )
 add_library(gcmap::learn ALIAS gcmap_learn)
 set_target_properties(gcmap_learn PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module too

@@ -90,6 +90,24 @@ std::string serialize_freesurfer_curv(const Eigen::VectorXd& values, int num_fac
   return out;
 }
 
+std::string serialize_freesurfer_mgh(const Eigen::VectorXd& values) {
+  constexpr int kHeaderBytes = 284, kMriFloat = 3;
+  std::string out;
+  put_be_i32(out, 1);                                 // version
+  put_be_i32(out, static_cast<int>(values.size()));  // width: one "voxel" per vertex
+  put_be_i32(out, 1);                                 // height
+  put_be_i32(out, 1);                                 // depth
+  put_be_i32(out, 1);                                 // frames
+  put_be_i32(out, kMriFloat);
+  put_be_i32(out, 0);  // dof
+  out.push_back(0), out.push_back(1);  // goodRASflag (int16) = 1: the geometry below is valid
+  for (float f : {1.f, 1.f, 1.f, -1.f, 0.f, 0.f, 0.f, 0.f, -1.f, 0.f, 1.f, 0.f, 0.f, 0.f, 0.f}) put_be_f32(out, f);  // delta, Mdc, c_ras
+  out.resize(kHeaderBytes, '\0');
+  for (Eigen::Index i = 0; i < values.size(); ++i) put_be_f32(out, static_cast<float>(values[i]));
+  for (int k = 0; k < 5; ++k) put_be_f32(out, 0.f);  // TR, flip angle, TE, TI, FoV
+  return out;
+}
+
 Labels parse_freesurfer_annot(std::string_view bytes, const std::string& name) {
   Cursor c(bytes, name);
   const std::int32_t nv = c.be_i32("vertex count");

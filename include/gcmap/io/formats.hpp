@@ -36,6 +36,9 @@ std::string serialize_freesurfer_surface(const Mesh& mesh);
 // FreeSurfer "new" curv format (magic FF FF FF; lh.thickness, lh.curv, lh.sulc).
 Eigen::VectorXd parse_freesurfer_curv(std::string_view bytes, const std::string& name);
 std::string serialize_freesurfer_curv(const Eigen::VectorXd& values, int num_faces = 0);
+// FreeSurfer MGH volume holding one float per vertex (width #V, height, depth and frames 1): a surface overlay that
+// Freeview and mri_glmfit read (sig.mgh, beta.mgh). Write only.
+std::string serialize_freesurfer_mgh(const Eigen::VectorXd& values);
 // FreeSurfer annotation with embedded colour table. Vertices whose value matches no entry get kUnlabeled.
 Labels parse_freesurfer_annot(std::string_view bytes, const std::string& name);
 std::string serialize_freesurfer_annot(const Labels& labels, const std::string& name);

@@ -135,6 +135,13 @@ double student_t_two_sided_p(double t, double dof) {
   return inc_beta(dof / 2, 0.5, dof / (dof + t * t));
 }
 
+double f_upper_p(double f, double df1, double df2) {
+  if (std::isnan(f)) return std::nan("");
+  if (f <= 0) return 1.0;
+  if (!std::isfinite(f)) return 0.0;
+  return inc_beta(df2 / 2, df1 / 2, df2 / (df2 + df1 * f));
+}
+
 Eigen::VectorXd cohen_d(const Eigen::MatrixXd& Y, const Eigen::VectorXi& g) {
   check_group(g, Y.rows(), "cohen_d");
   Eigen::VectorXd d(Y.cols());

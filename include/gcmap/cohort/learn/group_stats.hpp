@@ -30,6 +30,8 @@ Eigen::VectorXd fdr_bh(const Eigen::VectorXd& p);
 
 /// Two-sided p of Student's t with `dof` degrees of freedom.
 double student_t_two_sided_p(double t, double dof);
+/// Upper-tail p of Fisher's F with (df1, df2) degrees of freedom: P(F_{df1,df2} ≥ f).
+double f_upper_p(double f, double df1, double df2);
 
 struct TfceOptions {
   double H = 2.0, E = 1.0;  ///< height and extent exponents (2 and 1: the usual surface setting)
