@@ -190,6 +190,9 @@ add_library(gcmap_learn
   src/cohort/learn/features.cpp
   src/cohort/learn/learn_store_reader.cpp
   src/cohort/learn/plots.cpp
+  src/cohort/stats/glm.cpp
+  src/cohort/stats/smooth_fwhm.cpp
+  src/cohort/stats/cohort_glm.cpp
 )
 add_library(gcmap::learn ALIAS gcmap_learn)
 set_target_properties(gcmap_learn PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module too
@@ -216,6 +219,8 @@ add_executable(gcmap_cli
   apps/gcmap/cmd_synth_cohort.cpp
   apps/gcmap/cmd_cohort.cpp
   apps/gcmap/cmd_cohort_learn.cpp
+  apps/gcmap/cmd_cohort_stats.cpp
+  apps/gcmap/cohort_pictures.cpp
 )
 target_sources(gcmap_cli PRIVATE apps/gcmap/cmd_morph_image.cpp apps/gcmap/cmd_morph.cpp)
 if(TARGET gcmap_morph)
