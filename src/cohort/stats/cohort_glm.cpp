@@ -97,9 +97,11 @@ CohortGlm cohort_glm(const std::vector<std::string>& stores, const CohortGlmOpti
                           stores[0]);
       continue;
     }
-    const std::string& g = c0.groups[static_cast<size_t>(s)];
-    if (group_term && g != "control" && g != "patient") {
-      r.dropped.push_back(id + ": group '" + g + "' is neither control nor patient");
+    // The spellings classify reads (HC, CN, Patient, AD, 0/1, ...), case-insensitively; kept as control/patient.
+    const int cls = learn::group_class(c0.groups[static_cast<size_t>(s)]);
+    const std::string g = cls == 0 ? "control" : cls == 1 ? "patient" : c0.groups[static_cast<size_t>(s)];
+    if (group_term && cls != 0 && cls != 1) {
+      r.dropped.push_back(id + ": group '" + g + "' is neither a control nor a patient spelling");
       continue;
     }
     std::vector<int> at = {s};
