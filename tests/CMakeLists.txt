@@ -15,6 +15,7 @@ add_executable(gcmap_tests
   prepare/test_prepare_scan.cpp
   synth/test_synth.cpp
   map/test_maps.cpp
+  map/test_injective_spread.cpp
   register/test_compare.cpp
   register/test_register.cpp
   register/test_register_pair.cpp

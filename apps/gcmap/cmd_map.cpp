@@ -1,4 +1,5 @@
 // gcmap map
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -40,19 +41,48 @@ json checks_json(const PlanarMap& m) {
     j["area_layout_rounds"] = m.area_layout_rounds;
     j["area_layout_error"] = m.area_layout_error;
   }
-  j["seconds"] = {{"graph", m.seconds_graph}, {"assembly", m.seconds_assembly}, {"solve", m.seconds_solve}};
+  j["seconds"] = {{"graph", m.seconds_graph},
+                  {"assembly", m.seconds_assembly},
+                  {"solve", m.seconds_solve},
+                  {"spread", m.seconds_spread}};
   return j;
 }
 
+// The injective spread's per-region figures (before → after), region names from `table`.
+json spread_json(const PlanarMap& m, const LabelTable& table, MapSpread mode) {
+  json regions = json::array();
+  for (const RegionSpreadReport& r : m.spread)
+    regions.push_back({{"region", table.name_of(r.label)},
+                       {"faces", r.faces},
+                       {"free_vertices", r.free_vertices},
+                       {"iterations", r.iterations},
+                       {"untangled", r.untangled},
+                       {"repaired", r.valid},
+                       {"flipped_faces_before", r.flipped_before},
+                       {"flipped_faces_after", r.flipped_after},
+                       {"min_face_area_over_median_before", r.min_area_over_median_before},
+                       {"min_face_area_over_median_after", r.min_area_over_median_after},
+                       {"mean_log_area_distortion_before", r.mean_log_area_before},
+                       {"mean_log_area_distortion_after", r.mean_log_area_after}});
+  return {{"mode", map_spread_name(mode)},
+          {"trigger_min_face_area_over_median", mode == MapSpread::Auto ? kSpreadTriggerOfMedian : 0.0},
+          {"regions_checked", m.spread_regions_checked},
+          {"regions_spread", m.spread.size()},
+          {"seconds", m.seconds_spread},
+          {"regions", regions}};
+}
+
 int cmd_map(const std::string& surf, const std::string& labels_path, const std::vector<std::string>& cut,
-            const std::string& method_name, const std::string& out, const std::string& figure, bool compare_disk,
-            bool as_json, bool html) {
+            const std::string& method_name, const std::string& spread_name, const std::string& out,
+            const std::string& figure, bool compare_disk, bool as_json, bool html) {
   const std::string stem = strip_ext(out);
   const std::vector<std::string> outs = {out, stem + ".json", stem + ".graph.json", stem + ".png", stem + ".svg",
                                          stem + ".input_uv.csv", stem + ".annot", figure,
                                          html ? stem + ".html" : ""};
   guard_outputs({surf, labels_path}, outs);
   const MapMethod method = parse_map_method(method_name);
+  MapOptions mo;
+  mo.spread = parse_map_spread(spread_name);
   if (!figure.empty() && !io::ends_with(io::base_name_lower(figure), ".png") && !io::ends_with(io::base_name_lower(figure), ".svg") &&
       !io::ends_with(io::base_name_lower(figure), ".pdf"))
     throw IoError(figure + ": pictures are written as .png, .svg or .pdf");
@@ -62,7 +92,7 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
   for (const auto& p : outs)
     if (!p.empty()) at[p] = set.file(p);
   const Loaded l = load_and_prepare(surf, labels_path, cut);
-  SurfaceMap sm = map_labeled_surface(l.prepared.surface, method);
+  SurfaceMap sm = map_labeled_surface(l.prepared.surface, method, mo);
   const LabeledSurface& s = sm.surface;
   measure_distortion(s.mesh, sm.map.uv, sm.map.checks);
   // Baseline for the report (on request: one system over the whole mesh, far slower than the region solves):
@@ -108,6 +138,7 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
   rep["graph"]["released"] = rel;
   rep["extra_chords_split"] = sm.extra_chords_split;
   rep["map"] = checks_json(sm.map);
+  if (constrained) rep["map"]["spread"] = spread_json(sm.map, s.table, mo.spread);
   if (with_base) rep["disk_map_baseline"] = checks_json(base);
   rep["seconds_map_total"] = sm.seconds_total;
   rep["ok"] = sm.map.checks.ok(constrained);
@@ -172,19 +203,47 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
     if (with_base)
       std::cout << " (unconstrained disk map: " << base.checks.mean_angle_distortion << " rad, "
                 << base.checks.mean_log_area_distortion << ")";
+    if (constrained && mo.spread != MapSpread::Off) {
+      std::cout << "\n  injective spread (" << map_spread_name(mo.spread) << "): " << sm.map.spread.size() << " of "
+                << sm.map.spread_regions_checked << " regions in " << sm.map.seconds_spread << " s";
+      // The worst regions before, with their figures after.
+      std::vector<const RegionSpreadReport*> worst;
+      for (const auto& r : sm.map.spread) worst.push_back(&r);
+      std::sort(worst.begin(), worst.end(), [](const auto* a, const auto* b) {
+        return a->min_area_over_median_before < b->min_area_over_median_before;
+      });
+      for (size_t i = 0; i < worst.size() && i < 5; ++i)
+        std::cout << "\n    " << s.table.name_of(worst[i]->label) << ": smallest / median face "
+                  << worst[i]->min_area_over_median_before << " -> " << worst[i]->min_area_over_median_after
+                  << ", mean |log area ratio| " << worst[i]->mean_log_area_before << " -> "
+                  << worst[i]->mean_log_area_after << (worst[i]->valid ? "" : " (could not be repaired)");
+      if (worst.size() > 5) std::cout << "\n    ... " << worst.size() - 5 << " more in the report";
+    }
     std::cout << "\n  mapped in " << sm.seconds_total << " s\n";
     std::cout << "wrote " << out << ", " << stem << ".{json,graph.json,png,svg,input_uv.csv,annot}"
               << (figure.empty() ? "" : ", " + figure) << (html ? ", " + stem + ".html" : "") << "\n";
   }
   if (!sm.map.checks.ok(constrained)) {
-    std::cerr << "gcmap: error: the " << map_method_name(method) << " map fails its checks (" << sm.map.checks.flipped
-              << " flipped, " << sm.map.checks.degenerate << " degenerate faces, " << sm.map.checks.crooked_edges
-              << " crooked edges, " << sm.map.checks.nonconvex_regions << " non-convex regions"
-              << (sm.map.checks.below_area_floor > 0 && method != MapMethod::Area
-                      ? ", of which " + std::to_string(sm.map.checks.below_area_floor) +
-                            " below the area floor: crowded, not folded; --method area spreads them"
-                      : std::string())
-              << ")\n";
+    // Say what failed and where: faces (flipped / degenerate, per region), then the graph checks.
+    const MapChecks& c = sm.map.checks;
+    std::string what;
+    auto add = [&](const std::string& part) { what += (what.empty() ? "" : "; ") + part; };
+    if (c.flipped + c.degenerate > 0) {
+      std::string part = std::to_string(c.flipped) + " flipped and " + std::to_string(c.degenerate) +
+                         " degenerate faces (" + std::to_string(c.below_area_floor) +
+                         " of them of positive area below the area floor: crowded, not folded)";
+      if (constrained) part += " in " + describe_faults(region_faults(s.mesh, sm.map.uv, sm.graph), s.table);
+      add(part);
+    }
+    if (constrained && c.crooked_edges > 0) add(std::to_string(c.crooked_edges) + " crooked graph edges");
+    if (constrained && c.nonconvex_regions > 0) add(std::to_string(c.nonconvex_regions) + " non-convex regions");
+    std::string hint;
+    if (!constrained) hint = "the unconstrained maps are baselines; --method intrinsic or area straightens the graph";
+    else if (mo.spread == MapSpread::Off) hint = "--spread auto (the default) or always spreads crowded regions";
+    else if (mo.spread == MapSpread::Auto) hint = "--spread always spreads every region";
+    else hint = "those regions could not be spread; --method area, or merge them into a neighbour (a coarser parcellation)";
+    std::cerr << "gcmap: error: the " << map_method_name(method) << " map of " << surf << " fails its checks: " << what
+              << ". Try " << hint << "\n";
     return 1;
   }
   return 0;
@@ -193,7 +252,7 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
 }  // namespace
 
 Command add_map_command(CLI::App& app) {
-  struct Opts { std::string file, labels, out, figure, method = "intrinsic"; std::vector<std::string> cut;
+  struct Opts { std::string file, labels, out, figure, method = "intrinsic", spread = "auto"; std::vector<std::string> cut;
                 bool compare_disk = false, as_json = false, html = false; };
   auto o = std::make_shared<Opts>();
   auto* c = app.add_subcommand("map", "Map a labelled surface onto the unit disk with its graph straightened");
@@ -202,13 +261,17 @@ Command add_map_command(CLI::App& app) {
   c->add_option("--cut", o->cut, "medial-wall labels (as for prepare)")->delimiter(',');
   c->add_option("--method", o->method, "uniform | intrinsic | area | disk | harmonic")
       ->check(CLI::IsMember({"uniform", "intrinsic", "area", "disk", "harmonic"}));
+  c->add_option("--spread", o->spread,
+                 "injective spread of crowded regions after the map (uniform, intrinsic, area): auto (regions with a "
+                 "face below 1e-3 of the median face) | always | off")
+      ->check(CLI::IsMember({"auto", "always", "off"}));
   c->add_option("-o,--output", o->out, "planar mesh (any surface format; OBJ also carries texture coordinates)")->required();
   c->add_option("--figure", o->figure, "also write the side-by-side figure (3D, disk, uniform, intrinsic): .png/.svg/.pdf");
   c->add_flag("--compare-disk", o->compare_disk, "also compute the unconstrained disk map and report its distortion");
   c->add_flag("--json", o->as_json, "print the report as JSON");
   c->add_flag("--html", o->html, "also write OUT.html: 3D view (Niivue), the map with region names, the report");
   c->footer("Example: gcmap map lh.white --labels lh.aparc.annot --method intrinsic -o lh.map.obj --figure lh.fig.png");
-  return {c, [o] { return cmd_map(o->file, o->labels, o->cut, o->method, o->out, o->figure, o->compare_disk, o->as_json, o->html); }};
+  return {c, [o] { return cmd_map(o->file, o->labels, o->cut, o->method, o->spread, o->out, o->figure, o->compare_disk, o->as_json, o->html); }};
 }
 
 }  // namespace gcmap::cli

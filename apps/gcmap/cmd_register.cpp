@@ -179,6 +179,23 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
               {"degenerate_faces", r.h_checks.degenerate}, {"located_by_nearest", r.located_by_nearest},
               {"released_regions", r.target.graph.merges.size()}};
   // Dice on the labels as refined (the constraint graph), then the original-label scores.
+  {
+    json spread = json::array(), repairs = json::array();
+    for (const RegionSpreadReport& rr : r.h_spread)
+      spread.push_back({{"region", r.source.surface.table.name_of(rr.label)},
+                        {"min_face_area_over_median_before", rr.min_area_over_median_before},
+                        {"min_face_area_over_median_after", rr.min_area_over_median_after}});
+    for (const RegionSpreadReport& rr : r.h_repairs)
+      repairs.push_back({{"region", r.source.surface.table.name_of(rr.label)},
+                         {"flipped_faces_before", rr.flipped_before},
+                         {"flipped_faces_after", rr.flipped_after},
+                         {"repaired", rr.valid},
+                         {"vertices", rr.free_vertices}});
+    rep["h_spread"] = {{"regions", spread}};
+    rep["h_repair"] = {{"repaired_vertices", r.h_repaired_vertices},
+                       {"repaired_faces", r.h_repaired_faces},
+                       {"regions", repairs}};
+  }
   rep["dice_refined_labels"] = dice_to_json(dice_per_region(s.mesh, s.face_labels, pulled_back_face_labels(r)), s.table);
   rep.update(score_stage(r.target.surface, r.correspondence, r.deformed, r.h_checks.flipped));
   if (p.refinement) rep["refinement"] = refine_report_to_json(*p.refinement, po.pair.refine);
@@ -246,7 +263,14 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   if (as_json) std::cout << rep.dump(2) << "\n";
   else print_summary(rep, comparison, out);
   if (r.h_checks.flipped > 0 && po.pair.method != RegistrationMethod::Disk) {
-    std::cerr << "gcmap: error: the registration folds " << r.h_checks.flipped << " source faces\n";
+    int unrepaired = 0;
+    for (const RegionSpreadReport& rr : r.h_repairs) unrepaired += !rr.valid;
+    std::cerr << "gcmap: error: the registration folds " << r.h_checks.flipped << " source faces ("
+              << r.h_checks.degenerate << " more degenerate) of " << src << ", in "
+              << describe_faults(h_faults(r), r.source.surface.table) << "; "
+              << (unrepaired > 0 ? std::to_string(unrepaired) + " of those regions could not be re-solved from their boundary (it is not convex in h)"
+                                 : std::string("their folded faces have every corner on a region boundary, where nothing moves"))
+              << ". Try --method uniform or area, or merge those regions (a coarser parcellation level)\n";
     return 1;
   }
   return 0;

@@ -141,6 +141,11 @@ Command add_synth_command(CLI::App& app) {
   c->add_option("--vertices", o->so.vertices, "vertices of the base (1k .. 1M+)")->check(CLI::Range(8, 20000000));
   c->add_option("--regions", o->so.regions, "number of parcels")->check(CLI::Range(2, 2000));
   c->add_option("--seed", o->so.seed, "random seed of the base");
+  c->add_option("--thin-strips", o->so.thin_strips,
+                "long thin strip regions (strip_NN) along parcel boundaries, for testing maps that must not crowd")
+      ->check(CLI::Range(0, 1000));
+  c->add_option("--protrusions", o->so.protrusions, "finger-like protrusions inside parcels (their tips crowd maps)")
+      ->check(CLI::Range(0, 2000));
   c->add_option("--fold-depth", o->so.fold_depth, "folding depth relative to the radius");
   c->add_option("--subjects", o->subjects, "number of subjects made from the base");
   c->add_option("--subject-vertices", o->subj.vertices, "vertices of each subject (default: as the base)");

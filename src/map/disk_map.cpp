@@ -18,6 +18,21 @@ const char* map_method_name(MapMethod m) {
   return "?";
 }
 
+const char* map_spread_name(MapSpread s) {
+  switch (s) {
+    case MapSpread::Auto: return "auto";
+    case MapSpread::Always: return "always";
+    case MapSpread::Off: return "off";
+  }
+  return "?";
+}
+
+MapSpread parse_map_spread(const std::string& name) {
+  for (MapSpread s : {MapSpread::Auto, MapSpread::Always, MapSpread::Off})
+    if (name == map_spread_name(s)) return s;
+  throw InvalidInputError("unknown spread mode '" + name + "' (auto, always or off)");
+}
+
 MapMethod parse_map_method(const std::string& name) {
   for (MapMethod m : {MapMethod::Disk, MapMethod::Harmonic, MapMethod::Uniform, MapMethod::Intrinsic, MapMethod::Area})
     if (name == map_method_name(m)) return m;

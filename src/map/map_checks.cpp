@@ -2,6 +2,8 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <string>
 #include <vector>
 
 #include "gcmap/map/planar_map.hpp"
@@ -114,6 +116,55 @@ MapChecks check_map(const Mesh& mesh, const Eigen::MatrixX2d& uv, const Constrai
     if (!convex) ++c.nonconvex_regions;
   }
   return c;
+}
+
+std::vector<RegionFault> region_faults(const Mesh& ms, const Eigen::MatrixX2d& h, const ConstraintGraph& cgs) {
+  const int nf = ms.num_faces();
+  std::vector<double> a(nf);
+  for (int f = 0; f < nf; ++f) {
+    const Eigen::Vector2d p0 = h.row(ms.F(f, 0)), p1 = h.row(ms.F(f, 1)), p2 = h.row(ms.F(f, 2));
+    a[f] = 0.5 * ((p1 - p0).x() * (p2 - p0).y() - (p1 - p0).y() * (p2 - p0).x());
+  }
+  if (nf == 0) return {};
+  // The same tests as check_map: sign relative to the face's size, then the area floors.
+  std::vector<double> sorted = a;
+  std::nth_element(sorted.begin(), sorted.begin() + nf / 2, sorted.end());
+  double total = 0;
+  for (double x : a) total += std::fabs(x);
+  const double floor = std::max(kFaceAreaFloorOfMedian * sorted[nf / 2], kFaceAreaFloorOfDomain * total);
+  std::map<int, RegionFault> by;
+  for (int f = 0; f < nf; ++f) {
+    const Eigen::Vector2d p0 = h.row(ms.F(f, 0)), p1 = h.row(ms.F(f, 1)), p2 = h.row(ms.F(f, 2));
+    const double l2 = std::max({(p1 - p0).squaredNorm(), (p2 - p1).squaredNorm(), (p0 - p2).squaredNorm()});
+    const double tol = 1e-12 * l2;
+    const bool flipped = 2 * a[f] < -tol, degenerate = !flipped && (!(2 * a[f] > tol) || a[f] < floor);
+    if (!flipped && !degenerate) continue;
+    RegionFault& rf = by[cgs.face_regions[f]];
+    rf.label = cgs.face_regions[f];
+    rf.flipped += flipped, rf.degenerate += degenerate;
+  }
+  std::vector<RegionFault> out;
+  for (const auto& [l, f] : by) out.push_back(f);
+  std::sort(out.begin(), out.end(), [](const RegionFault& x, const RegionFault& y) {
+    return x.flipped + x.degenerate > y.flipped + y.degenerate;
+  });
+  return out;
+}
+
+std::string describe_faults(const std::vector<RegionFault>& faults, const LabelTable& table, int max_named) {
+  std::string s;
+  int shown = 0;
+  for (const RegionFault& f : faults) {
+    if (shown == max_named) {
+      s += "; and " + std::to_string(faults.size() - shown) + " more regions";
+      break;
+    }
+    s += (s.empty() ? "" : "; ") + table.name_of(f.label) + ":";
+    if (f.flipped) s += " " + std::to_string(f.flipped) + " flipped";
+    if (f.degenerate) s += std::string(f.flipped ? "," : "") + " " + std::to_string(f.degenerate) + " degenerate";
+    ++shown;
+  }
+  return s;
 }
 
 nlohmann::json map_checks_to_json(const MapChecks& c) {

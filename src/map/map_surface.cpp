@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include "gcmap/graph/split_chords.hpp"
+#include "gcmap/map/injective_spread.hpp"
 
 namespace gcmap {
 
@@ -34,6 +35,14 @@ SurfaceMap map_labeled_surface(LabeledSurface surface, MapMethod method, const M
     case MapMethod::Uniform: out.map = uniform_map(c.surface.mesh, c.topology, out.graph, options); break;
     case MapMethod::Intrinsic: out.map = intrinsic_map(c.surface.mesh, c.topology, out.graph, options); break;
     case MapMethod::Area: out.map = area_map(c.surface.mesh, c.topology, out.graph, options); break;
+  }
+  if (method == MapMethod::Uniform || method == MapMethod::Intrinsic || method == MapMethod::Area) {
+    const auto ts = std::chrono::steady_clock::now();
+    out.map.spread = spread_map_regions(c.surface.mesh, out.graph, options.spread, options.threads, out.map.uv,
+                                        &out.map.spread_regions_checked);
+    if (!out.map.spread.empty())
+      out.map.checks = check_map(c.surface.mesh, out.map.uv, &out.graph, options.domain == MapDomain::Rectangle);
+    out.map.seconds_spread = std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count();
   }
   out.map.seconds_graph = graph_seconds;
   out.surface = std::move(c.surface);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <optional>
 
 #include "gcmap/errors.hpp"
@@ -253,6 +254,9 @@ Registration RegistrationTarget::register_source(const LabeledSurface& source, c
     MapOptions interior = o.map;
     interior.region_area_iterations = std::max(0, interior.region_area_iterations);
     solve_region_interiors(ms, ts, cgs, interior, r.h);
+    // Spread as φ2 was spread (the same mode on the same kind of map, so a surface registered onto itself stays the
+    // identity): point location through a crowded h loses every digit.
+    r.h_spread = spread_map_regions(ms, cgs, o.map.spread, o.map.threads, r.h);
   }
   // Relaxation η (§4.4.4). Iterating η ← η − λΔη (mean-value Laplacian) converges, wherever λ > 0, to the harmonic
   // positions with everything else held: λ = 0 on nodes, the boundary and curves present in both graphs, λ = 1 on
@@ -275,6 +279,40 @@ Registration RegistrationTarget::register_source(const LabeledSurface& source, c
       RelaxStats tst;
       relax_map(r.target.surface.mesh, tt, cgt.graph, o.target_virtual_vertices, o, *uvt_relaxed, tst);
       r.target_relaxed_vertices = tst.relaxed_vertices;
+    }
+  }
+  // Repair where h folds or degenerates (relaxation moved curves, or crowding beyond rounding): each such source
+  // region is re-solved from its boundary by Tutte weights and spread; a region that cannot be is reported.
+  if (o.method != RegistrationMethod::Disk && o.map.spread != MapSpread::Off) {
+    const std::vector<RegionFault> faults = region_faults(ms, r.h, cgs);
+    if (!faults.empty()) {
+      std::map<int, int> bad;
+      for (const RegionFault& f : faults) bad.emplace(f.label, static_cast<int>(bad.size()));
+      Eigen::VectorXi group(ms.num_faces());
+      std::vector<int> label_of(bad.size());
+      for (const auto& [l, g] : bad) label_of[g] = l;
+      for (int f = 0; f < ms.num_faces(); ++f) {
+        const auto it = bad.find(cgs.face_regions[f]);
+        group[f] = it == bad.end() ? -1 : it->second;
+      }
+      std::vector<char> fixed(nv, 0);
+      for (int v = 0; v < nv; ++v) fixed[v] = cgs.graph.chains.on_graph[v] || ts.is_boundary_vertex(v);
+      InjectiveSpreadOptions so;
+      so.threads = o.map.threads;
+      const InjectiveSpreadResult res = injective_spread(ms.V, ms.F, r.h, fixed, group, so);
+      r.h = res.uv;
+      for (const GroupSpread& g : res.groups) {
+        RegionSpreadReport rr;
+        rr.label = label_of[g.group];
+        rr.faces = g.faces, rr.free_vertices = g.free_vertices, rr.iterations = g.iterations;
+        rr.flipped_before = g.flipped_before, rr.flipped_after = g.flipped_after;
+        rr.min_area_over_median_before = g.min_area_over_median_before;
+        rr.min_area_over_median_after = g.min_area_over_median_after;
+        rr.mean_log_area_before = g.mean_log_area_before, rr.mean_log_area_after = g.mean_log_area_after;
+        rr.untangled = g.untangled, rr.valid = g.valid;
+        if (g.valid) r.h_repaired_vertices += g.free_vertices, r.h_repaired_faces += g.faces;
+        r.h_repairs.push_back(rr);
+      }
     }
   }
   // φ2⁻¹: locate every h(v) in the target's planar triangulation.
@@ -334,6 +372,10 @@ Registration RegistrationTarget::register_source(const LabeledSurface& source, c
   r.source.graph = cgs;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
+}
+
+std::vector<RegionFault> h_faults(const Registration& r) {
+  return region_faults(r.source.surface.mesh, r.h, r.source.graph);
 }
 
 Eigen::VectorXi transfer_labels(const Registration& r, const Eigen::VectorXi& target_vertex_labels) {

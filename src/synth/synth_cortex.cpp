@@ -124,12 +124,25 @@ int cube_k_for(int vertices) {
   return std::max(1, static_cast<int>(std::lround(std::sqrt((vertices - 2) / 6.0))));
 }
 
+constexpr double kProtrusionHeight = 0.4, kProtrusionWidth = 0.04;  // relative radius; radians
+
 struct Model {
   WaveField fold;
   double depth;
   std::vector<Eigen::Vector3d> seeds;  // parcel seeds on the unit sphere (id = index + 1)
   std::vector<Eigen::Vector3d> held_seeds;  // seeds of the held-out parcellation (never flipped)
   double cap_cos;
+  // Thin strips: the two parcels (indices into seeds) whose shared boundary carries the band, and its half-width as
+  // a distance |q·n| from their bisecting plane (n: unit normal of that plane).
+  struct Strip {
+    int a = -1, b = -1;
+    Eigen::Vector3d n;
+    double half_width = 0;
+    Eigen::Vector3d centre;  // a point of the shared boundary: the band keeps within `reach` of it
+    double reach = 0;
+  };
+  std::vector<Strip> strips;
+  std::vector<Eigen::Vector3d> protrusions;  // unit directions of the finger tips
 };
 
 // Fibonacci lattice of n seeds on the zone outside the medial cap (axis +x), slightly jittered; `turn` rotates it.
@@ -160,6 +173,38 @@ Model base_model(const SynthOptions& o) {
   // The held-out parcellation: twice as many cells from its own random stream, so the main outputs do not change.
   std::mt19937_64 held_rng(o.seed * 0xD1B54A32D192ED03ull + 29);
   m.held_seeds = lattice_seeds(2 * o.regions, top, 1.0, held_rng);
+  // Strips and protrusions from their own random stream, so that the other outputs do not change.
+  std::mt19937_64 extra_rng(o.seed * 0xA24BAED4963EE407ull + 41);
+  const double spacing = std::sqrt(4 * kPi / std::max(8, o.vertices));
+  std::vector<int> order(m.seeds.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::shuffle(order.begin(), order.end(), extra_rng);
+  std::set<int> used;
+  for (int a : order) {
+    if (static_cast<int>(m.strips.size()) >= o.thin_strips) break;
+    if (used.count(a)) continue;
+    // The nearest unused seed: a neighbouring parcel.
+    int b = -1;
+    double best = -2;
+    for (size_t j = 0; j < m.seeds.size(); ++j)
+      if (static_cast<int>(j) != a && !used.count(static_cast<int>(j)) && m.seeds[a].dot(m.seeds[j]) > best)
+        best = m.seeds[a].dot(m.seeds[j]), b = static_cast<int>(j);
+    if (b < 0) break;
+    Model::Strip st;
+    st.a = a, st.b = b;
+    st.n = (m.seeds[a] - m.seeds[b]).normalized();
+    st.half_width = std::max(1.5 * spacing, 0.9 * kPi / 180);
+    st.centre = (m.seeds[a] + m.seeds[b]).normalized();
+    st.reach = std::acos(std::clamp(best, -1.0, 1.0));  // the parcels' seed distance: most of their shared boundary
+    m.strips.push_back(st);
+    used.insert(a), used.insert(b);
+  }
+  for (int a : order) {
+    if (static_cast<int>(m.protrusions.size()) >= o.protrusions) break;
+    if (used.count(a)) continue;
+    m.protrusions.push_back(m.seeds[a]);
+    used.insert(a);
+  }
   return m;
 }
 
@@ -168,7 +213,11 @@ Eigen::Vector3d shape(const Model& m, const WaveField* extra, const Eigen::Vecto
   double f = m.fold(q) + (extra ? (*extra)(q) : 0.0);
   // Sulci are narrow grooves along the zero set of a random field (winding curves like real sulci); gyri are the
   // broad crowns between them.
-  const double r = 1.0 + m.depth * (0.4 * std::tanh(f) - std::exp(-(f * f) / 0.08));
+  double r = 1.0 + m.depth * (0.4 * std::tanh(f) - std::exp(-(f * f) / 0.08));
+  for (const Eigen::Vector3d& c : m.protrusions) {
+    const double t = std::acos(std::clamp(c.dot(q), -1.0, 1.0)) / kProtrusionWidth;
+    r += kProtrusionHeight * std::exp(-t * t);
+  }
   Eigen::Vector3d p = r * q;
   // Hemisphere proportions (mm): narrow medio-laterally, long antero-posteriorly.
   p = Eigen::Vector3d(32 * p.x(), 68 * p.y(), 52 * p.z());
@@ -178,7 +227,8 @@ Eigen::Vector3d shape(const Model& m, const WaveField* extra, const Eigen::Vecto
   return p;
 }
 
-int label_at(const Model& m, const std::vector<Eigen::Vector3d>& seeds, const Eigen::Vector3d& q) {
+int label_at(const Model& m, const std::vector<Eigen::Vector3d>& seeds, const Eigen::Vector3d& q,
+             bool with_strips = false) {
   if (q.x() > m.cap_cos) return 0;
   int best = 0;
   double bd = -2;
@@ -186,6 +236,13 @@ int label_at(const Model& m, const std::vector<Eigen::Vector3d>& seeds, const Ei
     const double d = seeds[i].dot(q);
     if (d > bd) bd = d, best = static_cast<int>(i);
   }
+  if (with_strips)
+    for (size_t k = 0; k < m.strips.size(); ++k) {
+      const Model::Strip& st = m.strips[k];
+      if ((best == st.a || best == st.b) && std::fabs(q.dot(st.n)) < st.half_width && q.dot(st.centre) > std::cos(st.reach) &&
+          q.dot(st.centre) > 0)
+        return static_cast<int>(seeds.size() + k) + 1;
+    }
   return best + 1;
 }
 
@@ -220,10 +277,16 @@ SynthSurface build_surface(const Model& m, const WaveField* extra, const std::ve
     if (warped_out) warped_out->row(v) = q;
     const Eigen::Vector3d x = shape(m, extra, q);
     s.mesh.V.row(v) = deform ? deform(x) : x;
-    s.labels.ids[v] = label_at(m, seeds, q);
+    s.labels.ids[v] = label_at(m, seeds, q, true);
     s.held_out.ids[v] = label_at(m, m.held_seeds, q);  // at the true base parameter: follows the truth, not the flips
   }
   s.labels.table = make_table(regions);
+  for (size_t k = 0; k < m.strips.size(); ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "strip_%02d", static_cast<int>(k) + 1);
+    LabelEntry e = make_label_entry(regions + 1 + static_cast<int>(k), name);
+    s.labels.table.entries.push_back(e);
+  }
   s.held_out.table = make_table(static_cast<int>(m.held_seeds.size()), "parcel_%03d");
   return s;
 }
@@ -252,6 +315,8 @@ void check_synth_options(const SynthOptions& o) {
   check_real("--fold-depth", o.fold_depth, 0, 0.5);
   check_real("fold_frequency", o.fold_frequency, 0, 100, true);
   check_real("medial_wall_angle", o.medial_wall_angle, 0, 90, true);
+  check_count("--thin-strips", o.thin_strips, 0, o.regions / 2);
+  check_count("--protrusions", o.protrusions, 0, o.regions - 2 * o.thin_strips);
 }
 
 void check_subject_options(const SubjectOptions& o) {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "gcmap/graph/constraint_graph.hpp"
+#include "gcmap/mesh/labels.hpp"
 #include "gcmap/mesh/mesh.hpp"
 #include "gcmap/mesh/topology.hpp"
 
@@ -43,6 +44,16 @@ struct MapChecks {
   }
 };
 
+/// One constraint region the injective spread (map/injective_spread.hpp) worked on: its label and what happened.
+struct RegionSpreadReport {
+  int label = -1;
+  int faces = 0, free_vertices = 0, iterations = 0;
+  int flipped_before = 0, flipped_after = 0;
+  double min_area_over_median_before = 0, min_area_over_median_after = 0;  ///< over the whole map's median face
+  double mean_log_area_before = 0, mean_log_area_after = 0;                ///< within the region
+  bool untangled = false, valid = true;
+};
+
 struct PlanarMap {
   MapMethod method = MapMethod::Intrinsic;
   Eigen::MatrixX2d uv;         ///< #V×2 planar positions
@@ -54,7 +65,20 @@ struct PlanarMap {
   int graph_unknowns = 0, interior_unknowns = 0, regions_solved = 0;
   int area_layout_rounds = 0;     ///< area: graph layouts solved
   double area_layout_error = 0;   ///< area: Σ_r share_r |log(planar share_r / surface share_r)| of the layout kept
+  /// Injective spread (MapOptions::spread): the regions it changed, and its time.
+  std::vector<RegionSpreadReport> spread;
+  int spread_regions_checked = 0;  ///< regions looked at (the spread changed those in `spread`)
+  double seconds_spread = 0;
 };
+
+/// When the constrained maps (uniform, intrinsic, area) spread their regions with the injective spread afterwards.
+/// Auto: the regions whose smallest face is below kSpreadTriggerOfMedian × the median face (or that have flipped or
+/// zero-area faces); Always: every region; Off: none (the map as its method alone makes it).
+enum class MapSpread { Auto, Always, Off };
+const char* map_spread_name(MapSpread s);
+/// "auto", "always" or "off"; anything else throws InvalidInputError naming the string.
+MapSpread parse_map_spread(const std::string& name);
+inline constexpr double kSpreadTriggerOfMedian = 1e-3;
 
 /// The planar domain a map's boundary goes to.
 /// Circle: the unit circle, by arc length. Rectangle (images, dissertation §6.4.1): [0, aspect] × [0, 1] with four
@@ -75,6 +99,7 @@ struct MapOptions {
   /// Rounds of area reweighting inside every region after the mean-value solve (each one more solve of every region);
   /// -1: the method's default (area map: kAreaRegionIterations; every other map and solve_region_interiors: 0).
   int region_area_iterations = -1;
+  MapSpread spread = MapSpread::Auto;  ///< the injective spread after the method's map (map_labeled_surface)
 };
 inline constexpr int kAreaRegionIterations = 1;
 
@@ -116,6 +141,18 @@ std::array<int, 4> place_boundary(const Mesh& mesh, const Topology& topo, const 
 /// surface's domain (registration, image morphing) fills its regions.
 void solve_region_interiors(const Mesh& mesh, const Topology& topo, const ConstraintGraph& graph,
                             const MapOptions& options, Eigen::MatrixX2d& uv);
+
+/// Where a map fails its face checks: per constraint region (label id of graph.face_regions), its flipped and
+/// degenerate faces (degenerate including those below the area floors), by the tests of check_map; worst first.
+/// Empty when no face fails.
+struct RegionFault {
+  int label = -1;
+  int flipped = 0, degenerate = 0;
+};
+std::vector<RegionFault> region_faults(const Mesh& mesh, const Eigen::MatrixX2d& uv, const ConstraintGraph& graph);
+/// One line naming the regions of `faults` (names from `table`, at most `max_named`) with their counts, e.g.
+/// "region_07: 3 flipped, 1 degenerate; region_12: 2 degenerate".
+std::string describe_faults(const std::vector<RegionFault>& faults, const LabelTable& table, int max_named = 6);
 
 /// The checks as JSON, the key names every report uses (flipped_faces, degenerate_faces, faces_below_area_floor,
 /// min_face_area_over_median, max_edge_deviation,

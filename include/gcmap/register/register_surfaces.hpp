@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "gcmap/map/injective_spread.hpp"
 #include "gcmap/map/map_surface.hpp"
 #include "gcmap/mesh/correspondence.hpp"
 #include "gcmap/mesh/point_locator.hpp"
@@ -63,6 +64,13 @@ struct Registration {
   /// Relaxation η diagnostics: vertices relaxed, solves, and triangles whose fold held their vertices back.
   int relaxed_vertices = 0, relax_iterations = 0, relax_rejected = 0;
   int target_relaxed_vertices = 0;  ///< target vertices moved by the relaxation of φ2
+  /// The injective spread of h (map/injective_spread.hpp), as φ2 is spread (MapOptions::spread): source regions
+  /// whose interior h crowded, spread with their polygon held.
+  std::vector<RegionSpreadReport> h_spread;
+  /// Repairs of h after relaxation: source regions with flipped or degenerate faces re-solved from their boundary
+  /// (Tutte weights, then the injective spread). `valid` false: the region could not be repaired.
+  std::vector<RegionSpreadReport> h_repairs;
+  int h_repaired_vertices = 0, h_repaired_faces = 0;
   /// When relaxation ran and options.keep_unrelaxed: the same registration without it, composed on the way.
   std::optional<RegistrationStage> unrelaxed;
   double seconds = 0;
@@ -98,6 +106,9 @@ class RegistrationTarget {
 /// are not consistent (refine them first), and SolverError if a system cannot be solved.
 Registration register_surfaces(const LabeledSurface& source, const LabeledSurface& target,
                                const RegistrationOptions& options = {});
+
+/// Where h fails its checks: region_faults of h over the source mesh and its constraint regions (source label ids).
+std::vector<RegionFault> h_faults(const Registration& r);
 
 /// Target per-vertex labels pulled back to the source vertices (label ids of the target table, nearest corner).
 Eigen::VectorXi transfer_labels(const Registration& r, const Eigen::VectorXi& target_vertex_labels);

@@ -18,6 +18,12 @@ struct SynthOptions {
   double fold_depth = 0.08;      ///< radial folding amplitude, relative to the radius
   double fold_frequency = 9.0;   ///< spatial frequency of the folding on the unit sphere
   double medial_wall_angle = 38; ///< angular radius (degrees) of the medial-wall cap around +x
+  /// Long thin strip regions ("strip_NN", ids after the parcels): each a band along part of the boundary between two
+  /// neighbouring parcels, both of which keep one piece; its half-width is 1.5 mesh spacings (at least 0.9°).
+  int thin_strips = 0;
+  /// Protrusions: finger-like bumps (height 0.4 of the radius, angular width 2.3°) at the centres of parcels, inside
+  /// the parcel: harmonic and mean-value maps shrink their tips exponentially.
+  int protrusions = 0;
 };
 
 /// A generated surface. sphere: #V×3 unit vectors, the surface's own spherical parameter (like ?h.sphere).

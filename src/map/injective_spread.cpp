@@ -1,0 +1,498 @@
+// Injective spreading of a planar map: SLIM proxy solves of the symmetric Dirichlet energy with a flip-free
+// line search and a progressive reference (see the header).
+#include "gcmap/map/injective_spread.hpp"
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <Eigen/SVD>
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include "gcmap/errors.hpp"
+
+namespace gcmap {
+
+namespace {
+
+using Mat2 = Eigen::Matrix2d;
+using Vec2 = Eigen::Vector2d;
+
+double cross2(const Vec2& a, const Vec2& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
+
+// Smallest positive root of a t² + b t + c (c > 0: the face's doubled signed area now), or +∞.
+double smallest_positive_root(double a, double b, double c) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const double scale = std::max({std::fabs(a), std::fabs(b), std::fabs(c)});
+  if (scale == 0) return inf;
+  if (std::fabs(a) <= 1e-14 * scale) return b < 0 ? -c / b : inf;
+  const double disc = b * b - 4 * a * c;
+  if (disc < 0) return inf;
+  const double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));
+  double r1 = q / a, r2 = q != 0 ? c / q : inf;
+  if (r1 > r2) std::swap(r1, r2);
+  if (r1 > 0) return r1;
+  if (r2 > 0) return r2;
+  return inf;
+}
+
+// One group's problem: its faces, free vertices (local index), rest frames.
+struct Group {
+  std::vector<int> faces;
+  std::vector<int> free;  // global vertex ids of the free vertices
+};
+
+class GroupSolver {
+ public:
+  GroupSolver(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const Group& g,
+              const std::vector<int>& local, const InjectiveSpreadOptions& o, Eigen::MatrixX2d& uv)
+      : V_(V), F_(F), g_(g), local_(local), o_(o), uv_(uv) {}
+
+  // Doubled signed planar area of face f.
+  double det2(int f) const {
+    const Vec2 p0 = uv_.row(F_(f, 0)), p1 = uv_.row(F_(f, 1)), p2 = uv_.row(F_(f, 2));
+    return cross2(p1 - p0, p2 - p0);
+  }
+
+  int count_nonpositive() const {
+    int n = 0;
+    for (int f : g_.faces) n += !(det2(f) > 0);
+    return n;
+  }
+
+  // Tutte (uniform) weights over the group's edges, fixed vertices held.
+  void tutte() {
+    const int n = static_cast<int>(g_.free.size());
+    std::vector<Eigen::Triplet<double>> trip;
+    Eigen::MatrixX2d B = Eigen::MatrixX2d::Zero(n, 2);
+    for (int f : g_.faces)
+      for (int k = 0; k < 3; ++k) {
+        // each interior edge is seen from both faces: weight ½ per face side
+        const int a = F_(f, k), b = F_(f, (k + 1) % 3);
+        for (auto [x, y] : {std::pair<int, int>{a, b}, std::pair<int, int>{b, a}}) {
+          const int i = local_[x];
+          if (i < 0) continue;
+          trip.emplace_back(i, i, 0.5);
+          if (local_[y] >= 0)
+            trip.emplace_back(i, local_[y], -0.5);
+          else
+            B.row(i) += 0.5 * uv_.row(y);
+        }
+      }
+    Eigen::SparseMatrix<double> A(n, n);
+    A.setFromTriplets(trip.begin(), trip.end());
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(A);
+    if (solver.info() != Eigen::Success) throw SolverError("injective spread: the Tutte system is singular");
+    const Eigen::MatrixX2d X = solver.solve(B);
+    for (int i = 0; i < n; ++i) uv_.row(g_.free[i]) = X.row(i);
+  }
+
+  void setup_rest() {
+    const int m = static_cast<int>(g_.faces.size());
+    rest_.resize(m);
+    area_.resize(m);
+    double a3 = 0, a2 = 0;
+    for (int i = 0; i < m; ++i) {
+      const int f = g_.faces[i];
+      const Eigen::Vector3d q0 = V_.row(F_(f, 0)), q1 = V_.row(F_(f, 1)), q2 = V_.row(F_(f, 2));
+      const Eigen::Vector3d e1 = q1 - q0, e2 = q2 - q0;
+      const double l1 = e1.norm();
+      const Eigen::Vector3d x = l1 > 0 ? Eigen::Vector3d(e1 / l1) : Eigen::Vector3d::UnitX();
+      Mat2 X;
+      X << l1, e2.dot(x), 0, e1.cross(e2).norm() / std::max(l1, 1e-300);
+      rest_[i] = X;
+      a3 += 0.5 * X.determinant();
+      a2 += 0.5 * det2(f);
+    }
+    // A 3D face of zero area has no shape: give it an equilateral one of the mean size.
+    const double mean3 = a3 / std::max(1, m);
+    for (int i = 0; i < m; ++i)
+      if (!(rest_[i].determinant() > 1e-12 * mean3)) {
+        const double s = std::sqrt(4 * mean3 / std::sqrt(3.0));
+        rest_[i] << s, 0.5 * s, 0, 0.5 * std::sqrt(3.0) * s;
+        a3 += 0.5 * rest_[i].determinant();
+      }
+    const double scale = a3 > 0 && a2 > 0 ? std::sqrt(a2 / a3) : 1.0;
+    for (int i = 0; i < m; ++i) {
+      rest_[i] *= scale;
+      area_[i] = 0.5 * rest_[i].determinant();
+    }
+  }
+
+  // References for the next stage: the rest triangle rescaled so that current / reference area ∈ [1/b, b].
+  // Returns whether any face needed it.
+  bool renew_references() {
+    const int m = static_cast<int>(g_.faces.size());
+    ref_inv_.resize(m);
+    bool clamped = false;
+    const double b = o_.reference_ratio_bound;
+    for (int i = 0; i < m; ++i) {
+      const double cur = 0.5 * det2(g_.faces[i]);
+      const double ratio = cur / area_[i];
+      double c = 1;
+      if (ratio < 1 / b)
+        c = std::sqrt(ratio * b), clamped = true;
+      else if (ratio > b)
+        c = std::sqrt(ratio / b), clamped = true;
+      ref_inv_[i] = (rest_[i] * c).inverse();
+    }
+    return clamped;
+  }
+
+  Mat2 jacobian(int i, const Eigen::MatrixX2d& P) const {
+    const int f = g_.faces[i];
+    Mat2 E;
+    E.col(0) = (P.row(F_(f, 1)) - P.row(F_(f, 0))).transpose();
+    E.col(1) = (P.row(F_(f, 2)) - P.row(F_(f, 0))).transpose();
+    return E * ref_inv_[i];
+  }
+
+  // Σ A_f (|J|² + |J⁻¹|²); +∞ if a face is not positive.
+  double energy(const Eigen::MatrixX2d& P) const {
+    double e = 0;
+    for (size_t i = 0; i < g_.faces.size(); ++i) {
+      const Mat2 J = jacobian(static_cast<int>(i), P);
+      const double d = J.determinant();
+      if (!(d > 0)) return std::numeric_limits<double>::infinity();
+      const double n2 = J.squaredNorm();
+      e += area_[i] * (n2 + n2 / (d * d));
+    }
+    return e;
+  }
+
+  // One proxy solve + flip-free line search. Returns the relative energy decrease.
+  double iterate(double& e_now) {
+    const int n = static_cast<int>(g_.free.size());
+    std::vector<Eigen::Triplet<double>> trip;
+    trip.reserve(g_.faces.size() * 36);
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(2 * n);
+    for (size_t i = 0; i < g_.faces.size(); ++i) {
+      const int f = g_.faces[i];
+      const Mat2 J = jacobian(static_cast<int>(i), uv_);
+      Eigen::JacobiSVD<Mat2> svd(J, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      const Vec2 s = svd.singularValues();
+      const Mat2 U = svd.matrixU(), R = U * svd.matrixV().transpose();
+      Vec2 w2;
+      for (int k = 0; k < 2; ++k) {
+        const double sk = std::max(s[k], 1e-150);
+        w2[k] = (sk + 1) * (sk * sk + 1) / (sk * sk * sk);  // w² of SLIM for the symmetric Dirichlet energy
+      }
+      const Mat2 M = U * w2.asDiagonal() * U.transpose();
+      const Mat2& D = ref_inv_[i];
+      Vec2 g[3];
+      g[1] = D.row(0).transpose();
+      g[2] = D.row(1).transpose();
+      g[0] = -(g[1] + g[2]);
+      const double A = area_[i];
+      for (int k = 0; k < 3; ++k) {
+        const int vk = F_(f, k), lk = local_[vk];
+        if (lk < 0) continue;
+        rhs.segment<2>(2 * lk) += A * M * (R * g[k]);
+        for (int l = 0; l < 3; ++l) {
+          const int vl = F_(f, l), ll = local_[vl];
+          const Mat2 H = A * g[k].dot(g[l]) * M;
+          if (ll < 0) {
+            rhs.segment<2>(2 * lk) -= H * uv_.row(vl).transpose();
+          } else {
+            for (int r = 0; r < 2; ++r)
+              for (int c = 0; c < 2; ++c) trip.emplace_back(2 * lk + r, 2 * ll + c, H(r, c));
+          }
+        }
+      }
+    }
+    Eigen::SparseMatrix<double> H(2 * n, 2 * n);
+    H.setFromTriplets(trip.begin(), trip.end());
+    if (!analysed_) {
+      solver_.analyzePattern(H);
+      analysed_ = true;
+    }
+    solver_.factorize(H);
+    if (solver_.info() != Eigen::Success) return 0;
+    const Eigen::VectorXd x = solver_.solve(rhs);
+    if (solver_.info() != Eigen::Success || !x.allFinite()) return 0;
+    // Direction and maximal flip-free step.
+    Eigen::MatrixX2d d = Eigen::MatrixX2d::Zero(uv_.rows(), 2);
+    for (int i = 0; i < n; ++i) d.row(g_.free[i]) = x.segment<2>(2 * i).transpose() - uv_.row(g_.free[i]);
+    double dmax = 0, pmax = 0;
+    for (int v : g_.free)
+      dmax = std::max(dmax, d.row(v).cwiseAbs().maxCoeff()),
+      pmax = std::max(pmax, uv_.row(v).cwiseAbs().maxCoeff());
+    if (!(dmax > 1e-15 * std::max(pmax, 1e-300))) return 0;  // at the proxy's fixed point
+    double tmax = std::numeric_limits<double>::infinity();
+    for (int f : g_.faces) {
+      const Vec2 p0 = uv_.row(F_(f, 0)), p1 = uv_.row(F_(f, 1)), p2 = uv_.row(F_(f, 2));
+      const Vec2 d0 = d.row(F_(f, 0)), d1 = d.row(F_(f, 1)), d2 = d.row(F_(f, 2));
+      const Vec2 e1 = p1 - p0, e2 = p2 - p0, f1 = d1 - d0, f2 = d2 - d0;
+      tmax = std::min(
+          tmax, smallest_positive_root(cross2(f1, f2), cross2(e1, f2) + cross2(f1, e2), cross2(e1, e2)));
+    }
+    double t = std::min(1.0, 0.8 * tmax);
+    Eigen::MatrixX2d trial = uv_;
+    for (int tries = 0; tries < 40; ++tries, t *= 0.5) {
+      for (int v : g_.free) trial.row(v) = uv_.row(v) + t * d.row(v);
+      const double e = energy(trial);
+      if (std::getenv("GCMAP_SPREAD_TRACE"))
+        std::fprintf(stderr, "  t %g tmax %g e %g -> %g\n", t, tmax, e_now, e);
+      if (e < e_now) {
+        const double rel = (e_now - e) / e_now;
+        for (int v : g_.free) uv_.row(v) = trial.row(v);
+        e_now = e;
+        return rel;
+      }
+    }
+    return 0;
+  }
+
+  // The whole spread; fills r.iterations and r.energy_after.
+  void run(GroupSpread& r) {
+    setup_rest();
+    int it = 0;
+    while (it < o_.max_iterations) {
+      const bool clamped = renew_references();
+      double e = energy(uv_);
+      if (!std::isfinite(e)) break;
+      int stage = 0;
+      double last = 1;
+      while (stage < o_.stage_iterations && it < o_.max_iterations) {
+        last = iterate(e);
+        ++stage, ++it;
+        if (last < o_.tolerance) break;
+      }
+      if (!clamped && last < o_.tolerance) break;
+    }
+    renew_references();
+    r.iterations = it;
+    // The energy w.r.t. the true rest shapes, per unit area.
+    const int m = static_cast<int>(g_.faces.size());
+    for (int i = 0; i < m; ++i) ref_inv_[i] = rest_[i].inverse();
+    double total = 0;
+    for (double a : area_) total += a;
+    r.energy_after = total > 0 ? energy(uv_) / total : 0;
+  }
+
+ private:
+  const Eigen::MatrixX3d& V_;
+  const Eigen::MatrixX3i& F_;
+  const Group& g_;
+  const std::vector<int>& local_;
+  const InjectiveSpreadOptions& o_;
+  Eigen::MatrixX2d& uv_;
+  std::vector<Mat2> rest_, ref_inv_;
+  std::vector<double> area_;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver_;
+  bool analysed_ = false;
+};
+
+double median_face_area(const Eigen::MatrixX3i& F, const Eigen::MatrixX2d& uv) {
+  const int nf = static_cast<int>(F.rows());
+  if (nf == 0) return 0;
+  std::vector<double> a(nf);
+  for (int f = 0; f < nf; ++f) {
+    const Vec2 p0 = uv.row(F(f, 0)), p1 = uv.row(F(f, 1)), p2 = uv.row(F(f, 2));
+    a[f] = 0.5 * cross2(p1 - p0, p2 - p0);
+  }
+  std::nth_element(a.begin(), a.begin() + nf / 2, a.end());
+  return a[nf / 2];
+}
+
+// Smallest face area over `median`, nonpositive faces, mean |log area ratio| of a group.
+void group_figures(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const Eigen::MatrixX2d& uv,
+                   const std::vector<int>& faces, double median, double& min_ratio, int& nonpositive,
+                   double& mean_log) {
+  double a2sum = 0, a3sum = 0, amin = std::numeric_limits<double>::infinity();
+  nonpositive = 0;
+  std::vector<double> a2(faces.size()), a3(faces.size());
+  for (size_t i = 0; i < faces.size(); ++i) {
+    const int f = faces[i];
+    const Vec2 p0 = uv.row(F(f, 0)), p1 = uv.row(F(f, 1)), p2 = uv.row(F(f, 2));
+    a2[i] = 0.5 * cross2(p1 - p0, p2 - p0);
+    const Eigen::Vector3d q0 = V.row(F(f, 0)), q1 = V.row(F(f, 1)), q2 = V.row(F(f, 2));
+    a3[i] = 0.5 * (q1 - q0).cross(q2 - q0).norm();
+    a2sum += a2[i], a3sum += a3[i];
+    amin = std::min(amin, a2[i]);
+    nonpositive += !(a2[i] > 0);
+  }
+  min_ratio = median > 0 ? std::max(0.0, amin) / median : 0.0;
+  double s = 0;
+  int c = 0;
+  for (size_t i = 0; i < faces.size(); ++i)
+    if (a2[i] > 0 && a3[i] > 0 && a2sum > 0 && a3sum > 0)
+      s += std::fabs(std::log((a2[i] / a2sum) / (a3[i] / a3sum))), ++c;
+  mean_log = c ? s / c : 0;
+}
+
+}  // namespace
+
+InjectiveSpreadResult injective_spread(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F,
+                                       const Eigen::MatrixX2d& uv, const std::vector<char>& fixed,
+                                       const Eigen::VectorXi& face_group, const InjectiveSpreadOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int nv = static_cast<int>(V.rows()), nf = static_cast<int>(F.rows());
+  if (uv.rows() != nv || static_cast<int>(fixed.size()) != nv ||
+      (face_group.size() != 0 && face_group.size() != nf))
+    throw InvalidInputError("injective_spread: " + std::to_string(nv) + " vertices but " +
+                            std::to_string(uv.rows()) + " map rows, " + std::to_string(fixed.size()) +
+                            " fixed flags and " + std::to_string(face_group.size()) + " face groups for " +
+                            std::to_string(nf) + " faces");
+  if (F.size() > 0 && (F.minCoeff() < 0 || F.maxCoeff() >= nv))
+    throw InvalidInputError("injective_spread: a face index is outside the " + std::to_string(nv) +
+                            " vertices");
+  InjectiveSpreadResult res;
+  res.uv = uv;
+  auto group_of = [&](int f) { return face_group.size() ? face_group[f] : 0; };
+  int ngroups = 0;
+  for (int f = 0; f < nf; ++f) ngroups = std::max(ngroups, group_of(f) + 1);
+  // Vertex group: the common group of its faces, −2 when they differ, −1 when none.
+  std::vector<int> vgroup(nv, -1);
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      int& vg = vgroup[F(f, k)];
+      const int g = group_of(f);
+      if (vg == -1)
+        vg = g;
+      else if (vg != g)
+        vg = -2;
+    }
+  std::vector<Group> groups(ngroups);
+  std::vector<int> local(nv, -1);
+  for (int f = 0; f < nf; ++f)
+    if (group_of(f) >= 0) groups[group_of(f)].faces.push_back(f);
+  for (int v = 0; v < nv; ++v)
+    if (!fixed[v] && vgroup[v] >= 0) {
+      local[v] = static_cast<int>(groups[vgroup[v]].free.size());
+      groups[vgroup[v]].free.push_back(v);
+    }
+  const double median_before = median_face_area(F, uv);
+  std::vector<int> order;
+  for (int g = 0; g < ngroups; ++g)
+    if (!groups[g].free.empty()) order.push_back(g);
+  res.groups.resize(order.size());
+  for (size_t i = 0; i < order.size(); ++i) {
+    GroupSpread& r = res.groups[i];
+    const Group& g = groups[order[i]];
+    r.group = order[i];
+    r.faces = static_cast<int>(g.faces.size());
+    r.free_vertices = static_cast<int>(g.free.size());
+    group_figures(V, F, uv, g.faces, median_before, r.min_area_over_median_before, r.flipped_before,
+                  r.mean_log_area_before);
+  }
+  std::atomic<size_t> next{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto work = [&] {
+    for (size_t i = next++; i < order.size(); i = next++) {
+      GroupSpread& r = res.groups[i];
+      const Group& g = groups[order[i]];
+      try {
+        if (r.flipped_before == 0 && o.trigger_area_ratio > 0 &&
+            r.min_area_over_median_before >= o.trigger_area_ratio)
+          continue;
+        GroupSolver s(V, F, g, local, o, res.uv);
+        if (r.flipped_before > 0) {
+          if (!o.untangle) {
+            r.valid = false;
+            continue;
+          }
+          s.tutte();
+          r.untangled = true;
+          if (s.count_nonpositive() > 0) {
+            for (int v : g.free) res.uv.row(v) = uv.row(v);
+            r.valid = false;
+            continue;
+          }
+        }
+        s.run(r);
+        r.spread = true;
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+      }
+    }
+  };
+  const int hw = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
+  const int nthreads = std::max(1, std::min(hw, static_cast<int>(order.size())));
+  std::vector<std::thread> pool;
+  for (int i = 1; i < nthreads; ++i) pool.emplace_back(work);
+  work();
+  for (auto& th : pool) th.join();
+  if (error) std::rethrow_exception(error);
+  const double median_after = median_face_area(F, res.uv);
+  for (size_t i = 0; i < order.size(); ++i) {
+    GroupSpread& r = res.groups[i];
+    group_figures(V, F, res.uv, groups[order[i]].faces, median_after, r.min_area_over_median_after,
+                  r.flipped_after, r.mean_log_area_after);
+    res.groups_spread += r.spread;
+    res.groups_untangled += r.untangled;
+    res.groups_failed += !r.valid;
+    res.flipped_before += r.flipped_before;
+    res.flipped_after += r.flipped_after;
+  }
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+std::vector<RegionSpreadReport> spread_map_regions(const Mesh& mesh, const ConstraintGraph& cg,
+                                                   MapSpread mode, int threads, Eigen::MatrixX2d& uv,
+                                                   int* checked) {
+  std::vector<RegionSpreadReport> out;
+  if (checked) *checked = 0;
+  if (mode == MapSpread::Off) return out;
+  const int nv = mesh.num_vertices(), nf = mesh.num_faces();
+  std::map<int, int> index;
+  std::vector<int> label_of;
+  for (const auto& r : cg.graph.regions) {
+    index.emplace(r.label, static_cast<int>(label_of.size()));
+    label_of.push_back(r.label);
+  }
+  Eigen::VectorXi group(nf);
+  for (int f = 0; f < nf; ++f) {
+    const auto it = index.find(cg.face_regions[f]);
+    group[f] = it == index.end() ? -1 : it->second;
+  }
+  std::vector<char> fixed(nv, 0);
+  for (int v = 0; v < nv; ++v) fixed[v] = cg.graph.chains.on_graph[v];
+  // Boundary vertices: on a boundary edge (used by one face).
+  {
+    std::map<std::pair<int, int>, int> use;
+    for (int f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) {
+        const int a = mesh.F(f, k), b = mesh.F(f, (k + 1) % 3);
+        ++use[{std::min(a, b), std::max(a, b)}];
+      }
+    for (const auto& [e, n] : use)
+      if (n == 1) fixed[e.first] = fixed[e.second] = 1;
+  }
+  InjectiveSpreadOptions o;
+  o.threads = threads;
+  o.trigger_area_ratio = mode == MapSpread::Auto ? kSpreadTriggerOfMedian : 0.0;
+  InjectiveSpreadResult res = injective_spread(mesh.V, mesh.F, uv, fixed, group, o);
+  uv = std::move(res.uv);
+  if (checked) *checked = static_cast<int>(res.groups.size());
+  for (const GroupSpread& g : res.groups) {
+    if (!g.spread && g.valid) continue;
+    RegionSpreadReport r;
+    r.label = label_of[g.group];
+    r.faces = g.faces, r.free_vertices = g.free_vertices, r.iterations = g.iterations;
+    r.flipped_before = g.flipped_before, r.flipped_after = g.flipped_after;
+    r.min_area_over_median_before = g.min_area_over_median_before;
+    r.min_area_over_median_after = g.min_area_over_median_after;
+    r.mean_log_area_before = g.mean_log_area_before, r.mean_log_area_after = g.mean_log_area_after;
+    r.untangled = g.untangled, r.valid = g.valid;
+    out.push_back(r);
+  }
+  return out;
+}
+
+}  // namespace gcmap

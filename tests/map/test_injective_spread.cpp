@@ -1,0 +1,160 @@
+// The injective spread (map/injective_spread.hpp): crowded maps are spread, valid maps stay valid, folded
+// ones are untangled, fixed vertices and other groups never move; on generated brains with thin strips and
+// protrusions the maps keep every face above the area floor.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "gcmap/map/injective_spread.hpp"
+#include "gcmap/map/map_surface.hpp"
+#include "gcmap/prepare/prepare.hpp"
+#include "gcmap/synth/synth_cortex.hpp"
+#include "test_support.hpp"
+
+using namespace gcmap;
+
+namespace {
+
+// Signed areas computed here, not by the code under test.
+struct AreaFigures {
+  int nonpositive = 0;
+  double min_over_median = 0;
+};
+AreaFigures area_figures(const Mesh& m, const Eigen::MatrixX2d& uv) {
+  std::vector<double> a(m.num_faces());
+  AreaFigures r;
+  for (int f = 0; f < m.num_faces(); ++f) {
+    const Eigen::Vector2d p0 = uv.row(m.F(f, 0)), p1 = uv.row(m.F(f, 1)), p2 = uv.row(m.F(f, 2));
+    a[f] = 0.5 * ((p1 - p0).x() * (p2 - p0).y() - (p1 - p0).y() * (p2 - p0).x());
+    r.nonpositive += !(a[f] > 0);
+  }
+  std::vector<double> s = a;
+  std::nth_element(s.begin(), s.begin() + s.size() / 2, s.end());
+  r.min_over_median = std::max(0.0, *std::min_element(a.begin(), a.end())) / s[s.size() / 2];
+  return r;
+}
+
+std::vector<char> boundary_of_grid(int n) {
+  std::vector<char> fixed((n + 1) * (n + 1), 0);
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j) fixed[i * (n + 1) + j] = i == 0 || j == 0 || i == n || j == n;
+  return fixed;
+}
+
+}  // namespace
+
+TEST(InjectiveSpread, CrowdedGridIsSpread) {
+  // (x, y) -> (x^10, y^10): one-to-one, but the faces near the origin are ~1e-24 of the median.
+  const int n = 24;
+  const Mesh m = test::planar_grid(n);
+  Eigen::MatrixX2d uv(m.num_vertices(), 2);
+  for (int v = 0; v < m.num_vertices(); ++v) uv.row(v) << std::pow(m.V(v, 0), 10), std::pow(m.V(v, 1), 10);
+  const AreaFigures before = area_figures(m, uv);
+  ASSERT_EQ(before.nonpositive, 0);
+  ASSERT_LT(before.min_over_median, 1e-12);  // the start is crowded far below the floor
+  const InjectiveSpreadResult r = injective_spread(m.V, m.F, uv, boundary_of_grid(n));
+  const AreaFigures after = area_figures(m, r.uv);
+  EXPECT_EQ(after.nonpositive, 0);
+  EXPECT_GT(after.min_over_median, 0.05);
+  ASSERT_EQ(r.groups.size(), 1u);
+  EXPECT_TRUE(r.groups[0].spread);
+  EXPECT_LT(r.groups[0].mean_log_area_after, 0.2 * r.groups[0].mean_log_area_before);
+  EXPECT_NEAR(r.groups[0].min_area_over_median_after, after.min_over_median, 1e-12);
+  // The boundary did not move.
+  const std::vector<char> fixed = boundary_of_grid(n);
+  for (int v = 0; v < m.num_vertices(); ++v)
+    if (fixed[v]) EXPECT_EQ(r.uv.row(v), uv.row(v));
+}
+
+TEST(InjectiveSpread, IsometricMapIsLeftAlone) {
+  // The planar grid mapped onto itself is the energy's minimum: nothing moves.
+  const int n = 10;
+  const Mesh m = test::planar_grid(n);
+  const Eigen::MatrixX2d uv = m.V.leftCols(2);
+  const InjectiveSpreadResult r = injective_spread(m.V, m.F, uv, boundary_of_grid(n));
+  EXPECT_LT((r.uv - uv).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_NEAR(r.groups[0].energy_after, 4.0, 1e-9);
+}
+
+TEST(InjectiveSpread, FoldedStartIsUntangled) {
+  const int n = 10;
+  const Mesh m = test::planar_grid(n);
+  Eigen::MatrixX2d uv = m.V.leftCols(2);
+  uv.row(5 * (n + 1) + 5) << 0.9, 0.15;  // far out of its one-ring: several faces flip
+  ASSERT_GT(area_figures(m, uv).nonpositive, 0);
+  const InjectiveSpreadResult r = injective_spread(m.V, m.F, uv, boundary_of_grid(n));
+  EXPECT_EQ(area_figures(m, r.uv).nonpositive, 0);
+  EXPECT_TRUE(r.groups[0].untangled);
+  EXPECT_GT(r.groups[0].flipped_before, 0);
+  EXPECT_EQ(r.groups[0].flipped_after, 0);
+  EXPECT_EQ(r.groups_failed, 0);
+  // Without untangling the group is reported, not silently kept.
+  InjectiveSpreadOptions o;
+  o.untangle = false;
+  const InjectiveSpreadResult k = injective_spread(m.V, m.F, uv, boundary_of_grid(n), {}, o);
+  EXPECT_EQ(k.groups_failed, 1);
+  EXPECT_EQ(k.uv, uv);
+}
+
+TEST(InjectiveSpread, OnlyTheGivenGroupMoves) {
+  // Left half group 0 (crowded), right half untouched (−1); the middle column is shared, so it stays.
+  const int n = 16;
+  const Mesh m = test::planar_grid(n);
+  Eigen::MatrixX2d uv(m.num_vertices(), 2);
+  for (int v = 0; v < m.num_vertices(); ++v) uv.row(v) << std::pow(m.V(v, 0), 6), std::pow(m.V(v, 1), 6);
+  Eigen::VectorXi group(m.num_faces());
+  for (int f = 0; f < m.num_faces(); ++f) {
+    const double cx = (m.V(m.F(f, 0), 0) + m.V(m.F(f, 1), 0) + m.V(m.F(f, 2), 0)) / 3;
+    group[f] = cx < 0.5 ? 0 : -1;
+  }
+  const InjectiveSpreadResult r = injective_spread(m.V, m.F, uv, boundary_of_grid(n), group);
+  int moved = 0;
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    if (m.V(v, 0) >= 0.5 - 1e-12) EXPECT_EQ(r.uv.row(v), uv.row(v)) << "vertex " << v;
+    moved += r.uv.row(v) != uv.row(v);
+  }
+  EXPECT_GT(moved, 0);
+  EXPECT_EQ(area_figures(m, r.uv).nonpositive, 0);
+}
+
+TEST(InjectiveSpread, SizesAreChecked) {
+  const Mesh m = test::planar_grid(4);
+  const Eigen::MatrixX2d uv = m.V.leftCols(2);
+  EXPECT_THROW(injective_spread(m.V, m.F, uv, std::vector<char>(3, 0)), InvalidInputError);
+  EXPECT_THROW(injective_spread(m.V, m.F, uv, boundary_of_grid(4), Eigen::VectorXi::Zero(2)),
+               InvalidInputError);
+}
+
+TEST(InjectiveSpread, ThinStripsAndProtrusionsStayAboveTheFloor) {
+  // Generated brains with long thin strips and finger-like protrusions: without the spread the intrinsic map
+  // crowds some region below 1e-3 of the median face; with it (the default) no face is below the floor and
+  // none flips.
+  for (int nv : {1000, 20000}) {
+    SynthOptions o;
+    o.vertices = nv;
+    o.regions = nv < 5000 ? 16 : 40;
+    o.thin_strips = nv < 5000 ? 2 : 6;
+    o.protrusions = nv < 5000 ? 2 : 6;
+    const SynthSurface s = synth_hemisphere(o);
+    const PreparedSurface p = prepare_labeled_surface(s.mesh, s.labels);
+    for (MapMethod method : {MapMethod::Intrinsic, MapMethod::Area, MapMethod::Uniform}) {
+      const std::string what = std::to_string(nv) + " " + map_method_name(method);
+      MapOptions off;
+      off.spread = MapSpread::Off;
+      const SurfaceMap plain = map_labeled_surface(p.surface, method, off);
+      const SurfaceMap spread = map_labeled_surface(p.surface, method);
+      if (method == MapMethod::Intrinsic)
+        EXPECT_LT(plain.map.checks.min_face_area_ratio, kSpreadTriggerOfMedian) << what;
+      const AreaFigures a = area_figures(spread.surface.mesh, spread.map.uv);
+      EXPECT_EQ(a.nonpositive, 0) << what;
+      EXPECT_GT(a.min_over_median, kFaceAreaFloorOfMedian) << what;
+      EXPECT_TRUE(spread.map.checks.ok(true)) << what;
+      EXPECT_GE(a.min_over_median, plain.map.checks.min_face_area_ratio) << what;
+      for (const RegionSpreadReport& r : spread.map.spread) {
+        EXPECT_TRUE(r.valid) << what;
+        EXPECT_GE(r.min_area_over_median_after, r.min_area_over_median_before) << what;
+      }
+    }
+  }
+}
