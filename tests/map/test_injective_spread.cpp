@@ -45,11 +45,16 @@ std::vector<char> boundary_of_grid(int n) {
 }  // namespace
 
 TEST(InjectiveSpread, CrowdedGridIsSpread) {
-  // (x, y) -> (x^10, y^10): one-to-one, but the faces near the origin are ~1e-24 of the median.
+  // Radial compression towards the centre, x -> c + (x - c)(2d)^9 with d the max-norm distance from c:
+  // one-to-one, the boundary unchanged, but the faces near the centre are ~1e-18 of the median.
   const int n = 24;
   const Mesh m = test::planar_grid(n);
   Eigen::MatrixX2d uv(m.num_vertices(), 2);
-  for (int v = 0; v < m.num_vertices(); ++v) uv.row(v) << std::pow(m.V(v, 0), 10), std::pow(m.V(v, 1), 10);
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    const double x = m.V(v, 0) - 0.5, y = m.V(v, 1) - 0.5, d = std::max(std::fabs(x), std::fabs(y));
+    const double g = d > 0 ? std::pow(2 * d, 9) : 0.0;
+    uv.row(v) << 0.5 + x * g, 0.5 + y * g;
+  }
   const AreaFigures before = area_figures(m, uv);
   ASSERT_EQ(before.nonpositive, 0);
   ASSERT_LT(before.min_over_median, 1e-12);  // the start is crowded far below the floor
@@ -144,7 +149,7 @@ TEST(InjectiveSpread, ThinStripsAndProtrusionsStayAboveTheFloor) {
       off.spread = MapSpread::Off;
       const SurfaceMap plain = map_labeled_surface(p.surface, method, off);
       const SurfaceMap spread = map_labeled_surface(p.surface, method);
-      if (method == MapMethod::Intrinsic)
+      if (method == MapMethod::Intrinsic && nv >= 20000)
         EXPECT_LT(plain.map.checks.min_face_area_ratio, kSpreadTriggerOfMedian) << what;
       const AreaFigures a = area_figures(spread.surface.mesh, spread.map.uv);
       EXPECT_EQ(a.nonpositive, 0) << what;

@@ -1,14 +1,13 @@
 #pragma once
-// Injective spreading of a planar map (issue 22 §1): harmonic and mean-value maps shrink long thin regions
-// and protrusions exponentially. Inside each group of faces (a constraint region), with the fixed vertices
-// held (its convex boundary polygon), this minimises the symmetric Dirichlet energy Σ_f A_f (|J_f|² +
-// |J_f⁻¹|²) of the map with respect to the 3D triangles, scaled so that each group's 3D area equals its
-// planar area. The energy grows without bound as a triangle degenerates, so a crowded face is pushed apart.
-// Each step is a SLIM proxy solve (Rabinovich et al. 2017) followed by a line search whose step never exceeds
-// the maximal flip-free step (Smith & Schaefer 2015: the smallest positive root of every face's signed-area
-// quadratic), so a valid map stays valid. Very crowded starts use a progressive reference (Liu et al. 2018):
-// a face's reference triangle is the 3D one rescaled so that its area is within a factor
-// `reference_ratio_bound` of the face's current area, renewed every stage until no face needs it.
+// Injective spreading of a planar map (issue 22 §1): harmonic and mean-value maps shrink long thin regions and
+// protrusions exponentially. Inside each group of faces (a constraint region), with the fixed vertices held (its convex
+// boundary polygon), this minimises the symmetric Dirichlet energy Σ_f A_f (|J_f|² + |J_f⁻¹|²) of the map with
+// respect to the 3D triangles, scaled so that each group's 3D area equals its planar area. The energy grows without
+// bound as a triangle degenerates, so a crowded face is pushed apart. Each step is a SLIM proxy solve (Rabinovich et
+// al. 2017) followed by a line search whose step never exceeds the maximal flip-free step (Smith & Schaefer 2015: the
+// smallest positive root of every face's signed-area quadratic), so a valid map stays valid. Very crowded starts use a
+// progressive reference (Liu et al. 2018): a face's reference triangle is the 3D one rescaled so that its area is
+// within a factor `reference_ratio_bound` of the face's current area, renewed every stage until no face needs it.
 #include <Eigen/Core>
 #include <vector>
 
@@ -20,61 +19,56 @@
 namespace gcmap {
 
 struct InjectiveSpreadOptions {
-  int max_iterations = 200;  ///< proxy solves per group, over all stages
-  int stage_iterations = 6;  ///< proxy solves per progressive stage (references renewed between stages)
-  double tolerance = 1e-3;   ///< a stage ends when an iteration lowers the energy by less than this fraction
-  double reference_ratio_bound = 1e3;  ///< progressive reference: current / reference area kept in [1/b, b]
-  /// Groups whose smallest face area over the median face area (over all faces of the map) is at least this,
-  /// and that have no flipped or degenerate face, are left as they are; 0: every group is spread.
+  int max_iterations = 200;             ///< proxy solves per group, over all stages
+  int stage_iterations = 6;             ///< proxy solves per progressive stage (references renewed between stages)
+  double tolerance = 1e-3;              ///< a stage ends when an iteration lowers the energy by less than this fraction
+  double reference_ratio_bound = 1e3;   ///< progressive reference: current / reference area kept in [1/b, b]
+  /// Groups whose smallest face area over the median face area (over all faces of the map) is at least this, and
+  /// that have no flipped or degenerate face, are left as they are; 0: every group is spread.
   double trigger_area_ratio = 0;
-  /// A group with flipped or zero-area faces is first re-solved from its fixed vertices with uniform (Tutte)
-  /// weights, one-to-one when those vertices form a convex polygon; then spread. false: such a group is left
-  /// as it is.
+  /// A group with flipped or zero-area faces is first re-solved from its fixed vertices with uniform (Tutte) weights,
+  /// one-to-one when those vertices form a convex polygon; then spread. false: such a group is left as it is.
   bool untangle = true;
   int threads = 0;  ///< groups solved in parallel; 0: hardware concurrency
 };
 
-/// What happened in one group. Area ratios are relative to the median planar face area of the whole map
-/// (before: of the input map, after: of the output); the mean |log area ratio| is within the group (planar
-/// and 3D areas each normalised by the group's total).
+/// What happened in one group. Area ratios are relative to the median planar face area of the whole map (before:
+/// of the input map, after: of the output); the mean |log area ratio| is within the group (planar and 3D areas each
+/// normalised by the group's total).
 struct GroupSpread {
   int group = -1;
   int faces = 0, free_vertices = 0;
   int flipped_before = 0, flipped_after = 0;  ///< faces of non-positive signed area
   double min_area_over_median_before = 0, min_area_over_median_after = 0;
   double mean_log_area_before = 0, mean_log_area_after = 0;
-  double energy_after =
-      0;               ///< symmetric Dirichlet energy per unit area w.r.t. the 3D triangles (4: isometric)
-  int iterations = 0;  ///< proxy solves
-  bool untangled = false;  ///< re-solved by Tutte weights first (the start had flipped or zero-area faces)
-  bool spread = false;     ///< the energy minimisation ran (false: left as it was, see `valid`)
-  bool valid = true;       ///< false: the group's start could not be made one-to-one; left unchanged
+  double energy_after = 0;  ///< symmetric Dirichlet energy per unit area w.r.t. the 3D triangles (4: isometric)
+  int iterations = 0;       ///< proxy solves
+  bool untangled = false;   ///< re-solved by Tutte weights first (the start had flipped or zero-area faces)
+  bool spread = false;      ///< the energy minimisation ran (false: left as it was, see `valid`)
+  bool valid = true;        ///< false: the group's start could not be made one-to-one; left unchanged
 };
 
 struct InjectiveSpreadResult {
-  Eigen::MatrixX2d uv;              ///< the new map (#V×2); vertices outside spread groups are unchanged
+  Eigen::MatrixX2d uv;             ///< the new map (#V×2); vertices outside spread groups are unchanged
   std::vector<GroupSpread> groups;  ///< every group that has free vertices, in increasing group id
   int groups_spread = 0, groups_untangled = 0, groups_failed = 0;
   int flipped_before = 0, flipped_after = 0;  ///< over the faces of the groups
   double seconds = 0;
 };
 
-/// Spreads the planar map `uv` (#V×2) of the triangle mesh (V #V×3, F #F×3) inside each face group. `fixed`
-/// (#V, nonzero: held) marks the vertices that do not move. `face_group` (#F; empty: all faces are group 0)
-/// gives each face's group (≥ 0) or −1 (not touched). A vertex moves only when it is not fixed and every face
-/// around it belongs to the same group. Throws InvalidInputError when sizes disagree.
-InjectiveSpreadResult injective_spread(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F,
-                                       const Eigen::MatrixX2d& uv, const std::vector<char>& fixed,
-                                       const Eigen::VectorXi& face_group = {},
+/// Spreads the planar map `uv` (#V×2) of the triangle mesh (V #V×3, F #F×3) inside each face group. `fixed` (#V,
+/// nonzero: held) marks the vertices that do not move. `face_group` (#F; empty: all faces are group 0) gives each
+/// face's group (≥ 0) or −1 (not touched). A vertex moves only when it is not fixed and every face around it belongs to
+/// the same group. Throws InvalidInputError when sizes disagree.
+InjectiveSpreadResult injective_spread(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const Eigen::MatrixX2d& uv,
+                                       const std::vector<char>& fixed, const Eigen::VectorXi& face_group = {},
                                        const InjectiveSpreadOptions& options = {});
 
-/// The spread of a constrained planar map: every constraint region of `graph` is a group, its graph and
-/// boundary vertices fixed (each region's convex polygon). `mode` picks the regions (MapSpread; Off: returns
-/// at once). Returns the regions the spread changed or could not repair (label ids of graph.face_regions);
-/// `checked` gets the number of regions looked at. Used by map_labeled_surface after the method's map and by
-/// registration on h.
-std::vector<RegionSpreadReport> spread_map_regions(const Mesh& mesh, const ConstraintGraph& graph,
-                                                   MapSpread mode, int threads, Eigen::MatrixX2d& uv,
-                                                   int* checked = nullptr);
+/// The spread of a constrained planar map: every constraint region of `graph` is a group, its graph and boundary
+/// vertices fixed (each region's convex polygon). `mode` picks the regions (MapSpread; Off: returns at once). Returns
+/// the regions the spread changed or could not repair (label ids of graph.face_regions); `checked` gets the number of
+/// regions looked at. Used by map_labeled_surface after the method's map and by registration on h.
+std::vector<RegionSpreadReport> spread_map_regions(const Mesh& mesh, const ConstraintGraph& graph, MapSpread mode,
+                                                   int threads, Eigen::MatrixX2d& uv, int* checked = nullptr);
 
 }  // namespace gcmap
