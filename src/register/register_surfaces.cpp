@@ -146,6 +146,10 @@ RegistrationTarget::RegistrationTarget(const LabeledSurface& target, Registratio
   // cost held-out Dice (fsaverage5 -> fs_LR, Destrieux: 0.886 with one round, 0.896 without; docs/area.md).
   MapOptions mo = map;
   mo.region_area_iterations = std::max(0, mo.region_area_iterations);
+  // φ2 is not spread: h fills the source's regions by the same mean-value solves, and a surface registered onto
+  // itself must stay the identity (spreading both sides independently amplifies their 1e-10 differences: 0.07 mm
+  // on fsaverage5 DK). h is repaired where it folds (register_source).
+  mo.spread = MapSpread::Off;
   map_ = map_labeled_surface(target, mm, mo);
   topology_ = std::make_shared<const Topology>(map_.surface.mesh);
   locator_ = PointLocator(map_.surface.mesh.F, map_.map.uv);
@@ -254,9 +258,6 @@ Registration RegistrationTarget::register_source(const LabeledSurface& source, c
     MapOptions interior = o.map;
     interior.region_area_iterations = std::max(0, interior.region_area_iterations);
     solve_region_interiors(ms, ts, cgs, interior, r.h);
-    // Spread as φ2 was spread (the same mode on the same kind of map, so a surface registered onto itself stays the
-    // identity): point location through a crowded h loses every digit.
-    r.h_spread = spread_map_regions(ms, cgs, o.map.spread, o.map.threads, r.h);
   }
   // Relaxation η (§4.4.4). Iterating η ← η − λΔη (mean-value Laplacian) converges, wherever λ > 0, to the harmonic
   // positions with everything else held: λ = 0 on nodes, the boundary and curves present in both graphs, λ = 1 on
@@ -284,7 +285,10 @@ Registration RegistrationTarget::register_source(const LabeledSurface& source, c
   // Repair where h folds or degenerates (relaxation moved curves, or crowding beyond rounding): each such source
   // region is re-solved from its boundary by Tutte weights and spread; a region that cannot be is reported.
   if (o.method != RegistrationMethod::Disk && o.map.spread != MapSpread::Off) {
-    const std::vector<RegionFault> faults = region_faults(ms, r.h, cgs);
+    std::vector<RegionFault> faults = region_faults(ms, r.h, cgs);
+    // Folded regions only: a crowded but one-to-one h matches the (unspread) φ2 it is composed with.
+    faults.erase(std::remove_if(faults.begin(), faults.end(), [](const RegionFault& f) { return f.flipped == 0; }),
+                 faults.end());
     if (!faults.empty()) {
       std::map<int, int> bad;
       for (const RegionFault& f : faults) bad.emplace(f.label, static_cast<int>(bad.size()));
