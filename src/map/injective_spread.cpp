@@ -11,8 +11,6 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <exception>
 #include <limits>
 #include <map>
@@ -243,8 +241,6 @@ class GroupSolver {
     for (int tries = 0; tries < 40; ++tries, t *= 0.5) {
       for (int v : g_.free) trial.row(v) = uv_.row(v) + t * d.row(v);
       const double e = energy(trial);
-      if (std::getenv("GCMAP_SPREAD_TRACE"))
-        std::fprintf(stderr, "  t %g tmax %g e %g -> %g\n", t, tmax, e_now, e);
       if (e < e_now) {
         const double rel = (e_now - e) / e_now;
         for (int v : g_.free) uv_.row(v) = trial.row(v);
