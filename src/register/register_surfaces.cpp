@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <optional>
 
 #include "gcmap/errors.hpp"
@@ -145,6 +146,10 @@ RegistrationTarget::RegistrationTarget(const LabeledSurface& target, Registratio
   // cost held-out Dice (fsaverage5 -> fs_LR, Destrieux: 0.886 with one round, 0.896 without; docs/area.md).
   MapOptions mo = map;
   mo.region_area_iterations = std::max(0, mo.region_area_iterations);
+  // φ2 is not spread: h fills the source's regions by the same mean-value solves, and a surface registered onto
+  // itself must stay the identity (spreading both sides independently amplifies their 1e-10 differences: 0.07 mm
+  // on fsaverage5 DK). h is repaired where it folds (register_source).
+  mo.spread = MapSpread::Off;
   map_ = map_labeled_surface(target, mm, mo);
   topology_ = std::make_shared<const Topology>(map_.surface.mesh);
   locator_ = PointLocator(map_.surface.mesh.F, map_.map.uv);
@@ -277,6 +282,43 @@ Registration RegistrationTarget::register_source(const LabeledSurface& source, c
       r.target_relaxed_vertices = tst.relaxed_vertices;
     }
   }
+  // Repair where h folds or degenerates (relaxation moved curves, or crowding beyond rounding): each such source
+  // region is re-solved from its boundary by Tutte weights and spread; a region that cannot be is reported.
+  if (o.method != RegistrationMethod::Disk && o.map.spread != MapSpread::Off) {
+    std::vector<RegionFault> faults = region_faults(ms, r.h, cgs);
+    // Folded regions only: a crowded but one-to-one h matches the (unspread) φ2 it is composed with.
+    faults.erase(std::remove_if(faults.begin(), faults.end(), [](const RegionFault& f) { return f.flipped == 0; }),
+                 faults.end());
+    if (!faults.empty()) {
+      std::map<int, int> bad;
+      for (const RegionFault& f : faults) bad.emplace(f.label, static_cast<int>(bad.size()));
+      Eigen::VectorXi group(ms.num_faces());
+      std::vector<int> label_of(bad.size());
+      for (const auto& [l, g] : bad) label_of[g] = l;
+      for (int f = 0; f < ms.num_faces(); ++f) {
+        const auto it = bad.find(cgs.face_regions[f]);
+        group[f] = it == bad.end() ? -1 : it->second;
+      }
+      std::vector<char> fixed(nv, 0);
+      for (int v = 0; v < nv; ++v) fixed[v] = cgs.graph.chains.on_graph[v] || ts.is_boundary_vertex(v);
+      InjectiveSpreadOptions so;
+      so.threads = o.map.threads;
+      const InjectiveSpreadResult res = injective_spread(ms.V, ms.F, r.h, fixed, group, so);
+      r.h = res.uv;
+      for (const GroupSpread& g : res.groups) {
+        RegionSpreadReport rr;
+        rr.label = label_of[g.group];
+        rr.faces = g.faces, rr.free_vertices = g.free_vertices, rr.iterations = g.iterations;
+        rr.flipped_before = g.flipped_before, rr.flipped_after = g.flipped_after;
+        rr.min_area_over_median_before = g.min_area_over_median_before;
+        rr.min_area_over_median_after = g.min_area_over_median_after;
+        rr.mean_log_area_before = g.mean_log_area_before, rr.mean_log_area_after = g.mean_log_area_after;
+        rr.untangled = g.untangled, rr.valid = g.valid;
+        if (g.valid) r.h_repaired_vertices += g.free_vertices, r.h_repaired_faces += g.faces;
+        r.h_repairs.push_back(rr);
+      }
+    }
+  }
   // φ2⁻¹: locate every h(v) in the target's planar triangulation.
   const Mesh& mt = r.target.surface.mesh;
   const PointLocator& loc_unrelaxed = locator_;
@@ -334,6 +376,10 @@ Registration RegistrationTarget::register_source(const LabeledSurface& source, c
   r.source.graph = cgs;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
+}
+
+std::vector<RegionFault> h_faults(const Registration& r) {
+  return region_faults(r.source.surface.mesh, r.h, r.source.graph);
 }
 
 Eigen::VectorXi transfer_labels(const Registration& r, const Eigen::VectorXi& target_vertex_labels) {
