@@ -133,8 +133,8 @@ TEST(InjectiveSpread, SizesAreChecked) {
 
 TEST(InjectiveSpread, ThinStripsAndProtrusionsStayAboveTheFloor) {
   // Generated brains with long thin strips and finger-like protrusions: without the spread the intrinsic map
-  // crowds some region below 1e-3 of the median face; with it (the default) no face is below the floor and
-  // none flips.
+  // crowds some region below 1e-3 of the median face; spread (always: the default spreads only below
+  // kSpreadTriggerOfMedian) no face is below the floor and none flips.
   for (int nv : {1000, 20000}) {
     SynthOptions o;
     o.vertices = nv;
@@ -148,9 +148,10 @@ TEST(InjectiveSpread, ThinStripsAndProtrusionsStayAboveTheFloor) {
       MapOptions off;
       off.spread = MapSpread::Off;
       const SurfaceMap plain = map_labeled_surface(p.surface, method, off);
-      const SurfaceMap spread = map_labeled_surface(p.surface, method);
-      if (method == MapMethod::Intrinsic && nv >= 20000)
-        EXPECT_LT(plain.map.checks.min_face_area_ratio, kSpreadTriggerOfMedian) << what;
+      MapOptions always;
+      always.spread = MapSpread::Always;
+      const SurfaceMap spread = map_labeled_surface(p.surface, method, always);
+      if (method == MapMethod::Intrinsic && nv >= 20000) EXPECT_LT(plain.map.checks.min_face_area_ratio, 1e-3) << what;
       const AreaFigures a = area_figures(spread.surface.mesh, spread.map.uv);
       EXPECT_EQ(a.nonpositive, 0) << what;
       EXPECT_GT(a.min_over_median, kFaceAreaFloorOfMedian) << what;

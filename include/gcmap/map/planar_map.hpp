@@ -78,7 +78,9 @@ enum class MapSpread { Auto, Always, Off };
 const char* map_spread_name(MapSpread s);
 /// "auto", "always" or "off"; anything else throws InvalidInputError naming the string.
 MapSpread parse_map_spread(const std::string& name);
-inline constexpr double kSpreadTriggerOfMedian = 1e-3;
+/// 100× the area floor of the checks (kFaceAreaFloorOfMedian): maps that come near the floor are spread, the rest keep
+/// their method's map and cost nothing more (spreading every mildly crowded region multiplied the 1M map's time by 15).
+inline constexpr double kSpreadTriggerOfMedian = 1e-6;
 
 /// The planar domain a map's boundary goes to.
 /// Circle: the unit circle, by arc length. Rectangle (images, dissertation §6.4.1): [0, aspect] × [0, 1] with four
