@@ -150,6 +150,8 @@ if(GCMAP_BUILD_MORPH)
     src/morph/surface_graph.cpp
     src/morph/morph_surfaces.cpp
     src/morph/register_image_pair.cpp
+    src/morph/register_face_pair.cpp
+    src/morph/three_connected.cpp
   )
   add_library(gcmap::morph ALIAS gcmap_morph)
   set_target_properties(gcmap_morph PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module too

@@ -41,7 +41,8 @@ set_tests_properties(nibabel_agreement PROPERTIES SKIP_RETURN_CODE 77)
 
 # Image registration and morphing: its own test program, linked with gcmap_morph (CGAL, OpenCV, dlib).
 if(TARGET gcmap_morph)
-  add_executable(gcmap_morph_tests test_support.cpp morph/test_morph.cpp morph/test_label_graph.cpp morph/test_morph_surfaces.cpp)
+  add_executable(gcmap_morph_tests test_support.cpp morph/test_morph.cpp morph/test_label_graph.cpp morph/test_morph_surfaces.cpp
+    morph/test_three_connected.cpp morph/test_face_pair.cpp)
   target_link_libraries(gcmap_morph_tests PRIVATE gcmap::morph GIF::GIF GTest::gtest GTest::gtest_main)
   target_include_directories(gcmap_morph_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(gcmap_morph_tests PRIVATE

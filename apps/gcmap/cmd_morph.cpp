@@ -20,6 +20,7 @@
 #if GCMAP_WITH_MORPH
 #include "gcmap/morph/image_io.hpp"
 #include "gcmap/morph/morph_surfaces.hpp"
+#include "gcmap/morph/register_face_pair.hpp"
 #include "gcmap/render/animation.hpp"
 #include "gcmap/render/html_page.hpp"
 #include "gcmap/prepare/face_labels.hpp"
@@ -86,24 +87,15 @@ int cmd_morph(const MorphOpts& o) {
   const auto t0 = clock::now();
   if (o.frames < 2 || o.frames > 1000) throw InvalidInputError("--frames must be between 2 and 1000");
   if (o.size < 64 || o.size > 4000) throw InvalidInputError("--size must be between 64 and 4000");
-  if (!(o.max_distance >= 0)) throw InvalidInputError("--max-distance must be ≥ 0");
-  const RegistrationMethod method = parse_registration_method(o.method);
-  // The cheap checks first: landmarks, their counts, the graph.
+  morph::FacePairOptions fo;
+  fo.graph = o.graph;
+  fo.method = parse_registration_method(o.method);
+  fo.max_distance = o.max_distance;
+  fo.align = !o.no_align;
+  if (!(o.max_distance >= 0) || !std::isfinite(o.max_distance))
+    throw InvalidInputError("--max-distance must be a finite number ≥ 0");
+  // The cheap checks first: the landmark files (counts and the graph are checked by register_face_pair).
   const io::Landmarks3d ls = io::read_landmarks_3d(o.landmarks_src), lt = io::read_landmarks_3d(o.landmarks_tgt);
-  if (ls.points.rows() != lt.points.rows())
-    throw InvalidInputError(o.landmarks_src + " has " + std::to_string(ls.points.rows()) + " landmarks, " +
-                            o.landmarks_tgt + " has " + std::to_string(lt.points.rows()) + "; they must correspond");
-  const int L = static_cast<int>(ls.points.rows());
-  if (L < 3) throw InvalidInputError(o.landmarks_src + ": " + std::to_string(L) + " landmarks; a feature graph needs at least 3");
-  morph::SurfaceGraphDesign design;
-  if (o.graph == "ibug68" || (o.graph.empty() && L == 68)) {
-    if (L != 68) throw InvalidInputError("--graph ibug68 needs 68 landmarks, the files have " + std::to_string(L));
-    design = morph::ibug68_design();
-  } else if (o.graph.empty() || o.graph == "auto") {
-    design = morph::automatic_design(L);
-  } else {
-    design = morph::read_graph_design(o.graph, L);
-  }
   // Every output, checked before any work; written at the end, together.
   const int digits = std::max(3, static_cast<int>(std::to_string(o.frames - 1).size()));
   auto frame_name = [&](int i) {
@@ -121,33 +113,27 @@ int cmd_morph(const MorphOpts& o) {
   std::map<std::string, std::string> at;
   for (const auto& p : outputs) at[p] = set.file(p);
 
-  io::SurfaceFile src = io::read_surface(o.src), tgt = io::read_surface(o.tgt);
+  const io::SurfaceFile src = io::read_surface(o.src), tgt = io::read_surface(o.tgt);
   json report;
   std::string how_src, how_tgt;
   const Eigen::MatrixXd col_src = input_colors(src, o.src, o.texture_src, how_src);
   const Eigen::MatrixXd col_tgt = input_colors(tgt, o.tgt, o.texture_tgt, how_tgt);
-  // The target in the source's frame (landmark similarity), so that the frames move shape, not units.
-  morph::Similarity sim;
-  Eigen::MatrixX3d lt_points = lt.points;
-  if (!o.no_align) {
-    sim = morph::fit_similarity(lt.points, ls.points);
-    tgt.mesh.V = sim.apply(tgt.mesh.V);
-    lt_points = sim.apply(lt.points);
-  }
-  InsertOptions ins;
-  ins.max_distance = o.max_distance;
-  const auto t1 = clock::now();
-  morph::PreparedFace ps = morph::prepare_face(src.mesh, ls.points, o.src, ins);
-  morph::PreparedFace pt = morph::prepare_face(tgt.mesh, lt_points, o.tgt, ins);
-  const auto t2 = clock::now();
-  morph::FaceRegistration fr = morph::register_faces(std::move(ps), std::move(pt), design, method);
-  fr.seconds_prepare = std::chrono::duration<double>(t2 - t1).count();
+  const auto side = [](const io::SurfaceFile& s, const io::Landmarks3d& l, const std::string& file,
+                       const std::string& lfile) {
+    morph::FaceInput in;
+    in.mesh = s.mesh, in.landmarks = l.points, in.name = file, in.landmarks_name = lfile;
+    for (int i = 0; i < l.points.rows(); ++i) in.landmark_labels.push_back(io::landmark_label(l, i, lfile));
+    return in;
+  };
+  const morph::FacePairRegistration pair =
+      morph::register_face_pair(side(src, ls, o.src, o.landmarks_src), side(tgt, lt, o.tgt, o.landmarks_tgt), fo);
+  const morph::FaceRegistration& fr = pair.faces;
+  const morph::SurfaceGraphDesign& design = pair.design;
+  const int L = pair.landmarks;
   const Registration& r = fr.registration;
-  if (!r.h_checks.bijective())
-    throw SolverError("the registration is not one-to-one (" + std::to_string(r.h_checks.flipped) + " flipped faces)");
   // Frames on the source's connectivity, fill faces left out; colours blended.
   const auto t3 = clock::now();
-  const UnfilledMesh u = drop_filled(r.source.surface);
+  const UnfilledMesh& u = pair.output_mesh;
   const Eigen::MatrixXd c0 = morph::prepared_colors(r.source.surface, col_src);
   const Eigen::MatrixXd c1 = transfer_values(r, morph::prepared_colors(r.target.surface, col_tgt));
   const int nu = u.mesh.num_vertices();
@@ -166,15 +152,11 @@ int cmd_morph(const MorphOpts& o) {
   json frame_info = json::array();
   for (int i = 0; i < o.frames; ++i) {
     const double t = static_cast<double>(i) / (o.frames - 1);
-    const Eigen::MatrixX3d P = morph::morph_positions(r, t);
     io::SurfaceFile f;
     f.mesh.F = u.mesh.F;
-    f.mesh.V.resize(nu, 3);
+    f.mesh.V = morph::face_pair_frame(pair, t);
     Eigen::MatrixXd c(nu, 3);
-    for (int v = 0; v < nu; ++v) {
-      f.mesh.V.row(v) = P.row(u.vertex_of[v]);
-      c.row(v) = (1 - t) * c0.row(u.vertex_of[v]) + t * c1.row(u.vertex_of[v]);
-    }
+    for (int v = 0; v < nu; ++v) c.row(v) = (1 - t) * c0.row(u.vertex_of[v]) + t * c1.row(u.vertex_of[v]);
     f.colors.resize(nu, 4);
     for (int v = 0; v < nu; ++v) {
       for (int k = 0; k < 3; ++k) f.colors(v, k) = static_cast<std::uint8_t>(std::lround(std::clamp(c(v, k), 0.0, 255.0)));
@@ -189,30 +171,22 @@ int cmd_morph(const MorphOpts& o) {
   const auto panel = [](const SurfaceMap& m, const Eigen::MatrixX2d& uv, const std::string& title) {
     return MapPanel{&m.surface.mesh, &uv, &m.surface.face_labels, &m.surface.table, &m.graph.graph, title};
   };
-  FigureOptions fo;
-  fo.panel_size = 480;
+  FigureOptions fig;
+  fig.panel_size = 480;
   const SurfaceMap& sm = fr.source_map;
   const std::string png_src = render_map_figure_png(
       {panel(sm, sm.map.uv, "source " + fs::path(o.src).filename().string() + ": " + map_method_name(sm.map.method)),
-       panel(r.source, r.h, "source in the target's domain (h)")}, fo);
+       panel(r.source, r.h, "source in the target's domain (h)")}, fig);
   const std::string png_tgt = render_map_figure_png(
-      {panel(r.target, r.target.map.uv, "target " + fs::path(o.tgt).filename().string() + ": " + map_method_name(r.target.map.method))}, fo);
-  int on_fill = 0;
-  const SurfaceCorrespondence corr = morph::face_input_correspondence(fr, src.mesh.num_vertices(), tgt.mesh, &on_fill);
-  report = morph::face_registration_json(fr);
+      {panel(r.target, r.target.map.uv, "target " + fs::path(o.tgt).filename().string() + ": " + map_method_name(r.target.map.method))}, fig);
+  const SurfaceCorrespondence& corr = pair.correspondence;
+  report = pair.report;
   report["source"]["file"] = o.src, report["target"]["file"] = o.tgt;
   report["source"]["colours"] = how_src, report["target"]["colours"] = how_tgt;
-  report["graph"]["design"] = design.name;
-  report["landmarks"] = {{"count", L}, {"source_file", o.landmarks_src}, {"target_file", o.landmarks_tgt},
-                         {"source_reordered_to_ibug68", ls.reordered}, {"target_reordered_to_ibug68", lt.reordered}};
-  report["alignment"] = {{"applied", !o.no_align}, {"scale", sim.scale},
-                         {"rotation", {sim.R.row(0), sim.R.row(1), sim.R.row(2)}}, {"translation", sim.t}};
-  report["registration_method"] = registration_method_name(method);
-  report["correspondence"] = {{"mapped_source_vertices", corr.mapped_count()}, {"source_vertices", corr.source_vertices},
-                              {"on_target_fill", on_fill}};
+  report["landmarks"]["source_file"] = o.landmarks_src, report["landmarks"]["target_file"] = o.landmarks_tgt;
+  report["landmarks"]["source_reordered_to_ibug68"] = ls.reordered;
+  report["landmarks"]["target_reordered_to_ibug68"] = lt.reordered;
   report["frames"] = frame_info;
-  report["output_mesh"] = {{"vertices", nu}, {"faces", u.mesh.num_faces()}};
-  report["seconds"]["prepare"] = fr.seconds_prepare;
   report["seconds"]["frames_and_pictures"] = std::chrono::duration<double>(t4 - t3).count();
   // Write.
   for (int i = 0; i < o.frames; ++i) {

@@ -33,6 +33,7 @@
 #if GCMAP_PY_MORPH
 #include "gcmap/morph/image_io.hpp"
 #include "gcmap/morph/morph_surfaces.hpp"
+#include "gcmap/morph/register_face_pair.hpp"
 #include "gcmap/morph/register_image_pair.hpp"
 #endif
 #if GCMAP_PY_COHORT
@@ -290,37 +291,23 @@ struct FaceMorphResult {
 
 FaceMorphResult morph_faces(const Eigen::MatrixX3d& sv, const Eigen::MatrixX3i& sf, const Eigen::MatrixX3d& sl,
                             const Eigen::MatrixX3d& tv, const Eigen::MatrixX3i& tf, const Eigen::MatrixX3d& tl,
-                            const std::string& graph, int frames, bool align) {
-  if (sl.rows() != tl.rows())
-    throw InvalidInputError("landmarks: " + std::to_string(sl.rows()) + " on the source, " + std::to_string(tl.rows()) + " on the target");
+                            const std::string& graph, int frames, bool align, const std::string& method,
+                            double max_distance) {
   if (frames < 2 || frames > 1000) throw InvalidInputError("frames: must be between 2 and 1000");
-  const int L = static_cast<int>(sl.rows());
-  const morph::SurfaceGraphDesign design = graph == "ibug68" ? morph::ibug68_design()
-                                           : graph == "auto"   ? morph::automatic_design(L)
-                                                               : morph::read_graph_design(graph, L);
-  const Mesh a = make_mesh(sv, sf);
-  Mesh b = make_mesh(tv, tf);
-  Eigen::MatrixX3d tl_at = tl;
-  if (align) {
-    const morph::Similarity sim = morph::fit_similarity(tl, sl);
-    b.V = sim.apply(b.V);
-    tl_at = sim.apply(tl);
-  }
-  morph::FaceRegistration fr = morph::register_faces(morph::prepare_face(a, sl, "source"), morph::prepare_face(b, tl_at, "target"), design);
-  const Registration& r = fr.registration;
-  if (!r.h_checks.bijective())
-    throw SolverError("the registration is not one-to-one (" + std::to_string(r.h_checks.flipped) + " flipped faces)");
-  const UnfilledMesh u = drop_filled(r.source.surface);
+  morph::FacePairOptions o;
+  o.graph = graph;
+  o.method = parse_registration_method(method);
+  o.max_distance = max_distance;
+  o.align = align;
+  morph::FaceInput a, b;
+  a.mesh = make_mesh(sv, sf), a.landmarks = sl, a.name = "source", a.landmarks_name = "source landmarks";
+  b.mesh = make_mesh(tv, tf), b.landmarks = tl, b.name = "target", b.landmarks_name = "target landmarks";
+  const morph::FacePairRegistration r = morph::register_face_pair(a, b, o);
   FaceMorphResult out;
-  out.faces = u.mesh.F;
-  for (int i = 0; i < frames; ++i) {
-    const Eigen::MatrixX3d P = morph::morph_positions(r, static_cast<double>(i) / (frames - 1));
-    Eigen::MatrixX3d f(u.mesh.num_vertices(), 3);
-    for (int v = 0; v < f.rows(); ++v) f.row(v) = P.row(u.vertex_of[static_cast<size_t>(v)]);
-    out.frames.push_back(std::move(f));
-  }
-  out.correspondence = morph::face_input_correspondence(fr, a.num_vertices(), b);  // weights are read in the aligned target
-  out.report = morph::face_registration_json(fr);
+  out.faces = r.output_mesh.mesh.F;
+  for (int i = 0; i < frames; ++i) out.frames.push_back(morph::face_pair_frame(r, static_cast<double>(i) / (frames - 1)));
+  out.correspondence = r.correspondence;  // weights are read in the aligned target
+  out.report = r.report;
   return out;
 }
 #endif
@@ -520,14 +507,17 @@ PYBIND11_MODULE(_gcmap, m) {
   m.def(
       "morph_faces",
       [](const Eigen::MatrixX3d& sv, const Eigen::MatrixX3i& sf, const Eigen::MatrixX3d& sl, const Eigen::MatrixX3d& tv,
-         const Eigen::MatrixX3i& tf, const Eigen::MatrixX3d& tl, const std::string& graph, int frames, bool align) {
+         const Eigen::MatrixX3i& tf, const Eigen::MatrixX3d& tl, const std::string& graph, int frames, bool align,
+         const std::string& method, double max_distance) {
         py::gil_scoped_release release;
-        return morph_faces(sv, sf, sl, tv, tf, tl, graph, frames, align);
+        return morph_faces(sv, sf, sl, tv, tf, tl, graph, frames, align, method, max_distance);
       },
       py::arg("source_vertices"), py::arg("source_faces"), py::arg("source_landmarks"), py::arg("target_vertices"),
-      py::arg("target_faces"), py::arg("target_landmarks"), py::arg("graph") = "ibug68", py::arg("frames") = 20,
-      py::arg("align") = true,
-      "As 'gcmap morph' without colours and pictures: graph 'ibug68', 'auto' or a JSON graph file.");
+      py::arg("target_faces"), py::arg("target_landmarks"), py::arg("graph") = "", py::arg("frames") = 20,
+      py::arg("align") = true, py::arg("method") = "intrinsic", py::arg("max_distance") = 0.0,
+      "As 'gcmap morph' without colours and pictures (morph::register_face_pair, the same pipeline): graph '' "
+      "(ibug68 for 68 landmarks, else auto), 'ibug68', 'auto' or a JSON graph file; method 'intrinsic', 'uniform' or "
+      "'disk'; max_distance: how far a landmark may lie from its surface (0: 5% of the surface's size).");
 
   py::class_<ImageMorphResult>(m, "ImageMorph", "Two images registered through their feature graphs, frames on demand.")
       .def_property_readonly("report", [](const ImageMorphResult& r) { return to_python(r.report); },

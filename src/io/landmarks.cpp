@@ -5,6 +5,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
 
@@ -83,6 +84,7 @@ void reorder_ibug68(Landmarks3d& l) {
   for (int i = 0; i < 68; ++i) p.row(i) = l.points.row(order[i]);
   l.points = p;
   l.reordered = true;
+  l.file_row = order;
 }
 
 }  // namespace
@@ -224,6 +226,15 @@ Landmarks3d parse_pp(std::string_view bytes, const std::string& name) {
   l.points = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(xyz.data(), xyz.size() / 3, 3);
   check_points(l.points, name);
   return l;
+}
+
+std::string landmark_label(const Landmarks3d& l, int i, const std::string& file) {
+  const int row = i < static_cast<int>(l.file_row.size()) ? l.file_row[i] : i;
+  const bool named = row < static_cast<int>(l.names.size()) && !l.names[row].empty() && l.names[row] != std::to_string(row);
+  if (row == i && !named) return "";
+  std::string s = "point " + std::to_string(row) + " of " + std::filesystem::path(file).filename().string() + ", from 0";
+  if (named) s += ", '" + l.names[row] + "'";
+  return s;
 }
 
 Landmarks3d read_landmarks_3d(const std::string& path) {

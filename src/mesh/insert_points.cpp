@@ -128,10 +128,15 @@ PointInsertion insert_points(LabeledSurface& s, const Eigen::MatrixX3d& points, 
   const double diag = (s.mesh.V.colwise().maxCoeff() - s.mesh.V.colwise().minCoeff()).norm();
   const double max_d = o.max_distance > 0 ? o.max_distance : 0.05 * diag;
   Inserter ins(s);
+  const auto name = [&](int i) {
+    std::string n = std::string(o.what) + " " + std::to_string(i);
+    if (i < static_cast<int>(o.labels.size()) && !o.labels[i].empty()) n += " (" + o.labels[i] + ")";
+    return n;
+  };
   std::map<int, int> owner;  // vertex -> point
   for (int i = 0; i < points.rows(); ++i) {
     const Eigen::Vector3d p = points.row(i).transpose();
-    if (!p.allFinite()) throw InvalidInputError(std::string(o.what) + " " + std::to_string(i) + " has a non-finite coordinate");
+    if (!p.allFinite()) throw InvalidInputError(name(i) + " has a non-finite coordinate");
     int best = -1;
     double best_d2 = INFINITY;
     Eigen::Vector3d best_b(1, 0, 0);
@@ -148,7 +153,7 @@ PointInsertion insert_points(LabeledSurface& s, const Eigen::MatrixX3d& points, 
     }
     const double d = std::sqrt(best_d2);
     if (d > max_d)
-      throw InvalidInputError(std::string(o.what) + " " + std::to_string(i) + " is " + std::to_string(d) +
+      throw InvalidInputError(name(i) + " is " + std::to_string(d) +
                               " from the surface, farther than the tolerance " + std::to_string(max_d) +
                               " (is it on this surface, in the same units and frame?)");
     const int f = best;
@@ -182,8 +187,7 @@ PointInsertion insert_points(LabeledSurface& s, const Eigen::MatrixX3d& points, 
       }
     }
     if (auto it = owner.find(vtx); it != owner.end())
-      throw InvalidInputError(std::string(o.what) + "s " + std::to_string(it->second) + " and " + std::to_string(i) +
-                              " coincide (both at surface vertex " + std::to_string(vtx) + ")");
+      throw InvalidInputError(name(it->second) + " and " + name(i) + " coincide (both at surface vertex " + std::to_string(vtx) + ")");
     owner[vtx] = i;
     out.vertex.push_back(vtx);
     out.distance.push_back((s.mesh.V.row(vtx) - p.transpose()).norm());

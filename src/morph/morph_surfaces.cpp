@@ -38,7 +38,8 @@ PreparedFace prepare_face(const Mesh& mesh, const Eigen::MatrixX3d& landmarks, c
 }
 
 FaceRegistration register_faces(PreparedFace source, PreparedFace target, const SurfaceGraphDesign& design,
-                                RegistrationMethod method, bool source_map) {
+                                RegistrationMethod method, bool source_map, const std::string& source_name,
+                                const std::string& target_name) {
   using clock = std::chrono::steady_clock;
   FaceRegistration r;
   const auto t0 = clock::now();
@@ -47,7 +48,7 @@ FaceRegistration register_faces(PreparedFace source, PreparedFace target, const 
                             " landmarks and the target " + std::to_string(target.landmarks.vertex.size()) +
                             "; they must correspond one to one");
   r.graphs = build_surface_graphs(source.scan.surface, source.landmarks.vertex, target.scan.surface,
-                                  target.landmarks.vertex, design);
+                                  target.landmarks.vertex, design, source_name, target_name);
   const auto t1 = clock::now();
   RegistrationOptions ro;
   ro.method = method;

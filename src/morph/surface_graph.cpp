@@ -19,6 +19,7 @@
 #include "gcmap/map/planar_map.hpp"
 #include "gcmap/mesh/topology.hpp"
 #include "gcmap/morph/feature_graph.hpp"
+#include "gcmap/morph/three_connected.hpp"
 
 namespace gcmap::morph {
 namespace {
@@ -143,6 +144,18 @@ std::vector<std::vector<int>> cut_segments(LabeledSurface& s, std::vector<Eigen:
     lo.row(f) = uv[m.F(f, 0)].cwiseMin(uv[m.F(f, 1)]).cwiseMin(uv[m.F(f, 2)]).transpose();
     hi.row(f) = uv[m.F(f, 0)].cwiseMax(uv[m.F(f, 1)]).cwiseMax(uv[m.F(f, 2)]).transpose();
   }
+  // Faces by a uniform grid over their uv boxes (about one face per cell), so that a segment looks at the faces near
+  // it only; candidates in ascending order, as a scan over all faces would meet them.
+  Eigen::Vector2d glo = lo.colwise().minCoeff().transpose(), ghi = hi.colwise().maxCoeff().transpose();
+  const int gn = std::clamp(static_cast<int>(std::sqrt(static_cast<double>(nf0))), 1, 2048);
+  const Eigen::Vector2d gsize = (ghi - glo).cwiseMax(1e-300);
+  const auto gcell = [&](double x, int axis) {
+    return std::clamp(static_cast<int>((x - glo[axis]) / gsize[axis] * gn), 0, gn - 1);
+  };
+  std::vector<std::vector<int>> grid(static_cast<size_t>(gn) * gn);
+  for (int f = 0; f < nf0; ++f)
+    for (int y = gcell(lo(f, 1), 1); y <= gcell(hi(f, 1), 1); ++y)
+      for (int x = gcell(lo(f, 0), 0); x <= gcell(hi(f, 0), 0); ++x) grid[static_cast<size_t>(y) * gn + x].push_back(f);
   VertexAppender app(s, uv);
   // Points of each segment: (t, vertex). Edge points per mesh edge: (λ from the smaller vertex, vertex).
   std::vector<std::vector<std::pair<double, int>>> seg_points(segs.size());
@@ -156,7 +169,15 @@ std::vector<std::vector<int>> cut_segments(LabeledSurface& s, std::vector<Eigen:
     const double eps = 1e-10 * std::sqrt(len2);
     std::set<std::pair<int, int>> seen;
     std::set<int> seen_v;
-    for (int f = 0; f < nf0; ++f) {
+    std::vector<int> near;
+    for (int y = gcell(slo.y(), 1); y <= gcell(shi.y(), 1); ++y)
+      for (int x = gcell(slo.x(), 0); x <= gcell(shi.x(), 0); ++x) {
+        const auto& c = grid[static_cast<size_t>(y) * gn + x];
+        near.insert(near.end(), c.begin(), c.end());
+      }
+    std::sort(near.begin(), near.end());
+    near.erase(std::unique(near.begin(), near.end()), near.end());
+    for (int f : near) {
       if (lo(f, 0) > shi.x() || hi(f, 0) < slo.x() || lo(f, 1) > shi.y() || hi(f, 1) < slo.y()) continue;
       for (int k = 0; k < 3; ++k) {
         const int v = m.F(f, k);
@@ -285,6 +306,43 @@ std::vector<std::vector<int>> cut_segments(LabeledSurface& s, std::vector<Eigen:
   return chains;
 }
 
+// Pairs (i < j) of the straight edges (node ids; `pos` gives a node's position) for which `meet(i, j)` holds, with
+// only the pairs whose boxes share a cell of a uniform grid tested (about √edges cells a side): near-linear for the
+// short edges of a landmark graph instead of all pairs.
+template <typename Pos, typename Meet>
+std::vector<std::pair<int, int>> meeting_pairs(const std::vector<std::array<int, 2>>& edges, const Pos& pos,
+                                               const Meet& meet) {
+  std::vector<std::pair<int, int>> out;
+  const int m = static_cast<int>(edges.size());
+  if (m < 2) return out;
+  Eigen::Vector2d lo(INFINITY, INFINITY), hi(-INFINITY, -INFINITY);
+  std::vector<Eigen::Vector4d> box(m);
+  for (int i = 0; i < m; ++i) {
+    const Eigen::Vector2d p = pos(edges[i][0]), q = pos(edges[i][1]);
+    box[i] << p.cwiseMin(q), p.cwiseMax(q);
+    lo = lo.cwiseMin(p.cwiseMin(q)), hi = hi.cwiseMax(p.cwiseMax(q));
+  }
+  const int g = std::clamp(static_cast<int>(std::sqrt(static_cast<double>(m))), 1, 1024);
+  const Eigen::Vector2d size = (hi - lo).cwiseMax(1e-300);
+  const auto cell = [&](double x, double l, double s) { return std::clamp(static_cast<int>((x - l) / s * g), 0, g - 1); };
+  std::vector<std::vector<int>> cells(static_cast<size_t>(g) * g);
+  for (int i = 0; i < m; ++i)
+    for (int y = cell(box[i][1], lo.y(), size.y()); y <= cell(box[i][3], lo.y(), size.y()); ++y)
+      for (int x = cell(box[i][0], lo.x(), size.x()); x <= cell(box[i][2], lo.x(), size.x()); ++x)
+        cells[static_cast<size_t>(y) * g + x].push_back(i);
+  std::set<std::pair<int, int>> tested;
+  for (const auto& c : cells)
+    for (size_t a = 0; a < c.size(); ++a)
+      for (size_t b = a + 1; b < c.size(); ++b) {
+        const int i = std::min(c[a], c[b]), j = std::max(c[a], c[b]);
+        if (box[i][0] > box[j][2] || box[j][0] > box[i][2] || box[i][1] > box[j][3] || box[j][1] > box[i][3]) continue;
+        if (!tested.insert({i, j}).second) continue;
+        if (meet(i, j)) out.push_back({i, j});
+      }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 struct Embedding {
   std::vector<Eigen::Vector2d> uv;  // rotated disk map, per vertex
   std::vector<int> node_vertex;     // per node id
@@ -305,7 +363,7 @@ Embedding embed_nodes(LabeledSurface& s, const std::vector<int>& landmark_vertex
   for (int i : d.nodes) {
     const int v = landmark_vertex[i];
     if (t0.is_boundary_vertex(v))
-      throw InvalidInputError(what + ": landmark " + std::to_string(i) +
+      throw InvalidInputError(what + ": " + node_name(d, i) +
                               " lies on the surface's boundary; graph nodes on the boundary are placed by the graph");
     e.node_vertex[i] = v;
     c += pm.uv.row(v).transpose();
@@ -434,7 +492,11 @@ Embedding embed_nodes(LabeledSurface& s, const std::vector<int>& landmark_vertex
 }  // namespace
 
 std::string node_name(const SurfaceGraphDesign& d, int id) {
-  return id < d.landmarks ? "landmark " + std::to_string(id) : "boundary node " + std::to_string(id - d.landmarks);
+  if (id >= d.landmarks) return "boundary node " + std::to_string(id - d.landmarks);
+  std::string n = "landmark " + std::to_string(id);
+  if (id < static_cast<int>(d.landmark_labels.size()) && !d.landmark_labels[id].empty())
+    n += " (" + d.landmark_labels[id] + ")";
+  return n;
 }
 
 SurfaceGraphDesign automatic_design(int landmarks, int boundary_nodes) {
@@ -533,36 +595,9 @@ SurfaceGraphDesign read_graph_design(const std::string& path, int landmarks) {
   return d;
 }
 
-bool is_three_connected(int n, const std::vector<std::array<int, 2>>& edges, const std::vector<int>& outer) {
-  // Nodes 0..n−1 plus the outside node n.
-  std::vector<std::vector<int>> adj(n + 1);
-  for (auto [a, b] : edges) adj[a].push_back(b), adj[b].push_back(a);
-  for (int v : outer) adj[n].push_back(v), adj[v].push_back(n);
-  const int N = n + 1;
-  if (N < 4) return false;
-  std::vector<int> mark(N);
-  for (int x = 0; x < N; ++x)
-    for (int y = x + 1; y < N; ++y) {
-      std::fill(mark.begin(), mark.end(), 0);
-      mark[x] = mark[y] = 1;
-      int start = 0;
-      while (start == x || start == y) ++start;
-      std::vector<int> stack{start};
-      mark[start] = 1;
-      int seen = 1;
-      while (!stack.empty()) {
-        const int v = stack.back();
-        stack.pop_back();
-        for (int w : adj[v])
-          if (!mark[w]) mark[w] = 1, ++seen, stack.push_back(w);
-      }
-      if (seen != N - 2) return false;
-    }
-  return true;
-}
-
 SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>& vertex_a, LabeledSurface sb,
-                                      const std::vector<int>& vertex_b, const SurfaceGraphDesign& d) {
+                                      const std::vector<int>& vertex_b, const SurfaceGraphDesign& d,
+                                      const std::string& name_a, const std::string& name_b) {
   const int L = d.landmarks, B = d.boundary_nodes;
   if (static_cast<int>(vertex_a.size()) != L || static_cast<int>(vertex_b.size()) != L)
     throw InvalidInputError("the two surfaces have " + std::to_string(vertex_a.size()) + " and " +
@@ -572,7 +607,7 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
     throw InvalidInputError("too few landmarks for a feature graph: " + std::to_string(d.nodes.size()) + " (at least 3)");
   if (B < 3) throw InvalidInputError("a feature graph needs at least 3 boundary nodes");
   SurfaceGraphPair out;
-  Embedding ea = embed_nodes(sa, vertex_a, d, "source"), eb = embed_nodes(sb, vertex_b, d, "target");
+  Embedding ea = embed_nodes(sa, vertex_a, d, name_a), eb = embed_nodes(sb, vertex_b, d, name_b);
   std::vector<int> ids(d.nodes);
   for (int k = 0; k < B; ++k) ids.push_back(L + k);
   const auto pos = [&](const Embedding& e, int id) { return e.uv[e.node_vertex[id]]; };
@@ -601,15 +636,15 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
     for (const Embedding* e : {&ea, &eb}) {
       for (size_t j = i + 1; j < req.size(); ++j)
         if (meets(req[i], req[j], *e))
-          throw InvalidInputError("graph edges " + ename(req[i]) + " and " + ename(req[j]) + " cross in the " +
-                                  (e == &ea ? "source" : "target") + "'s disk map");
+          throw InvalidInputError("graph edges " + ename(req[i]) + " and " + ename(req[j]) + " cross in the disk map of " +
+                                  (e == &ea ? name_a : name_b));
       for (int id : ids)
         if (id != req[i][0] && id != req[i][1]) {
           const Eigen::Vector2d p = pos(*e, req[i][0]), q = pos(*e, req[i][1]), x = pos(*e, id);
           const double t = (x - p).dot(q - p) / (q - p).squaredNorm();
           if (std::abs(orient(p, q, x)) <= 1e-12 * (q - p).squaredNorm() && t > 0 && t < 1)
-            throw InvalidInputError("graph edge " + ename(req[i]) + " passes through " + node_name(d, id) + " in the " +
-                                    (e == &ea ? "source" : "target") + "'s disk map");
+            throw InvalidInputError("graph edge " + ename(req[i]) + " passes through " + node_name(d, id) + " in the disk map of " +
+                                    (e == &ea ? name_a : name_b));
         }
     }
   }
@@ -645,19 +680,19 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
       edges.push_back(e);
       required.push_back(0);
     }
-    // Drop completion edges that meet another edge in either surface, most meetings first.
+    // Drop completion edges that meet another edge in either surface, most meetings first (the meeting pairs found
+    // once through a grid, the counts kept up to date as edges go).
     std::vector<char> alive(edges.size(), 1);
-    while (true) {
-      std::vector<int> count(edges.size(), 0);
-      int total = 0;
-      for (size_t e = 0; e < edges.size(); ++e) {
-        if (!alive[e]) continue;
-        for (size_t f = e + 1; f < edges.size(); ++f) {
-          if (!alive[f] || (required[e] && required[f])) continue;
-          if (meets(edges[e], edges[f], ea) || meets(edges[e], edges[f], eb)) ++count[e], ++count[f], ++total;
-        }
+    std::vector<std::vector<int>> partners(edges.size());
+    std::vector<int> count(edges.size(), 0);
+    for (const Embedding* e : {&ea, &eb})
+      for (auto [i, j] : meeting_pairs(edges, [&](int id) { return pos(*e, id); },
+                                       [&](int i, int j) { return meets(edges[i], edges[j], *e); })) {
+        if (required[i] && required[j]) continue;
+        if (std::find(partners[i].begin(), partners[i].end(), j) != partners[i].end()) continue;
+        partners[i].push_back(j), partners[j].push_back(i), ++count[i], ++count[j];
       }
-      if (total == 0) break;
+    while (true) {
       int worst = -1;
       for (size_t e = 0; e < edges.size(); ++e) {
         if (!alive[e] || required[e] || count[e] == 0) continue;
@@ -665,6 +700,9 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
       }
       if (worst < 0) break;
       alive[worst] = 0;
+      for (int f : partners[worst])
+        if (alive[f]) --count[f];
+      count[worst] = 0;
       ++out.dropped_edges;
     }
     std::vector<std::array<int, 2>> kept;
@@ -683,25 +721,17 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
                               " needed): add edges at it, or let the graph be completed");
   }
   // Planarity of the final graph in both surfaces (for a given graph without completion this is the check).
-  for (size_t i = 0; i < edges.size(); ++i)
-    for (size_t j = i + 1; j < edges.size(); ++j)
-      for (const Embedding* e : {&ea, &eb})
-        if (meets(edges[i], edges[j], *e))
-          throw InvalidInputError("graph edges " + ename(edges[i]) + " and " + ename(edges[j]) + " cross in the " +
-                                  (e == &ea ? "source" : "target") + "'s disk map");
+  for (const Embedding* e : {&ea, &eb}) {
+    const auto pairs = meeting_pairs(edges, [&](int id) { return pos(*e, id); },
+                                     [&](int i, int j) { return meets(edges[i], edges[j], *e); });
+    if (!pairs.empty())
+      throw InvalidInputError("graph edges " + ename(edges[pairs[0].first]) + " and " + ename(edges[pairs[0].second]) +
+                              " cross in the disk map of " + (e == &ea ? name_a : name_b) + " (" +
+                              std::to_string(pairs.size()) + " crossing pairs in all)");
+  }
   const size_t inner_edges = edges.size();
   for (int k = 0; k < B; ++k) edges.push_back({L + k, L + (k + 1) % B});
   out.edges = edges;
-  // Three-connectivity of the graph with an outside node joined to the boundary nodes (node ids compacted).
-  {
-    std::map<int, int> compact;
-    for (int id : ids) compact[id] = static_cast<int>(compact.size());
-    std::vector<std::array<int, 2>> ce;
-    for (auto [a, b] : edges) ce.push_back({compact[a], compact[b]});
-    std::vector<int> outer;
-    for (int k = 0; k < B; ++k) outer.push_back(compact[L + k]);
-    out.three_connected = is_three_connected(static_cast<int>(ids.size()), ce, outer);
-  }
   // Insert the chains and label the regions on each surface.
   std::vector<std::string> seg_names;
   for (size_t i = 0; i < inner_edges; ++i) seg_names.push_back(ename(edges[i]));
@@ -760,14 +790,17 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
       }
       for (size_t i = 1; i + 1 < ch.size(); ++i) {
         if (node_vertices.count(ch[i]))
-          throw InvalidInputError("graph edge " + nm + " touches another node on the " + (side ? "target" : "source"));
+          throw InvalidInputError("graph edge " + nm + " touches another node on " + (side ? name_b : name_a));
         if (auto it = owner.find(ch[i]); it != owner.end())
-          throw InvalidInputError("graph edges " + ename(edges[it->second]) + " and " + nm + " touch on the " +
-                                  (side ? "target" : "source") + " surface");
+          throw InvalidInputError("graph edges " + ename(edges[it->second]) + " and " + nm + " touch on " +
+                                  (side ? name_b : name_a));
         owner[ch[i]] = static_cast<int>(c);
       }
     }
     // Regions: faces connected across non-graph edges; key: the nodes on the region.
+    std::map<int, std::vector<int>> node_of_vertex;
+    for (size_t n = 0; n < e.node_vertex.size(); ++n)
+      if (e.node_vertex[n] >= 0) node_of_vertex[e.node_vertex[n]].push_back(static_cast<int>(n));
     std::vector<int> region(s.mesh.num_faces(), -1);
     std::vector<std::vector<int>> keys;
     for (int f0 = 0; f0 < s.mesh.num_faces(); ++f0) {
@@ -780,9 +813,7 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
         const int f = q[qi];
         for (int k = 0; k < 3; ++k) {
           const int v = s.mesh.F(f, k);
-          if (node_vertices.count(v))
-            for (size_t n = 0; n < e.node_vertex.size(); ++n)
-              if (e.node_vertex[n] == v) key.insert(static_cast<int>(n));
+          if (auto it = node_of_vertex.find(v); it != node_of_vertex.end()) key.insert(it->second.begin(), it->second.end());
           const int h = t.twin(3 * f + k);
           if (h < 0) continue;
           const int u = s.mesh.F(f, k), w = s.mesh.F(f, (k + 1) % 3);
@@ -798,6 +829,26 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
     g.disk_uv.resize(static_cast<int>(e.uv.size()), 2);
     for (size_t v = 0; v < e.uv.size(); ++v) g.disk_uv.row(static_cast<int>(v)) = e.uv[v].transpose();
     g.node_vertex = e.node_vertex;
+  }
+  // Three-connectivity of the graph with an outside node joined to the boundary nodes (node ids compacted), from
+  // its faces on the source: the regions and the triangles outside node – b_k – b_k+1.
+  {
+    std::map<int, int> compact;
+    for (int id : ids) compact[id] = static_cast<int>(compact.size());
+    const int o = static_cast<int>(ids.size());
+    std::vector<std::array<int, 2>> ce;
+    for (auto [a, b] : edges) ce.push_back({compact[a], compact[b]});
+    std::vector<std::vector<int>> faces;
+    for (const auto& k : keys_a) {
+      std::vector<int> f;
+      for (int id : k) f.push_back(compact[id]);
+      faces.push_back(std::move(f));
+    }
+    for (int k = 0; k < B; ++k) {
+      ce.push_back({compact[L + k], o});
+      faces.push_back({o, compact[L + k], compact[L + (k + 1) % B]});
+    }
+    out.three_connected = is_three_connected_plane(o + 1, ce, faces);
   }
   // Same regions on both surfaces, numbered in key order and named.
   std::vector<std::vector<int>> sorted_a = keys_a, sorted_b = keys_b;

@@ -184,3 +184,52 @@ def test_morph_faces_equals_the_cli(tmp_path):
         np.testing.assert_allclose(rows_sorted(f.vertices), rows_sorted(m.frames[i]), rtol=0, atol=1e-6)
     with pytest.raises(gcmap.InvalidInputError):
         gcmap.morph_faces(s.vertices, s.faces, ls[:60], t.vertices, t.faces, lt)
+
+
+@pytest.mark.skipif(not getattr(gcmap, "has_morph", False), reason="built without the morph stage")
+def test_morph_faces_report_equals_the_cli_report(tmp_path):
+    # One pipeline (morph::register_face_pair) behind both: the same report for the same pair and options, method and
+    # max_distance included (the Python copy used to ignore them), apart from what only the CLI knows (file names,
+    # colours, frames, timings).
+    d = data_root() / "faces_menpo3d"
+    s, t = gcmap.read_surface(str(d / "james.obj")), gcmap.read_surface(str(d / "template.ply"))
+    ls, lt = gcmap.read_landmarks(str(d / "james.ljson")), gcmap.read_landmarks(str(d / "template.ljson"))
+    m = gcmap.morph_faces(s.vertices, s.faces, ls, t.vertices, t.faces, lt, frames=2, method="uniform",
+                          max_distance=0.5)
+    cli("morph", d / "james.obj", d / "template.ply", "--landmarks-src", d / "james.ljson", "--landmarks-tgt",
+        d / "template.ljson", "--frames", "2", "--method", "uniform", "--max-distance", "0.5", "-q", "-o", tmp_path / "m")
+    ref = json.loads((tmp_path / "m/report.json").read_text())
+
+    def comparable(r):
+        r = json.loads(json.dumps(r))
+        for k in ("seconds", "frames"):
+            r.pop(k, None)
+        for side in ("source", "target"):
+            r[side].pop("file", None)
+            r[side].pop("colours", None)
+        for k in ("source_file", "target_file", "source_reordered_to_ibug68", "target_reordered_to_ibug68"):
+            r["landmarks"].pop(k, None)
+        return r
+
+    assert m.report["registration_method"] == "uniform"
+    a, b = comparable(m.report), comparable(ref)
+    # the solves run in parallel: floating-point values agree to rounding, everything else exactly
+
+    def close(x, y, path=""):
+        if isinstance(x, dict):
+            assert x.keys() == y.keys(), path
+            for k in x:
+                close(x[k], y[k], path + "/" + k)
+        elif isinstance(x, list):
+            assert len(x) == len(y), path
+            for i, (u, v) in enumerate(zip(x, y)):
+                close(u, v, f"{path}[{i}]")
+        elif isinstance(x, float) or isinstance(y, float):
+            assert abs(x - y) <= 1e-6 * max(1.0, abs(y)), path
+        else:
+            assert x == y, path
+
+    close(a, b)
+    # max_distance reaches the library: a tolerance below james's largest projection distance (0.18) refuses
+    with pytest.raises(gcmap.InvalidInputError, match="farther than the tolerance"):
+        gcmap.morph_faces(s.vertices, s.faces, ls, t.vertices, t.faces, lt, frames=2, max_distance=0.01)

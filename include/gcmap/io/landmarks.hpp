@@ -17,7 +17,13 @@ struct Landmarks3d {
   /// True when an LJSON file's groups were the seven iBUG-68 groups in another order and the points were put in the
   /// standard iBUG-68 order (jaw 0–16, brows 17–26, nose 27–35, eyes 36–47, mouth 48–67) by them.
   bool reordered = false;
+  /// Per point its row in the file (0-based; differs from the point's index when reordered).
+  std::vector<int> file_row;
 };
+
+/// How the user knows point i of `l` read from `file`, for messages: "point 30 of james.ljson" (the file's row,
+/// 0-based as menpo and the file count), with its name when the file gives one.
+std::string landmark_label(const Landmarks3d& l, int i, const std::string& file);
 
 /// Reads landmarks by extension (".ljson" / ".json", ".pp", else CSV). Throws IoError naming the file and the line
 /// or element: a missing or malformed file, no points, a non-finite coordinate, rows of different lengths.

@@ -2,6 +2,7 @@
 // Landmarks made mesh vertices: each point is projected onto the nearest point of the surface and inserted there as
 // a vertex (its face split in three, or its edge in two when it lies on one), never snapped to a far vertex.
 #include <Eigen/Core>
+#include <string>
 #include <vector>
 
 #include "gcmap/mesh/labeled_surface.hpp"
@@ -16,6 +17,8 @@ struct InsertOptions {
   double snap_fraction = 0.02;
   /// What the points are called in messages ("landmark").
   const char* what = "landmark";
+  /// Per point how the user knows it, added to messages ("landmark 18 (point 30 of f.ljson)"); may be empty.
+  std::vector<std::string> labels;
 };
 
 struct PointInsertion {

@@ -10,6 +10,7 @@
 
 #include "gcmap/graph/atlas_graph.hpp"
 #include "gcmap/mesh/labeled_surface.hpp"
+#include "gcmap/morph/three_connected.hpp"
 #include "gcmap/register/compare_graphs.hpp"
 
 namespace gcmap::morph {
@@ -33,6 +34,8 @@ struct SurfaceGraphDesign {
   /// dropping completion edges that cross in either surface. False: `edges` are the whole graph.
   bool complete = true;
   std::vector<std::string> groups;          ///< per landmark a group name, for region names (may be empty)
+  /// Per landmark how the user knows it in messages (e.g. "point 30 of james.ljson"); empty: "landmark i".
+  std::vector<std::string> landmark_labels;
 };
 
 /// Automatic graph for any landmark set: all landmarks, `boundary_nodes` boundary nodes, Delaunay completion.
@@ -64,7 +67,7 @@ struct SurfaceGraphPair {
   std::vector<std::string> region_names;  ///< per label id
   int dropped_edges = 0;                  ///< completion edges removed because they crossed in one surface
   GraphComparison comparison;             ///< of a and b (consistent by construction; checked)
-  bool three_connected = false;           ///< graph-theoretic check of the graph plus an outside node
+  bool three_connected = false;           ///< the graph plus an outside node (is_three_connected_plane)
 };
 
 /// Builds the graph of `design` on both surfaces. `a`, `b`: prepared disks (prepare_scan) with the landmarks inserted
@@ -73,14 +76,13 @@ struct SurfaceGraphPair {
 /// nodes, a node on the boundary, two nodes coinciding in a disk map, required edges that cross (or pass through a
 /// node) in one surface, a node left with fewer than 3 edges, regions that differ between the surfaces; TopologyError
 /// when an inserted chain is broken (a bug, named by its edge).
+/// `name_a`, `name_b` name the surfaces in messages (their files).
 SurfaceGraphPair build_surface_graphs(LabeledSurface a, const std::vector<int>& vertex_a, LabeledSurface b,
-                                      const std::vector<int>& vertex_b, const SurfaceGraphDesign& design);
+                                      const std::vector<int>& vertex_b, const SurfaceGraphDesign& design,
+                                      const std::string& name_a = "source", const std::string& name_b = "target");
 
-/// Whether a plane graph (nodes 0..n−1, edges) with an extra node joined to `outer` nodes is 3-connected (no
-/// separating pair of nodes; checked by removing every pair).
-bool is_three_connected(int n, const std::vector<std::array<int, 2>>& edges, const std::vector<int>& outer);
-
-/// Name of node id `id` for messages: "landmark 12" or "boundary node 3".
+/// Name of node id `id` for messages: "landmark 12" (followed by its label when the design has one, e.g. "landmark 18
+/// (point 30 of james.ljson)") or "boundary node 3".
 std::string node_name(const SurfaceGraphDesign& d, int id);
 
 }  // namespace gcmap::morph

@@ -1,0 +1,145 @@
+// The face-pair pipeline of `gcmap morph` and gcmap.morph_faces (one copy for both front-ends).
+#include "gcmap/morph/register_face_pair.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+
+#include "gcmap/errors.hpp"
+#include "gcmap/map/planar_map.hpp"
+
+namespace gcmap::morph {
+namespace {
+
+// Faces of `uv` over `mesh` that are flipped or degenerate (as check_map counts them), per region, in words:
+// "3 flipped and 12 degenerate faces (12 below the area floor: crowded, not folded) in regions nose_5 (10),
+// ...".
+std::string describe_bad_faces(const LabeledSurface& s, const Eigen::MatrixX2d& uv, const MapChecks& c) {
+  const Mesh& m = s.mesh;
+  std::vector<double> area(m.num_faces());
+  for (int f = 0; f < m.num_faces(); ++f) {
+    const Eigen::Vector2d a = uv.row(m.F(f, 0)), b = uv.row(m.F(f, 1)), d = uv.row(m.F(f, 2));
+    area[f] = 0.5 * ((b - a).x() * (d - a).y() - (b - a).y() * (d - a).x());
+  }
+  std::vector<double> pos;
+  double total = 0;
+  for (double a : area)
+    if (a > 0) pos.push_back(a), total += a;
+  double median = 0;
+  if (!pos.empty()) {
+    std::nth_element(pos.begin(), pos.begin() + pos.size() / 2, pos.end());
+    median = pos[pos.size() / 2];
+  }
+  const double floor = std::max(kFaceAreaFloorOfMedian * median, kFaceAreaFloorOfDomain * total);
+  std::map<int, int> per_region;
+  for (int f = 0; f < m.num_faces(); ++f)
+    if (area[f] <= floor) ++per_region[s.face_labels.size() > f ? s.face_labels[f] : -1];
+  std::vector<std::pair<int, int>> worst(per_region.begin(), per_region.end());
+  std::sort(worst.begin(), worst.end(), [](auto x, auto y) { return x.second > y.second; });
+  std::string where;
+  for (size_t i = 0; i < worst.size() && i < 5; ++i) {
+    const int id = worst[i].first;
+    const LabelEntry* e = s.table.find(id);
+    where += std::string(i ? ", " : "") + (e ? e->name : "region " + std::to_string(id)) + " (" +
+             std::to_string(worst[i].second) + ")";
+  }
+  if (worst.size() > 5) where += " and " + std::to_string(worst.size() - 5) + " more regions";
+  std::string out =
+      std::to_string(c.flipped) + " flipped and " + std::to_string(c.degenerate) + " degenerate faces";
+  if (c.below_area_floor > 0)
+    out += " (" + std::to_string(c.below_area_floor) +
+           " of positive area below the floor of 1e-8 of the median: crowded, not folded)";
+  if (!where.empty()) out += " in " + where;
+  return out;
+}
+
+}  // namespace
+
+void FacePairOptions::validate() const {
+  if (!(max_distance >= 0) || !std::isfinite(max_distance))
+    throw InvalidInputError("max_distance must be a finite number ≥ 0 (0: 5% of the surface's size)");
+}
+
+FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput& target,
+                                        const FacePairOptions& o) {
+  using clock = std::chrono::steady_clock;
+  o.validate();
+  FacePairRegistration out;
+  const Eigen::Index L = source.landmarks.rows();
+  if (L != target.landmarks.rows())
+    throw InvalidInputError(source.landmarks_name + " has " + std::to_string(L) + " landmarks, " +
+                            target.landmarks_name + " has " + std::to_string(target.landmarks.rows()) +
+                            "; they must correspond");
+  if (L < 3)
+    throw InvalidInputError(source.landmarks_name + ": " + std::to_string(L) +
+                            " landmarks; a feature graph needs at least 3");
+  out.landmarks = static_cast<int>(L);
+  if (o.graph == "ibug68" || (o.graph.empty() && L == 68)) {
+    if (L != 68)
+      throw InvalidInputError("graph ibug68 needs 68 landmarks, the files have " + std::to_string(L));
+    out.design = ibug68_design();
+  } else if (o.graph.empty() || o.graph == "auto") {
+    out.design = automatic_design(static_cast<int>(L));
+  } else {
+    out.design = read_graph_design(o.graph, static_cast<int>(L));
+  }
+  out.design.landmark_labels = source.landmark_labels;
+  if (out.design.landmark_labels.empty()) out.design.landmark_labels = target.landmark_labels;
+  Mesh tgt = target.mesh;
+  Eigen::MatrixX3d lt = target.landmarks;
+  if (o.align) {
+    out.alignment = fit_similarity(target.landmarks, source.landmarks);
+    tgt.V = out.alignment.apply(tgt.V);
+    lt = out.alignment.apply(target.landmarks);
+  }
+  InsertOptions ins;
+  ins.max_distance = o.max_distance;
+  const auto t0 = clock::now();
+  ins.labels = source.landmark_labels;
+  PreparedFace ps = prepare_face(source.mesh, source.landmarks, source.name, ins);
+  ins.labels = target.landmark_labels;
+  PreparedFace pt = prepare_face(tgt, lt, target.name, ins);
+  const auto t1 = clock::now();
+  out.faces = register_faces(std::move(ps), std::move(pt), out.design, o.method, o.source_map, source.name,
+                             target.name);
+  out.faces.seconds_prepare = std::chrono::duration<double>(t1 - t0).count();
+  const Registration& r = out.faces.registration;
+  if (!r.h_checks.bijective())
+    throw SolverError("the registration of " + source.name + " onto " + target.name +
+                      " is not one-to-one: h (the source in the target's map) has " +
+                      describe_bad_faces(r.source.surface, r.h, r.h_checks) +
+                      "; try --method uniform, or fewer or farther-apart landmarks");
+  out.output_mesh = drop_filled(r.source.surface);
+  out.correspondence =
+      face_input_correspondence(out.faces, source.mesh.num_vertices(), tgt, &out.on_target_fill);
+  out.target_aligned = std::move(tgt);
+  nlohmann::json& j = out.report;
+  j = face_registration_json(out.faces);
+  j["graph"]["design"] = out.design.name;
+  j["landmarks"] = {{"count", L}};
+  const Similarity& sim = out.alignment;
+  j["alignment"] = {{"applied", o.align},
+                    {"scale", sim.scale},
+                    {"rotation", {sim.R.row(0), sim.R.row(1), sim.R.row(2)}},
+                    {"translation", sim.t}};
+  j["registration_method"] = registration_method_name(o.method);
+  j["correspondence"] = {{"mapped_source_vertices", out.correspondence.mapped_count()},
+                         {"source_vertices", out.correspondence.source_vertices},
+                         {"on_target_fill", out.on_target_fill}};
+  j["output_mesh"] = {{"vertices", out.output_mesh.mesh.num_vertices()},
+                      {"faces", out.output_mesh.mesh.num_faces()}};
+  j["seconds"]["prepare"] = out.faces.seconds_prepare;
+  return out;
+}
+
+Eigen::MatrixX3d face_pair_frame(const FacePairRegistration& r, double t) {
+  if (!(t >= 0 && t <= 1)) throw InvalidInputError("t must be between 0 and 1");
+  const Eigen::MatrixX3d P = morph_positions(r.faces.registration, t);
+  const int n = r.output_mesh.mesh.num_vertices();
+  Eigen::MatrixX3d f(n, 3);
+  for (int v = 0; v < n; ++v) f.row(v) = P.row(r.output_mesh.vertex_of[static_cast<size_t>(v)]);
+  return f;
+}
+
+}  // namespace gcmap::morph
