@@ -100,6 +100,23 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
   PreparedFace ps = prepare_face(source.mesh, source.landmarks, source.name, ins);
   ins.labels = target.landmark_labels;
   PreparedFace pt = prepare_face(tgt, lt, target.name, ins);
+  // Orientation: the two disks must be wound alike for their disk maps to agree (a scan saved with its
+  // triangles the other way round mirrors its map). Compared in the source's frame: the area-weighted mean
+  // normals of the prepared disks (a face scan's normals agree over most of it); the target's faces are
+  // turned when they disagree.
+  {
+    const Eigen::Matrix3d R =
+        o.align ? Eigen::Matrix3d::Identity() : fit_similarity(target.landmarks, source.landmarks).R;
+    const Eigen::MatrixX3d ns = face_normals(ps.scan.surface.mesh), nt = face_normals(pt.scan.surface.mesh);
+    const Eigen::VectorXd as = face_areas(ps.scan.surface.mesh), at = face_areas(pt.scan.surface.mesh);
+    const Eigen::Vector3d ms = (ns.transpose() * as).eval();
+    const Eigen::Vector3d mt = R * (nt.transpose() * at).eval();
+    out.orientation_agreement = ms.dot(mt) / std::max(ms.norm() * mt.norm(), 1e-300);
+    if (out.orientation_agreement < 0) {
+      pt.scan.surface.mesh.F.col(1).swap(pt.scan.surface.mesh.F.col(2));
+      out.target_turned = true;
+    }
+  }
   const auto t1 = clock::now();
   out.faces = register_faces(std::move(ps), std::move(pt), out.design, o.method, o.source_map, source.name,
                              target.name);
@@ -124,6 +141,8 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
                     {"rotation", {sim.R.row(0), sim.R.row(1), sim.R.row(2)}},
                     {"translation", sim.t}};
   j["registration_method"] = registration_method_name(o.method);
+  j["orientation"] = {{"target_turned", out.target_turned},
+                      {"mean_normal_agreement", out.orientation_agreement}};
   j["correspondence"] = {{"mapped_source_vertices", out.correspondence.mapped_count()},
                          {"source_vertices", out.correspondence.source_vertices},
                          {"on_target_fill", out.on_target_fill}};

@@ -44,6 +44,11 @@ struct FacePairRegistration {
   Similarity alignment;       ///< applied to the target (identity when not aligned)
   Mesh target_aligned;        ///< the target input surface after the alignment
   int landmarks = 0;
+  /// Whether the target's triangles were turned to be wound as the source's (a scan saved the other way
+  /// round), and the cosine between the two prepared disks' area-weighted mean normals (in the source's
+  /// frame) before that.
+  bool target_turned = false;
+  double orientation_agreement = 1;
   UnfilledMesh output_mesh;  ///< the frames' mesh: the registered source without fill faces
   SurfaceCorrespondence
       correspondence;  ///< source input vertex → target input face (see face_input_correspondence)
