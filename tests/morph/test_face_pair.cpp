@@ -117,3 +117,78 @@ TEST(MorphCli, ReversedWindingOfTheRealScan) {
   EXPECT_EQ(j["h"]["flipped_faces"].get<int>(), 0);
   EXPECT_TRUE(j["graph"]["three_connected"].get<bool>());
 }
+
+TEST(FacePair, AnyLandmarkCountFrom3To70OnAKnownWarp) {
+  // The source: a bump over the unit square on a 28×28 grid; the target: the same surface carried by a swirl
+  // about the centre (which keeps the bump's height), meshed on a 33×33 grid so that no vertices coincide.
+  // Source vertex at parameter p belongs at swirl(p). Landmarks: L points of a sunflower spiral in the middle
+  // of the square.
+  const double turn = 0.5;
+  const Mesh a = swirled(28, 0.0), b = swirled(33, turn);
+  const auto swirl = [&](const Eigen::Vector2d& p) {
+    const Eigen::Vector2d d = p - Eigen::Vector2d(0.5, 0.5);
+    const double t = turn * std::exp(-d.squaredNorm() / 0.08);
+    return Eigen::Vector3d(0.5 + std::cos(t) * d.x() - std::sin(t) * d.y(),
+                           0.5 + std::sin(t) * d.x() + std::cos(t) * d.y(),
+                           0.3 * std::exp(-d.squaredNorm() / 0.05));
+  };
+  for (int L : {3, 4, 5, 8, 12, 20, 35, 50, 70}) {
+    Eigen::MatrixX3d la(L, 3), lb(L, 3);
+    for (int i = 0; i < L; ++i) {
+      const double r = 0.33 * std::sqrt((i + 0.5) / L), th = 2.39996323 * i + 0.3;
+      const Eigen::Vector2d p(0.5 + r * std::cos(th), 0.5 + r * std::sin(th));
+      la.row(i) = swirl(p).transpose();
+      la(i, 0) = p.x(), la(i, 1) = p.y();  // the source is the unswirled surface
+      lb.row(i) = swirl(p).transpose();
+    }
+    morph::FacePairOptions o;
+    o.align = false;
+    morph::FacePairRegistration r;
+    const std::string e =
+        test::error_of([&] { r = morph::register_face_pair(input(a, la, "a"), input(b, lb, "b"), o); });
+    ASSERT_EQ(e, "") << L << " landmarks";
+    EXPECT_TRUE(r.faces.graphs.three_connected) << L;
+    // Error to the truth over the source's input vertices inside the landmarks' disk (the rim is placed by
+    // rule).
+    const Registration& reg = r.faces.registration;
+    double sum = 0;
+    int n = 0;
+    for (int v = 0; v < reg.source.surface.mesh.num_vertices(); ++v) {
+      const int in = reg.source.surface.original_vertex(v);
+      if (in < 0) continue;
+      const Eigen::Vector2d p(a.V(in, 0), a.V(in, 1));
+      if ((p - Eigen::Vector2d(0.5, 0.5)).norm() > 0.3) continue;
+      sum += (reg.deformed.row(v).transpose() - swirl(p)).norm();
+      ++n;
+    }
+    const double mean = sum / n;
+    RecordProperty("mean_error_" + std::to_string(L), std::to_string(mean));
+    std::printf("%d landmarks: mean error to the truth %.4f (of a unit square) over %d vertices\n", L, mean,
+                n);
+    EXPECT_LT(mean, L >= 20 ? 0.01 : 0.05) << L;  // measured 0.0186 at 3, 0.0067 at 20, 0.0017 at 70
+  }
+}
+
+TEST(MorphCli, TheTemplateOntoJamesSaysWhatFailed) {
+  // Issue 24 item 10: the documented pair the other way round. Until h is repaired where it crowds (the
+  // injective spread of branch maps), the refusal names the faces, their kind and their regions, never "(0
+  // flipped faces)".
+  GCMAP_DATA_OR_SKIP(root);
+  test::TempDir d;
+  const std::string f = root + "/faces_menpo3d/";
+  const auto r =
+      test::run_cli("morph " + f + "template.ply " + f + "james.obj --landmarks-src " + f +
+                    "template.ljson --landmarks-tgt " + f + "james.ljson -o " + d / "m --frames 2 -q");
+  if (r.exit_code == 0) {
+    const auto j = nlohmann::json::parse(test::read_text(d / "m/report.json"));
+    EXPECT_EQ(j["h"]["flipped_faces"].get<int>(), 0);
+    EXPECT_EQ(j["h"]["degenerate_faces"].get<int>(), 0);
+    return;
+  }
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_EQ(r.output.find("(0 flipped faces)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("template.ply onto"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("degenerate faces"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(" in "), std::string::npos) << r.output;  // the regions
+  EXPECT_FALSE(fs::exists(d / "m"));
+}
