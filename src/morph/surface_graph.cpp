@@ -356,7 +356,11 @@ Embedding embed_nodes(LabeledSurface& s, const std::vector<int>& landmark_vertex
   const Topology t0(s.mesh);
   const PlanarMap pm = disk_map(s.mesh, t0);
   if (!pm.checks.bijective())
-    throw TopologyError(what + ": its disk map folds (" + std::to_string(pm.checks.flipped) + " flipped faces)");
+    throw TopologyError(what + ": its unconstrained disk map is not one-to-one: " + std::to_string(pm.checks.flipped) +
+                        " flipped and " + std::to_string(pm.checks.degenerate) + " degenerate faces (" +
+                        std::to_string(pm.checks.below_area_floor) +
+                        " of positive area below the floor of 1e-8 of the median: crowded, not folded, e.g. a long "
+                        "thin piece of the scan or slivers around a landmark)");
   const int L = d.landmarks;
   e.node_vertex.assign(L + d.boundary_nodes, -1);
   Eigen::Vector2d c = Eigen::Vector2d::Zero();
