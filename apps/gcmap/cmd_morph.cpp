@@ -1,7 +1,6 @@
 // gcmap morph: graph-constrained registration and morphing of two disk-like surfaces with landmarks (faces;
 // dissertation §6.4.2, §6.5.2, Algorithm 5).
 #include <Eigen/Eigenvalues>
-
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -21,9 +20,9 @@
 #include "gcmap/morph/image_io.hpp"
 #include "gcmap/morph/morph_surfaces.hpp"
 #include "gcmap/morph/register_face_pair.hpp"
+#include "gcmap/prepare/face_labels.hpp"
 #include "gcmap/render/animation.hpp"
 #include "gcmap/render/html_page.hpp"
-#include "gcmap/prepare/face_labels.hpp"
 #endif
 
 namespace fs = std::filesystem;
@@ -32,7 +31,8 @@ namespace gcmap::cli {
 namespace {
 
 struct MorphOpts {
-  std::string src, tgt, landmarks_src, landmarks_tgt, graph, out, texture_src, texture_tgt, method = "intrinsic";
+  std::string src, tgt, landmarks_src, landmarks_tgt, graph, out, texture_src, texture_tgt,
+      method = "intrinsic";
   int frames = 20, gif_delay = 8, size = 400;
   double max_distance = 0;
   bool no_align = false, quiet = false, html = false;
@@ -95,7 +95,8 @@ int cmd_morph(const MorphOpts& o) {
   if (!(o.max_distance >= 0) || !std::isfinite(o.max_distance))
     throw InvalidInputError("--max-distance must be a finite number ≥ 0");
   // The cheap checks first: the landmark files (counts and the graph are checked by register_face_pair).
-  const io::Landmarks3d ls = io::read_landmarks_3d(o.landmarks_src), lt = io::read_landmarks_3d(o.landmarks_tgt);
+  const io::Landmarks3d ls = io::read_landmarks_3d(o.landmarks_src),
+                        lt = io::read_landmarks_3d(o.landmarks_tgt);
   // Every output, checked before any work; written at the end, together.
   const int digits = std::max(3, static_cast<int>(std::to_string(o.frames - 1).size()));
   auto frame_name = [&](int i) {
@@ -125,8 +126,8 @@ int cmd_morph(const MorphOpts& o) {
     for (int i = 0; i < l.points.rows(); ++i) in.landmark_labels.push_back(io::landmark_label(l, i, lfile));
     return in;
   };
-  const morph::FacePairRegistration pair =
-      morph::register_face_pair(side(src, ls, o.src, o.landmarks_src), side(tgt, lt, o.tgt, o.landmarks_tgt), fo);
+  const morph::FacePairRegistration pair = morph::register_face_pair(
+      side(src, ls, o.src, o.landmarks_src), side(tgt, lt, o.tgt, o.landmarks_tgt), fo);
   const morph::FaceRegistration& fr = pair.faces;
   const morph::SurfaceGraphDesign& design = pair.design;
   const int L = pair.landmarks;
@@ -175,10 +176,14 @@ int cmd_morph(const MorphOpts& o) {
   fig.panel_size = 480;
   const SurfaceMap& sm = fr.source_map;
   const std::string png_src = render_map_figure_png(
-      {panel(sm, sm.map.uv, "source " + fs::path(o.src).filename().string() + ": " + map_method_name(sm.map.method)),
-       panel(r.source, r.h, "source in the target's domain (h)")}, fig);
+      {panel(sm, sm.map.uv,
+             "source " + fs::path(o.src).filename().string() + ": " + map_method_name(sm.map.method)),
+       panel(r.source, r.h, "source in the target's domain (h)")},
+      fig);
   const std::string png_tgt = render_map_figure_png(
-      {panel(r.target, r.target.map.uv, "target " + fs::path(o.tgt).filename().string() + ": " + map_method_name(r.target.map.method))}, fig);
+      {panel(r.target, r.target.map.uv,
+             "target " + fs::path(o.tgt).filename().string() + ": " + map_method_name(r.target.map.method))},
+      fig);
   const SurfaceCorrespondence& corr = pair.correspondence;
   report = pair.report;
   report["source"]["file"] = o.src, report["target"]["file"] = o.tgt;

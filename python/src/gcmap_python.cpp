@@ -289,10 +289,10 @@ struct FaceMorphResult {
   json report;
 };
 
-FaceMorphResult morph_faces(const Eigen::MatrixX3d& sv, const Eigen::MatrixX3i& sf, const Eigen::MatrixX3d& sl,
-                            const Eigen::MatrixX3d& tv, const Eigen::MatrixX3i& tf, const Eigen::MatrixX3d& tl,
-                            const std::string& graph, int frames, bool align, const std::string& method,
-                            double max_distance) {
+FaceMorphResult morph_faces(const Eigen::MatrixX3d& sv, const Eigen::MatrixX3i& sf,
+                            const Eigen::MatrixX3d& sl, const Eigen::MatrixX3d& tv,
+                            const Eigen::MatrixX3i& tf, const Eigen::MatrixX3d& tl, const std::string& graph,
+                            int frames, bool align, const std::string& method, double max_distance) {
   if (frames < 2 || frames > 1000) throw InvalidInputError("frames: must be between 2 and 1000");
   morph::FacePairOptions o;
   o.graph = graph;
@@ -305,7 +305,8 @@ FaceMorphResult morph_faces(const Eigen::MatrixX3d& sv, const Eigen::MatrixX3i& 
   const morph::FacePairRegistration r = morph::register_face_pair(a, b, o);
   FaceMorphResult out;
   out.faces = r.output_mesh.mesh.F;
-  for (int i = 0; i < frames; ++i) out.frames.push_back(morph::face_pair_frame(r, static_cast<double>(i) / (frames - 1)));
+  for (int i = 0; i < frames; ++i)
+    out.frames.push_back(morph::face_pair_frame(r, static_cast<double>(i) / (frames - 1)));
   out.correspondence = r.correspondence;  // weights are read in the aligned target
   out.report = r.report;
   return out;
@@ -506,17 +507,20 @@ PYBIND11_MODULE(_gcmap, m) {
       .def_property_readonly("report", [](const FaceMorphResult& r) { return to_python(r.report); });
   m.def(
       "morph_faces",
-      [](const Eigen::MatrixX3d& sv, const Eigen::MatrixX3i& sf, const Eigen::MatrixX3d& sl, const Eigen::MatrixX3d& tv,
-         const Eigen::MatrixX3i& tf, const Eigen::MatrixX3d& tl, const std::string& graph, int frames, bool align,
-         const std::string& method, double max_distance) {
+      [](const Eigen::MatrixX3d& sv, const Eigen::MatrixX3i& sf, const Eigen::MatrixX3d& sl,
+         const Eigen::MatrixX3d& tv, const Eigen::MatrixX3i& tf, const Eigen::MatrixX3d& tl,
+         const std::string& graph, int frames, bool align, const std::string& method, double max_distance) {
         py::gil_scoped_release release;
         return morph_faces(sv, sf, sl, tv, tf, tl, graph, frames, align, method, max_distance);
       },
-      py::arg("source_vertices"), py::arg("source_faces"), py::arg("source_landmarks"), py::arg("target_vertices"),
-      py::arg("target_faces"), py::arg("target_landmarks"), py::arg("graph") = "", py::arg("frames") = 20,
-      py::arg("align") = true, py::arg("method") = "intrinsic", py::arg("max_distance") = 0.0,
-      "As 'gcmap morph' without colours and pictures (morph::register_face_pair, the same pipeline): graph '' "
-      "(ibug68 for 68 landmarks, else auto), 'ibug68', 'auto' or a JSON graph file; method 'intrinsic', 'uniform' or "
+      py::arg("source_vertices"), py::arg("source_faces"), py::arg("source_landmarks"),
+      py::arg("target_vertices"), py::arg("target_faces"), py::arg("target_landmarks"), py::arg("graph") = "",
+      py::arg("frames") = 20, py::arg("align") = true, py::arg("method") = "intrinsic",
+      py::arg("max_distance") = 0.0,
+      "As 'gcmap morph' without colours and pictures (morph::register_face_pair, the same pipeline): graph "
+      "'' "
+      "(ibug68 for 68 landmarks, else auto), 'ibug68', 'auto' or a JSON graph file; method 'intrinsic', "
+      "'uniform' or "
       "'disk'; max_distance: how far a landmark may lie from its surface (0: 5% of the surface's size).");
 
   py::class_<ImageMorphResult>(m, "ImageMorph", "Two images registered through their feature graphs, frames on demand.")

@@ -230,9 +230,11 @@ Landmarks3d parse_pp(std::string_view bytes, const std::string& name) {
 
 std::string landmark_label(const Landmarks3d& l, int i, const std::string& file) {
   const int row = i < static_cast<int>(l.file_row.size()) ? l.file_row[i] : i;
-  const bool named = row < static_cast<int>(l.names.size()) && !l.names[row].empty() && l.names[row] != std::to_string(row);
+  const bool named =
+      row < static_cast<int>(l.names.size()) && !l.names[row].empty() && l.names[row] != std::to_string(row);
   if (row == i && !named) return "";
-  std::string s = "point " + std::to_string(row) + " of " + std::filesystem::path(file).filename().string() + ", from 0";
+  std::string s =
+      "point " + std::to_string(row) + " of " + std::filesystem::path(file).filename().string() + ", from 0";
   if (named) s += ", '" + l.names[row] + "'";
   return s;
 }

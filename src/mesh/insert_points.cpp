@@ -129,7 +129,8 @@ PointInsertion insert_points(LabeledSurface& s, const Eigen::MatrixX3d& points, 
   const double max_d = o.max_distance > 0 ? o.max_distance : 0.05 * diag;
   Inserter ins(s);
   const auto label = [&](int i) {
-    return i < static_cast<int>(o.labels.size()) && !o.labels[i].empty() ? " (" + o.labels[i] + ")" : std::string();
+    return i < static_cast<int>(o.labels.size()) && !o.labels[i].empty() ? " (" + o.labels[i] + ")"
+                                                                         : std::string();
   };
   const auto name = [&](int i) { return std::string(o.what) + " " + std::to_string(i) + label(i); };
   std::map<int, int> owner;  // vertex -> point
@@ -186,8 +187,9 @@ PointInsertion insert_points(LabeledSurface& s, const Eigen::MatrixX3d& points, 
       }
     }
     if (auto it = owner.find(vtx); it != owner.end())
-      throw InvalidInputError(std::string(o.what) + "s " + std::to_string(it->second) + label(it->second) + " and " +
-                              std::to_string(i) + label(i) + " coincide (both at surface vertex " + std::to_string(vtx) + ")");
+      throw InvalidInputError(std::string(o.what) + "s " + std::to_string(it->second) + label(it->second) +
+                              " and " + std::to_string(i) + label(i) + " coincide (both at surface vertex " +
+                              std::to_string(vtx) + ")");
     owner[vtx] = i;
     out.vertex.push_back(vtx);
     out.distance.push_back((s.mesh.V.row(vtx) - p.transpose()).norm());

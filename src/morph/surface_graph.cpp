@@ -144,8 +144,8 @@ std::vector<std::vector<int>> cut_segments(LabeledSurface& s, std::vector<Eigen:
     lo.row(f) = uv[m.F(f, 0)].cwiseMin(uv[m.F(f, 1)]).cwiseMin(uv[m.F(f, 2)]).transpose();
     hi.row(f) = uv[m.F(f, 0)].cwiseMax(uv[m.F(f, 1)]).cwiseMax(uv[m.F(f, 2)]).transpose();
   }
-  // Faces by a uniform grid over their uv boxes (about one face per cell), so that a segment looks at the faces near
-  // it only; candidates in ascending order, as a scan over all faces would meet them.
+  // Faces by a uniform grid over their uv boxes (about one face per cell), so that a segment looks at the
+  // faces near it only; candidates in ascending order, as a scan over all faces would meet them.
   Eigen::Vector2d glo = lo.colwise().minCoeff().transpose(), ghi = hi.colwise().maxCoeff().transpose();
   const int gn = std::clamp(static_cast<int>(std::sqrt(static_cast<double>(nf0))), 1, 2048);
   const Eigen::Vector2d gsize = (ghi - glo).cwiseMax(1e-300);
@@ -155,7 +155,8 @@ std::vector<std::vector<int>> cut_segments(LabeledSurface& s, std::vector<Eigen:
   std::vector<std::vector<int>> grid(static_cast<size_t>(gn) * gn);
   for (int f = 0; f < nf0; ++f)
     for (int y = gcell(lo(f, 1), 1); y <= gcell(hi(f, 1), 1); ++y)
-      for (int x = gcell(lo(f, 0), 0); x <= gcell(hi(f, 0), 0); ++x) grid[static_cast<size_t>(y) * gn + x].push_back(f);
+      for (int x = gcell(lo(f, 0), 0); x <= gcell(hi(f, 0), 0); ++x)
+        grid[static_cast<size_t>(y) * gn + x].push_back(f);
   VertexAppender app(s, uv);
   // Points of each segment: (t, vertex). Edge points per mesh edge: (λ from the smaller vertex, vertex).
   std::vector<std::vector<std::pair<double, int>>> seg_points(segs.size());
@@ -306,9 +307,9 @@ std::vector<std::vector<int>> cut_segments(LabeledSurface& s, std::vector<Eigen:
   return chains;
 }
 
-// Pairs (i < j) of the straight edges (node ids; `pos` gives a node's position) for which `meet(i, j)` holds, with
-// only the pairs whose boxes share a cell of a uniform grid tested (about √edges cells a side): near-linear for the
-// short edges of a landmark graph instead of all pairs.
+// Pairs (i < j) of the straight edges (node ids; `pos` gives a node's position) for which `meet(i, j)` holds,
+// with only the pairs whose boxes share a cell of a uniform grid tested (about √edges cells a side):
+// near-linear for the short edges of a landmark graph instead of all pairs.
 template <typename Pos, typename Meet>
 std::vector<std::pair<int, int>> meeting_pairs(const std::vector<std::array<int, 2>>& edges, const Pos& pos,
                                                const Meet& meet) {
@@ -324,7 +325,9 @@ std::vector<std::pair<int, int>> meeting_pairs(const std::vector<std::array<int,
   }
   const int g = std::clamp(static_cast<int>(std::sqrt(static_cast<double>(m))), 1, 1024);
   const Eigen::Vector2d size = (hi - lo).cwiseMax(1e-300);
-  const auto cell = [&](double x, double l, double s) { return std::clamp(static_cast<int>((x - l) / s * g), 0, g - 1); };
+  const auto cell = [&](double x, double l, double s) {
+    return std::clamp(static_cast<int>((x - l) / s * g), 0, g - 1);
+  };
   std::vector<std::vector<int>> cells(static_cast<size_t>(g) * g);
   for (int i = 0; i < m; ++i)
     for (int y = cell(box[i][1], lo.y(), size.y()); y <= cell(box[i][3], lo.y(), size.y()); ++y)
@@ -335,7 +338,8 @@ std::vector<std::pair<int, int>> meeting_pairs(const std::vector<std::array<int,
     for (size_t a = 0; a < c.size(); ++a)
       for (size_t b = a + 1; b < c.size(); ++b) {
         const int i = std::min(c[a], c[b]), j = std::max(c[a], c[b]);
-        if (box[i][0] > box[j][2] || box[j][0] > box[i][2] || box[i][1] > box[j][3] || box[j][1] > box[i][3]) continue;
+        if (box[i][0] > box[j][2] || box[j][0] > box[i][2] || box[i][1] > box[j][3] || box[j][1] > box[i][3])
+          continue;
         if (!tested.insert({i, j}).second) continue;
         if (meet(i, j)) out.push_back({i, j});
       }
@@ -356,19 +360,21 @@ Embedding embed_nodes(LabeledSurface& s, const std::vector<int>& landmark_vertex
   const Topology t0(s.mesh);
   const PlanarMap pm = disk_map(s.mesh, t0);
   if (!pm.checks.bijective())
-    throw TopologyError(what + ": its unconstrained disk map is not one-to-one: " + std::to_string(pm.checks.flipped) +
-                        " flipped and " + std::to_string(pm.checks.degenerate) + " degenerate faces (" +
-                        std::to_string(pm.checks.below_area_floor) +
-                        " of positive area below the floor of 1e-8 of the median: crowded, not folded, e.g. a long "
-                        "thin piece of the scan or slivers around a landmark)");
+    throw TopologyError(
+        what + ": its unconstrained disk map is not one-to-one: " + std::to_string(pm.checks.flipped) +
+        " flipped and " + std::to_string(pm.checks.degenerate) + " degenerate faces (" +
+        std::to_string(pm.checks.below_area_floor) +
+        " of positive area below the floor of 1e-8 of the median: crowded, not folded, e.g. a long "
+        "thin piece of the scan or slivers around a landmark)");
   const int L = d.landmarks;
   e.node_vertex.assign(L + d.boundary_nodes, -1);
   Eigen::Vector2d c = Eigen::Vector2d::Zero();
   for (int i : d.nodes) {
     const int v = landmark_vertex[i];
     if (t0.is_boundary_vertex(v))
-      throw InvalidInputError(what + ": " + node_name(d, i) +
-                              " lies on the surface's boundary; graph nodes on the boundary are placed by the graph");
+      throw InvalidInputError(
+          what + ": " + node_name(d, i) +
+          " lies on the surface's boundary; graph nodes on the boundary are placed by the graph");
     e.node_vertex[i] = v;
     c += pm.uv.row(v).transpose();
   }
@@ -640,15 +646,15 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
     for (const Embedding* e : {&ea, &eb}) {
       for (size_t j = i + 1; j < req.size(); ++j)
         if (meets(req[i], req[j], *e))
-          throw InvalidInputError("graph edges " + ename(req[i]) + " and " + ename(req[j]) + " cross in the disk map of " +
-                                  (e == &ea ? name_a : name_b));
+          throw InvalidInputError("graph edges " + ename(req[i]) + " and " + ename(req[j]) +
+                                  " cross in the disk map of " + (e == &ea ? name_a : name_b));
       for (int id : ids)
         if (id != req[i][0] && id != req[i][1]) {
           const Eigen::Vector2d p = pos(*e, req[i][0]), q = pos(*e, req[i][1]), x = pos(*e, id);
           const double t = (x - p).dot(q - p) / (q - p).squaredNorm();
           if (std::abs(orient(p, q, x)) <= 1e-12 * (q - p).squaredNorm() && t > 0 && t < 1)
-            throw InvalidInputError("graph edge " + ename(req[i]) + " passes through " + node_name(d, id) + " in the disk map of " +
-                                    (e == &ea ? name_a : name_b));
+            throw InvalidInputError("graph edge " + ename(req[i]) + " passes through " + node_name(d, id) +
+                                    " in the disk map of " + (e == &ea ? name_a : name_b));
         }
     }
   }
@@ -684,14 +690,15 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
       edges.push_back(e);
       required.push_back(0);
     }
-    // Drop completion edges that meet another edge in either surface, most meetings first (the meeting pairs found
-    // once through a grid, the counts kept up to date as edges go).
+    // Drop completion edges that meet another edge in either surface, most meetings first (the meeting pairs
+    // found once through a grid, the counts kept up to date as edges go).
     std::vector<char> alive(edges.size(), 1);
     std::vector<std::vector<int>> partners(edges.size());
     std::vector<int> count(edges.size(), 0);
     for (const Embedding* e : {&ea, &eb})
-      for (auto [i, j] : meeting_pairs(edges, [&](int id) { return pos(*e, id); },
-                                       [&](int i, int j) { return meets(edges[i], edges[j], *e); })) {
+      for (auto [i, j] : meeting_pairs(
+               edges, [&](int id) { return pos(*e, id); },
+               [&](int i, int j) { return meets(edges[i], edges[j], *e); })) {
         if (required[i] && required[j]) continue;
         if (std::find(partners[i].begin(), partners[i].end(), j) != partners[i].end()) continue;
         partners[i].push_back(j), partners[j].push_back(i), ++count[i], ++count[j];
@@ -726,12 +733,14 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
   }
   // Planarity of the final graph in both surfaces (for a given graph without completion this is the check).
   for (const Embedding* e : {&ea, &eb}) {
-    const auto pairs = meeting_pairs(edges, [&](int id) { return pos(*e, id); },
-                                     [&](int i, int j) { return meets(edges[i], edges[j], *e); });
+    const auto pairs = meeting_pairs(
+        edges, [&](int id) { return pos(*e, id); },
+        [&](int i, int j) { return meets(edges[i], edges[j], *e); });
     if (!pairs.empty())
-      throw InvalidInputError("graph edges " + ename(edges[pairs[0].first]) + " and " + ename(edges[pairs[0].second]) +
-                              " cross in the disk map of " + (e == &ea ? name_a : name_b) + " (" +
-                              std::to_string(pairs.size()) + " crossing pairs in all)");
+      throw InvalidInputError("graph edges " + ename(edges[pairs[0].first]) + " and " +
+                              ename(edges[pairs[0].second]) + " cross in the disk map of " +
+                              (e == &ea ? name_a : name_b) + " (" + std::to_string(pairs.size()) +
+                              " crossing pairs in all)");
   }
   const size_t inner_edges = edges.size();
   for (int k = 0; k < B; ++k) edges.push_back({L + k, L + (k + 1) % B});
@@ -794,7 +803,8 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
       }
       for (size_t i = 1; i + 1 < ch.size(); ++i) {
         if (node_vertices.count(ch[i]))
-          throw InvalidInputError("graph edge " + nm + " touches another node on " + (side ? name_b : name_a));
+          throw InvalidInputError("graph edge " + nm + " touches another node on " +
+                                  (side ? name_b : name_a));
         if (auto it = owner.find(ch[i]); it != owner.end())
           throw InvalidInputError("graph edges " + ename(edges[it->second]) + " and " + nm + " touch on " +
                                   (side ? name_b : name_a));
@@ -817,7 +827,8 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
         const int f = q[qi];
         for (int k = 0; k < 3; ++k) {
           const int v = s.mesh.F(f, k);
-          if (auto it = node_of_vertex.find(v); it != node_of_vertex.end()) key.insert(it->second.begin(), it->second.end());
+          if (auto it = node_of_vertex.find(v); it != node_of_vertex.end())
+            key.insert(it->second.begin(), it->second.end());
           const int h = t.twin(3 * f + k);
           if (h < 0) continue;
           const int u = s.mesh.F(f, k), w = s.mesh.F(f, (k + 1) % 3);
@@ -834,8 +845,8 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
     for (size_t v = 0; v < e.uv.size(); ++v) g.disk_uv.row(static_cast<int>(v)) = e.uv[v].transpose();
     g.node_vertex = e.node_vertex;
   }
-  // Three-connectivity of the graph with an outside node joined to the boundary nodes (node ids compacted), from
-  // its faces on the source: the regions and the triangles outside node – b_k – b_k+1.
+  // Three-connectivity of the graph with an outside node joined to the boundary nodes (node ids compacted),
+  // from its faces on the source: the regions and the triangles outside node – b_k – b_k+1.
   {
     std::map<int, int> compact;
     for (int id : ids) compact[id] = static_cast<int>(compact.size());

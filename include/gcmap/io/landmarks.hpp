@@ -21,8 +21,8 @@ struct Landmarks3d {
   std::vector<int> file_row;
 };
 
-/// How the user knows point i of `l` read from `file`, for messages: "point 30 of james.ljson" (the file's row,
-/// 0-based as menpo and the file count), with its name when the file gives one.
+/// How the user knows point i of `l` read from `file`, for messages: "point 30 of james.ljson" (the file's
+/// row, 0-based as menpo and the file count), with its name when the file gives one.
 std::string landmark_label(const Landmarks3d& l, int i, const std::string& file);
 
 /// Reads landmarks by extension (".ljson" / ".json", ".pp", else CSV). Throws IoError naming the file and the line

@@ -36,8 +36,9 @@ struct FaceRegistration {
 /// The whole registration (method: intrinsic by default; uniform and disk for the baselines, through the same
 /// graphs). Throws InvalidInputError / TopologyError with one line naming the surface, landmark or edge.
 FaceRegistration register_faces(PreparedFace source, PreparedFace target, const SurfaceGraphDesign& design,
-                                RegistrationMethod method = RegistrationMethod::Intrinsic, bool source_map = true,
-                                const std::string& source_name = "source", const std::string& target_name = "target");
+                                RegistrationMethod method = RegistrationMethod::Intrinsic,
+                                bool source_map = true, const std::string& source_name = "source",
+                                const std::string& target_name = "target");
 
 /// V_t = (1 − t)·V1 + t·V1′ on the registered source mesh (#V × 3, registration.source.surface indexing).
 Eigen::MatrixX3d morph_positions(const Registration& r, double t);

@@ -70,19 +70,20 @@ struct SurfaceGraphPair {
   bool three_connected = false;           ///< the graph plus an outside node (is_three_connected_plane)
 };
 
-/// Builds the graph of `design` on both surfaces. `a`, `b`: prepared disks (prepare_scan) with the landmarks inserted
-/// as vertices (`vertex_a`, `vertex_b`: per landmark its vertex; both the design's `landmarks` long).
-/// Throws InvalidInputError with one line naming the landmarks or edge: different landmark counts, fewer than 3
-/// nodes, a node on the boundary, two nodes coinciding in a disk map, required edges that cross (or pass through a
-/// node) in one surface, a node left with fewer than 3 edges, regions that differ between the surfaces; TopologyError
-/// when an inserted chain is broken (a bug, named by its edge).
-/// `name_a`, `name_b` name the surfaces in messages (their files).
+/// Builds the graph of `design` on both surfaces. `a`, `b`: prepared disks (prepare_scan) with the landmarks
+/// inserted as vertices (`vertex_a`, `vertex_b`: per landmark its vertex; both the design's `landmarks`
+/// long). Throws InvalidInputError with one line naming the landmarks or edge: different landmark counts,
+/// fewer than 3 nodes, a node on the boundary, two nodes coinciding in a disk map, required edges that cross
+/// (or pass through a node) in one surface, a node left with fewer than 3 edges, regions that differ between
+/// the surfaces; TopologyError when an inserted chain is broken (a bug, named by its edge). `name_a`,
+/// `name_b` name the surfaces in messages (their files).
 SurfaceGraphPair build_surface_graphs(LabeledSurface a, const std::vector<int>& vertex_a, LabeledSurface b,
                                       const std::vector<int>& vertex_b, const SurfaceGraphDesign& design,
-                                      const std::string& name_a = "source", const std::string& name_b = "target");
+                                      const std::string& name_a = "source",
+                                      const std::string& name_b = "target");
 
-/// Name of node id `id` for messages: "landmark 12" (followed by its label when the design has one, e.g. "landmark 18
-/// (point 30 of james.ljson)") or "boundary node 3".
+/// Name of node id `id` for messages: "landmark 12" (followed by its label when the design has one, e.g.
+/// "landmark 18 (point 30 of james.ljson)") or "boundary node 3".
 std::string node_name(const SurfaceGraphDesign& d, int id);
 
 }  // namespace gcmap::morph
