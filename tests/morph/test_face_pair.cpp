@@ -1,0 +1,194 @@
+// The face-pair pipeline (morph::register_face_pair, behind `gcmap morph` and gcmap.morph_faces): surfaces
+// wound the other way round (issue 24 item 1: a segfault in build_surface_graphs), landmark rows of the file
+// in messages (item 12), and the one-to-one refusal saying what failed (item 10).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "gcmap/io/io.hpp"
+#include "gcmap/io/landmarks.hpp"
+#include "gcmap/morph/register_face_pair.hpp"
+#include "test_support.hpp"
+
+using namespace gcmap;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A height field over the unit square (n×n cells), turned about its centre by `turn` radians at the middle.
+Mesh swirled(int n, double turn) {
+  Mesh m = test::planar_grid(n);
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    const Eigen::Vector2d d(m.V(v, 0) - 0.5, m.V(v, 1) - 0.5);
+    const double a = turn * std::exp(-d.squaredNorm() / 0.08);
+    m.V.row(v) << 0.5 + std::cos(a) * d.x() - std::sin(a) * d.y(),
+        0.5 + std::sin(a) * d.x() + std::cos(a) * d.y(), 0.3 * std::exp(-d.squaredNorm() / 0.05);
+  }
+  return m;
+}
+Eigen::MatrixX3d landmarks(double turn) {
+  Eigen::MatrixX3d l(16, 3);
+  for (int i = 0; i < 16; ++i) {
+    const Eigen::Vector2d d(0.2 + 0.2 * (i % 4) + 0.013 * (i / 4) - 0.5,
+                            0.2 + 0.2 * (i / 4) + 0.007 * (i % 4) - 0.5);
+    const double a = turn * std::exp(-d.squaredNorm() / 0.08);
+    l.row(i) << 0.5 + std::cos(a) * d.x() - std::sin(a) * d.y(),
+        0.5 + std::sin(a) * d.x() + std::cos(a) * d.y(), 0.3 * std::exp(-d.squaredNorm() / 0.05);
+  }
+  return l;
+}
+Mesh reversed(Mesh m) {
+  m.F.col(1).swap(m.F.col(2));
+  return m;
+}
+morph::FaceInput input(const Mesh& m, const Eigen::MatrixX3d& l, const std::string& name) {
+  morph::FaceInput in;
+  in.mesh = m, in.landmarks = l, in.name = name, in.landmarks_name = name + ".csv";
+  return in;
+}
+
+}  // namespace
+
+TEST(FacePair, EitherSideWoundTheOtherWayRegistersAsTheOriginal) {
+  const Mesh a = swirled(22, 0.0), b = swirled(26, 0.5);
+  const Eigen::MatrixX3d la = landmarks(0.0), lb = landmarks(0.5);
+  const morph::FacePairRegistration ref = morph::register_face_pair(input(a, la, "a"), input(b, lb, "b"));
+  EXPECT_FALSE(ref.target_turned);
+  EXPECT_GT(ref.orientation_agreement, 0.9);
+  for (int side = 0; side < 2; ++side) {
+    const morph::FacePairRegistration r =
+        side == 0 ? morph::register_face_pair(input(reversed(a), la, "a"), input(b, lb, "b"))
+                  : morph::register_face_pair(input(a, la, "a"), input(reversed(b), lb, "b"));
+    EXPECT_TRUE(r.target_turned) << side;
+    EXPECT_LT(r.orientation_agreement, -0.9) << side;
+    EXPECT_EQ(r.faces.registration.h_checks.flipped, 0) << side;
+    EXPECT_TRUE(r.faces.graphs.three_connected) << side;
+    // The same correspondence up to the solver's rounding: every source vertex on the same target face.
+    ASSERT_EQ(r.correspondence.target_face.size(), ref.correspondence.target_face.size());
+    int same = 0, mapped = 0;
+    for (size_t v = 0; v < ref.correspondence.target_face.size(); ++v) {
+      if (ref.correspondence.target_face[v] < 0) continue;
+      ++mapped;
+      same += r.correspondence.target_face[v] == ref.correspondence.target_face[v];
+    }
+    EXPECT_GT(mapped, 400);
+    EXPECT_GE(same, mapped * 99 / 100) << side;
+  }
+}
+
+TEST(FacePair, LandmarkMessagesNameTheFileRow) {
+  // An LJSON file whose iBUG groups are stored in another order: its points are reordered, and a message
+  // about the reordered landmark 0 names the row of the file it came from.
+  io::Landmarks3d l;
+  l.points = Eigen::MatrixX3d::Zero(68, 3);
+  l.file_row.resize(68);
+  for (int i = 0; i < 68; ++i) l.file_row[i] = (i + 17) % 68;
+  EXPECT_EQ(io::landmark_label(l, 0, "/x/y/james.ljson"), "point 17 of james.ljson, from 0");
+  io::Landmarks3d plain;
+  plain.points = Eigen::MatrixX3d::Zero(3, 3);
+  EXPECT_EQ(io::landmark_label(plain, 1, "a.csv"), "");
+  morph::FaceInput a = input(swirled(16, 0.0), landmarks(0.0), "a"),
+                   b = input(swirled(16, 0.3), landmarks(0.3), "b");
+  a.landmark_labels.assign(16, "");
+  a.landmark_labels[7] = "point 30 of a.ljson, from 0";
+  a.landmarks(7, 2) += 5.0;  // far off the surface
+  morph::FacePairOptions o;
+  o.align = false;
+  const std::string e = test::error_of([&] { morph::register_face_pair(a, b, o); });
+  EXPECT_NE(e.find("a: landmark 7 (point 30 of a.ljson, from 0) is "), std::string::npos) << e;
+}
+
+TEST(MorphCli, ReversedWindingOfTheRealScan) {
+  GCMAP_DATA_OR_SKIP(root);
+  test::TempDir d;
+  const std::string f = root + "/faces_menpo3d/";
+  const io::SurfaceFile james = io::read_surface(f + "james.obj");
+  io::SurfaceFile flip;
+  flip.mesh = reversed(james.mesh);
+  io::write_surface(d / "flip.ply", flip);
+  const auto r =
+      test::run_cli("morph " + d / "flip.ply" + " " + f + "template.ply --landmarks-src " + f +
+                    "james.ljson --landmarks-tgt " + f + "template.ljson -o " + d / "m --frames 2 -q");
+  ASSERT_EQ(r.exit_code, 0) << r.output;  // was 139 (SIGSEGV in build_surface_graphs)
+  const auto j = nlohmann::json::parse(test::read_text(d / "m/report.json"));
+  EXPECT_TRUE(j["orientation"]["target_turned"].get<bool>());
+  EXPECT_EQ(j["h"]["flipped_faces"].get<int>(), 0);
+  EXPECT_TRUE(j["graph"]["three_connected"].get<bool>());
+}
+
+TEST(FacePair, AnyLandmarkCountFrom3To70OnAKnownWarp) {
+  // The source: a bump over the unit square on a 28×28 grid; the target: the same surface carried by a swirl
+  // about the centre (which keeps the bump's height), meshed on a 33×33 grid so that no vertices coincide.
+  // Source vertex at parameter p belongs at swirl(p). Landmarks: L points of a sunflower spiral in the middle
+  // of the square.
+  const double turn = 0.5;
+  const Mesh a = swirled(28, 0.0), b = swirled(33, turn);
+  const auto swirl = [&](const Eigen::Vector2d& p) {
+    const Eigen::Vector2d d = p - Eigen::Vector2d(0.5, 0.5);
+    const double t = turn * std::exp(-d.squaredNorm() / 0.08);
+    return Eigen::Vector3d(0.5 + std::cos(t) * d.x() - std::sin(t) * d.y(),
+                           0.5 + std::sin(t) * d.x() + std::cos(t) * d.y(),
+                           0.3 * std::exp(-d.squaredNorm() / 0.05));
+  };
+  for (int L : {3, 4, 5, 8, 12, 20, 35, 50, 70}) {
+    Eigen::MatrixX3d la(L, 3), lb(L, 3);
+    for (int i = 0; i < L; ++i) {
+      const double r = 0.33 * std::sqrt((i + 0.5) / L), th = 2.39996323 * i + 0.3;
+      const Eigen::Vector2d p(0.5 + r * std::cos(th), 0.5 + r * std::sin(th));
+      la.row(i) = swirl(p).transpose();
+      la(i, 0) = p.x(), la(i, 1) = p.y();  // the source is the unswirled surface
+      lb.row(i) = swirl(p).transpose();
+    }
+    morph::FacePairOptions o;
+    o.align = false;
+    morph::FacePairRegistration r;
+    const std::string e =
+        test::error_of([&] { r = morph::register_face_pair(input(a, la, "a"), input(b, lb, "b"), o); });
+    ASSERT_EQ(e, "") << L << " landmarks";
+    EXPECT_TRUE(r.faces.graphs.three_connected) << L;
+    // Error to the truth over the source's input vertices inside the landmarks' disk (the rim is placed by
+    // rule).
+    const Registration& reg = r.faces.registration;
+    double sum = 0;
+    int n = 0;
+    for (int v = 0; v < reg.source.surface.mesh.num_vertices(); ++v) {
+      const int in = reg.source.surface.original_vertex(v);
+      if (in < 0) continue;
+      const Eigen::Vector2d p(a.V(in, 0), a.V(in, 1));
+      if ((p - Eigen::Vector2d(0.5, 0.5)).norm() > 0.3) continue;
+      sum += (reg.deformed.row(v).transpose() - swirl(p)).norm();
+      ++n;
+    }
+    const double mean = sum / n;
+    RecordProperty("mean_error_" + std::to_string(L), std::to_string(mean));
+    std::printf("%d landmarks: mean error to the truth %.4f (of a unit square) over %d vertices\n", L, mean,
+                n);
+    EXPECT_LT(mean, L >= 20 ? 0.01 : 0.05) << L;  // measured 0.0186 at 3, 0.0067 at 20, 0.0017 at 70
+  }
+}
+
+TEST(MorphCli, TheTemplateOntoJamesSaysWhatFailed) {
+  // Issue 24 item 10: the documented pair the other way round. Until h is repaired where it crowds (the
+  // injective spread of branch maps), the refusal names the faces, their kind and their regions, never "(0
+  // flipped faces)".
+  GCMAP_DATA_OR_SKIP(root);
+  test::TempDir d;
+  const std::string f = root + "/faces_menpo3d/";
+  const auto r =
+      test::run_cli("morph " + f + "template.ply " + f + "james.obj --landmarks-src " + f +
+                    "template.ljson --landmarks-tgt " + f + "james.ljson -o " + d / "m --frames 2 -q");
+  if (r.exit_code == 0) {
+    const auto j = nlohmann::json::parse(test::read_text(d / "m/report.json"));
+    EXPECT_EQ(j["h"]["flipped_faces"].get<int>(), 0);
+    EXPECT_EQ(j["h"]["degenerate_faces"].get<int>(), 0);
+    return;
+  }
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_EQ(r.output.find("(0 flipped faces)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("template.ply onto"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("degenerate faces"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(" in "), std::string::npos) << r.output;  // the regions
+  EXPECT_FALSE(fs::exists(d / "m"));
+}
