@@ -1,11 +1,16 @@
 """pip install --no-build-isolation .  — builds the gcmap._gcmap extension with CMake (the normal build).
 
-Offline and with Debian's python3-setuptools and pybind11-dev only. Set GCMAP_CMAKE_BUILD_DIR to an existing
-configured build tree to reuse it (the tests do); otherwise the build goes to build-python/ in the checkout.
+Offline and with Debian's python3-setuptools and pybind11-dev only. Nothing is written into the source tree: the
+CMake build, setuptools' build folders and its egg-info go to one temporary folder, removed when the build ends (pip
+builds in place). Set GCMAP_CMAKE_BUILD_DIR to an existing configured build tree to reuse it (the tests do), and
+GCMAP_SETUP_BUILD_DIR to keep setuptools' folders somewhere for inspection.
 """
+import atexit
 import os
+import shutil
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 from setuptools import Extension, setup
@@ -13,10 +18,17 @@ from setuptools.command.build_ext import build_ext
 
 ROOT = Path(__file__).resolve().parent
 
+if os.environ.get("GCMAP_SETUP_BUILD_DIR"):
+    WORK = Path(os.environ["GCMAP_SETUP_BUILD_DIR"])
+    WORK.mkdir(parents=True, exist_ok=True)
+else:
+    WORK = Path(tempfile.mkdtemp(prefix="gcmap-pip-build-"))
+    atexit.register(shutil.rmtree, WORK, True)
+
 
 class CMakeBuild(build_ext):
     def build_extension(self, ext):
-        build = Path(os.environ.get("GCMAP_CMAKE_BUILD_DIR", ROOT / "build-python"))
+        build = Path(os.environ.get("GCMAP_CMAKE_BUILD_DIR", WORK / "cmake"))
         if not (build / "CMakeCache.txt").exists():
             subprocess.check_call(["cmake", "-S", str(ROOT), "-B", str(build), "-DCMAKE_BUILD_TYPE=Release",
                                    "-DGCMAP_BUILD_TESTS=OFF", f"-DGCMAP_PYTHON={sys.executable}"])
@@ -37,4 +49,6 @@ setup(
     cmdclass={"build_ext": CMakeBuild},
     python_requires=">=3.9",
     install_requires=["numpy"],
+    # setuptools' build/ and gcmap.egg-info/ would go into the checkout (build/ is the CMake build tree's name).
+    options={"build": {"build_base": str(WORK / "setuptools")}, "egg_info": {"egg_base": str(WORK)}},
 )

@@ -24,6 +24,7 @@ add_executable(gcmap_tests
   register/test_refine_stress.cpp
   cli/test_cli.cpp
   cli/test_cli_refine.cpp
+  cli/test_cli_faults.cpp
   cohort/test_learn.cpp
 )
 target_link_libraries(gcmap_tests PRIVATE gcmap::gcmap gcmap::learn GTest::gtest GTest::gtest_main)
@@ -41,7 +42,8 @@ set_tests_properties(nibabel_agreement PROPERTIES SKIP_RETURN_CODE 77)
 
 # Image registration and morphing: its own test program, linked with gcmap_morph (CGAL, OpenCV, dlib).
 if(TARGET gcmap_morph)
-  add_executable(gcmap_morph_tests test_support.cpp morph/test_morph.cpp morph/test_label_graph.cpp morph/test_morph_surfaces.cpp)
+  add_executable(gcmap_morph_tests test_support.cpp morph/test_morph.cpp morph/test_label_graph.cpp morph/test_morph_surfaces.cpp
+                                   morph/test_morph_faults.cpp)
   target_link_libraries(gcmap_morph_tests PRIVATE gcmap::morph GIF::GIF GTest::gtest GTest::gtest_main)
   target_include_directories(gcmap_morph_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(gcmap_morph_tests PRIVATE

@@ -86,7 +86,8 @@ int cmd_morph(const MorphOpts& o) {
   const auto t0 = clock::now();
   if (o.frames < 2 || o.frames > 1000) throw InvalidInputError("--frames must be between 2 and 1000");
   if (o.size < 64 || o.size > 4000) throw InvalidInputError("--size must be between 64 and 4000");
-  if (!(o.max_distance >= 0)) throw InvalidInputError("--max-distance must be ≥ 0");
+  if (!(o.max_distance >= 0) || !std::isfinite(o.max_distance))
+    throw InvalidInputError("--max-distance must be a finite distance ≥ 0 (0: 5% of the surface's size)");
   const RegistrationMethod method = parse_registration_method(o.method);
   // The cheap checks first: landmarks, their counts, the graph.
   const io::Landmarks3d ls = io::read_landmarks_3d(o.landmarks_src), lt = io::read_landmarks_3d(o.landmarks_tgt);
@@ -118,8 +119,10 @@ int cmd_morph(const MorphOpts& o) {
   if (o.html) outputs.push_back(o.out + "/report.html");
   guard_outputs({o.src, o.tgt, o.landmarks_src, o.landmarks_tgt, o.graph, o.texture_src, o.texture_tgt}, outputs);
   io::OutputSet set;
+  set.protect_inputs({o.src, o.tgt, o.landmarks_src, o.landmarks_tgt, o.graph, o.texture_src, o.texture_tgt});
   std::map<std::string, std::string> at;
   for (const auto& p : outputs) at[p] = set.file(p);
+  set.sweep(o.out + "/frames", "frame_", ".ply");  // frames of an older or concurrent run never stay among these
 
   io::SurfaceFile src = io::read_surface(o.src), tgt = io::read_surface(o.tgt);
   json report;
@@ -294,7 +297,7 @@ Command add_morph_command(CLI::App& app) {
   c->add_option("--texture-tgt", o->texture_tgt, "texture image of TGT");
   c->add_option("--max-distance", o->max_distance, "largest landmark distance from its surface (default 5% of its size)");
   c->add_option("--size", o->size, "picture height in pixels (default 400)");
-  c->add_option("--gif-delay", o->gif_delay, "GIF time per frame in 1/100 s (default 8)");
+  c->add_option("--gif-delay", o->gif_delay, "GIF time per frame in 1/100 s (1-65535, default 8)")->check(CLI::Range(1, 65535));
   c->add_flag("--no-align", o->no_align, "keep the target in its own frame (default: moved onto the source by the "
                                           "landmark similarity)");
   c->add_flag("-q,--quiet", o->quiet, "no summary line");

@@ -1,8 +1,10 @@
 // gcmap morph-image: graph-constrained registration and morphing of two images (dissertation §6.4.1, §6.5.1).
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <optional>
 #include <tuple>
@@ -10,6 +12,7 @@
 #include "common.hpp"
 #include "gcmap/errors.hpp"
 #include "gcmap/io/bytes.hpp"
+#include "gcmap/io/output_set.hpp"
 #include "gcmap/map/planar_map.hpp"
 
 #if GCMAP_WITH_MORPH
@@ -28,6 +31,7 @@ struct MorphImageOpts {
   std::string a, b, landmarks_a, landmarks_b, labels_a, labels_b, out;
   bool detect_faces = false, quiet = false, html = false;
   int frames = 20, border_points = 3, gif_delay = 8, edge_points = 3, island_sectors = 6;
+  int max_mesh_vertices = 250000;
   double max_edge = 0, boundary_tolerance = 1.5;
 };
 
@@ -55,6 +59,32 @@ int cmd_morph_image(const MorphImageOpts& o) {
   if (by_labels && (o.labels_a.empty() || o.labels_b.empty()))
     throw InvalidInputError("--labels-a and --labels-b go together");
   if (o.frames < 2 || o.frames > 1000) throw InvalidInputError("--frames must be between 2 and 1000");
+  if (!(o.max_edge >= 0) || !std::isfinite(o.max_edge))
+    throw InvalidInputError("--max-edge must be a finite number of pixels ≥ 0 (0: the default)");
+  if (!(o.boundary_tolerance >= 0) || !std::isfinite(o.boundary_tolerance))
+    throw InvalidInputError("--boundary-tolerance must be a finite number of pixels ≥ 0");
+  if (o.border_points < 0 || o.border_points > 100) throw InvalidInputError("--border-points must be between 0 and 100");
+  if (o.edge_points < 0 || o.edge_points > 100) throw InvalidInputError("--edge-points must be between 0 and 100");
+  if (o.island_sectors < 3 || o.island_sectors > 64) throw InvalidInputError("--island-sectors must be between 3 and 64");
+  if (o.max_mesh_vertices < 1) throw InvalidInputError("--max-mesh-vertices must be ≥ 1");
+  // Every output, checked before any work (a folder, FIFO or device, or one of the inputs, is refused).
+  const int digits = std::max(3, static_cast<int>(std::to_string(o.frames - 1).size()));
+  auto frame_name = [&](int i) {
+    std::string n = std::to_string(i);
+    return o.out + "/frame_" + std::string(digits - n.size(), '0') + n + ".png";
+  };
+  std::vector<std::string> outputs;
+  for (int i = 0; i < o.frames; ++i) outputs.push_back(frame_name(i));
+  for (const char* n : {"/contact_sheet.png", "/morph.gif", "/map_a.png", "/map_b.png", "/report.json"})
+    outputs.push_back(o.out + n);
+  if (o.detect_faces)
+    for (const char* n : {"/landmarks_a.csv", "/landmarks_b.csv"}) outputs.push_back(o.out + n);
+  if (o.html) outputs.push_back(o.out + "/report.html");
+  io::OutputSet set;
+  set.protect_inputs({o.a, o.b, o.landmarks_a, o.landmarks_b, o.labels_a, o.labels_b});
+  std::map<std::string, std::string> at;
+  for (const auto& p : outputs) at[p] = set.file(p);
+  set.sweep(o.out, "frame_", ".png");
   morph::ImagePairFeatures features;
   features.name_a = o.a, features.name_b = o.b;
   if (by_landmarks) {  // the files before the images: the cheaper checks first
@@ -74,6 +104,7 @@ int cmd_morph_image(const MorphImageOpts& o) {
   morph::ImagePairOptions po;
   po.border_points = o.border_points, po.max_edge = o.max_edge, po.edge_points = o.edge_points;
   po.island_sectors = o.island_sectors, po.boundary_tolerance = o.boundary_tolerance;
+  po.max_mesh_vertices = o.max_mesh_vertices;
   const morph::ImagePairRegistration pair = morph::register_image_pair(ia, ib, std::move(features), po);
   const morph::ImageRegistration& r = pair.registration;
   const morph::FeatureGraphPair& g = pair.graphs;
@@ -97,35 +128,23 @@ int cmd_morph_image(const MorphImageOpts& o) {
   const std::vector<std::uint8_t> gif_bytes = encode_gif(frames, gif);
   report["frames"] = frame_stats;
   report["seconds"]["frames"] = std::chrono::duration<double>(t3 - t_frames).count();
-  // Everything is computed: now write.
-  std::vector<std::string> outputs;
-  const int digits = std::max(3, static_cast<int>(std::to_string(o.frames - 1).size()));
-  auto frame_name = [&](int i) {
-    std::string n = std::to_string(i);
-    return o.out + "/frame_" + std::string(digits - n.size(), '0') + n + ".png";
-  };
-  for (int i = 0; i < o.frames; ++i) outputs.push_back(frame_name(i));
-  for (const char* n : {"/contact_sheet.png", "/morph.gif", "/map_a.png", "/map_b.png", "/report.json",
-                        "/landmarks_a.csv", "/landmarks_b.csv", "/report.html"})
-    outputs.push_back(o.out + n);
-  guard_outputs({o.a, o.b, o.landmarks_a, o.landmarks_b, o.labels_a, o.labels_b}, outputs);
-  std::error_code ec;
-  fs::create_directories(o.out, ec);
-  if (ec) throw IoError(o.out + ": cannot create the output folder (" + ec.message() + ")");
-  for (int i = 0; i < o.frames; ++i) write_png(frame_name(i), frames[i]);
-  write_png(o.out + "/contact_sheet.png", sheet);
-  io::write_file_atomic(o.out + "/morph.gif", std::string_view(reinterpret_cast<const char*>(gif_bytes.data()), gif_bytes.size()));
-  write_png(o.out + "/map_a.png", map_a);
-  write_png(o.out + "/map_b.png", map_b);
-  if (o.detect_faces) {
-    write_landmarks_csv(o.out + "/landmarks_a.csv", la);
-    write_landmarks_csv(o.out + "/landmarks_b.csv", lb);
-  }
+  // Everything is computed: now write, through one OutputSet: every frame and file appears at the end, together;
+  // a failed or stopped run leaves nothing, and frames of an older or concurrent run into the same folder go.
   report["seconds"]["total"] = std::chrono::duration<double>(clock::now() - t0).count();
-  write_json(o.out + "/report.json", report);
+  for (int i = 0; i < o.frames; ++i) write_png(at[frame_name(i)], frames[i]);
+  write_png(at[o.out + "/contact_sheet.png"], sheet);
+  io::write_file_atomic(at[o.out + "/morph.gif"], std::string_view(reinterpret_cast<const char*>(gif_bytes.data()), gif_bytes.size()));
+  write_png(at[o.out + "/map_a.png"], map_a);
+  write_png(at[o.out + "/map_b.png"], map_b);
+  if (o.detect_faces) {
+    write_landmarks_csv(at[o.out + "/landmarks_a.csv"], la);
+    write_landmarks_csv(at[o.out + "/landmarks_b.csv"], lb);
+  }
+  write_json(at[o.out + "/report.json"], report);
   if (o.html)
-    write_morph_image_page(o.out + "/report.html", fs::path(o.a).filename().string() + " → " + fs::path(o.b).filename().string(),
+    write_morph_image_page(at[o.out + "/report.html"], fs::path(o.a).filename().string() + " → " + fs::path(o.b).filename().string(),
                            r, frames, map_a, map_b, morph::region_table(r, label_names ? &*label_names : nullptr), report);
+  set.commit();
   if (!o.quiet)
     std::cout << "morph-image: "
               << (by_labels ? std::to_string(r.a.image.regions) + " labels, " + std::to_string(g.a.points.rows()) + " graph nodes"
@@ -168,7 +187,9 @@ Command add_morph_image_command(CLI::App& app) {
   c->add_option("--frames", o->frames, "frames including both ends (default 20)");
   c->add_option("--border-points", o->border_points, "extra graph nodes on each image side (default 3)");
   c->add_option("--max-edge", o->max_edge, "longest mesh edge in pixels (default (width + height) / 80)");
-  c->add_option("--gif-delay", o->gif_delay, "GIF time per frame in 1/100 s (default 8)");
+  c->add_option("--gif-delay", o->gif_delay, "GIF time per frame in 1/100 s (1-65535, default 8)")->check(CLI::Range(1, 65535));
+  c->add_option("--max-mesh-vertices", o->max_mesh_vertices,
+                "largest image mesh, estimated from the image size and --max-edge before meshing (default 250000)");
   c->add_flag("--html", o->html, "also write DIR/report.html: the frames with a slider over t, both maps, the report");
   c->add_flag("-q,--quiet", o->quiet, "no summary line");
   c->footer("Example: gcmap morph-image astronaut.png chelsea.png --landmarks-a astronaut.csv --landmarks-b chelsea.csv -o morph");

@@ -6,6 +6,7 @@
 
 #include "common.hpp"
 #include "gcmap/errors.hpp"
+#include "gcmap/io/output_set.hpp"
 #include "gcmap/synth/synth_cohort.hpp"
 
 namespace fs = std::filesystem;
@@ -47,7 +48,13 @@ int cmd_synth_cohort(const std::string& out, const SynthOptions& base, const Sub
     table = "(built in: --effect mm in superiortemporal, precuneus, precentral)";
     for (const char* r : {"superiortemporal", "precuneus", "precentral"}) co.effects.push_back({r, -effect / co.thickness_sd});
   }
-  const auto ids = write_synth_cohort(out, base, co);
+  // The whole study is staged and appears at the end, together (io::OutputSet): a refused or stopped run leaves
+  // nothing, never a study without its participants.tsv that would register as a smaller cohort.
+  io::OutputSet set;
+  set.protect_inputs({co.base_surface, co.base_labels, co.base_sphere, effects});
+  const std::string staged = set.folder(out);
+  co.named_dir = out;
+  const auto ids = write_synth_cohort(staged, base, co);
   int planted = 0;
   for (const auto& e : co.effects) planted += std::abs(e.d) >= co.min_abs_d;
   json manifest = {{"base", {{"dir", out + "/base"}, {"vertices", base.vertices}, {"regions", base.regions}, {"seed", base.seed}}},
@@ -61,7 +68,8 @@ int cmd_synth_cohort(const std::string& out, const SynthOptions& base, const Sub
   if (!co.base_surface.empty())
     manifest["base"] = {{"dir", out + "/base"}, {"surface", co.base_surface}, {"labels", co.base_labels},
                         {"sphere", co.base_sphere.empty() ? std::string("(next to the surface)") : co.base_sphere}};
-  write_json(out + "/synth.json", manifest);
+  write_json(staged + "/synth.json", manifest);
+  set.commit();
   std::cout << "wrote a cohort of " << ids.size() << " subjects (" << planted << " regions with a planted effect, from "
             << table << ") and the template base/ to " << out << " (" << manifest["seconds"].get<double>() << " s)\n";
   return 0;

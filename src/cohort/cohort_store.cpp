@@ -18,9 +18,15 @@ std::mutex& h5_lock() {
   return m;
 }
 
+// HDF5 prints nothing (its error stack goes into our messages, see h5_reason), and its atexit clean-up is off: after a
+// failed write (a full disk, a file-size limit) that clean-up closed the half-closed datasets again, printed its
+// error stack and crashed in H5D_close. H5dont_atexit works only before the library starts (else it is a no-op).
 void quiet() {
   static std::once_flag once;
-  std::call_once(once, [] { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); });
+  std::call_once(once, [] {
+    H5dont_atexit();
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  });
 }
 
 // Closes an HDF5 identifier of any kind at scope exit.
@@ -41,14 +47,51 @@ struct Id {
   operator hid_t() const { return id; }
 };
 
+// The reason HDF5 gives for its last failure, in one line: the deepest entry of its error stack (where the system
+// call failed: "... errno = 27, error message = 'File too large' ..." becomes "File too large"), else its minor
+// message. The stack is cleared; HDF5 printing is off (quiet), so nothing else reaches the terminal.
+std::string h5_reason() {
+  struct Walk {
+    std::string desc, minor;
+    bool first = true;
+  } w;
+  const hid_t stack = H5Eget_current_stack();
+  if (stack < 0) return "";
+  H5Ewalk2(
+      stack, H5E_WALK_UPWARD,
+      [](unsigned, const H5E_error2_t* e, void* data) -> herr_t {
+        auto& w = *static_cast<Walk*>(data);
+        if (!w.first) return 0;
+        w.first = false;
+        if (e->desc) w.desc = e->desc;
+        char minor[256] = {0};
+        H5E_type_t type;
+        if (H5Eget_msg(e->min_num, &type, minor, sizeof minor) > 0) w.minor = minor;
+        return 0;
+      },
+      &w);
+  H5Eclose_stack(stack);
+  const size_t at = w.desc.find("error message = '");
+  if (at != std::string::npos) {
+    const size_t from = at + 17, to = w.desc.find('\'', from);
+    return w.desc.substr(from, to == std::string::npos ? std::string::npos : to - from);
+  }
+  if (!w.desc.empty() && !w.minor.empty()) return w.minor + ": " + w.desc;
+  return !w.desc.empty() ? w.desc : w.minor;
+}
+
 struct Ctx {
   std::string file;
+  [[noreturn]] void fail(const std::string& what) const {
+    const std::string why = h5_reason();
+    throw IoError(file + ": HDF5 cannot " + what + (why.empty() ? "" : " (" + why + ")"));
+  }
   hid_t check(hid_t id, const std::string& what) const {
-    if (id < 0) throw IoError(file + ": HDF5 cannot " + what);
+    if (id < 0) fail(what);
     return id;
   }
-  void check(herr_t e, const char* what, int) const {
-    if (e < 0) throw IoError(file + ": HDF5 cannot " + what);
+  void check(herr_t e, const std::string& what, int) const {
+    if (e < 0) fail(what);
   }
 };
 
@@ -163,6 +206,9 @@ CohortStoreWriter::CohortStoreWriter(const std::string& path, const CohortStoreH
     write_strings(c, g, "group", h.groups);
     Id cg = create_group(c, g, "covariates");
     for (const auto& [name, values] : h.covariates) {
+      if (name.empty() || name.size() > 255 || name.find('/') != std::string::npos || name == "." || name == "..")
+        throw InvalidInputError(path + ": covariate name '" + name.substr(0, 40) + (name.size() > 40 ? "..." : "") +
+                                "' cannot name a dataset (empty, over 255 bytes, or with '/')");
       if (values.size() != m.S) throw InvalidInputError(path + ": covariate " + name + " needs one value per subject");
       write_array(c, cg, name, H5T_NATIVE_DOUBLE, values.data(), {m.S});
     }
@@ -261,12 +307,21 @@ void CohortStoreWriter::commit() {
       c.check(H5Dwrite(m.data, H5T_NATIVE_FLOAT, ms, fs, H5P_DEFAULT, nan.data()), "write /data", 0);
     }
   }
-  m.data = Id(), m.status = Id(), m.hash = Id(), m.diag.clear();
+  // Closing the datasets flushes their chunks: that is where a full disk or a file-size limit shows.
+  std::string why;
+  auto close = [&](Id& id) {
+    if (id.id >= 0 && H5Dclose(id.id) < 0 && why.empty()) why = h5_reason();
+    id.id = -1;
+  };
+  close(m.data), close(m.status), close(m.hash);
+  for (auto& d : m.diag) close(d);
+  m.diag.clear();
   const herr_t e = H5Fclose(m.file.id);
   m.file.id = -1;
-  if (e < 0) {
+  if (e < 0 && why.empty()) why = h5_reason();
+  if (e < 0 || !why.empty()) {
     io::discard_temp(m.tmp);
-    throw IoError(m.path + ": HDF5 cannot close the file (disk full?)");
+    throw IoError(m.path + ": HDF5 cannot write the store" + (why.empty() ? std::string() : " (" + why + ")"));
   }
   io::commit_temp(m.tmp, m.path);
   m.committed = true;
@@ -288,7 +343,11 @@ void write_subject_result(const std::string& path, const SubjectResult& r) {
       const auto& names = cohort_diagnostic_names();
       if (r.diagnostics.size() != names.size()) throw InvalidInputError(path + ": wrong number of diagnostics");
       for (size_t i = 0; i < names.size(); ++i) write_array(c, g, names[i], H5T_NATIVE_DOUBLE, &r.diagnostics[i], {1});
-      if (H5Fclose(file.id) < 0) { file.id = -1; throw IoError(path + ": HDF5 cannot close the file (disk full?)"); }
+      if (H5Fclose(file.id) < 0) {
+        file.id = -1;
+        const std::string why = h5_reason();
+        throw IoError(path + ": HDF5 cannot write the file" + (why.empty() ? std::string() : " (" + why + ")"));
+      }
       file.id = -1;
     }
     io::commit_temp(tmp, path);

@@ -1,4 +1,5 @@
 #include "gcmap/io/bytes.hpp"
+#include "gcmap/io/limits.hpp"
 
 #include <zlib.h>
 
@@ -44,8 +45,10 @@ size_t g_inflate_limit = size_t(4) << 30;
 
 // True when the first bytes of a decompressed stream can start one of the formats gcmap reads: a FreeSurfer binary
 // magic (0xff 0xff 0xfd/0xfe/0xff), a FreeSurfer annot (big-endian vertex count > 0, then the first vertex index),
-// or text (no NUL and no other control characters but tab, CR, LF, FF in the first 512 bytes).
+// a gcmap correspondence (magic GCMCORR), or text (no NUL and no other control characters but tab, CR, LF, FF in
+// the first 512 bytes).
 bool plausible_start(std::string_view b) {
+  if (b.size() >= 8 && std::memcmp(b.data(), "GCMCORR", 8) == 0) return true;  // a gcmap correspondence (.gcmcorr.gz)
   if (b.size() >= 3 && static_cast<unsigned char>(b[0]) == 0xff && static_cast<unsigned char>(b[1]) == 0xff &&
       static_cast<unsigned char>(b[2]) >= 0xfd)
     return true;
@@ -160,6 +163,40 @@ std::string read_file_bytes(const std::string& path) {
   if (raw.size() < 2 || static_cast<unsigned char>(raw[0]) != 0x1f || static_cast<unsigned char>(raw[1]) != 0x8b)
     return raw;
   return inflate_guarded(raw, path);
+}
+
+void require_regular_file(const std::string& path, const std::string& what) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
+    const int e = errno;
+    if (e == ENOENT) throw IoError(path + ": no such " + what);
+    throw IoError(path + ": cannot open for reading: " + std::strerror(e));
+  }
+  struct stat st{};
+  const bool ok = ::fstat(fd, &st) == 0;
+  ::close(fd);
+  if (ok && S_ISDIR(st.st_mode)) throw IoError(path + ": is a folder, not a " + what);
+  if (!ok || !S_ISREG(st.st_mode))
+    throw IoError(path + ": is not a regular file (a FIFO, device or socket); gcmap reads regular files only");
+}
+
+unsigned long long max_allocation_bytes() {
+  if (const char* e = std::getenv("GCMAP_MAX_BYTES")) {
+    char* end = nullptr;
+    const unsigned long long v = std::strtoull(e, &end, 10);
+    if (end != e && *end == 0 && v > 0) return v;
+  }
+  // The machine's memory (what would end in "out of memory" anyway); 16 GiB when it cannot be asked.
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
+  return pages > 0 && page > 0 ? static_cast<unsigned long long>(pages) * static_cast<unsigned long long>(page) : 16ull << 30;
+}
+
+void check_allocation(const std::string& file, const std::string& what, long double bytes) {
+  const unsigned long long limit = max_allocation_bytes();
+  if (!(bytes <= static_cast<long double>(limit)))
+    throw IoError(file + ": " + what + " need " + std::to_string(static_cast<unsigned long long>(bytes / (1 << 20))) +
+                  " MiB, more than the limit of " + std::to_string(limit >> 20) +
+                  " MiB (a damaged file? the limit is raised with GCMAP_MAX_BYTES=N)");
 }
 
 bool ends_with(std::string_view s, std::string_view suffix) {
@@ -296,6 +333,23 @@ void remove_stale_once(const fs::path& folder) {
 
 }  // namespace
 
+std::string public_name(const std::string& path) {
+  if (path.find(".gcmap-") == std::string::npos) return path;
+  fs::path out;
+  for (const auto& part : fs::path(path)) {
+    const std::string name = part.string();
+    const size_t at = name.rfind(".gcmap-");
+    if (at == std::string::npos || tag_pid(name) < 0) {
+      out /= part;
+      continue;
+    }
+    if (at == 0) continue;  // ".gcmap-PID-RANDOM.tmp": a staging folder inside the output's folder
+    // ".NAME.gcmap-PID-RANDOM.tmp[.EXT]": NAME
+    out /= name.substr(1, at - 1);
+  }
+  return out.string();
+}
+
 int remove_stale_temporaries(const std::string& folder) {
   int removed = 0;
   std::error_code ec;
@@ -386,7 +440,7 @@ void commit_temp(const std::string& tmp, const std::string& path) {
   if (::rename(tmp.c_str(), dest.c_str()) != 0) {
     const int e = errno;  // kept before anything else can overwrite it
     discard_temp(tmp);
-    throw IoError(path + ": cannot move the finished file into place: " + std::strerror(e));
+    throw IoError(public_name(path) + ": cannot move the finished file into place: " + std::strerror(e));
   }
   release_slot(tmp);
 }
@@ -426,7 +480,7 @@ void write_file_atomic(const std::string& path, std::string_view bytes) {
   }
   if (!ok) {
     discard_temp(tmp);
-    throw IoError(path + ": cannot write: " + (err ? std::strerror(err) : "unknown error") +
+    throw IoError(public_name(path) + ": cannot write: " + (err ? std::strerror(err) : "unknown error") +
                   (err == EFBIG ? " (the file-size limit, ulimit -f)" : ""));
   }
   commit_temp(tmp, path);

@@ -102,8 +102,41 @@ std::string serialize_correspondence_csv(const SurfaceCorrespondence& c) {
   return serialize_csv(t);
 }
 
+namespace {
+
+// The CSV with every empty cell written "nan": the docs' form of an unmapped row (all six cells empty, ",,,,,") and
+// gcmap's own ("nan,nan,...") read alike. Blank lines stay blank.
+std::string empty_cells_as_nan(std::string_view bytes) {
+  std::string out;
+  out.reserve(bytes.size() + 64);
+  size_t pos = 0;
+  while (pos <= bytes.size()) {
+    size_t e = bytes.find('\n', pos);
+    if (e == std::string_view::npos) e = bytes.size();
+    std::string_view l = bytes.substr(pos, e - pos);
+    if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
+    if (l.find_first_not_of(" \t") != std::string_view::npos) {
+      size_t b = 0;
+      while (true) {
+        const size_t c = l.find(',', b);
+        std::string_view cell = l.substr(b, c == std::string_view::npos ? std::string_view::npos : c - b);
+        out.append(cell.find_first_not_of(" \t") == std::string_view::npos ? std::string_view("nan") : cell);
+        if (c == std::string_view::npos) break;
+        out += ',';
+        b = c + 1;
+      }
+    }
+    out += '\n';
+    if (e == bytes.size()) break;
+    pos = e + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
 SurfaceCorrespondence parse_correspondence_csv(std::string_view bytes, const std::string& name, long long nt) {
-  const CsvTable t = parse_csv(bytes, name);
+  const CsvTable t = parse_csv(empty_cells_as_nan(bytes), name);
   const std::vector<std::string> want{"target_v0", "target_v1", "target_v2", "w0", "w1", "w2"};
   if (t.columns.size() != 6 || t.header != want)
     throw IoError(name + ": a correspondence CSV has the 6 columns target_v0,target_v1,target_v2,w0,w1,w2");

@@ -26,7 +26,38 @@ fs::path existing_ancestor(fs::path p) {
   return p.empty() ? fs::path(".") : p;
 }
 
+// True when `p` names the same existing file as `q` (by any path, link or hard link).
+bool same_file(const fs::path& p, const fs::path& q) {
+  std::error_code ec;
+  return fs::exists(p, ec) && fs::exists(q, ec) && fs::equivalent(p, q, ec) && !ec;
+}
+
 }  // namespace
+
+void OutputSet::check_not_an_input(const std::string& final_path, bool is_folder) const {
+  std::error_code ec;
+  for (const auto& in : inputs_) {
+    if (!is_folder && (same_file(final_path, in) ||
+                       fs::absolute(final_path, ec).lexically_normal() == fs::absolute(in, ec).lexically_normal()))
+      throw InvalidInputError(final_path + ": this output would replace the input " + in + "; give another output name");
+    if (is_folder) {
+      // An input anywhere under the output folder is refused only when the run would write that very file; the
+      // files of the set are checked one by one, so here only the folder itself.
+      if (same_file(final_path, in))
+        throw InvalidInputError(final_path + ": this output folder is the input " + in);
+    }
+  }
+}
+
+void OutputSet::protect_inputs(const std::vector<std::string>& inputs) {
+  for (const auto& in : inputs)
+    if (!in.empty()) inputs_.push_back(in);
+  for (const auto& [p, is_folder] : outputs_) check_not_an_input(p, is_folder);
+}
+
+void OutputSet::sweep(const std::string& final_folder, const std::string& prefix, const std::string& suffix) {
+  sweeps_.push_back({final_folder, prefix, suffix});
+}
 
 OutputSet::~OutputSet() {
   if (committed_) return;
@@ -49,6 +80,8 @@ OutputSet::Stage& OutputSet::stage_for(const std::string& root) {
 
 std::string OutputSet::staged_path(const std::string& final_path, bool is_folder) {
   if (committed_) throw IoError(final_path + ": output set already committed");
+  check_not_an_input(final_path, is_folder);
+  outputs_.emplace_back(final_path, is_folder);
   const fs::path target = fs::path(is_folder ? final_path : resolve_output(final_path)).lexically_normal();
   std::error_code ec;
   if (is_folder && fs::exists(target, ec) && !fs::is_directory(target, ec))
@@ -83,6 +116,36 @@ void OutputSet::commit() {
     for (fs::recursive_directory_iterator it(s.staging, ec), end; !ec && it != end; it.increment(ec))
       if (!it->is_directory()) files.push_back(it->path());
     std::sort(files.begin(), files.end());
+    // No file of the set may replace an input (a folder output's files are known only now): checked for all of
+    // them before any is moved.
+    for (const auto& f : files) {
+      if (!error.empty() || inputs_.empty()) break;
+      const fs::path dest = fs::path(s.root) / f.lexically_relative(s.staging);
+      for (const auto& in : inputs_)
+        if (same_file(dest, in)) error = dest.string() + ": this output would replace the input " + in + "; give another output name";
+    }
+    if (!error.empty()) {
+      discard_temp(s.staging);
+      if (lock >= 0) ::close(lock);
+      continue;
+    }
+    // Numbered files of another run that this set does not write go first (see sweep).
+    for (const auto& sw : sweeps_) {
+      const fs::path folder = fs::path(sw.folder).lexically_normal();
+      const fs::path rel = folder.lexically_relative(s.root);
+      if (rel.empty() || *rel.begin() == "..") continue;
+      const fs::path staged_folder = (fs::path(s.staging) / rel).lexically_normal();
+      for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        if (name.size() < sw.prefix.size() + sw.suffix.size() || name.compare(0, sw.prefix.size(), sw.prefix) != 0 ||
+            name.compare(name.size() - sw.suffix.size(), sw.suffix.size(), sw.suffix) != 0)
+          continue;
+        std::error_code sec;
+        if (!fs::exists(staged_folder / name, sec) && fs::is_regular_file(it->symlink_status()))
+          fs::remove(it->path(), sec);
+      }
+      ec.clear();
+    }
     for (const auto& f : files) {
       if (!error.empty()) break;
       const fs::path dest = fs::path(s.root) / f.lexically_relative(s.staging);

@@ -61,8 +61,9 @@ bool cross(const Eigen::Vector2d& p, const Eigen::Vector2d& q, const Eigen::Vect
   return (o1 == 0 && on(p, q, r)) || (o2 == 0 && on(p, q, s)) || (o3 == 0 && on(r, s, p)) || (o4 == 0 && on(r, s, q));
 }
 
-FeatureGraph frame_points(const Landmarks& l, int w, int h, int per_side, const char* which) {
-  if (w < 2 || h < 2) throw InvalidInputError(std::string("image ") + which + " is smaller than 2×2 pixels");
+FeatureGraph frame_points(const Landmarks& l, int w, int h, int per_side, const std::string& which,
+                          const std::string& landmark_file) {
+  if (w < 2 || h < 2) throw InvalidInputError(which + ": the image is smaller than 2×2 pixels");
   const int n = static_cast<int>(l.points.rows());
   FeatureGraph g;
   g.width = w, g.height = h, g.landmarks = n;
@@ -70,9 +71,10 @@ FeatureGraph frame_points(const Landmarks& l, int w, int h, int per_side, const 
   for (int i = 0; i < n; ++i) {
     const double x = l.points(i, 0), y = l.points(i, 1);
     if (!std::isfinite(x) || !std::isfinite(y) || x < 0.5 || y < 0.5 || x > w - 1.5 || y > h - 1.5)
-      throw InvalidInputError(std::string("landmark ") + std::to_string(i) + " of image " + which + " at (" +
-                              std::to_string(x) + ", " + std::to_string(y) + ") is not inside the " + std::to_string(w) +
-                              "×" + std::to_string(h) + " image (at least 0.5 px from its border)");
+      throw InvalidInputError((landmark_file.empty() ? which : landmark_file) + ": landmark " + std::to_string(i + 1) +
+                              " at (" + std::to_string(x) + ", " + std::to_string(y) + ") is not inside the " +
+                              std::to_string(w) + "×" + std::to_string(h) + " image " + which +
+                              " (at least 0.5 px from its border)");
     g.points.row(i) << x, y;
   }
   const Eigen::RowVector2d c[4] = {{0, 0}, {w - 1.0, 0}, {w - 1.0, h - 1.0}, {0, h - 1.0}};
@@ -83,7 +85,9 @@ FeatureGraph frame_points(const Landmarks& l, int w, int h, int per_side, const 
     int prev = n + k;
     for (int i = 1; i <= per_side; ++i) {
       const double f = double(i) / (per_side + 1);
-      g.points.row(next) = (1 - f) * c[k] + f * c[(k + 1) % 4];
+      // Clamped: (1 − f)·c + f·c' can round past w − 1 (then "graph point ... lies outside the image").
+      const Eigen::RowVector2d p = (1 - f) * c[k] + f * c[(k + 1) % 4];
+      g.points.row(next) << std::clamp(p[0], 0.0, w - 1.0), std::clamp(p[1], 0.0, h - 1.0);
       g.edges.push_back({prev, next});
       prev = next++;
     }
@@ -150,15 +154,19 @@ FeatureGraphPair pair_landmark_graph(const Landmarks& la, int wa, int ha, const 
   if (la.points.rows() < 1) throw InvalidInputError("no landmarks");
   const int per_side = std::max(0, o.border_points_per_side);
   FeatureGraphPair out;
-  out.a = frame_points(la, wa, ha, per_side, "A");
-  out.b = frame_points(lb, wb, hb, per_side, "B");
+  out.a = frame_points(la, wa, ha, per_side, o.name_a, o.landmarks_name_a);
+  out.b = frame_points(lb, wb, hb, per_side, o.name_b, o.landmarks_name_b);
   const int np = static_cast<int>(out.a.points.rows()), n = out.a.landmarks;
   for (const FeatureGraph* g : {&out.a, &out.b})
     for (int i = 0; i < n; ++i)
       for (int j = i + 1; j < n; ++j)
         if ((g->points.row(i) - g->points.row(j)).norm() < 0.5)
-          throw InvalidInputError("landmarks " + std::to_string(i) + " and " + std::to_string(j) + " of image " +
-                                  (g == &out.a ? "A" : "B") + " are closer than 0.5 px");
+          throw InvalidInputError((g == &out.a ? o.name_a : o.name_b) + ": landmarks " + std::to_string(i + 1) + " and " +
+                                  std::to_string(j + 1) + " (rows of " +
+                                  ((g == &out.a ? o.landmarks_name_a : o.landmarks_name_b).empty()
+                                       ? std::string("the landmark list")
+                                       : (g == &out.a ? o.landmarks_name_a : o.landmarks_name_b)) +
+                                  ", from 1) are closer than 0.5 px");
   // Mean of the two normalised drawings: where the common triangulation is made.
   Eigen::MatrixX2d mean(np, 2);
   for (int i = 0; i < np; ++i)

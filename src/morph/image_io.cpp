@@ -9,9 +9,15 @@
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "gcmap/errors.hpp"
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <string_view>
+
+#include "gcmap/errors.hpp"
+#include "gcmap/io/bytes.hpp"
 
 namespace gcmap::morph {
 namespace {
@@ -58,11 +64,76 @@ RgbImage read_png_cairo(const std::string& path) {
   return im;
 }
 
+std::uint32_t be32(std::string_view b, size_t at) {
+  const auto* p = reinterpret_cast<const unsigned char*>(b.data() + at);
+  return (std::uint32_t(p[0]) << 24) | (std::uint32_t(p[1]) << 16) | (std::uint32_t(p[2]) << 8) | p[3];
+}
+
+void check_pixels(const std::string& path, long long w, long long h) {
+  const long long limit = max_image_pixels();
+  if (w <= 0 || h <= 0 || w > limit || h > limit || w * h > limit)
+    throw IoError(path + ": the image is " + std::to_string(w) + "×" + std::to_string(h) + " pixels, more than the limit of " +
+                  std::to_string(limit) + " (" + std::to_string(limit / 1000000) +
+                  " megapixels); scale it down, or raise the limit with GCMAP_MAX_PIXELS=N");
+}
+
+// A JPEG's size from its frame header (SOFn), and whether its entropy-coded data end with the end-of-image marker.
+// Marker segments are walked by their lengths (an EXIF thumbnail's own markers stay inside its APP1 segment).
+void check_jpeg(const std::string& path, std::string_view b) {
+  size_t i = 2;
+  bool sized = false;
+  while (i + 4 <= b.size()) {
+    if (static_cast<unsigned char>(b[i]) != 0xff) throw IoError(path + ": corrupt JPEG (no marker at byte " + std::to_string(i) + ")");
+    const unsigned char m = static_cast<unsigned char>(b[i + 1]);
+    if (m == 0xff) { ++i; continue; }  // fill byte
+    if (m == 0xd8 || (m >= 0xd0 && m <= 0xd7) || m == 0x01) { i += 2; continue; }
+    if (m == 0xd9) break;
+    const size_t len = (size_t(static_cast<unsigned char>(b[i + 2])) << 8) | static_cast<unsigned char>(b[i + 3]);
+    if (len < 2 || i + 2 + len > b.size()) throw IoError(path + ": truncated JPEG (a marker segment runs past the end of the file)");
+    const bool sof = m >= 0xc0 && m <= 0xcf && m != 0xc4 && m != 0xc8 && m != 0xcc;
+    if (sof && len >= 7) {
+      const long long h = (static_cast<unsigned char>(b[i + 5]) << 8) | static_cast<unsigned char>(b[i + 6]);
+      const long long w = (static_cast<unsigned char>(b[i + 7]) << 8) | static_cast<unsigned char>(b[i + 8]);
+      check_pixels(path, w, h);
+      sized = true;
+    }
+    if (m == 0xda) {  // start of scan: the image data follow; the file must end with FF D9 (trailing bytes allowed)
+      const size_t eoi = b.rfind(std::string_view("\xff\xd9", 2));
+      if (eoi == std::string_view::npos || eoi < i + 2 + len)
+        throw IoError(path + ": truncated JPEG (no end-of-image marker after the image data); the file is incomplete");
+      return;
+    }
+    i += 2 + len;
+  }
+  if (!sized) throw IoError(path + ": truncated or corrupt JPEG (no frame header)");
+  throw IoError(path + ": truncated JPEG (no image data)");
+}
+
 }  // namespace
+
+long long max_image_pixels() {
+  if (const char* e = std::getenv("GCMAP_MAX_PIXELS")) {
+    char* end = nullptr;
+    const long long v = std::strtoll(e, &end, 10);
+    if (end != e && *end == 0 && v > 0) return v;
+  }
+  return 50'000'000;
+}
 
 RgbImage read_image(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw IoError(path + ": no such image file");
+  {
+    // The header, before anything is decoded: the size against the limit, and a JPEG's completeness.
+    const std::string bytes = io::read_file_bytes(path);
+    const std::string_view b(bytes);
+    static const char png[8] = {char(0x89), 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    if (b.size() >= 24 && b.substr(0, 8) == std::string_view(png, 8) && b.substr(12, 4) == "IHDR")
+      check_pixels(path, be32(b, 16), be32(b, 20));
+    else if (b.size() >= 3 && static_cast<unsigned char>(b[0]) == 0xff && static_cast<unsigned char>(b[1]) == 0xd8 &&
+             static_cast<unsigned char>(b[2]) == 0xff)
+      check_jpeg(path, b);
+  }
   if (is_png(path)) return read_png_cairo(path);
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
   cv::Mat m;
@@ -73,8 +144,20 @@ RgbImage read_image(const std::string& path) {
   }
   if (m.empty()) throw IoError(path + ": not an image OpenCV can read (damaged or unknown format)");
   if (m.dims != 2 || m.cols < 2 || m.rows < 2) throw IoError(path + ": the image is smaller than 2×2 pixels");
-  if (m.depth() == CV_16U) m.convertTo(m, CV_8U, 1.0 / 257);
-  else if (m.depth() != CV_8U) m.convertTo(m, CV_8U);
+  check_pixels(path, m.cols, m.rows);
+  if (m.depth() == CV_16U) {
+    m.convertTo(m, CV_8U, 1.0 / 257);
+  } else if (m.depth() == CV_32F || m.depth() == CV_64F) {
+    cv::Mat d;
+    m.convertTo(d, CV_64F);
+    if (!cv::checkRange(d)) throw IoError(path + ": the image holds NaN or infinite values");
+    double lo = 0, hi = 0;
+    cv::minMaxLoc(d.reshape(1), &lo, &hi);
+    // Floating point TIFF and friends: [0, 1] is the convention; values beyond it are taken as 0..255.
+    m.convertTo(m, CV_8U, lo >= 0 && hi <= 1 ? 255.0 : 1.0);
+  } else if (m.depth() != CV_8U) {
+    m.convertTo(m, CV_8U);
+  }
   const int ch = m.channels();
   if (ch != 1 && ch != 3 && ch != 4) throw IoError(path + ": " + std::to_string(ch) + " colour channels (expected 1, 3 or 4)");
   RgbImage im(m.cols, m.rows);

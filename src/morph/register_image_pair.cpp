@@ -2,6 +2,8 @@
 #include "gcmap/morph/register_image_pair.hpp"
 
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <tuple>
 
 #include "gcmap/errors.hpp"
@@ -28,8 +30,27 @@ ImagePairRegistration register_image_pair(const RgbImage& a, const RgbImage& b, 
   using Kind = ImagePairFeatures::Kind;
   if (o.edge_points < 0 || o.edge_points > 100) throw InvalidInputError("edge points must be between 0 and 100");
   if (o.border_points < 0 || o.border_points > 100) throw InvalidInputError("border points must be between 0 and 100");
-  if (!(o.max_edge >= 0)) throw InvalidInputError("the longest mesh edge must be ≥ 0");
+  if (!(o.max_edge >= 0) || !std::isfinite(o.max_edge))
+    throw InvalidInputError("the longest mesh edge (--max-edge) must be a finite number ≥ 0 (0: the default)");
+  if (!(o.boundary_tolerance >= 0) || !std::isfinite(o.boundary_tolerance))
+    throw InvalidInputError("the boundary tolerance (--boundary-tolerance) must be a finite number of pixels ≥ 0");
+  if (o.max_mesh_vertices < 1) throw InvalidInputError("the largest image mesh (--max-mesh-vertices) must be ≥ 1");
   if (a.empty() || b.empty()) throw InvalidInputError(std::string(a.empty() ? f.name_a : f.name_b) + ": empty image");
+  // The meshes' size before any is made: a Delaunay refinement with edges up to e has about 2·w·h / (√3·e²)
+  // vertices (equilateral triangles of side e).
+  for (const auto& [im, name] : {std::pair{&a, f.name_a}, std::pair{&b, f.name_b}}) {
+    const double e = o.max_edge > 0 ? o.max_edge : (im->width + im->height) / 80.0;
+    const double estimate = 2.0 * im->width * im->height / (std::sqrt(3.0) * e * e);
+    if (estimate > o.max_mesh_vertices) {
+      char buf[320];
+      std::snprintf(buf, sizeof buf,
+                    "%s: a longest mesh edge of %.3g px makes a mesh of about %.0f vertices on this %d×%d image, more "
+                    "than the limit of %d; give a larger --max-edge (at least %.2g px) or raise --max-mesh-vertices",
+                    name.c_str(), e, estimate, im->width, im->height, o.max_mesh_vertices,
+                    std::sqrt(2.0 * im->width * im->height / (std::sqrt(3.0) * o.max_mesh_vertices)));
+      throw InvalidInputError(buf);
+    }
+  }
   if (f.kind == Kind::Landmarks && f.landmarks_a.points.rows() != f.landmarks_b.points.rows())
     throw InvalidInputError(f.landmarks_name_a + " has " + std::to_string(f.landmarks_a.points.rows()) + " landmarks, " +
                             f.landmarks_name_b + " has " + std::to_string(f.landmarks_b.points.rows()));
@@ -45,6 +66,8 @@ ImagePairRegistration register_image_pair(const RgbImage& a, const RgbImage& b, 
   report["b"] = {{"width", b.width}, {"height", b.height}};
   PairGraphOptions gopt;
   gopt.border_points_per_side = o.border_points;
+  gopt.name_a = f.name_a, gopt.name_b = f.name_b;
+  gopt.landmarks_name_a = f.landmarks_name_a, gopt.landmarks_name_b = f.landmarks_name_b;
   if (f.kind == Kind::DetectFaces) {
     const FaceDetection da = detect_face_landmarks(a, f.name_a), db = detect_face_landmarks(b, f.name_b);
     f.landmarks_a = da.landmarks, f.landmarks_b = db.landmarks;
@@ -77,8 +100,10 @@ ImagePairRegistration register_image_pair(const RgbImage& a, const RgbImage& b, 
     graph_edges = static_cast<int>(out.graphs.a.edges.size());
     mesh_a = triangulate_image(out.graphs.a, mopt);
     mesh_b = triangulate_image(out.graphs.b, mopt);
+    mesh_a.landmarks = out.graphs.a.landmarks, mesh_b.landmarks = out.graphs.b.landmarks;
     out.landmarks_a = std::move(f.landmarks_a), out.landmarks_b = std::move(f.landmarks_b);
   }
+  mesh_a.name = f.name_a, mesh_b.name = f.name_b;
   out.registration = register_images(std::move(mesh_a), std::move(mesh_b));
   const auto t2 = clock::now();
   const ImageRegistration& r = out.registration;

@@ -16,10 +16,19 @@ ImageMap map_image(ImageMesh image, const MapOptions& options) {
   cg.face_regions = image.face_regions;
   cg.graph = extract_atlas_graph(image.mesh, topo, cg.face_regions, &image.pinned);
   cg.original = connectivity_stats(cg.graph);
-  for (const auto& r : cg.graph.regions)
-    if (r.kind != RegionKind::Good)
-      throw TopologyError("image graph region " + std::to_string(r.label) + " is " + region_kind_name(r.kind) +
+  for (const auto& r : cg.graph.regions) {
+    const char* what = nullptr;
+    switch (r.kind) {
+      case RegionKind::Good: break;
+      case RegionKind::TwoNodes: what = "has only 2 nodes on its boundary"; break;
+      case RegionKind::OneNode: what = "has only 1 node on its boundary"; break;
+      case RegionKind::NoNodes: what = "has no node on its boundary (it is enclosed by another)"; break;
+      case RegionKind::WithHoles: what = "encloses other regions"; break;
+    }
+    if (what)
+      throw TopologyError("the image graph's " + describe_image_region(image, r.label) + " " + what +
                           ": every region needs at least 3 nodes and no hole");
+  }
   MapOptions o = options;
   o.domain = MapDomain::Rectangle;
   o.corners = image.corners;
@@ -37,8 +46,10 @@ ImageRegistration register_images(ImageMesh a, ImageMesh b, const MapOptions& op
   if (a.region_keys != b.region_keys) {
     size_t i = 0;
     while (i < std::min(a.region_keys.size(), b.region_keys.size()) && a.region_keys[i] == b.region_keys[i]) ++i;
-    throw InvalidInputError("the two image graphs differ: " + std::to_string(a.regions) + " and " +
-                            std::to_string(b.regions) + " regions, first difference at region " + std::to_string(i));
+    throw InvalidInputError("the two image graphs differ: " + (a.name.empty() ? std::string("A") : a.name) + " has " +
+                            std::to_string(a.regions) + " regions, " + (b.name.empty() ? std::string("B") : b.name) + " " +
+                            std::to_string(b.regions) + "; the first that differs is " + describe_image_region(a, int(i)) +
+                            " against " + describe_image_region(b, int(i)));
   }
   ImageRegistration r;
   r.a = map_image(std::move(a), options);
@@ -57,7 +68,9 @@ ImageRegistration register_images(ImageMesh a, ImageMesh b, const MapOptions& op
     const int p = ia.vertex_point[n.vertex];
     const int vb = p >= 0 ? ib.point_vertex[p] : -1;
     if (vb < 0 || r.b.graph.graph.node_of_vertex[vb] < 0)
-      throw InvalidInputError("graph node at vertex " + std::to_string(n.vertex) + " of A has no node in B");
+      throw InvalidInputError("graph node at vertex " + std::to_string(n.vertex) + " of " +
+                              (ia.name.empty() ? std::string("A") : ia.name) + " has no node in " +
+                              (ib.name.empty() ? std::string("B") : ib.name));
     r.h.row(n.vertex) = r.b.map.uv.row(vb);
   }
   // Every edge (boundary ones included: corners are nodes, so each lies on one side) straight between its nodes in

@@ -6,9 +6,20 @@ python=$1
 src=$2
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-mkdir -p "$src/build-python"  # setuptools writes its egg-info and build folders there (setup.cfg)
+# The build happens outside the source tree (issue 24, item 13): no file of the checkout is new or changed after
+# it, except in the reused CMake build tree (GCMAP_CMAKE_BUILD_DIR), where setuptools' folders must not appear either.
+marker="$work/marker"
+touch "$marker"
+sleep 1
 "$python" -m venv --system-site-packages "$work/venv"
 "$work/venv/bin/python" -m pip install --no-build-isolation --no-index --no-deps -q "$src"
+reused=${GCMAP_CMAKE_BUILD_DIR:-/nonexistent}
+written=$(find "$src" -path "$reused" -prune -o -newer "$marker" -print | head -5)
+written+=$(find "$reused" -maxdepth 1 \( -name 'lib.*' -o -name 'temp.*' -o -name 'bdist.*' \) -newer "$marker" 2>/dev/null | head -5)
+if [ -n "$written" ]; then
+  echo "pip install wrote into the source tree: $written" >&2
+  exit 1
+fi
 cd "$work"
 "$work/venv/bin/python" - <<'PY'
 import gcmap, numpy as np

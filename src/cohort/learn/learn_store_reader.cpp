@@ -7,6 +7,7 @@
 
 #include "gcmap/errors.hpp"
 #include "gcmap/io/bytes.hpp"
+#include "gcmap/io/limits.hpp"
 
 namespace gcmap::learn {
 
@@ -129,6 +130,7 @@ struct Reader {
 
 CohortView read_cohort_store_for_learning(const std::string& path) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  io::require_regular_file(path, "cohort store");  // a FIFO would block H5Fis_hdf5 forever
   if (H5Fis_hdf5(path.c_str()) <= 0) throw IoError(path + ": not an HDF5 file (or missing)");
   Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (file < 0) throw IoError(path + ": cannot open");
@@ -215,6 +217,8 @@ CohortView read_cohort_store_for_learning(const std::string& path) {
   const auto d = r.dims(ds, "/data");
   if (d.size() != 3 || d[0] != S || d[1] != V || d[2] != A)
     r.fail("/data should be " + std::to_string(S) + "x" + std::to_string(V) + "x" + std::to_string(A));
+  io::check_allocation(path, std::to_string(S) + " subjects × " + std::to_string(V) + " vertices × " + std::to_string(A) +
+                                 " attributes", static_cast<long double>(S) * V * A * sizeof(float));  // before allocating
   c.data.assign(A, Eigen::MatrixXf(static_cast<Eigen::Index>(S), static_cast<Eigen::Index>(V)));
   std::vector<float> row(V * A);
   Handle fs(H5Dget_space(ds), H5Sclose);
