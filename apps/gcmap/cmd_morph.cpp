@@ -122,7 +122,8 @@ int cmd_morph(const MorphOpts& o) {
   set.protect_inputs({o.src, o.tgt, o.landmarks_src, o.landmarks_tgt, o.graph, o.texture_src, o.texture_tgt});
   std::map<std::string, std::string> at;
   for (const auto& p : outputs) at[p] = set.file(p);
-  set.sweep(o.out + "/frames", "frame_", ".ply");  // frames of an older or concurrent run never stay among these
+  set.sweep(o.out + "/frames", "frame_",
+            ".ply");  // frames of an older or concurrent run never stay among these
 
   io::SurfaceFile src = io::read_surface(o.src), tgt = io::read_surface(o.tgt);
   json report;
@@ -297,7 +298,8 @@ Command add_morph_command(CLI::App& app) {
   c->add_option("--texture-tgt", o->texture_tgt, "texture image of TGT");
   c->add_option("--max-distance", o->max_distance, "largest landmark distance from its surface (default 5% of its size)");
   c->add_option("--size", o->size, "picture height in pixels (default 400)");
-  c->add_option("--gif-delay", o->gif_delay, "GIF time per frame in 1/100 s (1-65535, default 8)")->check(CLI::Range(1, 65535));
+  c->add_option("--gif-delay", o->gif_delay, "GIF time per frame in 1/100 s (1-65535, default 8)")
+      ->check(CLI::Range(1, 65535));
   c->add_flag("--no-align", o->no_align, "keep the target in its own frame (default: moved onto the source by the "
                                           "landmark similarity)");
   c->add_flag("-q,--quiet", o->quiet, "no summary line");

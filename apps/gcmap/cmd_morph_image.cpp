@@ -63,9 +63,12 @@ int cmd_morph_image(const MorphImageOpts& o) {
     throw InvalidInputError("--max-edge must be a finite number of pixels ≥ 0 (0: the default)");
   if (!(o.boundary_tolerance >= 0) || !std::isfinite(o.boundary_tolerance))
     throw InvalidInputError("--boundary-tolerance must be a finite number of pixels ≥ 0");
-  if (o.border_points < 0 || o.border_points > 100) throw InvalidInputError("--border-points must be between 0 and 100");
-  if (o.edge_points < 0 || o.edge_points > 100) throw InvalidInputError("--edge-points must be between 0 and 100");
-  if (o.island_sectors < 3 || o.island_sectors > 64) throw InvalidInputError("--island-sectors must be between 3 and 64");
+  if (o.border_points < 0 || o.border_points > 100)
+    throw InvalidInputError("--border-points must be between 0 and 100");
+  if (o.edge_points < 0 || o.edge_points > 100)
+    throw InvalidInputError("--edge-points must be between 0 and 100");
+  if (o.island_sectors < 3 || o.island_sectors > 64)
+    throw InvalidInputError("--island-sectors must be between 3 and 64");
   if (o.max_mesh_vertices < 1) throw InvalidInputError("--max-mesh-vertices must be ≥ 1");
   // Every output, checked before any work (a folder, FIFO or device, or one of the inputs, is refused).
   const int digits = std::max(3, static_cast<int>(std::to_string(o.frames - 1).size()));
@@ -128,12 +131,14 @@ int cmd_morph_image(const MorphImageOpts& o) {
   const std::vector<std::uint8_t> gif_bytes = encode_gif(frames, gif);
   report["frames"] = frame_stats;
   report["seconds"]["frames"] = std::chrono::duration<double>(t3 - t_frames).count();
-  // Everything is computed: now write, through one OutputSet: every frame and file appears at the end, together;
-  // a failed or stopped run leaves nothing, and frames of an older or concurrent run into the same folder go.
+  // Everything is computed: now write, through one OutputSet: every frame and file appears at the end,
+  // together; a failed or stopped run leaves nothing, and frames of an older or concurrent run into the same
+  // folder go.
   report["seconds"]["total"] = std::chrono::duration<double>(clock::now() - t0).count();
   for (int i = 0; i < o.frames; ++i) write_png(at[frame_name(i)], frames[i]);
   write_png(at[o.out + "/contact_sheet.png"], sheet);
-  io::write_file_atomic(at[o.out + "/morph.gif"], std::string_view(reinterpret_cast<const char*>(gif_bytes.data()), gif_bytes.size()));
+  io::write_file_atomic(at[o.out + "/morph.gif"],
+                        std::string_view(reinterpret_cast<const char*>(gif_bytes.data()), gif_bytes.size()));
   write_png(at[o.out + "/map_a.png"], map_a);
   write_png(at[o.out + "/map_b.png"], map_b);
   if (o.detect_faces) {
@@ -142,8 +147,10 @@ int cmd_morph_image(const MorphImageOpts& o) {
   }
   write_json(at[o.out + "/report.json"], report);
   if (o.html)
-    write_morph_image_page(at[o.out + "/report.html"], fs::path(o.a).filename().string() + " → " + fs::path(o.b).filename().string(),
-                           r, frames, map_a, map_b, morph::region_table(r, label_names ? &*label_names : nullptr), report);
+    write_morph_image_page(at[o.out + "/report.html"],
+                           fs::path(o.a).filename().string() + " → " + fs::path(o.b).filename().string(), r,
+                           frames, map_a, map_b,
+                           morph::region_table(r, label_names ? &*label_names : nullptr), report);
   set.commit();
   if (!o.quiet)
     std::cout << "morph-image: "
@@ -187,9 +194,11 @@ Command add_morph_image_command(CLI::App& app) {
   c->add_option("--frames", o->frames, "frames including both ends (default 20)");
   c->add_option("--border-points", o->border_points, "extra graph nodes on each image side (default 3)");
   c->add_option("--max-edge", o->max_edge, "longest mesh edge in pixels (default (width + height) / 80)");
-  c->add_option("--gif-delay", o->gif_delay, "GIF time per frame in 1/100 s (1-65535, default 8)")->check(CLI::Range(1, 65535));
-  c->add_option("--max-mesh-vertices", o->max_mesh_vertices,
-                "largest image mesh, estimated from the image size and --max-edge before meshing (default 250000)");
+  c->add_option("--gif-delay", o->gif_delay, "GIF time per frame in 1/100 s (1-65535, default 8)")
+      ->check(CLI::Range(1, 65535));
+  c->add_option(
+      "--max-mesh-vertices", o->max_mesh_vertices,
+      "largest image mesh, estimated from the image size and --max-edge before meshing (default 250000)");
   c->add_flag("--html", o->html, "also write DIR/report.html: the frames with a slider over t, both maps, the report");
   c->add_flag("-q,--quiet", o->quiet, "no summary line");
   c->footer("Example: gcmap morph-image astronaut.png chelsea.png --landmarks-a astronaut.csv --landmarks-b chelsea.csv -o morph");

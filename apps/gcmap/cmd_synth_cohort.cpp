@@ -48,8 +48,8 @@ int cmd_synth_cohort(const std::string& out, const SynthOptions& base, const Sub
     table = "(built in: --effect mm in superiortemporal, precuneus, precentral)";
     for (const char* r : {"superiortemporal", "precuneus", "precentral"}) co.effects.push_back({r, -effect / co.thickness_sd});
   }
-  // The whole study is staged and appears at the end, together (io::OutputSet): a refused or stopped run leaves
-  // nothing, never a study without its participants.tsv that would register as a smaller cohort.
+  // The whole study is staged and appears at the end, together (io::OutputSet): a refused or stopped run
+  // leaves nothing, never a study without its participants.tsv that would register as a smaller cohort.
   io::OutputSet set;
   set.protect_inputs({co.base_surface, co.base_labels, co.base_sphere, effects});
   const std::string staged = set.folder(out);

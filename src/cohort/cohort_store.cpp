@@ -18,9 +18,10 @@ std::mutex& h5_lock() {
   return m;
 }
 
-// HDF5 prints nothing (its error stack goes into our messages, see h5_reason), and its atexit clean-up is off: after a
-// failed write (a full disk, a file-size limit) that clean-up closed the half-closed datasets again, printed its
-// error stack and crashed in H5D_close. H5dont_atexit works only before the library starts (else it is a no-op).
+// HDF5 prints nothing (its error stack goes into our messages, see h5_reason), and its atexit clean-up is
+// off: after a failed write (a full disk, a file-size limit) that clean-up closed the half-closed datasets
+// again, printed its error stack and crashed in H5D_close. H5dont_atexit works only before the library starts
+// (else it is a no-op).
 void quiet() {
   static std::once_flag once;
   std::call_once(once, [] {
@@ -47,9 +48,10 @@ struct Id {
   operator hid_t() const { return id; }
 };
 
-// The reason HDF5 gives for its last failure, in one line: the deepest entry of its error stack (where the system
-// call failed: "... errno = 27, error message = 'File too large' ..." becomes "File too large"), else its minor
-// message. The stack is cleared; HDF5 printing is off (quiet), so nothing else reaches the terminal.
+// The reason HDF5 gives for its last failure, in one line: the deepest entry of its error stack (where the
+// system call failed: "... errno = 27, error message = 'File too large' ..." becomes "File too large"), else
+// its minor message. The stack is cleared; HDF5 printing is off (quiet), so nothing else reaches the
+// terminal.
 std::string h5_reason() {
   struct Walk {
     std::string desc, minor;
@@ -206,8 +208,10 @@ CohortStoreWriter::CohortStoreWriter(const std::string& path, const CohortStoreH
     write_strings(c, g, "group", h.groups);
     Id cg = create_group(c, g, "covariates");
     for (const auto& [name, values] : h.covariates) {
-      if (name.empty() || name.size() > 255 || name.find('/') != std::string::npos || name == "." || name == "..")
-        throw InvalidInputError(path + ": covariate name '" + name.substr(0, 40) + (name.size() > 40 ? "..." : "") +
+      if (name.empty() || name.size() > 255 || name.find('/') != std::string::npos || name == "." ||
+          name == "..")
+        throw InvalidInputError(path + ": covariate name '" + name.substr(0, 40) +
+                                (name.size() > 40 ? "..." : "") +
                                 "' cannot name a dataset (empty, over 255 bytes, or with '/')");
       if (values.size() != m.S) throw InvalidInputError(path + ": covariate " + name + " needs one value per subject");
       write_array(c, cg, name, H5T_NATIVE_DOUBLE, values.data(), {m.S});
@@ -321,7 +325,8 @@ void CohortStoreWriter::commit() {
   if (e < 0 && why.empty()) why = h5_reason();
   if (e < 0 || !why.empty()) {
     io::discard_temp(m.tmp);
-    throw IoError(m.path + ": HDF5 cannot write the store" + (why.empty() ? std::string() : " (" + why + ")"));
+    throw IoError(m.path + ": HDF5 cannot write the store" +
+                  (why.empty() ? std::string() : " (" + why + ")"));
   }
   io::commit_temp(m.tmp, m.path);
   m.committed = true;
@@ -346,7 +351,8 @@ void write_subject_result(const std::string& path, const SubjectResult& r) {
       if (H5Fclose(file.id) < 0) {
         file.id = -1;
         const std::string why = h5_reason();
-        throw IoError(path + ": HDF5 cannot write the file" + (why.empty() ? std::string() : " (" + why + ")"));
+        throw IoError(path + ": HDF5 cannot write the file" +
+                      (why.empty() ? std::string() : " (" + why + ")"));
       }
       file.id = -1;
     }

@@ -1,5 +1,10 @@
 #include "gcmap/cohort/register_cohort.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -14,22 +19,17 @@
 #include <set>
 #include <thread>
 
-#include <fcntl.h>
-#include <sys/file.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include "gcmap/cohort/attributes.hpp"
 #include "gcmap/errors.hpp"
 #include "gcmap/eval/dice.hpp"
 #include "gcmap/io/bytes.hpp"
 #include "gcmap/io/correspondence.hpp"
 #include "gcmap/io/formats.hpp"
-#include "gcmap/prepare/face_labels.hpp"
 #include "gcmap/mesh/topology.hpp"
+#include "gcmap/prepare/face_labels.hpp"
 #include "gcmap/register/compare_graphs.hpp"
-#include "gcmap/register/refine_graphs.hpp"
 #include "gcmap/register/label_parts.hpp"
+#include "gcmap/register/refine_graphs.hpp"
 #include "gcmap/register/register_pair.hpp"
 #include "gcmap/register/register_surfaces.hpp"
 #include "gcmap/register/sphere_correspondence.hpp"
@@ -92,7 +92,8 @@ std::pair<double, double> robust_range(const Eigen::VectorXd& x) {
   return {v[v.size() * 2 / 100], v[std::min(v.size() - 1, v.size() * 98 / 100)]};
 }
 
-// An exclusive lock on the output folder for the whole run (flock on the folder itself: nothing is left behind).
+// An exclusive lock on the output folder for the whole run (flock on the folder itself: nothing is left
+// behind).
 class FolderLock {
  public:
   explicit FolderLock(const std::string& folder) {
@@ -100,8 +101,9 @@ class FolderLock {
     if (fd_ < 0) throw IoError(folder + ": cannot open the output folder: " + std::strerror(errno));
     if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
       ::close(fd_);
-      throw IoError(folder + ": another gcmap cohort run is writing into this folder; wait for it to finish or give "
-                             "another -o (two studies in one folder would mix)");
+      throw IoError(folder +
+                    ": another gcmap cohort run is writing into this folder; wait for it to finish or give "
+                    "another -o (two studies in one folder would mix)");
     }
   }
   ~FolderLock() { ::close(fd_); }
@@ -116,10 +118,12 @@ class FolderLock {
 
 void check_cohort_outputs(const Study& study, const std::string& out, const CohortRegisterOptions& o) {
   std::vector<std::string> outputs;
-  for (const char* n : {"cohort.h5", "mean_thickness.shape.gii", "sd_thickness.shape.gii", "cohort_thickness.png", "cohort.html"})
+  for (const char* n : {"cohort.h5", "mean_thickness.shape.gii", "sd_thickness.shape.gii",
+                        "cohort_thickness.png", "cohort.html"})
     outputs.push_back(out + "/" + n);
   std::vector<std::pair<std::string, std::string>> inputs;  // file, whose
-  for (const auto& [k, p] : study.template_subject.files) inputs.push_back({p, "template " + study.template_subject.id});
+  for (const auto& [k, p] : study.template_subject.files)
+    inputs.push_back({p, "template " + study.template_subject.id});
   for (const auto& s : study.subjects) {
     for (const auto& [k, p] : s.files) inputs.push_back({p, "subject " + s.id});
     const std::string dir = out + "/subjects/" + s.id;
@@ -128,25 +132,26 @@ void check_cohort_outputs(const Study& study, const std::string& out, const Coho
     if (o.gifti)
       for (const auto& a : cohort_attribute_names()) outputs.push_back(dir + "/" + a + ".shape.gii");
   }
-  // By resolved path (links and "..", through weakly_canonical) and, for files that exist, by device and inode
-  // (hard links).
+  // By resolved path (links and "..", through weakly_canonical) and, for files that exist, by device and
+  // inode (hard links).
   std::error_code ec;
   std::map<std::string, std::string> by_path;
   std::map<std::pair<dev_t, ino_t>, std::string> by_inode;
   for (const auto& op : outputs) {
     by_path[fs::weakly_canonical(fs::absolute(op, ec), ec).string()] = op;
-    struct stat st{};
+    struct stat st {};
     if (::stat(op.c_str(), &st) == 0) by_inode[{st.st_dev, st.st_ino}] = op;
   }
   for (const auto& [in, whose] : inputs) {
     std::string hit;
-    if (auto it = by_path.find(fs::weakly_canonical(fs::absolute(in, ec), ec).string()); it != by_path.end()) hit = it->second;
-    struct stat st{};
+    if (auto it = by_path.find(fs::weakly_canonical(fs::absolute(in, ec), ec).string()); it != by_path.end())
+      hit = it->second;
+    struct stat st {};
     if (hit.empty() && ::stat(in.c_str(), &st) == 0)
       if (auto it = by_inode.find({st.st_dev, st.st_ino}); it != by_inode.end()) hit = it->second;
     if (!hit.empty())
-      throw InvalidInputError(hit + ": this output of the cohort run would replace the input " + in + " of the " + whose +
-                              "; give another -o");
+      throw InvalidInputError(hit + ": this output of the cohort run would replace the input " + in +
+                              " of the " + whose + "; give another -o");
   }
 }
 
@@ -380,8 +385,8 @@ SubjectResult register_subject(const CohortTemplate& t, const StudySubject& s, c
   return res;
 }
 
-int gather_cohort(const Study& study, const CohortTemplate& t, const CohortRegisterOptions& o, const std::string& out,
-                  bool check_hash, const std::vector<std::string>& known_hashes) {
+int gather_cohort(const Study& study, const CohortTemplate& t, const CohortRegisterOptions& o,
+                  const std::string& out, bool check_hash, const std::vector<std::string>& known_hashes) {
   CohortStoreHeader h;
   h.template_name = t.subject.id;
   h.template_mesh = t.input.mesh;
@@ -406,7 +411,8 @@ int gather_cohort(const Study& study, const CohortTemplate& t, const CohortRegis
     std::error_code ec;
     if (!fs::is_regular_file(p, ec)) continue;
     if (check_hash) {
-      const std::string want = i < known_hashes.size() && !known_hashes[i].empty() ? known_hashes[i] : subject_hash(t, s, o);
+      const std::string want =
+          i < known_hashes.size() && !known_hashes[i].empty() ? known_hashes[i] : subject_hash(t, s, o);
       if (subject_result_hash(p) != want) continue;
     }
     SubjectResult r = read_subject_result(p);
@@ -461,14 +467,15 @@ CohortRunReport register_cohort(const Study& study, const CohortRegisterOptions&
   if (o.threads_per_subject <= 0)
     o.threads_per_subject = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / n);
   const auto t0 = std::chrono::steady_clock::now();
-  // Everything that can be refused before any file is written: the template (its files, --labels, --hemi), and
-  // outputs that would replace inputs.
+  // Everything that can be refused before any file is written: the template (its files, --labels, --hemi),
+  // and outputs that would replace inputs.
   const CohortTemplate t = load_template(study.template_subject, o0);
   check_cohort_outputs(study, out, o);
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) throw IoError(out + ": cannot create folder: " + ec.message());
-  const FolderLock lock(out);  // held until the store is written (a refused run leaves OUT to the run holding it)
+  const FolderLock lock(
+      out);  // held until the store is written (a refused run leaves OUT to the run holding it)
   fs::create_directories(out + "/subjects", ec);
   if (ec) throw IoError(out + ": cannot create folder: " + ec.message());
   std::vector<std::string> hashes(study.subjects.size());
@@ -512,7 +519,8 @@ CohortRunReport register_cohort(const Study& study, const CohortRegisterOptions&
   work();
   for (auto& th : pool) th.join();
   std::sort(rep.failures.begin(), rep.failures.end());
-  // Only results of this study's inputs: a row another run left in OUT (another study, older inputs) is not gathered.
+  // Only results of this study's inputs: a row another run left in OUT (another study, older inputs) is not
+  // gathered.
   gather_cohort(study, t, o, out, true, hashes);
   rep.store = out + "/cohort.h5";
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -75,17 +75,20 @@ Study load_study(const std::string& path, const StudyOptions& o) {
     if (cid < 0) throw IoError(table_path + ": no 'participant_id' column");
     const int cgroup = t.column("group");
     std::vector<int> cov;
-    // Column names become HDF5 dataset names of the store (subjects/covariates/NAME): checked here, before any
-    // subject is registered.
+    // Column names become HDF5 dataset names of the store (subjects/covariates/NAME): checked here, before
+    // any subject is registered.
     for (size_t c = 0; c < t.header.size(); ++c) {
       const std::string& name = t.header[c];
       const std::string col = table_path + ": column " + std::to_string(c + 1);
-      if (name.empty()) throw IoError(col + " has an empty name; name every column of the participants table");
+      if (name.empty())
+        throw IoError(col + " has an empty name; name every column of the participants table");
       for (size_t d = 0; d < c; ++d)
         if (t.header[d] == name)
-          throw IoError(col + " '" + name + "' repeats column " + std::to_string(d + 1) + "; column names must differ");
+          throw IoError(col + " '" + name + "' repeats column " + std::to_string(d + 1) +
+                        "; column names must differ");
       if (name.find('/') != std::string::npos || name == "." || name == "..")
-        throw IoError(col + " '" + name + "': a column name may not contain '/' (it names a dataset of the store)");
+        throw IoError(col + " '" + name +
+                      "': a column name may not contain '/' (it names a dataset of the store)");
       if (name.size() > kMaxColumnName)
         throw IoError(col + ": its name has " + std::to_string(name.size()) + " bytes, at most " +
                       std::to_string(kMaxColumnName) + " are allowed");
@@ -128,8 +131,9 @@ Study load_study(const std::string& path, const StudyOptions& o) {
     std::vector<std::string> names = o.subject_list;
     for (const auto& n : names)
       if (n.empty() || n.find_first_of("/\\") != std::string::npos || n == "." || n == "..")
-        throw InvalidInputError("--subjects: '" + n + "' is not a plain folder name of " + subjects_dir +
-                                " (no '/', '\\', '.' or '..'): outputs are written under OUT/subjects/<name>");
+        throw InvalidInputError(
+            "--subjects: '" + n + "' is not a plain folder name of " + subjects_dir +
+            " (no '/', '\\', '.' or '..'): outputs are written under OUT/subjects/<name>");
     if (names.empty()) {
       for (const auto& e : fs::directory_iterator(path, ec))
         if (e.is_directory() && fs::is_directory(e.path() / "surf")) names.push_back(e.path().filename().string());

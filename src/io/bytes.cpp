@@ -1,27 +1,27 @@
 #include "gcmap/io/bytes.hpp"
-#include "gcmap/io/limits.hpp"
-
-#include <zlib.h>
-
-#include <algorithm>
-#include <cctype>
-#include <charconv>
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <random>
-#include <set>
-#include <mutex>
-#include <atomic>
-#include <cerrno>
-#include <csignal>
-#include <cstddef>
-#include <cstdlib>
 
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <sys/syscall.h>
 #include <unistd.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <cerrno>
+#include <charconv>
+#include <csignal>
+#include <cstddef>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <random>
+#include <set>
+
+#include "gcmap/io/limits.hpp"
 
 namespace gcmap::io {
 
@@ -43,12 +43,13 @@ namespace {
 // Decompressed size limit of gzip input (decompression bombs).
 size_t g_inflate_limit = size_t(4) << 30;
 
-// True when the first bytes of a decompressed stream can start one of the formats gcmap reads: a FreeSurfer binary
-// magic (0xff 0xff 0xfd/0xfe/0xff), a FreeSurfer annot (big-endian vertex count > 0, then the first vertex index),
-// a gcmap correspondence (magic GCMCORR), or text (no NUL and no other control characters but tab, CR, LF, FF in
-// the first 512 bytes).
+// True when the first bytes of a decompressed stream can start one of the formats gcmap reads: a FreeSurfer
+// binary magic (0xff 0xff 0xfd/0xfe/0xff), a FreeSurfer annot (big-endian vertex count > 0, then the first
+// vertex index), a gcmap correspondence (magic GCMCORR), or text (no NUL and no other control characters but
+// tab, CR, LF, FF in the first 512 bytes).
 bool plausible_start(std::string_view b) {
-  if (b.size() >= 8 && std::memcmp(b.data(), "GCMCORR", 8) == 0) return true;  // a gcmap correspondence (.gcmcorr.gz)
+  if (b.size() >= 8 && std::memcmp(b.data(), "GCMCORR", 8) == 0)
+    return true;  // a gcmap correspondence (.gcmcorr.gz)
   if (b.size() >= 3 && static_cast<unsigned char>(b[0]) == 0xff && static_cast<unsigned char>(b[1]) == 0xff &&
       static_cast<unsigned char>(b[2]) >= 0xfd)
     return true;
@@ -172,12 +173,13 @@ void require_regular_file(const std::string& path, const std::string& what) {
     if (e == ENOENT) throw IoError(path + ": no such " + what);
     throw IoError(path + ": cannot open for reading: " + std::strerror(e));
   }
-  struct stat st{};
+  struct stat st {};
   const bool ok = ::fstat(fd, &st) == 0;
   ::close(fd);
   if (ok && S_ISDIR(st.st_mode)) throw IoError(path + ": is a folder, not a " + what);
   if (!ok || !S_ISREG(st.st_mode))
-    throw IoError(path + ": is not a regular file (a FIFO, device or socket); gcmap reads regular files only");
+    throw IoError(path +
+                  ": is not a regular file (a FIFO, device or socket); gcmap reads regular files only");
 }
 
 unsigned long long max_allocation_bytes() {
@@ -188,13 +190,16 @@ unsigned long long max_allocation_bytes() {
   }
   // The machine's memory (what would end in "out of memory" anyway); 16 GiB when it cannot be asked.
   const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
-  return pages > 0 && page > 0 ? static_cast<unsigned long long>(pages) * static_cast<unsigned long long>(page) : 16ull << 30;
+  return pages > 0 && page > 0
+             ? static_cast<unsigned long long>(pages) * static_cast<unsigned long long>(page)
+             : 16ull << 30;
 }
 
 void check_allocation(const std::string& file, const std::string& what, long double bytes) {
   const unsigned long long limit = max_allocation_bytes();
   if (!(bytes <= static_cast<long double>(limit)))
-    throw IoError(file + ": " + what + " need " + std::to_string(static_cast<unsigned long long>(bytes / (1 << 20))) +
+    throw IoError(file + ": " + what + " need " +
+                  std::to_string(static_cast<unsigned long long>(bytes / (1 << 20))) +
                   " MiB, more than the limit of " + std::to_string(limit >> 20) +
                   " MiB (a damaged file? the limit is raised with GCMAP_MAX_BYTES=N)");
 }

@@ -104,8 +104,8 @@ std::string serialize_correspondence_csv(const SurfaceCorrespondence& c) {
 
 namespace {
 
-// The CSV with every empty cell written "nan": the docs' form of an unmapped row (all six cells empty, ",,,,,") and
-// gcmap's own ("nan,nan,...") read alike. Blank lines stay blank.
+// The CSV with every empty cell written "nan": the docs' form of an unmapped row (all six cells empty,
+// ",,,,,") and gcmap's own ("nan,nan,...") read alike. Blank lines stay blank.
 std::string empty_cells_as_nan(std::string_view bytes) {
   std::string out;
   out.reserve(bytes.size() + 64);

@@ -37,12 +37,13 @@ bool same_file(const fs::path& p, const fs::path& q) {
 void OutputSet::check_not_an_input(const std::string& final_path, bool is_folder) const {
   std::error_code ec;
   for (const auto& in : inputs_) {
-    if (!is_folder && (same_file(final_path, in) ||
-                       fs::absolute(final_path, ec).lexically_normal() == fs::absolute(in, ec).lexically_normal()))
-      throw InvalidInputError(final_path + ": this output would replace the input " + in + "; give another output name");
+    if (!is_folder && (same_file(final_path, in) || fs::absolute(final_path, ec).lexically_normal() ==
+                                                        fs::absolute(in, ec).lexically_normal()))
+      throw InvalidInputError(final_path + ": this output would replace the input " + in +
+                              "; give another output name");
     if (is_folder) {
-      // An input anywhere under the output folder is refused only when the run would write that very file; the
-      // files of the set are checked one by one, so here only the folder itself.
+      // An input anywhere under the output folder is refused only when the run would write that very file;
+      // the files of the set are checked one by one, so here only the folder itself.
       if (same_file(final_path, in))
         throw InvalidInputError(final_path + ": this output folder is the input " + in);
     }
@@ -116,13 +117,15 @@ void OutputSet::commit() {
     for (fs::recursive_directory_iterator it(s.staging, ec), end; !ec && it != end; it.increment(ec))
       if (!it->is_directory()) files.push_back(it->path());
     std::sort(files.begin(), files.end());
-    // No file of the set may replace an input (a folder output's files are known only now): checked for all of
-    // them before any is moved.
+    // No file of the set may replace an input (a folder output's files are known only now): checked for all
+    // of them before any is moved.
     for (const auto& f : files) {
       if (!error.empty() || inputs_.empty()) break;
       const fs::path dest = fs::path(s.root) / f.lexically_relative(s.staging);
       for (const auto& in : inputs_)
-        if (same_file(dest, in)) error = dest.string() + ": this output would replace the input " + in + "; give another output name";
+        if (same_file(dest, in))
+          error =
+              dest.string() + ": this output would replace the input " + in + "; give another output name";
     }
     if (!error.empty()) {
       discard_temp(s.staging);
@@ -137,7 +140,8 @@ void OutputSet::commit() {
       const fs::path staged_folder = (fs::path(s.staging) / rel).lexically_normal();
       for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
         const std::string name = it->path().filename().string();
-        if (name.size() < sw.prefix.size() + sw.suffix.size() || name.compare(0, sw.prefix.size(), sw.prefix) != 0 ||
+        if (name.size() < sw.prefix.size() + sw.suffix.size() ||
+            name.compare(0, sw.prefix.size(), sw.prefix) != 0 ||
             name.compare(name.size() - sw.suffix.size(), sw.suffix.size(), sw.suffix) != 0)
           continue;
         std::error_code sec;

@@ -71,10 +71,10 @@ FeatureGraph frame_points(const Landmarks& l, int w, int h, int per_side, const 
   for (int i = 0; i < n; ++i) {
     const double x = l.points(i, 0), y = l.points(i, 1);
     if (!std::isfinite(x) || !std::isfinite(y) || x < 0.5 || y < 0.5 || x > w - 1.5 || y > h - 1.5)
-      throw InvalidInputError((landmark_file.empty() ? which : landmark_file) + ": landmark " + std::to_string(i + 1) +
-                              " at (" + std::to_string(x) + ", " + std::to_string(y) + ") is not inside the " +
-                              std::to_string(w) + "×" + std::to_string(h) + " image " + which +
-                              " (at least 0.5 px from its border)");
+      throw InvalidInputError((landmark_file.empty() ? which : landmark_file) + ": landmark " +
+                              std::to_string(i + 1) + " at (" + std::to_string(x) + ", " + std::to_string(y) +
+                              ") is not inside the " + std::to_string(w) + "×" + std::to_string(h) +
+                              " image " + which + " (at least 0.5 px from its border)");
     g.points.row(i) << x, y;
   }
   const Eigen::RowVector2d c[4] = {{0, 0}, {w - 1.0, 0}, {w - 1.0, h - 1.0}, {0, h - 1.0}};
@@ -161,8 +161,8 @@ FeatureGraphPair pair_landmark_graph(const Landmarks& la, int wa, int ha, const 
     for (int i = 0; i < n; ++i)
       for (int j = i + 1; j < n; ++j)
         if ((g->points.row(i) - g->points.row(j)).norm() < 0.5)
-          throw InvalidInputError((g == &out.a ? o.name_a : o.name_b) + ": landmarks " + std::to_string(i + 1) + " and " +
-                                  std::to_string(j + 1) + " (rows of " +
+          throw InvalidInputError((g == &out.a ? o.name_a : o.name_b) + ": landmarks " +
+                                  std::to_string(i + 1) + " and " + std::to_string(j + 1) + " (rows of " +
                                   ((g == &out.a ? o.landmarks_name_a : o.landmarks_name_b).empty()
                                        ? std::string("the landmark list")
                                        : (g == &out.a ? o.landmarks_name_a : o.landmarks_name_b)) +

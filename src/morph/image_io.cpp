@@ -3,17 +3,16 @@
 
 #include <cairo.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <opencv2/core.hpp>
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
-
-#include <algorithm>
-#include <cstdio>
-#include <cstdlib>
-#include <fstream>
-#include <iterator>
 #include <string_view>
 
 #include "gcmap/errors.hpp"
@@ -72,24 +71,35 @@ std::uint32_t be32(std::string_view b, size_t at) {
 void check_pixels(const std::string& path, long long w, long long h) {
   const long long limit = max_image_pixels();
   if (w <= 0 || h <= 0 || w > limit || h > limit || w * h > limit)
-    throw IoError(path + ": the image is " + std::to_string(w) + "×" + std::to_string(h) + " pixels, more than the limit of " +
-                  std::to_string(limit) + " (" + std::to_string(limit / 1000000) +
+    throw IoError(path + ": the image is " + std::to_string(w) + "×" + std::to_string(h) +
+                  " pixels, more than the limit of " + std::to_string(limit) + " (" +
+                  std::to_string(limit / 1000000) +
                   " megapixels); scale it down, or raise the limit with GCMAP_MAX_PIXELS=N");
 }
 
-// A JPEG's size from its frame header (SOFn), and whether its entropy-coded data end with the end-of-image marker.
-// Marker segments are walked by their lengths (an EXIF thumbnail's own markers stay inside its APP1 segment).
+// A JPEG's size from its frame header (SOFn), and whether its entropy-coded data end with the end-of-image
+// marker. Marker segments are walked by their lengths (an EXIF thumbnail's own markers stay inside its APP1
+// segment).
 void check_jpeg(const std::string& path, std::string_view b) {
   size_t i = 2;
   bool sized = false;
   while (i + 4 <= b.size()) {
-    if (static_cast<unsigned char>(b[i]) != 0xff) throw IoError(path + ": corrupt JPEG (no marker at byte " + std::to_string(i) + ")");
+    if (static_cast<unsigned char>(b[i]) != 0xff)
+      throw IoError(path + ": corrupt JPEG (no marker at byte " + std::to_string(i) + ")");
     const unsigned char m = static_cast<unsigned char>(b[i + 1]);
-    if (m == 0xff) { ++i; continue; }  // fill byte
-    if (m == 0xd8 || (m >= 0xd0 && m <= 0xd7) || m == 0x01) { i += 2; continue; }
+    if (m == 0xff) {
+      ++i;
+      continue;
+    }  // fill byte
+    if (m == 0xd8 || (m >= 0xd0 && m <= 0xd7) || m == 0x01) {
+      i += 2;
+      continue;
+    }
     if (m == 0xd9) break;
-    const size_t len = (size_t(static_cast<unsigned char>(b[i + 2])) << 8) | static_cast<unsigned char>(b[i + 3]);
-    if (len < 2 || i + 2 + len > b.size()) throw IoError(path + ": truncated JPEG (a marker segment runs past the end of the file)");
+    const size_t len =
+        (size_t(static_cast<unsigned char>(b[i + 2])) << 8) | static_cast<unsigned char>(b[i + 3]);
+    if (len < 2 || i + 2 + len > b.size())
+      throw IoError(path + ": truncated JPEG (a marker segment runs past the end of the file)");
     const bool sof = m >= 0xc0 && m <= 0xcf && m != 0xc4 && m != 0xc8 && m != 0xcc;
     if (sof && len >= 7) {
       const long long h = (static_cast<unsigned char>(b[i + 5]) << 8) | static_cast<unsigned char>(b[i + 6]);
@@ -97,10 +107,12 @@ void check_jpeg(const std::string& path, std::string_view b) {
       check_pixels(path, w, h);
       sized = true;
     }
-    if (m == 0xda) {  // start of scan: the image data follow; the file must end with FF D9 (trailing bytes allowed)
+    if (m == 0xda) {  // start of scan: the image data follow; the file must end with FF D9 (trailing bytes
+                      // allowed)
       const size_t eoi = b.rfind(std::string_view("\xff\xd9", 2));
       if (eoi == std::string_view::npos || eoi < i + 2 + len)
-        throw IoError(path + ": truncated JPEG (no end-of-image marker after the image data); the file is incomplete");
+        throw IoError(
+            path + ": truncated JPEG (no end-of-image marker after the image data); the file is incomplete");
       return;
     }
     i += 2 + len;
@@ -130,8 +142,8 @@ RgbImage read_image(const std::string& path) {
     static const char png[8] = {char(0x89), 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
     if (b.size() >= 24 && b.substr(0, 8) == std::string_view(png, 8) && b.substr(12, 4) == "IHDR")
       check_pixels(path, be32(b, 16), be32(b, 20));
-    else if (b.size() >= 3 && static_cast<unsigned char>(b[0]) == 0xff && static_cast<unsigned char>(b[1]) == 0xd8 &&
-             static_cast<unsigned char>(b[2]) == 0xff)
+    else if (b.size() >= 3 && static_cast<unsigned char>(b[0]) == 0xff &&
+             static_cast<unsigned char>(b[1]) == 0xd8 && static_cast<unsigned char>(b[2]) == 0xff)
       check_jpeg(path, b);
   }
   if (is_png(path)) return read_png_cairo(path);

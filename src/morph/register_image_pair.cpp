@@ -31,10 +31,13 @@ ImagePairRegistration register_image_pair(const RgbImage& a, const RgbImage& b, 
   if (o.edge_points < 0 || o.edge_points > 100) throw InvalidInputError("edge points must be between 0 and 100");
   if (o.border_points < 0 || o.border_points > 100) throw InvalidInputError("border points must be between 0 and 100");
   if (!(o.max_edge >= 0) || !std::isfinite(o.max_edge))
-    throw InvalidInputError("the longest mesh edge (--max-edge) must be a finite number ≥ 0 (0: the default)");
+    throw InvalidInputError(
+        "the longest mesh edge (--max-edge) must be a finite number ≥ 0 (0: the default)");
   if (!(o.boundary_tolerance >= 0) || !std::isfinite(o.boundary_tolerance))
-    throw InvalidInputError("the boundary tolerance (--boundary-tolerance) must be a finite number of pixels ≥ 0");
-  if (o.max_mesh_vertices < 1) throw InvalidInputError("the largest image mesh (--max-mesh-vertices) must be ≥ 1");
+    throw InvalidInputError(
+        "the boundary tolerance (--boundary-tolerance) must be a finite number of pixels ≥ 0");
+  if (o.max_mesh_vertices < 1)
+    throw InvalidInputError("the largest image mesh (--max-mesh-vertices) must be ≥ 1");
   if (a.empty() || b.empty()) throw InvalidInputError(std::string(a.empty() ? f.name_a : f.name_b) + ": empty image");
   // The meshes' size before any is made: a Delaunay refinement with edges up to e has about 2·w·h / (√3·e²)
   // vertices (equilateral triangles of side e).
@@ -43,11 +46,12 @@ ImagePairRegistration register_image_pair(const RgbImage& a, const RgbImage& b, 
     const double estimate = 2.0 * im->width * im->height / (std::sqrt(3.0) * e * e);
     if (estimate > o.max_mesh_vertices) {
       char buf[320];
-      std::snprintf(buf, sizeof buf,
-                    "%s: a longest mesh edge of %.3g px makes a mesh of about %.0f vertices on this %d×%d image, more "
-                    "than the limit of %d; give a larger --max-edge (at least %.2g px) or raise --max-mesh-vertices",
-                    name.c_str(), e, estimate, im->width, im->height, o.max_mesh_vertices,
-                    std::sqrt(2.0 * im->width * im->height / (std::sqrt(3.0) * o.max_mesh_vertices)));
+      std::snprintf(
+          buf, sizeof buf,
+          "%s: a longest mesh edge of %.3g px makes a mesh of about %.0f vertices on this %d×%d image, more "
+          "than the limit of %d; give a larger --max-edge (at least %.2g px) or raise --max-mesh-vertices",
+          name.c_str(), e, estimate, im->width, im->height, o.max_mesh_vertices,
+          std::sqrt(2.0 * im->width * im->height / (std::sqrt(3.0) * o.max_mesh_vertices)));
       throw InvalidInputError(buf);
     }
   }

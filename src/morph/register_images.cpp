@@ -19,11 +19,20 @@ ImageMap map_image(ImageMesh image, const MapOptions& options) {
   for (const auto& r : cg.graph.regions) {
     const char* what = nullptr;
     switch (r.kind) {
-      case RegionKind::Good: break;
-      case RegionKind::TwoNodes: what = "has only 2 nodes on its boundary"; break;
-      case RegionKind::OneNode: what = "has only 1 node on its boundary"; break;
-      case RegionKind::NoNodes: what = "has no node on its boundary (it is enclosed by another)"; break;
-      case RegionKind::WithHoles: what = "encloses other regions"; break;
+      case RegionKind::Good:
+        break;
+      case RegionKind::TwoNodes:
+        what = "has only 2 nodes on its boundary";
+        break;
+      case RegionKind::OneNode:
+        what = "has only 1 node on its boundary";
+        break;
+      case RegionKind::NoNodes:
+        what = "has no node on its boundary (it is enclosed by another)";
+        break;
+      case RegionKind::WithHoles:
+        what = "encloses other regions";
+        break;
     }
     if (what)
       throw TopologyError("the image graph's " + describe_image_region(image, r.label) + " " + what +
@@ -46,10 +55,11 @@ ImageRegistration register_images(ImageMesh a, ImageMesh b, const MapOptions& op
   if (a.region_keys != b.region_keys) {
     size_t i = 0;
     while (i < std::min(a.region_keys.size(), b.region_keys.size()) && a.region_keys[i] == b.region_keys[i]) ++i;
-    throw InvalidInputError("the two image graphs differ: " + (a.name.empty() ? std::string("A") : a.name) + " has " +
-                            std::to_string(a.regions) + " regions, " + (b.name.empty() ? std::string("B") : b.name) + " " +
-                            std::to_string(b.regions) + "; the first that differs is " + describe_image_region(a, int(i)) +
-                            " against " + describe_image_region(b, int(i)));
+    throw InvalidInputError("the two image graphs differ: " + (a.name.empty() ? std::string("A") : a.name) +
+                            " has " + std::to_string(a.regions) + " regions, " +
+                            (b.name.empty() ? std::string("B") : b.name) + " " + std::to_string(b.regions) +
+                            "; the first that differs is " + describe_image_region(a, int(i)) + " against " +
+                            describe_image_region(b, int(i)));
   }
   ImageRegistration r;
   r.a = map_image(std::move(a), options);

@@ -30,7 +30,8 @@ using Criteria = CGAL::Delaunay_mesh_size_criteria_2<Cdt>;
 }  // namespace
 
 std::string describe_image_region(const ImageMesh& m, int region) {
-  std::string s = "region " + std::to_string(region) + " of " + (m.name.empty() ? std::string("the image") : m.name);
+  std::string s =
+      "region " + std::to_string(region) + " of " + (m.name.empty() ? std::string("the image") : m.name);
   if (region < 0 || region >= static_cast<int>(m.region_keys.size())) return s;
   std::string marks;
   int border = 0;
@@ -42,9 +43,9 @@ std::string describe_image_region(const ImageMesh& m, int region) {
     marks += (marks.empty() ? "" : ", ") + std::to_string(m.landmarks >= 0 ? p + 1 : p);
   }
   if (m.landmarks < 0) return s + " (bounded by graph points " + marks + ")";
-  s += " (bounded by ";
-  if (!marks.empty()) s += "landmarks " + marks + " (rows of the landmark file, from 1)";
-  if (border) s += std::string(marks.empty() ? "" : " and ") + std::to_string(border) + " border point" + (border > 1 ? "s" : "");
+  if (marks.empty()) return s + " (at the image border, no landmark on its boundary)";
+  s += " (bounded by landmarks " + marks + " (rows of the landmark file, from 1)";
+  if (border) s += " and " + std::to_string(border) + " border point" + (border > 1 ? "s" : "");
   return s + ")";
 }
 
@@ -54,10 +55,11 @@ ImageMesh triangulate_image(const FeatureGraph& g, const ImageMeshOptions& o) {
   const int np = static_cast<int>(g.points.rows());
   for (int i = 0; i < np; ++i)
     if (!(g.points(i, 0) >= 0 && g.points(i, 0) <= w - 1 && g.points(i, 1) >= 0 && g.points(i, 1) <= h - 1))
-      throw InvalidInputError("graph point " + std::to_string(i) + " at (" + std::to_string(g.points(i, 0)) + ", " +
-                              std::to_string(g.points(i, 1)) + ") lies outside the " + std::to_string(w) + "×" +
-                              std::to_string(h) + " image" +
-                              (i < g.landmarks ? " (landmark " + std::to_string(i + 1) + " of the file)" : " (a border point)"));
+      throw InvalidInputError(
+          "graph point " + std::to_string(i) + " at (" + std::to_string(g.points(i, 0)) + ", " +
+          std::to_string(g.points(i, 1)) + ") lies outside the " + std::to_string(w) + "×" +
+          std::to_string(h) + " image" +
+          (i < g.landmarks ? " (landmark " + std::to_string(i + 1) + " of the file)" : " (a border point)"));
   Cdt cdt;
   std::vector<Cdt::Vertex_handle> vh(np);
   for (int i = 0; i < np; ++i) vh[i] = cdt.insert(Cdt::Point(g.points(i, 0), g.points(i, 1)));

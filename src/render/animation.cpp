@@ -70,7 +70,8 @@ void write_png(const std::string& path, const RgbImage& image) { io::write_file_
 std::vector<std::uint8_t> encode_gif(const std::vector<RgbImage>& frames, const GifOptions& o) {
   // The format has 16 bits for it: 70000 would wrap to 44.6 s, -1 to 655 s.
   if (o.delay_cs < 1 || o.delay_cs > 65535)
-    throw InvalidInputError("GIF delay " + std::to_string(o.delay_cs) + " (1/100 s per frame) must be between 1 and 65535");
+    throw InvalidInputError("GIF delay " + std::to_string(o.delay_cs) +
+                            " (1/100 s per frame) must be between 1 and 65535");
   if (frames.empty()) throw InvalidInputError("an animation needs at least one frame");
   const int w = frames[0].width, h = frames[0].height;
   for (size_t i = 0; i < frames.size(); ++i)

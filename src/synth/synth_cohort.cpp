@@ -261,10 +261,13 @@ std::vector<std::string> write_synth_cohort(const std::string& dir, const SynthO
         const Eigen::VectorXd planted = write_fields(sdir, s.surface.mesh, s.truth_sphere, region, s.surface.labels.ids, i);
         io::write_values(dir + "/truth/" + name + ".planted.csv", planted, "planted");
         const auto shown = [&](const std::string& p) {
-          return o.named_dir.empty() || p.compare(0, dir.size(), dir) != 0 ? p : o.named_dir + p.substr(dir.size());
+          return o.named_dir.empty() || p.compare(0, dir.size(), dir) != 0
+                     ? p
+                     : o.named_dir + p.substr(dir.size());
         };
         rows[i] = std::string(name) + "," + (i >= n - patients ? "1" : "0") + "," + shown(files[0]) + "," +
-                  shown(files[1]) + "," + shown(sdir + "/surf/lh.thickness") + "," + std::to_string(s.flips_measured) + "\n";
+                  shown(files[1]) + "," + shown(sdir + "/surf/lh.thickness") + "," +
+                  std::to_string(s.flips_measured) + "\n";
       } catch (...) {
         std::lock_guard<std::mutex> lock(error_mutex);
         if (!error) error = std::current_exception();  // rethrown with its type (InvalidInputError, IoError, ...)

@@ -1,10 +1,9 @@
-// Faults of the newer commands (issue 24): `cohort register` and `synth --cohort` under a file-size limit, run
-// twice at once, with outputs that would replace inputs, stopped by signals; the shared store reader on a FIFO and
-// on a store whose header claims too much; correspondences written the documented ways. The patterns are those of
-// tests/io/test_faults.cpp: RLIMIT_FSIZE in a forked child with SIGXFSZ ignored, real signals to a child process,
-// concurrent runs of the real CLI.
+// Faults of the newer commands (issue 24): `cohort register` and `synth --cohort` under a file-size limit,
+// run twice at once, with outputs that would replace inputs, stopped by signals; the shared store reader on a
+// FIFO and on a store whose header claims too much; correspondences written the documented ways. The patterns
+// are those of tests/io/test_faults.cpp: RLIMIT_FSIZE in a forked child with SIGXFSZ ignored, real signals to
+// a child process, concurrent runs of the real CLI.
 #include <gtest/gtest.h>
-
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -18,8 +17,8 @@
 #include "gcmap/cohort/learn/learn_store_reader.hpp"
 #include "gcmap/errors.hpp"
 #include "gcmap/io/bytes.hpp"
-#include "gcmap/io/limits.hpp"
 #include "gcmap/io/correspondence.hpp"
+#include "gcmap/io/limits.hpp"
 #include "gcmap/io/output_set.hpp"
 #include "test_support.hpp"
 
@@ -29,14 +28,17 @@ namespace fs = std::filesystem;
 
 namespace {
 
-int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+int lines(const std::string& s) {
+  return static_cast<int>(std::count(s.begin(), s.end(), '\n'));
+}
 
 // Every path under `dir` whose name carries gcmap's temporary tag.
 std::vector<std::string> hidden_under(const std::string& dir) {
   std::vector<std::string> out;
   std::error_code ec;
   for (fs::recursive_directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
-    if (it->path().filename().string().find(".gcmap-") != std::string::npos) out.push_back(it->path().string());
+    if (it->path().filename().string().find(".gcmap-") != std::string::npos)
+      out.push_back(it->path().string());
   return out;
 }
 
@@ -49,8 +51,8 @@ void small_study(const std::string& dir, int seed = 1, int subjects = 3) {
 
 }  // namespace
 
-// Item 2: the store's write fails under a file-size limit: one line naming cohort.h5 and the system's reason, exit
-// 1 (no SIGSEGV, no HDF5-DIAG lines), and no hidden .cohort.h5.gcmap-*.tmp.h5 left.
+// Item 2: the store's write fails under a file-size limit: one line naming cohort.h5 and the system's reason,
+// exit 1 (no SIGSEGV, no HDF5-DIAG lines), and no hidden .cohort.h5.gcmap-*.tmp.h5 left.
 TEST(NewCommandFaults, CohortRegisterUnderAFileSizeLimit) {
   TempDir d;
   small_study(d / "study");
@@ -75,14 +77,15 @@ TEST(NewCommandFaults, CohortRegisterUnderAFileSizeLimit) {
   EXPECT_TRUE(hidden_under(d.path).empty()) << hidden_under(d.path)[0];
 }
 
-// Item 3: two `cohort register` runs of different studies into one folder at once never mix: the second is refused
-// while the first holds the folder, and the first's store holds its own subjects only.
+// Item 3: two `cohort register` runs of different studies into one folder at once never mix: the second is
+// refused while the first holds the folder, and the first's store holds its own subjects only.
 TEST(NewCommandFaults, TwoCohortRegisterRunsIntoOneFolderDoNotMix) {
   TempDir d;
   small_study(d / "a", 1, 4);
   small_study(d / "b", 2, 3);
   const int pa = test::start_cli("cohort register " + (d / "a") + " -o " + (d / "r") + " --no-gifti");
-  for (int i = 0; i < 1000 && !fs::exists(d / "r/subjects"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  for (int i = 0; i < 1000 && !fs::exists(d / "r/subjects"); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   ASSERT_TRUE(fs::exists(d / "r/subjects")) << "the first run never started";
   const auto rb = test::run_cli("cohort register " + (d / "b") + " -o " + (d / "r") + " --no-gifti");
   const int sa = test::wait_child(pa);
@@ -93,8 +96,8 @@ TEST(NewCommandFaults, TwoCohortRegisterRunsIntoOneFolderDoNotMix) {
   const learn::CohortView a = learn::read_cohort_store_for_learning(d / "r/cohort.h5");
   EXPECT_EQ(a.ids.size(), 4u);
   EXPECT_EQ((a.status.array() == 1).count(), 4);
-  // B afterwards, into the same folder: its subjects share A's ids, but A's results are not B's (hash): every row is
-  // registered again and the store is B's.
+  // B afterwards, into the same folder: its subjects share A's ids, but A's results are not B's (hash): every
+  // row is registered again and the store is B's.
   const auto rb2 = test::run_cli("cohort register " + (d / "b") + " -o " + (d / "r") + " --no-gifti --json");
   ASSERT_EQ(rb2.exit_code, 0) << rb2.output;
   EXPECT_NE(rb2.output.find("\"done\": 3"), std::string::npos) << rb2.output;
@@ -104,17 +107,20 @@ TEST(NewCommandFaults, TwoCohortRegisterRunsIntoOneFolderDoNotMix) {
   EXPECT_TRUE(hidden_under(d / "r").empty());
 }
 
-// Item 4: outputs never overwrite inputs: a subject list entry that leaves SUBJECTS_DIR is refused; a subject's input
-// lying where the run writes is refused before any work and stays as it was; OutputSet refuses an input as output.
+// Item 4: outputs never overwrite inputs: a subject list entry that leaves SUBJECTS_DIR is refused; a
+// subject's input lying where the run writes is refused before any work and stays as it was; OutputSet
+// refuses an input as output.
 TEST(NewCommandFaults, CohortOutputsNeverReplaceInputs) {
   TempDir d;
   small_study(d / "study");
-  // A SUBJECTS_DIR (no participants table) with a subject list naming a real subject outside it: its results went
-  // to OUT/subjects/../../victim, outside -o.
+  // A SUBJECTS_DIR (no participants table) with a subject list naming a real subject outside it: its results
+  // went to OUT/subjects/../../victim, outside -o.
   fs::create_directories(d / "a/sd");
-  for (const char* n : {"base", "sub-001"}) fs::copy(d / "study" / n, d / "a/sd" / n, fs::copy_options::recursive);
+  for (const std::string& n : {std::string("base"), std::string("sub-001")})
+    fs::copy(d / ("study/" + n), d / ("a/sd/" + n), fs::copy_options::recursive);
   fs::copy(d / "study/sub-002", d / "victim", fs::copy_options::recursive);
-  auto r = test::run_cli("cohort register " + (d / "a/sd") + " --subjects sub-001,../../victim -o " + (d / "a/sd/out"));
+  auto r = test::run_cli("cohort register " + (d / "a/sd") + " --subjects sub-001,../../victim -o " +
+                         (d / "a/sd/out"));
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("../../victim"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(d / "a/sd/out"));
@@ -123,11 +129,14 @@ TEST(NewCommandFaults, CohortOutputsNeverReplaceInputs) {
   fs::create_directories(d / "out/subjects/sub-001");
   fs::copy_file(d / "study/sub-001/surf/lh.thickness", d / "out/subjects/sub-001/thickness.shape.gii");
   const std::string before = test::read_text(d / "out/subjects/sub-001/thickness.shape.gii");
-  test::write_text(d / "table.tsv", "participant_id\tgroup\tthickness\n"
-                                    "sub-001\tcontrol\t" + (d / "out/subjects/sub-001/thickness.shape.gii") + "\n"
-                                    "sub-002\tpatient\t\n");
-  r = test::run_cli("cohort register " + (d / "table.tsv") + " --subjects-dir " + (d / "study") + " --template base -o " +
-                    (d / "out"));
+  test::write_text(d / "table.tsv",
+                   "participant_id\tgroup\tthickness\n"
+                   "sub-001\tcontrol\t" +
+                       (d / "out/subjects/sub-001/thickness.shape.gii") +
+                       "\n"
+                       "sub-002\tpatient\t\n");
+  r = test::run_cli("cohort register " + (d / "table.tsv") + " --subjects-dir " + (d / "study") +
+                    " --template base -o " + (d / "out"));
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("would replace the input"), std::string::npos) << r.output;
   EXPECT_EQ(test::read_text(d / "out/subjects/sub-001/thickness.shape.gii"), before);
@@ -138,15 +147,18 @@ TEST(NewCommandFaults, CohortOutputsNeverReplaceInputs) {
   for (const std::string& out : {d / "in.csv", d / "./in.csv", d / "link.csv"}) {
     io::OutputSet set;
     set.protect_inputs({d / "in.csv"});
-    EXPECT_NE(test::error_of([&] { (void)set.file(out); }).find("would replace the input"), std::string::npos) << out;
+    EXPECT_NE(test::error_of([&] { (void)set.file(out); }).find("would replace the input"), std::string::npos)
+        << out;
   }
   {
     io::OutputSet set;  // an input named after the output was declared
     (void)set.file(d / "in.csv");
-    EXPECT_NE(test::error_of([&] { set.protect_inputs({d / "link.csv"}); }).find("would replace the input"), std::string::npos);
+    EXPECT_NE(test::error_of([&] { set.protect_inputs({d / "link.csv"}); }).find("would replace the input"),
+              std::string::npos);
   }
   {
-    io::OutputSet set;  // a folder output whose files would replace an input: refused at commit, nothing moved
+    io::OutputSet
+        set;  // a folder output whose files would replace an input: refused at commit, nothing moved
     set.protect_inputs({d / "in.csv"});
     const std::string staged = set.folder(d.path);
     test::write_text(staged + "/in.csv", "2\n");
@@ -158,8 +170,8 @@ TEST(NewCommandFaults, CohortOutputsNeverReplaceInputs) {
   EXPECT_TRUE(hidden_under(d.path).empty());
 }
 
-// Item 6: a FIFO as the store is refused at once (it blocked forever in H5Fis_hdf5). Run in a child with an alarm,
-// so that a regression fails instead of hanging the suite.
+// Item 6: a FIFO as the store is refused at once (it blocked forever in H5Fis_hdf5). Run in a child with an
+// alarm, so that a regression fails instead of hanging the suite.
 TEST(NewCommandFaults, StoreReaderRefusesAFifo) {
   TempDir d;
   ASSERT_EQ(mkfifo((d / "store.h5").c_str(), 0600), 0);
@@ -167,15 +179,18 @@ TEST(NewCommandFaults, StoreReaderRefusesAFifo) {
   const pid_t pid = fork();
   if (pid == 0) {
     alarm(10);
-    const std::string m = test::error_of([&] { (void)learn::read_cohort_store_for_learning(d / "store.h5"); });
-    _exit(m.find("store.h5") != std::string::npos && m.find("not a regular file") != std::string::npos ? 0 : 1);
+    const std::string m =
+        test::error_of([&] { (void)learn::read_cohort_store_for_learning(d / "store.h5"); });
+    _exit(m.find("store.h5") != std::string::npos && m.find("not a regular file") != std::string::npos ? 0
+                                                                                                       : 1);
   }
   const int status = test::wait_child(pid);
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0)
       << (WIFSIGNALED(status) ? "blocked until the alarm" : "wrong message");
 }
 
-// Item 7: a store whose header claims more than the memory limit is refused naming the file before allocating.
+// Item 7: a store whose header claims more than the memory limit is refused naming the file before
+// allocating.
 TEST(NewCommandFaults, StoreClaimingTooMuchIsRefusedNamingTheFile) {
   TempDir d;
   learn::CohortView c;
@@ -200,9 +215,9 @@ TEST(NewCommandFaults, StoreClaimingTooMuchIsRefusedNamingTheFile) {
   EXPECT_GE(io::max_allocation_bytes(), 1ull << 30);  // the default: the machine's memory
 }
 
-// Item 9: a bad template, --labels or --hemi leaves no OUT (no OUT/subjects/); a bad covariate column is refused
-// before any subject is registered, naming the table and the column; synth --cohort leaves nothing after a refusal
-// or a SIGTERM (never a study without its participants.tsv).
+// Item 9: a bad template, --labels or --hemi leaves no OUT (no OUT/subjects/); a bad covariate column is
+// refused before any subject is registered, naming the table and the column; synth --cohort leaves nothing
+// after a refusal or a SIGTERM (never a study without its participants.tsv).
 TEST(NewCommandFaults, RefusedCohortRunsLeaveNothing) {
   TempDir d;
   small_study(d / "study");
@@ -224,9 +239,11 @@ TEST(NewCommandFaults, RefusedCohortRunsLeaveNothing) {
     }
     return t;
   };
-  for (const auto& [name, needle] : std::vector<std::pair<std::string, std::string>>{
-           {"age", "repeats column"}, {"", "empty name"}, {"a/b", "may not contain '/'"},
-           {std::string(300, 'x'), "at most 255"}}) {
+  for (const auto& [name, needle] :
+       std::vector<std::pair<std::string, std::string>>{{"age", "repeats column"},
+                                                        {"", "empty name"},
+                                                        {"a/b", "may not contain '/'"},
+                                                        {std::string(300, 'x'), "at most 255"}}) {
     test::write_text(d / "study/bad.tsv", with_extra_column(name));
     const auto t0 = std::chrono::steady_clock::now();
     const auto r = test::run_cli("cohort register " + (d / "study/bad.tsv") + " -o " + (d / "out"));
@@ -261,18 +278,20 @@ TEST(NewCommandFaults, RefusedCohortRunsLeaveNothing) {
   EXPECT_TRUE(hidden_under(d.path).empty()) << hidden_under(d.path)[0];
 }
 
-// Item 11: the correspondence CSV as the docs describe it (empty cells for an unmapped row) reads like gcmap's own
-// (nan), and .gcmcorr.gz is read (gzip is transparent).
+// Item 11: the correspondence CSV as the docs describe it (empty cells for an unmapped row) reads like
+// gcmap's own (nan), and .gcmcorr.gz is read (gzip is transparent).
 TEST(NewCommandFaults, CorrespondenceCsvWithEmptyCellsAndGzippedBinary) {
   TempDir d;
-  test::write_text(d / "c.csv", "target_v0,target_v1,target_v2,w0,w1,w2\n0,1,2,0.2,0.3,0.5\n,,,,,\n 2 ,1,0,1,0,0\n");
+  test::write_text(d / "c.csv",
+                   "target_v0,target_v1,target_v2,w0,w1,w2\n0,1,2,0.2,0.3,0.5\n,,,,,\n 2 ,1,0,1,0,0\n");
   const SurfaceCorrespondence c = io::read_correspondence(d / "c.csv", 3);
   ASSERT_EQ(c.source_vertices, 3);
   EXPECT_TRUE(c.is_mapped(0));
   EXPECT_FALSE(c.is_mapped(1));
   EXPECT_TRUE(c.is_mapped(2));
   test::write_text(d / "partly.csv", "target_v0,target_v1,target_v2,w0,w1,w2\n0,1,,0.2,0.3,0.5\n");
-  EXPECT_NE(test::error_of([&] { (void)io::read_correspondence(d / "partly.csv", 3); }).find("partly empty"), std::string::npos);
+  EXPECT_NE(test::error_of([&] { (void)io::read_correspondence(d / "partly.csv", 3); }).find("partly empty"),
+            std::string::npos);
   io::write_correspondence(d / "c.gcmcorr.gz", c);
   const SurfaceCorrespondence z = io::read_correspondence(d / "c.gcmcorr.gz");
   EXPECT_EQ(z.source_vertices, 3);

@@ -70,23 +70,25 @@ struct CohortRunReport {
 /// failures [{subject, error}], seconds.
 nlohmann::json cohort_run_report_json(const CohortRunReport& r, CohortMethod method);
 
-/// Every subject (threads workers; skipping those whose result.h5 carries the same hash), then gather_cohort with
-/// the hashes checked (a result another study's run left in OUT is never gathered). Before any work: the template is
-/// loaded, no output may be one of the study's input files (check_cohort_outputs), and the run takes an exclusive
-/// lock on OUT (flock on the folder): a second `cohort register` into the same folder at once is refused with an
-/// IoError, never mixed. A run refused for its template or outputs creates nothing (no OUT/subjects/).
-/// `progress(done_or_failed, total)` is called after each subject (from the calling thread's lock; may be empty).
+/// Every subject (threads workers; skipping those whose result.h5 carries the same hash), then gather_cohort
+/// with the hashes checked (a result another study's run left in OUT is never gathered). Before any work: the
+/// template is loaded, no output may be one of the study's input files (check_cohort_outputs), and the run
+/// takes an exclusive lock on OUT (flock on the folder): a second `cohort register` into the same folder at
+/// once is refused with an IoError, never mixed. A run refused for its template or outputs creates nothing
+/// (no OUT/subjects/). `progress(done_or_failed, total)` is called after each subject (from the calling
+/// thread's lock; may be empty).
 CohortRunReport register_cohort(const Study& study, const CohortRegisterOptions& o, const std::string& out, int threads,
                                 const std::function<void(int, int, const std::string&)>& progress = {});
 
-/// Refuses (InvalidInputError naming both) any file the run writes into `out` that is one of the study's input files
-/// (a subject's thickness kept under OUT/subjects/<id>/, by any path or link).
+/// Refuses (InvalidInputError naming both) any file the run writes into `out` that is one of the study's
+/// input files (a subject's thickness kept under OUT/subjects/<id>/, by any path or link).
 void check_cohort_outputs(const Study& study, const std::string& out, const CohortRegisterOptions& o);
 
-/// Builds OUT/cohort.h5 from the per-subject results (streaming: one subject in memory); a subject without a result
-/// (or with a stale hash when check_hash) is a status-0 NaN row; `known_hashes` (per subject, "" unknown) saves
-/// hashing the inputs again. Returns how many rows were filled.
-int gather_cohort(const Study& study, const CohortTemplate& t, const CohortRegisterOptions& o, const std::string& out,
-                  bool check_hash = true, const std::vector<std::string>& known_hashes = {});
+/// Builds OUT/cohort.h5 from the per-subject results (streaming: one subject in memory); a subject without a
+/// result (or with a stale hash when check_hash) is a status-0 NaN row; `known_hashes` (per subject, ""
+/// unknown) saves hashing the inputs again. Returns how many rows were filled.
+int gather_cohort(const Study& study, const CohortTemplate& t, const CohortRegisterOptions& o,
+                  const std::string& out, bool check_hash = true,
+                  const std::vector<std::string>& known_hashes = {});
 
 }  // namespace gcmap

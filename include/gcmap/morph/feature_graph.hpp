@@ -29,7 +29,7 @@ struct FeatureGraph {
 
 struct PairGraphOptions {
   int border_points_per_side = 3;  ///< extra nodes on each image side, at the same fractions in both images
-  std::string name_a = "A", name_b = "B";  ///< the images' file names, for messages
+  std::string name_a = "A", name_b = "B";          ///< the images' file names, for messages
   std::string landmarks_name_a, landmarks_name_b;  ///< the landmark files ("" : none, e.g. detected faces)
   /// Edges (landmark index pairs) the graph must keep when they cross nothing, e.g. ibug68_curves().
   std::vector<std::array<int, 2>> required_edges;

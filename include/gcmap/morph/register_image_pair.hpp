@@ -32,8 +32,8 @@ struct ImagePairOptions {
   int edge_points = 3;              ///< label images: extra nodes on each boundary edge (0..100)
   int island_sectors = 6;           ///< label images: sectors around an enclosed label (3..64)
   double boundary_tolerance = 1.5;  ///< label images: Douglas–Peucker tolerance in pixels
-  /// Largest mesh of either image, in vertices, estimated from its size and max_edge before triangulating (the
-  /// estimate is refused beyond it: --max-edge 0.3 on 512² would take minutes and gigabytes).
+  /// Largest mesh of either image, in vertices, estimated from its size and max_edge before triangulating
+  /// (the estimate is refused beyond it: --max-edge 0.3 on 512² would take minutes and gigabytes).
   int max_mesh_vertices = 250000;
 };
 

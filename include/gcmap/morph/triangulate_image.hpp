@@ -29,11 +29,11 @@ struct ImageMesh {
   std::vector<char> pinned;        ///< #V: graph points (nodes whatever their labels: corners, two-region landmarks)
   std::array<int, 4> corners{};    ///< mesh vertices of the image corners, counter-clockwise from (0, 0)
   std::string name;                ///< the image's file name, for messages ("" : "image")
-  int landmarks = -1;              ///< graph points 0..landmarks−1 are the landmarks in file order (−1: unknown)
+  int landmarks = -1;  ///< graph points 0..landmarks−1 are the landmarks in file order (−1: unknown)
 };
 
-/// "region 14 of NAME (bounded by landmarks 3, 5 (rows of the landmark file, from 1) and 2 border points)": a region
-/// in the user's words, for messages.
+/// "region 14 of NAME (bounded by landmarks 3, 5 (rows of the landmark file, from 1) and 2 border points)": a
+/// region in the user's words, for messages.
 std::string describe_image_region(const ImageMesh& m, int region);
 
 /// Triangulates [0, w−1] × [0, h−1] (graph.width × graph.height) with graph.edges as constraints and refines it to the

@@ -35,8 +35,8 @@ struct SynthCohortOptions {
   double age_slope = -0.005;      ///< thickness change per year of age (mm), around age 60
   SubjectOptions subject;         ///< warp, flips, jitter of every subject (its seed is varied per subject)
   std::uint64_t seed = 7;         ///< seed of the fields, ages and sexes
-  /// Where the folder will be seen, for the paths written into cohort.csv, when it is written into a staging folder
-  /// first (the CLI's io::OutputSet); "" : the folder written.
+  /// Where the folder will be seen, for the paths written into cohort.csv, when it is written into a staging
+  /// folder first (the CLI's io::OutputSet); "" : the folder written.
   std::string named_dir;
   /// A given base instead of the generated hemisphere (`gcmap synth --base`, e.g. fsaverage5): its white surface,
   /// its parcellation (annot, GIfTI label or CSV) and its spherical parameter (default: HEMI.sphere next to the

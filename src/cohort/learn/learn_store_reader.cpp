@@ -217,8 +217,10 @@ CohortView read_cohort_store_for_learning(const std::string& path) {
   const auto d = r.dims(ds, "/data");
   if (d.size() != 3 || d[0] != S || d[1] != V || d[2] != A)
     r.fail("/data should be " + std::to_string(S) + "x" + std::to_string(V) + "x" + std::to_string(A));
-  io::check_allocation(path, std::to_string(S) + " subjects × " + std::to_string(V) + " vertices × " + std::to_string(A) +
-                                 " attributes", static_cast<long double>(S) * V * A * sizeof(float));  // before allocating
+  io::check_allocation(path,
+                       std::to_string(S) + " subjects × " + std::to_string(V) + " vertices × " +
+                           std::to_string(A) + " attributes",
+                       static_cast<long double>(S) * V * A * sizeof(float));  // before allocating
   c.data.assign(A, Eigen::MatrixXf(static_cast<Eigen::Index>(S), static_cast<Eigen::Index>(V)));
   std::vector<float> row(V * A);
   Handle fs(H5Dget_space(ds), H5Sclose);
