@@ -269,13 +269,14 @@ TEST(NewCommandFaults, RefusedCohortRunsLeaveNothing) {
     std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
     kill(pid, SIGTERM);
     const int status = test::wait_child(pid);
-    // Stopped before its commit: nothing; during it (the signal is held back until the renames are done): the whole
-    // study with its participants.tsv; never a study without it.
+    // Stopped before its commit: nothing; during it (the signal is held back until the renames are done): the
+    // whole study with its participants.tsv; never a study without it.
     EXPECT_TRUE(!fs::exists(out) || fs::exists(out + "/participants.tsv"))
         << delay_ms << " ms (" << (WIFSIGNALED(status) ? "stopped" : "finished") << "): a partial study";
   }
-  // The signal handler removes the staging folder while synth's second writer thread may still be creating folders
-  // in it; what that race leaves (its PID no longer runs) is removed by the next run writing into the folder.
+  // The signal handler removes the staging folder while synth's second writer thread may still be creating
+  // folders in it; what that race leaves (its PID no longer runs) is removed by the next run writing into the
+  // folder.
   r = test::run_cli("synth -o " + (d / "s5") + " --vertices 1000 --cohort 1");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(hidden_under(d.path).empty()) << hidden_under(d.path)[0];
