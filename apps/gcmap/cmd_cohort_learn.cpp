@@ -39,15 +39,6 @@ namespace {
 
 using namespace gcmap::learn;
 
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ','))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
 void make_dir(const std::string& out) {
   std::error_code ec;
   fs::create_directories(out, ec);

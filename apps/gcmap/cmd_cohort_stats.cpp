@@ -30,15 +30,6 @@ namespace {
 using stats::CohortGlm;
 using stats::SurfaceMaps;
 
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ','))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
 struct StatsArgs {
   std::vector<std::string> stores;
   std::string attribute = "thickness", covariates, formula, design, contrast, out, truth, hemis;

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 
 #include "gcmap/errors.hpp"
 #include "gcmap/io/bytes.hpp"
@@ -10,6 +11,15 @@
 namespace fs = std::filesystem;
 
 namespace gcmap::cli {
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
 
 void guard_outputs(const std::vector<std::string>& inputs, const std::vector<std::string>& outputs) {
   for (const auto& out : outputs) {

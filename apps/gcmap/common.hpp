@@ -24,6 +24,9 @@ struct Command {
 };
 
 /// Refuses to write over any of the inputs.
+/// The non-empty items of a comma-separated option value.
+std::vector<std::string> split(const std::string& s);
+
 void guard_outputs(const std::vector<std::string>& inputs, const std::vector<std::string>& outputs);
 void write_json(const std::string& path, const json& j);
 /// A path without its surface-format extension (and .gz).

@@ -439,6 +439,18 @@ InjectiveSpreadResult injective_spread(const Eigen::MatrixX3d& V, const Eigen::M
   return res;
 }
 
+RegionSpreadReport region_spread_report(const GroupSpread& g, int label) {
+  RegionSpreadReport r;
+  r.label = label;
+  r.faces = g.faces, r.free_vertices = g.free_vertices, r.iterations = g.iterations;
+  r.flipped_before = g.flipped_before, r.flipped_after = g.flipped_after;
+  r.min_area_over_median_before = g.min_area_over_median_before;
+  r.min_area_over_median_after = g.min_area_over_median_after;
+  r.mean_log_area_before = g.mean_log_area_before, r.mean_log_area_after = g.mean_log_area_after;
+  r.untangled = g.untangled, r.valid = g.valid;
+  return r;
+}
+
 std::vector<RegionSpreadReport> spread_map_regions(const Mesh& mesh, const ConstraintGraph& cg,
                                                    MapSpread mode, int threads, Eigen::MatrixX2d& uv,
                                                    int* checked) {
@@ -478,15 +490,7 @@ std::vector<RegionSpreadReport> spread_map_regions(const Mesh& mesh, const Const
   if (checked) *checked = static_cast<int>(res.groups.size());
   for (const GroupSpread& g : res.groups) {
     if (!g.spread && g.valid) continue;
-    RegionSpreadReport r;
-    r.label = label_of[g.group];
-    r.faces = g.faces, r.free_vertices = g.free_vertices, r.iterations = g.iterations;
-    r.flipped_before = g.flipped_before, r.flipped_after = g.flipped_after;
-    r.min_area_over_median_before = g.min_area_over_median_before;
-    r.min_area_over_median_after = g.min_area_over_median_after;
-    r.mean_log_area_before = g.mean_log_area_before, r.mean_log_area_after = g.mean_log_area_after;
-    r.untangled = g.untangled, r.valid = g.valid;
-    out.push_back(r);
+    out.push_back(region_spread_report(g, label_of[g.group]));
   }
   return out;
 }

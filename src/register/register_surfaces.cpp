@@ -306,14 +306,7 @@ Registration RegistrationTarget::register_source(const LabeledSurface& source, c
       const InjectiveSpreadResult res = injective_spread(ms.V, ms.F, r.h, fixed, group, so);
       r.h = res.uv;
       for (const GroupSpread& g : res.groups) {
-        RegionSpreadReport rr;
-        rr.label = label_of[g.group];
-        rr.faces = g.faces, rr.free_vertices = g.free_vertices, rr.iterations = g.iterations;
-        rr.flipped_before = g.flipped_before, rr.flipped_after = g.flipped_after;
-        rr.min_area_over_median_before = g.min_area_over_median_before;
-        rr.min_area_over_median_after = g.min_area_over_median_after;
-        rr.mean_log_area_before = g.mean_log_area_before, rr.mean_log_area_after = g.mean_log_area_after;
-        rr.untangled = g.untangled, rr.valid = g.valid;
+        const RegionSpreadReport rr = region_spread_report(g, label_of[g.group]);
         if (g.valid) r.h_repaired_vertices += g.free_vertices, r.h_repaired_faces += g.faces;
         r.h_repairs.push_back(rr);
       }

@@ -64,6 +64,9 @@ InjectiveSpreadResult injective_spread(const Eigen::MatrixX3d& V, const Eigen::M
                                        const std::vector<char>& fixed, const Eigen::VectorXi& face_group = {},
                                        const InjectiveSpreadOptions& options = {});
 
+/// A group's figures as the report of the region whose label id is `label`.
+RegionSpreadReport region_spread_report(const GroupSpread& g, int label);
+
 /// The spread of a constrained planar map: every constraint region of `graph` is a group, its graph and boundary
 /// vertices fixed (each region's convex polygon). `mode` picks the regions (MapSpread; Off: returns at once). Returns
 /// the regions the spread changed or could not repair (label ids of graph.face_regions); `checked` gets the number of

@@ -359,14 +359,7 @@ GroupMaps group_maps(const Eigen::MatrixXd& Y, const Eigen::VectorXi& g, const E
   m.null_max_t.assign(static_cast<size_t>(o.permutations), 0.0);
   if (o.tfce) m.null_max_tfce.assign(static_cast<size_t>(o.permutations), 0.0);
   // Permutations drawn up front so the result does not depend on the thread count.
-  std::vector<std::vector<int>> perms(static_cast<size_t>(o.permutations));
-  std::mt19937_64 rng(o.seed);
-  std::vector<int> base(static_cast<size_t>(S));
-  std::iota(base.begin(), base.end(), 0);
-  for (auto& p : perms) {
-    p = base;
-    std::shuffle(p.begin(), p.end(), rng);
-  }
+  const std::vector<std::vector<int>> perms = draw_permutations(o.permutations, static_cast<int>(S), o.seed);
   auto run = [&](int lo, int hi) {
     TfceWork w;
     Eigen::VectorXd t;
@@ -382,34 +375,46 @@ GroupMaps group_maps(const Eigen::MatrixXd& Y, const Eigen::VectorXi& g, const E
       if (o.tfce) m.null_max_tfce[static_cast<size_t>(k)] = max_abs(tfce_with(t, adj, o.tfce_options, area, w));
     }
   };
-  const int threads = std::max(1, std::min(o.threads, std::max(1, o.permutations)));
-  if (threads == 1) {
-    run(0, o.permutations);
-  } else {
-    std::vector<std::thread> pool;
-    for (int th = 0; th < threads; ++th)
-      pool.emplace_back(run, o.permutations * th / threads, o.permutations * (th + 1) / threads);
-    for (auto& th : pool) th.join();
-  }
+  for_ranges(o.permutations, o.threads, run);
   (void)obs_max_t;
-  auto fwe = [&](const Eigen::VectorXd& stat, const std::vector<double>& null) {
-    std::vector<double> sorted = null;
-    std::sort(sorted.begin(), sorted.end());
-    Eigen::VectorXd p(stat.size());
-    for (Eigen::Index v = 0; v < stat.size(); ++v) {
-      if (!std::isfinite(stat(v))) {
-        p(v) = std::nan("");
-        continue;
-      }
-      const double a = std::abs(stat(v)) - 1e-12 * std::max(1.0, std::abs(stat(v)));
-      const auto ge = sorted.end() - std::lower_bound(sorted.begin(), sorted.end(), a);
-      p(v) = (1.0 + static_cast<double>(ge)) / (1.0 + static_cast<double>(null.size()));
-    }
-    return p;
-  };
-  m.p_max_t = fwe(m.t, m.null_max_t);
-  if (o.tfce) m.p_tfce = fwe(m.tfce, m.null_max_tfce);
+  m.p_max_t = family_wise_p(m.t, m.null_max_t);
+  if (o.tfce) m.p_tfce = family_wise_p(m.tfce, m.null_max_tfce);
   return m;
+}
+
+std::vector<std::vector<int>> draw_permutations(int count, int n, std::uint64_t seed) {
+  std::vector<std::vector<int>> perms(static_cast<size_t>(std::max(0, count)));
+  std::mt19937_64 rng(seed);
+  std::vector<int> base(static_cast<size_t>(std::max(0, n)));
+  std::iota(base.begin(), base.end(), 0);
+  for (auto& p : perms) {
+    p = base;
+    std::shuffle(p.begin(), p.end(), rng);
+  }
+  return perms;
+}
+
+void for_ranges(int count, int threads, const std::function<void(int, int)>& body) {
+  threads = std::max(1, std::min(threads, std::max(1, count)));
+  if (threads == 1) return body(0, count);
+  std::vector<std::thread> pool;
+  for (int th = 0; th < threads; ++th) pool.emplace_back(body, count * th / threads, count * (th + 1) / threads);
+  for (auto& th : pool) th.join();
+}
+
+Eigen::VectorXd family_wise_p(const Eigen::VectorXd& stat, std::vector<double> null_max) {
+  std::sort(null_max.begin(), null_max.end());
+  Eigen::VectorXd p(stat.size());
+  for (Eigen::Index v = 0; v < stat.size(); ++v) {
+    if (!std::isfinite(stat(v))) {
+      p(v) = std::nan("");
+      continue;
+    }
+    const double a = std::abs(stat(v)) - 1e-12 * std::max(1.0, std::abs(stat(v)));
+    const auto ge = null_max.end() - std::lower_bound(null_max.begin(), null_max.end(), a);
+    p(v) = (1.0 + static_cast<double>(ge)) / (1.0 + static_cast<double>(null_max.size()));
+  }
+  return p;
 }
 
 }  // namespace gcmap::learn

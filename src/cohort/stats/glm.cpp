@@ -415,14 +415,8 @@ GlmMaps glm_maps(const Eigen::MatrixXd& Y, const Eigen::MatrixXd& X, const Eigen
   m.null_max_stat.assign(static_cast<size_t>(o.permutations), 0.0);
   if (o.tfce) m.null_max_tfce.assign(static_cast<size_t>(o.permutations), 0.0);
   if (o.cluster_p > 0) m.null_max_cluster.assign(static_cast<size_t>(o.permutations), 0.0);
-  std::vector<std::vector<int>> perms(static_cast<size_t>(o.permutations));
-  std::mt19937_64 rng(o.seed);
-  std::vector<int> base(static_cast<size_t>(S));
-  std::iota(base.begin(), base.end(), 0);
-  for (auto& p : perms) {
-    p = base;
-    std::shuffle(p.begin(), p.end(), rng);
-  }
+  const std::vector<std::vector<int>> perms =
+      learn::draw_permutations(o.permutations, static_cast<int>(S), o.seed);
   auto run = [&](int lo, int hi) {
     Eigen::VectorXd t;
     Eigen::MatrixXd Xp(S, X.cols());
@@ -443,33 +437,14 @@ GlmMaps glm_maps(const Eigen::MatrixXd& Y, const Eigen::MatrixXd& X, const Eigen
       }
     }
   };
-  const int threads = std::max(1, std::min(o.threads, std::max(1, o.permutations)));
-  if (threads == 1) {
-    run(0, o.permutations);
-  } else {
-    std::vector<std::thread> pool;
-    for (int th = 0; th < threads; ++th)
-      pool.emplace_back(run, o.permutations * th / threads, o.permutations * (th + 1) / threads);
-    for (auto& th : pool) th.join();
-  }
-  auto fwe_p = [](double stat, const std::vector<double>& sorted) {
-    const double a = std::abs(stat) - 1e-12 * std::max(1.0, std::abs(stat));
-    const auto ge = sorted.end() - std::lower_bound(sorted.begin(), sorted.end(), a);
-    return (1.0 + static_cast<double>(ge)) / (1.0 + static_cast<double>(sorted.size()));
-  };
-  auto fwe = [&](const Eigen::VectorXd& stat, std::vector<double> null) {
-    std::sort(null.begin(), null.end());
-    Eigen::VectorXd p(stat.size());
-    for (Eigen::Index v = 0; v < stat.size(); ++v)
-      p(v) = std::isfinite(stat(v)) ? fwe_p(stat(v), null) : std::nan("");
-    return p;
-  };
-  m.p_fwe = fwe(m.fit.stat, m.null_max_stat);
-  if (o.tfce) m.p_tfce = fwe(m.tfce, m.null_max_tfce);
-  if (o.cluster_p > 0) {
-    std::vector<double> sorted = m.null_max_cluster;
-    std::sort(sorted.begin(), sorted.end());
-    for (Cluster& c : m.clusters) c.p_fwe = fwe_p(c.area, sorted);
+  learn::for_ranges(o.permutations, o.threads, run);
+  m.p_fwe = learn::family_wise_p(m.fit.stat, m.null_max_stat);
+  if (o.tfce) m.p_tfce = learn::family_wise_p(m.tfce, m.null_max_tfce);
+  if (o.cluster_p > 0 && !m.clusters.empty()) {
+    Eigen::VectorXd areas(static_cast<Eigen::Index>(m.clusters.size()));
+    for (size_t c = 0; c < m.clusters.size(); ++c) areas(static_cast<Eigen::Index>(c)) = m.clusters[c].area;
+    const Eigen::VectorXd p = learn::family_wise_p(areas, m.null_max_cluster);
+    for (size_t c = 0; c < m.clusters.size(); ++c) m.clusters[c].p_fwe = p(static_cast<Eigen::Index>(c));
   }
   return m;
 }

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <utility>
+#include <functional>
 #include <vector>
 
 namespace gcmap::learn {
@@ -32,6 +33,17 @@ Eigen::VectorXd fdr_bh(const Eigen::VectorXd& p);
 double student_t_two_sided_p(double t, double dof);
 /// Upper-tail p of Fisher's F with (df1, df2) degrees of freedom: P(F_{df1,df2} ≥ f).
 double f_upper_p(double f, double df1, double df2);
+
+/// `count` permutations of 0..n−1 drawn up front from one seed, so that a permutation test's result does not depend
+/// on how many threads run it.
+std::vector<std::vector<int>> draw_permutations(int count, int n, std::uint64_t seed);
+
+/// Runs body(lo, hi) over [0, count) split into `threads` contiguous ranges (one per thread; 1: in the caller).
+void for_ranges(int count, int threads, const std::function<void(int, int)>& body);
+
+/// Family-wise p per vertex from the permutation null distribution of the maximum |statistic|: (1 + #{null ≥ |s|}) /
+/// (1 + #null), with a relative 1e-12 tie margin; NaN where the statistic is not finite.
+Eigen::VectorXd family_wise_p(const Eigen::VectorXd& stat, std::vector<double> null_max);
 
 struct TfceOptions {
   double H = 2.0, E = 1.0;  ///< height and extent exponents (2 and 1: the usual surface setting)
