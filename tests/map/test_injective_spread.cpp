@@ -159,7 +159,12 @@ TEST(InjectiveSpread, ThinStripsAndProtrusionsStayAboveTheFloor) {
       EXPECT_GE(a.min_over_median, plain.map.checks.min_face_area_ratio) << what;
       for (const RegionSpreadReport& r : spread.map.spread) {
         EXPECT_TRUE(r.valid) << what;
-        EXPECT_GE(r.min_area_over_median_after, r.min_area_over_median_before) << what;
+        // A crowded region's smallest face grows; an uncrowded one may trade a little of it for less distortion
+        // elsewhere (the energy's optimum is not the max-min face), staying far above the floor.
+        if (r.min_area_over_median_before < 1e-3)
+          EXPECT_GE(r.min_area_over_median_after, r.min_area_over_median_before) << what;
+        else
+          EXPECT_GT(r.min_area_over_median_after, 1e3 * kFaceAreaFloorOfMedian) << what;
       }
     }
   }

@@ -202,7 +202,8 @@ def test_morph_faces_report_equals_the_cli_report(tmp_path):
 
     def comparable(r):
         r = json.loads(json.dumps(r))
-        for k in ("seconds", "frames"):
+        # the frames (and how they are interpolated) are the CLI's outputs, not the registration's
+        for k in ("seconds", "frames", "interpolation"):
             r.pop(k, None)
         for side in ("source", "target"):
             r[side].pop("file", None)
