@@ -14,7 +14,8 @@ sleep 1
 "$python" -m venv --system-site-packages "$work/venv"
 "$work/venv/bin/python" -m pip install --no-build-isolation --no-index --no-deps -q "$src"
 reused=${GCMAP_CMAKE_BUILD_DIR:-/nonexistent}
-written=$(find "$src" -path "$reused" -prune -o -newer "$marker" -print | head -5)
+# .git is git's (other worktrees' indexes change there while this runs), not the checkout's files.
+written=$(find "$src" \( -path "$reused" -o -path "$src/.git" \) -prune -o -newer "$marker" -print | head -5)
 written+=$(find "$reused" -maxdepth 1 \( -name 'lib.*' -o -name 'temp.*' -o -name 'bdist.*' \) -newer "$marker" 2>/dev/null | head -5)
 if [ -n "$written" ]; then
   echo "pip install wrote into the source tree: $written" >&2
