@@ -156,6 +156,7 @@ if(GCMAP_BUILD_MORPH)
     src/morph/self_intersections.cpp
     src/morph/arap_interpolation.cpp
     src/morph/register_face_pair.cpp
+    src/morph/target_region.cpp
     src/morph/three_connected.cpp
   )
   add_library(gcmap::morph ALIAS gcmap_morph)

@@ -12,6 +12,7 @@
 #include "gcmap/errors.hpp"
 #include "gcmap/io/bytes.hpp"
 #include "gcmap/io/correspondence.hpp"
+#include "gcmap/io/io.hpp"
 #include "gcmap/io/landmarks.hpp"
 #include "gcmap/io/output_set.hpp"
 #include "gcmap/map/map_surface.hpp"
@@ -36,6 +37,8 @@ namespace {
 struct MorphOpts {
   std::string src, tgt, landmarks_src, landmarks_tgt, graph, out, texture_src, texture_tgt, method = "intrinsic";
   std::string interpolation = "linear";
+  std::string target_region = "auto";
+  double target_margin = 0.1;
   int frames = 20, gif_delay = 8, size = 400;
   double max_distance = 0;
   bool no_align = false, quiet = false, html = false;
@@ -95,6 +98,11 @@ int cmd_morph(const MorphOpts& o) {
   fo.method = parse_registration_method(o.method);
   fo.max_distance = o.max_distance;
   fo.align = !o.no_align;
+  fo.target_region.margin = o.target_margin;
+  if (o.target_region == "auto") fo.target_region.mode = morph::TargetRegionOptions::Mode::Automatic;
+  else if (o.target_region == "none") fo.target_region.mode = morph::TargetRegionOptions::Mode::None;
+  else if (o.target_region == "always") fo.target_region.mode = morph::TargetRegionOptions::Mode::Always;
+  else fo.target_region.mode = morph::TargetRegionOptions::Mode::Given;
   if (!(o.max_distance >= 0) || !std::isfinite(o.max_distance))
     throw InvalidInputError("--max-distance must be a finite number ≥ 0");
   // The cheap checks first: the landmark files (counts and the graph are checked by register_face_pair).
@@ -112,15 +120,25 @@ int cmd_morph(const MorphOpts& o) {
                         "/map_source.png", "/map_target.png"})
     outputs.push_back(o.out + n);
   if (o.html) outputs.push_back(o.out + "/report.html");
-  guard_outputs({o.src, o.tgt, o.landmarks_src, o.landmarks_tgt, o.graph, o.texture_src, o.texture_tgt}, outputs);
+  const std::string region_file =
+      fo.target_region.mode == morph::TargetRegionOptions::Mode::Given ? o.target_region : "";
+  guard_outputs({o.src, o.tgt, o.landmarks_src, o.landmarks_tgt, o.graph, o.texture_src, o.texture_tgt, region_file},
+                outputs);
   io::OutputSet set;
-  set.protect_inputs({o.src, o.tgt, o.landmarks_src, o.landmarks_tgt, o.graph, o.texture_src, o.texture_tgt});
+  set.protect_inputs(
+      {o.src, o.tgt, o.landmarks_src, o.landmarks_tgt, o.graph, o.texture_src, o.texture_tgt, region_file});
   std::map<std::string, std::string> at;
   for (const auto& p : outputs) at[p] = set.file(p);
   set.sweep(o.out + "/frames", "frame_",
             ".ply");  // frames of an older or concurrent run never stay among these
 
   const io::SurfaceFile src = io::read_surface(o.src), tgt = io::read_surface(o.tgt);
+  if (!region_file.empty()) {  // per target vertex, non-zero: the region the source maps onto
+    const Eigen::VectorXd mask = io::read_values(region_file, tgt.mesh.num_vertices());
+    fo.target_region.mask.resize(mask.size());
+    for (Eigen::Index v = 0; v < mask.size(); ++v) fo.target_region.mask[v] = mask[v] != 0;
+    fo.target_region.mask_name = region_file;
+  }
   json report;
   std::string how_src, how_tgt;
   const Eigen::MatrixXd col_src = input_colors(src, o.src, o.texture_src, how_src);
@@ -142,7 +160,9 @@ int cmd_morph(const MorphOpts& o) {
   const auto t3 = clock::now();
   const UnfilledMesh& u = pair.output_mesh;
   const Eigen::MatrixXd c0 = morph::prepared_colors(r.source.surface, col_src);
-  const Eigen::MatrixXd c1 = transfer_values(r, morph::prepared_colors(r.target.surface, col_tgt));
+  Eigen::MatrixXd col_region(pair.region.vertex_of.size(), col_tgt.cols());  // the registered part's colours
+  for (size_t v = 0; v < pair.region.vertex_of.size(); ++v) col_region.row(v) = col_tgt.row(pair.region.vertex_of[v]);
+  const Eigen::MatrixXd c1 = transfer_values(r, morph::prepared_colors(r.target.surface, col_region));
   const int nu = u.mesh.num_vertices();
   // Seen from the front: against the normal of the landmarks' best plane, turned to agree with the surface normals.
   const Eigen::Vector3d mean_normal = vertex_normals(u.mesh).colwise().sum().transpose();
@@ -266,7 +286,12 @@ int cmd_morph(const MorphOpts& o) {
               << fr.graphs.region_names.size() << " regions (3-connected: " << (fr.graphs.three_connected ? "yes" : "no")
               << ", isomorphic: " << (fr.graphs.comparison.consistent() ? "yes" : "no") << "), h " << r.h_checks.flipped
               << " flips; " << o.frames << " frames of " << nu << " vertices in " << o.out << " (registration "
-              << fr.seconds_register << " s, graph " << fr.seconds_graph << " s)\n";
+              << fr.seconds_register << " s, graph " << fr.seconds_graph << " s)"
+              << (pair.region.restricted ? "; target region " + pair.region.mode + ": " +
+                                               std::to_string(pair.region.mesh.num_vertices()) + " of " +
+                                               std::to_string(pair.target_aligned.num_vertices()) + " vertices"
+                                         : std::string())
+              << "\n";
   return 0;
 }
 
@@ -298,6 +323,12 @@ Command add_morph_command(CLI::App& app) {
       ->check(CLI::IsMember({"linear", "arap"}));
   c->add_option("--texture-src", o->texture_src, "texture image of SRC (default: its .mtl map_Kd or SRC.jpg/.png)");
   c->add_option("--texture-tgt", o->texture_tgt, "texture image of TGT");
+  c->add_option("--target-region", o->target_region,
+                "where on TGT the source maps: auto (default: the part the landmarks span when TGT's boundary lies "
+                "much farther from its landmarks than SRC's, e.g. a face onto a head), always, none, or a per-vertex "
+                "value file of TGT (non-zero: inside)");
+  c->add_option("--target-margin", o->target_margin,
+                "reach of the target region beyond the source's, as a fraction of the landmark spread (default 0.1)");
   c->add_option("--max-distance", o->max_distance, "largest landmark distance from its surface (default 5% of its size)");
   c->add_option("--size", o->size, "picture height in pixels (default 400)");
   c->add_option("--gif-delay", o->gif_delay, "GIF time per frame in 1/100 s (1-65535, default 8)")

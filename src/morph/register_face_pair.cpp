@@ -59,6 +59,7 @@ std::string describe_bad_faces(const LabeledSurface& s, const Eigen::MatrixX2d& 
 void FacePairOptions::validate() const {
   if (!(max_distance >= 0) || !std::isfinite(max_distance))
     throw InvalidInputError("max_distance must be a finite number ≥ 0 (0: 5% of the surface's size)");
+  target_region.validate();
 }
 
 FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput& target,
@@ -99,7 +100,9 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
   ins.labels = source.landmark_labels;
   PreparedFace ps = prepare_face(source.mesh, source.landmarks, source.name, ins);
   ins.labels = target.landmark_labels;
-  PreparedFace pt = prepare_face(tgt, lt, target.name, ins);
+  // A patch onto part of a larger surface: only the region the landmarks span is registered.
+  out.region = restrict_target_region(source.mesh, source.landmarks, tgt, lt, target.name, o.target_region);
+  PreparedFace pt = prepare_face(out.region.mesh, lt, target.name, ins);
   // Orientation: the two disks must be wound alike for their disk maps to agree (a scan saved with its
   // triangles the other way round mirrors its map). Compared in the source's frame: the area-weighted mean
   // normals of the prepared disks (a face scan's normals agree over most of it); the target's faces are
@@ -129,7 +132,16 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
                       "; try --method uniform, or fewer or farther-apart landmarks");
   out.output_mesh = drop_filled(r.source.surface);
   out.correspondence =
-      face_input_correspondence(out.faces, source.mesh.num_vertices(), tgt, &out.on_target_fill);
+      face_input_correspondence(out.faces, source.mesh.num_vertices(), out.region.mesh, &out.on_target_fill);
+  if (out.region.restricted) {  // region indices → the target input's
+    SurfaceCorrespondence& c = out.correspondence;
+    c.target_vertices = tgt.num_vertices(), c.target_faces = tgt.num_faces();
+    for (Eigen::Index v = 0; v < c.target_face.size(); ++v) {
+      if (c.target_face[v] < 0) continue;
+      c.target_face[v] = out.region.face_of[c.target_face[v]];
+      for (int k = 0; k < 3; ++k) c.corners(v, k) = out.region.vertex_of[c.corners(v, k)];
+    }
+  }
   out.target_aligned = std::move(tgt);
   nlohmann::json& j = out.report;
   j = face_registration_json(out.faces);
@@ -148,6 +160,18 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
                          {"on_target_fill", out.on_target_fill}};
   j["output_mesh"] = {{"vertices", out.output_mesh.mesh.num_vertices()},
                       {"faces", out.output_mesh.mesh.num_faces()}};
+  const TargetRegion& tr = out.region;
+  j["target_region"] = {{"mode", tr.mode},
+                        {"restricted", tr.restricted},
+                        {"reason", tr.reason},
+                        {"vertices_kept", tr.mesh.num_vertices()},
+                        {"faces_kept", tr.mesh.num_faces()},
+                        {"target_vertices", out.target_aligned.num_vertices()},
+                        {"target_faces", out.target_aligned.num_faces()},
+                        {"margin", o.target_region.margin},
+                        {"landmark_spread", tr.spread},
+                        {"source_boundary_distance", tr.source_boundary_distance},
+                        {"target_boundary_distance", tr.target_boundary_distance}};
   j["seconds"]["prepare"] = out.faces.seconds_prepare;
   return out;
 }

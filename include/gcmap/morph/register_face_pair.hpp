@@ -13,6 +13,7 @@
 #include "gcmap/mesh/mesh.hpp"
 #include "gcmap/morph/morph_surfaces.hpp"
 #include "gcmap/morph/surface_graph.hpp"
+#include "gcmap/morph/target_region.hpp"
 #include "gcmap/prepare/prepare_scan.hpp"
 #include "gcmap/register/register_surfaces.hpp"
 
@@ -34,6 +35,9 @@ struct FacePairOptions {
   double max_distance = 0;  ///< how far a landmark may lie from its surface; 0: 5% of the surface's size
   bool align = true;        ///< move the target onto the source by the landmark similarity
   bool source_map = true;   ///< also compute φ1 (pictures)
+  /// Where on the target the source may map (target_region.hpp): by default the part the landmarks span
+  /// when the target's boundary lies much farther from its landmarks than the source's (a face onto a head).
+  TargetRegionOptions target_region;
   /// Throws InvalidInputError naming the option when a value is out of range.
   void validate() const;
 };
@@ -42,7 +46,11 @@ struct FacePairRegistration {
   FaceRegistration faces;     ///< the registration (graph surfaces, h, f)
   SurfaceGraphDesign design;  ///< the graph design used
   Similarity alignment;       ///< applied to the target (identity when not aligned)
-  Mesh target_aligned;        ///< the target input surface after the alignment
+  Mesh target_aligned;        ///< the target input surface after the alignment (whole)
+  /// The part of target_aligned that was registered (the whole of it unless restricted); the prepared
+  /// target's input vertices (faces.registration.target.surface.original_vertex) index region.mesh, and
+  /// region.vertex_of takes them to the target input's.
+  TargetRegion region;
   int landmarks = 0;
   /// Whether the target's triangles were turned to be wound as the source's (a scan saved the other way
   /// round), and the cosine between the two prepared disks' area-weighted mean normals (in the source's
@@ -54,8 +62,8 @@ struct FacePairRegistration {
       correspondence;  ///< source input vertex → target input face (see face_input_correspondence)
   int on_target_fill = 0;
   /// face_registration_json plus graph.design, landmarks {count}, alignment, registration_method,
-  /// correspondence, output_mesh and seconds.prepare. Without file names, colours and frames (the front-ends
-  /// add those).
+  /// correspondence, output_mesh, target_region and seconds.prepare. Without file names, colours and frames
+  /// (the front-ends add those).
   nlohmann::json report;
 };
 
