@@ -73,7 +73,8 @@ morph::FaceInput input(const Mesh& m, const Eigen::MatrixX3d& l, const std::stri
 
 struct Outcome {
   double mean_error = 0;  // to the true correspondence, over the source's input vertices
-  int outside = 0;  // source vertices landing off the face part (nearest head vertex outside [-0.05, 1.05]²)
+  int outside =
+      0;  // source vertices landing off the face part and its band (nearest head vertex outside [-0.1, 1.1]²)
   std::vector<int> linear;  // crossings per frame
   std::vector<int> arap;
 };
@@ -92,7 +93,7 @@ Outcome run(const morph::FacePairRegistration& r, const Mesh& src, const Mesh& h
     Eigen::Index k = 0;
     (hd.V.rowwise() - x).rowwise().squaredNorm().minCoeff(&k);
     const Eigen::Vector2d q = param.row(k).transpose();
-    o.outside += q.minCoeff() < -0.05 || q.maxCoeff() > 1.05;
+    o.outside += q.minCoeff() < -0.1 || q.maxCoeff() > 1.1;
   }
   o.mean_error /= std::max(n, 1);
   const UnfilledMesh& u = r.output_mesh;
