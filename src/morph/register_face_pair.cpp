@@ -107,7 +107,7 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
   // triangles the other way round mirrors its map). Compared in the source's frame: the area-weighted mean
   // normals of the prepared disks (a face scan's normals agree over most of it); the target's faces are
   // turned when they disagree.
-  {
+  const auto orient = [&](PreparedFace& pt) {
     const Eigen::Matrix3d R =
         o.align ? Eigen::Matrix3d::Identity() : fit_similarity(target.landmarks, source.landmarks).R;
     const Eigen::MatrixX3d ns = face_normals(ps.scan.surface.mesh), nt = face_normals(pt.scan.surface.mesh);
@@ -119,10 +119,33 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
       pt.scan.surface.mesh.F.col(1).swap(pt.scan.surface.mesh.F.col(2));
       out.target_turned = true;
     }
-  }
+  };
+  orient(pt);
   const auto t1 = clock::now();
-  out.faces = register_faces(std::move(ps), std::move(pt), out.design, o.method, o.source_map, source.name,
-                             target.name);
+  // An automatic region the registration refuses (a landmark left on the region's boundary) falls back to
+  // the whole target, as without the restriction; the reason says so.
+  if (out.region.restricted && o.target_region.mode == TargetRegionOptions::Mode::Automatic) {
+    PreparedFace ps_again = ps;
+    try {
+      out.faces = register_faces(std::move(ps), std::move(pt), out.design, o.method, o.source_map,
+                                 source.name, target.name);
+    } catch (const InvalidInputError& e) {
+      TargetRegionOptions whole = o.target_region;
+      whole.mode = TargetRegionOptions::Mode::None;
+      const std::string why = out.region.reason;
+      out.region = restrict_target_region(source.mesh, source.landmarks, tgt, lt, target.name, whole);
+      out.region.mode = "automatic";
+      out.region.reason = why + "; the region was refused (" + e.what() + "), the whole target used";
+      out.target_turned = false;
+      PreparedFace whole_target = prepare_face(out.region.mesh, lt, target.name, ins);
+      orient(whole_target);
+      out.faces = register_faces(std::move(ps_again), std::move(whole_target), out.design, o.method,
+                                 o.source_map, source.name, target.name);
+    }
+  } else {
+    out.faces = register_faces(std::move(ps), std::move(pt), out.design, o.method, o.source_map, source.name,
+                               target.name);
+  }
   out.faces.seconds_prepare = std::chrono::duration<double>(t1 - t0).count();
   const Registration& r = out.faces.registration;
   if (!r.h_checks.bijective())
