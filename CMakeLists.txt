@@ -157,6 +157,7 @@ if(GCMAP_BUILD_MORPH)
     src/morph/arap_interpolation.cpp
     src/morph/register_face_pair.cpp
     src/morph/three_connected.cpp
+    src/morph/remove_handles.cpp
   )
   add_library(gcmap::morph ALIAS gcmap_morph)
   set_target_properties(gcmap_morph PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module too

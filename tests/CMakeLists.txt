@@ -47,7 +47,7 @@ if(TARGET gcmap_morph)
   add_executable(gcmap_morph_tests test_support.cpp morph/test_morph.cpp morph/test_label_graph.cpp morph/test_morph_surfaces.cpp
     morph/test_self_intersections.cpp morph/test_arap_interpolation.cpp
     morph/test_feature_graph.cpp morph/test_three_connected.cpp morph/test_face_pair.cpp
-    morph/test_morph_faults.cpp)
+    morph/test_morph_faults.cpp morph/test_remove_handles.cpp)
   target_link_libraries(gcmap_morph_tests PRIVATE gcmap::morph GIF::GIF GTest::gtest GTest::gtest_main)
   target_include_directories(gcmap_morph_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(gcmap_morph_tests PRIVATE

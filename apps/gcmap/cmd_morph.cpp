@@ -38,6 +38,8 @@ struct MorphOpts {
   std::string interpolation = "linear";
   int frames = 20, gif_delay = 8, size = 400;
   double max_distance = 0;
+  int max_handles = 16;  // morph::HandleOptions' defaults
+  double max_handle_cycle = 0.15;
   bool no_align = false, quiet = false, html = false;
 };
 
@@ -95,6 +97,9 @@ int cmd_morph(const MorphOpts& o) {
   fo.method = parse_registration_method(o.method);
   fo.max_distance = o.max_distance;
   fo.align = !o.no_align;
+  fo.handles.max_handles = o.max_handles;
+  fo.handles.max_cycle_fraction = o.max_handle_cycle;
+  fo.handles.validate();
   if (!(o.max_distance >= 0) || !std::isfinite(o.max_distance))
     throw InvalidInputError("--max-distance must be a finite number ≥ 0");
   // The cheap checks first: the landmark files (counts and the graph are checked by register_face_pair).
@@ -299,6 +304,11 @@ Command add_morph_command(CLI::App& app) {
   c->add_option("--texture-src", o->texture_src, "texture image of SRC (default: its .mtl map_Kd or SRC.jpg/.png)");
   c->add_option("--texture-tgt", o->texture_tgt, "texture image of TGT");
   c->add_option("--max-distance", o->max_distance, "largest landmark distance from its surface (default 5% of its size)");
+  c->add_option("--max-handles", o->max_handles,
+                "topological noise: cut at most this many handles of a scan open (default 16, 0: none)");
+  c->add_option("--max-handle-cycle", o->max_handle_cycle,
+                "longest cycle a handle is cut along, as a fraction of the scan's bounding-box diagonal "
+                "(default 0.15)");
   c->add_option("--size", o->size, "picture height in pixels (default 400)");
   c->add_option("--gif-delay", o->gif_delay, "GIF time per frame in 1/100 s (1-65535, default 8)")
       ->check(CLI::Range(1, 65535));

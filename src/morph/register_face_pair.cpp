@@ -97,9 +97,10 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
   ins.max_distance = o.max_distance;
   const auto t0 = clock::now();
   ins.labels = source.landmark_labels;
-  PreparedFace ps = prepare_face(source.mesh, source.landmarks, source.name, ins);
+  const ScanOptions scan = scan_options_with_handle_repair(o.handles);
+  PreparedFace ps = prepare_face(source.mesh, source.landmarks, source.name, ins, scan);
   ins.labels = target.landmark_labels;
-  PreparedFace pt = prepare_face(tgt, lt, target.name, ins);
+  PreparedFace pt = prepare_face(tgt, lt, target.name, ins, scan);
   // Orientation: the two disks must be wound alike for their disk maps to agree (a scan saved with its
   // triangles the other way round mirrors its map). Compared in the source's frame: the area-weighted mean
   // normals of the prepared disks (a face scan's normals agree over most of it); the target's faces are

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include "gcmap/errors.hpp"
@@ -32,12 +33,37 @@ PreparedScan prepare_scan(const Mesh& input, const ScanOptions& options) {
   LabeledSurface& s = out.surface;
   s.mesh = input;
   out.validation = validate_and_repair(s.mesh);
+  // Handles (genus of the surface with its holes closed: χ + #loops = 2 − 2g): cut open by the hook, whose
+  // two new loops per handle are filled below with the holes. Provenance: a duplicated vertex is its input
+  // vertex.
+  std::optional<Topology> cut_topology;
+  std::vector<char> cut_vertex;
+  {
+    const Topology& t0 = *out.validation.topology;
+    const int closed_chi = t0.euler_characteristic() + static_cast<int>(t0.boundary_loops().size());
+    if (options.cut_handles && t0.num_components() == 1 && !t0.boundary_loops().empty() && closed_chi < 2) {
+      HandleCut c = options.cut_handles(s.mesh);
+      const int before = s.mesh.num_vertices();
+      cut_vertex.assign(c.mesh.num_vertices(), 0);
+      std::vector<int> vm(c.mesh.num_vertices());
+      for (int v = 0; v < c.mesh.num_vertices(); ++v) {
+        vm[v] = out.validation.vertex_map[c.vertex_of[v]];
+        if (v >= before) cut_vertex[v] = cut_vertex[c.vertex_of[v]] = 1;
+      }
+      out.validation.vertex_map = std::move(vm);
+      out.handles_cut = static_cast<int>(c.cycle_lengths.size());
+      out.handle_cut_vertices = c.mesh.num_vertices() - before;
+      out.handle_cycle_lengths = c.cycle_lengths;
+      s.mesh = std::move(c.mesh);
+      cut_topology.emplace(s.mesh);
+    }
+  }
   const int nv0 = s.mesh.num_vertices();
   // Provenance: every kept vertex is its input vertex (bow-tie copies included).
   std::vector<Eigen::Triplet<double>> rows;
   rows.reserve(nv0);
   for (int v = 0; v < nv0; ++v) rows.emplace_back(v, out.validation.vertex_map[v], 1.0);
-  const Topology& t = *out.validation.topology;
+  const Topology& t = cut_topology ? *cut_topology : *out.validation.topology;
   const auto& loops = t.boundary_loops();
   if (loops.empty())
     throw TopologyError("the scan is a closed surface (" + topo_counts(t) +
@@ -57,6 +83,7 @@ PreparedScan prepare_scan(const Mesh& input, const ScanOptions& options) {
     if (li == outer) continue;
     const auto& loop = loops[li];
     const int n = static_cast<int>(loop.size());
+    const int faces_before = static_cast<int>(faces.size());
     // Existing faces traverse the loop l_i -> l_{i+1} when `along`; the patch must traverse it the other way.
     bool along = false;
     auto [hb, he] = t.ring_halfedges(loop[0]);
@@ -92,6 +119,9 @@ PreparedScan prepare_scan(const Mesh& input, const ScanOptions& options) {
     for (int v : loop) rows.emplace_back(centre, out.validation.vertex_map[v], 1.0 / n);
     for (int i = 0; i < n; ++i) add_face(prev[(i + 1) % n], prev[i], centre);
     ++out.filled_loops;
+    if (!cut_vertex.empty() &&
+        std::all_of(loop.begin(), loop.end(), [&](int v) { return cut_vertex[v] != 0; }))
+      out.handle_fill_faces += static_cast<int>(faces.size()) - faces_before;
     if (n > largest) largest = n, largest_len = lengths[li];
   }
   const int nv = nv0 + static_cast<int>(verts.size()), nf0 = s.mesh.num_faces();
@@ -121,6 +151,25 @@ PreparedScan prepare_scan(const Mesh& input, const ScanOptions& options) {
                           "kept the longest boundary loop (" + std::to_string(out.outer_loop_edges) + " edges, length " +
                               std::to_string(lengths[outer]) + ") as the disk's boundary",
                           {{"edges", out.outer_loop_edges}, {"length", lengths[outer]}}});
+  if (out.handles_cut > 0) {
+    double longest = 0;
+    for (double l : out.handle_cycle_lengths) longest = std::max(longest, l);
+    out.findings.push_back(
+        {"handles_cut",
+         out.handles_cut,
+         true,
+         "cut " + std::to_string(out.handles_cut) +
+             " handle(s) (topological noise) open along their shortest non-contractible cycles (the "
+             "longest " +
+             std::to_string(longest) + "), duplicating " + std::to_string(out.handle_cut_vertices) +
+             " vertices, removing 0 faces, and filled the " + std::to_string(2 * out.handles_cut) +
+             " new loops with " + std::to_string(out.handle_fill_faces) + " faces, marked as filled",
+         {{"handles", out.handles_cut},
+          {"longest_cycle", longest},
+          {"vertices_duplicated", out.handle_cut_vertices},
+          {"faces_removed", out.handle_faces_removed},
+          {"faces_added", out.handle_fill_faces}}});
+  }
   if (out.filled_loops > 0)
     out.findings.push_back({"holes_filled", out.filled_loops, true,
                             "filled " + std::to_string(out.filled_loops) + " inner boundary loop(s) (the largest " +
@@ -145,6 +194,12 @@ nlohmann::json PreparedScan::to_json() const {
                {"filled_loops", filled_loops},
                {"fill_faces", fill_faces},
                {"fill_vertices", fill_vertices}};
+  j["handles"] = {{"found", handles_cut},
+                  {"cut", handles_cut},
+                  {"cycle_lengths", handle_cycle_lengths},
+                  {"vertices_duplicated", handle_cut_vertices},
+                  {"faces_removed", handle_faces_removed},
+                  {"faces_added", handle_fill_faces}};
   return j;
 }
 

@@ -12,6 +12,7 @@
 #include "gcmap/mesh/correspondence.hpp"
 #include "gcmap/mesh/mesh.hpp"
 #include "gcmap/morph/morph_surfaces.hpp"
+#include "gcmap/morph/remove_handles.hpp"
 #include "gcmap/morph/surface_graph.hpp"
 #include "gcmap/prepare/prepare_scan.hpp"
 #include "gcmap/register/register_surfaces.hpp"
@@ -34,6 +35,8 @@ struct FacePairOptions {
   double max_distance = 0;  ///< how far a landmark may lie from its surface; 0: 5% of the surface's size
   bool align = true;        ///< move the target onto the source by the landmark similarity
   bool source_map = true;   ///< also compute φ1 (pictures)
+  HandleOptions
+      handles;  ///< topological noise: handles cut open in the scan preparation (remove_handles.hpp)
   /// Throws InvalidInputError naming the option when a value is out of range.
   void validate() const;
 };
