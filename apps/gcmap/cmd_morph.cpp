@@ -41,6 +41,8 @@ struct MorphOpts {
   double target_margin = 0.1;
   int frames = 20, gif_delay = 8, size = 400;
   double max_distance = 0;
+  int max_handles = 16;  // morph::HandleOptions' defaults
+  double max_handle_cycle = 0.15;
   bool no_align = false, quiet = false, html = false;
 };
 
@@ -103,6 +105,9 @@ int cmd_morph(const MorphOpts& o) {
   else if (o.target_region == "none") fo.target_region.mode = morph::TargetRegionOptions::Mode::None;
   else if (o.target_region == "always") fo.target_region.mode = morph::TargetRegionOptions::Mode::Always;
   else fo.target_region.mode = morph::TargetRegionOptions::Mode::Given;
+  fo.handles.max_handles = o.max_handles;
+  fo.handles.max_cycle_fraction = o.max_handle_cycle;
+  fo.handles.validate();
   if (!(o.max_distance >= 0) || !std::isfinite(o.max_distance))
     throw InvalidInputError("--max-distance must be a finite number ≥ 0");
   // The cheap checks first: the landmark files (counts and the graph are checked by register_face_pair).
@@ -330,6 +335,11 @@ Command add_morph_command(CLI::App& app) {
   c->add_option("--target-margin", o->target_margin,
                 "reach of the target region beyond the source's, as a fraction of the landmark spread (default 0.1)");
   c->add_option("--max-distance", o->max_distance, "largest landmark distance from its surface (default 5% of its size)");
+  c->add_option("--max-handles", o->max_handles,
+                "topological noise: cut at most this many handles of a scan open (default 16, 0: none)");
+  c->add_option("--max-handle-cycle", o->max_handle_cycle,
+                "longest cycle a handle is cut along, as a fraction of the scan's bounding-box diagonal "
+                "(default 0.15)");
   c->add_option("--size", o->size, "picture height in pixels (default 400)");
   c->add_option("--gif-delay", o->gif_delay, "GIF time per frame in 1/100 s (1-65535, default 8)")
       ->check(CLI::Range(1, 65535));

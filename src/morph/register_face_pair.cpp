@@ -98,11 +98,12 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
   ins.max_distance = o.max_distance;
   const auto t0 = clock::now();
   ins.labels = source.landmark_labels;
-  PreparedFace ps = prepare_face(source.mesh, source.landmarks, source.name, ins);
+  const ScanOptions scan = scan_options_with_handle_repair(o.handles);
+  PreparedFace ps = prepare_face(source.mesh, source.landmarks, source.name, ins, scan);
   ins.labels = target.landmark_labels;
   // A patch onto part of a larger surface: only the region the landmarks span is registered.
   out.region = restrict_target_region(source.mesh, source.landmarks, tgt, lt, target.name, o.target_region);
-  PreparedFace pt = prepare_face(out.region.mesh, lt, target.name, ins);
+  PreparedFace pt = prepare_face(out.region.mesh, lt, target.name, ins, scan);
   // Orientation: the two disks must be wound alike for their disk maps to agree (a scan saved with its
   // triangles the other way round mirrors its map). Compared in the source's frame: the area-weighted mean
   // normals of the prepared disks (a face scan's normals agree over most of it); the target's faces are
@@ -137,7 +138,7 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
       out.region.mode = "automatic";
       out.region.reason = why + "; the region was refused (" + e.what() + "), the whole target used";
       out.target_turned = false;
-      PreparedFace whole_target = prepare_face(out.region.mesh, lt, target.name, ins);
+      PreparedFace whole_target = prepare_face(out.region.mesh, lt, target.name, ins, scan);
       orient(whole_target);
       out.faces = register_faces(std::move(ps_again), std::move(whole_target), out.design, o.method,
                                  o.source_map, source.name, target.name);

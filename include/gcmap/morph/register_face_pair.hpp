@@ -12,6 +12,7 @@
 #include "gcmap/mesh/correspondence.hpp"
 #include "gcmap/mesh/mesh.hpp"
 #include "gcmap/morph/morph_surfaces.hpp"
+#include "gcmap/morph/remove_handles.hpp"
 #include "gcmap/morph/surface_graph.hpp"
 #include "gcmap/morph/target_region.hpp"
 #include "gcmap/prepare/prepare_scan.hpp"
@@ -38,6 +39,8 @@ struct FacePairOptions {
   /// Where on the target the source may map (target_region.hpp): by default the part the landmarks span
   /// when the target's boundary lies much farther from its landmarks than the source's (a face onto a head).
   TargetRegionOptions target_region;
+  HandleOptions
+      handles;  ///< topological noise: handles cut open in the scan preparation (remove_handles.hpp)
   /// Throws InvalidInputError naming the option when a value is out of range.
   void validate() const;
 };
