@@ -43,8 +43,9 @@ std::vector<std::string> hidden_under(const std::string& dir) {
 }
 
 // A small synthetic cohort study (3 subjects of 2000 vertices, seconds to register).
-void small_study(const std::string& dir, int seed = 1, int subjects = 3) {
-  const auto r = test::run_cli("synth -o " + dir + " --vertices 2000 --cohort " + std::to_string(subjects) +
+void small_study(const std::string& dir, int seed = 1, int subjects = 3, int vertices = 2000) {
+  const auto r = test::run_cli("synth -o " + dir + " --vertices " + std::to_string(vertices) + " --cohort " +
+                               std::to_string(subjects) +
                                " --seed " + std::to_string(seed));
   ASSERT_EQ(r.exit_code, 0) << r.output;
 }
@@ -81,9 +82,11 @@ TEST(NewCommandFaults, CohortRegisterUnderAFileSizeLimit) {
 // refused while the first holds the folder, and the first's store holds its own subjects only.
 TEST(NewCommandFaults, TwoCohortRegisterRunsIntoOneFolderDoNotMix) {
   TempDir d;
-  small_study(d / "a", 1, 4);
+  // A must still be running when B starts: 16 subjects of 12k vertices on one thread take seconds, B is refused
+  // within milliseconds (a 4 × 2k study on two threads could finish first on a quiet machine).
+  small_study(d / "a", 1, 16, 12000);
   small_study(d / "b", 2, 3);
-  const int pa = test::start_cli("cohort register " + (d / "a") + " -o " + (d / "r") + " --no-gifti");
+  const int pa = test::start_cli("cohort register " + (d / "a") + " -o " + (d / "r") + " --no-gifti -j 1");
   for (int i = 0; i < 1000 && !fs::exists(d / "r/subjects"); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   ASSERT_TRUE(fs::exists(d / "r/subjects")) << "the first run never started";
@@ -94,8 +97,8 @@ TEST(NewCommandFaults, TwoCohortRegisterRunsIntoOneFolderDoNotMix) {
   EXPECT_NE(rb.output.find("another gcmap cohort run"), std::string::npos) << rb.output;
   EXPECT_EQ(lines(rb.output), 1) << rb.output;
   const learn::CohortView a = learn::read_cohort_store_for_learning(d / "r/cohort.h5");
-  EXPECT_EQ(a.ids.size(), 4u);
-  EXPECT_EQ((a.status.array() == 1).count(), 4);
+  EXPECT_EQ(a.ids.size(), 16u);
+  EXPECT_EQ((a.status.array() == 1).count(), 16);
   // B afterwards, into the same folder: its subjects share A's ids, but A's results are not B's (hash): every
   // row is registered again and the store is B's.
   const auto rb2 = test::run_cli("cohort register " + (d / "b") + " -o " + (d / "r") + " --no-gifti --json");
