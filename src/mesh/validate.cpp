@@ -41,19 +41,21 @@ void report_zero_area(const Mesh& mesh, Report& report) {
 
 }  // namespace
 
-void check_mesh_values(const Mesh& mesh) {
-  const int nv = mesh.num_vertices();
+void check_mesh_values(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F) {
+  const int nv = static_cast<int>(V.rows());
   for (int v = 0; v < nv; ++v)
     for (int c = 0; c < 3; ++c)
-      if (!std::isfinite(mesh.V(v, c)))
+      if (!std::isfinite(V(v, c)))
         throw InvalidInputError("vertex " + std::to_string(v) + " has a non-finite coordinate (" +
-                                std::to_string(mesh.V(v, c)) + ")");
-  for (int f = 0; f < mesh.num_faces(); ++f)
+                                std::to_string(V(v, c)) + ")");
+  for (int f = 0; f < static_cast<int>(F.rows()); ++f)
     for (int k = 0; k < 3; ++k)
-      if (mesh.F(f, k) < 0 || mesh.F(f, k) >= nv)
-        throw InvalidInputError("face " + std::to_string(f) + " has vertex index " + std::to_string(mesh.F(f, k)) +
+      if (F(f, k) < 0 || F(f, k) >= nv)
+        throw InvalidInputError("face " + std::to_string(f) + " has vertex index " + std::to_string(F(f, k)) +
                                 " out of range [0, " + std::to_string(nv) + ")");
 }
+
+void check_mesh_values(const Mesh& mesh) { check_mesh_values(mesh.V, mesh.F); }
 
 ValidationReport validate_and_repair(Mesh& mesh, const ValidateOptions& options) {
   ValidationReport rep;

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "gcmap/errors.hpp"
+#include "gcmap/mesh/validate.hpp"
 
 namespace gcmap::morph {
 namespace {
@@ -42,14 +43,8 @@ ArapInterpolator::ArapInterpolator(const Eigen::MatrixX3d& V0, const Eigen::Matr
   if (V1.rows() != nv)
     throw InvalidInputError("the two poses have " + std::to_string(nv) + " and " + std::to_string(V1.rows()) +
                             " vertices");
-  for (int v = 0; v < nv; ++v)
-    if (!V0.row(v).allFinite() || !V1.row(v).allFinite())
-      throw InvalidInputError("vertex " + std::to_string(v) + " has a non-finite coordinate");
-  for (int f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k)
-      if (F(f, k) < 0 || F(f, k) >= nv)
-        throw InvalidInputError("face " + std::to_string(f) + " refers to vertex " + std::to_string(F(f, k)) +
-                                " of " + std::to_string(nv));
+  check_mesh_values(V0, F);
+  check_mesh_values(V1, F);
   stats_.faces = nf;
   grad_.assign(nf, Eigen::Matrix3d::Zero());
   area_.assign(nf, 0.0);

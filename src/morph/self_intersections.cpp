@@ -12,6 +12,7 @@
 #include <string>
 
 #include "gcmap/errors.hpp"
+#include "gcmap/mesh/validate.hpp"
 
 namespace gcmap::morph {
 namespace {
@@ -26,14 +27,7 @@ using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
 SelfIntersections count_self_intersections(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F,
                                            const SelfIntersectionOptions& o) {
   const int nv = static_cast<int>(V.rows()), nf = static_cast<int>(F.rows());
-  for (int v = 0; v < nv; ++v)
-    if (!V.row(v).allFinite())
-      throw InvalidInputError("vertex " + std::to_string(v) + " has a non-finite coordinate");
-  for (int f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k)
-      if (F(f, k) < 0 || F(f, k) >= nv)
-        throw InvalidInputError("face " + std::to_string(f) + " refers to vertex " + std::to_string(F(f, k)) +
-                                " of " + std::to_string(nv));
+  check_mesh_values(V, F);
   SelfIntersections out;
   auto point = [&](int v) { return K::Point_3(V(v, 0), V(v, 1), V(v, 2)); };
   Triangles tris;

@@ -37,5 +37,7 @@ ValidationReport validate_and_repair(Mesh& mesh, const ValidateOptions& options 
 
 /// Checks that no coordinate is NaN/Inf and all indices are in range; throws InvalidInputError naming the element.
 void check_mesh_values(const Mesh& mesh);
+/// The same over plain V (#V×3) and F (#F×3).
+void check_mesh_values(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F);
 
 }  // namespace gcmap

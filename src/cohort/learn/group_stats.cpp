@@ -227,30 +227,9 @@ struct Dsu {
   }
 };
 
-struct Adjacency {
-  std::vector<int> start, nbr;
-};
-
-Adjacency adjacency(const std::vector<std::pair<int, int>>& edges, Eigen::Index n) {
-  Adjacency a;
-  a.start.assign(static_cast<size_t>(n) + 1, 0);
-  for (auto [i, j] : edges) {
-    if (i < 0 || j < 0 || i >= n || j >= n) throw InvalidInputError("tfce: an edge names a vertex outside 0.." + std::to_string(n - 1));
-    ++a.start[static_cast<size_t>(i) + 1];
-    ++a.start[static_cast<size_t>(j) + 1];
-  }
-  for (size_t i = 1; i < a.start.size(); ++i) a.start[i] += a.start[i - 1];
-  a.nbr.resize(static_cast<size_t>(a.start.back()));
-  std::vector<int> fill(a.start.begin(), a.start.end() - 1);
-  for (auto [i, j] : edges) {
-    a.nbr[static_cast<size_t>(fill[static_cast<size_t>(i)]++)] = j;
-    a.nbr[static_cast<size_t>(fill[static_cast<size_t>(j)]++)] = i;
-  }
-  return a;
-}
 
 // TFCE of the positive part of `v` (sign flipped by the caller for the negative part), accumulated into out.
-void tfce_positive(const Eigen::VectorXd& v, const Adjacency& adj, const TfceOptions& o, const Eigen::VectorXd& area,
+void tfce_positive(const Eigen::VectorXd& v, const VertexAdjacency& adj, const TfceOptions& o, const Eigen::VectorXd& area,
                    Eigen::VectorXd& out, std::vector<int>& order, Dsu& dsu, std::vector<char>& in) {
   const Eigen::Index n = v.size();
   double vmax = 0;
@@ -293,7 +272,7 @@ struct TfceWork {
   std::vector<char> in;
 };
 
-Eigen::VectorXd tfce_with(const Eigen::VectorXd& values, const Adjacency& adj, const TfceOptions& o,
+Eigen::VectorXd tfce_with(const Eigen::VectorXd& values, const VertexAdjacency& adj, const TfceOptions& o,
                           const Eigen::VectorXd& area, TfceWork& w) {
   Eigen::VectorXd pos = values, neg = -values;
   for (Eigen::Index i = 0; i < values.size(); ++i)
@@ -320,7 +299,7 @@ Eigen::VectorXd tfce(const Eigen::VectorXd& values, const std::vector<std::pair<
                      const Eigen::VectorXd& area) {
   if (area.size() && area.size() != values.size()) throw InvalidInputError("tfce: " + std::to_string(area.size()) + " areas for " + std::to_string(values.size()) + " vertices");
   TfceWork w;
-  return tfce_with(values, adjacency(edges, values.size()), o, area, w);
+  return tfce_with(values, vertex_adjacency(edges, values.size()), o, area, w);
 }
 
 GroupMaps group_maps(const Eigen::MatrixXd& Y, const Eigen::VectorXi& g, const Eigen::MatrixXd& C,
@@ -350,7 +329,7 @@ GroupMaps group_maps(const Eigen::MatrixXd& Y, const Eigen::VectorXi& g, const E
   const Eigen::MatrixXd Eres = Yc - Qz * (Qz.transpose() * Yc);
   const Eigen::RowVectorXd ss = Eres.colwise().squaredNorm();
   const Eigen::MatrixXd X = design(g, Cc);
-  const Adjacency adj = adjacency(edges, V);
+  const VertexAdjacency adj = vertex_adjacency(edges, V);
   const double obs_max_t = max_abs(m.t);
   if (o.tfce) {
     TfceWork w;
@@ -380,6 +359,24 @@ GroupMaps group_maps(const Eigen::MatrixXd& Y, const Eigen::VectorXi& g, const E
   m.p_max_t = family_wise_p(m.t, m.null_max_t);
   if (o.tfce) m.p_tfce = family_wise_p(m.tfce, m.null_max_tfce);
   return m;
+}
+
+VertexAdjacency vertex_adjacency(const std::vector<std::pair<int, int>>& edges, Eigen::Index n) {
+  VertexAdjacency a;
+  a.start.assign(static_cast<size_t>(n) + 1, 0);
+  for (auto [i, j] : edges) {
+    if (i < 0 || j < 0 || i >= n || j >= n) throw InvalidInputError("an edge names a vertex outside 0.." + std::to_string(n - 1));
+    ++a.start[static_cast<size_t>(i) + 1];
+    ++a.start[static_cast<size_t>(j) + 1];
+  }
+  for (size_t i = 1; i < a.start.size(); ++i) a.start[i] += a.start[i - 1];
+  a.nbr.resize(static_cast<size_t>(a.start.back()));
+  std::vector<int> fill(a.start.begin(), a.start.end() - 1);
+  for (auto [i, j] : edges) {
+    a.nbr[static_cast<size_t>(fill[static_cast<size_t>(i)]++)] = j;
+    a.nbr[static_cast<size_t>(fill[static_cast<size_t>(j)]++)] = i;
+  }
+  return a;
 }
 
 std::vector<std::vector<int>> draw_permutations(int count, int n, std::uint64_t seed) {

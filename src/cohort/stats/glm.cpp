@@ -88,27 +88,7 @@ std::vector<char> finite_columns(const Eigen::MatrixXd& Y) {
   return ok;
 }
 
-struct Csr {
-  std::vector<int> start, nbr;
-};
-
-Csr csr(const std::vector<std::pair<int, int>>& edges, Eigen::Index n) {
-  Csr a;
-  a.start.assign(static_cast<size_t>(n) + 1, 0);
-  for (auto [i, j] : edges) {
-    if (i < 0 || j < 0 || i >= n || j >= n)
-      throw InvalidInputError("clusters: an edge names a vertex outside 0.." + std::to_string(n - 1));
-    ++a.start[static_cast<size_t>(i) + 1], ++a.start[static_cast<size_t>(j) + 1];
-  }
-  for (size_t i = 1; i < a.start.size(); ++i) a.start[i] += a.start[i - 1];
-  a.nbr.resize(static_cast<size_t>(a.start.back()));
-  std::vector<int> fill(a.start.begin(), a.start.end() - 1);
-  for (auto [i, j] : edges) {
-    a.nbr[static_cast<size_t>(fill[static_cast<size_t>(i)]++)] = j;
-    a.nbr[static_cast<size_t>(fill[static_cast<size_t>(j)]++)] = i;
-  }
-  return a;
-}
+using Csr = learn::VertexAdjacency;
 
 std::vector<Cluster> clusters_with(const Eigen::VectorXd& stat, double thr, bool two_sided, const Csr& g,
                                    const Eigen::VectorXd& area) {
@@ -373,7 +353,7 @@ std::vector<Cluster> find_clusters(const Eigen::VectorXd& stat, double threshold
   if (area.size() && area.size() != stat.size())
     throw InvalidInputError("clusters: " + std::to_string(area.size()) + " areas for " +
                             std::to_string(stat.size()) + " vertices");
-  return clusters_with(stat, threshold, two_sided, csr(edges, stat.size()), area);
+  return clusters_with(stat, threshold, two_sided, learn::vertex_adjacency(edges, stat.size()), area);
 }
 
 GlmMaps glm_maps(const Eigen::MatrixXd& Y, const Eigen::MatrixXd& X, const Eigen::MatrixXd& C,
@@ -394,7 +374,7 @@ GlmMaps glm_maps(const Eigen::MatrixXd& Y, const Eigen::MatrixXd& X, const Eigen
   m.permutations = o.permutations;
   const Eigen::Index S = Y.rows(), V = Y.cols();
   const std::vector<char> ok = finite_columns(Y);
-  const Csr g = csr(edges, V);
+  const Csr g = learn::vertex_adjacency(edges, V);
   // Freedman-Lane: residuals of the model under the null, X·null(C).
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(C, Eigen::ComputeFullV);
   const Eigen::MatrixXd Z = X * svd.matrixV().rightCols(X.cols() - C.rows());

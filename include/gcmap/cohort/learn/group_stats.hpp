@@ -34,6 +34,13 @@ double student_t_two_sided_p(double t, double dof);
 /// Upper-tail p of Fisher's F with (df1, df2) degrees of freedom: P(F_{df1,df2} ≥ f).
 double f_upper_p(double f, double df1, double df2);
 
+/// The template's vertex neighbours from its edge list, compressed (neighbours of v: nbr[start[v] .. start[v+1])).
+struct VertexAdjacency {
+  std::vector<int> start, nbr;
+};
+/// Throws InvalidInputError when an edge names a vertex outside 0..n−1.
+VertexAdjacency vertex_adjacency(const std::vector<std::pair<int, int>>& edges, Eigen::Index n);
+
 /// `count` permutations of 0..n−1 drawn up front from one seed, so that a permutation test's result does not depend
 /// on how many threads run it.
 std::vector<std::vector<int>> draw_permutations(int count, int n, std::uint64_t seed);
