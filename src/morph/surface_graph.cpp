@@ -157,6 +157,19 @@ std::vector<std::vector<int>> cut_segments(LabeledSurface& s, std::vector<Eigen:
     for (int y = gcell(lo(f, 1), 1); y <= gcell(hi(f, 1), 1); ++y)
       for (int x = gcell(lo(f, 0), 0); x <= gcell(hi(f, 0), 0); ++x)
         grid[static_cast<size_t>(y) * gn + x].push_back(f);
+  // A segment passing closer to a vertex than a tenth of the vertex's smallest height in its triangles goes through
+  // the vertex: crossing the edges beside it would cut slivers (a real case: 4e-9 of the median face area, which the
+  // area floor then refuses). A tenth of the height moves no incident triangle past degenerate, so the cut stays
+  // consistent; every other edge is then crossed at least a tenth of a height away from its ends.
+  std::vector<double> snap(nv0, INFINITY);
+  for (int f = 0; f < nf0; ++f) {
+    const double a2 = std::abs(orient(uv[m.F(f, 0)], uv[m.F(f, 1)], uv[m.F(f, 2)]));
+    for (int k = 0; k < 3; ++k) {
+      const double opposite = (uv[m.F(f, (k + 1) % 3)] - uv[m.F(f, (k + 2) % 3)]).norm();
+      const int v = m.F(f, k);
+      snap[v] = std::min(snap[v], opposite > 0 ? 0.1 * a2 / opposite : 0.0);
+    }
+  }
   VertexAppender app(s, uv);
   // Points of each segment: (t, vertex). Edge points per mesh edge: (λ from the smaller vertex, vertex).
   std::vector<std::vector<std::pair<double, int>>> seg_points(segs.size());
@@ -186,10 +199,12 @@ std::vector<std::vector<int>> cut_segments(LabeledSurface& s, std::vector<Eigen:
         seen_v.insert(v);
         const double d = orient(pa, pb, uv[v]) / std::sqrt(len2);
         const double t = (uv[v] - pa).dot(pb - pa) / len2;
-        if (std::abs(d) <= eps && t > 0 && t < 1) {
-          if (vertex_on[v] >= 0)
-            throw InvalidInputError("graph edges " + seg_names[vertex_on[v]] + " and " + seg_names[si] +
-                                    " pass through one surface vertex");
+        if (!(t > 0 && t < 1)) continue;
+        const bool exact = std::abs(d) <= eps;
+        if (exact && vertex_on[v] >= 0)
+          throw InvalidInputError("graph edges " + seg_names[vertex_on[v]] + " and " + seg_names[si] +
+                                  " pass through one surface vertex");
+        if (exact || (std::abs(d) <= snap[v] && vertex_on[v] < 0)) {
           vertex_on[v] = static_cast<int>(si);
           seg_points[si].push_back({t, v});
         }
@@ -200,7 +215,10 @@ std::vector<std::vector<int>> cut_segments(LabeledSurface& s, std::vector<Eigen:
         if (!seen.insert({u, w}).second) continue;
         if (u == segs[si].a || u == segs[si].b || w == segs[si].a || w == segs[si].b) continue;
         const double ou = orient(pa, pb, uv[u]) / std::sqrt(len2), ow = orient(pa, pb, uv[w]) / std::sqrt(len2);
-        if (std::abs(ou) <= eps || std::abs(ow) <= eps) continue;  // through a vertex: recorded above
+        // Through a vertex (exactly or snapped): recorded above.
+        if (std::abs(ou) <= eps || std::abs(ow) <= eps || vertex_on[u] == static_cast<int>(si) ||
+            vertex_on[w] == static_cast<int>(si))
+          continue;
         if ((ou > 0) == (ow > 0)) continue;
         const double o3 = orient(uv[u], uv[w], pa), o4 = orient(uv[u], uv[w], pb);
         if ((o3 > 0) == (o4 > 0) || o3 == 0 || o4 == 0) continue;

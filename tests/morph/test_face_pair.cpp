@@ -3,11 +3,13 @@
 // in messages (item 12), and the one-to-one refusal saying what failed (item 10).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "gcmap/io/io.hpp"
+#include "gcmap/mesh/mesh.hpp"
 #include "gcmap/io/landmarks.hpp"
 #include "gcmap/morph/register_face_pair.hpp"
 #include "test_support.hpp"
@@ -169,26 +171,25 @@ TEST(FacePair, AnyLandmarkCountFrom3To70OnAKnownWarp) {
   }
 }
 
-TEST(MorphCli, TheTemplateOntoJamesSaysWhatFailed) {
-  // Issue 24 item 10: the documented pair the other way round. Until h is repaired where it crowds (the
-  // injective spread of branch maps), the refusal names the faces, their kind and their regions, never "(0
-  // flipped faces)".
+TEST(MorphCli, TheTemplateOntoJamesRegisters) {
+  // Issue 24 item 10 / issue 22 §2: the documented pair the other way round was refused for 2 faces of 2e-9 of
+  // the median area in left_eye_108. They were slivers the graph cut made itself (a straight graph edge passing
+  // 1e-9 from a mesh vertex split the edges beside it); a segment that close to a vertex now goes through it.
   GCMAP_DATA_OR_SKIP(root);
   test::TempDir d;
   const std::string f = root + "/faces_menpo3d/";
   const auto r =
       test::run_cli("morph " + f + "template.ply " + f + "james.obj --landmarks-src " + f +
                     "template.ljson --landmarks-tgt " + f + "james.ljson -o " + d / "m --frames 2 -q");
-  if (r.exit_code == 0) {
-    const auto j = nlohmann::json::parse(test::read_text(d / "m/report.json"));
-    EXPECT_EQ(j["h"]["flipped_faces"].get<int>(), 0);
-    EXPECT_EQ(j["h"]["degenerate_faces"].get<int>(), 0);
-    return;
-  }
-  EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_EQ(r.output.find("(0 flipped faces)"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("template.ply onto"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("degenerate faces"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find(" in "), std::string::npos) << r.output;  // the regions
-  EXPECT_FALSE(fs::exists(d / "m"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(test::read_text(d / "m/report.json"));
+  EXPECT_EQ(j["h"]["flipped_faces"].get<int>(), 0);
+  EXPECT_EQ(j["h"]["degenerate_faces"].get<int>(), 0);
+  // The source with its graph cut in (frame 0): no sliver far below the input's own smallest face (0.019 of
+  // the median; 1.5e-5 measured after the fix, 2e-9 before).
+  const Mesh m = io::read_surface(d / "m/frames/frame_000.ply").mesh;
+  Eigen::VectorXd a = face_areas(m);
+  std::vector<double> s(a.data(), a.data() + a.size());
+  std::nth_element(s.begin(), s.begin() + s.size() / 2, s.end());
+  EXPECT_GT(a.minCoeff() / s[s.size() / 2], 1e-6);
 }
