@@ -175,7 +175,9 @@ nlohmann::json face_registration_json(const FaceRegistration& r) {
                       {"projection_distance_max", p.landmarks.max_distance},
                       {"projection_distance_mean", p.landmarks.mean_distance},
                       {"projection_distance", p.landmarks.distance}};
-    s["graph"] = {{"vertices_inserted", g.crossing_vertices}, {"statistics", stats_to_json(g.stats)}};
+    s["graph"] = {{"vertices_inserted", g.crossing_vertices},
+                  {"disk_map_spread_vertices", g.disk_map_spread_vertices},
+                  {"statistics", stats_to_json(g.stats)}};
     s["map"] = map_checks_to_json(m.map.checks);
     s["map"]["node_fallbacks"] = m.map.node_fallbacks;
     s["registered_surface"] = {{"vertices", m.surface.mesh.num_vertices()}, {"faces", m.surface.mesh.num_faces()}};

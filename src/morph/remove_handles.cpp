@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <set>
 #include <string>
 #include <vector>
@@ -81,9 +82,11 @@ struct Weight {
   }
 };
 
-// A closed edge path as its vertex sequence, back-and-forth steps removed (the tail of a lasso from the base
-// point); empty when the darts do not chain.
-std::vector<int> reduced_cycle(const std::vector<std::pair<int, int>>& edges) {
+// The simple cycles a closed edge path decomposes into at its repeated vertices (empty when the darts do not
+// chain). The shortest non-contractible loop through a base point far from a handle is a lasso whose two legs
+// need not be the same path (ties on regular meshes), so the loop itself is rarely simple; but a non-contractible
+// loop is a product of its pieces, so one of the simple pieces is non-contractible too.
+std::vector<std::vector<int>> simple_cycles(const std::vector<std::pair<int, int>>& edges) {
   if (edges.size() < 2) return {};
   // Orient: the first edge's head must be shared with the second edge.
   auto [a, b] = edges[0];
@@ -103,23 +106,22 @@ std::vector<int> reduced_cycle(const std::vector<std::pair<int, int>>& edges) {
   }
   if (walk.back() != walk.front()) return {};
   walk.pop_back();  // cyclic sequence w_0 .. w_{k-1}
-  // Cancel backtracking x, y, x -> x (stack), then cyclically at the seam.
-  std::vector<int> st;
+  std::vector<std::vector<int>> out;
+  std::vector<int> stack;
+  std::map<int, size_t> at;  // vertex -> its position on the stack
   for (int v : walk) {
-    if (st.size() >= 2 && st[st.size() - 2] == v)
-      st.pop_back();
-    else if (st.empty() || st.back() != v)
-      st.push_back(v);
+    if (const auto it = at.find(v); it != at.end()) {
+      std::vector<int> piece(stack.begin() + static_cast<std::ptrdiff_t>(it->second), stack.end());
+      for (size_t q = it->second + 1; q < stack.size(); ++q) at.erase(stack[q]);
+      stack.resize(it->second + 1);
+      if (piece.size() >= 3) out.push_back(std::move(piece));
+    } else {
+      at[v] = stack.size();
+      stack.push_back(v);
+    }
   }
-  while (st.size() >= 3) {
-    if (st[1] == st.back())
-      st.erase(st.begin());  // seam: w_{k-1}, w_0, w_1 = w_{k-1}
-    else if (st[st.size() - 2] == st.front())
-      st.pop_back();  // seam: w_{k-2}, w_{k-1}, w_0 = w_{k-2}
-    else
-      break;
-  }
-  return st;
+  if (stack.size() >= 3) out.push_back(std::move(stack));  // closes through w_{k-1} -> w_0
+  return out;
 }
 
 double cycle_length(const Mesh& m, const std::vector<int>& c) {
@@ -243,16 +245,13 @@ HandleCut cut_handles(const Mesh& mesh, const HandleOptions& o) {
         const Halfedge h = path[i];
         edges.emplace_back(static_cast<int>(sm.source(h)), static_cast<int>(sm.target(h)));
       }
-      std::vector<int> cyc = reduced_cycle(edges);
-      if (cyc.size() < 3) continue;
-      std::vector<int> sorted = cyc;
-      std::sort(sorted.begin(), sorted.end());
-      if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) continue;  // not simple
-      if (sorted.back() >= c.original_vertices) continue;                              // through a cap
-      const double len = cycle_length(c.mesh, cyc);
-      if (len >= best_len) continue;
-      if (!non_separating(ct, cyc)) continue;
-      best = std::move(cyc), best_len = len;
+      for (std::vector<int>& cyc : simple_cycles(edges)) {
+        if (*std::max_element(cyc.begin(), cyc.end()) >= c.original_vertices) continue;  // through a cap
+        const double len = cycle_length(c.mesh, cyc);
+        if (len >= best_len) continue;
+        if (!non_separating(ct, cyc)) continue;
+        best = std::move(cyc), best_len = len;
+      }
     }
     if (best.empty())
       throw TopologyError("the scan has " + plural(genus, "handle") + " left after cutting " +

@@ -12,10 +12,13 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <cstdio>
+#include <tuple>
 
 #include "gcmap/errors.hpp"
 #include "gcmap/graph/split_chords.hpp"
 #include "gcmap/io/bytes.hpp"
+#include "gcmap/map/injective_spread.hpp"
 #include "gcmap/map/planar_map.hpp"
 #include "gcmap/mesh/topology.hpp"
 #include "gcmap/morph/feature_graph.hpp"
@@ -170,43 +173,133 @@ std::vector<std::vector<int>> cut_segments(LabeledSurface& s, std::vector<Eigen:
       snap[v] = std::min(snap[v], opposite > 0 ? 0.1 * a2 / opposite : 0.0);
     }
   }
+  std::vector<std::vector<int>> ring(nv0), faces_of(nv0);  // vertex neighbours and faces (original mesh)
+  for (int f = 0; f < nf0; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int u = m.F(f, k), w = m.F(f, (k + 1) % 3);
+      ring[u].push_back(w), ring[w].push_back(u);
+      faces_of[u].push_back(f);
+    }
+  for (auto& r : ring) std::sort(r.begin(), r.end()), r.erase(std::unique(r.begin(), r.end()), r.end());
+  {  // Boundary vertices are never snapped (the boundary arcs between boundary nodes are chains of their own),
+    std::map<std::pair<int, int>, int> uses;
+    for (int f = 0; f < nf0; ++f)
+      for (int k = 0; k < 3; ++k) {
+        const int u = m.F(f, k), w = m.F(f, (k + 1) % 3);
+        ++uses[{std::min(u, w), std::max(u, w)}];
+      }
+    for (const auto& [e, n] : uses)
+      if (n == 1) snap[e.first] = snap[e.second] = -1;
+    for (const Segment& sg : segs) snap[sg.a] = snap[sg.b] = -1;  // nor nodes: a chain never passes one
+  }
   VertexAppender app(s, uv);
   // Points of each segment: (t, vertex). Edge points per mesh edge: (λ from the smaller vertex, vertex).
   std::vector<std::vector<std::pair<double, int>>> seg_points(segs.size());
   std::map<std::pair<int, int>, std::vector<std::pair<double, int>>> edge_points;
   std::vector<int> vertex_on(nv0, -1);  // segment passing through an existing vertex
-  std::vector<std::set<int>> faces_of_seg(segs.size());
+  struct Crossing {
+    int u, w;
+    double lambda;
+  };
+  // The triangle a bent segment sweeps at a snapped vertex: (a, apex, b) with a and b on the segment.
+  struct Bend {
+    Eigen::Vector2d a, apex, b;
+    // Strict crossing of segments pq and rs (touching at an end does not count).
+    static bool cross(const Eigen::Vector2d& p, const Eigen::Vector2d& q, const Eigen::Vector2d& r,
+                      const Eigen::Vector2d& s) {
+      const double o1 = orient(p, q, r), o2 = orient(p, q, s), o3 = orient(r, s, p), o4 = orient(r, s, q);
+      return ((o1 > 0 && o2 < 0) || (o1 < 0 && o2 > 0)) && ((o3 > 0 && o4 < 0) || (o3 < 0 && o4 > 0));
+    }
+    bool inside(const Eigen::Vector2d& x) const {
+      const double s0 = orient(a, apex, x), s1 = orient(apex, b, x), s2 = orient(b, a, x);
+      return (s0 > 0 && s1 > 0 && s2 > 0) || (s0 < 0 && s1 < 0 && s2 < 0);
+    }
+    // Whether segment rs reaches into the triangle: crosses a bent side, or ends inside, or passes the apex.
+    bool meets(const Eigen::Vector2d& r, const Eigen::Vector2d& s) const {
+      if (cross(a, apex, r, s) || cross(apex, b, r, s) || inside(r) || inside(s)) return true;
+      const double len = (s - r).norm(), t = len > 0 ? (apex - r).dot(s - r) / (len * len) : -1;
+      return t > 0 && t < 1 && std::abs(orient(r, s, apex)) <= 1e-12 * len * len;
+    }
+    bool meets(const Bend& o) const {
+      return meets(o.a, o.apex) || meets(o.apex, o.b) || o.meets(a, apex) || o.meets(apex, b);
+    }
+  };
+  struct Plan {
+    std::vector<std::pair<double, int>> on;  // (t, vertex) exactly on the segment or snapped to it
+    std::vector<Crossing> cross;             // edges crossed
+    std::vector<int> snapped;
+    std::vector<int> conflicts;              // snapped vertices whose bend another segment reaches into
+    std::vector<Bend> bends;
+  };
+  std::vector<Bend> bends;  // of the segments cut so far
+  struct Geometry {
+    Eigen::Vector2d pa, pb;
+    double len2 = 0, len = 0, eps = 0;
+    std::vector<int> near;  // candidate faces
+  };
+  std::vector<Geometry> geo(segs.size());
   for (size_t si = 0; si < segs.size(); ++si) {
-    const Eigen::Vector2d pa = uv[segs[si].a], pb = uv[segs[si].b];
-    const Eigen::Vector2d slo = pa.cwiseMin(pb), shi = pa.cwiseMax(pb);
-    const double len2 = (pb - pa).squaredNorm();
-    const double eps = 1e-10 * std::sqrt(len2);
-    std::set<std::pair<int, int>> seen;
-    std::set<int> seen_v;
-    std::vector<int> near;
+    Geometry& g = geo[si];
+    g.pa = uv[segs[si].a], g.pb = uv[segs[si].b];
+    g.len2 = (g.pb - g.pa).squaredNorm(), g.len = std::sqrt(g.len2), g.eps = 1e-10 * g.len;
+    const Eigen::Vector2d slo = g.pa.cwiseMin(g.pb), shi = g.pa.cwiseMax(g.pb);
     for (int y = gcell(slo.y(), 1); y <= gcell(shi.y(), 1); ++y)
       for (int x = gcell(slo.x(), 0); x <= gcell(shi.x(), 0); ++x) {
         const auto& c = grid[static_cast<size_t>(y) * gn + x];
-        near.insert(near.end(), c.begin(), c.end());
+        g.near.insert(g.near.end(), c.begin(), c.end());
       }
-    std::sort(near.begin(), near.end());
-    near.erase(std::unique(near.begin(), near.end()), near.end());
-    for (int f : near) {
-      if (lo(f, 0) > shi.x() || hi(f, 0) < slo.x() || lo(f, 1) > shi.y() || hi(f, 1) < slo.y()) continue;
+    std::sort(g.near.begin(), g.near.end());
+    g.near.erase(std::unique(g.near.begin(), g.near.end()), g.near.end());
+    g.near.erase(std::remove_if(g.near.begin(), g.near.end(),
+                                [&](int f) {
+                                  return lo(f, 0) > shi.x() || hi(f, 0) < slo.x() || lo(f, 1) > shi.y() ||
+                                         hi(f, 1) < slo.y();
+                                }),
+                 g.near.end());
+  }
+  // Straight (unsnapped) crossings of every segment, and the vertices a segment passes through exactly: a
+  // vertex is snapped to a segment only where no other segment or bend reaches into its bend (Bend::meets).
+  std::map<std::pair<int, int>, std::vector<std::pair<int, double>>> crossed_by;  // edge -> (segment, λ)
+  std::vector<int> exact_of(nv0, -1);
+  const auto make_plan = [&](size_t si, bool allow_snap, const std::set<int>& forbidden, Plan& p) {
+    const Geometry& g = geo[si];
+    const int me = static_cast<int>(si);
+    p = Plan{};
+    // Whether the segment passes v (at signed distance d) so close that it crosses each of v's edges it crosses
+    // within a tenth of the edge from v: the cut would leave v as the apex of slivers against the chain.
+    const auto hugs = [&](int v, double d) {
+      bool any = false;
+      for (int y : ring[v]) {
+        const double dy = orient(g.pa, g.pb, uv[y]) / g.len;
+        if (std::abs(dy) <= g.eps || (dy > 0) == (d > 0)) continue;
+        const double o3 = orient(uv[v], uv[y], g.pa), o4 = orient(uv[v], uv[y], g.pb);
+        if ((o3 > 0) == (o4 > 0)) continue;  // the line, not the segment, crosses it
+        any = true;
+        if (std::abs(d) / (std::abs(d) + std::abs(dy)) >= 0.1) return false;
+      }
+      return any;
+    };
+    const auto may_snap = [&](int v) {
+      return snap[v] >= 0 && vertex_on[v] < 0 && (exact_of[v] < 0 || exact_of[v] == me) && !forbidden.count(v);
+    };
+    std::set<std::pair<int, int>> seen;
+    std::set<int> seen_v, here;
+    for (int f : g.near) {
       for (int k = 0; k < 3; ++k) {
         const int v = m.F(f, k);
         if (v == segs[si].a || v == segs[si].b || seen_v.count(v)) continue;
         seen_v.insert(v);
-        const double d = orient(pa, pb, uv[v]) / std::sqrt(len2);
-        const double t = (uv[v] - pa).dot(pb - pa) / len2;
+        const double d = orient(g.pa, g.pb, uv[v]) / g.len;
+        const double t = (uv[v] - g.pa).dot(g.pb - g.pa) / g.len2;
         if (!(t > 0 && t < 1)) continue;
-        const bool exact = std::abs(d) <= eps;
-        if (exact && vertex_on[v] >= 0)
-          throw InvalidInputError("graph edges " + seg_names[vertex_on[v]] + " and " + seg_names[si] +
-                                  " pass through one surface vertex");
-        if (exact || (std::abs(d) <= snap[v] && vertex_on[v] < 0)) {
-          vertex_on[v] = static_cast<int>(si);
-          seg_points[si].push_back({t, v});
+        const bool exact = std::abs(d) <= g.eps;
+        if (exact && ((vertex_on[v] >= 0 && vertex_on[v] != me) || (exact_of[v] >= 0 && exact_of[v] != me)))
+          throw InvalidInputError("graph edges " + seg_names[vertex_on[v] >= 0 ? vertex_on[v] : exact_of[v]] +
+                                  " and " + seg_names[si] + " pass through one surface vertex");
+        if (exact || (allow_snap && may_snap(v) && (std::abs(d) <= snap[v] || hugs(v, d)))) {
+          here.insert(v);
+          p.on.push_back({t, v});
+          if (!exact) p.snapped.push_back(v);
         }
       }
       for (int k = 0; k < 3; ++k) {
@@ -214,20 +307,104 @@ std::vector<std::vector<int>> cut_segments(LabeledSurface& s, std::vector<Eigen:
         if (u > w) std::swap(u, w);
         if (!seen.insert({u, w}).second) continue;
         if (u == segs[si].a || u == segs[si].b || w == segs[si].a || w == segs[si].b) continue;
-        const double ou = orient(pa, pb, uv[u]) / std::sqrt(len2), ow = orient(pa, pb, uv[w]) / std::sqrt(len2);
+        const double ou = orient(g.pa, g.pb, uv[u]) / g.len, ow = orient(g.pa, g.pb, uv[w]) / g.len;
         // Through a vertex (exactly or snapped): recorded above.
-        if (std::abs(ou) <= eps || std::abs(ow) <= eps || vertex_on[u] == static_cast<int>(si) ||
-            vertex_on[w] == static_cast<int>(si))
-          continue;
+        if (std::abs(ou) <= g.eps || std::abs(ow) <= g.eps || here.count(u) || here.count(w)) continue;
         if ((ou > 0) == (ow > 0)) continue;
-        const double o3 = orient(uv[u], uv[w], pa), o4 = orient(uv[u], uv[w], pb);
+        const double o3 = orient(uv[u], uv[w], g.pa), o4 = orient(uv[u], uv[w], g.pb);
         if ((o3 > 0) == (o4 > 0) || o3 == 0 || o4 == 0) continue;
-        const double lambda = ou / (ou - ow);
-        const int x = app.lerp(u, w, lambda);
-        const double t = (uv[x] - pa).dot(pb - pa) / len2;
-        seg_points[si].push_back({t, x});
-        edge_points[{u, w}].push_back({lambda, x});
+        p.cross.push_back({u, w, ou / (ou - ow)});
       }
+    }
+    if (p.snapped.empty()) return true;
+    // Safety nets for a snapped plan (else the straight one is used): consecutive points share a face (a
+    // point's carrier: its vertex, or the edge it crosses), as the chain check after the cut requires; and no
+    // vertex is enclosed by the chain (every neighbour on it or across it), which in the final map, where the
+    // chain is straight, would have nowhere to go.
+    std::vector<std::tuple<double, int, int>> pts;  // (t, vertex or -1, crossing index or -1)
+    for (const auto& [t, v] : p.on) pts.emplace_back(t, v, -1);
+    for (size_t c = 0; c < p.cross.size(); ++c) {
+      const Eigen::Vector2d x = (1 - p.cross[c].lambda) * uv[p.cross[c].u] + p.cross[c].lambda * uv[p.cross[c].w];
+      pts.emplace_back((x - g.pa).dot(g.pb - g.pa) / g.len2, -1, static_cast<int>(c));
+    }
+    std::sort(pts.begin(), pts.end());
+    pts.insert(pts.begin(), {0.0, segs[si].a, -1});
+    pts.emplace_back(1.0, segs[si].b, -1);
+    // The bend at each snapped vertex v sweeps the triangle (previous point, v, next point) off the straight
+    // segment; no other segment, and no other bend, may reach into it.
+    const auto position = [&](const std::tuple<double, int, int>& q) -> Eigen::Vector2d {
+      const int v = std::get<1>(q), c = std::get<2>(q);
+      return v >= 0 ? uv[v] : Eigen::Vector2d((1 - p.cross[c].lambda) * uv[p.cross[c].u] + p.cross[c].lambda * uv[p.cross[c].w]);
+    };
+    for (size_t i = 1; i + 1 < pts.size(); ++i) {
+      const int v = std::get<1>(pts[i]);
+      if (v < 0 || std::find(p.snapped.begin(), p.snapped.end(), v) == p.snapped.end()) continue;
+      const Bend b{position(pts[i - 1]), uv[v], position(pts[i + 1])};
+      bool clash = false;
+      for (size_t sj = 0; sj < segs.size() && !clash; ++sj)
+        clash = sj != si && b.meets(geo[sj].pa, geo[sj].pb);
+      for (size_t k = 0; k < bends.size() && !clash; ++k) clash = b.meets(bends[k]);
+      if (clash) p.conflicts.push_back(v);
+      else p.bends.push_back(b);
+    }
+    if (!p.conflicts.empty()) return false;
+    const auto carrier = [&](const std::tuple<double, int, int>& q) {
+      const int v = std::get<1>(q), c = std::get<2>(q);
+      return v >= 0 ? std::vector<int>{v} : std::vector<int>{p.cross[c].u, p.cross[c].w};
+    };
+    for (size_t i = 0; i + 1 < pts.size(); ++i) {
+      std::vector<int> both = carrier(pts[i]);
+      for (int v : carrier(pts[i + 1])) both.push_back(v);
+      const auto in_face = [&](int f) {
+        for (int v : both)
+          if (m.F(f, 0) != v && m.F(f, 1) != v && m.F(f, 2) != v) return false;
+        return true;
+      };
+      if (std::none_of(faces_of[both[0]].begin(), faces_of[both[0]].end(), in_face)) return false;
+    }
+    std::set<int> on_chain = here;
+    on_chain.insert(segs[si].a), on_chain.insert(segs[si].b);
+    std::set<std::pair<int, int>> crossed;
+    for (const Crossing& c : p.cross) crossed.insert({c.u, c.w});
+    for (const auto& [t, v] : p.on)
+      for (int y : ring[v]) {
+        if (on_chain.count(y)) continue;
+        bool enclosed = true;
+        for (int z : ring[y])
+          if (!on_chain.count(z) && !crossed.count({std::min(y, z), std::max(y, z)})) enclosed = false;
+        if (enclosed) return false;
+      }
+    return true;
+  };
+  const std::set<int> none;
+  for (size_t si = 0; si < segs.size(); ++si) {
+    Plan p;
+    make_plan(si, false, none, p);
+    for (const Crossing& c : p.cross) crossed_by[{c.u, c.w}].push_back({static_cast<int>(si), c.lambda});
+    for (const auto& [t, v] : p.on) exact_of[v] = static_cast<int>(si);
+  }
+  for (size_t si = 0; si < segs.size(); ++si) {
+    // Snapped where no other segment or bend is in the way: vertices whose bends clash are left straight and
+    // the plan made again (a few rounds, then none snapped).
+    Plan p;
+    std::set<int> forbidden;
+    bool planned = false;
+    for (int round = 0; round < 4 && !planned; ++round) {
+      planned = make_plan(si, true, forbidden, p);
+      if (p.conflicts.empty()) break;
+      forbidden.insert(p.conflicts.begin(), p.conflicts.end());
+    }
+    if (!planned) make_plan(si, false, none, p);
+    bends.insert(bends.end(), p.bends.begin(), p.bends.end());
+    for (const auto& [t, v] : p.on) {
+      vertex_on[v] = static_cast<int>(si);
+      seg_points[si].push_back({t, v});
+    }
+    const Geometry& g = geo[si];
+    for (const Crossing& c : p.cross) {
+      const int x = app.lerp(c.u, c.w, c.lambda);
+      seg_points[si].push_back({(uv[x] - g.pa).dot(g.pb - g.pa) / g.len2, x});
+      edge_points[{c.u, c.w}].push_back({c.lambda, x});
     }
   }
   inserted = static_cast<int>(app.rows.size());
@@ -369,6 +546,7 @@ struct Embedding {
   std::vector<Eigen::Vector2d> uv;  // rotated disk map, per vertex
   std::vector<int> node_vertex;     // per node id
   std::vector<int> boundary_loop;   // after boundary nodes are inserted
+  int spread_vertices = 0;          // vertices the injective spread moved (the disk map crowded), else 0
 };
 
 // Disk map, rotation, boundary nodes inserted into s. `what` names the surface.
@@ -376,7 +554,20 @@ Embedding embed_nodes(LabeledSurface& s, const std::vector<int>& landmark_vertex
                       const std::string& what) {
   Embedding e;
   const Topology t0(s.mesh);
-  const PlanarMap pm = disk_map(s.mesh, t0);
+  PlanarMap pm = disk_map(s.mesh, t0);
+  // A harmonic disk map crowds protrusions and thin pieces (the two stumps a cut handle leaves, a long strip of
+  // scan) exponentially; with the circle held it is spread by the injective energy (as `gcmap map` does per
+  // region), and refused only if that fails.
+  if (!pm.checks.bijective()) {
+    std::vector<char> fixed(s.mesh.num_vertices(), 0);
+    for (int v = 0; v < s.mesh.num_vertices(); ++v) fixed[v] = t0.is_boundary_vertex(v);
+    const InjectiveSpreadResult res = injective_spread(s.mesh.V, s.mesh.F, pm.uv, fixed);
+    const MapChecks after = check_map(s.mesh, res.uv, nullptr);
+    if (after.bijective()) {
+      pm.uv = res.uv, pm.checks = after;
+      for (const GroupSpread& g : res.groups) e.spread_vertices += g.free_vertices;
+    }
+  }
   if (!pm.checks.bijective())
     throw TopologyError(
         what + ": its unconstrained disk map is not one-to-one: " + std::to_string(pm.checks.flipped) +
@@ -862,6 +1053,7 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
     g.disk_uv.resize(static_cast<int>(e.uv.size()), 2);
     for (size_t v = 0; v < e.uv.size(); ++v) g.disk_uv.row(static_cast<int>(v)) = e.uv[v].transpose();
     g.node_vertex = e.node_vertex;
+    g.disk_map_spread_vertices = e.spread_vertices;
   }
   // Three-connectivity of the graph with an outside node joined to the boundary nodes (node ids compacted),
   // from its faces on the source: the regions and the triangles outside node – b_k – b_k+1.

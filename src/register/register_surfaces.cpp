@@ -285,10 +285,9 @@ Registration RegistrationTarget::register_source(const LabeledSurface& source, c
   // Repair where h folds or degenerates (relaxation moved curves, or crowding beyond rounding): each such source
   // region is re-solved from its boundary by Tutte weights and spread; a region that cannot be is reported.
   if (o.method != RegistrationMethod::Disk && o.map.spread != MapSpread::Off) {
+    // Folded and crowded regions alike: either fails the checks below, so re-solving the region only turns a
+    // refusal into a registration (a surface onto itself, h = φ2, passes the checks and is never touched).
     std::vector<RegionFault> faults = region_faults(ms, r.h, cgs);
-    // Folded regions only: a crowded but one-to-one h matches the (unspread) φ2 it is composed with.
-    faults.erase(std::remove_if(faults.begin(), faults.end(), [](const RegionFault& f) { return f.flipped == 0; }),
-                 faults.end());
     if (!faults.empty()) {
       std::map<int, int> bad;
       for (const RegionFault& f : faults) bad.emplace(f.label, static_cast<int>(bad.size()));

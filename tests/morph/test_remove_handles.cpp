@@ -12,6 +12,7 @@
 
 #include "gcmap/io/io.hpp"
 #include "gcmap/mesh/topology.hpp"
+#include "gcmap/mesh/validate.hpp"
 #include "gcmap/morph/remove_handles.hpp"
 #include "gcmap/prepare/prepare_scan.hpp"
 #include "test_support.hpp"
@@ -193,10 +194,9 @@ TEST(RemoveHandles, BeyondTheLimitsIsRefusedNamingTheCountAndTheOption) {
   EXPECT_NE(e.find("--max-handles"), std::string::npos) << e;
 }
 
-// Not yet passing (left for the next step, see the branch's report): a second handle finds no cuttable cycle
-// ("no simple non-separating cycle ... from 24 base points"), and the planted james scan is not manifold (the
-// planting helper picks a triangle next to a bow-tie vertex).
-TEST(RemoveHandles, DISABLED_GeneratedDiskWithTwoToTenHandlesIsRepairedToADisk) {
+// Issue 22 §3: 2 to 10 handles. After the first cut the shortest non-contractible loops from the base points are
+// lassos whose two legs differ, so each loop is split into its simple cycles and the shortest usable one is cut.
+TEST(RemoveHandles, GeneratedDiskWithTwoToTenHandlesIsRepairedToADisk) {
   const Mesh d = bump_disk(60);
   for (int k : {2, 5, 10}) {
     const Mesh h = with_handles(d, k);
@@ -206,12 +206,16 @@ TEST(RemoveHandles, DISABLED_GeneratedDiskWithTwoToTenHandlesIsRepairedToADisk) 
   }
 }
 
-TEST(RemoveHandles, DISABLED_RealScanWithHandlesIsRepairedToADisk) {
+TEST(RemoveHandles, RealScanWithHandlesIsRepairedToADisk) {
   GCMAP_DATA_OR_SKIP(root);
   const io::SurfaceFile james = io::read_surface(root + "/faces_menpo3d/james.obj");
   const PreparedScan clean = prepare_scan(james.mesh);
+  // The scan as read has a bow-tie vertex, which the planting helper's topology refuses: handles are planted
+  // on the scan with only that repaired (its holes and the rest of it as scanned).
+  Mesh raw = james.mesh;
+  validate_and_repair(raw);
   for (int k : {1, 10}) {
-    const Mesh h = with_handles(james.mesh, k);
+    const Mesh h = with_handles(raw, k);
     const PreparedScan p = prepare_scan(h, morph::scan_options_with_handle_repair());
     const Topology t(p.surface.mesh);
     EXPECT_TRUE(t.is_disk()) << k;
@@ -220,12 +224,13 @@ TEST(RemoveHandles, DISABLED_RealScanWithHandlesIsRepairedToADisk) {
   }
 }
 
-TEST(MorphCli, DISABLED_ScanWithAHandleMorphsOntoTheTemplate) {
+TEST(MorphCli, ScanWithAHandleMorphsOntoTheTemplate) {
   GCMAP_DATA_OR_SKIP(root);
   test::TempDir d;
   const std::string f = root + "/faces_menpo3d/";
-  const io::SurfaceFile james = io::read_surface(f + "james.obj");
-  io::write_surface(d / "handle.ply", with_handles(james.mesh, 1));
+  Mesh raw = io::read_surface(f + "james.obj").mesh;
+  validate_and_repair(raw);  // the bow-tie vertex only (see above)
+  io::write_surface(d / "handle.ply", with_handles(raw, 1));
   const std::string args = "morph " + d / "handle.ply" + " " + f + "template.ply --landmarks-src " + f +
                            "james.ljson --landmarks-tgt " + f + "template.ljson --frames 2 -q -o ";
   const auto refused = test::run_cli(args + d / "none" + " --max-handles 0");

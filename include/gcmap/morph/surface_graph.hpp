@@ -58,6 +58,7 @@ struct EmbeddedGraph {
   std::vector<int> node_vertex;     ///< per node id its vertex (−1 for landmarks not in the design)
   std::vector<std::vector<int>> chains;  ///< per graph edge (SurfaceGraphPair::edges) its vertex chain
   int crossing_vertices = 0;        ///< vertices inserted where edges cross mesh edges
+  int disk_map_spread_vertices = 0; ///< vertices the injective spread moved where the disk map crowded (0: none)
   ConnectivityStats stats;          ///< of the atlas graph of the labels (Table 3.1 form)
 };
 
