@@ -117,6 +117,42 @@ TEST(CliRefine, RealGlasserFsaverage5OntoFsLRRegistersWithoutFlips) {
     for (const json& n : m["members"]) EXPECT_TRUE(j["dice"]["per_region"].contains(n.get<std::string>())) << n;
 }
 
+TEST(CliRefine, RealSchaefer400Fsaverage5OntoFsLRRegistersWithoutFlips) {
+  // Issue 22 §2: the shared real pair with the finest parcellation (200 regions a hemisphere on fsaverage5,
+  // 172 matched by name on fs_LR). Measured: 0 flips, Dice 0.791, held-out DK Dice 0.923, 27 regions merged.
+  GCMAP_DATA_OR_SKIP(root);
+  TempDir d;
+  const auto r = run_cli("register " + root + "/fsaverage5/surf/lh.white " + root +
+                         "/fsLR-32k/surfaces/fsLR-32k.L.surf.gii --labels-src " + root +
+                         "/fsaverage5/label/lh.schaefer-400_mics.annot --labels-tgt " + root +
+                         "/fsLR-32k/parcellations/schaefer-400_conte69_lh.label.gii --score-src " + root +
+                         "/fsaverage5/label/lh.aparc_mics.annot --score-tgt " + root +
+                         "/fsLR-32k/parcellations/aparc-aseg_conte69_lh.label.gii --json -o " + d / "reg");
+  ASSERT_EQ(r.exit_code, 0) << r.output.substr(0, 2000);
+  const json j = report(d, "reg");
+  EXPECT_EQ(j["flipped_faces"], 0);
+  EXPECT_GE(j["label_matching"]["matched"].get<int>(), 170);
+  EXPECT_GT(j["held_out_dice"]["overall"].get<double>(), 0.9);
+}
+
+TEST(CliRefine, GeneratedPairWith160RegionsSplitsAndLongContactsRegisters) {
+  // Issue 22 §2: a generated pair with 160 regions, 2 splits, 2 long contacts and 2 flips (its true
+  // correspondence known). Measured: 0 flips, Dice 0.958, mean distance to the truth 0.75 (max 10.1).
+  TempDir d;
+  auto r = run_cli("synth -o " + d.path + " --vertices 30000 --regions 160 --subjects 1 --long-contacts 2 --splits 2 --flips 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string s = d / "sub-001", b = d / "base";
+  r = run_cli("register " + s + "/surf/lh.white " + b + "/surf/lh.white --labels-src " + s +
+              "/label/lh.aparc.annot --labels-tgt " + b + "/label/lh.aparc.annot --truth " + s +
+              "/truth.csv --json -o " + d / "reg");
+  ASSERT_EQ(r.exit_code, 0) << r.output.substr(0, 2000);
+  const json j = report(d, "reg");
+  EXPECT_EQ(j["flipped_faces"], 0);
+  EXPECT_GE(j["label_matching"]["matched"].get<int>(), 155);
+  EXPECT_GT(j["dice"]["overall"].get<double>(), 0.9);
+  EXPECT_LT(j["truth_error"]["mean"].get<double>(), 2.0);
+}
+
 TEST(CliRefine, SetWithNonLocalDifferencesReachesOneGraphByMergingOnEverySurface) {
   // Three surfaces, each subject with a long contact, a split and a missing region: the local passes alone cannot
   // make one graph (--local-only refuses); the set fallback merges each conflict on every surface alike.
