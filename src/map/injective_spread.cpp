@@ -252,9 +252,10 @@ class GroupSolver {
   }
 
   // The whole spread; fills r.iterations and r.energy_after.
-  void run(GroupSpread& r) {
+  void run(GroupSpread& r, double median) {
     setup_rest();
     int it = 0;
+    double least_before = 0;
     while (it < o_.max_iterations) {
       const bool clamped = renew_references();
       double e = energy(uv_);
@@ -267,6 +268,15 @@ class GroupSolver {
         if (last < o_.tolerance) break;
       }
       if (!clamped && last < o_.tolerance) break;
+      if (o_.stop_area_ratio > 0 && median > 0) {
+        // Far enough from crowding; or 10x clear of the floor and its smallest face no longer doubling a stage (pinned by
+        // fixed vertices, or growing slowly: the remaining solves would buy little).
+        double least = std::numeric_limits<double>::infinity();
+        for (int f : g_.faces) least = std::min(least, 0.5 * det2(f));
+        if (least >= o_.stop_area_ratio * median) break;
+        if (least >= 10 * kFaceAreaFloorOfMedian * median && least < 2 * least_before) break;
+        least_before = least;
+      }
     }
     renew_references();
     r.iterations = it;
@@ -409,7 +419,7 @@ InjectiveSpreadResult injective_spread(const Eigen::MatrixX3d& V, const Eigen::M
             continue;
           }
         }
-        s.run(r);
+        s.run(r, median_before);
         r.spread = true;
       } catch (...) {
         std::lock_guard<std::mutex> lock(error_mutex);
@@ -485,6 +495,9 @@ std::vector<RegionSpreadReport> spread_map_regions(const Mesh& mesh, const Const
   InjectiveSpreadOptions o;
   o.threads = threads;
   o.trigger_area_ratio = mode == MapSpread::Auto ? kSpreadTriggerOfMedian : 0.0;
+  // Auto spreads a crowded region until its smallest face is 100× the trigger, not to convergence (von Economo
+  // on fs_LR: 305 → N proxy solves, see docs/map.md); Always runs to convergence.
+  o.stop_area_ratio = mode == MapSpread::Auto ? 100 * kSpreadTriggerOfMedian : 0.0;
   InjectiveSpreadResult res = injective_spread(mesh.V, mesh.F, uv, fixed, group, o);
   uv = std::move(res.uv);
   if (checked) *checked = static_cast<int>(res.groups.size());

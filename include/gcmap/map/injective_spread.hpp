@@ -26,6 +26,10 @@ struct InjectiveSpreadOptions {
   /// Groups whose smallest face area over the median face area (over all faces of the map) is at least this, and
   /// that have no flipped or degenerate face, are left as they are; 0: every group is spread.
   double trigger_area_ratio = 0;
+  /// A group stops between stages once its smallest face area over the median face area (over all faces of the
+  /// map) is at least this: spread far enough from crowding, not to convergence; 0: to convergence (or
+  /// max_iterations).
+  double stop_area_ratio = 0;
   /// A group with flipped or zero-area faces is first re-solved from its fixed vertices with uniform (Tutte) weights,
   /// one-to-one when those vertices form a convex polygon; then spread. false: such a group is left as it is.
   bool untangle = true;
