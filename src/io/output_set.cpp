@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <set>
 
 #include "gcmap/errors.hpp"
 #include "gcmap/io/bytes.hpp"
@@ -109,35 +110,46 @@ void OutputSet::commit() {
   sigaddset(&block, SIGHUP);
   pthread_sigmask(SIG_BLOCK, &block, &old);
   std::string error;
-  for (const auto& s : stages_) {
-    const int lock = ::open(s.root.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    if (lock >= 0) ::flock(lock, LOCK_EX);
-    std::error_code ec;
+  // Every stage locked and listed first: the sweeps below must know the whole set's files (a sweep's folder
+  // may be staged under one root while another root's stage holds it: with a sweep per stage, the frames one
+  // stage had just moved in were swept by the next).
+  struct Listed {
+    const Stage* stage;
+    int lock;
     std::vector<fs::path> files;
+  };
+  std::vector<Listed> listed;
+  std::set<fs::path> finals;
+  for (const auto& s : stages_) {
+    Listed l{&s, ::open(s.root.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC), {}};
+    if (l.lock >= 0) ::flock(l.lock, LOCK_EX);
+    std::error_code ec;
     for (fs::recursive_directory_iterator it(s.staging, ec), end; !ec && it != end; it.increment(ec))
-      if (!it->is_directory()) files.push_back(it->path());
-    std::sort(files.begin(), files.end());
+      if (!it->is_directory()) l.files.push_back(it->path());
+    std::sort(l.files.begin(), l.files.end());
     // No file of the set may replace an input (a folder output's files are known only now): checked for all
     // of them before any is moved.
-    for (const auto& f : files) {
-      if (!error.empty() || inputs_.empty()) break;
-      const fs::path dest = fs::path(s.root) / f.lexically_relative(s.staging);
+    for (const auto& f : l.files) {
+      const fs::path dest = (fs::path(s.root) / f.lexically_relative(s.staging)).lexically_normal();
+      finals.insert(dest);
       for (const auto& in : inputs_)
-        if (same_file(dest, in))
+        if (error.empty() && same_file(dest, in))
           error =
               dest.string() + ": this output would replace the input " + in + "; give another output name";
     }
-    if (!error.empty()) {
-      discard_temp(s.staging);
-      if (lock >= 0) ::close(lock);
-      continue;
-    }
-    // Numbered files of another run that this set does not write go first (see sweep).
+    listed.push_back(std::move(l));
+  }
+  // Numbered files of another run that this set does not write go first (see sweep), in folders the set
+  // writes into.
+  if (error.empty())
     for (const auto& sw : sweeps_) {
       const fs::path folder = fs::path(sw.folder).lexically_normal();
-      const fs::path rel = folder.lexically_relative(s.root);
-      if (rel.empty() || *rel.begin() == "..") continue;
-      const fs::path staged_folder = (fs::path(s.staging) / rel).lexically_normal();
+      const bool ours = std::any_of(stages_.begin(), stages_.end(), [&](const Stage& s) {
+        const fs::path rel = folder.lexically_relative(fs::path(s.root).lexically_normal());
+        return !rel.empty() && *rel.begin() != "..";
+      });
+      if (!ours) continue;
+      std::error_code ec;
       for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
         const std::string name = it->path().filename().string();
         if (name.size() < sw.prefix.size() + sw.suffix.size() ||
@@ -145,14 +157,16 @@ void OutputSet::commit() {
             name.compare(name.size() - sw.suffix.size(), sw.suffix.size(), sw.suffix) != 0)
           continue;
         std::error_code sec;
-        if (!fs::exists(staged_folder / name, sec) && fs::is_regular_file(it->symlink_status()))
+        if (!finals.count((folder / name).lexically_normal()) && fs::is_regular_file(it->symlink_status()))
           fs::remove(it->path(), sec);
       }
-      ec.clear();
     }
-    for (const auto& f : files) {
+  for (const Listed& l : listed) {
+    const Stage& s = *l.stage;
+    for (const auto& f : l.files) {
       if (!error.empty()) break;
       const fs::path dest = fs::path(s.root) / f.lexically_relative(s.staging);
+      std::error_code ec;
       fs::create_directories(dest.parent_path(), ec);
       std::string to;
       try {
@@ -165,8 +179,9 @@ void OutputSet::commit() {
         error = dest.string() + ": cannot move the finished file into place: " + std::strerror(errno);
     }
     discard_temp(s.staging);
-    if (lock >= 0) ::close(lock);  // releases the lock
   }
+  for (const Listed& l : listed)
+    if (l.lock >= 0) ::close(l.lock);  // releases the lock
   committed_ = true;
   pthread_sigmask(SIG_SETMASK, &old, nullptr);
   if (!error.empty()) throw IoError(error);

@@ -9,6 +9,10 @@
 #include <algorithm>
 #include <map>
 #include <set>
+#include <chrono>
+#include <csignal>
+#include <thread>
+#include <sys/wait.h>
 
 #include "gcmap/errors.hpp"
 #include "gcmap/io/io.hpp"
@@ -235,6 +239,49 @@ std::string csv_of(const Eigen::MatrixX3d& l) {
   return s;
 }
 }  // namespace
+
+// Issue 24 item 5 for `gcmap morph` (morph-image has its own): the frames of one run replace the other's whole,
+// two runs into one folder at once leave one run's frames with its own report, a SIGTERM leaves all or none.
+TEST(MorphCli, RunsIntoOneFolderNeverMixFrames) {
+  test::TempDir d;
+  const auto params = landmark_params();
+  io::write_surface(d / "a.ply", bumpy(20, identity, 0.4, 9, 11));
+  io::write_surface(d / "b.ply", bumpy(22, swirl, 0.6));
+  test::write_text(d / "a.csv", csv_of(landmarks_at(params, identity, 0.4)));
+  test::write_text(d / "b.csv", csv_of(landmarks_at(params, swirl, 0.6)));
+  const auto frames = [](const std::string& dir) {
+    std::vector<std::string> out;
+    if (fs::is_directory(dir + "/frames"))
+      for (const auto& e : fs::directory_iterator(dir + "/frames")) out.push_back(e.path().filename().string());
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  const std::string args = "morph " + d / "a.ply" + " " + d / "b.ply" + " --landmarks-src " + d / "a.csv" +
+                           " --landmarks-tgt " + d / "b.csv" + " -q -o " + d / "out";
+  ASSERT_EQ(test::run_cli(args + " --frames 6").exit_code, 0);
+  ASSERT_EQ(frames(d / "out").size(), 6u);
+  ASSERT_EQ(test::run_cli(args + " --frames 3").exit_code, 0);
+  EXPECT_EQ(frames(d / "out"), (std::vector<std::string>{"frame_000.ply", "frame_001.ply", "frame_002.ply"}));
+  const int p1 = test::start_cli(args + " --frames 7"), p2 = test::start_cli(args + " --frames 4");
+  const int s1 = test::wait_child(p1), s2 = test::wait_child(p2);
+  // The second may be refused while the first holds the folder, never both written into it.
+  const bool ok1 = WIFEXITED(s1) && WEXITSTATUS(s1) == 0, ok2 = WIFEXITED(s2) && WEXITSTATUS(s2) == 0;
+  ASSERT_TRUE(ok1 || ok2);
+  const size_t n = frames(d / "out").size();
+  EXPECT_TRUE((n == 7 && ok1) || (n == 4 && ok2)) << n;
+  const auto rep = nlohmann::json::parse(test::read_text(d / "out/report.json"));
+  EXPECT_EQ(rep["frames"].size(), n) << "report.json of one run, frames of the other";
+  const std::string killed = d / "killed";
+  const int pid = test::start_cli("morph " + d / "a.ply" + " " + d / "b.ply" + " --landmarks-src " + d / "a.csv" +
+                                  " --landmarks-tgt " + d / "b.csv" + " -q --frames 40 -o " + killed);
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  kill(pid, SIGTERM);
+  const int status = test::wait_child(pid);
+  const size_t k = frames(killed).size();
+  EXPECT_TRUE(k == 0 || (k == 40 && WIFEXITED(status))) << k << " frames";
+  for (const auto& e : fs::directory_iterator(d.path))
+    EXPECT_NE(e.path().filename().string().rfind(".", 0), 0u) << "hidden staging left: " << e.path();
+}
 
 TEST(MorphCli, SyntheticPairAndBadInputs) {
   test::TempDir d;
