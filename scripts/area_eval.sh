@@ -50,7 +50,7 @@ for name in ["schaefer-100"]:
         r = json.load(open(os.path.join(t, f"real-{name}-{m}.json")))
         for c in r["comparison"]:
             print(f"| {name} | {c['method']} | {c['dice']:.3f} | {c.get('held_out_dice', float('nan')):.3f} | "
-                  f"{c.get('flipped_faces', '-')} | {r['seconds']:.1f} |")
+                  f"{c.get('flipped_faces', '-')} | {r['seconds']['total']:.1f} |")
 PY
   echo
 fi

@@ -64,5 +64,5 @@ for name in open(os.path.join(tmp, "cases")).read().split("\n"):
     print(f"| {name} | {nv:,} | {la:.3f} / {li:.3f} / {ld:.3f} | {la / ld:.2f} | "
           f"{m['min_face_area_over_median']:.1e} / {im['min_face_area_over_median']:.1e} / {d['min_face_area_over_median']:.1e} | "
           f"{m['faces_below_area_floor']} / {im['faces_below_area_floor']} | {m['flipped_faces']} / {im['flipped_faces']} | "
-          f"{a['seconds_map_total']:.2f} / {i['seconds_map_total']:.2f} |")
+          f"{a['seconds']['total']:.2f} / {i['seconds']['total']:.2f} |")
 PY

@@ -28,7 +28,7 @@ for n in 10000 100000 1000000; do
 import json, sys
 r = json.load(open(sys.argv[1]))
 m = r["map"]
-print(f"    map stage {r['seconds_map_total']:.3f} s (graph {m['seconds']['graph']:.3f}, assembly {m['seconds']['assembly']:.3f}, "
+print(f"    map stage {r['seconds']['total']:.3f} s (graph {m['seconds']['graph']:.3f}, assembly {m['seconds']['assembly']:.3f}, "
       f"solve {m['seconds']['solve']:.3f}); flipped {m['flipped_faces']}, crooked {m['crooked_edges']}, non-convex {m['nonconvex_regions']}")
 PY
 done

@@ -45,7 +45,7 @@ print("|---|---|---|---|---|")
 for ra, rs in zip(a["comparison"], s["comparison"]):
     print(f"| {ra['method']} | {ra['dice']:.3f} | {ra.get('held_out_dice', float('nan')):.3f} | "
           f"{rs.get('held_out_dice', float('nan')):.3f} | {ra.get('flipped_faces', '-')} |")
-print(f"\nregistration {a['seconds']:.2f} s; curvature accuracy {a['curvature_accuracy']:.3g}")
+print(f"\nregistration {a['seconds']['total']:.2f} s; curvature accuracy {a['curvature_accuracy']:.3g}")
 PY
   echo
   echo "## Real pair constrained by Destrieux (graphs differ: refined), Desikan-Killiany held out"
@@ -148,7 +148,7 @@ for p in sorted(glob.glob(os.path.join(sys.argv[1], "al-s*-f*-none.json"))):
     name = os.path.basename(p)[3:-10]
     print(f"| {name} | {a['truth_error']['mean']:.3f} / {b['truth_error']['mean']:.3f} | "
           f"{a['held_out_dice']['overall']:.4f} / {b['held_out_dice']['overall']:.4f} | {b['flipped_faces']} | "
-          f"{b['alignment']['seconds']:.2f} / {a['seconds']:.2f} |")
+          f"{b['alignment']['seconds']['total']:.2f} / {a['seconds']['total']:.2f} |")
 PY
 if [ -d "$data/fsaverage5" ] && [ -d "$data/fsLR-32k" ]; then
   echo
@@ -167,7 +167,7 @@ if [ -d "$data/fsaverage5" ] && [ -d "$data/fsLR-32k" ]; then
 import json, sys
 r = json.load(open(sys.argv[1]))
 print(f"| {sys.argv[2]} | {sys.argv[3]} | {r['without_alignment']['held_out_dice']['overall']:.3f} | "
-      f"{r['held_out_dice']['overall']:.3f} | {r['flipped_faces']} | {r['alignment']['seconds']:.2f} |")
+      f"{r['held_out_dice']['overall']:.3f} | {r['flipped_faces']} | {r['alignment']['seconds']['total']:.2f} |")
 PY
   done
 fi

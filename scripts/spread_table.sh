@@ -3,7 +3,7 @@
 # parcellation and generated brains with long thin strips and protrusions (gcmap synth --thin-strips --protrusions)
 # of 1k to 1M vertices; for each, the uniform, intrinsic and area maps without the spread (--spread off: the maps as
 # before issue 22) and with it (--spread auto, the default): smallest / median planar face, mean |log area ratio|,
-# flipped faces, regions spread, map time (seconds_map_total).
+# flipped faces, regions spread, map time (seconds.total).
 # Usage: scripts/spread_table.sh [BUILD_DIR] [VERTICES...]
 set -euo pipefail
 build=${1:-build}
@@ -68,5 +68,5 @@ for name in open(os.path.join(tmp, "cases")).read().split("\n"):
         print(f"| {name} | {nv:,} | {m} | {om['min_face_area_over_median']:.1e} → {am['min_face_area_over_median']:.1e} | "
               f"{om['mean_log_area_distortion']:.3f} → {am['mean_log_area_distortion']:.3f} | "
               f"{om['flipped_faces']} / {am['flipped_faces']} | {om['faces_below_area_floor']} / {am['faces_below_area_floor']} | "
-              f"{sp['regions_spread']} of {sp['regions_checked']} | {o['seconds_map_total']:.2f} / {a['seconds_map_total']:.2f} |")
+              f"{sp['regions_spread']} of {sp['regions_checked']} | {o['seconds']['total']:.2f} / {a['seconds']['total']:.2f} |")
 PY

@@ -121,3 +121,9 @@ set_tests_properties(html_result_pages_in_chromium PROPERTIES SKIP_RETURN_CODE 7
 add_test(NAME sklearn_agreement
   COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cohort/compare_sklearn.py --gcmap $<TARGET_FILE:gcmap_cli>)
 set_tests_properties(sklearn_agreement PROPERTIES SKIP_RETURN_CODE 77)
+# Issue 26 item 5: every command's JSON report against docs/reports.md (keys documented, seconds an object, no
+# retired names).
+add_test(NAME report_keys
+  COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reports/test_report_keys.py --gcmap $<TARGET_FILE:gcmap_cli>
+          --doc ${PROJECT_SOURCE_DIR}/docs/reports.md)
+set_tests_properties(report_keys PROPERTIES TIMEOUT 300)

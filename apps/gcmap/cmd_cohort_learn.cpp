@@ -422,7 +422,7 @@ int run_classify(const ClassifyArgs& a) {
          "the dissertation's protocol: features and selection from every subject once, then "
          "cross-validation (the test rows leak into the selection)"}}},
       {"results", rows},
-      {"seconds", secs}};
+      {"seconds", {{"total", secs}}}};
   if (!out.empty()) {
     io::write_file_atomic(staged.at(out + "/classify.csv"), csv);
     write_json(staged.at(out + "/classify.json"), doc);

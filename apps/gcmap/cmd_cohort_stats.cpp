@@ -205,7 +205,7 @@ int run_stats(const StatsArgs& a) {
       {"significant", {{"uncorrected", sig_p}, {"fdr", sig_q}, {"max_t", sig_fwe}, {"tfce", sig_tfce}}},
       {"max_abs_t", max_abs},
       {"regions", regions},
-      {"seconds", secs},
+      {"seconds", {{"total", secs}}},
       {"model",
        {{"formula", r.formula},
         {"columns", r.design.columns},

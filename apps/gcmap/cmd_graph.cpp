@@ -32,14 +32,12 @@ int cmd_graph(const std::string& surf, const std::string& labels_path, const std
   const Topology t(s.mesh);
   const AtlasGraph g = extract_atlas_graph(s.mesh, t, s.face_labels);
   json j = graph_to_json(g, s.mesh, s.table);
-  json merges = json::array();
   ConstraintGraph cg;
   std::string constraint_error;
   try {
     cg = build_constraint_graph(s.mesh, t, s.face_labels, s.table);
-    for (const auto& m : cg.merges)
-      merges.push_back({{"region", s.table.name_of(m.label)}, {"mapped_inside", s.table.name_of(m.into)}, {"why", m.why}});
-    j["constraint_graph"] = {{"statistics", stats_to_json(connectivity_stats(cg.graph))}, {"released", merges}};
+    j["constraint_graph"] = {{"statistics", stats_to_json(connectivity_stats(cg.graph))},
+                             {"released", released_to_json(cg.merges, s.table)}};
   } catch (const TopologyError& e) {
     constraint_error = e.what();
     j["constraint_graph"] = {{"error", constraint_error}};

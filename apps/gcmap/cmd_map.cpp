@@ -68,7 +68,7 @@ json spread_json(const PlanarMap& m, const LabelTable& table, MapSpread mode) {
           {"trigger_min_face_area_over_median", mode == MapSpread::Auto ? kSpreadTriggerOfMedian : 0.0},
           {"regions_checked", m.spread_regions_checked},
           {"regions_spread", m.spread.size()},
-          {"seconds", m.seconds_spread},
+          {"seconds", {{"total", m.seconds_spread}}},
           {"regions", regions}};
 }
 
@@ -132,15 +132,12 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
   rep["labels"] = labels_path;
   rep["prepare"] = l.prepared.report.to_json(s.table);
   rep["graph"] = {{"atlas", stats_to_json(sm.graph.original)}, {"constraint", stats_to_json(connectivity_stats(sm.graph.graph))}};
-  json rel = json::array();
-  for (const auto& m : sm.graph.merges)
-    rel.push_back({{"region", s.table.name_of(m.label)}, {"mapped_inside", s.table.name_of(m.into)}, {"why", m.why}});
-  rep["graph"]["released"] = rel;
+  rep["graph"]["released"] = released_to_json(sm.graph.merges, s.table);
   rep["extra_chords_split"] = sm.extra_chords_split;
   rep["map"] = checks_json(sm.map);
   if (constrained) rep["map"]["spread"] = spread_json(sm.map, s.table, mo.spread);
   if (with_base) rep["disk_map_baseline"] = checks_json(base);
-  rep["seconds_map_total"] = sm.seconds_total;
+  rep["seconds"] = {{"total", sm.seconds_total}};  // the map stage end to end; map.seconds has its parts
   rep["ok"] = sm.map.checks.ok(constrained);
   write_json(at[stem + ".json"], rep);
   MapPanel panel{&s.mesh, &sm.map.uv, &s.face_labels, &s.table, constrained ? &sm.graph.graph : nullptr,

@@ -225,7 +225,7 @@ int cmd_morph(const MorphOpts& o) {
   const SurfaceCorrespondence& corr = pair.correspondence;
   report = pair.report;
   report["source"]["file"] = o.src, report["target"]["file"] = o.tgt;
-  report["source"]["colours"] = how_src, report["target"]["colours"] = how_tgt;
+  report["source"]["color_source"] = how_src, report["target"]["color_source"] = how_tgt;
   report["landmarks"]["source_file"] = o.landmarks_src, report["landmarks"]["target_file"] = o.landmarks_tgt;
   report["landmarks"]["source_reordered_to_ibug68"] = ls.reordered;
   report["landmarks"]["target_reordered_to_ibug68"] = lt.reordered;

@@ -67,7 +67,7 @@ int cmd_prepare(const std::string& surf, const std::string& labels_path, std::ve
   j["output"] = {{"surface", out}, {"labels", labels_out}, {"vertex_map", map_out}, {"vertices", ls.mesh.num_vertices()},
                  {"faces", ls.mesh.num_faces()}, {"euler_characteristic", t.euler_characteristic()},
                  {"boundary_loops", t.boundary_loops().size()}};
-  j["seconds"] = secs;
+  j["seconds"] = {{"total", secs}};
   write_json(report_s, j);
   set.commit();
   if (as_json) {

@@ -57,7 +57,7 @@ Eigen::MatrixX3d read_truth(const std::string& path, int source_vertices) {
 
 void print_summary(const json& rep, const json& comparison, const std::string& out) {
   std::cout << rep["method"].get<std::string>() << " registration of " << rep["source"].get<std::string>() << " onto "
-            << rep["target"].get<std::string>() << " in " << rep["seconds"].get<double>()
+            << rep["target"].get<std::string>() << " in " << rep["seconds"]["total"].get<double>()
             << " s; flipped faces of h: " << rep["flipped_faces"] << "\n";
   if (rep.contains("refinement")) {
     const json& rf = rep["refinement"];
@@ -90,7 +90,7 @@ void print_summary(const json& rep, const json& comparison, const std::string& o
                 "%d steps (%d cut by the fold-free bound), %d flips, %.2f s\n",
                 al["moved_vertices"].get<int>(), al["mean_displacement"].get<double>(), al["max_displacement"].get<double>(),
                 al["mismatch_before"].get<double>(), al["mismatch_after"].get<double>(), al["steps"].get<int>(),
-                al["cut_steps"].get<int>(), al["flipped"].get<int>(), al["seconds"].get<double>());
+                al["cut_steps"].get<int>(), al["flipped"].get<int>(), al["seconds"]["total"].get<double>());
   }
   auto distance_line = [&](const char* key, const char* what) {
     if (!rep.contains(key)) return;
@@ -220,9 +220,9 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
     if (j.contains("held_out_dice")) j["held_out_dice"]["labels"] = {x.score_src, x.score_tgt};
     return j;
   };
-  json rep = {{"source", src}, {"target", tgt}, {"method", registration_method_name(po.pair.method)}, {"seconds", r.seconds},
+  json rep = {{"source", src}, {"target", tgt}, {"method", registration_method_name(po.pair.method)}, {"seconds", {{"total", r.seconds}}},
               {"degenerate_faces", r.h_checks.degenerate}, {"located_by_nearest", r.located_by_nearest},
-              {"released_regions", r.target.graph.merges.size()}};
+              {"released", released_to_json(r.target.graph.merges, r.target.surface.table)}};
   // Dice on the labels as refined (the constraint graph), then the original-label scores.
   {
     json spread = json::array(), repairs = json::array();
@@ -289,7 +289,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
                         {"cut_steps", al.cut_steps}, {"flipped", al.flipped}, {"mismatch_before", al.mismatch_before},
                         {"mismatch_after", al.mismatch_after}, {"mean_displacement", al.mean_displacement},
                         {"max_displacement", al.max_displacement}, {"smoothing", po.pair.align_options.smoothing},
-                        {"seconds", al.seconds}};
+                        {"seconds", {{"total", al.seconds}}}};
     row(name + (r.unrelaxed ? " + relaxation" : ""), rep["without_alignment"]);
     row(name + (r.unrelaxed ? " + relaxation" : "") + " + alignment", rep);
   } else {

@@ -123,12 +123,12 @@ int cmd_synth(const std::string& out, SynthOptions base, int subjects, SubjectOp
                std::to_string(base.regions) + " regions";
     render_surface_png(render_staged, b.mesh, label_colors(b.labels), ro);
   }
-  manifest["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  manifest["seconds"] = {{"total", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}};
   write_json(dir + "/synth.json", manifest);
   staged.commit();
   std::cout << "wrote base hemisphere (" << b.mesh.num_vertices() << " vertices) to " << base_dir;
   if (n) std::cout << " and " << n << " subjects";
-  std::cout << " in " << out << " (" << manifest["seconds"].get<double>() << " s)\n";
+  std::cout << " in " << out << " (" << manifest["seconds"]["total"].get<double>() << " s)\n";
   return 0;
 }
 

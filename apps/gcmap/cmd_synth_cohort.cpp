@@ -79,16 +79,16 @@ int cmd_synth_cohort(const std::string& out, const SynthOptions& base, const Sub
                    {"subjects", ids},
                    {"cohort", {{"effects_table", table}, {"effect_scale", co.effect_scale}, {"min_abs_d", co.min_abs_d},
                                {"thickness_sd_mm", co.thickness_sd}, {"patient_fraction", co.patient_fraction},
-                               {"age_slope_mm_per_year", co.age_slope}, {"regions_planted", planted},
+                               {"age_slope_mm_per_year", co.age_slope}, {"planted_regions", planted},
                                {"warp", so.warp}, {"flips", so.flips}}}};
-  manifest["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  manifest["seconds"] = {{"total", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}};
   if (!co.base_surface.empty())
     manifest["base"] = {{"dir", out + "/base"}, {"surface", co.base_surface}, {"labels", co.base_labels},
                         {"sphere", co.base_sphere.empty() ? std::string("(next to the surface)") : co.base_sphere}};
   write_json(staged + "/synth.json", manifest);
   set.commit();
   std::cout << "wrote a cohort of " << ids.size() << " subjects (" << planted << " regions with a planted effect, from "
-            << table << ") and the template base/ to " << out << " (" << manifest["seconds"].get<double>() << " s)\n";
+            << table << ") and the template base/ to " << out << " (" << manifest["seconds"]["total"].get<double>() << " s)\n";
   return 0;
 }
 

@@ -134,9 +134,9 @@ MapResult map_surface(const Prepared& p, const std::string& method_name) {
               {"checks", map_checks_to_json(sm.map.checks)},
               {"node_fallbacks", sm.map.node_fallbacks},
               {"graph", stats_to_json(connectivity_stats(sm.graph.graph))},
-              {"released_regions", sm.graph.merges.size()},
+              {"released", released_to_json(sm.graph.merges, s.table)},
               {"prepare", p.prepared.report.to_json(s.table)},
-              {"seconds", sm.seconds_total}};
+              {"seconds", {{"total", sm.seconds_total}}}};
   return r;
 }
 
@@ -155,7 +155,7 @@ RegisterResult result_of(const PairRegistration& p, const PairOptions& o, int so
   out.deformed = r.deformed;
   out.source_faces = r.source.surface.mesh.F;
   out.report = {{"method", registration_method_name(o.method)},
-                {"seconds", r.seconds},
+                {"seconds", {{"total", r.seconds}}},
                 {"flipped_faces", r.h_checks.flipped},
                 {"degenerate_faces", r.h_checks.degenerate},
                 {"relaxed_vertices", r.relaxed_vertices},
@@ -163,7 +163,7 @@ RegisterResult result_of(const PairRegistration& p, const PairOptions& o, int so
   if (p.alignment)
     out.report["alignment"] = {{"moved_vertices", p.alignment->moved_vertices}, {"steps", p.alignment->steps},
                                {"flipped", p.alignment->flipped}, {"mismatch_before", p.alignment->mismatch_before},
-                               {"mismatch_after", p.alignment->mismatch_after}, {"seconds", p.alignment->seconds}};
+                               {"mismatch_after", p.alignment->mismatch_after}, {"seconds", {{"total", p.alignment->seconds}}}};
   return out;
 }
 

@@ -461,7 +461,7 @@ nlohmann::json cohort_run_report_json(const CohortRunReport& r, CohortMethod met
   nlohmann::json f = nlohmann::json::array();
   for (const auto& [id, why] : r.failures) f.push_back({{"subject", id}, {"error", why}});
   return {{"store", r.store}, {"method", cohort_method_name(method)}, {"subjects", r.subjects}, {"done", r.done},
-          {"skipped", r.skipped}, {"failed", r.failed}, {"failures", f}, {"seconds", r.seconds}};
+          {"skipped", r.skipped}, {"failed", r.failed}, {"failures", f}, {"seconds", {{"total", r.seconds}}}};
 }
 
 CohortRunReport register_cohort(const Study& study, const CohortRegisterOptions& o0, const std::string& out, int threads,

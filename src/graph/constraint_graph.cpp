@@ -131,4 +131,11 @@ ConstraintGraph build_constraint_graph(const Mesh& mesh, const Topology& t, cons
   return cg;
 }
 
+nlohmann::json released_to_json(const std::vector<RegionMerge>& merges, const LabelTable& table) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const RegionMerge& m : merges)
+    out.push_back({{"region", table.name_of(m.label)}, {"mapped_inside", table.name_of(m.into)}, {"why", m.why}});
+  return out;
+}
+
 }  // namespace gcmap

@@ -158,7 +158,7 @@ nlohmann::json comparison_to_json(const GraphComparison& c, const AtlasGraph& a,
     return arr;
   };
   return {{"consistent", c.consistent()},
-          {"labels", {{"shared", c.shared_labels.size()}, {"only_a", c.only_a}, {"only_b", c.only_b}}},
+          {"labels", {{"shared", c.shared_labels.size()}, {"only_source", c.only_a}, {"only_target", c.only_b}}},
           {"nodes", {{"a", a.nodes.size()}, {"b", b.nodes.size()}, {"matched", c.matched_nodes()},
                      {"ambiguous_keys", c.ambiguous_node_keys},
                      {"unmatched_a", unmatched_nodes(a, ta, c.node_match_a)},

@@ -166,7 +166,7 @@ nlohmann::json refine_report_to_json(const RefineReport& rr, const RefineOptions
           {"relabeled_area_source", rr.relabeled_area_a}, {"relabeled_area_target", rr.relabeled_area_b},
           {"split_two_edged_regions", rr.split_regions}, {"two_edged_left", rr.two_edged_left},
           {"attempts", rr.attempts}, {"max_attempts", ro.max_attempts}, {"limit", rr.limit},
-          {"time_limit", ro.time_limit}, {"seconds", rr.seconds}, {"merge_rounds", rr.merge_rounds},
+          {"time_limit", ro.time_limit}, {"seconds", {{"total", rr.seconds}}}, {"merge_rounds", rr.merge_rounds},
           {"merged_regions", merged}, {"consistent", rr.consistent}, {"actions", rr.actions}, {"unmatched", rr.unmatched}};
 }
 

@@ -356,8 +356,8 @@ TEST(MorphCli, JamesOntoTheTemplate) {
   EXPECT_EQ(j["source"]["map"]["crooked_edges"].get<int>(), 0);
   EXPECT_EQ(j["target"]["map"]["nonconvex_regions"].get<int>(), 0);
   EXPECT_TRUE(j["landmarks"]["source_reordered_to_ibug68"].get<bool>());
-  EXPECT_EQ(j["source"]["colours"].get<std::string>().rfind("texture", 0), 0u);
-  EXPECT_EQ(j["target"]["colours"].get<std::string>(), "vertex colours");
+  EXPECT_EQ(j["source"]["color_source"].get<std::string>().rfind("texture", 0), 0u);
+  EXPECT_EQ(j["target"]["color_source"].get<std::string>(), "vertex colours");
   EXPECT_EQ(j["target"]["disk"]["filled_loops"].get<int>(), 1);
   // The last frame lies on the (aligned) target: its vertices are the deformed source.
   const auto last = io::read_surface(d / "m/frames/frame_002.ply"), def = io::read_surface(d / "m/deformed.ply");

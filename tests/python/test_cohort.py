@@ -26,7 +26,7 @@ def cohort(tmp_path_factory):
 def test_report_and_progress(cohort):
     t, report, calls = cohort
     assert report["subjects"] == 4 and report["done"] == 4 and report["failed"] == 0 and report["skipped"] == 0
-    assert report["failures"] == [] and report["method"] == "intrinsic" and report["seconds"] > 0
+    assert report["failures"] == [] and report["method"] == "intrinsic" and report["seconds"]["total"] > 0
     assert report["store"] == str(t / "py/cohort.h5") and (t / "py/cohort.h5").is_file()
     assert calls == [(k, 4, None) for k in range(1, 5)]
     # Resumable: a second run finds every subject done (two at once, the callback from a worker thread).

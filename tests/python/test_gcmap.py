@@ -207,7 +207,7 @@ def test_morph_faces_report_equals_the_cli_report(tmp_path):
             r.pop(k, None)
         for side in ("source", "target"):
             r[side].pop("file", None)
-            r[side].pop("colours", None)
+            r[side].pop("color_source", None)
         for k in ("source_file", "target_file", "source_reordered_to_ibug68", "target_reordered_to_ibug68"):
             r["landmarks"].pop(k, None)
         return r

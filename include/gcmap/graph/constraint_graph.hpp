@@ -15,6 +15,10 @@ struct RegionMerge {
   std::string why;
 };
 
+/// The regions a constraint graph released, as every report gives them ("released"): a list of {region,
+/// mapped_inside, why}.
+nlohmann::json released_to_json(const std::vector<RegionMerge>& merges, const LabelTable& table);
+
 struct ConstraintGraph {
   Eigen::VectorXi face_regions;  ///< per face: the label of the constraint region it belongs to
   AtlasGraph graph;              ///< graph of face_regions: every region has ≥ 3 nodes and no holes
