@@ -106,6 +106,7 @@ set(GCMAP_SOURCES
   src/cohort/study.cpp
   src/io/text_table.cpp
   src/synth/synth_differences.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/synth_effect_tables.cpp
   src/render/render_surface.cpp
   src/render/render_map.cpp
   src/render/render_registration.cpp
@@ -114,6 +115,10 @@ set(GCMAP_SOURCES
   src/render/html_page.cpp
   src/render/register_page.cpp
 )
+# The built-in Cohen's d tables of `gcmap synth --effects NAME` (data/effects/*.csv, the one copy) compiled in.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/data/effects/ad_thickness_dk.csv GCMAP_EFFECTS_AD)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/data/effects/ad_thickness_dk.csv)
+configure_file(src/synth/synth_effect_tables.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/synth_effect_tables.cpp @ONLY)
 add_library(gcmap ${GCMAP_SOURCES})
 add_library(gcmap::gcmap ALIAS gcmap)
 # Position-independent, so the static library can go into a shared one (Python bindings, plugins).

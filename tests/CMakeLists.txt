@@ -33,6 +33,7 @@ target_link_libraries(gcmap_tests PRIVATE gcmap::gcmap gcmap::learn GTest::gtest
 target_include_directories(gcmap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(gcmap_tests PRIVATE
   GCMAP_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+  GCMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GCMAP_CLI="$<TARGET_FILE:gcmap_cli>")
 add_dependencies(gcmap_tests gcmap_cli)
 gtest_discover_tests(gcmap_tests DISCOVERY_TIMEOUT 60 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")

@@ -163,7 +163,10 @@ Command add_synth_command(CLI::App& app) {
   c->add_option("--sphere-reg-error", o->subj.sphere_reg_error, "error of the written lh.sphere.reg (radians)");
   c->add_option("--cohort", o->cohort, "write a cohort of N subjects in two groups with lh.thickness");
   c->add_option("--effect", o->effect, "thickness effect (mm) in the patient group");
-  c->add_option("--effects", o->effects, "Cohen's d table per DK region for --cohort (default: ENIGMA epilepsy thickness)");
+  c->add_option(
+      "--effects", o->effects,
+      "Cohen's d table per DK region for --cohort: a CSV, or 'ad' (compiled in: Alzheimer's thickness, "
+      "data/effects/ad_thickness_dk.csv); default: ENIGMA epilepsy thickness");
   c->add_option("--base", o->co.base_surface, "with --cohort: grow the subjects from this surface (e.g. fsaverage5 lh.white)");
   c->add_option("--base-labels", o->co.base_labels, "the parcellation of --base (annot, .label.gii or CSV)");
   c->add_option("--base-sphere", o->co.base_sphere, "the spherical parameter of --base (default: its lh.sphere)");

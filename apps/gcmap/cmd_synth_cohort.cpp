@@ -55,7 +55,9 @@ int cmd_synth_cohort(const std::string& out, const SynthOptions& base, const Sub
                               ": scale its Cohen's d with --effect-scale (0: a null cohort), or give "
                               "--effect 0 for a null cohort");
     if (effect_given) co.effect_scale = 0;  // --effect 0: a null cohort
-    co.effects = read_effect_table(table, "L_");
+    co.effects = read_effect_table(table, "L_");  // a file, or a built-in table's name ("ad")
+    if (!builtin_effect_table(table).empty())
+      table += " (compiled-in table from " + builtin_effect_table_source(table) + ")";
   } else {
     // No table available: three regions thinner by --effect mm (d = effect / thickness_sd).
     table = "(built in: --effect mm in superiortemporal, precuneus, precentral)";
@@ -64,7 +66,8 @@ int cmd_synth_cohort(const std::string& out, const SynthOptions& base, const Sub
   // The whole study is staged and appears at the end, together (io::OutputSet): a refused or stopped run
   // leaves nothing, never a study without its participants.tsv that would register as a smaller cohort.
   io::OutputSet set;
-  set.protect_inputs({co.base_surface, co.base_labels, co.base_sphere, effects});
+  set.protect_inputs({co.base_surface, co.base_labels, co.base_sphere,
+                      builtin_effect_table(effects).empty() ? effects : std::string()});
   const std::string staged = set.folder(out);
   co.named_dir = out;
   const auto ids = write_synth_cohort(staged, base, co);

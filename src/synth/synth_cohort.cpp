@@ -102,8 +102,29 @@ const std::vector<std::string>& desikan_killiany_names() {
   return names;
 }
 
-std::vector<EffectSize> read_effect_table(const std::string& path, const std::string& prefix) {
-  const io::TextTable t = io::read_text_table(path);
+std::vector<EffectSize> parse_effect_table(const std::string& csv, const std::string& path,
+                                           const std::string& prefix) {
+  // '#' lines become blank lines (skipped by the table parser), so the line numbers in errors stay the
+  // file's.
+  std::string text = csv;
+  std::vector<int> data_lines;  // line number of each non-blank, non-comment line: the header, then the rows
+  {
+    size_t pos = 0;
+    int lineno = 0;
+    while (pos < text.size()) {
+      size_t end = text.find('\n', pos);
+      if (end == std::string::npos) end = text.size();
+      ++lineno;
+      const size_t first = text.find_first_not_of(" \t\r", pos);
+      if (first < end && text[first] == '#')
+        std::fill(text.begin() + static_cast<std::ptrdiff_t>(pos),
+                  text.begin() + static_cast<std::ptrdiff_t>(end), ' ');
+      else if (first < end)
+        data_lines.push_back(lineno);
+      pos = end + 1;
+    }
+  }
+  const io::TextTable t = io::parse_text_table(text, path);
   const int cs = t.column("Structure") >= 0 ? t.column("Structure") : t.column("region");
   int cd = t.column("d_icv");
   if (cd < 0) cd = t.column("cohen_d");
@@ -118,12 +139,22 @@ std::vector<EffectSize> read_effect_table(const std::string& path, const std::st
     if (hemi) name = name.substr(2);
     char* end = nullptr;
     const double d = std::strtod(t.rows[r][cd].c_str(), &end);
+    const int line = r + 1 < data_lines.size() ? data_lines[r + 1] : static_cast<int>(r) + 2;
     if (t.rows[r][cd].empty() || *end || !std::isfinite(d))
-      throw IoError(path + ": line " + std::to_string(r + 2) + ": Cohen's d '" + t.rows[r][cd] + "' is not a number");
+      throw IoError(path + ": line " + std::to_string(line) + ": Cohen's d '" + t.rows[r][cd] + "' of " +
+                    name + " is not a number");
     out.push_back({name, d});
   }
   if (out.empty()) throw IoError(path + ": no rows for hemisphere prefix " + prefix);
   return out;
+}
+
+std::vector<EffectSize> read_effect_table(const std::string& path, const std::string& prefix) {
+  const std::string builtin = builtin_effect_table(path);
+  if (!builtin.empty())
+    return parse_effect_table(
+        builtin, path + " (compiled-in table from " + builtin_effect_table_source(path) + ")", prefix);
+  return parse_effect_table(io::read_file_bytes(path), path, prefix);
 }
 
 bool synth_effect_planted(const EffectSize& e, const SynthCohortOptions& o) {

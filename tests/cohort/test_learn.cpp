@@ -2,6 +2,7 @@
 // family-wise error on null cohorts, the store reader, features.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -17,6 +18,8 @@
 #include "gcmap/cohort/learn/validate.hpp"
 #include "gcmap/errors.hpp"
 #include "gcmap/io/bytes.hpp"
+#include "gcmap/io/io.hpp"
+#include "gcmap/synth/synth_cohort.hpp"
 #include "test_support.hpp"
 
 using namespace gcmap;
@@ -619,4 +622,60 @@ TEST(LearnValidate, ResultsDoNotDependOnThreadsOrOnWhatRanBefore) {
   const PermutationResult q = permutation_test(X, y, rf, o, 3, 5);
   EXPECT_EQ(q.auc, r.pooled.auc);
   EXPECT_EQ(q.null_auc, p.null_auc);
+}
+
+// Issue 23 item 3: a synthetic Alzheimer's cohort (`gcmap synth --cohort 40 --effects ad`, the literature's d
+// at scale 1) is told from controls by KNN and SVM on regional mean thickness (as FreeSurfer's aparc stats
+// give them: each subject's own parcellation, no registration), under cross-validation; the same cohort with
+// the effects scaled by 0 is not.
+TEST(LearnClassify, AlzheimerShapedSyntheticCohortIsFoundAndItsNullIsNot) {
+  auto regional_table = [](double scale, Eigen::MatrixXd& X, Eigen::VectorXi& y) {
+    test::TempDir dir;
+    SynthOptions base;
+    base.vertices = 1500;
+    SynthCohortOptions co;
+    co.subjects = 40;
+    co.effects = read_effect_table("ad");
+    co.effect_scale = scale;
+    write_synth_cohort(dir.path, base, co);
+    const auto& dk = desikan_killiany_names();
+    X.setZero(co.subjects, static_cast<Eigen::Index>(dk.size()));
+    y.resize(co.subjects);
+    for (int s = 0; s < co.subjects; ++s) {
+      char id[32];
+      std::snprintf(id, sizeof id, "sub-%03d", s + 1);
+      const std::string sub = dir / id;
+      const Labels l = io::read_labels(sub + "/label/lh.aparc.annot");
+      const Eigen::VectorXd th = io::read_values(sub + "/surf/lh.thickness", static_cast<int>(l.ids.size()));
+      Eigen::VectorXd count = Eigen::VectorXd::Zero(X.cols());
+      for (int v = 0; v < th.size(); ++v) {
+        const auto it = std::find(dk.begin(), dk.end(), l.table.name_of(l.ids[v]));
+        if (it == dk.end()) continue;  // the medial wall
+        const auto j = it - dk.begin();
+        X(s, j) += th[v], count[j] += 1;
+      }
+      for (Eigen::Index j = 0; j < X.cols(); ++j) X(s, j) /= std::max(1.0, count[j]);
+      y(s) = s >= co.subjects / 2;  // the last half are the patients
+    }
+  };
+  Eigen::MatrixXd X;
+  Eigen::VectorXi y;
+  CvOptions o;
+  o.folds = 5;
+  ClassifierSpec knn, svm;
+  svm.method = Method::SvmLinear;
+  regional_table(1.0, X, y);
+  const double knn_auc = cross_validate(X, y, knn, o).pooled.auc,
+               svm_auc = cross_validate(X, y, svm, o).pooled.auc;
+  EXPECT_GT(knn_auc, 0.85);
+  EXPECT_GT(svm_auc, 0.85);
+  regional_table(0.0, X, y);
+  const double knn_null = cross_validate(X, y, knn, o).pooled.auc,
+               svm_null = cross_validate(X, y, svm, o).pooled.auc;
+  // Chance-level AUCs of 40 subjects scatter widely (docs/cohort-learn.md: 0.30–0.72 on nulls); 0.8 is
+  // outside.
+  EXPECT_LT(knn_null, 0.8);
+  EXPECT_LT(svm_null, 0.8);
+  std::printf("AD-shaped cohort, 40 subjects: AUC KNN %.3f SVM-linear %.3f; null KNN %.3f SVM-linear %.3f\n",
+              knn_auc, svm_auc, knn_null, svm_null);
 }

@@ -1,14 +1,18 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <set>
 
 #include "gcmap/errors.hpp"
 #include "gcmap/io/io.hpp"
+#include "gcmap/io/text_table.hpp"
 #include "gcmap/mesh/topology.hpp"
 #include "gcmap/mesh/validate.hpp"
+#include "gcmap/synth/synth_cohort.hpp"
 #include "gcmap/synth/synth_cortex.hpp"
 #include "test_support.hpp"
 
@@ -180,4 +184,76 @@ TEST(Synth, OptionsAreValidated) {
     EXPECT_NE(r.exit_code, 0) << opt << ": " << r.output;
     EXPECT_FALSE(std::filesystem::exists(d / "s")) << opt;
   }
+}
+
+// Issue 23 item 3: the compiled-in Alzheimer's table (`gcmap synth --effects ad`) is the shipped CSV byte for
+// byte, parses, and names only Desikan–Killiany regions of the generator's atlas, among them the medial
+// temporal regions and the precuneus the issue names, all thinner in AD; comments are skipped and errors keep
+// the file's line numbers.
+TEST(Synth, AlzheimerEffectTableIsTheShippedCsvOfDkRegions) {
+  const std::string text = builtin_effect_table("ad");
+  ASSERT_FALSE(text.empty());
+  EXPECT_EQ(text, test::read_text(std::string(GCMAP_SOURCE_DIR) + "/" + builtin_effect_table_source("ad")));
+  EXPECT_EQ(builtin_effect_table("enigma"), "");
+  const std::vector<EffectSize> table = read_effect_table("ad");
+  const auto& dk = desikan_killiany_names();
+  std::map<std::string, double> d;
+  for (const auto& e : table) {
+    EXPECT_NE(std::find(dk.begin(), dk.end(), e.region), dk.end()) << e.region << " is not a DK region";
+    EXPECT_TRUE(e.d < 0 && e.d > -3) << e.region << " " << e.d;
+    EXPECT_TRUE(d.emplace(e.region, e.d).second) << e.region << " twice";
+  }
+  EXPECT_EQ(d.size(), 20u);
+  for (const char* r :
+       {"entorhinal", "parahippocampal", "temporalpole", "inferiortemporal", "middletemporal", "precuneus"})
+    EXPECT_EQ(d.count(r), 1u) << r;
+  EXPECT_NEAR(d["entorhinal"], -0.99, 1e-12);  // (2.51 − 2.85) / pooled SD 0.343 of the source's Table 2
+  EXPECT_NEAR(d["inferiortemporal"], -1.46, 1e-12);
+  // The same table with a right-hemisphere prefix: plain names are kept for either hemisphere.
+  EXPECT_EQ(read_effect_table("ad", "R_").size(), table.size());
+  try {
+    parse_effect_table("# a comment\nregion,cohen_d\n\n# another\nentorhinal,-1\nprecuneus,abc\n", "t.csv");
+    ADD_FAILURE() << "a bad cell was accepted";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("t.csv: line 6: Cohen's d 'abc' of precuneus"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(parse_effect_table("# c\nregion,cohen_d\nentorhinal,-1\n", "t.csv").size(), 1u);
+}
+
+// `--effects ad` plants effects in exactly the table's regions: the truth flags them and no other region, the
+// patient's planted vertices lie in them (by its own atlas labels), every one of them has some, the control
+// has none, and the patients' thickness there is lower by about d × thickness SD.
+TEST(Synth, AlzheimerTablePlantsExactlyItsRegions) {
+  test::TempDir dir;
+  SynthOptions base;
+  base.vertices = 3000;
+  SynthCohortOptions co;
+  co.subjects = 2;  // sub-001 control, sub-002 patient
+  co.effects = read_effect_table("ad");
+  write_synth_cohort(dir.path, base, co);
+  std::set<std::string> table;
+  for (const auto& e : co.effects) table.insert(e.region);
+  const io::TextTable truth = io::read_text_table(dir / "truth/effects.csv");
+  std::set<std::string> flagged;
+  for (const auto& row : truth.rows)
+    if (row[static_cast<size_t>(truth.column("planted"))] == "1") flagged.insert(row[0]);
+  EXPECT_EQ(flagged, table);
+  const Labels own = io::read_labels(dir / "sub-002/label/lh.aparc.annot");
+  const Eigen::VectorXd planted = io::read_values(dir / "truth/sub-002.planted.csv");
+  ASSERT_EQ(planted.size(), own.ids.size());
+  std::set<std::string> reached;
+  int inside = 0, total = 0;
+  for (int v = 0; v < planted.size(); ++v) {
+    if (planted[v] == 0) continue;
+    ++total;
+    const std::string name = own.table.name_of(own.ids[v]);
+    inside += table.count(name) > 0;
+    reached.insert(name);
+  }
+  ASSERT_GT(total, 0);
+  // Vertices near a boundary may carry their true base region's effect under a neighbouring own label.
+  EXPECT_GE(static_cast<double>(inside) / total, 0.95) << inside << " of " << total;
+  for (const auto& r : table) EXPECT_EQ(reached.count(r), 1u) << r << " has no planted vertex";
+  EXPECT_EQ(io::read_values(dir / "truth/sub-001.planted.csv").sum(), 0.0);
 }

@@ -19,10 +19,25 @@ struct EffectSize {
   double d = 0;        ///< Cohen's d, patients − controls
 };
 
-/// Reads a Cohen's d table of the ENIGMA shape: a "Structure" column (names like L_bankssts / R_..., or plain) and a
-/// "d_icv" (or "d", "cohen_d") column. Only rows of the hemisphere prefix (e.g. "L_"; plain names always) are kept.
-/// Throws IoError naming the file and the missing column or bad cell.
+/// Parses a Cohen's d table of the ENIGMA shape: a "Structure" (or "region") column (names like L_bankssts /
+/// R_..., or plain) and a "d_icv" (or "cohen_d", "d") column; other columns are ignored. Lines starting with
+/// '#' are comments (a compiled table's citation header). Only rows of the hemisphere prefix (e.g. "L_";
+/// plain names always) are kept. `name` is the file named in errors. Throws IoError naming it and the missing
+/// column or the line of a bad cell.
+std::vector<EffectSize> parse_effect_table(const std::string& csv, const std::string& name,
+                                           const std::string& hemi_prefix = "L_");
+/// parse_effect_table of a file, or of a compiled-in table when `path` is one of builtin_effect_table_names()
+/// (a file of that name: ./ad).
 std::vector<EffectSize> read_effect_table(const std::string& path, const std::string& hemi_prefix = "L_");
+
+/// Names of the tables compiled into the library (`gcmap synth --effects NAME`): "ad", mild Alzheimer's
+/// disease against older controls, cortical thickness per Desikan–Killiany region (its CSV's header cites
+/// the source and says which values are approximate or assumed).
+const std::vector<std::string>& builtin_effect_table_names();
+/// The CSV text of a compiled-in table ("" for another name).
+std::string builtin_effect_table(const std::string& name);
+/// Where a compiled-in table's CSV is in the source tree ("data/effects/ad_thickness_dk.csv"; "" otherwise).
+std::string builtin_effect_table_source(const std::string& name);
 
 struct SynthCohortOptions {
   int subjects = 20;

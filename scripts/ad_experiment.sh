@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# The dissertation's Chapter 5 experiment in its shape (Tables 5.2, 5.3, 5.5; docs/cohort-learn.md, section
+# "The dissertation's experiment"), on a synthetic Alzheimer's cohort instead of ADNI: 50 AD + 50 controls
+# (`gcmap synth --cohort 100 --effects ad`, the cited Cohen's d table data/effects/ad_thickness_dk.csv), registered
+# by `gcmap cohort register`, then KNN / SVM (RBF) / RF x k = 5, 7, 9, 10 folds x no selection / FSFS (forward) /
+# CFS / VSURF, the nested protocol and the dissertation's "select on all subjects first" side by side. Twice: the
+# dissertation's features (Type 2 of eq. 5.1, squared, every attribute) and gcmap's default (signed Type 2,
+# thickness). Prints the tables of the docs. Not part of `make test`: about 10-20 minutes on 2 cores.
+# Usage: scripts/ad_experiment.sh [GCMAP] [OUT] [SEED]
+set -euo pipefail
+g=${1:-build/gcmap}
+out=${2:-ad-experiment}
+seed=${3:-1}
+src=$(cd "$(dirname "$0")/.." && pwd)
+py=${GCMAP_PYTHON:-/usr/bin/python3}
+mkdir -p "$out"
+t0=$SECONDS
+# 100 subjects of 10k vertices, one planted atlas-graph flip each, a sphere.reg with 0.03 rad error (as the
+# registered-cohort table of docs/cohort-learn.md).
+[ -f "$out/study/participants.tsv" ] ||
+  "$g" synth -o "$out/study" --vertices 10000 --cohort 100 --effects ad --flips 1 --sphere-reg-error 0.03 --seed "$seed"
+[ -f "$out/reg/cohort.h5" ] || "$g" cohort register "$out/study" -o "$out/reg" -j 2 --no-gifti
+echo "synth + register: $((SECONDS - t0)) s"
+common=(--classifiers knn,svm-rbf,rf --folds 5,7,9,10 --select none,forward,cfs,vsurf --protocol both
+  --permutations 0 --threads 2 --json)
+for run in "type2-all:--features type2 --attributes all" "type2-signed-thickness:--features type2-signed --attributes thickness"; do
+  name=${run%%:*}
+  read -r -a opts <<< "${run#*:}"
+  if [ ! -f "$out/$name/classify.csv" ]; then
+    t=$SECONDS
+    "$g" cohort classify "$out/reg/cohort.h5" "${opts[@]}" "${common[@]}" -o "$out/$name" > "$out/$name.json"
+    echo "classify $name: $((SECONDS - t)) s"
+  fi
+done
+"$py" "$src/scripts/ad_tables.py" "$out"
