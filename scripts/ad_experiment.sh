@@ -5,7 +5,8 @@
 # by `gcmap cohort register`, then KNN / SVM (RBF) / RF x k = 5, 7, 9, 10 folds x no selection / FSFS (forward) /
 # CFS / VSURF, the nested protocol and the dissertation's "select on all subjects first" side by side. Twice: the
 # dissertation's features (Type 2 of eq. 5.1, squared, every attribute) and gcmap's default (signed Type 2,
-# thickness). Prints the tables of the docs. Not part of `make test`: about 10-20 minutes on 2 cores.
+# thickness). Prints the tables of the docs. Not part of `make test`: about 22 minutes on 2 shared cores (synth
+# 13 s, register 32 s, classify 20 min for the 646 Type 2 features of every attribute and 100 s for thickness).
 # Usage: scripts/ad_experiment.sh [GCMAP] [OUT] [SEED]
 set -euo pipefail
 g=${1:-build/gcmap}

@@ -42,7 +42,7 @@ def main(out):
         rows = load(path)
         n_feat = ""
         print("\n#### %s\n" % title)
-        print("Accuracy %% (pooled out-of-fold), KNN / SVM-RBF / RF, and the mean number of features kept at 10 folds:\n")
+        print("Accuracy % (pooled out-of-fold), KNN / SVM-RBF / RF, and the mean number of features kept at 10 folds:\n")
         print("| selection | protocol | " + " | ".join("%d-fold" % k for k in FOLDS) + " | features (10-fold) |")
         print("|---|---|" + "---|" * (len(FOLDS) + 1))
         for sel, label in SEL:
