@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The main job on built-in synthetic data: generate a hemisphere with a parcellation, prepare it (cut the medial
-# wall, clean the regions), map it, draw it, and register a subject (with planted graph flips) onto it.
+# wall, clean the regions), map it, draw it, and register a subject (with planted graph flips) onto it; then the
+# image and face morphs (with the shared data), and last a small synthetic Alzheimer's cohort: registered,
+# classified (AD vs controls) and mapped (the group difference on the template).
 # Outputs go to demo-output/.
 set -euo pipefail
 gcmap=${1:-build/gcmap}
@@ -21,20 +23,6 @@ sub="$out/synth/sub-001" base="$out/synth/base"
   --labels-tgt "$base/label/lh.aparc.annot" --truth "$sub/truth.csv" --sphere-src "$sub/surf/lh.sphere.reg" \
   --sphere-tgt "$base/surf/lh.sphere.reg" --sphere-label "sphere.reg: truth + 0.03 rad noise" --score-src "$sub/label/lh.heldout.annot" \
   --score-tgt "$base/label/lh.heldout.annot" --baselines -o "$out/reg"
-# A small Alzheimer's cohort: 20 AD + 20 controls × 10k vertices, thinner in AD by the literature's Cohen's d per
-# Desikan-Killiany region (the compiled-in table data/effects/ad_thickness_dk.csv, cited in its header), the
-# template registered onto each, attributes in one HDF5 store.
-"$gcmap" synth -o "$out/cohort-study" --vertices 10000 --cohort 40 --effects ad
-"$gcmap" cohort register "$out/cohort-study" -o "$out/cohort" -j 2
-# Its classification with the defaults: signed Type 2 thickness against the training controls, nested 10-fold CV,
-# the corrected t interval and a 100-round permutation p (docs/cohort-learn.md). The dissertation's whole
-# experiment (100 subjects, KNN/SVM/RF × 5/7/9/10 folds × four selections, both protocols) is
-# scripts/ad_experiment.sh.
-"$gcmap" cohort classify "$out/cohort/cohort.h5" -o "$out/classify"
-# Its group map: the GLM group t with age and sex as covariates at every template vertex, TFCE family-wise p by
-# 500 Freedman-Lane permutations, scored against the planted regions.
-"$gcmap" cohort stats "$out/cohort/cohort.h5" --formula "group + age + sex" --contrast group --permutations 500 \
-  --truth "$out/cohort-study/truth/effects.csv" -o "$out/stats"
 echo
 echo "demo outputs in $out/:"
 echo "  synth/                 base hemisphere and 2 subjects (FreeSurfer surf/ and label/, truth.csv)"
@@ -51,14 +39,6 @@ echo "                         transferred.annot,"
 echo "                         report.json (refinement, Dice, held-out Dice, distance to the truth, every baseline),"
 echo "                         registration.png,"
 echo "                         carried.png (the subject's atlas and a checkerboard carried onto the base)"
-echo "  cohort-study/          40 synthetic subjects, 20 with Alzheimer's thinning (--effects ad): pial, thickness,"
-echo "                         curv, sulc, area; participants.tsv; truth/effects.csv (the planted regions)"
-echo "  cohort/cohort.h5       subjects × template vertices × attributes (h5py: f['data'], f['attributes/names'])"
-echo "  cohort/subjects/<id>/  per-subject .shape.gii on the template mesh and correspondence.gcmcorr"
-echo "  classify/              AD vs controls: classify.csv/.json (AUC, fold AUC and its interval, permutation p),"
-echo "                         roc.png/.svg"
-echo "  stats/                 the group map: map_t.png, map_d.png, map_tfce.png, map_significant.png (TFCE-significant"
-echo "                         vertices against the planted regions), stats.csv/.json, clusters.csv, .func.gii/.mgh overlays"
 # Image morph (needs the shared photographs; the landmarks are shipped in tests/data/morph).
 src=$(cd "$(dirname "$0")/.." && pwd)
 data=${GCMAP_DATA:-$src/../shared/data}
@@ -84,3 +64,26 @@ if [ -f "$data/faces_menpo3d/james.obj" ]; then
 else
   echo "(face morph skipped: $data/faces_menpo3d not found; set GCMAP_DATA)"
 fi
+# Last, a small Alzheimer's cohort: 20 AD + 20 controls × 10k vertices, thinner in AD by the literature's Cohen's d per
+# Desikan-Killiany region (the compiled-in table data/effects/ad_thickness_dk.csv, cited in its header), the
+# template registered onto each, attributes in one HDF5 store.
+"$gcmap" synth -o "$out/cohort-study" --vertices 10000 --cohort 40 --effects ad
+"$gcmap" cohort register "$out/cohort-study" -o "$out/cohort" -j 2
+# Its classification with the defaults: signed Type 2 thickness against the training controls, nested 10-fold CV,
+# the corrected t interval and a 100-round permutation p (docs/cohort-learn.md). The dissertation's whole
+# experiment (100 subjects, KNN/SVM/RF × 5/7/9/10 folds × four selections, both protocols) is
+# scripts/ad_experiment.sh.
+"$gcmap" cohort classify "$out/cohort/cohort.h5" -o "$out/classify"
+# Its group map: the GLM group t with age and sex as covariates at every template vertex, TFCE family-wise p by
+# 500 Freedman-Lane permutations, scored against the planted regions.
+"$gcmap" cohort stats "$out/cohort/cohort.h5" --formula "group + age + sex" --contrast group --permutations 500 \
+  --truth "$out/cohort-study/truth/effects.csv" -o "$out/stats"
+echo
+echo "  cohort-study/          40 synthetic subjects, 20 with Alzheimer's thinning (--effects ad): pial, thickness,"
+echo "                         curv, sulc, area; participants.tsv; truth/effects.csv (the planted regions)"
+echo "  cohort/cohort.h5       subjects × template vertices × attributes (h5py: f['data'], f['attributes/names'])"
+echo "  cohort/subjects/<id>/  per-subject .shape.gii on the template mesh and correspondence.gcmcorr"
+echo "  classify/              AD vs controls: classify.csv/.json (AUC, fold AUC and its interval, permutation p),"
+echo "                         roc.png/.svg"
+echo "  stats/                 the group map: map_t.png, map_d.png, map_tfce.png, map_significant.png (TFCE-significant"
+echo "                         vertices against the planted regions), stats.csv/.json, clusters.csv, .func.gii/.mgh overlays"
