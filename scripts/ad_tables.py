@@ -33,7 +33,33 @@ def pct(r, key="accuracy"):
     return "%.0f" % (100 * float(r[key])) if r else "–"
 
 
+DISS_51 = {"all": ["45.0/48.0", "42.4/68.1", "40.9/60.6", "50.0/65.0"],
+           "5": ["75.5/77.0", "80.3/81.5", "81.5/75.5", "83.0/80.0"],
+           "6": ["77.0/78.5", "80.3/80.3", "80.3/75.5", "84.0/81.0"],
+           "7": ["72.0/77.0", "80.3/78.5", "75.75/75.75", "80.0/81.5"]}
+
+
+def table51(out):
+    """Table 5.1's shape: Type 1, KNN / SVM accuracy % per fold count, every attribute and the three subsets."""
+    if not os.path.exists(os.path.join(out, "type1-all", "classify.csv")):
+        return
+    print("\n#### Type 1 (vertex x attributes), no selection: Table 5.1's shape\n")
+    print("Accuracy % (pooled out-of-fold), KNN / SVM-RBF; the dissertation's KNN / SVM below each row:\n")
+    print("| attributes | " + " | ".join("%d-fold" % k for k in FOLDS) + " | features |")
+    print("|---|" + "---|" * (len(FOLDS) + 1))
+    for name, label in [("all", "all 19"), ("5", "5 (2,3,5,6,7)"), ("6", "6 (2,3,5,6,7,10)"), ("7", "7 (1,3,5,6,7,10,12)")]:
+        path = os.path.join(out, "type1-" + name, "classify.csv")
+        if not os.path.exists(path):
+            continue
+        rows = load(path)
+        cells = [" / ".join(pct(rows.get((c, "none", "nested", k))) for c in ("knn", "svm-rbf")) for k in FOLDS]
+        nfeat = "%.0f" % float(rows[("knn", "none", "nested", 10)]["mean_selected"])
+        print("| %s | %s | %s |" % (label, " | ".join(cells), nfeat))
+        print("| %s, dissertation (ADNI) | %s | %s |" % (label, " | ".join(DISS_51[name]), "vertices x " + name.replace("all", "17")))
+
+
 def main(out):
+    table51(out)
     for name, title in [("type2-all", "Type 2 (eq. 5.1, squared distance from the training controls' mean), all 19 attributes"),
                         ("type2-signed-thickness", "signed Type 2 of thickness (gcmap's default features)")]:
         path = os.path.join(out, name, "classify.csv")
