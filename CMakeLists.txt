@@ -94,7 +94,11 @@ set(GCMAP_SOURCES
   src/register/align_features.cpp
   src/register/register_pair.cpp
   src/register/register_surfaces.cpp
+  src/register/refine_common.cpp
+  src/register/refine_contraction.cpp
   src/register/refine_graphs.cpp
+  src/register/refine_merge.cpp
+  src/register/refine_two_edged.cpp
   src/register/sphere_correspondence.cpp
   src/eval/dice.cpp
   src/eval/curvature.cpp
