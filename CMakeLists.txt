@@ -56,7 +56,14 @@ set(GCMAP_SOURCES
   src/mesh/point_locator.cpp
   src/mesh/label_space.cpp
   src/mesh/insert_points.cpp
-  src/io/bytes.cpp
+  src/io/cursor.cpp
+  src/io/file_names.cpp
+  src/io/limits.cpp
+  src/io/read_file.cpp
+  src/io/temporaries.cpp
+  src/io/write_file.cpp
+  src/util/number_format.cpp
+  src/util/text_encoding.cpp
   src/io/freesurfer.cpp
   src/io/gifti.cpp
   src/io/obj.cpp

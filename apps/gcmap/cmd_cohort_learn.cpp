@@ -22,12 +22,14 @@
 #include "gcmap/cohort/learn/select.hpp"
 #include "gcmap/cohort/learn/validate.hpp"
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
 #include "gcmap/io/output_set.hpp"
+#include "gcmap/io/read_file.hpp"
 #include "gcmap/io/text_table.hpp"
+#include "gcmap/io/write_file.hpp"
 #include "gcmap/map/map_surface.hpp"
 #include "gcmap/prepare/prepare.hpp"
 #include "gcmap/render/render_map.hpp"
+#include "gcmap/util/number_format.hpp"
 
 namespace fs = std::filesystem;
 
@@ -316,7 +318,8 @@ int run_classify(const ClassifyArgs& a) {
               pred_csv += std::string(method_name(m)) + "," + selector_name(sel) + "," + label + "," +
                           std::to_string(k) + "," + fs_.ids[static_cast<size_t>(i)] + "," +
                           std::to_string(fold[static_cast<size_t>(i)]) + "," + std::to_string(y(i)) + "," +
-                          std::to_string(r.predicted(i, 0)) + "," + io::format_double(r.scores(i, 0)) + "\n";
+                          std::to_string(r.predicted(i, 0)) + "," + util::format_double(r.scores(i, 0)) +
+                          "\n";
           }
           double mean_sel = 0;
           for (const auto& f : r.folds) mean_sel += static_cast<double>(f.features.size()) / static_cast<double>(r.folds.size());
@@ -498,7 +501,7 @@ int run_plant(const PlantArgs& a) {
     for (int j = 0; j < a.features; ++j) {
       if (j % 5 == 0) block = N(rng);
       const double x = 0.6 * block + 0.8 * N(rng) + (j < a.planted && g ? a.effect : 0.0);
-      csv += "," + io::format_double(x);
+      csv += "," + util::format_double(x);
     }
     csv += "\n";
   }
@@ -507,7 +510,7 @@ int run_plant(const PlantArgs& a) {
   for (int j = 0; j < a.features; ++j)
     truth.append("f")
         .append(std::to_string(j))
-        .append(j < a.planted && a.effect != 0 ? ",1," + io::format_double(a.effect) : ",0,0")
+        .append(j < a.planted && a.effect != 0 ? ",1," + util::format_double(a.effect) : ",0,0")
         .append("\n");
   io::write_file_atomic(truth_s, truth);
   set.commit();
@@ -625,7 +628,10 @@ int run_plant_store(const PlantStoreArgs& a) {
   for (int i = 1; i <= 35; ++i) {
     const auto it = d_of.find(kDk[i]);
     const double d = it == d_of.end() ? 0.0 : it->second * a.scale;
-    truth.append(kDk[i]).append(",").append(io::format_double(d)).append(std::abs(d) >= 0.2 ? ",1\n" : ",0\n");
+    truth.append(kDk[i])
+        .append(",")
+        .append(util::format_double(d))
+        .append(std::abs(d) >= 0.2 ? ",1\n" : ",0\n");
   }
   io::write_file_atomic(truth_s, truth);
   set.commit();

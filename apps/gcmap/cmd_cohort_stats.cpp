@@ -15,11 +15,12 @@
 #include "gcmap/cohort/learn/plots.hpp"
 #include "gcmap/cohort/stats/cohort_glm.hpp"
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
 #include "gcmap/io/formats.hpp"
 #include "gcmap/io/gifti.hpp"
 #include "gcmap/io/output_set.hpp"
 #include "gcmap/io/text_table.hpp"
+#include "gcmap/io/write_file.hpp"
+#include "gcmap/util/number_format.hpp"
 
 namespace gcmap::cli {
 
@@ -182,10 +183,10 @@ int run_stats(const StatsArgs& a) {
                         {"regions", c.regions},
                         {"p_cluster", c.p_fwe}});
     ccsv += std::to_string(c.number) + "," + c.hemi + "," + std::to_string(c.sign) + "," +
-            std::to_string(c.vertices) + "," + io::format_double(c.area) + "," +
-            std::to_string(c.peak_vertex) + "," + io::format_double(c.peak_stat) + "," +
-            io::format_double(c.peak_p) + ",\"" + c.peak_region + "\",\"" + c.regions + "\"," +
-            io::format_double(c.p_fwe) + "\n";
+            std::to_string(c.vertices) + "," + util::format_double(c.area) + "," +
+            std::to_string(c.peak_vertex) + "," + util::format_double(c.peak_stat) + "," +
+            util::format_double(c.peak_p) + ",\"" + c.peak_region + "\",\"" + c.regions + "\"," +
+            util::format_double(c.p_fwe) + "\n";
   }
   json contrast = json::array();
   for (Eigen::Index i = 0; i < r.contrast.rows(); ++i) {
@@ -234,12 +235,12 @@ int run_stats(const StatsArgs& a) {
                       ",tfce,p_tfce,effect,cluster" + (r.surfaces.size() > 1 ? ",hemi\n" : "\n");
     for (const SurfaceMaps& s : r.surfaces)
       for (Eigen::Index v = 0; v < s.stat.size(); ++v) {
-        csv += std::to_string(v) + "," + io::format_double(s.d(v)) + "," + io::format_double(s.stat(v)) +
-               "," + io::format_double(s.p(v)) + "," + io::format_double(s.q_fdr(v)) + "," +
-               io::format_double(s.p_fwe(v)) + "," +
-               (s.tfce.size() ? io::format_double(s.tfce(v)) + "," + io::format_double(s.p_tfce(v))
+        csv += std::to_string(v) + "," + util::format_double(s.d(v)) + "," + util::format_double(s.stat(v)) +
+               "," + util::format_double(s.p(v)) + "," + util::format_double(s.q_fdr(v)) + "," +
+               util::format_double(s.p_fwe(v)) + "," +
+               (s.tfce.size() ? util::format_double(s.tfce(v)) + "," + util::format_double(s.p_tfce(v))
                               : std::string(",")) +
-               "," + (s.effect.size() ? io::format_double(s.effect(v)) : std::string()) + "," +
+               "," + (s.effect.size() ? util::format_double(s.effect(v)) : std::string()) + "," +
                std::to_string(s.cluster(v)) + (r.surfaces.size() > 1 ? "," + s.hemi + "\n" : "\n");
       }
     json legend = json::array();

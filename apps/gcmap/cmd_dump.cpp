@@ -14,7 +14,6 @@
 
 #include "common.hpp"
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
 #include "gcmap/io/gifti.hpp"
 
 namespace fs = std::filesystem;

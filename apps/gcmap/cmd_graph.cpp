@@ -14,7 +14,6 @@
 
 #include "common.hpp"
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
 #include "gcmap/graph/atlas_graph.hpp"
 #include "gcmap/graph/constraint_graph.hpp"
 #include "gcmap/mesh/topology.hpp"

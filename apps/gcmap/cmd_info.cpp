@@ -14,7 +14,6 @@
 
 #include "common.hpp"
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
 #include "gcmap/mesh/topology.hpp"
 #include "gcmap/mesh/validate.hpp"
 #include "gcmap/prepare/face_labels.hpp"

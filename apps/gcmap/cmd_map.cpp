@@ -14,12 +14,13 @@
 #include <set>
 
 #include "common.hpp"
-#include "gcmap/io/output_set.hpp"
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/file_names.hpp"
+#include "gcmap/io/output_set.hpp"
+#include "gcmap/io/write_file.hpp"
 #include "gcmap/map/map_surface.hpp"
-#include "gcmap/prepare/face_labels.hpp"
 #include "gcmap/mesh/topology.hpp"
+#include "gcmap/prepare/face_labels.hpp"
 #include "gcmap/render/html_page.hpp"
 #include "gcmap/render/render_map.hpp"
 #include "gcmap/render/render_surface.hpp"

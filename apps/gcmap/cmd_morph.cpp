@@ -10,11 +10,12 @@
 
 #include "common.hpp"
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
 #include "gcmap/io/correspondence.hpp"
 #include "gcmap/io/io.hpp"
 #include "gcmap/io/landmarks.hpp"
 #include "gcmap/io/output_set.hpp"
+#include "gcmap/io/read_file.hpp"
+#include "gcmap/io/write_file.hpp"
 #include "gcmap/map/map_surface.hpp"
 #include "gcmap/render/render_map.hpp"
 

@@ -11,8 +11,8 @@
 
 #include "common.hpp"
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
 #include "gcmap/io/output_set.hpp"
+#include "gcmap/io/write_file.hpp"
 #include "gcmap/map/planar_map.hpp"
 
 #if GCMAP_WITH_MORPH

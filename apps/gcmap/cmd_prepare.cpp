@@ -13,11 +13,12 @@
 #include <set>
 
 #include "common.hpp"
-#include "gcmap/io/output_set.hpp"
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
-#include "gcmap/prepare/face_labels.hpp"
+#include "gcmap/io/file_names.hpp"
+#include "gcmap/io/output_set.hpp"
+#include "gcmap/io/write_file.hpp"
 #include "gcmap/mesh/validate.hpp"
+#include "gcmap/prepare/face_labels.hpp"
 
 namespace fs = std::filesystem;
 

@@ -13,12 +13,11 @@
 #include <set>
 
 #include "common.hpp"
-#include "gcmap/io/output_set.hpp"
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/output_set.hpp"
+#include "gcmap/prepare/face_labels.hpp"
 #include "gcmap/register/compare_graphs.hpp"
 #include "gcmap/register/refine_graphs.hpp"
-#include "gcmap/prepare/face_labels.hpp"
 
 namespace fs = std::filesystem;
 

@@ -1,20 +1,22 @@
 // gcmap register
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
-#include <unistd.h>
 
 #include "common.hpp"
-#include "gcmap/io/output_set.hpp"
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
 #include "gcmap/eval/curvature.hpp"
 #include "gcmap/eval/reference_distance.hpp"
-#include "gcmap/io/correspondence.hpp"
-#include "gcmap/mesh/topology.hpp"
 #include "gcmap/eval/score_registration.hpp"
+#include "gcmap/io/correspondence.hpp"
+#include "gcmap/io/output_set.hpp"
+#include "gcmap/io/read_file.hpp"
+#include "gcmap/io/write_file.hpp"
+#include "gcmap/mesh/topology.hpp"
 #include "gcmap/register/register_pair.hpp"
 #include "gcmap/register/sphere_correspondence.hpp"
 #include "gcmap/render/register_page.hpp"

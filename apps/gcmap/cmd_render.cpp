@@ -14,9 +14,8 @@
 
 #include "common.hpp"
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
-#include "gcmap/render/render_surface.hpp"
 #include "gcmap/prepare/face_labels.hpp"
+#include "gcmap/render/render_surface.hpp"
 
 namespace fs = std::filesystem;
 

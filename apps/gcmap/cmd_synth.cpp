@@ -13,13 +13,14 @@
 #include <set>
 
 #include "common.hpp"
-#include "gcmap/io/output_set.hpp"
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
-#include "gcmap/synth/synth_cortex.hpp"
-#include "gcmap/synth/synth_cohort.hpp"
-#include "gcmap/synth/synth_differences.hpp"
+#include "gcmap/io/file_names.hpp"
+#include "gcmap/io/output_set.hpp"
+#include "gcmap/io/write_file.hpp"
 #include "gcmap/render/render_surface.hpp"
+#include "gcmap/synth/synth_cohort.hpp"
+#include "gcmap/synth/synth_cortex.hpp"
+#include "gcmap/synth/synth_differences.hpp"
 
 namespace fs = std::filesystem;
 

@@ -5,8 +5,9 @@
 #include <sstream>
 
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/file_names.hpp"
 #include "gcmap/io/gifti.hpp"
+#include "gcmap/io/write_file.hpp"
 
 namespace fs = std::filesystem;
 

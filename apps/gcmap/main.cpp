@@ -9,7 +9,7 @@
 
 #include "common.hpp"
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/temporaries.hpp"
 
 namespace gcmap::cli {
 /// classify and plant under the given `cohort` node (cmd_cohort_learn.cpp).

@@ -8,7 +8,7 @@
 #include <mutex>
 
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/temporaries.hpp"
 
 namespace gcmap {
 namespace {

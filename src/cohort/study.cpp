@@ -6,7 +6,6 @@
 #include <limits>
 
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
 #include "gcmap/io/text_table.hpp"
 
 namespace fs = std::filesystem;

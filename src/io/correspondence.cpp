@@ -6,8 +6,11 @@
 #include <limits>
 
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/file_names.hpp"
 #include "gcmap/io/formats.hpp"
+#include "gcmap/io/read_file.hpp"
+#include "gcmap/io/write_file.hpp"
+#include "gcmap/util/number_format.hpp"
 
 namespace gcmap::io {
 namespace {
@@ -152,7 +155,7 @@ SurfaceCorrespondence parse_correspondence_csv(std::string_view bytes, const std
     for (int k = 0; k < 3; ++k) {
       const double x = t.columns[k][v];
       if (!(x >= 0 && x < static_cast<double>(nt)) || x != std::floor(x))
-        throw IoError(row + ": target_v" + std::to_string(k) + " = " + format_double(x) +
+        throw IoError(row + ": target_v" + std::to_string(k) + " = " + util::format_double(x) +
                       " is not a vertex index of a target with " + std::to_string(nt) + " vertices");
       c.corners(static_cast<int>(v), k) = static_cast<int>(x);
       c.weights(static_cast<int>(v), k) = t.columns[3 + k][v];

@@ -1,8 +1,9 @@
 // Per-vertex CSV values.
 #include <charconv>
 
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/errors.hpp"
 #include "gcmap/io/formats.hpp"
+#include "gcmap/util/number_format.hpp"
 
 namespace gcmap::io {
 
@@ -68,7 +69,8 @@ std::string serialize_csv(const CsvTable& t) {
   }
   const size_t rows = t.columns.empty() ? 0 : t.columns[0].size();
   for (size_t r = 0; r < rows; ++r) {
-    for (size_t c = 0; c < t.columns.size(); ++c) out += (c ? "," : "") + format_double(t.columns[c][r]);
+    for (size_t c = 0; c < t.columns.size(); ++c)
+      out += (c ? "," : "") + util::format_double(t.columns[c][r]);
     out += '\n';
   }
   return out;

@@ -3,7 +3,7 @@
 #include <map>
 #include <sstream>
 
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/cursor.hpp"
 #include "gcmap/io/formats.hpp"
 #include "text_scan.hpp"
 

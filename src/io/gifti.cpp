@@ -1,23 +1,23 @@
 #include "gcmap/io/gifti.hpp"
 
-#include <cmath>
-#include <cstdio>
-#include <cstring>
-#include <filesystem>
-
 #include <expat.h>
 #include <zlib.h>
 
 #include <array>
 #include <bit>
-
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <filesystem>
 #include <map>
 #include <string_view>
 #include <vector>
 
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/read_file.hpp"
+#include "gcmap/io/write_file.hpp"
+#include "gcmap/util/text_encoding.hpp"
 
 namespace gcmap::io {
 namespace {
@@ -64,7 +64,7 @@ std::string data_array(const char* intent, const char* type, const std::vector<T
     out += "   <CoordinateSystemTransformMatrix>\n    <DataSpace><![CDATA[NIFTI_XFORM_UNKNOWN]]></DataSpace>\n"
            "    <TransformedSpace><![CDATA[NIFTI_XFORM_UNKNOWN]]></TransformedSpace>\n"
            "    <MatrixData>1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1</MatrixData>\n   </CoordinateSystemTransformMatrix>\n";
-  out += "   <Data>" + base64_encode(z) + "</Data>\n  </DataArray>\n";
+  out += "   <Data>" + util::base64_encode(z) + "</Data>\n  </DataArray>\n";
   return out;
 }
 
@@ -402,8 +402,8 @@ void write_gifti_labels(const std::string& path, const Labels& labels) {
     std::snprintf(rgba, sizeof rgba, "\" Red=\"%.6g\" Green=\"%.6g\" Blue=\"%.6g\" Alpha=\"%.6g\">", e.r / 255.0,
                   e.g / 255.0, e.b / 255.0, e.a / 255.0);
     const bool cdata = e.name.find("]]>") == std::string::npos;
-    table += "  <Label Key=\"" + std::to_string(e.id) + rgba + (cdata ? "<![CDATA[" + e.name + "]]>" : xml_escape(e.name)) +
-             "</Label>\n";
+    table += "  <Label Key=\"" + std::to_string(e.id) + rgba +
+             (cdata ? "<![CDATA[" + e.name + "]]>" : util::xml_escape(e.name)) + "</Label>\n";
   }
   table += " </LabelTable>\n";
   write_file_atomic(path, document(1, table, data_array("NIFTI_INTENT_LABEL", "NIFTI_TYPE_INT32", ids,

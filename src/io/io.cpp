@@ -3,8 +3,11 @@
 #include <cmath>
 
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/file_names.hpp"
 #include "gcmap/io/gifti.hpp"
+#include "gcmap/io/read_file.hpp"
+#include "gcmap/io/write_file.hpp"
+#include "gcmap/util/number_format.hpp"
 
 namespace gcmap::io {
 namespace {
@@ -101,7 +104,7 @@ SurfaceFile read_surface(const std::string& path) {
     for (int k = 0; k < 3; ++k)
       if (!std::isfinite(s.mesh.V(v, k)))
         throw IoError(path + ": vertex " + std::to_string(v) + " has a non-finite coordinate (" +
-                      format_double(s.mesh.V(v, k)) + ")");
+                      util::format_double(s.mesh.V(v, k)) + ")");
   return s;
 }
 

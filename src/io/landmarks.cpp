@@ -10,7 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/file_names.hpp"
+#include "gcmap/io/read_file.hpp"
 
 namespace gcmap::io {
 namespace {

@@ -2,8 +2,9 @@
 #include <charconv>
 #include <cmath>
 
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/errors.hpp"
 #include "gcmap/io/formats.hpp"
+#include "gcmap/util/number_format.hpp"
 
 namespace gcmap::io {
 namespace {
@@ -140,15 +141,16 @@ std::string serialize_obj(const SurfaceFile& s) {
   const auto& m = s.mesh;
   const bool color = s.colors.rows() == m.num_vertices() && m.num_vertices() > 0;
   for (int v = 0; v < m.num_vertices(); ++v) {
-    out += "v " + format_double(m.V(v, 0)) + ' ' + format_double(m.V(v, 1)) + ' ' + format_double(m.V(v, 2));
+    out += "v " + util::format_double(m.V(v, 0)) + ' ' + util::format_double(m.V(v, 1)) + ' ' +
+           util::format_double(m.V(v, 2));
     if (color)
-      for (int k = 0; k < 3; ++k) out += ' ' + format_double(s.colors(v, k) / 255.0);
+      for (int k = 0; k < 3; ++k) out += ' ' + util::format_double(s.colors(v, k) / 255.0);
     out += '\n';
   }
   const bool uv = s.uv.rows() == m.num_vertices() && m.num_vertices() > 0;
   if (uv)
     for (int v = 0; v < m.num_vertices(); ++v)
-      out += "vt " + format_double(s.uv(v, 0)) + ' ' + format_double(s.uv(v, 1)) + '\n';
+      out += "vt " + util::format_double(s.uv(v, 0)) + ' ' + util::format_double(s.uv(v, 1)) + '\n';
   for (int f = 0; f < m.num_faces(); ++f) {
     out += 'f';
     for (int k = 0; k < 3; ++k) {

@@ -1,6 +1,6 @@
 // OFF reader and writer.
-#include "gcmap/io/bytes.hpp"
 #include "gcmap/io/formats.hpp"
+#include "gcmap/util/number_format.hpp"
 #include "text_scan.hpp"
 
 namespace gcmap::io {
@@ -53,7 +53,8 @@ std::string serialize_off(const SurfaceFile& s) {
   const auto& m = s.mesh;
   std::string out = "OFF\n" + std::to_string(m.num_vertices()) + ' ' + std::to_string(m.num_faces()) + " 0\n";
   for (int v = 0; v < m.num_vertices(); ++v)
-    out += format_double(m.V(v, 0)) + ' ' + format_double(m.V(v, 1)) + ' ' + format_double(m.V(v, 2)) + '\n';
+    out += util::format_double(m.V(v, 0)) + ' ' + util::format_double(m.V(v, 1)) + ' ' +
+           util::format_double(m.V(v, 2)) + '\n';
   for (int f = 0; f < m.num_faces(); ++f)
     out += "3 " + std::to_string(m.F(f, 0)) + ' ' + std::to_string(m.F(f, 1)) + ' ' + std::to_string(m.F(f, 2)) + '\n';
   return out;

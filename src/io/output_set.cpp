@@ -11,7 +11,8 @@
 #include <filesystem>
 
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/temporaries.hpp"
+#include "gcmap/io/write_file.hpp"
 
 namespace gcmap::io {
 

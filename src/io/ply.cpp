@@ -4,8 +4,8 @@
 #include <cmath>
 #include <cstring>
 
-#include "gcmap/io/bytes.hpp"
 #include "gcmap/io/formats.hpp"
+#include "gcmap/util/number_format.hpp"
 #include "text_scan.hpp"
 
 namespace gcmap::io {
@@ -244,7 +244,7 @@ SurfaceFile parse_ply(std::string_view bytes, const std::string& name) {
             const double idx = rd.read(pr.type);
             if (static_cast<int>(i) != il) continue;
             if (!got_vertices || idx < 0 || idx >= out.mesh.V.rows() || idx != std::floor(idx))
-              rd.fail("face " + std::to_string(f) + " has vertex index " + format_double(idx) +
+              rd.fail("face " + std::to_string(f) + " has vertex index " + util::format_double(idx) +
                       " out of range [0, " + std::to_string(out.mesh.V.rows()) + ")");
             poly.push_back(static_cast<int>(idx));
           }
@@ -303,7 +303,8 @@ std::string serialize_ply(const SurfaceFile& s, bool binary) {
         put(&l, 4);
       }
     } else {
-      out += format_double(m.V(v, 0)) + ' ' + format_double(m.V(v, 1)) + ' ' + format_double(m.V(v, 2));
+      out += util::format_double(m.V(v, 0)) + ' ' + util::format_double(m.V(v, 1)) + ' ' +
+             util::format_double(m.V(v, 2));
       if (color)
         for (int k = 0; k < 4; ++k) out += ' ' + std::to_string(s.colors(v, k));
       if (label) out += ' ' + std::to_string(s.labels[v]);

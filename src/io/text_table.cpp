@@ -4,7 +4,7 @@
 #include <cctype>
 
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/read_file.hpp"
 
 namespace gcmap::io {
 namespace {

@@ -1,6 +1,7 @@
 // VTK legacy polydata writer.
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/errors.hpp"
 #include "gcmap/io/formats.hpp"
+#include "gcmap/util/number_format.hpp"
 
 namespace gcmap::io {
 
@@ -8,7 +9,8 @@ std::string serialize_vtk(const Mesh& m, const std::vector<std::pair<std::string
   std::string out = "# vtk DataFile Version 3.0\nwritten by gcmap\nASCII\nDATASET POLYDATA\n";
   out += "POINTS " + std::to_string(m.num_vertices()) + " double\n";
   for (int v = 0; v < m.num_vertices(); ++v)
-    out += format_double(m.V(v, 0)) + ' ' + format_double(m.V(v, 1)) + ' ' + format_double(m.V(v, 2)) + '\n';
+    out += util::format_double(m.V(v, 0)) + ' ' + util::format_double(m.V(v, 1)) + ' ' +
+           util::format_double(m.V(v, 2)) + '\n';
   out += "POLYGONS " + std::to_string(m.num_faces()) + ' ' + std::to_string(4 * m.num_faces()) + '\n';
   for (int f = 0; f < m.num_faces(); ++f)
     out += "3 " + std::to_string(m.F(f, 0)) + ' ' + std::to_string(m.F(f, 1)) + ' ' + std::to_string(m.F(f, 2)) + '\n';
@@ -22,7 +24,7 @@ std::string serialize_vtk(const Mesh& m, const std::vector<std::pair<std::string
       for (char& ch : safe)
         if (ch == ' ' || ch == '\t') ch = '_';
       out += "SCALARS " + safe + " double 1\nLOOKUP_TABLE default\n";
-      for (int v = 0; v < values.size(); ++v) out += format_double(values[v]) + '\n';
+      for (int v = 0; v < values.size(); ++v) out += util::format_double(values[v]) + '\n';
     }
   }
   return out;

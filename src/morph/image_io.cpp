@@ -16,7 +16,7 @@
 #include <string_view>
 
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/read_file.hpp"
 
 namespace gcmap::morph {
 namespace {

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/read_file.hpp"
 
 namespace gcmap {
 namespace {

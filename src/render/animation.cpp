@@ -10,7 +10,7 @@
 #include <string_view>
 
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/write_file.hpp"
 
 namespace gcmap {
 namespace {

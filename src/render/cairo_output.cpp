@@ -3,7 +3,7 @@
 #include <filesystem>
 
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/temporaries.hpp"
 
 namespace gcmap::detail {
 

@@ -1,17 +1,19 @@
 #include "gcmap/render/html_page.hpp"
 
+#include <zlib.h>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <unordered_map>
 
-#include <zlib.h>
-
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
 #include "gcmap/io/formats.hpp"
+#include "gcmap/io/read_file.hpp"
+#include "gcmap/io/write_file.hpp"
+#include "gcmap/util/text_encoding.hpp"
 
 #ifndef GCMAP_NIIVUE_SOURCE_BUNDLE
 #define GCMAP_NIIVUE_SOURCE_BUNDLE ""
@@ -27,7 +29,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 std::string data_url(const std::string& bytes, const std::string& mime = "application/octet-stream") {
-  return "data:" + mime + ";base64," + io::base64_encode(bytes);
+  return "data:" + mime + ";base64," + util::base64_encode(bytes);
 }
 
 // gzip (RFC 1952) of `bytes`, as the browser's DecompressionStream('gzip') reads it.
@@ -52,7 +54,7 @@ struct Chunks {
   std::unordered_map<std::string, int> index;
   int add(std::string bytes) {
     auto [it, fresh] = index.try_emplace(std::move(bytes), static_cast<int>(b64.size()));
-    if (fresh) b64.push_back(io::base64_encode(gzip(it->first)));
+    if (fresh) b64.push_back(util::base64_encode(gzip(it->first)));
     return it->second;
   }
 };
@@ -94,10 +96,10 @@ std::string map_svg(const HtmlMap& m) {
   for (const GraphRegion& r : m.graph->regions) {
     if (r.cycles.empty()) continue;
     const std::string name = m.table->name_of(r.label);
-    s += "<polygon class=\"region\" data-name=\"" + io::xml_escape(name) + "\" fill=\"" + hex_colour(m.table->find(r.label)) +
-         "\" points=\"";
+    s += "<polygon class=\"region\" data-name=\"" + util::xml_escape(name) + "\" fill=\"" +
+         hex_colour(m.table->find(r.label)) + "\" points=\"";
     for (int v : r.cycles[0]) s += pt(v) + " ";
-    s += "\"><title>" + io::xml_escape(name) + "</title></polygon>\n";
+    s += "\"><title>" + util::xml_escape(name) + "</title></polygon>\n";
   }
   for (const GraphEdge& e : m.graph->edges) {
     if (e.vertices.size() < 2) continue;
@@ -119,28 +121,28 @@ std::string cell(const json& v) {
     std::snprintf(buf, sizeof buf, "%.6g", v.get<double>());
     return buf;
   }
-  if (v.is_string()) return io::xml_escape(v.get<std::string>());
-  return io::xml_escape(v.dump());
+  if (v.is_string()) return util::xml_escape(v.get<std::string>());
+  return util::xml_escape(v.dump());
 }
 
 // A JSON object as tables: scalar members as name/value rows, arrays of objects as their own tables, the rest in a
 // collapsed <details> as JSON.
 std::string json_tables(const std::string& heading, const json& j) {
-  std::string s = "<section><h2>" + io::xml_escape(heading) + "</h2>\n<table class=\"kv\">\n";
+  std::string s = "<section><h2>" + util::xml_escape(heading) + "</h2>\n<table class=\"kv\">\n";
   std::string rest;
   for (auto it = j.begin(); it != j.end(); ++it) {
     const json& v = it.value();
     if (v.is_primitive()) {
-      s += "<tr><th>" + io::xml_escape(it.key()) + "</th><td>" + cell(v) + "</td></tr>\n";
+      s += "<tr><th>" + util::xml_escape(it.key()) + "</th><td>" + cell(v) + "</td></tr>\n";
     } else if (v.is_array() && !v.empty() && v[0].is_object()) {
-      rest += "<h3>" + io::xml_escape(it.key()) + "</h3>\n<table class=\"rows\"><tr>";
+      rest += "<h3>" + util::xml_escape(it.key()) + "</h3>\n<table class=\"rows\"><tr>";
       std::vector<std::string> cols;
       // Columns of the first row, the naming one first (JSON objects keep their keys sorted).
       for (const char* first : {"subject", "method", "name", "region"})
         if (v[0].contains(first)) cols.push_back(first);
       for (auto c = v[0].begin(); c != v[0].end(); ++c)
         if (std::find(cols.begin(), cols.end(), c.key()) == cols.end()) cols.push_back(c.key());
-      for (const auto& c : cols) rest += "<th>" + io::xml_escape(c) + "</th>";
+      for (const auto& c : cols) rest += "<th>" + util::xml_escape(c) + "</th>";
       rest += "</tr>\n";
       for (const json& row : v) {
         rest += "<tr>";
@@ -149,8 +151,8 @@ std::string json_tables(const std::string& heading, const json& j) {
       }
       rest += "</table>\n";
     } else {
-      rest += "<details><summary>" + io::xml_escape(it.key()) + "</summary><pre>" + io::xml_escape(v.dump(2)) +
-              "</pre></details>\n";
+      rest += "<details><summary>" + util::xml_escape(it.key()) + "</summary><pre>" +
+              util::xml_escape(v.dump(2)) + "</pre></details>\n";
     }
   }
   return s + "</table>\n" + rest + "</section>\n";
@@ -199,14 +201,15 @@ std::string html_page(const HtmlPage& page, const std::string& bundle_path) {
     why_no_3d = bundle_path + " contains '</script' and cannot be inlined";
     bundle.clear();
   }
-  std::string s = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + io::xml_escape(page.title) +
-                  "</title>\n" + kStyle + "</head><body>\n<h1>" + io::xml_escape(page.title) + "</h1>\n";
-  for (const std::string& n : page.notes) s += "<p class=\"note\">" + io::xml_escape(n) + "</p>\n";
+  std::string s = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" +
+                  util::xml_escape(page.title) + "</title>\n" + kStyle + "</head><body>\n<h1>" +
+                  util::xml_escape(page.title) + "</h1>\n";
+  for (const std::string& n : page.notes) s += "<p class=\"note\">" + util::xml_escape(n) + "</p>\n";
   s += "<div id=\"status\">" + std::string(why_no_3d.empty() && !page.surfaces.empty() ? "loading" : "static") + "</div>\n";
   if (!page.surfaces.empty()) {
     s += "<section><h2>3D view</h2>\n";
     if (!why_no_3d.empty()) {
-      s += "<div id=\"nov\">No 3D view: " + io::xml_escape(why_no_3d) + ".</div>\n";
+      s += "<div id=\"nov\">No 3D view: " + util::xml_escape(why_no_3d) + ".</div>\n";
     } else {
       s += "<div id=\"view\"><div id=\"glwrap\"><canvas id=\"gl\"></canvas></div><div id=\"controls\"></div></div>\n";
     }
@@ -222,11 +225,14 @@ std::string html_page(const HtmlPage& page, const std::string& bundle_path) {
     const std::string id = std::to_string(k);
     json urls = json::array();
     for (const std::string& im : fr.images) urls.push_back(data_url(im, fr.mime));
-    s += "<section class=\"frames\"><h2>" + io::xml_escape(fr.title) + "</h2>\n<input type=\"range\" id=\"slider" + id +
-         "\" min=\"0\" max=\"" + std::to_string(fr.images.size() - 1) + "\" value=\"0\" style=\"width:600px\"> <span id=\"frameinfo" +
-         id + "\"></span>\n<img id=\"frame" + id + "\" alt=\"" + io::xml_escape(fr.title) + "\">\n</section>\n<script>\n(() => {\n" +
-         "const urls=" + urls.dump() + ", captions=" + json(fr.captions).dump() + ";\nconst slider=document.getElementById('slider" +
-         id + "'), img=document.getElementById('frame" + id + "'), info=document.getElementById('frameinfo" + id + "');\n" + R"JS(
+    s += "<section class=\"frames\"><h2>" + util::xml_escape(fr.title) +
+         "</h2>\n<input type=\"range\" id=\"slider" + id + "\" min=\"0\" max=\"" +
+         std::to_string(fr.images.size() - 1) + "\" value=\"0\" style=\"width:600px\"> <span id=\"frameinfo" +
+         id + "\"></span>\n<img id=\"frame" + id + "\" alt=\"" + util::xml_escape(fr.title) +
+         "\">\n</section>\n<script>\n(() => {\n" + "const urls=" + urls.dump() +
+         ", captions=" + json(fr.captions).dump() + ";\nconst slider=document.getElementById('slider" + id +
+         "'), img=document.getElementById('frame" + id + "'), info=document.getElementById('frameinfo" + id +
+         "');\n" + R"JS(
 const show = () => {
   const i = Number(slider.value);
   img.src = urls[i];
@@ -247,14 +253,14 @@ if (m) { slider.value = Math.min(Number(m[1]), urls.length - 1); slider.dispatch
   if (!page.images.empty()) {
     s += "<section><div class=\"stills\">\n";
     for (const HtmlImage& im : page.images)
-      s += "<figure><img src=\"" + data_url(im.bytes, im.mime) + "\" alt=\"" + io::xml_escape(im.title) + "\"><figcaption>" +
-           io::xml_escape(im.title) + "</figcaption></figure>\n";
+      s += "<figure><img src=\"" + data_url(im.bytes, im.mime) + "\" alt=\"" + util::xml_escape(im.title) +
+           "\"><figcaption>" + util::xml_escape(im.title) + "</figcaption></figure>\n";
     s += "</div></section>\n";
   }
   if (!page.maps.empty()) {
     s += "<section><h2>Planar maps</h2><div id=\"hover\">&nbsp;</div><div class=\"maps\">\n";
     for (const HtmlMap& m : page.maps)
-      s += "<figure>" + map_svg(m) + "<figcaption>" + io::xml_escape(m.title) + "</figcaption></figure>\n";
+      s += "<figure>" + map_svg(m) + "<figcaption>" + util::xml_escape(m.title) + "</figcaption></figure>\n";
     s += "</div></section>\n";
   }
   for (const auto& [heading, j] : page.tables) s += json_tables(heading, j);

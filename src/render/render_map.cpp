@@ -9,11 +9,12 @@
 #include <filesystem>
 #include <map>
 
+#include "cairo_output.hpp"
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/file_names.hpp"
+#include "gcmap/io/temporaries.hpp"
 #include "gcmap/mesh/topology.hpp"
 #include "gcmap/render/render_surface.hpp"
-#include "cairo_output.hpp"
 
 namespace gcmap {
 namespace {

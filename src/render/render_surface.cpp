@@ -10,9 +10,9 @@
 #include <limits>
 #include <unordered_map>
 
-#include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
 #include "cairo_output.hpp"
+#include "gcmap/errors.hpp"
+#include "gcmap/io/temporaries.hpp"
 
 namespace gcmap {
 

@@ -6,13 +6,13 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
-#include <set>
 #include <nlohmann/json.hpp>
+#include <set>
 
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/correspondence.hpp"
 #include "gcmap/io/formats.hpp"
 #include "gcmap/io/io.hpp"
-#include "gcmap/io/correspondence.hpp"
+#include "gcmap/io/read_file.hpp"
 #include "test_support.hpp"
 
 using gcmap::test::run_cli;

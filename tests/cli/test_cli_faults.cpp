@@ -16,10 +16,10 @@
 
 #include "gcmap/cohort/learn/learn_store_reader.hpp"
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
 #include "gcmap/io/correspondence.hpp"
 #include "gcmap/io/limits.hpp"
 #include "gcmap/io/output_set.hpp"
+#include "gcmap/io/write_file.hpp"
 #include "test_support.hpp"
 
 using namespace gcmap;

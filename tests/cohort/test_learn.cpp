@@ -16,7 +16,7 @@
 #include "gcmap/cohort/learn/select.hpp"
 #include "gcmap/cohort/learn/validate.hpp"
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/write_file.hpp"
 #include "test_support.hpp"
 
 using namespace gcmap;

@@ -4,7 +4,7 @@
 #include <limits>
 
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/cursor.hpp"
 #include "gcmap/io/io.hpp"
 #include "gcmap/mesh/validate.hpp"
 #include "test_support.hpp"

@@ -2,26 +2,25 @@
 // huge GIfTI dimensions, kills mid-run. Write failures use RLIMIT_FSIZE in a forked child (SIGXFSZ ignored: the write
 // fails with EFBIG, as on a full disk); kills use a child process and a signal. No tmpfs.
 #include <gtest/gtest.h>
-
-#include <algorithm>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <thread>
 
-#include <nlohmann/json.hpp>
-
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
 #include "gcmap/io/formats.hpp"
 #include "gcmap/io/gifti.hpp"
 #include "gcmap/io/io.hpp"
+#include "gcmap/io/read_file.hpp"
+#include "gcmap/io/temporaries.hpp"
 #include "test_support.hpp"
 
 using namespace gcmap;

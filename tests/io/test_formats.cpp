@@ -5,9 +5,9 @@
 #include <filesystem>
 
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
 #include "gcmap/io/gifti.hpp"
 #include "gcmap/io/io.hpp"
+#include "gcmap/util/text_encoding.hpp"
 #include "test_support.hpp"
 
 using namespace gcmap;
@@ -114,12 +114,12 @@ TEST(Formats, GiftiRoundTrip) {
 
 TEST(Formats, Base64AndHuffmanCodedShapeValues) {
   // RFC 4648 test vectors: every padding case.
-  EXPECT_EQ(io::base64_encode(""), "");
-  EXPECT_EQ(io::base64_encode("f"), "Zg==");
-  EXPECT_EQ(io::base64_encode("fo"), "Zm8=");
-  EXPECT_EQ(io::base64_encode("foo"), "Zm9v");
-  EXPECT_EQ(io::base64_encode("foobar"), "Zm9vYmFy");
-  EXPECT_EQ(io::base64_encode("fooba"), "Zm9vYmE=");
+  EXPECT_EQ(util::base64_encode(""), "");
+  EXPECT_EQ(util::base64_encode("f"), "Zg==");
+  EXPECT_EQ(util::base64_encode("fo"), "Zm8=");
+  EXPECT_EQ(util::base64_encode("foo"), "Zm9v");
+  EXPECT_EQ(util::base64_encode("foobar"), "Zm9vYmFy");
+  EXPECT_EQ(util::base64_encode("fooba"), "Zm9vYmE=");
   // Per-vertex values (written Huffman-only) read back exactly, for sizes of every residue mod 3 bytes.
   TempDir d;
   for (int n : {1, 2, 3, 1000, 1001}) {

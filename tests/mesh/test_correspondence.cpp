@@ -8,9 +8,9 @@
 #include <filesystem>
 
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
 #include "gcmap/io/correspondence.hpp"
 #include "gcmap/io/io.hpp"
+#include "gcmap/io/read_file.hpp"
 #include "gcmap/mesh/correspondence.hpp"
 #include "test_support.hpp"
 

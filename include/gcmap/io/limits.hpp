@@ -1,6 +1,7 @@
 #pragma once
 // Limits a reader checks before it allocates or blocks, and the names errors use for staged outputs (issue
-// 24). Defined in src/io/bytes.cpp, next to the temporary-file machinery they share.
+// 24). Defined in src/io/limits.cpp; public_name in src/io/temporaries.cpp, next to the temporary names it
+// reads.
 #include <string>
 
 namespace gcmap::io {

@@ -14,7 +14,7 @@
 #include <thread>
 
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/read_file.hpp"
 #include "gcmap/io/text_table.hpp"
 
 namespace gcmap::stats {
