@@ -82,6 +82,7 @@ set(GCMAP_SOURCES
   src/prepare/prepare.cpp
   src/prepare/prepare_scan.cpp
   src/mesh/split_edges.cpp
+  src/mesh/planar_geometry.cpp
   src/graph/graph_chains.cpp
   src/graph/atlas_graph.cpp
   src/graph/constraint_graph.cpp

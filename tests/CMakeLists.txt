@@ -7,6 +7,7 @@ add_executable(gcmap_tests
   mesh/test_validate.cpp
   mesh/test_correspondence.cpp
   mesh/test_labeled_surface.cpp
+  mesh/test_planar_geometry.cpp
   io/test_formats.cpp
   io/test_real_data.cpp
   io/test_bad_input.cpp

@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "gcmap/errors.hpp"
+#include "gcmap/mesh/planar_geometry.hpp"
 
 namespace gcmap {
 
@@ -25,10 +26,6 @@ namespace {
 
 using Mat2 = Eigen::Matrix2d;
 using Vec2 = Eigen::Vector2d;
-
-double cross2(const Vec2& a, const Vec2& b) {
-  return a.x() * b.y() - a.y() * b.x();
-}
 
 // Smallest positive root of a t² + b t + c (c > 0: the face's doubled signed area now), or +∞.
 double smallest_positive_root(double a, double b, double c) {

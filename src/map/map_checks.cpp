@@ -7,14 +7,13 @@
 #include <vector>
 
 #include "gcmap/map/planar_map.hpp"
+#include "gcmap/mesh/planar_geometry.hpp"
 
 namespace gcmap {
 
 namespace {
 double signed_area(const Mesh& mesh, const Eigen::MatrixX2d& uv, int f) {
-  const Eigen::Vector2d p0 = uv.row(mesh.F(f, 0)), p1 = uv.row(mesh.F(f, 1)), p2 = uv.row(mesh.F(f, 2));
-  const Eigen::Vector2d e1 = p1 - p0, e2 = p2 - p0;
-  return 0.5 * (e1.x() * e2.y() - e1.y() * e2.x());
+  return 0.5 * face_signed_area2(mesh.F, uv, f);
 }
 }  // namespace
 
@@ -121,10 +120,7 @@ MapChecks check_map(const Mesh& mesh, const Eigen::MatrixX2d& uv, const Constrai
 std::vector<RegionFault> region_faults(const Mesh& ms, const Eigen::MatrixX2d& h, const ConstraintGraph& cgs) {
   const int nf = ms.num_faces();
   std::vector<double> a(nf);
-  for (int f = 0; f < nf; ++f) {
-    const Eigen::Vector2d p0 = h.row(ms.F(f, 0)), p1 = h.row(ms.F(f, 1)), p2 = h.row(ms.F(f, 2));
-    a[f] = 0.5 * ((p1 - p0).x() * (p2 - p0).y() - (p1 - p0).y() * (p2 - p0).x());
-  }
+  for (int f = 0; f < nf; ++f) a[f] = signed_area(ms, h, f);
   if (nf == 0) return {};
   // The same tests as check_map: sign relative to the face's size, then the area floors.
   std::vector<double> sorted = a;

@@ -16,6 +16,7 @@
 
 #include "gcmap/errors.hpp"
 #include "gcmap/io/read_file.hpp"
+#include "gcmap/mesh/planar_geometry.hpp"
 
 namespace gcmap::morph {
 namespace {
@@ -65,21 +66,6 @@ double signed_area2(const Eigen::MatrixX2d& p, const std::vector<int>& cycle) {
     a += p(i, 0) * p(j, 1) - p(j, 0) * p(i, 1);
   }
   return a;
-}
-
-// Whether segments pq and rs cross (share no endpoint; touching or overlapping counts as crossing).
-bool cross(const Eigen::Vector2d& p, const Eigen::Vector2d& q, const Eigen::Vector2d& r, const Eigen::Vector2d& s) {
-  auto orient = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
-    const double d = (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
-    return d > 0 ? 1 : (d < 0 ? -1 : 0);
-  };
-  auto on = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {  // c on segment ab
-    return std::min(a.x(), b.x()) <= c.x() && c.x() <= std::max(a.x(), b.x()) && std::min(a.y(), b.y()) <= c.y() &&
-           c.y() <= std::max(a.y(), b.y());
-  };
-  const int o1 = orient(p, q, r), o2 = orient(p, q, s), o3 = orient(r, s, p), o4 = orient(r, s, q);
-  if (o1 * o2 < 0 && o3 * o4 < 0) return true;
-  return (o1 == 0 && on(p, q, r)) || (o2 == 0 && on(p, q, s)) || (o3 == 0 && on(r, s, p)) || (o4 == 0 && on(r, s, q));
 }
 
 FeatureGraph frame_points(const Landmarks& l, int w, int h, int per_side, const std::string& which,
@@ -251,7 +237,8 @@ FeatureGraphPair pair_landmark_graph(const Landmarks& la, int wa, int ha, const 
     for (const auto& f : kept_required) {
       if (e[0] == f[0] || e[0] == f[1] || e[1] == f[0] || e[1] == f[1]) continue;
       for (const FeatureGraph* g : {&out.a, &out.b})
-        ok &= !cross(g->points.row(e[0]), g->points.row(e[1]), g->points.row(f[0]), g->points.row(f[1]));
+        ok &= !segments_intersect(g->points.row(e[0]), g->points.row(e[1]), g->points.row(f[0]),
+                                  g->points.row(f[1]));
     }
     if (ok) kept_required.push_back(e), cdt.insert_constraint(vh[e[0]], vh[e[1]]);
   }
@@ -276,8 +263,8 @@ FeatureGraphPair pair_landmark_graph(const Landmarks& la, int wa, int ha, const 
     for (size_t e = 0; e < m; ++e)
       for (size_t f = e + 2; f < m; ++f) {
         if (e == 0 && f == m - 1) continue;  // adjacent through the closing vertex
-        if (cross(g.points.row(c[e]), g.points.row(c[(e + 1) % m]), g.points.row(c[f]),
-                  g.points.row(c[(f + 1) % m])))
+        if (segments_intersect(g.points.row(c[e]), g.points.row(c[(e + 1) % m]), g.points.row(c[f]),
+                               g.points.row(c[(f + 1) % m])))
           return false;
       }
     return true;

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "gcmap/errors.hpp"
+#include "gcmap/mesh/planar_geometry.hpp"
 #include "gcmap/mesh/point_locator.hpp"
 
 namespace gcmap::morph {
@@ -110,12 +111,7 @@ ImageRegistration register_images(ImageMesh a, ImageMesh b, const MapOptions& op
     r.warped.row(v) = Eigen::RowVector2d::Zero();
     for (int k = 0; k < 3; ++k) r.warped.row(v) += bc[k] * ib.mesh.V.row(ib.mesh.F(f, k)).head<2>();
   }
-  r.warped_flips = 0;
-  for (int f = 0; f < ma.num_faces(); ++f) {
-    const Eigen::Vector2d p0 = r.warped.row(ma.F(f, 0)), p1 = r.warped.row(ma.F(f, 1)), p2 = r.warped.row(ma.F(f, 2));
-    const Eigen::Vector2d e1 = p1 - p0, e2 = p2 - p0;
-    if (e1.x() * e2.y() - e1.y() * e2.x() <= 0) ++r.warped_flips;
-  }
+  r.warped_flips = count_flipped_faces(ma.F, r.warped);
   r.seconds = std::chrono::duration<double>(clock::now() - t0).count();
   return r;
 }

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "gcmap/errors.hpp"
+#include "gcmap/mesh/planar_geometry.hpp"
 #include "gcmap/mesh/point_locator.hpp"
 
 namespace gcmap {
@@ -104,13 +105,8 @@ void zscore(Eigen::MatrixXd& x) {
   }
 }
 
-double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  return a.x() * b.y() - a.y() * b.x();
-}
-
 double area2(const Mesh& m, const Eigen::MatrixX2d& uv, int f) {
-  const Eigen::Vector2d a = uv.row(m.F(f, 0)), b = uv.row(m.F(f, 1)), c = uv.row(m.F(f, 2));
-  return cross2(b - a, c - a);
+  return face_signed_area2(m.F, uv, f);
 }
 
 // Per target vertex, the planar gradient of each feature column (area-weighted mean of its faces' gradients):
@@ -418,7 +414,7 @@ FeatureAlignment align_features(const Mesh& source, const Topology& ts, const st
   out.mismatch_before = mismatch(h0, S, T);
   out.mismatch_after = mismatch(out.h, S, T);
   for (int f = 0; f < source.num_faces(); ++f)
-    if (area2(source, out.h, f) <= 0 && area2(source, h0, f) > 0) ++out.flipped;
+    if (face_flipped(source.F, out.h, f) && !face_flipped(source.F, h0, f)) ++out.flipped;
   double sum = 0;
   for (int v : free_v) {
     const double d = (out.h.row(v) - h0.row(v)).norm();

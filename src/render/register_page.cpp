@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "gcmap/errors.hpp"
+#include "gcmap/mesh/planar_geometry.hpp"
 #include "gcmap/render/html_page.hpp"
 
 namespace gcmap {
@@ -26,14 +27,11 @@ Eigen::VectorXd registration_log_area_ratio(const Registration& r) {
 Eigen::VectorXd registration_flipped_vertices(const Registration& r) {
   const Eigen::MatrixX3i& F = r.source.surface.mesh.F;
   Eigen::VectorXd signed_area(F.rows());
-  for (int f = 0; f < F.rows(); ++f) {
-    const Eigen::RowVector2d p = r.h.row(F(f, 0)), q = r.h.row(F(f, 1)), s = r.h.row(F(f, 2));
-    signed_area[f] = (q - p).x() * (s - p).y() - (q - p).y() * (s - p).x();
-  }
-  const double sign = signed_area.sum() >= 0 ? 1.0 : -1.0;
+  for (int f = 0; f < F.rows(); ++f) signed_area[f] = face_signed_area2(F, r.h, f);
+  const int sign = signed_area.sum() >= 0 ? 1 : -1;  // the map's overall orientation
   Eigen::VectorXd flipped = Eigen::VectorXd::Zero(r.source.surface.mesh.num_vertices());
   for (int f = 0; f < F.rows(); ++f)
-    if (sign * signed_area[f] <= 0)
+    if (face_flipped(F, r.h, f, sign))
       for (int k = 0; k < 3; ++k) flipped[F(f, k)] = 1;
   return flipped;
 }
