@@ -83,6 +83,7 @@ set(GCMAP_SOURCES
   src/prepare/prepare_scan.cpp
   src/mesh/split_edges.cpp
   src/mesh/planar_geometry.cpp
+  src/mesh/shape_measures.cpp
   src/graph/graph_chains.cpp
   src/graph/atlas_graph.cpp
   src/graph/constraint_graph.cpp
@@ -107,7 +108,7 @@ set(GCMAP_SOURCES
   src/register/refine_graphs.cpp
   src/register/refine_merge.cpp
   src/register/refine_two_edged.cpp
-  src/register/sphere_correspondence.cpp
+  src/mesh/sphere_correspondence.cpp
   src/eval/dice.cpp
   src/eval/curvature.cpp
   src/eval/score_registration.cpp

@@ -38,6 +38,10 @@ target_compile_definitions(gcmap_tests PRIVATE
 add_dependencies(gcmap_tests gcmap_cli)
 gtest_discover_tests(gcmap_tests DISCOVERY_TIMEOUT 60 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
+# Includes go one way: every #include "gcmap/STAGE/..." in src/ and include/ against the order in the README.
+add_test(NAME layering
+  COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layering.py ${PROJECT_SOURCE_DIR})
+
 add_test(NAME nibabel_agreement
   COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/io/compare_nibabel.py --gcmap $<TARGET_FILE:gcmap_cli>
           --data ${PROJECT_SOURCE_DIR}/../shared/data)

@@ -16,9 +16,9 @@
 #include "gcmap/io/output_set.hpp"
 #include "gcmap/io/read_file.hpp"
 #include "gcmap/io/write_file.hpp"
+#include "gcmap/mesh/sphere_correspondence.hpp"
 #include "gcmap/mesh/topology.hpp"
 #include "gcmap/register/register_pair.hpp"
-#include "gcmap/register/sphere_correspondence.hpp"
 #include "gcmap/render/register_page.hpp"
 #include "gcmap/render/render_registration.hpp"
 

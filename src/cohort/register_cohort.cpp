@@ -25,6 +25,7 @@
 #include "gcmap/io/correspondence.hpp"
 #include "gcmap/io/formats.hpp"
 #include "gcmap/io/read_file.hpp"
+#include "gcmap/mesh/sphere_correspondence.hpp"
 #include "gcmap/mesh/topology.hpp"
 #include "gcmap/prepare/face_labels.hpp"
 #include "gcmap/register/compare_graphs.hpp"
@@ -32,7 +33,6 @@
 #include "gcmap/register/refine_graphs.hpp"
 #include "gcmap/register/register_pair.hpp"
 #include "gcmap/register/register_surfaces.hpp"
-#include "gcmap/register/sphere_correspondence.hpp"
 #include "gcmap/render/render_surface.hpp"
 
 namespace fs = std::filesystem;

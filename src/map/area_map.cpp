@@ -6,14 +6,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <tuple>
 #include <limits>
+#include <tuple>
 #include <unordered_map>
 
+#include "area_reweighting.hpp"
 #include "gcmap/errors.hpp"
 #include "gcmap/map/planar_map.hpp"
 #include "gcmap/map/weights.hpp"
-#include "region_solve.hpp"
 
 namespace gcmap {
 

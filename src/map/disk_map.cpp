@@ -3,7 +3,7 @@
 
 #include "gcmap/errors.hpp"
 #include "gcmap/map/planar_map.hpp"
-#include "region_solve.hpp"
+#include "gcmap/map/region_solve.hpp"
 
 namespace gcmap {
 

@@ -1,13 +1,13 @@
 // The intrinsic graph-constrained map (METHOD §3.3, dissertation §4.4.2, Algorithm 2).
 #include <Eigen/Sparse>
 #include <chrono>
-#include <tuple>
 #include <map>
+#include <tuple>
 
 #include "gcmap/errors.hpp"
 #include "gcmap/map/planar_map.hpp"
+#include "gcmap/map/region_solve.hpp"
 #include "gcmap/map/weights.hpp"
-#include "region_solve.hpp"
 
 namespace gcmap {
 

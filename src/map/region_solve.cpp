@@ -1,16 +1,15 @@
-#include "region_solve.hpp"
-
 #include <Eigen/Geometry>
 #include <Eigen/UmfPackSupport>
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <exception>
-#include <mutex>
 #include <map>
+#include <mutex>
 #include <numeric>
 #include <thread>
 
+#include "area_reweighting.hpp"
 #include "gcmap/errors.hpp"
 #include "gcmap/map/planar_map.hpp"
 #include "gcmap/map/weights.hpp"

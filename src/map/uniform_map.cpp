@@ -1,12 +1,12 @@
 // The uniform convex map of Chapter 3 (Algorithm 1): Tutte embedding of the graph, then constrained harmonic map.
 #include <Eigen/Sparse>
 #include <chrono>
-#include <tuple>
 #include <cmath>
+#include <tuple>
 
 #include "gcmap/errors.hpp"
 #include "gcmap/map/planar_map.hpp"
-#include "region_solve.hpp"
+#include "gcmap/map/region_solve.hpp"
 
 namespace gcmap {
 

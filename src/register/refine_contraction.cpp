@@ -4,8 +4,8 @@
 #include <array>
 #include <set>
 
+#include "gcmap/mesh/split_edges.hpp"
 #include "gcmap/prepare/clean_regions.hpp"
-#include "gcmap/prepare/split_edges.hpp"
 
 namespace gcmap::refine_detail {
 namespace {

@@ -12,13 +12,13 @@
 #include <set>
 #include <thread>
 
-#include "gcmap/cohort/attributes.hpp"
 #include "gcmap/errors.hpp"
 #include "gcmap/io/bytes.hpp"
 #include "gcmap/io/io.hpp"
 #include "gcmap/io/text_table.hpp"
+#include "gcmap/mesh/shape_measures.hpp"
+#include "gcmap/mesh/sphere_correspondence.hpp"
 #include "gcmap/prepare/prepare.hpp"
-#include "gcmap/register/sphere_correspondence.hpp"
 
 namespace fs = std::filesystem;
 

@@ -2,19 +2,19 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <random>
-#include <array>
 #include <functional>
 #include <map>
+#include <random>
 #include <set>
 
 #include "gcmap/errors.hpp"
 #include "gcmap/io/bytes.hpp"
 #include "gcmap/io/io.hpp"
-#include "gcmap/register/sphere_correspondence.hpp"
+#include "gcmap/mesh/sphere_correspondence.hpp"
 
 namespace gcmap {
 namespace {

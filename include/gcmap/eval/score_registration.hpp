@@ -9,10 +9,10 @@
 #include <vector>
 
 #include "gcmap/eval/dice.hpp"
+#include "gcmap/mesh/correspondence.hpp"
 #include "gcmap/mesh/labeled_surface.hpp"
 #include "gcmap/mesh/labels.hpp"
 #include "gcmap/prepare/prepare.hpp"
-#include "gcmap/register/register_surfaces.hpp"
 
 namespace gcmap {
 

@@ -7,6 +7,15 @@
 
 namespace gcmap {
 
+/// Where each source vertex lands on the target: a face of the (prepared) target mesh and barycentric
+/// coordinates
+/// (#V_source rows each). What registration and the sphere.reg baseline compute in the meshes they ran on;
+/// see SurfaceCorrespondence for the input indexing.
+struct Correspondence {
+  Eigen::VectorXi face;
+  Eigen::MatrixX3d bary;
+};
+
 /// Shapes: corners and weights have `source_vertices` rows. Row v is either mapped (corners: three distinct target
 /// vertex indices in [0, target_vertices), the target face `target_face[v]` when known, else -1; weights finite,
 /// ≥ 0, summing to 1) or unmapped (corners and target_face -1, weights 0), e.g. a medial-wall vertex that was cut

@@ -38,12 +38,6 @@ struct RegistrationOptions {
   bool keep_unrelaxed = false;  ///< also compose h before relaxation (Registration::unrelaxed), for comparison
 };
 
-/// Where each source vertex lands on the target: a face of the (prepared) target mesh and barycentric coordinates.
-struct Correspondence {
-  Eigen::VectorXi face;
-  Eigen::MatrixX3d bary;
-};
-
 /// h composed with φ2⁻¹: where the source lands, with the checks of h.
 struct RegistrationStage {
   Eigen::MatrixX2d h;

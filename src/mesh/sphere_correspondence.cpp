@@ -1,4 +1,4 @@
-#include "gcmap/register/sphere_correspondence.hpp"
+#include "gcmap/mesh/sphere_correspondence.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -12,11 +12,13 @@ namespace gcmap {
 Correspondence sphere_correspondence(const Mesh& src, const Mesh& tgt) {
   const int nf = tgt.num_faces();
   if (nf == 0) throw InvalidInputError("the target sphere has no faces");
-  // Unit directions of the target vertices; a uniform grid over [-1, 1]^3 holds the faces by their bounding boxes.
+  // Unit directions of the target vertices; a uniform grid over [-1, 1]^3 holds the faces by their bounding
+  // boxes.
   Eigen::MatrixX3d U(tgt.num_vertices(), 3);
   for (int v = 0; v < tgt.num_vertices(); ++v) {
     const double r = tgt.V.row(v).norm();
-    if (!(r > 0)) throw InvalidInputError("target sphere vertex " + std::to_string(v) + " lies at the centre");
+    if (!(r > 0))
+      throw InvalidInputError("target sphere vertex " + std::to_string(v) + " lies at the centre");
     U.row(v) = tgt.V.row(v) / r;
   }
   const int n = std::clamp(static_cast<int>(std::cbrt(nf / 2.0)), 4, 128);
@@ -25,7 +27,8 @@ Correspondence sphere_correspondence(const Mesh& src, const Mesh& tgt) {
   std::vector<std::array<int, 6>> box(nf);
   for (int f = 0; f < nf; ++f) {
     Eigen::Vector3d lo = U.row(tgt.F(f, 0)), hi = lo;
-    for (int k = 1; k < 3; ++k) lo = lo.cwiseMin(U.row(tgt.F(f, k)).transpose()), hi = hi.cwiseMax(U.row(tgt.F(f, k)).transpose());
+    for (int k = 1; k < 3; ++k)
+      lo = lo.cwiseMin(U.row(tgt.F(f, k)).transpose()), hi = hi.cwiseMax(U.row(tgt.F(f, k)).transpose());
     box[f] = {cell(lo.x()), cell(hi.x()), cell(lo.y()), cell(hi.y()), cell(lo.z()), cell(hi.z())};
     for (int x = box[f][0]; x <= box[f][1]; ++x)
       for (int y = box[f][2]; y <= box[f][3]; ++y)
@@ -40,9 +43,9 @@ Correspondence sphere_correspondence(const Mesh& src, const Mesh& tgt) {
         for (int y = box[f][2]; y <= box[f][3]; ++y)
           for (int z = box[f][4]; z <= box[f][5]; ++z) items[fill[(x * n + y) * n + z]++] = f;
   }
-  // Per face, the cross products of its corner directions: the candidate test is then three dot products (Cramer's
-  // rule, w_i ∝ q·(u_j × u_k)); the chosen face's coordinates are solved as before (LU), so the result does not
-  // depend on the shortcut except for ties on an edge, where either face is right.
+  // Per face, the cross products of its corner directions: the candidate test is then three dot products
+  // (Cramer's rule, w_i ∝ q·(u_j × u_k)); the chosen face's coordinates are solved as before (LU), so the
+  // result does not depend on the shortcut except for ties on an edge, where either face is right.
   std::vector<std::array<Eigen::Vector3d, 3>> cross(nf);
   std::vector<double> det(nf);
   for (int f = 0; f < nf; ++f) {
@@ -60,7 +63,8 @@ Correspondence sphere_correspondence(const Mesh& src, const Mesh& tgt) {
   c.bary.resize(src.num_vertices(), 3);
   for (int v = 0; v < src.num_vertices(); ++v) {
     const double r = src.V.row(v).norm();
-    if (!(r > 0)) throw InvalidInputError("source sphere vertex " + std::to_string(v) + " lies at the centre");
+    if (!(r > 0))
+      throw InvalidInputError("source sphere vertex " + std::to_string(v) + " lies at the centre");
     const Eigen::Vector3d q = src.V.row(v).transpose() / r;
     const int cx = cell(q.x()), cy = cell(q.y()), cz = cell(q.z());
     int best = -1;
@@ -69,7 +73,8 @@ Correspondence sphere_correspondence(const Mesh& src, const Mesh& tgt) {
       const int f = items[i];
       // q = M·w with w ≥ 0 means the ray through q crosses the face; w/Σw are barycentric coordinates.
       if (!(det[f] != 0)) continue;
-      Eigen::Vector3d w(q.dot(cross[f][0]) / det[f], q.dot(cross[f][1]) / det[f], q.dot(cross[f][2]) / det[f]);
+      Eigen::Vector3d w(q.dot(cross[f][0]) / det[f], q.dot(cross[f][1]) / det[f],
+                        q.dot(cross[f][2]) / det[f]);
       if (!(w.sum() > 0)) continue;
       w /= w.sum();
       if (w.minCoeff() > best_min) best_min = w.minCoeff(), best = f;
@@ -83,7 +88,8 @@ Correspondence sphere_correspondence(const Mesh& src, const Mesh& tgt) {
         if (w.minCoeff() > best_min) best_min = w.minCoeff(), best = items[i];
       }
     }
-    if (best < 0) throw InvalidInputError("source sphere vertex " + std::to_string(v) + " meets no target face");
+    if (best < 0)
+      throw InvalidInputError("source sphere vertex " + std::to_string(v) + " meets no target face");
     Eigen::Vector3d best_b = solve(best, q);
     best_b /= best_b.sum();
     best_b = best_b.cwiseMax(0.0);
@@ -95,8 +101,8 @@ Correspondence sphere_correspondence(const Mesh& src, const Mesh& tgt) {
 
 SurfaceCorrespondence sphere_surface_correspondence(const Mesh& source_sphere, const Mesh& target_sphere) {
   const Correspondence c = sphere_correspondence(source_sphere, target_sphere);
-  SurfaceCorrespondence out = SurfaceCorrespondence::unmapped(source_sphere.num_vertices(), target_sphere.num_vertices(),
-                                                              target_sphere.num_faces());
+  SurfaceCorrespondence out = SurfaceCorrespondence::unmapped(
+      source_sphere.num_vertices(), target_sphere.num_vertices(), target_sphere.num_faces());
   out.target_face = c.face;
   for (int v = 0; v < c.face.size(); ++v) out.corners.row(v) = target_sphere.F.row(c.face[v]);
   out.weights = c.bary;

@@ -1,0 +1,129 @@
+#!/usr/bin/env python3
+"""Includes go one way (README, "Library layout"): reads every #include "gcmap/..." / <gcmap/...> in src/ and
+include/ and fails when a file of one stage includes a header of a stage later than its own in STAGES, when a file
+includes the deprecated io/bytes.hpp outside the files listed for it, or when an allow-list entry no longer occurs.
+Also checks itself: a planted backwards include must be caught (--self-test)."""
+import argparse
+import os
+import re
+import sys
+import tempfile
+
+# The documented order: a stage may include its own headers and those of earlier stages only.
+STAGES = ["util", "mesh", "io", "graph", "prepare", "synth", "eval", "map", "register", "render", "cohort", "learn",
+          "morph"]
+
+# Arrows that still point backwards, each with the reason it is left (file, included header).
+ALLOWED = {}
+
+# Files owned by other work that still include the deprecated forwarding header io/bytes.hpp.
+BYTES_HPP_USERS = {
+    "src/cohort/learn/features.cpp",
+    "src/cohort/learn/learn_store_reader.cpp",
+    "src/cohort/learn/plots.cpp",
+    "src/morph/surface_graph.cpp",
+    "src/synth/synth_cohort.cpp",
+    "src/synth/synth_cortex.cpp",
+}
+
+INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]gcmap/([^>"]+)[>"]')
+
+
+def stage_of_header(rel):
+    """Stage of a header path below include/gcmap/ (e.g. 'cohort/learn/plots.hpp' -> 'learn'); None for
+    gcmap/errors.hpp and other top-level headers, which every stage may include."""
+    parts = rel.split("/")
+    if len(parts) < 2:
+        return None
+    if parts[0] == "cohort" and parts[1] in ("learn", "stats"):
+        return "learn"
+    return parts[0]
+
+
+def stage_of_file(root, path):
+    rel = os.path.relpath(path, root).replace(os.sep, "/")
+    parts = rel.split("/")
+    if parts[0] == "include" and len(parts) > 2 and parts[1] == "gcmap":
+        return stage_of_header("/".join(parts[2:])), rel
+    if parts[0] == "src" and len(parts) > 2:
+        return stage_of_header("/".join(parts[1:])), rel
+    return None, rel
+
+
+def check(root):
+    problems, seen_allowed, count = [], set(), 0
+    for top in ("src", "include"):
+        for folder, _, files in os.walk(os.path.join(root, top)):
+            for name in sorted(files):
+                if not name.endswith((".hpp", ".cpp", ".h")):
+                    continue
+                path = os.path.join(folder, name)
+                stage, rel = stage_of_file(root, path)
+                if stage is None:
+                    continue
+                if stage not in STAGES:
+                    problems.append(f"{rel}: stage '{stage}' is not in the documented order {STAGES}")
+                    continue
+                with open(path, encoding="utf-8", errors="replace") as f:
+                    for number, line in enumerate(f, 1):
+                        m = INCLUDE.match(line)
+                        if not m:
+                            continue
+                        count += 1
+                        header = m.group(1)
+                        if header == "io/bytes.hpp" and rel not in BYTES_HPP_USERS and rel != "include/gcmap/io/bytes.hpp":
+                            problems.append(f"{rel}:{number}: includes the deprecated gcmap/io/bytes.hpp; include "
+                                            "what it uses (io/read_file.hpp, io/write_file.hpp, ...)")
+                        to = stage_of_header(header)
+                        if to is None or to == stage:
+                            continue
+                        if to not in STAGES:
+                            problems.append(f"{rel}:{number}: includes gcmap/{header} of unknown stage '{to}'")
+                        elif STAGES.index(to) > STAGES.index(stage):
+                            if (rel, header) in ALLOWED:
+                                seen_allowed.add((rel, header))
+                            else:
+                                problems.append(f"{rel}:{number}: {stage} includes gcmap/{header} of the later "
+                                                f"stage {to} (order: {' < '.join(STAGES)})")
+    for entry in sorted(set(ALLOWED) - seen_allowed):
+        problems.append(f"allow-list entry no longer needed: {entry[0]} includes gcmap/{entry[1]}")
+    return problems, count
+
+
+def self_test():
+    """A planted backwards include (mesh -> register) and a stale allow-list entry must both be reported."""
+    with tempfile.TemporaryDirectory() as d:
+        os.makedirs(os.path.join(d, "src", "mesh"))
+        os.makedirs(os.path.join(d, "include", "gcmap", "register"))
+        with open(os.path.join(d, "src", "mesh", "x.cpp"), "w") as f:
+            f.write('#include "gcmap/register/y.hpp"\n#include <gcmap/io/z.hpp>\n')
+        with open(os.path.join(d, "include", "gcmap", "register", "y.hpp"), "w") as f:
+            f.write('#include "gcmap/mesh/mesh.hpp"\n#include "gcmap/errors.hpp"\n')
+        problems, count = check(d)
+        assert count == 4, count
+        assert len(problems) == 2 and "mesh includes gcmap/register/y.hpp" in problems[0] \
+            and "gcmap/io/z.hpp" in problems[1], problems
+        ALLOWED[("src/mesh/x.cpp", "register/y.hpp")] = "planted"
+        ALLOWED[("src/mesh/gone.cpp", "register/y.hpp")] = "stale"
+        try:
+            problems, _ = check(d)
+        finally:
+            del ALLOWED[("src/mesh/x.cpp", "register/y.hpp")]
+            del ALLOWED[("src/mesh/gone.cpp", "register/y.hpp")]
+        assert len(problems) == 2 and "no longer needed" in problems[1], problems
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("root", help="the repository (with src/ and include/)")
+    args = ap.parse_args()
+    self_test()
+    problems, count = check(args.root)
+    for p in problems:
+        print(p)
+    print(f"{count} gcmap includes read; {len(problems)} against the order {' < '.join(STAGES)}")
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
