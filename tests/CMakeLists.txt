@@ -14,9 +14,11 @@ add_executable(gcmap_tests
   io/test_faults.cpp
   prepare/test_prepare.cpp
   prepare/test_prepare_scan.cpp
+  graph/test_graph.cpp
   synth/test_synth.cpp
   map/test_maps.cpp
   map/test_injective_spread.cpp
+  eval/test_eval.cpp
   register/test_compare.cpp
   register/test_register.cpp
   register/test_register_pair.cpp

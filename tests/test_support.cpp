@@ -1,19 +1,20 @@
 #include "test_support.hpp"
 
+#include <fcntl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
-#include <fcntl.h>
 #include <unistd.h>
 
-#include <csignal>
-
 #include <array>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <sstream>
+
+#include "gcmap/prepare/prepare.hpp"
 
 namespace fs = std::filesystem;
 
@@ -157,6 +158,20 @@ Mesh planar_grid(int n) {
       m.F.row(t++) << a, d, c;
     }
   return m;
+}
+
+LabeledSurface planar_labelled_grid(int n) {
+  const Mesh m = planar_grid(n);
+  Eigen::VectorXi vl(m.V.rows());
+  for (int v = 0; v < m.V.rows(); ++v) {
+    const double x = m.V(v, 0), y = m.V(v, 1);
+    vl[v] = x < 0.34 ? 1 : (x < 0.67 ? (y < 0.5 ? 2 : 3) : 4);
+  }
+  Labels l;
+  l.ids = vl;
+  l.table.entries = {make_label_entry(1, "a"), make_label_entry(2, "b"), make_label_entry(3, "c"),
+                     make_label_entry(4, "d")};
+  return prepare_labeled_surface(m, l).surface;
 }
 
 std::string read_text(const std::string& path) {

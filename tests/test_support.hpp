@@ -4,11 +4,12 @@
 
 #include <functional>
 #include <optional>
-
-#include "gcmap/errors.hpp"
-#include "gcmap/mesh/mesh.hpp"
 #include <string>
 #include <vector>
+
+#include "gcmap/errors.hpp"
+#include "gcmap/mesh/labeled_surface.hpp"
+#include "gcmap/mesh/mesh.hpp"
 
 namespace gcmap::test {
 
@@ -29,6 +30,10 @@ struct TempDir {
 
 /// The unit square as an n×n grid of quads split into counter-clockwise triangles (vertex (j, i) at index i(n+1)+j).
 Mesh planar_grid(int n);
+/// planar_grid(n) labelled in four regions (stripes x < 0.34: "a", x > 0.67: "d", between them "b" below y =
+/// 0.5 and "c" above) and prepared: a disk whose atlas graph has 6 nodes and 9 edges (counted by hand in
+/// tests/graph/).
+LabeledSurface planar_labelled_grid(int n);
 
 struct CliResult {
   int exit_code;

@@ -9,7 +9,6 @@
 #include <map>
 
 #include "gcmap/errors.hpp"
-#include "gcmap/graph/atlas_graph.hpp"
 #include "gcmap/io/io.hpp"
 #include "gcmap/map/map_surface.hpp"
 #include "gcmap/prepare/prepare.hpp"
@@ -122,20 +121,6 @@ void expect_good_map(const SurfaceMap& m, const std::string& what) {
   }
 }
 
-// Planar grid disk with a few regions (vertical stripes plus a centre square).
-LabeledSurface planar_labelled_grid(int n) {
-  const Mesh m = test::planar_grid(n);
-  Eigen::VectorXi vl(m.V.rows());
-  for (int v = 0; v < m.V.rows(); ++v) {
-    const double x = m.V(v, 0), y = m.V(v, 1);
-    vl[v] = x < 0.34 ? 1 : (x < 0.67 ? (y < 0.5 ? 2 : 3) : 4);
-  }
-  Labels l;
-  l.ids = vl;
-  l.table.entries = {make_label_entry(1, "a"), make_label_entry(2, "b"), make_label_entry(3, "c"), make_label_entry(4, "d")};
-  return prepare_labeled_surface(m, l).surface;
-}
-
 }  // namespace
 
 TEST(Maps, EveryShippedParcellationBothMethods) {
@@ -158,32 +143,6 @@ TEST(Maps, EveryShippedParcellationBothMethods) {
       expect_good_map(sm, lab + " " + map_method_name(m));
     }
   }
-}
-
-TEST(Maps, DesikanKillianyGraphFigures) {
-  GCMAP_DATA_OR_SKIP(root);
-  const auto s = io::read_surface(root + "/fsaverage5/surf/lh.white");
-  const PreparedSurface p = prepare_labeled_surface(s.mesh, io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot"));
-  const Topology t(p.surface.mesh);
-  const ConnectivityStats st = connectivity_stats(extract_atlas_graph(p.surface.mesh, t, p.surface.face_labels));
-  EXPECT_EQ(st.regions, 34);
-  // Regression bound, not a reference: this code measured 66 nodes (and 99 edges). The reference is Euler's formula
-  // for the planar graph with the outside as one more face: nodes − edges + (regions + 1) = 2.
-  EXPECT_GE(st.nodes, 60);
-  EXPECT_LE(st.nodes, 80);
-  EXPECT_EQ(st.nodes - st.edges + st.regions + 1, 2) << st.nodes << " nodes, " << st.edges << " edges";
-  // Destrieux: S_orbital-H_Shaped is a two-edged region; it must be handled.
-  const PreparedSurface d = prepare_labeled_surface(s.mesh, io::read_labels(root + "/fsaverage5/label/lh.aparc-a2009s_mics.annot"));
-  const Topology td(d.surface.mesh);
-  const AtlasGraph gd = extract_atlas_graph(d.surface.mesh, td, d.surface.face_labels);
-  const int h = gd.region_index(d.surface.table.find("S_orbital-H_Shaped")->id);
-  ASSERT_GE(h, 0);
-  EXPECT_EQ(gd.regions[h].kind, RegionKind::TwoNodes);
-  const ConstraintGraph cg = build_constraint_graph(d.surface.mesh, td, d.surface.face_labels, d.surface.table);
-  EXPECT_TRUE(connectivity_stats(cg.graph).three_connected());
-  bool released = false;
-  for (const auto& m : cg.merges) released |= m.label == gd.regions[h].label;
-  EXPECT_TRUE(released);
 }
 
 TEST(Maps, GeneratedBrainsAcrossResolutions) {
@@ -284,29 +243,13 @@ TEST(Maps, InvariantUnderRigidMotionAndScaling) {
 }
 
 TEST(Maps, SmallPlanarGridWithFourRegions) {
-  const LabeledSurface s = planar_labelled_grid(12);
+  const LabeledSurface s = test::planar_labelled_grid(12);
   for (MapMethod m : {MapMethod::Uniform, MapMethod::Intrinsic, MapMethod::Area})
     expect_good_map(map_labeled_surface(s, m), map_method_name(m));
 }
 
-TEST(Maps, HandCountedGraphOfTheFourRegionGrid) {
-  // Independent reference for the graph stage: the grid's regions (left stripe 1, middle 2 below / 3 above, right
-  // stripe 4) counted by hand. Nodes: where 1, 2, 3 meet and where 2, 3, 4 meet, and the four points where the stripe
-  // borders reach the outer boundary: 6. Edges: 1|2, 1|3, 2|3, 2|4, 3|4 inside and one boundary edge per region: 9.
-  const LabeledSurface s = planar_labelled_grid(12);
-  const Topology t(s.mesh);
-  const AtlasGraph g = extract_atlas_graph(s.mesh, t, s.face_labels);
-  EXPECT_EQ(g.nodes.size(), 6u);
-  EXPECT_EQ(g.edges.size(), 9u);
-  EXPECT_EQ(g.regions.size(), 4u);
-  int boundary_edges = 0;
-  for (const GraphEdge& e : g.edges) boundary_edges += e.on_boundary();
-  EXPECT_EQ(boundary_edges, 4);
-  for (const GraphRegion& r : g.regions) EXPECT_EQ(r.kind, RegionKind::Good) << r.label;
-}
-
 TEST(Maps, OneRegionOrNoGraphIsAClearError) {
-  LabeledSurface s = planar_labelled_grid(8);
+  LabeledSurface s = test::planar_labelled_grid(8);
   s.face_labels.setConstant(2);
   try {
     map_labeled_surface(s, MapMethod::Intrinsic);
@@ -315,7 +258,7 @@ TEST(Maps, OneRegionOrNoGraphIsAClearError) {
     EXPECT_NE(std::string(e.what()).find("single region"), std::string::npos) << e.what();
   }
   // Two regions split by a line from boundary to boundary: two-edged regions, nothing left after release.
-  LabeledSurface two = planar_labelled_grid(8);
+  LabeledSurface two = test::planar_labelled_grid(8);
   for (int f = 0; f < two.mesh.num_faces(); ++f) {
     const double x = (two.mesh.V(two.mesh.F(f, 0), 0) + two.mesh.V(two.mesh.F(f, 1), 0) + two.mesh.V(two.mesh.F(f, 2), 0)) / 3;
     two.face_labels[f] = x < 0.5 ? 1 : 4;
@@ -421,7 +364,7 @@ TEST(Maps, AreaMapKeepsAreasOnRealParcellations) {
 TEST(Maps, AreaMapOnARectangleKeepsItsCorners) {
   // Rectangle domain with the four boundary nodes of the grid as its corners: corners where the intrinsic map puts
   // them, every side straight, the regions convex, less area distortion.
-  const LabeledSurface s = planar_labelled_grid(16);
+  const LabeledSurface s = test::planar_labelled_grid(16);
   const ConstrainedSurface c = constrain_surface(s);
   MapOptions o;
   o.domain = MapDomain::Rectangle;
