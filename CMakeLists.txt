@@ -56,7 +56,14 @@ set(GCMAP_SOURCES
   src/mesh/point_locator.cpp
   src/mesh/label_space.cpp
   src/mesh/insert_points.cpp
-  src/io/bytes.cpp
+  src/io/cursor.cpp
+  src/io/file_names.cpp
+  src/io/limits.cpp
+  src/io/read_file.cpp
+  src/io/temporaries.cpp
+  src/io/write_file.cpp
+  src/util/number_format.cpp
+  src/util/text_encoding.cpp
   src/io/freesurfer.cpp
   src/io/gifti.cpp
   src/io/obj.cpp
@@ -75,6 +82,8 @@ set(GCMAP_SOURCES
   src/prepare/prepare.cpp
   src/prepare/prepare_scan.cpp
   src/mesh/split_edges.cpp
+  src/mesh/planar_geometry.cpp
+  src/mesh/shape_measures.cpp
   src/graph/graph_chains.cpp
   src/graph/atlas_graph.cpp
   src/graph/constraint_graph.cpp
@@ -94,8 +103,12 @@ set(GCMAP_SOURCES
   src/register/align_features.cpp
   src/register/register_pair.cpp
   src/register/register_surfaces.cpp
+  src/register/refine_common.cpp
+  src/register/refine_contraction.cpp
   src/register/refine_graphs.cpp
-  src/register/sphere_correspondence.cpp
+  src/register/refine_merge.cpp
+  src/register/refine_two_edged.cpp
+  src/mesh/sphere_correspondence.cpp
   src/eval/dice.cpp
   src/eval/curvature.cpp
   src/eval/score_registration.cpp

@@ -7,15 +7,18 @@ add_executable(gcmap_tests
   mesh/test_validate.cpp
   mesh/test_correspondence.cpp
   mesh/test_labeled_surface.cpp
+  mesh/test_planar_geometry.cpp
   io/test_formats.cpp
   io/test_real_data.cpp
   io/test_bad_input.cpp
   io/test_faults.cpp
   prepare/test_prepare.cpp
   prepare/test_prepare_scan.cpp
+  graph/test_graph.cpp
   synth/test_synth.cpp
   map/test_maps.cpp
   map/test_injective_spread.cpp
+  eval/test_eval.cpp
   register/test_compare.cpp
   register/test_register.cpp
   register/test_register_pair.cpp
@@ -37,6 +40,10 @@ target_compile_definitions(gcmap_tests PRIVATE
   GCMAP_CLI="$<TARGET_FILE:gcmap_cli>")
 add_dependencies(gcmap_tests gcmap_cli)
 gtest_discover_tests(gcmap_tests DISCOVERY_TIMEOUT 60 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+
+# Includes go one way: every #include "gcmap/STAGE/..." in src/ and include/ against the order in the README.
+add_test(NAME layering
+  COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layering.py ${PROJECT_SOURCE_DIR})
 
 add_test(NAME nibabel_agreement
   COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/io/compare_nibabel.py --gcmap $<TARGET_FILE:gcmap_cli>

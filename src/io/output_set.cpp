@@ -12,7 +12,8 @@
 #include <set>
 
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/temporaries.hpp"
+#include "gcmap/io/write_file.hpp"
 
 namespace gcmap::io {
 

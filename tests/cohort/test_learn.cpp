@@ -17,8 +17,8 @@
 #include "gcmap/cohort/learn/select.hpp"
 #include "gcmap/cohort/learn/validate.hpp"
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
 #include "gcmap/io/io.hpp"
+#include "gcmap/io/write_file.hpp"
 #include "gcmap/synth/synth_cohort.hpp"
 #include "test_support.hpp"
 
