@@ -9,11 +9,13 @@
 #include <vector>
 
 #include "gcmap/mesh/labeled_surface.hpp"
+#include "gcmap/mesh/planar_geometry.hpp"
 
 namespace gcmap::morph::detail {
 
+// Twice the signed area of abc (the one planar-geometry header's; a value, since the cut measures distances).
 inline double orient(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
-  return (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
+  return signed_area2(a, b, c);
 }
 
 // Vertices appended as affine combinations of existing ones (3D position, uv and prolongation row alike).

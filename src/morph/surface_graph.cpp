@@ -15,7 +15,7 @@
 
 #include "gcmap/errors.hpp"
 #include "gcmap/graph/split_chords.hpp"
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/read_file.hpp"
 #include "gcmap/map/injective_spread.hpp"
 #include "gcmap/map/planar_map.hpp"
 #include "gcmap/mesh/topology.hpp"

@@ -13,7 +13,9 @@
 #include <thread>
 
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/read_file.hpp"
+#include "gcmap/io/write_file.hpp"
+#include "gcmap/util/number_format.hpp"
 #include "gcmap/io/io.hpp"
 #include "gcmap/io/text_table.hpp"
 #include "gcmap/mesh/shape_measures.hpp"
@@ -87,7 +89,7 @@ struct FieldModel {
   double offset = 0;
 };
 
-std::string csv_number(double x) { return io::format_double(x); }
+std::string csv_number(double x) { return util::format_double(x); }
 
 }  // namespace
 

@@ -12,7 +12,8 @@
 #include <set>
 
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/write_file.hpp"
+#include "gcmap/util/number_format.hpp"
 #include "gcmap/io/io.hpp"
 #include "gcmap/mesh/sphere_correspondence.hpp"
 
@@ -562,8 +563,8 @@ std::vector<std::string> write_synth_subject(const std::string& dir, const Synth
     std::string csv = "base_sphere_x,base_sphere_y,base_sphere_z,base_x,base_y,base_z\n";
     csv.reserve(csv.size() + 120 * subject->truth_sphere.rows());
     for (int v = 0; v < subject->truth_sphere.rows(); ++v) {
-      for (int k = 0; k < 3; ++k) csv += io::format_double(subject->truth_sphere(v, k)) + ',';
-      for (int k = 0; k < 3; ++k) csv += io::format_double(subject->truth_points(v, k)) + (k < 2 ? "," : "\n");
+      for (int k = 0; k < 3; ++k) csv += util::format_double(subject->truth_sphere(v, k)) + ',';
+      for (int k = 0; k < 3; ++k) csv += util::format_double(subject->truth_points(v, k)) + (k < 2 ? "," : "\n");
     }
     io::write_file_atomic(dir + "/truth.csv", csv);
     written.push_back(dir + "/truth.csv");

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Includes go one way (README, "Library layout"): reads every #include "gcmap/..." / <gcmap/...> in src/ and
 include/ and fails when a file of one stage includes a header of a stage later than its own in STAGES, when a file
-includes the deprecated io/bytes.hpp outside the files listed for it, or when an allow-list entry no longer occurs.
+includes the removed io/bytes.hpp, or when an allow-list entry no longer occurs.
 Also checks itself: a planted backwards include must be caught (--self-test)."""
 import argparse
 import os
@@ -16,15 +16,9 @@ STAGES = ["util", "mesh", "io", "graph", "prepare", "synth", "eval", "map", "reg
 # Arrows that still point backwards, each with the reason it is left (file, included header).
 ALLOWED = {}
 
-# Files owned by other work that still include the deprecated forwarding header io/bytes.hpp.
-BYTES_HPP_USERS = {
-    "src/cohort/learn/features.cpp",
-    "src/cohort/learn/learn_store_reader.cpp",
-    "src/cohort/learn/plots.cpp",
-    "src/morph/surface_graph.cpp",
-    "src/synth/synth_cohort.cpp",
-    "src/synth/synth_cortex.cpp",
-}
+# The grab-bag io/bytes.hpp is gone (split into io/read_file, write_file, temporaries, file_names, cursor and
+# util/number_format, text_encoding); no file may bring it back.
+BYTES_HPP_USERS = set()
 
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]gcmap/([^>"]+)[>"]')
 
@@ -72,7 +66,7 @@ def check(root):
                         count += 1
                         header = m.group(1)
                         if header == "io/bytes.hpp" and rel not in BYTES_HPP_USERS and rel != "include/gcmap/io/bytes.hpp":
-                            problems.append(f"{rel}:{number}: includes the deprecated gcmap/io/bytes.hpp; include "
+                            problems.append(f"{rel}:{number}: includes the removed gcmap/io/bytes.hpp; include "
                                             "what it uses (io/read_file.hpp, io/write_file.hpp, ...)")
                         to = stage_of_header(header)
                         if to is None or to == stage:

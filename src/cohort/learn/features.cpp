@@ -9,7 +9,9 @@
 
 #include "gcmap/cohort/learn/group_stats.hpp"
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/read_file.hpp"
+#include "gcmap/io/write_file.hpp"
+#include "gcmap/util/number_format.hpp"
 
 namespace gcmap::learn {
 
@@ -403,7 +405,7 @@ void write_feature_csv(const std::string& path, const FeatureSet& f, const Eigen
   out += "\n";
   for (Eigen::Index i = 0; i < f.X.rows(); ++i) {
     out += (static_cast<size_t>(i) < f.ids.size() ? f.ids[static_cast<size_t>(i)] : std::to_string(i)) + "," + std::to_string(y(i));
-    for (Eigen::Index j = 0; j < f.X.cols(); ++j) out += "," + io::format_double(f.X(i, j));
+    for (Eigen::Index j = 0; j < f.X.cols(); ++j) out += "," + util::format_double(f.X(i, j));
     out += "\n";
   }
   io::write_file_atomic(path, out);

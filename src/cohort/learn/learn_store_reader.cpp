@@ -6,7 +6,7 @@
 #include <memory>
 
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/temporaries.hpp"
 #include "gcmap/io/limits.hpp"
 
 namespace gcmap::learn {

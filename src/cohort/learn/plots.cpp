@@ -9,7 +9,8 @@
 
 #include "../../render/cairo_output.hpp"
 #include "gcmap/errors.hpp"
-#include "gcmap/io/bytes.hpp"
+#include "gcmap/io/file_names.hpp"
+#include "gcmap/io/temporaries.hpp"
 
 namespace gcmap::learn {
 
