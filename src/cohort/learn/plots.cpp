@@ -49,12 +49,31 @@ void plot_lines(const std::string& path, const std::vector<Series>& series, cons
   const bool png = io::ends_with(name, ".png");
   if (!png && !io::ends_with(name, ".svg")) throw IoError(path + ": charts are written as .png or .svg");
   const std::string tmp = io::temp_path_for(path);
-  const int W = o.width, H = o.height;
+  // The legend's width: its widest label (in the legend's font, measured before the canvas is made), so that no
+  // label runs past the picture. More than six series do not fit in the plot's lower right without covering the
+  // curves: the legend then gets a column of its own to the right of the plot.
+  double legend_w = 0;
+  {
+    cairo_surface_t* probe = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, 1, 1);
+    cairo_t* pc = cairo_create(probe);
+    cairo_select_font_face(pc, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    cairo_set_font_size(pc, 12);
+    for (const auto& se : series) {
+      cairo_text_extents_t ext;
+      cairo_text_extents(pc, se.label.c_str(), &ext);
+      legend_w = std::max(legend_w, ext.x_advance);
+    }
+    cairo_destroy(pc);
+    cairo_surface_destroy(probe);
+  }
+  const bool legend_aside = series.size() > 6;
+  const double aside_w = legend_aside ? legend_w + 50 : 0;
+  const int W = o.width + static_cast<int>(std::ceil(aside_w)), H = o.height;
   cairo_surface_t* surf = png ? cairo_image_surface_create(CAIRO_FORMAT_ARGB32, W, H) : cairo_svg_surface_create(tmp.c_str(), W, H);
   cairo_t* cr = cairo_create(surf);
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_paint(cr);
-  const double L = 70, R = 20, T = 40, B = 60;
+  const double L = 70, R = 20 + aside_w, T = 40, B = 60;
   const double pw = W - L - R, ph = H - T - B;
   auto X = [&](double x) { return L + (x - o.x0) / (o.x1 - o.x0) * pw; };
   auto Y = [&](double y) { return T + ph - (y - o.y0) / (o.y1 - o.y0) * ph; };
@@ -92,19 +111,18 @@ void plot_lines(const std::string& path, const std::vector<Series>& series, cons
     cairo_stroke(cr);
     cairo_set_dash(cr, nullptr, 0, 0);
   }
-  // The legend's width: its widest label (in the current font), so that no label runs past the plot's right
-  // edge.
-  double legend_w = 0;
-  for (const auto& se : series) {
-    cairo_text_extents_t ext;
-    cairo_text_extents(cr, se.label.c_str(), &ext);
-    legend_w = std::max(legend_w, ext.x_advance);
-  }
-  const double legend_x = std::max(L + 8.0, L + pw - legend_w - 34);
+  const double legend_x = legend_aside ? L + pw + 20 : std::max(L + 8.0, L + pw - legend_w - 34);
+  // Rows 20 px apart, closer when many series share the column.
+  const double row = legend_aside ? std::min(20.0, ph / static_cast<double>(series.size())) : 20.0;
   for (size_t s = 0; s < series.size(); ++s) {
+    // Six colours; past them the same colours dashed, then dotted, then dash-dotted, so no two series look alike.
     const double* c = kPalette[s % 6];
+    static const double kDashes[][4] = {{0, 0, 0, 0}, {7, 4, 0, 0}, {2, 3, 0, 0}, {7, 3, 2, 3}};
+    static const int kDashCount[] = {0, 2, 2, 4};
+    const int style = static_cast<int>((s / 6) % 4);
     cairo_set_source_rgb(cr, c[0], c[1], c[2]);
     cairo_set_line_width(cr, 2.2);
+    cairo_set_dash(cr, kDashes[style], kDashCount[style], 0);
     bool started = false;
     for (size_t i = 0; i < series[s].x.size() && i < series[s].y.size(); ++i) {
       if (!std::isfinite(series[s].y[i])) continue;
@@ -113,10 +131,13 @@ void plot_lines(const std::string& path, const std::vector<Series>& series, cons
       started = true;
     }
     cairo_stroke(cr);
-    // Legend, lower right.
-    const double ly = T + ph - 16 - 20.0 * static_cast<double>(series.size() - 1 - s);
-    cairo_rectangle(cr, legend_x, ly - 9, 18, 4);
-    cairo_fill(cr);
+    // Legend: lower right in the plot, or top down in its own column; the swatch drawn in the series' style.
+    const double ly = legend_aside ? T + row * (static_cast<double>(s) + 0.8)
+                                   : T + ph - 16 - row * static_cast<double>(series.size() - 1 - s);
+    cairo_move_to(cr, legend_x, ly - 7);
+    cairo_line_to(cr, legend_x + 18, ly - 7);
+    cairo_stroke(cr);
+    cairo_set_dash(cr, nullptr, 0, 0);
     cairo_set_source_rgb(cr, 0, 0, 0);
     cairo_move_to(cr, legend_x + 24, ly - 3);
     cairo_show_text(cr, series[s].label.c_str());
