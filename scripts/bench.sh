@@ -4,9 +4,21 @@ set -euo pipefail
 build=${1:-build-bench}
 py=${GCMAP_PYTHON:-$(sed -n "s/^GCMAP_PYTHON:[A-Z]*=//p" "$build/CMakeCache.txt")}  # CMake GCMAP_PYTHON
 "$build/bench/gcmap_bench" --benchmark_counters_tabular=true
-"$build/bench/gcmap_bench_map" --benchmark_counters_tabular=true
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+"$build/bench/gcmap_bench_map" --benchmark_counters_tabular=true --benchmark_out="$tmp/map.json" --benchmark_out_format=json
+# Issue 27: the map stage against CGAL's mean-value parameterization of the same disk, in the same run.
+"$py" - "$tmp/map.json" <<'PY'
+import json, sys
+b = {x["name"]: x for x in json.load(open(sys.argv[1]))["benchmarks"] if x.get("run_type", "iteration") == "iteration"}
+ours = b.get("BM_IntrinsicMap/150000")
+for peer in ("BM_CgalMeanValueUmfpack/150000", "BM_CgalMeanValueUmfpackOurSettings/150000"):
+    if ours and peer in b:
+        print(f"intrinsic map / {peer.split('/')[0][3:]}: {ours['real_time']:.1f} / {b[peer]['real_time']:.1f} "
+              f"{ours['time_unit']} = {ours['real_time'] / b[peer]['real_time']:.2f}")
+if not any(p in b for p in ("BM_CgalMeanValueUmfpack/150000",)):
+    print("CGAL peer not built (GCMAP_BENCH_CGAL off): no ratio")
+PY
 timed() {
   local what=$1; shift
   /usr/bin/time -f "%e %M" -o "$tmp/time" "$@" >/dev/null
@@ -20,7 +32,7 @@ timed "gcmap prepare 150k hemisphere (CLI, incl. I/O)" "$build/gcmap" prepare "$
   --labels "$tmp/s150k/base/label/lh.aparc.annot" -o "$tmp/p.ply"
 echo
 echo "scaling of 'gcmap map --method intrinsic' (CLI: read, prepare, map, checks, write, pictures):"
-for n in 10000 100000 1000000; do
+for n in 10000 100000 1000000 3000000; do
   "$build/gcmap" synth -o "$tmp/m$n" --vertices $n >/dev/null
   timed "map, $n vertices" "$build/gcmap" map "$tmp/m$n/base/surf/lh.white" --labels "$tmp/m$n/base/label/lh.aparc.annot" \
     --method intrinsic -o "$tmp/m$n.ply"
