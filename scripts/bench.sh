@@ -10,7 +10,9 @@ trap 'rm -rf "$tmp"' EXIT
 # Issue 27: the map stage against CGAL's mean-value parameterization of the same disk, in the same run.
 "$py" - "$tmp/map.json" <<'PY'
 import json, sys
-b = {x["name"]: x for x in json.load(open(sys.argv[1]))["benchmarks"] if x.get("run_type", "iteration") == "iteration"}
+# Names as "BM_IntrinsicMap/150000/min_time:3.000": keyed without the run settings.
+b = {x["name"].split("/min_time")[0]: x for x in json.load(open(sys.argv[1]))["benchmarks"]
+     if x.get("run_type", "iteration") == "iteration"}
 ours = b.get("BM_IntrinsicMap/150000")
 for peer in ("BM_CgalMeanValueUmfpack/150000", "BM_CgalMeanValueUmfpackOurSettings/150000"):
     if ours and peer in b:
