@@ -11,6 +11,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <exception>
 #include <limits>
 #include <map>
@@ -476,18 +477,41 @@ std::vector<RegionSpreadReport> spread_map_regions(const Mesh& mesh, const Const
     const auto it = index.find(cg.face_regions[f]);
     group[f] = it == index.end() ? -1 : it->second;
   }
+  // Auto: when no region has a flipped face or one below the trigger (the usual case), nothing below is needed —
+  // one pass over the faces decides it (at 1M vertices the full set-up cost 0.3 s for a map it left alone).
+  if (mode == MapSpread::Auto) {
+    const double median = median_face_area(mesh.F, uv);
+    std::vector<char> has(label_of.size(), 0);
+    bool any = false;
+    for (int f = 0; f < nf && !any; ++f) {
+      if (group[f] < 0) continue;
+      has[group[f]] = 1;
+      const Vec2 p0 = uv.row(mesh.F(f, 0)), p1 = uv.row(mesh.F(f, 1)), p2 = uv.row(mesh.F(f, 2));
+      const double a = 0.5 * cross2(p1 - p0, p2 - p0);
+      any = !(a > 0) || a < kSpreadTriggerOfMedian * median;
+    }
+    if (!any) {
+      if (checked) *checked = static_cast<int>(std::count(has.begin(), has.end(), 1));
+      return out;
+    }
+  }
   std::vector<char> fixed(nv, 0);
   for (int v = 0; v < nv; ++v) fixed[v] = cg.graph.chains.on_graph[v];
   // Boundary vertices: on a boundary edge (used by one face).
-  {
-    std::map<std::pair<int, int>, int> use;
+  {  // Sorted edge keys, not a map: at 1M vertices the map took 1 s of a check that spread nothing.
+    std::vector<std::uint64_t> keys(static_cast<size_t>(3) * nf);
     for (int f = 0; f < nf; ++f)
       for (int k = 0; k < 3; ++k) {
-        const int a = mesh.F(f, k), b = mesh.F(f, (k + 1) % 3);
-        ++use[{std::min(a, b), std::max(a, b)}];
+        const std::uint64_t a = static_cast<std::uint32_t>(mesh.F(f, k)), b = static_cast<std::uint32_t>(mesh.F(f, (k + 1) % 3));
+        keys[3 * static_cast<size_t>(f) + k] = std::min(a, b) << 32 | std::max(a, b);
       }
-    for (const auto& [e, n] : use)
-      if (n == 1) fixed[e.first] = fixed[e.second] = 1;
+    std::sort(keys.begin(), keys.end());
+    for (size_t i = 0; i < keys.size();) {
+      size_t j = i + 1;
+      while (j < keys.size() && keys[j] == keys[i]) ++j;
+      if (j - i == 1) fixed[keys[i] >> 32] = fixed[keys[i] & 0xffffffffu] = 1;
+      i = j;
+    }
   }
   InjectiveSpreadOptions o;
   o.threads = threads;
