@@ -123,13 +123,33 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
   };
   orient(pt);
   const auto t1 = clock::now();
+  // The automatic design's boundary nodes (8) are placed on each rim by its own arc length; two scans of very
+  // different extent can then admit no straight-line graph planar in both disk maps with an edge at every node
+  // (james.obj onto template.ply with 5 landmarks: boundary node 0 kept no edge). Fewer boundary nodes are tried
+  // before refusing; a given graph (a file, ibug68) is used as it is.
+  const bool automatic = !(o.graph == "ibug68" || (o.graph.empty() && L == 68)) && (o.graph.empty() || o.graph == "auto");
+  const auto register_with_design = [&](PreparedFace a, PreparedFace b) {
+    const std::vector<int> counts = automatic ? std::vector<int>{out.design.boundary_nodes, 6, 4, 3}
+                                              : std::vector<int>{out.design.boundary_nodes};
+    for (size_t i = 0;; ++i) {
+      SurfaceGraphDesign design = out.design;
+      design.boundary_nodes = counts[i];
+      try {
+        FaceRegistration r = register_faces(a, b, design, o.method, o.source_map, source.name, target.name);
+        out.design = design;
+        return r;
+      } catch (const InvalidInputError& e) {
+        const bool graph_refused = std::string(e.what()).find("the feature graph") != std::string::npos;
+        if (!graph_refused || i + 1 == counts.size()) throw;
+      }
+    }
+  };
   // An automatic region the registration refuses (a landmark left on the region's boundary) falls back to
   // the whole target, as without the restriction; the reason says so.
   if (out.region.restricted && o.target_region.mode == TargetRegionOptions::Mode::Automatic) {
     PreparedFace ps_again = ps;
     try {
-      out.faces = register_faces(std::move(ps), std::move(pt), out.design, o.method, o.source_map,
-                                 source.name, target.name);
+      out.faces = register_with_design(std::move(ps), std::move(pt));
     } catch (const InvalidInputError& e) {
       TargetRegionOptions whole = o.target_region;
       whole.mode = TargetRegionOptions::Mode::None;
@@ -140,12 +160,10 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
       out.target_turned = false;
       PreparedFace whole_target = prepare_face(out.region.mesh, lt, target.name, ins, scan);
       orient(whole_target);
-      out.faces = register_faces(std::move(ps_again), std::move(whole_target), out.design, o.method,
-                                 o.source_map, source.name, target.name);
+      out.faces = register_with_design(std::move(ps_again), std::move(whole_target));
     }
   } else {
-    out.faces = register_faces(std::move(ps), std::move(pt), out.design, o.method, o.source_map, source.name,
-                               target.name);
+    out.faces = register_with_design(std::move(ps), std::move(pt));
   }
   out.faces.seconds_prepare = std::chrono::duration<double>(t1 - t0).count();
   const Registration& r = out.faces.registration;
@@ -170,6 +188,7 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
   nlohmann::json& j = out.report;
   j = face_registration_json(out.faces);
   j["graph"]["design"] = out.design.name;
+  j["graph"]["boundary_nodes"] = out.design.boundary_nodes;
   j["landmarks"] = {{"count", L}};
   const Similarity& sim = out.alignment;
   j["alignment"] = {{"applied", o.align},

@@ -171,6 +171,31 @@ TEST(FacePair, AnyLandmarkCountFrom3To70OnAKnownWarp) {
   }
 }
 
+TEST(MorphCli, RealScanOntoTheTemplateWithFiveLandmarks) {
+  // Issue 22 §2: the real pair with 5 landmarks (outer eye corners, nose tip, mouth corners) was refused: with the
+  // automatic design's 8 boundary nodes, placed on each rim by its own arc length, no straight-line graph planar
+  // in both disk maps kept an edge at boundary node 0. Fewer boundary nodes are tried before refusing.
+  GCMAP_DATA_OR_SKIP(root);
+  test::TempDir d;
+  const std::string f = root + "/faces_menpo3d/";
+  for (const char* n : {"james", "template"}) {
+    const auto j = nlohmann::json::parse(test::read_text(f + n + ".ljson"));
+    const auto& pts = j["groups"]["LJSON"]["landmarks"]["points"];
+    std::string csv = "x,y,z\n";
+    for (int i : {36, 45, 30, 48, 54})
+      csv += std::to_string(pts[i][0].get<double>()) + "," + std::to_string(pts[i][1].get<double>()) + "," +
+             std::to_string(pts[i][2].get<double>()) + "\n";
+    test::write_text(d / (std::string(n) + "5.csv"), csv);
+  }
+  const auto r = test::run_cli("morph " + f + "james.obj " + f + "template.ply --landmarks-src " + d / "james5.csv" +
+                               " --landmarks-tgt " + d / "template5.csv" + " -o " + d / "m --frames 2 -q");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(test::read_text(d / "m/report.json"));
+  EXPECT_EQ(j["h"]["flipped_faces"].get<int>(), 0);
+  EXPECT_EQ(j["h"]["degenerate_faces"].get<int>(), 0);
+  EXPECT_LT(j["graph"]["boundary_nodes"].get<int>(), 8);  // measured: 4
+}
+
 TEST(MorphCli, TheTemplateOntoJamesRegisters) {
   // Issue 24 item 10 / issue 22 §2: the documented pair the other way round was refused for 2 faces of 2e-9 of
   // the median area in left_eye_108. They were slivers the graph cut made itself (a straight graph edge passing
