@@ -11,7 +11,6 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <cstdint>
 #include <exception>
 #include <limits>
 #include <map>
@@ -497,21 +496,11 @@ std::vector<RegionSpreadReport> spread_map_regions(const Mesh& mesh, const Const
   }
   std::vector<char> fixed(nv, 0);
   for (int v = 0; v < nv; ++v) fixed[v] = cg.graph.chains.on_graph[v];
-  // Boundary vertices: on a boundary edge (used by one face).
-  {  // Sorted edge keys, not a map: at 1M vertices the map took 1 s of a check that spread nothing.
-    std::vector<std::uint64_t> keys(static_cast<size_t>(3) * nf);
-    for (int f = 0; f < nf; ++f)
-      for (int k = 0; k < 3; ++k) {
-        const std::uint64_t a = static_cast<std::uint32_t>(mesh.F(f, k)), b = static_cast<std::uint32_t>(mesh.F(f, (k + 1) % 3));
-        keys[3 * static_cast<size_t>(f) + k] = std::min(a, b) << 32 | std::max(a, b);
-      }
-    std::sort(keys.begin(), keys.end());
-    for (size_t i = 0; i < keys.size();) {
-      size_t j = i + 1;
-      while (j < keys.size() && keys[j] == keys[i]) ++j;
-      if (j - i == 1) fixed[keys[i] >> 32] = fixed[keys[i] & 0xffffffffu] = 1;
-      i = j;
-    }
+  // Boundary vertices.
+  {
+    const Topology topo(mesh);
+    for (int v = 0; v < nv; ++v)
+      if (topo.is_boundary_vertex(v)) fixed[v] = 1;
   }
   InjectiveSpreadOptions o;
   o.threads = threads;

@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "gcmap/errors.hpp"
+#include "gcmap/mesh/topology.hpp"
 
 namespace gcmap::morph::detail {
 namespace {
@@ -96,18 +97,12 @@ std::vector<std::vector<int>> cut_segments(LabeledSurface& s, std::vector<Eigen:
       faces_of[u].push_back(f);
     }
   for (auto& r : ring) std::sort(r.begin(), r.end()), r.erase(std::unique(r.begin(), r.end()), r.end());
-  {  // Boundary vertices are never snapped (the boundary arcs between boundary nodes are chains of their
-     // own),
-    std::map<std::pair<int, int>, int> uses;
-    for (int f = 0; f < nf0; ++f)
-      for (int k = 0; k < 3; ++k) {
-        const int u = m.F(f, k), w = m.F(f, (k + 1) % 3);
-        ++uses[{std::min(u, w), std::max(u, w)}];
-      }
-    for (const auto& [e, n] : uses)
-      if (n == 1) snap[e.first] = snap[e.second] = -1;
-    for (const Segment& sg : segs) snap[sg.a] = snap[sg.b] = -1;  // nor nodes: a chain never passes one
-  }
+  // Boundary vertices are never snapped (the boundary arcs between boundary nodes are chains of their own), nor
+  // nodes: a chain never passes one.
+  const Topology topo(m);
+  for (int v = 0; v < nv0; ++v)
+    if (topo.is_boundary_vertex(v)) snap[v] = -1;
+  for (const Segment& sg : segs) snap[sg.a] = snap[sg.b] = -1;
   VertexAppender app(s, uv);
   // Points of each segment: (t, vertex). Edge points per mesh edge: (λ from the smaller vertex, vertex).
   std::vector<std::vector<std::pair<double, int>>> seg_points(segs.size());
@@ -173,9 +168,8 @@ std::vector<std::vector<int>> cut_segments(LabeledSurface& s, std::vector<Eigen:
                                 }),
                  g.near.end());
   }
-  // Straight (unsnapped) crossings of every segment, and the vertices a segment passes through exactly: a
-  // vertex is snapped to a segment only where no other segment or bend reaches into its bend (Bend::meets).
-  std::map<std::pair<int, int>, std::vector<std::pair<int, double>>> crossed_by;  // edge -> (segment, λ)
+  // The vertices each segment passes through exactly (a first, straight pass): never snapped to another one. A
+  // vertex is snapped only where no other segment or bend reaches into its bend (Bend::meets).
   std::vector<int> exact_of(nv0, -1);
   const auto make_plan = [&](size_t si, bool allow_snap, const std::set<int>& forbidden, Plan& p) {
     const Geometry& g = geo[si];
@@ -303,7 +297,6 @@ std::vector<std::vector<int>> cut_segments(LabeledSurface& s, std::vector<Eigen:
   for (size_t si = 0; si < segs.size(); ++si) {
     Plan p;
     make_plan(si, false, none, p);
-    for (const Crossing& c : p.cross) crossed_by[{c.u, c.w}].push_back({static_cast<int>(si), c.lambda});
     for (const auto& [t, v] : p.on) exact_of[v] = static_cast<int>(si);
   }
   for (size_t si = 0; si < segs.size(); ++si) {

@@ -76,12 +76,14 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
     throw InvalidInputError(source.landmarks_name + ": " + std::to_string(L) +
                             " landmarks; a feature graph needs at least 3");
   out.landmarks = static_cast<int>(L);
+  bool automatic = false;  // the automatic design, whose boundary node count may be lowered (below)
   if (o.graph == "ibug68" || (o.graph.empty() && L == 68)) {
     if (L != 68)
       throw InvalidInputError("graph ibug68 needs 68 landmarks, the files have " + std::to_string(L));
     out.design = ibug68_design();
   } else if (o.graph.empty() || o.graph == "auto") {
     out.design = automatic_design(static_cast<int>(L));
+    automatic = true;
   } else {
     out.design = read_graph_design(o.graph, static_cast<int>(L));
   }
@@ -127,7 +129,6 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
   // different extent can then admit no straight-line graph planar in both disk maps with an edge at every node
   // (james.obj onto template.ply with 5 landmarks: boundary node 0 kept no edge). Fewer boundary nodes are tried
   // before refusing; a given graph (a file, ibug68) is used as it is.
-  const bool automatic = !(o.graph == "ibug68" || (o.graph.empty() && L == 68)) && (o.graph.empty() || o.graph == "auto");
   const auto register_with_design = [&](PreparedFace a, PreparedFace b) {
     const std::vector<int> counts = automatic ? std::vector<int>{out.design.boundary_nodes, 6, 4, 3}
                                               : std::vector<int>{out.design.boundary_nodes};
