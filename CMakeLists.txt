@@ -170,6 +170,7 @@ if(GCMAP_BUILD_MORPH)
     src/morph/label_graph.cpp
     src/morph/surface_graph.cpp
     src/morph/cut_segments.cpp
+    src/morph/common_domain.cpp
     src/morph/morph_surfaces.cpp
     src/morph/register_image_pair.cpp
     src/morph/self_intersections.cpp

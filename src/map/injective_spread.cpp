@@ -154,9 +154,21 @@ class GroupSolver {
     return E * ref_inv_[i];
   }
 
-  // Σ A_f (|J|² + |J⁻¹|²); +∞ if a face is not positive.
+  // Target positions for free vertices (local index), pulled with weight `w` (injective_attract).
+  void set_pull(std::vector<std::pair<int, Vec2>> pull, double w) {
+    pull_ = std::move(pull);
+    pull_weight_ = w;
+  }
+  double total_area() const {
+    double a = 0;
+    for (double x : area_) a += x;
+    return a;
+  }
+
+  // Σ A_f (|J|² + |J⁻¹|²) + w Σ |x − p|²; +∞ if a face is not positive.
   double energy(const Eigen::MatrixX2d& P) const {
     double e = 0;
+    for (const auto& [i, p] : pull_) e += pull_weight_ * (P.row(g_.free[i]).transpose() - p).squaredNorm();
     for (size_t i = 0; i < g_.faces.size(); ++i) {
       const Mat2 J = jacobian(static_cast<int>(i), P);
       const double d = J.determinant();
@@ -206,6 +218,11 @@ class GroupSolver {
           }
         }
       }
+    }
+    for (const auto& [i, p] : pull_) {
+      trip.emplace_back(2 * i, 2 * i, pull_weight_);
+      trip.emplace_back(2 * i + 1, 2 * i + 1, pull_weight_);
+      rhs.segment<2>(2 * i) += pull_weight_ * p;
     }
     Eigen::SparseMatrix<double> H(2 * n, 2 * n);
     H.setFromTriplets(trip.begin(), trip.end());
@@ -294,6 +311,8 @@ class GroupSolver {
   Eigen::MatrixX2d& uv_;
   std::vector<Mat2> rest_, ref_inv_;
   std::vector<double> area_;
+  std::vector<std::pair<int, Vec2>> pull_;
+  double pull_weight_ = 0;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver_;
   bool analysed_ = false;
 };
@@ -441,6 +460,65 @@ InjectiveSpreadResult injective_spread(const Eigen::MatrixX3d& V, const Eigen::M
     res.groups_failed += !r.valid;
     res.flipped_before += r.flipped_before;
     res.flipped_after += r.flipped_after;
+  }
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+InjectiveAttractResult injective_attract(const Eigen::MatrixX3d& R, const Eigen::MatrixX3i& F,
+                                         const Eigen::MatrixX2d& uv, const std::vector<char>& fixed,
+                                         const std::vector<PointTarget>& targets,
+                                         const InjectiveAttractOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int nv = static_cast<int>(R.rows()), nf = static_cast<int>(F.rows());
+  if (uv.rows() != nv || static_cast<int>(fixed.size()) != nv)
+    throw InvalidInputError("injective_attract: " + std::to_string(nv) + " vertices but " +
+                            std::to_string(uv.rows()) + " map rows and " + std::to_string(fixed.size()) +
+                            " fixed flags");
+  if (F.size() > 0 && (F.minCoeff() < 0 || F.maxCoeff() >= nv))
+    throw InvalidInputError("injective_attract: a face index is outside the " + std::to_string(nv) + " vertices");
+  InjectiveAttractResult res;
+  res.uv = uv;
+  Group g;
+  std::vector<int> local(nv, -1);
+  for (int f = 0; f < nf; ++f) g.faces.push_back(f);
+  for (int v = 0; v < nv; ++v)
+    if (!fixed[v]) local[v] = static_cast<int>(g.free.size()), g.free.push_back(v);
+  std::vector<std::pair<int, Vec2>> pull;
+  for (const PointTarget& t : targets) {
+    if (t.vertex < 0 || t.vertex >= nv)
+      throw InvalidInputError("injective_attract: target vertex " + std::to_string(t.vertex) + " is outside the " +
+                              std::to_string(nv) + " vertices");
+    if (fixed[t.vertex])
+      throw InvalidInputError("injective_attract: target vertex " + std::to_string(t.vertex) + " is held fixed");
+    pull.push_back({local[t.vertex], t.position});
+  }
+  const auto farthest = [&](const Eigen::MatrixX2d& P) {
+    double d = 0;
+    for (const PointTarget& t : targets) d = std::max(d, (P.row(t.vertex).transpose() - t.position).norm());
+    return d;
+  };
+  res.max_distance_before = res.max_distance_after = farthest(uv);
+  InjectiveSpreadOptions so;
+  so.reference_ratio_bound = o.reference_ratio_bound;
+  GroupSolver s(R, F, g, local, so, res.uv);
+  if (s.count_nonpositive() > 0)
+    throw InvalidInputError("injective_attract: the start map has " + std::to_string(s.count_nonpositive()) +
+                            " faces of non-positive area (it must be one-to-one)");
+  if (targets.empty() || g.free.empty()) return res;
+  s.setup_rest();
+  const double area = s.total_area(), reach = o.tolerance * std::sqrt(std::max(area, 1e-300));
+  double w = o.first_weight * area;
+  for (int stage = 0; stage < o.max_stages && res.max_distance_after > reach; ++stage, w *= o.weight_growth) {
+    s.renew_references();
+    s.set_pull(pull, w);
+    double e = s.energy(res.uv);
+    if (!std::isfinite(e)) break;
+    for (int it = 0; it < o.stage_iterations; ++it) {
+      ++res.iterations;
+      if (s.iterate(e) < 1e-6) break;
+    }
+    res.max_distance_after = farthest(res.uv);
   }
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;

@@ -177,6 +177,7 @@ nlohmann::json face_registration_json(const FaceRegistration& r) {
                       {"projection_distance", p.landmarks.distance}};
     s["graph"] = {{"vertices_inserted", g.crossing_vertices},
                   {"disk_map_spread_vertices", g.disk_map_spread_vertices},
+                  {"common_domain_distance", g.common_domain_distance},
                   {"statistics", stats_to_json(g.stats)}};
     s["map"] = map_checks_to_json(m.map.checks);
     s["map"]["node_fallbacks"] = m.map.node_fallbacks;

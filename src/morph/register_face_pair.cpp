@@ -127,21 +127,25 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
   const auto t1 = clock::now();
   // The automatic design's boundary nodes (8) are placed on each rim by its own arc length; two scans of very
   // different extent can then admit no straight-line graph planar in both disk maps with an edge at every node
-  // (james.obj onto template.ply with 5 landmarks: boundary node 0 kept no edge). Fewer boundary nodes are tried
-  // before refusing; a given graph (a file, ibug68) is used as it is.
+  // (james.obj onto template.ply with 5 landmarks: boundary node 0 kept no edge). Fewer boundary nodes are tried;
+  // then the graph is drawn in a common domain (both disk maps pulled one-to-one until the landmarks agree), which
+  // two disk maps that order landmarks differently need (that pair with 12 to 40 landmarks). A given graph (a file,
+  // ibug68) is used as it is.
   const auto register_with_design = [&](PreparedFace a, PreparedFace b) {
-    const std::vector<int> counts = automatic ? std::vector<int>{out.design.boundary_nodes, 6, 4, 3}
-                                              : std::vector<int>{out.design.boundary_nodes};
+    std::vector<std::pair<int, bool>> tries{{out.design.boundary_nodes, false}};
+    if (automatic)
+      for (int n : {6, 4, 3, out.design.boundary_nodes}) tries.push_back({n, n == out.design.boundary_nodes});
     for (size_t i = 0;; ++i) {
       SurfaceGraphDesign design = out.design;
-      design.boundary_nodes = counts[i];
+      design.boundary_nodes = tries[i].first;
+      design.common_domain = tries[i].second;
       try {
         FaceRegistration r = register_faces(a, b, design, o.method, o.source_map, source.name, target.name);
         out.design = design;
         return r;
       } catch (const InvalidInputError& e) {
         const bool graph_refused = std::string(e.what()).find("the feature graph") != std::string::npos;
-        if (!graph_refused || i + 1 == counts.size()) throw;
+        if (!graph_refused || i + 1 == tries.size()) throw;
       }
     }
   };
@@ -190,6 +194,7 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
   j = face_registration_json(out.faces);
   j["graph"]["design"] = out.design.name;
   j["graph"]["boundary_nodes"] = out.design.boundary_nodes;
+  j["graph"]["common_domain"] = out.design.common_domain;
   j["landmarks"] = {{"count", L}};
   const Similarity& sim = out.alignment;
   j["alignment"] = {{"applied", o.align},

@@ -12,6 +12,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <tuple>
 
 #include "gcmap/errors.hpp"
 #include "gcmap/graph/split_chords.hpp"
@@ -21,6 +22,7 @@
 #include "gcmap/mesh/topology.hpp"
 #include "gcmap/morph/feature_graph.hpp"
 #include "gcmap/morph/three_connected.hpp"
+#include "common_domain.hpp"
 #include "cut_segments.hpp"
 
 namespace gcmap::morph {
@@ -95,11 +97,12 @@ struct Embedding {
   std::vector<int> node_vertex;     // per node id
   std::vector<int> boundary_loop;   // after boundary nodes are inserted
   int spread_vertices = 0;          // vertices the injective spread moved (the disk map crowded), else 0
+  double common_domain_distance = -1;  // after draw_in_common_domain: farthest landmark from the mean; else −1
 };
 
-// Disk map, rotation, boundary nodes inserted into s. `what` names the surface.
-Embedding embed_nodes(LabeledSurface& s, const std::vector<int>& landmark_vertex, const SurfaceGraphDesign& d,
-                      const std::string& what) {
+// Disk map and its rotation (the reference landmark up); the landmark nodes' vertices. `what` names the surface.
+Embedding disk_embedding(LabeledSurface& s, const std::vector<int>& landmark_vertex, const SurfaceGraphDesign& d,
+                         const std::string& what) {
   Embedding e;
   const Topology t0(s.mesh);
   PlanarMap pm = disk_map(s.mesh, t0);
@@ -142,7 +145,43 @@ Embedding embed_nodes(LabeledSurface& s, const std::vector<int>& landmark_vertex
   const Eigen::Matrix2d R = (Eigen::Matrix2d() << std::cos(rot), -std::sin(rot), std::sin(rot), std::cos(rot)).finished();
   e.uv.resize(s.mesh.num_vertices());
   for (int v = 0; v < s.mesh.num_vertices(); ++v) e.uv[v] = R * pm.uv.row(v).transpose();
-  c = R * c;
+  return e;
+}
+
+// Moves the landmark nodes of both disk maps one-to-one (circles held) to one layout of the landmarks (their mean
+// 3D shape seen from the front, placed onto the mean of the two drawings). Two scans whose disk maps order some
+// landmarks differently (eye corners on a face crop and on a head) admit no straight-line graph planar in both;
+// drawn in this common domain, one drawing serves both.
+void draw_in_common_domain(LabeledSurface& sa, Embedding& ea, LabeledSurface& sb, Embedding& eb,
+                           const SurfaceGraphDesign& d, const std::string& name_a, const std::string& name_b) {
+  const int L = static_cast<int>(d.nodes.size());
+  Eigen::MatrixX3d pa(L, 3), pb(L, 3);
+  std::vector<Eigen::Vector2d> ua, ub;
+  std::vector<int> va, vb;
+  for (int k = 0; k < L; ++k) {
+    const int i = d.nodes[k];
+    va.push_back(ea.node_vertex[i]), vb.push_back(eb.node_vertex[i]);
+    pa.row(k) = sa.mesh.V.row(va.back()), pb.row(k) = sb.mesh.V.row(vb.back());
+    ua.push_back(ea.uv[va.back()]), ub.push_back(eb.uv[vb.back()]);
+  }
+  const Eigen::Vector3d normal = face_normals(sa.mesh).transpose() * face_areas(sa.mesh);
+  const std::vector<Eigen::Vector2d> layout = detail::common_layout(pa, pb, normal, ua, ub);
+  for (auto [s, e, v, nm] : {std::tuple{&sa, &ea, &va, &name_a}, std::tuple{&sb, &eb, &vb, &name_b}}) {
+    const detail::DiskWarp w = detail::warp_disk_map(s->mesh, e->uv, *v, layout);
+    if (!w.applied)
+      throw InvalidInputError(*nm + ": drawing the feature graph in a common domain would turn " +
+                              std::to_string(w.flipped_faces) + " faces of its disk map over");
+    e->common_domain_distance = w.max_distance;
+  }
+}
+
+// Boundary nodes inserted into s where the rays from the landmarks' centre leave its disk map (or by arc length).
+void place_boundary_nodes(LabeledSurface& s, Embedding& e, const SurfaceGraphDesign& d, const std::string& what) {
+  const int L = d.landmarks;
+  const Topology t0(s.mesh);
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  for (int i : d.nodes) c += e.uv[e.node_vertex[i]];
+  c /= static_cast<double>(d.nodes.size());
   // Boundary nodes: where each ray from c leaves the boundary polygon.
   std::vector<int> loop = t0.boundary_loops()[0];
   VertexAppender app(s, e.uv);
@@ -253,7 +292,6 @@ Embedding embed_nodes(LabeledSurface& s, const std::vector<int>& landmark_vertex
       if ((e.uv[e.node_vertex[ids[i]]] - e.uv[e.node_vertex[ids[j]]]).norm() < 1e-9)
         throw InvalidInputError(what + ": " + node_name(d, ids[i]) + " and " + node_name(d, ids[j]) +
                                 " coincide in the disk map");
-  return e;
 }
 
 }  // namespace
@@ -307,6 +345,10 @@ SurfaceGraphDesign read_graph_design(const std::string& path, int landmarks) {
   SurfaceGraphDesign d = automatic_design(landmarks, j.value("boundary_nodes", 8));
   d.name = path;
   d.complete = j.value("complete", false);
+  if (j.contains("common_domain")) {
+    if (!j["common_domain"].is_boolean()) throw IoError(path + ": \"common_domain\" must be true or false");
+    d.common_domain = j["common_domain"].get<bool>();
+  }
   if (j.contains("boundary_placement")) {
     const auto& b = j["boundary_placement"];
     if (b == "rays") d.boundary_placement = BoundaryPlacement::Rays;
@@ -374,7 +416,10 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
     throw InvalidInputError("too few landmarks for a feature graph: " + std::to_string(d.nodes.size()) + " (at least 3)");
   if (B < 3) throw InvalidInputError("a feature graph needs at least 3 boundary nodes");
   SurfaceGraphPair out;
-  Embedding ea = embed_nodes(sa, vertex_a, d, name_a), eb = embed_nodes(sb, vertex_b, d, name_b);
+  Embedding ea = disk_embedding(sa, vertex_a, d, name_a), eb = disk_embedding(sb, vertex_b, d, name_b);
+  if (d.common_domain) draw_in_common_domain(sa, ea, sb, eb, d, name_a, name_b);
+  place_boundary_nodes(sa, ea, d, name_a);
+  place_boundary_nodes(sb, eb, d, name_b);
   std::vector<int> ids(d.nodes);
   for (int k = 0; k < B; ++k) ids.push_back(L + k);
   const auto pos = [&](const Embedding& e, int id) { return e.uv[e.node_vertex[id]]; };
@@ -602,6 +647,7 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
     for (size_t v = 0; v < e.uv.size(); ++v) g.disk_uv.row(static_cast<int>(v)) = e.uv[v].transpose();
     g.node_vertex = e.node_vertex;
     g.disk_map_spread_vertices = e.spread_vertices;
+    g.common_domain_distance = e.common_domain_distance;
   }
   // Three-connectivity of the graph with an outside node joined to the boundary nodes (node ids compacted),
   // from its faces on the source: the regions and the triangles outside node – b_k – b_k+1.

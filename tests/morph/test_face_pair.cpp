@@ -196,6 +196,37 @@ TEST(MorphCli, RealScanOntoTheTemplateWithFiveLandmarks) {
   EXPECT_LT(j["graph"]["boundary_nodes"].get<int>(), 8);  // measured: 4
 }
 
+TEST(MorphCli, RealScanOntoTheTemplateWithTwelveLandmarksInACommonDomain) {
+  // Issue 22 §2: with 12 landmarks (eye corners, nose tip and wings, mouth, chin) the two disk maps order the eye
+  // landmarks differently (james.obj's crowded map turns its eye line by 50° against its mouth line), so no
+  // straight-line graph is planar in both at any boundary-node count. Drawn in a common domain — both disk maps
+  // pulled one-to-one until the landmarks meet one layout — it registers.
+  GCMAP_DATA_OR_SKIP(root);
+  test::TempDir d;
+  const std::string f = root + "/faces_menpo3d/";
+  for (const char* n : {"james", "template"}) {
+    const auto j = nlohmann::json::parse(test::read_text(f + n + ".ljson"));
+    const auto& pts = j["groups"]["LJSON"]["landmarks"]["points"];
+    std::string csv = "x,y,z\n";
+    for (int i : {36, 39, 42, 45, 30, 31, 35, 48, 54, 51, 57, 8})
+      csv += std::to_string(pts[i][0].get<double>()) + "," + std::to_string(pts[i][1].get<double>()) + "," +
+             std::to_string(pts[i][2].get<double>()) + "\n";
+    test::write_text(d / (std::string(n) + "12.csv"), csv);
+  }
+  const auto r = test::run_cli("morph " + f + "james.obj " + f + "template.ply --landmarks-src " + d / "james12.csv" +
+                               " --landmarks-tgt " + d / "template12.csv" + " -o " + d / "m --frames 2 -q");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(test::read_text(d / "m/report.json"));
+  EXPECT_TRUE(j["graph"]["common_domain"].get<bool>());
+  EXPECT_EQ(j["h"]["flipped_faces"].get<int>(), 0);
+  EXPECT_EQ(j["h"]["degenerate_faces"].get<int>(), 0);
+  for (const char* side : {"source", "target"}) {
+    const double dist = j[side]["graph"]["common_domain_distance"].get<double>();
+    EXPECT_GE(dist, 0.0) << side;
+    EXPECT_LT(dist, 0.2) << side;  // measured 0.031 and 0.102 (disk radius 1; before the pull up to 0.25)
+  }
+}
+
 TEST(MorphCli, TheTemplateOntoJamesRegisters) {
   // Issue 24 item 10 / issue 22 §2: the documented pair the other way round was refused for 2 faces of 2e-9 of
   // the median area in left_eye_108. They were slivers the graph cut made itself (a straight graph edge passing

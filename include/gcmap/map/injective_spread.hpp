@@ -68,6 +68,42 @@ InjectiveSpreadResult injective_spread(const Eigen::MatrixX3d& V, const Eigen::M
                                        const std::vector<char>& fixed, const Eigen::VectorXi& face_group = {},
                                        const InjectiveSpreadOptions& options = {});
 
+/// A vertex that injective_attract pulls toward a planar position.
+struct PointTarget {
+  int vertex = -1;
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();
+};
+
+struct InjectiveAttractOptions {
+  int max_stages = 10;         ///< the pull's weight grows by `weight_growth` per stage
+  int stage_iterations = 8;    ///< proxy solves per stage
+  double first_weight = 10;    ///< pull weight of the first stage, per unit of the map's area
+  double weight_growth = 10;
+  /// Stops once every target vertex is within this distance (relative to the square root of the map's area).
+  double tolerance = 1e-5;
+  double reference_ratio_bound = 1e3;  ///< progressive reference, as in InjectiveSpreadOptions
+};
+
+struct InjectiveAttractResult {
+  Eigen::MatrixX2d uv;  ///< the moved map (#V×2), one-to-one like the start
+  double max_distance_before = 0, max_distance_after = 0;  ///< largest target distance (map units)
+  int iterations = 0;                                      ///< proxy solves
+  double seconds = 0;
+};
+
+/// Moves the free vertices of the one-to-one planar map `uv` (#V×2) of the triangle mesh (rest shape R #V×3, F #F×3)
+/// so that each target vertex approaches its position: minimises the symmetric Dirichlet energy w.r.t. the rest
+/// triangles (pass the 3D surface to lower distortion too, or the start map lifted to z = 0 to move it as little as
+/// possible) plus w Σ |x_t − p_t|², w raised stage by stage, each step flip-free as in injective_spread. So the
+/// result stays one-to-one; a target that could only be reached through a fold stays short of it
+/// (max_distance_after says how far). `fixed` (#V, nonzero: held) must not hold a target vertex. Used to draw two
+/// disk maps' landmarks in one common domain. Throws InvalidInputError when sizes disagree, a target is fixed or
+/// out of range, or the start has a face of non-positive area.
+InjectiveAttractResult injective_attract(const Eigen::MatrixX3d& R, const Eigen::MatrixX3i& F,
+                                         const Eigen::MatrixX2d& uv, const std::vector<char>& fixed,
+                                         const std::vector<PointTarget>& targets,
+                                         const InjectiveAttractOptions& options = {});
+
 /// A group's figures as the report of the region whose label id is `label`.
 RegionSpreadReport region_spread_report(const GroupSpread& g, int label);
 

@@ -33,6 +33,10 @@ struct SurfaceGraphDesign {
   /// Completed by a constrained Delaunay triangulation of all nodes (in the mean of the two surfaces' disk maps),
   /// dropping completion edges that cross in either surface. False: `edges` are the whole graph.
   bool complete = true;
+  /// Before the boundary nodes and edges are placed, both disk maps are moved one-to-one (circles held) so that
+  /// every landmark node lies at the mean of its two positions: one drawing then serves both surfaces, where
+  /// their own disk maps order some landmarks differently. False: each surface's own disk map.
+  bool common_domain = false;
   std::vector<std::string> groups;          ///< per landmark a group name, for region names (may be empty)
   /// Per landmark how the user knows it in messages (e.g. "point 30 of james.ljson"); empty: "landmark i".
   std::vector<std::string> landmark_labels;
@@ -47,7 +51,8 @@ SurfaceGraphDesign automatic_design(int landmarks, int boundary_nodes = 8);
 SurfaceGraphDesign ibug68_design();
 /// A graph file: JSON {"nodes": [landmark indices] (default all), "boundary_nodes": K (default 8), "reference": i,
 /// "edges": [[a, b], [a, "b3"], ...] (landmark indices, "bK" for boundary node K), "complete": false (default: the
-/// edges are the graph), "groups": {"name": [landmark indices]}, "boundary_placement": "rays" | "arc_length"}. Throws IoError naming the file and element.
+/// edges are the graph), "groups": {"name": [landmark indices]}, "boundary_placement": "rays" | "arc_length",
+/// "common_domain": true (default false)}. Throws IoError naming the file and element.
 SurfaceGraphDesign read_graph_design(const std::string& path, int landmarks);
 
 /// One surface with the graph inserted.
@@ -59,6 +64,8 @@ struct EmbeddedGraph {
   std::vector<std::vector<int>> chains;  ///< per graph edge (SurfaceGraphPair::edges) its vertex chain
   int crossing_vertices = 0;        ///< vertices inserted where edges cross mesh edges
   int disk_map_spread_vertices = 0; ///< vertices the injective spread moved where the disk map crowded (0: none)
+  double common_domain_distance = -1;  ///< design.common_domain: farthest landmark from its mean position (disk
+                                       ///< units, radius 1) after the pull; −1: not drawn in a common domain
   ConnectivityStats stats;          ///< of the atlas graph of the labels (Table 3.1 form)
 };
 
