@@ -92,7 +92,7 @@ BENCHMARK(BM_FaceRegister16k)->Unit(benchmark::kMillisecond)->MeasureProcessCPUT
 void BM_FaceMorph20Frames(benchmark::State& st) {
   const Prepared& p = synthetic();
   for (auto _ : st) {
-    const Eigen::MatrixXd carried = transfer_values(p.r, p.c1);
+    const Eigen::MatrixXd carried = p.r.correspondence.transfer_values(p.c1);
     double sum = 0;
     for (int i = 0; i < 20; ++i) {
       const double t = i / 19.0;

@@ -75,8 +75,8 @@ Eigen::VectorXd input_curvature(const Mesh& input) {
 double curvature_d(const FaceRegistration& fr, const Mesh& src, const Mesh& tgt) {
   const Eigen::VectorXd ks = input_curvature(src), kt = input_curvature(tgt);
   int on_fill = 0;
-  const SurfaceCorrespondence c = face_input_correspondence(fr, src.num_vertices(), tgt, &on_fill);
-  const Eigen::MatrixXd carried = transfer_values(c, kt);
+  const Correspondence c = face_input_correspondence(fr, src.num_vertices(), tgt, &on_fill);
+  const Eigen::MatrixXd carried = c.transfer_values(kt);
   std::vector<double> a, b;
   for (int v = 0; v < src.num_vertices(); ++v)
     if (std::isfinite(carried(v, 0))) a.push_back(ks[v]), b.push_back(carried(v, 0));

@@ -168,7 +168,7 @@ int cmd_morph(const MorphOpts& o) {
   const Eigen::MatrixXd c0 = morph::prepared_colors(r.source.surface, col_src);
   Eigen::MatrixXd col_region(pair.region.vertex_of.size(), col_tgt.cols());  // the registered part's colours
   for (size_t v = 0; v < pair.region.vertex_of.size(); ++v) col_region.row(v) = col_tgt.row(pair.region.vertex_of[v]);
-  const Eigen::MatrixXd c1 = transfer_values(r, morph::prepared_colors(r.target.surface, col_region));
+  const Eigen::MatrixXd c1 = r.correspondence.transfer_values(morph::prepared_colors(r.target.surface, col_region));
   const int nu = u.mesh.num_vertices();
   // Seen from the front: against the normal of the landmarks' best plane, turned to agree with the surface normals.
   const Eigen::Vector3d mean_normal = vertex_normals(u.mesh).colwise().sum().transpose();
@@ -223,7 +223,7 @@ int cmd_morph(const MorphOpts& o) {
       {panel(r.target, r.target.map.uv,
              "target " + fs::path(o.tgt).filename().string() + ": " + map_method_name(r.target.map.method))},
       fig);
-  const SurfaceCorrespondence& corr = pair.correspondence;
+  const Correspondence& corr = pair.correspondence;
   report = pair.report;
   report["source"]["file"] = o.src, report["target"]["file"] = o.tgt;
   report["source"]["color_source"] = how_src, report["target"]["color_source"] = how_tgt;

@@ -199,11 +199,11 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
 
   // The correspondence between the input surfaces (binary, validated on reading) with its CSV export, and the
   // target's original labels carried through it (exactly what 'gcmap transfer correspondence.gcmcorr LT' gives).
-  const SurfaceCorrespondence corr = input_correspondence(r, na, b.mesh);
+  const Correspondence corr = input_correspondence(r, na, b.mesh);
   io::write_correspondence(dir + "/correspondence.gcmcorr", corr);
   io::write_correspondence(dir + "/correspondence.csv", corr);
   io::write_surface(dir + "/deformed.ply", Mesh{r.deformed, s.mesh.F});
-  io::write_labels(dir + "/transferred.annot", Labels{transfer_labels(corr, p.target_labels.ids, kUnlabeled), p.target_labels.table});
+  io::write_labels(dir + "/transferred.annot", Labels{corr.transfer_labels(p.target_labels.ids, kUnlabeled), p.target_labels.table});
 
   // Every correspondence is scored the same way, on the same source faces (eval/score_registration.hpp).
   ScoreReference ref;
@@ -300,7 +300,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   if (reference_src) {
     std::vector<int> tv;
     Eigen::MatrixX3d where;
-    sample_input_correspondence(s, sphere_surface_correspondence(*reference_src, *reference_tgt), b.mesh, tv, where);
+    sample_input_correspondence(s, sphere_correspondence(*reference_src, *reference_tgt), b.mesh, tv, where);
     rep["reference_distance"] = reference_distance_to_json(reference_distance(s, r.deformed, where));
     if (p.unaligned)
       rep["reference_distance_without_alignment"] =
@@ -311,7 +311,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   if (sphere_src) {
     std::vector<int> tv;
     Eigen::MatrixX3d where;
-    sample_input_correspondence(s, sphere_surface_correspondence(*sphere_src, *sphere_tgt), b.mesh, tv, where);
+    sample_input_correspondence(s, sphere_correspondence(*sphere_src, *sphere_tgt), b.mesh, tv, where);
     rep["sphere_reg_baseline"] = score_to_json(score_correspondence(ref, tv, where), la.table, held_table);
     row(x.sphere_label, rep["sphere_reg_baseline"]);
   }
@@ -320,7 +320,7 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
     // §6.5.3: squared difference of Gaussian curvature between each source vertex and its image on the target.
     const Eigen::VectorXd gs = gaussian_curvature(s.mesh, Topology(s.mesh));
     const Eigen::VectorXd gt = gaussian_curvature(r.target.surface.mesh, Topology(r.target.surface.mesh));
-    rep["curvature_accuracy"] = curvature_accuracy(gs, transfer_values(r, gt).col(0));
+    rep["curvature_accuracy"] = curvature_accuracy(gs, r.correspondence.transfer_values(gt).col(0));
   }
   write_json(dir + "/report.json", rep);
   const std::string title = fs::path(src).filename().string() + " -> " + fs::path(tgt).filename().string();

@@ -26,18 +26,18 @@ int cmd_transfer(const std::string& corr_path, const std::string& data, const st
   const Kind kind = kind_of(data);
   if (labels_mode || kind == Kind::Labels) {
     const Labels l = io::read_labels(data);
-    const SurfaceCorrespondence c = io::read_correspondence(corr_path, l.ids.size());
+    const Correspondence c = io::read_correspondence(corr_path, l.ids.size());
     if (c.target_vertices != l.ids.size())
       throw InvalidInputError(data + ": has " + std::to_string(l.ids.size()) + " vertices, but " + corr_path +
                               " maps onto a target of " + std::to_string(c.target_vertices));
-    io::write_labels(out, Labels{transfer_labels(c, l.ids, kUnlabeled), l.table});
+    io::write_labels(out, Labels{c.transfer_labels(l.ids, kUnlabeled), l.table});
   } else {
     const Eigen::VectorXd x = io::read_values(data);
-    const SurfaceCorrespondence c = io::read_correspondence(corr_path, x.size());
+    const Correspondence c = io::read_correspondence(corr_path, x.size());
     if (c.target_vertices != x.size())
       throw InvalidInputError(data + ": has " + std::to_string(x.size()) + " values, but " + corr_path +
                               " maps onto a target of " + std::to_string(c.target_vertices) + " vertices");
-    io::write_values(out, transfer_values(c, x).col(0));
+    io::write_values(out, c.transfer_values(x).col(0));
   }
   std::cout << "wrote " << out << "\n";
   return 0;

@@ -141,7 +141,7 @@ MapResult map_surface(const Prepared& p, const std::string& method_name) {
 }
 
 struct RegisterResult {
-  SurfaceCorrespondence correspondence;
+  Correspondence correspondence;
   Eigen::MatrixX3d deformed;  // prepared source vertices on the target surface
   Eigen::MatrixX3i source_faces;
   json report;
@@ -290,7 +290,7 @@ void check_t(double t) {
 // scans made disks with their landmarks inserted, the landmark graph built on both, registered; frames are the
 // source's vertices (fill patches left out) moved along t, the last one on the target.
 struct FaceMorphResult {
-  SurfaceCorrespondence correspondence;  // source input vertex -> target input face and barycentric weights
+  Correspondence correspondence;  // source input vertex -> target input face and barycentric weights
   Eigen::MatrixX3i faces;                // of every frame
   std::vector<Eigen::MatrixX3d> frames;
   json report;
@@ -453,26 +453,29 @@ PYBIND11_MODULE(_gcmap, m) {
       py::arg("prepared"), py::arg("method") = "intrinsic",
       "Maps a prepared surface onto the unit disk: method 'intrinsic' (default), 'uniform', 'disk' or 'harmonic'.");
 
-  py::class_<SurfaceCorrespondence>(
+  py::class_<Correspondence>(
       m, "Correspondence",
       "Per source input vertex: a target input face (corners, #S×3 int32) and barycentric weights (#S×3 float64); "
       "rows with corners -1 are unmapped.")
-      .def_readonly("source_vertices", &SurfaceCorrespondence::source_vertices)
-      .def_readonly("target_vertices", &SurfaceCorrespondence::target_vertices)
-      .def_readonly("target_face", &SurfaceCorrespondence::target_face)
-      .def_readonly("corners", &SurfaceCorrespondence::corners)
-      .def_readonly("weights", &SurfaceCorrespondence::weights)
-      .def_property_readonly("mapped", [](const SurfaceCorrespondence& c) {
+      .def_readonly("source_vertices", &Correspondence::source_vertices)
+      .def_readonly("target_vertices", &Correspondence::target_vertices)
+      .def_readonly("target_face", &Correspondence::target_face)
+      .def_readonly("corners", &Correspondence::corners)
+      .def_readonly("weights", &Correspondence::weights)
+      .def_property_readonly(
+          "space", [](const Correspondence& c) { return index_space_name(c.space); },
+          "which vertices it indexes: 'input' (the files as given) or 'prepared' (a registration's own surfaces)")
+      .def_property_readonly("mapped", [](const Correspondence& c) {
         Eigen::Matrix<bool, Eigen::Dynamic, 1> m(c.corners.rows());
         for (int v = 0; v < m.size(); ++v) m[v] = c.is_mapped(v);
         return m;
       })
-      .def("transfer_values", [](const SurfaceCorrespondence& c, const Eigen::MatrixXd& x) { return transfer_values(c, x); },
+      .def("transfer_values", [](const Correspondence& c, const Eigen::MatrixXd& x) { return c.transfer_values(x); },
            py::arg("values"), "Target values (#T×k) to the source vertices (#S×k) by the weights; NaN where unmapped.")
       .def("transfer_labels",
-           [](const SurfaceCorrespondence& c, const Eigen::VectorXi& l, int unmapped) { return transfer_labels(c, l, unmapped); },
+           [](const Correspondence& c, const Eigen::VectorXi& l, int unmapped) { return c.transfer_labels(l, unmapped); },
            py::arg("labels"), py::arg("unmapped") = -1, "Target label ids (#T) to the source by the dominant corner.")
-      .def("save", [](const SurfaceCorrespondence& c, const std::string& path) { io::write_correspondence(path, c); },
+      .def("save", [](const Correspondence& c, const std::string& path) { io::write_correspondence(path, c); },
            py::arg("path"), "Writes the binary .gcmcorr format (or the CSV export when path ends in .csv).");
   m.def("read_correspondence", &io::read_correspondence, py::arg("path"), py::arg("csv_target_vertices") = -1,
         "Reads (and validates) a correspondence written by gcmap register or Correspondence.save.");

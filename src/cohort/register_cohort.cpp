@@ -285,13 +285,13 @@ SubjectResult register_subject(const CohortTemplate& t, const StudySubject& s, c
                                                   : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     std::future<SideWork> side_future;
     if (threads > 1) side_future = std::async(std::launch::async, side_work);
-    SurfaceCorrespondence corr;
+    Correspondence corr;
     double flipped = kNaN, steps = kNaN;
     if (o.method == CohortMethod::Sphere) {
       const Mesh ts = io::read_surface(need(t.subject, "sphere.reg")).mesh, ss = io::read_surface(need(s, "sphere.reg")).mesh;
       if (ts.num_vertices() != ntv) throw InvalidInputError(need(t.subject, "sphere.reg") + ": not the template's vertices");
       if (ss.num_vertices() != nv) throw InvalidInputError(need(s, "sphere.reg") + ": not the white surface's vertices");
-      corr = sphere_surface_correspondence(ts, ss);
+      corr = sphere_correspondence(ts, ss);
     } else {
       PrepareOptions po;
       po.cut = o.cut;
@@ -341,7 +341,7 @@ SubjectResult register_subject(const CohortTemplate& t, const StudySubject& s, c
       const LabelEntry* te = e ? t.labels.table.find(e->name) : nullptr;
       ids[v] = te ? te->id : kUnlabeled;
     }
-    const Eigen::VectorXi region = transfer_labels(corr, ids, kUnlabeled);
+    const Eigen::VectorXi region = corr.transfer_labels(ids, kUnlabeled);
     const int A = static_cast<int>(cohort_attribute_names().size());
     res.data.resize(ntv, A);
     res.data.leftCols(A - 1) = carried.cast<float>();
@@ -366,7 +366,7 @@ SubjectResult register_subject(const CohortTemplate& t, const StudySubject& s, c
         Eigen::RowVector3d ours = Eigen::RowVector3d::Zero(), truep = Eigen::RowVector3d::Zero();
         for (int k = 0; k < 3; ++k) {
           ours += corr.weights(v, k) * white.mesh.V.row(corr.corners(v, k));
-          truep += tc.bary(v, k) * white.mesh.V.row(white.mesh.F(tc.face[v], k));
+          truep += tc.weights(v, k) * white.mesh.V.row(tc.corners(v, k));
         }
         sum += (ours - truep).norm(), ++n;
       }

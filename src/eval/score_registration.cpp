@@ -88,16 +88,13 @@ CorrespondenceScore score_correspondence(const ScoreReference& ref, const std::v
 }
 
 std::vector<int> nearest_target_input_vertices(const LabeledSurface& target, const Correspondence& c) {
-  std::vector<int> tv(c.face.size());
-  for (int v = 0; v < c.face.size(); ++v) {
-    int k;
-    c.bary.row(v).maxCoeff(&k);
-    tv[v] = target.input_vertex(target.mesh.F(c.face[v], k));
-  }
+  std::vector<int> tv(c.corners.rows(), -1);
+  for (int v = 0; v < c.corners.rows(); ++v)
+    if (c.is_mapped(v)) tv[v] = target.input_vertex(c.dominant_corner(v));
   return tv;
 }
 
-void sample_input_correspondence(const LabeledSurface& source, const SurfaceCorrespondence& c, const Mesh& target_input,
+void sample_input_correspondence(const LabeledSurface& source, const Correspondence& c, const Mesh& target_input,
                                  std::vector<int>& target_vertex, Eigen::MatrixX3d& position) {
   const int n = source.mesh.num_vertices();
   target_vertex.assign(n, -1);

@@ -41,7 +41,7 @@ T get_le(const char* p) {
 
 }  // namespace
 
-std::string serialize_correspondence(const SurfaceCorrespondence& c) {
+std::string serialize_correspondence(const Correspondence& c) {
   c.validate("correspondence to write");
   std::string out;
   out.reserve(kHeaderBytes + kRowBytes * static_cast<size_t>(c.source_vertices));
@@ -59,7 +59,7 @@ std::string serialize_correspondence(const SurfaceCorrespondence& c) {
   return out;
 }
 
-SurfaceCorrespondence parse_correspondence(std::string_view bytes, const std::string& name) {
+Correspondence parse_correspondence(std::string_view bytes, const std::string& name) {
   if (bytes.size() < 8 || std::memcmp(bytes.data(), kMagic, 8) != 0)
     throw IoError(name + ": not a gcmap correspondence file (magic GCMCORR missing)");
   if (bytes.size() < kHeaderBytes) throw IoError(name + ": truncated correspondence header");
@@ -77,7 +77,7 @@ SurfaceCorrespondence parse_correspondence(std::string_view bytes, const std::st
   if (rows_bytes != static_cast<size_t>(ns) * kRowBytes)
     throw IoError(name + ": header says " + std::to_string(ns) + " rows (" + std::to_string(ns * kRowBytes) +
                   " bytes) but the file holds " + std::to_string(rows_bytes) + " bytes of rows");
-  SurfaceCorrespondence c = SurfaceCorrespondence::unmapped(ns, nt, nf);
+  Correspondence c = Correspondence::unmapped(ns, nt, nf);
   const char* r = bytes.data() + kHeaderBytes;
   for (int v = 0; v < ns; ++v, r += kRowBytes) {
     c.target_face[v] = get_le<std::int32_t>(r);
@@ -92,7 +92,7 @@ SurfaceCorrespondence parse_correspondence(std::string_view bytes, const std::st
   return c;
 }
 
-std::string serialize_correspondence_csv(const SurfaceCorrespondence& c) {
+std::string serialize_correspondence_csv(const Correspondence& c) {
   CsvTable t{{"target_v0", "target_v1", "target_v2", "w0", "w1", "w2"}, std::vector<std::vector<double>>(6)};
   for (auto& col : t.columns) col.assign(static_cast<size_t>(c.source_vertices), std::nan(""));
   for (int v = 0; v < c.corners.rows(); ++v) {
@@ -138,14 +138,14 @@ std::string empty_cells_as_nan(std::string_view bytes) {
 
 }  // namespace
 
-SurfaceCorrespondence parse_correspondence_csv(std::string_view bytes, const std::string& name, long long nt) {
+Correspondence parse_correspondence_csv(std::string_view bytes, const std::string& name, long long nt) {
   const CsvTable t = parse_csv(empty_cells_as_nan(bytes), name);
   const std::vector<std::string> want{"target_v0", "target_v1", "target_v2", "w0", "w1", "w2"};
   if (t.columns.size() != 6 || t.header != want)
     throw IoError(name + ": a correspondence CSV has the 6 columns target_v0,target_v1,target_v2,w0,w1,w2");
   if (nt < 0) throw IoError(name + ": a correspondence CSV needs the target's vertex count to be checked");
   const size_t n = t.columns[0].size();
-  SurfaceCorrespondence c = SurfaceCorrespondence::unmapped(static_cast<long long>(n), nt);
+  Correspondence c = Correspondence::unmapped(static_cast<long long>(n), nt);
   for (size_t v = 0; v < n; ++v) {
     const std::string row = name + ": line " + std::to_string(v + 2);
     int nans = 0;
@@ -169,7 +169,7 @@ SurfaceCorrespondence parse_correspondence_csv(std::string_view bytes, const std
   return c;
 }
 
-void write_correspondence(const std::string& path, const SurfaceCorrespondence& c) {
+void write_correspondence(const std::string& path, const Correspondence& c) {
   if (ends_with(base_name_lower(path), ".csv"))
     write_file_atomic(path, serialize_correspondence_csv(c));
   else
@@ -181,7 +181,7 @@ bool is_correspondence_file(const std::string& path) {
   return b.size() >= 8 && std::memcmp(b.data(), kMagic, 8) == 0;
 }
 
-SurfaceCorrespondence read_correspondence(const std::string& path, long long csv_target_vertices) {
+Correspondence read_correspondence(const std::string& path, long long csv_target_vertices) {
   const std::string b = read_file_bytes(path);
   if (b.size() >= 8 && std::memcmp(b.data(), kMagic, 8) == 0) return parse_correspondence(b, path);
   if (ends_with(base_name_lower(path), ".csv")) return parse_correspondence_csv(b, path, csv_target_vertices);

@@ -7,13 +7,14 @@
 
 namespace gcmap {
 
-SurfaceCorrespondence SurfaceCorrespondence::unmapped(long long source_vertices, long long target_vertices,
-                                                      long long target_faces) {
+Correspondence Correspondence::unmapped(long long source_vertices, long long target_vertices, long long target_faces,
+                                        IndexSpace space) {
   if (source_vertices < 0 || target_vertices < 0 || source_vertices > std::numeric_limits<int>::max() ||
       target_vertices > std::numeric_limits<int>::max())
     throw InvalidInputError("correspondence: vertex counts must lie in [0, 2^31): " + std::to_string(source_vertices) +
                             " source, " + std::to_string(target_vertices) + " target");
-  SurfaceCorrespondence c;
+  Correspondence c;
+  c.space = space;
   c.source_vertices = source_vertices;
   c.target_vertices = target_vertices;
   c.target_faces = target_faces;
@@ -24,13 +25,27 @@ SurfaceCorrespondence SurfaceCorrespondence::unmapped(long long source_vertices,
   return c;
 }
 
-int SurfaceCorrespondence::mapped_count() const {
+int Correspondence::dominant_corner(int v) const {
+  if (!is_mapped(v)) return -1;
+  int k = 0;
+  for (int j = 1; j < 3; ++j)
+    if (weights(v, j) > weights(v, k)) k = j;
+  return corners(v, k);
+}
+
+void Correspondence::set(int v, int f, const Eigen::MatrixX3i& F, const Eigen::Vector3d& w) {
+  target_face[v] = f;
+  corners.row(v) = F.row(f);
+  weights.row(v) = w.transpose();
+}
+
+int Correspondence::mapped_count() const {
   int k = 0;
   for (int v = 0; v < corners.rows(); ++v) k += is_mapped(v);
   return k;
 }
 
-void SurfaceCorrespondence::validate(const std::string& what) const {
+void Correspondence::validate(const std::string& what) const {
   if (source_vertices < 0 || target_vertices < 0)
     throw InvalidInputError(what + ": negative vertex count in the correspondence");
   if (corners.rows() != source_vertices || weights.rows() != source_vertices || target_face.size() != source_vertices)
@@ -64,7 +79,8 @@ void SurfaceCorrespondence::validate(const std::string& what) const {
   }
 }
 
-Eigen::MatrixXd transfer_values(const SurfaceCorrespondence& c, const Eigen::MatrixXd& x) {
+Eigen::MatrixXd Correspondence::transfer_values(const Eigen::MatrixXd& x) const {
+  const Correspondence& c = *this;
   if (x.rows() != c.target_vertices)
     throw InvalidInputError("transfer: the data has " + std::to_string(x.rows()) + " rows, the correspondence's target " +
                             std::to_string(c.target_vertices) + " vertices");
@@ -78,18 +94,15 @@ Eigen::MatrixXd transfer_values(const SurfaceCorrespondence& c, const Eigen::Mat
   return out;
 }
 
-Eigen::VectorXi transfer_labels(const SurfaceCorrespondence& c, const Eigen::VectorXi& labels, int unmapped_label) {
+Eigen::VectorXi Correspondence::transfer_labels(const Eigen::VectorXi& labels, int unmapped_label) const {
+  const Correspondence& c = *this;
   if (labels.size() != c.target_vertices)
     throw InvalidInputError("transfer: the labels have " + std::to_string(labels.size()) +
                             " entries, the correspondence's target " + std::to_string(c.target_vertices) + " vertices");
   const int n = static_cast<int>(c.corners.rows());
   Eigen::VectorXi out = Eigen::VectorXi::Constant(n, unmapped_label);
   for (int v = 0; v < n; ++v) {
-    if (!c.is_mapped(v)) continue;
-    int k = 0;
-    for (int j = 1; j < 3; ++j)
-      if (c.weights(v, j) > c.weights(v, k)) k = j;
-    out[v] = labels[c.corners(v, k)];
+    if (c.is_mapped(v)) out[v] = labels[c.dominant_corner(v)];
   }
   return out;
 }

@@ -58,9 +58,7 @@ Correspondence sphere_correspondence(const Mesh& src, const Mesh& tgt) {
     M << U.row(tgt.F(f, 0)).transpose(), U.row(tgt.F(f, 1)).transpose(), U.row(tgt.F(f, 2)).transpose();
     return Eigen::Vector3d(M.partialPivLu().solve(q));
   };
-  Correspondence c;
-  c.face.resize(src.num_vertices());
-  c.bary.resize(src.num_vertices(), 3);
+  Correspondence c = Correspondence::unmapped(src.num_vertices(), tgt.num_vertices(), tgt.num_faces());
   for (int v = 0; v < src.num_vertices(); ++v) {
     const double r = src.V.row(v).norm();
     if (!(r > 0))
@@ -93,20 +91,9 @@ Correspondence sphere_correspondence(const Mesh& src, const Mesh& tgt) {
     Eigen::Vector3d best_b = solve(best, q);
     best_b /= best_b.sum();
     best_b = best_b.cwiseMax(0.0);
-    c.face[v] = best;
-    c.bary.row(v) = (best_b / best_b.sum()).transpose();
+    c.set(v, best, tgt.F, best_b / best_b.sum());
   }
   return c;
-}
-
-SurfaceCorrespondence sphere_surface_correspondence(const Mesh& source_sphere, const Mesh& target_sphere) {
-  const Correspondence c = sphere_correspondence(source_sphere, target_sphere);
-  SurfaceCorrespondence out = SurfaceCorrespondence::unmapped(
-      source_sphere.num_vertices(), target_sphere.num_vertices(), target_sphere.num_faces());
-  out.target_face = c.face;
-  for (int v = 0; v < c.face.size(); ++v) out.corners.row(v) = target_sphere.F.row(c.face[v]);
-  out.weights = c.bary;
-  return out;
 }
 
 }  // namespace gcmap

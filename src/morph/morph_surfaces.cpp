@@ -89,17 +89,17 @@ Eigen::MatrixXd texture_colors(const Eigen::MatrixX2d& uv, const unsigned char* 
   return c;
 }
 
-SurfaceCorrespondence face_input_correspondence(const FaceRegistration& fr, int source_input_vertices,
+Correspondence face_input_correspondence(const FaceRegistration& fr, int source_input_vertices,
                                                 const Mesh& target_input, int* on_fill) {
   const Registration& r = fr.registration;
   const LabeledSurface &s = r.source.surface, &tg = r.target.surface;
-  SurfaceCorrespondence out =
-      SurfaceCorrespondence::unmapped(source_input_vertices, target_input.num_vertices(), target_input.num_faces());
+  Correspondence out =
+      Correspondence::unmapped(source_input_vertices, target_input.num_vertices(), target_input.num_faces());
   int fill = 0;
   for (int v = 0; v < s.mesh.num_vertices(); ++v) {
     const int in = s.original_vertex(v);
     if (in < 0 || in >= source_input_vertices) continue;
-    const int fo = tg.face_origin[r.correspondence.face[v]];
+    const int fo = tg.face_origin[r.correspondence.target_face[v]];
     if (fo < 0) {
       ++fill;
       continue;

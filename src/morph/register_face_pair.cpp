@@ -181,7 +181,7 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
   out.correspondence =
       face_input_correspondence(out.faces, source.mesh.num_vertices(), out.region.mesh, &out.on_target_fill);
   if (out.region.restricted) {  // region indices → the target input's
-    SurfaceCorrespondence& c = out.correspondence;
+    Correspondence& c = out.correspondence;
     c.target_vertices = tgt.num_vertices(), c.target_faces = tgt.num_faces();
     for (Eigen::Index v = 0; v < c.target_face.size(); ++v) {
       if (c.target_face[v] < 0) continue;

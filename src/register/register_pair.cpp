@@ -81,8 +81,7 @@ void align_registration(const PairOptions& po, Registration& r, std::optional<Re
       throw SolverError("alignment: source vertex " + std::to_string(v) + " of " + po.source_name +
                         " left the target domain (a bug: aligned maps keep the boundary)");
     if (!pl.exact) ++r.located_by_nearest;
-    r.correspondence.face[v] = pl.face;
-    r.correspondence.bary.row(v) = pl.bary.transpose();
+    r.correspondence.set(v, pl.face, t.mesh.F, pl.bary);
     r.deformed.row(v) = pl.bary[0] * t.mesh.V.row(t.mesh.F(pl.face, 0)) + pl.bary[1] * t.mesh.V.row(t.mesh.F(pl.face, 1)) +
                         pl.bary[2] * t.mesh.V.row(t.mesh.F(pl.face, 2));
   }

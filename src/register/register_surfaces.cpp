@@ -318,8 +318,7 @@ Registration RegistrationTarget::register_source(const LabeledSurface& source, c
   if (uvt_relaxed) loc_relaxed.emplace(mt.F, *uvt_relaxed);
   auto compose = [&](const Eigen::MatrixX2d& h, const PointLocator& loc, RegistrationStage& out) {
     out.h_checks = check_map(ms, h, o.method == RegistrationMethod::Disk ? nullptr : &cgs);
-    out.correspondence.face.resize(nv);
-    out.correspondence.bary.resize(nv, 3);
+    out.correspondence = Correspondence::unmapped(nv, mt.num_vertices(), mt.num_faces(), IndexSpace::Prepared);
     out.deformed.resize(nv, 3);
     out.located_by_nearest = 0;
     for (int v = 0; v < nv; ++v) {
@@ -347,8 +346,7 @@ Registration RegistrationTarget::register_source(const LabeledSurface& source, c
                                        : std::string()));
       }
       if (!exact) ++out.located_by_nearest;
-      out.correspondence.face[v] = f;
-      out.correspondence.bary.row(v) = b.transpose();
+      out.correspondence.set(v, f, mt.F, b);
       out.deformed.row(v) = b[0] * mt.V.row(mt.F(f, 0)) + b[1] * mt.V.row(mt.F(f, 1)) + b[2] * mt.V.row(mt.F(f, 2));
     }
   };
@@ -374,47 +372,25 @@ std::vector<RegionFault> h_faults(const Registration& r) {
   return region_faults(r.source.surface.mesh, r.h, r.source.graph);
 }
 
-Eigen::VectorXi transfer_labels(const Registration& r, const Eigen::VectorXi& target_vertex_labels) {
-  const Mesh& mt = r.target.surface.mesh;
-  Eigen::VectorXi out(r.correspondence.face.size());
-  for (int v = 0; v < out.size(); ++v) {
-    int k;
-    r.correspondence.bary.row(v).maxCoeff(&k);
-    out[v] = target_vertex_labels[mt.F(r.correspondence.face[v], k)];
-  }
-  return out;
-}
-
 Eigen::VectorXi pulled_back_face_labels(const Registration& r) {
   const Eigen::VectorXi tvl = vertex_labels_from_faces(r.target.surface.mesh, r.target.surface.face_labels);
   const LabelSpace space({&r.target.surface.table, &r.source.surface.table});
-  return face_labels_from_vertices(r.source.surface.mesh, space.translate(0, 1, transfer_labels(r, tvl)));
+  return face_labels_from_vertices(r.source.surface.mesh, space.translate(0, 1, r.correspondence.transfer_labels(tvl)));
 }
 
-Eigen::MatrixXd transfer_values(const Registration& r, const Eigen::MatrixXd& values) {
-  const Mesh& mt = r.target.surface.mesh;
-  Eigen::MatrixXd out(r.correspondence.face.size(), values.cols());
-  for (int v = 0; v < out.rows(); ++v) {
-    const int f = r.correspondence.face[v];
-    const Eigen::RowVector3d b = r.correspondence.bary.row(v);
-    out.row(v) = b[0] * values.row(mt.F(f, 0)) + b[1] * values.row(mt.F(f, 1)) + b[2] * values.row(mt.F(f, 2));
-  }
-  return out;
-}
-
-SurfaceCorrespondence input_correspondence(const Registration& r, const Correspondence& c,
+Correspondence input_correspondence(const Registration& r, const Correspondence& c,
                                            const Eigen::MatrixX3d& deformed, int source_input_vertices,
                                            const Mesh& target_input) {
   const LabeledSurface &s = r.source.surface, &tg = r.target.surface;
-  SurfaceCorrespondence out =
-      SurfaceCorrespondence::unmapped(source_input_vertices, target_input.num_vertices(), target_input.num_faces());
+  Correspondence out =
+      Correspondence::unmapped(source_input_vertices, target_input.num_vertices(), target_input.num_faces());
   for (int v = 0; v < s.mesh.num_vertices(); ++v) {
     const int in = s.original_vertex(v);
     if (in < 0) continue;  // inserted by an edge split: not an input vertex
     if (in >= source_input_vertices)
       throw InvalidInputError("input_correspondence: source vertex " + std::to_string(v) + " has input index " +
                               std::to_string(in) + " outside the " + std::to_string(source_input_vertices) + " input vertices");
-    const int fo = tg.face_origin[c.face[v]];
+    const int fo = tg.face_origin[c.target_face[v]];
     const Eigen::Vector3d w = clamped_barycentric(target_input, fo, deformed.row(v).transpose());
     out.target_face[in] = fo;
     out.corners.row(in) = target_input.F.row(fo);

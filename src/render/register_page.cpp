@@ -44,8 +44,8 @@ void write_register_page(const std::string& path, const std::string& title, cons
     throw InvalidInputError("register page: the registration's source has " + std::to_string(s.input_vertices()) +
                             " input vertices, the surface " + std::to_string(source.num_vertices()));
   // The target's input labels carried onto the source's input vertices (unmapped ones unlabelled).
-  const SurfaceCorrespondence corr = input_correspondence(r, source.num_vertices(), target);
-  const Labels transferred{transfer_labels(corr, target_labels.ids, kUnlabeled), target_labels.table};
+  const Correspondence corr = input_correspondence(r, source.num_vertices(), target);
+  const Labels transferred{corr.transfer_labels(target_labels.ids, kUnlabeled), target_labels.table};
   auto to_input = [&](const Eigen::VectorXd& prepared) {
     return Eigen::VectorXd(s.restrict_to_input(prepared).col(0));
   };

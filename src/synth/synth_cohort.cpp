@@ -289,12 +289,7 @@ std::vector<std::string> write_synth_cohort(const std::string& dir, const SynthO
         const auto files = write_synth_subject(sdir, s.surface, &s, SynthFormat::FreeSurfer);
         // The base region at each subject vertex's true position (not the subject's own, flipped, labels).
         const Correspondence c = sphere_correspondence(Mesh{s.truth_sphere, s.surface.mesh.F}, Mesh{b.sphere, b.mesh.F});
-        Eigen::VectorXi region(c.face.size());
-        for (int v = 0; v < region.size(); ++v) {
-          int k;
-          c.bary.row(v).maxCoeff(&k);
-          region[v] = b.labels.ids[b.mesh.F(c.face[v], k)];
-        }
+        const Eigen::VectorXi region = c.transfer_labels(b.labels.ids);
         const Eigen::VectorXd planted = write_fields(sdir, s.surface.mesh, s.truth_sphere, region, s.surface.labels.ids, i);
         io::write_values(dir + "/truth/" + name + ".planted.csv", planted, "planted");
         const auto shown = [&](const std::string& p) {

@@ -483,20 +483,18 @@ SynthSubject synth_subject_from(const SynthSurface& base, const SubjectOptions& 
   if (held) out.surface.held_out.table = base.held_out.table, out.surface.held_out.ids.resize(nv);
   out.truth_points.resize(nv, 3);
   for (int v = 0; v < nv; ++v) {
-    const int f = c.face[v];
     Eigen::Vector3d x = Eigen::Vector3d::Zero(), n = Eigen::Vector3d::Zero();
     for (int k = 0; k < 3; ++k)
-      x += c.bary(v, k) * base.mesh.V.row(base.mesh.F(f, k)).transpose(),
-          n += c.bary(v, k) * normals.row(base.mesh.F(f, k)).transpose();
+      x += c.weights(v, k) * base.mesh.V.row(c.corners(v, k)).transpose(),
+          n += c.weights(v, k) * normals.row(c.corners(v, k)).transpose();
     out.truth_points.row(v) = x.transpose();
     if (n.norm() > 0) x += 4.0 * extra(out.truth_sphere.row(v).transpose()) * n.normalized();
     Eigen::Vector3d y = (x - centre.transpose()).cwiseProduct(scale);
     y.z() += by * y.y() * y.y();
     out.surface.mesh.V.row(v) = centre + y.transpose();
-    int k;
-    c.bary.row(v).maxCoeff(&k);
-    out.surface.labels.ids[v] = base.labels.ids[base.mesh.F(f, k)];
-    if (held) out.surface.held_out.ids[v] = base.held_out.ids[base.mesh.F(f, k)];
+    const int nearest = c.dominant_corner(v);
+    out.surface.labels.ids[v] = base.labels.ids[nearest];
+    if (held) out.surface.held_out.ids[v] = base.held_out.ids[nearest];
   }
   finish_subject(out, base, o.sphere_reg_error, rng);
   return out;

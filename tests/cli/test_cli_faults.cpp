@@ -291,7 +291,7 @@ TEST(NewCommandFaults, CorrespondenceCsvWithEmptyCellsAndGzippedBinary) {
   TempDir d;
   test::write_text(d / "c.csv",
                    "target_v0,target_v1,target_v2,w0,w1,w2\n0,1,2,0.2,0.3,0.5\n,,,,,\n 2 ,1,0,1,0,0\n");
-  const SurfaceCorrespondence c = io::read_correspondence(d / "c.csv", 3);
+  const Correspondence c = io::read_correspondence(d / "c.csv", 3);
   ASSERT_EQ(c.source_vertices, 3);
   EXPECT_TRUE(c.is_mapped(0));
   EXPECT_FALSE(c.is_mapped(1));
@@ -300,7 +300,7 @@ TEST(NewCommandFaults, CorrespondenceCsvWithEmptyCellsAndGzippedBinary) {
   EXPECT_NE(test::error_of([&] { (void)io::read_correspondence(d / "partly.csv", 3); }).find("partly empty"),
             std::string::npos);
   io::write_correspondence(d / "c.gcmcorr.gz", c);
-  const SurfaceCorrespondence z = io::read_correspondence(d / "c.gcmcorr.gz");
+  const Correspondence z = io::read_correspondence(d / "c.gcmcorr.gz");
   EXPECT_EQ(z.source_vertices, 3);
   EXPECT_EQ(z.corners, c.corners);
   EXPECT_FALSE(z.is_mapped(1));

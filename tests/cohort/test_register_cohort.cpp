@@ -131,8 +131,8 @@ std::pair<SubjectResult, nlohmann::json> expect_cohort_subject_equals_register(c
                                              tf.at("labels") + " --labels-tgt " + s.files.at("labels") + " --json -o " +
                                              work + "/pair");
   EXPECT_EQ(cli.exit_code, 0) << cli.output.substr(0, 2000);
-  const SurfaceCorrespondence a = io::read_correspondence(work + "/out/subjects/" + s.id + "/correspondence.gcmcorr");
-  const SurfaceCorrespondence b = io::read_correspondence(work + "/pair/correspondence.gcmcorr");
+  const Correspondence a = io::read_correspondence(work + "/out/subjects/" + s.id + "/correspondence.gcmcorr");
+  const Correspondence b = io::read_correspondence(work + "/pair/correspondence.gcmcorr");
   EXPECT_EQ(a.source_vertices, b.source_vertices);
   EXPECT_EQ(a.target_vertices, b.target_vertices);
   EXPECT_TRUE(a.corners == b.corners);

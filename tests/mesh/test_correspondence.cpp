@@ -1,4 +1,4 @@
-// SurfaceCorrespondence: invariants, transfer against hand-computed values, and its file formats (round trips and
+// Correspondence: invariants, transfer against hand-computed values, and its file formats (round trips and
 // every kind of damage the fault probe tried on the old CSV: scaled, negative and NaN weights, fractional or huge
 // indices, wrong headers, missing rows, data longer than the target).
 #include <gtest/gtest.h>
@@ -21,8 +21,8 @@ using gcmap::test::TempDir;
 namespace {
 
 // Three source vertices onto a target of 4 vertices / 2 faces: a corner, an edge midpoint, unmapped.
-SurfaceCorrespondence small() {
-  SurfaceCorrespondence c = SurfaceCorrespondence::unmapped(3, 4, 2);
+Correspondence small() {
+  Correspondence c = Correspondence::unmapped(3, 4, 2);
   c.target_face << 0, 1, -1;
   c.corners.row(0) << 0, 1, 2;
   c.weights.row(0) << 1, 0, 0;
@@ -34,12 +34,12 @@ SurfaceCorrespondence small() {
 }  // namespace
 
 TEST(Correspondence, TransferValuesAndLabelsByHand) {
-  const SurfaceCorrespondence c = small();
+  const Correspondence c = small();
   c.validate("small");
   EXPECT_EQ(c.mapped_count(), 2);
   Eigen::MatrixXd x(4, 2);
   x << 1, 10, 2, 20, 3, 30, 4, 40;
-  const Eigen::MatrixXd y = transfer_values(c, x);
+  const Eigen::MatrixXd y = c.transfer_values(x);
   ASSERT_EQ(y.rows(), 3);
   EXPECT_DOUBLE_EQ(y(0, 0), 1);
   EXPECT_DOUBLE_EQ(y(0, 1), 10);
@@ -48,16 +48,32 @@ TEST(Correspondence, TransferValuesAndLabelsByHand) {
   EXPECT_TRUE(std::isnan(y(2, 0)));
   Eigen::VectorXi l(4);
   l << 7, 8, 9, 5;
-  const Eigen::VectorXi m = transfer_labels(c, l, -1);
+  const Eigen::VectorXi m = c.transfer_labels(l, -1);
   EXPECT_EQ(m[0], 7);
   EXPECT_EQ(m[1], 9);  // dominant corner, never an average
   EXPECT_EQ(m[2], -1);
-  EXPECT_THROW(transfer_values(c, Eigen::MatrixXd::Zero(5, 1)), InvalidInputError);
-  EXPECT_THROW(transfer_labels(c, Eigen::VectorXi::Zero(3)), InvalidInputError);
+  EXPECT_THROW(c.transfer_values(Eigen::MatrixXd::Zero(5, 1)), InvalidInputError);
+  EXPECT_THROW(c.transfer_labels(Eigen::VectorXi::Zero(3)), InvalidInputError);
+}
+
+TEST(Correspondence, SetFillsCornersFromTheTargetFacesAndDominantCornerFollowsTheWeights) {
+  Eigen::MatrixX3i F(2, 3);
+  F << 0, 1, 2, 2, 1, 3;
+  Correspondence c = Correspondence::unmapped(2, 4, 2, IndexSpace::Prepared);
+  EXPECT_EQ(c.space, IndexSpace::Prepared);
+  EXPECT_EQ(c.dominant_corner(0), -1);  // unmapped
+  c.set(0, 1, F, Eigen::Vector3d(0.2, 0.7, 0.1));
+  EXPECT_EQ(c.target_face[0], 1);
+  EXPECT_EQ(c.corners.row(0), Eigen::RowVector3i(2, 1, 3));
+  EXPECT_EQ(c.dominant_corner(0), 1);  // the corner of weight 0.7: target vertex 1
+  c.set(1, 0, F, Eigen::Vector3d(0.1, 0.3, 0.6));
+  EXPECT_EQ(c.dominant_corner(1), 2);
+  c.validate("set");
+  EXPECT_EQ(c.mapped_count(), 2);
 }
 
 TEST(Correspondence, ValidateNamesTheRow) {
-  auto expect_bad = [](SurfaceCorrespondence c, const char* needle) {
+  auto expect_bad = [](Correspondence c, const char* needle) {
     try {
       c.validate("x.gcmcorr");
       ADD_FAILURE() << "accepted: " << needle;
@@ -66,7 +82,7 @@ TEST(Correspondence, ValidateNamesTheRow) {
       EXPECT_NE(std::string(e.what()).find("row 1"), std::string::npos) << e.what();
     }
   };
-  SurfaceCorrespondence c = small();
+  Correspondence c = small();
   c.weights.row(1) *= 5;
   expect_bad(c, "outside [0, 1]");
   c = small();
@@ -91,17 +107,17 @@ TEST(Correspondence, ValidateNamesTheRow) {
 
 TEST(Correspondence, BinaryAndCsvRoundTrip) {
   TempDir d;
-  const SurfaceCorrespondence c = small();
+  const Correspondence c = small();
   io::write_correspondence(d / "c.gcmcorr", c);
   io::write_correspondence(d / "c.csv", c);
-  const SurfaceCorrespondence b = io::read_correspondence(d / "c.gcmcorr");
+  const Correspondence b = io::read_correspondence(d / "c.gcmcorr");
   EXPECT_EQ(b.source_vertices, 3);
   EXPECT_EQ(b.target_vertices, 4);
   EXPECT_EQ(b.target_faces, 2);
   EXPECT_EQ(b.corners, c.corners);
   EXPECT_EQ(b.target_face, c.target_face);
   EXPECT_EQ(b.weights, c.weights);  // bit-exact
-  const SurfaceCorrespondence t = io::read_correspondence(d / "c.csv", 4);
+  const Correspondence t = io::read_correspondence(d / "c.csv", 4);
   EXPECT_EQ(t.corners, c.corners);
   EXPECT_EQ(t.weights, c.weights);  // shortest round-trip decimal text
   EXPECT_THROW(io::read_correspondence(d / "c.csv"), IoError);  // a CSV needs the target's vertex count

@@ -22,15 +22,15 @@ using namespace gcmap;
 namespace {
 void expect_valid_correspondence(const Registration& r) {
   const int nt = r.target.surface.mesh.num_faces();
-  ASSERT_EQ(r.correspondence.face.size(), r.source.surface.mesh.num_vertices());
-  for (int v = 0; v < r.correspondence.face.size(); ++v) {
-    ASSERT_GE(r.correspondence.face[v], 0);
-    ASSERT_LT(r.correspondence.face[v], nt);
-    EXPECT_GE(r.correspondence.bary.row(v).minCoeff(), 0.0);
-    EXPECT_NEAR(r.correspondence.bary.row(v).sum(), 1.0, 1e-12);
+  ASSERT_EQ(r.correspondence.target_face.size(), r.source.surface.mesh.num_vertices());
+  for (int v = 0; v < r.correspondence.target_face.size(); ++v) {
+    ASSERT_GE(r.correspondence.target_face[v], 0);
+    ASSERT_LT(r.correspondence.target_face[v], nt);
+    EXPECT_GE(r.correspondence.weights.row(v).minCoeff(), 0.0);
+    EXPECT_NEAR(r.correspondence.weights.row(v).sum(), 1.0, 1e-12);
   }
   // Transferring the target's coordinates gives the deformed source.
-  const Eigen::MatrixXd moved = transfer_values(r, r.target.surface.mesh.V);
+  const Eigen::MatrixXd moved = r.correspondence.transfer_values(r.target.surface.mesh.V);
   EXPECT_LT((moved - r.deformed).cwiseAbs().maxCoeff(), 1e-9);
 }
 }  // namespace
@@ -295,7 +295,7 @@ TEST(Register, RefinementMakesAFlippedPairConsistentAndGroundTruthHolds) {
   const Registration again = target.register_source(src), again_relaxed = target.register_source(src, o);
   EXPECT_EQ((again.h - r.h).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ((again_relaxed.h - relaxed.h).cwiseAbs().maxCoeff(), 0.0);
-  EXPECT_EQ(again.correspondence.face, r.correspondence.face);
+  EXPECT_EQ(again.correspondence.target_face, r.correspondence.target_face);
   RegistrationOptions uniform;
   uniform.method = RegistrationMethod::Uniform;
   EXPECT_THROW(target.register_source(src, uniform), InvalidInputError);
@@ -398,7 +398,7 @@ TEST(Register, RealSelfRegistrationIsExactlyTheIdentityWithRelaxation) {
   EXPECT_GT(r.relaxed_vertices, 0);
   int moved = 0, relabelled = 0;
   double worst = 0;
-  const Eigen::VectorXi carried = transfer_labels(r, vertex_labels_from_faces(r.target.surface.mesh, r.target.surface.face_labels));
+  const Eigen::VectorXi carried = r.correspondence.transfer_labels(vertex_labels_from_faces(r.target.surface.mesh, r.target.surface.face_labels));
   const Eigen::VectorXi own = vertex_labels_from_faces(r.source.surface.mesh, r.source.surface.face_labels);
   for (int v = 0; v < V.rows(); ++v) {
     const double d = (r.deformed.row(v) - V.row(v)).norm();

@@ -59,7 +59,7 @@ std::vector<int> nearest_target_input_vertices(const LabeledSurface& target, con
 
 /// Per prepared source vertex: the nearest target input vertex and the point of an input-indexing correspondence
 /// (e.g. a sphere.reg's), read at each vertex's input vertex. `target_input` is the target mesh `c` points into.
-void sample_input_correspondence(const LabeledSurface& source, const SurfaceCorrespondence& c, const Mesh& target_input,
+void sample_input_correspondence(const LabeledSurface& source, const Correspondence& c, const Mesh& target_input,
                                  std::vector<int>& target_vertex, Eigen::MatrixX3d& position);
 
 /// JSON writers, one per result type. Dice: {"overall", "mean", "per_region": {name: value}} (names from `table`).

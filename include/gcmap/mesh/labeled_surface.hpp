@@ -9,14 +9,11 @@
 #include <vector>
 
 #include "gcmap/mesh/labels.hpp"
+#include "gcmap/mesh/index_space.hpp"
 #include "gcmap/mesh/mesh.hpp"
 
 namespace gcmap {
 
-/// Which vertex indexing a per-vertex array is in: the surface as read (input) or as prepared (after repair, the
-/// medial-wall cut, clean-up and every edge split).
-enum class IndexSpace { Input, Prepared };
-const char* index_space_name(IndexSpace s);
 
 /// Per-vertex data that says which indexing it is in (rows: one per vertex of that indexing).
 struct VertexField {

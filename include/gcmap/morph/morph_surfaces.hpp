@@ -53,7 +53,7 @@ Eigen::MatrixXd texture_colors(const Eigen::MatrixX2d& uv, const unsigned char* 
 /// The registration as a correspondence between the input surfaces: source input vertices kept as they were (not
 /// cut or filled) are mapped onto the target input face their image lies in; images on a target fill face (an eye
 /// or mouth hole) or on a face made by the graph insertion inside it stay unmapped (`on_fill` counts them).
-SurfaceCorrespondence face_input_correspondence(const FaceRegistration& r, int target_input_vertices,
+Correspondence face_input_correspondence(const FaceRegistration& r, int target_input_vertices,
                                                 const Mesh& target_input, int* on_fill = nullptr);
 
 /// A similarity x ↦ scale·R·x + t (R a rotation).

@@ -52,7 +52,9 @@ struct Registration {
   GraphComparison constraints;   ///< matching of the two constraint graphs (consistent)
   Eigen::MatrixX2d h;            ///< source vertices placed in the target's planar domain
   MapChecks h_checks;            ///< flips of h over the source mesh
-  Correspondence correspondence; ///< per source vertex (source.surface indexing)
+  /// Per source vertex (IndexSpace::Prepared: source.surface and target.surface indexing); data moves along it by
+  /// its transfer_values / transfer_labels (target per-vertex data onto the source vertices).
+  Correspondence correspondence;
   Eigen::MatrixX3d deformed;     ///< source vertices moved onto the target surface (M1')
   int located_by_nearest = 0;    ///< points that fell (by rounding) outside every target triangle
   /// Relaxation η diagnostics: vertices relaxed, solves, and triangles whose fold held their vertices back.
@@ -104,24 +106,20 @@ Registration register_surfaces(const LabeledSurface& source, const LabeledSurfac
 /// Where h fails its checks: region_faults of h over the source mesh and its constraint regions (source label ids).
 std::vector<RegionFault> h_faults(const Registration& r);
 
-/// Target per-vertex labels pulled back to the source vertices (label ids of the target table, nearest corner).
-Eigen::VectorXi transfer_labels(const Registration& r, const Eigen::VectorXi& target_vertex_labels);
 /// The target's own labels pulled back to the source faces, expressed in the source's label ids (matched by name;
 /// target labels unknown to the source become kUnlabeled). Compare with source.surface.face_labels for Dice.
 Eigen::VectorXi pulled_back_face_labels(const Registration& r);
 
-/// Any per-vertex target data (#V_target × k) interpolated to the source vertices.
-Eigen::MatrixXd transfer_values(const Registration& r, const Eigen::MatrixXd& target_values);
 
 /// The registration as a correspondence between the two *input* surfaces: per source input vertex that survived
 /// preparation (original vertices), the target input face its image lies in and the barycentric weights of that point
 /// in the input face (exact: prepared target faces lie inside their input face). Input vertices cut away before
 /// mapping are unmapped. `c` is the prepared-indexing correspondence (r.correspondence or a stage's), `deformed` the
 /// matching source positions on the target.
-SurfaceCorrespondence input_correspondence(const Registration& r, const Correspondence& c,
+Correspondence input_correspondence(const Registration& r, const Correspondence& c,
                                            const Eigen::MatrixX3d& deformed, int source_input_vertices,
                                            const Mesh& target_input);
-inline SurfaceCorrespondence input_correspondence(const Registration& r, int source_input_vertices,
+inline Correspondence input_correspondence(const Registration& r, int source_input_vertices,
                                                   const Mesh& target_input) {
   return input_correspondence(r, r.correspondence, r.deformed, source_input_vertices, target_input);
 }
