@@ -119,6 +119,7 @@ set(GCMAP_SOURCES
   src/cohort/study.cpp
   src/io/text_table.cpp
   src/synth/synth_differences.cpp
+  src/synth/plant_table.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/synth_effect_tables.cpp
   src/render/render_surface.cpp
   src/render/render_map.cpp
@@ -214,6 +215,9 @@ add_library(gcmap_learn
   src/cohort/learn/features.cpp
   src/cohort/learn/learn_store_reader.cpp
   src/cohort/learn/plots.cpp
+  src/cohort/learn/run_classification.cpp
+  src/cohort/learn/classification_report.cpp
+  src/cohort/learn/plant_store.cpp
   src/cohort/stats/glm.cpp
   src/cohort/stats/smooth_fwhm.cpp
   src/cohort/stats/cohort_glm.cpp
