@@ -64,6 +64,7 @@ set(GCMAP_SOURCES
   src/io/write_file.cpp
   src/util/number_format.cpp
   src/util/text_encoding.cpp
+  src/util/peak_memory.cpp
   src/io/freesurfer.cpp
   src/io/gifti.cpp
   src/io/obj.cpp

@@ -24,6 +24,7 @@
 #include "gcmap/render/html_page.hpp"
 #include "gcmap/render/render_map.hpp"
 #include "gcmap/render/render_surface.hpp"
+#include "gcmap/util/peak_memory.hpp"
 
 namespace fs = std::filesystem;
 
@@ -92,10 +93,24 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
   std::map<std::string, std::string> at;
   for (const auto& p : outs)
     if (!p.empty()) at[p] = set.file(p);
+  // Where the time and the memory go, stage by stage (issue 27): wall seconds and the peak resident size after each.
+  using clock = std::chrono::steady_clock;
+  auto mark = clock::now();
+  json stage_seconds = json::object(), stage_peak = json::object();
+  const auto stage_done = [&](const char* name) {
+    const auto now = clock::now();
+    stage_seconds[name] = std::chrono::duration<double>(now - mark).count();
+    stage_peak[name] = peak_resident_megabytes();
+    mark = now;
+  };
+  const auto started = mark;
   const Loaded l = load_and_prepare(surf, labels_path, cut);
+  stage_done("read_and_prepare");
   SurfaceMap sm = map_labeled_surface(l.prepared.surface, method, mo);
+  stage_done("map");
   const LabeledSurface& s = sm.surface;
   measure_distortion(s.mesh, sm.map.uv, sm.map.checks);
+  stage_done("distortion");
   // Baseline for the report (on request: one system over the whole mesh, far slower than the region solves):
   // the unconstrained mean-value disk map of the same mesh.
   const bool with_base = compare_disk || method == MapMethod::Disk;
@@ -128,6 +143,7 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
     n["uv"] = {sm.map.uv(v, 0), sm.map.uv(v, 1)};
   }
   write_json(at[stem + ".graph.json"], g);
+  stage_done("write");
   json rep;
   rep["input"] = surf;
   rep["labels"] = labels_path;
@@ -138,9 +154,7 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
   rep["map"] = checks_json(sm.map);
   if (constrained) rep["map"]["spread"] = spread_json(sm.map, s.table, mo.spread);
   if (with_base) rep["disk_map_baseline"] = checks_json(base);
-  rep["seconds"] = {{"total", sm.seconds_total}};  // the map stage end to end; map.seconds has its parts
   rep["ok"] = sm.map.checks.ok(constrained);
-  write_json(at[stem + ".json"], rep);
   MapPanel panel{&s.mesh, &sm.map.uv, &s.face_labels, &s.table, constrained ? &sm.graph.graph : nullptr,
                  std::string(map_method_name(method)) + " map"};
   FigureOptions fo;
@@ -184,6 +198,13 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
     page.tables.push_back({"Preparation", rep["prepare"]});
     write_html_page(at[stem + ".html"], page);
   }
+  stage_done("pictures");
+  // total: the map stage end to end (map.seconds has its parts); the command's stages up to the report beside it.
+  rep["seconds"] = {{"total", sm.seconds_total}};
+  for (auto it = stage_seconds.begin(); it != stage_seconds.end(); ++it) rep["seconds"][it.key()] = it.value();
+  rep["seconds"]["command"] = std::chrono::duration<double>(clock::now() - started).count();
+  rep["peak_memory_mb"] = stage_peak;
+  write_json(at[stem + ".json"], rep);
   set.commit();
   if (as_json) std::cout << rep.dump(2) << "\n";
   else {

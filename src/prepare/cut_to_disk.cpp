@@ -161,6 +161,9 @@ std::vector<Finding> cut_to_disk(LabeledSurface& s, const std::set<int>& cut_lab
                       "removed the medial wall: " + std::to_string(removed) + " faces (" +
                           std::to_string(100.0 * patch_area[wall] / total_area) + "% of the area); " +
                           std::to_string(patch_area.size() - 1) + " smaller cut-label patches left as islands"});
+  // The uncut surface's connectivity is no longer needed (`t` is not used below): released before the cut's own is
+  // built, so the two are never held at once.
+  topo.reset();
   // Components enclosed by the wall, unreferenced vertices and pinched boundary vertices.
   ValidationReport vr = validate_and_repair(cut);
   std::vector<int> face_map(vr.face_map.size());

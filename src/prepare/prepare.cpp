@@ -65,7 +65,9 @@ PreparedSurface prepare_labeled_surface(const Mesh& input, const Labels& labels,
   s.face_labels = face_labels_from_vertices(s.mesh, vl);
   s.face_origin = rep.validation.face_map;
   rep.cut_labels = resolve_cut_labels(s.table, options);
-  std::shared_ptr<const Topology> topo_ptr = rep.validation.topology;
+  // Moved out of the report, so cut_to_disk can release it before it builds the cut's own: at 1M vertices each
+  // Topology is about 150 MB, and two alive at once were half of the preparation's peak (issue 27).
+  std::shared_ptr<const Topology> topo_ptr = std::move(rep.validation.topology);
   for (auto& f : cut_to_disk(s, rep.cut_labels, topo_ptr)) rep.findings.push_back(std::move(f));
   const Topology& topo = *topo_ptr;
   for (auto& f : clean_regions(s, topo, rep.cut_labels, options.clean)) rep.findings.push_back(std::move(f));

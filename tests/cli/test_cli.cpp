@@ -126,6 +126,19 @@ TEST(Cli, GraphAndMapCommands) {
     const auto rep = nlohmann::json::parse(gcmap::test::read_text(d / (std::string(method) + ".json")));
     EXPECT_EQ(rep["ok"], true);
     EXPECT_EQ(rep["map"]["flipped_faces"], 0);
+    // The stage profile (issue 27): the stages add up to the command, the map stage holds the map's own total, and
+    // the peak memory never decreases from one stage to the next.
+    double stages = 0, last_peak = 0;
+    for (const char* stage : {"read_and_prepare", "map", "distortion", "write", "pictures"}) {
+      ASSERT_TRUE(rep["seconds"].contains(stage)) << stage;
+      stages += rep["seconds"][stage].get<double>();
+      const double peak = rep["peak_memory_mb"][stage].get<double>();
+      EXPECT_GE(peak, last_peak) << stage;
+      last_peak = peak;
+    }
+    EXPECT_GT(last_peak, 1.0);
+    EXPECT_NEAR(stages, rep["seconds"]["command"].get<double>(), 0.05 + 0.01 * stages);  // the report itself between
+    EXPECT_LE(rep["seconds"]["total"].get<double>(), rep["seconds"]["map"].get<double>() + 1e-6);
     for (const char* ext : {".png", ".svg", ".graph.json", ".input_uv.csv", ".annot"})
       EXPECT_TRUE(fs::exists(d / (std::string(method) + ext))) << method << ext;
   }

@@ -48,6 +48,25 @@ TEST(Validate, RemovesDuplicateAndDegenerateFaces) {
   EXPECT_NO_THROW(Topology{m});
 }
 
+TEST(Validate, EveryCopyOfAFaceButTheFirstIsRemovedWhateverItsOrientation) {
+  // Three extra copies of face 1 (one reversed, one rotated, one as is) and two of face 3: 5 removed, the first
+  // occurrence kept, so the strip is what it was.
+  const Mesh clean = strip();
+  Mesh m = clean;
+  m.F.conservativeResize(9, 3);
+  m.F.row(4) << clean.F(1, 0), clean.F(1, 2), clean.F(1, 1);
+  m.F.row(5) << clean.F(1, 1), clean.F(1, 2), clean.F(1, 0);
+  m.F.row(6) = clean.F.row(3);
+  m.F.row(7) = clean.F.row(1);
+  m.F.row(8) << clean.F(3, 2), clean.F(3, 1), clean.F(3, 0);
+  const auto r = validate_and_repair(m);
+  ASSERT_TRUE(has(r, "duplicate_faces"));
+  for (const auto& f : r.findings)
+    if (f.kind == "duplicate_faces") EXPECT_EQ(f.count, 5);
+  ASSERT_EQ(m.num_faces(), 4);
+  EXPECT_EQ(m.F, clean.F);
+}
+
 TEST(Validate, ReorientsFlippedFace) {
   Mesh m = strip();
   std::swap(m.F(2, 1), m.F(2, 2));
