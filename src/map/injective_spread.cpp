@@ -501,7 +501,8 @@ InjectiveAttractResult injective_attract(const Eigen::MatrixX3d& R, const Eigen:
   res.max_distance_before = res.max_distance_after = farthest(uv);
   InjectiveSpreadOptions so;
   so.reference_ratio_bound = o.reference_ratio_bound;
-  GroupSolver s(R, F, g, local, so, res.uv);
+  Eigen::MatrixX3d rest = R;  // renewed from the map between stages when o.renew_rest
+  GroupSolver s(rest, F, g, local, so, res.uv);
   if (s.count_nonpositive() > 0)
     throw InvalidInputError("injective_attract: the start map has " + std::to_string(s.count_nonpositive()) +
                             " faces of non-positive area (it must be one-to-one)");
@@ -510,6 +511,11 @@ InjectiveAttractResult injective_attract(const Eigen::MatrixX3d& R, const Eigen:
   const double area = s.total_area(), reach = o.tolerance * std::sqrt(std::max(area, 1e-300));
   double w = o.first_weight * area;
   for (int stage = 0; stage < o.max_stages && res.max_distance_after > reach; ++stage, w *= o.weight_growth) {
+    if (o.renew_rest && stage > 0) {
+      rest.leftCols<2>() = res.uv;
+      rest.col(2).setZero();
+      s.setup_rest();
+    }
     s.renew_references();
     s.set_pull(pull, w);
     double e = s.energy(res.uv);

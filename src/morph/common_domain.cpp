@@ -74,7 +74,7 @@ std::vector<Eigen::Vector2d> common_layout(const Eigen::MatrixX3d& pa, const Eig
 }
 
 DiskWarp warp_disk_map(const Mesh& mesh, std::vector<Eigen::Vector2d>& uv, const std::vector<int>& vertices,
-                       const std::vector<Eigen::Vector2d>& targets, int grid) {
+                       const std::vector<Eigen::Vector2d>& targets, bool renew_rest, int grid) {
   const auto t0 = std::chrono::steady_clock::now();
   DiskWarp w;
   const Topology t(mesh);
@@ -172,7 +172,9 @@ DiskWarp warp_disk_map(const Mesh& mesh, std::vector<Eigen::Vector2d>& uv, const
     for (int i = 0; i < n; ++i) U.row(i) = pts[i].transpose(), rest.block<1, 2>(i, 0) = U.row(i);
     std::vector<PointTarget> goal;
     for (int i = 0; i < L; ++i) goal.push_back({index[vertices[i]], targets[i]});
-    const InjectiveAttractResult r = injective_attract(rest, F, U, fixed, goal);
+    InjectiveAttractOptions ao;
+    ao.renew_rest = renew_rest;
+    const InjectiveAttractResult r = injective_attract(rest, F, U, fixed, goal, ao);
     w.coarse_vertices = n;
     w.iterations += r.iterations;
     w.max_distance = r.max_distance_after;

@@ -132,20 +132,34 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
   // two disk maps that order landmarks differently need (that pair with 12 to 40 landmarks). A given graph (a file,
   // ibug68) is used as it is.
   const auto register_with_design = [&](PreparedFace a, PreparedFace b) {
-    std::vector<std::pair<int, bool>> tries{{out.design.boundary_nodes, false}};
+    using CD = CommonDomain;
+    std::vector<std::pair<int, CD>> tries{{out.design.boundary_nodes, CD::Off}};
     if (automatic)
-      for (int n : {6, 4, 3, out.design.boundary_nodes}) tries.push_back({n, n == out.design.boundary_nodes});
+      for (auto t : {std::pair{6, CD::Off}, {4, CD::Off}, {3, CD::Off}, {out.design.boundary_nodes, CD::Elastic},
+                     {out.design.boundary_nodes, CD::Plastic}})
+        tries.push_back(t);
     for (size_t i = 0;; ++i) {
       SurfaceGraphDesign design = out.design;
       design.boundary_nodes = tries[i].first;
       design.common_domain = tries[i].second;
       try {
         FaceRegistration r = register_faces(a, b, design, o.method, o.source_map, source.name, target.name);
+        // A common-domain drawing whose registration is not one-to-one gives way to the next drawing; its
+        // refusal (below) is kept for the last.
+        if (design.common_domain != CD::Off && !r.registration.h_checks.bijective() && i + 1 < tries.size())
+          continue;
         out.design = design;
         return r;
       } catch (const InvalidInputError& e) {
         const bool graph_refused = std::string(e.what()).find("the feature graph") != std::string::npos;
-        if (!graph_refused || i + 1 == tries.size()) throw;
+        if (!graph_refused) throw;
+        if (i + 1 == tries.size()) {
+          if (!automatic) throw;
+          throw InvalidInputError(std::string(e.what()) + " (tried " + std::to_string(out.design.boundary_nodes) +
+                                  ", 6, 4 and 3 boundary nodes, then the graph drawn in a common domain, elastic and "
+                                  "plastic; fewer or farther-apart landmarks, or a graph file given with --graph, may "
+                                  "register: docs/morph.md)");
+        }
       }
     }
   };
@@ -194,7 +208,7 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
   j = face_registration_json(out.faces);
   j["graph"]["design"] = out.design.name;
   j["graph"]["boundary_nodes"] = out.design.boundary_nodes;
-  j["graph"]["common_domain"] = out.design.common_domain;
+  j["graph"]["common_domain"] = common_domain_name(out.design.common_domain);
   j["landmarks"] = {{"count", L}};
   const Similarity& sim = out.alignment;
   j["alignment"] = {{"applied", o.align},

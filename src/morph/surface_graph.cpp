@@ -167,7 +167,8 @@ void draw_in_common_domain(LabeledSurface& sa, Embedding& ea, LabeledSurface& sb
   const Eigen::Vector3d normal = face_normals(sa.mesh).transpose() * face_areas(sa.mesh);
   const std::vector<Eigen::Vector2d> layout = detail::common_layout(pa, pb, normal, ua, ub);
   for (auto [s, e, v, nm] : {std::tuple{&sa, &ea, &va, &name_a}, std::tuple{&sb, &eb, &vb, &name_b}}) {
-    const detail::DiskWarp w = detail::warp_disk_map(s->mesh, e->uv, *v, layout);
+    const detail::DiskWarp w =
+        detail::warp_disk_map(s->mesh, e->uv, *v, layout, d.common_domain == CommonDomain::Plastic);
     if (!w.applied)
       throw InvalidInputError(*nm + ": drawing the feature graph in a common domain would turn " +
                               std::to_string(w.flipped_faces) + " faces of its disk map over");
@@ -296,6 +297,15 @@ void place_boundary_nodes(LabeledSurface& s, Embedding& e, const SurfaceGraphDes
 
 }  // namespace
 
+const char* common_domain_name(CommonDomain c) {
+  switch (c) {
+    case CommonDomain::Off: return "off";
+    case CommonDomain::Elastic: return "elastic";
+    case CommonDomain::Plastic: return "plastic";
+  }
+  return "?";
+}
+
 std::string node_name(const SurfaceGraphDesign& d, int id) {
   if (id >= d.landmarks) return "boundary node " + std::to_string(id - d.landmarks);
   std::string n = "landmark " + std::to_string(id);
@@ -346,8 +356,11 @@ SurfaceGraphDesign read_graph_design(const std::string& path, int landmarks) {
   d.name = path;
   d.complete = j.value("complete", false);
   if (j.contains("common_domain")) {
-    if (!j["common_domain"].is_boolean()) throw IoError(path + ": \"common_domain\" must be true or false");
-    d.common_domain = j["common_domain"].get<bool>();
+    const auto& c = j["common_domain"];
+    bool known = false;
+    for (CommonDomain m : {CommonDomain::Off, CommonDomain::Elastic, CommonDomain::Plastic})
+      if (c == common_domain_name(m)) d.common_domain = m, known = true;
+    if (!known) throw IoError(path + ": common_domain " + c.dump() + " is not \"off\", \"elastic\" or \"plastic\"");
   }
   if (j.contains("boundary_placement")) {
     const auto& b = j["boundary_placement"];
@@ -417,7 +430,7 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
   if (B < 3) throw InvalidInputError("a feature graph needs at least 3 boundary nodes");
   SurfaceGraphPair out;
   Embedding ea = disk_embedding(sa, vertex_a, d, name_a), eb = disk_embedding(sb, vertex_b, d, name_b);
-  if (d.common_domain) draw_in_common_domain(sa, ea, sb, eb, d, name_a, name_b);
+  if (d.common_domain != CommonDomain::Off) draw_in_common_domain(sa, ea, sb, eb, d, name_a, name_b);
   place_boundary_nodes(sa, ea, d, name_a);
   place_boundary_nodes(sb, eb, d, name_b);
   std::vector<int> ids(d.nodes);

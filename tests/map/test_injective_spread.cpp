@@ -203,6 +203,21 @@ TEST(InjectiveAttract, PullsPointsFarAcrossTheSquareWithoutFolding) {
   EXPECT_GT(area_figures(m, moved).nonpositive, 0);
 }
 
+TEST(InjectiveAttract, RenewedRestStaysOneToOneOnAPullOfHalfTheSquare) {
+  // One vertex pulled from (0.25, 0.5) to (0.75, 0.5), past ten rings of its neighbours, against the map each stage
+  // ended with: still one-to-one, and closer than the start.
+  const int n = 20;
+  const Mesh m = test::planar_grid(n);
+  const Eigen::MatrixX2d uv = m.V.leftCols<2>();
+  const int a = nearest_vertex(m, 0.25, 0.5);
+  InjectiveAttractOptions o;
+  o.renew_rest = true;
+  const InjectiveAttractResult r =
+      injective_attract(m.V, m.F, uv, boundary_of_grid(n), {{a, Eigen::Vector2d(0.75, 0.5)}}, o);
+  EXPECT_EQ(area_figures(m, r.uv).nonpositive, 0);
+  EXPECT_LT(r.max_distance_after, 0.1 * r.max_distance_before);
+}
+
 TEST(InjectiveAttract, RefusesAHeldTargetAndAFoldedStart) {
   const int n = 6;
   const Mesh m = test::planar_grid(n);

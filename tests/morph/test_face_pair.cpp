@@ -3,6 +3,8 @@
 // in messages (item 12), and the one-to-one refusal saying what failed (item 10).
 #include <gtest/gtest.h>
 
+#include <tuple>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -213,17 +215,24 @@ TEST(MorphCli, RealScanOntoTheTemplateWithTwelveLandmarksInACommonDomain) {
              std::to_string(pts[i][2].get<double>()) + "\n";
     test::write_text(d / (std::string(n) + "12.csv"), csv);
   }
-  const auto r = test::run_cli("morph " + f + "james.obj " + f + "template.ply --landmarks-src " + d / "james12.csv" +
-                               " --landmarks-tgt " + d / "template12.csv" + " -o " + d / "m --frames 2 -q");
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  const auto j = nlohmann::json::parse(test::read_text(d / "m/report.json"));
-  EXPECT_TRUE(j["graph"]["common_domain"].get<bool>());
-  EXPECT_EQ(j["h"]["flipped_faces"].get<int>(), 0);
-  EXPECT_EQ(j["h"]["degenerate_faces"].get<int>(), 0);
-  for (const char* side : {"source", "target"}) {
-    const double dist = j[side]["graph"]["common_domain_distance"].get<double>();
-    EXPECT_GE(dist, 0.0) << side;
-    EXPECT_LT(dist, 0.2) << side;  // measured 0.031 and 0.102 (disk radius 1; before the pull up to 0.25)
+  // Both ways: james → template registers with the elastic pull, template → james (whose elastic drawing gives an h
+  // with faces below the area floor) with the plastic one.
+  for (const auto& [src, tgt, drawing] : {std::tuple{"james", "template", "elastic"}, {"template", "james", "plastic"}}) {
+    const std::string sf = f + src + (std::string(src) == "james" ? ".obj" : ".ply");
+    const std::string tf = f + tgt + (std::string(tgt) == "james" ? ".obj" : ".ply");
+    const std::string out = d / (std::string("m_") + src);
+    const auto r = test::run_cli("morph " + sf + " " + tf + " --landmarks-src " + d / (std::string(src) + "12.csv") +
+                                 " --landmarks-tgt " + d / (std::string(tgt) + "12.csv") + " -o " + out + " --frames 2 -q");
+    ASSERT_EQ(r.exit_code, 0) << src << ": " << r.output;
+    const auto j = nlohmann::json::parse(test::read_text(out + "/report.json"));
+    EXPECT_EQ(j["graph"]["common_domain"].get<std::string>(), drawing) << src;
+    EXPECT_EQ(j["h"]["flipped_faces"].get<int>(), 0) << src;
+    EXPECT_EQ(j["h"]["degenerate_faces"].get<int>(), 0) << src;
+    for (const char* side : {"source", "target"}) {
+      const double dist = j[side]["graph"]["common_domain_distance"].get<double>();
+      EXPECT_GE(dist, 0.0) << src << side;
+      EXPECT_LT(dist, 0.2) << src << side;  // measured 0.031 / 0.102 and 0.000 / 0.013 (disk radius 1; up to 0.25 before)
+    }
   }
 }
 

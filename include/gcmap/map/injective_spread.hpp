@@ -82,6 +82,10 @@ struct InjectiveAttractOptions {
   /// Stops once every target vertex is within this distance (relative to the square root of the map's area).
   double tolerance = 1e-5;
   double reference_ratio_bound = 1e3;  ///< progressive reference, as in InjectiveSpreadOptions
+  /// Each stage after the first measures distortion against the map the previous stage ended with (the rest shape
+  /// renewed): deformation accumulates stage by stage instead of against the start, so pulls far larger than the
+  /// triangles still converge. false: always against R.
+  bool renew_rest = false;
 };
 
 struct InjectiveAttractResult {

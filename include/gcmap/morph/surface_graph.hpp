@@ -21,6 +21,14 @@ namespace gcmap::morph {
 /// k/boundary_nodes of the rim's 3D length from node 0, counter-clockwise. docs/morph.md measures both.
 enum class BoundaryPlacement { ArcLength, Rays };
 
+/// Whether the graph is drawn in a common domain (see SurfaceGraphDesign::common_domain) and how the disk maps are
+/// pulled onto it: Elastic measures the warp's distortion against the disk map it starts from; Plastic against the
+/// map each stage ended with, so it reaches farther (and folds more readily where it cannot). Neither always works
+/// where the other does (docs/morph.md), so the automatic design tries both.
+enum class CommonDomain { Off, Elastic, Plastic };
+/// "off", "elastic", "plastic".
+const char* common_domain_name(CommonDomain c);
+
 /// Which graph to build. Node ids: a landmark index (0..landmarks−1) or landmarks + k for boundary node k.
 struct SurfaceGraphDesign {
   std::string name = "automatic";
@@ -36,7 +44,7 @@ struct SurfaceGraphDesign {
   /// Before the boundary nodes and edges are placed, both disk maps are moved one-to-one (circles held) so that
   /// every landmark node lies at the mean of its two positions: one drawing then serves both surfaces, where
   /// their own disk maps order some landmarks differently. False: each surface's own disk map.
-  bool common_domain = false;
+  CommonDomain common_domain = CommonDomain::Off;
   std::vector<std::string> groups;          ///< per landmark a group name, for region names (may be empty)
   /// Per landmark how the user knows it in messages (e.g. "point 30 of james.ljson"); empty: "landmark i".
   std::vector<std::string> landmark_labels;
@@ -52,7 +60,7 @@ SurfaceGraphDesign ibug68_design();
 /// A graph file: JSON {"nodes": [landmark indices] (default all), "boundary_nodes": K (default 8), "reference": i,
 /// "edges": [[a, b], [a, "b3"], ...] (landmark indices, "bK" for boundary node K), "complete": false (default: the
 /// edges are the graph), "groups": {"name": [landmark indices]}, "boundary_placement": "rays" | "arc_length",
-/// "common_domain": true (default false)}. Throws IoError naming the file and element.
+/// "common_domain": "off" (default) | "elastic" | "plastic"}. Throws IoError naming the file and element.
 SurfaceGraphDesign read_graph_design(const std::string& path, int landmarks);
 
 /// One surface with the graph inserted.
