@@ -73,6 +73,7 @@ set(GCMAP_SOURCES
   src/io/vtk.cpp
   src/io/csv.cpp
   src/io/landmarks.cpp
+  src/io/image_landmarks.cpp
   src/io/correspondence.cpp
   src/io/io.cpp
   src/io/output_set.cpp

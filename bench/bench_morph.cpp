@@ -28,11 +28,11 @@ const Pair& pair() {
       }
     const SwirlWarp w = SwirlWarp::for_image(512, 512, 1.0);
     q.b = warp_image(q.a, w);
-    Landmarks la;
+    io::ImageLandmarks la;
     la.points.resize(30, 2);
     for (int j = 0; j < 5; ++j)
       for (int i = 0; i < 6; ++i) la.points.row(j * 6 + i) << (i + 1.0 + 0.3 * (j % 2)) * 511 / 7.3, (j + 1.0) * 511 / 6;
-    Landmarks lb;
+    io::ImageLandmarks lb;
     lb.points = w.apply(la.points);
     const FeatureGraphPair g = pair_landmark_graph(la, 512, 512, lb, 512, 512);
     ImageMeshOptions o;
@@ -47,7 +47,7 @@ const Pair& pair() {
 void BM_TriangulateImage(benchmark::State& state) {
   const Pair& p = pair();
   (void)p;
-  Landmarks la;
+  io::ImageLandmarks la;
   la.points.resize(30, 2);
   for (int j = 0; j < 5; ++j)
     for (int i = 0; i < 6; ++i) la.points.row(j * 6 + i) << (i + 1.0 + 0.3 * (j % 2)) * 511 / 7.3, (j + 1.0) * 511 / 6;

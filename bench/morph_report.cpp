@@ -16,8 +16,8 @@ using namespace gcmap::morph;
 
 namespace {
 
-Landmarks grid_landmarks(int w, int h, int nx, int ny) {
-  Landmarks l;
+io::ImageLandmarks grid_landmarks(int w, int h, int nx, int ny) {
+  io::ImageLandmarks l;
   l.points.resize(nx * ny, 2);
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i)
@@ -60,9 +60,9 @@ Err error(const Eigen::MatrixX2d& got, const Eigen::MatrixX2d& truth) {
 }
 
 // A subset of the graph points: the landmarks in `keep` plus corners and border points.
-FeatureGraphPair subset_graph(const Landmarks& la, int wa, int ha, const Landmarks& lb, int wb, int hb,
+FeatureGraphPair subset_graph(const io::ImageLandmarks& la, int wa, int ha, const io::ImageLandmarks& lb, int wb, int hb,
                               const std::vector<int>& keep, const PairGraphOptions& o) {
-  Landmarks sa, sb;
+  io::ImageLandmarks sa, sb;
   sa.points.resize(keep.size(), 2), sb.points.resize(keep.size(), 2);
   for (size_t i = 0; i < keep.size(); ++i) sa.points.row(i) = la.points.row(keep[i]), sb.points.row(i) = lb.points.row(keep[i]);
   return pair_landmark_graph(sa, wa, ha, sb, wb, hb, o);
@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
   const std::string data = argv[1], pics = argc > 2 ? argv[2] : "";
   const RgbImage horse = read_image(data + "/images/horse.png");
   const int w = horse.width, h = horse.height;
-  const Landmarks la = grid_landmarks(w, h, 6, 5);
+  const io::ImageLandmarks la = grid_landmarks(w, h, 6, 5);
   // Sample points for the ground truth: every 4th pixel.
   std::vector<Eigen::Vector2d> samples;
   for (int y = 0; y < h; y += 4)
@@ -91,7 +91,7 @@ int main(int argc, char** argv) {
   for (double s : {0.5, 1.0, 2.0, 3.0, 4.0}) {
     const SwirlWarp warp = SwirlWarp::for_image(w, h, s);
     const RgbImage b = warp_image(horse, warp);
-    Landmarks lb;
+    io::ImageLandmarks lb;
     lb.points = warp.apply(la.points);
     const FeatureGraphPair g = pair_landmark_graph(la, w, h, lb, w, h);
     const ImageRegistration r = register_images(triangulate_image(g.a), triangulate_image(g.b));
@@ -114,7 +114,7 @@ int main(int argc, char** argv) {
   {
     for (double s : {1.0, 2.0}) {
       const SwirlWarp warp = SwirlWarp::for_image(w, h, s);
-      Landmarks dense = grid_landmarks(w, h, 8, 7), lb;
+      io::ImageLandmarks dense = grid_landmarks(w, h, 8, 7), lb;
       lb.points = warp.apply(dense.points);
       std::vector<int> keep, held;
       for (int i = 0; i < dense.points.rows(); ++i) ((i % 2) ? held : keep).push_back(i);

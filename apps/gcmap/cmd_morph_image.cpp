@@ -37,7 +37,7 @@ struct MorphImageOpts {
 
 #if GCMAP_WITH_MORPH
 
-void write_landmarks_csv(const std::string& path, const morph::Landmarks& l) {
+void write_landmarks_csv(const std::string& path, const io::ImageLandmarks& l) {
   std::string s = "x,y\n";
   char buf[64];
   for (int i = 0; i < l.points.rows(); ++i) {
@@ -92,8 +92,8 @@ int cmd_morph_image(const MorphImageOpts& o) {
   features.name_a = o.a, features.name_b = o.b;
   if (by_landmarks) {  // the files before the images: the cheaper checks first
     features.kind = morph::ImagePairFeatures::Kind::Landmarks;
-    features.landmarks_a = morph::read_landmarks(o.landmarks_a);
-    features.landmarks_b = morph::read_landmarks(o.landmarks_b);
+    features.landmarks_a = io::read_image_landmarks(o.landmarks_a);
+    features.landmarks_b = io::read_image_landmarks(o.landmarks_b);
     features.landmarks_name_a = o.landmarks_a, features.landmarks_name_b = o.landmarks_b;
   } else if (by_labels) {  // the label images first, and their pair checks (size, label set) inside label_graph_pair
     features.kind = morph::ImagePairFeatures::Kind::Labels;
@@ -114,7 +114,7 @@ int cmd_morph_image(const MorphImageOpts& o) {
   const morph::ImagePairRegistration pair = morph::register_image_pair(ia, ib, std::move(features), po);
   const morph::ImageRegistration& r = pair.registration;
   const morph::FeatureGraphPair& g = pair.graphs;
-  const morph::Landmarks &la = pair.landmarks_a, &lb = pair.landmarks_b;
+  const io::ImageLandmarks &la = pair.landmarks_a, &lb = pair.landmarks_b;
   const std::optional<LabelTable>& label_names = pair.label_names;
   json report = pair.report;
   report["a"]["file"] = o.a, report["b"]["file"] = o.b;

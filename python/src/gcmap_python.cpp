@@ -242,10 +242,10 @@ RgbImage image_arg(py::handle x, const std::string& what, std::string& name) {
   return rgb_from_array(x, what);
 }
 
-morph::Landmarks landmarks_arg(py::handle x, const std::string& what, std::string& name) {
+io::ImageLandmarks landmarks_arg(py::handle x, const std::string& what, std::string& name) {
   if (auto p = path_of(x)) {
     name = *p;
-    return morph::read_landmarks(*p);
+    return io::read_image_landmarks(*p);
   }
   name = what;
   Eigen::MatrixXd m;
@@ -255,7 +255,7 @@ morph::Landmarks landmarks_arg(py::handle x, const std::string& what, std::strin
     throw InvalidInputError(what + ": expected a (k, 2) float array of x, y pixels or a path");
   }
   if (m.cols() != 2) throw InvalidInputError(what + ": expected a (k, 2) float array, got " + std::to_string(m.cols()) + " columns");
-  return morph::Landmarks{m};
+  return io::ImageLandmarks{m};
 }
 
 morph::LabelImage labels_arg(py::handle x, const std::string& what, std::string& name) {

@@ -1,4 +1,4 @@
-// Feature graphs of image pairs: landmarks read from files, a common constrained Delaunay graph pruned to be plane in
+// Feature graphs of image pairs: a common constrained Delaunay graph pruned to be plane in
 // both images, the iBUG-68 curve design.
 #include "gcmap/morph/feature_graph.hpp"
 
@@ -24,41 +24,6 @@ namespace {
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Vb = CGAL::Triangulation_vertex_base_with_info_2<int, K>;
 
-Landmarks landmarks_from_json(const nlohmann::json& j, const std::string& path) {
-  const nlohmann::json* pts = &j;
-  if (j.is_object()) {
-    if (j.contains("landmarks") && j["landmarks"].is_object() && j["landmarks"].contains("points"))
-      pts = &j["landmarks"]["points"];
-    else if (j.contains("points"))
-      pts = &j["points"];
-    else
-      throw IoError(path + ": JSON landmarks need a \"points\" array");
-  }
-  if (!pts->is_array()) throw IoError(path + ": \"points\" is not an array");
-  Landmarks l;
-  l.points.resize(static_cast<Eigen::Index>(pts->size()), 2);
-  for (size_t i = 0; i < pts->size(); ++i) {
-    const auto& p = (*pts)[i];
-    if (!p.is_array() || p.size() < 2 || !p[0].is_number() || !p[1].is_number())
-      throw IoError(path + ": point " + std::to_string(i) + " is not [x, y]");
-    l.points(static_cast<Eigen::Index>(i), 0) = p[0].get<double>();
-    l.points(static_cast<Eigen::Index>(i), 1) = p[1].get<double>();
-  }
-  if (j.is_object() && j.contains("names")) {
-    const auto& nm = j["names"];
-    if (!nm.is_array() || nm.size() != pts->size())
-      throw IoError(path + ": \"names\" must be an array with one name per point (" +
-                    std::to_string(pts->size()) + ")");
-    for (size_t i = 0; i < nm.size(); ++i) {
-      if (!nm[i].is_string()) throw IoError(path + ": name " + std::to_string(i) + " is not a string");
-      l.names.push_back(nm[i].get<std::string>());
-    }
-  }
-  l.file = path;
-  return l;
-}
-
-// Signed area ×2 of a closed polygon (counter-clockwise in (x, y) positive).
 double signed_area2(const Eigen::MatrixX2d& p, const std::vector<int>& cycle) {
   double a = 0;
   for (size_t k = 0; k < cycle.size(); ++k) {
@@ -68,7 +33,7 @@ double signed_area2(const Eigen::MatrixX2d& p, const std::vector<int>& cycle) {
   return a;
 }
 
-FeatureGraph frame_points(const Landmarks& l, int w, int h, int per_side, const std::string& which,
+FeatureGraph frame_points(const io::ImageLandmarks& l, int w, int h, int per_side, const std::string& which,
                           const std::string& landmark_file) {
   if (w < 2 || h < 2) throw InvalidInputError(which + ": the image is smaller than 2×2 pixels");
   const int n = static_cast<int>(l.points.rows());
@@ -104,99 +69,7 @@ FeatureGraph frame_points(const Landmarks& l, int w, int h, int per_side, const 
 
 }  // namespace
 
-Landmarks read_landmarks(const std::string& path) {
-  const std::string text = io::read_file_bytes(path);
-  const auto first = text.find_first_not_of(" \t\r\n");
-  if (first != std::string::npos && (text[first] == '[' || text[first] == '{')) {
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(text);
-    } catch (const std::exception& e) {
-      throw IoError(path + ": not valid JSON (" + e.what() + ")");
-    }
-    return landmarks_from_json(j, path);
-  }
-  std::vector<std::array<double, 2>> pts;
-  std::vector<std::string> names;
-  std::vector<int> lines;
-  std::istringstream in(text);
-  std::string line;
-  int lineno = 0;
-  bool header_seen = false;
-  auto number = [](const std::string& c, double& v) {
-    char* end = nullptr;
-    v = std::strtod(c.c_str(), &end);
-    if (end == c.c_str() || !std::isfinite(v)) return false;
-    while (*end == ' ' || *end == '\t') ++end;
-    return *end == '\0';
-  };
-  auto trim = [](std::string c) {
-    const auto b = c.find_first_not_of(" \t\""), e = c.find_last_not_of(" \t\"");
-    return b == std::string::npos ? std::string() : c.substr(b, e - b + 1);
-  };
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    const auto s = line.find_first_not_of(" \t");
-    if (s == std::string::npos || line[s] == '#') continue;
-    std::string row = line;
-    std::replace(row.begin(), row.end(), ';', ',');
-    std::replace(row.begin(), row.end(), '\t', ',');
-    std::vector<std::string> cols;
-    for (size_t from = 0;;) {
-      const size_t c = row.find(',', from);
-      cols.push_back(row.substr(from, c == std::string::npos ? std::string::npos : c - from));
-      if (c == std::string::npos) break;
-      from = c + 1;
-    }
-    double x = 0, y = 0;
-    std::string name;
-    bool ok = false;
-    if (cols.size() >= 2 && number(cols[0], x) && number(cols[1], y)) {  // x,y[,name with commas]
-      ok = true;
-      if (cols.size() >= 3) {
-        const size_t second = row.find(',', row.find(',') + 1);
-        double z = 0;
-        if (!number(cols[2], z)) name = trim(line.substr(second + 1));
-      }
-    } else if (cols.size() >= 3 && !cols[0].empty() && number(cols[1], x) &&
-               number(cols[2], y)) {  // name,x,y
-      ok = true;
-      name = trim(cols[0]);
-    }
-    if (!ok) {
-      if (pts.empty() && !header_seen) {  // one header line before the data
-        header_seen = true;
-        continue;
-      }
-      throw IoError(path + ":" + std::to_string(lineno) + ": expected 'x,y', got '" + line + "'");
-    }
-    pts.push_back({x, y});
-    names.push_back(name);
-    lines.push_back(lineno);
-  }
-  Landmarks l;
-  l.points.resize(static_cast<Eigen::Index>(pts.size()), 2);
-  for (size_t i = 0; i < pts.size(); ++i) l.points.row(static_cast<Eigen::Index>(i)) << pts[i][0], pts[i][1];
-  if (pts.empty()) throw IoError(path + ": no landmarks");
-  if (std::any_of(names.begin(), names.end(), [](const std::string& n) { return !n.empty(); }))
-    l.names = names;
-  l.lines = lines;
-  l.file = path;
-  return l;
-}
-
-std::string Landmarks::describe(int i) const {
-  std::string s = "landmark " + std::to_string(i);
-  if (i >= 0 && static_cast<size_t>(i) < names.size() && !names[i].empty()) s += " '" + names[i] + "'";
-  if (i >= 0 && static_cast<size_t>(i) < lines.size())
-    s += " (line " + std::to_string(lines[i]) + (file.empty() ? "" : " of " + file) + ")";
-  else if (!file.empty())
-    s += " (of " + file + ")";
-  return s;
-}
-
-FeatureGraphPair pair_landmark_graph(const Landmarks& la, int wa, int ha, const Landmarks& lb, int wb, int hb,
+FeatureGraphPair pair_landmark_graph(const io::ImageLandmarks& la, int wa, int ha, const io::ImageLandmarks& lb, int wb, int hb,
                                      const PairGraphOptions& o) {
   if (la.points.rows() != lb.points.rows())
     throw InvalidInputError("the landmark sets differ in size: " + std::to_string(la.points.rows()) + " in A, " +

@@ -25,7 +25,7 @@ nlohmann::json cleanup_json(const LabelCleanup& c) {
 
 // B padded (black bars) or cropped centrally to A's aspect ratio, its landmarks moved alike. Returns an empty
 // image when nothing was to be done.
-RgbImage fit_aspect(const RgbImage& a, const RgbImage& b, AspectFit fit, Landmarks& lb,
+RgbImage fit_aspect(const RgbImage& a, const RgbImage& b, AspectFit fit, io::ImageLandmarks& lb,
                     nlohmann::json& report) {
   const double ra = double(a.width) / a.height, rb = double(b.width) / b.height;
   if (fit == AspectFit::Stretch || std::abs(ra / rb - 1) < 1e-3) return {};

@@ -23,8 +23,8 @@ using namespace gcmap::morph;
 namespace {
 
 // Eleven face landmarks in a 400×400 image: pupils, eye corners, nostrils, nose tip, mouth, forehead.
-Landmarks face11(double nose_tip_y) {
-  Landmarks l;
+io::ImageLandmarks face11(double nose_tip_y) {
+  io::ImageLandmarks l;
   l.points.resize(11, 2);
   l.points << 140, 150, 260, 150, 110, 152, 170, 152, 230, 152, 290, 152,  //
       180, 250, 220, 250, 200, nose_tip_y, 200, 300, 200, 80;
@@ -50,7 +50,7 @@ RgbImage gradient(int w, int h) {
 TEST(LandmarkGraph, NoseTipCrossingTheNostrilLineRegisters) {
   // A: the tip well above the nostril line; B: just below it. The mean triangulation has the triangle
   // (right nostril, nose tip, left nostril), which B turns over.
-  const Landmarks la = face11(215), lb = face11(262);
+  const io::ImageLandmarks la = face11(215), lb = face11(262);
   const FeatureGraphPair g = pair_landmark_graph(la, 400, 400, lb, 400, 400);
   EXPECT_GE(g.flipped_triangles, 1);
   EXPECT_GE(g.dropped_edges, 1);
@@ -67,7 +67,7 @@ TEST(LandmarkGraph, NoseTipCrossingTheNostrilLineRegisters) {
 }
 
 TEST(LandmarkGraph, UnflippedSetKeepsTheWholeTriangulation) {
-  const Landmarks la = face11(235), lb = face11(240);
+  const io::ImageLandmarks la = face11(235), lb = face11(240);
   const FeatureGraphPair g = pair_landmark_graph(la, 400, 400, lb, 400, 400);
   EXPECT_EQ(g.flipped_triangles, 0);
   EXPECT_EQ(g.dropped_edges, 0);
@@ -80,8 +80,8 @@ TEST(LandmarkGraph, UnflippedSetKeepsTheWholeTriangulation) {
 TEST(LandmarkGraph, MirroredLandmarksStillGiveEqualRegions) {
   // B lists its points mirrored left to right: many triangles flip; the merged graph has the same regions in
   // both.
-  const Landmarks la = face11(235);
-  Landmarks lb = la;
+  const io::ImageLandmarks la = face11(235);
+  io::ImageLandmarks lb = la;
   lb.points.col(0) = 400 - 1 - la.points.col(0).array();
   for (int i = 0; i < 11; ++i) lb.points(i, 1) += 3 * i;  // not exactly symmetric: no two means coincide
   const FeatureGraphPair g = pair_landmark_graph(la, 400, 400, lb, 400, 400);
@@ -93,7 +93,7 @@ TEST(LandmarkGraph, NamesAndLinesAreReadFromTheFile) {
   test::TempDir dir;
   test::write_text(dir / "a.csv",
                    "# a comment\nx,y,name\n10,20,nose tip\n30.5;40\n50,60,mouth corner, left\n");
-  const Landmarks a = read_landmarks(dir / "a.csv");
+  const io::ImageLandmarks a = io::read_image_landmarks(dir / "a.csv");
   ASSERT_EQ(a.points.rows(), 3);
   ASSERT_EQ(a.names.size(), 3u);
   EXPECT_EQ(a.names[0], "nose tip");
@@ -102,14 +102,14 @@ TEST(LandmarkGraph, NamesAndLinesAreReadFromTheFile) {
   EXPECT_EQ(a.lines, (std::vector<int>{3, 4, 5}));
   EXPECT_NE(a.describe(2).find("'mouth corner, left' (line 5 of"), std::string::npos) << a.describe(2);
   test::write_text(dir / "b.csv", "name,x,y\nchin,1,2\neye,3,4\n");
-  const Landmarks b = read_landmarks(dir / "b.csv");
+  const io::ImageLandmarks b = io::read_image_landmarks(dir / "b.csv");
   ASSERT_EQ(b.points.rows(), 2);
   EXPECT_EQ(b.points(1, 0), 3);
   EXPECT_EQ(b.names[1], "eye");
   test::write_text(dir / "c.json", "{\"points\": [[1, 2], [3, 4]], \"names\": [\"p\", \"q\"]}");
-  EXPECT_EQ(read_landmarks(dir / "c.json").names[1], "q");
+  EXPECT_EQ(io::read_image_landmarks(dir / "c.json").names[1], "q");
   test::write_text(dir / "d.json", "{\"points\": [[1, 2], [3, 4]], \"names\": [\"p\"]}");
-  EXPECT_THROW(read_landmarks(dir / "d.json"), IoError);
+  EXPECT_THROW(io::read_image_landmarks(dir / "d.json"), IoError);
 }
 
 TEST(LandmarkGraph, DifferentAspectRatiosArePaddedOrCroppedNotStretched) {

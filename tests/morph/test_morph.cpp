@@ -29,8 +29,8 @@ namespace {
 std::string shipped(const std::string& name) { return std::string(GCMAP_TEST_DATA) + "/morph/" + name; }
 
 // nx × ny landmarks, every other row shifted, so the Delaunay graph has no four co-circular points.
-Landmarks grid_landmarks(int w, int h, int nx, int ny) {
-  Landmarks l;
+io::ImageLandmarks grid_landmarks(int w, int h, int nx, int ny) {
+  io::ImageLandmarks l;
   l.points.resize(nx * ny, 2);
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i)
@@ -79,8 +79,8 @@ SwirlPair swirl_pair(const RgbImage& a, double strength, int nx = 6, int ny = 5)
   p.a = a;
   p.warp = SwirlWarp::for_image(a.width, a.height, strength);
   p.b = warp_image(a, p.warp);
-  const Landmarks la = grid_landmarks(a.width, a.height, nx, ny);
-  Landmarks lb;
+  const io::ImageLandmarks la = grid_landmarks(a.width, a.height, nx, ny);
+  io::ImageLandmarks lb;
   lb.points = p.warp.apply(la.points);
   p.graphs = pair_landmark_graph(la, a.width, a.height, lb, a.width, a.height);
   return p;
@@ -89,7 +89,7 @@ SwirlPair swirl_pair(const RgbImage& a, double strength, int nx = 6, int ny = 5)
 }  // namespace
 
 TEST(ImageMesh, EveryGraphEdgeIsAChainOfMeshEdges) {
-  const Landmarks l = grid_landmarks(300, 200, 5, 4);
+  const io::ImageLandmarks l = grid_landmarks(300, 200, 5, 4);
   const FeatureGraphPair g = pair_landmark_graph(l, 300, 200, l, 300, 200);
   ImageMeshOptions o;
   o.max_edge = 12;
@@ -158,17 +158,17 @@ TEST(ImageMesh, CrossingEdgesAreRefused) {
 
 TEST(ImageGraph, DropsEdgesThatCrossInEitherImageAndStaysPlane) {
   // A landmark moves past its neighbour: the edges that then cross in B are removed.
-  const Landmarks la = grid_landmarks(200, 200, 4, 4);
-  Landmarks lb = la;
+  const io::ImageLandmarks la = grid_landmarks(200, 200, 4, 4);
+  io::ImageLandmarks lb = la;
   lb.points.row(5) = la.points.row(6) + 0.5 * (la.points.row(6) - la.points.row(5));  // past its neighbour
   const FeatureGraphPair g = pair_landmark_graph(la, 200, 200, lb, 200, 200);
   EXPECT_GT(g.dropped_edges, 0);
   EXPECT_NO_THROW(triangulate_image(g.a));
   EXPECT_NO_THROW(triangulate_image(g.b));
-  Landmarks short_b;
+  io::ImageLandmarks short_b;
   short_b.points = la.points.topRows(10);
   EXPECT_THROW(pair_landmark_graph(la, 200, 200, short_b, 200, 200), InvalidInputError);
-  Landmarks outside = la;
+  io::ImageLandmarks outside = la;
   outside.points(3, 0) = 250;
   EXPECT_THROW(pair_landmark_graph(la, 200, 200, outside, 200, 200), InvalidInputError);
 }
@@ -247,8 +247,8 @@ TEST(RectangleMap, DiskMapOfAGridFindsTheCornersAndKeepsTheCircleDefault) {
 
 TEST(ImageMorph, EndStatesReproduceBothImages) {
   const RgbImage a = pattern(160, 120, 0), b0 = pattern(200, 130, 3);
-  const Landmarks la = grid_landmarks(160, 120, 4, 3);
-  Landmarks lb = grid_landmarks(200, 130, 4, 3);
+  const io::ImageLandmarks la = grid_landmarks(160, 120, 4, 3);
+  io::ImageLandmarks lb = grid_landmarks(200, 130, 4, 3);
   lb.points.col(0).array() += 4.0 * (lb.points.col(1).array() / 130.0).sin();
   const FeatureGraphPair g = pair_landmark_graph(la, 160, 120, lb, 200, 130);
   const ImageRegistration r = register_images(triangulate_image(g.a), triangulate_image(g.b));
@@ -344,21 +344,21 @@ TEST(Animation, GifDecodesToTheFramesAndSheetHasTheGrid) {
 TEST(Landmarks, CsvAndJsonFormsAndMalformedFiles) {
   test::TempDir dir;
   test::write_text(dir / "a.csv", "# comment\nx,y,name\n10,20,eye\n30.5;40\n");
-  const Landmarks a = read_landmarks(dir / "a.csv");
+  const io::ImageLandmarks a = io::read_image_landmarks(dir / "a.csv");
   ASSERT_EQ(a.points.rows(), 2);
   EXPECT_EQ(a.points(1, 0), 30.5);
   test::write_text(dir / "b.json", "{\"landmarks\": {\"points\": [[1, 2], [3, 4], [5, 6]]}}");
-  EXPECT_EQ(read_landmarks(dir / "b.json").points.rows(), 3);
+  EXPECT_EQ(io::read_image_landmarks(dir / "b.json").points.rows(), 3);
   test::write_text(dir / "c.json", "[[1, 2], [3]]");
-  EXPECT_THROW(read_landmarks(dir / "c.json"), IoError);
+  EXPECT_THROW(io::read_image_landmarks(dir / "c.json"), IoError);
   test::write_text(dir / "d.csv", "x,y\n1,2\n3,oops\n");
   try {
-    read_landmarks(dir / "d.csv");
+    io::read_image_landmarks(dir / "d.csv");
     FAIL();
   } catch (const IoError& e) {
     EXPECT_NE(std::string(e.what()).find("d.csv:3"), std::string::npos) << e.what();
   }
-  EXPECT_EQ(read_landmarks(shipped("astronaut.csv")).points.rows(), read_landmarks(shipped("chelsea.csv")).points.rows());
+  EXPECT_EQ(io::read_image_landmarks(shipped("astronaut.csv")).points.rows(), io::read_image_landmarks(shipped("chelsea.csv")).points.rows());
 }
 
 TEST(MorphImageCli, AstronautToCatWritesFramesSheetGifAndMaps) {

@@ -13,7 +13,7 @@ namespace gcmap::morph {
 std::string default_face_model();
 
 struct FaceDetection {
-  Landmarks landmarks;           ///< 68 points in pixels, clamped to at least 1 px inside the image
+  io::ImageLandmarks landmarks;           ///< 68 points in pixels, clamped to at least 1 px inside the image
   int faces_found = 0;           ///< boxes the detector returned (the largest is used)
   std::array<int, 4> box{};      ///< x, y, width, height of the box used
   int clamped = 0;               ///< landmarks moved inside the image

@@ -6,25 +6,9 @@
 #include <string>
 #include <vector>
 
+#include "gcmap/io/image_landmarks.hpp"
+
 namespace gcmap::morph {
-
-/// Points in pixel coordinates (x right, y down; pixel centres at integers).
-struct Landmarks {
-  Eigen::MatrixX2d points;  ///< #L×2
-  std::vector<std::string>
-      names;               ///< empty, or #L names from the file (empty strings where a point has none)
-  std::vector<int> lines;  ///< empty, or per point its line in the file (CSV; 1-based)
-  std::string file;        ///< the file read, for messages (empty when made in code)
-  /// "landmark 4 'nose tip' (line 7 of a.csv)": the point as the user knows it (0-based index as in the
-  /// report).
-  std::string describe(int i) const;
-};
-
-/// Reads landmarks: CSV with one `x,y` pair per line (a header line and `#` comments allowed; a third column
-/// is the point's name, commas included, and `name,x,y` is read too), or JSON: `[[x, y], ...]`, `{"points":
-/// [[x, y], ...]}` (with an optional `"names": [...]`) or menpo's `{"landmarks": {"points": [...]}}`. Throws
-/// IoError naming the file and line / element.
-Landmarks read_landmarks(const std::string& path);
 
 /// A straight-line plane graph over `points`.
 struct FeatureGraph {
@@ -58,7 +42,7 @@ struct FeatureGraphPair {
 /// Throws InvalidInputError (naming the landmark, its name and line in its file) for different counts, fewer
 /// than 1 landmark, points outside the image or within 0.5 px of its border, two landmarks closer than 0.5
 /// px, and for a flipped triangle that no merge can hold (naming its landmarks and what to do).
-FeatureGraphPair pair_landmark_graph(const Landmarks& la, int width_a, int height_a, const Landmarks& lb, int width_b,
+FeatureGraphPair pair_landmark_graph(const io::ImageLandmarks& la, int width_a, int height_a, const io::ImageLandmarks& lb, int width_b,
                                      int height_b, const PairGraphOptions& options = {});
 
 /// The built-in iBUG-68 design: the curves of the 68-point scheme (jaw line, brows, nose bridge and base, eye and

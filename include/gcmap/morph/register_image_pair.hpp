@@ -19,7 +19,7 @@ namespace gcmap::morph {
 struct ImagePairFeatures {
   enum class Kind { Landmarks, DetectFaces, Labels };
   Kind kind = Kind::Landmarks;
-  Landmarks landmarks_a, landmarks_b;  ///< Kind::Landmarks: #L×2 pixels each, the same count and order
+  io::ImageLandmarks landmarks_a, landmarks_b;  ///< Kind::Landmarks: #L×2 pixels each, the same count and order
   std::string landmarks_name_a = "landmarks A", landmarks_name_b = "landmarks B";
   LabelImage labels_a, labels_b;       ///< Kind::Labels: the images' sizes, the same label set
   std::string labels_name_a = "labels A", labels_name_b = "labels B";
@@ -46,7 +46,7 @@ struct ImagePairOptions {
 struct ImagePairRegistration {
   ImageRegistration registration;       ///< f = φ_B⁻¹ ∘ h ∘ φ_A on A's mesh
   FeatureGraphPair graphs;              ///< landmarks: the pair's graphs; label images: their nodes alone
-  Landmarks landmarks_a, landmarks_b;   ///< the landmarks used (the detected ones for faces; empty for labels)
+  io::ImageLandmarks landmarks_a, landmarks_b;   ///< the landmarks used (the detected ones for faces; empty for labels)
   std::optional<LabelTable> label_names;  ///< label images: label k's name and colour
   int folds = 0;                        ///< triangles of A's mesh folded somewhere along t ∈ [0, 1]
   ClassicMorph classic;                 ///< the piecewise-affine baseline over the same graph points
