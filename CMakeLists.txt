@@ -202,19 +202,18 @@ target_compile_options(gcmap_cohort PRIVATE -Wall -Wextra)
 # CLI11 only for the command-line tool.
 find_package(CLI11 CONFIG REQUIRED)
 # Cohort learning (features, classifiers, validation, selection, group maps; issue 10): its own library, the only one
-# that links OpenCV's ml module (KNN, SVM from libsvm's solver, random forests in one well-kept Debian package) and
-# HDF5 (the cohort store). Debian's libopencv-ml-dev ships no CMake config, so the libraries are found by name.
+# that links OpenCV's ml module (KNN, SVM from libsvm's solver, random forests in one well-kept Debian package). It
+# reads the cohort store through the cohort stage (gcmap::cohort), so HDF5 stays private to that one library.
+# Debian's libopencv-ml-dev ships no CMake config, so the libraries are found by name.
 find_path(OPENCV_INCLUDE_DIR opencv2/ml.hpp PATH_SUFFIXES opencv4 REQUIRED)
 find_library(OPENCV_ML_LIBRARY opencv_ml REQUIRED)
 find_library(OPENCV_CORE_LIBRARY opencv_core REQUIRED)
-find_package(HDF5 REQUIRED COMPONENTS C)
 add_library(gcmap_learn
   src/cohort/learn/classify.cpp
   src/cohort/learn/validate.cpp
   src/cohort/learn/select.cpp
   src/cohort/learn/group_stats.cpp
   src/cohort/learn/features.cpp
-  src/cohort/learn/learn_store_reader.cpp
   src/cohort/learn/plots.cpp
   src/cohort/learn/run_classification.cpp
   src/cohort/learn/classification_report.cpp
@@ -225,9 +224,9 @@ add_library(gcmap_learn
 )
 add_library(gcmap::learn ALIAS gcmap_learn)
 set_target_properties(gcmap_learn PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module too
-target_include_directories(gcmap_learn SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR} ${HDF5_INCLUDE_DIRS})
-target_link_libraries(gcmap_learn PUBLIC gcmap::gcmap
-  PRIVATE ${OPENCV_ML_LIBRARY} ${OPENCV_CORE_LIBRARY} ${HDF5_C_LIBRARIES} PkgConfig::CAIRO Threads::Threads)
+target_include_directories(gcmap_learn SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
+target_link_libraries(gcmap_learn PUBLIC gcmap::gcmap gcmap::cohort
+  PRIVATE ${OPENCV_ML_LIBRARY} ${OPENCV_CORE_LIBRARY} PkgConfig::CAIRO Threads::Threads)
 target_compile_options(gcmap_learn PRIVATE -Wall -Wextra)
 
 add_executable(gcmap_cli

@@ -126,15 +126,15 @@ int run_classify(const ClassifyArgs& a) {
   if (!out.empty()) {
     // The template pictures of the nested selections (the drawing is the command line's, shared with cohort
     // stats); a template that cannot be mapped leaves no picture and no key.
-    if (res.view)
+    if (res.cohort)
       for (ClassificationRow& r : res.rows) {
         if (!r.selection_map) continue;
         const std::string pic = picture_of(r.selector, r.folds);
-        draw_on_template(staged.at(pic), *res.view, *r.selection_map,
+        draw_on_template(staged.at(pic), *res.cohort, *r.selection_map,
                          "planar map; red: chosen in at least half of the folds, orange: fewer",
                          std::string("regions chosen by nested ") + selector_name(r.selector) + " selection (" +
                              std::to_string(r.folds) + " outer folds, " + method_name(r.method) + ") on " +
-                             res.view->template_name);
+                             res.cohort->template_name);
         if (fs::exists(staged.at(pic))) r.selected_picture = pic;
       }
     io::write_file_atomic(staged.at(out + "/classify.csv"), classification_csv(res));
@@ -198,7 +198,7 @@ int run_plant_store(const PlantStoreArgs& a) {
   io::OutputSet set;
   const std::string out_s = set.file(a.out), truth_s = set.file(a.out + ".truth.csv");
   const PlantedStore p = plant_store(o);
-  write_cohort_store_for_learning(out_s, p.cohort);
+  write_cohort_store(out_s, p.cohort);
   io::write_file_atomic(truth_s, p.truth);
   set.commit();
   std::printf("%s: %d subjects on %d vertices, ENIGMA d x %g (planted |d| >= 0.2 marked in %s.truth.csv)\n",

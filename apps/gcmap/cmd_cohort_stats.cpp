@@ -62,13 +62,12 @@ std::set<std::string> read_planted(const std::string& path) {
   return planted;
 }
 
-learn::CohortView template_view(const SurfaceMaps& s) {
-  learn::CohortView c;
-  c.template_vertices = s.mesh.V;
-  c.template_faces = s.mesh.F;
-  c.template_labels = s.labels;
-  c.label_ids = s.label_ids;
-  c.label_names = s.label_names;
+CohortStore template_store(const SurfaceMaps& s) {
+  CohortStore c;
+  c.template_mesh = s.mesh;
+  c.template_labels.ids = s.labels;
+  for (size_t k = 0; k < s.label_ids.size() && k < s.label_names.size(); ++k)
+    c.template_labels.table.entries.push_back(make_label_entry(s.label_ids[k], s.label_names[k]));
   c.template_name = s.template_name;
   return c;
 }
@@ -311,7 +310,7 @@ int run_stats(const StatsArgs& a) {
       }
       for (const auto& e : cls.table.entries)
         if (used.count(e.id)) legend.push_back(e.name);
-      draw_on_template(base + "map_significant.png", template_view(s), cls,
+      draw_on_template(base + "map_significant.png", template_store(s), cls,
                        planted.empty() ? "planar map; red: t > 0, blue: t < 0; lines: atlas graph"
                                        : "planar map; red: planted, blue: not planted, pink: missed",
                        std::string(s.p_tfce.size() ? "TFCE" : "max-" + stat_name) +

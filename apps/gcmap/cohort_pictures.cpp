@@ -10,13 +10,10 @@
 
 namespace gcmap::cli {
 
-void draw_on_template(const std::string& path, const learn::CohortView& c, const Labels& cls,
+void draw_on_template(const std::string& path, const CohortStore& c, const Labels& cls,
                       const std::string& panel_title, const std::string& title) {
-  Mesh mesh{c.template_vertices, c.template_faces};
-  Labels tl;
-  tl.ids = c.template_labels;
-  for (size_t k = 0; k < c.label_ids.size() && k < c.label_names.size(); ++k)
-    tl.table.entries.push_back({c.label_ids[k], c.label_names[k]});
+  const Mesh& mesh = c.template_mesh;
+  const Labels& tl = c.template_labels;
   try {
     const PreparedSurface ps = prepare_labeled_surface(mesh, tl);
     const SurfaceMap sm = map_labeled_surface(ps.surface, MapMethod::Intrinsic);

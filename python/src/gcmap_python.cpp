@@ -37,8 +37,8 @@
 #include "gcmap/morph/register_image_pair.hpp"
 #endif
 #if GCMAP_PY_COHORT
+#include "gcmap/cohort/cohort_store.hpp"
 #include "gcmap/cohort/learn/group_stats.hpp"
-#include "gcmap/cohort/learn/learn_store_reader.hpp"
 #include "gcmap/cohort/register_cohort.hpp"
 #endif
 #include "gcmap/register/register_surfaces.hpp"
@@ -691,24 +691,29 @@ PYBIND11_MODULE(_gcmap, m) {
       [](py::object path_arg) {
         const auto path = path_of(path_arg);
         if (!path) throw InvalidInputError("store: expected a path to cohort.h5");
-        // The GIL stays held: the HDF5 library is not thread-safe, and this reader takes no lock of its own.
-        learn::CohortView c = learn::read_cohort_store_for_learning(*path);
+        // The GIL stays held; the reader serialises its HDF5 calls with the store's own lock (libhdf5 is not
+        // built thread-safe).
+        CohortStore c = read_cohort_store(*path);
         py::dict t, data, cov, diag;
         t["name"] = c.template_name;
-        t["vertices"] = py::cast(std::move(c.template_vertices));
-        t["faces"] = py::cast(std::move(c.template_faces));
-        t["labels"] = py::cast(std::move(c.template_labels));
-        t["label_ids"] = c.label_ids;
-        t["label_names"] = c.label_names;
+        t["vertices"] = py::cast(Eigen::MatrixXd(c.template_mesh.V));
+        t["faces"] = py::cast(Eigen::MatrixX3i(c.template_mesh.F));
+        t["labels"] = py::cast(std::move(c.template_labels.ids));
+        std::vector<int> label_ids;
+        std::vector<std::string> label_names;
+        for (const LabelEntry& e : c.template_labels.table.entries) label_ids.push_back(e.id), label_names.push_back(e.name);
+        t["label_ids"] = label_ids;
+        t["label_names"] = label_names;
         for (size_t a = 0; a < c.attributes.size(); ++a) data[py::str(c.attributes[a])] = py::cast(std::move(c.data[a]));
-        for (size_t k = 0; k < c.covariate_names.size(); ++k)
-          cov[py::str(c.covariate_names[k])] = py::cast(Eigen::VectorXd(c.covariates.col(static_cast<Eigen::Index>(k))));
-        for (size_t k = 0; k < c.diagnostic_names.size(); ++k)
-          diag[py::str(c.diagnostic_names[k])] = py::cast(Eigen::VectorXd(c.diagnostics.col(static_cast<Eigen::Index>(k))));
+        auto column = [](const std::vector<double>& v) {
+          return py::cast(Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()))));
+        };
+        for (const auto& [name, values] : c.covariates) cov[py::str(name)] = column(values);
+        for (const auto& [name, values] : c.diagnostics) diag[py::str(name)] = column(values);
         py::dict out;
         out["template"] = t;
         out["attributes"] = c.attributes;
-        out["subjects"] = c.ids;
+        out["subjects"] = c.subject_ids;
         out["groups"] = c.groups;
         out["status"] = py::cast(std::move(c.status));
         out["covariates"] = cov;

@@ -14,7 +14,7 @@
 #include <filesystem>
 #include <thread>
 
-#include "gcmap/cohort/learn/learn_store_reader.hpp"
+#include "gcmap/cohort/cohort_store.hpp"
 #include "gcmap/errors.hpp"
 #include "gcmap/io/correspondence.hpp"
 #include "gcmap/io/limits.hpp"
@@ -96,16 +96,16 @@ TEST(NewCommandFaults, TwoCohortRegisterRunsIntoOneFolderDoNotMix) {
   EXPECT_EQ(rb.exit_code, 1) << rb.output;
   EXPECT_NE(rb.output.find("another gcmap cohort run"), std::string::npos) << rb.output;
   EXPECT_EQ(lines(rb.output), 1) << rb.output;
-  const learn::CohortView a = learn::read_cohort_store_for_learning(d / "r/cohort.h5");
-  EXPECT_EQ(a.ids.size(), 16u);
+  const CohortStore a = read_cohort_store(d / "r/cohort.h5");
+  EXPECT_EQ(a.subject_ids.size(), 16u);
   EXPECT_EQ((a.status.array() == 1).count(), 16);
   // B afterwards, into the same folder: its subjects share A's ids, but A's results are not B's (hash): every
   // row is registered again and the store is B's.
   const auto rb2 = test::run_cli("cohort register " + (d / "b") + " -o " + (d / "r") + " --no-gifti --json");
   ASSERT_EQ(rb2.exit_code, 0) << rb2.output;
   EXPECT_NE(rb2.output.find("\"done\": 3"), std::string::npos) << rb2.output;
-  const learn::CohortView b = learn::read_cohort_store_for_learning(d / "r/cohort.h5");
-  EXPECT_EQ(b.ids.size(), 3u);
+  const CohortStore b = read_cohort_store(d / "r/cohort.h5");
+  EXPECT_EQ(b.subject_ids.size(), 3u);
   EXPECT_EQ((b.status.array() == 1).count(), 3);
   EXPECT_TRUE(hidden_under(d / "r").empty());
 }
@@ -183,7 +183,7 @@ TEST(NewCommandFaults, StoreReaderRefusesAFifo) {
   if (pid == 0) {
     alarm(10);
     const std::string m =
-        test::error_of([&] { (void)learn::read_cohort_store_for_learning(d / "store.h5"); });
+        test::error_of([&] { (void)read_cohort_store(d / "store.h5"); });
     _exit(m.find("store.h5") != std::string::npos && m.find("not a regular file") != std::string::npos ? 0
                                                                                                        : 1);
   }
@@ -196,21 +196,21 @@ TEST(NewCommandFaults, StoreReaderRefusesAFifo) {
 // allocating.
 TEST(NewCommandFaults, StoreClaimingTooMuchIsRefusedNamingTheFile) {
   TempDir d;
-  learn::CohortView c;
-  c.template_vertices = Eigen::MatrixX3d::Random(3, 3);
-  c.template_faces = Eigen::MatrixX3i(1, 3);
-  c.template_faces << 0, 1, 2;
-  c.template_labels = Eigen::VectorXi::Zero(3);
+  CohortStore c;
+  c.template_mesh.V = Eigen::MatrixX3d::Random(3, 3);
+  c.template_mesh.F = Eigen::MatrixX3i(1, 3);
+  c.template_mesh.F << 0, 1, 2;
+  c.template_labels.ids = Eigen::VectorXi::Zero(3);
   c.attributes = {"thickness"};
   const int S = 4000;
-  for (int i = 0; i < S; ++i) c.ids.push_back("s" + std::to_string(i)), c.groups.push_back("control");
+  for (int i = 0; i < S; ++i) c.subject_ids.push_back("s" + std::to_string(i)), c.groups.push_back("control");
   c.status = Eigen::VectorXi::Ones(S);
   c.data.assign(1, Eigen::MatrixXf::Zero(S, 3));
-  learn::write_cohort_store_for_learning(d / "c.h5", c);
-  EXPECT_EQ(learn::read_cohort_store_for_learning(d / "c.h5").ids.size(), static_cast<size_t>(S));
+  write_cohort_store(d / "c.h5", c);
+  EXPECT_EQ(read_cohort_store(d / "c.h5").subject_ids.size(), static_cast<size_t>(S));
   // 4000 × 3 × 1 floats = 48000 bytes: over a limit of 40000 bytes.
   setenv("GCMAP_MAX_BYTES", "40000", 1);
-  const std::string m = test::error_of([&] { (void)learn::read_cohort_store_for_learning(d / "c.h5"); });
+  const std::string m = test::error_of([&] { (void)read_cohort_store(d / "c.h5"); });
   unsetenv("GCMAP_MAX_BYTES");
   EXPECT_NE(m.find("c.h5"), std::string::npos) << m;
   EXPECT_NE(m.find("4000 subjects"), std::string::npos) << m;

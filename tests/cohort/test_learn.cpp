@@ -9,10 +9,10 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "gcmap/cohort/cohort_store.hpp"
 #include "gcmap/cohort/learn/classify.hpp"
 #include "gcmap/cohort/learn/features.hpp"
 #include "gcmap/cohort/learn/group_stats.hpp"
-#include "gcmap/cohort/learn/learn_store_reader.hpp"
 #include "gcmap/cohort/learn/plots.hpp"
 #include "gcmap/cohort/learn/select.hpp"
 #include "gcmap/cohort/learn/validate.hpp"
@@ -286,39 +286,37 @@ TEST(LearnGroupStats, NullCohortsKeepTheFamilyWiseRateAndPlantedRegionsComeOut) 
 TEST(LearnStore, RoundTripFeaturesAndBadInput) {
   test::TempDir dir;
   const Mesh grid = test::planar_grid(3);
-  CohortView c;
-  c.template_vertices = grid.V;
-  c.template_faces = grid.F;
-  c.template_labels = Eigen::VectorXi::Zero(grid.num_vertices());
-  for (int v = 8; v < grid.num_vertices(); ++v) c.template_labels(v) = 1;
-  c.label_ids = {0, 1};
-  c.label_names = {"alpha", "beta"};
+  CohortStore c;
+  c.template_mesh.V = grid.V;
+  c.template_mesh.F = grid.F;
+  c.template_labels.ids = Eigen::VectorXi::Zero(grid.num_vertices());
+  for (int v = 8; v < grid.num_vertices(); ++v) c.template_labels.ids(v) = 1;
+  c.template_labels.table.entries = {make_label_entry(0, "alpha"), make_label_entry(1, "beta")};
   c.template_name = "tmpl";
   c.attributes = {"thickness", "region"};
-  c.ids = {"tmpl", "s1", "s2"};
+  c.subject_ids = {"tmpl", "s1", "s2"};
   c.groups = {"", "control", "patient"};
   c.status = Eigen::VectorXi::Ones(3);
-  c.covariate_names = {"age"};
-  c.covariates = Eigen::MatrixXd(3, 1);
-  c.covariates << 60, 70, 80;
+  c.covariates["age"] = {60, 70, 80};
   const int V = grid.num_vertices();
   c.data.assign(2, Eigen::MatrixXf(3, V));
   for (int s = 0; s < 3; ++s)
     for (int v = 0; v < V; ++v) {
       c.data[0](s, v) = static_cast<float>(2.0 + s * 0.5);
-      c.data[1](s, v) = static_cast<float>(c.template_labels(v));
+      c.data[1](s, v) = static_cast<float>(c.template_labels.ids(v));
     }
   c.data[1](2, 0) = 1.0f;  // subject s2 carries a wrong label at vertex 0
   c.data[0](1, 5) = std::nanf("");
-  write_cohort_store_for_learning(dir / "cohort.h5", c);
-  const CohortView r = read_cohort_store_for_learning(dir / "cohort.h5");
-  EXPECT_EQ(r.ids, c.ids);
+  write_cohort_store(dir / "cohort.h5", c);
+  const CohortStore r = read_cohort_store(dir / "cohort.h5");
+  EXPECT_EQ(r.subject_ids, c.subject_ids);
   EXPECT_EQ(r.groups, c.groups);
   EXPECT_EQ(r.template_name, "tmpl");
-  EXPECT_EQ(r.label_names, c.label_names);
-  EXPECT_EQ(r.covariate_names, c.covariate_names);
-  EXPECT_EQ(r.covariates(2, 0), 80);
-  EXPECT_TRUE(r.template_faces == c.template_faces);
+  ASSERT_EQ(r.template_labels.table.entries.size(), 2u);
+  EXPECT_EQ(r.template_labels.table.entries[1].name, "beta");
+  ASSERT_EQ(r.covariates.size(), 1u);
+  EXPECT_EQ(r.covariates.at("age")[2], 80);
+  EXPECT_TRUE(r.template_mesh.F == c.template_mesh.F);
   EXPECT_TRUE(std::isnan(r.data[0](1, 5)));
   EXPECT_EQ(r.data[0](2, 3), 3.0f);
   const Usable u = usable_subjects(r);
@@ -338,8 +336,8 @@ TEST(LearnStore, RoundTripFeaturesAndBadInput) {
   EXPECT_EQ(rm.X.cols(), 2);
   EXPECT_NEAR(rm.X(1, 1), 3.0, 1e-6);
   io::write_file_atomic(dir / "bad.h5", "not hdf5");
-  EXPECT_THROW(read_cohort_store_for_learning(dir / "bad.h5"), IoError);
-  EXPECT_THROW(read_cohort_store_for_learning(dir / "missing.h5"), IoError);
+  EXPECT_THROW(read_cohort_store(dir / "bad.h5"), IoError);
+  EXPECT_THROW(read_cohort_store(dir / "missing.h5"), IoError);
 }
 
 TEST(LearnFeatures, EnigmaTableReads) {
@@ -370,30 +368,28 @@ TEST(LearnCli, ClassifyAndStatsWriteTablesAndPictures) {
   // A store on a 6×6 grid: 16 subjects, thickness lowered in patients on the left half (region 1).
   const Mesh grid = test::planar_grid(6);
   const int V = grid.num_vertices(), S = 16;
-  CohortView c;
-  c.template_vertices = grid.V;
-  c.template_faces = grid.F;
-  c.template_labels.resize(V);
-  for (int v = 0; v < V; ++v) c.template_labels(v) = grid.V(v, 0) < 0.5 ? 1 : 2;
-  c.label_ids = {1, 2};
-  c.label_names = {"left", "right"};
+  CohortStore c;
+  c.template_mesh.V = grid.V;
+  c.template_mesh.F = grid.F;
+  c.template_labels.ids.resize(V);
+  for (int v = 0; v < V; ++v) c.template_labels.ids(v) = grid.V(v, 0) < 0.5 ? 1 : 2;
+  c.template_labels.table.entries = {make_label_entry(1, "left"), make_label_entry(2, "right")};
   c.attributes = {"thickness", "region"};
-  c.covariate_names = {"age"};
-  c.covariates.resize(S, 1);
+  c.covariates["age"].resize(S);
   c.data.assign(2, Eigen::MatrixXf(S, V));
   std::mt19937_64 rng(5);
   std::normal_distribution<double> N(0, 1);
   for (int s = 0; s < S; ++s) {
-    c.ids.push_back("s" + std::to_string(s));
+    c.subject_ids.push_back("s" + std::to_string(s));
     c.groups.push_back(s % 2 ? "patient" : "control");
-    c.covariates(s, 0) = 40 + s;
+    c.covariates["age"][s] = 40 + s;
     for (int v = 0; v < V; ++v) {
-      c.data[0](s, v) = static_cast<float>(2.5 + 0.2 * N(rng) - (s % 2 && c.template_labels(v) == 1 ? 0.4 : 0.0));
-      c.data[1](s, v) = static_cast<float>(c.template_labels(v));
+      c.data[0](s, v) = static_cast<float>(2.5 + 0.2 * N(rng) - (s % 2 && c.template_labels.ids(v) == 1 ? 0.4 : 0.0));
+      c.data[1](s, v) = static_cast<float>(c.template_labels.ids(v));
     }
   }
   c.status = Eigen::VectorXi::Ones(S);
-  write_cohort_store_for_learning(dir / "cohort.h5", c);
+  write_cohort_store(dir / "cohort.h5", c);
   auto r = test::run_cli("cohort stats " + (dir / "cohort.h5") + " --covariates age --permutations 50 --out " + (dir / "st"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* f : {"stats.csv", "stats.json", "map_d.png", "map_t.png", "map_tfce.png"})
@@ -439,17 +435,17 @@ namespace {
 // An in-memory cohort on a strip of `regions` regions × 10 vertices: control thickness 2.5 + subject offset +
 // noise; patients thinner by `thin` mm in region 0. Half patients; the groups spelled `control` / `patient`
 // unless given.
-CohortView strip_cohort(int n, double thin, std::uint64_t seed, int regions = 3,
+CohortStore strip_cohort(int n, double thin, std::uint64_t seed, int regions = 3,
                         const std::string& control = "control", const std::string& patient = "patient") {
-  CohortView c;
+  CohortStore c;
   const int V = 10 * regions;
-  c.template_vertices = Eigen::MatrixXd::Zero(V, 3);
-  for (int v = 0; v < V; ++v) c.template_vertices(v, 0) = v;
-  c.template_faces.resize(0, 3);
-  c.template_labels.resize(V);
-  for (int v = 0; v < V; ++v) c.template_labels(v) = 1 + v / 10;
+  c.template_mesh.V = Eigen::MatrixXd::Zero(V, 3);
+  for (int v = 0; v < V; ++v) c.template_mesh.V(v, 0) = v;
+  c.template_mesh.F.resize(0, 3);
+  c.template_labels.ids.resize(V);
+  for (int v = 0; v < V; ++v) c.template_labels.ids(v) = 1 + v / 10;
   for (int r = 1; r <= regions; ++r)
-    c.label_ids.push_back(r), c.label_names.push_back("r" + std::to_string(r));
+    c.template_labels.table.entries.push_back(make_label_entry(r, "r" + std::to_string(r)));
   c.template_name = "tmpl";  // not a subject: A0 comes from the controls
   c.attributes = {"thickness"};
   c.data.assign(1, Eigen::MatrixXf(n, V));
@@ -457,7 +453,7 @@ CohortView strip_cohort(int n, double thin, std::uint64_t seed, int regions = 3,
   std::normal_distribution<double> N(0, 1);
   for (int s = 0; s < n; ++s) {
     const bool p = s % 2 == 1;
-    c.ids.push_back("s" + std::to_string(s));
+    c.subject_ids.push_back("s" + std::to_string(s));
     c.groups.push_back(p ? patient : control);
     const double offset = 0.3 * N(rng);
     for (int v = 0; v < V; ++v)
@@ -470,7 +466,7 @@ CohortView strip_cohort(int n, double thin, std::uint64_t seed, int regions = 3,
 }  // namespace
 
 TEST(LearnFeatures, Type2ReferenceIsTheTrainingControlsAndTheSignedVariantKeepsTheSign) {
-  const CohortView c = strip_cohort(60, 0.4, 3);
+  const CohortStore c = strip_cohort(60, 0.4, 3);
   const Usable u = usable_subjects(c);
   ASSERT_EQ(u.rows.size(), 60u);
   EXPECT_FALSE(has_template_row(c));
@@ -532,7 +528,7 @@ TEST(LearnFeatures, GroupSpellingsAreReadOrRefusedNamingTheOption) {
   EXPECT_EQ(group_class("0"), 0);
   EXPECT_EQ(group_class("EP"), -2);
   EXPECT_EQ(usable_subjects(strip_cohort(10, 0, 1, 1, "Control", "Patient")).rows.size(), 10u);
-  const CohortView ep = strip_cohort(10, 0, 1, 1, "HC", "EP");
+  const CohortStore ep = strip_cohort(10, 0, 1, 1, "HC", "EP");
   try {
     usable_subjects(ep);
     FAIL() << "EP accepted";

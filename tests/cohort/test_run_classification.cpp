@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "gcmap/cohort/cohort_store.hpp"
 #include "gcmap/cohort/learn/classification_report.hpp"
-#include "gcmap/cohort/learn/learn_store_reader.hpp"
 #include "gcmap/cohort/learn/run_classification.hpp"
 #include "gcmap/errors.hpp"
 #include "gcmap/synth/plant_table.hpp"
@@ -111,32 +111,30 @@ TEST(RunClassification, NestedSelectionOnAStoreMarksThePlantedRegion) {
   // A store on a 6×6 grid: 16 subjects, thickness lowered in patients on the left half (region 1).
   const Mesh grid = test::planar_grid(6);
   const int V = grid.num_vertices(), S = 16;
-  CohortView c;
-  c.template_vertices = grid.V;
-  c.template_faces = grid.F;
-  c.template_labels.resize(V);
-  for (int v = 0; v < V; ++v) c.template_labels(v) = grid.V(v, 0) < 0.5 ? 1 : 2;
-  c.label_ids = {1, 2};
-  c.label_names = {"left", "right"};
+  CohortStore c;
+  c.template_mesh.V = grid.V;
+  c.template_mesh.F = grid.F;
+  c.template_labels.ids.resize(V);
+  for (int v = 0; v < V; ++v) c.template_labels.ids(v) = grid.V(v, 0) < 0.5 ? 1 : 2;
+  c.template_labels.table.entries = {make_label_entry(1, "left"), make_label_entry(2, "right")};
   c.attributes = {"thickness", "region"};
-  c.covariate_names = {"age"};
-  c.covariates.resize(S, 1);
+  c.covariates["age"].resize(S);
   c.data.assign(2, Eigen::MatrixXf(S, V));
   std::mt19937_64 rng(5);
   std::normal_distribution<double> N(0, 1);
   for (int s = 0; s < S; ++s) {
     std::string id = "s";
     id += std::to_string(s);
-    c.ids.push_back(id);
+    c.subject_ids.push_back(id);
     c.groups.push_back(s % 2 ? "patient" : "control");
-    c.covariates(s, 0) = 40 + s;
+    c.covariates["age"][s] = 40 + s;
     for (int v = 0; v < V; ++v) {
-      c.data[0](s, v) = static_cast<float>(2.5 + 0.2 * N(rng) - (s % 2 && c.template_labels(v) == 1 ? 0.4 : 0.0));
-      c.data[1](s, v) = static_cast<float>(c.template_labels(v));
+      c.data[0](s, v) = static_cast<float>(2.5 + 0.2 * N(rng) - (s % 2 && c.template_labels.ids(v) == 1 ? 0.4 : 0.0));
+      c.data[1](s, v) = static_cast<float>(c.template_labels.ids(v));
     }
   }
   c.status = Eigen::VectorXi::Ones(S);
-  write_cohort_store_for_learning(dir / "cohort.h5", c);
+  write_cohort_store(dir / "cohort.h5", c);
   ClassificationOptions o;
   o.store = dir / "cohort.h5";
   o.features = "means";
@@ -148,7 +146,7 @@ TEST(RunClassification, NestedSelectionOnAStoreMarksThePlantedRegion) {
   o.permutations = 0;
   const ClassificationResult r = run_classification(o);
   ASSERT_EQ(r.rows.size(), 1u);
-  ASSERT_TRUE(r.view.has_value());
+  ASSERT_TRUE(r.cohort.has_value());
   const ClassificationRow& row = r.rows[0];
   EXPECT_EQ(row.protocol, "nested");
   ASSERT_FALSE(row.selected_most_often.empty());
@@ -156,7 +154,7 @@ TEST(RunClassification, NestedSelectionOnAStoreMarksThePlantedRegion) {
   EXPECT_EQ(row.selected_most_often[0].second, 4);  // every outer fold
   ASSERT_TRUE(row.selection_map.has_value());
   for (int v = 0; v < V; ++v) {
-    if (c.template_labels(v) == 1) {
+    if (c.template_labels.ids(v) == 1) {
       EXPECT_EQ(row.selection_map->ids(v), 2) << v;  // chosen in at least half of the folds
     }
   }

@@ -52,14 +52,14 @@ int group_class(const std::string& value, const GroupNames& names) {
   return -2;
 }
 
-Usable usable_subjects(const CohortView& c, const GroupNames& names) {
+Usable usable_subjects(const CohortStore& c, const GroupNames& names) {
   Usable u;
   std::vector<int> y;
   std::map<std::string, int> unknown;
   int count[2] = {0, 0};
   for (int s = 0; s < c.subjects(); ++s) {
     if (c.status.size() && c.status(s) != 1) continue;
-    if (!c.template_name.empty() && c.ids[static_cast<size_t>(s)] == c.template_name)
+    if (!c.template_name.empty() && c.subject_ids[static_cast<size_t>(s)] == c.template_name)
       continue;  // the reference
     const std::string& g = c.groups[static_cast<size_t>(s)];
     const int k = group_class(g, names);
@@ -106,7 +106,7 @@ Eigen::MatrixXd smooth_on_mesh(const Eigen::MatrixXd& values, const std::vector<
 
 namespace {
 
-std::vector<int> attribute_indices(const CohortView& c, const std::vector<std::string>& names, bool drop_region) {
+std::vector<int> attribute_indices(const CohortStore& c, const std::vector<std::string>& names, bool drop_region) {
   std::vector<int> a;
   if (names.empty() || (names.size() == 1 && names[0] == "all")) {
     for (size_t i = 0; i < c.attributes.size(); ++i)
@@ -119,7 +119,7 @@ std::vector<int> attribute_indices(const CohortView& c, const std::vector<std::s
   return a;
 }
 
-void check_rows(const CohortView& c, const std::vector<int>& rows) {
+void check_rows(const CohortStore& c, const std::vector<int>& rows) {
   for (int r : rows)
     if (r < 0 || r >= c.subjects()) throw InvalidInputError("features: subject row " + std::to_string(r) + " out of range");
 }
@@ -137,15 +137,15 @@ struct Region {
   std::vector<int> vertices;
 };
 
-std::vector<Region> regions(const CohortView& c) {
+std::vector<Region> regions(const CohortStore& c) {
   std::map<int, std::vector<int>> by;
-  for (Eigen::Index v = 0; v < c.template_labels.size(); ++v)
-    if (c.template_labels(v) >= 0) by[c.template_labels(v)].push_back(static_cast<int>(v));
+  const Eigen::VectorXi& labels = c.template_labels.ids;
+  for (Eigen::Index v = 0; v < labels.size(); ++v)
+    if (labels(v) >= 0) by[labels(v)].push_back(static_cast<int>(v));
   std::vector<Region> out;
   for (auto& [id, vs] : by) {
-    std::string name = "label" + std::to_string(id);
-    for (size_t k = 0; k < c.label_ids.size(); ++k)
-      if (c.label_ids[k] == id && k < c.label_names.size()) name = c.label_names[k];
+    const LabelEntry* e = c.template_labels.table.find(id);
+    const std::string name = e ? e->name : "label" + std::to_string(id);
     if (ignored_region_name(name)) continue;
     out.push_back({id, name, vs});
   }
@@ -154,11 +154,11 @@ std::vector<Region> regions(const CohortView& c) {
 
 }  // namespace
 
-FeatureSet type1_features(const CohortView& c, const std::vector<int>& rows, const std::vector<std::string>& names, int smoothing) {
+FeatureSet type1_features(const CohortStore& c, const std::vector<int>& rows, const std::vector<std::string>& names, int smoothing) {
   check_rows(c, rows);
   const std::vector<int> attrs = attribute_indices(c, names, false);
   const int V = c.vertices();
-  const auto edges = smoothing > 0 ? mesh_edges(c.template_faces, V) : std::vector<std::pair<int, int>>{};
+  const auto edges = smoothing > 0 ? mesh_edges(c.template_mesh.F, V) : std::vector<std::pair<int, int>>{};
   // Per attribute: the rows' values (n×V), smoothed per subject.
   std::vector<Eigen::MatrixXd> vals;
   for (int a : attrs) {
@@ -177,18 +177,18 @@ FeatureSet type1_features(const CohortView& c, const std::vector<int>& rows, con
     f.X.col(static_cast<Eigen::Index>(j)) = vals[static_cast<size_t>(cols[j].first)].col(cols[j].second);
     f.names.push_back(c.attributes[static_cast<size_t>(attrs[static_cast<size_t>(cols[j].first)])] + "@" + std::to_string(cols[j].second));
   }
-  for (int r : rows) f.ids.push_back(c.ids[static_cast<size_t>(r)]);
+  for (int r : rows) f.ids.push_back(c.subject_ids[static_cast<size_t>(r)]);
   if (f.X.cols() == 0) throw InvalidInputError("type 1 features: no template vertex is finite in every subject");
   return f;
 }
 
-bool has_template_row(const CohortView& c) {
+bool has_template_row(const CohortStore& c) {
   for (int s = 0; s < c.subjects(); ++s)
-    if (!c.template_name.empty() && c.ids[static_cast<size_t>(s)] == c.template_name) return true;
+    if (!c.template_name.empty() && c.subject_ids[static_cast<size_t>(s)] == c.template_name) return true;
   return false;
 }
 
-FeatureSet type2_features(const CohortView& c, const std::vector<int>& rows,
+FeatureSet type2_features(const CohortStore& c, const std::vector<int>& rows,
                           const std::vector<std::string>& names, const Type2Options& o) {
   check_rows(c, rows);
   check_rows(c, o.reference_rows);
@@ -197,7 +197,7 @@ FeatureSet type2_features(const CohortView& c, const std::vector<int>& rows,
   const int V = c.vertices();
   int tmpl = -1;
   for (int s = 0; s < c.subjects(); ++s)
-    if (!c.template_name.empty() && c.ids[static_cast<size_t>(s)] == c.template_name) tmpl = s;
+    if (!c.template_name.empty() && c.subject_ids[static_cast<size_t>(s)] == c.template_name) tmpl = s;
   std::vector<int> ref_rows = o.reference_rows;
   if (tmpl < 0 && ref_rows.empty()) {
     const Usable u = usable_subjects(c);
@@ -234,7 +234,7 @@ FeatureSet type2_features(const CohortView& c, const std::vector<int>& rows,
           const double x = D(rows[i], v);
           if (!std::isfinite(x)) continue;
           if (an == "region") {
-            d += static_cast<int>(std::lround(x)) != c.template_labels(v) ? 1.0 : 0.0;
+            d += static_cast<int>(std::lround(x)) != c.template_labels.ids(v) ? 1.0 : 0.0;
           } else if (std::isfinite(ref(v))) {
             d += o.kind == Type2Kind::Squared ? (ref(v) - x) * (ref(v) - x) : x - ref(v);
           }
@@ -243,12 +243,12 @@ FeatureSet type2_features(const CohortView& c, const std::vector<int>& rows,
       }
       ++col;
     }
-  for (int r : rows) f.ids.push_back(c.ids[static_cast<size_t>(r)]);
+  for (int r : rows) f.ids.push_back(c.subject_ids[static_cast<size_t>(r)]);
   if (f.X.cols() == 0) throw InvalidInputError("type 2 features: the template has no labelled region");
   return f;
 }
 
-FeatureSet regional_means(const CohortView& c, const std::vector<int>& rows, const std::vector<std::string>& names) {
+FeatureSet regional_means(const CohortStore& c, const std::vector<int>& rows, const std::vector<std::string>& names) {
   check_rows(c, rows);
   const std::vector<int> attrs = attribute_indices(c, names, true);
   const std::vector<Region> regs = regions(c);
@@ -268,7 +268,7 @@ FeatureSet regional_means(const CohortView& c, const std::vector<int>& rows, con
       }
       ++col;
     }
-  for (int r : rows) f.ids.push_back(c.ids[static_cast<size_t>(r)]);
+  for (int r : rows) f.ids.push_back(c.subject_ids[static_cast<size_t>(r)]);
   return f;
 }
 

@@ -54,12 +54,12 @@ void PlantStoreOptions::validate() const {
 PlantedStore plant_store(const PlantStoreOptions& a) {
   a.validate();
   PlantedStore out;
-  CohortView& c = out.cohort;
+  CohortStore& c = out.cohort;
   const io::SurfaceFile sf = io::read_surface(a.surface);
   const int V = sf.mesh.num_vertices();
-  c.template_vertices = sf.mesh.V;
-  c.template_faces = sf.mesh.F;
-  c.template_labels.resize(V);
+  c.template_mesh = sf.mesh;
+  Eigen::VectorXi& labels = c.template_labels.ids;
+  labels.resize(V);
   {
     std::istringstream in(io::read_file_bytes(a.labels));
     std::string line;
@@ -70,10 +70,10 @@ PlantedStore plant_store(const PlantStoreOptions& a) {
       const auto r = std::from_chars(t.data(), t.data() + t.size(), l);
       if (t.empty() || r.ec != std::errc() || r.ptr != t.data() + t.size() || l < 0 || l > 35)
         throw IoError(a.labels + ": line " + std::to_string(v + 1) + ": index " + line + " outside 0..35");
-      c.template_labels(v) = l;
+      labels(v) = l;
     }
   }
-  for (int i = 0; i <= 35; ++i) c.label_ids.push_back(i), c.label_names.push_back(kDk[i]);
+  for (int i = 0; i <= 35; ++i) c.template_labels.table.entries.push_back(make_label_entry(i, kDk[i]));
   std::map<std::string, double> d_of;
   {
     std::istringstream in(io::read_file_bytes(a.effects));
@@ -91,10 +91,10 @@ PlantedStore plant_store(const PlantStoreOptions& a) {
   }
   Eigen::VectorXd dv = Eigen::VectorXd::Zero(V);
   for (int v = 0; v < V; ++v) {
-    const auto it = d_of.find(kDk[c.template_labels(v)]);
+    const auto it = d_of.find(kDk[labels(v)]);
     if (it != d_of.end()) dv(v) = it->second * a.scale;
   }
-  const auto edges = mesh_edges(c.template_faces, V);
+  const auto edges = mesh_edges(c.template_mesh.F, V);
   std::mt19937_64 rng(a.seed);
   std::normal_distribution<double> N(0, 1);
   const int S = a.subjects;
@@ -106,22 +106,23 @@ PlantedStore plant_store(const PlantStoreOptions& a) {
   noise /= std::sqrt(noise.array().square().mean());
   c.attributes = {"thickness", "region"};
   c.data.assign(2, Eigen::MatrixXf(S, V));
-  c.covariate_names = {"age", "sex"};
-  c.covariates.resize(S, 2);
+  std::vector<double>& age = c.covariates["age"];
+  std::vector<double>& sex = c.covariates["sex"];
+  age.resize(S), sex.resize(S);
   for (int s = 0; s < S; ++s) {
     char id[32];
     std::snprintf(id, sizeof id, "sub-%03d", s + 1);
-    c.ids.push_back(id);
+    c.subject_ids.push_back(id);
     const int g = s % 2;
     c.groups.push_back(g ? "patient" : "control");
-    c.covariates(s, 0) = 50 + 10 * N(rng);
-    c.covariates(s, 1) = s % 3 == 0;
+    age[s] = 50 + 10 * N(rng);
+    sex[s] = s % 3 == 0;
     for (int v = 0; v < V; ++v) {
-      const bool wall = c.template_labels(v) == 0;
+      const bool wall = labels(v) == 0;
       c.data[0](s, v) = wall ? std::nanf("")
                              : static_cast<float>(2.5 + a.noise_sd * (noise(v, s) + (g ? dv(v) : 0.0)) -
-                                                  0.005 * (c.covariates(s, 0) - 50));
-      c.data[1](s, v) = wall ? std::nanf("") : static_cast<float>(c.template_labels(v));
+                                                  0.005 * (age[s] - 50));
+      c.data[1](s, v) = wall ? std::nanf("") : static_cast<float>(labels(v));
     }
   }
   c.status = Eigen::VectorXi::Ones(S);

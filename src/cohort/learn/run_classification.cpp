@@ -77,7 +77,7 @@ void ClassificationOptions::validate() const {
   check_range("--smooth", smooth, 0, 1000);
 }
 
-Labels selection_classes(const CohortView& c, const std::vector<std::string>& names,
+Labels selection_classes(const CohortStore& c, const std::vector<std::string>& names,
                          const Eigen::VectorXi& selected_count, int folds) {
   // A region (or vertex) counts as often as its most often chosen feature: one attribute of a region chosen in
   // every fold makes the region a steady choice.
@@ -101,11 +101,10 @@ Labels selection_classes(const CohortView& c, const std::vector<std::string>& na
   cls.ids = Eigen::VectorXi::Zero(c.vertices());
   auto cls_of = [&](int count) { return count <= 0 ? 0 : (2 * count >= folds ? 2 : 1); };
   std::map<int, int> region_class;
-  for (size_t k = 0; k < c.label_ids.size() && k < c.label_names.size(); ++k)
-    if (auto it = by_region.find(c.label_names[k]); it != by_region.end())
-      region_class[c.label_ids[k]] = cls_of(it->second);
+  for (const LabelEntry& e : c.template_labels.table.entries)
+    if (auto it = by_region.find(e.name); it != by_region.end()) region_class[e.id] = cls_of(it->second);
   for (int v = 0; v < c.vertices(); ++v)
-    if (auto it = region_class.find(c.template_labels(v)); it != region_class.end()) cls.ids(v) = it->second;
+    if (auto it = region_class.find(c.template_labels.ids(v)); it != region_class.end()) cls.ids(v) = it->second;
   for (const auto& [v, count] : by_vertex)
     if (v >= 0 && v < c.vertices()) cls.ids(v) = std::max(cls.ids(v), cls_of(count));
   return cls;
@@ -128,8 +127,8 @@ ClassificationResult run_classification(const ClassificationOptions& options,
     y = t.y;
     res.source = a.table;
   } else {
-    res.view = read_cohort_store_for_learning(a.store);
-    const CohortView& c = *res.view;
+    res.cohort = read_cohort_store(a.store);
+    const CohortStore& c = *res.cohort;
     Usable u;
     try {
       u = usable_subjects(c, a.groups);
@@ -150,15 +149,15 @@ ClassificationResult run_classification(const ClassificationOptions& options,
       fs = type2_features(c, u.rows, attrs, t2);  // A0 from every control: the all-subjects protocol's features
       if (!has_template_row(c)) {
         // The nested protocol recomputes A0 from each training fold's controls, so no test subject enters it.
-        // The view lives in res, which outlives every call (the lambda is used inside this function only).
+        // The store lives in res, which outlives every call (the lambda is used inside this function only).
         const std::vector<int> rows = u.rows;
-        fold_features = [view = &*res.view, rows, attrs, t2](const std::vector<int>& train,
-                                                             const Eigen::VectorXi& ytr) {
+        fold_features = [cohort = &*res.cohort, rows, attrs, t2](const std::vector<int>& train,
+                                                               const Eigen::VectorXi& ytr) {
           Type2Options o = t2;
           o.reference_rows.clear();
           for (size_t i = 0; i < train.size(); ++i)
             if (ytr(static_cast<Eigen::Index>(i)) == 0) o.reference_rows.push_back(rows[static_cast<size_t>(train[i])]);
-          return type2_features(*view, rows, attrs, o).X;
+          return type2_features(*cohort, rows, attrs, o).X;
         };
       }
     }
@@ -241,8 +240,8 @@ ClassificationResult run_classification(const ClassificationOptions& options,
               row.selected_most_often.emplace_back(fs.names[static_cast<size_t>(cnt[i].second)], -cnt[i].first);
             // The first classifier's nested selection is what the template picture shows, once per selection
             // method and fold count.
-            if (res.view && m == a.methods.front())
-              row.selection_map = selection_classes(*res.view, fs.names, r.selected_count, k * a.repeats);
+            if (res.cohort && m == a.methods.front())
+              row.selection_map = selection_classes(*res.cohort, fs.names, r.selected_count, k * a.repeats);
           }
           res.rows.push_back(std::move(row));
           if (on_row) on_row(res.rows.back());

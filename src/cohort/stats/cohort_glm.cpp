@@ -62,16 +62,16 @@ CohortGlm cohort_glm(const std::vector<std::string>& stores, const CohortGlmOpti
   }
   const bool group_term = o.design_csv.empty() && uses_group(r.formula);
   // Read and check every store before any work.
-  std::vector<learn::CohortView> views;
+  std::vector<CohortStore> cohorts;
   std::vector<int> attr;
   for (size_t k = 0; k < stores.size(); ++k) {
-    views.push_back(learn::read_cohort_store_for_learning(stores[k]));
-    const learn::CohortView& c = views.back();
-    for (Eigen::Index v = 0; v < c.template_vertices.rows(); ++v)
-      if (!c.template_vertices.row(v).allFinite())
+    cohorts.push_back(read_cohort_store(stores[k]));
+    const CohortStore& c = cohorts.back();
+    for (Eigen::Index v = 0; v < c.template_mesh.V.rows(); ++v)
+      if (!c.template_mesh.V.row(v).allFinite())
         throw InvalidInputError(stores[k] + ": template vertex " + std::to_string(v) +
                                 " has a coordinate that is not finite");
-    if (c.vertices() == 0 || c.template_faces.rows() == 0)
+    if (c.vertices() == 0 || c.template_mesh.num_faces() == 0)
       throw InvalidInputError(stores[k] + ": the template has no triangles");
     try {
       attr.push_back(c.attribute(o.attribute));
@@ -80,18 +80,18 @@ CohortGlm cohort_glm(const std::vector<std::string>& stores, const CohortGlmOpti
     }
   }
   // Subjects: status 1 in every store (and control/patient with a group term), in the first store's order.
-  const learn::CohortView& c0 = views.front();
-  std::vector<std::vector<int>> rows(views.size());
+  const CohortStore& c0 = cohorts.front();
+  std::vector<std::vector<int>> rows(cohorts.size());
   std::vector<std::string> ids, groups;
   std::vector<std::vector<int>> covered(
-      views.size());  // per store: vertices finite in more than half of the subjects
-  for (size_t k = 0; k < views.size(); ++k) {
-    const Eigen::MatrixXf& D = views[k].data[static_cast<size_t>(attr[k])];
+      cohorts.size());  // per store: vertices finite in more than half of the subjects
+  for (size_t k = 0; k < cohorts.size(); ++k) {
+    const Eigen::MatrixXf& D = cohorts[k].data[static_cast<size_t>(attr[k])];
     for (Eigen::Index v = 0; v < D.cols(); ++v)
       if (2 * D.col(v).array().isFinite().count() > D.rows()) covered[k].push_back(static_cast<int>(v));
   }
   for (int s = 0; s < c0.subjects(); ++s) {
-    const std::string& id = c0.ids[static_cast<size_t>(s)];
+    const std::string& id = c0.subject_ids[static_cast<size_t>(s)];
     if (c0.status.size() && c0.status(s) != 1) {
       r.dropped.push_back(id + ": not registered (status " + std::to_string(c0.status(s)) + ") in " +
                           stores[0]);
@@ -105,10 +105,11 @@ CohortGlm cohort_glm(const std::vector<std::string>& stores, const CohortGlmOpti
       continue;
     }
     std::vector<int> at = {s};
-    for (size_t k = 1; k < views.size(); ++k) {
-      const auto it = std::find(views[k].ids.begin(), views[k].ids.end(), id);
-      const int row = it == views[k].ids.end() ? -1 : static_cast<int>(it - views[k].ids.begin());
-      if (row < 0 || (views[k].status.size() && views[k].status(row) != 1)) {
+    for (size_t k = 1; k < cohorts.size(); ++k) {
+      const auto& sk = cohorts[k].subject_ids;
+      const auto it = std::find(sk.begin(), sk.end(), id);
+      const int row = it == sk.end() ? -1 : static_cast<int>(it - sk.begin());
+      if (row < 0 || (cohorts[k].status.size() && cohorts[k].status(row) != 1)) {
         r.dropped.push_back(id + ": " + (row < 0 ? "not in " : "not registered in ") + stores[k]);
         at.clear();
         break;
@@ -118,8 +119,8 @@ CohortGlm cohort_glm(const std::vector<std::string>& stores, const CohortGlmOpti
     if (at.empty()) continue;
     // A subject whose map is missing at most of the vertices the others cover is left out (reported).
     std::string bad;
-    for (size_t k = 0; k < views.size() && bad.empty(); ++k) {
-      const Eigen::MatrixXf& D = views[k].data[static_cast<size_t>(attr[k])];
+    for (size_t k = 0; k < cohorts.size() && bad.empty(); ++k) {
+      const Eigen::MatrixXf& D = cohorts[k].data[static_cast<size_t>(attr[k])];
       int missing = 0;
       for (int v : covered[k]) missing += !std::isfinite(D(at[k], v));
       if (!covered[k].empty() && 2 * missing > static_cast<int>(covered[k].size()))
@@ -130,24 +131,21 @@ CohortGlm cohort_glm(const std::vector<std::string>& stores, const CohortGlmOpti
       r.dropped.push_back(bad);
       continue;
     }
-    for (size_t k = 0; k < views.size(); ++k) rows[k].push_back(at[k]);
+    for (size_t k = 0; k < cohorts.size(); ++k) rows[k].push_back(at[k]);
     ids.push_back(id);
     groups.push_back(g);
   }
   r.ids = ids;
   // The design takes the covariates from the first store: the others must agree for every subject in the
   // model.
-  for (size_t k = 1; k < views.size(); ++k)
-    for (size_t j = 0; j < views[k].covariate_names.size(); ++j) {
-      const auto it =
-          std::find(c0.covariate_names.begin(), c0.covariate_names.end(), views[k].covariate_names[j]);
-      if (it == c0.covariate_names.end()) continue;
-      const auto c = static_cast<Eigen::Index>(it - c0.covariate_names.begin());
+  for (size_t k = 1; k < cohorts.size(); ++k)
+    for (const auto& [name, values] : cohorts[k].covariates) {
+      const auto it = c0.covariates.find(name);
+      if (it == c0.covariates.end()) continue;
       for (size_t i = 0; i < ids.size(); ++i) {
-        const double a = c0.covariates(rows[0][i], c),
-                     b = views[k].covariates(rows[k][i], static_cast<Eigen::Index>(j));
+        const double a = it->second[static_cast<size_t>(rows[0][i])], b = values[static_cast<size_t>(rows[k][i])];
         if (a != b && !(std::isnan(a) && std::isnan(b)))
-          throw InvalidInputError(stores[k] + ": covariate " + views[k].covariate_names[j] + " of subject " +
+          throw InvalidInputError(stores[k] + ": covariate " + name + " of subject " +
                                   ids[i] + " is " + std::to_string(b) + ", in " + stores[0] + " " +
                                   std::to_string(a));
       }
@@ -161,11 +159,14 @@ CohortGlm cohort_glm(const std::vector<std::string>& stores, const CohortGlmOpti
     r.formula = o.design_csv;
     r.design = read_design_csv(o.design_csv, ids);
   } else {
-    Eigen::MatrixXd cov(S, static_cast<Eigen::Index>(c0.covariate_names.size()));
-    for (Eigen::Index i = 0; i < S; ++i)
-      for (Eigen::Index k = 0; k < cov.cols(); ++k)
-        cov(i, k) = c0.covariates(rows[0][static_cast<size_t>(i)], k);
-    r.design = design_from_formula(r.formula, groups, c0.covariate_names, cov, ids, stores[0]);
+    std::vector<std::string> names;
+    Eigen::MatrixXd cov(S, static_cast<Eigen::Index>(c0.covariates.size()));
+    for (const auto& [name, values] : c0.covariates) {
+      for (Eigen::Index i = 0; i < S; ++i)
+        cov(i, static_cast<Eigen::Index>(names.size())) = values[static_cast<size_t>(rows[0][static_cast<size_t>(i)])];
+      names.push_back(name);
+    }
+    r.design = design_from_formula(r.formula, groups, names, cov, ids, stores[0]);
   }
   r.contrast = parse_contrast(o.contrast.empty() ? "group" : o.contrast, r.design);
   r.f_test = r.contrast.rows() > 1;
@@ -182,24 +183,22 @@ CohortGlm cohort_glm(const std::vector<std::string>& stores, const CohortGlmOpti
                             " patients usable (at least 2 of each)");
   // Each surface's data, smoothed; joined into one vertex space.
   Eigen::Index total = 0;
-  for (const auto& c : views) total += c.vertices();
+  for (const auto& c : cohorts) total += c.vertices();
   Eigen::MatrixXd Y(S, total);
   Eigen::VectorXd area(total);
   std::vector<std::pair<int, int>> edges;
   Eigen::Index off = 0;
-  for (size_t k = 0; k < views.size(); ++k) {
-    const learn::CohortView& c = views[k];
+  for (size_t k = 0; k < cohorts.size(); ++k) {
+    const CohortStore& c = cohorts[k];
     SurfaceMaps sm;
     sm.store = stores[k];
-    sm.hemi = !o.hemis.empty() ? o.hemis[k] : (views.size() == 2 ? (k == 0 ? "lh" : "rh") : "");
+    sm.hemi = !o.hemis.empty() ? o.hemis[k] : (cohorts.size() == 2 ? (k == 0 ? "lh" : "rh") : "");
     sm.template_name = c.template_name;
-    sm.mesh.V = c.template_vertices;
-    sm.mesh.F = c.template_faces;
-    sm.labels = c.template_labels;
-    sm.label_ids = c.label_ids;
-    sm.label_names = c.label_names;
+    sm.mesh = c.template_mesh;
+    sm.labels = c.template_labels.ids;
+    for (const LabelEntry& e : c.template_labels.table.entries) sm.label_ids.push_back(e.id), sm.label_names.push_back(e.name);
     sm.area = vertex_areas(sm.mesh);
-    const auto e = learn::mesh_edges(c.template_faces, c.vertices());
+    const auto e = learn::mesh_edges(c.template_mesh.F, c.vertices());
     Eigen::MatrixXd Yk(S, c.vertices());
     for (Eigen::Index i = 0; i < S; ++i)
       Yk.row(i) = c.data[static_cast<size_t>(attr[k])].row(rows[k][static_cast<size_t>(i)]).cast<double>();

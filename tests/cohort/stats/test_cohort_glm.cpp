@@ -8,8 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "gcmap/cohort/cohort_store.hpp"
 #include "gcmap/cohort/learn/group_stats.hpp"
-#include "gcmap/cohort/learn/learn_store_reader.hpp"
 #include "gcmap/cohort/stats/cohort_glm.hpp"
 #include "gcmap/errors.hpp"
 #include "test_support.hpp"
@@ -20,32 +20,31 @@ using namespace gcmap::learn;
 namespace {
 
 // S subjects on a 40 mm square (11×11 vertices): patients thinner by `effect` on the left half ("left").
-CohortView grid_store(int S, double effect, std::uint64_t seed) {
+CohortStore grid_store(int S, double effect, std::uint64_t seed) {
   Mesh grid = test::planar_grid(10);
   grid.V *= 40;
   const int V = grid.num_vertices();
-  CohortView c;
-  c.template_vertices = grid.V;
-  c.template_faces = grid.F;
-  c.template_labels.resize(V);
-  for (int v = 0; v < V; ++v) c.template_labels(v) = grid.V(v, 0) < 20 ? 1 : 2;
-  c.label_ids = {1, 2};
-  c.label_names = {"left", "right"};
+  CohortStore c;
+  c.template_mesh.V = grid.V;
+  c.template_mesh.F = grid.F;
+  c.template_labels.ids.resize(V);
+  for (int v = 0; v < V; ++v) c.template_labels.ids(v) = grid.V(v, 0) < 20 ? 1 : 2;
+  c.template_labels.table.entries = {make_label_entry(1, "left"), make_label_entry(2, "right")};
   c.template_name = "grid";
   c.attributes = {"thickness"};
-  c.covariate_names = {"age", "sex"};
-  c.covariates.resize(S, 2);
+  c.covariates["age"].resize(S);
+  c.covariates["sex"].resize(S);
   c.data.assign(1, Eigen::MatrixXf(S, V));
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> N(0, 1);
   for (int s = 0; s < S; ++s) {
-    c.ids.push_back("s" + std::to_string(s));
+    c.subject_ids.push_back("s" + std::to_string(s));
     c.groups.push_back(s % 2 ? "patient" : "control");
-    c.covariates(s, 0) = 40 + 10 * N(rng);
-    c.covariates(s, 1) = s % 3 == 0;
+    c.covariates["age"][s] = 40 + 10 * N(rng);
+    c.covariates["sex"][s] = s % 3 == 0;
     for (int v = 0; v < V; ++v)
       c.data[0](s, v) =
-          static_cast<float>(2.5 + 0.2 * N(rng) - (s % 2 && c.template_labels(v) == 1 ? effect : 0.0));
+          static_cast<float>(2.5 + 0.2 * N(rng) - (s % 2 && c.template_labels.ids(v) == 1 ? effect : 0.0));
   }
   c.status = Eigen::VectorXi::Ones(S);
   return c;
@@ -59,10 +58,10 @@ nlohmann::json read_json(const std::string& path) {
 
 TEST(CohortGlm, TwoStoresAreCorrectedTogether) {
   test::TempDir dir;
-  CohortView lh = grid_store(20, 0.3, 1), rh = grid_store(20, 0.0, 2);
+  CohortStore lh = grid_store(20, 0.3, 1), rh = grid_store(20, 0.0, 2);
   rh.covariates = lh.covariates;  // the same subjects
-  write_cohort_store_for_learning(dir / "lh.h5", lh);
-  write_cohort_store_for_learning(dir / "rh.h5", rh);
+  write_cohort_store(dir / "lh.h5", lh);
+  write_cohort_store(dir / "rh.h5", rh);
   stats::CohortGlmOptions o;
   o.formula = "group + age";
   o.glm.permutations = 50;
@@ -85,16 +84,16 @@ TEST(CohortGlm, TwoStoresAreCorrectedTogether) {
   }
   EXPECT_GT(above, 0);
   // A subject missing from one store is left out of both, and said so.
-  rh.ids[5] = "other";
-  write_cohort_store_for_learning(dir / "rh.h5", rh);
+  rh.subject_ids[5] = "other";
+  write_cohort_store(dir / "rh.h5", rh);
   const stats::CohortGlm joined = stats::cohort_glm({dir / "lh.h5", dir / "rh.h5"}, o);
   EXPECT_EQ(joined.ids.size(), 19u);
   ASSERT_EQ(joined.dropped.size(), 1u);
   EXPECT_NE(joined.dropped[0].find("s5: not in"), std::string::npos) << joined.dropped[0];
   EXPECT_THROW(stats::cohort_glm({dir / "lh.h5", dir / "rh.h5", dir / "lh.h5"}, o), InvalidInputError);
   // Covariates that disagree between the stores are refused, naming the subject.
-  rh.covariates(2, 0) += 1;
-  write_cohort_store_for_learning(dir / "rh.h5", rh);
+  rh.covariates["age"][2] += 1;
+  write_cohort_store(dir / "rh.h5", rh);
   EXPECT_NE(test::error_of([&] {
               stats::cohort_glm({dir / "lh.h5", dir / "rh.h5"}, o);
             }).find("covariate age of subject s2"),
@@ -103,11 +102,11 @@ TEST(CohortGlm, TwoStoresAreCorrectedTogether) {
 
 TEST(CohortGlm, CliWritesOverlaysAndAClusterTableNamingRegions) {
   test::TempDir dir;
-  const CohortView lh = grid_store(24, 0.4, 3);
-  CohortView rh = grid_store(24, 0.0, 4);
+  const CohortStore lh = grid_store(24, 0.4, 3);
+  CohortStore rh = grid_store(24, 0.0, 4);
   rh.covariates = lh.covariates;
-  write_cohort_store_for_learning(dir / "lh.h5", lh);
-  write_cohort_store_for_learning(dir / "rh.h5", rh);
+  write_cohort_store(dir / "lh.h5", lh);
+  write_cohort_store(dir / "rh.h5", rh);
   const auto r = test::run_cli(
       "cohort stats " + (dir / "lh.h5") + " " + (dir / "rh.h5") +
       " --formula 'group + age + sex' --contrast group --fwhm 6 --permutations 100 --cluster-p 0.01 -o " +
@@ -139,9 +138,9 @@ TEST(CohortGlm, CliWritesOverlaysAndAClusterTableNamingRegions) {
 
 TEST(CohortGlm, AllNanSubjectIsLeftOutWithAWarning) {
   test::TempDir dir;
-  CohortView c = grid_store(16, 0.4, 5);
+  CohortStore c = grid_store(16, 0.4, 5);
   c.data[0].row(3).setConstant(std::nanf(""));  // status 1, but no map at all
-  write_cohort_store_for_learning(dir / "c.h5", c);
+  write_cohort_store(dir / "c.h5", c);
   const auto r = test::run_cli("cohort stats " + (dir / "c.h5") + " --permutations 20 -o " + (dir / "st"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("warning: subject s3: thickness is not finite at 121 of the 121 vertices"),
@@ -157,10 +156,10 @@ TEST(CohortGlm, AllNanSubjectIsLeftOutWithAWarning) {
 
 TEST(CohortGlm, BrokenTemplateOrBadSmoothingWritesNothing) {
   test::TempDir dir;
-  CohortView c = grid_store(12, 0.4, 6);
-  write_cohort_store_for_learning(dir / "ok.h5", c);
-  c.template_vertices(7, 1) = std::nan("");
-  write_cohort_store_for_learning(dir / "nan.h5", c);
+  CohortStore c = grid_store(12, 0.4, 6);
+  write_cohort_store(dir / "ok.h5", c);
+  c.template_mesh.V(7, 1) = std::nan("");
+  write_cohort_store(dir / "nan.h5", c);
   struct Case {
     std::string args, message;
   };
@@ -188,7 +187,7 @@ TEST(CohortGlm, BrokenTemplateOrBadSmoothingWritesNothing) {
 
 TEST(CohortGlm, NullTruthFlagsNothingAsPlanted) {
   test::TempDir dir;
-  write_cohort_store_for_learning(dir / "c.h5", grid_store(16, 0.0, 7));
+  write_cohort_store(dir / "c.h5", grid_store(16, 0.0, 7));
   // A synth --effect-scale 0 truth: the table's regions marked 1 but nothing (0 mm) planted.
   std::ofstream(dir / "effects.csv") << "region,cohen_d,planted,effect_mm\nleft,-0.5,1,0\nright,0.1,0,0\n";
   auto r = test::run_cli("cohort stats " + (dir / "c.h5") + " --permutations 20 --truth " +

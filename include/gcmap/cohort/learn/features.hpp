@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "gcmap/cohort/learn/learn_store_reader.hpp"
+#include "gcmap/cohort/cohort_store.hpp"
 
 namespace gcmap::learn {
 
@@ -37,14 +37,14 @@ struct Usable {
   std::vector<int> rows;
   Eigen::VectorXi y;
 };
-Usable usable_subjects(const CohortView& c, const GroupNames& names = {});
+Usable usable_subjects(const CohortStore& c, const GroupNames& names = {});
 
 /// `iterations` rounds of averaging each vertex with its one-ring neighbours (NaN values ignored). values: V×k.
 Eigen::MatrixXd smooth_on_mesh(const Eigen::MatrixXd& values, const std::vector<std::pair<int, int>>& edges, int iterations);
 
 /// Type 1: for the given rows and attributes, every template vertex whose values are finite in all those rows;
 /// columns "attribute@v". `smoothing`: rounds of smooth_on_mesh per subject first. Throws InvalidInputError.
-FeatureSet type1_features(const CohortView& c, const std::vector<int>& rows, const std::vector<std::string>& attributes,
+FeatureSet type1_features(const CohortStore& c, const std::vector<int>& rows, const std::vector<std::string>& attributes,
                           int smoothing = 0);
 
 /// Type 2 (eq. 5.1): per template region r (label ≥ 0 except the unknown/medial names) and attribute a, the
@@ -63,14 +63,14 @@ struct Type2Options {
   Type2Kind kind = Type2Kind::Squared;
   std::vector<int> reference_rows;  ///< store rows whose mean is A0 when the store holds no template row
 };
-FeatureSet type2_features(const CohortView& c, const std::vector<int>& rows,
+FeatureSet type2_features(const CohortStore& c, const std::vector<int>& rows,
                           const std::vector<std::string>& attributes, const Type2Options& options = {});
 /// True when the store lists its template as a subject (then A0 is that row and needs no training rows).
-bool has_template_row(const CohortView& c);
+bool has_template_row(const CohortStore& c);
 
 /// Regional means: per region and attribute (the region attribute excluded), the mean over the region's finite
 /// vertices. Columns "region:attribute".
-FeatureSet regional_means(const CohortView& c, const std::vector<int>& rows, const std::vector<std::string>& attributes);
+FeatureSet regional_means(const CohortStore& c, const std::vector<int>& rows, const std::vector<std::string>& attributes);
 
 /// A subject table (CSV, first column the id, a header row, then one numeric row per subject) and optionally
 /// a covariate table joined on the id (its `group_column` gives the label, read by group_class with `groups`;

@@ -1,11 +1,11 @@
 #pragma once
 // A cohort store with planted regional effects on a real template (`gcmap cohort plant-store`), for measuring the
-// learning stage on a store of known truth. It lives in the learning stage, not in synth/: what it makes is the
-// learning stage's CohortView, smoothed with its smooth_on_mesh, and synth comes before learn in the layering.
+// learning stage on a store of known truth. It lives in the learning stage, not in synth/: what it makes is a
+// CohortStore smoothed with the learning stage's smooth_on_mesh, and synth comes before learn in the layering.
 #include <cstdint>
 #include <string>
 
-#include "gcmap/cohort/learn/learn_store_reader.hpp"
+#include "gcmap/cohort/cohort_store.hpp"
 
 namespace gcmap::learn {
 
@@ -23,7 +23,7 @@ struct PlantStoreOptions {
 };
 
 struct PlantedStore {
-  CohortView cohort;  ///< attributes thickness and region, covariates age and sex, template "fsaverage5"
+  CohortStore cohort;  ///< attributes thickness and region, covariates age and sex, template "fsaverage5"
   std::string truth;  ///< region,cohen_d,planted: the 35 regions, planted when |d × scale| >= 0.2
 };
 

@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
+#include "gcmap/cohort/cohort_store.hpp"
 #include "gcmap/cohort/learn/classify.hpp"
 #include "gcmap/cohort/learn/features.hpp"
-#include "gcmap/cohort/learn/learn_store_reader.hpp"
 #include "gcmap/cohort/learn/select.hpp"
 #include "gcmap/cohort/learn/validate.hpp"
 #include "gcmap/mesh/labels.hpp"
@@ -91,7 +91,7 @@ struct ClassificationResult {
   bool fold_reference = false;    ///< Type 2 reference recomputed from each training fold's controls
   std::vector<std::string> ids;   ///< per subject row
   Eigen::VectorXi y;              ///< 0 control, 1 patient
-  std::optional<CohortView> view;  ///< a store's cohort (its template draws selection_map)
+  std::optional<CohortStore> cohort;  ///< a store's cohort (its template draws selection_map)
   std::vector<ClassificationRow> rows;  ///< in the order run: selector, protocol, method, folds
   double seconds = 0;                   ///< reading and cross-validation
 };
@@ -107,7 +107,7 @@ ClassificationResult run_classification(const ClassificationOptions& options,
 /// selection chose, as per-vertex classes of c's template by the share of the `folds` training sets that chose
 /// any of their features: 2 in at least half, 1 in fewer, 0 never. `names`: the feature names of the columns
 /// counted in `selected_count`.
-Labels selection_classes(const CohortView& c, const std::vector<std::string>& names,
+Labels selection_classes(const CohortStore& c, const std::vector<std::string>& names,
                          const Eigen::VectorXi& selected_count, int folds);
 
 }  // namespace gcmap::learn

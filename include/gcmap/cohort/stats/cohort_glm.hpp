@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "gcmap/cohort/learn/learn_store_reader.hpp"
+#include "gcmap/cohort/cohort_store.hpp"
 #include "gcmap/cohort/stats/glm.hpp"
 #include "gcmap/mesh/mesh.hpp"
 
