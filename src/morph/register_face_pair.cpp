@@ -133,7 +133,7 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
   // ibug68) is used as it is.
   const auto register_with_design = [&](PreparedFace a, PreparedFace b) {
     using CD = CommonDomain;
-    std::vector<std::pair<int, CD>> tries{{out.design.boundary_nodes, CD::Off}};
+    std::vector<std::pair<int, CD>> tries{{out.design.boundary_nodes, out.design.common_domain}};  // a file may ask for one
     if (automatic)
       for (auto t : {std::pair{6, CD::Off}, {4, CD::Off}, {3, CD::Off}, {out.design.boundary_nodes, CD::Elastic},
                      {out.design.boundary_nodes, CD::Plastic}})

@@ -395,6 +395,24 @@ TEST(SurfaceGraph, GraphFile) {
   bool named = false;
   for (const auto& n : g.region_names) named = named || n.rfind("low_", 0) == 0 || n.rfind("outer_", 0) == 0;
   EXPECT_TRUE(named);
+  // The same graph drawn in a common domain (asked for by the file): both disk maps pulled onto one landmark
+  // layout stay one-to-one, the graphs agree, and the landmarks end near the layout.
+  for (const char* mode : {"elastic", "plastic"}) {
+    test::write_text(d / "gc.json", std::string(R"({"nodes": [0, 1, 2, 3, 4, 7, 8, 11, 12, 13, 14, 15],
+      "boundary_nodes": 6, "reference": 1, "edges": [[0, 1]], "complete": true, "common_domain": ")") + mode + "\"}");
+    const morph::SurfaceGraphDesign dc = morph::read_graph_design(d / "gc.json", 16);
+    EXPECT_EQ(morph::common_domain_name(dc.common_domain), std::string(mode));
+    const morph::SurfaceGraphPair gc =
+        morph::build_surface_graphs(pa.scan.surface, pa.landmarks.vertex, pb.scan.surface, pb.landmarks.vertex, dc);
+    EXPECT_TRUE(gc.comparison.consistent()) << mode;
+    for (const morph::EmbeddedGraph* e : {&gc.a, &gc.b}) {
+      EXPECT_GE(e->common_domain_distance, 0.0) << mode;
+      EXPECT_LT(e->common_domain_distance, 0.05) << mode;
+    }
+  }
+  test::write_text(d / "bad0.json", R"({"common_domain": true})");
+  EXPECT_NE(test::error_of([&] { morph::read_graph_design(d / "bad0.json", 16); }).find("common_domain true is not"),
+            std::string::npos);
   // Bad files name the element.
   test::write_text(d / "bad1.json", R"({"edges": [[0, 1], [2, 99]]})");
   EXPECT_NE(test::error_of([&] { morph::read_graph_design(d / "bad1.json", 16); }).find("edges[1]: 99 is no landmark"),
