@@ -5,6 +5,7 @@
 #include <CGAL/Surface_mesh.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -77,7 +78,13 @@ struct Weight {
   double operator()(Halfedge h) const {
     const int a = static_cast<int>(sm->source(h)), b = static_cast<int>(sm->target(h));
     if (a >= c->original_vertices || b >= c->original_vertices) return forbidden;
-    const double len = (c->mesh.V.row(a) - c->mesh.V.row(b)).norm();
+    // Ties broken by the edge's vertex indices, never by memory: equal-length cycles (a regular tube, a symmetric
+    // scan) would otherwise be chosen by CGAL's internal order of darts, which follows their addresses, and the cut,
+    // and everything after it, would differ from run to run.
+    const std::uint64_t lo = static_cast<std::uint64_t>(std::min(a, b)), hi = static_cast<std::uint64_t>(std::max(a, b));
+    const std::uint64_t key = (lo * 0x9E3779B97F4A7C15ull) ^ (hi + 0x632BE59BD9B4E019ull + (lo << 6) + (lo >> 2));
+    const double tie = 1.0 + 1e-9 * static_cast<double>((key >> 11) % 1000003) / 1000003.0;
+    const double len = (c->mesh.V.row(a) - c->mesh.V.row(b)).norm() * tie;
     return (*rim)[a] && (*rim)[b] ? 4 * len : len;
   }
 };
