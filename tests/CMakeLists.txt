@@ -66,25 +66,17 @@ if(TARGET gcmap_morph)
   add_dependencies(gcmap_morph_tests gcmap_cli)
   gtest_discover_tests(gcmap_morph_tests DISCOVERY_TIMEOUT 60 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endif()
-# Vertex-wise statistics (issue 23 item 7): the GLM, FWHM smoothing, and `cohort stats` end to end; its own small
-# program, linked with the learning library only.
+# The learning stage on its own small program, linked with the learning library only: vertex-wise statistics
+# (issue 23 item 7: the GLM, FWHM smoothing, `cohort stats` end to end) and learn::run_classification with the data
+# generators called directly (issue 26 item 1; one test compares the library's report with the CLI's).
 add_executable(gcmap_stats_tests test_support.cpp cohort/stats/test_glm.cpp cohort/stats/test_smooth_fwhm.cpp
-  cohort/stats/test_cohort_glm.cpp)
+  cohort/stats/test_cohort_glm.cpp cohort/test_run_classification.cpp)
 target_link_libraries(gcmap_stats_tests PRIVATE gcmap::gcmap gcmap::learn GTest::gtest GTest::gtest_main)
 target_include_directories(gcmap_stats_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(gcmap_stats_tests PRIVATE
   GCMAP_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data" GCMAP_CLI="$<TARGET_FILE:gcmap_cli>")
 add_dependencies(gcmap_stats_tests gcmap_cli)
 gtest_discover_tests(gcmap_stats_tests DISCOVERY_TIMEOUT 60 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
-# learn::run_classification and the data generators called directly (issue 26 item 1): its own small program, linked
-# with the learning library only; one test compares the library's report with the CLI's.
-add_executable(gcmap_learn_run_tests test_support.cpp cohort/test_run_classification.cpp)
-target_link_libraries(gcmap_learn_run_tests PRIVATE gcmap::gcmap gcmap::learn GTest::gtest GTest::gtest_main)
-target_include_directories(gcmap_learn_run_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(gcmap_learn_run_tests PRIVATE
-  GCMAP_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data" GCMAP_CLI="$<TARGET_FILE:gcmap_cli>")
-add_dependencies(gcmap_learn_run_tests gcmap_cli)
-gtest_discover_tests(gcmap_learn_run_tests DISCOVERY_TIMEOUT 60 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 # The GLM against numpy/scipy and the overlays read back by nibabel.
 add_test(NAME stats_scipy_nibabel
   COMMAND ${GCMAP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cohort/stats/check_stats.py --gcmap $<TARGET_FILE:gcmap_cli>)

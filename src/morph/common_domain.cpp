@@ -13,7 +13,6 @@
 #include "gcmap/errors.hpp"
 #include "gcmap/map/injective_spread.hpp"
 #include "gcmap/mesh/planar_geometry.hpp"
-#include "gcmap/mesh/topology.hpp"
 #include "gcmap/morph/morph_surfaces.hpp"
 
 namespace gcmap::morph::detail {
@@ -73,13 +72,11 @@ std::vector<Eigen::Vector2d> common_layout(const Eigen::MatrixX3d& pa, const Eig
   return out;
 }
 
-DiskWarp warp_disk_map(const Mesh& mesh, std::vector<Eigen::Vector2d>& uv, const std::vector<int>& vertices,
+DiskWarp warp_disk_map(const Mesh& mesh, const std::vector<int>& loop, std::vector<Eigen::Vector2d>& uv,
+                       const std::vector<int>& vertices,
                        const std::vector<Eigen::Vector2d>& targets, bool renew_rest, int grid) {
   const auto t0 = std::chrono::steady_clock::now();
   DiskWarp w;
-  const Topology t(mesh);
-  if (!t.is_disk()) throw TopologyError("warp_disk_map: the surface is not a disk");
-  const std::vector<int>& loop = t.boundary_loops()[0];
   const int nv = static_cast<int>(uv.size()), L = static_cast<int>(vertices.size());
   std::vector<Eigen::Vector2d> poly;
   for (int v : loop) poly.push_back(uv[v]);
@@ -109,9 +106,8 @@ DiskWarp warp_disk_map(const Mesh& mesh, std::vector<Eigen::Vector2d>& uv, const
   std::vector<std::vector<int>> vertex_faces(nv);
   for (int f = 0; f < mesh.num_faces(); ++f)
     for (int k = 0; k < 3; ++k) vertex_faces[mesh.F(f, k)].push_back(f);
-  std::vector<char> on_boundary(nv, 0), is_landmark(nv, 0);
+  std::vector<char> on_boundary(nv, 0);
   for (int v : loop) on_boundary[v] = 1;
-  for (int v : vertices) is_landmark[v] = 1;
   // Faces of the surface taken into the triangulation as they are (their vertices as points, their edges as
   // constraints): a face straddling the triangulation's edges can turn over where the warp's gradient jumps
   // (around a pulled landmark); taken in, with its neighbours, it becomes a triangle of the one-to-one warp.

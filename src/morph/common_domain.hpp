@@ -26,13 +26,14 @@ struct DiskWarp {
   double seconds = 0;
 };
 
-/// Moves the disk map `uv` (one per vertex of `mesh`, a topological disk whose boundary is mapped to a convex
-/// polygon) by a one-to-one warp of the polygon that holds its boundary and takes vertex `vertices[i]` to
+/// Moves the disk map `uv` (one per vertex of `mesh`, a topological disk whose boundary loop `rim` is mapped to a
+/// convex polygon) by a one-to-one warp of the polygon that holds its boundary and takes vertex `vertices[i]` to
 /// `targets[i]`. The warp is piecewise linear on an auxiliary triangulation of the polygon (its boundary vertices,
 /// the landmarks and a grid of `grid` points across; solved by the injective pull, so cost does not grow with the
 /// surface; `renew_rest`: InjectiveAttractOptions::renew_rest), applied to every vertex by point location; faces it turns over are repaired by re-solving a patch
 /// around them. Applied only when no face of the surface is left turned over (`applied`).
-DiskWarp warp_disk_map(const Mesh& mesh, std::vector<Eigen::Vector2d>& uv, const std::vector<int>& vertices,
+DiskWarp warp_disk_map(const Mesh& mesh, const std::vector<int>& rim, std::vector<Eigen::Vector2d>& uv,
+                       const std::vector<int>& vertices,
                        const std::vector<Eigen::Vector2d>& targets, bool renew_rest = false, int grid = 40);
 
 }  // namespace gcmap::morph::detail

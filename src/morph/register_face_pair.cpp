@@ -155,9 +155,12 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
         if (!graph_refused) throw;
         if (i + 1 == tries.size()) {
           if (!automatic) throw;
-          throw InvalidInputError(std::string(e.what()) + " (tried " + std::to_string(out.design.boundary_nodes) +
-                                  ", 6, 4 and 3 boundary nodes, then the graph drawn in a common domain, elastic and "
-                                  "plastic; fewer or farther-apart landmarks, or a graph file given with --graph, may "
+          std::string tried;  // from the list itself, so the message cannot drift from what was tried
+          for (const auto& [n, cd] : tries)
+            tried += (tried.empty() ? "" : ", ") + std::to_string(n) + " boundary nodes" +
+                     (cd == CD::Off ? "" : std::string(" in a common domain (") + common_domain_name(cd) + ")");
+          throw InvalidInputError(std::string(e.what()) + " (tried " + tried +
+                                  "; fewer or farther-apart landmarks, or a graph file given with --graph, may "
                                   "register: docs/morph.md)");
         }
       }

@@ -95,7 +95,7 @@ std::vector<std::pair<int, int>> meeting_pairs(const std::vector<std::array<int,
 struct Embedding {
   std::vector<Eigen::Vector2d> uv;  // rotated disk map, per vertex
   std::vector<int> node_vertex;     // per node id
-  std::vector<int> boundary_loop;   // after boundary nodes are inserted
+  std::vector<int> boundary_loop;   // the rim; after place_boundary_nodes, with the boundary nodes inserted
   int spread_vertices = 0;          // vertices the injective spread moved (the disk map crowded), else 0
   double common_domain_distance = -1;  // after draw_in_common_domain: farthest landmark from the mean; else −1
 };
@@ -105,6 +105,7 @@ Embedding disk_embedding(LabeledSurface& s, const std::vector<int>& landmark_ver
                          const std::string& what) {
   Embedding e;
   const Topology t0(s.mesh);
+  e.boundary_loop = t0.boundary_loops()[0];
   PlanarMap pm = disk_map(s.mesh, t0);
   // A harmonic disk map crowds protrusions and thin pieces (the two stumps a cut handle leaves, a long strip of
   // scan) exponentially; with the circle held it is spread by the injective energy (as `gcmap map` does per
@@ -168,7 +169,7 @@ void draw_in_common_domain(LabeledSurface& sa, Embedding& ea, LabeledSurface& sb
   const std::vector<Eigen::Vector2d> layout = detail::common_layout(pa, pb, normal, ua, ub);
   for (auto [s, e, v, nm] : {std::tuple{&sa, &ea, &va, &name_a}, std::tuple{&sb, &eb, &vb, &name_b}}) {
     const detail::DiskWarp w =
-        detail::warp_disk_map(s->mesh, e->uv, *v, layout, d.common_domain == CommonDomain::Plastic);
+        detail::warp_disk_map(s->mesh, e->boundary_loop, e->uv, *v, layout, d.common_domain == CommonDomain::Plastic);
     if (!w.applied)
       throw InvalidInputError(*nm + ": drawing the feature graph in a common domain would turn " +
                               std::to_string(w.flipped_faces) + " faces of its disk map over");
@@ -179,12 +180,11 @@ void draw_in_common_domain(LabeledSurface& sa, Embedding& ea, LabeledSurface& sb
 // Boundary nodes inserted into s where the rays from the landmarks' centre leave its disk map (or by arc length).
 void place_boundary_nodes(LabeledSurface& s, Embedding& e, const SurfaceGraphDesign& d, const std::string& what) {
   const int L = d.landmarks;
-  const Topology t0(s.mesh);
   Eigen::Vector2d c = Eigen::Vector2d::Zero();
   for (int i : d.nodes) c += e.uv[e.node_vertex[i]];
   c /= static_cast<double>(d.nodes.size());
   // Boundary nodes: where each ray from c leaves the boundary polygon.
-  std::vector<int> loop = t0.boundary_loops()[0];
+  const std::vector<int> loop = e.boundary_loop;
   VertexAppender app(s, e.uv);
   struct Hit {
     int k, i;

@@ -21,6 +21,7 @@
 #include "gcmap/io/write_file.hpp"
 #include "gcmap/synth/synth_cohort.hpp"
 #include "test_support.hpp"
+#include "two_region_store.hpp"
 
 using namespace gcmap;
 using namespace gcmap::learn;
@@ -365,30 +366,7 @@ TEST(LearnFeatures, EnigmaTableReads) {
 
 TEST(LearnCli, ClassifyAndStatsWriteTablesAndPictures) {
   test::TempDir dir;
-  // A store on a 6×6 grid: 16 subjects, thickness lowered in patients on the left half (region 1).
-  const Mesh grid = test::planar_grid(6);
-  const int V = grid.num_vertices(), S = 16;
-  CohortStore c;
-  c.template_mesh.V = grid.V;
-  c.template_mesh.F = grid.F;
-  c.template_labels.ids.resize(V);
-  for (int v = 0; v < V; ++v) c.template_labels.ids(v) = grid.V(v, 0) < 0.5 ? 1 : 2;
-  c.template_labels.table.entries = {make_label_entry(1, "left"), make_label_entry(2, "right")};
-  c.attributes = {"thickness", "region"};
-  c.covariates["age"].resize(S);
-  c.data.assign(2, Eigen::MatrixXf(S, V));
-  std::mt19937_64 rng(5);
-  std::normal_distribution<double> N(0, 1);
-  for (int s = 0; s < S; ++s) {
-    c.subject_ids.push_back("s" + std::to_string(s));
-    c.groups.push_back(s % 2 ? "patient" : "control");
-    c.covariates["age"][s] = 40 + s;
-    for (int v = 0; v < V; ++v) {
-      c.data[0](s, v) = static_cast<float>(2.5 + 0.2 * N(rng) - (s % 2 && c.template_labels.ids(v) == 1 ? 0.4 : 0.0));
-      c.data[1](s, v) = static_cast<float>(c.template_labels.ids(v));
-    }
-  }
-  c.status = Eigen::VectorXi::Ones(S);
+  const CohortStore c = test::two_region_store();  // planted on the left half
   write_cohort_store(dir / "cohort.h5", c);
   auto r = test::run_cli("cohort stats " + (dir / "cohort.h5") + " --covariates age --permutations 50 --out " + (dir / "st"));
   ASSERT_EQ(r.exit_code, 0) << r.output;

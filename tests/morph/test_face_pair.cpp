@@ -3,12 +3,12 @@
 // in messages (item 12), and the one-to-one refusal saying what failed (item 10).
 #include <gtest/gtest.h>
 
-#include <tuple>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <initializer_list>
 #include <nlohmann/json.hpp>
+#include <tuple>
 
 #include "gcmap/io/io.hpp"
 #include "gcmap/mesh/mesh.hpp"
@@ -51,6 +51,18 @@ morph::FaceInput input(const Mesh& m, const Eigen::MatrixX3d& l, const std::stri
   morph::FaceInput in;
   in.mesh = m, in.landmarks = l, in.name = name, in.landmarks_name = name + ".csv";
   return in;
+}
+
+// The landmarks of FACE.ljson (faces_menpo3d: james or template) at the given iBUG indices, as an x,y,z CSV at `out`.
+void write_ibug_subset(const std::string& folder, const std::string& face, std::initializer_list<int> ibug,
+                       const std::string& out) {
+  const auto j = nlohmann::json::parse(test::read_text(folder + face + ".ljson"));
+  const auto& pts = j["groups"]["LJSON"]["landmarks"]["points"];
+  std::string csv = "x,y,z\n";
+  for (int i : ibug)
+    csv += std::to_string(pts[i][0].get<double>()) + "," + std::to_string(pts[i][1].get<double>()) + "," +
+           std::to_string(pts[i][2].get<double>()) + "\n";
+  test::write_text(out, csv);
 }
 
 }  // namespace
@@ -180,15 +192,8 @@ TEST(MorphCli, RealScanOntoTheTemplateWithFiveLandmarks) {
   GCMAP_DATA_OR_SKIP(root);
   test::TempDir d;
   const std::string f = root + "/faces_menpo3d/";
-  for (const char* n : {"james", "template"}) {
-    const auto j = nlohmann::json::parse(test::read_text(f + n + ".ljson"));
-    const auto& pts = j["groups"]["LJSON"]["landmarks"]["points"];
-    std::string csv = "x,y,z\n";
-    for (int i : {36, 45, 30, 48, 54})
-      csv += std::to_string(pts[i][0].get<double>()) + "," + std::to_string(pts[i][1].get<double>()) + "," +
-             std::to_string(pts[i][2].get<double>()) + "\n";
-    test::write_text(d / (std::string(n) + "5.csv"), csv);
-  }
+  for (const char* n : {"james", "template"})
+    write_ibug_subset(f, n, {36, 45, 30, 48, 54}, d / (std::string(n) + "5.csv"));
   const auto r = test::run_cli("morph " + f + "james.obj " + f + "template.ply --landmarks-src " + d / "james5.csv" +
                                " --landmarks-tgt " + d / "template5.csv" + " -o " + d / "m --frames 2 -q");
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -206,15 +211,8 @@ TEST(MorphCli, RealScanOntoTheTemplateWithTwelveLandmarksInACommonDomain) {
   GCMAP_DATA_OR_SKIP(root);
   test::TempDir d;
   const std::string f = root + "/faces_menpo3d/";
-  for (const char* n : {"james", "template"}) {
-    const auto j = nlohmann::json::parse(test::read_text(f + n + ".ljson"));
-    const auto& pts = j["groups"]["LJSON"]["landmarks"]["points"];
-    std::string csv = "x,y,z\n";
-    for (int i : {36, 39, 42, 45, 30, 31, 35, 48, 54, 51, 57, 8})
-      csv += std::to_string(pts[i][0].get<double>()) + "," + std::to_string(pts[i][1].get<double>()) + "," +
-             std::to_string(pts[i][2].get<double>()) + "\n";
-    test::write_text(d / (std::string(n) + "12.csv"), csv);
-  }
+  for (const char* n : {"james", "template"})
+    write_ibug_subset(f, n, {36, 39, 42, 45, 30, 31, 35, 48, 54, 51, 57, 8}, d / (std::string(n) + "12.csv"));
   // Both ways: james → template registers with the elastic pull, template → james (whose elastic drawing gives an h
   // with faces below the area floor) with the plastic one.
   for (const auto& [src, tgt, drawing] : {std::tuple{"james", "template", "elastic"}, {"template", "james", "plastic"}}) {
