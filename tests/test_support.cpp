@@ -186,4 +186,17 @@ void write_text(const std::string& path, const std::string& text) {
   out << text;
 }
 
+HeapShuffle::HeapShuffle(unsigned seed, int blocks) {
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> size(16, 48 * 1024);
+  std::vector<std::unique_ptr<char[]>> all;
+  for (int i = 0; i < blocks; ++i) {
+    const int n = size(rng);
+    all.emplace_back(new char[static_cast<size_t>(n)]);
+    all.back()[0] = static_cast<char>(n);  // touched, so that nothing is optimised away
+  }
+  for (size_t i = 0; i < all.size(); ++i)
+    if ((i + seed) % 2 == 0) kept_.push_back(std::move(all[i]));
+}
+
 }  // namespace gcmap::test

@@ -4,6 +4,7 @@
 
 #include <functional>
 #include <optional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -66,6 +67,17 @@ std::string error_of(Fn fn) {
   return "";
 }
 void write_text(const std::string& path, const std::string& text);
+
+/// A different heap layout for what is allocated while it lives: blocks of many sizes are taken and every other one
+/// given back, so later allocations land in holes, in another address order than without it. For tests that the
+/// same input gives the same result whatever the addresses (CGAL orders its faces by its blocks' addresses).
+class HeapShuffle {
+ public:
+  explicit HeapShuffle(unsigned seed, int blocks = 4000);
+
+ private:
+  std::vector<std::unique_ptr<char[]>> kept_;
+};
 
 }  // namespace gcmap::test
 

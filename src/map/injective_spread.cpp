@@ -179,8 +179,18 @@ class GroupSolver {
     return e;
   }
 
-  // One proxy solve + flip-free line search. Returns the relative energy decrease.
+  // One proxy solve + flip-free line search. Returns the relative energy decrease. A face crushed onto a line (a
+  // vertex the region solve put on a straight chain: 1e-10 of its rest area, still fat in 3D) has a singular value
+  // near 1e-9, so its SLIM weight (~s⁻³) is ~1e27 and the proxy system is too ill-conditioned to give a descent
+  // direction: the line search then fails at every step and nothing moves (a handle-cut scan's h, session 9). Then
+  // the step is retried once with the singular values floored at 1e-3 (weights ≤ ~1e9): still a descent direction
+  // for the true energy, which the line search checks. Where the first step works nothing changes.
   double iterate(double& e_now) {
+    const double rel = iterate_with_floor(e_now, 1e-150);
+    return rel > 0 ? rel : iterate_with_floor(e_now, 1e-3);
+  }
+
+  double iterate_with_floor(double& e_now, double singular_floor) {
     const int n = static_cast<int>(g_.free.size());
     std::vector<Eigen::Triplet<double>> trip;
     trip.reserve(g_.faces.size() * 36);
@@ -193,7 +203,7 @@ class GroupSolver {
       const Mat2 U = svd.matrixU(), R = U * svd.matrixV().transpose();
       Vec2 w2;
       for (int k = 0; k < 2; ++k) {
-        const double sk = std::max(s[k], 1e-150);
+        const double sk = std::max(s[k], singular_floor);
         w2[k] = (sk + 1) * (sk * sk + 1) / (sk * sk * sk);  // w² of SLIM for the symmetric Dirichlet energy
       }
       const Mat2 M = U * w2.asDiagonal() * U.transpose();

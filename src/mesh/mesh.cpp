@@ -1,7 +1,10 @@
 #include "gcmap/mesh/mesh.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <vector>
 
 namespace gcmap {
 
@@ -57,6 +60,21 @@ Eigen::Vector3d clamped_barycentric(const Mesh& mesh, int f, const Eigen::Vector
     w /= w.sum();
   }
   return w;
+}
+
+Eigen::MatrixX3i canonical_face_order(const Eigen::MatrixX3i& F) {
+  std::vector<std::array<int, 3>> faces(static_cast<size_t>(F.rows()));
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    int k = 0;
+    for (int j = 1; j < 3; ++j)
+      if (F(f, j) < F(f, k)) k = j;
+    faces[static_cast<size_t>(f)] = {F(f, k), F(f, (k + 1) % 3), F(f, (k + 2) % 3)};
+  }
+  std::sort(faces.begin(), faces.end());
+  Eigen::MatrixX3i out(F.rows(), 3);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    out.row(f) << faces[static_cast<size_t>(f)][0], faces[static_cast<size_t>(f)][1], faces[static_cast<size_t>(f)][2];
+  return out;
 }
 
 }  // namespace gcmap

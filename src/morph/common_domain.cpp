@@ -12,6 +12,7 @@
 
 #include "gcmap/errors.hpp"
 #include "gcmap/map/injective_spread.hpp"
+#include "gcmap/mesh/mesh.hpp"
 #include "gcmap/mesh/planar_geometry.hpp"
 #include "gcmap/morph/morph_surfaces.hpp"
 
@@ -163,6 +164,7 @@ DiskWarp warp_disk_map(const Mesh& mesh, const std::vector<int>& loop, std::vect
     }
     Eigen::MatrixX3i F(faces.size(), 3);
     for (size_t i = 0; i < faces.size(); ++i) F.row(static_cast<int>(i)) = faces[i].transpose();
+    F = canonical_face_order(F);  // the warp's solves sum in face order: CGAL's order would change the result
     Eigen::MatrixX2d U(n, 2);
     Eigen::MatrixX3d rest = Eigen::MatrixX3d::Zero(n, 3);
     for (int i = 0; i < n; ++i) U.row(i) = pts[i].transpose(), rest.block<1, 2>(i, 0) = U.row(i);

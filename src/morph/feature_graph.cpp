@@ -16,6 +16,7 @@
 
 #include "gcmap/errors.hpp"
 #include "gcmap/io/read_file.hpp"
+#include "gcmap/mesh/mesh.hpp"
 #include "gcmap/mesh/planar_geometry.hpp"
 
 namespace gcmap::morph {
@@ -128,6 +129,9 @@ FeatureGraphPair pair_landmark_graph(const io::ImageLandmarks& la, int wa, int h
       throw InvalidInputError("two graph points coincide in the mean drawing");
     regions.push_back(std::move(c));
   }
+  // In point order, not CGAL's (which follows its blocks' addresses and changes from run to run).
+  for (auto& c : regions) std::rotate(c.begin(), std::min_element(c.begin(), c.end()), c.end());
+  std::sort(regions.begin(), regions.end());
   auto good_in = [&](const std::vector<int>& c, const FeatureGraph& g) {
     const double scale = double(g.width) * g.height;
     if (signed_area2(g.points, c) <= 1e-9 * scale) return false;
@@ -258,7 +262,7 @@ Eigen::MatrixX3i delaunay_triangles(const Eigen::MatrixX2d& points) {
   int k = 0;
   for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f, ++k)
     F.row(k) << f->vertex(0)->info(), f->vertex(1)->info(), f->vertex(2)->info();
-  return F;
+  return canonical_face_order(F);
 }
 
 }  // namespace gcmap::morph

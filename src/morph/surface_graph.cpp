@@ -505,6 +505,9 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
       edges.push_back(e);
       required.push_back(0);
     }
+    // In node order, not CGAL's: its face order follows the addresses of its blocks, so the same input gave a
+    // different edge order (and so a different cut and map) from run to run.
+    std::sort(edges.begin() + static_cast<std::ptrdiff_t>(req.size()), edges.end());
     // Drop completion edges that meet another edge in either surface, most meetings first (the meeting pairs
     // found once through a grid, the counts kept up to date as edges go).
     std::vector<char> alive(edges.size(), 1);

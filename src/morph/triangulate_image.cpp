@@ -11,6 +11,7 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <set>
@@ -99,10 +100,16 @@ ImageMesh triangulate_image(const FeatureGraph& g, const ImageMeshOptions& o) {
   m.mesh.V.resize(nv, 3);
   m.vertex_point.assign(nv, -1);
   m.pinned.assign(nv, 0);
-  int k = 0;
-  for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v, ++k) {
-    index[v] = k;
-    m.mesh.V.row(k) << v->point().x(), v->point().y(), 0.0;
+  // Vertices by position and faces in index order, not in CGAL's order (which follows the addresses of its memory
+  // blocks, so the same input gave differently numbered meshes from run to run).
+  std::vector<Cdt::Vertex_handle> vertices;
+  for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v) vertices.push_back(v);
+  std::sort(vertices.begin(), vertices.end(), [](Cdt::Vertex_handle a, Cdt::Vertex_handle b) {
+    return std::make_pair(a->point().x(), a->point().y()) < std::make_pair(b->point().x(), b->point().y());
+  });
+  for (int k = 0; k < nv; ++k) {
+    index[vertices[k]] = k;
+    m.mesh.V.row(k) << vertices[k]->point().x(), vertices[k]->point().y(), 0.0;
   }
   m.point_vertex.resize(np);
   for (int i = 0; i < np; ++i) {
@@ -113,15 +120,21 @@ ImageMesh triangulate_image(const FeatureGraph& g, const ImageMeshOptions& o) {
   for (int c = 0; c < 4; ++c) m.corners[c] = m.point_vertex[g.corners[c]];
   // Faces, and regions as the connected sets of faces across unconstrained edges.
   std::unordered_map<Cdt::Face_handle, int> findex;
-  std::vector<Cdt::Face_handle> faces;
+  std::vector<std::pair<std::array<int, 3>, Cdt::Face_handle>> ordered;
   for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
-    findex[f] = static_cast<int>(faces.size());
-    faces.push_back(f);
+    std::array<int, 3> c{index.at(f->vertex(0)), index.at(f->vertex(1)), index.at(f->vertex(2))};
+    std::rotate(c.begin(), std::min_element(c.begin(), c.end()), c.end());
+    ordered.emplace_back(c, f);
   }
-  const int nf = static_cast<int>(faces.size());
+  std::sort(ordered.begin(), ordered.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<Cdt::Face_handle> faces;
+  const int nf = static_cast<int>(ordered.size());
   m.mesh.F.resize(nf, 3);
-  for (int f = 0; f < nf; ++f)
-    for (int j = 0; j < 3; ++j) m.mesh.F(f, j) = index.at(faces[f]->vertex(j));
+  for (int f = 0; f < nf; ++f) {
+    findex[ordered[f].second] = f;
+    faces.push_back(ordered[f].second);
+    m.mesh.F.row(f) << ordered[f].first[0], ordered[f].first[1], ordered[f].first[2];
+  }
   std::vector<int> comp(nf, -1);
   int ncomp = 0;
   for (int f0 = 0; f0 < nf; ++f0) {

@@ -72,6 +72,27 @@ TEST(InjectiveSpread, CrowdedGridIsSpread) {
     if (fixed[v]) EXPECT_EQ(r.uv.row(v), uv.row(v));
 }
 
+TEST(InjectiveSpread, AVertexCrushedOntoAFixedLineIsSpread) {
+  // A free vertex the region solve put on a straight fixed chain (a handle-cut scan's h): its faces against the
+  // chain are 1e-13 of the median, fat in 3D. The SLIM weights of those faces (~s⁻³, s ~ 1e-13) made the proxy
+  // system useless and every line search failed: the map was returned unchanged and the registration refused.
+  const int n = 12;
+  const Mesh m = test::planar_grid(n);
+  Eigen::MatrixX2d uv = m.V.leftCols(2);
+  const std::vector<char> fixed = boundary_of_grid(n);
+  // Vertex (1, 4) of the grid (row 1, next to the fixed bottom row) moved down to 1e-13 above the bottom row.
+  const int v = 1 * (n + 1) + 4;
+  uv(v, 1) = 1e-13;
+  const AreaFigures before = area_figures(m, uv);
+  ASSERT_EQ(before.nonpositive, 0);
+  ASSERT_LT(before.min_over_median, 1e-10);
+  const InjectiveSpreadResult r = injective_spread(m.V, m.F, uv, fixed);
+  const AreaFigures after = area_figures(m, r.uv);
+  EXPECT_EQ(after.nonpositive, 0);
+  EXPECT_GT(after.min_over_median, 0.1) << "min/median " << after.min_over_median;
+  EXPECT_NEAR(r.uv(v, 1), m.V(v, 1), 0.05 / n);  // back near its place in the grid
+}
+
 TEST(InjectiveSpread, IsometricMapIsLeftAlone) {
   // The planar grid mapped onto itself is the energy's minimum: nothing moves.
   const int n = 10;

@@ -112,6 +112,22 @@ TEST(LandmarkGraph, NamesAndLinesAreReadFromTheFile) {
   EXPECT_THROW(io::read_image_landmarks(dir / "d.json"), IoError);
 }
 
+TEST(LandmarkGraph, SameInputSameResultWhateverTheHeapLayout) {
+  // The graph's regions and the image meshes are read out of CGAL's triangulations in index order, not in the order
+  // of their faces' addresses: bit for bit the same under three other heap layouts.
+  const RgbImage a = gradient(400, 400), b = gradient(400, 400);
+  ImagePairFeatures f;
+  f.landmarks_a = face11(235), f.landmarks_b = face11(262);
+  const ImagePairRegistration ref = register_image_pair(a, b, f);
+  for (unsigned seed : {1u, 2u, 3u}) {
+    const test::HeapShuffle shuffle(seed);
+    const ImagePairRegistration r = register_image_pair(a, b, f);
+    ASSERT_EQ(r.registration.a.image.mesh.F, ref.registration.a.image.mesh.F) << seed;
+    EXPECT_EQ(r.registration.h, ref.registration.h) << seed;
+    EXPECT_EQ(r.registration.warped, ref.registration.warped) << seed;
+  }
+}
+
 TEST(LandmarkGraph, DifferentAspectRatiosArePaddedOrCroppedNotStretched) {
   // A is square, B twice as wide with the same face in its middle: padded, B's face is not squeezed.
   const RgbImage a = gradient(400, 400), b = gradient(800, 400);

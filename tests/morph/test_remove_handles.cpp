@@ -236,19 +236,14 @@ TEST(MorphCli, ScanWithAHandleMorphsOntoTheTemplate) {
   const auto refused = test::run_cli(args + d / "none" + " --max-handles 0");
   EXPECT_EQ(refused.exit_code, 1) << refused.output;
   EXPECT_NE(refused.output.find("--max-handles"), std::string::npos) << refused.output;
-  // Known defect (session 8, open): the run is not deterministic — the same input gives a different cut surface
-  // from run to run (vertex order around the cut handle differs; the same under valgrind, which fails it every
-  // time), and about 1 run in 30–80 ends "not one-to-one: 2 degenerate faces in outer_4". Until the cause is found
-  // the test allows three runs and says how many it needed; a pipeline that fails three times in a row still fails.
-  test::CliResult r;
-  int attempts = 0;
-  for (; attempts < 3; ++attempts) {
-    r = test::run_cli(args + d / ("m" + std::to_string(attempts)));
-    if (r.exit_code == 0) break;
-  }
-  RecordProperty("attempts", attempts + 1);
+  // This run was not deterministic (session 8: about 1 in 30–80 ended "not one-to-one", every run under valgrind):
+  // the graph's completion edges were read in CGAL's address order. Now one run, and the same output twice.
+  const auto r = test::run_cli(args + d / "m0");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const auto j = nlohmann::json::parse(test::read_text(d / ("m" + std::to_string(attempts)) + "/report.json"));
+  const auto again = test::run_cli(args + d / "m1_with_a_longer_path");
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_EQ(test::read_text(d / "m0/deformed.ply"), test::read_text(d / "m1_with_a_longer_path/deformed.ply"));
+  const auto j = nlohmann::json::parse(test::read_text(d / "m0/report.json"));
   EXPECT_EQ(j["source"]["handles"]["cut"].get<int>(), 1);
   EXPECT_EQ(j["target"]["handles"]["cut"].get<int>(), 0);
   EXPECT_EQ(j["h"]["flipped_faces"].get<int>(), 0);
