@@ -214,4 +214,36 @@ DiskWarp warp_disk_map(const Mesh& mesh, const std::vector<int>& loop, std::vect
   return w;
 }
 
+DiskWarp warp_whole_disk_map(const Mesh& mesh, const std::vector<int>& loop, std::vector<Eigen::Vector2d>& uv,
+                             const std::vector<int>& vertices, const std::vector<Eigen::Vector2d>& targets,
+                             bool renew_rest) {
+  const auto t0 = std::chrono::steady_clock::now();
+  DiskWarp w;
+  const int nv = static_cast<int>(uv.size()), L = static_cast<int>(vertices.size());
+  Eigen::MatrixX2d U(nv, 2);
+  Eigen::MatrixX3d rest = Eigen::MatrixX3d::Zero(nv, 3);
+  for (int v = 0; v < nv; ++v) U.row(v) = uv[v].transpose(), rest.block<1, 2>(v, 0) = U.row(v);
+  std::vector<char> fixed(nv, 0);
+  for (int v : loop) fixed[v] = 1;
+  std::vector<PointTarget> goal;
+  for (int i = 0; i < L; ++i) goal.push_back({vertices[i], targets[i]});
+  InjectiveAttractOptions ao;
+  ao.renew_rest = renew_rest;
+  const InjectiveAttractResult r = injective_attract(rest, mesh.F, U, fixed, goal, ao);
+  w.iterations = r.iterations;
+  w.max_distance = r.max_distance_after;
+  w.coarse_vertices = nv;
+  w.whole_mesh = true;
+  bool positive = true;
+  for (int f = 0; f < mesh.num_faces() && positive; ++f)
+    positive = signed_area2(r.uv.row(mesh.F(f, 0)).transpose(), r.uv.row(mesh.F(f, 1)).transpose(),
+                            r.uv.row(mesh.F(f, 2)).transpose()) > 0;
+  if (positive) {
+    for (int v = 0; v < nv; ++v) uv[v] = r.uv.row(v).transpose();
+    w.applied = true;
+  }
+  w.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return w;
+}
+
 }  // namespace gcmap::morph::detail

@@ -23,6 +23,7 @@ struct DiskWarp {
   double max_distance = 0;   // farthest landmark from its target afterwards (disk units)
   int flipped_faces = 0;     // faces of the surface the piecewise-linear warp turned over (then repaired locally)
   bool applied = false;
+  bool whole_mesh = false;   // solved on the surface's own disk map (warp_whole_disk_map)
   double seconds = 0;
 };
 
@@ -35,5 +36,13 @@ struct DiskWarp {
 DiskWarp warp_disk_map(const Mesh& mesh, const std::vector<int>& rim, std::vector<Eigen::Vector2d>& uv,
                        const std::vector<int>& vertices,
                        const std::vector<Eigen::Vector2d>& targets, bool renew_rest = false, int grid = 40);
+
+/// The same warp solved on the surface's own disk map (every vertex; rest: the disk map itself): one-to-one at every
+/// step by construction, nothing carried, and fine enough for pulls a coarse triangulation cannot follow (a landmark
+/// turned about another: a piecewise-linear map on 40 or 80 grid points stops 0.05–0.1 short); costs the whole mesh
+/// per proxy solve (30–40 s on a 60k-vertex scan against 1–2 s), so it comes last.
+DiskWarp warp_whole_disk_map(const Mesh& mesh, const std::vector<int>& rim, std::vector<Eigen::Vector2d>& uv,
+                             const std::vector<int>& vertices, const std::vector<Eigen::Vector2d>& targets,
+                             bool renew_rest = false);
 
 }  // namespace gcmap::morph::detail

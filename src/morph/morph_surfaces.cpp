@@ -178,6 +178,7 @@ nlohmann::json face_registration_json(const FaceRegistration& r) {
     s["graph"] = {{"vertices_inserted", g.crossing_vertices},
                   {"disk_map_spread_vertices", g.disk_map_spread_vertices},
                   {"common_domain_distance", g.common_domain_distance},
+                  {"common_domain_warp", g.common_domain_warp},
                   {"statistics", stats_to_json(g.stats)}};
     s["map"] = map_checks_to_json(m.map.checks);
     s["map"]["node_fallbacks"] = m.map.node_fallbacks;

@@ -98,6 +98,7 @@ struct Embedding {
   std::vector<int> boundary_loop;   // the rim; after place_boundary_nodes, with the boundary nodes inserted
   int spread_vertices = 0;          // vertices the injective spread moved (the disk map crowded), else 0
   double common_domain_distance = -1;  // after draw_in_common_domain: farthest landmark from the mean; else −1
+  std::string common_domain_warp;  // EmbeddedGraph::common_domain_warp
 };
 
 // Disk map and its rotation (the reference landmark up); the landmark nodes' vertices. `what` names the surface.
@@ -167,13 +168,39 @@ void draw_in_common_domain(LabeledSurface& sa, Embedding& ea, LabeledSurface& sb
   }
   const Eigen::Vector3d normal = face_normals(sa.mesh).transpose() * face_areas(sa.mesh);
   const std::vector<Eigen::Vector2d> layout = detail::common_layout(pa, pb, normal, ua, ub);
+  // The carried warp on a 40 point grid. Short of the layout by more than a thousandth (a landmark that must turn
+  // about another, which a coarse piecewise-linear map cannot follow), the straight-line graph drawn there may cross
+  // in one map and leave landmarks without edges: the plastic drawing (the last try) is then solved on an 80 point
+  // grid, then on the whole disk map. The elastic one is not (measured on james.obj / template.ply with 12 and 17
+  // landmarks: 30–40 s per surface on the whole disk map, and it stopped as short); it gives way to the plastic one.
+  constexpr double kCloseEnough = 1e-3;
+  const bool plastic = d.common_domain == CommonDomain::Plastic;
   for (auto [s, e, v, nm] : {std::tuple{&sa, &ea, &va, &name_a}, std::tuple{&sb, &eb, &vb, &name_b}}) {
-    const detail::DiskWarp w =
-        detail::warp_disk_map(s->mesh, e->boundary_loop, e->uv, *v, layout, d.common_domain == CommonDomain::Plastic);
-    if (!w.applied)
+    detail::DiskWarp w, best;
+    std::vector<Eigen::Vector2d> best_uv;
+    for (int grid : {40, 80}) {
+      if (grid > 40 && !plastic) break;
+      std::vector<Eigen::Vector2d> uv = e->uv;
+      w = detail::warp_disk_map(s->mesh, e->boundary_loop, uv, *v, layout, plastic, grid);
+      if (w.applied && (!best.applied || w.max_distance < best.max_distance)) {
+        best = w, best_uv = std::move(uv);
+        e->common_domain_warp = "grid " + std::to_string(grid);
+      }
+      if (best.applied && best.max_distance <= kCloseEnough) break;
+    }
+    if (plastic && (!best.applied || best.max_distance > kCloseEnough)) {
+      std::vector<Eigen::Vector2d> uv = e->uv;
+      const detail::DiskWarp whole = detail::warp_whole_disk_map(s->mesh, e->boundary_loop, uv, *v, layout, plastic);
+      if (whole.applied && (!best.applied || whole.max_distance < best.max_distance)) {
+        best = whole, best_uv = std::move(uv);
+        e->common_domain_warp = "whole mesh";
+      }
+    }
+    if (!best.applied)
       throw InvalidInputError(*nm + ": drawing the feature graph in a common domain would turn " +
                               std::to_string(w.flipped_faces) + " faces of its disk map over");
-    e->common_domain_distance = w.max_distance;
+    e->uv = std::move(best_uv);
+    e->common_domain_distance = best.max_distance;
   }
 }
 
@@ -664,6 +691,7 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
     g.node_vertex = e.node_vertex;
     g.disk_map_spread_vertices = e.spread_vertices;
     g.common_domain_distance = e.common_domain_distance;
+    g.common_domain_warp = e.common_domain_warp;
   }
   // Three-connectivity of the graph with an outside node joined to the boundary nodes (node ids compacted),
   // from its faces on the source: the regions and the triangles outside node – b_k – b_k+1.

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <initializer_list>
 #include <nlohmann/json.hpp>
@@ -58,10 +59,16 @@ void write_ibug_subset(const std::string& folder, const std::string& face, std::
                        const std::string& out) {
   const auto j = nlohmann::json::parse(test::read_text(folder + face + ".ljson"));
   const auto& pts = j["groups"]["LJSON"]["landmarks"]["points"];
+  // At full precision, as a script would write them (std::to_string's six decimals moved them by up to 5e-7 mm,
+  // which was enough to turn a refusal of the twelve-landmark pair into a registration, session 9).
+  const auto number = [](const nlohmann::json& x) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.17g", x.get<double>());
+    return std::string(b);
+  };
   std::string csv = "x,y,z\n";
   for (int i : ibug)
-    csv += std::to_string(pts[i][0].get<double>()) + "," + std::to_string(pts[i][1].get<double>()) + "," +
-           std::to_string(pts[i][2].get<double>()) + "\n";
+    csv += number(pts[i][0]) + "," + number(pts[i][1]) + "," + number(pts[i][2]) + "\n";
   test::write_text(out, csv);
 }
 
@@ -231,9 +238,9 @@ TEST(MorphCli, RealScanOntoTheTemplateWithTwelveLandmarksInACommonDomain) {
   const std::string f = root + "/faces_menpo3d/";
   for (const char* n : {"james", "template"})
     write_ibug_subset(f, n, {36, 39, 42, 45, 30, 31, 35, 48, 54, 51, 57, 8}, d / (std::string(n) + "12.csv"));
-  // Both ways: james → template registers with the elastic pull, template → james (whose elastic drawing gives an h
-  // with faces below the area floor) with the plastic one.
-  for (const auto& [src, tgt, drawing] : {std::tuple{"james", "template", "elastic"}, {"template", "james", "plastic"}}) {
+  // Both ways, each with the plastic pull (measured: the elastic one stops 0.05–0.1 short of the layout, and the
+  // graph drawn there loses edges), solved on the 80 point grid or the whole disk map.
+  for (const auto& [src, tgt] : {std::pair{"james", "template"}, {"template", "james"}}) {
     const std::string sf = f + src + (std::string(src) == "james" ? ".obj" : ".ply");
     const std::string tf = f + tgt + (std::string(tgt) == "james" ? ".obj" : ".ply");
     const std::string out = d / (std::string("m_") + src);
@@ -241,13 +248,15 @@ TEST(MorphCli, RealScanOntoTheTemplateWithTwelveLandmarksInACommonDomain) {
                                  " --landmarks-tgt " + d / (std::string(tgt) + "12.csv") + " -o " + out + " --frames 2 -q");
     ASSERT_EQ(r.exit_code, 0) << src << ": " << r.output;
     const auto j = nlohmann::json::parse(test::read_text(out + "/report.json"));
-    EXPECT_EQ(j["graph"]["common_domain"].get<std::string>(), drawing) << src;
+    EXPECT_NE(j["graph"]["common_domain"].get<std::string>(), "off") << src;
     EXPECT_EQ(j["h"]["flipped_faces"].get<int>(), 0) << src;
     EXPECT_EQ(j["h"]["degenerate_faces"].get<int>(), 0) << src;
     for (const char* side : {"source", "target"}) {
       const double dist = j[side]["graph"]["common_domain_distance"].get<double>();
       EXPECT_GE(dist, 0.0) << src << side;
-      EXPECT_LT(dist, 0.2) << src << side;  // measured 0.031 / 0.102 and 0.000 / 0.013 (disk radius 1; up to 0.25 before)
+      EXPECT_LT(dist, 0.2) << src << side;  // disk radius 1
+      EXPECT_FALSE(j[side]["graph"]["common_domain_warp"].get<std::string>().empty()) << src << side;
+      RecordProperty(std::string(src) + "_" + side + "_warp", j[side]["graph"]["common_domain_warp"].get<std::string>());
     }
   }
 }

@@ -74,6 +74,9 @@ struct EmbeddedGraph {
   int disk_map_spread_vertices = 0; ///< vertices the injective spread moved where the disk map crowded (0: none)
   double common_domain_distance = -1;  ///< design.common_domain: farthest landmark from its mean position (disk
                                        ///< units, radius 1) after the pull; −1: not drawn in a common domain
+  /// How the common-domain warp was solved: "grid 40" / "grid 80" (an auxiliary triangulation, carried to the
+  /// vertices), "whole mesh" (on the disk map itself); empty: not drawn in a common domain.
+  std::string common_domain_warp;
   ConnectivityStats stats;          ///< of the atlas graph of the labels (Table 3.1 form)
 };
 
