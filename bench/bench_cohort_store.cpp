@@ -24,7 +24,8 @@ int main(int argc, char** argv) {
   h.template_mesh.F = Eigen::MatrixX3i::Zero(2 * V, 3);
   h.template_labels.ids = Eigen::VectorXi::Zero(V);
   for (int a = 0; a < A; ++a) h.attributes.push_back("a" + std::to_string(a));
-  for (int s = 0; s < S; ++s) h.subject_ids.push_back("sub-" + std::to_string(s)), h.groups.push_back("control");
+  for (int s = 0; s < S; ++s)
+    h.subject_ids.push_back("sub-" + std::to_string(s)), h.groups.push_back("control");
   gcmap::SubjectResult r;
   r.data = Eigen::MatrixXf::Random(V, A);
   r.diagnostics.assign(gcmap::cohort_diagnostic_names().size(), 0.0);
@@ -41,7 +42,7 @@ int main(int argc, char** argv) {
   }
   const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double mb = static_cast<double>(S) * V * A * 4 / 1e6;
-  std::printf("wrote %d x %d x %d float32 (%.0f MB of /data) in %.2f s: %.0f MB/s; file %.0f MB\n", S, V, A, mb, sec,
-              mb / sec, std::filesystem::file_size(dir + "/cohort.h5") / 1e6);
+  std::printf("wrote %d x %d x %d float32 (%.0f MB of /data) in %.2f s: %.0f MB/s; file %.0f MB\n", S, V, A,
+              mb, sec, mb / sec, std::filesystem::file_size(dir + "/cohort.h5") / 1e6);
   return 0;
 }

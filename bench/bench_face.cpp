@@ -1,6 +1,7 @@
-// Table 6.1 for surfaces on this machine: registration of a 16k-vertex face-like pair through its landmark graph
-// (graphs built beforehand, as the dissertation times registration) and a 20-frame morph without pictures
-// (positions and colours of every frame). Also the shipped james -> template pair when the data is there.
+// Table 6.1 for surfaces on this machine: registration of a 16k-vertex face-like pair through its landmark
+// graph (graphs built beforehand, as the dissertation times registration) and a 20-frame morph without
+// pictures (positions and colours of every frame). Also the shipped james -> template pair when the data is
+// there.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -19,7 +20,8 @@ namespace {
 Eigen::Vector2d swirl(const Eigen::Vector2d& p) {
   const Eigen::Vector2d c(0.5, 0.5), d = p - c;
   const double a = 0.6 * std::exp(-d.squaredNorm() / 0.08);
-  return c + Eigen::Vector2d(std::cos(a) * d.x() - std::sin(a) * d.y(), std::sin(a) * d.x() + std::cos(a) * d.y());
+  return c + Eigen::Vector2d(std::cos(a) * d.x() - std::sin(a) * d.y(),
+                             std::sin(a) * d.x() + std::cos(a) * d.y());
 }
 
 // An n×n-cell height field (a bump at bump_x), its plane positions carried by `warp` when `warped`.
@@ -109,8 +111,8 @@ void BM_FaceGraph16k(benchmark::State& st) {
   const PreparedFace a = prepare_face(field(114, 0.4, false), landmarks(0.4, false), "a");
   const PreparedFace b = prepare_face(field(114, 0.6, true), landmarks(0.6, true), "b");
   for (auto _ : st) {
-    SurfaceGraphPair g = build_surface_graphs(a.scan.surface, a.landmarks.vertex, b.scan.surface, b.landmarks.vertex,
-                                              automatic_design(25, 8));
+    SurfaceGraphPair g = build_surface_graphs(a.scan.surface, a.landmarks.vertex, b.scan.surface,
+                                              b.landmarks.vertex, automatic_design(25, 8));
     benchmark::DoNotOptimize(g.edges.data());
   }
 }
@@ -131,7 +133,8 @@ void BM_JamesOntoTemplateRegister(benchmark::State& st) {
     const Similarity s = fit_similarity(lb, la);
     b.V = s.apply(b.V), lb = s.apply(lb);
     const PreparedFace pa = prepare_face(a, la, "james"), pb = prepare_face(b, lb, "template");
-    return build_surface_graphs(pa.scan.surface, pa.landmarks.vertex, pb.scan.surface, pb.landmarks.vertex, ibug68_design());
+    return build_surface_graphs(pa.scan.surface, pa.landmarks.vertex, pb.scan.surface, pb.landmarks.vertex,
+                                ibug68_design());
   }();
   for (auto _ : st) {
     Registration r = register_surfaces(g.a.surface, g.b.surface);

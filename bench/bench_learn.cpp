@@ -1,6 +1,6 @@
-// Cohort learning at the sizes of issue 10: the full nested 10-fold protocol with forward selection over 595 features ×
-// 100 subjects (target ≤ 30 s), and TFCE with 1000 Freedman-Lane permutations on a 10k-vertex mesh × 100 subjects
-// (target ≤ 60 s). One iteration each: run with --benchmark_filter to pick one.
+// Cohort learning at the sizes of issue 10: the full nested 10-fold protocol with forward selection over 595
+// features × 100 subjects (target ≤ 30 s), and TFCE with 1000 Freedman-Lane permutations on a 10k-vertex mesh
+// × 100 subjects (target ≤ 60 s). One iteration each: run with --benchmark_filter to pick one.
 #include <benchmark/benchmark.h>
 
 #include <random>

@@ -5,9 +5,9 @@
 #include <future>
 
 #include "gcmap/map/map_surface.hpp"
+#include "gcmap/prepare/prepare.hpp"
 #include "gcmap/register/refine_graphs.hpp"
 #include "gcmap/register/register_surfaces.hpp"
-#include "gcmap/prepare/prepare.hpp"
 #include "gcmap/synth/synth_cortex.hpp"
 
 #ifdef GCMAP_BENCH_CGAL
@@ -18,6 +18,7 @@
 #include <CGAL/Surface_mesh_parameterization/Circular_border_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/Mean_value_coordinates_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/parameterize.h>
+
 #include <Eigen/UmfPackSupport>
 #endif
 
@@ -83,8 +84,9 @@ void BM_DiskMap(benchmark::State& st) {
 }
 BENCHMARK(BM_DiskMap)->Arg(150000)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
-// End to end registration of a generated subject with planted graph flips onto its base (excluding file reading):
-// prepare both, compare graphs, refine, both maps, h, relaxation of the virtual curves, composition.
+// End to end registration of a generated subject with planted graph flips onto its base (excluding file
+// reading): prepare both, compare graphs, refine, both maps, h, relaxation of the virtual curves,
+// composition.
 void BM_RegisterPair(benchmark::State& st) {
   SynthOptions base;
   base.vertices = static_cast<int>(st.range(0));
@@ -97,7 +99,8 @@ void BM_RegisterPair(benchmark::State& st) {
   int contractions = 0;
   for (auto _ : st) {
     // As gcmap register does: both surfaces prepared at the same time.
-    auto pending = std::async(std::launch::async, [&] { return prepare_labeled_surface(b.mesh, b.labels).surface; });
+    auto pending =
+        std::async(std::launch::async, [&] { return prepare_labeled_surface(b.mesh, b.labels).surface; });
     LabeledSurface src = prepare_labeled_surface(s.surface.mesh, s.surface.labels).surface;
     LabeledSurface tgt = pending.get();
     RegistrationOptions o;
@@ -121,15 +124,16 @@ using Kernel = CGAL::Simple_cartesian<double>;
 using CgalMesh = CGAL::Surface_mesh<Kernel::Point_3>;
 namespace SMP = CGAL::Surface_mesh_parameterization;
 
-// CGAL's whole-mesh mean-value system, factored once per coordinate (CGAL calls linear_solver for u, then for v).
-// same_settings: UMFPACK with the controls of our solves (symmetric strategy, no iterative refinement), for the
-// like-for-like comparison with BM_DiskMap (our one system, factored once, two right-hand sides).
+// CGAL's whole-mesh mean-value system, factored once per coordinate (CGAL calls linear_solver for u, then for
+// v). same_settings: UMFPACK with the controls of our solves (symmetric strategy, no iterative refinement),
+// for the like-for-like comparison with BM_DiskMap (our one system, factored once, two right-hand sides).
 void cgal_mean_value(benchmark::State& st, bool same_settings) {
   const PreparedSurface& p = prepared(static_cast<int>(st.range(0)));
   CgalMesh sm;
   std::vector<CgalMesh::Vertex_index> vid;
   const Mesh& m = p.surface.mesh;
-  for (int v = 0; v < m.num_vertices(); ++v) vid.push_back(sm.add_vertex(Kernel::Point_3(m.V(v, 0), m.V(v, 1), m.V(v, 2))));
+  for (int v = 0; v < m.num_vertices(); ++v)
+    vid.push_back(sm.add_vertex(Kernel::Point_3(m.V(v, 0), m.V(v, 1), m.V(v, 2))));
   for (int f = 0; f < m.num_faces(); ++f) sm.add_face(vid[m.F(f, 0)], vid[m.F(f, 1)], vid[m.F(f, 2)]);
   using Border = SMP::Circular_border_arc_length_parameterizer_3<CgalMesh>;
   using Solver = CGAL::Eigen_solver_traits<Eigen::UmfPackLU<CGAL::Eigen_sparse_matrix<double>::EigenType>>;
@@ -149,9 +153,13 @@ void cgal_mean_value(benchmark::State& st, bool same_settings) {
   }
   st.counters["vertices"] = m.num_vertices();
 }
-void BM_CgalMeanValueUmfpack(benchmark::State& st) { cgal_mean_value(st, false); }
+void BM_CgalMeanValueUmfpack(benchmark::State& st) {
+  cgal_mean_value(st, false);
+}
 BENCHMARK(BM_CgalMeanValueUmfpack)->Arg(150000)->Unit(benchmark::kMillisecond)->MinTime(3.0);
-void BM_CgalMeanValueUmfpackOurSettings(benchmark::State& st) { cgal_mean_value(st, true); }
+void BM_CgalMeanValueUmfpackOurSettings(benchmark::State& st) {
+  cgal_mean_value(st, true);
+}
 BENCHMARK(BM_CgalMeanValueUmfpackOurSettings)->Arg(150000)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 #endif
 

@@ -24,14 +24,16 @@ const Pair& pair() {
     for (int y = 0; y < 512; ++y)
       for (int x = 0; x < 512; ++x) {
         std::uint8_t* px = q.a.at(x, y);
-        px[0] = static_cast<std::uint8_t>(x / 2), px[1] = static_cast<std::uint8_t>(y / 2), px[2] = ((x / 16 + y / 16) % 2) * 200;
+        px[0] = static_cast<std::uint8_t>(x / 2), px[1] = static_cast<std::uint8_t>(y / 2),
+        px[2] = ((x / 16 + y / 16) % 2) * 200;
       }
     const SwirlWarp w = SwirlWarp::for_image(512, 512, 1.0);
     q.b = warp_image(q.a, w);
     io::ImageLandmarks la;
     la.points.resize(30, 2);
     for (int j = 0; j < 5; ++j)
-      for (int i = 0; i < 6; ++i) la.points.row(j * 6 + i) << (i + 1.0 + 0.3 * (j % 2)) * 511 / 7.3, (j + 1.0) * 511 / 6;
+      for (int i = 0; i < 6; ++i)
+        la.points.row(j * 6 + i) << (i + 1.0 + 0.3 * (j % 2)) * 511 / 7.3, (j + 1.0) * 511 / 6;
     io::ImageLandmarks lb;
     lb.points = w.apply(la.points);
     const FeatureGraphPair g = pair_landmark_graph(la, 512, 512, lb, 512, 512);
@@ -50,7 +52,8 @@ void BM_TriangulateImage(benchmark::State& state) {
   io::ImageLandmarks la;
   la.points.resize(30, 2);
   for (int j = 0; j < 5; ++j)
-    for (int i = 0; i < 6; ++i) la.points.row(j * 6 + i) << (i + 1.0 + 0.3 * (j % 2)) * 511 / 7.3, (j + 1.0) * 511 / 6;
+    for (int i = 0; i < 6; ++i)
+      la.points.row(j * 6 + i) << (i + 1.0 + 0.3 * (j % 2)) * 511 / 7.3, (j + 1.0) * 511 / 6;
   const FeatureGraphPair g = pair_landmark_graph(la, 512, 512, la, 512, 512);
   ImageMeshOptions o;
   o.max_edge = 15;

@@ -1,9 +1,8 @@
-// The measurements of docs/morph.md: Table 6.2 (Gaussian-curvature accuracy of ours, the uniform graph-constrained
-// and the unconstrained disk-map registration), held-out landmarks against a thin-plate-spline + closest-point
-// baseline, and the nose warped by a known thin-plate spline (mean/max error against the exact correspondence).
-// Usage: gcmap_face_report DATA_FOLDER
+// The measurements of docs/morph.md: Table 6.2 (Gaussian-curvature accuracy of ours, the uniform
+// graph-constrained and the unconstrained disk-map registration), held-out landmarks against a
+// thin-plate-spline + closest-point baseline, and the nose warped by a known thin-plate spline (mean/max
+// error against the exact correspondence). Usage: gcmap_face_report DATA_FOLDER
 #include <Eigen/LU>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -40,7 +39,8 @@ struct Tps {
     const int n = static_cast<int>(P.rows());
     Eigen::MatrixX3d out(x.rows(), 3);
     for (int v = 0; v < x.rows(); ++v) {
-      Eigen::RowVector3d s = W.row(n) + x(v, 0) * W.row(n + 1) + x(v, 1) * W.row(n + 2) + x(v, 2) * W.row(n + 3);
+      Eigen::RowVector3d s =
+          W.row(n) + x(v, 0) * W.row(n + 1) + x(v, 1) * W.row(n + 2) + x(v, 2) * W.row(n + 3);
       for (int i = 0; i < n; ++i) s += (x.row(v) - P.row(i)).norm() * W.row(i);
       out.row(v) = s;
     }
@@ -59,8 +59,8 @@ Eigen::Vector3d closest_on_mesh(const Eigen::Vector3d& p, const Mesh& m) {
   return q;
 }
 
-// Gaussian curvature per input vertex, computed on the repaired mesh (largest component, bow-ties split); vertices
-// removed by the repair get 0 (left out like boundary vertices).
+// Gaussian curvature per input vertex, computed on the repaired mesh (largest component, bow-ties split);
+// vertices removed by the repair get 0 (left out like boundary vertices).
 Eigen::VectorXd input_curvature(const Mesh& input) {
   Mesh m = input;
   const ValidationReport vr = validate_and_repair(m);
@@ -70,8 +70,9 @@ Eigen::VectorXd input_curvature(const Mesh& input) {
   return out;
 }
 
-// Curvature accuracy of a registration: K on the input meshes (target in the source frame), compared at the source's
-// original vertices through the input correspondence (vertices on a boundary or landing in a fill left out).
+// Curvature accuracy of a registration: K on the input meshes (target in the source frame), compared at the
+// source's original vertices through the input correspondence (vertices on a boundary or landing in a fill
+// left out).
 double curvature_d(const FaceRegistration& fr, const Mesh& src, const Mesh& tgt) {
   const Eigen::VectorXd ks = input_curvature(src), kt = input_curvature(tgt);
   int on_fill = 0;
@@ -80,16 +81,18 @@ double curvature_d(const FaceRegistration& fr, const Mesh& src, const Mesh& tgt)
   std::vector<double> a, b;
   for (int v = 0; v < src.num_vertices(); ++v)
     if (std::isfinite(carried(v, 0))) a.push_back(ks[v]), b.push_back(carried(v, 0));
-  return curvature_accuracy(Eigen::Map<Eigen::VectorXd>(a.data(), a.size()), Eigen::Map<Eigen::VectorXd>(b.data(), b.size()));
+  return curvature_accuracy(Eigen::Map<Eigen::VectorXd>(a.data(), a.size()),
+                            Eigen::Map<Eigen::VectorXd>(b.data(), b.size()));
 }
 
 struct Pair {
   std::string name;
-  Mesh src, tgt;             // tgt already in the source frame
+  Mesh src, tgt;  // tgt already in the source frame
   Eigen::MatrixX3d ls, lt;
 };
 
-Pair load(const std::string& name, const std::string& s, const std::string& t, const std::string& lsf, const std::string& ltf) {
+Pair load(const std::string& name, const std::string& s, const std::string& t, const std::string& lsf,
+          const std::string& ltf) {
   Pair p;
   p.name = name;
   p.src = io::read_surface(s).mesh;
@@ -121,14 +124,17 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (argc > 2 && std::string(argv[2]) == "arc_length") placement = BoundaryPlacement::ArcLength;
-  std::printf("(boundary nodes placed by %s)\n\n", placement == BoundaryPlacement::Rays ? "rays" : "arc length");
+  std::printf("(boundary nodes placed by %s)\n\n",
+              placement == BoundaryPlacement::Rays ? "rays" : "arc length");
   const std::string d = argv[1];
   const std::string f = d + "/faces_menpo3d/";
   std::vector<Pair> pairs;
-  pairs.push_back(load("james → template", f + "james.obj", f + "template.ply", f + "james.ljson", f + "template.ljson"));
-  pairs.push_back(load("template → james", f + "template.ply", f + "james.obj", f + "template.ljson", f + "james.ljson"));
-  // A third face pair: james onto james warped by a thin-plate spline that moves its landmarks onto the template's
-  // (aligned) landmark positions, a smooth shape change with a known correspondence.
+  pairs.push_back(
+      load("james → template", f + "james.obj", f + "template.ply", f + "james.ljson", f + "template.ljson"));
+  pairs.push_back(
+      load("template → james", f + "template.ply", f + "james.obj", f + "template.ljson", f + "james.ljson"));
+  // A third face pair: james onto james warped by a thin-plate spline that moves its landmarks onto the
+  // template's (aligned) landmark positions, a smooth shape change with a known correspondence.
   {
     Pair p = pairs[0];
     p.name = "james → james TPS-warped to the template's landmarks";
@@ -139,13 +145,17 @@ int main(int argc, char** argv) {
     pairs.push_back(p);
   }
   std::printf("## Table 6.2: Gaussian-curvature accuracy d = mean (K(v) - K(f(v)))^2 (source units^-4)\n\n");
-  std::printf("| pair | ours (intrinsic) | uniform graph-constrained | unconstrained disk map |\n|---|---|---|---|\n");
+  std::printf(
+      "| pair | ours (intrinsic) | uniform graph-constrained | unconstrained disk map "
+      "|\n|---|---|---|---|\n");
   for (const Pair& p : pairs) {
     double dv[3];
     int i = 0;
-    for (RegistrationMethod m : {RegistrationMethod::Intrinsic, RegistrationMethod::Uniform, RegistrationMethod::Disk}) {
-      const FaceRegistration fr = register_faces(prepare_face(p.src, p.ls, "source"), prepare_face(p.tgt, p.lt, "target"),
-                                                 placed(ibug68_design()), m, false);
+    for (RegistrationMethod m :
+         {RegistrationMethod::Intrinsic, RegistrationMethod::Uniform, RegistrationMethod::Disk}) {
+      const FaceRegistration fr =
+          register_faces(prepare_face(p.src, p.ls, "source"), prepare_face(p.tgt, p.lt, "target"),
+                         placed(ibug68_design()), m, false);
       dv[i++] = curvature_d(fr, p.src, p.tgt);
     }
     std::printf("| %s | %.4g | %.4g | %.4g |\n", p.name.c_str(), dv[0], dv[1], dv[2]);
@@ -153,7 +163,9 @@ int main(int argc, char** argv) {
   }
   // Held-out landmarks: constrain with the 51 inner points (17..67), carry the 17 jaw points.
   std::printf("\n## Held-out jaw landmarks (0..16), constrained by the 51 inner landmarks (17..67)\n\n");
-  std::printf("| pair | ours mean / max | TPS + closest point mean / max | disk map mean / max |\n|---|---|---|---|\n");
+  std::printf(
+      "| pair | ours mean / max | TPS + closest point mean / max | disk map mean / max "
+      "|\n|---|---|---|---|\n");
   for (const Pair& p : pairs) {
     SurfaceGraphDesign des = automatic_design(68, 12);
     des.name = "inner51";
@@ -180,8 +192,8 @@ int main(int argc, char** argv) {
       const double e = (closest_on_mesh(moved.row(k).transpose(), p.tgt).transpose() - p.lt.row(k)).norm();
       mean[1] += e / 17, mx[1] = std::max(mx[1], e);
     }
-    std::printf("| %s | %.2f / %.2f | %.2f / %.2f | %.2f / %.2f |\n", p.name.c_str(), mean[0], mx[0], mean[1], mx[1],
-                mean[2], mx[2]);
+    std::printf("| %s | %.2f / %.2f | %.2f / %.2f | %.2f / %.2f |\n", p.name.c_str(), mean[0], mx[0], mean[1],
+                mx[1], mean[2], mx[2]);
     std::fflush(stdout);
   }
   // The nose: shortnose warped by the TPS shortnose.lm -> longnose.lm; truth: vertex v onto warped vertex v.
@@ -194,7 +206,9 @@ int main(int argc, char** argv) {
     Mesh tgt = src;
     tgt.V = w(src.V);
     std::printf("\n## Nose with known truth (shortnose warped by the TPS shortnose.lm -> longnose.lm)\n\n");
-    std::printf("| landmarks used | method | mean error | max error | seconds (graph + registration) |\n|---|---|---|---|---|\n");
+    std::printf(
+        "| landmarks used | method | mean error | max error | seconds (graph + registration) "
+        "|\n|---|---|---|---|---|\n");
     for (int step : {10, 4}) {
       // Landmarks off the boundary only (a landmark on the rim cannot be an inner node).
       PreparedFace ps = prepare_face(src, ls, "shortnose"), pt = prepare_face(tgt, ll, "longnose");
@@ -218,8 +232,8 @@ int main(int argc, char** argv) {
           const double e = (r.deformed.row(v) - tgt.V.row(in)).norm();
           mean += e, mx = std::max(mx, e), ++cnt;
         }
-        std::printf("| %zu of 623 | %s | %.3f | %.3f | %.2f |\n", des.nodes.size(), registration_method_name(m),
-                    mean / cnt, mx, secs);
+        std::printf("| %zu of 623 | %s | %.3f | %.3f | %.2f |\n", des.nodes.size(),
+                    registration_method_name(m), mean / cnt, mx, secs);
         std::fflush(stdout);
       }
     }

@@ -1,5 +1,5 @@
-// libFuzzer entry points for every parser (one executable per FUZZ_* definition). Any gcmap::Error is an expected
-// rejection; anything else (crash, sanitizer report, other exception) is a bug.
+// libFuzzer entry points for every parser (one executable per FUZZ_* definition). Any gcmap::Error is an
+// expected rejection; anything else (crash, sanitizer report, other exception) is a bug.
 #include <unistd.h>
 
 #include <cstdint>

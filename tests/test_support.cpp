@@ -77,7 +77,9 @@ namespace {
 void limit_file_size(long long fsize_limit) {
   std::signal(SIGXFSZ, SIG_IGN);
   if (fsize_limit >= 0) {
-    struct rlimit rl{static_cast<rlim_t>(fsize_limit), static_cast<rlim_t>(fsize_limit)};
+    struct rlimit rl {
+      static_cast<rlim_t>(fsize_limit), static_cast<rlim_t>(fsize_limit)
+    };
     setrlimit(RLIMIT_FSIZE, &rl);
   }
 }

@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <functional>
-#include <optional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,7 +29,8 @@ struct TempDir {
   std::vector<std::string> entries() const;
 };
 
-/// The unit square as an n×n grid of quads split into counter-clockwise triangles (vertex (j, i) at index i(n+1)+j).
+/// The unit square as an n×n grid of quads split into counter-clockwise triangles (vertex (j, i) at index
+/// i(n+1)+j).
 Mesh planar_grid(int n);
 /// planar_grid(n) labelled in four regions (stripes x < 0.34: "a", x > 0.67: "d", between them "b" below y =
 /// 0.5 and "c" above) and prepared: a disk whose atlas graph has 6 nodes and 9 edges (counted by hand in
@@ -42,16 +43,17 @@ struct CliResult {
 };
 CliResult run_cli(const std::string& args);
 
-/// Runs the CLI in a forked child (through /bin/sh, so `args` may quote) with a file-size limit (RLIMIT_FSIZE, bytes;
-/// < 0: none) and SIGXFSZ ignored, so that writes past the limit fail with EFBIG as on a full disk.
+/// Runs the CLI in a forked child (through /bin/sh, so `args` may quote) with a file-size limit
+/// (RLIMIT_FSIZE, bytes; < 0: none) and SIGXFSZ ignored, so that writes past the limit fail with EFBIG as on
+/// a full disk.
 CliResult run_cli_limited(const std::string& args, long long fsize_limit);
 /// Starts the CLI in the background (stdout and stderr to /dev/null); returns its PID.
 int start_cli(const std::string& args);
 /// Waits for a child started by start_cli; returns the raw wait status.
 int wait_child(int pid);
 
-/// Runs `fn` in a forked child under a file-size limit with SIGXFSZ ignored; the child's exit code is fn's return
-/// value (an uncaught exception exits with 99).
+/// Runs `fn` in a forked child under a file-size limit with SIGXFSZ ignored; the child's exit code is fn's
+/// return value (an uncaught exception exits with 99).
 int in_child_with_fsize_limit(long long fsize_limit, const std::function<int()>& fn);
 
 std::string read_text(const std::string& path);
@@ -68,9 +70,10 @@ std::string error_of(Fn fn) {
 }
 void write_text(const std::string& path, const std::string& text);
 
-/// A different heap layout for what is allocated while it lives: blocks of many sizes are taken and every other one
-/// given back, so later allocations land in holes, in another address order than without it. For tests that the
-/// same input gives the same result whatever the addresses (CGAL orders its faces by its blocks' addresses).
+/// A different heap layout for what is allocated while it lives: blocks of many sizes are taken and every
+/// other one given back, so later allocations land in holes, in another address order than without it. For
+/// tests that the same input gives the same result whatever the addresses (CGAL orders its faces by its
+/// blocks' addresses).
 class HeapShuffle {
  public:
   explicit HeapShuffle(unsigned seed, int blocks = 4000);
@@ -82,13 +85,13 @@ class HeapShuffle {
 }  // namespace gcmap::test
 
 /// Declares std::string VAR holding the data root; skips (or fails with GCMAP_REQUIRE_DATA=1) when absent.
-#define GCMAP_DATA_OR_SKIP(VAR)                                                                    \
-  std::string VAR;                                                                                 \
-  if (auto root_ = ::gcmap::test::data_root()) {                                                   \
-    VAR = *root_;                                                                                  \
-  } else if (::gcmap::test::data_required()) {                                                     \
+#define GCMAP_DATA_OR_SKIP(VAR)                                                                      \
+  std::string VAR;                                                                                   \
+  if (auto root_ = ::gcmap::test::data_root()) {                                                     \
+    VAR = *root_;                                                                                    \
+  } else if (::gcmap::test::data_required()) {                                                       \
     FAIL() << "GCMAP_REQUIRE_DATA=1 but the real data is missing at " << ::gcmap::test::data_hint(); \
-  } else {                                                                                         \
-    GTEST_SKIP() << "real data not found at " << ::gcmap::test::data_hint()                        \
-                 << " (set GCMAP_DATA to run this test)";                                          \
+  } else {                                                                                           \
+    GTEST_SKIP() << "real data not found at " << ::gcmap::test::data_hint()                          \
+                 << " (set GCMAP_DATA to run this test)";                                            \
   }

@@ -1,7 +1,7 @@
-// gcmap cohort classify / plant / plant-store: learning from the cohort store or a subject table (issue 10). This file
-// only parses the options, calls the library (learn::run_classification, plant_table, learn::plant_store) and writes
-// what it returns; it adds subcommands under a given `cohort` node, so that the cohort stage's own file can own that
-// node.
+// gcmap cohort classify / plant / plant-store: learning from the cohort store or a subject table (issue 10).
+// This file only parses the options, calls the library (learn::run_classification, plant_table,
+// learn::plant_store) and writes what it returns; it adds subcommands under a given `cohort` node, so that
+// the cohort stage's own file can own that node.
 #include <charconv>
 #include <cstdio>
 #include <filesystem>
@@ -115,12 +115,12 @@ int run_classify(const ClassifyArgs& a) {
         "%-12s %-10s %-8s %-12s %2d-fold: acc %.3f  bacc %.3f  sens %.3f  spec %.3f  AUC %.3f  fold "
         "AUC %.3f [%.3f, %.3f]  features %.1f%s\n",
         r.features.c_str(), method_name(r.method), selector_name(r.selector), r.protocol.c_str(), r.folds,
-        pm.accuracy, pm.balanced_accuracy, pm.sensitivity, pm.specificity, pm.auc, r.cv.fold_auc_mean, pm.auc_lo,
-        pm.auc_hi, r.mean_selected,
-        !r.permutation ? ""
-                       : ("  p(bacc) " + f4(r.permutation->p_balanced_accuracy) + "  p(AUC) " +
-                          f4(r.permutation->p_auc))
-                             .c_str());
+        pm.accuracy, pm.balanced_accuracy, pm.sensitivity, pm.specificity, pm.auc, r.cv.fold_auc_mean,
+        pm.auc_lo, pm.auc_hi, r.mean_selected,
+        !r.permutation
+            ? ""
+            : ("  p(bacc) " + f4(r.permutation->p_balanced_accuracy) + "  p(AUC) " + f4(r.permutation->p_auc))
+                  .c_str());
     std::fflush(stdout);
   });
   if (!out.empty()) {
@@ -132,9 +132,9 @@ int run_classify(const ClassifyArgs& a) {
         const std::string pic = picture_of(r.selector, r.folds);
         draw_on_template(staged.at(pic), *res.cohort, *r.selection_map,
                          "planar map; red: chosen in at least half of the folds, orange: fewer",
-                         std::string("regions chosen by nested ") + selector_name(r.selector) + " selection (" +
-                             std::to_string(r.folds) + " outer folds, " + method_name(r.method) + ") on " +
-                             res.cohort->template_name);
+                         std::string("regions chosen by nested ") + selector_name(r.selector) +
+                             " selection (" + std::to_string(r.folds) + " outer folds, " +
+                             method_name(r.method) + ") on " + res.cohort->template_name);
         if (fs::exists(staged.at(pic))) r.selected_picture = pic;
       }
     io::write_file_atomic(staged.at(out + "/classify.csv"), classification_csv(res));
@@ -144,7 +144,8 @@ int run_classify(const ClassifyArgs& a) {
   }
   if (!a.predictions.empty()) io::write_file_atomic(staged.at(a.predictions), predictions_csv(res));
   set.commit();
-  if (a.json_out) std::cout << classification_json(res).dump(2) << "\n";
+  if (a.json_out)
+    std::cout << classification_json(res).dump(2) << "\n";
   else {
     std::printf(
         "cv: fixed hyper-parameters; nested: %s inside each training fold; all-subjects: selection on every "
@@ -212,10 +213,12 @@ std::vector<Command> add_cohort_learn_commands(CLI::App* parent) {
   std::vector<Command> cmds;
   {
     auto a = std::make_shared<ClassifyArgs>();
-    CLI::App* c = parent->add_subcommand("classify", "tell patients from controls: features, classifiers, nested cross-validation");
+    CLI::App* c = parent->add_subcommand(
+        "classify", "tell patients from controls: features, classifiers, nested cross-validation");
     c->add_option("store", a->store, "cohort store (cohort.h5)");
     c->add_option("--table", a->table, "instead of a store: a CSV with one row per subject (id first)");
-    c->add_option("--covariates", a->covariates, "CSV joined on the id holding the group column (and covariates)");
+    c->add_option("--covariates", a->covariates,
+                  "CSV joined on the id holding the group column (and covariates)");
     c->add_option("--group-column", a->group_column, "column of the group (0/1, control/patient, HC/AD, ...)")
         ->default_val("Dx");
     c->add_option(
@@ -236,7 +239,8 @@ std::vector<Command> add_cohort_learn_commands(CLI::App* parent) {
         ->default_val(1);
     c->add_option("--select", a->select, "none, forward, cfs, vsurf (comma-separated)")->default_val("none");
     c->add_option("--max-features", a->max_features, "selection cap (forward: steps)")->default_val(20);
-    c->add_option("--protocol", a->protocol, "nested, all-subjects (the dissertation's, leaky) or both")->default_val("both");
+    c->add_option("--protocol", a->protocol, "nested, all-subjects (the dissertation's, leaky) or both")
+        ->default_val("both");
     c->add_option("--knn-k", a->knn_k, "KNN neighbours without --grid (>= 1)")->default_val(5);
     c->add_flag("--grid", a->grid, "grid search of the hyper-parameters inside each training fold");
     c->add_option("--permutations", a->permutations,
@@ -248,7 +252,8 @@ std::vector<Command> add_cohort_learn_commands(CLI::App* parent) {
     c->add_option("--seed", a->seed, "seed of the folds and forests")->default_val(1);
     c->add_option("-o,--out", a->out, "folder for classify.csv/json, roc.png/svg, accuracy_vs_features.png");
     c->add_flag("--json", a->json_out, "print the JSON on stdout");
-    c->add_option("--predictions", a->predictions, "CSV of every out-of-fold prediction of the first repeat, with its fold");
+    c->add_option("--predictions", a->predictions,
+                  "CSV of every out-of-fold prediction of the first repeat, with its fold");
     c->footer(
         "Example: gcmap cohort classify --table metr2_CortThick.csv --covariates cov.csv --folds 5 "
         "--permutations 1000 -o res");
@@ -256,22 +261,31 @@ std::vector<Command> add_cohort_learn_commands(CLI::App* parent) {
   }
   {
     auto a = std::make_shared<PlantArgs>();
-    CLI::App* c = parent->add_subcommand("plant", "a subject table with planted effects and its truth (for measurements)");
+    CLI::App* c = parent->add_subcommand(
+        "plant", "a subject table with planted effects and its truth (for measurements)");
     c->add_option("out", a->out, "CSV written (and OUT.truth.csv)")->required();
     c->add_option("--subjects", a->options.subjects, "subjects, half patients")->default_val(100);
     c->add_option("--features", a->options.features, "features")->default_val(595);
-    c->add_option("--planted", a->options.planted, "features with an effect (the first ones)")->default_val(20);
+    c->add_option("--planted", a->options.planted, "features with an effect (the first ones)")
+        ->default_val(20);
     c->add_option("--effect", a->options.effect, "Cohen's d of the planted features")->default_val(0.8);
     c->add_option("--seed", a->options.seed, "seed")->default_val(1);
     cmds.push_back({c, [a] { return run_plant(*a); }});
   }
   {
     auto a = std::make_shared<PlantStoreArgs>();
-    CLI::App* c = parent->add_subcommand("plant-store", "a cohort store on a real template with ENIGMA effect sizes planted per region");
+    CLI::App* c = parent->add_subcommand(
+        "plant-store", "a cohort store on a real template with ENIGMA effect sizes planted per region");
     c->add_option("out", a->out, "cohort.h5 written (and OUT.truth.csv)")->required();
-    c->add_option("--surface", a->options.surface, "template surface (e.g. enigma_toolbox/surfaces/fsa5_lh.gii)")->required();
-    c->add_option("--labels", a->options.labels, "per-vertex Desikan-Killiany index 0..35, one a line (aparc_fsa5.csv)")->required();
-    c->add_option("--effects", a->options.effects, "ENIGMA case-control table (Structure, d_icv): L_ rows are used")->required();
+    c->add_option("--surface", a->options.surface,
+                  "template surface (e.g. enigma_toolbox/surfaces/fsa5_lh.gii)")
+        ->required();
+    c->add_option("--labels", a->options.labels,
+                  "per-vertex Desikan-Killiany index 0..35, one a line (aparc_fsa5.csv)")
+        ->required();
+    c->add_option("--effects", a->options.effects,
+                  "ENIGMA case-control table (Structure, d_icv): L_ rows are used")
+        ->required();
     c->add_option("--subjects", a->options.subjects, "subjects, half patients")->default_val(100);
     c->add_option("--scale", a->options.scale, "multiplies every d (1, 0.5, 0.25)")->default_val(1.0);
     c->add_option("--noise", a->options.noise_sd, "vertex noise sd (mm)")->default_val(0.25);

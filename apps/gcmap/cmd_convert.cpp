@@ -49,12 +49,16 @@ int cmd_convert(const std::string& in, const std::string& out, const std::string
 }  // namespace
 
 Command add_convert_command(CLI::App& app) {
-  struct Opts { std::string in, out, labels; bool ascii = false; };
+  struct Opts {
+    std::string in, out, labels;
+    bool ascii = false;
+  };
   auto o = std::make_shared<Opts>();
   auto* c = app.add_subcommand("convert", "Convert a surface, label or per-vertex data file");
   c->add_option("IN", o->in, "input file")->required();
   c->add_option("OUT", o->out, "output file; the format follows the extension")->required();
-  c->add_option("--labels", o->labels, "labels to embed in a PLY (property 'label' and colours) or VTK output");
+  c->add_option("--labels", o->labels,
+                "labels to embed in a PLY (property 'label' and colours) or VTK output");
   c->add_flag("--ascii", o->ascii, "write ASCII PLY");
   c->footer("Example: gcmap convert lh.white lh.white.ply --labels lh.aparc.annot");
   return {c, [o] { return cmd_convert(o->in, o->out, o->labels, o->ascii); }};

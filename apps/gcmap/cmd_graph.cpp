@@ -65,7 +65,11 @@ int cmd_graph(const std::string& surf, const std::string& labels_path, const std
 }  // namespace
 
 Command add_graph_command(CLI::App& app) {
-  struct Opts { std::string file, labels, out; std::vector<std::string> cut; bool as_json = false; };
+  struct Opts {
+    std::string file, labels, out;
+    std::vector<std::string> cut;
+    bool as_json = false;
+  };
   auto o = std::make_shared<Opts>();
   auto* c = app.add_subcommand("graph", "Atlas graph of a labelled surface and its 3-connectivity test");
   c->add_option("SURF", o->file, "surface")->required();

@@ -37,17 +37,19 @@ int cmd_info(const std::string& file, const std::string& labels_path, bool as_js
   naming_file(file, [&] { vr = validate_and_repair(repaired); });
   j["validation"] = findings_to_json(vr.findings);
   const Topology t(repaired);
-  j["topology"] = {{"components", t.num_components()},
-                   {"euler_characteristic", t.euler_characteristic()},
-                   {"boundary_loops", t.boundary_loops().size()},
-                   {"genus", t.boundary_loops().empty() ? (2 - t.euler_characteristic()) / 2 : -1},
-                   {"is_disk", t.is_disk()},
-                   {"note", vr.findings.empty() ? "manifold, oriented, one component" : "after the repairs listed"}};
+  j["topology"] = {
+      {"components", t.num_components()},
+      {"euler_characteristic", t.euler_characteristic()},
+      {"boundary_loops", t.boundary_loops().size()},
+      {"genus", t.boundary_loops().empty() ? (2 - t.euler_characteristic()) / 2 : -1},
+      {"is_disk", t.is_disk()},
+      {"note", vr.findings.empty() ? "manifold, oriented, one component" : "after the repairs listed"}};
   const Eigen::VectorXd a = face_areas(m);
   double edge_sum = 0;
   long edges = 0;
   for (int f = 0; f < m.num_faces(); ++f)
-    for (int k = 0; k < 3; ++k, ++edges) edge_sum += (m.V.row(m.F(f, k)) - m.V.row(m.F(f, (k + 1) % 3))).norm();
+    for (int k = 0; k < 3; ++k, ++edges)
+      edge_sum += (m.V.row(m.F(f, k)) - m.V.row(m.F(f, (k + 1) % 3))).norm();
   const Eigen::RowVector3d lo = m.V.colwise().minCoeff(), hi = m.V.colwise().maxCoeff();
   j["geometry"] = {{"area", a.sum()},
                    {"mean_edge_length", edge_sum / std::max(1L, edges)},
@@ -61,7 +63,10 @@ int cmd_info(const std::string& file, const std::string& labels_path, bool as_js
     for (int i = 0; i < l.ids.size(); ++i) ++count[l.ids[i]];
     json lab = json::array();
     for (auto [id, c] : count) lab.push_back({{"id", id}, {"name", l.table.name_of(id)}, {"vertices", c}});
-    j["labels"] = {{"file", labels_path}, {"used", count.size()}, {"table_entries", l.table.entries.size()}, {"regions", lab}};
+    j["labels"] = {{"file", labels_path},
+                   {"used", count.size()},
+                   {"table_entries", l.table.entries.size()},
+                   {"regions", lab}};
   }
   if (as_json) {
     std::cout << j.dump(2) << "\n";
@@ -69,9 +74,11 @@ int cmd_info(const std::string& file, const std::string& labels_path, bool as_js
   }
   std::cout << file << ": " << j["format"].get<std::string>() << ", " << m.num_vertices() << " vertices, "
             << m.num_faces() << " faces\n";
-  std::cout << "  topology: " << t.num_components() << " component(s), Euler characteristic " << t.euler_characteristic()
-            << ", " << t.boundary_loops().size() << " boundary loop(s)" << (t.is_disk() ? " (a disk)" : "") << "\n";
-  for (const auto& f : vr.findings) std::cout << "  " << (f.repaired ? "repairable: " : "note: ") << f.message << "\n";
+  std::cout << "  topology: " << t.num_components() << " component(s), Euler characteristic "
+            << t.euler_characteristic() << ", " << t.boundary_loops().size() << " boundary loop(s)"
+            << (t.is_disk() ? " (a disk)" : "") << "\n";
+  for (const auto& f : vr.findings)
+    std::cout << "  " << (f.repaired ? "repairable: " : "note: ") << f.message << "\n";
   std::cout << "  area " << a.sum() << ", mean edge length " << edge_sum / std::max(1L, edges) << "\n";
   if (j.contains("labels")) {
     std::cout << "  labels: " << j["labels"]["used"] << " used of " << j["labels"]["table_entries"]
@@ -85,7 +92,10 @@ int cmd_info(const std::string& file, const std::string& labels_path, bool as_js
 }  // namespace
 
 Command add_info_command(CLI::App& app) {
-  struct Opts { std::string file, labels; bool as_json = false; };
+  struct Opts {
+    std::string file, labels;
+    bool as_json = false;
+  };
   auto o = std::make_shared<Opts>();
   auto* c = app.add_subcommand("info", "Topology, quality and label summary of a surface");
   c->add_option("FILE", o->file, "surface file")->required();

@@ -78,14 +78,21 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
             const std::string& method_name, const std::string& spread_name, const std::string& out,
             const std::string& figure, bool compare_disk, bool as_json, bool html) {
   const std::string stem = strip_ext(out);
-  const std::vector<std::string> outs = {out, stem + ".json", stem + ".graph.json", stem + ".png", stem + ".svg",
-                                         stem + ".input_uv.csv", stem + ".annot", figure,
+  const std::vector<std::string> outs = {out,
+                                         stem + ".json",
+                                         stem + ".graph.json",
+                                         stem + ".png",
+                                         stem + ".svg",
+                                         stem + ".input_uv.csv",
+                                         stem + ".annot",
+                                         figure,
                                          html ? stem + ".html" : ""};
   guard_outputs({surf, labels_path}, outs);
   const MapMethod method = parse_map_method(method_name);
   MapOptions mo;
   mo.spread = parse_map_spread(spread_name);
-  if (!figure.empty() && !io::ends_with(io::base_name_lower(figure), ".png") && !io::ends_with(io::base_name_lower(figure), ".svg") &&
+  if (!figure.empty() && !io::ends_with(io::base_name_lower(figure), ".png") &&
+      !io::ends_with(io::base_name_lower(figure), ".svg") &&
       !io::ends_with(io::base_name_lower(figure), ".pdf"))
     throw IoError(figure + ": pictures are written as .png, .svg or .pdf");
   // Every output is staged and appears at the end, together (io::OutputSet).
@@ -93,7 +100,8 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
   std::map<std::string, std::string> at;
   for (const auto& p : outs)
     if (!p.empty()) at[p] = set.file(p);
-  // Where the time and the memory go, stage by stage (issue 27): wall seconds and the peak resident size after each.
+  // Where the time and the memory go, stage by stage (issue 27): wall seconds and the peak resident size
+  // after each.
   using clock = std::chrono::steady_clock;
   auto mark = clock::now();
   json stage_seconds = json::object(), stage_peak = json::object();
@@ -136,7 +144,8 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
       uvcsv.columns[0].push_back(uv_in.values(i, 0)), uvcsv.columns[1].push_back(uv_in.values(i, 1));
     io::write_file_atomic(at[stem + ".input_uv.csv"], io::serialize_csv(uvcsv));
   }
-  const bool constrained = method == MapMethod::Uniform || method == MapMethod::Intrinsic || method == MapMethod::Area;
+  const bool constrained =
+      method == MapMethod::Uniform || method == MapMethod::Intrinsic || method == MapMethod::Area;
   json g = graph_to_json(sm.graph.graph, s.mesh, s.table);
   for (auto& n : g["nodes"]) {
     const int v = n["vertex"];
@@ -148,14 +157,19 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
   rep["input"] = surf;
   rep["labels"] = labels_path;
   rep["prepare"] = l.prepared.report.to_json(s.table);
-  rep["graph"] = {{"atlas", stats_to_json(sm.graph.original)}, {"constraint", stats_to_json(connectivity_stats(sm.graph.graph))}};
+  rep["graph"] = {{"atlas", stats_to_json(sm.graph.original)},
+                  {"constraint", stats_to_json(connectivity_stats(sm.graph.graph))}};
   rep["graph"]["released"] = released_to_json(sm.graph.merges, s.table);
   rep["extra_chords_split"] = sm.extra_chords_split;
   rep["map"] = checks_json(sm.map);
   if (constrained) rep["map"]["spread"] = spread_json(sm.map, s.table, mo.spread);
   if (with_base) rep["disk_map_baseline"] = checks_json(base);
   rep["ok"] = sm.map.checks.ok(constrained);
-  MapPanel panel{&s.mesh, &sm.map.uv, &s.face_labels, &s.table, constrained ? &sm.graph.graph : nullptr,
+  MapPanel panel{&s.mesh,
+                 &sm.map.uv,
+                 &s.face_labels,
+                 &s.table,
+                 constrained ? &sm.graph.graph : nullptr,
                  std::string(map_method_name(method)) + " map"};
   FigureOptions fo;
   fo.title = fs::path(surf).filename().string() + " — " + map_method_name(method) + " map";
@@ -163,14 +177,18 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
   render_map_figure(at[stem + ".svg"], {panel}, fo);
   if (!figure.empty()) {
     // Fig. 3.1 / 4.1: 3D surface, disk map, uniform map, intrinsic map.
-    const SurfaceMap uni = method == MapMethod::Uniform ? sm : map_labeled_surface(l.prepared.surface, MapMethod::Uniform);
-    const SurfaceMap intr = method == MapMethod::Intrinsic ? sm : map_labeled_surface(l.prepared.surface, MapMethod::Intrinsic);
+    const SurfaceMap uni =
+        method == MapMethod::Uniform ? sm : map_labeled_surface(l.prepared.surface, MapMethod::Uniform);
+    const SurfaceMap intr =
+        method == MapMethod::Intrinsic ? sm : map_labeled_surface(l.prepared.surface, MapMethod::Intrinsic);
     const Topology tu(uni.surface.mesh), ti(intr.surface.mesh);
     const PlanarMap disk = disk_map(uni.surface.mesh, tu, MapMethod::Disk);
     std::vector<MapPanel> panels = {
-        {&uni.surface.mesh, &disk.uv, &uni.surface.face_labels, &s.table, nullptr, "disk map (unconstrained)"},
+        {&uni.surface.mesh, &disk.uv, &uni.surface.face_labels, &s.table, nullptr,
+         "disk map (unconstrained)"},
         {&uni.surface.mesh, &uni.map.uv, &uni.surface.face_labels, &s.table, &uni.graph.graph, "uniform map"},
-        {&intr.surface.mesh, &intr.map.uv, &intr.surface.face_labels, &s.table, &intr.graph.graph, "intrinsic map"}};
+        {&intr.surface.mesh, &intr.map.uv, &intr.surface.face_labels, &s.table, &intr.graph.graph,
+         "intrinsic map"}};
     FigureOptions ff;
     ff.title = fs::path(surf).filename().string() + ": surface, disk, uniform and intrinsic maps";
     ff.surface3d = &l.input.mesh;
@@ -178,7 +196,8 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
     render_map_figure(at[figure], panels, ff);
   }
   if (html) {
-    // The 3D surface with its atlas and the per-vertex area distortion, the map with region names on hover, the report.
+    // The 3D surface with its atlas and the per-vertex area distortion, the map with region names on hover,
+    // the report.
     const Eigen::VectorXd fa = face_areas(s.mesh);
     Mesh flat{Eigen::MatrixX3d::Zero(s.mesh.num_vertices(), 3), s.mesh.F};
     flat.V.leftCols(2) = sm.map.uv;
@@ -191,40 +210,47 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
     logratio = logratio.cwiseQuotient(count.cwiseMax(1.0));
     HtmlPage page;
     page.title = fs::path(surf).filename().string() + " — " + map_method_name(method) + " map";
-    page.surfaces.push_back({"surface", &s.mesh, {{"atlas", &vl}}, {{"log area ratio (planar / 3D)", logratio}}});
-    page.maps.push_back({std::string(map_method_name(method)) + " map", &sm.map.uv, &sm.graph.graph, &s.table});
+    page.surfaces.push_back(
+        {"surface", &s.mesh, {{"atlas", &vl}}, {{"log area ratio (planar / 3D)", logratio}}});
+    page.maps.push_back(
+        {std::string(map_method_name(method)) + " map", &sm.map.uv, &sm.graph.graph, &s.table});
     page.tables.push_back({"Map checks", rep["map"]});
     page.tables.push_back({"Graph", rep["graph"]});
     page.tables.push_back({"Preparation", rep["prepare"]});
     write_html_page(at[stem + ".html"], page);
   }
   stage_done("pictures");
-  // total: the map stage end to end (map.seconds has its parts); the command's stages up to the report beside it.
+  // total: the map stage end to end (map.seconds has its parts); the command's stages up to the report beside
+  // it.
   rep["seconds"] = {{"total", sm.seconds_total}};
-  for (auto it = stage_seconds.begin(); it != stage_seconds.end(); ++it) rep["seconds"][it.key()] = it.value();
+  for (auto it = stage_seconds.begin(); it != stage_seconds.end(); ++it)
+    rep["seconds"][it.key()] = it.value();
   rep["seconds"]["command"] = std::chrono::duration<double>(clock::now() - started).count();
   rep["peak_memory_mb"] = stage_peak;
   write_json(at[stem + ".json"], rep);
   set.commit();
-  if (as_json) std::cout << rep.dump(2) << "\n";
+  if (as_json)
+    std::cout << rep.dump(2) << "\n";
   else {
     const MapChecks& c = sm.map.checks;
-    std::cout << map_method_name(method) << " map of " << surf << ": " << s.mesh.num_vertices() << " vertices, "
-              << s.mesh.num_faces() << " faces, " << connectivity_stats(sm.graph.graph).regions << " regions, "
+    std::cout << map_method_name(method) << " map of " << surf << ": " << s.mesh.num_vertices()
+              << " vertices, " << s.mesh.num_faces() << " faces, "
+              << connectivity_stats(sm.graph.graph).regions << " regions, "
               << connectivity_stats(sm.graph.graph).nodes << " nodes\n"
               << "  flipped " << c.flipped << ", degenerate " << c.degenerate << " (below the area floor "
               << c.below_area_floor << "; smallest / median face " << c.min_face_area_ratio << ")";
     if (constrained)
       std::cout << ", crooked edges " << c.crooked_edges << " (max deviation " << c.max_edge_deviation
-                << "), non-convex regions " << c.nonconvex_regions << ", node fallbacks " << sm.map.node_fallbacks;
+                << "), non-convex regions " << c.nonconvex_regions << ", node fallbacks "
+                << sm.map.node_fallbacks;
     std::cout << "\n  angle distortion " << c.mean_angle_distortion << " rad, log-area distortion "
               << c.mean_log_area_distortion;
     if (with_base)
       std::cout << " (unconstrained disk map: " << base.checks.mean_angle_distortion << " rad, "
                 << base.checks.mean_log_area_distortion << ")";
     if (constrained && mo.spread != MapSpread::Off) {
-      std::cout << "\n  injective spread (" << map_spread_name(mo.spread) << "): " << sm.map.spread.size() << " of "
-                << sm.map.spread_regions_checked << " regions in " << sm.map.seconds_spread << " s";
+      std::cout << "\n  injective spread (" << map_spread_name(mo.spread) << "): " << sm.map.spread.size()
+                << " of " << sm.map.spread_regions_checked << " regions in " << sm.map.seconds_spread << " s";
       // The worst regions before, with their figures after.
       std::vector<const RegionSpreadReport*> worst;
       for (const auto& r : sm.map.spread) worst.push_back(&r);
@@ -255,14 +281,21 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
       add(part);
     }
     if (constrained && c.crooked_edges > 0) add(std::to_string(c.crooked_edges) + " crooked graph edges");
-    if (constrained && c.nonconvex_regions > 0) add(std::to_string(c.nonconvex_regions) + " non-convex regions");
+    if (constrained && c.nonconvex_regions > 0)
+      add(std::to_string(c.nonconvex_regions) + " non-convex regions");
     std::string hint;
-    if (!constrained) hint = "the unconstrained maps are baselines; --method intrinsic or area straightens the graph";
-    else if (mo.spread == MapSpread::Off) hint = "--spread auto (the default) or always spreads crowded regions";
-    else if (mo.spread == MapSpread::Auto) hint = "--spread always spreads every region";
-    else hint = "those regions could not be spread; --method area, or merge them into a neighbour (a coarser parcellation)";
-    std::cerr << "gcmap: error: the " << map_method_name(method) << " map of " << surf << " fails its checks: " << what
-              << ". Try " << hint << "\n";
+    if (!constrained)
+      hint = "the unconstrained maps are baselines; --method intrinsic or area straightens the graph";
+    else if (mo.spread == MapSpread::Off)
+      hint = "--spread auto (the default) or always spreads crowded regions";
+    else if (mo.spread == MapSpread::Auto)
+      hint = "--spread always spreads every region";
+    else
+      hint =
+          "those regions could not be spread; --method area, or merge them into a neighbour (a coarser "
+          "parcellation)";
+    std::cerr << "gcmap: error: the " << map_method_name(method) << " map of " << surf
+              << " fails its checks: " << what << ". Try " << hint << "\n";
     return 1;
   }
   return 0;
@@ -271,26 +304,41 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
 }  // namespace
 
 Command add_map_command(CLI::App& app) {
-  struct Opts { std::string file, labels, out, figure, method = "intrinsic", spread = "auto"; std::vector<std::string> cut;
-                bool compare_disk = false, as_json = false, html = false; };
+  struct Opts {
+    std::string file, labels, out, figure, method = "intrinsic", spread = "auto";
+    std::vector<std::string> cut;
+    bool compare_disk = false, as_json = false, html = false;
+  };
   auto o = std::make_shared<Opts>();
-  auto* c = app.add_subcommand("map", "Map a labelled surface onto the unit disk with its graph straightened");
+  auto* c =
+      app.add_subcommand("map", "Map a labelled surface onto the unit disk with its graph straightened");
   c->add_option("SURF", o->file, "surface")->required();
   c->add_option("--labels", o->labels, "per-vertex labels")->required();
   c->add_option("--cut", o->cut, "medial-wall labels (as for prepare)")->delimiter(',');
   c->add_option("--method", o->method, "uniform | intrinsic | area | disk | harmonic")
       ->check(CLI::IsMember({"uniform", "intrinsic", "area", "disk", "harmonic"}));
-  c->add_option("--spread", o->spread,
-                 "injective spread of crowded regions after the map (uniform, intrinsic, area): auto (regions with a "
-                 "face below 1e-3 of the median face) | always | off")
+  c->add_option(
+       "--spread", o->spread,
+       "injective spread of crowded regions after the map (uniform, intrinsic, area): auto (regions with a "
+       "face below 1e-3 of the median face) | always | off")
       ->check(CLI::IsMember({"auto", "always", "off"}));
-  c->add_option("-o,--output", o->out, "planar mesh (any surface format; OBJ also carries texture coordinates)")->required();
-  c->add_option("--figure", o->figure, "also write the side-by-side figure (3D, disk, uniform, intrinsic): .png/.svg/.pdf");
-  c->add_flag("--compare-disk", o->compare_disk, "also compute the unconstrained disk map and report its distortion");
+  c->add_option("-o,--output", o->out,
+                "planar mesh (any surface format; OBJ also carries texture coordinates)")
+      ->required();
+  c->add_option("--figure", o->figure,
+                "also write the side-by-side figure (3D, disk, uniform, intrinsic): .png/.svg/.pdf");
+  c->add_flag("--compare-disk", o->compare_disk,
+              "also compute the unconstrained disk map and report its distortion");
   c->add_flag("--json", o->as_json, "print the report as JSON");
-  c->add_flag("--html", o->html, "also write OUT.html: 3D view (Niivue), the map with region names, the report");
-  c->footer("Example: gcmap map lh.white --labels lh.aparc.annot --method intrinsic -o lh.map.obj --figure lh.fig.png");
-  return {c, [o] { return cmd_map(o->file, o->labels, o->cut, o->method, o->spread, o->out, o->figure, o->compare_disk, o->as_json, o->html); }};
+  c->add_flag("--html", o->html,
+              "also write OUT.html: 3D view (Niivue), the map with region names, the report");
+  c->footer(
+      "Example: gcmap map lh.white --labels lh.aparc.annot --method intrinsic -o lh.map.obj --figure "
+      "lh.fig.png");
+  return {c, [o] {
+            return cmd_map(o->file, o->labels, o->cut, o->method, o->spread, o->out, o->figure,
+                           o->compare_disk, o->as_json, o->html);
+          }};
 }
 
 }  // namespace gcmap::cli

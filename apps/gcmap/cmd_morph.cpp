@@ -23,8 +23,8 @@
 #include "gcmap/morph/arap_interpolation.hpp"
 #include "gcmap/morph/image_io.hpp"
 #include "gcmap/morph/morph_surfaces.hpp"
-#include "gcmap/morph/self_intersections.hpp"
 #include "gcmap/morph/register_face_pair.hpp"
+#include "gcmap/morph/self_intersections.hpp"
 #include "gcmap/prepare/face_labels.hpp"
 #include "gcmap/render/animation.hpp"
 #include "gcmap/render/html_page.hpp"
@@ -36,7 +36,8 @@ namespace gcmap::cli {
 namespace {
 
 struct MorphOpts {
-  std::string src, tgt, landmarks_src, landmarks_tgt, graph, out, texture_src, texture_tgt, method = "intrinsic";
+  std::string src, tgt, landmarks_src, landmarks_tgt, graph, out, texture_src, texture_tgt,
+      method = "intrinsic";
   std::string interpolation = "linear";
   std::string target_region = "auto";
   double target_margin = 0.1;
@@ -49,8 +50,8 @@ struct MorphOpts {
 
 #if GCMAP_WITH_MORPH
 
-// The texture of a surface with texture coordinates: the given file, else the OBJ's material (map_Kd), else an image
-// with the surface's name. Empty when none is found.
+// The texture of a surface with texture coordinates: the given file, else the OBJ's material (map_Kd), else
+// an image with the surface's name. Empty when none is found.
 std::string find_texture(const std::string& surface, const std::string& given) {
   if (!given.empty()) return given;
   const std::string stem = strip_ext(surface);
@@ -70,9 +71,10 @@ std::string find_texture(const std::string& surface, const std::string& given) {
   return "";
 }
 
-// Per-vertex colours of an input surface: its own colours, else its texture, else light grey. `how` says which.
-Eigen::MatrixXd input_colors(const io::SurfaceFile& s, const std::string& surface, const std::string& texture_opt,
-                             std::string& how) {
+// Per-vertex colours of an input surface: its own colours, else its texture, else light grey. `how` says
+// which.
+Eigen::MatrixXd input_colors(const io::SurfaceFile& s, const std::string& surface,
+                             const std::string& texture_opt, std::string& how) {
   const int n = s.mesh.num_vertices();
   if (s.colors.rows() == n && n > 0) {
     how = "vertex colours";
@@ -86,7 +88,8 @@ Eigen::MatrixXd input_colors(const io::SurfaceFile& s, const std::string& surfac
       return morph::texture_colors(s.uv, img.pixels.data(), img.width, img.height);
     }
   }
-  if (!texture_opt.empty()) throw InvalidInputError(surface + ": a texture was given but the surface has no texture coordinates");
+  if (!texture_opt.empty())
+    throw InvalidInputError(surface + ": a texture was given but the surface has no texture coordinates");
   how = "none (grey)";
   return Eigen::MatrixXd::Constant(n, 3, 200.0);
 }
@@ -102,10 +105,14 @@ int cmd_morph(const MorphOpts& o) {
   fo.max_distance = o.max_distance;
   fo.align = !o.no_align;
   fo.target_region.margin = o.target_margin;
-  if (o.target_region == "auto") fo.target_region.mode = morph::TargetRegionOptions::Mode::Automatic;
-  else if (o.target_region == "none") fo.target_region.mode = morph::TargetRegionOptions::Mode::None;
-  else if (o.target_region == "always") fo.target_region.mode = morph::TargetRegionOptions::Mode::Always;
-  else fo.target_region.mode = morph::TargetRegionOptions::Mode::Given;
+  if (o.target_region == "auto")
+    fo.target_region.mode = morph::TargetRegionOptions::Mode::Automatic;
+  else if (o.target_region == "none")
+    fo.target_region.mode = morph::TargetRegionOptions::Mode::None;
+  else if (o.target_region == "always")
+    fo.target_region.mode = morph::TargetRegionOptions::Mode::Always;
+  else
+    fo.target_region.mode = morph::TargetRegionOptions::Mode::Given;
   fo.handles.max_handles = o.max_handles;
   fo.handles.max_cycle_fraction = o.max_handle_cycle;
   fo.handles.validate();
@@ -122,14 +129,15 @@ int cmd_morph(const MorphOpts& o) {
   };
   std::vector<std::string> outputs;
   for (int i = 0; i < o.frames; ++i) outputs.push_back(frame_name(i));
-  for (const char* n : {"/report.json", "/correspondence.gcmcorr", "/deformed.ply", "/contact_sheet.png", "/morph.gif",
-                        "/map_source.png", "/map_target.png"})
+  for (const char* n : {"/report.json", "/correspondence.gcmcorr", "/deformed.ply", "/contact_sheet.png",
+                        "/morph.gif", "/map_source.png", "/map_target.png"})
     outputs.push_back(o.out + n);
   if (o.html) outputs.push_back(o.out + "/report.html");
   const std::string region_file =
       fo.target_region.mode == morph::TargetRegionOptions::Mode::Given ? o.target_region : "";
-  guard_outputs({o.src, o.tgt, o.landmarks_src, o.landmarks_tgt, o.graph, o.texture_src, o.texture_tgt, region_file},
-                outputs);
+  guard_outputs(
+      {o.src, o.tgt, o.landmarks_src, o.landmarks_tgt, o.graph, o.texture_src, o.texture_tgt, region_file},
+      outputs);
   io::OutputSet set;
   set.protect_inputs(
       {o.src, o.tgt, o.landmarks_src, o.landmarks_tgt, o.graph, o.texture_src, o.texture_tgt, region_file});
@@ -167,10 +175,13 @@ int cmd_morph(const MorphOpts& o) {
   const UnfilledMesh& u = pair.output_mesh;
   const Eigen::MatrixXd c0 = morph::prepared_colors(r.source.surface, col_src);
   Eigen::MatrixXd col_region(pair.region.vertex_of.size(), col_tgt.cols());  // the registered part's colours
-  for (size_t v = 0; v < pair.region.vertex_of.size(); ++v) col_region.row(v) = col_tgt.row(pair.region.vertex_of[v]);
-  const Eigen::MatrixXd c1 = r.correspondence.transfer_values(morph::prepared_colors(r.target.surface, col_region));
+  for (size_t v = 0; v < pair.region.vertex_of.size(); ++v)
+    col_region.row(v) = col_tgt.row(pair.region.vertex_of[v]);
+  const Eigen::MatrixXd c1 =
+      r.correspondence.transfer_values(morph::prepared_colors(r.target.surface, col_region));
   const int nu = u.mesh.num_vertices();
-  // Seen from the front: against the normal of the landmarks' best plane, turned to agree with the surface normals.
+  // Seen from the front: against the normal of the landmarks' best plane, turned to agree with the surface
+  // normals.
   const Eigen::Vector3d mean_normal = vertex_normals(u.mesh).colwise().sum().transpose();
   const Eigen::MatrixX3d centred = ls.points.rowwise() - ls.points.colwise().mean();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> pca(centred.transpose() * centred);
@@ -196,7 +207,8 @@ int cmd_morph(const MorphOpts& o) {
     for (int v = 0; v < nu; ++v) c.row(v) = (1 - t) * c0.row(u.vertex_of[v]) + t * c1.row(u.vertex_of[v]);
     f.colors.resize(nu, 4);
     for (int v = 0; v < nu; ++v) {
-      for (int k = 0; k < 3; ++k) f.colors(v, k) = static_cast<std::uint8_t>(std::lround(std::clamp(c(v, k), 0.0, 255.0)));
+      for (int k = 0; k < 3; ++k)
+        f.colors(v, k) = static_cast<std::uint8_t>(std::lround(std::clamp(c(v, k), 0.0, 255.0)));
       f.colors(v, 3) = 255;
     }
     pictures.push_back(morph::render_colored(f.mesh, c, view, up, o.size * 9 / 10, o.size));
@@ -253,24 +265,29 @@ int cmd_morph(const MorphOpts& o) {
   gif.delay_cs = o.gif_delay;
   gif.bounce = true;
   const std::vector<std::uint8_t> gif_bytes = encode_gif(pictures, gif);
-  io::write_file_atomic(at[o.out + "/morph.gif"], std::string_view(reinterpret_cast<const char*>(gif_bytes.data()), gif_bytes.size()));
+  io::write_file_atomic(at[o.out + "/morph.gif"],
+                        std::string_view(reinterpret_cast<const char*>(gif_bytes.data()), gif_bytes.size()));
   io::write_file_atomic(at[o.out + "/map_source.png"], png_src);
   io::write_file_atomic(at[o.out + "/map_target.png"], png_tgt);
   report["seconds"]["total"] = std::chrono::duration<double>(clock::now() - t0).count();
   write_json(at[o.out + "/report.json"], report);
   if (o.html) {
-    // One page: the first and last frame in 3D with the graph's regions, the rendered frames with a slider over t,
-    // both planar maps with region names on hover, and the report.
-    const Labels regions_all{vertex_labels_from_faces(r.source.surface.mesh, r.source.surface.face_labels), r.source.surface.table};
+    // One page: the first and last frame in 3D with the graph's regions, the rendered frames with a slider
+    // over t, both planar maps with region names on hover, and the report.
+    const Labels regions_all{vertex_labels_from_faces(r.source.surface.mesh, r.source.surface.face_labels),
+                             r.source.surface.table};
     Labels regions{Eigen::VectorXi(nu), r.source.surface.table};
     for (int v = 0; v < nu; ++v) regions.ids[v] = regions_all.ids[u.vertex_of[v]];
     HtmlPage page;
-    page.title = "gcmap morph: " + fs::path(o.src).filename().string() + " → " + fs::path(o.tgt).filename().string();
+    page.title =
+        "gcmap morph: " + fs::path(o.src).filename().string() + " → " + fs::path(o.tgt).filename().string();
     page.notes.push_back(std::to_string(L) + " landmarks, graph " + design.name + " of " +
                          std::to_string(fr.graphs.region_names.size()) + " regions on both surfaces; h has " +
-                         std::to_string(r.h_checks.flipped) + " flipped faces. Frame 0 is the source, the last frame lies on the target.");
+                         std::to_string(r.h_checks.flipped) +
+                         " flipped faces. Frame 0 is the source, the last frame lies on the target.");
     page.surfaces.push_back({"source (t = 0)", &frame_files.front().mesh, {{"graph regions", &regions}}, {}});
-    page.surfaces.push_back({"morphed (t = 1, on the target)", &frame_files.back().mesh, {{"graph regions", &regions}}, {}});
+    page.surfaces.push_back(
+        {"morphed (t = 1, on the target)", &frame_files.back().mesh, {{"graph regions", &regions}}, {}});
     HtmlFrames hf;
     hf.title = "frames over t";
     for (int i = 0; i < o.frames; ++i) {
@@ -281,7 +298,8 @@ int cmd_morph(const MorphOpts& o) {
       hf.captions.push_back(cap);
     }
     page.frames.push_back(std::move(hf));
-    page.maps.push_back({"source map (" + std::string(map_method_name(sm.map.method)) + ")", &sm.map.uv, &sm.graph.graph, &sm.surface.table});
+    page.maps.push_back({"source map (" + std::string(map_method_name(sm.map.method)) + ")", &sm.map.uv,
+                         &sm.graph.graph, &sm.surface.table});
     page.maps.push_back({"target map", &r.target.map.uv, &r.target.graph.graph, &r.target.surface.table});
     page.tables.push_back({"report", report});
     write_html_page(at[o.out + "/report.html"], page);
@@ -289,14 +307,17 @@ int cmd_morph(const MorphOpts& o) {
   set.commit();
   if (!o.quiet)
     std::cout << "morph: " << L << " landmarks, graph " << fr.graphs.edges.size() << " edges / "
-              << fr.graphs.region_names.size() << " regions (3-connected: " << (fr.graphs.three_connected ? "yes" : "no")
-              << ", isomorphic: " << (fr.graphs.comparison.consistent() ? "yes" : "no") << "), h " << r.h_checks.flipped
-              << " flips; " << o.frames << " frames of " << nu << " vertices in " << o.out << " (registration "
-              << fr.seconds_register << " s, graph " << fr.seconds_graph << " s)"
-              << (pair.region.restricted ? "; target region " + pair.region.mode + ": " +
-                                               std::to_string(pair.region.mesh.num_vertices()) + " of " +
-                                               std::to_string(pair.target_aligned.num_vertices()) + " vertices"
-                                         : std::string())
+              << fr.graphs.region_names.size()
+              << " regions (3-connected: " << (fr.graphs.three_connected ? "yes" : "no")
+              << ", isomorphic: " << (fr.graphs.comparison.consistent() ? "yes" : "no") << "), h "
+              << r.h_checks.flipped << " flips; " << o.frames << " frames of " << nu << " vertices in "
+              << o.out << " (registration " << fr.seconds_register << " s, graph " << fr.seconds_graph
+              << " s)"
+              << (pair.region.restricted
+                      ? "; target region " + pair.region.mode + ": " +
+                            std::to_string(pair.region.mesh.num_vertices()) + " of " +
+                            std::to_string(pair.target_aligned.num_vertices()) + " vertices"
+                      : std::string())
               << "\n";
   return 0;
 }
@@ -313,12 +334,17 @@ int cmd_morph(const MorphOpts&) {
 
 Command add_morph_command(CLI::App& app) {
   auto o = std::make_shared<MorphOpts>();
-  auto* c = app.add_subcommand("morph", "Register two disk-like surfaces (faces) through a landmark graph and morph them");
-  c->add_option("SRC", o->src, "source surface (OBJ with texture, PLY with colours, ...): frame 0")->required();
+  auto* c = app.add_subcommand(
+      "morph", "Register two disk-like surfaces (faces) through a landmark graph and morph them");
+  c->add_option("SRC", o->src, "source surface (OBJ with texture, PLY with colours, ...): frame 0")
+      ->required();
   c->add_option("TGT", o->tgt, "target surface: the last frame")->required();
-  c->add_option("--landmarks-src", o->landmarks_src, "source landmarks (.ljson, .csv x,y,z per row, MeshLab .pp)")->required();
+  c->add_option("--landmarks-src", o->landmarks_src,
+                "source landmarks (.ljson, .csv x,y,z per row, MeshLab .pp)")
+      ->required();
   c->add_option("--landmarks-tgt", o->landmarks_tgt, "target landmarks, same count and order")->required();
-  c->add_option("--graph", o->graph, "feature graph: a JSON file, 'ibug68' (default for 68 landmarks) or 'auto'");
+  c->add_option("--graph", o->graph,
+                "feature graph: a JSON file, 'ibug68' (default for 68 landmarks) or 'auto'");
   c->add_option("-o,--output", o->out, "output folder")->required();
   c->add_option("--frames", o->frames, "frames including both ends (default 20)");
   c->add_option("--method", o->method, "registration: intrinsic (default), uniform or disk");
@@ -327,15 +353,19 @@ Command add_morph_command(CLI::App& app) {
        "frames: linear (default) or arap (as-rigid-as-possible: rotations and stretches interpolated; "
        "see docs/morph.md for when it helps)")
       ->check(CLI::IsMember({"linear", "arap"}));
-  c->add_option("--texture-src", o->texture_src, "texture image of SRC (default: its .mtl map_Kd or SRC.jpg/.png)");
+  c->add_option("--texture-src", o->texture_src,
+                "texture image of SRC (default: its .mtl map_Kd or SRC.jpg/.png)");
   c->add_option("--texture-tgt", o->texture_tgt, "texture image of TGT");
-  c->add_option("--target-region", o->target_region,
-                "where on TGT the source maps: auto (default: the part the landmarks span when TGT's boundary lies "
-                "much farther from its landmarks than SRC's, e.g. a face onto a head), always, none, or a per-vertex "
-                "value file of TGT (non-zero: inside)");
-  c->add_option("--target-margin", o->target_margin,
-                "reach of the target region beyond the source's, as a fraction of the landmark spread (default 0.1)");
-  c->add_option("--max-distance", o->max_distance, "largest landmark distance from its surface (default 5% of its size)");
+  c->add_option(
+      "--target-region", o->target_region,
+      "where on TGT the source maps: auto (default: the part the landmarks span when TGT's boundary lies "
+      "much farther from its landmarks than SRC's, e.g. a face onto a head), always, none, or a per-vertex "
+      "value file of TGT (non-zero: inside)");
+  c->add_option(
+      "--target-margin", o->target_margin,
+      "reach of the target region beyond the source's, as a fraction of the landmark spread (default 0.1)");
+  c->add_option("--max-distance", o->max_distance,
+                "largest landmark distance from its surface (default 5% of its size)");
   c->add_option("--max-handles", o->max_handles,
                 "topological noise: cut at most this many handles of a scan open (default 16, 0: none)");
   c->add_option("--max-handle-cycle", o->max_handle_cycle,
@@ -344,11 +374,15 @@ Command add_morph_command(CLI::App& app) {
   c->add_option("--size", o->size, "picture height in pixels (default 400)");
   c->add_option("--gif-delay", o->gif_delay, "GIF time per frame in 1/100 s (1-65535, default 8)")
       ->check(CLI::Range(1, 65535));
-  c->add_flag("--no-align", o->no_align, "keep the target in its own frame (default: moved onto the source by the "
-                                          "landmark similarity)");
+  c->add_flag("--no-align", o->no_align,
+              "keep the target in its own frame (default: moved onto the source by the "
+              "landmark similarity)");
   c->add_flag("-q,--quiet", o->quiet, "no summary line");
-  c->add_flag("--html", o->html, "also write DIR/report.html: both surfaces in 3D, the frames with a slider over t, both maps");
-  c->footer("Example: gcmap morph james.obj template.ply --landmarks-src james.ljson --landmarks-tgt template.ljson -o morph");
+  c->add_flag("--html", o->html,
+              "also write DIR/report.html: both surfaces in 3D, the frames with a slider over t, both maps");
+  c->footer(
+      "Example: gcmap morph james.obj template.ply --landmarks-src james.ljson --landmarks-tgt "
+      "template.ljson -o morph");
   return {c, [o] { return cmd_morph(*o); }};
 }
 

@@ -53,7 +53,8 @@ int cmd_morph_image(const MorphImageOpts& o) {
   const bool by_landmarks = !o.landmarks_a.empty() || !o.landmarks_b.empty();
   const bool by_labels = !o.labels_a.empty() || !o.labels_b.empty();
   if (int(by_landmarks) + int(o.detect_faces) + int(by_labels) != 1)
-    throw InvalidInputError("give one of: --landmarks-a and --landmarks-b, --detect-faces, or --labels-a and --labels-b");
+    throw InvalidInputError(
+        "give one of: --landmarks-a and --landmarks-b, --detect-faces, or --labels-a and --labels-b");
   if (by_landmarks && (o.landmarks_a.empty() || o.landmarks_b.empty()))
     throw InvalidInputError("--landmarks-a and --landmarks-b go together");
   if (by_labels && (o.labels_a.empty() || o.labels_b.empty()))
@@ -95,7 +96,8 @@ int cmd_morph_image(const MorphImageOpts& o) {
     features.landmarks_a = io::read_image_landmarks(o.landmarks_a);
     features.landmarks_b = io::read_image_landmarks(o.landmarks_b);
     features.landmarks_name_a = o.landmarks_a, features.landmarks_name_b = o.landmarks_b;
-  } else if (by_labels) {  // the label images first, and their pair checks (size, label set) inside label_graph_pair
+  } else if (by_labels) {  // the label images first, and their pair checks (size, label set) inside
+                           // label_graph_pair
     features.kind = morph::ImagePairFeatures::Kind::Labels;
     features.labels_a = morph::read_label_image(o.labels_a);
     features.labels_b = morph::read_label_image(o.labels_b);
@@ -122,7 +124,8 @@ int cmd_morph_image(const MorphImageOpts& o) {
   json frame_stats = json::array();
   const auto t_frames = clock::now();
   for (int i = 0; i < o.frames; ++i)
-    frames.push_back(morph::image_pair_frame(pair, ia, ib, double(i) / (o.frames - 1), &frame_stats.emplace_back()));
+    frames.push_back(
+        morph::image_pair_frame(pair, ia, ib, double(i) / (o.frames - 1), &frame_stats.emplace_back()));
   const auto t3 = clock::now();
   const int folds = pair.folds;
   const morph::ClassicMorph& classic = pair.classic;
@@ -158,13 +161,15 @@ int cmd_morph_image(const MorphImageOpts& o) {
   set.commit();
   if (!o.quiet)
     std::cout << "morph-image: "
-              << (by_labels ? std::to_string(r.a.image.regions) + " labels, " + std::to_string(g.a.points.rows()) + " graph nodes"
+              << (by_labels ? std::to_string(r.a.image.regions) + " labels, " +
+                                  std::to_string(g.a.points.rows()) + " graph nodes"
                             : std::to_string(la.points.rows()) + " landmarks")
-              << ", " << r.a.image.regions << " regions ("
-              << g.dropped_edges << " crossing edges dropped), meshes " << r.a.image.mesh.num_vertices() << " / "
-              << r.b.image.mesh.num_vertices() << " vertices; registration " << r.h_checks.flipped << " flips, "
-              << folds << " folds over t in [0,1] (piecewise-affine: " << classic.folded << "); " << o.frames
-              << " frames in " << o.out << " (" << report["seconds"]["registration"].get<double>() << " s + "
+              << ", " << r.a.image.regions << " regions (" << g.dropped_edges
+              << " crossing edges dropped), meshes " << r.a.image.mesh.num_vertices() << " / "
+              << r.b.image.mesh.num_vertices() << " vertices; registration " << r.h_checks.flipped
+              << " flips, " << folds << " folds over t in [0,1] (piecewise-affine: " << classic.folded
+              << "); " << o.frames << " frames in " << o.out << " ("
+              << report["seconds"]["registration"].get<double>() << " s + "
               << report["seconds"]["frames"].get<double>() << " s)\n";
   return 0;
 }
@@ -172,7 +177,8 @@ int cmd_morph_image(const MorphImageOpts& o) {
 #else
 
 int cmd_morph_image(const MorphImageOpts&) {
-  throw InvalidInputError("this gcmap was built without image morphing (configure with -DGCMAP_BUILD_MORPH=ON)");
+  throw InvalidInputError(
+      "this gcmap was built without image morphing (configure with -DGCMAP_BUILD_MORPH=ON)");
 }
 
 #endif
@@ -181,19 +187,23 @@ int cmd_morph_image(const MorphImageOpts&) {
 
 Command add_morph_image_command(CLI::App& app) {
   auto o = std::make_shared<MorphImageOpts>();
-  auto* c = app.add_subcommand("morph-image", "Register two images through a landmark graph on the rectangle and morph them");
+  auto* c = app.add_subcommand(
+      "morph-image", "Register two images through a landmark graph on the rectangle and morph them");
   c->add_option("A", o->a, "first image (PNG, JPEG, ...): frame 0")->required();
   c->add_option("B", o->b, "second image: the last frame")->required();
   c->add_option("--landmarks-a", o->landmarks_a, "landmarks of A (CSV x,y per line, or JSON [[x, y], ...])");
   c->add_option("--landmarks-b", o->landmarks_b, "landmarks of B, same count and order");
   c->add_flag("--detect-faces", o->detect_faces, "find the 68 iBUG face landmarks in both with dlib");
-  c->add_option("--labels-a", o->labels_a, "label image of A (PNG, one flat colour per label): graph from its boundaries");
+  c->add_option("--labels-a", o->labels_a,
+                "label image of A (PNG, one flat colour per label): graph from its boundaries");
   c->add_option("--labels-b", o->labels_b, "label image of B, the same label set and size");
-  c->add_option("--edge-points", o->edge_points, "with label images: extra nodes on each boundary edge (default 3)");
+  c->add_option("--edge-points", o->edge_points,
+                "with label images: extra nodes on each boundary edge (default 3)");
   c->add_option("--island-sectors", o->island_sectors,
                 "with label images: sectors of the label around an enclosed label (3-64, default 6)");
-  c->add_option("--boundary-tolerance", o->boundary_tolerance,
-                "with label images: simplification of the pixel boundaries in pixels (Douglas-Peucker; default 1.5)");
+  c->add_option(
+      "--boundary-tolerance", o->boundary_tolerance,
+      "with label images: simplification of the pixel boundaries in pixels (Douglas-Peucker; default 1.5)");
   c->add_option("-o,--output", o->out, "output folder")->required();
   c->add_option("--frames", o->frames, "frames including both ends (default 20)");
   c->add_option(
@@ -207,9 +217,12 @@ Command add_morph_image_command(CLI::App& app) {
   c->add_option(
       "--max-mesh-vertices", o->max_mesh_vertices,
       "largest image mesh, estimated from the image size and --max-edge before meshing (default 250000)");
-  c->add_flag("--html", o->html, "also write DIR/report.html: the frames with a slider over t, both maps, the report");
+  c->add_flag("--html", o->html,
+              "also write DIR/report.html: the frames with a slider over t, both maps, the report");
   c->add_flag("-q,--quiet", o->quiet, "no summary line");
-  c->footer("Example: gcmap morph-image astronaut.png chelsea.png --landmarks-a astronaut.csv --landmarks-b chelsea.csv -o morph");
+  c->footer(
+      "Example: gcmap morph-image astronaut.png chelsea.png --landmarks-a astronaut.csv --landmarks-b "
+      "chelsea.csv -o morph");
   return {c, [o] { return cmd_morph_image(*o); }};
 }
 

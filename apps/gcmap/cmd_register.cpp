@@ -30,45 +30,49 @@ namespace {
 struct RegisterExtras {
   std::string score_src, score_tgt;    // held-out parcellations
   std::string sphere_src, sphere_tgt;  // ?h.sphere.reg of both: FreeSurfer's correspondence as a baseline
-  std::string sphere_label = "sphere.reg";  // its row in the comparison (a generated one: what it is, e.g. truth + noise)
-  std::string truth;                   // truth.csv of a generated subject registered onto its base
-  bool baselines = false;              // also register with the other methods and compare
-  int relax_range = 2;                 // rings over which relaxation ramps up (1..3); 0: no relaxation
-  std::string label_map;               // CSV source name -> target name
-  std::string match = "name";          // name (exact, then normalised) | exact | key
+  std::string sphere_label =
+      "sphere.reg";            // its row in the comparison (a generated one: what it is, e.g. truth + noise)
+  std::string truth;           // truth.csv of a generated subject registered onto its base
+  bool baselines = false;      // also register with the other methods and compare
+  int relax_range = 2;         // rings over which relaxation ramps up (1..3); 0: no relaxation
+  std::string label_map;       // CSV source name -> target name
+  std::string match = "name";  // name (exact, then normalised) | exact | key
   int max_attempts = RefineOptions{}.max_attempts;
   double refine_time = RefineOptions{}.time_limit;
-  bool local_only = false;             // no merge fallback
-  bool whole_labels = false;           // no part-by-part constraints for labels split on both surfaces
-  bool html = false;                   // also write report.html (render/register_page.hpp)
-  std::string align = "none";          // in-region alignment features: sulc,curv | none
+  bool local_only = false;     // no merge fallback
+  bool whole_labels = false;   // no part-by-part constraints for labels split on both surfaces
+  bool html = false;           // also write report.html (render/register_page.hpp)
+  std::string align = "none";  // in-region alignment features: sulc,curv | none
   std::vector<std::string> features_src, features_tgt;  // the user's own maps to align on (curv/shape files)
-  double align_smoothing = AlignOptions{}.smoothing;      // the alignment's regularisation weight
+  double align_smoothing = AlignOptions{}.smoothing;    // the alignment's regularisation weight
   std::string reference_src, reference_tgt;  // spheres of a reference registration: distance of ours to it
 };
 
-// Per source input vertex the true corresponding point on the target (truth.csv of a generated pair: 6 columns).
+// Per source input vertex the true corresponding point on the target (truth.csv of a generated pair: 6
+// columns).
 Eigen::MatrixX3d read_truth(const std::string& path, int source_vertices) {
   const io::CsvTable t = io::parse_csv(io::read_file_bytes(path), path);
   if (t.columns.size() != 6 || static_cast<int>(t.columns[0].size()) != source_vertices)
-    throw IoError(path + ": expected 6 columns and one row per source vertex (" + std::to_string(source_vertices) + ")");
+    throw IoError(path + ": expected 6 columns and one row per source vertex (" +
+                  std::to_string(source_vertices) + ")");
   Eigen::MatrixX3d truth(source_vertices, 3);
   for (int i = 0; i < source_vertices; ++i) truth.row(i) << t.columns[3][i], t.columns[4][i], t.columns[5][i];
   return truth;
 }
 
 void print_summary(const json& rep, const json& comparison, const std::string& out) {
-  std::cout << rep["method"].get<std::string>() << " registration of " << rep["source"].get<std::string>() << " onto "
-            << rep["target"].get<std::string>() << " in " << rep["seconds"]["total"].get<double>()
+  std::cout << rep["method"].get<std::string>() << " registration of " << rep["source"].get<std::string>()
+            << " onto " << rep["target"].get<std::string>() << " in " << rep["seconds"]["total"].get<double>()
             << " s; flipped faces of h: " << rep["flipped_faces"] << "\n";
   if (rep.contains("refinement")) {
     const json& rf = rep["refinement"];
     std::cout << "  refinement: " << rf["contracted_source"] << " + " << rf["contracted_target"]
-              << " contractions, relabelled area " << rf["relabeled_area_source"].get<double>() * 100 << "% / "
-              << rf["relabeled_area_target"].get<double>() * 100 << "%, " << rf["attempts"] << " attempts of at most "
-              << rf["max_attempts"] << "\n";
+              << " contractions, relabelled area " << rf["relabeled_area_source"].get<double>() * 100
+              << "% / " << rf["relabeled_area_target"].get<double>() * 100 << "%, " << rf["attempts"]
+              << " attempts of at most " << rf["max_attempts"] << "\n";
     if (!rf["merged_regions"].empty()) {
-      // What the fallback gave up: regions mapped as one constraint region (scored apart, see the Dice per region).
+      // What the fallback gave up: regions mapped as one constraint region (scored apart, see the Dice per
+      // region).
       std::cout << "  relaxed (merged into one constraint region on both surfaces):\n";
       for (const json& m : rf["merged_regions"])
         std::cout << "    " << m["name"].get<std::string>() << "  (" << list_some(m["conflicts"], 3) << ")\n";
@@ -78,8 +82,10 @@ void print_summary(const json& rep, const json& comparison, const std::string& o
   for (const json& e : comparison) {
     auto num = [&](const char* k, int width, int digits) {
       char buf[32];
-      if (e.contains(k)) std::snprintf(buf, sizeof buf, "%*.*f", width, digits, e[k].get<double>());
-      else std::snprintf(buf, sizeof buf, "%*s", width, "-");
+      if (e.contains(k))
+        std::snprintf(buf, sizeof buf, "%*.*f", width, digits, e[k].get<double>());
+      else
+        std::snprintf(buf, sizeof buf, "%*s", width, "-");
       return std::string(buf);
     };
     std::printf("  %-36s %s %s %s %s\n", e["method"].get<std::string>().c_str(), num("dice", 8, 4).c_str(),
@@ -88,22 +94,29 @@ void print_summary(const json& rep, const json& comparison, const std::string& o
   }
   if (rep.contains("alignment")) {
     const json& al = rep["alignment"];
-    std::printf("  alignment: %d vertices moved (mean %.4g, max %.4g of the planar domain), feature mismatch %.3f -> %.3f, "
-                "%d steps (%d cut by the fold-free bound), %d flips, %.2f s\n",
-                al["moved_vertices"].get<int>(), al["mean_displacement"].get<double>(), al["max_displacement"].get<double>(),
-                al["mismatch_before"].get<double>(), al["mismatch_after"].get<double>(), al["steps"].get<int>(),
-                al["cut_steps"].get<int>(), al["flipped"].get<int>(), al["seconds"]["total"].get<double>());
+    std::printf(
+        "  alignment: %d vertices moved (mean %.4g, max %.4g of the planar domain), feature mismatch %.3f -> "
+        "%.3f, "
+        "%d steps (%d cut by the fold-free bound), %d flips, %.2f s\n",
+        al["moved_vertices"].get<int>(), al["mean_displacement"].get<double>(),
+        al["max_displacement"].get<double>(), al["mismatch_before"].get<double>(),
+        al["mismatch_after"].get<double>(), al["steps"].get<int>(), al["cut_steps"].get<int>(),
+        al["flipped"].get<int>(), al["seconds"]["total"].get<double>());
   }
   auto distance_line = [&](const char* key, const char* what) {
     if (!rep.contains(key)) return;
     const json& d = rep[key];
-    std::printf("  distance to the reference%s: mean %.2f, median %.2f, 90%% %.2f, max %.2f (target units, %d vertices)\n", what,
-                d["mean"].get<double>(), d["median"].get<double>(), d["p90"].get<double>(), d["max"].get<double>(),
-                d["vertices"].get<int>());
+    std::printf(
+        "  distance to the reference%s: mean %.2f, median %.2f, 90%% %.2f, max %.2f (target units, %d "
+        "vertices)\n",
+        what, d["mean"].get<double>(), d["median"].get<double>(), d["p90"].get<double>(),
+        d["max"].get<double>(), d["vertices"].get<int>());
   };
   distance_line("reference_distance", "");
   distance_line("reference_distance_without_alignment", " without alignment");
-  std::cout << "wrote " << out << "/{correspondence.gcmcorr,correspondence.csv,deformed.ply,transferred.annot,report.json,registration.png,carried.png}\n";
+  std::cout << "wrote " << out
+            << "/{correspondence.gcmcorr,correspondence.csv,deformed.ply,transferred.annot,report.json,"
+               "registration.png,carried.png}\n";
 }
 
 int cmd_register(const std::string& src, const std::string& ls, const std::string& tgt, const std::string& lt,
@@ -112,13 +125,22 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   // Every output is staged and appears at the end, together; a run that fails leaves nothing (io::OutputSet).
   io::OutputSet outputs;
   const std::string dir = outputs.folder(out);
-  std::vector<std::string> inputs = {src, ls, tgt, lt, x.score_src, x.score_tgt, x.sphere_src, x.sphere_tgt, x.truth,
-                                     x.reference_src, x.reference_tgt};
+  std::vector<std::string> inputs = {src,
+                                     ls,
+                                     tgt,
+                                     lt,
+                                     x.score_src,
+                                     x.score_tgt,
+                                     x.sphere_src,
+                                     x.sphere_tgt,
+                                     x.truth,
+                                     x.reference_src,
+                                     x.reference_tgt};
   inputs.insert(inputs.end(), x.features_src.begin(), x.features_src.end());
   inputs.insert(inputs.end(), x.features_tgt.begin(), x.features_tgt.end());
-  guard_outputs(inputs,
-                {out + "/correspondence.gcmcorr", out + "/correspondence.csv", out + "/deformed.ply", out + "/transferred.annot", out + "/report.json",
-                 out + "/registration.png", out + "/carried.png"});
+  guard_outputs(inputs, {out + "/correspondence.gcmcorr", out + "/correspondence.csv", out + "/deformed.ply",
+                         out + "/transferred.annot", out + "/report.json", out + "/registration.png",
+                         out + "/carried.png"});
   // Every input is read and checked before the (long) registration.
   const io::SurfaceFile a = io::read_surface(src), b = io::read_surface(tgt);
   const int na = a.mesh.num_vertices(), nb = b.mesh.num_vertices();
@@ -137,19 +159,23 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   if (!x.sphere_src.empty() && !x.sphere_tgt.empty()) {
     sphere_src = io::read_surface(x.sphere_src).mesh, sphere_tgt = io::read_surface(x.sphere_tgt).mesh;
     if (sphere_src->num_vertices() != na || sphere_tgt->num_vertices() != nb)
-      throw InvalidInputError(x.sphere_src + " / " + x.sphere_tgt + ": the spheres must have the vertices of the surfaces");
+      throw InvalidInputError(x.sphere_src + " / " + x.sphere_tgt +
+                              ": the spheres must have the vertices of the surfaces");
   }
   std::optional<Mesh> reference_src, reference_tgt;
   if (!x.reference_src.empty() || !x.reference_tgt.empty()) {
     if (x.reference_src.empty() || x.reference_tgt.empty())
       throw InvalidInputError("--reference-src and --reference-tgt go together");
-    reference_src = io::read_surface(x.reference_src).mesh, reference_tgt = io::read_surface(x.reference_tgt).mesh;
+    reference_src = io::read_surface(x.reference_src).mesh,
+    reference_tgt = io::read_surface(x.reference_tgt).mesh;
     if (reference_src->num_vertices() != na || reference_tgt->num_vertices() != nb)
-      throw InvalidInputError(x.reference_src + " / " + x.reference_tgt + ": the spheres must have the vertices of the surfaces");
+      throw InvalidInputError(x.reference_src + " / " + x.reference_tgt +
+                              ": the spheres must have the vertices of the surfaces");
   }
   if (x.features_src.size() != x.features_tgt.size())
-    throw InvalidInputError("--features-src gives " + std::to_string(x.features_src.size()) + " maps and --features-tgt " +
-                            std::to_string(x.features_tgt.size()) + ": give them in pairs");
+    throw InvalidInputError("--features-src gives " + std::to_string(x.features_src.size()) +
+                            " maps and --features-tgt " + std::to_string(x.features_tgt.size()) +
+                            ": give them in pairs");
 
   InputPairOptions po;
   po.pair.align = parse_feature_kinds(x.align);
@@ -172,8 +198,10 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   const bool tty = isatty(2);
   if (tty)  // a progress line on a terminal only
     po.pair.refine.progress = [](const RefineProgress& p) {
-      std::fprintf(stderr, "\rrefine: %s round %d, attempt %d of at most %d, %d unmatched edges, %d merged regions, %.1f s   ",
-                   p.phase, p.round + 1, p.attempts, p.max_attempts, p.unmatched_edges, p.merged_groups, p.seconds);
+      std::fprintf(
+          stderr,
+          "\rrefine: %s round %d, attempt %d of at most %d, %d unmatched edges, %d merged regions, %.1f s   ",
+          p.phase, p.round + 1, p.attempts, p.max_attempts, p.unmatched_edges, p.merged_groups, p.seconds);
     };
   po.pair.relax_range = x.relax_range;
   po.pair.keep_unrelaxed = true;
@@ -187,8 +215,8 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
     std::cout << label_match_table(match);
   if (!as_json)
     for (const LabelPartSplit& sp : p.split_parts)
-      std::cout << "constrained part by part (in " << sp.parts << " parts on both surfaces, matched by their neighbours): "
-                << sp.name << "\n";
+      std::cout << "constrained part by part (in " << sp.parts
+                << " parts on both surfaces, matched by their neighbours): " << sp.name << "\n";
   if (!as_json)
     for (const LabelPartChoice& c : p.kept_parts)
       std::cout << c.name << " in " << c.parts << " parts on the " << c.side
@@ -198,12 +226,14 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   const LabeledSurface& s = r.source.surface;
 
   // The correspondence between the input surfaces (binary, validated on reading) with its CSV export, and the
-  // target's original labels carried through it (exactly what 'gcmap transfer correspondence.gcmcorr LT' gives).
+  // target's original labels carried through it (exactly what 'gcmap transfer correspondence.gcmcorr LT'
+  // gives).
   const Correspondence corr = input_correspondence(r, na, b.mesh);
   io::write_correspondence(dir + "/correspondence.gcmcorr", corr);
   io::write_correspondence(dir + "/correspondence.csv", corr);
   io::write_surface(dir + "/deformed.ply", Mesh{r.deformed, s.mesh.F});
-  io::write_labels(dir + "/transferred.annot", Labels{corr.transfer_labels(p.target_labels.ids, kUnlabeled), p.target_labels.table});
+  io::write_labels(dir + "/transferred.annot",
+                   Labels{corr.transfer_labels(p.target_labels.ids, kUnlabeled), p.target_labels.table});
 
   // Every correspondence is scored the same way, on the same source faces (eval/score_registration.hpp).
   ScoreReference ref;
@@ -215,15 +245,20 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   ref.virtual_vertices = &p.virtual_source;
   if (!cut.empty()) ref.ignore_names = cut;
   const LabelTable* held_table = held_src ? &held_src->table : nullptr;
-  auto score_stage = [&](const LabeledSurface& tg, const Correspondence& c, const Eigen::MatrixX3d& deformed, int flipped) {
+  auto score_stage = [&](const LabeledSurface& tg, const Correspondence& c, const Eigen::MatrixX3d& deformed,
+                         int flipped) {
     CorrespondenceScore sc = score_correspondence(ref, nearest_target_input_vertices(tg, c), deformed);
     sc.flipped_faces = flipped;
     json j = score_to_json(sc, la.table, held_table);
     if (j.contains("held_out_dice")) j["held_out_dice"]["labels"] = {x.score_src, x.score_tgt};
     return j;
   };
-  json rep = {{"source", src}, {"target", tgt}, {"method", registration_method_name(po.pair.method)}, {"seconds", {{"total", r.seconds}}},
-              {"degenerate_faces", r.h_checks.degenerate}, {"located_by_nearest", r.located_by_nearest},
+  json rep = {{"source", src},
+              {"target", tgt},
+              {"method", registration_method_name(po.pair.method)},
+              {"seconds", {{"total", r.seconds}}},
+              {"degenerate_faces", r.h_checks.degenerate},
+              {"located_by_nearest", r.located_by_nearest},
               {"released", released_to_json(r.target.graph.merges, r.target.surface.table)}};
   // Dice on the labels as refined (the constraint graph), then the original-label scores.
   {
@@ -243,7 +278,8 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
                        {"repaired_faces", r.h_repaired_faces},
                        {"regions", repairs}};
   }
-  rep["dice_refined_labels"] = dice_to_json(dice_per_region(s.mesh, s.face_labels, pulled_back_face_labels(r)), s.table);
+  rep["dice_refined_labels"] =
+      dice_to_json(dice_per_region(s.mesh, s.face_labels, pulled_back_face_labels(r)), s.table);
   rep.update(score_stage(r.target.surface, r.correspondence, r.deformed, r.h_checks.flipped));
   if (p.refinement) rep["refinement"] = refine_report_to_json(*p.refinement, po.pair.refine);
   rep["label_matching"] = label_match_to_json(match);
@@ -252,7 +288,8 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   auto row = [&](const std::string& name, const json& j) {
     json e = {{"method", name}, {"dice", j["dice"]["overall"]}};
     if (j.contains("held_out_dice")) e["held_out_dice"] = j["held_out_dice"]["overall"];
-    if (j.contains("truth_error")) e["truth_error_mean"] = j["truth_error"]["mean"], e["truth_error_max"] = j["truth_error"]["max"];
+    if (j.contains("truth_error"))
+      e["truth_error_mean"] = j["truth_error"]["mean"], e["truth_error_max"] = j["truth_error"]["max"];
     if (j.contains("truth_error_virtual")) e["truth_error_virtual_mean"] = j["truth_error_virtual"]["mean"];
     if (j.contains("flipped_faces")) e["flipped_faces"] = j["flipped_faces"];
     comparison.push_back(e);
@@ -260,8 +297,8 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   const std::string name = registration_method_name(po.pair.method);
   if (x.baselines) {
     // The other registration methods on the same refined pair (METHOD §7 baselines), without relaxation.
-    for (RegistrationMethod m : {RegistrationMethod::Disk, RegistrationMethod::Uniform, RegistrationMethod::Intrinsic,
-                                 RegistrationMethod::Area}) {
+    for (RegistrationMethod m : {RegistrationMethod::Disk, RegistrationMethod::Uniform,
+                                 RegistrationMethod::Intrinsic, RegistrationMethod::Area}) {
       if (m == po.pair.method) continue;
       RegistrationOptions bo = p.options;
       bo.method = m;
@@ -269,28 +306,37 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
       bo.target_virtual_vertices.clear();
       bo.keep_unrelaxed = false;
       const Registration br = register_surfaces(p.source.surface, p.target.surface, bo);
-      row(registration_method_name(m), score_stage(br.target.surface, br.correspondence, br.deformed, br.h_checks.flipped));
+      row(registration_method_name(m),
+          score_stage(br.target.surface, br.correspondence, br.deformed, br.h_checks.flipped));
     }
   }
   if (r.unrelaxed) {
-    rep["without_relaxation"] = score_stage(r.target.surface, r.unrelaxed->correspondence, r.unrelaxed->deformed,
-                                            r.unrelaxed->h_checks.flipped);
-    rep["relaxation"] = {{"relaxed_vertices", r.relaxed_vertices}, {"solves", r.relax_iterations},
-                         {"folds_held_back", r.relax_rejected}, {"range_rings", p.options.relax_range},
+    rep["without_relaxation"] = score_stage(r.target.surface, r.unrelaxed->correspondence,
+                                            r.unrelaxed->deformed, r.unrelaxed->h_checks.flipped);
+    rep["relaxation"] = {{"relaxed_vertices", r.relaxed_vertices},
+                         {"solves", r.relax_iterations},
+                         {"folds_held_back", r.relax_rejected},
+                         {"range_rings", p.options.relax_range},
                          {"extent_rings", p.options.relax_extent}};
     row(name + " (no relaxation)", rep["without_relaxation"]);
   }
   if (p.unaligned) {
-    rep["without_alignment"] = score_stage(r.target.surface, p.unaligned->correspondence, p.unaligned->deformed,
-                                           p.unaligned->h_checks.flipped);
+    rep["without_alignment"] = score_stage(r.target.surface, p.unaligned->correspondence,
+                                           p.unaligned->deformed, p.unaligned->h_checks.flipped);
     const FeatureAlignment& al = *p.alignment;
     json feats = json::array();
     for (FeatureKind k : po.pair.align) feats.push_back(feature_kind_name(k));
     for (const std::string& f : x.features_src) feats.push_back(f);
-    rep["alignment"] = {{"features", feats}, {"moved_vertices", al.moved_vertices}, {"steps", al.steps},
-                        {"cut_steps", al.cut_steps}, {"flipped", al.flipped}, {"mismatch_before", al.mismatch_before},
-                        {"mismatch_after", al.mismatch_after}, {"mean_displacement", al.mean_displacement},
-                        {"max_displacement", al.max_displacement}, {"smoothing", po.pair.align_options.smoothing},
+    rep["alignment"] = {{"features", feats},
+                        {"moved_vertices", al.moved_vertices},
+                        {"steps", al.steps},
+                        {"cut_steps", al.cut_steps},
+                        {"flipped", al.flipped},
+                        {"mismatch_before", al.mismatch_before},
+                        {"mismatch_after", al.mismatch_after},
+                        {"mean_displacement", al.mean_displacement},
+                        {"max_displacement", al.max_displacement},
+                        {"smoothing", po.pair.align_options.smoothing},
                         {"seconds", {{"total", al.seconds}}}};
     row(name + (r.unrelaxed ? " + relaxation" : ""), rep["without_alignment"]);
     row(name + (r.unrelaxed ? " + relaxation" : "") + " + alignment", rep);
@@ -317,7 +363,8 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   }
   rep["comparison"] = comparison;
   {
-    // §6.5.3: squared difference of Gaussian curvature between each source vertex and its image on the target.
+    // §6.5.3: squared difference of Gaussian curvature between each source vertex and its image on the
+    // target.
     const Eigen::VectorXd gs = gaussian_curvature(s.mesh, Topology(s.mesh));
     const Eigen::VectorXd gt = gaussian_curvature(r.target.surface.mesh, Topology(r.target.surface.mesh));
     rep["curvature_accuracy"] = curvature_accuracy(gs, r.correspondence.transfer_values(gt).col(0));
@@ -327,24 +374,33 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   std::vector<std::string> merged;
   if (p.refinement)
     for (const MergedRegion& m : p.refinement->merged) merged.push_back(m.name);
-  io::write_file_atomic(dir + "/registration.png", registration_figure_png(r, merged, title + " (" + name + ")"));
-  io::write_file_atomic(dir + "/carried.png", carried_figure_png(r, fs::path(src).filename().string() + " carried onto " +
-                                                                       fs::path(tgt).filename().string()));
+  io::write_file_atomic(dir + "/registration.png",
+                        registration_figure_png(r, merged, title + " (" + name + ")"));
+  io::write_file_atomic(dir + "/carried.png",
+                        carried_figure_png(r, fs::path(src).filename().string() + " carried onto " +
+                                                  fs::path(tgt).filename().string()));
   if (x.html)
-    write_register_page(dir + "/report.html", fs::path(src).filename().string() + " → " + fs::path(tgt).filename().string(),
-                        r, a.mesh, la, b.mesh, p.target_labels, rep);
+    write_register_page(dir + "/report.html",
+                        fs::path(src).filename().string() + " → " + fs::path(tgt).filename().string(), r,
+                        a.mesh, la, b.mesh, p.target_labels, rep);
   outputs.commit();
-  if (as_json) std::cout << rep.dump(2) << "\n";
-  else print_summary(rep, comparison, out);
+  if (as_json)
+    std::cout << rep.dump(2) << "\n";
+  else
+    print_summary(rep, comparison, out);
   if (r.h_checks.flipped > 0 && po.pair.method != RegistrationMethod::Disk) {
     int unrepaired = 0;
     for (const RegionSpreadReport& rr : r.h_repairs) unrepaired += !rr.valid;
-    std::cerr << "gcmap: error: the registration folds " << r.h_checks.flipped << " source faces ("
-              << r.h_checks.degenerate << " more degenerate) of " << src << ", in "
-              << describe_faults(h_faults(r), r.source.surface.table) << "; "
-              << (unrepaired > 0 ? std::to_string(unrepaired) + " of those regions could not be re-solved from their boundary (it is not convex in h)"
-                                 : std::string("their folded faces have every corner on a region boundary, where nothing moves"))
-              << ". Try --method uniform or area, or merge those regions (a coarser parcellation level)\n";
+    std::cerr
+        << "gcmap: error: the registration folds " << r.h_checks.flipped << " source faces ("
+        << r.h_checks.degenerate << " more degenerate) of " << src << ", in "
+        << describe_faults(h_faults(r), r.source.surface.table) << "; "
+        << (unrepaired > 0
+                ? std::to_string(unrepaired) +
+                      " of those regions could not be re-solved from their boundary (it is not convex in h)"
+                : std::string(
+                      "their folded faces have every corner on a region boundary, where nothing moves"))
+        << ". Try --method uniform or area, or merge those regions (a coarser parcellation level)\n";
     return 1;
   }
   return 0;
@@ -353,19 +409,26 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
 }  // namespace
 
 Command add_register_command(CLI::App& app) {
-  struct Opts { std::string src, tgt, ls, lt, out, method = "intrinsic"; std::vector<std::string> cut;
-                RegisterExtras x; bool as_json = false; };
+  struct Opts {
+    std::string src, tgt, ls, lt, out, method = "intrinsic";
+    std::vector<std::string> cut;
+    RegisterExtras x;
+    bool as_json = false;
+  };
   auto o = std::make_shared<Opts>();
-  auto* c = app.add_subcommand("register", "Register a source surface onto a target through their atlas graphs");
+  auto* c =
+      app.add_subcommand("register", "Register a source surface onto a target through their atlas graphs");
   c->add_option("SRC", o->src, "source surface")->required();
   c->add_option("TGT", o->tgt, "target surface")->required();
   c->add_option("--labels-src", o->ls, "constraint labels of the source")->required();
   c->add_option("--labels-tgt", o->lt, "constraint labels of the target")->required();
   c->add_option("--method", o->method, "intrinsic | uniform | disk | area")
       ->check(CLI::IsMember({"intrinsic", "uniform", "disk", "area"}));
-  c->add_option("--score-src", o->x.score_src, "held-out parcellation of the source (scored, not a constraint)");
+  c->add_option("--score-src", o->x.score_src,
+                "held-out parcellation of the source (scored, not a constraint)");
   c->add_option("--score-tgt", o->x.score_tgt, "held-out parcellation of the target");
-  c->add_option("--sphere-src", o->x.sphere_src, "?h.sphere.reg of the source: FreeSurfer's correspondence as a baseline");
+  c->add_option("--sphere-src", o->x.sphere_src,
+                "?h.sphere.reg of the source: FreeSurfer's correspondence as a baseline");
   c->add_option("--sphere-tgt", o->x.sphere_tgt, "?h.sphere.reg of the target");
   c->add_option("--sphere-label", o->x.sphere_label,
                 "name of the sphere.reg row in the comparison (default sphere.reg; for a generated pair e.g. "
@@ -376,32 +439,48 @@ Command add_register_command(CLI::App& app) {
   c->add_option("--align-smoothing", o->x.align_smoothing,
                 "regularisation weight of the alignment (membrane prior lambda, in squared edge lengths)")
       ->check(CLI::Range(0.0, 1e6));
-  c->add_option("--features-src", o->x.features_src,
-                "the source's own maps to align on (curv/shape/CSV files, comma-separated), with --features-tgt")
+  c->add_option(
+       "--features-src", o->x.features_src,
+       "the source's own maps to align on (curv/shape/CSV files, comma-separated), with --features-tgt")
       ->delimiter(',');
-  c->add_option("--features-tgt", o->x.features_tgt, "the target's maps, in the order of --features-src")->delimiter(',');
+  c->add_option("--features-tgt", o->x.features_tgt, "the target's maps, in the order of --features-src")
+      ->delimiter(',');
   c->add_option("--reference-src", o->x.reference_src,
-                "sphere of the source in a reference registration (e.g. the HCP's deformed sphere): distance of ours to it");
+                "sphere of the source in a reference registration (e.g. the HCP's deformed sphere): distance "
+                "of ours to it");
   c->add_option("--reference-tgt", o->x.reference_tgt, "sphere of the target in that registration");
-  c->add_option("--truth", o->x.truth, "truth.csv of a generated subject registered onto its base: distance errors");
-  c->add_flag("--baselines", o->x.baselines, "also register with the other methods (disk, uniform, intrinsic, area) and compare");
-  c->add_option("--relax-range", o->x.relax_range, "rings over which relaxation of virtual curves ramps up (1-3; 0: off)")
+  c->add_option("--truth", o->x.truth,
+                "truth.csv of a generated subject registered onto its base: distance errors");
+  c->add_flag("--baselines", o->x.baselines,
+              "also register with the other methods (disk, uniform, intrinsic, area) and compare");
+  c->add_option("--relax-range", o->x.relax_range,
+                "rings over which relaxation of virtual curves ramps up (1-3; 0: off)")
       ->check(CLI::Range(0, 3));
-  c->add_option("--label-map", o->x.label_map, "CSV of source name,target name pairs (before any other matching)");
-  c->add_option("--match-labels", o->x.match, "name (exact, then normalised: L_/lh./_ROI/case), exact, or key (label ids)")
+  c->add_option("--label-map", o->x.label_map,
+                "CSV of source name,target name pairs (before any other matching)");
+  c->add_option("--match-labels", o->x.match,
+                "name (exact, then normalised: L_/lh./_ROI/case), exact, or key (label ids)")
       ->check(CLI::IsMember({"name", "exact", "key"}));
-  c->add_option("--max-attempts", o->x.max_attempts, "cap on refinement contraction attempts")->check(CLI::Range(0, 1000000));
-  c->add_option("--refine-time", o->x.refine_time, "time bound of the refinement (seconds)")->check(CLI::Range(0.0, 1e6));
+  c->add_option("--max-attempts", o->x.max_attempts, "cap on refinement contraction attempts")
+      ->check(CLI::Range(0, 1000000));
+  c->add_option("--refine-time", o->x.refine_time, "time bound of the refinement (seconds)")
+      ->check(CLI::Range(0.0, 1e6));
   c->add_flag("--local-only", o->x.local_only, "local contractions only: no merging of conflicting regions");
-  c->add_flag("--whole-labels", o->x.whole_labels,
-              "keep one constraint region per label even when both surfaces show it in the same number of parts");
+  c->add_flag(
+      "--whole-labels", o->x.whole_labels,
+      "keep one constraint region per label even when both surfaces show it in the same number of parts");
   c->add_option("--cut", o->cut, "medial-wall labels (as for prepare)")->delimiter(',');
   c->add_option("-o,--output", o->out, "output folder")->required();
   c->add_flag("--json", o->as_json, "print the report as JSON");
-  c->add_flag("--html", o->x.html, "also write OUT/report.html: both surfaces (Niivue), labels carried back, the maps, the report");
-  c->footer("Example: gcmap register lh.white fsLR-32k.L.surf.gii --labels-src lh.aparc.annot "
-            "--labels-tgt aparc.label.gii -o reg");
-  return {c, [o] { return cmd_register(o->src, o->ls, o->tgt, o->lt, o->cut, o->method, o->x, o->out, o->as_json); }};
+  c->add_flag(
+      "--html", o->x.html,
+      "also write OUT/report.html: both surfaces (Niivue), labels carried back, the maps, the report");
+  c->footer(
+      "Example: gcmap register lh.white fsLR-32k.L.surf.gii --labels-src lh.aparc.annot "
+      "--labels-tgt aparc.label.gii -o reg");
+  return {c, [o] {
+            return cmd_register(o->src, o->ls, o->tgt, o->lt, o->cut, o->method, o->x, o->out, o->as_json);
+          }};
 }
 
 }  // namespace gcmap::cli

@@ -22,8 +22,8 @@ namespace fs = std::filesystem;
 namespace gcmap::cli {
 namespace {
 
-int cmd_render(const std::string& surf, const std::string& labels_path, const std::string& out, const std::string& title,
-               const std::string& hemi) {
+int cmd_render(const std::string& surf, const std::string& labels_path, const std::string& out,
+               const std::string& title, const std::string& hemi) {
   guard_outputs({surf, labels_path}, {out});
   const io::SurfaceFile s = io::read_surface(surf);
   Eigen::Matrix<unsigned char, Eigen::Dynamic, 3> colors;
@@ -36,8 +36,10 @@ int cmd_render(const std::string& surf, const std::string& labels_path, const st
   }
   RenderOptions ro;
   ro.title = title.empty() ? fs::path(surf).filename().string() : title;
-  if (hemi == "rh") ro.views = {Eigen::Vector3d(-1, 0, 0), Eigen::Vector3d(1, 0, 0)};
-  else if (hemi == "none") ro.views = {Eigen::Vector3d(0, 0, -1)}, ro.view_titles = {"top"}, ro.up = Eigen::Vector3d::UnitY();
+  if (hemi == "rh")
+    ro.views = {Eigen::Vector3d(-1, 0, 0), Eigen::Vector3d(1, 0, 0)};
+  else if (hemi == "none")
+    ro.views = {Eigen::Vector3d(0, 0, -1)}, ro.view_titles = {"top"}, ro.up = Eigen::Vector3d::UnitY();
   render_surface_png(out, s.mesh, colors, ro);
   std::cout << "wrote " << out << "\n";
   return 0;
@@ -46,7 +48,9 @@ int cmd_render(const std::string& surf, const std::string& labels_path, const st
 }  // namespace
 
 Command add_render_command(CLI::App& app) {
-  struct Opts { std::string file, labels, out, title, hemi = "lh"; };
+  struct Opts {
+    std::string file, labels, out, title, hemi = "lh";
+  };
   auto o = std::make_shared<Opts>();
   auto* c = app.add_subcommand("render", "3D preview picture of a labelled surface (PNG)");
   c->add_option("SURF", o->file, "surface")->required();

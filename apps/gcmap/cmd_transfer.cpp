@@ -21,7 +21,8 @@ namespace fs = std::filesystem;
 namespace gcmap::cli {
 namespace {
 
-int cmd_transfer(const std::string& corr_path, const std::string& data, const std::string& out, bool labels_mode) {
+int cmd_transfer(const std::string& corr_path, const std::string& data, const std::string& out,
+                 bool labels_mode) {
   guard_outputs({corr_path, data}, {out});
   const Kind kind = kind_of(data);
   if (labels_mode || kind == Kind::Labels) {
@@ -46,14 +47,22 @@ int cmd_transfer(const std::string& corr_path, const std::string& data, const st
 }  // namespace
 
 Command add_transfer_command(CLI::App& app) {
-  struct Opts { std::string corr, data, out; bool as_labels = false; };
+  struct Opts {
+    std::string corr, data, out;
+    bool as_labels = false;
+  };
   auto o = std::make_shared<Opts>();
-  auto* c = app.add_subcommand("transfer", "Move per-vertex target data to the source through a correspondence");
-  c->add_option("CORRESPONDENCE", o->corr, "correspondence.gcmcorr (or its .csv export) written by 'gcmap register'")->required();
-  c->add_option("DATA", o->data, "per-vertex data of the target (labels or values, any supported format)")->required();
+  auto* c =
+      app.add_subcommand("transfer", "Move per-vertex target data to the source through a correspondence");
+  c->add_option("CORRESPONDENCE", o->corr,
+                "correspondence.gcmcorr (or its .csv export) written by 'gcmap register'")
+      ->required();
+  c->add_option("DATA", o->data, "per-vertex data of the target (labels or values, any supported format)")
+      ->required();
   c->add_option("-o,--output", o->out, "output file (per source vertex)")->required();
   c->add_flag("--labels", o->as_labels, "treat DATA as labels (dominant corner) even if stored as values");
-  c->footer("Example: gcmap transfer reg/correspondence.gcmcorr fsLR.thickness.shape.gii -o lh.thickness.csv");
+  c->footer(
+      "Example: gcmap transfer reg/correspondence.gcmcorr fsLR.thickness.shape.gii -o lh.thickness.csv");
   return {c, [o] { return cmd_transfer(o->corr, o->data, o->out, o->as_labels); }};
 }
 

@@ -32,7 +32,9 @@ void guard_outputs(const std::vector<std::string>& inputs, const std::vector<std
   }
 }
 
-void write_json(const std::string& path, const json& j) { io::write_file_atomic(path, j.dump(2) + "\n"); }
+void write_json(const std::string& path, const json& j) {
+  io::write_file_atomic(path, j.dump(2) + "\n");
+}
 
 std::string strip_ext(const std::string& p) {
   std::string s = p;
@@ -58,22 +60,30 @@ void naming_file(const std::string& file, const std::function<void()>& fn) {
 
 Kind kind_of(const std::string& path) {
   switch (io::detect_format(path)) {
-    case io::Format::FreeSurferSurface: case io::Format::Obj: case io::Format::Ply: case io::Format::Off:
+    case io::Format::FreeSurferSurface:
+    case io::Format::Obj:
+    case io::Format::Ply:
+    case io::Format::Off:
       return Kind::Surface;
-    case io::Format::FreeSurferAnnot: return Kind::Labels;
-    case io::Format::FreeSurferCurv: return Kind::Values;
+    case io::Format::FreeSurferAnnot:
+      return Kind::Labels;
+    case io::Format::FreeSurferCurv:
+      return Kind::Values;
     case io::Format::Gifti: {
       const io::GiftiContents g = io::read_gifti(path);
       if (g.mesh) return Kind::Surface;
       if (g.labels) return Kind::Labels;
       return Kind::Values;
     }
-    case io::Format::Csv: return Kind::Values;
-    default: throw IoError(path + ": cannot convert this kind of file");
+    case io::Format::Csv:
+      return Kind::Values;
+    default:
+      throw IoError(path + ": cannot convert this kind of file");
   }
 }
 
-Loaded load_and_prepare(const std::string& surf, const std::string& labels_path, const std::vector<std::string>& cut) {
+Loaded load_and_prepare(const std::string& surf, const std::string& labels_path,
+                        const std::vector<std::string>& cut) {
   Loaded l;
   l.input = io::read_surface(surf);
   l.labels = io::read_labels(labels_path, l.input.mesh.num_vertices());
@@ -91,8 +101,9 @@ void print_stats(const std::string& what, const ConnectivityStats& s) {
             << " on the boundary), " << s.edges << " edges; "
             << (s.three_connected() ? "3-connected (good)" : "not 3-connected (bad)") << "\n";
   if (!s.three_connected())
-    std::cout << "  bad regions: " << s.two_node_regions << " with 2 nodes, " << s.one_node_regions << " with 1 node, "
-              << s.no_node_regions << " with none, " << s.regions_with_holes << " enclosing others\n";
+    std::cout << "  bad regions: " << s.two_node_regions << " with 2 nodes, " << s.one_node_regions
+              << " with 1 node, " << s.no_node_regions << " with none, " << s.regions_with_holes
+              << " enclosing others\n";
 }
 
 std::string list_some(const json& a, size_t n) {

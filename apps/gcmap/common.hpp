@@ -32,8 +32,8 @@ void write_json(const std::string& path, const json& j);
 /// A path without its surface-format extension (and .gz).
 std::string strip_ext(const std::string& p);
 
-/// Runs `fn`; an InvalidInputError or TopologyError from it (validation, preparation: "non-manifold edge ...") is
-/// rethrown as the same type with "FILE: " in front, so that every message names the file.
+/// Runs `fn`; an InvalidInputError or TopologyError from it (validation, preparation: "non-manifold edge
+/// ...") is rethrown as the same type with "FILE: " in front, so that every message names the file.
 void naming_file(const std::string& file, const std::function<void()>& fn);
 
 /// What a data file holds, for commands that take any of the three.
@@ -46,7 +46,8 @@ struct Loaded {
   Labels labels;
   PreparedSurface prepared;
 };
-Loaded load_and_prepare(const std::string& surf, const std::string& labels_path, const std::vector<std::string>& cut);
+Loaded load_and_prepare(const std::string& surf, const std::string& labels_path,
+                        const std::vector<std::string>& cut);
 
 void print_stats(const std::string& what, const ConnectivityStats& s);
 /// Up to n entries of a JSON string array, joined, with the count of the rest.

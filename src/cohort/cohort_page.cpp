@@ -12,7 +12,8 @@
 
 namespace gcmap {
 
-void write_cohort_page(const std::string& path, const Study& study, const std::string& out, const std::string& method) {
+void write_cohort_page(const std::string& path, const Study& study, const std::string& out,
+                       const std::string& method) {
   const StudySubject& ts = study.template_subject;
   auto file = [&](const char* key) {
     const auto it = ts.files.find(key);
@@ -41,7 +42,8 @@ void write_cohort_page(const std::string& path, const Study& study, const std::s
     const SubjectResult r = read_subject_result(p);
     if (r.data.rows() != nv || r.data.cols() != na)
       throw IoError(p + ": " + std::to_string(r.data.rows()) + " × " + std::to_string(r.data.cols()) +
-                    " values, the template has " + std::to_string(nv) + " vertices and " + std::to_string(na) + " attributes");
+                    " values, the template has " + std::to_string(nv) + " vertices and " +
+                    std::to_string(na) + " attributes");
     ++registered;
     row["status"] = "registered";
     for (size_t k = 0; k < diag.size() && k < r.diagnostics.size(); ++k)
@@ -54,8 +56,9 @@ void write_cohort_page(const std::string& path, const Study& study, const std::s
   HtmlPage page;
   page.title = "Cohort: template " + ts.id + ", " + std::to_string(registered) + " of " +
                std::to_string(study.subjects.size()) + " subjects registered (" + method + ")";
-  page.notes.push_back("The template in its atlas colours; the overlays are the mean, over the registered subjects, of "
-                       "each attribute carried onto the template's vertices (NaN where no subject has a value).");
+  page.notes.push_back(
+      "The template in its atlas colours; the overlays are the mean, over the registered subjects, of "
+      "each attribute carried onto the template's vertices (NaN where no subject has a value).");
   HtmlSurface hs{"template", &surface.mesh, {{"atlas", &labels}}, {}};
   // A few attributes, so that the page stays small (each overlay is 4 bytes per vertex before compression).
   for (const char* want : {"thickness", "curv", "sulc", "area", "mean_curvature", "curvedness"})
@@ -66,8 +69,12 @@ void write_cohort_page(const std::string& path, const Study& study, const std::s
       hs.overlays.push_back({"mean " + names[a], mean});
     }
   page.surfaces.push_back(std::move(hs));
-  page.tables.push_back({"Cohort", {{"template", ts.id}, {"method", method}, {"subjects", study.subjects.size()},
-                                    {"registered", registered}, {"store", out + "/cohort.h5"}}});
+  page.tables.push_back({"Cohort",
+                         {{"template", ts.id},
+                          {"method", method},
+                          {"subjects", study.subjects.size()},
+                          {"registered", registered},
+                          {"store", out + "/cohort.h5"}}});
   page.tables.push_back({"Subjects", {{"diagnostics", rows}}});
   write_html_page(path, page);
 }

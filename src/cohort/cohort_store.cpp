@@ -109,16 +109,20 @@ void write_strings(const Ctx& c, hid_t loc, const std::string& name, const std::
   const hsize_t n = v.size();
   Id space(c.check(H5Screate_simple(1, &n, nullptr), "create a dataspace"));
   Id type = string_type(c);
-  Id ds(c.check(H5Dcreate2(loc, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "create " + name));
+  Id ds(c.check(H5Dcreate2(loc, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                "create " + name));
   std::vector<const char*> p;
   for (const auto& s : v) p.push_back(s.c_str());
   if (n) c.check(H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, p.data()), "write strings", 0);
 }
 
 template <typename T>
-void write_array(const Ctx& c, hid_t loc, const std::string& name, hid_t type, const T* data, std::vector<hsize_t> dims) {
-  Id space(c.check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), "create a dataspace"));
-  Id ds(c.check(H5Dcreate2(loc, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "create " + name));
+void write_array(const Ctx& c, hid_t loc, const std::string& name, hid_t type, const T* data,
+                 std::vector<hsize_t> dims) {
+  Id space(
+      c.check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), "create a dataspace"));
+  Id ds(c.check(H5Dcreate2(loc, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                "create " + name));
   hsize_t total = 1;
   for (auto d : dims) total *= d;
   if (total) c.check(H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), ("write " + name).c_str(), 0);
@@ -127,7 +131,8 @@ void write_array(const Ctx& c, hid_t loc, const std::string& name, hid_t type, c
 void write_string_attribute(const Ctx& c, hid_t loc, const char* name, const std::string& value) {
   Id type = string_type(c);
   Id space(c.check(H5Screate(H5S_SCALAR), "create a dataspace"));
-  Id a(c.check(H5Acreate2(loc, name, type, space, H5P_DEFAULT, H5P_DEFAULT), std::string("create attribute ") + name));
+  Id a(c.check(H5Acreate2(loc, name, type, space, H5P_DEFAULT, H5P_DEFAULT),
+               std::string("create attribute ") + name));
   const char* p = value.c_str();
   c.check(H5Awrite(a, type, &p), "write an attribute", 0);
 }
@@ -143,7 +148,8 @@ std::string read_string_attribute(const Ctx& c, hid_t loc, const char* name) {
 }
 
 Id create_group(const Ctx& c, hid_t loc, const char* name) {
-  return Id(c.check(H5Gcreate2(loc, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), std::string("create group ") + name));
+  return Id(c.check(H5Gcreate2(loc, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                    std::string("create group ") + name));
 }
 
 // The reader's checks: each failure names the file and the dataset.
@@ -185,17 +191,21 @@ struct Reader {
   std::vector<T> numeric(const std::string& name, hid_t type, std::vector<hsize_t> expect) const {
     Id ds = open(name);
     const std::vector<hsize_t> d = dims(ds, name);
-    if (d.size() != expect.size()) fail(name + " has " + std::to_string(d.size()) + " dimensions, expected " + std::to_string(expect.size()));
+    if (d.size() != expect.size())
+      fail(name + " has " + std::to_string(d.size()) + " dimensions, expected " +
+           std::to_string(expect.size()));
     size_t total = 1;
     for (size_t i = 0; i < d.size(); ++i) {
       if (expect[i] && d[i] != expect[i])
-        fail(name + " has " + std::to_string(d[i]) + " entries along dimension " + std::to_string(i) + ", expected " + std::to_string(expect[i]));
+        fail(name + " has " + std::to_string(d[i]) + " entries along dimension " + std::to_string(i) +
+             ", expected " + std::to_string(expect[i]));
       if (d[i] > (1ULL << 31)) fail(name + " is implausibly large");
       total *= d[i];
     }
     if (total > (1ULL << 30)) fail(name + " is implausibly large");
     std::vector<T> out(total);
-    if (total && H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0) fail("cannot read " + name);
+    if (total && H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
+      fail("cannot read " + name);
     return out;
   }
 
@@ -210,7 +220,8 @@ struct Reader {
   std::vector<std::string> strings(const std::string& name, hsize_t expect) const {
     Id ds = open(name);
     const auto d = dims(ds, name);
-    if (d.size() != 1 || (expect && d[0] != expect)) fail(name + " should hold " + std::to_string(expect) + " strings");
+    if (d.size() != 1 || (expect && d[0] != expect))
+      fail(name + " should hold " + std::to_string(expect) + " strings");
     if (d[0] > (1ULL << 26)) fail(name + " is implausibly large");
     Id ft(H5Dget_type(ds));
     if (H5Tget_class(ft) != H5T_STRING) fail(name + " does not hold strings");
@@ -297,7 +308,8 @@ int CohortStore::attribute(const std::string& name) const {
 }
 
 const std::vector<std::string>& cohort_diagnostic_names() {
-  static const std::vector<std::string> n = {"flipped_faces", "dice", "refinement_steps", "seconds", "truth_error_mean"};
+  static const std::vector<std::string> n = {"flipped_faces", "dice", "refinement_steps", "seconds",
+                                             "truth_error_mean"};
   return n;
 }
 
@@ -324,12 +336,14 @@ CohortStoreWriter::CohortStoreWriter(const std::string& path, const CohortStoreH
   m.A = h.attributes.size();
   m.written.assign(m.S, 0);
   if (h.groups.size() != m.S) throw InvalidInputError(path + ": one group per subject expected");
-  if (h.template_labels.ids.size() != static_cast<long>(m.V)) throw InvalidInputError(path + ": one template label per vertex expected");
+  if (h.template_labels.ids.size() != static_cast<long>(m.V))
+    throw InvalidInputError(path + ": one template label per vertex expected");
   m.file = Id(c.check(H5Fcreate(m.tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "create the file"));
   {
     const int version = 1;
     Id space(c.check(H5Screate(H5S_SCALAR), "create a dataspace"));
-    Id a(c.check(H5Acreate2(m.file, "gcmap_cohort_version", H5T_STD_I32LE, space, H5P_DEFAULT, H5P_DEFAULT), "create the version"));
+    Id a(c.check(H5Acreate2(m.file, "gcmap_cohort_version", H5T_STD_I32LE, space, H5P_DEFAULT, H5P_DEFAULT),
+                 "create the version"));
     c.check(H5Awrite(a, H5T_NATIVE_INT, &version), "write the version", 0);
   }
   {
@@ -362,7 +376,8 @@ CohortStoreWriter::CohortStoreWriter(const std::string& path, const CohortStoreH
         throw InvalidInputError(path + ": covariate name '" + name.substr(0, 40) +
                                 (name.size() > 40 ? "..." : "") +
                                 "' cannot name a dataset (empty, over 255 bytes, or with '/')");
-      if (values.size() != m.S) throw InvalidInputError(path + ": covariate " + name + " needs one value per subject");
+      if (values.size() != m.S)
+        throw InvalidInputError(path + ": covariate " + name + " needs one value per subject");
       write_array(c, cg, name, H5T_NATIVE_DOUBLE, values.data(), {m.S});
     }
     const std::vector<int> zeros(m.S, 0);
@@ -380,15 +395,18 @@ CohortStoreWriter::CohortStoreWriter(const std::string& path, const CohortStoreH
     }
   }
   {
-    const hsize_t dims[3] = {m.S, m.V, m.A}, chunk[3] = {1, std::max<hsize_t>(m.V, 1), std::max<hsize_t>(m.A, 1)};
+    const hsize_t dims[3] = {m.S, m.V, m.A},
+                  chunk[3] = {1, std::max<hsize_t>(m.V, 1), std::max<hsize_t>(m.A, 1)};
     Id space(c.check(H5Screate_simple(3, dims, nullptr), "create a dataspace"));
     Id plist(c.check(H5Pcreate(H5P_DATASET_CREATE), "make a property list"));
     if (m.S && m.V && m.A) c.check(H5Pset_chunk(plist, 3, chunk), "set the chunk shape", 0);
     const float fill = std::numeric_limits<float>::quiet_NaN();
     c.check(H5Pset_fill_value(plist, H5T_NATIVE_FLOAT, &fill), "set the fill value", 0);
-    // Rows are written whole (one chunk each): never write the fill first; commit() writes NaN rows for the rest.
+    // Rows are written whole (one chunk each): never write the fill first; commit() writes NaN rows for the
+    // rest.
     c.check(H5Pset_fill_time(plist, H5D_FILL_TIME_NEVER), "set the fill time", 0);
-    m.data = Id(c.check(H5Dcreate2(m.file, "data", H5T_IEEE_F32LE, space, H5P_DEFAULT, plist, H5P_DEFAULT), "create /data"));
+    m.data = Id(c.check(H5Dcreate2(m.file, "data", H5T_IEEE_F32LE, space, H5P_DEFAULT, plist, H5P_DEFAULT),
+                        "create /data"));
   }
 }
 
@@ -403,10 +421,12 @@ void CohortStoreWriter::write_subject(int row, const SubjectResult& r) {
   std::lock_guard<std::mutex> lock(h5_lock());
   Impl& m = *impl_;
   const Ctx& c = m.ctx;
-  if (row < 0 || static_cast<hsize_t>(row) >= m.S) throw InvalidInputError(m.path + ": subject row " + std::to_string(row) + " out of range");
+  if (row < 0 || static_cast<hsize_t>(row) >= m.S)
+    throw InvalidInputError(m.path + ": subject row " + std::to_string(row) + " out of range");
   if (static_cast<hsize_t>(r.data.rows()) != m.V || static_cast<hsize_t>(r.data.cols()) != m.A)
     throw InvalidInputError(m.path + ": subject " + r.id + " has " + std::to_string(r.data.rows()) + "×" +
-                            std::to_string(r.data.cols()) + " values, the store " + std::to_string(m.V) + "×" + std::to_string(m.A));
+                            std::to_string(r.data.cols()) + " values, the store " + std::to_string(m.V) +
+                            "×" + std::to_string(m.A));
   if (r.diagnostics.size() != cohort_diagnostic_names().size())
     throw InvalidInputError(m.path + ": subject " + r.id + ": wrong number of diagnostics");
   auto select_row = [&](hid_t ds, int rank, const hsize_t* count) {
@@ -428,7 +448,8 @@ void CohortStoreWriter::write_subject(int row, const SubjectResult& r) {
   Id ms(c.check(H5Screate_simple(1, &one, nullptr), "create a dataspace"));
   for (size_t i = 0; i < m.diag.size(); ++i) {
     Id fs = select_row(m.diag[i], 1, &one);
-    c.check(H5Dwrite(m.diag[i], H5T_NATIVE_DOUBLE, ms, fs, H5P_DEFAULT, &r.diagnostics[i]), "write diagnostics", 0);
+    c.check(H5Dwrite(m.diag[i], H5T_NATIVE_DOUBLE, ms, fs, H5P_DEFAULT, &r.diagnostics[i]),
+            "write diagnostics", 0);
   }
   {
     Id fs = select_row(m.hash, 1, &one);
@@ -447,7 +468,8 @@ void CohortStoreWriter::commit() {
   std::lock_guard<std::mutex> lock(h5_lock());
   Impl& m = *impl_;
   {
-    // Rows never written (failed or missing subjects) are NaN explicitly (the fill value is not written, see above).
+    // Rows never written (failed or missing subjects) are NaN explicitly (the fill value is not written, see
+    // above).
     const Ctx& c = m.ctx;
     std::vector<float> nan;
     for (hsize_t row = 0; row < m.S; ++row) {
@@ -499,21 +521,25 @@ CohortStore read_cohort_store(const std::string& path) {
   CohortStore c;
   const hsize_t V = r.length("/template/vertices");
   const auto vx = r.numeric<double>("/template/vertices", H5T_NATIVE_DOUBLE, {V, 3});
-  c.template_mesh.V = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(vx.data(), static_cast<Eigen::Index>(V), 3);
+  c.template_mesh.V = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(
+      vx.data(), static_cast<Eigen::Index>(V), 3);
   const hsize_t F = r.length("/template/faces");
   const auto fx = r.numeric<int>("/template/faces", H5T_NATIVE_INT, {F, 3});
-  c.template_mesh.F = Eigen::Map<const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>>(fx.data(), static_cast<Eigen::Index>(F), 3);
+  c.template_mesh.F = Eigen::Map<const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>>(
+      fx.data(), static_cast<Eigen::Index>(F), 3);
   const Eigen::MatrixX3i& faces = c.template_mesh.F;
   for (Eigen::Index f = 0; f < faces.rows(); ++f)
     for (int k = 0; k < 3; ++k)
       if (faces(f, k) < 0 || faces(f, k) >= static_cast<int>(V))
-        r.fail("/template/faces row " + std::to_string(f) + " names vertex " + std::to_string(faces(f, k)) + " of " + std::to_string(V));
+        r.fail("/template/faces row " + std::to_string(f) + " names vertex " + std::to_string(faces(f, k)) +
+               " of " + std::to_string(V));
   const auto lab = r.numeric<int>("/template/labels", H5T_NATIVE_INT, {V});
   c.template_labels.ids = Eigen::Map<const Eigen::VectorXi>(lab.data(), static_cast<Eigen::Index>(V));
   if (r.exists("/template/label_ids")) {
     const auto ids = r.numeric<int>("/template/label_ids", H5T_NATIVE_INT, {0});
     const auto names = r.strings("/template/label_names", ids.size());
-    for (size_t k = 0; k < ids.size(); ++k) c.template_labels.table.entries.push_back(make_label_entry(ids[k], names[k]));
+    for (size_t k = 0; k < ids.size(); ++k)
+      c.template_labels.table.entries.push_back(make_label_entry(ids[k], names[k]));
   }
   c.template_name = r.template_name();
   c.attributes = r.strings("/attributes/names", 0);
@@ -546,22 +572,29 @@ CohortStore read_cohort_store(const std::string& path) {
   for (hsize_t s = 0; s < S; ++s) {
     const hsize_t start[3] = {s, 0, 0};
     H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, nullptr, count, nullptr);
-    if (H5Dread(ds, H5T_NATIVE_FLOAT, ms, fs, H5P_DEFAULT, row.data()) < 0) r.fail("cannot read /data of subject " + c.subject_ids[s]);
+    if (H5Dread(ds, H5T_NATIVE_FLOAT, ms, fs, H5P_DEFAULT, row.data()) < 0)
+      r.fail("cannot read /data of subject " + c.subject_ids[s]);
     for (hsize_t v = 0; v < V; ++v)
-      for (hsize_t a = 0; a < A; ++a) c.data[a](static_cast<Eigen::Index>(s), static_cast<Eigen::Index>(v)) = row[v * A + a];
+      for (hsize_t a = 0; a < A; ++a)
+        c.data[a](static_cast<Eigen::Index>(s), static_cast<Eigen::Index>(v)) = row[v * A + a];
   }
   return c;
 }
 
 void write_cohort_store(const std::string& path, const CohortStore& c) {
   const int S = c.subjects(), V = c.vertices(), A = static_cast<int>(c.attributes.size());
-  if (c.data.size() != static_cast<size_t>(A)) throw InvalidInputError(path + ": one data matrix per attribute expected");
+  if (c.data.size() != static_cast<size_t>(A))
+    throw InvalidInputError(path + ": one data matrix per attribute expected");
   for (const auto& m : c.data)
-    if (m.rows() != S || m.cols() != V) throw InvalidInputError(path + ": data matrices must be subjects × template vertices");
-  if (c.status.size() && c.status.size() != S) throw InvalidInputError(path + ": one status per subject expected");
-  if (!c.hashes.empty() && c.hashes.size() != static_cast<size_t>(S)) throw InvalidInputError(path + ": one hash per subject expected");
+    if (m.rows() != S || m.cols() != V)
+      throw InvalidInputError(path + ": data matrices must be subjects × template vertices");
+  if (c.status.size() && c.status.size() != S)
+    throw InvalidInputError(path + ": one status per subject expected");
+  if (!c.hashes.empty() && c.hashes.size() != static_cast<size_t>(S))
+    throw InvalidInputError(path + ": one hash per subject expected");
   for (const auto& [name, values] : c.diagnostics)
-    if (values.size() != static_cast<size_t>(S)) throw InvalidInputError(path + ": diagnostic " + name + " needs one value per subject");
+    if (values.size() != static_cast<size_t>(S))
+      throw InvalidInputError(path + ": diagnostic " + name + " needs one value per subject");
   CohortStoreWriter w(path, c);
   SubjectResult r;
   r.data.resize(V, A);
@@ -573,7 +606,8 @@ void write_cohort_store(const std::string& path, const CohortStore& c) {
     r.diagnostics.clear();
     for (const auto& n : cohort_diagnostic_names()) {
       const auto it = c.diagnostics.find(n);
-      r.diagnostics.push_back(it == c.diagnostics.end() ? std::numeric_limits<double>::quiet_NaN() : it->second[static_cast<size_t>(s)]);
+      r.diagnostics.push_back(it == c.diagnostics.end() ? std::numeric_limits<double>::quiet_NaN()
+                                                        : it->second[static_cast<size_t>(s)]);
     }
     w.write_subject(s, r);
   }
@@ -591,11 +625,14 @@ void write_subject_result(const std::string& path, const SubjectResult& r) {
       write_string_attribute(c, file, "id", r.id);
       write_string_attribute(c, file, "hash", r.hash);
       const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> d = r.data;
-      write_array(c, file, "data", H5T_IEEE_F32LE, d.data(), {static_cast<hsize_t>(d.rows()), static_cast<hsize_t>(d.cols())});
+      write_array(c, file, "data", H5T_IEEE_F32LE, d.data(),
+                  {static_cast<hsize_t>(d.rows()), static_cast<hsize_t>(d.cols())});
       Id g = create_group(c, file, "diagnostics");
       const auto& names = cohort_diagnostic_names();
-      if (r.diagnostics.size() != names.size()) throw InvalidInputError(path + ": wrong number of diagnostics");
-      for (size_t i = 0; i < names.size(); ++i) write_array(c, g, names[i], H5T_NATIVE_DOUBLE, &r.diagnostics[i], {1});
+      if (r.diagnostics.size() != names.size())
+        throw InvalidInputError(path + ": wrong number of diagnostics");
+      for (size_t i = 0; i < names.size(); ++i)
+        write_array(c, g, names[i], H5T_NATIVE_DOUBLE, &r.diagnostics[i], {1});
       if (H5Fclose(file.id) < 0) {
         file.id = -1;
         const std::string why = h5_reason();
@@ -630,7 +667,8 @@ SubjectResult read_subject_result(const std::string& path) {
     if (dims[0] > (1u << 28) || dims[1] > 4096 || dims[0] * dims[1] > (1ull << 32))
       throw IoError(path + ": /data has an implausible shape");
     Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> d(dims[0], dims[1]);
-    if (d.size()) c.check(H5Dread(ds, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, d.data()), "read /data", 0);
+    if (d.size())
+      c.check(H5Dread(ds, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, d.data()), "read /data", 0);
     r.data = d;
   }
   for (const auto& n : cohort_diagnostic_names()) {

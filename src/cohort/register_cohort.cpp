@@ -62,8 +62,8 @@ const std::string& need(const StudySubject& s, const char* key) {
 }
 
 std::string options_string(const CohortRegisterOptions& o) {
-  std::string s = std::string("gcmap-cohort-2|") + cohort_method_name(o.method) + "|relax=" + std::to_string(o.relax_range) +
-                  "|gifti=" + (o.gifti ? "1" : "0") + "|cut=";
+  std::string s = std::string("gcmap-cohort-2|") + cohort_method_name(o.method) +
+                  "|relax=" + std::to_string(o.relax_range) + "|gifti=" + (o.gifti ? "1" : "0") + "|cut=";
   for (const auto& c : o.cut) s += c + ",";
   if (!o.align.empty()) {  // absent when off, so that earlier stores keep their hash
     s += "|align=";
@@ -78,10 +78,14 @@ Eigen::Matrix<unsigned char, Eigen::Dynamic, 3> ramp(const Eigen::VectorXd& x, d
   static const double a[5][3] = {{68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}};
   Eigen::Matrix<unsigned char, Eigen::Dynamic, 3> c(x.size(), 3);
   for (int v = 0; v < x.size(); ++v) {
-    if (!std::isfinite(x[v])) { c.row(v) << 150, 150, 150; continue; }
+    if (!std::isfinite(x[v])) {
+      c.row(v) << 150, 150, 150;
+      continue;
+    }
     const double t = std::clamp((x[v] - lo) / std::max(hi - lo, 1e-12), 0.0, 1.0) * 4;
     const int i = std::min(3, static_cast<int>(t));
-    for (int k = 0; k < 3; ++k) c(v, k) = static_cast<unsigned char>(std::lround(a[i][k] + (t - i) * (a[i + 1][k] - a[i][k])));
+    for (int k = 0; k < 3; ++k)
+      c(v, k) = static_cast<unsigned char>(std::lround(a[i][k] + (t - i) * (a[i + 1][k] - a[i][k])));
   }
   return c;
 }
@@ -161,9 +165,12 @@ void check_cohort_outputs(const Study& study, const std::string& out, const Coho
 
 const char* cohort_method_name(CohortMethod m) {
   switch (m) {
-    case CohortMethod::Intrinsic: return "intrinsic";
-    case CohortMethod::Sphere: return "sphere";
-    case CohortMethod::Disk: return "disk";
+    case CohortMethod::Intrinsic:
+      return "intrinsic";
+    case CohortMethod::Sphere:
+      return "sphere";
+    case CohortMethod::Disk:
+      return "disk";
   }
   return "?";
 }
@@ -175,7 +182,9 @@ CohortMethod parse_cohort_method(const std::string& n) {
   throw InvalidInputError("unknown cohort method '" + n + "' (intrinsic, sphere or disk)");
 }
 
-std::string subject_result_path(const std::string& out, const std::string& id) { return out + "/subjects/" + id + "/result.h5"; }
+std::string subject_result_path(const std::string& out, const std::string& id) {
+  return out + "/subjects/" + id + "/result.h5";
+}
 
 CohortTemplate load_template(const StudySubject& s, const CohortRegisterOptions& o) {
   CohortTemplate t;
@@ -187,12 +196,14 @@ CohortTemplate load_template(const StudySubject& s, const CohortRegisterOptions&
     po.cut = o.cut;
     if (o.method != CohortMethod::Sphere) {
       t.prepared = prepare_labeled_surface(t.input.mesh, t.labels, po);
-      t.graph = extract_atlas_graph(t.prepared.surface.mesh, Topology(t.prepared.surface.mesh), t.prepared.surface.face_labels);
+      t.graph = extract_atlas_graph(t.prepared.surface.mesh, Topology(t.prepared.surface.mesh),
+                                    t.prepared.surface.face_labels);
     }
     if (auto it = s.files.find("sphere"); it != s.files.end()) {
       t.sphere = io::read_surface(it->second).mesh;
       if (t.sphere->num_vertices() != t.input.mesh.num_vertices())
-        throw InvalidInputError(it->second + ": " + std::to_string(t.sphere->num_vertices()) + " vertices, the white surface has " +
+        throw InvalidInputError(it->second + ": " + std::to_string(t.sphere->num_vertices()) +
+                                " vertices, the white surface has " +
                                 std::to_string(t.input.mesh.num_vertices()));
     }
     if (o.method == CohortMethod::Sphere) need(s, "sphere.reg");
@@ -218,8 +229,10 @@ std::string subject_hash(const CohortTemplate& t, const StudySubject& s, const C
   for (const auto& [k, p] : s.files) {
     std::error_code ec;
     h.add(k);
-    if (fs::is_regular_file(p, ec)) h.add(io::read_file_bytes(p));
-    else h.add("(missing)");
+    if (fs::is_regular_file(p, ec))
+      h.add(io::read_file_bytes(p));
+    else
+      h.add("(missing)");
   }
   return h.hex();
 }
@@ -234,8 +247,9 @@ SubjectResult register_subject(const CohortTemplate& t, const StudySubject& s, c
     const io::SurfaceFile white = io::read_surface(need(s, "white"));
     const int nv = white.mesh.num_vertices(), ntv = t.input.mesh.num_vertices();
     const Labels labels = io::read_labels(need(s, "labels"), nv);
-    // What does not depend on the registration (the subject's attributes and, for a synthetic subject, where its
-    // true correspondence puts the template's vertices) runs alongside it when the subject has a second thread.
+    // What does not depend on the registration (the subject's attributes and, for a synthetic subject, where
+    // its true correspondence puts the template's vertices) runs alongside it when the subject has a second
+    // thread.
     struct SideWork {
       Eigen::MatrixXd attrs;
       std::optional<Correspondence> truth;
@@ -249,8 +263,9 @@ SubjectResult register_subject(const CohortTemplate& t, const StudySubject& s, c
         auto it = s.files.find(k);
         if (it == s.files.end()) continue;
         Mesh m = io::read_surface(it->second).mesh;
-        if (m.num_vertices() != nv) throw InvalidInputError(it->second + ": " + std::to_string(m.num_vertices()) +
-                                                            " vertices, the white surface has " + std::to_string(nv));
+        if (m.num_vertices() != nv)
+          throw InvalidInputError(it->second + ": " + std::to_string(m.num_vertices()) +
+                                  " vertices, the white surface has " + std::to_string(nv));
         (std::string(k) == "pial" ? shape.pial : shape.smoothwm) = std::move(m);
       }
       for (const char* k : {"thickness", "area", "area.pial", "area.mid", "curv", "sulc", "volume"}) {
@@ -258,9 +273,9 @@ SubjectResult register_subject(const CohortTemplate& t, const StudySubject& s, c
         if (it != s.files.end()) shape.files[k] = io::read_values(it->second, nv);
       }
       w.attrs = subject_attributes(shape);
-      // The subject's medial wall carries no cortical measure (FreeSurfer writes 0 there): NaN, and each template
-      // vertex interpolates over the corners that have a value (weights renormalised), so that the rim of the template's
-      // cortex is not pulled towards 0.
+      // The subject's medial wall carries no cortical measure (FreeSurfer writes 0 there): NaN, and each
+      // template vertex interpolates over the corners that have a value (weights renormalised), so that the
+      // rim of the template's cortex is not pulled towards 0.
       {
         PrepareOptions po;
         po.cut = o.cut;
@@ -268,8 +283,8 @@ SubjectResult register_subject(const CohortTemplate& t, const StudySubject& s, c
         for (int v = 0; v < nv; ++v)
           if (cut.count(labels.ids[v])) w.attrs.row(v).setConstant(kNaN);
       }
-      // Distance to the truth (synthetic subjects of a `synth --cohort` base template): the true image of template
-      // vertex v is where the subject's true base parameter equals v's sphere position.
+      // Distance to the truth (synthetic subjects of a `synth --cohort` base template): the true image of
+      // template vertex v is where the subject's true base parameter equals v's sphere position.
       auto truth = s.files.find("truth");
       if (truth != s.files.end() && t.subject.id == "base" && t.sphere) {
         const io::CsvTable tt = io::parse_csv(io::read_file_bytes(truth->second), truth->second);
@@ -281,23 +296,28 @@ SubjectResult register_subject(const CohortTemplate& t, const StudySubject& s, c
       }
       return w;
     };
-    const int threads = o.threads_per_subject > 0 ? o.threads_per_subject
-                                                  : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    const int threads = o.threads_per_subject > 0
+                            ? o.threads_per_subject
+                            : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     std::future<SideWork> side_future;
     if (threads > 1) side_future = std::async(std::launch::async, side_work);
     Correspondence corr;
     double flipped = kNaN, steps = kNaN;
     if (o.method == CohortMethod::Sphere) {
-      const Mesh ts = io::read_surface(need(t.subject, "sphere.reg")).mesh, ss = io::read_surface(need(s, "sphere.reg")).mesh;
-      if (ts.num_vertices() != ntv) throw InvalidInputError(need(t.subject, "sphere.reg") + ": not the template's vertices");
-      if (ss.num_vertices() != nv) throw InvalidInputError(need(s, "sphere.reg") + ": not the white surface's vertices");
+      const Mesh ts = io::read_surface(need(t.subject, "sphere.reg")).mesh,
+                 ss = io::read_surface(need(s, "sphere.reg")).mesh;
+      if (ts.num_vertices() != ntv)
+        throw InvalidInputError(need(t.subject, "sphere.reg") + ": not the template's vertices");
+      if (ss.num_vertices() != nv)
+        throw InvalidInputError(need(s, "sphere.reg") + ": not the white surface's vertices");
       corr = sphere_correspondence(ts, ss);
     } else {
       PrepareOptions po;
       po.cut = o.cut;
-      // The pipeline of 'gcmap register' (register_pair: refinement when needed, both sides relaxed), from the
-      // template prepared once; its graph too is extracted once (load_template). Labels in parts are found for
-      // this pair as 'gcmap register' finds them; the template is prepared again only when its own labels change.
+      // The pipeline of 'gcmap register' (register_pair: refinement when needed, both sides relaxed), from
+      // the template prepared once; its graph too is extracted once (load_template). Labels in parts are
+      // found for this pair as 'gcmap register' finds them; the template is prepared again only when its own
+      // labels change.
       LabelParts parts;
       if (o.method != CohortMethod::Disk) {
         LabelPartOptions lo;
@@ -312,11 +332,13 @@ SubjectResult register_subject(const CohortTemplate& t, const StudySubject& s, c
       pair.map.threads = threads;
       pair.source_graph = template_changed ? nullptr : &*t.graph;
       pair.source_name = "the template", pair.target_name = need(s, "labels");
-      const PairRegistration pr =
-          register_pair(template_changed ? prepare_labeled_surface(t.input.mesh, parts.source, po) : t.prepared,
-                        prepare_labeled_surface(white.mesh, subject_changed ? parts.target : labels, po), pair);
+      const PairRegistration pr = register_pair(
+          template_changed ? prepare_labeled_surface(t.input.mesh, parts.source, po) : t.prepared,
+          prepare_labeled_surface(white.mesh, subject_changed ? parts.target : labels, po), pair);
       const Registration& r = pr.registration;
-      steps = pr.refinement ? pr.refinement->contracted_a + pr.refinement->contracted_b + pr.refinement->split_regions : 0;
+      steps = pr.refinement
+                  ? pr.refinement->contracted_a + pr.refinement->contracted_b + pr.refinement->split_regions
+                  : 0;
       flipped = r.h_checks.flipped;
       corr = input_correspondence(r, ntv, white.mesh);
     }
@@ -346,7 +368,8 @@ SubjectResult register_subject(const CohortTemplate& t, const StudySubject& s, c
     res.data.resize(ntv, A);
     res.data.leftCols(A - 1) = carried.cast<float>();
     for (int v = 0; v < ntv; ++v)
-      res.data(v, A - 1) = corr.is_mapped(v) ? static_cast<float>(region[v]) : std::numeric_limits<float>::quiet_NaN();
+      res.data(v, A - 1) =
+          corr.is_mapped(v) ? static_cast<float>(region[v]) : std::numeric_limits<float>::quiet_NaN();
     // Dice of the template's labels and the carried ones, leaving out the medial wall.
     std::vector<int> ignore{kUnlabeled};
     for (int l : t.prepared.report.cut_labels) ignore.push_back(l);
@@ -379,8 +402,8 @@ SubjectResult register_subject(const CohortTemplate& t, const StudySubject& s, c
     io::write_correspondence(dir + "/correspondence.gcmcorr", corr);
     if (o.gifti)
       for (int a = 0; a < A; ++a)
-        io::write_values(dir + "/" + cohort_attribute_names()[a] + ".shape.gii", res.data.col(a).cast<double>(),
-                         cohort_attribute_names()[a]);
+        io::write_values(dir + "/" + cohort_attribute_names()[a] + ".shape.gii",
+                         res.data.col(a).cast<double>(), cohort_attribute_names()[a]);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     res.diagnostics = {flipped, d.overall, steps, seconds, truth_error};
     write_subject_result(subject_result_path(out, s.id), res);
@@ -406,7 +429,8 @@ int gather_cohort(const Study& study, const CohortTemplate& t, const CohortRegis
   }
   CohortStoreWriter w(out + "/cohort.h5", h);
   int filled = 0;
-  // Per template vertex: the cohort's mean and SD of thickness (Welford; memory independent of the subject count).
+  // Per template vertex: the cohort's mean and SD of thickness (Welford; memory independent of the subject
+  // count).
   const int V = t.input.mesh.num_vertices(), tcol = 0;
   Eigen::VectorXd mean = Eigen::VectorXd::Zero(V), m2 = Eigen::VectorXd::Zero(V);
   Eigen::VectorXi count = Eigen::VectorXi::Zero(V);
@@ -452,7 +476,8 @@ int gather_cohort(const Study& study, const CohortTemplate& t, const CohortRegis
     ro.height = 520;
     ro.draw_boundaries = false;
     ro.title = "cohort of " + std::to_string(filled) + " subjects on the template " + t.subject.id;
-    render_surfaces_png(out + "/cohort_thickness.png", {{&t.input.mesh, &cm, a}, {&t.input.mesh, &cs, b}}, ro);
+    render_surfaces_png(out + "/cohort_thickness.png", {{&t.input.mesh, &cm, a}, {&t.input.mesh, &cs, b}},
+                        ro);
   }
   return filled;
 }
@@ -460,11 +485,14 @@ int gather_cohort(const Study& study, const CohortTemplate& t, const CohortRegis
 nlohmann::json cohort_run_report_json(const CohortRunReport& r, CohortMethod method) {
   nlohmann::json f = nlohmann::json::array();
   for (const auto& [id, why] : r.failures) f.push_back({{"subject", id}, {"error", why}});
-  return {{"store", r.store}, {"method", cohort_method_name(method)}, {"subjects", r.subjects}, {"done", r.done},
-          {"skipped", r.skipped}, {"failed", r.failed}, {"failures", f}, {"seconds", {{"total", r.seconds}}}};
+  return {{"store", r.store},       {"method", cohort_method_name(method)},
+          {"subjects", r.subjects}, {"done", r.done},
+          {"skipped", r.skipped},   {"failed", r.failed},
+          {"failures", f},          {"seconds", {{"total", r.seconds}}}};
 }
 
-CohortRunReport register_cohort(const Study& study, const CohortRegisterOptions& o0, const std::string& out, int threads,
+CohortRunReport register_cohort(const Study& study, const CohortRegisterOptions& o0, const std::string& out,
+                                int threads,
                                 const std::function<void(int, int, const std::string&)>& progress) {
   // The machine's threads are shared among the subjects registered at once.
   const int n = std::max(1, std::min<int>(threads, static_cast<int>(study.subjects.size())));
@@ -499,8 +527,10 @@ CohortRunReport register_cohort(const Study& study, const CohortRegisterOptions&
         const std::string p = subject_result_path(out, s.id);
         const std::string h = subject_hash(t, s, o);
         hashes[i] = h;
-        if (subject_result_hash(p) == h) skipped = true;
-        else register_subject(t, s, o, out, h);
+        if (subject_result_hash(p) == h)
+          skipped = true;
+        else
+          register_subject(t, s, o, out, h);
       } catch (const std::exception& e) {
         failure = e.what();
         std::string msg = failure;
@@ -512,9 +542,12 @@ CohortRunReport register_cohort(const Study& study, const CohortRegisterOptions&
       }
       std::lock_guard<std::mutex> lock(m);
       ++finished;
-      if (!failure.empty()) ++rep.failed, rep.failures.push_back({s.id, failure});
-      else if (skipped) ++rep.skipped;
-      else ++rep.done;
+      if (!failure.empty())
+        ++rep.failed, rep.failures.push_back({s.id, failure});
+      else if (skipped)
+        ++rep.skipped;
+      else
+        ++rep.done;
       ok[i] = failure.empty();
       if (progress) progress(finished, rep.subjects, failure.empty() ? "" : s.id + ": " + failure);
     }

@@ -21,8 +21,9 @@ bool is_file(const std::string& p) {
 }
 
 const std::vector<std::string>& file_keys() {
-  static const std::vector<std::string> k = {"white", "smoothwm", "pial", "sphere", "sphere.reg", "labels", "thickness", "area",
-                                             "area.pial", "area.mid", "curv", "sulc", "volume", "truth"};
+  static const std::vector<std::string> k = {"white",  "smoothwm",  "pial",   "sphere",    "sphere.reg",
+                                             "labels", "thickness", "area",   "area.pial", "area.mid",
+                                             "curv",   "sulc",      "volume", "truth"};
   return k;
 }
 
@@ -33,21 +34,32 @@ void find_subject_files(StudySubject& s, const StudyOptions& o) {
   for (const char* k : {"white", "smoothwm", "pial", "sphere", "sphere.reg"}) {
     if (s.files.count(k)) continue;
     for (const std::string& p : {surf + k, surf + k + ".surf.gii", surf + k + ".ply"})
-      if (is_file(p)) { s.files[k] = p; break; }
+      if (is_file(p)) {
+        s.files[k] = p;
+        break;
+      }
   }
   for (const char* k : {"thickness", "area", "area.pial", "area.mid", "curv", "sulc", "volume"}) {
     if (s.files.count(k)) continue;
     for (const std::string& p : {surf + k, surf + k + ".shape.gii"})
-      if (is_file(p)) { s.files[k] = p; break; }
+      if (is_file(p)) {
+        s.files[k] = p;
+        break;
+      }
   }
   if (!s.files.count("labels")) {
     const std::string l = s.dir + "/label/" + o.hemi + "." + o.labels;
     s.files["labels"] = l + ".annot";  // also the name in the error when none exists
     if (!is_file(l + ".annot"))
-      for (const char* ext : {".label.gii", ".csv"})  // GIfTI, or one label per vertex (what synth --format ply writes)
-        if (is_file(l + ext)) { s.files["labels"] = l + ext; break; }
+      for (const char* ext :
+           {".label.gii", ".csv"})  // GIfTI, or one label per vertex (what synth --format ply writes)
+        if (is_file(l + ext)) {
+          s.files["labels"] = l + ext;
+          break;
+        }
   }
-  if (!s.files.count("white")) s.files["white"] = surf + "white";  // missing: fails with this name when processed
+  if (!s.files.count("white"))
+    s.files["white"] = surf + "white";  // missing: fails with this name when processed
   if (!s.files.count("truth") && is_file(s.dir + "/truth.csv")) s.files["truth"] = s.dir + "/truth.csv";
 }
 
@@ -58,13 +70,17 @@ Study load_study(const std::string& path, const StudyOptions& o) {
   if (fs::is_directory(path, ec)) {
     st.root = path;
     for (const char* n : {"participants.tsv", "participants.csv"})
-      if (is_file(path + "/" + n)) { table_path = path + "/" + n; break; }
+      if (is_file(path + "/" + n)) {
+        table_path = path + "/" + n;
+        break;
+      }
   } else if (is_file(path)) {
     table_path = path;
     st.root = fs::path(path).parent_path().string();
     if (st.root.empty()) st.root = ".";
   } else {
-    throw IoError(path + ": no such study (a participants table, a folder with participants.tsv, or a SUBJECTS_DIR)");
+    throw IoError(
+        path + ": no such study (a participants table, a folder with participants.tsv, or a SUBJECTS_DIR)");
   }
   const std::string subjects_dir = o.subjects_dir.empty() ? st.root : o.subjects_dir;
   constexpr double nan = std::numeric_limits<double>::quiet_NaN();
@@ -94,7 +110,9 @@ Study load_study(const std::string& path, const StudyOptions& o) {
     }
     for (size_t c = 0; c < t.header.size(); ++c) {
       if (static_cast<int>(c) == cid || static_cast<int>(c) == cgroup) continue;
-      if (std::find(file_keys().begin(), file_keys().end(), t.header[c]) != file_keys().end() || t.header[c] == "dir") continue;
+      if (std::find(file_keys().begin(), file_keys().end(), t.header[c]) != file_keys().end() ||
+          t.header[c] == "dir")
+        continue;
       cov.push_back(static_cast<int>(c));
       st.covariate_names.push_back(t.header[c]);
     }
@@ -102,16 +120,20 @@ Study load_study(const std::string& path, const StudyOptions& o) {
     for (size_t r = 0; r < t.rows.size(); ++r) {
       StudySubject s;
       s.id = t.rows[r][cid];
-      if (s.id.empty()) throw IoError(table_path + ": line " + std::to_string(r + 2) + ": empty participant_id");
+      if (s.id.empty())
+        throw IoError(table_path + ": line " + std::to_string(r + 2) + ": empty participant_id");
       if (s.id.find_first_of("/\\") != std::string::npos || s.id == "." || s.id == "..")
-        throw IoError(table_path + ": line " + std::to_string(r + 2) + ": participant_id '" + s.id + "' is not a plain name");
+        throw IoError(table_path + ": line " + std::to_string(r + 2) + ": participant_id '" + s.id +
+                      "' is not a plain name");
       s.group = cgroup >= 0 ? t.rows[r][cgroup] : "";
       s.dir = cdir >= 0 && !t.rows[r][cdir].empty() ? t.rows[r][cdir] : subjects_dir + "/" + s.id;
       for (size_t i = 0; i < cov.size(); ++i) {
         const std::string& cell = t.rows[r][cov[i]];
         double x = nan;
-        if (cell == "M" || cell == "m" || cell == "male") x = 0;
-        else if (cell == "F" || cell == "f" || cell == "female") x = 1;
+        if (cell == "M" || cell == "m" || cell == "male")
+          x = 0;
+        else if (cell == "F" || cell == "f" || cell == "female")
+          x = 1;
         else if (!cell.empty() && cell != "n/a" && cell != "NA") {
           char* end = nullptr;
           const double v = std::strtod(cell.c_str(), &end);
@@ -135,7 +157,8 @@ Study load_study(const std::string& path, const StudyOptions& o) {
             " (no '/', '\\', '.' or '..'): outputs are written under OUT/subjects/<name>");
     if (names.empty()) {
       for (const auto& e : fs::directory_iterator(path, ec))
-        if (e.is_directory() && fs::is_directory(e.path() / "surf")) names.push_back(e.path().filename().string());
+        if (e.is_directory() && fs::is_directory(e.path() / "surf"))
+          names.push_back(e.path().filename().string());
       std::sort(names.begin(), names.end());
     }
     for (const auto& n : names) {
@@ -149,7 +172,8 @@ Study load_study(const std::string& path, const StudyOptions& o) {
   // Drop duplicate ids.
   for (size_t i = 0; i < st.subjects.size(); ++i)
     for (size_t j = 0; j < i; ++j)
-      if (st.subjects[i].id == st.subjects[j].id) throw IoError(path + ": participant '" + st.subjects[i].id + "' is listed twice");
+      if (st.subjects[i].id == st.subjects[j].id)
+        throw IoError(path + ": participant '" + st.subjects[i].id + "' is listed twice");
   // The template.
   std::string tid = o.template_id;
   if (tid.empty()) tid = fs::is_directory(subjects_dir + "/base/surf", ec) ? "base" : "";
@@ -157,14 +181,16 @@ Study load_study(const std::string& path, const StudyOptions& o) {
     if (st.subjects.empty()) throw IoError(path + ": the study lists no subjects");
     st.template_subject = st.subjects.front();
   } else {
-    auto it = std::find_if(st.subjects.begin(), st.subjects.end(), [&](const StudySubject& s) { return s.id == tid; });
+    auto it = std::find_if(st.subjects.begin(), st.subjects.end(),
+                           [&](const StudySubject& s) { return s.id == tid; });
     if (it != st.subjects.end()) {
       st.template_subject = *it;
     } else {
       st.template_subject.id = tid;
       st.template_subject.dir = fs::is_directory(tid, ec) ? tid : subjects_dir + "/" + tid;
       if (!fs::is_directory(st.template_subject.dir, ec))
-        throw IoError(path + ": template subject '" + tid + "' not found (no folder " + st.template_subject.dir + ")");
+        throw IoError(path + ": template subject '" + tid + "' not found (no folder " +
+                      st.template_subject.dir + ")");
       st.template_subject.id = fs::path(st.template_subject.dir).filename().string();
       find_subject_files(st.template_subject, o);
     }

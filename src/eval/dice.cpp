@@ -27,7 +27,8 @@ DiceResult dice_per_region(const Mesh& mesh, const Eigen::VectorXi& a, const Eig
     den += sa + sb;
   }
   for (const auto& [l, sb] : size_b)
-    if (!size_a.count(l) && std::find(ignore.begin(), ignore.end(), l) == ignore.end()) r.per_region[l] = 0, den += sb;
+    if (!size_a.count(l) && std::find(ignore.begin(), ignore.end(), l) == ignore.end())
+      r.per_region[l] = 0, den += sb;
   r.overall = den > 0 ? num / den : 0;
   double s = 0;
   for (const auto& [l, d] : r.per_region) s += d;

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <limits>
 #include <map>
-#include <set>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "gcmap/errors.hpp"
 #include "gcmap/prepare/face_labels.hpp"
@@ -12,22 +12,25 @@
 namespace gcmap {
 namespace {
 
-// Dice on the source faces between the source's labels and the target's labels carried back through target_vertex
-// (target label names looked up in the source table).
-DiceResult dice_through(const LabeledSurface& s, const std::vector<int>& target_vertex, const Labels& source_labels,
-                        const Labels& target_labels, const std::vector<std::string>& ignore_names) {
-  // A target label's source id (the source entry of the same name), looked up once per target id; the source ids
-  // that are no region, once per table entry.
+// Dice on the source faces between the source's labels and the target's labels carried back through
+// target_vertex (target label names looked up in the source table).
+DiceResult dice_through(const LabeledSurface& s, const std::vector<int>& target_vertex,
+                        const Labels& source_labels, const Labels& target_labels,
+                        const std::vector<std::string>& ignore_names) {
+  // A target label's source id (the source entry of the same name), looked up once per target id; the source
+  // ids that are no region, once per table entry.
   std::map<int, int> source_id_of;
   auto source_id = [&](int target_id) {
     auto [it, fresh] = source_id_of.try_emplace(target_id, kUnlabeled);
     if (fresh)
-      if (const LabelEntry* e = source_labels.table.find(target_labels.table.name_of(target_id))) it->second = e->id;
+      if (const LabelEntry* e = source_labels.table.find(target_labels.table.name_of(target_id)))
+        it->second = e->id;
     return it->second;
   };
   std::set<int> not_regions{kUnlabeled};
   for (const LabelEntry& e : source_labels.table.entries)
-    if (std::find(ignore_names.begin(), ignore_names.end(), e.name) != ignore_names.end()) not_regions.insert(e.id);
+    if (std::find(ignore_names.begin(), ignore_names.end(), e.name) != ignore_names.end())
+      not_regions.insert(e.id);
   const int n = s.mesh.num_vertices();
   Eigen::VectorXi src_ids(n), moved(n);
   for (int v = 0; v < n; ++v) {
@@ -35,13 +38,16 @@ DiceResult dice_through(const LabeledSurface& s, const std::vector<int>& target_
     const int t = target_vertex[v];
     moved[v] = t < 0 ? kUnlabeled : source_id(target_labels.ids[t]);
   }
-  Eigen::VectorXi fa = face_labels_from_vertices(s.mesh, src_ids), fb = face_labels_from_vertices(s.mesh, moved);
+  Eigen::VectorXi fa = face_labels_from_vertices(s.mesh, src_ids),
+                  fb = face_labels_from_vertices(s.mesh, moved);
   // Not regions: left out where the source has them, a miss where the target's label carried back is one.
   auto not_region = [&](int id) { return not_regions.count(id) > 0; };
   constexpr int kNotScored = std::numeric_limits<int>::min();
   for (int f = 0; f < fa.size(); ++f) {
-    if (not_region(fa[f])) fa[f] = fb[f] = kNotScored;
-    else if (not_region(fb[f])) fb[f] = kNotScored;
+    if (not_region(fa[f]))
+      fa[f] = fb[f] = kNotScored;
+    else if (not_region(fb[f]))
+      fb[f] = kNotScored;
   }
   return dice_per_region(s.mesh, fa, fb, {kNotScored});
 }
@@ -55,13 +61,15 @@ CorrespondenceScore score_correspondence(const ScoreReference& ref, const std::v
   const LabeledSurface& s = *ref.source;
   const int n = s.mesh.num_vertices();
   if (static_cast<int>(target_vertex.size()) != n || position.rows() != n)
-    throw InvalidInputError("score_correspondence: " + std::to_string(target_vertex.size()) + " target vertices and " +
-                            std::to_string(position.rows()) + " positions for " + std::to_string(n) + " source vertices");
+    throw InvalidInputError("score_correspondence: " + std::to_string(target_vertex.size()) +
+                            " target vertices and " + std::to_string(position.rows()) + " positions for " +
+                            std::to_string(n) + " source vertices");
   const int nt = static_cast<int>(ref.target_labels->ids.size());
   for (int v = 0; v < n; ++v)
     if (target_vertex[v] >= nt)
-      throw InvalidInputError("score_correspondence: source vertex " + std::to_string(v) + " lands on target vertex " +
-                              std::to_string(target_vertex[v]) + " of " + std::to_string(nt));
+      throw InvalidInputError("score_correspondence: source vertex " + std::to_string(v) +
+                              " lands on target vertex " + std::to_string(target_vertex[v]) + " of " +
+                              std::to_string(nt));
   CorrespondenceScore out;
   out.dice = dice_through(s, target_vertex, *ref.source_labels, *ref.target_labels, ref.ignore_names);
   if (ref.held_source && ref.held_target)
@@ -94,8 +102,9 @@ std::vector<int> nearest_target_input_vertices(const LabeledSurface& target, con
   return tv;
 }
 
-void sample_input_correspondence(const LabeledSurface& source, const Correspondence& c, const Mesh& target_input,
-                                 std::vector<int>& target_vertex, Eigen::MatrixX3d& position) {
+void sample_input_correspondence(const LabeledSurface& source, const Correspondence& c,
+                                 const Mesh& target_input, std::vector<int>& target_vertex,
+                                 Eigen::MatrixX3d& position) {
   const int n = source.mesh.num_vertices();
   target_vertex.assign(n, -1);
   position.setConstant(n, 3, std::numeric_limits<double>::quiet_NaN());
@@ -117,9 +126,12 @@ nlohmann::json dice_to_json(const DiceResult& d, const LabelTable& t) {
   return {{"overall", d.overall}, {"mean", d.mean}, {"per_region", per}};
 }
 
-nlohmann::json truth_error_to_json(const TruthError& e) { return {{"mean", e.mean}, {"max", e.max}, {"vertices", e.vertices}}; }
+nlohmann::json truth_error_to_json(const TruthError& e) {
+  return {{"mean", e.mean}, {"max", e.max}, {"vertices", e.vertices}};
+}
 
-nlohmann::json score_to_json(const CorrespondenceScore& s, const LabelTable& source_table, const LabelTable* held_table) {
+nlohmann::json score_to_json(const CorrespondenceScore& s, const LabelTable& source_table,
+                             const LabelTable* held_table) {
   nlohmann::json j = {{"dice", dice_to_json(s.dice, source_table)}};
   if (s.held_out) j["held_out_dice"] = dice_to_json(*s.held_out, held_table ? *held_table : source_table);
   if (s.truth) j["truth_error"] = truth_error_to_json(*s.truth);

@@ -11,11 +11,16 @@ namespace gcmap {
 
 const char* region_kind_name(RegionKind k) {
   switch (k) {
-    case RegionKind::Good: return "good";
-    case RegionKind::TwoNodes: return "two-edged (2 nodes)";
-    case RegionKind::OneNode: return "one node";
-    case RegionKind::NoNodes: return "no nodes (enclosed)";
-    case RegionKind::WithHoles: return "encloses other regions";
+    case RegionKind::Good:
+      return "good";
+    case RegionKind::TwoNodes:
+      return "two-edged (2 nodes)";
+    case RegionKind::OneNode:
+      return "one node";
+    case RegionKind::NoNodes:
+      return "no nodes (enclosed)";
+    case RegionKind::WithHoles:
+      return "encloses other regions";
   }
   return "?";
 }
@@ -28,7 +33,8 @@ int AtlasGraph::region_index(int label) const {
 
 std::string AtlasGraph::node_key(int n) const {
   std::string s;
-  for (int l : nodes[n].key) s += (s.empty() ? "" : ",") + (l == kOutsideRegion ? std::string("outside") : std::to_string(l));
+  for (int l : nodes[n].key)
+    s += (s.empty() ? "" : ",") + (l == kOutsideRegion ? std::string("outside") : std::to_string(l));
   return "{" + s + "}";
 }
 
@@ -70,7 +76,8 @@ AtlasGraph extract_atlas_graph(const Mesh& mesh, const Topology& t, const Eigen:
     e.right = c.chain_regions[i].second;
     e.from = g.node_of_vertex[e.vertices.front()];
     e.to = g.node_of_vertex[e.vertices.back()];
-    for (size_t k = 1; k < e.vertices.size(); ++k) e.length += (mesh.V.row(e.vertices[k]) - mesh.V.row(e.vertices[k - 1])).norm();
+    for (size_t k = 1; k < e.vertices.size(); ++k)
+      e.length += (mesh.V.row(e.vertices[k]) - mesh.V.row(e.vertices[k - 1])).norm();
     g.edges.push_back(std::move(e));
   }
   // Incident edges of each node in counter-clockwise order: order by the ring position of the first step.
@@ -131,8 +138,10 @@ AtlasGraph extract_atlas_graph(const Mesh& mesh, const Topology& t, const Eigen:
     for (int h = h0; !seen[h]; h = next_boundary(h)) {
       seen[h] = 1;
       cyc.push_back(t.tail(h));
-      if (t.twin(h) < 0) touches_outside = true;
-      else if (twin_face < 0) twin_face = Topology::face_of(t.twin(h));
+      if (t.twin(h) < 0)
+        touches_outside = true;
+      else if (twin_face < 0)
+        twin_face = Topology::face_of(t.twin(h));
     }
     cycles[r].push_back(std::move(cyc));
     cycle_on_mesh_boundary[r].push_back(touches_outside);
@@ -171,10 +180,14 @@ AtlasGraph extract_atlas_graph(const Mesh& mesh, const Topology& t, const Eigen:
     for (int v : reg.cycles[0])
       if (g.node_of_vertex[v] >= 0) reg.nodes.push_back(g.node_of_vertex[v]);
     const size_t n = reg.nodes.size();
-    if (reg.cycles.size() > 1) reg.kind = RegionKind::WithHoles;
-    else if (n == 0) reg.kind = RegionKind::NoNodes;
-    else if (n == 1) reg.kind = RegionKind::OneNode;
-    else if (n == 2) reg.kind = RegionKind::TwoNodes;
+    if (reg.cycles.size() > 1)
+      reg.kind = RegionKind::WithHoles;
+    else if (n == 0)
+      reg.kind = RegionKind::NoNodes;
+    else if (n == 1)
+      reg.kind = RegionKind::OneNode;
+    else if (n == 2)
+      reg.kind = RegionKind::TwoNodes;
   }
   for (int e = 0; e < static_cast<int>(g.edges.size()); ++e)
     for (int l : {g.edges[e].left, g.edges[e].right})
@@ -192,11 +205,20 @@ ConnectivityStats connectivity_stats(const AtlasGraph& g) {
     if (n.key.size() < 3) ++s.nodes_below_3_regions;
   }
   for (const auto& r : g.regions) switch (r.kind) {
-      case RegionKind::TwoNodes: ++s.two_node_regions; break;
-      case RegionKind::OneNode: ++s.one_node_regions; break;
-      case RegionKind::NoNodes: ++s.no_node_regions; break;
-      case RegionKind::WithHoles: ++s.regions_with_holes; break;
-      default: break;
+      case RegionKind::TwoNodes:
+        ++s.two_node_regions;
+        break;
+      case RegionKind::OneNode:
+        ++s.one_node_regions;
+        break;
+      case RegionKind::NoNodes:
+        ++s.no_node_regions;
+        break;
+      case RegionKind::WithHoles:
+        ++s.regions_with_holes;
+        break;
+      default:
+        break;
     }
   return s;
 }
@@ -209,27 +231,51 @@ nlohmann::json graph_to_json(const AtlasGraph& g, const Mesh& mesh, const LabelT
     const auto& n = g.nodes[i];
     json key = json::array();
     for (int l : n.key) key.push_back(name(l));
-    nodes.push_back({{"id", i}, {"vertex", n.vertex}, {"boundary", n.boundary}, {"edges", n.edges}, {"key", key},
+    nodes.push_back({{"id", i},
+                     {"vertex", n.vertex},
+                     {"boundary", n.boundary},
+                     {"edges", n.edges},
+                     {"key", key},
                      {"position", {mesh.V(n.vertex, 0), mesh.V(n.vertex, 1), mesh.V(n.vertex, 2)}}});
   }
   for (size_t i = 0; i < g.edges.size(); ++i) {
     const auto& e = g.edges[i];
-    edges.push_back({{"id", i}, {"from", e.from}, {"to", e.to}, {"left", name(e.left)}, {"right", name(e.right)},
-                     {"boundary", e.on_boundary()}, {"length", e.length}, {"vertices", e.vertices},
+    edges.push_back({{"id", i},
+                     {"from", e.from},
+                     {"to", e.to},
+                     {"left", name(e.left)},
+                     {"right", name(e.right)},
+                     {"boundary", e.on_boundary()},
+                     {"length", e.length},
+                     {"vertices", e.vertices},
                      {"key", g.edge_key(static_cast<int>(i))}});
   }
   for (const auto& r : g.regions)
-    regions.push_back({{"label", r.label}, {"name", name(r.label)}, {"nodes", r.nodes}, {"edges", r.edges},
-                       {"faces", r.faces}, {"area", r.area}, {"kind", region_kind_name(r.kind)},
+    regions.push_back({{"label", r.label},
+                       {"name", name(r.label)},
+                       {"nodes", r.nodes},
+                       {"edges", r.edges},
+                       {"faces", r.faces},
+                       {"area", r.area},
+                       {"kind", region_kind_name(r.kind)},
                        {"boundary_cycles", r.cycles.size()}});
-  return {{"statistics", stats_to_json(connectivity_stats(g))}, {"nodes", nodes}, {"edges", edges}, {"regions", regions}};
+  return {{"statistics", stats_to_json(connectivity_stats(g))},
+          {"nodes", nodes},
+          {"edges", edges},
+          {"regions", regions}};
 }
 
 nlohmann::json stats_to_json(const ConnectivityStats& s) {
-  return {{"regions", s.regions}, {"nodes", s.nodes}, {"boundary_nodes", s.boundary_nodes}, {"edges", s.edges},
-          {"three_connected", s.three_connected()}, {"nodes_below_3_regions", s.nodes_below_3_regions},
-          {"bad_regions", s.bad_regions()}, {"two_node_regions", s.two_node_regions},
-          {"one_node_regions", s.one_node_regions}, {"no_node_regions", s.no_node_regions},
+  return {{"regions", s.regions},
+          {"nodes", s.nodes},
+          {"boundary_nodes", s.boundary_nodes},
+          {"edges", s.edges},
+          {"three_connected", s.three_connected()},
+          {"nodes_below_3_regions", s.nodes_below_3_regions},
+          {"bad_regions", s.bad_regions()},
+          {"two_node_regions", s.two_node_regions},
+          {"one_node_regions", s.one_node_regions},
+          {"no_node_regions", s.no_node_regions},
           {"regions_with_holes", s.regions_with_holes}};
 }
 

@@ -9,13 +9,13 @@
 
 namespace gcmap {
 
-ConstraintGraph build_constraint_graph(const Mesh& mesh, const Topology& t, const Eigen::VectorXi& face_labels,
-                                       const LabelTable& table) {
+ConstraintGraph build_constraint_graph(const Mesh& mesh, const Topology& t,
+                                       const Eigen::VectorXi& face_labels, const LabelTable& table) {
   return build_constraint_graph(mesh, t, face_labels, table, {});
 }
 
-ConstraintGraph build_constraint_graph(const Mesh& mesh, const Topology& t, const Eigen::VectorXi& face_labels,
-                                       const LabelTable& table,
+ConstraintGraph build_constraint_graph(const Mesh& mesh, const Topology& t,
+                                       const Eigen::VectorXi& face_labels, const LabelTable& table,
                                        const std::vector<std::pair<std::string, std::string>>& forced) {
   ConstraintGraph cg;
   cg.face_regions = face_labels;
@@ -46,8 +46,11 @@ ConstraintGraph build_constraint_graph(const Mesh& mesh, const Topology& t, cons
     std::set<int> busy;
     std::vector<int> order(g.regions.size());
     std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), [&](int a, int b) { return g.regions[a].area < g.regions[b].area; });
-    auto other_side = [&](int e, int label) { return g.edges[e].left == label ? g.edges[e].right : g.edges[e].left; };
+    std::sort(order.begin(), order.end(),
+              [&](int a, int b) { return g.regions[a].area < g.regions[b].area; });
+    auto other_side = [&](int e, int label) {
+      return g.edges[e].left == label ? g.edges[e].right : g.edges[e].left;
+    };
     for (int ri : order) {
       const GraphRegion& r = g.regions[ri];
       if (r.kind == RegionKind::Good || busy.count(r.label)) continue;
@@ -58,12 +61,14 @@ ConstraintGraph build_constraint_graph(const Mesh& mesh, const Topology& t, cons
         // Edges on the outer cycle: those between the two nodes.
         std::vector<int> outer;
         for (int e : r.edges)
-          if (g.edges[e].from >= 0 && std::find(r.nodes.begin(), r.nodes.end(), g.edges[e].from) != r.nodes.end() &&
+          if (g.edges[e].from >= 0 &&
+              std::find(r.nodes.begin(), r.nodes.end(), g.edges[e].from) != r.nodes.end() &&
               std::find(r.nodes.begin(), r.nodes.end(), g.edges[e].to) != r.nodes.end())
             outer.push_back(e);
         int release = -1;
         for (int e : outer)
-          if (!g.edges[e].on_boundary() && (release < 0 || g.edges[e].length < g.edges[release].length)) release = e;
+          if (!g.edges[e].on_boundary() && (release < 0 || g.edges[e].length < g.edges[release].length))
+            release = e;
         if (release < 0) continue;
         sources = {r.label};
         target = other_side(release, r.label);
@@ -76,8 +81,8 @@ ConstraintGraph build_constraint_graph(const Mesh& mesh, const Topology& t, cons
         if (best < 0) continue;
         sources = {r.label};
         target = other_side(best, r.label);
-        why = std::string(r.kind == RegionKind::OneNode ? "one node" : "no nodes") + " on its boundary: mapped inside " +
-              table.name_of(target);
+        why = std::string(r.kind == RegionKind::OneNode ? "one node" : "no nodes") +
+              " on its boundary: mapped inside " + table.name_of(target);
       } else {  // WithHoles: everything enclosed joins the region
         target = r.label;
         std::set<int> enclosed;
@@ -124,9 +129,10 @@ ConstraintGraph build_constraint_graph(const Mesh& mesh, const Topology& t, cons
     if (r.kind != RegionKind::Good)
       bad += (bad.empty() ? "" : ", ") + table.name_of(r.label) + " (" + region_kind_name(r.kind) + ")";
   if (cg.graph.regions.size() < 2 || cg.graph.nodes.empty())
-    throw TopologyError("the labels do not give a graph with nodes: " +
-                        std::to_string(cg.graph.regions.size()) + " region(s) and no node remain after resolving " +
-                        std::to_string(cg.merges.size()) + " bad regions" + (bad.empty() ? "" : "; " + bad));
+    throw TopologyError(
+        "the labels do not give a graph with nodes: " + std::to_string(cg.graph.regions.size()) +
+        " region(s) and no node remain after resolving " + std::to_string(cg.merges.size()) + " bad regions" +
+        (bad.empty() ? "" : "; " + bad));
   if (!bad.empty()) throw TopologyError("cannot resolve bad regions of the atlas graph: " + bad);
   return cg;
 }
@@ -134,7 +140,8 @@ ConstraintGraph build_constraint_graph(const Mesh& mesh, const Topology& t, cons
 nlohmann::json released_to_json(const std::vector<RegionMerge>& merges, const LabelTable& table) {
   nlohmann::json out = nlohmann::json::array();
   for (const RegionMerge& m : merges)
-    out.push_back({{"region", table.name_of(m.label)}, {"mapped_inside", table.name_of(m.into)}, {"why", m.why}});
+    out.push_back(
+        {{"region", table.name_of(m.label)}, {"mapped_inside", table.name_of(m.into)}, {"why", m.why}});
   return out;
 }
 

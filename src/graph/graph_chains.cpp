@@ -48,9 +48,10 @@ GraphChains extract_graph_chains(const Mesh& mesh, const Topology& t, const Eige
     for (const int* p = hb; p != he; ++p) {
       int h = *p;
       if (h < 0) {
-        // Last boundary neighbour: the edge to it belongs to the previous face; use that face's incoming half-edge.
+        // Last boundary neighbour: the edge to it belongs to the previous face; use that face's incoming
+        // half-edge.
         const int hin = Topology::prev(*(p - 1));  // runs from the last neighbour to v
-        out.push_back(-1 - hin);  // encoded: reversed
+        out.push_back(-1 - hin);                   // encoded: reversed
         continue;
       }
       if (is_graph_he(h)) out.push_back(h);
@@ -80,8 +81,9 @@ GraphChains extract_graph_chains(const Mesh& mesh, const Topology& t, const Eige
       for (int c : out2)
         if (edge_id(c) != edge_id(e)) nxt = c, ++count;
       if (count != 1)
-        throw TopologyError("graph vertex " + std::to_string(w) + " has " + std::to_string(count + 1) +
-                            " region-boundary edges but fewer than 3 labels (a label touches it in several fans)");
+        throw TopologyError(
+            "graph vertex " + std::to_string(w) + " has " + std::to_string(count + 1) +
+            " region-boundary edges but fewer than 3 labels (a label touches it in several fans)");
       e = nxt;
     }
     g.chains.push_back(std::move(chain));

@@ -3,8 +3,8 @@
 #include <optional>
 
 #include "gcmap/graph/graph_chains.hpp"
-#include "gcmap/mesh/topology.hpp"
 #include "gcmap/mesh/split_edges.hpp"
+#include "gcmap/mesh/topology.hpp"
 
 namespace gcmap {
 namespace {
@@ -50,7 +50,8 @@ int split_graph_chords(LabeledSurface& s, Eigen::VectorXi& gl, const Topology* t
   const int nf = s.mesh.num_faces();
   const EdgeSplit split = split_edges(s, chords);
   gl.conservativeResize(s.mesh.num_faces());
-  for (size_t i = 0; i < split.face_parent.size(); ++i) gl[nf + static_cast<int>(i)] = gl[split.face_parent[i]];
+  for (size_t i = 0; i < split.face_parent.size(); ++i)
+    gl[nf + static_cast<int>(i)] = gl[split.face_parent[i]];
   return static_cast<int>(chords.size());
 }
 

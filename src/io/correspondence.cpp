@@ -66,11 +66,12 @@ Correspondence parse_correspondence(std::string_view bytes, const std::string& n
   const char* p = bytes.data() + 8;
   const auto version = get_le<std::uint32_t>(p);
   if (version != kVersion)
-    throw IoError(name + ": correspondence format version " + std::to_string(version) + ", this gcmap reads version " +
-                  std::to_string(kVersion));
-  const auto ns = get_le<std::int64_t>(p + 8), nt = get_le<std::int64_t>(p + 16), nf = get_le<std::int64_t>(p + 24);
-  if (ns < 0 || nt < 0 || ns > std::numeric_limits<int>::max() || nt > std::numeric_limits<int>::max() || nf < -1 ||
-      nf > std::numeric_limits<int>::max())
+    throw IoError(name + ": correspondence format version " + std::to_string(version) +
+                  ", this gcmap reads version " + std::to_string(kVersion));
+  const auto ns = get_le<std::int64_t>(p + 8), nt = get_le<std::int64_t>(p + 16),
+             nf = get_le<std::int64_t>(p + 24);
+  if (ns < 0 || nt < 0 || ns > std::numeric_limits<int>::max() || nt > std::numeric_limits<int>::max() ||
+      nf < -1 || nf > std::numeric_limits<int>::max())
     throw IoError(name + ": implausible counts in the header (" + std::to_string(ns) + " source vertices, " +
                   std::to_string(nt) + " target vertices, " + std::to_string(nf) + " target faces)");
   const size_t rows_bytes = bytes.size() - kHeaderBytes;

@@ -46,15 +46,16 @@ CsvTable parse_csv(std::string_view bytes, const std::string& name) {
         t.columns.assign(ncols, {});
         continue;
       }
-      throw IoError(name + ": line " + std::to_string(line) + ": not a number in '" + std::string(l.substr(0, 60)) + "'");
+      throw IoError(name + ": line " + std::to_string(line) + ": not a number in '" +
+                    std::string(l.substr(0, 60)) + "'");
     }
     if (ncols == 0) {
       ncols = cells.size();
       t.columns.assign(ncols, {});
     }
     if (cells.size() != ncols)
-      throw IoError(name + ": line " + std::to_string(line) + ": " + std::to_string(cells.size()) + " columns, expected " +
-                    std::to_string(ncols));
+      throw IoError(name + ": line " + std::to_string(line) + ": " + std::to_string(cells.size()) +
+                    " columns, expected " + std::to_string(ncols));
     for (size_t i = 0; i < ncols; ++i) t.columns[i].push_back(vals[i]);
   }
   if (t.columns.empty() || t.columns[0].empty()) throw IoError(name + ": no numeric rows");

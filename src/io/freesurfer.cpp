@@ -14,16 +14,16 @@ constexpr unsigned char kCurvMagic[3] = {0xff, 0xff, 0xff};
 constexpr int kTagOldColortable = 1;
 
 bool has_magic(std::string_view b, const unsigned char (&m)[3]) {
-  return b.size() >= 3 && static_cast<unsigned char>(b[0]) == m[0] && static_cast<unsigned char>(b[1]) == m[1] &&
-         static_cast<unsigned char>(b[2]) == m[2];
+  return b.size() >= 3 && static_cast<unsigned char>(b[0]) == m[0] &&
+         static_cast<unsigned char>(b[1]) == m[1] && static_cast<unsigned char>(b[2]) == m[2];
 }
 }  // namespace
 
 Mesh parse_freesurfer_surface(std::string_view bytes, const std::string& name) {
   Cursor c(bytes, name);
   if (!has_magic(bytes, kTriangleMagic)) {
-    if (bytes.size() >= 3 && static_cast<unsigned char>(bytes[0]) == 0xff && static_cast<unsigned char>(bytes[1]) == 0xff &&
-        static_cast<unsigned char>(bytes[2]) == 0xfd)
+    if (bytes.size() >= 3 && static_cast<unsigned char>(bytes[0]) == 0xff &&
+        static_cast<unsigned char>(bytes[1]) == 0xff && static_cast<unsigned char>(bytes[2]) == 0xfd)
       c.fail("FreeSurfer quad surfaces are not supported; convert with mris_convert");
     c.fail("not a FreeSurfer triangle surface (magic FF FF FE missing)");
   }
@@ -33,8 +33,10 @@ Mesh parse_freesurfer_surface(std::string_view bytes, const std::string& name) {
   if (end == std::string_view::npos) c.fail("truncated: creator line not terminated");
   c.seek(end + 2);
   const std::int32_t nv = c.be_i32("vertex count"), nf = c.be_i32("face count");
-  if (nv <= 0 || nf <= 0) c.fail("non-positive vertex or face count (" + std::to_string(nv) + ", " + std::to_string(nf) + ")");
-  c.need_items(static_cast<long long>(nv) * 12 + static_cast<long long>(nf) * 12, 1, "bytes of vertex and face");
+  if (nv <= 0 || nf <= 0)
+    c.fail("non-positive vertex or face count (" + std::to_string(nv) + ", " + std::to_string(nf) + ")");
+  c.need_items(static_cast<long long>(nv) * 12 + static_cast<long long>(nf) * 12, 1,
+               "bytes of vertex and face");
   Mesh m;
   m.V.resize(nv, 3);
   for (int v = 0; v < nv; ++v)
@@ -67,7 +69,8 @@ std::string serialize_freesurfer_surface(const Mesh& mesh) {
 
 Eigen::VectorXd parse_freesurfer_curv(std::string_view bytes, const std::string& name) {
   Cursor c(bytes, name);
-  if (!has_magic(bytes, kCurvMagic)) c.fail("not a FreeSurfer curv file (magic FF FF FF missing; old-style curv files are not supported)");
+  if (!has_magic(bytes, kCurvMagic))
+    c.fail("not a FreeSurfer curv file (magic FF FF FF missing; old-style curv files are not supported)");
   c.seek(3);
   const std::int32_t nv = c.be_i32("vertex count");
   c.be_i32("face count");
@@ -93,15 +96,16 @@ std::string serialize_freesurfer_curv(const Eigen::VectorXd& values, int num_fac
 std::string serialize_freesurfer_mgh(const Eigen::VectorXd& values) {
   constexpr int kHeaderBytes = 284, kMriFloat = 3;
   std::string out;
-  put_be_i32(out, 1);                                 // version
+  put_be_i32(out, 1);                                // version
   put_be_i32(out, static_cast<int>(values.size()));  // width: one "voxel" per vertex
-  put_be_i32(out, 1);                                 // height
-  put_be_i32(out, 1);                                 // depth
-  put_be_i32(out, 1);                                 // frames
+  put_be_i32(out, 1);                                // height
+  put_be_i32(out, 1);                                // depth
+  put_be_i32(out, 1);                                // frames
   put_be_i32(out, kMriFloat);
-  put_be_i32(out, 0);  // dof
+  put_be_i32(out, 0);                  // dof
   out.push_back(0), out.push_back(1);  // goodRASflag (int16) = 1: the geometry below is valid
-  for (float f : {1.f, 1.f, 1.f, -1.f, 0.f, 0.f, 0.f, 0.f, -1.f, 0.f, 1.f, 0.f, 0.f, 0.f, 0.f}) put_be_f32(out, f);  // delta, Mdc, c_ras
+  for (float f : {1.f, 1.f, 1.f, -1.f, 0.f, 0.f, 0.f, 0.f, -1.f, 0.f, 1.f, 0.f, 0.f, 0.f, 0.f})
+    put_be_f32(out, f);  // delta, Mdc, c_ras
   out.resize(kHeaderBytes, '\0');
   for (Eigen::Index i = 0; i < values.size(); ++i) put_be_f32(out, static_cast<float>(values[i]));
   for (int k = 0; k < 5; ++k) put_be_f32(out, 0.f);  // TR, flip angle, TE, TI, FoV
@@ -137,7 +141,8 @@ Labels parse_freesurfer_annot(std::string_view bytes, const std::string& name) {
       LabelEntry e;
       e.id = id;
       e.name = read_string("label name");
-      const std::int32_t r = c.be_i32("red"), g = c.be_i32("green"), b = c.be_i32("blue"), t = c.be_i32("transparency");
+      const std::int32_t r = c.be_i32("red"), g = c.be_i32("green"), b = c.be_i32("blue"),
+                         t = c.be_i32("transparency");
       auto clamp = [](std::int32_t x) { return static_cast<std::uint8_t>(std::min(255, std::max(0, x))); };
       e.r = clamp(r), e.g = clamp(g), e.b = clamp(b), e.a = clamp(t < 0 ? 255 : (t > 255 ? 0 : 255 - t));
       return e;
@@ -171,18 +176,20 @@ Labels parse_freesurfer_annot(std::string_view bytes, const std::string& name) {
 }
 
 std::string serialize_freesurfer_annot(const Labels& labels, const std::string& name) {
-  // An annot identifies a label by its RGB value, so colours must be unique: a repeated colour (GIfTI tables allow
-  // them) is nudged in its blue channel to the nearest unused value.
+  // An annot identifies a label by its RGB value, so colours must be unique: a repeated colour (GIfTI tables
+  // allow them) is nudged in its blue channel to the nearest unused value.
   std::map<std::int32_t, int> seen;
   std::map<int, std::int32_t> value_of;
   for (const auto& e : labels.table.entries) {
-    if (e.id < 0) throw InvalidInputError(name + ": label id " + std::to_string(e.id) + " cannot be stored in an annot");
+    if (e.id < 0)
+      throw InvalidInputError(name + ": label id " + std::to_string(e.id) + " cannot be stored in an annot");
     std::int32_t v = e.r + (e.g << 8) + (e.b << 16);
     for (int step = 1; seen.count(v) && step < 512; ++step) {
       const int b = e.b + ((step % 2) ? (step + 1) / 2 : -(step / 2));
       if (b >= 0 && b <= 255) v = e.r + (e.g << 8) + (b << 16);
     }
-    if (seen.count(v)) throw InvalidInputError(name + ": cannot give label " + std::to_string(e.id) + " a unique colour");
+    if (seen.count(v))
+      throw InvalidInputError(name + ": cannot give label " + std::to_string(e.id) + " a unique colour");
     seen.emplace(v, e.id);
     value_of[e.id] = v;
   }
@@ -193,8 +200,8 @@ std::string serialize_freesurfer_annot(const Labels& labels, const std::string& 
     put_be_i32(out, i);
     const LabelEntry* e = labels.ids[i] == kUnlabeled ? nullptr : labels.table.find(labels.ids[i]);
     if (!e && labels.ids[i] != kUnlabeled)
-      throw InvalidInputError(name + ": vertex " + std::to_string(i) + " has label " + std::to_string(labels.ids[i]) +
-                              " which is not in the label table");
+      throw InvalidInputError(name + ": vertex " + std::to_string(i) + " has label " +
+                              std::to_string(labels.ids[i]) + " which is not in the label table");
     put_be_i32(out, e ? value_of[e->id] : -1);
   }
   put_be_i32(out, kTagOldColortable);
@@ -226,7 +233,8 @@ SurfaceLabel parse_freesurfer_label(std::string_view bytes, const std::string& n
   s.skip_line();  // comment
   const long long n = s.integer("vertex count");
   if (n < 0) s.fail("negative vertex count");
-  if (static_cast<unsigned long long>(n) > bytes.size() / 10) s.fail("header says " + std::to_string(n) + " vertices, more than the file can hold");
+  if (static_cast<unsigned long long>(n) > bytes.size() / 10)
+    s.fail("header says " + std::to_string(n) + " vertices, more than the file can hold");
   SurfaceLabel l;
   l.vertices.resize(n);
   l.coords.resize(n, 3);

@@ -23,7 +23,8 @@ std::string lower(std::string s) {
 
 bool parse_number(std::string_view t, double& v) {
   while (!t.empty() && (t.front() == ' ' || t.front() == '"' || t.front() == '\'')) t.remove_prefix(1);
-  while (!t.empty() && (t.back() == ' ' || t.back() == '"' || t.back() == '\'' || t.back() == '\r')) t.remove_suffix(1);
+  while (!t.empty() && (t.back() == ' ' || t.back() == '"' || t.back() == '\'' || t.back() == '\r'))
+    t.remove_suffix(1);
   if (!t.empty() && t.front() == '+') t.remove_prefix(1);
   if (t.empty()) return false;
   auto r = std::from_chars(t.data(), t.data() + t.size(), v);
@@ -40,7 +41,9 @@ std::vector<std::string_view> split_fields(std::string_view line) {
       while (i < line.size() && sep(line[i])) ++i;
     if (i >= line.size()) break;
     size_t e = i;
-    while (e < line.size() && (has_delim ? (line[e] != ',' && line[e] != ';' && line[e] != '\t') : !sep(line[e]))) ++e;
+    while (e < line.size() &&
+           (has_delim ? (line[e] != ',' && line[e] != ';' && line[e] != '\t') : !sep(line[e])))
+      ++e;
     out.push_back(line.substr(i, e - i));
     i = e + 1;
   }
@@ -50,15 +53,16 @@ std::vector<std::string_view> split_fields(std::string_view line) {
 void check_points(const Eigen::MatrixX3d& p, const std::string& name) {
   if (p.rows() == 0) throw IoError(name + ": no landmarks");
   for (int i = 0; i < p.rows(); ++i)
-    if (!p.row(i).allFinite()) throw IoError(name + ": landmark " + std::to_string(i) + " has a non-finite coordinate");
+    if (!p.row(i).allFinite())
+      throw IoError(name + ": landmark " + std::to_string(i) + " has a non-finite coordinate");
 }
 
 // The iBUG-68 groups by the names menpo's files use, with their sizes, in the standard order.
 int ibug_group(const std::string& g) {
-  static const std::map<std::string, int> k{{"jaw", 0},          {"chin", 0},          {"left_eyebrow", 1},
-                                            {"leyebrow", 1},     {"right_eyebrow", 2}, {"reyebrow", 2},
-                                            {"nose", 3},         {"left_eye", 4},      {"leye", 4},
-                                            {"right_eye", 5},    {"reye", 5},          {"mouth", 6}};
+  static const std::map<std::string, int> k{{"jaw", 0},       {"chin", 0},          {"left_eyebrow", 1},
+                                            {"leyebrow", 1},  {"right_eyebrow", 2}, {"reyebrow", 2},
+                                            {"nose", 3},      {"left_eye", 4},      {"leye", 4},
+                                            {"right_eye", 5}, {"reye", 5},          {"mouth", 6}};
   auto it = k.find(lower(g));
   return it == k.end() ? -1 : it->second;
 }
@@ -100,7 +104,8 @@ Landmarks3d parse_ljson(std::string_view bytes, const std::string& name) {
   const nlohmann::json* g = &j;
   if (j.is_object() && j.contains("groups") && j["groups"].is_object() && !j["groups"].empty()) {
     if (j["groups"].size() > 1)
-      throw IoError(name + ": " + std::to_string(j["groups"].size()) + " landmark groups; gcmap reads files with one");
+      throw IoError(name + ": " + std::to_string(j["groups"].size()) +
+                    " landmark groups; gcmap reads files with one");
     g = &j["groups"].begin().value();
   }
   if (!g->is_object() || !g->contains("landmarks") || !(*g)["landmarks"].is_object() ||
@@ -112,24 +117,28 @@ Landmarks3d parse_ljson(std::string_view bytes, const std::string& name) {
   for (size_t i = 0; i < pts.size(); ++i) {
     const auto& p = pts[i];
     if (!p.is_array() || p.size() != 3)
-      throw IoError(name + ": landmark " + std::to_string(i) + " is not [x, y, z]" + (p.is_null() ? " (missing)" : ""));
+      throw IoError(name + ": landmark " + std::to_string(i) + " is not [x, y, z]" +
+                    (p.is_null() ? " (missing)" : ""));
     for (int k = 0; k < 3; ++k) {
       if (!p[k].is_number())
-        throw IoError(name + ": landmark " + std::to_string(i) + " has a non-numeric coordinate (missing landmark?)");
+        throw IoError(name + ": landmark " + std::to_string(i) +
+                      " has a non-numeric coordinate (missing landmark?)");
       l.points(static_cast<int>(i), k) = p[k].get<double>();
     }
   }
   check_points(l.points, name);
   if (g->contains("labels") && (*g)["labels"].is_array())
     for (const auto& lab : (*g)["labels"]) {
-      if (!lab.is_object() || !lab.contains("label") || !lab.contains("mask") || !lab["mask"].is_array()) continue;
+      if (!lab.is_object() || !lab.contains("label") || !lab.contains("mask") || !lab["mask"].is_array())
+        continue;
       std::vector<int> mask;
       for (const auto& m : lab["mask"]) {
         if (!m.is_number_integer() || m.get<long long>() < 0 || m.get<long long>() >= l.points.rows())
           throw IoError(name + ": group '" + lab["label"].dump() + "' has a mask entry out of range");
         mask.push_back(m.get<int>());
       }
-      l.groups.emplace_back(lab["label"].is_string() ? lab["label"].get<std::string>() : lab["label"].dump(), mask);
+      l.groups.emplace_back(lab["label"].is_string() ? lab["label"].get<std::string>() : lab["label"].dump(),
+                            mask);
     }
   reorder_ibug68(l);
   return l;
@@ -157,19 +166,22 @@ Landmarks3d parse_landmark_csv(std::string_view bytes, const std::string& name) 
       cols = static_cast<int>(f.size());
       for (int i = 0; i < cols; ++i) {
         std::string h = lower(std::string(f[i]));
-        h.erase(std::remove_if(h.begin(), h.end(), [](char c) { return c == '"' || c == '\'' || c == ' '; }), h.end());
+        h.erase(std::remove_if(h.begin(), h.end(), [](char c) { return c == '"' || c == '\'' || c == ' '; }),
+                h.end());
         if (h == "x") ix = i;
         if (h == "y") iy = i;
         if (h == "z") iz = i;
       }
       if (ix < 0 || iy < 0 || iz < 0) ix = cols - 3, iy = cols - 2, iz = cols - 1;
-      if (cols < 3) throw IoError(name + ": line " + std::to_string(line_no) + ": a header with fewer than 3 columns");
+      if (cols < 3)
+        throw IoError(name + ": line " + std::to_string(line_no) + ": a header with fewer than 3 columns");
       continue;
     }
     first = false;
     if (cols < 0) {
       cols = static_cast<int>(f.size());
-      if (cols < 3) throw IoError(name + ": line " + std::to_string(line_no) + ": a landmark needs x, y and z");
+      if (cols < 3)
+        throw IoError(name + ": line " + std::to_string(line_no) + ": a landmark needs x, y and z");
       ix = cols - 3, iy = cols - 2, iz = cols - 1;
     }
     if (static_cast<int>(f.size()) != cols)
@@ -177,12 +189,14 @@ Landmarks3d parse_landmark_csv(std::string_view bytes, const std::string& name) 
                     " columns where the file has " + std::to_string(cols));
     for (int i : {ix, iy, iz}) {
       if (!parse_number(f[i], v))
-        throw IoError(name + ": line " + std::to_string(line_no) + ": bad number '" + std::string(f[i].substr(0, 40)) + "'");
+        throw IoError(name + ": line " + std::to_string(line_no) + ": bad number '" +
+                      std::string(f[i].substr(0, 40)) + "'");
       xyz.push_back(v);
     }
   }
   Landmarks3d l;
-  l.points = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(xyz.data(), xyz.size() / 3, 3);
+  l.points = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(xyz.data(),
+                                                                                         xyz.size() / 3, 3);
   check_points(l.points, name);
   return l;
 }
@@ -209,10 +223,12 @@ Landmarks3d parse_pp(std::string_view bytes, const std::string& name) {
   };
   while ((pos = bytes.find("<point", pos)) != std::string_view::npos) {
     const size_t end = bytes.find('>', pos);
-    if (end == std::string_view::npos) throw IoError(name + ": point " + std::to_string(index) + " is not closed");
+    if (end == std::string_view::npos)
+      throw IoError(name + ": point " + std::to_string(index) + " is not closed");
     const std::string_view el = bytes.substr(pos, end - pos);
     pos = end;
-    if (el.size() > 6 && el[6] != ' ' && el[6] != '\t' && el[6] != '\n' && el[6] != '/') continue;  // <pointset ...>
+    if (el.size() > 6 && el[6] != ' ' && el[6] != '\t' && el[6] != '\n' && el[6] != '/')
+      continue;  // <pointset ...>
     std::string sx, sy, sz, active, nm;
     if (!attr(el, "x", sx) || !attr(el, "y", sy) || !attr(el, "z", sz))
       throw IoError(name + ": point " + std::to_string(index) + " lacks x, y or z");
@@ -224,7 +240,8 @@ Landmarks3d parse_pp(std::string_view bytes, const std::string& name) {
     xyz.insert(xyz.end(), v, v + 3);
     l.names.push_back(attr(el, "name", nm) ? nm : std::to_string(index - 1));
   }
-  l.points = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(xyz.data(), xyz.size() / 3, 3);
+  l.points = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(xyz.data(),
+                                                                                         xyz.size() / 3, 3);
   check_points(l.points, name);
   return l;
 }

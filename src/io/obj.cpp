@@ -53,16 +53,19 @@ SurfaceFile parse_obj(std::string_view bytes, const std::string& name) {
   auto num = [&](std::string_view t) {
     double v;
     auto r = std::from_chars(t.data(), t.data() + t.size(), v);
-    if (r.ec != std::errc() || r.ptr != t.data() + t.size()) fail("bad number '" + std::string(t.substr(0, 40)) + "'");
+    if (r.ec != std::errc() || r.ptr != t.data() + t.size())
+      fail("bad number '" + std::string(t.substr(0, 40)) + "'");
     return v;
   };
   auto index = [&](std::string_view t, long long count, const char* what) {
     long long v;
     auto r = std::from_chars(t.data(), t.data() + t.size(), v);
-    if (r.ec != std::errc() || r.ptr != t.data() + t.size()) fail(std::string("bad ") + what + " index '" + std::string(t.substr(0, 40)) + "'");
+    if (r.ec != std::errc() || r.ptr != t.data() + t.size())
+      fail(std::string("bad ") + what + " index '" + std::string(t.substr(0, 40)) + "'");
     if (v < 0) v = count + v + 1;  // relative index
     if (v < 1 || v > count)
-      fail(std::string(what) + " index " + std::string(t) + " out of range (" + std::to_string(count) + " defined so far)");
+      fail(std::string(what) + " index " + std::string(t) + " out of range (" + std::to_string(count) +
+           " defined so far)");
     return static_cast<int>(v - 1);
   };
   std::vector<int> poly, poly_t;
@@ -93,15 +96,18 @@ SurfaceFile parse_obj(std::string_view bytes, const std::string& name) {
         poly.push_back(index(t.substr(0, s1), static_cast<long long>(pos.size() / 3), "vertex"));
         if (s1 != std::string_view::npos) {
           const size_t s2 = t.find('/', s1 + 1);
-          const std::string_view tt = t.substr(s1 + 1, s2 == std::string_view::npos ? std::string_view::npos : s2 - s1 - 1);
+          const std::string_view tt =
+              t.substr(s1 + 1, s2 == std::string_view::npos ? std::string_view::npos : s2 - s1 - 1);
           if (!tt.empty()) poly_t.push_back(index(tt, static_cast<long long>(tex.size() / 2), "texture"));
         }
       }
       const bool has_t = poly_t.size() == poly.size();
       for (size_t k = 1; k + 1 < poly.size(); ++k) {
         faces.insert(faces.end(), {poly[0], poly[k], poly[k + 1]});
-        if (has_t) face_tex.insert(face_tex.end(), {poly_t[0], poly_t[k], poly_t[k + 1]});
-        else face_tex.insert(face_tex.end(), {-1, -1, -1});
+        if (has_t)
+          face_tex.insert(face_tex.end(), {poly_t[0], poly_t[k], poly_t[k + 1]});
+        else
+          face_tex.insert(face_tex.end(), {-1, -1, -1});
       }
     }
     // Other statements (vn, mtllib, usemtl, o, g, s, l) carry nothing gcmap uses.
@@ -109,7 +115,8 @@ SurfaceFile parse_obj(std::string_view bytes, const std::string& name) {
   SurfaceFile s;
   const int nv = static_cast<int>(pos.size() / 3);
   s.mesh.V = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(pos.data(), nv, 3);
-  s.mesh.F = Eigen::Map<const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>>(faces.data(), faces.size() / 3, 3);
+  s.mesh.F = Eigen::Map<const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>>(faces.data(),
+                                                                                      faces.size() / 3, 3);
   if (any_color) {
     s.colors.resize(nv, 4);
     for (int v = 0; v < nv; ++v) {

@@ -98,8 +98,12 @@ std::string OutputSet::staged_path(const std::string& final_path, bool is_folder
   return staged.string();
 }
 
-std::string OutputSet::file(const std::string& final_path) { return staged_path(final_path, false); }
-std::string OutputSet::folder(const std::string& final_folder) { return staged_path(final_folder, true); }
+std::string OutputSet::file(const std::string& final_path) {
+  return staged_path(final_path, false);
+}
+std::string OutputSet::folder(const std::string& final_folder) {
+  return staged_path(final_folder, true);
+}
 
 void OutputSet::commit() {
   if (committed_) return;

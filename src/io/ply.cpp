@@ -14,23 +14,40 @@ namespace {
 enum class Type { I8, U8, I16, U16, I32, U32, F32, F64 };
 
 bool parse_type(std::string_view s, Type& t) {
-  if (s == "char" || s == "int8") t = Type::I8;
-  else if (s == "uchar" || s == "uint8") t = Type::U8;
-  else if (s == "short" || s == "int16") t = Type::I16;
-  else if (s == "ushort" || s == "uint16") t = Type::U16;
-  else if (s == "int" || s == "int32") t = Type::I32;
-  else if (s == "uint" || s == "uint32") t = Type::U32;
-  else if (s == "float" || s == "float32") t = Type::F32;
-  else if (s == "double" || s == "float64") t = Type::F64;
-  else return false;
+  if (s == "char" || s == "int8")
+    t = Type::I8;
+  else if (s == "uchar" || s == "uint8")
+    t = Type::U8;
+  else if (s == "short" || s == "int16")
+    t = Type::I16;
+  else if (s == "ushort" || s == "uint16")
+    t = Type::U16;
+  else if (s == "int" || s == "int32")
+    t = Type::I32;
+  else if (s == "uint" || s == "uint32")
+    t = Type::U32;
+  else if (s == "float" || s == "float32")
+    t = Type::F32;
+  else if (s == "double" || s == "float64")
+    t = Type::F64;
+  else
+    return false;
   return true;
 }
 size_t type_size(Type t) {
   switch (t) {
-    case Type::I8: case Type::U8: return 1;
-    case Type::I16: case Type::U16: return 2;
-    case Type::I32: case Type::U32: case Type::F32: return 4;
-    default: return 8;
+    case Type::I8:
+    case Type::U8:
+      return 1;
+    case Type::I16:
+    case Type::U16:
+      return 2;
+    case Type::I32:
+    case Type::U32:
+    case Type::F32:
+      return 4;
+    default:
+      return 8;
   }
 }
 
@@ -67,14 +84,43 @@ class BodyReader {
     if ((f_ == Format::BinaryLE) != little)
       for (size_t i = 0; i < n / 2; ++i) std::swap(b[i], b[n - 1 - i]);
     switch (t) {
-      case Type::I8: { std::int8_t v; std::memcpy(&v, b, 1); return v; }
-      case Type::U8: return b[0];
-      case Type::I16: { std::int16_t v; std::memcpy(&v, b, 2); return v; }
-      case Type::U16: { std::uint16_t v; std::memcpy(&v, b, 2); return v; }
-      case Type::I32: { std::int32_t v; std::memcpy(&v, b, 4); return v; }
-      case Type::U32: { std::uint32_t v; std::memcpy(&v, b, 4); return v; }
-      case Type::F32: { float v; std::memcpy(&v, b, 4); return v; }
-      default: { double v; std::memcpy(&v, b, 8); return v; }
+      case Type::I8: {
+        std::int8_t v;
+        std::memcpy(&v, b, 1);
+        return v;
+      }
+      case Type::U8:
+        return b[0];
+      case Type::I16: {
+        std::int16_t v;
+        std::memcpy(&v, b, 2);
+        return v;
+      }
+      case Type::U16: {
+        std::uint16_t v;
+        std::memcpy(&v, b, 2);
+        return v;
+      }
+      case Type::I32: {
+        std::int32_t v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      case Type::U32: {
+        std::uint32_t v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      case Type::F32: {
+        float v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      default: {
+        double v;
+        std::memcpy(&v, b, 8);
+        return v;
+      }
     }
   }
   size_t remaining() const { return f_ == Format::Ascii ? text_.remaining() : body_.size() - pos_; }
@@ -90,7 +136,8 @@ class BodyReader {
 
 size_t min_item_bytes(const Element& e, Format f) {
   size_t n = 0;
-  for (const auto& p : e.props) n += f == Format::Ascii ? 2 : (p.is_list ? type_size(p.count_type) : type_size(p.type));
+  for (const auto& p : e.props)
+    n += f == Format::Ascii ? 2 : (p.is_list ? type_size(p.count_type) : type_size(p.type));
   return std::max<size_t>(n, 1);
 }
 
@@ -133,10 +180,14 @@ SurfaceFile parse_ply(std::string_view bytes, const std::string& name) {
       if (tok.empty() || tok[0] == "ply" || tok[0] == "comment" || tok[0] == "obj_info") continue;
       if (tok[0] == "format") {
         if (tok.size() < 2) fail("format needs a type");
-        if (tok[1] == "ascii") fmt = Format::Ascii;
-        else if (tok[1] == "binary_little_endian") fmt = Format::BinaryLE;
-        else if (tok[1] == "binary_big_endian") fmt = Format::BinaryBE;
-        else fail("unknown format '" + std::string(tok[1]) + "'");
+        if (tok[1] == "ascii")
+          fmt = Format::Ascii;
+        else if (tok[1] == "binary_little_endian")
+          fmt = Format::BinaryLE;
+        else if (tok[1] == "binary_big_endian")
+          fmt = Format::BinaryBE;
+        else
+          fail("unknown format '" + std::string(tok[1]) + "'");
         have_format = true;
       } else if (tok[0] == "element") {
         if (tok.size() != 3) fail("element needs a name and a count");
@@ -172,21 +223,30 @@ SurfaceFile parse_ply(std::string_view bytes, const std::string& name) {
   bool got_vertices = false;
   for (const auto& el : elems) {
     if (static_cast<unsigned long long>(el.count) > rd.remaining() / min_item_bytes(el, fmt))
-      rd.fail("header says " + std::to_string(el.count) + " " + el.name + " elements, more than the file holds");
+      rd.fail("header says " + std::to_string(el.count) + " " + el.name +
+              " elements, more than the file holds");
     if (el.name == "vertex") {
       got_vertices = true;
       int ix = -1, iy = -1, iz = -1, ir = -1, ig = -1, ib = -1, ia = -1, il = -1;
       for (int i = 0; i < static_cast<int>(el.props.size()); ++i) {
         const auto& n = el.props[i].name;
         if (el.props[i].is_list) continue;
-        if (n == "x") ix = i;
-        else if (n == "y") iy = i;
-        else if (n == "z") iz = i;
-        else if (n == "red" || n == "r") ir = i;
-        else if (n == "green" || n == "g") ig = i;
-        else if (n == "blue" || n == "b") ib = i;
-        else if (n == "alpha" || n == "a") ia = i;
-        else if (n == "label") il = i;
+        if (n == "x")
+          ix = i;
+        else if (n == "y")
+          iy = i;
+        else if (n == "z")
+          iz = i;
+        else if (n == "red" || n == "r")
+          ir = i;
+        else if (n == "green" || n == "g")
+          ig = i;
+        else if (n == "blue" || n == "b")
+          ib = i;
+        else if (n == "alpha" || n == "a")
+          ia = i;
+        else if (n == "label")
+          il = i;
       }
       if (ix < 0 || iy < 0 || iz < 0) rd.fail("vertex element lacks x, y or z");
       const bool color = ir >= 0 && ig >= 0 && ib >= 0;
@@ -210,7 +270,8 @@ SurfaceFile parse_ply(std::string_view bytes, const std::string& name) {
           auto to8 = [&](int i) {
             const double c = vals[i];
             const bool is_float = el.props[i].type == Type::F32 || el.props[i].type == Type::F64;
-            return static_cast<std::uint8_t>(std::lround(std::min(255.0, std::max(0.0, is_float ? c * 255.0 : c))));
+            return static_cast<std::uint8_t>(
+                std::lround(std::min(255.0, std::max(0.0, is_float ? c * 255.0 : c))));
           };
           out.colors.row(v) << to8(ir), to8(ig), to8(ib), static_cast<std::uint8_t>(ia >= 0 ? to8(ia) : 255);
         }
@@ -224,7 +285,9 @@ SurfaceFile parse_ply(std::string_view bytes, const std::string& name) {
     } else if (el.name == "face") {
       int il = -1;
       for (int i = 0; i < static_cast<int>(el.props.size()); ++i)
-        if (el.props[i].is_list && (el.props[i].name == "vertex_indices" || el.props[i].name == "vertex_index")) il = i;
+        if (el.props[i].is_list &&
+            (el.props[i].name == "vertex_indices" || el.props[i].name == "vertex_index"))
+          il = i;
       if (il < 0) rd.fail("face element lacks a vertex_indices list");
       faces.reserve(3 * el.count);
       std::vector<int> poly;
@@ -249,7 +312,8 @@ SurfaceFile parse_ply(std::string_view bytes, const std::string& name) {
             poly.push_back(static_cast<int>(idx));
           }
           if (static_cast<int>(i) == il)
-            for (size_t k = 1; k + 1 < poly.size(); ++k) faces.insert(faces.end(), {poly[0], poly[k], poly[k + 1]});
+            for (size_t k = 1; k + 1 < poly.size(); ++k)
+              faces.insert(faces.end(), {poly[0], poly[k], poly[k + 1]});
         }
       }
     } else {
@@ -266,7 +330,8 @@ SurfaceFile parse_ply(std::string_view bytes, const std::string& name) {
     }
   }
   if (!got_vertices) throw IoError(name + ": PLY file has no vertex element");
-  out.mesh.F = Eigen::Map<const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>>(faces.data(), faces.size() / 3, 3);
+  out.mesh.F = Eigen::Map<const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>>(faces.data(),
+                                                                                        faces.size() / 3, 3);
   return out;
 }
 
@@ -281,7 +346,8 @@ std::string serialize_ply(const SurfaceFile& s, bool binary) {
          "\nproperty double x\nproperty double y\nproperty double z\n";
   if (color) out += "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty uchar alpha\n";
   if (label) out += "property int label\n";
-  out += "element face " + std::to_string(m.num_faces()) + "\nproperty list uchar int vertex_indices\nend_header\n";
+  out += "element face " + std::to_string(m.num_faces()) +
+         "\nproperty list uchar int vertex_indices\nend_header\n";
   auto put = [&](const void* p, size_t n) {
     if constexpr (std::endian::native == std::endian::little) {
       out.append(static_cast<const char*>(p), n);
@@ -319,7 +385,8 @@ std::string serialize_ply(const SurfaceFile& s, bool binary) {
         put(&i, 4);
       }
     } else {
-      out += "3 " + std::to_string(m.F(f, 0)) + ' ' + std::to_string(m.F(f, 1)) + ' ' + std::to_string(m.F(f, 2)) + '\n';
+      out += "3 " + std::to_string(m.F(f, 0)) + ' ' + std::to_string(m.F(f, 1)) + ' ' +
+             std::to_string(m.F(f, 2)) + '\n';
     }
   }
   return out;

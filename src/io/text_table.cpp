@@ -16,9 +16,12 @@ std::vector<std::string> split_line(std::string_view line, char sep, const std::
   for (size_t i = 0; i < line.size(); ++i) {
     const char c = line[i];
     if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') cur += '"', ++i;
-      else if (c == '"') quoted = false;
-      else cur += c;
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"')
+        cur += '"', ++i;
+      else if (c == '"')
+        quoted = false;
+      else
+        cur += c;
     } else if (c == '"' && cur.empty()) {
       quoted = true;
     } else if (c == sep) {
@@ -67,23 +70,26 @@ TextTable parse_text_table(std::string_view bytes, const std::string& name) {
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     if (line.find_first_not_of(" \t") == std::string_view::npos) continue;
     if (t.header.empty()) {
-      sep = line.find('\t') != std::string_view::npos ? '\t' : line.find(',') != std::string_view::npos ? ','
-            : line.find(';') != std::string_view::npos                                           ? ';'
-                                                                                                 : '\t';
+      sep = line.find('\t') != std::string_view::npos  ? '\t'
+            : line.find(',') != std::string_view::npos ? ','
+            : line.find(';') != std::string_view::npos ? ';'
+                                                       : '\t';
       t.header = split_line(line, sep, name, lineno);
       continue;
     }
     auto cells = split_line(line, sep, name, lineno);
     if (cells.size() != t.header.size())
-      throw IoError(name + ": line " + std::to_string(lineno) + ": " + std::to_string(cells.size()) + " cells, the header has " +
-                    std::to_string(t.header.size()));
+      throw IoError(name + ": line " + std::to_string(lineno) + ": " + std::to_string(cells.size()) +
+                    " cells, the header has " + std::to_string(t.header.size()));
     t.rows.push_back(std::move(cells));
   }
   if (t.header.empty()) throw IoError(name + ": empty table (no header line)");
   return t;
 }
 
-TextTable read_text_table(const std::string& path) { return parse_text_table(read_file_bytes(path), path); }
+TextTable read_text_table(const std::string& path) {
+  return parse_text_table(read_file_bytes(path), path);
+}
 
 std::string serialize_tsv(const TextTable& t) {
   std::string out;

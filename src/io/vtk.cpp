@@ -5,7 +5,8 @@
 
 namespace gcmap::io {
 
-std::string serialize_vtk(const Mesh& m, const std::vector<std::pair<std::string, Eigen::VectorXd>>& point_data) {
+std::string serialize_vtk(const Mesh& m,
+                          const std::vector<std::pair<std::string, Eigen::VectorXd>>& point_data) {
   std::string out = "# vtk DataFile Version 3.0\nwritten by gcmap\nASCII\nDATASET POLYDATA\n";
   out += "POINTS " + std::to_string(m.num_vertices()) + " double\n";
   for (int v = 0; v < m.num_vertices(); ++v)
@@ -13,13 +14,14 @@ std::string serialize_vtk(const Mesh& m, const std::vector<std::pair<std::string
            util::format_double(m.V(v, 2)) + '\n';
   out += "POLYGONS " + std::to_string(m.num_faces()) + ' ' + std::to_string(4 * m.num_faces()) + '\n';
   for (int f = 0; f < m.num_faces(); ++f)
-    out += "3 " + std::to_string(m.F(f, 0)) + ' ' + std::to_string(m.F(f, 1)) + ' ' + std::to_string(m.F(f, 2)) + '\n';
+    out += "3 " + std::to_string(m.F(f, 0)) + ' ' + std::to_string(m.F(f, 1)) + ' ' +
+           std::to_string(m.F(f, 2)) + '\n';
   if (!point_data.empty()) {
     out += "POINT_DATA " + std::to_string(m.num_vertices()) + '\n';
     for (const auto& [name, values] : point_data) {
       if (values.size() != m.num_vertices())
-        throw InvalidInputError("point data '" + name + "' has " + std::to_string(values.size()) + " values for " +
-                                std::to_string(m.num_vertices()) + " vertices");
+        throw InvalidInputError("point data '" + name + "' has " + std::to_string(values.size()) +
+                                " values for " + std::to_string(m.num_vertices()) + " vertices");
       std::string safe = name;
       for (char& ch : safe)
         if (ch == ' ' || ch == '\t') ch = '_';

@@ -1,6 +1,6 @@
-// The area-preserving graph-constrained map (docs/area.md): the intrinsic map's convex-combination systems with their
-// positive weights reweighted until regions (graph layout) and faces (inside each region) get planar areas close to
-// their share of the surface area.
+// The area-preserving graph-constrained map (docs/area.md): the intrinsic map's convex-combination systems
+// with their positive weights reweighted until regions (graph layout) and faces (inside each region) get
+// planar areas close to their share of the surface area.
 #include <Eigen/Geometry>
 #include <Eigen/Sparse>
 #include <algorithm>
@@ -41,14 +41,16 @@ double cycle_area(const std::vector<int>& cyc, const Eigen::MatrixX2d& uv) {
   return 0.5 * a;
 }
 
-// The boundary loop placed on the domain with every boundary edge's 3D length multiplied by `seg_scale` (parallel to
-// the loop: edge loop[i] → loop[i+1]). Circle: angles by the scaled arc length from loop[0]. Rectangle: the corners
-// stay where place_boundary put them and each side is re-spaced by the scaled arc length.
+// The boundary loop placed on the domain with every boundary edge's 3D length multiplied by `seg_scale`
+// (parallel to the loop: edge loop[i] → loop[i+1]). Circle: angles by the scaled arc length from loop[0].
+// Rectangle: the corners stay where place_boundary put them and each side is re-spaced by the scaled arc
+// length.
 void place_boundary_scaled(const Mesh& mesh, const std::vector<int>& loop, const std::array<int, 4>& corners,
                            const std::vector<double>& seg_scale, MapDomain domain, Eigen::MatrixX2d& uv) {
   const int n = static_cast<int>(loop.size());
   std::vector<double> len(n);
-  for (int i = 0; i < n; ++i) len[i] = (mesh.V.row(loop[(i + 1) % n]) - mesh.V.row(loop[i])).norm() * seg_scale[i];
+  for (int i = 0; i < n; ++i)
+    len[i] = (mesh.V.row(loop[(i + 1) % n]) - mesh.V.row(loop[i])).norm() * seg_scale[i];
   if (domain == MapDomain::Circle) {
     double total = 0;
     for (double l : len) total += l;
@@ -61,7 +63,8 @@ void place_boundary_scaled(const Mesh& mesh, const std::vector<int>& loop, const
     return;
   }
   std::vector<int> at(4);
-  for (int k = 0; k < 4; ++k) at[k] = static_cast<int>(std::find(loop.begin(), loop.end(), corners[k]) - loop.begin());
+  for (int k = 0; k < 4; ++k)
+    at[k] = static_cast<int>(std::find(loop.begin(), loop.end(), corners[k]) - loop.begin());
   for (int k = 0; k < 4; ++k) {
     const int a = at[k], steps = (at[(k + 1) % 4] - a + n) % n;
     const Eigen::RowVector2d pa = uv.row(loop[a]), pb = uv.row(loop[at[(k + 1) % 4]]);
@@ -76,21 +79,20 @@ void place_boundary_scaled(const Mesh& mesh, const std::vector<int>& loop, const
   }
 }
 
-
-// The intrinsic map's graph subsystem reduced to the nodes. A vertex inside a graph edge is the arc-length average of
-// its two chain neighbours, so every edge's vertices lie on the segment between its nodes, spaced by arc length; a
-// node's mean-value weight on its neighbour along edge e (at arc fraction f of e) therefore acts as weight (1 − f) on
-// the node itself and f on the node at e's other end. Solving for the nodes alone gives the same positions as the
-// whole graph system, in a system the size of the node count.
+// The intrinsic map's graph subsystem reduced to the nodes. A vertex inside a graph edge is the arc-length
+// average of its two chain neighbours, so every edge's vertices lie on the segment between its nodes, spaced
+// by arc length; a node's mean-value weight on its neighbour along edge e (at arc fraction f of e) therefore
+// acts as weight (1 − f) on the node itself and f on the node at e's other end. Solving for the nodes alone
+// gives the same positions as the whole graph system, in a system the size of the node count.
 struct NodeArm {
   int edge = -1, far = -1;  // graph edge, node at its other end
   double w = 0, f = 1;      // mean-value weight of the neighbour along the edge, its arc fraction
 };
 
 struct NodeSystem {
-  std::vector<int> unknown;                 // per graph node: its unknown, or -1 (boundary)
-  std::vector<int> nodes;                   // per unknown: graph node
-  std::vector<std::vector<NodeArm>> arms;   // per unknown
+  std::vector<int> unknown;                // per graph node: its unknown, or -1 (boundary)
+  std::vector<int> nodes;                  // per unknown: graph node
+  std::vector<std::vector<NodeArm>> arms;  // per unknown
   int fallbacks = 0;
 };
 
@@ -118,7 +120,8 @@ NodeSystem node_system(const Mesh& mesh, const Topology& t, const ConstraintGrap
     const int v = g.nodes[ns.nodes[i]].vertex;
     detail::graph_neighbours(t, cg.face_regions, v, nbrs);
     const int k = static_cast<int>(nbrs.size());
-    if (k < 2) throw TopologyError("node at vertex " + std::to_string(v) + " has fewer than two graph neighbours");
+    if (k < 2)
+      throw TopologyError("node at vertex " + std::to_string(v) + " has fewer than two graph neighbours");
     w.resize(k);
     if (!mean_value_weights(mesh, v, nbrs.data(), k, true, w.data())) {
       inverse_distance_weights(mesh, v, nbrs.data(), k, w.data());
@@ -143,8 +146,8 @@ NodeSystem node_system(const Mesh& mesh, const Topology& t, const ConstraintGrap
   return ns;
 }
 
-// Node positions for edge scales `scale` (positive, per graph edge), the boundary nodes already in uv; then every
-// interior edge's vertices on its segment by arc length.
+// Node positions for edge scales `scale` (positive, per graph edge), the boundary nodes already in uv; then
+// every interior edge's vertices on its segment by arc length.
 void solve_node_layout(const Mesh& mesh, const ConstraintGraph& cg, const NodeSystem& ns,
                        const std::vector<double>& scale, Eigen::MatrixX2d& uv) {
   const AtlasGraph& g = cg.graph;
@@ -159,9 +162,12 @@ void solve_node_layout(const Mesh& mesh, const ConstraintGraph& cg, const NodeSy
       const double wf = a.w * scale[a.edge] / sum * a.f;
       diag += wf;
       const int u = ns.unknown[a.far];
-      if (a.far == ns.nodes[i]) diag -= wf;
-      else if (u >= 0) trip.emplace_back(i, u, -wf);
-      else B.row(i) += wf * uv.row(g.nodes[a.far].vertex);
+      if (a.far == ns.nodes[i])
+        diag -= wf;
+      else if (u >= 0)
+        trip.emplace_back(i, u, -wf);
+      else
+        B.row(i) += wf * uv.row(g.nodes[a.far].vertex);
     }
     trip.emplace_back(i, i, diag);
   }
@@ -185,8 +191,8 @@ void solve_node_layout(const Mesh& mesh, const ConstraintGraph& cg, const NodeSy
 
 namespace detail {
 
-void reweight_region_areas(const Mesh& mesh, const Topology& t, const ConstraintGraph& cg, int rounds, int threads,
-                           Eigen::MatrixX2d& uv) {
+void reweight_region_areas(const Mesh& mesh, const Topology& t, const ConstraintGraph& cg, int rounds,
+                           int threads, Eigen::MatrixX2d& uv) {
   const int nf = mesh.num_faces();
   std::unordered_map<int, int> index;
   for (const auto& r : cg.graph.regions) index.emplace(r.label, static_cast<int>(index.size()));
@@ -210,9 +216,9 @@ void reweight_region_areas(const Mesh& mesh, const Topology& t, const Constraint
     for (int f = 0; f < nf; ++f) {
       const int r = region[f];
       if (r < 0 || !(a2[f] > 0) || !(a3[f] > 0) || !(r2[r] > 0) || !(r3[r] > 0)) continue;
-      // ρ per round (a chain of springs in equilibrium has lengths ∝ 1 / stiffness: one round would even out a 1D
-      // chain exactly), bounded to 1e±3 per round. Measured on fsaverage5 and fs_LR (docs/area.md): √ρ, or a bound
-      // of 10, left faces below the area floor after one round.
+      // ρ per round (a chain of springs in equilibrium has lengths ∝ 1 / stiffness: one round would even out
+      // a 1D chain exactly), bounded to 1e±3 per round. Measured on fsaverage5 and fs_LR (docs/area.md): √ρ,
+      // or a bound of 10, left faces below the area floor after one round.
       const double rho = (a2[f] / r2[r]) / (a3[f] / r3[r]);
       scale[f] *= std::clamp(rho, 1e-3, 1e3);
     }
@@ -222,7 +228,8 @@ void reweight_region_areas(const Mesh& mesh, const Topology& t, const Constraint
 
 }  // namespace detail
 
-PlanarMap area_map(const Mesh& mesh, const Topology& t, const ConstraintGraph& cg, const MapOptions& options) {
+PlanarMap area_map(const Mesh& mesh, const Topology& t, const ConstraintGraph& cg,
+                   const MapOptions& options) {
   using clock = std::chrono::steady_clock;
   auto t0 = clock::now();
   const AtlasGraph& g = cg.graph;
@@ -256,9 +263,10 @@ PlanarMap area_map(const Mesh& mesh, const Topology& t, const ConstraintGraph& c
         if (it != index.end()) seg_region[i] = it->second;
       }
   }
-  // Rounds: graph edges between regions get the scale exp((k_left + k_right) / 2), boundary edges of a region the
-  // length factor exp(b_r); a region with planar share / surface share ρ updates k_r += ½ log ρ (a compressed
-  // region's edges soften, so its nodes move apart) and b_r −= ¼ log ρ (its stretch of the boundary lengthens).
+  // Rounds: graph edges between regions get the scale exp((k_left + k_right) / 2), boundary edges of a region
+  // the length factor exp(b_r); a region with planar share / surface share ρ updates k_r += ½ log ρ (a
+  // compressed region's edges soften, so its nodes move apart) and b_r −= ¼ log ρ (its stretch of the
+  // boundary lengthens).
   std::vector<double> k(nr, 0.0), b(nr, 0.0), edge_scale(g.edges.size(), 1.0), seg_scale(nb, 1.0);
   auto region_of_label = [&](int label) {
     const auto it = index.find(label);
@@ -312,8 +320,10 @@ PlanarMap area_map(const Mesh& mesh, const Topology& t, const ConstraintGraph& c
   m.area_layout_error = best;
   m.seconds_assembly = std::chrono::duration<double>(clock::now() - t0).count();
   t0 = clock::now();
-  std::tie(m.regions_solved, m.interior_unknowns) = detail::solve_constraint_regions(mesh, t, cg, options.threads, m.uv);
-  const int inner = options.region_area_iterations < 0 ? kAreaRegionIterations : options.region_area_iterations;
+  std::tie(m.regions_solved, m.interior_unknowns) =
+      detail::solve_constraint_regions(mesh, t, cg, options.threads, m.uv);
+  const int inner =
+      options.region_area_iterations < 0 ? kAreaRegionIterations : options.region_area_iterations;
   if (inner > 0) detail::reweight_region_areas(mesh, t, cg, inner, options.threads, m.uv);
   m.seconds_solve = std::chrono::duration<double>(clock::now() - t0).count();
   m.checks = check_map(mesh, m.uv, &cg, options.domain == MapDomain::Rectangle);

@@ -179,12 +179,13 @@ class GroupSolver {
     return e;
   }
 
-  // One proxy solve + flip-free line search. Returns the relative energy decrease. A face crushed onto a line (a
-  // vertex the region solve put on a straight chain: 1e-10 of its rest area, still fat in 3D) has a singular value
-  // near 1e-9, so its SLIM weight (~s⁻³) is ~1e27 and the proxy system is too ill-conditioned to give a descent
-  // direction: the line search then fails at every step and nothing moves (a handle-cut scan's h, session 9). Then
-  // the step is retried once with the singular values floored at 1e-3 (weights ≤ ~1e9): still a descent direction
-  // for the true energy, which the line search checks. Where the first step works nothing changes.
+  // One proxy solve + flip-free line search. Returns the relative energy decrease. A face crushed onto a line
+  // (a vertex the region solve put on a straight chain: 1e-10 of its rest area, still fat in 3D) has a
+  // singular value near 1e-9, so its SLIM weight (~s⁻³) is ~1e27 and the proxy system is too ill-conditioned
+  // to give a descent direction: the line search then fails at every step and nothing moves (a handle-cut
+  // scan's h, session 9). Then the step is retried once with the singular values floored at 1e-3 (weights ≤
+  // ~1e9): still a descent direction for the true energy, which the line search checks. Where the first step
+  // works nothing changes.
   double iterate(double& e_now) {
     const double rel = iterate_with_floor(e_now, 1e-150);
     return rel > 0 ? rel : iterate_with_floor(e_now, 1e-3);
@@ -293,8 +294,8 @@ class GroupSolver {
       }
       if (!clamped && last < o_.tolerance) break;
       if (o_.stop_area_ratio > 0 && median > 0) {
-        // Far enough from crowding; or 10x clear of the floor and its smallest face no longer doubling a stage (pinned by
-        // fixed vertices, or growing slowly: the remaining solves would buy little).
+        // Far enough from crowding; or 10x clear of the floor and its smallest face no longer doubling a
+        // stage (pinned by fixed vertices, or growing slowly: the remaining solves would buy little).
         double least = std::numeric_limits<double>::infinity();
         for (int f : g_.faces) least = std::min(least, 0.5 * det2(f));
         if (least >= o_.stop_area_ratio * median) break;
@@ -486,7 +487,8 @@ InjectiveAttractResult injective_attract(const Eigen::MatrixX3d& R, const Eigen:
                             std::to_string(uv.rows()) + " map rows and " + std::to_string(fixed.size()) +
                             " fixed flags");
   if (F.size() > 0 && (F.minCoeff() < 0 || F.maxCoeff() >= nv))
-    throw InvalidInputError("injective_attract: a face index is outside the " + std::to_string(nv) + " vertices");
+    throw InvalidInputError("injective_attract: a face index is outside the " + std::to_string(nv) +
+                            " vertices");
   InjectiveAttractResult res;
   res.uv = uv;
   Group g;
@@ -497,10 +499,11 @@ InjectiveAttractResult injective_attract(const Eigen::MatrixX3d& R, const Eigen:
   std::vector<std::pair<int, Vec2>> pull;
   for (const PointTarget& t : targets) {
     if (t.vertex < 0 || t.vertex >= nv)
-      throw InvalidInputError("injective_attract: target vertex " + std::to_string(t.vertex) + " is outside the " +
-                              std::to_string(nv) + " vertices");
+      throw InvalidInputError("injective_attract: target vertex " + std::to_string(t.vertex) +
+                              " is outside the " + std::to_string(nv) + " vertices");
     if (fixed[t.vertex])
-      throw InvalidInputError("injective_attract: target vertex " + std::to_string(t.vertex) + " is held fixed");
+      throw InvalidInputError("injective_attract: target vertex " + std::to_string(t.vertex) +
+                              " is held fixed");
     pull.push_back({local[t.vertex], t.position});
   }
   const auto farthest = [&](const Eigen::MatrixX2d& P) {
@@ -570,8 +573,9 @@ std::vector<RegionSpreadReport> spread_map_regions(const Mesh& mesh, const Const
     const auto it = index.find(cg.face_regions[f]);
     group[f] = it == index.end() ? -1 : it->second;
   }
-  // Auto: when no region has a flipped face or one below the trigger (the usual case), nothing below is needed —
-  // one pass over the faces decides it (at 1M vertices the full set-up cost 0.3 s for a map it left alone).
+  // Auto: when no region has a flipped face or one below the trigger (the usual case), nothing below is
+  // needed — one pass over the faces decides it (at 1M vertices the full set-up cost 0.3 s for a map it left
+  // alone).
   if (mode == MapSpread::Auto) {
     const double median = median_face_area(mesh.F, uv);
     std::vector<char> has(label_of.size(), 0);
@@ -599,8 +603,8 @@ std::vector<RegionSpreadReport> spread_map_regions(const Mesh& mesh, const Const
   InjectiveSpreadOptions o;
   o.threads = threads;
   o.trigger_area_ratio = mode == MapSpread::Auto ? kSpreadTriggerOfMedian : 0.0;
-  // Auto spreads a crowded region until its smallest face is 100× the trigger, not to convergence (von Economo
-  // on fs_LR: 305 → N proxy solves, see docs/map.md); Always runs to convergence.
+  // Auto spreads a crowded region until its smallest face is 100× the trigger, not to convergence (von
+  // Economo on fs_LR: 305 → N proxy solves, see docs/map.md); Always runs to convergence.
   o.stop_area_ratio = mode == MapSpread::Auto ? 100 * kSpreadTriggerOfMedian : 0.0;
   InjectiveSpreadResult res = injective_spread(mesh.V, mesh.F, uv, fixed, group, o);
   uv = std::move(res.uv);

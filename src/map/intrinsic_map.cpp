@@ -11,8 +11,8 @@
 
 namespace gcmap {
 
-
-PlanarMap intrinsic_map(const Mesh& mesh, const Topology& t, const ConstraintGraph& cg, const MapOptions& options) {
+PlanarMap intrinsic_map(const Mesh& mesh, const Topology& t, const ConstraintGraph& cg,
+                        const MapOptions& options) {
   using clock = std::chrono::steady_clock;
   auto t0 = clock::now();
   const int nv = mesh.num_vertices();
@@ -44,8 +44,10 @@ PlanarMap intrinsic_map(const Mesh& mesh, const Topology& t, const ConstraintGra
   std::vector<int> nbrs;
   std::vector<double> w(64);
   auto add = [&](int i, int u, double wt) {
-    if (gidx[u] >= 0) trip.emplace_back(i, gidx[u], -wt);
-    else B.row(i) += wt * m.uv.row(u);  // boundary vertex, already placed
+    if (gidx[u] >= 0)
+      trip.emplace_back(i, gidx[u], -wt);
+    else
+      B.row(i) += wt * m.uv.row(u);  // boundary vertex, already placed
   };
   for (int i = 0; i < ng; ++i) {
     const int v = gverts[i];
@@ -62,7 +64,8 @@ PlanarMap intrinsic_map(const Mesh& mesh, const Topology& t, const ConstraintGra
     // Node: mean-value weights over its graph neighbours, in ring order.
     detail::graph_neighbours(t, cg.face_regions, v, nbrs);
     const int k = static_cast<int>(nbrs.size());
-    if (k < 2) throw TopologyError("node at vertex " + std::to_string(v) + " has fewer than two graph neighbours");
+    if (k < 2)
+      throw TopologyError("node at vertex " + std::to_string(v) + " has fewer than two graph neighbours");
     if (k > static_cast<int>(w.size())) w.resize(k);
     if (!mean_value_weights(mesh, v, nbrs.data(), k, true, w.data())) {
       inverse_distance_weights(mesh, v, nbrs.data(), k, w.data());
@@ -78,7 +81,8 @@ PlanarMap intrinsic_map(const Mesh& mesh, const Topology& t, const ConstraintGra
   for (int i = 0; i < ng; ++i) m.uv.row(gverts[i]) = X.row(i);
   m.graph_unknowns = ng;
   // Regions: independent Dirichlet problems.
-  std::tie(m.regions_solved, m.interior_unknowns) = detail::solve_constraint_regions(mesh, t, cg, options.threads, m.uv);
+  std::tie(m.regions_solved, m.interior_unknowns) =
+      detail::solve_constraint_regions(mesh, t, cg, options.threads, m.uv);
   m.seconds_solve = std::chrono::duration<double>(clock::now() - t0).count();
   m.checks = check_map(mesh, m.uv, &cg, options.domain == MapDomain::Rectangle);
   return m;

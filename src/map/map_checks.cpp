@@ -23,7 +23,8 @@ void measure_distortion(const Mesh& mesh, const Eigen::MatrixX2d& uv, MapChecks&
   Eigen::VectorXd a2(nf), a3(nf);
   for (int f = 0; f < nf; ++f) {
     a2[f] = signed_area(mesh, uv, f);
-    const Eigen::Vector3d q0 = mesh.V.row(mesh.F(f, 0)), q1 = mesh.V.row(mesh.F(f, 1)), q2 = mesh.V.row(mesh.F(f, 2));
+    const Eigen::Vector3d q0 = mesh.V.row(mesh.F(f, 0)), q1 = mesh.V.row(mesh.F(f, 1)),
+                          q2 = mesh.V.row(mesh.F(f, 2));
     a3[f] = 0.5 * (q1 - q0).cross(q2 - q0).norm();
     area2 += std::fabs(a2[f]);
     area3 += a3[f];
@@ -52,7 +53,8 @@ void measure_distortion(const Mesh& mesh, const Eigen::MatrixX2d& uv, MapChecks&
   c.dirichlet_energy = energy;
 }
 
-MapChecks check_map(const Mesh& mesh, const Eigen::MatrixX2d& uv, const ConstraintGraph* cg, bool straight_boundary) {
+MapChecks check_map(const Mesh& mesh, const Eigen::MatrixX2d& uv, const ConstraintGraph* cg,
+                    bool straight_boundary) {
   MapChecks c;
   const int nf = mesh.num_faces();
   // Area floors: relative to the median face and to the domain (the sum of the face areas).
@@ -67,15 +69,17 @@ MapChecks check_map(const Mesh& mesh, const Eigen::MatrixX2d& uv, const Constrai
     c.min_face_area_ratio = median > 0 ? std::max(0.0, areas.minCoeff()) / median : 0.0;
   }
   for (int f = 0; f < nf; ++f) {
-    // Degenerate relative to the triangle's own size (a strongly compressed region has tiny, valid triangles), or
-    // below the area floors.
+    // Degenerate relative to the triangle's own size (a strongly compressed region has tiny, valid
+    // triangles), or below the area floors.
     const double a = areas[f];
     const Eigen::Vector2d p0 = uv.row(mesh.F(f, 0)), p1 = uv.row(mesh.F(f, 1)), p2 = uv.row(mesh.F(f, 2));
     const double l2 = std::max({(p1 - p0).squaredNorm(), (p2 - p1).squaredNorm(), (p0 - p2).squaredNorm()});
     const double tol = 1e-12 * l2;
     if (!(2 * a > tol)) {
-      if (2 * a < -tol) ++c.flipped;
-      else ++c.degenerate;
+      if (2 * a < -tol)
+        ++c.flipped;
+      else
+        ++c.degenerate;
     } else if (a < floor) {
       ++c.degenerate;
       ++c.below_area_floor;
@@ -92,7 +96,8 @@ MapChecks check_map(const Mesh& mesh, const Eigen::MatrixX2d& uv, const Constrai
     double worst = 0;
     for (int v : e.vertices) {
       const Eigen::Vector2d p = uv.row(v);
-      const double dist = len > 0 ? std::fabs(d.x() * (p - a).y() - d.y() * (p - a).x()) / len : (p - a).norm();
+      const double dist =
+          len > 0 ? std::fabs(d.x() * (p - a).y() - d.y() * (p - a).x()) / len : (p - a).norm();
       worst = std::max(worst, dist);
     }
     worst /= diameter;
@@ -105,7 +110,8 @@ MapChecks check_map(const Mesh& mesh, const Eigen::MatrixX2d& uv, const Constrai
     const int n = static_cast<int>(cyc.size());
     bool convex = true;
     for (int i = 0; i < n && convex; ++i) {
-      const Eigen::Vector2d p0 = uv.row(cyc[(i + n - 1) % n]), p1 = uv.row(cyc[i]), p2 = uv.row(cyc[(i + 1) % n]);
+      const Eigen::Vector2d p0 = uv.row(cyc[(i + n - 1) % n]), p1 = uv.row(cyc[i]),
+                            p2 = uv.row(cyc[(i + 1) % n]);
       const Eigen::Vector2d u = p1 - p0, w = p2 - p1;
       const double nu = u.norm(), nw = w.norm();
       if (nu == 0 || nw == 0) continue;
@@ -117,7 +123,8 @@ MapChecks check_map(const Mesh& mesh, const Eigen::MatrixX2d& uv, const Constrai
   return c;
 }
 
-std::vector<RegionFault> region_faults(const Mesh& ms, const Eigen::MatrixX2d& h, const ConstraintGraph& cgs) {
+std::vector<RegionFault> region_faults(const Mesh& ms, const Eigen::MatrixX2d& h,
+                                       const ConstraintGraph& cgs) {
   const int nf = ms.num_faces();
   std::vector<double> a(nf);
   for (int f = 0; f < nf; ++f) a[f] = signed_area(ms, h, f);
@@ -157,7 +164,8 @@ std::string describe_faults(const std::vector<RegionFault>& faults, const LabelT
     }
     s += (s.empty() ? "" : "; ") + table.name_of(f.label) + ":";
     if (f.flipped) s += " " + std::to_string(f.flipped) + " flipped";
-    if (f.degenerate) s += std::string(f.flipped ? "," : "") + " " + std::to_string(f.degenerate) + " degenerate";
+    if (f.degenerate)
+      s += std::string(f.flipped ? "," : "") + " " + std::to_string(f.degenerate) + " degenerate";
     ++shown;
   }
   return s;

@@ -10,7 +10,8 @@ namespace gcmap {
 ConstrainedSurface constrain_surface(LabeledSurface surface,
                                      const std::vector<std::pair<std::string, std::string>>& merges) {
   Topology topo(surface.mesh);
-  ConstraintGraph graph = build_constraint_graph(surface.mesh, topo, surface.face_labels, surface.table, merges);
+  ConstraintGraph graph =
+      build_constraint_graph(surface.mesh, topo, surface.face_labels, surface.table, merges);
   // Released edges can merge chains into longer straight edges: split their chords too.
   Eigen::VectorXi regions = graph.face_regions;
   const int extra = split_graph_chords(surface, regions, &topo);
@@ -31,17 +32,26 @@ SurfaceMap map_labeled_surface(LabeledSurface surface, MapMethod method, const M
   const double graph_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   switch (method) {
     case MapMethod::Disk:
-    case MapMethod::Harmonic: out.map = disk_map(c.surface.mesh, c.topology, method, options); break;
-    case MapMethod::Uniform: out.map = uniform_map(c.surface.mesh, c.topology, out.graph, options); break;
-    case MapMethod::Intrinsic: out.map = intrinsic_map(c.surface.mesh, c.topology, out.graph, options); break;
-    case MapMethod::Area: out.map = area_map(c.surface.mesh, c.topology, out.graph, options); break;
+    case MapMethod::Harmonic:
+      out.map = disk_map(c.surface.mesh, c.topology, method, options);
+      break;
+    case MapMethod::Uniform:
+      out.map = uniform_map(c.surface.mesh, c.topology, out.graph, options);
+      break;
+    case MapMethod::Intrinsic:
+      out.map = intrinsic_map(c.surface.mesh, c.topology, out.graph, options);
+      break;
+    case MapMethod::Area:
+      out.map = area_map(c.surface.mesh, c.topology, out.graph, options);
+      break;
   }
   if (method == MapMethod::Uniform || method == MapMethod::Intrinsic || method == MapMethod::Area) {
     const auto ts = std::chrono::steady_clock::now();
-    out.map.spread = spread_map_regions(c.surface.mesh, out.graph, options.spread, options.threads, out.map.uv,
-                                        &out.map.spread_regions_checked);
+    out.map.spread = spread_map_regions(c.surface.mesh, out.graph, options.spread, options.threads,
+                                        out.map.uv, &out.map.spread_regions_checked);
     if (!out.map.spread.empty())
-      out.map.checks = check_map(c.surface.mesh, out.map.uv, &out.graph, options.domain == MapDomain::Rectangle);
+      out.map.checks =
+          check_map(c.surface.mesh, out.map.uv, &out.graph, options.domain == MapDomain::Rectangle);
     out.map.seconds_spread = std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count();
   }
   out.map.seconds_graph = graph_seconds;

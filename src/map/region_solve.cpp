@@ -16,19 +16,20 @@
 
 namespace gcmap::detail {
 
-Eigen::MatrixX2d solve_sparse(const Eigen::SparseMatrix<double>& A, const Eigen::MatrixX2d& B, const char* what) {
+Eigen::MatrixX2d solve_sparse(const Eigen::SparseMatrix<double>& A, const Eigen::MatrixX2d& B,
+                              const char* what) {
   if (A.rows() == 0) return Eigen::MatrixX2d(0, 2);
   Eigen::UmfPackLU<Eigen::SparseMatrix<double>> lu;
-  // Mean-value systems have a symmetric pattern and a strong diagonal: UMFPACK's symmetric strategy (AMD on A + Aᵀ,
-  // diagonal pivots preferred) factors them faster than the default unsymmetric one.
+  // Mean-value systems have a symmetric pattern and a strong diagonal: UMFPACK's symmetric strategy (AMD on A
+  // + Aᵀ, diagonal pivots preferred) factors them faster than the default unsymmetric one.
   lu.umfpackControl()(UMFPACK_STRATEGY) = UMFPACK_STRATEGY_SYMMETRIC;
   // They are also well conditioned (weakly diagonally dominant M-matrices): iterative refinement, which costs
   // extra solves and residuals, is not needed; the map checks verify every result.
   lu.umfpackControl()(UMFPACK_IRSTEP) = 0;
   lu.compute(A);
   if (lu.info() != Eigen::Success)
-    throw SolverError(std::string("UMFPACK could not factor the ") + what + " system (" + std::to_string(A.rows()) +
-                      " unknowns): singular matrix");
+    throw SolverError(std::string("UMFPACK could not factor the ") + what + " system (" +
+                      std::to_string(A.rows()) + " unknowns): singular matrix");
   Eigen::MatrixX2d X = lu.solve(B);
   if (lu.info() != Eigen::Success || !X.allFinite())
     throw SolverError(std::string("UMFPACK could not solve the ") + what + " system");
@@ -37,9 +38,10 @@ Eigen::MatrixX2d solve_sparse(const Eigen::SparseMatrix<double>& A, const Eigen:
 
 void boundary_on_circle(const Mesh& mesh, const Topology& t, Eigen::MatrixX2d& uv) {
   if (!t.is_disk())
-    throw TopologyError("a planar map needs a disk: the surface has " + std::to_string(t.boundary_loops().size()) +
-                        " boundary loop(s) and Euler characteristic " + std::to_string(t.euler_characteristic()) +
-                        " (run 'gcmap prepare' first)");
+    throw TopologyError("a planar map needs a disk: the surface has " +
+                        std::to_string(t.boundary_loops().size()) +
+                        " boundary loop(s) and Euler characteristic " +
+                        std::to_string(t.euler_characteristic()) + " (run 'gcmap prepare' first)");
   const auto& loop = t.boundary_loops()[0];
   const int n = static_cast<int>(loop.size());
   std::vector<double> s(n + 1, 0.0);
@@ -54,18 +56,22 @@ void boundary_on_circle(const Mesh& mesh, const Topology& t, Eigen::MatrixX2d& u
 
 namespace gcmap {
 
-std::array<int, 4> place_boundary(const Mesh& mesh, const Topology& t, const MapOptions& o, Eigen::MatrixX2d& uv) {
+std::array<int, 4> place_boundary(const Mesh& mesh, const Topology& t, const MapOptions& o,
+                                  Eigen::MatrixX2d& uv) {
   std::array<int, 4> corners{-1, -1, -1, -1};
   if (o.domain == MapDomain::Circle) {
     detail::boundary_on_circle(mesh, t, uv);
     return corners;
   }
   if (!t.is_disk())
-    throw TopologyError("a planar map needs a disk: the surface has " + std::to_string(t.boundary_loops().size()) +
-                        " boundary loop(s) and Euler characteristic " + std::to_string(t.euler_characteristic()));
+    throw TopologyError(
+        "a planar map needs a disk: the surface has " + std::to_string(t.boundary_loops().size()) +
+        " boundary loop(s) and Euler characteristic " + std::to_string(t.euler_characteristic()));
   const auto& loop = t.boundary_loops()[0];
   const int n = static_cast<int>(loop.size());
-  if (n < 4) throw TopologyError("a rectangle domain needs at least 4 boundary vertices, the mesh has " + std::to_string(n));
+  if (n < 4)
+    throw TopologyError("a rectangle domain needs at least 4 boundary vertices, the mesh has " +
+                        std::to_string(n));
   std::vector<int> pos(mesh.num_vertices(), -1);
   for (int i = 0; i < n; ++i) pos[loop[i]] = i;
   std::array<int, 4> at{};  // loop positions of the corners
@@ -73,16 +79,20 @@ std::array<int, 4> place_boundary(const Mesh& mesh, const Topology& t, const Map
     // The four sharpest turns of the boundary polyline.
     std::vector<std::pair<double, int>> turn(n);
     for (int i = 0; i < n; ++i) {
-      const Eigen::Vector3d a = mesh.V.row(loop[(i + n - 1) % n]), b = mesh.V.row(loop[i]), c = mesh.V.row(loop[(i + 1) % n]);
+      const Eigen::Vector3d a = mesh.V.row(loop[(i + n - 1) % n]), b = mesh.V.row(loop[i]),
+                            c = mesh.V.row(loop[(i + 1) % n]);
       const Eigen::Vector3d u = b - a, w = c - b;
       turn[i] = {std::atan2(u.cross(w).norm(), u.dot(w)), i};
     }
-    std::partial_sort(turn.begin(), turn.begin() + 4, turn.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+    std::partial_sort(turn.begin(), turn.begin() + 4, turn.end(),
+                      [](const auto& x, const auto& y) { return x.first > y.first; });
     for (int k = 0; k < 4; ++k) at[k] = turn[k].second;
     std::sort(at.begin(), at.end());
     int first = 0;
     for (int k = 1; k < 4; ++k)
-      if (mesh.V(loop[at[k]], 0) + mesh.V(loop[at[k]], 1) < mesh.V(loop[at[first]], 0) + mesh.V(loop[at[first]], 1)) first = k;
+      if (mesh.V(loop[at[k]], 0) + mesh.V(loop[at[k]], 1) <
+          mesh.V(loop[at[first]], 0) + mesh.V(loop[at[first]], 1))
+        first = k;
     std::rotate(at.begin(), at.begin() + first, at.end());
   } else {
     for (int k = 0; k < 4; ++k) {
@@ -95,7 +105,8 @@ std::array<int, 4> place_boundary(const Mesh& mesh, const Topology& t, const Map
     // Counter-clockwise order: the loop positions increase (cyclically) from corner 0.
     for (int k = 1; k < 4; ++k)
       if ((at[k] - at[0] + n) % n <= (at[k - 1] - at[0] + n) % n)
-        throw InvalidInputError("rectangle corners must be four distinct boundary vertices in boundary order");
+        throw InvalidInputError(
+            "rectangle corners must be four distinct boundary vertices in boundary order");
   }
   for (int k = 0; k < 4; ++k) corners[k] = loop[at[k]];
   // Arc length of each side.
@@ -104,7 +115,8 @@ std::array<int, 4> place_boundary(const Mesh& mesh, const Topology& t, const Map
     const int len = (at[(k + 1) % 4] - at[k] + n) % n;
     s[k].assign(len + 1, 0.0);
     for (int i = 0; i < len; ++i)
-      s[k][i + 1] = s[k][i] + (mesh.V.row(loop[(at[k] + i + 1) % n]) - mesh.V.row(loop[(at[k] + i) % n])).norm();
+      s[k][i + 1] =
+          s[k][i] + (mesh.V.row(loop[(at[k] + i + 1) % n]) - mesh.V.row(loop[(at[k] + i) % n])).norm();
   }
   double aspect = o.aspect;
   if (!(aspect > 0)) {
@@ -122,10 +134,11 @@ std::array<int, 4> place_boundary(const Mesh& mesh, const Topology& t, const Map
   return corners;
 }
 
-void solve_region_interiors(const Mesh& mesh, const Topology& t, const ConstraintGraph& cg, const MapOptions& o,
-                            Eigen::MatrixX2d& uv) {
+void solve_region_interiors(const Mesh& mesh, const Topology& t, const ConstraintGraph& cg,
+                            const MapOptions& o, Eigen::MatrixX2d& uv) {
   detail::solve_constraint_regions(mesh, t, cg, o.threads, uv);
-  if (o.region_area_iterations > 0) detail::reweight_region_areas(mesh, t, cg, o.region_area_iterations, o.threads, uv);
+  if (o.region_area_iterations > 0)
+    detail::reweight_region_areas(mesh, t, cg, o.region_area_iterations, o.threads, uv);
 }
 
 }  // namespace gcmap
@@ -143,9 +156,9 @@ double cot_at(const Mesh& m, int a, int b, int c) {  // cotangent of the angle a
 
 }  // namespace
 
-int solve_free_vertices(const Mesh& mesh, const Topology& t, const std::vector<char>& fixed, const std::vector<int>& group,
-                        int num_groups, InteriorWeights weights, int threads, Eigen::MatrixX2d& uv,
-                        const Eigen::VectorXd* face_scale) {
+int solve_free_vertices(const Mesh& mesh, const Topology& t, const std::vector<char>& fixed,
+                        const std::vector<int>& group, int num_groups, InteriorWeights weights, int threads,
+                        Eigen::MatrixX2d& uv, const Eigen::VectorXd* face_scale) {
   const int nv = mesh.num_vertices();
   std::vector<std::vector<int>> members(num_groups);
   std::vector<int> local(nv, -1);
@@ -206,8 +219,10 @@ int solve_free_vertices(const Mesh& mesh, const Topology& t, const std::vector<c
           trip.emplace_back(i, i, 1.0);
           for (int j = 0; j < deg; ++j) {
             const int u = rb[j];
-            if (fixed[u]) B.row(i) += w[j] * uv.row(u);
-            else trip.emplace_back(i, local[u], -w[j]);
+            if (fixed[u])
+              B.row(i) += w[j] * uv.row(u);
+            else
+              trip.emplace_back(i, local[u], -w[j]);
           }
         }
         Eigen::SparseMatrix<double> A(n, n);
@@ -221,8 +236,8 @@ int solve_free_vertices(const Mesh& mesh, const Topology& t, const std::vector<c
       }
     }
   };
-  const int nthreads = std::max(1, std::min(threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency()),
-                                            num_groups));
+  const int nthreads = std::max(
+      1, std::min(threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency()), num_groups));
   std::vector<std::thread> pool;
   for (int i = 1; i < nthreads; ++i) pool.emplace_back(work);
   work();
@@ -247,13 +262,15 @@ std::vector<int> free_vertex_groups(const Topology& t, const ConstraintGraph& cg
 }
 
 std::pair<int, int> solve_constraint_regions(const Mesh& mesh, const Topology& t, const ConstraintGraph& cg,
-                                             int threads, Eigen::MatrixX2d& uv, const Eigen::VectorXd* face_scale) {
+                                             int threads, Eigen::MatrixX2d& uv,
+                                             const Eigen::VectorXd* face_scale) {
   std::vector<char> fixed(mesh.num_vertices(), 0);
-  for (int v = 0; v < mesh.num_vertices(); ++v) fixed[v] = cg.graph.chains.on_graph[v] || t.is_boundary_vertex(v);
+  for (int v = 0; v < mesh.num_vertices(); ++v)
+    fixed[v] = cg.graph.chains.on_graph[v] || t.is_boundary_vertex(v);
   int ngroups = 0;
   const std::vector<int> group = free_vertex_groups(t, cg, ngroups);
-  const int solved = solve_free_vertices(mesh, t, fixed, group, ngroups, InteriorWeights::MeanValue, threads, uv,
-                                         face_scale);
+  const int solved = solve_free_vertices(mesh, t, fixed, group, ngroups, InteriorWeights::MeanValue, threads,
+                                         uv, face_scale);
   return {solved, mesh.num_vertices() - static_cast<int>(std::count(fixed.begin(), fixed.end(), 1))};
 }
 

@@ -1,4 +1,5 @@
-// The uniform convex map of Chapter 3 (Algorithm 1): Tutte embedding of the graph, then constrained harmonic map.
+// The uniform convex map of Chapter 3 (Algorithm 1): Tutte embedding of the graph, then constrained harmonic
+// map.
 #include <Eigen/Sparse>
 #include <chrono>
 #include <cmath>
@@ -10,11 +11,13 @@
 
 namespace gcmap {
 
-PlanarMap uniform_map(const Mesh& mesh, const Topology& t, const ConstraintGraph& cg, const MapOptions& options) {
+PlanarMap uniform_map(const Mesh& mesh, const Topology& t, const ConstraintGraph& cg,
+                      const MapOptions& options) {
   using clock = std::chrono::steady_clock;
   auto t0 = clock::now();
   if (!t.is_disk()) throw TopologyError("the uniform map needs a disk (run 'gcmap prepare' first)");
-  if (options.domain != MapDomain::Circle) throw InvalidInputError("the uniform map is defined on the circle domain only");
+  if (options.domain != MapDomain::Circle)
+    throw InvalidInputError("the uniform map is defined on the circle domain only");
   const int nv = mesh.num_vertices();
   const AtlasGraph& g = cg.graph;
   PlanarMap m;
@@ -24,7 +27,8 @@ PlanarMap uniform_map(const Mesh& mesh, const Topology& t, const ConstraintGraph
   const auto& loop = t.boundary_loops()[0];
   const int nb = static_cast<int>(loop.size());
   std::vector<double> s(nb + 1, 0.0);
-  for (int i = 0; i < nb; ++i) s[i + 1] = s[i] + (mesh.V.row(loop[(i + 1) % nb]) - mesh.V.row(loop[i])).norm();
+  for (int i = 0; i < nb; ++i)
+    s[i + 1] = s[i] + (mesh.V.row(loop[(i + 1) % nb]) - mesh.V.row(loop[i])).norm();
   std::vector<int> corners;  // positions in the loop
   for (int i = 0; i < nb; ++i)
     if (g.node_of_vertex[loop[i]] >= 0) corners.push_back(i);
@@ -80,8 +84,10 @@ PlanarMap uniform_map(const Mesh& mesh, const Topology& t, const ConstraintGraph
     for (auto [a, b] : {std::pair{e.from, e.to}, std::pair{e.to, e.from}}) {
       if (nidx[a] < 0) continue;
       const double wgt = 1.0 / degree[a];
-      if (nidx[b] >= 0) trip.emplace_back(nidx[a], nidx[b], -wgt);
-      else B.row(nidx[a]) += wgt * m.uv.row(g.nodes[b].vertex);
+      if (nidx[b] >= 0)
+        trip.emplace_back(nidx[a], nidx[b], -wgt);
+      else
+        B.row(nidx[a]) += wgt * m.uv.row(g.nodes[b].vertex);
     }
   }
   for (int i = 0; i < ni; ++i) trip.emplace_back(i, i, 1.0);
@@ -105,7 +111,8 @@ PlanarMap uniform_map(const Mesh& mesh, const Topology& t, const ConstraintGraph
   }
   m.seconds_assembly = std::chrono::duration<double>(clock::now() - t0).count();
   t0 = clock::now();
-  std::tie(m.regions_solved, m.interior_unknowns) = detail::solve_constraint_regions(mesh, t, cg, options.threads, m.uv);
+  std::tie(m.regions_solved, m.interior_unknowns) =
+      detail::solve_constraint_regions(mesh, t, cg, options.threads, m.uv);
   m.seconds_solve = std::chrono::duration<double>(clock::now() - t0).count();
   m.checks = check_map(mesh, m.uv, &cg);
   return m;

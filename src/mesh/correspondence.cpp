@@ -7,12 +7,13 @@
 
 namespace gcmap {
 
-Correspondence Correspondence::unmapped(long long source_vertices, long long target_vertices, long long target_faces,
-                                        IndexSpace space) {
+Correspondence Correspondence::unmapped(long long source_vertices, long long target_vertices,
+                                        long long target_faces, IndexSpace space) {
   if (source_vertices < 0 || target_vertices < 0 || source_vertices > std::numeric_limits<int>::max() ||
       target_vertices > std::numeric_limits<int>::max())
-    throw InvalidInputError("correspondence: vertex counts must lie in [0, 2^31): " + std::to_string(source_vertices) +
-                            " source, " + std::to_string(target_vertices) + " target");
+    throw InvalidInputError(
+        "correspondence: vertex counts must lie in [0, 2^31): " + std::to_string(source_vertices) +
+        " source, " + std::to_string(target_vertices) + " target");
   Correspondence c;
   c.space = space;
   c.source_vertices = source_vertices;
@@ -48,11 +49,13 @@ int Correspondence::mapped_count() const {
 void Correspondence::validate(const std::string& what) const {
   if (source_vertices < 0 || target_vertices < 0)
     throw InvalidInputError(what + ": negative vertex count in the correspondence");
-  if (corners.rows() != source_vertices || weights.rows() != source_vertices || target_face.size() != source_vertices)
+  if (corners.rows() != source_vertices || weights.rows() != source_vertices ||
+      target_face.size() != source_vertices)
     throw InvalidInputError(what + ": correspondence has " + std::to_string(corners.rows()) + " rows for " +
                             std::to_string(source_vertices) + " source vertices");
   auto bad = [&](int v, const std::string& why) {
-    throw InvalidInputError(what + ": row " + std::to_string(v) + " (source vertex " + std::to_string(v) + ") " + why);
+    throw InvalidInputError(what + ": row " + std::to_string(v) + " (source vertex " + std::to_string(v) +
+                            ") " + why);
   };
   constexpr double kTol = 1e-6;
   for (int v = 0; v < corners.rows(); ++v) {
@@ -65,7 +68,8 @@ void Correspondence::validate(const std::string& what) const {
     for (int k = 0; k < 3; ++k) {
       const long long t = corners(v, k);
       if (t < 0 || t >= target_vertices)
-        bad(v, "names target vertex " + std::to_string(t) + ", but the target has " + std::to_string(target_vertices));
+        bad(v, "names target vertex " + std::to_string(t) + ", but the target has " +
+                   std::to_string(target_vertices));
       const double w = weights(v, k);
       if (!std::isfinite(w)) bad(v, "has a non-finite weight");
       if (w < -kTol || w > 1 + kTol) bad(v, "has weight " + std::to_string(w) + " outside [0, 1]");
@@ -73,7 +77,8 @@ void Correspondence::validate(const std::string& what) const {
     if (corners(v, 0) == corners(v, 1) || corners(v, 1) == corners(v, 2) || corners(v, 0) == corners(v, 2))
       bad(v, "repeats a target vertex in its face");
     if (f < -1 || (target_faces >= 0 && f >= target_faces))
-      bad(v, "names target face " + std::to_string(f) + ", but the target has " + std::to_string(target_faces));
+      bad(v,
+          "names target face " + std::to_string(f) + ", but the target has " + std::to_string(target_faces));
     const double s = weights.row(v).sum();
     if (std::abs(s - 1) > kTol) bad(v, "has weights summing to " + std::to_string(s) + ", not 1");
   }
@@ -82,8 +87,9 @@ void Correspondence::validate(const std::string& what) const {
 Eigen::MatrixXd Correspondence::transfer_values(const Eigen::MatrixXd& x) const {
   const Correspondence& c = *this;
   if (x.rows() != c.target_vertices)
-    throw InvalidInputError("transfer: the data has " + std::to_string(x.rows()) + " rows, the correspondence's target " +
-                            std::to_string(c.target_vertices) + " vertices");
+    throw InvalidInputError("transfer: the data has " + std::to_string(x.rows()) +
+                            " rows, the correspondence's target " + std::to_string(c.target_vertices) +
+                            " vertices");
   const int n = static_cast<int>(c.corners.rows());
   Eigen::MatrixXd out = Eigen::MatrixXd::Constant(n, x.cols(), std::numeric_limits<double>::quiet_NaN());
   for (int v = 0; v < n; ++v) {
@@ -98,7 +104,8 @@ Eigen::VectorXi Correspondence::transfer_labels(const Eigen::VectorXi& labels, i
   const Correspondence& c = *this;
   if (labels.size() != c.target_vertices)
     throw InvalidInputError("transfer: the labels have " + std::to_string(labels.size()) +
-                            " entries, the correspondence's target " + std::to_string(c.target_vertices) + " vertices");
+                            " entries, the correspondence's target " + std::to_string(c.target_vertices) +
+                            " vertices");
   const int n = static_cast<int>(c.corners.rows());
   Eigen::VectorXi out = Eigen::VectorXi::Constant(n, unmapped_label);
   for (int v = 0; v < n; ++v) {

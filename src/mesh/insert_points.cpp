@@ -9,8 +9,8 @@
 
 namespace gcmap {
 
-Eigen::Vector3d closest_point_barycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                          const Eigen::Vector3d& c) {
+Eigen::Vector3d closest_point_barycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                          const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
   // Ericson, Real-Time Collision Detection §5.1.5 (Voronoi regions of the triangle).
   const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
   const double d1 = ab.dot(ap), d2 = ac.dot(ap);
@@ -56,7 +56,8 @@ struct Inserter {
   Row row(int v) const {
     if (v >= n0) return new_rows[v - n0];
     Row r;
-    for (Prolongation::InnerIterator it(s.prolongation, v); it; ++it) r[static_cast<int>(it.col())] = it.value();
+    for (Prolongation::InnerIterator it(s.prolongation, v); it; ++it)
+      r[static_cast<int>(it.col())] = it.value();
     return r;
   }
   int add_vertex(const std::vector<std::pair<int, double>>& combo) {
@@ -110,7 +111,8 @@ struct Inserter {
     if (new_rows.empty()) return;
     std::vector<Eigen::Triplet<double>> t;
     for (int v = 0; v < n0; ++v)
-      for (Prolongation::InnerIterator it(s.prolongation, v); it; ++it) t.emplace_back(v, it.col(), it.value());
+      for (Prolongation::InnerIterator it(s.prolongation, v); it; ++it)
+        t.emplace_back(v, it.col(), it.value());
     for (size_t i = 0; i < new_rows.size(); ++i)
       for (auto [c, w] : new_rows[i]) t.emplace_back(n0 + static_cast<int>(i), c, w);
     Prolongation p(s.mesh.num_vertices(), s.prolongation.cols());
@@ -141,10 +143,12 @@ PointInsertion insert_points(LabeledSurface& s, const Eigen::MatrixX3d& points, 
     double best_d2 = INFINITY;
     Eigen::Vector3d best_b(1, 0, 0);
     for (int f = 0; f < s.mesh.num_faces(); ++f) {
-      const Eigen::Vector3d a = s.mesh.V.row(s.mesh.F(f, 0)), b = s.mesh.V.row(s.mesh.F(f, 1)), c = s.mesh.V.row(s.mesh.F(f, 2));
+      const Eigen::Vector3d a = s.mesh.V.row(s.mesh.F(f, 0)), b = s.mesh.V.row(s.mesh.F(f, 1)),
+                            c = s.mesh.V.row(s.mesh.F(f, 2));
       // Cheap reject by the bounding box.
       const Eigen::Vector3d lo = a.cwiseMin(b).cwiseMin(c), hi = a.cwiseMax(b).cwiseMax(c);
-      const double dx = std::max({lo.x() - p.x(), 0.0, p.x() - hi.x()}), dy = std::max({lo.y() - p.y(), 0.0, p.y() - hi.y()}),
+      const double dx = std::max({lo.x() - p.x(), 0.0, p.x() - hi.x()}),
+                   dy = std::max({lo.y() - p.y(), 0.0, p.y() - hi.y()}),
                    dz = std::max({lo.z() - p.z(), 0.0, p.z() - hi.z()});
       if (dx * dx + dy * dy + dz * dz >= best_d2) continue;
       const Eigen::Vector3d bc = closest_point_barycentric(p, a, b, c);
@@ -159,7 +163,8 @@ PointInsertion insert_points(LabeledSurface& s, const Eigen::MatrixX3d& points, 
     const int f = best;
     int corner[3] = {s.mesh.F(f, 0), s.mesh.F(f, 1), s.mesh.F(f, 2)};
     double longest = 0;
-    for (int k = 0; k < 3; ++k) longest = std::max(longest, (s.mesh.V.row(corner[k]) - s.mesh.V.row(corner[(k + 1) % 3])).norm());
+    for (int k = 0; k < 3; ++k)
+      longest = std::max(longest, (s.mesh.V.row(corner[k]) - s.mesh.V.row(corner[(k + 1) % 3])).norm());
     const Eigen::Vector3d q = best_b[0] * s.mesh.V.row(corner[0]) + best_b[1] * s.mesh.V.row(corner[1]) +
                               best_b[2] * s.mesh.V.row(corner[2]);
     int vtx = -1;

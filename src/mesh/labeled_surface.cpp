@@ -6,7 +6,9 @@
 
 namespace gcmap {
 
-const char* index_space_name(IndexSpace s) { return s == IndexSpace::Input ? "input" : "prepared"; }
+const char* index_space_name(IndexSpace s) {
+  return s == IndexSpace::Input ? "input" : "prepared";
+}
 
 void LabeledSurface::set_identity_origin() {
   const int n = mesh.num_vertices();
@@ -21,10 +23,12 @@ void LabeledSurface::remap(const std::vector<int>& vertex_map, const std::vector
   Prolongation p(static_cast<Eigen::Index>(vertex_map.size()), prolongation.cols());
   Eigen::VectorXi per_row(p.rows());
   for (size_t i = 0; i < vertex_map.size(); ++i)
-    per_row[i] = static_cast<int>(prolongation.outerIndexPtr()[vertex_map[i] + 1] - prolongation.outerIndexPtr()[vertex_map[i]]);
+    per_row[i] = static_cast<int>(prolongation.outerIndexPtr()[vertex_map[i] + 1] -
+                                  prolongation.outerIndexPtr()[vertex_map[i]]);
   p.reserve(per_row);
   for (size_t i = 0; i < vertex_map.size(); ++i)
-    for (Prolongation::InnerIterator it(prolongation, vertex_map[i]); it; ++it) p.insert(i, it.col()) = it.value();
+    for (Prolongation::InnerIterator it(prolongation, vertex_map[i]); it; ++it)
+      p.insert(i, it.col()) = it.value();
   p.makeCompressed();
   prolongation = std::move(p);
   Eigen::VectorXi fl(face_map.size());
@@ -40,7 +44,8 @@ void LabeledSurface::remap(const std::vector<int>& vertex_map, const std::vector
 int LabeledSurface::input_vertex(int v) const {
   int best = -1;
   double w = -1;
-  for (Prolongation::InnerIterator it(prolongation, v); it; ++it)  // columns ascending: ties keep the smallest
+  for (Prolongation::InnerIterator it(prolongation, v); it;
+       ++it)  // columns ascending: ties keep the smallest
     if (it.value() > w) w = it.value(), best = static_cast<int>(it.col());
   return best;
 }
@@ -54,15 +59,16 @@ int LabeledSurface::original_vertex(int v) const {
 
 Eigen::MatrixXd LabeledSurface::prolong(const Eigen::MatrixXd& x) const {
   if (x.rows() != prolongation.cols())
-    throw InvalidInputError("prolong: the data has " + std::to_string(x.rows()) + " rows, the input surface " +
-                            std::to_string(prolongation.cols()) + " vertices");
+    throw InvalidInputError("prolong: the data has " + std::to_string(x.rows()) +
+                            " rows, the input surface " + std::to_string(prolongation.cols()) + " vertices");
   return prolongation * x;
 }
 
 Eigen::MatrixXd LabeledSurface::restrict_to_input(const Eigen::MatrixXd& x, double fill) const {
   if (x.rows() != mesh.num_vertices())
-    throw InvalidInputError("restrict_to_input: the data has " + std::to_string(x.rows()) + " rows, the prepared surface " +
-                            std::to_string(mesh.num_vertices()) + " vertices");
+    throw InvalidInputError("restrict_to_input: the data has " + std::to_string(x.rows()) +
+                            " rows, the prepared surface " + std::to_string(mesh.num_vertices()) +
+                            " vertices");
   Eigen::MatrixXd out = Eigen::MatrixXd::Constant(prolongation.cols(), x.cols(), fill);
   for (int v = 0; v < mesh.num_vertices(); ++v)
     if (const int i = original_vertex(v); i >= 0) out.row(i) = x.row(v);
@@ -72,8 +78,9 @@ Eigen::MatrixXd LabeledSurface::restrict_to_input(const Eigen::MatrixXd& x, doub
 VertexField LabeledSurface::to_space(const VertexField& f, IndexSpace space) const {
   const long long expect = f.space == IndexSpace::Input ? prolongation.cols() : mesh.num_vertices();
   if (f.values.rows() != expect)
-    throw InvalidInputError(std::string("vertex data declared in the ") + index_space_name(f.space) + " indexing has " +
-                            std::to_string(f.values.rows()) + " rows, not " + std::to_string(expect));
+    throw InvalidInputError(std::string("vertex data declared in the ") + index_space_name(f.space) +
+                            " indexing has " + std::to_string(f.values.rows()) + " rows, not " +
+                            std::to_string(expect));
   if (f.space == space) return f;
   return {space, space == IndexSpace::Prepared ? prolong(f.values) : restrict_to_input(f.values)};
 }

@@ -33,12 +33,24 @@ LabelEntry make_label_entry(int id, std::string name) {
   const double c = val * s, x = c * (1 - std::fabs(std::fmod(h, 2.0) - 1)), m = val - c;
   double r = 0, g = 0, b = 0;
   switch (static_cast<int>(h)) {
-    case 0: r = c, g = x; break;
-    case 1: r = x, g = c; break;
-    case 2: g = c, b = x; break;
-    case 3: g = x, b = c; break;
-    case 4: r = x, b = c; break;
-    default: r = c, b = x; break;
+    case 0:
+      r = c, g = x;
+      break;
+    case 1:
+      r = x, g = c;
+      break;
+    case 2:
+      g = c, b = x;
+      break;
+    case 3:
+      g = x, b = c;
+      break;
+    case 4:
+      r = x, b = c;
+      break;
+    default:
+      r = c, b = x;
+      break;
   }
   e.r = static_cast<std::uint8_t>(std::lround(255 * (r + m)));
   e.g = static_cast<std::uint8_t>(std::lround(255 * (g + m)));

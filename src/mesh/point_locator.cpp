@@ -14,7 +14,8 @@ PointLocator::PointLocator(const Eigen::MatrixX3i& F, const Eigen::MatrixX2d& uv
   std::vector<int> count(n_ * n_ + 1, 0);
   auto span = [&](int f, int& x0, int& x1, int& y0, int& y1) {
     Eigen::Vector2d a = uv.row(F(f, 0)), b = a;
-    for (int k = 1; k < 3; ++k) a = a.cwiseMin(uv.row(F(f, k)).transpose()), b = b.cwiseMax(uv.row(F(f, k)).transpose());
+    for (int k = 1; k < 3; ++k)
+      a = a.cwiseMin(uv.row(F(f, k)).transpose()), b = b.cwiseMax(uv.row(F(f, k)).transpose());
     x0 = cell_x(a.x()), x1 = cell_x(b.x()), y0 = cell_y(a.y()), y1 = cell_y(b.y());
   };
   for (int f = 0; f < F.rows(); ++f) {
@@ -64,8 +65,12 @@ PointLocation PointLocator::locate(const Eigen::Vector2d& p) const {
   return out;
 }
 
-int PointLocator::cell_x(double x) const { return std::clamp(static_cast<int>((x - lo_.x()) / cell_.x()), 0, n_ - 1); }
-int PointLocator::cell_y(double y) const { return std::clamp(static_cast<int>((y - lo_.y()) / cell_.y()), 0, n_ - 1); }
+int PointLocator::cell_x(double x) const {
+  return std::clamp(static_cast<int>((x - lo_.x()) / cell_.x()), 0, n_ - 1);
+}
+int PointLocator::cell_y(double y) const {
+  return std::clamp(static_cast<int>((y - lo_.y()) / cell_.y()), 0, n_ - 1);
+}
 
 Eigen::Vector3d PointLocator::barycentric(int f, const Eigen::Vector2d& p) const {
   const Eigen::Vector2d a = uv_.row(F_(f, 0)), b = uv_.row(F_(f, 1)), c = uv_.row(F_(f, 2));

@@ -10,9 +10,12 @@ EdgeSplit split_edges(LabeledSurface& s, const std::vector<std::array<int, 2>>& 
   EdgeSplit out;
   const int nv = s.mesh.num_vertices(), nf = s.mesh.num_faces();
   if (s.prolongation.rows() != nv)
-    throw InvalidInputError("split_edges: the provenance has " + std::to_string(s.prolongation.rows()) + " rows for " +
-                            std::to_string(nv) + " vertices (set_identity_origin for a surface that is its own input)");
-  auto key = [nv](int a, int b) { return a < b ? static_cast<long long>(a) * nv + b : static_cast<long long>(b) * nv + a; };
+    throw InvalidInputError("split_edges: the provenance has " + std::to_string(s.prolongation.rows()) +
+                            " rows for " + std::to_string(nv) +
+                            " vertices (set_identity_origin for a surface that is its own input)");
+  auto key = [nv](int a, int b) {
+    return a < b ? static_cast<long long>(a) * nv + b : static_cast<long long>(b) * nv + a;
+  };
   std::unordered_map<long long, int> mid;
   mid.reserve(edges.size() * 2);
   out.midpoint.reserve(edges.size());
@@ -20,7 +23,8 @@ EdgeSplit split_edges(LabeledSurface& s, const std::vector<std::array<int, 2>>& 
   std::vector<std::array<int, 2>> inserted;
   for (const auto& [a, b] : edges) {
     if (a < 0 || b < 0 || a >= nv || b >= nv || a == b)
-      throw InvalidInputError("split_edges: {" + std::to_string(a) + ", " + std::to_string(b) + "} is not an edge");
+      throw InvalidInputError("split_edges: {" + std::to_string(a) + ", " + std::to_string(b) +
+                              "} is not an edge");
     auto [it, fresh] = mid.try_emplace(key(a, b), next_vertex);
     if (fresh) {
       inserted.push_back({a, b});
@@ -32,7 +36,9 @@ EdgeSplit split_edges(LabeledSurface& s, const std::vector<std::array<int, 2>>& 
   // Only faces with two corners at split-edge ends can hold a split edge: a cheap filter before hashing.
   std::vector<char> end(nv, 0);
   for (const auto& [a, b] : inserted) end[a] = end[b] = 1;
-  auto candidate = [&](int f) { return end[s.mesh.F(f, 0)] + end[s.mesh.F(f, 1)] + end[s.mesh.F(f, 2)] >= 2; };
+  auto candidate = [&](int f) {
+    return end[s.mesh.F(f, 0)] + end[s.mesh.F(f, 1)] + end[s.mesh.F(f, 2)] >= 2;
+  };
   {
     // Every pair must be an edge: checked before anything changes.
     std::vector<char> found(added, 0);
@@ -64,13 +70,15 @@ EdgeSplit split_edges(LabeledSurface& s, const std::vector<std::array<int, 2>>& 
       for (Prolongation::InnerIterator it(s.prolongation, v); it; ++it) p.insert(v, it.col()) = it.value();
     for (int i = 0; i < added; ++i)
       for (int end : inserted[i])
-        for (Prolongation::InnerIterator it(s.prolongation, end); it; ++it) p.coeffRef(nv + i, it.col()) += 0.5 * it.value();
+        for (Prolongation::InnerIterator it(s.prolongation, end); it; ++it)
+          p.coeffRef(nv + i, it.col()) += 0.5 * it.value();
     p.makeCompressed();
     s.prolongation = std::move(p);
   }
   std::vector<std::array<int, 3>> pieces;
   auto emit = [&](int f, bool first, int x, int y, int z) {
-    if (first) s.mesh.F.row(f) << x, y, z;
+    if (first)
+      s.mesh.F.row(f) << x, y, z;
     else {
       pieces.push_back({x, y, z});
       out.face_parent.push_back(f);

@@ -9,13 +9,16 @@ namespace gcmap {
 
 Topology::Topology(const Mesh& mesh) : Topology(mesh.F, mesh.num_vertices()) {}
 
-Topology::Topology(const Eigen::MatrixX3i& F, int num_vertices) : fv_(3 * F.rows()), num_vertices_(num_vertices) {
+Topology::Topology(const Eigen::MatrixX3i& F, int num_vertices)
+    : fv_(3 * F.rows()), num_vertices_(num_vertices) {
   for (int f = 0; f < F.rows(); ++f)
     for (int k = 0; k < 3; ++k) fv_[3 * f + k] = F(f, k);
   build();
 }
 
-int Topology::euler_characteristic() const { return referenced_ - num_edges() + num_faces(); }
+int Topology::euler_characteristic() const {
+  return referenced_ - num_edges() + num_faces();
+}
 
 void Topology::build() {
   const int nh = static_cast<int>(fv_.size());
@@ -23,8 +26,8 @@ void Topology::build() {
   const int nv = num_vertices_;
   for (int h = 0; h < nh; ++h)
     if (fv_[h] < 0 || fv_[h] >= nv)
-      throw InvalidInputError("face " + std::to_string(h / 3) + " has vertex index " + std::to_string(fv_[h]) +
-                              " out of range [0, " + std::to_string(nv) + ")");
+      throw InvalidInputError("face " + std::to_string(h / 3) + " has vertex index " +
+                              std::to_string(fv_[h]) + " out of range [0, " + std::to_string(nv) + ")");
 
   // Outgoing half-edges per vertex (CSR): twins are found by scanning the head's short list.
   std::vector<int> out_offset(nv + 1, 0), out(nh), out_head(nh);
@@ -54,8 +57,8 @@ void Topology::build() {
         found = out[i];
       }
     if (same + opposite > 2)
-      throw TopologyError("non-manifold edge " + edge_name(u, v) + ": shared by " + std::to_string(same + opposite) +
-                          " faces");
+      throw TopologyError("non-manifold edge " + edge_name(u, v) + ": shared by " +
+                          std::to_string(same + opposite) + " faces");
     if (same > 1)
       throw TopologyError("inconsistent face orientation at edge " + edge_name(u, v) + " (faces " +
                           std::to_string(h / 3) + " and another traverse it in the same direction)");
@@ -131,8 +134,8 @@ void Topology::build() {
     loops_.push_back(std::move(loop));
   }
 
-  // Face components: a flood over interior edges from each face not yet reached, in face order (so components are
-  // numbered by their first face).
+  // Face components: a flood over interior edges from each face not yet reached, in face order (so components
+  // are numbered by their first face).
   face_component_.assign(nf, -1);
   num_components_ = 0;
   std::vector<int> stack;

@@ -55,7 +55,9 @@ void check_mesh_values(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F) {
                                 " out of range [0, " + std::to_string(nv) + ")");
 }
 
-void check_mesh_values(const Mesh& mesh) { check_mesh_values(mesh.V, mesh.F); }
+void check_mesh_values(const Mesh& mesh) {
+  check_mesh_values(mesh.V, mesh.F);
+}
 
 ValidationReport validate_and_repair(Mesh& mesh, const ValidateOptions& options) {
   ValidationReport rep;
@@ -86,9 +88,9 @@ ValidationReport validate_and_repair(Mesh& mesh, const ValidateOptions& options)
   }
   if (mesh.num_faces() == 0) throw InvalidInputError("mesh has no non-degenerate faces");
 
-  // Duplicate faces (same vertex set, either orientation): faces bucketed by their smallest vertex (a counting
-  // sort, linear; it replaced a sort of 64-bit keys that took 0.14 s per call at 1M vertices), compared within a
-  // bucket by their other two; of equal faces the first in the file is kept.
+  // Duplicate faces (same vertex set, either orientation): faces bucketed by their smallest vertex (a
+  // counting sort, linear; it replaced a sort of 64-bit keys that took 0.14 s per call at 1M vertices),
+  // compared within a bucket by their other two; of equal faces the first in the file is kept.
   {
     const int nf = mesh.num_faces(), nv = mesh.num_vertices();
     std::vector<char> keep(nf, 1);
@@ -118,8 +120,8 @@ ValidationReport validate_and_repair(Mesh& mesh, const ValidateOptions& options)
     }
   }
 
-  // Unreferenced vertices: compacted (first here, so that a cut surface can take the fast path below, and again
-  // after components are removed). vertex_map composes across both.
+  // Unreferenced vertices: compacted (first here, so that a cut surface can take the fast path below, and
+  // again after components are removed). vertex_map composes across both.
   rep.vertex_map.resize(mesh.num_vertices());
   std::iota(rep.vertex_map.begin(), rep.vertex_map.end(), 0);
   long unreferenced = 0;
@@ -149,16 +151,17 @@ ValidationReport validate_and_repair(Mesh& mesh, const ValidateOptions& options)
   };
   auto report_unreferenced = [&]() {
     if (unreferenced)
-      report("unreferenced_vertices", unreferenced, true, std::to_string(unreferenced) + " unreferenced vertices removed");
+      report("unreferenced_vertices", unreferenced, true,
+             std::to_string(unreferenced) + " unreferenced vertices removed");
   };
   compact();
 
-  // Fast path: most meshes are already clean; if the connectivity builds with one component and every vertex used,
-  // only the geometric check remains.
+  // Fast path: most meshes are already clean; if the connectivity builds with one component and every vertex
+  // used, only the geometric check remains.
   try {
     auto t = std::make_shared<const Topology>(mesh);
     if (t->num_components() == 1 && t->num_referenced_vertices() == mesh.num_vertices()) {
-        report_unreferenced();
+      report_unreferenced();
       report_zero_area(mesh, report);
       rep.topology = std::move(t);
       return rep;
@@ -215,8 +218,9 @@ ValidationReport validate_and_repair(Mesh& mesh, const ValidateOptions& options)
               const int g = out[i] / 3;
               if (++count > 2)
                 throw TopologyError("non-manifold edge (" + std::to_string(u) + ", " + std::to_string(v) +
-                                    "): shared by more than two faces (e.g. faces " + std::to_string(rep.face_map[f]) +
-                                    " and " + std::to_string(rep.face_map[g]) + ")");
+                                    "): shared by more than two faces (e.g. faces " +
+                                    std::to_string(rep.face_map[f]) + " and " +
+                                    std::to_string(rep.face_map[g]) + ")");
               if (g == f) continue;
               // Same stored direction: g must be flipped relative to f.
               const int want = pass == 0 ? -orient[f] : orient[f];
@@ -226,8 +230,9 @@ ValidationReport validate_and_repair(Mesh& mesh, const ValidateOptions& options)
                 if (want < 0) ++comp_flips;
                 queue.push_back(g);
               } else if (orient[g] != want) {
-                throw TopologyError("non-orientable surface: faces " + std::to_string(rep.face_map[f]) + " and " +
-                                    std::to_string(rep.face_map[g]) + " cannot be oriented consistently");
+                throw TopologyError("non-orientable surface: faces " + std::to_string(rep.face_map[f]) +
+                                    " and " + std::to_string(rep.face_map[g]) +
+                                    " cannot be oriented consistently");
               }
             }
           }
@@ -251,7 +256,8 @@ ValidationReport validate_and_repair(Mesh& mesh, const ValidateOptions& options)
     if (ncomp > 1) {
       if (!options.keep_largest_component)
         throw TopologyError("mesh has " + std::to_string(ncomp) + " connected components");
-      const int best = static_cast<int>(std::max_element(comp_size.begin(), comp_size.end()) - comp_size.begin());
+      const int best =
+          static_cast<int>(std::max_element(comp_size.begin(), comp_size.end()) - comp_size.begin());
       std::vector<char> keep(nf);
       for (int f = 0; f < nf; ++f) keep[f] = comp[f] == best;
       const long removed = nf - comp_size[best];
@@ -260,11 +266,12 @@ ValidationReport validate_and_repair(Mesh& mesh, const ValidateOptions& options)
       for (int c = 0; c < ncomp; ++c)
         if (c != best) second = std::max<long>(second, comp_size[c]);
       report("components", ncomp, true,
-             std::to_string(ncomp) + " connected components: kept the largest (" + std::to_string(comp_size[best]) +
-                 " faces), removed " + std::to_string(removed) + " faces" +
-                 (2 * second >= comp_size[best] ? " (warning: the largest removed one has " + std::to_string(second) +
-                                                      " faces, as large or nearly: check that the right one was kept)"
-                                                : std::string()));
+             std::to_string(ncomp) + " connected components: kept the largest (" +
+                 std::to_string(comp_size[best]) + " faces), removed " + std::to_string(removed) + " faces" +
+                 (2 * second >= comp_size[best]
+                      ? " (warning: the largest removed one has " + std::to_string(second) +
+                            " faces, as large or nearly: check that the right one was kept)"
+                      : std::string()));
     }
   }
 

@@ -30,7 +30,8 @@ bool inside_polygon(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vecto
   bool in = false;
   for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++)
     if ((poly[i].y() > p.y()) != (poly[j].y() > p.y()) &&
-        p.x() < (poly[j].x() - poly[i].x()) * (p.y() - poly[i].y()) / (poly[j].y() - poly[i].y()) + poly[i].x())
+        p.x() <
+            (poly[j].x() - poly[i].x()) * (p.y() - poly[i].y()) / (poly[j].y() - poly[i].y()) + poly[i].x())
       in = !in;
   return in;
 }
@@ -38,7 +39,8 @@ bool inside_polygon(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vecto
 }  // namespace
 
 std::vector<Eigen::Vector2d> common_layout(const Eigen::MatrixX3d& pa, const Eigen::MatrixX3d& pb,
-                                           const Eigen::Vector3d& normal, const std::vector<Eigen::Vector2d>& ua,
+                                           const Eigen::Vector3d& normal,
+                                           const std::vector<Eigen::Vector2d>& ua,
                                            const std::vector<Eigen::Vector2d>& ub, double max_radius) {
   const int L = static_cast<int>(pa.rows());
   const Eigen::MatrixX3d m = 0.5 * (pa + fit_similarity(pb, pa).apply(pb));
@@ -64,7 +66,8 @@ std::vector<Eigen::Vector2d> common_layout(const Eigen::MatrixX3d& pa, const Eig
     sxx += a.dot(b), sxy += a.x() * b.y() - a.y() * b.x(), qq += a.squaredNorm();
   }
   const double th = std::atan2(sxy, sxx), s = qq > 0 ? std::hypot(sxx, sxy) / qq : 1.0;
-  const Eigen::Matrix2d R = (Eigen::Matrix2d() << std::cos(th), -std::sin(th), std::sin(th), std::cos(th)).finished();
+  const Eigen::Matrix2d R =
+      (Eigen::Matrix2d() << std::cos(th), -std::sin(th), std::sin(th), std::cos(th)).finished();
   std::vector<Eigen::Vector2d> out(L);
   double far = 0;
   for (int i = 0; i < L; ++i) out[i] = gc + s * R * (q[i] - qc), far = std::max(far, out[i].norm());
@@ -74,8 +77,8 @@ std::vector<Eigen::Vector2d> common_layout(const Eigen::MatrixX3d& pa, const Eig
 }
 
 DiskWarp warp_disk_map(const Mesh& mesh, const std::vector<int>& loop, std::vector<Eigen::Vector2d>& uv,
-                       const std::vector<int>& vertices,
-                       const std::vector<Eigen::Vector2d>& targets, bool renew_rest, int grid) {
+                       const std::vector<int>& vertices, const std::vector<Eigen::Vector2d>& targets,
+                       bool renew_rest, int grid) {
   const auto t0 = std::chrono::steady_clock::now();
   DiskWarp w;
   const int nv = static_cast<int>(uv.size()), L = static_cast<int>(vertices.size());
@@ -87,7 +90,8 @@ DiskWarp warp_disk_map(const Mesh& mesh, const std::vector<int>& loop, std::vect
     hi_y = std::max(hi_y, p.y());
   const double h = std::max(hi_x - lo_x, hi_y - lo_y) / grid;
   double edge = 0;  // boundary edges longer than h get no grid point beside them closer than half an edge
-  for (size_t i = 0; i < poly.size(); ++i) edge = std::max(edge, (poly[(i + 1) % poly.size()] - poly[i]).norm());
+  for (size_t i = 0; i < poly.size(); ++i)
+    edge = std::max(edge, (poly[(i + 1) % poly.size()] - poly[i]).norm());
   const double keep_off = 0.5 * std::max(h, edge);
   const auto to_boundary = [&](const Eigen::Vector2d& p) {
     double d = INFINITY;
@@ -153,7 +157,8 @@ DiskWarp warp_disk_map(const Mesh& mesh, const std::vector<int>& loop, std::vect
     if (cdt.number_of_vertices() != pts.size()) throw InvalidInputError("warp_disk_map: two points coincide");
     for (size_t i = 0; i < poly.size(); ++i) cdt.insert_constraint(vh[i], vh[(i + 1) % poly.size()]);
     for (int f : taken_faces)
-      for (int k = 0; k < 3; ++k) cdt.insert_constraint(vh[index[mesh.F(f, k)]], vh[index[mesh.F(f, (k + 1) % 3)]]);
+      for (int k = 0; k < 3; ++k)
+        cdt.insert_constraint(vh[index[mesh.F(f, k)]], vh[index[mesh.F(f, (k + 1) % 3)]]);
     if (cdt.number_of_vertices() != pts.size())
       throw InvalidInputError("warp_disk_map: the disk map's edges cross (it is not one-to-one)");
     const int n = static_cast<int>(pts.size());
@@ -194,8 +199,10 @@ DiskWarp warp_disk_map(const Mesh& mesh, const std::vector<int>& loop, std::vect
       }
       const int a = hint->vertex(0)->info(), b = hint->vertex(1)->info(), c = hint->vertex(2)->info();
       const double area = signed_area2(pts[a], pts[b], pts[c]);
-      const double la = signed_area2(uv[v], pts[b], pts[c]) / area, lb = signed_area2(pts[a], uv[v], pts[c]) / area;
-      out[v] = la * r.uv.row(a).transpose() + lb * r.uv.row(b).transpose() + (1 - la - lb) * r.uv.row(c).transpose();
+      const double la = signed_area2(uv[v], pts[b], pts[c]) / area,
+                   lb = signed_area2(pts[a], uv[v], pts[c]) / area;
+      out[v] = la * r.uv.row(a).transpose() + lb * r.uv.row(b).transpose() +
+               (1 - la - lb) * r.uv.row(c).transpose();
     }
     std::vector<int> bad;
     for (int f = 0; f < mesh.num_faces(); ++f)

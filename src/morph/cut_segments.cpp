@@ -97,8 +97,8 @@ std::vector<std::vector<int>> cut_segments(LabeledSurface& s, std::vector<Eigen:
       faces_of[u].push_back(f);
     }
   for (auto& r : ring) std::sort(r.begin(), r.end()), r.erase(std::unique(r.begin(), r.end()), r.end());
-  // Boundary vertices are never snapped (the boundary arcs between boundary nodes are chains of their own), nor
-  // nodes: a chain never passes one.
+  // Boundary vertices are never snapped (the boundary arcs between boundary nodes are chains of their own),
+  // nor nodes: a chain never passes one.
   const Topology topo(m);
   for (int v = 0; v < nv0; ++v)
     if (topo.is_boundary_vertex(v)) snap[v] = -1;
@@ -168,8 +168,8 @@ std::vector<std::vector<int>> cut_segments(LabeledSurface& s, std::vector<Eigen:
                                 }),
                  g.near.end());
   }
-  // The vertices each segment passes through exactly (a first, straight pass): never snapped to another one. A
-  // vertex is snapped only where no other segment or bend reaches into its bend (Bend::meets).
+  // The vertices each segment passes through exactly (a first, straight pass): never snapped to another one.
+  // A vertex is snapped only where no other segment or bend reaches into its bend (Bend::meets).
   std::vector<int> exact_of(nv0, -1);
   const auto make_plan = [&](size_t si, bool allow_snap, const std::set<int>& forbidden, Plan& p) {
     const Geometry& g = geo[si];

@@ -70,11 +70,12 @@ FeatureGraph frame_points(const io::ImageLandmarks& l, int w, int h, int per_sid
 
 }  // namespace
 
-FeatureGraphPair pair_landmark_graph(const io::ImageLandmarks& la, int wa, int ha, const io::ImageLandmarks& lb, int wb, int hb,
+FeatureGraphPair pair_landmark_graph(const io::ImageLandmarks& la, int wa, int ha,
+                                     const io::ImageLandmarks& lb, int wb, int hb,
                                      const PairGraphOptions& o) {
   if (la.points.rows() != lb.points.rows())
-    throw InvalidInputError("the landmark sets differ in size: " + std::to_string(la.points.rows()) + " in A, " +
-                            std::to_string(lb.points.rows()) + " in B");
+    throw InvalidInputError("the landmark sets differ in size: " + std::to_string(la.points.rows()) +
+                            " in A, " + std::to_string(lb.points.rows()) + " in B");
   if (la.points.rows() < 1) throw InvalidInputError("no landmarks");
   const int per_side = std::max(0, o.border_points_per_side);
   FeatureGraphPair out;
@@ -86,14 +87,16 @@ FeatureGraphPair pair_landmark_graph(const io::ImageLandmarks& la, int wa, int h
       for (int j = i + 1; j < n; ++j)
         if ((g->points.row(i) - g->points.row(j)).norm() < 0.5)
           throw InvalidInputError((g == &out.a ? la : lb).describe(i) + " and " + std::to_string(j) +
-                                  " of image " + (g == &out.a ? o.name_a : o.name_b) + " are closer than 0.5 px");
+                                  " of image " + (g == &out.a ? o.name_a : o.name_b) +
+                                  " are closer than 0.5 px");
   // Mean of the two drawings, B's scaled to A's size: where the common triangulation is made.
   Eigen::MatrixX2d mean(np, 2);
   for (int i = 0; i < np; ++i)
     mean.row(i) << 0.5 * (out.a.points(i, 0) + out.b.points(i, 0) * (wa - 1) / (wb - 1)),
         0.5 * (out.a.points(i, 1) + out.b.points(i, 1) * (ha - 1) / (hb - 1));
   using Cdt = CGAL::Constrained_Delaunay_triangulation_2<
-      K, CGAL::Triangulation_data_structure_2<Vb, CGAL::Constrained_triangulation_face_base_2<K>>, CGAL::Exact_predicates_tag>;
+      K, CGAL::Triangulation_data_structure_2<Vb, CGAL::Constrained_triangulation_face_base_2<K>>,
+      CGAL::Exact_predicates_tag>;
   Cdt cdt;
   std::vector<Cdt::Vertex_handle> vh(np);
   for (int i = 0; i < np; ++i) {
@@ -102,7 +105,9 @@ FeatureGraphPair pair_landmark_graph(const io::ImageLandmarks& la, int wa, int h
   }
   if (cdt.number_of_vertices() != static_cast<size_t>(np))
     throw InvalidInputError("two graph points coincide in the mean of the two landmark drawings");
-  auto valid = [&](const std::array<int, 2>& e) { return e[0] >= 0 && e[1] >= 0 && e[0] < n && e[1] < n && e[0] != e[1]; };
+  auto valid = [&](const std::array<int, 2>& e) {
+    return e[0] >= 0 && e[1] >= 0 && e[0] < n && e[1] < n && e[0] != e[1];
+  };
   // Required edges that cross nothing in either image (nor each other) are inserted as constraints.
   std::vector<std::array<int, 2>> kept_required;
   for (const auto& e : o.required_edges) {

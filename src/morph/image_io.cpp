@@ -31,7 +31,8 @@ bool is_png(const std::string& path) {
   return n == 8 && std::equal(sig, sig + 8, png);
 }
 
-// PNG through cairo: its libpng handlers stay quiet (OpenCV's print libpng warnings, e.g. about colour profiles).
+// PNG through cairo: its libpng handlers stay quiet (OpenCV's print libpng warnings, e.g. about colour
+// profiles).
 RgbImage read_png_cairo(const std::string& path) {
   cairo_surface_t* s = cairo_image_surface_create_from_png(path.c_str());
   if (cairo_surface_status(s) != CAIRO_STATUS_SUCCESS) {
@@ -56,7 +57,8 @@ RgbImage read_png_cairo(const std::string& path) {
       const int alpha = fmt == CAIRO_FORMAT_ARGB32 ? int(px >> 24) : 255;
       std::uint8_t* o = im.at(x, y);
       // Premultiplied colour over white.
-      for (int k = 0; k < 3; ++k) o[k] = static_cast<std::uint8_t>(std::min(255, int((px >> (16 - 8 * k)) & 0xff) + 255 - alpha));
+      for (int k = 0; k < 3; ++k)
+        o[k] = static_cast<std::uint8_t>(std::min(255, int((px >> (16 - 8 * k)) & 0xff) + 255 - alpha));
     }
   }
   cairo_surface_destroy(s);
@@ -171,7 +173,8 @@ RgbImage read_image(const std::string& path) {
     m.convertTo(m, CV_8U);
   }
   const int ch = m.channels();
-  if (ch != 1 && ch != 3 && ch != 4) throw IoError(path + ": " + std::to_string(ch) + " colour channels (expected 1, 3 or 4)");
+  if (ch != 1 && ch != 3 && ch != 4)
+    throw IoError(path + ": " + std::to_string(ch) + " colour channels (expected 1, 3 or 4)");
   RgbImage im(m.cols, m.rows);
   for (int y = 0; y < m.rows; ++y) {
     const std::uint8_t* row = m.ptr<std::uint8_t>(y);

@@ -18,18 +18,21 @@ SwirlWarp SwirlWarp::for_image(int width, int height, double strength) {
 Eigen::Vector2d SwirlWarp::apply(const Eigen::Vector2d& p) const {
   const Eigen::Vector2d d = p - centre;
   const double a = strength * std::exp(-d.squaredNorm() / (2 * sigma * sigma));
-  return centre + Eigen::Vector2d(std::cos(a) * d.x() - std::sin(a) * d.y(), std::sin(a) * d.x() + std::cos(a) * d.y());
+  return centre + Eigen::Vector2d(std::cos(a) * d.x() - std::sin(a) * d.y(),
+                                  std::sin(a) * d.x() + std::cos(a) * d.y());
 }
 
 Eigen::Vector2d SwirlWarp::inverse(const Eigen::Vector2d& q) const {
   const Eigen::Vector2d d = q - centre;  // the turn keeps |d|, so the angle is known from q
   const double a = -strength * std::exp(-d.squaredNorm() / (2 * sigma * sigma));
-  return centre + Eigen::Vector2d(std::cos(a) * d.x() - std::sin(a) * d.y(), std::sin(a) * d.x() + std::cos(a) * d.y());
+  return centre + Eigen::Vector2d(std::cos(a) * d.x() - std::sin(a) * d.y(),
+                                  std::sin(a) * d.x() + std::cos(a) * d.y());
 }
 
 Eigen::MatrixX2d SwirlWarp::apply(const Eigen::MatrixX2d& pts) const {
   Eigen::MatrixX2d out(pts.rows(), 2);
-  for (int i = 0; i < pts.rows(); ++i) out.row(i) = apply(Eigen::Vector2d(pts.row(i).transpose())).transpose();
+  for (int i = 0; i < pts.rows(); ++i)
+    out.row(i) = apply(Eigen::Vector2d(pts.row(i).transpose())).transpose();
   return out;
 }
 
@@ -40,7 +43,8 @@ RgbImage warp_image(const RgbImage& image, const SwirlWarp& w) {
       const Eigen::Vector2d p = w.inverse(Eigen::Vector2d(x, y));
       double c[3];
       sample_bilinear(image, p.x(), p.y(), c);
-      for (int k = 0; k < 3; ++k) out.at(x, y)[k] = static_cast<std::uint8_t>(std::clamp(std::lround(c[k]), 0L, 255L));
+      for (int k = 0; k < 3; ++k)
+        out.at(x, y)[k] = static_cast<std::uint8_t>(std::clamp(std::lround(c[k]), 0L, 255L));
     }
   return out;
 }

@@ -1,5 +1,5 @@
-// Feature graphs from label images: boundary cracks between pixels of different labels traced into chains between
-// junctions, matched between the two images by the labels around each junction.
+// Feature graphs from label images: boundary cracks between pixels of different labels traced into chains
+// between junctions, matched between the two images by the labels around each junction.
 #include "gcmap/morph/label_graph.hpp"
 
 #include <algorithm>
@@ -58,13 +58,15 @@ int merge_small_pieces(LabelImage& im, LabelCleanup& c) {
   const int L = static_cast<int>(im.colours.size());
   std::vector<int> largest(L, -1);
   for (size_t i = 0; i < p.label.size(); ++i)
-    if (largest[p.label[i]] < 0 || p.size[i] > p.size[largest[p.label[i]]]) largest[p.label[i]] = static_cast<int>(i);
+    if (largest[p.label[i]] < 0 || p.size[i] > p.size[largest[p.label[i]]])
+      largest[p.label[i]] = static_cast<int>(i);
   std::vector<int> order;
   for (size_t i = 0; i < p.label.size(); ++i)
     if (largest[p.label[i]] != static_cast<int>(i)) order.push_back(static_cast<int>(i));
   if (order.empty()) return 0;
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return p.size[a] < p.size[b]; });
-  // Only the smallest piece's neighbourhood is decided per round (its neighbours may be merged pieces themselves).
+  // Only the smallest piece's neighbourhood is decided per round (its neighbours may be merged pieces
+  // themselves).
   const int piece = order.front();
   std::map<int, int> touch;
   const int w = im.width, h = im.height;
@@ -73,7 +75,8 @@ int merge_small_pieces(LabelImage& im, LabelCleanup& c) {
     const int x = s % w, y = s / w;
     const int nb[4][2] = {{x + 1, y}, {x - 1, y}, {x, y + 1}, {x, y - 1}};
     for (const auto& n : nb)
-      if (n[0] >= 0 && n[1] >= 0 && n[0] < w && n[1] < h && p.of[n[1] * w + n[0]] != piece) ++touch[im.labels[n[1] * w + n[0]]];
+      if (n[0] >= 0 && n[1] >= 0 && n[0] < w && n[1] < h && p.of[n[1] * w + n[0]] != piece)
+        ++touch[im.labels[n[1] * w + n[0]]];
   }
   int best = -1, count = -1;
   for (const auto& [l, k] : touch)
@@ -107,10 +110,12 @@ LabelImage label_image_from_rgb(const RgbImage& rgb, const std::string& name) {
       const std::uint8_t* p = rgb.at(x, y);
       index.try_emplace({p[0], p[1], p[2]}, 0);
       if (index.size() > 256)
-        throw InvalidInputError(name + ": more than 256 colours: not a label image (one flat colour per label; JPEG "
+        throw InvalidInputError(name +
+                                ": more than 256 colours: not a label image (one flat colour per label; JPEG "
                                 "compression blurs them, use PNG)");
     }
-  for (auto& [c, i] : index) i = static_cast<int>(im.colours.size()), im.colours.push_back(c), im.names.push_back(colour_name(c));
+  for (auto& [c, i] : index)
+    i = static_cast<int>(im.colours.size()), im.colours.push_back(c), im.names.push_back(colour_name(c));
   im.labels.resize(static_cast<size_t>(rgb.width) * rgb.height);
   for (int y = 0; y < rgb.height; ++y)
     for (int x = 0; x < rgb.width; ++x) {
@@ -120,12 +125,14 @@ LabelImage label_image_from_rgb(const RgbImage& rgb, const std::string& name) {
   return im;
 }
 
-LabelImage read_label_image(const std::string& path) { return label_image_from_rgb(read_image(path), path); }
+LabelImage read_label_image(const std::string& path) {
+  return label_image_from_rgb(read_image(path), path);
+}
 
 LabelImage label_image_from_ids(int width, int height, const std::vector<int>& ids, const std::string& name) {
   if (width <= 0 || height <= 0 || ids.size() != static_cast<size_t>(width) * height)
-    throw InvalidInputError(name + ": " + std::to_string(ids.size()) + " label ids for a " + std::to_string(width) + "×" +
-                            std::to_string(height) + " image");
+    throw InvalidInputError(name + ": " + std::to_string(ids.size()) + " label ids for a " +
+                            std::to_string(width) + "×" + std::to_string(height) + " image");
   std::map<int, int> index;
   for (int id : ids) {
     index.try_emplace(id, 0);
@@ -164,23 +171,26 @@ LabelCleanup clean_label_image(LabelImage& im, const std::string& name, int sect
         if (x == 0 || y == 0 || x == w - 1 || y == h - 1) border = true;
         const int nb[4][2] = {{x + 1, y}, {x - 1, y}, {x, y + 1}, {x, y - 1}};
         for (const auto& n : nb)
-          if (n[0] >= 0 && n[1] >= 0 && n[0] < w && n[1] < h && im.at(n[0], n[1]) != l) around.insert(im.at(n[0], n[1]));
+          if (n[0] >= 0 && n[1] >= 0 && n[0] < w && n[1] < h && im.at(n[0], n[1]) != l)
+            around.insert(im.at(n[0], n[1]));
       }
     if (maxx < 0 || border || around.size() != 1) continue;
-    // The enclosing label in `sectors` angular sectors about the island's centre (its bounding box's), sector k
-    // a new label "NAME|sector k of ISLAND" (k = 0: the first clockwise from the right, on screen): the island then
-    // meets `sectors` labels and has as many junctions (a region needs three to be a polygon in the map; more keep
-    // a round island from being squeezed into a triangle).
+    // The enclosing label in `sectors` angular sectors about the island's centre (its bounding box's), sector
+    // k a new label "NAME|sector k of ISLAND" (k = 0: the first clockwise from the right, on screen): the
+    // island then meets `sectors` labels and has as many junctions (a region needs three to be a polygon in
+    // the map; more keep a round island from being squeezed into a triangle).
     const int e = *around.begin();
     int miny = h, maxy = -1;
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x)
         if (im.at(x, y) == l) miny = std::min(miny, y), maxy = std::max(maxy, y);
-    const double cx = 0.5 * (minx + maxx) + 0.25, cy = 0.5 * (miny + maxy) + 0.25;  // off the pixel grid's lines
+    const double cx = 0.5 * (minx + maxx) + 0.25,
+                 cy = 0.5 * (miny + maxy) + 0.25;  // off the pixel grid's lines
     const int first = static_cast<int>(im.colours.size());
     const auto ce = im.colours[e];
     for (int k = 0; k < sectors; ++k) {
-      im.colours.push_back({static_cast<std::uint8_t>((ce[0] + 37 * (k + 1)) % 256), static_cast<std::uint8_t>((ce[1] + 91 * (k + 1)) % 256),
+      im.colours.push_back({static_cast<std::uint8_t>((ce[0] + 37 * (k + 1)) % 256),
+                            static_cast<std::uint8_t>((ce[1] + 91 * (k + 1)) % 256),
                             static_cast<std::uint8_t>((ce[2] + 53 * (k + 1)) % 256)});
       im.names.push_back(im.names[e] + "|sector " + std::to_string(k) + " of " + im.names[l]);
     }
@@ -202,13 +212,16 @@ LabelCleanup clean_label_image(LabelImage& im, const std::string& name, int sect
     }
     ++c.islands_split;
   }
-  // Labels left without pixels (an island's enclosing label, now its sectors) are dropped; the rest renumbered in order.
+  // Labels left without pixels (an island's enclosing label, now its sectors) are dropped; the rest
+  // renumbered in order.
   std::vector<int> used(im.colours.size(), 0), renumber(im.colours.size(), -1);
   for (int l : im.labels) used[l] = 1;
   std::vector<std::array<std::uint8_t, 3>> colours;
   std::vector<std::string> names;
   for (size_t l = 0; l < used.size(); ++l)
-    if (used[l]) renumber[l] = static_cast<int>(colours.size()), colours.push_back(im.colours[l]), names.push_back(im.names[l]);
+    if (used[l])
+      renumber[l] = static_cast<int>(colours.size()), colours.push_back(im.colours[l]),
+      names.push_back(im.names[l]);
   for (int& l : im.labels) l = renumber[l];
   im.colours = std::move(colours), im.names = std::move(names);
   return c;
@@ -234,29 +247,41 @@ ImageGraph trace_graph(const LabelImage& im, const std::string& name) {
   const int dx[4] = {1, 0, -1, 0}, dy[4] = {0, 1, 0, -1};
   auto has = [&](int i, int j, int d) {
     switch (d) {
-      case 0: return i < W && lab(i, j - 1) != lab(i, j);
-      case 1: return j < H && lab(i - 1, j) != lab(i, j);
-      case 2: return i > 0 && lab(i - 1, j - 1) != lab(i - 1, j);
-      default: return j > 0 && lab(i - 1, j - 1) != lab(i, j - 1);
+      case 0:
+        return i < W && lab(i, j - 1) != lab(i, j);
+      case 1:
+        return j < H && lab(i - 1, j) != lab(i, j);
+      case 2:
+        return i > 0 && lab(i - 1, j - 1) != lab(i - 1, j);
+      default:
+        return j > 0 && lab(i - 1, j - 1) != lab(i, j - 1);
     }
   };
   // Pixels on the left and the right of a step from (i, j) in direction d (on screen).
   auto sides = [&](int i, int j, int d) -> std::pair<int, int> {
     switch (d) {
-      case 0: return {lab(i, j - 1), lab(i, j)};
-      case 1: return {lab(i, j), lab(i - 1, j)};
-      case 2: return {lab(i - 1, j), lab(i - 1, j - 1)};
-      default: return {lab(i - 1, j - 1), lab(i, j - 1)};
+      case 0:
+        return {lab(i, j - 1), lab(i, j)};
+      case 1:
+        return {lab(i, j), lab(i - 1, j)};
+      case 2:
+        return {lab(i - 1, j), lab(i - 1, j - 1)};
+      default:
+        return {lab(i - 1, j - 1), lab(i, j - 1)};
     }
   };
   auto vid = [&](int i, int j) { return j * (W + 1) + i; };
   std::vector<char> hvis(static_cast<size_t>(W) * (H + 1), 0), vvis(static_cast<size_t>(W + 1) * H, 0);
   auto visited = [&](int i, int j, int d) -> char& {
     switch (d) {
-      case 0: return hvis[static_cast<size_t>(j) * W + i];
-      case 2: return hvis[static_cast<size_t>(j) * W + i - 1];
-      case 1: return vvis[static_cast<size_t>(j) * (W + 1) + i];
-      default: return vvis[static_cast<size_t>(j - 1) * (W + 1) + i];
+      case 0:
+        return hvis[static_cast<size_t>(j) * W + i];
+      case 2:
+        return hvis[static_cast<size_t>(j) * W + i - 1];
+      case 1:
+        return vvis[static_cast<size_t>(j) * (W + 1) + i];
+      default:
+        return vvis[static_cast<size_t>(j - 1) * (W + 1) + i];
     }
   };
   auto pixel = [&](int i, int j) {
@@ -291,10 +316,12 @@ ImageGraph trace_graph(const LabelImage& im, const std::string& name) {
       }
       if (auto [it, fresh] = seen.try_emplace(key, i, j); !fresh) {
         std::string labels;
-        for (size_t k = 1; k < key.size(); ++k) labels += (k > 1 ? ", " : "") + (key[k] < 0 ? std::string("outside") : im.names[key[k]]);
-        throw InvalidInputError(name + ": labels " + labels + " meet twice in the same order (at pixel corners (" +
-                                std::to_string(it->second.first) + ", " + std::to_string(it->second.second) + ") and (" +
-                                std::to_string(i) + ", " + std::to_string(j) + ")): the junctions cannot be told apart");
+        for (size_t k = 1; k < key.size(); ++k)
+          labels += (k > 1 ? ", " : "") + (key[k] < 0 ? std::string("outside") : im.names[key[k]]);
+        throw InvalidInputError(
+            name + ": labels " + labels + " meet twice in the same order (at pixel corners (" +
+            std::to_string(it->second.first) + ", " + std::to_string(it->second.second) + ") and (" +
+            std::to_string(i) + ", " + std::to_string(j) + ")): the junctions cannot be told apart");
       }
       node_of[vid(i, j)] = static_cast<int>(g.node_keys.size());
       g.node_keys.push_back(key);
@@ -326,17 +353,19 @@ ImageGraph trace_graph(const LabelImage& im, const std::string& name) {
         g.chains.push_back(std::move(c));
       }
     }
-  // A crack never reached lies on a loop without a node: a label enclosed by one other (clean_label_image splits those).
+  // A crack never reached lies on a loop without a node: a label enclosed by one other (clean_label_image
+  // splits those).
   for (int j = 0; j <= H; ++j)
     for (int i = 0; i < W; ++i)
       if (has(i, j, 0) && !hvis[static_cast<size_t>(j) * W + i])
-        throw InvalidInputError(name + ": a label boundary near pixel (" + std::to_string(i) + ", " + std::to_string(j) +
-                                ") is a closed loop without a junction");
+        throw InvalidInputError(name + ": a label boundary near pixel (" + std::to_string(i) + ", " +
+                                std::to_string(j) + ") is a closed loop without a junction");
   return g;
 }
 
 // Douglas–Peucker of points[a..b] (ends kept), appending the kept interior points in order.
-void simplify(const std::vector<Eigen::Vector2d>& p, size_t a, size_t b, double tol, std::vector<Eigen::Vector2d>& out) {
+void simplify(const std::vector<Eigen::Vector2d>& p, size_t a, size_t b, double tol,
+              std::vector<Eigen::Vector2d>& out) {
   if (b <= a + 1) return;
   const Eigen::Vector2d u = p[b] - p[a];
   const double len = u.norm();
@@ -353,10 +382,10 @@ void simplify(const std::vector<Eigen::Vector2d>& p, size_t a, size_t b, double 
   simplify(p, at, b, tol, out);
 }
 
-// Faces with two edges on region boundaries ("ears" of a boundary chain: a, b, c consecutive on it) lose all their
-// area when the map straightens the chain; each such face is flipped with its neighbour across the third edge when
-// the two new faces keep a positive area in the image, so that every face touches the region's interior.
-// `regions`: per face its mesh region (triangulate_image's). Returns the flips made.
+// Faces with two edges on region boundaries ("ears" of a boundary chain: a, b, c consecutive on it) lose all
+// their area when the map straightens the chain; each such face is flipped with its neighbour across the
+// third edge when the two new faces keep a positive area in the image, so that every face touches the
+// region's interior. `regions`: per face its mesh region (triangulate_image's). Returns the flips made.
 int flip_boundary_ears(Mesh& mesh, const Eigen::VectorXi& regions) {
   auto area = [&](int a, int b, int c) {
     const Eigen::RowVector3d u = mesh.V.row(b) - mesh.V.row(a), v = mesh.V.row(c) - mesh.V.row(a);
@@ -378,8 +407,10 @@ int flip_boundary_ears(Mesh& mesh, const Eigen::VectorXi& regions) {
       int graph_edges = 0, free_k = -1;
       for (int k = 0; k < 3; ++k) {
         const int g = across(f, mesh.F(f, k), mesh.F(f, (k + 1) % 3));
-        if (g < 0 || regions[g] != regions[f]) ++graph_edges;
-        else free_k = k;
+        if (g < 0 || regions[g] != regions[f])
+          ++graph_edges;
+        else
+          free_k = k;
       }
       if (graph_edges != 2 || free_k < 0) continue;
       // f = (c, a, b) with the free edge c->a; its neighbour (a, c, d).
@@ -402,15 +433,16 @@ int flip_boundary_ears(Mesh& mesh, const Eigen::VectorXi& regions) {
 }
 
 struct Matched {
-  FeatureGraph graph;       // nodes first (canonical ids), then polyline points
+  FeatureGraph graph;  // nodes first (canonical ids), then polyline points
   int nodes = 0;
   std::vector<std::vector<int>> region_nodes;  // per label: node ids on its boundary
 };
 
 // The canonical node ids of one image's graph given the sorted key lists of both, and its feature graph.
 Matched build(const LabelImage& im, const ImageGraph& g, const std::map<std::vector<int>, int>& node_id,
-              const std::map<std::array<int, 4>, int>& chain_rank, const std::vector<std::array<int, 4>>& chain_key,
-              const std::vector<bool>& reversed, int edge_points, double tol, int labels) {
+              const std::map<std::array<int, 4>, int>& chain_rank,
+              const std::vector<std::array<int, 4>>& chain_key, const std::vector<bool>& reversed,
+              int edge_points, double tol, int labels) {
   Matched m;
   const int basic = static_cast<int>(node_id.size());
   m.nodes = basic + static_cast<int>(chain_rank.size()) * edge_points;
@@ -442,8 +474,10 @@ Matched build(const LabelImage& im, const ImageGraph& g, const std::map<std::vec
       const Eigen::Vector2d at = p[k - 1] + f * (p[k] - p[k - 1]);
       const int id = basic + rank * edge_points + (e - 1);
       pts[id] = at;
-      if ((at - q.back()).norm() < 1e-9 && q_node.back() < 0) q.back() = at, q_node.back() = id;
-      else q.push_back(at), q_node.push_back(id);
+      if ((at - q.back()).norm() < 1e-9 && q_node.back() < 0)
+        q.back() = at, q_node.back() = id;
+      else
+        q.push_back(at), q_node.push_back(id);
       if (k < p.size() && (p[k] - at).norm() < 1e-9) ++k;
     }
     while (k < p.size()) q.push_back(p[k]), q_node.push_back(-1), ++k;
@@ -483,18 +517,20 @@ Matched build(const LabelImage& im, const ImageGraph& g, const std::map<std::vec
 std::string describe(const std::vector<int>& key, const LabelImage& im) {
   if (key[0] == 1) return "corner " + std::to_string(key[1]);
   std::string s = "the junction of ";
-  for (size_t k = 1; k < key.size(); ++k) s += (k > 1 ? ", " : "") + (key[k] < 0 ? std::string("outside") : im.names[key[k]]);
+  for (size_t k = 1; k < key.size(); ++k)
+    s += (k > 1 ? ", " : "") + (key[k] < 0 ? std::string("outside") : im.names[key[k]]);
   return s;
 }
 
 }  // namespace
 
-LabelGraphPair label_graph_pair(LabelImage a, LabelImage b, const std::string& name_a, const std::string& name_b,
-                                const ImageMeshOptions& mesh, const LabelGraphOptions& o) {
+LabelGraphPair label_graph_pair(LabelImage a, LabelImage b, const std::string& name_a,
+                                const std::string& name_b, const ImageMeshOptions& mesh,
+                                const LabelGraphOptions& o) {
   if (a.width != b.width || a.height != b.height)
-    throw InvalidInputError(name_a + " is " + std::to_string(a.width) + "×" + std::to_string(a.height) + ", " + name_b +
-                            " is " + std::to_string(b.width) + "×" + std::to_string(b.height) +
-                            ": label images of a pair must have the same size");
+    throw InvalidInputError(name_a + " is " + std::to_string(a.width) + "×" + std::to_string(a.height) +
+                            ", " + name_b + " is " + std::to_string(b.width) + "×" +
+                            std::to_string(b.height) + ": label images of a pair must have the same size");
   auto diff = [](const LabelImage& x, const LabelImage& y) {
     std::string s;
     for (const std::string& n : x.names)
@@ -510,19 +546,26 @@ LabelGraphPair label_graph_pair(LabelImage a, LabelImage b, const std::string& n
                             (only_b.empty() ? "" : "only in " + name_b + ": " + only_b));
   };
   same_sets("");
-  if (o.edge_points < 0 || o.edge_points > 100) throw InvalidInputError("edge points must be between 0 and 100");
-  if (o.island_sectors < 3 || o.island_sectors > 64) throw InvalidInputError("island sectors must be between 3 and 64");
+  if (o.edge_points < 0 || o.edge_points > 100)
+    throw InvalidInputError("edge points must be between 0 and 100");
+  if (o.island_sectors < 3 || o.island_sectors > 64)
+    throw InvalidInputError("island sectors must be between 3 and 64");
   LabelGraphPair r;
   r.cleanup_a = clean_label_image(a, name_a, o.island_sectors);
   r.cleanup_b = clean_label_image(b, name_b, o.island_sectors);
   same_sets(" after cleaning (a label enclosed by another in one image only)");
   const ImageGraph ga = trace_graph(a, name_a), gb = trace_graph(b, name_b);
   // Nodes matched by key.
-  std::set<std::vector<int>> ka(ga.node_keys.begin(), ga.node_keys.end()), kb(gb.node_keys.begin(), gb.node_keys.end());
+  std::set<std::vector<int>> ka(ga.node_keys.begin(), ga.node_keys.end()),
+      kb(gb.node_keys.begin(), gb.node_keys.end());
   for (const auto& k : ka)
-    if (!kb.count(k)) throw InvalidInputError("the label graphs differ: " + describe(k, a) + " is in " + name_a + " but not in " + name_b);
+    if (!kb.count(k))
+      throw InvalidInputError("the label graphs differ: " + describe(k, a) + " is in " + name_a +
+                              " but not in " + name_b);
   for (const auto& k : kb)
-    if (!ka.count(k)) throw InvalidInputError("the label graphs differ: " + describe(k, b) + " is in " + name_b + " but not in " + name_a);
+    if (!ka.count(k))
+      throw InvalidInputError("the label graphs differ: " + describe(k, b) + " is in " + name_b +
+                              " but not in " + name_a);
   std::map<std::vector<int>, int> node_id;
   for (const auto& k : ka) node_id.emplace(k, static_cast<int>(node_id.size()));
   // Chains keyed by (from, to, left, right) in the orientation that makes the key smaller.
@@ -530,12 +573,14 @@ LabelGraphPair label_graph_pair(LabelImage a, LabelImage b, const std::string& n
                         std::vector<bool>& rev) {
     std::set<std::array<int, 4>> seen;
     for (const Chain& c : g.chains) {
-      const std::array<int, 4> f = {node_id.at(g.node_keys[c.from]), node_id.at(g.node_keys[c.to]), c.left, c.right};
+      const std::array<int, 4> f = {node_id.at(g.node_keys[c.from]), node_id.at(g.node_keys[c.to]), c.left,
+                                    c.right};
       const std::array<int, 4> b2 = {f[1], f[0], c.right, c.left};
       rev.push_back(b2 < f);
       keys.push_back(std::min(f, b2));
       if (!seen.insert(keys.back()).second)
-        throw InvalidInputError(name + ": two boundaries between the same junctions with the same labels on each side");
+        throw InvalidInputError(
+            name + ": two boundaries between the same junctions with the same labels on each side");
     }
     return seen;
   };
@@ -543,12 +588,14 @@ LabelGraphPair label_graph_pair(LabelImage a, LabelImage b, const std::string& n
   std::vector<bool> ra, rb;
   const auto sa = chain_keys(ga, name_a, cka, ra), sb = chain_keys(gb, name_b, ckb, rb);
   if (sa != sb)
-    throw InvalidInputError("the label graphs of " + name_a + " and " + name_b + " differ: " + std::to_string(sa.size()) +
-                            " and " + std::to_string(sb.size()) + " boundary edges, not joining the same junctions");
+    throw InvalidInputError("the label graphs of " + name_a + " and " + name_b +
+                            " differ: " + std::to_string(sa.size()) + " and " + std::to_string(sb.size()) +
+                            " boundary edges, not joining the same junctions");
   std::map<std::array<int, 4>, int> rank;
   for (const auto& k : sa) rank.emplace(k, static_cast<int>(rank.size()));
   const int L = static_cast<int>(a.names.size());
-  // Triangulate; a tolerance that makes two simplified boundaries cross is halved (0: the pixel staircase itself).
+  // Triangulate; a tolerance that makes two simplified boundaries cross is halved (0: the pixel staircase
+  // itself).
   for (double tol = o.tolerance;; tol = tol > 0.1 ? tol / 2 : 0) {
     const Matched ma = build(a, ga, node_id, rank, cka, ra, o.edge_points, tol, L);
     const Matched mb = build(b, gb, node_id, rank, ckb, rb, o.edge_points, tol, L);
@@ -566,7 +613,8 @@ LabelGraphPair label_graph_pair(LabelImage a, LabelImage b, const std::string& n
     auto relabel = [&](ImageMesh& t, const Matched& m, const LabelImage& im, const std::string& name) {
       std::vector<std::map<int, int>> votes(t.regions);
       for (int f = 0; f < t.mesh.num_faces(); ++f) {
-        Eigen::RowVector3d c = (t.mesh.V.row(t.mesh.F(f, 0)) + t.mesh.V.row(t.mesh.F(f, 1)) + t.mesh.V.row(t.mesh.F(f, 2))) / 3;
+        Eigen::RowVector3d c =
+            (t.mesh.V.row(t.mesh.F(f, 0)) + t.mesh.V.row(t.mesh.F(f, 1)) + t.mesh.V.row(t.mesh.F(f, 2))) / 3;
         const int x = std::clamp(static_cast<int>(std::lround(c.x())), 0, im.width - 1);
         const int y = std::clamp(static_cast<int>(std::lround(c.y())), 0, im.height - 1);
         ++votes[t.face_regions[f]][im.at(x, y)];
@@ -581,7 +629,8 @@ LabelGraphPair label_graph_pair(LabelImage a, LabelImage b, const std::string& n
       }
       for (int l = 0; l < L; ++l)
         if (used[l] != 1)
-          throw InvalidInputError(name + ": label " + im.names[l] + " gives " + std::to_string(used[l]) + " mesh regions");
+          throw InvalidInputError(name + ": label " + im.names[l] + " gives " + std::to_string(used[l]) +
+                                  " mesh regions");
       for (int f = 0; f < t.mesh.num_faces(); ++f) t.face_regions[f] = label_of[t.face_regions[f]];
       t.regions = L;
       t.region_keys = m.region_nodes;

@@ -1,4 +1,5 @@
-// Morph frames along the in-between meshes, the classic piecewise-affine baseline, and pictures of maps and meshes.
+// Morph frames along the in-between meshes, the classic piecewise-affine baseline, and pictures of maps and
+// meshes.
 #include "gcmap/morph/morph_images.hpp"
 
 #include <algorithm>
@@ -21,10 +22,12 @@ Eigen::MatrixX2d scaled_to(const Eigen::MatrixX2d& p, int from_w, int from_h, in
 void blend_pixel(RgbImage& im, int x, int y, const std::array<std::uint8_t, 3>& c, double alpha) {
   if (x < 0 || y < 0 || x >= im.width || y >= im.height) return;
   std::uint8_t* p = im.at(x, y);
-  for (int k = 0; k < 3; ++k) p[k] = static_cast<std::uint8_t>(std::lround((1 - alpha) * p[k] + alpha * c[k]));
+  for (int k = 0; k < 3; ++k)
+    p[k] = static_cast<std::uint8_t>(std::lround((1 - alpha) * p[k] + alpha * c[k]));
 }
 
-void draw_disc(RgbImage& im, double cx, double cy, double r, const std::array<std::uint8_t, 3>& c, double alpha) {
+void draw_disc(RgbImage& im, double cx, double cy, double r, const std::array<std::uint8_t, 3>& c,
+               double alpha) {
   for (int y = static_cast<int>(std::floor(cy - r)); y <= static_cast<int>(std::ceil(cy + r)); ++y)
     for (int x = static_cast<int>(std::floor(cx - r)); x <= static_cast<int>(std::ceil(cx + r)); ++x)
       if ((x - cx) * (x - cx) + (y - cy) * (y - cy) <= r * r) blend_pixel(im, x, y, c, alpha);
@@ -56,7 +59,8 @@ Eigen::MatrixX2d inbetween_positions(const ImageRegistration& r, double t) {
   return (1 - t) * a.mesh.V.leftCols<2>() + t * wb;
 }
 
-RgbImage morph_frame(const ImageRegistration& r, const RgbImage& a, const RgbImage& b, double t, WarpStats* stats) {
+RgbImage morph_frame(const ImageRegistration& r, const RgbImage& a, const RgbImage& b, double t,
+                     WarpStats* stats) {
   if (a.width != r.a.image.width || a.height != r.a.image.height || b.width != r.b.image.width ||
       b.height != r.b.image.height)
     throw InvalidInputError("the images do not have the sizes the registration was made for");
@@ -65,7 +69,8 @@ RgbImage morph_frame(const ImageRegistration& r, const RgbImage& a, const RgbIma
   return warp_blend(r.a.image.mesh.F, at, a, pa, b, r.warped, t, a.width, a.height, stats);
 }
 
-std::vector<RgbImage> morph_frames(const ImageRegistration& r, const RgbImage& a, const RgbImage& b, int count) {
+std::vector<RgbImage> morph_frames(const ImageRegistration& r, const RgbImage& a, const RgbImage& b,
+                                   int count) {
   if (count < 2) throw InvalidInputError("a morph needs at least 2 frames");
   std::vector<RgbImage> frames;
   frames.reserve(count);
@@ -83,7 +88,8 @@ ClassicMorph classic_morph(const FeatureGraph& a, const FeatureGraph& b) {
   return m;
 }
 
-RgbImage classic_frame(const ClassicMorph& m, const RgbImage& a, const RgbImage& b, double t, WarpStats* stats) {
+RgbImage classic_frame(const ClassicMorph& m, const RgbImage& a, const RgbImage& b, double t,
+                       WarpStats* stats) {
   const Eigen::MatrixX2d at = (1 - t) * m.a + t * scaled_to(m.b, b.width, b.height, a.width, a.height);
   return warp_blend(m.triangles, at, a, m.a, b, m.b, t, a.width, a.height, stats);
 }
@@ -104,7 +110,8 @@ RgbImage draw_image_map(const ImageMap& m, const RgbImage& image, int height) {
   for (const auto& e : m.graph.graph.edges)
     for (size_t k = 1; k < e.vertices.size(); ++k)
       draw_segment(out, at.row(e.vertices[k - 1]), at.row(e.vertices[k]), {230, 30, 30}, 1.0, 2.0);
-  for (const auto& n : m.graph.graph.nodes) draw_disc(out, at(n.vertex, 0), at(n.vertex, 1), 3.0, {255, 220, 0}, 1.0);
+  for (const auto& n : m.graph.graph.nodes)
+    draw_disc(out, at(n.vertex, 0), at(n.vertex, 1), 3.0, {255, 220, 0}, 1.0);
   return out;
 }
 
@@ -113,7 +120,8 @@ RgbImage draw_graph_over(const RgbImage& frame, const ImageMap& m, const Eigen::
   for (const auto& e : m.graph.graph.edges)
     for (size_t k = 1; k < e.vertices.size(); ++k)
       draw_segment(out, at.row(e.vertices[k - 1]), at.row(e.vertices[k]), {40, 200, 255}, 1.0, 2.0);
-  for (const auto& n : m.graph.graph.nodes) draw_disc(out, at(n.vertex, 0), at(n.vertex, 1), 2.5, {255, 220, 0}, 1.0);
+  for (const auto& n : m.graph.graph.nodes)
+    draw_disc(out, at(n.vertex, 0), at(n.vertex, 1), 2.5, {255, 220, 0}, 1.0);
   return out;
 }
 
@@ -124,10 +132,12 @@ RgbImage draw_mesh_over(const RgbImage& frame, const Eigen::MatrixX3i& F, const 
     const Eigen::Vector2d p0 = at.row(F(f, 0)), p1 = at.row(F(f, 1)), p2 = at.row(F(f, 2));
     const double d = (p1 - p0).x() * (p2 - p0).y() - (p1 - p0).y() * (p2 - p0).x();
     if (d <= 0) folded.push_back(f);
-    for (int k = 0; k < 3; ++k) draw_segment(out, at.row(F(f, k)), at.row(F(f, (k + 1) % 3)), {255, 255, 255}, 0.45, 1.0);
+    for (int k = 0; k < 3; ++k)
+      draw_segment(out, at.row(F(f, k)), at.row(F(f, (k + 1) % 3)), {255, 255, 255}, 0.45, 1.0);
   }
   for (int f : folded)
-    for (int k = 0; k < 3; ++k) draw_segment(out, at.row(F(f, k)), at.row(F(f, (k + 1) % 3)), {255, 0, 0}, 1.0, 2.5);
+    for (int k = 0; k < 3; ++k)
+      draw_segment(out, at.row(F(f, k)), at.row(F(f, (k + 1) % 3)), {255, 0, 0}, 1.0, 2.5);
   return out;
 }
 

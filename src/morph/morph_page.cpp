@@ -31,10 +31,11 @@ void write_morph_image_page(const std::string& path, const std::string& title, c
                             const LabelTable& regions, const nlohmann::json& report) {
   HtmlPage page;
   page.title = title;
-  page.notes.push_back("Frame t warps both images onto the in-between mesh (1 − t)·A + t·f(A) and cross-dissolves "
-                       "them; frame 0 is the first image, the last frame the second resampled to the first's size. "
-                       "Below: each image carried onto its rectangle (graph edges red, nodes yellow), and both "
-                       "rectangle maps with the regions named on hover.");
+  page.notes.push_back(
+      "Frame t warps both images onto the in-between mesh (1 − t)·A + t·f(A) and cross-dissolves "
+      "them; frame 0 is the first image, the last frame the second resampled to the first's size. "
+      "Below: each image carried onto its rectangle (graph edges red, nodes yellow), and both "
+      "rectangle maps with the regions named on hover.");
   HtmlFrames fr;
   fr.title = "Morph";
   fr.mime = "image/jpeg";

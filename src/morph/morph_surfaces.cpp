@@ -1,15 +1,14 @@
 #include "gcmap/morph/morph_surfaces.hpp"
 
+#include <cairo.h>
+
+#include <Eigen/LU>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 
 #include "gcmap/errors.hpp"
-#include <cairo.h>
-
-#include <Eigen/LU>
-#include <Eigen/SVD>
-
 #include "gcmap/prepare/prepare.hpp"
 #include "gcmap/render/render_surface.hpp"
 
@@ -77,20 +76,25 @@ Eigen::MatrixXd prepared_colors(const LabeledSurface& s, const Eigen::MatrixXd& 
 Eigen::MatrixXd texture_colors(const Eigen::MatrixX2d& uv, const unsigned char* rgb, int width, int height) {
   Eigen::MatrixXd c(uv.rows(), 3);
   for (int v = 0; v < uv.rows(); ++v) {
-    const double x = std::clamp(uv(v, 0), 0.0, 1.0) * (width - 1), y = (1 - std::clamp(uv(v, 1), 0.0, 1.0)) * (height - 1);
-    const int x0 = std::min(static_cast<int>(x), width - 2 < 0 ? 0 : width - 2), y0 = std::min(static_cast<int>(y), height - 2 < 0 ? 0 : height - 2);
+    const double x = std::clamp(uv(v, 0), 0.0, 1.0) * (width - 1),
+                 y = (1 - std::clamp(uv(v, 1), 0.0, 1.0)) * (height - 1);
+    const int x0 = std::min(static_cast<int>(x), width - 2 < 0 ? 0 : width - 2),
+              y0 = std::min(static_cast<int>(y), height - 2 < 0 ? 0 : height - 2);
     const int x1 = std::min(x0 + 1, width - 1), y1 = std::min(y0 + 1, height - 1);
     const double fx = x - x0, fy = y - y0;
     for (int k = 0; k < 3; ++k) {
-      const auto p = [&](int xx, int yy) { return static_cast<double>(rgb[(static_cast<size_t>(yy) * width + xx) * 3 + k]); };
-      c(v, k) = (1 - fy) * ((1 - fx) * p(x0, y0) + fx * p(x1, y0)) + fy * ((1 - fx) * p(x0, y1) + fx * p(x1, y1));
+      const auto p = [&](int xx, int yy) {
+        return static_cast<double>(rgb[(static_cast<size_t>(yy) * width + xx) * 3 + k]);
+      };
+      c(v, k) =
+          (1 - fy) * ((1 - fx) * p(x0, y0) + fx * p(x1, y0)) + fy * ((1 - fx) * p(x0, y1) + fx * p(x1, y1));
     }
   }
   return c;
 }
 
 Correspondence face_input_correspondence(const FaceRegistration& fr, int source_input_vertices,
-                                                const Mesh& target_input, int* on_fill) {
+                                         const Mesh& target_input, int* on_fill) {
   const Registration& r = fr.registration;
   const LabeledSurface &s = r.source.surface, &tg = r.target.surface;
   Correspondence out =
@@ -141,7 +145,8 @@ RgbImage render_colored(const Mesh& mesh, const Eigen::MatrixXd& colors, const E
                         const Eigen::Vector3d& up, int width, int height) {
   Eigen::Matrix<unsigned char, Eigen::Dynamic, 3> c(colors.rows(), 3);
   for (int v = 0; v < colors.rows(); ++v)
-    for (int k = 0; k < 3; ++k) c(v, k) = static_cast<unsigned char>(std::lround(std::clamp(colors(v, k), 0.0, 255.0)));
+    for (int k = 0; k < 3; ++k)
+      c(v, k) = static_cast<unsigned char>(std::lround(std::clamp(colors(v, k), 0.0, 255.0)));
   RenderOptions o;
   o.width = width, o.height = height;
   o.views = {view};
@@ -182,7 +187,8 @@ nlohmann::json face_registration_json(const FaceRegistration& r) {
                   {"statistics", stats_to_json(g.stats)}};
     s["map"] = map_checks_to_json(m.map.checks);
     s["map"]["node_fallbacks"] = m.map.node_fallbacks;
-    s["registered_surface"] = {{"vertices", m.surface.mesh.num_vertices()}, {"faces", m.surface.mesh.num_faces()}};
+    s["registered_surface"] = {{"vertices", m.surface.mesh.num_vertices()},
+                               {"faces", m.surface.mesh.num_faces()}};
     return s;
   };
   const Registration& g = r.registration;

@@ -126,16 +126,20 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
   orient(pt);
   const auto t1 = clock::now();
   // The automatic design's boundary nodes (8) are placed on each rim by its own arc length; two scans of very
-  // different extent can then admit no straight-line graph planar in both disk maps with an edge at every node
-  // (james.obj onto template.ply with 5 landmarks: boundary node 0 kept no edge). Fewer boundary nodes are tried;
-  // then the graph is drawn in a common domain (both disk maps pulled one-to-one until the landmarks agree), which
-  // two disk maps that order landmarks differently need (that pair with 12 to 40 landmarks). A given graph (a file,
-  // ibug68) is used as it is.
+  // different extent can then admit no straight-line graph planar in both disk maps with an edge at every
+  // node (james.obj onto template.ply with 5 landmarks: boundary node 0 kept no edge). Fewer boundary nodes
+  // are tried; then the graph is drawn in a common domain (both disk maps pulled one-to-one until the
+  // landmarks agree), which two disk maps that order landmarks differently need (that pair with 12 to 40
+  // landmarks). A given graph (a file, ibug68) is used as it is.
   const auto register_with_design = [&](PreparedFace a, PreparedFace b) {
     using CD = CommonDomain;
-    std::vector<std::pair<int, CD>> tries{{out.design.boundary_nodes, out.design.common_domain}};  // a file may ask for one
+    std::vector<std::pair<int, CD>> tries{
+        {out.design.boundary_nodes, out.design.common_domain}};  // a file may ask for one
     if (automatic)
-      for (auto t : {std::pair{6, CD::Off}, {4, CD::Off}, {3, CD::Off}, {out.design.boundary_nodes, CD::Elastic},
+      for (auto t : {std::pair{6, CD::Off},
+                     {4, CD::Off},
+                     {3, CD::Off},
+                     {out.design.boundary_nodes, CD::Elastic},
                      {out.design.boundary_nodes, CD::Plastic}})
         tries.push_back(t);
     for (size_t i = 0;; ++i) {
@@ -157,11 +161,13 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
           if (!automatic) throw;
           std::string tried;  // from the list itself, so the message cannot drift from what was tried
           for (const auto& [n, cd] : tries)
-            tried += (tried.empty() ? "" : ", ") + std::to_string(n) + " boundary nodes" +
-                     (cd == CD::Off ? "" : std::string(" in a common domain (") + common_domain_name(cd) + ")");
-          throw InvalidInputError(std::string(e.what()) + " (tried " + tried +
-                                  "; fewer or farther-apart landmarks, or a graph file given with --graph, may "
-                                  "register: docs/morph.md)");
+            tried +=
+                (tried.empty() ? "" : ", ") + std::to_string(n) + " boundary nodes" +
+                (cd == CD::Off ? "" : std::string(" in a common domain (") + common_domain_name(cd) + ")");
+          throw InvalidInputError(
+              std::string(e.what()) + " (tried " + tried +
+              "; fewer or farther-apart landmarks, or a graph file given with --graph, may "
+              "register: docs/morph.md)");
         }
       }
     }

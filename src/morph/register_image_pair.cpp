@@ -1,4 +1,5 @@
-// The image pair registration of `gcmap morph-image`: features → matched graphs and meshes → register_images, checked.
+// The image pair registration of `gcmap morph-image`: features → matched graphs and meshes → register_images,
+// checked.
 #include "gcmap/morph/register_image_pair.hpp"
 
 #include <algorithm>
@@ -16,11 +17,15 @@ namespace gcmap::morph {
 
 namespace {
 
-std::string size_text(int w, int h) { return std::to_string(w) + "×" + std::to_string(h); }
+std::string size_text(int w, int h) {
+  return std::to_string(w) + "×" + std::to_string(h);
+}
 
 nlohmann::json cleanup_json(const LabelCleanup& c) {
-  return {{"pieces_merged", c.pieces_merged}, {"pixels_changed", c.pixels_changed},
-          {"diagonal_contacts", c.diagonal_contacts}, {"islands_split", c.islands_split}};
+  return {{"pieces_merged", c.pieces_merged},
+          {"pixels_changed", c.pixels_changed},
+          {"diagonal_contacts", c.diagonal_contacts},
+          {"islands_split", c.islands_split}};
 }
 
 // B padded (black bars) or cropped centrally to A's aspect ratio, its landmarks moved alike. Returns an empty
@@ -64,8 +69,10 @@ ImagePairRegistration register_image_pair(const RgbImage& a, const RgbImage& b, 
                                           const ImagePairOptions& o) {
   using clock = std::chrono::steady_clock;
   using Kind = ImagePairFeatures::Kind;
-  if (o.edge_points < 0 || o.edge_points > 100) throw InvalidInputError("edge points must be between 0 and 100");
-  if (o.border_points < 0 || o.border_points > 100) throw InvalidInputError("border points must be between 0 and 100");
+  if (o.edge_points < 0 || o.edge_points > 100)
+    throw InvalidInputError("edge points must be between 0 and 100");
+  if (o.border_points < 0 || o.border_points > 100)
+    throw InvalidInputError("border points must be between 0 and 100");
   if (!(o.max_edge >= 0) || !std::isfinite(o.max_edge))
     throw InvalidInputError(
         "the longest mesh edge (--max-edge) must be a finite number ≥ 0 (0: the default)");
@@ -74,7 +81,8 @@ ImagePairRegistration register_image_pair(const RgbImage& a, const RgbImage& b, 
         "the boundary tolerance (--boundary-tolerance) must be a finite number of pixels ≥ 0");
   if (o.max_mesh_vertices < 1)
     throw InvalidInputError("the largest image mesh (--max-mesh-vertices) must be ≥ 1");
-  if (a.empty() || b.empty()) throw InvalidInputError(std::string(a.empty() ? f.name_a : f.name_b) + ": empty image");
+  if (a.empty() || b.empty())
+    throw InvalidInputError(std::string(a.empty() ? f.name_a : f.name_b) + ": empty image");
   // The meshes' size before any is made: a Delaunay refinement with edges up to e has about 2·w·h / (√3·e²)
   // vertices (equilateral triangles of side e).
   for (const auto& [im, name] : {std::pair{&a, f.name_a}, std::pair{&b, f.name_b}}) {
@@ -92,8 +100,9 @@ ImagePairRegistration register_image_pair(const RgbImage& a, const RgbImage& b, 
     }
   }
   if (f.kind == Kind::Landmarks && f.landmarks_a.points.rows() != f.landmarks_b.points.rows())
-    throw InvalidInputError(f.landmarks_name_a + " has " + std::to_string(f.landmarks_a.points.rows()) + " landmarks, " +
-                            f.landmarks_name_b + " has " + std::to_string(f.landmarks_b.points.rows()));
+    throw InvalidInputError(f.landmarks_name_a + " has " + std::to_string(f.landmarks_a.points.rows()) +
+                            " landmarks, " + f.landmarks_name_b + " has " +
+                            std::to_string(f.landmarks_b.points.rows()));
   if (f.kind == Kind::Labels)
     for (const auto& [l, im, ln, in] : {std::tuple{&f.labels_a, &a, f.labels_name_a, f.name_a},
                                         std::tuple{&f.labels_b, &b, f.labels_name_b, f.name_b}})
@@ -127,12 +136,18 @@ ImagePairRegistration register_image_pair(const RgbImage& a, const RgbImage& b, 
     lo.edge_points = o.edge_points;
     lo.tolerance = o.boundary_tolerance;
     lo.island_sectors = o.island_sectors;
-    LabelGraphPair lp = label_graph_pair(std::move(f.labels_a), std::move(f.labels_b), f.labels_name_a, f.labels_name_b, mopt, lo);
+    LabelGraphPair lp = label_graph_pair(std::move(f.labels_a), std::move(f.labels_b), f.labels_name_a,
+                                         f.labels_name_b, mopt, lo);
     nlohmann::json names = nlohmann::json::array();
     for (const LabelEntry& e : lp.table.entries) names.push_back(e.name);
-    report["labels"] = {{"a", f.labels_name_a}, {"b", f.labels_name_b}, {"labels", names}, {"junctions", lp.junctions},
-                        {"edge_points_per_edge", o.edge_points}, {"simplification_tolerance", lp.tolerance},
-                        {"cleanup_a", cleanup_json(lp.cleanup_a)}, {"cleanup_b", cleanup_json(lp.cleanup_b)}};
+    report["labels"] = {{"a", f.labels_name_a},
+                        {"b", f.labels_name_b},
+                        {"labels", names},
+                        {"junctions", lp.junctions},
+                        {"edge_points_per_edge", o.edge_points},
+                        {"simplification_tolerance", lp.tolerance},
+                        {"cleanup_a", cleanup_json(lp.cleanup_a)},
+                        {"cleanup_b", cleanup_json(lp.cleanup_b)}};
     graph_edges = lp.edges;
     mesh_a = std::move(lp.a), mesh_b = std::move(lp.b);
     out.graphs.a = std::move(lp.nodes_a), out.graphs.b = std::move(lp.nodes_b);
@@ -164,8 +179,8 @@ ImagePairRegistration register_image_pair(const RgbImage& a, const RgbImage& b, 
   const auto t2 = clock::now();
   const ImageRegistration& r = out.registration;
   if (!r.h_checks.ok(true) || r.warped_flips > 0)
-    throw SolverError("the registration is not one-to-one (" + std::to_string(r.h_checks.flipped) + " flipped, " +
-                      std::to_string(r.warped_flips) + " folded after composition)");
+    throw SolverError("the registration is not one-to-one (" + std::to_string(r.h_checks.flipped) +
+                      " flipped, " + std::to_string(r.warped_flips) + " folded after composition)");
   out.folds = folds_between(r.a.image.mesh.F, r.a.image.mesh.V.leftCols<2>(), inbetween_positions(r, 1.0));
   out.classic = classic_morph(out.graphs.a, out.graphs.b);
   if (f.kind != Kind::Labels) report["landmarks"] = out.landmarks_a.points.rows();
@@ -175,14 +190,17 @@ ImagePairRegistration register_image_pair(const RgbImage& a, const RgbImage& b, 
                      {"flipped_triangles", out.graphs.flipped_triangles},
                      {"regions", r.a.image.regions},
                      {"nodes", r.a.graph.graph.nodes.size()}};
-  report["mesh"] = {{"a_vertices", r.a.image.mesh.num_vertices()}, {"a_faces", r.a.image.mesh.num_faces()},
-                    {"b_vertices", r.b.image.mesh.num_vertices()}, {"b_faces", r.b.image.mesh.num_faces()}};
+  report["mesh"] = {{"a_vertices", r.a.image.mesh.num_vertices()},
+                    {"a_faces", r.a.image.mesh.num_faces()},
+                    {"b_vertices", r.b.image.mesh.num_vertices()},
+                    {"b_faces", r.b.image.mesh.num_faces()}};
   report["map_a"] = map_checks_to_json(r.a.map.checks);
   report["map_b"] = map_checks_to_json(r.b.map.checks);
   report["h"] = map_checks_to_json(r.h_checks);
   report["composed_folded_triangles"] = r.warped_flips;
   report["inbetween_folds_any_t"] = out.folds;
-  report["classic_piecewise_affine"] = {{"triangles", out.classic.triangles.rows()}, {"folded_any_t", out.classic.folded}};
+  report["classic_piecewise_affine"] = {{"triangles", out.classic.triangles.rows()},
+                                        {"folded_any_t", out.classic.folded}};
   report["seconds"] = {{"registration", std::chrono::duration<double>(t2 - t1).count()}};
   return out;
 }

@@ -55,7 +55,8 @@ ImageRegistration register_images(ImageMesh a, ImageMesh b, const MapOptions& op
                             std::to_string(b.point_vertex.size()) + " points");
   if (a.region_keys != b.region_keys) {
     size_t i = 0;
-    while (i < std::min(a.region_keys.size(), b.region_keys.size()) && a.region_keys[i] == b.region_keys[i]) ++i;
+    while (i < std::min(a.region_keys.size(), b.region_keys.size()) && a.region_keys[i] == b.region_keys[i])
+      ++i;
     throw InvalidInputError("the two image graphs differ: " + (a.name.empty() ? std::string("A") : a.name) +
                             " has " + std::to_string(a.regions) + " regions, " +
                             (b.name.empty() ? std::string("B") : b.name) + " " + std::to_string(b.regions) +
@@ -84,8 +85,8 @@ ImageRegistration register_images(ImageMesh a, ImageMesh b, const MapOptions& op
                               (ib.name.empty() ? std::string("B") : ib.name));
     r.h.row(n.vertex) = r.b.map.uv.row(vb);
   }
-  // Every edge (boundary ones included: corners are nodes, so each lies on one side) straight between its nodes in
-  // B's domain, spaced by A's arc length.
+  // Every edge (boundary ones included: corners are nodes, so each lies on one side) straight between its
+  // nodes in B's domain, spaced by A's arc length.
   for (const auto& e : ga.edges) {
     if (e.from < 0) throw TopologyError("image graph has a loop without nodes");
     const Eigen::RowVector2d pa = r.h.row(e.vertices.front()), pb = r.h.row(e.vertices.back());
@@ -125,7 +126,8 @@ Eigen::MatrixX2d carry_points(const ImageRegistration& r, const Eigen::MatrixX2d
     const PointLocation pl = loc.locate(pts.row(i).transpose());
     const int f = pl.face;
     const Eigen::Vector3d& bc = pl.bary;
-    if (f < 0 || pl.outside > 1e-6) throw InvalidInputError("point " + std::to_string(i) + " lies outside image A");
+    if (f < 0 || pl.outside > 1e-6)
+      throw InvalidInputError("point " + std::to_string(i) + " lies outside image A");
     out.row(i) = Eigen::RowVector2d::Zero();
     for (int k = 0; k < 3; ++k) out.row(i) += bc[k] * r.warped.row(ma.F(f, k));
   }

@@ -5,9 +5,9 @@
 #include <CGAL/Surface_mesh.h>
 
 #include <algorithm>
-#include <cstdint>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <map>
 #include <set>
@@ -78,11 +78,13 @@ struct Weight {
   double operator()(Halfedge h) const {
     const int a = static_cast<int>(sm->source(h)), b = static_cast<int>(sm->target(h));
     if (a >= c->original_vertices || b >= c->original_vertices) return forbidden;
-    // Ties broken by the edge's vertex indices, never by memory: equal-length cycles (a regular tube, a symmetric
-    // scan) would otherwise be chosen by CGAL's internal order of darts, which follows their addresses, and the cut,
-    // and everything after it, would differ from run to run.
-    const std::uint64_t lo = static_cast<std::uint64_t>(std::min(a, b)), hi = static_cast<std::uint64_t>(std::max(a, b));
-    const std::uint64_t key = (lo * 0x9E3779B97F4A7C15ull) ^ (hi + 0x632BE59BD9B4E019ull + (lo << 6) + (lo >> 2));
+    // Ties broken by the edge's vertex indices, never by memory: equal-length cycles (a regular tube, a
+    // symmetric scan) would otherwise be chosen by CGAL's internal order of darts, which follows their
+    // addresses, and the cut, and everything after it, would differ from run to run.
+    const std::uint64_t lo = static_cast<std::uint64_t>(std::min(a, b)),
+                        hi = static_cast<std::uint64_t>(std::max(a, b));
+    const std::uint64_t key =
+        (lo * 0x9E3779B97F4A7C15ull) ^ (hi + 0x632BE59BD9B4E019ull + (lo << 6) + (lo >> 2));
     const double tie = 1.0 + 1e-9 * static_cast<double>((key >> 11) % 1000003) / 1000003.0;
     const double len = (c->mesh.V.row(a) - c->mesh.V.row(b)).norm() * tie;
     return (*rim)[a] && (*rim)[b] ? 4 * len : len;
@@ -91,8 +93,8 @@ struct Weight {
 
 // The simple cycles a closed edge path decomposes into at its repeated vertices (empty when the darts do not
 // chain). The shortest non-contractible loop through a base point far from a handle is a lasso whose two legs
-// need not be the same path (ties on regular meshes), so the loop itself is rarely simple; but a non-contractible
-// loop is a product of its pieces, so one of the simple pieces is non-contractible too.
+// need not be the same path (ties on regular meshes), so the loop itself is rarely simple; but a
+// non-contractible loop is a product of its pieces, so one of the simple pieces is non-contractible too.
 std::vector<std::vector<int>> simple_cycles(const std::vector<std::pair<int, int>>& edges) {
   if (edges.size() < 2) return {};
   // Orient: the first edge's head must be shared with the second edge.

@@ -1,4 +1,5 @@
-// Feature graphs on disk surfaces: straight segments of the disk map lifted back and inserted as vertex chains.
+// Feature graphs on disk surfaces: straight segments of the disk map lifted back and inserted as vertex
+// chains.
 #include "gcmap/morph/surface_graph.hpp"
 
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
@@ -14,6 +15,8 @@
 #include <set>
 #include <tuple>
 
+#include "common_domain.hpp"
+#include "cut_segments.hpp"
 #include "gcmap/errors.hpp"
 #include "gcmap/graph/split_chords.hpp"
 #include "gcmap/io/read_file.hpp"
@@ -22,8 +25,6 @@
 #include "gcmap/mesh/topology.hpp"
 #include "gcmap/morph/feature_graph.hpp"
 #include "gcmap/morph/three_connected.hpp"
-#include "common_domain.hpp"
-#include "cut_segments.hpp"
 
 namespace gcmap::morph {
 namespace {
@@ -31,20 +32,24 @@ namespace {
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Vb = CGAL::Triangulation_vertex_base_with_info_2<int, K>;
 using Cdt = CGAL::Constrained_Delaunay_triangulation_2<
-    K, CGAL::Triangulation_data_structure_2<Vb, CGAL::Constrained_triangulation_face_base_2<K>>, CGAL::Exact_predicates_tag>;
+    K, CGAL::Triangulation_data_structure_2<Vb, CGAL::Constrained_triangulation_face_base_2<K>>,
+    CGAL::Exact_predicates_tag>;
 
 using detail::orient;
 using detail::Segment;
 using detail::VertexAppender;
 
 // Proper crossing of segments pq and rs (interiors meet), or one passing through an end of the other.
-bool segments_meet(const Eigen::Vector2d& p, const Eigen::Vector2d& q, const Eigen::Vector2d& r, const Eigen::Vector2d& s) {
+bool segments_meet(const Eigen::Vector2d& p, const Eigen::Vector2d& q, const Eigen::Vector2d& r,
+                   const Eigen::Vector2d& s) {
   const double scale = std::max({(q - p).norm(), (s - r).norm(), 1e-300});
   const double eps = 1e-12 * scale * scale;
   const double o1 = orient(p, q, r), o2 = orient(p, q, s), o3 = orient(r, s, p), o4 = orient(r, s, q);
-  if (((o1 > eps && o2 < -eps) || (o1 < -eps && o2 > eps)) && ((o3 > eps && o4 < -eps) || (o3 < -eps && o4 > eps)))
+  if (((o1 > eps && o2 < -eps) || (o1 < -eps && o2 > eps)) &&
+      ((o3 > eps && o4 < -eps) || (o3 < -eps && o4 > eps)))
     return true;
-  const auto on = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& x, double o) {
+  const auto on = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& x,
+                      double o) {
     if (std::abs(o) > eps) return false;
     const double t = (x - a).dot(b - a) / (b - a).squaredNorm();
     return t > 1e-9 && t < 1 - 1e-9;
@@ -97,20 +102,22 @@ struct Embedding {
   std::vector<int> node_vertex;     // per node id
   std::vector<int> boundary_loop;   // the rim; after place_boundary_nodes, with the boundary nodes inserted
   int spread_vertices = 0;          // vertices the injective spread moved (the disk map crowded), else 0
-  double common_domain_distance = -1;  // after draw_in_common_domain: farthest landmark from the mean; else −1
+  double common_domain_distance =
+      -1;                          // after draw_in_common_domain: farthest landmark from the mean; else −1
   std::string common_domain_warp;  // EmbeddedGraph::common_domain_warp
 };
 
-// Disk map and its rotation (the reference landmark up); the landmark nodes' vertices. `what` names the surface.
-Embedding disk_embedding(LabeledSurface& s, const std::vector<int>& landmark_vertex, const SurfaceGraphDesign& d,
-                         const std::string& what) {
+// Disk map and its rotation (the reference landmark up); the landmark nodes' vertices. `what` names the
+// surface.
+Embedding disk_embedding(LabeledSurface& s, const std::vector<int>& landmark_vertex,
+                         const SurfaceGraphDesign& d, const std::string& what) {
   Embedding e;
   const Topology t0(s.mesh);
   e.boundary_loop = t0.boundary_loops()[0];
   PlanarMap pm = disk_map(s.mesh, t0);
-  // A harmonic disk map crowds protrusions and thin pieces (the two stumps a cut handle leaves, a long strip of
-  // scan) exponentially; with the circle held it is spread by the injective energy (as `gcmap map` does per
-  // region), and refused only if that fails.
+  // A harmonic disk map crowds protrusions and thin pieces (the two stumps a cut handle leaves, a long strip
+  // of scan) exponentially; with the circle held it is spread by the injective energy (as `gcmap map` does
+  // per region), and refused only if that fails.
   if (!pm.checks.bijective()) {
     std::vector<char> fixed(s.mesh.num_vertices(), 0);
     for (int v = 0; v < s.mesh.num_vertices(); ++v) fixed[v] = t0.is_boundary_vertex(v);
@@ -142,20 +149,23 @@ Embedding disk_embedding(LabeledSurface& s, const std::vector<int>& landmark_ver
   }
   c /= static_cast<double>(d.nodes.size());
   const Eigen::Vector2d dir = pm.uv.row(landmark_vertex[d.reference]).transpose() - c;
-  if (dir.norm() < 1e-12) throw InvalidInputError(what + ": the reference landmark is at the centre of the landmarks");
+  if (dir.norm() < 1e-12)
+    throw InvalidInputError(what + ": the reference landmark is at the centre of the landmarks");
   const double rot = M_PI / 2 - std::atan2(dir.y(), dir.x());
-  const Eigen::Matrix2d R = (Eigen::Matrix2d() << std::cos(rot), -std::sin(rot), std::sin(rot), std::cos(rot)).finished();
+  const Eigen::Matrix2d R =
+      (Eigen::Matrix2d() << std::cos(rot), -std::sin(rot), std::sin(rot), std::cos(rot)).finished();
   e.uv.resize(s.mesh.num_vertices());
   for (int v = 0; v < s.mesh.num_vertices(); ++v) e.uv[v] = R * pm.uv.row(v).transpose();
   return e;
 }
 
-// Moves the landmark nodes of both disk maps one-to-one (circles held) to one layout of the landmarks (their mean
-// 3D shape seen from the front, placed onto the mean of the two drawings). Two scans whose disk maps order some
-// landmarks differently (eye corners on a face crop and on a head) admit no straight-line graph planar in both;
-// drawn in this common domain, one drawing serves both.
+// Moves the landmark nodes of both disk maps one-to-one (circles held) to one layout of the landmarks (their
+// mean 3D shape seen from the front, placed onto the mean of the two drawings). Two scans whose disk maps
+// order some landmarks differently (eye corners on a face crop and on a head) admit no straight-line graph
+// planar in both; drawn in this common domain, one drawing serves both.
 void draw_in_common_domain(LabeledSurface& sa, Embedding& ea, LabeledSurface& sb, Embedding& eb,
-                           const SurfaceGraphDesign& d, const std::string& name_a, const std::string& name_b) {
+                           const SurfaceGraphDesign& d, const std::string& name_a,
+                           const std::string& name_b) {
   const int L = static_cast<int>(d.nodes.size());
   Eigen::MatrixX3d pa(L, 3), pb(L, 3);
   std::vector<Eigen::Vector2d> ua, ub;
@@ -168,11 +178,12 @@ void draw_in_common_domain(LabeledSurface& sa, Embedding& ea, LabeledSurface& sb
   }
   const Eigen::Vector3d normal = face_normals(sa.mesh).transpose() * face_areas(sa.mesh);
   const std::vector<Eigen::Vector2d> layout = detail::common_layout(pa, pb, normal, ua, ub);
-  // The carried warp on a 40 point grid. Short of the layout by more than a thousandth (a landmark that must turn
-  // about another, which a coarse piecewise-linear map cannot follow), the straight-line graph drawn there may cross
-  // in one map and leave landmarks without edges: the plastic drawing (the last try) is then solved on an 80 point
-  // grid, then on the whole disk map. The elastic one is not (measured on james.obj / template.ply with 12 and 17
-  // landmarks: 30–40 s per surface on the whole disk map, and it stopped as short); it gives way to the plastic one.
+  // The carried warp on a 40 point grid. Short of the layout by more than a thousandth (a landmark that must
+  // turn about another, which a coarse piecewise-linear map cannot follow), the straight-line graph drawn
+  // there may cross in one map and leave landmarks without edges: the plastic drawing (the last try) is then
+  // solved on an 80 point grid, then on the whole disk map. The elastic one is not (measured on james.obj /
+  // template.ply with 12 and 17 landmarks: 30–40 s per surface on the whole disk map, and it stopped as
+  // short); it gives way to the plastic one.
   constexpr double kCloseEnough = 1e-3;
   const bool plastic = d.common_domain == CommonDomain::Plastic;
   for (auto [s, e, v, nm] : {std::tuple{&sa, &ea, &va, &name_a}, std::tuple{&sb, &eb, &vb, &name_b}}) {
@@ -190,7 +201,8 @@ void draw_in_common_domain(LabeledSurface& sa, Embedding& ea, LabeledSurface& sb
     }
     if (plastic && (!best.applied || best.max_distance > kCloseEnough)) {
       std::vector<Eigen::Vector2d> uv = e->uv;
-      const detail::DiskWarp whole = detail::warp_whole_disk_map(s->mesh, e->boundary_loop, uv, *v, layout, plastic);
+      const detail::DiskWarp whole =
+          detail::warp_whole_disk_map(s->mesh, e->boundary_loop, uv, *v, layout, plastic);
       if (whole.applied && (!best.applied || whole.max_distance < best.max_distance)) {
         best = whole, best_uv = std::move(uv);
         e->common_domain_warp = "whole mesh";
@@ -204,8 +216,10 @@ void draw_in_common_domain(LabeledSurface& sa, Embedding& ea, LabeledSurface& sb
   }
 }
 
-// Boundary nodes inserted into s where the rays from the landmarks' centre leave its disk map (or by arc length).
-void place_boundary_nodes(LabeledSurface& s, Embedding& e, const SurfaceGraphDesign& d, const std::string& what) {
+// Boundary nodes inserted into s where the rays from the landmarks' centre leave its disk map (or by arc
+// length).
+void place_boundary_nodes(LabeledSurface& s, Embedding& e, const SurfaceGraphDesign& d,
+                          const std::string& what) {
   const int L = d.landmarks;
   Eigen::Vector2d c = Eigen::Vector2d::Zero();
   for (int i : d.nodes) c += e.uv[e.node_vertex[i]];
@@ -230,16 +244,18 @@ void place_boundary_nodes(LabeledSurface& s, Embedding& e, const SurfaceGraphDes
       A.col(1) = p - q;
       if (std::abs(A.determinant()) < 1e-300) continue;
       const Eigen::Vector2d x = A.inverse() * (p - c);
-      if (x[0] > 0 && x[1] >= 0 && x[1] <= 1 && x[0] < best) best = x[0], h.i = static_cast<int>(i), h.lambda = x[1];
+      if (x[0] > 0 && x[1] >= 0 && x[1] <= 1 && x[0] < best)
+        best = x[0], h.i = static_cast<int>(i), h.lambda = x[1];
     }
     if (h.i < 0) throw TopologyError(what + ": boundary node " + std::to_string(k) + " found no boundary");
     return h;
   };
   if (d.boundary_placement == BoundaryPlacement::Rays) {
-    for (int k = 0; k < d.boundary_nodes; ++k) hits.push_back(ray_hit(k, M_PI / 2 + 2 * M_PI * k / d.boundary_nodes));
+    for (int k = 0; k < d.boundary_nodes; ++k)
+      hits.push_back(ray_hit(k, M_PI / 2 + 2 * M_PI * k / d.boundary_nodes));
   } else {
-    // Node 0 where the reference ray leaves the disk, the others at equal fractions of the rim's 3D length from it,
-    // counter-clockwise in the map.
+    // Node 0 where the reference ray leaves the disk, the others at equal fractions of the rim's 3D length
+    // from it, counter-clockwise in the map.
     const Hit h0 = ray_hit(0, M_PI / 2);
     const int nl = static_cast<int>(loop.size());
     std::vector<double> cum(nl + 1, 0.0);
@@ -255,7 +271,8 @@ void place_boundary_nodes(LabeledSurface& s, Embedding& e, const SurfaceGraphDes
     for (int k = 1; k < d.boundary_nodes; ++k) {
       double sk = std::fmod(s0 + dir * total * k / d.boundary_nodes, total);
       if (sk < 0) sk += total;
-      const int i = std::clamp(static_cast<int>(std::upper_bound(cum.begin(), cum.end(), sk) - cum.begin()) - 1, 0, nl - 1);
+      const int i = std::clamp(
+          static_cast<int>(std::upper_bound(cum.begin(), cum.end(), sk) - cum.begin()) - 1, 0, nl - 1);
       const double len = cum[i + 1] - cum[i];
       hits.push_back({k, i, len > 0 ? std::clamp((sk - cum[i]) / len, 0.0, 1.0) : 0.0});
     }
@@ -278,11 +295,16 @@ void place_boundary_nodes(LabeledSurface& s, Embedding& e, const SurfaceGraphDes
     for (auto [l, k] : pts) {
       int v;
       const double len = (e.uv[w] - e.uv[u]).norm();
-      if (l * len < 1e-9) v = u;
-      else if ((1 - l) * len < 1e-9) v = w;
-      else v = app.lerp(u, w, l), made.push_back(v), new_loop.push_back(v);
+      if (l * len < 1e-9)
+        v = u;
+      else if ((1 - l) * len < 1e-9)
+        v = w;
+      else
+        v = app.lerp(u, w, l), made.push_back(v), new_loop.push_back(v);
       for (int kk = 0; kk < d.boundary_nodes; ++kk)
-        if (e.node_vertex[L + kk] == v) throw InvalidInputError(what + ": boundary nodes " + std::to_string(kk) + " and " + std::to_string(k) + " coincide");
+        if (e.node_vertex[L + kk] == v)
+          throw InvalidInputError(what + ": boundary nodes " + std::to_string(kk) + " and " +
+                                  std::to_string(k) + " coincide");
       e.node_vertex[L + k] = v;
     }
     if (!made.empty()) edge_new.push_back({static_cast<int>(i), made});
@@ -294,11 +316,14 @@ void place_boundary_nodes(LabeledSurface& s, Embedding& e, const SurfaceGraphDes
     int face = -1, k0 = -1;
     for (int f = 0; f < m.num_faces() && face < 0; ++f)
       for (int k = 0; k < 3; ++k)
-        if ((m.F(f, k) == u && m.F(f, (k + 1) % 3) == w) || (m.F(f, k) == w && m.F(f, (k + 1) % 3) == u)) face = f, k0 = k;
+        if ((m.F(f, k) == u && m.F(f, (k + 1) % 3) == w) || (m.F(f, k) == w && m.F(f, (k + 1) % 3) == u))
+          face = f, k0 = k;
     const int p = s.mesh.F(face, k0), q = s.mesh.F(face, (k0 + 1) % 3), o = s.mesh.F(face, (k0 + 2) % 3);
     std::vector<int> chain{p};
-    if (p == u) chain.insert(chain.end(), made.begin(), made.end());
-    else chain.insert(chain.end(), made.rbegin(), made.rend());
+    if (p == u)
+      chain.insert(chain.end(), made.begin(), made.end());
+    else
+      chain.insert(chain.end(), made.rbegin(), made.rend());
     chain.push_back(q);
     const int nf = s.mesh.num_faces(), extra = static_cast<int>(chain.size()) - 2;
     s.mesh.F.row(face) << chain[0], chain[1], o;
@@ -326,9 +351,12 @@ void place_boundary_nodes(LabeledSurface& s, Embedding& e, const SurfaceGraphDes
 
 const char* common_domain_name(CommonDomain c) {
   switch (c) {
-    case CommonDomain::Off: return "off";
-    case CommonDomain::Elastic: return "elastic";
-    case CommonDomain::Plastic: return "plastic";
+    case CommonDomain::Off:
+      return "off";
+    case CommonDomain::Elastic:
+      return "elastic";
+    case CommonDomain::Plastic:
+      return "plastic";
   }
   return "?";
 }
@@ -362,12 +390,17 @@ SurfaceGraphDesign ibug68_design() {
       {48, 60}, {54, 64}, {51, 62}, {57, 66},            // outer to inner lip
       {57, 8},  {48, 4},  {54, 12}};                     // chin and the mouth corners to the jaw
   d.edges.insert(d.edges.end(), links.begin(), links.end());
-  // Spokes to the 12 boundary nodes are left to the Delaunay completion: which landmark a boundary node is best
-  // joined to depends on how far the scan reaches beyond the face.
+  // Spokes to the 12 boundary nodes are left to the Delaunay completion: which landmark a boundary node is
+  // best joined to depends on how far the scan reaches beyond the face.
   d.groups.resize(68);
   for (int i = 0; i < 68; ++i)
-    d.groups[i] = i < 17 ? "jaw" : i < 22 ? "right_brow" : i < 27 ? "left_brow" : i < 36 ? "nose"
-                : i < 42 ? "right_eye" : i < 48 ? "left_eye" : "mouth";
+    d.groups[i] = i < 17   ? "jaw"
+                  : i < 22 ? "right_brow"
+                  : i < 27 ? "left_brow"
+                  : i < 36 ? "nose"
+                  : i < 42 ? "right_eye"
+                  : i < 48 ? "left_eye"
+                           : "mouth";
   return d;
 }
 
@@ -387,28 +420,36 @@ SurfaceGraphDesign read_graph_design(const std::string& path, int landmarks) {
     bool known = false;
     for (CommonDomain m : {CommonDomain::Off, CommonDomain::Elastic, CommonDomain::Plastic})
       if (c == common_domain_name(m)) d.common_domain = m, known = true;
-    if (!known) throw IoError(path + ": common_domain " + c.dump() + " is not \"off\", \"elastic\" or \"plastic\"");
+    if (!known)
+      throw IoError(path + ": common_domain " + c.dump() + " is not \"off\", \"elastic\" or \"plastic\"");
   }
   if (j.contains("boundary_placement")) {
     const auto& b = j["boundary_placement"];
-    if (b == "rays") d.boundary_placement = BoundaryPlacement::Rays;
-    else if (b == "arc_length") d.boundary_placement = BoundaryPlacement::ArcLength;
-    else throw IoError(path + ": boundary_placement " + b.dump() + " is neither \"rays\" nor \"arc_length\"");
+    if (b == "rays")
+      d.boundary_placement = BoundaryPlacement::Rays;
+    else if (b == "arc_length")
+      d.boundary_placement = BoundaryPlacement::ArcLength;
+    else
+      throw IoError(path + ": boundary_placement " + b.dump() + " is neither \"rays\" nor \"arc_length\"");
   }
-  if (d.boundary_nodes < 3 || d.boundary_nodes > 1000) throw IoError(path + ": boundary_nodes must be 3..1000");
+  if (d.boundary_nodes < 3 || d.boundary_nodes > 1000)
+    throw IoError(path + ": boundary_nodes must be 3..1000");
   const auto landmark = [&](const nlohmann::json& x, const std::string& where) {
     if (!x.is_number_integer() || x.get<long long>() < 0 || x.get<long long>() >= landmarks)
-      throw IoError(path + ": " + where + ": " + x.dump() + " is no landmark index (0.." + std::to_string(landmarks - 1) + ")");
+      throw IoError(path + ": " + where + ": " + x.dump() + " is no landmark index (0.." +
+                    std::to_string(landmarks - 1) + ")");
     return x.get<int>();
   };
   if (j.contains("nodes")) {
     d.nodes.clear();
     if (!j["nodes"].is_array()) throw IoError(path + ": \"nodes\" must be an array");
-    for (size_t i = 0; i < j["nodes"].size(); ++i) d.nodes.push_back(landmark(j["nodes"][i], "nodes[" + std::to_string(i) + "]"));
+    for (size_t i = 0; i < j["nodes"].size(); ++i)
+      d.nodes.push_back(landmark(j["nodes"][i], "nodes[" + std::to_string(i) + "]"));
     std::sort(d.nodes.begin(), d.nodes.end());
     d.nodes.erase(std::unique(d.nodes.begin(), d.nodes.end()), d.nodes.end());
   }
-  d.reference = j.contains("reference") ? landmark(j["reference"], "reference") : (d.nodes.empty() ? 0 : d.nodes[0]);
+  d.reference =
+      j.contains("reference") ? landmark(j["reference"], "reference") : (d.nodes.empty() ? 0 : d.nodes[0]);
   if (!std::binary_search(d.nodes.begin(), d.nodes.end(), d.reference))
     throw IoError(path + ": the reference landmark " + std::to_string(d.reference) + " is not a node");
   if (!j.contains("edges") || !j["edges"].is_array()) throw IoError(path + ": no \"edges\" array");
@@ -423,7 +464,8 @@ SurfaceGraphDesign read_graph_design(const std::string& path, int landmarks) {
         int b = -1;
         if (sname.size() > 1 && sname[0] == 'b') b = std::atoi(sname.c_str() + 1);
         if (b < 0 || b >= d.boundary_nodes || sname != "b" + std::to_string(b))
-          throw IoError(path + ": " + where + ": '" + sname + "' is no boundary node (b0..b" + std::to_string(d.boundary_nodes - 1) + ")");
+          throw IoError(path + ": " + where + ": '" + sname + "' is no boundary node (b0..b" +
+                        std::to_string(d.boundary_nodes - 1) + ")");
         ab[k] = landmarks + b;
       } else {
         ab[k] = landmark(e[k], where);
@@ -450,10 +492,11 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
   const int L = d.landmarks, B = d.boundary_nodes;
   if (static_cast<int>(vertex_a.size()) != L || static_cast<int>(vertex_b.size()) != L)
     throw InvalidInputError("the two surfaces have " + std::to_string(vertex_a.size()) + " and " +
-                            std::to_string(vertex_b.size()) + " landmarks; the graph needs " + std::to_string(L) +
-                            " on each");
+                            std::to_string(vertex_b.size()) + " landmarks; the graph needs " +
+                            std::to_string(L) + " on each");
   if (d.nodes.size() < 3)
-    throw InvalidInputError("too few landmarks for a feature graph: " + std::to_string(d.nodes.size()) + " (at least 3)");
+    throw InvalidInputError("too few landmarks for a feature graph: " + std::to_string(d.nodes.size()) +
+                            " (at least 3)");
   if (B < 3) throw InvalidInputError("a feature graph needs at least 3 boundary nodes");
   SurfaceGraphPair out;
   Embedding ea = disk_embedding(sa, vertex_a, d, name_a), eb = disk_embedding(sb, vertex_b, d, name_b);
@@ -463,7 +506,9 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
   std::vector<int> ids(d.nodes);
   for (int k = 0; k < B; ++k) ids.push_back(L + k);
   const auto pos = [&](const Embedding& e, int id) { return e.uv[e.node_vertex[id]]; };
-  const auto ename = [&](const std::array<int, 2>& e) { return node_name(d, e[0]) + " – " + node_name(d, e[1]); };
+  const auto ename = [&](const std::array<int, 2>& e) {
+    return node_name(d, e[0]) + " – " + node_name(d, e[1]);
+  };
   const auto share = [](const std::array<int, 2>& p, const std::array<int, 2>& q) {
     return p[0] == q[0] || p[0] == q[1] || p[1] == q[0] || p[1] == q[1];
   };
@@ -510,22 +555,27 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
       vh[id] = cdt.insert(Cdt::Point(m.x(), m.y()));
       vh[id]->info() = id;
     }
-    if (cdt.number_of_vertices() != ids.size()) throw InvalidInputError("two graph nodes coincide in the mean disk map");
+    if (cdt.number_of_vertices() != ids.size())
+      throw InvalidInputError("two graph nodes coincide in the mean disk map");
     for (int k = 0; k < B; ++k) cdt.insert_constraint(vh[L + k], vh[L + (k + 1) % B]);
     for (auto e : req) {
-      bool ok = true;  // a required edge crossing a boundary chord in the mean drawing is left out of the constraints
+      bool ok = true;  // a required edge crossing a boundary chord in the mean drawing is left out of the
+                       // constraints
       for (int k = 0; k < B; ++k) {
         const std::array<int, 2> c{L + k, L + (k + 1) % B};
-        if (!share(e, c) && segments_meet(0.5 * (pos(ea, e[0]) + pos(eb, e[0])), 0.5 * (pos(ea, e[1]) + pos(eb, e[1])),
-                                          0.5 * (pos(ea, c[0]) + pos(eb, c[0])), 0.5 * (pos(ea, c[1]) + pos(eb, c[1]))))
+        if (!share(e, c) &&
+            segments_meet(0.5 * (pos(ea, e[0]) + pos(eb, e[0])), 0.5 * (pos(ea, e[1]) + pos(eb, e[1])),
+                          0.5 * (pos(ea, c[0]) + pos(eb, c[0])), 0.5 * (pos(ea, c[1]) + pos(eb, c[1]))))
           ok = false;
       }
       if (ok) cdt.insert_constraint(vh[e[0]], vh[e[1]]);
     }
     for (auto it = cdt.finite_edges_begin(); it != cdt.finite_edges_end(); ++it) {
-      int i = it->first->vertex(Cdt::cw(it->second))->info(), j = it->first->vertex(Cdt::ccw(it->second))->info();
+      int i = it->first->vertex(Cdt::cw(it->second))->info(),
+          j = it->first->vertex(Cdt::ccw(it->second))->info();
       if (i < 0 || j < 0) throw InvalidInputError("required graph edges cross in the mean disk map");
-      if (i >= L && j >= L) continue;  // boundary arcs are added below; chords between boundary nodes are not edges
+      if (i >= L && j >= L)
+        continue;  // boundary arcs are added below; chords between boundary nodes are not edges
       if (i > j) std::swap(i, j);
       const std::array<int, 2> e{i, j};
       if (std::find(edges.begin(), edges.end(), e) != edges.end()) continue;
@@ -572,8 +622,9 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
   for (int id : ids) {
     const int need = id < L ? 3 : 1;
     if (degree[id] < need)
-      throw InvalidInputError("the feature graph leaves " + node_name(d, id) + " with " + std::to_string(degree[id]) +
-                              " edge(s) (at least " + std::to_string(need) + (id < L ? "" : " besides the boundary") +
+      throw InvalidInputError("the feature graph leaves " + node_name(d, id) + " with " +
+                              std::to_string(degree[id]) + " edge(s) (at least " + std::to_string(need) +
+                              (id < L ? "" : " besides the boundary") +
                               " needed): add edges at it, or let the graph be completed");
   }
   // Planarity of the final graph in both surfaces (for a given graph without completion this is the check).
@@ -643,7 +694,8 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
       const std::string nm = ename(edges[c]);
       for (size_t i = 0; i + 1 < ch.size(); ++i) {
         const std::pair<int, int> me{std::min(ch[i], ch[i + 1]), std::max(ch[i], ch[i + 1])};
-        if (!mesh_edges.count(me)) throw TopologyError("graph edge " + nm + " is not a chain of mesh edges (a bug)");
+        if (!mesh_edges.count(me))
+          throw TopologyError("graph edge " + nm + " is not a chain of mesh edges (a bug)");
         graph_edges.insert(me);
       }
       for (size_t i = 1; i + 1 < ch.size(); ++i) {
@@ -718,18 +770,22 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
   std::sort(sorted_a.begin(), sorted_a.end());
   std::sort(sorted_b.begin(), sorted_b.end());
   if (sorted_a != sorted_b)
-    throw InvalidInputError("the feature graph has " + std::to_string(keys_a.size()) + " regions on the source and " +
-                            std::to_string(keys_b.size()) + " on the target, or regions with different nodes");
+    throw InvalidInputError("the feature graph has " + std::to_string(keys_a.size()) +
+                            " regions on the source and " + std::to_string(keys_b.size()) +
+                            " on the target, or regions with different nodes");
   for (size_t i = 0; i + 1 < sorted_a.size(); ++i)
     if (sorted_a[i] == sorted_a[i + 1])
-      throw InvalidInputError("two regions of the feature graph have the same nodes; add edges to tell them apart");
+      throw InvalidInputError(
+          "two regions of the feature graph have the same nodes; add edges to tell them apart");
   LabelTable table;
   for (size_t r = 0; r < sorted_a.size(); ++r) {
     std::map<std::string, int> votes;
     bool outer = false;
     for (int n : sorted_a[r]) {
-      if (n >= L) outer = true;
-      else if (!d.groups.empty() && !d.groups[n].empty()) ++votes[d.groups[n]];
+      if (n >= L)
+        outer = true;
+      else if (!d.groups.empty() && !d.groups[n].empty())
+        ++votes[d.groups[n]];
     }
     std::string g = "region";
     int best = 0;
@@ -745,7 +801,8 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
     const auto& keys = side == 0 ? keys_a : keys_b;
     std::vector<int> relabel(keys.size());
     for (size_t k = 0; k < keys.size(); ++k)
-      relabel[k] = static_cast<int>(std::lower_bound(sorted_a.begin(), sorted_a.end(), keys[k]) - sorted_a.begin());
+      relabel[k] =
+          static_cast<int>(std::lower_bound(sorted_a.begin(), sorted_a.end(), keys[k]) - sorted_a.begin());
     for (int f = 0; f < s.mesh.num_faces(); ++f) s.face_labels[f] = relabel[s.face_labels[f]];
     s.table = table;
     split_graph_chords(s);

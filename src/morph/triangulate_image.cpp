@@ -1,6 +1,7 @@
-// The image rectangle triangulated with the feature graph as constraints. CGAL's 2D constrained Delaunay mesher
-// (Delaunay_mesher_2 with a size and angle criterion) keeps every constraint as a chain of mesh edges (it only splits
-// them at inserted points) and bounds the smallest angle, which the mean-value maps and the bilinear warps both like.
+// The image rectangle triangulated with the feature graph as constraints. CGAL's 2D constrained Delaunay
+// mesher (Delaunay_mesher_2 with a size and angle criterion) keeps every constraint as a chain of mesh edges
+// (it only splits them at inserted points) and bounds the smallest angle, which the mean-value maps and the
+// bilinear warps both like.
 #include "gcmap/morph/triangulate_image.hpp"
 
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
@@ -26,7 +27,9 @@ using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Vb = CGAL::Delaunay_mesh_vertex_base_2<K>;
 using Fb = CGAL::Delaunay_mesh_face_base_2<K>;
 using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
-using Cdt = CGAL::Constrained_Delaunay_triangulation_2<K, Tds, CGAL::No_constraint_intersection_requiring_constructions_tag>;
+using Cdt =
+    CGAL::Constrained_Delaunay_triangulation_2<K, Tds,
+                                               CGAL::No_constraint_intersection_requiring_constructions_tag>;
 using Criteria = CGAL::Delaunay_mesh_size_criteria_2<Cdt>;
 
 }  // namespace
@@ -65,10 +68,12 @@ ImageMesh triangulate_image(const FeatureGraph& g, const ImageMeshOptions& o) {
   Cdt cdt;
   std::vector<Cdt::Vertex_handle> vh(np);
   for (int i = 0; i < np; ++i) vh[i] = cdt.insert(Cdt::Point(g.points(i, 0), g.points(i, 1)));
-  if (cdt.number_of_vertices() != static_cast<size_t>(np)) throw InvalidInputError("two graph points coincide");
+  if (cdt.number_of_vertices() != static_cast<size_t>(np))
+    throw InvalidInputError("two graph points coincide");
   for (const auto& e : g.edges) {
     if (e[0] < 0 || e[1] < 0 || e[0] >= np || e[1] >= np || e[0] == e[1])
-      throw InvalidInputError("graph edge (" + std::to_string(e[0]) + ", " + std::to_string(e[1]) + ") is not valid");
+      throw InvalidInputError("graph edge (" + std::to_string(e[0]) + ", " + std::to_string(e[1]) +
+                              ") is not valid");
     try {
       cdt.insert_constraint(vh[e[0]], vh[e[1]]);
     } catch (const Cdt::Intersection_of_constraints_exception&) {
@@ -100,8 +105,8 @@ ImageMesh triangulate_image(const FeatureGraph& g, const ImageMeshOptions& o) {
   m.mesh.V.resize(nv, 3);
   m.vertex_point.assign(nv, -1);
   m.pinned.assign(nv, 0);
-  // Vertices by position and faces in index order, not in CGAL's order (which follows the addresses of its memory
-  // blocks, so the same input gave differently numbered meshes from run to run).
+  // Vertices by position and faces in index order, not in CGAL's order (which follows the addresses of its
+  // memory blocks, so the same input gave differently numbered meshes from run to run).
   std::vector<Cdt::Vertex_handle> vertices;
   for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v) vertices.push_back(v);
   std::sort(vertices.begin(), vertices.end(), [](Cdt::Vertex_handle a, Cdt::Vertex_handle b) {
@@ -174,7 +179,9 @@ ImageMesh triangulate_image(const FeatureGraph& g, const ImageMeshOptions& o) {
   for (int i = 0; i < ncomp; ++i) rank[order[i]] = i;
   for (int i = 0; i + 1 < ncomp; ++i)
     if (kv[order[i]] == kv[order[i + 1]])
-      throw InvalidInputError("two graph regions are bounded by the same graph points (a graph edge with the same region on both sides)");
+      throw InvalidInputError(
+          "two graph regions are bounded by the same graph points (a graph edge with the same region on both "
+          "sides)");
   m.regions = ncomp;
   m.region_keys.resize(ncomp);
   for (int i = 0; i < ncomp; ++i) m.region_keys[rank[i]] = kv[i];

@@ -9,11 +9,13 @@ namespace gcmap::morph {
 void sample_bilinear(const RgbImage& im, double x, double y, double rgb[3]) {
   x = std::clamp(x, 0.0, double(im.width - 1));
   y = std::clamp(y, 0.0, double(im.height - 1));
-  const int x0 = std::min(static_cast<int>(x), im.width - 1), y0 = std::min(static_cast<int>(y), im.height - 1);
+  const int x0 = std::min(static_cast<int>(x), im.width - 1),
+            y0 = std::min(static_cast<int>(y), im.height - 1);
   const int x1 = std::min(x0 + 1, im.width - 1), y1 = std::min(y0 + 1, im.height - 1);
   const double tx = x - x0, ty = y - y0;
   const std::uint8_t *a = im.at(x0, y0), *b = im.at(x1, y0), *c = im.at(x0, y1), *d = im.at(x1, y1);
-  for (int k = 0; k < 3; ++k) rgb[k] = (1 - ty) * ((1 - tx) * a[k] + tx * b[k]) + ty * ((1 - tx) * c[k] + tx * d[k]);
+  for (int k = 0; k < 3; ++k)
+    rgb[k] = (1 - ty) * ((1 - tx) * a[k] + tx * b[k]) + ty * ((1 - tx) * c[k] + tx * d[k]);
 }
 
 RgbImage warp_blend(const Eigen::MatrixX3i& F, const Eigen::MatrixX2d& at, const RgbImage& a,
@@ -22,7 +24,7 @@ RgbImage warp_blend(const Eigen::MatrixX3i& F, const Eigen::MatrixX2d& at, const
   RgbImage out(out_w, out_h);
   std::vector<char> covered(static_cast<size_t>(out_w) * out_h, 0);
   int folded = 0;
-  const bool use_a = t < 1, use_b = t > 0;
+  const bool use_a = t<1, use_b = t> 0;
   for (int f = 0; f < F.rows(); ++f) {
     const Eigen::Vector2d p0 = at.row(F(f, 0)), p1 = at.row(F(f, 1)), p2 = at.row(F(f, 2));
     const double d = (p1 - p0).x() * (p2 - p0).y() - (p1 - p0).y() * (p2 - p0).x();
@@ -30,9 +32,11 @@ RgbImage warp_blend(const Eigen::MatrixX3i& F, const Eigen::MatrixX2d& at, const
     const double scale = std::max({(p1 - p0).squaredNorm(), (p2 - p0).squaredNorm(), 1e-300});
     if (std::fabs(d) <= 1e-14 * scale) continue;
     const int x0 = std::max(0, static_cast<int>(std::ceil(std::min({p0.x(), p1.x(), p2.x()}) - 1e-9)));
-    const int x1 = std::min(out_w - 1, static_cast<int>(std::floor(std::max({p0.x(), p1.x(), p2.x()}) + 1e-9)));
+    const int x1 =
+        std::min(out_w - 1, static_cast<int>(std::floor(std::max({p0.x(), p1.x(), p2.x()}) + 1e-9)));
     const int y0 = std::max(0, static_cast<int>(std::ceil(std::min({p0.y(), p1.y(), p2.y()}) - 1e-9)));
-    const int y1 = std::min(out_h - 1, static_cast<int>(std::floor(std::max({p0.y(), p1.y(), p2.y()}) + 1e-9)));
+    const int y1 =
+        std::min(out_h - 1, static_cast<int>(std::floor(std::max({p0.y(), p1.y(), p2.y()}) + 1e-9)));
     const Eigen::Vector2d a0 = pos_a.row(F(f, 0)), a1 = pos_a.row(F(f, 1)), a2 = pos_a.row(F(f, 2));
     const Eigen::Vector2d b0 = pos_b.row(F(f, 0)), b1 = pos_b.row(F(f, 1)), b2 = pos_b.row(F(f, 2));
     for (int y = y0; y <= y1; ++y)
@@ -89,6 +93,8 @@ int folds_between(const Eigen::MatrixX3i& F, const Eigen::MatrixX2d& P0, const E
   return folds;
 }
 
-int folded_triangles(const Eigen::MatrixX3i& F, const Eigen::MatrixX2d& P) { return folds_between(F, P, P); }
+int folded_triangles(const Eigen::MatrixX3i& F, const Eigen::MatrixX2d& P) {
+  return folds_between(F, P, P);
+}
 
 }  // namespace gcmap::morph

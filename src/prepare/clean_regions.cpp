@@ -117,9 +117,12 @@ std::vector<Finding> clean_regions(LabeledSurface& s, const Topology& t, const s
       if (best == own) continue;  // the piece borders nothing but itself and the mesh boundary
       relabel(p.faces, best);
       clean = false;
-      if (cut_labels.count(p.label)) ++cut_islands;
-      else if (largest[p.label] == i) ++merged_small;
-      else ++islands;
+      if (cut_labels.count(p.label))
+        ++cut_islands;
+      else if (largest[p.label] == i)
+        ++merged_small;
+      else
+        ++islands;
       island_faces += static_cast<long>(p.faces.size());
     }
     if (!clean) continue;
@@ -161,7 +164,8 @@ std::vector<Finding> clean_regions(LabeledSurface& s, const Topology& t, const s
       if (fix < 0) continue;
       const int end = fix + 1 < runs ? run_start[fix + 1] : n;
       int to = fix > 0 ? run_label[fix - 1] : (cyclic ? run_label[runs - 1] : run_label[fix + 1]);
-      if (cut_labels.count(to) && fix + 1 < runs && !cut_labels.count(run_label[fix + 1])) to = run_label[fix + 1];
+      if (cut_labels.count(to) && fix + 1 < runs && !cut_labels.count(run_label[fix + 1]))
+        to = run_label[fix + 1];
       std::vector<int> faces;
       for (int i = run_start[fix]; i < end; ++i) faces.push_back(ring_faces[(i + shift) % n]);
       relabel(faces, to);
@@ -174,7 +178,8 @@ std::vector<Finding> clean_regions(LabeledSurface& s, const Topology& t, const s
     std::string which;
     for (int l : fragmented_labels(s.mesh, fl)) which += (which.empty() ? "" : ", ") + s.table.name_of(l);
     throw TopologyError("region clean-up did not converge after " + std::to_string(options.max_iterations) +
-                        " rounds" + (which.empty() ? std::string() : "; labels still in several pieces: " + which));
+                        " rounds" +
+                        (which.empty() ? std::string() : "; labels still in several pieces: " + which));
   }
   std::vector<int> changed;
   for (int f = 0; f < static_cast<int>(touched.size()); ++f)
@@ -182,21 +187,29 @@ std::vector<Finding> clean_regions(LabeledSurface& s, const Topology& t, const s
   std::vector<Finding> out;
   auto pct = [&](double x) { return std::to_string(100.0 * x) + "%"; };
   if (islands)
-    out.push_back({"islands", islands, true, std::to_string(islands) + " detached label pieces relabelled to their main neighbour"});
+    out.push_back({"islands", islands, true,
+                   std::to_string(islands) + " detached label pieces relabelled to their main neighbour"});
   if (cut_islands)
-    out.push_back({"cut_islands", cut_islands, true, std::to_string(cut_islands) + " medial-wall islands relabelled to their main neighbour"});
+    out.push_back({"cut_islands", cut_islands, true,
+                   std::to_string(cut_islands) + " medial-wall islands relabelled to their main neighbour"});
   if (merged_small)
-    out.push_back({"small_regions", merged_small, true, std::to_string(merged_small) + " regions below the minimum size merged"});
+    out.push_back({"small_regions", merged_small, true,
+                   std::to_string(merged_small) + " regions below the minimum size merged"});
   if (fan_fixes)
-    out.push_back({"fans", fan_fixes, true, std::to_string(fan_fixes) + " vertices where a label touched in several fans (" +
-                                               std::to_string(fan_faces) + " faces relabelled)",
+    out.push_back({"fans",
+                   fan_fixes,
+                   true,
+                   std::to_string(fan_fixes) + " vertices where a label touched in several fans (" +
+                       std::to_string(fan_faces) + " faces relabelled)",
                    {{"faces", double(fan_faces)}}});
   double changed_area = 0;
   for (int f : changed) changed_area += area[f];
   const double share = total_area > 0 ? changed_area / total_area : 0;
-  out.push_back({"relabeled", static_cast<long>(changed.size()), !changed.empty(),
-                 std::to_string(changed.size()) + " faces relabelled in " + std::to_string(iter) + " rounds (" +
-                     pct(share) + " of the area)",
+  out.push_back({"relabeled",
+                 static_cast<long>(changed.size()),
+                 !changed.empty(),
+                 std::to_string(changed.size()) + " faces relabelled in " + std::to_string(iter) +
+                     " rounds (" + pct(share) + " of the area)",
                  {{"area_fraction", share}, {"rounds", double(iter)}}});
   return out;
 }

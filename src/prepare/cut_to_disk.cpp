@@ -11,9 +11,10 @@ namespace gcmap {
 
 namespace {
 
-// Closes the small holes of `s` (boundary loops of at most kMaxHoleEdges edges holding at most 1% of the vertices:
-// scan or export damage, such as one missing triangle) by fan triangulations labelled like most of the faces around
-// them. Returns the finding, or an empty kind when nothing was closed. `topo` is rebuilt when something was.
+// Closes the small holes of `s` (boundary loops of at most kMaxHoleEdges edges holding at most 1% of the
+// vertices: scan or export damage, such as one missing triangle) by fan triangulations labelled like most of
+// the faces around them. Returns the finding, or an empty kind when nothing was closed. `topo` is rebuilt
+// when something was.
 constexpr size_t kMaxHoleEdges = 16;
 
 Finding close_small_holes(LabeledSurface& s, std::shared_ptr<const Topology>& topo) {
@@ -24,9 +25,10 @@ Finding close_small_holes(LabeledSurface& s, std::shared_ptr<const Topology>& to
   size_t largest = 0;
   int holes = 0, example = -1;
   for (const auto& loop : t.boundary_loops()) {
-    if (loop.size() > kMaxHoleEdges || 100 * loop.size() > static_cast<size_t>(nv) || loop.size() < 3) continue;
-    // Orientation: the loop runs along the boundary half-edges of existing faces when a face holds v0 -> v1. The
-    // faces along the loop vote for the label of the filling.
+    if (loop.size() > kMaxHoleEdges || 100 * loop.size() > static_cast<size_t>(nv) || loop.size() < 3)
+      continue;
+    // Orientation: the loop runs along the boundary half-edges of existing faces when a face holds v0 -> v1.
+    // The faces along the loop vote for the label of the filling.
     const int v0 = loop[0], v1 = loop[1];
     std::map<std::pair<int, int>, int> edge_index;
     for (size_t i = 0; i < loop.size(); ++i) {
@@ -48,7 +50,8 @@ Finding close_small_holes(LabeledSurface& s, std::shared_ptr<const Topology>& to
     for (auto [l, c] : votes)
       if (c > best) best = c, label = l;
     for (size_t i = 1; i + 1 < loop.size(); ++i) {
-      added.push_back(along ? std::array<int, 3>{loop[0], loop[i + 1], loop[i]} : std::array<int, 3>{loop[0], loop[i], loop[i + 1]});
+      added.push_back(along ? std::array<int, 3>{loop[0], loop[i + 1], loop[i]}
+                            : std::array<int, 3>{loop[0], loop[i], loop[i + 1]});
       added_label.push_back(label);
       added_origin.push_back(side_face < 0 ? 0 : s.face_origin[side_face]);
     }
@@ -92,15 +95,20 @@ std::vector<Finding> cut_to_disk(LabeledSurface& s, const std::set<int>& cut_lab
   }
   const Topology& t = *topo;
   const auto disk_error = [](const Topology& tp, const std::string& what) {
-    return TopologyError(what + ": " + std::to_string(tp.num_components()) + " component(s), Euler characteristic " +
-                         std::to_string(tp.euler_characteristic()) + ", " + std::to_string(tp.boundary_loops().size()) +
+    return TopologyError(what + ": " + std::to_string(tp.num_components()) +
+                         " component(s), Euler characteristic " + std::to_string(tp.euler_characteristic()) +
+                         ", " + std::to_string(tp.boundary_loops().size()) +
                          " boundary loop(s); a disk needs 1, 1 and 1");
   };
   const bool already_disk = !t.boundary_loops().empty();
-  if (already_disk && !t.is_disk()) throw disk_error(t, "the surface has a boundary but is not a disk (a scan whose inner loops are holes is made a disk by prepare_scan, which fills them: docs/morph.md)");
+  if (already_disk && !t.is_disk())
+    throw disk_error(t,
+                     "the surface has a boundary but is not a disk (a scan whose inner loops are holes is "
+                     "made a disk by prepare_scan, which fills them: docs/morph.md)");
   const size_t hole_edges = already_disk ? t.boundary_loops()[0].size() : 0;
   const int hole_vertex = already_disk ? s.input_vertex(t.boundary_loops()[0][0]) : -1;
-  if (!already_disk && t.euler_characteristic() != 2) throw disk_error(t, "the closed surface is not a sphere (genus 0)");
+  if (!already_disk && t.euler_characteristic() != 2)
+    throw disk_error(t, "the closed surface is not a sphere (genus 0)");
   const int nf = s.mesh.num_faces();
   std::vector<char> is_cut(nf);
   for (int f = 0; f < nf; ++f) is_cut[f] = cut_labels.count(s.face_labels[f]) > 0;
@@ -131,8 +139,8 @@ std::vector<Finding> cut_to_disk(LabeledSurface& s, const std::set<int>& cut_lab
   const double total_area = area.sum();
   if (already_disk) {
     // A disk still carrying a medial wall (more than 1% of the area) is cut as well when the wall reaches its
-    // boundary (a large hole inside the wall); a hole elsewhere is an error: the medial wall is never relabelled into
-    // cortex silently.
+    // boundary (a large hole inside the wall); a hole elsewhere is an error: the medial wall is never
+    // relabelled into cortex silently.
     double largest = 0;
     for (double a : patch_area) largest = std::max(largest, a);
     if (largest <= 0.01 * total_area) {
@@ -141,8 +149,9 @@ std::vector<Finding> cut_to_disk(LabeledSurface& s, const std::set<int>& cut_lab
     }
   }
   if (patch_area.empty())
-    throw TopologyError("the surface is closed and no face carries a medial-wall label to cut away; name it with "
-                        "--cut (a label name or id)");
+    throw TopologyError(
+        "the surface is closed and no face carries a medial-wall label to cut away; name it with "
+        "--cut (a label name or id)");
   int wall = 0;
   for (int p = 1; p < static_cast<int>(patch_area.size()); ++p)
     if (patch_area[p] > patch_area[wall]) wall = p;
@@ -150,8 +159,10 @@ std::vector<Finding> cut_to_disk(LabeledSurface& s, const std::set<int>& cut_lab
   keep.reserve(nf);
   long removed = 0;
   for (int f = 0; f < nf; ++f) {
-    if (patch[f] == wall) ++removed;
-    else keep.push_back(f);
+    if (patch[f] == wall)
+      ++removed;
+    else
+      keep.push_back(f);
   }
   Mesh cut;
   cut.V = s.mesh.V;
@@ -160,9 +171,10 @@ std::vector<Finding> cut_to_disk(LabeledSurface& s, const std::set<int>& cut_lab
   findings.push_back({"cut", removed, true,
                       "removed the medial wall: " + std::to_string(removed) + " faces (" +
                           std::to_string(100.0 * patch_area[wall] / total_area) + "% of the area); " +
-                          std::to_string(patch_area.size() - 1) + " smaller cut-label patches left as islands"});
-  // The uncut surface's connectivity is no longer needed (`t` is not used below): released before the cut's own is
-  // built, so the two are never held at once.
+                          std::to_string(patch_area.size() - 1) +
+                          " smaller cut-label patches left as islands"});
+  // The uncut surface's connectivity is no longer needed (`t` is not used below): released before the cut's
+  // own is built, so the two are never held at once.
   topo.reset();
   // Components enclosed by the wall, unreferenced vertices and pinched boundary vertices.
   ValidationReport vr = validate_and_repair(cut);
@@ -179,16 +191,18 @@ std::vector<Finding> cut_to_disk(LabeledSurface& s, const std::set<int>& cut_lab
   topo = vr.topology;
   if (!topo->is_disk()) {
     if (already_disk)
-      throw disk_error(*topo, "the surface has a hole (a boundary loop of " + std::to_string(hole_edges) +
-                                  " edges, e.g. at input vertex " + std::to_string(hole_vertex) +
-                                  ") that does not reach the medial wall, so cutting the wall does not give a disk; "
-                                  "close the hole, or cut the wall first");
+      throw disk_error(*topo,
+                       "the surface has a hole (a boundary loop of " + std::to_string(hole_edges) +
+                           " edges, e.g. at input vertex " + std::to_string(hole_vertex) +
+                           ") that does not reach the medial wall, so cutting the wall does not give a disk; "
+                           "close the hole, or cut the wall first");
     throw disk_error(*topo, "cutting the medial wall did not give a disk");
   }
   const double kept_area = face_areas(s.mesh).sum();
   findings.push_back({"cut_area", static_cast<long>(nf - s.mesh.num_faces()), true,
                       "in total " + std::to_string(nf - s.mesh.num_faces()) + " faces (" +
-                          std::to_string(100.0 * (1.0 - kept_area / total_area)) + "% of the area) removed by the cut"});
+                          std::to_string(100.0 * (1.0 - kept_area / total_area)) +
+                          "% of the area) removed by the cut"});
   return findings;
 }
 

@@ -14,8 +14,10 @@ Eigen::VectorXi face_labels_from_vertices(const Mesh& mesh, const Eigen::VectorX
   Eigen::VectorXi fl(mesh.num_faces());
   for (int f = 0; f < mesh.num_faces(); ++f) {
     const int a = vl[mesh.F(f, 0)], b = vl[mesh.F(f, 1)], c = vl[mesh.F(f, 2)];
-    if (a == b || a == c) fl[f] = a;
-    else if (b == c) fl[f] = b;
+    if (a == b || a == c)
+      fl[f] = a;
+    else if (b == c)
+      fl[f] = b;
     else {
       int best = 0;
       double best_angle = -1;

@@ -19,8 +19,9 @@ std::string lower(std::string s) {
 }  // namespace
 
 std::vector<std::string> PrepareOptions::default_cut_names() {
-  return {"unknown", "corpuscallosum", "medial_wall", "medialwall", "background+freesurfer_defined_medial_wall",
-          "???"};
+  return {
+      "unknown", "corpuscallosum", "medial_wall", "medialwall", "background+freesurfer_defined_medial_wall",
+      "???"};
 }
 
 std::set<int> resolve_cut_labels(const LabelTable& table, const PrepareOptions& options) {
@@ -43,10 +44,12 @@ std::set<int> resolve_cut_labels(const LabelTable& table, const PrepareOptions& 
   return out;
 }
 
-PreparedSurface prepare_labeled_surface(const Mesh& input, const Labels& labels, const PrepareOptions& options) {
+PreparedSurface prepare_labeled_surface(const Mesh& input, const Labels& labels,
+                                        const PrepareOptions& options) {
   if (labels.ids.size() != input.num_vertices())
-    throw InvalidInputError("the labels have " + std::to_string(labels.ids.size()) + " entries but the surface has " +
-                            std::to_string(input.num_vertices()) + " vertices");
+    throw InvalidInputError("the labels have " + std::to_string(labels.ids.size()) +
+                            " entries but the surface has " + std::to_string(input.num_vertices()) +
+                            " vertices");
   PreparedSurface out;
   LabeledSurface& s = out.surface;
   PrepareReport& rep = out.report;
@@ -65,8 +68,8 @@ PreparedSurface prepare_labeled_surface(const Mesh& input, const Labels& labels,
   s.face_labels = face_labels_from_vertices(s.mesh, vl);
   s.face_origin = rep.validation.face_map;
   rep.cut_labels = resolve_cut_labels(s.table, options);
-  // Moved out of the report, so cut_to_disk can release it before it builds the cut's own: at 1M vertices each
-  // Topology is about 150 MB, and two alive at once were half of the preparation's peak (issue 27).
+  // Moved out of the report, so cut_to_disk can release it before it builds the cut's own: at 1M vertices
+  // each Topology is about 150 MB, and two alive at once were half of the preparation's peak (issue 27).
   std::shared_ptr<const Topology> topo_ptr = std::move(rep.validation.topology);
   for (auto& f : cut_to_disk(s, rep.cut_labels, topo_ptr)) rep.findings.push_back(std::move(f));
   const Topology& topo = *topo_ptr;
@@ -74,8 +77,9 @@ PreparedSurface prepare_labeled_surface(const Mesh& input, const Labels& labels,
   if (options.split_chords) {
     Eigen::VectorXi graph_labels = s.face_labels;
     rep.chords_split = split_graph_chords(s, graph_labels, &topo);
-    rep.findings.push_back({"chords", rep.chords_split, rep.chords_split > 0,
-                            std::to_string(rep.chords_split) + " edges joining two vertices of one graph chain split"});
+    rep.findings.push_back(
+        {"chords", rep.chords_split, rep.chords_split > 0,
+         std::to_string(rep.chords_split) + " edges joining two vertices of one graph chain split"});
   }
   std::set<int> used(s.face_labels.data(), s.face_labels.data() + s.face_labels.size());
   rep.regions = static_cast<int>(used.size());
@@ -86,7 +90,8 @@ PreparedSurface prepare_labeled_surface(const Mesh& input, const Labels& labels,
       if (!rep.cut_labels.count(labels.ids[i])) input_regions.insert(labels.ids[i]);
     if (input_regions.size() >= 2)
       throw InvalidInputError("the clean-up merged all " + std::to_string(input_regions.size()) +
-                              " regions into one (min_region_faces " + std::to_string(options.clean.min_region_faces) +
+                              " regions into one (min_region_faces " +
+                              std::to_string(options.clean.min_region_faces) +
                               ", --min-region-faces): lower it");
   }
   return out;

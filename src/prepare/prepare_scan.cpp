@@ -16,7 +16,8 @@ namespace {
 
 double loop_length(const Mesh& m, const std::vector<int>& loop) {
   double len = 0;
-  for (size_t i = 0; i < loop.size(); ++i) len += (m.V.row(loop[(i + 1) % loop.size()]) - m.V.row(loop[i])).norm();
+  for (size_t i = 0; i < loop.size(); ++i)
+    len += (m.V.row(loop[(i + 1) % loop.size()]) - m.V.row(loop[i])).norm();
   return len;
 }
 
@@ -92,11 +93,14 @@ PreparedScan prepare_scan(const Mesh& input, const ScanOptions& options) {
     Eigen::RowVector3d c = Eigen::RowVector3d::Zero();
     for (int v : loop) c += s.mesh.V.row(v);
     c /= n;
-    const int rings = std::clamp((n + options.edges_per_ring - 1) / options.edges_per_ring, 1, options.max_rings);
+    const int rings =
+        std::clamp((n + options.edges_per_ring - 1) / options.edges_per_ring, 1, options.max_rings);
     std::vector<int> prev(loop.begin(), loop.end()), cur(n);
     const auto add_face = [&](int a, int b, int x) {
-      if (along) faces.push_back({a, b, x});
-      else faces.push_back({a, x, b});
+      if (along)
+        faces.push_back({a, b, x});
+      else
+        faces.push_back({a, x, b});
     };
     for (int r = 1; r <= rings; ++r) {
       const double sr = static_cast<double>(r) / (rings + 1);
@@ -129,9 +133,11 @@ PreparedScan prepare_scan(const Mesh& input, const ScanOptions& options) {
   s.mesh.V.conservativeResize(nv, 3);
   for (size_t i = 0; i < verts.size(); ++i) s.mesh.V.row(nv0 + static_cast<int>(i)) = verts[i];
   s.mesh.F.conservativeResize(nf, 3);
-  for (size_t i = 0; i < faces.size(); ++i) s.mesh.F.row(nf0 + static_cast<int>(i)) << faces[i][0], faces[i][1], faces[i][2];
+  for (size_t i = 0; i < faces.size(); ++i)
+    s.mesh.F.row(nf0 + static_cast<int>(i)) << faces[i][0], faces[i][1], faces[i][2];
   s.prolongation.resize(nv, input.num_vertices());
-  s.prolongation.setFromTriplets(rows.begin(), rows.end());  // duplicates (a loop vertex's own column) are summed
+  s.prolongation.setFromTriplets(rows.begin(),
+                                 rows.end());  // duplicates (a loop vertex's own column) are summed
   s.prolongation.makeCompressed();
   s.face_origin = out.validation.face_map;
   s.face_origin.resize(nf, -1);
@@ -147,9 +153,11 @@ PreparedScan prepare_scan(const Mesh& input, const ScanOptions& options) {
     throw TopologyError("the scan is no disk after filling its " + std::to_string(out.filled_loops) +
                         " inner boundary loop(s): " + topo_counts(filled) +
                         "; a disk needs 1, 1 and 1 (a handle, genus > 0, cannot be repaired)");
-  out.findings.push_back({"outer_boundary", out.outer_loop_edges, false,
-                          "kept the longest boundary loop (" + std::to_string(out.outer_loop_edges) + " edges, length " +
-                              std::to_string(lengths[outer]) + ") as the disk's boundary",
+  out.findings.push_back({"outer_boundary",
+                          out.outer_loop_edges,
+                          false,
+                          "kept the longest boundary loop (" + std::to_string(out.outer_loop_edges) +
+                              " edges, length " + std::to_string(lengths[outer]) + ") as the disk's boundary",
                           {{"edges", out.outer_loop_edges}, {"length", lengths[outer]}}});
   if (out.handles_cut > 0) {
     double longest = 0;
@@ -171,15 +179,18 @@ PreparedScan prepare_scan(const Mesh& input, const ScanOptions& options) {
           {"faces_added", out.handle_fill_faces}}});
   }
   if (out.filled_loops > 0)
-    out.findings.push_back({"holes_filled", out.filled_loops, true,
-                            "filled " + std::to_string(out.filled_loops) + " inner boundary loop(s) (the largest " +
-                                std::to_string(largest) + " edges, length " + std::to_string(largest_len) + ") with " +
-                                std::to_string(out.fill_faces) + " faces and " + std::to_string(out.fill_vertices) +
-                                " vertices, marked as filled and left out of the outputs",
-                            {{"loops", out.filled_loops},
-                             {"largest_loop_edges", largest},
-                             {"faces", out.fill_faces},
-                             {"vertices", out.fill_vertices}}});
+    out.findings.push_back(
+        {"holes_filled",
+         out.filled_loops,
+         true,
+         "filled " + std::to_string(out.filled_loops) + " inner boundary loop(s) (the largest " +
+             std::to_string(largest) + " edges, length " + std::to_string(largest_len) + ") with " +
+             std::to_string(out.fill_faces) + " faces and " + std::to_string(out.fill_vertices) +
+             " vertices, marked as filled and left out of the outputs",
+         {{"loops", out.filled_loops},
+          {"largest_loop_edges", largest},
+          {"faces", out.fill_faces},
+          {"vertices", out.fill_vertices}}});
   return out;
 }
 
@@ -216,7 +227,8 @@ UnfilledMesh drop_filled(const LabeledSurface& s) {
       u.mesh.F(static_cast<int>(i), k) = new_index[v];
     }
   u.mesh.V.resize(static_cast<int>(u.vertex_of.size()), 3);
-  for (size_t i = 0; i < u.vertex_of.size(); ++i) u.mesh.V.row(static_cast<int>(i)) = s.mesh.V.row(u.vertex_of[i]);
+  for (size_t i = 0; i < u.vertex_of.size(); ++i)
+    u.mesh.V.row(static_cast<int>(i)) = s.mesh.V.row(u.vertex_of[i]);
   return u;
 }
 

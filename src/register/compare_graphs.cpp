@@ -10,7 +10,9 @@
 namespace gcmap {
 namespace {
 
-std::string label_name(const LabelTable& t, int l) { return l == kOutsideRegion ? std::string("<outside>") : t.name_of(l); }
+std::string label_name(const LabelTable& t, int l) {
+  return l == kOutsideRegion ? std::string("<outside>") : t.name_of(l);
+}
 
 std::vector<std::string> node_key(const AtlasGraph& g, const LabelTable& t, int n) {
   std::vector<std::string> k;
@@ -35,18 +37,22 @@ std::pair<std::string, std::string> edge_labels(const AtlasGraph& g, const Label
 }  // namespace
 
 int GraphComparison::matched_nodes() const {
-  return static_cast<int>(std::count_if(node_match_a.begin(), node_match_a.end(), [](int x) { return x >= 0; }));
+  return static_cast<int>(
+      std::count_if(node_match_a.begin(), node_match_a.end(), [](int x) { return x >= 0; }));
 }
 int GraphComparison::matched_edges() const {
-  return static_cast<int>(std::count_if(edge_match_a.begin(), edge_match_a.end(), [](int x) { return x >= 0; }));
+  return static_cast<int>(
+      std::count_if(edge_match_a.begin(), edge_match_a.end(), [](int x) { return x >= 0; }));
 }
 bool GraphComparison::consistent() const {
   return only_a.empty() && only_b.empty() && matched_nodes() == static_cast<int>(node_match_a.size()) &&
          matched_nodes() == static_cast<int>(node_match_b.size()) &&
-         matched_edges() == static_cast<int>(edge_match_a.size()) && matched_edges() == static_cast<int>(edge_match_b.size());
+         matched_edges() == static_cast<int>(edge_match_a.size()) &&
+         matched_edges() == static_cast<int>(edge_match_b.size());
 }
 
-GraphComparison compare_graphs(const AtlasGraph& a, const LabelTable& ta, const AtlasGraph& b, const LabelTable& tb) {
+GraphComparison compare_graphs(const AtlasGraph& a, const LabelTable& ta, const AtlasGraph& b,
+                               const LabelTable& tb) {
   GraphComparison c;
   std::set<std::string> na, nb;
   for (const auto& r : a.regions) na.insert(ta.name_of(r.label));
@@ -55,11 +61,13 @@ GraphComparison compare_graphs(const AtlasGraph& a, const LabelTable& ta, const 
   std::set_difference(na.begin(), na.end(), nb.begin(), nb.end(), std::back_inserter(c.only_a));
   std::set_difference(nb.begin(), nb.end(), na.begin(), na.end(), std::back_inserter(c.only_b));
   if (c.shared_labels.empty())
-    throw InvalidInputError("the two label tables share no region name (first has " + (na.empty() ? "none" : *na.begin()) +
-                            ", ...; second has " + (nb.empty() ? "none" : *nb.begin()) + ", ...)");
+    throw InvalidInputError("the two label tables share no region name (first has " +
+                            (na.empty() ? "none" : *na.begin()) + ", ...; second has " +
+                            (nb.empty() ? "none" : *nb.begin()) + ", ...)");
   c.node_match_a.assign(a.nodes.size(), -1);
   c.node_match_b.assign(b.nodes.size(), -1);
-  // Nodes by key; unique keys first, then ties by the number of already-matched neighbours, repeated until stable.
+  // Nodes by key; unique keys first, then ties by the number of already-matched neighbours, repeated until
+  // stable.
   std::map<std::vector<std::string>, std::vector<int>> ka, kb;
   for (int n = 0; n < static_cast<int>(a.nodes.size()); ++n) ka[node_key(a, ta, n)].push_back(n);
   for (int n = 0; n < static_cast<int>(b.nodes.size()); ++n) kb[node_key(b, tb, n)].push_back(n);
@@ -80,7 +88,8 @@ GraphComparison compare_graphs(const AtlasGraph& a, const LabelTable& ta, const 
           if (c.node_match_b[y] >= 0) continue;
           int score = 0;
           for (int p : nba[x])
-            if (c.node_match_a[p] >= 0 && std::count(nbb[y].begin(), nbb[y].end(), c.node_match_a[p])) ++score;
+            if (c.node_match_a[p] >= 0 && std::count(nbb[y].begin(), nbb[y].end(), c.node_match_a[p]))
+              ++score;
           pairs.emplace_back(-score, x, y);
         }
       }
@@ -143,7 +152,8 @@ nlohmann::json comparison_to_json(const GraphComparison& c, const AtlasGraph& a,
     json arr = json::array();
     for (size_t e = 0; e < g.edges.size(); ++e)
       if (m[e] < 0)
-        arr.push_back({{"edge", e}, {"regions", {label_name(t, g.edges[e].left), label_name(t, g.edges[e].right)}},
+        arr.push_back({{"edge", e},
+                       {"regions", {label_name(t, g.edges[e].left), label_name(t, g.edges[e].right)}},
                        {"length", g.edges[e].length}});
     return arr;
   };
@@ -157,18 +167,25 @@ nlohmann::json comparison_to_json(const GraphComparison& c, const AtlasGraph& a,
       }
     return arr;
   };
-  return {{"consistent", c.consistent()},
-          {"labels", {{"shared", c.shared_labels.size()}, {"only_source", c.only_a}, {"only_target", c.only_b}}},
-          {"nodes", {{"a", a.nodes.size()}, {"b", b.nodes.size()}, {"matched", c.matched_nodes()},
-                     {"ambiguous_keys", c.ambiguous_node_keys},
-                     {"unmatched_a", unmatched_nodes(a, ta, c.node_match_a)},
-                     {"unmatched_b", unmatched_nodes(b, tb, c.node_match_b)}}},
-          {"edges", {{"a", a.edges.size()}, {"b", b.edges.size()}, {"matched", c.matched_edges()},
-                     {"unmatched_a", unmatched_edges(a, ta, c.edge_match_a)},
-                     {"unmatched_b", unmatched_edges(b, tb, c.edge_match_b)},
-                     {"unmatched_relative_length_a", c.unmatched_edge_length_a},
-                     {"unmatched_relative_length_b", c.unmatched_edge_length_b}}},
-          {"two_edged_regions", {{"a", c.two_edged_a}, {"b", c.two_edged_b}}}};
+  return {
+      {"consistent", c.consistent()},
+      {"labels", {{"shared", c.shared_labels.size()}, {"only_source", c.only_a}, {"only_target", c.only_b}}},
+      {"nodes",
+       {{"a", a.nodes.size()},
+        {"b", b.nodes.size()},
+        {"matched", c.matched_nodes()},
+        {"ambiguous_keys", c.ambiguous_node_keys},
+        {"unmatched_a", unmatched_nodes(a, ta, c.node_match_a)},
+        {"unmatched_b", unmatched_nodes(b, tb, c.node_match_b)}}},
+      {"edges",
+       {{"a", a.edges.size()},
+        {"b", b.edges.size()},
+        {"matched", c.matched_edges()},
+        {"unmatched_a", unmatched_edges(a, ta, c.edge_match_a)},
+        {"unmatched_b", unmatched_edges(b, tb, c.edge_match_b)},
+        {"unmatched_relative_length_a", c.unmatched_edge_length_a},
+        {"unmatched_relative_length_b", c.unmatched_edge_length_b}}},
+      {"two_edged_regions", {{"a", c.two_edged_a}, {"b", c.two_edged_b}}}};
 }
 
 GraphComparison compare_surfaces(const LabeledSurface& a, const LabeledSurface& b) {

@@ -18,9 +18,10 @@ struct Part {
   std::map<std::string, double> around;  ///< neighbouring label name -> edges to it
 };
 
-// Large vertex-connected pieces of every used label (one or more), by label name (largest first), each with its
-// neighbourhood.
-std::map<std::string, std::vector<Part>> label_parts(const Mesh& m, const Labels& l, const LabelPartOptions& o) {
+// Large vertex-connected pieces of every used label (one or more), by label name (largest first), each with
+// its neighbourhood.
+std::map<std::string, std::vector<Part>> label_parts(const Mesh& m, const Labels& l,
+                                                     const LabelPartOptions& o) {
   const int n = m.num_vertices();
   std::vector<int> parent(n);
   std::iota(parent.begin(), parent.end(), 0);
@@ -50,7 +51,8 @@ std::map<std::string, std::vector<Part>> label_parts(const Mesh& m, const Labels
   for (auto& [id, roots] : roots_of_label) {
     const std::string name = l.table.name_of(id);
     if (std::find(o.ignore.begin(), o.ignore.end(), name) != o.ignore.end()) continue;
-    std::sort(roots.begin(), roots.end(), [&](int a, int b) { return size[a] > size[b] || (size[a] == size[b] && a < b); });
+    std::sort(roots.begin(), roots.end(),
+              [&](int a, int b) { return size[a] > size[b] || (size[a] == size[b] && a < b); });
     out[name].resize(roots.size());
   }
   for (auto& [id, roots] : roots_of_label) {
@@ -101,7 +103,8 @@ void relabel_part(Labels& l, const Part& p, const std::string& name, int id, con
   for (int v : p.vertices) l.ids[v] = id;
 }
 
-// The part of `parts` (one surface) most like `whole` (the other surface's one part), or -1 when none resembles it.
+// The part of `parts` (one surface) most like `whole` (the other surface's one part), or -1 when none
+// resembles it.
 int part_most_like(const std::vector<Part>& parts, const Part& whole, double min_similarity, double* best_sim,
                    double* largest_sim) {
   int best = 0;
@@ -113,8 +116,8 @@ int part_most_like(const std::vector<Part>& parts, const Part& whole, double min
   return sim[best] >= min_similarity ? best : -1;
 }
 
-// Gives every large part but `keep` to the neighbouring label it has most edges with (never an ignored one while a
-// region borders it), as preparation gives away the pieces it does not keep.
+// Gives every large part but `keep` to the neighbouring label it has most edges with (never an ignored one
+// while a region borders it), as preparation gives away the pieces it does not keep.
 void give_away_parts(Labels& l, const std::vector<Part>& parts, int keep, const LabelPartOptions& o) {
   for (int i = 0; i < static_cast<int>(parts.size()); ++i) {
     if (i == keep) continue;
@@ -146,12 +149,13 @@ LabelParts split_shared_label_parts(const Mesh& source, const Labels& source_lab
       // In parts on one surface only: keep there the part most like the other surface's region.
       if (a.size() > 1 && b.size() > 1) continue;
       const bool source_split = a.size() > 1;
-      LabelPartChoice c{name, source_split ? "source" : "target", static_cast<int>(std::max(a.size(), b.size()))};
+      LabelPartChoice c{name, source_split ? "source" : "target",
+                        static_cast<int>(std::max(a.size(), b.size()))};
       const auto& parts = source_split ? a : b;
       const Part& whole = source_split ? b[0] : a[0];
       Labels& labels = source_split ? out.source : out.target;
-      // Always decided here (also when it is the largest): preparation's own choice goes by face area, and two
-      // pieces can be alike in size (fsaverage5's DVT: 19 + 19 vertices).
+      // Always decided here (also when it is the largest): preparation's own choice goes by face area, and
+      // two pieces can be alike in size (fsaverage5's DVT: 19 + 19 vertices).
       const int keep = part_most_like(parts, whole, o.min_similarity, &c.similarity, &c.largest_similarity);
       if (keep < 0) continue;
       give_away_parts(labels, parts, keep, o);

@@ -36,7 +36,8 @@ std::string trim(const std::string& s) {
 }  // namespace
 
 int LabelMatch::renamed() const {
-  return static_cast<int>(std::count_if(pairs.begin(), pairs.end(), [](const LabelPair& p) { return p.source_name != p.target_name; }));
+  return static_cast<int>(std::count_if(pairs.begin(), pairs.end(),
+                                        [](const LabelPair& p) { return p.source_name != p.target_name; }));
 }
 
 std::string normalize_label_name(const std::string& name) {
@@ -48,8 +49,10 @@ std::string normalize_label_name(const std::string& name) {
     cur.clear();
   };
   for (char c : lower(name)) {
-    if (c == '.' || c == '_' || c == '-' || c == ' ') flush();
-    else cur += c;
+    if (c == '.' || c == '_' || c == '-' || c == ' ')
+      flush();
+    else
+      cur += c;
   }
   flush();
   std::string out;
@@ -62,7 +65,9 @@ LabelMatch match_labels(const Labels& source, const Labels& target, const LabelM
   const std::vector<int> us = used_ids(source), ut = used_ids(target);
   std::set<std::string> ignore;
   for (const std::string& n : o.ignore) ignore.insert(lower(n)), ignore.insert(normalize_label_name(n));
-  auto ignored = [&](const std::string& n) { return ignore.count(lower(n)) || ignore.count(normalize_label_name(n)); };
+  auto ignored = [&](const std::string& n) {
+    return ignore.count(lower(n)) || ignore.count(normalize_label_name(n));
+  };
   std::map<int, int> s2t, t2s;
   auto add = [&](int s, int t, const char* how) {
     if (s2t.count(s) || t2s.count(t)) return;
@@ -85,7 +90,8 @@ LabelMatch match_labels(const Labels& source, const Labels& target, const LabelM
     // 2'. Equal ids (two versions of one parcellation).
     const std::set<int> tset(ut.begin(), ut.end());
     for (int s : us)
-      if (tset.count(s) && !ignored(source.table.name_of(s)) && !ignored(target.table.name_of(s))) add(s, s, "key");
+      if (tset.count(s) && !ignored(source.table.name_of(s)) && !ignored(target.table.name_of(s)))
+        add(s, s, "key");
   } else {
     // 2. Exact names.
     for (const auto& [n, s] : sname)
@@ -122,8 +128,10 @@ void apply_label_match(const LabelMatch& m, LabelTable& target) {
   for (const LabelPair& p : m.pairs) rename[p.target_id] = p.source_name, taken.insert(p.source_name);
   for (LabelEntry& e : target.entries) {
     const auto it = rename.find(e.id);
-    if (it != rename.end()) e.name = it->second;
-    else if (taken.count(e.name)) e.name += " (target)";
+    if (it != rename.end())
+      e.name = it->second;
+    else if (taken.count(e.name))
+      e.name += " (target)";
   }
 }
 
@@ -140,14 +148,17 @@ std::vector<std::pair<std::string, std::string>> read_label_map(const std::strin
     const size_t comma = t.find(',');
     if (comma != std::string::npos) {
       a = trim(t.substr(0, comma)), b = trim(t.substr(comma + 1));
-      if (b.find(',') != std::string::npos) throw IoError(path + ":" + std::to_string(n) + ": expected two columns (source,target)");
+      if (b.find(',') != std::string::npos)
+        throw IoError(path + ":" + std::to_string(n) + ": expected two columns (source,target)");
     } else {
       std::istringstream w(t);
       std::string extra;
       w >> a >> b >> extra;
-      if (!extra.empty()) throw IoError(path + ":" + std::to_string(n) + ": expected two columns (source,target)");
+      if (!extra.empty())
+        throw IoError(path + ":" + std::to_string(n) + ": expected two columns (source,target)");
     }
-    if (a.empty() || b.empty()) throw IoError(path + ":" + std::to_string(n) + ": expected two columns (source,target)");
+    if (a.empty() || b.empty())
+      throw IoError(path + ":" + std::to_string(n) + ": expected two columns (source,target)");
     if (out.empty() && lower(a) == "source" && lower(b) == "target") continue;
     out.emplace_back(a, b);
   }
@@ -158,15 +169,17 @@ std::vector<std::pair<std::string, std::string>> read_label_map(const std::strin
 std::string label_match_table(const LabelMatch& m) {
   std::ostringstream o;
   const int same = static_cast<int>(m.pairs.size()) - m.renamed();
-  o << "label matching: " << m.pairs.size() << " regions matched (" << same << " by the same name, " << m.renamed()
-    << " renamed), " << m.only_source.size() << " only in the source, " << m.only_target.size() << " only in the target\n";
+  o << "label matching: " << m.pairs.size() << " regions matched (" << same << " by the same name, "
+    << m.renamed() << " renamed), " << m.only_source.size() << " only in the source, " << m.only_target.size()
+    << " only in the target\n";
   if (m.renamed() > 0) {
     size_t w = 6;
     for (const LabelPair& p : m.pairs) w = std::max(w, p.source_name.size());
     o << "  " << std::string("source") << std::string(w - 6 + 2, ' ') << "target  (rule)\n";
     for (const LabelPair& p : m.pairs)
       if (p.source_name != p.target_name)
-        o << "  " << p.source_name << std::string(w - p.source_name.size() + 2, ' ') << p.target_name << "  (" << p.how << ")\n";
+        o << "  " << p.source_name << std::string(w - p.source_name.size() + 2, ' ') << p.target_name << "  ("
+          << p.how << ")\n";
   }
   for (const std::string& n : m.only_source) o << "  only in the source: " << n << "\n";
   for (const std::string& n : m.only_target) o << "  only in the target: " << n << "\n";

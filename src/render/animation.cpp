@@ -30,7 +30,8 @@ int gif_append(GifFileType* gif, const GifByteType* data, int length) {
 void check_gif(int status, GifFileType* gif, const char* what) {
   if (status == GIF_OK) return;
   const int code = gif ? gif->Error : 0;
-  throw IoError(std::string("GIF encoder failed at ") + what + ": " + (GifErrorString(code) ? GifErrorString(code) : "?"));
+  throw IoError(std::string("GIF encoder failed at ") + what + ": " +
+                (GifErrorString(code) ? GifErrorString(code) : "?"));
 }
 
 std::string_view as_view(const std::vector<std::uint8_t>& b) {
@@ -45,7 +46,8 @@ std::vector<std::uint8_t> encode_png(const RgbImage& im) {
   cairo_surface_t* s = cairo_image_surface_create(CAIRO_FORMAT_RGB24, im.width, im.height);
   if (cairo_surface_status(s) != CAIRO_STATUS_SUCCESS) {
     cairo_surface_destroy(s);
-    throw IoError("cairo could not create a " + std::to_string(im.width) + "×" + std::to_string(im.height) + " image");
+    throw IoError("cairo could not create a " + std::to_string(im.width) + "×" + std::to_string(im.height) +
+                  " image");
   }
   cairo_surface_flush(s);
   unsigned char* data = cairo_image_surface_get_data(s);
@@ -61,11 +63,14 @@ std::vector<std::uint8_t> encode_png(const RgbImage& im) {
   std::vector<std::uint8_t> out;
   const cairo_status_t st = cairo_surface_write_to_png_stream(s, append_bytes, &out);
   cairo_surface_destroy(s);
-  if (st != CAIRO_STATUS_SUCCESS) throw IoError(std::string("PNG encoding failed: ") + cairo_status_to_string(st));
+  if (st != CAIRO_STATUS_SUCCESS)
+    throw IoError(std::string("PNG encoding failed: ") + cairo_status_to_string(st));
   return out;
 }
 
-void write_png(const std::string& path, const RgbImage& image) { io::write_file_atomic(path, as_view(encode_png(image))); }
+void write_png(const std::string& path, const RgbImage& image) {
+  io::write_file_atomic(path, as_view(encode_png(image)));
+}
 
 std::vector<std::uint8_t> encode_gif(const std::vector<RgbImage>& frames, const GifOptions& o) {
   // The format has 16 bits for it: 70000 would wrap to 44.6 s, -1 to 655 s.
@@ -76,9 +81,9 @@ std::vector<std::uint8_t> encode_gif(const std::vector<RgbImage>& frames, const 
   const int w = frames[0].width, h = frames[0].height;
   for (size_t i = 0; i < frames.size(); ++i)
     if (frames[i].width != w || frames[i].height != h || frames[i].empty())
-      throw InvalidInputError("animation frame " + std::to_string(i) + " is " + std::to_string(frames[i].width) + "×" +
-                              std::to_string(frames[i].height) + ", frame 0 is " + std::to_string(w) + "×" +
-                              std::to_string(h));
+      throw InvalidInputError("animation frame " + std::to_string(i) + " is " +
+                              std::to_string(frames[i].width) + "×" + std::to_string(frames[i].height) +
+                              ", frame 0 is " + std::to_string(w) + "×" + std::to_string(h));
   std::vector<int> order;
   for (size_t i = 0; i < frames.size(); ++i) order.push_back(static_cast<int>(i));
   if (o.bounce)
@@ -108,21 +113,25 @@ std::vector<std::uint8_t> encode_gif(const std::vector<RgbImage>& frames, const 
   std::vector<GifColorType> map(256);
   for (int f : order) {
     const RgbImage& im = frames[f];
-    for (size_t i = 0; i < n; ++i) r[i] = im.pixels[3 * i], g[i] = im.pixels[3 * i + 1], b[i] = im.pixels[3 * i + 2];
+    for (size_t i = 0; i < n; ++i)
+      r[i] = im.pixels[3 * i], g[i] = im.pixels[3 * i + 1], b[i] = im.pixels[3 * i + 2];
     int map_size = 256;
-    check_gif(GifQuantizeBuffer(w, h, &map_size, r.data(), g.data(), b.data(), idx.data(), map.data()), gif, "quantisation");
+    check_gif(GifQuantizeBuffer(w, h, &map_size, r.data(), g.data(), b.data(), idx.data(), map.data()), gif,
+              "quantisation");
     ColorMapObject* cmap = GifMakeMapObject(256, map.data());
     if (!cmap) throw IoError("GIF encoder: out of memory");
     const unsigned char gce[4] = {0x04, static_cast<unsigned char>(o.delay_cs & 0xff),
                                   static_cast<unsigned char>((o.delay_cs >> 8) & 0xff), 0};
     int st = EGifPutExtension(gif, GRAPHICS_EXT_FUNC_CODE, 4, gce);
     if (st == GIF_OK) st = EGifPutImageDesc(gif, 0, 0, w, h, false, cmap);
-    for (int y = 0; y < h && st == GIF_OK; ++y) st = EGifPutLine(gif, idx.data() + static_cast<size_t>(y) * w, w);
+    for (int y = 0; y < h && st == GIF_OK; ++y)
+      st = EGifPutLine(gif, idx.data() + static_cast<size_t>(y) * w, w);
     GifFreeMapObject(cmap);
     check_gif(st, gif, "frame");
   }
   closer.g = nullptr;
-  if (EGifCloseFile(gif, &err) != GIF_OK) throw IoError(std::string("GIF encoder failed at the end: ") + GifErrorString(err));
+  if (EGifCloseFile(gif, &err) != GIF_OK)
+    throw IoError(std::string("GIF encoder failed at the end: ") + GifErrorString(err));
   return out;
 }
 
@@ -133,7 +142,8 @@ void write_gif(const std::string& path, const std::vector<RgbImage>& frames, con
 RgbImage resize_bilinear(const RgbImage& im, int nw, int nh) {
   if (im.empty() || nw <= 0 || nh <= 0) throw InvalidInputError("cannot resize an empty image");
   RgbImage out(nw, nh);
-  const double sx = nw > 1 ? double(im.width - 1) / (nw - 1) : 0, sy = nh > 1 ? double(im.height - 1) / (nh - 1) : 0;
+  const double sx = nw > 1 ? double(im.width - 1) / (nw - 1) : 0,
+               sy = nh > 1 ? double(im.height - 1) / (nh - 1) : 0;
   for (int y = 0; y < nh; ++y) {
     const double fy = y * sy;
     const int y0 = std::min(static_cast<int>(fy), im.height - 1), y1 = std::min(y0 + 1, im.height - 1);
@@ -153,11 +163,13 @@ RgbImage resize_bilinear(const RgbImage& im, int nw, int nh) {
 }
 
 RgbImage contact_sheet(const std::vector<RgbImage>& frames, int columns, int thumb_width, int gap) {
-  if (frames.empty() || frames[0].empty()) throw InvalidInputError("a contact sheet needs at least one frame");
+  if (frames.empty() || frames[0].empty())
+    throw InvalidInputError("a contact sheet needs at least one frame");
   columns = std::max(1, std::min(columns, static_cast<int>(frames.size())));
   thumb_width = std::max(1, thumb_width);
   gap = std::max(0, gap);
-  const int th = std::max(1, static_cast<int>(std::lround(double(thumb_width) * frames[0].height / frames[0].width)));
+  const int th =
+      std::max(1, static_cast<int>(std::lround(double(thumb_width) * frames[0].height / frames[0].width)));
   const int rows = (static_cast<int>(frames.size()) + columns - 1) / columns;
   RgbImage sheet(columns * thumb_width + (columns + 1) * gap, rows * th + (rows + 1) * gap);
   std::fill(sheet.pixels.begin(), sheet.pixels.end(), 255);
@@ -165,7 +177,8 @@ RgbImage contact_sheet(const std::vector<RgbImage>& frames, int columns, int thu
     const RgbImage t = resize_bilinear(frames[i], thumb_width, th);
     const int ox = gap + (static_cast<int>(i) % columns) * (thumb_width + gap);
     const int oy = gap + (static_cast<int>(i) / columns) * (th + gap);
-    for (int y = 0; y < th; ++y) std::memcpy(sheet.at(ox, oy + y), t.at(0, y), 3 * static_cast<size_t>(thumb_width));
+    for (int y = 0; y < th; ++y)
+      std::memcpy(sheet.at(ox, oy + y), t.at(0, y), 3 * static_cast<size_t>(thumb_width));
   }
   return sheet;
 }

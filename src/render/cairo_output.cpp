@@ -28,7 +28,8 @@ std::string png_bytes(cairo_surface_t* surf, const std::string& what) {
   };
   cairo_status_t st = cairo_surface_write_to_png_stream(surf, append, &out);
   cairo_surface_destroy(surf);
-  if (st != CAIRO_STATUS_SUCCESS) throw IoError(what + ": cannot encode the picture: " + cairo_status_to_string(st));
+  if (st != CAIRO_STATUS_SUCCESS)
+    throw IoError(what + ": cannot encode the picture: " + cairo_status_to_string(st));
   return out;
 }
 

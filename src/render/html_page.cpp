@@ -35,7 +35,8 @@ std::string data_url(const std::string& bytes, const std::string& mime = "applic
 // gzip (RFC 1952) of `bytes`, as the browser's DecompressionStream('gzip') reads it.
 std::string gzip(std::string_view bytes) {
   z_stream z{};
-  if (deflateInit2(&z, 6, Z_DEFLATED, 15 + 16, 9, Z_DEFAULT_STRATEGY) != Z_OK) throw IoError("html_page: zlib failed");
+  if (deflateInit2(&z, 6, Z_DEFLATED, 15 + 16, 9, Z_DEFAULT_STRATEGY) != Z_OK)
+    throw IoError("html_page: zlib failed");
   std::string out(deflateBound(&z, bytes.size()), '\0');
   z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(bytes.data()));
   z.avail_in = static_cast<uInt>(bytes.size());
@@ -44,7 +45,8 @@ std::string gzip(std::string_view bytes) {
   const int rc = deflate(&z, Z_FINISH);
   out.resize(z.total_out);
   deflateEnd(&z);
-  if (rc != Z_STREAM_END) throw IoError("html_page: zlib failed to compress " + std::to_string(bytes.size()) + " bytes");
+  if (rc != Z_STREAM_END)
+    throw IoError("html_page: zlib failed to compress " + std::to_string(bytes.size()) + " bytes");
   return out;
 }
 
@@ -68,7 +70,8 @@ std::string hex_colour(const LabelEntry* e) {
 
 // The map as SVG in a 600-unit square: regions (outer cycle) filled with a <title>, then edges and nodes.
 std::string map_svg(const HtmlMap& m) {
-  if (!m.uv || !m.graph || !m.table) throw InvalidInputError("html_page: map '" + m.title + "' lacks its coordinates, graph or table");
+  if (!m.uv || !m.graph || !m.table)
+    throw InvalidInputError("html_page: map '" + m.title + "' lacks its coordinates, graph or table");
   const Eigen::MatrixX2d& uv = *m.uv;
   const long n = uv.rows();
   auto fits = [n](int v) { return v >= 0 && v < n; };
@@ -79,10 +82,13 @@ std::string map_svg(const HtmlMap& m) {
   for (const GraphEdge& e : m.graph->edges)
     for (int v : e.vertices) ok = ok && fits(v);
   for (const GraphNode& nd : m.graph->nodes) ok = ok && fits(nd.vertex);
-  if (!ok) throw InvalidInputError("html_page: the graph of map '" + m.title + "' names vertices beyond its " + std::to_string(n) + " coordinates");
+  if (!ok)
+    throw InvalidInputError("html_page: the graph of map '" + m.title + "' names vertices beyond its " +
+                            std::to_string(n) + " coordinates");
   Eigen::Vector2d lo = uv.colwise().minCoeff(), hi = uv.colwise().maxCoeff();
   const double span = std::max(hi.x() - lo.x(), hi.y() - lo.y()), size = 600, pad = 8;
-  // The view box fits the map: 600 wide, as high as the map's aspect asks (a disk: square; an image: its rectangle).
+  // The view box fits the map: 600 wide, as high as the map's aspect asks (a disk: square; an image: its
+  // rectangle).
   const double height = std::round(2 * pad + (hi.y() - lo.y()) / span * (size - 2 * pad));
   auto pt = [&](int v) {
     char buf[48];
@@ -91,8 +97,8 @@ std::string map_svg(const HtmlMap& m) {
                            : height - pad - (uv(v, 1) - lo.y()) / span * (size - 2 * pad));
     return std::string(buf);
   };
-  std::string s = "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 600 " + std::to_string(static_cast<int>(height)) +
-                  "\" class=\"map\">\n";
+  std::string s = "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 600 " +
+                  std::to_string(static_cast<int>(height)) + "\" class=\"map\">\n";
   for (const GraphRegion& r : m.graph->regions) {
     if (r.cycles.empty()) continue;
     const std::string name = m.table->name_of(r.label);
@@ -110,7 +116,8 @@ std::string map_svg(const HtmlMap& m) {
   for (const GraphNode& n : m.graph->nodes) {
     const std::string p = pt(n.vertex);
     const size_t comma = p.find(',');
-    s += "<circle class=\"node\" cx=\"" + p.substr(0, comma) + "\" cy=\"" + p.substr(comma + 1) + "\" r=\"2.2\"/>\n";
+    s += "<circle class=\"node\" cx=\"" + p.substr(0, comma) + "\" cy=\"" + p.substr(comma + 1) +
+         "\" r=\"2.2\"/>\n";
   }
   return s + "</svg>\n";
 }
@@ -125,8 +132,8 @@ std::string cell(const json& v) {
   return util::xml_escape(v.dump());
 }
 
-// A JSON object as tables: scalar members as name/value rows, arrays of objects as their own tables, the rest in a
-// collapsed <details> as JSON.
+// A JSON object as tables: scalar members as name/value rows, arrays of objects as their own tables, the rest
+// in a collapsed <details> as JSON.
 std::string json_tables(const std::string& heading, const json& j) {
   std::string s = "<section><h2>" + util::xml_escape(heading) + "</h2>\n<table class=\"kv\">\n";
   std::string rest;
@@ -178,7 +185,8 @@ table{border-collapse:collapse;font-size:13px} td,th{border:1px solid #ddd;paddi
 
 std::string find_niivue_bundle() {
   std::error_code ec;
-  if (const char* env = std::getenv("GCMAP_NIIVUE"); env && *env) return fs::is_regular_file(env, ec) ? env : "";
+  if (const char* env = std::getenv("GCMAP_NIIVUE"); env && *env)
+    return fs::is_regular_file(env, ec) ? env : "";
   for (const char* p : {GCMAP_NIIVUE_SOURCE_BUNDLE, GCMAP_NIIVUE_INSTALLED_BUNDLE})
     if (*p && fs::is_regular_file(p, ec)) return p;
   return "";
@@ -188,8 +196,9 @@ std::string html_page(const HtmlPage& page, const std::string& bundle_path) {
   std::string bundle;
   std::string why_no_3d;
   if (bundle_path.empty()) {
-    why_no_3d = "the Niivue viewer bundle was not found (install node and npm, then run 'make deps', which runs "
-                "'npm ci' in web/; or set GCMAP_NIIVUE to niivue.umd.js)";
+    why_no_3d =
+        "the Niivue viewer bundle was not found (install node and npm, then run 'make deps', which runs "
+        "'npm ci' in web/; or set GCMAP_NIIVUE to niivue.umd.js)";
   } else {
     try {
       bundle = io::read_file_bytes(bundle_path);
@@ -205,13 +214,15 @@ std::string html_page(const HtmlPage& page, const std::string& bundle_path) {
                   util::xml_escape(page.title) + "</title>\n" + kStyle + "</head><body>\n<h1>" +
                   util::xml_escape(page.title) + "</h1>\n";
   for (const std::string& n : page.notes) s += "<p class=\"note\">" + util::xml_escape(n) + "</p>\n";
-  s += "<div id=\"status\">" + std::string(why_no_3d.empty() && !page.surfaces.empty() ? "loading" : "static") + "</div>\n";
+  s += "<div id=\"status\">" +
+       std::string(why_no_3d.empty() && !page.surfaces.empty() ? "loading" : "static") + "</div>\n";
   if (!page.surfaces.empty()) {
     s += "<section><h2>3D view</h2>\n";
     if (!why_no_3d.empty()) {
       s += "<div id=\"nov\">No 3D view: " + util::xml_escape(why_no_3d) + ".</div>\n";
     } else {
-      s += "<div id=\"view\"><div id=\"glwrap\"><canvas id=\"gl\"></canvas></div><div id=\"controls\"></div></div>\n";
+      s += "<div id=\"view\"><div id=\"glwrap\"><canvas id=\"gl\"></canvas></div><div "
+           "id=\"controls\"></div></div>\n";
     }
     s += "</section>\n";
   }
@@ -220,8 +231,8 @@ std::string html_page(const HtmlPage& page, const std::string& bundle_path) {
     const HtmlFrames& fr = page.frames[k];
     if (fr.images.empty()) continue;
     if (fr.captions.size() != fr.images.size())
-      throw InvalidInputError("html_page: '" + fr.title + "' has " + std::to_string(fr.images.size()) + " frames and " +
-                              std::to_string(fr.captions.size()) + " captions");
+      throw InvalidInputError("html_page: '" + fr.title + "' has " + std::to_string(fr.images.size()) +
+                              " frames and " + std::to_string(fr.captions.size()) + " captions");
     const std::string id = std::to_string(k);
     json urls = json::array();
     for (const std::string& im : fr.images) urls.push_back(data_url(im, fr.mime));
@@ -277,9 +288,11 @@ if (m) { slider.value = Math.min(Number(m[1]), urls.length - 1); slider.dispatch
       int k = 0;
       for (const auto& [name, labels] : hs.label_layers) {
         if (labels->ids.size() != hs.mesh->num_vertices())
-          throw InvalidInputError("html_page: label layer '" + name + "' has " + std::to_string(labels->ids.size()) +
-                                  " entries for the " + std::to_string(hs.mesh->num_vertices()) + " vertices of " + hs.name);
-        // Niivue wants a colour-table entry for every vertex: unlabelled vertices (cut away, unmapped) get a grey one.
+          throw InvalidInputError("html_page: label layer '" + name + "' has " +
+                                  std::to_string(labels->ids.size()) + " entries for the " +
+                                  std::to_string(hs.mesh->num_vertices()) + " vertices of " + hs.name);
+        // Niivue wants a colour-table entry for every vertex: unlabelled vertices (cut away, unmapped) get a
+        // grey one.
         Labels shown = *labels;
         if ((shown.ids.array() == kUnlabeled).any()) {
           int spare = 0;
@@ -290,7 +303,8 @@ if (m) { slider.value = Math.min(Number(m[1]), urls.length - 1); slider.dispatch
         }
         layers.push_back({{"parts", {chunks.add(io::serialize_freesurfer_annot(shown, name))}},
                           {"name", "s" + std::to_string(i) + "l" + std::to_string(k) + ".annot"},
-                          {"opacity", k == 0 ? 1.0 : 0.0}, {"showLegend", i == 0 && k == 0}});
+                          {"opacity", k == 0 ? 1.0 : 0.0},
+                          {"showLegend", i == 0 && k == 0}});
         menu.push_back({{"mesh", i}, {"layer", layers.size() - 1}, {"label", hs.name + ": " + name}});
         ++k;
       }
@@ -301,24 +315,30 @@ if (m) { slider.value = Math.min(Number(m[1]), urls.length - 1); slider.dispatch
         for (double x : values)
           if (std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x);
         if (lo > hi) lo = 0, hi = 1;
-        layers.push_back({{"parts", {chunks.add(io::serialize_freesurfer_curv(values, hs.mesh->num_faces()))}},
-                          {"name", "s" + std::to_string(i) + "o" + std::to_string(layers.size()) + ".curv"},
-                          {"colormap", "warm"}, {"cal_min", lo}, {"cal_max", hi}, {"opacity", 0.0}});
+        layers.push_back(
+            {{"parts", {chunks.add(io::serialize_freesurfer_curv(values, hs.mesh->num_faces()))}},
+             {"name", "s" + std::to_string(i) + "o" + std::to_string(layers.size()) + ".curv"},
+             {"colormap", "warm"},
+             {"cal_min", lo},
+             {"cal_max", hi},
+             {"opacity", 0.0}});
         menu.push_back({{"mesh", i}, {"layer", layers.size() - 1}, {"label", hs.name + ": " + name}});
       }
-      // Niivue's FreeSurfer reader reads a tag word after the faces (real files carry tags there), so the bytes get
-      // an empty one: three zero words, which it takes as "no known extension".
-      // Header and positions, faces (shared by surfaces with the same faces), tag words: three parts.
+      // Niivue's FreeSurfer reader reads a tag word after the faces (real files carry tags there), so the
+      // bytes get an empty one: three zero words, which it takes as "no known extension". Header and
+      // positions, faces (shared by surfaces with the same faces), tag words: three parts.
       const std::string fs_bytes = io::serialize_freesurfer_surface(*hs.mesh);
       const size_t faces_at = fs_bytes.size() - 12 * static_cast<size_t>(hs.mesh->num_faces());
-      meshes.push_back({{"parts", {chunks.add(fs_bytes.substr(0, faces_at)), chunks.add(fs_bytes.substr(faces_at)),
-                                   chunks.add(std::string(12, '\0'))}},
-                        {"name", "lh.s" + std::to_string(i) + ".white"}, {"layers", layers},
+      meshes.push_back({{"parts",
+                         {chunks.add(fs_bytes.substr(0, faces_at)), chunks.add(fs_bytes.substr(faces_at)),
+                          chunks.add(std::string(12, '\0'))}},
+                        {"name", "lh.s" + std::to_string(i) + ".white"},
+                        {"layers", layers},
                         {"visible", i == 0}});
       menu.push_back({{"mesh", i}, {"layer", -1}, {"label", "show " + hs.name}});
     }
-    s += "<script>\n" + bundle + "\n</script>\n<script>\nconst gcmapChunks=" + json(chunks.b64).dump() + ";\nconst gcmapMeshes=" + meshes.dump() + ";\nconst gcmapMenu=" +
-         menu.dump() + ";\n" + R"JS(
+    s += "<script>\n" + bundle + "\n</script>\n<script>\nconst gcmapChunks=" + json(chunks.b64).dump() +
+         ";\nconst gcmapMeshes=" + meshes.dump() + ";\nconst gcmapMenu=" + menu.dump() + ";\n" + R"JS(
 (async () => {
   const status = document.getElementById('status');
   try {

@@ -36,13 +36,14 @@ Eigen::VectorXd registration_flipped_vertices(const Registration& r) {
   return flipped;
 }
 
-void write_register_page(const std::string& path, const std::string& title, const Registration& r, const Mesh& source,
-                         const Labels& source_labels, const Mesh& target, const Labels& target_labels,
-                         const nlohmann::json& report) {
+void write_register_page(const std::string& path, const std::string& title, const Registration& r,
+                         const Mesh& source, const Labels& source_labels, const Mesh& target,
+                         const Labels& target_labels, const nlohmann::json& report) {
   const LabeledSurface& s = r.source.surface;
   if (s.input_vertices() != source.num_vertices())
-    throw InvalidInputError("register page: the registration's source has " + std::to_string(s.input_vertices()) +
-                            " input vertices, the surface " + std::to_string(source.num_vertices()));
+    throw InvalidInputError("register page: the registration's source has " +
+                            std::to_string(s.input_vertices()) + " input vertices, the surface " +
+                            std::to_string(source.num_vertices()));
   // The target's input labels carried onto the source's input vertices (unmapped ones unlabelled).
   const Correspondence corr = input_correspondence(r, source.num_vertices(), target);
   const Labels transferred{corr.transfer_labels(target_labels.ids, kUnlabeled), target_labels.table};
@@ -52,10 +53,13 @@ void write_register_page(const std::string& path, const std::string& title, cons
   HtmlPage page;
   page.title = title;
   page.notes.push_back(
-      "Source and target as given, in their atlas colours; on the source, the target's labels carried back through "
+      "Source and target as given, in their atlas colours; on the source, the target's labels carried back "
+      "through "
       "the registration, the log ratio of each vertex's area share on the target to its share on the source "
-      "(0: no change), and the vertices of faces that h flips (1). Vertices cut away before mapping have no value.");
-  page.surfaces.push_back({"source", &source,
+      "(0: no change), and the vertices of faces that h flips (1). Vertices cut away before mapping have no "
+      "value.");
+  page.surfaces.push_back({"source",
+                           &source,
                            {{"atlas", &source_labels}, {"target labels carried back", &transferred}},
                            {{"log area ratio (target / source)", to_input(registration_log_area_ratio(r))},
                             {"flipped in h", to_input(registration_flipped_vertices(r))}}});
@@ -65,7 +69,8 @@ void write_register_page(const std::string& path, const std::string& title, cons
     page.maps.push_back({"source map φ1", &r.source.map.uv, &r.source.graph.graph, &s.table});
   page.maps.push_back({"source in the target's domain (h)", &r.h, &r.source.graph.graph, &s.table});
   page.maps.push_back({"target map φ2", &r.target.map.uv, &r.target.graph.graph, &r.target.surface.table});
-  if (report.contains("comparison")) page.tables.push_back({"Comparison", {{"methods", report["comparison"]}}});
+  if (report.contains("comparison"))
+    page.tables.push_back({"Comparison", {{"methods", report["comparison"]}}});
   page.tables.push_back({"Report", report});
   write_html_page(path, page);
 }

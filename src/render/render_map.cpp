@@ -20,8 +20,10 @@ namespace gcmap {
 namespace {
 
 void set_label_colour(cairo_t* cr, const LabelTable& table, int label) {
-  if (const LabelEntry* e = table.find(label)) cairo_set_source_rgb(cr, e->r / 255.0, e->g / 255.0, e->b / 255.0);
-  else cairo_set_source_rgb(cr, 0.75, 0.75, 0.75);
+  if (const LabelEntry* e = table.find(label))
+    cairo_set_source_rgb(cr, e->r / 255.0, e->g / 255.0, e->b / 255.0);
+  else
+    cairo_set_source_rgb(cr, 0.75, 0.75, 0.75);
 }
 
 void draw_panel(cairo_t* cr, const MapPanel& p, double x0, double y0, double size) {
@@ -67,8 +69,10 @@ void draw_panel(cairo_t* cr, const MapPanel& p, double x0, double y0, double siz
   // Flipped triangles in red, so a failed map is visible.
   cairo_set_source_rgb(cr, 0.9, 0, 0);
   for (int f = 0; f < m.num_faces(); ++f) {
-    const double ax = X(m.F(f, 0)), ay = Y(m.F(f, 0)), bx = X(m.F(f, 1)), by = Y(m.F(f, 1)), cx = X(m.F(f, 2)), cy = Y(m.F(f, 2));
-    if ((bx - ax) * (cy - ay) - (by - ay) * (cx - ax) > 0) {  // y is flipped on screen: positive = clockwise in uv
+    const double ax = X(m.F(f, 0)), ay = Y(m.F(f, 0)), bx = X(m.F(f, 1)), by = Y(m.F(f, 1)),
+                 cx = X(m.F(f, 2)), cy = Y(m.F(f, 2));
+    if ((bx - ax) * (cy - ay) - (by - ay) * (cx - ax) >
+        0) {  // y is flipped on screen: positive = clockwise in uv
       cairo_move_to(cr, ax, ay);
       cairo_line_to(cr, bx, by);
       cairo_line_to(cr, cx, cy);
@@ -121,10 +125,14 @@ void render_map_figure(const std::string& path, const std::vector<MapPanel>& pan
   const std::string tmp = io::temp_path_for(path);
   cairo_surface_t* surf = nullptr;
   const bool png = io::ends_with(name, ".png");
-  if (png) surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, static_cast<int>(W), static_cast<int>(H));
-  else if (io::ends_with(name, ".svg")) surf = cairo_svg_surface_create(tmp.c_str(), W, H);
-  else if (io::ends_with(name, ".pdf")) surf = cairo_pdf_surface_create(tmp.c_str(), W, H);
-  else throw IoError(path + ": pictures are written as .png, .svg or .pdf");
+  if (png)
+    surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, static_cast<int>(W), static_cast<int>(H));
+  else if (io::ends_with(name, ".svg"))
+    surf = cairo_svg_surface_create(tmp.c_str(), W, H);
+  else if (io::ends_with(name, ".pdf"))
+    surf = cairo_pdf_surface_create(tmp.c_str(), W, H);
+  else
+    throw IoError(path + ": pictures are written as .png, .svg or .pdf");
   if (cairo_surface_status(surf) != CAIRO_STATUS_SUCCESS) {
     cairo_surface_destroy(surf);
     throw IoError(path + ": cannot create the picture");
@@ -136,7 +144,8 @@ void render_map_figure(const std::string& path, const std::vector<MapPanel>& pan
 std::string render_map_figure_png(const std::vector<MapPanel>& panels, const FigureOptions& o) {
   check_panels(panels);
   const Eigen::Vector2d size = figure_size(panels, o);
-  cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, static_cast<int>(size.x()), static_cast<int>(size.y()));
+  cairo_surface_t* surf =
+      cairo_image_surface_create(CAIRO_FORMAT_RGB24, static_cast<int>(size.x()), static_cast<int>(size.y()));
   if (cairo_surface_status(surf) != CAIRO_STATUS_SUCCESS) {
     cairo_surface_destroy(surf);
     throw IoError("render_map_figure_png: cannot create the picture");
@@ -167,7 +176,9 @@ void draw_figure(cairo_surface_t* surf, const std::vector<MapPanel>& panels, con
     ro.views = {Eigen::Vector3d(1, 0, 0)};
     ro.view_titles = {"3D surface"};
     Eigen::Matrix<unsigned char, Eigen::Dynamic, 3> colors =
-        o.labels3d ? label_colors(*o.labels3d) : Eigen::Matrix<unsigned char, Eigen::Dynamic, 3>::Constant(o.surface3d->num_vertices(), 3, 200);
+        o.labels3d
+            ? label_colors(*o.labels3d)
+            : Eigen::Matrix<unsigned char, Eigen::Dynamic, 3>::Constant(o.surface3d->num_vertices(), 3, 200);
     cairo_surface_t* img = render_surface_image(*o.surface3d, colors, ro);
     cairo_set_source_surface(cr, img, 0, top);
     cairo_paint(cr);

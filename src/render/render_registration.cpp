@@ -13,8 +13,9 @@ std::string registration_figure_png(const Registration& r, const std::vector<std
                                     const std::string& title) {
   const LabeledSurface& s = r.source.surface;
   const LabeledSurface& t = r.target.surface;
-  std::vector<MapPanel> panels{{&s.mesh, &r.h, &s.face_labels, &s.table, nullptr, "source in the target domain (h)"},
-                               {&t.mesh, &r.target.map.uv, &t.face_labels, &t.table, &r.target.graph.graph, "target map"}};
+  std::vector<MapPanel> panels{
+      {&s.mesh, &r.h, &s.face_labels, &s.table, nullptr, "source in the target domain (h)"},
+      {&t.mesh, &r.target.map.uv, &t.face_labels, &t.table, &r.target.graph.graph, "target map"}};
   LabelTable relaxed_table = t.table;
   if (!merged_regions.empty()) {
     const std::set<std::string> merged(merged_regions.begin(), merged_regions.end());
@@ -35,7 +36,8 @@ std::string carried_figure_png(const Registration& r, const std::string& title) 
   const Labels sl{vertex_labels_from_faces(s.mesh, s.face_labels), s.table};
   Eigen::Matrix<unsigned char, Eigen::Dynamic, 3> checker = label_colors(sl);
   for (int v = 0; v < checker.rows(); ++v) {
-    const int cell = static_cast<int>(std::floor((r.h(v, 0) + 1) * 8)) + static_cast<int>(std::floor((r.h(v, 1) + 1) * 8));
+    const int cell =
+        static_cast<int>(std::floor((r.h(v, 0) + 1) * 8)) + static_cast<int>(std::floor((r.h(v, 1) + 1) * 8));
     if (cell % 2) checker.row(v) = (checker.row(v).cast<double>() * 0.55).cast<unsigned char>();
   }
   const Mesh deformed{r.deformed, s.mesh.F};
@@ -47,8 +49,10 @@ std::string carried_figure_png(const Registration& r, const std::string& title) 
   ro.height = 480;
   ro.views.resize(1);
   ro.title = title;
-  return render_surfaces_png_bytes({{&s.mesh, &checker, "source"}, {&deformed, &checker, "source on the target"},
-                                    {&t.mesh, &target_colors, "target"}}, ro);
+  return render_surfaces_png_bytes({{&s.mesh, &checker, "source"},
+                                    {&deformed, &checker, "source on the target"},
+                                    {&t.mesh, &target_colors, "target"}},
+                                   ro);
 }
 
 }  // namespace gcmap

@@ -22,13 +22,16 @@ Eigen::Matrix<unsigned char, Eigen::Dynamic, 3> label_colors(const Labels& label
   for (const auto& e : labels.table.entries) lut[e.id] = &e;
   for (int v = 0; v < labels.ids.size(); ++v) {
     auto it = lut.find(labels.ids[v]);
-    if (it == lut.end()) c.row(v) << 160, 160, 160;
-    else c.row(v) << it->second->r, it->second->g, it->second->b;
+    if (it == lut.end())
+      c.row(v) << 160, 160, 160;
+    else
+      c.row(v) << it->second->r, it->second->g, it->second->b;
   }
   return c;
 }
 
-cairo_surface_t* render_surface_image(const Mesh& mesh, const Eigen::Matrix<unsigned char, Eigen::Dynamic, 3>& colors,
+cairo_surface_t* render_surface_image(const Mesh& mesh,
+                                      const Eigen::Matrix<unsigned char, Eigen::Dynamic, 3>& colors,
                                       const RenderOptions& o) {
   if (colors.rows() != mesh.num_vertices())
     throw InvalidInputError("render: " + std::to_string(colors.rows()) + " colours for " +
@@ -108,7 +111,8 @@ cairo_surface_t* render_surface_image(const Mesh& mesh, const Eigen::Matrix<unsi
         if (o.draw_boundaries && x + 1 < vw && y + 1 < vh) {
           const auto& c0 = col_buf[i];
           for (size_t j : {i + 1, i + vw})
-            if (owner[j] >= 0 && (col_buf[j] != c0) && std::fabs(depth[j] - depth[i]) < 0.02 * radius) s *= 0.55f;
+            if (owner[j] >= 0 && (col_buf[j] != c0) && std::fabs(depth[j] - depth[i]) < 0.02 * radius)
+              s *= 0.55f;
         }
         const auto& c = col_buf[i];
         const auto r = static_cast<std::uint32_t>(std::min(255.f, c[0] * s));
@@ -141,18 +145,21 @@ void write_png_atomic(const std::string& path, cairo_surface_t* surf) {
 }
 }  // namespace
 
-void render_surface_png(const std::string& path, const Mesh& mesh, const Eigen::Matrix<unsigned char, Eigen::Dynamic, 3>& colors,
+void render_surface_png(const std::string& path, const Mesh& mesh,
+                        const Eigen::Matrix<unsigned char, Eigen::Dynamic, 3>& colors,
                         const RenderOptions& o) {
   write_png_atomic(path, render_surface_image(mesh, colors, o));
 }
 
-std::string render_surface_png_bytes(const Mesh& mesh, const Eigen::Matrix<unsigned char, Eigen::Dynamic, 3>& colors,
+std::string render_surface_png_bytes(const Mesh& mesh,
+                                     const Eigen::Matrix<unsigned char, Eigen::Dynamic, 3>& colors,
                                      const RenderOptions& o) {
   return detail::png_bytes(render_surface_image(mesh, colors, o), "render_surface_png_bytes");
 }
 
 namespace {
-cairo_surface_t* surfaces_image(const std::string& what, const std::vector<SurfacePanel>& panels, const RenderOptions& o) {
+cairo_surface_t* surfaces_image(const std::string& what, const std::vector<SurfacePanel>& panels,
+                                const RenderOptions& o) {
   if (panels.empty()) throw InvalidInputError(what + ": no surfaces to draw");
   const int n = static_cast<int>(panels.size());
   cairo_surface_t* all = cairo_image_surface_create(CAIRO_FORMAT_RGB24, o.width, o.height + 34);
@@ -180,12 +187,14 @@ cairo_surface_t* surfaces_image(const std::string& what, const std::vector<Surfa
 }
 }  // namespace
 
-void render_surfaces_png(const std::string& path, const std::vector<SurfacePanel>& panels, const RenderOptions& o) {
+void render_surfaces_png(const std::string& path, const std::vector<SurfacePanel>& panels,
+                         const RenderOptions& o) {
   write_png_atomic(path, surfaces_image(path, panels, o));
 }
 
 std::string render_surfaces_png_bytes(const std::vector<SurfacePanel>& panels, const RenderOptions& o) {
-  return detail::png_bytes(surfaces_image("render_surfaces_png_bytes", panels, o), "render_surfaces_png_bytes");
+  return detail::png_bytes(surfaces_image("render_surfaces_png_bytes", panels, o),
+                           "render_surfaces_png_bytes");
 }
 
 }  // namespace gcmap

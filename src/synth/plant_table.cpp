@@ -10,7 +10,8 @@
 namespace gcmap {
 
 void PlantTableOptions::validate() const {
-  if (subjects < 4 || subjects > 1000000 || features < 1 || features > 1000000 || planted < 0 || planted > features)
+  if (subjects < 4 || subjects > 1000000 || features < 1 || features > 1000000 || planted < 0 ||
+      planted > features)
     throw InvalidInputError(
         "cohort plant: needs 4 .. 1000000 subjects, 1 .. 1000000 features and 0 <= planted <= features");
   if (!std::isfinite(effect) || std::abs(effect) > 100)
@@ -34,7 +35,8 @@ PlantedTable plant_table(const PlantTableOptions& a) {
     csv += std::string(id) + "," + std::to_string(g);
     double block = 0;
     for (int j = 0; j < a.features; ++j) {
-      // 0.6² + 0.8² = 1: unit variance, so that `effect` is a Cohen's d; the shared block term correlates the 5.
+      // 0.6² + 0.8² = 1: unit variance, so that `effect` is a Cohen's d; the shared block term correlates
+      // the 5.
       if (j % 5 == 0) block = N(rng);
       const double x = 0.6 * block + 0.8 * N(rng) + (j < a.planted && g ? a.effect : 0.0);
       csv.append(",").append(util::format_double(x));
@@ -44,8 +46,10 @@ PlantedTable plant_table(const PlantTableOptions& a) {
   t.truth = "feature,planted,cohen_d\n";
   for (int j = 0; j < a.features; ++j) {
     t.truth.append("f").append(std::to_string(j));
-    if (j < a.planted && a.effect != 0) t.truth.append(",1,").append(util::format_double(a.effect)).append("\n");
-    else t.truth.append(",0,0\n");
+    if (j < a.planted && a.effect != 0)
+      t.truth.append(",1,").append(util::format_double(a.effect)).append("\n");
+    else
+      t.truth.append(",0,0\n");
   }
   return t;
 }

@@ -13,14 +13,14 @@
 #include <thread>
 
 #include "gcmap/errors.hpp"
-#include "gcmap/io/read_file.hpp"
-#include "gcmap/io/write_file.hpp"
-#include "gcmap/util/number_format.hpp"
 #include "gcmap/io/io.hpp"
+#include "gcmap/io/read_file.hpp"
 #include "gcmap/io/text_table.hpp"
+#include "gcmap/io/write_file.hpp"
 #include "gcmap/mesh/shape_measures.hpp"
 #include "gcmap/mesh/sphere_correspondence.hpp"
 #include "gcmap/prepare/prepare.hpp"
+#include "gcmap/util/number_format.hpp"
 
 namespace fs = std::filesystem;
 
@@ -60,8 +60,8 @@ void rename_dk(LabelTable& t) {
     if (e.id >= 1 && e.id <= 34) e.name = dk[e.id - 1];
 }
 
-// Sulcal depth like FreeSurfer's ?h.sulc: displacement of each vertex from a heavily smoothed copy of the surface,
-// along that copy's normal (positive in the depths).
+// Sulcal depth like FreeSurfer's ?h.sulc: displacement of each vertex from a heavily smoothed copy of the
+// surface, along that copy's normal (positive in the depths).
 Eigen::VectorXd sulcal_depth(const Mesh& m) {
   const int nv = m.num_vertices();
   std::vector<std::vector<int>> adj(nv);
@@ -79,7 +79,8 @@ Eigen::VectorXd sulcal_depth(const Mesh& m) {
   const Eigen::MatrixX3d n = vertex_normals(Mesh{X, m.F});
   Eigen::VectorXd d(nv);
   for (int v = 0; v < nv; ++v) d[v] = (X.row(v) - m.V.row(v)).dot(n.row(v));
-  // Smoothing shrinks the surface: depth is relative to the area-weighted mean, as FreeSurfer's is roughly centred.
+  // Smoothing shrinks the surface: depth is relative to the area-weighted mean, as FreeSurfer's is roughly
+  // centred.
   const Eigen::VectorXd a = vertex_areas(m);
   return (d.array() - d.dot(a) / a.sum()).matrix();
 }
@@ -89,18 +90,47 @@ struct FieldModel {
   double offset = 0;
 };
 
-std::string csv_number(double x) { return util::format_double(x); }
+std::string csv_number(double x) {
+  return util::format_double(x);
+}
 
 }  // namespace
 
 const std::vector<std::string>& desikan_killiany_names() {
-  static const std::vector<std::string> names = {
-      "bankssts", "caudalanteriorcingulate", "caudalmiddlefrontal", "cuneus", "entorhinal", "fusiform",
-      "inferiorparietal", "inferiortemporal", "isthmuscingulate", "lateraloccipital", "lateralorbitofrontal",
-      "lingual", "medialorbitofrontal", "middletemporal", "parahippocampal", "paracentral", "parsopercularis",
-      "parsorbitalis", "parstriangularis", "pericalcarine", "postcentral", "posteriorcingulate", "precentral",
-      "precuneus", "rostralanteriorcingulate", "rostralmiddlefrontal", "superiorfrontal", "superiorparietal",
-      "superiortemporal", "supramarginal", "frontalpole", "temporalpole", "transversetemporal", "insula"};
+  static const std::vector<std::string> names = {"bankssts",
+                                                 "caudalanteriorcingulate",
+                                                 "caudalmiddlefrontal",
+                                                 "cuneus",
+                                                 "entorhinal",
+                                                 "fusiform",
+                                                 "inferiorparietal",
+                                                 "inferiortemporal",
+                                                 "isthmuscingulate",
+                                                 "lateraloccipital",
+                                                 "lateralorbitofrontal",
+                                                 "lingual",
+                                                 "medialorbitofrontal",
+                                                 "middletemporal",
+                                                 "parahippocampal",
+                                                 "paracentral",
+                                                 "parsopercularis",
+                                                 "parsorbitalis",
+                                                 "parstriangularis",
+                                                 "pericalcarine",
+                                                 "postcentral",
+                                                 "posteriorcingulate",
+                                                 "precentral",
+                                                 "precuneus",
+                                                 "rostralanteriorcingulate",
+                                                 "rostralmiddlefrontal",
+                                                 "superiorfrontal",
+                                                 "superiorparietal",
+                                                 "superiortemporal",
+                                                 "supramarginal",
+                                                 "frontalpole",
+                                                 "temporalpole",
+                                                 "transversetemporal",
+                                                 "insula"};
   return names;
 }
 
@@ -167,14 +197,15 @@ std::vector<std::string> write_synth_cohort(const std::string& dir, const SynthO
                                             const SynthCohortOptions& o) {
   check_synth_options(base);
   check_subject_options(o.subject);
-  if (o.subjects < 1 || o.subjects > 100000) throw InvalidInputError("synth: --cohort must be in 1 .. 100000");
-  for (const auto& [name, x, lo, hi] :
-       std::vector<std::tuple<const char*, double, double, double>>{{"--patients", o.patient_fraction, 0, 1},
-                                                                    {"--min-d", o.min_abs_d, 0, 10},
-                                                                    {"--effect-scale", o.effect_scale, -100, 100},
-                                                                    {"--thickness-sd", o.thickness_sd, 0, 5},
-                                                                    {"noise", o.noise, 0, 5},
-                                                                    {"age_slope", o.age_slope, -1, 1}})
+  if (o.subjects < 1 || o.subjects > 100000)
+    throw InvalidInputError("synth: --cohort must be in 1 .. 100000");
+  for (const auto& [name, x, lo, hi] : std::vector<std::tuple<const char*, double, double, double>>{
+           {"--patients", o.patient_fraction, 0, 1},
+           {"--min-d", o.min_abs_d, 0, 10},
+           {"--effect-scale", o.effect_scale, -100, 100},
+           {"--thickness-sd", o.thickness_sd, 0, 5},
+           {"noise", o.noise, 0, 5},
+           {"age_slope", o.age_slope, -1, 1}})
     if (!std::isfinite(x) || x < lo || x > hi)
       throw InvalidInputError(std::string("synth: ") + name + " " + std::to_string(x) + " is out of range [" +
                               std::to_string(lo) + ", " + std::to_string(hi) + "]");
@@ -186,26 +217,31 @@ std::vector<std::string> write_synth_cohort(const std::string& dir, const SynthO
   SynthSurface b;
   if (given) {
     b.mesh = io::read_surface(o.base_surface).mesh;
-    if (o.base_labels.empty()) throw InvalidInputError("synth: --base needs --base-labels (its parcellation)");
+    if (o.base_labels.empty())
+      throw InvalidInputError("synth: --base needs --base-labels (its parcellation)");
     b.labels = io::read_labels(o.base_labels, b.mesh.num_vertices());
     std::string sphere = o.base_sphere;
     if (sphere.empty()) {
       const std::string name = fs::path(o.base_surface).filename().string();
       const size_t at = name.find("white");
       if (at == std::string::npos)
-        throw InvalidInputError("synth: " + o.base_surface + ": name --base-sphere (the surface's name has no 'white' to replace)");
-      sphere = (fs::path(o.base_surface).parent_path() / (name.substr(0, at) + "sphere" + name.substr(at + 5))).string();
+        throw InvalidInputError("synth: " + o.base_surface +
+                                ": name --base-sphere (the surface's name has no 'white' to replace)");
+      sphere =
+          (fs::path(o.base_surface).parent_path() / (name.substr(0, at) + "sphere" + name.substr(at + 5)))
+              .string();
     }
     const Mesh sm = io::read_surface(sphere).mesh;
     if (sm.num_vertices() != b.mesh.num_vertices())
-      throw InvalidInputError("synth: " + sphere + ": " + std::to_string(sm.num_vertices()) + " vertices, the base " +
-                              std::to_string(b.mesh.num_vertices()));
+      throw InvalidInputError("synth: " + sphere + ": " + std::to_string(sm.num_vertices()) +
+                              " vertices, the base " + std::to_string(b.mesh.num_vertices()));
     b.sphere = sm.V.rowwise().normalized();
   } else {
     b = synth_hemisphere(base);
     rename_dk(b.labels.table);
   }
-  // The medial wall (FreeSurfer's and the generator's names, or unlabelled vertices): no thickness, no effect.
+  // The medial wall (FreeSurfer's and the generator's names, or unlabelled vertices): no thickness, no
+  // effect.
   const std::set<int> wall = resolve_cut_labels(b.labels.table, PrepareOptions{});
   auto on_wall = [&](int id) { return id < 0 || wall.count(id) > 0; };
   // Effects per region id of the base.
@@ -216,7 +252,8 @@ std::vector<std::string> write_synth_cohort(const std::string& dir, const SynthO
     const bool planted = le && (given ? !on_wall(le->id) : le->id != 0) && synth_effect_planted(e, o);
     const double mm = planted ? e.d * o.effect_scale * o.thickness_sd : 0.0;
     if (planted) effect_mm[le->id] = mm;
-    effects_csv += e.region + "," + csv_number(e.d) + "," + (planted ? "1" : "0") + "," + csv_number(mm) + "\n";
+    effects_csv +=
+        e.region + "," + csv_number(e.d) + "," + (planted ? "1" : "0") + "," + csv_number(mm) + "\n";
   }
   io::write_file_atomic(dir + "/truth/effects.csv", effects_csv);
 
@@ -227,7 +264,8 @@ std::vector<std::string> write_synth_cohort(const std::string& dir, const SynthO
   std::vector<int> sex(n);
   std::normal_distribution<double> age_dist(62, 8);
   std::bernoulli_distribution sex_dist(0.5);
-  for (int i = 0; i < n; ++i) age[i] = std::clamp(std::round(age_dist(rng) * 10) / 10, 40.0, 90.0), sex[i] = sex_dist(rng);
+  for (int i = 0; i < n; ++i)
+    age[i] = std::clamp(std::round(age_dist(rng) * 10) / 10, 40.0, 90.0), sex[i] = sex_dist(rng);
 
   // Writes the per-vertex files of one surface; labels_at: the base region at each vertex's true parameter.
   auto write_fields = [&](const std::string& sdir, const Mesh& white, const Eigen::MatrixX3d& truth_sphere,
@@ -243,7 +281,10 @@ std::vector<std::string> write_synth_cohort(const std::string& dir, const SynthO
     for (int v = 0; v < nv; ++v) {
       const Eigen::Vector3d q = truth_sphere.row(v);
       // Zero on the subject's own medial wall (as FreeSurfer writes it), the effect by the true base region.
-      if (given ? on_wall(own_label[v]) : own_label[v] <= 0) { th[v] = 0; continue; }
+      if (given ? on_wall(own_label[v]) : own_label[v] <= 0) {
+        th[v] = 0;
+        continue;
+      }
       double t = 2.5 + 0.45 * population(q) + age_term;
       if (index >= 0) t += offset + 0.8 * o.thickness_sd * own(q) + noise(srng);
       if (patient) {
@@ -288,9 +329,11 @@ std::vector<std::string> write_synth_cohort(const std::string& dir, const SynthO
         const std::string sdir = dir + "/" + name;
         const auto files = write_synth_subject(sdir, s.surface, &s, SynthFormat::FreeSurfer);
         // The base region at each subject vertex's true position (not the subject's own, flipped, labels).
-        const Correspondence c = sphere_correspondence(Mesh{s.truth_sphere, s.surface.mesh.F}, Mesh{b.sphere, b.mesh.F});
+        const Correspondence c =
+            sphere_correspondence(Mesh{s.truth_sphere, s.surface.mesh.F}, Mesh{b.sphere, b.mesh.F});
         const Eigen::VectorXi region = c.transfer_labels(b.labels.ids);
-        const Eigen::VectorXd planted = write_fields(sdir, s.surface.mesh, s.truth_sphere, region, s.surface.labels.ids, i);
+        const Eigen::VectorXd planted =
+            write_fields(sdir, s.surface.mesh, s.truth_sphere, region, s.surface.labels.ids, i);
         io::write_values(dir + "/truth/" + name + ".planted.csv", planted, "planted");
         const auto shown = [&](const std::string& p) {
           return o.named_dir.empty() || p.compare(0, dir.size(), dir) != 0
@@ -302,7 +345,8 @@ std::vector<std::string> write_synth_cohort(const std::string& dir, const SynthO
                   std::to_string(s.flips_measured) + "\n";
       } catch (...) {
         std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();  // rethrown with its type (InvalidInputError, IoError, ...)
+        if (!error)
+          error = std::current_exception();  // rethrown with its type (InvalidInputError, IoError, ...)
       }
     }
   };
@@ -315,7 +359,8 @@ std::vector<std::string> write_synth_cohort(const std::string& dir, const SynthO
   io::TextTable participants{{"participant_id", "group", "age", "sex"}, {}};
   std::string cohort_csv = "subject,group,surface,labels,thickness,flips_measured\n";
   for (int i = 0; i < n; ++i) {
-    participants.rows.push_back({ids[i], i >= n - patients ? "patient" : "control", csv_number(age[i]), sex[i] ? "F" : "M"});
+    participants.rows.push_back(
+        {ids[i], i >= n - patients ? "patient" : "control", csv_number(age[i]), sex[i] ? "F" : "M"});
     cohort_csv += rows[i];
   }
   io::write_file_atomic(dir + "/participants.tsv", io::serialize_tsv(participants));

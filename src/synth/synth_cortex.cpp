@@ -12,10 +12,10 @@
 #include <set>
 
 #include "gcmap/errors.hpp"
-#include "gcmap/io/write_file.hpp"
-#include "gcmap/util/number_format.hpp"
 #include "gcmap/io/io.hpp"
+#include "gcmap/io/write_file.hpp"
 #include "gcmap/mesh/sphere_correspondence.hpp"
+#include "gcmap/util/number_format.hpp"
 
 namespace gcmap {
 namespace {
@@ -121,7 +121,8 @@ void cube_sphere(int k, Eigen::MatrixX3d& P, Eigen::MatrixX3i& F) {
 
 int cube_k_for(int vertices) {
   if (vertices < 8 || vertices > 20000000)
-    throw InvalidInputError("vertex count " + std::to_string(vertices) + " outside the supported range 8 .. 20,000,000");
+    throw InvalidInputError("vertex count " + std::to_string(vertices) +
+                            " outside the supported range 8 .. 20,000,000");
   return std::max(1, static_cast<int>(std::lround(std::sqrt((vertices - 2) / 6.0))));
 }
 
@@ -130,11 +131,11 @@ constexpr double kProtrusionHeight = 0.4, kProtrusionWidth = 0.04;  // relative 
 struct Model {
   WaveField fold;
   double depth;
-  std::vector<Eigen::Vector3d> seeds;  // parcel seeds on the unit sphere (id = index + 1)
+  std::vector<Eigen::Vector3d> seeds;       // parcel seeds on the unit sphere (id = index + 1)
   std::vector<Eigen::Vector3d> held_seeds;  // seeds of the held-out parcellation (never flipped)
   double cap_cos;
-  // Thin strips: the two parcels (indices into seeds) whose shared boundary carries the band, and its half-width as
-  // a distance |q·n| from their bisecting plane (n: unit normal of that plane).
+  // Thin strips: the two parcels (indices into seeds) whose shared boundary carries the band, and its
+  // half-width as a distance |q·n| from their bisecting plane (n: unit normal of that plane).
   struct Strip {
     int a = -1, b = -1;
     Eigen::Vector3d n;
@@ -146,7 +147,8 @@ struct Model {
   std::vector<Eigen::Vector3d> protrusions;  // unit directions of the finger tips
 };
 
-// Fibonacci lattice of n seeds on the zone outside the medial cap (axis +x), slightly jittered; `turn` rotates it.
+// Fibonacci lattice of n seeds on the zone outside the medial cap (axis +x), slightly jittered; `turn`
+// rotates it.
 std::vector<Eigen::Vector3d> lattice_seeds(int n, double top, double turn, std::mt19937_64& rng) {
   const double golden = kPi * (3.0 - std::sqrt(5.0));
   std::normal_distribution<double> jit(0.0, 0.25 / std::sqrt(n));
@@ -171,7 +173,8 @@ Model base_model(const SynthOptions& o) {
   m.cap_cos = std::cos(o.medial_wall_angle * kPi / 180);
   const double top = m.cap_cos - 0.08;
   m.seeds = lattice_seeds(o.regions, top, 0.0, rng);
-  // The held-out parcellation: twice as many cells from its own random stream, so the main outputs do not change.
+  // The held-out parcellation: twice as many cells from its own random stream, so the main outputs do not
+  // change.
   std::mt19937_64 held_rng(o.seed * 0xD1B54A32D192ED03ull + 29);
   m.held_seeds = lattice_seeds(2 * o.regions, top, 1.0, held_rng);
   // Strips and protrusions from their own random stream, so that the other outputs do not change.
@@ -196,7 +199,8 @@ Model base_model(const SynthOptions& o) {
     st.n = (m.seeds[a] - m.seeds[b]).normalized();
     st.half_width = std::max(1.5 * spacing, 0.9 * kPi / 180);
     st.centre = (m.seeds[a] + m.seeds[b]).normalized();
-    st.reach = std::acos(std::clamp(best, -1.0, 1.0));  // the parcels' seed distance: most of their shared boundary
+    st.reach =
+        std::acos(std::clamp(best, -1.0, 1.0));  // the parcels' seed distance: most of their shared boundary
     m.strips.push_back(st);
     used.insert(a), used.insert(b);
   }
@@ -212,8 +216,8 @@ Model base_model(const SynthOptions& o) {
 // The 3D surface point of spherical parameter q.
 Eigen::Vector3d shape(const Model& m, const WaveField* extra, const Eigen::Vector3d& q) {
   double f = m.fold(q) + (extra ? (*extra)(q) : 0.0);
-  // Sulci are narrow grooves along the zero set of a random field (winding curves like real sulci); gyri are the
-  // broad crowns between them.
+  // Sulci are narrow grooves along the zero set of a random field (winding curves like real sulci); gyri are
+  // the broad crowns between them.
   double r = 1.0 + m.depth * (0.4 * std::tanh(f) - std::exp(-(f * f) / 0.08));
   for (const Eigen::Vector3d& c : m.protrusions) {
     const double t = std::acos(std::clamp(c.dot(q), -1.0, 1.0)) / kProtrusionWidth;
@@ -240,8 +244,8 @@ int label_at(const Model& m, const std::vector<Eigen::Vector3d>& seeds, const Ei
   if (with_strips)
     for (size_t k = 0; k < m.strips.size(); ++k) {
       const Model::Strip& st = m.strips[k];
-      if ((best == st.a || best == st.b) && std::fabs(q.dot(st.n)) < st.half_width && q.dot(st.centre) > std::cos(st.reach) &&
-          q.dot(st.centre) > 0)
+      if ((best == st.a || best == st.b) && std::fabs(q.dot(st.n)) < st.half_width &&
+          q.dot(st.centre) > std::cos(st.reach) && q.dot(st.centre) > 0)
         return static_cast<int>(seeds.size() + k) + 1;
     }
   return best + 1;
@@ -262,7 +266,8 @@ LabelTable make_table(int regions, const char* pattern = "region_%02d") {
 }
 
 SynthSurface build_surface(const Model& m, const WaveField* extra, const std::vector<Eigen::Vector3d>& seeds,
-                           int vertices, int regions, const std::function<Eigen::Vector3d(const Eigen::Vector3d&)>& warp,
+                           int vertices, int regions,
+                           const std::function<Eigen::Vector3d(const Eigen::Vector3d&)>& warp,
                            const std::function<Eigen::Vector3d(const Eigen::Vector3d&)>& deform,
                            Eigen::MatrixX3d* warped_out) {
   SynthSurface s;
@@ -279,7 +284,8 @@ SynthSurface build_surface(const Model& m, const WaveField* extra, const std::ve
     const Eigen::Vector3d x = shape(m, extra, q);
     s.mesh.V.row(v) = deform ? deform(x) : x;
     s.labels.ids[v] = label_at(m, seeds, q, true);
-    s.held_out.ids[v] = label_at(m, m.held_seeds, q);  // at the true base parameter: follows the truth, not the flips
+    s.held_out.ids[v] =
+        label_at(m, m.held_seeds, q);  // at the true base parameter: follows the truth, not the flips
   }
   s.labels.table = make_table(regions);
   for (size_t k = 0; k < m.strips.size(); ++k) {
@@ -298,15 +304,16 @@ namespace {
 void check_real(const char* flag, double x, double lo, double hi, bool open_lo = false) {
   if (!std::isfinite(x) || x < lo || x > hi || (open_lo && x == lo)) {
     char buf[160];
-    std::snprintf(buf, sizeof buf, "synth: %s %g is out of range (expected a finite number in %c%g, %g])", flag, x,
-                  open_lo ? '(' : '[', lo, hi);
+    std::snprintf(buf, sizeof buf, "synth: %s %g is out of range (expected a finite number in %c%g, %g])",
+                  flag, x, open_lo ? '(' : '[', lo, hi);
     throw InvalidInputError(buf);
   }
 }
 void check_count(const char* flag, long long x, long long lo, long long hi) {
   if (x < lo || x > hi)
-    throw InvalidInputError(std::string("synth: ") + flag + " " + std::to_string(x) + " is out of range (expected " +
-                            std::to_string(lo) + " to " + std::to_string(hi) + ")");
+    throw InvalidInputError(std::string("synth: ") + flag + " " + std::to_string(x) +
+                            " is out of range (expected " + std::to_string(lo) + " to " + std::to_string(hi) +
+                            ")");
 }
 }  // namespace
 
@@ -352,8 +359,8 @@ std::vector<std::pair<int, int>> region_adjacency(const Mesh& mesh, const Eigen:
 }
 
 namespace {
-// The end of every generated subject: its registered sphere (the truth plus a smooth angular error of `error` rad)
-// and the flips measured against its base (adjacencies present in one parcellation only).
+// The end of every generated subject: its registered sphere (the truth plus a smooth angular error of `error`
+// rad) and the flips measured against its base (adjacencies present in one parcellation only).
 void finish_subject(SynthSubject& out, const SynthSurface& base, double error, std::mt19937_64& rng) {
   const VectorField ef = make_vector_field(rng, 6, 3.0, error);
   const int nv = out.surface.mesh.num_vertices();
@@ -436,8 +443,8 @@ SynthSubject synth_subject(const SynthOptions& base, const SubjectOptions& o) {
   }
   SynthSubject out;
   out.flips_requested = o.flips;
-  out.surface = build_surface(m, &extra, seeds, o.vertices > 0 ? o.vertices : base.vertices, base.regions, warp,
-                              deform, &out.truth_sphere);
+  out.surface = build_surface(m, &extra, seeds, o.vertices > 0 ? o.vertices : base.vertices, base.regions,
+                              warp, deform, &out.truth_sphere);
   const int nv = out.surface.mesh.num_vertices();
   out.truth_points.resize(nv, 3);
   for (int v = 0; v < nv; ++v) out.truth_points.row(v) = shape(m, nullptr, out.truth_sphere.row(v));
@@ -449,15 +456,18 @@ SynthSubject synth_subject_from(const SynthSurface& base, const SubjectOptions& 
   check_subject_options(o);
   const int nv = base.mesh.num_vertices();
   if (o.flips > 0 || o.seed_jitter > 0)
-    throw InvalidInputError("synth: --flips and --seed-jitter need the generated base (a given --base is warped, not re-parcellated)");
+    throw InvalidInputError(
+        "synth: --flips and --seed-jitter need the generated base (a given --base is warped, not "
+        "re-parcellated)");
   if (o.vertices > 0 && o.vertices != nv)
-    throw InvalidInputError("synth: --subject-vertices needs the generated base (subjects of a given --base have its mesh)");
+    throw InvalidInputError(
+        "synth: --subject-vertices needs the generated base (subjects of a given --base have its mesh)");
   if (base.sphere.rows() != nv)
-    throw InvalidInputError("synth: the base sphere has " + std::to_string(base.sphere.rows()) + " vertices, the base surface " +
-                            std::to_string(nv));
+    throw InvalidInputError("synth: the base sphere has " + std::to_string(base.sphere.rows()) +
+                            " vertices, the base surface " + std::to_string(nv));
   if (base.labels.ids.size() != nv)
-    throw InvalidInputError("synth: the base labels have " + std::to_string(base.labels.ids.size()) + " vertices, the surface " +
-                            std::to_string(nv));
+    throw InvalidInputError("synth: the base labels have " + std::to_string(base.labels.ids.size()) +
+                            " vertices, the surface " + std::to_string(nv));
   std::mt19937_64 rng(o.seed * 0xD1B54A32D192ED03ull + 5);
   const VectorField wf = make_vector_field(rng, 6, 2.0, o.warp);
   const WaveField extra = make_field(rng, 20, 9.0, o.fold_variation);
@@ -473,7 +483,8 @@ SynthSubject synth_subject_from(const SynthSurface& base, const SubjectOptions& 
     d -= d.dot(p) * p;
     out.truth_sphere.row(v) = (p + d).normalized().transpose();
   }
-  const Correspondence c = sphere_correspondence(Mesh{out.truth_sphere, base.mesh.F}, Mesh{base.sphere, base.mesh.F});
+  const Correspondence c =
+      sphere_correspondence(Mesh{out.truth_sphere, base.mesh.F}, Mesh{base.sphere, base.mesh.F});
   const Eigen::MatrixX3d normals = vertex_normals(base.mesh);
   const bool held = base.held_out.ids.size() == nv;
   out.surface.mesh = Mesh{Eigen::MatrixX3d(nv, 3), base.mesh.F};
@@ -520,8 +531,8 @@ Eigen::VectorXd synth_thickness(const SynthOptions& base, const SynthSubject& su
   return t;
 }
 
-std::vector<std::string> write_synth_subject(const std::string& dir, const SynthSurface& s, const SynthSubject* subject,
-                                             SynthFormat format) {
+std::vector<std::string> write_synth_subject(const std::string& dir, const SynthSurface& s,
+                                             const SynthSubject* subject, SynthFormat format) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(fs::path(dir) / "surf", ec);
@@ -541,8 +552,9 @@ std::vector<std::string> write_synth_subject(const std::string& dir, const Synth
   }
   io::write_surface(surf + "/lh.white" + ext, white);
   written.push_back(surf + "/lh.white" + ext);
-  const std::string labels_path =
-      label + (format == SynthFormat::Gifti ? "/lh.aparc.label.gii" : format == SynthFormat::Ply ? "/lh.aparc.csv" : "/lh.aparc.annot");
+  const std::string labels_path = label + (format == SynthFormat::Gifti ? "/lh.aparc.label.gii"
+                                           : format == SynthFormat::Ply ? "/lh.aparc.csv"
+                                                                        : "/lh.aparc.annot");
   io::write_labels(labels_path, s.labels);
   written.push_back(labels_path);
   const std::string held_path = label + (format == SynthFormat::Gifti ? "/lh.heldout.label.gii"
@@ -562,7 +574,8 @@ std::vector<std::string> write_synth_subject(const std::string& dir, const Synth
     csv.reserve(csv.size() + 120 * subject->truth_sphere.rows());
     for (int v = 0; v < subject->truth_sphere.rows(); ++v) {
       for (int k = 0; k < 3; ++k) csv += util::format_double(subject->truth_sphere(v, k)) + ',';
-      for (int k = 0; k < 3; ++k) csv += util::format_double(subject->truth_points(v, k)) + (k < 2 ? "," : "\n");
+      for (int k = 0; k < 3; ++k)
+        csv += util::format_double(subject->truth_points(v, k)) + (k < 2 ? "," : "\n");
     }
     io::write_file_atomic(dir + "/truth.csv", csv);
     written.push_back(dir + "/truth.csv");

@@ -16,7 +16,8 @@ namespace {
 std::vector<std::vector<int>> vertex_neighbours(const Mesh& m) {
   std::vector<std::set<int>> s(m.num_vertices());
   for (int f = 0; f < m.num_faces(); ++f)
-    for (int k = 0; k < 3; ++k) s[m.F(f, k)].insert(m.F(f, (k + 1) % 3)), s[m.F(f, (k + 1) % 3)].insert(m.F(f, k));
+    for (int k = 0; k < 3; ++k)
+      s[m.F(f, k)].insert(m.F(f, (k + 1) % 3)), s[m.F(f, (k + 1) % 3)].insert(m.F(f, k));
   std::vector<std::vector<int>> out(s.size());
   for (size_t v = 0; v < s.size(); ++v) out[v].assign(s[v].begin(), s[v].end());
   return out;
@@ -24,8 +25,8 @@ std::vector<std::vector<int>> vertex_neighbours(const Mesh& m) {
 
 }  // namespace
 
-std::vector<PlantedDifference> plant_differences(const Mesh& mesh, const Eigen::MatrixX3d& sphere, Labels& labels,
-                                                 const DifferenceOptions& o) {
+std::vector<PlantedDifference> plant_differences(const Mesh& mesh, const Eigen::MatrixX3d& sphere,
+                                                 Labels& labels, const DifferenceOptions& o) {
   if (labels.ids.size() != mesh.num_vertices() || sphere.rows() != mesh.num_vertices())
     throw InvalidInputError("plant_differences: labels and sphere need one row per vertex");
   std::mt19937_64 rng(o.seed * 0x9E3779B97F4A7C15ull + 101);
@@ -53,11 +54,14 @@ std::vector<PlantedDifference> plant_differences(const Mesh& mesh, const Eigen::
     for (int r : regs) used.insert(r);
     for (const auto& [p, n] : adj)
       for (int r : regs)
-        if (p.first == r) used.insert(p.second);
-        else if (p.second == r) used.insert(p.first);
+        if (p.first == r)
+          used.insert(p.second);
+        else if (p.second == r)
+          used.insert(p.first);
   };
 
-  // Long contacts: B|C boundary (long), A at one of its end nodes, A not adjacent to C's far side... A takes B's band.
+  // Long contacts: B|C boundary (long), A at one of its end nodes, A not adjacent to C's far side... A takes
+  // B's band.
   for (int planted = 0; planted < o.long_contacts;) {
     const auto adj = adjacency();
     std::set<std::array<int, 3>> triples;
@@ -72,7 +76,8 @@ std::vector<PlantedDifference> plant_differences(const Mesh& mesh, const Eigen::
         const int a = t[i], b = t[(i + 1) % 3], c = t[(i + 2) % 3];
         for (auto [x, y] : {std::pair{b, c}, std::pair{c, b}}) {
           const auto it = adj.find({std::min(x, y), std::max(x, y)});
-          if (it != adj.end() && it->second >= o.min_boundary_edges && free_region(a) && free_region(x) && free_region(y))
+          if (it != adj.end() && it->second >= o.min_boundary_edges && free_region(a) && free_region(x) &&
+              free_region(y))
             cands.push_back({a, x, y});
         }
       }

@@ -20,7 +20,9 @@ using gcmap::test::TempDir;
 namespace fs = std::filesystem;
 
 namespace {
-int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+int lines(const std::string& s) {
+  return static_cast<int>(std::count(s.begin(), s.end(), '\n'));
+}
 }  // namespace
 
 TEST(Cli, HelpListsCommandsWithExamples) {
@@ -67,23 +69,25 @@ TEST(Cli, NeverOverwritesAnInput) {
 
 TEST(Cli, SynthPrepareRenderEndToEnd) {
   TempDir d;
-  auto r = run_cli("synth -o " + (d / "s") + " --vertices 4000 --regions 16 --subjects 1 --render " + (d / "base.png"));
+  auto r = run_cli("synth -o " + (d / "s") + " --vertices 4000 --regions 16 --subjects 1 --render " +
+                   (d / "base.png"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* f : {"s/base/surf/lh.white", "s/base/label/lh.aparc.annot", "s/sub-001/surf/lh.sphere.reg",
                         "s/sub-001/truth.csv", "s/synth.json", "base.png"})
     EXPECT_TRUE(fs::exists(d / f)) << f;
   EXPECT_EQ(gcmap::test::read_text(d / "base.png").substr(1, 3), "PNG");
-  r = run_cli("prepare " + (d / "s/base/surf/lh.white") + " --labels " + (d / "s/base/label/lh.aparc.annot") + " -o " +
-              (d / "disk.ply"));
+  r = run_cli("prepare " + (d / "s/base/surf/lh.white") + " --labels " + (d / "s/base/label/lh.aparc.annot") +
+              " -o " + (d / "disk.ply"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  for (const char* f : {"disk.ply", "disk.annot", "disk.json", "disk.vertex_map.csv"}) EXPECT_TRUE(fs::exists(d / f)) << f;
+  for (const char* f : {"disk.ply", "disk.annot", "disk.json", "disk.vertex_map.csv"})
+    EXPECT_TRUE(fs::exists(d / f)) << f;
   r = run_cli("info " + (d / "disk.ply") + " --labels " + (d / "disk.annot") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto j = nlohmann::json::parse(r.output);
   EXPECT_EQ(j["topology"]["is_disk"], true);
   EXPECT_EQ(j["labels"]["used"], 16);
-  r = run_cli("render " + (d / "s/base/surf/lh.white") + " --labels " + (d / "s/base/label/lh.aparc.annot") + " -o " +
-              (d / "r.png"));
+  r = run_cli("render " + (d / "s/base/surf/lh.white") + " --labels " + (d / "s/base/label/lh.aparc.annot") +
+              " -o " + (d / "r.png"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   r = run_cli("synth -o " + (d / "c") + " --vertices 2000 --cohort 4");
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -94,15 +98,16 @@ TEST(Cli, SynthPrepareRenderEndToEnd) {
 TEST(Cli, ConvertEmbedsLabels) {
   GCMAP_DATA_OR_SKIP(root);
   TempDir d;
-  const auto r = run_cli("convert " + root + "/fsaverage5/surf/lh.white " + (d / "w.ply") + " --labels " + root +
-                         "/fsaverage5/label/lh.aparc_mics.annot");
+  const auto r = run_cli("convert " + root + "/fsaverage5/surf/lh.white " + (d / "w.ply") + " --labels " +
+                         root + "/fsaverage5/label/lh.aparc_mics.annot");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto s = gcmap::io::read_surface(d / "w.ply");
   EXPECT_EQ(s.labels.size(), 10242);
   EXPECT_EQ(s.colors.rows(), 10242);
   const auto c = run_cli("convert " + root + "/fsaverage5/label/lh.aparc_mics.annot " + (d / "dk.label.gii"));
   ASSERT_EQ(c.exit_code, 0) << c.output;
-  EXPECT_TRUE(gcmap::io::read_labels(d / "dk.label.gii").ids == gcmap::io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot").ids);
+  EXPECT_TRUE(gcmap::io::read_labels(d / "dk.label.gii").ids ==
+              gcmap::io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot").ids);
 }
 
 TEST(Cli, GraphAndMapCommands) {
@@ -126,8 +131,8 @@ TEST(Cli, GraphAndMapCommands) {
     const auto rep = nlohmann::json::parse(gcmap::test::read_text(d / (std::string(method) + ".json")));
     EXPECT_EQ(rep["ok"], true);
     EXPECT_EQ(rep["map"]["flipped_faces"], 0);
-    // The stage profile (issue 27): the stages add up to the command, the map stage holds the map's own total, and
-    // the peak memory never decreases from one stage to the next.
+    // The stage profile (issue 27): the stages add up to the command, the map stage holds the map's own
+    // total, and the peak memory never decreases from one stage to the next.
     double stages = 0, last_peak = 0;
     for (const char* stage : {"read_and_prepare", "map", "distortion", "write", "pictures"}) {
       ASSERT_TRUE(rep["seconds"].contains(stage)) << stage;
@@ -137,7 +142,8 @@ TEST(Cli, GraphAndMapCommands) {
       last_peak = peak;
     }
     EXPECT_GT(last_peak, 1.0);
-    EXPECT_NEAR(stages, rep["seconds"]["command"].get<double>(), 0.05 + 0.01 * stages);  // the report itself between
+    EXPECT_NEAR(stages, rep["seconds"]["command"].get<double>(),
+                0.05 + 0.01 * stages);  // the report itself between
     EXPECT_LE(rep["seconds"]["total"].get<double>(), rep["seconds"]["map"].get<double>() + 1e-6);
     for (const char* ext : {".png", ".svg", ".graph.json", ".input_uv.csv", ".annot"})
       EXPECT_TRUE(fs::exists(d / (std::string(method) + ext))) << method << ext;
@@ -154,19 +160,22 @@ TEST(Cli, GraphAndMapCommands) {
 }
 
 TEST(Cli, MapMethodsDiffer) {
-  // harmonic (cotangent weights) and disk (mean-value weights) are both unconstrained disk maps with the same boundary:
-  // they must agree on the boundary and differ inside; an unknown method is a usage error.
+  // harmonic (cotangent weights) and disk (mean-value weights) are both unconstrained disk maps with the same
+  // boundary: they must agree on the boundary and differ inside; an unknown method is a usage error.
   TempDir d;
   ASSERT_EQ(run_cli("synth -o " + (d / "s") + " --vertices 3000 --regions 10").exit_code, 0);
   const std::string in = d / "s/base/surf/lh.white", lab = d / "s/base/label/lh.aparc.annot";
   for (const char* m : {"disk", "harmonic"})
-    ASSERT_EQ(run_cli("map " + in + " --labels " + lab + " --method " + m + " -o " + (d / m) + ".obj").exit_code, 0) << m;
+    ASSERT_EQ(
+        run_cli("map " + in + " --labels " + lab + " --method " + m + " -o " + (d / m) + ".obj").exit_code, 0)
+        << m;
   const auto a = gcmap::io::read_surface(d / "disk.obj"), b = gcmap::io::read_surface(d / "harmonic.obj");
   ASSERT_EQ(a.uv.rows(), b.uv.rows());
   EXPECT_GT((a.uv - b.uv).rowwise().norm().maxCoeff(), 1e-3);
   const auto rep = nlohmann::json::parse(gcmap::test::read_text(d / "harmonic.json"));
   EXPECT_EQ(rep["map"]["method"], "harmonic");
-  EXPECT_EQ(run_cli("map " + in + " --labels " + lab + " --method cotangent -o " + (d / "x.obj")).exit_code, 2);
+  EXPECT_EQ(run_cli("map " + in + " --labels " + lab + " --method cotangent -o " + (d / "x.obj")).exit_code,
+            2);
 }
 
 TEST(Cli, CompareCommand) {
@@ -174,20 +183,21 @@ TEST(Cli, CompareCommand) {
   ASSERT_EQ(run_cli("synth -o " + (d / "s") + " --vertices 8000 --subjects 1 --flips 2").exit_code, 0);
   const std::string b = d / "s/base", s = d / "s/sub-001";
   // A surface against itself: consistent, every node matched.
-  auto r = run_cli("compare " + b + "/surf/lh.white " + b + "/surf/lh.white --labels-a " + b + "/label/lh.aparc.annot --labels-b " +
-                   b + "/label/lh.aparc.annot -o " + (d / "same.json"));
+  auto r = run_cli("compare " + b + "/surf/lh.white " + b + "/surf/lh.white --labels-a " + b +
+                   "/label/lh.aparc.annot --labels-b " + b + "/label/lh.aparc.annot -o " + (d / "same.json"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(r.output.rfind("consistent: 34 shared regions", 0), 0u) << r.output;
   auto j = nlohmann::json::parse(gcmap::test::read_text(d / "same.json"));
   EXPECT_EQ(j["consistent"], true);
   // The subject with two planted flips: not consistent, and the JSON names the unmatched edges.
-  r = run_cli("compare " + s + "/surf/lh.white " + b + "/surf/lh.white --labels-a " + s + "/label/lh.aparc.annot --labels-b " +
-              b + "/label/lh.aparc.annot --json");
+  r = run_cli("compare " + s + "/surf/lh.white " + b + "/surf/lh.white --labels-a " + s +
+              "/label/lh.aparc.annot --labels-b " + b + "/label/lh.aparc.annot --json");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   j = nlohmann::json::parse(r.output);
   EXPECT_EQ(j["consistent"], false);
   EXPECT_GE(j["edges"]["unmatched_a"].size(), 2u);
-  const int flips = nlohmann::json::parse(gcmap::test::read_text(d / "s/synth.json"))["subjects"][0]["flips_measured"];
+  const int flips =
+      nlohmann::json::parse(gcmap::test::read_text(d / "s/synth.json"))["subjects"][0]["flips_measured"];
   EXPECT_GE(flips, 2);
 }
 
@@ -195,36 +205,40 @@ TEST(Cli, SynthWritesGiftiAndPly) {
   TempDir d;
   auto r = run_cli("synth -o " + (d / "g") + " --vertices 3000 --regions 10 --cohort 2 --format gifti");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  r = run_cli("prepare " + (d / "g/base/surf/lh.white.surf.gii") + " --labels " + (d / "g/base/label/lh.aparc.label.gii") +
-              " -o " + (d / "g.ply"));
+  r = run_cli("prepare " + (d / "g/base/surf/lh.white.surf.gii") + " --labels " +
+              (d / "g/base/label/lh.aparc.label.gii") + " -o " + (d / "g.ply"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(gcmap::io::read_values(d / "g/sub-002/surf/lh.thickness.shape.gii").size(),
             gcmap::io::read_surface(d / "g/sub-002/surf/lh.white.surf.gii").mesh.num_vertices());
   r = run_cli("synth -o " + (d / "p") + " --vertices 3000 --regions 10 --format ply");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   // PLY carries labels but no names: the medial wall is named by id.
-  r = run_cli("prepare " + (d / "p/base/surf/lh.white.ply") + " --labels " + (d / "p/base/surf/lh.white.ply") + " --cut 0 -o " +
-              (d / "p.obj"));
+  r = run_cli("prepare " + (d / "p/base/surf/lh.white.ply") + " --labels " +
+              (d / "p/base/surf/lh.white.ply") + " --cut 0 -o " + (d / "p.obj"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
 }
 
 TEST(Cli, RegisterAlignAndReferenceDistance) {
-  // --align adds the in-region alignment (a row before and after it, no flip); --reference-src/--reference-tgt with
-  // an error-free generated sphere.reg is the truth itself, so our distance to the reference must equal our distance
-  // to the truth up to interpolation on the base mesh (0.05 mm measured for the sphere.reg baseline above).
+  // --align adds the in-region alignment (a row before and after it, no flip);
+  // --reference-src/--reference-tgt with an error-free generated sphere.reg is the truth itself, so our
+  // distance to the reference must equal our distance to the truth up to interpolation on the base mesh (0.05
+  // mm measured for the sphere.reg baseline above).
   TempDir d;
-  ASSERT_EQ(run_cli("synth -o " + (d / "s") + " --vertices 8000 --seed 2 --subjects 1 --sphere-reg-error 0").exit_code, 0);
+  ASSERT_EQ(run_cli("synth -o " + (d / "s") + " --vertices 8000 --seed 2 --subjects 1 --sphere-reg-error 0")
+                .exit_code,
+            0);
   const std::string sub = d / "s/sub-001", base = d / "s/base";
   auto r = run_cli("register " + sub + "/surf/lh.white " + base + "/surf/lh.white --labels-src " + sub +
-                   "/label/lh.aparc.annot --labels-tgt " + base + "/label/lh.aparc.annot --reference-src " + sub +
-                   "/surf/lh.sphere.reg --reference-tgt " + base + "/surf/lh.sphere.reg --truth " + sub +
-                   "/truth.csv --align sulc,curv -o " + (d / "reg"));
+                   "/label/lh.aparc.annot --labels-tgt " + base + "/label/lh.aparc.annot --reference-src " +
+                   sub + "/surf/lh.sphere.reg --reference-tgt " + base + "/surf/lh.sphere.reg --truth " +
+                   sub + "/truth.csv --align sulc,curv -o " + (d / "reg"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto rep = nlohmann::json::parse(gcmap::test::read_text(d / "reg/report.json"));
   EXPECT_EQ(rep["flipped_faces"], 0);
   EXPECT_EQ(rep["alignment"]["flipped"], 0);
   EXPECT_GT(rep["alignment"]["moved_vertices"].get<int>(), 0);
-  EXPECT_LT(rep["alignment"]["mismatch_after"].get<double>(), rep["alignment"]["mismatch_before"].get<double>());
+  EXPECT_LT(rep["alignment"]["mismatch_after"].get<double>(),
+            rep["alignment"]["mismatch_before"].get<double>());
   ASSERT_TRUE(rep.contains("without_alignment"));
   const auto& rd = rep["reference_distance"];
   EXPECT_NEAR(rd["mean"].get<double>(), rep["truth_error"]["mean"].get<double>(), 0.2);
@@ -239,7 +253,8 @@ TEST(Cli, RegisterAlignAndReferenceDistance) {
   for (const char* m : {"intrinsic", "intrinsic + alignment", "reference"}) EXPECT_TRUE(rows.count(m)) << m;
   // An unknown feature and unpaired feature maps are refused before any work.
   r = run_cli("register " + sub + "/surf/lh.white " + base + "/surf/lh.white --labels-src " + sub +
-              "/label/lh.aparc.annot --labels-tgt " + base + "/label/lh.aparc.annot --align depth -o " + (d / "bad"));
+              "/label/lh.aparc.annot --labels-tgt " + base + "/label/lh.aparc.annot --align depth -o " +
+              (d / "bad"));
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("unknown alignment feature 'depth'"), std::string::npos) << r.output;
 }
@@ -247,21 +262,26 @@ TEST(Cli, RegisterAlignAndReferenceDistance) {
 TEST(Cli, RegisterWithBaselinesAndGroundTruth) {
   TempDir d;
   // Seed 2 gives a pair whose graphs are consistent after refinement (measured).
-  ASSERT_EQ(run_cli("synth -o " + (d / "s") + " --vertices 20000 --seed 2 --subjects 1 --subject-vertices 16000 "
-                    "--sphere-reg-error 0").exit_code, 0);
+  ASSERT_EQ(run_cli("synth -o " + (d / "s") +
+                    " --vertices 20000 --seed 2 --subjects 1 --subject-vertices 16000 "
+                    "--sphere-reg-error 0")
+                .exit_code,
+            0);
   const std::string sub = d / "s/sub-001", base = d / "s/base";
   auto r = run_cli("register " + sub + "/surf/lh.white " + base + "/surf/lh.white --labels-src " + sub +
-                   "/label/lh.aparc.annot --labels-tgt " + base + "/label/lh.aparc.annot --sphere-src " + sub +
-                   "/surf/lh.sphere.reg --sphere-tgt " + base + "/surf/lh.sphere.reg --sphere-label 'truth + 0 rad noise' --truth " + sub + "/truth.csv --baselines -o " +
-                   (d / "reg"));
+                   "/label/lh.aparc.annot --labels-tgt " + base + "/label/lh.aparc.annot --sphere-src " +
+                   sub + "/surf/lh.sphere.reg --sphere-tgt " + base +
+                   "/surf/lh.sphere.reg --sphere-label 'truth + 0 rad noise' --truth " + sub +
+                   "/truth.csv --baselines -o " + (d / "reg"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto rep = nlohmann::json::parse(gcmap::test::read_text(d / "reg/report.json"));
   EXPECT_EQ(rep["flipped_faces"], 0);
-  EXPECT_GT(rep["dice"]["overall"].get<double>(), 0.95);  // regression bound: this code measured 0.979
+  EXPECT_GT(rep["dice"]["overall"].get<double>(), 0.95);     // regression bound: this code measured 0.979
   EXPECT_LT(rep["truth_error"]["mean"].get<double>(), 2.0);  // regression bound: this code measured 1.04 mm
-  // The generated sphere.reg is the truth plus the chosen angular error, here none: how it compares with ours depends
-  // only on that choice (docs/register.md), so no ordering is asserted. With no error it must reproduce the truth up
-  // to interpolation on the base mesh (reference: truth.csv; 0.05 mm measured, against about 1 mm for ours).
+  // The generated sphere.reg is the truth plus the chosen angular error, here none: how it compares with ours
+  // depends only on that choice (docs/register.md), so no ordering is asserted. With no error it must
+  // reproduce the truth up to interpolation on the base mesh (reference: truth.csv; 0.05 mm measured, against
+  // about 1 mm for ours).
   EXPECT_LT(rep["sphere_reg_baseline"]["truth_error"]["mean"].get<double>(), 0.2);
   // --baselines: every method scored the same way; the unconstrained disk map is far worse on the labels.
   std::map<std::string, nlohmann::json> rows;
@@ -270,8 +290,8 @@ TEST(Cli, RegisterWithBaselinesAndGroundTruth) {
   EXPECT_LT(rows["disk"]["dice"].get<double>(), rep["dice"]["overall"].get<double>() - 0.1);
   EXPECT_GT(rows["uniform"]["dice"].get<double>(), 0.9);
   EXPECT_TRUE(rows["disk"].contains("truth_error_mean"));
-  for (const char* f : {"reg/correspondence.gcmcorr", "reg/correspondence.csv", "reg/deformed.ply", "reg/transferred.annot", "reg/registration.png",
-                        "reg/carried.png"})
+  for (const char* f : {"reg/correspondence.gcmcorr", "reg/correspondence.csv", "reg/deformed.ply",
+                        "reg/transferred.annot", "reg/registration.png", "reg/carried.png"})
     EXPECT_TRUE(fs::exists(d / f)) << f;
   // The correspondence names a face of the target input mesh and convex weights for every kept source vertex.
   {
@@ -282,7 +302,8 @@ TEST(Cli, RegisterWithBaselinesAndGroundTruth) {
       std::sort(k.begin(), k.end());
       faces.insert(k);
     }
-    const auto c = gcmap::io::parse_csv(gcmap::io::read_file_bytes(d / "reg/correspondence.csv"), "correspondence");
+    const auto c =
+        gcmap::io::parse_csv(gcmap::io::read_file_bytes(d / "reg/correspondence.csv"), "correspondence");
     int rows_kept = 0;
     for (size_t i = 0; i < c.columns[0].size(); ++i) {
       if (std::isnan(c.columns[0][i])) continue;
@@ -295,8 +316,9 @@ TEST(Cli, RegisterWithBaselinesAndGroundTruth) {
     }
     EXPECT_GT(rows_kept, 10000);
   }
-  // transfer: the target's original labels through the saved correspondence (binary and CSV export) are exactly the
-  // transferred labels written by register (both use the target's input labels, not the refined ones).
+  // transfer: the target's original labels through the saved correspondence (binary and CSV export) are
+  // exactly the transferred labels written by register (both use the target's input labels, not the refined
+  // ones).
   const auto t2 = gcmap::io::read_labels(d / "reg/transferred.annot");
   for (const char* corr : {"reg/correspondence.gcmcorr", "reg/correspondence.csv"}) {
     r = run_cli("transfer " + (d / corr) + " " + base + "/label/lh.aparc.annot -o " + (d / "t.annot"));
@@ -312,7 +334,8 @@ TEST(Cli, RegisterWithBaselinesAndGroundTruth) {
   {
     const auto target = gcmap::io::read_surface(base + "/surf/lh.white").mesh;
     gcmap::io::write_values(d / "tx.csv", target.V.col(0));
-    r = run_cli("transfer " + (d / "reg/correspondence.gcmcorr") + " " + (d / "tx.csv") + " -o " + (d / "sx.csv"));
+    r = run_cli("transfer " + (d / "reg/correspondence.gcmcorr") + " " + (d / "tx.csv") + " -o " +
+                (d / "sx.csv"));
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const Eigen::VectorXd sx = gcmap::io::read_values(d / "sx.csv");
     const auto c = gcmap::io::read_correspondence(d / "reg/correspondence.gcmcorr");
@@ -359,13 +382,15 @@ TEST(Cli, RefineASetToOneCommonGraph) {
 }
 
 TEST(Cli, RegisterRefusesParcellationsWithDifferentRegions) {
-  // The two shipped Schaefer-100 files name seven regions differently: no local refinement can make them consistent,
-  // and the error says which regions (the merge fallback, on by default, registers them: test_cli_refine.cpp).
+  // The two shipped Schaefer-100 files name seven regions differently: no local refinement can make them
+  // consistent, and the error says which regions (the merge fallback, on by default, registers them:
+  // test_cli_refine.cpp).
   GCMAP_DATA_OR_SKIP(root);
   TempDir d;
-  const auto r = run_cli("register " + root + "/fsaverage5/surf/lh.white " + root + "/fsLR-32k/surfaces/fsLR-32k.L.surf.gii" +
-                         " --labels-src " + root + "/fsaverage5/label/lh.schaefer-100_mics.annot --labels-tgt " + root +
-                         "/fsLR-32k/parcellations/schaefer-100_conte69_lh.label.gii --local-only -o " + (d / "reg"));
+  const auto r = run_cli(
+      "register " + root + "/fsaverage5/surf/lh.white " + root + "/fsLR-32k/surfaces/fsLR-32k.L.surf.gii" +
+      " --labels-src " + root + "/fsaverage5/label/lh.schaefer-100_mics.annot --labels-tgt " + root +
+      "/fsLR-32k/parcellations/schaefer-100_conte69_lh.label.gii --local-only -o " + (d / "reg"));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("cannot be made consistent"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("region only in A: 7Networks_LH_"), std::string::npos) << r.output;

@@ -45,8 +45,7 @@ std::vector<std::string> hidden_under(const std::string& dir) {
 // A small synthetic cohort study (3 subjects of 2000 vertices, seconds to register).
 void small_study(const std::string& dir, int seed = 1, int subjects = 3, int vertices = 2000) {
   const auto r = test::run_cli("synth -o " + dir + " --vertices " + std::to_string(vertices) + " --cohort " +
-                               std::to_string(subjects) +
-                               " --seed " + std::to_string(seed));
+                               std::to_string(subjects) + " --seed " + std::to_string(seed));
   ASSERT_EQ(r.exit_code, 0) << r.output;
 }
 
@@ -82,8 +81,8 @@ TEST(NewCommandFaults, CohortRegisterUnderAFileSizeLimit) {
 // refused while the first holds the folder, and the first's store holds its own subjects only.
 TEST(NewCommandFaults, TwoCohortRegisterRunsIntoOneFolderDoNotMix) {
   TempDir d;
-  // A must still be running when B starts: 16 subjects of 12k vertices on one thread take seconds, B is refused
-  // within milliseconds (a 4 × 2k study on two threads could finish first on a quiet machine).
+  // A must still be running when B starts: 16 subjects of 12k vertices on one thread take seconds, B is
+  // refused within milliseconds (a 4 × 2k study on two threads could finish first on a quiet machine).
   small_study(d / "a", 1, 16, 12000);
   small_study(d / "b", 2, 3);
   const int pa = test::start_cli("cohort register " + (d / "a") + " -o " + (d / "r") + " --no-gifti -j 1");
@@ -182,8 +181,7 @@ TEST(NewCommandFaults, StoreReaderRefusesAFifo) {
   const pid_t pid = fork();
   if (pid == 0) {
     alarm(10);
-    const std::string m =
-        test::error_of([&] { (void)read_cohort_store(d / "store.h5"); });
+    const std::string m = test::error_of([&] { (void)read_cohort_store(d / "store.h5"); });
     _exit(m.find("store.h5") != std::string::npos && m.find("not a regular file") != std::string::npos ? 0
                                                                                                        : 1);
   }

@@ -1,5 +1,6 @@
-// gcmap register on pairs only the fallback and label matching can register (issues 16, 17): generated non-local
-// differences, renamed labels with a label map, the refusal that remains, and the real Glasser pair.
+// gcmap register on pairs only the fallback and label matching can register (issues 16, 17): generated
+// non-local differences, renamed labels with a label map, the refusal that remains, and the real Glasser
+// pair.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -12,17 +13,21 @@ using gcmap::test::TempDir;
 using nlohmann::json;
 
 namespace {
-json report(const TempDir& d, const std::string& out) { return json::parse(gcmap::test::read_text(d / (out + "/report.json"))); }
+json report(const TempDir& d, const std::string& out) {
+  return json::parse(gcmap::test::read_text(d / (out + "/report.json")));
+}
 }  // namespace
 
 TEST(CliRefine, SynthNonLocalDifferencesRegisterWithWhatWasRelaxed) {
   TempDir d;
-  auto r = run_cli("synth -o " + d.path + " --vertices 5000 --regions 40 --subjects 1 --long-contacts 1 --splits 1 --missing 1");
+  auto r = run_cli("synth -o " + d.path +
+                   " --vertices 5000 --regions 40 --subjects 1 --long-contacts 1 --splits 1 --missing 1");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const json planted = json::parse(gcmap::test::read_text(d / "sub-001/differences.json"));
   ASSERT_EQ(planted.size(), 3u);
   r = run_cli("register " + d / "sub-001/surf/lh.white" + " " + d / "base/surf/lh.white" + " --labels-src " +
-              d / "sub-001/label/lh.aparc.annot" + " --labels-tgt " + d / "base/label/lh.aparc.annot" + " -o " + d / "reg");
+              d / "sub-001/label/lh.aparc.annot" + " --labels-tgt " + d / "base/label/lh.aparc.annot" +
+              " -o " + d / "reg");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("relaxed (merged into one constraint region"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("refine: contract"), std::string::npos) << "a progress line without a terminal";
@@ -32,10 +37,12 @@ TEST(CliRefine, SynthNonLocalDifferencesRegisterWithWhatWasRelaxed) {
   EXPECT_TRUE(j["refinement"]["consistent"].get<bool>());
   EXPECT_FALSE(j["refinement"]["merged_regions"].empty());
   EXPECT_LE(j["refinement"]["attempts"].get<int>(), j["refinement"]["max_attempts"].get<int>());
-  // Dice on every original label of the source, merged or not: the split region's two labels are scored apart.
+  // Dice on every original label of the source, merged or not: the split region's two labels are scored
+  // apart.
   for (const json& p : planted) {
     if (p["kind"] != "split") continue;
-    for (const json& n : p["regions"]) EXPECT_TRUE(j["dice"]["per_region"].contains(n.get<std::string>())) << n;
+    for (const json& n : p["regions"])
+      EXPECT_TRUE(j["dice"]["per_region"].contains(n.get<std::string>())) << n;
   }
   // The local-only refinement refuses the same pair, saying what it tried and the bound.
   r = run_cli("register " + d / "sub-001/surf/lh.white" + " " + d / "base/surf/lh.white" + " --labels-src " +
@@ -76,30 +83,34 @@ TEST(CliRefine, LabelMapMatchesRenamedRegionsAndNoSharedNameIsRefused) {
 TEST(CliRefine, RealGlasserFsaverage5OntoFsLRRegistersWithoutFlips) {
   GCMAP_DATA_OR_SKIP(root);
   TempDir d;
-  const std::string pair = "register " + root + "/fsaverage5/surf/lh.white " + root + "/fsLR-32k/surfaces/fsLR-32k.L.surf.gii";
-  const std::string dk = root + "/fsaverage5/label/lh.aparc_mics.annot", dk_lr = root + "/fsLR-32k/parcellations/aparc-aseg_conte69_lh.label.gii";
-  const auto r = run_cli(pair + " --labels-src " + root + "/fsaverage5/label/lh.glasser-360_mics.annot --labels-tgt " + root +
-                         "/fsLR-32k/parcellations/glasser-360_conte69_lh.label.gii --score-src " + dk + " --score-tgt " +
-                         dk_lr + " --json -o " + d / "reg");
+  const std::string pair =
+      "register " + root + "/fsaverage5/surf/lh.white " + root + "/fsLR-32k/surfaces/fsLR-32k.L.surf.gii";
+  const std::string dk = root + "/fsaverage5/label/lh.aparc_mics.annot",
+                    dk_lr = root + "/fsLR-32k/parcellations/aparc-aseg_conte69_lh.label.gii";
+  const auto r =
+      run_cli(pair + " --labels-src " + root + "/fsaverage5/label/lh.glasser-360_mics.annot --labels-tgt " +
+              root + "/fsLR-32k/parcellations/glasser-360_conte69_lh.label.gii --score-src " + dk +
+              " --score-tgt " + dk_lr + " --json -o " + d / "reg");
   ASSERT_EQ(r.exit_code, 0) << r.output.substr(0, 2000);
   const json j = report(d, "reg");
   // Issue 16's figure: held-out DK Dice at least the DK-constrained registration's DK Dice minus 0.02.
-  const auto r_dk = run_cli(pair + " --labels-src " + dk + " --labels-tgt " + dk_lr + " --json -o " + d / "dk");
+  const auto r_dk =
+      run_cli(pair + " --labels-src " + dk + " --labels-tgt " + dk_lr + " --json -o " + d / "dk");
   ASSERT_EQ(r_dk.exit_code, 0) << r_dk.output.substr(0, 2000);
   const double dk_dice = report(d, "dk")["dice"]["overall"], held = j["held_out_dice"]["overall"];
   EXPECT_GE(held, dk_dice - 0.02) << "DK-constrained " << dk_dice;
   EXPECT_EQ(j["flipped_faces"], 0);
   EXPECT_EQ(j["label_matching"]["matched"], 180);
   EXPECT_TRUE(j["label_matching"]["only_source"].empty());
-  // V2 lies in a dorsal and a ventral half on both meshes (V1 between them at the pole): constrained part by part,
-  // after which every conflict is local and nothing is merged (with V2 whole: 4 merges of 10 regions).
+  // V2 lies in a dorsal and a ventral half on both meshes (V1 between them at the pole): constrained part by
+  // part, after which every conflict is local and nothing is merged (with V2 whole: 4 merges of 10 regions).
   const json& split = j["label_parts"]["split"];
   ASSERT_EQ(split.size(), 1u) << split;
   EXPECT_EQ(split[0]["label"], "V2");
   EXPECT_EQ(split[0]["parts"], 2);
-  // fsaverage5's 3a, DVT and V3 lie in two pieces each (46 + 36, 19 + 19, 72 + 28 vertices), fs_LR's in one: the
-  // piece kept is the one with fs_LR's neighbours — for 3a and DVT not the larger (DVT's beside POS1 and V2, 3a's
-  // beside 43 and OP4).
+  // fsaverage5's 3a, DVT and V3 lie in two pieces each (46 + 36, 19 + 19, 72 + 28 vertices), fs_LR's in one:
+  // the piece kept is the one with fs_LR's neighbours — for 3a and DVT not the larger (DVT's beside POS1 and
+  // V2, 3a's beside 43 and OP4).
   const json& kept = j["label_parts"]["kept"];
   ASSERT_EQ(kept.size(), 3u) << kept;
   for (const json& k : kept) {
@@ -111,10 +122,12 @@ TEST(CliRefine, RealGlasserFsaverage5OntoFsLRRegistersWithoutFlips) {
   }
   EXPECT_TRUE(j["refinement"]["merged_regions"].empty()) << j["refinement"]["merged_regions"];
   EXPECT_FALSE(j["dice"]["per_region"].contains("V2 (part 2)"));  // scored on the labels as given
-  // Every original label is scored (180 regions, the medial wall, the unlabelled), the merged ones among them.
+  // Every original label is scored (180 regions, the medial wall, the unlabelled), the merged ones among
+  // them.
   EXPECT_GE(j["dice"]["per_region"].size(), 180u);
   for (const json& m : j["refinement"]["merged_regions"])
-    for (const json& n : m["members"]) EXPECT_TRUE(j["dice"]["per_region"].contains(n.get<std::string>())) << n;
+    for (const json& n : m["members"])
+      EXPECT_TRUE(j["dice"]["per_region"].contains(n.get<std::string>())) << n;
 }
 
 TEST(CliRefine, RealSchaefer400Fsaverage5OntoFsLRRegistersWithoutFlips) {
@@ -139,7 +152,8 @@ TEST(CliRefine, GeneratedPairWith160RegionsSplitsAndLongContactsRegisters) {
   // Issue 22 §2: a generated pair with 160 regions, 2 splits, 2 long contacts and 2 flips (its true
   // correspondence known). Measured: 0 flips, Dice 0.958, mean distance to the truth 0.75 (max 10.1).
   TempDir d;
-  auto r = run_cli("synth -o " + d.path + " --vertices 30000 --regions 160 --subjects 1 --long-contacts 2 --splits 2 --flips 2");
+  auto r = run_cli("synth -o " + d.path +
+                   " --vertices 30000 --regions 160 --subjects 1 --long-contacts 2 --splits 2 --flips 2");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string s = d / "sub-001", b = d / "base";
   r = run_cli("register " + s + "/surf/lh.white " + b + "/surf/lh.white --labels-src " + s +
@@ -154,14 +168,17 @@ TEST(CliRefine, GeneratedPairWith160RegionsSplitsAndLongContactsRegisters) {
 }
 
 TEST(CliRefine, SetWithNonLocalDifferencesReachesOneGraphByMergingOnEverySurface) {
-  // Three surfaces, each subject with a long contact, a split and a missing region: the local passes alone cannot
-  // make one graph (--local-only refuses); the set fallback merges each conflict on every surface alike.
+  // Three surfaces, each subject with a long contact, a split and a missing region: the local passes alone
+  // cannot make one graph (--local-only refuses); the set fallback merges each conflict on every surface
+  // alike.
   TempDir d;
-  auto r = run_cli("synth -o " + d.path + " --vertices 5000 --regions 40 --subjects 2 --long-contacts 1 --splits 1 --missing 1");
+  auto r = run_cli("synth -o " + d.path +
+                   " --vertices 5000 --regions 40 --subjects 2 --long-contacts 1 --splits 1 --missing 1");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::string items;
   for (const char* s : {"base", "sub-001", "sub-002"})
-    items += " " + d / (std::string(s) + "/surf/lh.white") + " " + d / (std::string(s) + "/label/lh.aparc.annot");
+    items +=
+        " " + d / (std::string(s) + "/surf/lh.white") + " " + d / (std::string(s) + "/label/lh.aparc.annot");
   r = run_cli("refine" + items + " --local-only -o " + d / "local");
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("NOT consistent"), std::string::npos) << r.output;

@@ -1,5 +1,5 @@
-// Attribute formulas against analytic surfaces (sphere, cylinder, a slab), and the two mean-curvature estimators
-// against each other on real fsaverage5 data.
+// Attribute formulas against analytic surfaces (sphere, cylinder, a slab), and the two mean-curvature
+// estimators against each other on real fsaverage5 data.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -25,7 +25,8 @@ Mesh grid_surface(bool sphere, double r, int nu, int nv, double h = 0) {
       const double th = 2 * kPi * i / nu;
       if (sphere) {
         const double ph = 0.15 + (kPi - 0.3) * j / nv;  // away from the poles
-        m.V.row(j * nu + i) << r * std::sin(ph) * std::cos(th), r * std::sin(ph) * std::sin(th), r * std::cos(ph);
+        m.V.row(j * nu + i) << r * std::sin(ph) * std::cos(th), r * std::sin(ph) * std::sin(th),
+            r * std::cos(ph);
       } else {
         m.V.row(j * nu + i) << r * std::cos(th), r * std::sin(th), h * j / nv;
       }
@@ -34,9 +35,12 @@ Mesh grid_surface(bool sphere, double r, int nu, int nv, double h = 0) {
   int f = 0;
   for (int j = 0; j < nv; ++j)
     for (int i = 0; i < nu; ++i) {
-      const int a = j * nu + i, b = j * nu + (i + 1) % nu, c = (j + 1) * nu + i, d = (j + 1) * nu + (i + 1) % nu;
-      if (sphere) m.F.row(f++) << a, c, b, m.F.row(f++) << b, c, d;  // z decreases with j: flip for outward
-      else m.F.row(f++) << a, b, c, m.F.row(f++) << b, d, c;
+      const int a = j * nu + i, b = j * nu + (i + 1) % nu, c = (j + 1) * nu + i,
+                d = (j + 1) * nu + (i + 1) % nu;
+      if (sphere)
+        m.F.row(f++) << a, c, b, m.F.row(f++) << b, c, d;  // z decreases with j: flip for outward
+      else
+        m.F.row(f++) << a, b, c, m.F.row(f++) << b, d, c;
     }
   return m;
 }
@@ -126,7 +130,9 @@ TEST(Attributes, SubjectAttributesFillWhatTheyCan) {
   const auto& names = cohort_attribute_names();
   ASSERT_EQ(a.cols() + 1, static_cast<long>(names.size()));
   EXPECT_EQ(names.back(), "region");
-  auto col = [&](const std::string& n) { return static_cast<int>(std::find(names.begin(), names.end(), n) - names.begin()); };
+  auto col = [&](const std::string& n) {
+    return static_cast<int>(std::find(names.begin(), names.end(), n) - names.begin());
+  };
   EXPECT_TRUE(std::isnan(a(50, col("thickness"))));  // no pial, no file
   EXPECT_TRUE(std::isnan(a(50, col("sulc"))));
   s.pial = m;

@@ -29,7 +29,8 @@ using namespace gcmap::learn;
 namespace {
 
 // n subjects (half patients), p features of which the first `informative` are shifted by d in patients.
-void planted(int n, int p, int informative, double d, std::uint64_t seed, Eigen::MatrixXd& X, Eigen::VectorXi& y) {
+void planted(int n, int p, int informative, double d, std::uint64_t seed, Eigen::MatrixXd& X,
+             Eigen::VectorXi& y) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> N(0, 1);
   X.resize(n, p);
@@ -123,7 +124,8 @@ TEST(LearnValidate, GridSearchRepeatsAndPermutationTest) {
   o.grid.clear();
   const PermutationResult p = permutation_test(X, y, s, o, 99, 3);
   EXPECT_LE(p.p_balanced_accuracy, 0.02);
-  // Null data: p ≤ 0.05 should happen in about 5% of data sets; in 20 of them, at most 4 (binomial tail 1.6%).
+  // Null data: p ≤ 0.05 should happen in about 5% of data sets; in 20 of them, at most 4 (binomial
+  // tail 1.6%).
   int small = 0;
   double sum_p = 0;
   for (int d = 0; d < 20; ++d) {
@@ -170,11 +172,13 @@ TEST(LearnSelect, SelectorsFindThePlantedFeatures) {
     for (int f : r.features) hits += f < 3;
     EXPECT_GE(hits, 2) << selector_name(m);
     if (m == Selector::Forward) {
-      // The wrapper overfits its leave-one-out criterion with extra columns, but it takes the planted ones first.
+      // The wrapper overfits its leave-one-out criterion with extra columns, but it takes the planted ones
+      // first.
       ASSERT_GE(r.order.size(), 3u);
       for (int i = 0; i < 3; ++i) EXPECT_LT(r.order[static_cast<size_t>(i)], 3) << "step " << i;
     } else {
-      EXPECT_GE(2.0 * hits, static_cast<double>(r.features.size())) << selector_name(m) << ": precision below 1/2";
+      EXPECT_GE(2.0 * hits, static_cast<double>(r.features.size()))
+          << selector_name(m) << ": precision below 1/2";
     }
   }
 }
@@ -224,9 +228,9 @@ TEST(LearnGroupStats, TfceOfAChainMatchesTheSum) {
 
 TEST(LearnGroupStats, NullCohortsKeepTheFamilyWiseRateAndPlantedRegionsComeOut) {
   // 100 null cohorts of 20 subjects on a 10×10 grid (121 vertices), spatially smooth noise, an age covariate;
-  // 99 Freedman-Lane permutations each (smallest p = 0.01). Under the null, a cohort is a family-wise false positive
-  // when any vertex has p ≤ 0.05; the exact permutation test gives rate ≤ 5% in expectation, and 100 cohorts then
-  // give ≤ 10 false positives with probability 0.989 (binomial), the bound asserted.
+  // 99 Freedman-Lane permutations each (smallest p = 0.01). Under the null, a cohort is a family-wise false
+  // positive when any vertex has p ≤ 0.05; the exact permutation test gives rate ≤ 5% in expectation, and 100
+  // cohorts then give ≤ 10 false positives with probability 0.989 (binomial), the bound asserted.
   const Mesh grid = test::planar_grid(10);
   const auto edges = mesh_edges(grid.F, grid.num_vertices());
   const int S = 20, V = grid.num_vertices();
@@ -323,7 +327,8 @@ TEST(LearnStore, RoundTripFeaturesAndBadInput) {
   const Usable u = usable_subjects(r);
   ASSERT_EQ(u.rows, (std::vector<int>{1, 2}));
   EXPECT_EQ(u.y(1), 1);
-  // Type 2 against the template row: thickness Σ (2 − 3)² over region alpha's 8 vertices for s2; region: 1 mismatch.
+  // Type 2 against the template row: thickness Σ (2 − 3)² over region alpha's 8 vertices for s2; region: 1
+  // mismatch.
   const FeatureSet t2 = type2_features(r, u.rows, {"thickness", "region"});
   ASSERT_EQ(t2.names.size(), 4u);
   EXPECT_EQ(t2.names[0], "alpha:thickness");
@@ -368,20 +373,24 @@ TEST(LearnCli, ClassifyAndStatsWriteTablesAndPictures) {
   test::TempDir dir;
   const CohortStore c = test::two_region_store();  // planted on the left half
   write_cohort_store(dir / "cohort.h5", c);
-  auto r = test::run_cli("cohort stats " + (dir / "cohort.h5") + " --covariates age --permutations 50 --out " + (dir / "st"));
+  auto r = test::run_cli("cohort stats " + (dir / "cohort.h5") +
+                         " --covariates age --permutations 50 --out " + (dir / "st"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* f : {"stats.csv", "stats.json", "map_d.png", "map_t.png", "map_tfce.png"})
     EXPECT_TRUE(std::filesystem::exists(dir / (std::string("st/") + f))) << f;
   EXPECT_NE(r.output.find("TFCE"), std::string::npos);
-  r = test::run_cli("cohort classify " + (dir / "cohort.h5") + " --features means --classifiers knn,svm-linear --folds 4 --knn-k 3 "
-                    "--select none,cfs --permutations 20 --json --out " + (dir / "cl"));
+  r = test::run_cli("cohort classify " + (dir / "cohort.h5") +
+                    " --features means --classifiers knn,svm-linear --folds 4 --knn-k 3 "
+                    "--select none,cfs --permutations 20 --json --out " +
+                    (dir / "cl"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("\"auc\""), std::string::npos);
   EXPECT_NE(r.output.find("all-subjects"), std::string::npos);
   for (const char* f : {"classify.csv", "classify.json", "roc.png", "roc.svg"})
     EXPECT_TRUE(std::filesystem::exists(dir / (std::string("cl/") + f))) << f;
-  // The nested CFS selection finds the planted region in every outer fold; where the template can be mapped the
-  // selected regions are drawn on it (this two-region grid cannot: not 3-connected, so no picture is promised).
+  // The nested CFS selection finds the planted region in every outer fold; where the template can be mapped
+  // the selected regions are drawn on it (this two-region grid cannot: not 3-connected, so no picture is
+  // promised).
   {
     const auto doc = nlohmann::json::parse(test::read_text(dir / "cl/classify.json"));
     bool seen = false;
@@ -389,7 +398,8 @@ TEST(LearnCli, ClassifyAndStatsWriteTablesAndPictures) {
       if (row["selection"] != "cfs" || row["protocol"] != "nested" || row["classifier"] != "knn") continue;
       seen = true;
       ASSERT_FALSE(row["selected_most_often"].empty());
-      EXPECT_EQ(row["selected_most_often"][0]["feature"].get<std::string>().rfind("left:", 0), 0u) << row["selected_most_often"];
+      EXPECT_EQ(row["selected_most_often"][0]["feature"].get<std::string>().rfind("left:", 0), 0u)
+          << row["selected_most_often"];
       EXPECT_EQ(row["selected_most_often"][0]["folds_selected"], 4);
       if (row.contains("selected_picture")) {
         EXPECT_TRUE(std::filesystem::exists(row["selected_picture"].get<std::string>()));
@@ -414,7 +424,7 @@ namespace {
 // noise; patients thinner by `thin` mm in region 0. Half patients; the groups spelled `control` / `patient`
 // unless given.
 CohortStore strip_cohort(int n, double thin, std::uint64_t seed, int regions = 3,
-                        const std::string& control = "control", const std::string& patient = "patient") {
+                         const std::string& control = "control", const std::string& patient = "patient") {
   CohortStore c;
   const int V = 10 * regions;
   c.template_mesh.V = Eigen::MatrixXd::Zero(V, 3);

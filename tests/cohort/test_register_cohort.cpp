@@ -39,12 +39,14 @@ TEST(CohortRegister, SubjectRowIsTheSameWithOneOrTwoThreads) {
     for (int i = 0; i < one.data.rows(); ++i)
       for (int j = 0; j < one.data.cols(); ++j) {
         const float a = one.data(i, j), b = two.data(i, j);
-        ASSERT_TRUE((std::isnan(a) && std::isnan(b)) || a == b) << s.id << " vertex " << i << " attribute " << j;
+        ASSERT_TRUE((std::isnan(a) && std::isnan(b)) || a == b)
+            << s.id << " vertex " << i << " attribute " << j;
         finite += std::isfinite(a);
       }
     EXPECT_GT(finite, one.data.size() / 2) << s.id;  // most of the row is carried, not NaN
     EXPECT_EQ(one.hash, two.hash);
-    for (int k : {0, 1, 2, 4})  // flipped faces, Dice, refinement steps, distance to the truth (not the seconds)
+    for (int k :
+         {0, 1, 2, 4})  // flipped faces, Dice, refinement steps, distance to the truth (not the seconds)
       EXPECT_TRUE(one.diagnostics[k] == two.diagnostics[k]) << s.id << " diagnostic " << k;
     EXPECT_GT(one.diagnostics[1], 0.85) << s.id;  // Dice
     EXPECT_TRUE(std::isfinite(one.diagnostics[4])) << s.id;
@@ -73,9 +75,11 @@ TEST(CohortRegister, SubjectsGrownFromFsaverage5RegisterNearTheirTruth) {
   for (const StudySubject& s : study.subjects) {
     const SubjectResult r = register_subject(t, s, o, d / "out");
     EXPECT_GT(r.diagnostics[1], 0.9) << s.id;  // Dice of the DK labels carried back
-    EXPECT_LT(r.diagnostics[4], 3.0) << s.id;  // mean distance to the true image, mm (fsaverage5 edges are 3 mm)
+    EXPECT_LT(r.diagnostics[4], 3.0)
+        << s.id;  // mean distance to the true image, mm (fsaverage5 edges are 3 mm)
   }
-  // The planted region is thinner in the patient (sub-002) than in the control, on the same template vertices.
+  // The planted region is thinner in the patient (sub-002) than in the control, on the same template
+  // vertices.
   const SubjectResult c = read_subject_result(subject_result_path(d / "out", "sub-001"));
   const SubjectResult p = read_subject_result(subject_result_path(d / "out", "sub-002"));
   const LabelEntry* pre = t.labels.table.find("precentral");
@@ -99,26 +103,30 @@ TEST(CohortRegister, GiftiAndPlySubjectFoldersAreFound) {
   std::vector<std::vector<double>> diagnostics;
   for (const std::string fmt : {"freesurfer", "gifti", "ply"}) {
     const std::string study = d / fmt, out = d / (fmt + "-out");
-    ASSERT_EQ(gcmap::test::run_cli("synth -o " + study + " --vertices 3000 --subjects 1 --format " + fmt).exit_code, 0);
+    ASSERT_EQ(
+        gcmap::test::run_cli("synth -o " + study + " --vertices 3000 --subjects 1 --format " + fmt).exit_code,
+        0);
     // PLY and CSV carry no label names: the medial wall is named by its id.
-    const CliResult r = gcmap::test::run_cli("cohort register " + study + " --subjects sub-001 --template base -o " + out +
-                                             " --no-gifti" + (fmt == "ply" ? " --cut 0" : ""));
+    const CliResult r =
+        gcmap::test::run_cli("cohort register " + study + " --subjects sub-001 --template base -o " + out +
+                             " --no-gifti" + (fmt == "ply" ? " --cut 0" : ""));
     ASSERT_EQ(r.exit_code, 0) << fmt << ": " << r.output;
     diagnostics.push_back(read_subject_result(subject_result_path(out, "sub-001")).diagnostics);
   }
   for (int k : {0, 1, 2, 4}) {
     EXPECT_EQ(diagnostics[1][k], diagnostics[0][k]) << "gifti, diagnostic " << k;
-    EXPECT_NEAR(diagnostics[2][k], diagnostics[0][k], 1e-4) << "ply (its own float rounding), diagnostic " << k;
+    EXPECT_NEAR(diagnostics[2][k], diagnostics[0][k], 1e-4)
+        << "ply (its own float rounding), diagnostic " << k;
   }
   EXPECT_GT(diagnostics[0][1], 0.85);
 }
 
 namespace {
 
-// Registers the study's one subject as the cohort does and as 'gcmap register TEMPLATE SUBJECT' does, and expects the
-// same correspondence, exactly. Returns the subject's result and the CLI's report.
+// Registers the study's one subject as the cohort does and as 'gcmap register TEMPLATE SUBJECT' does, and
+// expects the same correspondence, exactly. Returns the subject's result and the CLI's report.
 std::pair<SubjectResult, nlohmann::json> expect_cohort_subject_equals_register(const std::string& study_dir,
-                                                                                const std::string& work) {
+                                                                               const std::string& work) {
   const Study study = load_study(study_dir);
   EXPECT_EQ(study.subjects.size(), 1u);
   CohortRegisterOptions o;
@@ -127,11 +135,12 @@ std::pair<SubjectResult, nlohmann::json> expect_cohort_subject_equals_register(c
   const StudySubject& s = study.subjects.at(0);
   SubjectResult r = register_subject(t, s, o, work + "/out");
   const auto& tf = study.template_subject.files;
-  const CliResult cli = gcmap::test::run_cli("register " + tf.at("white") + " " + s.files.at("white") + " --labels-src " +
-                                             tf.at("labels") + " --labels-tgt " + s.files.at("labels") + " --json -o " +
-                                             work + "/pair");
+  const CliResult cli = gcmap::test::run_cli("register " + tf.at("white") + " " + s.files.at("white") +
+                                             " --labels-src " + tf.at("labels") + " --labels-tgt " +
+                                             s.files.at("labels") + " --json -o " + work + "/pair");
   EXPECT_EQ(cli.exit_code, 0) << cli.output.substr(0, 2000);
-  const Correspondence a = io::read_correspondence(work + "/out/subjects/" + s.id + "/correspondence.gcmcorr");
+  const Correspondence a =
+      io::read_correspondence(work + "/out/subjects/" + s.id + "/correspondence.gcmcorr");
   const Correspondence b = io::read_correspondence(work + "/pair/correspondence.gcmcorr");
   EXPECT_EQ(a.source_vertices, b.source_vertices);
   EXPECT_EQ(a.target_vertices, b.target_vertices);
@@ -142,9 +151,9 @@ std::pair<SubjectResult, nlohmann::json> expect_cohort_subject_equals_register(c
 
 }  // namespace
 
-// A cohort subject is registered by the pipeline of 'gcmap register' (register_pair), from the template prepared
-// once: its correspondence is the one 'gcmap register TEMPLATE SUBJECT' writes, exactly (refinement and the
-// relaxation of both sides included).
+// A cohort subject is registered by the pipeline of 'gcmap register' (register_pair), from the template
+// prepared once: its correspondence is the one 'gcmap register TEMPLATE SUBJECT' writes, exactly (refinement
+// and the relaxation of both sides included).
 TEST(CohortRegister, SubjectCorrespondenceIsTheOneGcmapRegisterWrites) {
   TempDir d;
   SynthOptions base;
@@ -157,8 +166,9 @@ TEST(CohortRegister, SubjectCorrespondenceIsTheOneGcmapRegisterWrites) {
   EXPECT_GT(r.diagnostics[2], 0) << "refinement ran";
 }
 
-// The same with subjects grown from fsaverage5 and its Glasser-360 labels, where V2, V3, 3a and DVT lie in two parts on
-// both surfaces: the cohort finds the parts per pair as 'gcmap register' does (the template prepared again for it).
+// The same with subjects grown from fsaverage5 and its Glasser-360 labels, where V2, V3, 3a and DVT lie in
+// two parts on both surfaces: the cohort finds the parts per pair as 'gcmap register' does (the template
+// prepared again for it).
 TEST(CohortRegister, LabelsInPartsAreConstrainedAsGcmapRegisterDoes) {
   GCMAP_DATA_OR_SKIP(root);
   TempDir d;

@@ -1,6 +1,7 @@
-// learn::run_classification called directly (issue 26 item 1: the pipeline is the library's, the CLI only parses and
-// writes): a strong planted effect is found and a null is not, the options' own checks name the option, the store
-// path selects the planted region, and the report the library builds is byte for byte the one the CLI writes.
+// learn::run_classification called directly (issue 26 item 1: the pipeline is the library's, the CLI only
+// parses and writes): a strong planted effect is found and a null is not, the options' own checks name the
+// option, the store path selects the planted region, and the report the library builds is byte for byte the
+// one the CLI writes.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -140,9 +141,11 @@ TEST(RunClassification, NestedSelectionOnAStoreMarksThePlantedRegion) {
 TEST(RunClassification, TheReportIsTheOneTheCliWrites) {
   test::TempDir dir;
   const std::string t = planted_table(dir / "t.csv", 40, 8, 3, 1.5, 2);
-  const auto cli = test::run_cli("cohort classify --table " + t +
-                                 " --classifiers knn,rf --folds 4,5 --select none,forward --permutations 3 --curve 2"
-                                 " --predictions " + (dir / "pred.csv") + " -o " + (dir / "out"));
+  const auto cli =
+      test::run_cli("cohort classify --table " + t +
+                    " --classifiers knn,rf --folds 4,5 --select none,forward --permutations 3 --curve 2"
+                    " --predictions " +
+                    (dir / "pred.csv") + " -o " + (dir / "out"));
   ASSERT_EQ(cli.exit_code, 0) << cli.output;
   ClassificationOptions o = table_options(t);
   o.methods = {Method::Knn, Method::RandomForest};
@@ -154,7 +157,8 @@ TEST(RunClassification, TheReportIsTheOneTheCliWrites) {
   const ClassificationResult r = run_classification(o);
   EXPECT_EQ(classification_csv(r), test::read_text(dir / "out/classify.csv"));
   EXPECT_EQ(predictions_csv(r), test::read_text(dir / "pred.csv"));
-  nlohmann::json mine = classification_json(r), written = nlohmann::json::parse(test::read_text(dir / "out/classify.json"));
+  nlohmann::json mine = classification_json(r),
+                 written = nlohmann::json::parse(test::read_text(dir / "out/classify.json"));
   ASSERT_TRUE(written["seconds"]["total"].is_number());
   mine.erase("seconds");
   written.erase("seconds");

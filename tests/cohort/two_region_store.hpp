@@ -1,5 +1,6 @@
-// A small cohort store for the learning tests: a 6×6 grid, 16 subjects (odd ones patients), thickness lowered by 0.4
-// in patients on the left half (region 1, "left"; "right" is region 2), a "region" attribute, age as a covariate.
+// A small cohort store for the learning tests: a 6×6 grid, 16 subjects (odd ones patients), thickness lowered
+// by 0.4 in patients on the left half (region 1, "left"; "right" is region 2), a "region" attribute, age as a
+// covariate.
 #pragma once
 
 #include <random>
@@ -29,7 +30,8 @@ inline CohortStore two_region_store() {
     c.groups.push_back(s % 2 ? "patient" : "control");
     c.covariates["age"][s] = 40 + s;
     for (int v = 0; v < V; ++v) {
-      c.data[0](s, v) = static_cast<float>(2.5 + 0.2 * N(rng) - (s % 2 && c.template_labels.ids(v) == 1 ? 0.4 : 0.0));
+      c.data[0](s, v) =
+          static_cast<float>(2.5 + 0.2 * N(rng) - (s % 2 && c.template_labels.ids(v) == 1 ? 0.4 : 0.0));
       c.data[1](s, v) = static_cast<float>(c.template_labels.ids(v));
     }
   }

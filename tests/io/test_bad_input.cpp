@@ -1,4 +1,5 @@
-// A corpus of malformed files: each must give one clear IoError/InvalidInputError/TopologyError naming the file.
+// A corpus of malformed files: each must give one clear IoError/InvalidInputError/TopologyError naming the
+// file.
 #include <gtest/gtest.h>
 
 #include <limits>
@@ -25,13 +26,13 @@ Mesh tri_mesh() {
 
 using gcmap::test::error_of;
 
-#define EXPECT_ERROR_MENTIONS(call, file, word)                                      \
-  do {                                                                               \
-    const std::string msg_ = error_of([&] { (void)(call); });                        \
-    EXPECT_FALSE(msg_.empty()) << "no error from " #call;                            \
-    EXPECT_NE(msg_.find(file), std::string::npos) << "message lacks the file: " << msg_; \
+#define EXPECT_ERROR_MENTIONS(call, file, word)                                                  \
+  do {                                                                                           \
+    const std::string msg_ = error_of([&] { (void)(call); });                                    \
+    EXPECT_FALSE(msg_.empty()) << "no error from " #call;                                        \
+    EXPECT_NE(msg_.find(file), std::string::npos) << "message lacks the file: " << msg_;         \
     EXPECT_NE(msg_.find(word), std::string::npos) << "message lacks '" << word << "': " << msg_; \
-    EXPECT_EQ(msg_.find('\n'), std::string::npos) << "message is not one line: " << msg_; \
+    EXPECT_EQ(msg_.find('\n'), std::string::npos) << "message is not one line: " << msg_;        \
   } while (0)
 
 }  // namespace
@@ -60,7 +61,8 @@ TEST(BadInput, TruncatedFiles) {
   EXPECT_ERROR_MENTIONS(io::read_surface(d / "t.ply"), "t.ply", "truncated");
   test::write_text(d / "t.gii", "<?xml version=\"1.0\"?><GIFTI><DataArray");
   EXPECT_ERROR_MENTIONS(io::read_surface(d / "t.gii"), "t.gii", "GIfTI");
-  // Regression (found by fuzzing): a Data element cut into the next DataArray crashed gifticlib's streaming parser.
+  // Regression (found by fuzzing): a Data element cut into the next DataArray crashed gifticlib's streaming
+  // parser.
   io::write_surface(d / "ok.surf.gii", tri_mesh());
   std::string gii = test::read_text(d / "ok.surf.gii");
   const size_t cut_at = gii.find("</Data>");
@@ -68,8 +70,8 @@ TEST(BadInput, TruncatedFiles) {
   gii = gii.substr(0, cut_at - 4) + gii.substr(gii.find("<DataArray", cut_at) + 2);
   test::write_text(d / "spliced.gii", gii);
   EXPECT_ERROR_MENTIONS(io::read_surface(d / "spliced.gii"), "spliced.gii", "malformed XML");
-  // Regression (found by fuzzing): text after a label's CDATA crashed gifticlib; compressed data shorter than its
-  // dimensions must be refused before use.
+  // Regression (found by fuzzing): text after a label's CDATA crashed gifticlib; compressed data shorter than
+  // its dimensions must be refused before use.
   Labels gl;
   gl.ids = Eigen::VectorXi::Zero(4);
   gl.table.entries = {{0, "unknown", 1, 2, 3, 255}};
@@ -120,8 +122,9 @@ TEST(BadInput, HeaderCountsLargerThanTheFile) {
   EXPECT_ERROR_MENTIONS(io::read_labels(d / "h.annot"), "h.annot", "header says");
   test::write_text(d / "h.off", "OFF\n2000000000 1 0\n0 0 0\n");
   EXPECT_ERROR_MENTIONS(io::read_surface(d / "h.off"), "h.off", "exceed");
-  test::write_text(d / "h.ply", "ply\nformat ascii 1.0\nelement vertex 99999999999\nproperty float x\nproperty float y\n"
-                                "property float z\nend_header\n0 0 0\n");
+  test::write_text(d / "h.ply",
+                   "ply\nformat ascii 1.0\nelement vertex 99999999999\nproperty float x\nproperty float y\n"
+                   "property float z\nend_header\n0 0 0\n");
   EXPECT_ERROR_MENTIONS(io::read_surface(d / "h.ply"), "h.ply", "more than the file holds");
   test::write_text(d / "h.label", "#!ascii\n100000000\n1 0 0 0 0\n");
   EXPECT_ERROR_MENTIONS(io::read_freesurfer_label(d / "h.label"), "h.label", "more than the file can hold");
@@ -133,14 +136,16 @@ TEST(BadInput, IndicesOutOfRange) {
   EXPECT_ERROR_MENTIONS(io::read_surface(d / "m.obj"), "m.obj", "out of range");
   test::write_text(d / "m.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n");
   EXPECT_ERROR_MENTIONS(io::read_surface(d / "m.off"), "m.off", "face 0");
-  test::write_text(d / "m.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-                                "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
-                                "0 0 0\n1 0 0\n0 1 0\n3 0 1 -1\n");
+  test::write_text(d / "m.ply",
+                   "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                   "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                   "0 0 0\n1 0 0\n0 1 0\n3 0 1 -1\n");
   EXPECT_ERROR_MENTIONS(io::read_surface(d / "m.ply"), "m.ply", "face 0");
   // Regression (found by fuzzing): a huge float index must not overflow while the error is formatted.
-  test::write_text(d / "big.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-                                  "property float z\nelement face 1\nproperty list uchar float vertex_indices\nend_header\n"
-                                  "0 0 0\n1 0 0\n0 1 0\n3 0 1 3e26\n");
+  test::write_text(d / "big.ply",
+                   "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                   "property float z\nelement face 1\nproperty list uchar float vertex_indices\nend_header\n"
+                   "0 0 0\n1 0 0\n0 1 0\n3 0 1 3e26\n");
   EXPECT_ERROR_MENTIONS(io::read_surface(d / "big.ply"), "big.ply", "3e+26");
   Mesh m = tri_mesh();
   m.F(3, 2) = 4;

@@ -1,6 +1,7 @@
-// Faults a user meets (issue 15): write errors under a file-size limit, special files as input or output, gzip bombs,
-// huge GIfTI dimensions, kills mid-run. Write failures use RLIMIT_FSIZE in a forked child (SIGXFSZ ignored: the write
-// fails with EFBIG, as on a full disk); kills use a child process and a signal. No tmpfs.
+// Faults a user meets (issue 15): write errors under a file-size limit, special files as input or output,
+// gzip bombs, huge GIfTI dimensions, kills mid-run. Write failures use RLIMIT_FSIZE in a forked child
+// (SIGXFSZ ignored: the write fails with EFBIG, as on a full disk); kills use a child process and a signal.
+// No tmpfs.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -42,13 +43,16 @@ Labels some_labels(int n) {
   Labels l;
   l.ids.resize(n);
   for (int i = 0; i < n; ++i) l.ids[i] = (i * 7919) % 5;
-  for (int k = 0; k < 5; ++k) l.table.entries.push_back({k, "region & <" + std::to_string(k) + ">", 10, 20, 30, 255});
+  for (int k = 0; k < 5; ++k)
+    l.table.entries.push_back({k, "region & <" + std::to_string(k) + ">", 10, 20, 30, 255});
   return l;
 }
 
 using gcmap::test::error_of;
 
-int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+int lines(const std::string& s) {
+  return static_cast<int>(std::count(s.begin(), s.end(), '\n'));
+}
 
 std::string gzip_bytes(const std::string& raw) {
   z_stream zs{};
@@ -91,10 +95,10 @@ TEST(Faults, EveryWriterFailsCleanlyUnderAFileSizeLimit) {
     const std::string path = d / c.name;
     const int rc = test::in_child_with_fsize_limit(512, [&] {
       const std::string msg = error_of([&] { c.write(path); });
-      if (msg.empty()) return 1;                                       // no error
-      if (msg.find(path) == std::string::npos) return 2;               // does not name the file
-      if (msg.find("File too large") == std::string::npos) return 3;   // lost the reason
-      if (msg.find(".tmp") != std::string::npos) return 4;             // names the hidden temporary
+      if (msg.empty()) return 1;                                      // no error
+      if (msg.find(path) == std::string::npos) return 2;              // does not name the file
+      if (msg.find("File too large") == std::string::npos) return 3;  // lost the reason
+      if (msg.find(".tmp") != std::string::npos) return 4;            // names the hidden temporary
       return 0;
     });
     EXPECT_EQ(rc, 0) << c.name;
@@ -135,12 +139,13 @@ TEST(Faults, GiftiWriterRoundTripsLabelsValuesAndSurfaces) {
   EXPECT_LT((io::read_values(d / "v.func.gii", m.num_vertices()) - m.V.col(2)).cwiseAbs().maxCoeff(), 1e-6);
 }
 
-// Item 7: the decompression limit stops inflating at the limit, and a stream that starts like no format is refused
-// after its first block.
+// Item 7: the decompression limit stops inflating at the limit, and a stream that starts like no format is
+// refused after its first block.
 TEST(Faults, GzipGuardStopsAtTheLimitAndChecksTheStart) {
   TempDir d;
-  // 64 MiB of zeros: refused after the first block, not inflated. With a 1 MiB limit, a reader that inflated first
-  // would report the limit; the format check on the start comes before it (no timing: that is for benchmarks).
+  // 64 MiB of zeros: refused after the first block, not inflated. With a 1 MiB limit, a reader that inflated
+  // first would report the limit; the format check on the start comes before it (no timing: that is for
+  // benchmarks).
   io::set_inflate_limit_for_testing(size_t(1) << 20);
   test::write_text(d / "bomb.white.gz", gzip_bytes(std::string(64 << 20, '\0')));
   const std::string msg = error_of([&] { (void)io::read_surface(d / "bomb.white.gz"); });
@@ -169,7 +174,8 @@ TEST(Faults, GzipWithTrailingZerosIsRead) {
   EXPECT_THROW((void)io::read_surface(d / "c.obj.gz"), IoError);
 }
 
-// Item 8: a FIFO or a device as input is refused at once (before: open() blocked forever / read until out of memory).
+// Item 8: a FIFO or a device as input is refused at once (before: open() blocked forever / read until out of
+// memory).
 TEST(Faults, NonRegularInputsAreRefused) {
   TempDir d;
   ASSERT_EQ(mkfifo((d / "fifo.white").c_str(), 0600), 0);
@@ -190,10 +196,12 @@ TEST(Faults, GiftiDimensionProductOverflow) {
   TempDir d;
   for (const char* dims : {"Dim0=\"2147483648\" Dim1=\"2147483648\"", "Dim0=\"2147483647\" Dim1=\"3\""}) {
     for (const char* enc : {"ASCII", "Base64Binary", "GZipBase64Binary"}) {
-      const std::string doc = std::string("<?xml version=\"1.0\"?><GIFTI Version=\"1.0\" NumberOfDataArrays=\"1\">"
-                                          "<DataArray Intent=\"NIFTI_INTENT_POINTSET\" DataType=\"NIFTI_TYPE_FLOAT32\" "
-                                          "ArrayIndexingOrder=\"RowMajorOrder\" Dimensionality=\"2\" ") +
-                              dims + " Encoding=\"" + enc + "\" Endian=\"LittleEndian\"><Data>AAAA</Data></DataArray></GIFTI>";
+      const std::string doc =
+          std::string(
+              "<?xml version=\"1.0\"?><GIFTI Version=\"1.0\" NumberOfDataArrays=\"1\">"
+              "<DataArray Intent=\"NIFTI_INTENT_POINTSET\" DataType=\"NIFTI_TYPE_FLOAT32\" "
+              "ArrayIndexingOrder=\"RowMajorOrder\" Dimensionality=\"2\" ") +
+          dims + " Encoding=\"" + enc + "\" Endian=\"LittleEndian\"><Data>AAAA</Data></DataArray></GIFTI>";
       test::write_text(d / "huge.surf.gii", doc);
       const std::string msg = error_of([&] { (void)io::read_surface(d / "huge.surf.gii"); });
       EXPECT_NE(msg.find("huge.surf.gii: data array 0"), std::string::npos) << enc << ": " << msg;
@@ -202,8 +210,8 @@ TEST(Faults, GiftiDimensionProductOverflow) {
   }
 }
 
-// Item 12: special output paths. A FIFO, a device or a folder is refused clearly (outputs are regular files written
-// atomically); a symbolic link to a regular file is written through.
+// Item 12: special output paths. A FIFO, a device or a folder is refused clearly (outputs are regular files
+// written atomically); a symbolic link to a regular file is written through.
 TEST(Faults, SpecialOutputPaths) {
   TempDir d;
   io::write_surface(d / "in.ply", bumpy_grid(4));
@@ -211,7 +219,7 @@ TEST(Faults, SpecialOutputPaths) {
   auto r = test::run_cli("convert " + (d / "in.ply") + " " + (d / "out.ply"));
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("out.ply: is not a regular file"), std::string::npos) << r.output;
-  struct stat st{};
+  struct stat st {};
   ASSERT_EQ(lstat((d / "out.ply").c_str(), &st), 0);
   EXPECT_TRUE(S_ISFIFO(st.st_mode));  // still the FIFO
   fs::create_symlink("/dev/stdout", d / "stdout.ply");
@@ -241,7 +249,8 @@ TEST(Faults, CommitKeepsTheSystemReason) {
   // The destination folder vanished: the reason is the system's, not "Success".
   const std::string msg = error_of([&] { io::commit_temp(tmp, d / "gone/x.csv"); });
   EXPECT_NE(msg.find("gone/x.csv: cannot move the finished file into place: No such file or directory"),
-            std::string::npos) << msg;
+            std::string::npos)
+      << msg;
   EXPECT_FALSE(fs::exists(tmp));
   // An existing folder under the final name is refused by name.
   const std::string tmp2 = io::temp_path_for(d / "y.csv");
@@ -252,8 +261,8 @@ TEST(Faults, CommitKeepsTheSystemReason) {
   EXPECT_FALSE(fs::exists(tmp2));
 }
 
-// Item 5: temporaries are removed when the run is stopped by SIGTERM, SIGINT or SIGXFSZ, and a later run removes
-// the stale temporaries of a run killed with SIGKILL.
+// Item 5: temporaries are removed when the run is stopped by SIGTERM, SIGINT or SIGXFSZ, and a later run
+// removes the stale temporaries of a run killed with SIGKILL.
 TEST(Faults, TemporariesAreCleanedOnSignalsAndByTheNextRun) {
   for (int sig : {SIGTERM, SIGINT, SIGXFSZ}) {
     TempDir d;
@@ -273,14 +282,16 @@ TEST(Faults, TemporariesAreCleanedOnSignalsAndByTheNextRun) {
       pause();
       _exit(0);
     }
-    for (int i = 0; i < 500 && !fs::exists(tmp_path + "/ready"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    for (int i = 0; i < 500 && !fs::exists(tmp_path + "/ready"); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
     kill(pid, sig);
     int status = 0;
     waitpid(pid, &status, 0);
     EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == sig) << sig;  // the signal is still reported
     std::vector<std::string> left;
     for (const auto& e : fs::directory_iterator(tmp_path)) left.push_back(e.path().filename().string());
-    EXPECT_EQ(left, std::vector<std::string>{"ready"}) << "signal " << sig << " left " << left.size() << " entries";
+    EXPECT_EQ(left, std::vector<std::string>{"ready"})
+        << "signal " << sig << " left " << left.size() << " entries";
   }
   // SIGKILL cannot be caught: the next write into the folder removes what the dead run left.
   TempDir d;
@@ -294,7 +305,8 @@ TEST(Faults, TemporariesAreCleanedOnSignalsAndByTheNextRun) {
     pause();
     _exit(0);
   }
-  for (int i = 0; i < 500 && !fs::exists(dir + "/ready"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  for (int i = 0; i < 500 && !fs::exists(dir + "/ready"); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   kill(pid, SIGKILL);
   test::wait_child(pid);
   EXPECT_EQ(d.entries().size(), 3u);
@@ -309,7 +321,8 @@ TEST(Faults, TemporariesAreCleanedOnSignalsAndByTheNextRun) {
   EXPECT_EQ(names, (std::vector<std::string>{".notes.tmp", "out.obj", "ready"}));
 }
 
-// ---- the command line: messages (item 11), smaller items (13) and runs as a set (item 4) ----------------------------
+// ---- the command line: messages (item 11), smaller items (13) and runs as a set (item 4)
+// ----------------------------
 
 namespace {
 // A small synthetic base and one subject (FreeSurfer layout) under d/s.
@@ -332,8 +345,9 @@ TEST(Faults, MessagesNameTheFileAndTheCause) {
   test::write_text(d / "nm.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv 0 0 -1\nf 1 2 3\nf 1 2 4\nf 1 2 5\n");
   test::write_text(d / "l5.csv", "1\n1\n1\n2\n2\n");
   for (const char* cmd : {"prepare", "map"}) {
-    const auto r = test::run_cli(std::string(cmd) + " " + (d / "nm.obj") + " --labels " + (d / "l5.csv") + " -o " +
-                                 (d / "o.ply") + (std::string(cmd) == "map" ? " --method uniform" : ""));
+    const auto r =
+        test::run_cli(std::string(cmd) + " " + (d / "nm.obj") + " --labels " + (d / "l5.csv") + " -o " +
+                      (d / "o.ply") + (std::string(cmd) == "map" ? " --method uniform" : ""));
     EXPECT_EQ(r.exit_code, 1) << r.output;
     EXPECT_NE(r.output.find("nm.obj: non-manifold edge"), std::string::npos) << r.output;
     EXPECT_EQ(lines(r.output), 1) << r.output;
@@ -363,7 +377,8 @@ TEST(Faults, SmallerItems) {
   small_pair(d);
   const std::string white = d / "s/base/surf/lh.white", annot = d / "s/base/label/lh.aparc.annot";
   // --min-region-faces that merges everything is an error, not a one-region disk.
-  auto r = test::run_cli("prepare " + white + " --labels " + annot + " --min-region-faces 100000000 -o " + (d / "p.ply"));
+  auto r = test::run_cli("prepare " + white + " --labels " + annot + " --min-region-faces 100000000 -o " +
+                         (d / "p.ply"));
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("--min-region-faces"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(d / "p.ply"));
@@ -380,9 +395,11 @@ TEST(Faults, SmallerItems) {
   l2.ids.resize(2 * m.num_vertices());
   l2.ids << l.ids, l.ids;
   io::write_labels(d / "two.annot", l2);
-  r = test::run_cli("map " + (d / "two.ply") + " --labels " + (d / "two.annot") + " --method uniform -o " + (d / "m.ply"));
+  r = test::run_cli("map " + (d / "two.ply") + " --labels " + (d / "two.annot") + " --method uniform -o " +
+                    (d / "m.ply"));
   EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("note: " + (d / "two.ply") + ": 2 connected components"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("note: " + (d / "two.ply") + ": 2 connected components"), std::string::npos)
+      << r.output;
   EXPECT_NE(r.output.find("as large or nearly"), std::string::npos) << r.output;
 }
 
@@ -393,13 +410,13 @@ TEST(Faults, FailedRunsLeaveNothing) {
   const std::string base = d / "s/base", sub = d / "s/sub-001";
   // A register that fails on a bad --truth (read after the registration) leaves no folder and no file.
   auto r = test::run_cli("register " + sub + "/surf/lh.white " + base + "/surf/lh.white --labels-src " + sub +
-                         "/label/lh.aparc.annot --labels-tgt " + base + "/label/lh.aparc.annot --truth " + (d / "none.csv") +
-                         " -o " + (d / "reg"));
+                         "/label/lh.aparc.annot --labels-tgt " + base + "/label/lh.aparc.annot --truth " +
+                         (d / "none.csv") + " -o " + (d / "reg"));
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_FALSE(fs::exists(d / "reg")) << "a failed register left its output folder";
   // map --figure with a format that cannot be written: refused before any work, nothing written.
-  r = test::run_cli("map " + base + "/surf/lh.white --labels " + base + "/label/lh.aparc.annot -o " + (d / "m.ply") +
-                    " --figure " + (d / "f.bmp"));
+  r = test::run_cli("map " + base + "/surf/lh.white --labels " + base + "/label/lh.aparc.annot -o " +
+                    (d / "m.ply") + " --figure " + (d / "f.bmp"));
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("f.bmp"), std::string::npos) << r.output;
   for (const char* f : {"m.ply", "m.json", "m.png", "m.annot"}) EXPECT_FALSE(fs::exists(d / f)) << f;
@@ -414,11 +431,11 @@ TEST(Faults, TwoRunsIntoOneFolderDoNotMix) {
   for (int attempt = 0; attempt < 4; ++attempt) {
     const std::string out = d / ("out" + std::to_string(attempt));
     fs::create_directory(out);
-    const int p1 = test::start_cli("prepare " + (d / "a/base/surf/lh.white") + " --labels " + (d / "a/base/label/lh.aparc.annot") +
-                                   " -o " + out + "/disk.ply");
+    const int p1 = test::start_cli("prepare " + (d / "a/base/surf/lh.white") + " --labels " +
+                                   (d / "a/base/label/lh.aparc.annot") + " -o " + out + "/disk.ply");
     std::this_thread::sleep_for(std::chrono::milliseconds(10 * attempt));
-    const int p2 = test::start_cli("prepare " + (d / "b/base/surf/lh.white") + " --labels " + (d / "b/base/label/lh.aparc.annot") +
-                                   " -o " + out + "/disk.ply");
+    const int p2 = test::start_cli("prepare " + (d / "b/base/surf/lh.white") + " --labels " +
+                                   (d / "b/base/label/lh.aparc.annot") + " -o " + out + "/disk.ply");
     const int s1 = test::wait_child(p1), s2 = test::wait_child(p2);
     ASSERT_TRUE(WIFEXITED(s1) && WEXITSTATUS(s1) == 0 && WIFEXITED(s2) && WEXITSTATUS(s2) == 0);
     // Whichever run came last, the four files are its own: they agree on the vertex count.
@@ -428,7 +445,8 @@ TEST(Faults, TwoRunsIntoOneFolderDoNotMix) {
     EXPECT_EQ(report["output"]["vertices"].get<int>(), nv) << attempt;
     // vertex_map.csv: one row per non-zero weight of the prolongation, every prepared vertex listed.
     const auto rows = io::parse_csv(test::read_text(out + "/disk.vertex_map.csv"), "map").columns[0];
-    EXPECT_EQ(rows.empty() ? 0 : static_cast<int>(*std::max_element(rows.begin(), rows.end())) + 1, nv) << attempt;
+    EXPECT_EQ(rows.empty() ? 0 : static_cast<int>(*std::max_element(rows.begin(), rows.end())) + 1, nv)
+        << attempt;
     EXPECT_TRUE(hidden_entries(out).empty());
   }
 }

@@ -29,7 +29,8 @@ Labels sample_labels() {
   Labels l;
   l.ids.resize(5);
   l.ids << 0, 1, 1, 7, -1;
-  l.table.entries = {{0, "unknown", 25, 5, 25, 255}, {1, "precentral", 60, 20, 220, 255}, {7, "insula", 255, 192, 32, 200}};
+  l.table.entries = {
+      {0, "unknown", 25, 5, 25, 255}, {1, "precentral", 60, 20, 220, 255}, {7, "insula", 255, 192, 32, 200}};
   return l;
 }
 
@@ -204,9 +205,9 @@ TEST(Formats, ObjPolygonsAndRelativeIndices) {
 }
 
 TEST(Formats, AtomicWriteLeavesNothingOnFailure) {
-  // The write fails after its temporary exists and has received data: a child process under a 200-byte file-size
-  // limit (EFBIG, as on a full disk) replaces an existing output. The old file must stay as it was and no temporary
-  // may be left next to it.
+  // The write fails after its temporary exists and has received data: a child process under a 200-byte
+  // file-size limit (EFBIG, as on a full disk) replaces an existing output. The old file must stay as it was
+  // and no temporary may be left next to it.
   TempDir d;
   io::write_surface(d / "ok.ply", sample_mesh());
   const std::string before = test::read_text(d / "ok.ply");
@@ -222,7 +223,8 @@ TEST(Formats, AtomicWriteLeavesNothingOnFailure) {
   });
   EXPECT_EQ(rc, 0) << "1: no error, 2: not a write error";
   const auto entries = d.entries();
-  ASSERT_EQ(entries.size(), 1u) << "temporary left behind: " << (entries.size() > 1 ? entries[1] : entries[0]);
+  ASSERT_EQ(entries.size(), 1u) << "temporary left behind: "
+                                << (entries.size() > 1 ? entries[1] : entries[0]);
   EXPECT_EQ(entries[0], "ok.ply");
   EXPECT_EQ(test::read_text(d / "ok.ply"), before);
   // A target folder that does not exist is an IoError too, before any temporary.

@@ -14,7 +14,9 @@ using namespace gcmap;
 namespace fs = std::filesystem;
 
 namespace {
-int used_labels(const Labels& l) { return static_cast<int>(std::set<int>(l.ids.data(), l.ids.data() + l.ids.size()).size()); }
+int used_labels(const Labels& l) {
+  return static_cast<int>(std::set<int>(l.ids.data(), l.ids.data() + l.ids.size()).size());
+}
 
 void expect_closed_genus0(const Mesh& m, const std::string& what) {
   Mesh c = m;
@@ -60,8 +62,9 @@ TEST(RealData, CurvAndAsciiLabel) {
 TEST(RealData, AllAnnotations) {
   GCMAP_DATA_OR_SKIP(root);
   const std::map<std::string, int> expected_used = {
-      {"lh.aparc_mics.annot", 36},         {"lh.aparc-a2009s_mics.annot", 75}, {"lh.economo_mics.annot", 44},
-      {"lh.glasser-360_mics.annot", 181},  {"lh.schaefer-100_mics.annot", 51}, {"lh.schaefer-200_mics.annot", 101},
+      {"lh.aparc_mics.annot", 36},         {"lh.aparc-a2009s_mics.annot", 75},
+      {"lh.economo_mics.annot", 44},       {"lh.glasser-360_mics.annot", 181},
+      {"lh.schaefer-100_mics.annot", 51},  {"lh.schaefer-200_mics.annot", 101},
       {"lh.schaefer-400_mics.annot", 201}, {"lh.vosdewael-100_mics.annot", 51}};
   int seen = 0;
   for (const auto& e : fs::directory_iterator(root + "/fsaverage5/label")) {
@@ -107,9 +110,10 @@ TEST(RealData, GiftiSurfacesAndLabels) {
     EXPECT_EQ(s.mesh.num_faces(), 64980) << e.path();
     expect_closed_genus0(s.mesh, e.path().string());
   }
-  const std::map<std::string, int> used = {{"aparc-a2009s_conte69_lh.label.gii", 76}, {"aparc-aseg_conte69_lh.label.gii", 36},
-                                           {"economo_conte69_lh.label.gii", 44},      {"glasser-360_conte69_lh.label.gii", 181},
-                                           {"schaefer-100_conte69_lh.label.gii", 51}, {"schaefer-400_conte69_lh.label.gii", 201}};
+  const std::map<std::string, int> used = {
+      {"aparc-a2009s_conte69_lh.label.gii", 76}, {"aparc-aseg_conte69_lh.label.gii", 36},
+      {"economo_conte69_lh.label.gii", 44},      {"glasser-360_conte69_lh.label.gii", 181},
+      {"schaefer-100_conte69_lh.label.gii", 51}, {"schaefer-400_conte69_lh.label.gii", 201}};
   int seen = 0;
   for (const auto& e : fs::directory_iterator(root + "/fsLR-32k/parcellations")) {
     const std::string n = e.path().filename().string();
@@ -120,7 +124,8 @@ TEST(RealData, GiftiSurfacesAndLabels) {
   }
   EXPECT_EQ(seen, 6);
   // Declared NIFTI_INTENT_NORMAL, float data, one table entry: still read as labels, unnamed ids completed.
-  const Labels destrieux = io::read_labels(root + "/fsLR-32k/parcellations/aparc-a2009s_conte69_lh.label.gii");
+  const Labels destrieux =
+      io::read_labels(root + "/fsLR-32k/parcellations/aparc-a2009s_conte69_lh.label.gii");
   EXPECT_EQ(destrieux.table.find(0)->name, "???");
   EXPECT_EQ(destrieux.table.entries.size(), 76u);
   // CSV twin of the same labels.

@@ -73,9 +73,10 @@ TEST(InjectiveSpread, CrowdedGridIsSpread) {
 }
 
 TEST(InjectiveSpread, AVertexCrushedOntoAFixedLineIsSpread) {
-  // A free vertex the region solve put on a straight fixed chain (a handle-cut scan's h): its faces against the
-  // chain are 1e-13 of the median, fat in 3D. The SLIM weights of those faces (~s⁻³, s ~ 1e-13) made the proxy
-  // system useless and every line search failed: the map was returned unchanged and the registration refused.
+  // A free vertex the region solve put on a straight fixed chain (a handle-cut scan's h): its faces against
+  // the chain are 1e-13 of the median, fat in 3D. The SLIM weights of those faces (~s⁻³, s ~ 1e-13) made the
+  // proxy system useless and every line search failed: the map was returned unchanged and the registration
+  // refused.
   const int n = 12;
   const Mesh m = test::planar_grid(n);
   Eigen::MatrixX2d uv = m.V.leftCols(2);
@@ -172,7 +173,8 @@ TEST(InjectiveSpread, ThinStripsAndProtrusionsStayAboveTheFloor) {
       MapOptions always;
       always.spread = MapSpread::Always;
       const SurfaceMap spread = map_labeled_surface(p.surface, method, always);
-      if (method == MapMethod::Intrinsic && nv >= 20000) EXPECT_LT(plain.map.checks.min_face_area_ratio, 1e-3) << what;
+      if (method == MapMethod::Intrinsic && nv >= 20000)
+        EXPECT_LT(plain.map.checks.min_face_area_ratio, 1e-3) << what;
       const AreaFigures a = area_figures(spread.surface.mesh, spread.map.uv);
       EXPECT_EQ(a.nonpositive, 0) << what;
       EXPECT_GT(a.min_over_median, kFaceAreaFloorOfMedian) << what;
@@ -180,8 +182,8 @@ TEST(InjectiveSpread, ThinStripsAndProtrusionsStayAboveTheFloor) {
       EXPECT_GE(a.min_over_median, plain.map.checks.min_face_area_ratio) << what;
       for (const RegionSpreadReport& r : spread.map.spread) {
         EXPECT_TRUE(r.valid) << what;
-        // A crowded region's smallest face grows; an uncrowded one may trade a little of it for less distortion
-        // elsewhere (the energy's optimum is not the max-min face), staying far above the floor.
+        // A crowded region's smallest face grows; an uncrowded one may trade a little of it for less
+        // distortion elsewhere (the energy's optimum is not the max-min face), staying far above the floor.
         if (r.min_area_over_median_before < 1e-3)
           EXPECT_GE(r.min_area_over_median_after, r.min_area_over_median_before) << what;
         else
@@ -201,8 +203,9 @@ int nearest_vertex(const Mesh& m, double x, double y) {
 }  // namespace
 
 TEST(InjectiveAttract, PullsPointsFarAcrossTheSquareWithoutFolding) {
-  // Two interior points pulled 0.4 and 0.5 across a 20×20 grid, boundary held: a pull on single vertices that a
-  // straight move would fold (their neighbours would be passed over); the flip-free steps keep it one-to-one.
+  // Two interior points pulled 0.4 and 0.5 across a 20×20 grid, boundary held: a pull on single vertices that
+  // a straight move would fold (their neighbours would be passed over); the flip-free steps keep it
+  // one-to-one.
   const int n = 20;
   const Mesh m = test::planar_grid(n);
   Eigen::MatrixX2d uv = m.V.leftCols<2>();
@@ -225,8 +228,8 @@ TEST(InjectiveAttract, PullsPointsFarAcrossTheSquareWithoutFolding) {
 }
 
 TEST(InjectiveAttract, RenewedRestStaysOneToOneOnAPullOfHalfTheSquare) {
-  // One vertex pulled from (0.25, 0.5) to (0.75, 0.5), past ten rings of its neighbours, against the map each stage
-  // ended with: still one-to-one, and closer than the start.
+  // One vertex pulled from (0.25, 0.5) to (0.75, 0.5), past ten rings of its neighbours, against the map each
+  // stage ended with: still one-to-one, and closer than the start.
   const int n = 20;
   const Mesh m = test::planar_grid(n);
   const Eigen::MatrixX2d uv = m.V.leftCols<2>();
@@ -250,5 +253,6 @@ TEST(InjectiveAttract, RefusesAHeldTargetAndAFoldedStart) {
   const int c = nearest_vertex(m, 0.5, 0.5);
   Eigen::MatrixX2d folded = uv;
   folded.row(c) << 0.9, 0.9;  // past its neighbours: faces turned over
-  EXPECT_THROW(injective_attract(m.V, m.F, folded, fixed, {{c, Eigen::Vector2d(0.5, 0.5)}}), InvalidInputError);
+  EXPECT_THROW(injective_attract(m.V, m.F, folded, fixed, {{c, Eigen::Vector2d(0.5, 0.5)}}),
+               InvalidInputError);
 }

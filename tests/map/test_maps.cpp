@@ -1,5 +1,5 @@
-// Planar maps: on every shipped parcellation and on generated brains, uniform and intrinsic maps are bijective with
-// straight edges and convex regions; property tests for reproduction and invariance.
+// Planar maps: on every shipped parcellation and on generated brains, uniform and intrinsic maps are
+// bijective with straight edges and convex regions; property tests for reproduction and invariance.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -20,15 +20,17 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Checks a constrained map without check_map (the checker under test), from the mesh, the planar positions and the
-// constraint regions only. Returns a description of the first violation, or "".
-//  - orientation: every face has positive signed area, and the face areas add up to the area enclosed by the boundary
+// Checks a constrained map without check_map (the checker under test), from the mesh, the planar positions
+// and the constraint regions only. Returns a description of the first violation, or "".
+//  - orientation: every face has positive signed area, and the face areas add up to the area enclosed by the
+//  boundary
 //    loop (so the faces cover the domain once: no overlap);
-//  - straightness and convexity, from the angle a region occupies at each vertex (the sum of the corner angles of its
-//    faces there): at most π + tol at every vertex of its boundary (a simple polygon with no reflex corner is convex),
-//    exactly π at a vertex inside a graph edge (two regions, not on the boundary: the edge goes straight through),
-//    and 2π around every vertex inside a region; with `straight_boundary` (uniform: a polygon) the boundary bends
-//    only at graph nodes and at the virtual boundary nodes the map reports.
+//  - straightness and convexity, from the angle a region occupies at each vertex (the sum of the corner
+//  angles of its
+//    faces there): at most π + tol at every vertex of its boundary (a simple polygon with no reflex corner is
+//    convex), exactly π at a vertex inside a graph edge (two regions, not on the boundary: the edge goes
+//    straight through), and 2π around every vertex inside a region; with `straight_boundary` (uniform: a
+//    polygon) the boundary bends only at graph nodes and at the virtual boundary nodes the map reports.
 std::string independent_map_violation(const SurfaceMap& m, bool straight_boundary, double tol = 1e-6) {
   const Mesh& mesh = m.surface.mesh;
   const Eigen::MatrixX2d& uv = m.map.uv;
@@ -44,7 +46,8 @@ std::string independent_map_violation(const SurfaceMap& m, bool straight_boundar
     const int a = mesh.F(f, 0), b = mesh.F(f, 1), c = mesh.F(f, 2);
     const Eigen::Vector2d e1 = p(b) - p(a), e2 = p(c) - p(a);
     const double signed_area = 0.5 * (e1.x() * e2.y() - e1.y() * e2.x());
-    if (!(signed_area > 0)) return "face " + std::to_string(f) + " has signed area " + std::to_string(signed_area);
+    if (!(signed_area > 0))
+      return "face " + std::to_string(f) + " has signed area " + std::to_string(signed_area);
     area_sum += signed_area;
     for (int k = 0; k < 3; ++k) {
       const int v = mesh.F(f, k), v1 = mesh.F(f, (k + 1) % 3), v2 = mesh.F(f, (k + 2) % 3);
@@ -52,8 +55,10 @@ std::string independent_map_violation(const SurfaceMap& m, bool straight_boundar
       const double ang = std::atan2(x.x() * y.y() - x.y() * y.x(), x.dot(y));
       auto& list = angles[v];
       auto it = std::find_if(list.begin(), list.end(), [&](const auto& q) { return q.first == region[f]; });
-      if (it == list.end()) list.push_back({region[f], ang});
-      else it->second += ang;
+      if (it == list.end())
+        list.push_back({region[f], ang});
+      else
+        it->second += ang;
       ++edge_use[{std::min(v, v1), std::max(v, v1)}];
     }
   }
@@ -74,7 +79,8 @@ std::string independent_map_violation(const SurfaceMap& m, bool straight_boundar
   } while (v != start && ++steps <= nv);
   if (steps != static_cast<int>(next.size()) - 1) return "boundary is not one loop";
   if (std::abs(area_sum - enclosed) > 1e-9 * enclosed)
-    return "faces cover " + std::to_string(area_sum) + " but the boundary encloses " + std::to_string(enclosed);
+    return "faces cover " + std::to_string(area_sum) + " but the boundary encloses " +
+           std::to_string(enclosed);
   int corners = 0;  // polygon corners inside one region's boundary edge (uniform: virtual boundary nodes)
   for (int u = 0; u < nv; ++u) {
     const auto& list = angles[u];
@@ -82,19 +88,20 @@ std::string independent_map_violation(const SurfaceMap& m, bool straight_boundar
     for (const auto& [r, ang] : list) {
       const bool alone = list.size() == 1;
       if (!bnd && alone && std::abs(ang - 2 * M_PI) > tol)
-        return "vertex " + std::to_string(u) + " inside region " + std::to_string(r) + ": angles sum to " + std::to_string(ang);
+        return "vertex " + std::to_string(u) + " inside region " + std::to_string(r) + ": angles sum to " +
+               std::to_string(ang);
       if ((bnd || !alone) && ang > M_PI + tol)
-        return "region " + std::to_string(r) + " has a reflex corner (" + std::to_string(ang) + " rad) at vertex " +
-               std::to_string(u);
+        return "region " + std::to_string(r) + " has a reflex corner (" + std::to_string(ang) +
+               " rad) at vertex " + std::to_string(u);
       if (bnd && alone && straight_boundary && ang < M_PI - tol) ++corners;
       if (!bnd && list.size() == 2 && std::abs(ang - M_PI) > tol)
-        return "edge bends at vertex " + std::to_string(u) + " (region " + std::to_string(r) + ": " + std::to_string(ang) +
-               " rad, not π)";
+        return "edge bends at vertex " + std::to_string(u) + " (region " + std::to_string(r) + ": " +
+               std::to_string(ang) + " rad, not π)";
     }
   }
   if (straight_boundary && corners > m.map.virtual_boundary_nodes)
-    return std::to_string(corners) + " boundary edges bend, but only " + std::to_string(m.map.virtual_boundary_nodes) +
-           " virtual boundary nodes were added";
+    return std::to_string(corners) + " boundary edges bend, but only " +
+           std::to_string(m.map.virtual_boundary_nodes) + " virtual boundary nodes were added";
   return "";
 }
 
@@ -103,8 +110,8 @@ void expect_good_map(const SurfaceMap& m, const std::string& what) {
   EXPECT_EQ(independent_map_violation(m, m.map.method == MapMethod::Uniform), "") << what;
   const MapChecks& c = m.map.checks;
   EXPECT_EQ(c.flipped, 0) << what;
-  // Zero-area faces never; faces of positive area below the area floor (kFaceAreaFloorOfMedian) only where the
-  // uniform and intrinsic maps crowd (fs_LR Destrieux and von Economo): the area map has none.
+  // Zero-area faces never; faces of positive area below the area floor (kFaceAreaFloorOfMedian) only where
+  // the uniform and intrinsic maps crowd (fs_LR Destrieux and von Economo): the area map has none.
   EXPECT_EQ(c.degenerate - c.below_area_floor, 0) << what;
   if (m.map.method == MapMethod::Area) {
     EXPECT_EQ(c.below_area_floor, 0) << what << " smallest/median " << c.min_face_area_ratio;
@@ -112,12 +119,15 @@ void expect_good_map(const SurfaceMap& m, const std::string& what) {
   EXPECT_EQ(c.crooked_edges, 0) << what << " max deviation " << c.max_edge_deviation;
   EXPECT_LT(c.max_edge_deviation, 1e-9) << what;
   EXPECT_EQ(c.nonconvex_regions, 0) << what;
-  // Boundary on the domain: the unit circle (intrinsic) or inside it (uniform polygon, corners on the circle).
+  // Boundary on the domain: the unit circle (intrinsic) or inside it (uniform polygon, corners on the
+  // circle).
   const Topology t(m.surface.mesh);
   for (int v : t.boundary_loops()[0]) {
     const double r = m.map.uv.row(v).norm();
-    if (m.map.method == MapMethod::Intrinsic) EXPECT_NEAR(r, 1.0, 1e-12) << what;
-    else EXPECT_LE(r, 1.0 + 1e-12) << what;
+    if (m.map.method == MapMethod::Intrinsic)
+      EXPECT_NEAR(r, 1.0, 1e-12) << what;
+    else
+      EXPECT_LE(r, 1.0 + 1e-12) << what;
   }
 }
 
@@ -127,7 +137,8 @@ TEST(Maps, EveryShippedParcellationBothMethods) {
   GCMAP_DATA_OR_SKIP(root);
   std::vector<std::pair<std::string, std::string>> cases;
   for (const auto& e : fs::directory_iterator(root + "/fsaverage5/label"))
-    if (e.path().extension() == ".annot") cases.push_back({root + "/fsaverage5/surf/lh.white", e.path().string()});
+    if (e.path().extension() == ".annot")
+      cases.push_back({root + "/fsaverage5/surf/lh.white", e.path().string()});
   for (const auto& e : fs::directory_iterator(root + "/fsLR-32k/parcellations"))
     if (e.path().string().ends_with(".label.gii"))
       cases.push_back({root + "/fsLR-32k/surfaces/fsLR-32k.L.surf.gii", e.path().string()});
@@ -173,9 +184,10 @@ TEST(Maps, DiskMapBaselineIsBijective) {
 }
 
 TEST(Maps, PlanarConvexInputIsReproduced) {
-  // A planar polar disk: boundary vertices evenly spaced on the unit circle (arc-length placement puts them back),
-  // four sector regions whose edges are straight radial lines, a centre node. Mean-value weights have linear
-  // precision, so the intrinsic and the disk maps must reproduce the input, up to a rotation of the circle.
+  // A planar polar disk: boundary vertices evenly spaced on the unit circle (arc-length placement puts them
+  // back), four sector regions whose edges are straight radial lines, a centre node. Mean-value weights have
+  // linear precision, so the intrinsic and the disk maps must reproduce the input, up to a rotation of the
+  // circle.
   const int rings = 8, around = 32;
   LabeledSurface s;
   Mesh& m = s.mesh;
@@ -201,7 +213,8 @@ TEST(Maps, PlanarConvexInputIsReproduced) {
   m.F.resize(static_cast<int>(faces.size()), 3);
   s.face_labels.resize(m.F.rows());
   for (size_t f = 0; f < faces.size(); ++f) m.F.row(f) = faces[f], s.face_labels[f] = 1 + sector[f];
-  s.table.entries = {make_label_entry(1, "a"), make_label_entry(2, "b"), make_label_entry(3, "c"), make_label_entry(4, "d")};
+  s.table.entries = {make_label_entry(1, "a"), make_label_entry(2, "b"), make_label_entry(3, "c"),
+                     make_label_entry(4, "d")};
   s.set_identity_origin();
   for (MapMethod method : {MapMethod::Disk, MapMethod::Intrinsic}) {
     const SurfaceMap sm = map_labeled_surface(s, method);
@@ -260,7 +273,9 @@ TEST(Maps, OneRegionOrNoGraphIsAClearError) {
   // Two regions split by a line from boundary to boundary: two-edged regions, nothing left after release.
   LabeledSurface two = test::planar_labelled_grid(8);
   for (int f = 0; f < two.mesh.num_faces(); ++f) {
-    const double x = (two.mesh.V(two.mesh.F(f, 0), 0) + two.mesh.V(two.mesh.F(f, 1), 0) + two.mesh.V(two.mesh.F(f, 2), 0)) / 3;
+    const double x = (two.mesh.V(two.mesh.F(f, 0), 0) + two.mesh.V(two.mesh.F(f, 1), 0) +
+                      two.mesh.V(two.mesh.F(f, 2), 0)) /
+                     3;
     two.face_labels[f] = x < 0.5 ? 1 : 4;
   }
   try {
@@ -272,8 +287,9 @@ TEST(Maps, OneRegionOrNoGraphIsAClearError) {
 }
 
 TEST(Maps, CrowdedFacesBelowTheAreaFloorCountAsDegenerate) {
-  // A planar grid "mapped" by x -> x^p: every face keeps its orientation, but towards x = 0 the faces shrink as
-  // h^p. With p = 2 the smallest face is ~1/20 of the median (fine); with p = 12 it is far below 1e-8 of it.
+  // A planar grid "mapped" by x -> x^p: every face keeps its orientation, but towards x = 0 the faces shrink
+  // as h^p. With p = 2 the smallest face is ~1/20 of the median (fine); with p = 12 it is far below 1e-8 of
+  // it.
   const Mesh g = test::planar_grid(20);
   auto warped = [&](double power) {
     Eigen::MatrixX2d uv(g.num_vertices(), 2);
@@ -309,8 +325,8 @@ TEST(Maps, CrowdedFacesBelowTheAreaFloorCountAsDegenerate) {
   ASSERT_GT(expected, 0);
   const MapChecks c = check_map(g, crowded, nullptr);
   EXPECT_EQ(c.flipped, 0);
-  // Every face below the floor is degenerate; the thinnest of them already by their own shape (height below 1e-12 of
-  // their longest edge), the others only by the floor.
+  // Every face below the floor is degenerate; the thinnest of them already by their own shape (height below
+  // 1e-12 of their longest edge), the others only by the floor.
   EXPECT_EQ(c.degenerate, expected);
   EXPECT_GT(c.below_area_floor, 0);
   EXPECT_LE(c.below_area_floor, expected);
@@ -323,32 +339,37 @@ TEST(Maps, CrowdedFacesBelowTheAreaFloorCountAsDegenerate) {
 }
 
 namespace {
-// Mean |log(planar share / surface share)| over the constraint regions, weighted by surface area, from the faces.
+// Mean |log(planar share / surface share)| over the constraint regions, weighted by surface area, from the
+// faces.
 double region_area_error(const SurfaceMap& m) {
   std::map<int, std::pair<double, double>> area;  // label -> (planar, 3D)
   double t2 = 0, t3 = 0;
   const Mesh& mesh = m.surface.mesh;
   for (int f = 0; f < mesh.num_faces(); ++f) {
-    const Eigen::Vector2d p = m.map.uv.row(mesh.F(f, 0)), q = m.map.uv.row(mesh.F(f, 1)), r = m.map.uv.row(mesh.F(f, 2));
+    const Eigen::Vector2d p = m.map.uv.row(mesh.F(f, 0)), q = m.map.uv.row(mesh.F(f, 1)),
+                          r = m.map.uv.row(mesh.F(f, 2));
     const double a2 = 0.5 * ((q - p).x() * (r - p).y() - (q - p).y() * (r - p).x());
-    const Eigen::Vector3d x = mesh.V.row(mesh.F(f, 0)), y = mesh.V.row(mesh.F(f, 1)), z = mesh.V.row(mesh.F(f, 2));
+    const Eigen::Vector3d x = mesh.V.row(mesh.F(f, 0)), y = mesh.V.row(mesh.F(f, 1)),
+                          z = mesh.V.row(mesh.F(f, 2));
     const double a3 = 0.5 * (y - x).cross(z - x).norm();
     auto& e = area[m.graph.face_regions[f]];
     e.first += a2, e.second += a3, t2 += a2, t3 += a3;
   }
   double err = 0;
-  for (const auto& [label, a] : area) err += a.second / t3 * std::abs(std::log((a.first / t2) / (a.second / t3)));
+  for (const auto& [label, a] : area)
+    err += a.second / t3 * std::abs(std::log((a.first / t2) / (a.second / t3)));
   return err;
 }
 }  // namespace
 
 TEST(Maps, AreaMapKeepsAreasOnRealParcellations) {
-  // The area map against the intrinsic map on fsaverage5: every check of a constrained map, no face below the area
-  // floor, and less area distortion, per face and per region (measured by this test from the faces).
+  // The area map against the intrinsic map on fsaverage5: every check of a constrained map, no face below the
+  // area floor, and less area distortion, per face and per region (measured by this test from the faces).
   GCMAP_DATA_OR_SKIP(root);
   const auto s = io::read_surface(root + "/fsaverage5/surf/lh.white");
   for (const char* atlas : {"lh.aparc-a2009s_mics.annot", "lh.glasser-360_mics.annot"}) {
-    const PreparedSurface p = prepare_labeled_surface(s.mesh, io::read_labels(root + "/fsaverage5/label/" + atlas));
+    const PreparedSurface p =
+        prepare_labeled_surface(s.mesh, io::read_labels(root + "/fsaverage5/label/" + atlas));
     SurfaceMap a = map_labeled_surface(p.surface, MapMethod::Area);
     SurfaceMap i = map_labeled_surface(p.surface, MapMethod::Intrinsic);
     expect_good_map(a, atlas);
@@ -362,8 +383,8 @@ TEST(Maps, AreaMapKeepsAreasOnRealParcellations) {
 }
 
 TEST(Maps, AreaMapOnARectangleKeepsItsCorners) {
-  // Rectangle domain with the four boundary nodes of the grid as its corners: corners where the intrinsic map puts
-  // them, every side straight, the regions convex, less area distortion.
+  // Rectangle domain with the four boundary nodes of the grid as its corners: corners where the intrinsic map
+  // puts them, every side straight, the regions convex, less area distortion.
   const LabeledSurface s = test::planar_labelled_grid(16);
   const ConstrainedSurface c = constrain_surface(s);
   MapOptions o;
@@ -375,9 +396,11 @@ TEST(Maps, AreaMapOnARectangleKeepsItsCorners) {
   SurfaceMap a = map_labeled_surface(s, MapMethod::Area, o);
   SurfaceMap i = map_labeled_surface(s, MapMethod::Intrinsic, o);
   EXPECT_TRUE(i.map.checks.ok(true));
-  EXPECT_TRUE(a.map.checks.ok(true)) << a.map.checks.crooked_edges << " crooked, " << a.map.checks.nonconvex_regions;
+  EXPECT_TRUE(a.map.checks.ok(true)) << a.map.checks.crooked_edges << " crooked, "
+                                     << a.map.checks.nonconvex_regions;
   EXPECT_EQ(a.map.corners, i.map.corners);
-  for (int j = 0; j < 4; ++j) EXPECT_LT((a.map.uv.row(a.map.corners[j]) - i.map.uv.row(i.map.corners[j])).norm(), 1e-12);
+  for (int j = 0; j < 4; ++j)
+    EXPECT_LT((a.map.uv.row(a.map.corners[j]) - i.map.uv.row(i.map.corners[j])).norm(), 1e-12);
   EXPECT_EQ(independent_map_violation(a, false), "");
   EXPECT_LT(region_area_error(a), region_area_error(i));
 }

@@ -1,6 +1,6 @@
 // Correspondence: invariants, transfer against hand-computed values, and its file formats (round trips and
-// every kind of damage the fault probe tried on the old CSV: scaled, negative and NaN weights, fractional or huge
-// indices, wrong headers, missing rows, data longer than the target).
+// every kind of damage the fault probe tried on the old CSV: scaled, negative and NaN weights, fractional or
+// huge indices, wrong headers, missing rows, data longer than the target).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -119,7 +119,7 @@ TEST(Correspondence, BinaryAndCsvRoundTrip) {
   EXPECT_EQ(b.weights, c.weights);  // bit-exact
   const Correspondence t = io::read_correspondence(d / "c.csv", 4);
   EXPECT_EQ(t.corners, c.corners);
-  EXPECT_EQ(t.weights, c.weights);  // shortest round-trip decimal text
+  EXPECT_EQ(t.weights, c.weights);                              // shortest round-trip decimal text
   EXPECT_THROW(io::read_correspondence(d / "c.csv"), IoError);  // a CSV needs the target's vertex count
   EXPECT_TRUE(io::is_correspondence_file(d / "c.gcmcorr"));
   EXPECT_FALSE(io::is_correspondence_file(d / "c.csv"));

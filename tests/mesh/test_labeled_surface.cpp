@@ -31,7 +31,8 @@ TEST(LabeledSurface, ProvenanceIsExactAfterSeveralRoundsOfSplits) {
   const int m2 = split_edges(s, {{m1, w}}).midpoint[0];
   const int m3 = split_edges(s, {{m1, m2}}).midpoint[0];
   EXPECT_EQ(m1, nv);
-  // Weights by hand: m1 = (x0 + x1)/2, m2 = (m1 + w)/2, m3 = (m1 + m2)/2 = 3/4 m1 + 1/4 w (w an input vertex).
+  // Weights by hand: m1 = (x0 + x1)/2, m2 = (m1 + w)/2, m3 = (m1 + m2)/2 = 3/4 m1 + 1/4 w (w an input
+  // vertex).
   ASSERT_LT(w, nv);
   EXPECT_EQ(s.prolongation.coeff(m2, w), 0.5);
   EXPECT_EQ(s.prolongation.coeff(m3, 0), 0.375);
@@ -44,7 +45,8 @@ TEST(LabeledSurface, ProvenanceIsExactAfterSeveralRoundsOfSplits) {
   EXPECT_EQ(s.original_vertex(m3), -1);
   EXPECT_EQ(s.input_vertex(m3), 0);  // 0.375 on 0 and on 1: the tie goes to the smaller index
   EXPECT_EQ(s.input_vertex(m2), w);
-  // Data declares its indexing: input data is prolonged, prepared data restricted (NaN where no input vertex is).
+  // Data declares its indexing: input data is prolonged, prepared data restricted (NaN where no input vertex
+  // is).
   const VertexField in{IndexSpace::Input, input.V};
   const VertexField prep = s.to_space(in, IndexSpace::Prepared);
   EXPECT_EQ(prep.values.rows(), s.mesh.num_vertices());

@@ -49,8 +49,8 @@ TEST(Validate, RemovesDuplicateAndDegenerateFaces) {
 }
 
 TEST(Validate, EveryCopyOfAFaceButTheFirstIsRemovedWhateverItsOrientation) {
-  // Three extra copies of face 1 (one reversed, one rotated, one as is) and two of face 3: 5 removed, the first
-  // occurrence kept, so the strip is what it was.
+  // Three extra copies of face 1 (one reversed, one rotated, one as is) and two of face 3: 5 removed, the
+  // first occurrence kept, so the strip is what it was.
   const Mesh clean = strip();
   Mesh m = clean;
   m.F.conservativeResize(9, 3);
@@ -92,7 +92,8 @@ TEST(Validate, KeepsLargestComponentAndMapsVertices) {
 }
 
 TEST(Validate, SplitsBowTieVertex) {
-  // A band of five triangles whose two ends meet only at vertex 0: one edge-connected component, two fans at 0.
+  // A band of five triangles whose two ends meet only at vertex 0: one edge-connected component, two fans at
+  // 0.
   Mesh m;
   m.V.resize(6, 3);
   m.V << 0, 0, 0, 1, 0, 0, 1, 1, 0, 2, 1, 1, 1, 2, 1, 0, 1, 1;

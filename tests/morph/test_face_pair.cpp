@@ -12,8 +12,8 @@
 #include <tuple>
 
 #include "gcmap/io/io.hpp"
-#include "gcmap/mesh/mesh.hpp"
 #include "gcmap/io/landmarks.hpp"
+#include "gcmap/mesh/mesh.hpp"
 #include "gcmap/morph/register_face_pair.hpp"
 #include "test_support.hpp"
 
@@ -54,21 +54,21 @@ morph::FaceInput input(const Mesh& m, const Eigen::MatrixX3d& l, const std::stri
   return in;
 }
 
-// The landmarks of FACE.ljson (faces_menpo3d: james or template) at the given iBUG indices, as an x,y,z CSV at `out`.
+// The landmarks of FACE.ljson (faces_menpo3d: james or template) at the given iBUG indices, as an x,y,z CSV
+// at `out`.
 void write_ibug_subset(const std::string& folder, const std::string& face, std::initializer_list<int> ibug,
                        const std::string& out) {
   const auto j = nlohmann::json::parse(test::read_text(folder + face + ".ljson"));
   const auto& pts = j["groups"]["LJSON"]["landmarks"]["points"];
-  // At full precision, as a script would write them (std::to_string's six decimals moved them by up to 5e-7 mm,
-  // which was enough to turn a refusal of the twelve-landmark pair into a registration, session 9).
+  // At full precision, as a script would write them (std::to_string's six decimals moved them by up to 5e-7
+  // mm, which was enough to turn a refusal of the twelve-landmark pair into a registration, session 9).
   const auto number = [](const nlohmann::json& x) {
     char b[32];
     std::snprintf(b, sizeof b, "%.17g", x.get<double>());
     return std::string(b);
   };
   std::string csv = "x,y,z\n";
-  for (int i : ibug)
-    csv += number(pts[i][0]) + "," + number(pts[i][1]) + "," + number(pts[i][2]) + "\n";
+  for (int i : ibug) csv += number(pts[i][0]) + "," + number(pts[i][1]) + "," + number(pts[i][2]) + "\n";
   test::write_text(out, csv);
 }
 
@@ -102,9 +102,11 @@ TEST(FacePair, EitherSideWoundTheOtherWayRegistersAsTheOriginal) {
 }
 
 TEST(FacePair, SameInputSameResultWhateverTheHeapLayout) {
-  // gcmap morph gave a different cut (one vertex more or less), map and frames from run to run: CGAL's completion of
-  // the graph was read in the order of its faces' addresses. Bit for bit the same under three other heap layouts.
-  const morph::FaceInput a = input(swirled(22, 0.0), landmarks(0.0), "a"), b = input(swirled(26, 0.5), landmarks(0.5), "b");
+  // gcmap morph gave a different cut (one vertex more or less), map and frames from run to run: CGAL's
+  // completion of the graph was read in the order of its faces' addresses. Bit for bit the same under three
+  // other heap layouts.
+  const morph::FaceInput a = input(swirled(22, 0.0), landmarks(0.0), "a"),
+                         b = input(swirled(26, 0.5), landmarks(0.5), "b");
   const morph::FacePairRegistration ref = morph::register_face_pair(a, b);
   const Registration& rr = ref.faces.registration;
   for (unsigned seed : {1u, 2u, 3u}) {
@@ -209,43 +211,46 @@ TEST(FacePair, AnyLandmarkCountFrom3To70OnAKnownWarp) {
 }
 
 TEST(MorphCli, RealScanOntoTheTemplateWithFiveLandmarks) {
-  // Issue 22 §2: the real pair with 5 landmarks (outer eye corners, nose tip, mouth corners) was refused: with the
-  // automatic design's 8 boundary nodes, placed on each rim by its own arc length, no straight-line graph planar
-  // in both disk maps kept an edge at boundary node 0. Fewer boundary nodes are tried before refusing.
+  // Issue 22 §2: the real pair with 5 landmarks (outer eye corners, nose tip, mouth corners) was refused:
+  // with the automatic design's 8 boundary nodes, placed on each rim by its own arc length, no straight-line
+  // graph planar in both disk maps kept an edge at boundary node 0. Fewer boundary nodes are tried before
+  // refusing.
   GCMAP_DATA_OR_SKIP(root);
   test::TempDir d;
   const std::string f = root + "/faces_menpo3d/";
   for (const char* n : {"james", "template"})
     write_ibug_subset(f, n, {36, 45, 30, 48, 54}, d / (std::string(n) + "5.csv"));
-  const auto r = test::run_cli("morph " + f + "james.obj " + f + "template.ply --landmarks-src " + d / "james5.csv" +
-                               " --landmarks-tgt " + d / "template5.csv" + " -o " + d / "m --frames 2 -q");
+  const auto r =
+      test::run_cli("morph " + f + "james.obj " + f + "template.ply --landmarks-src " + d / "james5.csv" +
+                    " --landmarks-tgt " + d / "template5.csv" + " -o " + d / "m --frames 2 -q");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto j = nlohmann::json::parse(test::read_text(d / "m/report.json"));
   EXPECT_EQ(j["h"]["flipped_faces"].get<int>(), 0);
   EXPECT_EQ(j["h"]["degenerate_faces"].get<int>(), 0);
-  // Which try registered is recorded, not asserted: 4 boundary nodes while the graph's completion followed CGAL's
-  // address order, 8 (the first try) since it is read in node order (session 9).
+  // Which try registered is recorded, not asserted: 4 boundary nodes while the graph's completion followed
+  // CGAL's address order, 8 (the first try) since it is read in node order (session 9).
   RecordProperty("boundary_nodes", j["graph"]["boundary_nodes"].get<int>());
 }
 
 TEST(MorphCli, RealScanOntoTheTemplateWithTwelveLandmarksInACommonDomain) {
-  // Issue 22 §2: with 12 landmarks (eye corners, nose tip and wings, mouth, chin) the two disk maps order the eye
-  // landmarks differently (james.obj's crowded map turns its eye line by 50° against its mouth line), so no
-  // straight-line graph is planar in both at any boundary-node count. Drawn in a common domain — both disk maps
-  // pulled one-to-one until the landmarks meet one layout — it registers.
+  // Issue 22 §2: with 12 landmarks (eye corners, nose tip and wings, mouth, chin) the two disk maps order the
+  // eye landmarks differently (james.obj's crowded map turns its eye line by 50° against its mouth line), so
+  // no straight-line graph is planar in both at any boundary-node count. Drawn in a common domain — both disk
+  // maps pulled one-to-one until the landmarks meet one layout — it registers.
   GCMAP_DATA_OR_SKIP(root);
   test::TempDir d;
   const std::string f = root + "/faces_menpo3d/";
   for (const char* n : {"james", "template"})
     write_ibug_subset(f, n, {36, 39, 42, 45, 30, 31, 35, 48, 54, 51, 57, 8}, d / (std::string(n) + "12.csv"));
-  // Both ways, each with the plastic pull (measured: the elastic one stops 0.05–0.1 short of the layout, and the
-  // graph drawn there loses edges), solved on the 80 point grid or the whole disk map.
+  // Both ways, each with the plastic pull (measured: the elastic one stops 0.05–0.1 short of the layout, and
+  // the graph drawn there loses edges), solved on the 80 point grid or the whole disk map.
   for (const auto& [src, tgt] : {std::pair{"james", "template"}, {"template", "james"}}) {
     const std::string sf = f + src + (std::string(src) == "james" ? ".obj" : ".ply");
     const std::string tf = f + tgt + (std::string(tgt) == "james" ? ".obj" : ".ply");
     const std::string out = d / (std::string("m_") + src);
-    const auto r = test::run_cli("morph " + sf + " " + tf + " --landmarks-src " + d / (std::string(src) + "12.csv") +
-                                 " --landmarks-tgt " + d / (std::string(tgt) + "12.csv") + " -o " + out + " --frames 2 -q");
+    const auto r = test::run_cli("morph " + sf + " " + tf + " --landmarks-src " +
+                                 d / (std::string(src) + "12.csv") + " --landmarks-tgt " +
+                                 d / (std::string(tgt) + "12.csv") + " -o " + out + " --frames 2 -q");
     ASSERT_EQ(r.exit_code, 0) << src << ": " << r.output;
     const auto j = nlohmann::json::parse(test::read_text(out + "/report.json"));
     EXPECT_NE(j["graph"]["common_domain"].get<std::string>(), "off") << src;
@@ -256,15 +261,17 @@ TEST(MorphCli, RealScanOntoTheTemplateWithTwelveLandmarksInACommonDomain) {
       EXPECT_GE(dist, 0.0) << src << side;
       EXPECT_LT(dist, 0.2) << src << side;  // disk radius 1
       EXPECT_FALSE(j[side]["graph"]["common_domain_warp"].get<std::string>().empty()) << src << side;
-      RecordProperty(std::string(src) + "_" + side + "_warp", j[side]["graph"]["common_domain_warp"].get<std::string>());
+      RecordProperty(std::string(src) + "_" + side + "_warp",
+                     j[side]["graph"]["common_domain_warp"].get<std::string>());
     }
   }
 }
 
 TEST(MorphCli, TheTemplateOntoJamesRegisters) {
-  // Issue 24 item 10 / issue 22 §2: the documented pair the other way round was refused for 2 faces of 2e-9 of
-  // the median area in left_eye_108. They were slivers the graph cut made itself (a straight graph edge passing
-  // 1e-9 from a mesh vertex split the edges beside it); a segment that close to a vertex now goes through it.
+  // Issue 24 item 10 / issue 22 §2: the documented pair the other way round was refused for 2 faces of 2e-9
+  // of the median area in left_eye_108. They were slivers the graph cut made itself (a straight graph edge
+  // passing 1e-9 from a mesh vertex split the edges beside it); a segment that close to a vertex now goes
+  // through it.
   GCMAP_DATA_OR_SKIP(root);
   test::TempDir d;
   const std::string f = root + "/faces_menpo3d/";

@@ -113,8 +113,8 @@ TEST(LandmarkGraph, NamesAndLinesAreReadFromTheFile) {
 }
 
 TEST(LandmarkGraph, SameInputSameResultWhateverTheHeapLayout) {
-  // The graph's regions and the image meshes are read out of CGAL's triangulations in index order, not in the order
-  // of their faces' addresses: bit for bit the same under three other heap layouts.
+  // The graph's regions and the image meshes are read out of CGAL's triangulations in index order, not in the
+  // order of their faces' addresses: bit for bit the same under three other heap layouts.
   const RgbImage a = gradient(400, 400), b = gradient(400, 400);
   ImagePairFeatures f;
   f.landmarks_a = face11(235), f.landmarks_b = face11(262);

@@ -1,12 +1,12 @@
-// Label-image graphs (issue 12): junction nodes, boundary edges as mesh-edge chains, nodes matched between images,
-// islands split, flip-free registration of a label pair, and the bad inputs.
+// Label-image graphs (issue 12): junction nodes, boundary edges as mesh-edge chains, nodes matched between
+// images, islands split, flip-free registration of a label pair, and the bad inputs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <functional>
-#include <algorithm>
 #include <filesystem>
+#include <functional>
 #include <set>
 
 #include "gcmap/errors.hpp"
@@ -78,25 +78,33 @@ TEST(LabelGraph, FacesFollowTheLabelsAndJunctionsAreWhereThreeMeet) {
   LabelImage cleaned = im;
   clean_label_image(cleaned, "a");
   const LabelGraphPair p = label_graph_pair(scene(0), scene(12), "a", "b");
-  // Each face carries the label under its centroid (faces are inside one label region, not across a boundary).
+  // Each face carries the label under its centroid (faces are inside one label region, not across a
+  // boundary).
   int wrong = 0;
   for (int f = 0; f < p.a.mesh.num_faces(); ++f) {
     const Eigen::RowVector3d c = (p.a.mesh.V.row(p.a.mesh.F(f, 0)) + p.a.mesh.V.row(p.a.mesh.F(f, 1)) +
-                                  p.a.mesh.V.row(p.a.mesh.F(f, 2))) / 3;
-    wrong += cleaned.at(static_cast<int>(std::lround(c.x())), static_cast<int>(std::lround(c.y()))) != p.a.face_regions[f];
+                                  p.a.mesh.V.row(p.a.mesh.F(f, 2))) /
+                                 3;
+    wrong += cleaned.at(static_cast<int>(std::lround(c.x())), static_cast<int>(std::lround(c.y()))) !=
+             p.a.face_regions[f];
   }
   EXPECT_LT(wrong, p.a.mesh.num_faces() / 100) << wrong << " of " << p.a.mesh.num_faces();
-  // Every junction node (not a corner, not an edge point) has at least three labels (or the outside) among the
-  // pixels around it, counted independently of the tracer.
+  // Every junction node (not a corner, not an edge point) has at least three labels (or the outside) among
+  // the pixels around it, counted independently of the tracer.
   const int W = cleaned.width, H = cleaned.height;
   auto lab = [&](int x, int y) { return x >= 0 && y >= 0 && x < W && y < H ? cleaned.at(x, y) : -1; };
   EXPECT_GT(p.junctions, 0);
   for (int n = 4; n < 4 + p.junctions; ++n) {
     const double x = p.nodes_a.points(n, 0), y = p.nodes_a.points(n, 1);
     std::set<int> around;
-    for (int dy : {-1, 0}) for (int dx : {-1, 0}) around.insert(lab(static_cast<int>(std::floor(x + 0.5)) + dx, static_cast<int>(std::floor(y + 0.5)) + dy));
-    for (int dy : {-1, 1}) for (int dx : {-1, 1}) if (x <= 0 || y <= 0 || x >= W - 1 || y >= H - 1)
-      around.insert(lab(static_cast<int>(std::lround(x + dx)), static_cast<int>(std::lround(y + dy))));
+    for (int dy : {-1, 0})
+      for (int dx : {-1, 0})
+        around.insert(
+            lab(static_cast<int>(std::floor(x + 0.5)) + dx, static_cast<int>(std::floor(y + 0.5)) + dy));
+    for (int dy : {-1, 1})
+      for (int dx : {-1, 1})
+        if (x <= 0 || y <= 0 || x >= W - 1 || y >= H - 1)
+          around.insert(lab(static_cast<int>(std::lround(x + dx)), static_cast<int>(std::lround(y + dy))));
     EXPECT_GE(around.size(), 3u) << "junction " << n << " at (" << x << ", " << y << ")";
   }
 }
@@ -104,7 +112,9 @@ TEST(LabelGraph, FacesFollowTheLabelsAndJunctionsAreWhereThreeMeet) {
 TEST(LabelGraph, BadPairsAreRefusedNamingTheFiles) {
   // Different sizes.
   LabelImage small = make(100, 75, 3, [](int x, int) { return x < 50 ? 0 : 1; });
-  EXPECT_NE(test::error_of([&] { label_graph_pair(scene(0), small, "a.png", "b.png"); }).find("a.png is 200×150, b.png is 100×75"),
+  EXPECT_NE(test::error_of([&] {
+              label_graph_pair(scene(0), small, "a.png", "b.png");
+            }).find("a.png is 200×150, b.png is 100×75"),
             std::string::npos);
   // Different label sets: B has a fourth colour.
   LabelImage four = make(200, 150, 4, [](int x, int y) { return x < 20 && y < 20 ? 3 : (x < 100 ? 0 : 1); });
@@ -123,7 +133,8 @@ TEST(LabelGraphCli, MorphsALabelPairAndRefusesBadPairsWritingNothing) {
     RgbImage ph(s.width, s.height), lb(s.width, s.height);
     for (int y = 0; y < s.height; ++y)
       for (int x = 0; x < s.width; ++x)
-        for (int c = 0; c < 3; ++c) ph.at(x, y)[c] = photo[s.at(x, y)][c], lb.at(x, y)[c] = flat[s.at(x, y)][c];
+        for (int c = 0; c < 3; ++c)
+          ph.at(x, y)[c] = photo[s.at(x, y)][c], lb.at(x, y)[c] = flat[s.at(x, y)][c];
     write_png(dir / (k ? "b.png" : "a.png"), ph);
     write_png(dir / (k ? "lb.png" : "la.png"), lb);
   }
@@ -139,7 +150,8 @@ TEST(LabelGraphCli, MorphsALabelPairAndRefusesBadPairsWritingNothing) {
   ASSERT_EQ(ok.exit_code, 0) << ok.output;
   // The page names the maps' regions by their labels (the disc, the block, the sectors of the background).
   const std::string page = test::read_text(dir / "out/report.html");
-  for (const char* name : {"data-name=\"#ffff00\"", "data-name=\"#ff0000\"", "data-name=\"#0000ff|sector 0 of #ffff00\""})
+  for (const char* name :
+       {"data-name=\"#ffff00\"", "data-name=\"#ff0000\"", "data-name=\"#0000ff|sector 0 of #ffff00\""})
     EXPECT_NE(page.find(name), std::string::npos) << name;
   const std::string rep = test::read_text(dir / "out/report.json");
   EXPECT_NE(rep.find("\"islands_split\": 1"), std::string::npos);

@@ -1,7 +1,8 @@
-// Image registration and morphing (gcmap_morph): triangulation constraints, rectangle maps checked independently,
-// morph end states, flip-free in-between meshes against the piecewise-affine recipe, ground truth, writers, bad input.
-#include <gtest/gtest.h>
+// Image registration and morphing (gcmap_morph): triangulation constraints, rectangle maps checked
+// independently, morph end states, flip-free in-between meshes against the piecewise-affine recipe, ground
+// truth, writers, bad input.
 #include <gif_lib.h>
+#include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
@@ -26,7 +27,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string shipped(const std::string& name) { return std::string(GCMAP_TEST_DATA) + "/morph/" + name; }
+std::string shipped(const std::string& name) {
+  return std::string(GCMAP_TEST_DATA) + "/morph/" + name;
+}
 
 // nx × ny landmarks, every other row shifted, so the Delaunay graph has no four co-circular points.
 io::ImageLandmarks grid_landmarks(int w, int h, int nx, int ny) {
@@ -34,7 +37,8 @@ io::ImageLandmarks grid_landmarks(int w, int h, int nx, int ny) {
   l.points.resize(nx * ny, 2);
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i)
-      l.points.row(j * nx + i) << (i + 1.0 + 0.3 * (j % 2)) * (w - 1) / (nx + 1.3), (j + 1.0) * (h - 1) / (ny + 1);
+      l.points.row(j * nx + i) << (i + 1.0 + 0.3 * (j % 2)) * (w - 1) / (nx + 1.3),
+          (j + 1.0) * (h - 1) / (ny + 1);
   return l;
 }
 
@@ -51,7 +55,9 @@ RgbImage pattern(int w, int h, int seed) {
   return im;
 }
 
-double cross2(const Eigen::Vector2d& u, const Eigen::Vector2d& v) { return u.x() * v.y() - u.y() * v.x(); }
+double cross2(const Eigen::Vector2d& u, const Eigen::Vector2d& v) {
+  return u.x() * v.y() - u.y() * v.x();
+}
 
 struct Diff {
   int max = 0;
@@ -122,19 +128,22 @@ TEST(ImageMesh, EveryGraphEdgeIsAChainOfMeshEdges) {
     EXPECT_EQ(on.back().second, m.point_vertex[e[1]]);
     for (size_t k = 1; k < on.size(); ++k) {
       const int a = on[k - 1].second, b = on[k].second;
-      EXPECT_TRUE(edges.count({std::min(a, b), std::max(a, b)})) << "graph edge " << e[0] << "-" << e[1] << " broken";
+      EXPECT_TRUE(edges.count({std::min(a, b), std::max(a, b)}))
+          << "graph edge " << e[0] << "-" << e[1] << " broken";
     }
   }
   // Counter-clockwise faces, the size bound and (away from small input angles) the angle bound.
   int small_angle = 0;
   for (int f = 0; f < m.mesh.num_faces(); ++f) {
-    const Eigen::Vector2d a = m.mesh.V.row(m.mesh.F(f, 0)).head<2>(), b = m.mesh.V.row(m.mesh.F(f, 1)).head<2>(),
+    const Eigen::Vector2d a = m.mesh.V.row(m.mesh.F(f, 0)).head<2>(),
+                          b = m.mesh.V.row(m.mesh.F(f, 1)).head<2>(),
                           c = m.mesh.V.row(m.mesh.F(f, 2)).head<2>();
     EXPECT_GT(cross2(b - a, c - a), 0) << "face " << f;
     EXPECT_LE((b - a).norm(), 12 + 1e-9);
     double mn = M_PI;
     for (int k = 0; k < 3; ++k) {
-      const Eigen::Vector2d p0 = m.mesh.V.row(m.mesh.F(f, k)).head<2>(), p1 = m.mesh.V.row(m.mesh.F(f, (k + 1) % 3)).head<2>(),
+      const Eigen::Vector2d p0 = m.mesh.V.row(m.mesh.F(f, k)).head<2>(),
+                            p1 = m.mesh.V.row(m.mesh.F(f, (k + 1) % 3)).head<2>(),
                             p2 = m.mesh.V.row(m.mesh.F(f, (k + 2) % 3)).head<2>();
       mn = std::min(mn, std::acos(std::clamp((p1 - p0).normalized().dot((p2 - p0).normalized()), -1.0, 1.0)));
     }
@@ -193,23 +202,28 @@ TEST(RectangleMap, IndependentChecksOnAnImageMesh) {
     const Mesh& mesh = m.image.mesh;
     for (int f = 0; f < mesh.num_faces(); ++f)
       EXPECT_GT(cross2(m.map.uv.row(mesh.F(f, 1)) - m.map.uv.row(mesh.F(f, 0)),
-                       m.map.uv.row(mesh.F(f, 2)) - m.map.uv.row(mesh.F(f, 0))), 0) << "face " << f;
-    // Straight graph edges: the mesh vertices of each graph edge of the input graph (found geometrically in the image)
-    // are collinear in the map.
+                       m.map.uv.row(mesh.F(f, 2)) - m.map.uv.row(mesh.F(f, 0))),
+                0)
+          << "face " << f;
+    // Straight graph edges: the mesh vertices of each graph edge of the input graph (found geometrically in
+    // the image) are collinear in the map.
     for (const auto& e : g->edges) {
       const Eigen::Vector2d p0 = g->points.row(e[0]), p1 = g->points.row(e[1]);
-      const Eigen::Vector2d q0 = m.map.uv.row(m.image.point_vertex[e[0]]), q1 = m.map.uv.row(m.image.point_vertex[e[1]]);
+      const Eigen::Vector2d q0 = m.map.uv.row(m.image.point_vertex[e[0]]),
+                            q1 = m.map.uv.row(m.image.point_vertex[e[1]]);
       for (int v = 0; v < mesh.num_vertices(); ++v) {
         const Eigen::Vector2d x = mesh.V.row(v).head<2>();
         const double t = (x - p0).dot(p1 - p0) / (p1 - p0).squaredNorm();
         if (t <= 0 || t >= 1 || std::fabs(cross2(p1 - p0, x - p0)) / (p1 - p0).norm() > 1e-7) continue;
         const Eigen::Vector2d y = m.map.uv.row(v);
-        EXPECT_LT(std::fabs(cross2(q1 - q0, y - q0)) / (q1 - q0).norm(), 1e-9) << "edge " << e[0] << "-" << e[1];
+        EXPECT_LT(std::fabs(cross2(q1 - q0, y - q0)) / (q1 - q0).norm(), 1e-9)
+            << "edge " << e[0] << "-" << e[1];
       }
     }
-    // Convex regions: every region's graph points (its key) in the map lie on its convex hull... tested as: every
-    // region face's vertices lie inside the polygon of the key points (convex ⇔ no key point inside the hull of the
-    // others would be weaker); here: each key point is a hull vertex or on a hull edge of the key points.
+    // Convex regions: every region's graph points (its key) in the map lie on its convex hull... tested as:
+    // every region face's vertices lie inside the polygon of the key points (convex ⇔ no key point inside the
+    // hull of the others would be weaker); here: each key point is a hull vertex or on a hull edge of the key
+    // points.
     for (const auto& key : m.image.region_keys) {
       std::vector<Eigen::Vector2d> pts;
       for (int q : key) pts.push_back(m.map.uv.row(m.image.point_vertex[q]));
@@ -238,7 +252,8 @@ TEST(RectangleMap, DiskMapOfAGridFindsTheCornersAndKeepsTheCircleDefault) {
   EXPECT_EQ(r.corners[1], 10);
   EXPECT_EQ(r.corners[2], 120);
   EXPECT_EQ(r.corners[3], 110);
-  for (int v = 0; v < m.num_vertices(); ++v) EXPECT_LT((r.uv.row(v) - m.V.row(v).head<2>()).norm(), 1e-9) << v;
+  for (int v = 0; v < m.num_vertices(); ++v)
+    EXPECT_LT((r.uv.row(v) - m.V.row(v).head<2>()).norm(), 1e-9) << v;
   const PlanarMap c = disk_map(m, t);
   for (int v : t.boundary_loops()[0]) EXPECT_NEAR(c.uv.row(v).norm(), 1.0, 1e-12);
   o.corners = {0, 120, 10, 110};  // not in boundary order
@@ -275,7 +290,8 @@ TEST(ImageMorph, FlipFreeAtEveryTWhereThePiecewiseAffineRecipeFolds) {
     const ImageRegistration r = register_images(triangulate_image(p.graphs.a), triangulate_image(p.graphs.b));
     EXPECT_EQ(r.h_checks.flipped, 0) << s;
     EXPECT_EQ(r.warped_flips, 0) << s;
-    EXPECT_EQ(folds_between(r.a.image.mesh.F, r.a.image.mesh.V.leftCols<2>(), inbetween_positions(r, 1.0)), 0) << s;
+    EXPECT_EQ(folds_between(r.a.image.mesh.F, r.a.image.mesh.V.leftCols<2>(), inbetween_positions(r, 1.0)), 0)
+        << s;
     classic_folds = classic_morph(p.graphs.a, p.graphs.b).folded;
   }
   EXPECT_GT(classic_folds, 0) << "the piecewise-affine recipe folds at the strongest swirl";
@@ -302,14 +318,16 @@ TEST(ImageMorph, HorseGroundTruth) {
   double mean = 0, mx = 0;
   for (int v = 0; v < r.a.image.mesh.num_vertices(); ++v) {
     const double e = (p.warp.apply(Eigen::Vector2d(r.a.image.mesh.V.row(v).head<2>().transpose())) -
-                      Eigen::Vector2d(r.warped.row(v).transpose())).norm();
+                      Eigen::Vector2d(r.warped.row(v).transpose()))
+                         .norm();
     mean += e, mx = std::max(mx, e);
   }
   mean /= r.a.image.mesh.num_vertices();
   // Landmarks land exactly on their partners.
   const Eigen::MatrixX2d carried = carry_points(r, p.graphs.a.points.topRows(p.graphs.a.landmarks));
   EXPECT_LT((carried - p.graphs.b.points.topRows(p.graphs.b.landmarks)).rowwise().norm().maxCoeff(), 1e-6);
-  // Regression bounds (this code's own figures at strength 1: mean 4.9 px, max 22 px), not an independent reference.
+  // Regression bounds (this code's own figures at strength 1: mean 4.9 px, max 22 px), not an independent
+  // reference.
   EXPECT_LT(mean, 6.0);
   EXPECT_LT(mx, 30.0);
 }
@@ -358,22 +376,24 @@ TEST(Landmarks, CsvAndJsonFormsAndMalformedFiles) {
   } catch (const IoError& e) {
     EXPECT_NE(std::string(e.what()).find("d.csv:3"), std::string::npos) << e.what();
   }
-  EXPECT_EQ(io::read_image_landmarks(shipped("astronaut.csv")).points.rows(), io::read_image_landmarks(shipped("chelsea.csv")).points.rows());
+  EXPECT_EQ(io::read_image_landmarks(shipped("astronaut.csv")).points.rows(),
+            io::read_image_landmarks(shipped("chelsea.csv")).points.rows());
 }
 
 TEST(MorphImageCli, AstronautToCatWritesFramesSheetGifAndMaps) {
   GCMAP_DATA_OR_SKIP(root);
   test::TempDir dir;
-  const auto r = test::run_cli("morph-image " + root + "/images/astronaut.png " + root + "/images/chelsea.png --landmarks-a " +
-                               shipped("astronaut.csv") + " --landmarks-b " + shipped("chelsea.csv") + " -o " +
-                               (dir / "out") + " --frames 5 -q");
+  const auto r =
+      test::run_cli("morph-image " + root + "/images/astronaut.png " + root +
+                    "/images/chelsea.png --landmarks-a " + shipped("astronaut.csv") + " --landmarks-b " +
+                    shipped("chelsea.csv") + " -o " + (dir / "out") + " --frames 5 -q");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(dir / "out")) names.push_back(e.path().filename().string());
   std::sort(names.begin(), names.end());
-  const std::vector<std::string> expected = {"contact_sheet.png", "frame_000.png", "frame_001.png", "frame_002.png",
-                                             "frame_003.png",     "frame_004.png", "map_a.png",     "map_b.png",
-                                             "morph.gif",         "report.json"};
+  const std::vector<std::string> expected = {
+      "contact_sheet.png", "frame_000.png", "frame_001.png", "frame_002.png", "frame_003.png",
+      "frame_004.png",     "map_a.png",     "map_b.png",     "morph.gif",     "report.json"};
   EXPECT_EQ(names, expected);
   const RgbImage f0 = read_image(dir / "out/frame_000.png"), a = read_image(root + "/images/astronaut.png");
   EXPECT_LE(diff(f0, a).max, 1);
@@ -388,14 +408,14 @@ TEST(MorphImageCli, BadInputOneLineExitOneNothingWritten) {
   test::write_text(dir / "short.csv", "10,10\n20,20\n");
   test::write_text(dir / "broken.png", "not a png");
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {"morph-image " + img + "astronaut.png " + img + "chelsea.png --landmarks-a " + shipped("astronaut.csv") +
-           " --landmarks-b " + (dir / "short.csv"),
+      {"morph-image " + img + "astronaut.png " + img + "chelsea.png --landmarks-a " +
+           shipped("astronaut.csv") + " --landmarks-b " + (dir / "short.csv"),
        "landmarks"},
-      {"morph-image " + (dir / "broken.png") + " " + img + "chelsea.png --landmarks-a " + shipped("astronaut.csv") +
-           " --landmarks-b " + shipped("chelsea.csv"),
+      {"morph-image " + (dir / "broken.png") + " " + img + "chelsea.png --landmarks-a " +
+           shipped("astronaut.csv") + " --landmarks-b " + shipped("chelsea.csv"),
        "broken.png"},
-      {"morph-image " + (dir / "missing.png") + " " + img + "chelsea.png --landmarks-a " + shipped("astronaut.csv") +
-           " --landmarks-b " + shipped("chelsea.csv"),
+      {"morph-image " + (dir / "missing.png") + " " + img + "chelsea.png --landmarks-a " +
+           shipped("astronaut.csv") + " --landmarks-b " + shipped("chelsea.csv"),
        "missing.png"},
       {"morph-image " + img + "chelsea.png " + img + "astronaut.png --detect-faces", "no face found in"},
   };

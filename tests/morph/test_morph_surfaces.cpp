@@ -1,25 +1,25 @@
-// Face-surface registration and morphing: the feature graph (non-crossing chains, 3-connected, isomorphic), the morph's
-// end states (t = 0 is the source, t = 1 lies on the target), a known-truth synthetic pair, the shipped face pair and
-// bad inputs through the CLI (one line, exit 1, nothing written).
+// Face-surface registration and morphing: the feature graph (non-crossing chains, 3-connected, isomorphic),
+// the morph's end states (t = 0 is the source, t = 1 lies on the target), a known-truth synthetic pair, the
+// shipped face pair and bad inputs through the CLI (one line, exit 1, nothing written).
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <Eigen/Geometry>
-#include <cmath>
-#include <filesystem>
 #include <algorithm>
-#include <map>
-#include <set>
 #include <chrono>
+#include <cmath>
 #include <csignal>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
 #include <thread>
-#include <sys/wait.h>
 
 #include "gcmap/errors.hpp"
 #include "gcmap/io/io.hpp"
 #include "gcmap/io/landmarks.hpp"
 #include "gcmap/mesh/topology.hpp"
 #include "gcmap/morph/morph_surfaces.hpp"
-#include <nlohmann/json.hpp>
 #include "test_support.hpp"
 
 using namespace gcmap;
@@ -27,7 +27,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A bumpy height field over the unit square (n×n cells) with the cells of [lo, hi)² removed (a hole: an "eye").
+// A bumpy height field over the unit square (n×n cells) with the cells of [lo, hi)² removed (a hole: an
+// "eye").
 Mesh bumpy(int n, Eigen::Vector2d (*warp)(const Eigen::Vector2d&), double bump_x, int lo = -1, int hi = -1) {
   Mesh g = test::planar_grid(n);
   std::vector<int> keep;
@@ -39,25 +40,29 @@ Mesh bumpy(int n, Eigen::Vector2d (*warp)(const Eigen::Vector2d&), double bump_x
   m.V = g.V;
   for (int v = 0; v < m.num_vertices(); ++v) {
     const Eigen::Vector2d p = warp(Eigen::Vector2d(g.V(v, 0), g.V(v, 1)));
-    m.V.row(v) << p.x(), p.y(), 0.3 * std::exp(-((p.x() - bump_x) * (p.x() - bump_x) + (p.y() - 0.5) * (p.y() - 0.5)) / 0.05);
+    m.V.row(v) << p.x(), p.y(),
+        0.3 * std::exp(-((p.x() - bump_x) * (p.x() - bump_x) + (p.y() - 0.5) * (p.y() - 0.5)) / 0.05);
   }
   m.F.resize(static_cast<int>(keep.size()), 3);
   for (size_t k = 0; k < keep.size(); ++k) m.F.row(static_cast<int>(k)) = g.F.row(keep[k]);
   return m;
 }
-Eigen::Vector2d identity(const Eigen::Vector2d& p) { return p; }
+Eigen::Vector2d identity(const Eigen::Vector2d& p) {
+  return p;
+}
 Eigen::Vector2d swirl(const Eigen::Vector2d& p) {
   const Eigen::Vector2d c(0.5, 0.5), d = p - c;
   const double a = 0.6 * std::exp(-d.squaredNorm() / 0.08);
-  return c + Eigen::Vector2d(std::cos(a) * d.x() - std::sin(a) * d.y(), std::sin(a) * d.x() + std::cos(a) * d.y());
+  return c + Eigen::Vector2d(std::cos(a) * d.x() - std::sin(a) * d.y(),
+                             std::sin(a) * d.x() + std::cos(a) * d.y());
 }
 double height(const Eigen::Vector2d& p, double bump_x) {
   return 0.3 * std::exp(-((p.x() - bump_x) * (p.x() - bump_x) + (p.y() - 0.5) * (p.y() - 0.5)) / 0.05);
 }
 
 // Landmarks at parameter points (u, v) of the square, lifted through `warp` and the height field.
-Eigen::MatrixX3d landmarks_at(const std::vector<Eigen::Vector2d>& uv, Eigen::Vector2d (*warp)(const Eigen::Vector2d&),
-                              double bump_x) {
+Eigen::MatrixX3d landmarks_at(const std::vector<Eigen::Vector2d>& uv,
+                              Eigen::Vector2d (*warp)(const Eigen::Vector2d&), double bump_x) {
   Eigen::MatrixX3d l(static_cast<int>(uv.size()), 3);
   for (size_t i = 0; i < uv.size(); ++i) {
     const Eigen::Vector2d p = warp(uv[i]);
@@ -85,13 +90,14 @@ double distance_to_mesh(const Eigen::Vector3d& p, const Mesh& m) {
   return d;
 }
 
-// Independent checks of an embedded graph: chains are paths of mesh edges between their nodes whose inner vertices
-// belong to no other chain and are no node.
+// Independent checks of an embedded graph: chains are paths of mesh edges between their nodes whose inner
+// vertices belong to no other chain and are no node.
 std::string check_chains(const morph::SurfaceGraphPair& g, const morph::EmbeddedGraph& e) {
   std::set<std::pair<int, int>> edges;
   const Mesh& m = e.surface.mesh;
   for (int f = 0; f < m.num_faces(); ++f)
-    for (int k = 0; k < 3; ++k) edges.insert({std::min(m.F(f, k), m.F(f, (k + 1) % 3)), std::max(m.F(f, k), m.F(f, (k + 1) % 3))});
+    for (int k = 0; k < 3; ++k)
+      edges.insert({std::min(m.F(f, k), m.F(f, (k + 1) % 3)), std::max(m.F(f, k), m.F(f, (k + 1) % 3))});
   std::set<int> nodes(e.node_vertex.begin(), e.node_vertex.end());
   std::map<int, int> inner;
   for (size_t c = 0; c < e.chains.size(); ++c) {
@@ -99,10 +105,12 @@ std::string check_chains(const morph::SurfaceGraphPair& g, const morph::Embedded
     if (ch.front() != e.node_vertex[g.edges[c][0]] || ch.back() != e.node_vertex[g.edges[c][1]])
       return "chain " + std::to_string(c) + " does not join its nodes";
     for (size_t i = 0; i + 1 < ch.size(); ++i)
-      if (!edges.count({std::min(ch[i], ch[i + 1]), std::max(ch[i], ch[i + 1])})) return "chain " + std::to_string(c) + " leaves the mesh edges";
+      if (!edges.count({std::min(ch[i], ch[i + 1]), std::max(ch[i], ch[i + 1])}))
+        return "chain " + std::to_string(c) + " leaves the mesh edges";
     for (size_t i = 1; i + 1 < ch.size(); ++i) {
       if (nodes.count(ch[i])) return "chain " + std::to_string(c) + " passes through a node";
-      if (inner.count(ch[i])) return "chains " + std::to_string(inner[ch[i]]) + " and " + std::to_string(c) + " touch";
+      if (inner.count(ch[i]))
+        return "chains " + std::to_string(inner[ch[i]]) + " and " + std::to_string(c) + " touch";
       inner[ch[i]] = static_cast<int>(c);
     }
   }
@@ -128,8 +136,8 @@ TEST(SurfaceGraph, SyntheticPairWithHoleIsPlaneThreeConnectedAndIsomorphic) {
   EXPECT_EQ(pa.scan.filled_loops, 1);
   EXPECT_LT(pa.landmarks.max_distance, 5e-3);  // the height field between the grid vertices
   const morph::SurfaceGraphDesign d = morph::automatic_design(16, 8);
-  const morph::SurfaceGraphPair g = morph::build_surface_graphs(pa.scan.surface, pa.landmarks.vertex, pb.scan.surface,
-                                                                pb.landmarks.vertex, d);
+  const morph::SurfaceGraphPair g = morph::build_surface_graphs(pa.scan.surface, pa.landmarks.vertex,
+                                                                pb.scan.surface, pb.landmarks.vertex, d);
   EXPECT_EQ(check_chains(g, g.a), "");
   EXPECT_EQ(check_chains(g, g.b), "");
   EXPECT_TRUE(g.three_connected);
@@ -149,21 +157,26 @@ TEST(SurfaceGraph, RequiredEdgesThatCrossAreNamed) {
   morph::SurfaceGraphDesign d = morph::automatic_design(16, 8);
   d.edges = {{0, 15}, {3, 12}};  // the two diagonals of the landmark grid cross
   const std::string e = test::error_of([&] {
-    morph::build_surface_graphs(pa.scan.surface, pa.landmarks.vertex, pa.scan.surface, pa.landmarks.vertex, d);
+    morph::build_surface_graphs(pa.scan.surface, pa.landmarks.vertex, pa.scan.surface, pa.landmarks.vertex,
+                                d);
   });
-  EXPECT_NE(e.find("graph edges landmark 0 – landmark 15 and landmark 3 – landmark 12 cross"), std::string::npos) << e;
+  EXPECT_NE(e.find("graph edges landmark 0 – landmark 15 and landmark 3 – landmark 12 cross"),
+            std::string::npos)
+      << e;
   // A graph without completion that leaves a landmark with fewer than 3 edges.
   d.edges = {{0, 1}, {1, 2}, {2, 0}};
   d.complete = false;
   const std::string e2 = test::error_of([&] {
-    morph::build_surface_graphs(pa.scan.surface, pa.landmarks.vertex, pa.scan.surface, pa.landmarks.vertex, d);
+    morph::build_surface_graphs(pa.scan.surface, pa.landmarks.vertex, pa.scan.surface, pa.landmarks.vertex,
+                                d);
   });
   EXPECT_NE(e2.find("leaves landmark"), std::string::npos) << e2;
   // Too few landmarks.
   morph::SurfaceGraphDesign few = morph::automatic_design(16, 8);
   few.nodes = {0, 1};
   EXPECT_NE(test::error_of([&] {
-              morph::build_surface_graphs(pa.scan.surface, pa.landmarks.vertex, pa.scan.surface, pa.landmarks.vertex, few);
+              morph::build_surface_graphs(pa.scan.surface, pa.landmarks.vertex, pa.scan.surface,
+                                          pa.landmarks.vertex, few);
             }).find("too few landmarks"),
             std::string::npos);
 }
@@ -195,10 +208,13 @@ TEST(MorphSurfaces, EndStatesAndKnownTruth) {
   EXPECT_LT(worst, 1e-9);
   // Landmarks land on their counterparts exactly.
   for (int i = 0; i < 16; ++i)
-    EXPECT_LT((p1.row(pa.landmarks.vertex[i]) - pb.scan.surface.mesh.V.row(pb.landmarks.vertex[i])).norm(), 1e-9) << i;
-  // Known truth: the target is the source's parameter square carried by the swirl, so source vertex (x, y) belongs at
-  // swirl(x, y) (in the plane; heights differ). Inside the landmarks' square the graph-constrained registration is
-  // closer to it than the unconstrained disk-map registration through the same graph's boundary nodes.
+    EXPECT_LT((p1.row(pa.landmarks.vertex[i]) - pb.scan.surface.mesh.V.row(pb.landmarks.vertex[i])).norm(),
+              1e-9)
+        << i;
+  // Known truth: the target is the source's parameter square carried by the swirl, so source vertex (x, y)
+  // belongs at swirl(x, y) (in the plane; heights differ). Inside the landmarks' square the graph-constrained
+  // registration is closer to it than the unconstrained disk-map registration through the same graph's
+  // boundary nodes.
   const morph::FaceRegistration disk =
       morph::register_faces(pa, pb, morph::automatic_design(16, 8), RegistrationMethod::Disk, false);
   const auto inner_error = [&](const Registration& reg) {
@@ -240,8 +256,9 @@ std::string csv_of(const Eigen::MatrixX3d& l) {
 }
 }  // namespace
 
-// Issue 24 item 5 for `gcmap morph` (morph-image has its own): the frames of one run replace the other's whole,
-// two runs into one folder at once leave one run's frames with its own report, a SIGTERM leaves all or none.
+// Issue 24 item 5 for `gcmap morph` (morph-image has its own): the frames of one run replace the other's
+// whole, two runs into one folder at once leave one run's frames with its own report, a SIGTERM leaves all or
+// none.
 TEST(MorphCli, RunsIntoOneFolderNeverMixFrames) {
   test::TempDir d;
   const auto params = landmark_params();
@@ -252,7 +269,8 @@ TEST(MorphCli, RunsIntoOneFolderNeverMixFrames) {
   const auto frames = [](const std::string& dir) {
     std::vector<std::string> out;
     if (fs::is_directory(dir + "/frames"))
-      for (const auto& e : fs::directory_iterator(dir + "/frames")) out.push_back(e.path().filename().string());
+      for (const auto& e : fs::directory_iterator(dir + "/frames"))
+        out.push_back(e.path().filename().string());
     std::sort(out.begin(), out.end());
     return out;
   };
@@ -272,8 +290,9 @@ TEST(MorphCli, RunsIntoOneFolderNeverMixFrames) {
   const auto rep = nlohmann::json::parse(test::read_text(d / "out/report.json"));
   EXPECT_EQ(rep["frames"].size(), n) << "report.json of one run, frames of the other";
   const std::string killed = d / "killed";
-  const int pid = test::start_cli("morph " + d / "a.ply" + " " + d / "b.ply" + " --landmarks-src " + d / "a.csv" +
-                                  " --landmarks-tgt " + d / "b.csv" + " -q --frames 40 -o " + killed);
+  const int pid =
+      test::start_cli("morph " + d / "a.ply" + " " + d / "b.ply" + " --landmarks-src " + d / "a.csv" +
+                      " --landmarks-tgt " + d / "b.csv" + " -q --frames 40 -o " + killed);
   std::this_thread::sleep_for(std::chrono::milliseconds(700));
   kill(pid, SIGTERM);
   const int status = test::wait_child(pid);
@@ -291,11 +310,13 @@ TEST(MorphCli, SyntheticPairAndBadInputs) {
   const Eigen::MatrixX3d la = landmarks_at(params, identity, 0.4), lb = landmarks_at(params, swirl, 0.6);
   test::write_text(d / "a.csv", csv_of(la));
   test::write_text(d / "b.csv", csv_of(lb));
-  const std::string pair = d / "a.ply" + " " + d / "b.ply" + " --landmarks-src " + d / "a.csv" + " --landmarks-tgt ";
+  const std::string pair =
+      d / "a.ply" + " " + d / "b.ply" + " --landmarks-src " + d / "a.csv" + " --landmarks-tgt ";
   const auto r = test::run_cli("morph " + pair + d / "b.csv" + " -o " + d / "out --frames 4 -q");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  for (const char* f : {"report.json", "correspondence.gcmcorr", "deformed.ply", "contact_sheet.png", "morph.gif",
-                        "map_source.png", "map_target.png", "frames/frame_000.ply", "frames/frame_003.ply"})
+  for (const char* f :
+       {"report.json", "correspondence.gcmcorr", "deformed.ply", "contact_sheet.png", "morph.gif",
+        "map_source.png", "map_target.png", "frames/frame_000.ply", "frames/frame_003.ply"})
     EXPECT_TRUE(fs::is_regular_file(d / "out/" + f)) << f;
   const auto j = nlohmann::json::parse(test::read_text(d / "out/report.json"));
   EXPECT_TRUE(j["graph"]["three_connected"].get<bool>());
@@ -320,7 +341,8 @@ TEST(MorphCli, SyntheticPairAndBadInputs) {
   bad(pair + d / "three.csv", "has 16 landmarks");
   test::write_text(d / "two_a.csv", csv_of(la.topRows(2)));
   test::write_text(d / "two_b.csv", csv_of(lb.topRows(2)));
-  bad(d / "a.ply" + " " + d / "b.ply" + " --landmarks-src " + d / "two_a.csv" + " --landmarks-tgt " + d / "two_b.csv",
+  bad(d / "a.ply" + " " + d / "b.ply" + " --landmarks-src " + d / "two_a.csv" + " --landmarks-tgt " +
+          d / "two_b.csv",
       "at least 3");
   Eigen::MatrixX3d dup = lb;
   dup.row(5) = dup.row(4);
@@ -337,7 +359,8 @@ TEST(MorphCli, SyntheticPairAndBadInputs) {
   o.F << 0, 2, 4, 2, 1, 4, 1, 3, 4, 3, 0, 4, 2, 0, 5, 1, 2, 5, 3, 1, 5, 0, 3, 5;
   io::write_surface(d / "closed.ply", o);
   test::write_text(d / "o.csv", "1,0,0\n0,1,0\n0,0,1\n");
-  bad(d / "closed.ply" + " " + d / "closed.ply" + " --landmarks-src " + d / "o.csv" + " --landmarks-tgt " + d / "o.csv",
+  bad(d / "closed.ply" + " " + d / "closed.ply" + " --landmarks-src " + d / "o.csv" + " --landmarks-tgt " +
+          d / "o.csv",
       "closed surface");
 }
 
@@ -345,8 +368,9 @@ TEST(MorphCli, JamesOntoTheTemplate) {
   GCMAP_DATA_OR_SKIP(root);
   test::TempDir d;
   const std::string f = root + "/faces_menpo3d/";
-  const auto r = test::run_cli("morph " + f + "james.obj " + f + "template.ply --landmarks-src " + f +
-                               "james.ljson --landmarks-tgt " + f + "template.ljson -o " + d / "m --frames 3 -q --html");
+  const auto r =
+      test::run_cli("morph " + f + "james.obj " + f + "template.ply --landmarks-src " + f +
+                    "james.ljson --landmarks-tgt " + f + "template.ljson -o " + d / "m --frames 3 -q --html");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto j = nlohmann::json::parse(test::read_text(d / "m/report.json"));
   EXPECT_TRUE(j["graph"]["three_connected"].get<bool>());
@@ -360,15 +384,17 @@ TEST(MorphCli, JamesOntoTheTemplate) {
   EXPECT_EQ(j["target"]["color_source"].get<std::string>(), "vertex colours");
   EXPECT_EQ(j["target"]["disk"]["filled_loops"].get<int>(), 1);
   // The last frame lies on the (aligned) target: its vertices are the deformed source.
-  const auto last = io::read_surface(d / "m/frames/frame_002.ply"), def = io::read_surface(d / "m/deformed.ply");
+  const auto last = io::read_surface(d / "m/frames/frame_002.ply"),
+             def = io::read_surface(d / "m/deformed.ply");
   EXPECT_EQ((last.mesh.V - def.mesh.V).cwiseAbs().maxCoeff(), 0.0);
-  // The page: the slider over the 3 frames, both maps with the graph's region names, the report (a browser test
-  // of the same page type is html_result_pages_in_chromium).
+  // The page: the slider over the 3 frames, both maps with the graph's region names, the report (a browser
+  // test of the same page type is html_result_pages_in_chromium).
   const std::string page = test::read_text(d / "m/report.html");
   EXPECT_NE(page.find("frames over t"), std::string::npos);
   EXPECT_NE(page.find("t = 0.500"), std::string::npos);
   EXPECT_NE(page.find("target map"), std::string::npos);
-  for (const auto& name : j["graph"]["region_names"]) EXPECT_NE(page.find(name.get<std::string>()), std::string::npos) << name;
+  for (const auto& name : j["graph"]["region_names"])
+    EXPECT_NE(page.find(name.get<std::string>()), std::string::npos) << name;
 }
 
 TEST(SurfaceGraph, GraphFile) {
@@ -377,15 +403,16 @@ TEST(SurfaceGraph, GraphFile) {
   const auto params = landmark_params();
   const morph::PreparedFace pa = morph::prepare_face(a, landmarks_at(params, identity, 0.4), "a");
   const morph::PreparedFace pb = morph::prepare_face(b, landmarks_at(params, swirl, 0.6), "b");
-  // Landmarks 5, 6, 9, 10 (the inner square) left out; a required edge to boundary node 2; completed by Delaunay.
+  // Landmarks 5, 6, 9, 10 (the inner square) left out; a required edge to boundary node 2; completed by
+  // Delaunay.
   test::write_text(d / "g.json", R"({"nodes": [0, 1, 2, 3, 4, 7, 8, 11, 12, 13, 14, 15], "boundary_nodes": 6,
     "reference": 1, "edges": [[0, 1], [1, 2], [3, "b2"]], "complete": true,
     "groups": {"low": [0, 1, 2, 3], "high": [12, 13, 14, 15]}})");
   const morph::SurfaceGraphDesign des = morph::read_graph_design(d / "g.json", 16);
   EXPECT_EQ(des.nodes.size(), 12u);
   EXPECT_EQ(des.edges[2][1], 16 + 2);
-  const morph::SurfaceGraphPair g =
-      morph::build_surface_graphs(pa.scan.surface, pa.landmarks.vertex, pb.scan.surface, pb.landmarks.vertex, des);
+  const morph::SurfaceGraphPair g = morph::build_surface_graphs(pa.scan.surface, pa.landmarks.vertex,
+                                                                pb.scan.surface, pb.landmarks.vertex, des);
   EXPECT_TRUE(g.comparison.consistent());
   EXPECT_TRUE(g.three_connected);
   EXPECT_EQ(g.a.stats.nodes, 12 + 6);
@@ -399,11 +426,12 @@ TEST(SurfaceGraph, GraphFile) {
   // layout stay one-to-one, the graphs agree, and the landmarks end near the layout.
   for (const char* mode : {"elastic", "plastic"}) {
     test::write_text(d / "gc.json", std::string(R"({"nodes": [0, 1, 2, 3, 4, 7, 8, 11, 12, 13, 14, 15],
-      "boundary_nodes": 6, "reference": 1, "edges": [[0, 1]], "complete": true, "common_domain": ")") + mode + "\"}");
+      "boundary_nodes": 6, "reference": 1, "edges": [[0, 1]], "complete": true, "common_domain": ")") +
+                                        mode + "\"}");
     const morph::SurfaceGraphDesign dc = morph::read_graph_design(d / "gc.json", 16);
     EXPECT_EQ(morph::common_domain_name(dc.common_domain), std::string(mode));
-    const morph::SurfaceGraphPair gc =
-        morph::build_surface_graphs(pa.scan.surface, pa.landmarks.vertex, pb.scan.surface, pb.landmarks.vertex, dc);
+    const morph::SurfaceGraphPair gc = morph::build_surface_graphs(pa.scan.surface, pa.landmarks.vertex,
+                                                                   pb.scan.surface, pb.landmarks.vertex, dc);
     EXPECT_TRUE(gc.comparison.consistent()) << mode;
     for (const morph::EmbeddedGraph* e : {&gc.a, &gc.b}) {
       EXPECT_GE(e->common_domain_distance, 0.0) << mode;
@@ -411,19 +439,27 @@ TEST(SurfaceGraph, GraphFile) {
     }
   }
   test::write_text(d / "bad0.json", R"({"common_domain": true})");
-  EXPECT_NE(test::error_of([&] { morph::read_graph_design(d / "bad0.json", 16); }).find("common_domain true is not"),
+  EXPECT_NE(test::error_of([&] {
+              morph::read_graph_design(d / "bad0.json", 16);
+            }).find("common_domain true is not"),
             std::string::npos);
   // Bad files name the element.
   test::write_text(d / "bad1.json", R"({"edges": [[0, 1], [2, 99]]})");
-  EXPECT_NE(test::error_of([&] { morph::read_graph_design(d / "bad1.json", 16); }).find("edges[1]: 99 is no landmark"),
+  EXPECT_NE(test::error_of([&] {
+              morph::read_graph_design(d / "bad1.json", 16);
+            }).find("edges[1]: 99 is no landmark"),
             std::string::npos);
   test::write_text(d / "bad2.json", R"({"edges": [["b0", "b1"]]})");
-  EXPECT_NE(test::error_of([&] { morph::read_graph_design(d / "bad2.json", 16); }).find("joins two boundary nodes"),
-            std::string::npos);
+  EXPECT_NE(
+      test::error_of([&] { morph::read_graph_design(d / "bad2.json", 16); }).find("joins two boundary nodes"),
+      std::string::npos);
   test::write_text(d / "bad3.json", R"({"nodes": [0, 1, 2], "edges": [[0, 5]]})");
-  EXPECT_NE(test::error_of([&] { morph::read_graph_design(d / "bad3.json", 16); }).find("landmark 5 is not in \"nodes\""),
+  EXPECT_NE(test::error_of([&] {
+              morph::read_graph_design(d / "bad3.json", 16);
+            }).find("landmark 5 is not in \"nodes\""),
             std::string::npos);
   test::write_text(d / "bad4.json", R"({"edges": [[0, "b9"]]})");
-  EXPECT_NE(test::error_of([&] { morph::read_graph_design(d / "bad4.json", 16); }).find("'b9' is no boundary node"),
-            std::string::npos);
+  EXPECT_NE(
+      test::error_of([&] { morph::read_graph_design(d / "bad4.json", 16); }).find("'b9' is no boundary node"),
+      std::string::npos);
 }

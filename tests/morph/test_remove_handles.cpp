@@ -194,8 +194,9 @@ TEST(RemoveHandles, BeyondTheLimitsIsRefusedNamingTheCountAndTheOption) {
   EXPECT_NE(e.find("--max-handles"), std::string::npos) << e;
 }
 
-// Issue 22 §3: 2 to 10 handles. After the first cut the shortest non-contractible loops from the base points are
-// lassos whose two legs differ, so each loop is split into its simple cycles and the shortest usable one is cut.
+// Issue 22 §3: 2 to 10 handles. After the first cut the shortest non-contractible loops from the base points
+// are lassos whose two legs differ, so each loop is split into its simple cycles and the shortest usable one
+// is cut.
 TEST(RemoveHandles, GeneratedDiskWithTwoToTenHandlesIsRepairedToADisk) {
   const Mesh d = bump_disk(60);
   for (int k : {2, 5, 10}) {
@@ -236,13 +237,15 @@ TEST(MorphCli, ScanWithAHandleMorphsOntoTheTemplate) {
   const auto refused = test::run_cli(args + d / "none" + " --max-handles 0");
   EXPECT_EQ(refused.exit_code, 1) << refused.output;
   EXPECT_NE(refused.output.find("--max-handles"), std::string::npos) << refused.output;
-  // This run was not deterministic (session 8: about 1 in 30–80 ended "not one-to-one", every run under valgrind):
-  // the graph's completion edges were read in CGAL's address order. Now one run, and the same output twice.
+  // This run was not deterministic (session 8: about 1 in 30–80 ended "not one-to-one", every run under
+  // valgrind): the graph's completion edges were read in CGAL's address order. Now one run, and the same
+  // output twice.
   const auto r = test::run_cli(args + d / "m0");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto again = test::run_cli(args + d / "m1_with_a_longer_path");
   ASSERT_EQ(again.exit_code, 0) << again.output;
-  EXPECT_EQ(test::read_text(d / "m0/deformed.ply"), test::read_text(d / "m1_with_a_longer_path/deformed.ply"));
+  EXPECT_EQ(test::read_text(d / "m0/deformed.ply"),
+            test::read_text(d / "m1_with_a_longer_path/deformed.ply"));
   const auto j = nlohmann::json::parse(test::read_text(d / "m0/report.json"));
   EXPECT_EQ(j["source"]["handles"]["cut"].get<int>(), 1);
   EXPECT_EQ(j["target"]["handles"]["cut"].get<int>(), 0);

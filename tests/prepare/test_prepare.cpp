@@ -1,5 +1,6 @@
-// Preparation of labelled surfaces: on every shipped parcellation and on generated brains the result is a manifold
-// disk, every label is one piece with one fan per vertex, and no chord joins two vertices of one graph chain.
+// Preparation of labelled surfaces: on every shipped parcellation and on generated brains the result is a
+// manifold disk, every label is one piece with one fan per vertex, and no chord joins two vertices of one
+// graph chain.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -12,10 +13,10 @@
 #include "gcmap/graph/split_chords.hpp"
 #include "gcmap/io/io.hpp"
 #include "gcmap/map/map_surface.hpp"
+#include "gcmap/mesh/split_edges.hpp"
 #include "gcmap/mesh/topology.hpp"
 #include "gcmap/prepare/face_labels.hpp"
 #include "gcmap/prepare/prepare.hpp"
-#include "gcmap/mesh/split_edges.hpp"
 #include "gcmap/synth/synth_cortex.hpp"
 #include "test_support.hpp"
 
@@ -29,7 +30,8 @@ std::string check_prepared(const PreparedSurface& p, int input_vertices) {
   const LabeledSurface& s = p.surface;
   const Topology t(s.mesh);
   if (!t.is_disk())
-    return "not a disk: chi=" + std::to_string(t.euler_characteristic()) + " loops=" + std::to_string(t.boundary_loops().size());
+    return "not a disk: chi=" + std::to_string(t.euler_characteristic()) +
+           " loops=" + std::to_string(t.boundary_loops().size());
   const auto frag = fragmented_labels(s.mesh, s.face_labels);
   if (!frag.empty()) return "label " + std::to_string(frag[0]) + " in several pieces";
   for (int v = 0; v < s.mesh.num_vertices(); ++v) {
@@ -43,11 +45,13 @@ std::string check_prepared(const PreparedSurface& p, int input_vertices) {
     for (int i = 0; i + 1 < n; ++i) changes += ring[i] != ring[i + 1];
     if (!t.is_boundary_vertex(v)) changes += ring[n - 1] != ring[0];
     const int runs = t.is_boundary_vertex(v) ? changes + 1 : std::max(changes, 1);
-    if (runs != static_cast<int>(distinct.size())) return "vertex " + std::to_string(v) + " has a label in two fans";
+    if (runs != static_cast<int>(distinct.size()))
+      return "vertex " + std::to_string(v) + " has a label in two fans";
   }
   LabeledSurface copy = s;
   if (const int more = split_graph_chords(copy); more != 0) return std::to_string(more) + " chords remain";
-  if (s.prolongation.rows() != s.mesh.num_vertices() || s.prolongation.cols() != input_vertices) return "prolongation shape";
+  if (s.prolongation.rows() != s.mesh.num_vertices() || s.prolongation.cols() != input_vertices)
+    return "prolongation shape";
   for (int v = 0; v < s.mesh.num_vertices(); ++v) {
     double sum = 0;
     for (Prolongation::InnerIterator it(s.prolongation, v); it; ++it) {
@@ -66,8 +70,8 @@ double relabelled_fraction(const PrepareReport& r) {
   return -1;
 }
 
-// The same share computed here from the result: the area of prepared faces whose label differs from the one the
-// input face they lie in got from its vertex labels, over the prepared area.
+// The same share computed here from the result: the area of prepared faces whose label differs from the one
+// the input face they lie in got from its vertex labels, over the prepared area.
 double changed_area_share(const Mesh& input, const Labels& labels, const PreparedSurface& p) {
   const Eigen::VectorXi initial = face_labels_from_vertices(input, labels.ids);
   const Eigen::VectorXd area = face_areas(p.surface.mesh);
@@ -124,7 +128,8 @@ TEST(Prepare, EveryShippedParcellation) {
     EXPECT_EQ(p.report.regions, expected);
     const double rel = relabelled_fraction(p.report);
     // Faces the clean-up touched and then gave their first label back count in the share but not in the
-    // recomputed one: the share is at least the recomputed one and within 1% of it (measured at most 0.2% above).
+    // recomputed one: the share is at least the recomputed one and within 1% of it (measured at most 0.2%
+    // above).
     const double recomputed = changed_area_share(s.mesh, l, p);
     EXPECT_GE(rel, recomputed - 1e-12);
     EXPECT_LE(rel, 1.01 * recomputed + 1e-9);
@@ -227,9 +232,10 @@ TEST(Prepare, SplitEdgesKeepsAreaOrientationAndManifold) {
   const LabeledSurface before = s;
   const Topology t0(s.mesh);
   std::vector<std::array<int, 2>> edges;
-  for (int w : std::vector<int>(t0.ring(24).first, t0.ring(24).second)) edges.push_back({24, w});  // all of one vertex
-  edges.push_back({0, 1});                                                                        // a boundary edge
-  edges.push_back({1, 0});                                                                        // a duplicate
+  for (int w : std::vector<int>(t0.ring(24).first, t0.ring(24).second))
+    edges.push_back({24, w});  // all of one vertex
+  edges.push_back({0, 1});     // a boundary edge
+  edges.push_back({1, 0});     // a duplicate
   const int nv = s.mesh.num_vertices(), nf = s.mesh.num_faces();
   const EdgeSplit sp = split_edges(s, edges);
   EXPECT_EQ(s.mesh.num_vertices(), nv + static_cast<int>(t0.ring_size(24)) + 1);
@@ -243,7 +249,8 @@ TEST(Prepare, SplitEdgesKeepsAreaOrientationAndManifold) {
   std::vector<double> covered(nf, 0);
   for (int f = 0; f < s.mesh.num_faces(); ++f) {
     const int parent = f < nf ? f : sp.face_parent[f - nf];
-    const Eigen::RowVector3d p = s.mesh.V.row(s.mesh.F(f, 0)), q = s.mesh.V.row(s.mesh.F(f, 1)), r = s.mesh.V.row(s.mesh.F(f, 2));
+    const Eigen::RowVector3d p = s.mesh.V.row(s.mesh.F(f, 0)), q = s.mesh.V.row(s.mesh.F(f, 1)),
+                             r = s.mesh.V.row(s.mesh.F(f, 2));
     EXPECT_GT((q - p).cross(r - p).z(), 0) << "face " << f;
     EXPECT_EQ(s.face_labels[f], before.face_labels[parent]);
     EXPECT_EQ(s.face_origin[f], parent);
@@ -255,7 +262,8 @@ TEST(Prepare, SplitEdgesKeepsAreaOrientationAndManifold) {
     EXPECT_EQ(s.original_vertex(v), -1);
     EXPECT_EQ(s.prolongation.row(v).nonZeros(), 2);
   }
-  // Exact provenance: every vertex is the prolongation of the input positions (midpoints of midpoints included).
+  // Exact provenance: every vertex is the prolongation of the input positions (midpoints of midpoints
+  // included).
   EXPECT_LE((s.prolong(before.mesh.V) - s.mesh.V).cwiseAbs().maxCoeff(), 1e-12);
   // A pair that is not an edge is rejected before anything changes.
   const LabeledSurface copy = s;
@@ -264,13 +272,15 @@ TEST(Prepare, SplitEdgesKeepsAreaOrientationAndManifold) {
   EXPECT_EQ(s.mesh.num_vertices(), copy.mesh.num_vertices());
 }
 
-// Issue 15, item 2: fsaverage5 lh.white with one face removed, inside the medial wall or inside precentral. Before
-// the fix prepare said "already a disk; nothing cut" and relabelled the whole medial wall into cortex. Now the hole is
-// closed (and reported) and the preparation is that of the intact surface; a map of it succeeds.
+// Issue 15, item 2: fsaverage5 lh.white with one face removed, inside the medial wall or inside precentral.
+// Before the fix prepare said "already a disk; nothing cut" and relabelled the whole medial wall into cortex.
+// Now the hole is closed (and reported) and the preparation is that of the intact surface; a map of it
+// succeeds.
 TEST(Prepare, OneTriangleHoleIsClosedAndTheMedialWallCut) {
   GCMAP_DATA_OR_SKIP(root);
   const auto surf = io::read_surface(root + "/fsaverage5/surf/lh.white");
-  const Labels labels = io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot", surf.mesh.num_vertices());
+  const Labels labels =
+      io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot", surf.mesh.num_vertices());
   const PreparedSurface intact = prepare_labeled_surface(surf.mesh, labels);
   const std::set<int> cut = resolve_cut_labels(labels.table, PrepareOptions{});
   int precentral = -1;
@@ -306,21 +316,24 @@ TEST(Prepare, OneTriangleHoleIsClosedAndTheMedialWallCut) {
     EXPECT_EQ(p.surface.mesh.num_vertices(), intact.surface.mesh.num_vertices()) << removed;
     EXPECT_EQ(p.surface.mesh.num_faces(), intact.surface.mesh.num_faces()) << removed;
     EXPECT_EQ(p.report.regions, intact.report.regions) << removed;
-    EXPECT_NEAR(face_areas(p.surface.mesh).sum(), face_areas(intact.surface.mesh).sum(), 1e-6 * face_areas(surf.mesh).sum());
+    EXPECT_NEAR(face_areas(p.surface.mesh).sum(), face_areas(intact.surface.mesh).sum(),
+                1e-6 * face_areas(surf.mesh).sum());
     EXPECT_NO_THROW((void)map_labeled_surface(p.surface, MapMethod::Intrinsic)) << removed;
   }
 }
 
-// A disk whose medial wall does not reach its boundary (a large hole elsewhere) is an error naming the hole, never a
-// silent relabelling of the wall.
+// A disk whose medial wall does not reach its boundary (a large hole elsewhere) is an error naming the hole,
+// never a silent relabelling of the wall.
 TEST(Prepare, LargeHoleAwayFromTheWallIsAnError) {
   GCMAP_DATA_OR_SKIP(root);
   const auto surf = io::read_surface(root + "/fsaverage5/surf/lh.white");
-  const Labels labels = io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot", surf.mesh.num_vertices());
+  const Labels labels =
+      io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot", surf.mesh.num_vertices());
   int precentral = -1;
   for (const auto& e : labels.table.entries)
     if (e.name == "precentral") precentral = e.id;
-  // Remove every face touching the 3-ring of a precentral vertex far from other regions: a hole of about 24 edges.
+  // Remove every face touching the 3-ring of a precentral vertex far from other regions: a hole of about 24
+  // edges.
   const Topology t(surf.mesh);
   std::set<int> star;
   for (int v = 0; v < surf.mesh.num_vertices() && star.empty(); ++v) {

@@ -31,7 +31,9 @@ Mesh grid_with_hole(int n, int lo, int hi) {
   return m;
 }
 
-double total_area(const Mesh& m) { return face_areas(m).sum(); }
+double total_area(const Mesh& m) {
+  return face_areas(m).sum();
+}
 
 }  // namespace
 
@@ -46,7 +48,8 @@ TEST(PrepareScan, FillsAnInnerHoleAndMarksIt) {
   EXPECT_TRUE(t.is_disk());
   EXPECT_EQ(p.filled_loops, 1);
   EXPECT_EQ(p.outer_loop_edges, 32);
-  // The fill covers exactly the hole: the disk has the area of the whole square, the fill faces that of the hole.
+  // The fill covers exactly the hole: the disk has the area of the whole square, the fill faces that of the
+  // hole.
   EXPECT_NEAR(total_area(p.surface.mesh), 1.0, 1e-12);
   double fill_area = 0;
   const Eigen::VectorXd a = face_areas(p.surface.mesh);
@@ -71,8 +74,8 @@ TEST(PrepareScan, FillsAnInnerHoleAndMarksIt) {
 }
 
 TEST(PrepareScan, KeepsTheLargestComponentAndSplitsBowTies) {
-  // A 3×3-cell grid without its centre cell and its corner cell (0, 0): cells (0, 1) and (1, 0) touch only at vertex
-  // (1, 1), a bow-tie whose hole opens into the outer boundary there; plus a separate small triangle.
+  // A 3×3-cell grid without its centre cell and its corner cell (0, 0): cells (0, 1) and (1, 0) touch only at
+  // vertex (1, 1), a bow-tie whose hole opens into the outer boundary there; plus a separate small triangle.
   Mesh g = test::planar_grid(3), m;
   std::vector<int> keep;
   for (int f = 0; f < g.num_faces(); ++f) {
@@ -148,24 +151,32 @@ TEST(Landmarks, CsvLjsonAndPp) {
   test::write_text(d / "b.csv", "1 2 3\n4 5 6\n7 8 9\n");
   EXPECT_EQ(io::read_landmarks_3d(d / "b.csv").points(2, 1), 8);
   test::write_text(d / "c.pp",
-                   "<!DOCTYPE PickedPoints>\n<PickedPoints>\n <point x=\"1\" y=\"2\" z=\"3\" active=\"1\" name=\"nose\"/>\n"
-                   " <point x=\"4\" y=\"5\" z=\"6\" active=\"0\" name=\"off\"/>\n <point z=\"9\" y=\"8\" x=\"7\" name=\"c\"/>\n"
+                   "<!DOCTYPE PickedPoints>\n<PickedPoints>\n <point x=\"1\" y=\"2\" z=\"3\" active=\"1\" "
+                   "name=\"nose\"/>\n"
+                   " <point x=\"4\" y=\"5\" z=\"6\" active=\"0\" name=\"off\"/>\n <point z=\"9\" y=\"8\" "
+                   "x=\"7\" name=\"c\"/>\n"
                    "</PickedPoints>\n");
   auto c = io::read_landmarks_3d(d / "c.pp");
   ASSERT_EQ(c.points.rows(), 2);
   EXPECT_EQ(c.points(1, 0), 7);
   EXPECT_EQ(c.names[0], "nose");
-  test::write_text(d / "d.ljson", R"({"version": 2, "landmarks": {"points": [[1, 2, 3], [4, 5, 6]]}, "labels": []})");
+  test::write_text(d / "d.ljson",
+                   R"({"version": 2, "landmarks": {"points": [[1, 2, 3], [4, 5, 6]]}, "labels": []})");
   EXPECT_EQ(io::read_landmarks_3d(d / "d.ljson").points(1, 1), 5);
   // Bad input: one line naming the file and the element.
   test::write_text(d / "bad.csv", "1,2,3\n4,5\n");
-  EXPECT_NE(test::error_of([&] { io::read_landmarks_3d(d / "bad.csv"); }).find("bad.csv: line 2"), std::string::npos);
+  EXPECT_NE(test::error_of([&] { io::read_landmarks_3d(d / "bad.csv"); }).find("bad.csv: line 2"),
+            std::string::npos);
   test::write_text(d / "bad2.csv", "1,2,3\n4,5,x\n");
-  EXPECT_NE(test::error_of([&] { io::read_landmarks_3d(d / "bad2.csv"); }).find("bad2.csv: line 2: bad number"), std::string::npos);
+  EXPECT_NE(
+      test::error_of([&] { io::read_landmarks_3d(d / "bad2.csv"); }).find("bad2.csv: line 2: bad number"),
+      std::string::npos);
   test::write_text(d / "bad.ljson", R"({"landmarks": {"points": [[1, 2, 3], null]}})");
-  EXPECT_NE(test::error_of([&] { io::read_landmarks_3d(d / "bad.ljson"); }).find("landmark 1"), std::string::npos);
+  EXPECT_NE(test::error_of([&] { io::read_landmarks_3d(d / "bad.ljson"); }).find("landmark 1"),
+            std::string::npos);
   test::write_text(d / "empty.csv", "x,y,z\n");
-  EXPECT_NE(test::error_of([&] { io::read_landmarks_3d(d / "empty.csv"); }).find("no landmarks"), std::string::npos);
+  EXPECT_NE(test::error_of([&] { io::read_landmarks_3d(d / "empty.csv"); }).find("no landmarks"),
+            std::string::npos);
 }
 
 TEST(Landmarks, RealFilesAndIbugOrder) {
@@ -178,8 +189,8 @@ TEST(Landmarks, RealFilesAndIbugOrder) {
   // template is already in it.
   EXPECT_TRUE(j.reordered);
   EXPECT_FALSE(t.reordered);
-  // After reordering, the right eye (36–41) is a closed contour of 6 points: its points are nearer their centre than
-  // the brow's (17–21) are to theirs.
+  // After reordering, the right eye (36–41) is a closed contour of 6 points: its points are nearer their
+  // centre than the brow's (17–21) are to theirs.
   const auto spread = [&](int a, int b) {
     const Eigen::RowVector3d c = j.points.middleRows(a, b - a).colwise().mean();
     return (j.points.middleRows(a, b - a).rowwise() - c).rowwise().norm().maxCoeff();
@@ -196,9 +207,9 @@ TEST(InsertPoints, SplitsTheFaceOrEdgeAndReportsTheDistance) {
   s.set_identity_origin();
   const Mesh input = s.mesh;
   Eigen::MatrixX3d p(3, 3);
-  p << 0.3, 0.1, 0.2,    // above the inside of a face, 0.2 off the plane
-      0.25, 0.0, 0.0,    // on a boundary edge
-      0.5, 0.5, 0.0;     // on a vertex
+  p << 0.3, 0.1, 0.2,  // above the inside of a face, 0.2 off the plane
+      0.25, 0.0, 0.0,  // on a boundary edge
+      0.5, 0.5, 0.0;   // on a vertex
   InsertOptions io;
   io.max_distance = 0.5;
   const PointInsertion r = insert_points(s, p, io);
@@ -220,5 +231,6 @@ TEST(InsertPoints, SplitsTheFaceOrEdgeAndReportsTheDistance) {
   EXPECT_NE(test::error_of([&] { insert_points(s2, far, io); }).find("landmark 0 is 3"), std::string::npos);
   Eigen::MatrixX3d same(2, 3);
   same << 0.7, 0.7, 0, 0.7, 0.7, 1e-4;
-  EXPECT_NE(test::error_of([&] { insert_points(s2, same); }).find("landmarks 0 and 1 coincide"), std::string::npos);
+  EXPECT_NE(test::error_of([&] { insert_points(s2, same); }).find("landmarks 0 and 1 coincide"),
+            std::string::npos);
 }

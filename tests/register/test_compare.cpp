@@ -44,8 +44,8 @@ TEST(Compare, WarpWithoutFlipsKeepsTheGraphAndFlipsBreakIt) {
   const SynthSubject same = synth_subject(base, so);
   const Graphed gs = graphed(same.surface.mesh, same.surface.labels);
   const GraphComparison c0 = compare_graphs(gb.g, gb.p.surface.table, gs.g, gs.p.surface.table);
-  // The generator's own count of adjacency differences (synth) and the graph matching (compare) are separate code:
-  // on this pair both must say "no change".
+  // The generator's own count of adjacency differences (synth) and the graph matching (compare) are separate
+  // code: on this pair both must say "no change".
   EXPECT_EQ(same.flips_measured, 0);
   EXPECT_TRUE(c0.consistent());
   so.flips = 2;
@@ -64,9 +64,11 @@ TEST(Compare, RealPairFsaverage5AndFsLR) {
   GCMAP_DATA_OR_SKIP(root);
   const auto a = io::read_surface(root + "/fsaverage5/surf/lh.white");
   const auto b = io::read_surface(root + "/fsLR-32k/surfaces/fsLR-32k.L.surf.gii");
-  const Graphed ga = graphed(a.mesh, io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot", a.mesh.num_vertices()));
+  const Graphed ga =
+      graphed(a.mesh, io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot", a.mesh.num_vertices()));
   const Graphed gb =
-      graphed(b.mesh, io::read_labels(root + "/fsLR-32k/parcellations/aparc-aseg_conte69_lh.label.gii", b.mesh.num_vertices()));
+      graphed(b.mesh, io::read_labels(root + "/fsLR-32k/parcellations/aparc-aseg_conte69_lh.label.gii",
+                                      b.mesh.num_vertices()));
   const GraphComparison c = compare_graphs(ga.g, ga.p.surface.table, gb.g, gb.p.surface.table);
   EXPECT_EQ(c.shared_labels.size(), 34u);
   // The label ids differ (annot structure ids vs GIfTI keys) but the names agree, and so does the whole graph

@@ -11,8 +11,8 @@ using namespace gcmap;
 
 namespace {
 
-// A 20x20 grid: label 1 in two blobs, the left one inside label 3, the right one inside label 4 (left half 3, right
-// half 4). The blobs' widths are given, so either may be the larger.
+// A 20x20 grid: label 1 in two blobs, the left one inside label 3, the right one inside label 4 (left half 3,
+// right half 4). The blobs' widths are given, so either may be the larger.
 Labels two_blobs(const Mesh& m, int n, int left_width, int right_width) {
   Labels l;
   l.ids.resize(m.num_vertices());
@@ -95,8 +95,8 @@ TEST(LabelParts, OnOneSurfaceOnlyThePartLikeTheOtherSurfacesRegionIsKept) {
   EXPECT_EQ(p.source.table.name_of(p.source.ids[right]), "X");    // the part like the target's X stays
   EXPECT_EQ(p.source.table.name_of(p.source.ids[left]), "left");  // the larger goes to its neighbour
   EXPECT_EQ(p.target.ids, b.ids);
-  // When the larger part is the one like the other surface's region, it is kept and the smaller goes (decided here,
-  // not left to preparation, whose choice goes by face area).
+  // When the larger part is the one like the other surface's region, it is kept and the smaller goes (decided
+  // here, not left to preparation, whose choice goes by face area).
   const Labels b_left = two_blobs(m, n, 4, 0);
   const LabelParts q = split_shared_label_parts(m, a, m, b_left);
   ASSERT_EQ(q.kept.size(), 1u);

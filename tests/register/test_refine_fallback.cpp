@@ -1,5 +1,6 @@
-// Refinement that always reaches a common graph (issue 16) with bounded work (issue 17): label matching, the merge
-// fallback on generated non-local differences with a known answer, the bounds, and the refusal that remains.
+// Refinement that always reaches a common graph (issue 16) with bounded work (issue 17): label matching, the
+// merge fallback on generated non-local differences with a known answer, the bounds, and the refusal that
+// remains.
 #include <gtest/gtest.h>
 
 #include <set>
@@ -37,7 +38,8 @@ Labels labels_of(const std::vector<std::pair<int, std::string>>& entries) {
 
 TEST(MatchLabels, MapThenNamesThenNormalisedNames) {
   const Labels s = labels_of({{1, "V1"}, {2, "V2"}, {3, "MT"}, {4, "Default_Par_1"}, {5, "lonely"}});
-  Labels t = labels_of({{10, "L_V1_ROI"}, {11, "V2"}, {12, "L_MST_ROI"}, {13, "Default_PCC_1"}, {14, "other"}});
+  Labels t =
+      labels_of({{10, "L_V1_ROI"}, {11, "V2"}, {12, "L_MST_ROI"}, {13, "Default_PCC_1"}, {14, "other"}});
   LabelMatchOptions o;
   o.map = {{"Default_Par_1", "Default_PCC_1"}};
   const LabelMatch m = match_labels(s, t, o);
@@ -168,8 +170,8 @@ TEST(RefineFallback, NonLocalDifferencesEndConsistentAndMergeOnlyPlantedRegions)
   ASSERT_TRUE(rr.consistent) << (rr.unmatched.empty() ? "" : rr.unmatched[0]);
   EXPECT_GT(progress_calls, 0);
   ASSERT_FALSE(rr.merged.empty());
-  // The known answer: every merged region is made of planted regions and their neighbours, and the missing and split
-  // regions are in a merge.
+  // The known answer: every merged region is made of planted regions and their neighbours, and the missing
+  // and split regions are in a merge.
   std::set<std::string> merged;
   for (const MergedRegion& m : rr.merged)
     for (const std::string& n : m.members) {

@@ -1,6 +1,6 @@
 // Bounded work of refinement (issue 17): a generated pair with many non-local differences and fine regions is
-// refined and registered in a child process whose peak memory (getrusage via wait4) must stay below a stated multiple
-// of a single registration's, measured the same way.
+// refined and registered in a child process whose peak memory (getrusage via wait4) must stay below a stated
+// multiple of a single registration's, measured the same way.
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -18,7 +18,8 @@ using namespace gcmap;
 
 namespace {
 
-// Runs `work` in a child; returns its peak resident set (kB) and sets `status` to its exit code (-1 if killed).
+// Runs `work` in a child; returns its peak resident set (kB) and sets `status` to its exit code (-1 if
+// killed).
 long child_peak_kb(const std::function<int()>& work, int& status) {
   std::fflush(nullptr);
   const pid_t pid = fork();
@@ -58,8 +59,8 @@ TEST(RefineStress, PeakMemoryStaysWithinThreeSingleRegistrations) {
       single_status);
   ASSERT_EQ(single_status, 0);
   ASSERT_GT(single, 0);
-  // The stress pair: flips plus long contacts, splits and missing regions, refined (local moves, then the merge
-  // fallback) and registered.
+  // The stress pair: flips plus long contacts, splits and missing regions, refined (local moves, then the
+  // merge fallback) and registered.
   int stress_status = -1;
   const long stress = child_peak_kb(
       [&] {
@@ -70,7 +71,8 @@ TEST(RefineStress, PeakMemoryStaysWithinThreeSingleRegistrations) {
         SynthSubject sub = synth_subject(base, so);
         DifferenceOptions d;
         d.long_contacts = 6, d.splits = 4, d.missing = 4;
-        if (plant_differences(sub.surface.mesh, sub.surface.sphere, sub.surface.labels, d).size() < 10) return 5;
+        if (plant_differences(sub.surface.mesh, sub.surface.sphere, sub.surface.labels, d).size() < 10)
+          return 5;
         LabeledSurface src = prepare_labeled_surface(sub.surface.mesh, sub.surface.labels).surface;
         LabeledSurface tgt = prepare_labeled_surface(b.mesh, b.labels).surface;
         const RefineReport rr = refine_pair(src, tgt);
@@ -80,7 +82,8 @@ TEST(RefineStress, PeakMemoryStaysWithinThreeSingleRegistrations) {
         return r.h_checks.flipped == 0 ? 0 : 1;
       },
       stress_status);
-  EXPECT_EQ(stress_status, 0) << "1 folds, 5 too few differences planted, 6 not consistent, 7 attempts over the cap";
+  EXPECT_EQ(stress_status, 0)
+      << "1 folds, 5 too few differences planted, 6 not consistent, 7 attempts over the cap";
   std::printf("peak memory: single registration %ld kB, refined stress pair %ld kB (%.2fx)\n", single, stress,
               static_cast<double>(stress) / single);
   EXPECT_LT(stress, 3 * single) << "refinement used more than 3x a single registration's peak memory";

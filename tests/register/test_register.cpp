@@ -45,7 +45,8 @@ TEST(Register, SelfRegistrationIsTheIdentity) {
   EXPECT_EQ(r.h_checks.flipped, 0);
   expect_valid_correspondence(r);
   EXPECT_LT((r.deformed - r.source.surface.mesh.V).rowwise().norm().maxCoeff(), 1e-6);
-  const DiceResult d = dice_per_region(r.source.surface.mesh, r.source.surface.face_labels, pulled_back_face_labels(r));
+  const DiceResult d =
+      dice_per_region(r.source.surface.mesh, r.source.surface.face_labels, pulled_back_face_labels(r));
   EXPECT_GT(d.overall, 0.999);
 }
 
@@ -53,24 +54,30 @@ TEST(Register, RealPairFsaverage5OntoFsLR) {
   GCMAP_DATA_OR_SKIP(root);
   const auto a = io::read_surface(root + "/fsaverage5/surf/lh.white");
   const auto b = io::read_surface(root + "/fsLR-32k/surfaces/fsLR-32k.L.surf.gii");
-  const PreparedSurface pa = prepare_labeled_surface(a.mesh, io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot"));
-  const PreparedSurface pb =
-      prepare_labeled_surface(b.mesh, io::read_labels(root + "/fsLR-32k/parcellations/aparc-aseg_conte69_lh.label.gii"));
+  const PreparedSurface pa =
+      prepare_labeled_surface(a.mesh, io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot"));
+  const PreparedSurface pb = prepare_labeled_surface(
+      b.mesh, io::read_labels(root + "/fsLR-32k/parcellations/aparc-aseg_conte69_lh.label.gii"));
   RegistrationOptions o;
   const Registration r = register_surfaces(pa.surface, pb.surface, o);
   EXPECT_EQ(r.h_checks.flipped, 0);
   EXPECT_EQ(r.h_checks.degenerate, 0);
   EXPECT_EQ(r.h_checks.crooked_edges, 0);
   expect_valid_correspondence(r);
-  const DiceResult d = dice_per_region(r.source.surface.mesh, r.source.surface.face_labels, pulled_back_face_labels(r));
-  EXPECT_GT(d.overall, 0.93);  // regression bound: this code measured 0.961 (the reference is SelfRegistrationIsTheIdentity)
+  const DiceResult d =
+      dice_per_region(r.source.surface.mesh, r.source.surface.face_labels, pulled_back_face_labels(r));
+  EXPECT_GT(
+      d.overall,
+      0.93);  // regression bound: this code measured 0.961 (the reference is SelfRegistrationIsTheIdentity)
   // The unconstrained disk baseline does far worse on the same pair.
   o.method = RegistrationMethod::Disk;
   const Registration disk = register_surfaces(pa.surface, pb.surface, o);
-  const DiceResult dd = dice_per_region(disk.source.surface.mesh, disk.source.surface.face_labels, pulled_back_face_labels(disk));
+  const DiceResult dd = dice_per_region(disk.source.surface.mesh, disk.source.surface.face_labels,
+                                        pulled_back_face_labels(disk));
   EXPECT_LT(dd.overall, d.overall - 0.2);
-  // Case 2: both Desikan-Killiany graphs have the two-edged transversetemporal (between superiortemporal and insula).
-  // Refinement splits it the same way in both, so nothing is released and the registration stays one-to-one.
+  // Case 2: both Desikan-Killiany graphs have the two-edged transversetemporal (between superiortemporal and
+  // insula). Refinement splits it the same way in both, so nothing is released and the registration stays
+  // one-to-one.
   LabeledSurface sa = pa.surface, sb = pb.surface;
   const RefineReport rr = refine_pair(sa, sb);
   EXPECT_TRUE(rr.consistent);
@@ -105,9 +112,10 @@ TEST(Register, AreaMethodIsTheIdentityOnItselfAndMatchesIntrinsicOnTheRealPair) 
   GCMAP_DATA_OR_SKIP(root);
   const auto a = io::read_surface(root + "/fsaverage5/surf/lh.white");
   const auto b = io::read_surface(root + "/fsLR-32k/surfaces/fsLR-32k.L.surf.gii");
-  const PreparedSurface pa = prepare_labeled_surface(a.mesh, io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot"));
-  const PreparedSurface pb =
-      prepare_labeled_surface(b.mesh, io::read_labels(root + "/fsLR-32k/parcellations/aparc-aseg_conte69_lh.label.gii"));
+  const PreparedSurface pa =
+      prepare_labeled_surface(a.mesh, io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot"));
+  const PreparedSurface pb = prepare_labeled_surface(
+      b.mesh, io::read_labels(root + "/fsLR-32k/parcellations/aparc-aseg_conte69_lh.label.gii"));
   const Registration ra = register_surfaces(pa.surface, pb.surface, area);
   const Registration ri = register_surfaces(pa.surface, pb.surface, RegistrationOptions{});
   EXPECT_EQ(ra.target.map.method, MapMethod::Area);
@@ -117,27 +125,29 @@ TEST(Register, AreaMethodIsTheIdentityOnItselfAndMatchesIntrinsicOnTheRealPair) 
   EXPECT_EQ(ra.h_checks.nonconvex_regions, 0);
   expect_valid_correspondence(ra);
   auto dice = [](const Registration& r) {
-    return dice_per_region(r.source.surface.mesh, r.source.surface.face_labels, pulled_back_face_labels(r)).overall;
+    return dice_per_region(r.source.surface.mesh, r.source.surface.face_labels, pulled_back_face_labels(r))
+        .overall;
   };
   EXPECT_NEAR(dice(ra), dice(ri), 0.01);
   EXPECT_EQ(parse_registration_method("area"), RegistrationMethod::Area);
 }
 
 TEST(Register, RealParcellationPairsRefineToConsistentGraphs) {
-  // fsaverage5 -> fs_LR 32k with finer atlases whose graphs differ between the two meshes (Destrieux: flips, a busy
-  // boundary node, three two-edged regions; von Economo: nodes where five and six regions meet). Refinement must make
-  // them consistent, relabelling little, and the registration must stay one-to-one.
+  // fsaverage5 -> fs_LR 32k with finer atlases whose graphs differ between the two meshes (Destrieux: flips,
+  // a busy boundary node, three two-edged regions; von Economo: nodes where five and six regions meet).
+  // Refinement must make them consistent, relabelling little, and the registration must stay one-to-one.
   GCMAP_DATA_OR_SKIP(root);
   const auto a = io::read_surface(root + "/fsaverage5/surf/lh.white");
   const auto b = io::read_surface(root + "/fsLR-32k/surfaces/fsLR-32k.L.surf.gii");
-  // The fs_LR Destrieux label.gii names one label; its values are 1000 + the Destrieux colour-table index, which the
-  // fsaverage5 annotation carries.
+  // The fs_LR Destrieux label.gii names one label; its values are 1000 + the Destrieux colour-table index,
+  // which the fsaverage5 annotation carries.
   const Labels dx5 = io::read_labels(root + "/fsaverage5/label/lh.aparc-a2009s_mics.annot");
   Labels dxlr{Eigen::VectorXi::Constant(b.mesh.num_vertices(), kUnlabeled), dx5.table};
   {
     std::ifstream in(root + "/fsLR-32k/parcellations/aparc-a2009s_conte69_lh.csv");
     int value = 0;
-    for (int v = 0; v < b.mesh.num_vertices() && in >> value; ++v) dxlr.ids[v] = value >= 1000 ? value - 1000 : kUnlabeled;
+    for (int v = 0; v < b.mesh.num_vertices() && in >> value; ++v)
+      dxlr.ids[v] = value >= 1000 ? value - 1000 : kUnlabeled;
   }
   const std::vector<std::tuple<std::string, Labels, Labels>> pairs = {
       {"destrieux", dx5, dxlr},
@@ -145,7 +155,8 @@ TEST(Register, RealParcellationPairsRefineToConsistentGraphs) {
        io::read_labels(root + "/fsLR-32k/parcellations/economo_conte69_lh.label.gii")}};
   for (const auto& [name, la, lb] : pairs) {
     SCOPED_TRACE(name);
-    LabeledSurface sa = prepare_labeled_surface(a.mesh, la).surface, sb = prepare_labeled_surface(b.mesh, lb).surface;
+    LabeledSurface sa = prepare_labeled_surface(a.mesh, la).surface,
+                   sb = prepare_labeled_surface(b.mesh, lb).surface;
     const RefineReport rr = refine_pair(sa, sb);
     ASSERT_TRUE(rr.consistent) << (rr.unmatched.empty() ? "" : rr.unmatched[0]);
     EXPECT_GT(rr.contracted_a + rr.contracted_b, 0);
@@ -155,7 +166,8 @@ TEST(Register, RealParcellationPairsRefineToConsistentGraphs) {
     const Registration r = register_surfaces(sa, sb);
     EXPECT_EQ(r.h_checks.flipped, 0);
     // Nothing is released for having two edges (von Economo's FDdelta, enclosed by FD, is mapped inside it).
-    for (const RegionMerge& m : r.target.graph.merges) EXPECT_EQ(m.why.find("two-edged"), std::string::npos) << m.why;
+    for (const RegionMerge& m : r.target.graph.merges)
+      EXPECT_EQ(m.why.find("two-edged"), std::string::npos) << m.why;
     expect_valid_correspondence(r);
   }
 }
@@ -166,9 +178,13 @@ TEST(Register, ManySurfacesSplitTwoEdgedRegionsAlike) {
   GCMAP_DATA_OR_SKIP(root);
   const auto a = io::read_surface(root + "/fsaverage5/surf/lh.white");
   const auto b = io::read_surface(root + "/fsLR-32k/surfaces/fsLR-32k.L.surf.gii");
-  const LabeledSurface sa = prepare_labeled_surface(a.mesh, io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot")).surface;
+  const LabeledSurface sa =
+      prepare_labeled_surface(a.mesh, io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot"))
+          .surface;
   const LabeledSurface sb =
-      prepare_labeled_surface(b.mesh, io::read_labels(root + "/fsLR-32k/parcellations/aparc-aseg_conte69_lh.label.gii")).surface;
+      prepare_labeled_surface(
+          b.mesh, io::read_labels(root + "/fsLR-32k/parcellations/aparc-aseg_conte69_lh.label.gii"))
+          .surface;
   std::vector<LabeledSurface> set{sa, sb, sa};
   const SetRefineReport rep = refine_set(set);
   ASSERT_TRUE(rep.consistent);
@@ -189,7 +205,8 @@ TEST(Register, DifferentRegionSetsCannotBeRefined) {
   // Rename one region of b: the two surfaces no longer have the same regions.
   b.table.entries[3].name = "renamed";
   RefineOptions local;
-  local.merge_fallback = false;  // (the fallback would merge the two unmatched regions: test_refine_fallback.cpp)
+  local.merge_fallback =
+      false;  // (the fallback would merge the two unmatched regions: test_refine_fallback.cpp)
   const RefineReport rr = refine_pair(a, b, local);
   EXPECT_FALSE(rr.consistent);
   EXPECT_EQ(rr.contracted_a + rr.contracted_b, 0);
@@ -243,8 +260,8 @@ TEST(Register, RefinementMakesAFlippedPairConsistentAndGroundTruthHolds) {
     sum += (r.deformed.row(v) - s.truth_points.row(i)).norm();
     ++n;
   }
-  // Regression bound: this code measured 1.39 mm on a hemisphere about 130 mm long. The reference is the generator's
-  // true correspondence itself (truth_points), which no part of the registration sees.
+  // Regression bound: this code measured 1.39 mm on a hemisphere about 130 mm long. The reference is the
+  // generator's true correspondence itself (truth_points), which no part of the registration sees.
   EXPECT_LT(sum / n, 2.5);
   // Relaxation η of the virtual curves: stays one-to-one and moves only vertices near them.
   RegistrationOptions o;
@@ -281,8 +298,8 @@ TEST(Register, RefinementMakesAFlippedPairConsistentAndGroundTruthHolds) {
     return total;
   };
   EXPECT_LT(residual(relaxed.h), residual(r.h));
-  // Provenance stays exact through preparation's and refinement's splits: every prepared vertex is the prolongation
-  // of the input positions (rows summing to 1), and the refined surface did gain split vertices.
+  // Provenance stays exact through preparation's and refinement's splits: every prepared vertex is the
+  // prolongation of the input positions (rows summing to 1), and the refined surface did gain split vertices.
   int split = 0;
   for (int v = 0; v < src.mesh.num_vertices(); ++v) {
     split += src.original_vertex(v) < 0;
@@ -302,8 +319,8 @@ TEST(Register, RefinementMakesAFlippedPairConsistentAndGroundTruthHolds) {
 }
 
 TEST(Register, RefinementConvergesOnMultiFlipPairs) {
-  // A family of generated pairs with planted flips: every pair becomes consistent, both surfaces stay clean disks,
-  // no region disappears and little area is relabelled.
+  // A family of generated pairs with planted flips: every pair becomes consistent, both surfaces stay clean
+  // disks, no region disappears and little area is relabelled.
   SynthOptions base;
   base.vertices = 10000;
   const SynthSurface b = synth_hemisphere(base);
@@ -341,8 +358,8 @@ TEST(Register, RefinementConvergesOnMultiFlipPairs) {
 }
 
 TEST(Register, ManySurfacesRefineToOneCommonGraph) {
-  // Experiment II: a base and three subjects with different planted flips share one graph afterwards, so every two
-  // of them are consistent (not only each with the reference).
+  // Experiment II: a base and three subjects with different planted flips share one graph afterwards, so
+  // every two of them are consistent (not only each with the reference).
   SynthOptions base;
   base.vertices = 8000;
   const SynthSurface b = synth_hemisphere(base);
@@ -369,14 +386,16 @@ TEST(Register, ManySurfacesRefineToOneCommonGraph) {
       EXPECT_TRUE(compare_surfaces(set[i], set[j]).consistent()) << i << " vs " << j;
 }
 
-// Issue 15, item 3: fsaverage5 registered onto itself with Desikan-Killiany, as `gcmap register` does it (refinement
-// of the pair, relaxation of the virtual curves), is exactly the identity, with and without relaxation. Before the
-// fix the relaxation moved 138 vertices by up to 5 mm.
+// Issue 15, item 3: fsaverage5 registered onto itself with Desikan-Killiany, as `gcmap register` does it
+// (refinement of the pair, relaxation of the virtual curves), is exactly the identity, with and without
+// relaxation. Before the fix the relaxation moved 138 vertices by up to 5 mm.
 TEST(Register, RealSelfRegistrationIsExactlyTheIdentityWithRelaxation) {
   GCMAP_DATA_OR_SKIP(root);
   const auto surf = io::read_surface(root + "/fsaverage5/surf/lh.white");
-  const Labels labels = io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot", surf.mesh.num_vertices());
-  PreparedSurface a = prepare_labeled_surface(surf.mesh, labels), b = prepare_labeled_surface(surf.mesh, labels);
+  const Labels labels =
+      io::read_labels(root + "/fsaverage5/label/lh.aparc_mics.annot", surf.mesh.num_vertices());
+  PreparedSurface a = prepare_labeled_surface(surf.mesh, labels),
+                  b = prepare_labeled_surface(surf.mesh, labels);
   const GraphComparison c = compare_surfaces(a.surface, b.surface);
   RegistrationOptions o;
   if (!c.consistent() || c.two_edged_a + c.two_edged_b > 0) {
@@ -386,19 +405,22 @@ TEST(Register, RealSelfRegistrationIsExactlyTheIdentityWithRelaxation) {
     o.target_virtual_vertices = virtual_vertices(b.surface.mesh, rr.virtual_faces_b);
   }
   const bool has_virtual = std::count(o.virtual_vertices.begin(), o.virtual_vertices.end(), 1) > 0;
-  EXPECT_TRUE(has_virtual) << "DK on fsaverage5 needs refinement; without it this test does not test relaxation";
+  EXPECT_TRUE(has_virtual)
+      << "DK on fsaverage5 needs refinement; without it this test does not test relaxation";
   o.keep_unrelaxed = true;
   const Registration r = register_surfaces(a.surface, b.surface, o);
   ASSERT_EQ(r.source.surface.mesh.num_vertices(), r.target.surface.mesh.num_vertices());
   const Eigen::MatrixX3d& V = r.target.surface.mesh.V;
   ASSERT_TRUE(r.unrelaxed.has_value());
-  // Identity to rounding: every vertex lands on itself within 1e-9 mm (the stages compute the same positions along
-  // different paths; measured 4e-10 mm before relaxation, 1.4e-11 mm after), and labels carry over unchanged.
+  // Identity to rounding: every vertex lands on itself within 1e-9 mm (the stages compute the same positions
+  // along different paths; measured 4e-10 mm before relaxation, 1.4e-11 mm after), and labels carry over
+  // unchanged.
   EXPECT_LT((r.unrelaxed->deformed - V).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_GT(r.relaxed_vertices, 0);
   int moved = 0, relabelled = 0;
   double worst = 0;
-  const Eigen::VectorXi carried = r.correspondence.transfer_labels(vertex_labels_from_faces(r.target.surface.mesh, r.target.surface.face_labels));
+  const Eigen::VectorXi carried = r.correspondence.transfer_labels(
+      vertex_labels_from_faces(r.target.surface.mesh, r.target.surface.face_labels));
   const Eigen::VectorXi own = vertex_labels_from_faces(r.source.surface.mesh, r.source.surface.face_labels);
   for (int v = 0; v < V.rows(); ++v) {
     const double d = (r.deformed.row(v) - V.row(v)).norm();

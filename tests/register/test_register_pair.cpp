@@ -1,4 +1,5 @@
-// The one-call pipeline (register_inputs / register_pair) and the typed scores of eval/score_registration.hpp.
+// The one-call pipeline (register_inputs / register_pair) and the typed scores of
+// eval/score_registration.hpp.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -34,9 +35,11 @@ const Pair& flipped_pair() {
 }  // namespace
 
 TEST(RegisterPair, IsThePipelineWrittenOutStepByStep) {
-  // register_inputs must be exactly: prepare both, refine, register with both maps relaxing their virtual curves.
+  // register_inputs must be exactly: prepare both, refine, register with both maps relaxing their virtual
+  // curves.
   const Pair& p = flipped_pair();
-  const InputPairRegistration one = register_inputs(p.subject.surface.mesh, p.subject.surface.labels, p.base.mesh, p.base.labels);
+  const InputPairRegistration one =
+      register_inputs(p.subject.surface.mesh, p.subject.surface.labels, p.base.mesh, p.base.labels);
   ASSERT_TRUE(one.refinement.has_value());
   EXPECT_GT(one.refinement->contracted_a + one.refinement->contracted_b, 0);
   EXPECT_EQ(one.label_match.renamed(), 0);
@@ -58,12 +61,15 @@ TEST(RegisterPair, IsThePipelineWrittenOutStepByStep) {
   // Without relaxation nothing relaxes; the disk map never refines.
   InputPairOptions still;
   still.pair.relax_range = 0;
-  EXPECT_EQ(register_inputs(p.subject.surface.mesh, p.subject.surface.labels, p.base.mesh, p.base.labels, still)
-                .registration.relaxed_vertices, 0);
+  EXPECT_EQ(
+      register_inputs(p.subject.surface.mesh, p.subject.surface.labels, p.base.mesh, p.base.labels, still)
+          .registration.relaxed_vertices,
+      0);
   InputPairOptions disk;
   disk.pair.method = RegistrationMethod::Disk;
-  EXPECT_FALSE(register_inputs(p.subject.surface.mesh, p.subject.surface.labels, p.base.mesh, p.base.labels, disk)
-                   .refinement.has_value());
+  EXPECT_FALSE(
+      register_inputs(p.subject.surface.mesh, p.subject.surface.labels, p.base.mesh, p.base.labels, disk)
+          .refinement.has_value());
 }
 
 TEST(RegisterPair, NoSharedRegionNamesBothLabelSets) {
@@ -71,7 +77,8 @@ TEST(RegisterPair, NoSharedRegionNamesBothLabelSets) {
   Labels renamed = p.base.labels;
   const std::vector<std::string> wall = PrepareOptions::default_cut_names();
   for (LabelEntry& e : renamed.table.entries)
-    if (std::find(wall.begin(), wall.end(), e.name) == wall.end()) e.name = "other_" + e.name;  // the wall is still cut
+    if (std::find(wall.begin(), wall.end(), e.name) == wall.end())
+      e.name = "other_" + e.name;  // the wall is still cut
   InputPairOptions o;
   o.source_labels_name = "subject.annot";
   o.target_labels_name = "base.annot";
@@ -95,8 +102,9 @@ static std::vector<int> identity_landing(const LabeledSurface& ls) {
 }
 
 TEST(ScoreRegistration, HandComputedTruthAndDice) {
-  // A source registered onto itself by the identity: every vertex lands on its own input vertex. Dice is 1 for every
-  // region; a truth displaced by a fixed vector d gives mean = max = |d| over the original vertices.
+  // A source registered onto itself by the identity: every vertex lands on its own input vertex. Dice is 1
+  // for every region; a truth displaced by a fixed vector d gives mean = max = |d| over the original
+  // vertices.
   const Pair& p = flipped_pair();
   const PreparedSurface s = prepare_labeled_surface(p.base.mesh, p.base.labels);
   const LabeledSurface& ls = s.surface;
@@ -143,9 +151,10 @@ TEST(ScoreRegistration, HandComputedTruthAndDice) {
 }
 
 TEST(ScoreRegistration, MedialWallLabelsAreNotScoredAndLandingOnThemIsAMiss) {
-  // Held-out labels with one region renamed "unknown" (a medial-wall name): the identity scores 1 on the other
-  // regions and "unknown" is not among them; where the target's labels carried back are "unknown" but the source's
-  // are a region, that region loses overlap. Without the rule (ignore_names empty) "unknown" is scored as a region.
+  // Held-out labels with one region renamed "unknown" (a medial-wall name): the identity scores 1 on the
+  // other regions and "unknown" is not among them; where the target's labels carried back are "unknown" but
+  // the source's are a region, that region loses overlap. Without the rule (ignore_names empty) "unknown" is
+  // scored as a region.
   const Pair& p = flipped_pair();
   const PreparedSurface s = prepare_labeled_surface(p.base.mesh, p.base.labels);
   const LabeledSurface& ls = s.surface;

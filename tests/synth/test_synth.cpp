@@ -41,7 +41,8 @@ TEST(Synth, ResolutionsAndTopology) {
     // Outward orientation: positive enclosed volume.
     double vol = 0;
     for (int f = 0; f < m.num_faces(); ++f)
-      vol += Eigen::Vector3d(m.V.row(m.F(f, 0))).dot(Eigen::Vector3d(m.V.row(m.F(f, 1))).cross(Eigen::Vector3d(m.V.row(m.F(f, 2)))));
+      vol += Eigen::Vector3d(m.V.row(m.F(f, 0)))
+                 .dot(Eigen::Vector3d(m.V.row(m.F(f, 1))).cross(Eigen::Vector3d(m.V.row(m.F(f, 2)))));
     EXPECT_GT(vol, 0);
     std::set<int> used(s.labels.ids.data(), s.labels.ids.data() + s.labels.ids.size());
     EXPECT_EQ(static_cast<int>(used.size()), o.regions + 1);
@@ -74,7 +75,8 @@ TEST(Synth, SubjectGroundTruth) {
   double longest_edge = 0;
   for (int f = 0; f < b.mesh.num_faces(); ++f)
     for (int k = 0; k < 3; ++k)
-      longest_edge = std::max(longest_edge, (b.mesh.V.row(b.mesh.F(f, k)) - b.mesh.V.row(b.mesh.F(f, (k + 1) % 3))).norm());
+      longest_edge = std::max(longest_edge,
+                              (b.mesh.V.row(b.mesh.F(f, k)) - b.mesh.V.row(b.mesh.F(f, (k + 1) % 3))).norm());
   for (int v = 0; v < s.truth_points.rows(); v += 37) {
     const double nearest = (b.mesh.V.rowwise() - s.truth_points.row(v)).rowwise().norm().minCoeff();
     ASSERT_LE(nearest, longest_edge) << "truth point of subject vertex " << v << " is off the base surface";
@@ -101,15 +103,18 @@ TEST(Synth, CohortEffectIsPlanted) {
   CohortOptions co;
   co.effect = 0.5;
   const SynthSubject s = synth_subject(base, co.subject);
-  const Eigen::VectorXd control = synth_thickness(base, s, 0, co, 7), patient = synth_thickness(base, s, 1, co, 7);
+  const Eigen::VectorXd control = synth_thickness(base, s, 0, co, 7),
+                        patient = synth_thickness(base, s, 1, co, 7);
   double diff_effect = 0, diff_other = 0;
   int ne = 0, no = 0;
   const std::set<int> eff(co.effect_regions.begin(), co.effect_regions.end());
   for (int v = 0; v < control.size(); ++v) {
     const int l = s.surface.labels.ids[v];
     if (l == 0) continue;
-    if (eff.count(l)) diff_effect += control[v] - patient[v], ++ne;
-    else diff_other += control[v] - patient[v], ++no;
+    if (eff.count(l))
+      diff_effect += control[v] - patient[v], ++ne;
+    else
+      diff_other += control[v] - patient[v], ++no;
   }
   ASSERT_GT(ne, 0);
   EXPECT_NEAR(diff_effect / ne, 0.5, 0.1);
@@ -149,8 +154,8 @@ TEST(Synth, HeldOutParcellationFollowsTheTruthNotTheFlips) {
   EXPECT_TRUE(io::read_labels(d / "label/lh.heldout.annot").ids == s3.surface.held_out.ids);
 }
 
-// Issue 15, item 10: options that would make the generator write NaN/Inf coordinates (or nothing) are refused, naming
-// the option; the command line refuses them too, writing nothing.
+// Issue 15, item 10: options that would make the generator write NaN/Inf coordinates (or nothing) are
+// refused, naming the option; the command line refuses them too, writing nothing.
 TEST(Synth, OptionsAreValidated) {
   const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
   auto message = [](auto fn) -> std::string {

@@ -1,7 +1,7 @@
 #pragma once
-// Cohort registration (METHOD §8, issue 9): the template registered onto every subject (refinement, intrinsic maps,
-// relaxation, as `gcmap register`), or through FreeSurfer's sphere.reg, or the unconstrained disk map; each
-// subject's attributes carried onto the template vertices; one result per subject, then the HDF5 store.
+// Cohort registration (METHOD §8, issue 9): the template registered onto every subject (refinement, intrinsic
+// maps, relaxation, as `gcmap register`), or through FreeSurfer's sphere.reg, or the unconstrained disk map;
+// each subject's attributes carried onto the template vertices; one result per subject, then the HDF5 store.
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -12,8 +12,8 @@
 #include "gcmap/cohort/study.hpp"
 #include "gcmap/graph/atlas_graph.hpp"
 #include "gcmap/io/io.hpp"
-#include "gcmap/register/align_features.hpp"
 #include "gcmap/prepare/prepare.hpp"
+#include "gcmap/register/align_features.hpp"
 
 namespace gcmap {
 
@@ -28,10 +28,11 @@ struct CohortRegisterOptions {
   int relax_range = 2;           ///< relaxation of virtual curves (0: off)
   /// In-region alignment of folding features after the relaxation (PairOptions::align; none when empty).
   std::vector<FeatureKind> align;
-  bool gifti = true;             ///< also write OUT/subjects/<id>/<attribute>.shape.gii
-  /// Threads one subject may use: its attributes are computed alongside its registration and the regions of the
-  /// maps solved in parallel. 0: all hardware threads (register_subject), or the hardware threads divided among the
-  /// subjects registered at once (register_cohort). Results do not depend on it (not part of the hash).
+  bool gifti = true;  ///< also write OUT/subjects/<id>/<attribute>.shape.gii
+  /// Threads one subject may use: its attributes are computed alongside its registration and the regions of
+  /// the maps solved in parallel. 0: all hardware threads (register_subject), or the hardware threads divided
+  /// among the subjects registered at once (register_cohort). Results do not depend on it (not part of the
+  /// hash).
   int threads_per_subject = 0;
 };
 
@@ -43,7 +44,7 @@ struct CohortTemplate {
   PreparedSurface prepared;
   std::optional<AtlasGraph> graph;  ///< atlas graph of `prepared` (not for the sphere method)
   std::optional<Mesh> sphere;       ///< its ?h.sphere when present (the truth of synthetic cohorts)
-  std::string hash;  ///< of its files
+  std::string hash;                 ///< of its files
 };
 /// Throws IoError / InvalidInputError / TopologyError naming the template and the file.
 CohortTemplate load_template(const StudySubject& s, const CohortRegisterOptions& o);
@@ -52,11 +53,11 @@ CohortTemplate load_template(const StudySubject& s, const CohortRegisterOptions&
 /// Throws IoError when a file cannot be read.
 std::string subject_hash(const CohortTemplate& t, const StudySubject& s, const CohortRegisterOptions& o);
 
-/// Registers the template onto subject `s` and carries its attributes (cohort_attribute_names()) onto the template
-/// vertices: #V_template × A, NaN where the template vertex has no image. Writes OUT/subjects/<id>/ with
-/// correspondence.gcmcorr, the .shape.gii files and, last (atomically), result.h5. Throws a gcmap::Error whose
-/// message starts with the subject id and names the file at fault. `hash`: subject_hash(t, s, o) when the caller has
-/// it already (empty: computed here).
+/// Registers the template onto subject `s` and carries its attributes (cohort_attribute_names()) onto the
+/// template vertices: #V_template × A, NaN where the template vertex has no image. Writes OUT/subjects/<id>/
+/// with correspondence.gcmcorr, the .shape.gii files and, last (atomically), result.h5. Throws a gcmap::Error
+/// whose message starts with the subject id and names the file at fault. `hash`: subject_hash(t, s, o) when
+/// the caller has it already (empty: computed here).
 SubjectResult register_subject(const CohortTemplate& t, const StudySubject& s, const CohortRegisterOptions& o,
                                const std::string& out, const std::string& hash = {});
 
@@ -69,8 +70,8 @@ struct CohortRunReport {
   std::string store;
 };
 
-/// The run report as `gcmap cohort register --json` prints it: store, method, subjects, done, skipped, failed,
-/// failures [{subject, error}], seconds.
+/// The run report as `gcmap cohort register --json` prints it: store, method, subjects, done, skipped,
+/// failed, failures [{subject, error}], seconds.
 nlohmann::json cohort_run_report_json(const CohortRunReport& r, CohortMethod method);
 
 /// Every subject (threads workers; skipping those whose result.h5 carries the same hash), then gather_cohort
@@ -80,7 +81,8 @@ nlohmann::json cohort_run_report_json(const CohortRunReport& r, CohortMethod met
 /// once is refused with an IoError, never mixed. A run refused for its template or outputs creates nothing
 /// (no OUT/subjects/). `progress(done_or_failed, total)` is called after each subject (from the calling
 /// thread's lock; may be empty).
-CohortRunReport register_cohort(const Study& study, const CohortRegisterOptions& o, const std::string& out, int threads,
+CohortRunReport register_cohort(const Study& study, const CohortRegisterOptions& o, const std::string& out,
+                                int threads,
                                 const std::function<void(int, int, const std::string&)>& progress = {});
 
 /// Refuses (InvalidInputError naming both) any file the run writes into `out` that is one of the study's

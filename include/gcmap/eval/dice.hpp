@@ -13,7 +13,8 @@ struct DiceResult {
   double mean = 0;                   ///< unweighted mean over regions
 };
 
-/// Dice between per-face labellings a and b (#F each) of `mesh`, area-weighted. Labels in `ignore` are left out.
+/// Dice between per-face labellings a and b (#F each) of `mesh`, area-weighted. Labels in `ignore` are left
+/// out.
 DiceResult dice_per_region(const Mesh& mesh, const Eigen::VectorXi& a, const Eigen::VectorXi& b,
                            const std::vector<int>& ignore = {});
 

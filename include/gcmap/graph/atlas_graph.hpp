@@ -1,6 +1,7 @@
 #pragma once
-// The atlas graph of a labelled disk (METHOD §2, dissertation §3.3, §3.6.1): nodes, edges (vertex chains with their
-// left and right regions), regions with their cyclic boundaries, node and edge keys, and the 3-connectivity test.
+// The atlas graph of a labelled disk (METHOD §2, dissertation §3.3, §3.6.1): nodes, edges (vertex chains with
+// their left and right regions), regions with their cyclic boundaries, node and edge keys, and the
+// 3-connectivity test.
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -21,10 +22,11 @@ struct GraphNode {
 };
 
 struct GraphEdge {
-  std::vector<int> vertices;  ///< mesh vertices from node `from` to node `to` (first == last for a node-less loop)
-  int from = -1, to = -1;     ///< node indices (-1 for a loop without nodes)
-  int left = 0, right = 0;    ///< labels on either side (kOutsideRegion outside the disk)
-  double length = 0;          ///< 3D length
+  std::vector<int>
+      vertices;  ///< mesh vertices from node `from` to node `to` (first == last for a node-less loop)
+  int from = -1, to = -1;   ///< node indices (-1 for a loop without nodes)
+  int left = 0, right = 0;  ///< labels on either side (kOutsideRegion outside the disk)
+  double length = 0;        ///< 3D length
   bool on_boundary() const { return left == kOutsideRegion || right == kOutsideRegion; }
 };
 
@@ -67,10 +69,12 @@ struct ConnectivityStats {
   int nodes_below_3_regions = 0;
   int two_node_regions = 0, one_node_regions = 0, no_node_regions = 0, regions_with_holes = 0;
   bool three_connected() const {
-    return nodes_below_3_regions == 0 && two_node_regions == 0 && one_node_regions == 0 && no_node_regions == 0 &&
-           regions_with_holes == 0;
+    return nodes_below_3_regions == 0 && two_node_regions == 0 && one_node_regions == 0 &&
+           no_node_regions == 0 && regions_with_holes == 0;
   }
-  int bad_regions() const { return two_node_regions + one_node_regions + no_node_regions + regions_with_holes; }
+  int bad_regions() const {
+    return two_node_regions + one_node_regions + no_node_regions + regions_with_holes;
+  }
 };
 ConnectivityStats connectivity_stats(const AtlasGraph& g);
 

@@ -26,17 +26,18 @@ struct ConstraintGraph {
   std::vector<RegionMerge> merges;
 };
 
-/// Resolves bad regions until the graph is 3-connected: a two-edged region keeps one edge (the one on the disk
-/// boundary if any, else the longer) and releases the other; a region with one or no node on its boundary, and every
-/// region enclosed by another, is mapped as part of the region around it. Throws TopologyError naming the regions
-/// when fewer than two regions remain (a surface with one region, or labels that cannot give a graph).
-ConstraintGraph build_constraint_graph(const Mesh& mesh, const Topology& topo, const Eigen::VectorXi& face_labels,
-                                       const LabelTable& table);
+/// Resolves bad regions until the graph is 3-connected: a two-edged region keeps one edge (the one on the
+/// disk boundary if any, else the longer) and releases the other; a region with one or no node on its
+/// boundary, and every region enclosed by another, is mapped as part of the region around it. Throws
+/// TopologyError naming the regions when fewer than two regions remain (a surface with one region, or labels
+/// that cannot give a graph).
+ConstraintGraph build_constraint_graph(const Mesh& mesh, const Topology& topo,
+                                       const Eigen::VectorXi& face_labels, const LabelTable& table);
 
-/// The same, but first applying `merges` given by label name (region, into) — how a second surface is made to release
-/// exactly what the first one released. Names missing from `table` are skipped.
-ConstraintGraph build_constraint_graph(const Mesh& mesh, const Topology& topo, const Eigen::VectorXi& face_labels,
-                                       const LabelTable& table,
+/// The same, but first applying `merges` given by label name (region, into) — how a second surface is made to
+/// release exactly what the first one released. Names missing from `table` are skipped.
+ConstraintGraph build_constraint_graph(const Mesh& mesh, const Topology& topo,
+                                       const Eigen::VectorXi& face_labels, const LabelTable& table,
                                        const std::vector<std::pair<std::string, std::string>>& merges);
 
 }  // namespace gcmap

@@ -1,6 +1,6 @@
 #pragma once
-// The vertex-level skeleton of the atlas graph (METHOD §2): which mesh vertices lie on region boundaries, which of
-// them are nodes, and the chains of boundary mesh edges between nodes.
+// The vertex-level skeleton of the atlas graph (METHOD §2): which mesh vertices lie on region boundaries,
+// which of them are nodes, and the chains of boundary mesh edges between nodes.
 #include <Eigen/Core>
 #include <vector>
 
@@ -25,10 +25,10 @@ struct GraphChains {
   std::vector<int> node_chain_offset, node_chains;
 };
 
-/// Builds the chains. Precondition: `topo` is the topology of `mesh`; face_labels has #F entries and every label
-/// forms one contiguous fan around each vertex (run `clean_regions` first), so non-node graph vertices have exactly
-/// two incident boundary edges. Throws TopologyError otherwise, naming the vertex.
-/// `pinned` (#V, optional): graph vertices that are nodes whatever their labels (the corners of a rectangle domain,
+/// Builds the chains. Precondition: `topo` is the topology of `mesh`; face_labels has #F entries and every
+/// label forms one contiguous fan around each vertex (run `clean_regions` first), so non-node graph vertices
+/// have exactly two incident boundary edges. Throws TopologyError otherwise, naming the vertex. `pinned` (#V,
+/// optional): graph vertices that are nodes whatever their labels (the corners of a rectangle domain,
 /// landmarks where only two regions meet); pinned vertices off the graph are ignored.
 GraphChains extract_graph_chains(const Mesh& mesh, const Topology& topo, const Eigen::VectorXi& face_labels,
                                  const std::vector<char>* pinned = nullptr);

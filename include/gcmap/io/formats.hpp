@@ -1,7 +1,7 @@
 #pragma once
-// Per-format parsers and serializers over byte buffers (one pair per format). `name` is the file name used in error
-// messages. Parsers validate every count against the buffer size before allocating and throw IoError naming the file
-// and byte offset or line. Use the entry points in io.hpp unless a specific format is needed.
+// Per-format parsers and serializers over byte buffers (one pair per format). `name` is the file name used in
+// error messages. Parsers validate every count against the buffer size before allocating and throw IoError
+// naming the file and byte offset or line. Use the entry points in io.hpp unless a specific format is needed.
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
@@ -15,12 +15,13 @@ namespace gcmap::io {
 
 using ColorMatrix = Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 4>;
 
-/// A surface file's contents: the mesh plus the optional per-vertex fields some formats carry (empty when absent).
+/// A surface file's contents: the mesh plus the optional per-vertex fields some formats carry (empty when
+/// absent).
 struct SurfaceFile {
   Mesh mesh;
-  Eigen::MatrixX2d uv;      ///< texture coordinates, #V×2 (OBJ)
-  ColorMatrix colors;       ///< RGBA colours, #V×4 (PLY, OBJ "v x y z r g b")
-  Eigen::VectorXi labels;   ///< integer label per vertex (PLY property "label")
+  Eigen::MatrixX2d uv;     ///< texture coordinates, #V×2 (OBJ)
+  ColorMatrix colors;      ///< RGBA colours, #V×4 (PLY, OBJ "v x y z r g b")
+  Eigen::VectorXi labels;  ///< integer label per vertex (PLY property "label")
 };
 
 /// FreeSurfer ASCII .label: a vertex subset with coordinates and a value each.
@@ -36,8 +37,8 @@ std::string serialize_freesurfer_surface(const Mesh& mesh);
 // FreeSurfer "new" curv format (magic FF FF FF; lh.thickness, lh.curv, lh.sulc).
 Eigen::VectorXd parse_freesurfer_curv(std::string_view bytes, const std::string& name);
 std::string serialize_freesurfer_curv(const Eigen::VectorXd& values, int num_faces = 0);
-// FreeSurfer MGH volume holding one float per vertex (width #V, height, depth and frames 1): a surface overlay that
-// Freeview and mri_glmfit read (sig.mgh, beta.mgh). Write only.
+// FreeSurfer MGH volume holding one float per vertex (width #V, height, depth and frames 1): a surface
+// overlay that Freeview and mri_glmfit read (sig.mgh, beta.mgh). Write only.
 std::string serialize_freesurfer_mgh(const Eigen::VectorXd& values);
 // FreeSurfer annotation with embedded colour table. Vertices whose value matches no entry get kUnlabeled.
 Labels parse_freesurfer_annot(std::string_view bytes, const std::string& name);
@@ -48,7 +49,8 @@ SurfaceLabel parse_freesurfer_label(std::string_view bytes, const std::string& n
 // Wavefront OBJ: v (optionally with r g b), vt, f with v/vt/vn; polygons are fan-triangulated.
 SurfaceFile parse_obj(std::string_view bytes, const std::string& name);
 std::string serialize_obj(const SurfaceFile& surface);
-// Stanford PLY, ASCII and binary (either endianness); vertex x y z, red green blue [alpha], label; face lists.
+// Stanford PLY, ASCII and binary (either endianness); vertex x y z, red green blue [alpha], label; face
+// lists.
 SurfaceFile parse_ply(std::string_view bytes, const std::string& name);
 std::string serialize_ply(const SurfaceFile& surface, bool binary = true);
 // OFF.
@@ -56,7 +58,8 @@ SurfaceFile parse_off(std::string_view bytes, const std::string& name);
 std::string serialize_off(const SurfaceFile& surface);
 
 /// VTK legacy ASCII polydata with named point-data arrays (ParaView, Mindboggle). Write only.
-std::string serialize_vtk(const Mesh& mesh, const std::vector<std::pair<std::string, Eigen::VectorXd>>& point_data);
+std::string serialize_vtk(const Mesh& mesh,
+                          const std::vector<std::pair<std::string, Eigen::VectorXd>>& point_data);
 
 /// CSV of numbers: columns of equal length; a first line that is not numeric is a header. Returns columns.
 struct CsvTable {

@@ -1,6 +1,6 @@
 #pragma once
-// 2D landmark files for images (pixel coordinates): CSV x,y[,name] / name,x,y, or JSON point lists (menpo's too).
-// The 3D landmark files of surfaces are read by io/landmarks.hpp.
+// 2D landmark files for images (pixel coordinates): CSV x,y[,name] / name,x,y, or JSON point lists (menpo's
+// too). The 3D landmark files of surfaces are read by io/landmarks.hpp.
 #include <Eigen/Core>
 #include <string>
 #include <vector>

@@ -14,7 +14,18 @@
 
 namespace gcmap::io {
 
-enum class Format { FreeSurferSurface, FreeSurferCurv, FreeSurferAnnot, FreeSurferLabel, Gifti, Obj, Ply, Off, Vtk, Csv };
+enum class Format {
+  FreeSurferSurface,
+  FreeSurferCurv,
+  FreeSurferAnnot,
+  FreeSurferLabel,
+  Gifti,
+  Obj,
+  Ply,
+  Off,
+  Vtk,
+  Csv
+};
 
 /// Name of a format for messages ("FreeSurfer surface", "PLY", ...).
 const char* format_name(Format f);
@@ -31,8 +42,11 @@ struct SurfaceWriteOptions {
   /// Extra per-vertex arrays for formats that carry them (VTK point data).
   std::vector<std::pair<std::string, Eigen::VectorXd>> point_data;
 };
-void write_surface(const std::string& path, const SurfaceFile& surface, const SurfaceWriteOptions& options = {});
-inline void write_surface(const std::string& path, const Mesh& mesh) { write_surface(path, SurfaceFile{mesh, {}, {}, {}}); }
+void write_surface(const std::string& path, const SurfaceFile& surface,
+                   const SurfaceWriteOptions& options = {});
+inline void write_surface(const std::string& path, const Mesh& mesh) {
+  write_surface(path, SurfaceFile{mesh, {}, {}, {}});
+}
 
 /// Reads labels; when expected_vertices ≥ 0 a different count is an IoError naming both counts.
 Labels read_labels(const std::string& path, int expected_vertices = -1);
@@ -40,7 +54,8 @@ void write_labels(const std::string& path, const Labels& labels);
 
 /// Reads one value per vertex; when expected_vertices ≥ 0 a different count is an IoError.
 Eigen::VectorXd read_values(const std::string& path, int expected_vertices = -1);
-void write_values(const std::string& path, const Eigen::VectorXd& values, const std::string& column_name = "value");
+void write_values(const std::string& path, const Eigen::VectorXd& values,
+                  const std::string& column_name = "value");
 
 /// FreeSurfer ASCII label file.
 SurfaceLabel read_freesurfer_label(const std::string& path);

@@ -27,8 +27,8 @@ class OutputSet {
   /// Removes the staging folders unless commit() ran.
   ~OutputSet();
 
-  /// Where to write the output whose final path is `final_path`, now. Checks the destination first (a folder, a
-  /// FIFO or a device is an IoError, see resolve_output); call it for every output before any work.
+  /// Where to write the output whose final path is `final_path`, now. Checks the destination first (a folder,
+  /// a FIFO or a device is an IoError, see resolve_output); call it for every output before any work.
   std::string file(const std::string& final_path);
   /// The same for an output folder the run writes a tree into: returns the folder to write into now.
   std::string folder(const std::string& final_folder);
@@ -39,8 +39,8 @@ class OutputSet {
   /// the same lock), so that a set of numbered files (frames) is never mixed with an older or concurrent
   /// run's.
   void sweep(const std::string& final_folder, const std::string& prefix, const std::string& suffix);
-  /// Moves every staged file into place (see above). Throws IoError; on failure the staged files that were not yet
-  /// moved are removed.
+  /// Moves every staged file into place (see above). Throws IoError; on failure the staged files that were
+  /// not yet moved are removed.
   void commit();
 
  private:

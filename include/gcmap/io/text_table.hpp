@@ -1,6 +1,6 @@
 #pragma once
-// Delimited text tables with string cells (participants.tsv, effect-size CSVs): comma, tab or semicolon, chosen by
-// the header line; optional double quotes around a cell; a UTF-8 BOM and CR line ends are accepted.
+// Delimited text tables with string cells (participants.tsv, effect-size CSVs): comma, tab or semicolon,
+// chosen by the header line; optional double quotes around a cell; a UTF-8 BOM and CR line ends are accepted.
 #include <string>
 #include <string_view>
 #include <vector>
@@ -14,7 +14,8 @@ struct TextTable {
   int column(const std::string& name) const;
 };
 
-/// Throws IoError "NAME: line L: ..." for a row with the wrong number of cells, an empty header or an unclosed quote.
+/// Throws IoError "NAME: line L: ..." for a row with the wrong number of cells, an empty header or an
+/// unclosed quote.
 TextTable parse_text_table(std::string_view bytes, const std::string& name);
 TextTable read_text_table(const std::string& path);
 /// Tab-separated, with a header line; cells must not hold tabs or newlines (InvalidInputError).

@@ -14,8 +14,8 @@ struct SurfaceMap {
   double seconds_total = 0;
 };
 
-/// The constraint graph of a prepared surface, with the chords of merged constraint edges split (the surface may gain
-/// vertices), and the topology of the result.
+/// The constraint graph of a prepared surface, with the chords of merged constraint edges split (the surface
+/// may gain vertices), and the topology of the result.
 struct ConstrainedSurface {
   LabeledSurface surface;
   Topology topology;
@@ -25,10 +25,10 @@ struct ConstrainedSurface {
 ConstrainedSurface constrain_surface(LabeledSurface surface,
                                      const std::vector<std::pair<std::string, std::string>>& merges = {});
 
-/// Builds the constraint graph (resolving bad regions), splits chords of merged constraint edges, and computes the
-/// map with `method`. Precondition: `surface` is the output of prepare_labeled_surface. For Disk/Harmonic the graph
-/// is still built (for the report) but not used as a constraint.
-/// `merges` (label names: region, into) forces the releases another surface made, for registration.
+/// Builds the constraint graph (resolving bad regions), splits chords of merged constraint edges, and
+/// computes the map with `method`. Precondition: `surface` is the output of prepare_labeled_surface. For
+/// Disk/Harmonic the graph is still built (for the report) but not used as a constraint. `merges` (label
+/// names: region, into) forces the releases another surface made, for registration.
 SurfaceMap map_labeled_surface(LabeledSurface surface, MapMethod method, const MapOptions& options = {},
                                const std::vector<std::pair<std::string, std::string>>& merges = {});
 

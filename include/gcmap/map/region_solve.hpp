@@ -1,27 +1,30 @@
 #pragma once
-// The sparse solves shared by every planar map and by registration (which places the source in the target's domain
-// and relaxes it with them): public so that register/ (and later morph/) need no private header of map/. The
-// namespace `detail` says these are building blocks with preconditions stated here, not the maps' own entry points.
+// The sparse solves shared by every planar map and by registration (which places the source in the target's
+// domain and relaxes it with them): public so that register/ (and later morph/) need no private header of
+// map/. The namespace `detail` says these are building blocks with preconditions stated here, not the maps'
+// own entry points.
 #include <Eigen/Sparse>
 #include <vector>
 
-#include "gcmap/mesh/mesh.hpp"
 #include "gcmap/graph/constraint_graph.hpp"
+#include "gcmap/mesh/mesh.hpp"
 #include "gcmap/mesh/topology.hpp"
 
 namespace gcmap::detail {
 
 enum class InteriorWeights { MeanValue, Cotangent };
 
-/// Solves A x = B with UMFPACK (A square, non-symmetric allowed). Throws SolverError with `what` in the message.
-Eigen::MatrixX2d solve_sparse(const Eigen::SparseMatrix<double>& A, const Eigen::MatrixX2d& B, const char* what);
+/// Solves A x = B with UMFPACK (A square, non-symmetric allowed). Throws SolverError with `what` in the
+/// message.
+Eigen::MatrixX2d solve_sparse(const Eigen::SparseMatrix<double>& A, const Eigen::MatrixX2d& B,
+                              const char* what);
 
-/// Places every vertex with fixed[v] == 0 as the weighted average of its one-ring, given the positions of fixed
-/// vertices in uv. Free vertices in different groups (group[v] in [0, num_groups)) never neighbour each other, so
-/// each group is an independent Dirichlet problem; groups are solved in parallel on `threads` threads.
-/// `face_scale` (per face, positive; nullptr: none): the weight of each ring neighbour is multiplied by the mean
-/// scale of the two faces at that edge, then renormalised; positive weights stay positive, so a region with a convex
-/// boundary is still mapped one-to-one. Returns the number of groups solved.
+/// Places every vertex with fixed[v] == 0 as the weighted average of its one-ring, given the positions of
+/// fixed vertices in uv. Free vertices in different groups (group[v] in [0, num_groups)) never neighbour each
+/// other, so each group is an independent Dirichlet problem; groups are solved in parallel on `threads`
+/// threads. `face_scale` (per face, positive; nullptr: none): the weight of each ring neighbour is multiplied
+/// by the mean scale of the two faces at that edge, then renormalised; positive weights stay positive, so a
+/// region with a convex boundary is still mapped one-to-one. Returns the number of groups solved.
 int solve_free_vertices(const Mesh& mesh, const Topology& topo, const std::vector<char>& fixed,
                         const std::vector<int>& group, int num_groups, InteriorWeights weights, int threads,
                         Eigen::MatrixX2d& uv, const Eigen::VectorXd* face_scale = nullptr);
@@ -30,13 +33,14 @@ int solve_free_vertices(const Mesh& mesh, const Topology& topo, const std::vecto
 std::vector<int> free_vertex_groups(const Topology& t, const ConstraintGraph& cg, int& num_groups);
 
 /// Once every graph vertex of `uv` (boundary included) is placed, solves each constraint region as its own
-/// Dirichlet problem with mean-value weights (times `face_scale` as in solve_free_vertices). Returns (regions solved,
-/// interior unknowns).
-std::pair<int, int> solve_constraint_regions(const Mesh& mesh, const Topology& topo, const ConstraintGraph& cg,
-                                             int threads, Eigen::MatrixX2d& uv,
+/// Dirichlet problem with mean-value weights (times `face_scale` as in solve_free_vertices). Returns (regions
+/// solved, interior unknowns).
+std::pair<int, int> solve_constraint_regions(const Mesh& mesh, const Topology& topo,
+                                             const ConstraintGraph& cg, int threads, Eigen::MatrixX2d& uv,
                                              const Eigen::VectorXd* face_scale = nullptr);
 
-/// The boundary loop placed on the unit circle by 3D arc length, counter-clockwise. Throws TopologyError unless disk.
+/// The boundary loop placed on the unit circle by 3D arc length, counter-clockwise. Throws TopologyError
+/// unless disk.
 void boundary_on_circle(const Mesh& mesh, const Topology& topo, Eigen::MatrixX2d& uv);
 
 /// Whether the mesh edge of half-edge h separates two constraint regions (or lies on the boundary).
@@ -44,8 +48,10 @@ inline bool is_graph_halfedge(const Topology& t, const Eigen::VectorXi& regions,
   const int tw = t.twin(h);
   return tw < 0 || regions[Topology::face_of(tw)] != regions[Topology::face_of(h)];
 }
-/// The graph neighbours of vertex v (vertices joined to it by a graph edge), in ring order, into `out` (cleared).
-inline void graph_neighbours(const Topology& t, const Eigen::VectorXi& regions, int v, std::vector<int>& out) {
+/// The graph neighbours of vertex v (vertices joined to it by a graph edge), in ring order, into `out`
+/// (cleared).
+inline void graph_neighbours(const Topology& t, const Eigen::VectorXi& regions, int v,
+                             std::vector<int>& out) {
   out.clear();
   auto [rb, re] = t.ring(v);
   auto [hb, he] = t.ring_halfedges(v);

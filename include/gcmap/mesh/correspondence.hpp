@@ -1,7 +1,8 @@
 #pragma once
-// A dense correspondence between two surfaces: per source vertex, a point on the target given as a target face (its
-// three corner vertices) and barycentric weights. Registration, the sphere.reg baseline, cohorts, morphs and Python
-// all produce and consume this one type, and data moves along it only by its transfer methods.
+// A dense correspondence between two surfaces: per source vertex, a point on the target given as a target
+// face (its three corner vertices) and barycentric weights. Registration, the sphere.reg baseline, cohorts,
+// morphs and Python all produce and consume this one type, and data moves along it only by its transfer
+// methods.
 #include <Eigen/Core>
 #include <string>
 
@@ -9,10 +10,11 @@
 
 namespace gcmap {
 
-/// Shapes: corners and weights have `source_vertices` rows. Row v is either mapped (corners: three distinct target
-/// vertex indices in [0, target_vertices), the target face `target_face[v]` when known, else -1; weights finite,
-/// ≥ 0, summing to 1) or unmapped (corners and target_face -1, weights 0), e.g. a medial-wall vertex that was cut
-/// away before mapping. `target_faces` is the target's face count, or -1 when the producer did not know it.
+/// Shapes: corners and weights have `source_vertices` rows. Row v is either mapped (corners: three distinct
+/// target vertex indices in [0, target_vertices), the target face `target_face[v]` when known, else -1;
+/// weights finite, ≥ 0, summing to 1) or unmapped (corners and target_face -1, weights 0), e.g. a medial-wall
+/// vertex that was cut away before mapping. `target_faces` is the target's face count, or -1 when the
+/// producer did not know it.
 struct Correspondence {
   /// Input: the surfaces as the user gave them (what `gcmap register` writes); Prepared: the surfaces a
   /// registration ran on (Registration::correspondence; input_correspondence converts).
@@ -25,8 +27,8 @@ struct Correspondence {
   Eigen::MatrixX3d weights;
 
   /// An all-unmapped correspondence of the given sizes.
-  static Correspondence unmapped(long long source_vertices, long long target_vertices, long long target_faces = -1,
-                                 IndexSpace space = IndexSpace::Input);
+  static Correspondence unmapped(long long source_vertices, long long target_vertices,
+                                 long long target_faces = -1, IndexSpace space = IndexSpace::Input);
 
   bool is_mapped(int v) const { return corners(v, 0) >= 0; }
   int mapped_count() const;
@@ -38,11 +40,13 @@ struct Correspondence {
   /// invariants above; `what` names the file or producer.
   void validate(const std::string& what) const;
 
-  /// Per-vertex target data (#target_vertices × k) carried to the source vertices (#source_vertices × k) by the
-  /// barycentric weights; unmapped rows are NaN. Throws InvalidInputError when the row count is not target_vertices.
+  /// Per-vertex target data (#target_vertices × k) carried to the source vertices (#source_vertices × k) by
+  /// the barycentric weights; unmapped rows are NaN. Throws InvalidInputError when the row count is not
+  /// target_vertices.
   Eigen::MatrixXd transfer_values(const Eigen::MatrixXd& target_values) const;
-  /// Per-vertex target labels (#target_vertices) carried to the source vertices by the dominant corner (labels are
-  /// never averaged); unmapped rows get `unmapped_label`. Throws InvalidInputError on a length mismatch.
+  /// Per-vertex target labels (#target_vertices) carried to the source vertices by the dominant corner
+  /// (labels are never averaged); unmapped rows get `unmapped_label`. Throws InvalidInputError on a length
+  /// mismatch.
   Eigen::VectorXi transfer_labels(const Eigen::VectorXi& target_labels, int unmapped_label = -1) const;
 };
 

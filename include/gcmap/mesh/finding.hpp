@@ -1,6 +1,7 @@
 #pragma once
-// One thing a stage found (validation, preparation, refinement): a key, a count, whether it changed the surface, its
-// numbers as named fields and a sentence for people. Shared by every stage, so it lives in mesh/.
+// One thing a stage found (validation, preparation, refinement): a key, a count, whether it changed the
+// surface, its numbers as named fields and a sentence for people. Shared by every stage, so it lives in
+// mesh/.
 #include <string>
 #include <utility>
 #include <vector>
@@ -8,7 +9,8 @@
 namespace gcmap {
 
 /// `repaired` tells whether the mesh was changed because of it. `values`: the finding's numbers by name (e.g.
-/// {"area_fraction", 0.0123}), the same ones the message prints, for programs to read instead of parsing `message`.
+/// {"area_fraction", 0.0123}), the same ones the message prints, for programs to read instead of parsing
+/// `message`.
 struct Finding {
   std::string kind;  ///< short key, e.g. "duplicate_faces"
   long count = 0;

@@ -3,8 +3,8 @@
 
 namespace gcmap {
 
-/// Which vertex indexing a per-vertex array or a correspondence is in: the surface as read (input) or as prepared
-/// (after repair, the medial-wall cut, clean-up and every edge split).
+/// Which vertex indexing a per-vertex array or a correspondence is in: the surface as read (input) or as
+/// prepared (after repair, the medial-wall cut, clean-up and every edge split).
 enum class IndexSpace { Input, Prepared };
 /// "input" or "prepared".
 const char* index_space_name(IndexSpace s);

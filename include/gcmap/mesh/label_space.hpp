@@ -1,7 +1,7 @@
 #pragma once
-// One label space for a set of surfaces: every name that occurs in any of their tables gets one common id, once,
-// so that comparing, transferring and scoring labels between the surfaces is an array lookup instead of a string
-// match on every call (a cohort of N subjects and a template share one LabelSpace).
+// One label space for a set of surfaces: every name that occurs in any of their tables gets one common id,
+// once, so that comparing, transferring and scoring labels between the surfaces is an array lookup instead of
+// a string match on every call (a cohort of N subjects and a template share one LabelSpace).
 #include <Eigen/Core>
 #include <string>
 #include <unordered_map>
@@ -24,7 +24,8 @@ class LabelSpace {
   int to_common(int table, int id) const;
   /// Id in table `table` of common label `common`; kUnlabeled when that table has no label of this name.
   int from_common(int table, int common) const;
-  /// Label ids of table `from` rewritten as ids of table `to` (by name; kUnlabeled where `to` has no such label).
+  /// Label ids of table `from` rewritten as ids of table `to` (by name; kUnlabeled where `to` has no such
+  /// label).
   Eigen::VectorXi translate(int from, int to, const Eigen::VectorXi& ids) const;
 
  private:

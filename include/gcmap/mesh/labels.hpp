@@ -23,7 +23,8 @@ struct LabelTable {
   const LabelEntry* find(int id) const;
   /// Entry with this exact name, or nullptr.
   const LabelEntry* find(const std::string& name) const;
-  /// Name of id, or "label_<id>" when the table has none (a shipped GIfTI file lists only one of its 76 labels).
+  /// Name of id, or "label_<id>" when the table has none (a shipped GIfTI file lists only one of its 76
+  /// labels).
   std::string name_of(int id) const;
 };
 

@@ -9,9 +9,9 @@ namespace gcmap {
 
 /// Half-edge connectivity. Half-edge h = 3·f + k runs from F(f,k) to F(f,(k+1)%3).
 ///
-/// Preconditions (checked; TopologyError names the offending edge or vertex): every edge has at most two faces, the
-/// two faces of an interior edge traverse it in opposite directions, and every vertex has a single fan of faces.
-/// Run `validate_and_repair` first to get such a mesh from arbitrary input.
+/// Preconditions (checked; TopologyError names the offending edge or vertex): every edge has at most two
+/// faces, the two faces of an interior edge traverse it in opposite directions, and every vertex has a single
+/// fan of faces. Run `validate_and_repair` first to get such a mesh from arbitrary input.
 class Topology {
  public:
   explicit Topology(const Mesh& mesh);
@@ -35,8 +35,8 @@ class Topology {
   bool is_boundary_edge(int e) const { return twin_[edge_halfedge_[e]] < 0; }
   bool is_boundary_vertex(int v) const { return boundary_vertex_[v] != 0; }
 
-  /// Neighbours of v in counter-clockwise order. For a boundary vertex the list starts and ends at its two boundary
-  /// neighbours (so it has one more entry than faces).
+  /// Neighbours of v in counter-clockwise order. For a boundary vertex the list starts and ends at its two
+  /// boundary neighbours (so it has one more entry than faces).
   std::pair<const int*, const int*> ring(int v) const {
     return {ring_.data() + ring_offset_[v], ring_.data() + ring_offset_[v + 1]};
   }
@@ -61,7 +61,8 @@ class Topology {
  private:
   void build();
 
-  std::vector<int> fv_;  // face vertices, row-major: fv_[3f + k] = F(f, k) (contiguous for cache-friendly walks)
+  std::vector<int>
+      fv_;  // face vertices, row-major: fv_[3f + k] = F(f, k) (contiguous for cache-friendly walks)
   int num_vertices_ = 0;
   int referenced_ = 0;
   std::vector<int> twin_, edge_of_, edge_halfedge_;

@@ -11,7 +11,7 @@
 namespace gcmap {
 
 struct ValidateOptions {
-  bool keep_largest_component = true;   ///< otherwise several components are an error
+  bool keep_largest_component = true;      ///< otherwise several components are an error
   bool split_nonmanifold_vertices = true;  ///< otherwise a bow-tie vertex is an error
 };
 
@@ -28,14 +28,16 @@ struct ValidationReport {
 
 /// Checks and repairs `mesh` in place so that a `Topology` can be built from it.
 ///
-/// Errors (InvalidInputError / TopologyError naming the element): no faces, an index out of range, a NaN or infinite
-/// coordinate, an edge shared by more than two faces, a non-orientable component. Repairs (reported): faces with a
-/// repeated vertex, duplicate faces, inconsistent orientation, components other than the largest, unreferenced
-/// vertices (compacted), bow-tie vertices (split into one copy per fan). Zero-area faces are reported, not removed.
-/// Guarantee: afterwards `Topology(mesh)` does not throw and has exactly one component.
+/// Errors (InvalidInputError / TopologyError naming the element): no faces, an index out of range, a NaN or
+/// infinite coordinate, an edge shared by more than two faces, a non-orientable component. Repairs
+/// (reported): faces with a repeated vertex, duplicate faces, inconsistent orientation, components other than
+/// the largest, unreferenced vertices (compacted), bow-tie vertices (split into one copy per fan). Zero-area
+/// faces are reported, not removed. Guarantee: afterwards `Topology(mesh)` does not throw and has exactly one
+/// component.
 ValidationReport validate_and_repair(Mesh& mesh, const ValidateOptions& options = {});
 
-/// Checks that no coordinate is NaN/Inf and all indices are in range; throws InvalidInputError naming the element.
+/// Checks that no coordinate is NaN/Inf and all indices are in range; throws InvalidInputError naming the
+/// element.
 void check_mesh_values(const Mesh& mesh);
 /// The same over plain V (#V×3) and F (#F×3).
 void check_mesh_values(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F);

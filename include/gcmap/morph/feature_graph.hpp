@@ -1,6 +1,7 @@
 #pragma once
-// Feature graphs of images (dissertation §6.4, §6.5.1): straight-line plane graphs over landmarks, the image corners and
-// points on the image border, built alike for two images so the two graphs are isomorphic by construction.
+// Feature graphs of images (dissertation §6.4, §6.5.1): straight-line plane graphs over landmarks, the image
+// corners and points on the image border, built alike for two images so the two graphs are isomorphic by
+// construction.
 #include <Eigen/Core>
 #include <array>
 #include <string>
@@ -12,9 +13,10 @@ namespace gcmap::morph {
 
 /// A straight-line plane graph over `points`.
 struct FeatureGraph {
-  Eigen::MatrixX2d points;  ///< #P×2 pixels: the landmarks (0..landmarks−1), the 4 corners, then border points
+  Eigen::MatrixX2d
+      points;  ///< #P×2 pixels: the landmarks (0..landmarks−1), the 4 corners, then border points
   int landmarks = 0;
-  std::array<int, 4> corners{};  ///< indices of (0, 0), (w−1, 0), (w−1, h−1), (0, h−1)
+  std::array<int, 4> corners{};           ///< indices of (0, 0), (w−1, 0), (w−1, h−1), (0, h−1)
   std::vector<std::array<int, 2>> edges;  ///< point index pairs; includes the border segments
   int width = 0, height = 0;
 };
@@ -42,14 +44,16 @@ struct FeatureGraphPair {
 /// Throws InvalidInputError (naming the landmark, its name and line in its file) for different counts, fewer
 /// than 1 landmark, points outside the image or within 0.5 px of its border, two landmarks closer than 0.5
 /// px, and for a flipped triangle that no merge can hold (naming its landmarks and what to do).
-FeatureGraphPair pair_landmark_graph(const io::ImageLandmarks& la, int width_a, int height_a, const io::ImageLandmarks& lb, int width_b,
-                                     int height_b, const PairGraphOptions& options = {});
+FeatureGraphPair pair_landmark_graph(const io::ImageLandmarks& la, int width_a, int height_a,
+                                     const io::ImageLandmarks& lb, int width_b, int height_b,
+                                     const PairGraphOptions& options = {});
 
-/// The built-in iBUG-68 design: the curves of the 68-point scheme (jaw line, brows, nose bridge and base, eye and
-/// lip contours) as required edges.
+/// The built-in iBUG-68 design: the curves of the 68-point scheme (jaw line, brows, nose bridge and base, eye
+/// and lip contours) as required edges.
 std::vector<std::array<int, 2>> ibug68_curves();
 
-/// Delaunay triangles of a point set (CGAL), counter-clockwise in (x, y): the classic piecewise-affine morph's mesh.
+/// Delaunay triangles of a point set (CGAL), counter-clockwise in (x, y): the classic piecewise-affine
+/// morph's mesh.
 Eigen::MatrixX3i delaunay_triangles(const Eigen::MatrixX2d& points);
 
 }  // namespace gcmap::morph

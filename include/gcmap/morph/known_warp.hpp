@@ -1,7 +1,8 @@
 #pragma once
 // A smooth warp with an exact inverse, for ground truth: a swirl about the image centre, each point turned by
-// θ(r) = strength · exp(−r² / (2σ²)) (r its distance from the centre). A diffeomorphism for any strength (it turns
-// every circle about the centre into itself), so an image warped by it has a known correspondence everywhere.
+// θ(r) = strength · exp(−r² / (2σ²)) (r its distance from the centre). A diffeomorphism for any strength (it
+// turns every circle about the centre into itself), so an image warped by it has a known correspondence
+// everywhere.
 #include <Eigen/Core>
 
 #include "gcmap/render/rgb_image.hpp"

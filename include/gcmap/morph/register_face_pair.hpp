@@ -60,9 +60,8 @@ struct FacePairRegistration {
   /// frame) before that.
   bool target_turned = false;
   double orientation_agreement = 1;
-  UnfilledMesh output_mesh;  ///< the frames' mesh: the registered source without fill faces
-  Correspondence
-      correspondence;  ///< source input vertex → target input face (see face_input_correspondence)
+  UnfilledMesh output_mesh;       ///< the frames' mesh: the registered source without fill faces
+  Correspondence correspondence;  ///< source input vertex → target input face (see face_input_correspondence)
   int on_target_fill = 0;
   /// face_registration_json plus graph.design, landmarks {count}, alignment, registration_method,
   /// correspondence, output_mesh, target_region and seconds.prepare. Without file names, colours and frames

@@ -1,7 +1,8 @@
 #pragma once
-// Two images registered as `gcmap morph-image` does it (dissertation §6.4.1, §6.5.1), for the CLI and the Python
-// module alike: their features (landmarks, detected face landmarks, or label images) made a matched pair of graphs
-// and constrained meshes, the meshes registered through their intrinsic maps, the result checked, and its report.
+// Two images registered as `gcmap morph-image` does it (dissertation §6.4.1, §6.5.1), for the CLI and the
+// Python module alike: their features (landmarks, detected face landmarks, or label images) made a matched
+// pair of graphs and constrained meshes, the meshes registered through their intrinsic maps, the result
+// checked, and its report.
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -19,9 +20,10 @@ namespace gcmap::morph {
 struct ImagePairFeatures {
   enum class Kind { Landmarks, DetectFaces, Labels };
   Kind kind = Kind::Landmarks;
-  io::ImageLandmarks landmarks_a, landmarks_b;  ///< Kind::Landmarks: #L×2 pixels each, the same count and order
+  io::ImageLandmarks landmarks_a,
+      landmarks_b;  ///< Kind::Landmarks: #L×2 pixels each, the same count and order
   std::string landmarks_name_a = "landmarks A", landmarks_name_b = "landmarks B";
-  LabelImage labels_a, labels_b;       ///< Kind::Labels: the images' sizes, the same label set
+  LabelImage labels_a, labels_b;  ///< Kind::Labels: the images' sizes, the same label set
   std::string labels_name_a = "labels A", labels_name_b = "labels B";
   std::string name_a = "A", name_b = "B";  ///< the images
 };
@@ -44,14 +46,16 @@ struct ImagePairOptions {
 };
 
 struct ImagePairRegistration {
-  ImageRegistration registration;       ///< f = φ_B⁻¹ ∘ h ∘ φ_A on A's mesh
-  FeatureGraphPair graphs;              ///< landmarks: the pair's graphs; label images: their nodes alone
-  io::ImageLandmarks landmarks_a, landmarks_b;   ///< the landmarks used (the detected ones for faces; empty for labels)
+  ImageRegistration registration;  ///< f = φ_B⁻¹ ∘ h ∘ φ_A on A's mesh
+  FeatureGraphPair graphs;         ///< landmarks: the pair's graphs; label images: their nodes alone
+  io::ImageLandmarks landmarks_a,
+      landmarks_b;  ///< the landmarks used (the detected ones for faces; empty for labels)
   std::optional<LabelTable> label_names;  ///< label images: label k's name and colour
-  int folds = 0;                        ///< triangles of A's mesh folded somewhere along t ∈ [0, 1]
-  ClassicMorph classic;                 ///< the piecewise-affine baseline over the same graph points
-  /// B as registered when it was padded or cropped to A's aspect (empty: B as given); the frames use it, and B's pixel
-  /// coordinates in `registration` (warped, carry_points) and `landmarks_b` are this image's (report b.fit: offset).
+  int folds = 0;                          ///< triangles of A's mesh folded somewhere along t ∈ [0, 1]
+  ClassicMorph classic;                   ///< the piecewise-affine baseline over the same graph points
+  /// B as registered when it was padded or cropped to A's aspect (empty: B as given); the frames use it, and
+  /// B's pixel coordinates in `registration` (warped, carry_points) and `landmarks_b` are this image's
+  /// (report b.fit: offset).
   RgbImage b_image;
   /// The report of `gcmap morph-image` without file names, frames and total time: a, b (width, height;
   /// faces_found and face_box when detected; b.fit {mode, width, height, offset_x, offset_y}), labels,

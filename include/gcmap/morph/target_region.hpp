@@ -17,8 +17,9 @@
 // source by the landmark similarity).
 //
 // Automatic: the target is restricted when it has no boundary (a closed head) or when the median distance of
-// its boundary vertices from its landmarks' hull exceeds `auto_ratio` (1.5) times the source's. register_face_pair
-// falls back to the whole target when an automatic region is refused by the registration (a landmark on its rim).
+// its boundary vertices from its landmarks' hull exceeds `auto_ratio` (1.5) times the source's.
+// register_face_pair falls back to the whole target when an automatic region is refused by the registration
+// (a landmark on its rim).
 #include <Eigen/Core>
 #include <string>
 #include <vector>

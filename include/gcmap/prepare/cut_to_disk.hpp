@@ -4,16 +4,16 @@
 #include <set>
 #include <vector>
 
-#include "gcmap/mesh/topology.hpp"
 #include "gcmap/mesh/finding.hpp"
 #include "gcmap/mesh/labeled_surface.hpp"
+#include "gcmap/mesh/topology.hpp"
 #include "gcmap/mesh/validate.hpp"
 
 namespace gcmap {
 
-/// Removes the largest edge-connected patch of faces whose label is in `cut_labels`, keeps the largest remaining
-/// component and splits pinched boundary vertices. A surface that already has a boundary is left as it is.
-/// Guarantee: afterwards the surface is a topological disk (one component, χ = 1, one boundary loop).
+/// Removes the largest edge-connected patch of faces whose label is in `cut_labels`, keeps the largest
+/// remaining component and splits pinched boundary vertices. A surface that already has a boundary is left as
+/// it is. Guarantee: afterwards the surface is a topological disk (one component, χ = 1, one boundary loop).
 /// Throws TopologyError if the surface is closed and has no cut-labelled face, or the result is not a disk.
 /// `topo`: on entry the topology of s.mesh (or null), on return the topology of the result.
 std::vector<Finding> cut_to_disk(LabeledSurface& s, const std::set<int>& cut_labels,

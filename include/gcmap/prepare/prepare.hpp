@@ -1,15 +1,15 @@
 #pragma once
-// The whole preparation of a labelled surface (METHOD §1): validate, face labels, cut to a disk, clean regions,
-// graph-conformal chord splitting.
+// The whole preparation of a labelled surface (METHOD §1): validate, face labels, cut to a disk, clean
+// regions, graph-conformal chord splitting.
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
 #include <vector>
 
-#include "gcmap/mesh/labels.hpp"
-#include "gcmap/prepare/clean_regions.hpp"
 #include "gcmap/mesh/labeled_surface.hpp"
+#include "gcmap/mesh/labels.hpp"
 #include "gcmap/mesh/validate.hpp"
+#include "gcmap/prepare/clean_regions.hpp"
 
 namespace gcmap {
 
@@ -37,10 +37,12 @@ struct PreparedSurface {
   PrepareReport report;
 };
 
-/// Prepares `input` with per-vertex `labels` (#V of the input). Guarantees on return: the surface is a manifold
-/// disk (χ = 1, one boundary loop), every label is one edge-connected piece occupying one fan around each vertex,
-/// and no interior edge joins two vertices of one graph chain. Throws InvalidInputError (label count), TopologyError.
-PreparedSurface prepare_labeled_surface(const Mesh& input, const Labels& labels, const PrepareOptions& options = {});
+/// Prepares `input` with per-vertex `labels` (#V of the input). Guarantees on return: the surface is a
+/// manifold disk (χ = 1, one boundary loop), every label is one edge-connected piece occupying one fan around
+/// each vertex, and no interior edge joins two vertices of one graph chain. Throws InvalidInputError (label
+/// count), TopologyError.
+PreparedSurface prepare_labeled_surface(const Mesh& input, const Labels& labels,
+                                        const PrepareOptions& options = {});
 
 /// Findings as a JSON array (kind, count, repaired, message, and "values": {name: number} when it has any).
 nlohmann::json findings_to_json(const std::vector<Finding>& findings);

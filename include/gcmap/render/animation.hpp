@@ -1,6 +1,6 @@
 #pragma once
-// Animations and contact sheets of RGB frames (image morphs, face morphs): PNG and animated GIF writers and a grid of
-// thumbnails. Everything is written atomically (temporary file, then rename).
+// Animations and contact sheets of RGB frames (image morphs, face morphs): PNG and animated GIF writers and a
+// grid of thumbnails. Everything is written atomically (temporary file, then rename).
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -14,9 +14,9 @@ std::vector<std::uint8_t> encode_png(const RgbImage& image);
 void write_png(const std::string& path, const RgbImage& image);
 
 struct GifOptions {
-  int delay_cs = 8;      ///< time per frame, 1/100 s
-  bool loop = true;      ///< repeat forever (NETSCAPE2.0 extension)
-  bool bounce = false;   ///< play forward then backward (frames 1..n−2 repeated in reverse)
+  int delay_cs = 8;     ///< time per frame, 1/100 s
+  bool loop = true;     ///< repeat forever (NETSCAPE2.0 extension)
+  bool bounce = false;  ///< play forward then backward (frames 1..n−2 repeated in reverse)
 };
 
 /// Animated GIF bytes (giflib): each frame quantised to its own 256-colour palette (giflib's median cut).
@@ -26,7 +26,8 @@ void write_gif(const std::string& path, const std::vector<RgbImage>& frames, con
 
 /// The frames side by side in rows of `columns`, each scaled (bilinear) to `thumb_width` pixels wide, with a
 /// `gap`-pixel white margin. Precondition: at least one frame.
-RgbImage contact_sheet(const std::vector<RgbImage>& frames, int columns = 5, int thumb_width = 160, int gap = 4);
+RgbImage contact_sheet(const std::vector<RgbImage>& frames, int columns = 5, int thumb_width = 160,
+                       int gap = 4);
 
 /// Image scaled to new_width × new_height by bilinear sampling (pixel centres aligned at the corners).
 RgbImage resize_bilinear(const RgbImage& image, int new_width, int new_height);

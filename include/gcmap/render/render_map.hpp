@@ -11,8 +11,8 @@
 
 namespace gcmap {
 
-/// One planar panel: the map `uv` of `mesh` whose regions (per-face labels `face_labels`) are drawn filled in the
-/// colours of `table`; `graph` (optional) is drawn on top: constraint edges solid, nodes as dots.
+/// One planar panel: the map `uv` of `mesh` whose regions (per-face labels `face_labels`) are drawn filled in
+/// the colours of `table`; `graph` (optional) is drawn on top: constraint edges solid, nodes as dots.
 struct MapPanel {
   const Mesh* mesh = nullptr;
   const Eigen::MatrixX2d* uv = nullptr;
@@ -31,8 +31,10 @@ struct FigureOptions {
 };
 
 /// Writes the panels side by side as PNG, SVG or PDF (by extension), atomically. Throws IoError.
-void render_map_figure(const std::string& path, const std::vector<MapPanel>& panels, const FigureOptions& options = {});
-/// The same figure as PNG bytes (for HTML pages and Python), nothing written. Throws InvalidInputError, IoError.
+void render_map_figure(const std::string& path, const std::vector<MapPanel>& panels,
+                       const FigureOptions& options = {});
+/// The same figure as PNG bytes (for HTML pages and Python), nothing written. Throws InvalidInputError,
+/// IoError.
 std::string render_map_figure_png(const std::vector<MapPanel>& panels, const FigureOptions& options = {});
 
 }  // namespace gcmap

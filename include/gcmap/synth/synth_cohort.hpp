@@ -1,8 +1,9 @@
 #pragma once
-// Synthetic cohorts (issue 9): subjects with their own anatomy grown from one base hemisphere, a pial surface,
-// FreeSurfer-style per-vertex files (thickness, curv, sulc, area) with spatial smoothness and between-subject
-// variance, and patients carrying a planted thickness effect in named Desikan–Killiany regions sized by a Cohen's d
-// table. The truth (regions, planted vertices, correspondence) is written next to the subjects.
+// Synthetic cohorts (issue 9): subjects with their own anatomy grown from one base hemisphere, a pial
+// surface, FreeSurfer-style per-vertex files (thickness, curv, sulc, area) with spatial smoothness and
+// between-subject variance, and patients carrying a planted thickness effect in named Desikan–Killiany
+// regions sized by a Cohen's d table. The truth (regions, planted vertices, correspondence) is written next
+// to the subjects.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -41,21 +42,22 @@ std::string builtin_effect_table_source(const std::string& name);
 
 struct SynthCohortOptions {
   int subjects = 20;
-  double patient_fraction = 0.5;  ///< the last round(N·fraction) subjects are patients
+  double patient_fraction = 0.5;    ///< the last round(N·fraction) subjects are patients
   std::vector<EffectSize> effects;  ///< Cohen's d per region; regions not listed carry none
-  double min_abs_d = 0.2;         ///< regions with |d| below this are not planted (truth: planted 0)
-  double effect_scale = 1.0;      ///< multiplies every d (small cohorts need larger effects to be seen)
-  double thickness_sd = 0.3;      ///< between-subject SD of thickness (mm) at a vertex; d is in these units
-  double noise = 0.05;            ///< per-vertex measurement noise (mm)
-  double age_slope = -0.005;      ///< thickness change per year of age (mm), around age 60
-  SubjectOptions subject;         ///< warp, flips, jitter of every subject (its seed is varied per subject)
-  std::uint64_t seed = 7;         ///< seed of the fields, ages and sexes
+  double min_abs_d = 0.2;           ///< regions with |d| below this are not planted (truth: planted 0)
+  double effect_scale = 1.0;        ///< multiplies every d (small cohorts need larger effects to be seen)
+  double thickness_sd = 0.3;        ///< between-subject SD of thickness (mm) at a vertex; d is in these units
+  double noise = 0.05;              ///< per-vertex measurement noise (mm)
+  double age_slope = -0.005;        ///< thickness change per year of age (mm), around age 60
+  SubjectOptions subject;           ///< warp, flips, jitter of every subject (its seed is varied per subject)
+  std::uint64_t seed = 7;           ///< seed of the fields, ages and sexes
   /// Where the folder will be seen, for the paths written into cohort.csv, when it is written into a staging
   /// folder first (the CLI's io::OutputSet); "" : the folder written.
   std::string named_dir;
-  /// A given base instead of the generated hemisphere (`gcmap synth --base`, e.g. fsaverage5): its white surface,
-  /// its parcellation (annot, GIfTI label or CSV) and its spherical parameter (default: HEMI.sphere next to the
-  /// surface, the surface's name with "white" replaced by "sphere"). Subjects are grown by synth_subject_from.
+  /// A given base instead of the generated hemisphere (`gcmap synth --base`, e.g. fsaverage5): its white
+  /// surface, its parcellation (annot, GIfTI label or CSV) and its spherical parameter (default: HEMI.sphere
+  /// next to the surface, the surface's name with "white" replaced by "sphere"). Subjects are grown by
+  /// synth_subject_from.
   std::string base_surface, base_labels, base_sphere;
 };
 
@@ -65,9 +67,10 @@ bool synth_effect_planted(const EffectSize& e, const SynthCohortOptions& o);
 
 /// Writes a cohort study folder `dir` (FreeSurfer layout): base/ (the template, population-mean fields),
 /// sub-NNN/{surf/lh.{white,pial,sphere,sphere.reg,thickness,curv,sulc,area},label/lh.{aparc,heldout}.annot,truth.csv},
-/// participants.tsv (participant_id, group, age, sex), cohort.csv (the older summary), truth/effects.csv (region,
-/// cohen_d, planted, effect_mm) and truth/sub-NNN.planted.csv (0/1 per subject vertex). Region names are the DK names
-/// when the base has 34 regions (a given base keeps its own names). Returns the participant ids. Throws InvalidInputError on bad options.
+/// participants.tsv (participant_id, group, age, sex), cohort.csv (the older summary), truth/effects.csv
+/// (region, cohen_d, planted, effect_mm) and truth/sub-NNN.planted.csv (0/1 per subject vertex). Region names
+/// are the DK names when the base has 34 regions (a given base keeps its own names). Returns the participant
+/// ids. Throws InvalidInputError on bad options.
 std::vector<std::string> write_synth_cohort(const std::string& dir, const SynthOptions& base,
                                             const SynthCohortOptions& options);
 

@@ -42,7 +42,8 @@ json classification_json(const ClassificationResult& res) {
                 {"classifier", method_name(r.method)},
                 {"selection", selector_name(r.selector)},
                 {"protocol", r.protocol},
-                {"fitted_inside_training_folds", inside.empty() ? "standardisation only" : "standardisation; " + inside},
+                {"fitted_inside_training_folds",
+                 inside.empty() ? "standardisation only" : "standardisation; " + inside},
                 {"folds", r.folds},
                 {"repeats", r.repeats},
                 {"pooled", metrics_json(r.cv.pooled)},
@@ -70,26 +71,27 @@ json classification_json(const ClassificationResult& res) {
     if (!r.selected_picture.empty()) row["selected_picture"] = r.selected_picture;
     rows.push_back(row);
   }
-  return {{"source", res.source},
-          {"subjects", res.subjects},
-          {"features", res.feature_count},
-          {"patients", res.patients},
-          {"permutations", res.permutations},
-          {"interval",
-           "95% corrected resampled t interval (Nadeau & Bengio 2003) of the mean test-fold AUC and balanced "
-           "accuracy over repeats x folds test folds"},
-          {"protocols",
-           {{"cv",
-             "cross-validation with fixed hyper-parameters: only the standardisation is fitted inside each "
-             "training fold"},
-            {"nested",
-             "the reference, selection and/or grid search named in fitted_inside_training_folds run inside each "
-             "training fold only"},
-            {"all-subjects",
-             "the dissertation's protocol: features and selection from every subject once, then "
-             "cross-validation (the test rows leak into the selection)"}}},
-          {"results", rows},
-          {"seconds", {{"total", res.seconds}}}};
+  return {
+      {"source", res.source},
+      {"subjects", res.subjects},
+      {"features", res.feature_count},
+      {"patients", res.patients},
+      {"permutations", res.permutations},
+      {"interval",
+       "95% corrected resampled t interval (Nadeau & Bengio 2003) of the mean test-fold AUC and balanced "
+       "accuracy over repeats x folds test folds"},
+      {"protocols",
+       {{"cv",
+         "cross-validation with fixed hyper-parameters: only the standardisation is fitted inside each "
+         "training fold"},
+        {"nested",
+         "the reference, selection and/or grid search named in fitted_inside_training_folds run inside each "
+         "training fold only"},
+        {"all-subjects",
+         "the dissertation's protocol: features and selection from every subject once, then "
+         "cross-validation (the test rows leak into the selection)"}}},
+      {"results", rows},
+      {"seconds", {{"total", res.seconds}}}};
 }
 
 std::string classification_csv(const ClassificationResult& res) {
@@ -102,12 +104,12 @@ std::string classification_csv(const ClassificationResult& res) {
     const Metrics& pm = r.cv.pooled;
     const double pb = r.permutation ? r.permutation->p_balanced_accuracy : std::nan("");
     const double pa = r.permutation ? r.permutation->p_auc : std::nan("");
-    csv += r.features + "," + method_name(r.method) + "," + selector_name(r.selector) + "," + r.protocol + "," +
-           std::to_string(r.folds) + "," + std::to_string(r.repeats) + "," + std::to_string(pm.n) + "," +
-           f4(pm.accuracy) + "," + f4(pm.balanced_accuracy) + "," + f4(pm.sensitivity) + "," + f4(pm.specificity) +
-           "," + f4(pm.auc) + "," + opt(pm.auc_lo) + "," + opt(pm.auc_hi) + "," + opt(r.cv.fold_auc_mean) + "," +
-           f4(r.mean_selected) + ",\"" + r.chosen + "\"," + opt(pb) + "," + opt(pa) + ",\"" +
-           (r.fitted_inside.empty() ? "standardisation only" : r.fitted_inside) + "\"\n";
+    csv += r.features + "," + method_name(r.method) + "," + selector_name(r.selector) + "," + r.protocol +
+           "," + std::to_string(r.folds) + "," + std::to_string(r.repeats) + "," + std::to_string(pm.n) +
+           "," + f4(pm.accuracy) + "," + f4(pm.balanced_accuracy) + "," + f4(pm.sensitivity) + "," +
+           f4(pm.specificity) + "," + f4(pm.auc) + "," + opt(pm.auc_lo) + "," + opt(pm.auc_hi) + "," +
+           opt(r.cv.fold_auc_mean) + "," + f4(r.mean_selected) + ",\"" + r.chosen + "\"," + opt(pb) + "," +
+           opt(pa) + ",\"" + (r.fitted_inside.empty() ? "standardisation only" : r.fitted_inside) + "\"\n";
   }
   return csv;
 }
@@ -118,8 +120,8 @@ std::string predictions_csv(const ClassificationResult& res) {
     for (Eigen::Index i = 0; i < res.y.size(); ++i)
       csv += std::string(method_name(r.method)) + "," + selector_name(r.selector) + "," + r.protocol + "," +
              std::to_string(r.folds) + "," + res.ids[static_cast<size_t>(i)] + "," +
-             std::to_string(r.fold_of_subject[static_cast<size_t>(i)]) + "," + std::to_string(res.y(i)) + "," +
-             std::to_string(r.cv.predicted(i, 0)) + "," + util::format_double(r.cv.scores(i, 0)) + "\n";
+             std::to_string(r.fold_of_subject[static_cast<size_t>(i)]) + "," + std::to_string(res.y(i)) +
+             "," + std::to_string(r.cv.predicted(i, 0)) + "," + util::format_double(r.cv.scores(i, 0)) + "\n";
   return csv;
 }
 
@@ -137,13 +139,16 @@ void write_classification_charts(const ClassificationResult& res, const std::str
                   r.cv.fold_auc_mean, pm.auc_lo, pm.auc_hi);
     roc_series.push_back({lab, r.cv.roc.fpr, r.cv.roc.tpr});
     if (curve > 0) {
-      Series s{std::string(method_name(r.method)) + " " + selector_name(r.selector) + " " + r.protocol, {}, r.cv.curve};
+      Series s{std::string(method_name(r.method)) + " " + selector_name(r.selector) + " " + r.protocol,
+               {},
+               r.cv.curve};
       for (int i = 1; i <= static_cast<int>(r.cv.curve.size()); ++i) s.x.push_back(i);
       curve_series.push_back(s);
     }
   }
   ChartOptions co;
-  co.title = "ROC (" + std::to_string(last_folds) + "-fold, out-of-fold scores; folds: mean fold AUC, 95% corrected t)";
+  co.title = "ROC (" + std::to_string(last_folds) +
+             "-fold, out-of-fold scores; folds: mean fold AUC, 95% corrected t)";
   co.xlabel = "false positive rate";
   co.ylabel = "true positive rate";
   co.diagonal = true;

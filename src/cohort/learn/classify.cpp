@@ -14,11 +14,16 @@ namespace gcmap::learn {
 
 const char* method_name(Method m) {
   switch (m) {
-    case Method::Knn: return "knn";
-    case Method::SvmLinear: return "svm-linear";
-    case Method::SvmRbf: return "svm-rbf";
-    case Method::SvmPoly: return "svm-poly";
-    case Method::RandomForest: return "rf";
+    case Method::Knn:
+      return "knn";
+    case Method::SvmLinear:
+      return "svm-linear";
+    case Method::SvmRbf:
+      return "svm-rbf";
+    case Method::SvmPoly:
+      return "svm-poly";
+    case Method::RandomForest:
+      return "rf";
   }
   return "?";
 }
@@ -33,13 +38,22 @@ std::string describe(const ClassifierSpec& s) {
   std::ostringstream o;
   o << method_name(s.method);
   switch (s.method) {
-    case Method::Knn: o << " k=" << s.k << (s.cosine ? " cosine" : " euclidean"); break;
-    case Method::SvmLinear: o << " C=" << s.C; break;
-    case Method::SvmRbf: o << " C=" << s.C << " gamma=" << (s.gamma > 0 ? std::to_string(s.gamma) : "1/p"); break;
-    case Method::SvmPoly:
-      o << " C=" << s.C << " gamma=" << (s.gamma > 0 ? std::to_string(s.gamma) : "1/p") << " degree=" << s.degree;
+    case Method::Knn:
+      o << " k=" << s.k << (s.cosine ? " cosine" : " euclidean");
       break;
-    case Method::RandomForest: o << " trees=" << s.trees << " depth=" << s.max_depth; break;
+    case Method::SvmLinear:
+      o << " C=" << s.C;
+      break;
+    case Method::SvmRbf:
+      o << " C=" << s.C << " gamma=" << (s.gamma > 0 ? std::to_string(s.gamma) : "1/p");
+      break;
+    case Method::SvmPoly:
+      o << " C=" << s.C << " gamma=" << (s.gamma > 0 ? std::to_string(s.gamma) : "1/p")
+        << " degree=" << s.degree;
+      break;
+    case Method::RandomForest:
+      o << " trees=" << s.trees << " depth=" << s.max_depth;
+      break;
   }
   return o.str();
 }
@@ -47,7 +61,8 @@ std::string describe(const ClassifierSpec& s) {
 Standardizer Standardizer::fit(const Eigen::MatrixXd& X) {
   Standardizer s;
   s.mean = X.colwise().mean();
-  s.sd = ((X.rowwise() - s.mean).array().square().colwise().sum() / std::max<Eigen::Index>(1, X.rows())).sqrt();
+  s.sd =
+      ((X.rowwise() - s.mean).array().square().colwise().sum() / std::max<Eigen::Index>(1, X.rows())).sqrt();
   for (Eigen::Index j = 0; j < s.sd.size(); ++j)
     if (!(s.sd(j) > 1e-12 * std::max(1.0, std::abs(s.mean(j))))) s.sd(j) = 1.0;
   return s;
@@ -73,8 +88,8 @@ void check_finite(const Eigen::MatrixXd& X, const char* what) {
   for (Eigen::Index j = 0; j < X.cols(); ++j)
     for (Eigen::Index i = 0; i < X.rows(); ++i)
       if (!std::isfinite(X(i, j)))
-        throw InvalidInputError(std::string(what) + ": feature " + std::to_string(j) + " of row " + std::to_string(i) +
-                                " is not finite");
+        throw InvalidInputError(std::string(what) + ": feature " + std::to_string(j) + " of row " +
+                                std::to_string(i) + " is not finite");
 }
 
 }  // namespace
@@ -91,8 +106,8 @@ struct TrainedClassifier::Impl {
   Eigen::MatrixXd prepare(const Eigen::MatrixXd& X) const { return spec.standardize ? z.apply(X) : X; }
 };
 
-TrainedClassifier::TrainedClassifier(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, const ClassifierSpec& spec,
-                                     std::uint64_t seed)
+TrainedClassifier::TrainedClassifier(const Eigen::MatrixXd& X, const Eigen::VectorXi& y,
+                                     const ClassifierSpec& spec, std::uint64_t seed)
     : impl_(std::make_unique<Impl>()) {
   if (X.rows() != y.size() || X.rows() == 0 || X.cols() == 0)
     throw InvalidInputError("classifier: " + std::to_string(X.rows()) + "x" + std::to_string(X.cols()) +
@@ -100,7 +115,8 @@ TrainedClassifier::TrainedClassifier(const Eigen::MatrixXd& X, const Eigen::Vect
   check_finite(X, "classifier training");
   int n1 = 0;
   for (Eigen::Index i = 0; i < y.size(); ++i) {
-    if (y(i) != 0 && y(i) != 1) throw InvalidInputError("classifier: label of row " + std::to_string(i) + " is not 0 or 1");
+    if (y(i) != 0 && y(i) != 1)
+      throw InvalidInputError("classifier: label of row " + std::to_string(i) + " is not 0 or 1");
     n1 += y(i);
   }
   if (n1 == 0 || n1 == y.size()) throw InvalidInputError("classifier: the training rows hold a single class");
@@ -113,7 +129,8 @@ TrainedClassifier::TrainedClassifier(const Eigen::MatrixXd& X, const Eigen::Vect
   switch (spec.method) {
     case Method::Knn: {
       if (spec.k < 1 || spec.k > X.rows())
-        throw InvalidInputError("knn: k = " + std::to_string(spec.k) + " with " + std::to_string(X.rows()) + " training rows");
+        throw InvalidInputError("knn: k = " + std::to_string(spec.k) + " with " + std::to_string(X.rows()) +
+                                " training rows");
       cv::Mat resp(static_cast<int>(y.size()), 1, CV_32F);
       for (int i = 0; i < resp.rows; ++i) resp.at<float>(i) = static_cast<float>(y(i));
       m.knn = cv::ml::KNearest::create();
@@ -138,7 +155,8 @@ TrainedClassifier::TrainedClassifier(const Eigen::MatrixXd& X, const Eigen::Vect
       m.svm->setGamma(gamma);
       m.svm->setDegree(spec.degree);
       m.svm->setCoef0(spec.method == Method::SvmPoly ? spec.coef0 : 0.0);
-      m.svm->setTermCriteria(cv::TermCriteria(cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS, 1000000, 1e-3));
+      m.svm->setTermCriteria(
+          cv::TermCriteria(cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS, 1000000, 1e-3));
       const cv::Mat samples = to_mat(Xs, false);
       if (!m.svm->train(samples, cv::ml::ROW_SAMPLE, resp)) throw SolverError("svm: OpenCV training failed");
       // Orient the raw decision value: OpenCV's sign convention follows its internal class order.
@@ -154,7 +172,8 @@ TrainedClassifier::TrainedClassifier(const Eigen::MatrixXd& X, const Eigen::Vect
       break;
     }
     case Method::RandomForest: {
-      if (spec.trees < 1 || spec.max_depth < 1) throw InvalidInputError("rf: trees and max_depth must be >= 1");
+      if (spec.trees < 1 || spec.max_depth < 1)
+        throw InvalidInputError("rf: trees and max_depth must be >= 1");
       // OpenCV draws the bootstrap samples and split variables from cv::theRNG(), the calling thread's
       // generator, whose state depends on whatever ran in that thread before (so the forests of a fold
       // depended on which worker thread took it). It is reset from the seed here; the seed also shuffles the
@@ -178,7 +197,8 @@ TrainedClassifier::TrainedClassifier(const Eigen::MatrixXd& X, const Eigen::Vect
       m.rf->setCalculateVarImportance(true);
       m.rf->setTermCriteria(cv::TermCriteria(cv::TermCriteria::MAX_ITER, spec.trees, 0));
       cv::theRNG() = cv::RNG(seed * 0x9E3779B97F4A7C15ull + 0x5851F42D4C957F2Dull);
-      if (!m.rf->train(to_mat(Xo, false), cv::ml::ROW_SAMPLE, resp)) throw SolverError("rf: OpenCV training failed");
+      if (!m.rf->train(to_mat(Xo, false), cv::ml::ROW_SAMPLE, resp))
+        throw SolverError("rf: OpenCV training failed");
       break;
     }
   }
@@ -191,8 +211,8 @@ TrainedClassifier& TrainedClassifier::operator=(TrainedClassifier&&) noexcept = 
 Prediction TrainedClassifier::predict(const Eigen::MatrixXd& X) const {
   const Impl& m = *impl_;
   if (X.cols() != m.p)
-    throw InvalidInputError("classifier: predicting " + std::to_string(X.cols()) + " features with a model of " +
-                            std::to_string(m.p));
+    throw InvalidInputError("classifier: predicting " + std::to_string(X.cols()) +
+                            " features with a model of " + std::to_string(m.p));
   check_finite(X, "classifier prediction");
   Prediction out;
   out.labels.resize(X.rows());
@@ -231,7 +251,9 @@ Prediction TrainedClassifier::predict(const Eigen::MatrixXd& X) const {
   return out;
 }
 
-double TrainedClassifier::oob_error() const { return impl_->rf ? impl_->rf->getOOBError() : std::nan(""); }
+double TrainedClassifier::oob_error() const {
+  return impl_->rf ? impl_->rf->getOOBError() : std::nan("");
+}
 
 Eigen::VectorXd TrainedClassifier::importance() const {
   if (!impl_->rf) return {};

@@ -86,7 +86,8 @@ Usable usable_subjects(const CohortStore& c, const GroupNames& names) {
   return u;
 }
 
-Eigen::MatrixXd smooth_on_mesh(const Eigen::MatrixXd& values, const std::vector<std::pair<int, int>>& edges, int iterations) {
+Eigen::MatrixXd smooth_on_mesh(const Eigen::MatrixXd& values, const std::vector<std::pair<int, int>>& edges,
+                               int iterations) {
   Eigen::MatrixXd cur = values;
   for (int it = 0; it < iterations; ++it) {
     Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(cur.rows(), cur.cols());
@@ -106,7 +107,8 @@ Eigen::MatrixXd smooth_on_mesh(const Eigen::MatrixXd& values, const std::vector<
 
 namespace {
 
-std::vector<int> attribute_indices(const CohortStore& c, const std::vector<std::string>& names, bool drop_region) {
+std::vector<int> attribute_indices(const CohortStore& c, const std::vector<std::string>& names,
+                                   bool drop_region) {
   std::vector<int> a;
   if (names.empty() || (names.size() == 1 && names[0] == "all")) {
     for (size_t i = 0; i < c.attributes.size(); ++i)
@@ -121,12 +123,14 @@ std::vector<int> attribute_indices(const CohortStore& c, const std::vector<std::
 
 void check_rows(const CohortStore& c, const std::vector<int>& rows) {
   for (int r : rows)
-    if (r < 0 || r >= c.subjects()) throw InvalidInputError("features: subject row " + std::to_string(r) + " out of range");
+    if (r < 0 || r >= c.subjects())
+      throw InvalidInputError("features: subject row " + std::to_string(r) + " out of range");
 }
 
 bool ignored_region_name(const std::string& n) {
   std::string l = n;
-  std::transform(l.begin(), l.end(), l.begin(), [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+  std::transform(l.begin(), l.end(), l.begin(),
+                 [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
   return l == "unknown" || l == "medialwall" || l == "medial_wall" || l == "???" || l == "corpuscallosum";
 }
 
@@ -154,7 +158,8 @@ std::vector<Region> regions(const CohortStore& c) {
 
 }  // namespace
 
-FeatureSet type1_features(const CohortStore& c, const std::vector<int>& rows, const std::vector<std::string>& names, int smoothing) {
+FeatureSet type1_features(const CohortStore& c, const std::vector<int>& rows,
+                          const std::vector<std::string>& names, int smoothing) {
   check_rows(c, rows);
   const std::vector<int> attrs = attribute_indices(c, names, false);
   const int V = c.vertices();
@@ -163,7 +168,8 @@ FeatureSet type1_features(const CohortStore& c, const std::vector<int>& rows, co
   std::vector<Eigen::MatrixXd> vals;
   for (int a : attrs) {
     Eigen::MatrixXd M(static_cast<Eigen::Index>(rows.size()), V);
-    for (size_t i = 0; i < rows.size(); ++i) M.row(static_cast<Eigen::Index>(i)) = c.data[static_cast<size_t>(a)].row(rows[i]).cast<double>();
+    for (size_t i = 0; i < rows.size(); ++i)
+      M.row(static_cast<Eigen::Index>(i)) = c.data[static_cast<size_t>(a)].row(rows[i]).cast<double>();
     if (smoothing > 0) M = smooth_on_mesh(M.transpose(), edges, smoothing).transpose();
     vals.push_back(std::move(M));
   }
@@ -175,10 +181,12 @@ FeatureSet type1_features(const CohortStore& c, const std::vector<int>& rows, co
   f.X.resize(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(cols.size()));
   for (size_t j = 0; j < cols.size(); ++j) {
     f.X.col(static_cast<Eigen::Index>(j)) = vals[static_cast<size_t>(cols[j].first)].col(cols[j].second);
-    f.names.push_back(c.attributes[static_cast<size_t>(attrs[static_cast<size_t>(cols[j].first)])] + "@" + std::to_string(cols[j].second));
+    f.names.push_back(c.attributes[static_cast<size_t>(attrs[static_cast<size_t>(cols[j].first)])] + "@" +
+                      std::to_string(cols[j].second));
   }
   for (int r : rows) f.ids.push_back(c.subject_ids[static_cast<size_t>(r)]);
-  if (f.X.cols() == 0) throw InvalidInputError("type 1 features: no template vertex is finite in every subject");
+  if (f.X.cols() == 0)
+    throw InvalidInputError("type 1 features: no template vertex is finite in every subject");
   return f;
 }
 
@@ -248,7 +256,8 @@ FeatureSet type2_features(const CohortStore& c, const std::vector<int>& rows,
   return f;
 }
 
-FeatureSet regional_means(const CohortStore& c, const std::vector<int>& rows, const std::vector<std::string>& names) {
+FeatureSet regional_means(const CohortStore& c, const std::vector<int>& rows,
+                          const std::vector<std::string>& names) {
   check_rows(c, rows);
   const std::vector<int> attrs = attribute_indices(c, names, true);
   const std::vector<Region> regs = regions(c);
@@ -305,11 +314,12 @@ Csv read_csv_strings(const std::string& path) {
       continue;
     }
     if (cells.size() != c.header.size())
-      throw IoError(path + ": line " + std::to_string(lineno) + " has " + std::to_string(cells.size()) + " cells, the header " +
-                    std::to_string(c.header.size()));
+      throw IoError(path + ": line " + std::to_string(lineno) + " has " + std::to_string(cells.size()) +
+                    " cells, the header " + std::to_string(c.header.size()));
     c.rows.push_back(std::move(cells));
   }
-  if (c.header.size() < 2 || c.rows.empty()) throw IoError(path + ": needs a header and at least one row of an id and values");
+  if (c.header.size() < 2 || c.rows.empty())
+    throw IoError(path + ": needs a header and at least one row of an id and values");
   return c;
 }
 
@@ -330,7 +340,8 @@ SubjectTable read_subject_table(const std::string& features_csv, const std::stri
   SubjectTable t;
   std::map<std::string, size_t> seen;
   for (size_t i = 0; i < feat.rows.size(); ++i)
-    if (!seen.emplace(feat.rows[i][0], i).second) throw IoError(features_csv + ": subject " + feat.rows[i][0] + " appears twice");
+    if (!seen.emplace(feat.rows[i][0], i).second)
+      throw IoError(features_csv + ": subject " + feat.rows[i][0] + " appears twice");
   constexpr int kMissing = -9;
   std::vector<int> y(feat.rows.size(), kMissing);
   std::vector<std::vector<double>> cov(feat.rows.size());
@@ -359,14 +370,17 @@ SubjectTable read_subject_table(const std::string& features_csv, const std::stri
       if (it == seen.end()) continue;
       y[it->second] = parse_group(row[gcol], covariates_csv, row[0]);
       for (size_t j = 1; j < row.size(); ++j)
-        if (j != gcol) cov[it->second].push_back(row[j].empty() ? std::nan("") : number(row[j], covariates_csv, row[0], cv.header[j]));
+        if (j != gcol)
+          cov[it->second].push_back(row[j].empty() ? std::nan("")
+                                                   : number(row[j], covariates_csv, row[0], cv.header[j]));
     }
     for (size_t i = 0; i < feat.rows.size(); ++i)
       if (y[i] == kMissing)
         throw IoError(covariates_csv + ": no row for subject " + feat.rows[i][0] + " of " + features_csv);
   } else {
     if (!gcol_feat) throw IoError(features_csv + ": no column '" + group_column + "' and no covariate table");
-    for (size_t i = 0; i < feat.rows.size(); ++i) y[i] = parse_group(feat.rows[i][gcol_feat], features_csv, feat.rows[i][0]);
+    for (size_t i = 0; i < feat.rows.size(); ++i)
+      y[i] = parse_group(feat.rows[i][gcol_feat], features_csv, feat.rows[i][0]);
   }
   std::vector<size_t> fcols, kept;  // kept: the rows not left out with drop=
   for (size_t j = 1; j < feat.header.size(); ++j)
@@ -404,7 +418,8 @@ void write_feature_csv(const std::string& path, const FeatureSet& f, const Eigen
   for (const auto& n : f.names) out += "," + n;
   out += "\n";
   for (Eigen::Index i = 0; i < f.X.rows(); ++i) {
-    out += (static_cast<size_t>(i) < f.ids.size() ? f.ids[static_cast<size_t>(i)] : std::to_string(i)) + "," + std::to_string(y(i));
+    out += (static_cast<size_t>(i) < f.ids.size() ? f.ids[static_cast<size_t>(i)] : std::to_string(i)) + "," +
+           std::to_string(y(i));
     for (Eigen::Index j = 0; j < f.X.cols(); ++j) out += "," + util::format_double(f.X(i, j));
     out += "\n";
   }

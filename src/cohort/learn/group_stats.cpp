@@ -20,7 +20,8 @@ std::vector<std::pair<int, int>> mesh_edges(const Eigen::MatrixX3i& F, int verte
     for (int c = 0; c < 3; ++c) {
       int a = F(f, c), b = F(f, (c + 1) % 3);
       if (a < 0 || b < 0 || a >= vertex_count || b >= vertex_count)
-        throw InvalidInputError("mesh edges: face " + std::to_string(f) + " names a vertex outside 0.." + std::to_string(vertex_count - 1));
+        throw InvalidInputError("mesh edges: face " + std::to_string(f) + " names a vertex outside 0.." +
+                                std::to_string(vertex_count - 1));
       if (a > b) std::swap(a, b);
       e.emplace_back(a, b);
     }
@@ -32,13 +33,18 @@ std::vector<std::pair<int, int>> mesh_edges(const Eigen::MatrixX3i& F, int verte
 namespace {
 
 void check_group(const Eigen::VectorXi& g, Eigen::Index rows, const char* what) {
-  if (g.size() != rows) throw InvalidInputError(std::string(what) + ": " + std::to_string(g.size()) + " group labels for " + std::to_string(rows) + " subjects");
+  if (g.size() != rows)
+    throw InvalidInputError(std::string(what) + ": " + std::to_string(g.size()) + " group labels for " +
+                            std::to_string(rows) + " subjects");
   int n1 = 0;
   for (Eigen::Index i = 0; i < g.size(); ++i) {
-    if (g(i) != 0 && g(i) != 1) throw InvalidInputError(std::string(what) + ": group of subject " + std::to_string(i) + " is not 0 or 1");
+    if (g(i) != 0 && g(i) != 1)
+      throw InvalidInputError(std::string(what) + ": group of subject " + std::to_string(i) +
+                              " is not 0 or 1");
     n1 += g(i);
   }
-  if (n1 < 2 || g.size() - n1 < 2) throw InvalidInputError(std::string(what) + ": each group needs at least 2 subjects");
+  if (n1 < 2 || g.size() - n1 < 2)
+    throw InvalidInputError(std::string(what) + ": each group needs at least 2 subjects");
 }
 
 std::vector<char> finite_columns(const Eigen::MatrixXd& Y) {
@@ -79,16 +85,17 @@ double beta_cf(double a, double b, double x) {
 double inc_beta(double a, double b, double x) {
   if (x <= 0) return 0;
   if (x >= 1) return 1;
-  const double lb = std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) + a * std::log(x) + b * std::log1p(-x);
+  const double lb =
+      std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) + a * std::log(x) + b * std::log1p(-x);
   if (x < (a + 1) / (a + b + 2)) return std::exp(lb) * beta_cf(a, b, x) / a;
   return 1 - std::exp(lb) * beta_cf(b, a, 1 - x) / b;
 }
 
 // Statistics of the group column (index 1) of design X against the columns of E.
 struct Fit {
-  Eigen::MatrixXd Q;  // S×q orthonormal basis
+  Eigen::MatrixXd Q;       // S×q orthonormal basis
   Eigen::VectorXd rinv_g;  // row of R^{-1} that gives the group coefficient from Q^T y
-  double var_factor = 0;  // (X^T X)^{-1}_gg
+  double var_factor = 0;   // (X^T X)^{-1}_gg
 };
 
 Fit make_fit(const Eigen::MatrixXd& X) {
@@ -107,8 +114,8 @@ Fit make_fit(const Eigen::MatrixXd& X) {
 }
 
 // t of the group coefficient for every column of E (with precomputed squared column norms).
-void t_values(const Fit& f, const Eigen::MatrixXd& E, const Eigen::RowVectorXd& ss, int dof, Eigen::VectorXd& t,
-              Eigen::VectorXd* beta = nullptr) {
+void t_values(const Fit& f, const Eigen::MatrixXd& E, const Eigen::RowVectorXd& ss, int dof,
+              Eigen::VectorXd& t, Eigen::VectorXd* beta = nullptr) {
   const Eigen::MatrixXd B = f.Q.transpose() * E;  // q×V
   const Eigen::RowVectorXd bg = f.rinv_g.transpose() * B;
   const Eigen::RowVectorXd rss = ss - B.colwise().squaredNorm();
@@ -171,12 +178,17 @@ Eigen::VectorXd cohen_d(const Eigen::MatrixXd& Y, const Eigen::VectorXi& g) {
 
 GlmResult glm_group_t(const Eigen::MatrixXd& Y, const Eigen::VectorXi& g, const Eigen::MatrixXd& C) {
   check_group(g, Y.rows(), "group model");
-  if (C.rows() != Y.rows() && C.cols() > 0) throw InvalidInputError("group model: covariates have " + std::to_string(C.rows()) + " rows for " + std::to_string(Y.rows()) + " subjects");
-  if (C.cols() && !C.allFinite()) throw InvalidInputError("group model: a covariate value is missing or not finite");
+  if (C.rows() != Y.rows() && C.cols() > 0)
+    throw InvalidInputError("group model: covariates have " + std::to_string(C.rows()) + " rows for " +
+                            std::to_string(Y.rows()) + " subjects");
+  if (C.cols() && !C.allFinite())
+    throw InvalidInputError("group model: a covariate value is missing or not finite");
   const Eigen::MatrixXd X = design(g, C.cols() ? C : Eigen::MatrixXd(Y.rows(), 0));
   GlmResult r;
   r.dof = static_cast<int>(Y.rows() - X.cols());
-  if (r.dof < 1) throw InvalidInputError("group model: no degrees of freedom left (" + std::to_string(Y.rows()) + " subjects, " + std::to_string(X.cols()) + " regressors)");
+  if (r.dof < 1)
+    throw InvalidInputError("group model: no degrees of freedom left (" + std::to_string(Y.rows()) +
+                            " subjects, " + std::to_string(X.cols()) + " regressors)");
   const Fit f = make_fit(X);
   const std::vector<char> ok = finite_columns(Y);
   Eigen::MatrixXd Yc = Y;
@@ -227,10 +239,10 @@ struct Dsu {
   }
 };
 
-
 // TFCE of the positive part of `v` (sign flipped by the caller for the negative part), accumulated into out.
-void tfce_positive(const Eigen::VectorXd& v, const VertexAdjacency& adj, const TfceOptions& o, const Eigen::VectorXd& area,
-                   Eigen::VectorXd& out, std::vector<int>& order, Dsu& dsu, std::vector<char>& in) {
+void tfce_positive(const Eigen::VectorXd& v, const VertexAdjacency& adj, const TfceOptions& o,
+                   const Eigen::VectorXd& area, Eigen::VectorXd& out, std::vector<int>& order, Dsu& dsu,
+                   std::vector<char>& in) {
   const Eigen::Index n = v.size();
   double vmax = 0;
   order.clear();
@@ -295,17 +307,22 @@ double max_abs(const Eigen::VectorXd& v) {
 
 }  // namespace
 
-Eigen::VectorXd tfce(const Eigen::VectorXd& values, const std::vector<std::pair<int, int>>& edges, const TfceOptions& o,
-                     const Eigen::VectorXd& area) {
-  if (area.size() && area.size() != values.size()) throw InvalidInputError("tfce: " + std::to_string(area.size()) + " areas for " + std::to_string(values.size()) + " vertices");
+Eigen::VectorXd tfce(const Eigen::VectorXd& values, const std::vector<std::pair<int, int>>& edges,
+                     const TfceOptions& o, const Eigen::VectorXd& area) {
+  if (area.size() && area.size() != values.size())
+    throw InvalidInputError("tfce: " + std::to_string(area.size()) + " areas for " +
+                            std::to_string(values.size()) + " vertices");
   TfceWork w;
   return tfce_with(values, vertex_adjacency(edges, values.size()), o, area, w);
 }
 
 GroupMaps group_maps(const Eigen::MatrixXd& Y, const Eigen::VectorXi& g, const Eigen::MatrixXd& C,
-                     const std::vector<std::pair<int, int>>& edges, const GroupMapOptions& o, const Eigen::VectorXd& area) {
+                     const std::vector<std::pair<int, int>>& edges, const GroupMapOptions& o,
+                     const Eigen::VectorXd& area) {
   if (o.permutations < 0) throw InvalidInputError("group maps: permutations must be >= 0");
-  if (area.size() && area.size() != Y.cols()) throw InvalidInputError("group maps: " + std::to_string(area.size()) + " areas for " + std::to_string(Y.cols()) + " vertices");
+  if (area.size() && area.size() != Y.cols())
+    throw InvalidInputError("group maps: " + std::to_string(area.size()) + " areas for " +
+                            std::to_string(Y.cols()) + " vertices");
   const GlmResult glm = glm_group_t(Y, g, C);
   GroupMaps m;
   m.d = cohen_d(Y, g);
@@ -351,7 +368,8 @@ GroupMaps group_maps(const Eigen::MatrixXd& Y, const Eigen::VectorXi& g, const E
       for (Eigen::Index v = 0; v < V; ++v)
         if (!ok[static_cast<size_t>(v)]) t(v) = std::nan("");
       m.null_max_t[static_cast<size_t>(k)] = max_abs(t);
-      if (o.tfce) m.null_max_tfce[static_cast<size_t>(k)] = max_abs(tfce_with(t, adj, o.tfce_options, area, w));
+      if (o.tfce)
+        m.null_max_tfce[static_cast<size_t>(k)] = max_abs(tfce_with(t, adj, o.tfce_options, area, w));
     }
   };
   for_ranges(o.permutations, o.threads, run);
@@ -365,7 +383,8 @@ VertexAdjacency vertex_adjacency(const std::vector<std::pair<int, int>>& edges, 
   VertexAdjacency a;
   a.start.assign(static_cast<size_t>(n) + 1, 0);
   for (auto [i, j] : edges) {
-    if (i < 0 || j < 0 || i >= n || j >= n) throw InvalidInputError("an edge names a vertex outside 0.." + std::to_string(n - 1));
+    if (i < 0 || j < 0 || i >= n || j >= n)
+      throw InvalidInputError("an edge names a vertex outside 0.." + std::to_string(n - 1));
     ++a.start[static_cast<size_t>(i) + 1];
     ++a.start[static_cast<size_t>(j) + 1];
   }
@@ -395,7 +414,8 @@ void for_ranges(int count, int threads, const std::function<void(int, int)>& bod
   threads = std::max(1, std::min(threads, std::max(1, count)));
   if (threads == 1) return body(0, count);
   std::vector<std::thread> pool;
-  for (int th = 0; th < threads; ++th) pool.emplace_back(body, count * th / threads, count * (th + 1) / threads);
+  for (int th = 0; th < threads; ++th)
+    pool.emplace_back(body, count * th / threads, count * (th + 1) / threads);
   for (auto& th : pool) th.join();
 }
 

@@ -21,14 +21,42 @@ namespace gcmap::learn {
 namespace {
 
 // The Desikan-Killiany names by the index of aparc_fsa5.csv (0: the medial wall).
-const char* const kDk[] = {"unknown", "bankssts", "caudalanteriorcingulate", "caudalmiddlefrontal", "corpuscallosum",
-                           "cuneus", "entorhinal", "fusiform", "inferiorparietal", "inferiortemporal",
-                           "isthmuscingulate", "lateraloccipital", "lateralorbitofrontal", "lingual",
-                           "medialorbitofrontal", "middletemporal", "parahippocampal", "paracentral",
-                           "parsopercularis", "parsorbitalis", "parstriangularis", "pericalcarine", "postcentral",
-                           "posteriorcingulate", "precentral", "precuneus", "rostralanteriorcingulate",
-                           "rostralmiddlefrontal", "superiorfrontal", "superiorparietal", "superiortemporal",
-                           "supramarginal", "frontalpole", "temporalpole", "transversetemporal", "insula"};
+const char* const kDk[] = {"unknown",
+                           "bankssts",
+                           "caudalanteriorcingulate",
+                           "caudalmiddlefrontal",
+                           "corpuscallosum",
+                           "cuneus",
+                           "entorhinal",
+                           "fusiform",
+                           "inferiorparietal",
+                           "inferiortemporal",
+                           "isthmuscingulate",
+                           "lateraloccipital",
+                           "lateralorbitofrontal",
+                           "lingual",
+                           "medialorbitofrontal",
+                           "middletemporal",
+                           "parahippocampal",
+                           "paracentral",
+                           "parsopercularis",
+                           "parsorbitalis",
+                           "parstriangularis",
+                           "pericalcarine",
+                           "postcentral",
+                           "posteriorcingulate",
+                           "precentral",
+                           "precuneus",
+                           "rostralanteriorcingulate",
+                           "rostralmiddlefrontal",
+                           "superiorfrontal",
+                           "superiorparietal",
+                           "superiortemporal",
+                           "supramarginal",
+                           "frontalpole",
+                           "temporalpole",
+                           "transversetemporal",
+                           "insula"};
 
 // The non-empty cells of a CSV line (the ENIGMA tables have no empty cells before the d column).
 std::vector<std::string> cells_of(const std::string& line) {
@@ -43,12 +71,14 @@ std::vector<std::string> cells_of(const std::string& line) {
 }  // namespace
 
 void PlantStoreOptions::validate() const {
-  if (subjects < 4 || subjects > 100000) throw InvalidInputError("cohort plant-store: --subjects must be in 4 .. 100000");
+  if (subjects < 4 || subjects > 100000)
+    throw InvalidInputError("cohort plant-store: --subjects must be in 4 .. 100000");
   if (!std::isfinite(scale) || std::abs(scale) > 100)
     throw InvalidInputError("cohort plant-store: --scale " + std::to_string(scale) +
                             " is not a finite number in -100 .. 100");
   if (!std::isfinite(noise_sd) || !(noise_sd > 0) || noise_sd > 10)
-    throw InvalidInputError("cohort plant-store: --noise " + std::to_string(noise_sd) + " is not in (0, 10] mm");
+    throw InvalidInputError("cohort plant-store: --noise " + std::to_string(noise_sd) +
+                            " is not in (0, 10] mm");
 }
 
 PlantedStore plant_store(const PlantStoreOptions& a) {
@@ -131,7 +161,10 @@ PlantedStore plant_store(const PlantStoreOptions& a) {
   for (int i = 1; i <= 35; ++i) {
     const auto it = d_of.find(kDk[i]);
     const double d = it == d_of.end() ? 0.0 : it->second * a.scale;
-    out.truth.append(kDk[i]).append(",").append(util::format_double(d)).append(std::abs(d) >= 0.2 ? ",1\n" : ",0\n");
+    out.truth.append(kDk[i])
+        .append(",")
+        .append(util::format_double(d))
+        .append(std::abs(d) >= 0.2 ? ",1\n" : ",0\n");
   }
   return out;
 }

@@ -25,11 +25,13 @@ void rgb_of(double u, double& r, double& g, double& b) {  // u in [-1, 1]
   }
 }
 
-const double kPalette[][3] = {{0.85, 0.2, 0.15}, {0.15, 0.4, 0.8}, {0.2, 0.6, 0.25}, {0.6, 0.3, 0.7}, {0.9, 0.55, 0.1}, {0.3, 0.3, 0.3}};
+const double kPalette[][3] = {{0.85, 0.2, 0.15}, {0.15, 0.4, 0.8}, {0.2, 0.6, 0.25},
+                              {0.6, 0.3, 0.7},   {0.9, 0.55, 0.1}, {0.3, 0.3, 0.3}};
 
 }  // namespace
 
-Eigen::Matrix<unsigned char, Eigen::Dynamic, 3> diverging_colors(const Eigen::VectorXd& values, double range) {
+Eigen::Matrix<unsigned char, Eigen::Dynamic, 3> diverging_colors(const Eigen::VectorXd& values,
+                                                                 double range) {
   Eigen::Matrix<unsigned char, Eigen::Dynamic, 3> c(values.size(), 3);
   for (Eigen::Index v = 0; v < values.size(); ++v) {
     if (!std::isfinite(values(v)) || !(range > 0)) {
@@ -38,8 +40,8 @@ Eigen::Matrix<unsigned char, Eigen::Dynamic, 3> diverging_colors(const Eigen::Ve
     }
     double r, g, b;
     rgb_of(values(v) / range, r, g, b);
-    c.row(v) << static_cast<unsigned char>(std::lround(255 * r)), static_cast<unsigned char>(std::lround(255 * g)),
-        static_cast<unsigned char>(std::lround(255 * b));
+    c.row(v) << static_cast<unsigned char>(std::lround(255 * r)),
+        static_cast<unsigned char>(std::lround(255 * g)), static_cast<unsigned char>(std::lround(255 * b));
   }
   return c;
 }
@@ -49,9 +51,9 @@ void plot_lines(const std::string& path, const std::vector<Series>& series, cons
   const bool png = io::ends_with(name, ".png");
   if (!png && !io::ends_with(name, ".svg")) throw IoError(path + ": charts are written as .png or .svg");
   const std::string tmp = io::temp_path_for(path);
-  // The legend's width: its widest label (in the legend's font, measured before the canvas is made), so that no
-  // label runs past the picture. More than six series do not fit in the plot's lower right without covering the
-  // curves: the legend then gets a column of its own to the right of the plot.
+  // The legend's width: its widest label (in the legend's font, measured before the canvas is made), so that
+  // no label runs past the picture. More than six series do not fit in the plot's lower right without
+  // covering the curves: the legend then gets a column of its own to the right of the plot.
   double legend_w = 0;
   {
     cairo_surface_t* probe = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, 1, 1);
@@ -69,7 +71,8 @@ void plot_lines(const std::string& path, const std::vector<Series>& series, cons
   const bool legend_aside = series.size() > 6;
   const double aside_w = legend_aside ? legend_w + 50 : 0;
   const int W = o.width + static_cast<int>(std::ceil(aside_w)), H = o.height;
-  cairo_surface_t* surf = png ? cairo_image_surface_create(CAIRO_FORMAT_ARGB32, W, H) : cairo_svg_surface_create(tmp.c_str(), W, H);
+  cairo_surface_t* surf = png ? cairo_image_surface_create(CAIRO_FORMAT_ARGB32, W, H)
+                              : cairo_svg_surface_create(tmp.c_str(), W, H);
   cairo_t* cr = cairo_create(surf);
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_paint(cr);
@@ -115,7 +118,8 @@ void plot_lines(const std::string& path, const std::vector<Series>& series, cons
   // Rows 20 px apart, closer when many series share the column.
   const double row = legend_aside ? std::min(20.0, ph / static_cast<double>(series.size())) : 20.0;
   for (size_t s = 0; s < series.size(); ++s) {
-    // Six colours; past them the same colours dashed, then dotted, then dash-dotted, so no two series look alike.
+    // Six colours; past them the same colours dashed, then dotted, then dash-dotted, so no two series look
+    // alike.
     const double* c = kPalette[s % 6];
     static const double kDashes[][4] = {{0, 0, 0, 0}, {7, 4, 0, 0}, {2, 3, 0, 0}, {7, 3, 2, 3}};
     static const int kDashCount[] = {0, 2, 2, 4};
@@ -126,8 +130,10 @@ void plot_lines(const std::string& path, const std::vector<Series>& series, cons
     bool started = false;
     for (size_t i = 0; i < series[s].x.size() && i < series[s].y.size(); ++i) {
       if (!std::isfinite(series[s].y[i])) continue;
-      if (!started) cairo_move_to(cr, X(series[s].x[i]), Y(series[s].y[i]));
-      else cairo_line_to(cr, X(series[s].x[i]), Y(series[s].y[i]));
+      if (!started)
+        cairo_move_to(cr, X(series[s].x[i]), Y(series[s].y[i]));
+      else
+        cairo_line_to(cr, X(series[s].x[i]), Y(series[s].y[i]));
       started = true;
     }
     cairo_stroke(cr);
@@ -160,7 +166,8 @@ void plot_lines(const std::string& path, const std::vector<Series>& series, cons
 void render_vertex_map(const std::string& path, const Mesh& mesh, const Eigen::VectorXd& values, double range,
                        const std::string& bar_label, const RenderOptions& options) {
   if (values.size() != mesh.num_vertices())
-    throw InvalidInputError("vertex map: " + std::to_string(values.size()) + " values for " + std::to_string(mesh.num_vertices()) + " vertices");
+    throw InvalidInputError("vertex map: " + std::to_string(values.size()) + " values for " +
+                            std::to_string(mesh.num_vertices()) + " vertices");
   if (!(range > 0)) {
     range = 0;
     for (Eigen::Index v = 0; v < values.size(); ++v)

@@ -11,14 +11,16 @@ namespace gcmap::learn {
 
 namespace {
 
-void check_range(const std::string& option, long long v, long long lo, long long hi, const std::string& why = "") {
+void check_range(const std::string& option, long long v, long long lo, long long hi,
+                 const std::string& why = "") {
   if (v < lo || v > hi)
     throw InvalidInputError("cohort classify: " + option + " " + std::to_string(v) + " is outside " +
-                            std::to_string(lo) + " .. " + std::to_string(hi) + (why.empty() ? "" : " (" + why + ")"));
+                            std::to_string(lo) + " .. " + std::to_string(hi) +
+                            (why.empty() ? "" : " (" + why + ")"));
 }
 
-// Whether `prot` ("nested" or "all-subjects") runs for selector `sel`: as asked, and never all-subjects without a
-// selection (nothing would leak, it would be the cv row again).
+// Whether `prot` ("nested" or "all-subjects") runs for selector `sel`: as asked, and never all-subjects
+// without a selection (nothing would leak, it would be the cv row again).
 bool protocol_runs(const std::string& asked, const std::string& prot, Selector sel) {
   if (asked != "both" && asked != prot) return false;
   return !(sel == Selector::None && prot == "all-subjects");
@@ -64,10 +66,11 @@ void ClassificationOptions::validate() const {
   if (methods.empty()) throw InvalidInputError("cohort classify: --classifiers is empty");
   if (selectors.empty()) throw InvalidInputError("cohort classify: --select is empty");
   if (protocol != "nested" && protocol != "all-subjects" && protocol != "both")
-    throw InvalidInputError("cohort classify: --protocol is nested, all-subjects or both, not '" + protocol + "'");
-  if (features != "type1" && features != "type2" && features != "type2-signed" && features != "means")
-    throw InvalidInputError("cohort classify: --features is type1, type2, type2-signed or means, not '" + features +
+    throw InvalidInputError("cohort classify: --protocol is nested, all-subjects or both, not '" + protocol +
                             "'");
+  if (features != "type1" && features != "type2" && features != "type2-signed" && features != "means")
+    throw InvalidInputError("cohort classify: --features is type1, type2, type2-signed or means, not '" +
+                            features + "'");
   check_range("--knn-k", knn_k, 1, 1000, "neighbours of KNN");
   check_range("--repeats", repeats, 1, kMaxClassificationRepeats);
   check_range("--permutations", permutations, -1, kMaxClassificationPermutations);
@@ -79,8 +82,8 @@ void ClassificationOptions::validate() const {
 
 Labels selection_classes(const CohortStore& c, const std::vector<std::string>& names,
                          const Eigen::VectorXi& selected_count, int folds) {
-  // A region (or vertex) counts as often as its most often chosen feature: one attribute of a region chosen in
-  // every fold makes the region a steady choice.
+  // A region (or vertex) counts as often as its most often chosen feature: one attribute of a region chosen
+  // in every fold makes the region a steady choice.
   std::map<std::string, int> by_region;
   std::map<int, int> by_vertex;
   for (Eigen::Index j = 0; j < selected_count.size(); ++j) {
@@ -104,7 +107,8 @@ Labels selection_classes(const CohortStore& c, const std::vector<std::string>& n
   for (const LabelEntry& e : c.template_labels.table.entries)
     if (auto it = by_region.find(e.name); it != by_region.end()) region_class[e.id] = cls_of(it->second);
   for (int v = 0; v < c.vertices(); ++v)
-    if (auto it = region_class.find(c.template_labels.ids(v)); it != region_class.end()) cls.ids(v) = it->second;
+    if (auto it = region_class.find(c.template_labels.ids(v)); it != region_class.end())
+      cls.ids(v) = it->second;
   for (const auto& [v, count] : by_vertex)
     if (v >= 0 && v < c.vertices()) cls.ids(v) = std::max(cls.ids(v), cls_of(count));
   return cls;
@@ -146,17 +150,19 @@ ClassificationResult run_classification(const ClassificationOptions& options,
       t2.kind = a.features == "type2" ? Type2Kind::Squared : Type2Kind::Signed;
       for (size_t i = 0; i < u.rows.size(); ++i)
         if (u.y(static_cast<Eigen::Index>(i)) == 0) t2.reference_rows.push_back(u.rows[i]);
-      fs = type2_features(c, u.rows, attrs, t2);  // A0 from every control: the all-subjects protocol's features
+      fs = type2_features(c, u.rows, attrs,
+                          t2);  // A0 from every control: the all-subjects protocol's features
       if (!has_template_row(c)) {
         // The nested protocol recomputes A0 from each training fold's controls, so no test subject enters it.
         // The store lives in res, which outlives every call (the lambda is used inside this function only).
         const std::vector<int> rows = u.rows;
         fold_features = [cohort = &*res.cohort, rows, attrs, t2](const std::vector<int>& train,
-                                                               const Eigen::VectorXi& ytr) {
+                                                                 const Eigen::VectorXi& ytr) {
           Type2Options o = t2;
           o.reference_rows.clear();
           for (size_t i = 0; i < train.size(); ++i)
-            if (ytr(static_cast<Eigen::Index>(i)) == 0) o.reference_rows.push_back(rows[static_cast<size_t>(train[i])]);
+            if (ytr(static_cast<Eigen::Index>(i)) == 0)
+              o.reference_rows.push_back(rows[static_cast<size_t>(train[i])]);
           return type2_features(*cohort, rows, attrs, o).X;
         };
       }
@@ -167,9 +173,9 @@ ClassificationResult run_classification(const ClassificationOptions& options,
   const int n = static_cast<int>(y.size()), patients = y.sum();
   for (int k : a.folds)
     if (k > std::min(patients, n - patients))
-      throw InvalidInputError("cohort classify: --folds " + std::to_string(k) + " exceeds the smaller group (" +
-                              std::to_string(patients) + " patients, " + std::to_string(n - patients) +
-                              " controls)");
+      throw InvalidInputError("cohort classify: --folds " + std::to_string(k) +
+                              " exceeds the smaller group (" + std::to_string(patients) + " patients, " +
+                              std::to_string(n - patients) + " controls)");
   for (Method m : a.methods)
     if (m == Method::Knn && !a.grid && a.knn_k > n - n / std::min(a.folds.front(), n))
       throw InvalidInputError("cohort classify: --knn-k " + std::to_string(a.knn_k) +
@@ -179,7 +185,8 @@ ClassificationResult run_classification(const ClassificationOptions& options,
   if (const double fits = fits_of(a, permutations); fits > kMaxClassificationFits) {
     char b[96];
     std::snprintf(b, sizeof b, "%.3g", fits);
-    throw InvalidInputError("cohort classify: this run fits " + std::string(b) + " models, more than the limit of " +
+    throw InvalidInputError("cohort classify: this run fits " + std::string(b) +
+                            " models, more than the limit of " +
                             std::to_string(static_cast<long long>(kMaxClassificationFits)) +
                             ": lower --repeats, --permutations, --folds or the grid");
   }
@@ -219,7 +226,9 @@ ClassificationResult run_classification(const ClassificationOptions& options,
           row.repeats = a.repeats;
           row.fitted_inside = o.nested_selection ? fitted_inside(bool(fold_features), sel, a.grid, m) : "";
           // "nested" only when something is chosen or fitted from the data inside the training folds.
-          row.protocol = prot == "all-subjects" ? "all-subjects" : row.fitted_inside.empty() ? "cv" : "nested";
+          row.protocol = prot == "all-subjects"      ? "all-subjects"
+                         : row.fitted_inside.empty() ? "cv"
+                                                     : "nested";
           row.cv = cross_validate(fs.X, y, spec, o);
           const CvResult& r = row.cv;
           row.fold_of_subject = stratified_folds(y, k, a.seed);  // repeat 0's assignment
@@ -230,14 +239,16 @@ ClassificationResult run_classification(const ClassificationOptions& options,
           int best = 0;
           for (auto& [d, cnt] : chosen)
             if (cnt > best) best = cnt, row.chosen = d;
-          if (permutations > 0) row.permutation = permutation_test(fs.X, y, spec, o, permutations, a.seed + 17, &r);
+          if (permutations > 0)
+            row.permutation = permutation_test(fs.X, y, spec, o, permutations, a.seed + 17, &r);
           if (sel != Selector::None && prot == "nested") {
             std::vector<std::pair<int, int>> cnt;
             for (Eigen::Index j = 0; j < r.selected_count.size(); ++j)
               if (r.selected_count(j) > 0) cnt.emplace_back(-r.selected_count(j), static_cast<int>(j));
             std::sort(cnt.begin(), cnt.end());
             for (size_t i = 0; i < cnt.size() && i < 30; ++i)
-              row.selected_most_often.emplace_back(fs.names[static_cast<size_t>(cnt[i].second)], -cnt[i].first);
+              row.selected_most_often.emplace_back(fs.names[static_cast<size_t>(cnt[i].second)],
+                                                   -cnt[i].first);
             // The first classifier's nested selection is what the template picture shows, once per selection
             // method and fold count.
             if (res.cohort && m == a.methods.front())

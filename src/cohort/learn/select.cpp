@@ -11,10 +11,14 @@ namespace gcmap::learn {
 
 const char* selector_name(Selector s) {
   switch (s) {
-    case Selector::None: return "none";
-    case Selector::Forward: return "forward";
-    case Selector::Cfs: return "cfs";
-    case Selector::Vsurf: return "vsurf";
+    case Selector::None:
+      return "none";
+    case Selector::Forward:
+      return "forward";
+    case Selector::Cfs:
+      return "cfs";
+    case Selector::Vsurf:
+      return "vsurf";
   }
   return "?";
 }
@@ -29,15 +33,17 @@ namespace {
 
 void check(const Eigen::MatrixXd& X, const Eigen::VectorXi& y) {
   if (X.rows() != y.size() || X.rows() < 3 || X.cols() == 0)
-    throw InvalidInputError("feature selection: " + std::to_string(X.rows()) + "x" + std::to_string(X.cols()) +
-                            " features for " + std::to_string(y.size()) + " labels");
+    throw InvalidInputError("feature selection: " + std::to_string(X.rows()) + "x" +
+                            std::to_string(X.cols()) + " features for " + std::to_string(y.size()) +
+                            " labels");
   if (!X.allFinite()) throw InvalidInputError("feature selection: the features hold a non-finite value");
   for (Eigen::Index i = 0; i < y.size(); ++i)
-    if (y(i) != 0 && y(i) != 1) throw InvalidInputError("feature selection: label of row " + std::to_string(i) + " is not 0 or 1");
+    if (y(i) != 0 && y(i) != 1)
+      throw InvalidInputError("feature selection: label of row " + std::to_string(i) + " is not 0 or 1");
 }
 
-// Leave-one-out KNN balanced accuracy where the squared distance of (i, j) is D2(i, j) + (c(i) − c(j))² (c may be
-// empty: D2 alone). `buf` is scratch.
+// Leave-one-out KNN balanced accuracy where the squared distance of (i, j) is D2(i, j) + (c(i) − c(j))² (c
+// may be empty: D2 alone). `buf` is scratch.
 double loo_bacc(const Eigen::MatrixXd& D2, const double* c, const Eigen::VectorXi& y, int k,
                 std::vector<std::pair<double, int>>& buf) {
   const Eigen::Index n = y.size();
@@ -67,7 +73,9 @@ double loo_bacc(const Eigen::MatrixXd& D2, const double* c, const Eigen::VectorX
   return 0.5 * (np ? tp / static_cast<double>(np) : 0.0) + 0.5 * (nn > 0 ? tn / nn : 0.0);
 }
 
-Eigen::MatrixXd standardized(const Eigen::MatrixXd& X) { return Standardizer::fit(X).apply(X); }
+Eigen::MatrixXd standardized(const Eigen::MatrixXd& X) {
+  return Standardizer::fit(X).apply(X);
+}
 
 }  // namespace
 
@@ -76,7 +84,8 @@ double loo_knn_balanced_accuracy(const Eigen::MatrixXd& D2, const Eigen::VectorX
   return loo_bacc(D2, nullptr, y, k, buf);
 }
 
-SelectionResult forward_selection(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, const SelectionOptions& o) {
+SelectionResult forward_selection(const Eigen::MatrixXd& X, const Eigen::VectorXi& y,
+                                  const SelectionOptions& o) {
   check(X, y);
   if (o.knn_k < 1) throw InvalidInputError("forward selection: knn_k must be >= 1");
   const Eigen::MatrixXd Z = standardized(X);
@@ -99,9 +108,11 @@ SelectionResult forward_selection(const Eigen::MatrixXd& X, const Eigen::VectorX
     r.order.push_back(static_cast<int>(best_j));
     r.criterion.push_back(best);
     for (Eigen::Index i = 0; i < n; ++i)
-      for (Eigen::Index j = 0; j < n; ++j) D2(i, j) += (Z(i, best_j) - Z(j, best_j)) * (Z(i, best_j) - Z(j, best_j));
+      for (Eigen::Index j = 0; j < n; ++j)
+        D2(i, j) += (Z(i, best_j) - Z(j, best_j)) * (Z(i, best_j) - Z(j, best_j));
   }
-  const size_t keep = static_cast<size_t>(std::max_element(r.criterion.begin(), r.criterion.end()) - r.criterion.begin()) + 1;
+  const size_t keep =
+      static_cast<size_t>(std::max_element(r.criterion.begin(), r.criterion.end()) - r.criterion.begin()) + 1;
   r.features.assign(r.order.begin(), r.order.begin() + static_cast<std::ptrdiff_t>(keep));
   return r;
 }
@@ -111,7 +122,8 @@ SelectionResult cfs_selection(const Eigen::MatrixXd& X, const Eigen::VectorXi& y
   const Eigen::Index n = X.rows(), p = X.cols();
   Eigen::MatrixXd Z = X.rowwise() - X.colwise().mean();
   Eigen::RowVectorXd norms = Z.colwise().norm();
-  for (Eigen::Index j = 0; j < p; ++j) Z.col(j) = norms(j) > 1e-12 ? Eigen::VectorXd(Z.col(j) / norms(j)) : Eigen::VectorXd::Zero(n);
+  for (Eigen::Index j = 0; j < p; ++j)
+    Z.col(j) = norms(j) > 1e-12 ? Eigen::VectorXd(Z.col(j) / norms(j)) : Eigen::VectorXd::Zero(n);
   Eigen::VectorXd yc = y.cast<double>();
   yc.array() -= yc.mean();
   yc /= std::max(1e-12, yc.norm());
@@ -124,7 +136,8 @@ SelectionResult cfs_selection(const Eigen::MatrixXd& X, const Eigen::VectorXi& y
   SelectionResult r;
   const int cap = std::max(1, o.max_features);
   std::vector<int> chosen;
-  while (static_cast<int>(chosen.size()) < std::min<Eigen::Index>(cap, p) && since_best < std::max(1, o.patience)) {
+  while (static_cast<int>(chosen.size()) < std::min<Eigen::Index>(cap, p) &&
+         since_best < std::max(1, o.patience)) {
     double best = -1;
     Eigen::Index best_j = -1;
     double best_ff = 0;
@@ -161,7 +174,8 @@ struct Oob {
   Eigen::VectorXd importance;
 };
 
-Oob forest(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, const std::vector<int>& cols, int trees, std::uint64_t seed) {
+Oob forest(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, const std::vector<int>& cols, int trees,
+           std::uint64_t seed) {
   Eigen::MatrixXd S(X.rows(), static_cast<Eigen::Index>(cols.size()));
   for (size_t c = 0; c < cols.size(); ++c) S.col(static_cast<Eigen::Index>(c)) = X.col(cols[c]);
   ClassifierSpec spec;
@@ -184,8 +198,11 @@ SelectionResult vsurf_selection(const Eigen::MatrixXd& X, const Eigen::VectorXi&
   std::iota(all.begin(), all.end(), 0);
   Eigen::MatrixXd imp(p, nf);
   for (int f = 0; f < nf; ++f) {
-    Eigen::VectorXd v = forest(X, y, all, o.trees, seed * 1000003ULL + static_cast<std::uint64_t>(f)).importance;
-    if (v.size() != p) throw SolverError("vsurf: the forest gave " + std::to_string(v.size()) + " importances for " + std::to_string(p) + " features");
+    Eigen::VectorXd v =
+        forest(X, y, all, o.trees, seed * 1000003ULL + static_cast<std::uint64_t>(f)).importance;
+    if (v.size() != p)
+      throw SolverError("vsurf: the forest gave " + std::to_string(v.size()) + " importances for " +
+                        std::to_string(p) + " features");
     imp.col(f) = v;
   }
   const Eigen::VectorXd mean = imp.rowwise().mean();
@@ -210,11 +227,13 @@ SelectionResult vsurf_selection(const Eigen::MatrixXd& X, const Eigen::VectorXi&
   for (size_t m = 0; m < kept.size(); ++m) {
     prefix.push_back(kept[m]);
     double e = 0;
-    for (int f = 0; f < 2; ++f) e += forest(X, y, prefix, o.trees, seed * 7919ULL + 31ULL * m + static_cast<std::uint64_t>(f)).error;
+    for (int f = 0; f < 2; ++f)
+      e += forest(X, y, prefix, o.trees, seed * 7919ULL + 31ULL * m + static_cast<std::uint64_t>(f)).error;
     err.push_back(e / 2);
   }
   const size_t arg = static_cast<size_t>(std::min_element(err.begin(), err.end()) - err.begin());
-  double spread = 0;  // spread of the OOB error at the minimum: that of the two forests' mean, from the curve's noise
+  double spread =
+      0;  // spread of the OOB error at the minimum: that of the two forests' mean, from the curve's noise
   for (size_t m = 1; m < err.size(); ++m) spread += std::abs(err[m] - err[m - 1]);
   const double mean_jump = err.size() > 1 ? spread / static_cast<double>(err.size() - 1) : 0.0;
   size_t interp = arg + 1;
@@ -242,10 +261,14 @@ SelectionResult vsurf_selection(const Eigen::MatrixXd& X, const Eigen::VectorXi&
 SelectionResult select_features(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, const SelectionOptions& o,
                                 std::uint64_t seed) {
   switch (o.method) {
-    case Selector::Forward: return forward_selection(X, y, o);
-    case Selector::Cfs: return cfs_selection(X, y, o);
-    case Selector::Vsurf: return vsurf_selection(X, y, o, seed);
-    case Selector::None: break;
+    case Selector::Forward:
+      return forward_selection(X, y, o);
+    case Selector::Cfs:
+      return cfs_selection(X, y, o);
+    case Selector::Vsurf:
+      return vsurf_selection(X, y, o, seed);
+    case Selector::None:
+      break;
   }
   SelectionResult r;
   r.features.resize(static_cast<size_t>(X.cols()));

@@ -16,13 +16,15 @@ std::vector<int> stratified_folds(const Eigen::VectorXi& y, int k, std::uint64_t
   if (k < 2) throw InvalidInputError("cross-validation: " + std::to_string(k) + " folds (need >= 2)");
   std::vector<int> idx[2];
   for (Eigen::Index i = 0; i < y.size(); ++i) {
-    if (y(i) != 0 && y(i) != 1) throw InvalidInputError("cross-validation: label of row " + std::to_string(i) + " is not 0 or 1");
+    if (y(i) != 0 && y(i) != 1)
+      throw InvalidInputError("cross-validation: label of row " + std::to_string(i) + " is not 0 or 1");
     idx[y(i)].push_back(static_cast<int>(i));
   }
   for (int c = 0; c < 2; ++c)
     if (static_cast<int>(idx[c].size()) < k)
-      throw InvalidInputError("cross-validation: class " + std::to_string(c) + " has " + std::to_string(idx[c].size()) +
-                              " rows, fewer than the " + std::to_string(k) + " folds");
+      throw InvalidInputError("cross-validation: class " + std::to_string(c) + " has " +
+                              std::to_string(idx[c].size()) + " rows, fewer than the " + std::to_string(k) +
+                              " folds");
   std::mt19937_64 rng(seed);
   std::vector<int> fold(static_cast<size_t>(y.size()), 0);
   int next = 0;  // continue the round-robin across classes so fold sizes stay balanced
@@ -91,7 +93,8 @@ double student_t_cdf(double t, double df) {
 }  // namespace
 
 Metrics evaluate(const Eigen::VectorXi& y, const Eigen::VectorXi& pred, const Eigen::VectorXd& scores) {
-  if (y.size() != pred.size() || y.size() != scores.size()) throw InvalidInputError("evaluate: label, prediction and score counts differ");
+  if (y.size() != pred.size() || y.size() != scores.size())
+    throw InvalidInputError("evaluate: label, prediction and score counts differ");
   Metrics m;
   m.n = static_cast<int>(y.size());
   int tp = 0, tn = 0, p = 0, correct = 0;
@@ -205,10 +208,12 @@ std::vector<ClassifierSpec> default_grid(Method m) {
 
 namespace {
 
-Eigen::MatrixXd rows_cols(const Eigen::MatrixXd& X, const std::vector<int>& rows, const std::vector<int>& cols) {
+Eigen::MatrixXd rows_cols(const Eigen::MatrixXd& X, const std::vector<int>& rows,
+                          const std::vector<int>& cols) {
   Eigen::MatrixXd S(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(cols.size()));
   for (size_t i = 0; i < rows.size(); ++i)
-    for (size_t j = 0; j < cols.size(); ++j) S(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = X(rows[i], cols[j]);
+    for (size_t j = 0; j < cols.size(); ++j)
+      S(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = X(rows[i], cols[j]);
   return S;
 }
 
@@ -224,8 +229,8 @@ ClassifierSpec resolve(ClassifierSpec s, Eigen::Index p) {
 }
 
 // Best candidate by inner stratified CV balanced accuracy on (X, y).
-ClassifierSpec grid_search(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, const std::vector<ClassifierSpec>& grid,
-                           int inner_folds, std::uint64_t seed) {
+ClassifierSpec grid_search(const Eigen::MatrixXd& X, const Eigen::VectorXi& y,
+                           const std::vector<ClassifierSpec>& grid, int inner_folds, std::uint64_t seed) {
   const int n1 = y.sum(), n0 = static_cast<int>(y.size()) - n1;
   const int k = std::min({inner_folds, n0, n1});
   if (k < 2) return resolve(grid.front(), X.cols());
@@ -240,7 +245,8 @@ ClassifierSpec grid_search(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, c
     bool ok = true;
     for (int f = 0; f < k && ok; ++f) {
       std::vector<int> tr, te;
-      for (Eigen::Index i = 0; i < y.size(); ++i) (fold[static_cast<size_t>(i)] == f ? te : tr).push_back(static_cast<int>(i));
+      for (Eigen::Index i = 0; i < y.size(); ++i)
+        (fold[static_cast<size_t>(i)] == f ? te : tr).push_back(static_cast<int>(i));
       if (s.method == Method::Knn && s.k > static_cast<int>(tr.size())) {
         ok = false;
         break;
@@ -291,7 +297,8 @@ struct FoldOutput {
 
 }  // namespace
 
-CvResult cross_validate(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, const ClassifierSpec& spec, const CvOptions& o) {
+CvResult cross_validate(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, const ClassifierSpec& spec,
+                        const CvOptions& o) {
   if (X.rows() != y.size() || X.rows() == 0 || X.cols() == 0)
     throw InvalidInputError("cross-validation: " + std::to_string(X.rows()) + "x" + std::to_string(X.cols()) +
                             " features for " + std::to_string(y.size()) + " labels");
@@ -320,7 +327,8 @@ CvResult cross_validate(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, cons
     auto run_fold = [&](int f) {
       FoldOutput& out = outs[static_cast<size_t>(f)];
       std::vector<int> tr;
-      for (Eigen::Index i = 0; i < n; ++i) (fold[static_cast<size_t>(i)] == f ? out.test : tr).push_back(static_cast<int>(i));
+      for (Eigen::Index i = 0; i < n; ++i)
+        (fold[static_cast<size_t>(i)] == f ? out.test : tr).push_back(static_cast<int>(i));
       std::vector<int> all_cols(static_cast<size_t>(X.cols()));
       std::iota(all_cols.begin(), all_cols.end(), 0);
       const Eigen::VectorXi ytr = take(y, tr);
@@ -336,14 +344,17 @@ CvResult cross_validate(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, cons
       const Eigen::MatrixXd& XF = Xfold.size() ? Xfold : X;
       const Eigen::MatrixXd Xtr_all = rows_cols(XF, tr, all_cols);
       const SelectionResult sel =
-          o.nested_selection ? select_features(Xtr_all, ytr, o.selection, seed * 131ULL + static_cast<std::uint64_t>(f)) : global;
+          o.nested_selection
+              ? select_features(Xtr_all, ytr, o.selection, seed * 131ULL + static_cast<std::uint64_t>(f))
+              : global;
       out.record.repeat = rep;
       out.record.fold = f;
       out.record.features = sel.features;
       const Eigen::MatrixXd Xtr = rows_cols(XF, tr, sel.features),
                             Xte = rows_cols(XF, out.test, sel.features);
       out.record.chosen = o.grid.empty() ? resolve(spec, Xtr.cols())
-                                         : grid_search(Xtr, ytr, o.grid, o.inner_folds, seed * 977ULL + static_cast<std::uint64_t>(f));
+                                         : grid_search(Xtr, ytr, o.grid, o.inner_folds,
+                                                       seed * 977ULL + static_cast<std::uint64_t>(f));
       TrainedClassifier m(Xtr, ytr, out.record.chosen, seed + static_cast<std::uint64_t>(f));
       out.prediction = m.predict(Xte);
       out.record.n_train = static_cast<int>(tr.size());
@@ -405,7 +416,8 @@ CvResult cross_validate(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, cons
           continue;
         }
         for (size_t i = 0; i < out.test.size(); ++i)
-          curve_pred(rep * n + out.test[i], c) = out.curve_pred[static_cast<size_t>(c)](static_cast<Eigen::Index>(i));
+          curve_pred(rep * n + out.test[i], c) =
+              out.curve_pred[static_cast<size_t>(c)](static_cast<Eigen::Index>(i));
       }
       for (int j : out.record.features) ++res.selected_count(j);
       res.folds.push_back(out.record);
@@ -426,8 +438,10 @@ CvResult cross_validate(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, cons
   fold_intervals(res.folds, res.pooled, &res.fold_auc_mean, &res.fold_balanced_accuracy_mean);
   res.roc = roc_curve(yy, ss);
   for (int c = 0; c < curve_max; ++c)
-    res.curve.push_back(curve_valid[static_cast<size_t>(c)] ? evaluate(yy, curve_pred.col(c), curve_pred.col(c).cast<double>()).balanced_accuracy
-                                                            : std::nan(""));
+    res.curve.push_back(
+        curve_valid[static_cast<size_t>(c)]
+            ? evaluate(yy, curve_pred.col(c), curve_pred.col(c).cast<double>()).balanced_accuracy
+            : std::nan(""));
   auto field = [](Metrics& m, int i) -> double& {
     double* f[] = {&m.accuracy, &m.balanced_accuracy, &m.sensitivity, &m.specificity, &m.auc};
     return *f[i];

@@ -97,7 +97,8 @@ CohortGlm cohort_glm(const std::vector<std::string>& stores, const CohortGlmOpti
                           stores[0]);
       continue;
     }
-    // The spellings classify reads (HC, CN, Patient, AD, 0/1, ...), case-insensitively; kept as control/patient.
+    // The spellings classify reads (HC, CN, Patient, AD, 0/1, ...), case-insensitively; kept as
+    // control/patient.
     const int cls = learn::group_class(c0.groups[static_cast<size_t>(s)]);
     const std::string g = cls == 0 ? "control" : cls == 1 ? "patient" : c0.groups[static_cast<size_t>(s)];
     if (group_term && cls != 0 && cls != 1) {
@@ -143,11 +144,11 @@ CohortGlm cohort_glm(const std::vector<std::string>& stores, const CohortGlmOpti
       const auto it = c0.covariates.find(name);
       if (it == c0.covariates.end()) continue;
       for (size_t i = 0; i < ids.size(); ++i) {
-        const double a = it->second[static_cast<size_t>(rows[0][i])], b = values[static_cast<size_t>(rows[k][i])];
+        const double a = it->second[static_cast<size_t>(rows[0][i])],
+                     b = values[static_cast<size_t>(rows[k][i])];
         if (a != b && !(std::isnan(a) && std::isnan(b)))
-          throw InvalidInputError(stores[k] + ": covariate " + name + " of subject " +
-                                  ids[i] + " is " + std::to_string(b) + ", in " + stores[0] + " " +
-                                  std::to_string(a));
+          throw InvalidInputError(stores[k] + ": covariate " + name + " of subject " + ids[i] + " is " +
+                                  std::to_string(b) + ", in " + stores[0] + " " + std::to_string(a));
       }
     }
   const auto S = static_cast<Eigen::Index>(ids.size());
@@ -163,7 +164,8 @@ CohortGlm cohort_glm(const std::vector<std::string>& stores, const CohortGlmOpti
     Eigen::MatrixXd cov(S, static_cast<Eigen::Index>(c0.covariates.size()));
     for (const auto& [name, values] : c0.covariates) {
       for (Eigen::Index i = 0; i < S; ++i)
-        cov(i, static_cast<Eigen::Index>(names.size())) = values[static_cast<size_t>(rows[0][static_cast<size_t>(i)])];
+        cov(i, static_cast<Eigen::Index>(names.size())) =
+            values[static_cast<size_t>(rows[0][static_cast<size_t>(i)])];
       names.push_back(name);
     }
     r.design = design_from_formula(r.formula, groups, names, cov, ids, stores[0]);
@@ -196,7 +198,8 @@ CohortGlm cohort_glm(const std::vector<std::string>& stores, const CohortGlmOpti
     sm.template_name = c.template_name;
     sm.mesh = c.template_mesh;
     sm.labels = c.template_labels.ids;
-    for (const LabelEntry& e : c.template_labels.table.entries) sm.label_ids.push_back(e.id), sm.label_names.push_back(e.name);
+    for (const LabelEntry& e : c.template_labels.table.entries)
+      sm.label_ids.push_back(e.id), sm.label_names.push_back(e.name);
     sm.area = vertex_areas(sm.mesh);
     const auto e = learn::mesh_edges(c.template_mesh.F, c.vertices());
     Eigen::MatrixXd Yk(S, c.vertices());

@@ -1,7 +1,8 @@
 #pragma once
-// The report of a classification run (run_classification.hpp) as `gcmap cohort classify` writes it: classify.json,
-// classify.csv, the predictions CSV and the ROC / accuracy-curve charts. Keys, columns and file names are those of
-// docs/reports.md and docs/cohort-learn.md (tests/reports/test_report_keys.py checks them).
+// The report of a classification run (run_classification.hpp) as `gcmap cohort classify` writes it:
+// classify.json, classify.csv, the predictions CSV and the ROC / accuracy-curve charts. Keys, columns and
+// file names are those of docs/reports.md and docs/cohort-learn.md (tests/reports/test_report_keys.py checks
+// them).
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -9,8 +10,8 @@
 
 namespace gcmap::learn {
 
-/// classify.json: source, subjects, features, patients, permutations, interval, protocols, results (one object per
-/// row, with "selected_picture" where the row's selected_picture is set) and seconds {"total"}.
+/// classify.json: source, subjects, features, patients, permutations, interval, protocols, results (one
+/// object per row, with "selected_picture" where the row's selected_picture is set) and seconds {"total"}.
 nlohmann::json classification_json(const ClassificationResult& r);
 
 /// classify.csv: a header and one line per row (pooled metrics to 4 decimals; empty cells for NaN intervals).
@@ -20,8 +21,8 @@ std::string classification_csv(const ClassificationResult& r);
 /// predicted, score.
 std::string predictions_csv(const ClassificationResult& r);
 
-/// The ROC curves of the rows of the last fold count (PNG and SVG) and, when options.curve > 0, their balanced
-/// accuracy against the number of selected features (curve_png). Atomic writes; throws IoError.
+/// The ROC curves of the rows of the last fold count (PNG and SVG) and, when options.curve > 0, their
+/// balanced accuracy against the number of selected features (curve_png). Atomic writes; throws IoError.
 void write_classification_charts(const ClassificationResult& r, const std::string& roc_png,
                                  const std::string& roc_svg, const std::string& curve_png);
 

@@ -1,7 +1,7 @@
 #pragma once
-// Feature matrices for cohort classification (dissertation §5.4.2; METHOD §8): Type 1 (every template vertex × chosen
-// attributes, optionally smoothed on the template), Type 2 (eq. 5.1 per region × attribute), regional means (the
-// aparcstats2table baseline), and any external table of one row per subject.
+// Feature matrices for cohort classification (dissertation §5.4.2; METHOD §8): Type 1 (every template vertex
+// × chosen attributes, optionally smoothed on the template), Type 2 (eq. 5.1 per region × attribute),
+// regional means (the aparcstats2table baseline), and any external table of one row per subject.
 #include <Eigen/Core>
 #include <map>
 #include <string>
@@ -39,13 +39,16 @@ struct Usable {
 };
 Usable usable_subjects(const CohortStore& c, const GroupNames& names = {});
 
-/// `iterations` rounds of averaging each vertex with its one-ring neighbours (NaN values ignored). values: V×k.
-Eigen::MatrixXd smooth_on_mesh(const Eigen::MatrixXd& values, const std::vector<std::pair<int, int>>& edges, int iterations);
+/// `iterations` rounds of averaging each vertex with its one-ring neighbours (NaN values ignored). values:
+/// V×k.
+Eigen::MatrixXd smooth_on_mesh(const Eigen::MatrixXd& values, const std::vector<std::pair<int, int>>& edges,
+                               int iterations);
 
-/// Type 1: for the given rows and attributes, every template vertex whose values are finite in all those rows;
-/// columns "attribute@v". `smoothing`: rounds of smooth_on_mesh per subject first. Throws InvalidInputError.
-FeatureSet type1_features(const CohortStore& c, const std::vector<int>& rows, const std::vector<std::string>& attributes,
-                          int smoothing = 0);
+/// Type 1: for the given rows and attributes, every template vertex whose values are finite in all those
+/// rows; columns "attribute@v". `smoothing`: rounds of smooth_on_mesh per subject first. Throws
+/// InvalidInputError.
+FeatureSet type1_features(const CohortStore& c, const std::vector<int>& rows,
+                          const std::vector<std::string>& attributes, int smoothing = 0);
 
 /// Type 2 (eq. 5.1): per template region r (label ≥ 0 except the unknown/medial names) and attribute a, the
 /// distance of the subject's attributes from a healthy reference brain A0 over the vertices finite in the
@@ -68,9 +71,10 @@ FeatureSet type2_features(const CohortStore& c, const std::vector<int>& rows,
 /// True when the store lists its template as a subject (then A0 is that row and needs no training rows).
 bool has_template_row(const CohortStore& c);
 
-/// Regional means: per region and attribute (the region attribute excluded), the mean over the region's finite
-/// vertices. Columns "region:attribute".
-FeatureSet regional_means(const CohortStore& c, const std::vector<int>& rows, const std::vector<std::string>& attributes);
+/// Regional means: per region and attribute (the region attribute excluded), the mean over the region's
+/// finite vertices. Columns "region:attribute".
+FeatureSet regional_means(const CohortStore& c, const std::vector<int>& rows,
+                          const std::vector<std::string>& attributes);
 
 /// A subject table (CSV, first column the id, a header row, then one numeric row per subject) and optionally
 /// a covariate table joined on the id (its `group_column` gives the label, read by group_class with `groups`;

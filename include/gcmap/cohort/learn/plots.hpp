@@ -1,6 +1,6 @@
 #pragma once
-// Pictures of cohort results: ROC curves (AUC in the legend, Fig. 5.5), accuracy against the number of selected
-// features (Fig. 5.3), and a per-vertex map on the template surface with a colour bar.
+// Pictures of cohort results: ROC curves (AUC in the legend, Fig. 5.5), accuracy against the number of
+// selected features (Fig. 5.3), and a per-vertex map on the template surface with a colour bar.
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -16,8 +16,8 @@ struct Series {
   std::vector<double> x, y;
 };
 
-/// A line chart in [x0, x1] × [y0, y1] written as PNG or SVG (by extension), atomically. `diagonal`: the chance line
-/// y = x (ROC). Throws IoError.
+/// A line chart in [x0, x1] × [y0, y1] written as PNG or SVG (by extension), atomically. `diagonal`: the
+/// chance line y = x (ROC). Throws IoError.
 struct ChartOptions {
   std::string title, xlabel, ylabel;
   double x0 = 0, x1 = 1, y0 = 0, y1 = 1;
@@ -26,8 +26,9 @@ struct ChartOptions {
 };
 void plot_lines(const std::string& path, const std::vector<Series>& series, const ChartOptions& options);
 
-/// Per-vertex values on the template (NaN: grey), diverging colours symmetric around 0 over ±`range` (≤ 0: the
-/// largest |value|), views of options, a colour bar with `bar_label` below. PNG, atomically. Throws IoError.
+/// Per-vertex values on the template (NaN: grey), diverging colours symmetric around 0 over ±`range` (≤ 0:
+/// the largest |value|), views of options, a colour bar with `bar_label` below. PNG, atomically. Throws
+/// IoError.
 void render_vertex_map(const std::string& path, const Mesh& mesh, const Eigen::VectorXd& values, double range,
                        const std::string& bar_label, const RenderOptions& options = {});
 

@@ -17,8 +17,9 @@
 
 namespace gcmap::learn {
 
-/// Fold index (0..k−1) of each row: each class is shuffled with `seed` and dealt round-robin, so every fold holds
-/// ⌊n_c/k⌋ or ⌈n_c/k⌉ rows of class c. Throws InvalidInputError when k < 2 or a class has fewer than k rows.
+/// Fold index (0..k−1) of each row: each class is shuffled with `seed` and dealt round-robin, so every fold
+/// holds ⌊n_c/k⌋ or ⌈n_c/k⌉ rows of class c. Throws InvalidInputError when k < 2 or a class has fewer than k
+/// rows.
 std::vector<int> stratified_folds(const Eigen::VectorXi& y, int k, std::uint64_t seed);
 
 struct Metrics {
@@ -59,13 +60,15 @@ struct CvOptions {
   int repeats = 1;  ///< fold assignments drawn with seeds seed, seed+1, ...
   std::uint64_t seed = 1;
   SelectionOptions selection;
-  bool nested_selection = true;  ///< false: select once on all rows, then cross-validate (leaks the test rows)
-  /// Candidates searched by an inner stratified CV on each training fold (best inner balanced accuracy, ties: first);
-  /// empty: the given spec is used as it is.
+  bool nested_selection =
+      true;  ///< false: select once on all rows, then cross-validate (leaks the test rows)
+  /// Candidates searched by an inner stratified CV on each training fold (best inner balanced accuracy, ties:
+  /// first); empty: the given spec is used as it is.
   std::vector<ClassifierSpec> grid;
   int inner_folds = 5;
-  int curve_max = 0;  ///< > 0: also the balanced accuracy of the first 1..curve_max selected features (Fig. 5.3)
-  int threads = 1;    ///< outer folds run in this many threads; results do not depend on it
+  int curve_max =
+      0;  ///< > 0: also the balanced accuracy of the first 1..curve_max selected features (Fig. 5.3)
+  int threads = 1;  ///< outer folds run in this many threads; results do not depend on it
   /// Nested protocol only: the features of each outer fold from its training rows (the all-subjects protocol
   /// and the inner grid search use X, resp. the outer fold's matrix). Empty: X throughout.
   FoldFeatures fold_features;
@@ -85,17 +88,18 @@ struct CvResult {
   Metrics pooled;
   double fold_auc_mean = std::nan(""),
          fold_balanced_accuracy_mean = std::nan("");  ///< mean over the J test folds
-  Metrics mean, sd;                ///< across repeats
+  Metrics mean, sd;                                   ///< across repeats
   std::vector<Metrics> per_repeat;
-  Eigen::MatrixXd scores;          ///< n × repeats, out-of-fold scores
-  Eigen::MatrixXi predicted;       ///< n × repeats
-  RocCurve roc;                    ///< of the pooled out-of-fold scores
+  Eigen::MatrixXd scores;     ///< n × repeats, out-of-fold scores
+  Eigen::MatrixXi predicted;  ///< n × repeats
+  RocCurve roc;               ///< of the pooled out-of-fold scores
   std::vector<FoldRecord> folds;
   std::vector<double> curve;       ///< balanced accuracy for 1..curve_max features, pooled over repeats
   Eigen::VectorXi selected_count;  ///< per column: in how many (repeat, fold) training sets it was selected
 };
 
-/// Cross-validates `spec` (or the grid) on X (n×p finite) and y (n labels in {0, 1}). Throws InvalidInputError.
+/// Cross-validates `spec` (or the grid) on X (n×p finite) and y (n labels in {0, 1}). Throws
+/// InvalidInputError.
 CvResult cross_validate(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, const ClassifierSpec& spec,
                         const CvOptions& options);
 
@@ -115,8 +119,9 @@ PermutationResult permutation_test(const Eigen::MatrixXd& X, const Eigen::Vector
                                    const ClassifierSpec& spec, const CvOptions& options, int rounds,
                                    std::uint64_t seed = 7, const CvResult* observed = nullptr);
 
-/// A small grid for a method: KNN k ∈ {1, 3, 5, 7, 9} × {Euclidean, cosine}; SVM C ∈ {0.1, 1, 10} (× γ ∈ {0.1, 1,
-/// 10}/p for RBF and polynomial, degree 2 and 3 for polynomial); RF trees ∈ {100, 300} × depth ∈ {3, 10}.
+/// A small grid for a method: KNN k ∈ {1, 3, 5, 7, 9} × {Euclidean, cosine}; SVM C ∈ {0.1, 1, 10} (× γ ∈
+/// {0.1, 1, 10}/p for RBF and polynomial, degree 2 and 3 for polynomial); RF trees ∈ {100, 300} × depth ∈ {3,
+/// 10}.
 std::vector<ClassifierSpec> default_grid(Method m);
 
 }  // namespace gcmap::learn
