@@ -2,7 +2,7 @@
 # Installs every Debian package gcmap's build, tests, fuzzers and benchmarks need. Idempotent.
 set -euo pipefail
 packages=(
-  cmake g++ make pkg-config
+  cmake g++ make pkg-config git clang-format  # ctest clang_format checks the written style on the tracked sources
   libeigen3-dev libsuitesparse-dev libcli11-dev nlohmann-json3-dev
   libexpat1-dev zlib1g-dev libcairo2-dev
   libgtest-dev libgmock-dev libbenchmark-dev
