@@ -98,6 +98,7 @@ set(GCMAP_SOURCES
   src/map/area_map.cpp
   src/map/map_checks.cpp
   src/map/map_surface.cpp
+  src/map/map_report.cpp
   src/map/injective_spread.cpp
   src/register/compare_graphs.cpp
   src/register/label_parts.cpp

@@ -18,6 +18,7 @@
 #include "gcmap/io/file_names.hpp"
 #include "gcmap/io/output_set.hpp"
 #include "gcmap/io/write_file.hpp"
+#include "gcmap/map/map_report.hpp"
 #include "gcmap/map/map_surface.hpp"
 #include "gcmap/mesh/topology.hpp"
 #include "gcmap/prepare/face_labels.hpp"
@@ -30,49 +31,6 @@ namespace fs = std::filesystem;
 
 namespace gcmap::cli {
 namespace {
-
-json checks_json(const PlanarMap& m) {
-  json j = map_checks_to_json(m.checks);
-  j["method"] = map_method_name(m.method);
-  j["node_fallbacks"] = m.node_fallbacks;
-  j["virtual_boundary_nodes"] = m.virtual_boundary_nodes;
-  j["graph_unknowns"] = m.graph_unknowns;
-  j["interior_unknowns"] = m.interior_unknowns;
-  j["regions_solved"] = m.regions_solved;
-  if (m.method == MapMethod::Area) {
-    j["area_layout_rounds"] = m.area_layout_rounds;
-    j["area_layout_error"] = m.area_layout_error;
-  }
-  j["seconds"] = {{"graph", m.seconds_graph},
-                  {"assembly", m.seconds_assembly},
-                  {"solve", m.seconds_solve},
-                  {"spread", m.seconds_spread}};
-  return j;
-}
-
-// The injective spread's per-region figures (before → after), region names from `table`.
-json spread_json(const PlanarMap& m, const LabelTable& table, MapSpread mode) {
-  json regions = json::array();
-  for (const RegionSpreadReport& r : m.spread)
-    regions.push_back({{"region", table.name_of(r.label)},
-                       {"faces", r.faces},
-                       {"free_vertices", r.free_vertices},
-                       {"iterations", r.iterations},
-                       {"untangled", r.untangled},
-                       {"repaired", r.valid},
-                       {"flipped_faces_before", r.flipped_before},
-                       {"flipped_faces_after", r.flipped_after},
-                       {"min_face_area_over_median_before", r.min_area_over_median_before},
-                       {"min_face_area_over_median_after", r.min_area_over_median_after},
-                       {"mean_log_area_distortion_before", r.mean_log_area_before},
-                       {"mean_log_area_distortion_after", r.mean_log_area_after}});
-  return {{"mode", map_spread_name(mode)},
-          {"trigger_min_face_area_over_median", mode == MapSpread::Auto ? kSpreadTriggerOfMedian : 0.0},
-          {"regions_checked", m.spread_regions_checked},
-          {"regions_spread", m.spread.size()},
-          {"seconds", {{"total", m.seconds_spread}}},
-          {"regions", regions}};
-}
 
 int cmd_map(const std::string& surf, const std::string& labels_path, const std::vector<std::string>& cut,
             const std::string& method_name, const std::string& spread_name, const std::string& out,
@@ -153,18 +111,12 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
   }
   write_json(at[stem + ".graph.json"], g);
   stage_done("write");
-  json rep;
+  // The report of the map (the library's, as Python's map_surface has it), with the files and the
+  // preparation.
+  json rep = map_report(sm, method, mo.spread, with_base ? &base : nullptr);
   rep["input"] = surf;
   rep["labels"] = labels_path;
   rep["prepare"] = l.prepared.report.to_json(s.table);
-  rep["graph"] = {{"atlas", stats_to_json(sm.graph.original)},
-                  {"constraint", stats_to_json(connectivity_stats(sm.graph.graph))}};
-  rep["graph"]["released"] = released_to_json(sm.graph.merges, s.table);
-  rep["extra_chords_split"] = sm.extra_chords_split;
-  rep["map"] = checks_json(sm.map);
-  if (constrained) rep["map"]["spread"] = spread_json(sm.map, s.table, mo.spread);
-  if (with_base) rep["disk_map_baseline"] = checks_json(base);
-  rep["ok"] = sm.map.checks.ok(constrained);
   MapPanel panel{&s.mesh,
                  &sm.map.uv,
                  &s.face_labels,

@@ -20,6 +20,7 @@
 #include "gcmap/io/correspondence.hpp"
 #include "gcmap/io/io.hpp"
 #include "gcmap/io/landmarks.hpp"
+#include "gcmap/map/map_report.hpp"
 #include "gcmap/map/map_surface.hpp"
 #include "gcmap/mesh/correspondence.hpp"
 #include "gcmap/mesh/topology.hpp"
@@ -133,13 +134,11 @@ MapResult map_surface(const Prepared& p, const std::string& method_name) {
   r.face_labels = s.face_labels;
   r.uv = sm.map.uv;
   r.input_uv = s.to_space({IndexSpace::Prepared, sm.map.uv}, IndexSpace::Input).values;
-  r.report = {{"method", map_method_name(method)},
-              {"checks", map_checks_to_json(sm.map.checks)},
-              {"node_fallbacks", sm.map.node_fallbacks},
-              {"graph", stats_to_json(connectivity_stats(sm.graph.graph))},
-              {"released", released_to_json(sm.graph.merges, s.table)},
-              {"prepare", p.prepared.report.to_json(s.table)},
-              {"seconds", {{"total", sm.seconds_total}}}};
+  // The library's map report, as `gcmap map` writes it (map, graph, extra_chords_split, ok), with the
+  // preparation.
+  r.report = map_report(sm, method, MapOptions{}.spread);
+  r.report["prepare"] = p.prepared.report.to_json(s.table);
+  r.report["seconds"] = {{"total", sm.seconds_total}};
   return r;
 }
 

@@ -75,13 +75,28 @@ def test_map_equals_the_cli(fs5, tmp_path):
     g = gcmap.atlas_graph(p)
     assert g["statistics"]["regions"] == rep["regions"]
     m = gcmap.map_surface(p, "intrinsic")
-    assert m.report["checks"]["flipped_faces"] == 0
-    assert m.report["checks"]["nonconvex_regions"] == 0
+    assert m.report["map"]["flipped_faces"] == 0
+    assert m.report["map"]["nonconvex_regions"] == 0
     assert m.uv.shape == (m.vertices.shape[0], 2)  # the map may split chords: at least the prepared vertices
     assert m.vertices.shape[0] >= p.vertices.shape[0]
     assert m.input_uv.shape == (v.shape[0], 2)
     cli("map", d / "surf/lh.white", "--labels", d / "label/lh.aparc_mics.annot", "--method", "intrinsic",
         "-o", tmp_path / "m.obj")
+    # One report: every key the library's report has is the CLI's, with the same values (timings aside).
+    cli_rep = json.loads((tmp_path / "m.json").read_text())
+
+    def without_seconds(x):
+        if isinstance(x, dict):
+            return {k: without_seconds(v) for k, v in x.items() if k != "seconds"}
+        if isinstance(x, list):
+            return [without_seconds(v) for v in x]
+        return x
+
+    assert set(m.report) == {"map", "graph", "extra_chords_split", "ok", "prepare", "seconds"}
+    for key in m.report:
+        assert key in cli_rep, key
+        if key != "seconds":
+            assert without_seconds(m.report[key]) == without_seconds(cli_rep[key]), key
     ref = np.genfromtxt(tmp_path / "m.input_uv.csv", delimiter=",", skip_header=1)
     np.testing.assert_array_equal(np.isnan(ref), np.isnan(m.input_uv))
     ok = ~np.isnan(ref[:, 0])
