@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -186,6 +187,13 @@ std::string read_text(const std::string& path) {
 void write_text(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
   out << text;
+}
+
+int nearest_vertex(const Mesh& m, double x, double y) {
+  int best = 0;
+  for (int v = 1; v < m.num_vertices(); ++v)
+    if (std::hypot(m.V(v, 0) - x, m.V(v, 1) - y) < std::hypot(m.V(best, 0) - x, m.V(best, 1) - y)) best = v;
+  return best;
 }
 
 HeapShuffle::HeapShuffle(unsigned seed, int blocks) {

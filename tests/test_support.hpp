@@ -70,6 +70,9 @@ std::string error_of(Fn fn) {
 }
 void write_text(const std::string& path, const std::string& text);
 
+/// The vertex of `m` nearest to (x, y) in the xy plane (the first of equals).
+int nearest_vertex(const Mesh& m, double x, double y);
+
 /// A different heap layout for what is allocated while it lives: blocks of many sizes are taken and every
 /// other one given back, so later allocations land in holes, in another address order than without it. For
 /// tests that the same input gives the same result whatever the addresses (CGAL orders its faces by its

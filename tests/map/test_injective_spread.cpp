@@ -193,15 +193,6 @@ TEST(InjectiveSpread, ThinStripsAndProtrusionsStayAboveTheFloor) {
   }
 }
 
-namespace {
-int nearest_vertex(const Mesh& m, double x, double y) {
-  int best = 0;
-  for (int v = 1; v < m.num_vertices(); ++v)
-    if (std::hypot(m.V(v, 0) - x, m.V(v, 1) - y) < std::hypot(m.V(best, 0) - x, m.V(best, 1) - y)) best = v;
-  return best;
-}
-}  // namespace
-
 TEST(InjectiveAttract, PullsPointsFarAcrossTheSquareWithoutFolding) {
   // Two interior points pulled 0.4 and 0.5 across a 20×20 grid, boundary held: a pull on single vertices that
   // a straight move would fold (their neighbours would be passed over); the flip-free steps keep it
@@ -210,7 +201,7 @@ TEST(InjectiveAttract, PullsPointsFarAcrossTheSquareWithoutFolding) {
   const Mesh m = test::planar_grid(n);
   Eigen::MatrixX2d uv = m.V.leftCols<2>();
   const std::vector<char> fixed = boundary_of_grid(n);
-  const int a = nearest_vertex(m, 0.3, 0.3), b = nearest_vertex(m, 0.7, 0.7);
+  const int a = test::nearest_vertex(m, 0.3, 0.3), b = test::nearest_vertex(m, 0.7, 0.7);
   const std::vector<PointTarget> goal{{a, Eigen::Vector2d(0.7, 0.3)}, {b, Eigen::Vector2d(0.25, 0.6)}};
   const InjectiveAttractResult r = injective_attract(m.V, m.F, uv, fixed, goal);
   EXPECT_NEAR(r.max_distance_before, std::hypot(0.45, 0.1), 1e-9);  // b's pull, the longer
@@ -233,7 +224,7 @@ TEST(InjectiveAttract, RenewedRestStaysOneToOneOnAPullOfHalfTheSquare) {
   const int n = 20;
   const Mesh m = test::planar_grid(n);
   const Eigen::MatrixX2d uv = m.V.leftCols<2>();
-  const int a = nearest_vertex(m, 0.25, 0.5);
+  const int a = test::nearest_vertex(m, 0.25, 0.5);
   InjectiveAttractOptions o;
   o.renew_rest = true;
   const InjectiveAttractResult r =
@@ -250,7 +241,7 @@ TEST(InjectiveAttract, RefusesAHeldTargetAndAFoldedStart) {
   EXPECT_THROW(injective_attract(m.V, m.F, uv, fixed, {{0, Eigen::Vector2d(0.5, 0.5)}}), InvalidInputError);
   EXPECT_THROW(injective_attract(m.V, m.F, uv, fixed, {{m.num_vertices(), Eigen::Vector2d(0.5, 0.5)}}),
                InvalidInputError);
-  const int c = nearest_vertex(m, 0.5, 0.5);
+  const int c = test::nearest_vertex(m, 0.5, 0.5);
   Eigen::MatrixX2d folded = uv;
   folded.row(c) << 0.9, 0.9;  // past its neighbours: faces turned over
   EXPECT_THROW(injective_attract(m.V, m.F, folded, fixed, {{c, Eigen::Vector2d(0.5, 0.5)}}),

@@ -13,13 +13,6 @@ using namespace gcmap;
 
 namespace {
 
-int nearest_vertex(const Mesh& m, double x, double y) {
-  int best = 0;
-  for (int v = 1; v < m.num_vertices(); ++v)
-    if (std::hypot(m.V(v, 0) - x, m.V(v, 1) - y) < std::hypot(m.V(best, 0) - x, m.V(best, 1) - y)) best = v;
-  return best;
-}
-
 int nonpositive_faces(const Mesh& m, const std::vector<Eigen::Vector2d>& uv) {
   int n = 0;
   for (int f = 0; f < m.num_faces(); ++f) {
@@ -40,8 +33,8 @@ TEST(CommonDomain, WholeMeshWarpTurnsTwoLandmarksAboutEachOther) {
   std::vector<Eigen::Vector2d> uv(m.num_vertices());
   for (int v = 0; v < m.num_vertices(); ++v) uv[v] = m.V.row(v).leftCols<2>().transpose();
   const std::vector<int> rim = Topology(m).boundary_loops()[0];
-  const std::vector<int> landmarks{nearest_vertex(m, 0.45, 0.5), nearest_vertex(m, 0.55, 0.5),
-                                   nearest_vertex(m, 0.5, 0.25)};
+  const std::vector<int> landmarks{test::nearest_vertex(m, 0.45, 0.5), test::nearest_vertex(m, 0.55, 0.5),
+                                   test::nearest_vertex(m, 0.5, 0.25)};
   const std::vector<Eigen::Vector2d> goal{uv[landmarks[1]], uv[landmarks[0]], uv[landmarks[2]]};
   // Moving the two landmarks straight to their goals folds their neighbourhoods: the pull is not trivial.
   std::vector<Eigen::Vector2d> straight = uv;
