@@ -14,49 +14,24 @@
 #include "gcmap/errors.hpp"
 #include "gcmap/io/io.hpp"
 #include "gcmap/io/read_file.hpp"
+#include "gcmap/synth/synth_cohort.hpp"
 #include "gcmap/util/number_format.hpp"
 
 namespace gcmap::learn {
 
 namespace {
 
-// The Desikan-Killiany names by the index of aparc_fsa5.csv (0: the medial wall).
-const char* const kDk[] = {"unknown",
-                           "bankssts",
-                           "caudalanteriorcingulate",
-                           "caudalmiddlefrontal",
-                           "corpuscallosum",
-                           "cuneus",
-                           "entorhinal",
-                           "fusiform",
-                           "inferiorparietal",
-                           "inferiortemporal",
-                           "isthmuscingulate",
-                           "lateraloccipital",
-                           "lateralorbitofrontal",
-                           "lingual",
-                           "medialorbitofrontal",
-                           "middletemporal",
-                           "parahippocampal",
-                           "paracentral",
-                           "parsopercularis",
-                           "parsorbitalis",
-                           "parstriangularis",
-                           "pericalcarine",
-                           "postcentral",
-                           "posteriorcingulate",
-                           "precentral",
-                           "precuneus",
-                           "rostralanteriorcingulate",
-                           "rostralmiddlefrontal",
-                           "superiorfrontal",
-                           "superiorparietal",
-                           "superiortemporal",
-                           "supramarginal",
-                           "frontalpole",
-                           "temporalpole",
-                           "transversetemporal",
-                           "insula"};
+// The Desikan-Killiany names by the index of aparc_fsa5.csv: FreeSurfer's colour-table order, i.e. the 34
+// cortical regions (synth's list) with the medial wall "unknown" at 0 and "corpuscallosum" at 4.
+const std::vector<std::string>& aparc_index_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n{"unknown"};
+    n.insert(n.end(), desikan_killiany_names().begin(), desikan_killiany_names().end());
+    n.insert(n.begin() + 4, "corpuscallosum");
+    return n;
+  }();
+  return names;
+}
 
 // The non-empty cells of a CSV line (the ENIGMA tables have no empty cells before the d column).
 std::vector<std::string> cells_of(const std::string& line) {
@@ -103,7 +78,8 @@ PlantedStore plant_store(const PlantStoreOptions& a) {
       labels(v) = l;
     }
   }
-  for (int i = 0; i <= 35; ++i) c.template_labels.table.entries.push_back(make_label_entry(i, kDk[i]));
+  const std::vector<std::string>& dk = aparc_index_names();
+  for (int i = 0; i <= 35; ++i) c.template_labels.table.entries.push_back(make_label_entry(i, dk[i]));
   std::map<std::string, double> d_of;
   {
     std::istringstream in(io::read_file_bytes(a.effects));
@@ -121,7 +97,7 @@ PlantedStore plant_store(const PlantStoreOptions& a) {
   }
   Eigen::VectorXd dv = Eigen::VectorXd::Zero(V);
   for (int v = 0; v < V; ++v) {
-    const auto it = d_of.find(kDk[labels(v)]);
+    const auto it = d_of.find(dk[labels(v)]);
     if (it != d_of.end()) dv(v) = it->second * a.scale;
   }
   const auto edges = mesh_edges(c.template_mesh.F, V);
@@ -159,9 +135,9 @@ PlantedStore plant_store(const PlantStoreOptions& a) {
   c.template_name = "fsaverage5";
   out.truth = "region,cohen_d,planted\n";
   for (int i = 1; i <= 35; ++i) {
-    const auto it = d_of.find(kDk[i]);
+    const auto it = d_of.find(dk[i]);
     const double d = it == d_of.end() ? 0.0 : it->second * a.scale;
-    out.truth.append(kDk[i])
+    out.truth.append(dk[i])
         .append(",")
         .append(util::format_double(d))
         .append(std::abs(d) >= 0.2 ? ",1\n" : ",0\n");
