@@ -105,6 +105,7 @@ set(GCMAP_SOURCES
   src/register/match_labels.cpp
   src/register/align_features.cpp
   src/register/register_pair.cpp
+  src/register/registration_report.cpp
   src/register/register_surfaces.cpp
   src/register/refine_common.cpp
   src/register/refine_contraction.cpp
@@ -126,6 +127,7 @@ set(GCMAP_SOURCES
   ${CMAKE_CURRENT_BINARY_DIR}/generated/synth_effect_tables.cpp
   src/render/render_surface.cpp
   src/render/render_map.cpp
+  src/render/map_page.cpp
   src/render/render_registration.cpp
   src/render/cairo_output.cpp
   src/render/animation.cpp
@@ -183,6 +185,7 @@ if(GCMAP_BUILD_MORPH)
     src/morph/target_region.cpp
     src/morph/three_connected.cpp
     src/morph/remove_handles.cpp
+    src/morph/face_morph_output.cpp
   )
   add_library(gcmap::morph ALIAS gcmap_morph)
   set_target_properties(gcmap_morph PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module too
@@ -224,6 +227,7 @@ add_library(gcmap_learn
   src/cohort/stats/glm.cpp
   src/cohort/stats/smooth_fwhm.cpp
   src/cohort/stats/cohort_glm.cpp
+  src/cohort/stats/cohort_glm_report.cpp
 )
 add_library(gcmap::learn ALIAS gcmap_learn)
 set_target_properties(gcmap_learn PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module too
@@ -251,7 +255,6 @@ add_executable(gcmap_cli
   apps/gcmap/cmd_cohort.cpp
   apps/gcmap/cmd_cohort_learn.cpp
   apps/gcmap/cmd_cohort_stats.cpp
-  apps/gcmap/cohort_pictures.cpp
 )
 target_sources(gcmap_cli PRIVATE apps/gcmap/cmd_morph_image.cpp apps/gcmap/cmd_morph.cpp)
 if(TARGET gcmap_morph)

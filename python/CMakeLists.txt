@@ -1,14 +1,16 @@
 # The module lands in <build>/python/gcmap/ next to a copy of the package's Python files, so the build tree is
 # importable with PYTHONPATH=<build>/python (the tests do that; setup.py copies the same files into a wheel).
-pybind11_add_module(_gcmap src/gcmap_python.cpp)
+pybind11_add_module(_gcmap src/gcmap_python.cpp src/bind_io.cpp src/bind_map.cpp src/bind_register.cpp)
 target_link_libraries(_gcmap PRIVATE gcmap::gcmap)
 if(TARGET gcmap_morph)  # the surface morph of faces (CGAL, OpenCV, dlib stay private to gcmap::morph)
   target_link_libraries(_gcmap PRIVATE gcmap::morph)
   target_compile_definitions(_gcmap PRIVATE GCMAP_PY_MORPH=1)
+  target_sources(_gcmap PRIVATE src/bind_morph.cpp)
 endif()
 if(TARGET gcmap_cohort AND TARGET gcmap_learn)  # cohort registration and its store (HDF5 stays private to them)
   target_link_libraries(_gcmap PRIVATE gcmap::cohort gcmap::learn)
   target_compile_definitions(_gcmap PRIVATE GCMAP_PY_COHORT=1)
+  target_sources(_gcmap PRIVATE src/bind_cohort.cpp)
 endif()
 target_compile_options(_gcmap PRIVATE -Wall -Wextra)
 set_target_properties(_gcmap PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/gcmap)

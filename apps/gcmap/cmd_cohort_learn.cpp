@@ -2,16 +2,15 @@
 // This file only parses the options, calls the library (learn::run_classification, plant_table,
 // learn::plant_store) and writes what it returns; it adds subcommands under a given `cohort` node, so that
 // the cohort stage's own file can own that node.
-#include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <map>
 
-#include "cohort_pictures.hpp"
 #include "common.hpp"
 #include "gcmap/cohort/learn/classification_report.hpp"
 #include "gcmap/cohort/learn/plant_store.hpp"
+#include "gcmap/cohort/learn/plots.hpp"
 #include "gcmap/cohort/learn/run_classification.hpp"
 #include "gcmap/errors.hpp"
 #include "gcmap/io/output_set.hpp"
@@ -28,32 +27,15 @@ namespace {
 
 using namespace gcmap::learn;
 
-std::string f4(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.4f", v);
-  return b;
-}
-
 struct ClassifyArgs {
   std::string store, table, covariates, group_column = "Dx", features = "type2-signed",
                                         attributes = "thickness", out;
-  std::string classifiers = "svm-linear,svm-rbf,rf", folds = "10", select = "none", protocol = "both",
-              predictions, groups;
+  std::string classifiers = "svm-linear,svm-rbf,rf", select = "none", protocol = "both", predictions, groups;
+  std::vector<int> folds = {10};
   int smooth = 0, repeats = 1, permutations = -1, max_features = 20, curve = 0, threads = 2, knn_k = 5;
   bool grid = false, json_out = false;
   std::uint64_t seed = 1;
 };
-
-// A whole number for `option` (e.g. "--folds 5,7"): a message naming the option instead of std::stoi's
-// "stoi".
-int whole_number(const std::string& option, const std::string& text) {
-  int v = 0;
-  const char* b = text.data();
-  const auto r = std::from_chars(b, b + text.size(), v);
-  if (text.empty() || r.ec != std::errc() || r.ptr != b + text.size())
-    throw InvalidInputError("cohort classify: " + option + " '" + text + "' is not a whole number");
-  return v;
-}
 
 // The command line's text options as the library's typed ones.
 ClassificationOptions classification_options(const ClassifyArgs& a) {
@@ -66,8 +48,7 @@ ClassificationOptions classification_options(const ClassifyArgs& a) {
   o.features = a.features;
   o.attributes = split(a.attributes);
   o.smooth = a.smooth;
-  o.folds.clear();
-  for (const auto& f : split(a.folds)) o.folds.push_back(whole_number("--folds", f));
+  o.folds = a.folds;
   o.methods.clear();
   for (const auto& m : split(a.classifiers)) o.methods.push_back(parse_method(m));
   o.selectors.clear();
@@ -92,15 +73,12 @@ int run_classify(const ClassifyArgs& a) {
   // Outputs: staged and moved into place together at the end (nothing is left after an error or a kill); none
   // may be an input.
   const std::string out = a.out;
-  auto picture_of = [&](Selector sel, int k) {
-    return out + "/selected_" + selector_name(sel) + "_" + std::to_string(k) + "fold.png";
-  };
   std::vector<std::string> outputs;
   if (!out.empty()) {
     for (const char* f : {"classify.csv", "classify.json", "roc.png", "roc.svg", "accuracy_vs_features.png"})
       outputs.push_back(out + "/" + f);
     for (Selector sel : opts.selectors)
-      for (int k : opts.folds) outputs.push_back(picture_of(sel, k));
+      for (int k : opts.folds) outputs.push_back(out + "/" + selection_picture_name(sel, k));
   }
   if (!a.predictions.empty()) outputs.push_back(a.predictions);
   guard_outputs({a.store, a.table, a.covariates}, outputs);
@@ -110,33 +88,16 @@ int run_classify(const ClassifyArgs& a) {
 
   ClassificationResult res = run_classification(opts, [&](const ClassificationRow& r) {
     if (a.json_out) return;
-    const Metrics& pm = r.cv.pooled;
-    std::printf(
-        "%-12s %-10s %-8s %-12s %2d-fold: acc %.3f  bacc %.3f  sens %.3f  spec %.3f  AUC %.3f  fold "
-        "AUC %.3f [%.3f, %.3f]  features %.1f%s\n",
-        r.features.c_str(), method_name(r.method), selector_name(r.selector), r.protocol.c_str(), r.folds,
-        pm.accuracy, pm.balanced_accuracy, pm.sensitivity, pm.specificity, pm.auc, r.cv.fold_auc_mean,
-        pm.auc_lo, pm.auc_hi, r.mean_selected,
-        !r.permutation
-            ? ""
-            : ("  p(bacc) " + f4(r.permutation->p_balanced_accuracy) + "  p(AUC) " + f4(r.permutation->p_auc))
-                  .c_str());
-    std::fflush(stdout);
+    std::cout << classification_row_line(r);
+    std::cout.flush();
   });
   if (!out.empty()) {
-    // The template pictures of the nested selections (the drawing is the command line's, shared with cohort
+    // The template pictures of the nested selections (learn::draw_on_template, shared with cohort
     // stats); a template that cannot be mapped leaves no picture and no key.
-    if (res.cohort)
-      for (ClassificationRow& r : res.rows) {
-        if (!r.selection_map) continue;
-        const std::string pic = picture_of(r.selector, r.folds);
-        draw_on_template(staged.at(pic), *res.cohort, *r.selection_map,
-                         "planar map; red: chosen in at least half of the folds, orange: fewer",
-                         std::string("regions chosen by nested ") + selector_name(r.selector) +
-                             " selection (" + std::to_string(r.folds) + " outer folds, " +
-                             method_name(r.method) + ") on " + res.cohort->template_name);
-        if (fs::exists(staged.at(pic))) r.selected_picture = pic;
-      }
+    std::vector<std::string> warnings;
+    draw_selection_pictures(
+        res, out, [&](const std::string& name) { return staged.at(out + "/" + name); }, warnings);
+    for (const std::string& w : warnings) std::cerr << "gcmap: warning: " << w << "\n";
     io::write_file_atomic(staged.at(out + "/classify.csv"), classification_csv(res));
     write_json(staged.at(out + "/classify.json"), classification_json(res));
     write_classification_charts(res, staged.at(out + "/roc.png"), staged.at(out + "/roc.svg"),
@@ -146,20 +107,8 @@ int run_classify(const ClassifyArgs& a) {
   set.commit();
   if (a.json_out)
     std::cout << classification_json(res).dump(2) << "\n";
-  else {
-    std::printf(
-        "cv: fixed hyper-parameters; nested: %s inside each training fold; all-subjects: selection on every "
-        "subject first (leaky)\n",
-        res.fold_reference ? "A0 (training controls' mean) and any selection or grid search"
-                           : "selection or grid search");
-    std::printf(
-        "%d subjects (%d patients), %d features, %.1f s; AUC intervals: corrected resampled t over %d x %d "
-        "test folds%s\n",
-        res.subjects, res.patients, res.feature_count, res.seconds, opts.repeats, opts.folds.back(),
-        res.permutations > 0
-            ? ("; permutation p from " + std::to_string(res.permutations) + " label shuffles").c_str()
-            : "");
-  }
+  else
+    std::cout << classification_summary(res, opts);
   return 0;
 }
 
@@ -192,10 +141,6 @@ int run_plant_store(const PlantStoreArgs& a) {
   // Neither output may replace an input (the store written over --surface, say).
   const std::vector<std::string> inputs = {o.surface, o.labels, o.effects};
   guard_outputs(inputs, {a.out, a.out + ".truth.csv"});
-  for (const auto& out : {a.out, a.out + ".truth.csv"})
-    for (const auto& in : inputs)
-      if (fs::absolute(out).lexically_normal() == fs::absolute(in).lexically_normal())
-        throw InvalidInputError(out + ": output would overwrite the input " + in);
   io::OutputSet set;
   const std::string out_s = set.file(a.out), truth_s = set.file(a.out + ".truth.csv");
   const PlantedStore p = plant_store(o);
@@ -234,7 +179,8 @@ std::vector<Command> add_cohort_learn_commands(CLI::App* parent) {
     c->add_option("--classifiers", a->classifiers, "knn, svm-linear, svm-rbf, svm-poly, rf (comma-separated)")
         ->default_val("svm-linear,svm-rbf,rf");
     c->add_option("--folds", a->folds, "fold counts, comma-separated (e.g. 5,7,9,10; 2 .. 1000)")
-        ->default_val("10");
+        ->delimiter(',')
+        ->default_str("10");
     c->add_option("--repeats", a->repeats, "fold assignments repeated over seeds (1 .. 1000)")
         ->default_val(1);
     c->add_option("--select", a->select, "none, forward, cfs, vsurf (comma-separated)")->default_val("none");

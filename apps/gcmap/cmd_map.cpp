@@ -22,7 +22,7 @@
 #include "gcmap/map/map_surface.hpp"
 #include "gcmap/mesh/topology.hpp"
 #include "gcmap/prepare/face_labels.hpp"
-#include "gcmap/render/html_page.hpp"
+#include "gcmap/render/map_page.hpp"
 #include "gcmap/render/render_map.hpp"
 #include "gcmap/render/render_surface.hpp"
 #include "gcmap/util/peak_memory.hpp"
@@ -35,7 +35,7 @@ namespace {
 int cmd_map(const std::string& surf, const std::string& labels_path, const std::vector<std::string>& cut,
             const std::string& method_name, const std::string& spread_name, const std::string& out,
             const std::string& figure, bool compare_disk, bool as_json, bool html) {
-  const std::string stem = strip_ext(out);
+  const std::string stem = io::strip_surface_extension(out);
   const std::vector<std::string> outs = {out,
                                          stem + ".json",
                                          stem + ".graph.json",
@@ -102,8 +102,7 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
       uvcsv.columns[0].push_back(uv_in.values(i, 0)), uvcsv.columns[1].push_back(uv_in.values(i, 1));
     io::write_file_atomic(at[stem + ".input_uv.csv"], io::serialize_csv(uvcsv));
   }
-  const bool constrained =
-      method == MapMethod::Uniform || method == MapMethod::Intrinsic || method == MapMethod::Area;
+  const bool constrained = is_constrained_method(method);
   json g = graph_to_json(sm.graph.graph, s.mesh, s.table);
   for (auto& n : g["nodes"]) {
     const int v = n["vertex"];
@@ -127,50 +126,10 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
   fo.title = fs::path(surf).filename().string() + " — " + map_method_name(method) + " map";
   render_map_figure(at[stem + ".png"], {panel}, fo);
   render_map_figure(at[stem + ".svg"], {panel}, fo);
-  if (!figure.empty()) {
-    // Fig. 3.1 / 4.1: 3D surface, disk map, uniform map, intrinsic map.
-    const SurfaceMap uni =
-        method == MapMethod::Uniform ? sm : map_labeled_surface(l.prepared.surface, MapMethod::Uniform);
-    const SurfaceMap intr =
-        method == MapMethod::Intrinsic ? sm : map_labeled_surface(l.prepared.surface, MapMethod::Intrinsic);
-    const Topology tu(uni.surface.mesh), ti(intr.surface.mesh);
-    const PlanarMap disk = disk_map(uni.surface.mesh, tu, MapMethod::Disk);
-    std::vector<MapPanel> panels = {
-        {&uni.surface.mesh, &disk.uv, &uni.surface.face_labels, &s.table, nullptr,
-         "disk map (unconstrained)"},
-        {&uni.surface.mesh, &uni.map.uv, &uni.surface.face_labels, &s.table, &uni.graph.graph, "uniform map"},
-        {&intr.surface.mesh, &intr.map.uv, &intr.surface.face_labels, &s.table, &intr.graph.graph,
-         "intrinsic map"}};
-    FigureOptions ff;
-    ff.title = fs::path(surf).filename().string() + ": surface, disk, uniform and intrinsic maps";
-    ff.surface3d = &l.input.mesh;
-    ff.labels3d = &l.labels;
-    render_map_figure(at[figure], panels, ff);
-  }
-  if (html) {
-    // The 3D surface with its atlas and the per-vertex area distortion, the map with region names on hover,
-    // the report.
-    const Eigen::VectorXd fa = face_areas(s.mesh);
-    Mesh flat{Eigen::MatrixX3d::Zero(s.mesh.num_vertices(), 3), s.mesh.F};
-    flat.V.leftCols(2) = sm.map.uv;
-    const Eigen::VectorXd pa = face_areas(flat);
-    Eigen::VectorXd logratio = Eigen::VectorXd::Zero(s.mesh.num_vertices()), count = logratio;
-    for (int f = 0; f < s.mesh.num_faces(); ++f) {
-      const double r = std::log((pa[f] / pa.sum()) / (fa[f] / fa.sum()));
-      for (int k = 0; k < 3; ++k) logratio[s.mesh.F(f, k)] += r, count[s.mesh.F(f, k)] += 1;
-    }
-    logratio = logratio.cwiseQuotient(count.cwiseMax(1.0));
-    HtmlPage page;
-    page.title = fs::path(surf).filename().string() + " — " + map_method_name(method) + " map";
-    page.surfaces.push_back(
-        {"surface", &s.mesh, {{"atlas", &vl}}, {{"log area ratio (planar / 3D)", logratio}}});
-    page.maps.push_back(
-        {std::string(map_method_name(method)) + " map", &sm.map.uv, &sm.graph.graph, &s.table});
-    page.tables.push_back({"Map checks", rep["map"]});
-    page.tables.push_back({"Graph", rep["graph"]});
-    page.tables.push_back({"Preparation", rep["prepare"]});
-    write_html_page(at[stem + ".html"], page);
-  }
+  const std::string name = fs::path(surf).filename().string();
+  if (!figure.empty())  // Fig. 3.1 / 4.1: 3D surface, disk map, uniform map, intrinsic map
+    render_map_comparison_figure(at[figure], l.prepared, sm, method, l.input.mesh, l.labels, name);
+  if (html) write_map_page(at[stem + ".html"], sm, method, vl, rep, name);
   stage_done("pictures");
   // total: the map stage end to end (map.seconds has its parts); the command's stages up to the report beside
   // it.
@@ -184,73 +143,14 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
   if (as_json)
     std::cout << rep.dump(2) << "\n";
   else {
-    const MapChecks& c = sm.map.checks;
-    std::cout << map_method_name(method) << " map of " << surf << ": " << s.mesh.num_vertices()
-              << " vertices, " << s.mesh.num_faces() << " faces, "
-              << connectivity_stats(sm.graph.graph).regions << " regions, "
-              << connectivity_stats(sm.graph.graph).nodes << " nodes\n"
-              << "  flipped " << c.flipped << ", degenerate " << c.degenerate << " (below the area floor "
-              << c.below_area_floor << "; smallest / median face " << c.min_face_area_ratio << ")";
-    if (constrained)
-      std::cout << ", crooked edges " << c.crooked_edges << " (max deviation " << c.max_edge_deviation
-                << "), non-convex regions " << c.nonconvex_regions << ", node fallbacks "
-                << sm.map.node_fallbacks;
-    std::cout << "\n  angle distortion " << c.mean_angle_distortion << " rad, log-area distortion "
-              << c.mean_log_area_distortion;
-    if (with_base)
-      std::cout << " (unconstrained disk map: " << base.checks.mean_angle_distortion << " rad, "
-                << base.checks.mean_log_area_distortion << ")";
-    if (constrained && mo.spread != MapSpread::Off) {
-      std::cout << "\n  injective spread (" << map_spread_name(mo.spread) << "): " << sm.map.spread.size()
-                << " of " << sm.map.spread_regions_checked << " regions in " << sm.map.seconds_spread << " s";
-      // The worst regions before, with their figures after.
-      std::vector<const RegionSpreadReport*> worst;
-      for (const auto& r : sm.map.spread) worst.push_back(&r);
-      std::sort(worst.begin(), worst.end(), [](const auto* a, const auto* b) {
-        return a->min_area_over_median_before < b->min_area_over_median_before;
-      });
-      for (size_t i = 0; i < worst.size() && i < 5; ++i)
-        std::cout << "\n    " << s.table.name_of(worst[i]->label) << ": smallest / median face "
-                  << worst[i]->min_area_over_median_before << " -> " << worst[i]->min_area_over_median_after
-                  << ", mean |log area ratio| " << worst[i]->mean_log_area_before << " -> "
-                  << worst[i]->mean_log_area_after << (worst[i]->valid ? "" : " (could not be repaired)");
-      if (worst.size() > 5) std::cout << "\n    ... " << worst.size() - 5 << " more in the report";
-    }
-    std::cout << "\n  mapped in " << sm.seconds_total << " s\n";
+    std::cout << map_summary(sm, method, mo.spread, with_base ? &base : nullptr, surf);
     std::cout << "wrote " << out << ", " << stem << ".{json,graph.json,png,svg,input_uv.csv,annot}"
               << (figure.empty() ? "" : ", " + figure) << (html ? ", " + stem + ".html" : "") << "\n";
   }
-  if (!sm.map.checks.ok(constrained)) {
-    // Say what failed and where: faces (flipped / degenerate, per region), then the graph checks.
-    const MapChecks& c = sm.map.checks;
-    std::string what;
-    auto add = [&](const std::string& part) { what += (what.empty() ? "" : "; ") + part; };
-    if (c.flipped + c.degenerate > 0) {
-      std::string part = std::to_string(c.flipped) + " flipped and " + std::to_string(c.degenerate) +
-                         " degenerate faces (" + std::to_string(c.below_area_floor) +
-                         " of them of positive area below the area floor: crowded, not folded)";
-      if (constrained) part += " in " + describe_faults(region_faults(s.mesh, sm.map.uv, sm.graph), s.table);
-      add(part);
-    }
-    if (constrained && c.crooked_edges > 0) add(std::to_string(c.crooked_edges) + " crooked graph edges");
-    if (constrained && c.nonconvex_regions > 0)
-      add(std::to_string(c.nonconvex_regions) + " non-convex regions");
-    std::string hint;
-    if (!constrained)
-      hint = "the unconstrained maps are baselines; --method intrinsic or area straightens the graph";
-    else if (mo.spread == MapSpread::Off)
-      hint = "--spread auto (the default) or always spreads crowded regions";
-    else if (mo.spread == MapSpread::Auto)
-      hint = "--spread always spreads every region";
-    else
-      hint =
-          "those regions could not be spread; --method area, or merge them into a neighbour (a coarser "
-          "parcellation)";
-    std::cerr << "gcmap: error: the " << map_method_name(method) << " map of " << surf
-              << " fails its checks: " << what << ". Try " << hint << "\n";
-    return 1;
-  }
-  return 0;
+  const std::string failure = map_failure(sm, method, mo.spread, surf);
+  if (failure.empty()) return 0;
+  std::cerr << "gcmap: error: " << failure << "\n";
+  return 1;
 }
 
 }  // namespace

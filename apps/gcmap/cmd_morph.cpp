@@ -1,6 +1,5 @@
 // gcmap morph: graph-constrained registration and morphing of two disk-like surfaces with landmarks (faces;
 // dissertation §6.4.2, §6.5.2, Algorithm 5).
-#include <Eigen/Eigenvalues>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -16,18 +15,12 @@
 #include "gcmap/io/output_set.hpp"
 #include "gcmap/io/read_file.hpp"
 #include "gcmap/io/write_file.hpp"
-#include "gcmap/map/map_surface.hpp"
-#include "gcmap/render/render_map.hpp"
 
 #if GCMAP_WITH_MORPH
-#include "gcmap/morph/arap_interpolation.hpp"
-#include "gcmap/morph/image_io.hpp"
+#include "gcmap/morph/face_morph_output.hpp"
 #include "gcmap/morph/morph_surfaces.hpp"
 #include "gcmap/morph/register_face_pair.hpp"
-#include "gcmap/morph/self_intersections.hpp"
-#include "gcmap/prepare/face_labels.hpp"
 #include "gcmap/render/animation.hpp"
-#include "gcmap/render/html_page.hpp"
 #endif
 
 namespace fs = std::filesystem;
@@ -50,55 +43,13 @@ struct MorphOpts {
 
 #if GCMAP_WITH_MORPH
 
-// The texture of a surface with texture coordinates: the given file, else the OBJ's material (map_Kd), else
-// an image with the surface's name. Empty when none is found.
-std::string find_texture(const std::string& surface, const std::string& given) {
-  if (!given.empty()) return given;
-  const std::string stem = strip_ext(surface);
-  std::error_code ec;
-  for (const std::string& mtl : {surface + ".mtl", stem + ".mtl"}) {
-    if (!fs::is_regular_file(mtl, ec)) continue;
-    const std::string text = io::read_file_bytes(mtl);
-    const size_t k = text.find("map_Kd");
-    if (k == std::string::npos) continue;
-    size_t b = text.find_first_not_of(" \t", k + 6), e = text.find_first_of("\r\n", b);
-    const std::string name = text.substr(b, e == std::string::npos ? std::string::npos : e - b);
-    const fs::path p = fs::path(surface).parent_path() / name;
-    if (fs::is_regular_file(p, ec)) return p.string();
-  }
-  for (const char* ext : {".jpg", ".png", ".jpeg"})
-    if (fs::is_regular_file(stem + ext, ec)) return stem + ext;
-  return "";
-}
-
-// Per-vertex colours of an input surface: its own colours, else its texture, else light grey. `how` says
-// which.
-Eigen::MatrixXd input_colors(const io::SurfaceFile& s, const std::string& surface,
-                             const std::string& texture_opt, std::string& how) {
-  const int n = s.mesh.num_vertices();
-  if (s.colors.rows() == n && n > 0) {
-    how = "vertex colours";
-    return s.colors.leftCols<3>().cast<double>();
-  }
-  if (s.uv.rows() == n && n > 0) {
-    const std::string tex = find_texture(surface, texture_opt);
-    if (!tex.empty()) {
-      const RgbImage img = morph::read_image(tex);
-      how = "texture " + tex;
-      return morph::texture_colors(s.uv, img.pixels.data(), img.width, img.height);
-    }
-  }
-  if (!texture_opt.empty())
-    throw InvalidInputError(surface + ": a texture was given but the surface has no texture coordinates");
-  how = "none (grey)";
-  return Eigen::MatrixXd::Constant(n, 3, 200.0);
-}
-
 int cmd_morph(const MorphOpts& o) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
-  if (o.frames < 2 || o.frames > 1000) throw InvalidInputError("--frames must be between 2 and 1000");
-  if (o.size < 64 || o.size > 4000) throw InvalidInputError("--size must be between 64 and 4000");
+  morph::FaceFrameOptions frame_options;
+  frame_options.frames = o.frames, frame_options.interpolation = o.interpolation,
+  frame_options.picture_height = o.size;
+  frame_options.validate();
   morph::FacePairOptions fo;
   fo.graph = o.graph;
   fo.method = parse_registration_method(o.method);
@@ -153,10 +104,9 @@ int cmd_morph(const MorphOpts& o) {
     for (Eigen::Index v = 0; v < mask.size(); ++v) fo.target_region.mask[v] = mask[v] != 0;
     fo.target_region.mask_name = region_file;
   }
-  json report;
   std::string how_src, how_tgt;
-  const Eigen::MatrixXd col_src = input_colors(src, o.src, o.texture_src, how_src);
-  const Eigen::MatrixXd col_tgt = input_colors(tgt, o.tgt, o.texture_tgt, how_tgt);
+  const Eigen::MatrixXd col_src = morph::surface_colors(src, o.src, o.texture_src, how_src);
+  const Eigen::MatrixXd col_tgt = morph::surface_colors(tgt, o.tgt, o.texture_tgt, how_tgt);
   const auto side = [](const io::SurfaceFile& s, const io::Landmarks3d& l, const std::string& file,
                        const std::string& lfile) {
     morph::FaceInput in;
@@ -167,152 +117,52 @@ int cmd_morph(const MorphOpts& o) {
   const morph::FacePairRegistration pair = morph::register_face_pair(
       side(src, ls, o.src, o.landmarks_src), side(tgt, lt, o.tgt, o.landmarks_tgt), fo);
   const morph::FaceRegistration& fr = pair.faces;
-  const morph::SurfaceGraphDesign& design = pair.design;
-  const int L = pair.landmarks;
-  const Registration& r = fr.registration;
-  // Frames on the source's connectivity, fill faces left out; colours blended.
-  const auto t3 = clock::now();
-  const UnfilledMesh& u = pair.output_mesh;
-  const Eigen::MatrixXd c0 = morph::prepared_colors(r.source.surface, col_src);
-  Eigen::MatrixXd col_region(pair.region.vertex_of.size(), col_tgt.cols());  // the registered part's colours
-  for (size_t v = 0; v < pair.region.vertex_of.size(); ++v)
-    col_region.row(v) = col_tgt.row(pair.region.vertex_of[v]);
-  const Eigen::MatrixXd c1 =
-      r.correspondence.transfer_values(morph::prepared_colors(r.target.surface, col_region));
-  const int nu = u.mesh.num_vertices();
-  // Seen from the front: against the normal of the landmarks' best plane, turned to agree with the surface
-  // normals.
-  const Eigen::Vector3d mean_normal = vertex_normals(u.mesh).colwise().sum().transpose();
-  const Eigen::MatrixX3d centred = ls.points.rowwise() - ls.points.colwise().mean();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> pca(centred.transpose() * centred);
-  Eigen::Vector3d plane_normal = pca.eigenvectors().col(0);
-  if (plane_normal.dot(mean_normal) < 0) plane_normal = -plane_normal;
-  Eigen::Vector3d view = -plane_normal.normalized();
-  Eigen::Vector3d up(0, 1, 0);
-  if (L == 68) up = (ls.points.row(27) - ls.points.row(8)).transpose();
-  up = (up - up.dot(view) * view).normalized();
-  std::vector<RgbImage> pictures;
-  std::vector<io::SurfaceFile> frame_files;
-  json frame_info = json::array();
-  std::optional<morph::ArapInterpolator> arap;
-  if (o.interpolation == "arap") arap.emplace(r.source.surface.mesh.V, r.deformed, r.source.surface.mesh.F);
-  for (int i = 0; i < o.frames; ++i) {
-    const double t = static_cast<double>(i) / (o.frames - 1);
-    const Eigen::MatrixX3d P = arap ? arap->positions(t) : morph::morph_positions(r, t);
-    io::SurfaceFile f;
-    f.mesh.F = u.mesh.F;
-    f.mesh.V.resize(nu, 3);
-    for (int v = 0; v < nu; ++v) f.mesh.V.row(v) = P.row(u.vertex_of[v]);
-    Eigen::MatrixXd c(nu, 3);
-    for (int v = 0; v < nu; ++v) c.row(v) = (1 - t) * c0.row(u.vertex_of[v]) + t * c1.row(u.vertex_of[v]);
-    f.colors.resize(nu, 4);
-    for (int v = 0; v < nu; ++v) {
-      for (int k = 0; k < 3; ++k)
-        f.colors(v, k) = static_cast<std::uint8_t>(std::lround(std::clamp(c(v, k), 0.0, 255.0)));
-      f.colors(v, 3) = 255;
-    }
-    pictures.push_back(morph::render_colored(f.mesh, c, view, up, o.size * 9 / 10, o.size));
-    frame_info.push_back(
-        {{"t", t},
-         {"file", "frames/" + fs::path(frame_name(i)).filename().string()},
-         {"self_intersections", morph::count_self_intersections(f.mesh.V, f.mesh.F).crossings}});
-    frame_files.push_back(std::move(f));
-  }
-  const auto t4 = clock::now();
-  // Planar maps of both surfaces with their straight-line graphs.
-  const auto panel = [](const SurfaceMap& m, const Eigen::MatrixX2d& uv, const std::string& title) {
-    return MapPanel{&m.surface.mesh, &uv, &m.surface.face_labels, &m.surface.table, &m.graph.graph, title};
-  };
-  FigureOptions fig;
-  fig.panel_size = 480;
-  const SurfaceMap& sm = fr.source_map;
-  const std::string png_src = render_map_figure_png(
-      {panel(sm, sm.map.uv,
-             "source " + fs::path(o.src).filename().string() + ": " + map_method_name(sm.map.method)),
-       panel(r.source, r.h, "source in the target's domain (h)")},
-      fig);
-  const std::string png_tgt = render_map_figure_png(
-      {panel(r.target, r.target.map.uv,
-             "target " + fs::path(o.tgt).filename().string() + ": " + map_method_name(r.target.map.method))},
-      fig);
+  const morph::FaceFrames frames = morph::face_morph_frames(pair, col_src, col_tgt, ls.points, frame_options);
+  const std::string name_s = fs::path(o.src).filename().string(),
+                    name_t = fs::path(o.tgt).filename().string();
+  const auto [png_src, png_tgt] = morph::face_map_figures_png(pair, name_s, name_t);
   const Correspondence& corr = pair.correspondence;
-  report = pair.report;
+  json report = pair.report;
   report["source"]["file"] = o.src, report["target"]["file"] = o.tgt;
   report["source"]["color_source"] = how_src, report["target"]["color_source"] = how_tgt;
   report["landmarks"]["source_file"] = o.landmarks_src, report["landmarks"]["target_file"] = o.landmarks_tgt;
   report["landmarks"]["source_reordered_to_ibug68"] = ls.reordered;
   report["landmarks"]["target_reordered_to_ibug68"] = lt.reordered;
-  report["frames"] = frame_info;
-  report["interpolation"] = {{"method", o.interpolation}};
-  if (arap) {
-    const morph::ArapInterpolationStats& st = arap->stats();
-    report["interpolation"].update({{"degenerate_faces", st.degenerate_faces},
-                                    {"unwrapped_faces", st.unwrapped_faces},
-                                    {"linear_faces", st.linear_faces},
-                                    {"global_angle_deg", st.global_angle * 180 / M_PI},
-                                    {"max_relative_angle_deg", st.max_relative_angle * 180 / M_PI}});
-  }
-  report["seconds"]["frames_and_pictures"] = std::chrono::duration<double>(t4 - t3).count();
+  report["frames"] = frames.frames;
+  for (int i = 0; i < o.frames; ++i)
+    report["frames"][i]["file"] = "frames/" + fs::path(frame_name(i)).filename().string();
+  report["interpolation"] = frames.interpolation;
+  report["seconds"]["frames_and_pictures"] = frames.seconds;
   // Write.
   for (int i = 0; i < o.frames; ++i) {
     fs::create_directories(fs::path(at[frame_name(i)]).parent_path());
-    io::write_surface(at[frame_name(i)], frame_files[i]);
+    io::write_surface(at[frame_name(i)], frames.surfaces[i]);
   }
-  io::write_surface(at[o.out + "/deformed.ply"], frame_files.back());
+  io::write_surface(at[o.out + "/deformed.ply"], frames.surfaces.back());
   io::write_correspondence(at[o.out + "/correspondence.gcmcorr"], corr);
-  write_png(at[o.out + "/contact_sheet.png"], contact_sheet(pictures, 5, 180));
+  write_png(at[o.out + "/contact_sheet.png"], contact_sheet(frames.pictures, 5, 180));
   GifOptions gif;
   gif.delay_cs = o.gif_delay;
   gif.bounce = true;
-  const std::vector<std::uint8_t> gif_bytes = encode_gif(pictures, gif);
+  const std::vector<std::uint8_t> gif_bytes = encode_gif(frames.pictures, gif);
   io::write_file_atomic(at[o.out + "/morph.gif"],
                         std::string_view(reinterpret_cast<const char*>(gif_bytes.data()), gif_bytes.size()));
   io::write_file_atomic(at[o.out + "/map_source.png"], png_src);
   io::write_file_atomic(at[o.out + "/map_target.png"], png_tgt);
   report["seconds"]["total"] = std::chrono::duration<double>(clock::now() - t0).count();
   write_json(at[o.out + "/report.json"], report);
-  if (o.html) {
-    // One page: the first and last frame in 3D with the graph's regions, the rendered frames with a slider
-    // over t, both planar maps with region names on hover, and the report.
-    const Labels regions_all{vertex_labels_from_faces(r.source.surface.mesh, r.source.surface.face_labels),
-                             r.source.surface.table};
-    Labels regions{Eigen::VectorXi(nu), r.source.surface.table};
-    for (int v = 0; v < nu; ++v) regions.ids[v] = regions_all.ids[u.vertex_of[v]];
-    HtmlPage page;
-    page.title =
-        "gcmap morph: " + fs::path(o.src).filename().string() + " → " + fs::path(o.tgt).filename().string();
-    page.notes.push_back(std::to_string(L) + " landmarks, graph " + design.name + " of " +
-                         std::to_string(fr.graphs.region_names.size()) + " regions on both surfaces; h has " +
-                         std::to_string(r.h_checks.flipped) +
-                         " flipped faces. Frame 0 is the source, the last frame lies on the target.");
-    page.surfaces.push_back({"source (t = 0)", &frame_files.front().mesh, {{"graph regions", &regions}}, {}});
-    page.surfaces.push_back(
-        {"morphed (t = 1, on the target)", &frame_files.back().mesh, {{"graph regions", &regions}}, {}});
-    HtmlFrames hf;
-    hf.title = "frames over t";
-    for (int i = 0; i < o.frames; ++i) {
-      const std::vector<std::uint8_t> png = encode_png(pictures[i]);
-      hf.images.emplace_back(png.begin(), png.end());
-      char cap[32];
-      std::snprintf(cap, sizeof cap, "t = %.3f", static_cast<double>(i) / (o.frames - 1));
-      hf.captions.push_back(cap);
-    }
-    page.frames.push_back(std::move(hf));
-    page.maps.push_back({"source map (" + std::string(map_method_name(sm.map.method)) + ")", &sm.map.uv,
-                         &sm.graph.graph, &sm.surface.table});
-    page.maps.push_back({"target map", &r.target.map.uv, &r.target.graph.graph, &r.target.surface.table});
-    page.tables.push_back({"report", report});
-    write_html_page(at[o.out + "/report.html"], page);
-  }
+  if (o.html)
+    morph::write_face_morph_page(at[o.out + "/report.html"], "gcmap morph: " + name_s + " → " + name_t, pair,
+                                 frames, report);
   set.commit();
   if (!o.quiet)
-    std::cout << "morph: " << L << " landmarks, graph " << fr.graphs.edges.size() << " edges / "
+    std::cout << "morph: " << pair.landmarks << " landmarks, graph " << fr.graphs.edges.size() << " edges / "
               << fr.graphs.region_names.size()
               << " regions (3-connected: " << (fr.graphs.three_connected ? "yes" : "no")
               << ", isomorphic: " << (fr.graphs.comparison.consistent() ? "yes" : "no") << "), h "
-              << r.h_checks.flipped << " flips; " << o.frames << " frames of " << nu << " vertices in "
-              << o.out << " (registration " << fr.seconds_register << " s, graph " << fr.seconds_graph
-              << " s)"
+              << fr.registration.h_checks.flipped << " flips; " << o.frames << " frames of "
+              << pair.output_mesh.mesh.num_vertices() << " vertices in " << o.out << " (registration "
+              << fr.seconds_register << " s, graph " << fr.seconds_graph << " s)"
               << (pair.region.restricted
                       ? "; target region " + pair.region.mode + ": " +
                             std::to_string(pair.region.mesh.num_vertices()) + " of " +

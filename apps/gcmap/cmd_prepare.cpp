@@ -29,10 +29,10 @@ int cmd_prepare(const std::string& surf, const std::string& labels_path, std::ve
                 const std::string& out, std::string labels_out, std::string report_out, int min_region_faces,
                 bool no_split, bool as_json) {
   if (labels_out.empty())
-    labels_out =
-        strip_ext(out) + (io::base_name_lower(labels_path).ends_with(".gii") ? ".label.gii" : ".annot");
-  if (report_out.empty()) report_out = strip_ext(out) + ".json";
-  const std::string map_out = strip_ext(out) + ".vertex_map.csv";
+    labels_out = io::strip_surface_extension(out) +
+                 (io::base_name_lower(labels_path).ends_with(".gii") ? ".label.gii" : ".annot");
+  if (report_out.empty()) report_out = io::strip_surface_extension(out) + ".json";
+  const std::string map_out = io::strip_surface_extension(out) + ".vertex_map.csv";
   guard_outputs({surf, labels_path}, {out, labels_out, report_out, map_out});
   // The four outputs are staged and appear together at the end (io::OutputSet).
   io::OutputSet set;

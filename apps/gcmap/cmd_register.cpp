@@ -9,16 +9,12 @@
 
 #include "common.hpp"
 #include "gcmap/errors.hpp"
-#include "gcmap/eval/curvature.hpp"
-#include "gcmap/eval/reference_distance.hpp"
-#include "gcmap/eval/score_registration.hpp"
 #include "gcmap/io/correspondence.hpp"
 #include "gcmap/io/output_set.hpp"
 #include "gcmap/io/read_file.hpp"
 #include "gcmap/io/write_file.hpp"
-#include "gcmap/mesh/sphere_correspondence.hpp"
-#include "gcmap/mesh/topology.hpp"
 #include "gcmap/register/register_pair.hpp"
+#include "gcmap/register/registration_report.hpp"
 #include "gcmap/render/register_page.hpp"
 #include "gcmap/render/render_registration.hpp"
 
@@ -48,77 +44,6 @@ struct RegisterExtras {
   std::string reference_src, reference_tgt;  // spheres of a reference registration: distance of ours to it
 };
 
-// Per source input vertex the true corresponding point on the target (truth.csv of a generated pair: 6
-// columns).
-Eigen::MatrixX3d read_truth(const std::string& path, int source_vertices) {
-  const io::CsvTable t = io::parse_csv(io::read_file_bytes(path), path);
-  if (t.columns.size() != 6 || static_cast<int>(t.columns[0].size()) != source_vertices)
-    throw IoError(path + ": expected 6 columns and one row per source vertex (" +
-                  std::to_string(source_vertices) + ")");
-  Eigen::MatrixX3d truth(source_vertices, 3);
-  for (int i = 0; i < source_vertices; ++i) truth.row(i) << t.columns[3][i], t.columns[4][i], t.columns[5][i];
-  return truth;
-}
-
-void print_summary(const json& rep, const json& comparison, const std::string& out) {
-  std::cout << rep["method"].get<std::string>() << " registration of " << rep["source"].get<std::string>()
-            << " onto " << rep["target"].get<std::string>() << " in " << rep["seconds"]["total"].get<double>()
-            << " s; flipped faces of h: " << rep["flipped_faces"] << "\n";
-  if (rep.contains("refinement")) {
-    const json& rf = rep["refinement"];
-    std::cout << "  refinement: " << rf["contracted_source"] << " + " << rf["contracted_target"]
-              << " contractions, relabelled area " << rf["relabeled_area_source"].get<double>() * 100
-              << "% / " << rf["relabeled_area_target"].get<double>() * 100 << "%, " << rf["attempts"]
-              << " attempts of at most " << rf["max_attempts"] << "\n";
-    if (!rf["merged_regions"].empty()) {
-      // What the fallback gave up: regions mapped as one constraint region (scored apart, see the Dice per
-      // region).
-      std::cout << "  relaxed (merged into one constraint region on both surfaces):\n";
-      for (const json& m : rf["merged_regions"])
-        std::cout << "    " << m["name"].get<std::string>() << "  (" << list_some(m["conflicts"], 3) << ")\n";
-    }
-  }
-  std::printf("  %-36s %8s %9s %11s %10s\n", "method", "Dice", "held-out", "truth mean", "truth max");
-  for (const json& e : comparison) {
-    auto num = [&](const char* k, int width, int digits) {
-      char buf[32];
-      if (e.contains(k))
-        std::snprintf(buf, sizeof buf, "%*.*f", width, digits, e[k].get<double>());
-      else
-        std::snprintf(buf, sizeof buf, "%*s", width, "-");
-      return std::string(buf);
-    };
-    std::printf("  %-36s %s %s %s %s\n", e["method"].get<std::string>().c_str(), num("dice", 8, 4).c_str(),
-                num("held_out_dice", 9, 4).c_str(), num("truth_error_mean", 11, 3).c_str(),
-                num("truth_error_max", 10, 3).c_str());
-  }
-  if (rep.contains("alignment")) {
-    const json& al = rep["alignment"];
-    std::printf(
-        "  alignment: %d vertices moved (mean %.4g, max %.4g of the planar domain), feature mismatch %.3f -> "
-        "%.3f, "
-        "%d steps (%d cut by the fold-free bound), %d flips, %.2f s\n",
-        al["moved_vertices"].get<int>(), al["mean_displacement"].get<double>(),
-        al["max_displacement"].get<double>(), al["mismatch_before"].get<double>(),
-        al["mismatch_after"].get<double>(), al["steps"].get<int>(), al["cut_steps"].get<int>(),
-        al["flipped"].get<int>(), al["seconds"]["total"].get<double>());
-  }
-  auto distance_line = [&](const char* key, const char* what) {
-    if (!rep.contains(key)) return;
-    const json& d = rep[key];
-    std::printf(
-        "  distance to the reference%s: mean %.2f, median %.2f, 90%% %.2f, max %.2f (target units, %d "
-        "vertices)\n",
-        what, d["mean"].get<double>(), d["median"].get<double>(), d["p90"].get<double>(),
-        d["max"].get<double>(), d["vertices"].get<int>());
-  };
-  distance_line("reference_distance", "");
-  distance_line("reference_distance_without_alignment", " without alignment");
-  std::cout << "wrote " << out
-            << "/{correspondence.gcmcorr,correspondence.csv,deformed.ply,transferred.annot,report.json,"
-               "registration.png,carried.png}\n";
-}
-
 int cmd_register(const std::string& src, const std::string& ls, const std::string& tgt, const std::string& lt,
                  const std::vector<std::string>& cut, const std::string& method, const RegisterExtras& x,
                  const std::string& out, bool as_json) {
@@ -145,33 +70,26 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   const io::SurfaceFile a = io::read_surface(src), b = io::read_surface(tgt);
   const int na = a.mesh.num_vertices(), nb = b.mesh.num_vertices();
   const Labels la = io::read_labels(ls, na);
-  std::optional<Labels> held_src, held_tgt;
+  RegistrationScoring sc;
   if (!x.score_src.empty() && !x.score_tgt.empty()) {
-    held_src = io::read_labels(x.score_src, na);
-    held_tgt = io::read_labels(x.score_tgt, nb);
-    LabelMatchOptions mo;  // held-out names matched by name and normalised name (no map, no keys)
-    mo.ignore = cut.empty() ? PrepareOptions::default_cut_names() : cut;
-    apply_label_match(match_labels(*held_src, *held_tgt, mo), held_tgt->table);
+    sc.held_source = io::read_labels(x.score_src, na), sc.held_target = io::read_labels(x.score_tgt, nb);
+    sc.held_names = {x.score_src, x.score_tgt};
   }
-  Eigen::MatrixX3d truth;
-  if (!x.truth.empty()) truth = read_truth(x.truth, na);
-  std::optional<Mesh> sphere_src, sphere_tgt;
-  if (!x.sphere_src.empty() && !x.sphere_tgt.empty()) {
-    sphere_src = io::read_surface(x.sphere_src).mesh, sphere_tgt = io::read_surface(x.sphere_tgt).mesh;
-    if (sphere_src->num_vertices() != na || sphere_tgt->num_vertices() != nb)
-      throw InvalidInputError(x.sphere_src + " / " + x.sphere_tgt +
-                              ": the spheres must have the vertices of the surfaces");
-  }
-  std::optional<Mesh> reference_src, reference_tgt;
-  if (!x.reference_src.empty() || !x.reference_tgt.empty()) {
-    if (x.reference_src.empty() || x.reference_tgt.empty())
-      throw InvalidInputError("--reference-src and --reference-tgt go together");
-    reference_src = io::read_surface(x.reference_src).mesh,
-    reference_tgt = io::read_surface(x.reference_tgt).mesh;
-    if (reference_src->num_vertices() != na || reference_tgt->num_vertices() != nb)
-      throw InvalidInputError(x.reference_src + " / " + x.reference_tgt +
-                              ": the spheres must have the vertices of the surfaces");
-  }
+  if (!x.truth.empty()) sc.truth = io::read_truth(x.truth, na).points;
+  const auto spheres = [](const std::string& s, const std::string& t, const char* options) {
+    if (s.empty() != t.empty()) throw InvalidInputError(std::string(options) + " go together");
+    return s.empty()
+               ? std::pair<std::optional<Mesh>, std::optional<Mesh>>{}
+               : std::pair{std::optional(io::read_surface(s).mesh), std::optional(io::read_surface(t).mesh)};
+  };
+  std::tie(sc.sphere_source, sc.sphere_target) =
+      spheres(x.sphere_src, x.sphere_tgt, "--sphere-src and --sphere-tgt");
+  std::tie(sc.reference_source, sc.reference_target) =
+      spheres(x.reference_src, x.reference_tgt, "--reference-src and --reference-tgt");
+  sc.sphere_label = x.sphere_label, sc.baselines = x.baselines, sc.feature_names = x.features_src;
+  sc.sphere_names = x.sphere_src + " / " + x.sphere_tgt,
+  sc.reference_names = x.reference_src + " / " + x.reference_tgt;
+  validate_scoring(sc, na, nb);
   if (x.features_src.size() != x.features_tgt.size())
     throw InvalidInputError("--features-src gives " + std::to_string(x.features_src.size()) +
                             " maps and --features-tgt " + std::to_string(x.features_tgt.size()) +
@@ -210,20 +128,8 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   po.no_match_hint = "give --label-map or --match-labels key";
   const InputPairRegistration p = register_inputs(a.mesh, la, b.mesh, io::read_labels(lt, nb), po);
   if (tty && p.refinement) std::fprintf(stderr, "\n");
-  const LabelMatch& match = p.label_match;
-  if (!as_json && (match.renamed() > 0 || !match.only_source.empty() || !match.only_target.empty()))
-    std::cout << label_match_table(match);
-  if (!as_json)
-    for (const LabelPartSplit& sp : p.split_parts)
-      std::cout << "constrained part by part (in " << sp.parts
-                << " parts on both surfaces, matched by their neighbours): " << sp.name << "\n";
-  if (!as_json)
-    for (const LabelPartChoice& c : p.kept_parts)
-      std::cout << c.name << " in " << c.parts << " parts on the " << c.side
-                << " only: kept the part like the other surface's region (similarity " << c.similarity
-                << "; the largest part: " << c.largest_similarity << ")\n";
+  if (!as_json) std::cout << label_matching_summary(p);
   const Registration& r = p.registration;
-  const LabeledSurface& s = r.source.surface;
 
   // The correspondence between the input surfaces (binary, validated on reading) with its CSV export, and the
   // target's original labels carried through it (exactly what 'gcmap transfer correspondence.gcmcorr LT'
@@ -231,179 +137,32 @@ int cmd_register(const std::string& src, const std::string& ls, const std::strin
   const Correspondence corr = input_correspondence(r, na, b.mesh);
   io::write_correspondence(dir + "/correspondence.gcmcorr", corr);
   io::write_correspondence(dir + "/correspondence.csv", corr);
-  io::write_surface(dir + "/deformed.ply", Mesh{r.deformed, s.mesh.F});
+  io::write_surface(dir + "/deformed.ply", Mesh{r.deformed, r.source.surface.mesh.F});
   io::write_labels(dir + "/transferred.annot",
                    Labels{corr.transfer_labels(p.target_labels.ids, kUnlabeled), p.target_labels.table});
-
-  // Every correspondence is scored the same way, on the same source faces (eval/score_registration.hpp).
-  ScoreReference ref;
-  ref.source = &s;
-  ref.source_labels = &la;
-  ref.target_labels = &p.target_labels;
-  if (held_src) ref.held_source = &*held_src, ref.held_target = &*held_tgt;
-  if (truth.rows()) ref.truth = &truth;
-  ref.virtual_vertices = &p.virtual_source;
-  if (!cut.empty()) ref.ignore_names = cut;
-  const LabelTable* held_table = held_src ? &held_src->table : nullptr;
-  auto score_stage = [&](const LabeledSurface& tg, const Correspondence& c, const Eigen::MatrixX3d& deformed,
-                         int flipped) {
-    CorrespondenceScore sc = score_correspondence(ref, nearest_target_input_vertices(tg, c), deformed);
-    sc.flipped_faces = flipped;
-    json j = score_to_json(sc, la.table, held_table);
-    if (j.contains("held_out_dice")) j["held_out_dice"]["labels"] = {x.score_src, x.score_tgt};
-    return j;
-  };
-  json rep = {{"source", src},
-              {"target", tgt},
-              {"method", registration_method_name(po.pair.method)},
-              {"seconds", {{"total", r.seconds}}},
-              {"degenerate_faces", r.h_checks.degenerate},
-              {"located_by_nearest", r.located_by_nearest},
-              {"released", released_to_json(r.target.graph.merges, r.target.surface.table)}};
-  // Dice on the labels as refined (the constraint graph), then the original-label scores.
-  {
-    json spread = json::array(), repairs = json::array();
-    for (const RegionSpreadReport& rr : r.h_spread)
-      spread.push_back({{"region", r.source.surface.table.name_of(rr.label)},
-                        {"min_face_area_over_median_before", rr.min_area_over_median_before},
-                        {"min_face_area_over_median_after", rr.min_area_over_median_after}});
-    for (const RegionSpreadReport& rr : r.h_repairs)
-      repairs.push_back({{"region", r.source.surface.table.name_of(rr.label)},
-                         {"flipped_faces_before", rr.flipped_before},
-                         {"flipped_faces_after", rr.flipped_after},
-                         {"repaired", rr.valid},
-                         {"vertices", rr.free_vertices}});
-    rep["h_spread"] = {{"regions", spread}};
-    rep["h_repair"] = {{"repaired_vertices", r.h_repaired_vertices},
-                       {"repaired_faces", r.h_repaired_faces},
-                       {"regions", repairs}};
-  }
-  rep["dice_refined_labels"] =
-      dice_to_json(dice_per_region(s.mesh, s.face_labels, pulled_back_face_labels(r)), s.table);
-  rep.update(score_stage(r.target.surface, r.correspondence, r.deformed, r.h_checks.flipped));
-  if (p.refinement) rep["refinement"] = refine_report_to_json(*p.refinement, po.pair.refine);
-  rep["label_matching"] = label_match_to_json(match);
-  rep["label_parts"] = label_parts_to_json(p.split_parts, p.kept_parts);
-  json comparison = json::array();
-  auto row = [&](const std::string& name, const json& j) {
-    json e = {{"method", name}, {"dice", j["dice"]["overall"]}};
-    if (j.contains("held_out_dice")) e["held_out_dice"] = j["held_out_dice"]["overall"];
-    if (j.contains("truth_error"))
-      e["truth_error_mean"] = j["truth_error"]["mean"], e["truth_error_max"] = j["truth_error"]["max"];
-    if (j.contains("truth_error_virtual")) e["truth_error_virtual_mean"] = j["truth_error_virtual"]["mean"];
-    if (j.contains("flipped_faces")) e["flipped_faces"] = j["flipped_faces"];
-    comparison.push_back(e);
-  };
-  const std::string name = registration_method_name(po.pair.method);
-  if (x.baselines) {
-    // The other registration methods on the same refined pair (METHOD §7 baselines), without relaxation.
-    for (RegistrationMethod m : {RegistrationMethod::Disk, RegistrationMethod::Uniform,
-                                 RegistrationMethod::Intrinsic, RegistrationMethod::Area}) {
-      if (m == po.pair.method) continue;
-      RegistrationOptions bo = p.options;
-      bo.method = m;
-      bo.virtual_vertices.clear();
-      bo.target_virtual_vertices.clear();
-      bo.keep_unrelaxed = false;
-      const Registration br = register_surfaces(p.source.surface, p.target.surface, bo);
-      row(registration_method_name(m),
-          score_stage(br.target.surface, br.correspondence, br.deformed, br.h_checks.flipped));
-    }
-  }
-  if (r.unrelaxed) {
-    rep["without_relaxation"] = score_stage(r.target.surface, r.unrelaxed->correspondence,
-                                            r.unrelaxed->deformed, r.unrelaxed->h_checks.flipped);
-    rep["relaxation"] = {{"relaxed_vertices", r.relaxed_vertices},
-                         {"solves", r.relax_iterations},
-                         {"folds_held_back", r.relax_rejected},
-                         {"range_rings", p.options.relax_range},
-                         {"extent_rings", p.options.relax_extent}};
-    row(name + " (no relaxation)", rep["without_relaxation"]);
-  }
-  if (p.unaligned) {
-    rep["without_alignment"] = score_stage(r.target.surface, p.unaligned->correspondence,
-                                           p.unaligned->deformed, p.unaligned->h_checks.flipped);
-    const FeatureAlignment& al = *p.alignment;
-    json feats = json::array();
-    for (FeatureKind k : po.pair.align) feats.push_back(feature_kind_name(k));
-    for (const std::string& f : x.features_src) feats.push_back(f);
-    rep["alignment"] = {{"features", feats},
-                        {"moved_vertices", al.moved_vertices},
-                        {"steps", al.steps},
-                        {"cut_steps", al.cut_steps},
-                        {"flipped", al.flipped},
-                        {"mismatch_before", al.mismatch_before},
-                        {"mismatch_after", al.mismatch_after},
-                        {"mean_displacement", al.mean_displacement},
-                        {"max_displacement", al.max_displacement},
-                        {"smoothing", po.pair.align_options.smoothing},
-                        {"seconds", {{"total", al.seconds}}}};
-    row(name + (r.unrelaxed ? " + relaxation" : ""), rep["without_alignment"]);
-    row(name + (r.unrelaxed ? " + relaxation" : "") + " + alignment", rep);
-  } else {
-    row(name + (r.unrelaxed ? " + relaxation" : ""), rep);
-  }
-  if (reference_src) {
-    std::vector<int> tv;
-    Eigen::MatrixX3d where;
-    sample_input_correspondence(s, sphere_correspondence(*reference_src, *reference_tgt), b.mesh, tv, where);
-    rep["reference_distance"] = reference_distance_to_json(reference_distance(s, r.deformed, where));
-    if (p.unaligned)
-      rep["reference_distance_without_alignment"] =
-          reference_distance_to_json(reference_distance(s, p.unaligned->deformed, where));
-    rep["reference"] = score_to_json(score_correspondence(ref, tv, where), la.table, held_table);
-    row("reference", rep["reference"]);
-  }
-  if (sphere_src) {
-    std::vector<int> tv;
-    Eigen::MatrixX3d where;
-    sample_input_correspondence(s, sphere_correspondence(*sphere_src, *sphere_tgt), b.mesh, tv, where);
-    rep["sphere_reg_baseline"] = score_to_json(score_correspondence(ref, tv, where), la.table, held_table);
-    row(x.sphere_label, rep["sphere_reg_baseline"]);
-  }
-  rep["comparison"] = comparison;
-  {
-    // §6.5.3: squared difference of Gaussian curvature between each source vertex and its image on the
-    // target.
-    const Eigen::VectorXd gs = gaussian_curvature(s.mesh, Topology(s.mesh));
-    const Eigen::VectorXd gt = gaussian_curvature(r.target.surface.mesh, Topology(r.target.surface.mesh));
-    rep["curvature_accuracy"] = curvature_accuracy(gs, r.correspondence.transfer_values(gt).col(0));
-  }
+  const json rep = registration_report(p, po, la, b.mesh, sc);
   write_json(dir + "/report.json", rep);
-  const std::string title = fs::path(src).filename().string() + " -> " + fs::path(tgt).filename().string();
+  const std::string name_s = fs::path(src).filename().string(), name_t = fs::path(tgt).filename().string();
   std::vector<std::string> merged;
   if (p.refinement)
     for (const MergedRegion& m : p.refinement->merged) merged.push_back(m.name);
   io::write_file_atomic(dir + "/registration.png",
-                        registration_figure_png(r, merged, title + " (" + name + ")"));
-  io::write_file_atomic(dir + "/carried.png",
-                        carried_figure_png(r, fs::path(src).filename().string() + " carried onto " +
-                                                  fs::path(tgt).filename().string()));
+                        registration_figure_png(r, merged, name_s + " -> " + name_t + " (" + method + ")"));
+  io::write_file_atomic(dir + "/carried.png", carried_figure_png(r, name_s + " carried onto " + name_t));
   if (x.html)
-    write_register_page(dir + "/report.html",
-                        fs::path(src).filename().string() + " → " + fs::path(tgt).filename().string(), r,
-                        a.mesh, la, b.mesh, p.target_labels, rep);
+    write_register_page(dir + "/report.html", name_s + " → " + name_t, r, a.mesh, la, b.mesh, p.target_labels,
+                        rep);
   outputs.commit();
   if (as_json)
     std::cout << rep.dump(2) << "\n";
   else
-    print_summary(rep, comparison, out);
-  if (r.h_checks.flipped > 0 && po.pair.method != RegistrationMethod::Disk) {
-    int unrepaired = 0;
-    for (const RegionSpreadReport& rr : r.h_repairs) unrepaired += !rr.valid;
-    std::cerr
-        << "gcmap: error: the registration folds " << r.h_checks.flipped << " source faces ("
-        << r.h_checks.degenerate << " more degenerate) of " << src << ", in "
-        << describe_faults(h_faults(r), r.source.surface.table) << "; "
-        << (unrepaired > 0
-                ? std::to_string(unrepaired) +
-                      " of those regions could not be re-solved from their boundary (it is not convex in h)"
-                : std::string(
-                      "their folded faces have every corner on a region boundary, where nothing moves"))
-        << ". Try --method uniform or area, or merge those regions (a coarser parcellation level)\n";
-    return 1;
-  }
-  return 0;
+    std::cout << registration_summary(rep) << "wrote " << out
+              << "/{correspondence.gcmcorr,correspondence.csv,deformed.ply,transferred.annot,report.json,"
+                 "registration.png,carried.png}\n";
+  const std::string refusal = registration_fold_error(p, po.pair.method, src);
+  if (refusal.empty()) return 0;
+  std::cerr << "gcmap: error: " << refusal << "\n";
+  return 1;
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include "gcmap/io/file_names.hpp"
 #include "gcmap/io/gifti.hpp"
 #include "gcmap/io/write_file.hpp"
+#include "gcmap/util/list_text.hpp"
 
 namespace fs = std::filesystem;
 
@@ -27,21 +28,15 @@ void guard_outputs(const std::vector<std::string>& inputs, const std::vector<std
     if (out.empty()) continue;
     std::error_code ec;
     for (const auto& in : inputs)
-      if (!in.empty() && fs::exists(out, ec) && fs::equivalent(in, out, ec))
+      if (!in.empty() &&
+          ((fs::exists(out, ec) && fs::equivalent(in, out, ec)) ||
+           fs::absolute(out, ec).lexically_normal() == fs::absolute(in, ec).lexically_normal()))
         throw InvalidInputError(out + ": output would overwrite the input " + in);
   }
 }
 
 void write_json(const std::string& path, const json& j) {
   io::write_file_atomic(path, j.dump(2) + "\n");
-}
-
-std::string strip_ext(const std::string& p) {
-  std::string s = p;
-  if (io::ends_with(s, ".gz")) s.resize(s.size() - 3);
-  for (const char* e : {".surf.gii", ".gii", ".obj", ".ply", ".off", ".vtk"})
-    if (io::ends_with(s, e)) return s.substr(0, s.size() - std::string(e).size());
-  return s;
 }
 
 void naming_file(const std::string& file, const std::function<void()>& fn) {
@@ -107,10 +102,7 @@ void print_stats(const std::string& what, const ConnectivityStats& s) {
 }
 
 std::string list_some(const json& a, size_t n) {
-  std::string out;
-  for (size_t i = 0; i < a.size() && i < n; ++i) out += (i ? ", " : "") + a[i].get<std::string>();
-  if (a.size() > n) out += " and " + std::to_string(a.size() - n) + " more";
-  return out;
+  return util::list_some(a.get<std::vector<std::string>>(), n);
 }
 
 }  // namespace gcmap::cli

@@ -29,8 +29,6 @@ std::vector<std::string> split(const std::string& s);
 
 void guard_outputs(const std::vector<std::string>& inputs, const std::vector<std::string>& outputs);
 void write_json(const std::string& path, const json& j);
-/// A path without its surface-format extension (and .gz).
-std::string strip_ext(const std::string& p);
 
 /// Runs `fn`; an InvalidInputError or TopologyError from it (validation, preparation: "non-manifold edge
 /// ...") is rethrown as the same type with "FILE: " in front, so that every message names the file.

@@ -287,12 +287,8 @@ SubjectResult register_subject(const CohortTemplate& t, const StudySubject& s, c
       // template vertex v is where the subject's true base parameter equals v's sphere position.
       auto truth = s.files.find("truth");
       if (truth != s.files.end() && t.subject.id == "base" && t.sphere) {
-        const io::CsvTable tt = io::parse_csv(io::read_file_bytes(truth->second), truth->second);
-        if (tt.columns.size() != 6 || static_cast<int>(tt.columns[0].size()) != nv)
-          throw IoError(truth->second + ": expected 6 columns and one row per subject vertex");
-        Mesh ts{Eigen::MatrixX3d(nv, 3), white.mesh.F};
-        for (int v = 0; v < nv; ++v) ts.V.row(v) << tt.columns[0][v], tt.columns[1][v], tt.columns[2][v];
-        w.truth = sphere_correspondence(*t.sphere, ts);
+        w.truth =
+            sphere_correspondence(*t.sphere, Mesh{io::read_truth(truth->second, nv).sphere, white.mesh.F});
       }
       return w;
     };

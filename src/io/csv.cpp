@@ -3,6 +3,8 @@
 
 #include "gcmap/errors.hpp"
 #include "gcmap/io/formats.hpp"
+#include "gcmap/io/io.hpp"
+#include "gcmap/io/read_file.hpp"
 #include "gcmap/util/number_format.hpp"
 
 namespace gcmap::io {
@@ -74,6 +76,21 @@ std::string serialize_csv(const CsvTable& t) {
       out += (c ? "," : "") + util::format_double(t.columns[c][r]);
     out += '\n';
   }
+  return out;
+}
+
+SurfaceTruth read_truth(const std::string& path, int expected_vertices) {
+  const CsvTable t = parse_csv(read_file_bytes(path), path);
+  const int rows = static_cast<int>(t.columns.empty() ? 0 : t.columns[0].size());
+  if (t.columns.size() != 6)
+    throw IoError(path + ": a truth.csv has 6 columns (base_sphere_x,y,z, base_x,y,z), not " +
+                  std::to_string(t.columns.size()));
+  if (expected_vertices >= 0 && rows != expected_vertices)
+    throw IoError(path + ": " + std::to_string(rows) + " rows for a surface of " +
+                  std::to_string(expected_vertices) + " vertices");
+  SurfaceTruth out{Eigen::MatrixX3d(rows, 3), Eigen::MatrixX3d(rows, 3)};
+  for (int i = 0; i < rows; ++i)
+    for (int k = 0; k < 3; ++k) out.sphere(i, k) = t.columns[k][i], out.points(i, k) = t.columns[3 + k][i];
   return out;
 }
 

@@ -19,4 +19,12 @@ std::string base_name_lower(const std::string& path) {
   return name;
 }
 
+std::string strip_surface_extension(const std::string& path) {
+  std::string s = path;
+  if (ends_with(s, ".gz")) s.resize(s.size() - 3);
+  for (const char* e : {".surf.gii", ".gii", ".obj", ".ply", ".off", ".vtk"})
+    if (ends_with(s, e)) return s.substr(0, s.size() - std::string(e).size());
+  return s;
+}
+
 }  // namespace gcmap::io

@@ -9,16 +9,10 @@
 #include "gcmap/map/planar_map.hpp"
 #include "gcmap/mesh/topology.hpp"
 #include "gcmap/register/compare_graphs.hpp"
+#include "gcmap/util/list_text.hpp"
 
 namespace gcmap {
 namespace {
-
-std::string list_some(const std::vector<std::string>& a, size_t n) {
-  std::string out;
-  for (size_t i = 0; i < a.size() && i < n; ++i) out += (i ? ", " : "") + a[i];
-  if (a.size() > n) out += " and " + std::to_string(a.size() - n) + " more";
-  return out;
-}
 
 // A target table whose matched labels all have one colour (fs_LR's Glasser GIfTI: all black) takes the
 // source's colours, so that pictures of the target can be read.
@@ -115,7 +109,7 @@ PairRegistration register_pair(PreparedSurface source, PreparedSurface target, c
                           ", " + std::to_string(rr.contracted_a + rr.contracted_b) + " contractions, " +
                           std::to_string(rr.merge_rounds) + " merge rounds" +
                           (rr.limit.empty() ? std::string() : ", stopped by the " + rr.limit + " bound") +
-                          "): " + list_some(rr.unmatched, 6) + " (see 'gcmap compare')");
+                          "): " + util::list_some(rr.unmatched, 6) + " (see 'gcmap compare')");
     out.virtual_source = virtual_vertices(a.mesh, rr.virtual_faces_a);
     out.virtual_target = virtual_vertices(b.mesh, rr.virtual_faces_b);
     out.refinement = std::move(rr);

@@ -24,6 +24,34 @@ def data_root():
     pytest.skip("real data not found (set GCMAP_DATA)")
 
 
+def assert_reports_close(x, y, path=""):
+    """Two reports with the same keys everywhere; floats equal to 1e-6 relative (solves run in parallel), the rest
+    exactly."""
+    if isinstance(x, dict):
+        assert x.keys() == y.keys(), (path, sorted(set(x) ^ set(y)))
+        for k in x:
+            assert_reports_close(x[k], y[k], path + "/" + k)
+    elif isinstance(x, list):
+        assert len(x) == len(y), path
+        for i, (u, v) in enumerate(zip(x, y)):
+            assert_reports_close(u, v, f"{path}[{i}]")
+    elif isinstance(x, float) or isinstance(y, float):
+        assert abs(x - y) <= 1e-6 * max(1.0, abs(y)), path
+    else:
+        assert x == y, path
+
+
+def without_timings(report):
+    """A report without what differs between two runs or two front-ends by nature: times and the input names."""
+    r = json.loads(json.dumps(report))
+    for k in ("seconds", "source", "target"):
+        r.pop(k, None)
+    for stage in r.values():
+        if isinstance(stage, dict):
+            stage.pop("seconds", None)
+    return r
+
+
 @pytest.fixture(scope="module")
 def fs5():
     d = data_root() / "fsaverage5"
@@ -121,6 +149,10 @@ def test_register_equals_the_cli(fs5, tmp_path):
     ref = gcmap.read_correspondence(str(tmp_path / "reg/correspondence.gcmcorr"))
     np.testing.assert_array_equal(c.corners, ref.corners)
     np.testing.assert_allclose(c.weights, ref.weights, rtol=0, atol=1e-12)
+    # One report (register/registration_report.hpp) behind both: every key and value of the CLI's report.json,
+    # apart from times and the input names.
+    assert_reports_close(without_timings(reg.report), without_timings(json.loads((tmp_path / "reg/report.json").read_text())))
+    assert reg.report["comparison"][-1]["method"] == "intrinsic + relaxation"
     # transfer: labels by the dominant corner equal the CLI's transferred.annot; values are the weighted sum.
     moved = c.transfer_labels(tl.ids)
     cli_moved = gcmap.read_labels(str(tmp_path / "reg/transferred.annot"))
@@ -230,22 +262,7 @@ def test_morph_faces_report_equals_the_cli_report(tmp_path):
     assert m.report["registration_method"] == "uniform"
     a, b = comparable(m.report), comparable(ref)
     # the solves run in parallel: floating-point values agree to rounding, everything else exactly
-
-    def close(x, y, path=""):
-        if isinstance(x, dict):
-            assert x.keys() == y.keys(), path
-            for k in x:
-                close(x[k], y[k], path + "/" + k)
-        elif isinstance(x, list):
-            assert len(x) == len(y), path
-            for i, (u, v) in enumerate(zip(x, y)):
-                close(u, v, f"{path}[{i}]")
-        elif isinstance(x, float) or isinstance(y, float):
-            assert abs(x - y) <= 1e-6 * max(1.0, abs(y)), path
-        else:
-            assert x == y, path
-
-    close(a, b)
+    assert_reports_close(a, b)
     # max_distance reaches the library: a tolerance below james's largest projection distance (0.18) refuses
     with pytest.raises(gcmap.InvalidInputError, match="farther than the tolerance"):
         gcmap.morph_faces(s.vertices, s.faces, ls, t.vertices, t.faces, lt, frames=2, max_distance=0.01)

@@ -57,6 +57,14 @@ Eigen::VectorXd read_values(const std::string& path, int expected_vertices = -1)
 void write_values(const std::string& path, const Eigen::VectorXd& values,
                   const std::string& column_name = "value");
 
+/// A generated subject's truth.csv (gcmap synth): per vertex its true base sphere point and its true image on
+/// the base surface (columns base_sphere_x..z, base_x..z).
+struct SurfaceTruth {
+  Eigen::MatrixX3d sphere, points;  ///< #V × 3 each
+};
+/// Reads a truth.csv; when expected_vertices ≥ 0 a different row count is an IoError naming both counts.
+SurfaceTruth read_truth(const std::string& path, int expected_vertices = -1);
+
 /// FreeSurfer ASCII label file.
 SurfaceLabel read_freesurfer_label(const std::string& path);
 

@@ -23,4 +23,16 @@ nlohmann::json map_spread_to_json(const PlanarMap& m, const LabelTable& table, M
 nlohmann::json map_report(const SurfaceMap& sm, MapMethod method, MapSpread spread,
                           const PlanarMap* baseline = nullptr);
 
+/// Whether `m` straightens the graph (uniform, intrinsic, area) rather than being an unconstrained baseline.
+bool is_constrained_method(MapMethod m);
+
+/// What `gcmap map` prints: counts, checks, distortion (with the baseline's when given), the injective
+/// spread's five worst regions and the time. `name` names the surface.
+std::string map_summary(const SurfaceMap& sm, MapMethod method, MapSpread spread, const PlanarMap* baseline,
+                        const std::string& name);
+
+/// Why the map fails its checks, in the user's words (flipped / degenerate faces per region, crooked edges,
+/// non-convex regions) with the option to try; empty when it passes.
+std::string map_failure(const SurfaceMap& sm, MapMethod method, MapSpread spread, const std::string& name);
+
 }  // namespace gcmap

@@ -165,4 +165,61 @@ void write_classification_charts(const ClassificationResult& res, const std::str
   }
 }
 
+std::string selection_picture_name(Selector selector, int folds) {
+  return std::string("selected_") + selector_name(selector) + "_" + std::to_string(folds) + "fold.png";
+}
+
+void draw_selection_pictures(ClassificationResult& res, const std::string& folder,
+                             const std::function<std::string(const std::string&)>& path_of,
+                             std::vector<std::string>& warnings) {
+  if (!res.cohort) return;
+  for (ClassificationRow& r : res.rows) {
+    if (!r.selection_map) continue;
+    const std::string name = selection_picture_name(r.selector, r.folds), path = path_of(name);
+    const std::string warning =
+        draw_on_template(path, res.cohort->template_mesh, res.cohort->template_labels, *r.selection_map,
+                         "planar map; red: chosen in at least half of the folds, orange: fewer",
+                         std::string("regions chosen by nested ") + selector_name(r.selector) +
+                             " selection (" + std::to_string(r.folds) + " outer folds, " +
+                             method_name(r.method) + ") on " + res.cohort->template_name);
+    if (warning.empty())
+      r.selected_picture = folder + "/" + name;
+    else
+      warnings.push_back(warning);
+  }
+}
+
+std::string classification_row_line(const ClassificationRow& r) {
+  const Metrics& pm = r.cv.pooled;
+  char line[512], p[96] = "";
+  if (r.permutation)
+    std::snprintf(p, sizeof p, "  p(bacc) %.4f  p(AUC) %.4f", r.permutation->p_balanced_accuracy,
+                  r.permutation->p_auc);
+  std::snprintf(line, sizeof line,
+                "%-12s %-10s %-8s %-12s %2d-fold: acc %.3f  bacc %.3f  sens %.3f  spec %.3f  AUC %.3f  fold "
+                "AUC %.3f [%.3f, %.3f]  features %.1f%s\n",
+                r.features.c_str(), method_name(r.method), selector_name(r.selector), r.protocol.c_str(),
+                r.folds, pm.accuracy, pm.balanced_accuracy, pm.sensitivity, pm.specificity, pm.auc,
+                r.cv.fold_auc_mean, pm.auc_lo, pm.auc_hi, r.mean_selected, p);
+  return line;
+}
+
+std::string classification_summary(const ClassificationResult& res, const ClassificationOptions& opts) {
+  char a[512], b[512], p[96] = "";
+  std::snprintf(
+      a, sizeof a,
+      "cv: fixed hyper-parameters; nested: %s inside each training fold; all-subjects: selection on "
+      "every subject first (leaky)\n",
+      res.fold_reference ? "A0 (training controls' mean) and any selection or grid search"
+                         : "selection or grid search");
+  if (res.permutations > 0)
+    std::snprintf(p, sizeof p, "; permutation p from %d label shuffles", res.permutations);
+  std::snprintf(
+      b, sizeof b,
+      "%d subjects (%d patients), %d features, %.1f s; AUC intervals: corrected resampled t over %d x "
+      "%d test folds%s\n",
+      res.subjects, res.patients, res.feature_count, res.seconds, opts.repeats, opts.folds.back(), p);
+  return std::string(a) + b;
+}
+
 }  // namespace gcmap::learn

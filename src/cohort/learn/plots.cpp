@@ -11,6 +11,9 @@
 #include "gcmap/errors.hpp"
 #include "gcmap/io/file_names.hpp"
 #include "gcmap/io/temporaries.hpp"
+#include "gcmap/map/map_surface.hpp"
+#include "gcmap/prepare/prepare.hpp"
+#include "gcmap/render/render_map.hpp"
 
 namespace gcmap::learn {
 
@@ -212,6 +215,39 @@ void render_vertex_map(const std::string& path, const Mesh& mesh, const Eigen::V
   cairo_destroy(cr);
   const std::string tmp = io::temp_path_for(path);
   detail::commit_cairo_surface(surf, tmp, path, true);
+}
+
+std::string draw_on_template(const std::string& path, const Mesh& mesh, const Labels& tl, const Labels& cls,
+                             const std::string& panel_title, const std::string& title) {
+  try {
+    const PreparedSurface ps = prepare_labeled_surface(mesh, tl);
+    const SurfaceMap sm = map_labeled_surface(ps.surface, MapMethod::Intrinsic);
+    Eigen::VectorXi fl(sm.surface.mesh.num_faces());
+    for (int f = 0; f < fl.size(); ++f) {
+      const int fo = sm.surface.face_origin[static_cast<size_t>(f)];
+      int best = 0;
+      for (int k = 0; k < 3; ++k) {
+        const int x = cls.ids[mesh.F(fo, k)];
+        if ((x == 1 || x == 2) || (x == 3 && best == 0)) best = (best == 1 || best == 2) ? best : x;
+      }
+      fl[f] = best;
+    }
+    MapPanel panel;
+    panel.mesh = &sm.surface.mesh;
+    panel.uv = &sm.map.uv;
+    panel.face_labels = &fl;
+    panel.table = &cls.table;
+    panel.graph = &sm.graph.graph;
+    panel.title = panel_title;
+    FigureOptions fo;
+    fo.surface3d = &mesh;
+    fo.labels3d = &cls;
+    fo.title = title;
+    render_map_figure(path, {panel}, fo);
+  } catch (const TopologyError& e) {
+    return std::string("no planar map of the template (") + e.what() + ")";
+  }
+  return "";
 }
 
 }  // namespace gcmap::learn

@@ -3,8 +3,10 @@
 // classify.json, classify.csv, the predictions CSV and the ROC / accuracy-curve charts. Keys, columns and
 // file names are those of docs/reports.md and docs/cohort-learn.md (tests/reports/test_report_keys.py checks
 // them).
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "gcmap/cohort/learn/run_classification.hpp"
 
@@ -25,5 +27,23 @@ std::string predictions_csv(const ClassificationResult& r);
 /// balanced accuracy against the number of selected features (curve_png). Atomic writes; throws IoError.
 void write_classification_charts(const ClassificationResult& r, const std::string& roc_png,
                                  const std::string& roc_svg, const std::string& curve_png);
+
+/// The file name (without folder) of the template picture of the nested `selector`'s choices at `folds`
+/// outer folds: selected_<selector>_<folds>fold.png.
+std::string selection_picture_name(Selector selector, int folds);
+
+/// The template pictures of the nested selections (draw_on_template): for every row with a selection map, its
+/// picture at `path_of(file name)`; rows whose picture was written get selected_picture = the file name under
+/// `folder`. A template that cannot be mapped leaves no picture and adds a line to `warnings`.
+void draw_selection_pictures(ClassificationResult& r, const std::string& folder,
+                             const std::function<std::string(const std::string&)>& path_of,
+                             std::vector<std::string>& warnings);
+
+/// One printed line per row: features, classifier, selection, protocol, folds, pooled metrics, the AUC
+/// interval, the mean number of features and the permutation p-values when run.
+std::string classification_row_line(const ClassificationRow& r);
+
+/// The printed closing lines: what each protocol means, the subject and feature counts, time and intervals.
+std::string classification_summary(const ClassificationResult& r, const ClassificationOptions& options);
 
 }  // namespace gcmap::learn

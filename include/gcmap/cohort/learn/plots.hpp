@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "gcmap/mesh/labels.hpp"
 #include "gcmap/mesh/mesh.hpp"
 #include "gcmap/render/render_surface.hpp"
 
@@ -34,5 +35,12 @@ void render_vertex_map(const std::string& path, const Mesh& mesh, const Eigen::V
 
 /// The diverging colour of value/range (−1 blue, 0 white, +1 red; NaN grey), for other pictures.
 Eigen::Matrix<unsigned char, Eigen::Dynamic, 3> diverging_colors(const Eigen::VectorXd& values, double range);
+
+/// Per-vertex classes `cls` (#V of `mesh`, its table's colours) drawn on the template `mesh` with its atlas
+/// `atlas` in 3D and on its planar (intrinsic) map with the atlas graph; a face takes the class of its most
+/// telling corner (classes 1 and 2 first, then 3). Returns a warning instead of throwing when the template
+/// cannot be mapped (the numbers a picture goes with are written already), else "".
+std::string draw_on_template(const std::string& path, const Mesh& mesh, const Labels& atlas,
+                             const Labels& cls, const std::string& panel_title, const std::string& title);
 
 }  // namespace gcmap::learn
