@@ -173,6 +173,8 @@ if(GCMAP_BUILD_MORPH)
     src/morph/morph_page.cpp
     src/morph/label_graph.cpp
     src/morph/surface_graph.cpp
+    src/morph/surface_graph_design.cpp
+    src/morph/disk_embedding.cpp
     src/morph/cut_segments.cpp
     src/morph/common_domain.cpp
     src/morph/morph_surfaces.cpp

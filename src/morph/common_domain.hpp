@@ -1,5 +1,5 @@
 // Internal to gcmap_morph: drawing two surfaces' landmark graphs in one common domain (used by
-// surface_graph.cpp).
+// disk_embedding.cpp).
 #pragma once
 
 #include <Eigen/Core>

@@ -1,5 +1,5 @@
 // Internal to gcmap_morph: cutting straight disk-map segments into a surface as vertex chains (used by
-// surface_graph.cpp).
+// surface_graph.cpp; its VertexAppender also by disk_embedding.cpp).
 #pragma once
 
 #include <Eigen/Core>
