@@ -172,6 +172,7 @@ if(GCMAP_BUILD_MORPH)
     src/morph/known_warp.cpp
     src/morph/morph_page.cpp
     src/morph/label_graph.cpp
+    src/morph/label_image.cpp
     src/morph/surface_graph.cpp
     src/morph/surface_graph_design.cpp
     src/morph/disk_embedding.cpp
