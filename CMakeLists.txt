@@ -100,6 +100,7 @@ set(GCMAP_SOURCES
   src/map/map_surface.cpp
   src/map/map_report.cpp
   src/map/injective_spread.cpp
+  src/map/spread_map_regions.cpp
   src/register/compare_graphs.cpp
   src/register/label_parts.cpp
   src/register/match_labels.cpp
