@@ -198,7 +198,8 @@ if(GCMAP_BUILD_MORPH)
 endif()
 # The cohort store (HDF5) is linked only by the cohort stage.
 find_package(HDF5 REQUIRED COMPONENTS C)
-add_library(gcmap_cohort src/cohort/cohort_store.cpp src/cohort/register_cohort.cpp src/cohort/cohort_page.cpp)
+add_library(gcmap_cohort src/cohort/cohort_store.cpp src/cohort/cohort_store_writer.cpp
+  src/cohort/subject_result.cpp src/cohort/hdf5_support.cpp src/cohort/register_cohort.cpp src/cohort/cohort_page.cpp)
 add_library(gcmap::cohort ALIAS gcmap_cohort)
 set_target_properties(gcmap_cohort PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module too
 target_link_libraries(gcmap_cohort PUBLIC gcmap::gcmap PRIVATE ${HDF5_C_LIBRARIES} Threads::Threads)
