@@ -100,6 +100,7 @@ set(GCMAP_SOURCES
   src/map/map_surface.cpp
   src/map/map_report.cpp
   src/map/injective_spread.cpp
+  src/map/spread_map_regions.cpp
   src/register/compare_graphs.cpp
   src/register/label_parts.cpp
   src/register/match_labels.cpp
@@ -174,7 +175,10 @@ if(GCMAP_BUILD_MORPH)
     src/morph/known_warp.cpp
     src/morph/morph_page.cpp
     src/morph/label_graph.cpp
+    src/morph/label_image.cpp
     src/morph/surface_graph.cpp
+    src/morph/surface_graph_design.cpp
+    src/morph/disk_embedding.cpp
     src/morph/cut_segments.cpp
     src/morph/common_domain.cpp
     src/morph/morph_surfaces.cpp
@@ -197,7 +201,8 @@ if(GCMAP_BUILD_MORPH)
 endif()
 # The cohort store (HDF5) is linked only by the cohort stage.
 find_package(HDF5 REQUIRED COMPONENTS C)
-add_library(gcmap_cohort src/cohort/cohort_store.cpp src/cohort/register_cohort.cpp src/cohort/cohort_page.cpp)
+add_library(gcmap_cohort src/cohort/cohort_store.cpp src/cohort/cohort_store_writer.cpp
+  src/cohort/subject_result.cpp src/cohort/hdf5_support.cpp src/cohort/register_cohort.cpp src/cohort/cohort_page.cpp)
 add_library(gcmap::cohort ALIAS gcmap_cohort)
 set_target_properties(gcmap_cohort PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module too
 target_link_libraries(gcmap_cohort PUBLIC gcmap::gcmap PRIVATE ${HDF5_C_LIBRARIES} Threads::Threads)
