@@ -60,7 +60,7 @@ int cmd_register_cohort(const CohortOpts& o) {
   const CohortRunReport r = register_cohort(study, ro, o.out, o.threads, progress);
   if (o.html) write_cohort_page(o.out + "/cohort.html", study, o.out, o.method);
   if (o.as_json) {
-    std::cout << cohort_run_report_json(r, ro.method).dump(2) << "\n";
+    std::cout << cohort_run_report_to_json(r, ro.method).dump(2) << "\n";
   } else {
     std::cout << "cohort of " << r.subjects << " subjects (template " << study.template_subject.id << ", "
               << o.method << "): " << r.done << " registered, " << r.skipped << " already done, " << r.failed

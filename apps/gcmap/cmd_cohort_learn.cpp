@@ -99,14 +99,14 @@ int run_classify(const ClassifyArgs& a) {
         res, out, [&](const std::string& name) { return staged.at(out + "/" + name); }, warnings);
     for (const std::string& w : warnings) std::cerr << "gcmap: warning: " << w << "\n";
     io::write_file_atomic(staged.at(out + "/classify.csv"), classification_csv(res));
-    write_json(staged.at(out + "/classify.json"), classification_json(res));
+    write_json(staged.at(out + "/classify.json"), classification_to_json(res));
     write_classification_charts(res, staged.at(out + "/roc.png"), staged.at(out + "/roc.svg"),
                                 staged.at(out + "/accuracy_vs_features.png"));
   }
   if (!a.predictions.empty()) io::write_file_atomic(staged.at(a.predictions), predictions_csv(res));
   set.commit();
   if (a.json_out)
-    std::cout << classification_json(res).dump(2) << "\n";
+    std::cout << classification_to_json(res).dump(2) << "\n";
   else
     std::cout << classification_summary(res, opts);
   return 0;

@@ -22,7 +22,6 @@ void bind_cohort(py::module_& m) {
         if (!out) throw InvalidInputError("out_dir: expected a path");
         if (jobs < 1 || jobs > 256) throw InvalidInputError("jobs: must be between 1 and 256");
         if (threads < 0) throw InvalidInputError("threads: must be ≥ 0");
-        if (relax_range < 0 || relax_range > 3) throw InvalidInputError("relax_range: must be 0..3");
         StudyOptions so;
         so.template_id = template_id, so.hemi = hemi, so.labels = labels, so.subjects_dir = subjects_dir;
         so.subject_list = subjects;
@@ -51,7 +50,7 @@ void bind_cohort(py::module_& m) {
           r = register_cohort(study, ro, *out, jobs, cb);
         }
         if (callback_error) std::rethrow_exception(callback_error);
-        return to_python(cohort_run_report_json(r, ro.method));
+        return to_python(cohort_run_report_to_json(r, ro.method));
       },
       py::arg("study"), py::arg("out_dir"), py::kw_only(), py::arg("method") = "intrinsic",
       py::arg("jobs") = 1, py::arg("threads") = 0, py::arg("template") = "", py::arg("hemi") = "lh",

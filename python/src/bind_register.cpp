@@ -26,12 +26,12 @@ RegisterResult result_of(const PairRegistration& p, int source_input_vertices, c
 }
 
 PairOptions pair_options(const std::string& method, int relax_range, const std::string& align) {
-  if (relax_range < 0 || relax_range > 3) throw InvalidInputError("relax_range: must be 0..3");
   PairOptions o;
   o.method = parse_registration_method(method);
   o.relax_range = relax_range;
   o.align = parse_feature_kinds(align);
   o.keep_unrelaxed = true;  // scored in the report, as the CLI does
+  o.validate();
   return o;
 }
 

@@ -478,7 +478,7 @@ int gather_cohort(const Study& study, const CohortTemplate& t, const CohortRegis
   return filled;
 }
 
-nlohmann::json cohort_run_report_json(const CohortRunReport& r, CohortMethod method) {
+nlohmann::json cohort_run_report_to_json(const CohortRunReport& r, CohortMethod method) {
   nlohmann::json f = nlohmann::json::array();
   for (const auto& [id, why] : r.failures) f.push_back({{"subject", id}, {"error", why}});
   return {{"store", r.store},       {"method", cohort_method_name(method)},
@@ -487,10 +487,17 @@ nlohmann::json cohort_run_report_json(const CohortRunReport& r, CohortMethod met
           {"failures", f},          {"seconds", {{"total", r.seconds}}}};
 }
 
+void CohortRegisterOptions::validate() const {
+  PairOptions pair;  // the relaxation's range is the pair registration's
+  pair.relax_range = relax_range;
+  pair.validate();
+}
+
 CohortRunReport register_cohort(const Study& study, const CohortRegisterOptions& o0, const std::string& out,
                                 int threads,
                                 const std::function<void(int, int, const std::string&)>& progress) {
   // The machine's threads are shared among the subjects registered at once.
+  o0.validate();
   const int n = std::max(1, std::min<int>(threads, static_cast<int>(study.subjects.size())));
   CohortRegisterOptions o = o0;
   if (o.threads_per_subject <= 0)

@@ -169,7 +169,7 @@ RgbImage render_colored(const Mesh& mesh, const Eigen::MatrixXd& colors, const E
   return img;
 }
 
-nlohmann::json face_registration_json(const FaceRegistration& r) {
+nlohmann::json face_registration_to_json(const FaceRegistration& r) {
   nlohmann::json j;
   const auto side = [&](const PreparedFace& p, const EmbeddedGraph& g, const SurfaceMap& m) {
     nlohmann::json s = p.scan.to_json();

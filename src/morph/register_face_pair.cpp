@@ -214,7 +214,7 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
   }
   out.target_aligned = std::move(tgt);
   nlohmann::json& j = out.report;
-  j = face_registration_json(out.faces);
+  j = face_registration_to_json(out.faces);
   j["graph"]["design"] = out.design.name;
   j["graph"]["boundary_nodes"] = out.design.boundary_nodes;
   j["graph"]["common_domain"] = common_domain_name(out.design.common_domain);

@@ -89,7 +89,14 @@ void align_registration(const PairOptions& po, Registration& r, std::optional<Re
   alignment = std::move(a);
 }
 
+void PairOptions::validate() const {
+  if (relax_range < 0 || relax_range > 3)
+    throw InvalidInputError("relax_range must be 0 (no relaxation) to 3 rings, not " +
+                            std::to_string(relax_range));
+}
+
 PairRegistration register_pair(PreparedSurface source, PreparedSurface target, const PairOptions& options) {
+  options.validate();
   PairRegistration out;
   out.source = std::move(source);
   out.target = std::move(target);
@@ -119,7 +126,7 @@ PairRegistration register_pair(PreparedSurface source, PreparedSurface target, c
   o.map = options.map;
   if (options.relax_range > 0)
     o.virtual_vertices = out.virtual_source, o.target_virtual_vertices = out.virtual_target;
-  o.relax_range = std::max(1, options.relax_range);
+  o.relax_range = std::max(1, options.relax_range);  // RegistrationOptions' range is 1..3; 0 here means off
   o.keep_unrelaxed = options.keep_unrelaxed;
   out.registration = register_surfaces(a, b, o);
   if (options.method != RegistrationMethod::Disk &&

@@ -157,7 +157,7 @@ TEST(RunClassification, TheReportIsTheOneTheCliWrites) {
   const ClassificationResult r = run_classification(o);
   EXPECT_EQ(classification_csv(r), test::read_text(dir / "out/classify.csv"));
   EXPECT_EQ(predictions_csv(r), test::read_text(dir / "pred.csv"));
-  nlohmann::json mine = classification_json(r),
+  nlohmann::json mine = classification_to_json(r),
                  written = nlohmann::json::parse(test::read_text(dir / "out/classify.json"));
   ASSERT_TRUE(written["seconds"]["total"].is_number());
   mine.erase("seconds");

@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Includes go one way (README, "Library layout"): reads every #include "gcmap/..." / <gcmap/...> in src/ and
 include/ and fails when a file of one stage includes a header of a stage later than its own in STAGES, when a file
-includes the removed io/bytes.hpp, or when an allow-list entry no longer occurs.
+includes the removed io/bytes.hpp, or when an allow-list entry no longer occurs; and that files hold one idea each
+(README, "Library layout"): no library or binding source over 600 lines, no command file over 250 (a command parses
+options, calls the library and writes what it returns).
 Also checks itself: a planted backwards include must be caught (--self-test)."""
 import argparse
 import os
@@ -84,6 +86,32 @@ def check(root):
     return problems, count
 
 
+# Longest file of each kind, in lines.
+MAX_SOURCE_LINES = 600
+MAX_COMMAND_LINES = 250
+
+
+def check_sizes(root):
+    """Files over their size bound: every .cpp/.hpp below src/, include/ and python/src/ (600 lines), and the
+    command files apps/gcmap/cmd_*.cpp (250 lines)."""
+    problems = []
+    tops = [("src", MAX_SOURCE_LINES), ("include", MAX_SOURCE_LINES), (os.path.join("python", "src"), MAX_SOURCE_LINES),
+            (os.path.join("apps", "gcmap"), MAX_SOURCE_LINES)]
+    for top, limit in tops:
+        for folder, _, files in os.walk(os.path.join(root, top)):
+            for name in sorted(files):
+                if not name.endswith((".hpp", ".cpp", ".h")):
+                    continue
+                path = os.path.join(folder, name)
+                bound = MAX_COMMAND_LINES if top.endswith("gcmap") and name.startswith("cmd_") else limit
+                with open(path, encoding="utf-8", errors="replace") as f:
+                    lines = sum(1 for _ in f)
+                if lines > bound:
+                    rel = os.path.relpath(path, root).replace(os.sep, "/")
+                    problems.append(f"{rel}: {lines} lines (at most {bound}: split it where its ideas part)")
+    return problems
+
+
 def self_test():
     """A planted backwards include (mesh -> register) and a stale allow-list entry must both be reported."""
     with tempfile.TemporaryDirectory() as d:
@@ -105,6 +133,14 @@ def self_test():
             del ALLOWED[("src/mesh/x.cpp", "register/y.hpp")]
             del ALLOWED[("src/mesh/gone.cpp", "register/y.hpp")]
         assert len(problems) == 2 and "no longer needed" in problems[1], problems
+        # A command file over its bound and a library file over its own are both named; one at the bound is not.
+        os.makedirs(os.path.join(d, "apps", "gcmap"))
+        for rel, n in (("apps/gcmap/cmd_big.cpp", MAX_COMMAND_LINES + 1), ("apps/gcmap/cmd_ok.cpp", MAX_COMMAND_LINES),
+                       ("src/mesh/long.cpp", MAX_SOURCE_LINES + 1)):
+            with open(os.path.join(d, rel), "w") as f:
+                f.write("//\n" * n)
+        sizes = check_sizes(d)
+        assert len(sizes) == 2 and "long.cpp" in sizes[0] and "cmd_big.cpp" in sizes[1], sizes
 
 
 def main():
@@ -113,10 +149,12 @@ def main():
     args = ap.parse_args()
     self_test()
     problems, count = check(args.root)
-    for p in problems:
+    sizes = check_sizes(args.root)
+    for p in problems + sizes:
         print(p)
-    print(f"{count} gcmap includes read; {len(problems)} against the order {' < '.join(STAGES)}")
-    return 1 if problems else 0
+    print(f"{count} gcmap includes read; {len(problems)} against the order {' < '.join(STAGES)}; "
+          f"{len(sizes)} files over their size bound")
+    return 1 if problems or sizes else 0
 
 
 if __name__ == "__main__":

@@ -1,5 +1,6 @@
 """gcmap.register_cohort / read_cohort / group_maps: a small generated cohort registered from Python gives the CLI's
 store (read with gcmap.read_cohort and, independently, with h5py); group maps against scipy; typed errors."""
+import json
 import shutil
 import threading
 
@@ -17,14 +18,20 @@ def cohort(tmp_path_factory):
     """4 subjects of 1.5k vertices (0.3 s to register), registered by the CLI and from Python."""
     t = tmp_path_factory.mktemp("cohort")
     cli("synth", "-o", t / "study", "--cohort", "4", "--vertices", "1500", "--regions", "12")
-    cli("cohort", "register", t / "study", "-o", t / "cli", "-j", "1")
+    cli_report = json.loads(cli("cohort", "register", t / "study", "-o", t / "cli", "-j", "1", "--json").stdout)
     calls = []
     report = gcmap.register_cohort(t / "study", t / "py", progress=lambda *a: calls.append(a))
-    return t, report, calls
+    return t, report, calls, cli_report
 
 
 def test_report_and_progress(cohort):
-    t, report, calls = cohort
+    t, report, calls, cli_report = cohort
+    # One run report (cohort_run_report_to_json) behind both front-ends: the same keys and values but the store's path
+    # and the time.
+    def comparable(r):
+        return {k: v for k, v in r.items() if k not in ("store", "seconds")}
+
+    assert comparable(report) == comparable(cli_report) and report.keys() == cli_report.keys()
     assert report["subjects"] == 4 and report["done"] == 4 and report["failed"] == 0 and report["skipped"] == 0
     assert report["failures"] == [] and report["method"] == "intrinsic" and report["seconds"]["total"] > 0
     assert report["store"] == str(t / "py/cohort.h5") and (t / "py/cohort.h5").is_file()

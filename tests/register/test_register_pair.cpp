@@ -4,10 +4,12 @@
 
 #include <algorithm>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "gcmap/errors.hpp"
 #include "gcmap/eval/score_registration.hpp"
 #include "gcmap/register/register_pair.hpp"
+#include "gcmap/register/registration_report.hpp"
 #include "gcmap/synth/synth_cortex.hpp"
 
 using namespace gcmap;
@@ -92,6 +94,60 @@ TEST(RegisterPair, NoSharedRegionNamesBothLabelSets) {
   // By key the ids still match.
   o.labels.mode = LabelMatchMode::Key;
   EXPECT_NO_THROW(register_inputs(p.subject.surface.mesh, p.subject.surface.labels, p.base.mesh, renamed, o));
+}
+
+TEST(RegisterPair, ARelaxRangeOutsideZeroToThreeIsRefusedNotClamped) {
+  const Pair& p = flipped_pair();
+  for (int bad : {-1, 4}) {
+    InputPairOptions o;
+    o.pair.relax_range = bad;
+    try {
+      register_inputs(p.subject.surface.mesh, p.subject.surface.labels, p.base.mesh, p.base.labels, o);
+      FAIL() << "relax_range " << bad << " was accepted";
+    } catch (const InvalidInputError& e) {
+      EXPECT_NE(std::string(e.what()).find("relax_range must be 0"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(RegistrationReport, ScoresEveryStageTheSameWayAndNamesWhatItScored) {
+  // The report both front-ends write: the comparison's last row is the registration itself, the stage
+  // without relaxation is scored beside it, a held-out parcellation equal to the constraint labels scores
+  // what the constraint scores, and the truth is measured on every source input vertex.
+  const Pair& p = flipped_pair();
+  InputPairOptions o;
+  o.pair.keep_unrelaxed = true;
+  o.pair.source_name = "subject", o.pair.target_name = "base";
+  const InputPairRegistration r =
+      register_inputs(p.subject.surface.mesh, p.subject.surface.labels, p.base.mesh, p.base.labels, o);
+  RegistrationScoring sc;
+  sc.held_source = p.subject.surface.labels, sc.held_target = p.base.labels;
+  sc.held_names = {"a.annot", "b.annot"};
+  sc.truth = p.subject.truth_points;
+  const nlohmann::json rep = registration_report(r, o, p.subject.surface.labels, p.base.mesh, sc);
+  EXPECT_EQ(rep["source"], "subject");
+  EXPECT_EQ(rep["flipped_faces"], 0);
+  const nlohmann::json& rows = rep["comparison"];
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0]["method"], "intrinsic (no relaxation)");
+  EXPECT_EQ(rows[1]["method"], "intrinsic + relaxation");
+  EXPECT_EQ(rows[1]["dice"], rep["dice"]["overall"]);
+  EXPECT_EQ(rows[0]["dice"], rep["without_relaxation"]["dice"]["overall"]);
+  EXPECT_DOUBLE_EQ(rep["held_out_dice"]["overall"].get<double>(), rep["dice"]["overall"].get<double>());
+  EXPECT_EQ(rep["held_out_dice"]["labels"], nlohmann::json({"a.annot", "b.annot"}));
+  // every input vertex the preparation kept (the medial wall is cut away), and no split vertex
+  std::set<int> kept;
+  const LabeledSurface& prepared = r.registration.source.surface;
+  for (int v = 0; v < prepared.mesh.num_vertices(); ++v)
+    if (prepared.original_vertex(v) >= 0) kept.insert(prepared.original_vertex(v));
+  EXPECT_EQ(rep["truth_error"]["vertices"].get<int>(), static_cast<int>(kept.size()));
+  EXPECT_EQ(rows[1]["truth_error_mean"], rep["truth_error"]["mean"]);
+  EXPECT_GT(rep["relaxation"]["relaxed_vertices"].get<int>(), 0);
+  EXPECT_TRUE(registration_fold_error(r, o.pair.method, "subject").empty());
+  EXPECT_NE(registration_summary(rep).find("intrinsic registration of subject onto base"), std::string::npos);
+  // A truth of the wrong size is refused before anything is scored.
+  sc.truth.conservativeResize(10, 3);
+  EXPECT_THROW(registration_report(r, o, p.subject.surface.labels, p.base.mesh, sc), InvalidInputError);
 }
 
 // The source registered onto itself by the identity: every prepared vertex lands on its own input vertex.

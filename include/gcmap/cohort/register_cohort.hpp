@@ -34,6 +34,8 @@ struct CohortRegisterOptions {
   /// among the subjects registered at once (register_cohort). Results do not depend on it (not part of the
   /// hash).
   int threads_per_subject = 0;
+  /// Throws InvalidInputError for a relax_range outside 0..3 (register_cohort calls it before any work).
+  void validate() const;
 };
 
 /// The template, read and prepared once (shared read-only by the workers).
@@ -72,7 +74,7 @@ struct CohortRunReport {
 
 /// The run report as `gcmap cohort register --json` prints it: store, method, subjects, done, skipped,
 /// failed, failures [{subject, error}], seconds.
-nlohmann::json cohort_run_report_json(const CohortRunReport& r, CohortMethod method);
+nlohmann::json cohort_run_report_to_json(const CohortRunReport& r, CohortMethod method);
 
 /// Every subject (threads workers; skipping those whose result.h5 carries the same hash), then gather_cohort
 /// with the hashes checked (a result another study's run left in OUT is never gathered). Before any work: the

@@ -78,6 +78,6 @@ RgbImage render_colored(const Mesh& mesh, const Eigen::MatrixXd& colors, const E
                         const Eigen::Vector3d& up, int width = 360, int height = 400);
 
 /// Report of a registration (graph, maps, h, timings) as JSON.
-nlohmann::json face_registration_json(const FaceRegistration& r);
+nlohmann::json face_registration_to_json(const FaceRegistration& r);
 
 }  // namespace gcmap::morph

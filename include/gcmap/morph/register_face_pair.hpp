@@ -63,7 +63,7 @@ struct FacePairRegistration {
   UnfilledMesh output_mesh;       ///< the frames' mesh: the registered source without fill faces
   Correspondence correspondence;  ///< source input vertex → target input face (see face_input_correspondence)
   int on_target_fill = 0;
-  /// face_registration_json plus graph.design, landmarks {count}, alignment, registration_method,
+  /// face_registration_to_json plus graph.design, landmarks {count}, alignment, registration_method,
   /// correspondence, output_mesh, target_region and seconds.prepare. Without file names, colours and frames
   /// (the front-ends add those).
   nlohmann::json report;

@@ -41,6 +41,8 @@ struct PairOptions {
   /// The source's atlas graph when the caller has it already (a cohort's template, extracted once); it must
   /// be the graph of the prepared source passed to register_pair. Null: extracted here.
   const AtlasGraph* source_graph = nullptr;
+  /// Throws InvalidInputError for a relax_range outside 0..3 (register_pair calls it first).
+  void validate() const;
 };
 
 struct PairRegistration {

@@ -34,7 +34,7 @@ std::string f4(double v) {
 
 }  // namespace
 
-json classification_json(const ClassificationResult& res) {
+json classification_to_json(const ClassificationResult& res) {
   json rows = json::array();
   for (const ClassificationRow& r : res.rows) {
     const std::string& inside = r.fitted_inside;

@@ -298,13 +298,6 @@ Eigen::VectorXd tfce_with(const Eigen::VectorXd& values, const VertexAdjacency& 
   return out;
 }
 
-double max_abs(const Eigen::VectorXd& v) {
-  double m = 0;
-  for (Eigen::Index i = 0; i < v.size(); ++i)
-    if (std::isfinite(v(i))) m = std::max(m, std::abs(v(i)));
-  return m;
-}
-
 }  // namespace
 
 Eigen::VectorXd tfce(const Eigen::VectorXd& values, const std::vector<std::pair<int, int>>& edges,
@@ -347,7 +340,7 @@ GroupMaps group_maps(const Eigen::MatrixXd& Y, const Eigen::VectorXi& g, const E
   const Eigen::RowVectorXd ss = Eres.colwise().squaredNorm();
   const Eigen::MatrixXd X = design(g, Cc);
   const VertexAdjacency adj = vertex_adjacency(edges, V);
-  const double obs_max_t = max_abs(m.t);
+  const double obs_max_t = max_abs_finite(m.t);
   if (o.tfce) {
     TfceWork w;
     m.tfce = tfce_with(m.t, adj, o.tfce_options, area, w);
@@ -367,9 +360,9 @@ GroupMaps group_maps(const Eigen::MatrixXd& Y, const Eigen::VectorXi& g, const E
       t_values(make_fit(Xp), Eres, ss, glm.dof, t);
       for (Eigen::Index v = 0; v < V; ++v)
         if (!ok[static_cast<size_t>(v)]) t(v) = std::nan("");
-      m.null_max_t[static_cast<size_t>(k)] = max_abs(t);
+      m.null_max_t[static_cast<size_t>(k)] = max_abs_finite(t);
       if (o.tfce)
-        m.null_max_tfce[static_cast<size_t>(k)] = max_abs(tfce_with(t, adj, o.tfce_options, area, w));
+        m.null_max_tfce[static_cast<size_t>(k)] = max_abs_finite(tfce_with(t, adj, o.tfce_options, area, w));
     }
   };
   for_ranges(o.permutations, o.threads, run);
@@ -432,6 +425,13 @@ Eigen::VectorXd family_wise_p(const Eigen::VectorXd& stat, std::vector<double> n
     p(v) = (1.0 + static_cast<double>(ge)) / (1.0 + static_cast<double>(null_max.size()));
   }
   return p;
+}
+
+double max_abs_finite(const Eigen::VectorXd& v) {
+  double m = 0;
+  for (Eigen::Index i = 0; i < v.size(); ++i)
+    if (std::isfinite(v(i))) m = std::max(m, std::abs(v(i)));
+  return m;
 }
 
 }  // namespace gcmap::learn

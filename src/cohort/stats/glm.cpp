@@ -126,13 +126,6 @@ std::vector<Cluster> clusters_with(const Eigen::VectorXd& stat, double thr, bool
   return out;
 }
 
-double max_abs(const Eigen::VectorXd& v) {
-  double m = 0;
-  for (Eigen::Index i = 0; i < v.size(); ++i)
-    if (std::isfinite(v(i))) m = std::max(m, std::abs(v(i)));
-  return m;
-}
-
 Eigen::VectorXd tfce_input(const Eigen::VectorXd& stat, bool f_test) {
   if (!f_test) return stat;
   Eigen::VectorXd s(stat.size());
@@ -407,10 +400,10 @@ GlmMaps glm_maps(const Eigen::MatrixXd& Y, const Eigen::MatrixXd& X, const Eigen
       statistics(make_fitter(Xp, C), E, ss, m.fit.df2, t);
       for (Eigen::Index v = 0; v < V; ++v)
         if (!ok[static_cast<size_t>(v)]) t(v) = std::nan("");
-      m.null_max_stat[static_cast<size_t>(k)] = max_abs(t);
+      m.null_max_stat[static_cast<size_t>(k)] = learn::max_abs_finite(t);
       if (o.tfce)
         m.null_max_tfce[static_cast<size_t>(k)] =
-            max_abs(learn::tfce(tfce_input(t, F), edges, o.tfce_options, area));
+            learn::max_abs_finite(learn::tfce(tfce_input(t, F), edges, o.tfce_options, area));
       if (o.cluster_p > 0) {
         const auto cl = clusters_with(t, m.cluster_threshold, !F, g, area);
         m.null_max_cluster[static_cast<size_t>(k)] = cl.empty() ? 0.0 : cl.front().area;

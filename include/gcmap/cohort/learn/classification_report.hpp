@@ -14,7 +14,7 @@ namespace gcmap::learn {
 
 /// classify.json: source, subjects, features, patients, permutations, interval, protocols, results (one
 /// object per row, with "selected_picture" where the row's selected_picture is set) and seconds {"total"}.
-nlohmann::json classification_json(const ClassificationResult& r);
+nlohmann::json classification_to_json(const ClassificationResult& r);
 
 /// classify.csv: a header and one line per row (pooled metrics to 4 decimals; empty cells for NaN intervals).
 std::string classification_csv(const ClassificationResult& r);

@@ -91,4 +91,8 @@ GroupMaps group_maps(const Eigen::MatrixXd& Y, const Eigen::VectorXi& group,
                      const Eigen::MatrixXd& covariates, const std::vector<std::pair<int, int>>& edges,
                      const GroupMapOptions& options = {}, const Eigen::VectorXd& area = {});
 
+/// The largest |v_i| over the finite entries of `v` (0 when there is none): a permutation's maximum
+/// statistic.
+double max_abs_finite(const Eigen::VectorXd& v);
+
 }  // namespace gcmap::learn
