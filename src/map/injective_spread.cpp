@@ -125,6 +125,7 @@ class GroupSolver {
       rest_[i] *= scale;
       area_[i] = 0.5 * rest_[i].determinant();
     }
+    if (active_faces_.empty()) activate_all();
   }
 
   // References for the next stage: the rest triangle rescaled so that current / reference area ∈ [1/b, b].
@@ -147,6 +148,77 @@ class GroupSolver {
     return clamped;
   }
 
+  // Every free vertex of the group is solved for.
+  void activate_all() {
+    const int n = static_cast<int>(g_.free.size()), m = static_cast<int>(g_.faces.size());
+    unknown_.resize(n);
+    for (int i = 0; i < n; ++i) unknown_[i] = i;
+    active_ = g_.free;
+    active_faces_.resize(m);
+    for (int i = 0; i < m; ++i) active_faces_[i] = i;
+    pattern_ready_ = false;
+  }
+
+  // Only the free vertices within o_.active_rings rings of a crowded face (area below o_.active_area_ratio
+  // of its rest area) are solved for this stage, the rest held; the whole group when there is no crowded
+  // face or the neighbourhood holds most of the group's free vertices.
+  void activate_crowded() {
+    const int n = static_cast<int>(g_.free.size()), m = static_cast<int>(g_.faces.size());
+    if (vertex_faces_start_.empty()) {  // the group's free vertex → faces adjacency, built once
+      vertex_faces_start_.assign(n + 1, 0);
+      for (int f : g_.faces)
+        for (int k = 0; k < 3; ++k)
+          if (local_[F_(f, k)] >= 0) ++vertex_faces_start_[local_[F_(f, k)] + 1];
+      for (int i = 0; i < n; ++i) vertex_faces_start_[i + 1] += vertex_faces_start_[i];
+      vertex_faces_.resize(vertex_faces_start_[n]);
+      std::vector<int> fill(vertex_faces_start_.begin(), vertex_faces_start_.end() - 1);
+      for (int i = 0; i < m; ++i)
+        for (int k = 0; k < 3; ++k)
+          if (local_[F_(g_.faces[i], k)] >= 0) vertex_faces_[fill[local_[F_(g_.faces[i], k)]]++] = i;
+    }
+    std::vector<char> in(n, 0);
+    std::vector<int> front;
+    for (int i = 0; i < m; ++i)
+      if (0.5 * det2(g_.faces[i]) < o_.active_area_ratio * area_[i])
+        for (int k = 0; k < 3; ++k) {
+          const int l = local_[F_(g_.faces[i], k)];
+          if (l >= 0 && !in[l]) in[l] = 1, front.push_back(l);
+        }
+    for (int ring = 0; ring < o_.active_rings && !front.empty(); ++ring) {
+      std::vector<int> next;
+      for (int l : front)
+        for (int j = vertex_faces_start_[l]; j < vertex_faces_start_[l + 1]; ++j)
+          for (int k = 0; k < 3; ++k) {
+            const int q = local_[F_(g_.faces[vertex_faces_[j]], k)];
+            if (q >= 0 && !in[q]) in[q] = 1, next.push_back(q);
+          }
+      front.swap(next);
+    }
+    const int count = static_cast<int>(std::count(in.begin(), in.end(), 1));
+    if (count == 0 || 2 * count > n) {
+      if (static_cast<int>(active_.size()) != n) activate_all();
+      return;
+    }
+    std::vector<int> active;
+    for (int i = 0; i < n; ++i)
+      if (in[i]) active.push_back(g_.free[i]);
+    if (active == active_) return;  // as the last stage: its pattern and symbolic factorisation hold
+    active_.swap(active);
+    unknown_.assign(n, -1);
+    for (int i = 0, u = 0; i < n; ++i)
+      if (in[i]) unknown_[i] = u++;
+    active_faces_.clear();
+    for (int i = 0; i < m; ++i)
+      for (int k = 0; k < 3; ++k) {
+        const int l = local_[F_(g_.faces[i], k)];
+        if (l >= 0 && in[l]) {
+          active_faces_.push_back(i);
+          break;
+        }
+      }
+    pattern_ready_ = false;
+  }
+
   Mat2 jacobian(int i, const Eigen::MatrixX2d& P) const {
     const int f = g_.faces[i];
     Mat2 E;
@@ -159,6 +231,7 @@ class GroupSolver {
   void set_pull(std::vector<std::pair<int, Vec2>> pull, double w) {
     pull_ = std::move(pull);
     pull_weight_ = w;
+    pattern_ready_ = false;
   }
   double total_area() const {
     double a = 0;
@@ -166,12 +239,13 @@ class GroupSolver {
     return a;
   }
 
-  // Σ A_f (|J|² + |J⁻¹|²) + w Σ |x − p|²; +∞ if a face is not positive.
+  // Σ A_f (|J|² + |J⁻¹|²) + w Σ |x − p|² over the active faces (the others do not change); +∞ if a face is
+  // not positive.
   double energy(const Eigen::MatrixX2d& P) const {
     double e = 0;
     for (const auto& [i, p] : pull_) e += pull_weight_ * (P.row(g_.free[i]).transpose() - p).squaredNorm();
-    for (size_t i = 0; i < g_.faces.size(); ++i) {
-      const Mat2 J = jacobian(static_cast<int>(i), P);
+    for (int i : active_faces_) {
+      const Mat2 J = jacobian(i, P);
       const double d = J.determinant();
       if (!(d > 0)) return std::numeric_limits<double>::infinity();
       const double n2 = J.squaredNorm();
@@ -192,14 +266,62 @@ class GroupSolver {
     return rel > 0 ? rel : iterate_with_floor(e_now, 1e-3);
   }
 
-  double iterate_with_floor(double& e_now, double singular_floor) {
-    const int n = static_cast<int>(g_.free.size());
+  // Calls fn(entry, row, col) for each proxy matrix entry on or below the diagonal that active face j adds
+  // to: entry (k·3 + l)·4 + r·2 + c is row r, column c of the 2×2 block of its vertices k and l.
+  template <class Fn>
+  void face_entries(size_t j, Fn fn) const {
+    const int f = g_.faces[active_faces_[j]];
+    for (int k = 0; k < 3; ++k)
+      for (int l = 0; l < 3; ++l) {
+        const int a = unknown_of(F_(f, k)), b = unknown_of(F_(f, l));
+        if (a < 0 || b < 0) continue;
+        for (int q = 0; q < 4; ++q)
+          if (2 * a + q / 2 >= 2 * b + q % 2) fn((k * 3 + l) * 4 + q, 2 * a + q / 2, 2 * b + q % 2);
+      }
+  }
+
+  // The proxy matrix's lower triangle (its pattern fixed while the active set is) and, for every active
+  // face, where each of its entries goes in it (−1: a held vertex or above the diagonal); the symbolic
+  // factorisation is done once per pattern.
+  void build_pattern() {
+    const int n = static_cast<int>(active_.size());
     std::vector<Eigen::Triplet<double>> trip;
-    trip.reserve(g_.faces.size() * 36);
+    trip.reserve(active_faces_.size() * 24 + pull_.size() * 2);
+    for (size_t j = 0; j < active_faces_.size(); ++j)
+      face_entries(j, [&](int, int row, int col) { trip.emplace_back(row, col, 0.0); });
+    for (const auto& [i, p] : pull_)
+      for (int r = 0; r < 2; ++r) trip.emplace_back(2 * unknown_[i] + r, 2 * unknown_[i] + r, 0.0);
+    H_.resize(2 * n, 2 * n);
+    H_.setFromTriplets(trip.begin(), trip.end());
+    H_.makeCompressed();
+    const auto slot = [&](int row, int col) {
+      const int* rows = H_.innerIndexPtr();
+      const int* at =
+          std::lower_bound(rows + H_.outerIndexPtr()[col], rows + H_.outerIndexPtr()[col + 1], row);
+      return static_cast<int>(at - rows);
+    };
+    slots_.assign(active_faces_.size() * 36, -1);
+    for (size_t j = 0; j < active_faces_.size(); ++j)
+      face_entries(j, [&](int e, int row, int col) { slots_[j * 36 + e] = slot(row, col); });
+    pull_slots_.clear();
+    for (const auto& [i, p] : pull_)
+      for (int r = 0; r < 2; ++r) pull_slots_.push_back(slot(2 * unknown_[i] + r, 2 * unknown_[i] + r));
+    solver_.analyzePattern(H_);
+    pattern_ready_ = true;
+  }
+
+  // The unknown of a vertex (global id), or −1 when it is held.
+  int unknown_of(int v) const { return local_[v] < 0 ? -1 : unknown_[local_[v]]; }
+
+  double iterate_with_floor(double& e_now, double singular_floor) {
+    if (!pattern_ready_) build_pattern();
+    const int n = static_cast<int>(active_.size());
+    double* h = H_.valuePtr();
+    std::fill(h, h + H_.nonZeros(), 0.0);
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(2 * n);
-    for (size_t i = 0; i < g_.faces.size(); ++i) {
-      const int f = g_.faces[i];
-      const Mat2 J = jacobian(static_cast<int>(i), uv_);
+    for (size_t j = 0; j < active_faces_.size(); ++j) {
+      const int i = active_faces_[j], f = g_.faces[i];
+      const Mat2 J = jacobian(i, uv_);
       Eigen::JacobiSVD<Mat2> svd(J, Eigen::ComputeFullU | Eigen::ComputeFullV);
       const Vec2 s = svd.singularValues();
       const Mat2 U = svd.matrixU(), R = U * svd.matrixV().transpose();
@@ -215,65 +337,69 @@ class GroupSolver {
       g[2] = D.row(1).transpose();
       g[0] = -(g[1] + g[2]);
       const double A = area_[i];
+      const int* sl = &slots_[j * 36];
       for (int k = 0; k < 3; ++k) {
-        const int vk = F_(f, k), lk = local_[vk];
+        const int lk = unknown_of(F_(f, k));
         if (lk < 0) continue;
         rhs.segment<2>(2 * lk) += A * M * (R * g[k]);
         for (int l = 0; l < 3; ++l) {
-          const int vl = F_(f, l), ll = local_[vl];
+          const int vl = F_(f, l);
           const Mat2 H = A * g[k].dot(g[l]) * M;
-          if (ll < 0) {
+          if (unknown_of(vl) < 0) {
             rhs.segment<2>(2 * lk) -= H * uv_.row(vl).transpose();
           } else {
-            for (int r = 0; r < 2; ++r)
-              for (int c = 0; c < 2; ++c) trip.emplace_back(2 * lk + r, 2 * ll + c, H(r, c));
+            const int* e = sl + (k * 3 + l) * 4;
+            for (int q = 0; q < 4; ++q)
+              if (e[q] >= 0) h[e[q]] += H(q / 2, q % 2);
           }
         }
       }
     }
-    for (const auto& [i, p] : pull_) {
-      trip.emplace_back(2 * i, 2 * i, pull_weight_);
-      trip.emplace_back(2 * i + 1, 2 * i + 1, pull_weight_);
-      rhs.segment<2>(2 * i) += pull_weight_ * p;
+    for (size_t j = 0; j < pull_.size(); ++j) {
+      const auto& [i, p] = pull_[j];
+      h[pull_slots_[2 * j]] += pull_weight_;
+      h[pull_slots_[2 * j + 1]] += pull_weight_;
+      rhs.segment<2>(2 * unknown_[i]) += pull_weight_ * p;
     }
-    Eigen::SparseMatrix<double> H(2 * n, 2 * n);
-    H.setFromTriplets(trip.begin(), trip.end());
-    if (!analysed_) {
-      solver_.analyzePattern(H);
-      analysed_ = true;
-    }
-    solver_.factorize(H);
+    solver_.factorize(H_);
     if (solver_.info() != Eigen::Success) return 0;
     const Eigen::VectorXd x = solver_.solve(rhs);
     if (solver_.info() != Eigen::Success || !x.allFinite()) return 0;
-    // Direction and maximal flip-free step.
-    Eigen::MatrixX2d d = Eigen::MatrixX2d::Zero(uv_.rows(), 2);
-    for (int i = 0; i < n; ++i) d.row(g_.free[i]) = x.segment<2>(2 * i).transpose() - uv_.row(g_.free[i]);
+    // Direction (per unknown) and maximal flip-free step.
+    Eigen::MatrixX2d d(n, 2);
     double dmax = 0, pmax = 0;
-    for (int v : g_.free)
-      dmax = std::max(dmax, d.row(v).cwiseAbs().maxCoeff()),
-      pmax = std::max(pmax, uv_.row(v).cwiseAbs().maxCoeff());
+    for (int i = 0; i < n; ++i) {
+      d.row(i) = x.segment<2>(2 * i).transpose() - uv_.row(active_[i]);
+      dmax = std::max(dmax, d.row(i).cwiseAbs().maxCoeff());
+      pmax = std::max(pmax, uv_.row(active_[i]).cwiseAbs().maxCoeff());
+    }
     if (!(dmax > 1e-15 * std::max(pmax, 1e-300))) return 0;  // at the proxy's fixed point
+    const auto move = [&](int v) {
+      const int u = unknown_of(v);
+      return u < 0 ? Vec2(Vec2::Zero()) : Vec2(d.row(u).transpose());
+    };
     double tmax = std::numeric_limits<double>::infinity();
-    for (int f : g_.faces) {
+    for (int i : active_faces_) {
+      const int f = g_.faces[i];
       const Vec2 p0 = uv_.row(F_(f, 0)), p1 = uv_.row(F_(f, 1)), p2 = uv_.row(F_(f, 2));
-      const Vec2 d0 = d.row(F_(f, 0)), d1 = d.row(F_(f, 1)), d2 = d.row(F_(f, 2));
+      const Vec2 d0 = move(F_(f, 0)), d1 = move(F_(f, 1)), d2 = move(F_(f, 2));
       const Vec2 e1 = p1 - p0, e2 = p2 - p0, f1 = d1 - d0, f2 = d2 - d0;
       tmax = std::min(
           tmax, smallest_positive_root(cross2(f1, f2), cross2(e1, f2) + cross2(f1, e2), cross2(e1, e2)));
     }
     double t = std::min(1.0, 0.8 * tmax);
-    Eigen::MatrixX2d trial = uv_;
+    Eigen::MatrixX2d start(n, 2);
+    for (int i = 0; i < n; ++i) start.row(i) = uv_.row(active_[i]);
     for (int tries = 0; tries < 40; ++tries, t *= 0.5) {
-      for (int v : g_.free) trial.row(v) = uv_.row(v) + t * d.row(v);
-      const double e = energy(trial);
+      for (int i = 0; i < n; ++i) uv_.row(active_[i]) = start.row(i) + t * d.row(i);
+      const double e = energy(uv_);
       if (e < e_now) {
         const double rel = (e_now - e) / e_now;
-        for (int v : g_.free) uv_.row(v) = trial.row(v);
         e_now = e;
         return rel;
       }
     }
+    for (int i = 0; i < n; ++i) uv_.row(active_[i]) = start.row(i);
     return 0;
   }
 
@@ -284,6 +410,7 @@ class GroupSolver {
     double least_before = 0;
     while (it < o_.max_iterations) {
       const bool clamped = renew_references();
+      if (o_.active_rings > 0) activate_crowded();
       double e = energy(uv_);
       if (!std::isfinite(e)) break;
       int stage = 0;
@@ -307,6 +434,7 @@ class GroupSolver {
     renew_references();
     r.iterations = it;
     // The energy w.r.t. the true rest shapes, per unit area.
+    activate_all();
     const int m = static_cast<int>(g_.faces.size());
     for (int i = 0; i < m; ++i) ref_inv_[i] = rest_[i].inverse();
     double total = 0;
@@ -325,8 +453,14 @@ class GroupSolver {
   std::vector<double> area_;
   std::vector<std::pair<int, Vec2>> pull_;
   double pull_weight_ = 0;
+  // The active problem: group free index → unknown (−1: held this stage), the unknowns' vertex ids, the
+  // faces (group face index) with an unknown; the free vertex → face adjacency (activate_crowded).
+  std::vector<int> unknown_, active_, active_faces_;
+  std::vector<int> vertex_faces_start_, vertex_faces_;
+  Eigen::SparseMatrix<double> H_;
+  std::vector<int> slots_, pull_slots_;
+  bool pattern_ready_ = false;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver_;
-  bool analysed_ = false;
 };
 
 }  // namespace

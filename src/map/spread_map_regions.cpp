@@ -76,8 +76,12 @@ std::vector<RegionSpreadReport> spread_map_regions(const Mesh& mesh, const Const
   o.threads = threads;
   o.trigger_area_ratio = mode == MapSpread::Auto ? kSpreadTriggerOfMedian : 0.0;
   // Auto spreads a crowded region until its smallest face is 100× the trigger, not to convergence (von
-  // Economo on fs_LR: 305 → N proxy solves, see docs/map.md); Always runs to convergence.
+  // Economo on fs_LR: 305 → 72 proxy solves, PE 54 and PD 18, see docs/map.md); Always runs to convergence.
   o.stop_area_ratio = mode == MapSpread::Auto ? 100 * kSpreadTriggerOfMedian : 0.0;
+  // Auto solves only the neighbourhood of the crowded faces (2 rings around faces below 0.1 of their rest
+  // area) each stage, the rest of the region held: the flip-free step is set by those faces anyway, and PE of
+  // von Economo on fs_LR is 4,084 faces of which ~470 are crowded (spread 0.32 → 0.03 s, see docs/map.md).
+  o.active_rings = mode == MapSpread::Auto ? 2 : 0;
   InjectiveSpreadResult res = injective_spread(mesh.V, mesh.F, uv, fixed, group, o);
   uv = std::move(res.uv);
   if (checked) *checked = static_cast<int>(res.groups.size());

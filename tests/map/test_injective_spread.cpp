@@ -94,6 +94,50 @@ TEST(InjectiveSpread, AVertexCrushedOntoAFixedLineIsSpread) {
   EXPECT_NEAR(r.uv(v, 1), m.V(v, 1), 0.05 / n);  // back near its place in the grid
 }
 
+TEST(InjectiveSpread, LocalCrowdingIsSpreadInItsNeighbourhood) {
+  // A radial compression around (0.3, 0.3) within max-norm distance 0.15, x -> c + (x - c)(d / 0.15)^9: the
+  // faces near c are ~1e-16 of the median, the rest of the grid is as it was. Spread as `--spread auto` does
+  // (until 1e-4 of the median, only 2 rings around the faces below 0.1 of their rest area): no face flips,
+  // the smallest is far above the floor, and the vertices far from the compression never move; spread over
+  // the whole group they do.
+  const int n = 40;
+  const Mesh m = test::planar_grid(n);
+  Eigen::MatrixX2d uv = m.V.leftCols(2);
+  const auto distance = [&](int v) {
+    return std::max(std::fabs(m.V(v, 0) - 0.3), std::fabs(m.V(v, 1) - 0.3));
+  };
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    const double d = distance(v);
+    if (d < 0.15)
+      uv.row(v) = Eigen::RowVector2d(0.3, 0.3) +
+                  (m.V.row(v).head<2>() - Eigen::RowVector2d(0.3, 0.3)) * std::pow(d / 0.15, 9);
+  }
+  const AreaFigures before = area_figures(m, uv);
+  ASSERT_EQ(before.nonpositive, 0);
+  ASSERT_LT(before.min_over_median, 1e-12);
+  InjectiveSpreadOptions o;
+  o.stop_area_ratio = 100 * kSpreadTriggerOfMedian;
+  o.active_rings = 2;
+  const InjectiveSpreadResult r = injective_spread(m.V, m.F, uv, boundary_of_grid(n), {}, o);
+  const AreaFigures after = area_figures(m, r.uv);
+  EXPECT_EQ(after.nonpositive, 0);
+  EXPECT_GT(after.min_over_median, 10 * kFaceAreaFloorOfMedian);
+  EXPECT_GT(after.min_over_median, 1e3 * before.min_over_median);
+  int far = 0;
+  for (int v = 0; v < m.num_vertices(); ++v)
+    if (distance(v) > 0.4) {
+      EXPECT_EQ(r.uv.row(v), uv.row(v)) << "vertex " << v;
+      ++far;
+    }
+  EXPECT_GT(far, 0);
+  o.active_rings = 0;
+  const InjectiveSpreadResult whole = injective_spread(m.V, m.F, uv, boundary_of_grid(n), {}, o);
+  int moved = 0;
+  for (int v = 0; v < m.num_vertices(); ++v) moved += distance(v) > 0.4 && whole.uv.row(v) != uv.row(v);
+  EXPECT_GT(moved, 0);
+  EXPECT_EQ(area_figures(m, whole.uv).nonpositive, 0);
+}
+
 TEST(InjectiveSpread, IsometricMapIsLeftAlone) {
   // The planar grid mapped onto itself is the energy's minimum: nothing moves.
   const int n = 10;

@@ -8,7 +8,9 @@
 // the maximal flip-free step (Smith & Schaefer 2015: the smallest positive root of every face's signed-area
 // quadratic), so a valid map stays valid. Very crowded starts use a progressive reference (Liu et al. 2018):
 // a face's reference triangle is the 3D one rescaled so that its area is within a factor
-// `reference_ratio_bound` of the face's current area, renewed every stage until no face needs it.
+// `reference_ratio_bound` of the face's current area, renewed every stage until no face needs it. With
+// `active_rings`, a stage solves only the neighbourhood of the crowded faces (the rest of the group held),
+// whose flip-free bound limits every step of the whole group anyway.
 #include <Eigen/Core>
 #include <vector>
 
@@ -35,6 +37,11 @@ struct InjectiveSpreadOptions {
   /// weights, one-to-one when those vertices form a convex polygon; then spread. false: such a group is left
   /// as it is.
   bool untangle = true;
+  /// Each stage solves only the free vertices within this many rings of a crowded face (planar area below
+  /// `active_area_ratio` of its rest area), the others held, when that is at most half the group's free
+  /// vertices; 0: the whole group every stage.
+  int active_rings = 0;
+  double active_area_ratio = 0.1;
   int threads = 0;  ///< groups solved in parallel; 0: hardware concurrency
 };
 
