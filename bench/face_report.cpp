@@ -7,46 +7,23 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 
 #include "gcmap/eval/curvature.hpp"
 #include "gcmap/io/io.hpp"
 #include "gcmap/io/landmarks.hpp"
 #include "gcmap/mesh/validate.hpp"
 #include "gcmap/morph/feature_graph.hpp"
+#include "gcmap/morph/known_warp.hpp"
 #include "gcmap/morph/morph_surfaces.hpp"
+#include "gcmap/register/register_pair.hpp"
 
 using namespace gcmap;
 using namespace gcmap::morph;
 
 namespace {
 
-// 3D thin-plate spline (kernel |r|) through control points P -> Q, with its affine part.
-struct Tps {
-  Eigen::MatrixX3d P;
-  Eigen::MatrixXd W;  // (n + 4) × 3
-  Tps(const Eigen::MatrixX3d& p, const Eigen::MatrixX3d& q) : P(p) {
-    const int n = static_cast<int>(p.rows());
-    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n + 4, n + 4), b = Eigen::MatrixXd::Zero(n + 4, 3);
-    for (int i = 0; i < n; ++i) {
-      for (int j = 0; j < n; ++j) A(i, j) = (p.row(i) - p.row(j)).norm();
-      A(i, n) = A(n, i) = 1;
-      for (int k = 0; k < 3; ++k) A(i, n + 1 + k) = A(n + 1 + k, i) = p(i, k);
-      b.row(i) = q.row(i);
-    }
-    W = A.partialPivLu().solve(b);
-  }
-  Eigen::MatrixX3d operator()(const Eigen::MatrixX3d& x) const {
-    const int n = static_cast<int>(P.rows());
-    Eigen::MatrixX3d out(x.rows(), 3);
-    for (int v = 0; v < x.rows(); ++v) {
-      Eigen::RowVector3d s =
-          W.row(n) + x(v, 0) * W.row(n + 1) + x(v, 1) * W.row(n + 2) + x(v, 2) * W.row(n + 3);
-      for (int i = 0; i < n; ++i) s += (x.row(v) - P.row(i)).norm() * W.row(i);
-      out.row(v) = s;
-    }
-    return out;
-  }
-};
+using Tps = ThinPlateSpline3;
 
 Eigen::Vector3d closest_on_mesh(const Eigen::Vector3d& p, const Mesh& m) {
   double best = INFINITY;
@@ -165,7 +142,7 @@ int main(int argc, char** argv) {
   std::printf("\n## Held-out jaw landmarks (0..16), constrained by the 51 inner landmarks (17..67)\n\n");
   std::printf(
       "| pair | ours mean / max | TPS + closest point mean / max | disk map mean / max "
-      "|\n|---|---|---|---|\n");
+      "| ours + curv alignment | ours + sulc,curv alignment |\n|---|---|---|---|---|---|\n");
   for (const Pair& p : pairs) {
     SurfaceGraphDesign des = automatic_design(68, 12);
     des.name = "inner51";
@@ -174,15 +151,35 @@ int main(int argc, char** argv) {
     des.reference = 27;
     for (auto e : ibug68_curves())
       if (e[0] >= 17 && e[1] >= 17) des.edges.push_back(e);
-    double mean[3] = {0, 0, 0}, mx[3] = {0, 0, 0};
+    double mean[5] = {0, 0, 0, 0, 0}, mx[5] = {0, 0, 0, 0, 0};
     int i = 0;
     for (RegistrationMethod m : {RegistrationMethod::Intrinsic, RegistrationMethod::Disk}) {
       PreparedFace ps = prepare_face(p.src, p.ls, "source"), pt = prepare_face(p.tgt, p.lt, "target");
       const std::vector<int> jaw(ps.landmarks.vertex.begin(), ps.landmarks.vertex.begin() + 17);
       const FaceRegistration fr = register_faces(ps, pt, placed(des), m, false);
-      for (int k = 0; k < 17; ++k) {
-        const double e = (fr.registration.deformed.row(jaw[k]) - p.lt.row(k)).norm();
-        mean[i] += e / 17, mx[i] = std::max(mx[i], e);
+      const auto score = [&](int slot, const Registration& r) {
+        for (int k = 0; k < 17; ++k) {
+          const double e = (r.deformed.row(jaw[k]) - p.lt.row(k)).norm();
+          mean[slot] += e / 17, mx[slot] = std::max(mx[slot], e);
+        }
+      };
+      score(i, fr.registration);
+      if (m == RegistrationMethod::Intrinsic) {
+        // The in-region alignment of gcmap register (align_features.hpp) on the face registration.
+        for (auto [slot, kinds] :
+             {std::pair{3, std::vector<FeatureKind>{FeatureKind::Curv}},
+              std::pair{4, std::vector<FeatureKind>{FeatureKind::Sulc, FeatureKind::Curv}}}) {
+          Registration aligned = fr.registration;
+          PairOptions po;
+          po.align = kinds;
+          std::optional<RegistrationStage> unaligned;
+          std::optional<FeatureAlignment> al;
+          align_registration(po, aligned, unaligned, al);
+          score(slot, aligned);
+          std::fprintf(stderr, "%s alignment %zu features: moved %d, mismatch %.3f -> %.3f, flips %d\n",
+                       p.name.c_str(), kinds.size(), al->moved_vertices, al->mismatch_before,
+                       al->mismatch_after, al->flipped);
+        }
       }
       i = 2;
     }
@@ -192,8 +189,9 @@ int main(int argc, char** argv) {
       const double e = (closest_on_mesh(moved.row(k).transpose(), p.tgt).transpose() - p.lt.row(k)).norm();
       mean[1] += e / 17, mx[1] = std::max(mx[1], e);
     }
-    std::printf("| %s | %.2f / %.2f | %.2f / %.2f | %.2f / %.2f |\n", p.name.c_str(), mean[0], mx[0], mean[1],
-                mx[1], mean[2], mx[2]);
+    std::printf("| %s | %.2f / %.2f | %.2f / %.2f | %.2f / %.2f | %.2f / %.2f | %.2f / %.2f |\n",
+                p.name.c_str(), mean[0], mx[0], mean[1], mx[1], mean[2], mx[2], mean[3], mx[3], mean[4],
+                mx[4]);
     std::fflush(stdout);
   }
   // The nose: shortnose warped by the TPS shortnose.lm -> longnose.lm; truth: vertex v onto warped vertex v.

@@ -60,7 +60,7 @@ if(TARGET gcmap_morph)
     morph/test_self_intersections.cpp morph/test_arap_interpolation.cpp
     morph/test_feature_graph.cpp morph/test_three_connected.cpp morph/test_face_pair.cpp
     morph/test_morph_faults.cpp morph/test_target_region.cpp
-    morph/test_remove_handles.cpp morph/test_common_domain.cpp)
+    morph/test_remove_handles.cpp morph/test_common_domain.cpp morph/test_cut_segments.cpp)
   target_link_libraries(gcmap_morph_tests PRIVATE gcmap::morph GIF::GIF GTest::gtest GTest::gtest_main)
   # ${PROJECT_SOURCE_DIR}/src: the morph library's internal headers (common_domain.hpp), tested directly.
   target_include_directories(gcmap_morph_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)

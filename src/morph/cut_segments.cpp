@@ -361,13 +361,18 @@ std::vector<std::vector<int>> cut_segments(LabeledSurface& s, std::vector<Eigen:
     const int n = static_cast<int>(poly.size());
     for (auto& [si, pts] : by_seg) {
       if (pts.size() < 2) continue;
-      if (pts.size() > 2)
-        throw TopologyError("graph edge " + seg_names[si] + " meets mesh face " + std::to_string(f) + " in " +
-                            std::to_string(pts.size()) + " points (numerically degenerate)");
-      const int i = static_cast<int>(std::find(poly.begin(), poly.end(), pts[0]) - poly.begin());
-      const int j = static_cast<int>(std::find(poly.begin(), poly.end(), pts[1]) - poly.begin());
-      if ((i + 1) % n == j || (j + 1) % n == i) continue;  // along a side: already an edge
-      chords.push_back({pts[0], pts[1]});
+      // Usually two points (in and out). More when the segment runs (numerically) along a side or through a
+      // corner of the face and crosses it too: its consecutive points along the chain are joined, so the
+      // chain stays a path of edges; the map's checks judge the pieces.
+      const std::vector<int>& chain = chains[si];
+      const auto at = [&](int v) { return std::find(chain.begin(), chain.end(), v) - chain.begin(); };
+      std::sort(pts.begin(), pts.end(), [&](int x, int y) { return at(x) < at(y); });
+      for (size_t k = 0; k + 1 < pts.size(); ++k) {
+        const int i = static_cast<int>(std::find(poly.begin(), poly.end(), pts[k]) - poly.begin());
+        const int j = static_cast<int>(std::find(poly.begin(), poly.end(), pts[k + 1]) - poly.begin());
+        if ((i + 1) % n == j || (j + 1) % n == i) continue;  // along a side: already an edge
+        chords.push_back({pts[k], pts[k + 1]});
+      }
     }
     if (!touched && chords.empty()) continue;
     const double sign = orient(uv[m.F(f, 0)], uv[m.F(f, 1)], uv[m.F(f, 2)]) >= 0 ? 1.0 : -1.0;

@@ -1,5 +1,6 @@
 #include "gcmap/morph/known_warp.hpp"
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 
@@ -46,6 +47,31 @@ RgbImage warp_image(const RgbImage& image, const SwirlWarp& w) {
       for (int k = 0; k < 3; ++k)
         out.at(x, y)[k] = static_cast<std::uint8_t>(std::clamp(std::lround(c[k]), 0L, 255L));
     }
+  return out;
+}
+
+ThinPlateSpline3::ThinPlateSpline3(const Eigen::MatrixX3d& p, const Eigen::MatrixX3d& q) : from_(p) {
+  const int n = static_cast<int>(p.rows());
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n + 4, n + 4), b = Eigen::MatrixXd::Zero(n + 4, 3);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) A(i, j) = (p.row(i) - p.row(j)).norm();
+    A(i, n) = A(n, i) = 1;
+    for (int k = 0; k < 3; ++k) A(i, n + 1 + k) = A(n + 1 + k, i) = p(i, k);
+    b.row(i) = q.row(i);
+  }
+  weights_ = A.partialPivLu().solve(b);
+}
+
+Eigen::MatrixX3d ThinPlateSpline3::operator()(const Eigen::MatrixX3d& x) const {
+  const int n = static_cast<int>(from_.rows());
+  const Eigen::MatrixXd& W = weights_;
+  Eigen::MatrixX3d out(x.rows(), 3);
+  for (int v = 0; v < x.rows(); ++v) {
+    Eigen::RowVector3d s =
+        W.row(n) + x(v, 0) * W.row(n + 1) + x(v, 1) * W.row(n + 2) + x(v, 2) * W.row(n + 3);
+    for (int i = 0; i < n; ++i) s += (x.row(v) - from_.row(i)).norm() * W.row(i);
+    out.row(v) = s;
+  }
   return out;
 }
 

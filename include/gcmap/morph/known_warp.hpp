@@ -24,4 +24,18 @@ struct SwirlWarp {
 /// The image carried by the warp: out(q) = image(w⁻¹(q)), bilinear, same size.
 RgbImage warp_image(const RgbImage& image, const SwirlWarp& w);
 
+/// A 3D thin-plate spline (kernel |r|, with its affine part) taking control points `from` onto `to` (#P × 3
+/// each, P ≥ 4 not coplanar): a smooth warp with a known correspondence for surfaces (a face moved onto
+/// another's landmarks, a nose lengthened). Interpolates the control points exactly.
+class ThinPlateSpline3 {
+ public:
+  ThinPlateSpline3(const Eigen::MatrixX3d& from, const Eigen::MatrixX3d& to);
+  /// The warped points (#X × 3).
+  Eigen::MatrixX3d operator()(const Eigen::MatrixX3d& points) const;
+
+ private:
+  Eigen::MatrixX3d from_;
+  Eigen::MatrixXd weights_;  // (P + 4) × 3: kernel weights, then the affine part
+};
+
 }  // namespace gcmap::morph
