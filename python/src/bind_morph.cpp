@@ -2,6 +2,7 @@
 #include "bindings.hpp"
 #include "gcmap/errors.hpp"
 #include "gcmap/io/image_landmarks.hpp"
+#include "gcmap/morph/face_morph_output.hpp"
 #include "gcmap/morph/image_io.hpp"
 #include "gcmap/morph/morph_surfaces.hpp"
 #include "gcmap/morph/register_face_pair.hpp"
@@ -98,8 +99,11 @@ struct FaceMorphResult {
 FaceMorphResult morph_faces(const Eigen::MatrixX3d& sv, const Eigen::MatrixX3i& sf,
                             const Eigen::MatrixX3d& sl, const Eigen::MatrixX3d& tv,
                             const Eigen::MatrixX3i& tf, const Eigen::MatrixX3d& tl, const std::string& graph,
-                            int frames, bool align, const std::string& method, double max_distance) {
-  if (frames < 2 || frames > 1000) throw InvalidInputError("frames: must be between 2 and 1000");
+                            int frames, bool align, const std::string& method, double max_distance,
+                            const std::string& interpolation) {
+  morph::FaceFrameOptions frame_options;  // checked before the registration, as the CLI does
+  frame_options.frames = frames, frame_options.interpolation = interpolation;
+  frame_options.validate();
   morph::FacePairOptions o;
   o.graph = graph;
   o.method = parse_registration_method(method);
@@ -111,10 +115,9 @@ FaceMorphResult morph_faces(const Eigen::MatrixX3d& sv, const Eigen::MatrixX3i& 
   const morph::FacePairRegistration r = morph::register_face_pair(a, b, o);
   FaceMorphResult out;
   out.faces = r.output_mesh.mesh.F;
-  for (int i = 0; i < frames; ++i)
-    out.frames.push_back(morph::face_pair_frame(r, static_cast<double>(i) / (frames - 1)));
-  out.correspondence = r.correspondence;  // weights are read in the aligned target
   out.report = r.report;
+  out.frames = morph::face_frame_positions(r, frames, interpolation, &out.report["interpolation"]);
+  out.correspondence = r.correspondence;  // weights are read in the aligned target
   return out;
 }
 
@@ -133,19 +136,21 @@ void bind_morph(py::module_& m) {
       "morph_faces",
       [](const Eigen::MatrixX3d& sv, const Eigen::MatrixX3i& sf, const Eigen::MatrixX3d& sl,
          const Eigen::MatrixX3d& tv, const Eigen::MatrixX3i& tf, const Eigen::MatrixX3d& tl,
-         const std::string& graph, int frames, bool align, const std::string& method, double max_distance) {
+         const std::string& graph, int frames, bool align, const std::string& method, double max_distance,
+         const std::string& interpolation) {
         py::gil_scoped_release release;
-        return morph_faces(sv, sf, sl, tv, tf, tl, graph, frames, align, method, max_distance);
+        return morph_faces(sv, sf, sl, tv, tf, tl, graph, frames, align, method, max_distance, interpolation);
       },
       py::arg("source_vertices"), py::arg("source_faces"), py::arg("source_landmarks"),
       py::arg("target_vertices"), py::arg("target_faces"), py::arg("target_landmarks"), py::arg("graph") = "",
       py::arg("frames") = 20, py::arg("align") = true, py::arg("method") = "intrinsic",
-      py::arg("max_distance") = 0.0,
+      py::arg("max_distance") = 0.0, py::arg("interpolation") = "linear",
       "As 'gcmap morph' without colours and pictures (morph::register_face_pair, the same pipeline): graph "
       "'' "
       "(ibug68 for 68 landmarks, else auto), 'ibug68', 'auto' or a JSON graph file; method 'intrinsic', "
       "'uniform' or "
-      "'disk'; max_distance: how far a landmark may lie from its surface (0: 5% of the surface's size).");
+      "'disk'; max_distance: how far a landmark may lie from its surface (0: 5% of the surface's size); "
+      "interpolation of the frames 'linear' or 'arap' (morph::face_frame_positions, as --interpolation).");
 
   py::class_<ImageMorphResult>(m, "ImageMorph",
                                "Two images registered through their feature graphs, frames on demand.")

@@ -86,11 +86,43 @@ Eigen::MatrixXd surface_colors(const io::SurfaceFile& s, const std::string& path
 }
 
 void FaceFrameOptions::validate() const {
-  if (frames < 2 || frames > 1000) throw InvalidInputError("--frames must be between 2 and 1000");
+  if (frames < 2 || frames > 1000) throw InvalidInputError("frames (--frames): must be between 2 and 1000");
   if (picture_height < 64 || picture_height > 4000)
-    throw InvalidInputError("--size must be between 64 and 4000");
+    throw InvalidInputError("picture height (--size): must be between 64 and 4000");
   if (interpolation != "linear" && interpolation != "arap")
-    throw InvalidInputError("--interpolation must be linear or arap, not '" + interpolation + "'");
+    throw InvalidInputError("interpolation (--interpolation): linear or arap, not '" + interpolation + "'");
+}
+
+std::vector<Eigen::MatrixX3d> face_frame_positions(const FacePairRegistration& pair, int frames,
+                                                   const std::string& interpolation, nlohmann::json* report) {
+  FaceFrameOptions o;
+  o.frames = frames, o.interpolation = interpolation;
+  o.validate();
+  const Registration& r = pair.faces.registration;
+  const UnfilledMesh& u = pair.output_mesh;
+  const int nu = u.mesh.num_vertices();
+  std::optional<ArapInterpolator> arap;
+  if (interpolation == "arap") arap.emplace(r.source.surface.mesh.V, r.deformed, r.source.surface.mesh.F);
+  std::vector<Eigen::MatrixX3d> out;
+  for (int i = 0; i < frames; ++i) {
+    const double t = static_cast<double>(i) / (frames - 1);
+    const Eigen::MatrixX3d P = arap ? arap->positions(t) : morph_positions(r, t);
+    Eigen::MatrixX3d V(nu, 3);
+    for (int v = 0; v < nu; ++v) V.row(v) = P.row(u.vertex_of[v]);
+    out.push_back(std::move(V));
+  }
+  if (report) {
+    *report = {{"method", interpolation}};
+    if (arap) {
+      const ArapInterpolationStats& st = arap->stats();
+      report->update({{"degenerate_faces", st.degenerate_faces},
+                      {"unwrapped_faces", st.unwrapped_faces},
+                      {"linear_faces", st.linear_faces},
+                      {"global_angle_deg", st.global_angle * 180 / M_PI},
+                      {"max_relative_angle_deg", st.max_relative_angle * 180 / M_PI}});
+    }
+  }
+  return out;
 }
 
 FaceFrames face_morph_frames(const FacePairRegistration& pair, const Eigen::MatrixXd& source_colors,
@@ -111,15 +143,13 @@ FaceFrames face_morph_frames(const FacePairRegistration& pair, const Eigen::Matr
   front_view(u.mesh, source_landmarks, view, up);
   FaceFrames out;
   out.frames = nlohmann::json::array();
-  std::optional<ArapInterpolator> arap;
-  if (o.interpolation == "arap") arap.emplace(r.source.surface.mesh.V, r.deformed, r.source.surface.mesh.F);
+  std::vector<Eigen::MatrixX3d> positions =
+      face_frame_positions(pair, o.frames, o.interpolation, &out.interpolation);
   for (int i = 0; i < o.frames; ++i) {
     const double t = static_cast<double>(i) / (o.frames - 1);
-    const Eigen::MatrixX3d P = arap ? arap->positions(t) : morph_positions(r, t);
     io::SurfaceFile f;
     f.mesh.F = u.mesh.F;
-    f.mesh.V.resize(nu, 3);
-    for (int v = 0; v < nu; ++v) f.mesh.V.row(v) = P.row(u.vertex_of[v]);
+    f.mesh.V = std::move(positions[i]);
     Eigen::MatrixXd c(nu, 3);
     for (int v = 0; v < nu; ++v) c.row(v) = (1 - t) * c0.row(u.vertex_of[v]) + t * c1.row(u.vertex_of[v]);
     f.colors.resize(nu, 4);
@@ -132,15 +162,6 @@ FaceFrames face_morph_frames(const FacePairRegistration& pair, const Eigen::Matr
     out.frames.push_back(
         {{"t", t}, {"self_intersections", count_self_intersections(f.mesh.V, f.mesh.F).crossings}});
     out.surfaces.push_back(std::move(f));
-  }
-  out.interpolation = {{"method", o.interpolation}};
-  if (arap) {
-    const ArapInterpolationStats& st = arap->stats();
-    out.interpolation.update({{"degenerate_faces", st.degenerate_faces},
-                              {"unwrapped_faces", st.unwrapped_faces},
-                              {"linear_faces", st.linear_faces},
-                              {"global_angle_deg", st.global_angle * 180 / M_PI},
-                              {"max_relative_angle_deg", st.max_relative_angle * 180 / M_PI}});
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;

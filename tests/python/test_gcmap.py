@@ -231,6 +231,16 @@ def test_morph_faces_equals_the_cli(tmp_path):
         np.testing.assert_allclose(rows_sorted(f.vertices), rows_sorted(m.frames[i]), rtol=0, atol=1e-6)
     with pytest.raises(gcmap.InvalidInputError):
         gcmap.morph_faces(s.vertices, s.faces, ls[:60], t.vertices, t.faces, lt)
+    # As-rigid-as-possible frames: the library's face_frame_positions behind both, so the middle frame is the CLI's.
+    a = gcmap.morph_faces(s.vertices, s.faces, ls, t.vertices, t.faces, lt, frames=3, interpolation="arap")
+    assert a.report["interpolation"]["method"] == "arap"
+    cli("morph", d / "james.obj", d / "template.ply", "--landmarks-src", d / "james.ljson", "--landmarks-tgt",
+        d / "template.ljson", "--frames", "3", "--interpolation", "arap", "-q", "-o", tmp_path / "a")
+    f = gcmap.read_surface(str(tmp_path / "a/frames/frame_001.ply"))
+    np.testing.assert_allclose(rows_sorted(f.vertices), rows_sorted(a.frames[1]), rtol=0, atol=1e-5)
+    assert np.abs(a.frames[1] - m.frames[1]).max() > 1e-3  # not the linear blend
+    with pytest.raises(gcmap.InvalidInputError, match="interpolation"):
+        gcmap.morph_faces(s.vertices, s.faces, ls, t.vertices, t.faces, lt, interpolation="spline")
 
 
 @pytest.mark.skipif(not getattr(gcmap, "has_morph", False), reason="built without the morph stage")

@@ -37,6 +37,14 @@ struct FaceFrames {
   double seconds = 0;
 };
 
+/// The vertex positions (#V of pair.output_mesh × 3) of `frames` frames at t = i / (frames − 1), by
+/// `interpolation`: linear (V_t = (1 − t)·V1 + t·V1′) or arap (arap_interpolation.hpp). `report`, when given,
+/// receives {method} and for arap its statistics. Throws InvalidInputError for a count outside 2..1000 or an
+/// unknown interpolation.
+std::vector<Eigen::MatrixX3d> face_frame_positions(const FacePairRegistration& pair, int frames,
+                                                   const std::string& interpolation,
+                                                   nlohmann::json* report = nullptr);
+
 /// The frames of `pair` at t = i / (frames − 1): positions by the chosen interpolation, colours blended
 /// from `source_colors` (source input indexing) to `target_colors` (target input indexing) carried through
 /// the correspondence. Pictures look along the normal of the source landmarks' best plane (turned towards
