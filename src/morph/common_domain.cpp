@@ -76,6 +76,16 @@ std::vector<Eigen::Vector2d> common_layout(const Eigen::MatrixX3d& pa, const Eig
   return out;
 }
 
+std::vector<Eigen::Vector2d> mean_layout(const std::vector<Eigen::Vector2d>& ua,
+                                         const std::vector<Eigen::Vector2d>& ub, double max_radius) {
+  std::vector<Eigen::Vector2d> out(ua.size());
+  double far = 0;
+  for (size_t i = 0; i < ua.size(); ++i) out[i] = 0.5 * (ua[i] + ub[i]), far = std::max(far, out[i].norm());
+  if (far > max_radius)
+    for (auto& p : out) p *= max_radius / far;
+  return out;
+}
+
 DiskWarp warp_disk_map(const Mesh& mesh, const std::vector<int>& loop, std::vector<Eigen::Vector2d>& uv,
                        const std::vector<int>& vertices, const std::vector<Eigen::Vector2d>& targets,
                        bool renew_rest, int grid) {

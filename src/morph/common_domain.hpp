@@ -15,6 +15,11 @@ namespace gcmap::morph::detail {
 /// similarity onto the mean of the two disk-map layouts `ua`, `ub` and scaled to lie within `max_radius` of
 /// the origin. pa, pb: L×3 landmark positions (L ≥ 3, not collinear); normal: the first surface's
 /// area-weighted mean normal.
+/// The mean of the two drawings `ua`, `ub` (one point per landmark), scaled as common_layout's to lie within
+/// `max_radius` of the centre (clear of the rim): the layout of CommonDomain::PlasticMean.
+std::vector<Eigen::Vector2d> mean_layout(const std::vector<Eigen::Vector2d>& ua,
+                                         const std::vector<Eigen::Vector2d>& ub, double max_radius = 0.8);
+
 std::vector<Eigen::Vector2d> common_layout(const Eigen::MatrixX3d& pa, const Eigen::MatrixX3d& pb,
                                            const Eigen::Vector3d& normal,
                                            const std::vector<Eigen::Vector2d>& ua,

@@ -83,7 +83,9 @@ void draw_in_common_domain(LabeledSurface& sa, Embedding& ea, LabeledSurface& sb
     ua.push_back(ea.uv[va.back()]), ub.push_back(eb.uv[vb.back()]);
   }
   const Eigen::Vector3d normal = face_normals(sa.mesh).transpose() * face_areas(sa.mesh);
-  const std::vector<Eigen::Vector2d> layout = detail::common_layout(pa, pb, normal, ua, ub);
+  const bool by_mean = d.common_domain == CommonDomain::PlasticMean;
+  const std::vector<Eigen::Vector2d> layout =
+      by_mean ? detail::mean_layout(ua, ub) : detail::common_layout(pa, pb, normal, ua, ub);
   // The carried warp on a 40 point grid. Short of the layout by more than a thousandth (a landmark that must
   // turn about another, which a coarse piecewise-linear map cannot follow), the straight-line graph drawn
   // there may cross in one map and leave landmarks without edges: the plastic drawing (the last try) is then
@@ -91,7 +93,7 @@ void draw_in_common_domain(LabeledSurface& sa, Embedding& ea, LabeledSurface& sb
   // template.ply with 12 and 17 landmarks: 30–40 s per surface on the whole disk map, and it stopped as
   // short); it gives way to the plastic one.
   constexpr double kCloseEnough = 1e-3;
-  const bool plastic = d.common_domain == CommonDomain::Plastic;
+  const bool plastic = d.common_domain == CommonDomain::Plastic || by_mean;
   for (auto [s, e, v, nm] : {std::tuple{&sa, &ea, &va, &name_a}, std::tuple{&sb, &eb, &vb, &name_b}}) {
     detail::DiskWarp w, best;
     std::vector<Eigen::Vector2d> best_uv;

@@ -140,7 +140,8 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
                      {4, CD::Off},
                      {3, CD::Off},
                      {out.design.boundary_nodes, CD::Elastic},
-                     {out.design.boundary_nodes, CD::Plastic}})
+                     {out.design.boundary_nodes, CD::Plastic},
+                     {out.design.boundary_nodes, CD::PlasticMean}})
         tries.push_back(t);
     for (size_t i = 0;; ++i) {
       SurfaceGraphDesign design = out.design;

@@ -19,6 +19,8 @@ const char* common_domain_name(CommonDomain c) {
       return "elastic";
     case CommonDomain::Plastic:
       return "plastic";
+    case CommonDomain::PlasticMean:
+      return "plastic_mean";
   }
   return "?";
 }
@@ -80,10 +82,12 @@ SurfaceGraphDesign read_graph_design(const std::string& path, int landmarks) {
   if (j.contains("common_domain")) {
     const auto& c = j["common_domain"];
     bool known = false;
-    for (CommonDomain m : {CommonDomain::Off, CommonDomain::Elastic, CommonDomain::Plastic})
+    for (CommonDomain m :
+         {CommonDomain::Off, CommonDomain::Elastic, CommonDomain::Plastic, CommonDomain::PlasticMean})
       if (c == common_domain_name(m)) d.common_domain = m, known = true;
     if (!known)
-      throw IoError(path + ": common_domain " + c.dump() + " is not \"off\", \"elastic\" or \"plastic\"");
+      throw IoError(path + ": common_domain " + c.dump() +
+                    " is not \"off\", \"elastic\", \"plastic\" or \"plastic_mean\"");
   }
   if (j.contains("boundary_placement")) {
     const auto& b = j["boundary_placement"];

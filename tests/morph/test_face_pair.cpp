@@ -267,6 +267,30 @@ TEST(MorphCli, RealScanOntoTheTemplateWithTwelveLandmarksInACommonDomain) {
   }
 }
 
+TEST(MorphCli, SeventeenLandmarksTemplateOntoJamesRegistersInTheMeanDrawing) {
+  // Issue 22 §2: with 17 landmarks (the 12 above, the brows' ends, the nose bridge) template.ply onto
+  // james.obj was refused at every try ("the feature graph leaves landmark 0 with 1 edge(s)"): james.obj's
+  // crowded disk map stops 0.05–0.1 short of the 3D shape's layout even on the whole mesh. Pulled onto the
+  // mean of the two drawings instead (plastic_mean, the last try) each map moves half their difference, and
+  // it registers (measured 85 s on the 2-core machine: the slowest test, kept because no generated pair
+  // crowds like this).
+  GCMAP_DATA_OR_SKIP(root);
+  test::TempDir d;
+  const std::string f = root + "/faces_menpo3d/";
+  for (const char* n : {"james", "template"})
+    write_ibug_subset(f, n, {36, 39, 42, 45, 30, 31, 35, 48, 54, 51, 57, 8, 17, 21, 22, 26, 33},
+                      d / (std::string(n) + "17.csv"));
+  const auto r =
+      test::run_cli("morph " + f + "template.ply " + f + "james.obj --landmarks-src " + d / "template17.csv" +
+                    " --landmarks-tgt " + d / "james17.csv" + " -o " + d / "m" + " --frames 2 -q");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(test::read_text(d / "m/report.json"));
+  EXPECT_EQ(j["h"]["flipped_faces"].get<int>(), 0);
+  EXPECT_EQ(j["h"]["degenerate_faces"].get<int>(), 0);
+  EXPECT_TRUE(j["graph"]["isomorphic"].get<bool>());
+  RecordProperty("common_domain", j["graph"]["common_domain"].get<std::string>());
+}
+
 TEST(MorphCli, TheTemplateOntoJamesRegisters) {
   // Issue 24 item 10 / issue 22 §2: the documented pair the other way round was refused for 2 faces of 2e-9
   // of the median area in left_eye_108. They were slivers the graph cut made itself (a straight graph edge

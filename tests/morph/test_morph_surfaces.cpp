@@ -424,7 +424,7 @@ TEST(SurfaceGraph, GraphFile) {
   EXPECT_TRUE(named);
   // The same graph drawn in a common domain (asked for by the file): both disk maps pulled onto one landmark
   // layout stay one-to-one, the graphs agree, and the landmarks end near the layout.
-  for (const char* mode : {"elastic", "plastic"}) {
+  for (const char* mode : {"elastic", "plastic", "plastic_mean"}) {
     test::write_text(d / "gc.json", std::string(R"({"nodes": [0, 1, 2, 3, 4, 7, 8, 11, 12, 13, 14, 15],
       "boundary_nodes": 6, "reference": 1, "edges": [[0, 1]], "complete": true, "common_domain": ")") +
                                         mode + "\"}");

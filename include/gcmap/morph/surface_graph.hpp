@@ -26,8 +26,12 @@ enum class BoundaryPlacement { ArcLength, Rays };
 /// maps are pulled onto it: Elastic measures the warp's distortion against the disk map it starts from;
 /// Plastic against the map each stage ended with, so it reaches farther (and folds more readily where it
 /// cannot). Neither always works where the other does (docs/morph.md), so the automatic design tries both.
-enum class CommonDomain { Off, Elastic, Plastic };
-/// "off", "elastic", "plastic".
+/// Both pull onto the landmarks' mean 3D shape seen from the front; PlasticMean pulls plastically onto the
+/// mean of the two disk-map drawings instead, so each map moves only half their difference: where a crowded
+/// disk map cannot reach the 3D shape's layout (james.obj with 17 landmarks), it may reach that one. The
+/// automatic design tries it last.
+enum class CommonDomain { Off, Elastic, Plastic, PlasticMean };
+/// "off", "elastic", "plastic", "plastic_mean".
 const char* common_domain_name(CommonDomain c);
 
 /// Which graph to build. Node ids: a landmark index (0..landmarks−1) or landmarks + k for boundary node k.
