@@ -130,7 +130,9 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
   // node (james.obj onto template.ply with 5 landmarks: boundary node 0 kept no edge). Fewer boundary nodes
   // are tried; then the graph is drawn in a common domain (both disk maps pulled one-to-one until the
   // landmarks agree), which two disk maps that order landmarks differently need (that pair with 12 to 40
-  // landmarks). A given graph (a file, ibug68) is used as it is.
+  // landmarks): onto the 3D shape's layout (elastic, then plastic), last onto the mean of the two drawings
+  // (plastic_mean: template.ply onto james.obj with 17 landmarks). A given graph (a file, ibug68) is used as
+  // it is.
   const auto register_with_design = [&](PreparedFace a, PreparedFace b) {
     using CD = CommonDomain;
     std::vector<std::pair<int, CD>> tries{
