@@ -52,8 +52,7 @@ nlohmann::json map_spread_to_json(const PlanarMap& m, const LabelTable& table, M
 nlohmann::json map_report(const SurfaceMap& sm, MapMethod method, MapSpread spread,
                           const PlanarMap* baseline) {
   const LabeledSurface& s = sm.surface;
-  const bool constrained =
-      method == MapMethod::Uniform || method == MapMethod::Intrinsic || method == MapMethod::Area;
+  const bool constrained = is_constrained_method(method);
   nlohmann::json rep;
   rep["graph"] = {{"atlas", stats_to_json(sm.graph.original)},
                   {"constraint", stats_to_json(connectivity_stats(sm.graph.graph))}};
@@ -64,10 +63,6 @@ nlohmann::json map_report(const SurfaceMap& sm, MapMethod method, MapSpread spre
   if (baseline) rep["disk_map_baseline"] = planar_map_to_json(*baseline);
   rep["ok"] = sm.map.checks.ok(constrained);
   return rep;
-}
-
-bool is_constrained_method(MapMethod m) {
-  return m == MapMethod::Uniform || m == MapMethod::Intrinsic || m == MapMethod::Area;
 }
 
 std::string map_summary(const SurfaceMap& sm, MapMethod method, MapSpread spread, const PlanarMap* baseline,

@@ -45,7 +45,7 @@ SurfaceMap map_labeled_surface(LabeledSurface surface, MapMethod method, const M
       out.map = area_map(c.surface.mesh, c.topology, out.graph, options);
       break;
   }
-  if (method == MapMethod::Uniform || method == MapMethod::Intrinsic || method == MapMethod::Area) {
+  if (is_constrained_method(method)) {
     const auto ts = std::chrono::steady_clock::now();
     out.map.spread = spread_map_regions(c.surface.mesh, out.graph, options.spread, options.threads,
                                         out.map.uv, &out.map.spread_regions_checked);

@@ -23,9 +23,6 @@ nlohmann::json map_spread_to_json(const PlanarMap& m, const LabelTable& table, M
 nlohmann::json map_report(const SurfaceMap& sm, MapMethod method, MapSpread spread,
                           const PlanarMap* baseline = nullptr);
 
-/// Whether `m` straightens the graph (uniform, intrinsic, area) rather than being an unconstrained baseline.
-bool is_constrained_method(MapMethod m);
-
 /// What `gcmap map` prints: counts, checks, distortion (with the baseline's when given), the injective
 /// spread's five worst regions and the time. `name` names the surface.
 std::string map_summary(const SurfaceMap& sm, MapMethod method, MapSpread spread, const PlanarMap* baseline,

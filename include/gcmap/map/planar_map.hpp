@@ -17,6 +17,11 @@ namespace gcmap {
 
 enum class MapMethod { Disk, Harmonic, Uniform, Intrinsic, Area };
 const char* map_method_name(MapMethod m);
+/// Whether `m` straightens the atlas graph (uniform, intrinsic, area) rather than being an unconstrained
+/// baseline (disk, harmonic).
+inline bool is_constrained_method(MapMethod m) {
+  return m == MapMethod::Uniform || m == MapMethod::Intrinsic || m == MapMethod::Area;
+}
 /// "disk", "harmonic", "uniform", "intrinsic" or "area"; anything else throws InvalidInputError naming the
 /// string.
 MapMethod parse_map_method(const std::string& name);

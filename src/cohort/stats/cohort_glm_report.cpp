@@ -79,8 +79,7 @@ json cohort_glm_report(const CohortGlm& r, const CohortGlmOptions& o, const std:
     sig_p += count_sig(s.p), sig_q += count_sig(s.q_fdr), sig_fwe += count_sig(s.p_fwe);
     if (s.p_tfce.size()) sig_tfce += count_sig(s.p_tfce);
     V += s.mesh.num_vertices();
-    for (Eigen::Index v = 0; v < s.stat.size(); ++v)
-      if (std::isfinite(s.stat(v))) max_abs = std::max(max_abs, std::abs(s.stat(v)));
+    max_abs = std::max(max_abs, learn::max_abs_finite(s.stat));
   }
   // Per region: mean d and family-wise significant vertices.
   json regions = json::array();
