@@ -55,7 +55,9 @@ io::ImageLandmarks landmarks_arg(py::handle x, const std::string& what, std::str
   if (m.cols() != 2)
     throw InvalidInputError(what + ": expected a (k, 2) float array, got " + std::to_string(m.cols()) +
                             " columns");
-  return io::ImageLandmarks{m};
+  io::ImageLandmarks landmarks;
+  landmarks.points = m;
+  return landmarks;
 }
 
 morph::LabelImage labels_arg(py::handle x, const std::string& what, std::string& name) {

@@ -64,13 +64,6 @@ RegisterResult register_arrays(const Eigen::MatrixX3d& sv, const Eigen::MatrixX3
   return result_of(p, a.num_vertices(), b, registration_report(p, po, sl, b));
 }
 
-// A path from str or os.PathLike, or nothing when x is neither.
-std::optional<std::string> path_of(py::handle x) {
-  if (py::isinstance<py::str>(x) || py::hasattr(x, "__fspath__"))
-    return py::str(py::module_::import("os").attr("fspath")(x)).cast<std::string>();
-  return std::nullopt;
-}
-
 }  // namespace
 
 void bind_register(py::module_& m) {
