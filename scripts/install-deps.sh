@@ -4,6 +4,10 @@ set -euo pipefail
 packages=(
   cmake g++ make pkg-config git clang-format  # ctest clang_format checks the written style on the tracked sources
   libeigen3-dev libsuitesparse-dev libcli11-dev nlohmann-json3-dev
+  # An optimised BLAS under UMFPACK's frontal matrices (Debian's alternatives make it libblas.so.3): the region
+  # solves of a 1M-vertex map take 2.5-3x less than on the reference BLAS (docs/scale.md). The pthread build, not
+  # libopenblas0-serial, whose kernels are unsafe on two threads at once (gcmap then solves on one).
+  libopenblas0-pthread
   libexpat1-dev zlib1g-dev libcairo2-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-nibabel

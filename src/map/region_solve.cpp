@@ -1,3 +1,5 @@
+#include <dlfcn.h>
+
 #include <Eigen/Geometry>
 #include <Eigen/UmfPackSupport>
 #include <algorithm>
@@ -16,9 +18,57 @@
 
 namespace gcmap::detail {
 
+namespace {
+
+// OpenBLAS, when it is the system's libblas.so.3 (Debian's libopenblas0-pthread), runs its own threads in
+// each dense kernel of UMFPACK's frontal matrices; with the regions already solved on every core they
+// oversubscribe the machine (1M hemisphere on 2 cores: solve 2.4 s with one BLAS thread, 6.9 s with two). The
+// functions are looked up at run time, so the reference BLAS (which has none) links and runs unchanged.
+struct BlasThreads {
+  using Get = int (*)();
+  using Set = void (*)(int);
+  Get get = reinterpret_cast<Get>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+  Set set = reinterpret_cast<Set>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+  // 0: OpenBLAS built sequential, whose buffers are not safe to use from two threads at once (Debian's
+  // libopenblas0-serial: 11 of 34 regions of the 1M hemisphere came out tangled when solved on 2 threads).
+  Get parallel = reinterpret_cast<Get>(dlsym(RTLD_DEFAULT, "openblas_get_parallel"));
+  std::mutex mutex;
+  int holders = 0, saved = 1;
+};
+
+BlasThreads& blas_threads() {
+  static BlasThreads b;
+  return b;
+}
+
+}  // namespace
+
+SingleThreadedBlas::SingleThreadedBlas() {
+  BlasThreads& b = blas_threads();
+  if (!b.get || !b.set) return;
+  std::lock_guard<std::mutex> lock(b.mutex);
+  if (b.holders++ == 0) {
+    b.saved = b.get();
+    if (b.saved != 1) b.set(1);
+  }
+}
+
+SingleThreadedBlas::~SingleThreadedBlas() {
+  BlasThreads& b = blas_threads();
+  if (!b.get || !b.set) return;
+  std::lock_guard<std::mutex> lock(b.mutex);
+  if (--b.holders == 0 && b.saved != 1) b.set(b.saved);
+}
+
+bool blas_is_thread_safe() {
+  const BlasThreads& b = blas_threads();
+  return !b.parallel || b.parallel() != 0;
+}
+
 Eigen::MatrixX2d solve_sparse(const Eigen::SparseMatrix<double>& A, const Eigen::MatrixX2d& B,
                               const char* what) {
   if (A.rows() == 0) return Eigen::MatrixX2d(0, 2);
+  const SingleThreadedBlas one_blas_thread;
   Eigen::UmfPackLU<Eigen::SparseMatrix<double>> lu;
   // Mean-value systems have a symmetric pattern and a strong diagonal: UMFPACK's symmetric strategy (AMD on A
   // + Aᵀ, diagonal pivots preferred) factors them faster than the default unsymmetric one.
@@ -236,8 +286,13 @@ int solve_free_vertices(const Mesh& mesh, const Topology& t, const std::vector<c
       }
     }
   };
-  const int nthreads = std::max(
-      1, std::min(threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency()), num_groups));
+  const int nthreads =
+      blas_is_thread_safe()
+          ? std::max(1,
+                     std::min(threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency()),
+                              num_groups))
+          : 1;
+  const SingleThreadedBlas one_blas_thread;  // held across the regions, not set and reset per region
   std::vector<std::thread> pool;
   for (int i = 1; i < nthreads; ++i) pool.emplace_back(work);
   work();

@@ -14,6 +14,19 @@ namespace gcmap::detail {
 
 enum class InteriorWeights { MeanValue, Cotangent };
 
+/// While alive, an OpenBLAS in the process runs its kernels on one thread (the number it had is restored when
+/// the last holder, of any thread, ends); nothing with another BLAS. Solvers that run on several threads of
+/// their own hold one, so the two kinds of threads do not oversubscribe the cores.
+struct SingleThreadedBlas {
+  SingleThreadedBlas();
+  ~SingleThreadedBlas();
+  SingleThreadedBlas(const SingleThreadedBlas&) = delete;
+  SingleThreadedBlas& operator=(const SingleThreadedBlas&) = delete;
+};
+/// False for a sequential OpenBLAS build, whose kernels must not run on two threads at once (the parallel
+/// solves then use one thread).
+bool blas_is_thread_safe();
+
 /// Solves A x = B with UMFPACK (A square, non-symmetric allowed). Throws SolverError with `what` in the
 /// message.
 Eigen::MatrixX2d solve_sparse(const Eigen::SparseMatrix<double>& A, const Eigen::MatrixX2d& B,
