@@ -70,9 +70,15 @@ int cmd_map(const std::string& surf, const std::string& labels_path, const std::
     mark = now;
   };
   const auto started = mark;
-  const Loaded l = load_and_prepare(surf, labels_path, cut);
+  Loaded l = load_and_prepare(surf, labels_path, cut, /*keep_topology=*/true);
   stage_done("read_and_prepare");
-  SurfaceMap sm = map_labeled_surface(l.prepared.surface, method, mo);
+  // Only the comparison figure reads the input and the prepared surface again: without it the input is
+  // released and the prepared surface and its connectivity are moved into the map, not copied or rebuilt.
+  if (figure.empty()) l.input = {}, l.labels = {};
+  SurfaceMap sm =
+      figure.empty()
+          ? map_labeled_surface(std::move(l.prepared.surface), method, mo, {}, std::move(l.prepared.topology))
+          : map_labeled_surface(l.prepared.surface, method, mo, {}, l.prepared.topology);
   stage_done("map");
   const LabeledSurface& s = sm.surface;
   measure_distortion(s.mesh, sm.map.uv, sm.map.checks);

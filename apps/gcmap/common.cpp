@@ -78,12 +78,13 @@ Kind kind_of(const std::string& path) {
 }
 
 Loaded load_and_prepare(const std::string& surf, const std::string& labels_path,
-                        const std::vector<std::string>& cut) {
+                        const std::vector<std::string>& cut, bool keep_topology) {
   Loaded l;
   l.input = io::read_surface(surf);
   l.labels = io::read_labels(labels_path, l.input.mesh.num_vertices());
   PrepareOptions opt;
   opt.cut = cut;
+  opt.keep_topology = keep_topology;
   naming_file(surf, [&] { l.prepared = prepare_labeled_surface(l.input.mesh, l.labels, opt); });
   // Components dropped by validation are said on the terminal too, not only in a report.
   for (const auto& f : l.prepared.report.validation.findings)

@@ -44,8 +44,9 @@ struct Loaded {
   Labels labels;
   PreparedSurface prepared;
 };
+/// `keep_topology`: as PrepareOptions::keep_topology (for a command that maps the prepared surface next).
 Loaded load_and_prepare(const std::string& surf, const std::string& labels_path,
-                        const std::vector<std::string>& cut);
+                        const std::vector<std::string>& cut, bool keep_topology = false);
 
 void print_stats(const std::string& what, const ConnectivityStats& s);
 /// Up to n entries of a JSON string array, joined, with the count of the rest.

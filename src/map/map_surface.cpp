@@ -8,24 +8,27 @@
 namespace gcmap {
 
 ConstrainedSurface constrain_surface(LabeledSurface surface,
-                                     const std::vector<std::pair<std::string, std::string>>& merges) {
-  Topology topo(surface.mesh);
+                                     const std::vector<std::pair<std::string, std::string>>& merges,
+                                     std::shared_ptr<const Topology> topo) {
+  if (!topo) topo = std::make_shared<const Topology>(surface.mesh);
   ConstraintGraph graph =
-      build_constraint_graph(surface.mesh, topo, surface.face_labels, surface.table, merges);
+      build_constraint_graph(surface.mesh, *topo, surface.face_labels, surface.table, merges);
   // Released edges can merge chains into longer straight edges: split their chords too.
   Eigen::VectorXi regions = graph.face_regions;
-  const int extra = split_graph_chords(surface, regions, &topo);
+  const int extra = split_graph_chords(surface, regions, topo.get());
   if (extra > 0) {
-    topo = Topology(surface.mesh);
-    graph = build_constraint_graph(surface.mesh, topo, surface.face_labels, surface.table, merges);
+    topo.reset();  // never two alive at once
+    topo = std::make_shared<const Topology>(surface.mesh);
+    graph = build_constraint_graph(surface.mesh, *topo, surface.face_labels, surface.table, merges);
   }
   return {std::move(surface), std::move(topo), std::move(graph), extra};
 }
 
 SurfaceMap map_labeled_surface(LabeledSurface surface, MapMethod method, const MapOptions& options,
-                               const std::vector<std::pair<std::string, std::string>>& merges) {
+                               const std::vector<std::pair<std::string, std::string>>& merges,
+                               std::shared_ptr<const Topology> topology) {
   const auto t0 = std::chrono::steady_clock::now();
-  ConstrainedSurface c = constrain_surface(std::move(surface), merges);
+  ConstrainedSurface c = constrain_surface(std::move(surface), merges, std::move(topology));
   SurfaceMap out;
   out.graph = std::move(c.graph);
   out.extra_chords_split = c.extra_chords_split;
@@ -33,16 +36,16 @@ SurfaceMap map_labeled_surface(LabeledSurface surface, MapMethod method, const M
   switch (method) {
     case MapMethod::Disk:
     case MapMethod::Harmonic:
-      out.map = disk_map(c.surface.mesh, c.topology, method, options);
+      out.map = disk_map(c.surface.mesh, *c.topology, method, options);
       break;
     case MapMethod::Uniform:
-      out.map = uniform_map(c.surface.mesh, c.topology, out.graph, options);
+      out.map = uniform_map(c.surface.mesh, *c.topology, out.graph, options);
       break;
     case MapMethod::Intrinsic:
-      out.map = intrinsic_map(c.surface.mesh, c.topology, out.graph, options);
+      out.map = intrinsic_map(c.surface.mesh, *c.topology, out.graph, options);
       break;
     case MapMethod::Area:
-      out.map = area_map(c.surface.mesh, c.topology, out.graph, options);
+      out.map = area_map(c.surface.mesh, *c.topology, out.graph, options);
       break;
   }
   if (is_constrained_method(method)) {

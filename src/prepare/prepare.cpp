@@ -81,6 +81,15 @@ PreparedSurface prepare_labeled_surface(const Mesh& input, const Labels& labels,
         {"chords", rep.chords_split, rep.chords_split > 0,
          std::to_string(rep.chords_split) + " edges joining two vertices of one graph chain split"});
   }
+  // The cut surface's connectivity still describes the mesh unless chords were split (new vertices and
+  // faces): then it is rebuilt, the stale one released first (never two alive at once).
+  if (options.keep_topology) {
+    if (rep.chords_split > 0) {
+      topo_ptr.reset();
+      topo_ptr = std::make_shared<const Topology>(s.mesh);
+    }
+    out.topology = std::move(topo_ptr);
+  }
   std::set<int> used(s.face_labels.data(), s.face_labels.data() + s.face_labels.size());
   rep.regions = static_cast<int>(used.size());
   // Clean-up that merged every region into one leaves no graph to map: an error, not a one-region disk.

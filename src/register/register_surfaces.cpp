@@ -187,7 +187,7 @@ Registration RegistrationTarget::register_source(const LabeledSurface& source,
   const std::vector<std::pair<std::string, std::string>>& merges = merges_;
   ConstrainedSurface src = constrain_surface(source, merges);
   const Mesh& ms = src.surface.mesh;
-  const Topology& ts = src.topology;
+  const Topology& ts = *src.topology;
   const ConstraintGraph& cgs = src.graph;
   const ConstraintGraph& cgt = r.target.graph;
   const Eigen::MatrixX2d& uvt = r.target.map.uv;

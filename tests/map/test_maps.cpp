@@ -168,6 +168,37 @@ TEST(Maps, GeneratedBrainsAcrossResolutions) {
   }
 }
 
+TEST(Maps, PreparedTopologyIsReusedUnchanged) {
+  // PrepareOptions::keep_topology hands the prepared surface's connectivity to the map instead of a second
+  // Topology build (issue 27): it is the prepared mesh's, and the maps are the same as with a fresh one.
+  SynthOptions o;
+  o.vertices = 20000;
+  const SynthSurface s = synth_hemisphere(o);
+  EXPECT_FALSE(prepare_labeled_surface(s.mesh, s.labels).topology);
+  PrepareOptions po;
+  po.keep_topology = true;
+  const PreparedSurface p = prepare_labeled_surface(s.mesh, s.labels, po);
+  ASSERT_TRUE(p.topology);
+  const Topology fresh(p.surface.mesh);
+  const Topology& kept = *p.topology;
+  ASSERT_EQ(kept.num_vertices(), fresh.num_vertices());
+  ASSERT_EQ(kept.num_faces(), fresh.num_faces());
+  EXPECT_EQ(kept.num_edges(), fresh.num_edges());
+  EXPECT_EQ(kept.boundary_loops(), fresh.boundary_loops());
+  for (int h = 0; h < 3 * fresh.num_faces(); ++h) ASSERT_EQ(kept.twin(h), fresh.twin(h)) << "half-edge " << h;
+  for (int v = 0; v < fresh.num_vertices(); ++v) {
+    auto [a, ae] = kept.ring(v);
+    auto [b, be] = fresh.ring(v);
+    ASSERT_EQ(std::vector<int>(a, ae), std::vector<int>(b, be)) << "vertex " << v;
+  }
+  for (MapMethod m : {MapMethod::Uniform, MapMethod::Intrinsic, MapMethod::Area}) {
+    const SurfaceMap a = map_labeled_surface(p.surface, m),
+                     b = map_labeled_surface(p.surface, m, {}, {}, p.topology);
+    EXPECT_EQ(a.map.uv, b.map.uv) << map_method_name(m);
+    EXPECT_EQ(a.surface.mesh.F, b.surface.mesh.F) << map_method_name(m);
+  }
+}
+
 TEST(Maps, DiskMapBaselineIsBijective) {
   SynthOptions o;
   o.vertices = 20000;
@@ -390,7 +421,7 @@ TEST(Maps, AreaMapOnARectangleKeepsItsCorners) {
   MapOptions o;
   o.domain = MapDomain::Rectangle;
   int k = 0;
-  for (int v : c.topology.boundary_loops()[0])
+  for (int v : c.topology->boundary_loops()[0])
     if (c.graph.graph.node_of_vertex[v] >= 0 && k < 4) o.corners[k++] = v;
   ASSERT_EQ(k, 4);
   SurfaceMap a = map_labeled_surface(s, MapMethod::Area, o);

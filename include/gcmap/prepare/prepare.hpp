@@ -1,6 +1,7 @@
 #pragma once
 // The whole preparation of a labelled surface (METHOD §1): validate, face labels, cut to a disk, clean
 // regions, graph-conformal chord splitting.
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
@@ -21,6 +22,10 @@ struct PrepareOptions {
   bool cut_unlabeled = true;  ///< vertices without a label (-1) belong to the cut set
   CleanOptions clean;
   bool split_chords = true;
+  /// Keep the connectivity of the prepared surface in PreparedSurface::topology, for a caller that maps it
+  /// next (map_labeled_surface takes it instead of building it again: 0.3 s and 150 MB of fresh pages at 1M
+  /// vertices).
+  bool keep_topology = false;
 };
 
 struct PrepareReport {
@@ -35,6 +40,8 @@ struct PrepareReport {
 struct PreparedSurface {
   LabeledSurface surface;
   PrepareReport report;
+  /// With PrepareOptions::keep_topology: the connectivity of surface.mesh as returned; otherwise null.
+  std::shared_ptr<const Topology> topology;
 };
 
 /// Prepares `input` with per-vertex `labels` (#V of the input). Guarantees on return: the surface is a
