@@ -108,6 +108,7 @@ set(GCMAP_SOURCES
   src/register/register_pair.cpp
   src/register/registration_report.cpp
   src/register/register_surfaces.cpp
+  src/register/pull_points.cpp
   src/register/refine_common.cpp
   src/register/refine_contraction.cpp
   src/register/refine_graphs.cpp

@@ -155,6 +155,11 @@ int cmd_morph(const MorphOpts& o) {
     morph::write_face_morph_page(at[o.out + "/report.html"], "gcmap morph: " + name_s + " → " + name_t, pair,
                                  frames, report);
   set.commit();
+  for (const auto& u : report["landmarks"]["unpinned"])
+    std::cerr << "gcmap: warning: " << u["name"].get<std::string>()
+              << " could not be drawn in both disk maps with 3 edges and was left out of the graph; the "
+                 "registration carries it "
+              << u["distance"].get<double>() << " (source units) from its partner\n";
   if (!o.quiet)
     std::cout << "morph: " << pair.landmarks << " landmarks, graph " << fr.graphs.edges.size() << " edges / "
               << fr.graphs.region_names.size()

@@ -51,6 +51,11 @@ FaceRegistration register_faces(PreparedFace source, PreparedFace target, const 
   const auto t1 = clock::now();
   RegistrationOptions ro;
   ro.method = method;
+  // A landmark left out of the graph is still brought onto its partner (h pulled one-to-one); the graph
+  // surfaces keep the prepared surfaces' vertex numbers (the insertion appends).
+  for (int k : r.graphs.unpinned_landmarks)
+    ro.pulls.push_back(
+        {source.landmarks.vertex[static_cast<size_t>(k)], target.landmarks.vertex[static_cast<size_t>(k)]});
   r.registration = register_surfaces(r.graphs.a.surface, r.graphs.b.surface, ro);
   const auto t2 = clock::now();
   if (source_map)
@@ -63,6 +68,27 @@ FaceRegistration register_faces(PreparedFace source, PreparedFace target, const 
   r.seconds_graph = std::chrono::duration<double>(t1 - t0).count();
   r.seconds_register = std::chrono::duration<double>(t2 - t1).count();
   return r;
+}
+
+Eigen::VectorXd landmark_residuals(const FaceRegistration& r) {
+  const LabeledSurface& s = r.registration.source.surface;
+  const Mesh& ps = r.source.scan.surface.mesh;
+  const Mesh& pt = r.target.scan.surface.mesh;
+  const size_t L = r.source.landmarks.vertex.size();
+  Eigen::VectorXd d(static_cast<Eigen::Index>(L));
+  for (size_t k = 0; k < L; ++k) {
+    // The graph insertion appends vertices, so the prepared surface's landmark vertex keeps its index in
+    // the registered surface; checked, and found by position if not.
+    const int v0 = r.source.landmarks.vertex[k];
+    const Eigen::RowVector3d p = ps.V.row(v0);
+    int v = v0;
+    if (v >= s.mesh.num_vertices() || (s.mesh.V.row(v) - p).norm() > 0) {
+      (s.mesh.V.rowwise() - p).rowwise().squaredNorm().minCoeff(&v);
+    }
+    d[static_cast<Eigen::Index>(k)] =
+        (r.registration.deformed.row(v) - pt.V.row(r.target.landmarks.vertex[k])).norm();
+  }
+  return d;
 }
 
 Eigen::MatrixX3d morph_positions(const Registration& r, double t) {
@@ -203,6 +229,14 @@ nlohmann::json face_registration_to_json(const FaceRegistration& r) {
                 {"matched_edges", r.graphs.comparison.matched_edges()},
                 {"region_names", r.graphs.region_names}};
   j["h"] = map_checks_to_json(g.h_checks);
+  j["h"]["pull"] = {{"free_vertices", g.h_pull.free_vertices},
+                    {"distance_max_before", g.h_pull.max_distance_before},
+                    {"distance_max_after", g.h_pull.max_distance_after},
+                    {"iterations", g.h_pull.iterations},
+                    {"folded_start", g.h_pull.folded_start},
+                    {"stages", g.h_pull.stages},
+                    {"weakened", g.h_pull.weakened},
+                    {"seconds", {{"total", g.h_pull.seconds}}}};
   j["located_by_nearest"] = g.located_by_nearest;
   j["seconds"] = {{"graph", r.seconds_graph}, {"registration", r.seconds_register}};
   return j;

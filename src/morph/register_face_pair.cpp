@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <optional>
 
 #include "gcmap/errors.hpp"
 #include "gcmap/map/planar_map.hpp"
@@ -145,22 +146,55 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
                      {out.design.boundary_nodes, CD::Plastic},
                      {out.design.boundary_nodes, CD::PlasticMean}})
         tries.push_back(t);
+    // A drawing that pins every landmark wins; failing that, the one-to-one registration whose landmarks
+    // land nearest their partners on average (the automatic design only: a landmark whose edges cross in one
+    // drawing is left unpinned instead of refusing the graph), the earliest of equals.
+    std::optional<std::pair<FaceRegistration, SurfaceGraphDesign>> nearest, not_one_to_one;
+    double best_mean = INFINITY;
+    const auto unpinned = [](const FaceRegistration& r) { return r.graphs.unpinned_landmarks.size(); };
     for (size_t i = 0;; ++i) {
       SurfaceGraphDesign design = out.design;
       design.boundary_nodes = tries[i].first;
       design.common_domain = tries[i].second;
+      design.unpin_short_landmarks = automatic;
+      const bool last = i + 1 == tries.size();
+      nlohmann::json& record =
+          out.tries.emplace_back(nlohmann::json{{"boundary_nodes", design.boundary_nodes},
+                                                {"common_domain", common_domain_name(design.common_domain)}});
       try {
         FaceRegistration r = register_faces(a, b, design, o.method, o.source_map, source.name, target.name);
-        // A common-domain drawing whose registration is not one-to-one gives way to the next drawing; its
-        // refusal (below) is kept for the last.
-        if (design.common_domain != CD::Off && !r.registration.h_checks.bijective() && i + 1 < tries.size())
-          continue;
+        const bool bijective = r.registration.h_checks.bijective();
+        record["one_to_one"] = bijective;
+        record["unpinned_landmarks"] = r.graphs.unpinned_landmarks;
+        record["seconds"] = {{"graph", r.seconds_graph}, {"registration", r.seconds_register}};
+        if (unpinned(r) > 0) {
+          const Eigen::VectorXd res = landmark_residuals(r);
+          record["landmark_distance_max"] = res.maxCoeff();
+          record["landmark_distance_mean"] = res.mean();
+          if (bijective && res.mean() < best_mean)
+            best_mean = res.mean(), nearest.emplace(std::move(r), design);
+          if (!last) continue;
+          if (!nearest && !not_one_to_one) not_one_to_one.emplace(std::move(r), design);
+          break;
+        }
+        // A drawing whose registration is not one-to-one gives way to the next; the first of them is refused
+        // (below) when nothing else registers.
+        if (!bijective) {
+          if (!not_one_to_one) not_one_to_one.emplace(std::move(r), design);
+          if (!last) continue;
+          break;
+        }
         out.design = design;
         return r;
       } catch (const InvalidInputError& e) {
-        const bool graph_refused = std::string(e.what()).find("the feature graph") != std::string::npos;
+        // With the automatic design every refusal of a drawing gives way to the next (once landmarks may be
+        // unpinned, a drawing can get as far as the cut: "graph edges … pass through one surface vertex").
+        const bool graph_refused =
+            automatic || std::string(e.what()).find("the feature graph") != std::string::npos;
         if (!graph_refused) throw;
-        if (i + 1 == tries.size()) {
+        record["refused"] = e.what();
+        if (last && (nearest || not_one_to_one)) break;
+        if (last) {
           if (!automatic) throw;
           std::string tried;  // from the list itself, so the message cannot drift from what was tried
           for (const auto& [n, cd] : tries)
@@ -174,6 +208,9 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
         }
       }
     }
+    auto& chosen = nearest ? nearest : not_one_to_one;  // the latter refused below
+    out.design = chosen->second;
+    return std::move(chosen->first);
   };
   // An automatic region the registration refuses (a landmark left on the region's boundary) falls back to
   // the whole target, as without the restriction; the reason says so.
@@ -221,7 +258,23 @@ FacePairRegistration register_face_pair(const FaceInput& source, const FaceInput
   j["graph"]["design"] = out.design.name;
   j["graph"]["boundary_nodes"] = out.design.boundary_nodes;
   j["graph"]["common_domain"] = common_domain_name(out.design.common_domain);
+  j["graph"]["tries"] = out.tries;
   j["landmarks"] = {{"count", L}};
+  {
+    // Pinned landmarks land on their partners; an unpinned one is carried: its error says what was given up.
+    const Eigen::VectorXd res = landmark_residuals(out.faces);
+    const std::vector<int>& unpinned = out.faces.graphs.unpinned_landmarks;
+    double pinned_max = 0;
+    for (int k : out.design.nodes)
+      if (std::find(unpinned.begin(), unpinned.end(), k) == unpinned.end())
+        pinned_max = std::max(pinned_max, res[k]);
+    nlohmann::json u = nlohmann::json::array();
+    for (int k : unpinned)
+      u.push_back({{"index", k}, {"name", node_name(out.design, k)}, {"distance", res[k]}});
+    j["landmarks"]["pinned"] = static_cast<int>(out.design.nodes.size() - unpinned.size());
+    j["landmarks"]["pinned_distance_max"] = pinned_max;
+    j["landmarks"]["unpinned"] = u;
+  }
   const Similarity& sim = out.alignment;
   j["alignment"] = {{"applied", o.align},
                     {"scale", sim.scale},

@@ -154,87 +154,109 @@ SurfaceGraphPair build_surface_graphs(LabeledSurface sa, const std::vector<int>&
         }
     }
   }
-  std::vector<std::array<int, 2>> edges = req;
-  std::vector<char> required(edges.size(), 1);
-  if (d.complete) {
-    Cdt cdt;
-    std::map<int, Cdt::Vertex_handle> vh;
+  // The completion, and the landmarks it cannot give 3 edges: with d.unpin_short_landmarks they leave the
+  // graph one at a time (fewest edges first) and the completion is redone without them.
+  std::vector<std::array<int, 2>> edges;
+  while (true) {
+    edges = req;
+    std::vector<char> required(edges.size(), 1);
+    out.dropped_edges = 0;
+    if (d.complete) {
+      Cdt cdt;
+      std::map<int, Cdt::Vertex_handle> vh;
+      for (int id : ids) {
+        const Eigen::Vector2d m = 0.5 * (pos(ea, id) + pos(eb, id));
+        vh[id] = cdt.insert(Cdt::Point(m.x(), m.y()));
+        vh[id]->info() = id;
+      }
+      if (cdt.number_of_vertices() != ids.size())
+        throw InvalidInputError("two graph nodes coincide in the mean disk map");
+      for (int k = 0; k < B; ++k) cdt.insert_constraint(vh[L + k], vh[L + (k + 1) % B]);
+      for (auto e : req) {
+        bool ok = true;  // a required edge crossing a boundary chord in the mean drawing is left out of the
+                         // constraints
+        for (int k = 0; k < B; ++k) {
+          const std::array<int, 2> c{L + k, L + (k + 1) % B};
+          if (!share(e, c) &&
+              segments_meet(0.5 * (pos(ea, e[0]) + pos(eb, e[0])), 0.5 * (pos(ea, e[1]) + pos(eb, e[1])),
+                            0.5 * (pos(ea, c[0]) + pos(eb, c[0])), 0.5 * (pos(ea, c[1]) + pos(eb, c[1]))))
+            ok = false;
+        }
+        if (ok) cdt.insert_constraint(vh[e[0]], vh[e[1]]);
+      }
+      for (auto it = cdt.finite_edges_begin(); it != cdt.finite_edges_end(); ++it) {
+        int i = it->first->vertex(Cdt::cw(it->second))->info(),
+            j = it->first->vertex(Cdt::ccw(it->second))->info();
+        if (i < 0 || j < 0) throw InvalidInputError("required graph edges cross in the mean disk map");
+        if (i >= L && j >= L)
+          continue;  // boundary arcs are added below; chords between boundary nodes are not edges
+        if (i > j) std::swap(i, j);
+        const std::array<int, 2> e{i, j};
+        if (std::find(edges.begin(), edges.end(), e) != edges.end()) continue;
+        edges.push_back(e);
+        required.push_back(0);
+      }
+      // In node order, not CGAL's: its face order follows the addresses of its blocks, so the same input gave
+      // a different edge order (and so a different cut and map) from run to run.
+      std::sort(edges.begin() + static_cast<std::ptrdiff_t>(req.size()), edges.end());
+      // Drop completion edges that meet another edge in either surface, most meetings first (the meeting
+      // pairs found once through a grid, the counts kept up to date as edges go).
+      std::vector<char> alive(edges.size(), 1);
+      std::vector<std::vector<int>> partners(edges.size());
+      std::vector<int> count(edges.size(), 0);
+      for (const Embedding* e : {&ea, &eb})
+        for (auto [i, j] : meeting_pairs(
+                 edges, [&](int id) { return pos(*e, id); },
+                 [&](int i, int j) { return meets(edges[i], edges[j], *e); })) {
+          if (required[i] && required[j]) continue;
+          if (std::find(partners[i].begin(), partners[i].end(), j) != partners[i].end()) continue;
+          partners[i].push_back(j), partners[j].push_back(i), ++count[i], ++count[j];
+        }
+      while (true) {
+        int worst = -1;
+        for (size_t e = 0; e < edges.size(); ++e) {
+          if (!alive[e] || required[e] || count[e] == 0) continue;
+          if (worst < 0 || count[e] > count[worst]) worst = static_cast<int>(e);
+        }
+        if (worst < 0) break;
+        alive[worst] = 0;
+        for (int f : partners[worst])
+          if (alive[f]) --count[f];
+        count[worst] = 0;
+        ++out.dropped_edges;
+      }
+      std::vector<std::array<int, 2>> kept;
+      for (size_t e = 0; e < edges.size(); ++e)
+        if (alive[e]) kept.push_back(edges[e]);
+      edges = kept;
+    }
+    // Every landmark node needs 3 edges, every boundary node one besides its two arcs.
+    std::map<int, int> degree;
+    for (auto [a, b] : edges) ++degree[a], ++degree[b];
+    int short_node = -1, unpin = -1;
+    const auto in_required = [&](int id) {
+      return std::any_of(req.begin(), req.end(), [&](const auto& e) { return e[0] == id || e[1] == id; });
+    };
     for (int id : ids) {
-      const Eigen::Vector2d m = 0.5 * (pos(ea, id) + pos(eb, id));
-      vh[id] = cdt.insert(Cdt::Point(m.x(), m.y()));
-      vh[id]->info() = id;
+      if (degree[id] >= (id < L ? 3 : 1)) continue;
+      if (short_node < 0) short_node = id;
+      if (id < L && !in_required(id) && (unpin < 0 || degree[id] < degree[unpin])) unpin = id;
     }
-    if (cdt.number_of_vertices() != ids.size())
-      throw InvalidInputError("two graph nodes coincide in the mean disk map");
-    for (int k = 0; k < B; ++k) cdt.insert_constraint(vh[L + k], vh[L + (k + 1) % B]);
-    for (auto e : req) {
-      bool ok = true;  // a required edge crossing a boundary chord in the mean drawing is left out of the
-                       // constraints
-      for (int k = 0; k < B; ++k) {
-        const std::array<int, 2> c{L + k, L + (k + 1) % B};
-        if (!share(e, c) &&
-            segments_meet(0.5 * (pos(ea, e[0]) + pos(eb, e[0])), 0.5 * (pos(ea, e[1]) + pos(eb, e[1])),
-                          0.5 * (pos(ea, c[0]) + pos(eb, c[0])), 0.5 * (pos(ea, c[1]) + pos(eb, c[1]))))
-          ok = false;
-      }
-      if (ok) cdt.insert_constraint(vh[e[0]], vh[e[1]]);
+    if (short_node < 0) break;
+    const int pinned = static_cast<int>(ids.size()) - B;
+    if (!d.unpin_short_landmarks || unpin < 0 || pinned <= 3) {
+      const int id = short_node, need = id < L ? 3 : 1;
+      throw InvalidInputError(
+          "the feature graph leaves " + node_name(d, id) + " with " + std::to_string(degree[id]) +
+          " edge(s) (at least " + std::to_string(need) + (id < L ? "" : " besides the boundary") + " needed" +
+          (out.unpinned_landmarks.empty() ? std::string()
+                                          : " after " + std::to_string(out.unpinned_landmarks.size()) +
+                                                " landmark(s) were left unpinned") +
+          "): add edges at it, or let the graph be completed");
     }
-    for (auto it = cdt.finite_edges_begin(); it != cdt.finite_edges_end(); ++it) {
-      int i = it->first->vertex(Cdt::cw(it->second))->info(),
-          j = it->first->vertex(Cdt::ccw(it->second))->info();
-      if (i < 0 || j < 0) throw InvalidInputError("required graph edges cross in the mean disk map");
-      if (i >= L && j >= L)
-        continue;  // boundary arcs are added below; chords between boundary nodes are not edges
-      if (i > j) std::swap(i, j);
-      const std::array<int, 2> e{i, j};
-      if (std::find(edges.begin(), edges.end(), e) != edges.end()) continue;
-      edges.push_back(e);
-      required.push_back(0);
-    }
-    // In node order, not CGAL's: its face order follows the addresses of its blocks, so the same input gave a
-    // different edge order (and so a different cut and map) from run to run.
-    std::sort(edges.begin() + static_cast<std::ptrdiff_t>(req.size()), edges.end());
-    // Drop completion edges that meet another edge in either surface, most meetings first (the meeting pairs
-    // found once through a grid, the counts kept up to date as edges go).
-    std::vector<char> alive(edges.size(), 1);
-    std::vector<std::vector<int>> partners(edges.size());
-    std::vector<int> count(edges.size(), 0);
-    for (const Embedding* e : {&ea, &eb})
-      for (auto [i, j] : meeting_pairs(
-               edges, [&](int id) { return pos(*e, id); },
-               [&](int i, int j) { return meets(edges[i], edges[j], *e); })) {
-        if (required[i] && required[j]) continue;
-        if (std::find(partners[i].begin(), partners[i].end(), j) != partners[i].end()) continue;
-        partners[i].push_back(j), partners[j].push_back(i), ++count[i], ++count[j];
-      }
-    while (true) {
-      int worst = -1;
-      for (size_t e = 0; e < edges.size(); ++e) {
-        if (!alive[e] || required[e] || count[e] == 0) continue;
-        if (worst < 0 || count[e] > count[worst]) worst = static_cast<int>(e);
-      }
-      if (worst < 0) break;
-      alive[worst] = 0;
-      for (int f : partners[worst])
-        if (alive[f]) --count[f];
-      count[worst] = 0;
-      ++out.dropped_edges;
-    }
-    std::vector<std::array<int, 2>> kept;
-    for (size_t e = 0; e < edges.size(); ++e)
-      if (alive[e]) kept.push_back(edges[e]);
-    edges = kept;
-  }
-  // Every landmark node needs 3 edges, every boundary node one besides its two arcs.
-  std::map<int, int> degree;
-  for (auto [a, b] : edges) ++degree[a], ++degree[b];
-  for (int id : ids) {
-    const int need = id < L ? 3 : 1;
-    if (degree[id] < need)
-      throw InvalidInputError("the feature graph leaves " + node_name(d, id) + " with " +
-                              std::to_string(degree[id]) + " edge(s) (at least " + std::to_string(need) +
-                              (id < L ? "" : " besides the boundary") +
-                              " needed): add edges at it, or let the graph be completed");
+    out.unpinned_landmarks.push_back(unpin);
+    ids.erase(std::find(ids.begin(), ids.end(), unpin));
+    ea.node_vertex[unpin] = eb.node_vertex[unpin] = -1;
   }
   // Planarity of the final graph in both surfaces (for a given graph without completion this is the check).
   for (const Embedding* e : {&ea, &eb}) {

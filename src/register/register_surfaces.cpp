@@ -333,6 +333,19 @@ Registration RegistrationTarget::register_source(const LabeledSurface& source,
       }
     }
   }
+  if (!o.pulls.empty()) {
+    const Eigen::MatrixX2d& uv2 = uvt_relaxed ? *uvt_relaxed : uvt;
+    std::vector<char> fixed(nv, 0);
+    for (int v = 0; v < nv; ++v) fixed[v] = ts.is_boundary_vertex(v) || cgs.graph.chains.is_node[v];
+    std::vector<PointTarget> goals;
+    for (const auto& [vs, vt] : o.pulls) {
+      if (vs < 0 || vs >= nv || vt < 0 || vt >= uv2.rows())
+        throw InvalidInputError("a pull joins source vertex " + std::to_string(vs) + " and target vertex " +
+                                std::to_string(vt) + ": out of range");
+      goals.push_back({vs, uv2.row(vt).transpose()});
+    }
+    r.h_pull = pull_points(ms.F, r.h, fixed, goals);
+  }
   // φ2⁻¹: locate every h(v) in the target's planar triangulation.
   const Mesh& mt = r.target.surface.mesh;
   const PointLocator& loc_unrelaxed = locator_;

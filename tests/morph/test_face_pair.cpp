@@ -56,7 +56,7 @@ morph::FaceInput input(const Mesh& m, const Eigen::MatrixX3d& l, const std::stri
 
 // The landmarks of FACE.ljson (faces_menpo3d: james or template) at the given iBUG indices, as an x,y,z CSV
 // at `out`.
-void write_ibug_subset(const std::string& folder, const std::string& face, std::initializer_list<int> ibug,
+void write_ibug_subset(const std::string& folder, const std::string& face, const std::vector<int>& ibug,
                        const std::string& out) {
   const auto j = nlohmann::json::parse(test::read_text(folder + face + ".ljson"));
   const auto& pts = j["groups"]["LJSON"]["landmarks"]["points"];
@@ -288,6 +288,43 @@ TEST(MorphCli, SeventeenLandmarksTemplateOntoJamesRegistersInTheMeanDrawing) {
   EXPECT_EQ(j["h"]["flipped_faces"].get<int>(), 0);
   EXPECT_EQ(j["h"]["degenerate_faces"].get<int>(), 0);
   EXPECT_TRUE(j["graph"]["isomorphic"].get<bool>());
+  RecordProperty("common_domain", j["graph"]["common_domain"].get<std::string>());
+}
+
+TEST(MorphCli, TwentySevenLandmarksRegisterWithTheUndrawableOnesUnpinned) {
+  // Issue 22 §2: the eyes, brows, nose and lips (27 iBUG points) james.obj onto template.ply were refused at
+  // every try: some landmark was always left with fewer than 3 edges that cross in neither drawing. Such
+  // landmarks now leave the graph (fewest edges first) and are carried; the drawing whose landmarks land
+  // nearest their partners on average is kept, each carried landmark named in a warning with its distance.
+  GCMAP_DATA_OR_SKIP(root);
+  test::TempDir d;
+  const std::string f = root + "/faces_menpo3d/";
+  std::vector<int> ids;
+  for (int i = 27; i < 48; ++i) ids.push_back(i);
+  for (int i : {48, 51, 54, 57, 62, 66}) ids.push_back(i);
+  for (const char* n : {"james", "template"}) write_ibug_subset(f, n, ids, d / (std::string(n) + "27.csv"));
+  const auto r =
+      test::run_cli("morph " + f + "james.obj " + f + "template.ply --landmarks-src " + d / "james27.csv" +
+                    " --landmarks-tgt " + d / "template27.csv" + " -o " + d / "m" + " --frames 2 -q");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(test::read_text(d / "m/report.json"));
+  EXPECT_EQ(j["h"]["flipped_faces"].get<int>(), 0);
+  EXPECT_EQ(j["h"]["degenerate_faces"].get<int>(), 0);
+  EXPECT_TRUE(j["graph"]["isomorphic"].get<bool>());
+  EXPECT_TRUE(j["graph"]["three_connected"].get<bool>());
+  const auto& u = j["landmarks"]["unpinned"];
+  ASSERT_GT(u.size(), 0u);
+  EXPECT_LE(u.size(), 24u);  // 3 stay pinned at least
+  EXPECT_EQ(j["landmarks"]["pinned"].get<int>() + static_cast<int>(u.size()), 27);
+  EXPECT_LT(j["landmarks"]["pinned_distance_max"].get<double>(), 1e-6);
+  for (const auto& x : u) {
+    EXPECT_GT(x["distance"].get<double>(), 0.0);
+    EXPECT_NE(r.output.find(x["name"].get<std::string>() + " could not be drawn"), std::string::npos)
+        << r.output;
+  }
+  // Every try is on the record, the chosen one among them.
+  EXPECT_EQ(j["graph"]["tries"].size(), 7u);
+  RecordProperty("unpinned", static_cast<int>(u.size()));
   RecordProperty("common_domain", j["graph"]["common_domain"].get<std::string>());
 }
 

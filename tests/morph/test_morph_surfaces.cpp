@@ -181,6 +181,54 @@ TEST(SurfaceGraph, RequiredEdgesThatCrossAreNamed) {
             std::string::npos);
 }
 
+TEST(SurfaceGraph, ALandmarkThatCannotBeDrawnInBothIsUnpinnedNotRefused) {
+  // The target's landmark 5 (4 × 4 landmarks on a bumpy square) sits cells away from where the source has it:
+  // no straight-line completion is planar in both disk maps with 3 edges at every landmark (the landmark left
+  // short is 5 itself or a neighbour, with 0 to 2 edges). Taken out, the rest registers one-to-one.
+  const Mesh a = bumpy(30, identity, 0.4);
+  const morph::PreparedFace pa = morph::prepare_face(a, landmarks_at(landmark_params(), identity, 0.4), "a");
+  for (const Eigen::Vector2d at : {Eigen::Vector2d(0.65, 0.65), Eigen::Vector2d(0.75, 0.75),
+                                   Eigen::Vector2d(0.15, 0.35), Eigen::Vector2d(0.85, 0.35)}) {
+    SCOPED_TRACE(std::to_string(at.x()) + ", " + std::to_string(at.y()));
+    auto params = landmark_params();
+    params[5] = at;
+    const morph::PreparedFace pb = morph::prepare_face(a, landmarks_at(params, identity, 0.4), "b");
+    morph::SurfaceGraphDesign d = morph::automatic_design(16, 8);
+    const auto build = [&] {
+      return morph::build_surface_graphs(pa.scan.surface, pa.landmarks.vertex, pb.scan.surface,
+                                         pb.landmarks.vertex, d);
+    };
+    const std::string refused = test::error_of([&] { build(); });
+    EXPECT_NE(refused.find("leaves landmark"), std::string::npos) << refused;
+    d.unpin_short_landmarks = true;
+    const morph::SurfaceGraphPair g = build();
+    ASSERT_FALSE(g.unpinned_landmarks.empty());
+    EXPECT_LE(g.unpinned_landmarks.size(), 3u);
+    EXPECT_EQ(check_chains(g, g.a), "");
+    EXPECT_EQ(check_chains(g, g.b), "");
+    EXPECT_TRUE(g.three_connected);
+    EXPECT_TRUE(g.comparison.consistent());
+    EXPECT_EQ(g.a.stats.nodes, 16 - static_cast<int>(g.unpinned_landmarks.size()) + 8);
+    const auto unpinned = [&](int k) {
+      return std::find(g.unpinned_landmarks.begin(), g.unpinned_landmarks.end(), k) !=
+             g.unpinned_landmarks.end();
+    };
+    for (int k = 0; k < 16; ++k) {
+      EXPECT_EQ(g.a.node_vertex[k] < 0, unpinned(k)) << k;
+      EXPECT_EQ(g.b.node_vertex[k] < 0, unpinned(k)) << k;
+    }
+    // The registration through that graph: one-to-one, pinned landmarks on their partners, and the unpinned
+    // ones pulled onto theirs from where the graph alone left them (cells away: the surfaces are the same,
+    // the landmark moved).
+    const morph::FaceRegistration r = morph::register_faces(pa, pb, d);
+    EXPECT_TRUE(r.registration.h_checks.bijective());
+    EXPECT_GT(r.registration.h_pull.max_distance_before, 0.02);
+    EXPECT_GT(r.registration.h_pull.free_vertices, 0);
+    const Eigen::VectorXd res = morph::landmark_residuals(r);
+    for (int k = 0; k < 16; ++k) EXPECT_LT(res[k], unpinned(k) ? 2e-3 : 1e-9) << k;
+  }
+}
+
 TEST(MorphSurfaces, EndStatesAndKnownTruth) {
   const Mesh a = bumpy(24, identity, 0.4), b = bumpy(30, swirl, 0.6);
   const auto params = landmark_params();

@@ -24,6 +24,15 @@ def data_root():
     pytest.skip("real data not found (set GCMAP_DATA)")
 
 
+def without_seconds(x):
+    """A report without its timings (every "seconds", at any depth)."""
+    if isinstance(x, dict):
+        return {k: without_seconds(v) for k, v in x.items() if k != "seconds"}
+    if isinstance(x, list):
+        return [without_seconds(v) for v in x]
+    return x
+
+
 def assert_reports_close(x, y, path=""):
     """Two reports with the same keys everywhere; floats equal to 1e-6 relative (solves run in parallel), the rest
     exactly."""
@@ -112,13 +121,6 @@ def test_map_equals_the_cli(fs5, tmp_path):
         "-o", tmp_path / "m.obj")
     # One report: every key the library's report has is the CLI's, with the same values (timings aside).
     cli_rep = json.loads((tmp_path / "m.json").read_text())
-
-    def without_seconds(x):
-        if isinstance(x, dict):
-            return {k: without_seconds(v) for k, v in x.items() if k != "seconds"}
-        if isinstance(x, list):
-            return [without_seconds(v) for v in x]
-        return x
 
     assert set(m.report) == {"map", "graph", "extra_chords_split", "ok", "prepare", "seconds"}
     for key in m.report:
@@ -258,9 +260,9 @@ def test_morph_faces_report_equals_the_cli_report(tmp_path):
     ref = json.loads((tmp_path / "m/report.json").read_text())
 
     def comparable(r):
-        r = json.loads(json.dumps(r))
+        r = without_seconds(json.loads(json.dumps(r)))  # times of every stage and try
         # the frames (and how they are interpolated) are the CLI's outputs, not the registration's
-        for k in ("seconds", "frames", "interpolation"):
+        for k in ("frames", "interpolation"):
             r.pop(k, None)
         for side in ("source", "target"):
             r[side].pop("file", None)

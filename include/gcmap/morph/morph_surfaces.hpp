@@ -43,6 +43,11 @@ FaceRegistration register_faces(PreparedFace source, PreparedFace target, const 
                                 bool source_map = true, const std::string& source_name = "source",
                                 const std::string& target_name = "target");
 
+/// Per landmark (#landmarks) the distance from where the registration takes the source's landmark vertex to
+/// the target's landmark vertex, in the source's units (the target aligned): about 0 for a landmark that is a
+/// graph node, the carried error for one left out (SurfaceGraphPair::unpinned_landmarks).
+Eigen::VectorXd landmark_residuals(const FaceRegistration& r);
+
 /// V_t = (1 − t)·V1 + t·V1′ on the registered source mesh (#V × 3, registration.source.surface indexing).
 Eigen::MatrixX3d morph_positions(const Registration& r, double t);
 

@@ -63,6 +63,10 @@ struct FacePairRegistration {
   UnfilledMesh output_mesh;       ///< the frames' mesh: the registered source without fill faces
   Correspondence correspondence;  ///< source input vertex → target input face (see face_input_correspondence)
   int on_target_fill = 0;
+  /// Per drawing tried, in order: boundary_nodes, common_domain and what became of it (refused with the
+  /// reason, or one_to_one, unpinned_landmarks, landmark_distance_max and _mean, seconds); report
+  /// graph.tries.
+  std::vector<nlohmann::json> tries;
   /// face_registration_to_json plus graph.design, landmarks {count}, alignment, registration_method,
   /// correspondence, output_mesh, target_region and seconds.prepare. Without file names, colours and frames
   /// (the front-ends add those).

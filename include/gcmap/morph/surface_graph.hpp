@@ -51,6 +51,11 @@ struct SurfaceGraphDesign {
   /// that every landmark node lies at the mean of its two positions: one drawing then serves both surfaces,
   /// where their own disk maps order some landmarks differently. False: each surface's own disk map.
   CommonDomain common_domain = CommonDomain::Off;
+  /// A landmark the completion leaves with fewer than 3 edges (its edges cross in one drawing) is taken out
+  /// of the graph instead of refusing it, fewest edges first, the completion redone each time, while 3
+  /// landmarks stay pinned (SurfaceGraphPair::unpinned_landmarks lists them): the registration then carries
+  /// it like any vertex. False: such a landmark refuses the graph. Landmarks on required edges stay.
+  bool unpin_short_landmarks = false;
   std::vector<std::string> groups;  ///< per landmark a group name, for region names (may be empty)
   /// Per landmark how the user knows it in messages (e.g. "point 30 of james.ljson"); empty: "landmark i".
   std::vector<std::string> landmark_labels;
@@ -95,6 +100,7 @@ struct SurfaceGraphPair {
   std::vector<std::array<int, 2>> edges;  ///< final graph edges (node ids), boundary arcs included
   std::vector<std::string> region_names;  ///< per label id
   int dropped_edges = 0;                  ///< completion edges removed because they crossed in one surface
+  std::vector<int> unpinned_landmarks;    ///< design.unpin_short_landmarks: landmarks left out, in order
   GraphComparison comparison;             ///< of a and b (consistent by construction; checked)
   bool three_connected = false;           ///< the graph plus an outside node (is_three_connected_plane)
 };

@@ -3,6 +3,7 @@
 // 3): f = φ2⁻¹ ∘ h ∘ φ1 with φ1, φ2 intrinsic maps and h the constrained map of the source into the target's
 // straight-line graph.
 #include <Eigen/Core>
+#include <array>
 #include <memory>
 #include <optional>
 #include <string>
@@ -14,6 +15,7 @@
 #include "gcmap/mesh/point_locator.hpp"
 #include "gcmap/mesh/topology.hpp"
 #include "gcmap/register/compare_graphs.hpp"
+#include "gcmap/register/pull_points.hpp"
 
 namespace gcmap {
 
@@ -38,6 +40,10 @@ struct RegistrationOptions {
   int relax_extent = 8;  ///< rings of region interior around the virtual curves that relax with them
   bool keep_unrelaxed =
       false;  ///< also compose h before relaxation (Registration::unrelaxed), for comparison
+  /// (source vertex, target vertex) pairs that should correspond but are no graph nodes (a face landmark
+  /// left out of its graph): after h and its repair, each source vertex is pulled one-to-one onto its target
+  /// vertex's place in φ2 (pull_points, graph nodes and the boundary held; chains in the way bend).
+  std::vector<std::array<int, 2>> pulls;
 };
 
 /// h composed with φ2⁻¹: where the source lands, with the checks of h.
@@ -69,6 +75,7 @@ struct Registration {
   /// boundary (Tutte weights, then the injective spread). `valid` false: the region could not be repaired.
   std::vector<RegionSpreadReport> h_repairs;
   int h_repaired_vertices = 0, h_repaired_faces = 0;
+  PullPointsResult h_pull;  ///< options.pulls: what the pull moved and how near it came
   /// When relaxation ran and options.keep_unrelaxed: the same registration without it, composed on the way.
   std::optional<RegistrationStage> unrelaxed;
   double seconds = 0;
