@@ -78,13 +78,11 @@ Eigen::VectorXd landmark_residuals(const FaceRegistration& r) {
   Eigen::VectorXd d(static_cast<Eigen::Index>(L));
   for (size_t k = 0; k < L; ++k) {
     // The graph insertion appends vertices, so the prepared surface's landmark vertex keeps its index in
-    // the registered surface; checked, and found by position if not.
-    const int v0 = r.source.landmarks.vertex[k];
-    const Eigen::RowVector3d p = ps.V.row(v0);
-    int v = v0;
-    if (v >= s.mesh.num_vertices() || (s.mesh.V.row(v) - p).norm() > 0) {
-      (s.mesh.V.rowwise() - p).rowwise().squaredNorm().minCoeff(&v);
-    }
+    // the registered surface (register_faces' pulls rely on it too).
+    const int v = r.source.landmarks.vertex[k];
+    if (v >= s.mesh.num_vertices() || s.mesh.V.row(v) != ps.V.row(v))
+      throw TopologyError("landmark " + std::to_string(k) +
+                          "'s vertex moved between preparation and registration (a bug)");
     d[static_cast<Eigen::Index>(k)] =
         (r.registration.deformed.row(v) - pt.V.row(r.target.landmarks.vertex[k])).norm();
   }

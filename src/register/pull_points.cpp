@@ -8,15 +8,9 @@
 
 #include "gcmap/errors.hpp"
 #include "gcmap/map/planar_map.hpp"
+#include "gcmap/mesh/planar_geometry.hpp"
 
 namespace gcmap {
-namespace {
-
-double signed_area(const Eigen::RowVector2d& a, const Eigen::RowVector2d& b, const Eigen::RowVector2d& c) {
-  return 0.5 * ((b - a).x() * (c - a).y() - (b - a).y() * (c - a).x());
-}
-
-}  // namespace
 
 PullPointsResult pull_points(const Eigen::MatrixX3i& F, Eigen::MatrixX2d& h, const std::vector<char>& fixed,
                              const std::vector<PointTarget>& pulls) {
@@ -82,7 +76,7 @@ PullPointsResult pull_points(const Eigen::MatrixX3i& F, Eigen::MatrixX2d& h, con
   // Flip-free steps need a one-to-one start: where h already folds in the window (a registration the
   // caller will refuse), nothing is moved.
   for (int f = 0; f < Fl.rows(); ++f) {
-    if (signed_area(U.row(Fl(f, 0)), U.row(Fl(f, 1)), U.row(Fl(f, 2))) <= 0) {
+    if (face_signed_area2(Fl, U, f) <= 0) {
       out.folded_start = true;
       out.max_distance_after = out.max_distance_before;
       return out;
@@ -90,9 +84,10 @@ PullPointsResult pull_points(const Eigen::MatrixX3i& F, Eigen::MatrixX2d& h, con
   }
   std::vector<PointTarget> goals;
   for (const PointTarget& p : pulls) goals.push_back({local[p.vertex], p.position});
-  // The floor the registration's checks apply (planar_map.hpp), from the whole map's median face.
+  // The floor the registration's checks apply (planar_map.hpp), from the whole map's median face (areas
+  // doubled on both sides of the comparison).
   std::vector<double> area(static_cast<size_t>(F.rows()));
-  for (int f = 0; f < F.rows(); ++f) area[f] = signed_area(h.row(F(f, 0)), h.row(F(f, 1)), h.row(F(f, 2)));
+  for (int f = 0; f < F.rows(); ++f) area[f] = face_signed_area2(F, h, f);
   std::nth_element(area.begin(), area.begin() + static_cast<std::ptrdiff_t>(area.size() / 2), area.end());
   const double floor = 10 * kFaceAreaFloorOfMedian * area[area.size() / 2];  // 10: clear of it
   // A pull strong enough to reach its goal can crush the faces ahead of it below that floor; then a weaker
@@ -104,8 +99,7 @@ PullPointsResult pull_points(const Eigen::MatrixX3i& F, Eigen::MatrixX2d& h, con
     const InjectiveAttractResult r = injective_attract(rest, Fl, U, fl, goals, ao);
     out.iterations += r.iterations;
     bool crushed = false;
-    for (int f = 0; f < Fl.rows() && !crushed; ++f)
-      crushed = signed_area(r.uv.row(Fl(f, 0)), r.uv.row(Fl(f, 1)), r.uv.row(Fl(f, 2))) <= floor;
+    for (int f = 0; f < Fl.rows() && !crushed; ++f) crushed = face_signed_area2(Fl, r.uv, f) <= floor;
     if (crushed) {
       out.weakened = true;
       continue;
